@@ -1,0 +1,4 @@
+#include "assess/version.h"
+namespace assess {
+int DataFormatVersion() { return 1; }
+}  // namespace assess

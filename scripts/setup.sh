@@ -1,0 +1,37 @@
+# Shared by run.sh and test.sh: install the missing Debian packages (once), configure and build.
+# A second run skips what is done: dpkg is asked before apt-get, cmake and ccache rebuild only
+# what changed.
+
+IRSIM_PACKAGES=(
+  build-essential cmake pkg-config ccache
+  libeigen3-dev libfcl-dev libsqlite3-dev nlohmann-json3-dev libstb-dev
+  libimgui-dev libglfw3-dev libosmesa6-dev libgl-dev
+  libsodium-dev libcairo2-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  admesh
+)
+
+irsim_install_packages() {
+  local missing=()
+  for p in "${IRSIM_PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if ((${#missing[@]})); then
+    echo "Installing Debian packages: ${missing[*]}"
+    local sudo=""
+    [[ $(id -u) -ne 0 ]] && sudo="sudo"
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  fi
+}
+
+irsim_setup() {
+  irsim_install_packages
+  export CCACHE_DIR="${CCACHE_DIR:-$PWD/.ccache}"
+  local jobs
+  jobs=$(nproc 2>/dev/null || echo 2)
+  if [[ ! -f build/CMakeCache.txt ]]; then
+    cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+  fi
+  cmake --build build -j"$jobs"
+}

@@ -1,0 +1,83 @@
+// Vessel tree description: what content files and generators write, what the anatomy compiler
+// reads. Lengths here are in millimetres, as authored (suffix _mm); the compiled Anatomy
+// (anatomy.h) is in SI. Keeping the authored form in mm makes the JSON round trip exact.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sim/types.h"
+
+namespace sim {
+
+/// One centreline point of a segment: position and lumen radius (unit: mm).
+struct CenterlinePoint {
+  Vec3 p_mm;
+  Real radius_mm = 0;
+  bool operator==(const CenterlinePoint&) const = default;
+};
+
+/// A named vessel segment: a centreline polyline from proximal to distal.
+struct SegmentDesc {
+  std::string name;    ///< unique standard name, e.g. "LAD proximal"
+  std::string parent;  ///< parent segment name; "" for the root (the femoral puncture)
+  /// Optional name of a segment the distal end merges into, closing a loop (ACom, PCom). Its last
+  /// point lies inside that segment's lumen. "" for a free end.
+  std::string joins;
+  std::string region;  ///< grouping for display and the jigsaw: "access", "aorta", "coronary", "neuro"
+  /// Points proximal to distal, at least 2. points[0] lies on or inside the parent's lumen.
+  std::vector<CenterlinePoint> points;
+  Real rupture_force_N = 1.0;  ///< sustained normal tip force that perforates the wall (unit: N)
+  Real warning_force_N = 0.5;  ///< tip force above which a WallForceWarning is raised (unit: N)
+  Real flow_share = 1.0;       ///< fraction of the parent's flow that enters this segment, (0, 1]
+  Real mean_velocity_m_s = 0.1;  ///< mean blood velocity at rest (unit: m/s)
+  bool operator==(const SegmentDesc&) const = default;
+};
+
+enum class LesionKind { Stenosis, Occlusion, Aneurysm };
+
+/// A lesion on one segment. Angles are about the segment's centreline, measured from its
+/// reference normal (the parallel-transported frame of SegmentFrame()).
+struct LesionDesc {
+  std::string id;       ///< unique within the tree, e.g. "lad_prox_70"
+  LesionKind kind = LesionKind::Stenosis;
+  std::string segment;  ///< segment name
+  Real position = 0.5;  ///< lesion centre as a fraction of the segment's arc length, [0, 1]
+  Real length_mm = 10;  ///< stenosis / occlusion length (unit: mm)
+  Real percent_diameter = 50;  ///< stenosis: lumen diameter reduction in %, (0, 100); occlusion: 100
+  Real eccentricity = 0;  ///< 0 concentric .. 1 plaque wholly on one side (stenosis only)
+  Real angle_deg = 0;     ///< side of an eccentric plaque, or the aneurysm's direction (unit: deg)
+  Real neck_mm = 0;       ///< aneurysm neck width (unit: mm)
+  Real dome_mm = 0;       ///< aneurysm dome diameter (unit: mm)
+  bool operator==(const LesionDesc&) const = default;
+};
+
+/// A named set of lesions that exercises select ("pci_standard:lad_prox_70").
+struct LesionPreset {
+  std::string name;
+  std::string description;
+  std::vector<LesionDesc> lesions;
+  bool operator==(const LesionPreset&) const = default;
+};
+
+/// A whole vessel tree from the access puncture.
+struct VesselTreeDesc {
+  std::string name;
+  std::string description;
+  /// Where the wall-force numbers come from (DOMAIN.md §3: no published perforation force).
+  std::string assumptions;
+  std::vector<SegmentDesc> segments;  ///< segments[0] is the root (parent ""), the access vessel
+  std::vector<LesionDesc> lesions;    ///< lesions present in this tree
+  std::vector<LesionPreset> presets;  ///< named lesion sets, applied with ApplyPreset()
+  bool operator==(const VesselTreeDesc&) const = default;
+};
+
+/// Index of the segment with that name, or -1.
+int FindSegment(const VesselTreeDesc& tree, const std::string& name);
+/// Arc length of a segment's centreline (unit: mm).
+Real SegmentLengthMm(const SegmentDesc& s);
+/// Lumen radius statistics along a segment (unit: mm).
+Real SegmentMeanRadiusMm(const SegmentDesc& s);
+
+}  // namespace sim

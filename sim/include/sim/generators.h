@@ -1,0 +1,53 @@
+// Procedural vessel trees with published dimensions (DOMAIN.md §1). Seeded and deterministic:
+// the same parameters give the same tree, bit for bit. The parts compose into one connected tree
+// from the right common femoral puncture: access_aorta + coronary (PCI), access_aorta + neuro.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sim/anatomy_desc.h"
+#include "sim/status.h"
+
+namespace sim {
+
+enum class ArchType { I, II, III };         ///< BCT origin <1, 1-2, >2 LCCA diameters below the arch top
+enum class Dominance { Right, Left, Codominant };
+/// Circle of Willis variants: complete; fetal left PCA (P1 hypoplastic, large PCom); left A1
+/// hypoplastic; both PComs absent.
+enum class WillisVariant { Complete, FetalPcaLeft, HypoplasticA1Left, AbsentPcoms };
+
+struct GeneratorParams {
+  uint64_t seed = 1;
+  /// 0: mean published dimensions; 1: each dimension drawn from its published mean ± SD (clamped
+  /// to ±2 SD).
+  Real variability = 0;
+  ArchType arch = ArchType::I;
+  Dominance dominance = Dominance::Right;
+  WillisVariant willis = WillisVariant::Complete;
+  Real point_spacing_mm = 2.0;  ///< centreline sampling distance (unit: mm)
+};
+
+/// Right CFA -> EIA -> CIA -> abdominal, thoracic aorta -> arch -> ascending aorta -> root.
+void AddAccessAndAorta(const GeneratorParams& params, VesselTreeDesc& tree);
+/// Left main -> LAD (diagonals, septals), LCx (obtuse marginals); RCA (conus, acute marginal, PDA,
+/// posterolateral). Needs the aortic root from AddAccessAndAorta.
+void AddCoronaries(const GeneratorParams& params, VesselTreeDesc& tree);
+/// Great vessels -> carotids -> ICA -> MCA/ACA with ACom, PCom; vertebrals -> basilar -> PCAs.
+/// Needs the arch from AddAccessAndAorta.
+void AddNeuro(const GeneratorParams& params, VesselTreeDesc& tree);
+
+/// Builds a tree from named parts ("access_aorta", "coronary", "neuro") in that order.
+Result<VesselTreeDesc> GenerateTree(const std::vector<std::string>& parts, const GeneratorParams& params);
+
+/// Names as used in anatomy files: "I"/"II"/"III", "right"/"left"/"codominant",
+/// "complete"/"fetal_pca_left"/"hypoplastic_a1_left"/"absent_pcoms".
+Result<ArchType> ParseArchType(const std::string& s);
+Result<Dominance> ParseDominance(const std::string& s);
+Result<WillisVariant> ParseWillisVariant(const std::string& s);
+const char* ToString(ArchType a);
+const char* ToString(Dominance d);
+const char* ToString(WillisVariant w);
+
+}  // namespace sim

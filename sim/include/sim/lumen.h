@@ -1,0 +1,43 @@
+// Lumen query: for any point, the signed distance to the vessel wall (negative inside the lumen),
+// the outward wall normal and the nearest named segment. Two implementations share this
+// interface: the analytic tree lumen of generated anatomies (tree_lumen.cpp) and the lumen of an
+// imported wall mesh (mesh_lumen.cpp). The query runs per device node at 1 kHz, so each moving
+// point keeps a LumenCache that lets the next query reuse what coherence allows.
+#pragma once
+
+#include <cstdint>
+
+#include "sim/types.h"
+
+namespace sim {
+
+/// What the lumen query answers at a point.
+struct LumenSample {
+  Real distance = 0;  ///< signed distance to the wall (unit: m, negative inside the lumen)
+  Vec3 normal;        ///< outward unit normal of the wall nearest the point
+  int segment = -1;   ///< index of the nearest segment in the VesselTreeDesc
+};
+
+/// Per-point coherence cache. Plain data, no allocation: one per device node, zero-initialised
+/// (or Reset()) when the point jumps. Its contents are the implementation's business.
+struct LumenCache {
+  static constexpr int kMaxIds = 24;
+  Vec3 anchor;             ///< where the cached candidate set was gathered (unit: m)
+  Real reach = -1;         ///< the set stays valid while |p - anchor| <= reach; < 0: empty
+  int count = 0;           ///< number of valid ids
+  int32_t ids[kMaxIds] = {};
+  const void* block = nullptr;  ///< implementation-defined pointer (e.g. the SDF brick last used)
+  void Reset() { reach = -1; count = 0; block = nullptr; }
+};
+
+class LumenQuery {
+ public:
+  virtual ~LumenQuery() = default;
+  /// Signed distance, outward normal and nearest segment at p (unit: m). cache may be null.
+  /// Deterministic, allocation-free and thread-safe for distinct caches.
+  virtual LumenSample Query(const Vec3& p, LumenCache* cache) const = 0;
+  /// Box holding the whole lumen (unit: m).
+  virtual Aabb Bounds() const = 0;
+};
+
+}  // namespace sim

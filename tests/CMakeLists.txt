@@ -1,0 +1,27 @@
+# One GoogleTest executable per module, mirroring the folders; benchmarks under bench/.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+file(GLOB SIM_TESTS CONFIGURE_DEPENDS sim/*.cpp)
+file(GLOB SUPPORT_SOURCES CONFIGURE_DEPENDS support/*.cpp)
+add_library(irsim_test_support STATIC ${SUPPORT_SOURCES})
+target_include_directories(irsim_test_support PUBLIC support ${CMAKE_SOURCE_DIR}/sim/src)
+target_link_libraries(irsim_test_support PUBLIC irsim_sim)
+target_compile_definitions(irsim_test_support PUBLIC IRSIM_CONTENT_DIR="${IRSIM_CONTENT_DIR}")
+
+add_executable(sim_tests ${SIM_TESTS})
+target_link_libraries(sim_tests PRIVATE irsim_test_support GTest::gtest_main)
+gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+file(GLOB APP_TESTS CONFIGURE_DEPENDS app/*.cpp)
+if(APP_TESTS)
+  add_executable(app_tests ${APP_TESTS})
+  target_link_libraries(app_tests PRIVATE irsim_test_support GTest::gtest_main)
+  target_compile_definitions(app_tests PRIVATE IRSIM_EXE="$<TARGET_FILE:irsim>")
+  add_dependencies(app_tests irsim)
+  gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endif()
+
+if(IRSIM_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
