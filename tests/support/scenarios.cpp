@@ -1,6 +1,7 @@
 #include "scenarios.h"
 
 #include <cstdio>
+#include <cmath>
 #include <cstdlib>
 
 #include "content.h"
@@ -30,6 +31,27 @@ std::shared_ptr<const sim::Anatomy> ShippedAnatomy(const std::string& name) {
     std::abort();
   }
   return anatomy.value();
+}
+
+}  // namespace simtest
+
+namespace simtest {
+
+sim::VesselTreeDesc MakeTestTree() {
+  sim::VesselTreeDesc t;
+  t.name = "test_tree";
+  sim::SegmentDesc trunk;
+  trunk.name = "trunk";
+  trunk.region = "coronary";
+  for (int i = 0; i <= 60; ++i) trunk.points.push_back({{0, 0, double(i)}, 1.5});
+  sim::SegmentDesc branch;
+  branch.name = "branch";
+  branch.parent = "trunk";
+  branch.region = "coronary";
+  const double c = std::sqrt(0.5);
+  for (int i = 0; i <= 30; ++i) branch.points.push_back({{c * i, 0, 30 + c * i}, 1.0});
+  t.segments = {trunk, branch};
+  return t;
 }
 
 }  // namespace simtest

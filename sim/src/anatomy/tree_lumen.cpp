@@ -1,0 +1,416 @@
+// Analytic lumen of a vessel tree.
+//
+// Why analytic: the generated tree is known exactly as round cones (tapered capsules) between
+// centreline samples, so the signed distance, its gradient (the wall normal) and the nearest
+// segment come straight from the geometry, exact to rounding, at any resolution, with no grid to
+// store. The wall mesh is the zero set of this same function (mesher.cpp), so what the trainee
+// sees and what the wire touches agree. Imported meshes use mesh_lumen.cpp instead.
+//
+// Branch junctions and aneurysm necks get a smooth union (polynomial smooth minimum, Quilez,
+// "Smooth minimum", iquilezles.org/articles/smin, 2013: h = clamp(1/2 + (b - a)/(2k), 0, 1),
+// f = mix(b, a, h) - k h (1 - h)); its gradient is exactly h grad(a) + (1 - h) grad(b), so it
+// stays 1-Lipschitz and the normal needs no finite differences.
+//
+// Coherence: each moving point keeps the set of primitives that can be nearest while it stays
+// within `reach` of where the set was gathered (LumenCache); a query then evaluates only those.
+#include "tree_lumen.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace sim {
+
+// [SECTION] round cone ------------------------------------------------------------------------
+
+Real RoundConeDistance(const LumenPrimitive& c, const Vec3& p, Vec3* grad) {
+  const Vec3 ba = c.b - c.a;
+  const Real l = Length(ba);
+  const Vec3 pa = p - c.a;
+  // sphere, or one end sphere swallows the other
+  if (l <= std::fabs(c.ra - c.rb) || l < 1e-12) {
+    const bool use_a = c.ra >= c.rb || l < 1e-12;
+    const Vec3 q = use_a ? pa : p - c.b;
+    const Real r = use_a ? c.ra : c.rb;
+    const Real ql = Length(q);
+    if (grad) *grad = ql > 1e-15 ? q / ql : Vec3{0, 0, 1};
+    return ql - r;
+  }
+  // 2D frame: x along the axis, y radial (the round cone is the convex hull of two circles)
+  const Vec3 u = ba / l;
+  const Real x = Dot(pa, u);
+  Vec3 radial = pa - u * x;
+  Real y = Length(radial);
+  const Vec3 er = y > 1e-15 ? radial / y : AnyPerpendicular(u);
+  // outward normal of the tangent side line: n = (sin t, cos t), sin t = (ra - rb) / l
+  const Real st = (c.ra - c.rb) / l;
+  const Real ct = std::sqrt(std::max(0.0, 1 - st * st));
+  // side direction t = (ct, -st); tangent points are at parameter 0 (circle a) and l*ct (circle b)
+  const Real along = x * ct - y * st;
+  if (along < 0) {
+    const Real ql = std::sqrt(x * x + y * y);
+    if (grad) *grad = ql > 1e-15 ? (u * x + er * y) / ql : -u;
+    return ql - c.ra;
+  }
+  if (along > l * ct) {
+    const Real xb = x - l;
+    const Real ql = std::sqrt(xb * xb + y * y);
+    if (grad) *grad = ql > 1e-15 ? (u * xb + er * y) / ql : u;
+    return ql - c.rb;
+  }
+  if (grad) *grad = u * st + er * ct;
+  return x * st + y * ct - c.ra;
+}
+
+// Polynomial smooth minimum with gradient weight h (see top of file).
+static Real SmoothMin(Real a, Real b, Real k, Real* h_out) {
+  const Real h = std::clamp(0.5 + 0.5 * (b - a) / k, 0.0, 1.0);
+  *h_out = h;
+  return b + (a - b) * h - k * h * (1 - h);
+}
+
+// [SECTION] BVH --------------------------------------------------------------------------------
+
+static Aabb PrimitiveBox(const LumenPrimitive& c) {
+  Aabb b;
+  const Real r = std::max(c.ra, c.rb);
+  b.Add(Min(c.a, c.b) - Vec3{r, r, r});
+  b.Add(Max(c.a, c.b) + Vec3{r, r, r});
+  return b;
+}
+
+static Real BoxDistance(const Aabb& b, const Vec3& p) {
+  const Real dx = std::max({b.lo.x - p.x, 0.0, p.x - b.hi.x});
+  const Real dy = std::max({b.lo.y - p.y, 0.0, p.y - b.hi.y});
+  const Real dz = std::max({b.lo.z - p.z, 0.0, p.z - b.hi.z});
+  return std::sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+// distance from p to segment ab
+static Real SegmentDistance(const Vec3& a, const Vec3& b, const Vec3& p) {
+  const Vec3 ab = b - a;
+  const Real l2 = LengthSq(ab);
+  Real t = l2 > 0 ? Dot(p - a, ab) / l2 : 0;
+  t = std::clamp(t, 0.0, 1.0);
+  return Distance(p, a + ab * t);
+}
+
+TreeLumen::TreeLumen(std::vector<LumenPrimitive> prims) : prims_(std::move(prims)) {
+  const int n = static_cast<int>(prims_.size());
+  prim_box_.resize(n);
+  order_.resize(n);
+  for (int i = 0; i < n; ++i) {
+    prim_box_[i] = PrimitiveBox(prims_[i]);
+    bounds_.Add(prim_box_[i]);
+    order_[i] = i;
+  }
+  // slack per segment: the largest fillet that touches it (own or of a branch blending into it)
+  int nseg = 0;
+  for (const auto& c : prims_) nseg = std::max(nseg, c.segment + 1);
+  seg_slack_.assign(nseg, 0.0);
+  for (const auto& c : prims_) {
+    if (c.blend_with < 0) continue;
+    seg_slack_[c.segment] = std::max(seg_slack_[c.segment], 1.25 * c.blend);
+    if (c.blend_with < nseg) seg_slack_[c.blend_with] = std::max(seg_slack_[c.blend_with], 1.25 * c.blend);
+  }
+  nodes_.reserve(2 * n + 1);
+  if (n > 0) Build(0, n);
+}
+
+int TreeLumen::Build(int first, int count) {
+  Node node;
+  for (int i = first; i < first + count; ++i) {
+    node.box.Add(prim_box_[order_[i]]);
+    node.max_radius = std::max({node.max_radius, prims_[order_[i]].ra, prims_[order_[i]].rb});
+  }
+  const int index = static_cast<int>(nodes_.size());
+  nodes_.push_back(node);
+  if (count <= 4) {
+    nodes_[index].first = first;
+    nodes_[index].count = count;
+    return index;
+  }
+  // median split on the widest axis of the centres; ties broken by index (a total order, so the
+  // tree is the same with any standard library)
+  Aabb centres;
+  for (int i = first; i < first + count; ++i) {
+    const Aabb& b = prim_box_[order_[i]];
+    centres.Add((b.lo + b.hi) * 0.5);
+  }
+  const Vec3 ext = centres.hi - centres.lo;
+  const int axis = ext.x >= ext.y && ext.x >= ext.z ? 0 : (ext.y >= ext.z ? 1 : 2);
+  auto key = [&](int32_t i) { return prim_box_[i].lo[axis] + prim_box_[i].hi[axis]; };
+  std::sort(order_.begin() + first, order_.begin() + first + count,
+            [&](int32_t a, int32_t b) { return key(a) < key(b) || (key(a) == key(b) && a < b); });
+  const int half = count / 2;
+  const int left = Build(first, half);
+  const int right = Build(first + half, count - half);
+  nodes_[index].left = left;
+  nodes_[index].right = right;
+  return index;
+}
+
+Real TreeLumen::NodeBound(const Node& n, const Vec3& p) const {
+  const Real d = BoxDistance(n.box, p);
+  return d > 0 ? d : -n.max_radius;
+}
+
+// lower bound of a primitive's signed distance (the smooth union can lower it by blend/4)
+static Real PrimitiveBound(const LumenPrimitive& c, const Vec3& p) {
+  const Real lb = SegmentDistance(c.a, c.b, p) - std::max(c.ra, c.rb);
+  return c.blend_with >= 0 ? lb - 0.25 * c.blend : lb;
+}
+
+Real TreeLumen::Nearest(const Vec3& p) const {
+  // best plain distance (an upper bound of the lumen's distance), branch and bound
+  Real best = 1e300;
+  int stack[128];
+  int top = 0;
+  if (!nodes_.empty()) stack[top++] = 0;
+  while (top > 0) {
+    const Node& n = nodes_[stack[--top]];
+    if (NodeBound(n, p) >= best) continue;
+    if (n.left < 0) {
+      for (int i = n.first; i < n.first + n.count; ++i) {
+        const LumenPrimitive& c = prims_[order_[i]];
+        if (PrimitiveBound(c, p) >= best) continue;
+        best = std::min(best, RoundConeDistance(c, p, nullptr));
+      }
+      continue;
+    }
+    // nearer child last, so it is popped first
+    const Real dl = NodeBound(nodes_[n.left], p), dr = NodeBound(nodes_[n.right], p);
+    if (top + 2 > 128) continue;  // depth is log2(n) ~ 12: never reached
+    if (dl < dr) {
+      stack[top++] = n.right;
+      stack[top++] = n.left;
+    } else {
+      stack[top++] = n.left;
+      stack[top++] = n.right;
+    }
+  }
+  return best;
+}
+
+int TreeLumen::Collect(const Vec3& p, Real threshold, int32_t* ids, int cap) const {
+  Real max_slack = 0;
+  for (Real s : seg_slack_) max_slack = std::max(max_slack, s);
+  int count = 0;
+  int stack[128];
+  int top = 0;
+  if (!nodes_.empty()) stack[top++] = 0;
+  while (top > 0) {
+    const Node& n = nodes_[stack[--top]];
+    if (NodeBound(n, p) > threshold + max_slack) continue;
+    if (n.left < 0) {
+      for (int i = n.first; i < n.first + n.count; ++i) {
+        const int32_t id = order_[i];
+        const LumenPrimitive& c = prims_[id];
+        if (PrimitiveBound(c, p) > threshold + seg_slack_[c.segment]) continue;
+        if (count < cap) ids[count] = id;
+        ++count;
+      }
+      continue;
+    }
+    if (top + 2 > 128) continue;
+    stack[top++] = n.left;
+    stack[top++] = n.right;
+  }
+  // a fixed order for the same set, whatever the traversal
+  std::sort(ids, ids + std::min(count, cap));
+  return count;
+}
+
+LumenSample TreeLumen::Evaluate(const Vec3& p, const int32_t* ids, int count) const {
+  constexpr int kMax = 256;
+  Real d[kMax];
+  Vec3 g[kMax];
+  count = std::min(count, kMax);
+  LumenSample out;
+  out.distance = 1e300;
+  for (int i = 0; i < count; ++i) {
+    d[i] = RoundConeDistance(prims_[ids[i]], p, &g[i]);
+    if (d[i] < out.distance) {
+      out.distance = d[i];
+      out.normal = g[i];
+      out.segment = prims_[ids[i]].segment;
+    }
+  }
+  // fillets: each blended primitive against the nearest candidate of its partner segment
+  for (int i = 0; i < count; ++i) {
+    const LumenPrimitive& c = prims_[ids[i]];
+    if (c.blend_with < 0) continue;
+    int best = -1;
+    for (int j = 0; j < count; ++j) {
+      const LumenPrimitive& o = prims_[ids[j]];
+      // the partner's own vessel, not another dome on it
+      if (j == i || o.segment != c.blend_with || o.blend_with == o.segment) continue;
+      if (best < 0 || d[j] < d[best]) best = j;
+    }
+    if (best < 0) continue;
+    Real h;
+    const Real f = SmoothMin(d[i], d[best], c.blend, &h);
+    if (f < out.distance) {
+      out.distance = f;
+      out.normal = Normalized(g[i] * h + g[best] * (1 - h));
+      out.segment = d[i] <= d[best] ? c.segment : c.blend_with;
+    }
+  }
+  if (count == 0) {  // far from everything (outside the body's box): distance to the bounds
+    out.distance = 1e3;
+    out.normal = Vec3{0, 0, 1};
+  }
+  return out;
+}
+
+LumenSample TreeLumen::Query(const Vec3& p, LumenCache* cache) const {
+  if (cache && cache->reach >= 0 && LengthSq(p - cache->anchor) <= cache->reach * cache->reach)
+    return Evaluate(p, cache->ids, cache->count);
+  const Real best = Nearest(p);
+  if (cache) {
+    // the set stays exact while the point moves at most `reach`: every primitive that can be
+    // within the slack of the nearest at p was within slack + 2 reach at the anchor (1-Lipschitz)
+    const Real reach = std::clamp(0.25 * std::fabs(best), 0.15e-3, 1.0e-3);
+    const int n = Collect(p, best + 2 * reach, cache->ids, LumenCache::kMaxIds);
+    if (n <= LumenCache::kMaxIds) {
+      cache->anchor = p;
+      cache->reach = reach;
+      cache->count = n;
+      return Evaluate(p, cache->ids, n);
+    }
+    cache->Reset();
+  }
+  int32_t local[256];
+  const int n = Collect(p, best, local, 256);
+  return Evaluate(p, local, std::min(n, 256));
+}
+
+// [SECTION] lumen of the tree, with lesions ---------------------------------------------------
+
+namespace {
+
+struct Frame {
+  Vec3 t, n, b;
+};
+
+// parallel-transported frames along a polyline (projection form of the double reflection)
+std::vector<Frame> TransportFrames(const std::vector<Vec3>& c) {
+  std::vector<Frame> f(c.size());
+  for (size_t i = 0; i < c.size(); ++i) {
+    const Vec3 t = i + 1 < c.size() ? Normalized(c[i + 1] - c[i]) : Normalized(c[i] - c[i - 1]);
+    Vec3 n = i == 0 ? AnyPerpendicular(t) : f[i - 1].n;
+    n = Normalized(n - t * Dot(n, t));
+    if (LengthSq(n) < 0.5) n = AnyPerpendicular(t);
+    f[i] = {t, n, Cross(t, n)};
+  }
+  return f;
+}
+
+// index i with s[i] <= x < s[i + 1] (clamped) and the fraction between them
+void Locate(const std::vector<Real>& s, Real x, size_t& i, Real& w) {
+  if (x <= s.front()) { i = 0; w = 0; return; }
+  if (x >= s.back()) { i = s.size() - 2; w = 1; return; }
+  i = static_cast<size_t>(std::upper_bound(s.begin(), s.end(), x) - s.begin()) - 1;
+  i = std::min(i, s.size() - 2);
+  w = (x - s[i]) / (s[i + 1] - s[i]);
+}
+
+// severity in [0, 1] of a stenosis/occlusion at arc length s
+Real Severity(const LesionDesc& l, Real s, Real centre) {
+  const Real half = 0.5 * l.length_mm * kMm;
+  const Real u = std::fabs(s - centre) / half;
+  if (u >= 1) return 0;
+  if (l.kind == LesionKind::Occlusion) {
+    // flat closed core over the middle 60 %, cosine shoulders
+    if (u <= 0.6) return 1;
+    return 0.5 * (1 + std::cos(kPi * (u - 0.6) / 0.4));
+  }
+  // smooth cosine narrowing, deepest at the centre
+  return 0.5 * (1 + std::cos(kPi * u)) * l.percent_diameter / 100.0;
+}
+
+}  // namespace
+
+std::vector<LumenPrimitive> BuildLumenPrimitives(const VesselTreeDesc& tree, std::vector<SegmentGeometry>& segs) {
+  std::vector<LumenPrimitive> prims;
+  const int nseg = static_cast<int>(tree.segments.size());
+  for (int si = 0; si < nseg; ++si) {
+    SegmentGeometry& g = segs[si];
+    const SegmentDesc& sd = tree.segments[si];
+    // arc length of the centreline points
+    std::vector<Real> s(g.centerline.size(), 0.0);
+    for (size_t i = 1; i < s.size(); ++i) s[i] = s[i - 1] + Distance(g.centerline[i], g.centerline[i - 1]);
+    const std::vector<Frame> frames = TransportFrames(g.centerline);
+    // lumen samples: the centreline points, refined across each stenosis or occlusion
+    std::vector<Real> ls = s;
+    for (const LesionDesc& l : tree.lesions) {
+      if (l.segment != sd.name || l.kind == LesionKind::Aneurysm) continue;
+      const Real c = l.position * g.length, half = 0.5 * l.length_mm * kMm;
+      const Real step = std::min(0.25e-3, half / 12);
+      for (Real x = std::max(0.0, c - half); x <= std::min(g.length, c + half) + 1e-12; x += step) ls.push_back(x);
+    }
+    std::sort(ls.begin(), ls.end());
+    ls.erase(std::unique(ls.begin(), ls.end(), [](Real a, Real b) { return std::fabs(a - b) < 1e-7; }), ls.end());
+    g.lumen_s = ls;
+    g.lumen_center.resize(ls.size());
+    g.lumen_radius.resize(ls.size());
+    for (size_t k = 0; k < ls.size(); ++k) {
+      size_t i;
+      Real w;
+      Locate(s, ls[k], i, w);
+      Vec3 c = g.centerline[i] * (1 - w) + g.centerline[i + 1] * w;
+      const Real ref = g.radius[i] * (1 - w) + g.radius[i + 1] * w;
+      const Frame& f = frames[w < 0.5 ? i : i + 1];
+      Real r = ref;
+      for (const LesionDesc& l : tree.lesions) {
+        if (l.segment != sd.name || l.kind == LesionKind::Aneurysm) continue;
+        const Real sev = Severity(l, ls[k], l.position * g.length);
+        if (sev <= 0) continue;
+        const Real rl = ref * (1 - sev);
+        // eccentric plaque sits on the side `angle`; the lumen is pushed to the other side
+        const Real a = l.angle_deg * kDeg;
+        const Vec3 side = f.n * std::cos(a) + f.b * std::sin(a);
+        c -= side * (l.eccentricity * (r - rl));
+        r = std::min(r, rl);
+      }
+      g.lumen_center[k] = c;
+      g.lumen_radius[k] = r;
+    }
+    // round cones between open lumen samples; an occluded stretch leaves a sealed stump
+    const Real closed = 0.05 * g.radius.front();
+    const Real r0 = g.radius.front();
+    const Real parent_r = g.parent >= 0 ? segs[g.parent].radius.front() : 0;
+    for (size_t k = 0; k + 1 < ls.size(); ++k) {
+      if (g.lumen_radius[k] <= closed || g.lumen_radius[k + 1] <= closed) continue;
+      LumenPrimitive c{g.lumen_center[k], g.lumen_center[k + 1], g.lumen_radius[k], g.lumen_radius[k + 1], si, -1, 0};
+      // fillet where the branch leaves its parent, and where a loop vessel merges into another
+      if (g.parent >= 0 && ls[k] < 2.5 * parent_r + 3 * r0) {
+        c.blend_with = g.parent;
+        c.blend = 0.6 * r0;
+      } else if (g.joins >= 0 && ls[k + 1] > g.length - (2.5 * segs[g.joins].radius.front() + 3 * r0)) {
+        c.blend_with = g.joins;
+        c.blend = 0.6 * g.radius.back();
+      }
+      prims.push_back(c);
+    }
+    // saccular aneurysms: a dome sphere whose intersection with the wall is the neck
+    for (const LesionDesc& l : tree.lesions) {
+      if (l.segment != sd.name || l.kind != LesionKind::Aneurysm) continue;
+      const Real sc = l.position * g.length;
+      size_t i;
+      Real w;
+      Locate(s, sc, i, w);
+      const Vec3 c = g.centerline[i] * (1 - w) + g.centerline[i + 1] * w;
+      const Real ref = g.radius[i] * (1 - w) + g.radius[i + 1] * w;
+      const Frame& f = frames[w < 0.5 ? i : i + 1];
+      const Real a = l.angle_deg * kDeg;
+      const Vec3 dir = f.n * std::cos(a) + f.b * std::sin(a);
+      const Real rho = 0.5 * l.dome_mm * kMm, half_neck = 0.5 * l.neck_mm * kMm;
+      const Real offset = ref + std::sqrt(std::max(0.0, rho * rho - half_neck * half_neck));
+      const Vec3 centre = c + dir * offset;
+      prims.push_back({centre, centre, rho, rho, si, si, 0.3 * half_neck});
+    }
+  }
+  return prims;
+}
+
+}  // namespace sim

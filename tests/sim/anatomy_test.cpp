@@ -1,0 +1,295 @@
+// Anatomy files, validation, the analytic lumen, lesions and the wall mesh, on small trees.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "scenarios.h"
+#include "sim/anatomy.h"
+#include "tree_lumen.h"
+
+using namespace sim;
+
+namespace {
+
+std::string ErrorOf(const std::string& text) {
+  auto r = ParseAnatomyJson(text, "bad.json");
+  return r ? std::string("(accepted)") : r.error().message;
+}
+
+// the explicit test tree as JSON, with one substitution applied to make it bad
+std::string TreeJsonWith(const std::string& from, const std::string& to) {
+  std::string s = AnatomyToJson(simtest::MakeTestTree());
+  const size_t at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) s.replace(at, from.size(), to);
+  return s;
+}
+
+}  // namespace
+
+TEST(AnatomyJson, RoundTripIsExact) {
+  VesselTreeDesc t = simtest::MakeTestTree();
+  t.segments[1].points[3].p_mm.x = 0.1 + 0.2;  // a value with no short decimal form
+  t.lesions.push_back({"s1", LesionKind::Stenosis, "trunk", 0.3, 8, 70, 0.5, 30, 0, 0});
+  t.presets.push_back({"an", "aneurysm", {{"a1", LesionKind::Aneurysm, "branch", 0.5, 0, 0, 0, 90, 3, 5}}});
+  const std::string text = AnatomyToJson(t);
+  auto back = ParseAnatomyJson(text, "rt.json");
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_TRUE(back.value() == t);
+  EXPECT_EQ(AnatomyToJson(back.value()), text);
+}
+
+TEST(AnatomyJson, RefusesMissingField) {
+  const std::string e = ErrorOf(TreeJsonWith("\"parent\": \"trunk\"", "\"parnt\": \"trunk\""));
+  EXPECT_NE(e.find("bad.json"), std::string::npos) << e;
+  EXPECT_NE(e.find("segments[1].parent"), std::string::npos) << e;
+  EXPECT_NE(e.find("missing field"), std::string::npos) << e;
+}
+
+TEST(AnatomyJson, RefusesNegativeRadius) {
+  const std::string e = ErrorOf(TreeJsonWith("1.5]", "-1.5]"));
+  EXPECT_NE(e.find("segments[0] ('trunk').points_mm[0][3]"), std::string::npos) << e;
+  EXPECT_NE(e.find("radius must be positive"), std::string::npos) << e;
+}
+
+TEST(AnatomyJson, RefusesUnknownParent) {
+  const std::string e = ErrorOf(TreeJsonWith("\"parent\": \"trunk\"", "\"parent\": \"trunc\""));
+  EXPECT_NE(e.find("segments[1] ('branch').parent"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown parent 'trunc'"), std::string::npos) << e;
+}
+
+TEST(AnatomyJson, RefusesCycle) {
+  VesselTreeDesc t = simtest::MakeTestTree();
+  SegmentDesc a = t.segments[1], b = t.segments[1];
+  a.name = "a";
+  a.parent = "b";
+  b.name = "b";
+  b.parent = "a";
+  t.segments.push_back(a);
+  t.segments.push_back(b);
+  const std::string e = ErrorOf(AnatomyToJson(t));
+  EXPECT_NE(e.find("segments[2] ('a').parent"), std::string::npos) << e;
+  EXPECT_NE(e.find("cycle"), std::string::npos) << e;
+}
+
+TEST(AnatomyJson, RefusesBadJsonWithPosition) {
+  const std::string e = ErrorOf("{\"name\": \"x\",\n \"segments\": [}");
+  EXPECT_NE(e.find("bad.json: not valid JSON"), std::string::npos) << e;
+  EXPECT_NE(e.find("line 2"), std::string::npos) << e;
+}
+
+TEST(AnatomyJson, RefusesBadLesions) {
+  EXPECT_NE(ErrorOf(TreeJsonWith("\"lesions\": []",
+                                 "\"lesions\": [{\"id\": \"x\", \"kind\": \"stenosis\", \"segment\": \"nope\", "
+                                 "\"position\": 0.5, \"length_mm\": 5, \"percent_diameter\": 70}]"))
+                .find("lesions[0].segment: unknown segment 'nope'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(TreeJsonWith("\"lesions\": []",
+                                 "\"lesions\": [{\"id\": \"x\", \"kind\": \"stenosis\", \"segment\": \"trunk\", "
+                                 "\"position\": 0.5, \"length_mm\": 5, \"percent_diameter\": 120}]"))
+                .find("lesions[0].percent_diameter"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(TreeJsonWith("\"lesions\": []",
+                                 "\"lesions\": [{\"id\": \"x\", \"kind\": \"bump\", \"segment\": \"trunk\", "
+                                 "\"position\": 0.5}]"))
+                .find("unknown lesion kind 'bump'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(TreeJsonWith("\"lesions\": []",
+                                 "\"lesions\": [{\"id\": \"x\", \"kind\": \"occlusion\", \"segment\": \"branch\", "
+                                 "\"position\": 0.5, \"length_mm\": 90}]"))
+                .find("longer than its segment"),
+            std::string::npos);
+}
+
+TEST(AnatomyJson, LoadFileNamesMissingFile) {
+  auto r = LoadAnatomyFile("/nonexistent/x.json");
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("/nonexistent/x.json"), std::string::npos);
+}
+
+TEST(AnatomyJson, UnknownPresetListsKnownOnes) {
+  VesselTreeDesc t = simtest::MakeTestTree();
+  t.presets.push_back({"p1", "", {}});
+  auto r = ApplyPreset(t, "p2");
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("p1"), std::string::npos) << r.error().message;
+}
+
+TEST(TreeLumen, RoundConeMatchesCylinderAndCaps) {
+  LumenPrimitive c{{0, 0, 0}, {0, 0, 0.01}, 0.0015, 0.0015, 0, -1, 0};
+  Vec3 g;
+  EXPECT_NEAR(RoundConeDistance(c, {0.001, 0, 0.005}, &g), -0.0005, 1e-15);
+  EXPECT_NEAR(g.x, 1, 1e-12);
+  EXPECT_NEAR(RoundConeDistance(c, {0, 0, 0.012}, &g), 0.0005, 1e-15);
+  EXPECT_NEAR(g.z, 1, 1e-12);
+  // tapered: the side is the tangent line of the two circles
+  LumenPrimitive t{{0, 0, 0}, {0, 0, 0.01}, 0.002, 0.001, 0, -1, 0};
+  const Real st = 0.001 / 0.01, ct = std::sqrt(1 - st * st);
+  EXPECT_NEAR(RoundConeDistance(t, {0.003, 0, 0.005}, &g), 0.005 * st + 0.003 * ct - 0.002, 1e-15);
+}
+
+TEST(TreeLumen, InsideOutsideNearCoronaryWall) {
+  auto a = Anatomy::Build(simtest::MakeTestTree());
+  ASSERT_TRUE(a) << a.error().message;
+  const LumenQuery& q = a.value()->lumen();
+  LumenCache cache;
+  // 0.05 mm inside a 1.5 mm wall reads inside, 0.05 mm outside reads outside, all around
+  for (int k = 0; k < 36; ++k) {
+    const Real ang = k * 10 * kDeg;
+    const Vec3 dir{std::cos(ang), std::sin(ang), 0};
+    const LumenSample in = q.Query(Vec3{0, 0, 0.010} + dir * 1.45e-3, &cache);
+    EXPECT_LT(in.distance, 0);
+    EXPECT_NEAR(in.distance, -0.05e-3, 1e-9);
+    EXPECT_NEAR(Dot(in.normal, dir), 1, 1e-9);
+    EXPECT_EQ(in.segment, 0);
+    EXPECT_GT(q.Query(Vec3{0, 0, 0.010} + dir * 1.55e-3, nullptr).distance, 0);
+  }
+  // in the branch
+  const Real c = std::sqrt(0.5);
+  const LumenSample b = q.Query({c * 0.02, 0, 0.03 + c * 0.02}, nullptr);
+  EXPECT_NEAR(b.distance, -1.0e-3, 1e-9);
+  EXPECT_EQ(b.segment, 1);
+}
+
+TEST(TreeLumen, CachedQueryEqualsUncached) {
+  auto a = Anatomy::Build(simtest::MakeTestTree());
+  ASSERT_TRUE(a);
+  const LumenQuery& q = a.value()->lumen();
+  LumenCache cache;
+  // a point sweeping along the wall and across the junction, 0.05 mm per query
+  for (int i = 0; i < 1200; ++i) {
+    const Real s = i * 0.05e-3;
+    const Vec3 p{1.2e-3 * std::cos(s * 300), 1.2e-3 * std::sin(s * 300), s};
+    const LumenSample a1 = q.Query(p, &cache), a2 = q.Query(p, nullptr);
+    ASSERT_EQ(a1.distance, a2.distance) << i;
+    ASSERT_EQ(a1.segment, a2.segment) << i;
+  }
+}
+
+TEST(TreeLumen, JunctionIsOpenAndSmooth) {
+  auto a = Anatomy::Build(simtest::MakeTestTree());
+  ASSERT_TRUE(a);
+  const LumenQuery& q = a.value()->lumen();
+  // walking from the trunk's axis into the branch's axis never leaves the lumen (no internal wall)
+  const Real c = std::sqrt(0.5);
+  for (int i = 0; i <= 100; ++i) {
+    const Real s = i * 0.1e-3;
+    EXPECT_LT(q.Query({c * s, 0, 0.03 + c * s}, nullptr).distance, -0.5e-3) << i;
+  }
+  // the normal varies smoothly around the crotch
+  Vec3 prev = q.Query({1.6e-3, 0, 0.030}, nullptr).normal;
+  for (int i = 1; i <= 40; ++i) {
+    const Vec3 p{1.6e-3 * std::cos(i * 0.05), 0, 0.030 + 1.6e-3 * std::sin(i * 0.05)};
+    const Vec3 n = q.Query(p, nullptr).normal;
+    EXPECT_GT(Dot(n, prev), std::cos(20 * kDeg)) << i;
+    prev = n;
+  }
+}
+
+TEST(Lesions, StenosisMinimalLumenDiameter) {
+  VesselTreeDesc t = simtest::MakeTestTree();
+  t.lesions.push_back({"s70", LesionKind::Stenosis, "trunk", 0.25, 10, 70, 0, 0, 0, 0});
+  auto a = Anatomy::Build(t);
+  ASSERT_TRUE(a);
+  const LumenQuery& q = a.value()->lumen();
+  // measure the lumen diameter across the lesion by bisection of the wall along +x and -x
+  Real mld = 1e9;
+  for (int i = 0; i <= 100; ++i) {
+    const Real z = 0.010 + (i - 50) * 0.1e-3;
+    auto wall = [&](Real sign) {
+      Real lo = 0, hi = 3e-3;
+      for (int k = 0; k < 60; ++k) {
+        const Real mid = 0.5 * (lo + hi);
+        (q.Query({sign * mid, 0, z}, nullptr).distance < 0 ? lo : hi) = mid;
+      }
+      return lo;
+    };
+    mld = std::min(mld, wall(1) + wall(-1));
+  }
+  EXPECT_NEAR(mld / 3.0e-3, 0.30, 0.30 * 0.05);
+}
+
+TEST(Lesions, EccentricStenosisKeepsArea) {
+  VesselTreeDesc t = simtest::MakeTestTree();
+  t.lesions.push_back({"e", LesionKind::Stenosis, "trunk", 0.25, 10, 50, 1.0, 0, 0, 0});
+  auto a = Anatomy::Build(t);
+  ASSERT_TRUE(a);
+  const SegmentGeometry& g = a.value()->segments()[0];
+  // at the throat the lumen radius is halved and touches the wall on the side opposite the plaque
+  size_t k = 0;
+  for (size_t i = 0; i < g.lumen_s.size(); ++i)
+    if (std::fabs(g.lumen_s[i] - 0.015) < std::fabs(g.lumen_s[k] - 0.015)) k = i;
+  EXPECT_NEAR(g.lumen_radius[k], 0.75e-3, 1e-6);
+  EXPECT_NEAR(Length(g.lumen_center[k] - Vec3{0, 0, g.lumen_s[k]}), 0.75e-3, 1e-6);
+}
+
+TEST(Lesions, OcclusionSealsTheLumen) {
+  VesselTreeDesc t = simtest::MakeTestTree();
+  t.lesions.push_back({"cto", LesionKind::Occlusion, "branch", 0.5, 8, 100, 0, 0, 0, 0});
+  auto a = Anatomy::Build(t);
+  ASSERT_TRUE(a);
+  const Real c = std::sqrt(0.5);
+  EXPECT_GT(a.value()->lumen().Query({c * 0.015, 0, 0.03 + c * 0.015}, nullptr).distance, 0);
+  EXPECT_LT(a.value()->lumen().Query({c * 0.026, 0, 0.03 + c * 0.026}, nullptr).distance, 0);
+}
+
+TEST(Lesions, AneurysmDomeAndNeck) {
+  VesselTreeDesc t = simtest::MakeTestTree();
+  t.lesions.push_back({"an", LesionKind::Aneurysm, "trunk", 0.75, 0, 0, 0, 0, 3, 6});
+  auto a = Anatomy::Build(t);
+  ASSERT_TRUE(a);
+  const LumenQuery& q = a.value()->lumen();
+  // the dome's centre lies outside the vessel wall, inside the lumen; the dome is 6 mm wide
+  const SegmentGeometry& g = a.value()->segments()[0];
+  (void)g;
+  Real far = 0;
+  for (int k = 0; k < 36; ++k) {
+    const Real ang = k * 10 * kDeg;
+    const Vec3 dir{std::cos(ang), std::sin(ang), 0};
+    Real lo = 0, hi = 0.02;
+    for (int it = 0; it < 60; ++it) {
+      const Real mid = 0.5 * (lo + hi);
+      (q.Query(Vec3{0, 0, 0.045} + dir * mid, nullptr).distance < 0 ? lo : hi) = mid;
+    }
+    far = std::max(far, lo);
+  }
+  // farthest wall point from the axis: radius + chord height + dome diameter ~ 1.5 + 6 - sag
+  EXPECT_GT(far, 1.5e-3 + 5.0e-3);
+  EXPECT_LT(far, 1.5e-3 + 6.2e-3 + 2.7e-3);
+}
+
+TEST(WallMesh, TestTreeIsClosedOrientedGenusZero) {
+  auto a = Anatomy::Build(simtest::MakeTestTree());
+  ASSERT_TRUE(a);
+  const TriMesh m = a.value()->WallMesh(0.25e-3);
+  const MeshReport r = InspectMesh(m);
+  EXPECT_GT(r.triangles, 1000);
+  EXPECT_EQ(r.boundary_edges, 0);
+  EXPECT_EQ(r.nonmanifold_edges, 0);
+  EXPECT_EQ(r.misoriented_edges, 0);
+  EXPECT_EQ(r.components, 1);
+  EXPECT_EQ(r.euler, 2);
+  EXPECT_GT(r.volume, 0);
+  // volume close to the two tubes' (trunk + the part of the branch outside it)
+  const Real expect = kPi * 1.5e-3 * 1.5e-3 * 0.060 + kPi * 1e-3 * 1e-3 * (0.030 - 1.5e-3 * std::sqrt(2.0));
+  EXPECT_NEAR(r.volume / expect, 1.0, 0.05);
+  // every vertex is on the analytic wall
+  for (size_t i = 0; i < m.vertices.size(); i += 7)
+    ASSERT_LT(std::fabs(a.value()->lumen().Query(m.vertices[i], nullptr).distance), 1e-6) << i;
+}
+
+TEST(WallMesh, LesionsKeepTheMeshClosed) {
+  VesselTreeDesc t = simtest::MakeTestTree();
+  t.lesions.push_back({"s", LesionKind::Stenosis, "trunk", 0.2, 8, 70, 0.6, 45, 0, 0});
+  t.lesions.push_back({"an", LesionKind::Aneurysm, "trunk", 0.8, 0, 0, 0, 180, 3, 5});
+  t.lesions.push_back({"cto", LesionKind::Occlusion, "branch", 0.6, 6, 100, 0, 0, 0, 0});
+  auto a = Anatomy::Build(t);
+  ASSERT_TRUE(a);
+  const MeshReport r = InspectMesh(a.value()->WallMesh(0.25e-3));
+  EXPECT_TRUE(r.closed());
+  EXPECT_TRUE(r.oriented());
+  // the occlusion cuts the branch's tip off: two closed pieces, each a sphere topologically
+  EXPECT_EQ(r.components, 2);
+  EXPECT_EQ(r.euler, 4);
+}
