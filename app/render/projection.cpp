@@ -1,0 +1,69 @@
+#include "render/projection.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <stb_image_write.h>
+
+namespace app {
+
+using sim::Vec3;
+
+Projection ProjectThickness(const sim::TriMesh& mesh, View view, const Vec3& lo, const Vec3& hi, double pixel) {
+  // image axes: AP: u = x (patient left on the image right, as radiographs are read), v = -z,
+  // depth = y; lateral: u = -y (anterior on the left), v = -z, depth = x
+  auto uvd = [&](const Vec3& p, double& u, double& v, double& d) {
+    if (view == View::AP) {
+      u = (p.x - lo.x) / pixel;
+      d = p.y;
+    } else {
+      u = (hi.y - p.y) / pixel;
+      d = p.x;
+    }
+    v = (hi.z - p.z) / pixel;
+  };
+  Projection out;
+  out.width = static_cast<int>(std::ceil(((view == View::AP) ? hi.x - lo.x : hi.y - lo.y) / pixel));
+  out.height = static_cast<int>(std::ceil((hi.z - lo.z) / pixel));
+  out.thickness.assign(static_cast<size_t>(out.width) * out.height, 0.0f);
+  std::vector<double> acc(out.thickness.size(), 0.0);
+  for (const auto& t : mesh.triangles) {
+    double u[3], v[3], d[3];
+    for (int k = 0; k < 3; ++k) uvd(mesh.vertices[t[k]], u[k], v[k], d[k]);
+    const double area = (u[1] - u[0]) * (v[2] - v[0]) - (u[2] - u[0]) * (v[1] - v[0]);
+    if (std::fabs(area) < 1e-12) continue;
+    // the sign of the projected area tells front from back
+    const double sign = area > 0 ? 1.0 : -1.0;
+    const int x0 = std::max(0, static_cast<int>(std::floor(std::min({u[0], u[1], u[2]}))));
+    const int x1 = std::min(out.width - 1, static_cast<int>(std::ceil(std::max({u[0], u[1], u[2]}))));
+    const int y0 = std::max(0, static_cast<int>(std::floor(std::min({v[0], v[1], v[2]}))));
+    const int y1 = std::min(out.height - 1, static_cast<int>(std::ceil(std::max({v[0], v[1], v[2]}))));
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const double px = x + 0.5, py = y + 0.5;
+        // barycentric weights; top-left style half-open test so shared edges count once
+        const double w0 = ((u[1] - px) * (v[2] - py) - (u[2] - px) * (v[1] - py)) / area;
+        const double w1 = ((u[2] - px) * (v[0] - py) - (u[0] - px) * (v[2] - py)) / area;
+        const double w2 = 1 - w0 - w1;
+        if (w0 < 0 || w1 < 0 || w2 < 0 || (w0 == 0 && w1 == 0)) continue;
+        acc[static_cast<size_t>(y) * out.width + x] += sign * (w0 * d[0] + w1 * d[1] + w2 * d[2]);
+      }
+  }
+  for (size_t i = 0; i < acc.size(); ++i) out.thickness[i] = static_cast<float>(std::fabs(acc[i]));
+  return out;
+}
+
+std::vector<uint8_t> Angiogram(const Projection& p, double mu) {
+  std::vector<uint8_t> img(p.thickness.size());
+  for (size_t i = 0; i < img.size(); ++i) {
+    const double t = std::min<double>(p.thickness[i], 0.05);
+    img[i] = static_cast<uint8_t>(std::lround(15 + 205 * std::exp(-mu * t)));
+  }
+  return img;
+}
+
+bool WritePngGrey(const std::string& path, int width, int height, const std::vector<uint8_t>& pixels) {
+  return stbi_write_png(path.c_str(), width, height, 1, pixels.data(), width) != 0;
+}
+
+}  // namespace app

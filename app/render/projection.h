@@ -1,0 +1,34 @@
+// Projection radiograph of a closed lumen mesh on the CPU: the path length through the lumen
+// along each pixel's ray, turned into an angiogram-like image by Beer-Lambert attenuation of
+// iodinated contrast. Used by the headless run before the GL fluoroscopy renderer exists and as
+// its reference.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sim/mesh.h"
+
+namespace app {
+
+enum class View { AP, Lateral };  ///< AP: beam posterior->anterior seen from the front; lateral: from the left
+
+struct Projection {
+  int width = 0, height = 0;
+  std::vector<float> thickness;  ///< path length through the lumen per pixel (unit: m)
+};
+
+/// Projects the mesh orthographically over the box [lo, hi] (patient coordinates, m) with square
+/// pixels of `pixel` m. For a closed mesh the sum of signed depths of the crossings is the
+/// thickness (front faces count negative, back faces positive).
+Projection ProjectThickness(const sim::TriMesh& mesh, View view, const sim::Vec3& lo, const sim::Vec3& hi, double pixel);
+
+/// Grey image: background 220, vessels darken as exp(-mu * thickness) (mu in 1/m; iodine 350
+/// mgI/mL at about 60 keV is 270 1/m, DOMAIN.md §5).
+std::vector<uint8_t> Angiogram(const Projection& p, double mu = 270.0);
+
+/// Writes an 8-bit grey PNG. Returns false with errno set on failure.
+bool WritePngGrey(const std::string& path, int width, int height, const std::vector<uint8_t>& pixels);
+
+}  // namespace app
