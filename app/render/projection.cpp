@@ -66,4 +66,8 @@ bool WritePngGrey(const std::string& path, int width, int height, const std::vec
   return stbi_write_png(path.c_str(), width, height, 1, pixels.data(), width) != 0;
 }
 
+bool WritePngRgba(const std::string& path, int width, int height, const std::vector<uint8_t>& rgba) {
+  return stbi_write_png(path.c_str(), width, height, 4, rgba.data(), width * 4) != 0;
+}
+
 }  // namespace app

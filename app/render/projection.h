@@ -30,5 +30,7 @@ std::vector<uint8_t> Angiogram(const Projection& p, double mu = 270.0);
 
 /// Writes an 8-bit grey PNG. Returns false with errno set on failure.
 bool WritePngGrey(const std::string& path, int width, int height, const std::vector<uint8_t>& pixels);
+/// Writes an 8-bit RGBA PNG (rows top first).
+bool WritePngRgba(const std::string& path, int width, int height, const std::vector<uint8_t>& rgba);
 
 }  // namespace app

@@ -1,0 +1,130 @@
+#include "ui/atlas_screen.h"
+
+#include <imgui.h>
+
+#include <cstdio>
+
+#include "cli/content.h"
+#include "platform/backend.h"
+#include "render/projection.h"
+
+namespace app {
+
+AtlasScreen::AtlasScreen() : names_(AnatomyNames()) {}
+
+bool AtlasScreen::Select(const std::string& name) {
+  auto tree = LoadAnatomyByName(name);
+  if (!tree) {
+    status_ = tree.error().message;
+    return false;
+  }
+  auto anatomy = sim::Anatomy::Build(tree.value());
+  if (!anatomy) {
+    status_ = anatomy.error().message;
+    return false;
+  }
+  const size_t colon = name.rfind(':');
+  selected_ = name.substr(0, colon);
+  preset_ = colon == std::string::npos ? "" : name.substr(colon + 1);
+  tree_ = tree.value();
+  anatomy_ = anatomy.value();
+  mesh_ = anatomy_->WallMesh(0.5e-3);
+  const sim::MeshReport r = sim::InspectMesh(mesh_);
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%s: %zu segments, %zu lesions; wall mesh %d triangles, %s, volume %.0f mL",
+                name.c_str(), tree_.segments.size(), tree_.lesions.size(), r.triangles,
+                r.closed() && r.oriented() ? "closed and oriented" : "NOT CLOSED", r.volume * 1e6);
+  status_ = buf;
+  RenderPicture();
+  return true;
+}
+
+void AtlasScreen::RenderPicture() {
+  if (!anatomy_) return;
+  sim::Aabb box = anatomy_->lumen().Bounds(), region;
+  for (const auto& s : tree_.segments)
+    if (s.region == "coronary" || s.region == "neuro")
+      for (const auto& c : s.points) region.Add(c.p_mm * sim::kMm);
+  const bool zoom = region_ && !region.Empty();
+  if (zoom) box = region;
+  const sim::Vec3 pad{3e-3, 3e-3, 3e-3};
+  const double extent = std::max(box.hi.z - box.lo.z, (lateral_ ? box.hi.y - box.lo.y : box.hi.x - box.lo.x));
+  const Projection p = ProjectThickness(mesh_, lateral_ ? View::Lateral : View::AP, box.lo - pad, box.hi + pad,
+                                        std::max(0.08e-3, extent / 900));
+  texture_ = UploadGreyTexture(Angiogram(p), p.width, p.height, texture_);
+  tex_w_ = p.width;
+  tex_h_ = p.height;
+}
+
+void AtlasScreen::Draw() {
+  const ImGuiViewport* vp = ImGui::GetMainViewport();
+  ImGui::SetNextWindowPos(vp->Pos);
+  ImGui::SetNextWindowSize(vp->Size);
+  ImGui::Begin("IR Trainer", nullptr,
+               ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoBringToFrontOnFocus);
+  ImGui::TextUnformatted("IR Trainer  |  Anatomy atlas");
+  ImGui::Separator();
+
+  // left: anatomies and presets
+  ImGui::BeginChild("list", ImVec2(250, -ImGui::GetFrameHeightWithSpacing()), true);
+  ImGui::TextDisabled("Anatomies");
+  for (const auto& n : names_)
+    if (ImGui::Selectable(n.c_str(), n == selected_)) Select(n);
+  if (!tree_.presets.empty()) {
+    ImGui::Separator();
+    ImGui::TextDisabled("Lesion presets");
+    if (ImGui::Selectable("(none)", preset_.empty())) Select(selected_);
+    for (const auto& p : tree_.presets) {
+      if (ImGui::Selectable(p.name.c_str(), p.name == preset_)) Select(selected_ + ":" + p.name);
+      if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", p.description.c_str());
+    }
+  }
+  ImGui::EndChild();
+  ImGui::SameLine();
+
+  // centre: the picture
+  ImGui::BeginChild("picture", ImVec2(ImGui::GetContentRegionAvail().x - 430, -ImGui::GetFrameHeightWithSpacing()), true);
+  bool changed = ImGui::Checkbox("Lateral", &lateral_);
+  ImGui::SameLine();
+  changed |= ImGui::Checkbox("Procedure region", &region_);
+  if (changed) RenderPicture();
+  if (texture_) {
+    const ImVec2 avail = ImGui::GetContentRegionAvail();
+    const float scale = std::min(avail.x / tex_w_, avail.y / tex_h_);
+    ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(texture_)), ImVec2(tex_w_ * scale, tex_h_ * scale));
+  } else {
+    ImGui::TextWrapped("Choose an anatomy on the left.");
+  }
+  ImGui::EndChild();
+  ImGui::SameLine();
+
+  // right: segments and lesions
+  ImGui::BeginChild("segments", ImVec2(0, -ImGui::GetFrameHeightWithSpacing()), true);
+  if (ImGui::BeginTable("seg", 3, ImGuiTableFlags_RowBg | ImGuiTableFlags_ScrollY | ImGuiTableFlags_BordersInnerV,
+                        ImVec2(0, ImGui::GetContentRegionAvail().y * 0.75f))) {
+    ImGui::TableSetupColumn("segment");
+    ImGui::TableSetupColumn("length mm", ImGuiTableColumnFlags_WidthFixed, 70);
+    ImGui::TableSetupColumn("radius mm", ImGuiTableColumnFlags_WidthFixed, 70);
+    ImGui::TableSetupScrollFreeze(0, 1);
+    ImGui::TableHeadersRow();
+    for (const auto& s : tree_.segments) {
+      ImGui::TableNextRow();
+      ImGui::TableNextColumn();
+      ImGui::TextUnformatted(s.name.c_str());
+      ImGui::TableNextColumn();
+      ImGui::Text("%.1f", sim::SegmentLengthMm(s));
+      ImGui::TableNextColumn();
+      ImGui::Text("%.2f", sim::SegmentMeanRadiusMm(s));
+    }
+    ImGui::EndTable();
+  }
+  ImGui::TextDisabled("Lesions");
+  for (const auto& l : tree_.lesions) ImGui::BulletText("%s on %s", l.id.c_str(), l.segment.c_str());
+  if (tree_.lesions.empty()) ImGui::TextUnformatted("none");
+  ImGui::EndChild();
+
+  ImGui::TextUnformatted(status_.c_str());
+  ImGui::End();
+}
+
+}  // namespace app
