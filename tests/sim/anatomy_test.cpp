@@ -177,14 +177,32 @@ TEST(TreeLumen, JunctionIsOpenAndSmooth) {
     const Real s = i * 0.1e-3;
     EXPECT_LT(q.Query({c * s, 0, 0.03 + c * s}, nullptr).distance, -0.5e-3) << i;
   }
-  // the normal varies smoothly around the crotch
-  Vec3 prev = q.Query({1.6e-3, 0, 0.030}, nullptr).normal;
-  for (int i = 1; i <= 40; ++i) {
-    const Vec3 p{1.6e-3 * std::cos(i * 0.05), 0, 0.030 + 1.6e-3 * std::sin(i * 0.05)};
-    const Vec3 n = q.Query(p, nullptr).normal;
-    EXPECT_GT(Dot(n, prev), std::cos(20 * kDeg)) << i;
+  // the wall normal turns smoothly over the carina (a crease would jump by ~135 degrees): walk the
+  // wall along rays from a point inside both vessels, sweeping from the trunk's axis to the branch's
+  const Vec3 c0{0.5e-3, 0, 30.5e-3};
+  Vec3 prev;
+  Real worst = 0;
+  for (int i = 0; i <= 90; ++i) {
+    const Real ang = i * 0.5 * kDeg;  // 0: up the trunk, 45: along the branch
+    const Vec3 dir{std::sin(ang), 0, std::cos(ang)};
+    // first wall crossing along the ray, then bisection
+    Real lo = 0, hi = 0;
+    for (Real t = 0.05e-3; t < 20e-3; t += 0.05e-3)
+      if (q.Query(c0 + dir * t, nullptr).distance > 0) {
+        lo = t - 0.05e-3;
+        hi = t;
+        break;
+      }
+    if (hi == 0) continue;  // the ray runs up the vessel
+    for (int k = 0; k < 50; ++k) {
+      const Real mid = 0.5 * (lo + hi);
+      (q.Query(c0 + dir * mid, nullptr).distance < 0 ? lo : hi) = mid;
+    }
+    const Vec3 n = q.Query(c0 + dir * lo, nullptr).normal;
+    if (LengthSq(prev) > 0) worst = std::max(worst, std::acos(std::clamp(Dot(n, prev), -1.0, 1.0)));
     prev = n;
   }
+  EXPECT_LT(worst, 30 * kDeg);
 }
 
 TEST(Lesions, StenosisMinimalLumenDiameter) {

@@ -37,7 +37,7 @@ struct SegmentDesc {
 
 enum class LesionKind { Stenosis, Occlusion, Aneurysm };
 
-/// A lesion on one segment. Angles are about the segment's centreline, measured from its
+/// A lesion on one segment. Fields a kind does not use are read as 0. Angles are about the segment's centreline, measured from its
 /// reference normal (the parallel-transported frame of SegmentFrame()).
 struct LesionDesc {
   std::string id;       ///< unique within the tree, e.g. "lad_prox_70"

@@ -70,6 +70,10 @@ const char* KindName(LesionKind k) {
 
 bool ReadLesion(Reader& r, const json& j, const std::string& path, LesionDesc& l) {
   if (!r.Object(j, path)) return false;
+  // fields a kind does not use are zero, so a lesion reads back equal to what was written
+  l = LesionDesc{};
+  l.length_mm = 0;
+  l.percent_diameter = 0;
   std::string kind;
   if (!r.String(j, "id", path, l.id, true) || !r.String(j, "kind", path, kind, true) ||
       !r.String(j, "segment", path, l.segment, true) || !r.Number(j, "position", path, l.position, true))

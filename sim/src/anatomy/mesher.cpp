@@ -83,9 +83,12 @@ TriMesh MeshLumen(const LumenQuery& lumen, Real h) {
     if (!inserted) return it->second;
     const Real t = fa / (fa - fb);
     Vec3 p = at(pa[0], pa[1], pa[2]) * (1 - t) + at(pb[0], pb[1], pb[2]) * t;
-    // one Newton step onto the exact surface (the step is at most about one cell)
+    // Newton steps onto the exact surface (each step is at most about one cell)
     LumenSample q = lumen.Query(p, &cache);
-    if (std::fabs(q.distance) < h) p -= q.normal * q.distance;
+    for (int it = 0; it < 3 && std::fabs(q.distance) > 1e-8 && std::fabs(q.distance) < h; ++it) {
+      p -= q.normal * q.distance;
+      q = lumen.Query(p, &cache);
+    }
     mesh.vertices.push_back(p);
     vertex_segment.push_back(q.segment);
     return it->second;
