@@ -1,6 +1,7 @@
 #include "scenarios.h"
 
 #include <cstdio>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 
@@ -53,5 +54,42 @@ sim::VesselTreeDesc MakeTestTree() {
   t.segments = {trunk, branch};
   return t;
 }
+
+}  // namespace simtest
+
+namespace simtest {
+
+WallPath::WallPath(const sim::Anatomy& anatomy, const std::vector<std::string>& chain, double wall_fraction)
+    : fraction_(wall_fraction) {
+  for (const auto& name : chain) {
+    const int seg = sim::FindSegment(anatomy.tree(), name);
+    if (seg < 0) {
+      s_.clear();
+      return;
+    }
+    const auto& g = anatomy.segments()[seg];
+    for (size_t i = 0; i < g.centerline.size(); ++i) {
+      if (!c_.empty() && sim::Distance(c_.back(), g.centerline[i]) < 1e-9) continue;
+      s_.push_back(c_.empty() ? 0 : s_.back() + sim::Distance(c_.back(), g.centerline[i]));
+      c_.push_back(g.centerline[i]);
+      r_.push_back(g.radius[i]);
+    }
+  }
+}
+
+sim::Vec3 WallPath::At(double s) const {
+  s = std::clamp(s, 0.0, length());
+  size_t i = std::upper_bound(s_.begin(), s_.end(), s) - s_.begin();
+  i = std::min(std::max<size_t>(i, 1), s_.size() - 1);
+  const double w = (s - s_[i - 1]) / (s_[i] - s_[i - 1]);
+  const sim::Vec3 c = c_[i - 1] * (1 - w) + c_[i] * w;
+  const double r = r_[i - 1] * (1 - w) + r_[i] * w;
+  const sim::Vec3 t = sim::Normalized(c_[i] - c_[i - 1]);
+  const sim::Vec3 n = sim::AnyPerpendicular(t), b = sim::Cross(t, n);
+  const double ang = s * 200.0;  // one turn around the axis every ~31 mm
+  return c + (n * std::cos(ang) + b * std::sin(ang)) * (fraction_ * r);
+}
+
+std::vector<std::string> LadChain() { return {"left main", "LAD proximal", "LAD mid", "LAD distal"}; }
 
 }  // namespace simtest

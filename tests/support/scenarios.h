@@ -2,6 +2,7 @@
 #pragma once
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "sim/anatomy.h"
 
@@ -16,4 +17,26 @@ namespace simtest {
 /// ("trunk"), and a 30 mm branch of radius 1.0 mm ("branch") leaving it at z = 30 mm at 45
 /// degrees toward +x. Points every 1 mm.
 sim::VesselTreeDesc MakeTestTree();
+}  // namespace simtest
+
+namespace simtest {
+/// A path through the tree: the centrelines of `chain` (segment names, each the child of the one
+/// before) joined end to end, offset toward the wall by `wall_fraction` of the local radius (the
+/// offset direction turns slowly around the axis so every side of the wall is visited).
+/// Returns positions (m) at arc length s along the path; s is clamped to the path.
+class WallPath {
+ public:
+  WallPath(const sim::Anatomy& anatomy, const std::vector<std::string>& chain, double wall_fraction);
+  sim::Vec3 At(double s) const;
+  double length() const { return s_.empty() ? 0 : s_.back(); }
+  bool ok() const { return !s_.empty(); }
+
+ private:
+  std::vector<sim::Vec3> c_;
+  std::vector<double> r_, s_;
+  double fraction_;
+};
+
+/// The wire path used by lumen benchmarks in pci_standard: left main -> LAD proximal/mid/distal.
+std::vector<std::string> LadChain();
 }  // namespace simtest
