@@ -1,0 +1,129 @@
+// Device catalog: immutable descriptions of guidewires, catheters, microcatheters and balloon /
+// stent delivery systems, as authored in content/devices/*.json (lengths in mm, stiffness in
+// N·mm², angles in degrees, all measured along the device FROM THE DISTAL TIP). The rod model
+// (rod.h) reads them through the SI evaluation functions at the bottom of this file.
+//
+// [SECTION] DeviceDesc   [SECTION] catalog loading   [SECTION] SI evaluation
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "sim/status.h"
+#include "sim/types.h"
+
+namespace sim {
+
+// [SECTION] DeviceDesc
+
+enum class DeviceKind { Guidewire, Catheter, GuideCatheter, Microcatheter, Balloon, StentDelivery };
+
+/// "guidewire", "catheter", "guide_catheter", "microcatheter", "balloon", "stent_delivery".
+const char* DeviceKindName(DeviceKind kind);
+
+/// One stiffness section [from_mm, to_mm] measured from the distal tip. EI varies smoothly from
+/// ei_from to ei_to (log-space smoothstep, so tapers join their neighbours with zero slope).
+struct StiffnessSection {
+  Real from_mm = 0;             ///< start, from the distal tip (unit: mm)
+  Real to_mm = 0;               ///< end, from the distal tip (unit: mm), > from_mm
+  Real ei_from_N_mm2 = 0;       ///< bending stiffness at from_mm (unit: N·mm²)
+  Real ei_to_N_mm2 = 0;         ///< bending stiffness at to_mm (unit: N·mm²)
+  Real e_gpa = 0;               ///< Young's modulus when authored as E + diameters, else 0 (unit: GPa)
+  Real core_from_mm = 0;        ///< core diameter at from_mm when authored as E + core (unit: mm), else 0
+  Real core_to_mm = 0;          ///< core diameter at to_mm (unit: mm)
+  bool operator==(const StiffnessSection&) const = default;
+};
+
+/// A circular arc of the rest shape: the device turns by angle_deg between from_mm and to_mm
+/// (from the tip), curving toward direction plane_deg in its material frame (0 = toward m1).
+struct TipArc {
+  Real from_mm = 0;      ///< unit: mm from the distal tip
+  Real to_mm = 0;        ///< unit: mm from the distal tip, > from_mm
+  Real angle_deg = 0;    ///< total turning over the arc (unit: deg)
+  Real plane_deg = 0;    ///< direction of curving in the material frame (unit: deg)
+  bool operator==(const TipArc&) const = default;
+};
+
+enum class TipShapeKind { Straight, J, Angled, Curve };
+
+/// Rest shape of the distal part. `arcs` is always filled (the loader expands J / angled / named
+/// curves into arcs), so the rod model only reads `arcs`.
+struct TipShape {
+  TipShapeKind kind = TipShapeKind::Straight;
+  Real j_radius_mm = 0;        ///< J: bend radius (unit: mm)
+  Real j_arc_deg = 180;        ///< J: how far the J turns (unit: deg)
+  Real angle_deg = 0;          ///< Angled: tip angle (unit: deg)
+  Real angle_length_mm = 0;    ///< Angled: length of the straight tip beyond the bend (unit: mm)
+  std::string curve;           ///< Curve: "JL4", "JR4", "EBU3.5", "SIM2", "BER", "VERT", "MPA"
+  std::vector<TipArc> arcs;    ///< expanded rest curvature, sorted by from_mm, non-overlapping
+  bool operator==(const TipShape&) const = default;
+};
+
+/// A radiopaque band or coil [from_mm, to_mm] from the distal tip.
+struct RadiopaqueSection {
+  Real from_mm = 0;
+  Real to_mm = 0;
+  std::string material;  ///< "platinum", "tungsten", "gold", ...
+  bool operator==(const RadiopaqueSection&) const = default;
+};
+
+/// Immutable definition of one device.
+struct DeviceDesc {
+  std::string id;                  ///< unique catalog id, e.g. "wire-035-j-hydro"
+  std::string name;                ///< display name
+  DeviceKind kind = DeviceKind::Guidewire;
+  Real outer_diameter_mm = 0;      ///< unit: mm, > 0
+  Real inner_diameter_mm = 0;      ///< lumen (unit: mm); 0 for wires, < outer
+  Real length_mm = 0;              ///< working length (unit: mm)
+  std::vector<StiffnessSection> sections;  ///< cover [0, length_mm] without gaps, sorted
+  Real poisson = 0.33;             ///< for GJ = EI / (1 + nu) of a round section
+  Real axial_modulus_gpa = 0;      ///< E for EA; 0 = derived from the stiffest section
+  Real density_kg_m3 = 6450;       ///< mass per volume of the wall / wire (unit: kg/m³)
+  TipShape tip;
+  Real friction = 0.1;             ///< Coulomb coefficient against the vessel wall
+  std::vector<RadiopaqueSection> radiopaque;
+  bool closed_tip = true;          ///< balloons, stents and wires closed; catheters open
+  Real balloon_diameter_mm = 0;    ///< balloon / stent nominal diameter (unit: mm), else 0
+  Real balloon_length_mm = 0;      ///< balloon / stent length (unit: mm), else 0
+  Real balloon_from_mm = 0;        ///< distance of the balloon's distal end from the tip (unit: mm)
+  std::string source;              ///< where the numbers come from (DOMAIN.md tags)
+  std::string notes;
+  std::string file;                ///< file the entry was loaded from
+  std::string definition_json;     ///< the authored entry, pretty printed (for `devices show`)
+};
+
+// [SECTION] catalog loading
+
+/// All devices of a folder, sorted by id.
+struct DeviceCatalog {
+  std::vector<DeviceDesc> devices;
+  /// nullptr when the id is unknown.
+  const DeviceDesc* Find(const std::string& id) const;
+};
+
+/// Parses one file's text: either one device object or {"devices": [ ... ]}. `file` names the
+/// source in error messages: "file: /devices/2/sections/1/to_mm: reason".
+[[nodiscard]] Result<std::vector<DeviceDesc>> ParseDeviceFile(const std::string& text, const std::string& file);
+/// Loads every *.json in `folder` (sorted by file name); duplicate ids are an error.
+[[nodiscard]] Result<DeviceCatalog> LoadDeviceCatalog(const std::string& folder);
+/// Checks the semantic rules (diameters, coverage, kinds); ParseDeviceFile calls it.
+[[nodiscard]] Status ValidateDevice(const DeviceDesc& d, const std::string& where);
+/// Expands a named catheter curve (case-insensitive) into arcs; false if unknown.
+bool NamedCurveArcs(const std::string& curve, std::vector<TipArc>& arcs);
+
+// [SECTION] SI evaluation (s = arc length from the distal tip, unit: m)
+
+/// Bending stiffness at s (unit: N·m²); clamps s to [0, length].
+Real DeviceEI(const DeviceDesc& d, Real s);
+/// Torsional stiffness GJ = EI / (1 + nu) (unit: N·m²).
+Real DeviceGJ(const DeviceDesc& d, Real s);
+/// Axial stiffness EA (unit: N).
+Real DeviceEA(const DeviceDesc& d, Real s);
+/// Mass per length (unit: kg/m).
+Real DeviceMassPerLength(const DeviceDesc& d);
+/// Rest curvature at s in the material frame (unit: 1/m): curving toward k1*m1 + k2*m2.
+void DeviceRestCurvature(const DeviceDesc& d, Real s, Real& k1, Real& k2);
+/// Min and max EI over [s0, s1] (unit: N·m²), sampled finely.
+void DeviceEIRange(const DeviceDesc& d, Real s0, Real s1, Real& ei_min, Real& ei_max);
+
+}  // namespace sim

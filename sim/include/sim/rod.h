@@ -1,0 +1,266 @@
+// Elastic rod model of a guidewire / catheter / coaxial stack: one centreline of nodes, nearly
+// inextensible, with bending, twist, stiffness varying along the length and a rest shape given as
+// rest curvature in the material frame. Heavily damped backward-Euler step solved by Newton with a
+// banded (5-node wide) symmetric matrix, O(n) per step; twist per edge solved as a tridiagonal
+// system coupled to the bending energy through the rest-curvature direction.
+// Method and equations: sim/src/device/rod.cpp (Bergou et al. 2008, "Discrete Elastic Rods").
+//
+// Conventions
+// - Node 0 is the DISTAL TIP; node n-1 is the proximal node at the sheath (driven boundary).
+//   New nodes appear and old ones disappear at the proximal end, so existing indices stay put.
+// - s = material arc length from the distal tip of the leading device (unit: m); node i keeps
+//   its s while it exists. The proximal node's s is the inserted length (RodBoundary::insertion).
+// - Edges e_j = x_{j+1} - x_j point proximally. Each edge carries a material frame (m1, m2).
+//
+// [SECTION] section properties   [SECTION] composite   [SECTION] contacts   [SECTION] Rod
+#pragma once
+
+#include <vector>
+
+#include "sim/device.h"
+#include "sim/status.h"
+#include "sim/types.h"
+
+namespace sim {
+
+// [SECTION] section properties
+
+/// Cross-section properties at one material station s (SI).
+struct SectionProps {
+  Real ei = 0;               ///< bending stiffness (unit: N·m²)
+  Real gj = 0;               ///< torsional stiffness (unit: N·m²)
+  Real ea = 0;               ///< axial stiffness (unit: N)
+  Real mass_per_length = 0;  ///< unit: kg/m
+  Real radius = 0;           ///< outer radius (unit: m), for contact and rolling friction
+  Real kappa1 = 0;           ///< rest curvature toward m1 (unit: 1/m)
+  Real kappa2 = 0;           ///< rest curvature toward m2 (unit: 1/m)
+  Real mu = 0.1;             ///< wall friction coefficient
+};
+
+/// Maps material arc length s (from the leading tip, unit: m) to section properties. Must be a
+/// pure function (no allocation): the rod calls it when nodes are created or refreshed.
+class SectionSource {
+ public:
+  virtual ~SectionSource() = default;
+  virtual SectionProps At(Real s) const = 0;
+};
+
+/// One catalog device as a SectionSource; `offset` shifts s (s_device = s + offset).
+class DeviceSectionSource final : public SectionSource {
+ public:
+  explicit DeviceSectionSource(const DeviceDesc& d, Real offset = 0) : d_(&d), offset_(offset) {}
+  SectionProps At(Real s) const override;
+
+ private:
+  const DeviceDesc* d_;
+  Real offset_;
+};
+
+// [SECTION] composite (coaxial instruments sharing one centreline, seed 001)
+
+/// One coaxial instrument on the shared centreline.
+struct CoaxialLayer {
+  const DeviceDesc* device = nullptr;
+  Real tip_u = 0;    ///< shared arc length u (from the leading tip) of this device's distal tip (unit: m), >= 0
+  Real end_u = 1e9;  ///< u where this device leaves the rod (the sheath / hub), unit: m
+  Real roll = 0;     ///< roll of this device's material frame about the shared one (unit: rad)
+};
+
+/// Up to kMaxLayers coaxial devices as one SectionSource in the shared coordinate u.
+/// Choice: SUMMED stiffness (EI, GJ, EA, mass): coaxial tubes with small clearance share the
+/// centreline curvature, so they act as parallel springs; Halpin-Tsai (seed 001) needs an empirical
+/// xi per pair and tends to the same sum for the thin-walled case. Rest curvature: the EI-weighted
+/// mean of the layers' rest curvatures (in the shared frame, after each layer's roll), which is
+/// the exact minimiser of sum_k EI_k |kappa - kappa_k|^2 — a stiff straight wire straightens a
+/// soft curved catheter, a soft wire does not. Radius and friction: the outermost layer present.
+class CompositeSectionSource final : public SectionSource {
+ public:
+  static constexpr int kMaxLayers = 3;
+  CompositeSectionSource() = default;
+  /// Copies up to kMaxLayers layers (extra ones are ignored).
+  CompositeSectionSource(const CoaxialLayer* layers, int count);
+  SectionProps At(Real u) const override;
+  /// Index of the outermost layer present at u (largest outer diameter), -1 if none.
+  int Outermost(Real u) const;
+  /// Index of the layer whose tip is most distal (smallest tip_u), -1 if none.
+  int Leading() const;
+  int count() const { return count_; }
+  const CoaxialLayer& layer(int i) const { return layers_[i]; }
+
+ private:
+  CoaxialLayer layers_[kMaxLayers];
+  int count_ = 0;
+};
+
+// [SECTION] contacts (filled by the caller each step: wall contact lives in sim/contact)
+
+/// A unilateral contact on a node, found at the start of the step. The solver enforces
+/// gap + normal·(x_node - x_node_at_step_start) >= 0 with a stiff penalty inside the implicit
+/// solve and regularised Coulomb friction (coefficient mu) against the node's motion.
+struct RodContact {
+  int node = 0;          ///< node index
+  Vec3 normal;           ///< unit outward wall normal, pointing into the lumen (toward the rod)
+  Real gap = 0;          ///< signed distance of the rod surface from the wall (unit: m), < 0 = penetration
+  Real mu = -1;          ///< friction coefficient; < 0 = the node's section friction
+};
+
+// [SECTION] Rod
+
+/// Creation parameters and numerical settings (defaults are physical, not per-exercise).
+struct RodParams {
+  int max_nodes = 1024;             ///< capacity reserved at creation; steps never allocate
+  int max_contacts = 512;           ///< contacts per step beyond this are ignored
+  Real dt = 1e-3;                   ///< time step (unit: s)
+  /// Drag per length of blood on the rod (unit: N·s/m²): slender-body drag 4 pi mu / (ln(L/d) + 0.5)
+  /// with blood viscosity mu = 3.5 mPa·s and L/d ~ 100..1000 gives 0.006..0.009. Drag dominates
+  /// inertia by orders of magnitude (overdamped, near quasi-static motion).
+  Real drag_per_length = 0.01;
+  Vec3 gravity{0, 0, 0};            ///< unit: m/s² (off by default: the rod is near neutrally buoyant in blood)
+  int newton_iterations = 2;        ///< Newton iterations per step (positions)
+  int twist_iterations = 1;         ///< Newton iterations per step (twist, tridiagonal)
+  Real contact_stiffness = 0;       ///< penalty (unit: N/m); 0 = auto, EA / l at the node
+  Real friction_velocity = 1e-3;    ///< Coulomb regularisation velocity (unit: m/s)
+  // adaptive layout (seed 002): spacing grows from the tip, shrinks where the rod is curved
+  Real spacing_tip = 1.0e-3;        ///< node spacing at the distal tip (unit: m)
+  Real spacing_max = 5.0e-3;        ///< spacing in the straight proximal body (unit: m)
+  Real spacing_growth = 0.02;       ///< spacing increase per metre from the tip (unit: m/m)
+  Real max_turn_per_edge = 6.0 * kDeg;  ///< curvature refinement: spacing <= this / kappa (unit: rad)
+};
+
+enum class ProximalMode {
+  Clamped,  ///< position, direction and roll driven (the sheath / a bench clamp)
+  Pinned,   ///< position driven, direction and roll free (three-point bench)
+  Free,     ///< nothing driven
+};
+
+/// The driven proximal boundary, set before each step.
+struct RodBoundary {
+  ProximalMode mode = ProximalMode::Clamped;
+  Vec3 position;              ///< proximal node position (unit: m)
+  Vec3 direction{1, 0, 0};    ///< unit insertion direction, pointing distally into the body
+  Real roll = 0;              ///< roll of the material frame about `direction` (unit: rad)
+  Real insertion = 0;         ///< material coordinate s of the proximal node = inserted length (unit: m)
+};
+
+/// What a step did.
+struct RodStepReport {
+  bool ok = true;               ///< false: non-finite state; the rod was restored to the step start
+  int iterations = 0;           ///< Newton iterations used
+  Real residual = 0;            ///< max |force residual| over free nodes at the end (unit: N)
+  int active_contacts = 0;      ///< contacts pressing at the end of the step
+  Vec3 proximal_force;          ///< force the driver applies to the proximal node (unit: N)
+  Real axial_force = 0;         ///< proximal_force · direction: > 0 the rod resists insertion (unit: N)
+  Real torque = 0;              ///< torque the driver applies about direction (unit: N·m)
+  int nodes_added = 0;          ///< proximal nodes inserted this step
+  int nodes_removed = 0;        ///< proximal nodes removed this step
+};
+
+/// The rod: state (positions, velocities, twist, frames) plus per-node section data. Copyable
+/// (a snapshot is a copy; copies into a rod of the same capacity do not allocate).
+class Rod {
+ public:
+  [[nodiscard]] static Result<Rod> Create(const RodParams& params);
+
+  // layout ----------------------------------------------------------------------------------
+  /// Builds the nodes for material range [s_tip, boundary.insertion] in the rest shape of `src`,
+  /// proximal node at boundary.position, leaving it along boundary.direction with the given roll.
+  /// Spacing follows TargetSpacing. Fails if the node count would exceed max_nodes.
+  [[nodiscard]] Status Build(const SectionSource& src, Real s_tip, const RodBoundary& boundary);
+  /// Builds nodes at the given material coordinates (ascending, first = tip) and positions.
+  [[nodiscard]] Status BuildFromPoints(const SectionSource& src, const Real* s, const Vec3* x, int n,
+                                       const RodBoundary& boundary);
+  /// Spacing wanted at material coordinate s (from the tip) with local curvature kappa (1/m).
+  Real TargetSpacing(Real s, Real kappa) const;
+  /// Re-reads section properties for every node (after the composite layout changed). O(n).
+  void RefreshProperties(const SectionSource& src);
+  /// Adaptive resampling without shape jumps: splits edges longer than 1.5x the target spacing
+  /// (new node on the Hermite curve through its neighbours) and merges nodes whose two edges are
+  /// both shorter than 0.5x target in straight regions. Existing nodes keep their positions.
+  /// Returns the number of nodes changed; never exceeds capacity.
+  int Resample(const SectionSource& src);
+
+  // per-step input ----------------------------------------------------------------------------
+  /// Sets the driven boundary for the next step. A changed `insertion` moves the proximal node's
+  /// material coordinate: nodes are added / removed behind it as needed in Step.
+  void SetBoundary(const RodBoundary& b) { boundary_ = b; }
+  const RodBoundary& boundary() const { return boundary_; }
+  /// External force per node (unit: N), cleared by the caller; size node_count().
+  Vec3* external_forces() { return fext_.data(); }
+  /// External torque per edge about its tangent (unit: N·m), e.g. from the caller's friction.
+  Real* external_torques() { return text_.data(); }
+  void ClearExternal();
+
+  // solve ---------------------------------------------------------------------------------------
+  /// One backward-Euler step of dt with the given contacts (node indices must be < node_count()).
+  RodStepReport Step(const SectionSource& src, const RodContact* contacts, int contact_count);
+  /// Static equilibrium (no inertia, no damping) by damped Newton with line search, up to
+  /// max_iterations, until the force residual is below tol (unit: N).
+  RodStepReport SolveStatic(const RodContact* contacts, int contact_count, int max_iterations, Real tol);
+  /// Smallest compressive axial load (unit: N) along the clamped straight rod's axis that makes
+  /// the tangent stiffness singular (Euler buckling, by inertia count of the banded LDLt).
+  Real CriticalAxialLoad(Real p_max) const;
+
+  // state -----------------------------------------------------------------------------------------
+  int node_count() const { return n_; }
+  int capacity() const { return params_.max_nodes; }
+  const RodParams& params() const { return params_; }
+  const Vec3& position(int i) const { return x_[i]; }
+  Vec3* positions() { return x_.data(); }
+  const Vec3& velocity(int i) const { return v_[i]; }
+  Real material_s(int i) const { return s_[i]; }
+  /// Contact force on node i from the last step (normal + friction, unit: N).
+  const Vec3& contact_force(int i) const { return fcontact_[i]; }
+  /// Material frame m1 of edge j (unit vector ⊥ edge), and twist angle against the reference.
+  Vec3 material_m1(int j) const;
+  Real twist(int j) const { return theta_[j]; }
+  /// Tip position and distal-pointing tip direction.
+  Vec3 tip() const { return x_[0]; }
+  Vec3 tip_direction() const;
+  /// Elastic energy (stretch + bend + twist, unit: J) and kinetic energy (unit: J).
+  Real ElasticEnergy() const;
+  Real KineticEnergy() const;
+  /// Current centreline length (unit: m).
+  Real Length() const;
+  /// Section data of node i (bending, rest curvature, radius, ...).
+  const SectionProps& section(int i) const { return props_[i]; }
+
+ private:
+  Rod() = default;
+  struct Work;
+  void Resize(int n);
+  void InitFrames();
+  void ComputeRestTurn(const SectionSource& src, int i);
+  void UpdateProximal(const SectionSource& src, RodStepReport& rep);
+  void InsertNode(const SectionSource& src, int at, Real s, const Vec3& x);
+  void RemoveNode(int at);
+  void TransportFrames();
+  void SolveTwist();
+  RodStepReport Solve(const RodContact* contacts, int count, bool dynamic, int max_iterations, Real tol);
+  Real Potential(const Vec3* x, const RodContact* contacts, int count, bool dynamic) const;
+  void ReportProximal(RodStepReport& rep) const;
+  Vec3 Ghost() const;
+
+  RodParams params_;
+  RodBoundary boundary_;
+  int n_ = 0;
+  // per node
+  std::vector<Vec3> x_, v_, x0_, xtilde_, fext_, fcontact_, dx_, xtrial_, grad_;
+  std::vector<Real> s_;
+  std::vector<SectionProps> props_;
+  std::vector<Real> rest_turn1_, rest_turn2_;  // rest turning angle at vertex i, material components (rad)
+  // per edge (edge n-1 is the ghost edge behind the sheath)
+  std::vector<Vec3> d1_, tan_;
+  std::vector<Real> theta_, text_, twist_ref_;
+  std::vector<Real> band_;      // banded Hessian / factor (3n x 17)
+  std::vector<Real> rhs_;       // 3n
+  std::vector<Real> tri_a_, tri_b_, tri_c_, tri_r_;  // twist tridiagonal
+  std::vector<Real> contact_k_, friction_k_;  // per-contact scratch
+  std::vector<int> contact_on_;
+  std::vector<Vec3> kbar_;                    // lagged rest curvature binormal per vertex (world)
+  std::vector<Vec3> x_start_, v_start_, d1_start_;  // rollback copies
+  std::vector<Real> theta_start_;
+  Vec3 ghost_d1_{0, 1, 0};   // reference frame of the ghost edge (sheath)
+  Vec3 ghost_dir_{1, 0, 0};  // sheath direction of the last step (for time-parallel transport)
+};
+
+}  // namespace sim

@@ -1,0 +1,89 @@
+// Banded symmetric LDL^T without pivoting, O(N K^2): the rod's Newton matrix couples each node
+// with its two neighbours on either side (bending stencil x_{i-1}, x_i, x_{i+1}), so with 3 DOF
+// per node the half bandwidth is K = 3*2 + 2 = 8. Storage is row-major lower band:
+// a[r * (K + 1) + k] = A(r, r - k), k = 0..K. No allocation; the caller owns the storage.
+#pragma once
+
+#include <algorithm>
+
+#include "sim/types.h"
+
+namespace sim::band {
+
+constexpr int kK = 8;
+constexpr int kW = kK + 1;
+
+inline void AddEntry(Real* a, int r, int c, Real v) {
+  // lower triangle only
+  if (c > r) std::swap(r, c);
+  a[r * kW + (r - c)] += v;
+}
+
+/// Adds a symmetric 3x3 block h (row-major) coupling node rows 3*na and columns 3*nb.
+inline void AddBlock(Real* a, int na, int nb, const Real h[9]) {
+  if (na == nb) {
+    for (int p = 0; p < 3; ++p)
+      for (int q = 0; q <= p; ++q) a[(3 * na + p) * kW + (p - q)] += h[3 * p + q];
+    return;
+  }
+  // off-diagonal block: store A(3na+p, 3nb+q) with na > nb (transpose if needed)
+  if (na < nb) {
+    Real t[9];
+    for (int p = 0; p < 3; ++p)
+      for (int q = 0; q < 3; ++q) t[3 * q + p] = h[3 * p + q];
+    for (int p = 0; p < 3; ++p)
+      for (int q = 0; q < 3; ++q) a[(3 * nb + p) * kW + (3 * nb + p - 3 * na - q)] += t[3 * p + q];
+    return;
+  }
+  for (int p = 0; p < 3; ++p)
+    for (int q = 0; q < 3; ++q) a[(3 * na + p) * kW + (3 * na + p - 3 * nb - q)] += h[3 * p + q];
+}
+
+/// Factors in place: the diagonal holds D, the band below holds L (unit diagonal implied).
+/// Returns the number of non-positive pivots (0 for a positive definite matrix). Pivots below
+/// `tiny` in magnitude are replaced by `tiny` (counted as non-positive) so the solve stays finite.
+inline int Factor(Real* a, int n, Real tiny) {
+  int bad = 0;
+  Real w[kW];
+  for (int r = 0; r < n; ++r) {
+    Real* row = a + r * kW;
+    const int c0 = std::max(0, r - kK);
+    // w[c - c0] = L(r, c) * D(c)
+    for (int c = c0; c < r; ++c) {
+      Real sum = row[r - c];
+      const Real* crow = a + c * kW;
+      const int j0 = std::max(c0, c - kK);
+      for (int j = j0; j < c; ++j) sum -= w[j - c0] * crow[c - j];
+      w[c - c0] = sum;
+      row[r - c] = sum / a[c * kW];
+    }
+    Real d = row[0];
+    for (int c = c0; c < r; ++c) d -= w[c - c0] * row[r - c];
+    if (!(d > tiny)) {
+      ++bad;
+      if (!(std::fabs(d) > tiny)) d = d < 0 ? -tiny : tiny;
+    }
+    row[0] = d;
+  }
+  return bad;
+}
+
+/// Solves A x = b with the factor from Factor (b is overwritten with x).
+inline void Solve(const Real* a, int n, Real* b) {
+  for (int r = 0; r < n; ++r) {
+    const Real* row = a + r * kW;
+    Real s = b[r];
+    const int c0 = std::max(0, r - kK);
+    for (int c = c0; c < r; ++c) s -= row[r - c] * b[c];
+    b[r] = s;
+  }
+  for (int r = 0; r < n; ++r) b[r] /= a[r * kW];
+  for (int r = n - 1; r >= 0; --r) {
+    Real s = b[r];
+    const int c1 = std::min(n - 1, r + kK);
+    for (int c = r + 1; c <= c1; ++c) s -= a[c * kW + (c - r)] * b[c];
+    b[r] = s;
+  }
+}
+
+}  // namespace sim::band

@@ -1,0 +1,1032 @@
+// Rod model: discrete elastic rod, implicit (backward Euler) Newton step with a banded matrix.
+//
+// Why this model. Guidewires and catheters are thin, nearly inextensible, isotropic rods moving
+// through blood, where drag dominates inertia by orders of magnitude. Discrete Elastic Rods
+// (Bergou, Wardetzky, Robinson, Audoly, Grinspun, SIGGRAPH 2008) give a centreline-only model
+// (3 DOF per node + one twist angle per edge) whose bending energy converges to Kirchhoff's, and
+// for a round cross-section bending and twist couple only through the rest-curvature direction.
+// A backward-Euler step on such a chain is the minimiser of an incremental potential whose
+// Newton matrix is banded (half bandwidth 8 scalars), so each Newton iteration is O(n) with a
+// banded LDL^T (band_ldlt.h) and unconditionally stable; a backtracking line search on the same
+// potential makes every iteration decrease it, so the stiffest device cannot blow up at 1 ms.
+// Twist is solved after positions (staggered, "quasi-static twist" as in Bergou 2008 §5 and
+// Bergou et al. 2010 "Discrete Viscous Threads"), as a tridiagonal Newton step.
+//
+// Energies (SI, l = rest edge length, lbar_i = (l_{i-1} + l_i) / 2 the Voronoi length):
+//   stretch  E_s = 1/2 EA / l (|e_j| - l_j)^2                           (nearly inextensible)
+//   bend     E_b = 1/2 EI / lbar |kb_i - kbbar_i|^2                   (Bergou 2008 eq. 4 with the
+//            curvature binormal kb_i = 2 e_{i-1} x e_i / (|e_{i-1}||e_i| + e_{i-1}.e_i), §4.2 eq. 1)
+//   twist    E_t = 1/2 GJ / lbar (theta_i - theta_{i-1} + ref_twist_i)^2   (Bergou 2008 §4.2, eq. 5)
+//   kbbar_i  = 2 tan(|Phi_i|/2) t_i x n_i: the rest turning angle Phi_i (integrated rest curvature
+//            over the Voronoi cell) about the direction n_i = Phi_1 m1 + Phi_2 m2 of the vertex's
+//            material frame. Rolling the proximal end rolls m1, m2 and so turns a shaped tip.
+// Gradient of kb (exact, from differentiating the definition; reduces to Bergou 2008 §7 eq. for
+// unit edges):  d kb / d x_{i+1} = (2 [e_{i-1}]x - kb (|e_{i-1}| t_i + e_{i-1})^T) / D,
+//               d kb / d x_{i-1} = (2 [e_i]x + kb (|e_i| t_{i-1} + e_i)^T) / D,   d/dx_i = -(sum).
+// The Hessian is Gauss-Newton for bending (J^T B J, SPD) plus the exact stretch Hessian with the
+// compressive geometric part clamped (standard PSD projection), so the Newton matrix is SPD and
+// every direction descends; the gradient is exact, so the converged state is the exact equilibrium.
+//
+// Step (backward Euler, Baraff & Witkin 1998 as an optimisation, e.g. Gast et al. 2015 eq. 4):
+//   x = argmin  E(x) + sum_i m_i/(2h^2) |x_i - x~_i|^2 + c_i/(2h) |x_i - x0_i|^2 - f.x + E_contact
+// with x~ = x0 + h v0 and c_i the blood drag of the node's length.
+// Contacts: E_c = 1/2 k min(0, gap + n.(x - x0))^2 (stiff penalty, k = EA / lbar), regularised
+// Coulomb friction as a lagged quadratic 1/2 k_f |P_t (x - x0)|^2 with
+// k_f = mu N / (h max(|v_t|, v_eps)) (the lagged-friction potential of Li et al. 2020 "IPC" §5).
+//
+// [SECTION] small math   [SECTION] DeviceSectionSource / composite   [SECTION] creation + layout
+// [SECTION] boundary + resampling   [SECTION] position solve   [SECTION] twist   [SECTION] queries
+#include "sim/rod.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "device/band_ldlt.h"
+
+namespace sim {
+
+namespace {
+
+// [SECTION] small math
+
+struct M3 {
+  Real m[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+  Real& operator()(int r, int c) { return m[3 * r + c]; }
+  Real operator()(int r, int c) const { return m[3 * r + c]; }
+};
+
+M3 Skew(const Vec3& a) {
+  M3 s;
+  s(0, 1) = -a.z; s(0, 2) = a.y;
+  s(1, 0) = a.z;  s(1, 2) = -a.x;
+  s(2, 0) = -a.y; s(2, 1) = a.x;
+  return s;
+}
+M3 Outer(const Vec3& a, const Vec3& b) {
+  M3 o;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) o(r, c) = a[r] * b[c];
+  return o;
+}
+M3 Add(const M3& a, const M3& b, Real sb) {
+  M3 o;
+  for (int k = 0; k < 9; ++k) o.m[k] = a.m[k] + sb * b.m[k];
+  return o;
+}
+M3 Scale(const M3& a, Real s) {
+  M3 o;
+  for (int k = 0; k < 9; ++k) o.m[k] = a.m[k] * s;
+  return o;
+}
+Vec3 MulT(const M3& a, const Vec3& v) {  // a^T v
+  return {a(0, 0) * v.x + a(1, 0) * v.y + a(2, 0) * v.z, a(0, 1) * v.x + a(1, 1) * v.y + a(2, 1) * v.z,
+          a(0, 2) * v.x + a(1, 2) * v.y + a(2, 2) * v.z};
+}
+// out = s * a^T b
+void AtB(const M3& a, const M3& b, Real s, Real out[9]) {
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) out[3 * r + c] = s * (a(0, r) * b(0, c) + a(1, r) * b(1, c) + a(2, r) * b(2, c));
+}
+
+// parallel transport of v from unit tangent a to unit tangent b (Rodrigues about a x b)
+Vec3 Transport(const Vec3& v, const Vec3& a, const Vec3& b) {
+  const Vec3 k = Cross(a, b);
+  const Real c = Dot(a, b);
+  if (c < -0.999999) return v - 2 * Dot(v, a) * a;  // reversal: reflect (degenerate, not expected)
+  return v * c + Cross(k, v) + k * (Dot(k, v) / (1 + c));
+}
+// rotation of v about unit axis by angle
+Vec3 Rotate(const Vec3& v, const Vec3& axis, Real ang) {
+  const Real c = std::cos(ang), s = std::sin(ang);
+  return v * c + Cross(axis, v) * s + axis * (Dot(axis, v) * (1 - c));
+}
+// signed angle from a to b about unit axis t (a, b perpendicular to t)
+Real SignedAngle(const Vec3& a, const Vec3& b, const Vec3& t) { return std::atan2(Dot(Cross(a, b), t), Dot(a, b)); }
+
+Vec3 OrthoUnit(const Vec3& d, const Vec3& t) {
+  const Vec3 p = d - t * Dot(d, t);
+  const Real l = sim::Length(p);
+  return l > 1e-12 ? p / l : AnyPerpendicular(t);
+}
+
+// curvature binormal at a vertex and its Jacobians (3x3 per stencil node), Bergou 2008 §4.2 / §7
+struct Curv {
+  Vec3 kb;
+  M3 jm, j0, jp;  // d kb / d x_{i-1}, x_i, x_{i+1}
+};
+Curv Curvature(const Vec3& xm, const Vec3& x0, const Vec3& xp, bool jacobians) {
+  Curv c;
+  const Vec3 e0 = x0 - xm, e1 = xp - x0;
+  const Real l0 = sim::Length(e0), l1 = sim::Length(e1);
+  const Real d = std::max(l0 * l1 + Dot(e0, e1), 1e-30);
+  c.kb = Cross(e0, e1) * (2.0 / d);
+  if (!jacobians) return c;
+  const Vec3 a = (l0 > 0 ? e0 * (l1 / l0) : Vec3{}) + e1;  // |e1| t0 + e1
+  const Vec3 b = (l1 > 0 ? e1 * (l0 / l1) : Vec3{}) + e0;  // |e0| t1 + e0
+  c.jm = Scale(Add(Scale(Skew(e1), 2.0), Outer(c.kb, a), 1.0), 1.0 / d);
+  c.jp = Scale(Add(Scale(Skew(e0), 2.0), Outer(c.kb, b), -1.0), 1.0 / d);
+  c.j0 = Scale(Add(c.jm, c.jp, 1.0), -1.0);
+  return c;
+}
+
+template <class T>
+void ShiftUp(std::vector<T>& v, int from, int count) {  // v[from..from+count) -> v[from+1..]
+  std::copy_backward(v.begin() + from, v.begin() + from + count, v.begin() + from + count + 1);
+}
+template <class T>
+void ShiftDown(std::vector<T>& v, int from, int count) {  // v[from..from+count) -> v[from-1..]
+  std::copy(v.begin() + from, v.begin() + from + count, v.begin() + from - 1);
+}
+
+}  // namespace
+
+// [SECTION] DeviceSectionSource / composite
+
+SectionProps DeviceSectionSource::At(Real s) const {
+  SectionProps p;
+  const Real sd = s + offset_;
+  p.ei = DeviceEI(*d_, sd);
+  p.gj = DeviceGJ(*d_, sd);
+  p.ea = DeviceEA(*d_, sd);
+  p.mass_per_length = DeviceMassPerLength(*d_);
+  p.radius = 0.5 * d_->outer_diameter_mm * kMm;
+  DeviceRestCurvature(*d_, sd, p.kappa1, p.kappa2);
+  p.mu = d_->friction;
+  return p;
+}
+
+CompositeSectionSource::CompositeSectionSource(const CoaxialLayer* layers, int count) {
+  count_ = std::min(std::max(count, 0), kMaxLayers);
+  for (int i = 0; i < count_; ++i) layers_[i] = layers[i];
+}
+
+int CompositeSectionSource::Outermost(Real u) const {
+  int best = -1;
+  for (int i = 0; i < count_; ++i) {
+    const auto& l = layers_[i];
+    if (!l.device || u < l.tip_u || u > l.end_u || u - l.tip_u > l.device->length_mm * kMm) continue;
+    if (best < 0 || l.device->outer_diameter_mm > layers_[best].device->outer_diameter_mm) best = i;
+  }
+  return best;
+}
+
+int CompositeSectionSource::Leading() const {
+  int best = -1;
+  for (int i = 0; i < count_; ++i)
+    if (layers_[i].device && (best < 0 || layers_[i].tip_u < layers_[best].tip_u)) best = i;
+  return best;
+}
+
+SectionProps CompositeSectionSource::At(Real u) const {
+  SectionProps sum;
+  sum.mu = 0;
+  Real k1 = 0, k2 = 0;
+  for (int i = 0; i < count_; ++i) {
+    const auto& l = layers_[i];
+    if (!l.device || u < l.tip_u || u > l.end_u || u - l.tip_u > l.device->length_mm * kMm) continue;
+    const SectionProps p = DeviceSectionSource(*l.device).At(u - l.tip_u);
+    // summed stiffness: coaxial layers bend together (parallel springs)
+    sum.ei += p.ei;
+    sum.gj += p.gj;
+    sum.ea += p.ea;
+    sum.mass_per_length += p.mass_per_length;
+    // rest curvature: EI-weighted, each layer's frame rolled by its roll
+    const Real c = std::cos(l.roll), s = std::sin(l.roll);
+    k1 += p.ei * (c * p.kappa1 - s * p.kappa2);
+    k2 += p.ei * (s * p.kappa1 + c * p.kappa2);
+  }
+  if (sum.ei > 0) {
+    sum.kappa1 = k1 / sum.ei;
+    sum.kappa2 = k2 / sum.ei;
+  }
+  const int o = Outermost(u);
+  if (o >= 0) {
+    sum.radius = 0.5 * layers_[o].device->outer_diameter_mm * kMm;
+    sum.mu = layers_[o].device->friction;
+  }
+  return sum;
+}
+
+// [SECTION] creation + layout
+
+Result<Rod> Rod::Create(const RodParams& p) {
+  if (p.max_nodes < 3) return MakeError(ErrorCode::InvalidArgument, "RodParams.max_nodes must be >= 3");
+  if (!(p.dt > 0)) return MakeError(ErrorCode::InvalidArgument, "RodParams.dt must be > 0");
+  if (!(p.spacing_tip > 0) || !(p.spacing_max >= p.spacing_tip))
+    return MakeError(ErrorCode::InvalidArgument, "RodParams spacing: need 0 < spacing_tip <= spacing_max");
+  if (p.max_contacts < 0) return MakeError(ErrorCode::InvalidArgument, "RodParams.max_contacts must be >= 0");
+  Rod r;
+  r.params_ = p;
+  const size_t n = static_cast<size_t>(p.max_nodes);
+  for (auto* v : {&r.x_, &r.v_, &r.x0_, &r.xtilde_, &r.fext_, &r.fcontact_, &r.dx_, &r.xtrial_, &r.grad_, &r.d1_,
+                  &r.tan_, &r.kbar_, &r.x_start_, &r.v_start_, &r.d1_start_})
+    v->assign(n, Vec3{});
+  for (auto* v : {&r.s_, &r.rest_turn1_, &r.rest_turn2_, &r.theta_, &r.text_, &r.twist_ref_, &r.tri_a_, &r.tri_b_,
+                  &r.tri_c_, &r.tri_r_, &r.theta_start_})
+    v->assign(n, 0.0);
+  r.props_.assign(n, SectionProps{});
+  r.band_.assign(3 * n * band::kW, 0.0);
+  r.rhs_.assign(3 * n, 0.0);
+  const size_t nc = static_cast<size_t>(p.max_contacts);
+  r.contact_k_.assign(nc, 0.0);
+  r.friction_k_.assign(nc, 0.0);
+  r.contact_on_.assign(nc, 0);
+  return r;
+}
+
+Real Rod::TargetSpacing(Real s, Real kappa) const {
+  Real h = std::min(params_.spacing_max, params_.spacing_tip + params_.spacing_growth * std::max(s, 0.0));
+  if (kappa > 1e-9) h = std::min(h, params_.max_turn_per_edge / kappa);
+  return std::max(h, 0.25 * params_.spacing_tip);
+}
+
+// integrated rest curvature over the vertex's Voronoi cell (the part beyond the proximal node
+// lies in the sheath, straightened, so it counts as zero)
+void Rod::ComputeRestTurn(const SectionSource& src, int i) {
+  rest_turn1_[i] = rest_turn2_[i] = 0;
+  if (i <= 0 || i >= n_) return;
+  const Real a = s_[i] - 0.5 * (s_[i] - s_[i - 1]);
+  const Real b = i + 1 < n_ ? s_[i] + 0.5 * (s_[i + 1] - s_[i]) : s_[i];
+  const int kSamples = 8;
+  const Real h = (b - a) / kSamples;
+  for (int k = 0; k < kSamples; ++k) {
+    const SectionProps p = src.At(a + (k + 0.5) * h);
+    rest_turn1_[i] += p.kappa1 * h;
+    rest_turn2_[i] += p.kappa2 * h;
+  }
+}
+
+void Rod::RefreshProperties(const SectionSource& src) {
+  for (int i = 0; i < n_; ++i) props_[i] = src.At(s_[i]);
+  for (int i = 0; i < n_; ++i) ComputeRestTurn(src, i);
+}
+
+Vec3 Rod::Ghost() const {
+  const Real lg = n_ >= 2 ? std::max(s_[n_ - 1] - s_[n_ - 2], params_.spacing_tip) : params_.spacing_tip;
+  return x_[n_ - 1] - boundary_.direction * lg;
+}
+
+Status Rod::Build(const SectionSource& src, Real s_tip, const RodBoundary& b) {
+  if (!(b.insertion > s_tip)) return MakeError(ErrorCode::InvalidArgument, "Rod::Build: insertion must exceed s_tip");
+  // material stations from the tip, spacing from TargetSpacing with a curvature look-ahead
+  std::vector<Real>& s = tri_r_;  // reuse scratch (capacity max_nodes)
+  int n = 0;
+  Real cur = s_tip;
+  s[n++] = cur;
+  while (true) {
+    Real h = TargetSpacing(cur, 0);
+    for (int k = 0; k <= 4; ++k) {  // look ahead over the candidate edge for curved parts
+      const SectionProps p = src.At(cur + h * k / 4.0);
+      h = std::min(h, TargetSpacing(cur, std::hypot(p.kappa1, p.kappa2)));
+    }
+    if (cur + 1.5 * h >= b.insertion) break;
+    cur += h;
+    if (n >= params_.max_nodes - 1) return MakeError(ErrorCode::InvalidArgument, "Rod::Build: more nodes than max_nodes");
+    s[n++] = cur;
+  }
+  s[n++] = b.insertion;
+  if (n < 2) return MakeError(ErrorCode::InvalidArgument, "Rod::Build: too short");
+  for (int i = 0; i < n; ++i) s_[i] = s[i];
+  n_ = n;
+  boundary_ = b;
+  boundary_.direction = Normalized(b.direction);
+  RefreshProperties(src);
+  // integrate the rest shape from the proximal node toward the tip (edges point proximally)
+  Vec3 t = -boundary_.direction;  // ghost edge tangent
+  ghost_d1_ = AnyPerpendicular(t);
+  ghost_dir_ = boundary_.direction;
+  // roll is about the distal direction; theta turns about the (proximal) edge tangent
+  Vec3 m1 = Rotate(ghost_d1_, t, -boundary_.roll);
+  d1_[n_ - 1] = ghost_d1_;
+  theta_[n_ - 1] = -boundary_.roll;
+  x_[n_ - 1] = boundary_.position;
+  for (int i = n_ - 1; i >= 1; --i) {
+    // vertex i turns edge i-1 into edge i by |Phi| about t_v x n (invariant frame argument)
+    const Real p1 = rest_turn1_[i], p2 = rest_turn2_[i];
+    const Real phi = std::hypot(p1, p2);
+    if (phi > 1e-14) {
+      const Vec3 m2 = Cross(t, m1);
+      const Vec3 nrm = (m1 * p1 + m2 * p2) / phi;
+      const Vec3 axis = Normalized(Cross(t, nrm));
+      t = Normalized(Rotate(t, axis, -phi));
+      m1 = OrthoUnit(Rotate(m1, axis, -phi), t);
+    }
+    d1_[i - 1] = m1;
+    theta_[i - 1] = 0;
+    x_[i - 1] = x_[i] - t * (s_[i] - s_[i - 1]);
+  }
+  for (int i = 0; i < n_; ++i) {
+    v_[i] = Vec3{};
+    fext_[i] = Vec3{};
+    fcontact_[i] = Vec3{};
+    text_[i] = 0;
+  }
+  return Status(Ok{});
+}
+
+Status Rod::BuildFromPoints(const SectionSource& src, const Real* s, const Vec3* x, int n, const RodBoundary& b) {
+  if (n < 2 || n > params_.max_nodes) return MakeError(ErrorCode::InvalidArgument, "Rod::BuildFromPoints: bad node count");
+  for (int i = 1; i < n; ++i)
+    if (!(s[i] > s[i - 1])) return MakeError(ErrorCode::InvalidArgument, "Rod::BuildFromPoints: s must ascend");
+  n_ = n;
+  for (int i = 0; i < n; ++i) {
+    s_[i] = s[i];
+    x_[i] = x[i];
+    v_[i] = Vec3{};
+    fext_[i] = Vec3{};
+    fcontact_[i] = Vec3{};
+    text_[i] = 0;
+  }
+  boundary_ = b;
+  boundary_.direction = Normalized(b.direction);
+  RefreshProperties(src);
+  // reference frames: space-parallel transport from the sheath edge to the tip, uniform roll
+  Vec3 t = -boundary_.direction;
+  ghost_d1_ = AnyPerpendicular(t);
+  ghost_dir_ = boundary_.direction;
+  d1_[n_ - 1] = ghost_d1_;
+  theta_[n_ - 1] = -boundary_.roll;
+  Vec3 d = ghost_d1_;
+  for (int j = n_ - 2; j >= 0; --j) {
+    const Vec3 tj = Normalized(x_[j + 1] - x_[j]);
+    d = OrthoUnit(Transport(d, t, tj), tj);
+    d1_[j] = d;
+    theta_[j] = -boundary_.roll;
+    t = tj;
+  }
+  return Status(Ok{});
+}
+
+// [SECTION] boundary + resampling
+
+void Rod::InsertNode(const SectionSource& src, int at, Real s, const Vec3& x) {
+  // node arrays [at, n) move up; edge arrays [at-1, n) move up (edge at-1 is split, both halves
+  // keep its frame and twist; index n-1 is the ghost edge)
+  const int cnt = n_ - at;
+  for (auto* v : {&x_, &v_, &fext_, &fcontact_, &x0_}) ShiftUp(*v, at, cnt);
+  ShiftUp(s_, at, cnt);
+  ShiftUp(props_, at, cnt);
+  ShiftUp(rest_turn1_, at, cnt);
+  ShiftUp(rest_turn2_, at, cnt);
+  ShiftUp(d1_, at - 1, cnt + 1);
+  ShiftUp(tan_, at - 1, cnt + 1);
+  ShiftUp(theta_, at - 1, cnt + 1);
+  ShiftUp(text_, at - 1, cnt + 1);
+  ++n_;
+  s_[at] = s;
+  x_[at] = x;
+  x0_[at] = x;
+  v_[at] = (v_[at - 1] + v_[at + 1]) * 0.5;
+  fext_[at] = Vec3{};
+  fcontact_[at] = Vec3{};
+  props_[at] = src.At(s);
+  for (int i = std::max(1, at - 1); i <= std::min(n_ - 1, at + 1); ++i) ComputeRestTurn(src, i);
+}
+
+void Rod::RemoveNode(int at) {
+  // interior node only: edges at-1 and at merge into at-1
+  const int cnt = n_ - at - 1;
+  for (auto* v : {&x_, &v_, &fext_, &fcontact_, &x0_}) ShiftDown(*v, at + 1, cnt);
+  ShiftDown(s_, at + 1, cnt);
+  ShiftDown(props_, at + 1, cnt);
+  ShiftDown(rest_turn1_, at + 1, cnt);
+  ShiftDown(rest_turn2_, at + 1, cnt);
+  ShiftDown(d1_, at + 1, cnt);
+  ShiftDown(tan_, at + 1, cnt);
+  ShiftDown(theta_, at + 1, cnt);
+  ShiftDown(text_, at + 1, cnt);
+  --n_;
+}
+
+void Rod::UpdateProximal(const SectionSource& src, RodStepReport& rep) {
+  // the proximal node's material coordinate is the inserted length; keep at least 2 nodes
+  const Real min_edge = 0.05 * params_.spacing_tip;
+  const Real ins_wanted = boundary_.insertion;
+  Real ins = ins_wanted;
+  // retract: drop the node next to the sheath once it is within a quarter spacing of it
+  while (n_ > 2 && ins < s_[n_ - 2] + 0.25 * TargetSpacing(s_[n_ - 2], 0)) {
+    RemoveNode(n_ - 2);
+    ++rep.nodes_removed;
+  }
+  ins = std::max(ins, s_[n_ - 2] + min_edge);
+  s_[n_ - 1] = ins;
+  props_[n_ - 1] = src.At(ins);
+  // push: split the last edge while it is longer than 1.5x the target spacing; the new node lies
+  // on the chord at its material fraction, so the shape does not jump
+  while (n_ < params_.max_nodes) {
+    const Real h = TargetSpacing(s_[n_ - 2], 0);
+    if (s_[n_ - 1] - s_[n_ - 2] <= 1.5 * h) break;
+    const Real snew = s_[n_ - 2] + h;
+    const Real f = (snew - s_[n_ - 2]) / (s_[n_ - 1] - s_[n_ - 2]);
+    const Vec3 xnew = x_[n_ - 2] + (x_[n_ - 1] - x_[n_ - 2]) * f;
+    InsertNode(src, n_ - 1, snew, xnew);
+    ++rep.nodes_added;
+  }
+  ComputeRestTurn(src, n_ - 2);
+  ComputeRestTurn(src, n_ - 1);
+}
+
+int Rod::Resample(const SectionSource& src) {
+  int changed = 0;
+  // split long edges (Hermite point with Catmull-Rom tangents: keeps existing nodes, no kink)
+  for (int j = 0; j + 1 < n_ && n_ < params_.max_nodes; ++j) {
+    const Real smid = 0.5 * (s_[j] + s_[j + 1]);
+    const SectionProps p = src.At(smid);
+    const Real target = TargetSpacing(smid, std::hypot(p.kappa1, p.kappa2));
+    if (s_[j + 1] - s_[j] <= 1.5 * target) continue;
+    const Vec3 p0 = x_[j], p1 = x_[j + 1];
+    const Vec3 m0 = (j > 0 ? (p1 - x_[j - 1]) * 0.5 : p1 - p0);
+    const Vec3 m1 = (j + 2 < n_ ? (x_[j + 2] - p0) * 0.5 : p1 - p0);
+    const Vec3 mid = (p0 + p1) * 0.5 + (m0 - m1) * 0.125;  // cubic Hermite at t = 1/2
+    InsertNode(src, j + 1, smid, mid);
+    ++changed;
+    ++j;
+  }
+  // merge short edges in straight parts (both neighbours short, little rest and actual curvature)
+  for (int i = 1; i + 1 < n_ - 1; ++i) {
+    const Real target = TargetSpacing(s_[i], std::hypot(props_[i].kappa1, props_[i].kappa2));
+    if (s_[i + 1] - s_[i - 1] > 0.9 * target) continue;
+    if (std::hypot(rest_turn1_[i], rest_turn2_[i]) > 1e-3) continue;
+    const Curv c = Curvature(x_[i - 1], x_[i], x_[i + 1], false);
+    if (sim::Length(c.kb) > 0.02) continue;
+    RemoveNode(i);
+    ComputeRestTurn(src, i - 1 >= 1 ? i - 1 : 1);
+    ComputeRestTurn(src, i);
+    ++changed;
+  }
+  return changed;
+}
+
+void Rod::ClearExternal() {
+  for (int i = 0; i < n_; ++i) {
+    fext_[i] = Vec3{};
+    text_[i] = 0;
+  }
+}
+
+// [SECTION] position solve
+
+namespace {
+// rest-curvature binormal of vertex i from the lagged material frame (see file header)
+struct FrameView {
+  const Vec3* x;
+  const Vec3* d1;
+  const Real* theta;
+  int n;
+  Vec3 ghost;
+  bool clamped;
+  Vec3 Node(int i) const { return i < n ? x[i] : ghost; }
+};
+}  // namespace
+
+// vertex material frame (m1, m2), tangent and the reference twist of vertex i
+static void VertexFrame(const FrameView& f, int i, Vec3& tv, Vec3& m1, Vec3& m2, Real& ref_twist) {
+  const Vec3 t0 = Normalized(f.Node(i) - f.Node(i - 1));
+  const Vec3 t1 = Normalized(f.Node(i + 1) - f.Node(i));
+  tv = Normalized(t0 + t1);
+  const Vec3 p = OrthoUnit(Transport(f.d1[i - 1], t0, t1), t1);
+  ref_twist = SignedAngle(p, OrthoUnit(f.d1[i], t1), t1);
+  const Vec3 dv = OrthoUnit(Transport(f.d1[i - 1], t0, tv), tv);
+  // material angle at the vertex, measured from dv: theta_{i-1} + half the edge-to-edge twist
+  const Real a = f.theta[i - 1] + 0.5 * (f.theta[i] + ref_twist - f.theta[i - 1]);
+  const Vec3 bv = Cross(tv, dv);
+  m1 = dv * std::cos(a) + bv * std::sin(a);
+  m2 = Cross(tv, m1);
+}
+
+RodStepReport Rod::Step(const SectionSource& src, const RodContact* contacts, int contact_count) {
+  RodStepReport rep;
+  if (n_ < 2) return rep;
+  // proximal boundary: insertion adds / removes nodes behind the sheath node
+  UpdateProximal(src, rep);
+  // backup for rollback, start-of-step positions, tangents for time-parallel transport
+  for (int i = 0; i < n_; ++i) {
+    x_start_[i] = x_[i];
+    v_start_[i] = v_[i];
+    d1_start_[i] = d1_[i];
+    theta_start_[i] = theta_[i];
+    x0_[i] = x_[i];
+  }
+  const Vec3 old_dir = ghost_dir_;
+  for (int j = 0; j + 1 < n_; ++j) tan_[j] = Normalized(x_[j + 1] - x_[j]);
+  // drive the proximal node
+  const Vec3 new_dir = Normalized(boundary_.direction);
+  boundary_.direction = new_dir;
+  if (boundary_.mode != ProximalMode::Free) x_[n_ - 1] = boundary_.position;
+  ghost_d1_ = OrthoUnit(Transport(ghost_d1_, old_dir * -1.0, new_dir * -1.0), new_dir * -1.0);
+  d1_[n_ - 1] = ghost_d1_;
+  ghost_dir_ = new_dir;
+  if (boundary_.mode == ProximalMode::Clamped) theta_[n_ - 1] = -boundary_.roll;
+  // inertial prediction
+  const Real h = params_.dt;
+  for (int i = 0; i + 1 < n_; ++i) xtilde_[i] = x0_[i] + v_[i] * h;
+  xtilde_[n_ - 1] = x_[n_ - 1];
+  for (int i = 0; i + 1 < n_; ++i) x_[i] = xtilde_[i];
+  if (boundary_.mode == ProximalMode::Free) x_[n_ - 1] = xtilde_[n_ - 1] = x0_[n_ - 1] + v_[n_ - 1] * h;
+
+  RodStepReport s = Solve(contacts, contact_count, true, params_.newton_iterations, 0);
+  s.nodes_added = rep.nodes_added;
+  s.nodes_removed = rep.nodes_removed;
+
+  // diverged: roll back, report, never throw
+  bool finite = true;
+  for (int i = 0; i < n_; ++i) finite = finite && IsFinite(x_[i]);
+  if (!finite) {
+    for (int i = 0; i < n_; ++i) {
+      x_[i] = x_start_[i];
+      v_[i] = v_start_[i];
+      d1_[i] = d1_start_[i];
+      theta_[i] = theta_start_[i];
+    }
+    s.ok = false;
+    return s;
+  }
+  // velocities, frames transported in time along the new tangents, then twist
+  for (int i = 0; i < n_; ++i) v_[i] = (x_[i] - x0_[i]) / h;
+  TransportFrames();
+  for (int k = 0; k < params_.twist_iterations; ++k) SolveTwist();
+  ReportProximal(s);
+  return s;
+}
+
+void Rod::TransportFrames() {
+  for (int j = 0; j + 1 < n_; ++j) {
+    const Vec3 t = Normalized(x_[j + 1] - x_[j]);
+    d1_[j] = OrthoUnit(Transport(d1_[j], tan_[j], t), t);
+    tan_[j] = t;
+  }
+}
+
+RodStepReport Rod::SolveStatic(const RodContact* contacts, int contact_count, int max_iterations, Real tol) {
+  for (int i = 0; i < n_; ++i) x0_[i] = x_[i];
+  for (int j = 0; j + 1 < n_; ++j) tan_[j] = Normalized(x_[j + 1] - x_[j]);
+  if (boundary_.mode != ProximalMode::Free) x_[n_ - 1] = boundary_.position;
+  RodStepReport rep = Solve(contacts, contact_count, false, max_iterations, tol);
+  TransportFrames();
+  for (int k = 0; k < 4; ++k) SolveTwist();
+  for (int i = 0; i < n_; ++i) v_[i] = Vec3{};
+  ReportProximal(rep);
+  return rep;
+}
+
+// total potential of the step at positions x (the line-search merit function)
+Real Rod::Potential(const Vec3* x, const RodContact* contacts, int count, bool dynamic) const {
+  const int n = n_;
+  const bool clamped = boundary_.mode == ProximalMode::Clamped;
+  const Vec3 ghost = x[n - 1] - boundary_.direction * std::max(s_[n - 1] - s_[n - 2], params_.spacing_tip);
+  Real e = 0;
+  for (int j = 0; j + 1 < n; ++j) {
+    const Real l = s_[j + 1] - s_[j];
+    const Real ea = 0.5 * (props_[j].ea + props_[j + 1].ea);
+    const Real d = Distance(x[j + 1], x[j]) - l;
+    e += 0.5 * ea / l * d * d;
+  }
+  const int last_vertex = clamped ? n - 1 : n - 2;
+  for (int i = 1; i <= last_vertex; ++i) {
+    const Vec3 xp = i + 1 < n ? x[i + 1] : ghost;
+    const Real lbar = 0.5 * ((s_[i] - s_[i - 1]) + (i + 1 < n ? s_[i + 1] - s_[i] : 0.0));
+    const Curv c = Curvature(x[i - 1], x[i], xp, false);
+    const Vec3 r = c.kb - kbar_[i];
+    e += 0.5 * props_[i].ei / lbar * Dot(r, r);
+  }
+  const Real h = params_.dt;
+  for (int i = 0; i < n; ++i) {
+    const Real lbar = 0.5 * ((i > 0 ? s_[i] - s_[i - 1] : 0) + (i + 1 < n ? s_[i + 1] - s_[i] : 0));
+    const Real m = props_[i].mass_per_length * lbar;
+    if (dynamic) {
+      const Real c = params_.drag_per_length * lbar;
+      e += 0.5 * m / (h * h) * LengthSq(x[i] - xtilde_[i]) + 0.5 * c / h * LengthSq(x[i] - x0_[i]);
+    }
+    e -= Dot(fext_[i] + params_.gravity * m, x[i]);
+  }
+  for (int k = 0; k < count; ++k) {
+    const RodContact& ct = contacts[k];
+    const Vec3 dx = x[ct.node] - x0_[ct.node];
+    const Real g = ct.gap + Dot(ct.normal, dx);
+    if (g < 0) e += 0.5 * contact_k_[k] * g * g;
+    const Vec3 dt = dx - ct.normal * Dot(ct.normal, dx);
+    e += 0.5 * friction_k_[k] * LengthSq(dt);
+  }
+  return e;
+}
+
+RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, int max_iterations, Real tol) {
+  RodStepReport rep;
+  const int n = n_;
+  const bool clamped = boundary_.mode == ProximalMode::Clamped;
+  const int nf = boundary_.mode == ProximalMode::Free ? n : n - 1;  // free nodes 0..nf-1
+  const int ndof = 3 * nf;
+  count = std::min(count, params_.max_contacts);
+  const Real h = params_.dt;
+  // lagged rest-curvature binormals from the material frames at the solve start
+  {
+    FrameView fv{x_.data(), d1_.data(), theta_.data(), n, Ghost(), clamped};
+    const int last_vertex = clamped ? n - 1 : n - 2;
+    for (int i = 1; i <= last_vertex; ++i) {
+      const Real p1 = rest_turn1_[i], p2 = rest_turn2_[i];
+      const Real phi = std::hypot(p1, p2);
+      if (phi < 1e-14) {
+        kbar_[i] = Vec3{};
+        continue;
+      }
+      Vec3 tv, m1, m2;
+      Real rt;
+      VertexFrame(fv, i, tv, m1, m2, rt);
+      const Vec3 nrm = (m1 * p1 + m2 * p2) / phi;
+      kbar_[i] = Cross(tv, nrm) * (2.0 * std::tan(0.5 * std::min(phi, 3.0)));
+    }
+    kbar_[0] = Vec3{};
+    if (!clamped) kbar_[n - 1] = Vec3{};
+  }
+  // contact stiffness per contact (auto: EA / lbar of the node)
+  for (int k = 0; k < count; ++k) {
+    const int i = contacts[k].node;
+    contact_on_[k] = (i >= 0 && i < nf) ? 1 : 0;
+    friction_k_[k] = 0;
+    contact_k_[k] = 0;
+    if (!contact_on_[k]) continue;
+    const Real lbar = 0.5 * ((i > 0 ? s_[i] - s_[i - 1] : 0) + (i + 1 < n ? s_[i + 1] - s_[i] : 0));
+    contact_k_[k] = params_.contact_stiffness > 0 ? params_.contact_stiffness : props_[i].ea / std::max(lbar, 1e-6);
+    friction_k_[k] = 0;
+  }
+  // contacts on fixed nodes are dropped (the driver holds them)
+  int used = 0;
+  Real lambda_reg = 0;
+  for (int it = 0; it < max_iterations; ++it) {
+    // lagged friction: normal force and slip at the current iterate
+    for (int k = 0; k < count; ++k) {
+      if (!contact_on_[k]) continue;
+      const RodContact& ct = contacts[k];
+      const Vec3 dx = x_[ct.node] - x0_[ct.node];
+      const Real g = ct.gap + Dot(ct.normal, dx);
+      const Real nforce = g < 0 ? -contact_k_[k] * g : 0;
+      const Real mu = ct.mu >= 0 ? ct.mu : props_[ct.node].mu;
+      const Vec3 dt = dx - ct.normal * Dot(ct.normal, dx);
+      const Real vt = sim::Length(dt) / h;
+      friction_k_[k] = dynamic ? mu * nforce / (h * std::max(vt, params_.friction_velocity)) : 0;
+    }
+    // assemble gradient and banded Hessian
+    Real* a = band_.data();
+    std::fill(band_.begin(), band_.begin() + ndof * band::kW, 0.0);
+    for (int i = 0; i < n; ++i) grad_[i] = Vec3{};
+    const Vec3 ghost = Ghost();
+    // stretch
+    for (int j = 0; j + 1 < n; ++j) {
+      const Real l = s_[j + 1] - s_[j];
+      const Real ea = 0.5 * (props_[j].ea + props_[j + 1].ea);
+      const Vec3 e = x_[j + 1] - x_[j];
+      const Real le = sim::Length(e);
+      const Vec3 t = e / le;
+      const Real f = ea / l * (le - l);
+      grad_[j + 1] += t * f;
+      grad_[j] -= t * f;
+      // exact Hessian with the compressive geometric part clamped (PSD)
+      M3 hs = Scale(Outer(t, t), ea / l);
+      const Real g = std::max(f / le, 0.0);
+      for (int p = 0; p < 3; ++p) hs(p, p) += g;
+      for (int p = 0; p < 3; ++p)
+        for (int q = 0; q < 3; ++q) hs(p, q) -= g * t[p] * t[q];
+      if (j < nf) band::AddBlock(a, j, j, hs.m);
+      if (j + 1 < nf) {
+        band::AddBlock(a, j + 1, j + 1, hs.m);
+        const M3 neg = Scale(hs, -1.0);
+        band::AddBlock(a, j + 1, j, neg.m);
+      }
+    }
+    // bend (Gauss-Newton)
+    const int last_vertex = clamped ? n - 1 : n - 2;
+    for (int i = 1; i <= last_vertex; ++i) {
+      const Vec3 xp = i + 1 < n ? x_[i + 1] : ghost;
+      const Real lbar = 0.5 * ((s_[i] - s_[i - 1]) + (i + 1 < n ? s_[i + 1] - s_[i] : 0.0));
+      const Real bk = props_[i].ei / lbar;
+      const Curv c = Curvature(x_[i - 1], x_[i], xp, true);
+      const Vec3 r = (c.kb - kbar_[i]) * bk;
+      const M3* js[3] = {&c.jm, &c.j0, &c.jp};
+      const int nodes[3] = {i - 1, i, i + 1};
+      for (int u = 0; u < 3; ++u) {
+        if (nodes[u] >= n) continue;
+        grad_[nodes[u]] += MulT(*js[u], r);
+      }
+      for (int u = 0; u < 3; ++u) {
+        if (nodes[u] >= nf) continue;
+        for (int w = 0; w <= u; ++w) {
+          if (nodes[w] >= nf) continue;
+          Real blk[9];
+          AtB(*js[u], *js[w], bk, blk);
+          band::AddBlock(a, nodes[u], nodes[w], blk);
+        }
+      }
+    }
+    // inertia, drag, external and gravity
+    for (int i = 0; i < n; ++i) {
+      const Real lbar = 0.5 * ((i > 0 ? s_[i] - s_[i - 1] : 0) + (i + 1 < n ? s_[i + 1] - s_[i] : 0));
+      const Real m = props_[i].mass_per_length * lbar;
+      grad_[i] -= fext_[i] + params_.gravity * m;
+      if (dynamic) {
+        const Real c = params_.drag_per_length * lbar;
+        grad_[i] += (x_[i] - xtilde_[i]) * (m / (h * h)) + (x_[i] - x0_[i]) * (c / h);
+        if (i < nf) {
+          const Real dg = m / (h * h) + c / h;
+          for (int p = 0; p < 3; ++p) band::AddEntry(a, 3 * i + p, 3 * i + p, dg);
+        }
+      }
+    }
+    // contacts: stiff penalty + lagged friction
+    used = 0;
+    for (int k = 0; k < count; ++k) {
+      if (!contact_on_[k]) continue;
+      const RodContact& ct = contacts[k];
+      const Vec3 nn = ct.normal;
+      const Vec3 dx = x_[ct.node] - x0_[ct.node];
+      const Real g = ct.gap + Dot(nn, dx);
+      M3 hc;
+      if (g < 0) {
+        grad_[ct.node] += nn * (contact_k_[k] * g);
+        hc = Scale(Outer(nn, nn), contact_k_[k]);
+        ++used;
+      }
+      const Real kf = friction_k_[k];
+      if (kf > 0) {
+        const Vec3 dt = dx - nn * Dot(nn, dx);
+        grad_[ct.node] += dt * kf;
+        for (int p = 0; p < 3; ++p) {
+          hc(p, p) += kf;
+          for (int q = 0; q < 3; ++q) hc(p, q) -= kf * nn[p] * nn[q];
+        }
+      }
+      band::AddBlock(a, ct.node, ct.node, hc.m);
+    }
+    // residual check
+    Real res = 0;
+    for (int i = 0; i < nf; ++i) res = std::max({res, std::fabs(grad_[i].x), std::fabs(grad_[i].y), std::fabs(grad_[i].z)});
+    rep.residual = res;
+    if (tol > 0 && res < tol) break;
+    // static solves of under-constrained setups (pinned, free) get a tiny proximal-point term
+    Real dmax = 0;
+    for (int r = 0; r < ndof; ++r) dmax = std::max(dmax, a[r * band::kW]);
+    lambda_reg = dynamic ? 0 : 1e-10 * dmax;
+    for (int r = 0; r < ndof; ++r) a[r * band::kW] += lambda_reg;
+    // Newton direction
+    for (int i = 0; i < nf; ++i)
+      for (int p = 0; p < 3; ++p) rhs_[3 * i + p] = -grad_[i][p];
+    band::Factor(a, ndof, 1e-12 * std::max(dmax, 1e-30));
+    band::Solve(a, ndof, rhs_.data());
+    Real slope = 0;
+    for (int i = 0; i < nf; ++i) {
+      dx_[i] = {rhs_[3 * i], rhs_[3 * i + 1], rhs_[3 * i + 2]};
+      slope += Dot(dx_[i], grad_[i]);
+    }
+    ++rep.iterations;
+    if (!(slope < 0)) break;  // no descent (converged to round-off)
+    // backtracking line search on the step potential (Armijo)
+    const Real e0 = Potential(x_.data(), contacts, count, dynamic);
+    Real alpha = 1.0;
+    bool accepted = false;
+    for (int ls = 0; ls < 12; ++ls) {
+      for (int i = 0; i < n; ++i) xtrial_[i] = i < nf ? x_[i] + dx_[i] * alpha : x_[i];
+      const Real e1 = Potential(xtrial_.data(), contacts, count, dynamic);
+      if (std::isfinite(e1) && e1 <= e0 + 1e-4 * alpha * slope) {
+        accepted = true;
+        break;
+      }
+      alpha *= 0.5;
+    }
+    if (!accepted) break;
+    for (int i = 0; i < nf; ++i) x_[i] = xtrial_[i];
+  }
+  // contact forces on the final state
+  for (int i = 0; i < n; ++i) fcontact_[i] = Vec3{};
+  int active = 0;
+  for (int k = 0; k < count; ++k) {
+    if (!contact_on_[k]) continue;
+    const RodContact& ct = contacts[k];
+    const Vec3 dx = x_[ct.node] - x0_[ct.node];
+    const Real g = ct.gap + Dot(ct.normal, dx);
+    if (g < 0) {
+      fcontact_[ct.node] += ct.normal * (-contact_k_[k] * g);
+      ++active;
+    }
+    const Vec3 dt = dx - ct.normal * Dot(ct.normal, dx);
+    fcontact_[ct.node] -= dt * friction_k_[k];
+  }
+  (void)used;
+  rep.active_contacts = active;
+  return rep;
+}
+
+// [SECTION] twist: tridiagonal Newton on theta with the bend-twist coupling (Gauss-Newton)
+
+void Rod::SolveTwist() {
+  const int n = n_;
+  const int ne = n - 1;  // real edges 0..n-2; theta_[n-1] is the ghost (sheath) edge
+  const bool clamped = boundary_.mode == ProximalMode::Clamped;
+  FrameView fv{x_.data(), d1_.data(), theta_.data(), n, Ghost(), clamped};
+  Real* lo = tri_a_.data();  // sub-diagonal A(j, j-1)
+  Real* di = tri_b_.data();
+  Real* up = tri_c_.data();  // super-diagonal A(j, j+1)
+  Real* g = tri_r_.data();
+  for (int j = 0; j < ne; ++j) lo[j] = di[j] = up[j] = g[j] = 0;
+  const int last_vertex = clamped ? n - 1 : n - 2;
+  Real kmax = 0;
+  for (int i = 1; i <= last_vertex; ++i) {
+    Vec3 tv, m1, m2;
+    Real rt;
+    VertexFrame(fv, i, tv, m1, m2, rt);
+    twist_ref_[i] = rt;
+    const Real lbar = 0.5 * ((s_[i] - s_[i - 1]) + (i + 1 < n ? s_[i + 1] - s_[i] : 0.0));
+    const Real k = props_[i].gj / lbar;
+    kmax = std::max(kmax, k);
+    // twist energy 1/2 k (theta_i + ref - theta_{i-1})^2  (Bergou 2008 eq. 5, zero rest twist)
+    const Real tw = theta_[i] + rt - theta_[i - 1];
+    const bool right_free = i < ne;
+    g[i - 1] -= k * tw;
+    di[i - 1] += k;
+    if (right_free) {
+      g[i] += k * tw;
+      di[i] += k;
+      up[i - 1] -= k;
+      lo[i] -= k;
+    }
+    // coupling through the rest curvature direction: dE/dbeta = B K kb.n, GN Hessian B K^2
+    const Real p1 = rest_turn1_[i], p2 = rest_turn2_[i];
+    const Real phi = std::hypot(p1, p2);
+    if (phi > 1e-14) {
+      const Vec3 xp = i + 1 < n ? x_[i + 1] : fv.ghost;
+      const Curv c = Curvature(x_[i - 1], x_[i], xp, false);
+      const Vec3 nrm = (m1 * p1 + m2 * p2) / phi;
+      const Real kk = 2.0 * std::tan(0.5 * std::min(phi, 3.0));
+      const Real b = props_[i].ei / lbar;
+      const Real gb = b * kk * Dot(c.kb, nrm);
+      const Real hb = b * kk * kk;
+      g[i - 1] += 0.5 * gb;
+      di[i - 1] += 0.25 * hb;
+      if (right_free) {
+        g[i] += 0.5 * gb;
+        di[i] += 0.25 * hb;
+        up[i - 1] += 0.25 * hb;
+        lo[i] += 0.25 * hb;
+      }
+    }
+  }
+  for (int j = 0; j < ne; ++j) g[j] -= text_[j];
+  // without a driven roll the twist has a free rotation: a tiny diagonal keeps it regular
+  if (!clamped || ne == 1)
+    for (int j = 0; j < ne; ++j) di[j] += 1e-9 * std::max(kmax, 1e-30);
+  // Thomas algorithm on A d = -g
+  for (int j = 0; j < ne; ++j) g[j] = -g[j];
+  for (int j = 1; j < ne; ++j) {
+    const Real w = lo[j] / di[j - 1];
+    di[j] -= w * up[j - 1];
+    g[j] -= w * g[j - 1];
+  }
+  g[ne - 1] /= di[ne - 1];
+  for (int j = ne - 2; j >= 0; --j) g[j] = (g[j] - up[j] * g[j + 1]) / di[j];
+  for (int j = 0; j < ne; ++j)
+    if (std::isfinite(g[j])) theta_[j] += g[j];
+}
+
+void Rod::ReportProximal(RodStepReport& rep) const {
+  // driver force = dE/dx of the proximal node and the ghost it carries (elastic terms only)
+  const int n = n_;
+  if (boundary_.mode == ProximalMode::Free || n < 2) return;
+  const bool clamped = boundary_.mode == ProximalMode::Clamped;
+  const Vec3 ghost = Ghost();
+  Vec3 f{};
+  {
+    const int j = n - 2;
+    const Real l = s_[j + 1] - s_[j];
+    const Real ea = 0.5 * (props_[j].ea + props_[j + 1].ea);
+    const Vec3 e = x_[j + 1] - x_[j];
+    const Real le = sim::Length(e);
+    f += e / le * (ea / l * (le - l));
+  }
+  for (int i = std::max(1, n - 2); i <= (clamped ? n - 1 : n - 2); ++i) {
+    const Vec3 xp = i + 1 < n ? x_[i + 1] : ghost;
+    const Real lbar = 0.5 * ((s_[i] - s_[i - 1]) + (i + 1 < n ? s_[i + 1] - s_[i] : 0.0));
+    const Curv c = Curvature(x_[i - 1], x_[i], xp, true);
+    const Vec3 r = (c.kb - kbar_[i]) * (props_[i].ei / lbar);
+    // the proximal node and the ghost move together with the driver
+    if (i + 1 == n) f += MulT(c.j0, r) + MulT(c.jp, r);
+    else f += MulT(c.jp, r);
+  }
+  rep.proximal_force = f;
+  rep.axial_force = Dot(f, boundary_.direction);
+  if (clamped) {
+    const int i = n - 1;
+    const Real lbar = 0.5 * (s_[i] - s_[i - 1]);
+    const Real k = props_[i].gj / lbar;
+    // dE/dtheta_ghost is the torque about the proximal tangent; report it about `direction`
+    rep.torque = -k * (theta_[i] + twist_ref_[i] - theta_[i - 1]);
+  }
+}
+
+// [SECTION] buckling: inertia count of the tangent stiffness along the axial load
+
+Real Rod::CriticalAxialLoad(Real p_max) const {
+  const int n = n_;
+  if (n < 3 || boundary_.mode != ProximalMode::Clamped) return 0;
+  const int nf = n - 1, ndof = 3 * nf;
+  std::vector<Real> a(static_cast<size_t>(ndof) * band::kW);
+  std::vector<Vec3> x(n);
+  const Vec3 axis = Normalized(x_[0] - x_[n - 1]);  // distal direction of the straight rod
+  auto unstable = [&](Real p) {
+    // straight equilibrium under compression p: each edge shortened by p / EA
+    x[n - 1] = x_[n - 1];
+    for (int j = n - 2; j >= 0; --j) {
+      const Real l = s_[j + 1] - s_[j];
+      const Real ea = 0.5 * (props_[j].ea + props_[j + 1].ea);
+      x[j] = x[j + 1] + axis * (l * (1 - p / ea));
+    }
+    const Vec3 ghost = x[n - 1] - axis * std::max(s_[n - 1] - s_[n - 2], params_.spacing_tip);
+    std::fill(a.begin(), a.end(), 0.0);
+    for (int j = 0; j + 1 < n; ++j) {
+      const Real l = s_[j + 1] - s_[j];
+      const Real ea = 0.5 * (props_[j].ea + props_[j + 1].ea);
+      const Vec3 e = x[j + 1] - x[j];
+      const Real le = sim::Length(e);
+      const Vec3 t = e / le;
+      const Real g = ea / l * (le - l) / le;  // exact geometric stiffness (negative in compression)
+      M3 hs = Scale(Outer(t, t), ea / l - g);
+      for (int q = 0; q < 3; ++q) hs(q, q) += g;
+      if (j < nf) band::AddBlock(a.data(), j, j, hs.m);
+      if (j + 1 < nf) {
+        band::AddBlock(a.data(), j + 1, j + 1, hs.m);
+        const M3 neg = Scale(hs, -1.0);
+        band::AddBlock(a.data(), j + 1, j, neg.m);
+      }
+    }
+    for (int i = 1; i <= n - 1; ++i) {
+      const Vec3 xp = i + 1 < n ? x[i + 1] : ghost;
+      const Real lbar = 0.5 * ((s_[i] - s_[i - 1]) + (i + 1 < n ? s_[i + 1] - s_[i] : 0.0));
+      const Curv c = Curvature(x[i - 1], x[i], xp, true);  // straight: kb = 0, GN is exact
+      const M3* js[3] = {&c.jm, &c.j0, &c.jp};
+      const int nodes[3] = {i - 1, i, i + 1};
+      for (int u = 0; u < 3; ++u)
+        for (int w = 0; w <= u; ++w) {
+          if (nodes[u] >= nf || nodes[w] >= nf) continue;
+          Real blk[9];
+          AtB(*js[u], *js[w], props_[i].ei / lbar, blk);
+          band::AddBlock(a.data(), nodes[u], nodes[w], blk);
+        }
+    }
+    Real dmax = 0;
+    for (int r = 0; r < ndof; ++r) dmax = std::max(dmax, a[r * band::kW]);
+    return band::Factor(a.data(), ndof, 1e-14 * dmax) > 0;
+  };
+  if (!unstable(p_max)) return p_max;
+  Real lo = 0, hi = p_max;
+  for (int it = 0; it < 60; ++it) {
+    const Real mid = 0.5 * (lo + hi);
+    (unstable(mid) ? hi : lo) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+// [SECTION] queries
+
+Vec3 Rod::material_m1(int j) const {
+  const Vec3 t = j + 1 < n_ ? Normalized(x_[j + 1] - x_[j]) : -boundary_.direction;
+  const Vec3 d1 = OrthoUnit(d1_[j], t);
+  return Rotate(d1, t, theta_[j]);
+}
+
+Vec3 Rod::tip_direction() const { return n_ >= 2 ? Normalized(x_[0] - x_[1]) : Vec3{}; }
+
+Real Rod::ElasticEnergy() const {
+  const int n = n_;
+  const bool clamped = boundary_.mode == ProximalMode::Clamped;
+  const Vec3 ghost = Ghost();
+  Real e = 0;
+  for (int j = 0; j + 1 < n; ++j) {
+    const Real l = s_[j + 1] - s_[j];
+    const Real ea = 0.5 * (props_[j].ea + props_[j + 1].ea);
+    const Real d = Distance(x_[j + 1], x_[j]) - l;
+    e += 0.5 * ea / l * d * d;
+  }
+  for (int i = 1; i <= (clamped ? n - 1 : n - 2); ++i) {
+    const Vec3 xp = i + 1 < n ? x_[i + 1] : ghost;
+    const Real lbar = 0.5 * ((s_[i] - s_[i - 1]) + (i + 1 < n ? s_[i + 1] - s_[i] : 0.0));
+    const Vec3 r = Curvature(x_[i - 1], x_[i], xp, false).kb - kbar_[i];
+    e += 0.5 * props_[i].ei / lbar * Dot(r, r);
+    const Real tw = theta_[i] + twist_ref_[i] - theta_[i - 1];
+    if (i + 1 < n || clamped) e += 0.5 * props_[i].gj / lbar * tw * tw;
+  }
+  return e;
+}
+
+Real Rod::KineticEnergy() const {
+  Real e = 0;
+  for (int i = 0; i < n_; ++i) {
+    const Real lbar = 0.5 * ((i > 0 ? s_[i] - s_[i - 1] : 0) + (i + 1 < n_ ? s_[i + 1] - s_[i] : 0));
+    e += 0.5 * props_[i].mass_per_length * lbar * LengthSq(v_[i]);
+  }
+  return e;
+}
+
+Real Rod::Length() const {
+  Real l = 0;
+  for (int i = 0; i + 1 < n_; ++i) l += Distance(x_[i], x_[i + 1]);
+  return l;
+}
+
+}  // namespace sim

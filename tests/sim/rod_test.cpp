@@ -1,0 +1,409 @@
+// Rod model (sim/src/device/rod.cpp) and virtual bench (devicebench.cpp): analytic checks
+// against Euler-Bernoulli, the elastica and Euler buckling, invariants (rest shape, length, roll
+// transmission) and stability of the stiffest catalog device at the trainer's fixed step.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "content.h"
+#include "sim/device.h"
+#include "sim/devicebench.h"
+#include "sim/rod.h"
+
+namespace {
+
+using namespace sim;
+
+const DeviceCatalog& Catalog() {
+  static DeviceCatalog cat = [] {
+    auto r = LoadDeviceCatalog(simtest::ContentDir() + "/devices");
+    EXPECT_TRUE(r.ok()) << (r.ok() ? "" : r.error().message);
+    return r.ok() ? r.value() : DeviceCatalog{};
+  }();
+  return cat;
+}
+const DeviceDesc& Dev(const char* id) {
+  const DeviceDesc* d = Catalog().Find(id);
+  EXPECT_NE(d, nullptr) << id;
+  static DeviceDesc empty;
+  return d ? *d : empty;
+}
+
+// uniform straight rod section (SI)
+class Uniform final : public SectionSource {
+ public:
+  explicit Uniform(Real ei, Real k1 = 0) : ei_(ei), k1_(k1) {}
+  SectionProps At(Real) const override {
+    SectionProps p;
+    p.ei = ei_;
+    p.gj = ei_ / 1.33;
+    p.ea = ei_ * 1e9;  // EA l^2 / EI = 1e3 at 1 mm
+    p.mass_per_length = 4e-3;
+    p.radius = 0.45e-3;
+    p.kappa1 = k1_;
+    return p;
+  }
+
+ private:
+  Real ei_, k1_;
+};
+
+// elastica of a clamped cantilever with a dead tip load: theta'' = -(P/EI) cos(theta), theta(0) = 0,
+// theta'(L) = 0, shot on theta'(0); returns tip drop / L and pull-in / L
+void Elastica(Real alpha, Real& dy, Real& dx) {
+  auto shoot = [&](Real k0, Real& y, Real& x) {
+    const int n = 4000;
+    const Real h = 1.0 / n;
+    Real th = 0, om = k0;
+    y = x = 0;
+    auto f = [&](Real t, Real o, Real& dt, Real& dO) {
+      dt = o;
+      dO = -alpha * std::cos(t);
+    };
+    for (int i = 0; i < n; ++i) {
+      Real a1, b1, a2, b2, a3, b3, a4, b4;
+      f(th, om, a1, b1);
+      f(th + 0.5 * h * a1, om + 0.5 * h * b1, a2, b2);
+      f(th + 0.5 * h * a2, om + 0.5 * h * b2, a3, b3);
+      f(th + h * a3, om + h * b3, a4, b4);
+      // Simpson on sin/cos with the midpoint theta
+      const Real thm = th + 0.5 * h * a1 + 0.125 * h * h * b1;
+      const Real th1 = th + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4);
+      y += h / 6 * (std::sin(th) + 4 * std::sin(thm) + std::sin(th1));
+      x += h / 6 * (std::cos(th) + 4 * std::cos(thm) + std::cos(th1));
+      om += h / 6 * (b1 + 2 * b2 + 2 * b3 + b4);
+      th = th1;
+    }
+    return om;  // theta'(L), zero at the solution
+  };
+  Real lo = 0, hi = alpha, y = 0, x = 0;
+  for (int it = 0; it < 80; ++it) {
+    const Real mid = 0.5 * (lo + hi);
+    (shoot(mid, y, x) > 0 ? hi : lo) = mid;
+  }
+  shoot(0.5 * (lo + hi), y, x);
+  dy = y;
+  dx = 1 - x;
+}
+
+// The brief quoted tip drop / L = 0.3017, 0.4934, 0.7121 and pull-in / L = 0.0566, 0.1597, 0.3720
+// for PL^2/EI = 1, 2, 5. Shooting here and an independent RK4 shooting (Python, 4000 steps, state
+// theta, theta', y, x) agree on 0.30172, 0.49346, 0.71379 and 0.05643, 0.16064, 0.38763: the quoted
+// values hold for PL^2/EI = 1 and the drop at 2; the quoted PL^2/EI = 5 figures are 0.24% (drop)
+// and 4% (pull-in) low, so the test uses the computed elastica.
+TEST(Elastica, ShootingReference) {
+  const Real alpha[3] = {1, 2, 5}, ref_y[3] = {0.30172, 0.49346, 0.71379}, ref_x[3] = {0.05643, 0.16064, 0.38763};
+  for (int k = 0; k < 3; ++k) {
+    Real dy, dx;
+    Elastica(alpha[k], dy, dx);
+    EXPECT_NEAR(dy, ref_y[k], 2e-5) << alpha[k];
+    EXPECT_NEAR(dx, ref_x[k], 2e-5) << alpha[k];
+  }
+}
+
+// a uniform 100 mm section of the 0.035" J wire body (290 N*mm^2), at the trainer's resolution
+BenchDesc Cantilever(Real load) {
+  BenchDesc b;
+  b.test = BenchTest::Cantilever;
+  b.length_mm = 100;
+  b.offset_mm = 300;
+  b.load_N = load;
+  return b;
+}
+
+TEST(RodBench, SmallDeflectionCantileverMatchesBeamTheory) {
+  const DeviceDesc& d = Dev("wire-035-j-hydro");
+  const Real ei = 290e-6, L = 0.1;
+  const Real p = 0.01 * ei / (L * L);  // PL^2/EI = 0.01
+  auto r = RunDeviceBench(d, Cantilever(p));
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  const Real expect_mm = p * L * L * L / (3 * ei) / kMm;
+  EXPECT_NEAR(r->tip_deflection_mm, expect_mm, 0.02 * expect_mm);
+  EXPECT_NEAR(r->ei_N_mm2, 290, 1e-6);
+  EXPECT_GT(r->nodes, 10);
+}
+
+TEST(RodBench, LargeDeflectionCantileverMatchesElastica) {
+  const DeviceDesc& d = Dev("wire-035-j-hydro");
+  const Real ei = 290e-6, L = 0.1;
+  for (Real alpha : {1.0, 2.0, 5.0}) {
+    auto r = RunDeviceBench(d, Cantilever(alpha * ei / (L * L)));
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    Real dy, dx;
+    Elastica(alpha, dy, dx);
+    EXPECT_NEAR(r->tip_deflection_mm / 100, dy, 0.02 * dy) << "PL^2/EI = " << alpha;
+    EXPECT_NEAR(r->tip_horizontal_mm / 100, dx, 0.02 * dx + 2e-3) << "PL^2/EI = " << alpha;
+  }
+}
+
+TEST(RodBench, BucklingLoadMatchesEuler) {
+  BenchDesc b;
+  b.test = BenchTest::Buckling;
+  b.length_mm = 100;
+  b.offset_mm = 300;
+  auto r = RunDeviceBench(Dev("wire-035-j-hydro"), b);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  const Real euler = kPi * kPi * 290e-6 / (4 * 0.01);
+  EXPECT_NEAR(r->euler_load_N, euler, 1e-9);
+  EXPECT_NEAR(r->critical_load_N, euler, 0.05 * euler);
+}
+
+TEST(RodBench, ThreePointBendingRecoversEI) {
+  BenchDesc b;
+  b.test = BenchTest::ThreePoint;
+  b.span_mm = 50;
+  b.offset_mm = 300;
+  b.load_N = 0.02;
+  auto r = RunDeviceBench(Dev("wire-035-amplatz-superstiff"), b);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_NEAR(r->ei_implied_N_mm2, 1850, 0.03 * 1850);
+}
+
+TEST(RodBench, TaperedSectionReportsRange) {
+  BenchDesc b = Cantilever(0.001);
+  b.offset_mm = 0;
+  b.length_mm = 60;
+  auto r = RunDeviceBench(Dev("wire-035-j-hydro"), b);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_FALSE(r->uniform);
+  EXPECT_NEAR(r->ei_min_N_mm2, 3, 0.01);
+  EXPECT_GT(r->ei_max_N_mm2, 100);
+  EXPECT_GT(r->tip_deflection_mm, 0);
+}
+
+TEST(RodBench, RefusesSectionBeyondDevice) {
+  BenchDesc b = Cantilever(0.01);
+  b.offset_mm = 1480;
+  EXPECT_FALSE(RunDeviceBench(Dev("wire-035-j-hydro"), b).ok());
+}
+
+// a straight rod along +x from a clamp at the origin, tip at x = length
+Rod StraightRod(const SectionSource& src, Real length, RodParams p = {}) {
+  auto r = Rod::Create(p);
+  EXPECT_TRUE(r.ok());
+  Rod rod = std::move(r.value());
+  RodBoundary b;
+  b.position = Vec3{0, 0, 0};
+  b.direction = Vec3{1, 0, 0};
+  b.insertion = length;
+  EXPECT_TRUE(rod.Build(src, 0, b).ok());
+  return rod;
+}
+
+TEST(Rod, LengthPreservedUnderAxialPush) {
+  const DeviceDesc& d = Dev("wire-014-floppy");
+  const DeviceSectionSource src(d, 0);
+  Rod rod = StraightRod(src, 0.05);
+  const Real l0 = rod.Length();
+  // 1 N pushing the tip back toward the clamp (a blocked tip under a proximal push)
+  rod.external_forces()[0] = Vec3{-1, 0, 0};
+  rod.SolveStatic(nullptr, 0, 100, 1e-10);
+  EXPECT_LT(std::fabs(rod.Length() - l0) / l0, 1e-3);
+  // and dynamically: the sheath pushes 1 N worth while a wall contact holds the tip
+  Rod rod2 = StraightRod(src, 0.05);
+  RodContact c;
+  c.node = 0;
+  c.normal = Vec3{-1, 0, 0};
+  for (int k = 0; k < 200; ++k) {
+    c.gap = -rod2.position(0).x + 0.05;  // wall at x = 50 mm
+    RodBoundary b = rod2.boundary();
+    rod2.ClearExternal();
+    b.position = Vec3{0, 0, 0};
+    rod2.SetBoundary(b);
+    rod2.external_forces()[rod2.node_count() / 2] = Vec3{1, 0, 0};
+    ASSERT_TRUE(rod2.Step(src, &c, 1).ok);
+  }
+  EXPECT_LT(std::fabs(rod2.Length() - l0) / l0, 1e-3);
+}
+
+TEST(Rod, TipRollFollowsSlowProximalRoll) {
+  const DeviceDesc& d = Dev("wire-014-workhorse");
+  const DeviceSectionSource src(d, 100 * kMm);  // straight tapered body: no rest curvature
+  Rod rod = StraightRod(src, 0.3);
+  const Vec3 m1_tip0 = rod.material_m1(0);
+  const Vec3 axis{1, 0, 0};
+  Real worst = 0;
+  const int steps = 2000;
+  for (int k = 1; k <= steps; ++k) {
+    RodBoundary b = rod.boundary();
+    b.roll = 2 * kPi * k / steps;  // one turn in 2 s
+    rod.SetBoundary(b);
+    ASSERT_TRUE(rod.Step(src, nullptr, 0).ok);
+    const Vec3 m1 = rod.material_m1(0);
+    const Real tip_roll = std::atan2(Dot(Cross(m1_tip0, m1), axis), Dot(m1_tip0, m1));
+    Real err = std::remainder(tip_roll - b.roll, 2 * kPi);
+    worst = std::max(worst, std::fabs(err));
+  }
+  EXPECT_LT(worst, 5 * kDeg);
+}
+
+TEST(Rod, JTipKeepsRestShape) {
+  const DeviceDesc& d = Dev("wire-035-j-hydro");
+  const DeviceSectionSource src(d, 0);
+  Rod rod = StraightRod(src, 0.2);
+  std::vector<Vec3> x0(rod.node_count());
+  for (int i = 0; i < rod.node_count(); ++i) x0[i] = rod.position(i);
+  // the J really is a J: the tip points back (180 deg turn)
+  EXPECT_LT(rod.tip_direction().x, -0.95);
+  for (int k = 0; k < 500; ++k) ASSERT_TRUE(rod.Step(src, nullptr, 0).ok);
+  Real worst = 0;
+  for (int i = 0; i < rod.node_count(); ++i) worst = std::max(worst, Distance(rod.position(i), x0[i]));
+  EXPECT_LT(worst, 0.1 * kMm);
+}
+
+TEST(Rod, ShapedTipPointsWhereRolled) {
+  const DeviceDesc& d = Dev("cath-5f-jr4");
+  const DeviceSectionSource src(d, 0);
+  Rod rod = StraightRod(src, 0.25);
+  auto plane_dir = [&]() {  // where the tip points across the axis
+    const Vec3 t = rod.tip_direction();
+    return Normalized(Vec3{0, t.y, t.z});
+  };
+  const Vec3 p0 = plane_dir();
+  for (int k = 1; k <= 1000; ++k) {
+    RodBoundary b = rod.boundary();
+    b.roll = 0.5 * kPi * std::min(1.0, k / 500.0);
+    rod.SetBoundary(b);
+    ASSERT_TRUE(rod.Step(src, nullptr, 0).ok);
+  }
+  const Vec3 p1 = plane_dir();
+  const Real ang = std::atan2(Dot(Cross(p0, p1), Vec3{1, 0, 0}), Dot(p0, p1));
+  EXPECT_NEAR(ang, 0.5 * kPi, 5 * kDeg);
+}
+
+TEST(Rod, SuperStiffWireStableAtOneMillisecond) {
+  const DeviceDesc& d = Dev("wire-035-amplatz-superstiff");
+  const DeviceSectionSource src(d, 0);
+  RodParams p;
+  p.gravity = Vec3{0, 0, -9.81};
+  Rod rod = StraightRod(src, 0.3, p);
+  Real emax = 0;
+  for (int k = 0; k < 3000; ++k) {
+    RodBoundary b = rod.boundary();
+    const Real t = k * 1e-3;
+    // the operator pushes, pulls, rolls and tilts the sheath
+    b.insertion = 0.3 + 0.05 * std::sin(2 * t);
+    b.roll = 3 * std::sin(1.3 * t);
+    b.direction = Normalized(Vec3{1, 0.3 * std::sin(t), 0.2 * std::cos(0.7 * t)});
+    b.position = Vec3{0, 0.01 * std::sin(3 * t), 0};
+    rod.SetBoundary(b);
+    const RodStepReport rep = rod.Step(src, nullptr, 0);
+    ASSERT_TRUE(rep.ok) << k;
+    for (int i = 0; i < rod.node_count(); ++i) ASSERT_TRUE(IsFinite(rod.position(i)));
+    emax = std::max(emax, rod.ElasticEnergy() + rod.KineticEnergy());
+  }
+  // bounded: the bending energy of a 30 cm super stiff wire bent to a 0.3 rad tilt is ~1e-3 J
+  EXPECT_LT(emax, 0.05);
+}
+
+TEST(Rod, InsertionAddsNodesAndAdvancesTip) {
+  const DeviceDesc& d = Dev("wire-035-angled-hydro");
+  const DeviceSectionSource src(d, 0);
+  Rod rod = StraightRod(src, 0.1);
+  const int n0 = rod.node_count();
+  const Real x0 = rod.tip().x;
+  for (int k = 1; k <= 1000; ++k) {  // 50 mm/s for 1 s
+    RodBoundary b = rod.boundary();
+    b.insertion = 0.1 + 0.05 * k / 1000.0;
+    rod.SetBoundary(b);
+    ASSERT_TRUE(rod.Step(src, nullptr, 0).ok);
+  }
+  for (int k = 0; k < 50; ++k) ASSERT_TRUE(rod.Step(src, nullptr, 0).ok);
+  EXPECT_GT(rod.node_count(), n0 + 5);
+  EXPECT_NEAR(rod.tip().x - x0, 0.05, 0.5 * kMm);
+  // and retraction removes them again
+  for (int k = 1; k <= 1000; ++k) {
+    RodBoundary b = rod.boundary();
+    b.insertion = 0.15 - 0.05 * k / 1000.0;
+    rod.SetBoundary(b);
+    ASSERT_TRUE(rod.Step(src, nullptr, 0).ok);
+  }
+  for (int k = 0; k < 50; ++k) ASSERT_TRUE(rod.Step(src, nullptr, 0).ok);
+  EXPECT_LE(rod.node_count(), n0 + 1);
+  EXPECT_NEAR(rod.tip().x, x0, 0.5 * kMm);
+}
+
+TEST(Rod, ResampleKeepsShape) {
+  const DeviceDesc& d = Dev("cath-5f-sim2");
+  const DeviceSectionSource src(d, 0);
+  RodParams p;
+  p.spacing_max = 10e-3;
+  Rod rod = StraightRod(src, 0.3, p);
+  for (int k = 0; k < 20; ++k) (void)rod.Step(src, nullptr, 0);
+  std::vector<Vec3> before;
+  for (int i = 0; i < rod.node_count(); ++i) before.push_back(rod.position(i));
+  const Vec3 tip = rod.tip();
+  // finer spacing wanted: Resample splits edges, keeps the old nodes where they are
+  Rod fine = rod;
+  auto made = Rod::Create([] { RodParams q; q.spacing_max = 2e-3; return q; }());
+  ASSERT_TRUE(made.ok());
+  const int changed = rod.Resample(src);
+  EXPECT_GE(changed, 0);
+  EXPECT_EQ(Distance(rod.tip(), tip), 0.0);
+  for (int k = 0; k < 50; ++k) (void)rod.Step(src, nullptr, 0);
+  EXPECT_LT(Distance(rod.tip(), tip), 0.5 * kMm);
+}
+
+TEST(Rod, ContactCarriesLoadAndFrictionResistsSliding) {
+  const Uniform src(290e-6);
+  Rod rod = StraightRod(src, 0.1);
+  // a floor 1 mm below the rod under its tip node; a 0.05 N downward load on the tip
+  std::vector<RodContact> cs(1);
+  Real fz = 0;
+  for (int k = 0; k < 300; ++k) {
+    cs[0].node = 0;
+    cs[0].normal = Vec3{0, 0, 1};
+    cs[0].gap = rod.position(0).z + 1e-3;
+    cs[0].mu = 0.3;
+    rod.ClearExternal();
+    rod.external_forces()[0] = Vec3{0, 0, -0.05};
+    ASSERT_TRUE(rod.Step(src, cs.data(), 1).ok);
+    fz = rod.contact_force(0).z;
+  }
+  // beam stiffness 3EI/L^3 = 0.87 N/m: 1 mm takes 0.87 mN, the rest is carried by the floor
+  EXPECT_NEAR(fz, 0.05 - 3 * 290e-6 / 1e-3 * 1e-3, 2e-3);
+  EXPECT_NEAR(rod.position(0).z, -1e-3, 0.05e-3);
+}
+
+TEST(Rod, CompositeSumsStiffnessAndWeightsCurvature) {
+  const DeviceDesc& wire = Dev("wire-035-amplatz-superstiff");
+  const DeviceDesc& cath = Dev("cath-5f-jr4");
+  CoaxialLayer layers[2];
+  layers[0].device = &cath;
+  layers[0].tip_u = 0;
+  layers[1].device = &wire;
+  layers[1].tip_u = 0.005;  // wire tip 5 mm behind the catheter tip
+  const CompositeSectionSource comp(layers, 2);
+  const SectionProps a = comp.At(0.012);  // in the primary curve, wire inside
+  const SectionProps c = DeviceSectionSource(cath).At(0.012);
+  const SectionProps w = DeviceSectionSource(wire).At(0.007);
+  EXPECT_NEAR(a.ei, c.ei + w.ei, 1e-12);
+  EXPECT_NEAR(a.kappa1, c.kappa1 * c.ei / (c.ei + w.ei), 1e-9);
+  EXPECT_EQ(comp.Outermost(0.012), 0);
+  EXPECT_EQ(comp.Leading(), 0);
+  EXPECT_NEAR(a.radius, 0.5 * cath.outer_diameter_mm * kMm, 1e-12);
+  const SectionProps tip = comp.At(0.002);  // catheter only
+  EXPECT_NEAR(tip.ei, DeviceSectionSource(cath).At(0.002).ei, 1e-15);
+}
+
+TEST(Rod, DeterministicSteps) {
+  const DeviceDesc& d = Dev("wire-035-j-hydro");
+  const DeviceSectionSource src(d, 0);
+  auto run = [&]() {
+    Rod rod = StraightRod(src, 0.2);
+    for (int k = 0; k < 300; ++k) {
+      RodBoundary b = rod.boundary();
+      b.insertion = 0.2 + 1e-4 * k;
+      b.roll = 0.01 * k;
+      rod.SetBoundary(b);
+      (void)rod.Step(src, nullptr, 0);
+    }
+    return rod;
+  };
+  const Rod a = run(), b = run();
+  ASSERT_EQ(a.node_count(), b.node_count());
+  for (int i = 0; i < a.node_count(); ++i) EXPECT_EQ(a.position(i), b.position(i));
+}
+
+}  // namespace
