@@ -1,0 +1,56 @@
+// Input scripts: timed operator actions in the vocabulary of StepInput, used for expert and
+// novice runs, benchmarks, tests and the haptic driver's scripted device.
+//
+// Format: plain text, one action per line; `#` starts a comment; blank lines are ignored.
+//   TIME VERB [INSTRUMENT] ARGUMENTS
+// TIME is seconds from the start (`2.5`), or `+` for "when the previous action ends", or `+1.5`
+// for "1.5 s after the previous action ends". Lengths in mm, angles in degrees, as a hand moves:
+//   0    insert   wire  wire-035-j-hydro       a new instrument named `wire`, at the sheath
+//   +    push     wire  400 mm at 50 mm/s      advance (speed optional, default 20 mm/s)
+//   +    pull     wire  20 mm at 10 mm/s       retract
+//   +    roll     wire  90 deg at 180 deg/s    turn clockwise seen from the operator (negative: ccw)
+//   +    hold     2 s                          nothing for a while
+//   +    withdraw wire at 50 mm/s              pull all the way out and remove
+//   +    exchange wire  wire-035-stiff at 50 mm/s   withdraw it, insert the new device as `wire`,
+//                                              push it back to the depth the old one had
+// Errors name the file, the line and the reason.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "sim/status.h"
+#include "sim/types.h"
+
+namespace sim {
+
+enum class ActionVerb { Insert, Push, Pull, Roll, Hold, Withdraw, Exchange };
+
+/// One line of a script, in SI units.
+struct ScriptAction {
+  /// Absolute start (unit: s), or with `relative` the delay after the previous line's action ends
+  /// (known only when played: a withdrawal lasts as long as the depth it has to pull back).
+  Real start = 0;
+  bool relative = false;
+  Real duration = 0;       ///< unit: s (0 for insert; withdraw/exchange: computed when played)
+  ActionVerb verb = ActionVerb::Hold;
+  std::string instrument;  ///< instrument name ("" for hold)
+  std::string device;      ///< device id for insert / exchange
+  Real distance = 0;       ///< push/pull: unit: m (> 0)
+  Real speed = 0;          ///< push/pull/withdraw/exchange: unit: m/s (> 0)
+  Real angle = 0;          ///< roll: unit: rad (signed)
+  Real rate = 0;           ///< roll: unit: rad/s (> 0)
+  int line = 0;            ///< line number in the file
+};
+
+struct Script {
+  std::string source;  ///< file name, for messages
+  std::vector<ScriptAction> actions;  ///< in file order
+};
+
+/// Parses script text; `source` names it in errors ("f.txt:12: ...").
+Result<Script> ParseScript(const std::string& text, const std::string& source);
+Result<Script> LoadScript(const std::string& path);
+const char* ActionVerbName(ActionVerb v);
+
+}  // namespace sim
