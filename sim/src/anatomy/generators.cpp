@@ -1,0 +1,1063 @@
+// Procedural vessel trees (generators.h). Design:
+// - Every vessel is a centreline path built by one of three constructors, each smooth by
+//   construction: a turtle of straight runs and circular arcs of a chosen curvature radius
+//   (aorta, neck and siphon), a cubic Hermite connector between two points with given tangents
+//   (where a vessel must end at a known place: loops, the vertebral confluence), and a steered
+//   walk on a sphere that stands in for the heart surface (coronaries). Curvature radii are
+//   chosen >= 1.5 x the local lumen radius so the lumen never folds.
+// - A long vessel is built in one piece and split into named segments (proximal/mid/distal), so
+//   the split point is shared exactly and the tangent is continuous across it.
+// - A side branch starts at a copy of one parent centreline point (distance 0 to the parent) and
+//   its designed length includes the part inside the parent's lumen: the anatomical lengths of
+//   DOMAIN.md (ostium to bifurcation) are the length beyond the parent's wall.
+// - Dimensions come from DOMAIN.md §1 with its source numbers [n]; GK marks general knowledge.
+//   Variability draws from sim::Rng (one stream per part), mean +- SD clamped to +-2 SD.
+// - Coordinates (mm): +x patient's left, +y posterior, +z cranial; the aortic bifurcation is at
+//   the origin.
+//
+// [SECTION] helpers: random dimensions, paths, segment output
+// [SECTION] access and aorta
+// [SECTION] coronaries
+// [SECTION] neuro
+// [SECTION] GenerateTree, parsing
+
+#include "sim/generators.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sim/rng.h"
+
+namespace sim {
+namespace {
+
+// [SECTION] helpers ----------------------------------------------------------------------------
+
+// wall-force proxies (DOMAIN.md §3: no published perforation force); warning = 50 %
+constexpr Real kRuptureAortaN = 3.0;
+constexpr Real kRuptureGreatVesselN = 2.0;
+constexpr Real kRuptureNeckN = 1.0;
+constexpr Real kRuptureCoronaryN = 0.5;
+constexpr Real kRuptureIntracranialN = 0.3;
+constexpr Real kWarningFraction = 0.5;
+
+constexpr uint64_t kStreamAccess = 11, kStreamCoronary = 12, kStreamNeuro = 13;
+
+/// Dimension draws: mean at variability 0, else mean + v * (N(mean, sd) clamped to 2 sd - mean).
+class Dims {
+ public:
+  Dims(const GeneratorParams& p, uint64_t stream) : rng_(p.seed, stream), v_(p.variability) {}
+  Real Draw(Real mean, Real sd) {
+    if (!(v_ > 0)) return mean;
+    const Real x = rng_.Normal(mean, sd);
+    return mean + v_ * (x - mean);
+  }
+  /// A figure published as a mean only: +-8 % (so +-2 SD stays inside the +-25 % test band).
+  Real DrawMean(Real mean) { return Draw(mean, 0.08 * mean); }
+
+ private:
+  Rng rng_;
+  Real v_;
+};
+
+Real Clamp(Real x, Real lo, Real hi) { return x < lo ? lo : (x > hi ? hi : x); }
+
+/// Rotates v about the unit axis k by angle a (Rodrigues).
+Vec3 Rotate(const Vec3& v, const Vec3& k, Real a) {
+  const Real c = std::cos(a), s = std::sin(a);
+  return v * c + Cross(k, v) * s + k * (Dot(k, v) * (1 - c));
+}
+
+Real AngleBetween(const Vec3& a, const Vec3& b) { return std::acos(Clamp(Dot(Normalized(a), Normalized(b)), -1, 1)); }
+
+/// A centreline under construction: points, unit tangents and arc length from the start.
+struct Path {
+  std::vector<Vec3> p;
+  std::vector<Vec3> t;
+  std::vector<Real> s;
+  Real Length() const { return s.empty() ? 0 : s.back(); }
+  void Push(const Vec3& q, const Vec3& tan) {
+    s.push_back(p.empty() ? 0 : s.back() + Distance(q, p.back()));
+    p.push_back(q);
+    t.push_back(tan);
+  }
+};
+
+/// Straight runs and circular arcs from a start point and heading.
+class Turtle {
+ public:
+  Turtle(const Vec3& start, const Vec3& heading, Real spacing) : h_(Normalized(heading)), spacing_(spacing) {
+    path_.Push(start, h_);
+  }
+  Turtle& Straight(Real len) {
+    if (len <= 1e-9) return *this;
+    const int n = std::max(1, static_cast<int>(std::ceil(len / spacing_)));
+    const Vec3 p0 = path_.p.back();
+    for (int i = 1; i <= n; ++i) path_.Push(p0 + h_ * (len * i / n), h_);
+    return *this;
+  }
+  /// Arc of curvature radius rc turning the heading by angle toward `toward`.
+  Turtle& Turn(const Vec3& toward, Real angle, Real rc) {
+    if (angle <= 1e-9) return *this;
+    Vec3 m = toward - h_ * Dot(toward, h_);
+    if (sim::Length(m) < 1e-12) m = AnyPerpendicular(h_);
+    m = Normalized(m);
+    const Real len = rc * angle;
+    // at most 8 degrees of turn per step and the point spacing
+    const int n = std::max(1, static_cast<int>(std::ceil(std::max(len / spacing_, angle / (8 * kDeg)))));
+    const Vec3 p0 = path_.p.back(), h0 = h_;
+    for (int i = 1; i <= n; ++i) {
+      const Real a = angle * i / n;
+      path_.Push(p0 + (h0 * std::sin(a) + m * (1 - std::cos(a))) * rc, h0 * std::cos(a) + m * std::sin(a));
+    }
+    h_ = Normalized(h0 * std::cos(angle) + m * std::sin(angle));
+    return *this;
+  }
+  Turtle& TurnTo(const Vec3& dir, Real rc) { return Turn(Normalized(dir), AngleBetween(h_, dir), rc); }
+  /// Straight on until the path is `total` long.
+  Turtle& StraightTo(Real total) { return Straight(total - path_.Length()); }
+  Real Length() const { return path_.Length(); }
+  const Vec3& Heading() const { return h_; }
+  const Vec3& End() const { return path_.p.back(); }
+  Path Take() { return std::move(path_); }
+
+ private:
+  Path path_;
+  Vec3 h_;
+  Real spacing_;
+};
+
+/// Appends the cubic Hermite curve from the path's end (tangent t0) to p1 (tangent t1),
+/// resampled evenly at <= spacing. Tangent magnitudes are `k` times the chord.
+void AppendHermite(Path& path, const Vec3& t0, const Vec3& p1, const Vec3& t1, Real spacing, Real k = 1.0) {
+  const Vec3 p0 = path.p.back();
+  const Real chord = Distance(p0, p1);
+  const Vec3 m0 = Normalized(t0) * (k * chord), m1 = Normalized(t1) * (k * chord);
+  auto eval = [&](Real u) {
+    const Real u2 = u * u, u3 = u2 * u;
+    return p0 * (2 * u3 - 3 * u2 + 1) + m0 * (u3 - 2 * u2 + u) + p1 * (-2 * u3 + 3 * u2) + m1 * (u3 - u2);
+  };
+  constexpr int kDense = 600;
+  std::vector<Vec3> dense(kDense + 1);
+  std::vector<Real> acc(kDense + 1, 0);
+  for (int i = 0; i <= kDense; ++i) {
+    dense[i] = eval(static_cast<Real>(i) / kDense);
+    if (i > 0) acc[i] = acc[i - 1] + Distance(dense[i], dense[i - 1]);
+  }
+  const Real len = acc.back();
+  const int n = std::max(1, static_cast<int>(std::ceil(len / (0.999 * spacing))));
+  int j = 0;
+  for (int i = 1; i <= n; ++i) {
+    Vec3 q;
+    if (i == n) {
+      q = p1;
+    } else {
+      const Real target = len * i / n;
+      while (j < kDense && acc[j + 1] < target) ++j;
+      const Real f = (target - acc[j]) / std::max(1e-12, acc[j + 1] - acc[j]);
+      q = dense[j] + (dense[j + 1] - dense[j]) * f;
+    }
+    const Vec3 prev = path.p.back();
+    path.Push(q, Normalized(q - prev));
+  }
+  if (path.t.size() >= 2) path.t.back() = Normalized(t1);
+}
+
+/// Heart-surface walk: a point on a sphere whose heading turns toward a guide direction at most
+/// `max_turn` rad/mm, the sphere standing in for the epicardium (coronaries wrap it).
+struct Heart {
+  Vec3 c;     ///< centre (mm)
+  Real r;     ///< radius (mm)
+  Vec3 axis;  ///< unit, base -> apex
+  Vec3 e1, e2;  ///< azimuth frame: e1 anterior, e2 = axis x e1 (toward the patient's right)
+  Vec3 N(const Vec3& p) const { return Normalized(p - c); }
+  Real Theta(const Vec3& p) const { return AngleBetween(N(p), -axis); }  ///< 0 at the base pole
+  Real Phi(const Vec3& p) const { const Vec3 n = N(p); return std::atan2(Dot(n, e2), Dot(n, e1)); }
+  /// unit tangent toward the apex, and toward increasing azimuth, at p
+  Vec3 ETheta(const Vec3& p) const { const Vec3 n = N(p); return Normalized(axis - n * Dot(axis, n)); }
+  Vec3 EPhi(const Vec3& p) const { return Normalized(Cross(axis, N(p))); }
+  Vec3 At(Real theta, Real phi) const {
+    return c + (-axis * std::cos(theta) + (e1 * std::cos(phi) + e2 * std::sin(phi)) * std::sin(theta)) * r;
+  }
+};
+
+Real WrapAngle(Real a) {
+  while (a > kPi) a -= 2 * kPi;
+  while (a < -kPi) a += 2 * kPi;
+  return a;
+}
+
+/// What a heart-surface walk steers toward.
+struct Guide {
+  enum Kind { Meridian, Latitude, Hold } kind = Hold;
+  Real target = 0;  ///< azimuth (Meridian) or polar angle (Latitude), rad
+  Real sense = 1;   ///< Latitude: +1 increasing azimuth, -1 decreasing
+  Real gain = 2.5;  ///< correction per radian of error
+};
+
+Vec3 GuideDir(const Heart& h, const Vec3& p, const Vec3& heading, const Guide& g) {
+  const Vec3 et = h.ETheta(p), ep = h.EPhi(p);
+  switch (g.kind) {
+    case Guide::Meridian: {
+      const Real err = Clamp(g.gain * WrapAngle(g.target - h.Phi(p)), -1.5, 1.5);
+      return Normalized(et + ep * err);
+    }
+    case Guide::Latitude: {
+      const Real err = Clamp(g.gain * (g.target - h.Theta(p)), -1.5, 1.5);
+      return Normalized(ep * g.sense + et * err);
+    }
+    case Guide::Hold: break;
+  }
+  return heading;
+}
+
+/// Walks `len` mm on the heart surface from the path's end along `heading` (tangent to it).
+void HeartWalk(Path& path, const Heart& h, Vec3& heading, Real len, const Guide& g, Real max_turn, Real spacing) {
+  const Real ds_max = std::min(spacing, 1.0);
+  const int n = std::max(1, static_cast<int>(std::ceil(len / ds_max)));
+  const Real ds = len / n;
+  Vec3 nrm = h.N(path.p.back());
+  Vec3 t = Normalized(heading - nrm * Dot(heading, nrm));
+  for (int i = 0; i < n; ++i) {
+    // steer within the tangent plane, at most max_turn * ds
+    const Vec3 want = GuideDir(h, h.c + nrm * h.r, t, g);
+    Vec3 w = Normalized(want - nrm * Dot(want, nrm));
+    const Real ang = AngleBetween(t, w);
+    if (ang > 1e-9) {
+      const Vec3 axis = Normalized(Cross(t, w));
+      t = Rotate(t, axis, std::min(ang, max_turn * ds));
+    }
+    // great-circle step
+    const Real a = ds / h.r;
+    const Vec3 n2 = Normalized(nrm * std::cos(a) + t * std::sin(a));
+    t = Normalized(t * std::cos(a) - nrm * std::sin(a));
+    t = Normalized(t - n2 * Dot(t, n2));
+    nrm = n2;
+    path.Push(h.c + nrm * h.r, t);
+  }
+  heading = t;
+}
+
+/// Radius along a path: linear between (arc length, radius) knots, constant past the ends.
+struct Knot {
+  Real s, r;
+};
+Real RadiusAt(const std::vector<Knot>& k, Real s) {
+  if (s <= k.front().s) return k.front().r;
+  for (size_t i = 1; i < k.size(); ++i)
+    if (s <= k[i].s) return k[i - 1].r + (k[i].r - k[i - 1].r) * (s - k[i - 1].s) / std::max(1e-12, k[i].s - k[i - 1].s);
+  return k.back().r;
+}
+
+struct SegAttr {
+  std::string region;
+  Real flow_share = 1;
+  Real velocity_m_s = 0.1;
+  Real rupture_N = 1;
+};
+
+struct Piece {
+  std::string name;
+  Real length;  ///< mm; the last piece takes the rest
+  SegAttr attr;
+};
+
+int Find(const VesselTreeDesc& tree, const std::string& name) {
+  for (size_t i = 0; i < tree.segments.size(); ++i)
+    if (tree.segments[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+/// Splits a path into consecutive named segments (each the child of the previous) and appends
+/// them to the tree. Returns the names. `reverse` walks the path from its end.
+void Emit(VesselTreeDesc& tree, const Path& path, const std::vector<Knot>& radius, const std::string& parent,
+          const std::vector<Piece>& pieces, const std::string& joins = "") {
+  const int n = static_cast<int>(path.p.size());
+  int start = 0;
+  Real acc = 0;
+  std::string par = parent;
+  for (size_t k = 0; k < pieces.size(); ++k) {
+    int end = n - 1;
+    if (k + 1 < pieces.size()) {
+      acc += pieces[k].length;
+      end = start + 1;
+      while (end < n - 2 && path.s[end] < acc) ++end;
+      if (end > start + 1 && (acc - path.s[end - 1]) < (path.s[end] - acc)) --end;
+      // leave at least one edge for the following pieces
+      end = std::min(end, n - 1 - static_cast<int>(pieces.size() - 1 - k));
+    }
+    SegmentDesc s;
+    s.name = pieces[k].name;
+    s.parent = par;
+    s.region = pieces[k].attr.region;
+    s.flow_share = pieces[k].attr.flow_share;
+    s.mean_velocity_m_s = pieces[k].attr.velocity_m_s;
+    s.rupture_force_N = pieces[k].attr.rupture_N;
+    s.warning_force_N = kWarningFraction * pieces[k].attr.rupture_N;
+    if (k + 1 == pieces.size()) s.joins = joins;
+    for (int i = start; i <= end; ++i) s.points.push_back({path.p[i], RadiusAt(radius, path.s[i])});
+    tree.segments.push_back(std::move(s));
+    par = pieces[k].name;
+    start = end;
+  }
+}
+
+/// Where a branch leaves a parent: an exact copy of a parent point, with tangent and radius.
+struct Origin {
+  Vec3 p, t;
+  Real r = 0;
+  int index = 0;
+};
+Origin OriginAt(const VesselTreeDesc& tree, const std::string& parent, Real fraction) {
+  const SegmentDesc& s = tree.segments[Find(tree, parent)];
+  Real len = 0;
+  std::vector<Real> acc(s.points.size(), 0);
+  for (size_t i = 1; i < s.points.size(); ++i) acc[i] = len += Distance(s.points[i].p_mm, s.points[i - 1].p_mm);
+  const Real target = fraction * len;
+  int best = 0;
+  for (size_t i = 1; i < s.points.size(); ++i)
+    if (std::fabs(acc[i] - target) < std::fabs(acc[best] - target)) best = static_cast<int>(i);
+  Origin o;
+  o.index = best;
+  o.p = s.points[best].p_mm;
+  o.r = s.points[best].radius_mm;
+  const int a = std::max(0, best - 1), b = std::min(static_cast<int>(s.points.size()) - 1, best + 1);
+  o.t = Normalized(s.points[b].p_mm - s.points[a].p_mm);
+  return o;
+}
+Origin EndOf(const VesselTreeDesc& tree, const std::string& parent) { return OriginAt(tree, parent, 1.0); }
+
+SegAttr Attr(const std::string& region, Real flow, Real vel, Real rupture) { return SegAttr{region, flow, vel, rupture}; }
+
+std::vector<Piece> One(const std::string& name, const SegAttr& a) { return {Piece{name, 0, a}}; }
+
+/// Mirror through the sagittal plane (x -> -x), exactly.
+Path Mirror(const Path& in) {
+  Path out = in;
+  for (auto& q : out.p) q.x = -q.x;
+  for (auto& q : out.t) q.x = -q.x;
+  return out;
+}
+Vec3 MirrorV(const Vec3& v) { return {-v.x, v.y, v.z}; }
+
+const char* kAssumptions =
+    "Wall forces: DOMAIN.md §3 finds no published perforation force, so rupture_force_N is a proxy "
+    "scaled with wall thickness and vessel size: aorta, iliac and femoral 3 N (a 0.035\" wire is pushed "
+    "hard there without harm; 9 N punctures a CTO phantom [44]); great vessels 2 N; cervical carotid, "
+    "subclavian and vertebral 1 N; coronary 0.5 N (2.5x the stiffest 0.2 N tip load that is used "
+    "without perforation [31]); intracranial 0.3 N (thin wall, no adventitial support). "
+    "warning_force_N is 50 % of rupture everywhere. "
+    "Flow: mean_velocity_m_s uses DOMAIN.md §6 where given (LM/LAD/LCx 0.16/0.11/0.08 m/s [75], CCA "
+    "0.22 m/s [77], aorta 0.2); the rest are estimates (GK): iliac/femoral 0.15, other coronary "
+    "branches 0.06-0.10, ICA 0.30, ECA 0.20, vertebral 0.25, basilar 0.35, MCA 0.55, ACA 0.45, PCA 0.40, "
+    "PCom/ACom 0.20. flow_share is the fraction of the parent's flow; along the access/aorta chain "
+    "the tree runs against the blood (from the femoral puncture up), so those segments carry 1; "
+    "coronary and great-vessel shares are fractions of the aortic root / arch flow (GK: coronaries "
+    "~4 % of cardiac output, 2/3 left; BCT/LCCA/LSA ~12/8/7 %). "
+    "Lengths of side branches are designed from the parent's centreline: the anatomical length of "
+    "DOMAIN.md (ostium to bifurcation) is the part beyond the parent's wall. Figures without a "
+    "DOMAIN.md source (lengths of aorta, iliac, femoral, subclavian and neck vessels; coronary side "
+    "branches; M2, P2, PCom) are general knowledge (GK).";
+
+// [SECTION] access and aorta -------------------------------------------------------------------
+
+/// Shared layout of the aorta, so the other parts can find the arch and root numerically.
+constexpr Real kArchRcMm = 35;  // arch centreline curvature radius (GK 30-40); >= 1.5 x 12.7
+
+void BuildAccessAorta(const GeneratorParams& params, VesselTreeDesc& tree) {
+  Dims d(params, kStreamAccess);
+  const Real h = params.point_spacing_mm;
+
+  // radii (mm): CIA 10.9 +- 1.7 [3]; EIA GK 8 (95th pct 10.3 [5]); CFA GK 8 (95th pct prox
+  // femoral 10.2 [5], dilated > 13 [6])
+  const Real r_cia = 0.5 * d.Draw(10.9, 1.7);
+  const Real r_eia = 0.5 * d.Draw(8.0, 0.6);
+  const Real r_cfa = 0.5 * d.Draw(7.8, 0.6);
+  // lengths (mm, GK): CIA 55, EIA 100, CFA 40
+  const Real l_cia = d.Draw(55, 6), l_eia = d.Draw(100, 8), l_cfa = d.Draw(40, 4);
+
+  // iliac path from the bifurcation to the right femoral puncture (built downward, then reversed)
+  Turtle il({0, 0, 0}, Normalized({-0.55, 0.10, -0.83}), h);  // ~33 deg from vertical: 66 deg bifurcation
+  il.Straight(10).TurnTo(Normalized({-0.30, 0.20, -1}), 80).StraightTo(l_cia);
+  il.TurnTo(Normalized({-0.25, -0.25, -1}), 90).StraightTo(l_cia + l_eia * 0.55);
+  il.TurnTo(Normalized({-0.10, -0.55, -1}), 90).StraightTo(l_cia + l_eia);
+  il.TurnTo(Normalized({0.0, -0.2, -1}), 80).StraightTo(l_cia + l_eia + l_cfa);
+  const Path down = il.Take();
+  const Real total = down.Length();
+  const std::vector<Knot> r_down = {{0, r_cia}, {l_cia - 5, r_cia}, {l_cia + 10, r_eia}, {l_cia + l_eia, r_eia},
+                                    {l_cia + l_eia + 8, r_cfa}, {total, r_cfa * 0.97}};
+  // right side: reverse so the puncture comes first
+  Path up;
+  for (int i = static_cast<int>(down.p.size()) - 1; i >= 0; --i) up.Push(down.p[i], -down.t[i]);
+  std::vector<Knot> r_up;
+  for (int i = static_cast<int>(r_down.size()) - 1; i >= 0; --i) r_up.push_back({total - r_down[i].s, r_down[i].r});
+
+  const SegAttr access = Attr("access", 1.0, 0.15, kRuptureAortaN);
+  Emit(tree, up, r_up, "",
+       {{"right common femoral", l_cfa, access}, {"right external iliac", l_eia, access},
+        {"right common iliac", 0, access}});
+
+  // aorta: bifurcation -> abdominal -> descending thoracic -> arch -> ascending -> root
+  // diameters: bifurcation 15.8 [2]; abdominal 17.5 +- 2.1 [3]; DTA 24 +- 3 [1] (mid DTA 22.3
+  // [2]); arch 25.4 [2]; ascending 33 +- 4 [1] (CT 29.9 [2]); root (sinus) GK = ascending
+  const Real r_bif = 0.5 * d.DrawMean(15.8);
+  const Real r_abd = 0.5 * d.Draw(17.5, 2.1);
+  const Real r_dta = 0.5 * d.Draw(24.0, 3.0);
+  const Real r_arch = 0.5 * d.DrawMean(25.4);
+  const Real r_asc = 0.5 * d.Draw(33.0, 4.0);
+  // lengths (GK): abdominal 130, DTA ~200 (T12 -> isthmus), ascending 50, root 20
+  const Real l_abd = d.Draw(130, 8), l_asc = d.Draw(50, 4), l_root = d.Draw(20, 1.5);
+  Path ao;
+  ao.Push({0, 0, 0}, {0, 0, 1});
+  AppendHermite(ao, Normalized({0, 0.08, 1}), {0, 12, l_abd}, Normalized({0, 0.10, 1}), h);
+  const Real s_abd = ao.Length();
+  // the DTA rises left and posterior of the heart to the isthmus (x +22, y +45)
+  const Vec3 isthmus{22, 45, l_abd + 190};
+  AppendHermite(ao, Normalized({0, 0.10, 1}), isthmus, {0, 0, 1}, h);
+  const Real s_dta = ao.Length();
+  // arch: a half turn in the oblique plane through +z and u (descending -> ascending, right and
+  // anterior, the plane an LAO ~55 deg view opens)
+  const Vec3 u = Normalized({-0.525, -0.851, 0});
+  Turtle ar(isthmus, {0, 0, 1}, h);
+  ar.Turn(u, kPi, kArchRcMm);
+  const Real s_arch = s_dta + ar.Length();
+  // ascending aorta, traversed down to the root: down, posterior and left (it rises up, forward and
+  // to the right from the valve)
+  const Vec3 a_dir = Normalized({0.2, 0.25, -1});
+  ar.TurnTo(a_dir, 60).StraightTo(kPi * kArchRcMm + l_asc).StraightTo(kPi * kArchRcMm + l_asc + l_root);
+  Path tail = ar.Take();
+  for (size_t i = 1; i < tail.p.size(); ++i) ao.Push(tail.p[i], tail.t[i]);
+  const Real s_asc = s_arch + l_asc;
+  const std::vector<Knot> r_ao = {{0, r_bif},
+                                  {s_abd, r_abd + (r_abd - r_bif)},  // mean over the abdominal = r_abd
+                                  {s_abd + 20, r_dta * 0.92},
+                                  {s_dta - 10, r_dta * 1.04},
+                                  {s_dta + 15, r_arch},
+                                  {s_arch - 15, r_arch},
+                                  {s_arch + 10, r_asc},
+                                  {s_asc + l_root, r_asc}};
+  const SegAttr aorta = Attr("aorta", 1.0, 0.20, kRuptureAortaN);
+  Emit(tree, ao, r_ao, "right common iliac",
+       {{"abdominal aorta", s_abd, aorta}, {"descending thoracic aorta", s_dta - s_abd, aorta},
+        {"aortic arch", s_arch - s_dta, aorta}, {"ascending aorta", l_asc, aorta}, {"aortic root", 0, aorta}});
+
+  // contralateral iliac and femoral: the mirror of the right, from the bifurcation down
+  Emit(tree, Mirror(down), r_down, "abdominal aorta",
+       {{"left common iliac", l_cia, access}, {"left external iliac", l_eia, access},
+        {"left common femoral", 0, access}});
+}
+
+// [SECTION] coronaries -------------------------------------------------------------------------
+
+void BuildCoronaries(const GeneratorParams& params, VesselTreeDesc& tree) {
+  Dims d(params, kStreamCoronary);
+  const Real h = params.point_spacing_mm;
+  const Dominance dom = params.dominance;
+  const bool right_dom = dom == Dominance::Right, left_dom = dom == Dominance::Left;
+
+  // diameters (mm): LM 4.5 +- 0.5, prox LAD 3.7 +- 0.4, distal LAD 1.9 +- 0.4 [12]; prox RCA 3.9
+  // (R-dominant) vs 2.8 (L-dominant), LCx 3.4 vs 4.2, +- 0.5 [12]; codominant: between (GK)
+  const Real r_lm = 0.5 * d.Draw(4.5, 0.5);
+  const Real r_lad_p = 0.5 * d.Draw(3.7, 0.4);
+  const Real r_lad_d = 0.5 * d.Draw(1.9, 0.4);
+  const Real r_lad_m = 0.5 * (r_lad_p + r_lad_d);  // no figure: midway (Derived)
+  const Real rca_mean = right_dom ? 3.9 : (left_dom ? 2.8 : 3.35);
+  const Real lcx_mean = right_dom ? 3.4 : (left_dom ? 4.2 : 3.8);
+  const Real r_rca = 0.5 * d.Draw(rca_mean, 0.5);
+  const Real r_lcx = 0.5 * d.Draw(lcx_mean, 0.5);
+  // lengths (mm): LM 9.9 +- 4.2 [14] (kept >= 5 so the ostium clears the root wall); LAD ~130,
+  // LCx ~90 [18] (weak source, sd 8 % assumed)
+  const Real l_lm = std::max(5.0, d.Draw(9.9, 4.2));
+  const Real l_lad = d.Draw(120, 6);  // 120: the sphere heart leaves the apex 10 deg beyond
+  const Real l_lcx = right_dom ? d.Draw(80, 5) : (left_dom ? d.Draw(105, 5) : d.Draw(95, 5));
+
+  // the root: ostia in the left and right sinus, on the root centreline
+  const Origin o_l = OriginAt(tree, "aortic root", 0.45);
+  const Origin o_r = OriginAt(tree, "aortic root", 0.38);
+
+  // heart: a sphere (R 50 mm, GK) anterior-left-inferior of the root whose tangent circle from the
+  // left ostium is at the LM length: the LM runs straight out of the sinus and meets the surface
+  // tangentially at its bifurcation, then everything wraps the surface
+  Heart hz;
+  hz.r = 50;
+  hz.axis = Normalized({0.5, -0.7, -0.5});
+  const Real l_lm_total = o_l.r + l_lm;  // centre of the root to the bifurcation
+  const Real dist_c = std::sqrt(l_lm_total * l_lm_total + hz.r * hz.r);
+  hz.c = o_l.p + hz.axis * dist_c;
+  hz.e1 = Normalized(Vec3{0, -1, 0} - hz.axis * Dot(Vec3{0, -1, 0}, hz.axis));
+  hz.e2 = Cross(hz.axis, hz.e1);
+
+  // a coronary ostium: straight from the root centre to the tangent point at azimuth phi
+  auto ostial = [&](const Origin& o, Real phi, Path& path) {
+    const Real dc = Distance(o.p, hz.c);
+    const Real theta = std::acos(Clamp(hz.r / dc, -1, 1));
+    // tangent circle of the cone from o: polar angle theta about the axis through o
+    const Vec3 ax = Normalized(o.p - hz.c);
+    const Vec3 f1 = Normalized(hz.e1 - ax * Dot(hz.e1, ax));
+    const Vec3 f2 = Cross(f1, ax);  // same sense as the heart's azimuth (ax ~ -axis)
+    const Vec3 n = ax * std::cos(theta) + (f1 * std::cos(phi) + f2 * std::sin(phi)) * std::sin(theta);
+    const Vec3 b = hz.c + n * hz.r;
+    Turtle t(o.p, b - o.p, h);
+    t.Straight(Distance(o.p, b));
+    path = t.Take();
+  };
+  const SegAttr lm_a = Attr("coronary", 0.027, 0.16, kRuptureCoronaryN);  // [75]
+  const Real deg = kDeg;
+  constexpr Real kTurn = 1.0 / 14;  // max steering curvature (1/mm): Rc >= 14 mm >= 1.5 x 2.5
+
+  // left main -> LAD, LCx
+  Path lm;
+  ostial(o_l, -68 * deg, lm);
+  Emit(tree, lm, {{0, r_lm}}, "aortic root", One("left main", lm_a));
+  const Origin b = EndOf(tree, "left main");
+  const Vec3 nb = hz.N(b.p);
+  const Real phi_b = hz.Phi(b.p);
+
+  // LAD: 25 deg off the LM toward the anterior, then down the anterior interventricular groove
+  {
+    Path p;
+    p.Push(b.p, b.t);
+    Vec3 hd = Normalized(b.t * std::cos(25 * deg) + hz.EPhi(b.p) * std::sin(25 * deg));
+    Guide g{Guide::Meridian, phi_b + 32 * deg, 1, 2.0};
+    HeartWalk(p, hz, hd, l_lad, g, kTurn, h);
+    const Real lp = 0.27 * l_lad, lmid = 0.35 * l_lad;  // GK split: to S1/D1, to D2, distal
+    const std::vector<Knot> r = {{0, r_lad_p * 1.04}, {lp, r_lad_p * 0.96}, {lp + 4, r_lad_m * 1.12},
+                                 {lp + lmid, r_lad_m * 0.88}, {lp + lmid + 4, r_lad_d * 1.2}, {l_lad, r_lad_d * 0.8}};
+    Emit(tree, p, r, "left main",
+         {{"LAD proximal", lp, Attr("coronary", 0.55, 0.11, kRuptureCoronaryN)},
+          {"LAD mid", lmid, Attr("coronary", 0.75, 0.10, kRuptureCoronaryN)},
+          {"LAD distal", 0, Attr("coronary", 0.7, 0.08, kRuptureCoronaryN)}});
+  }
+  // LCx: 45 deg off the LM the other way, into the left AV groove
+  {
+    Path p;
+    p.Push(b.p, b.t);
+    Vec3 hd = Normalized(b.t * std::cos(45 * deg) - hz.EPhi(b.p) * std::sin(45 * deg));
+    const Real theta_groove = 48 * deg;
+    Guide g{Guide::Latitude, theta_groove, -1, 3.0};
+    HeartWalk(p, hz, hd, 0.42 * l_lcx, g, kTurn, h);
+    if (right_dom) {
+      // the distal LCx turns down the lateral wall after OM2
+      HeartWalk(p, hz, hd, 0.58 * l_lcx, Guide{Guide::Meridian, hz.Phi(p.p.back()) - 22 * deg, 1, 2.0}, kTurn, h);
+    } else {
+      // on round the AV groove: to the crux (left) or short of it (codominant)
+      const Real phi_end = (left_dom ? -178 : -166) * deg;
+      const Real rr = hz.r * std::sin(theta_groove);
+      const Real rest = std::max(20.0, rr * WrapAngle(hz.Phi(p.p.back()) - phi_end));
+      HeartWalk(p, hz, hd, rest, g, kTurn, h);
+    }
+    const Real l_lcx_all = p.Length();
+    const std::vector<Knot> r = {{0, r_lcx * 1.05}, {0.42 * l_lcx, r_lcx * 0.92}, {0.42 * l_lcx + 4, r_lcx * 0.75},
+                                 {l_lcx_all, r_lcx * (left_dom ? 0.62 : 0.5)}};
+    Emit(tree, p, r, "left main",
+         {{"LCx proximal", 0.42 * l_lcx, Attr("coronary", 0.45, 0.08, kRuptureCoronaryN)},
+          {"LCx distal", 0, Attr("coronary", 0.6, 0.07, kRuptureCoronaryN)}});
+  }
+  // a side branch on the heart surface: leaves `parent` at `fraction`, turned by `turn_deg`
+  // toward one of the surface directions, runs straight a few mm, then follows a guide
+  enum class Side { Apex, Base, PlusPhi, MinusPhi };
+  auto turned = [&](const Origin& o, Side side, Real turn_deg) {
+    const Vec3 dir = side == Side::Apex ? hz.ETheta(o.p)
+                     : side == Side::Base ? -hz.ETheta(o.p)
+                     : side == Side::PlusPhi ? hz.EPhi(o.p) : -hz.EPhi(o.p);
+    const Vec3 w = Normalized(dir - o.t * Dot(dir, o.t));
+    return Normalized(o.t * std::cos(turn_deg * deg) + w * std::sin(turn_deg * deg));
+  };
+  auto surface_branch = [&](const std::string& name, const std::string& parent, Real fraction, Side side,
+                            Real turn_deg, Real len, Real r0, Real r1, const Guide& g, const SegAttr& a) {
+    const Origin o = OriginAt(tree, parent, fraction);
+    Vec3 hd = turned(o, side, turn_deg);
+    Path p;
+    p.Push(o.p, hd);
+    const Real hold = std::min(0.25 * len, 4 * (r0 + o.r));
+    HeartWalk(p, hz, hd, hold, Guide{}, kTurn, h);
+    HeartWalk(p, hz, hd, len - hold, g, kTurn, h);
+    Emit(tree, p, {{0, r0}, {len, r1}}, parent, One(name, a));
+  };
+  auto phi_at = [&](const std::string& seg, Real f) { return hz.Phi(OriginAt(tree, seg, f).p); };
+  const SegAttr br = Attr("coronary", 0.2, 0.08, kRuptureCoronaryN);
+
+  // diagonals (GK: D1 2.2 mm, D2 1.8 mm) toward the lateral wall; the LAD heads toward +azimuth
+  // from the LM, so lateral is -azimuth
+  surface_branch("D1", "LAD proximal", 0.8, Side::MinusPhi, 45, d.Draw(60, 5), 1.1, 0.7,
+                 Guide{Guide::Meridian, phi_at("LAD proximal", 0.8) - 40 * deg, 1, 2.0}, br);
+  surface_branch("D2", "LAD mid", 0.6, Side::MinusPhi, 45, d.Draw(50, 4), 0.9, 0.6,
+                 Guide{Guide::Meridian, phi_at("LAD mid", 0.6) - 25 * deg, 1, 2.0}, br);
+  // septals (GK: 1.4, 1.2 mm, 25 mm): into the septum, inward and toward the apex
+  auto septal = [&](const std::string& name, const std::string& parent, Real fraction, Real len, Real r0) {
+    const Origin o = OriginAt(tree, parent, fraction);
+    const Vec3 n = hz.N(o.p);
+    Turtle t(o.p, Normalized(o.t * 0.55 - n * 0.75 + hz.EPhi(o.p) * 0.35), h);
+    t.Straight(len * 0.4).Turn(o.t, 20 * deg, 30).StraightTo(len);
+    Emit(tree, t.Take(), {{0, r0}, {len, r0 * 0.7}}, parent, One(name, Attr("coronary", 0.08, 0.06, kRuptureCoronaryN)));
+  };
+  septal("S1", "LAD proximal", 0.45, d.Draw(25, 2), 0.7);
+  septal("S2", "LAD mid", 0.3, d.Draw(22, 2), 0.6);
+  // obtuse marginals (GK: 2.2, 2.0 mm) down the lateral wall toward the apex
+  surface_branch("OM1", "LCx proximal", 0.85, Side::Apex, 60, d.Draw(55, 4), 1.1, 0.7,
+                 Guide{Guide::Meridian, phi_at("LCx proximal", 0.85) + 4 * deg, 1, 2.0}, br);
+  surface_branch("OM2", "LCx distal", left_dom ? 0.35 : 0.4, Side::Apex, 60, d.Draw(45, 4), 1.0, 0.65,
+                 Guide{Guide::Meridian, phi_at("LCx distal", left_dom ? 0.35 : 0.4) + 4 * deg, 1, 2.0}, br);
+
+  // RCA: out of the right sinus to the right AV groove, around the acute margin to the crux
+  {
+    Path p;
+    ostial(o_r, 42 * deg, p);
+    const Real l_ost = p.Length();
+    Vec3 hd = p.t.back();  // the walk turns into the groove at the steering limit
+    const Guide g{Guide::Latitude, 50 * deg, 1, 3.0};
+    // lengths (GK): R-dominant to the crux (~110 mm beyond the ostium); L-dominant ends at the
+    // acute margin
+    const Real l_mid = right_dom || dom == Dominance::Codominant ? d.Draw(38, 3) : d.Draw(36, 3);
+    const Real l_dist = right_dom || dom == Dominance::Codominant ? 0 : d.Draw(25, 3);
+    const Real l_prox_surface = d.Draw(28, 2);
+    HeartWalk(p, hz, hd, l_prox_surface + l_mid, g, kTurn, h);
+    const Real s_pm = l_ost + l_prox_surface, s_md = s_pm + l_mid;
+    if (l_dist > 0) {
+      HeartWalk(p, hz, hd, l_dist, Guide{Guide::Latitude, 62 * deg, 1, 2.0}, kTurn, h);
+    } else {
+      // walk on to the crux (azimuth 178 deg)
+      const Real rr = hz.r * std::sin(50 * deg);
+      Real phi = hz.Phi(p.p.back());
+      const Real rest = std::max(15.0, rr * WrapAngle(178 * deg - phi + 2 * kPi * (phi > 178 * deg ? 1 : 0)));
+      HeartWalk(p, hz, hd, rest, g, kTurn, h);
+    }
+    const Real total = p.Length();
+    const Real r_end = right_dom ? 0.75 * r_rca : 0.55 * r_rca;
+    const std::vector<Knot> r = {{0, r_rca}, {s_pm, r_rca * 0.95}, {s_md, r_rca * 0.82}, {total, r_end}};
+    const Real rca_flow = right_dom ? 0.015 : (left_dom ? 0.008 : 0.012);
+    Emit(tree, p, r, "aortic root",
+         {{"RCA proximal", s_pm, Attr("coronary", rca_flow, 0.12, kRuptureCoronaryN)},
+          {"RCA mid", l_mid, Attr("coronary", 0.8, 0.11, kRuptureCoronaryN)},
+          {"RCA distal", 0, Attr("coronary", 0.7, 0.10, kRuptureCoronaryN)}});
+  }
+  // conus (GK 1.2 mm, 20 mm): first RCA branch, anterior over the RVOT
+  surface_branch("conus branch", "RCA proximal", 0.5, Side::MinusPhi, 70, d.Draw(20, 2), 0.6, 0.45,
+                 Guide{Guide::Latitude, 30 * deg, -1, 2.0}, Attr("coronary", 0.08, 0.06, kRuptureCoronaryN));
+  // acute marginal (GK 1.6 mm, 50 mm) down the right ventricle's free wall
+  surface_branch("acute marginal", "RCA mid", 0.7, Side::Apex, 70, d.Draw(50, 4), 0.85, 0.55,
+                 Guide{Guide::Meridian, phi_at("RCA mid", 0.7) + 4 * deg, 1, 2.0}, br);
+
+  // PDA and posterolateral at the crux (GK: PDA 1.8 mm, 70 mm; PL 1.6 mm, 45 mm)
+  const std::string pda_parent = left_dom ? "LCx distal" : "RCA distal";
+  {
+    const Origin o = EndOf(tree, pda_parent);
+    Vec3 hd = turned(o, Side::Apex, 65);
+    Path p;
+    p.Push(o.p, hd);
+    const Real len = d.Draw(70, 5);
+    const Real sgn = left_dom ? -1 : 1;  // drift away from the vessel it came from
+    HeartWalk(p, hz, hd, len, Guide{Guide::Meridian, hz.Phi(o.p) + sgn * 4 * deg, 1, 2.0}, kTurn, h);
+    Emit(tree, p, {{0, 0.9}, {len, 0.6}}, pda_parent, One("PDA", Attr("coronary", 0.55, 0.08, kRuptureCoronaryN)));
+  }
+  {
+    // right-dominant: the RCA continues past the crux; codominant / left: from the LCx
+    const bool from_rca = right_dom;
+    const std::string parent = from_rca ? "RCA distal" : "LCx distal";
+    const Origin o = OriginAt(tree, parent, left_dom ? 0.62 : 1.0);
+    const Real len = d.Draw(45, 4);
+    Path p;
+    Vec3 hd;
+    if (from_rca) {
+      hd = turned(o, Side::Apex, 20);
+      p.Push(o.p, hd);
+      HeartWalk(p, hz, hd, 10, Guide{Guide::Latitude, 55 * deg, 1, 2.0}, kTurn, h);
+      HeartWalk(p, hz, hd, len - 10, Guide{Guide::Meridian, hz.Phi(p.p.back()) + 3 * deg, 1, 2.0}, kTurn, h);
+    } else {
+      hd = turned(o, Side::Apex, 45);
+      p.Push(o.p, hd);
+      HeartWalk(p, hz, hd, 6, Guide{}, kTurn, h);
+      HeartWalk(p, hz, hd, len - 6, Guide{Guide::Meridian, hz.Phi(o.p) + 8 * deg, 1, 2.0}, kTurn, h);
+    }
+    Emit(tree, p, {{0, 0.8}, {len, 0.55}}, parent, One("posterolateral", Attr("coronary", 0.4, 0.07, kRuptureCoronaryN)));
+  }
+}
+
+// [SECTION] neuro ------------------------------------------------------------------------------
+
+void BuildNeuro(const GeneratorParams& params, VesselTreeDesc& tree) {
+  Dims d(params, kStreamNeuro);
+  const Real h = params.point_spacing_mm;
+
+  // origin diameters (mm): BCT 12.5 +- 2.0, LCCA 8.3 +- 1.5, LSA 10.4 +- 2.2 [7]; BCT 12.1 +- 1.6
+  // [8]; edge gaps BCT-LCCA 4.4 +- 2.5, LCCA-LSA 6.4 +- 4.0 [7] (kept >= 2 mm)
+  const Real r_bct = 0.5 * d.Draw(12.1, 1.6);
+  const Real r_lcca0 = 0.5 * d.Draw(8.3, 1.5);
+  const Real r_lsa0 = 0.5 * d.Draw(10.4, 2.2);
+  const Real gap1 = std::max(3.5, d.Draw(4.4, 2.5)), gap2 = std::max(3.5, d.Draw(6.4, 4.0));
+  // CCA 6.52 +- 0.98 (M) [19]; ICA 5.11 +- 0.87 [19]; bulb 7.6 +- 1.0, distal cervical 4.7 +- 0.5,
+  // intracranial 4.5 -> 2.7 pre-MCA [20]; cavernous 5.0 +- 0.6, terminus 3.6 +- 0.4, 33 +- 6 mm
+  // between [21]; M1 3.1 +- 0.4, M2 2.4 +- 0.4, MCA 22.5 +- 8.1 mm [21]; VA intracranial 40 +- 11 mm,
+  // 3.9 -> 2.8 [22]; basilar 27 +- 6 mm, 3.6 -> 3.1, PCA 2.2 [22]; A1 2.05 / 14.0, ACom 1.16 / 3.0
+  // [23]; PCom ~45 % < 1 mm [24] -> 1.1 mm
+  const Real r_cca = 0.5 * d.Draw(6.52, 0.98);
+  const Real r_bulb = 0.5 * d.Draw(7.6, 1.0);
+  const Real r_ica_c = 0.5 * d.Draw(4.7, 0.5);
+  const Real r_petr = 0.5 * d.DrawMean(4.5);
+  const Real r_cav = 0.5 * d.Draw(5.0, 0.6);
+  const Real r_term = 0.5 * d.Draw(3.6, 0.4);
+  const Real l_cav_term = d.Draw(33, 6);
+  const Real r_m1 = 0.5 * d.Draw(3.1, 0.4);
+  const Real r_m2 = 0.5 * d.Draw(2.4, 0.4);
+  const Real l_m1 = Clamp(d.Draw(22.5, 8.1), 12, 35);
+  const Real l_va4 = Clamp(d.Draw(40, 11), 26, 55);
+  const Real r_va0 = 0.5 * d.DrawMean(3.9), r_va1 = 0.5 * d.DrawMean(2.8);
+  const Real l_ba = Clamp(d.Draw(27, 6), 18, 38);
+  const Real r_ba0 = 0.5 * d.DrawMean(3.6), r_ba1 = 0.5 * d.DrawMean(3.1);
+  const Real r_pca = 0.5 * d.DrawMean(2.2);
+  const Real r_a1 = 0.5 * d.DrawMean(2.05);
+  const Real l_a1 = d.DrawMean(14.0);
+  const Real r_acom = 0.5 * d.DrawMean(1.16), l_acom = d.DrawMean(3.0);
+  const Real r_pcom = 0.5 * 1.1;
+
+  // the arch: its centre of curvature and plane are those of BuildAccessAorta
+  const int arch = Find(tree, "aortic arch");
+  const SegmentDesc& ar = tree.segments[arch];
+  const Vec3 isthmus = ar.points.front().p_mm;
+  const Vec3 u = Normalized({-0.525, -0.851, 0});
+  const Vec3 centre = isthmus + u * kArchRcMm;
+  const Real r_arch = ar.points[ar.points.size() / 2].radius_mm;
+  // arch type: BCT origin depth below the arch top in LCCA diameters, <1 / 1-2 / >2 [9];
+  // phi is the angle from the apex toward the ascending aorta
+  const Real lcca_dia = 2 * r_lcca0;
+  const Real depth_in_lcca = params.arch == ArchType::I ? 0.45 : (params.arch == ArchType::II ? 1.5 : 2.6);
+  const Real phi_bct = std::acos(Clamp(1 - depth_in_lcca * lcca_dia / kArchRcMm, -1, 1));
+  const Real outer = kArchRcMm + r_arch;
+  const Real phi_lcca = phi_bct - (r_bct + gap1 + r_lcca0) / outer;
+  const Real phi_lsa = phi_lcca - (r_lcca0 + gap2 + r_lsa0) / outer;
+  auto arch_fraction = [&](Real phi) { return (phi + 0.5 * kPi) / kPi; };
+  auto arch_origin = [&](Real phi) {
+    Origin o = OriginAt(tree, "aortic arch", arch_fraction(phi));
+    return o;
+  };
+  auto outward = [&](const Vec3& p) { return Normalized(p - centre); };
+
+  const SegAttr gv = Attr("neuro", 0.12, 0.25, kRuptureGreatVesselN);
+  const Vec3 up{0, 0, 1};
+  // neck levels: CCA bifurcations ~120 mm above the arch top (C4, GK), skull base 80 mm above
+  const Real z_top = centre.z + kArchRcMm;
+  const Real z_bif = z_top + 118;
+  const Real z_skull = z_bif + 80;
+
+  // brachiocephalic trunk: 45 mm beyond the arch wall (40-50 [8]), up and to the right
+  const Origin ob = arch_origin(phi_bct);
+  const Real l_bct = ob.r + d.Draw(45, 2.5);
+  {
+    Turtle t(ob.p, Normalized(outward(ob.p) + up + u * 0.3), h);
+    t.Straight(ob.r * 0.8).TurnTo(Normalized({-0.38, -0.05, 1}), 40).StraightTo(l_bct);
+    Emit(tree, t.Take(), {{0, r_bct * 1.03}, {l_bct, r_bct * 0.95}}, "aortic arch", One("brachiocephalic trunk", gv));
+  }
+  // left common carotid: up and a little left
+  const Origin oc = arch_origin(phi_lcca);
+  const Vec3 lcca_bif{27, -8, z_bif};
+  {
+    Path p;
+    p.Push(oc.p, Normalized(outward(oc.p) + up));
+    Turtle t(oc.p, Normalized(outward(oc.p) + up * 1.5), h);
+    t.Straight(oc.r + 4);
+    Path q = t.Take();
+    AppendHermite(q, q.t.back(), lcca_bif, up, h, 0.9);
+    const Real len = q.Length();
+    Emit(tree, q, {{0, r_lcca0}, {oc.r + 12, r_cca * 1.05}, {len, r_cca * 0.97}}, "aortic arch",
+         One("left common carotid", Attr("neuro", 0.08, 0.22, kRuptureNeckN)));
+  }
+  // left subclavian: up, then laterally over the first rib (GK 9 mm, ~60 mm beyond the wall)
+  const Origin os = arch_origin(phi_lsa);
+  {
+    Turtle t(os.p, Normalized(outward(os.p) + up * 1.2 - u * 0.35), h);
+    t.Straight(os.r + 6).TurnTo(Normalized({0.55, 0.05, 1}), 30).Straight(14).TurnTo(Normalized({1, 0.15, -0.25}), 30);
+    t.StraightTo(t.Length() + 25);
+    const Real len = t.Length();
+    Emit(tree, t.Take(), {{0, r_lsa0}, {os.r + 10, 4.5}, {len, 4.0}}, "aortic arch",
+         One("left subclavian", Attr("neuro", 0.07, 0.25, kRuptureGreatVesselN)));
+  }
+  // right subclavian and right common carotid from the BCT bifurcation
+  const Origin obe = EndOf(tree, "brachiocephalic trunk");
+  {
+    Turtle t(obe.p, Normalized({-1, 0.1, 0.35}), h);
+    t.Straight(10).TurnTo(Normalized({-1, 0.15, -0.25}), 35).StraightTo(55);
+    Emit(tree, t.Take(), {{0, 4.6}, {55, 4.0}}, "brachiocephalic trunk",
+         One("right subclavian", Attr("neuro", 0.45, 0.25, kRuptureNeckN)));
+  }
+  const Vec3 rcca_bif{-27, -8, z_bif};
+  {
+    Path p;
+    p.Push(obe.p, Normalized({-0.1, 0, 1}));
+    AppendHermite(p, Normalized({-0.1, 0, 1}), rcca_bif, up, h, 0.9);
+    Emit(tree, p, {{0, r_cca * 1.08}, {12, r_cca}, {p.Length(), r_cca * 0.97}}, "brachiocephalic trunk",
+         One("right common carotid", Attr("neuro", 0.55, 0.22, kRuptureNeckN)));
+  }
+
+  // intracranial layout (left side; the right is its mirror): carotid canal entry at the skull
+  // base, terminus, basilar. Built first so the cervical vessels can aim at them.
+  const Vec3 canal{25, 6, z_skull};
+  Path icaL;  // petrous -> cavernous -> terminus, left
+  Real s_petr, s_cav;
+  {
+    Turtle t(canal, up, h);
+    // petrous: vertical, genu, horizontal anteromedial, up into the cavernous sinus (GK ~32 mm)
+    t.Straight(8).TurnTo(Normalized({-0.45, -0.89, 0.05}), 6).Straight(10).TurnTo(Normalized({0, -0.35, 1}), 6);
+    s_petr = t.Length();
+    // cavernous: posterior genu, horizontal forward, anterior genu (the siphon), curvature radius
+    // >= 5 mm (>= 1.5 x 2.5 mm)
+    t.Straight(2).TurnTo(Normalized({-0.1, -1, 0.05}), 5).Straight(6).TurnTo(up, 5.2);
+    s_cav = t.Length();
+    t.TurnTo(Normalized({0.1, 0.45, 1}), 6);
+    // the terminus makes the cavernous + supraclinoid length of [21]
+    const Real rest = std::max(8.0, l_cav_term - (s_cav - s_petr) - 0);
+    t.StraightTo(s_cav + rest);
+    icaL = t.Take();
+  }
+  const Real s_term_end = icaL.Length();
+  const Vec3 tL = icaL.p.back();  // left ICA terminus
+  // posterior circulation, from the terminus: basilar tip 18 mm posterior, 7 mm lower (GK)
+  const Vec3 ba_tip{0, tL.y + 18, tL.z - 7};
+  const Vec3 ba_dir = Normalized({0, -0.25, 1});
+  const Vec3 ba_start = ba_tip - ba_dir * l_ba;
+
+  // cervical ICA and ECA stump from each CCA bifurcation
+  const SegAttr neck_ica = Attr("neuro", 0.7, 0.30, kRuptureNeckN);
+  const SegAttr intra = Attr("neuro", 1.0, 0.35, kRuptureIntracranialN);
+  auto cervical = [&](const std::string& side, const std::string& cca, const Vec3& canal_entry, Real sx) {
+    const Origin o = EndOf(tree, cca);
+    Path p;
+    p.Push(o.p, Normalized({sx * 0.35, 0.6, 1}));
+    AppendHermite(p, Normalized({sx * 0.35, 0.6, 1}), canal_entry, up, h, 1.0);
+    const Real len = p.Length();
+    Emit(tree, p, {{0, r_bulb * 0.9}, {6, r_bulb}, {16, r_ica_c * 1.05}, {len, r_ica_c}}, cca,
+         One(side + " ICA cervical", neck_ica));
+    // ECA stump (GK 4.5 mm, 30 mm): anterior and medial
+    Turtle t(o.p, Normalized({-sx * 0.25, -0.85, 1}), h);
+    t.Straight(8).TurnTo(Normalized({-sx * 0.1, -0.3, 1}), 25).StraightTo(30);
+    Emit(tree, t.Take(), {{0, 2.4}, {30, 2.0}}, cca, One(side + " ECA", Attr("neuro", 0.3, 0.20, kRuptureNeckN)));
+  };
+  cervical("left", "left common carotid", canal, 1);
+  cervical("right", "right common carotid", MirrorV(canal), -1);
+
+  const bool hypo_a1 = params.willis == WillisVariant::HypoplasticA1Left;
+  const bool fetal = params.willis == WillisVariant::FetalPcaLeft;
+  const bool pcoms = params.willis != WillisVariant::AbsentPcoms;
+
+  // A1 end points: ACom across the midline; A1 with a mild medial-anterior arc
+  const Real a1_dx = tL.x - 0.5 * l_acom;
+  const Real a1_rest = std::sqrt(std::max(1.0, 0.93 * l_a1 * 0.93 * l_a1 - a1_dx * a1_dx));
+  const Vec3 a1_end{0.5 * l_acom, tL.y - 0.86 * a1_rest, tL.z + 0.51 * a1_rest};
+  auto intracranial = [&](const std::string& side, Real sx) {
+    const bool left = sx > 0;
+    const Path ica = left ? icaL : Mirror(icaL);
+    const std::vector<Knot> r_ica = {{0, r_petr * 1.05},      {s_petr, r_petr * 0.95}, {s_petr + 4, r_cav * 1.06},
+                                     {s_cav, r_cav * 0.94},   {s_cav + 3, r_term * 1.05}, {s_term_end, r_term * 0.95}};
+    Emit(tree, ica, r_ica, side + " ICA cervical",
+         {{side + " ICA petrous", s_petr, intra}, {side + " ICA cavernous", s_cav - s_petr, intra},
+          {side + " ICA terminus", 0, intra}});
+    const Origin t = EndOf(tree, side + " ICA terminus");
+    // M1 lateral, slightly up and forward; M2 superior / inferior trunks (GK 30 mm)
+    {
+      Turtle m(t.p, Normalized({sx * 1, -0.15, 0.25}), h);
+      m.Straight(4).TurnTo(Normalized({sx * 1, -0.05, 0.05}), 20).StraightTo(l_m1);
+      Emit(tree, m.Take(), {{0, r_m1 * 1.05}, {l_m1, r_m1 * 0.95}}, side + " ICA terminus",
+           One(side + " M1", Attr("neuro", 0.62, 0.55, kRuptureIntracranialN)));
+      const Origin mb = EndOf(tree, side + " M1");
+      Turtle s(mb.p, Normalized({sx * 0.7, 0.35, 0.65}), h);
+      s.Straight(6).TurnTo(Normalized({sx * 0.35, 0.75, 0.55}), 20).StraightTo(30);
+      Emit(tree, s.Take(), {{0, r_m2}, {30, r_m2 * 0.8}}, side + " M1",
+           One(side + " M2 superior", Attr("neuro", 0.5, 0.45, kRuptureIntracranialN)));
+      Turtle i(mb.p, Normalized({sx * 0.7, 0.35, -0.6}), h);
+      i.Straight(6).TurnTo(Normalized({sx * 0.3, 0.85, -0.4}), 20).StraightTo(30);
+      Emit(tree, i.Take(), {{0, r_m2}, {30, r_m2 * 0.8}}, side + " M1",
+           One(side + " M2 inferior", Attr("neuro", 0.5, 0.45, kRuptureIntracranialN)));
+    }
+    // A1 medial and forward to the ACom; A2 up over the corpus callosum (GK 2.0 mm, 40 mm)
+    {
+      const Real ra1 = left && hypo_a1 ? 0.45 : r_a1;
+      const Vec3 e = left ? a1_end : MirrorV(a1_end);
+      const Vec3 chord = Normalized(e - t.p);
+      const Vec3 a_t0 = Normalized(chord + Vec3{-sx * 0.25, 0, -0.15}), a_t1 = Normalized(chord + Vec3{0, -0.2, 0.25});
+      Path a;
+      a.Push(t.p, a_t0);
+      AppendHermite(a, a_t0, e, a_t1, h, 1.0);
+      Emit(tree, a, {{0, ra1}}, side + " ICA terminus",
+           One(side + " A1", Attr("neuro", left && hypo_a1 ? 0.1 : 0.38, 0.45, kRuptureIntracranialN)));
+      Turtle a2(e, Normalized({sx * 0.15, -0.55, 0.8}), h);
+      a2.Straight(3).TurnTo(Normalized({sx * 0.18, -0.35, 1}), 15).Straight(15).TurnTo(Normalized({sx * 0.2, 0.4, 1}), 25);
+      a2.StraightTo(40);
+      Emit(tree, a2.Take(), {{0, 1.0}, {40, 0.85}}, side + " A1",
+           One(side + " A2", Attr("neuro", 1.0, 0.40, kRuptureIntracranialN)));
+    }
+  };
+  intracranial("left", 1);
+  intracranial("right", -1);
+  // ACom: straight across the midline from the left to the right A1/A2 junction
+  {
+    Path p;
+    const Vec3 a = a1_end, b = MirrorV(a1_end);
+    p.Push(a, Normalized(b - a));
+    const int n = std::max(1, static_cast<int>(std::ceil(Distance(a, b) / h)));
+    for (int i = 1; i < n; ++i) p.Push(a + (b - a) * (static_cast<Real>(i) / n), Normalized(b - a));
+    p.Push(b, Normalized(b - a));
+    Emit(tree, p, {{0, r_acom}}, "left A1", One("ACom", Attr("neuro", 0.05, 0.20, kRuptureIntracranialN)), "right A1");
+  }
+
+  // vertebrals: from each subclavian up the transverse foramina (GK 3.8 mm) to the foramen
+  // magnum, then intracranial V4 to the confluence; the right V4 joins the basilar
+  const SegAttr va = Attr("neuro", 0.35, 0.25, kRuptureNeckN);
+  const Vec3 fm{9, ba_start.y + 8, ba_start.z - l_va4 * 0.85};  // foramen magnum entry (left)
+  auto vertebral = [&](const std::string& side, const std::string& subclavian, Real sx) {
+    const Origin o = OriginAt(tree, subclavian, side == "left" ? 0.55 : 0.32);
+    Path p;
+    p.Push(o.p, Normalized({-sx * 0.1, 0.35, 1}));
+    const Vec3 c2{sx * 30, 22, z_bif + 30};  // transverse foramen of C2 (GK)
+    AppendHermite(p, Normalized({-sx * 0.1, 0.35, 1}), c2, up, h, 0.8);
+    const Vec3 e = sx > 0 ? fm : MirrorV(fm);
+    AppendHermite(p, up, e, Normalized({-sx * 0.35, -0.2, 1}), h, 1.0);
+    Emit(tree, p, {{0, 1.9}, {p.Length(), 1.9}}, subclavian, One(side + " vertebral", va));
+  };
+  vertebral("left", "left subclavian", 1);
+  vertebral("right", "right subclavian", -1);
+  Path v4L;
+  v4L.Push(fm, Normalized({-0.35, -0.2, 1}));
+  AppendHermite(v4L, Normalized({-0.35, -0.2, 1}), ba_start, Normalized({-0.45, -0.1, 1}), h, 1.0);
+  const SegAttr v4a = Attr("neuro", 1.0, 0.30, kRuptureIntracranialN);
+  Emit(tree, v4L, {{0, r_va0}, {v4L.Length(), r_va1}}, "left vertebral", One("left vertebral intracranial", v4a));
+  {
+    Path ba;
+    ba.Push(ba_start, ba_dir);
+    Turtle t(ba_start, ba_dir, h);
+    t.Straight(l_ba);
+    Emit(tree, t.Take(), {{0, r_ba0}, {l_ba, r_ba1}}, "left vertebral intracranial",
+         One("basilar", Attr("neuro", 1.0, 0.35, kRuptureIntracranialN)));
+  }
+  Emit(tree, Mirror(v4L), {{0, r_va0}, {v4L.Length(), r_va1}}, "right vertebral", One("right vertebral intracranial", v4a),
+       "basilar");
+
+  // PCAs: P1 from the basilar tip to the PCom junction (GK 8 mm), P2 around the midbrain (GK 40 mm)
+  const Vec3 q{8, ba_tip.y - 1, ba_tip.z + 2};
+  auto pca = [&](const std::string& side, Real sx) {
+    const bool left = sx > 0;
+    const Real rp1 = left && fetal ? 0.5 : r_pca;
+    Path p;
+    p.Push(ba_tip, Normalized({sx, -0.1, 0.35}));
+    AppendHermite(p, Normalized({sx, -0.1, 0.35}), left ? q : MirrorV(q), Normalized({sx * 0.8, 0.45, 0.1}), h, 1.0);
+    Emit(tree, p, {{0, rp1}}, "basilar", One(side + " P1", Attr("neuro", left && fetal ? 0.1 : 0.5, 0.40, kRuptureIntracranialN)));
+    Turtle t(p.p.back(), Normalized({sx * 0.8, 0.45, 0.1}), h);
+    t.Straight(6).TurnTo(Normalized({sx * 0.35, 1, 0.15}), 25).StraightTo(40);
+    Emit(tree, t.Take(), {{0, r_pca * 0.95}, {40, r_pca * 0.8}}, side + " P1",
+         One(side + " P2", Attr("neuro", 1.0, 0.40, kRuptureIntracranialN)));
+  };
+  pca("left", 1);
+  pca("right", -1);
+  // PComs: from the posterior wall of the terminus segment back to the P1/P2 junction
+  if (pcoms) {
+    auto pcom = [&](const std::string& side, Real sx) {
+      const bool left = sx > 0;
+      const Origin o = OriginAt(tree, side + " ICA terminus", 0.45);
+      Path p;
+      const Vec3 t0 = Normalized({-sx * 0.2, 1, -0.3});
+      p.Push(o.p, t0);
+      AppendHermite(p, t0, left ? q : MirrorV(q), Normalized({-sx * 0.1, 1, 0.0}), h, 1.0);
+      const Real rr = left && fetal ? 1.0 : r_pcom;
+      Emit(tree, p, {{0, rr}}, side + " ICA terminus",
+           One(side + " PCom", Attr("neuro", left && fetal ? 0.3 : 0.05, 0.20, kRuptureIntracranialN)), side + " P1");
+    };
+    pcom("left", 1);
+    pcom("right", -1);
+  }
+}
+
+}  // namespace
+
+// [SECTION] public API -------------------------------------------------------------------------
+
+void AddAccessAndAorta(const GeneratorParams& params, VesselTreeDesc& tree) {
+  BuildAccessAorta(params, tree);
+  if (tree.assumptions.empty()) tree.assumptions = kAssumptions;
+}
+
+void AddCoronaries(const GeneratorParams& params, VesselTreeDesc& tree) {
+  if (Find(tree, "aortic root") < 0) return;
+  BuildCoronaries(params, tree);
+}
+
+void AddNeuro(const GeneratorParams& params, VesselTreeDesc& tree) {
+  if (Find(tree, "aortic arch") < 0) return;
+  BuildNeuro(params, tree);
+}
+
+Result<VesselTreeDesc> GenerateTree(const std::vector<std::string>& parts, const GeneratorParams& params) {
+  static const char* kKnown = "known: access_aorta, coronary, neuro";
+  if (parts.empty()) return MakeError(ErrorCode::InvalidArgument, std::string("no generator parts (") + kKnown + ")");
+  if (!(params.point_spacing_mm > 0.05 && params.point_spacing_mm <= 10))
+    return MakeError(ErrorCode::InvalidArgument, "point_spacing_mm must be in (0.05, 10] mm");
+  if (!(params.variability >= 0 && params.variability <= 1))
+    return MakeError(ErrorCode::InvalidArgument, "variability must be in [0, 1]");
+  int last = -1;
+  for (size_t i = 0; i < parts.size(); ++i) {
+    const std::string& p = parts[i];
+    const int rank = p == "access_aorta" ? 0 : (p == "coronary" ? 1 : (p == "neuro" ? 2 : -1));
+    if (rank < 0) return MakeError(ErrorCode::InvalidArgument, "unknown generator part '" + p + "' (" + kKnown + ")");
+    if (i == 0 && rank != 0)
+      return MakeError(ErrorCode::InvalidArgument,
+                       "generator part '" + p + "' needs 'access_aorta' first (the tree starts at the femoral puncture)");
+    if (rank <= last)
+      return MakeError(ErrorCode::InvalidArgument, "generator part '" + p + "' is repeated or out of order (order: access_aorta, coronary, neuro)");
+    last = rank;
+  }
+  VesselTreeDesc tree;
+  tree.name = "generated";
+  for (const auto& p : parts) {
+    if (p == "access_aorta") AddAccessAndAorta(params, tree);
+    if (p == "coronary") AddCoronaries(params, tree);
+    if (p == "neuro") AddNeuro(params, tree);
+  }
+  tree.description = std::string("Generated: arch ") + ToString(params.arch) + ", " + ToString(params.dominance) +
+                     " dominance, Willis " + ToString(params.willis) + ", seed " + std::to_string(params.seed);
+  return tree;
+}
+
+Result<ArchType> ParseArchType(const std::string& s) {
+  if (s == "I") return ArchType::I;
+  if (s == "II") return ArchType::II;
+  if (s == "III") return ArchType::III;
+  return MakeError(ErrorCode::InvalidArgument, "unknown arch type '" + s + "' (known: I, II, III)");
+}
+Result<Dominance> ParseDominance(const std::string& s) {
+  if (s == "right") return Dominance::Right;
+  if (s == "left") return Dominance::Left;
+  if (s == "codominant") return Dominance::Codominant;
+  return MakeError(ErrorCode::InvalidArgument, "unknown dominance '" + s + "' (known: right, left, codominant)");
+}
+Result<WillisVariant> ParseWillisVariant(const std::string& s) {
+  if (s == "complete") return WillisVariant::Complete;
+  if (s == "fetal_pca_left") return WillisVariant::FetalPcaLeft;
+  if (s == "hypoplastic_a1_left") return WillisVariant::HypoplasticA1Left;
+  if (s == "absent_pcoms") return WillisVariant::AbsentPcoms;
+  return MakeError(ErrorCode::InvalidArgument, "unknown Willis variant '" + s +
+                                                   "' (known: complete, fetal_pca_left, hypoplastic_a1_left, absent_pcoms)");
+}
+const char* ToString(ArchType a) {
+  switch (a) {
+    case ArchType::I: return "I";
+    case ArchType::II: return "II";
+    case ArchType::III: return "III";
+  }
+  return "?";
+}
+const char* ToString(Dominance d) {
+  switch (d) {
+    case Dominance::Right: return "right";
+    case Dominance::Left: return "left";
+    case Dominance::Codominant: return "codominant";
+  }
+  return "?";
+}
+const char* ToString(WillisVariant w) {
+  switch (w) {
+    case WillisVariant::Complete: return "complete";
+    case WillisVariant::FetalPcaLeft: return "fetal_pca_left";
+    case WillisVariant::HypoplasticA1Left: return "hypoplastic_a1_left";
+    case WillisVariant::AbsentPcoms: return "absent_pcoms";
+  }
+  return "?";
+}
+
+}  // namespace sim
