@@ -10,7 +10,7 @@ set_source_files_properties(${IMGUI_BACKENDS}/imgui_impl_opengl3.cpp PROPERTIES
   COMPILE_OPTIONS "-include;/usr/include/imgui/backends/imgui_impl_opengl3_loader.h;-w")
 set_source_files_properties(${IMGUI_BACKENDS}/imgui_impl_glfw.cpp PROPERTIES
   COMPILE_DEFINITIONS GLFW_INCLUDE_NONE COMPILE_OPTIONS "-w")
-target_include_directories(irsim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} /usr/include/stb /usr/include/imgui)
+target_include_directories(irsim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} /usr/include/stb /usr/include/imgui /usr/include/imgui/backends)
 target_link_libraries(irsim PRIVATE irsim_curricula irsim_assessment irsim_sim imgui stb glfw OSMesa ${CMAKE_DL_LIBS})
 target_compile_definitions(irsim PRIVATE IRSIM_CONTENT_DIR="${IRSIM_CONTENT_DIR}"
                                          IRSIM_VERSION="${PROJECT_VERSION}")

@@ -6,7 +6,7 @@
 
 #include "scenarios.h"
 #include "sim/anatomy.h"
-#include "tree_lumen.h"
+#include "anatomy/tree_lumen.h"
 
 using namespace sim;
 
