@@ -510,7 +510,6 @@ void BuildCoronaries(const GeneratorParams& params, VesselTreeDesc& tree) {
   ostial(o_l, -68 * deg, lm);
   Emit(tree, lm, {{0, r_lm}}, "aortic root", One("left main", lm_a));
   const Origin b = EndOf(tree, "left main");
-  const Vec3 nb = hz.N(b.p);
   const Real phi_b = hz.Phi(b.p);
 
   // LAD: 25 deg off the LM toward the anterior, then down the anterior interventricular groove
