@@ -206,10 +206,11 @@ void CheckDims(const VesselTreeDesc& t, const std::vector<Dim>& dims, const std:
     ASSERT_GE(i, 0) << what << ": missing segment '" << d.segment << "'";
     const SegmentDesc& s = t.segments[i];
     const Real r = MeanRadiusMm(s), l = AnatomicalLengthMm(t, s);
-    EXPECT_TRUE(r >= d.r_min && r <= d.r_max)
+    // tolerance: 0.01 mm radius, 0.1 mm length (split points fall on the sampling grid)
+    EXPECT_TRUE(r >= d.r_min - 0.01 && r <= d.r_max + 0.01)
         << what << ": '" << d.segment << "' mean radius " << r << " mm not in [" << d.r_min << ", " << d.r_max << "] ("
         << d.source << ")";
-    EXPECT_TRUE(l >= d.l_min && l <= d.l_max)
+    EXPECT_TRUE(l >= d.l_min - 0.1 && l <= d.l_max + 0.1)
         << what << ": '" << d.segment << "' length " << l << " mm not in [" << d.l_min << ", " << d.l_max << "] ("
         << d.source << ")";
   }
@@ -499,6 +500,19 @@ TEST(Generators, DeterministicAndVariable) {
       CheckConnectivity(*t, r1.name + " varied");
       CheckSampling(*t, 2.0, r1.name + " varied");
       CheckSeparation(*t, r1.name + " varied");
+    }
+  }
+}
+
+TEST(Generators, ManySeedsStayValid) {
+  for (uint64_t seed = 3; seed <= 10; ++seed) {
+    for (const auto& r : Recipes(seed, 1.0)) {
+      const VesselTreeDesc t = Gen(r.parts, r.params);
+      const std::string what = r.name + " seed " + std::to_string(seed);
+      CheckAllDims(r, t);
+      CheckConnectivity(t, what);
+      CheckSampling(t, 2.0, what);
+      CheckSeparation(t, what);
     }
   }
 }

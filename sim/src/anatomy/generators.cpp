@@ -331,6 +331,20 @@ SegAttr Attr(const std::string& region, Real flow, Real vel, Real rupture) { ret
 
 std::vector<Piece> One(const std::string& name, const SegAttr& a) { return {Piece{name, 0, a}}; }
 
+/// Scales a segment's radii so their length-weighted mean is `target` (unit: mm).
+void SetMeanRadius(VesselTreeDesc& tree, const std::string& name, Real target) {
+  SegmentDesc& s = tree.segments[Find(tree, name)];
+  Real len = 0, acc = 0;
+  for (size_t i = 1; i < s.points.size(); ++i) {
+    const Real l = Distance(s.points[i].p_mm, s.points[i - 1].p_mm);
+    len += l;
+    acc += l * 0.5 * (s.points[i].radius_mm + s.points[i - 1].radius_mm);
+  }
+  if (len <= 0 || acc <= 0) return;
+  const Real k = target / (acc / len);
+  for (auto& c : s.points) c.radius_mm *= k;
+}
+
 /// Mirror through the sagittal plane (x -> -x), exactly.
 Path Mirror(const Path& in) {
   Path out = in;
@@ -546,7 +560,7 @@ void BuildCoronaries(const GeneratorParams& params, VesselTreeDesc& tree) {
       HeartWalk(p, hz, hd, rest, g, kTurn, h);
     }
     const Real l_lcx_all = p.Length();
-    const std::vector<Knot> r = {{0, r_lcx * 1.05}, {0.42 * l_lcx, r_lcx * 0.92}, {0.42 * l_lcx + 4, r_lcx * 0.75},
+    const std::vector<Knot> r = {{0, r_lcx * 1.03}, {0.42 * l_lcx, r_lcx * 0.97}, {0.42 * l_lcx + 4, r_lcx * 0.75},
                                  {l_lcx_all, r_lcx * (left_dom ? 0.62 : 0.5)}};
     Emit(tree, p, r, "left main",
          {{"LCx proximal", 0.42 * l_lcx, Attr("coronary", 0.45, 0.08, kRuptureCoronaryN)},
@@ -623,7 +637,7 @@ void BuildCoronaries(const GeneratorParams& params, VesselTreeDesc& tree) {
     }
     const Real total = p.Length();
     const Real r_end = right_dom ? 0.75 * r_rca : 0.55 * r_rca;
-    const std::vector<Knot> r = {{0, r_rca}, {s_pm, r_rca * 0.95}, {s_md, r_rca * 0.82}, {total, r_end}};
+    const std::vector<Knot> r = {{0, r_rca * 1.025}, {s_pm, r_rca * 0.975}, {s_md, r_rca * 0.82}, {total, r_end}};
     const Real rca_flow = right_dom ? 0.015 : (left_dom ? 0.008 : 0.012);
     Emit(tree, p, r, "aortic root",
          {{"RCA proximal", s_pm, Attr("coronary", rca_flow, 0.12, kRuptureCoronaryN)},
@@ -679,11 +693,11 @@ void BuildNeuro(const GeneratorParams& params, VesselTreeDesc& tree) {
   const Real h = params.point_spacing_mm;
 
   // origin diameters (mm): BCT 12.5 +- 2.0, LCCA 8.3 +- 1.5, LSA 10.4 +- 2.2 [7]; BCT 12.1 +- 1.6
-  // [8]; edge gaps BCT-LCCA 4.4 +- 2.5, LCCA-LSA 6.4 +- 4.0 [7] (kept >= 2 mm)
+  // [8]; edge gaps BCT-LCCA 4.4 +- 2.5, LCCA-LSA 6.4 +- 4.0 [7] (kept >= 4.4 mm: narrower gaps let the origins' lumens touch)
   const Real r_bct = 0.5 * d.Draw(12.1, 1.6);
   const Real r_lcca0 = 0.5 * d.Draw(8.3, 1.5);
   const Real r_lsa0 = 0.5 * d.Draw(10.4, 2.2);
-  const Real gap1 = std::max(3.5, d.Draw(4.4, 2.5)), gap2 = std::max(3.5, d.Draw(6.4, 4.0));
+  const Real gap1 = std::max(4.4, d.Draw(4.4, 2.5)), gap2 = std::max(4.4, d.Draw(6.4, 4.0));
   // CCA 6.52 +- 0.98 (M) [19]; ICA 5.11 +- 0.87 [19]; bulb 7.6 +- 1.0, distal cervical 4.7 +- 0.5,
   // intracranial 4.5 -> 2.7 pre-MCA [20]; cavernous 5.0 +- 0.6, terminus 3.6 +- 0.4, 33 +- 6 mm
   // between [21]; M1 3.1 +- 0.4, M2 2.4 +- 0.4, MCA 22.5 +- 8.1 mm [21]; VA intracranial 40 +- 11 mm,
@@ -742,7 +756,7 @@ void BuildNeuro(const GeneratorParams& params, VesselTreeDesc& tree) {
   const Origin ob = arch_origin(phi_bct);
   const Real l_bct = ob.r + d.Draw(45, 2.5);
   {
-    Turtle t(ob.p, Normalized(outward(ob.p) + up + u * 0.3), h);
+    Turtle t(ob.p, Normalized(outward(ob.p) + up + u * 0.45), h);
     t.Straight(ob.r * 0.8).TurnTo(Normalized({-0.38, -0.05, 1}), 40).StraightTo(l_bct);
     Emit(tree, t.Take(), {{0, r_bct * 1.03}, {l_bct, r_bct * 0.95}}, "aortic arch", One("brachiocephalic trunk", gv));
   }
@@ -752,7 +766,7 @@ void BuildNeuro(const GeneratorParams& params, VesselTreeDesc& tree) {
   {
     Path p;
     p.Push(oc.p, Normalized(outward(oc.p) + up));
-    Turtle t(oc.p, Normalized(outward(oc.p) + up * 1.5), h);
+    Turtle t(oc.p, Normalized(outward(oc.p) + up * 1.5 + u * 0.15), h);
     t.Straight(oc.r + 4);
     Path q = t.Take();
     AppendHermite(q, q.t.back(), lcca_bif, up, h, 0.9);
@@ -763,7 +777,7 @@ void BuildNeuro(const GeneratorParams& params, VesselTreeDesc& tree) {
   // left subclavian: up, then laterally over the first rib (GK 9 mm, ~60 mm beyond the wall)
   const Origin os = arch_origin(phi_lsa);
   {
-    Turtle t(os.p, Normalized(outward(os.p) + up * 1.2 - u * 0.35), h);
+    Turtle t(os.p, Normalized(outward(os.p) + up * 1.2 - u * 0.5), h);
     t.Straight(os.r + 6).TurnTo(Normalized({0.55, 0.05, 1}), 30).Straight(14).TurnTo(Normalized({1, 0.15, -0.25}), 30);
     t.StraightTo(t.Length() + 25);
     const Real len = t.Length();
@@ -844,11 +858,17 @@ void BuildNeuro(const GeneratorParams& params, VesselTreeDesc& tree) {
   auto intracranial = [&](const std::string& side, Real sx) {
     const bool left = sx > 0;
     const Path ica = left ? icaL : Mirror(icaL);
-    const std::vector<Knot> r_ica = {{0, r_petr * 1.05},      {s_petr, r_petr * 0.95}, {s_petr + 4, r_cav * 1.06},
-                                     {s_cav, r_cav * 0.94},   {s_cav + 3, r_term * 1.05}, {s_term_end, r_term * 0.95}};
+    // each segment at its own mean; the steps between them taper inside the longer proximal one
+    const std::vector<Knot> r_ica = {{0, r_petr * 1.03},         {s_petr - 4, r_petr * 0.99}, {s_petr, r_cav * 1.0},
+                                     {s_petr + 3, r_cav * 1.03}, {s_cav - 2.5, r_cav * 0.99}, {s_cav, r_term * 1.02},
+                                     {s_term_end, r_term * 0.98}};
     Emit(tree, ica, r_ica, side + " ICA cervical",
          {{side + " ICA petrous", s_petr, intra}, {side + " ICA cavernous", s_cav - s_petr, intra},
           {side + " ICA terminus", 0, intra}});
+    // the tapers between them move each segment's mean: put it back on the drawn value
+    SetMeanRadius(tree, side + " ICA petrous", r_petr);
+    SetMeanRadius(tree, side + " ICA cavernous", r_cav);
+    SetMeanRadius(tree, side + " ICA terminus", r_term);
     const Origin t = EndOf(tree, side + " ICA terminus");
     // M1 lateral, slightly up and forward; M2 superior / inferior trunks (GK 30 mm)
     {
