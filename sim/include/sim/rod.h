@@ -116,7 +116,8 @@ struct RodParams {
   /// inertia by orders of magnitude (overdamped, near quasi-static motion).
   Real drag_per_length = 0.01;
   Vec3 gravity{0, 0, 0};            ///< unit: m/s² (off by default: the rod is near neutrally buoyant in blood)
-  int newton_iterations = 2;        ///< Newton iterations per step (positions)
+  int newton_iterations = 1;        ///< Newton iterations per step (positions), at most
+  Real newton_tolerance = 1e-7;     ///< stop when the force residual is below this (unit: N)
   int twist_iterations = 1;         ///< Newton iterations per step (twist, tridiagonal)
   Real contact_stiffness = 0;       ///< penalty (unit: N/m); 0 = auto, EA / l at the node
   Real friction_velocity = 1e-3;    ///< Coulomb regularisation velocity (unit: m/s)
@@ -146,6 +147,7 @@ struct RodBoundary {
 struct RodStepReport {
   bool ok = true;               ///< false: non-finite state; the rod was restored to the step start
   int iterations = 0;           ///< Newton iterations used
+  int line_search_trials = 0;   ///< potential evaluations in the line searches (1 per iteration = full steps)
   Real residual = 0;            ///< max |force residual| over free nodes at the end (unit: N)
   int active_contacts = 0;      ///< contacts pressing at the end of the step
   Vec3 proximal_force;          ///< force the driver applies to the proximal node (unit: N)
@@ -253,12 +255,13 @@ class Rod {
   std::vector<Real> theta_, text_, twist_ref_;
   std::vector<Real> band_;      // banded Hessian / factor (3n x 17)
   std::vector<Real> rhs_;       // 3n
+  std::vector<Real> inv_d_;     // 3n, 1 / pivots of the factor
   std::vector<Real> tri_a_, tri_b_, tri_c_, tri_r_;  // twist tridiagonal
   std::vector<Real> contact_k_, friction_k_;  // per-contact scratch
   std::vector<int> contact_on_;
   std::vector<Vec3> kbar_;                    // lagged rest curvature binormal per vertex (world)
   std::vector<Vec3> x_start_, v_start_, d1_start_;  // rollback copies
-  std::vector<Real> theta_start_;
+  std::vector<Real> theta_start_, twist_ref_start_;
   Vec3 ghost_d1_{0, 1, 0};   // reference frame of the ghost edge (sheath)
   Vec3 ghost_dir_{1, 0, 0};  // sheath direction of the last step (for time-parallel transport)
 };

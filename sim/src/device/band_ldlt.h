@@ -39,10 +39,11 @@ inline void AddBlock(Real* a, int na, int nb, const Real h[9]) {
     for (int q = 0; q < 3; ++q) a[(3 * na + p) * kW + (3 * na + p - 3 * nb - q)] += h[3 * p + q];
 }
 
-/// Factors in place: the diagonal holds D, the band below holds L (unit diagonal implied).
+/// Factors in place: the diagonal holds D, the band below holds L (unit diagonal implied),
+/// inv_d (size n) receives 1 / D.
 /// Returns the number of non-positive pivots (0 for a positive definite matrix). Pivots below
 /// `tiny` in magnitude are replaced by `tiny` (counted as non-positive) so the solve stays finite.
-inline int Factor(Real* a, int n, Real tiny) {
+inline int Factor(Real* a, int n, Real tiny, Real* inv_d) {
   int bad = 0;
   Real w[kW];
   for (int r = 0; r < n; ++r) {
@@ -55,7 +56,7 @@ inline int Factor(Real* a, int n, Real tiny) {
       const int j0 = std::max(c0, c - kK);
       for (int j = j0; j < c; ++j) sum -= w[j - c0] * crow[c - j];
       w[c - c0] = sum;
-      row[r - c] = sum / a[c * kW];
+      row[r - c] = sum * inv_d[c];
     }
     Real d = row[0];
     for (int c = c0; c < r; ++c) d -= w[c - c0] * row[r - c];
@@ -64,12 +65,13 @@ inline int Factor(Real* a, int n, Real tiny) {
       if (!(std::fabs(d) > tiny)) d = d < 0 ? -tiny : tiny;
     }
     row[0] = d;
+    inv_d[r] = 1.0 / d;
   }
   return bad;
 }
 
 /// Solves A x = b with the factor from Factor (b is overwritten with x).
-inline void Solve(const Real* a, int n, Real* b) {
+inline void Solve(const Real* a, const Real* inv_d, int n, Real* b) {
   for (int r = 0; r < n; ++r) {
     const Real* row = a + r * kW;
     Real s = b[r];
@@ -77,7 +79,7 @@ inline void Solve(const Real* a, int n, Real* b) {
     for (int c = c0; c < r; ++c) s -= row[r - c] * b[c];
     b[r] = s;
   }
-  for (int r = 0; r < n; ++r) b[r] /= a[r * kW];
+  for (int r = 0; r < n; ++r) b[r] *= inv_d[r];
   for (int r = n - 1; r >= 0; --r) {
     Real s = b[r];
     const int c1 = std::min(n - 1, r + kK);

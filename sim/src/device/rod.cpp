@@ -55,22 +55,10 @@ struct M3 {
   Real operator()(int r, int c) const { return m[3 * r + c]; }
 };
 
-M3 Skew(const Vec3& a) {
-  M3 s;
-  s(0, 1) = -a.z; s(0, 2) = a.y;
-  s(1, 0) = a.z;  s(1, 2) = -a.x;
-  s(2, 0) = -a.y; s(2, 1) = a.x;
-  return s;
-}
 M3 Outer(const Vec3& a, const Vec3& b) {
   M3 o;
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) o(r, c) = a[r] * b[c];
-  return o;
-}
-M3 Add(const M3& a, const M3& b, Real sb) {
-  M3 o;
-  for (int k = 0; k < 9; ++k) o.m[k] = a.m[k] + sb * b.m[k];
   return o;
 }
 M3 Scale(const M3& a, Real s) {
@@ -123,9 +111,19 @@ Curv Curvature(const Vec3& xm, const Vec3& x0, const Vec3& xp, bool jacobians) {
   if (!jacobians) return c;
   const Vec3 a = (l0 > 0 ? e0 * (l1 / l0) : Vec3{}) + e1;  // |e1| t0 + e1
   const Vec3 b = (l1 > 0 ? e1 * (l0 / l1) : Vec3{}) + e0;  // |e0| t1 + e0
-  c.jm = Scale(Add(Scale(Skew(e1), 2.0), Outer(c.kb, a), 1.0), 1.0 / d);
-  c.jp = Scale(Add(Scale(Skew(e0), 2.0), Outer(c.kb, b), -1.0), 1.0 / d);
-  c.j0 = Scale(Add(c.jm, c.jp, 1.0), -1.0);
+  const Real inv = 1.0 / d;
+  // jm = (2 [e1]x + kb a^T) / D,  jp = (2 [e0]x - kb b^T) / D,  j0 = -(jm + jp)
+  for (int r = 0; r < 3; ++r)
+    for (int q = 0; q < 3; ++q) {
+      c.jm(r, q) = c.kb[r] * a[q] * inv;
+      c.jp(r, q) = -c.kb[r] * b[q] * inv;
+    }
+  const Real s1 = 2 * inv;
+  c.jm(0, 1) -= s1 * e1.z; c.jm(0, 2) += s1 * e1.y; c.jm(1, 0) += s1 * e1.z;
+  c.jm(1, 2) -= s1 * e1.x; c.jm(2, 0) -= s1 * e1.y; c.jm(2, 1) += s1 * e1.x;
+  c.jp(0, 1) -= s1 * e0.z; c.jp(0, 2) += s1 * e0.y; c.jp(1, 0) += s1 * e0.z;
+  c.jp(1, 2) -= s1 * e0.x; c.jp(2, 0) -= s1 * e0.y; c.jp(2, 1) += s1 * e0.x;
+  for (int k = 0; k < 9; ++k) c.j0.m[k] = -(c.jm.m[k] + c.jp.m[k]);
   return c;
 }
 
@@ -222,11 +220,12 @@ Result<Rod> Rod::Create(const RodParams& p) {
                   &r.tan_, &r.kbar_, &r.x_start_, &r.v_start_, &r.d1_start_})
     v->assign(n, Vec3{});
   for (auto* v : {&r.s_, &r.rest_turn1_, &r.rest_turn2_, &r.theta_, &r.text_, &r.twist_ref_, &r.tri_a_, &r.tri_b_,
-                  &r.tri_c_, &r.tri_r_, &r.theta_start_})
+                  &r.tri_c_, &r.tri_r_, &r.theta_start_, &r.twist_ref_start_})
     v->assign(n, 0.0);
   r.props_.assign(n, SectionProps{});
   r.band_.assign(3 * n * band::kW, 0.0);
   r.rhs_.assign(3 * n, 0.0);
+  r.inv_d_.assign(3 * n, 0.0);
   const size_t nc = static_cast<size_t>(p.max_contacts);
   r.contact_k_.assign(nc, 0.0);
   r.friction_k_.assign(nc, 0.0);
@@ -320,6 +319,7 @@ Status Rod::Build(const SectionSource& src, Real s_tip, const RodBoundary& b) {
     fext_[i] = Vec3{};
     fcontact_[i] = Vec3{};
     text_[i] = 0;
+    twist_ref_[i] = 0;
   }
   return Status(Ok{});
 }
@@ -336,6 +336,7 @@ Status Rod::BuildFromPoints(const SectionSource& src, const Real* s, const Vec3*
     fext_[i] = Vec3{};
     fcontact_[i] = Vec3{};
     text_[i] = 0;
+    twist_ref_[i] = 0;
   }
   boundary_ = b;
   boundary_.direction = Normalized(b.direction);
@@ -368,6 +369,7 @@ void Rod::InsertNode(const SectionSource& src, int at, Real s, const Vec3& x) {
   ShiftUp(props_, at, cnt);
   ShiftUp(rest_turn1_, at, cnt);
   ShiftUp(rest_turn2_, at, cnt);
+  ShiftUp(twist_ref_, at, cnt);
   ShiftUp(d1_, at - 1, cnt + 1);
   ShiftUp(tan_, at - 1, cnt + 1);
   ShiftUp(theta_, at - 1, cnt + 1);
@@ -380,12 +382,16 @@ void Rod::InsertNode(const SectionSource& src, int at, Real s, const Vec3& x) {
   fext_[at] = Vec3{};
   fcontact_[at] = Vec3{};
   props_[at] = src.At(s);
+  twist_ref_[at] = 0;  // both halves of the split edge share its frame
   for (int i = std::max(1, at - 1); i <= std::min(n_ - 1, at + 1); ++i) ComputeRestTurn(src, i);
 }
 
 void Rod::RemoveNode(int at) {
   // interior node only: edges at-1 and at merge into at-1
   const int cnt = n_ - at - 1;
+  // the merged edge keeps edge at-1's frame: the next vertex inherits both reference twists
+  if (at + 1 < n_) twist_ref_[at + 1] += twist_ref_[at];
+  ShiftDown(twist_ref_, at + 1, cnt);
   for (auto* v : {&x_, &v_, &fext_, &fcontact_, &x0_}) ShiftDown(*v, at + 1, cnt);
   ShiftDown(s_, at + 1, cnt);
   ShiftDown(props_, at + 1, cnt);
@@ -479,13 +485,17 @@ struct FrameView {
 };
 }  // namespace
 
-// vertex material frame (m1, m2), tangent and the reference twist of vertex i
-static void VertexFrame(const FrameView& f, int i, Vec3& tv, Vec3& m1, Vec3& m2, Real& ref_twist) {
+// vertex material frame (m1, m2), tangent and the reference twist of vertex i. The reference
+// twist is kept continuous in time (unwrapped against its last value `ref_prev`), as Bergou et al.
+// 2010 ("Discrete Viscous Threads", §4.2) do: a raw angle in (-pi, pi] would jump by 2 pi once the
+// edge frames' holonomy passes pi (a whirling shaped tip) and inject 2 pi of twist.
+static void VertexFrame(const FrameView& f, int i, Real ref_prev, Vec3& tv, Vec3& m1, Vec3& m2, Real& ref_twist) {
   const Vec3 t0 = Normalized(f.Node(i) - f.Node(i - 1));
   const Vec3 t1 = Normalized(f.Node(i + 1) - f.Node(i));
   tv = Normalized(t0 + t1);
   const Vec3 p = OrthoUnit(Transport(f.d1[i - 1], t0, t1), t1);
-  ref_twist = SignedAngle(p, OrthoUnit(f.d1[i], t1), t1);
+  const Real raw = SignedAngle(p, OrthoUnit(f.d1[i], t1), t1);
+  ref_twist = ref_prev + std::remainder(raw - ref_prev, 2 * kPi);
   const Vec3 dv = OrthoUnit(Transport(f.d1[i - 1], t0, tv), tv);
   // material angle at the vertex, measured from dv: theta_{i-1} + half the edge-to-edge twist
   const Real a = f.theta[i - 1] + 0.5 * (f.theta[i] + ref_twist - f.theta[i - 1]);
@@ -505,6 +515,7 @@ RodStepReport Rod::Step(const SectionSource& src, const RodContact* contacts, in
     v_start_[i] = v_[i];
     d1_start_[i] = d1_[i];
     theta_start_[i] = theta_[i];
+    twist_ref_start_[i] = twist_ref_[i];
     x0_[i] = x_[i];
   }
   const Vec3 old_dir = ghost_dir_;
@@ -524,7 +535,7 @@ RodStepReport Rod::Step(const SectionSource& src, const RodContact* contacts, in
   for (int i = 0; i + 1 < n_; ++i) x_[i] = xtilde_[i];
   if (boundary_.mode == ProximalMode::Free) x_[n_ - 1] = xtilde_[n_ - 1] = x0_[n_ - 1] + v_[n_ - 1] * h;
 
-  RodStepReport s = Solve(contacts, contact_count, true, params_.newton_iterations, 0);
+  RodStepReport s = Solve(contacts, contact_count, true, params_.newton_iterations, params_.newton_tolerance);
   s.nodes_added = rep.nodes_added;
   s.nodes_removed = rep.nodes_removed;
 
@@ -537,6 +548,7 @@ RodStepReport Rod::Step(const SectionSource& src, const RodContact* contacts, in
       v_[i] = v_start_[i];
       d1_[i] = d1_start_[i];
       theta_[i] = theta_start_[i];
+      twist_ref_[i] = twist_ref_start_[i];
     }
     s.ok = false;
     return s;
@@ -631,7 +643,8 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
       }
       Vec3 tv, m1, m2;
       Real rt;
-      VertexFrame(fv, i, tv, m1, m2, rt);
+      VertexFrame(fv, i, twist_ref_[i], tv, m1, m2, rt);
+      twist_ref_[i] = rt;
       const Vec3 nrm = (m1 * p1 + m2 * p2) / phi;
       kbar_[i] = Cross(tv, nrm) * (2.0 * std::tan(0.5 * std::min(phi, 3.0)));
     }
@@ -670,6 +683,7 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
     std::fill(band_.begin(), band_.begin() + ndof * band::kW, 0.0);
     for (int i = 0; i < n; ++i) grad_[i] = Vec3{};
     const Vec3 ghost = Ghost();
+    Real e_asm = 0;  // the step potential at x_, same terms as Potential()
     // stretch
     for (int j = 0; j + 1 < n; ++j) {
       const Real l = s_[j + 1] - s_[j];
@@ -678,6 +692,7 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
       const Real le = sim::Length(e);
       const Vec3 t = e / le;
       const Real f = ea / l * (le - l);
+      e_asm += 0.5 * ea / l * (le - l) * (le - l);
       grad_[j + 1] += t * f;
       grad_[j] -= t * f;
       // exact Hessian with the compressive geometric part clamped (PSD)
@@ -700,7 +715,9 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
       const Real lbar = 0.5 * ((s_[i] - s_[i - 1]) + (i + 1 < n ? s_[i + 1] - s_[i] : 0.0));
       const Real bk = props_[i].ei / lbar;
       const Curv c = Curvature(x_[i - 1], x_[i], xp, true);
-      const Vec3 r = (c.kb - kbar_[i]) * bk;
+      const Vec3 dk = c.kb - kbar_[i];
+      e_asm += 0.5 * bk * Dot(dk, dk);
+      const Vec3 r = dk * bk;
       const M3* js[3] = {&c.jm, &c.j0, &c.jp};
       const int nodes[3] = {i - 1, i, i + 1};
       for (int u = 0; u < 3; ++u) {
@@ -722,8 +739,10 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
       const Real lbar = 0.5 * ((i > 0 ? s_[i] - s_[i - 1] : 0) + (i + 1 < n ? s_[i + 1] - s_[i] : 0));
       const Real m = props_[i].mass_per_length * lbar;
       grad_[i] -= fext_[i] + params_.gravity * m;
+      e_asm -= Dot(fext_[i] + params_.gravity * m, x_[i]);
       if (dynamic) {
         const Real c = params_.drag_per_length * lbar;
+        e_asm += 0.5 * m / (h * h) * LengthSq(x_[i] - xtilde_[i]) + 0.5 * c / h * LengthSq(x_[i] - x0_[i]);
         grad_[i] += (x_[i] - xtilde_[i]) * (m / (h * h)) + (x_[i] - x0_[i]) * (c / h);
         if (i < nf) {
           const Real dg = m / (h * h) + c / h;
@@ -741,6 +760,7 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
       const Real g = ct.gap + Dot(nn, dx);
       M3 hc;
       if (g < 0) {
+        e_asm += 0.5 * contact_k_[k] * g * g;
         grad_[ct.node] += nn * (contact_k_[k] * g);
         hc = Scale(Outer(nn, nn), contact_k_[k]);
         ++used;
@@ -748,6 +768,7 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
       const Real kf = friction_k_[k];
       if (kf > 0) {
         const Vec3 dt = dx - nn * Dot(nn, dx);
+        e_asm += 0.5 * kf * LengthSq(dt);
         grad_[ct.node] += dt * kf;
         for (int p = 0; p < 3; ++p) {
           hc(p, p) += kf;
@@ -769,8 +790,8 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
     // Newton direction
     for (int i = 0; i < nf; ++i)
       for (int p = 0; p < 3; ++p) rhs_[3 * i + p] = -grad_[i][p];
-    band::Factor(a, ndof, 1e-12 * std::max(dmax, 1e-30));
-    band::Solve(a, ndof, rhs_.data());
+    band::Factor(a, ndof, 1e-12 * std::max(dmax, 1e-30), inv_d_.data());
+    band::Solve(a, inv_d_.data(), ndof, rhs_.data());
     Real slope = 0;
     for (int i = 0; i < nf; ++i) {
       dx_[i] = {rhs_[3 * i], rhs_[3 * i + 1], rhs_[3 * i + 2]};
@@ -779,12 +800,14 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
     ++rep.iterations;
     if (!(slope < 0)) break;  // no descent (converged to round-off)
     // backtracking line search on the step potential (Armijo)
-    const Real e0 = Potential(x_.data(), contacts, count, dynamic);
+    const Real e0 = e_asm;
     Real alpha = 1.0;
     bool accepted = false;
+    Real e1 = e0;
     for (int ls = 0; ls < 12; ++ls) {
       for (int i = 0; i < n; ++i) xtrial_[i] = i < nf ? x_[i] + dx_[i] * alpha : x_[i];
-      const Real e1 = Potential(xtrial_.data(), contacts, count, dynamic);
+      e1 = Potential(xtrial_.data(), contacts, count, dynamic);
+      ++rep.line_search_trials;
       if (std::isfinite(e1) && e1 <= e0 + 1e-4 * alpha * slope) {
         accepted = true;
         break;
@@ -831,7 +854,18 @@ void Rod::SolveTwist() {
   for (int i = 1; i <= last_vertex; ++i) {
     Vec3 tv, m1, m2;
     Real rt;
-    VertexFrame(fv, i, tv, m1, m2, rt);
+    const Real p1 = rest_turn1_[i], p2 = rest_turn2_[i];
+    const Real phi = std::hypot(p1, p2);
+    if (phi > 1e-14) {
+      VertexFrame(fv, i, twist_ref_[i], tv, m1, m2, rt);
+    } else {
+      // no rest curvature: only the reference twist is needed
+      const Vec3 t0 = Normalized(fv.Node(i) - fv.Node(i - 1));
+      const Vec3 t1 = Normalized(fv.Node(i + 1) - fv.Node(i));
+      const Vec3 pp = Transport(fv.d1[i - 1], t0, t1);
+      const Real raw = SignedAngle(pp, fv.d1[i], t1);
+      rt = twist_ref_[i] + std::remainder(raw - twist_ref_[i], 2 * kPi);
+    }
     twist_ref_[i] = rt;
     const Real lbar = 0.5 * ((s_[i] - s_[i - 1]) + (i + 1 < n ? s_[i + 1] - s_[i] : 0.0));
     const Real k = props_[i].gj / lbar;
@@ -848,8 +882,6 @@ void Rod::SolveTwist() {
       lo[i] -= k;
     }
     // coupling through the rest curvature direction: dE/dbeta = B K kb.n, GN Hessian B K^2
-    const Real p1 = rest_turn1_[i], p2 = rest_turn2_[i];
-    const Real phi = std::hypot(p1, p2);
     if (phi > 1e-14) {
       const Vec3 xp = i + 1 < n ? x_[i + 1] : fv.ghost;
       const Curv c = Curvature(x_[i - 1], x_[i], xp, false);
@@ -971,7 +1003,8 @@ Real Rod::CriticalAxialLoad(Real p_max) const {
     }
     Real dmax = 0;
     for (int r = 0; r < ndof; ++r) dmax = std::max(dmax, a[r * band::kW]);
-    return band::Factor(a.data(), ndof, 1e-14 * dmax) > 0;
+    std::vector<Real> inv_d(ndof);
+    return band::Factor(a.data(), ndof, 1e-14 * dmax, inv_d.data()) > 0;
   };
   if (!unstable(p_max)) return p_max;
   Real lo = 0, hi = p_max;
