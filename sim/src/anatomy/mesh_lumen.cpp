@@ -1,0 +1,879 @@
+// Lumen query of an imported closed wall mesh: exact signed distance, outward normal and segment.
+//
+// Design. The contact solver asks, per device node at 1 kHz, for the signed distance to the wall.
+// A trilinear signed-distance grid would be fast but only approximately equal to the mesh (an
+// error of order h^2 * curvature), and a grid and an exact fallback then disagree at the band
+// edge. Instead this file keeps the answer exact everywhere and makes it fast near the wall:
+//
+//  * a sparse narrow band of cubic cells, grouped in 4^3-cell bricks hashed by (level, brick
+//    coordinates). Each cell stores the ids of every triangle that can be nearest for ANY point
+//    inside the cell: with c the cell centre, rho its half diagonal and d(c) the distance from c
+//    to the mesh, a triangle nearest to some p in the cell satisfies
+//        dist(c, T) <= dist(p, T) + rho = d(p) + rho <= d(c) + 2 rho,
+//    so the list {T : dist(c, T) <= d(c) + 2 rho} is complete. A query takes the exact minimum
+//    over the list (typically 10-30 triangles), so the band answer IS the brute-force answer.
+//  * cell size follows the local triangle size (power-of-two levels): a cell is about as big as
+//    the triangles that made it, so a 30 mm aorta meshed with 2 mm triangles gets big cheap
+//    cells and a 1.5 mm coronary meshed with 0.35 mm triangles gets small ones; the candidate
+//    count per cell, and so the query time, is about the same everywhere.
+//  * outside the band (deep in a big vessel, far outside the wall), an exact nearest-triangle
+//    search in an AABB tree of the triangles, warm-started with the last nearest triangle of the
+//    point's cache. Our own tree instead of FCL's BVHModel + fcl::distance: the query must be
+//    allocation-free, deterministic and report which feature (vertex, edge, face) is closest,
+//    none of which fcl::distance promises; the tree is 100 lines.
+//  * ties (a point equidistant from two triangles) go to the smaller triangle id on every path,
+//    and each path minimises over a superset of the nearest triangles, so the band, the fallback
+//    and any cache state give bit-identical results: continuity at the band edge is exact and
+//    the query is deterministic whatever the cache held.
+//
+// The sign comes from the angle-weighted pseudonormal of the closest feature: "Signed distance
+// computation using the angle weighted pseudonormal" - J. A. Baerentzen and H. Aanaes - IEEE
+// TVCG 11(3), 2005. For a closed, consistently oriented manifold, dot(p - q, N) > 0 exactly
+// when p is outside, where q is the closest point and N is the face normal (q inside a face),
+// the sum of the two face normals (q on an edge) or the angle-weighted sum of the incident face
+// normals (q at a vertex).
+//
+// LumenCache use: `block` is the brick of the last band query (tried first: one box test instead
+// of a hash lookup), ids[0] the last nearest triangle (upper bound that prunes the tree search).
+// Both are hints only; a stale or foreign cache costs time, never correctness.
+//
+// [SECTION] geometry
+// [SECTION] AABB tree
+// [SECTION] query object
+// [SECTION] creation
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "anatomy/mesh_lumen_internal.h"
+#include "sim/anatomy.h"
+#include "sim/lumen.h"
+#include "sim/mesh.h"
+
+namespace sim {
+namespace {
+
+// [SECTION] geometry -----------------------------------------------------------------------------
+
+// feature of a triangle holding the closest point
+enum Feature : int { kFace = 0, kVertA, kVertB, kVertC, kEdgeAB, kEdgeBC, kEdgeCA };
+
+struct TriGeom {
+  Vec3 a, b, c;
+};
+
+// squared distance from p to triangle abc, with the closest point and its feature
+// (Real-Time Collision Detection - C. Ericson - 2005, section 5.1.5)
+inline Real ClosestOnTriangle(const Vec3& p, const TriGeom& t, Vec3* q, int* feature) {
+  const Vec3 ab = t.b - t.a, ac = t.c - t.a, ap = p - t.a;
+  const Real d1 = Dot(ab, ap), d2 = Dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) {
+    *q = t.a;
+    *feature = kVertA;
+    return LengthSq(p - *q);
+  }
+  const Vec3 bp = p - t.b;
+  const Real d3 = Dot(ab, bp), d4 = Dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) {
+    *q = t.b;
+    *feature = kVertB;
+    return LengthSq(p - *q);
+  }
+  const Real vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    const Real v = d1 / (d1 - d3);
+    *q = t.a + ab * v;
+    *feature = kEdgeAB;
+    return LengthSq(p - *q);
+  }
+  const Vec3 cp = p - t.c;
+  const Real d5 = Dot(ab, cp), d6 = Dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) {
+    *q = t.c;
+    *feature = kVertC;
+    return LengthSq(p - *q);
+  }
+  const Real vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    const Real w = d2 / (d2 - d6);
+    *q = t.a + ac * w;
+    *feature = kEdgeCA;
+    return LengthSq(p - *q);
+  }
+  const Real va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    const Real w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    *q = t.b + (t.c - t.b) * w;
+    *feature = kEdgeBC;
+    return LengthSq(p - *q);
+  }
+  const Real denom = 1 / (va + vb + vc);
+  const Real v = vb * denom, w = vc * denom;
+  *q = t.a + ab * v + ac * w;
+  *feature = kFace;
+  return LengthSq(p - *q);
+}
+
+inline Real Dist2ToTriangle(const Vec3& p, const TriGeom& t) {
+  Vec3 q;
+  int f;
+  return ClosestOnTriangle(p, t, &q, &f);
+}
+
+inline Real BoxDist2(const Vec3& p, const Vec3& lo, const Vec3& hi) {
+  Real d2 = 0;
+  for (int i = 0; i < 3; ++i) {
+    const Real v = p[i] < lo[i] ? lo[i] - p[i] : (p[i] > hi[i] ? p[i] - hi[i] : 0);
+    d2 += v * v;
+  }
+  return d2;
+}
+
+// squared distance from p to the segment ab
+inline Real Dist2ToSegment(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 ab = b - a;
+  const Real l2 = LengthSq(ab);
+  Real t = l2 > 0 ? Dot(p - a, ab) / l2 : 0;
+  t = std::clamp(t, Real(0), Real(1));
+  return LengthSq(p - (a + ab * t));
+}
+
+// [SECTION] AABB tree ----------------------------------------------------------------------------
+
+// Binary tree of boxes, median split on the longest axis of the centroids, leaves of <= 4
+// primitives. Nodes in depth-first order: a node's left child follows it.
+class BoxTree {
+ public:
+  static constexpr int kLeaf = 4;
+  static constexpr int kMaxStack = 64;
+
+  void Build(const std::vector<Aabb>& boxes) {
+    const int n = static_cast<int>(boxes.size());
+    order_.resize(n);
+    for (int i = 0; i < n; ++i) order_[i] = i;
+    std::vector<Vec3> centre(n);
+    for (int i = 0; i < n; ++i) centre[i] = (boxes[i].lo + boxes[i].hi) * 0.5;
+    nodes_.clear();
+    nodes_.reserve(n > 0 ? 2 * (n / kLeaf + 1) : 0);
+    if (n > 0) BuildRange(boxes, centre, 0, n);
+  }
+
+  bool empty() const { return nodes_.empty(); }
+
+  // nearest primitive by dist2(p, id): updates *best_d2/*best_id where an id is strictly nearer,
+  // or as near with a smaller id. Allocation-free.
+  template <class Dist2>
+  void Nearest(const Vec3& p, const Dist2& dist2, Real* best_d2, int* best_id) const {
+    if (nodes_.empty()) return;
+    int stack[kMaxStack];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+      const Node& nd = nodes_[stack[--top]];
+      if (BoxDist2(p, nd.lo, nd.hi) > *best_d2) continue;
+      if (nd.count > 0) {
+        for (int k = 0; k < nd.count; ++k) {
+          const int id = order_[nd.first + k];
+          const Real d2 = dist2(id);
+          if (d2 < *best_d2 || (d2 == *best_d2 && id < *best_id)) {
+            *best_d2 = d2;
+            *best_id = id;
+          }
+        }
+        continue;
+      }
+      // visit the nearer child first (pushed last)
+      const int l = static_cast<int>(&nd - nodes_.data()) + 1, r = nd.first;
+      const Real dl = BoxDist2(p, nodes_[l].lo, nodes_[l].hi);
+      const Real dr = BoxDist2(p, nodes_[r].lo, nodes_[r].hi);
+      if (dl <= dr) {
+        if (dr <= *best_d2) stack[top++] = r;
+        stack[top++] = l;
+      } else {
+        if (dl <= *best_d2) stack[top++] = l;
+        stack[top++] = r;
+      }
+    }
+  }
+
+  // every primitive whose box lies within sqrt(radius2_fn()) of p; radius may shrink as the
+  // visitor learns more (visit(id) is called per leaf primitive that passes the box test)
+  template <class Visit, class Radius2>
+  void Within(const Vec3& p, const Visit& visit, const Radius2& radius2) const {
+    if (nodes_.empty()) return;
+    int stack[kMaxStack];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+      const Node& nd = nodes_[stack[--top]];
+      if (BoxDist2(p, nd.lo, nd.hi) > radius2()) continue;
+      if (nd.count > 0) {
+        for (int k = 0; k < nd.count; ++k) visit(order_[nd.first + k]);
+        continue;
+      }
+      const int l = static_cast<int>(&nd - nodes_.data()) + 1, r = nd.first;
+      const Real dl = BoxDist2(p, nodes_[l].lo, nodes_[l].hi);
+      const Real dr = BoxDist2(p, nodes_[r].lo, nodes_[r].hi);
+      if (dl <= dr) {
+        stack[top++] = r;
+        stack[top++] = l;
+      } else {
+        stack[top++] = l;
+        stack[top++] = r;
+      }
+    }
+  }
+
+  size_t bytes() const { return nodes_.capacity() * sizeof(Node) + order_.capacity() * sizeof(int); }
+
+ private:
+  struct Node {
+    Vec3 lo, hi;
+    int first = 0;  // leaf: first index into order_; inner: right child
+    int count = 0;  // leaf: primitive count; inner: 0
+  };
+
+  int BuildRange(const std::vector<Aabb>& boxes, const std::vector<Vec3>& centre, int b, int e) {
+    const int index = static_cast<int>(nodes_.size());
+    nodes_.push_back({});
+    Aabb box, cbox;
+    for (int i = b; i < e; ++i) {
+      box.Add(boxes[order_[i]]);
+      cbox.Add(centre[order_[i]]);
+    }
+    nodes_[index].lo = box.lo;
+    nodes_[index].hi = box.hi;
+    if (e - b <= kLeaf) {
+      nodes_[index].first = b;
+      nodes_[index].count = e - b;
+      return index;
+    }
+    const Vec3 ext = cbox.hi - cbox.lo;
+    const int axis = ext.x >= ext.y && ext.x >= ext.z ? 0 : (ext.y >= ext.z ? 1 : 2);
+    const int mid = b + (e - b) / 2;
+    // total order (coordinate, id): the split does not depend on the library's algorithm
+    std::nth_element(order_.begin() + b, order_.begin() + mid, order_.begin() + e, [&](int x, int y) {
+      const Real cx = centre[x][axis], cy = centre[y][axis];
+      return cx < cy || (cx == cy && x < y);
+    });
+    BuildRange(boxes, centre, b, mid);
+    const int right = BuildRange(boxes, centre, mid, e);
+    nodes_[index].first = right;
+    nodes_[index].count = 0;
+    return index;
+  }
+
+  std::vector<Node> nodes_;
+  std::vector<int> order_;
+};
+
+// [SECTION] query object -------------------------------------------------------------------------
+
+constexpr Real kBaseCell = 0.025e-3;  // finest cell edge (unit: m)
+constexpr int kLevels = 12;           // cell edges 0.025 mm .. 51.2 mm
+constexpr Real kCellPerEdge = 0.5;    // target cell edge / longest triangle edge
+constexpr Real kBandIn = 3.0;         // band depth inside the lumen, in cells of the triangle's level
+constexpr Real kBandOut = 0.75;       // band height outside the lumen (into the wall), in cells
+constexpr Real kBandSide = 1.0;       // lateral reach beyond the triangle's edges, in cells
+constexpr int kMaxCellIds = 48;       // a cell needing more candidates is left to the tree search
+constexpr int kBrickBits = 2;         // 4^3 cells per brick
+constexpr int kBrickSide = 1 << kBrickBits;
+constexpr int kBrickCells = kBrickSide * kBrickSide * kBrickSide;
+constexpr int kCoordBits = 19;        // brick coordinates per axis
+constexpr Real kSlackEps = 1e-12;     // covers rounding in the cell-list bound (unit: m)
+
+struct Brick {
+  Vec3 origin;        // corner of cell (0,0,0) (unit: m)
+  Real inv_cell = 0;  // 1 / cell edge
+  // cell i's candidates are ids_[start[i] .. start[i + 1]); empty: not in the band
+  uint32_t start[kBrickCells + 1] = {};
+};
+
+inline uint64_t Mix(uint64_t x) {
+  x ^= x >> 30;
+  x *= 0xBF58476D1CE4E5B9ull;
+  x ^= x >> 27;
+  x *= 0x94D049BB133111EBull;
+  x ^= x >> 31;
+  return x;
+}
+
+inline uint64_t BrickKey(int level, int64_t bx, int64_t by, int64_t bz) {
+  return (static_cast<uint64_t>(level + 1) << (3 * kCoordBits)) |
+         (static_cast<uint64_t>(bx) << (2 * kCoordBits)) | (static_cast<uint64_t>(by) << kCoordBits) |
+         static_cast<uint64_t>(bz);
+}
+
+// open-addressing map from brick key to brick index (key 0 = empty slot)
+class BrickTable {
+ public:
+  int Find(uint64_t key) const {
+    if (keys_.empty()) return -1;
+    for (size_t i = Mix(key) & mask_;; i = (i + 1) & mask_) {
+      if (keys_[i] == key) return values_[i];
+      if (keys_[i] == 0) return -1;
+    }
+  }
+  // index of key, inserting `next` if absent (*inserted tells)
+  int Insert(uint64_t key, int next, bool* inserted) {
+    if ((count_ + 1) * 2 > keys_.size()) Grow();
+    for (size_t i = Mix(key) & mask_;; i = (i + 1) & mask_) {
+      if (keys_[i] == key) {
+        *inserted = false;
+        return values_[i];
+      }
+      if (keys_[i] == 0) {
+        keys_[i] = key;
+        values_[i] = next;
+        ++count_;
+        *inserted = true;
+        return next;
+      }
+    }
+  }
+  size_t bytes() const { return keys_.capacity() * sizeof(uint64_t) + values_.capacity() * sizeof(int); }
+
+ private:
+  void Grow() {
+    std::vector<uint64_t> old_keys = std::move(keys_);
+    std::vector<int> old_values = std::move(values_);
+    const size_t cap = std::max<size_t>(64, old_keys.size() * 2);
+    keys_.assign(cap, 0);
+    values_.assign(cap, -1);
+    mask_ = cap - 1;
+    count_ = 0;
+    for (size_t i = 0; i < old_keys.size(); ++i) {
+      if (old_keys[i] == 0) continue;
+      bool ins;
+      Insert(old_keys[i], old_values[i], &ins);
+    }
+  }
+  std::vector<uint64_t> keys_;
+  std::vector<int> values_;
+  size_t mask_ = 0;
+  size_t count_ = 0;
+};
+
+class MeshLumenQuery final : public LumenQuery {
+ public:
+  LumenSample Query(const Vec3& p, LumenCache* cache) const override;
+  Aabb Bounds() const override { return bounds_; }
+
+  // geometry
+  std::vector<TriGeom> tris_;
+  std::vector<Vec3> face_normal_;                 // unit, per triangle
+  std::vector<std::array<Vec3, 3>> edge_normal_;  // per triangle: edges ab, bc, ca
+  std::vector<std::array<int, 3>> tri_vertex_;
+  std::vector<Vec3> vertex_normal_;  // angle-weighted, per vertex
+  std::vector<int> segment_;         // per triangle
+  Aabb bounds_;
+  BoxTree tree_;
+
+  // band
+  Vec3 origin_;
+  int levels_[kLevels] = {};  // levels that hold bricks, finest first
+  int level_count_ = 0;
+  std::vector<Brick> bricks_;
+  std::vector<int32_t> ids_;
+  BrickTable table_;
+
+  // creation statistics
+  size_t band_cells_ = 0;
+  size_t skipped_cells_ = 0;
+
+  const int32_t* BandList(const Vec3& p, LumenCache* cache, int* n) const;
+
+ private:
+  LumenSample Finish(const Vec3& p, int t) const;
+};
+
+inline Real CellSize(int level) { return kBaseCell * static_cast<Real>(1 << level); }
+
+// candidate list of the band cell holding p, or null outside the band
+const int32_t* MeshLumenQuery::BandList(const Vec3& p, LumenCache* cache, int* n) const {
+  // the brick of the previous query usually still holds the point
+  if (cache && cache->block) {
+    const auto addr = reinterpret_cast<uintptr_t>(cache->block);
+    const auto lo = reinterpret_cast<uintptr_t>(bricks_.data());
+    const auto hi = reinterpret_cast<uintptr_t>(bricks_.data() + bricks_.size());
+    if (addr >= lo && addr < hi && (addr - lo) % sizeof(Brick) == 0) {
+      const Brick& b = *static_cast<const Brick*>(cache->block);
+      const Real fx = (p.x - b.origin.x) * b.inv_cell;
+      const Real fy = (p.y - b.origin.y) * b.inv_cell;
+      const Real fz = (p.z - b.origin.z) * b.inv_cell;
+      if (fx >= 0 && fy >= 0 && fz >= 0 && fx < kBrickSide && fy < kBrickSide && fz < kBrickSide) {
+        const int cell = (static_cast<int>(fx) * kBrickSide + static_cast<int>(fy)) * kBrickSide +
+                         static_cast<int>(fz);
+        const uint32_t s = b.start[cell], e = b.start[cell + 1];
+        if (e > s) {
+          *n = static_cast<int>(e - s);
+          return ids_.data() + s;
+        }
+      }
+    }
+  }
+  // hash lookup, finest level first
+  for (int li = 0; li < level_count_; ++li) {
+    const int level = levels_[li];
+    const Real inv = 1 / CellSize(level);
+    const Real fx = (p.x - origin_.x) * inv, fy = (p.y - origin_.y) * inv, fz = (p.z - origin_.z) * inv;
+    constexpr Real kMaxCoord = static_cast<Real>(int64_t(1) << (kCoordBits + kBrickBits));
+    if (!(fx >= 0 && fy >= 0 && fz >= 0 && fx < kMaxCoord && fy < kMaxCoord && fz < kMaxCoord)) continue;
+    const int64_t cx = static_cast<int64_t>(fx), cy = static_cast<int64_t>(fy), cz = static_cast<int64_t>(fz);
+    const int bi = table_.Find(BrickKey(level, cx >> kBrickBits, cy >> kBrickBits, cz >> kBrickBits));
+    if (bi < 0) continue;
+    const Brick& b = bricks_[bi];
+    const int cell = (static_cast<int>(cx & (kBrickSide - 1)) * kBrickSide +
+                      static_cast<int>(cy & (kBrickSide - 1))) * kBrickSide +
+                     static_cast<int>(cz & (kBrickSide - 1));
+    const uint32_t s = b.start[cell], e = b.start[cell + 1];
+    if (e > s) {
+      if (cache) cache->block = &b;
+      *n = static_cast<int>(e - s);
+      return ids_.data() + s;
+    }
+  }
+  return nullptr;
+}
+
+LumenSample MeshLumenQuery::Query(const Vec3& p, LumenCache* cache) const {
+  int n = 0;
+  int best = -1;
+  Real best_d2 = std::numeric_limits<Real>::infinity();
+  if (const int32_t* list = BandList(p, cache, &n)) {
+    // exact minimum over a complete candidate list (ids ascending: first strict minimum wins)
+    for (int k = 0; k < n; ++k) {
+      const Real d2 = Dist2ToTriangle(p, tris_[list[k]]);
+      if (d2 < best_d2) {
+        best_d2 = d2;
+        best = list[k];
+      }
+    }
+  } else {
+    // exact tree search, pruned by the last nearest triangle of this point
+    if (cache && cache->count > 0 && cache->ids[0] >= 0 && cache->ids[0] < static_cast<int>(tris_.size())) {
+      best = cache->ids[0];
+      best_d2 = Dist2ToTriangle(p, tris_[best]);
+    }
+    tree_.Nearest(p, [&](int id) { return Dist2ToTriangle(p, tris_[id]); }, &best_d2, &best);
+  }
+  if (cache) {
+    cache->ids[0] = best;
+    cache->count = 1;
+    cache->anchor = p;
+    cache->reach = 0;
+  }
+  return Finish(p, best);
+}
+
+// signed distance, normal and segment from the nearest triangle
+LumenSample MeshLumenQuery::Finish(const Vec3& p, int t) const {
+  LumenSample s;
+  if (t < 0) return s;
+  Vec3 q;
+  int feature;
+  const Real d2 = ClosestOnTriangle(p, tris_[t], &q, &feature);
+  const Real d = std::sqrt(d2);
+  // angle-weighted pseudonormal of the closest feature (Baerentzen & Aanaes 2005, section 3)
+  Vec3 pseudo;
+  switch (feature) {
+    case kFace: pseudo = face_normal_[t]; break;
+    case kVertA: pseudo = vertex_normal_[tri_vertex_[t][0]]; break;
+    case kVertB: pseudo = vertex_normal_[tri_vertex_[t][1]]; break;
+    case kVertC: pseudo = vertex_normal_[tri_vertex_[t][2]]; break;
+    case kEdgeAB: pseudo = edge_normal_[t][0]; break;
+    case kEdgeBC: pseudo = edge_normal_[t][1]; break;
+    default: pseudo = edge_normal_[t][2]; break;
+  }
+  const Vec3 pq = p - q;
+  const bool inside = Dot(pq, pseudo) < 0;
+  s.distance = inside ? -d : d;
+  // the gradient of the signed distance: the face normal inside a face region, the direction to
+  // the closest point elsewhere; the pseudonormal where that direction is lost in rounding
+  if (feature == kFace) {
+    s.normal = face_normal_[t];
+  } else if (d > 1e-12) {
+    s.normal = pq * ((inside ? -1 : 1) / d);
+  } else {
+    s.normal = Normalized(pseudo);
+  }
+  s.segment = segment_[t];
+  return s;
+}
+
+// [SECTION] creation -----------------------------------------------------------------------------
+
+std::string Count(size_t n, const char* what) { return std::to_string(n) + " " + what; }
+
+// face, edge and vertex pseudonormals
+void ComputeNormals(const TriMesh& mesh, MeshLumenQuery& q) {
+  const int nt = static_cast<int>(mesh.triangles.size());
+  q.face_normal_.resize(nt);
+  q.edge_normal_.resize(nt);
+  q.vertex_normal_.assign(mesh.vertices.size(), Vec3{});
+  for (int t = 0; t < nt; ++t) {
+    const TriGeom& g = q.tris_[t];
+    q.face_normal_[t] = Normalized(Cross(g.b - g.a, g.c - g.a));
+    // vertex pseudonormal: normals weighted by the incident angle (Baerentzen & Aanaes eq. 2)
+    const Vec3 pts[3] = {g.a, g.b, g.c};
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 e1 = pts[(k + 1) % 3] - pts[k], e2 = pts[(k + 2) % 3] - pts[k];
+      const Real angle = std::atan2(Length(Cross(e1, e2)), Dot(e1, e2));
+      q.vertex_normal_[mesh.triangles[t][k]] += q.face_normal_[t] * angle;
+    }
+  }
+  // edge pseudonormal: the sum of the two faces' normals (both weighted by pi)
+  struct HalfEdge {
+    uint64_t key;
+    int tri, slot;
+  };
+  std::vector<HalfEdge> half;
+  half.reserve(static_cast<size_t>(nt) * 3);
+  for (int t = 0; t < nt; ++t) {
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t u = mesh.triangles[t][k], v = mesh.triangles[t][(k + 1) % 3];
+      half.push_back({(static_cast<uint64_t>(std::min(u, v)) << 32) | std::max(u, v), t, k});
+    }
+  }
+  std::sort(half.begin(), half.end(), [](const HalfEdge& x, const HalfEdge& y) {
+    return x.key < y.key || (x.key == y.key && x.tri < y.tri);
+  });
+  for (size_t i = 0; i < half.size();) {
+    size_t j = i + 1;
+    Vec3 sum = q.face_normal_[half[i].tri];
+    while (j < half.size() && half[j].key == half[i].key) sum += q.face_normal_[half[j++].tri];
+    for (size_t k = i; k < j; ++k) q.edge_normal_[half[k].tri][half[k].slot] = sum;
+    i = j;
+  }
+}
+
+// nearest centreline piece of each triangle's centroid
+void LabelTriangles(const TriMesh& mesh, const VesselTreeDesc& tree, MeshLumenQuery& q) {
+  const int nt = static_cast<int>(mesh.triangles.size());
+  if (mesh.triangle_segment.size() == mesh.triangles.size()) {
+    q.segment_ = mesh.triangle_segment;
+    return;
+  }
+  q.segment_.assign(nt, -1);
+  struct Piece {
+    Vec3 a, b;
+    int segment;
+  };
+  std::vector<Piece> pieces;
+  for (int s = 0; s < static_cast<int>(tree.segments.size()); ++s) {
+    const auto& pts = tree.segments[s].points;
+    if (pts.size() == 1) pieces.push_back({pts[0].p_mm * kMm, pts[0].p_mm * kMm, s});
+    for (size_t i = 0; i + 1 < pts.size(); ++i) pieces.push_back({pts[i].p_mm * kMm, pts[i + 1].p_mm * kMm, s});
+  }
+  if (pieces.empty()) return;
+  std::vector<Aabb> boxes(pieces.size());
+  for (size_t i = 0; i < pieces.size(); ++i) {
+    boxes[i].Add(pieces[i].a);
+    boxes[i].Add(pieces[i].b);
+  }
+  BoxTree tree_pieces;
+  tree_pieces.Build(boxes);
+  for (int t = 0; t < nt; ++t) {
+    const TriGeom& g = q.tris_[t];
+    const Vec3 c = (g.a + g.b + g.c) / 3.0;
+    Real best = std::numeric_limits<Real>::infinity();
+    int id = -1;
+    tree_pieces.Nearest(c, [&](int i) { return Dist2ToSegment(c, pieces[i].a, pieces[i].b); }, &best, &id);
+    if (id >= 0) q.segment_[t] = pieces[id].segment;
+  }
+}
+
+// the sparse band: mark cells near each triangle at its level, then list each cell's candidates
+void BuildBand(MeshLumenQuery& q, const std::vector<Aabb>& boxes) {
+  const int nt = static_cast<int>(q.tris_.size());
+
+  // level of each triangle from its longest edge
+  std::vector<int8_t> level(nt, -1);
+  int max_level = 0;
+  for (int t = 0; t < nt; ++t) {
+    const TriGeom& g = q.tris_[t];
+    if (!(LengthSq(Cross(g.b - g.a, g.c - g.a)) > 0)) continue;  // degenerate: its edges are others'
+    const Real e = std::sqrt(std::max({LengthSq(g.b - g.a), LengthSq(g.c - g.b), LengthSq(g.a - g.c)}));
+    int l = 0;
+    while (l + 1 < kLevels && CellSize(l + 1) <= kCellPerEdge * e) ++l;
+    level[t] = static_cast<int8_t>(l);
+    max_level = std::max(max_level, l);
+  }
+  const Real margin = CellSize(max_level) * (kBandIn + kBandSide + 2 * kBrickSide);
+  q.origin_ = q.bounds_.lo - Vec3{margin, margin, margin};
+
+  // mark: cell centres in the slab -band_in <= h <= band_out over the triangle's plane whose
+  // projection falls within band_side of the triangle. This only decides which cells get a list;
+  // a point whose cell has none takes the exact tree search, so a missed cell costs time only.
+  std::vector<uint64_t> keys;
+  std::vector<uint64_t> masks;
+  bool used_level[kLevels] = {};
+  for (int t = 0; t < nt; ++t) {
+    if (level[t] < 0) continue;
+    const int l = level[t];
+    used_level[l] = true;
+    const Real s = CellSize(l), inv = 1 / s, band = std::max(kBandIn, kBandOut) * s + kBandSide * s;
+    const Real band_in = kBandIn * s, band_out = kBandOut * s, side = kBandSide * s;
+    const TriGeom& g = q.tris_[t];
+    const Vec3 n = q.face_normal_[t];
+    // inward in-plane edge normals
+    const Vec3 m0 = Normalized(Cross(n, g.b - g.a)), m1 = Normalized(Cross(n, g.c - g.b)),
+               m2 = Normalized(Cross(n, g.a - g.c));
+    Aabb box;
+    box.Add(g.a);
+    box.Add(g.b);
+    box.Add(g.c);
+    int64_t lo[3], hi[3];
+    for (int i = 0; i < 3; ++i) {
+      lo[i] = static_cast<int64_t>(std::floor((box.lo[i] - band - q.origin_[i]) * inv));
+      hi[i] = static_cast<int64_t>(std::floor((box.hi[i] + band - q.origin_[i]) * inv));
+    }
+    for (int64_t x = lo[0]; x <= hi[0]; ++x) {
+      for (int64_t y = lo[1]; y <= hi[1]; ++y) {
+        for (int64_t z = lo[2]; z <= hi[2]; ++z) {
+          const Vec3 c = q.origin_ + Vec3{(x + 0.5) * s, (y + 0.5) * s, (z + 0.5) * s};
+          const Real h = Dot(c - g.a, n);
+          if (h < -band_in || h > band_out) continue;
+          if (Dot(c - g.a, m0) < -side || Dot(c - g.b, m1) < -side || Dot(c - g.c, m2) < -side) continue;
+          bool inserted;
+          const int bi = q.table_.Insert(BrickKey(l, x >> kBrickBits, y >> kBrickBits, z >> kBrickBits),
+                                         static_cast<int>(keys.size()), &inserted);
+          if (inserted) {
+            keys.push_back(BrickKey(l, x >> kBrickBits, y >> kBrickBits, z >> kBrickBits));
+            masks.push_back(0);
+          }
+          const int cell = (static_cast<int>(x & (kBrickSide - 1)) * kBrickSide +
+                            static_cast<int>(y & (kBrickSide - 1))) * kBrickSide +
+                           static_cast<int>(z & (kBrickSide - 1));
+          masks[bi] |= uint64_t(1) << cell;
+        }
+      }
+    }
+  }
+  for (int l = 0; l < kLevels; ++l) {
+    if (used_level[l]) q.levels_[q.level_count_++] = l;
+  }
+
+  // fill: per marked cell, every triangle within d(c) + 2 rho of its centre. Bricks are
+  // independent: worker threads take contiguous brick ranges into their own id lists, which are
+  // then joined in brick order, so the result does not depend on the thread count.
+  q.bricks_.resize(keys.size());
+#ifdef IRSIM_MESH_LUMEN_THREADS  // fixed thread count for measurements (the result does not depend on it)
+  const int workers = IRSIM_MESH_LUMEN_THREADS;
+#else
+  const int workers = static_cast<int>(std::clamp<unsigned>(std::thread::hardware_concurrency(), 1, 4));
+#endif
+  const size_t per = (keys.size() + workers - 1) / std::max(1, workers);
+  struct Part {
+    std::vector<int32_t> ids;
+    size_t cells = 0, skipped = 0;
+  };
+  std::vector<Part> parts(workers);
+  auto fill = [&](int w) {
+    Part& part = parts[w];
+    struct Near {
+      Real d;  // distance from the brick centre
+      int id;
+      Vec3 lo, hi;  // the triangle's box and geometry, copied for locality
+      TriGeom g;
+    };
+    struct Cand {
+      int id;
+      Real d2;
+    };
+    std::vector<Near> near;
+    std::vector<Cand> found;
+    std::vector<int32_t> list;
+    int last = -1;  // nearest triangle of the previous brick: a tight first bound
+    part.ids.reserve(per * 32 * 24);
+    for (size_t bi = w * per; bi < std::min(keys.size(), (w + 1) * per); ++bi) {
+      Brick& b = q.bricks_[bi];
+      const uint64_t key = keys[bi];
+      const int l = static_cast<int>(key >> (3 * kCoordBits)) - 1;
+      const uint64_t m = (uint64_t(1) << kCoordBits) - 1;
+      const int64_t bx = (key >> (2 * kCoordBits)) & m, by = (key >> kCoordBits) & m, bz = key & m;
+      const Real s = CellSize(l);
+      b.origin = q.origin_ + Vec3{Real(bx * kBrickSide) * s, Real(by * kBrickSide) * s, Real(bz * kBrickSide) * s};
+      b.inv_cell = 1 / s;
+      const Real slack = std::sqrt(3.0) * s + kSlackEps;  // 2 rho
+
+      // the brick's superset: a cell centre c lies within delta_max of the brick centre bc, so
+      // a candidate T of c has dist(bc, T) <= d(c) + 2 rho + delta_max <= d(bc) + 2 delta_max + 2 rho
+      const Vec3 bc = b.origin + Vec3{1, 1, 1} * (0.5 * kBrickSide * s);
+      const Real delta_max = std::sqrt(3.0) * 0.5 * (kBrickSide - 1) * s;
+      Real bd2 = std::numeric_limits<Real>::infinity();
+      int bn = -1;
+      if (last >= 0) {
+        bd2 = Dist2ToTriangle(bc, q.tris_[last]);
+        bn = last;
+      }
+      q.tree_.Nearest(bc, [&](int id) { return Dist2ToTriangle(bc, q.tris_[id]); }, &bd2, &bn);
+      last = bn;
+      const Real reach = std::sqrt(bd2) + 2 * delta_max + slack + kSlackEps;
+      near.clear();
+      q.tree_.Within(
+          bc,
+          [&](int id) {
+            const Real d2 = Dist2ToTriangle(bc, q.tris_[id]);
+            if (d2 <= reach * reach) near.push_back({std::sqrt(d2), id, boxes[id].lo, boxes[id].hi, q.tris_[id]});
+          },
+          [&] { return reach * reach; });
+      std::sort(near.begin(), near.end(), [](const Near& x, const Near& y) { return x.d < y.d || (x.d == y.d && x.id < y.id); });
+
+      for (int cell = 0; cell < kBrickCells; ++cell) {
+        b.start[cell] = static_cast<uint32_t>(part.ids.size());
+        if (!(masks[bi] >> cell & 1)) continue;
+        const int cx = cell / (kBrickSide * kBrickSide), cy = (cell / kBrickSide) % kBrickSide, cz = cell % kBrickSide;
+        const Vec3 c = b.origin + Vec3{(cx + 0.5) * s, (cy + 0.5) * s, (cz + 0.5) * s};
+        const Real delta = Distance(c, bc) + kSlackEps;
+        // one pass in order of distance from bc: dist(c, T) >= near.d - delta ends the scan
+        found.clear();
+        Real best = std::numeric_limits<Real>::infinity();
+        Real r = best, r2 = best;
+        for (const Near& n : near) {
+          if (n.d - delta > r) break;
+          if (BoxDist2(c, n.lo, n.hi) > r2) continue;
+          const Real d2 = Dist2ToTriangle(c, n.g);
+          if (d2 > r2) continue;
+          found.push_back({n.id, d2});
+          if (d2 < best * best) {
+            best = std::sqrt(d2);
+            r = best + slack;
+            r2 = r * r;
+          }
+        }
+        list.clear();
+        for (const Cand& f : found) {
+          if (f.d2 <= r2) list.push_back(f.id);
+        }
+        if (list.empty() || static_cast<int>(list.size()) > kMaxCellIds) {
+          ++part.skipped;
+          continue;
+        }
+        std::sort(list.begin(), list.end());
+        part.ids.insert(part.ids.end(), list.begin(), list.end());
+        ++part.cells;
+      }
+      b.start[kBrickCells] = static_cast<uint32_t>(part.ids.size());
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int w = 1; w < workers; ++w) threads.emplace_back(fill, w);
+  fill(0);
+  for (auto& t : threads) t.join();
+
+  // join the parts in brick order
+  size_t total = 0;
+  for (const Part& part : parts) total += part.ids.size();
+  q.ids_.reserve(total);
+  for (int w = 0; w < workers; ++w) {
+    const uint32_t base = static_cast<uint32_t>(q.ids_.size());
+    for (size_t bi = w * per; bi < std::min(keys.size(), (w + 1) * per); ++bi) {
+      for (uint32_t& st : q.bricks_[bi].start) st += base;
+    }
+    q.ids_.insert(q.ids_.end(), parts[w].ids.begin(), parts[w].ids.end());
+    q.band_cells_ += parts[w].cells;
+    q.skipped_cells_ += parts[w].skipped;
+    std::vector<int32_t>().swap(parts[w].ids);
+  }
+  q.ids_.shrink_to_fit();
+}
+
+}  // namespace
+
+Result<std::unique_ptr<LumenQuery>> MakeMeshLumen(const TriMesh& mesh, const VesselTreeDesc& tree) {
+  const int nv = static_cast<int>(mesh.vertices.size());
+  const int nt = static_cast<int>(mesh.triangles.size());
+
+  // refuse what the signed distance cannot be defined for
+  if (nt == 0) return MakeError(ErrorCode::Invalid, "wall mesh has no triangles");
+  for (int v = 0; v < nv; ++v) {
+    if (!IsFinite(mesh.vertices[v])) {
+      return MakeError(ErrorCode::Invalid, "wall mesh vertex " + std::to_string(v) + " is not finite");
+    }
+  }
+  for (int t = 0; t < nt; ++t) {
+    for (int k = 0; k < 3; ++k) {
+      const int i = mesh.triangles[t][k];
+      if (i < 0 || i >= nv) {
+        return MakeError(ErrorCode::Invalid, "wall mesh triangle " + std::to_string(t) + " refers to vertex " +
+                                                 std::to_string(i) + " but the mesh has " + Count(nv, "vertices"));
+      }
+    }
+  }
+  if (!mesh.triangle_segment.empty() && mesh.triangle_segment.size() != mesh.triangles.size()) {
+    return MakeError(ErrorCode::InvalidArgument,
+                     "wall mesh triangle_segment has " + Count(mesh.triangle_segment.size(), "entries") +
+                         " for " + Count(mesh.triangles.size(), "triangles"));
+  }
+  const MeshReport report = InspectMesh(mesh);
+  if (!report.closed()) {
+    return MakeError(ErrorCode::Invalid,
+                     "wall mesh is not closed: " + Count(report.boundary_edges, "boundary edges") +
+                         " (holes) and " + Count(report.nonmanifold_edges, "non-manifold edges") +
+                         " (shared by more than two triangles) among " + Count(report.edges, "edges"));
+  }
+  if (!report.oriented()) {
+    return MakeError(ErrorCode::Invalid,
+                     "wall mesh is misoriented: " + Count(report.misoriented_edges, "edges") +
+                         " are traversed the same way by both their triangles (flipped faces)");
+  }
+  if (!(report.volume > 0)) {
+    return MakeError(ErrorCode::Invalid,
+                     "wall mesh faces point inward: signed volume " + std::to_string(report.volume * 1e9) +
+                         " mm^3 is not positive (reverse the triangle winding)");
+  }
+
+  auto q = std::make_unique<MeshLumenQuery>();
+  q->tris_.resize(nt);
+  q->tri_vertex_ = mesh.triangles;
+  std::vector<Aabb> boxes(nt);
+  for (int t = 0; t < nt; ++t) {
+    const auto& tri = mesh.triangles[t];
+    q->tris_[t] = {mesh.vertices[tri[0]], mesh.vertices[tri[1]], mesh.vertices[tri[2]]};
+    boxes[t].Add(q->tris_[t].a);
+    boxes[t].Add(q->tris_[t].b);
+    boxes[t].Add(q->tris_[t].c);
+    q->bounds_.Add(boxes[t]);
+  }
+  ComputeNormals(mesh, *q);
+  q->tree_.Build(boxes);
+  LabelTriangles(mesh, tree, *q);
+  BuildBand(*q, boxes);
+  return std::unique_ptr<LumenQuery>(std::move(q));
+}
+
+MeshLumenStats GetMeshLumenStats(const LumenQuery& lumen) {
+  MeshLumenStats st;
+  const auto* q = dynamic_cast<const MeshLumenQuery*>(&lumen);
+  if (!q) return st;
+  st.triangles = static_cast<int>(q->tris_.size());
+  st.bricks = q->bricks_.size();
+  st.band_cells = q->band_cells_;
+  st.skipped_cells = q->skipped_cells_;
+  st.candidate_ids = q->ids_.size();
+  st.levels = q->level_count_;
+  st.bytes = q->bricks_.capacity() * sizeof(Brick) + q->ids_.capacity() * sizeof(int32_t) + q->table_.bytes() +
+             q->tree_.bytes() +
+             q->tris_.capacity() * (sizeof(TriGeom) + sizeof(Vec3) + sizeof(std::array<Vec3, 3>) +
+                                    sizeof(std::array<int, 3>) + sizeof(int)) +
+             q->vertex_normal_.capacity() * sizeof(Vec3);
+  return st;
+}
+
+int MeshLumenBandCandidates(const LumenQuery& lumen, const Vec3& p) {
+  const auto* q = dynamic_cast<const MeshLumenQuery*>(&lumen);
+  if (!q) return -1;
+  int n = 0;
+  return q->BandList(p, nullptr, &n) ? n : 0;
+}
+
+}  // namespace sim

@@ -1,0 +1,216 @@
+// Lumen query benchmarks (mesh lumen, sim/src/anatomy/mesh_lumen.cpp).
+//
+// BM_MeshLumenNearWall: 200 points of a guidewire lying near the wall, each moving 0.05 mm per
+// query and keeping its LumenCache, as device nodes do between 1 kHz steps. Reports
+// ns_per_point. A scenario is a wall mesh plus wire paths (polylines sampled every 0.05 mm), so
+// another anatomy (e.g. the shipped pci_standard tree, meshed with MeshLumen) is added by
+// writing one more Make...Scenario() and one more BENCHMARK_CAPTURE line.
+//
+// BM_MeshLumenCreate: creation time and memory of the query for meshes up to ~1M triangles.
+//
+// Run: build-mesh/tests/bench/lumen_bench --benchmark_repetitions=5
+#include <benchmark/benchmark.h>
+#include <sys/resource.h>
+
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "anatomy/mesh_lumen_internal.h"
+#include "sim/anatomy.h"
+#include "sim/mesh.h"
+
+namespace {
+
+using sim::Real;
+using sim::TriMesh;
+using sim::Vec3;
+
+constexpr Real kMm = 1e-3;
+constexpr Real kStep = 0.05 * kMm;  // motion of each point between queries
+constexpr int kPoints = 200;
+
+// [SECTION] scenarios ------------------------------------------------------------------------------
+
+struct WireScenario {
+  std::string name;
+  TriMesh mesh;
+  sim::VesselTreeDesc tree;
+  std::vector<std::vector<Vec3>> paths;  // each sampled every kStep
+};
+
+// closed tube of radius r around centreline(s), rings of n vertices every `step`, capped
+TriMesh Tube(const std::function<Vec3(Real)>& centreline, Real length, Real r, int n, Real step) {
+  const int rings = std::max(2, static_cast<int>(std::ceil(length / step)) + 1);
+  TriMesh m;
+  Vec3 normal;
+  for (int i = 0; i < rings; ++i) {
+    const Real s = length * i / (rings - 1);
+    const Vec3 t = sim::Normalized(centreline(std::min(s + 1e-6, length)) - centreline(std::max(s - 1e-6, Real(0))));
+    normal = i == 0 ? sim::AnyPerpendicular(t) : sim::Normalized(normal - t * sim::Dot(normal, t));
+    const Vec3 binormal = sim::Cross(t, normal);
+    for (int j = 0; j < n; ++j) {
+      const Real a = 2 * sim::kPi * (j + 0.5 * (i % 2)) / n;
+      m.vertices.push_back(centreline(s) + (normal * std::cos(a) + binormal * std::sin(a)) * r);
+    }
+  }
+  auto id = [&](int i, int j) { return i * n + (j % n); };
+  for (int i = 0; i + 1 < rings; ++i) {
+    for (int j = 0; j < n; ++j) {
+      if (i % 2 == 0) {
+        m.triangles.push_back({id(i, j), id(i, j + 1), id(i + 1, j)});
+        m.triangles.push_back({id(i, j + 1), id(i + 1, j + 1), id(i + 1, j)});
+      } else {
+        m.triangles.push_back({id(i, j), id(i, j + 1), id(i + 1, j + 1)});
+        m.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i + 1, j)});
+      }
+    }
+  }
+  const int c0 = static_cast<int>(m.vertices.size());
+  m.vertices.push_back(centreline(0));
+  m.vertices.push_back(centreline(length));
+  for (int j = 0; j < n; ++j) {
+    m.triangles.push_back({c0, id(0, j + 1), id(0, j)});
+    m.triangles.push_back({c0 + 1, id(rings - 1, j), id(rings - 1, j + 1)});
+  }
+  if (sim::InspectMesh(m).volume < 0) {
+    for (auto& t : m.triangles) std::swap(t[1], t[2]);
+  }
+  return m;
+}
+
+// a curved coronary-like tube: 1.5 mm radius, 100 mm long, bent on a 40 mm arc with an S in z
+Vec3 CurvedCentre(Real s) {
+  const Real big_r = 40 * kMm;
+  return {big_r * std::cos(s / big_r), big_r * std::sin(s / big_r), 3 * kMm * std::sin(s / (15 * kMm))};
+}
+
+WireScenario MakeCurvedTubeScenario() {
+  WireScenario sc;
+  sc.name = "curved_tube_r1.5";
+  const Real length = 100 * kMm, r = 1.5 * kMm;
+  sc.mesh = Tube(CurvedCentre, length, r, 28, 0.35 * kMm);  // edges ~0.34 mm around, 0.35 mm along
+  // one wire hugging the outer curve: 0.05 .. 0.30 mm inside the wall, slowly rolling round
+  std::vector<Vec3> path;
+  for (Real s = 1 * kMm; s < length - 1 * kMm; s += kStep) {
+    const Vec3 t = sim::Normalized(CurvedCentre(s + 1e-6) - CurvedCentre(s - 1e-6));
+    const Vec3 out = sim::Normalized(Vec3{CurvedCentre(s).x, CurvedCentre(s).y, 0});
+    const Vec3 u = sim::Normalized(out - t * sim::Dot(out, t)), v = sim::Cross(t, u);
+    const Real depth = (0.05 + 0.25 * (0.5 + 0.5 * std::sin(s / (3 * kMm)))) * kMm;
+    const Real roll = 0.6 * std::sin(s / (20 * kMm));
+    path.push_back(CurvedCentre(s) + (u * std::cos(roll) + v * std::sin(roll)) * (r - depth));
+  }
+  sc.paths.push_back(path);
+  return sc;
+}
+
+// the points of the wire: node k starts 8 samples (0.4 mm) behind node k - 1 and all advance one
+// sample per query, reflecting at the ends of their path (no teleport, so caches stay warm)
+struct Wire {
+  const std::vector<Vec3>* path;
+  int start;
+};
+
+std::vector<Wire> SpreadPoints(const WireScenario& sc) {
+  std::vector<Wire> w;
+  for (int k = 0; k < kPoints; ++k) {
+    const auto& path = sc.paths[k % sc.paths.size()];
+    w.push_back({&path, (8 * (k / static_cast<int>(sc.paths.size()))) % static_cast<int>(path.size())});
+  }
+  return w;
+}
+
+inline const Vec3& At(const Wire& w, int64_t i) {
+  const int64_t n = static_cast<int64_t>(w.path->size());
+  const int64_t period = 2 * (n - 1);
+  int64_t k = (w.start + i) % period;
+  if (k >= n) k = period - k;
+  return (*w.path)[k];
+}
+
+struct Built {
+  WireScenario scenario;
+  std::unique_ptr<sim::LumenQuery> lumen;
+};
+
+const Built& GetScenario(const std::string& name) {
+  static std::vector<std::unique_ptr<Built>> built;
+  for (const auto& b : built) {
+    if (b->scenario.name == name) return *b;
+  }
+  auto b = std::make_unique<Built>();
+  if (name == "curved_tube_r1.5") b->scenario = MakeCurvedTubeScenario();
+  auto r = sim::MakeMeshLumen(b->scenario.mesh, b->scenario.tree);
+  if (!r.ok()) {
+    std::fprintf(stderr, "%s: %s\n", name.c_str(), r.error().message.c_str());
+    std::abort();
+  }
+  b->lumen = std::move(r.value());
+  built.push_back(std::move(b));
+  return *built.back();
+}
+
+// [SECTION] benchmarks -----------------------------------------------------------------------------
+
+void BM_MeshLumenNearWall(benchmark::State& state, const std::string& scenario) {
+  const Built& b = GetScenario(scenario);
+  const std::vector<Wire> wires = SpreadPoints(b.scenario);
+  std::vector<sim::LumenCache> caches(wires.size());
+  int64_t i = 0, in_band = 0;
+  Real sum = 0;
+  for (auto _ : state) {
+    for (size_t k = 0; k < wires.size(); ++k) {
+      const sim::LumenSample s = b.lumen->Query(At(wires[k], i), &caches[k]);
+      sum += s.distance;
+    }
+    ++i;
+  }
+  benchmark::DoNotOptimize(sum);
+  for (size_t k = 0; k < wires.size(); ++k) in_band += sim::MeshLumenBandCandidates(*b.lumen, At(wires[k], 0)) > 0;
+  const sim::MeshLumenStats st = sim::GetMeshLumenStats(*b.lumen);
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(wires.size()));
+  state.counters["ns_per_point"] = benchmark::Counter(static_cast<double>(state.iterations()) * wires.size() * 1e-9,
+                                                      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["triangles"] = st.triangles;
+  state.counters["band_share"] = static_cast<double>(in_band) / wires.size();
+}
+BENCHMARK_CAPTURE(BM_MeshLumenNearWall, curved_tube, std::string("curved_tube_r1.5"))->Unit(benchmark::kMicrosecond);
+
+// creation of the query for a coronary tube and for an aorta-sized tube of ~1M triangles
+void BM_MeshLumenCreate(benchmark::State& state) {
+  const int which = static_cast<int>(state.range(0));
+  TriMesh mesh;
+  if (which == 0) {
+    mesh = Tube(CurvedCentre, 100 * kMm, 1.5 * kMm, 28, 0.35 * kMm);
+  } else {
+    // 12 mm radius, 800 mm long, 0.35 mm triangles: ~1M triangles
+    auto centre = [](Real s) { return Vec3{s, 20 * kMm * std::sin(s / (100 * kMm)), 0}; };
+    mesh = Tube(centre, 800 * kMm, 12 * kMm, 216, 0.35 * kMm);
+  }
+  sim::MeshLumenStats st;
+  for (auto _ : state) {
+    auto r = sim::MakeMeshLumen(mesh, {});
+    if (!r.ok()) {
+      state.SkipWithError(r.error().message.c_str());
+      return;
+    }
+    st = sim::GetMeshLumenStats(*r.value());
+    benchmark::DoNotOptimize(r.value().get());
+  }
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  state.counters["triangles"] = st.triangles;
+  state.counters["band_cells"] = static_cast<double>(st.band_cells);
+  state.counters["ids_per_cell"] = static_cast<double>(st.candidate_ids) / static_cast<double>(st.band_cells);
+  state.counters["query_MB"] = st.bytes / 1e6;
+  state.counters["skipped_cells"] = static_cast<double>(st.skipped_cells);
+  state.counters["bricks"] = static_cast<double>(st.bricks);
+  state.counters["peak_rss_MB"] = ru.ru_maxrss / 1e3;
+}
+BENCHMARK(BM_MeshLumenCreate)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
