@@ -27,7 +27,6 @@ int DevicesRun(app::Args& args) {
     return 1;
   }
   if (sub == "list") {
-    std::printf("%-28s %-15s %8s %8s\n", "id", "kind", "od_mm", "len_mm");
     for (const auto& d : cat->devices)
       std::printf("%-28s %-15s %8.3f %8.0f\n", d.id.c_str(), sim::DeviceKindName(d.kind), d.outer_diameter_mm,
                   d.length_mm);

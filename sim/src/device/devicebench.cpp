@@ -74,6 +74,9 @@ Result<BenchResult> RunDeviceBench(const DeviceDesc& d, const BenchDesc& b) {
   out.uniform = ei_max - ei_min <= 1e-3 * ei_max;
 
   RodParams rp = b.rod;
+  // the trainer's resolution along the device: its spacing grows from the device tip, so a section
+  // starting `offset` from the tip starts at the spacing the trainer uses there
+  rp.spacing_tip = std::min(rp.spacing_max, rp.spacing_tip + rp.spacing_growth * s0);
   if (b.gravity) rp.gravity = Vec3{0, 0, -9.81};
   auto created = Rod::Create(rp);
   if (!created.ok()) return created.error();
