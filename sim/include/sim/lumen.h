@@ -21,7 +21,7 @@ struct LumenSample {
 /// Per-point coherence cache. Plain data, no allocation: one per device node, zero-initialised
 /// (or Reset()) when the point jumps. Its contents are the implementation's business.
 struct LumenCache {
-  static constexpr int kMaxIds = 24;
+  static constexpr int kMaxIds = 32;
   Vec3 anchor;             ///< where the cached candidate set was gathered (unit: m)
   Real reach = -1;         ///< the set stays valid while |p - anchor| <= reach; < 0: empty
   int count = 0;           ///< number of valid ids
@@ -38,6 +38,15 @@ class LumenQuery {
   virtual LumenSample Query(const Vec3& p, LumenCache* cache) const = 0;
   /// Box holding the whole lumen (unit: m).
   virtual Aabb Bounds() const = 0;
+  /// Fills `cache` so that queries anywhere within `radius` of `center` use it (a region query,
+  /// e.g. one grid block of the mesher). False if the implementation cannot (the cache is then
+  /// reset and queries work as usual).
+  virtual bool Prepare(const Vec3& center, Real radius, LumenCache* cache) const {
+    (void)center;
+    (void)radius;
+    cache->Reset();
+    return false;
+  }
 };
 
 }  // namespace sim

@@ -83,9 +83,10 @@ TriMesh MeshLumen(const LumenQuery& lumen, Real h) {
     if (!inserted) return it->second;
     const Real t = fa / (fa - fb);
     Vec3 p = at(pa[0], pa[1], pa[2]) * (1 - t) + at(pb[0], pb[1], pb[2]) * t;
-    // Newton steps onto the exact surface (each step is at most about one cell)
+    // Newton steps onto the exact surface (each step is at most about one cell; in a fillet the
+    // gradient is shorter than 1, so a few more steps converge linearly)
     LumenSample q = lumen.Query(p, &cache);
-    for (int it = 0; it < 3 && std::fabs(q.distance) > 1e-8 && std::fabs(q.distance) < h; ++it) {
+    for (int it = 0; it < 8 && std::fabs(q.distance) > 1e-8 && std::fabs(q.distance) < h; ++it) {
       p -= q.normal * q.distance;
       q = lumen.Query(p, &cache);
     }
@@ -97,7 +98,8 @@ TriMesh MeshLumen(const LumenQuery& lumen, Real h) {
   for (const GridKey& b : blocks) {
     // samples of the block (shared faces are sampled again by the neighbour: same values)
     const int64_t x0 = b.x * kBlock, y0 = b.y * kBlock, z0 = b.z * kBlock;
-    cache.Reset();
+    // one candidate set for the whole block (samples and the vertices placed in it)
+    lumen.Prepare(at(x0, y0, z0) + Vec3{1, 1, 1} * (0.5 * kBlock * h), block_reach + h, &cache);
     for (int k = 0; k < kS; ++k)
       for (int j = 0; j < kS; ++j)
         for (int i = 0; i < kS; ++i) {

@@ -103,15 +103,28 @@ TreeLumen::TreeLumen(std::vector<LumenPrimitive> prims) : prims_(std::move(prims
     bounds_.Add(prim_box_[i]);
     order_[i] = i;
   }
-  // slack per segment: the largest fillet that touches it (own or of a branch blending into it)
-  int nseg = 0;
-  for (const auto& c : prims_) nseg = std::max(nseg, c.segment + 1);
-  seg_slack_.assign(nseg, 0.0);
-  for (const auto& c : prims_) {
+  // fillet partners: for each blended primitive, the primitives of its partner segment near it.
+  // The fillet uses exactly these, so the value at a point does not depend on which candidate
+  // set a cache holds (neighbouring mesher blocks and cached/uncached queries agree bit for bit).
+  partner_first_.assign(n + 1, 0);
+  for (int i = 0; i < n; ++i) {
+    partner_first_[i] = static_cast<int>(partners_.size());
+    const LumenPrimitive& c = prims_[i];
     if (c.blend_with < 0) continue;
-    seg_slack_[c.segment] = std::max(seg_slack_[c.segment], 1.25 * c.blend);
-    if (c.blend_with < nseg) seg_slack_[c.blend_with] = std::max(seg_slack_[c.blend_with], 1.25 * c.blend);
+    const Real k = 2 * c.blend;
+    const Aabb& a = prim_box_[i];
+    for (int j = 0; j < n; ++j) {
+      const LumenPrimitive& o = prims_[j];
+      // the partner's own vessel, not a dome on it
+      if (j == i || o.segment != c.blend_with || o.blend_with == o.segment) continue;
+      const Aabb& b = prim_box_[j];
+      if (a.lo.x - k <= b.hi.x && b.lo.x <= a.hi.x + k && a.lo.y - k <= b.hi.y && b.lo.y <= a.hi.y + k &&
+          a.lo.z - k <= b.hi.z && b.lo.z <= a.hi.z + k)
+        partners_.push_back(j);
+    }
   }
+  partner_first_[n] = static_cast<int>(partners_.size());
+  for (const auto& c : prims_) max_blend_ = std::max(max_blend_, c.blend);
   nodes_.reserve(2 * n + 1);
   if (n > 0) Build(0, n);
 }
@@ -154,10 +167,11 @@ Real TreeLumen::NodeBound(const Node& n, const Vec3& p) const {
   return d > 0 ? d : -n.max_radius;
 }
 
-// lower bound of a primitive's signed distance (the smooth union can lower it by blend/4)
+// lower bound of a primitive's signed distance; a blended primitive can matter up to `blend`
+// beyond the nearest one (the smooth minimum lowers both when they are within blend of each other)
 static Real PrimitiveBound(const LumenPrimitive& c, const Vec3& p) {
   const Real lb = SegmentDistance(c.a, c.b, p) - std::max(c.ra, c.rb);
-  return c.blend_with >= 0 ? lb - 0.25 * c.blend : lb;
+  return c.blend_with >= 0 ? lb - c.blend : lb;
 }
 
 Real TreeLumen::Nearest(const Vec3& p) const {
@@ -192,20 +206,20 @@ Real TreeLumen::Nearest(const Vec3& p) const {
 }
 
 int TreeLumen::Collect(const Vec3& p, Real threshold, int32_t* ids, int cap) const {
-  Real max_slack = 0;
-  for (Real s : seg_slack_) max_slack = std::max(max_slack, s);
+  // bounds and distances round differently: a nanometre of margin keeps the nearest one in
+  threshold += 1e-9;
   int count = 0;
   int stack[128];
   int top = 0;
   if (!nodes_.empty()) stack[top++] = 0;
   while (top > 0) {
     const Node& n = nodes_[stack[--top]];
-    if (NodeBound(n, p) > threshold + max_slack) continue;
+    if (NodeBound(n, p) > threshold + max_blend_) continue;
     if (n.left < 0) {
       for (int i = n.first; i < n.first + n.count; ++i) {
         const int32_t id = order_[i];
         const LumenPrimitive& c = prims_[id];
-        if (PrimitiveBound(c, p) > threshold + seg_slack_[c.segment]) continue;
+        if (PrimitiveBound(c, p) > threshold) continue;
         if (count < cap) ids[count] = id;
         ++count;
       }
@@ -235,24 +249,27 @@ LumenSample TreeLumen::Evaluate(const Vec3& p, const int32_t* ids, int count) co
       out.segment = prims_[ids[i]].segment;
     }
   }
-  // fillets: each blended primitive against the nearest candidate of its partner segment
+  // fillets: each blended primitive against its partner vessel (its fixed partner list)
   for (int i = 0; i < count; ++i) {
     const LumenPrimitive& c = prims_[ids[i]];
     if (c.blend_with < 0) continue;
-    int best = -1;
-    for (int j = 0; j < count; ++j) {
-      const LumenPrimitive& o = prims_[ids[j]];
-      // the partner's own vessel, not another dome on it
-      if (j == i || o.segment != c.blend_with || o.blend_with == o.segment) continue;
-      if (best < 0 || d[j] < d[best]) best = j;
+    Real dp = 1e300;
+    Vec3 gp;
+    for (int k = partner_first_[ids[i]]; k < partner_first_[ids[i] + 1]; ++k) {
+      Vec3 g2;
+      const Real d2 = RoundConeDistance(prims_[partners_[k]], p, &g2);
+      if (d2 < dp) {
+        dp = d2;
+        gp = g2;
+      }
     }
-    if (best < 0) continue;
+    if (dp >= 1e300) continue;
     Real h;
-    const Real f = SmoothMin(d[i], d[best], c.blend, &h);
+    const Real f = SmoothMin(d[i], dp, c.blend, &h);
     if (f < out.distance) {
       out.distance = f;
-      out.normal = Normalized(g[i] * h + g[best] * (1 - h));
-      out.segment = d[i] <= d[best] ? c.segment : c.blend_with;
+      out.normal = Normalized(g[i] * h + gp * (1 - h));
+      out.segment = d[i] <= dp ? c.segment : c.blend_with;
     }
   }
   if (count == 0) {  // far from everything (outside the body's box): distance to the bounds
@@ -260,6 +277,19 @@ LumenSample TreeLumen::Evaluate(const Vec3& p, const int32_t* ids, int count) co
     out.normal = Vec3{0, 0, 1};
   }
   return out;
+}
+
+bool TreeLumen::Prepare(const Vec3& center, Real radius, LumenCache* cache) const {
+  const Real best = Nearest(center);
+  const int n = Collect(center, best + 2 * radius, cache->ids, LumenCache::kMaxIds);
+  if (n > LumenCache::kMaxIds) {
+    cache->Reset();
+    return false;
+  }
+  cache->anchor = center;
+  cache->reach = radius;
+  cache->count = n;
+  return true;
 }
 
 LumenSample TreeLumen::Query(const Vec3& p, LumenCache* cache) const {

@@ -26,6 +26,7 @@ class TreeLumen final : public LumenQuery {
   explicit TreeLumen(std::vector<LumenPrimitive> prims);
   LumenSample Query(const Vec3& p, LumenCache* cache) const override;
   Aabb Bounds() const override { return bounds_; }
+  bool Prepare(const Vec3& center, Real radius, LumenCache* cache) const override;
   const std::vector<LumenPrimitive>& primitives() const { return prims_; }
 
  private:
@@ -48,7 +49,8 @@ class TreeLumen final : public LumenQuery {
   std::vector<int32_t> order_;
   std::vector<Node> nodes_;
   Aabb bounds_;
-  std::vector<Real> seg_slack_;  // per segment: 1.25 x the largest fillet touching it
+  std::vector<int> partner_first_, partners_;  // fillet partners of each primitive (CSR)
+  Real max_blend_ = 0;  // largest fillet radius (unit: m)
 };
 
 /// Builds the lesion-shaped lumen polylines of every segment (SegmentGeometry::lumen_*) and the
