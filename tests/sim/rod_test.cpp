@@ -328,21 +328,81 @@ TEST(Rod, ResampleKeepsShape) {
   const DeviceDesc& d = Dev("cath-5f-sim2");
   const DeviceSectionSource src(d, 0);
   RodParams p;
+  p.spacing_tip = 2e-3;
   p.spacing_max = 10e-3;
   Rod rod = StraightRod(src, 0.3, p);
-  for (int k = 0; k < 20; ++k) (void)rod.Step(src, nullptr, 0);
-  std::vector<Vec3> before;
-  for (int i = 0; i < rod.node_count(); ++i) before.push_back(rod.position(i));
-  const Vec3 tip = rod.tip();
-  // finer spacing wanted: Resample splits edges, keeps the old nodes where they are
-  Rod fine = rod;
-  auto made = Rod::Create([] { RodParams q; q.spacing_max = 2e-3; return q; }());
-  ASSERT_TRUE(made.ok());
-  const int changed = rod.Resample(src);
-  EXPECT_GE(changed, 0);
-  EXPECT_EQ(Distance(rod.tip(), tip), 0.0);
-  for (int k = 0; k < 50; ++k) (void)rod.Step(src, nullptr, 0);
-  EXPECT_LT(Distance(rod.tip(), tip), 0.5 * kMm);
+  for (int k = 0; k < 100; ++k) ASSERT_TRUE(rod.Step(src, nullptr, 0).ok);
+  std::vector<Real> s_before;
+  std::vector<Vec3> x_before;
+  for (int i = 0; i < rod.node_count(); ++i) {
+    s_before.push_back(rod.material_s(i));
+    x_before.push_back(rod.position(i));
+  }
+  const int n0 = rod.node_count();
+  // finer spacing: edges split, every old node stays exactly where it was
+  rod.SetSpacing(1e-3, 2e-3, 0);
+  EXPECT_GT(rod.Resample(src), 0);
+  EXPECT_GT(rod.node_count(), n0 + 20);
+  size_t found = 0;
+  for (int i = 0; i < rod.node_count() && found < s_before.size(); ++i)
+    if (rod.material_s(i) == s_before[found]) {
+      EXPECT_EQ(rod.position(i), x_before[found]);
+      ++found;
+    }
+  EXPECT_EQ(found, s_before.size());
+  // no jump: one step moves no node by more than 0.05 mm
+  std::vector<Vec3> x_after;
+  for (int i = 0; i < rod.node_count(); ++i) x_after.push_back(rod.position(i));
+  ASSERT_TRUE(rod.Step(src, nullptr, 0).ok);
+  for (int i = 0; i < rod.node_count(); ++i) EXPECT_LT(Distance(rod.position(i), x_after[i]), 0.05 * kMm) << i;
+  // it then relaxes to the finer discretisation of the same rest shape (a 300 mm Simmons 2 tip
+  // moves ~1 mm between 10 mm and 1 mm straight-part spacing)
+  const Vec3 tip = x_before[0];
+  for (int k = 0; k < 1000; ++k) ASSERT_TRUE(rod.Step(src, nullptr, 0).ok);
+  EXPECT_LT(Distance(rod.tip(), tip), 1.5 * kMm);
+  // coarser again: straight parts merge, the curves keep their nodes
+  const int n_fine = rod.node_count();
+  rod.SetSpacing(2e-3, 10e-3, 0.02);
+  EXPECT_GT(rod.Resample(src), 0);
+  EXPECT_LT(rod.node_count(), n_fine - 40);
+  for (int k = 0; k < 1000; ++k) ASSERT_TRUE(rod.Step(src, nullptr, 0).ok);
+  EXPECT_LT(Distance(rod.tip(), tip), 1.5 * kMm);
+}
+
+TEST(Rod, WallFrictionResistsRoll) {
+  const Uniform src(60e-6);  // a 0.014"-class body
+  auto run = [&](Real mu, Real& tip_roll, Real& torque) {
+    Rod rod = StraightRod(src, 0.2);
+    const Vec3 m1_tip0 = rod.material_m1(0);
+    std::vector<RodContact> cs(rod.node_count() - 1);
+    RodStepReport rep;
+    for (int k = 1; k <= 500; ++k) {
+      // every node pressed onto a floor 0 mm below by 5 mN
+      rod.ClearExternal();
+      for (int i = 0; i + 1 < rod.node_count(); ++i) {
+        cs[i].node = i;
+        cs[i].normal = Vec3{0, 0, 1};
+        cs[i].gap = rod.position(i).z;
+        cs[i].mu = mu;
+        rod.external_forces()[i] = Vec3{0, 0, -5e-3};
+      }
+      RodBoundary b = rod.boundary();
+      b.roll = 0.5 * kPi * k / 500;
+      rod.SetBoundary(b);
+      rep = rod.Step(src, cs.data(), static_cast<int>(cs.size()));
+      ASSERT_TRUE(rep.ok);
+    }
+    const Vec3 m1 = rod.material_m1(0);
+    tip_roll = std::atan2(Dot(Cross(m1_tip0, m1), Vec3{1, 0, 0}), Dot(m1_tip0, m1));
+    torque = rep.torque;
+  };
+  Real roll0, torque0, roll1, torque1;
+  run(0.0, roll0, torque0);
+  run(0.3, roll1, torque1);
+  EXPECT_NEAR(roll0, 0.5 * kPi, 2 * kDeg);  // no friction: the tip follows
+  EXPECT_LT(roll1, roll0 - 5 * kDeg);       // friction: the tip lags, the shaft winds up
+  EXPECT_GT(torque1, 10 * std::fabs(torque0));
+  EXPECT_GT(torque1, 0);  // the operator twists in the direction of the roll
 }
 
 TEST(Rod, ContactCarriesLoadAndFrictionResistsSliding) {

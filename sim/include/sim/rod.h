@@ -173,10 +173,12 @@ class Rod {
                                        const RodBoundary& boundary);
   /// Spacing wanted at material coordinate s (from the tip) with local curvature kappa (1/m).
   Real TargetSpacing(Real s, Real kappa) const;
+  /// Changes the adaptive spacing rule (unit: m, m/m); takes effect at the next Resample / insertion.
+  void SetSpacing(Real spacing_tip, Real spacing_max, Real spacing_growth);
   /// Re-reads section properties for every node (after the composite layout changed). O(n).
   void RefreshProperties(const SectionSource& src);
   /// Adaptive resampling without shape jumps: splits edges longer than 1.5x the target spacing
-  /// (new node on the Hermite curve through its neighbours) and merges nodes whose two edges are
+  /// (new node at the chord midpoint, so no edge is stretched) and merges nodes whose two edges are
   /// both shorter than 0.5x target in straight regions. Existing nodes keep their positions.
   /// Returns the number of nodes changed; never exceeds capacity.
   int Resample(const SectionSource& src);
@@ -210,7 +212,8 @@ class Rod {
   Vec3* positions() { return x_.data(); }
   const Vec3& velocity(int i) const { return v_[i]; }
   Real material_s(int i) const { return s_[i]; }
-  /// Contact force on node i from the last step (normal + friction, unit: N).
+  /// Contact force on node i from the last step (normal + friction, unit: N). Contacts also resist
+  /// rolling: a node pressed with N resists roll with a regularised Coulomb torque mu N r.
   const Vec3& contact_force(int i) const { return fcontact_[i]; }
   /// Material frame m1 of edge j (unit vector ⊥ edge), and twist angle against the reference.
   Vec3 material_m1(int j) const;
@@ -259,7 +262,8 @@ class Rod {
   std::vector<Real> tri_a_, tri_b_, tri_c_, tri_r_;  // twist tridiagonal
   std::vector<Real> contact_k_, friction_k_;  // per-contact scratch
   std::vector<int> contact_on_;
-  std::vector<Vec3> kbar_;                    // lagged rest curvature binormal per vertex (world)
+  std::vector<Vec3> kbar_;
+  std::vector<Real> roll_friction_;           // per node: mu N r of its contacts (unit: N·m), last solve                    // lagged rest curvature binormal per vertex (world)
   std::vector<Vec3> x_start_, v_start_, d1_start_;  // rollback copies
   std::vector<Real> theta_start_, twist_ref_start_;
   Vec3 ghost_d1_{0, 1, 0};   // reference frame of the ghost edge (sheath)

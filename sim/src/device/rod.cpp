@@ -219,7 +219,7 @@ Result<Rod> Rod::Create(const RodParams& p) {
   for (auto* v : {&r.x_, &r.v_, &r.x0_, &r.xtilde_, &r.fext_, &r.fcontact_, &r.dx_, &r.xtrial_, &r.grad_, &r.d1_,
                   &r.tan_, &r.kbar_, &r.x_start_, &r.v_start_, &r.d1_start_})
     v->assign(n, Vec3{});
-  for (auto* v : {&r.s_, &r.rest_turn1_, &r.rest_turn2_, &r.theta_, &r.text_, &r.twist_ref_, &r.tri_a_, &r.tri_b_,
+  for (auto* v : {&r.roll_friction_, &r.s_, &r.rest_turn1_, &r.rest_turn2_, &r.theta_, &r.text_, &r.twist_ref_, &r.tri_a_, &r.tri_b_,
                   &r.tri_c_, &r.tri_r_, &r.theta_start_, &r.twist_ref_start_})
     v->assign(n, 0.0);
   r.props_.assign(n, SectionProps{});
@@ -252,6 +252,14 @@ void Rod::ComputeRestTurn(const SectionSource& src, int i) {
     const SectionProps p = src.At(a + (k + 0.5) * h);
     rest_turn1_[i] += p.kappa1 * h;
     rest_turn2_[i] += p.kappa2 * h;
+  }
+}
+
+void Rod::SetSpacing(Real spacing_tip, Real spacing_max, Real spacing_growth) {
+  if (spacing_tip > 0 && spacing_max >= spacing_tip && spacing_growth >= 0) {
+    params_.spacing_tip = spacing_tip;
+    params_.spacing_max = spacing_max;
+    params_.spacing_growth = spacing_growth;
   }
 }
 
@@ -370,6 +378,8 @@ void Rod::InsertNode(const SectionSource& src, int at, Real s, const Vec3& x) {
   ShiftUp(rest_turn1_, at, cnt);
   ShiftUp(rest_turn2_, at, cnt);
   ShiftUp(twist_ref_, at, cnt);
+  ShiftUp(roll_friction_, at, cnt);
+  roll_friction_[at] = 0;
   ShiftUp(d1_, at - 1, cnt + 1);
   ShiftUp(tan_, at - 1, cnt + 1);
   ShiftUp(theta_, at - 1, cnt + 1);
@@ -392,6 +402,7 @@ void Rod::RemoveNode(int at) {
   // the merged edge keeps edge at-1's frame: the next vertex inherits both reference twists
   if (at + 1 < n_) twist_ref_[at + 1] += twist_ref_[at];
   ShiftDown(twist_ref_, at + 1, cnt);
+  ShiftDown(roll_friction_, at + 1, cnt);
   for (auto* v : {&x_, &v_, &fext_, &fcontact_, &x0_}) ShiftDown(*v, at + 1, cnt);
   ShiftDown(s_, at + 1, cnt);
   ShiftDown(props_, at + 1, cnt);
@@ -434,31 +445,40 @@ void Rod::UpdateProximal(const SectionSource& src, RodStepReport& rep) {
 
 int Rod::Resample(const SectionSource& src) {
   int changed = 0;
-  // split long edges (Hermite point with Catmull-Rom tangents: keeps existing nodes, no kink)
+  // split long edges at the chord midpoint: the rod is inextensible, so the old chord is the
+  // rest length and only its midpoint gives both halves their rest length (a Hermite point off
+  // the chord would be stretched by EA). Existing nodes keep their positions; the new vertex's
+  // rest turn then bends the rod smoothly into the finer discretisation over a few steps.
   for (int j = 0; j + 1 < n_ && n_ < params_.max_nodes; ++j) {
     const Real smid = 0.5 * (s_[j] + s_[j + 1]);
     const SectionProps p = src.At(smid);
     const Real target = TargetSpacing(smid, std::hypot(p.kappa1, p.kappa2));
-    if (s_[j + 1] - s_[j] <= 1.5 * target) continue;
-    const Vec3 p0 = x_[j], p1 = x_[j + 1];
-    const Vec3 m0 = (j > 0 ? (p1 - x_[j - 1]) * 0.5 : p1 - p0);
-    const Vec3 m1 = (j + 2 < n_ ? (x_[j + 2] - p0) * 0.5 : p1 - p0);
-    const Vec3 mid = (p0 + p1) * 0.5 + (m0 - m1) * 0.125;  // cubic Hermite at t = 1/2
-    InsertNode(src, j + 1, smid, mid);
-    ++changed;
-    ++j;
+    const Real len = s_[j + 1] - s_[j];
+    if (len <= 1.5 * target) continue;
+    // m equal pieces along the chord
+    const int m = std::min(static_cast<int>(std::ceil(len / target)), params_.max_nodes - n_ + 1);
+    const Vec3 xa = x_[j], xb = x_[j + 1];
+    const Real sa = s_[j];
+    for (int q = 1; q < m; ++q) {
+      const Real f = static_cast<Real>(q) / m;
+      InsertNode(src, j + q, sa + len * f, xa + (xb - xa) * f);
+      ++changed;
+    }
+    j += m - 1;
   }
-  // merge short edges in straight parts (both neighbours short, little rest and actual curvature)
+  // merge short edges in straight parts (both neighbours short, little rest and actual curvature);
+  // a node is re-checked after its neighbour went, so one call coarsens by more than 2x
   for (int i = 1; i + 1 < n_ - 1; ++i) {
-    const Real target = TargetSpacing(s_[i], std::hypot(props_[i].kappa1, props_[i].kappa2));
-    if (s_[i + 1] - s_[i - 1] > 0.9 * target) continue;
-    if (std::hypot(rest_turn1_[i], rest_turn2_[i]) > 1e-3) continue;
-    const Curv c = Curvature(x_[i - 1], x_[i], x_[i + 1], false);
-    if (sim::Length(c.kb) > 0.02) continue;
-    RemoveNode(i);
-    ComputeRestTurn(src, i - 1 >= 1 ? i - 1 : 1);
-    ComputeRestTurn(src, i);
-    ++changed;
+    while (i + 1 < n_ - 1) {
+      const Real target = TargetSpacing(s_[i], std::hypot(props_[i].kappa1, props_[i].kappa2));
+      if (s_[i + 1] - s_[i - 1] > 0.9 * target) break;
+      if (std::hypot(rest_turn1_[i], rest_turn2_[i]) > 1e-3) break;
+      if (sim::Length(Curvature(x_[i - 1], x_[i], x_[i + 1], false).kb) > 0.02) break;
+      RemoveNode(i);
+      ComputeRestTurn(src, i - 1 >= 1 ? i - 1 : 1);
+      ComputeRestTurn(src, i);
+      ++changed;
+    }
   }
   return changed;
 }
@@ -570,7 +590,10 @@ void Rod::TransportFrames() {
 }
 
 RodStepReport Rod::SolveStatic(const RodContact* contacts, int contact_count, int max_iterations, Real tol) {
-  for (int i = 0; i < n_; ++i) x0_[i] = x_[i];
+  for (int i = 0; i < n_; ++i) {
+    x0_[i] = x_[i];
+    theta_start_[i] = theta_[i];
+  }
   for (int j = 0; j + 1 < n_; ++j) tan_[j] = Normalized(x_[j + 1] - x_[j]);
   if (boundary_.mode != ProximalMode::Free) x_[n_ - 1] = boundary_.position;
   RodStepReport rep = Solve(contacts, contact_count, false, max_iterations, tol);
@@ -762,9 +785,11 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
       if (g < 0) {
         e_asm += 0.5 * contact_k_[k] * g * g;
         grad_[ct.node] += nn * (contact_k_[k] * g);
-        hc = Scale(Outer(nn, nn), contact_k_[k]);
         ++used;
       }
+      // the Hessian also sees contacts about to close (within a quarter radius): otherwise a
+      // Newton step computed without the wall overshoots into it and the line search stalls
+      if (g < 0.25 * props_[ct.node].radius) hc = Scale(Outer(nn, nn), contact_k_[k]);
       const Real kf = friction_k_[k];
       if (kf > 0) {
         const Vec3 dt = dx - nn * Dot(nn, dx);
@@ -818,7 +843,10 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
     for (int i = 0; i < nf; ++i) x_[i] = xtrial_[i];
   }
   // contact forces on the final state
-  for (int i = 0; i < n; ++i) fcontact_[i] = Vec3{};
+  for (int i = 0; i < n; ++i) {
+    fcontact_[i] = Vec3{};
+    roll_friction_[i] = 0;
+  }
   int active = 0;
   for (int k = 0; k < count; ++k) {
     if (!contact_on_[k]) continue;
@@ -827,6 +855,8 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
     const Real g = ct.gap + Dot(ct.normal, dx);
     if (g < 0) {
       fcontact_[ct.node] += ct.normal * (-contact_k_[k] * g);
+      const Real mu = ct.mu >= 0 ? ct.mu : props_[ct.node].mu;
+      if (dynamic) roll_friction_[ct.node] += mu * (-contact_k_[k] * g) * props_[ct.node].radius;
       ++active;
     }
     const Vec3 dt = dx - ct.normal * Dot(ct.normal, dx);
@@ -901,6 +931,20 @@ void Rod::SolveTwist() {
     }
   }
   for (int j = 0; j < ne; ++j) g[j] -= text_[j];
+  // wall friction against rolling: lagged regularised Coulomb torque mu N r on the node's two
+  // edges, as a stiffness on the roll of this step (same scheme as the positional friction)
+  const Real h = params_.dt;
+  for (int i = 0; i < n; ++i) {
+    if (roll_friction_[i] <= 0) continue;
+    const Real r = std::max(props_[i].radius, 1e-6);
+    for (int j = i - 1; j <= i; ++j) {
+      if (j < 0 || j >= ne) continue;
+      const Real dth = theta_[j] - theta_start_[j];
+      const Real k = 0.5 * roll_friction_[i] / std::max(std::fabs(dth), params_.friction_velocity * h / r);
+      g[j] += k * dth;
+      di[j] += k;
+    }
+  }
   // without a driven roll the twist has a free rotation: a tiny diagonal keeps it regular
   if (!clamped || ne == 1)
     for (int j = 0; j < ne; ++j) di[j] += 1e-9 * std::max(kmax, 1e-30);
