@@ -80,11 +80,12 @@ inline void Solve(const Real* a, const Real* inv_d, int n, Real* b) {
     b[r] = s;
   }
   for (int r = 0; r < n; ++r) b[r] *= inv_d[r];
+  // L^T x = z, row-oriented: once x_r is final, remove it from the rows above (contiguous access)
   for (int r = n - 1; r >= 0; --r) {
-    Real s = b[r];
-    const int c1 = std::min(n - 1, r + kK);
-    for (int c = r + 1; c <= c1; ++c) s -= a[c * kW + (c - r)] * b[c];
-    b[r] = s;
+    const Real* row = a + r * kW;
+    const Real xr = b[r];
+    const int k1 = std::min(kK, r);
+    for (int k = 1; k <= k1; ++k) b[r - k] -= row[k] * xr;
   }
 }
 

@@ -889,9 +889,9 @@ void Rod::SolveTwist() {
     if (phi > 1e-14) {
       VertexFrame(fv, i, twist_ref_[i], tv, m1, m2, rt);
     } else {
-      // no rest curvature: only the reference twist is needed
-      const Vec3 t0 = Normalized(fv.Node(i) - fv.Node(i - 1));
-      const Vec3 t1 = Normalized(fv.Node(i + 1) - fv.Node(i));
+      // no rest curvature: only the reference twist is needed (tangents from TransportFrames)
+      const Vec3& t0 = tan_[i - 1];
+      const Vec3 t1 = i + 1 < n ? tan_[i] : -boundary_.direction;
       const Vec3 pp = Transport(fv.d1[i - 1], t0, t1);
       const Real raw = SignedAngle(pp, fv.d1[i], t1);
       rt = twist_ref_[i] + std::remainder(raw - twist_ref_[i], 2 * kPi);
