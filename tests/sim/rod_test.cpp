@@ -297,6 +297,27 @@ TEST(Rod, SuperStiffWireStableAtOneMillisecond) {
   EXPECT_LT(emax, 0.05);
 }
 
+// every catalog device builds in its rest shape and survives a push / roll / tilt at 1 ms
+TEST(Rod, EveryCatalogDeviceStepsStably) {
+  for (const DeviceDesc& d : Catalog().devices) {
+    const DeviceSectionSource src(d, 0);
+    Rod rod = StraightRod(src, 0.3);
+    for (int k = 0; k < 300; ++k) {
+      RodBoundary b = rod.boundary();
+      const Real t = k * 1e-3;
+      b.insertion = 0.3 + 0.02 * t;
+      b.roll = 6 * t;
+      b.direction = Normalized(Vec3{1, 0.2 * t, 0});
+      rod.SetBoundary(b);
+      const RodStepReport rep = rod.Step(src, nullptr, 0);
+      ASSERT_TRUE(rep.ok) << d.id << " step " << k;
+    }
+    for (int i = 0; i < rod.node_count(); ++i) ASSERT_TRUE(IsFinite(rod.position(i))) << d.id;
+    EXPECT_LT(rod.ElasticEnergy(), 0.05) << d.id;
+    EXPECT_NEAR(rod.Length(), 0.3 + 0.02 * 0.3, 2e-3) << d.id;
+  }
+}
+
 TEST(Rod, InsertionAddsNodesAndAdvancesTip) {
   const DeviceDesc& d = Dev("wire-035-angled-hydro");
   const DeviceSectionSource src(d, 0);
@@ -424,6 +445,54 @@ TEST(Rod, ContactCarriesLoadAndFrictionResistsSliding) {
   // beam stiffness 3EI/L^3 = 0.87 N/m: 1 mm takes 0.87 mN, the rest is carried by the floor
   EXPECT_NEAR(fz, 0.05 - 3 * 290e-6 / 1e-3 * 1e-3, 2e-3);
   EXPECT_NEAR(rod.position(0).z, -1e-3, 0.05e-3);
+}
+
+// haptic output: pushing a wire whose tip is blocked by a wall, the axial force at the sheath
+// balances the wall force; sliding it along a floor with friction costs mu * N
+TEST(Rod, AxialForceBalancesWallAndFriction) {
+  const Uniform src(290e-6);
+  Rod rod = StraightRod(src, 0.05);
+  RodContact c;
+  c.node = 0;
+  c.normal = Vec3{-1, 0, 0};
+  c.mu = 0;
+  RodStepReport rep;
+  for (int k = 1; k <= 300; ++k) {
+    c.gap = 0.0502 - rod.position(0).x;  // wall 0.2 mm beyond the tip
+    RodBoundary b = rod.boundary();
+    b.insertion = 0.05 + 0.3e-3 * std::min(1.0, k / 100.0);  // push 0.3 mm: 0.1 mm into the wall
+    rod.SetBoundary(b);
+    rep = rod.Step(src, &c, 1);
+    ASSERT_TRUE(rep.ok);
+  }
+  EXPECT_GT(rep.axial_force, 0);
+  EXPECT_NEAR(rep.axial_force, -rod.contact_force(0).x, 1e-3 * std::fabs(rep.axial_force) + 1e-6);
+  // sliding on a floor: every node pressed down by 2 mN, mu 0.2, pushed forward 10 mm at 10 mm/s
+  Rod slide = StraightRod(src, 0.05);
+  std::vector<RodContact> cs(slide.node_count());
+  Real axial = 0, normal = 0;
+  for (int k = 1; k <= 1000; ++k) {
+    const int n = slide.node_count();
+    cs.resize(n);
+    slide.ClearExternal();
+    for (int i = 0; i + 1 < n; ++i) {
+      cs[i].node = i;
+      cs[i].normal = Vec3{0, 0, 1};
+      cs[i].gap = slide.position(i).z;
+      cs[i].mu = 0.2;
+      slide.external_forces()[i] = Vec3{0, 0, -2e-3};
+    }
+    RodBoundary b = slide.boundary();
+    b.insertion = 0.05 + 0.01 * k / 1000.0;
+    b.position = Vec3{0.01 * k / 1000.0, 0, 0};  // the sheath moves with the wire: pure sliding
+    slide.SetBoundary(b);
+    rep = slide.Step(src, cs.data(), n - 1);
+    ASSERT_TRUE(rep.ok);
+    axial = rep.axial_force;
+    normal = 0;
+    for (int i = 0; i + 1 < slide.node_count(); ++i) normal += slide.contact_force(i).z;
+  }
+  EXPECT_NEAR(axial, 0.2 * normal, 0.05 * 0.2 * normal);
 }
 
 TEST(Rod, CompositeSumsStiffnessAndWeightsCurvature) {
