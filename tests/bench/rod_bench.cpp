@@ -82,7 +82,47 @@ void BM_RodStep(benchmark::State& state) {
   state.counters["nodes"] = rod.node_count();
 }
 
+// composite layout refresh: a 0.014" wire inside a microcatheter, 800 nodes, all properties
+// re-read (what the World pays when it refreshes the whole coaxial stack in one step)
+void BM_CompositeRefresh(benchmark::State& state) {
+  static DeviceDesc wire, micro;
+  wire.id = "w";
+  wire.outer_diameter_mm = 0.36;
+  wire.length_mm = 2000;
+  wire.sections = {StiffnessSection{0, 300, 0.1, 60}, StiffnessSection{300, 2000, 60, 60}};
+  micro.id = "m";
+  micro.outer_diameter_mm = 0.8;
+  micro.inner_diameter_mm = 0.53;
+  micro.length_mm = 2000;
+  micro.sections = {StiffnessSection{0, 150, 1, 3}, StiffnessSection{150, 2000, 3, 30}};
+  micro.tip.arcs = {TipArc{5, 15, 90, 0}};
+  CoaxialLayer layers[2];
+  layers[0].device = &micro;
+  layers[1].device = &wire;
+  layers[1].tip_u = 0.02;
+  const CompositeSectionSource comp(layers, 2);
+  RodParams p;
+  p.max_nodes = 816;
+  p.spacing_tip = p.spacing_max = 2e-3;
+  p.spacing_growth = 0;
+  Rod rod = std::move(Rod::Create(p).value());
+  RodBoundary b;
+  b.insertion = 799 * 2e-3;
+  if (!rod.Build(comp, 0, b).ok()) {
+    state.SkipWithError("build failed");
+    return;
+  }
+  const bool ranged = state.range(0) != 0;
+  for (auto _ : state) {
+    if (ranged) rod.RefreshProperties(comp, 0.015, 0.025);  // around the wire tip only
+    else rod.RefreshProperties(comp);
+    benchmark::ClobberMemory();
+  }
+  state.counters["nodes"] = rod.node_count();
+}
+
 }  // namespace
 
+BENCHMARK(BM_CompositeRefresh)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_RodStep)->Arg(100)->Arg(200)->Arg(400)->Arg(800)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

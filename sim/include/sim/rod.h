@@ -43,6 +43,9 @@ class SectionSource {
  public:
   virtual ~SectionSource() = default;
   virtual SectionProps At(Real s) const = 0;
+  /// Integrated rest curvature over [a, b] (unit: rad, material-frame components). The default
+  /// samples At at 8 midpoints; sources with piecewise-constant curvature integrate exactly.
+  virtual void RestTurn(Real a, Real b, Real& turn1, Real& turn2) const;
 };
 
 /// One catalog device as a SectionSource; `offset` shifts s (s_device = s + offset).
@@ -50,6 +53,7 @@ class DeviceSectionSource final : public SectionSource {
  public:
   explicit DeviceSectionSource(const DeviceDesc& d, Real offset = 0) : d_(&d), offset_(offset) {}
   SectionProps At(Real s) const override;
+  void RestTurn(Real a, Real b, Real& turn1, Real& turn2) const override;
 
  private:
   const DeviceDesc* d_;
@@ -80,6 +84,7 @@ class CompositeSectionSource final : public SectionSource {
   /// Copies up to kMaxLayers layers (extra ones are ignored).
   CompositeSectionSource(const CoaxialLayer* layers, int count);
   SectionProps At(Real u) const override;
+  void RestTurn(Real a, Real b, Real& turn1, Real& turn2) const override;
   /// Index of the outermost layer present at u (largest outer diameter), -1 if none.
   int Outermost(Real u) const;
   /// Index of the layer whose tip is most distal (smallest tip_u), -1 if none.
@@ -177,6 +182,9 @@ class Rod {
   void SetSpacing(Real spacing_tip, Real spacing_max, Real spacing_growth);
   /// Re-reads section properties for every node (after the composite layout changed). O(n).
   void RefreshProperties(const SectionSource& src);
+  /// Same for the nodes with s in [s_from, s_to] (and their neighbours' rest turns): per step,
+  /// refresh only where a coaxial layer's tip moved; refresh all every so often. O(nodes in range).
+  void RefreshProperties(const SectionSource& src, Real s_from, Real s_to);
   /// Adaptive resampling without shape jumps: splits edges longer than 1.5x the target spacing
   /// (new node at the chord midpoint, so no edge is stretched) and merges nodes whose two edges are
   /// both shorter than 0.5x target in straight regions. Existing nodes keep their positions.

@@ -422,6 +422,7 @@ Real EIAtMm(const DeviceDesc& d, Real s_mm) {
       sec = &s;
       break;
     }
+  if (sec->ei_from_N_mm2 == sec->ei_to_N_mm2 && sec->core_from_mm == sec->core_to_mm) return sec->ei_from_N_mm2;
   const Real t = Smooth(std::clamp((s_mm - sec->from_mm) / (sec->to_mm - sec->from_mm), 0.0, 1.0));
   if (sec->core_from_mm > 0) {
     // tapered core: diameter follows the smoothstep, EI = E pi d^4 / 64
@@ -447,7 +448,8 @@ Real DeviceEA(const DeviceDesc& d, Real /*s*/) {
   if (e_gpa <= 0) {
     Real ei_max = 0;
     for (const auto& s : d.sections) ei_max = std::max({ei_max, s.ei_from_N_mm2, s.ei_to_N_mm2});
-    const Real i_mm4 = kPi * (std::pow(d.outer_diameter_mm, 4) - std::pow(d.inner_diameter_mm, 4)) / 64.0;
+    const Real od2 = d.outer_diameter_mm * d.outer_diameter_mm, id2 = d.inner_diameter_mm * d.inner_diameter_mm;
+    const Real i_mm4 = kPi * (od2 * od2 - id2 * id2) / 64.0;
     e_gpa = ei_max / i_mm4 * 1e-3;
   }
   return e_gpa * 1e9 * AreaMm2(d) * 1e-6;

@@ -140,11 +140,61 @@ void ShiftDown(std::vector<T>& v, int from, int count) {  // v[from..from+count)
 
 // [SECTION] DeviceSectionSource / composite
 
+void SectionSource::RestTurn(Real a, Real b, Real& turn1, Real& turn2) const {
+  turn1 = turn2 = 0;
+  const int kSamples = 8;
+  const Real h = (b - a) / kSamples;
+  for (int k = 0; k < kSamples; ++k) {
+    const SectionProps p = At(a + (k + 0.5) * h);
+    turn1 += p.kappa1 * h;
+    turn2 += p.kappa2 * h;
+  }
+}
+
+void DeviceSectionSource::RestTurn(Real a, Real b, Real& turn1, Real& turn2) const {
+  // arcs have constant curvature: exact overlap integral
+  turn1 = turn2 = 0;
+  const Real a_mm = (a + offset_) / kMm, b_mm = (b + offset_) / kMm;
+  for (const auto& arc : d_->tip.arcs) {
+    const Real lo = std::max(a_mm, arc.from_mm), hi = std::min(b_mm, arc.to_mm);
+    if (hi <= lo) continue;
+    const Real turn = arc.angle_deg * kDeg * (hi - lo) / (arc.to_mm - arc.from_mm);
+    turn1 += turn * std::cos(arc.plane_deg * kDeg);
+    turn2 += turn * std::sin(arc.plane_deg * kDeg);
+  }
+}
+
+void CompositeSectionSource::RestTurn(Real a, Real b, Real& turn1, Real& turn2) const {
+  // EI-weighted at 4 midpoints, evaluating only EI and curvature of each layer
+  turn1 = turn2 = 0;
+  const int kSamples = 4;
+  const Real h = (b - a) / kSamples;
+  for (int k = 0; k < kSamples; ++k) {
+    const Real u = a + (k + 0.5) * h;
+    Real ei = 0, k1 = 0, k2 = 0;
+    for (int i = 0; i < count_; ++i) {
+      const auto& l = layers_[i];
+      if (!l.device || u < l.tip_u || u > l.end_u || u - l.tip_u > l.device->length_mm * kMm) continue;
+      const Real e = DeviceEI(*l.device, u - l.tip_u);
+      Real c1, c2;
+      DeviceRestCurvature(*l.device, u - l.tip_u, c1, c2);
+      const Real c = std::cos(l.roll), s = std::sin(l.roll);
+      ei += e;
+      k1 += e * (c * c1 - s * c2);
+      k2 += e * (s * c1 + c * c2);
+    }
+    if (ei > 0) {
+      turn1 += k1 / ei * h;
+      turn2 += k2 / ei * h;
+    }
+  }
+}
+
 SectionProps DeviceSectionSource::At(Real s) const {
   SectionProps p;
   const Real sd = s + offset_;
   p.ei = DeviceEI(*d_, sd);
-  p.gj = DeviceGJ(*d_, sd);
+  p.gj = p.ei / (1.0 + d_->poisson);
   p.ea = DeviceEA(*d_, sd);
   p.mass_per_length = DeviceMassPerLength(*d_);
   p.radius = 0.5 * d_->outer_diameter_mm * kMm;
@@ -246,13 +296,7 @@ void Rod::ComputeRestTurn(const SectionSource& src, int i) {
   if (i <= 0 || i >= n_) return;
   const Real a = s_[i] - 0.5 * (s_[i] - s_[i - 1]);
   const Real b = i + 1 < n_ ? s_[i] + 0.5 * (s_[i + 1] - s_[i]) : s_[i];
-  const int kSamples = 8;
-  const Real h = (b - a) / kSamples;
-  for (int k = 0; k < kSamples; ++k) {
-    const SectionProps p = src.At(a + (k + 0.5) * h);
-    rest_turn1_[i] += p.kappa1 * h;
-    rest_turn2_[i] += p.kappa2 * h;
-  }
+  src.RestTurn(a, b, rest_turn1_[i], rest_turn2_[i]);
 }
 
 void Rod::SetSpacing(Real spacing_tip, Real spacing_max, Real spacing_growth) {
@@ -266,6 +310,17 @@ void Rod::SetSpacing(Real spacing_tip, Real spacing_max, Real spacing_growth) {
 void Rod::RefreshProperties(const SectionSource& src) {
   for (int i = 0; i < n_; ++i) props_[i] = src.At(s_[i]);
   for (int i = 0; i < n_; ++i) ComputeRestTurn(src, i);
+}
+
+void Rod::RefreshProperties(const SectionSource& src, Real s_from, Real s_to) {
+  // nodes are sorted by s: find the range, then widen by one for the Voronoi cells
+  int i0 = 0;
+  while (i0 < n_ && s_[i0] < s_from) ++i0;
+  int i1 = i0;
+  while (i1 < n_ && s_[i1] <= s_to) ++i1;
+  for (int i = i0; i < i1; ++i) props_[i] = src.At(s_[i]);
+  const int a = std::max(0, i0 - 1), b = std::min(n_, i1 + 1);
+  for (int i = a; i < b; ++i) ComputeRestTurn(src, i);
 }
 
 Vec3 Rod::Ghost() const {
