@@ -137,6 +137,17 @@ TEST(RodBench, LargeDeflectionCantileverMatchesElastica) {
   }
 }
 
+TEST(RodBench, SelfWeightCantileverMatchesBeamTheory) {
+  const DeviceDesc& d = Dev("wire-035-j-hydro");
+  BenchDesc b = Cantilever(0);
+  b.gravity = true;
+  auto r = RunDeviceBench(d, b);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  const Real w = DeviceMassPerLength(d) * 9.81, L = 0.1, ei = 290e-6;
+  const Real expect_mm = w * std::pow(L, 4) / (8 * ei) / kMm;  // uniform load: w L^4 / 8 EI
+  EXPECT_NEAR(r->tip_deflection_mm, expect_mm, 0.02 * expect_mm);
+}
+
 TEST(RodBench, BucklingLoadMatchesEuler) {
   BenchDesc b;
   b.test = BenchTest::Buckling;

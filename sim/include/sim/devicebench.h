@@ -27,7 +27,7 @@ struct BenchDesc {
   Real span_mm = 0;      ///< three-point support span (unit: mm); 0 = length_mm
   Real load_N = 0.01;    ///< dead load (unit: N)
   Real offset_mm = 0;    ///< distance of the free / distal end from the device tip (unit: mm)
-  bool gravity = false;  ///< add the device's weight (9.81 m/s², -z)
+  bool gravity = false;  ///< add the device's weight (9.81 m/s², -z); deflections then include it
   int load_steps = 10;   ///< load increments for the static solve
   RodParams rod;         ///< resolution and numerics (default: the trainer's)
 };

@@ -115,10 +115,7 @@ Result<BenchResult> RunDeviceBench(const DeviceDesc& d, const BenchDesc& b) {
   for (int i = 0; i < n; ++i) rest[i] = rod.position(i);
 
   if (b.test == BenchTest::Cantilever) {
-    // unloaded (rest shape, and the weight if asked), then the dead load at the free end
-    std::vector<Real> none(n, 0.0);
-    if (b.gravity && !SolveLoaded(rod, 1, nullptr, 0, none, Vec3{}, out))
-      return MakeError(ErrorCode::Invalid, "bench: the rod diverged under its weight");
+    // deflection from the unloaded rest shape; with --gravity it includes the section's weight
     const Vec3 tip0 = rod.position(0);
     w[0] = 1.0;
     if (!SolveLoaded(rod, std::max(1, b.load_steps), nullptr, 0, w, Vec3{0, 0, -b.load_N}, out))
@@ -142,18 +139,12 @@ Result<BenchResult> RunDeviceBench(const DeviceDesc& d, const BenchDesc& b) {
   w[j + 1] = f;
   auto midz = [&]() { return rod.position(j).z * (1 - f) + rod.position(j + 1).z * f; };
   auto supports = [&]() { return 0.5 * (rod.position(0).z + rod.position(n - 1).z); };
-  std::vector<Real> none(n, 0.0);
   RodContact roller;
   roller.node = 0;
   roller.normal = Vec3{0, 0, 1};
   roller.mu = 0;
   // the roller sits where the unloaded rod's distal end is
   const Real z_support = rod.position(0).z;
-  if (b.gravity) {
-    roller.gap = rod.position(0).z - z_support - 1e-7;
-    if (!SolveLoaded(rod, 1, &roller, 1, none, Vec3{}, out))
-      return MakeError(ErrorCode::Invalid, "bench: the rod diverged under its weight");
-  }
   const Real d0 = midz() - supports();
   for (int k = 1; k <= std::max(1, b.load_steps); ++k) {
     // a 0.1 um preload keeps the roller active from the first Newton iteration (the deflection
