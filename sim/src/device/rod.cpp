@@ -802,14 +802,30 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
         if (nodes[u] >= n) continue;
         grad_[nodes[u]] += MulT(*js[u], r);
       }
-      for (int u = 0; u < 3; ++u) {
-        if (nodes[u] >= nf) continue;
-        for (int w = 0; w <= u; ++w) {
-          if (nodes[w] >= nf) continue;
-          Real blk[9];
-          AtB(*js[u], *js[w], bk, blk);
-          band::AddBlock(a, nodes[u], nodes[w], blk);
+      // J^T B J with j0 = -(jm + jp): three products give all six blocks
+      Real hmm[9], hpp[9], hpm[9];
+      AtB(c.jm, c.jm, bk, hmm);
+      AtB(c.jp, c.jp, bk, hpp);
+      AtB(c.jp, c.jm, bk, hpm);  // rows: node i+1, columns: node i-1
+      Real h00[9], h0m[9], hp0[9];
+      for (int p = 0; p < 3; ++p)
+        for (int q = 0; q < 3; ++q) {
+          const int k = 3 * p + q;
+          h0m[k] = -(hmm[k] + hpm[k]);                    // j0^T jm
+          hp0[k] = -(hpm[k] + hpp[k]);                    // jp^T j0
+          h00[k] = hmm[k] + hpp[k] + hpm[k] + hpm[3 * q + p];
         }
+      const bool free_p = i + 1 < nf;  // node i+1 is free (not the driven node or the ghost)
+      const bool free_0 = i < nf;
+      band::AddBlock(a, i - 1, i - 1, hmm);
+      if (free_0) {
+        band::AddBlock(a, i, i, h00);
+        band::AddBlock(a, i, i - 1, h0m);
+      }
+      if (free_p) {
+        band::AddBlock(a, i + 1, i + 1, hpp);
+        band::AddBlock(a, i + 1, i - 1, hpm);
+        band::AddBlock(a, i + 1, i, hp0);
       }
     }
     // inertia, drag, external and gravity
