@@ -527,6 +527,24 @@ TEST(Rod, CompositeSumsStiffnessAndWeightsCurvature) {
   EXPECT_NEAR(tip.ei, DeviceSectionSource(cath).At(0.002).ei, 1e-15);
 }
 
+TEST(Rod, BadBoundaryIsRejected) {
+  const Uniform src(290e-6);
+  Rod rod = StraightRod(src, 0.1);
+  const Vec3 tip = rod.tip();
+  RodBoundary b = rod.boundary();
+  b.position = Vec3{std::nan(""), 0, 0};
+  rod.SetBoundary(b);
+  RodStepReport rep = rod.Step(src, nullptr, 0);
+  EXPECT_TRUE(rep.bad_input);
+  EXPECT_TRUE(rep.ok);
+  b = rod.boundary();
+  b.direction = Vec3{0, 0, 0};
+  rod.SetBoundary(b);
+  rep = rod.Step(src, nullptr, 0);
+  EXPECT_TRUE(rep.bad_input);
+  EXPECT_LT(Distance(rod.tip(), tip), 1e-9);
+}
+
 TEST(Rod, DeterministicSteps) {
   const DeviceDesc& d = Dev("wire-035-j-hydro");
   const DeviceSectionSource src(d, 0);

@@ -151,6 +151,7 @@ struct RodBoundary {
 /// What a step did.
 struct RodStepReport {
   bool ok = true;               ///< false: non-finite state; the rod was restored to the step start
+  bool bad_input = false;       ///< the boundary was not finite (or had no direction): the last good one was kept
   int iterations = 0;           ///< Newton iterations used
   int line_search_trials = 0;   ///< potential evaluations in the line searches (1 per iteration = full steps)
   Real residual = 0;            ///< max |force residual| over free nodes at the end (unit: N)
@@ -276,6 +277,7 @@ class Rod {
   std::vector<Real> theta_start_, twist_ref_start_;
   Vec3 ghost_d1_{0, 1, 0};   // reference frame of the ghost edge (sheath)
   Vec3 ghost_dir_{1, 0, 0};  // sheath direction of the last step (for time-parallel transport)
+  RodBoundary last_good_boundary_;
 };
 
 }  // namespace sim

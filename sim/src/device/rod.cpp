@@ -352,6 +352,7 @@ Status Rod::Build(const SectionSource& src, Real s_tip, const RodBoundary& b) {
   n_ = n;
   boundary_ = b;
   boundary_.direction = Normalized(b.direction);
+  last_good_boundary_ = boundary_;
   RefreshProperties(src);
   // integrate the rest shape from the proximal node toward the tip (edges point proximally)
   Vec3 t = -boundary_.direction;  // ghost edge tangent
@@ -403,6 +404,7 @@ Status Rod::BuildFromPoints(const SectionSource& src, const Real* s, const Vec3*
   }
   boundary_ = b;
   boundary_.direction = Normalized(b.direction);
+  last_good_boundary_ = boundary_;
   RefreshProperties(src);
   // reference frames: space-parallel transport from the sheath edge to the tip, uniform roll
   Vec3 t = -boundary_.direction;
@@ -582,6 +584,17 @@ static void VertexFrame(const FrameView& f, int i, Real ref_prev, Vec3& tv, Vec3
 RodStepReport Rod::Step(const SectionSource& src, const RodContact* contacts, int contact_count) {
   RodStepReport rep;
   if (n_ < 2) return rep;
+  // reject a bad boundary before touching state: keep the last good one
+  {
+    const RodBoundary& b = boundary_;
+    const bool good = IsFinite(b.position) && IsFinite(b.direction) && LengthSq(b.direction) > 1e-24 &&
+                      std::isfinite(b.roll) && std::isfinite(b.insertion);
+    if (good) last_good_boundary_ = boundary_;
+    else {
+      boundary_ = last_good_boundary_;
+      rep.bad_input = true;
+    }
+  }
   // proximal boundary: insertion adds / removes nodes behind the sheath node
   UpdateProximal(src, rep);
   // backup for rollback, start-of-step positions, tangents for time-parallel transport
@@ -613,6 +626,7 @@ RodStepReport Rod::Step(const SectionSource& src, const RodContact* contacts, in
   RodStepReport s = Solve(contacts, contact_count, true, params_.newton_iterations, params_.newton_tolerance);
   s.nodes_added = rep.nodes_added;
   s.nodes_removed = rep.nodes_removed;
+  s.bad_input = rep.bad_input;
 
   // diverged: roll back, report, never throw
   bool finite = true;
