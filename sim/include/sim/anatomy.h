@@ -84,8 +84,10 @@ class Anatomy {
 // [SECTION] meshing ----------------------------------------------------------------------------
 
 /// Meshes the zero level set of a lumen by marching tetrahedra over a sparse grid of spacing h
-/// (unit: m). Watertight and consistently oriented by construction. segment labels filled.
-TriMesh MeshLumen(const LumenQuery& lumen, Real h);
+/// (unit: m), then coarsens flat parts by edge collapses while the chord error stays below
+/// `tolerance` (unit: m; 0 keeps the grid's triangles). Watertight and consistently oriented by
+/// construction; segment labels filled.
+TriMesh MeshLumen(const LumenQuery& lumen, Real h, Real tolerance = 0.02e-3);
 
 /// The lumen of a closed mesh (see mesh_lumen.cpp). `tree` labels triangles with segments.
 Result<std::unique_ptr<LumenQuery>> MakeMeshLumen(const TriMesh& mesh, const VesselTreeDesc& tree);

@@ -20,7 +20,7 @@ namespace sim {
 
 namespace {
 
-constexpr int kBlock = 8;
+constexpr int kBlock = 4;
 
 struct GridKey {
   int64_t x, y, z;
@@ -34,9 +34,160 @@ inline uint64_t PointId(int64_t x, int64_t y, int64_t z) {
 // the six tetrahedra of the Kuhn split, as cube-corner bit masks (x = 1, y = 2, z = 4)
 constexpr int kTets[6][4] = {{0, 1, 3, 7}, {0, 1, 5, 7}, {0, 2, 3, 7}, {0, 2, 6, 7}, {0, 4, 5, 7}, {0, 4, 6, 7}};
 
+
+// [SECTION] decimation ---------------------------------------------------------------------------
+//
+// The grid is as fine as the smallest vessel needs, which is far finer than a 30 mm aorta needs.
+// Edge collapses coarsen the flat parts: an edge collapses to its midpoint (moved back onto the
+// exact surface) when the new edges' chord error, estimated from the vertex normals as
+// |e| |n_a - n_b| / 8 (sag of a circular arc of chord |e| turning by the normals' angle), stays
+// below the tolerance, no triangle flips or degenerates, and the link condition holds (the two
+// end vertices share exactly the two opposite vertices; Dey et al. 1999, "Topology preserving
+// edge contraction"), so the mesh stays a closed, consistently oriented manifold.
+void Decimate(const LumenQuery& lumen, Real tolerance, Real max_edge, std::vector<Vec3>& normal, TriMesh& mesh) {
+  const int nv = static_cast<int>(mesh.vertices.size());
+  std::vector<char> vertex_dead(nv, 0), tri_dead(mesh.triangles.size(), 0), touched(nv, 0);
+  std::vector<int> first(nv + 1), list;
+  std::vector<int> nbr_u, nbr_v, tris;
+  LumenCache cache;
+  for (int pass = 0; pass < 20; ++pass) {
+    // vertex -> triangles
+    std::fill(first.begin(), first.end(), 0);
+    for (size_t t = 0; t < mesh.triangles.size(); ++t)
+      if (!tri_dead[t])
+        for (int k = 0; k < 3; ++k) ++first[mesh.triangles[t][k] + 1];
+    for (int v = 0; v < nv; ++v) first[v + 1] += first[v];
+    list.assign(first[nv], 0);
+    std::vector<int> fill(first.begin(), first.end() - 1);
+    for (size_t t = 0; t < mesh.triangles.size(); ++t)
+      if (!tri_dead[t])
+        for (int k = 0; k < 3; ++k) list[fill[mesh.triangles[t][k]]++] = static_cast<int>(t);
+    std::fill(touched.begin(), touched.end(), 0);
+    auto neighbours = [&](int v, std::vector<int>& out) {
+      out.clear();
+      for (int i = first[v]; i < first[v + 1]; ++i)
+        for (int w : mesh.triangles[list[i]])
+          if (w != v && std::find(out.begin(), out.end(), w) == out.end()) out.push_back(w);
+    };
+    int collapsed = 0;
+    for (int v = 0; v < nv; ++v) {
+      if (vertex_dead[v] || touched[v]) continue;
+      neighbours(v, nbr_v);
+      // the shortest edge from v to a vertex free in this pass
+      int u = -1;
+      Real best = max_edge;
+      for (int w : nbr_v)
+        if (!touched[w] && !vertex_dead[w] && Distance(mesh.vertices[v], mesh.vertices[w]) < best) {
+          best = Distance(mesh.vertices[v], mesh.vertices[w]);
+          u = w;
+        }
+      if (u < 0) continue;
+      // link condition
+      neighbours(u, nbr_u);
+      int shared = 0;
+      for (int w : nbr_u)
+        if (std::find(nbr_v.begin(), nbr_v.end(), w) != nbr_v.end()) ++shared;
+      if (shared != 2) continue;
+      // the new vertex, on the surface
+      Vec3 p = (mesh.vertices[v] + mesh.vertices[u]) * 0.5;
+      LumenSample q = lumen.Query(p, &cache);
+      for (int it = 0; it < 8 && std::fabs(q.distance) > 1e-8; ++it) {
+        p -= q.normal * q.distance;
+        q = lumen.Query(p, &cache);
+      }
+      // every triangle around u or v that survives, with u replaced by v at p
+      tris.clear();
+      for (int i = first[v]; i < first[v + 1]; ++i) tris.push_back(list[i]);
+      for (int i = first[u]; i < first[u + 1]; ++i) tris.push_back(list[i]);
+      // a micron-short edge (two grid-edge vertices next to one grid point) always goes: it
+      // would make a degenerate facet in a float STL
+      bool ok = true;
+      const bool tiny = best < 1e-6;
+      for (int t : tris) {
+        if (tiny) break;
+        const auto& tri = mesh.triangles[t];
+        const bool has_u = tri[0] == u || tri[1] == u || tri[2] == u;
+        const bool has_v = tri[0] == v || tri[1] == v || tri[2] == v;
+        if (has_u && has_v) continue;  // one of the two that vanish
+        Vec3 a[3];
+        Vec3 na[3];
+        for (int k = 0; k < 3; ++k) {
+          const int w = tri[k];
+          a[k] = (w == u || w == v) ? p : mesh.vertices[w];
+          na[k] = (w == u || w == v) ? q.normal : normal[w];
+        }
+        const Vec3 old_n = Cross(mesh.vertices[tri[1]] - mesh.vertices[tri[0]], mesh.vertices[tri[2]] - mesh.vertices[tri[0]]);
+        const Vec3 new_n = Cross(a[1] - a[0], a[2] - a[0]);
+        const Real area2 = Length(new_n);
+        Real old_longest = 0;
+        for (int k = 0; k < 3; ++k)
+          old_longest = std::max(old_longest, Distance(mesh.vertices[tri[k]], mesh.vertices[tri[(k + 1) % 3]]));
+        const Real old_quality = Length(old_n) / (old_longest * old_longest);
+        Real longest = 0;
+        for (int k = 0; k < 3; ++k) {
+          const Real e = Distance(a[k], a[(k + 1) % 3]);
+          longest = std::max(longest, e);
+          // chord error of each edge
+          if (e * Length(na[k] - na[(k + 1) % 3]) / 8 > tolerance) ok = false;
+        }
+        // no flip, no sliver, facing the way the surface does
+        const Vec3 surface_n = (na[0] + na[1] + na[2]) / 3;
+        // quality 2A / L^2 (0.87 for an equilateral triangle) may not sink below 0.1 unless it
+        // was already lower (marching tetrahedra leaves slivers; collapses mostly remove them)
+        const Real quality = area2 / (longest * longest);
+        if (!ok || Dot(new_n, old_n) <= 0 || quality < std::min(0.1, 0.9 * old_quality) ||
+            Dot(new_n / area2, surface_n) < 0.9 * Length(surface_n)) {
+          ok = false;
+          break;
+        }
+      }
+      if (!ok) continue;
+      // collapse u into v
+      mesh.vertices[v] = p;
+      normal[v] = q.normal;
+      for (int t : tris) {
+        auto& tri = mesh.triangles[t];
+        const bool has_u = tri[0] == u || tri[1] == u || tri[2] == u;
+        const bool has_v = tri[0] == v || tri[1] == v || tri[2] == v;
+        if (has_u && has_v) {
+          tri_dead[t] = 1;
+          continue;
+        }
+        for (int k = 0; k < 3; ++k)
+          if (tri[k] == u) tri[k] = v;
+      }
+      vertex_dead[u] = 1;
+      touched[v] = touched[u] = 1;
+      for (int w : nbr_v) touched[w] = 1;
+      for (int w : nbr_u) touched[w] = 1;
+      ++collapsed;
+    }
+    if (collapsed == 0) break;
+  }
+  // compact
+  std::vector<int> remap(nv, -1);
+  std::vector<Vec3> vertices;
+  for (int v = 0; v < nv; ++v)
+    if (!vertex_dead[v]) {
+      remap[v] = static_cast<int>(vertices.size());
+      vertices.push_back(mesh.vertices[v]);
+    }
+  std::vector<std::array<int, 3>> triangles;
+  std::vector<int> labels;
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+    if (tri_dead[t]) continue;
+    const auto& tri = mesh.triangles[t];
+    triangles.push_back({remap[tri[0]], remap[tri[1]], remap[tri[2]]});
+    labels.push_back(mesh.triangle_segment[t]);
+  }
+  mesh.vertices = std::move(vertices);
+  mesh.triangles = std::move(triangles);
+  mesh.triangle_segment = std::move(labels);
+}
+
 }  // namespace
 
-TriMesh MeshLumen(const LumenQuery& lumen, Real h) {
+TriMesh MeshLumen(const LumenQuery& lumen, Real h, Real tolerance) {
   TriMesh mesh;
   const Aabb bounds = lumen.Bounds();
   if (bounds.Empty() || !(h > 0)) return mesh;
@@ -50,7 +201,7 @@ TriMesh MeshLumen(const LumenQuery& lumen, Real h) {
 
   // active blocks: test super-blocks of 4^3 blocks first, then the blocks inside the active ones
   std::vector<GridKey> blocks;
-  constexpr int kSuper = 4;
+  constexpr int kSuper = 8;
   const Real block_reach = 0.5 * std::sqrt(3.0) * kBlock * h + 1e-9;
   const Real super_reach = 0.5 * std::sqrt(3.0) * kSuper * kBlock * h + 1e-9;
   for (int64_t sz = 0; sz < nb[2]; sz += kSuper)
@@ -69,6 +220,7 @@ TriMesh MeshLumen(const LumenQuery& lumen, Real h) {
   std::unordered_map<uint64_t, int> edge_vertex;
   edge_vertex.reserve(blocks.size() * 400);
   std::vector<int> vertex_segment;
+  std::vector<Vec3> vertex_normal;
   constexpr int kS = kBlock + 1;
   std::vector<Real> value(kS * kS * kS);
   LumenCache cache;
@@ -91,6 +243,7 @@ TriMesh MeshLumen(const LumenQuery& lumen, Real h) {
       q = lumen.Query(p, &cache);
     }
     mesh.vertices.push_back(p);
+    vertex_normal.push_back(q.normal);
     vertex_segment.push_back(q.segment);
     return it->second;
   };
@@ -168,6 +321,7 @@ TriMesh MeshLumen(const LumenQuery& lumen, Real h) {
   }
   mesh.triangle_segment.reserve(mesh.triangles.size());
   for (const auto& t : mesh.triangles) mesh.triangle_segment.push_back(vertex_segment[t[0]]);
+  if (tolerance > 0) Decimate(lumen, tolerance, 4 * h, vertex_normal, mesh);
   return mesh;
 }
 

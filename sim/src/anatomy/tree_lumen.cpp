@@ -124,7 +124,7 @@ TreeLumen::TreeLumen(std::vector<LumenPrimitive> prims) : prims_(std::move(prims
     }
   }
   partner_first_[n] = static_cast<int>(partners_.size());
-  for (const auto& c : prims_) max_blend_ = std::max(max_blend_, c.blend);
+  for (const auto& c : prims_) max_blend_ = std::max(max_blend_, 1.25 * c.blend);
   nodes_.reserve(2 * n + 1);
   if (n > 0) Build(0, n);
 }
@@ -167,11 +167,13 @@ Real TreeLumen::NodeBound(const Node& n, const Vec3& p) const {
   return d > 0 ? d : -n.max_radius;
 }
 
-// lower bound of a primitive's signed distance; a blended primitive can matter up to `blend`
-// beyond the nearest one (the smooth minimum lowers both when they are within blend of each other)
+// lower bound of a primitive's signed distance, lowered for a blended primitive by how far its
+// fillet can reach: the fillet f = smin(d_i, d_p, k) differs from min only where |d_i - d_p| < k
+// and lies at most k/4 below both, and its partner d_p is a plain distance >= the nearest one,
+// so it can be the lumen's value only where d_i < nearest + 1.25 k
 static Real PrimitiveBound(const LumenPrimitive& c, const Vec3& p) {
   const Real lb = SegmentDistance(c.a, c.b, p) - std::max(c.ra, c.rb);
-  return c.blend_with >= 0 ? lb - c.blend : lb;
+  return c.blend_with >= 0 ? lb - 1.25 * c.blend : lb;
 }
 
 Real TreeLumen::Nearest(const Vec3& p) const {
@@ -409,14 +411,19 @@ std::vector<LumenPrimitive> BuildLumenPrimitives(const VesselTreeDesc& tree, std
     const Real closed = 0.05 * g.radius.front();
     const Real r0 = g.radius.front();
     const Real parent_r = g.parent >= 0 ? segs[g.parent].radius.front() : 0;
+    // a side branch gets a fillet; a continuation (a vessel split into named parts, starting at
+    // its parent's last point) joins smoothly without one
+    const bool side_branch =
+        g.parent >= 0 && Distance(g.centerline.front(), segs[g.parent].centerline.back()) > 1e-6;
+    const bool joins_side = g.joins >= 0 && Distance(g.centerline.back(), segs[g.joins].centerline.front()) > 1e-6;
     for (size_t k = 0; k + 1 < ls.size(); ++k) {
       if (g.lumen_radius[k] <= closed || g.lumen_radius[k + 1] <= closed) continue;
       LumenPrimitive c{g.lumen_center[k], g.lumen_center[k + 1], g.lumen_radius[k], g.lumen_radius[k + 1], si, -1, 0};
       // fillet where the branch leaves its parent, and where a loop vessel merges into another
-      if (g.parent >= 0 && ls[k] < 2.5 * parent_r + 3 * r0) {
+      if (side_branch && ls[k] < 2.5 * parent_r + 3 * r0) {
         c.blend_with = g.parent;
         c.blend = 0.6 * r0;
-      } else if (g.joins >= 0 && ls[k + 1] > g.length - (2.5 * segs[g.joins].radius.front() + 3 * r0)) {
+      } else if (joins_side && ls[k + 1] > g.length - (2.5 * segs[g.joins].radius.front() + 3 * r0)) {
         c.blend_with = g.joins;
         c.blend = 0.6 * g.radius.back();
       }

@@ -50,7 +50,7 @@ class TreeLumen final : public LumenQuery {
   std::vector<Node> nodes_;
   Aabb bounds_;
   std::vector<int> partner_first_, partners_;  // fillet partners of each primitive (CSR)
-  Real max_blend_ = 0;  // largest fillet radius (unit: m)
+  Real max_blend_ = 0;  // 1.25 x the largest fillet radius: how far a fillet reaches (unit: m)
 };
 
 /// Builds the lesion-shaped lumen polylines of every segment (SegmentGeometry::lumen_*) and the
