@@ -23,9 +23,10 @@ struct Picture {
   int width, height;
 };
 
-Picture Render(const sim::TriMesh& mesh, View view, sim::Aabb box, double pixel, const std::string& path) {
+Picture Render(const sim::TriMesh& mesh, View view, sim::Aabb box, double pixel, const std::string& path,
+               const std::vector<float>* weight = nullptr) {
   const sim::Vec3 pad{2e-3, 2e-3, 2e-3};
-  const Projection p = ProjectThickness(mesh, view, box.lo - pad, box.hi + pad, pixel);
+  const Projection p = ProjectThickness(mesh, view, box.lo - pad, box.hi + pad, pixel, weight);
   if (!WritePngGrey(path, p.width, p.height, Angiogram(p))) return {"", 0, 0};
   return {path, p.width, p.height};
 }
@@ -71,17 +72,23 @@ int Run(Args& args) {
     if (auto s = sim::SaveAnatomyFile(tree.value(), base + ".json"); !s) std::printf("  %s\n", s.error().message.c_str());
     // pictures: the whole tree, and the region the procedures happen in
     sim::Aabb all = anatomy.value()->lumen().Bounds(), region;
+    std::vector<std::string> regions;
+    std::string focus;
     for (size_t i = 0; i < tree->segments.size(); ++i) {
       const auto& s = tree->segments[i];
+      regions.push_back(s.region);
       if (s.region != "coronary" && s.region != "neuro") continue;
+      focus = s.region;
       for (const auto& c : s.points) region.Add(c.p_mm * sim::kMm);
     }
+    // the procedure region as a selective injection shows it: its vessels full, the rest faint
+    const std::vector<float> weight = RegionWeights(mesh, regions, focus, 0.08f);
     std::string pics;
     Picture full = Render(mesh, View::AP, all, 0.5e-3, base + "_ap.png");
     pics += fs::path(full.file).filename().string();
     if (!region.Empty()) {
-      Picture ap = Render(mesh, View::AP, region, 0.1e-3, base + "_region_ap.png");
-      Picture lat = Render(mesh, View::Lateral, region, 0.1e-3, base + "_region_lateral.png");
+      Picture ap = Render(mesh, View::AP, region, 0.1e-3, base + "_region_ap.png", &weight);
+      Picture lat = Render(mesh, View::Lateral, region, 0.1e-3, base + "_region_lateral.png", &weight);
       pics += ", " + fs::path(ap.file).filename().string() + ", " + fs::path(lat.file).filename().string();
     }
     std::printf("  %-18s %3zu segments, mesh %d triangles in %.1f s (closed %s, oriented %s, Euler %d), %s\n",

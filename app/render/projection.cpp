@@ -9,7 +9,8 @@ namespace app {
 
 using sim::Vec3;
 
-Projection ProjectThickness(const sim::TriMesh& mesh, View view, const Vec3& lo, const Vec3& hi, double pixel) {
+Projection ProjectThickness(const sim::TriMesh& mesh, View view, const Vec3& lo, const Vec3& hi, double pixel,
+                            const std::vector<float>* weight) {
   // image axes: AP: u = x (patient left on the image right, as radiographs are read), v = -z,
   // depth = y; lateral: u = -y (anterior on the left), v = -z, depth = x
   auto uvd = [&](const Vec3& p, double& u, double& v, double& d) {
@@ -27,13 +28,15 @@ Projection ProjectThickness(const sim::TriMesh& mesh, View view, const Vec3& lo,
   out.height = static_cast<int>(std::ceil((hi.z - lo.z) / pixel));
   out.thickness.assign(static_cast<size_t>(out.width) * out.height, 0.0f);
   std::vector<double> acc(out.thickness.size(), 0.0);
-  for (const auto& t : mesh.triangles) {
+  for (size_t ti = 0; ti < mesh.triangles.size(); ++ti) {
+    const auto& t = mesh.triangles[ti];
+    const double wt = weight ? (*weight)[ti] : 1.0;
     double u[3], v[3], d[3];
     for (int k = 0; k < 3; ++k) uvd(mesh.vertices[t[k]], u[k], v[k], d[k]);
     const double area = (u[1] - u[0]) * (v[2] - v[0]) - (u[2] - u[0]) * (v[1] - v[0]);
     if (std::fabs(area) < 1e-12) continue;
     // the sign of the projected area tells front from back
-    const double sign = area > 0 ? 1.0 : -1.0;
+    const double sign = area > 0 ? wt : -wt;
     const int x0 = std::max(0, static_cast<int>(std::floor(std::min({u[0], u[1], u[2]}))));
     const int x1 = std::min(out.width - 1, static_cast<int>(std::ceil(std::max({u[0], u[1], u[2]}))));
     const int y0 = std::max(0, static_cast<int>(std::floor(std::min({v[0], v[1], v[2]}))));
@@ -51,6 +54,16 @@ Projection ProjectThickness(const sim::TriMesh& mesh, View view, const Vec3& lo,
   }
   for (size_t i = 0; i < acc.size(); ++i) out.thickness[i] = static_cast<float>(std::fabs(acc[i]));
   return out;
+}
+
+std::vector<float> RegionWeights(const sim::TriMesh& mesh, const std::vector<std::string>& segment_regions,
+                                 const std::string& region, float others) {
+  std::vector<float> w(mesh.triangles.size(), 1.0f);
+  for (size_t i = 0; i < w.size() && i < mesh.triangle_segment.size(); ++i) {
+    const int s = mesh.triangle_segment[i];
+    if (s >= 0 && s < static_cast<int>(segment_regions.size()) && segment_regions[s] != region) w[i] = others;
+  }
+  return w;
 }
 
 std::vector<uint8_t> Angiogram(const Projection& p, double mu) {

@@ -22,7 +22,13 @@ struct Projection {
 /// Projects the mesh orthographically over the box [lo, hi] (patient coordinates, m) with square
 /// pixels of `pixel` m. For a closed mesh the sum of signed depths of the crossings is the
 /// thickness (front faces count negative, back faces positive).
-Projection ProjectThickness(const sim::TriMesh& mesh, View view, const sim::Vec3& lo, const sim::Vec3& hi, double pixel);
+/// `weight` (optional, one per triangle) scales each triangle's contribution: with the weights of
+/// a vessel's triangles lowered, it shows faintly, as a selective injection leaves the aorta.
+Projection ProjectThickness(const sim::TriMesh& mesh, View view, const sim::Vec3& lo, const sim::Vec3& hi, double pixel,
+                            const std::vector<float>* weight = nullptr);
+/// Per-triangle weights: 1 for triangles of segments in `region`, `others` for the rest.
+std::vector<float> RegionWeights(const sim::TriMesh& mesh, const std::vector<std::string>& segment_regions,
+                                 const std::string& region, float others);
 
 /// Grey image: background 220, vessels darken as exp(-mu * thickness) (mu in 1/m; iodine 350
 /// mgI/mL at about 60 keV is 270 1/m, DOMAIN.md §5).

@@ -42,15 +42,21 @@ bool AtlasScreen::Select(const std::string& name) {
 void AtlasScreen::RenderPicture() {
   if (!anatomy_) return;
   sim::Aabb box = anatomy_->lumen().Bounds(), region;
-  for (const auto& s : tree_.segments)
-    if (s.region == "coronary" || s.region == "neuro")
-      for (const auto& c : s.points) region.Add(c.p_mm * sim::kMm);
+  std::vector<std::string> regions;
+  std::string focus;
+  for (const auto& s : tree_.segments) {
+    regions.push_back(s.region);
+    if (s.region != "coronary" && s.region != "neuro") continue;
+    focus = s.region;
+    for (const auto& c : s.points) region.Add(c.p_mm * sim::kMm);
+  }
   const bool zoom = region_ && !region.Empty();
   if (zoom) box = region;
   const sim::Vec3 pad{3e-3, 3e-3, 3e-3};
   const double extent = std::max(box.hi.z - box.lo.z, (lateral_ ? box.hi.y - box.lo.y : box.hi.x - box.lo.x));
+  const std::vector<float> weight = RegionWeights(mesh_, regions, focus, zoom ? 0.08f : 1.0f);
   const Projection p = ProjectThickness(mesh_, lateral_ ? View::Lateral : View::AP, box.lo - pad, box.hi + pad,
-                                        std::max(0.08e-3, extent / 900));
+                                        std::max(0.08e-3, extent / 900), &weight);
   texture_ = UploadGreyTexture(Angiogram(p), p.width, p.height, texture_);
   tex_w_ = p.width;
   tex_h_ = p.height;
