@@ -12,13 +12,16 @@
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "anatomy/mesh_lumen_internal.h"
+#include "scenarios.h"
 #include "sim/anatomy.h"
 #include "sim/mesh.h"
 
@@ -106,8 +109,40 @@ WireScenario MakeCurvedTubeScenario() {
   return sc;
 }
 
-// the points of the wire: node k starts 8 samples (0.4 mm) behind node k - 1 and all advance one
-// sample per query, reflecting at the ends of their path (no teleport, so caches stay warm)
+// the shipped coronary tree: its analytic lumen meshed by MeshLumen (0.2 mm grid, so the
+// triangles are 0.1 .. 0.3 mm), one wire path along every coronary segment longer than 10 mm,
+// 0.05 .. 0.30 mm inside the wall, rolling slowly round the centreline
+WireScenario MakePciScenario(Real h) {
+  WireScenario sc;
+  sc.name = "pci_standard_h" + std::to_string(static_cast<int>(std::lround(h / kMm * 1000))) + "um";
+  auto anatomy = simtest::ShippedAnatomy("pci_standard");
+  sc.tree = anatomy->tree();
+  sc.mesh = sim::MeshLumen(anatomy->lumen(), h);
+  const auto& segs = anatomy->segments();
+  for (int i = 0; i < static_cast<int>(segs.size()); ++i) {
+    if (sc.tree.segments[i].region != "coronary" || segs[i].length < 10 * kMm) continue;
+    std::vector<Vec3> path;
+    for (Real s = 1 * kMm; s < segs[i].length - 1 * kMm; s += kStep) {
+      Vec3 t;
+      const Vec3 c = anatomy->PointAt(i, s, &t);
+      // healthy radius at the nearest centreline point
+      size_t k = 0;
+      for (size_t j = 1; j < segs[i].centerline.size(); ++j) {
+        if (sim::Distance(segs[i].centerline[j], c) < sim::Distance(segs[i].centerline[k], c)) k = j;
+      }
+      const Real r = segs[i].radius[k];
+      const Vec3 u = sim::AnyPerpendicular(t), v = sim::Cross(t, u);
+      const Real depth = (0.05 + 0.25 * (0.5 + 0.5 * std::sin(s / (3 * kMm)))) * kMm;
+      const Real roll = 3 * std::sin(s / (20 * kMm));
+      path.push_back(c + (u * std::cos(roll) + v * std::sin(roll)) * std::max(Real(0), r - depth));
+    }
+    if (path.size() > 10) sc.paths.push_back(path);
+  }
+  return sc;
+}
+
+// the points: spread evenly along the paths (node k on path k % paths), all advancing one sample
+// per query and reflecting at the ends of their path (no teleport, so caches stay warm)
 struct Wire {
   const std::vector<Vec3>* path;
   int start;
@@ -115,9 +150,12 @@ struct Wire {
 
 std::vector<Wire> SpreadPoints(const WireScenario& sc) {
   std::vector<Wire> w;
+  const int np = static_cast<int>(sc.paths.size());
   for (int k = 0; k < kPoints; ++k) {
-    const auto& path = sc.paths[k % sc.paths.size()];
-    w.push_back({&path, (8 * (k / static_cast<int>(sc.paths.size()))) % static_cast<int>(path.size())});
+    const auto& path = sc.paths[k % np];
+    const int on_path = (kPoints - k % np + np - 1) / np;  // points sharing this path
+    const int j = k / np;
+    w.push_back({&path, static_cast<int>(static_cast<int64_t>(path.size()) * j / std::max(1, on_path))});
   }
   return w;
 }
@@ -142,12 +180,19 @@ const Built& GetScenario(const std::string& name) {
   }
   auto b = std::make_unique<Built>();
   if (name == "curved_tube_r1.5") b->scenario = MakeCurvedTubeScenario();
+  if (name == "pci_standard_h400um") b->scenario = MakePciScenario(0.4 * kMm);
+  const auto t0 = std::chrono::steady_clock::now();
   auto r = sim::MakeMeshLumen(b->scenario.mesh, b->scenario.tree);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!r.ok()) {
     std::fprintf(stderr, "%s: %s\n", name.c_str(), r.error().message.c_str());
     std::abort();
   }
   b->lumen = std::move(r.value());
+  const sim::MeshLumenStats st = sim::GetMeshLumenStats(*b->lumen);
+  std::fprintf(stderr, "%s: %d triangles, %zu wire paths, MakeMeshLumen %.2f s, %zu band cells (%zu skipped), %.1f ids/cell, %.0f MB\n",
+               name.c_str(), st.triangles, b->scenario.paths.size(), seconds, st.band_cells, st.skipped_cells,
+               double(st.candidate_ids) / double(std::max<size_t>(1, st.band_cells)), st.bytes / 1e6);
   built.push_back(std::move(b));
   return *built.back();
 }
@@ -168,15 +213,20 @@ void BM_MeshLumenNearWall(benchmark::State& state, const std::string& scenario) 
     ++i;
   }
   benchmark::DoNotOptimize(sum);
-  for (size_t k = 0; k < wires.size(); ++k) in_band += sim::MeshLumenBandCandidates(*b.lumen, At(wires[k], 0)) > 0;
+  int64_t samples = 0;
+  for (const auto& path : b.scenario.paths) {
+    for (const Vec3& p : path) in_band += sim::MeshLumenBandCandidates(*b.lumen, p) > 0;
+    samples += static_cast<int64_t>(path.size());
+  }
   const sim::MeshLumenStats st = sim::GetMeshLumenStats(*b.lumen);
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(wires.size()));
   state.counters["ns_per_point"] = benchmark::Counter(static_cast<double>(state.iterations()) * wires.size() * 1e-9,
                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["triangles"] = st.triangles;
-  state.counters["band_share"] = static_cast<double>(in_band) / wires.size();
+  state.counters["band_share"] = static_cast<double>(in_band) / static_cast<double>(samples);
 }
 BENCHMARK_CAPTURE(BM_MeshLumenNearWall, curved_tube, std::string("curved_tube_r1.5"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_MeshLumenNearWall, pci_standard, std::string("pci_standard_h400um"))->Unit(benchmark::kMicrosecond);
 
 // creation of the query for a coronary tube and for an aorta-sized tube of ~1M triangles
 void BM_MeshLumenCreate(benchmark::State& state) {

@@ -12,10 +12,17 @@
 //        dist(c, T) <= dist(p, T) + rho = d(p) + rho <= d(c) + 2 rho,
 //    so the list {T : dist(c, T) <= d(c) + 2 rho} is complete. A query takes the exact minimum
 //    over the list (typically 10-30 triangles), so the band answer IS the brute-force answer.
-//  * cell size follows the local triangle size (power-of-two levels): a cell is about as big as
-//    the triangles that made it, so a 30 mm aorta meshed with 2 mm triangles gets big cheap
-//    cells and a 1.5 mm coronary meshed with 0.35 mm triangles gets small ones; the candidate
-//    count per cell, and so the query time, is about the same everywhere.
+//  * cell size follows the local triangle size (power-of-two levels, about half the longest
+//    edge, at most a vessel radius / 8 where the tree gives one), so the candidate count per cell,
+//    and so the query time, is about the same everywhere. The band reaches 3 cells into the
+//    lumen (where device nodes are), 0.75 cell into the wall and 1 cell beyond each triangle's
+//    edges. Vessels wider than 4 mm (tree radius, or the mesh's curvature without a tree) get a
+//    thin band (1 cell) of cells as big as the triangles: a finely meshed aorta would otherwise
+//    cost tens of millions of cells. A cell needing more than 64 candidates gets no list.
+//  * creation cost is the per-cell candidate search: one exact nearest query and one range query
+//    per brick give a superset sorted by distance from the brick centre, which each cell scans
+//    with an early exit. Bricks are split over up to 4 threads; the result does not depend on
+//    the thread count.
 //  * outside the band (deep in a big vessel, far outside the wall), an exact nearest-triangle
 //    search in an AABB tree of the triangles, warm-started with the last nearest triangle of the
 //    point's cache. Our own tree instead of FCL's BVHModel + fcl::distance: the query must be
@@ -279,11 +286,19 @@ class BoxTree {
 
 constexpr Real kBaseCell = 0.025e-3;  // finest cell edge (unit: m)
 constexpr int kLevels = 12;           // cell edges 0.025 mm .. 51.2 mm
+constexpr int kMinLevel = 1;          // no cell below 0.05 mm, however fine the triangles
 constexpr Real kCellPerEdge = 0.5;    // target cell edge / longest triangle edge
 constexpr Real kBandIn = 3.0;         // band depth inside the lumen, in cells of the triangle's level
+// Vessels wider than this (estimated from the mesh's curvature) get a thin band of coarser cells:
+// a 1M-triangle aorta meshed as finely as a coronary would otherwise need tens of millions of
+// cells. Deeper points there take the exact tree search (about a microsecond).
+constexpr Real kBigVesselRadius = 4e-3;
+constexpr Real kCellPerEdgeBig = 1.0;
+constexpr Real kCellPerRadius = 0.125;  // cell edge <= vessel radius / 8 where the tree says so
+constexpr Real kBandInBig = 1.0;
 constexpr Real kBandOut = 0.75;       // band height outside the lumen (into the wall), in cells
 constexpr Real kBandSide = 1.0;       // lateral reach beyond the triangle's edges, in cells
-constexpr int kMaxCellIds = 48;       // a cell needing more candidates is left to the tree search
+constexpr int kMaxCellIds = 64;       // a cell needing more candidates is left to the tree search
 constexpr int kBrickBits = 2;         // 4^3 cells per brick
 constexpr int kBrickSide = 1 << kBrickBits;
 constexpr int kBrickCells = kBrickSide * kBrickSide * kBrickSide;
@@ -556,22 +571,27 @@ void ComputeNormals(const TriMesh& mesh, MeshLumenQuery& q) {
 }
 
 // nearest centreline piece of each triangle's centroid
-void LabelTriangles(const TriMesh& mesh, const VesselTreeDesc& tree, MeshLumenQuery& q) {
+// nearest centreline piece of each triangle's centroid: its segment (unless the mesh brings its
+// own labels) and the vessel radius there (unit: m), which sizes the band; radius 0 if no tree
+void LabelTriangles(const TriMesh& mesh, const VesselTreeDesc& tree, MeshLumenQuery& q,
+                    std::vector<Real>* radius) {
   const int nt = static_cast<int>(mesh.triangles.size());
-  if (mesh.triangle_segment.size() == mesh.triangles.size()) {
-    q.segment_ = mesh.triangle_segment;
-    return;
-  }
-  q.segment_.assign(nt, -1);
+  const bool given = mesh.triangle_segment.size() == mesh.triangles.size();
+  if (given) q.segment_ = mesh.triangle_segment;
+  else q.segment_.assign(nt, -1);
+  radius->assign(nt, 0);
   struct Piece {
     Vec3 a, b;
+    Real ra, rb;
     int segment;
   };
   std::vector<Piece> pieces;
   for (int s = 0; s < static_cast<int>(tree.segments.size()); ++s) {
     const auto& pts = tree.segments[s].points;
-    if (pts.size() == 1) pieces.push_back({pts[0].p_mm * kMm, pts[0].p_mm * kMm, s});
-    for (size_t i = 0; i + 1 < pts.size(); ++i) pieces.push_back({pts[i].p_mm * kMm, pts[i + 1].p_mm * kMm, s});
+    if (pts.size() == 1) pieces.push_back({pts[0].p_mm * kMm, pts[0].p_mm * kMm, pts[0].radius_mm * kMm, pts[0].radius_mm * kMm, s});
+    for (size_t i = 0; i + 1 < pts.size(); ++i) {
+      pieces.push_back({pts[i].p_mm * kMm, pts[i + 1].p_mm * kMm, pts[i].radius_mm * kMm, pts[i + 1].radius_mm * kMm, s});
+    }
   }
   if (pieces.empty()) return;
   std::vector<Aabb> boxes(pieces.size());
@@ -587,23 +607,47 @@ void LabelTriangles(const TriMesh& mesh, const VesselTreeDesc& tree, MeshLumenQu
     Real best = std::numeric_limits<Real>::infinity();
     int id = -1;
     tree_pieces.Nearest(c, [&](int i) { return Dist2ToSegment(c, pieces[i].a, pieces[i].b); }, &best, &id);
-    if (id >= 0) q.segment_[t] = pieces[id].segment;
+    if (id < 0) continue;
+    const Piece& pc = pieces[id];
+    if (!given) q.segment_[t] = pc.segment;
+    const Vec3 ab = pc.b - pc.a;
+    const Real l2 = LengthSq(ab);
+    const Real u = l2 > 0 ? std::clamp(Dot(c - pc.a, ab) / l2, Real(0), Real(1)) : 0;
+    (*radius)[t] = pc.ra + (pc.rb - pc.ra) * u;
   }
 }
 
 // the sparse band: mark cells near each triangle at its level, then list each cell's candidates
-void BuildBand(MeshLumenQuery& q, const std::vector<Aabb>& boxes) {
+void BuildBand(MeshLumenQuery& q, const std::vector<Aabb>& boxes, const std::vector<Real>& radius) {
   const int nt = static_cast<int>(q.tris_.size());
 
-  // level of each triangle from its longest edge
+  // level and band depth of each triangle: from its longest edge, and from the local vessel
+  // radius: the centreline tree's where it has one, else estimated from the bend between the
+  // triangle's normal and its neighbours' (kappa ~ angle / spacing)
   std::vector<int8_t> level(nt, -1);
+  std::vector<uint8_t> big(nt, 0);
   int max_level = 0;
   for (int t = 0; t < nt; ++t) {
     const TriGeom& g = q.tris_[t];
-    if (!(LengthSq(Cross(g.b - g.a, g.c - g.a)) > 0)) continue;  // degenerate: its edges are others'
-    const Real e = std::sqrt(std::max({LengthSq(g.b - g.a), LengthSq(g.c - g.b), LengthSq(g.a - g.c)}));
-    int l = 0;
-    while (l + 1 < kLevels && CellSize(l + 1) <= kCellPerEdge * e) ++l;
+    const Vec3 cr = Cross(g.b - g.a, g.c - g.a);
+    if (!(LengthSq(cr) > 0)) continue;  // degenerate: its edges are others'
+    const Real len[3] = {Distance(g.a, g.b), Distance(g.b, g.c), Distance(g.c, g.a)};
+    const Real e = std::max({len[0], len[1], len[2]});
+    Real kappa = 0;
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 nt_ = q.face_normal_[t];
+      const Vec3 nu = q.edge_normal_[t][k] - nt_;
+      const Real angle = std::atan2(Length(Cross(nt_, nu)), Dot(nt_, nu));
+      const Real spacing = 2 * (Length(cr) / (3 * len[k]));  // centroid to centroid across edge k
+      kappa = std::max(kappa, angle / spacing);
+    }
+    big[t] = radius[t] > 0 ? radius[t] > kBigVesselRadius : kappa * kBigVesselRadius < 1;
+    Real target = (big[t] ? kCellPerEdgeBig : kCellPerEdge) * e;
+    // a known small vessel radius caps the cell: one level along a vessel however irregular its
+    // triangles (marching-tetrahedra meshes mix slivers and large triangles)
+    if (!big[t] && radius[t] > 0) target = std::min(target, radius[t] * kCellPerRadius);
+    int l = kMinLevel;
+    while (l + 1 < kLevels && CellSize(l + 1) <= target) ++l;
     level[t] = static_cast<int8_t>(l);
     max_level = std::max(max_level, l);
   }
@@ -620,8 +664,9 @@ void BuildBand(MeshLumenQuery& q, const std::vector<Aabb>& boxes) {
     if (level[t] < 0) continue;
     const int l = level[t];
     used_level[l] = true;
-    const Real s = CellSize(l), inv = 1 / s, band = std::max(kBandIn, kBandOut) * s + kBandSide * s;
-    const Real band_in = kBandIn * s, band_out = kBandOut * s, side = kBandSide * s;
+    const Real depth = big[t] ? kBandInBig : kBandIn;
+    const Real s = CellSize(l), inv = 1 / s, band = std::max(depth, kBandOut) * s + kBandSide * s;
+    const Real band_in = depth * s, band_out = kBandOut * s, side = kBandSide * s;
     const TriGeom& g = q.tris_[t];
     const Vec3 n = q.face_normal_[t];
     // inward in-plane edge normals
@@ -679,12 +724,17 @@ void BuildBand(MeshLumenQuery& q, const std::vector<Aabb>& boxes) {
   std::vector<Part> parts(workers);
   auto fill = [&](int w) {
     Part& part = parts[w];
-    struct Near {
+    struct Key {
       Real d;  // distance from the brick centre
       int id;
-      Vec3 lo, hi;  // the triangle's box and geometry, copied for locality
+    };
+    struct Near {
+      Real d;
+      int id;
+      Vec3 lo, hi;  // the triangle's box and geometry, gathered in scan order for locality
       TriGeom g;
     };
+    std::vector<Key> keyed;
     struct Cand {
       int id;
       Real d2;
@@ -718,15 +768,20 @@ void BuildBand(MeshLumenQuery& q, const std::vector<Aabb>& boxes) {
       q.tree_.Nearest(bc, [&](int id) { return Dist2ToTriangle(bc, q.tris_[id]); }, &bd2, &bn);
       last = bn;
       const Real reach = std::sqrt(bd2) + 2 * delta_max + slack + kSlackEps;
-      near.clear();
+      keyed.clear();
       q.tree_.Within(
           bc,
           [&](int id) {
             const Real d2 = Dist2ToTriangle(bc, q.tris_[id]);
-            if (d2 <= reach * reach) near.push_back({std::sqrt(d2), id, boxes[id].lo, boxes[id].hi, q.tris_[id]});
+            if (d2 <= reach * reach) keyed.push_back({std::sqrt(d2), id});
           },
           [&] { return reach * reach; });
-      std::sort(near.begin(), near.end(), [](const Near& x, const Near& y) { return x.d < y.d || (x.d == y.d && x.id < y.id); });
+      std::sort(keyed.begin(), keyed.end(), [](const Key& x, const Key& y) { return x.d < y.d || (x.d == y.d && x.id < y.id); });
+      near.resize(keyed.size());
+      for (size_t k = 0; k < keyed.size(); ++k) {
+        const int id = keyed[k].id;
+        near[k] = {keyed[k].d, id, boxes[id].lo, boxes[id].hi, q.tris_[id]};
+      }
 
       for (int cell = 0; cell < kBrickCells; ++cell) {
         b.start[cell] = static_cast<uint32_t>(part.ids.size());
@@ -846,8 +901,9 @@ Result<std::unique_ptr<LumenQuery>> MakeMeshLumen(const TriMesh& mesh, const Ves
   }
   ComputeNormals(mesh, *q);
   q->tree_.Build(boxes);
-  LabelTriangles(mesh, tree, *q);
-  BuildBand(*q, boxes);
+  std::vector<Real> radius;
+  LabelTriangles(mesh, tree, *q, &radius);
+  BuildBand(*q, boxes, radius);
   return std::unique_ptr<LumenQuery>(std::move(q));
 }
 
