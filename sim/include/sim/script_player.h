@@ -1,0 +1,97 @@
+// ScriptPlayer: plays an input script (script.h) into a World, one call per step, so scripted
+// runs (expert and novice runs, benchmarks, tests, the haptic driver's scripted device) go
+// through exactly the StepInput a hand would produce.
+//
+// Timing. Time is counted in steps of the player's dt from the first Advance (step 0 covers
+// [0, dt)). A line with an absolute start begins at step round(start / dt); a relative line
+// begins round(delay / dt) steps after the previous line's action ended. Push, pull, roll and hold
+// last ceil(duration / dt) steps; the last step moves only the remainder, so a push covers exactly
+// its distance. Insert takes no time (it ends the step it starts). Withdraw lasts until the world
+// reports the instrument at depth 0, then removes it; exchange withdraws, inserts the new device in
+// the same slot and pushes it back to the depth the old one had at the exchange's start (a push of
+// that distance at the same speed). Actions on one instrument that overlap add their velocities.
+//
+// Slots. Instrument names map to World slots in order of first insert (at most kMaxInstruments);
+// a name withdrawn and inserted again keeps its slot. Create checks the names and device ids up
+// front, so a script that cannot play is refused before the first step.
+//
+// Errors name the script file and line ("f.txt:12: reason"). Advance allocates nothing unless it
+// reports an error.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "sim/device.h"
+#include "sim/script.h"
+#include "sim/status.h"
+#include "sim/world.h"
+
+namespace sim {
+
+class ScriptPlayer {
+ public:
+  /// A player for `script` stepping at `dt` (unit: s, > 0). `catalog` (may be nullptr: no check)
+  /// is used to refuse unknown device ids on their line. Refuses a script with more instrument names
+  /// than kMaxInstruments, naming the line of the first one too many.
+  static Result<ScriptPlayer> Create(const Script& script, const DeviceCatalog* catalog = nullptr, Real dt = 1e-3);
+
+  /// Call once before each world.Step: starts the actions whose time has come (inserting,
+  /// removing and exchanging instruments in `world`) and writes every slot's command into `in`
+  /// (the commands are overwritten; other fields of `in` are left alone). An Error names the
+  /// script line (a World refusal of insert/remove, a withdrawal that stalls).
+  Status Advance(World& world, StepInput& in);
+
+  /// True when every action has ended.
+  bool done() const { return finished_ == static_cast<int>(actions_.size()); }
+  /// Steps advanced so far.
+  int64_t step() const { return step_; }
+  /// Simulated time of the next step's start (unit: s).
+  Real time() const { return static_cast<Real>(step_) * dt_; }
+  /// Number of instrument names (slots 0..slot_count()-1 are used).
+  int slot_count() const { return static_cast<int>(names_.size()); }
+  /// Script name of the instrument in `slot` ("" if unused).
+  const std::string& name(int slot) const;
+  /// Slot of an instrument name, or -1.
+  int SlotOf(const std::string& name) const;
+  /// Steps at which each action started / ended (-1 while not yet), by action index.
+  int64_t started_at(int action) const { return actions_[action].start_step; }
+  int64_t ended_at(int action) const { return actions_[action].end_step; }
+  const Script& script() const { return script_; }
+
+ private:
+  enum class Phase { Pending, Running, WithdrawThenInsert, PushBack, Done };
+  struct Play {
+    int slot = -1;             ///< instrument slot, -1 for hold
+    Phase phase = Phase::Pending;
+    int64_t start_step = -1;   ///< known once the start is known (absolute or previous ended)
+    int64_t end_step = -1;
+    int64_t run_steps = 0;     ///< fixed-duration actions: steps they last
+    int64_t push_steps = 0;    ///< exchange push-back: steps
+    int64_t push_from = 0;     ///< exchange push-back: first step
+    Real velocity = 0;         ///< push velocity of full steps (unit: m/s)
+    Real last_velocity = 0;    ///< push velocity of the last step
+    Real roll_rate = 0;        ///< unit: rad/s
+    Real last_roll_rate = 0;
+    Real target_depth = 0;     ///< exchange: depth to push back to (unit: m)
+    Real best_depth = 0;       ///< withdraw: smallest depth seen (stall check, unit: m)
+    int64_t best_step = 0;     ///< withdraw: step of best_depth
+  };
+
+  ScriptPlayer() = default;
+  Error LineError(int action, const std::string& reason) const;
+  Status Start(int i, World& world);
+  Status Run(int i, World& world, StepInput& in);
+  void Finish(int i);
+
+  Script script_;
+  std::vector<Play> actions_;
+  std::vector<std::string> names_;
+  Real dt_ = 1e-3;
+  int64_t step_ = 0;
+  int finished_ = 0;
+  int first_open_ = 0;  ///< all actions before this one are Done
+  bool inside_[kMaxInstruments] = {};  ///< inserted by this player and not removed since
+};
+
+}  // namespace sim

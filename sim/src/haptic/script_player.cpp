@@ -1,0 +1,219 @@
+// ScriptPlayer (timing and slot rules in sim/script_player.h).
+//
+// Design: every line becomes a small state machine (Pending -> Running [-> WithdrawThenInsert ->
+// PushBack] -> Done) over integer step counts, so timing never drifts with floating-point sums and
+// two runs of one script give the same StepInput sequence bit for bit. Lines are visited in file
+// order each step: a relative line depends only on the line before it, so one forward pass starts
+// every line whose time has come, including chains of zero-duration inserts in the same step.
+#include "sim/script_player.h"
+
+#include <cmath>
+#include <cstdio>
+
+namespace sim {
+
+namespace {
+
+/// Depth below which a withdrawn instrument counts as out (unit: m).
+constexpr Real kOutDepth = 1e-9;
+/// A withdrawal that gains less than this in kStallTime is stuck (unit: m, s).
+constexpr Real kStallProgress = 1e-6;
+constexpr Real kStallTime = 2.0;
+
+int64_t Steps(Real seconds, Real dt) { return static_cast<int64_t>(std::llround(seconds / dt)); }
+
+/// Whole steps needed to cover `duration` (the last one may be partial), at least 1.
+int64_t CoverSteps(Real duration, Real dt) {
+  const int64_t n = static_cast<int64_t>(std::ceil(duration / dt - 1e-6));
+  return n < 1 ? 1 : n;
+}
+
+std::string Mm(Real m) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f mm", m * 1e3);
+  return buf;
+}
+
+}  // namespace
+
+Result<ScriptPlayer> ScriptPlayer::Create(const Script& script, const DeviceCatalog* catalog, Real dt) {
+  if (!(dt > 0) || !std::isfinite(dt))
+    return MakeError(ErrorCode::InvalidArgument, script.source + ": the step dt must be positive");
+  ScriptPlayer p;
+  p.script_ = script;
+  p.dt_ = dt;
+  p.actions_.resize(script.actions.size());
+  p.names_.reserve(kMaxInstruments);
+  for (size_t i = 0; i < script.actions.size(); ++i) {
+    const ScriptAction& a = script.actions[i];
+    Play& play = p.actions_[i];
+    // slots in order of first insert
+    if (!a.instrument.empty()) {
+      play.slot = p.SlotOf(a.instrument);
+      if (play.slot < 0) {
+        if (a.verb != ActionVerb::Insert)
+          return p.LineError(static_cast<int>(i), "instrument '" + a.instrument + "' is not inserted on an earlier line");
+        if (p.slot_count() == kMaxInstruments)
+          return p.LineError(static_cast<int>(i), "'" + a.instrument + "' would be instrument " +
+                                                      std::to_string(kMaxInstruments + 1) + " (at most " +
+                                                      std::to_string(kMaxInstruments) + " at a time)");
+        play.slot = p.slot_count();
+        p.names_.push_back(a.instrument);
+      }
+    }
+    if (catalog && (a.verb == ActionVerb::Insert || a.verb == ActionVerb::Exchange) && !catalog->Find(a.device))
+      return p.LineError(static_cast<int>(i), "unknown device '" + a.device + "'");
+    // fixed durations as whole steps, the remainder in the last one
+    if (a.verb == ActionVerb::Push || a.verb == ActionVerb::Pull) {
+      play.run_steps = CoverSteps(a.distance / a.speed, dt);
+      const Real sign = a.verb == ActionVerb::Push ? 1 : -1;
+      play.velocity = sign * a.speed;
+      play.last_velocity = sign * (a.distance - a.speed * dt * static_cast<Real>(play.run_steps - 1)) / dt;
+    } else if (a.verb == ActionVerb::Roll) {
+      play.run_steps = CoverSteps(std::fabs(a.angle) / a.rate, dt);
+      const Real sign = a.angle > 0 ? 1 : -1;
+      play.roll_rate = sign * a.rate;
+      play.last_roll_rate = sign * (std::fabs(a.angle) - a.rate * dt * static_cast<Real>(play.run_steps - 1)) / dt;
+    } else if (a.verb == ActionVerb::Hold) {
+      play.run_steps = Steps(a.duration, dt);
+      if (play.run_steps < 1) play.run_steps = 1;
+    }
+  }
+  return p;
+}
+
+const std::string& ScriptPlayer::name(int slot) const {
+  static const std::string kNone;
+  return slot >= 0 && slot < slot_count() ? names_[slot] : kNone;
+}
+
+int ScriptPlayer::SlotOf(const std::string& n) const {
+  for (int k = 0; k < slot_count(); ++k)
+    if (names_[k] == n) return k;
+  return -1;
+}
+
+Error ScriptPlayer::LineError(int action, const std::string& reason) const {
+  return MakeError(ErrorCode::Invalid,
+                   script_.source + ":" + std::to_string(script_.actions[action].line) + ": " + reason);
+}
+
+void ScriptPlayer::Finish(int i) {
+  actions_[i].phase = Phase::Done;
+  actions_[i].end_step = step_;
+  ++finished_;
+}
+
+Status ScriptPlayer::Start(int i, World& world) {
+  const ScriptAction& a = script_.actions[i];
+  Play& p = actions_[i];
+  p.start_step = step_;
+  switch (a.verb) {
+    case ActionVerb::Insert: {
+      if (Status s = world.Insert(p.slot, a.device); !s) return LineError(i, s.error().message);
+      inside_[p.slot] = true;
+      Finish(i);
+      return Ok{};
+    }
+    case ActionVerb::Withdraw:
+    case ActionVerb::Exchange: {
+      if (!inside_[p.slot]) return LineError(i, "'" + a.instrument + "' is not in the body");
+      const Real depth = world.instrument(p.slot).depth;
+      p.target_depth = depth;
+      p.best_depth = depth;
+      p.best_step = step_;
+      p.phase = a.verb == ActionVerb::Withdraw ? Phase::Running : Phase::WithdrawThenInsert;
+      return Ok{};
+    }
+    default:
+      if (p.slot >= 0 && !inside_[p.slot])
+        return LineError(i, "'" + a.instrument + "' is not in the body");
+      p.phase = Phase::Running;
+      return Ok{};
+  }
+}
+
+Status ScriptPlayer::Run(int i, World& world, StepInput& in) {
+  const ScriptAction& a = script_.actions[i];
+  Play& p = actions_[i];
+  const bool withdrawing =
+      (a.verb == ActionVerb::Withdraw && p.phase == Phase::Running) || p.phase == Phase::WithdrawThenInsert;
+  if (withdrawing) {
+    // pull back at the speed until the world reports the instrument out, then remove it
+    const Real depth = world.instrument(p.slot).depth;
+    if (depth <= kOutDepth) {
+      if (Status s = world.Remove(p.slot); !s) return LineError(i, s.error().message);
+      inside_[p.slot] = false;
+      if (a.verb == ActionVerb::Withdraw) {
+        Finish(i);
+        return Ok{};
+      }
+      // exchange: the new device in the same slot, pushed back to the old depth
+      if (Status s = world.Insert(p.slot, a.device); !s) return LineError(i, s.error().message);
+      inside_[p.slot] = true;
+      p.phase = Phase::PushBack;
+      p.push_from = step_;
+      p.push_steps = p.target_depth > kOutDepth ? CoverSteps(p.target_depth / a.speed, dt_) : 0;
+      p.velocity = a.speed;
+      if (p.push_steps > 0)
+        p.last_velocity = (p.target_depth - a.speed * dt_ * static_cast<Real>(p.push_steps - 1)) / dt_;
+    } else {
+      // stall check: the instrument must keep coming out
+      if (depth < p.best_depth - kStallProgress) {
+        p.best_depth = depth;
+        p.best_step = step_;
+      } else if (static_cast<Real>(step_ - p.best_step) * dt_ > kStallTime) {
+        return LineError(i, "'" + a.instrument + "' does not come out (stuck at " + Mm(depth) + ")");
+      }
+      in.instrument[p.slot].push_velocity -= depth / dt_ < a.speed ? depth / dt_ : a.speed;
+      return Ok{};
+    }
+  }
+  if (p.phase == Phase::PushBack) {
+    const int64_t k = step_ - p.push_from;
+    if (k >= p.push_steps) {
+      Finish(i);
+      return Ok{};
+    }
+    in.instrument[p.slot].push_velocity += k + 1 == p.push_steps ? p.last_velocity : p.velocity;
+    return Ok{};
+  }
+  // fixed-duration actions
+  const int64_t k = step_ - p.start_step;
+  if (k >= p.run_steps) {
+    Finish(i);
+    return Ok{};
+  }
+  const bool last = k + 1 == p.run_steps;
+  if (a.verb == ActionVerb::Push || a.verb == ActionVerb::Pull)
+    in.instrument[p.slot].push_velocity += last ? p.last_velocity : p.velocity;
+  else if (a.verb == ActionVerb::Roll)
+    in.instrument[p.slot].roll_rate += last ? p.last_roll_rate : p.roll_rate;
+  return Ok{};
+}
+
+Status ScriptPlayer::Advance(World& world, StepInput& in) {
+  for (auto& c : in.instrument) c = InstrumentCommand{};
+  const int n = static_cast<int>(actions_.size());
+  for (int i = first_open_; i < n; ++i) {
+    Play& p = actions_[i];
+    if (p.phase == Phase::Done) continue;
+    if (p.phase == Phase::Pending) {
+      // when does it start: absolute, or after the previous line ended
+      const ScriptAction& a = script_.actions[i];
+      int64_t start = -1;
+      if (!a.relative) start = Steps(a.start, dt_);
+      else if (i == 0) start = Steps(a.start, dt_);
+      else if (actions_[i - 1].phase == Phase::Done) start = actions_[i - 1].end_step + Steps(a.start, dt_);
+      if (start < 0 || start > step_) continue;
+      if (Status s = Start(i, world); !s) return s;
+      if (p.phase == Phase::Done) continue;
+    }
+    if (Status s = Run(i, world, in); !s) return s;
+  }
+  while (first_open_ < n && actions_[first_open_].phase == Phase::Done) ++first_open_;
+  ++step_;
+  return Ok{};
+}
+
+}  // namespace sim
