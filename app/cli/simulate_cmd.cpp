@@ -1,0 +1,223 @@
+// irsim simulate --anatomy NAME[:PRESET] --script FILE [--hz N] [--duration S] [--states FILE] [--json]
+// Runs an input script headless through the real World (WorldDesc defaults, 1 kHz) and reports
+// where each instrument went: samples of the instruments' state, the events, the final state.
+// Used to author and tune scripts (content/scripts/) and by the app tests.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/command.h"
+#include "cli/content.h"
+#include "sim/anatomy.h"
+#include "sim/device.h"
+#include "sim/script.h"
+#include "sim/script_player.h"
+#include "sim/world.h"
+
+namespace app {
+namespace {
+
+using nlohmann::json;
+
+constexpr double kSettle = 0.5;         // simulated seconds after the script ends (unit: s)
+constexpr double kMaxSimulated = 3600;  // a script that never ends is cut here (unit: s)
+
+json Mm3(const sim::Vec3& v) { return json::array({v.x * 1e3, v.y * 1e3, v.z * 1e3}); }
+json Unit3(const sim::Vec3& v) { return json::array({v.x, v.y, v.z}); }
+
+std::string SegmentName(const sim::Anatomy& a, int seg) {
+  const auto& s = a.tree().segments;
+  return seg >= 0 && seg < static_cast<int>(s.size()) ? s[seg].name : "";
+}
+
+json Sample(const sim::World& world, const sim::StepOutput& out, const sim::ScriptPlayer& player, double t) {
+  json inst = json::array();
+  for (int k = 0; k < player.slot_count(); ++k) {
+    const sim::InstrumentState& st = out.instrument[k];
+    if (!st.present) continue;
+    inst.push_back({{"name", player.name(k)},
+                    {"slot", k},
+                    {"device", st.device ? st.device->id : ""},
+                    {"depth_mm", st.depth * 1e3},
+                    {"roll_deg", st.roll / sim::kDeg},
+                    {"tip_mm", Mm3(st.tip)},
+                    {"tip_direction", Unit3(st.tip_direction)},
+                    {"segment", SegmentName(world.anatomy(), st.tip_segment)},
+                    {"tip_wall_force_N", st.tip_wall_force},
+                    {"leading", st.leading}});
+  }
+  return {{"t", t},
+          {"instruments", inst},
+          {"sheath_force_N", out.sheath_force},
+          {"sheath_torque_Nm", out.sheath_torque},
+          {"nodes", out.nodes},
+          {"contacts", out.contacts},
+          {"max_wall_force_N", out.max_wall_force}};
+}
+
+json States(const sim::World& world, double t) {
+  json nodes = json::array(), masks = json::array();
+  for (int i = 0; i < world.node_count(); ++i) {
+    nodes.push_back(Mm3(world.node(i)));
+    masks.push_back(world.node_instruments(i));
+  }
+  return {{"t", t}, {"nodes_mm", nodes}, {"instruments", masks}};
+}
+
+std::string Quoted(const json& s) {
+  std::string q(1, '\'');
+  q += s.get<std::string>();
+  q += '\'';
+  return q;
+}
+
+void PrintSummary(const json& r) {
+  std::printf("%s on %s: %lld steps (%.3f s simulated) in %.2f s\n", r["script"].get<std::string>().c_str(),
+              r["anatomy"].get<std::string>().c_str(), static_cast<long long>(r["steps"].get<int64_t>()),
+              r["final"]["t"].get<double>(), r["wall_time_s"].get<double>());
+  std::printf("final:\n");
+  for (const auto& i : r["final"]["instruments"])
+    std::printf("  %-12s %-28s depth %7.1f mm  roll %7.1f deg  tip in %-24s wall force %.3f N%s\n",
+                i["name"].get<std::string>().c_str(), i["device"].get<std::string>().c_str(),
+                i["depth_mm"].get<double>(), i["roll_deg"].get<double>(),
+                Quoted(i["segment"]).c_str(), i["tip_wall_force_N"].get<double>(),
+                i["leading"].get<bool>() ? "  (leading)" : "");
+  if (r["final"]["instruments"].empty()) std::printf("  no instrument in the body\n");
+  std::printf("  sheath force %.3f N, torque %.2e N*m, %d nodes, %d contacts\n",
+              r["final"]["sheath_force_N"].get<double>(), r["final"]["sheath_torque_Nm"].get<double>(),
+              r["final"]["nodes"].get<int>(), r["final"]["contacts"].get<int>());
+  std::printf("events: %zu\n", r["events"].size());
+  for (const auto& e : r["events"])
+    std::printf("  %8.3f s  %-16s %-12s in %-24s %.3f N\n", e["t"].get<double>(), e["kind"].get<std::string>().c_str(),
+                e["instrument"].get<std::string>().c_str(), Quoted(e["segment"]).c_str(),
+                e["force_N"].get<double>());
+}
+
+int Run(Args& args) {
+  const std::string anatomy_name = args.Option("--anatomy");
+  const std::string script_path = args.Option("--script");
+  const double hz = args.Number("--hz", 10);
+  const double duration = args.Number("--duration", 0);
+  const std::string states_path = args.Option("--states");
+  const bool as_json = args.Flag("--json");
+  if (!args.failed() && anatomy_name.empty()) args.Fail("--anatomy NAME[:PRESET] is required");
+  if (!args.failed() && script_path.empty()) args.Fail("--script FILE is required");
+  if (!args.failed() && !(hz > 0 && hz <= 1000)) args.Fail("--hz must be in (0, 1000]");
+  if (!args.failed() && !(duration >= 0 && duration <= kMaxSimulated))
+    args.Fail("--duration must be in [0, 3600] s (0: until the script ends)");
+  if (!args.Finish()) return args.Usage();
+
+  // content
+  auto fail = [](const std::string& m) {
+    std::fprintf(stderr, "irsim simulate: %s\n", m.c_str());
+    return 1;
+  };
+  auto tree = LoadAnatomyByName(anatomy_name);
+  if (!tree) return fail(tree.error().message);
+  auto anatomy = sim::Anatomy::Build(tree.value());
+  if (!anatomy) return fail(anatomy.error().message);
+  auto catalog = sim::LoadDeviceCatalog(ContentDir() + "/devices");
+  if (!catalog) return fail(catalog.error().message);
+  auto script = sim::LoadScript(script_path);
+  if (!script) return fail(script.error().message);
+  sim::WorldDesc desc;
+  auto player = sim::ScriptPlayer::Create(script.value(), &catalog.value(), desc.dt);
+  if (!player) return fail(player.error().message);
+  auto world_r = sim::World::Create(desc, anatomy.value(), &catalog.value());
+  if (!world_r) return fail(world_r.error().message);
+  sim::World& world = *world_r.value();
+  std::ofstream states;
+  if (!states_path.empty()) {
+    states.open(states_path, std::ios::binary);
+    if (!states) return fail(states_path + ": cannot write the file");
+  }
+
+  // run: the script, then a settle, or --duration
+  json result = {{"anatomy", anatomy_name}, {"script", script_path}, {"dt", desc.dt}};
+  json samples = json::array(), events = json::array();
+  const int64_t every = std::max<int64_t>(1, std::llround(1.0 / (hz * desc.dt)));
+  const int64_t max_steps = std::llround((duration > 0 ? duration : kMaxSimulated) / desc.dt);
+  const int64_t settle_steps = std::llround(kSettle / desc.dt);
+  int64_t done_at = -1, steps = 0;
+  int diverged = 0;
+  sim::StepInput in;
+  sim::StepOutput out;
+  bool sampled_last = false;
+  const auto t0 = std::chrono::steady_clock::now();
+  while (steps < max_steps) {
+    if (done_at >= 0 && steps >= done_at + settle_steps) break;
+    if (sim::Status s = player->Advance(world, in); !s) return fail(s.error().message);
+    // the step in which the last action ends commands nothing: the settle starts with it
+    if (done_at < 0 && player->done()) done_at = steps;
+    const sim::StepStatus st = world.Step(in, out);
+    ++steps;
+    if (st == sim::StepStatus::BadInput)
+      return fail("t = " + std::to_string(out.time) + " s: the world refused the script's input as out of range");
+    if (st == sim::StepStatus::Diverged) {
+      ++diverged;
+      events.push_back({{"t", out.time}, {"kind", "Diverged"}, {"instrument", ""}, {"segment", ""},
+                        {"force_N", 0.0}, {"position_mm", json::array({0.0, 0.0, 0.0})}});
+    }
+    for (int e = 0; e < out.event_count && e < sim::kMaxEvents; ++e) {
+      const sim::Event& ev = out.events[e];
+      events.push_back({{"t", ev.time},
+                        {"kind", sim::EventKindName(ev.kind)},
+                        {"instrument", player->name(ev.instrument)},
+                        {"segment", SegmentName(world.anatomy(), ev.segment)},
+                        {"force_N", ev.force},
+                        {"position_mm", Mm3(ev.position)}});
+    }
+    sampled_last = steps % every == 0;
+    if (sampled_last) {
+      samples.push_back(Sample(world, out, *player, steps * desc.dt));
+      if (states.is_open()) states << States(world, steps * desc.dt).dump() << '\n';
+    }
+  }
+  if (steps == 0) return fail("nothing to simulate");
+  if (!sampled_last) {
+    samples.push_back(Sample(world, out, *player, steps * desc.dt));
+    if (states.is_open()) states << States(world, steps * desc.dt).dump() << '\n';
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  result["samples"] = samples;
+  result["events"] = events;
+  result["final"] = samples.back();
+  result["steps"] = steps;
+  result["script_done"] = player->done();
+  result["diverged_steps"] = diverged;
+  result["wall_time_s"] = wall;
+  if (states.is_open() && !states) return fail(states_path + ": write failed");
+  if (as_json) std::printf("%s\n", result.dump(1).c_str());
+  else PrintSummary(result);
+  return 0;
+}
+
+}  // namespace
+
+IRSIM_COMMAND("simulate", "run an input script headless through the World and report where the tips went",
+              "usage: irsim simulate --anatomy NAME[:PRESET] --script FILE [--hz N] [--duration S]\n"
+              "                      [--states FILE] [--json]\n\n"
+              "Plays the input script (content/scripts/*, format in sim/script.h) into the World at 1 kHz\n"
+              "(WorldDesc defaults) until the script has ended plus 0.5 s of settling, or for --duration S\n"
+              "simulated seconds. NAME is a shipped anatomy (irsim anatomy list) or an anatomy .json path;\n"
+              "PRESET applies one of its lesion presets.\n\n"
+              "  --hz N          samples per simulated second (default 10), plus the final state\n"
+              "  --duration S    stop after S simulated seconds (default: when the script ends)\n"
+              "  --states FILE   one JSON line per sample with every node of the shared centreline:\n"
+              "                  {\"t\", \"nodes_mm\": [[x,y,z],...], \"instruments\": [slot bit mask per node]}\n"
+              "  --json          print the run as JSON: anatomy, script, dt, samples (t, instruments with\n"
+              "                  name, device, depth_mm, roll_deg, tip_mm, tip_direction, segment,\n"
+              "                  tip_wall_force_N, leading; sheath_force_N, sheath_torque_Nm, nodes,\n"
+              "                  contacts), events (t, kind, instrument, segment, force_N, position_mm),\n"
+              "                  final (the last sample), steps, wall_time_s\n"
+              "Without --json: a summary (each instrument's final depth and tip segment, the events).\n"
+              "Exit: 0 ran, 1 bad anatomy / script / device or a refused action (file:line), 2 bad arguments.\n",
+              Run);
+
+}  // namespace app

@@ -1,0 +1,322 @@
+// ScriptPlayer: timing of absolute and relative lines, commands per step, overlapping actions,
+// withdraw and exchange sequencing, slot mapping, and refusals naming file:line. Runs a real
+// World on the shipped pci_standard anatomy with short scripts (a few thousand steps in all).
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "content.h"
+#include "scenarios.h"
+#include "sim/script_player.h"
+#include "sim/world.h"
+
+using namespace sim;
+
+namespace {
+
+class ScriptPlayerTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    anatomy_ = new std::shared_ptr<const Anatomy>(simtest::ShippedAnatomy("pci_standard"));
+    auto cat = LoadDeviceCatalog(simtest::ContentDir() + "/devices");
+    ASSERT_TRUE(cat) << cat.error().message;
+    catalog_ = new DeviceCatalog(std::move(cat.value()));
+  }
+  static void TearDownTestSuite() {
+    delete anatomy_;
+    delete catalog_;
+    anatomy_ = nullptr;
+    catalog_ = nullptr;
+  }
+
+  std::unique_ptr<World> MakeWorld() {
+    auto w = World::Create(WorldDesc{}, *anatomy_, catalog_);
+    EXPECT_TRUE(w) << w.error().message;
+    return w ? std::move(w.value()) : nullptr;
+  }
+
+  static ScriptPlayer MakePlayer(const std::string& text) {
+    auto s = ParseScript(text, "s.txt");
+    EXPECT_TRUE(s) << s.error().message;
+    auto p = ScriptPlayer::Create(s.value(), catalog_);
+    EXPECT_TRUE(p) << p.error().message;
+    return std::move(p.value());
+  }
+
+  static Error CreateError(const std::string& text) {
+    auto s = ParseScript(text, "s.txt");
+    EXPECT_TRUE(s) << s.error().message;
+    auto p = ScriptPlayer::Create(s.value(), catalog_);
+    EXPECT_FALSE(p);
+    return p ? Error{} : p.error();
+  }
+
+  /// Advances and steps until done (or max_steps); returns the first player error ("" if none).
+  std::string Play(ScriptPlayer& p, World& w, int max_steps, std::vector<StepInput>* inputs = nullptr) {
+    StepInput in;
+    StepOutput out;
+    for (int k = 0; k < max_steps && !p.done(); ++k) {
+      if (Status s = p.Advance(w, in); !s) return s.error().message;
+      if (inputs) inputs->push_back(in);
+      EXPECT_EQ(w.Step(in, out), StepStatus::Ok) << "step " << k;
+    }
+    return "";
+  }
+
+  static std::shared_ptr<const Anatomy>* anatomy_;
+  static DeviceCatalog* catalog_;
+};
+
+std::shared_ptr<const Anatomy>* ScriptPlayerTest::anatomy_ = nullptr;
+DeviceCatalog* ScriptPlayerTest::catalog_ = nullptr;
+
+// [SECTION] no world needed
+
+TEST_F(ScriptPlayerTest, SlotsInOrderOfFirstInsert) {
+  ScriptPlayer p = MakePlayer(
+      "0 insert cath cath-5f-jl4\n"
+      "0 insert wire wire-035-j-hydro\n"
+      "+ withdraw wire\n"
+      "+ insert wire wire-035-angled-hydro\n"
+      "+ push cath 10 mm\n");
+  EXPECT_EQ(p.slot_count(), 2);
+  EXPECT_EQ(p.SlotOf("cath"), 0);
+  EXPECT_EQ(p.SlotOf("wire"), 1);
+  EXPECT_EQ(p.SlotOf("nope"), -1);
+  EXPECT_EQ(p.name(1), "wire");
+  EXPECT_EQ(p.name(2), "");
+  EXPECT_FALSE(p.done());
+}
+
+TEST_F(ScriptPlayerTest, RefusesAFourthInstrumentOnItsLine) {
+  const Error e = CreateError(
+      "0 insert a wire-035-j-hydro\n"
+      "# a comment line\n"
+      "0 insert b cath-5f-jl4\n"
+      "0 insert c guide-6f-ebu35\n"
+      "+ hold 1 s\n"
+      "+ insert d wire-014-floppy\n");
+  EXPECT_EQ(e.message.rfind("s.txt:6: ", 0), 0u) << e.message;
+  EXPECT_NE(e.message.find("'d'"), std::string::npos) << e.message;
+}
+
+TEST_F(ScriptPlayerTest, RefusesAnUnknownDeviceOnItsLine) {
+  Error e = CreateError("0 insert wire wire-035-j-hydro\n+ exchange wire no-such-wire\n");
+  EXPECT_EQ(e.message, "s.txt:2: unknown device 'no-such-wire'");
+  e = CreateError("\n0 insert wire nothing-here\n");
+  EXPECT_EQ(e.message, "s.txt:2: unknown device 'nothing-here'");
+}
+
+// [SECTION] timing
+
+TEST_F(ScriptPlayerTest, AbsoluteAndRelativeTimingAndCommands) {
+  auto w = MakeWorld();
+  ASSERT_TRUE(w);
+  ScriptPlayer p = MakePlayer(
+      "0 insert wire wire-035-j-hydro\n"      // 0: step 0, takes no time
+      "+0.1 push wire 10 mm at 20 mm/s\n"     // 1: steps 100..599
+      "1.0 roll wire 90 deg at 180 deg/s\n"   // 2: absolute, steps 1000..1499
+      "+ hold 0.2 s\n"                         // 3: steps 1500..1699
+      "+0.05 pull wire 2 mm at 10 mm/s\n");    // 4: steps 1750..1949
+  std::vector<StepInput> inputs;
+  ASSERT_EQ(Play(p, *w, 5000, &inputs), "");
+  ASSERT_TRUE(p.done());
+  EXPECT_EQ(p.started_at(0), 0);
+  EXPECT_EQ(p.ended_at(0), 0);
+  EXPECT_EQ(p.started_at(1), 100);
+  EXPECT_EQ(p.ended_at(1), 600);
+  EXPECT_EQ(p.started_at(2), 1000);
+  EXPECT_EQ(p.ended_at(2), 1500);
+  EXPECT_EQ(p.started_at(3), 1500);
+  EXPECT_EQ(p.ended_at(3), 1700);
+  EXPECT_EQ(p.started_at(4), 1750);
+  EXPECT_EQ(p.ended_at(4), 1950);
+  // done is seen at the Advance of step 1950, which commands nothing
+  ASSERT_EQ(inputs.size(), 1951u);
+  EXPECT_EQ(inputs[99].instrument[0].push_velocity, 0);
+  EXPECT_DOUBLE_EQ(inputs[100].instrument[0].push_velocity, 0.02);
+  EXPECT_NEAR(inputs[599].instrument[0].push_velocity, 0.02, 1e-9);
+  EXPECT_EQ(inputs[600].instrument[0].push_velocity, 0);
+  EXPECT_EQ(inputs[999].instrument[0].roll_rate, 0);
+  EXPECT_DOUBLE_EQ(inputs[1000].instrument[0].roll_rate, kPi);
+  EXPECT_NEAR(inputs[1499].instrument[0].roll_rate, kPi, 1e-9);
+  EXPECT_EQ(inputs[1500].instrument[0].roll_rate, 0);
+  EXPECT_EQ(inputs[1600].instrument[0].push_velocity, 0);
+  EXPECT_DOUBLE_EQ(inputs[1750].instrument[0].push_velocity, -0.01);
+  EXPECT_EQ(inputs[1950].instrument[0].push_velocity, 0);
+  // the commanded distances and angle sum exactly
+  double pushed = 0, rolled = 0;
+  for (const auto& in : inputs) {
+    pushed += in.instrument[0].push_velocity * 1e-3;
+    rolled += in.instrument[0].roll_rate * 1e-3;
+    EXPECT_EQ(in.instrument[1].push_velocity, 0);
+  }
+  EXPECT_NEAR(pushed, 0.008, 1e-12);
+  EXPECT_NEAR(rolled, kPi / 2, 1e-12);
+  // and the world followed: the wire is 8 mm in
+  EXPECT_TRUE(w->instrument(0).present);
+  EXPECT_NEAR(w->instrument(0).depth, 0.008, 1e-4);
+}
+
+TEST_F(ScriptPlayerTest, PartialLastStepCoversTheExactDistance) {
+  auto w = MakeWorld();
+  ASSERT_TRUE(w);
+  // 7 mm at 30 mm/s = 233.33 steps: 234 steps, the last moves the remainder
+  ScriptPlayer p = MakePlayer("0 insert wire wire-035-j-hydro\n+ push wire 7 mm at 30 mm/s\n");
+  std::vector<StepInput> inputs;
+  ASSERT_EQ(Play(p, *w, 1000, &inputs), "");
+  EXPECT_EQ(p.ended_at(1) - p.started_at(1), 234);
+  double pushed = 0;
+  for (const auto& in : inputs) {
+    pushed += in.instrument[0].push_velocity * 1e-3;
+    EXPECT_LE(in.instrument[0].push_velocity, 0.03 + 1e-12);
+  }
+  EXPECT_NEAR(pushed, 0.007, 1e-12);
+}
+
+TEST_F(ScriptPlayerTest, OverlappingActionsOnOneInstrumentAdd) {
+  auto w = MakeWorld();
+  ASSERT_TRUE(w);
+  ScriptPlayer p = MakePlayer(
+      "0 insert wire wire-035-j-hydro\n"
+      "0.0 push wire 10 mm at 20 mm/s\n"    // steps 0..499
+      "0.2 push wire 6 mm at 30 mm/s\n"     // steps 200..399
+      "0.1 roll wire -45 deg at 90 deg/s\n" // steps 100..599
+      "0.3 roll wire 30 deg at 60 deg/s\n"); // steps 300..799
+  std::vector<StepInput> inputs;
+  ASSERT_EQ(Play(p, *w, 2000, &inputs), "");
+  EXPECT_DOUBLE_EQ(inputs[150].instrument[0].push_velocity, 0.02);
+  EXPECT_DOUBLE_EQ(inputs[250].instrument[0].push_velocity, 0.05);
+  EXPECT_DOUBLE_EQ(inputs[450].instrument[0].push_velocity, 0.02);
+  EXPECT_DOUBLE_EQ(inputs[150].instrument[0].roll_rate, -kPi / 2);
+  EXPECT_NEAR(inputs[350].instrument[0].roll_rate, -kPi / 2 + kPi / 3, 1e-12);
+  EXPECT_NEAR(inputs[650].instrument[0].roll_rate, kPi / 3, 1e-12);
+  EXPECT_NEAR(w->instrument(0).depth, 0.016, 1e-4);
+}
+
+// [SECTION] withdraw and exchange
+
+TEST_F(ScriptPlayerTest, WithdrawLastsUntilOutThenRemovesAndNextLineFollows) {
+  auto w = MakeWorld();
+  ASSERT_TRUE(w);
+  ScriptPlayer p = MakePlayer(
+      "0 insert wire wire-035-j-hydro\n"
+      "+ push wire 20 mm at 40 mm/s\n"          // steps 0..499
+      "+ withdraw wire at 50 mm/s\n"            // 20 mm at 50 mm/s: ~400 steps
+      "+ insert wire wire-035-angled-hydro\n"   // the same name again: the same slot
+      "+ push wire 5 mm at 50 mm/s\n");
+  StepInput in;
+  StepOutput out;
+  bool seen_present_during_withdraw = false;
+  for (int k = 0; k < 3000 && !p.done(); ++k) {
+    ASSERT_TRUE(p.Advance(*w, in));
+    if (p.started_at(2) >= 0 && p.ended_at(2) < 0) {
+      seen_present_during_withdraw |= w->instrument(0).present;
+      EXPECT_LE(in.instrument[0].push_velocity, 0);
+      EXPECT_GE(in.instrument[0].push_velocity, -0.05 - 1e-12);
+    }
+    ASSERT_EQ(w->Step(in, out), StepStatus::Ok);
+  }
+  ASSERT_TRUE(p.done());
+  EXPECT_TRUE(seen_present_during_withdraw);
+  EXPECT_EQ(p.started_at(2), 500);
+  const int64_t withdraw_steps = p.ended_at(2) - p.started_at(2);
+  EXPECT_GE(withdraw_steps, 400);
+  EXPECT_LE(withdraw_steps, 420);  // at most a few steps past the exact 400
+  EXPECT_EQ(p.started_at(3), p.ended_at(2));
+  EXPECT_EQ(p.started_at(4), p.ended_at(3));
+  ASSERT_TRUE(w->instrument(0).present);
+  ASSERT_NE(w->instrument(0).device, nullptr);
+  EXPECT_EQ(w->instrument(0).device->id, "wire-035-angled-hydro");
+  EXPECT_NEAR(w->instrument(0).depth, 0.005, 1e-4);
+}
+
+TEST_F(ScriptPlayerTest, ExchangeWithdrawsInsertsInTheSameSlotAndPushesBack) {
+  auto w = MakeWorld();
+  ASSERT_TRUE(w);
+  ScriptPlayer p = MakePlayer(
+      "0 insert cath cath-5f-jl4\n"
+      "0 insert wire wire-035-j-hydro\n"
+      "+ push wire 30 mm at 50 mm/s\n"                  // steps 0..599
+      "+ exchange wire wire-035-angled-hydro at 40 mm/s\n"
+      "+ hold 0.1 s\n");
+  StepInput in;
+  StepOutput out;
+  int64_t removed_at = -1;
+  const DeviceDesc* first = nullptr;
+  for (int k = 0; k < 5000 && !p.done(); ++k) {
+    ASSERT_TRUE(p.Advance(*w, in));
+    ASSERT_EQ(w->Step(in, out), StepStatus::Ok);
+    if (k == 10) first = w->instrument(1).device;
+    if (removed_at < 0 && w->instrument(1).present && first && w->instrument(1).device != first) removed_at = k;
+  }
+  ASSERT_TRUE(p.done());
+  ASSERT_NE(first, nullptr);
+  EXPECT_EQ(first->id, "wire-035-j-hydro");
+  // 30 mm out at 40 mm/s (~750 steps), then 30 mm back in (750 steps)
+  EXPECT_EQ(p.started_at(3), 600);
+  EXPECT_GE(removed_at, 600 + 750);
+  EXPECT_LE(removed_at, 600 + 770);
+  EXPECT_EQ(p.ended_at(3), removed_at + 750);
+  EXPECT_EQ(p.started_at(4), p.ended_at(3));
+  EXPECT_EQ(p.SlotOf("wire"), 1);
+  ASSERT_TRUE(w->instrument(1).present);
+  EXPECT_EQ(w->instrument(1).device->id, "wire-035-angled-hydro");
+  EXPECT_NEAR(w->instrument(1).depth, 0.030, 2e-4);
+  EXPECT_TRUE(w->instrument(0).present);  // the catheter stayed
+}
+
+// [SECTION] refusals with file:line
+
+TEST_F(ScriptPlayerTest, WorldRefusalOfInsertNamesTheLine) {
+  auto w = MakeWorld();
+  ASSERT_TRUE(w);
+  // a microcatheter (lumen 0.53 mm) cannot go over a 0.035" (0.89 mm) wire, nor inside it
+  ScriptPlayer p = MakePlayer(
+      "0 insert wire wire-035-j-hydro\n"
+      "+ push wire 5 mm\n"
+      "\n"
+      "+ insert mc microcath-24f\n");
+  const std::string err = Play(p, *w, 2000);
+  EXPECT_EQ(err.rfind("s.txt:4: ", 0), 0u) << err;
+  EXPECT_GT(err.size(), std::string("s.txt:4: ").size()) << "the world's reason is missing";
+}
+
+TEST_F(ScriptPlayerTest, InsertingAPresentInstrumentAgainIsRefusedOnItsLine) {
+  auto w = MakeWorld();
+  ASSERT_TRUE(w);
+  ScriptPlayer p = MakePlayer("0 insert wire wire-035-j-hydro\n+ push wire 2 mm\n+ insert wire wire-035-j-hydro\n");
+  const std::string err = Play(p, *w, 2000);
+  EXPECT_EQ(err.rfind("s.txt:3: ", 0), 0u) << err;
+}
+
+TEST_F(ScriptPlayerTest, MovingAWithdrawnInstrumentIsRefusedOnItsLine) {
+  auto w = MakeWorld();
+  ASSERT_TRUE(w);
+  ScriptPlayer p =
+      MakePlayer("0 insert wire wire-035-j-hydro\n+ push wire 2 mm at 20 mm/s\n+ withdraw wire\n+ push wire 2 mm\n");
+  const std::string err = Play(p, *w, 2000);
+  EXPECT_EQ(err, "s.txt:4: 'wire' is not in the body");
+}
+
+// [SECTION] determinism
+
+TEST_F(ScriptPlayerTest, SameScriptSameStates) {
+  const char* text =
+      "0 insert wire wire-035-j-hydro\n"
+      "+ push wire 15 mm at 30 mm/s\n"
+      "0.2 roll wire 120 deg at 240 deg/s\n"
+      "+ pull wire 3 mm at 20 mm/s\n";
+  uint64_t hash[2];
+  for (int run = 0; run < 2; ++run) {
+    auto w = MakeWorld();
+    ASSERT_TRUE(w);
+    ScriptPlayer p = MakePlayer(text);
+    ASSERT_EQ(Play(p, *w, 3000), "");
+    ASSERT_TRUE(p.done());
+    hash[run] = w->StateHash();
+  }
+  EXPECT_EQ(hash[0], hash[1]);
+}
+
+}  // namespace
