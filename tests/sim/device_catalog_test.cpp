@@ -56,7 +56,9 @@ TEST(DeviceCatalog, HasTheRequiredDevices) {
   const DeviceDesc* j = cat->Find("wire-035-j-hydro");
   EXPECT_EQ(j->tip.kind, TipShapeKind::J);
   EXPECT_NEAR(j->tip.j_radius_mm, 3, 1e-12);
-  EXPECT_NEAR(j->friction, 0.05, 1e-12);
+  // wet coefficients: hydrophilic ~1/6 and PTFE ~1/2 of steel [37], so hydrophilic = PTFE / 3
+  EXPECT_NEAR(j->friction, 0.02, 1e-12);
+  EXPECT_NEAR(j->friction / ss->friction, 1.0 / 3.0, 1e-12);
   EXPECT_TRUE(j->closed_tip);
   EXPECT_FALSE(cat->Find("cath-5f-jl4")->closed_tip);
   EXPECT_TRUE(cat->Find("balloon-30x15")->closed_tip);

@@ -202,6 +202,11 @@ class Rod {
   /// External torque per edge about its tangent (unit: N·m), e.g. from the caller's friction.
   Real* external_torques() { return text_.data(); }
   void ClearExternal();
+  /// Slip speed the friction law assumes at least (unit: m/s), e.g. the operator's push speed:
+  /// a node that the hand is sliding along the wall then meets at most mu N of Coulomb friction
+  /// in the step's single Newton iteration, instead of being held by the stiffness of static
+  /// friction at zero slip. 0 (default) = the regularisation velocity alone.
+  void SetSlipFloor(Real v) { slip_floor_ = v; }
 
   // solve ---------------------------------------------------------------------------------------
   /// One backward-Euler step of dt with the given contacts (node indices must be < node_count()).
@@ -256,6 +261,7 @@ class Rod {
 
   RodParams params_;
   RodBoundary boundary_;
+  Real slip_floor_ = 0;
   int n_ = 0;
   // per node
   std::vector<Vec3> x_, v_, x0_, xtilde_, fext_, fcontact_, dx_, xtrial_, grad_;

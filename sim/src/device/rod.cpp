@@ -767,7 +767,13 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
       const Real nforce = g < 0 ? -contact_k_[k] * g : 0;
       const Real mu = ct.mu >= 0 ? ct.mu : props_[ct.node].mu;
       const Vec3 dt = dx - ct.normal * Dot(ct.normal, dx);
-      const Real vt = sim::Length(dt) / h;
+      // slip speed: this iterate's, or the node's tangential speed at the start of the step when
+      // that is larger. With one Newton iteration per step the iterate starts at rest, and a
+      // friction stiffness from zero slip would hold a sliding node with far more than mu N; the
+      // step-start velocity keeps a sliding node's friction at mu N (Coulomb) from its second step
+      const Vec3 v0 = v_start_[ct.node];
+      const Real v0t = sim::Length(v0 - ct.normal * Dot(ct.normal, v0));
+      const Real vt = std::max({sim::Length(dt) / h, v0t, slip_floor_});
       friction_k_[k] = dynamic ? mu * nforce / (h * std::max(vt, params_.friction_velocity)) : 0;
     }
     // assemble gradient and banded Hessian

@@ -1,0 +1,140 @@
+// World: the anatomy, the coaxial instruments in it and their shared rod, stepped at a fixed dt.
+// Step(input) -> output is deterministic, allocation-free after Create and free of I/O.
+//
+// Coaxial instruments (seed 001, Lenoir et al. 2006, composite model): all instruments enter at
+// the sheath and share one centreline where they overlap; each keeps its own insertion depth and
+// roll. The rod's nodes are material points of the leading instrument (the one inserted
+// farthest); the others are layers whose stiffness and rest shape move along the rod as their
+// depth changes, so a catheter held still stays put in space while the wire slides through it,
+// and a wire pushed past the catheter tip continues alone into the branch its tip points to
+// (seed 003). When the lead passes to another instrument the nodes are re-labelled with its
+// material coordinate, keeping their positions (no jump in shape).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "sim/anatomy.h"
+#include "sim/device.h"
+#include "sim/rod.h"
+#include "sim/status.h"
+
+namespace sim {
+
+constexpr int kMaxInstruments = 3;
+constexpr int kMaxEvents = 16;
+
+struct WorldDesc {
+  Real dt = 1e-3;               ///< fixed step (unit: s)
+  RodParams rod;                ///< rod numerics (its dt is set from dt)
+  Real contact_margin = 0.3e-3; ///< nodes closer than this to the wall get a contact (unit: m)
+  Real rupture_hold = 0.05;     ///< tip force above the rupture force this long ruptures (unit: s)
+  Real rupture_radius = 1.5e-3; ///< the wall no longer holds nodes this close to a rupture (unit: m)
+  Real max_push_speed = 0.2;    ///< |push velocity| accepted (unit: m/s)
+  Real max_roll_rate = 8 * kPi; ///< |roll rate| accepted (unit: rad/s)
+  int resample_every = 8;       ///< adaptive resampling every N steps
+};
+
+/// What the operator's hand does to one instrument this step.
+struct InstrumentCommand {
+  Real push_velocity = 0;  ///< unit: m/s, positive advances
+  Real roll_rate = 0;      ///< unit: rad/s, positive clockwise seen from the operator
+};
+
+struct StepInput {
+  InstrumentCommand instrument[kMaxInstruments];  ///< by slot
+};
+
+enum class EventKind {
+  WallForceWarning,  ///< the tip's wall force rose above the segment's warning force
+  Rupture,           ///< the tip's wall force stayed above the rupture force: perforation
+  Blocked,           ///< an instrument could not move as commanded (closed tip ahead, end of travel)
+};
+const char* EventKindName(EventKind k);
+
+struct Event {
+  EventKind kind = EventKind::WallForceWarning;
+  int instrument = -1;  ///< slot
+  Real time = 0;        ///< unit: s
+  Vec3 position;        ///< unit: m
+  Real force = 0;       ///< unit: N
+  int segment = -1;     ///< vessel segment index
+};
+
+/// One instrument after the step.
+struct InstrumentState {
+  bool present = false;
+  const DeviceDesc* device = nullptr;
+  Real depth = 0;          ///< inserted length beyond the sheath (unit: m)
+  Real roll = 0;           ///< proximal roll (unit: rad)
+  Vec3 tip;                ///< distal tip position (unit: m)
+  Vec3 tip_direction;      ///< unit vector, pointing distally
+  int tip_segment = -1;    ///< vessel segment the tip is in (nearest)
+  Real tip_wall_force = 0; ///< wall contact force at the tip (unit: N)
+  bool leading = false;    ///< its tip is the most distal
+};
+
+enum class StepStatus {
+  Ok,
+  BadInput,  ///< non-finite or out-of-range command: nothing moved
+  Diverged,  ///< the solver produced a non-finite state: rolled back to the last good one
+};
+
+struct StepOutput {
+  Real time = 0;  ///< after the step (unit: s)
+  InstrumentState instrument[kMaxInstruments];
+  Real sheath_force = 0;   ///< axial resistance felt at the sheath, positive resists insertion (unit: N)
+  Real sheath_torque = 0;  ///< torque felt at the sheath (unit: N·m)
+  int nodes = 0;
+  int contacts = 0;
+  Real max_wall_force = 0;  ///< largest node contact force (unit: N)
+  int event_count = 0;
+  Event events[kMaxEvents];  ///< valid until the next step
+};
+
+class World {
+ public:
+  /// A world in the anatomy with the catalog's devices available (both must outlive the world).
+  static Result<std::unique_ptr<World>> Create(const WorldDesc& desc, std::shared_ptr<const Anatomy> anatomy,
+                                               const DeviceCatalog* catalog);
+
+  /// Puts a catalog device in `slot` at the sheath (depth 0), coaxial with what is already
+  /// there: inside an instrument whose lumen it fits, or over one that fits inside it. Refuses
+  /// with the reason when it fits neither way, the slot is taken or the id is unknown.
+  Status Insert(int slot, const std::string& device_id);
+  /// Removes the instrument in `slot`; it must be fully withdrawn (depth 0).
+  Status Remove(int slot);
+
+  StepStatus Step(const StepInput& in, StepOutput& out);
+
+  Real time() const { return time_; }
+  int64_t step_count() const { return steps_; }
+  /// Hash of the whole dynamic state (FNV-1a over the bits): equal hashes, equal states.
+  uint64_t StateHash() const;
+
+  /// The shared centreline (unit: m), node 0 at the leading tip.
+  int node_count() const;
+  Vec3 node(int i) const;
+  /// Shared arc length from the leading tip of node i (unit: m).
+  Real node_u(int i) const;
+  /// Slots present on node i's part of the rod, as a bit mask.
+  unsigned node_instruments(int i) const;
+  const Anatomy& anatomy() const { return *anatomy_; }
+  const InstrumentState& instrument(int slot) const { return state_[slot]; }
+
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+ private:
+  World() = default;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::shared_ptr<const Anatomy> anatomy_;
+  InstrumentState state_[kMaxInstruments];
+  Real time_ = 0;
+  int64_t steps_ = 0;
+};
+
+}  // namespace sim

@@ -1,0 +1,25 @@
+// Wall contact: which rod nodes touch the vessel wall this step, from the anatomy's lumen query,
+// and where the wall has ruptured and no longer holds. Private to sim.
+#pragma once
+
+#include "sim/lumen.h"
+#include "sim/rod.h"
+
+namespace sim {
+
+/// A place where the wall perforated (unit: m).
+struct RuptureSite {
+  Vec3 position;
+  int segment = -1;
+};
+
+/// Contact candidates for every node but the driven proximal one: a node whose surface (its
+/// outermost layer's radius) is within `margin` of the wall gets a unilateral contact with the
+/// wall's normal, pointing into the lumen. Nodes within `rupture_radius` of a rupture site get
+/// none (the wall there no longer holds). `segment_out[i]` receives node i's nearest segment.
+/// Deterministic (nodes in index order); allocation-free; returns the number of contacts.
+int FindWallContacts(const LumenQuery& lumen, const Rod& rod, Real margin, const RuptureSite* ruptures,
+                     int rupture_count, Real rupture_radius, LumenCache* caches, int* segment_out,
+                     RodContact* contacts, int capacity);
+
+}  // namespace sim

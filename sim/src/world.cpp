@@ -1,0 +1,415 @@
+// World: the step pipeline (DESIGN.md, "One step of the simulation").
+//
+//   validate input -> sheath: insert / retract / roll each instrument -> composite layout (who is
+//   where along the shared centreline; lead changes re-label the nodes) -> wall contacts (lumen
+//   query per node, cached) -> implicit rod step (contact + friction inside) -> forces at the tip
+//   and the sheath -> rupture and warnings -> output.
+//
+// All buffers are sized in Create; Step allocates nothing and reads no clock.
+#include "sim/world.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "contact/wall_contact.h"
+
+namespace sim {
+
+namespace {
+
+constexpr Real kMinRodLength = 3e-3;  // the rod exists once the leading tip is this far in (unit: m)
+constexpr int kMaxRuptures = 8;
+
+// how far along a device (from its tip) its shape and soft tip reach: the range to refresh on the
+// rod when its tip moves along it (unit: m)
+Real ShapeExtent(const DeviceDesc& d) {
+  Real e = 0.03;
+  for (const TipArc& a : d.tip.arcs) e = std::max(e, a.to_mm * kMm + 0.005);
+  for (const StiffnessSection& s : d.sections)
+    if (s.from_mm * kMm < 0.2) e = std::max(e, std::min(s.to_mm * kMm, 0.2));
+  return std::min(e, 0.25);
+}
+
+uint64_t Fnv(uint64_t h, const void* data, size_t n) {
+  const unsigned char* p = static_cast<const unsigned char*>(data);
+  for (size_t i = 0; i < n; ++i) {
+    h ^= p[i];
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+}  // namespace
+
+const char* EventKindName(EventKind k) {
+  switch (k) {
+    case EventKind::WallForceWarning: return "WallForceWarning";
+    case EventKind::Rupture: return "Rupture";
+    case EventKind::Blocked: return "Blocked";
+  }
+  return "";
+}
+
+struct World::Impl {
+  explicit Impl(Rod r) : rod(std::move(r)) {}
+
+  WorldDesc desc;
+  const DeviceCatalog* catalog = nullptr;
+  Rod rod;
+  bool rod_built = false;
+  int leader = -1;          // slot whose material the nodes are
+  Real rod_insertion = 0;   // the rod's proximal s (= leader depth when last laid out)
+
+  struct Slot {
+    Real last_tip_u = -1, last_rel_roll = 0;
+    Real over_rupture = 0;  // time the tip force has been above the rupture force (unit: s)
+    bool warned = false, blocked = false;
+    Real extent = 0.03;
+  };
+  Slot slot[kMaxInstruments];
+
+  CompositeSectionSource src;
+  std::vector<LumenCache> caches;
+  std::vector<int> node_segment;
+  std::vector<RodContact> contacts;
+  std::vector<Real> tmp_s;
+  std::vector<Vec3> tmp_x;
+  RuptureSite ruptures[kMaxRuptures];
+  int rupture_count = 0;
+  int contact_count = 0;
+  RodStepReport last_report;
+};
+
+World::~World() = default;
+
+Result<std::unique_ptr<World>> World::Create(const WorldDesc& desc, std::shared_ptr<const Anatomy> anatomy,
+                                             const DeviceCatalog* catalog) {
+  if (!anatomy) return MakeError(ErrorCode::InvalidArgument, "World::Create: no anatomy");
+  if (!catalog) return MakeError(ErrorCode::InvalidArgument, "World::Create: no device catalog");
+  if (!(desc.dt > 0 && desc.dt <= 0.01)) return MakeError(ErrorCode::InvalidArgument, "World::Create: dt must be in (0, 10 ms]");
+  RodParams rp = desc.rod;
+  rp.dt = desc.dt;
+  auto rod = Rod::Create(rp);
+  if (!rod) return rod.error();
+  std::unique_ptr<World> w(new World());
+  w->anatomy_ = std::move(anatomy);
+  w->impl_ = std::make_unique<Impl>(std::move(rod.value()));
+  Impl& m = *w->impl_;
+  m.desc = desc;
+  m.desc.rod = rp;
+  m.catalog = catalog;
+  const int cap = rp.max_nodes + 1;
+  m.caches.assign(cap, LumenCache{});
+  m.node_segment.assign(cap, -1);
+  m.contacts.assign(cap, RodContact{});
+  m.tmp_s.assign(cap, 0);
+  m.tmp_x.assign(cap, Vec3{});
+  return w;
+}
+
+// [SECTION] instruments ------------------------------------------------------------------------
+
+// slots ordered from the outermost instrument inwards (largest outer diameter first)
+static int NestingOrder(const InstrumentState* st, int* order) {
+  int n = 0;
+  for (int k = 0; k < kMaxInstruments; ++k)
+    if (st[k].present) order[n++] = k;
+  std::sort(order, order + n, [&](int a, int b) {
+    const Real da = st[a].device->outer_diameter_mm, db = st[b].device->outer_diameter_mm;
+    return da > db || (da == db && a < b);
+  });
+  return n;
+}
+
+Status World::Insert(int slot, const std::string& device_id) {
+  if (slot < 0 || slot >= kMaxInstruments)
+    return MakeError(ErrorCode::InvalidArgument, "instrument slot " + std::to_string(slot) + " does not exist (0.." +
+                                                     std::to_string(kMaxInstruments - 1) + ")");
+  if (state_[slot].present)
+    return MakeError(ErrorCode::InvalidArgument, "slot " + std::to_string(slot) + " already holds '" +
+                                                     state_[slot].device->id + "'");
+  const DeviceDesc* d = impl_->catalog->Find(device_id);
+  if (!d) return MakeError(ErrorCode::NotFound, "no device '" + device_id + "' in the catalog");
+  // it must nest with what is already in the sheath: each instrument inside the next larger one
+  InstrumentState trial[kMaxInstruments];
+  for (int k = 0; k < kMaxInstruments; ++k) trial[k] = state_[k];
+  trial[slot].present = true;
+  trial[slot].device = d;
+  int order[kMaxInstruments];
+  const int n = NestingOrder(trial, order);
+  for (int i = 0; i + 1 < n; ++i) {
+    const DeviceDesc* outer = trial[order[i]].device;
+    const DeviceDesc* inner = trial[order[i + 1]].device;
+    if (inner->outer_diameter_mm > outer->inner_diameter_mm + 1e-9) {
+      char buf[320];
+      std::snprintf(buf, sizeof buf, "'%s' (outer diameter %.2f mm) does not fit inside '%s' (lumen %.2f mm)",
+                    inner->id.c_str(), inner->outer_diameter_mm, outer->id.c_str(), outer->inner_diameter_mm);
+      return MakeError(ErrorCode::InvalidArgument, buf);
+    }
+  }
+  InstrumentState& s = state_[slot];
+  s = InstrumentState{};
+  s.present = true;
+  s.device = d;
+  s.tip = anatomy_->AccessPoint();
+  s.tip_direction = anatomy_->AccessDirection();
+  // a new instrument enters with the roll of the one it slides over, so nothing jumps
+  impl_->slot[slot] = Impl::Slot{};
+  impl_->slot[slot].extent = ShapeExtent(*d);
+  return Ok{};
+}
+
+Status World::Remove(int slot) {
+  if (slot < 0 || slot >= kMaxInstruments || !state_[slot].present)
+    return MakeError(ErrorCode::InvalidArgument, "no instrument in slot " + std::to_string(slot));
+  if (state_[slot].depth > 1e-9)
+    return MakeError(ErrorCode::InvalidArgument, "'" + state_[slot].device->id + "' is still " +
+                                                     std::to_string(state_[slot].depth / kMm) +
+                                                     " mm inside; withdraw it first");
+  state_[slot] = InstrumentState{};
+  return Ok{};
+}
+
+// [SECTION] step -------------------------------------------------------------------------------
+
+StepStatus World::Step(const StepInput& in, StepOutput& out) {
+  Impl& m = *impl_;
+  const Real dt = m.desc.dt;
+  out.event_count = 0;
+  auto emit = [&](EventKind kind, int slot, const Vec3& p, Real force, int segment) {
+    if (out.event_count < kMaxEvents) out.events[out.event_count++] = Event{kind, slot, time_ + dt, p, force, segment};
+  };
+
+  // validate input before touching state
+  for (int k = 0; k < kMaxInstruments; ++k) {
+    const InstrumentCommand& c = in.instrument[k];
+    if (!std::isfinite(c.push_velocity) || !std::isfinite(c.roll_rate) ||
+        std::fabs(c.push_velocity) > m.desc.max_push_speed || std::fabs(c.roll_rate) > m.desc.max_roll_rate)
+      return StepStatus::BadInput;
+  }
+
+  // sheath: each instrument's depth and roll, within its travel and behind a closed tip ahead of it
+  int order[kMaxInstruments];
+  const int n_inst = NestingOrder(state_, order);
+  for (int i = 0; i < n_inst; ++i) {
+    const int k = order[i];
+    InstrumentState& s = state_[k];
+    const InstrumentCommand& c = in.instrument[k];
+    Real depth = s.depth + c.push_velocity * dt;
+    Real hi = s.device->length_mm * kMm;
+    if (i > 0 && state_[order[i - 1]].device->closed_tip) hi = std::min(hi, state_[order[i - 1]].depth);
+    const Real clamped = std::clamp(depth, 0.0, hi);
+    const bool blocked = c.push_velocity != 0 && clamped != depth;
+    if (blocked && !m.slot[k].blocked) emit(EventKind::Blocked, k, s.tip, 0, s.tip_segment);
+    m.slot[k].blocked = blocked;
+    s.depth = clamped;
+    s.roll += c.roll_rate * dt;
+  }
+
+  // composite layout: the leading instrument and the layers along the shared coordinate u
+  int leader = -1;
+  for (int k = 0; k < kMaxInstruments; ++k) {
+    if (!state_[k].present) continue;
+    if (leader < 0 || state_[k].depth > state_[leader].depth ||
+        (state_[k].depth == state_[leader].depth && k == m.leader))
+      leader = k;
+  }
+  const Real lead_depth = leader >= 0 ? state_[leader].depth : 0;
+  CoaxialLayer layers[kMaxInstruments];
+  int nl = 0;
+  for (int i = 0; i < n_inst; ++i) {
+    const int k = order[i];
+    if (state_[k].depth <= 0) continue;
+    layers[nl++] = CoaxialLayer{state_[k].device, lead_depth - state_[k].depth, lead_depth + 1.0,
+                                state_[k].roll - state_[leader].roll};
+  }
+  m.src = CompositeSectionSource(layers, nl);
+  RodBoundary boundary;
+  boundary.mode = ProximalMode::Clamped;
+  boundary.position = anatomy_->AccessPoint();
+  boundary.direction = anatomy_->AccessDirection();
+  boundary.roll = leader >= 0 ? state_[leader].roll : 0;
+  boundary.insertion = lead_depth;
+
+  if (lead_depth < kMinRodLength) {
+    m.rod_built = false;
+    m.leader = leader;
+  } else if (!m.rod_built) {
+    if (!m.rod.Build(m.src, 0, boundary)) return StepStatus::BadInput;
+    m.rod_built = true;
+    m.leader = leader;
+    for (auto& c : m.caches) c.Reset();
+  } else if (leader != m.leader) {
+    // the lead passed to another instrument: re-label the nodes with its material coordinate,
+    // keeping every position (distance from the sheath w = old insertion - s is what is shared)
+    const int n = m.rod.node_count();
+    const Real shift = lead_depth - m.rod_insertion;
+    int out_n = 0;
+    if (shift > 0) {
+      // the new leader is ahead: new nodes in front of the old tip, along its direction
+      const Vec3 tip = m.rod.tip(), dir = m.rod.tip_direction();
+      const int extra = std::max(1, static_cast<int>(std::ceil(shift / m.desc.rod.spacing_tip)));
+      for (int e = 0; e < extra; ++e) {
+        const Real s = shift * e / extra;
+        m.tmp_s[out_n] = s;
+        m.tmp_x[out_n++] = tip + dir * (shift - s);
+      }
+    }
+    for (int i = 0; i < n && out_n < m.rod.capacity(); ++i) {
+      const Real s = m.rod.material_s(i) + shift;
+      if (s < 0) continue;  // beyond the new leader's tip: the old leader withdrew from there
+      if (out_n > 0 && s <= m.tmp_s[out_n - 1] + 1e-7) continue;
+      m.tmp_s[out_n] = s;
+      m.tmp_x[out_n++] = m.rod.position(i);
+    }
+    if (out_n < 2 || !m.rod.BuildFromPoints(m.src, m.tmp_s.data(), m.tmp_x.data(), out_n, boundary)) {
+      if (!m.rod.Build(m.src, 0, boundary)) return StepStatus::BadInput;
+    }
+    m.leader = leader;
+    for (auto& c : m.caches) c.Reset();
+  } else {
+    m.rod.SetBoundary(boundary);
+    // layers whose tip or roll moved along the rod: their stiffness and rest shape moved there
+    for (int i = 0; i < nl; ++i) {
+      const int k = order[i];
+      const Real tip_u = layers[i].tip_u, rel = layers[i].roll;
+      Impl::Slot& sl = m.slot[k];
+      if (k != leader && (tip_u != sl.last_tip_u || rel != sl.last_rel_roll)) {
+        const Real lo = std::min(tip_u, sl.last_tip_u < 0 ? tip_u : sl.last_tip_u) - 2e-3;
+        const Real hi = std::max(tip_u, sl.last_tip_u) + sl.extent;
+        m.rod.RefreshProperties(m.src, lo, hi);
+      }
+    }
+  }
+  for (int i = 0; i < nl; ++i) {
+    m.slot[order[i]].last_tip_u = layers[i].tip_u;
+    m.slot[order[i]].last_rel_roll = layers[i].roll;
+  }
+
+  out.sheath_force = 0;
+  out.sheath_torque = 0;
+  out.max_wall_force = 0;
+  m.contact_count = 0;
+  if (m.rod_built) {
+    // wall contacts, then the implicit rod step with them
+    if (m.desc.resample_every > 0 && steps_ % m.desc.resample_every == 0) m.rod.Resample(m.src);
+    m.contact_count = FindWallContacts(anatomy_->lumen(), m.rod, m.desc.contact_margin, m.ruptures, m.rupture_count,
+                                       m.desc.rupture_radius, m.caches.data(), m.node_segment.data(),
+                                       m.contacts.data(), static_cast<int>(m.contacts.size()));
+    // the hand slides the instruments along the wall at their push speed (Coulomb friction then
+    // resists with mu N, see Rod::SetSlipFloor)
+    Real push = 0;
+    for (int k = 0; k < kMaxInstruments; ++k)
+      if (state_[k].present) push = std::max(push, std::fabs(in.instrument[k].push_velocity));
+    m.rod.SetSlipFloor(push);
+    m.last_report = m.rod.Step(m.src, m.contacts.data(), m.contact_count);
+    m.rod_insertion = lead_depth;
+    if (!m.last_report.ok) {
+      time_ += dt;
+      ++steps_;
+      return StepStatus::Diverged;
+    }
+    out.sheath_force = m.last_report.axial_force;
+    out.sheath_torque = m.last_report.torque;
+    for (int i = 0; i < m.rod.node_count(); ++i) out.max_wall_force = std::max(out.max_wall_force, Length(m.rod.contact_force(i)));
+  }
+
+  // instruments' tips along the rod
+  const int n = m.rod_built ? m.rod.node_count() : 0;
+  for (int k = 0; k < kMaxInstruments; ++k) {
+    InstrumentState& s = state_[k];
+    if (!s.present) continue;
+    s.leading = k == leader;
+    if (n < 2 || s.depth <= 0) {
+      s.tip = anatomy_->AccessPoint();
+      s.tip_direction = anatomy_->AccessDirection();
+      s.tip_wall_force = 0;
+      s.tip_segment = 0;
+      continue;
+    }
+    const Real u = lead_depth - s.depth;
+    int i = 0;
+    while (i + 1 < n - 1 && m.rod.material_s(i + 1) <= u) ++i;
+    const Real s0 = m.rod.material_s(i), s1 = m.rod.material_s(i + 1);
+    const Real w = s1 > s0 ? std::clamp((u - s0) / (s1 - s0), 0.0, 1.0) : 0;
+    s.tip = m.rod.position(i) * (1 - w) + m.rod.position(i + 1) * w;
+    s.tip_direction = Normalized(m.rod.position(i) - m.rod.position(i + 1));
+    s.tip_wall_force = Length(m.rod.contact_force(w < 0.5 ? i : i + 1));
+    s.tip_segment = k == leader ? m.node_segment[0] : anatomy_->lumen().Query(s.tip, nullptr).segment;
+  }
+
+  // wall force at the leading tip: warning, then rupture when it is held
+  if (leader >= 0 && n >= 2 && state_[leader].tip_segment >= 0) {
+    InstrumentState& s = state_[leader];
+    Impl::Slot& sl = m.slot[leader];
+    const SegmentDesc& seg = anatomy_->tree().segments[s.tip_segment];
+    const Real f = s.tip_wall_force;
+    if (f > seg.warning_force_N && !sl.warned) {
+      sl.warned = true;
+      emit(EventKind::WallForceWarning, leader, s.tip, f, s.tip_segment);
+    } else if (f < 0.8 * seg.warning_force_N) {
+      sl.warned = false;
+    }
+    sl.over_rupture = f > seg.rupture_force_N ? sl.over_rupture + dt : 0;
+    if (sl.over_rupture >= m.desc.rupture_hold && m.rupture_count < kMaxRuptures) {
+      m.ruptures[m.rupture_count++] = RuptureSite{s.tip, s.tip_segment};
+      emit(EventKind::Rupture, leader, s.tip, f, s.tip_segment);
+      sl.over_rupture = 0;
+    }
+  }
+
+  time_ += dt;
+  ++steps_;
+  out.time = time_;
+  for (int k = 0; k < kMaxInstruments; ++k) out.instrument[k] = state_[k];
+  out.nodes = n;
+  out.contacts = m.contact_count;
+  return StepStatus::Ok;
+}
+
+// [SECTION] state ------------------------------------------------------------------------------
+
+uint64_t World::StateHash() const {
+  const Impl& m = *impl_;
+  uint64_t h = 1469598103934665603ULL;
+  h = Fnv(h, &time_, sizeof time_);
+  h = Fnv(h, &steps_, sizeof steps_);
+  for (const InstrumentState& s : state_) {
+    h = Fnv(h, &s.present, sizeof s.present);
+    h = Fnv(h, &s.depth, sizeof s.depth);
+    h = Fnv(h, &s.roll, sizeof s.roll);
+  }
+  const int n = m.rod_built ? m.rod.node_count() : 0;
+  h = Fnv(h, &n, sizeof n);
+  for (int i = 0; i < n; ++i) {
+    const Vec3& x = m.rod.position(i);
+    const Vec3& v = m.rod.velocity(i);
+    const Real s = m.rod.material_s(i);
+    h = Fnv(h, &x, sizeof x);
+    h = Fnv(h, &v, sizeof v);
+    h = Fnv(h, &s, sizeof s);
+    if (i + 1 < n) {
+      const Real t = m.rod.twist(i);
+      h = Fnv(h, &t, sizeof t);
+    }
+  }
+  h = Fnv(h, &m.rupture_count, sizeof m.rupture_count);
+  return h;
+}
+
+int World::node_count() const { return impl_->rod_built ? impl_->rod.node_count() : 0; }
+Vec3 World::node(int i) const { return impl_->rod.position(i); }
+Real World::node_u(int i) const { return impl_->rod.material_s(i); }
+
+unsigned World::node_instruments(int i) const {
+  const Real u = impl_->rod.material_s(i);
+  const Real lead = impl_->leader >= 0 ? state_[impl_->leader].depth : 0;
+  unsigned mask = 0;
+  for (int k = 0; k < kMaxInstruments; ++k)
+    if (state_[k].present && state_[k].depth > 0 && u >= lead - state_[k].depth - 1e-9) mask |= 1u << k;
+  return mask;
+}
+
+}  // namespace sim
