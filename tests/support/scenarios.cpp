@@ -93,3 +93,17 @@ sim::Vec3 WallPath::At(double s) const {
 std::vector<std::string> LadChain() { return {"left main", "LAD proximal", "LAD mid", "LAD distal"}; }
 
 }  // namespace simtest
+
+namespace simtest {
+const sim::DeviceCatalog& ShippedCatalog() {
+  static const sim::DeviceCatalog catalog = [] {
+    auto c = sim::LoadDeviceCatalog(ContentDir() + "/devices");
+    if (!c) {
+      std::fprintf(stderr, "%s\n", c.error().message.c_str());
+      std::abort();
+    }
+    return c.value();
+  }();
+  return catalog;
+}
+}  // namespace simtest

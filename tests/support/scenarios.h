@@ -40,3 +40,9 @@ class WallPath {
 /// The wire path used by lumen benchmarks in pci_standard: left main -> LAD proximal/mid/distal.
 std::vector<std::string> LadChain();
 }  // namespace simtest
+
+#include "sim/device.h"
+namespace simtest {
+/// The shipped device catalog (aborts with the loader's message if it does not load).
+const sim::DeviceCatalog& ShippedCatalog();
+}  // namespace simtest

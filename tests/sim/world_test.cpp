@@ -1,0 +1,150 @@
+// World: coaxial insertion rules, determinism, walls that hold, closed tips, vessels too small.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "scenarios.h"
+#include "sim/rng.h"
+#include "sim/world.h"
+
+using namespace sim;
+
+namespace {
+
+std::unique_ptr<World> MakeWorld(std::shared_ptr<const Anatomy> a) {
+  auto w = World::Create(WorldDesc{}, std::move(a), &simtest::ShippedCatalog());
+  EXPECT_TRUE(w) << (w ? "" : w.error().message);
+  return std::move(w.value());
+}
+
+// a straight 3 mm tube that narrows to 0.6 mm radius between 40 and 60 mm
+VesselTreeDesc NarrowingTube() {
+  VesselTreeDesc t;
+  t.name = "narrowing";
+  SegmentDesc s;
+  s.name = "tube";
+  for (int i = 0; i <= 100; ++i) {
+    const double z = i;
+    const double r = z < 40 ? 3.0 : (z < 60 ? 3.0 - 2.4 * (z - 40) / 20 : 0.6);
+    s.points.push_back({{0, 0, z}, r});
+  }
+  s.rupture_force_N = 100;
+  s.warning_force_N = 50;
+  t.segments = {s};
+  return t;
+}
+
+}  // namespace
+
+TEST(World, InsertRefusesWhatDoesNotNest) {
+  auto w = MakeWorld(simtest::ShippedAnatomy("pci_standard"));
+  ASSERT_TRUE(w->Insert(0, "cath-5f-jl4"));
+  ASSERT_TRUE(w->Insert(1, "wire-035-j-hydro"));  // 0.89 mm wire in a 5 F catheter's lumen
+  const Status two_wires = w->Insert(2, "wire-014-workhorse");
+  ASSERT_FALSE(two_wires);
+  EXPECT_NE(two_wires.error().message.find("does not fit inside 'wire-035-j-hydro'"), std::string::npos)
+      << two_wires.error().message;
+  EXPECT_NE(w->Insert(1, "wire-014-workhorse").error().message.find("already holds"), std::string::npos);
+  EXPECT_NE(w->Insert(2, "no-such-device").error().message.find("no device 'no-such-device'"), std::string::npos);
+  EXPECT_NE(w->Insert(3, "wire-014-workhorse").error().message.find("does not exist"), std::string::npos);
+  // an instrument inside the body cannot just vanish
+  StepInput in;
+  in.instrument[0].push_velocity = 0.05;
+  StepOutput out;
+  for (int i = 0; i < 100; ++i) ASSERT_EQ(w->Step(in, out), StepStatus::Ok);
+  const Status rm = w->Remove(0);
+  ASSERT_FALSE(rm);
+  EXPECT_NE(rm.error().message.find("withdraw it first"), std::string::npos) << rm.error().message;
+  EXPECT_TRUE(w->Remove(1));  // the wire never left the sheath
+}
+
+TEST(World, BadInputMovesNothing) {
+  auto w = MakeWorld(simtest::ShippedAnatomy("pci_standard"));
+  ASSERT_TRUE(w->Insert(0, "wire-035-angled-hydro"));
+  StepInput in;
+  StepOutput out;
+  in.instrument[0].push_velocity = 0.05;
+  for (int i = 0; i < 200; ++i) ASSERT_EQ(w->Step(in, out), StepStatus::Ok);
+  const uint64_t h = w->StateHash();
+  in.instrument[0].push_velocity = std::nan("");
+  EXPECT_EQ(w->Step(in, out), StepStatus::BadInput);
+  in.instrument[0].push_velocity = 5.0;  // 5 m/s: no hand does that
+  EXPECT_EQ(w->Step(in, out), StepStatus::BadInput);
+  EXPECT_EQ(w->StateHash(), h);
+}
+
+TEST(World, SameInputsGiveBitIdenticalStates) {
+  // 10,000 steps with contact, pushes and rolls, in two worlds; a third with one input changed
+  auto anatomy = simtest::ShippedAnatomy("pci_standard");
+  auto a = MakeWorld(anatomy), b = MakeWorld(anatomy), c = MakeWorld(anatomy);
+  for (World* w : {a.get(), b.get(), c.get()}) ASSERT_TRUE(w->Insert(0, "wire-035-angled-hydro"));
+  StepOutput out;
+  int contacts = 0;
+  for (int i = 0; i < 10000; ++i) {
+    StepInput in;
+    in.instrument[0].push_velocity = 0.04 + 0.02 * std::sin(i * 0.003);
+    in.instrument[0].roll_rate = 3.0 * std::sin(i * 0.001);
+    ASSERT_EQ(a->Step(in, out), StepStatus::Ok);
+    contacts += out.contacts;
+    ASSERT_EQ(b->Step(in, out), StepStatus::Ok);
+    if (i == 5000) in.instrument[0].roll_rate += 1e-6;
+    ASSERT_EQ(c->Step(in, out), StepStatus::Ok);
+    if (i % 1000 == 999) ASSERT_EQ(a->StateHash(), b->StateHash()) << "step " << i;
+  }
+  EXPECT_GT(contacts, 10000);
+  EXPECT_NE(a->StateHash(), c->StateHash());
+}
+
+TEST(World, WallsHoldTheWire) {
+  auto anatomy = simtest::ShippedAnatomy("pci_standard");
+  auto w = MakeWorld(anatomy);
+  ASSERT_TRUE(w->Insert(0, "wire-035-angled-hydro"));
+  StepInput in;
+  in.instrument[0].push_velocity = 0.05;
+  in.instrument[0].roll_rate = 2.0;
+  StepOutput out;
+  Real worst = -1;
+  for (int i = 0; i < 8000; ++i) {
+    ASSERT_EQ(w->Step(in, out), StepStatus::Ok);
+    if (i % 100) continue;
+    for (int k = 0; k < w->node_count(); ++k)
+      worst = std::max(worst, anatomy->lumen().Query(w->node(k), nullptr).distance);
+  }
+  // every node's centre inside the lumen, with at most 0.1 mm of give
+  EXPECT_LT(worst, 0.1e-3);
+  // and the wire went somewhere: up the iliac into the aorta
+  EXPECT_GT(out.instrument[0].tip.z, 0.0);
+}
+
+TEST(World, CannotPassAClosedTip) {
+  auto w = MakeWorld(simtest::ShippedAnatomy("pci_standard"));
+  ASSERT_TRUE(w->Insert(0, "balloon-30x15"));  // closed tip (a balloon on its own shaft)
+  ASSERT_TRUE(w->Insert(1, "wire-010-neuro"));
+  StepInput in;
+  in.instrument[0].push_velocity = 0.02;
+  in.instrument[1].push_velocity = 0.05;
+  StepOutput out;
+  bool blocked = false;
+  for (int i = 0; i < 2000; ++i) {
+    ASSERT_EQ(w->Step(in, out), StepStatus::Ok);
+    for (int e = 0; e < out.event_count; ++e) blocked |= out.events[e].kind == EventKind::Blocked;
+    ASSERT_LE(out.instrument[1].depth, out.instrument[0].depth + 1e-12);
+  }
+  EXPECT_TRUE(blocked);
+}
+
+TEST(World, TooLargeForTheVesselBuildsForceInsteadOfAdvancing) {
+  auto tube = Anatomy::Build(NarrowingTube());
+  ASSERT_TRUE(tube) << tube.error().message;
+  auto w = MakeWorld(tube.value());
+  ASSERT_TRUE(w->Insert(0, "guide-6f-jl4"));  // 2 mm outer diameter: stops where the radius is 1 mm
+  ASSERT_TRUE(w->Insert(1, "wire-035-amplatz-superstiff"));
+  StepInput in;
+  in.instrument[0].push_velocity = 0.02;
+  in.instrument[1].push_velocity = 0.02;
+  StepOutput out;
+  for (int i = 0; i < 4000; ++i) ASSERT_EQ(w->Step(in, out), StepStatus::Ok);
+  // the guide's tip is held where the lumen is 2 mm wide (z = 40 + 20 * 2/2.4 = 56.7 mm)
+  EXPECT_LT(out.instrument[0].tip.z, 58e-3);
+  EXPECT_GT(out.sheath_force, 0.5);
+}
