@@ -172,6 +172,84 @@ Status World::Remove(int slot) {
   return Ok{};
 }
 
+Status World::PlaceOnPath(const std::vector<std::string>& chain, const Real* depths, Real spacing) {
+  Impl& m = *impl_;
+  const VesselTreeDesc& tree = anatomy_->tree();
+  // the path's polyline: each segment's centreline from where it leaves the one before
+  std::vector<Vec3> path;
+  int prev = -1;
+  for (const std::string& name : chain) {
+    const int seg = FindSegment(tree, name);
+    if (seg < 0) return MakeError(ErrorCode::NotFound, "no segment '" + name + "' in " + tree.name);
+    const SegmentGeometry& g = anatomy_->segments()[seg];
+    if (prev < 0 ? seg != 0 : g.parent != prev)
+      return MakeError(ErrorCode::InvalidArgument, "segment '" + name + "' does not continue the path (its parent is '" +
+                                                       (g.parent >= 0 ? tree.segments[g.parent].name : "") + "')");
+    if (!path.empty()) {
+      size_t cut = 0;
+      for (size_t i = 0; i < path.size(); ++i)
+        if (LengthSq(path[i] - g.centerline.front()) < LengthSq(path[cut] - g.centerline.front())) cut = i;
+      path.resize(cut);
+    }
+    path.insert(path.end(), g.centerline.begin(), g.centerline.end());
+    prev = seg;
+  }
+  std::vector<Real> arc(path.size(), 0);
+  for (size_t i = 1; i < path.size(); ++i) arc[i] = arc[i - 1] + Distance(path[i], path[i - 1]);
+  auto at = [&](Real w) {
+    w = std::clamp(w, 0.0, arc.back());
+    size_t i = std::upper_bound(arc.begin(), arc.end(), w) - arc.begin();
+    i = std::clamp<size_t>(i, 1, arc.size() - 1);
+    const Real f = (w - arc[i - 1]) / std::max(arc[i] - arc[i - 1], 1e-12);
+    return path[i - 1] * (1 - f) + path[i] * f;
+  };
+  // depths, the leader and the layers
+  int leader = -1;
+  for (int k = 0; k < kMaxInstruments; ++k) {
+    if (!state_[k].present) continue;
+    state_[k].depth = std::clamp(depths[k], 0.0, std::min(arc.back(), state_[k].device->length_mm * kMm));
+    if (leader < 0 || state_[k].depth > state_[leader].depth) leader = k;
+  }
+  if (leader < 0 || state_[leader].depth < kMinRodLength)
+    return MakeError(ErrorCode::InvalidArgument, "nothing is inserted far enough to place");
+  const Real lead = state_[leader].depth;
+  int order[kMaxInstruments];
+  const int n_inst = NestingOrder(state_, order);
+  CoaxialLayer layers[kMaxInstruments];
+  int nl = 0;
+  for (int i = 0; i < n_inst; ++i)
+    if (state_[order[i]].depth > 0)
+      layers[nl++] = CoaxialLayer{state_[order[i]].device, lead - state_[order[i]].depth, lead + 1.0,
+                                  state_[order[i]].roll - state_[leader].roll};
+  m.src = CompositeSectionSource(layers, nl);
+  if (spacing > 0) m.rod.SetSpacing(spacing, spacing, 0);
+  // material stations from the tip at the rod's spacing, positions on the path
+  int n = 0;
+  Real s = 0;
+  while (s < lead && n + 1 < m.rod.capacity()) {
+    m.tmp_s[n] = s;
+    m.tmp_x[n++] = at(lead - s);
+    s += m.rod.TargetSpacing(s, 0);
+  }
+  m.tmp_s[n] = lead;
+  m.tmp_x[n++] = at(0);
+  RodBoundary b;
+  b.position = anatomy_->AccessPoint();
+  b.direction = anatomy_->AccessDirection();
+  b.roll = state_[leader].roll;
+  b.insertion = lead;
+  if (auto st = m.rod.BuildFromPoints(m.src, m.tmp_s.data(), m.tmp_x.data(), n, b); !st) return st;
+  m.rod_built = true;
+  m.leader = leader;
+  m.rod_insertion = lead;
+  for (auto& c : m.caches) c.Reset();
+  for (int i = 0; i < nl; ++i) {
+    m.slot[order[i]].last_tip_u = layers[i].tip_u;
+    m.slot[order[i]].last_rel_roll = layers[i].roll;
+  }
+  return Ok{};
+}
+
 // [SECTION] step -------------------------------------------------------------------------------
 
 StepStatus World::Step(const StepInput& in, StepOutput& out) {

@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "sim/anatomy.h"
 #include "sim/device.h"
@@ -105,6 +106,13 @@ class World {
   Status Insert(int slot, const std::string& device_id);
   /// Removes the instrument in `slot`; it must be fully withdrawn (depth 0).
   Status Remove(int slot);
+
+  /// Start state: lays the inserted instruments along the centreline path from the access
+  /// through `chain` (segment names, each a child of the one before, the first the access
+  /// vessel), each at `depths[slot]` (unit: m; clipped to the path and the device's length), with
+  /// the rod sampled at `spacing` (unit: m; 0 = the rod's adaptive spacing). For exercises that
+  /// start with a catheter in place, and for benchmarks.
+  Status PlaceOnPath(const std::vector<std::string>& chain, const Real* depths, Real spacing = 0);
 
   StepStatus Step(const StepInput& in, StepOutput& out);
 

@@ -1,0 +1,58 @@
+// One full World step (sheath, composite layout, wall contacts, implicit rod solve, forces) for a
+// 0.014" workhorse wire inside a 6 F JL4 guide catheter in pci_standard, the guide engaged in the
+// left main and the wire's tip in the mid LAD, at 100, 200, 400 and 800 nodes (uniform spacing set
+// so the rod has that many). Targets (one core, median): 200 nodes <= 250 us; 800 nodes <= 4.5x
+// the 200-node step.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+#include "scenarios.h"
+#include "sim/world.h"
+
+namespace {
+
+const std::vector<std::string> kPath = {"right common femoral", "right external iliac", "right common iliac",
+                                        "abdominal aorta",      "descending thoracic aorta", "aortic arch",
+                                        "ascending aorta",      "aortic root", "left main", "LAD proximal", "LAD mid"};
+
+void BM_WorldStepWireInGuideToLad(benchmark::State& state) {
+  static auto anatomy = simtest::ShippedAnatomy("pci_standard");
+  const int nodes = static_cast<int>(state.range(0));
+  auto created = sim::World::Create(sim::WorldDesc{}, anatomy, &simtest::ShippedCatalog());
+  if (!created) {
+    state.SkipWithError(created.error().message.c_str());
+    return;
+  }
+  sim::World& world = *created.value();
+  if (!world.Insert(0, "guide-6f-jl4") || !world.Insert(1, "wire-014-workhorse")) {
+    state.SkipWithError("insert failed");
+    return;
+  }
+  // path length to the mid LAD; the guide stops 5 mm into the left main
+  const double to_lad = 0.040 + 0.10 + 0.055 + 0.1306 + 0.1947 + 0.1099 + 0.050 + 0.020 + 0.0264 + 0.032 + 0.030;
+  const double depths[3] = {to_lad - 0.085, to_lad, 0};
+  const auto placed = world.PlaceOnPath(kPath, depths, to_lad / nodes);
+  if (!placed) {
+    state.SkipWithError(placed.error().message.c_str());
+    return;
+  }
+  sim::StepInput in;
+  sim::StepOutput out;
+  // settle, then step with the wire going back and forth 10 mm/s and turning
+  for (int i = 0; i < 200; ++i) world.Step(in, out);
+  int64_t i = 0;
+  for (auto _ : state) {
+    in.instrument[1].push_velocity = (i / 500) % 2 ? -0.01 : 0.01;
+    in.instrument[1].roll_rate = 2.0;
+    world.Step(in, out);
+    ++i;
+  }
+  state.counters["nodes"] = out.nodes;
+  state.counters["contacts"] = out.contacts;
+}
+BENCHMARK(BM_WorldStepWireInGuideToLad)->Arg(100)->Arg(200)->Arg(400)->Arg(800)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
