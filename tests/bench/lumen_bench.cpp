@@ -109,9 +109,9 @@ WireScenario MakeCurvedTubeScenario() {
   return sc;
 }
 
-// the shipped coronary tree: its analytic lumen meshed by MeshLumen (0.2 mm grid, so the
-// triangles are 0.1 .. 0.3 mm), one wire path along every coronary segment longer than 10 mm,
-// 0.05 .. 0.30 mm inside the wall, rolling slowly round the centreline
+// the shipped coronary tree: its analytic lumen meshed by MeshLumen (grid h, 0.4 mm as
+// Anatomy::WallMesh), wire paths along every coronary segment longer than 10 mm, 0.05 .. 0.30 mm
+// inside the wall, rolling slowly round the centreline (the analytic lumen says where the wall is)
 WireScenario MakePciScenario(Real h) {
   WireScenario sc;
   sc.name = "pci_standard_h" + std::to_string(static_cast<int>(std::lround(h / kMm * 1000))) + "um";
@@ -134,9 +134,18 @@ WireScenario MakePciScenario(Real h) {
       const Vec3 u = sim::AnyPerpendicular(t), v = sim::Cross(t, u);
       const Real depth = (0.05 + 0.25 * (0.5 + 0.5 * std::sin(s / (3 * kMm)))) * kMm;
       const Real roll = 3 * std::sin(s / (20 * kMm));
-      path.push_back(c + (u * std::cos(roll) + v * std::sin(roll)) * std::max(Real(0), r - depth));
+      const Vec3 p = c + (u * std::cos(roll) + v * std::sin(roll)) * std::max(Real(0), r - depth);
+      // keep the wire near the wall: where the offset lands elsewhere (an ostium inside the
+      // aorta, a bifurcation, a lesion) the path is cut
+      const Real d = anatomy->lumen().Query(p, nullptr).distance;
+      if (d >= -0.4 * kMm && d <= 0) {
+        path.push_back(p);
+        continue;
+      }
+      if (path.size() >= 40) sc.paths.push_back(path);
+      path.clear();
     }
-    if (path.size() > 10) sc.paths.push_back(path);
+    if (path.size() >= 40) sc.paths.push_back(path);
   }
   return sc;
 }

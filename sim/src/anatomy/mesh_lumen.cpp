@@ -14,8 +14,8 @@
 //    over the list (typically 10-30 triangles), so the band answer IS the brute-force answer.
 //  * cell size follows the local triangle size (power-of-two levels, about half the longest
 //    edge, at most a vessel radius / 8 where the tree gives one), so the candidate count per cell,
-//    and so the query time, is about the same everywhere. The band reaches 3 cells into the
-//    lumen (where device nodes are), 0.75 cell into the wall and 1 cell beyond each triangle's
+//    and so the query time, is about the same everywhere. The band reaches 3 cells, and at least
+//    0.35 mm, into the lumen (where device nodes are), 0.75 cell into the wall and 1 cell beyond each triangle's
 //    edges. Vessels wider than 4 mm (tree radius, or the mesh's curvature without a tree) get a
 //    thin band (1 cell) of cells as big as the triangles: a finely meshed aorta would otherwise
 //    cost tens of millions of cells. A cell needing more than 64 candidates gets no list.
@@ -241,6 +241,7 @@ class BoxTree {
 
   size_t bytes() const { return nodes_.capacity() * sizeof(Node) + order_.capacity() * sizeof(int); }
 
+
  private:
   struct Node {
     Vec3 lo, hi;
@@ -289,6 +290,7 @@ constexpr int kLevels = 12;           // cell edges 0.025 mm .. 51.2 mm
 constexpr int kMinLevel = 1;          // no cell below 0.05 mm, however fine the triangles
 constexpr Real kCellPerEdge = 0.5;    // target cell edge / longest triangle edge
 constexpr Real kBandIn = 3.0;         // band depth inside the lumen, in cells of the triangle's level
+constexpr Real kMinBandDepth = 0.35e-3;  // but at least this deep (unit: m): where wire nodes run
 // Vessels wider than this (estimated from the mesh's curvature) get a thin band of coarser cells:
 // a 1M-triangle aorta meshed as finely as a coronary would otherwise need tens of millions of
 // cells. Deeper points there take the exact tree search (about a microsecond).
@@ -651,7 +653,7 @@ void BuildBand(MeshLumenQuery& q, const std::vector<Aabb>& boxes, const std::vec
     level[t] = static_cast<int8_t>(l);
     max_level = std::max(max_level, l);
   }
-  const Real margin = CellSize(max_level) * (kBandIn + kBandSide + 2 * kBrickSide);
+  const Real margin = CellSize(max_level) * (kBandIn + kBandSide + 2 * kBrickSide) + kMinBandDepth;
   q.origin_ = q.bounds_.lo - Vec3{margin, margin, margin};
 
   // mark: cell centres in the slab -band_in <= h <= band_out over the triangle's plane whose
@@ -664,9 +666,10 @@ void BuildBand(MeshLumenQuery& q, const std::vector<Aabb>& boxes, const std::vec
     if (level[t] < 0) continue;
     const int l = level[t];
     used_level[l] = true;
-    const Real depth = big[t] ? kBandInBig : kBandIn;
-    const Real s = CellSize(l), inv = 1 / s, band = std::max(depth, kBandOut) * s + kBandSide * s;
-    const Real band_in = depth * s, band_out = kBandOut * s, side = kBandSide * s;
+    const Real s = CellSize(l), inv = 1 / s;
+    const Real band_in = big[t] ? kBandInBig * s : std::max(kBandIn * s, kMinBandDepth);
+    const Real band_out = kBandOut * s, side = kBandSide * s;
+    const Real band = std::max(band_in, band_out) + side;
     const TriGeom& g = q.tris_[t];
     const Vec3 n = q.face_normal_[t];
     // inward in-plane edge normals
