@@ -21,7 +21,7 @@ gtest_discover_tests(soak_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1500 LAB
 file(GLOB APP_TESTS CONFIGURE_DEPENDS app/*.cpp)
 if(APP_TESTS)
   add_executable(app_tests ${APP_TESTS})
-  target_link_libraries(app_tests PRIVATE irsim_test_support GTest::gtest_main)
+  target_link_libraries(app_tests PRIVATE irsim_test_support GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(app_tests PRIVATE IRSIM_EXE="$<TARGET_FILE:irsim>")
   add_dependencies(app_tests irsim)
   gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -1,0 +1,111 @@
+// The irsim executable: --help, argument refusals (one line, exit 2), anatomy list/show/export,
+// and an exported STL that an independent reader (admesh) accepts as closed.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+struct CliRun {
+  int code = -1;
+  std::string out;  // stdout and stderr
+};
+
+CliRun Irsim(const std::string& args) {
+  CliRun r;
+  const std::string cmd = std::string(IRSIM_EXE) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+int Lines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+}  // namespace
+
+TEST(IrsimCli, HelpListsSubcommandsAndEachHasHelp) {
+  const CliRun help = Irsim("--help");
+  EXPECT_EQ(help.code, 0);
+  for (const char* c : {"anatomy", "headless", "ui", "ui-snapshot", "devices", "devicebench"}) {
+    EXPECT_NE(help.out.find(std::string("  ") + c + " "), std::string::npos) << c;
+    const CliRun sub = Irsim(std::string(c) + " --help");
+    EXPECT_EQ(sub.code, 0) << c;
+    EXPECT_NE(sub.out.find("usage: irsim"), std::string::npos) << c << ": " << sub.out;
+  }
+}
+
+TEST(IrsimCli, BadArgumentsGiveOneLineAndExitTwo) {
+  for (const char* args : {"frobnicate", "anatomy", "anatomy fly", "anatomy show", "anatomy export pci_standard",
+                           "anatomy export pci_standard --stl", "anatomy export pci_standard --stl x.stl --resolution fine",
+                           "anatomy list --verbose", "headless --resolution 0"}) {
+    const CliRun r = Irsim(args);
+    EXPECT_EQ(r.code, 2) << args << ": " << r.out;
+    EXPECT_EQ(Lines(r.out), 1) << args << ": " << r.out;
+  }
+}
+
+TEST(IrsimCli, AnatomyListAndShow) {
+  const CliRun list = Irsim("anatomy list");
+  ASSERT_EQ(list.code, 0) << list.out;
+  for (const char* n : {"pci_standard", "pci_left_dominant", "neuro_type1_arch", "neuro_type3_arch"})
+    EXPECT_NE(list.out.find(n), std::string::npos) << n;
+  const CliRun show = Irsim("anatomy show pci_standard:lad_prox_70");
+  ASSERT_EQ(show.code, 0) << show.out;
+  EXPECT_NE(show.out.find("LAD proximal"), std::string::npos);
+  EXPECT_NE(show.out.find("70% diameter"), std::string::npos);
+  const CliRun unknown = Irsim("anatomy show pci_nonexistent");
+  EXPECT_EQ(unknown.code, 1);
+  EXPECT_NE(unknown.out.find("no anatomy named 'pci_nonexistent' (known: "), std::string::npos) << unknown.out;
+  const CliRun preset = Irsim("anatomy show pci_standard:nope");
+  EXPECT_EQ(preset.code, 1);
+  EXPECT_NE(preset.out.find("no lesion preset 'nope'"), std::string::npos) << preset.out;
+}
+
+TEST(IrsimCli, ExportedStlIsClosedForAdmesh) {
+  const std::string dir = testing::TempDir();
+  const std::string stl = dir + "/pci_standard.stl", json = dir + "/pci_standard.json", obj = dir + "/pci.obj";
+  const CliRun r = Irsim("anatomy export pci_standard --stl " + stl + " --json " + json);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("closed yes, oriented yes, euler 2"), std::string::npos) << r.out;
+  // an independent STL reader agrees: every facet connected on all three edges, one part
+  FILE* p = popen(("admesh " + stl + " 2>&1").c_str(), "r");
+  ASSERT_TRUE(p);
+  std::string out;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  pclose(p);
+  EXPECT_NE(out.find("Number of parts       :     1"), std::string::npos) << out;
+  std::istringstream lines(out);
+  int checked = 0;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("Facets with", 0) == 0 || line.rfind("Total disconnected facets", 0) == 0 ||
+        line.rfind("Degenerate facets", 0) == 0) {
+      // "Facets with 1 disconnected edge  :     0                   0"
+      const std::string counts = line.substr(line.find(':') + 1);
+      std::istringstream cs(counts);
+      int before = -1, after = -1;
+      cs >> before >> after;
+      EXPECT_EQ(before, 0) << line;
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 5) << out;
+  // the exported JSON tree loads back as an anatomy file
+  const CliRun back = Irsim("anatomy show " + json);
+  EXPECT_EQ(back.code, 0) << back.out;
+}
