@@ -373,7 +373,7 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
   if (m.rod_built) {
     // wall contacts, then the implicit rod step with them
     if (m.desc.resample_every > 0 && steps_ % m.desc.resample_every == 0) m.rod.Resample(m.src);
-    m.contact_count = FindWallContacts(anatomy_->lumen(), m.rod, m.desc.contact_margin, m.ruptures, m.rupture_count,
+    m.contact_count = FindWallContacts(anatomy_->lumen(), m.rod, m.desc.contact_margin, dt, m.ruptures, m.rupture_count,
                                        m.desc.rupture_radius, m.caches.data(), m.node_segment.data(),
                                        m.contacts.data(), static_cast<int>(m.contacts.size()));
     // the hand slides the instruments along the wall at their push speed (Coulomb friction then

@@ -21,8 +21,8 @@
 //    cost tens of millions of cells. A cell needing more than 64 candidates gets no list.
 //  * creation cost is the per-cell candidate search: one exact nearest query and one range query
 //    per brick give a superset sorted by distance from the brick centre, which each cell scans
-//    with an early exit. Bricks are split over up to 4 threads; the result does not depend on
-//    the thread count.
+//    with an early exit. Bricks are filled in independent parts (one part unless built with
+//    IRSIM_MESH_LUMEN_THREADS for measurements); the result does not depend on the split.
 //  * outside the band (deep in a big vessel, far outside the wall), an exact nearest-triangle
 //    search in an AABB tree of the triangles, warm-started with the last nearest triangle of the
 //    point's cache. Our own tree instead of FCL's BVHModel + fcl::distance: the query must be
@@ -717,7 +717,9 @@ void BuildBand(MeshLumenQuery& q, const std::vector<Aabb>& boxes, const std::vec
 #ifdef IRSIM_MESH_LUMEN_THREADS  // fixed thread count for measurements (the result does not depend on it)
   const int workers = IRSIM_MESH_LUMEN_THREADS;
 #else
-  const int workers = static_cast<int>(std::clamp<unsigned>(std::thread::hardware_concurrency(), 1, 4));
+  // one: only app owns threads (DESIGN.md, "Threads"); the split stays so a caller that owns a
+  // pool could hand the parts out
+  const int workers = 1;
 #endif
   const size_t per = (keys.size() + workers - 1) / std::max(1, workers);
   struct Part {

@@ -7,7 +7,7 @@
 
 namespace sim {
 
-int FindWallContacts(const LumenQuery& lumen, const Rod& rod, Real margin, const RuptureSite* ruptures,
+int FindWallContacts(const LumenQuery& lumen, const Rod& rod, Real margin, Real dt, const RuptureSite* ruptures,
                      int rupture_count, Real rupture_radius, LumenCache* caches, int* segment_out,
                      RodContact* contacts, int capacity) {
   const int n = rod.node_count();
@@ -18,7 +18,9 @@ int FindWallContacts(const LumenQuery& lumen, const Rod& rod, Real margin, const
     segment_out[i] = q.segment;
     if (i == n - 1) continue;  // the sheath node is driven
     const Real gap = -q.distance - rod.section(i).radius;
-    if (gap >= margin) continue;
+    // a node that moves fast (a whipping tip, a quick push) needs the wall before it gets there:
+    // widen the margin by twice the distance it moved last step
+    if (gap >= margin + 2 * Length(rod.velocity(i)) * dt) continue;
     bool ruptured = false;
     for (int k = 0; k < rupture_count; ++k)
       if (LengthSq(x - ruptures[k].position) < rupture_radius * rupture_radius) ruptured = true;

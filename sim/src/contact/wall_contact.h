@@ -14,11 +14,12 @@ struct RuptureSite {
 };
 
 /// Contact candidates for every node but the driven proximal one: a node whose surface (its
-/// outermost layer's radius) is within `margin` of the wall gets a unilateral contact with the
+/// outermost layer's radius) is within `margin` (plus twice what it moved in the last step of
+/// `dt`) of the wall gets a unilateral contact with the
 /// wall's normal, pointing into the lumen. Nodes within `rupture_radius` of a rupture site get
 /// none (the wall there no longer holds). `segment_out[i]` receives node i's nearest segment.
 /// Deterministic (nodes in index order); allocation-free; returns the number of contacts.
-int FindWallContacts(const LumenQuery& lumen, const Rod& rod, Real margin, const RuptureSite* ruptures,
+int FindWallContacts(const LumenQuery& lumen, const Rod& rod, Real margin, Real dt, const RuptureSite* ruptures,
                      int rupture_count, Real rupture_radius, LumenCache* caches, int* segment_out,
                      RodContact* contacts, int capacity);
 
