@@ -1,0 +1,293 @@
+// `irsim simulate`: the shipped physics scripts (content/scripts/physics) end where their header
+// comments say, the JSON and --states outputs have their documented shape, and bad input is
+// refused with the documented exit codes and messages. Runs the real irsim binary (IRSIM_EXE).
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "content.h"
+
+using nlohmann::json;
+
+namespace {
+
+struct RunResult {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string TempPath(const std::string& name) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  return ::testing::TempDir() + "irsim_sim_" + info->name() + "_" + name;
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void WriteFile(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+/// Runs `irsim ARGS`, capturing stdout, stderr and the exit code.
+RunResult Irsim(const std::string& args) {
+  const std::string err_path = TempPath("stderr.txt");
+  const std::string cmd = std::string("\"") + IRSIM_EXE + "\" " + args + " 2>\"" + err_path + "\"";
+  RunResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[65536];
+  for (size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.err = ReadFile(err_path);
+  return r;
+}
+
+std::string Script(const std::string& name) { return simtest::ContentDir() + "/scripts/physics/" + name; }
+
+/// Runs a shipped physics script with --json; fails the test if it does not run.
+json Simulate(const std::string& anatomy, const std::string& script, const std::string& extra = "") {
+  const RunResult r = Irsim("simulate --anatomy " + anatomy + " --script \"" + Script(script) + "\" --json " + extra);
+  EXPECT_EQ(r.code, 0) << r.err;
+  if (r.code != 0) return json();
+  json j = json::parse(r.out, nullptr, false);
+  EXPECT_FALSE(j.is_discarded()) << "not JSON: " << r.out.substr(0, 400);
+  return j;
+}
+
+/// The final state of the instrument named `name` (null if it is not in the body).
+json Final(const json& run, const std::string& name) {
+  if (!run.contains("final")) return json();
+  for (const auto& i : run["final"]["instruments"])
+    if (i["name"] == name) return i;
+  return json();
+}
+
+std::string Describe(const json& run) {
+  std::string s;
+  if (!run.contains("final")) return "no run";
+  for (const auto& i : run["final"]["instruments"]) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%s (%s): depth %.1f mm, tip in '%s' at [%.1f %.1f %.1f] mm, tip force %.3f N; ",
+                  i["name"].get<std::string>().c_str(), i["device"].get<std::string>().c_str(),
+                  i["depth_mm"].get<double>(), i["segment"].get<std::string>().c_str(), i["tip_mm"][0].get<double>(),
+                  i["tip_mm"][1].get<double>(), i["tip_mm"][2].get<double>(), i["tip_wall_force_N"].get<double>());
+    s += buf;
+  }
+  int ruptures = 0;
+  for (const auto& e : run["events"]) ruptures += e["kind"] == "Rupture";
+  return s + std::to_string(run["events"].size()) + " events, " + std::to_string(ruptures) + " ruptures";
+}
+
+int Count(const json& run, const std::string& kind) {
+  int n = 0;
+  if (run.contains("events"))
+    for (const auto& e : run["events"]) n += e["kind"] == kind;
+  return n;
+}
+
+int Lines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+// [SECTION] the shipped physics scripts
+
+TEST(SimulatePhysics, JWireReachesTheAorticRoot) {
+  const json run = Simulate("pci_standard", "jwire_to_root.txt");
+  const json wire = Final(run, "wire");
+  ASSERT_FALSE(wire.is_null()) << Describe(run);
+  const std::string seg = wire["segment"];
+  EXPECT_TRUE(seg == "aortic root" || seg == "ascending aorta") << Describe(run);
+  EXPECT_EQ(Count(run, "Rupture"), 0) << Describe(run);
+}
+
+TEST(SimulatePhysics, Jl4EngagesTheLeftMain) {
+  const json run = Simulate("pci_standard", "jl4_engage_left_main.txt");
+  const json cath = Final(run, "cath");
+  ASSERT_FALSE(cath.is_null()) << Describe(run);
+  EXPECT_EQ(cath["segment"], "left main") << Describe(run);
+  EXPECT_EQ(Count(run, "Rupture"), 0) << Describe(run);
+}
+
+TEST(SimulatePhysics, MicrowireWithoutRollTakesTheMca) {
+  const json run = Simulate("neuro_type1_arch", "microwire_mca_or_aca.txt");
+  const json wire = Final(run, "wire");
+  ASSERT_FALSE(wire.is_null()) << Describe(run);
+  EXPECT_EQ(wire["device"], "wire-014-neuro");
+  EXPECT_EQ(wire["segment"], "left M1") << Describe(run);
+  EXPECT_EQ(Count(run, "Rupture"), 0) << Describe(run);
+}
+
+TEST(SimulatePhysics, MicrowireRolled180TakesTheAca) {
+  const json run = Simulate("neuro_type1_arch", "microwire_mca_or_aca_roll180.txt");
+  const json wire = Final(run, "wire");
+  ASSERT_FALSE(wire.is_null()) << Describe(run);
+  EXPECT_EQ(wire["device"], "wire-014-neuro");
+  EXPECT_EQ(wire["segment"], "left A1") << Describe(run);
+  EXPECT_EQ(Count(run, "Rupture"), 0) << Describe(run);
+}
+
+TEST(SimulatePhysics, WireForcedIntoTheSiphonRuptures) {
+  const json run = Simulate("neuro_type1_arch", "wire_rupture.txt");
+  ASSERT_TRUE(run.contains("events")) << Describe(run);
+  bool found = false;
+  for (const auto& e : run["events"]) {
+    if (e["kind"] != "Rupture") continue;
+    found = true;
+    EXPECT_EQ(e["instrument"], "wire");
+    EXPECT_GT(e["force_N"].get<double>(), 0.0);
+    EXPECT_EQ(e["position_mm"].size(), 3u);
+  }
+  EXPECT_TRUE(found) << Describe(run);
+}
+
+// [SECTION] output shape
+
+TEST(Simulate, JsonAndStatesHaveTheDocumentedShape) {
+  const std::string script = TempPath("short.txt"), states = TempPath("states.jsonl");
+  WriteFile(script,
+            "0 insert cath cath-5f-jl4\n"
+            "0 insert wire wire-035-j-hydro\n"
+            "+ push wire 40 mm at 40 mm/s\n"
+            "+ push cath 20 mm at 40 mm/s\n");
+  const RunResult r = Irsim("simulate --anatomy pci_standard --script \"" + script + "\" --hz 4 --json --states \"" +
+                      states + "\"");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << r.out.substr(0, 400);
+  EXPECT_EQ(j["anatomy"], "pci_standard");
+  EXPECT_EQ(j["script"], script);
+  EXPECT_DOUBLE_EQ(j["dt"].get<double>(), 1e-3);
+  // 1.0 + 0.5 s of script, 0.5 s settle: 2000 steps, a sample every 250
+  EXPECT_EQ(j["steps"].get<int>(), 2000);
+  ASSERT_EQ(j["samples"].size(), 8u);
+  EXPECT_NEAR(j["samples"][0]["t"].get<double>(), 0.25, 1e-9);
+  EXPECT_EQ(j["final"], j["samples"].back());
+  EXPECT_GE(j["wall_time_s"].get<double>(), 0.0);
+  ASSERT_TRUE(j["events"].is_array());
+  for (const auto& e : j["events"])
+    for (const char* k : {"t", "kind", "instrument", "segment", "force_N", "position_mm"}) EXPECT_TRUE(e.contains(k)) << k;
+  const json& f = j["final"];
+  for (const char* k : {"t", "instruments", "sheath_force_N", "sheath_torque_Nm", "nodes", "contacts"})
+    EXPECT_TRUE(f.contains(k)) << k;
+  ASSERT_EQ(f["instruments"].size(), 2u);
+  for (const auto& i : f["instruments"]) {
+    for (const char* k : {"name", "device", "depth_mm", "roll_deg", "tip_mm", "tip_direction", "segment",
+                          "tip_wall_force_N", "leading"})
+      EXPECT_TRUE(i.contains(k)) << k;
+    EXPECT_EQ(i["tip_mm"].size(), 3u);
+    EXPECT_EQ(i["segment"], "right common femoral");
+  }
+  EXPECT_EQ(f["instruments"][0]["name"], "cath");
+  EXPECT_NEAR(f["instruments"][0]["depth_mm"].get<double>(), 20, 0.1);
+  EXPECT_NEAR(f["instruments"][1]["depth_mm"].get<double>(), 40, 0.1);
+  EXPECT_TRUE(f["instruments"][1]["leading"].get<bool>());
+  // one states line per sample, every node with its instrument mask
+  std::ifstream in(states);
+  int lines = 0;
+  for (std::string line; std::getline(in, line); ++lines) {
+    const json s = json::parse(line, nullptr, false);
+    ASSERT_FALSE(s.is_discarded()) << "states line " << lines;
+    EXPECT_NEAR(s["t"].get<double>(), j["samples"][lines]["t"].get<double>(), 1e-9);
+    EXPECT_EQ(s["nodes_mm"].size(), s["instruments"].size());
+    EXPECT_EQ(s["nodes_mm"].size(), j["samples"][lines]["nodes"].get<size_t>());
+    if (!s["nodes_mm"].empty()) {
+      EXPECT_EQ(s["nodes_mm"][0].size(), 3u);
+    }
+  }
+  EXPECT_EQ(lines, 8);
+}
+
+TEST(Simulate, SummaryWithoutJson) {
+  const std::string script = TempPath("short.txt");
+  WriteFile(script, "0 insert wire wire-035-j-hydro\n+ push wire 20 mm at 40 mm/s\n");
+  const RunResult r = Irsim("simulate --anatomy pci_standard --script \"" + script + "\" --duration 0.6");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("final:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("wire"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("right common femoral"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("events:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("600 steps"), std::string::npos) << r.out;  // --duration cuts the settle
+}
+
+// [SECTION] refusals
+
+TEST(Simulate, HelpDescribesTheCommand) {
+  const RunResult r = Irsim("simulate --help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("--anatomy"), std::string::npos);
+  EXPECT_NE(r.out.find("--states"), std::string::npos);
+}
+
+TEST(Simulate, MissingScriptIsAUsageError) {
+  const RunResult r = Irsim("simulate --anatomy pci_standard --json");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(Lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("--script"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty());
+}
+
+TEST(Simulate, BadArgumentsAreUsageErrors) {
+  EXPECT_EQ(Irsim("simulate --script x.txt").code, 2);  // no --anatomy
+  EXPECT_EQ(Irsim("simulate --anatomy pci_standard --script x.txt --hz 0").code, 2);
+  EXPECT_EQ(Irsim("simulate --anatomy pci_standard --script x.txt --hz abc").code, 2);
+  EXPECT_EQ(Irsim("simulate --anatomy pci_standard --script x.txt --frobnicate").code, 2);
+}
+
+TEST(Simulate, UnknownAnatomyFails) {
+  const std::string script = TempPath("ok.txt");
+  WriteFile(script, "0 insert wire wire-035-j-hydro\n");
+  const RunResult r = Irsim("simulate --anatomy no_such_patient --script \"" + script + "\" --json");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("no_such_patient"), std::string::npos) << r.err;
+  const RunResult p = Irsim("simulate --anatomy pci_standard:no_such_preset --script \"" + script + "\" --json");
+  EXPECT_EQ(p.code, 1);
+  EXPECT_NE(p.err.find("no_such_preset"), std::string::npos) << p.err;
+}
+
+TEST(Simulate, BadScriptLineFailsNamingFileAndLine) {
+  const std::string script = TempPath("bad.txt");
+  WriteFile(script, "# comment\n0 insert wire wire-035-j-hydro\n+ shove wire 10 mm\n");
+  const RunResult r = Irsim("simulate --anatomy pci_standard --script \"" + script + "\" --json");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find(script + ":3:"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty());
+}
+
+TEST(Simulate, UnknownDeviceFailsNamingFileAndLine) {
+  const std::string script = TempPath("dev.txt");
+  WriteFile(script, "0 insert wire wire-035-j-hydro\n\n0 insert cath no-such-catheter\n");
+  const RunResult r = Irsim("simulate --anatomy pci_standard --script \"" + script + "\" --json");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find(script + ":3: unknown device 'no-such-catheter'"), std::string::npos) << r.err;
+}
+
+TEST(Simulate, WorldRefusalFailsNamingFileAndLine) {
+  const std::string script = TempPath("fit.txt");
+  // a microcatheter (lumen 0.53 mm) cannot go over a 0.035" wire
+  WriteFile(script, "0 insert wire wire-035-j-hydro\n+ push wire 5 mm\n+ insert mc microcath-24f\n");
+  const RunResult r = Irsim("simulate --anatomy pci_standard --script \"" + script + "\" --json");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find(script + ":3: "), std::string::npos) << r.err;
+}
+
+TEST(Simulate, MissingScriptFileFails) {
+  const RunResult r = Irsim("simulate --anatomy pci_standard --script /nonexistent/s.txt --json");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("/nonexistent/s.txt"), std::string::npos) << r.err;
+}
+
+}  // namespace
