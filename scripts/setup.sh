@@ -27,7 +27,7 @@ irsim_install_packages() {
 
 irsim_setup() {
   irsim_install_packages
-  export CCACHE_DIR="${CCACHE_DIR:-$PWD/.ccache}"
+  # ccache keeps its default cache (~/.cache/ccache), shared by every clone on the machine
   local jobs
   jobs=$(nproc 2>/dev/null || echo 2)
   if [[ ! -f build/CMakeCache.txt ]]; then

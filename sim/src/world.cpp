@@ -80,6 +80,7 @@ struct World::Impl {
   int rupture_count = 0;
   int contact_count = 0;
   RodStepReport last_report;
+  Real last_sheath_force = 0;  // axial force at the sheath after the last step (unit: N)
 };
 
 World::~World() = default;
@@ -276,10 +277,16 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
     InstrumentState& s = state_[k];
     const InstrumentCommand& c = in.instrument[k];
     Real depth = s.depth + c.push_velocity * dt;
+    // the instrument slips in the hand when the sheath already resists with more than a grip
+    // holds (the lead carries the rod's axial force; positive resists insertion)
+    const Real resist = k == m.leader ? m.last_sheath_force : 0;
+    const bool slips = (c.push_velocity > 0 && resist > m.desc.max_hand_force) ||
+                       (c.push_velocity < 0 && resist < -m.desc.max_hand_force);
+    if (slips) depth = s.depth;
     Real hi = s.device->length_mm * kMm;
     if (i > 0 && state_[order[i - 1]].device->closed_tip) hi = std::min(hi, state_[order[i - 1]].depth);
     const Real clamped = std::clamp(depth, 0.0, hi);
-    const bool blocked = c.push_velocity != 0 && clamped != depth;
+    const bool blocked = c.push_velocity != 0 && (clamped != depth || slips);
     if (blocked && !m.slot[k].blocked) emit(EventKind::Blocked, k, s.tip, 0, s.tip_segment);
     m.slot[k].blocked = blocked;
     s.depth = clamped;
@@ -390,6 +397,7 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
       return StepStatus::Diverged;
     }
     out.sheath_force = m.last_report.axial_force;
+    m.last_sheath_force = out.sheath_force;
     out.sheath_torque = m.last_report.torque;
     for (int i = 0; i < m.rod.node_count(); ++i) out.max_wall_force = std::max(out.max_wall_force, Length(m.rod.contact_force(i)));
   }
@@ -474,6 +482,7 @@ uint64_t World::StateHash() const {
     }
   }
   h = Fnv(h, &m.rupture_count, sizeof m.rupture_count);
+  h = Fnv(h, &m.last_sheath_force, sizeof m.last_sheath_force);
   return h;
 }
 

@@ -35,6 +35,10 @@ struct WorldDesc {
   Real max_push_speed = 0.2;    ///< |push velocity| accepted (unit: m/s)
   Real max_roll_rate = 8 * kPi; ///< |roll rate| accepted (unit: rad/s)
   int resample_every = 8;       ///< adaptive resampling every N steps
+  /// The most an operator's fingers (or a torque device) hold before the instrument slips in
+  /// them (unit: N): past it a push or pull does not move the instrument at the sheath, and the
+  /// force stops growing, as at the real table.
+  Real max_hand_force = 10.0;
 };
 
 /// What the operator's hand does to one instrument this step.
@@ -50,7 +54,7 @@ struct StepInput {
 enum class EventKind {
   WallForceWarning,  ///< the tip's wall force rose above the segment's warning force
   Rupture,           ///< the tip's wall force stayed above the rupture force: perforation
-  Blocked,           ///< an instrument could not move as commanded (closed tip ahead, end of travel)
+  Blocked,           ///< an instrument could not move as commanded (closed tip ahead, end of travel, slips in the hand)
 };
 const char* EventKindName(EventKind k);
 
