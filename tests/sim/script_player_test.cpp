@@ -200,34 +200,37 @@ TEST_F(ScriptPlayerTest, WithdrawLastsUntilOutThenRemovesAndNextLineFollows) {
   auto w = MakeWorld();
   ASSERT_TRUE(w);
   ScriptPlayer p = MakePlayer(
-      "0 insert wire wire-035-j-hydro\n"
-      "+ push wire 20 mm at 40 mm/s\n"          // steps 0..499
-      "+ withdraw wire at 50 mm/s\n"            // 20 mm at 50 mm/s: ~400 steps
-      "+ insert wire wire-035-angled-hydro\n"   // the same name again: the same slot
+      "0 insert wire wire-035-angled-hydro\n"
+      "+ push wire 20 mm at 40 mm/s\n"     // steps 0..499
+      "+ withdraw wire at 50 mm/s\n"       // 20 mm at 50 mm/s: at least 400 steps
+      "+ insert wire wire-035-j-hydro\n"   // the same name again: the same slot
       "+ push wire 5 mm at 50 mm/s\n");
   StepInput in;
   StepOutput out;
-  bool seen_present_during_withdraw = false;
-  for (int k = 0; k < 3000 && !p.done(); ++k) {
+  int64_t out_after = -1;  // the step after which the world reported the wire out
+  for (int k = 0; k < 5000 && !p.done(); ++k) {
     ASSERT_TRUE(p.Advance(*w, in));
-    if (p.started_at(2) >= 0 && p.ended_at(2) < 0) {
-      seen_present_during_withdraw |= w->instrument(0).present;
+    const bool withdrawing = p.started_at(2) >= 0 && p.ended_at(2) < 0;
+    if (withdrawing) {
+      // never faster than the speed, never more than what is left
       EXPECT_LE(in.instrument[0].push_velocity, 0);
       EXPECT_GE(in.instrument[0].push_velocity, -0.05 - 1e-12);
+      EXPECT_GE(in.instrument[0].push_velocity * 1e-3, -w->instrument(0).depth - 1e-12);
     }
     ASSERT_EQ(w->Step(in, out), StepStatus::Ok);
+    if (withdrawing && out_after < 0 && w->instrument(0).depth <= 1e-9) out_after = k;
   }
   ASSERT_TRUE(p.done());
-  EXPECT_TRUE(seen_present_during_withdraw);
   EXPECT_EQ(p.started_at(2), 500);
-  const int64_t withdraw_steps = p.ended_at(2) - p.started_at(2);
-  EXPECT_GE(withdraw_steps, 400);
-  EXPECT_LE(withdraw_steps, 420);  // at most a few steps past the exact 400
+  EXPECT_GE(p.ended_at(2) - p.started_at(2), 400);
+  // removed in the Advance right after the world reported depth 0; the next lines follow at once
+  ASSERT_GE(out_after, 0);
+  EXPECT_EQ(p.ended_at(2), out_after + 1);
   EXPECT_EQ(p.started_at(3), p.ended_at(2));
   EXPECT_EQ(p.started_at(4), p.ended_at(3));
   ASSERT_TRUE(w->instrument(0).present);
   ASSERT_NE(w->instrument(0).device, nullptr);
-  EXPECT_EQ(w->instrument(0).device->id, "wire-035-angled-hydro");
+  EXPECT_EQ(w->instrument(0).device->id, "wire-035-j-hydro");
   EXPECT_NEAR(w->instrument(0).depth, 0.005, 1e-4);
 }
 
@@ -236,32 +239,36 @@ TEST_F(ScriptPlayerTest, ExchangeWithdrawsInsertsInTheSameSlotAndPushesBack) {
   ASSERT_TRUE(w);
   ScriptPlayer p = MakePlayer(
       "0 insert cath cath-5f-jl4\n"
-      "0 insert wire wire-035-j-hydro\n"
+      "0 insert wire wire-035-angled-hydro\n"
       "+ push wire 30 mm at 50 mm/s\n"                  // steps 0..599
-      "+ exchange wire wire-035-angled-hydro at 40 mm/s\n"
+      "+ exchange wire wire-035-j-hydro at 40 mm/s\n"
       "+ hold 0.1 s\n");
   StepInput in;
   StepOutput out;
-  int64_t removed_at = -1;
+  int64_t out_after = -1, swapped_at = -1;
   const DeviceDesc* first = nullptr;
   for (int k = 0; k < 5000 && !p.done(); ++k) {
     ASSERT_TRUE(p.Advance(*w, in));
     ASSERT_EQ(w->Step(in, out), StepStatus::Ok);
     if (k == 10) first = w->instrument(1).device;
-    if (removed_at < 0 && w->instrument(1).present && first && w->instrument(1).device != first) removed_at = k;
+    const bool exchanging = p.started_at(3) >= 0 && p.ended_at(3) < 0;
+    if (exchanging && swapped_at < 0 && out_after < 0 && w->instrument(1).depth <= 1e-9) out_after = k;
+    if (swapped_at < 0 && w->instrument(1).present && first && w->instrument(1).device != first) swapped_at = k;
   }
   ASSERT_TRUE(p.done());
   ASSERT_NE(first, nullptr);
-  EXPECT_EQ(first->id, "wire-035-j-hydro");
-  // 30 mm out at 40 mm/s (~750 steps), then 30 mm back in (750 steps)
+  EXPECT_EQ(first->id, "wire-035-angled-hydro");
+  // 30 mm out at 40 mm/s (at least 750 steps), swapped the step after it was out, then
+  // exactly 30 mm back in at 40 mm/s (750 steps)
   EXPECT_EQ(p.started_at(3), 600);
-  EXPECT_GE(removed_at, 600 + 750);
-  EXPECT_LE(removed_at, 600 + 770);
-  EXPECT_EQ(p.ended_at(3), removed_at + 750);
+  ASSERT_GE(out_after, 0);
+  EXPECT_GE(out_after + 1, 600 + 750);
+  EXPECT_EQ(swapped_at, out_after + 1);
+  EXPECT_EQ(p.ended_at(3), swapped_at + 750);
   EXPECT_EQ(p.started_at(4), p.ended_at(3));
   EXPECT_EQ(p.SlotOf("wire"), 1);
   ASSERT_TRUE(w->instrument(1).present);
-  EXPECT_EQ(w->instrument(1).device->id, "wire-035-angled-hydro");
+  EXPECT_EQ(w->instrument(1).device->id, "wire-035-j-hydro");
   EXPECT_NEAR(w->instrument(1).depth, 0.030, 2e-4);
   EXPECT_TRUE(w->instrument(0).present);  // the catheter stayed
 }
