@@ -21,6 +21,7 @@ namespace {
 
 constexpr Real kMinRodLength = 3e-3;  // the rod exists once the leading tip is this far in (unit: m)
 constexpr int kMaxRuptures = 8;
+constexpr Real kGripHold = 0.02;  // a grip slips under a load held this long (unit: s)
 
 // how far along a device (from its tip) its shape and soft tip reach: the range to refresh on the
 // rod when its tip moves along it (unit: m)
@@ -65,6 +66,8 @@ struct World::Impl {
   struct Slot {
     Real last_tip_u = -1, last_rel_roll = 0;
     Real over_rupture = 0;  // time the tip force has been above the rupture force (unit: s)
+    Real over_grip = 0;     // time the sheath force has been above the hand's grip (unit: s)
+    Real below_warning = 0; // time the tip force has been below 80 % of the warning (unit: s)
     bool warned = false, blocked = false;
     Real extent = 0.03;
   };
@@ -258,7 +261,7 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
   const Real dt = m.desc.dt;
   out.event_count = 0;
   auto emit = [&](EventKind kind, int slot, const Vec3& p, Real force, int segment) {
-    if (out.event_count < kMaxEvents) out.events[out.event_count++] = Event{kind, slot, time_ + dt, p, force, segment};
+    if (out.event_count < kMaxEvents) out.events[out.event_count++] = Event{kind, slot, static_cast<Real>(steps_ + 1) * dt, p, force, segment};
   };
 
   // validate input before touching state
@@ -279,9 +282,15 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
     Real depth = s.depth + c.push_velocity * dt;
     // the instrument slips in the hand when the sheath already resists with more than a grip
     // holds (the lead carries the rod's axial force; positive resists insertion)
+    // holds: a grip gives way under a held load, not under a one-step transient
     const Real resist = k == m.leader ? m.last_sheath_force : 0;
-    const bool slips = (c.push_velocity > 0 && resist > m.desc.max_hand_force) ||
-                       (c.push_velocity < 0 && resist < -m.desc.max_hand_force);
+    // (not while the shaped tip is still at the sheath: the rod model straightens it there with
+    // transient forces far above the real introducer's, which the hand does not feel)
+    const bool over = s.depth > m.slot[k].extent &&
+                      ((c.push_velocity > 0 && resist > m.desc.max_hand_force) ||
+                       (c.push_velocity < 0 && resist < -m.desc.max_hand_force));
+    m.slot[k].over_grip = over ? m.slot[k].over_grip + dt : 0;
+    const bool slips = m.slot[k].over_grip >= kGripHold;
     if (slips) depth = s.depth;
     Real hi = s.device->length_mm * kMm;
     if (i > 0 && state_[order[i - 1]].device->closed_tip) hi = std::min(hi, state_[order[i - 1]].depth);
@@ -392,8 +401,8 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
     m.last_report = m.rod.Step(m.src, m.contacts.data(), m.contact_count);
     m.rod_insertion = lead_depth;
     if (!m.last_report.ok) {
-      time_ += dt;
       ++steps_;
+      time_ = static_cast<Real>(steps_) * dt;
       return StepStatus::Diverged;
     }
     out.sheath_force = m.last_report.axial_force;
@@ -432,12 +441,13 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
     Impl::Slot& sl = m.slot[leader];
     const SegmentDesc& seg = anatomy_->tree().segments[s.tip_segment];
     const Real f = s.tip_wall_force;
+    // one warning per episode: re-armed once the force has stayed below 80 % for half a second
     if (f > seg.warning_force_N && !sl.warned) {
       sl.warned = true;
       emit(EventKind::WallForceWarning, leader, s.tip, f, s.tip_segment);
-    } else if (f < 0.8 * seg.warning_force_N) {
-      sl.warned = false;
     }
+    sl.below_warning = f < 0.8 * seg.warning_force_N ? sl.below_warning + dt : 0;
+    if (sl.below_warning >= 0.5) sl.warned = false;
     sl.over_rupture = f > seg.rupture_force_N ? sl.over_rupture + dt : 0;
     if (sl.over_rupture >= m.desc.rupture_hold && m.rupture_count < kMaxRuptures) {
       m.ruptures[m.rupture_count++] = RuptureSite{s.tip, s.tip_segment};
@@ -446,8 +456,8 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
     }
   }
 
-  time_ += dt;
   ++steps_;
+  time_ = static_cast<Real>(steps_) * dt;  // no drift from summing dt
   out.time = time_;
   for (int k = 0; k < kMaxInstruments; ++k) out.instrument[k] = state_[k];
   out.nodes = n;
@@ -483,6 +493,11 @@ uint64_t World::StateHash() const {
   }
   h = Fnv(h, &m.rupture_count, sizeof m.rupture_count);
   h = Fnv(h, &m.last_sheath_force, sizeof m.last_sheath_force);
+  for (const auto& sl : m.slot) {
+    h = Fnv(h, &sl.over_grip, sizeof sl.over_grip);
+    h = Fnv(h, &sl.over_rupture, sizeof sl.over_rupture);
+    h = Fnv(h, &sl.below_warning, sizeof sl.below_warning);
+  }
   return h;
 }
 

@@ -38,7 +38,7 @@ struct WorldDesc {
   /// The most an operator's fingers (or a torque device) hold before the instrument slips in
   /// them (unit: N): past it a push or pull does not move the instrument at the sheath, and the
   /// force stops growing, as at the real table.
-  Real max_hand_force = 10.0;
+  Real max_hand_force = 25.0;
 };
 
 /// What the operator's hand does to one instrument this step.
