@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <memory>
 #include <string>
@@ -117,7 +118,14 @@ WireScenario MakePciScenario(Real h) {
   sc.name = "pci_standard_h" + std::to_string(static_cast<int>(std::lround(h / kMm * 1000))) + "um";
   auto anatomy = simtest::ShippedAnatomy("pci_standard");
   sc.tree = anatomy->tree();
-  sc.mesh = sim::MeshLumen(anatomy->lumen(), h);
+  // the imported path: the exported STL read back (float32 vertices, welded), as a patient
+  // mesh from a segmentation tool would arrive
+  const std::string stl = "/tmp/irsim_lumen_bench_pci_standard.stl";
+  if (!sim::WriteStl(sim::MeshLumen(anatomy->lumen(), h), stl)) std::abort();
+  auto read = sim::ReadStl(stl);
+  if (!read) std::abort();
+  sc.mesh = std::move(read.value());
+  std::remove(stl.c_str());
   const auto& segs = anatomy->segments();
   for (int i = 0; i < static_cast<int>(segs.size()); ++i) {
     if (sc.tree.segments[i].region != "coronary" || segs[i].length < 10 * kMm) continue;
