@@ -8,7 +8,7 @@ source scripts/setup.sh
 irsim_setup
 BIN=build/app/irsim
 if [[ -n "${DISPLAY:-}" || -n "${WAYLAND_DISPLAY:-}" ]]; then
-  exec "$BIN" "$@"
+  exec "$BIN" ui "$@"
 else
   exec "$BIN" headless --out out "$@"
 fi

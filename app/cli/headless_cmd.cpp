@@ -12,6 +12,8 @@
 #include "cli/content.h"
 #include "render/projection.h"
 #include "sim/anatomy.h"
+#include "sim/script_player.h"
+#include "sim/world.h"
 
 namespace app {
 namespace {
@@ -101,7 +103,69 @@ int Run(Args& args) {
                   r.volume * 1e6, secs, pics.c_str());
     md += row;
   }
-  md += "\nThe device simulation, exercises and scoring are not in this build yet; this run shows the anatomy library.\n";
+  // a device run: the J-wire script through the World, pictured as fluoroscopy shows it
+  const std::string script_path = ContentDir() + "/scripts/physics/jwire_to_root.txt";
+  if (only.empty() || only == "pci_standard") {
+    md += "\n## Device simulation\n\n";
+    auto tree = LoadAnatomyByName("pci_standard");
+    auto catalog = sim::LoadDeviceCatalog(ContentDir() + "/devices");
+    auto script = sim::LoadScript(script_path);
+    std::string problem;
+    if (!tree) problem = tree.error().message;
+    else if (!catalog) problem = catalog.error().message;
+    else if (!script) problem = script.error().message;
+    if (problem.empty()) {
+      auto anatomy = sim::Anatomy::Build(tree.value());
+      auto player = sim::ScriptPlayer::Create(script.value(), &catalog.value());
+      auto world = anatomy ? sim::World::Create(sim::WorldDesc{}, anatomy.value(), &catalog.value())
+                           : sim::Result<std::unique_ptr<sim::World>>(anatomy.error());
+      if (!player) problem = player.error().message;
+      else if (!world) problem = world.error().message;
+      else {
+        sim::StepInput in;
+        sim::StepOutput so;
+        int events = 0;
+        const auto t0 = std::chrono::steady_clock::now();
+        int64_t steps = 0;
+        for (; steps < 120000 && !player->done(); ++steps) {
+          if (auto st = player->Advance(*world.value(), in); !st) {
+            problem = st.error().message;
+            break;
+          }
+          world.value()->Step(in, so);
+          events += so.event_count;
+        }
+        const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::vector<sim::Vec3> nodes;
+        for (int i = 0; i < world.value()->node_count(); ++i) nodes.push_back(world.value()->node(i));
+        const sim::TriMesh mesh = anatomy.value()->WallMesh(resolution_mm * sim::kMm);
+        const sim::Aabb box = anatomy.value()->lumen().Bounds();
+        const sim::Vec3 pad{2e-3, 2e-3, 2e-3};
+        const double pixel = 0.5e-3;
+        const Projection p = ProjectThickness(mesh, View::AP, box.lo - pad, box.hi + pad, pixel);
+        std::vector<uint8_t> img = Angiogram(p, 60.0);  // diluted contrast: the wire stands out
+        DrawDevice(img, p.width, p.height, View::AP, box.lo - pad, box.hi + pad, pixel, nodes, 2.0);
+        const std::string png = out + "/simulation_jwire_to_root.png";
+        WritePngGrey(png, p.width, p.height, img);
+        const sim::InstrumentState& w = so.instrument[0];
+        const std::string seg = w.tip_segment >= 0 ? tree->segments[w.tip_segment].name : "?";
+        char line[512];
+        std::snprintf(line, sizeof line,
+                      "J-wire script (%s): %.1f s simulated in %.1f s (%.0f us per step), wire %.0f mm in, tip in '%s', "
+                      "sheath force %.2f N, %d events; picture %s\n",
+                      script_path.c_str(), steps * 1e-3, secs, secs / std::max<int64_t>(steps, 1) * 1e6, w.depth * 1e3,
+                      seg.c_str(), so.sheath_force, events, png.c_str());
+        std::printf("  %s", line);
+        md += line;
+      }
+    }
+    if (!problem.empty()) {
+      std::printf("  device run: %s\n", problem.c_str());
+      md += "device run failed: " + problem + "\n";
+      ++failures;
+    }
+  }
+  md += "\nExercises, scoring and the trainee database are not in this build yet.\n";
   std::ofstream(out + "/report.md") << md;
   std::printf("report: %s/report.md\n", out.c_str());
   return failures == 0 ? 0 : 1;

@@ -75,6 +75,32 @@ std::vector<uint8_t> Angiogram(const Projection& p, double mu) {
   return img;
 }
 
+void DrawDevice(std::vector<uint8_t>& image, int width, int height, View view, const Vec3& lo, const Vec3& hi,
+                double pixel, const std::vector<Vec3>& nodes, double width_px) {
+  auto uv = [&](const Vec3& p, double& u, double& v) {
+    u = view == View::AP ? (p.x - lo.x) / pixel : (hi.y - p.y) / pixel;
+    v = (hi.z - p.z) / pixel;
+  };
+  for (size_t i = 1; i < nodes.size(); ++i) {
+    double u0, v0, u1, v1;
+    uv(nodes[i - 1], u0, v0);
+    uv(nodes[i], u1, v1);
+    const double len = std::hypot(u1 - u0, v1 - v0);
+    const int steps = std::max(1, static_cast<int>(std::ceil(len * 2)));
+    for (int k = 0; k <= steps; ++k) {
+      const double u = u0 + (u1 - u0) * k / steps, v = v0 + (v1 - v0) * k / steps;
+      const int r = static_cast<int>(std::ceil(width_px / 2));
+      for (int dy = -r; dy <= r; ++dy)
+        for (int dx = -r; dx <= r; ++dx) {
+          const int x = static_cast<int>(u) + dx, y = static_cast<int>(v) + dy;
+          if (x < 0 || y < 0 || x >= width || y >= height || dx * dx + dy * dy > r * r) continue;
+          uint8_t& px = image[static_cast<size_t>(y) * width + x];
+          px = static_cast<uint8_t>(px / 5);
+        }
+    }
+  }
+}
+
 bool WritePngGrey(const std::string& path, int width, int height, const std::vector<uint8_t>& pixels) {
   return stbi_write_png(path.c_str(), width, height, 1, pixels.data(), width) != 0;
 }

@@ -34,6 +34,11 @@ std::vector<float> RegionWeights(const sim::TriMesh& mesh, const std::vector<std
 /// mgI/mL at about 60 keV is 270 1/m, DOMAIN.md §5).
 std::vector<uint8_t> Angiogram(const Projection& p, double mu = 270.0);
 
+/// Darkens the image along a polyline of device nodes (unit: m), as a radiopaque wire shows on
+/// fluoroscopy; `width_px` is the drawn width.
+void DrawDevice(std::vector<uint8_t>& image, int width, int height, View view, const sim::Vec3& lo,
+                const sim::Vec3& hi, double pixel, const std::vector<sim::Vec3>& nodes, double width_px);
+
 /// Writes an 8-bit grey PNG. Returns false with errno set on failure.
 bool WritePngGrey(const std::string& path, int width, int height, const std::vector<uint8_t>& pixels);
 /// Writes an 8-bit RGBA PNG (rows top first).
