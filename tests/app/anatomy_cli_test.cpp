@@ -109,3 +109,29 @@ TEST(IrsimCli, ExportedStlIsClosedForAdmesh) {
   const CliRun back = Irsim("anatomy show " + json);
   EXPECT_EQ(back.code, 0) << back.out;
 }
+
+#include <stb_image.h>
+
+// The trainer's screen rendered offscreen through a real OSMesa OpenGL context: a PNG of the
+// requested size showing the atlas (many distinct shades: panels, text, the angiogram).
+TEST(IrsimCli, UiSnapshotRendersTheScreenOffscreen) {
+  const std::string png = testing::TempDir() + "/atlas.png";
+  const CliRun r = Irsim("ui-snapshot --out " + png + " --anatomy pci_standard --width 960 --height 600");
+  ASSERT_EQ(r.code, 0) << r.out;
+  int w = 0, h = 0, c = 0;
+  unsigned char* px = stbi_load(png.c_str(), &w, &h, &c, 1);
+  ASSERT_NE(px, nullptr);
+  EXPECT_EQ(w, 960);
+  EXPECT_EQ(h, 600);
+  bool seen[256] = {};
+  int shades = 0;
+  for (int i = 0; i < w * h; ++i)
+    if (!seen[px[i]]) {
+      seen[px[i]] = true;
+      ++shades;
+    }
+  stbi_image_free(px);
+  EXPECT_GT(shades, 60);
+  const CliRun bad = Irsim("ui-snapshot --out " + png + " --width 10");
+  EXPECT_EQ(bad.code, 2);
+}
