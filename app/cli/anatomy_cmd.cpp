@@ -123,13 +123,41 @@ int Export(Args& args) {
   return 0;
 }
 
+int Import(Args& args) {
+  const std::string centreline = args.Option("--centreline");
+  const std::string mesh_path = args.Positional("mesh file (.stl or .obj)");
+  if (!args.failed() && centreline.empty()) args.Fail("give --centreline FILE.json");
+  if (!args.Finish()) return args.Usage();
+  auto tree = sim::LoadAnatomyFile(centreline);
+  if (!tree) {
+    std::fprintf(stderr, "irsim anatomy import: %s\n", tree.error().message.c_str());
+    return 1;
+  }
+  auto mesh = sim::ReadMesh(mesh_path);
+  if (!mesh) {
+    std::fprintf(stderr, "irsim anatomy import: %s\n", mesh.error().message.c_str());
+    return 1;
+  }
+  const sim::MeshReport r = sim::InspectMesh(mesh.value());
+  auto anatomy = sim::Anatomy::FromMesh(std::move(mesh.value()), tree.value());
+  if (!anatomy) {
+    std::fprintf(stderr, "irsim anatomy import: %s: %s\n", mesh_path.c_str(), anatomy.error().message.c_str());
+    return 1;
+  }
+  std::printf("%s with %s: %d triangles, closed and oriented, volume %.1f mL; %zu segments, every centreline "
+              "point inside the lumen; the lumen query is ready\n",
+              mesh_path.c_str(), centreline.c_str(), r.triangles, r.volume * 1e6, tree->segments.size());
+  return 0;
+}
+
 int Run(Args& args) {
-  const std::string verb = args.Positional("verb (list, show or export)");
+  const std::string verb = args.Positional("verb (list, show, export or import)");
   if (args.failed()) return args.Usage();
   if (verb == "list") return List(args);
   if (verb == "show") return Show(args);
   if (verb == "export") return Export(args);
-  args.Fail("unknown verb '" + verb + "' (list, show, export)");
+  if (verb == "import") return Import(args);
+  args.Fail("unknown verb '" + verb + "' (list, show, export, import)");
   return args.Usage();
 }
 
@@ -138,10 +166,12 @@ int Run(Args& args) {
 IRSIM_COMMAND("anatomy", "list, show and export the vessel anatomies",
               "usage: irsim anatomy list\n"
               "       irsim anatomy show NAME[:PRESET]\n"
-              "       irsim anatomy export NAME[:PRESET] (--stl FILE | --obj FILE | --json FILE) [--resolution MM]\n\n"
+              "       irsim anatomy export NAME[:PRESET] (--stl FILE | --obj FILE | --json FILE) [--resolution MM]\n"
+              "       irsim anatomy import MESH.stl|MESH.obj --centreline TREE.json\n\n"
               "NAME is a shipped anatomy (irsim anatomy list) or a path to an anatomy .json file; PRESET applies\n"
               "one of its lesion presets. --stl/--obj write the lumen wall mesh (mm), meshed at --resolution\n"
-              "(grid spacing, default 0.4 mm); --json writes the explicit centreline tree.\n",
+              "(grid spacing, default 0.4 mm); --json writes the explicit centreline tree. import checks a\n"
+              "patient lumen mesh (mm) with its centreline tree: closed, outward faces, centreline inside.\n",
               Run);
 
 }  // namespace app

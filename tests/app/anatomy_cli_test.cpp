@@ -5,9 +5,13 @@
 #include <sys/wait.h>
 
 #include <cstdio>
+#include <cstring>
+#include <iterator>
 #include <fstream>
 #include <sstream>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 namespace {
 
@@ -134,4 +138,41 @@ TEST(IrsimCli, UiSnapshotRendersTheScreenOffscreen) {
   EXPECT_GT(shades, 60);
   const CliRun bad = Irsim("ui-snapshot --out " + png + " --width 10");
   EXPECT_EQ(bad.code, 2);
+}
+
+// A patient lumen: an STL with its centreline tree. Accepted when closed and the centreline lies
+// inside; refused, with the reason, when the mesh has a hole or the centreline leaves it.
+TEST(IrsimCli, ImportChecksMeshAndCentreline) {
+  const std::string dir = testing::TempDir();
+  const std::string stl = dir + "/imp.stl", json = dir + "/imp.json";
+  ASSERT_EQ(Irsim("anatomy export pci_standard --stl " + stl + " --json " + json + " --resolution 0.6").code, 0);
+  const CliRun ok = Irsim("anatomy import " + stl + " --centreline " + json);
+  EXPECT_EQ(ok.code, 0) << ok.out;
+  EXPECT_NE(ok.out.find("every centreline point inside the lumen"), std::string::npos) << ok.out;
+  // a hole: drop the last facet of the binary STL (and fix its count)
+  {
+    std::ifstream in(stl, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    uint32_t n;
+    std::memcpy(&n, bytes.data() + 80, 4);
+    --n;
+    std::memcpy(&bytes[80], &n, 4);
+    bytes.resize(84 + 50 * static_cast<size_t>(n));
+    std::ofstream(dir + "/hole.stl", std::ios::binary) << bytes;
+  }
+  const CliRun hole = Irsim("anatomy import " + dir + "/hole.stl --centreline " + json);
+  EXPECT_EQ(hole.code, 1);
+  EXPECT_NE(hole.out.find("not closed"), std::string::npos) << hole.out;
+  // a centreline point moved 40 mm off its vessel
+  {
+    std::ifstream in(json);
+    nlohmann::json doc = nlohmann::json::parse(in);
+    for (auto& seg : doc["segments"])
+      if (seg["name"] == "LAD mid") seg["points_mm"][0][0] = seg["points_mm"][0][0].get<double>() + 40;
+    std::ofstream(dir + "/off.json") << doc.dump(1);
+  }
+  const CliRun off = Irsim("anatomy import " + stl + " --centreline " + dir + "/off.json");
+  EXPECT_EQ(off.code, 1);
+  EXPECT_NE(off.out.find("('LAD mid').points_mm[0]"), std::string::npos) << off.out;
+  EXPECT_NE(off.out.find("outside the lumen mesh"), std::string::npos) << off.out;
 }
