@@ -23,6 +23,7 @@
 
 #include "anatomy/mesh_lumen_internal.h"
 #include "scenarios.h"
+#include "test_meshes.h"
 #include "sim/anatomy.h"
 #include "sim/mesh.h"
 
@@ -45,45 +46,7 @@ struct WireScenario {
   std::vector<std::vector<Vec3>> paths;  // each sampled every kStep
 };
 
-// closed tube of radius r around centreline(s), rings of n vertices every `step`, capped
-TriMesh Tube(const std::function<Vec3(Real)>& centreline, Real length, Real r, int n, Real step) {
-  const int rings = std::max(2, static_cast<int>(std::ceil(length / step)) + 1);
-  TriMesh m;
-  Vec3 normal;
-  for (int i = 0; i < rings; ++i) {
-    const Real s = length * i / (rings - 1);
-    const Vec3 t = sim::Normalized(centreline(std::min(s + 1e-6, length)) - centreline(std::max(s - 1e-6, Real(0))));
-    normal = i == 0 ? sim::AnyPerpendicular(t) : sim::Normalized(normal - t * sim::Dot(normal, t));
-    const Vec3 binormal = sim::Cross(t, normal);
-    for (int j = 0; j < n; ++j) {
-      const Real a = 2 * sim::kPi * (j + 0.5 * (i % 2)) / n;
-      m.vertices.push_back(centreline(s) + (normal * std::cos(a) + binormal * std::sin(a)) * r);
-    }
-  }
-  auto id = [&](int i, int j) { return i * n + (j % n); };
-  for (int i = 0; i + 1 < rings; ++i) {
-    for (int j = 0; j < n; ++j) {
-      if (i % 2 == 0) {
-        m.triangles.push_back({id(i, j), id(i, j + 1), id(i + 1, j)});
-        m.triangles.push_back({id(i, j + 1), id(i + 1, j + 1), id(i + 1, j)});
-      } else {
-        m.triangles.push_back({id(i, j), id(i, j + 1), id(i + 1, j + 1)});
-        m.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i + 1, j)});
-      }
-    }
-  }
-  const int c0 = static_cast<int>(m.vertices.size());
-  m.vertices.push_back(centreline(0));
-  m.vertices.push_back(centreline(length));
-  for (int j = 0; j < n; ++j) {
-    m.triangles.push_back({c0, id(0, j + 1), id(0, j)});
-    m.triangles.push_back({c0 + 1, id(rings - 1, j), id(rings - 1, j + 1)});
-  }
-  if (sim::InspectMesh(m).volume < 0) {
-    for (auto& t : m.triangles) std::swap(t[1], t[2]);
-  }
-  return m;
-}
+using simtest::Tube;
 
 // a curved coronary-like tube: 1.5 mm radius, 100 mm long, bent on a 40 mm arc with an S in z
 Vec3 CurvedCentre(Real s) {
