@@ -10,6 +10,7 @@
 
 #include "sim/anatomy.h"
 #include "sim/generators.h"
+#include "text_file.h"
 
 namespace sim {
 
@@ -232,15 +233,9 @@ std::string CompactNumberArrays(const std::string& in) {
 }  // namespace
 
 Result<VesselTreeDesc> ParseAnatomyJson(const std::string& text, const std::string& where) {
-  json root;
-  try {
-    root = json::parse(text);
-  } catch (const json::parse_error& e) {
-    // e.what() reads "[json.exception.parse_error.101] parse error at line 3, column 7: ..."
-    std::string msg = e.what();
-    const size_t at = msg.find("parse error");
-    return MakeError(ErrorCode::Parse, where + ": not valid JSON: " + (at == std::string::npos ? msg : msg.substr(at)));
-  }
+  auto parsed = ParseJsonText(text, where);
+  if (!parsed) return parsed.error();
+  const json& root = parsed.value();
   Reader r{where, {}};
   VesselTreeDesc tree;
   if (!root.is_object()) return MakeError(ErrorCode::Invalid, where + ": the top level must be a JSON object");
@@ -285,11 +280,9 @@ Result<VesselTreeDesc> ParseAnatomyJson(const std::string& text, const std::stri
 }
 
 Result<VesselTreeDesc> LoadAnatomyFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return MakeError(ErrorCode::NotFound, path + ": cannot open the file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ParseAnatomyJson(ss.str(), path);
+  auto text = ReadTextFile(path);
+  if (!text) return text.error();
+  return ParseAnatomyJson(text.value(), path);
 }
 
 std::string AnatomyToJson(const VesselTreeDesc& tree) {

@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sim/device.h"
+#include "text_file.h"
 
 namespace sim {
 
@@ -353,14 +354,9 @@ Status ValidateDevice(const DeviceDesc& d, const std::string& where) {
 }
 
 Result<std::vector<DeviceDesc>> ParseDeviceFile(const std::string& text, const std::string& file) {
-  json root;
-  try {
-    root = json::parse(text);
-  } catch (const json::parse_error& e) {
-    std::string msg = e.what();
-    const size_t at = msg.find("parse error");
-    return MakeError(ErrorCode::Parse, file + ": not valid JSON: " + (at == std::string::npos ? msg : msg.substr(at)));
-  }
+  auto parsed = ParseJsonText(text, file);
+  if (!parsed) return parsed.error();
+  const json& root = parsed.value();
   Reader r{file, {}};
   std::vector<DeviceDesc> out;
   if (root.is_object() && root.contains("devices")) {
@@ -392,11 +388,9 @@ Result<DeviceCatalog> LoadDeviceCatalog(const std::string& folder) {
   std::sort(files.begin(), files.end());
   DeviceCatalog cat;
   for (const auto& f : files) {
-    std::ifstream in(f, std::ios::binary);
-    if (!in) return MakeError(ErrorCode::Io, f + ": cannot read");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    auto parsed = ParseDeviceFile(ss.str(), f);
+    auto text = ReadTextFile(f);
+    if (!text) return text.error();
+    auto parsed = ParseDeviceFile(text.value(), f);
     if (!parsed.ok()) return parsed.error();
     for (auto& d : parsed.value()) {
       if (const DeviceDesc* other = cat.Find(d.id))

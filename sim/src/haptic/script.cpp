@@ -1,5 +1,6 @@
 // Input script parser (format in sim/script.h).
 #include "sim/script.h"
+#include "text_file.h"
 
 #include <algorithm>
 #include <cmath>
@@ -154,11 +155,9 @@ Result<Script> ParseScript(const std::string& text, const std::string& source) {
 }
 
 Result<Script> LoadScript(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return MakeError(ErrorCode::NotFound, path + ": cannot open the file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ParseScript(ss.str(), path);
+  auto text = ReadTextFile(path);
+  if (!text) return text.error();
+  return ParseScript(text.value(), path);
 }
 
 }  // namespace sim
