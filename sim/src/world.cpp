@@ -392,12 +392,16 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
     m.contact_count = FindWallContacts(anatomy_->lumen(), m.rod, m.desc.contact_margin, dt, m.ruptures, m.rupture_count,
                                        m.desc.rupture_radius, m.caches.data(), m.node_segment.data(),
                                        m.contacts.data(), static_cast<int>(m.contacts.size()));
-    // the hand slides the instruments along the wall at their push speed (Coulomb friction then
-    // resists with mu N, see Rod::SetSlipFloor)
-    Real push = 0;
+    // the hand slides and turns the instruments against the wall at its push speed and roll rate
+    // (Coulomb friction then resists with mu N, see Rod::SetSlipFloor)
+    Real push = 0, turn = 0;
     for (int k = 0; k < kMaxInstruments; ++k)
-      if (state_[k].present) push = std::max(push, std::fabs(in.instrument[k].push_velocity));
+      if (state_[k].present) {
+        push = std::max(push, std::fabs(in.instrument[k].push_velocity));
+        turn = std::max(turn, std::fabs(in.instrument[k].roll_rate));
+      }
     m.rod.SetSlipFloor(push);
+    m.rod.SetRollSlipFloor(turn);
     m.last_report = m.rod.Step(m.src, m.contacts.data(), m.contact_count);
     m.rod_insertion = lead_depth;
     if (!m.last_report.ok) {

@@ -207,6 +207,8 @@ class Rod {
   /// in the step's single Newton iteration, instead of being held by the stiffness of static
   /// friction at zero slip. 0 (default) = the regularisation velocity alone.
   void SetSlipFloor(Real v) { slip_floor_ = v; }
+  /// The same for rolling (unit: rad/s), e.g. the operator's roll rate.
+  void SetRollSlipFloor(Real w) { roll_slip_floor_ = w; }
 
   // solve ---------------------------------------------------------------------------------------
   /// One backward-Euler step of dt with the given contacts (node indices must be < node_count()).
@@ -262,6 +264,7 @@ class Rod {
   RodParams params_;
   RodBoundary boundary_;
   Real slip_floor_ = 0;
+  Real roll_slip_floor_ = 0;
   int n_ = 0;
   // per node
   std::vector<Vec3> x_, v_, x0_, xtilde_, fext_, fcontact_, dx_, xtrial_, grad_;

@@ -1031,7 +1031,9 @@ void Rod::SolveTwist() {
     for (int j = i - 1; j <= i; ++j) {
       if (j < 0 || j >= ne) continue;
       const Real dth = theta_[j] - theta_start_[j];
-      const Real k = 0.5 * roll_friction_[i] / std::max(std::fabs(dth), params_.friction_velocity * h / r);
+      // as for sliding (SetSlipFloor): a roll the hand is turning meets at most mu N r
+      const Real k = 0.5 * roll_friction_[i] /
+                     std::max({std::fabs(dth), params_.friction_velocity * h / r, roll_slip_floor_ * h});
       g[j] += k * dth;
       di[j] += k;
     }
