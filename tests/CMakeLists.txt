@@ -13,6 +13,11 @@ add_executable(sim_tests ${SIM_TESTS})
 target_link_libraries(sim_tests PRIVATE irsim_test_support GTest::gtest_main)
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+# the step allocates nothing: counted by a global operator new of its own executable
+add_executable(alloc_tests alloc/step_alloc_test.cpp)
+target_link_libraries(alloc_tests PRIVATE irsim_test_support GTest::gtest_main)
+gtest_discover_tests(alloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
 # the soak: 10 simulated minutes per shipped anatomy (label soak)
 add_executable(soak_tests soak/soak_test.cpp)
 target_link_libraries(soak_tests PRIVATE irsim_test_support GTest::gtest_main)

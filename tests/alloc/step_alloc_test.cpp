@@ -1,0 +1,66 @@
+// The simulation step allocates nothing after creation (DESIGN.md): global operator new is
+// counted in this executable of its own, and stepping a World with two coaxial instruments
+// through pushes, pulls, rolls, contact, resampling and changes of the lead must not call it.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+#include <vector>
+
+#include "scenarios.h"
+#include "sim/world.h"
+
+static std::atomic<long> g_allocations{0};
+
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace sim;
+
+TEST(StepAllocations, WorldStepAllocatesNothing) {
+  auto anatomy = simtest::ShippedAnatomy("pci_standard");
+  auto created = World::Create(WorldDesc{}, anatomy, &simtest::ShippedCatalog());
+  ASSERT_TRUE(created) << created.error().message;
+  World& w = *created.value();
+  ASSERT_TRUE(w.Insert(0, "cath-5f-jr4"));
+  ASSERT_TRUE(w.Insert(1, "wire-035-angled-hydro"));
+  StepInput in;
+  StepOutput out;
+  // warm up: the rod is built on the first steps with length (Build reuses reserved buffers)
+  in.instrument[1].push_velocity = 0.04;
+  for (int i = 0; i < 200; ++i) ASSERT_EQ(w.Step(in, out), StepStatus::Ok);
+  const long before = g_allocations.load();
+  int leads = 0;
+  bool wire_led = true;
+  for (int i = 0; i < 6000; ++i) {
+    // the wire and the catheter take turns leading; both roll
+    const bool wire_phase = (i / 1500) % 2 == 0;
+    in.instrument[1].push_velocity = wire_phase ? 0.04 : -0.01;
+    in.instrument[0].push_velocity = wire_phase ? 0.0 : 0.05;
+    in.instrument[0].roll_rate = 2.0 * std::sin(i * 0.01);
+    in.instrument[1].roll_rate = 6.0;
+    ASSERT_EQ(w.Step(in, out), StepStatus::Ok) << i;
+    if (out.instrument[1].leading != wire_led) {
+      wire_led = out.instrument[1].leading;
+      ++leads;
+    }
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  // and the counter counts
+  const long probe_before = g_allocations.load();
+  std::vector<int> probe(static_cast<size_t>(out.nodes) + 1);
+  EXPECT_EQ(g_allocations.load() - probe_before, 1);
+  EXPECT_EQ(probe.size(), static_cast<size_t>(out.nodes) + 1);
+  EXPECT_GT(leads, 0);  // the lead changed hands at least once
+  EXPECT_GT(out.contacts, 0);
+}
