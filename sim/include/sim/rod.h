@@ -107,10 +107,6 @@ struct RodContact {
   Vec3 normal;           ///< unit outward wall normal, pointing into the lumen (toward the rod)
   Real gap = 0;          ///< signed distance of the rod surface from the wall (unit: m), < 0 = penetration
   Real mu = -1;          ///< friction coefficient; < 0 = the node's section friction
-  /// Velocity of the touching surface relative to the node (unit: m/s): where the layer against
-  /// the wall is not the one whose material the nodes are (a catheter parked while the wire
-  /// slides through it), friction acts on the node's velocity plus this.
-  Vec3 surface_slip;
 };
 
 // [SECTION] Rod
