@@ -127,6 +127,22 @@ static int NestingOrder(const InstrumentState* st, int* order) {
   return n;
 }
 
+// the composite's layers, outermost first, for the instruments inside the body: each one's tip
+// in the shared coordinate u (from the leading tip) and its roll against the leader's; layer i is
+// the instrument in slot slot_of[i]
+static int BuildLayers(const InstrumentState* st, const int* order, int n_inst, int leader, CoaxialLayer* layers,
+                       int* slot_of) {
+  const Real lead = st[leader].depth;
+  int nl = 0;
+  for (int i = 0; i < n_inst; ++i) {
+    const int k = order[i];
+    if (st[k].depth <= 0) continue;
+    slot_of[nl] = k;
+    layers[nl++] = CoaxialLayer{st[k].device, lead - st[k].depth, lead + 1.0, st[k].roll - st[leader].roll};
+  }
+  return nl;
+}
+
 Status World::Insert(int slot, const std::string& device_id) {
   if (slot < 0 || slot >= kMaxInstruments)
     return MakeError(ErrorCode::InvalidArgument, "instrument slot " + std::to_string(slot) + " does not exist (0.." +
@@ -220,11 +236,8 @@ Status World::PlaceOnPath(const std::vector<std::string>& chain, const Real* dep
   int order[kMaxInstruments];
   const int n_inst = NestingOrder(state_, order);
   CoaxialLayer layers[kMaxInstruments];
-  int nl = 0;
-  for (int i = 0; i < n_inst; ++i)
-    if (state_[order[i]].depth > 0)
-      layers[nl++] = CoaxialLayer{state_[order[i]].device, lead - state_[order[i]].depth, lead + 1.0,
-                                  state_[order[i]].roll - state_[leader].roll};
+  int layer_slot[kMaxInstruments];
+  const int nl = BuildLayers(state_, order, n_inst, leader, layers, layer_slot);
   m.src = CompositeSectionSource(layers, nl);
   if (spacing > 0) m.rod.SetSpacing(spacing, spacing, 0);
   // material stations from the tip at the rod's spacing, positions on the path
@@ -248,8 +261,8 @@ Status World::PlaceOnPath(const std::vector<std::string>& chain, const Real* dep
   m.rod_insertion = lead;
   for (auto& c : m.caches) c.Reset();
   for (int i = 0; i < nl; ++i) {
-    m.slot[order[i]].last_tip_u = layers[i].tip_u;
-    m.slot[order[i]].last_rel_roll = layers[i].roll;
+    m.slot[layer_slot[i]].last_tip_u = layers[i].tip_u;
+    m.slot[layer_slot[i]].last_rel_roll = layers[i].roll;
   }
   return Ok{};
 }
@@ -312,13 +325,8 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
   }
   const Real lead_depth = leader >= 0 ? state_[leader].depth : 0;
   CoaxialLayer layers[kMaxInstruments];
-  int nl = 0;
-  for (int i = 0; i < n_inst; ++i) {
-    const int k = order[i];
-    if (state_[k].depth <= 0) continue;
-    layers[nl++] = CoaxialLayer{state_[k].device, lead_depth - state_[k].depth, lead_depth + 1.0,
-                                state_[k].roll - state_[leader].roll};
-  }
+  int layer_slot[kMaxInstruments];
+  const int nl = leader >= 0 ? BuildLayers(state_, order, n_inst, leader, layers, layer_slot) : 0;
   m.src = CompositeSectionSource(layers, nl);
   RodBoundary boundary;
   boundary.mode = ProximalMode::Clamped;
@@ -367,7 +375,7 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
     m.rod.SetBoundary(boundary);
     // layers whose tip or roll moved along the rod: their stiffness and rest shape moved there
     for (int i = 0; i < nl; ++i) {
-      const int k = order[i];
+      const int k = layer_slot[i];
       const Real tip_u = layers[i].tip_u, rel = layers[i].roll;
       Impl::Slot& sl = m.slot[k];
       if (k != leader && (tip_u != sl.last_tip_u || rel != sl.last_rel_roll)) {
@@ -378,8 +386,8 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
     }
   }
   for (int i = 0; i < nl; ++i) {
-    m.slot[order[i]].last_tip_u = layers[i].tip_u;
-    m.slot[order[i]].last_rel_roll = layers[i].roll;
+    m.slot[layer_slot[i]].last_tip_u = layers[i].tip_u;
+    m.slot[layer_slot[i]].last_rel_roll = layers[i].roll;
   }
 
   out.sheath_force = 0;

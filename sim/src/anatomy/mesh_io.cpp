@@ -175,6 +175,17 @@ MeshReport InspectMesh(const TriMesh& mesh) {
 
 // [SECTION] writing ------------------------------------------------------------------------------
 
+// the whole file in one write, with the OS's reason on failure
+static Status WriteBytes(const std::string& out, const std::string& path) {
+  errno = 0;
+  std::FILE* fp = std::fopen(path.c_str(), "wb");
+  if (!fp) return IoError(path, "cannot open for writing");
+  const bool ok = std::fwrite(out.data(), 1, out.size(), fp) == out.size();
+  const bool closed = std::fclose(fp) == 0;
+  if (!ok || !closed) return IoError(path, "write failed");
+  return Ok{};
+}
+
 Status WriteStl(const TriMesh& mesh, const std::string& path) {
   const int nv = static_cast<int>(mesh.vertices.size());
   for (size_t t = 0; t < mesh.triangles.size(); ++t) {
@@ -206,13 +217,7 @@ Status WriteStl(const TriMesh& mesh, const std::string& path) {
     const uint16_t attr = 0;
     out.append(reinterpret_cast<const char*>(&attr), 2);
   }
-  errno = 0;
-  std::FILE* fp = std::fopen(path.c_str(), "wb");
-  if (!fp) return IoError(path, "cannot open for writing");
-  const bool ok = std::fwrite(out.data(), 1, out.size(), fp) == out.size();
-  const bool closed = std::fclose(fp) == 0;
-  if (!ok || !closed) return IoError(path, "write failed");
-  return Ok{};
+  return WriteBytes(out, path);
 }
 
 Status WriteObj(const TriMesh& mesh, const std::string& path) {
@@ -238,13 +243,7 @@ Status WriteObj(const TriMesh& mesh, const std::string& path) {
     std::snprintf(line, sizeof line, "f %d %d %d\n", tri[0] + 1, tri[1] + 1, tri[2] + 1);
     out += line;
   }
-  errno = 0;
-  std::FILE* fp = std::fopen(path.c_str(), "wb");
-  if (!fp) return IoError(path, "cannot open for writing");
-  const bool ok = std::fwrite(out.data(), 1, out.size(), fp) == out.size();
-  const bool closed = std::fclose(fp) == 0;
-  if (!ok || !closed) return IoError(path, "write failed");
-  return Ok{};
+  return WriteBytes(out, path);
 }
 
 // [SECTION] STL reading --------------------------------------------------------------------------
