@@ -444,7 +444,9 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
     s.tip = m.rod.position(i) * (1 - w) + m.rod.position(i + 1) * w;
     s.tip_direction = Normalized(m.rod.position(i) - m.rod.position(i + 1));
     s.tip_wall_force = Length(m.rod.contact_force(w < 0.5 ? i : i + 1));
-    s.tip_segment = k == leader ? m.node_segment[0] : anatomy_->lumen().Query(s.tip, nullptr).segment;
+    // the segment the wall-contact pass found for the nearest node (a fresh query per tip costs
+    // a full uncached lumen evaluation)
+    s.tip_segment = k == leader ? m.node_segment[0] : m.node_segment[w < 0.5 ? i : i + 1];
   }
 
   // wall force at the leading tip: warning, then rupture when it is held

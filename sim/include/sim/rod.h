@@ -94,6 +94,8 @@ class CompositeSectionSource final : public SectionSource {
 
  private:
   CoaxialLayer layers_[kMaxLayers];
+  Real cos_roll_[kMaxLayers] = {};  // of each layer's roll, once per source
+  Real sin_roll_[kMaxLayers] = {};
   int count_ = 0;
 };
 

@@ -43,11 +43,44 @@ inline void AddBlock(Real* a, int na, int nb, const Real h[9]) {
 /// inv_d (size n) receives 1 / D.
 /// Returns the number of non-positive pivots (0 for a positive definite matrix). Pivots below
 /// `tiny` in magnitude are replaced by `tiny` (counted as non-positive) so the solve stays finite.
+namespace detail {
+// One interior row (r >= kK): every loop bound is a constant, so the compiler unrolls it whole;
+// the operations and their order are those of the general row below (bit-identical results).
+inline Real InteriorRow(Real* a, int r, const Real* inv_d) {
+  Real* row = a + r * kW;
+  const int c0 = r - kK;
+  Real w[kK];
+#pragma GCC unroll 8
+  for (int t = 0; t < kK; ++t) {
+    const Real* crow = a + (c0 + t) * kW;
+    Real sum = row[kK - t];
+#pragma GCC unroll 8
+    for (int j = 0; j < t; ++j) sum -= w[j] * crow[t - j];
+    w[t] = sum;
+    row[kK - t] = sum * inv_d[c0 + t];
+  }
+  Real d = row[0];
+#pragma GCC unroll 8
+  for (int t = 0; t < kK; ++t) d -= w[t] * row[kK - t];
+  return d;
+}
+}  // namespace detail
+
 inline int Factor(Real* a, int n, Real tiny, Real* inv_d) {
   int bad = 0;
   Real w[kW];
   for (int r = 0; r < n; ++r) {
     Real* row = a + r * kW;
+    if (r >= kK) {
+      Real d = detail::InteriorRow(a, r, inv_d);
+      if (!(d > tiny)) {
+        ++bad;
+        if (!(std::fabs(d) > tiny)) d = d < 0 ? -tiny : tiny;
+      }
+      row[0] = d;
+      inv_d[r] = 1.0 / d;
+      continue;
+    }
     const int c0 = std::max(0, r - kK);
     // w[c - c0] = L(r, c) * D(c)
     for (int c = c0; c < r; ++c) {
@@ -75,8 +108,12 @@ inline void Solve(const Real* a, const Real* inv_d, int n, Real* b) {
   for (int r = 0; r < n; ++r) {
     const Real* row = a + r * kW;
     Real s = b[r];
-    const int c0 = std::max(0, r - kK);
-    for (int c = c0; c < r; ++c) s -= row[r - c] * b[c];
+    if (r >= kK) {
+#pragma GCC unroll 8
+      for (int t = 0; t < kK; ++t) s -= row[kK - t] * b[r - kK + t];
+    } else {
+      for (int c = 0; c < r; ++c) s -= row[r - c] * b[c];
+    }
     b[r] = s;
   }
   for (int r = 0; r < n; ++r) b[r] *= inv_d[r];

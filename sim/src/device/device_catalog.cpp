@@ -406,6 +406,7 @@ Result<DeviceCatalog> LoadDeviceCatalog(const std::string& folder) {
 
 namespace {
 Real Smooth(Real t) { return t * t * (3 - 2 * t); }
+Real Pow4(Real x) { return (x * x) * (x * x); }  // std::pow is a tenth of a step when layers slide
 Real EIAtMm(const DeviceDesc& d, Real s_mm) {
   if (d.sections.empty()) return 0;
   s_mm = std::clamp(s_mm, 0.0, d.length_mm);
@@ -421,9 +422,9 @@ Real EIAtMm(const DeviceDesc& d, Real s_mm) {
   if (sec->core_from_mm > 0) {
     // tapered core: diameter follows the smoothstep, EI = E pi d^4 / 64
     const Real dia = sec->core_from_mm + (sec->core_to_mm - sec->core_from_mm) * t;
-    const Real e_scale = sec->ei_from_N_mm2 / std::pow(sec->core_from_mm, 4);
-    const Real e_scale_to = sec->ei_to_N_mm2 / std::pow(sec->core_to_mm, 4);
-    return (e_scale + (e_scale_to - e_scale) * t) * std::pow(dia, 4);
+    const Real e_scale = sec->ei_from_N_mm2 / Pow4(sec->core_from_mm);
+    const Real e_scale_to = sec->ei_to_N_mm2 / Pow4(sec->core_to_mm);
+    return (e_scale + (e_scale_to - e_scale) * t) * Pow4(dia);
   }
   return std::exp(std::log(sec->ei_from_N_mm2) + (std::log(sec->ei_to_N_mm2) - std::log(sec->ei_from_N_mm2)) * t);
 }

@@ -178,7 +178,7 @@ void CompositeSectionSource::RestTurn(Real a, Real b, Real& turn1, Real& turn2) 
       const Real e = DeviceEI(*l.device, u - l.tip_u);
       Real c1, c2;
       DeviceRestCurvature(*l.device, u - l.tip_u, c1, c2);
-      const Real c = std::cos(l.roll), s = std::sin(l.roll);
+      const Real c = cos_roll_[i], s = sin_roll_[i];
       ei += e;
       k1 += e * (c * c1 - s * c2);
       k2 += e * (s * c1 + c * c2);
@@ -205,7 +205,11 @@ SectionProps DeviceSectionSource::At(Real s) const {
 
 CompositeSectionSource::CompositeSectionSource(const CoaxialLayer* layers, int count) {
   count_ = std::min(std::max(count, 0), kMaxLayers);
-  for (int i = 0; i < count_; ++i) layers_[i] = layers[i];
+  for (int i = 0; i < count_; ++i) {
+    layers_[i] = layers[i];
+    cos_roll_[i] = std::cos(layers[i].roll);
+    sin_roll_[i] = std::sin(layers[i].roll);
+  }
 }
 
 int CompositeSectionSource::Outermost(Real u) const {
@@ -239,7 +243,7 @@ SectionProps CompositeSectionSource::At(Real u) const {
     sum.ea += p.ea;
     sum.mass_per_length += p.mass_per_length;
     // rest curvature: EI-weighted, each layer's frame rolled by its roll
-    const Real c = std::cos(l.roll), s = std::sin(l.roll);
+    const Real c = cos_roll_[i], s = sin_roll_[i];
     k1 += p.ei * (c * p.kappa1 - s * p.kappa2);
     k2 += p.ei * (s * p.kappa1 + c * p.kappa2);
   }
