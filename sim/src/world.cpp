@@ -68,6 +68,7 @@ struct World::Impl {
     Real over_rupture = 0;  // time the tip force has been above the rupture force (unit: s)
     Real over_grip = 0;     // time the sheath force has been above the hand's grip (unit: s)
     Real below_warning = 0; // time the tip force has been below 80 % of the warning (unit: s)
+    Real speed = 0;         // insertion speed this step (unit: m/s)
     bool warned = false, blocked = false;
     Real extent = 0.03;
   };
@@ -311,6 +312,7 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
     const bool blocked = c.push_velocity != 0 && (clamped != depth || slips);
     if (blocked && !m.slot[k].blocked) emit(EventKind::Blocked, k, s.tip, 0, s.tip_segment);
     m.slot[k].blocked = blocked;
+    m.slot[k].speed = (clamped - s.depth) / dt;
     s.depth = clamped;
     s.roll += c.roll_rate * dt;
   }
@@ -400,6 +402,19 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
     m.contact_count = FindWallContacts(anatomy_->lumen(), m.rod, m.desc.contact_margin, dt, m.ruptures, m.rupture_count,
                                        m.desc.rupture_radius, m.caches.data(), m.node_segment.data(),
                                        m.contacts.data(), static_cast<int>(m.contacts.size()));
+    // the surface against the wall is the outermost layer there; where that is not the leading
+    // instrument (whose material the nodes are), it slides relative to the nodes at the two
+    // instruments' difference in insertion speed, along the rod toward the tip
+    for (int c = 0; c < m.contact_count; ++c) {
+      RodContact& ct = m.contacts[c];
+      const int layer = m.src.Outermost(m.rod.material_s(ct.node));
+      const int k = layer >= 0 ? layer_slot[layer] : leader;
+      const Real rel = m.slot[k].speed - m.slot[leader].speed;
+      if (rel == 0) continue;
+      const Vec3 distal = ct.node > 0 ? Normalized(m.rod.position(ct.node - 1) - m.rod.position(ct.node))
+                                      : m.rod.tip_direction();
+      ct.surface_slip = distal * rel;
+    }
     // the hand slides and turns the instruments against the wall at its push speed and roll rate
     // (Coulomb friction then resists with mu N, see Rod::SetSlipFloor)
     Real push = 0, turn = 0;

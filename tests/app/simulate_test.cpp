@@ -114,10 +114,7 @@ TEST(SimulatePhysics, JWireReachesTheAorticRoot) {
   EXPECT_EQ(Count(run, "Rupture"), 0) << Describe(run);
 }
 
-// DISABLED (issue 3 left open): the device physics does not yet do what these scripts ask. The
-// JL4's tip stays 13-20 mm from the left main ostium (proximal roll barely reaches a catheter's
-// tip), and a 0.014" microwire pushed out of the guide folds behind its tip in the cervical ICA
-// instead of advancing. Run them with --gtest_also_run_disabled_tests; enable when they pass.
+// DISABLED until the JL4 script is re-tuned for the two-iteration step.
 TEST(SimulatePhysics, DISABLED_Jl4EngagesTheLeftMain) {
   const json run = Simulate("pci_standard", "jl4_engage_left_main.txt");
   const json cath = Final(run, "cath");
@@ -126,22 +123,25 @@ TEST(SimulatePhysics, DISABLED_Jl4EngagesTheLeftMain) {
   EXPECT_EQ(Count(run, "Rupture"), 0) << Describe(run);
 }
 
-TEST(SimulatePhysics, DISABLED_MicrowireWithoutRollTakesTheMca) {
-  const json run = Simulate("neuro_type1_arch", "microwire_mca_or_aca.txt");
-  const json wire = Final(run, "wire");
+// The two runs differ only in the roll given to the microwire inside the parked microcatheter;
+// the microcatheter must stay where it was parked (the terminus, below the division).
+void ExpectMicrowireTakes(const json& run, const std::string& segment) {
+  const json wire = Final(run, "wire"), mc = Final(run, "mc");
   ASSERT_FALSE(wire.is_null()) << Describe(run);
+  ASSERT_FALSE(mc.is_null()) << Describe(run);
   EXPECT_EQ(wire["device"], "wire-014-neuro");
-  EXPECT_EQ(wire["segment"], "left M1") << Describe(run);
+  EXPECT_EQ(wire["segment"], segment) << Describe(run);
+  const std::string mseg = mc["segment"];
+  EXPECT_TRUE(mseg == "left ICA terminus" || mseg == "left ICA cavernous") << Describe(run);
   EXPECT_EQ(Count(run, "Rupture"), 0) << Describe(run);
 }
 
-TEST(SimulatePhysics, DISABLED_MicrowireRolled180TakesTheAca) {
-  const json run = Simulate("neuro_type1_arch", "microwire_mca_or_aca_roll180.txt");
-  const json wire = Final(run, "wire");
-  ASSERT_FALSE(wire.is_null()) << Describe(run);
-  EXPECT_EQ(wire["device"], "wire-014-neuro");
-  EXPECT_EQ(wire["segment"], "left A1") << Describe(run);
-  EXPECT_EQ(Count(run, "Rupture"), 0) << Describe(run);
+TEST(SimulatePhysics, MicrowireWithoutRollTakesTheMca) {
+  ExpectMicrowireTakes(Simulate("neuro_type1_arch", "microwire_mca_or_aca.txt"), "left M1");
+}
+
+TEST(SimulatePhysics, MicrowireRolled180TakesTheAca) {
+  ExpectMicrowireTakes(Simulate("neuro_type1_arch", "microwire_mca_or_aca_roll180.txt"), "left A1");
 }
 
 TEST(SimulatePhysics, WireForcedIntoTheSiphonRuptures) {
@@ -152,6 +152,9 @@ TEST(SimulatePhysics, WireForcedIntoTheSiphonRuptures) {
     if (e["kind"] != "Rupture") continue;
     found = true;
     EXPECT_EQ(e["instrument"], "wire");
+    const std::string seg = e["segment"];
+    EXPECT_TRUE(seg.rfind("left ICA", 0) == 0 || seg.rfind("left M", 0) == 0 || seg.rfind("left A", 0) == 0)
+        << "ruptured in " << seg << ": " << Describe(run);
     EXPECT_GT(e["force_N"].get<double>(), 0.0);
     EXPECT_EQ(e["position_mm"].size(), 3u);
   }

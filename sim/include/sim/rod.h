@@ -109,6 +109,10 @@ struct RodContact {
   Vec3 normal;           ///< unit outward wall normal, pointing into the lumen (toward the rod)
   Real gap = 0;          ///< signed distance of the rod surface from the wall (unit: m), < 0 = penetration
   Real mu = -1;          ///< friction coefficient; < 0 = the node's section friction
+  /// Velocity of the touching surface relative to the node (unit: m/s): where the layer against
+  /// the wall is not the one whose material the nodes are (a catheter parked while the wire
+  /// slides through it), friction acts on the node's velocity plus this.
+  Vec3 surface_slip;
 };
 
 // [SECTION] Rod
@@ -123,7 +127,7 @@ struct RodParams {
   /// inertia by orders of magnitude (overdamped, near quasi-static motion).
   Real drag_per_length = 0.01;
   Vec3 gravity{0, 0, 0};            ///< unit: m/s² (off by default: the rod is near neutrally buoyant in blood)
-  int newton_iterations = 1;        ///< Newton iterations per step (positions), at most
+  int newton_iterations = 2;        ///< Newton iterations per step (positions), at most
   Real newton_tolerance = 1e-7;     ///< stop when the force residual is below this (unit: N)
   int twist_iterations = 1;         ///< Newton iterations per step (twist, tridiagonal)
   Real contact_stiffness = 0;       ///< penalty (unit: N/m); 0 = auto, EA / l at the node

@@ -677,7 +677,15 @@ RodStepReport Rod::SolveStatic(const RodContact* contacts, int contact_count, in
   return rep;
 }
 
+// tangential slip of the touching surface over the wall this step: the node's displacement plus
+// what the surface moves relative to it (RodContact::surface_slip), without the normal part
+static Vec3 TangentSlip(const RodContact& ct, const Vec3& dx, Real h) {
+  const Vec3 d = dx + ct.surface_slip * h;
+  return d - ct.normal * Dot(ct.normal, d);
+}
+
 // total potential of the step at positions x (the line-search merit function)
+
 Real Rod::Potential(const Vec3* x, const RodContact* contacts, int count, bool dynamic) const {
   const int n = n_;
   const bool clamped = boundary_.mode == ProximalMode::Clamped;
@@ -712,7 +720,7 @@ Real Rod::Potential(const Vec3* x, const RodContact* contacts, int count, bool d
     const Vec3 dx = x[ct.node] - x0_[ct.node];
     const Real g = ct.gap + Dot(ct.normal, dx);
     if (g < 0) e += 0.5 * contact_k_[k] * g * g;
-    const Vec3 dt = dx - ct.normal * Dot(ct.normal, dx);
+    const Vec3 dt = TangentSlip(ct, dx, params_.dt);
     e += 0.5 * friction_k_[k] * LengthSq(dt);
   }
   return e;
@@ -762,20 +770,21 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
   int used = 0;
   Real lambda_reg = 0;
   for (int it = 0; it < max_iterations; ++it) {
-    // lagged friction: normal force and slip at the current iterate
-    for (int k = 0; k < count; ++k) {
+    // lagged friction: normal force and slip at the step's first iterate, kept through its
+    // iterations so that each one minimises the same potential
+    for (int k = 0; k < count && it == 0; ++k) {
       if (!contact_on_[k]) continue;
       const RodContact& ct = contacts[k];
       const Vec3 dx = x_[ct.node] - x0_[ct.node];
       const Real g = ct.gap + Dot(ct.normal, dx);
       const Real nforce = g < 0 ? -contact_k_[k] * g : 0;
       const Real mu = ct.mu >= 0 ? ct.mu : props_[ct.node].mu;
-      const Vec3 dt = dx - ct.normal * Dot(ct.normal, dx);
-      // slip speed: this iterate's, or the node's tangential speed at the start of the step when
-      // that is larger. With one Newton iteration per step the iterate starts at rest, and a
-      // friction stiffness from zero slip would hold a sliding node with far more than mu N; the
-      // step-start velocity keeps a sliding node's friction at mu N (Coulomb) from its second step
-      const Vec3 v0 = v_start_[ct.node];
+      const Vec3 dt = TangentSlip(ct, dx, h);
+      // slip speed: the first iterate's (the inertial prediction), or the surface's tangential
+      // speed at the start of the step when that is larger: a friction stiffness from zero slip
+      // would hold a sliding node with far more than mu N; the step-start velocity keeps a
+      // sliding node's friction at mu N (Coulomb) from its second step
+      const Vec3 v0 = v_start_[ct.node] + ct.surface_slip;
       const Real v0t = sim::Length(v0 - ct.normal * Dot(ct.normal, v0));
       const Real vt = std::max({sim::Length(dt) / h, v0t, slip_floor_});
       friction_k_[k] = dynamic ? mu * nforce / (h * std::max(vt, params_.friction_velocity)) : 0;
@@ -887,7 +896,7 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
       if (g < 0.25 * props_[ct.node].radius) hc = Scale(Outer(nn, nn), contact_k_[k]);
       const Real kf = friction_k_[k];
       if (kf > 0) {
-        const Vec3 dt = dx - nn * Dot(nn, dx);
+        const Vec3 dt = TangentSlip(ct, dx, h);
         e_asm += 0.5 * kf * LengthSq(dt);
         grad_[ct.node] += dt * kf;
         for (int p = 0; p < 3; ++p) {
@@ -954,7 +963,7 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
       if (dynamic) roll_friction_[ct.node] += mu * (-contact_k_[k] * g) * props_[ct.node].radius;
       ++active;
     }
-    const Vec3 dt = dx - ct.normal * Dot(ct.normal, dx);
+    const Vec3 dt = TangentSlip(ct, dx, params_.dt);
     fcontact_[ct.node] -= dt * friction_k_[k];
   }
   (void)used;
