@@ -352,18 +352,30 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
     const Real shift = lead_depth - m.rod_insertion;
     int out_n = 0;
     if (shift > 0) {
-      // the new leader is ahead: new nodes in front of the old tip, along its direction
+      // the new leader is ahead: new nodes in front of the first node, along its direction, each
+      // at its material distance from it (the first node is at s = 0, see below, but measure)
       const Vec3 tip = m.rod.tip(), dir = m.rod.tip_direction();
-      const int extra = std::max(1, static_cast<int>(std::ceil(shift / m.desc.rod.spacing_tip)));
+      const Real ahead = shift + m.rod.material_s(0);
+      const int extra = std::max(1, static_cast<int>(std::ceil(ahead / m.desc.rod.spacing_tip)));
       for (int e = 0; e < extra; ++e) {
-        const Real s = shift * e / extra;
+        const Real s = ahead * e / extra;
         m.tmp_s[out_n] = s;
-        m.tmp_x[out_n++] = tip + dir * (shift - s);
+        m.tmp_x[out_n++] = tip + dir * (ahead - s);
       }
     }
     for (int i = 0; i < n && out_n < m.rod.capacity(); ++i) {
       const Real s = m.rod.material_s(i) + shift;
       if (s < 0) continue;  // beyond the new leader's tip: the old leader withdrew from there
+      if (out_n == 0 && s > 1e-7 && i > 0) {
+        // the new leader's tip lies between two old nodes: a node exactly there, so that the
+        // rod starts at the tip (a first node behind it would be taken for the tip, and a later
+        // lead change measured from it would build an edge far shorter than its rest length)
+        const Real s0 = m.rod.material_s(i - 1) + shift;
+        const Real w = s / (s - s0);
+        m.tmp_s[out_n] = 0;
+        m.tmp_x[out_n++] = m.rod.position(i) * (1 - w) + m.rod.position(i - 1) * w;
+        if (s < 0.2 * m.desc.rod.spacing_tip) continue;  // too close to the new node: drop it
+      }
       if (out_n > 0 && s <= m.tmp_s[out_n - 1] + 1e-7) continue;
       m.tmp_s[out_n] = s;
       m.tmp_x[out_n++] = m.rod.position(i);

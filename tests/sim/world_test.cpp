@@ -112,8 +112,10 @@ TEST(World, WallsHoldTheWire) {
   }
   // every node's centre inside the lumen, with at most 0.1 mm of give
   EXPECT_LT(worst, 0.1e-3);
-  // and the wire went somewhere: up the iliac into the aorta
-  EXPECT_GT(out.instrument[0].tip.z, 0.0);
+  // and the wire went somewhere: 400 mm pushed, its spinning angled tip goes up the iliac to the
+  // aortic bifurcation, where it may go on up or cross over and down the other side
+  const std::string seg = anatomy->tree().segments[out.instrument[0].tip_segment].name;
+  EXPECT_TRUE(seg == "abdominal aorta" || seg == "descending thoracic aorta" || seg.rfind("left ", 0) == 0) << seg;
 }
 
 TEST(World, CannotPassAClosedTip) {

@@ -766,6 +766,21 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
     contact_k_[k] = params_.contact_stiffness > 0 ? params_.contact_stiffness : props_[i].ea / std::max(lbar, 1e-6);
     friction_k_[k] = 0;
   }
+  // a feasible first iterate: the inertial prediction x0 + v h of a node that moves fast toward
+  // the wall (a whipping tip) can lie deep in it, and the stiff penalty (EA / l, ~1e7 N/m) there
+  // is thousands of newtons, which two Newton iterations do not resolve and from which the
+  // lagged friction would take its normal force. The wall stops the normal motion (an inelastic
+  // contact): the predicted node goes no deeper than it was at the start of the step. (Scaling
+  // the whole rod's prediction back instead keeps the edges undistorted but, with a tip resting
+  // on a wall, turns the prediction off for the whole rod, and a pushed soft wire then folds.)
+  if (dynamic)
+    for (int k = 0; k < count; ++k) {
+      if (!contact_on_[k]) continue;
+      const RodContact& ct = contacts[k];
+      const Real g = ct.gap + Dot(ct.normal, x_[ct.node] - x0_[ct.node]);
+      const Real floor = std::min(ct.gap, 0.0);
+      if (g < floor) x_[ct.node] += ct.normal * (floor - g);
+    }
   // contacts on fixed nodes are dropped (the driver holds them)
   int used = 0;
   Real lambda_reg = 0;
