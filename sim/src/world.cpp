@@ -80,6 +80,7 @@ struct World::Impl {
   std::vector<RodContact> contacts;
   std::vector<Real> tmp_s;
   std::vector<Vec3> tmp_x;
+  std::vector<Vec3> tmp_m1;
   RuptureSite ruptures[kMaxRuptures];
   int rupture_count = 0;
   int contact_count = 0;
@@ -111,6 +112,7 @@ Result<std::unique_ptr<World>> World::Create(const WorldDesc& desc, std::shared_
   m.contacts.assign(cap, RodContact{});
   m.tmp_s.assign(cap, 0);
   m.tmp_x.assign(cap, Vec3{});
+  m.tmp_m1.assign(cap, Vec3{});
   return w;
 }
 
@@ -380,7 +382,23 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
       m.tmp_s[out_n] = s;
       m.tmp_x[out_n++] = m.rod.position(i);
     }
-    if (out_n < 2 || !m.rod.BuildFromPoints(m.src, m.tmp_s.data(), m.tmp_x.data(), out_n, boundary)) {
+    // each new edge keeps the material frame of the old edge at its middle, turned by the roll of
+    // the new leader relative to the old one (the shared frame is the leader's material frame):
+    // the composite's twist state (a shaped catheter's curves settled in their plane, a wire's
+    // tip turned inside a catheter) survives the re-labelling
+    {
+      const Real turn = state_[m.leader].roll - state_[leader].roll;  // material angle = -roll
+      const Real c = std::cos(turn), sn = std::sin(turn);
+      int e = 0;
+      for (int j = 0; j + 1 < out_n; ++j) {
+        const Real mid = 0.5 * (m.tmp_s[j] + m.tmp_s[j + 1]) - shift;  // old material coordinate
+        while (e + 2 < n && m.rod.material_s(e + 1) < mid) ++e;
+        const Vec3 t = Normalized(m.tmp_x[j + 1] - m.tmp_x[j]);
+        const Vec3 m1 = m.rod.material_m1(e);
+        m.tmp_m1[j] = m1 * c + Cross(t, m1) * sn;  // about the edge (m1 is normal to it)
+      }
+    }
+    if (out_n < 2 || !m.rod.BuildFromPoints(m.src, m.tmp_s.data(), m.tmp_x.data(), out_n, boundary, m.tmp_m1.data())) {
       if (!m.rod.Build(m.src, 0, boundary)) return StepStatus::BadInput;
     }
     m.leader = leader;

@@ -114,7 +114,8 @@ TEST(SimulatePhysics, JWireReachesTheAorticRoot) {
   EXPECT_EQ(Count(run, "Rupture"), 0) << Describe(run);
 }
 
-// DISABLED until the JL4 script is re-tuned for the two-iteration step.
+// DISABLED (issue 3 open): the JL4's tip comes to rest on the left wall of the root 13-16 mm
+// behind the left main ostium, and a proximal roll does not turn it (see README, known limits).
 TEST(SimulatePhysics, DISABLED_Jl4EngagesTheLeftMain) {
   const json run = Simulate("pci_standard", "jl4_engage_left_main.txt");
   const json cath = Final(run, "cath");
@@ -136,7 +137,7 @@ void ExpectMicrowireTakes(const json& run, const std::string& segment) {
   EXPECT_EQ(Count(run, "Rupture"), 0) << Describe(run);
 }
 
-TEST(SimulatePhysics, MicrowireWithoutRollTakesTheMca) {
+TEST(SimulatePhysics, MicrowireRolled90TakesTheMca) {
   ExpectMicrowireTakes(Simulate("neuro_type1_arch", "microwire_mca_or_aca.txt"), "left M1");
 }
 

@@ -290,8 +290,10 @@ TEST(WallMesh, TestTreeIsClosedOrientedGenusZero) {
   EXPECT_EQ(r.components, 1);
   EXPECT_EQ(r.euler, 2);
   EXPECT_GT(r.volume, 0);
-  // volume close to the two tubes' (trunk + the part of the branch outside it)
-  const Real expect = kPi * 1.5e-3 * 1.5e-3 * 0.060 + kPi * 1e-3 * 1e-3 * (0.030 - 1.5e-3 * std::sqrt(2.0));
+  // volume close to the two tubes' (trunk + the part of the branch outside it), and the trunk's
+  // 30 mm continuation behind the access point (the vessel goes on past the puncture)
+  const Real expect =
+      kPi * 1.5e-3 * 1.5e-3 * (0.060 + 0.030) + kPi * 1e-3 * 1e-3 * (0.030 - 1.5e-3 * std::sqrt(2.0));
   EXPECT_NEAR(r.volume / expect, 1.0, 0.05);
   // every vertex is on the analytic wall
   for (size_t i = 0; i < m.vertices.size(); i += 7)

@@ -181,8 +181,10 @@ class Rod {
   /// Spacing follows TargetSpacing. Fails if the node count would exceed max_nodes.
   [[nodiscard]] Status Build(const SectionSource& src, Real s_tip, const RodBoundary& boundary);
   /// Builds nodes at the given material coordinates (ascending, first = tip) and positions.
+  /// `m1` (n - 1 vectors, optional): each edge's material frame direction, kept (projected
+  /// normal to the edge) instead of a uniform roll, so a rebuilt rod keeps its twist state.
   [[nodiscard]] Status BuildFromPoints(const SectionSource& src, const Real* s, const Vec3* x, int n,
-                                       const RodBoundary& boundary);
+                                       const RodBoundary& boundary, const Vec3* m1 = nullptr);
   /// Spacing wanted at material coordinate s (from the tip) with local curvature kappa (1/m).
   Real TargetSpacing(Real s, Real kappa) const;
   /// Changes the adaptive spacing rule (unit: m, m/m); takes effect at the next Resample / insertion.
@@ -257,6 +259,10 @@ class Rod {
   void Resize(int n);
   void InitFrames();
   void ComputeRestTurn(const SectionSource& src, int i);
+  /// Weight of the rest shape at distance d (unit: m) from the sheath: 0 inside, 1 past the ramp.
+  Real SheathRamp(Real d) const;
+  void RefreshSheathRamp(const SectionSource& src);
+  static constexpr Real kSheathRampTips = 3.0;  ///< ramp length in tip spacings
   void UpdateProximal(const SectionSource& src, RodStepReport& rep);
   void InsertNode(const SectionSource& src, int at, Real s, const Vec3& x);
   void RemoveNode(int at);

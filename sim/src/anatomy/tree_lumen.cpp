@@ -362,6 +362,8 @@ Real Severity(const LesionDesc& l, Real s, Real centre) {
 
 }  // namespace
 
+constexpr Real kAccessStub = 30e-3;  // unit: m
+
 std::vector<LumenPrimitive> BuildLumenPrimitives(const VesselTreeDesc& tree, std::vector<SegmentGeometry>& segs) {
   std::vector<LumenPrimitive> prims;
   const int nseg = static_cast<int>(tree.segments.size());
@@ -416,6 +418,15 @@ std::vector<LumenPrimitive> BuildLumenPrimitives(const VesselTreeDesc& tree, std
     const bool side_branch =
         g.parent >= 0 && Distance(g.centerline.front(), segs[g.parent].centerline.back()) > 1e-6;
     const bool joins_side = g.joins >= 0 && Distance(g.centerline.back(), segs[g.joins].centerline.front()) > 1e-6;
+    // the access vessel goes on past the puncture (below a femoral puncture, the femoral artery
+    // continues down the thigh): a straight stub of kAccessStub behind it, so that a device
+    // leaving the sheath has vessel behind it too (a J-tip forms curling back toward the
+    // puncture) instead of the closed end of the tree
+    if (g.parent < 0 && si == 0 && g.centerline.size() >= 2 && g.lumen_radius.front() > closed) {
+      const Vec3 back = Normalized(g.centerline[0] - g.centerline[1]);
+      const Vec3 a = g.lumen_center.front();
+      prims.push_back(LumenPrimitive{a + back * kAccessStub, a, g.lumen_radius.front(), g.lumen_radius.front(), si, -1, 0});
+    }
     for (size_t k = 0; k + 1 < ls.size(); ++k) {
       if (g.lumen_radius[k] <= closed || g.lumen_radius[k + 1] <= closed) continue;
       LumenPrimitive c{g.lumen_center[k], g.lumen_center[k + 1], g.lumen_radius[k], g.lumen_radius[k + 1], si, -1, 0};

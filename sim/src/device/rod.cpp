@@ -301,6 +301,27 @@ void Rod::ComputeRestTurn(const SectionSource& src, int i) {
   const Real a = s_[i] - 0.5 * (s_[i] - s_[i - 1]);
   const Real b = i + 1 < n_ ? s_[i] + 0.5 * (s_[i + 1] - s_[i]) : s_[i];
   src.RestTurn(a, b, rest_turn1_[i], rest_turn2_[i]);
+  // the sheath holds the material inside it straight, and material just out of it takes its
+  // rest shape over a ramp of kSheathRampTips tip spacings, not at once: a node inserted (or
+  // removed) at the sheath where the device is shaped (a J-tip leaving the sheath, a JL4 pulled
+  // in) then does not bring its whole rest turn in one step
+  const Real w = SheathRamp(s_[n_ - 1] - s_[i]);
+  rest_turn1_[i] *= w;
+  rest_turn2_[i] *= w;
+}
+
+Real Rod::SheathRamp(Real d) const {
+  const Real t = std::clamp(d / (kSheathRampTips * params_.spacing_tip), 0.0, 1.0);
+  return t * t * (3 - 2 * t);
+}
+
+void Rod::RefreshSheathRamp(const SectionSource& src) {
+  // the vertices within the ramp, and the first one past it (it has just left it)
+  const Real reach = kSheathRampTips * params_.spacing_tip;
+  for (int i = n_ - 3; i >= 1; --i) {
+    ComputeRestTurn(src, i);
+    if (s_[n_ - 1] - s_[i] > reach) break;
+  }
 }
 
 void Rod::SetSpacing(Real spacing_tip, Real spacing_max, Real spacing_growth) {
@@ -392,7 +413,8 @@ Status Rod::Build(const SectionSource& src, Real s_tip, const RodBoundary& b) {
   return Status(Ok{});
 }
 
-Status Rod::BuildFromPoints(const SectionSource& src, const Real* s, const Vec3* x, int n, const RodBoundary& b) {
+Status Rod::BuildFromPoints(const SectionSource& src, const Real* s, const Vec3* x, int n, const RodBoundary& b,
+                            const Vec3* m1) {
   if (n < 2 || n > params_.max_nodes) return MakeError(ErrorCode::InvalidArgument, "Rod::BuildFromPoints: bad node count");
   for (int i = 1; i < n; ++i)
     if (!(s[i] > s[i - 1])) return MakeError(ErrorCode::InvalidArgument, "Rod::BuildFromPoints: s must ascend");
@@ -422,6 +444,13 @@ Status Rod::BuildFromPoints(const SectionSource& src, const Real* s, const Vec3*
     d = OrthoUnit(Transport(d, t, tj), tj);
     d1_[j] = d;
     theta_[j] = -boundary_.roll;
+    if (m1 && LengthSq(m1[j] - tj * Dot(m1[j], tj)) > 1e-12) {
+      // the given material direction, as an angle from the reference frame about the edge,
+      // unwrapped against the edge before it (the twist between them is well below a turn)
+      const Vec3 m = OrthoUnit(m1[j], tj);
+      const Real prev = theta_[j + 1];
+      theta_[j] = prev + std::remainder(SignedAngle(d, m, tj) - prev, 2 * kPi);
+    }
     t = tj;
   }
   return Status(Ok{});
@@ -502,6 +531,7 @@ void Rod::UpdateProximal(const SectionSource& src, RodStepReport& rep) {
   }
   ComputeRestTurn(src, n_ - 2);
   ComputeRestTurn(src, n_ - 1);
+  RefreshSheathRamp(src);
 }
 
 int Rod::Resample(const SectionSource& src) {
