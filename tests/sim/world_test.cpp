@@ -150,3 +150,23 @@ TEST(World, TooLargeForTheVesselBuildsForceInsteadOfAdvancing) {
   EXPECT_LT(out.instrument[0].tip.z, 58e-3);
   EXPECT_GT(out.sheath_force, 0.5);
 }
+
+// A J-tip forms as it leaves the sheath, curling back toward the puncture: the vessel goes on
+// past the puncture, so the J forms in the lumen instead of jamming its tip into a closed end of
+// the tree (that gave a 55 N tip force, a warning, and in a longer run a false rupture).
+TEST(World, JTipFormsAtThePunctureWithoutAnEvent) {
+  auto w = MakeWorld(simtest::ShippedAnatomy("pci_standard"));
+  ASSERT_TRUE(w->Insert(0, "wire-035-j-hydro"));
+  StepInput in;
+  in.instrument[0].push_velocity = 0.04;
+  StepOutput out;
+  int events = 0;
+  Real worst_tip = 0;
+  for (int i = 0; i < 1000; ++i) {
+    ASSERT_EQ(w->Step(in, out), StepStatus::Ok);
+    worst_tip = std::max(worst_tip, out.instrument[0].tip_wall_force);
+    for (int e = 0; e < out.event_count; ++e) events += out.events[e].kind != EventKind::Blocked;
+  }
+  EXPECT_EQ(events, 0) << "worst tip force " << worst_tip << " N";
+  EXPECT_LT(worst_tip, 1.0);
+}
