@@ -68,7 +68,6 @@ struct World::Impl {
     Real over_rupture = 0;  // time the tip force has been above the rupture force (unit: s)
     Real over_grip = 0;     // time the sheath force has been above the hand's grip (unit: s)
     Real below_warning = 0; // time the tip force has been below 80 % of the warning (unit: s)
-    Real speed = 0;         // insertion speed this step (unit: m/s)
     bool warned = false, blocked = false;
     Real extent = 0.03;
   };
@@ -291,6 +290,7 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
   // sheath: each instrument's depth and roll, within its travel and behind a closed tip ahead of it
   int order[kMaxInstruments];
   const int n_inst = NestingOrder(state_, order);
+  Real speed[kMaxInstruments] = {};  // insertion speed this step (unit: m/s)
   for (int i = 0; i < n_inst; ++i) {
     const int k = order[i];
     InstrumentState& s = state_[k];
@@ -314,7 +314,7 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
     const bool blocked = c.push_velocity != 0 && (clamped != depth || slips);
     if (blocked && !m.slot[k].blocked) emit(EventKind::Blocked, k, s.tip, 0, s.tip_segment);
     m.slot[k].blocked = blocked;
-    m.slot[k].speed = (clamped - s.depth) / dt;
+    speed[k] = (clamped - s.depth) / dt;
     s.depth = clamped;
     s.roll += c.roll_rate * dt;
   }
@@ -386,19 +386,14 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
     // the new leader relative to the old one (the shared frame is the leader's material frame):
     // the composite's twist state (a shaped catheter's curves settled in their plane, a wire's
     // tip turned inside a catheter) survives the re-labelling
-    {
-      const Real turn = state_[m.leader].roll - state_[leader].roll;  // material angle = -roll
-      const Real c = std::cos(turn), sn = std::sin(turn);
-      int e = 0;
-      for (int j = 0; j + 1 < out_n; ++j) {
-        const Real mid = 0.5 * (m.tmp_s[j] + m.tmp_s[j + 1]) - shift;  // old material coordinate
-        while (e + 2 < n && m.rod.material_s(e + 1) < mid) ++e;
-        const Vec3 t = Normalized(m.tmp_x[j + 1] - m.tmp_x[j]);
-        const Vec3 m1 = m.rod.material_m1(e);
-        m.tmp_m1[j] = m1 * c + Cross(t, m1) * sn;  // about the edge (m1 is normal to it)
-      }
+    for (int j = 0, e = 0; j + 1 < out_n; ++j) {
+      const Real mid = 0.5 * (m.tmp_s[j] + m.tmp_s[j + 1]) - shift;  // old material coordinate
+      while (e + 2 < n && m.rod.material_s(e + 1) < mid) ++e;
+      m.tmp_m1[j] = m.rod.material_m1(e);
     }
-    if (out_n < 2 || !m.rod.BuildFromPoints(m.src, m.tmp_s.data(), m.tmp_x.data(), out_n, boundary, m.tmp_m1.data())) {
+    const Real turn = state_[m.leader].roll - state_[leader].roll;  // material angle = -roll
+    if (out_n < 2 || !m.rod.BuildFromPoints(m.src, m.tmp_s.data(), m.tmp_x.data(), out_n, boundary,
+                                            m.tmp_m1.data(), turn)) {
       if (!m.rod.Build(m.src, 0, boundary)) return StepStatus::BadInput;
     }
     m.leader = leader;
@@ -439,7 +434,7 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
       RodContact& ct = m.contacts[c];
       const int layer = m.src.Outermost(m.rod.material_s(ct.node));
       const int k = layer >= 0 ? layer_slot[layer] : leader;
-      const Real rel = m.slot[k].speed - m.slot[leader].speed;
+      const Real rel = speed[k] - speed[leader];
       if (rel == 0) continue;
       const Vec3 distal = ct.node > 0 ? Normalized(m.rod.position(ct.node - 1) - m.rod.position(ct.node))
                                       : m.rod.tip_direction();

@@ -89,7 +89,9 @@ TEST(World, SameInputsGiveBitIdenticalStates) {
     ASSERT_EQ(b->Step(in, out), StepStatus::Ok);
     if (i == 5000) in.instrument[0].roll_rate += 1e-6;
     ASSERT_EQ(c->Step(in, out), StepStatus::Ok);
-    if (i % 1000 == 999) ASSERT_EQ(a->StateHash(), b->StateHash()) << "step " << i;
+    if (i % 1000 == 999) {
+      ASSERT_EQ(a->StateHash(), b->StateHash()) << "step " << i;
+    }
   }
   EXPECT_GT(contacts, 10000);
   EXPECT_NE(a->StateHash(), c->StateHash());

@@ -182,9 +182,10 @@ class Rod {
   [[nodiscard]] Status Build(const SectionSource& src, Real s_tip, const RodBoundary& boundary);
   /// Builds nodes at the given material coordinates (ascending, first = tip) and positions.
   /// `m1` (n - 1 vectors, optional): each edge's material frame direction, kept (projected
-  /// normal to the edge) instead of a uniform roll, so a rebuilt rod keeps its twist state.
+  /// normal to the edge) and turned by `turn` (unit: rad) about it, instead of a uniform roll, so
+  /// a rebuilt rod keeps its twist state.
   [[nodiscard]] Status BuildFromPoints(const SectionSource& src, const Real* s, const Vec3* x, int n,
-                                       const RodBoundary& boundary, const Vec3* m1 = nullptr);
+                                       const RodBoundary& boundary, const Vec3* m1 = nullptr, Real turn = 0);
   /// Spacing wanted at material coordinate s (from the tip) with local curvature kappa (1/m).
   Real TargetSpacing(Real s, Real kappa) const;
   /// Changes the adaptive spacing rule (unit: m, m/m); takes effect at the next Resample / insertion.

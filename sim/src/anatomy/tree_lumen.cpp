@@ -346,6 +346,9 @@ void Locate(const std::vector<Real>& s, Real x, size_t& i, Real& w) {
   w = (x - s[i]) / (s[i + 1] - s[i]);
 }
 
+// how far the access vessel's lumen goes on behind the puncture (unit: m)
+constexpr Real kAccessContinuation = 30e-3;
+
 // severity in [0, 1] of a stenosis/occlusion at arc length s
 Real Severity(const LesionDesc& l, Real s, Real centre) {
   const Real half = 0.5 * l.length_mm * kMm;
@@ -361,8 +364,6 @@ Real Severity(const LesionDesc& l, Real s, Real centre) {
 }
 
 }  // namespace
-
-constexpr Real kAccessStub = 30e-3;  // unit: m
 
 std::vector<LumenPrimitive> BuildLumenPrimitives(const VesselTreeDesc& tree, std::vector<SegmentGeometry>& segs) {
   std::vector<LumenPrimitive> prims;
@@ -419,13 +420,14 @@ std::vector<LumenPrimitive> BuildLumenPrimitives(const VesselTreeDesc& tree, std
         g.parent >= 0 && Distance(g.centerline.front(), segs[g.parent].centerline.back()) > 1e-6;
     const bool joins_side = g.joins >= 0 && Distance(g.centerline.back(), segs[g.joins].centerline.front()) > 1e-6;
     // the access vessel goes on past the puncture (below a femoral puncture, the femoral artery
-    // continues down the thigh): a straight stub of kAccessStub behind it, so that a device
-    // leaving the sheath has vessel behind it too (a J-tip forms curling back toward the
-    // puncture) instead of the closed end of the tree
+    // continues down the thigh): the lumen extends kAccessContinuation straight on behind it at
+    // its radius, so that a device leaving the sheath has vessel behind it too (a J-tip forms
+    // curling back toward the puncture) instead of the closed end of the tree
     if (g.parent < 0 && si == 0 && g.centerline.size() >= 2 && g.lumen_radius.front() > closed) {
       const Vec3 back = Normalized(g.centerline[0] - g.centerline[1]);
       const Vec3 a = g.lumen_center.front();
-      prims.push_back(LumenPrimitive{a + back * kAccessStub, a, g.lumen_radius.front(), g.lumen_radius.front(), si, -1, 0});
+      const Real r = g.lumen_radius.front();
+      prims.push_back(LumenPrimitive{a + back * kAccessContinuation, a, r, r, si, -1, 0});
     }
     for (size_t k = 0; k + 1 < ls.size(); ++k) {
       if (g.lumen_radius[k] <= closed || g.lumen_radius[k + 1] <= closed) continue;

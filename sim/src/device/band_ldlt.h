@@ -39,13 +39,26 @@ inline void AddBlock(Real* a, int na, int nb, const Real h[9]) {
     for (int q = 0; q < 3; ++q) a[(3 * na + p) * kW + (3 * na + p - 3 * nb - q)] += h[3 * p + q];
 }
 
-/// Factors in place: the diagonal holds D, the band below holds L (unit diagonal implied),
-/// inv_d (size n) receives 1 / D.
-/// Returns the number of non-positive pivots (0 for a positive definite matrix). Pivots below
-/// `tiny` in magnitude are replaced by `tiny` (counted as non-positive) so the solve stays finite.
 namespace detail {
-// One interior row (r >= kK): every loop bound is a constant, so the compiler unrolls it whole;
-// the operations and their order are those of the general row below (bit-identical results).
+// One of the first kK rows (r < kK), whose band is cut by the matrix edge: fills row r's L and
+// returns its pivot before the clamp. w: scratch of kW.
+inline Real FirstRow(Real* a, int r, const Real* inv_d, Real* w) {
+  Real* row = a + r * kW;
+  // w[c] = L(r, c) * D(c)
+  for (int c = 0; c < r; ++c) {
+    Real sum = row[r - c];
+    const Real* crow = a + c * kW;
+    for (int j = 0; j < c; ++j) sum -= w[j] * crow[c - j];
+    w[c] = sum;
+    row[r - c] = sum * inv_d[c];
+  }
+  Real d = row[0];
+  for (int c = 0; c < r; ++c) d -= w[c] * row[r - c];
+  return d;
+}
+
+// Any later row (r >= kK): every loop bound is a constant, so the compiler unrolls it whole; the
+// operations and their order are those of the general LDL^T row (bit-identical results).
 inline Real InteriorRow(Real* a, int r, const Real* inv_d) {
   Real* row = a + r * kW;
   const int c0 = r - kK;
@@ -66,33 +79,16 @@ inline Real InteriorRow(Real* a, int r, const Real* inv_d) {
 }
 }  // namespace detail
 
+/// Factors in place: the diagonal holds D, the band below holds L (unit diagonal implied),
+/// inv_d (size n) receives 1 / D.
+/// Returns the number of non-positive pivots (0 for a positive definite matrix). Pivots below
+/// `tiny` in magnitude are replaced by `tiny` (counted as non-positive) so the solve stays finite.
 inline int Factor(Real* a, int n, Real tiny, Real* inv_d) {
   int bad = 0;
   Real w[kW];
   for (int r = 0; r < n; ++r) {
     Real* row = a + r * kW;
-    if (r >= kK) {
-      Real d = detail::InteriorRow(a, r, inv_d);
-      if (!(d > tiny)) {
-        ++bad;
-        if (!(std::fabs(d) > tiny)) d = d < 0 ? -tiny : tiny;
-      }
-      row[0] = d;
-      inv_d[r] = 1.0 / d;
-      continue;
-    }
-    const int c0 = std::max(0, r - kK);
-    // w[c - c0] = L(r, c) * D(c)
-    for (int c = c0; c < r; ++c) {
-      Real sum = row[r - c];
-      const Real* crow = a + c * kW;
-      const int j0 = std::max(c0, c - kK);
-      for (int j = j0; j < c; ++j) sum -= w[j - c0] * crow[c - j];
-      w[c - c0] = sum;
-      row[r - c] = sum * inv_d[c];
-    }
-    Real d = row[0];
-    for (int c = c0; c < r; ++c) d -= w[c - c0] * row[r - c];
+    Real d = r >= kK ? detail::InteriorRow(a, r, inv_d) : detail::FirstRow(a, r, inv_d, w);
     if (!(d > tiny)) {
       ++bad;
       if (!(std::fabs(d) > tiny)) d = d < 0 ? -tiny : tiny;

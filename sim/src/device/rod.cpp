@@ -414,7 +414,7 @@ Status Rod::Build(const SectionSource& src, Real s_tip, const RodBoundary& b) {
 }
 
 Status Rod::BuildFromPoints(const SectionSource& src, const Real* s, const Vec3* x, int n, const RodBoundary& b,
-                            const Vec3* m1) {
+                            const Vec3* m1, Real turn) {
   if (n < 2 || n > params_.max_nodes) return MakeError(ErrorCode::InvalidArgument, "Rod::BuildFromPoints: bad node count");
   for (int i = 1; i < n; ++i)
     if (!(s[i] > s[i - 1])) return MakeError(ErrorCode::InvalidArgument, "Rod::BuildFromPoints: s must ascend");
@@ -439,17 +439,21 @@ Status Rod::BuildFromPoints(const SectionSource& src, const Real* s, const Vec3*
   d1_[n_ - 1] = ghost_d1_;
   theta_[n_ - 1] = -boundary_.roll;
   Vec3 d = ghost_d1_;
+  const Real cos_turn = std::cos(turn), sin_turn = std::sin(turn);
   for (int j = n_ - 2; j >= 0; --j) {
     const Vec3 tj = Normalized(x_[j + 1] - x_[j]);
     d = OrthoUnit(Transport(d, t, tj), tj);
     d1_[j] = d;
     theta_[j] = -boundary_.roll;
-    if (m1 && LengthSq(m1[j] - tj * Dot(m1[j], tj)) > 1e-12) {
-      // the given material direction, as an angle from the reference frame about the edge,
-      // unwrapped against the edge before it (the twist between them is well below a turn)
-      const Vec3 m = OrthoUnit(m1[j], tj);
-      const Real prev = theta_[j + 1];
-      theta_[j] = prev + std::remainder(SignedAngle(d, m, tj) - prev, 2 * kPi);
+    if (m1) {
+      // the given material direction turned by `turn` about the edge (m1 is normal to it), as an
+      // angle from the reference frame, unwrapped against the edge before it (the twist between
+      // them is well below a turn)
+      const Vec3 mt = m1[j] * cos_turn + Cross(tj, m1[j]) * sin_turn;
+      if (LengthSq(mt - tj * Dot(mt, tj)) > 1e-12) {
+        const Real prev = theta_[j + 1];
+        theta_[j] = prev + std::remainder(SignedAngle(d, OrthoUnit(mt, tj), tj) - prev, 2 * kPi);
+      }
     }
     t = tj;
   }
@@ -715,7 +719,6 @@ static Vec3 TangentSlip(const RodContact& ct, const Vec3& dx, Real h) {
 }
 
 // total potential of the step at positions x (the line-search merit function)
-
 Real Rod::Potential(const Vec3* x, const RodContact* contacts, int count, bool dynamic) const {
   const int n = n_;
   const bool clamped = boundary_.mode == ProximalMode::Clamped;
@@ -794,7 +797,6 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
     if (!contact_on_[k]) continue;
     const Real lbar = 0.5 * ((i > 0 ? s_[i] - s_[i - 1] : 0) + (i + 1 < n ? s_[i + 1] - s_[i] : 0));
     contact_k_[k] = params_.contact_stiffness > 0 ? params_.contact_stiffness : props_[i].ea / std::max(lbar, 1e-6);
-    friction_k_[k] = 0;
   }
   // a feasible first iterate: the inertial prediction x0 + v h of a node that moves fast toward
   // the wall (a whipping tip) can lie deep in it, and the stiff penalty (EA / l, ~1e7 N/m) there
@@ -811,29 +813,29 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
       const Real floor = std::min(ct.gap, 0.0);
       if (g < floor) x_[ct.node] += ct.normal * (floor - g);
     }
+  // lagged friction: normal force and slip at the step's first iterate, kept through its
+  // iterations so that each one minimises the same potential
+  for (int k = 0; k < count; ++k) {
+    if (!contact_on_[k]) continue;
+    const RodContact& ct = contacts[k];
+    const Vec3 dx = x_[ct.node] - x0_[ct.node];
+    const Real g = ct.gap + Dot(ct.normal, dx);
+    const Real nforce = g < 0 ? -contact_k_[k] * g : 0;
+    const Real mu = ct.mu >= 0 ? ct.mu : props_[ct.node].mu;
+    const Vec3 dt = TangentSlip(ct, dx, h);
+    // slip speed: the first iterate's (the inertial prediction), or the surface's tangential
+    // speed at the start of the step when that is larger: a friction stiffness from zero slip
+    // would hold a sliding node with far more than mu N; the step-start velocity keeps a
+    // sliding node's friction at mu N (Coulomb) from its second step
+    const Vec3 v0 = v_start_[ct.node] + ct.surface_slip;
+    const Real v0t = sim::Length(v0 - ct.normal * Dot(ct.normal, v0));
+    const Real vt = std::max({sim::Length(dt) / h, v0t, slip_floor_});
+    friction_k_[k] = dynamic ? mu * nforce / (h * std::max(vt, params_.friction_velocity)) : 0;
+  }
   // contacts on fixed nodes are dropped (the driver holds them)
   int used = 0;
   Real lambda_reg = 0;
   for (int it = 0; it < max_iterations; ++it) {
-    // lagged friction: normal force and slip at the step's first iterate, kept through its
-    // iterations so that each one minimises the same potential
-    for (int k = 0; k < count && it == 0; ++k) {
-      if (!contact_on_[k]) continue;
-      const RodContact& ct = contacts[k];
-      const Vec3 dx = x_[ct.node] - x0_[ct.node];
-      const Real g = ct.gap + Dot(ct.normal, dx);
-      const Real nforce = g < 0 ? -contact_k_[k] * g : 0;
-      const Real mu = ct.mu >= 0 ? ct.mu : props_[ct.node].mu;
-      const Vec3 dt = TangentSlip(ct, dx, h);
-      // slip speed: the first iterate's (the inertial prediction), or the surface's tangential
-      // speed at the start of the step when that is larger: a friction stiffness from zero slip
-      // would hold a sliding node with far more than mu N; the step-start velocity keeps a
-      // sliding node's friction at mu N (Coulomb) from its second step
-      const Vec3 v0 = v_start_[ct.node] + ct.surface_slip;
-      const Real v0t = sim::Length(v0 - ct.normal * Dot(ct.normal, v0));
-      const Real vt = std::max({sim::Length(dt) / h, v0t, slip_floor_});
-      friction_k_[k] = dynamic ? mu * nforce / (h * std::max(vt, params_.friction_velocity)) : 0;
-    }
     // assemble gradient and banded Hessian
     Real* a = band_.data();
     std::fill(band_.begin(), band_.begin() + ndof * band::kW, 0.0);
