@@ -43,6 +43,11 @@ int DevicesRun(app::Args& args) {
   std::printf("# derived: EI at tip %.3g N*mm^2, at 100 mm %.3g, at body %.3g; EA %.4g N; mass %.3g g/m\n",
               sim::DeviceEI(*d, 0) * 1e6, sim::DeviceEI(*d, 0.1) * 1e6, sim::DeviceEI(*d, d->length_mm * sim::kMm) * 1e6,
               sim::DeviceEA(*d, 0), sim::DeviceMassPerLength(*d) * 1e3);
+  const sim::Real body = d->length_mm * sim::kMm;
+  std::printf("# derived: GJ at tip %.3g N*mm^2, at body %.3g", sim::DeviceGJ(*d, 0) * 1e6, sim::DeviceGJ(*d, body) * 1e6);
+  for (const auto& b : d->braids)
+    std::printf("; braid %.0f-%.0f mm adds %.3g N*mm^2", b.from_mm, b.to_mm, b.gj_N_mm2);
+  std::printf("\n");
   return 0;
 }
 

@@ -62,12 +62,15 @@ json Sample(const sim::World& world, const sim::StepOutput& out, const sim::Scri
 }
 
 json States(const sim::World& world, double t) {
-  json nodes = json::array(), masks = json::array();
-  for (int i = 0; i < world.node_count(); ++i) {
+  json nodes = json::array(), masks = json::array(), forces = json::array(), rolls = json::array();
+  const int n = world.node_count();
+  for (int i = 0; i < n; ++i) {
     nodes.push_back(Mm3(world.node(i)));
     masks.push_back(world.node_instruments(i));
+    forces.push_back(Unit3(world.node_contact_force(i)));
+    if (i + 1 < n) rolls.push_back(world.edge_roll(i) / sim::kDeg);
   }
-  return {{"t", t}, {"nodes_mm", nodes}, {"instruments", masks}};
+  return {{"t", t}, {"nodes_mm", nodes}, {"instruments", masks}, {"contact_force_N", forces}, {"edge_roll_deg", rolls}};
 }
 
 std::string Quoted(const json& s) {
@@ -210,7 +213,8 @@ IRSIM_COMMAND("simulate", "run an input script headless through the World and re
               "  --hz N          samples per simulated second (default 10), plus the final state\n"
               "  --duration S    stop after S simulated seconds (default: when the script ends)\n"
               "  --states FILE   one JSON line per sample with every node of the shared centreline:\n"
-              "                  {\"t\", \"nodes_mm\": [[x,y,z],...], \"instruments\": [slot bit mask per node]}\n"
+              "                  {\"t\", \"nodes_mm\": [[x,y,z],...], \"instruments\": [slot bit mask per node],\n"
+              "                   \"contact_force_N\": [[fx,fy,fz] per node], \"edge_roll_deg\": [per edge]}\n"
               "  --json          print the run as JSON: anatomy, script, dt, samples (t, instruments with\n"
               "                  name, device, depth_mm, roll_deg, tip_mm, tip_direction, segment,\n"
               "                  tip_wall_force_N, leading; sheath_force_N, sheath_torque_Nm, nodes,\n"

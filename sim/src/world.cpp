@@ -94,6 +94,8 @@ Result<std::unique_ptr<World>> World::Create(const WorldDesc& desc, std::shared_
   if (!anatomy) return MakeError(ErrorCode::InvalidArgument, "World::Create: no anatomy");
   if (!catalog) return MakeError(ErrorCode::InvalidArgument, "World::Create: no device catalog");
   if (!(desc.dt > 0 && desc.dt <= 0.01)) return MakeError(ErrorCode::InvalidArgument, "World::Create: dt must be in (0, 10 ms]");
+  if (!(desc.rupture_tip_diameter > 0))
+    return MakeError(ErrorCode::InvalidArgument, "World::Create: rupture_tip_diameter must be > 0");
   RodParams rp = desc.rod;
   rp.dt = desc.dt;
   auto rod = Rod::Create(rp);
@@ -495,14 +497,16 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
     Impl::Slot& sl = m.slot[leader];
     const SegmentDesc& seg = anatomy_->tree().segments[s.tip_segment];
     const Real f = s.tip_wall_force;
+    const Real scale = std::max(1.0, s.device->outer_diameter_mm * kMm / m.desc.rupture_tip_diameter);
+    const Real warning = seg.warning_force_N * scale, rupture = seg.rupture_force_N * scale;
     // one warning per episode: re-armed once the force has stayed below 80 % for half a second
-    if (f > seg.warning_force_N && !sl.warned) {
+    if (f > warning && !sl.warned) {
       sl.warned = true;
       emit(EventKind::WallForceWarning, leader, s.tip, f, s.tip_segment);
     }
-    sl.below_warning = f < 0.8 * seg.warning_force_N ? sl.below_warning + dt : 0;
+    sl.below_warning = f < 0.8 * warning ? sl.below_warning + dt : 0;
     if (sl.below_warning >= 0.5) sl.warned = false;
-    sl.over_rupture = f > seg.rupture_force_N ? sl.over_rupture + dt : 0;
+    sl.over_rupture = f > rupture ? sl.over_rupture + dt : 0;
     if (sl.over_rupture >= m.desc.rupture_hold && m.rupture_count < kMaxRuptures) {
       m.ruptures[m.rupture_count++] = RuptureSite{s.tip, s.tip_segment};
       emit(EventKind::Rupture, leader, s.tip, f, s.tip_segment);
@@ -558,6 +562,9 @@ uint64_t World::StateHash() const {
 int World::node_count() const { return impl_->rod_built ? impl_->rod.node_count() : 0; }
 Vec3 World::node(int i) const { return impl_->rod.position(i); }
 Real World::node_u(int i) const { return impl_->rod.material_s(i); }
+
+Vec3 World::node_contact_force(int i) const { return impl_->rod.contact_force(i); }
+Real World::edge_roll(int i) const { return impl_->rod.EdgeRoll(i); }
 
 unsigned World::node_instruments(int i) const {
   const Real u = impl_->rod.material_s(i);

@@ -137,12 +137,12 @@ void ExpectMicrowireTakes(const json& run, const std::string& segment) {
   EXPECT_EQ(Count(run, "Rupture"), 0) << Describe(run);
 }
 
-TEST(SimulatePhysics, MicrowireRolled90TakesTheMca) {
+TEST(SimulatePhysics, MicrowireRolledCcw45TakesTheMca) {
   ExpectMicrowireTakes(Simulate("neuro_type1_arch", "microwire_mca_or_aca.txt"), "left M1");
 }
 
-TEST(SimulatePhysics, MicrowireRolled180TakesTheAca) {
-  ExpectMicrowireTakes(Simulate("neuro_type1_arch", "microwire_mca_or_aca_roll180.txt"), "left A1");
+TEST(SimulatePhysics, MicrowireRolled165TakesTheAca) {
+  ExpectMicrowireTakes(Simulate("neuro_type1_arch", "microwire_mca_or_aca_medial.txt"), "left A1");
 }
 
 TEST(SimulatePhysics, WireForcedIntoTheSiphonRuptures) {

@@ -194,6 +194,44 @@ TEST(DeviceCatalog, RefusesInconsistentKindFields) {
   ExpectRefused(b, "$.balloon", "needs balloon.diameter_mm");
 }
 
+// a braided catheter: 0.89 mm outer, 0.5 mm lumen, braid in the wall from 30 mm to the hub
+std::string Braided(const std::string& braid = R"({"from_mm": 30, "to_mm": 1000, "wires": 16, "wire_width_mm": 0.076,
+    "wire_thickness_mm": 0.025, "diameter_mm": 0.7, "angle_deg": 50})") {
+  std::string s = Replace(Good(), R"("kind": "guidewire")", R"("kind": "catheter")");
+  s = Replace(s, R"("inner_diameter_mm": 0)", R"("inner_diameter_mm": 0.5)");
+  s = Replace(s, R"("closed_tip": true)", R"("closed_tip": false, "braid": [)" + braid + "]");
+  return s;
+}
+
+TEST(DeviceCatalog, BraidAddsItsTorsionalStiffness) {
+  auto r = ParseDeviceFile(Braided(), "braided.json");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  const DeviceDesc& d = r->front();
+  ASSERT_EQ(d.braids.size(), 1u);
+  // E A r^2 sin^2(a) cos(a): 193e3 N/mm^2 * 16 * 0.076 * 0.025 mm^2 * 0.35^2 mm^2 * sin^2 50 cos 50
+  const double a = 50 * kDeg;
+  const double gj = 193e3 * 16 * 0.076 * 0.025 * 0.35 * 0.35 * std::sin(a) * std::sin(a) * std::cos(a);
+  EXPECT_NEAR(d.braids[0].gj_N_mm2, gj, 1e-9 * gj);
+  const double wall = 290.0 / 1.33;  // EI / (1 + nu), default nu 0.33
+  EXPECT_NEAR(DeviceGJ(d, 0.5) * 1e6, wall + gj, 1e-6);
+  EXPECT_NEAR(DeviceGJ(d, 0.01) * 1e6, DeviceEI(d, 0.01) * 1e6 / 1.33, 1e-6);  // the unbraided tip
+}
+
+TEST(DeviceCatalog, RefusesBadBraid) {
+  const std::string good = R"({"from_mm": 30, "to_mm": 1000, "wires": 16, "wire_width_mm": 0.076,
+    "wire_thickness_mm": 0.025, "diameter_mm": 0.7, "angle_deg": 50})";
+  auto bad = [&](const std::string& from, const std::string& to) { return Braided(Replace(good, from, to)); };
+  ExpectRefused(bad(R"("wires": 16)", R"("wires": 16.5)"), "$.braid[0].wires", "whole number");
+  ExpectRefused(bad(R"("wires": 16, )", ""), "$.braid[0].wires", "missing required field");
+  ExpectRefused(bad(R"("angle_deg": 50)", R"("angle_deg": 90)"), "$.braid[0].angle_deg", "must be in (0, 90)");
+  ExpectRefused(bad(R"("diameter_mm": 0.7)", R"("diameter_mm": 0.95)"), "$.braid[0].diameter_mm", "must lie in the wall");
+  ExpectRefused(bad(R"("wire_width_mm": 0.076)", R"("wire_width_mm": 0)"), "$.braid[0].wire_width_mm", "must be > 0");
+  ExpectRefused(bad(R"("to_mm": 1000)", R"("to_mm": 1200)"), "$.braid[0]", "to_mm <= length_mm");
+  ExpectRefused(Braided(good + ", " + good), "$.braid[1].from_mm", "overlaps the previous braid");
+  ExpectRefused(Replace(Good(), R"("closed_tip": true)", R"("closed_tip": true, "braid": [)" + good + "]"), "$.braid",
+                "a guidewire has no braid");
+}
+
 TEST(DeviceCatalog, RefusesBadJsonAndPathsInArrays) {
   auto r = ParseDeviceFile("{\"id\": ", "broken.json");
   ASSERT_FALSE(r.ok());

@@ -357,6 +357,9 @@ TEST(Rod, InsertionAddsNodesAndAdvancesTip) {
 }
 
 TEST(Rod, ResampleKeepsShape) {
+  // (the braided Simmons is 7-100x stiffer in torsion than in bending along its curves: without
+  // the twist energy in the position solve, Bergou 2008 §7, the coarse rod below whirled off
+  // with energy growing from round-off, 1e-13 J to 2e-3 J and the tip 126 mm away)
   const DeviceDesc& d = Dev("cath-5f-sim2");
   const DeviceSectionSource src(d, 0);
   RodParams p;

@@ -28,8 +28,9 @@ VesselTreeDesc NarrowingTube() {
     const double r = z < 40 ? 3.0 : (z < 60 ? 3.0 - 2.4 * (z - 40) / 20 : 0.6);
     s.points.push_back({{0, 0, z}, r});
   }
-  s.rupture_force_N = 100;
-  s.warning_force_N = 50;
+  // walls that do not tear, so that only the fit stops the instrument
+  s.rupture_force_N = 1e4;
+  s.warning_force_N = 5e3;
   t.segments = {s};
   return t;
 }

@@ -67,6 +67,27 @@ struct RadiopaqueSection {
   bool operator==(const RadiopaqueSection&) const = default;
 };
 
+/// Metal braid in a catheter wall, for torque transmission: `wires` flat wires (both senses
+/// together) on helices at `angle_deg` to the axis over [from_mm, to_mm] from the distal tip.
+/// Its torsional stiffness adds to the polymer wall's (GJ = EI / (1 + nu)); its bending share is
+/// taken to be in the sections' effective E.
+struct BraidDesc {
+  Real from_mm = 0;
+  Real to_mm = 0;
+  int wires = 0;
+  Real wire_width_mm = 0;
+  Real wire_thickness_mm = 0;
+  Real diameter_mm = 0;       ///< mean braid diameter (unit: mm)
+  Real angle_deg = 45;        ///< helix angle to the catheter axis
+  Real e_gpa = 193;           ///< wire modulus (304 stainless steel)
+  /// Derived: GJ of the braid (unit: N·mm²). A wire at helix angle a on radius r of a tube
+  /// twisted at rate tau stretches by r tau sin(a) cos(a) (the shear strain r tau resolved on
+  /// the wire's direction); its axial force E A eps has the moment arm r sin(a) about the axis, so
+  /// GJ = E A_wires r^2 sin^2(a) cos(a) (wires bonded in the wall, none buckling or scissoring).
+  Real gj_N_mm2 = 0;
+  bool operator==(const BraidDesc&) const = default;
+};
+
 /// Immutable definition of one device.
 struct DeviceDesc {
   std::string id;                  ///< unique catalog id, e.g. "wire-035-j-hydro"
@@ -77,6 +98,7 @@ struct DeviceDesc {
   Real length_mm = 0;              ///< working length (unit: mm)
   std::vector<StiffnessSection> sections;  ///< cover [0, length_mm] without gaps, sorted
   Real poisson = 0.33;             ///< for GJ = EI / (1 + nu) of a round section
+  std::vector<BraidDesc> braids;   ///< catheter wall braid (adds torsional stiffness), may be empty
   Real axial_modulus_gpa = 0;      ///< E for EA; 0 = derived from the stiffest section
   Real density_kg_m3 = 6450;       ///< mass per volume of the wall / wire (unit: kg/m³)
   TipShape tip;
@@ -115,8 +137,10 @@ bool NamedCurveArcs(const std::string& curve, std::vector<TipArc>& arcs);
 
 /// Bending stiffness at s (unit: N·m²); clamps s to [0, length].
 Real DeviceEI(const DeviceDesc& d, Real s);
-/// Torsional stiffness GJ = EI / (1 + nu) (unit: N·m²).
+/// Torsional stiffness GJ = EI / (1 + nu), plus a braid's where there is one (unit: N·m²).
 Real DeviceGJ(const DeviceDesc& d, Real s);
+/// The braid's share of GJ at s (unit: N·m²), 0 outside a braid.
+Real DeviceBraidGJ(const DeviceDesc& d, Real s);
 /// Axial stiffness EA (unit: N).
 Real DeviceEA(const DeviceDesc& d, Real s);
 /// Mass per length (unit: kg/m).

@@ -32,6 +32,12 @@ struct WorldDesc {
   Real contact_margin = 0.3e-3; ///< nodes closer than this to the wall get a contact (unit: m)
   Real rupture_hold = 0.05;     ///< tip force above the rupture force this long ruptures (unit: s)
   Real rupture_radius = 1.5e-3; ///< the wall no longer holds nodes this close to a rupture (unit: m)
+  /// The segments' rupture and warning forces are for a guidewire tip up to this diameter
+  /// (unit: m; 0.035"). A larger, blunt tip (a catheter's) spreads its load over a longer rim:
+  /// the force that tears a membrane at a round punch grows with the punch's perimeter
+  /// (F = pi d t sigma), so its thresholds scale by d_tip / this (GK; DOMAIN.md §3 has no
+  /// perforation figure).
+  Real rupture_tip_diameter = 0.889e-3;
   Real max_push_speed = 0.2;    ///< |push velocity| accepted (unit: m/s)
   Real max_roll_rate = 8 * kPi; ///< |roll rate| accepted (unit: rad/s)
   int resample_every = 8;       ///< adaptive resampling every N steps
@@ -132,6 +138,12 @@ class World {
   Real node_u(int i) const;
   /// Slots present on node i's part of the rod, as a bit mask.
   unsigned node_instruments(int i) const;
+  /// Wall contact force on node i in the last step, normal + friction (unit: N).
+  Vec3 node_contact_force(int i) const;
+  /// Roll of the shared material frame of edge i (node i to i + 1) about the edge, against the
+  /// frame transported from the sheath along the centreline (unit: rad): at the tip edge minus
+  /// the sheath roll, how far the tip has turned less than the hand (the torsional lag).
+  Real edge_roll(int i) const;
   const Anatomy& anatomy() const { return *anatomy_; }
   const InstrumentState& instrument(int slot) const { return state_[slot]; }
 

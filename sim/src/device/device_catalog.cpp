@@ -284,6 +284,34 @@ bool ParseDevice(Reader& r, const json& o, const std::string& path, DeviceDesc& 
       d.radiopaque.push_back(s);
     }
   }
+  if (o.contains("braid")) {
+    const json& bo = o["braid"];
+    if (!bo.is_array()) return r.Fail(path + ".braid", "must be an array");
+    for (size_t i = 0; i < bo.size(); ++i) {
+      const std::string p = path + ".braid[" + std::to_string(i) + "]";
+      BraidDesc b;
+      Real wires = 0;
+      if (!bo[i].is_object()) return r.Fail(p, "must be an object");
+      if (!r.Number(bo[i], "from_mm", p, b.from_mm, true) || !r.Number(bo[i], "to_mm", p, b.to_mm, true) ||
+          !r.Number(bo[i], "wires", p, wires, true) || !r.Number(bo[i], "wire_width_mm", p, b.wire_width_mm, true) ||
+          !r.Number(bo[i], "wire_thickness_mm", p, b.wire_thickness_mm, true) ||
+          !r.Number(bo[i], "diameter_mm", p, b.diameter_mm, true) || !r.Number(bo[i], "angle_deg", p, b.angle_deg, true) ||
+          !r.Number(bo[i], "E_GPa", p, b.e_gpa, false))
+        return false;
+      if (!(wires >= 2 && wires <= 64 && wires == std::floor(wires))) return r.Fail(p + ".wires", "must be a whole number in [2, 64]");
+      b.wires = static_cast<int>(wires);
+      if (!(b.wire_width_mm > 0)) return r.Fail(p + ".wire_width_mm", "must be > 0");
+      if (!(b.wire_thickness_mm > 0)) return r.Fail(p + ".wire_thickness_mm", "must be > 0");
+      if (!(b.angle_deg > 0 && b.angle_deg < 90)) return r.Fail(p + ".angle_deg", "must be in (0, 90)");
+      if (!(b.e_gpa > 0)) return r.Fail(p + ".E_GPa", "must be > 0");
+      if (!(b.diameter_mm > d.inner_diameter_mm && b.diameter_mm < d.outer_diameter_mm))
+        return r.Fail(p + ".diameter_mm", "must lie in the wall (between inner_diameter_mm and outer_diameter_mm)");
+      const Real a = b.angle_deg * kDeg, rr = 0.5 * b.diameter_mm;
+      const Real area = b.wires * b.wire_width_mm * b.wire_thickness_mm;
+      b.gj_N_mm2 = b.e_gpa * 1e3 * area * rr * rr * std::sin(a) * std::sin(a) * std::cos(a);
+      d.braids.push_back(b);
+    }
+  }
   if (o.contains("balloon")) {
     const json& b = o["balloon"];
     const std::string p = path + ".balloon";
@@ -346,6 +374,14 @@ Status ValidateDevice(const DeviceDesc& d, const std::string& where) {
     const auto& s = d.radiopaque[i];
     if (!(s.from_mm >= 0 && s.to_mm > s.from_mm && s.to_mm <= d.length_mm))
       return bad("radiopaque[" + std::to_string(i) + "]", "needs 0 <= from_mm < to_mm <= length_mm");
+  }
+  for (size_t i = 0; i < d.braids.size(); ++i) {
+    const auto& b = d.braids[i];
+    const std::string f = "braid[" + std::to_string(i) + "]";
+    if (d.kind == DeviceKind::Guidewire) return bad("braid", "a guidewire has no braid");
+    if (!(b.from_mm >= 0 && b.to_mm > b.from_mm && b.to_mm <= d.length_mm))
+      return bad(f, "needs 0 <= from_mm < to_mm <= length_mm");
+    if (i > 0 && b.from_mm < d.braids[i - 1].to_mm) return bad(f + ".from_mm", "overlaps the previous braid");
   }
   const bool has_balloon = d.kind == DeviceKind::Balloon || d.kind == DeviceKind::StentDelivery;
   if (has_balloon && !(d.balloon_diameter_mm > 0 && d.balloon_length_mm > 0))
@@ -435,7 +471,14 @@ Real AreaMm2(const DeviceDesc& d) {
 
 Real DeviceEI(const DeviceDesc& d, Real s) { return EIAtMm(d, s / kMm) * 1e-6; }  // N·mm² -> N·m²
 
-Real DeviceGJ(const DeviceDesc& d, Real s) { return DeviceEI(d, s) / (1.0 + d.poisson); }
+Real DeviceBraidGJ(const DeviceDesc& d, Real s) {
+  const Real mm = s / kMm;
+  for (const BraidDesc& b : d.braids)
+    if (mm >= b.from_mm && mm <= b.to_mm) return b.gj_N_mm2 * 1e-6;  // N·mm² -> N·m²
+  return 0;
+}
+
+Real DeviceGJ(const DeviceDesc& d, Real s) { return DeviceEI(d, s) / (1.0 + d.poisson) + DeviceBraidGJ(d, s); }
 
 Real DeviceEA(const DeviceDesc& d, Real /*s*/) {
   // one axial modulus per device: the core or braid carries the axial load over the whole length

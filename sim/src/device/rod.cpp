@@ -194,7 +194,7 @@ SectionProps DeviceSectionSource::At(Real s) const {
   SectionProps p;
   const Real sd = s + offset_;
   p.ei = DeviceEI(*d_, sd);
-  p.gj = p.ei / (1.0 + d_->poisson);
+  p.gj = p.ei / (1.0 + d_->poisson) + DeviceBraidGJ(*d_, sd);
   p.ea = DeviceEA(*d_, sd);
   p.mass_per_length = DeviceMassPerLength(*d_);
   p.radius = 0.5 * d_->outer_diameter_mm * kMm;
@@ -271,9 +271,10 @@ Result<Rod> Rod::Create(const RodParams& p) {
   r.params_ = p;
   const size_t n = static_cast<size_t>(p.max_nodes);
   for (auto* v : {&r.x_, &r.v_, &r.x0_, &r.xtilde_, &r.fext_, &r.fcontact_, &r.dx_, &r.xtrial_, &r.grad_, &r.d1_,
-                  &r.tan_, &r.kbar_, &r.x_start_, &r.v_start_, &r.d1_start_})
+                  &r.tan_, &r.kbar_, &r.x_start_, &r.v_start_, &r.d1_start_, &r.x_lin_})
     v->assign(n, Vec3{});
-  for (auto* v : {&r.roll_friction_, &r.s_, &r.rest_turn1_, &r.rest_turn2_, &r.theta_, &r.text_, &r.twist_ref_, &r.tri_a_, &r.tri_b_,
+  r.dtw_.assign(2 * n, Vec3{});
+  for (auto* v : {&r.tw0_, &r.roll_friction_, &r.s_, &r.rest_turn1_, &r.rest_turn2_, &r.theta_, &r.text_, &r.twist_ref_, &r.tri_a_, &r.tri_b_,
                   &r.tri_c_, &r.tri_r_, &r.theta_start_, &r.twist_ref_start_})
     v->assign(n, 0.0);
   r.props_.assign(n, SectionProps{});
@@ -718,7 +719,16 @@ static Vec3 TangentSlip(const RodContact& ct, const Vec3& dx, Real h) {
   return d - ct.normal * Dot(ct.normal, d);
 }
 
+inline Real Rod::LinearTwist(const Vec3* x, int i) const {
+  // dm/dx of the three nodes are a, -(a + c), c times the same vector (dtw_[2i]; a, c in dtw_[2i+1])
+  const Real a = dtw_[2 * i + 1].x, c = dtw_[2 * i + 1].y;
+  Vec3 d = (x[i - 1] - x_lin_[i - 1]) * a - (x[i] - x_lin_[i]) * (a + c);
+  if (i + 1 < n_) d += (x[i + 1] - x_lin_[i + 1]) * c;
+  return tw0_[i] + Dot(dtw_[2 * i], d);
+}
+
 // total potential of the step at positions x (the line-search merit function)
+
 Real Rod::Potential(const Vec3* x, const RodContact* contacts, int count, bool dynamic) const {
   const int n = n_;
   const bool clamped = boundary_.mode == ProximalMode::Clamped;
@@ -737,6 +747,10 @@ Real Rod::Potential(const Vec3* x, const RodContact* contacts, int count, bool d
     const Curv c = Curvature(x[i - 1], x[i], xp, false);
     const Vec3 r = c.kb - kbar_[i];
     e += 0.5 * props_[i].ei / lbar * Dot(r, r);
+    if (props_[i].gj > 0) {
+      const Real m = LinearTwist(x, i);
+      e += 0.5 * props_[i].gj / lbar * m * m;
+    }
   }
   const Real h = params_.dt;
   for (int i = 0; i < n; ++i) {
@@ -832,6 +846,16 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
     const Real vt = std::max({sim::Length(dt) / h, v0t, slip_floor_});
     friction_k_[k] = dynamic ? mu * nforce / (h * std::max(vt, params_.friction_velocity)) : 0;
   }
+  // The twist energy depends on the centreline too: the reference frames are carried by the
+  // edges, so moving the nodes changes the reference twist (Bergou 2008 §7: d m_i / d x_{i-1} =
+  // kb_i / (2 |e_{i-1}|), d m_i / d x_{i+1} = -kb_i / (2 |e_i|), d m_i / d x_i = minus their sum;
+  // our reference twist is measured the other way round, so the signs flip). It is linearised
+  // at this first iterate and kept in the step potential, so the positions feel the twist they
+  // make. Without it the staggered position and twist solves feed each other where a section
+  // stiff in torsion has a rest curve (a braided catheter's): a free Simmons curve whirled with
+  // growing energy.
+  // (tw0_ and dtw_ are set in the first iteration's bending pass, from its curvatures)
+  for (int i = 0; i < n; ++i) x_lin_[i] = x_[i];
   // contacts on fixed nodes are dropped (the driver holds them)
   int used = 0;
   Real lambda_reg = 0;
@@ -873,6 +897,14 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
       const Real lbar = 0.5 * ((s_[i] - s_[i - 1]) + (i + 1 < n ? s_[i + 1] - s_[i] : 0.0));
       const Real bk = props_[i].ei / lbar;
       const Curv c = Curvature(x_[i - 1], x_[i], xp, true);
+      if (it == 0) {
+        // d m / d x_{i-1} = -kb / (2 |e_{i-1}|), d m / d x_{i+1} = kb / (2 |e_i|) (0 for the ghost,
+        // which moves with the driven node), d m / d x_i = minus their sum
+        const Real l0 = std::max(Distance(x_[i], x_[i - 1]), 1e-12), l1 = std::max(Distance(xp, x_[i]), 1e-12);
+        tw0_[i] = theta_[i] + twist_ref_[i] - theta_[i - 1];
+        dtw_[2 * i] = c.kb;
+        dtw_[2 * i + 1] = Vec3{-0.5 / l0, i + 1 < n ? 0.5 / l1 : 0.0, 0};
+      }
       const Vec3 dk = c.kb - kbar_[i];
       e_asm += 0.5 * bk * Dot(dk, dk);
       const Vec3 r = dk * bk;
@@ -895,6 +927,29 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
           hp0[k] = -(hpm[k] + hpp[k]);                    // jp^T j0
           h00[k] = hmm[k] + hpp[k] + hpm[k] + hpm[3 * q + p];
         }
+      // twist (linearised, Gauss-Newton kt dm dm^T on the same blocks)
+      const Real kt = props_[i].gj / lbar;
+      if (kt > 0) {
+        const Real m = LinearTwist(x_.data(), i);
+        e_asm += 0.5 * kt * m * m;
+        const Vec3& kb0 = dtw_[2 * i];
+        const Real ca = dtw_[2 * i + 1].x, cc = dtw_[2 * i + 1].y, cb = -(ca + cc);
+        const Vec3 g = kb0 * (kt * m);
+        grad_[i - 1] += g * ca;
+        grad_[i] += g * cb;
+        if (i + 1 < n) grad_[i + 1] += g * cc;
+        for (int p = 0; p < 3; ++p)
+          for (int q = 0; q < 3; ++q) {
+            const int k = 3 * p + q;
+            const Real kk = kt * kb0[p] * kb0[q];
+            hmm[k] += ca * ca * kk;
+            h00[k] += cb * cb * kk;
+            h0m[k] += cb * ca * kk;
+            hpp[k] += cc * cc * kk;
+            hpm[k] += cc * ca * kk;
+            hp0[k] += cc * cb * kk;
+          }
+      }
       const bool free_p = i + 1 < nf;  // node i+1 is free (not the driven node or the ghost)
       const bool free_0 = i < nf;
       band::AddBlock(a, i - 1, i - 1, hmm);
@@ -1218,6 +1273,14 @@ Vec3 Rod::material_m1(int j) const {
   const Vec3 t = j + 1 < n_ ? Normalized(x_[j + 1] - x_[j]) : -boundary_.direction;
   const Vec3 d1 = OrthoUnit(d1_[j], t);
   return Rotate(d1, t, theta_[j]);
+}
+
+Real Rod::EdgeRoll(int j) const {
+  // twist at vertex v (between edges v - 1 and v) is theta_v + ref_v - theta_{v-1}; the material
+  // angle is minus the roll
+  Real ref = 0;
+  for (int v = j + 1; v < n_; ++v) ref += twist_ref_[v];
+  return -(theta_[j] - ref);
 }
 
 Vec3 Rod::tip_direction() const { return n_ >= 2 ? Normalized(x_[0] - x_[1]) : Vec3{}; }
