@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 
 #include <cstdio>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -212,8 +213,18 @@ TEST(Simulate, JsonAndStatesHaveTheDocumentedShape) {
     EXPECT_NEAR(s["t"].get<double>(), j["samples"][lines]["t"].get<double>(), 1e-9);
     EXPECT_EQ(s["nodes_mm"].size(), s["instruments"].size());
     EXPECT_EQ(s["nodes_mm"].size(), j["samples"][lines]["nodes"].get<size_t>());
+    // the wall force on every node, and the roll of every edge
+    EXPECT_EQ(s["contact_force_N"].size(), s["nodes_mm"].size());
     if (!s["nodes_mm"].empty()) {
       EXPECT_EQ(s["nodes_mm"][0].size(), 3u);
+      EXPECT_EQ(s["contact_force_N"][0].size(), 3u);
+      EXPECT_EQ(s["edge_roll_deg"].size(), s["nodes_mm"].size() - 1);
+      // the largest node force is the sample's max_wall_force_N
+      double worst = 0;
+      for (const auto& f : s["contact_force_N"])
+        worst = std::max(worst, std::sqrt(f[0].get<double>() * f[0].get<double>() + f[1].get<double>() * f[1].get<double>() +
+                                          f[2].get<double>() * f[2].get<double>()));
+      EXPECT_NEAR(worst, j["samples"][lines]["max_wall_force_N"].get<double>(), 1e-9);
     }
   }
   EXPECT_EQ(lines, 8);

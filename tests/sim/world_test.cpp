@@ -154,6 +154,43 @@ TEST(World, TooLargeForTheVesselBuildsForceInsteadOfAdvancing) {
   EXPECT_GT(out.sheath_force, 0.5);
 }
 
+// The segments' wall-force thresholds are for a guidewire tip; a 2 mm guide's tip gets 2.25x
+// (its rim is longer: WorldDesc::rupture_tip_diameter). In a tube whose walls warn at 1 N, the
+// guide pushed into the narrowing is warned only past 2.25 N.
+TEST(World, LargerTipsHaveHigherWallForceThresholds) {
+  VesselTreeDesc t = NarrowingTube();
+  t.segments[0].rupture_force_N = 1e4;
+  t.segments[0].warning_force_N = 1.0;
+  auto tube = Anatomy::Build(t);
+  ASSERT_TRUE(tube) << tube.error().message;
+  auto w = MakeWorld(tube.value());
+  ASSERT_TRUE(w->Insert(0, "guide-6f-jl4"));
+  ASSERT_TRUE(w->Insert(1, "wire-035-amplatz-superstiff"));
+  StepInput in;
+  in.instrument[0].push_velocity = 0.02;
+  in.instrument[1].push_velocity = 0.02;
+  StepOutput out;
+  Real warned_at = -1, before = 0;
+  for (int i = 0; i < 4000 && warned_at < 0; ++i) {
+    before = out.instrument[0].tip_wall_force;
+    ASSERT_EQ(w->Step(in, out), StepStatus::Ok);
+    for (int e = 0; e < out.event_count; ++e)
+      if (out.events[e].kind == EventKind::WallForceWarning) warned_at = out.events[e].force;
+  }
+  ASSERT_GT(warned_at, 0) << "no warning";
+  const Real scale = 2.0e-3 / WorldDesc{}.rupture_tip_diameter;
+  EXPECT_GT(warned_at, 1.0 * scale);
+  EXPECT_LE(before, 1.0 * scale);  // and not later than the step it crossed
+}
+
+TEST(World, CreateRefusesBadThresholdDiameter) {
+  WorldDesc d;
+  d.rupture_tip_diameter = 0;
+  auto w = World::Create(d, simtest::ShippedAnatomy("pci_standard"), &simtest::ShippedCatalog());
+  ASSERT_FALSE(w);
+  EXPECT_NE(w.error().message.find("rupture_tip_diameter"), std::string::npos) << w.error().message;
+}
+
 // A J-tip forms as it leaves the sheath, curling back toward the puncture: the vessel goes on
 // past the puncture, so the J forms in the lumen instead of jamming its tip into a closed end of
 // the tree (that gave a 55 N tip force, a warning, and in a longer run a false rupture).
