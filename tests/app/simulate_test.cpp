@@ -146,6 +146,24 @@ TEST(SimulatePhysics, MicrowireRolled165TakesTheAca) {
   ExpectMicrowireTakes(Simulate("neuro_type1_arch", "microwire_mca_or_aca_medial.txt"), "left A1");
 }
 
+// The blind branch: a stiff exchange wire forced into the external carotid (closed in the tree).
+TEST(SimulatePhysics, StiffWireForcedIntoTheEcaRuptures) {
+  const json run = Simulate("neuro_type1_arch", "wire_into_eca.txt");
+  ASSERT_TRUE(run.contains("events")) << Describe(run);
+  int ruptures = 0;
+  for (const auto& e : run["events"]) {
+    if (e["kind"] != "Rupture") continue;
+    if (++ruptures > 1) continue;
+    EXPECT_EQ(e["instrument"], "wire");
+    EXPECT_EQ(e["segment"], "left ECA") << Describe(run);
+    EXPECT_GT(e["force_N"].get<double>(), 1.0);  // the neck's rupture force (0.035" tip: not scaled)
+  }
+  EXPECT_GE(ruptures, 1) << Describe(run);
+  const json wire = Final(run, "wire");
+  ASSERT_FALSE(wire.is_null()) << Describe(run);
+  EXPECT_EQ(wire["device"], "wire-035-amplatz-superstiff");
+}
+
 TEST(SimulatePhysics, WireForcedIntoTheSiphonRuptures) {
   const json run = Simulate("neuro_type1_arch", "wire_rupture.txt");
   ASSERT_TRUE(run.contains("events")) << Describe(run);
