@@ -115,8 +115,23 @@ TEST(SimulatePhysics, JWireReachesTheAorticRoot) {
   EXPECT_EQ(Count(run, "Rupture"), 0) << Describe(run);
 }
 
-// DISABLED (issue 3 open): the JL4's tip comes to rest on the left wall of the root 13-16 mm
-// behind the left main ostium, and a proximal roll does not turn it (see README, known limits).
+// What the JL4 does with the braided shaft: it seats itself on the left-posterior wall of the root,
+// 13.5 mm above the valve, at one point whatever the final push speed or the wire's pull-back
+// (measured over nine variants within 0.5 mm of (6.3, 7.5, 266.4) mm; before the braid and the
+// twist coupling it fell to one of two places 70 deg apart).
+TEST(SimulatePhysics, Jl4SeatsInTheLeftPosteriorSinus) {
+  const json run = Simulate("pci_standard", "jl4_engage_left_main.txt");
+  const json cath = Final(run, "cath");
+  ASSERT_FALSE(cath.is_null()) << Describe(run);
+  const double dx = cath["tip_mm"][0].get<double>() - 6.3, dy = cath["tip_mm"][1].get<double>() - 7.5,
+               dz = cath["tip_mm"][2].get<double>() - 266.4;
+  EXPECT_LT(std::sqrt(dx * dx + dy * dy + dz * dz), 2.0) << Describe(run);
+  EXPECT_EQ(Count(run, "Rupture"), 0) << Describe(run);
+}
+
+// DISABLED (issue 3 open): the JL4 seats itself (above) ~70 deg round the root from the left
+// main ostium of the generated trees, which sits anterior-left at the sinotubular junction
+// (README, known limits).
 TEST(SimulatePhysics, DISABLED_Jl4EngagesTheLeftMain) {
   const json run = Simulate("pci_standard", "jl4_engage_left_main.txt");
   const json cath = Final(run, "cath");
