@@ -64,11 +64,13 @@ json Sample(const sim::World& world, const sim::StepOutput& out, const sim::Scri
 json States(const sim::World& world, double t) {
   json nodes = json::array(), masks = json::array(), forces = json::array(), rolls = json::array();
   const int n = world.node_count();
+  std::vector<sim::Real> edge_roll(std::max(n - 1, 0));
+  world.edge_rolls(edge_roll.data());
   for (int i = 0; i < n; ++i) {
     nodes.push_back(Mm3(world.node(i)));
     masks.push_back(world.node_instruments(i));
     forces.push_back(Unit3(world.node_contact_force(i)));
-    if (i + 1 < n) rolls.push_back(world.edge_roll(i) / sim::kDeg);
+    if (i + 1 < n) rolls.push_back(edge_roll[i] / sim::kDeg);
   }
   return {{"t", t}, {"nodes_mm", nodes}, {"instruments", masks}, {"contact_force_N", forces}, {"edge_roll_deg", rolls}};
 }

@@ -564,7 +564,9 @@ Vec3 World::node(int i) const { return impl_->rod.position(i); }
 Real World::node_u(int i) const { return impl_->rod.material_s(i); }
 
 Vec3 World::node_contact_force(int i) const { return impl_->rod.contact_force(i); }
-Real World::edge_roll(int i) const { return impl_->rod.EdgeRoll(i); }
+void World::edge_rolls(Real* out) const {
+  if (node_count() >= 2) impl_->rod.EdgeRolls(out);
+}
 
 unsigned World::node_instruments(int i) const {
   const Real u = impl_->rod.material_s(i);

@@ -243,10 +243,10 @@ class Rod {
   /// Material frame m1 of edge j (unit vector ⊥ edge), and twist angle against the reference.
   Vec3 material_m1(int j) const;
   Real twist(int j) const { return theta_[j]; }
-  /// Roll of edge j's material frame about the edge against the frame parallel-transported from
-  /// the sheath (unit: rad; the driven roll less the elastic twist stored between edge j and
-  /// the sheath). O(n).
-  Real EdgeRoll(int j) const;
+  /// Roll of each edge's material frame about the edge against the frame parallel-transported
+  /// from the sheath (unit: rad; the driven roll less the elastic twist stored between the edge
+  /// and the sheath), edges 0..node_count()-2 into `out`. One pass, O(n).
+  void EdgeRolls(Real* out) const;
   /// Tip position and distal-pointing tip direction.
   Vec3 tip() const { return x_[0]; }
   Vec3 tip_direction() const;
@@ -299,14 +299,14 @@ class Rod {
   std::vector<Real> tri_a_, tri_b_, tri_c_, tri_r_;  // twist tridiagonal
   std::vector<Real> contact_k_, friction_k_;  // per-contact scratch
   std::vector<int> contact_on_;
-  std::vector<Vec3> kbar_;
+  std::vector<Vec3> kbar_;                    // lagged rest curvature binormal per vertex (world)
   // twist energy in the position solve, linearised at the solve start (Bergou 2008 §7: the
   // reference twist moves with the centreline): per vertex the twist m0 there, and dm/dx of its
   // three nodes as a, -(a + c), c times kb (2 per vertex: kb, then (a, c, 0)); the positions it
   // is linearised at
   std::vector<Real> tw0_;
   std::vector<Vec3> dtw_, x_lin_;
-  std::vector<Real> roll_friction_;           // per node: mu N r of its contacts (unit: N·m), last solve                    // lagged rest curvature binormal per vertex (world)
+  std::vector<Real> roll_friction_;           // per node: mu N r of its contacts (unit: N·m), last solve
   std::vector<Vec3> x_start_, v_start_, d1_start_;  // rollback copies
   std::vector<Real> theta_start_, twist_ref_start_;
   Vec3 ghost_d1_{0, 1, 0};   // reference frame of the ghost edge (sheath)

@@ -140,10 +140,11 @@ class World {
   unsigned node_instruments(int i) const;
   /// Wall contact force on node i in the last step, normal + friction (unit: N).
   Vec3 node_contact_force(int i) const;
-  /// Roll of the shared material frame of edge i (node i to i + 1) about the edge, against the
-  /// frame transported from the sheath along the centreline (unit: rad): at the tip edge minus
-  /// the sheath roll, how far the tip has turned less than the hand (the torsional lag).
-  Real edge_roll(int i) const;
+  /// Roll of the shared material frame of every edge (node i to i + 1) about the edge, against
+  /// the frame transported from the sheath along the centreline (unit: rad), into `out`
+  /// (node_count() - 1 values): at the tip edge minus the sheath roll, how far the tip has
+  /// turned less than the hand (the torsional lag). O(n).
+  void edge_rolls(Real* out) const;
   const Anatomy& anatomy() const { return *anatomy_; }
   const InstrumentState& instrument(int slot) const { return state_[slot]; }
 

@@ -728,7 +728,6 @@ inline Real Rod::LinearTwist(const Vec3* x, int i) const {
 }
 
 // total potential of the step at positions x (the line-search merit function)
-
 Real Rod::Potential(const Vec3* x, const RodContact* contacts, int count, bool dynamic) const {
   const int n = n_;
   const bool clamped = boundary_.mode == ProximalMode::Clamped;
@@ -1275,12 +1274,14 @@ Vec3 Rod::material_m1(int j) const {
   return Rotate(d1, t, theta_[j]);
 }
 
-Real Rod::EdgeRoll(int j) const {
-  // twist at vertex v (between edges v - 1 and v) is theta_v + ref_v - theta_{v-1}; the material
-  // angle is minus the roll
+void Rod::EdgeRolls(Real* out) const {
+  // twist at vertex v (between edges v - 1 and v) is theta_v + ref_v - theta_{v-1}, so edge j's
+  // roll is -(theta_j - sum of ref_v for v > j) (the material angle is minus the roll)
   Real ref = 0;
-  for (int v = j + 1; v < n_; ++v) ref += twist_ref_[v];
-  return -(theta_[j] - ref);
+  for (int j = n_ - 2; j >= 0; --j) {
+    ref += twist_ref_[j + 1];
+    out[j] = -(theta_[j] - ref);
+  }
 }
 
 Vec3 Rod::tip_direction() const { return n_ >= 2 ? Normalized(x_[0] - x_[1]) : Vec3{}; }
