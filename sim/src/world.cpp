@@ -22,6 +22,7 @@ namespace {
 constexpr Real kMinRodLength = 3e-3;  // the rod exists once the leading tip is this far in (unit: m)
 constexpr int kMaxRuptures = 8;
 constexpr Real kGripHold = 0.02;  // a grip slips under a load held this long (unit: s)
+constexpr Real kGripRelease = 0.25;  // and counts as holding again after this long without a slip (unit: s)
 
 // how far along a device (from its tip) its shape and soft tip reach: the range to refresh on the
 // rod when its tip moves along it (unit: m)
@@ -67,6 +68,7 @@ struct World::Impl {
     Real last_tip_u = -1, last_rel_roll = 0;
     Real over_rupture = 0;  // time the tip force has been above the rupture force (unit: s)
     Real over_grip = 0;     // time the sheath force has been above the hand's grip (unit: s)
+    Real since_slip = 1e9;  // time since the grip last slipped (unit: s)
     Real below_warning = 0; // time the tip force has been below 80 % of the warning (unit: s)
     bool warned = false, blocked = false;
     Real extent = 0.03;
@@ -293,6 +295,7 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
   int order[kMaxInstruments];
   const int n_inst = NestingOrder(state_, order);
   Real speed[kMaxInstruments] = {};  // insertion speed this step (unit: m/s)
+  const Real lead_depth0 = m.leader >= 0 ? state_[m.leader].depth : 0;  // before this step's moves
   for (int i = 0; i < n_inst; ++i) {
     const int k = order[i];
     InstrumentState& s = state_[k];
@@ -301,19 +304,29 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
     // the instrument slips in the hand when the sheath already resists with more than a grip
     // holds (the lead carries the rod's axial force; positive resists insertion)
     // holds: a grip gives way under a held load, not under a one-step transient
-    const Real resist = k == m.leader ? m.last_sheath_force : 0;
-    // (not while the shaped tip is still at the sheath: the rod model straightens it there with
-    // transient forces far above the real introducer's, which the hand does not feel)
-    const bool over = s.depth > m.slot[k].extent &&
-                      ((c.push_velocity > 0 && resist > m.desc.max_hand_force) ||
-                       (c.push_velocity < 0 && resist < -m.desc.max_hand_force));
-    m.slot[k].over_grip = over ? m.slot[k].over_grip + dt : 0;
-    const bool slips = m.slot[k].over_grip >= kGripHold;
-    if (slips) depth = s.depth;
+    // (an instrument level with the lead is a lead too: otherwise two pushed together hand the
+    // lead to each other step by step and neither grip ever gives)
+    const bool at_lead = k == m.leader || (m.leader >= 0 && s.depth >= lead_depth0 - 1e-9);
+    const Real resist = at_lead ? m.last_sheath_force : 0;
+    // (not while a shaped tip is pulled into the sheath: the rod model straightens it there with
+    // transient forces far above the real introducer's, which the hand does not feel; a push
+    // near the sheath slips like any other, or a device stopped early builds force without bound)
+    const bool over = (c.push_velocity > 0 && resist > m.desc.max_hand_force) ||
+                      (c.push_velocity < 0 && resist < -m.desc.max_hand_force && s.depth > m.slot[k].extent);
+    // the time held over the grip decays as it builds, so a push hovering at the grip keeps
+    // slipping; a slipping hand gives back: the instrument slides back in the fingers at the
+    // push speed while the sheath force is above the grip (a held depth would keep a compressed
+    // rod's force, far above any hand's, for as long as the push lasts)
+    Impl::Slot& sl = m.slot[k];
+    sl.over_grip = over ? sl.over_grip + dt : std::max(0.0, sl.over_grip - dt);
+    const bool slips = over && sl.over_grip >= kGripHold;
+    if (slips) depth = s.depth - c.push_velocity * dt;
+    sl.since_slip = slips ? 0 : sl.since_slip + dt;
     Real hi = s.device->length_mm * kMm;
     if (i > 0 && state_[order[i - 1]].device->closed_tip) hi = std::min(hi, state_[order[i - 1]].depth);
     const Real clamped = std::clamp(depth, 0.0, hi);
-    const bool blocked = c.push_velocity != 0 && (clamped != depth || slips);
+    // (one Blocked while a push stays at the grip, not one per slip)
+    const bool blocked = c.push_velocity != 0 && (clamped != depth || sl.since_slip < kGripRelease);
     if (blocked && !m.slot[k].blocked) emit(EventKind::Blocked, k, s.tip, 0, s.tip_segment);
     m.slot[k].blocked = blocked;
     speed[k] = (clamped - s.depth) / dt;
@@ -553,6 +566,7 @@ uint64_t World::StateHash() const {
   h = Fnv(h, &m.last_sheath_force, sizeof m.last_sheath_force);
   for (const auto& sl : m.slot) {
     h = Fnv(h, &sl.over_grip, sizeof sl.over_grip);
+    h = Fnv(h, &sl.since_slip, sizeof sl.since_slip);
     h = Fnv(h, &sl.over_rupture, sizeof sl.over_rupture);
     h = Fnv(h, &sl.below_warning, sizeof sl.below_warning);
   }

@@ -148,10 +148,26 @@ TEST(World, TooLargeForTheVesselBuildsForceInsteadOfAdvancing) {
   in.instrument[0].push_velocity = 0.02;
   in.instrument[1].push_velocity = 0.02;
   StepOutput out;
-  for (int i = 0; i < 4000; ++i) ASSERT_EQ(w->Step(in, out), StepStatus::Ok);
+  Real peak = 0, late = 0;
+  bool blocked = false;
+  for (int i = 0; i < 4000; ++i) {
+    ASSERT_EQ(w->Step(in, out), StepStatus::Ok);
+    peak = std::max(peak, out.sheath_force);
+    if (i >= 3000) late += out.sheath_force / 1000;
+    for (int e = 0; e < out.event_count; ++e) blocked |= out.events[e].kind == EventKind::Blocked;
+  }
   // the guide's tip is held where the lumen is 2 mm wide (z = 40 + 20 * 2/2.4 = 56.7 mm)
   EXPECT_LT(out.instrument[0].tip.z, 58e-3);
   EXPECT_GT(out.sheath_force, 0.5);
+  // the push is stopped by the hand's grip slipping (a Blocked event), not carried on into a
+  // sheath force no hand could give (the guide's tip is only ~60 mm in, still near the sheath)
+  // and the force is then held near the grip (without the slip: 0.8 kN mean over the last
+  // second, 1.4 kN peak)
+  const Real grip = WorldDesc{}.max_hand_force;
+  EXPECT_TRUE(blocked);
+  EXPECT_LT(late, 1.5 * grip) << "mean sheath force over the last second " << late << " N";
+  EXPECT_GT(late, 0.5 * grip) << "mean sheath force over the last second " << late << " N";
+  EXPECT_LT(peak, 4 * grip) << "sheath force " << peak << " N";
 }
 
 // The segments' wall-force thresholds are for a guidewire tip; a 2 mm guide's tip gets 2.25x
