@@ -149,12 +149,14 @@ TEST(World, TooLargeForTheVesselBuildsForceInsteadOfAdvancing) {
   in.instrument[1].push_velocity = 0.02;
   StepOutput out;
   Real peak = 0, late = 0;
-  bool blocked = false;
+  int blocked[2] = {0, 0};
   for (int i = 0; i < 4000; ++i) {
     ASSERT_EQ(w->Step(in, out), StepStatus::Ok);
     peak = std::max(peak, out.sheath_force);
     if (i >= 3000) late += out.sheath_force / 1000;
-    for (int e = 0; e < out.event_count; ++e) blocked |= out.events[e].kind == EventKind::Blocked;
+    for (int e = 0; e < out.event_count; ++e)
+      if (out.events[e].kind == EventKind::Blocked && out.events[e].instrument >= 0 && out.events[e].instrument < 2)
+        ++blocked[out.events[e].instrument];
   }
   // the guide's tip is held where the lumen is 2 mm wide (z = 40 + 20 * 2/2.4 = 56.7 mm)
   EXPECT_LT(out.instrument[0].tip.z, 58e-3);
@@ -164,7 +166,9 @@ TEST(World, TooLargeForTheVesselBuildsForceInsteadOfAdvancing) {
   // and the force is then held near the grip (without the slip: 0.8 kN mean over the last
   // second, 1.4 kN peak)
   const Real grip = WorldDesc{}.max_hand_force;
-  EXPECT_TRUE(blocked);
+  // one Blocked each for the whole jam, though the grip slips and holds again many times
+  EXPECT_EQ(blocked[0], 1);
+  EXPECT_EQ(blocked[1], 1);
   EXPECT_LT(late, 1.5 * grip) << "mean sheath force over the last second " << late << " N";
   EXPECT_GT(late, 0.5 * grip) << "mean sheath force over the last second " << late << " N";
   EXPECT_LT(peak, 4 * grip) << "sheath force " << peak << " N";
