@@ -301,23 +301,22 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
     InstrumentState& s = state_[k];
     const InstrumentCommand& c = in.instrument[k];
     Real depth = s.depth + c.push_velocity * dt;
-    // the instrument slips in the hand when the sheath already resists with more than a grip
-    // holds (the lead carries the rod's axial force; positive resists insertion)
-    // holds: a grip gives way under a held load, not under a one-step transient
-    // (an instrument level with the lead is a lead too: otherwise two pushed together hand the
-    // lead to each other step by step and neither grip ever gives)
-    const bool at_lead = k == m.leader || (m.leader >= 0 && s.depth >= lead_depth0 - 1e-9);
+    // the instrument slips in the hand when the sheath has resisted with more than a grip holds
+    // for kGripHold (a held load, not a one-step transient). The lead carries the rod's axial
+    // force (positive resists insertion), and so does every instrument level with it: otherwise
+    // two pushed together hand the lead to each other step by step and neither grip ever gives.
+    Impl::Slot& sl = m.slot[k];
+    const bool at_lead = m.leader >= 0 && s.depth >= lead_depth0 - 1e-9;  // the lead itself too
     const Real resist = at_lead ? m.last_sheath_force : 0;
     // (not while a shaped tip is pulled into the sheath: the rod model straightens it there with
     // transient forces far above the real introducer's, which the hand does not feel; a push
     // near the sheath slips like any other, or a device stopped early builds force without bound)
     const bool over = (c.push_velocity > 0 && resist > m.desc.max_hand_force) ||
-                      (c.push_velocity < 0 && resist < -m.desc.max_hand_force && s.depth > m.slot[k].extent);
+                      (c.push_velocity < 0 && resist < -m.desc.max_hand_force && s.depth > sl.extent);
     // the time held over the grip decays as it builds, so a push hovering at the grip keeps
     // slipping; a slipping hand gives back: the instrument slides back in the fingers at the
     // push speed while the sheath force is above the grip (a held depth would keep a compressed
     // rod's force, far above any hand's, for as long as the push lasts)
-    Impl::Slot& sl = m.slot[k];
     sl.over_grip = over ? sl.over_grip + dt : std::max(0.0, sl.over_grip - dt);
     const bool slips = over && sl.over_grip >= kGripHold;
     if (slips) depth = s.depth - c.push_velocity * dt;
@@ -327,8 +326,8 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
     const Real clamped = std::clamp(depth, 0.0, hi);
     // (one Blocked while a push stays at the grip, not one per slip)
     const bool blocked = c.push_velocity != 0 && (clamped != depth || sl.since_slip < kGripRelease);
-    if (blocked && !m.slot[k].blocked) emit(EventKind::Blocked, k, s.tip, 0, s.tip_segment);
-    m.slot[k].blocked = blocked;
+    if (blocked && !sl.blocked) emit(EventKind::Blocked, k, s.tip, 0, s.tip_segment);
+    sl.blocked = blocked;
     speed[k] = (clamped - s.depth) / dt;
     s.depth = clamped;
     s.roll += c.roll_rate * dt;

@@ -86,6 +86,19 @@ struct Reader {
     out = o[key].get<std::string>();
     return true;
   }
+  // an optional array of objects: `each(element, its path)` for each; false at the first bad one
+  template <class F>
+  bool Objects(const json& o, const char* key, const std::string& path, F&& each) {
+    if (!o.contains(key)) return true;
+    const json& a = o[key];
+    if (!a.is_array()) return Fail(path + "." + key, "must be an array");
+    for (size_t i = 0; i < a.size(); ++i) {
+      const std::string p = path + "." + key + "[" + std::to_string(i) + "]";
+      if (!a[i].is_object()) return Fail(p, "must be an object");
+      if (!each(a[i], p)) return false;
+    }
+    return true;
+  }
   bool Bool(const json& o, const char* key, const std::string& path, bool& out, bool required) {
     if (!o.contains(key)) return required ? Fail(path + "." + key, "missing required field") : true;
     if (!o[key].is_boolean()) return Fail(path + "." + key, "must be true or false");
@@ -215,20 +228,16 @@ bool ParseTip(Reader& r, const json& t, const std::string& path, TipShape& tip) 
     return r.Fail(path + ".shape", "unknown shape '" + shape + "' (straight, j, angled, curve)");
   }
   // explicit arcs replace the expanded ones (custom shapes)
-  if (t.contains("arcs")) {
-    const json& a = t["arcs"];
-    if (!a.is_array()) return r.Fail(path + ".arcs", "must be an array");
-    tip.arcs.clear();
-    for (size_t i = 0; i < a.size(); ++i) {
-      const std::string p = path + ".arcs[" + std::to_string(i) + "]";
-      TipArc arc;
-      if (!a[i].is_object()) return r.Fail(p, "must be an object");
-      if (!r.Number(a[i], "from_mm", p, arc.from_mm, true) || !r.Number(a[i], "to_mm", p, arc.to_mm, true) ||
-          !r.Number(a[i], "angle_deg", p, arc.angle_deg, true) || !r.Number(a[i], "plane_deg", p, arc.plane_deg, false))
-        return false;
-      tip.arcs.push_back(arc);
-    }
-  }
+  if (t.contains("arcs")) tip.arcs.clear();
+  const bool arcs_ok = r.Objects(t, "arcs", path, [&](const json& a, const std::string& p) {
+    TipArc arc;
+    if (!r.Number(a, "from_mm", p, arc.from_mm, true) || !r.Number(a, "to_mm", p, arc.to_mm, true) ||
+        !r.Number(a, "angle_deg", p, arc.angle_deg, true) || !r.Number(a, "plane_deg", p, arc.plane_deg, false))
+      return false;
+    tip.arcs.push_back(arc);
+    return true;
+  });
+  if (!arcs_ok) return false;
   for (size_t i = 0; i < tip.arcs.size(); ++i) {
     const std::string p = path + ".arcs[" + std::to_string(i) + "]";
     if (!(tip.arcs[i].from_mm >= 0) || !(tip.arcs[i].to_mm > tip.arcs[i].from_mm))
@@ -271,47 +280,39 @@ bool ParseDevice(Reader& r, const json& o, const std::string& path, DeviceDesc& 
   }
   if (!o.contains("tip")) return r.Fail(path + ".tip", "missing required field");
   if (!ParseTip(r, o["tip"], path + ".tip", d.tip)) return false;
-  if (o.contains("radiopaque")) {
-    const json& ro = o["radiopaque"];
-    if (!ro.is_array()) return r.Fail(path + ".radiopaque", "must be an array");
-    for (size_t i = 0; i < ro.size(); ++i) {
-      const std::string p = path + ".radiopaque[" + std::to_string(i) + "]";
-      RadiopaqueSection s;
-      if (!ro[i].is_object()) return r.Fail(p, "must be an object");
-      if (!r.Number(ro[i], "from_mm", p, s.from_mm, true) || !r.Number(ro[i], "to_mm", p, s.to_mm, true) ||
-          !r.String(ro[i], "material", p, s.material, true))
-        return false;
-      d.radiopaque.push_back(s);
-    }
-  }
-  if (o.contains("braid")) {
-    const json& bo = o["braid"];
-    if (!bo.is_array()) return r.Fail(path + ".braid", "must be an array");
-    for (size_t i = 0; i < bo.size(); ++i) {
-      const std::string p = path + ".braid[" + std::to_string(i) + "]";
-      BraidDesc b;
-      Real wires = 0;
-      if (!bo[i].is_object()) return r.Fail(p, "must be an object");
-      if (!r.Number(bo[i], "from_mm", p, b.from_mm, true) || !r.Number(bo[i], "to_mm", p, b.to_mm, true) ||
-          !r.Number(bo[i], "wires", p, wires, true) || !r.Number(bo[i], "wire_width_mm", p, b.wire_width_mm, true) ||
-          !r.Number(bo[i], "wire_thickness_mm", p, b.wire_thickness_mm, true) ||
-          !r.Number(bo[i], "diameter_mm", p, b.diameter_mm, true) || !r.Number(bo[i], "angle_deg", p, b.angle_deg, true) ||
-          !r.Number(bo[i], "E_GPa", p, b.e_gpa, false))
-        return false;
-      if (!(wires >= 2 && wires <= 64 && wires == std::floor(wires))) return r.Fail(p + ".wires", "must be a whole number in [2, 64]");
-      b.wires = static_cast<int>(wires);
-      if (!(b.wire_width_mm > 0)) return r.Fail(p + ".wire_width_mm", "must be > 0");
-      if (!(b.wire_thickness_mm > 0)) return r.Fail(p + ".wire_thickness_mm", "must be > 0");
-      if (!(b.angle_deg > 0 && b.angle_deg < 90)) return r.Fail(p + ".angle_deg", "must be in (0, 90)");
-      if (!(b.e_gpa > 0)) return r.Fail(p + ".E_GPa", "must be > 0");
-      if (!(b.diameter_mm > d.inner_diameter_mm && b.diameter_mm < d.outer_diameter_mm))
-        return r.Fail(p + ".diameter_mm", "must lie in the wall (between inner_diameter_mm and outer_diameter_mm)");
-      const Real a = b.angle_deg * kDeg, rr = 0.5 * b.diameter_mm;
-      const Real area = b.wires * b.wire_width_mm * b.wire_thickness_mm;
-      b.gj_N_mm2 = b.e_gpa * 1e3 * area * rr * rr * std::sin(a) * std::sin(a) * std::cos(a);
-      d.braids.push_back(b);
-    }
-  }
+  const bool radiopaque_ok = r.Objects(o, "radiopaque", path, [&](const json& ro, const std::string& p) {
+    RadiopaqueSection s;
+    if (!r.Number(ro, "from_mm", p, s.from_mm, true) || !r.Number(ro, "to_mm", p, s.to_mm, true) ||
+        !r.String(ro, "material", p, s.material, true))
+      return false;
+    d.radiopaque.push_back(s);
+    return true;
+  });
+  if (!radiopaque_ok) return false;
+  const bool braid_ok = r.Objects(o, "braid", path, [&](const json& bo, const std::string& p) {
+    BraidDesc b;
+    Real wires = 0;
+    if (!r.Number(bo, "from_mm", p, b.from_mm, true) || !r.Number(bo, "to_mm", p, b.to_mm, true) ||
+        !r.Number(bo, "wires", p, wires, true) || !r.Number(bo, "wire_width_mm", p, b.wire_width_mm, true) ||
+        !r.Number(bo, "wire_thickness_mm", p, b.wire_thickness_mm, true) ||
+        !r.Number(bo, "diameter_mm", p, b.diameter_mm, true) || !r.Number(bo, "angle_deg", p, b.angle_deg, true) ||
+        !r.Number(bo, "E_GPa", p, b.e_gpa, false))
+      return false;
+    if (!(wires >= 2 && wires <= 64 && wires == std::floor(wires))) return r.Fail(p + ".wires", "must be a whole number in [2, 64]");
+    b.wires = static_cast<int>(wires);
+    if (!(b.wire_width_mm > 0)) return r.Fail(p + ".wire_width_mm", "must be > 0");
+    if (!(b.wire_thickness_mm > 0)) return r.Fail(p + ".wire_thickness_mm", "must be > 0");
+    if (!(b.angle_deg > 0 && b.angle_deg < 90)) return r.Fail(p + ".angle_deg", "must be in (0, 90)");
+    if (!(b.e_gpa > 0)) return r.Fail(p + ".E_GPa", "must be > 0");
+    if (!(b.diameter_mm > d.inner_diameter_mm && b.diameter_mm < d.outer_diameter_mm))
+      return r.Fail(p + ".diameter_mm", "must lie in the wall (between inner_diameter_mm and outer_diameter_mm)");
+    const Real a = b.angle_deg * kDeg, rr = 0.5 * b.diameter_mm;
+    const Real area = b.wires * b.wire_width_mm * b.wire_thickness_mm;
+    b.gj_N_mm2 = b.e_gpa * 1e3 * area * rr * rr * std::sin(a) * std::sin(a) * std::cos(a);
+    d.braids.push_back(b);
+    return true;
+  });
+  if (!braid_ok) return false;
   if (o.contains("balloon")) {
     const json& b = o["balloon"];
     const std::string p = path + ".balloon";
