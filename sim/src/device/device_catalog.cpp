@@ -137,9 +137,12 @@ bool NamedCurveArcs(const std::string& curve, std::vector<TipArc>& arcs) {
   arcs.clear();
   auto add = [&](Real a, Real b, Real deg, Real plane) { arcs.push_back(TipArc{a, b, deg, plane}); };
   if (c == "jl4" || c == "jl3.5" || c == "jl5") {
-    const Real gap = c == "jl4" ? 40 : (c == "jl5" ? 50 : 35);
-    add(5, 17, 90, 0);                    // primary curve: tip turns ~90° [40]
-    add(17 + gap - 12, 17 + gap + 48, 180, 0);  // secondary curve, # cm from the primary [38]
+    // JL# is the distance between the primary and secondary curves [38]: the straight arm
+    // between them is # cm (a 28 mm arm, as here before, makes a JL4 act like a curve too small
+    // for a normal root: its tip points up the wall instead of into it [41])
+    const Real arm = c == "jl4" ? 40 : (c == "jl5" ? 50 : 35);
+    add(5, 17, 90, 0);                      // primary curve: tip turns ~90° [40]
+    add(17 + arm, 17 + arm + 60, 180, 0);  // secondary curve
   } else if (c == "jl4-guide") {
     add(4, 16, 110, 0);  // guide: ~110° tip [39]
     add(45, 105, 180, 0);
