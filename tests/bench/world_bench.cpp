@@ -29,9 +29,11 @@ void BM_WorldStepWireInGuideToLad(benchmark::State& state) {
     state.SkipWithError("insert failed");
     return;
   }
-  // path length to the mid LAD; the guide stops 5 mm into the left main
-  const double to_lad = 0.040 + 0.10 + 0.055 + 0.1306 + 0.1947 + 0.1099 + 0.050 + 0.020 + 0.0264 + 0.032 + 0.030;
-  const double depths[3] = {to_lad - 0.085, to_lad, 0};
+  // path length to 30 mm into the mid LAD (the chain's centrelines as PlaceOnPath joins them,
+  // measured on the exported pci_standard: the left main starts 684.2 mm along, at the root's
+  // centre, and leaves the root's wall 17.5 mm further); the guide stops 5 mm into the left main
+  const double to_lad = 0.7436 + 0.030;
+  const double depths[3] = {0.6842 + 0.0175 + 0.005, to_lad, 0};
   const auto placed = world.PlaceOnPath(kPath, depths, to_lad / nodes);
   if (!placed) {
     state.SkipWithError(placed.error().message.c_str());

@@ -485,20 +485,45 @@ void BuildCoronaries(const GeneratorParams& params, VesselTreeDesc& tree) {
   const Real l_lad = d.Draw(120, 6);  // 120: the sphere heart leaves the apex 10 deg beyond
   const Real l_lcx = right_dom ? d.Draw(80, 5) : (left_dom ? d.Draw(105, 5) : d.Draw(95, 5));
 
-  // the root: ostia in the left and right sinus, on the root centreline
-  const Origin o_l = OriginAt(tree, "aortic root", 0.45);
-  const Origin o_r = OriginAt(tree, "aortic root", 0.38);
+  // the root: the right coronary ostium in the right (anterior) sinus, from the root centreline
+  const Origin o_r = OriginAt(tree, "aortic root", 0.086);
 
-  // heart: a sphere (R 50 mm, GK) anterior-left-inferior of the root whose tangent circle from the
-  // left ostium is at the LM length: the LM runs straight out of the sinus and meets the surface
-  // tangentially at its bifurcation, then everything wraps the surface
+  // left main: its ostium is in the left coronary sinus, which is left-posterior on the root
+  // (42 deg from the patient's left toward posterior), in the sinus's upper part (28 % of
+  // the root below the sinotubular junction, ~14 mm above the valve) (GK). That is where a
+  // Judkins left catheter's tip, sliding down the left wall of the root, meets the wall square
+  // on; an ostium on the anterior-left, the generator's earlier place, is not on that path. The
+  // LM leaves the wall along its normal, turns (Rc 6 mm) to run left and a little anterior,
+  // behind the pulmonary trunk, and bifurcates l_lm past the wall.
+  Path lm;
+  {
+    const Origin o = OriginAt(tree, "aortic root", 0.28);
+    const Vec3 left = Normalized(Vec3{1, 0, 0} - o.t * o.t.x);  // o.t points to the valve
+    const Vec3 ant = Cross(o.t, left);
+    auto radial = [&](Real az) { return left * std::cos(az * kDeg) + ant * std::sin(az * kDeg); };
+    Turtle t(o.p, radial(-42), h);
+    t.Straight(o.r + 1);
+    t.TurnTo(radial(10), 6);
+    t.StraightTo(o.r + l_lm);
+    lm = t.Take();
+  }
+  const Vec3 b_lm = lm.p.back(), t_lm = lm.t.back();
+
+  // heart: a sphere (R 50 mm, GK) left-inferior-anterior of the root, touching the LM's end: the LM
+  // meets the surface tangentially at its bifurcation, then everything wraps the surface. The
+  // direction from the LM's end to the centre and the sphere's axis were searched (GK) until the
+  // recipes met every DOMAIN.md dimension with no lumens overlapping (generators_test).
   Heart hz;
   hz.r = 50;
-  hz.axis = Normalized({0.5, -0.7, -0.5});
-  const Real l_lm_total = o_l.r + l_lm;  // centre of the root to the bifurcation
-  const Real dist_c = std::sqrt(l_lm_total * l_lm_total + hz.r * hz.r);
-  hz.c = o_l.p + hz.axis * dist_c;
-  hz.e1 = Normalized(Vec3{0, -1, 0} - hz.axis * Dot(Vec3{0, -1, 0}, hz.axis));
+  hz.axis = Normalized({0.417, -0.715, -0.678});
+  {
+    const Vec3 dh = Normalized({0.598, -0.202, -0.840});
+    hz.c = b_lm + Normalized(dh - t_lm * Dot(dh, t_lm)) * hz.r;
+  }
+  {
+    const Vec3 a = Rotate(Vec3{0, -1, 0}, Vec3{0, 0, 1}, -2.69 * kDeg);
+    hz.e1 = Normalized(a - hz.axis * Dot(a, hz.axis));
+  }
   hz.e2 = Cross(hz.axis, hz.e1);
 
   // a coronary ostium: straight from the root centre to the tangent point at azimuth phi
@@ -520,8 +545,6 @@ void BuildCoronaries(const GeneratorParams& params, VesselTreeDesc& tree) {
   constexpr Real kTurn = 1.0 / 14;  // max steering curvature (1/mm): Rc >= 14 mm >= 1.5 x 2.5
 
   // left main -> LAD, LCx
-  Path lm;
-  ostial(o_l, -68 * deg, lm);
   Emit(tree, lm, {{0, r_lm}}, "aortic root", One("left main", lm_a));
   const Origin b = EndOf(tree, "left main");
   const Real phi_b = hz.Phi(b.p);
