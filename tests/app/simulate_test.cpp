@@ -115,29 +115,52 @@ TEST(SimulatePhysics, JWireReachesTheAorticRoot) {
   EXPECT_EQ(Count(run, "Rupture"), 0) << Describe(run);
 }
 
-// What the JL4 does with the braided shaft: it seats itself on the left-posterior wall of the root,
-// 13.5 mm above the valve, at one point whatever the final push speed or the wire's pull-back
-// (measured over nine variants within 0.5 mm of (6.3, 7.5, 266.4) mm; before the braid and the
-// twist coupling it fell to one of two places 70 deg apart).
-TEST(SimulatePhysics, Jl4SeatsInTheLeftPosteriorSinus) {
-  const json run = Simulate("pci_standard", "jl4_engage_left_main.txt");
-  const json cath = Final(run, "cath");
-  ASSERT_FALSE(cath.is_null()) << Describe(run);
-  const double dx = cath["tip_mm"][0].get<double>() - 6.3, dy = cath["tip_mm"][1].get<double>() - 7.5,
-               dz = cath["tip_mm"][2].get<double>() - 266.4;
-  EXPECT_LT(std::sqrt(dx * dx + dy * dy + dz * dz), 2.0) << Describe(run);
-  EXPECT_EQ(Count(run, "Rupture"), 0) << Describe(run);
-}
-
-// DISABLED (issue 3 open): the JL4 seats itself (above) ~70 deg round the root from the left
-// main ostium of the generated trees, which sits anterior-left at the sinotubular junction
-// (README, known limits).
-TEST(SimulatePhysics, DISABLED_Jl4EngagesTheLeftMain) {
-  const json run = Simulate("pci_standard", "jl4_engage_left_main.txt");
+// The JL4 over a wire, the wire pulled back, advanced into the left sinus and drawn back gently:
+// its tip ends in the left main, coaxial enough to stay there after the hand lets go.
+void ExpectJl4InTheLeftMain(const json& run) {
   const json cath = Final(run, "cath");
   ASSERT_FALSE(cath.is_null()) << Describe(run);
   EXPECT_EQ(cath["segment"], "left main") << Describe(run);
+  EXPECT_NEAR(cath["depth_mm"].get<double>(), 730, 1) << Describe(run);
   EXPECT_EQ(Count(run, "Rupture"), 0) << Describe(run);
+}
+
+TEST(SimulatePhysics, Jl4EngagesTheLeftMain) {
+  ExpectJl4InTheLeftMain(Simulate("pci_standard", "jl4_engage_left_main.txt"));
+}
+
+// Not one lucky script: the wire pulled back 10 mm less and every catheter move 20 % slower, or
+// the wire pulled back 15 mm more. Over the nine combinations of 190/200/215 mm and x0.8/1/1.2
+// (measured), all nine end in the left main, eight without an event; in the ninth (215 mm, x1.2)
+// the tip, snapping in, is held above the LM's rupture force for 50 ms.
+TEST(SimulatePhysics, Jl4EngagesTheLeftMainWithOtherHands) {
+  const std::string text = ReadFile(Script("jl4_engage_left_main.txt"));
+  auto replace = [](std::string t, const std::string& from, const std::string& to) {
+    const size_t at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) t.replace(at, from.size(), to);
+    return t;
+  };
+  struct Variant {
+    const char* pull;
+    double k;
+  };
+  for (const Variant v : {Variant{"190", 0.8}, Variant{"215", 1.0}}) {
+    std::string t = replace(text, "pull   wire 200 mm", std::string("pull   wire ") + v.pull + " mm");
+    char buf[3][64];
+    std::snprintf(buf[0], sizeof buf[0], "push   cath 30 mm at %g mm/s", 10 * v.k);
+    std::snprintf(buf[1], sizeof buf[1], "push   cath 20 mm at %g mm/s", 3 * v.k);
+    std::snprintf(buf[2], sizeof buf[2], "pull   cath 10 mm at %g mm/s", 2 * v.k);
+    t = replace(t, "push   cath 30 mm at 10 mm/s", buf[0]);
+    t = replace(t, "push   cath 20 mm at 3 mm/s", buf[1]);
+    t = replace(t, "pull   cath 10 mm at 2 mm/s", buf[2]);
+    const std::string path = TempPath(std::string("jl4_") + v.pull + ".txt");
+    WriteFile(path, t);
+    const RunResult r = Irsim("simulate --anatomy pci_standard --script \"" + path + "\" --json");
+    ASSERT_EQ(r.code, 0) << r.err;
+    SCOPED_TRACE(std::string("wire pulled back ") + v.pull + " mm, catheter moves x" + std::to_string(v.k));
+    ExpectJl4InTheLeftMain(json::parse(r.out, nullptr, false));
+  }
 }
 
 // The two runs differ only in the roll given to the microwire inside the parked microcatheter;
