@@ -123,6 +123,14 @@ void ExpectJl4InTheLeftMain(const json& run) {
   EXPECT_EQ(cath["segment"], "left main") << Describe(run);
   EXPECT_NEAR(cath["depth_mm"].get<double>(), 730, 1) << Describe(run);
   EXPECT_EQ(Count(run, "Rupture"), 0) << Describe(run);
+  // and it stays there through the last 1.5 s, the hand still
+  const double end = run["samples"].back()["t"].get<double>();
+  for (const auto& s : run["samples"]) {
+    if (s["t"].get<double>() < end - 1.5) continue;
+    for (const auto& i : s["instruments"]) {
+      if (i["name"] == "cath") EXPECT_EQ(i["segment"], "left main") << "at t = " << s["t"] << " s";
+    }
+  }
 }
 
 TEST(SimulatePhysics, Jl4EngagesTheLeftMain) {
