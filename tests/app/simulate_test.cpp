@@ -128,7 +128,9 @@ void ExpectJl4InTheLeftMain(const json& run) {
   for (const auto& s : run["samples"]) {
     if (s["t"].get<double>() < end - 1.5) continue;
     for (const auto& i : s["instruments"]) {
-      if (i["name"] == "cath") EXPECT_EQ(i["segment"], "left main") << "at t = " << s["t"] << " s";
+      if (i["name"] == "cath") {
+        EXPECT_EQ(i["segment"], "left main") << "at t = " << s["t"] << " s";
+      }
     }
   }
 }
