@@ -97,6 +97,14 @@ TEST(DeviceCatalog, NamedCurvesExpand) {
   }
   std::vector<TipArc> arcs;
   EXPECT_FALSE(NamedCurveArcs("hockey-stick", arcs));
+  // a Judkins left's number is the straight arm between its primary and secondary curves, in cm
+  for (const auto& [name, arm] : std::vector<std::pair<const char*, double>>{{"JL3.5", 35}, {"JL4", 40}, {"JL5", 50}}) {
+    ASSERT_TRUE(NamedCurveArcs(name, arcs));
+    ASSERT_EQ(arcs.size(), 2u) << name;
+    EXPECT_DOUBLE_EQ(arcs[1].from_mm - arcs[0].to_mm, arm) << name;
+    EXPECT_DOUBLE_EQ(arcs[0].angle_deg, 90) << name;
+    EXPECT_DOUBLE_EQ(arcs[1].angle_deg, 180) << name;
+  }
 }
 
 // a valid single device, edited by each refusal test

@@ -453,6 +453,40 @@ TEST(Generators, DominanceDecidesWhereThePdaComesFrom) {
   CheckDims(c, CoronaryDims(Dominance::Codominant), "codominant");
 }
 
+// The left main leaves the left coronary sinus, left-posterior on the root, in the sinus's upper
+// part, and the RCA the right (anterior) sinus: where the LM meets the root's wall, its azimuth
+// about the root's axis (0 = the patient's left, +90 = posterior) and height above the valve.
+TEST(Generators, CoronaryOstiaAreInTheirSinuses) {
+  for (const Dominance dom : {Dominance::Right, Dominance::Left, Dominance::Codominant}) {
+    const VesselTreeDesc t = Gen(kPci, Recipe(ArchType::I, dom));
+    const SegmentDesc& root = t.segments[Find(t, "aortic root")];
+    const Vec3 top = root.points.front().p_mm, valve = root.points.back().p_mm;
+    const Vec3 up = sim::Normalized(top - valve);
+    const Vec3 left = sim::Normalized(Vec3{1, 0, 0} - up * up.x);
+    const Vec3 post = sim::Cross(up, left);  // +y is posterior in the generated trees
+    ASSERT_GT(post.y, 0.9);
+    const Real r_root = root.points.front().radius_mm;
+    auto ostium = [&](const char* name, Real& az_deg, Real& height) {
+      for (const auto& c : t.segments[Find(t, name)].points) {
+        const Vec3 d = c.p_mm - valve;
+        const Real h = sim::Dot(d, up);
+        const Vec3 radial = d - up * h;
+        if (sim::Length(radial) < r_root) continue;
+        az_deg = std::atan2(sim::Dot(radial, post), sim::Dot(radial, left)) / sim::kDeg;
+        height = h;
+        return;
+      }
+      ADD_FAILURE() << name << " never leaves the root";
+    };
+    Real az = 0, h = 0;
+    ostium("left main", az, h);
+    EXPECT_TRUE(az > 25 && az < 60) << "left main ostium at azimuth " << az << " deg";
+    EXPECT_TRUE(h > 10 && h < 18) << "left main ostium " << h << " mm above the valve";
+    ostium("RCA proximal", az, h);
+    EXPECT_TRUE(az < -60 && az > -150) << "RCA ostium at azimuth " << az << " deg (anterior is negative)";
+  }
+}
+
 TEST(Generators, WillisVariants) {
   auto make = [](WillisVariant w) {
     GeneratorParams p = Recipe(ArchType::II, Dominance::Right);
