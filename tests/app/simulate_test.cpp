@@ -141,7 +141,7 @@ TEST(SimulatePhysics, Jl4EngagesTheLeftMain) {
 
 // Not one lucky script: the wire pulled back 10 mm less and every catheter move 20 % slower, or
 // the wire pulled back 15 mm more. Over the nine combinations of 190/200/215 mm and x0.8/1/1.2
-// (measured), all nine end in the left main, eight without an event; in the ninth (215 mm, x1.2)
+// (measured), all nine end in the left main, eight without a Rupture; in the ninth (215 mm, x1.2)
 // the tip, snapping in, is held above the LM's rupture force for 50 ms.
 TEST(SimulatePhysics, Jl4EngagesTheLeftMainWithOtherHands) {
   const std::string text = ReadFile(Script("jl4_engage_left_main.txt"));
