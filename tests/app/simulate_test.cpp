@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -57,14 +58,19 @@ RunResult Irsim(const std::string& args) {
 
 std::string Script(const std::string& name) { return simtest::ContentDir() + "/scripts/physics/" + name; }
 
-/// Runs a shipped physics script with --json; fails the test if it does not run.
-json Simulate(const std::string& anatomy, const std::string& script, const std::string& extra = "") {
-  const RunResult r = Irsim("simulate --anatomy " + anatomy + " --script \"" + Script(script) + "\" --json " + extra);
+/// Runs the script file at `path` with --json; fails the test if it does not run.
+json SimulateFile(const std::string& anatomy, const std::string& path, const std::string& extra = "") {
+  const RunResult r = Irsim("simulate --anatomy " + anatomy + " --script \"" + path + "\" --json " + extra);
   EXPECT_EQ(r.code, 0) << r.err;
   if (r.code != 0) return json();
   json j = json::parse(r.out, nullptr, false);
   EXPECT_FALSE(j.is_discarded()) << "not JSON: " << r.out.substr(0, 400);
   return j;
+}
+
+/// Runs a shipped physics script with --json.
+json Simulate(const std::string& anatomy, const std::string& script, const std::string& extra = "") {
+  return SimulateFile(anatomy, Script(script), extra);
 }
 
 /// The final state of the instrument named `name` (null if it is not in the body).
@@ -155,21 +161,21 @@ TEST(SimulatePhysics, Jl4EngagesTheLeftMainWithOtherHands) {
     const char* pull;
     double k;
   };
+  // the catheter's moves after the wire is pulled back: the line's start and its speed (mm/s)
+  const std::pair<const char*, double> moves[] = {
+      {"push   cath 30 mm at ", 10}, {"push   cath 20 mm at ", 3}, {"pull   cath 10 mm at ", 2}};
   for (const Variant v : {Variant{"190", 0.8}, Variant{"215", 1.0}}) {
     std::string t = replace(text, "pull   wire 200 mm", std::string("pull   wire ") + v.pull + " mm");
-    char buf[3][64];
-    std::snprintf(buf[0], sizeof buf[0], "push   cath 30 mm at %g mm/s", 10 * v.k);
-    std::snprintf(buf[1], sizeof buf[1], "push   cath 20 mm at %g mm/s", 3 * v.k);
-    std::snprintf(buf[2], sizeof buf[2], "pull   cath 10 mm at %g mm/s", 2 * v.k);
-    t = replace(t, "push   cath 30 mm at 10 mm/s", buf[0]);
-    t = replace(t, "push   cath 20 mm at 3 mm/s", buf[1]);
-    t = replace(t, "pull   cath 10 mm at 2 mm/s", buf[2]);
+    for (const auto& [line, speed] : moves) {
+      char from[64], to[64];
+      std::snprintf(from, sizeof from, "%s%g mm/s", line, speed);
+      std::snprintf(to, sizeof to, "%s%g mm/s", line, speed * v.k);
+      t = replace(t, from, to);
+    }
     const std::string path = TempPath(std::string("jl4_") + v.pull + ".txt");
     WriteFile(path, t);
-    const RunResult r = Irsim("simulate --anatomy pci_standard --script \"" + path + "\" --json");
-    ASSERT_EQ(r.code, 0) << r.err;
     SCOPED_TRACE(std::string("wire pulled back ") + v.pull + " mm, catheter moves x" + std::to_string(v.k));
-    ExpectJl4InTheLeftMain(json::parse(r.out, nullptr, false));
+    ExpectJl4InTheLeftMain(SimulateFile("pci_standard", path));
   }
 }
 
