@@ -22,13 +22,24 @@ namespace sim {
 
 // [SECTION] round cone ------------------------------------------------------------------------
 
-Real RoundConeDistance(const LumenPrimitive& c, const Vec3& p, Vec3* grad) {
+ConeConstants MakeConeConstants(const LumenPrimitive& c) {
+  ConeConstants k;
   const Vec3 ba = c.b - c.a;
-  const Real l = Length(ba);
-  const Vec3 pa = p - c.a;
+  k.l = Length(ba);
   // sphere, or one end sphere swallows the other
-  if (l <= std::fabs(c.ra - c.rb) || l < 1e-12) {
-    const bool use_a = c.ra >= c.rb || l < 1e-12;
+  k.sphere = k.l <= std::fabs(c.ra - c.rb) || k.l < 1e-12;
+  if (k.sphere) return k;
+  k.u = ba / k.l;
+  // outward normal of the tangent side line: n = (sin t, cos t), sin t = (ra - rb) / l
+  k.st = (c.ra - c.rb) / k.l;
+  k.ct = std::sqrt(std::max(0.0, 1 - k.st * k.st));
+  return k;
+}
+
+Real RoundConeDistance(const LumenPrimitive& c, const ConeConstants& k, const Vec3& p, Vec3* grad) {
+  const Vec3 pa = p - c.a;
+  if (k.sphere) {
+    const bool use_a = c.ra >= c.rb || k.l < 1e-12;
     const Vec3 q = use_a ? pa : p - c.b;
     const Real r = use_a ? c.ra : c.rb;
     const Real ql = Length(q);
@@ -36,29 +47,30 @@ Real RoundConeDistance(const LumenPrimitive& c, const Vec3& p, Vec3* grad) {
     return ql - r;
   }
   // 2D frame: x along the axis, y radial (the round cone is the convex hull of two circles)
-  const Vec3 u = ba / l;
+  const Vec3& u = k.u;
   const Real x = Dot(pa, u);
   Vec3 radial = pa - u * x;
   Real y = Length(radial);
-  const Vec3 er = y > 1e-15 ? radial / y : AnyPerpendicular(u);
-  // outward normal of the tangent side line: n = (sin t, cos t), sin t = (ra - rb) / l
-  const Real st = (c.ra - c.rb) / l;
-  const Real ct = std::sqrt(std::max(0.0, 1 - st * st));
+  const Real st = k.st, ct = k.ct, l = k.l;
   // side direction t = (ct, -st); tangent points are at parameter 0 (circle a) and l*ct (circle b)
   const Real along = x * ct - y * st;
   if (along < 0) {
     const Real ql = std::sqrt(x * x + y * y);
-    if (grad) *grad = ql > 1e-15 ? (u * x + er * y) / ql : -u;
+    if (grad) *grad = ql > 1e-15 ? (u * x + (y > 1e-15 ? radial / y : AnyPerpendicular(u)) * y) / ql : -u;
     return ql - c.ra;
   }
   if (along > l * ct) {
     const Real xb = x - l;
     const Real ql = std::sqrt(xb * xb + y * y);
-    if (grad) *grad = ql > 1e-15 ? (u * xb + er * y) / ql : u;
+    if (grad) *grad = ql > 1e-15 ? (u * xb + (y > 1e-15 ? radial / y : AnyPerpendicular(u)) * y) / ql : u;
     return ql - c.rb;
   }
-  if (grad) *grad = u * st + er * ct;
+  if (grad) *grad = u * st + (y > 1e-15 ? radial / y : AnyPerpendicular(u)) * ct;
   return x * st + y * ct - c.ra;
+}
+
+Real RoundConeDistance(const LumenPrimitive& c, const Vec3& p, Vec3* grad) {
+  return RoundConeDistance(c, MakeConeConstants(c), p, grad);
 }
 
 // Polynomial smooth minimum with gradient weight h (see top of file).
@@ -97,9 +109,11 @@ static Real SegmentDistance(const Vec3& a, const Vec3& b, const Vec3& p) {
 TreeLumen::TreeLumen(std::vector<LumenPrimitive> prims) : prims_(std::move(prims)) {
   const int n = static_cast<int>(prims_.size());
   prim_box_.resize(n);
+  cones_.resize(n);
   order_.resize(n);
   for (int i = 0; i < n; ++i) {
     prim_box_[i] = PrimitiveBox(prims_[i]);
+    cones_[i] = MakeConeConstants(prims_[i]);
     bounds_.Add(prim_box_[i]);
     order_[i] = i;
   }
@@ -189,7 +203,7 @@ Real TreeLumen::Nearest(const Vec3& p) const {
       for (int i = n.first; i < n.first + n.count; ++i) {
         const LumenPrimitive& c = prims_[order_[i]];
         if (PrimitiveBound(c, p) >= best) continue;
-        best = std::min(best, RoundConeDistance(c, p, nullptr));
+        best = std::min(best, RoundConeDistance(c, cones_[order_[i]], p, nullptr));
       }
       continue;
     }
@@ -244,7 +258,7 @@ LumenSample TreeLumen::Evaluate(const Vec3& p, const int32_t* ids, int count) co
   LumenSample out;
   out.distance = 1e300;
   for (int i = 0; i < count; ++i) {
-    d[i] = RoundConeDistance(prims_[ids[i]], p, &g[i]);
+    d[i] = RoundConeDistance(prims_[ids[i]], cones_[ids[i]], p, &g[i]);
     if (d[i] < out.distance) {
       out.distance = d[i];
       out.normal = g[i];
@@ -259,7 +273,7 @@ LumenSample TreeLumen::Evaluate(const Vec3& p, const int32_t* ids, int count) co
     Vec3 gp;
     for (int k = partner_first_[ids[i]]; k < partner_first_[ids[i] + 1]; ++k) {
       Vec3 g2;
-      const Real d2 = RoundConeDistance(prims_[partners_[k]], p, &g2);
+      const Real d2 = RoundConeDistance(prims_[partners_[k]], cones_[partners_[k]], p, &g2);
       if (d2 < dp) {
         dp = d2;
         gp = g2;

@@ -21,6 +21,15 @@ struct LumenPrimitive {
   Real blend = 0;
 };
 
+/// What RoundConeDistance needs of a primitive besides its ends, computed once (axis, length,
+/// the side line's slope).
+struct ConeConstants {
+  Vec3 u;
+  Real l = 0, st = 0, ct = 0;
+  bool sphere = false;  // a sphere, or one end sphere swallows the other
+};
+ConeConstants MakeConeConstants(const LumenPrimitive& c);
+
 class TreeLumen final : public LumenQuery {
  public:
   explicit TreeLumen(std::vector<LumenPrimitive> prims);
@@ -46,6 +55,7 @@ class TreeLumen final : public LumenQuery {
 
   std::vector<LumenPrimitive> prims_;
   std::vector<Aabb> prim_box_;
+  std::vector<ConeConstants> cones_;
   std::vector<int32_t> order_;
   std::vector<Node> nodes_;
   Aabb bounds_;
@@ -59,5 +69,6 @@ std::vector<LumenPrimitive> BuildLumenPrimitives(const VesselTreeDesc& tree, std
 
 /// Signed distance of p to a round cone, with its gradient (unit outward direction).
 Real RoundConeDistance(const LumenPrimitive& c, const Vec3& p, Vec3* grad);
+Real RoundConeDistance(const LumenPrimitive& c, const ConeConstants& k, const Vec3& p, Vec3* grad);
 
 }  // namespace sim
