@@ -53,6 +53,7 @@ void BM_WorldStepWireInGuideToLad(benchmark::State& state) {
   state.counters["nodes"] = out.nodes;
   state.counters["contacts"] = out.contacts;
 }
+BENCHMARK(BM_WorldStepWireInGuideToLad)->Name("Fixed")->Arg(200)->Iterations(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_WorldStepWireInGuideToLad)->Arg(100)->Arg(200)->Arg(400)->Arg(800)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -252,16 +252,21 @@ int TreeLumen::Collect(const Vec3& p, Real threshold, int32_t* ids, int cap) con
 
 LumenSample TreeLumen::Evaluate(const Vec3& p, const int32_t* ids, int count) const {
   constexpr int kMax = 256;
-  Real d[kMax];
-  Vec3 g[kMax];
+  // the blended candidates' own distances and gradients, for their fillets below (plain arrays:
+  // a Vec3[kMax] would be zero-filled, 6 kB, at every query)
+  Real d[kMax], gx[kMax], gy[kMax], gz[kMax];
   count = std::min(count, kMax);
   LumenSample out;
   out.distance = 1e300;
   for (int i = 0; i < count; ++i) {
-    d[i] = RoundConeDistance(prims_[ids[i]], cones_[ids[i]], p, &g[i]);
+    Vec3 g;
+    d[i] = RoundConeDistance(prims_[ids[i]], cones_[ids[i]], p, &g);
+    gx[i] = g.x;
+    gy[i] = g.y;
+    gz[i] = g.z;
     if (d[i] < out.distance) {
       out.distance = d[i];
-      out.normal = g[i];
+      out.normal = g;
       out.segment = prims_[ids[i]].segment;
     }
   }
@@ -284,7 +289,7 @@ LumenSample TreeLumen::Evaluate(const Vec3& p, const int32_t* ids, int count) co
     const Real f = SmoothMin(d[i], dp, c.blend, &h);
     if (f < out.distance) {
       out.distance = f;
-      out.normal = Normalized(g[i] * h + gp * (1 - h));
+      out.normal = Normalized(Vec3{gx[i], gy[i], gz[i]} * h + gp * (1 - h));
       out.segment = d[i] <= dp ? c.segment : c.blend_with;
     }
   }
