@@ -110,6 +110,14 @@ int Lines(const std::string& s) {
   return n;
 }
 
+// the script text with the first `from` replaced by `to` (a test failure if it is not there)
+std::string ReplaceOnce(std::string t, const std::string& from, const std::string& to) {
+  const size_t at = t.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) t.replace(at, from.size(), to);
+  return t;
+}
+
 // [SECTION] the shipped physics scripts
 
 TEST(SimulatePhysics, JWireReachesTheAorticRoot) {
@@ -151,12 +159,6 @@ TEST(SimulatePhysics, Jl4EngagesTheLeftMain) {
 // the tip, snapping in, is held above the LM's rupture force for 50 ms.
 TEST(SimulatePhysics, Jl4EngagesTheLeftMainWithOtherHands) {
   const std::string text = ReadFile(Script("jl4_engage_left_main.txt"));
-  auto replace = [](std::string t, const std::string& from, const std::string& to) {
-    const size_t at = t.find(from);
-    EXPECT_NE(at, std::string::npos) << from;
-    if (at != std::string::npos) t.replace(at, from.size(), to);
-    return t;
-  };
   struct Variant {
     const char* pull;
     double k;
@@ -165,12 +167,12 @@ TEST(SimulatePhysics, Jl4EngagesTheLeftMainWithOtherHands) {
   const std::pair<const char*, double> moves[] = {
       {"push   cath 30 mm at ", 10}, {"push   cath 20 mm at ", 3}, {"pull   cath 10 mm at ", 2}};
   for (const Variant v : {Variant{"190", 0.8}, Variant{"215", 1.0}}) {
-    std::string t = replace(text, "pull   wire 200 mm", std::string("pull   wire ") + v.pull + " mm");
+    std::string t = ReplaceOnce(text, "pull   wire 200 mm", std::string("pull   wire ") + v.pull + " mm");
     for (const auto& [line, speed] : moves) {
       char from[64], to[64];
       std::snprintf(from, sizeof from, "%s%g mm/s", line, speed);
       std::snprintf(to, sizeof to, "%s%g mm/s", line, speed * v.k);
-      t = replace(t, from, to);
+      t = ReplaceOnce(t, from, to);
     }
     const std::string path = TempPath(std::string("jl4_") + v.pull + ".txt");
     WriteFile(path, t);
@@ -196,8 +198,31 @@ TEST(SimulatePhysics, MicrowireRolledCcw45TakesTheMca) {
   ExpectMicrowireTakes(Simulate("neuro_type1_arch", "microwire_mca_or_aca.txt"), "left M1");
 }
 
-TEST(SimulatePhysics, MicrowireRolled165TakesTheAca) {
+TEST(SimulatePhysics, MicrowireRolled210TakesTheAca) {
   ExpectMicrowireTakes(Simulate("neuro_type1_arch", "microwire_mca_or_aca_medial.txt"), "left A1");
+}
+
+// Not one lucky roll: the choice holds for a neighbouring roll and with the microcatheter parked
+// a millimetre lower or higher (measured: roll 210 takes the A1 parked at 831-833 mm, roll 60 the
+// M1 at 831-835 mm; the scripts' headers give the whole table).
+TEST(SimulatePhysics, MicrowireChoiceHoldsForNeighbouringRollsAndParkings) {
+  const std::string medial = ReadFile(Script("microwire_mca_or_aca_medial.txt"));
+  struct Variant {
+    int roll;
+    int park_mm;  // where the microcatheter is parked (the script: 832)
+    const char* branch;
+  };
+  for (const Variant v : {Variant{195, 832, "left A1"}, Variant{210, 831, "left A1"}, Variant{210, 833, "left A1"},
+                          Variant{60, 832, "left M1"}}) {
+    std::string t = ReplaceOnce(medial, "roll   wire 210 deg", "roll   wire " + std::to_string(v.roll) + " deg");
+    // the last microcatheter push parks it; the wire's pull-back leaves its tip 5 mm inside
+    t = ReplaceOnce(t, "push   mc   27 mm", "push   mc   " + std::to_string(27 + v.park_mm - 832) + " mm");
+    t = ReplaceOnce(t, "pull   wire 43 mm", "pull   wire " + std::to_string(43 - (v.park_mm - 832)) + " mm");
+    const std::string path = TempPath("microwire_" + std::to_string(v.roll) + "_" + std::to_string(v.park_mm) + ".txt");
+    WriteFile(path, t);
+    SCOPED_TRACE("roll " + std::to_string(v.roll) + " deg, microcatheter parked at " + std::to_string(v.park_mm) + " mm");
+    ExpectMicrowireTakes(SimulateFile("neuro_type1_arch", path), v.branch);
+  }
 }
 
 // The blind branch: a stiff exchange wire forced into the external carotid (closed in the tree).
