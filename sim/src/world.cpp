@@ -67,6 +67,7 @@ struct World::Impl {
   struct Slot {
     Real last_tip_u = -1, last_rel_roll = 0;
     Real over_rupture = 0;  // time the tip force has been above the rupture force (unit: s)
+    Real over_warning = 0;  // time the tip force has been above the warning force (unit: s)
     Real over_grip = 0;     // time the sheath force has been above the hand's grip (unit: s)
     Real since_slip = 1e9;  // time since the grip last slipped (unit: s)
     Real below_warning = 0; // time the tip force has been below 80 % of the warning (unit: s)
@@ -96,6 +97,8 @@ Result<std::unique_ptr<World>> World::Create(const WorldDesc& desc, std::shared_
   if (!anatomy) return MakeError(ErrorCode::InvalidArgument, "World::Create: no anatomy");
   if (!catalog) return MakeError(ErrorCode::InvalidArgument, "World::Create: no device catalog");
   if (!(desc.dt > 0 && desc.dt <= 0.01)) return MakeError(ErrorCode::InvalidArgument, "World::Create: dt must be in (0, 10 ms]");
+  if (!(desc.warning_hold >= 0) || !(desc.rupture_hold >= 0))
+    return MakeError(ErrorCode::InvalidArgument, "World::Create: warning_hold and rupture_hold must be >= 0 s");
   if (!(desc.rupture_tip_diameter > 0))
     return MakeError(ErrorCode::InvalidArgument, "World::Create: rupture_tip_diameter must be > 0");
   RodParams rp = desc.rod;
@@ -511,8 +514,10 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
     const Real f = s.tip_wall_force;
     const Real scale = std::max(1.0, s.device->outer_diameter_mm * kMm / m.desc.rupture_tip_diameter);
     const Real warning = seg.warning_force_N * scale, rupture = seg.rupture_force_N * scale;
-    // one warning per episode: re-armed once the force has stayed below 80 % for half a second
-    if (f > warning && !sl.warned) {
+    // one warning per episode, once the force has been held above the warning force for
+    // warning_hold; re-armed once it has stayed below 80 % for half a second
+    sl.over_warning = f > warning ? sl.over_warning + dt : 0;
+    if (sl.over_warning >= m.desc.warning_hold - 1e-9 && f > warning && !sl.warned) {
       sl.warned = true;
       emit(EventKind::WallForceWarning, leader, s.tip, f, s.tip_segment);
     }
@@ -568,6 +573,7 @@ uint64_t World::StateHash() const {
     h = Fnv(h, &sl.since_slip, sizeof sl.since_slip);
     h = Fnv(h, &sl.over_rupture, sizeof sl.over_rupture);
     h = Fnv(h, &sl.below_warning, sizeof sl.below_warning);
+    h = Fnv(h, &sl.over_warning, sizeof sl.over_warning);
   }
   return h;
 }

@@ -190,17 +190,62 @@ TEST(World, LargerTipsHaveHigherWallForceThresholds) {
   in.instrument[0].push_velocity = 0.02;
   in.instrument[1].push_velocity = 0.02;
   StepOutput out;
-  Real warned_at = -1, before = 0;
+  const Real scale = 2.0e-3 / WorldDesc{}.rupture_tip_diameter;
+  Real warned_at = -1;
+  int above = 0;  // steps in a row the tip force has been above the scaled warning force
   for (int i = 0; i < 4000 && warned_at < 0; ++i) {
-    before = out.instrument[0].tip_wall_force;
     ASSERT_EQ(w->Step(in, out), StepStatus::Ok);
+    above = out.instrument[0].tip_wall_force > 1.0 * scale ? above + 1 : 0;
     for (int e = 0; e < out.event_count; ++e)
       if (out.events[e].kind == EventKind::WallForceWarning) warned_at = out.events[e].force;
   }
   ASSERT_GT(warned_at, 0) << "no warning";
-  const Real scale = 2.0e-3 / WorldDesc{}.rupture_tip_diameter;
   EXPECT_GT(warned_at, 1.0 * scale);
-  EXPECT_LE(before, 1.0 * scale);  // and not later than the step it crossed
+  // and once the force has been held above it for warning_hold (20 steps), not later
+  EXPECT_EQ(above, 20);
+}
+
+// A warning is for pressing, not for a peak: the same push warns once the force is held above
+// the warning force for warning_hold; a hold longer than the whole push gives no warning at all.
+TEST(World, WarningNeedsTheForceHeld) {
+  VesselTreeDesc t = NarrowingTube();
+  t.segments[0].rupture_force_N = 1e4;
+  t.segments[0].warning_force_N = 1.0;
+  auto tube = Anatomy::Build(t);
+  ASSERT_TRUE(tube) << tube.error().message;
+  for (const Real hold : {0.0, 10.0}) {
+    WorldDesc d;
+    d.warning_hold = hold;
+    auto created = World::Create(d, tube.value(), &simtest::ShippedCatalog());
+    ASSERT_TRUE(created) << created.error().message;
+    World& w = *created.value();
+    ASSERT_TRUE(w.Insert(0, "guide-6f-jl4"));
+    ASSERT_TRUE(w.Insert(1, "wire-035-amplatz-superstiff"));
+    StepInput in;
+    in.instrument[0].push_velocity = 0.02;
+    in.instrument[1].push_velocity = 0.02;
+    StepOutput out;
+    int warnings = 0;
+    Real peak = 0;
+    for (int i = 0; i < 3000; ++i) {
+      ASSERT_EQ(w.Step(in, out), StepStatus::Ok);
+      peak = std::max(peak, out.instrument[0].tip_wall_force);
+      for (int e = 0; e < out.event_count; ++e) warnings += out.events[e].kind == EventKind::WallForceWarning;
+    }
+    ASSERT_GT(peak, 2.0 * 2.0e-3 / WorldDesc{}.rupture_tip_diameter) << "the push must press";
+    EXPECT_EQ(warnings, hold == 0 ? 1 : 0) << "warning_hold " << hold << " s, peak " << peak << " N";
+  }
+}
+
+TEST(World, CreateRefusesNegativeHolds) {
+  for (int which = 0; which < 2; ++which) {
+    WorldDesc d;
+    (which == 0 ? d.warning_hold : d.rupture_hold) = -0.01;
+    auto w = World::Create(d, simtest::ShippedAnatomy("pci_standard"), &simtest::ShippedCatalog());
+    ASSERT_FALSE(w);
+    EXPECT_NE(w.error().message.find(which == 0 ? "warning_hold" : "rupture_hold"), std::string::npos)
+        << w.error().message;
+  }
 }
 
 TEST(World, CreateRefusesBadThresholdDiameter) {

@@ -31,6 +31,10 @@ struct WorldDesc {
   RodParams rod;                ///< rod numerics (its dt is set from dt)
   Real contact_margin = 0.3e-3; ///< nodes closer than this to the wall get a contact (unit: m)
   Real rupture_hold = 0.05;     ///< tip force above the rupture force this long ruptures (unit: s)
+  /// tip force above the warning force this long warns (unit: s). What the trainee is warned of
+  /// is pressing: a force held, as force-sensing catheters report it (averaged over tens of ms),
+  /// not the few-millisecond peaks a shaped tip gives as it snaps (README, known limits)
+  Real warning_hold = 0.02;
   Real rupture_radius = 1.5e-3; ///< the wall no longer holds nodes this close to a rupture (unit: m)
   /// The segments' rupture and warning forces are for a guidewire tip up to this diameter
   /// (unit: m; 0.035"). A larger, blunt tip (a catheter's) spreads its load over a longer rim:
