@@ -177,13 +177,20 @@ TEST(World, TooLargeForTheVesselBuildsForceInsteadOfAdvancing) {
 // The segments' wall-force thresholds are for a guidewire tip; a 2 mm guide's tip gets 2.25x
 // (its rim is longer: WorldDesc::rupture_tip_diameter). In a tube whose walls warn at 1 N, the
 // guide pushed into the narrowing is warned only past 2.25 N.
-TEST(World, LargerTipsHaveHigherWallForceThresholds) {
+// The narrowing tube with walls that warn at 1 N and never rupture.
+std::shared_ptr<const Anatomy> WarningTube() {
   VesselTreeDesc t = NarrowingTube();
   t.segments[0].rupture_force_N = 1e4;
   t.segments[0].warning_force_N = 1.0;
   auto tube = Anatomy::Build(t);
-  ASSERT_TRUE(tube) << tube.error().message;
-  auto w = MakeWorld(tube.value());
+  EXPECT_TRUE(tube) << tube.error().message;
+  return tube ? tube.value() : nullptr;
+}
+
+TEST(World, LargerTipsHaveHigherWallForceThresholds) {
+  const auto tube = WarningTube();
+  ASSERT_TRUE(tube);
+  auto w = MakeWorld(tube);
   ASSERT_TRUE(w->Insert(0, "guide-6f-jl4"));
   ASSERT_TRUE(w->Insert(1, "wire-035-amplatz-superstiff"));
   StepInput in;
@@ -208,15 +215,12 @@ TEST(World, LargerTipsHaveHigherWallForceThresholds) {
 // A warning is for pressing, not for a peak: the same push warns once the force is held above
 // the warning force for warning_hold; a hold longer than the whole push gives no warning at all.
 TEST(World, WarningNeedsTheForceHeld) {
-  VesselTreeDesc t = NarrowingTube();
-  t.segments[0].rupture_force_N = 1e4;
-  t.segments[0].warning_force_N = 1.0;
-  auto tube = Anatomy::Build(t);
-  ASSERT_TRUE(tube) << tube.error().message;
+  const auto tube = WarningTube();
+  ASSERT_TRUE(tube);
   for (const Real hold : {0.0, 10.0}) {
     WorldDesc d;
     d.warning_hold = hold;
-    auto created = World::Create(d, tube.value(), &simtest::ShippedCatalog());
+    auto created = World::Create(d, tube, &simtest::ShippedCatalog());
     ASSERT_TRUE(created) << created.error().message;
     World& w = *created.value();
     ASSERT_TRUE(w.Insert(0, "guide-6f-jl4"));
