@@ -320,7 +320,7 @@ LumenSample TreeLumen::Query(const Vec3& p, LumenCache* cache) const {
   if (cache) {
     // the set stays exact while the point moves at most `reach`: every primitive that can be
     // within the slack of the nearest at p was within slack + 2 reach at the anchor (1-Lipschitz)
-    const Real reach = std::clamp(0.25 * std::fabs(best), 0.15e-3, 1.0e-3);
+    const Real reach = std::clamp(0.5 * std::fabs(best), 0.3e-3, 1.5e-3);
     const int n = Collect(p, best + 2 * reach, cache->ids, LumenCache::kMaxIds);
     if (n <= LumenCache::kMaxIds) {
       cache->anchor = p;
