@@ -158,11 +158,8 @@ TEST(World, TooLargeForTheVesselBuildsForceInsteadOfAdvancing) {
       if (out.events[e].kind == EventKind::Blocked && out.events[e].instrument >= 0 && out.events[e].instrument < 2)
         ++blocked[out.events[e].instrument];
   }
-  // the guide's tip is held where the lumen is 2 mm wide (z = 40 + 20 * 2/2.4 = 56.7 mm) less
-  // what the wall yields (WorldDesc::wall_yield of the 1 mm radius: where the lumen's radius is
-  // 0.7 mm, z = 59.2 mm)
-  const Real r_stop = 1.0 - WorldDesc{}.wall_yield * 1.0;
-  EXPECT_LT(out.instrument[0].tip.z, (40 + 20 * (3.0 - r_stop) / 2.4 + 0.8) * 1e-3);
+  // the guide's tip is held where the lumen is 2 mm wide (z = 40 + 20 * 2/2.4 = 56.7 mm)
+  EXPECT_LT(out.instrument[0].tip.z, 58e-3);
   EXPECT_GT(out.sheath_force, 0.5);
   // the push is stopped by the hand's grip slipping (a Blocked event), not carried on into a
   // sheath force no hand could give (the guide's tip is only ~60 mm in, still near the sheath)

@@ -283,7 +283,6 @@ Result<Rod> Rod::Create(const RodParams& p) {
   r.inv_d_.assign(3 * n, 0.0);
   const size_t nc = static_cast<size_t>(p.max_contacts);
   r.contact_k_.assign(nc, 0.0);
-  r.contact_k2_.assign(nc, 0.0);
   r.friction_k_.assign(nc, 0.0);
   r.contact_on_.assign(nc, 0);
   return r;
@@ -720,17 +719,6 @@ static Vec3 TangentSlip(const RodContact& ct, const Vec3& dx, Real h) {
   return d - ct.normal * Dot(ct.normal, d);
 }
 
-// the wall's normal force and energy at gap g (< 0: into it): stiffness k1, and k2 more past the
-// yield y (RodParams::contact_yield)
-static Real WallForce(Real k1, Real k2, Real y, Real g) {
-  if (!(g < 0)) return 0;
-  return -k1 * g + (g < -y ? -k2 * (g + y) : 0.0);
-}
-static Real WallEnergy(Real k1, Real k2, Real y, Real g) {
-  if (!(g < 0)) return 0;
-  return 0.5 * k1 * g * g + (g < -y ? 0.5 * k2 * (g + y) * (g + y) : 0.0);
-}
-
 inline Real Rod::LinearTwist(const Vec3* x, int i) const {
   // dm/dx of the three nodes are a, -(a + c), c times the same vector (dtw_[2i]; a, c in dtw_[2i+1])
   const Real a = dtw_[2 * i + 1].x, c = dtw_[2 * i + 1].y;
@@ -777,7 +765,7 @@ Real Rod::Potential(const Vec3* x, const RodContact* contacts, int count, bool d
     const RodContact& ct = contacts[k];
     const Vec3 dx = x[ct.node] - x0_[ct.node];
     const Real g = ct.gap + Dot(ct.normal, dx);
-    e += WallEnergy(contact_k_[k], contact_k2_[k], params_.contact_yield * props_[ct.node].radius, g);
+    if (g < 0) e += 0.5 * contact_k_[k] * g * g;
     const Vec3 dt = TangentSlip(ct, dx, params_.dt);
     e += 0.5 * friction_k_[k] * LengthSq(dt);
   }
@@ -818,12 +806,10 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
     const int i = contacts[k].node;
     contact_on_[k] = (i >= 0 && i < nf) ? 1 : 0;
     friction_k_[k] = 0;
-    contact_k_[k] = contact_k2_[k] = 0;
+    contact_k_[k] = 0;
     if (!contact_on_[k]) continue;
     const Real lbar = 0.5 * ((i > 0 ? s_[i] - s_[i - 1] : 0) + (i + 1 < n ? s_[i + 1] - s_[i] : 0));
-    const Real rigid = props_[i].ea / std::max(lbar, 1e-6);
-    contact_k_[k] = params_.contact_stiffness > 0 ? params_.contact_stiffness : rigid;
-    if (params_.contact_stiffness > 0 && params_.contact_yield > 0) contact_k2_[k] = rigid;
+    contact_k_[k] = params_.contact_stiffness > 0 ? params_.contact_stiffness : props_[i].ea / std::max(lbar, 1e-6);
   }
   // a feasible first iterate: the inertial prediction x0 + v h of a node that moves fast toward
   // the wall (a whipping tip) can lie deep in it, and the stiff penalty (EA / l, ~1e7 N/m) there
@@ -847,7 +833,7 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
     const RodContact& ct = contacts[k];
     const Vec3 dx = x_[ct.node] - x0_[ct.node];
     const Real g = ct.gap + Dot(ct.normal, dx);
-    const Real nforce = WallForce(contact_k_[k], contact_k2_[k], params_.contact_yield * props_[ct.node].radius, g);
+    const Real nforce = g < 0 ? -contact_k_[k] * g : 0;
     const Real mu = ct.mu >= 0 ? ct.mu : props_[ct.node].mu;
     const Vec3 dt = TangentSlip(ct, dx, h);
     // slip speed: the first iterate's (the inertial prediction), or the surface's tangential
@@ -1002,16 +988,13 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
       const Real g = ct.gap + Dot(nn, dx);
       M3 hc;
       if (g < 0) {
-        e_asm += WallEnergy(contact_k_[k], contact_k2_[k], params_.contact_yield * props_[ct.node].radius, g);
-        grad_[ct.node] -= nn * WallForce(contact_k_[k], contact_k2_[k], params_.contact_yield * props_[ct.node].radius, g);
+        e_asm += 0.5 * contact_k_[k] * g * g;
+        grad_[ct.node] += nn * (contact_k_[k] * g);
         ++used;
       }
       // the Hessian also sees contacts about to close (within a quarter radius): otherwise a
-      // Newton step computed without the wall overshoots into it and the line search stalls;
-      // likewise the rigid stage from three quarters of the yield
-      Real kn = g < 0.25 * props_[ct.node].radius ? contact_k_[k] : 0.0;
-      if (g < -0.75 * params_.contact_yield * props_[ct.node].radius) kn += contact_k2_[k];
-      if (kn > 0) hc = Scale(Outer(nn, nn), kn);
+      // Newton step computed without the wall overshoots into it and the line search stalls
+      if (g < 0.25 * props_[ct.node].radius) hc = Scale(Outer(nn, nn), contact_k_[k]);
       const Real kf = friction_k_[k];
       if (kf > 0) {
         const Vec3 dt = TangentSlip(ct, dx, h);
@@ -1076,10 +1059,9 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
     const Vec3 dx = x_[ct.node] - x0_[ct.node];
     const Real g = ct.gap + Dot(ct.normal, dx);
     if (g < 0) {
-      const Real fn = WallForce(contact_k_[k], contact_k2_[k], params_.contact_yield * props_[ct.node].radius, g);
-      fcontact_[ct.node] += ct.normal * fn;
+      fcontact_[ct.node] += ct.normal * (-contact_k_[k] * g);
       const Real mu = ct.mu >= 0 ? ct.mu : props_[ct.node].mu;
-      if (dynamic) roll_friction_[ct.node] += mu * fn * props_[ct.node].radius;
+      if (dynamic) roll_friction_[ct.node] += mu * (-contact_k_[k] * g) * props_[ct.node].radius;
       ++active;
     }
     const Vec3 dt = TangentSlip(ct, dx, params_.dt);
