@@ -46,12 +46,12 @@ void BM_WorldStepWireInGuideToLad(benchmark::State& state) {
       state.SkipWithError(placed.error().message.c_str());
       return;
     }
-    // settle, then step with the wire going back and forth 10 mm/s and turning
-    for (int i = 0; i < 200; ++i) world.Step(in, out);
+    for (int i = 0; i < 200; ++i) world.Step(in, out);  // settle
     const int have = world.node_count();
     if (std::abs(have - nodes) <= nodes / 50) break;
     spacing *= static_cast<double>(have) / nodes;
   }
+  // step with the wire going back and forth 10 mm/s and turning
   int64_t i = 0;
   for (auto _ : state) {
     in.instrument[1].push_velocity = (i / 500) % 2 ? -0.01 : 0.01;

@@ -174,9 +174,6 @@ TEST(World, TooLargeForTheVesselBuildsForceInsteadOfAdvancing) {
   EXPECT_LT(peak, 4 * grip) << "sheath force " << peak << " N";
 }
 
-// The segments' wall-force thresholds are for a guidewire tip; a 2 mm guide's tip gets 2.25x
-// (its rim is longer: WorldDesc::rupture_tip_diameter). In a tube whose walls warn at 1 N, the
-// guide pushed into the narrowing is warned only past 2.25 N.
 // The narrowing tube with walls that warn at 1 N and never rupture.
 std::shared_ptr<const Anatomy> WarningTube() {
   VesselTreeDesc t = NarrowingTube();
@@ -187,6 +184,9 @@ std::shared_ptr<const Anatomy> WarningTube() {
   return tube ? tube.value() : nullptr;
 }
 
+// The segments' wall-force thresholds are for a guidewire tip; a 2 mm guide's tip gets 2.25x
+// (its rim is longer: WorldDesc::rupture_tip_diameter). In a tube whose walls warn at 1 N, the
+// guide pushed into the narrowing is warned only past 2.25 N.
 TEST(World, LargerTipsHaveHigherWallForceThresholds) {
   const auto tube = WarningTube();
   ASSERT_TRUE(tube);

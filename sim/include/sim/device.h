@@ -139,6 +139,8 @@ bool NamedCurveArcs(const std::string& curve, std::vector<TipArc>& arcs);
 Real DeviceEI(const DeviceDesc& d, Real s);
 /// Torsional stiffness GJ = EI / (1 + nu), plus a braid's where there is one (unit: N·m²).
 Real DeviceGJ(const DeviceDesc& d, Real s);
+/// The same, with the section's EI (DeviceEI(d, s)) already at hand.
+Real DeviceGJ(const DeviceDesc& d, Real s, Real ei);
 /// The braid's share of GJ at s (unit: N·m²), 0 outside a braid.
 Real DeviceBraidGJ(const DeviceDesc& d, Real s);
 /// Axial stiffness EA (unit: N).

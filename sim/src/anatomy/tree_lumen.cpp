@@ -51,21 +51,23 @@ Real RoundConeDistance(const LumenPrimitive& c, const ConeConstants& k, const Ve
   const Real x = Dot(pa, u);
   Vec3 radial = pa - u * x;
   Real y = Length(radial);
+  // the unit radial direction, only where a gradient is wanted
+  auto er = [&] { return y > 1e-15 ? radial / y : AnyPerpendicular(u); };
   const Real st = k.st, ct = k.ct, l = k.l;
   // side direction t = (ct, -st); tangent points are at parameter 0 (circle a) and l*ct (circle b)
   const Real along = x * ct - y * st;
   if (along < 0) {
     const Real ql = std::sqrt(x * x + y * y);
-    if (grad) *grad = ql > 1e-15 ? (u * x + (y > 1e-15 ? radial / y : AnyPerpendicular(u)) * y) / ql : -u;
+    if (grad) *grad = ql > 1e-15 ? (u * x + er() * y) / ql : -u;
     return ql - c.ra;
   }
   if (along > l * ct) {
     const Real xb = x - l;
     const Real ql = std::sqrt(xb * xb + y * y);
-    if (grad) *grad = ql > 1e-15 ? (u * xb + (y > 1e-15 ? radial / y : AnyPerpendicular(u)) * y) / ql : u;
+    if (grad) *grad = ql > 1e-15 ? (u * xb + er() * y) / ql : u;
     return ql - c.rb;
   }
-  if (grad) *grad = u * st + (y > 1e-15 ? radial / y : AnyPerpendicular(u)) * ct;
+  if (grad) *grad = u * st + er() * ct;
   return x * st + y * ct - c.ra;
 }
 

@@ -482,7 +482,8 @@ Real DeviceBraidGJ(const DeviceDesc& d, Real s) {
   return 0;
 }
 
-Real DeviceGJ(const DeviceDesc& d, Real s) { return DeviceEI(d, s) / (1.0 + d.poisson) + DeviceBraidGJ(d, s); }
+Real DeviceGJ(const DeviceDesc& d, Real s, Real ei) { return ei / (1.0 + d.poisson) + DeviceBraidGJ(d, s); }
+Real DeviceGJ(const DeviceDesc& d, Real s) { return DeviceGJ(d, s, DeviceEI(d, s)); }
 
 Real DeviceEA(const DeviceDesc& d, Real /*s*/) {
   // one axial modulus per device: the core or braid carries the axial load over the whole length

@@ -194,7 +194,7 @@ SectionProps DeviceSectionSource::At(Real s) const {
   SectionProps p;
   const Real sd = s + offset_;
   p.ei = DeviceEI(*d_, sd);
-  p.gj = p.ei / (1.0 + d_->poisson) + DeviceBraidGJ(*d_, sd);  // DeviceGJ, with the EI at hand
+  p.gj = DeviceGJ(*d_, sd, p.ei);
   p.ea = DeviceEA(*d_, sd);
   p.mass_per_length = DeviceMassPerLength(*d_);
   p.radius = 0.5 * d_->outer_diameter_mm * kMm;
