@@ -101,8 +101,14 @@ Result<std::unique_ptr<World>> World::Create(const WorldDesc& desc, std::shared_
     return MakeError(ErrorCode::InvalidArgument, "World::Create: warning_hold and rupture_hold must be >= 0 s");
   if (!(desc.rupture_tip_diameter > 0))
     return MakeError(ErrorCode::InvalidArgument, "World::Create: rupture_tip_diameter must be > 0");
+  if (!(desc.wall_stiffness > 0)) return MakeError(ErrorCode::InvalidArgument, "World::Create: wall_stiffness must be > 0 N/m");
+  if (!(desc.wall_yield > 0)) return MakeError(ErrorCode::InvalidArgument, "World::Create: wall_yield must be > 0");
   RodParams rp = desc.rod;
   rp.dt = desc.dt;
+  if (!(rp.contact_stiffness > 0)) {
+    rp.contact_stiffness = desc.wall_stiffness;
+    rp.contact_yield = desc.wall_yield;
+  }
   auto rod = Rod::Create(rp);
   if (!rod) return rod.error();
   std::unique_ptr<World> w(new World());

@@ -6,51 +6,28 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <vector>
 
 #include "scenarios.h"
 #include "sim/world.h"
 
 namespace {
 
-const std::vector<std::string> kPath = {"right common femoral", "right external iliac", "right common iliac",
-                                        "abdominal aorta",      "descending thoracic aorta", "aortic arch",
-                                        "ascending aorta",      "aortic root", "left main", "LAD proximal", "LAD mid"};
-
 void BM_WorldStepWireInGuideToLad(benchmark::State& state) {
   static auto anatomy = simtest::ShippedAnatomy("pci_standard");
-  const int nodes = static_cast<int>(state.range(0));
   auto created = sim::World::Create(sim::WorldDesc{}, anatomy, &simtest::ShippedCatalog());
   if (!created) {
     state.SkipWithError(created.error().message.c_str());
     return;
   }
   sim::World& world = *created.value();
-  if (!world.Insert(0, "guide-6f-jl4") || !world.Insert(1, "wire-014-workhorse")) {
-    state.SkipWithError("insert failed");
+  const std::string placed = simtest::PlaceWireInGuideToLad(world, static_cast<int>(state.range(0)));
+  if (!placed.empty()) {
+    state.SkipWithError(placed.c_str());
     return;
   }
-  // path length to 30 mm into the mid LAD (the chain's centrelines as PlaceOnPath joins them,
-  // measured on the exported pci_standard: the left main starts 684.2 mm along, at the root's
-  // centre, and leaves the root's wall 17.5 mm further); the guide stops 5 mm into the left main
-  const double to_lad = 0.7436 + 0.030;
-  const double depths[3] = {0.6842 + 0.0175 + 0.005, to_lad, 0};
-  // the rod refines itself in bends (the arch, the guide's curves) beyond the uniform spacing as
-  // it settles: place, settle, count, and shrink the spacing until the settled rod has the
-  // nominal count (within 2 %)
   sim::StepInput in;
   sim::StepOutput out;
-  double spacing = to_lad / nodes;
-  for (int attempt = 0; attempt < 6; ++attempt) {
-    const auto placed = world.PlaceOnPath(kPath, depths, spacing);
-    if (!placed) {
-      state.SkipWithError(placed.error().message.c_str());
-      return;
-    }
-    for (int i = 0; i < 200; ++i) world.Step(in, out);  // settle
-    const int have = world.node_count();
-    if (std::abs(have - nodes) <= nodes / 50) break;
-    spacing *= static_cast<double>(have) / nodes;
-  }
   // step with the wire going back and forth 10 mm/s and turning
   int64_t i = 0;
   for (auto _ : state) {
@@ -61,6 +38,28 @@ void BM_WorldStepWireInGuideToLad(benchmark::State& state) {
   }
   state.counters["nodes"] = out.nodes;
   state.counters["contacts"] = out.contacts;
+  // how smooth the motion is (after timing, same input for 500 steps): the mean over nodes and
+  // steps of |x(t+1) - 2 x(t) + x(t-1)| (unit: mm), the change of a node's displacement from one
+  // step to the next, with steps that add or remove nodes skipped. A steady push or roll moves
+  // the nodes smoothly (about 0); an unconverged solve on the wall shows as a jitter
+  std::vector<sim::Vec3> x1, x2;
+  double jerk = 0;
+  int64_t counted = 0;
+  for (int k = 0; k < 500; ++k, ++i) {
+    x2.swap(x1);
+    x1.resize(static_cast<size_t>(world.node_count()));
+    for (int j = 0; j < world.node_count(); ++j) x1[static_cast<size_t>(j)] = world.node(j);
+    in.instrument[1].push_velocity = (i / 500) % 2 ? -0.01 : 0.01;
+    world.Step(in, out);
+    const int n = world.node_count();
+    if (n != static_cast<int>(x1.size()) || n != static_cast<int>(x2.size())) continue;
+    for (int j = 0; j < n; ++j) {
+      const size_t q = static_cast<size_t>(j);
+      jerk += sim::Length(world.node(j) - x1[q] * 2.0 + x2[q]);
+    }
+    counted += n;
+  }
+  state.counters["jitter_mm"] = counted > 0 ? 1e3 * jerk / static_cast<double>(counted) : 0.0;
 }
 BENCHMARK(BM_WorldStepWireInGuideToLad)->Arg(100)->Arg(200)->Arg(400)->Arg(800)->Unit(benchmark::kMicrosecond);
 

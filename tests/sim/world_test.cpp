@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "scenarios.h"
 #include "sim/rng.h"
@@ -158,8 +159,11 @@ TEST(World, TooLargeForTheVesselBuildsForceInsteadOfAdvancing) {
       if (out.events[e].kind == EventKind::Blocked && out.events[e].instrument >= 0 && out.events[e].instrument < 2)
         ++blocked[out.events[e].instrument];
   }
-  // the guide's tip is held where the lumen is 2 mm wide (z = 40 + 20 * 2/2.4 = 56.7 mm)
-  EXPECT_LT(out.instrument[0].tip.z, 58e-3);
+  // the guide's tip is held where the lumen is 2 mm wide (z = 40 + 20 * 2/2.4 = 56.7 mm) less
+  // what the wall yields (WorldDesc::wall_yield of the 1 mm radius: where the lumen's radius is
+  // 0.7 mm, z = 59.2 mm)
+  const Real r_stop = 1.0 - WorldDesc{}.wall_yield * 1.0;
+  EXPECT_LT(out.instrument[0].tip.z, (40 + 20 * (3.0 - r_stop) / 2.4 + 0.8) * 1e-3);
   EXPECT_GT(out.sheath_force, 0.5);
   // the push is stopped by the hand's grip slipping (a Blocked event), not carried on into a
   // sheath force no hand could give (the guide's tip is only ~60 mm in, still near the sheath)
@@ -252,6 +256,19 @@ TEST(World, CreateRefusesNegativeHolds) {
   }
 }
 
+TEST(World, CreateRefusesABadWall) {
+  for (const Real bad : {0.0, -1.0, std::nan("")}) {
+    for (int which = 0; which < 2; ++which) {
+      WorldDesc d;
+      (which == 0 ? d.wall_stiffness : d.wall_yield) = bad;
+      auto w = World::Create(d, simtest::ShippedAnatomy("pci_standard"), &simtest::ShippedCatalog());
+      ASSERT_FALSE(w);
+      EXPECT_NE(w.error().message.find(which == 0 ? "wall_stiffness" : "wall_yield"), std::string::npos)
+          << w.error().message;
+    }
+  }
+}
+
 TEST(World, CreateRefusesBadThresholdDiameter) {
   WorldDesc d;
   d.rupture_tip_diameter = 0;
@@ -278,4 +295,52 @@ TEST(World, JTipFormsAtThePunctureWithoutAnEvent) {
   }
   EXPECT_EQ(events, 0) << "worst tip force " << worst_tip << " N";
   EXPECT_LT(worst_tip, 1.0);
+}
+
+// A step the Newton iterations leave unconverged must not feed its error into the next step:
+// from the inertial prediction x0 + v h it kept part of a velocity the solve had not balanced,
+// and with the soft wall a free span of the body swung from wall to wall by itself (this scene,
+// world_bench's at 800 nodes, started from the prediction: nodes moved 0.32 mm per step on
+// average with no input at all, the wall forces reached 530 N). Started from x0 the rod settles
+// (measured: 0.7 um per step with no input, 0.12 N), and pushed and rolled as in world_bench it
+// moves smoothly (the change of a node's displacement from one step to the next: 3.5 um on
+// average; 257 um from the prediction).
+TEST(World, TheRodSettlesAndMovesSmoothly) {
+  auto created = World::Create(WorldDesc{}, simtest::ShippedAnatomy("pci_standard"), &simtest::ShippedCatalog());
+  ASSERT_TRUE(created) << created.error().message;
+  World& w = *created.value();
+  const std::string placed = simtest::PlaceWireInGuideToLad(w, 800);
+  ASSERT_TRUE(placed.empty()) << placed;
+  StepInput in;
+  StepOutput out;
+  std::vector<Vec3> x1, x2;
+  for (const bool moving : {false, true}) {
+    in.instrument[1].push_velocity = moving ? 0.01 : 0.0;
+    in.instrument[1].roll_rate = moving ? 2.0 : 0.0;
+    double moved = 0, jerk = 0;
+    int64_t counted = 0;
+    x1.clear();
+    x2.clear();
+    for (int k = 0; k < 400; ++k) {
+      x2.swap(x1);
+      x1.resize(static_cast<size_t>(w.node_count()));
+      for (int j = 0; j < w.node_count(); ++j) x1[static_cast<size_t>(j)] = w.node(j);
+      ASSERT_EQ(w.Step(in, out), StepStatus::Ok);
+      const int n = w.node_count();
+      if (n != static_cast<int>(x1.size()) || n != static_cast<int>(x2.size())) continue;
+      for (int j = 0; j < n; ++j) {
+        const size_t q = static_cast<size_t>(j);
+        moved += Distance(w.node(j), x1[q]);
+        jerk += Length(w.node(j) - x1[q] * 2.0 + x2[q]);
+      }
+      counted += n;
+    }
+    ASSERT_GT(counted, 0);
+    SCOPED_TRACE(moving ? "pushed 10 mm/s and rolled 2 rad/s" : "no input");
+    if (!moving) {
+      EXPECT_LT(moved / counted, 10e-6);
+    }
+    EXPECT_LT(jerk / counted, 20e-6);
+    EXPECT_LT(out.max_wall_force, 20.0);
+  }
 }

@@ -107,3 +107,32 @@ const sim::DeviceCatalog& ShippedCatalog() {
   return catalog;
 }
 }  // namespace simtest
+
+namespace simtest {
+
+std::string PlaceWireInGuideToLad(sim::World& world, int nodes) {
+  static const std::vector<std::string> kPath = {
+      "right common femoral", "right external iliac", "right common iliac", "abdominal aorta",
+      "descending thoracic aorta", "aortic arch", "ascending aorta", "aortic root",
+      "left main", "LAD proximal", "LAD mid"};
+  if (auto s = world.Insert(0, "guide-6f-jl4"); !s) return s.error().message;
+  if (auto s = world.Insert(1, "wire-014-workhorse"); !s) return s.error().message;
+  // path length to 30 mm into the mid LAD (the chain's centrelines as PlaceOnPath joins them,
+  // measured on the exported pci_standard: the left main starts 684.2 mm along, at the root's
+  // centre, and leaves the root's wall 17.5 mm further); the guide stops 5 mm into the left main
+  const double to_lad = 0.7436 + 0.030;
+  const double depths[3] = {0.6842 + 0.0175 + 0.005, to_lad, 0};
+  sim::StepInput in;
+  sim::StepOutput out;
+  double spacing = nodes > 0 ? to_lad / nodes : 0.0;
+  for (int attempt = 0; attempt < 6; ++attempt) {
+    if (auto placed = world.PlaceOnPath(kPath, depths, spacing); !placed) return placed.error().message;
+    for (int i = 0; i < 200; ++i) world.Step(in, out);  // settle
+    const int have = world.node_count();
+    if (nodes <= 0 || std::abs(have - nodes) <= nodes / 50) break;
+    spacing *= static_cast<double>(have) / nodes;
+  }
+  return {};
+}
+
+}  // namespace simtest

@@ -46,3 +46,13 @@ namespace simtest {
 /// The shipped device catalog (aborts with the loader's message if it does not load).
 const sim::DeviceCatalog& ShippedCatalog();
 }  // namespace simtest
+
+#include "sim/world.h"
+namespace simtest {
+/// world_bench's scene in pci_standard: a 6 F JL4 guide (slot 0) engaged 5 mm into the left main
+/// and a 0.014" workhorse wire (slot 1) inside it with its tip 30 mm into the mid LAD, laid on
+/// the path and settled 200 steps. `nodes` > 0: the uniform spacing is shrunk until the settled
+/// rod has that many nodes (within 2 %; the bends refine it beyond the uniform spacing);
+/// 0: the trainer's adaptive spacing. Returns an empty string or what failed.
+std::string PlaceWireInGuideToLad(sim::World& world, int nodes);
+}  // namespace simtest

@@ -131,6 +131,10 @@ struct RodParams {
   Real newton_tolerance = 1e-7;     ///< stop when the force residual is below this (unit: N)
   int twist_iterations = 1;         ///< Newton iterations per step (twist, tridiagonal)
   Real contact_stiffness = 0;       ///< penalty (unit: N/m); 0 = auto, EA / l at the node
+  /// With contact_stiffness set: the wall yields by this fraction of the node's radius and beyond
+  /// it is as stiff as the rod (EA / l) as well, so a soft wall still stops what does not fit
+  /// (a vessel is not stretched open by a catheter much wider than it); 0 = one stage.
+  Real contact_yield = 0;
   Real friction_velocity = 1e-3;    ///< Coulomb regularisation velocity (unit: m/s)
   // adaptive layout (seed 002): spacing grows from the tip, shrinks where the rod is curved
   Real spacing_tip = 1.0e-3;        ///< node spacing at the distal tip (unit: m)
@@ -294,10 +298,11 @@ class Rod {
   std::vector<Vec3> d1_, tan_;
   std::vector<Real> theta_, text_, twist_ref_;
   std::vector<Real> band_;      // banded Hessian / factor (3n x 17)
+  std::vector<Real> band_copy_; // the Hessian before factoring, for a second solve with closing contacts
   std::vector<Real> rhs_;       // 3n
   std::vector<Real> inv_d_;     // 3n, 1 / pivots of the factor
   std::vector<Real> tri_a_, tri_b_, tri_c_, tri_r_;  // twist tridiagonal
-  std::vector<Real> contact_k_, friction_k_;  // per-contact scratch
+  std::vector<Real> contact_k_, contact_k2_, friction_k_;  // per-contact scratch
   std::vector<int> contact_on_;
   std::vector<Vec3> kbar_;                    // lagged rest curvature binormal per vertex (world)
   // twist energy in the position solve, linearised at the solve start (Bergou 2008 §7: the

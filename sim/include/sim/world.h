@@ -30,6 +30,18 @@ struct WorldDesc {
   Real dt = 1e-3;               ///< fixed step (unit: s)
   RodParams rod;                ///< rod numerics (its dt is set from dt)
   Real contact_margin = 0.3e-3; ///< nodes closer than this to the wall get a contact (unit: m)
+  /// The vessel wall's stiffness against a node pressed into it (unit: N/m per contact node; the
+  /// rod's penalty when rod.contact_stiffness is 0). A wall as stiff as the rod's own axial
+  /// stiffness per node (EA / l, ~1e7 N/m) makes a snapping segment's impact a spike of about
+  /// v sqrt(k m) (hundreds of newtons for a few ms); a real artery is far softer still (a wire
+  /// tip indents it by millimetres at 0.1 N, GK). 1e5 N/m keeps a node within 0.05 mm of the
+  /// wall at 5 N (the lumen bound is 0.1 mm) and cuts those impacts tenfold.
+  Real wall_stiffness = 1e5;
+  /// How far the wall yields at wall_stiffness, as a fraction of the pressing node's radius,
+  /// before it is as stiff as the rod: what does not fit a vessel still cannot be forced into it
+  /// (RodParams::contact_yield; a 2 mm guide stops where the lumen is 1.4 mm, a 0.014" wire's
+  /// node yields 0.05 mm).
+  Real wall_yield = 0.3;
   Real rupture_hold = 0.05;     ///< tip force above the rupture force this long ruptures (unit: s)
   /// tip force above the warning force this long warns (unit: s). What the trainee is warned of
   /// is pressing: a force held, as force-sensing catheters report it (averaged over tens of ms),

@@ -279,10 +279,12 @@ Result<Rod> Rod::Create(const RodParams& p) {
     v->assign(n, 0.0);
   r.props_.assign(n, SectionProps{});
   r.band_.assign(3 * n * band::kW, 0.0);
+  r.band_copy_.assign(3 * n * band::kW, 0.0);
   r.rhs_.assign(3 * n, 0.0);
   r.inv_d_.assign(3 * n, 0.0);
   const size_t nc = static_cast<size_t>(p.max_contacts);
   r.contact_k_.assign(nc, 0.0);
+  r.contact_k2_.assign(nc, 0.0);
   r.friction_k_.assign(nc, 0.0);
   r.contact_on_.assign(nc, 0);
   return r;
@@ -655,12 +657,17 @@ RodStepReport Rod::Step(const SectionSource& src, const RodContact* contacts, in
   d1_[n_ - 1] = ghost_d1_;
   ghost_dir_ = new_dir;
   if (boundary_.mode == ProximalMode::Clamped) theta_[n_ - 1] = -boundary_.roll;
-  // inertial prediction
+  // inertial prediction (in the step potential's inertia term). The first iterate is the
+  // step-start state, not the prediction: the line search only ever lowers the step potential,
+  // and from x0 that bounds it by the start's (U(x0) + m v0^2 / 2), so a step the two Newton
+  // iterations leave unconverged damps instead of carrying its error into the next step's
+  // velocity. From the prediction x0 + v h an unconverged step kept part of a velocity the
+  // solve had not balanced: with a soft wall a free span of the body swung 1-2 mm per step, a
+  // self-sustained oscillation that eight iterations removed and four did not.
   const Real h = params_.dt;
   for (int i = 0; i + 1 < n_; ++i) xtilde_[i] = x0_[i] + v_[i] * h;
   xtilde_[n_ - 1] = x_[n_ - 1];
-  for (int i = 0; i + 1 < n_; ++i) x_[i] = xtilde_[i];
-  if (boundary_.mode == ProximalMode::Free) x_[n_ - 1] = xtilde_[n_ - 1] = x0_[n_ - 1] + v_[n_ - 1] * h;
+  if (boundary_.mode == ProximalMode::Free) xtilde_[n_ - 1] = x0_[n_ - 1] + v_[n_ - 1] * h;
 
   RodStepReport s = Solve(contacts, contact_count, true, params_.newton_iterations, params_.newton_tolerance);
   s.nodes_added = rep.nodes_added;
@@ -719,6 +726,21 @@ static Vec3 TangentSlip(const RodContact& ct, const Vec3& dx, Real h) {
   return d - ct.normal * Dot(ct.normal, d);
 }
 
+// a node this close to the wall (a fraction of its radius) touches it: the Newton matrix carries
+// the wall's stiffness
+constexpr Real kTouch = 1e-3;
+
+// the wall's normal force and energy at gap g (< 0: into it): stiffness k1, and k2 more past the
+// yield y (RodParams::contact_yield)
+static Real WallForce(Real k1, Real k2, Real y, Real g) {
+  if (!(g < 0)) return 0;
+  return -k1 * g + (g < -y ? -k2 * (g + y) : 0.0);
+}
+static Real WallEnergy(Real k1, Real k2, Real y, Real g) {
+  if (!(g < 0)) return 0;
+  return 0.5 * k1 * g * g + (g < -y ? 0.5 * k2 * (g + y) * (g + y) : 0.0);
+}
+
 inline Real Rod::LinearTwist(const Vec3* x, int i) const {
   // dm/dx of the three nodes are a, -(a + c), c times the same vector (dtw_[2i]; a, c in dtw_[2i+1])
   const Real a = dtw_[2 * i + 1].x, c = dtw_[2 * i + 1].y;
@@ -765,7 +787,7 @@ Real Rod::Potential(const Vec3* x, const RodContact* contacts, int count, bool d
     const RodContact& ct = contacts[k];
     const Vec3 dx = x[ct.node] - x0_[ct.node];
     const Real g = ct.gap + Dot(ct.normal, dx);
-    if (g < 0) e += 0.5 * contact_k_[k] * g * g;
+    e += WallEnergy(contact_k_[k], contact_k2_[k], params_.contact_yield * props_[ct.node].radius, g);
     const Vec3 dt = TangentSlip(ct, dx, params_.dt);
     e += 0.5 * friction_k_[k] * LengthSq(dt);
   }
@@ -806,26 +828,13 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
     const int i = contacts[k].node;
     contact_on_[k] = (i >= 0 && i < nf) ? 1 : 0;
     friction_k_[k] = 0;
-    contact_k_[k] = 0;
+    contact_k_[k] = contact_k2_[k] = 0;
     if (!contact_on_[k]) continue;
     const Real lbar = 0.5 * ((i > 0 ? s_[i] - s_[i - 1] : 0) + (i + 1 < n ? s_[i + 1] - s_[i] : 0));
-    contact_k_[k] = params_.contact_stiffness > 0 ? params_.contact_stiffness : props_[i].ea / std::max(lbar, 1e-6);
+    const Real rigid = props_[i].ea / std::max(lbar, 1e-6);
+    contact_k_[k] = params_.contact_stiffness > 0 ? params_.contact_stiffness : rigid;
+    if (params_.contact_stiffness > 0 && params_.contact_yield > 0) contact_k2_[k] = rigid;
   }
-  // a feasible first iterate: the inertial prediction x0 + v h of a node that moves fast toward
-  // the wall (a whipping tip) can lie deep in it, and the stiff penalty (EA / l, ~1e7 N/m) there
-  // is thousands of newtons, which two Newton iterations do not resolve and from which the
-  // lagged friction would take its normal force. The wall stops the normal motion (an inelastic
-  // contact): the predicted node goes no deeper than it was at the start of the step. (Scaling
-  // the whole rod's prediction back instead keeps the edges undistorted but, with a tip resting
-  // on a wall, turns the prediction off for the whole rod, and a pushed soft wire then folds.)
-  if (dynamic)
-    for (int k = 0; k < count; ++k) {
-      if (!contact_on_[k]) continue;
-      const RodContact& ct = contacts[k];
-      const Real g = ct.gap + Dot(ct.normal, x_[ct.node] - x0_[ct.node]);
-      const Real floor = std::min(ct.gap, 0.0);
-      if (g < floor) x_[ct.node] += ct.normal * (floor - g);
-    }
   // lagged friction: normal force and slip at the step's first iterate, kept through its
   // iterations so that each one minimises the same potential
   for (int k = 0; k < count; ++k) {
@@ -833,11 +842,12 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
     const RodContact& ct = contacts[k];
     const Vec3 dx = x_[ct.node] - x0_[ct.node];
     const Real g = ct.gap + Dot(ct.normal, dx);
-    const Real nforce = g < 0 ? -contact_k_[k] * g : 0;
+    const Real nforce = WallForce(contact_k_[k], contact_k2_[k], params_.contact_yield * props_[ct.node].radius, g);
     const Real mu = ct.mu >= 0 ? ct.mu : props_[ct.node].mu;
     const Vec3 dt = TangentSlip(ct, dx, h);
-    // slip speed: the first iterate's (the inertial prediction), or the surface's tangential
-    // speed at the start of the step when that is larger: a friction stiffness from zero slip
+    // slip speed: the first iterate's (in a dynamic step the start state, so only the
+    // surface's own slip), or the node's tangential speed over the wall at the start of the
+    // step when that is larger: a friction stiffness from zero slip
     // would hold a sliding node with far more than mu N; the step-start velocity keeps a
     // sliding node's friction at mu N (Coulomb) from its second step
     const Vec3 v0 = v_start_[ct.node] + ct.surface_slip;
@@ -988,13 +998,17 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
       const Real g = ct.gap + Dot(nn, dx);
       M3 hc;
       if (g < 0) {
-        e_asm += 0.5 * contact_k_[k] * g * g;
-        grad_[ct.node] += nn * (contact_k_[k] * g);
+        e_asm += WallEnergy(contact_k_[k], contact_k2_[k], params_.contact_yield * props_[ct.node].radius, g);
+        grad_[ct.node] -= nn * WallForce(contact_k_[k], contact_k2_[k], params_.contact_yield * props_[ct.node].radius, g);
         ++used;
       }
-      // the Hessian also sees contacts about to close (within a quarter radius): otherwise a
-      // Newton step computed without the wall overshoots into it and the line search stalls
-      if (g < 0.25 * props_[ct.node].radius) hc = Scale(Outer(nn, nn), contact_k_[k]);
+      // the Hessian carries each stage of the wall the node is in: the wall where it touches
+      // it, the rigid stage where it is at or past the yield (a step that would take it into a
+      // stage it is not in is solved again below with that stage active)
+      const Real touch = kTouch * props_[ct.node].radius;
+      Real kn = g < touch ? contact_k_[k] : 0.0;
+      if (g < touch - params_.contact_yield * props_[ct.node].radius) kn += contact_k2_[k];
+      if (kn > 0) hc = Scale(Outer(nn, nn), kn);
       const Real kf = friction_k_[k];
       if (kf > 0) {
         const Vec3 dt = TangentSlip(ct, dx, h);
@@ -1020,13 +1034,59 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
     // Newton direction
     for (int i = 0; i < nf; ++i)
       for (int p = 0; p < 3; ++p) rhs_[3 * i + p] = -grad_[i][p];
+    if (count > 0) std::copy(a, a + ndof * band::kW, band_copy_.data());
     band::Factor(a, ndof, 1e-12 * std::max(dmax, 1e-30), inv_d_.data());
     band::Solve(a, inv_d_.data(), ndof, rhs_.data());
-    Real slope = 0;
-    for (int i = 0; i < nf; ++i) {
-      dx_[i] = {rhs_[3 * i], rhs_[3 * i + 1], rhs_[3 * i + 2]};
-      slope += Dot(dx_[i], grad_[i]);
+    for (int i = 0; i < nf; ++i) dx_[i] = {rhs_[3 * i], rhs_[3 * i + 1], rhs_[3 * i + 2]};
+    // contacts the step closes (a node outside the wall that it takes into it, or one in the
+    // soft stage that it takes past the yield): the step was computed without that stage, which
+    // would have pressed back. Solve again with it active, its penalty taken as the spring
+    // k (g + n dx - g_s)^2 / 2 about the stage's surface g_s (0 or -yield; gradient k (g - g_s) n,
+    // Hessian k n n^T), so the node lands on it pressed by what pushes it, and the rod around it
+    // bends as it would. (Carrying a stage in the Hessian of nodes still short of it instead
+    // stalls them, f / k per iteration: a J wire's tip held 13 N in the soft stage for 50 ms;
+    // leaving it out lets one node's overshoot into a stiff wall halve the whole rod's step in
+    // the line search.) A node outside the wall gets the soft stage first, the rigid one when
+    // the next iteration takes it past the yield.
+    int closing = 0;
+    for (int k = 0; k < count; ++k) {
+      if (!contact_on_[k]) continue;
+      const RodContact& ct = contacts[k];
+      const Real g = ct.gap + Dot(ct.normal, x_[ct.node] - x0_[ct.node]);
+      const Real g1 = g + Dot(ct.normal, dx_[ct.node]);
+      const Real touch = kTouch * props_[ct.node].radius, y = params_.contact_yield * props_[ct.node].radius;
+      int flags = 0;
+      if (g >= touch && g1 < 0) flags = 2;
+      else if (g < touch && contact_k2_[k] > 0 && g >= touch - y && g1 < -y) flags = 4;
+      if (!flags) continue;
+      contact_on_[k] = 1 | flags;
+      ++closing;
     }
+    if (closing > 0) {
+      std::copy(band_copy_.data(), band_copy_.data() + ndof * band::kW, a);
+      for (int i = 0; i < nf; ++i)
+        for (int p = 0; p < 3; ++p) rhs_[3 * i + p] = -grad_[i][p];
+      for (int k = 0; k < count; ++k) {
+        if (contact_on_[k] == 1) continue;
+        const bool rigid = contact_on_[k] & 4;
+        contact_on_[k] = 1;
+        const RodContact& ct = contacts[k];
+        const Real g = ct.gap + Dot(ct.normal, x_[ct.node] - x0_[ct.node]);
+        const Real ks = rigid ? contact_k2_[k] : contact_k_[k];
+        const Real gs = rigid ? -params_.contact_yield * props_[ct.node].radius : 0.0;
+        const M3 hc = Scale(Outer(ct.normal, ct.normal), ks);
+        band::AddBlock(a, ct.node, ct.node, hc.m);
+        for (int p = 0; p < 3; ++p) rhs_[3 * ct.node + p] -= ks * (g - gs) * ct.normal[p];
+      }
+      band::Factor(a, ndof, 1e-12 * std::max(dmax, 1e-30), inv_d_.data());
+      band::Solve(a, inv_d_.data(), ndof, rhs_.data());
+      Real slope2 = 0;
+      for (int i = 0; i < nf; ++i) slope2 += rhs_[3 * i] * grad_[i].x + rhs_[3 * i + 1] * grad_[i].y + rhs_[3 * i + 2] * grad_[i].z;
+      if (slope2 < 0)
+        for (int i = 0; i < nf; ++i) dx_[i] = {rhs_[3 * i], rhs_[3 * i + 1], rhs_[3 * i + 2]};
+    }
+    Real slope = 0;
+    for (int i = 0; i < nf; ++i) slope += Dot(dx_[i], grad_[i]);
     ++rep.iterations;
     if (!(slope < 0)) break;  // no descent (converged to round-off)
     // backtracking line search on the step potential (Armijo)
@@ -1059,9 +1119,10 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
     const Vec3 dx = x_[ct.node] - x0_[ct.node];
     const Real g = ct.gap + Dot(ct.normal, dx);
     if (g < 0) {
-      fcontact_[ct.node] += ct.normal * (-contact_k_[k] * g);
+      const Real fn = WallForce(contact_k_[k], contact_k2_[k], params_.contact_yield * props_[ct.node].radius, g);
+      fcontact_[ct.node] += ct.normal * fn;
       const Real mu = ct.mu >= 0 ? ct.mu : props_[ct.node].mu;
-      if (dynamic) roll_friction_[ct.node] += mu * (-contact_k_[k] * g) * props_[ct.node].radius;
+      if (dynamic) roll_friction_[ct.node] += mu * fn * props_[ct.node].radius;
       ++active;
     }
     const Vec3 dt = TangentSlip(ct, dx, params_.dt);
