@@ -568,3 +568,16 @@ TEST(Rod, DeterministicSteps) {
 }
 
 }  // namespace
+
+TEST(Rod, CreateRefusesABadWall) {
+  for (const Real bad : {-1.0, std::nan("")}) {
+    for (int which = 0; which < 2; ++which) {
+      RodParams p;
+      (which == 0 ? p.contact_stiffness : p.contact_yield) = bad;
+      auto r = Rod::Create(p);
+      ASSERT_FALSE(r);
+      EXPECT_NE(r.error().message.find(which == 0 ? "contact_stiffness" : "contact_yield"), std::string::npos)
+          << r.error().message;
+    }
+  }
+}

@@ -267,6 +267,8 @@ Result<Rod> Rod::Create(const RodParams& p) {
   if (!(p.spacing_tip > 0) || !(p.spacing_max >= p.spacing_tip))
     return MakeError(ErrorCode::InvalidArgument, "RodParams spacing: need 0 < spacing_tip <= spacing_max");
   if (p.max_contacts < 0) return MakeError(ErrorCode::InvalidArgument, "RodParams.max_contacts must be >= 0");
+  if (!(p.contact_stiffness >= 0)) return MakeError(ErrorCode::InvalidArgument, "RodParams.contact_stiffness must be >= 0 N/m");
+  if (!(p.contact_yield >= 0)) return MakeError(ErrorCode::InvalidArgument, "RodParams.contact_yield must be >= 0");
   Rod r;
   r.params_ = p;
   const size_t n = static_cast<size_t>(p.max_nodes);
@@ -658,8 +660,8 @@ RodStepReport Rod::Step(const SectionSource& src, const RodContact* contacts, in
   ghost_dir_ = new_dir;
   if (boundary_.mode == ProximalMode::Clamped) theta_[n_ - 1] = -boundary_.roll;
   // inertial prediction (in the step potential's inertia term). The first iterate is the
-  // step-start state, not the prediction: the line search only ever lowers the step potential,
-  // and from x0 that bounds it by the start's (U(x0) + m v0^2 / 2), so a step the two Newton
+  // step-start state (the driven node already moved), not the prediction: the line search only
+  // ever lowers the step potential, so it stays below the first iterate's, and a step the two Newton
   // iterations leave unconverged damps instead of carrying its error into the next step's
   // velocity. From the prediction x0 + v h an unconverged step kept part of a velocity the
   // solve had not balanced: with a soft wall a free span of the body swung 1-2 mm per step, a
@@ -1003,7 +1005,7 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
         ++used;
       }
       // the Hessian carries each stage of the wall the node is in: the wall where it touches
-      // it, the rigid stage where it is at or past the yield (a step that would take it into a
+      // it, the rigid stage from the yield on (both within kTouch of the radius; a step that would take it into a
       // stage it is not in is solved again below with that stage active)
       const Real touch = kTouch * props_[ct.node].radius;
       Real kn = g < touch ? contact_k_[k] : 0.0;
@@ -1067,7 +1069,7 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
       for (int i = 0; i < nf; ++i)
         for (int p = 0; p < 3; ++p) rhs_[3 * i + p] = -grad_[i][p];
       for (int k = 0; k < count; ++k) {
-        if (contact_on_[k] == 1) continue;
+        if (!(contact_on_[k] & 6)) continue;  // not flagged (or off: a fixed node's)
         const bool rigid = contact_on_[k] & 4;
         contact_on_[k] = 1;
         const RodContact& ct = contacts[k];
