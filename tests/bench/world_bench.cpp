@@ -6,7 +6,6 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
-#include <vector>
 
 #include "scenarios.h"
 #include "sim/world.h"
@@ -38,28 +37,18 @@ void BM_WorldStepWireInGuideToLad(benchmark::State& state) {
   }
   state.counters["nodes"] = out.nodes;
   state.counters["contacts"] = out.contacts;
-  // how smooth the motion is (after timing, same input for 500 steps): the mean over nodes and
-  // steps of |x(t+1) - 2 x(t) + x(t-1)| (unit: mm), the change of a node's displacement from one
-  // step to the next, with steps that add or remove nodes skipped. A steady push or roll moves
+  // how smooth the motion is (after timing, 500 more steps of the same input): the mean change
+  // of a node's displacement from one step to the next (unit: mm). A steady push or roll moves
   // the nodes smoothly (about 0); an unconverged solve on the wall shows as a jitter
-  std::vector<sim::Vec3> x1, x2;
-  double jerk = 0;
-  int64_t counted = 0;
-  for (int k = 0; k < 500; ++k, ++i) {
-    x2.swap(x1);
-    x1.resize(static_cast<size_t>(world.node_count()));
-    for (int j = 0; j < world.node_count(); ++j) x1[static_cast<size_t>(j)] = world.node(j);
-    in.instrument[1].push_velocity = (i / 500) % 2 ? -0.01 : 0.01;
-    world.Step(in, out);
-    const int n = world.node_count();
-    if (n != static_cast<int>(x1.size()) || n != static_cast<int>(x2.size())) continue;
-    for (int j = 0; j < n; ++j) {
-      const size_t q = static_cast<size_t>(j);
-      jerk += sim::Length(world.node(j) - x1[q] * 2.0 + x2[q]);
-    }
-    counted += n;
-  }
-  state.counters["jitter_mm"] = counted > 0 ? 1e3 * jerk / static_cast<double>(counted) : 0.0;
+  const simtest::Motion m = simtest::MeasureMotion(
+      world, 500,
+      [&](int, sim::StepInput& hand) {
+        hand.instrument[1].push_velocity = (i / 500) % 2 ? -0.01 : 0.01;
+        hand.instrument[1].roll_rate = 2.0;
+        ++i;
+      },
+      out);
+  state.counters["jitter_mm"] = 1e3 * m.jerk;
 }
 BENCHMARK(BM_WorldStepWireInGuideToLad)->Arg(100)->Arg(200)->Arg(400)->Arg(800)->Unit(benchmark::kMicrosecond);
 

@@ -311,36 +311,21 @@ TEST(World, TheRodSettlesAndMovesSmoothly) {
   World& w = *created.value();
   const std::string placed = simtest::PlaceWireInGuideToLad(w, 800);
   ASSERT_TRUE(placed.empty()) << placed;
-  StepInput in;
   StepOutput out;
-  std::vector<Vec3> x1, x2;
   for (const bool moving : {false, true}) {
-    in.instrument[1].push_velocity = moving ? 0.01 : 0.0;
-    in.instrument[1].roll_rate = moving ? 2.0 : 0.0;
-    double moved = 0, jerk = 0;
-    int64_t counted = 0;
-    x1.clear();
-    x2.clear();
-    for (int k = 0; k < 400; ++k) {
-      x2.swap(x1);
-      x1.resize(static_cast<size_t>(w.node_count()));
-      for (int j = 0; j < w.node_count(); ++j) x1[static_cast<size_t>(j)] = w.node(j);
-      ASSERT_EQ(w.Step(in, out), StepStatus::Ok);
-      const int n = w.node_count();
-      if (n != static_cast<int>(x1.size()) || n != static_cast<int>(x2.size())) continue;
-      for (int j = 0; j < n; ++j) {
-        const size_t q = static_cast<size_t>(j);
-        moved += Distance(w.node(j), x1[q]);
-        jerk += Length(w.node(j) - x1[q] * 2.0 + x2[q]);
-      }
-      counted += n;
-    }
-    ASSERT_GT(counted, 0);
+    const simtest::Motion m = simtest::MeasureMotion(
+        w, 400,
+        [&](int, StepInput& in) {
+          in.instrument[1].push_velocity = moving ? 0.01 : 0.0;
+          in.instrument[1].roll_rate = moving ? 2.0 : 0.0;
+        },
+        out);
+    ASSERT_TRUE(m.ok);
     SCOPED_TRACE(moving ? "pushed 10 mm/s and rolled 2 rad/s" : "no input");
     if (!moving) {
-      EXPECT_LT(moved / counted, 10e-6);
+      EXPECT_LT(m.step, 10e-6);
     }
-    EXPECT_LT(jerk / counted, 20e-6);
+    EXPECT_LT(m.jerk, 20e-6);
     EXPECT_LT(out.max_wall_force, 20.0);
   }
 }

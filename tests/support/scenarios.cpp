@@ -136,3 +136,36 @@ std::string PlaceWireInGuideToLad(sim::World& world, int nodes) {
 }
 
 }  // namespace simtest
+
+namespace simtest {
+
+Motion MeasureMotion(sim::World& world, int steps, const std::function<void(int, sim::StepInput&)>& hands,
+                     sim::StepOutput& out) {
+  Motion m;
+  sim::StepInput in;
+  std::vector<sim::Vec3> x1, x2;  // positions before this step and before the last one
+  double moved = 0, jerk = 0;
+  int64_t counted = 0;
+  for (int k = 0; k < steps; ++k) {
+    x2.swap(x1);
+    x1.resize(static_cast<size_t>(world.node_count()));
+    for (int j = 0; j < world.node_count(); ++j) x1[static_cast<size_t>(j)] = world.node(j);
+    hands(k, in);
+    m.ok = world.Step(in, out) == sim::StepStatus::Ok && m.ok;
+    const int n = world.node_count();
+    if (n != static_cast<int>(x1.size()) || n != static_cast<int>(x2.size())) continue;
+    for (int j = 0; j < n; ++j) {
+      const size_t q = static_cast<size_t>(j);
+      moved += sim::Distance(world.node(j), x1[q]);
+      jerk += sim::Length(world.node(j) - x1[q] * 2.0 + x2[q]);
+    }
+    counted += n;
+  }
+  if (counted > 0) {
+    m.step = moved / static_cast<double>(counted);
+    m.jerk = jerk / static_cast<double>(counted);
+  }
+  return m;
+}
+
+}  // namespace simtest

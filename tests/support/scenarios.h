@@ -56,3 +56,18 @@ namespace simtest {
 /// 0: the trainer's adaptive spacing. Returns an empty string or what failed.
 std::string PlaceWireInGuideToLad(sim::World& world, int nodes);
 }  // namespace simtest
+
+#include <functional>
+namespace simtest {
+/// How a rod moves over some steps: the mean over nodes and steps of the node displacement per
+/// step, |x(t+1) - x(t)|, and of its change from one step to the next, |x(t+1) - 2 x(t) + x(t-1)|
+/// (the jitter; unit: m). Steps that add or remove nodes are skipped.
+struct Motion {
+  double step = 0, jerk = 0;
+  bool ok = true;  ///< every step returned StepStatus::Ok
+};
+/// Steps `world` `steps` times, `hands(k, in)` setting the input before step k; `out` is the
+/// last step's output.
+Motion MeasureMotion(sim::World& world, int steps, const std::function<void(int, sim::StepInput&)>& hands,
+                     sim::StepOutput& out);
+}  // namespace simtest

@@ -302,7 +302,8 @@ class Rod {
   std::vector<Real> rhs_;       // 3n
   std::vector<Real> inv_d_;     // 3n, 1 / pivots of the factor
   std::vector<Real> tri_a_, tri_b_, tri_c_, tri_r_;  // twist tridiagonal
-  std::vector<Real> contact_k_, contact_k2_, friction_k_;  // per-contact scratch
+  std::vector<Real> contact_k_, contact_k2_, friction_k_;  // per-contact scratch: stiffnesses
+  std::vector<Real> contact_y_;                           // and the wall's yield (unit: m)
   std::vector<int> contact_on_;
   std::vector<Vec3> kbar_;                    // lagged rest curvature binormal per vertex (world)
   // twist energy in the position solve, linearised at the solve start (Bergou 2008 §7: the

@@ -287,6 +287,7 @@ Result<Rod> Rod::Create(const RodParams& p) {
   const size_t nc = static_cast<size_t>(p.max_contacts);
   r.contact_k_.assign(nc, 0.0);
   r.contact_k2_.assign(nc, 0.0);
+  r.contact_y_.assign(nc, 0.0);
   r.friction_k_.assign(nc, 0.0);
   r.contact_on_.assign(nc, 0);
   return r;
@@ -789,7 +790,7 @@ Real Rod::Potential(const Vec3* x, const RodContact* contacts, int count, bool d
     const RodContact& ct = contacts[k];
     const Vec3 dx = x[ct.node] - x0_[ct.node];
     const Real g = ct.gap + Dot(ct.normal, dx);
-    e += WallEnergy(contact_k_[k], contact_k2_[k], params_.contact_yield * props_[ct.node].radius, g);
+    e += WallEnergy(contact_k_[k], contact_k2_[k], contact_y_[k], g);
     const Vec3 dt = TangentSlip(ct, dx, params_.dt);
     e += 0.5 * friction_k_[k] * LengthSq(dt);
   }
@@ -830,8 +831,9 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
     const int i = contacts[k].node;
     contact_on_[k] = (i >= 0 && i < nf) ? 1 : 0;
     friction_k_[k] = 0;
-    contact_k_[k] = contact_k2_[k] = 0;
+    contact_k_[k] = contact_k2_[k] = contact_y_[k] = 0;
     if (!contact_on_[k]) continue;
+    contact_y_[k] = params_.contact_yield * props_[i].radius;
     const Real lbar = 0.5 * ((i > 0 ? s_[i] - s_[i - 1] : 0) + (i + 1 < n ? s_[i + 1] - s_[i] : 0));
     const Real rigid = props_[i].ea / std::max(lbar, 1e-6);
     contact_k_[k] = params_.contact_stiffness > 0 ? params_.contact_stiffness : rigid;
@@ -844,7 +846,7 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
     const RodContact& ct = contacts[k];
     const Vec3 dx = x_[ct.node] - x0_[ct.node];
     const Real g = ct.gap + Dot(ct.normal, dx);
-    const Real nforce = WallForce(contact_k_[k], contact_k2_[k], params_.contact_yield * props_[ct.node].radius, g);
+    const Real nforce = WallForce(contact_k_[k], contact_k2_[k], contact_y_[k], g);
     const Real mu = ct.mu >= 0 ? ct.mu : props_[ct.node].mu;
     const Vec3 dt = TangentSlip(ct, dx, h);
     // slip speed: the first iterate's (in a dynamic step the start state, so only the
@@ -1000,8 +1002,8 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
       const Real g = ct.gap + Dot(nn, dx);
       M3 hc;
       if (g < 0) {
-        e_asm += WallEnergy(contact_k_[k], contact_k2_[k], params_.contact_yield * props_[ct.node].radius, g);
-        grad_[ct.node] -= nn * WallForce(contact_k_[k], contact_k2_[k], params_.contact_yield * props_[ct.node].radius, g);
+        e_asm += WallEnergy(contact_k_[k], contact_k2_[k], contact_y_[k], g);
+        grad_[ct.node] -= nn * WallForce(contact_k_[k], contact_k2_[k], contact_y_[k], g);
         ++used;
       }
       // the Hessian carries each stage of the wall the node is in: the wall where it touches
@@ -1009,7 +1011,7 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
       // stage it is not in is solved again below with that stage active)
       const Real touch = kTouch * props_[ct.node].radius;
       Real kn = g < touch ? contact_k_[k] : 0.0;
-      if (g < touch - params_.contact_yield * props_[ct.node].radius) kn += contact_k2_[k];
+      if (g < touch - contact_y_[k]) kn += contact_k2_[k];
       if (kn > 0) hc = Scale(Outer(nn, nn), kn);
       const Real kf = friction_k_[k];
       if (kf > 0) {
@@ -1056,7 +1058,7 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
       const RodContact& ct = contacts[k];
       const Real g = ct.gap + Dot(ct.normal, x_[ct.node] - x0_[ct.node]);
       const Real g1 = g + Dot(ct.normal, dx_[ct.node]);
-      const Real touch = kTouch * props_[ct.node].radius, y = params_.contact_yield * props_[ct.node].radius;
+      const Real touch = kTouch * props_[ct.node].radius, y = contact_y_[k];
       int flags = 0;
       if (g >= touch && g1 < 0) flags = 2;
       else if (g < touch && contact_k2_[k] > 0 && g >= touch - y && g1 < -y) flags = 4;
@@ -1075,7 +1077,7 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
         const RodContact& ct = contacts[k];
         const Real g = ct.gap + Dot(ct.normal, x_[ct.node] - x0_[ct.node]);
         const Real ks = rigid ? contact_k2_[k] : contact_k_[k];
-        const Real gs = rigid ? -params_.contact_yield * props_[ct.node].radius : 0.0;
+        const Real gs = rigid ? -contact_y_[k] : 0.0;
         const M3 hc = Scale(Outer(ct.normal, ct.normal), ks);
         band::AddBlock(a, ct.node, ct.node, hc.m);
         for (int p = 0; p < 3; ++p) rhs_[3 * ct.node + p] -= ks * (g - gs) * ct.normal[p];
@@ -1121,7 +1123,7 @@ RodStepReport Rod::Solve(const RodContact* contacts, int count, bool dynamic, in
     const Vec3 dx = x_[ct.node] - x0_[ct.node];
     const Real g = ct.gap + Dot(ct.normal, dx);
     if (g < 0) {
-      const Real fn = WallForce(contact_k_[k], contact_k2_[k], params_.contact_yield * props_[ct.node].radius, g);
+      const Real fn = WallForce(contact_k_[k], contact_k2_[k], contact_y_[k], g);
       fcontact_[ct.node] += ct.normal * fn;
       const Real mu = ct.mu >= 0 ? ct.mu : props_[ct.node].mu;
       if (dynamic) roll_friction_[ct.node] += mu * fn * props_[ct.node].radius;
