@@ -65,7 +65,7 @@ json States(const sim::World& world, double t) {
   json nodes = json::array(), masks = json::array(), forces = json::array(), rolls = json::array();
   const int n = world.node_count();
   std::vector<sim::Real> edge_roll(std::max(n - 1, 0));
-  world.edge_rolls(edge_roll.data());
+  world.edge_rolls(edge_roll);
   for (int i = 0; i < n; ++i) {
     nodes.push_back(Mm3(world.node(i)));
     masks.push_back(world.node_instruments(i));

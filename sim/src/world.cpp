@@ -11,16 +11,17 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 #include <vector>
 
 #include "contact/wall_contact.h"
+#include "world_state.h"
 
 namespace sim {
 
 namespace {
 
 constexpr Real kMinRodLength = 3e-3;  // the rod exists once the leading tip is this far in (unit: m)
-constexpr int kMaxRuptures = 8;
 constexpr Real kGripHold = 0.02;  // a grip slips under a load held this long (unit: s)
 constexpr Real kGripRelease = 0.25;  // and counts as holding again after this long without a slip (unit: s)
 
@@ -54,40 +55,56 @@ const char* EventKindName(EventKind k) {
   return "";
 }
 
+// What the stages of one step share: set up by Step, filled in stage by stage.
+struct StepContext {
+  const StepInput& in;
+  StepOutput& out;
+  Real dt = 0;
+  int order[kMaxInstruments] = {};  // present slots, outermost first
+  int n_inst = 0;
+  Real speed[kMaxInstruments] = {};  // insertion speed this step (unit: m/s)
+  int leader = -1;                   // the leading slot after the moves
+  Real lead_depth = 0;
+  CoaxialLayer layers[kMaxInstruments];
+  int layer_slot[kMaxInstruments] = {};
+  int nl = 0;
+  RodBoundary boundary;
+  int nodes = 0;  // rod nodes after the solve (0: no rod yet)
+
+  StepContext(const StepInput& i, StepOutput& o) : in(i), out(o) {}
+  void Emit(EventKind kind, int slot, const Vec3& p, Real force, int segment, Real time) {
+    if (out.event_count < kMaxEvents) out.events[out.event_count++] = Event{kind, slot, time, p, force, segment};
+  }
+};
+
 struct World::Impl {
-  explicit Impl(Rod r) : rod(std::move(r)) {}
+  explicit Impl(Rod r) : state(std::move(r)), last_good(state.rod) {}
 
   WorldDesc desc;
   const DeviceCatalog* catalog = nullptr;
-  Rod rod;
-  bool rod_built = false;
-  int leader = -1;          // slot whose material the nodes are
-  Real rod_insertion = 0;   // the rod's proximal s (= leader depth when last laid out)
-
-  struct Slot {
-    Real last_tip_u = -1, last_rel_roll = 0;
-    Real over_rupture = 0;  // time the tip force has been above the rupture force (unit: s)
-    Real over_warning = 0;  // time the tip force has been above the warning force (unit: s)
-    Real over_grip = 0;     // time the sheath force has been above the hand's grip (unit: s)
-    Real since_slip = 1e9;  // time since the grip last slipped (unit: s)
-    Real below_warning = 0; // time the tip force has been below 80 % of the warning (unit: s)
-    bool warned = false, blocked = false;
-    Real extent = 0.03;
-  };
-  Slot slot[kMaxInstruments];
-
+  WorldState state;      // the dynamic state
+  WorldState last_good;  // the state before the step in progress, for its rollback
+  // per-step scratch, sized in Create
   CompositeSectionSource src;
-  std::vector<LumenCache> caches;
-  std::vector<int> node_segment;
   std::vector<RodContact> contacts;
   std::vector<Real> tmp_s;
   std::vector<Vec3> tmp_x;
   std::vector<Vec3> tmp_m1;
-  RuptureSite ruptures[kMaxRuptures];
-  int rupture_count = 0;
   int contact_count = 0;
   RodStepReport last_report;
-  Real last_sheath_force = 0;  // axial force at the sheath after the last step (unit: N)
+  const Anatomy* anatomy = nullptr;
+
+  // the stages of a step, in order (World::Step)
+  bool InputValid(const StepInput& in) const;
+  void MoveAtSheath(StepContext& ctx);
+  bool LayOutComposite(StepContext& ctx);
+  bool Relabel(StepContext& ctx);
+  void FindContacts(StepContext& ctx);
+  bool SolveRod(StepContext& ctx);
+  void LocateTips(StepContext& ctx);
+  void CheckWallForces(StepContext& ctx);
+  void EmitOutput(StepContext& ctx);
+  StepStatus Refuse(StepStatus status, StepOutput& out);
 };
 
 World::~World() = default;
@@ -115,12 +132,15 @@ Result<std::unique_ptr<World>> World::Create(const WorldDesc& desc, std::shared_
   w->anatomy_ = std::move(anatomy);
   w->impl_ = std::make_unique<Impl>(std::move(rod.value()));
   Impl& m = *w->impl_;
+  m.anatomy = w->anatomy_.get();
+  m.state.anatomy = m.anatomy;
   m.desc = desc;
   m.desc.rod = rp;
   m.catalog = catalog;
   const int cap = rp.max_nodes + 1;
-  m.caches.assign(cap, LumenCache{});
-  m.node_segment.assign(cap, -1);
+  m.state.caches.assign(cap, LumenCache{});
+  m.state.node_segment.assign(cap, -1);
+  m.last_good = m.state;
   m.contacts.assign(cap, RodContact{});
   m.tmp_s.assign(cap, 0);
   m.tmp_x.assign(cap, Vec3{});
@@ -159,6 +179,7 @@ static int BuildLayers(const InstrumentState* st, const int* order, int n_inst, 
 }
 
 Status World::Insert(int slot, const std::string& device_id) {
+  InstrumentState* state_ = impl_->state.instrument;
   if (slot < 0 || slot >= kMaxInstruments)
     return MakeError(ErrorCode::InvalidArgument, "instrument slot " + std::to_string(slot) + " does not exist (0.." +
                                                      std::to_string(kMaxInstruments - 1) + ")");
@@ -191,12 +212,13 @@ Status World::Insert(int slot, const std::string& device_id) {
   s.tip = anatomy_->AccessPoint();
   s.tip_direction = anatomy_->AccessDirection();
   // a new instrument enters with the roll of the one it slides over, so nothing jumps
-  impl_->slot[slot] = Impl::Slot{};
-  impl_->slot[slot].extent = ShapeExtent(*d);
+  impl_->state.slot[slot] = SlotState{};
+  impl_->state.slot[slot].extent = ShapeExtent(*d);
   return Ok{};
 }
 
 Status World::Remove(int slot) {
+  InstrumentState* state_ = impl_->state.instrument;
   if (slot < 0 || slot >= kMaxInstruments || !state_[slot].present)
     return MakeError(ErrorCode::InvalidArgument, "no instrument in slot " + std::to_string(slot));
   if (state_[slot].depth > 1e-9)
@@ -207,8 +229,11 @@ Status World::Remove(int slot) {
   return Ok{};
 }
 
-Status World::PlaceOnPath(const std::vector<std::string>& chain, const Real* depths, Real spacing) {
+Status World::PlaceOnPath(const std::vector<std::string>& chain, std::span<const Real, kMaxInstruments> depths,
+                          Real spacing) {
   Impl& m = *impl_;
+  WorldState& w = m.state;
+  InstrumentState* state_ = w.instrument;
   const VesselTreeDesc& tree = anatomy_->tree();
   // the path's polyline: each segment's centreline from where it leaves the one before
   std::vector<Vec3> path;
@@ -254,14 +279,14 @@ Status World::PlaceOnPath(const std::vector<std::string>& chain, const Real* dep
   int layer_slot[kMaxInstruments];
   const int nl = BuildLayers(state_, order, n_inst, leader, layers, layer_slot);
   m.src = CompositeSectionSource(layers, nl);
-  if (spacing > 0) m.rod.SetSpacing(spacing, spacing, 0);
+  if (spacing > 0) w.rod.SetSpacing(spacing, spacing, 0);
   // material stations from the tip at the rod's spacing, positions on the path
   int n = 0;
   Real s = 0;
-  while (s < lead && n + 1 < m.rod.capacity()) {
+  while (s < lead && n + 1 < w.rod.capacity()) {
     m.tmp_s[n] = s;
     m.tmp_x[n++] = at(lead - s);
-    s += m.rod.TargetSpacing(s, 0);
+    s += w.rod.TargetSpacing(s, 0);
   }
   m.tmp_s[n] = lead;
   m.tmp_x[n++] = at(0);
@@ -270,14 +295,14 @@ Status World::PlaceOnPath(const std::vector<std::string>& chain, const Real* dep
   b.direction = anatomy_->AccessDirection();
   b.roll = state_[leader].roll;
   b.insertion = lead;
-  if (auto st = m.rod.BuildFromPoints(m.src, m.tmp_s.data(), m.tmp_x.data(), n, b); !st) return st;
-  m.rod_built = true;
-  m.leader = leader;
-  m.rod_insertion = lead;
-  for (auto& c : m.caches) c.Reset();
+  if (auto st = w.rod.BuildFromPoints(m.src, m.tmp_s.data(), m.tmp_x.data(), n, b); !st) return st;
+  w.rod_built = true;
+  w.leader = leader;
+  w.rod_insertion = lead;
+  for (auto& c : w.caches) c.Reset();
   for (int i = 0; i < nl; ++i) {
-    m.slot[layer_slot[i]].last_tip_u = layers[i].tip_u;
-    m.slot[layer_slot[i]].last_rel_roll = layers[i].roll;
+    w.slot[layer_slot[i]].last_tip_u = layers[i].tip_u;
+    w.slot[layer_slot[i]].last_rel_roll = layers[i].roll;
   }
   return Ok{};
 }
@@ -286,319 +311,431 @@ Status World::PlaceOnPath(const std::vector<std::string>& chain, const Real* dep
 
 StepStatus World::Step(const StepInput& in, StepOutput& out) {
   Impl& m = *impl_;
-  const Real dt = m.desc.dt;
+  StepContext ctx(in, out);
+  ctx.dt = m.desc.dt;
   out.event_count = 0;
-  auto emit = [&](EventKind kind, int slot, const Vec3& p, Real force, int segment) {
-    if (out.event_count < kMaxEvents) out.events[out.event_count++] = Event{kind, slot, static_cast<Real>(steps_ + 1) * dt, p, force, segment};
-  };
 
-  // validate input before touching state
-  for (int k = 0; k < kMaxInstruments; ++k) {
-    const InstrumentCommand& c = in.instrument[k];
-    if (!std::isfinite(c.push_velocity) || !std::isfinite(c.roll_rate) ||
-        std::fabs(c.push_velocity) > m.desc.max_push_speed || std::fabs(c.roll_rate) > m.desc.max_roll_rate)
-      return StepStatus::BadInput;
+  // reject bad operator input before touching state
+  if (!m.InputValid(in)) {
+    out.time = m.state.time;
+    return StepStatus::BadInput;
   }
+  // the state before the step, for a rollback (O(nodes), no allocation)
+  CopyWorldState(m.last_good, m.state);
 
-  // sheath: each instrument's depth and roll, within its travel and behind a closed tip ahead of it
-  int order[kMaxInstruments];
-  const int n_inst = NestingOrder(state_, order);
-  Real speed[kMaxInstruments] = {};  // insertion speed this step (unit: m/s)
-  const Real lead_depth0 = m.leader >= 0 ? state_[m.leader].depth : 0;  // before this step's moves
-  for (int i = 0; i < n_inst; ++i) {
-    const int k = order[i];
-    InstrumentState& s = state_[k];
-    const InstrumentCommand& c = in.instrument[k];
+  m.MoveAtSheath(ctx);
+  if (!m.LayOutComposite(ctx)) return m.Refuse(StepStatus::BadInput, out);
+  if (m.state.rod_built) {
+    m.FindContacts(ctx);
+    if (!m.SolveRod(ctx)) return m.Refuse(StepStatus::Diverged, out);
+  }
+  m.LocateTips(ctx);
+  m.CheckWallForces(ctx);
+  // procedure: contrast transport, fluoroscopy and dose, balloons and stents (issue 12)
+  m.EmitOutput(ctx);
+  return StepStatus::Ok;
+}
+
+// a failed step: the state before it, and an output that says so
+StepStatus World::Impl::Refuse(StepStatus status, StepOutput& out) {
+  Impl& m = *this;
+  CopyWorldState(m.state, m.last_good);
+  out.event_count = 0;
+  out.time = m.state.time;
+  return status;
+}
+
+bool World::Impl::InputValid(const StepInput& in) const {
+  const WorldDesc& d = desc;
+  for (const InstrumentCommand& c : in.instrument)
+    if (!std::isfinite(c.push_velocity) || !std::isfinite(c.roll_rate) || std::fabs(c.push_velocity) > d.max_push_speed ||
+        std::fabs(c.roll_rate) > d.max_roll_rate)
+      return false;
+  return true;
+}
+
+// sheath: each instrument's depth and roll, within its travel and behind a closed tip ahead of
+// it, with the grip rule
+void World::Impl::MoveAtSheath(StepContext& ctx) {
+  Impl& m = *this;
+  WorldState& w = m.state;
+  const Real dt = ctx.dt;
+  const Real event_time = static_cast<Real>(w.steps + 1) * dt;
+  ctx.n_inst = NestingOrder(w.instrument, ctx.order);
+  const Real lead_depth0 = w.leader >= 0 ? w.instrument[w.leader].depth : 0;  // before this step's moves
+  for (int i = 0; i < ctx.n_inst; ++i) {
+    const int k = ctx.order[i];
+    InstrumentState& s = w.instrument[k];
+    const InstrumentCommand& c = ctx.in.instrument[k];
     Real depth = s.depth + c.push_velocity * dt;
     // the instrument slips in the hand when the sheath has resisted with more than a grip holds
     // for kGripHold (a held load, not a one-step transient). The lead carries the rod's axial
     // force (positive resists insertion), and so does every instrument level with it: otherwise
     // two pushed together hand the lead to each other step by step and neither grip ever gives.
-    Impl::Slot& sl = m.slot[k];
-    const bool at_lead = m.leader >= 0 && s.depth >= lead_depth0 - 1e-9;  // the lead itself too
-    const Real resist = at_lead ? m.last_sheath_force : 0;
+    SlotState& sl = w.slot[k];
+    const bool at_lead = w.leader >= 0 && s.depth >= lead_depth0 - 1e-9;  // the lead itself too
+    const Real resist = at_lead ? w.last_sheath_force : 0;
     // (not while a shaped tip is pulled into the sheath: the rod model straightens it there with
-    // transient forces far above the real introducer's, which the hand does not feel; a push
-    // near the sheath slips like any other, or a device stopped early builds force without bound)
+    // transient forces far above the real introducer's, which the hand does not feel)
     const bool over = (c.push_velocity > 0 && resist > m.desc.max_hand_force) ||
                       (c.push_velocity < 0 && resist < -m.desc.max_hand_force && s.depth > sl.extent);
     // the time held over the grip decays as it builds, so a push hovering at the grip keeps
-    // slipping; a slipping hand gives back: the instrument slides back in the fingers at the
-    // push speed while the sheath force is above the grip (a held depth would keep a compressed
-    // rod's force, far above any hand's, for as long as the push lasts)
+    // slipping; a slipping hand gives back at the push speed while the force is above the grip
     sl.over_grip = over ? sl.over_grip + dt : std::max(0.0, sl.over_grip - dt);
     const bool slips = over && sl.over_grip >= kGripHold;
     if (slips) depth = s.depth - c.push_velocity * dt;
     sl.since_slip = slips ? 0 : sl.since_slip + dt;
     Real hi = s.device->length_mm * kMm;
-    if (i > 0 && state_[order[i - 1]].device->closed_tip) hi = std::min(hi, state_[order[i - 1]].depth);
+    if (i > 0 && w.instrument[ctx.order[i - 1]].device->closed_tip) hi = std::min(hi, w.instrument[ctx.order[i - 1]].depth);
     const Real clamped = std::clamp(depth, 0.0, hi);
     // (one Blocked while a push stays at the grip, not one per slip)
     const bool blocked = c.push_velocity != 0 && (clamped != depth || sl.since_slip < kGripRelease);
-    if (blocked && !sl.blocked) emit(EventKind::Blocked, k, s.tip, 0, s.tip_segment);
+    if (blocked && !sl.blocked) ctx.Emit(EventKind::Blocked, k, s.tip, 0, s.tip_segment, event_time);
     sl.blocked = blocked;
-    speed[k] = (clamped - s.depth) / dt;
+    ctx.speed[k] = (clamped - s.depth) / dt;
     s.depth = clamped;
     s.roll += c.roll_rate * dt;
   }
+}
 
-  // composite layout: the leading instrument and the layers along the shared coordinate u
+// composite layout: the leading instrument, the layers along the shared coordinate u, the rod
+// built, re-labelled for a new leader, or refreshed where a layer moved. False: the rod could
+// not be built (more nodes than its capacity)
+bool World::Impl::LayOutComposite(StepContext& ctx) {
+  Impl& m = *this;
+  WorldState& w = m.state;
+  const InstrumentState* st = w.instrument;
   int leader = -1;
   for (int k = 0; k < kMaxInstruments; ++k) {
-    if (!state_[k].present) continue;
-    if (leader < 0 || state_[k].depth > state_[leader].depth ||
-        (state_[k].depth == state_[leader].depth && k == m.leader))
-      leader = k;
+    if (!st[k].present) continue;
+    if (leader < 0 || st[k].depth > st[leader].depth || (st[k].depth == st[leader].depth && k == w.leader)) leader = k;
   }
-  const Real lead_depth = leader >= 0 ? state_[leader].depth : 0;
-  CoaxialLayer layers[kMaxInstruments];
-  int layer_slot[kMaxInstruments];
-  const int nl = leader >= 0 ? BuildLayers(state_, order, n_inst, leader, layers, layer_slot) : 0;
-  m.src = CompositeSectionSource(layers, nl);
-  RodBoundary boundary;
+  ctx.leader = leader;
+  ctx.lead_depth = leader >= 0 ? st[leader].depth : 0;
+  ctx.nl = leader >= 0 ? BuildLayers(st, ctx.order, ctx.n_inst, leader, ctx.layers, ctx.layer_slot) : 0;
+  m.src = CompositeSectionSource(ctx.layers, ctx.nl);
+  RodBoundary& boundary = ctx.boundary;
   boundary.mode = ProximalMode::Clamped;
-  boundary.position = anatomy_->AccessPoint();
-  boundary.direction = anatomy_->AccessDirection();
-  boundary.roll = leader >= 0 ? state_[leader].roll : 0;
-  boundary.insertion = lead_depth;
+  boundary.position = anatomy->AccessPoint();
+  boundary.direction = anatomy->AccessDirection();
+  boundary.roll = leader >= 0 ? st[leader].roll : 0;
+  boundary.insertion = ctx.lead_depth;
 
-  if (lead_depth < kMinRodLength) {
-    m.rod_built = false;
-    m.leader = leader;
-  } else if (!m.rod_built) {
-    if (!m.rod.Build(m.src, 0, boundary)) return StepStatus::BadInput;
-    m.rod_built = true;
-    m.leader = leader;
-    for (auto& c : m.caches) c.Reset();
-  } else if (leader != m.leader) {
-    // the lead passed to another instrument: re-label the nodes with its material coordinate,
-    // keeping every position (distance from the sheath w = old insertion - s is what is shared)
-    const int n = m.rod.node_count();
-    const Real shift = lead_depth - m.rod_insertion;
-    int out_n = 0;
-    if (shift > 0) {
-      // the new leader is ahead: new nodes in front of the first node, along its direction, each
-      // at its material distance from it (the first node is at s = 0, see below, but measure)
-      const Vec3 tip = m.rod.tip(), dir = m.rod.tip_direction();
-      const Real ahead = shift + m.rod.material_s(0);
-      const int extra = std::max(1, static_cast<int>(std::ceil(ahead / m.desc.rod.spacing_tip)));
-      for (int e = 0; e < extra; ++e) {
-        const Real s = ahead * e / extra;
-        m.tmp_s[out_n] = s;
-        m.tmp_x[out_n++] = tip + dir * (ahead - s);
-      }
-    }
-    for (int i = 0; i < n && out_n < m.rod.capacity(); ++i) {
-      const Real s = m.rod.material_s(i) + shift;
-      if (s < 0) continue;  // beyond the new leader's tip: the old leader withdrew from there
-      if (out_n == 0 && s > 1e-7 && i > 0) {
-        // the new leader's tip lies between two old nodes: a node exactly there, so that the
-        // rod starts at the tip (a first node behind it would be taken for the tip, and a later
-        // lead change measured from it would build an edge far shorter than its rest length)
-        const Real s0 = m.rod.material_s(i - 1) + shift;
-        const Real w = s / (s - s0);
-        m.tmp_s[out_n] = 0;
-        m.tmp_x[out_n++] = m.rod.position(i) * (1 - w) + m.rod.position(i - 1) * w;
-        if (s < 0.2 * m.desc.rod.spacing_tip) continue;  // too close to the new node: drop it
-      }
-      if (out_n > 0 && s <= m.tmp_s[out_n - 1] + 1e-7) continue;
-      m.tmp_s[out_n] = s;
-      m.tmp_x[out_n++] = m.rod.position(i);
-    }
-    // each new edge keeps the material frame of the old edge at its middle, turned by the roll of
-    // the new leader relative to the old one (the shared frame is the leader's material frame):
-    // the composite's twist state (a shaped catheter's curves settled in their plane, a wire's
-    // tip turned inside a catheter) survives the re-labelling
-    for (int j = 0, e = 0; j + 1 < out_n; ++j) {
-      const Real mid = 0.5 * (m.tmp_s[j] + m.tmp_s[j + 1]) - shift;  // old material coordinate
-      while (e + 2 < n && m.rod.material_s(e + 1) < mid) ++e;
-      m.tmp_m1[j] = m.rod.material_m1(e);
-    }
-    const Real turn = state_[m.leader].roll - state_[leader].roll;  // material angle = -roll
-    if (out_n < 2 || !m.rod.BuildFromPoints(m.src, m.tmp_s.data(), m.tmp_x.data(), out_n, boundary,
-                                            m.tmp_m1.data(), turn)) {
-      if (!m.rod.Build(m.src, 0, boundary)) return StepStatus::BadInput;
-    }
-    m.leader = leader;
-    for (auto& c : m.caches) c.Reset();
+  if (ctx.lead_depth < kMinRodLength) {
+    w.rod_built = false;
+    w.leader = leader;
+  } else if (!w.rod_built) {
+    if (!w.rod.Build(m.src, 0, boundary)) return false;
+    w.rod_built = true;
+    w.leader = leader;
+    for (auto& c : w.caches) c.Reset();
+  } else if (leader != w.leader) {
+    if (!Relabel(ctx)) return false;
+    w.leader = leader;
+    for (auto& c : w.caches) c.Reset();
   } else {
-    m.rod.SetBoundary(boundary);
+    w.rod.SetBoundary(boundary);
     // layers whose tip or roll moved along the rod: their stiffness and rest shape moved there
-    for (int i = 0; i < nl; ++i) {
-      const int k = layer_slot[i];
-      const Real tip_u = layers[i].tip_u, rel = layers[i].roll;
-      Impl::Slot& sl = m.slot[k];
+    for (int i = 0; i < ctx.nl; ++i) {
+      const int k = ctx.layer_slot[i];
+      const Real tip_u = ctx.layers[i].tip_u, rel = ctx.layers[i].roll;
+      const SlotState& sl = w.slot[k];
       if (k != leader && (tip_u != sl.last_tip_u || rel != sl.last_rel_roll)) {
         const Real lo = std::min(tip_u, sl.last_tip_u < 0 ? tip_u : sl.last_tip_u) - 2e-3;
         const Real hi = std::max(tip_u, sl.last_tip_u) + sl.extent;
-        m.rod.RefreshProperties(m.src, lo, hi);
+        w.rod.RefreshProperties(m.src, lo, hi);
       }
     }
   }
-  for (int i = 0; i < nl; ++i) {
-    m.slot[layer_slot[i]].last_tip_u = layers[i].tip_u;
-    m.slot[layer_slot[i]].last_rel_roll = layers[i].roll;
+  for (int i = 0; i < ctx.nl; ++i) {
+    w.slot[ctx.layer_slot[i]].last_tip_u = ctx.layers[i].tip_u;
+    w.slot[ctx.layer_slot[i]].last_rel_roll = ctx.layers[i].roll;
   }
+  return true;
+}
 
-  out.sheath_force = 0;
-  out.sheath_torque = 0;
-  out.max_wall_force = 0;
-  m.contact_count = 0;
-  if (m.rod_built) {
-    // wall contacts, then the implicit rod step with them
-    if (m.desc.resample_every > 0 && steps_ % m.desc.resample_every == 0) m.rod.Resample(m.src);
-    m.contact_count = FindWallContacts(anatomy_->lumen(), m.rod, m.desc.contact_margin, dt, m.ruptures, m.rupture_count,
-                                       m.desc.rupture_radius, m.caches.data(), m.node_segment.data(),
-                                       m.contacts.data(), static_cast<int>(m.contacts.size()));
-    // the surface against the wall is the outermost layer there; where that is not the leading
-    // instrument (whose material the nodes are), it slides relative to the nodes at the two
-    // instruments' difference in insertion speed, along the rod toward the tip
-    for (int c = 0; c < m.contact_count; ++c) {
-      RodContact& ct = m.contacts[c];
-      const int layer = m.src.Outermost(m.rod.material_s(ct.node));
-      const int k = layer >= 0 ? layer_slot[layer] : leader;
-      const Real rel = speed[k] - speed[leader];
-      if (rel == 0) continue;
-      const Vec3 distal = ct.node > 0 ? Normalized(m.rod.position(ct.node - 1) - m.rod.position(ct.node))
-                                      : m.rod.tip_direction();
-      ct.surface_slip = distal * rel;
+// the lead passed to another instrument: re-label the nodes with its material coordinate,
+// keeping every position (distance from the sheath w = old insertion - s is what is shared)
+bool World::Impl::Relabel(StepContext& ctx) {
+  Impl& m = *this;
+  WorldState& w = m.state;
+  Rod& rod = w.rod;
+  const int n = rod.node_count();
+  const Real shift = ctx.lead_depth - w.rod_insertion;
+  int out_n = 0;
+  if (shift > 0) {
+    // the new leader is ahead: new nodes in front of the first node, along its direction, each
+    // at its material distance from it (the first node is at s = 0, see below, but measure)
+    const Vec3 tip = rod.tip(), dir = rod.tip_direction();
+    const Real ahead = shift + rod.material_s(0);
+    const int extra = std::max(1, static_cast<int>(std::ceil(ahead / m.desc.rod.spacing_tip)));
+    for (int e = 0; e < extra; ++e) {
+      const Real s = ahead * e / extra;
+      m.tmp_s[out_n] = s;
+      m.tmp_x[out_n++] = tip + dir * (ahead - s);
     }
-    // the hand slides and turns the instruments against the wall at its push speed and roll rate
-    // (Coulomb friction then resists with mu N, see Rod::SetSlipFloor)
-    Real push = 0, turn = 0;
-    for (int k = 0; k < kMaxInstruments; ++k)
-      if (state_[k].present) {
-        push = std::max(push, std::fabs(in.instrument[k].push_velocity));
-        turn = std::max(turn, std::fabs(in.instrument[k].roll_rate));
-      }
-    m.rod.SetSlipFloor(push);
-    m.rod.SetRollSlipFloor(turn);
-    m.last_report = m.rod.Step(m.src, m.contacts.data(), m.contact_count);
-    m.rod_insertion = lead_depth;
-    if (!m.last_report.ok) {
-      ++steps_;
-      time_ = static_cast<Real>(steps_) * dt;
-      return StepStatus::Diverged;
-    }
-    out.sheath_force = m.last_report.axial_force;
-    m.last_sheath_force = out.sheath_force;
-    out.sheath_torque = m.last_report.torque;
-    for (int i = 0; i < m.rod.node_count(); ++i) out.max_wall_force = std::max(out.max_wall_force, Length(m.rod.contact_force(i)));
   }
+  for (int i = 0; i < n && out_n < rod.capacity(); ++i) {
+    const Real s = rod.material_s(i) + shift;
+    if (s < 0) continue;  // beyond the new leader's tip: the old leader withdrew from there
+    if (out_n == 0 && s > 1e-7 && i > 0) {
+      // the new leader's tip lies between two old nodes: a node exactly there, so that the rod
+      // starts at the tip (a first node behind it would be taken for the tip, and a later lead
+      // change measured from it would build an edge far shorter than its rest length)
+      const Real s0 = rod.material_s(i - 1) + shift;
+      const Real f = s / (s - s0);
+      m.tmp_s[out_n] = 0;
+      m.tmp_x[out_n++] = rod.position(i) * (1 - f) + rod.position(i - 1) * f;
+      if (s < 0.2 * m.desc.rod.spacing_tip) continue;  // too close to the new node: drop it
+    }
+    if (out_n > 0 && s <= m.tmp_s[out_n - 1] + 1e-7) continue;
+    m.tmp_s[out_n] = s;
+    m.tmp_x[out_n++] = rod.position(i);
+  }
+  // each new edge keeps the material frame of the old edge at its middle, turned by the roll of
+  // the new leader relative to the old one (the shared frame is the leader's material frame):
+  // the composite's twist state survives the re-labelling
+  for (int j = 0, e = 0; j + 1 < out_n; ++j) {
+    const Real mid = 0.5 * (m.tmp_s[j] + m.tmp_s[j + 1]) - shift;  // old material coordinate
+    while (e + 2 < n && rod.material_s(e + 1) < mid) ++e;
+    m.tmp_m1[j] = rod.material_m1(e);
+  }
+  const Real turn = w.instrument[w.leader].roll - w.instrument[ctx.leader].roll;  // material angle = -roll
+  if (out_n < 2 ||
+      !rod.BuildFromPoints(m.src, m.tmp_s.data(), m.tmp_x.data(), out_n, ctx.boundary, m.tmp_m1.data(), turn))
+    return static_cast<bool>(rod.Build(m.src, 0, ctx.boundary));
+  return true;
+}
 
-  // instruments' tips along the rod
-  const int n = m.rod_built ? m.rod.node_count() : 0;
+// wall contacts (lumen query per node, cached), and the velocity of the surface touching the
+// wall where that is not the leading instrument's
+void World::Impl::FindContacts(StepContext& ctx) {
+  Impl& m = *this;
+  WorldState& w = m.state;
+  if (m.desc.resample_every > 0 && w.steps % m.desc.resample_every == 0) w.rod.Resample(m.src);
+  m.contact_count = FindWallContacts(anatomy->lumen(), w.rod, m.desc.contact_margin, ctx.dt, w.ruptures,
+                                     w.rupture_count, m.desc.rupture_radius, w.caches.data(), w.node_segment.data(),
+                                     m.contacts.data(), static_cast<int>(m.contacts.size()));
+  // the surface against the wall is the outermost layer there; where that is not the leading
+  // instrument (whose material the nodes are), it slides relative to the nodes at the two
+  // instruments' difference in insertion speed, along the rod toward the tip
+  for (int c = 0; c < m.contact_count; ++c) {
+    RodContact& ct = m.contacts[c];
+    const int layer = m.src.Outermost(w.rod.material_s(ct.node));
+    const int k = layer >= 0 ? ctx.layer_slot[layer] : ctx.leader;
+    const Real rel = ctx.speed[k] - ctx.speed[ctx.leader];
+    if (rel == 0) continue;
+    const Vec3 distal = ct.node > 0 ? Normalized(w.rod.position(ct.node - 1) - w.rod.position(ct.node))
+                                    : w.rod.tip_direction();
+    ct.surface_slip = distal * rel;
+  }
+}
+
+// the implicit rod step with the contacts; the forces at the sheath. False: it diverged
+bool World::Impl::SolveRod(StepContext& ctx) {
+  Impl& m = *this;
+  WorldState& w = m.state;
+  // the hand slides and turns the instruments against the wall at its push speed and roll rate
+  // (Coulomb friction then resists with mu N, see Rod::SetSlipFloor)
+  Real push = 0, turn = 0;
+  for (int k = 0; k < kMaxInstruments; ++k)
+    if (w.instrument[k].present) {
+      push = std::max(push, std::fabs(ctx.in.instrument[k].push_velocity));
+      turn = std::max(turn, std::fabs(ctx.in.instrument[k].roll_rate));
+    }
+  w.rod.SetSlipFloor(push);
+  w.rod.SetRollSlipFloor(turn);
+  const int n_before = w.rod.node_count();
+  m.last_report = w.rod.Step(m.src, m.contacts.data(), m.contact_count);
+  w.rod_insertion = ctx.lead_depth;
+  if (!m.last_report.ok) return false;
+  // nodes removed at the sheath leave no cache behind (the state holds the caches of live nodes)
+  for (int i = w.rod.node_count(); i < n_before; ++i) w.caches[i].Reset();
+  w.last_sheath_force = m.last_report.axial_force;
+  return true;
+}
+
+// instruments' tips along the rod
+void World::Impl::LocateTips(StepContext& ctx) {
+  Impl& m = *this;
+  WorldState& w = m.state;
+  const int n = w.rod_built ? w.rod.node_count() : 0;
+  ctx.nodes = n;
   for (int k = 0; k < kMaxInstruments; ++k) {
-    InstrumentState& s = state_[k];
+    InstrumentState& s = w.instrument[k];
     if (!s.present) continue;
-    s.leading = k == leader;
+    s.leading = k == ctx.leader;
     if (n < 2 || s.depth <= 0) {
-      s.tip = anatomy_->AccessPoint();
-      s.tip_direction = anatomy_->AccessDirection();
+      s.tip = anatomy->AccessPoint();
+      s.tip_direction = anatomy->AccessDirection();
       s.tip_wall_force = 0;
       s.tip_segment = 0;
       continue;
     }
-    const Real u = lead_depth - s.depth;
+    const Real u = ctx.lead_depth - s.depth;
     int i = 0;
-    while (i + 1 < n - 1 && m.rod.material_s(i + 1) <= u) ++i;
-    const Real s0 = m.rod.material_s(i), s1 = m.rod.material_s(i + 1);
-    const Real w = s1 > s0 ? std::clamp((u - s0) / (s1 - s0), 0.0, 1.0) : 0;
-    s.tip = m.rod.position(i) * (1 - w) + m.rod.position(i + 1) * w;
-    s.tip_direction = Normalized(m.rod.position(i) - m.rod.position(i + 1));
-    s.tip_wall_force = Length(m.rod.contact_force(w < 0.5 ? i : i + 1));
+    while (i + 1 < n - 1 && w.rod.material_s(i + 1) <= u) ++i;
+    const Real s0 = w.rod.material_s(i), s1 = w.rod.material_s(i + 1);
+    const Real f = s1 > s0 ? std::clamp((u - s0) / (s1 - s0), 0.0, 1.0) : 0;
+    s.tip = w.rod.position(i) * (1 - f) + w.rod.position(i + 1) * f;
+    s.tip_direction = Normalized(w.rod.position(i) - w.rod.position(i + 1));
+    s.tip_wall_force = Length(w.rod.contact_force(f < 0.5 ? i : i + 1));
     // the segment the wall-contact pass found for the nearest node (a fresh query per tip costs
     // a full uncached lumen evaluation)
-    s.tip_segment = k == leader ? m.node_segment[0] : m.node_segment[w < 0.5 ? i : i + 1];
+    s.tip_segment = k == ctx.leader ? w.node_segment[0] : w.node_segment[f < 0.5 ? i : i + 1];
   }
+}
 
-  // wall force at the leading tip: warning, then rupture when it is held
-  if (leader >= 0 && n >= 2 && state_[leader].tip_segment >= 0) {
-    InstrumentState& s = state_[leader];
-    Impl::Slot& sl = m.slot[leader];
-    const SegmentDesc& seg = anatomy_->tree().segments[s.tip_segment];
-    const Real f = s.tip_wall_force;
-    const Real scale = std::max(1.0, s.device->outer_diameter_mm * kMm / m.desc.rupture_tip_diameter);
-    const Real warning = seg.warning_force_N * scale, rupture = seg.rupture_force_N * scale;
-    // one warning per episode, once the force has been held above the warning force for
-    // warning_hold; re-armed once it has stayed below 80 % for half a second
-    sl.over_warning = f > warning ? sl.over_warning + dt : 0;
-    if (sl.over_warning >= m.desc.warning_hold - 1e-9 && f > warning && !sl.warned) {
-      sl.warned = true;
-      emit(EventKind::WallForceWarning, leader, s.tip, f, s.tip_segment);
-    }
-    sl.below_warning = f < 0.8 * warning ? sl.below_warning + dt : 0;
-    if (sl.below_warning >= 0.5) sl.warned = false;
-    sl.over_rupture = f > rupture ? sl.over_rupture + dt : 0;
-    if (sl.over_rupture >= m.desc.rupture_hold && m.rupture_count < kMaxRuptures) {
-      m.ruptures[m.rupture_count++] = RuptureSite{s.tip, s.tip_segment};
-      emit(EventKind::Rupture, leader, s.tip, f, s.tip_segment);
-      sl.over_rupture = 0;
-    }
+// wall force at the leading tip: a warning once it is held, a rupture once it is held longer
+void World::Impl::CheckWallForces(StepContext& ctx) {
+  Impl& m = *this;
+  WorldState& w = m.state;
+  const int leader = ctx.leader;
+  if (leader < 0 || ctx.nodes < 2 || w.instrument[leader].tip_segment < 0) return;
+  const Real dt = ctx.dt;
+  const Real event_time = static_cast<Real>(w.steps + 1) * dt;
+  InstrumentState& s = w.instrument[leader];
+  SlotState& sl = w.slot[leader];
+  const SegmentDesc& seg = anatomy->tree().segments[s.tip_segment];
+  const Real f = s.tip_wall_force;
+  const Real scale = std::max(1.0, s.device->outer_diameter_mm * kMm / m.desc.rupture_tip_diameter);
+  const Real warning = seg.warning_force_N * scale, rupture = seg.rupture_force_N * scale;
+  // one warning per episode, once the force has been held above the warning force for
+  // warning_hold; re-armed once it has stayed below 80 % for half a second
+  sl.over_warning = f > warning ? sl.over_warning + dt : 0;
+  if (sl.over_warning >= m.desc.warning_hold - 1e-9 && f > warning && !sl.warned) {
+    sl.warned = true;
+    ctx.Emit(EventKind::WallForceWarning, leader, s.tip, f, s.tip_segment, event_time);
   }
+  sl.below_warning = f < 0.8 * warning ? sl.below_warning + dt : 0;
+  if (sl.below_warning >= 0.5) sl.warned = false;
+  sl.over_rupture = f > rupture ? sl.over_rupture + dt : 0;
+  if (sl.over_rupture >= m.desc.rupture_hold && w.rupture_count < kMaxRuptures) {
+    w.ruptures[w.rupture_count++] = RuptureSite{s.tip, s.tip_segment};
+    ctx.Emit(EventKind::Rupture, leader, s.tip, f, s.tip_segment, event_time);
+    sl.over_rupture = 0;
+  }
+}
 
-  ++steps_;
-  time_ = static_cast<Real>(steps_) * dt;  // no drift from summing dt
-  out.time = time_;
-  for (int k = 0; k < kMaxInstruments; ++k) out.instrument[k] = state_[k];
-  out.nodes = n;
+void World::Impl::EmitOutput(StepContext& ctx) {
+  Impl& m = *this;
+  WorldState& w = m.state;
+  StepOutput& out = ctx.out;
+  ++w.steps;
+  w.time = static_cast<Real>(w.steps) * ctx.dt;  // no drift from summing dt
+  out.time = w.time;
+  out.sheath_force = 0;
+  out.sheath_torque = 0;
+  out.max_wall_force = 0;
+  if (w.rod_built) {
+    out.sheath_force = m.last_report.axial_force;
+    out.sheath_torque = m.last_report.torque;
+    for (int i = 0; i < w.rod.node_count(); ++i)
+      out.max_wall_force = std::max(out.max_wall_force, Length(w.rod.contact_force(i)));
+  } else {
+    m.contact_count = 0;
+  }
+  for (int k = 0; k < kMaxInstruments; ++k) out.instrument[k] = w.instrument[k];
+  out.nodes = ctx.nodes;
   out.contacts = m.contact_count;
-  return StepStatus::Ok;
 }
 
 // [SECTION] state ------------------------------------------------------------------------------
 
+void CopyWorldState(WorldState& dst, const WorldState& src) {
+  const int n_dst = dst.rod.node_count();
+  dst.time = src.time;
+  dst.steps = src.steps;
+  for (int k = 0; k < kMaxInstruments; ++k) {
+    dst.instrument[k] = src.instrument[k];
+    dst.slot[k] = src.slot[k];
+  }
+  dst.rod.CopyStateFrom(src.rod);
+  dst.rod_built = src.rod_built;
+  dst.leader = src.leader;
+  dst.rod_insertion = src.rod_insertion;
+  dst.last_sheath_force = src.last_sheath_force;
+  dst.rupture_count = src.rupture_count;
+  for (int i = 0; i < src.rupture_count; ++i) dst.ruptures[i] = src.ruptures[i];
+  const int n = src.rod.node_count();
+  std::copy(src.caches.begin(), src.caches.begin() + n, dst.caches.begin());
+  std::copy(src.node_segment.begin(), src.node_segment.begin() + n, dst.node_segment.begin());
+  // past the live nodes the caches are empty in every state
+  for (int i = n; i < n_dst; ++i) dst.caches[i].Reset();
+}
+
+WorldSnapshot::WorldSnapshot() = default;
+WorldSnapshot::~WorldSnapshot() = default;
+WorldSnapshot::WorldSnapshot(WorldSnapshot&&) noexcept = default;
+WorldSnapshot& WorldSnapshot::operator=(WorldSnapshot&&) noexcept = default;
+Real WorldSnapshot::time() const { return state_ ? state_->time : 0; }
+
+void World::Snapshot(WorldSnapshot& into) const {
+  if (into.state_ && into.state_->rod.capacity() == impl_->state.rod.capacity()) *into.state_ = impl_->state;
+  else into.state_ = std::make_unique<WorldState>(impl_->state);
+}
+
+WorldSnapshot World::Snapshot() const {
+  WorldSnapshot s;
+  Snapshot(s);
+  return s;
+}
+
+Status World::Restore(const WorldSnapshot& snapshot) {
+  Impl& m = *impl_;
+  if (!snapshot.state_) return MakeError(ErrorCode::InvalidArgument, "World::Restore: the snapshot is empty");
+  const WorldState& s = *snapshot.state_;
+  if (s.anatomy != m.state.anatomy)
+    return MakeError(ErrorCode::InvalidArgument, "World::Restore: the snapshot is of a world in another anatomy");
+  if (s.rod.capacity() != m.state.rod.capacity() || s.caches.size() != m.state.caches.size())
+    return MakeError(ErrorCode::InvalidArgument, "World::Restore: the snapshot is of a world with another capacity");
+  for (const InstrumentState& in : s.instrument)
+    if (in.present && m.catalog->Find(in.device->id) != in.device)
+      return MakeError(ErrorCode::InvalidArgument, "World::Restore: the snapshot holds a device of another catalog");
+  m.state = s;
+  return Ok{};
+}
+
 uint64_t World::StateHash() const {
-  const Impl& m = *impl_;
   uint64_t h = 1469598103934665603ULL;
-  h = Fnv(h, &time_, sizeof time_);
-  h = Fnv(h, &steps_, sizeof steps_);
-  for (const InstrumentState& s : state_) {
-    h = Fnv(h, &s.present, sizeof s.present);
-    h = Fnv(h, &s.depth, sizeof s.depth);
-    h = Fnv(h, &s.roll, sizeof s.roll);
-  }
-  const int n = m.rod_built ? m.rod.node_count() : 0;
-  h = Fnv(h, &n, sizeof n);
-  for (int i = 0; i < n; ++i) {
-    const Vec3& x = m.rod.position(i);
-    const Vec3& v = m.rod.velocity(i);
-    const Real s = m.rod.material_s(i);
-    h = Fnv(h, &x, sizeof x);
-    h = Fnv(h, &v, sizeof v);
-    h = Fnv(h, &s, sizeof s);
-    if (i + 1 < n) {
-      const Real t = m.rod.twist(i);
-      h = Fnv(h, &t, sizeof t);
+  VisitWorldState(impl_->state, [&](const auto* p, int count) {
+    using T = std::remove_cv_t<std::remove_pointer_t<decltype(p)>>;
+    if constexpr (std::is_same_v<T, const void*>) {
+      // a lumen cache's block hint: an address in this anatomy, no state of its own
+    } else if constexpr (std::is_pointer_v<T>) {
+      // a device pointer: hash what it names, not where it lives
+      for (int i = 0; i < count; ++i) {
+        const char* id = p[i] ? p[i]->id.c_str() : "";
+        h = Fnv(h, id, std::strlen(id) + 1);
+      }
+    } else {
+      h = Fnv(h, p, sizeof(T) * static_cast<size_t>(count));
     }
-  }
-  h = Fnv(h, &m.rupture_count, sizeof m.rupture_count);
-  h = Fnv(h, &m.last_sheath_force, sizeof m.last_sheath_force);
-  for (const auto& sl : m.slot) {
-    h = Fnv(h, &sl.over_grip, sizeof sl.over_grip);
-    h = Fnv(h, &sl.since_slip, sizeof sl.since_slip);
-    h = Fnv(h, &sl.over_rupture, sizeof sl.over_rupture);
-    h = Fnv(h, &sl.below_warning, sizeof sl.below_warning);
-    h = Fnv(h, &sl.over_warning, sizeof sl.over_warning);
-  }
+  });
   return h;
 }
 
-int World::node_count() const { return impl_->rod_built ? impl_->rod.node_count() : 0; }
-Vec3 World::node(int i) const { return impl_->rod.position(i); }
-Real World::node_u(int i) const { return impl_->rod.material_s(i); }
+Real World::time() const { return impl_->state.time; }
+int64_t World::step_count() const { return impl_->state.steps; }
+const InstrumentState& World::instrument(int slot) const { return impl_->state.instrument[slot]; }
 
-Vec3 World::node_contact_force(int i) const { return impl_->rod.contact_force(i); }
-void World::edge_rolls(Real* out) const {
-  if (node_count() >= 2) impl_->rod.EdgeRolls(out);
+int World::node_count() const { return impl_->state.rod_built ? impl_->state.rod.node_count() : 0; }
+Vec3 World::node(int i) const { return impl_->state.rod.position(i); }
+Real World::node_u(int i) const { return impl_->state.rod.material_s(i); }
+
+Vec3 World::node_contact_force(int i) const { return impl_->state.rod.contact_force(i); }
+void World::edge_rolls(std::span<Real> out) const {
+  if (node_count() >= 2 && out.size() + 1 >= static_cast<size_t>(node_count())) impl_->state.rod.EdgeRolls(out.data());
 }
 
 unsigned World::node_instruments(int i) const {
-  const Real u = impl_->rod.material_s(i);
-  const Real lead = impl_->leader >= 0 ? state_[impl_->leader].depth : 0;
+  const WorldState& w = impl_->state;
+  const Real u = w.rod.material_s(i);
+  const Real lead = w.leader >= 0 ? w.instrument[w.leader].depth : 0;
   unsigned mask = 0;
   for (int k = 0; k < kMaxInstruments; ++k)
-    if (state_[k].present && state_[k].depth > 0 && u >= lead - state_[k].depth - 1e-9) mask |= 1u << k;
+    if (w.instrument[k].present && w.instrument[k].depth > 0 && u >= lead - w.instrument[k].depth - 1e-9)
+      mask |= 1u << k;
   return mask;
 }
 

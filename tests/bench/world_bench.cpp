@@ -32,7 +32,10 @@ void BM_WorldStepWireInGuideToLad(benchmark::State& state) {
   for (auto _ : state) {
     in.instrument[1].push_velocity = (i / 500) % 2 ? -0.01 : 0.01;
     in.instrument[1].roll_rate = 2.0;
-    world.Step(in, out);
+    if (world.Step(in, out) != sim::StepStatus::Ok) {
+      state.SkipWithError("the step failed");
+      break;
+    }
     ++i;
   }
   state.counters["nodes"] = out.nodes;

@@ -127,7 +127,8 @@ std::string PlaceWireInGuideToLad(sim::World& world, int nodes) {
   double spacing = nodes > 0 ? to_lad / nodes : 0.0;
   for (int attempt = 0; attempt < 6; ++attempt) {
     if (auto placed = world.PlaceOnPath(kPath, depths, spacing); !placed) return placed.error().message;
-    for (int i = 0; i < 200; ++i) world.Step(in, out);  // settle
+    for (int i = 0; i < 200; ++i)  // settle
+      if (world.Step(in, out) != sim::StepStatus::Ok) return "the wire did not settle in the guide (step " + std::to_string(i) + ")";
     const int have = world.node_count();
     if (nodes <= 0 || std::abs(have - nodes) <= nodes / 50) break;
     spacing *= static_cast<double>(have) / nodes;

@@ -262,6 +262,16 @@ class Rod {
   /// Section data of node i (bending, rest curvature, radius, ...).
   const SectionProps& section(int i) const { return props_[i]; }
 
+  /// Calls f(pointer, count) for each part of the dynamic state, the data that carries from one
+  /// step to the next: node and edge arrays up to node_count(), the boundary, the ghost edge's
+  /// frame, the slip floors. Solver scratch is not visited. What a World's rollback copies
+  /// (CopyStateFrom) and its StateHash covers: one list, so the two cannot disagree.
+  template <class F>
+  void VisitState(F&& f) const { Visit(*this, f); }
+  /// Copies the dynamic state of `o`, a rod of the same capacity, into this one: O(node_count),
+  /// no allocation. (A full copy, `rod = o`, also copies the scratch.)
+  void CopyStateFrom(const Rod& o);
+
  private:
   Rod() = default;
   struct Work;
@@ -318,6 +328,33 @@ class Rod {
   Vec3 ghost_d1_{0, 1, 0};   // reference frame of the ghost edge (sheath)
   Vec3 ghost_dir_{1, 0, 0};  // sheath direction of the last step (for time-parallel transport)
   RodBoundary last_good_boundary_;
+
+  template <class R, class F>
+  static void Visit(R& r, F& f) {
+    const int n = r.n_;
+    f(&r.n_, 1);
+    f(&r.boundary_, 1);
+    f(&r.last_good_boundary_, 1);
+    f(&r.slip_floor_, 1);
+    f(&r.roll_slip_floor_, 1);
+    f(&r.ghost_d1_, 1);
+    f(&r.ghost_dir_, 1);
+    f(r.x_.data(), n);
+    f(r.v_.data(), n);
+    f(r.s_.data(), n);
+    f(r.props_.data(), n);
+    f(r.rest_turn1_.data(), n);
+    f(r.rest_turn2_.data(), n);
+    f(r.fext_.data(), n);
+    f(r.fcontact_.data(), n);
+    f(r.roll_friction_.data(), n);
+    f(r.kbar_.data(), n);
+    f(r.d1_.data(), n);
+    f(r.tan_.data(), n);
+    f(r.theta_.data(), n);
+    f(r.text_.data(), n);
+    f(r.twist_ref_.data(), n);
+  }
 };
 
 }  // namespace sim

@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -20,11 +21,9 @@
 #include "sim/device.h"
 #include "sim/rod.h"
 #include "sim/status.h"
+#include "sim/step_io.h"
 
 namespace sim {
-
-constexpr int kMaxInstruments = 3;
-constexpr int kMaxEvents = 16;
 
 struct WorldDesc {
   Real dt = 1e-3;               ///< fixed step (unit: s)
@@ -63,61 +62,26 @@ struct WorldDesc {
   Real max_hand_force = 25.0;
 };
 
-/// What the operator's hand does to one instrument this step.
-struct InstrumentCommand {
-  Real push_velocity = 0;  ///< unit: m/s, positive advances
-  Real roll_rate = 0;      ///< unit: rad/s, positive clockwise seen from the operator
-};
+struct WorldState;
 
-struct StepInput {
-  InstrumentCommand instrument[kMaxInstruments];  ///< by slot
-};
+/// The whole dynamic state of a World (what Restore puts back and StateHash covers), for the
+/// real-time loop's published frames, the replay player's seeking and rollbacks. Copying one
+/// into a snapshot that already holds a state of the same world allocates nothing.
+class WorldSnapshot {
+ public:
+  WorldSnapshot();
+  ~WorldSnapshot();
+  WorldSnapshot(WorldSnapshot&&) noexcept;
+  WorldSnapshot& operator=(WorldSnapshot&&) noexcept;
+  WorldSnapshot(const WorldSnapshot&) = delete;
+  WorldSnapshot& operator=(const WorldSnapshot&) = delete;
+  bool empty() const { return !state_; }
+  /// Simulated time of the state held (unit: s).
+  Real time() const;
 
-enum class EventKind {
-  WallForceWarning,  ///< the tip's wall force rose above the segment's warning force
-  Rupture,           ///< the tip's wall force stayed above the rupture force: perforation
-  Blocked,           ///< an instrument could not move as commanded (closed tip ahead, end of travel, slips in the hand)
-};
-const char* EventKindName(EventKind k);
-
-struct Event {
-  EventKind kind = EventKind::WallForceWarning;
-  int instrument = -1;  ///< slot
-  Real time = 0;        ///< unit: s
-  Vec3 position;        ///< unit: m
-  Real force = 0;       ///< unit: N
-  int segment = -1;     ///< vessel segment index
-};
-
-/// One instrument after the step.
-struct InstrumentState {
-  bool present = false;
-  const DeviceDesc* device = nullptr;
-  Real depth = 0;          ///< inserted length beyond the sheath (unit: m)
-  Real roll = 0;           ///< proximal roll (unit: rad)
-  Vec3 tip;                ///< distal tip position (unit: m)
-  Vec3 tip_direction;      ///< unit vector, pointing distally
-  int tip_segment = -1;    ///< vessel segment the tip is in (nearest)
-  Real tip_wall_force = 0; ///< wall contact force at the tip (unit: N)
-  bool leading = false;    ///< its tip is the most distal
-};
-
-enum class StepStatus {
-  Ok,
-  BadInput,  ///< non-finite or out-of-range command: nothing moved
-  Diverged,  ///< the solver produced a non-finite state: rolled back to the last good one
-};
-
-struct StepOutput {
-  Real time = 0;  ///< after the step (unit: s)
-  InstrumentState instrument[kMaxInstruments];
-  Real sheath_force = 0;   ///< axial resistance felt at the sheath, positive resists insertion (unit: N)
-  Real sheath_torque = 0;  ///< torque felt at the sheath (unit: N·m)
-  int nodes = 0;
-  int contacts = 0;
-  Real max_wall_force = 0;  ///< largest node contact force (unit: N)
-  int event_count = 0;
-  Event events[kMaxEvents];  ///< valid until the next step
+ private:
+  friend class World;
+  std::unique_ptr<WorldState> state_;
 };
 
 class World {
@@ -138,13 +102,25 @@ class World {
   /// vessel), each at `depths[slot]` (unit: m; clipped to the path and the device's length), with
   /// the rod sampled at `spacing` (unit: m; 0 = the rod's adaptive spacing). For exercises that
   /// start with a catheter in place, and for benchmarks.
-  Status PlaceOnPath(const std::vector<std::string>& chain, const Real* depths, Real spacing = 0);
+  Status PlaceOnPath(const std::vector<std::string>& chain, std::span<const Real, kMaxInstruments> depths,
+                     Real spacing = 0);
 
-  StepStatus Step(const StepInput& in, StepOutput& out);
+  /// One step of dt (the pipeline in world.cpp). On BadInput and Diverged the world is left in
+  /// the state it had before the call and `out` holds that state's time and no events.
+  [[nodiscard]] StepStatus Step(const StepInput& in, StepOutput& out);
 
-  Real time() const { return time_; }
-  int64_t step_count() const { return steps_; }
-  /// Hash of the whole dynamic state (FNV-1a over the bits): equal hashes, equal states.
+  /// Copies the dynamic state into `into` (allocation-free when it already held this world's).
+  void Snapshot(WorldSnapshot& into) const;
+  WorldSnapshot Snapshot() const;
+  /// Puts back a state taken from this world or another one made with the same anatomy,
+  /// catalog and desc. Refuses (and changes nothing) an empty or foreign snapshot.
+  Status Restore(const WorldSnapshot& snapshot);
+
+  Real time() const;
+  int64_t step_count() const;
+  /// FNV-1a over every bit of the dynamic state that Restore restores (time, instruments, the
+  /// rod's nodes, frames and twist, the leader, the grip, warning and rupture timers and flags,
+  /// the ruptures, the lumen caches): equal hashes, equal states (up to FNV collisions).
   uint64_t StateHash() const;
 
   /// The shared centreline (unit: m), node 0 at the leading tip.
@@ -160,9 +136,9 @@ class World {
   /// the frame transported from the sheath along the centreline (unit: rad), into `out`
   /// (node_count() - 1 values): at the tip edge minus the sheath roll, how far the tip has
   /// turned less than the hand (the torsional lag). O(n).
-  void edge_rolls(Real* out) const;
+  void edge_rolls(std::span<Real> out) const;
   const Anatomy& anatomy() const { return *anatomy_; }
-  const InstrumentState& instrument(int slot) const { return state_[slot]; }
+  const InstrumentState& instrument(int slot) const;
 
   ~World();
   World(const World&) = delete;
@@ -173,9 +149,6 @@ class World {
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::shared_ptr<const Anatomy> anatomy_;
-  InstrumentState state_[kMaxInstruments];
-  Real time_ = 0;
-  int64_t steps_ = 0;
 };
 
 }  // namespace sim

@@ -40,6 +40,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "device/band_ldlt.h"
 
@@ -291,6 +292,27 @@ Result<Rod> Rod::Create(const RodParams& p) {
   r.friction_k_.assign(nc, 0.0);
   r.contact_on_.assign(nc, 0);
   return r;
+}
+
+void Rod::CopyStateFrom(const Rod& o) {
+  // the two visits list the same fields in the same order; n_ comes first, so the arrays after
+  // it are copied at o's node count
+  struct Part {
+    void* dst;
+    size_t bytes;
+  };
+  Part parts[32];
+  int count = 0;
+  auto collect = [&](auto* p, int n) { parts[count++] = Part{p, sizeof(*p) * static_cast<size_t>(n)}; };
+  Rod& self = *this;
+  self.n_ = o.n_;
+  Visit(self, collect);
+  int i = 0;
+  auto copy = [&](const auto* p, int) {
+    std::memcpy(parts[i].dst, p, parts[i].bytes);
+    ++i;
+  };
+  Visit(o, copy);
 }
 
 Real Rod::TargetSpacing(Real s, Real kappa) const {
