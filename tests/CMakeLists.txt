@@ -6,7 +6,7 @@ file(GLOB SIM_TESTS CONFIGURE_DEPENDS sim/*.cpp)
 file(GLOB SUPPORT_SOURCES CONFIGURE_DEPENDS support/*.cpp)
 add_library(irsim_test_support STATIC ${SUPPORT_SOURCES})
 target_include_directories(irsim_test_support PUBLIC support ${CMAKE_SOURCE_DIR}/sim/src)
-target_link_libraries(irsim_test_support PUBLIC irsim_sim)
+target_link_libraries(irsim_test_support PUBLIC irsim_sim GTest::gtest)
 target_compile_definitions(irsim_test_support PUBLIC IRSIM_CONTENT_DIR="${IRSIM_CONTENT_DIR}")
 
 add_executable(sim_tests ${SIM_TESTS})

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "contact/wall_contact.h"
+#include "sim/assert.h"
 #include "world_state.h"
 
 namespace sim {
@@ -73,6 +74,7 @@ struct StepContext {
 
   StepContext(const StepInput& i, StepOutput& o) : in(i), out(o) {}
   void Emit(EventKind kind, int slot, const Vec3& p, Real force, int segment, Real time) {
+    SIM_ASSERT(slot >= 0 && slot < kMaxInstruments, "an event names an instrument slot");
     if (out.event_count < kMaxEvents) out.events[out.event_count++] = Event{kind, slot, time, p, force, segment};
   }
 };
@@ -696,9 +698,9 @@ Status World::Restore(const WorldSnapshot& snapshot) {
   return Ok{};
 }
 
-uint64_t World::StateHash() const {
+uint64_t HashWorldState(const WorldState& state) {
   uint64_t h = 1469598103934665603ULL;
-  VisitWorldState(impl_->state, [&](const auto* p, int count) {
+  VisitWorldState(state, [&](const auto* p, int count) {
     using T = std::remove_cv_t<std::remove_pointer_t<decltype(p)>>;
     if constexpr (std::is_same_v<T, const void*>) {
       // a lumen cache's block hint: an address in this anatomy, no state of its own
@@ -715,12 +717,18 @@ uint64_t World::StateHash() const {
   return h;
 }
 
+uint64_t World::StateHash() const { return HashWorldState(impl_->state); }
+
 Real World::time() const { return impl_->state.time; }
 int64_t World::step_count() const { return impl_->state.steps; }
 const InstrumentState& World::instrument(int slot) const { return impl_->state.instrument[slot]; }
 
 int World::node_count() const { return impl_->state.rod_built ? impl_->state.rod.node_count() : 0; }
-Vec3 World::node(int i) const { return impl_->state.rod.position(i); }
+Vec3 World::node(int i) const {
+  const bool in_range = i >= 0 && i < node_count();
+  SIM_ASSERT(in_range, "node index out of range");
+  return in_range ? impl_->state.rod.position(i) : Vec3{};
+}
 Real World::node_u(int i) const { return impl_->state.rod.material_s(i); }
 
 Vec3 World::node_contact_force(int i) const { return impl_->state.rod.contact_force(i); }

@@ -102,6 +102,9 @@ void VisitWorldState(const WorldState& s, F&& f) {
   f(s.node_segment.data(), n);
 }
 
+/// FNV-1a over every visited part (World::StateHash).
+uint64_t HashWorldState(const WorldState& state);
+
 /// Copies src's dynamic state into dst, a state of the same world: O(nodes), no allocation.
 void CopyWorldState(WorldState& dst, const WorldState& src);
 

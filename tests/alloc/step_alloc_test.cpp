@@ -27,6 +27,7 @@ void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace sim;
 
+// The step, a snapshot into one that holds a state and a restore allocate nothing.
 TEST(StepAllocations, WorldStepAllocatesNothing) {
   auto anatomy = simtest::ShippedAnatomy("pci_standard");
   auto created = World::Create(WorldDesc{}, anatomy, &simtest::ShippedCatalog());
@@ -39,6 +40,7 @@ TEST(StepAllocations, WorldStepAllocatesNothing) {
   // warm up: the rod is built on the first steps with length (Build reuses reserved buffers)
   in.instrument[1].push_velocity = 0.04;
   for (int i = 0; i < 200; ++i) ASSERT_EQ(w.Step(in, out), StepStatus::Ok);
+  WorldSnapshot snap = w.Snapshot();  // the real-time loop publishes one per frame
   const long before = g_allocations.load();
   int leads = 0;
   bool wire_led = true;
@@ -50,6 +52,8 @@ TEST(StepAllocations, WorldStepAllocatesNothing) {
     in.instrument[0].roll_rate = 2.0 * std::sin(i * 0.01);
     in.instrument[1].roll_rate = 6.0;
     ASSERT_EQ(w.Step(in, out), StepStatus::Ok) << i;
+    if (i % 16 == 0) w.Snapshot(snap);
+    if (i == 3000) ASSERT_TRUE(w.Restore(snap));
     if (out.instrument[1].leading != wire_led) {
       wire_led = out.instrument[1].leading;
       ++leads;

@@ -6,6 +6,19 @@
 #include <cstdlib>
 
 #include "content.h"
+#include "sim/assert.h"
+
+#include <gtest/gtest.h>
+
+namespace {
+// every test executable that builds a scenario fails the running test on a SIM_ASSERT instead of
+// aborting the whole run (STYLE.md §8: the fixture installs the handlers)
+bool FailTheTest(const char* condition, const char* message, const char* file, int line) {
+  ADD_FAILURE_AT(file, line) << "SIM_ASSERT(" << condition << "): " << message;
+  return true;
+}
+const sim::AssertHandler g_previous = sim::SetAssertHandler(&FailTheTest);
+}  // namespace
 
 namespace simtest {
 

@@ -333,8 +333,13 @@ class Rod {
   static void Visit(R& r, F& f) {
     const int n = r.n_;
     f(&r.n_, 1);
-    f(&r.boundary_, 1);
-    f(&r.last_good_boundary_, 1);
+    for (auto* b : {&r.boundary_, &r.last_good_boundary_}) {  // field by field: no padding bytes
+      f(&b->mode, 1);
+      f(&b->position, 1);
+      f(&b->direction, 1);
+      f(&b->roll, 1);
+      f(&b->insertion, 1);
+    }
     f(&r.slip_floor_, 1);
     f(&r.roll_slip_floor_, 1);
     f(&r.ghost_d1_, 1);

@@ -301,7 +301,7 @@ void Rod::CopyStateFrom(const Rod& o) {
     void* dst;
     size_t bytes;
   };
-  Part parts[32];
+  Part parts[48];  // more than Visit lists
   int count = 0;
   auto collect = [&](auto* p, int n) { parts[count++] = Part{p, sizeof(*p) * static_cast<size_t>(n)}; };
   Rod& self = *this;
