@@ -13,6 +13,8 @@
 #include <cstring>
 #include <type_traits>
 #include <vector>
+#include <cstdio>
+#include <cstdlib>
 
 #include "contact/wall_contact.h"
 #include "sim/assert.h"
@@ -25,6 +27,9 @@ namespace {
 constexpr Real kMinRodLength = 3e-3;  // the rod exists once the leading tip is this far in (unit: m)
 constexpr Real kGripHold = 0.02;  // a grip slips under a load held this long (unit: s)
 constexpr Real kGripRelease = 0.25;  // and counts as holding again after this long without a slip (unit: s)
+constexpr Real kHandTau = 0.005;  // the hand feels the sheath force low-passed over this (unit: s)
+constexpr Real kStiffnessFade = 0.99;  // per step: the rod's stiffness against the hand, unmeasured, halves in 70 ms
+constexpr Real kSlipSpeed = 0.01;  // a held instrument slides out of the fingers at least this fast (unit: m/s)
 
 // how far along a device (from its tip) its shape and soft tip reach: the range to refresh on the
 // rod when its tip moves along it (unit: m)
@@ -370,23 +375,54 @@ void World::Impl::MoveAtSheath(StepContext& ctx) {
     InstrumentState& s = w.instrument[k];
     const InstrumentCommand& c = ctx.in.instrument[k];
     Real depth = s.depth + c.push_velocity * dt;
-    // the instrument slips in the hand when the sheath has resisted with more than a grip holds
-    // for kGripHold (a held load, not a one-step transient). The lead carries the rod's axial
-    // force (positive resists insertion), and so does every instrument level with it: otherwise
-    // two pushed together hand the lead to each other step by step and neither grip ever gives.
+    // the grip (WorldDesc::max_hand_force): the instrument slips in the hand when the sheath has
+    // resisted with more than a grip holds for kGripHold (a held load, not a one-step
+    // transient). The lead carries the rod's axial force (positive resists insertion), and so
+    // does every instrument level with it: otherwise two pushed together hand the lead to each
+    // other step by step and neither grip ever gives.
     SlotState& sl = w.slot[k];
     const bool at_lead = w.leader >= 0 && s.depth >= lead_depth0 - 1e-9;  // the lead itself too
-    const Real resist = at_lead ? w.last_sheath_force : 0;
+    const Real resist = at_lead ? w.hand_force : 0;
+    const Real grip = m.desc.max_hand_force;
+    // how stiff the rod is against the hand: the secant of force over depth of the last move
+    const Real moved = s.depth - sl.prev_depth;
+    // (0, unknown, when a move did not load it: the way ahead is free again)
+    // (it fades while unmeasured, so a hand held at the grip feels its way on and finds a way that
+    // opened)
+    if (at_lead && std::fabs(moved) > 1e-12) sl.axial_stiffness = std::max(0.0, (resist - sl.prev_force) / moved);
+    else sl.axial_stiffness *= kStiffnessFade;
+    sl.prev_depth = s.depth;
+    sl.prev_force = resist;
+    // pushing or holding against a force above the grip, or pulling against one below -grip
     // (not while a shaped tip is pulled into the sheath: the rod model straightens it there with
     // transient forces far above the real introducer's, which the hand does not feel)
-    const bool over = (c.push_velocity > 0 && resist > m.desc.max_hand_force) ||
-                      (c.push_velocity < 0 && resist < -m.desc.max_hand_force && s.depth > sl.extent);
+    const bool over = (c.push_velocity >= 0 && resist > grip) ||
+                      (c.push_velocity <= 0 && resist < -grip && s.depth > sl.extent);
     // the time held over the grip decays as it builds, so a push hovering at the grip keeps
-    // slipping; a slipping hand gives back at the push speed while the force is above the grip
+    // slipping
     sl.over_grip = over ? sl.over_grip + dt : std::max(0.0, sl.over_grip - dt);
     const bool slips = over && sl.over_grip >= kGripHold;
-    if (slips) depth = s.depth - c.push_velocity * dt;
-    sl.since_slip = slips ? 0 : sl.since_slip + dt;
+    const Real k_rod = sl.axial_stiffness;
+    bool held_at_grip = slips;
+    if (slips) {
+      // a slipping hand gives back at the push speed (at least kSlipSpeed), no farther than the
+      // rod's stiffness says brings the force back to the grip
+      const Real excess = std::fabs(resist) - grip;
+      Real back = std::max(std::fabs(c.push_velocity), kSlipSpeed) * dt;
+      if (k_rod > 0) back = std::min(back, excess / k_rod);
+      depth = s.depth - std::copysign(back, resist);
+    } else if (k_rod > 0 && c.push_velocity != 0 && at_lead) {
+      // a hand at its grip advances no farther than the grip carries: a push that would load the
+      // rod past it slides in the fingers (without this, a stiff rod jammed against a closed end
+      // swings between a slip and a full step's load, thousands of newtons for a 0.035" wire)
+      const Real load = resist + k_rod * c.push_velocity * dt;
+      if (std::fabs(load) > grip && load * c.push_velocity > 0) {
+        const Real step = c.push_velocity * dt, to_grip = (std::copysign(grip, load) - resist) / k_rod;
+        depth = s.depth + (step > 0 ? std::clamp(to_grip, 0.0, step) : std::clamp(to_grip, step, 0.0));
+        held_at_grip = true;
+      }
+    }
+    sl.since_slip = held_at_grip ? 0 : sl.since_slip + dt;
     Real hi = s.device->length_mm * kMm;
     if (i > 0 && w.instrument[ctx.order[i - 1]].device->closed_tip) hi = std::min(hi, w.instrument[ctx.order[i - 1]].depth);
     const Real clamped = std::clamp(depth, 0.0, hi);
@@ -554,6 +590,10 @@ bool World::Impl::SolveRod(StepContext& ctx) {
   // nodes removed at the sheath leave no cache behind (the state holds the caches of live nodes)
   for (int i = w.rod.node_count(); i < n_before; ++i) w.caches[i].Reset();
   w.last_sheath_force = m.last_report.axial_force;
+  // what the hand feels: the force low-passed over kHandTau (a stiff rod jammed against a closed
+  // end can alternate between two states from one step to the next; the hand feels their mean)
+  const Real a = ctx.dt / (kHandTau + ctx.dt);
+  w.hand_force += a * (w.last_sheath_force - w.hand_force);
   return true;
 }
 
@@ -657,6 +697,7 @@ void CopyWorldState(WorldState& dst, const WorldState& src) {
   dst.leader = src.leader;
   dst.rod_insertion = src.rod_insertion;
   dst.last_sheath_force = src.last_sheath_force;
+  dst.hand_force = src.hand_force;
   dst.rupture_count = src.rupture_count;
   for (int i = 0; i < src.rupture_count; ++i) dst.ruptures[i] = src.ruptures[i];
   const int n = src.rod.node_count();

@@ -29,6 +29,8 @@ struct SlotState {
   bool warned = false;    // a warning was given in this episode
   bool blocked = false;   // a Blocked was given for this push
   Real extent = 0.03;     // how far from its tip its shape reaches (unit: m)
+  Real prev_depth = 0, prev_force = 0;  // depth and sheath force the step before (unit: m, N)
+  Real axial_stiffness = 0;  // the rod's secant stiffness against the hand (unit: N/m), 0: unknown
 };
 
 struct WorldState {
@@ -44,6 +46,7 @@ struct WorldState {
   int leader = -1;          // slot whose material the nodes are
   Real rod_insertion = 0;   // the rod's proximal s (= leader depth when last laid out)
   Real last_sheath_force = 0;  // axial force at the sheath after the last step (unit: N)
+  Real hand_force = 0;         // the same low-passed: what the hand feels (unit: N)
   RuptureSite ruptures[kMaxRuptures];
   int rupture_count = 0;
   // per node, kept between steps: the lumen's candidate cache and the segment last found
@@ -79,11 +82,15 @@ void VisitWorldState(const WorldState& s, F&& f) {
     f(&sl.warned, 1);
     f(&sl.blocked, 1);
     f(&sl.extent, 1);
+    f(&sl.prev_depth, 1);
+    f(&sl.prev_force, 1);
+    f(&sl.axial_stiffness, 1);
   }
   f(&s.rod_built, 1);
   f(&s.leader, 1);
   f(&s.rod_insertion, 1);
   f(&s.last_sheath_force, 1);
+  f(&s.hand_force, 1);
   f(&s.rupture_count, 1);
   for (int i = 0; i < s.rupture_count; ++i) {
     f(&s.ruptures[i].position, 1);

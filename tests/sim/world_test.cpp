@@ -329,3 +329,37 @@ TEST(World, TheRodSettlesAndMovesSmoothly) {
     EXPECT_LT(out.max_wall_force, 20.0);
   }
 }
+
+// A super-stiff wire pushed at the stated maximum speed into a 60 mm blind tube: the hand holds
+// no more than its grip. (Before the hand felt the low-passed force and knew the rod's stiffness,
+// the rod, jammed, alternated between 0 and ~3.3 kN from one step to the next at a fixed depth;
+// the grip, keyed on the last step's force, let a steady ~3 kN stand at the tip and the sheath
+// to the end of the run.)
+TEST(World, AJammedStiffWireIsHeldAtTheGrip) {
+  VesselTreeDesc t;
+  t.name = "blind";
+  SegmentDesc s;
+  s.name = "tube";
+  for (int i = 0; i <= 60; ++i) s.points.push_back({{0, 0, static_cast<double>(i)}, 3.0});
+  t.segments = {s};
+  auto tube = Anatomy::Build(t);
+  ASSERT_TRUE(tube) << tube.error().message;
+  auto w = MakeWorld(tube.value());
+  ASSERT_TRUE(w->Insert(0, "wire-035-amplatz-superstiff"));
+  StepInput in;
+  StepOutput out;
+  const Real grip = WorldDesc{}.max_hand_force;
+  double sum = 0, late_max = 0;
+  int n = 0;
+  for (int k = 0; k < 2500; ++k) {
+    in.instrument[0].push_velocity = k < 1000 ? WorldDesc{}.max_push_speed : 0;  // push 200 mm, then hold
+    ASSERT_EQ(w->Step(in, out), StepStatus::Ok) << k;
+    if (k >= 400 && k < 1000) {
+      sum += out.sheath_force;
+      ++n;
+    }
+    if (k >= 1100) late_max = std::max(late_max, std::fabs(out.sheath_force) + out.instrument[0].tip_wall_force);
+  }
+  EXPECT_LT(sum / n, 2 * grip) << "mean sheath force while jammed";
+  EXPECT_LT(late_max, grip) << "force left standing once the hand stops pushing";
+}
