@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "contact/wall_contact.h"
+#include "device/rod.h"
 
 namespace sim {
 

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "sim/device.h"
-#include "sim/rod.h"
+#include "device/rod.h"
 
 namespace {
 

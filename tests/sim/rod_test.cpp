@@ -9,7 +9,7 @@
 #include "content.h"
 #include "sim/device.h"
 #include "sim/devicebench.h"
-#include "sim/rod.h"
+#include "device/rod.h"
 
 namespace {
 

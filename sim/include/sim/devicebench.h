@@ -6,7 +6,7 @@
 #include <string>
 
 #include "sim/device.h"
-#include "sim/rod.h"
+#include "sim/rod_params.h"
 #include "sim/status.h"
 
 namespace sim {

@@ -18,7 +18,7 @@
 
 #include "sim/anatomy.h"
 #include "sim/device.h"
-#include "sim/rod.h"
+#include "sim/rod_params.h"
 #include "sim/status.h"
 
 namespace sim {

@@ -3,7 +3,7 @@
 #pragma once
 
 #include "sim/lumen.h"
-#include "sim/rod.h"
+#include "device/rod.h"
 
 namespace sim {
 

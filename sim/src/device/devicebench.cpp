@@ -6,6 +6,8 @@
 #include <cmath>
 #include <vector>
 
+#include "device/rod.h"
+
 namespace sim {
 
 bool ParseBenchTest(const std::string& name, BenchTest& test) {

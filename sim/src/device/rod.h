@@ -3,7 +3,12 @@
 // rest curvature in the material frame. Heavily damped backward-Euler step solved by Newton with a
 // banded (5-node wide) symmetric matrix, O(n) per step; twist per edge solved as a tridiagonal
 // system coupled to the bending energy through the rest-curvature direction.
-// Method and equations: sim/src/device/rod.cpp (Bergou et al. 2008, "Discrete Elastic Rods").
+// Method and equations: rod_solve.cpp (Bergou et al. 2008, "Discrete Elastic Rods"). Private to
+// sim/src: clients set RodParams (sim/rod_params.h) and see the World's step outputs.
+// Sources by concept: rod_section.{h,cpp} section properties and the coaxial composite;
+// rod_layout.cpp creation, building, insertion and resampling; rod_energy.{h,cpp} the energy terms
+// and the energy / driver-force / buckling queries; rod_solve.cpp the step and its Newton solve;
+// rod_twist.cpp frames and the twist solve; band_ldlt.h the banded factor.
 //
 // Conventions
 // - Node 0 is the DISTAL TIP; node n-1 is the proximal node at the sheath (driven boundary).
@@ -12,92 +17,19 @@
 //   its s while it exists. The proximal node's s is the inserted length (RodBoundary::insertion).
 // - Edges e_j = x_{j+1} - x_j point proximally. Each edge carries a material frame (m1, m2).
 //
-// [SECTION] section properties   [SECTION] composite   [SECTION] contacts   [SECTION] Rod
+// [SECTION] contacts   [SECTION] Rod
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
-#include "sim/device.h"
+#include "device/rod_energy.h"
+#include "device/rod_section.h"
+#include "sim/rod_params.h"
 #include "sim/status.h"
 #include "sim/types.h"
 
 namespace sim {
-
-// [SECTION] section properties
-
-/// Cross-section properties at one material station s (SI).
-struct SectionProps {
-  Real ei = 0;               ///< bending stiffness (unit: N·m²)
-  Real gj = 0;               ///< torsional stiffness (unit: N·m²)
-  Real ea = 0;               ///< axial stiffness (unit: N)
-  Real mass_per_length = 0;  ///< unit: kg/m
-  Real radius = 0;           ///< outer radius (unit: m), for contact and rolling friction
-  Real kappa1 = 0;           ///< rest curvature toward m1 (unit: 1/m)
-  Real kappa2 = 0;           ///< rest curvature toward m2 (unit: 1/m)
-  Real mu = 0.1;             ///< wall friction coefficient
-};
-
-/// Maps material arc length s (from the leading tip, unit: m) to section properties. Must be a
-/// pure function (no allocation): the rod calls it when nodes are created or refreshed.
-class SectionSource {
- public:
-  virtual ~SectionSource() = default;
-  virtual SectionProps At(Real s) const = 0;
-  /// Integrated rest curvature over [a, b] (unit: rad, material-frame components). The default
-  /// samples At at 8 midpoints; sources with piecewise-constant curvature integrate exactly.
-  virtual void RestTurn(Real a, Real b, Real& turn1, Real& turn2) const;
-};
-
-/// One catalog device as a SectionSource; `offset` shifts s (s_device = s + offset).
-class DeviceSectionSource final : public SectionSource {
- public:
-  explicit DeviceSectionSource(const DeviceDesc& d, Real offset = 0) : d_(&d), offset_(offset) {}
-  SectionProps At(Real s) const override;
-  void RestTurn(Real a, Real b, Real& turn1, Real& turn2) const override;
-
- private:
-  const DeviceDesc* d_;
-  Real offset_;
-};
-
-// [SECTION] composite (coaxial instruments sharing one centreline, seed 001)
-
-/// One coaxial instrument on the shared centreline.
-struct CoaxialLayer {
-  const DeviceDesc* device = nullptr;
-  Real tip_u = 0;    ///< shared arc length u (from the leading tip) of this device's distal tip (unit: m), >= 0
-  Real end_u = 1e9;  ///< u where this device leaves the rod (the sheath / hub), unit: m
-  Real roll = 0;     ///< roll of this device's material frame about the shared one (unit: rad)
-};
-
-/// Up to kMaxLayers coaxial devices as one SectionSource in the shared coordinate u.
-/// Choice: SUMMED stiffness (EI, GJ, EA, mass): coaxial tubes with small clearance share the
-/// centreline curvature, so they act as parallel springs; Halpin-Tsai (seed 001) needs an empirical
-/// xi per pair and tends to the same sum for the thin-walled case. Rest curvature: the EI-weighted
-/// mean of the layers' rest curvatures (in the shared frame, after each layer's roll), which is
-/// the exact minimiser of sum_k EI_k |kappa - kappa_k|^2 — a stiff straight wire straightens a
-/// soft curved catheter, a soft wire does not. Radius and friction: the outermost layer present.
-class CompositeSectionSource final : public SectionSource {
- public:
-  static constexpr int kMaxLayers = 3;
-  CompositeSectionSource() = default;
-  /// Copies up to kMaxLayers layers (extra ones are ignored).
-  CompositeSectionSource(const CoaxialLayer* layers, int count);
-  SectionProps At(Real u) const override;
-  void RestTurn(Real a, Real b, Real& turn1, Real& turn2) const override;
-  /// Index of the outermost layer present at u (largest outer diameter), -1 if none.
-  int Outermost(Real u) const;
-  /// Index of the layer whose tip is most distal (smallest tip_u), -1 if none.
-  int Leading() const;
-  int count() const { return count_; }
-  const CoaxialLayer& layer(int i) const { return layers_[i]; }
-
- private:
-  CoaxialLayer layers_[kMaxLayers];
-  Real cos_roll_[kMaxLayers] = {};  // of each layer's roll, once per source
-  Real sin_roll_[kMaxLayers] = {};
-  int count_ = 0;
-};
 
 // [SECTION] contacts (filled by the caller each step: wall contact lives in sim/contact)
 
@@ -116,32 +48,6 @@ struct RodContact {
 };
 
 // [SECTION] Rod
-
-/// Creation parameters and numerical settings (defaults are physical, not per-exercise).
-struct RodParams {
-  int max_nodes = 1024;             ///< capacity reserved at creation; steps never allocate
-  int max_contacts = 512;           ///< contacts per step beyond this are ignored
-  Real dt = 1e-3;                   ///< time step (unit: s)
-  /// Drag per length of blood on the rod (unit: N·s/m²): slender-body drag 4 pi mu / (ln(L/d) + 0.5)
-  /// with blood viscosity mu = 3.5 mPa·s and L/d ~ 100..1000 gives 0.006..0.009. Drag dominates
-  /// inertia by orders of magnitude (overdamped, near quasi-static motion).
-  Real drag_per_length = 0.01;
-  Vec3 gravity{0, 0, 0};            ///< unit: m/s² (off by default: the rod is near neutrally buoyant in blood)
-  int newton_iterations = 2;        ///< Newton iterations per step (positions), at most
-  Real newton_tolerance = 1e-7;     ///< stop when the force residual is below this (unit: N)
-  int twist_iterations = 1;         ///< Newton iterations per step (twist, tridiagonal)
-  Real contact_stiffness = 0;       ///< penalty (unit: N/m); 0 = auto, EA / l at the node
-  /// With contact_stiffness set: the wall yields by this fraction of the node's radius and beyond
-  /// it is as stiff as the rod (EA / l) as well, so a soft wall still stops what does not fit
-  /// (a vessel is not stretched open by a catheter much wider than it); 0 = one stage.
-  Real contact_yield = 0;
-  Real friction_velocity = 1e-3;    ///< Coulomb regularisation velocity (unit: m/s)
-  // adaptive layout (seed 002): spacing grows from the tip, shrinks where the rod is curved
-  Real spacing_tip = 1.0e-3;        ///< node spacing at the distal tip (unit: m)
-  Real spacing_max = 5.0e-3;        ///< spacing in the straight proximal body (unit: m)
-  Real spacing_growth = 0.02;       ///< spacing increase per metre from the tip (unit: m/m)
-  Real max_turn_per_edge = 6.0 * kDeg;  ///< curvature refinement: spacing <= this / kappa (unit: rad)
-};
 
 enum class ProximalMode {
   Clamped,  ///< position, direction and roll driven (the sheath / a bench clamp)
@@ -213,7 +119,7 @@ class Rod {
   /// External force per node (unit: N), cleared by the caller; size node_count().
   Vec3* external_forces() { return fext_.data(); }
   /// External torque per edge about its tangent (unit: N·m), e.g. from the caller's friction.
-  Real* external_torques() { return text_.data(); }
+  Real* external_torques() { return ext_torque_.data(); }
   void ClearExternal();
   /// Slip speed the friction law assumes at least (unit: m/s), e.g. the operator's push speed:
   /// a node that the hand is sliding along the wall then meets at most mu N of Coulomb friction
@@ -263,10 +169,13 @@ class Rod {
   const SectionProps& section(int i) const { return props_[i]; }
 
  private:
+  /// Stage of a contact in one solve: off (a fixed node's, or beyond max_contacts), on, or on and
+  /// closed by the current Newton step into the soft stage of the wall or past its yield (solved
+  /// again with that stage active).
+  enum class ContactStage : std::uint8_t { Off, On, ClosingSoft, ClosingRigid };
+
   Rod() = default;
-  struct Work;
-  void Resize(int n);
-  void InitFrames();
+  // layout (rod_layout.cpp)
   void ComputeRestTurn(const SectionSource& src, int i);
   /// Weight of the rest shape at distance d (unit: m) from the sheath: 0 inside, 1 past the ramp.
   Real SheathRamp(Real d) const;
@@ -275,14 +184,40 @@ class Rod {
   void UpdateProximal(const SectionSource& src, RodStepReport& rep);
   void InsertNode(const SectionSource& src, int at, Real s, const Vec3& x);
   void RemoveNode(int at);
+  // step and position solve (rod_solve.cpp)
+  bool AcceptBoundary();
+  void BeginStep();
+  void RollBack();
+  RodStepReport Solve(const RodContact* contacts, int count, bool dynamic, int max_iterations, Real tol);
+  void LagRestCurvature(bool clamped);
+  void PrepareContacts(const RodContact* contacts, int count, int nf, bool dynamic);
+  Real Assemble(const RodContact* contacts, int count, int nf, bool first, bool dynamic);
+  void AssembleStretch(Real* a, int nf, Real& e);
+  void AssembleBendTwist(Real* a, int nf, bool first, Real& e);
+  void AssembleNodes(Real* a, int nf, bool dynamic, Real& e);
+  void AssembleContacts(Real* a, const RodContact* contacts, int count, Real& e);
+  Real Regularise(int ndof, bool dynamic);
+  void NewtonDirection(const RodContact* contacts, int count, int nf, Real dmax);
+  int FlagClosingContacts(const RodContact* contacts, int count);
+  void ResolveWithClosing(const RodContact* contacts, int count, int nf, Real dmax);
+  bool LineSearch(const RodContact* contacts, int count, int nf, bool dynamic, Real e0, Real slope, RodStepReport& rep);
+  int ContactForces(const RodContact* contacts, int count, bool dynamic);
+  // energies (rod_energy.cpp)
+  Real Potential(const Vec3* x, const RodContact* contacts, int count, bool dynamic) const;
+  rodterm::Stretch StretchOf(int j) const { return rodterm::Stretch::Of(s_.data(), props_.data(), j); }
+  Real Voronoi(int i) const { return rodterm::VoronoiLength(s_.data(), n_, i); }
+  rodterm::Bend BendOf(int i) const { return {props_[i].ei, Voronoi(i), kbar_[i]}; }
+  rodterm::Twist TwistOf(int i) const { return {props_[i].gj, Voronoi(i)}; }
+  /// The last bending vertex: the proximal node bends against the ghost only when clamped.
+  int LastVertex() const { return boundary_.mode == ProximalMode::Clamped ? n_ - 1 : n_ - 2; }
+  void ReportProximal(RodStepReport& rep) const;
+  /// The ghost node behind the sheath (along the driven direction) for positions x.
+  Vec3 GhostOf(const Vec3* x) const;
+  Vec3 Ghost() const { return GhostOf(x_.data()); }
+  // frames and twist (rod_twist.cpp)
   void TransportFrames();
   void SolveTwist();
-  RodStepReport Solve(const RodContact* contacts, int count, bool dynamic, int max_iterations, Real tol);
-  Real Potential(const Vec3* x, const RodContact* contacts, int count, bool dynamic) const;
-  /// Vertex i's twist at positions x, linearised at the solve start (tw0_, dtw_, x_lin_).
-  Real LinearTwist(const Vec3* x, int i) const;
-  void ReportProximal(RodStepReport& rep) const;
-  Vec3 Ghost() const;
+  void AddRollFriction(Real* g, Real* di, int ne) const;
 
   RodParams params_;
   RodBoundary boundary_;
@@ -296,22 +231,19 @@ class Rod {
   std::vector<Real> rest_turn1_, rest_turn2_;  // rest turning angle at vertex i, material components (rad)
   // per edge (edge n-1 is the ghost edge behind the sheath)
   std::vector<Vec3> d1_, tan_;
-  std::vector<Real> theta_, text_, twist_ref_;
+  std::vector<Real> theta_, ext_torque_, twist_ref_;
   std::vector<Real> band_;      // banded Hessian / factor (3n x 17)
   std::vector<Real> band_copy_; // the Hessian before factoring, for a second solve with closing contacts
   std::vector<Real> rhs_;       // 3n
   std::vector<Real> inv_d_;     // 3n, 1 / pivots of the factor
   std::vector<Real> tri_a_, tri_b_, tri_c_, tri_r_;  // twist tridiagonal
-  std::vector<Real> contact_k_, contact_k2_, friction_k_;  // per-contact scratch: stiffnesses
-  std::vector<Real> contact_y_;                           // and the wall's yield (unit: m)
-  std::vector<int> contact_on_;
+  std::vector<rodterm::Wall> wall_;           // per contact: the wall's stiffnesses, yield, friction
+  std::vector<ContactStage> contact_stage_;
   std::vector<Vec3> kbar_;                    // lagged rest curvature binormal per vertex (world)
   // twist energy in the position solve, linearised at the solve start (Bergou 2008 §7: the
-  // reference twist moves with the centreline): per vertex the twist m0 there, and dm/dx of its
-  // three nodes as a, -(a + c), c times kb (2 per vertex: kb, then (a, c, 0)); the positions it
-  // is linearised at
-  std::vector<Real> tw0_;
-  std::vector<Vec3> dtw_, x_lin_;
+  // reference twist moves with the centreline), per vertex; the positions it is linearised at
+  std::vector<rodterm::LinearTwist> twist_lin_;
+  std::vector<Vec3> x_lin_;
   std::vector<Real> roll_friction_;           // per node: mu N r of its contacts (unit: N·m), last solve
   std::vector<Vec3> x_start_, v_start_, d1_start_;  // rollback copies
   std::vector<Real> theta_start_, twist_ref_start_;
