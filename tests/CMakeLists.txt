@@ -10,7 +10,7 @@ target_link_libraries(irsim_test_support PUBLIC irsim_sim)
 target_compile_definitions(irsim_test_support PUBLIC IRSIM_CONTENT_DIR="${IRSIM_CONTENT_DIR}")
 
 add_executable(sim_tests ${SIM_TESTS})
-target_link_libraries(sim_tests PRIVATE irsim_test_support GTest::gtest_main)
+target_link_libraries(sim_tests PRIVATE irsim_test_support GTest::gtest_main Eigen3::Eigen)  # Eigen: dense reference solves
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # the step allocates nothing: counted by a global operator new of its own executable

@@ -173,6 +173,8 @@ struct Twist {
 /// A vertex's twist in the position solve, linearised in the positions xl at the solve start
 /// (Bergou 2008 §7: the reference twist moves with the centreline; dm/dx of the three nodes are
 /// a, -(a + c), c times dir = kb, with a = -1/(2|e_{i-1}|), c = 1/(2|e_i|), 0 for the ghost).
+/// So the positions feel the twist they make: without it the staggered position and twist solves
+/// feed each other where a section stiff in torsion has a rest curve (a braided catheter's).
 struct LinearTwist {
   Real m0 = 0;  ///< the twist at xl
   Vec3 dir;

@@ -35,10 +35,11 @@
 // Coulomb friction as a lagged quadratic 1/2 k_f |P_t (x - x0)|^2 with
 // k_f = mu N / (h max(|v_t|, v_eps)) (the lagged-friction potential of Li et al. 2020 "IPC" §5).
 //
-//
 // Files: the energy terms in rod_energy.h (each term's energy, gradient and Hessian), their sums
 // over the rod in rod_energy.cpp, frames and the twist solve in rod_twist.cpp, the layout in
 // rod_layout.cpp, the section sources in rod_section.cpp, the banded factor in band_ldlt.h.
+//
+// [SECTION] step   [SECTION] position solve
 #include <algorithm>
 #include <cmath>
 
