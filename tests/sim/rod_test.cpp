@@ -567,6 +567,41 @@ TEST(Rod, DeterministicSteps) {
   for (int i = 0; i < a.node_count(); ++i) EXPECT_EQ(a.position(i), b.position(i));
 }
 
+TEST(Rod, ACopyIsASnapshotWithoutAllocation) {
+  // World keeps its last good state as a copy of the rod: copying into a rod of the same capacity
+  // reuses its buffers, and the copy steps on exactly as the original does
+  const DeviceDesc& d = Dev("wire-035-j-hydro");
+  const DeviceSectionSource src(d, 0);
+  Rod rod = StraightRod(src, 0.1);
+  Rod snap = StraightRod(src, 0.05);
+  auto step = [&](Rod& r, int k) {
+    RodBoundary b = r.boundary();
+    b.insertion = 0.1 + 2e-4 * k;
+    b.roll = 0.02 * k;
+    r.SetBoundary(b);
+    RodContact c;
+    c.node = 0;
+    c.normal = Normalized(Vec3{-0.2, 1, 0});
+    c.gap = -1e-5;
+    return r.Step(src, &c, 1);
+  };
+  for (int k = 0; k < 50; ++k) ASSERT_TRUE(step(rod, k).ok);
+  const Vec3* buffer = snap.positions();
+  snap = rod;
+  EXPECT_EQ(snap.positions(), buffer);  // the same storage: no reallocation
+  for (int k = 50; k < 100; ++k) {
+    const RodStepReport ra = step(rod, k), rb = step(snap, k);
+    ASSERT_EQ(ra.iterations, rb.iterations);
+    EXPECT_EQ(ra.proximal_force, rb.proximal_force);
+    EXPECT_EQ(ra.torque, rb.torque);
+  }
+  ASSERT_EQ(rod.node_count(), snap.node_count());
+  for (int i = 0; i < rod.node_count(); ++i) {
+    EXPECT_EQ(rod.position(i), snap.position(i));
+    EXPECT_EQ(rod.twist(i), snap.twist(i));
+  }
+}
+
 }  // namespace
 
 TEST(Rod, CreateRefusesABadWall) {
