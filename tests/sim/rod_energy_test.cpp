@@ -12,6 +12,7 @@
 #include <random>
 #include <vector>
 
+#include "device/rod.h"
 #include "device/rod_energy.h"
 
 namespace {
@@ -353,6 +354,100 @@ TEST(RodEnergy, VoronoiLengthIsHalfTheAdjacentEdges) {
   EXPECT_DOUBLE_EQ(rodterm::VoronoiLength(s, 4, 0), 0.5e-3);
   EXPECT_DOUBLE_EQ(rodterm::VoronoiLength(s, 4, 1), 1.5e-3);
   EXPECT_DOUBLE_EQ(rodterm::VoronoiLength(s, 4, 3), 1.5e-3);
+}
+
+}  // namespace
+
+namespace sim {
+
+// the position solve's private steps, as Solve calls them
+struct RodTestAccess {
+  static int FreeNodes(const Rod& r) { return r.boundary_.mode == ProximalMode::Free ? r.n_ : r.n_ - 1; }
+  // a dynamic step's start (what Step does before its Newton iterations) and the first assembly
+  static void BeginSolve(Rod& r, const RodContact* c, int count) {
+    r.BeginStep();
+    r.LagRestCurvature(r.boundary_.mode == ProximalMode::Clamped);
+    r.PrepareContacts(c, count, FreeNodes(r), true);
+    for (int i = 0; i < r.n_; ++i) r.x_lin_[i] = r.x_[i];
+    (void)r.Assemble(c, count, FreeNodes(r), true, true);
+  }
+  static Real Assemble(Rod& r, const RodContact* c, int count) { return r.Assemble(c, count, FreeNodes(r), false, true); }
+  static Real Potential(const Rod& r, const Vec3* x, const RodContact* c, int count) { return r.Potential(x, c, count, true); }
+  static Vec3 Gradient(const Rod& r, int i) { return r.grad_[i]; }
+};
+
+}  // namespace sim
+
+namespace {
+
+// a rod with a curved, twisted tip: rest curvature in both material directions, torsion
+class CurvedTip final : public SectionSource {
+ public:
+  SectionProps At(Real s) const override {
+    SectionProps p;
+    p.ei = 3e-6 + 2e-4 * s;
+    p.gj = p.ei / 1.3;
+    p.ea = 2e3;
+    p.mass_per_length = 4e-3;
+    p.radius = 0.3e-3;
+    p.mu = 0.1;
+    if (s < 0.012) {
+      p.kappa1 = 150;
+      p.kappa2 = -60;
+    }
+    return p;
+  }
+};
+
+TEST(RodEnergy, StepPotentialIsItsAssembledEnergyAndGradient) {
+  // on a whole rod (rest curvature, twist from a rolled sheath, wall contacts with friction, the
+  // ghost behind the sheath): the assembly's energy is the line search's merit bit for bit, and
+  // its gradient is the merit's finite-difference gradient
+  const CurvedTip src;
+  RodParams p;
+  p.max_nodes = 64;
+  p.spacing_tip = p.spacing_max = 1.5e-3;
+  auto made = Rod::Create(p);
+  ASSERT_TRUE(made.ok());
+  Rod rod = made.value();
+  RodBoundary b;
+  b.direction = Vec3{1, 0, 0};
+  b.insertion = 0.03;
+  ASSERT_TRUE(rod.Build(src, 0, b).ok());
+  for (int k = 0; k < 40; ++k) {
+    b.roll = 0.05 * k;
+    b.insertion = 0.03 + 1e-4 * k;
+    rod.SetBoundary(b);
+    ASSERT_TRUE(rod.Step(src, nullptr, 0).ok);
+  }
+  // two nodes pressed into a wall, one just short of it
+  RodContact c[3];
+  const int nodes[3] = {1, 5, 9};
+  const Real gaps[3] = {-2e-5, -5e-6, 3e-5};
+  for (int k = 0; k < 3; ++k) {
+    c[k].node = nodes[k];
+    c[k].normal = Normalized(Vec3{0.1 * k, 1, -0.3});
+    c[k].gap = gaps[k];
+    c[k].surface_slip = Vec3{1e-3, 0, 0};
+  }
+  sim::RodTestAccess::BeginSolve(rod, c, 3);
+  // a Newton iterate away from the solve start
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<Real> u(-1, 1);
+  const int nf = sim::RodTestAccess::FreeNodes(rod);
+  for (int i = 0; i < nf; ++i) rod.positions()[i] += Vec3{u(rng), u(rng), u(rng)} * 2e-6;
+  const Real e = sim::RodTestAccess::Assemble(rod, c, 3);
+  const Nodes x(rod.positions(), rod.positions() + rod.node_count());
+  EXPECT_EQ(e, sim::RodTestAccess::Potential(rod, x.data(), c, 3));
+  Nodes free(x.begin(), x.begin() + nf);
+  const EnergyFn potential = [&](const Nodes& y) {
+    Nodes all = x;
+    std::copy(y.begin(), y.end(), all.begin());
+    return sim::RodTestAccess::Potential(rod, all.data(), c, 3);
+  };
+  Nodes g(nf);
+  for (int i = 0; i < nf; ++i) g[i] = sim::RodTestAccess::Gradient(rod, i);
+  EXPECT_TRUE(Close(Flat(g), FdGradient(potential, free, 1e-9), 1e-5));
 }
 
 }  // namespace

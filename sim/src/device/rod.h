@@ -175,6 +175,8 @@ class Rod {
   enum class ContactStage : std::uint8_t { Off, On, ClosingSoft, ClosingRigid };
 
   Rod() = default;
+  /// tests/sim/rod_energy_test.cpp: the step potential against its assembled gradient.
+  friend struct RodTestAccess;
   // layout (rod_layout.cpp)
   void ComputeRestTurn(const SectionSource& src, int i);
   /// Weight of the rest shape at distance d (unit: m) from the sheath: 0 inside, 1 past the ramp.
