@@ -8,7 +8,8 @@
 // Sources by concept: rod_section.{h,cpp} section properties and the coaxial composite;
 // rod_layout.cpp creation, building, insertion and resampling; rod_energy.{h,cpp} the energy terms
 // and the energy / driver-force / buckling queries; rod_solve.cpp the step and its Newton solve;
-// rod_twist.cpp frames and the twist solve; band_ldlt.h the banded factor.
+// rod_twist.cpp frames and the twist solve; rod_geometry.h transport, curvature binormal and
+// vertex frame; band_ldlt.h the banded factor.
 //
 // Conventions
 // - Node 0 is the DISTAL TIP; node n-1 is the proximal node at the sheath (driven boundary).
