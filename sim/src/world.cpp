@@ -13,10 +13,9 @@
 #include <cstring>
 #include <type_traits>
 #include <vector>
-#include <cstdio>
-#include <cstdlib>
 
 #include "contact/wall_contact.h"
+#include "device/rod.h"
 #include "sim/assert.h"
 #include "world_state.h"
 

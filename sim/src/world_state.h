@@ -11,7 +11,7 @@
 #include "contact/wall_contact.h"
 #include "sim/anatomy.h"
 #include "sim/lumen.h"
-#include "sim/rod.h"
+#include "device/rod.h"
 #include "sim/step_io.h"
 
 namespace sim {

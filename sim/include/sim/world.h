@@ -19,7 +19,7 @@
 
 #include "sim/anatomy.h"
 #include "sim/device.h"
-#include "sim/rod.h"
+#include "sim/rod_params.h"
 #include "sim/status.h"
 #include "sim/step_io.h"
 
