@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <fstream>
 
 #include "content.h"
@@ -44,14 +46,12 @@ TEST(AnatomyJson, RoundTripIsExact) {
 TEST(AnatomyJson, RefusesMissingField) {
   const std::string e = ErrorOf(TreeJsonWith("\"parent\": \"trunk\"", "\"parnt\": \"trunk\""));
   EXPECT_NE(e.find("bad.json"), std::string::npos) << e;
-  EXPECT_NE(e.find("segments[1].parent"), std::string::npos) << e;
-  EXPECT_NE(e.find("missing field"), std::string::npos) << e;
+  EXPECT_EQ(e, "bad.json: $.segments[1].parent: missing required field");
 }
 
 TEST(AnatomyJson, RefusesNegativeRadius) {
   const std::string e = ErrorOf(TreeJsonWith("1.5]", "-1.5]"));
-  EXPECT_NE(e.find("segments[0] ('trunk').points_mm[0][3]"), std::string::npos) << e;
-  EXPECT_NE(e.find("radius must be positive"), std::string::npos) << e;
+  EXPECT_EQ(e, "bad.json: $.segments[0].points_mm[0][3]: radius -1.5 mm is out of range [0.1, 25] mm");
 }
 
 TEST(AnatomyJson, RefusesUnknownParent) {
@@ -76,7 +76,7 @@ TEST(AnatomyJson, RefusesCycle) {
 
 TEST(AnatomyJson, RefusesBadJsonWithPosition) {
   const std::string e = ErrorOf("{\"name\": \"x\",\n \"segments\": [}");
-  EXPECT_NE(e.find("bad.json: not valid JSON"), std::string::npos) << e;
+  EXPECT_NE(e.find("bad.json: $.segments[0]: not valid JSON"), std::string::npos) << e;
   EXPECT_NE(e.find("line 2"), std::string::npos) << e;
 }
 
@@ -107,6 +107,131 @@ TEST(AnatomyJson, LoadFileNamesMissingFile) {
   auto r = LoadAnatomyFile("/nonexistent/x.json");
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message.find("/nonexistent/x.json"), std::string::npos);
+}
+
+// the cases of issue 11 for anatomy files: each refused with the file, the JSON path, the value
+// and the range
+TEST(AnatomyJson, RefusesNumbersPastDoubleRange) {
+  const std::string e = ErrorOf(TreeJsonWith("1.5]", "1e400]"));
+  EXPECT_EQ(e.rfind("bad.json: $.segments[0].points_mm[0][3]: the number 1e400 is beyond the range of a double", 0), 0u) << e;
+  EXPECT_NE(e.find("line "), std::string::npos) << e;
+  const std::string digits = "-" + std::string(400, '9');
+  const std::string big = ErrorOf(TreeJsonWith("[0.0, 0.0, 2.0, 1.5]", "[0, " + digits + ", 2, 1.5]"));
+  EXPECT_EQ(big.rfind("bad.json: $.segments[0].points_mm[2][1]: the number -9999", 0), 0u) << big;
+  EXPECT_NE(big.find("(401 characters)"), std::string::npos) << big;
+}
+
+TEST(AnatomyJson, RefusesAbsurdRadiiAndCoordinates) {
+  EXPECT_EQ(ErrorOf(TreeJsonWith("1.5]", "1e308]")),
+            "bad.json: $.segments[0].points_mm[0][3]: radius 1e+308 mm is out of range [0.1, 25] mm");
+  EXPECT_EQ(ErrorOf(TreeJsonWith("1.5]", "1e-300]")),
+            "bad.json: $.segments[0].points_mm[0][3]: radius 1e-300 mm is out of range [0.1, 25] mm");
+  EXPECT_EQ(ErrorOf(TreeJsonWith("[0.0, 0.0, 2.0, 1.5]", "[0, 0, 2e300, 1.5]")),
+            "bad.json: $.segments[0].points_mm[2][2]: coordinate 2e+300 mm is out of range [-1e+06, 1e+06] mm");
+  EXPECT_EQ(ErrorOf(TreeJsonWith("\"flow_share\": 1.0", "\"flow_share\": 0")),
+            "bad.json: $.segments[0].flow_share: flow share 0 is out of range (0, 1]");
+  EXPECT_EQ(ErrorOf(TreeJsonWith("\"rupture_force_N\": 1.0", "\"rupture_force_N\": 1e300")),
+            "bad.json: $.segments[0].rupture_force_N: rupture force 1e+300 N is out of range [0.01, 1000] N");
+  EXPECT_EQ(ErrorOf(TreeJsonWith("[0.0, 0.0, 2.0, 1.5]", "[0, 0, 2]")), "bad.json: $.segments[0].points_mm[2]: must be [x, y, z, radius] in mm");
+}
+
+TEST(AnatomyJson, RefusesAbsurdLesions) {
+  auto lesion = [](const std::string& fields) {
+    return ErrorOf(TreeJsonWith("\"lesions\": []", "\"lesions\": [{\"id\": \"x\", \"segment\": \"trunk\", \"position\": 0.5, " +
+                                                   fields + "}]"));
+  };
+  EXPECT_EQ(lesion("\"kind\": \"aneurysm\", \"neck_mm\": 3, \"dome_mm\": 1e4"),
+            "bad.json: $.lesions[0].dome_mm: aneurysm dome 10000 mm is out of range [1, 50] mm");
+  EXPECT_EQ(lesion("\"kind\": \"aneurysm\", \"neck_mm\": 1e-9, \"dome_mm\": 5"),
+            "bad.json: $.lesions[0].neck_mm: aneurysm neck 1e-09 mm is out of range [0.5, 30] mm");
+  EXPECT_EQ(lesion("\"kind\": \"stenosis\", \"length_mm\": 1e12, \"percent_diameter\": 50"),
+            "bad.json: $.lesions[0].length_mm: lesion length 1e+12 mm is out of range [0.1, 500] mm");
+  EXPECT_EQ(lesion("\"kind\": \"stenosis\", \"length_mm\": 5, \"percent_diameter\": 100"),
+            "bad.json: $.lesions[0].percent_diameter: diameter reduction 100 % is out of range (0, 100) %");
+  EXPECT_EQ(lesion("\"kind\": \"stenosis\", \"length_mm\": 5, \"percent_diameter\": 50, \"eccentricity\": 2"),
+            "bad.json: $.lesions[0].eccentricity: eccentricity 2 is out of range [0, 1]");
+  EXPECT_EQ(lesion("\"kind\": \"occlusion\", \"length_mm\": -3"),
+            "bad.json: $.lesions[0].length_mm: lesion length -3 mm is out of range [0.1, 500] mm");
+  EXPECT_EQ(lesion("\"kind\": \"aneurysm\", \"neck_mm\": 3, \"dome_mm\": 5, \"angle_deg\": 1e300"),
+            "bad.json: $.lesions[0].angle_deg: angle 1e+300 deg is out of range [-360, 360] deg");
+}
+
+TEST(AnatomyJson, RefusesABadRecipe) {
+  auto recipe = [](const std::string& generator) {
+    return ErrorOf("{\"name\": \"r\", \"generator\": {\"parts\": [\"access_aorta\"], " + generator + "}}");
+  };
+  EXPECT_EQ(recipe("\"seed\": 1.5"), "bad.json: $.generator.seed: seed 1.5 must be a whole number");
+  EXPECT_EQ(recipe("\"seed\": -1"), "bad.json: $.generator.seed: seed -1 is out of range [0, 9007199254740992]");
+  EXPECT_EQ(recipe("\"variability\": 2"), "bad.json: $.generator.variability: variability 2 is out of range [0, 1]");
+  EXPECT_EQ(recipe("\"point_spacing_mm\": 0.05"),
+            "bad.json: $.generator.point_spacing_mm: point spacing 0.05 mm is out of range (0.05, 10] mm");
+}
+
+TEST(AnatomyJson, RefusesADirectoryAnEmptyFileAndAMissingOne) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(testing::TempDir()) / "irsim_anatomy_test_dir.json";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  auto d = LoadAnatomyFile(dir.string());
+  ASSERT_FALSE(d);
+  EXPECT_EQ(d.error().message, dir.string() + ": is a directory, not a file");
+  const fs::path empty = dir / "empty.json";
+  std::ofstream(empty) << "  \n";
+  auto e = LoadAnatomyFile(empty.string());
+  ASSERT_FALSE(e);
+  EXPECT_EQ(e.error().message, empty.string() + ": $: not valid JSON: the file is empty");
+  auto under = LoadAnatomyFile((empty / "x.json").string());
+  ASSERT_FALSE(under);
+  EXPECT_EQ(under.error().message, (empty / "x.json").string() + ": no such file (a part of the path is not a folder)");
+  fs::remove_all(dir);
+}
+
+TEST(AnatomyJson, ShippedAndGeneratedTreesAreInsideTheRanges) {
+  // every shipped anatomy with each preset, and recipes at full variability, written out as an
+  // explicit tree, read back within the ranges
+  for (const char* name : {"pci_standard", "pci_left_dominant", "neuro_type1_arch", "neuro_type3_arch"}) {
+    auto base = LoadAnatomyFile(simtest::AnatomyPath(name));
+    ASSERT_TRUE(base) << base.error().message;
+    std::vector<VesselTreeDesc> trees = {base.value()};
+    for (const auto& p : base->presets) trees.push_back(ApplyPreset(base.value(), p.name).value());
+    for (const auto& t : trees) {
+      auto back = ParseAnatomyJson(AnatomyToJson(t), name);
+      ASSERT_TRUE(back) << back.error().message;
+      EXPECT_TRUE(back.value() == t) << name;
+    }
+  }
+  for (int seed = 1; seed <= 8; ++seed)
+    for (const char* parts : {"\"access_aorta\", \"coronary\"", "\"access_aorta\", \"neuro\""}) {
+      auto t = ParseAnatomyJson("{\"name\": \"v\", \"generator\": {\"parts\": [" + std::string(parts) +
+                                    "], \"variability\": 1, \"seed\": " + std::to_string(seed) + "}}",
+                                "recipe.json");
+      ASSERT_TRUE(t) << t.error().message;
+      auto back = ParseAnatomyJson(AnatomyToJson(t.value()), "explicit.json");
+      EXPECT_TRUE(back) << "seed " << seed << ": " << back.error().message;
+    }
+}
+
+TEST(AnatomyJson, AMillionPointCentrelineIsNotRefused) {
+  // a densely sampled import (one point a millimetre over a kilometre of centreline, the worst
+  // case of the coordinate range) loads; the ranges bound values, never the number of points
+  const int n = 1000000;
+  std::string text = R"({"name": "dense", "segments": [{"name": "root", "parent": "", "points_mm": [)";
+  text.reserve(size_t{40} * n);
+  auto x = [](int i) { return 0.25 * std::sin(i * 1e-3); };
+  auto z = [](int i) { return i * 0.999999; };
+  for (int i = 0; i < n; ++i) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "%s[%.17g, 0, %.17g, 1.5]", i ? ", " : "", x(i), z(i));
+    text += buf;
+  }
+  text += "]}]}";
+  auto back = ParseAnatomyJson(text, "dense.json");
+  ASSERT_TRUE(back) << back.error().message;
+  ASSERT_EQ(back->segments[0].points.size(), size_t(n));
+  for (int i = 0; i < n; i += 9973) {
+    EXPECT_EQ(back->segments[0].points[i].p_mm.x, x(i));
+    EXPECT_EQ(back->segments[0].points[i].p_mm.z, z(i));
+  }
 }
 
 TEST(AnatomyJson, UnknownPresetListsKnownOnes) {

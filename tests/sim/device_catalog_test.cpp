@@ -153,7 +153,7 @@ TEST(DeviceCatalog, RefusesMissingField) {
 
 TEST(DeviceCatalog, RefusesNegativeDiameter) {
   ExpectRefused(Replace(Good(), R"("outer_diameter_mm": 0.89)", R"("outer_diameter_mm": -0.89)"), "$.outer_diameter_mm",
-                "must be > 0");
+                "outer diameter -0.89 mm is out of range [0.1, 10] mm");
 }
 
 TEST(DeviceCatalog, RefusesInnerNotBelowOuter) {
@@ -177,8 +177,8 @@ TEST(DeviceCatalog, RefusesSectionsNotCoveringTheLength) {
                 "$.sections[1].from_mm", "overlaps");
   ExpectRefused(Replace(Good(), R"({"from_mm": 0, "to_mm": 30)", R"({"from_mm": 5, "to_mm": 30)"),
                 "$.sections[0].from_mm", "must start at the tip");
-  ExpectRefused(Replace(Good(), R"("ei_N_mm2": [3, 290])", R"("ei_N_mm2": [3, -290])"), "$.sections[0].ei_N_mm2",
-                "must be > 0");
+  ExpectRefused(Replace(Good(), R"("ei_N_mm2": [3, 290])", R"("ei_N_mm2": [3, -290])"), "$.sections[0].ei_N_mm2[1]",
+                "bending stiffness -290 N*mm^2 is out of range [1e-06, 1e+07] N*mm^2");
   ExpectRefused(Replace(Good(), R"("ei_N_mm2": [3, 290])", R"("E_GPa": 60, "ei_N_mm2": 3)"), "$.sections[0]",
                 "exactly one of");
 }
@@ -187,7 +187,7 @@ TEST(DeviceCatalog, RefusesBadTip) {
   ExpectRefused(Replace(Good(), R"("shape": "j")", R"("shape": "pigtail")"), "$.tip.shape", "unknown shape");
   ExpectRefused(Replace(Good(), R"({"shape": "j", "radius_mm": 3})", R"({"shape": "curve", "curve": "XYZ"})"),
                 "$.tip.curve", "unknown curve 'XYZ'");
-  ExpectRefused(Replace(Good(), R"("radius_mm": 3)", R"("radius_mm": 0)"), "$.tip.radius_mm", "must be > 0");
+  ExpectRefused(Replace(Good(), R"("radius_mm": 3)", R"("radius_mm": 0)"), "$.tip.radius_mm", "J radius 0 mm is out of range [0.1, 50] mm");
 }
 
 TEST(DeviceCatalog, RefusesInconsistentKindFields) {
@@ -195,8 +195,8 @@ TEST(DeviceCatalog, RefusesInconsistentKindFields) {
                 "must be 0 for a guidewire");
   ExpectRefused(Replace(Good(), R"("closed_tip": true)", R"("closed_tip": false)"), "$.closed_tip",
                 "must be true for a guidewire");
-  ExpectRefused(Replace(Good(), R"("friction": 0.05)", R"("friction": 1.5)"), "$.friction", "must be in [0, 1]");
-  ExpectRefused(Replace(Good(), R"("friction": 0.05)", R"("friction": "low")"), "$.friction", "must be a number");
+  ExpectRefused(Replace(Good(), R"("friction": 0.05)", R"("friction": 1.5)"), "$.friction", "friction coefficient 1.5 is out of range [0, 1]");
+  ExpectRefused(Replace(Good(), R"("friction": 0.05)", R"("friction": "low")"), "$.friction", "must be a number, not a string");
   std::string b = Replace(Good(), R"("kind": "guidewire")", R"("kind": "balloon")");
   b = Replace(b, R"("inner_diameter_mm": 0)", R"("inner_diameter_mm": 0.4)");
   ExpectRefused(b, "$.balloon", "needs balloon.diameter_mm");
@@ -231,9 +231,9 @@ TEST(DeviceCatalog, RefusesBadBraid) {
   auto bad = [&](const std::string& from, const std::string& to) { return Braided(Replace(good, from, to)); };
   ExpectRefused(bad(R"("wires": 16)", R"("wires": 16.5)"), "$.braid[0].wires", "whole number");
   ExpectRefused(bad(R"("wires": 16, )", ""), "$.braid[0].wires", "missing required field");
-  ExpectRefused(bad(R"("angle_deg": 50)", R"("angle_deg": 90)"), "$.braid[0].angle_deg", "must be in (0, 90)");
+  ExpectRefused(bad(R"("angle_deg": 50)", R"("angle_deg": 90)"), "$.braid[0].angle_deg", "braid angle 90 deg is out of range (0, 90) deg");
   ExpectRefused(bad(R"("diameter_mm": 0.7)", R"("diameter_mm": 0.95)"), "$.braid[0].diameter_mm", "must lie in the wall");
-  ExpectRefused(bad(R"("wire_width_mm": 0.076)", R"("wire_width_mm": 0)"), "$.braid[0].wire_width_mm", "must be > 0");
+  ExpectRefused(bad(R"("wire_width_mm": 0.076)", R"("wire_width_mm": 0)"), "$.braid[0].wire_width_mm", "braid wire size 0 mm is out of range [0.005, 1] mm");
   ExpectRefused(bad(R"("to_mm": 1000)", R"("to_mm": 1200)"), "$.braid[0]", "to_mm <= length_mm");
   ExpectRefused(Braided(good + ", " + good), "$.braid[1].from_mm", "overlaps the previous braid");
   ExpectRefused(Replace(Good(), R"("closed_tip": true)", R"("closed_tip": true, "braid": [)" + good + "]"), "$.braid",
@@ -263,7 +263,88 @@ TEST(DeviceCatalog, RefusesDuplicateIdsAcrossFiles) {
   EXPECT_NE(r.error().message.find("already defined"), std::string::npos) << r.error().message;
   EXPECT_NE(r.error().message.find("b.json"), std::string::npos) << r.error().message;
   fs::remove_all(dir);
-  EXPECT_FALSE(LoadDeviceCatalog(dir.string()).ok());  // missing folder
+  auto missing = LoadDeviceCatalog(dir.string());
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().message, dir.string() + ": no such folder");
+}
+
+// the cases of issue 11: past double range, and absurd finite values, each refused with the file,
+// the JSON path, the value and the range
+TEST(DeviceCatalog, RefusesNumbersPastDoubleRange) {
+  auto r = ParseDeviceFile(Replace(Good(), R"("length_mm": 1000,)", R"("length_mm": 1e400,)"), "bad.json");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ErrorCode::Parse);
+  EXPECT_EQ(r.error().message.rfind("bad.json: $.length_mm: the number 1e400 is beyond the range of a double", 0), 0u)
+      << r.error().message;
+  EXPECT_NE(r.error().message.find("line 2"), std::string::npos) << r.error().message;
+  const std::string digits(400, '7');
+  auto big = ParseDeviceFile(Replace(Good(), R"("ei_N_mm2": 290)", R"("ei_N_mm2": )" + digits), "bad.json");
+  ASSERT_FALSE(big.ok());
+  EXPECT_NE(big.error().message.find("bad.json: $.sections[1].ei_N_mm2: the number 7777"), std::string::npos)
+      << big.error().message;
+  EXPECT_NE(big.error().message.find("(400 characters)"), std::string::npos) << big.error().message;
+  EXPECT_LT(big.error().message.size(), 250u) << "the token is not echoed whole";
+}
+
+TEST(DeviceCatalog, RefusesAbsurdValuesWithTheRange) {
+  auto message = [](const std::string& text) {
+    auto r = ParseDeviceFile(text, "bad.json");
+    return r.ok() ? std::string("(accepted)") : r.error().message;
+  };
+  EXPECT_EQ(message(Replace(Good(), R"("ei_N_mm2": 290)", R"("E_GPa": 1e306)")),
+            "bad.json: $.sections[1].E_GPa: Young's modulus 1e+306 GPa is out of range [0.001, 1000] GPa");
+  EXPECT_EQ(message(Replace(Good(), R"("outer_diameter_mm": 0.89)", R"("outer_diameter_mm": 1e300)")),
+            "bad.json: $.outer_diameter_mm: outer diameter 1e+300 mm is out of range [0.1, 10] mm");
+  EXPECT_EQ(message(Replace(Good(), R"("inner_diameter_mm": 0)", R"("inner_diameter_mm": 1e300)")),
+            "bad.json: $.inner_diameter_mm: inner diameter 1e+300 mm is out of range [0, 10) mm");
+  EXPECT_EQ(message(Replace(Good(), R"("ei_N_mm2": [3, 290])", R"("ei_N_mm2": [1e-300, 290])")),
+            "bad.json: $.sections[0].ei_N_mm2[0]: bending stiffness 1e-300 N*mm^2 is out of range [1e-06, 1e+07] N*mm^2");
+  EXPECT_EQ(message(Replace(Good(), R"("length_mm": 1000,)", R"("length_mm": 1e12,)")),
+            "bad.json: $.length_mm: length 1e+12 mm is out of range [10, 5000] mm");
+  EXPECT_EQ(message(Replace(Good(), R"("friction": 0.05)", R"("friction": 0.05, "density_kg_m3": 1e9)")),
+            "bad.json: $.density_kg_m3: density 1e+09 kg/m^3 is out of range [500, 25000] kg/m^3");
+  EXPECT_EQ(message(Replace(Good(), R"("radius_mm": 3)", R"("radius_mm": 3, "arc_deg": 400)")),
+            "bad.json: $.tip.arc_deg: J arc 400 deg is out of range (0, 360] deg");
+  EXPECT_EQ(message(Replace(Good(), R"("to_mm": 30, )", R"("to_mm": 1e9, )")),
+            "bad.json: $.sections[0].to_mm: distance from the tip 1e+09 mm is out of range [0, 5000] mm");
+  EXPECT_EQ(message(Replace(Good(), R"("ei_N_mm2": 290)", R"("E_GPa": 200, "core_diameter_mm": [1e-9, 0.3])")),
+            "bad.json: $.sections[1].core_diameter_mm[0]: core diameter 1e-09 mm is out of range [0.01, 10] mm");
+  // the same range and message for a description built in code
+  auto good = ParseDeviceFile(Good(), "good.json");
+  ASSERT_TRUE(good.ok());
+  DeviceDesc d = good->front();
+  d.outer_diameter_mm = 1e300;
+  const Status v = ValidateDevice(d, "$");
+  ASSERT_FALSE(v.ok());
+  EXPECT_EQ(v.error().message, "$.outer_diameter_mm: outer diameter 1e+300 mm is out of range [0.1, 10] mm");
+}
+
+TEST(DeviceCatalog, ShippedDevicesAreInsideTheRanges) {
+  // every shipped entry loads (ShippedCatalogLoads) and its evaluated stiffnesses are finite
+  auto cat = Shipped();
+  ASSERT_TRUE(cat.ok()) << cat.error().message;
+  for (const auto& d : cat->devices) {
+    for (Real s = 0; s <= d.length_mm * kMm; s += 0.01) {
+      EXPECT_TRUE(std::isfinite(DeviceEI(d, s)) && DeviceEI(d, s) > 0) << d.id;
+      EXPECT_TRUE(std::isfinite(DeviceGJ(d, s))) << d.id;
+    }
+    EXPECT_TRUE(std::isfinite(DeviceEA(d, 0)) && DeviceEA(d, 0) > 0) << d.id;
+  }
+}
+
+TEST(DeviceCatalog, RefusesADirectoryOrAFileInPlaceOfAFile) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(testing::TempDir()) / "irsim_device_catalog_test_dir";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "nested.json");  // a folder that looks like a catalog file
+  std::ofstream(dir / "a.json") << Good();
+  auto r = LoadDeviceCatalog(dir.string());
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message, (dir / "nested.json").string() + ": is a directory, not a file");
+  auto file = LoadDeviceCatalog((dir / "a.json").string());
+  ASSERT_FALSE(file.ok());
+  EXPECT_EQ(file.error().message, (dir / "a.json").string() + ": is a file, not a folder");
+  fs::remove_all(dir);
 }
 
 }  // namespace

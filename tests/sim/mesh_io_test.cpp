@@ -341,3 +341,21 @@ TEST(MeshIo, AdmeshAcceptsOurStlAsClosed) {
 }
 
 }  // namespace
+
+namespace {
+
+// issue 11: a mesh whose triangles all have zero area was reported as "faces point inward"
+TEST(MeshIo, AMeshWithNoAreaIsRefusedAsSuch) {
+  const std::string path = TempPath("flat.obj");
+  // a closed, consistently wound tetrahedron whose four corners lie on one line
+  WriteFile(path, "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 3 0 0\nf 1 2 3\nf 1 4 2\nf 2 4 3\nf 3 4 1\n");
+  auto r = sim::ReadMesh(path);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message, path + ": every one of its 4 triangles has zero area (collinear or repeated corners), so it "
+                                      "has no surface; triangle 1 has corners (0, 0, 0), (1, 0, 0), (2, 0, 0) mm");
+  // one triangle with area is a surface: the later checks (closed, oriented, volume) judge it
+  WriteFile(path, "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 3 0 1\nf 1 2 3\nf 1 4 2\nf 2 4 3\nf 3 4 1\n");
+  EXPECT_TRUE(sim::ReadMesh(path).ok());
+}
+
+}  // namespace

@@ -59,7 +59,7 @@ Result<std::shared_ptr<const Anatomy>> Anatomy::FromMesh(TriMesh mesh, const Ves
       if (q.distance >= 0) {
         const Vec3 p = centreline.segments[i].points[k].p_mm;
         return MakeError(ErrorCode::Invalid,
-                         where + ": segments[" + std::to_string(i) + "] ('" + centreline.segments[i].name +
+                         where + ": $.segments[" + std::to_string(i) + "] ('" + centreline.segments[i].name +
                              "').points_mm[" + std::to_string(k) + "] at (" + std::to_string(p.x) + ", " +
                              std::to_string(p.y) + ", " + std::to_string(p.z) + ") mm lies " +
                              std::to_string(q.distance / kMm) + " mm outside the lumen mesh");

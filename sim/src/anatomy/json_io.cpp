@@ -1,8 +1,8 @@
 // Anatomy files (JSON). Two forms share one format, "irsim-anatomy/1":
 //   explicit: {"name", "segments": [{name, parent, points_mm: [[x, y, z, r], ...], ...}], ...}
 //   recipe:   {"name", "generator": {"parts": [...], "arch", "dominance", "willis", "seed", ...}}
-// plus optional "lesions" and "presets" in both. Every error names the file, the JSON path and
-// the reason. nlohmann::json's exceptions are caught here; nothing escapes sim.
+// plus optional "lesions" and "presets" in both. Read with JsonReader (sim/json_reader.h): every
+// error names the file, the JSON path and the reason, and each number has a physical range.
 #include <fstream>
 #include <sstream>
 
@@ -10,55 +10,36 @@
 
 #include "sim/anatomy.h"
 #include "sim/generators.h"
-#include "text_file.h"
+#include "sim/json_reader.h"
 
 namespace sim {
 
-using nlohmann::json;
 using ojson = nlohmann::ordered_json;  // writing keeps the authored key order
 
 namespace {
 
 constexpr const char* kFormat = "irsim-anatomy/1";
 
-// Reads typed fields of a JSON object, remembering the first error with its path.
-struct Reader {
-  std::string where;
-  std::string error;
-
-  bool Fail(const std::string& path, const std::string& reason) {
-    if (error.empty()) error = where + ": " + path + ": " + reason;
-    return false;
-  }
-  const json* Field(const json& obj, const char* key, const std::string& path, bool required) {
-    auto it = obj.find(key);
-    if (it == obj.end()) {
-      if (required) Fail(path + "." + key, "missing field");
-      return nullptr;
-    }
-    return &*it;
-  }
-  bool String(const json& obj, const char* key, const std::string& path, std::string& out, bool required) {
-    const json* v = Field(obj, key, path, required);
-    if (!v) return error.empty();
-    if (!v->is_string()) return Fail(path + "." + key, "must be a string");
-    out = v->get<std::string>();
-    return true;
-  }
-  bool Number(const json& obj, const char* key, const std::string& path, Real& out, bool required) {
-    const json* v = Field(obj, key, path, required);
-    if (!v) return error.empty();
-    if (!v->is_number()) return Fail(path + "." + key, "must be a number");
-    out = v->get<Real>();
-    return true;
-  }
-  bool Object(const json& v, const std::string& path) {
-    return v.is_object() ? true : Fail(path, "must be an object");
-  }
-  bool Array(const json* v, const std::string& path) {
-    return v && v->is_array() ? true : Fail(path, "must be an array");
-  }
-};
+// Physical ranges of the authored fields, generous around DOMAIN.md §1 (anatomy_desc.h states
+// them with each field). They keep absurd values (a 1e308 mm radius, a 1e4 mm dome) out of the
+// mesher and the lumen; the coordinate range keeps every distance finite and still holds a
+// straight 1e6-point centreline at 1 mm spacing.
+constexpr NumberSpec kCoordinate{.what = "coordinate", .unit = "mm", .min = -1e6, .max = 1e6};
+constexpr NumberSpec kRadius{.what = "radius", .unit = "mm", .min = 0.1, .max = 25};
+constexpr NumberSpec kRuptureForce{.what = "rupture force", .unit = "N", .min = 0.01, .max = 1000};
+constexpr NumberSpec kWarningForce{.what = "warning force", .unit = "N", .min = 0.01, .max = 1000};
+constexpr NumberSpec kFlowShare{.what = "flow share", .min = 0, .max = 1, .min_open = true};
+constexpr NumberSpec kVelocity{.what = "mean velocity", .unit = "m/s", .min = 0, .max = 5};
+constexpr NumberSpec kPosition{.what = "position", .min = 0, .max = 1};
+constexpr NumberSpec kLesionLength{.what = "lesion length", .unit = "mm", .min = 0.1, .max = 500};
+constexpr NumberSpec kPercent{.what = "diameter reduction", .unit = "%", .min = 0, .max = 100, .min_open = true, .max_open = true};
+constexpr NumberSpec kEccentricity{.what = "eccentricity", .min = 0, .max = 1};
+constexpr NumberSpec kAngle{.what = "angle", .unit = "deg", .min = -360, .max = 360};
+constexpr NumberSpec kNeck{.what = "aneurysm neck", .unit = "mm", .min = 0.5, .max = 30};
+constexpr NumberSpec kDome{.what = "aneurysm dome", .unit = "mm", .min = 1, .max = 50};
+constexpr NumberSpec kVariability{.what = "variability", .min = 0, .max = 1};
+constexpr NumberSpec kSpacing{.what = "point spacing", .unit = "mm", .min = 0.05, .max = 10, .min_open = true};
+constexpr IntegerSpec kSeed{.what = "seed", .min = 0, .max = std::int64_t{1} << 53};
 
 const char* KindName(LesionKind k) {
   switch (k) {
@@ -69,108 +50,126 @@ const char* KindName(LesionKind k) {
   return "stenosis";
 }
 
-bool ReadLesion(Reader& r, const json& j, const std::string& path, LesionDesc& l) {
-  if (!r.Object(j, path)) return false;
+bool ReadLesion(const JsonNode& j, LesionDesc& l) {
+  if (!j.ExpectObject()) return false;
   // fields a kind does not use are zero, so a lesion reads back equal to what was written
   l = LesionDesc{};
   l.length_mm = 0;
   l.percent_diameter = 0;
-  std::string kind;
-  if (!r.String(j, "id", path, l.id, true) || !r.String(j, "kind", path, kind, true) ||
-      !r.String(j, "segment", path, l.segment, true) || !r.Number(j, "position", path, l.position, true))
+  if (!j.String("id", l.id) ||
+      !j.Enum("kind", {{"stenosis", LesionKind::Stenosis}, {"occlusion", LesionKind::Occlusion},
+                       {"aneurysm", LesionKind::Aneurysm}}, "lesion kind", l.kind) ||
+      !j.String("segment", l.segment) || !j.Number("position", kPosition, l.position))
     return false;
-  if (kind == "stenosis") {
-    l.kind = LesionKind::Stenosis;
-    return r.Number(j, "length_mm", path, l.length_mm, true) &&
-           r.Number(j, "percent_diameter", path, l.percent_diameter, true) &&
-           r.Number(j, "eccentricity", path, l.eccentricity, false) && r.Number(j, "angle_deg", path, l.angle_deg, false);
+  switch (l.kind) {
+    case LesionKind::Stenosis:
+      return j.Number("length_mm", kLesionLength, l.length_mm) && j.Number("percent_diameter", kPercent, l.percent_diameter) &&
+             j.Number("eccentricity", kEccentricity, l.eccentricity, Need::Optional) &&
+             j.Number("angle_deg", kAngle, l.angle_deg, Need::Optional);
+    case LesionKind::Occlusion:
+      l.percent_diameter = 100;
+      return j.Number("length_mm", kLesionLength, l.length_mm);
+    case LesionKind::Aneurysm:
+      return j.Number("neck_mm", kNeck, l.neck_mm) && j.Number("dome_mm", kDome, l.dome_mm) &&
+             j.Number("angle_deg", kAngle, l.angle_deg, Need::Optional);
   }
-  if (kind == "occlusion") {
-    l.kind = LesionKind::Occlusion;
-    l.percent_diameter = 100;
-    return r.Number(j, "length_mm", path, l.length_mm, true);
-  }
-  if (kind == "aneurysm") {
-    l.kind = LesionKind::Aneurysm;
-    return r.Number(j, "neck_mm", path, l.neck_mm, true) && r.Number(j, "dome_mm", path, l.dome_mm, true) &&
-           r.Number(j, "angle_deg", path, l.angle_deg, false);
-  }
-  return r.Fail(path + ".kind", "unknown lesion kind '" + kind + "' (known: stenosis, occlusion, aneurysm)");
+  return false;
 }
 
-bool ReadLesions(Reader& r, const json& parent, const std::string& path, std::vector<LesionDesc>& out) {
-  auto it = parent.find("lesions");
-  if (it == parent.end()) return true;
-  const std::string p = path.empty() ? "lesions" : path + ".lesions";
-  if (!r.Array(&*it, p)) return false;
-  for (size_t i = 0; i < it->size(); ++i) {
+bool ReadLesions(const JsonNode& parent, std::vector<LesionDesc>& out) {
+  JsonNode list;
+  if (!parent.Array("lesions", list, Need::Optional)) return false;
+  for (size_t i = 0; i < list.size(); ++i) {
     LesionDesc l;
-    if (!ReadLesion(r, (*it)[i], p + "[" + std::to_string(i) + "]", l)) return false;
+    if (!ReadLesion(list.At(i), l)) return false;
     out.push_back(l);
   }
   return true;
 }
 
-bool ReadSegment(Reader& r, const json& j, const std::string& path, SegmentDesc& s) {
-  if (!r.Object(j, path)) return false;
-  if (!r.String(j, "name", path, s.name, true) || !r.String(j, "parent", path, s.parent, true) ||
-      !r.String(j, "joins", path, s.joins, false) || !r.String(j, "region", path, s.region, false) ||
-      !r.Number(j, "rupture_force_N", path, s.rupture_force_N, false) ||
-      !r.Number(j, "warning_force_N", path, s.warning_force_N, false) ||
-      !r.Number(j, "flow_share", path, s.flow_share, false) ||
-      !r.Number(j, "mean_velocity_m_s", path, s.mean_velocity_m_s, false))
+bool ReadSegment(const JsonNode& j, SegmentDesc& s) {
+  JsonNode pts;
+  if (!j.ExpectObject() || !j.String("name", s.name) || !j.String("parent", s.parent) ||
+      !j.String("joins", s.joins, Need::Optional) || !j.String("region", s.region, Need::Optional) ||
+      !j.Number("rupture_force_N", kRuptureForce, s.rupture_force_N, Need::Optional) ||
+      !j.Number("warning_force_N", kWarningForce, s.warning_force_N, Need::Optional) ||
+      !j.Number("flow_share", kFlowShare, s.flow_share, Need::Optional) ||
+      !j.Number("mean_velocity_m_s", kVelocity, s.mean_velocity_m_s, Need::Optional) || !j.Array("points_mm", pts))
     return false;
-  const json* pts = r.Field(j, "points_mm", path, true);
-  if (!pts) return false;
-  if (!r.Array(pts, path + ".points_mm")) return false;
-  for (size_t k = 0; k < pts->size(); ++k) {
-    const json& p = (*pts)[k];
-    const std::string pk = path + ".points_mm[" + std::to_string(k) + "]";
-    if (!p.is_array() || p.size() != 4) return r.Fail(pk, "must be [x, y, z, radius] in mm");
-    for (int c = 0; c < 4; ++c)
-      if (!p[c].is_number()) return r.Fail(pk + "[" + std::to_string(c) + "]", "must be a number");
-    s.points.push_back({{p[0].get<Real>(), p[1].get<Real>(), p[2].get<Real>()}, p[3].get<Real>()});
+  s.points.reserve(pts.size());
+  for (size_t k = 0; k < pts.size(); ++k) {
+    const JsonNode p = pts.At(k);
+    if (!p.IsArray() || p.size() != 4) return p.Fail("must be [x, y, z, radius] in mm");
+    CenterlinePoint c;
+    if (!p.Number(size_t{0}, kCoordinate, c.p_mm.x) || !p.Number(1, kCoordinate, c.p_mm.y) ||
+        !p.Number(2, kCoordinate, c.p_mm.z) || !p.Number(3, kRadius, c.radius_mm))
+      return false;
+    s.points.push_back(c);
   }
   return true;
 }
 
-bool ReadGenerator(Reader& r, const json& g, VesselTreeDesc& tree) {
-  const std::string path = "generator";
-  if (!r.Object(g, path)) return false;
-  const json* parts_json = r.Field(g, "parts", path, true);
-  if (!parts_json || !r.Array(parts_json, path + ".parts")) return false;
-  std::vector<std::string> parts;
-  for (size_t i = 0; i < parts_json->size(); ++i) {
-    if (!(*parts_json)[i].is_string()) return r.Fail(path + ".parts[" + std::to_string(i) + "]", "must be a string");
-    parts.push_back((*parts_json)[i].get<std::string>());
-  }
+bool ReadGenerator(const JsonNode& g, VesselTreeDesc& tree) {
+  JsonNode parts_json;
+  if (!g.ExpectObject() || !g.Array("parts", parts_json)) return false;
+  std::vector<std::string> parts(parts_json.size());
+  for (size_t i = 0; i < parts.size(); ++i)
+    if (!parts_json.String(i, parts[i])) return false;
   GeneratorParams params;
   std::string arch = ToString(params.arch), dominance = ToString(params.dominance), willis = ToString(params.willis);
-  Real seed = 1;
-  if (!r.String(g, "arch", path, arch, false) || !r.String(g, "dominance", path, dominance, false) ||
-      !r.String(g, "willis", path, willis, false) || !r.Number(g, "seed", path, seed, false) ||
-      !r.Number(g, "variability", path, params.variability, false) ||
-      !r.Number(g, "point_spacing_mm", path, params.point_spacing_mm, false))
+  std::int64_t seed = 1;
+  if (!g.String("arch", arch, Need::Optional) || !g.String("dominance", dominance, Need::Optional) ||
+      !g.String("willis", willis, Need::Optional) || !g.Integer("seed", kSeed, seed, Need::Optional) ||
+      !g.Number("variability", kVariability, params.variability, Need::Optional) ||
+      !g.Number("point_spacing_mm", kSpacing, params.point_spacing_mm, Need::Optional))
     return false;
-  if (!(seed >= 0) || seed != static_cast<Real>(static_cast<uint64_t>(seed)))
-    return r.Fail(path + ".seed", "must be a non-negative whole number");
   params.seed = static_cast<uint64_t>(seed);
-  if (!(params.variability >= 0 && params.variability <= 1)) return r.Fail(path + ".variability", "must be in [0, 1]");
-  if (!(params.point_spacing_mm > 0.05 && params.point_spacing_mm <= 10))
-    return r.Fail(path + ".point_spacing_mm", "must be in (0.05, 10] mm");
   auto a = ParseArchType(arch);
-  if (!a) return r.Fail(path + ".arch", a.error().message);
+  if (!a) return g.Fail("arch", a.error().message);
   auto d = ParseDominance(dominance);
-  if (!d) return r.Fail(path + ".dominance", d.error().message);
+  if (!d) return g.Fail("dominance", d.error().message);
   auto w = ParseWillisVariant(willis);
-  if (!w) return r.Fail(path + ".willis", w.error().message);
+  if (!w) return g.Fail("willis", w.error().message);
   params.arch = a.value();
   params.dominance = d.value();
   params.willis = w.value();
   auto generated = GenerateTree(parts, params);
-  if (!generated) return r.Fail(path + ".parts", generated.error().message);
+  if (!generated) return g.Fail("parts", generated.error().message);
   tree.segments = std::move(generated.value().segments);
   if (tree.assumptions.empty()) tree.assumptions = generated.value().assumptions;
+  return true;
+}
+
+bool ReadTree(JsonNode root, VesselTreeDesc& tree) {
+  std::string format;
+  if (!root.ExpectObject() || !root.String("format", format, Need::Optional)) return false;
+  if (!format.empty() && format != kFormat) return root.Fail("format", "'" + format + "' is not " + kFormat);
+  if (!root.String("name", tree.name) || !root.String("description", tree.description, Need::Optional) ||
+      !root.String("assumptions", tree.assumptions, Need::Optional))
+    return false;
+  const bool has_gen = root.Has("generator"), has_seg = root.Has("segments");
+  if (has_gen && has_seg) return root.Fail("give either \"generator\" or \"segments\", not both");
+  if (!has_gen && !has_seg) return root.Fail("segments", "missing required field (or a \"generator\" recipe)");
+  if (has_gen) {
+    if (!ReadGenerator(root.Get("generator"), tree)) return false;
+  } else {
+    JsonNode segs;
+    if (!root.Array("segments", segs)) return false;
+    tree.segments.resize(segs.size());
+    for (size_t i = 0; i < segs.size(); ++i)
+      if (!ReadSegment(segs.At(i), tree.segments[i])) return false;
+  }
+  if (!ReadLesions(root, tree.lesions)) return false;
+  JsonNode presets;
+  if (!root.Array("presets", presets, Need::Optional)) return false;
+  for (size_t i = 0; i < presets.size(); ++i) {
+    const JsonNode p = presets.At(i);
+    LesionPreset preset;
+    if (!p.ExpectObject() || !p.String("name", preset.name) || !p.String("description", preset.description, Need::Optional) ||
+        !ReadLesions(p, preset.lesions))
+      return false;
+    tree.presets.push_back(std::move(preset));
+  }
   return true;
 }
 
@@ -233,54 +232,16 @@ std::string CompactNumberArrays(const std::string& in) {
 }  // namespace
 
 Result<VesselTreeDesc> ParseAnatomyJson(const std::string& text, const std::string& where) {
-  auto parsed = ParseJsonText(text, where);
-  if (!parsed) return parsed.error();
-  const json& root = parsed.value();
-  Reader r{where, {}};
+  auto reader = JsonReader::Parse(text, where);
+  if (!reader) return reader.error();
   VesselTreeDesc tree;
-  if (!root.is_object()) return MakeError(ErrorCode::Invalid, where + ": the top level must be a JSON object");
-  std::string format;
-  if (!r.String(root, "format", "$", format, false)) return MakeError(ErrorCode::Invalid, r.error);
-  if (!format.empty() && format != kFormat)
-    return MakeError(ErrorCode::Invalid, where + ": format: '" + format + "' is not " + kFormat);
-  if (!r.String(root, "name", "$", tree.name, true) || !r.String(root, "description", "$", tree.description, false) ||
-      !r.String(root, "assumptions", "$", tree.assumptions, false))
-    return MakeError(ErrorCode::Invalid, r.error);
-  const bool has_gen = root.contains("generator"), has_seg = root.contains("segments");
-  if (has_gen && has_seg)
-    return MakeError(ErrorCode::Invalid, where + ": $: give either \"generator\" or \"segments\", not both");
-  if (!has_gen && !has_seg)
-    return MakeError(ErrorCode::Invalid, where + ": $.segments: missing field (or a \"generator\" recipe)");
-  if (has_gen) {
-    if (!ReadGenerator(r, root["generator"], tree)) return MakeError(ErrorCode::Invalid, r.error);
-  } else {
-    const json& segs = root["segments"];
-    if (!r.Array(&segs, "segments")) return MakeError(ErrorCode::Invalid, r.error);
-    for (size_t i = 0; i < segs.size(); ++i) {
-      SegmentDesc s;
-      if (!ReadSegment(r, segs[i], "segments[" + std::to_string(i) + "]", s)) return MakeError(ErrorCode::Invalid, r.error);
-      tree.segments.push_back(std::move(s));
-    }
-  }
-  if (!ReadLesions(r, root, "", tree.lesions)) return MakeError(ErrorCode::Invalid, r.error);
-  if (auto it = root.find("presets"); it != root.end()) {
-    if (!r.Array(&*it, "presets")) return MakeError(ErrorCode::Invalid, r.error);
-    for (size_t i = 0; i < it->size(); ++i) {
-      const std::string p = "presets[" + std::to_string(i) + "]";
-      LesionPreset preset;
-      if (!r.Object((*it)[i], p) || !r.String((*it)[i], "name", p, preset.name, true) ||
-          !r.String((*it)[i], "description", p, preset.description, false) ||
-          !ReadLesions(r, (*it)[i], p, preset.lesions))
-        return MakeError(ErrorCode::Invalid, r.error);
-      tree.presets.push_back(std::move(preset));
-    }
-  }
+  if (!ReadTree(reader->Root(), tree)) return reader->error();
   if (auto s = ValidateTree(tree, where); !s) return s.error();
   return tree;
 }
 
 Result<VesselTreeDesc> LoadAnatomyFile(const std::string& path) {
-  auto text = ReadTextFile(path);
+  auto text = ReadContentFile(path);
   if (!text) return text.error();
   return ParseAnatomyJson(text.value(), path);
 }

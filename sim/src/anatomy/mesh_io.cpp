@@ -536,10 +536,32 @@ Result<TriMesh> ReadMesh(const std::string& path) {
     ext = path.substr(dot + 1);
     for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   }
-  if (ext == "stl") return ReadStl(path);
-  if (ext == "obj") return ReadObj(path);
-  return MakeError(ErrorCode::InvalidArgument,
-                   path + ": unknown mesh format '" + ext + "' (expected .stl or .obj)");
+  if (ext != "stl" && ext != "obj")
+    return MakeError(ErrorCode::InvalidArgument, path + ": unknown mesh format '" + ext + "' (expected .stl or .obj)");
+  auto mesh = ext == "stl" ? ReadStl(path) : ReadObj(path);
+  if (!mesh) return mesh;
+  // no triangle with area: no surface at all (a later check would read its zero volume as faces
+  // pointing inward)
+  const TriMesh& m = mesh.value();
+  bool any_area = false;
+  for (size_t t = 0; t < m.triangles.size() && !any_area; ++t) {
+    const auto& tri = m.triangles[t];
+    any_area = LengthSq(Cross(m.vertices[tri[1]] - m.vertices[tri[0]], m.vertices[tri[2]] - m.vertices[tri[0]])) > 0;
+  }
+  if (!any_area && !m.triangles.empty()) {
+    auto mm = [&](int v) {
+      const Vec3 p = m.vertices[v] * kMetreToFile;
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "(%.6g, %.6g, %.6g)", p.x, p.y, p.z);
+      return std::string(buf);
+    };
+    const auto& t0 = m.triangles[0];
+    return MakeError(ErrorCode::Invalid, path + ": every one of its " + std::to_string(m.triangles.size()) +
+                                             " triangles has zero area (collinear or repeated corners), so it has no "
+                                             "surface; triangle 1 has corners " + mm(t0[0]) + ", " + mm(t0[1]) + ", " +
+                                             mm(t0[2]) + " mm");
+  }
+  return mesh;
 }
 
 }  // namespace sim

@@ -33,7 +33,7 @@ Real SegmentMeanRadiusMm(const SegmentDesc& s) {
 }
 
 static Error Invalid(const std::string& where, const std::string& path, const std::string& reason) {
-  return MakeError(ErrorCode::Invalid, where + ": " + path + ": " + reason);
+  return MakeError(ErrorCode::Invalid, where + ": $." + path + ": " + reason);  // JSONPath, as JsonReader
 }
 
 static std::string Quote(const std::string& s) { return "'" + s + "'"; }

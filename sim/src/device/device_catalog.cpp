@@ -1,8 +1,10 @@
 // Device catalog loader and SI evaluation of a DeviceDesc.
 //
-// File format (content/devices/*.json): one device object, or {"devices": [ ... ]}. Every error
-// names the file, the JSON path ("$.devices[3].sections[1].to_mm") and the reason. Numbers are
-// authored in mm / N·mm² / GPa / deg, measured along the device from the distal tip.
+// File format (content/devices/*.json): one device object, or {"devices": [ ... ]}, read with
+// JsonReader (sim/json_reader.h): every error names the file, the JSON path
+// ("$.devices[3].sections[1].to_mm") and the reason, and every number has a physical range
+// ([SECTION] ranges). Numbers are authored in mm / N·mm² / GPa / deg, measured along the device
+// from the distal tip.
 //
 // Stiffness sections: {"from_mm", "to_mm"} plus one of
 //   "ei_N_mm2": x | [x_from, x_to]                     bending stiffness directly
@@ -11,7 +13,7 @@
 // Values between from and to follow a smoothstep (log space for EI), so tapers start and end with
 // zero slope and a catalog of piecewise sections gives a C1 stiffness profile.
 //
-// [SECTION] JSON reader   [SECTION] named curves   [SECTION] parse + validate   [SECTION] SI evaluation
+// [SECTION] ranges   [SECTION] named curves   [SECTION] parse + validate   [SECTION] SI evaluation
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -22,11 +24,9 @@
 #include <nlohmann/json.hpp>
 
 #include "sim/device.h"
-#include "text_file.h"
+#include "sim/json_reader.h"
 
 namespace sim {
-
-using json = nlohmann::json;
 
 const char* DeviceKindName(DeviceKind kind) {
   switch (kind) {
@@ -48,81 +48,63 @@ const DeviceDesc* DeviceCatalog::Find(const std::string& id) const {
 
 namespace {
 
-// [SECTION] JSON reader: typed access that records the first error with its path
+// [SECTION] ranges
+// Physical ranges of the authored fields, generous around DOMAIN.md §2 (device.h states them
+// with each field): a 0.010" wire to a 30 F sheath, polymer to tungsten moduli, EI from a 0.05 mm
+// core to a large sheath. They keep a 1e306 GPa modulus or a 1e300 mm diameter (EI inf, EA nan)
+// out of the rod model.
+constexpr NumberSpec kOuterDiameter{.what = "outer diameter", .unit = "mm", .min = 0.1, .max = 10};
+constexpr NumberSpec kInnerDiameter{.what = "inner diameter", .unit = "mm", .min = 0, .max = 10, .max_open = true};
+constexpr NumberSpec kLength{.what = "length", .unit = "mm", .min = 10, .max = 5000};
+constexpr NumberSpec kAlong{.what = "distance from the tip", .unit = "mm", .min = 0, .max = 5000};
+constexpr NumberSpec kFriction{.what = "friction coefficient", .min = 0, .max = 1};
+constexpr NumberSpec kPoisson{.what = "Poisson's ratio", .min = -1, .max = 0.5, .min_open = true, .max_open = true};
+constexpr NumberSpec kDensity{.what = "density", .unit = "kg/m^3", .min = 500, .max = 25000};
+constexpr NumberSpec kAxialModulus{.what = "axial modulus", .unit = "GPa", .min = 0, .max = 1000};
+constexpr NumberSpec kModulus{.what = "Young's modulus", .unit = "GPa", .min = 1e-3, .max = 1000};
+constexpr NumberSpec kEI{.what = "bending stiffness", .unit = "N*mm^2", .min = 1e-6, .max = 1e7};
+constexpr NumberSpec kCoreDiameter{.what = "core diameter", .unit = "mm", .min = 0.01, .max = 10};
+constexpr NumberSpec kJRadius{.what = "J radius", .unit = "mm", .min = 0.1, .max = 50};
+constexpr NumberSpec kJArc{.what = "J arc", .unit = "deg", .min = 0, .max = 360, .min_open = true};
+constexpr NumberSpec kTipAngle{.what = "tip angle", .unit = "deg", .min = 0, .max = 180, .min_open = true, .max_open = true};
+constexpr NumberSpec kTipLength{.what = "tip length", .unit = "mm", .min = 0, .max = 100};
+constexpr NumberSpec kArcAngle{.what = "arc angle", .unit = "deg", .min = -720, .max = 720};
+constexpr NumberSpec kPlane{.what = "plane angle", .unit = "deg", .min = -360, .max = 360};
+constexpr IntegerSpec kBraidWires{.what = "wire count", .min = 2, .max = 64};
+constexpr NumberSpec kBraidWire{.what = "braid wire size", .unit = "mm", .min = 0.005, .max = 1};
+constexpr NumberSpec kBraidDiameter{.what = "braid diameter", .unit = "mm", .min = 0.1, .max = 10};
+constexpr NumberSpec kBraidAngle{.what = "braid angle", .unit = "deg", .min = 0, .max = 90, .min_open = true, .max_open = true};
+constexpr NumberSpec kBraidModulus{.what = "wire modulus", .unit = "GPa", .min = 1, .max = 1000};
+constexpr NumberSpec kBalloonDiameter{.what = "balloon diameter", .unit = "mm", .min = 0.5, .max = 40};
+constexpr NumberSpec kBalloonLength{.what = "balloon length", .unit = "mm", .min = 2, .max = 300};
 
-struct Reader {
-  std::string file;
-  std::string error;
+// a number or a [from, to] pair of numbers, each in the spec's range
+bool Pair(const JsonNode& o, const char* key, const NumberSpec& spec, Real& a, Real& b) {
+  const JsonNode v = o.Get(key);
+  if (v.IsNumber()) {
+    if (!v.AsNumber(spec, a)) return false;
+    b = a;
+    return true;
+  }
+  if (v.IsArray() && v.size() == 2) return v.Number(size_t{0}, spec, a) && v.Number(1, spec, b);
+  return o.Fail(key, "must be a number or a [from, to] pair of numbers");
+}
 
-  bool Fail(const std::string& path, const std::string& reason) {
-    if (error.empty()) error = file + ": " + path + ": " + reason;
-    return false;
+// an optional array of objects: `each(element)` for each; false at the first bad one
+template <class F>
+bool Objects(const JsonNode& o, const char* key, F&& each) {
+  JsonNode a;
+  if (!o.Array(key, a, Need::Optional)) return false;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const JsonNode e = a.At(i);
+    if (!e.ExpectObject() || !each(e)) return false;
   }
-  bool Number(const json& o, const char* key, const std::string& path, Real& out, bool required) {
-    if (!o.contains(key)) return required ? Fail(path + "." + key, "missing required field") : true;
-    const json& v = o[key];
-    if (!v.is_number()) return Fail(path + "." + key, "must be a number");
-    out = v.get<double>();
-    if (!std::isfinite(out)) return Fail(path + "." + key, "must be finite");
-    return true;
-  }
-  // a number or a [from, to] pair
-  bool Pair(const json& o, const char* key, const std::string& path, Real& a, Real& b) {
-    const json& v = o[key];
-    if (v.is_number()) {
-      a = b = v.get<double>();
-      return true;
-    }
-    if (v.is_array() && v.size() == 2 && v[0].is_number() && v[1].is_number()) {
-      a = v[0].get<double>();
-      b = v[1].get<double>();
-      return true;
-    }
-    return Fail(path + "." + key, "must be a number or a [from, to] pair of numbers");
-  }
-  bool String(const json& o, const char* key, const std::string& path, std::string& out, bool required) {
-    if (!o.contains(key)) return required ? Fail(path + "." + key, "missing required field") : true;
-    if (!o[key].is_string()) return Fail(path + "." + key, "must be a string");
-    out = o[key].get<std::string>();
-    return true;
-  }
-  // an optional array of objects: `each(element, its path)` for each; false at the first bad one
-  template <class F>
-  bool Objects(const json& o, const char* key, const std::string& path, F&& each) {
-    if (!o.contains(key)) return true;
-    const json& a = o[key];
-    if (!a.is_array()) return Fail(path + "." + key, "must be an array");
-    for (size_t i = 0; i < a.size(); ++i) {
-      const std::string p = path + "." + key + "[" + std::to_string(i) + "]";
-      if (!a[i].is_object()) return Fail(p, "must be an object");
-      if (!each(a[i], p)) return false;
-    }
-    return true;
-  }
-  bool Bool(const json& o, const char* key, const std::string& path, bool& out, bool required) {
-    if (!o.contains(key)) return required ? Fail(path + "." + key, "missing required field") : true;
-    if (!o[key].is_boolean()) return Fail(path + "." + key, "must be true or false");
-    out = o[key].get<bool>();
-    return true;
-  }
-};
+  return true;
+}
 
 std::string Lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
-}
-
-bool ParseKind(const std::string& s, DeviceKind& k) {
-  static const std::pair<const char*, DeviceKind> kinds[] = {
-      {"guidewire", DeviceKind::Guidewire},         {"catheter", DeviceKind::Catheter},
-      {"guide_catheter", DeviceKind::GuideCatheter}, {"microcatheter", DeviceKind::Microcatheter},
-      {"balloon", DeviceKind::Balloon},             {"stent_delivery", DeviceKind::StentDelivery}};
-  for (const auto& [name, kind] : kinds)
-    if (s == name) {
-      k = kind;
-      return true;
-    }
-  return false;
 }
 
 }  // namespace
@@ -171,27 +153,20 @@ namespace {
 
 // [SECTION] parse + validate
 
-bool ParseSection(Reader& r, const json& s, const std::string& path, const DeviceDesc& d, StiffnessSection& out) {
-  if (!s.is_object()) return r.Fail(path, "must be an object");
-  if (!r.Number(s, "from_mm", path, out.from_mm, true) || !r.Number(s, "to_mm", path, out.to_mm, true)) return false;
-  const bool has_ei = s.contains("ei_N_mm2"), has_e = s.contains("E_GPa");
-  if (has_ei == has_e) return r.Fail(path, "needs exactly one of ei_N_mm2 or E_GPa");
-  if (has_ei) {
-    if (!r.Pair(s, "ei_N_mm2", path, out.ei_from_N_mm2, out.ei_to_N_mm2)) return false;
-    if (!(out.ei_from_N_mm2 > 0) || !(out.ei_to_N_mm2 > 0)) return r.Fail(path + ".ei_N_mm2", "must be > 0");
-    return true;
-  }
+bool ParseSection(const JsonNode& s, const DeviceDesc& d, StiffnessSection& out) {
+  if (!s.ExpectObject() || !s.Number("from_mm", kAlong, out.from_mm) || !s.Number("to_mm", kAlong, out.to_mm)) return false;
+  const bool has_ei = s.Has("ei_N_mm2"), has_e = s.Has("E_GPa");
+  if (has_ei == has_e) return s.Fail("needs exactly one of ei_N_mm2 or E_GPa");
+  if (has_ei) return Pair(s, "ei_N_mm2", kEI, out.ei_from_N_mm2, out.ei_to_N_mm2);
   Real e0 = 0, e1 = 0;
-  if (!r.Pair(s, "E_GPa", path, e0, e1)) return false;
-  if (!(e0 > 0) || !(e1 > 0)) return r.Fail(path + ".E_GPa", "must be > 0");
+  if (!Pair(s, "E_GPa", kModulus, e0, e1)) return false;
   out.e_gpa = e0;
   // EI = E pi (D^4 - d^4) / 64; E in GPa = 1e3 N/mm²
   auto ei = [](Real e_gpa, Real od, Real id) { return e_gpa * 1e3 * kPi * (std::pow(od, 4) - std::pow(id, 4)) / 64.0; };
-  if (s.contains("core_diameter_mm")) {
-    if (!r.Pair(s, "core_diameter_mm", path, out.core_from_mm, out.core_to_mm)) return false;
-    if (!(out.core_from_mm > 0) || !(out.core_to_mm > 0)) return r.Fail(path + ".core_diameter_mm", "must be > 0");
+  if (s.Has("core_diameter_mm")) {
+    if (!Pair(s, "core_diameter_mm", kCoreDiameter, out.core_from_mm, out.core_to_mm)) return false;
     if (out.core_from_mm > d.outer_diameter_mm || out.core_to_mm > d.outer_diameter_mm)
-      return r.Fail(path + ".core_diameter_mm", "must not exceed outer_diameter_mm");
+      return s.Fail("core_diameter_mm", "must not exceed outer_diameter_mm");
     out.ei_from_N_mm2 = ei(e0, out.core_from_mm, 0);
     out.ei_to_N_mm2 = ei(e1, out.core_to_mm, 0);
   } else {
@@ -201,136 +176,129 @@ bool ParseSection(Reader& r, const json& s, const std::string& path, const Devic
   return true;
 }
 
-bool ParseTip(Reader& r, const json& t, const std::string& path, TipShape& tip) {
-  if (!t.is_object()) return r.Fail(path, "must be an object");
-  std::string shape;
-  if (!r.String(t, "shape", path, shape, true)) return false;
-  if (shape == "straight") {
-    tip.kind = TipShapeKind::Straight;
-  } else if (shape == "j") {
-    tip.kind = TipShapeKind::J;
-    if (!r.Number(t, "radius_mm", path, tip.j_radius_mm, true) || !r.Number(t, "arc_deg", path, tip.j_arc_deg, false))
-      return false;
-    if (!(tip.j_radius_mm > 0)) return r.Fail(path + ".radius_mm", "must be > 0");
-    if (!(tip.j_arc_deg > 0 && tip.j_arc_deg <= 360)) return r.Fail(path + ".arc_deg", "must be in (0, 360]");
-    tip.arcs.push_back(TipArc{0, tip.j_radius_mm * tip.j_arc_deg * kDeg, tip.j_arc_deg, 0});
-  } else if (shape == "angled") {
-    tip.kind = TipShapeKind::Angled;
-    if (!r.Number(t, "angle_deg", path, tip.angle_deg, true) || !r.Number(t, "length_mm", path, tip.angle_length_mm, true))
-      return false;
-    if (!(tip.angle_deg > 0 && tip.angle_deg < 180)) return r.Fail(path + ".angle_deg", "must be in (0, 180)");
-    if (!(tip.angle_length_mm >= 0)) return r.Fail(path + ".length_mm", "must be >= 0");
-    // the bend itself is a short arc (2 mm, GK) so the rest curvature stays finite
-    tip.arcs.push_back(TipArc{tip.angle_length_mm, tip.angle_length_mm + 2.0, tip.angle_deg, 0});
-  } else if (shape == "curve") {
-    tip.kind = TipShapeKind::Curve;
-    if (!r.String(t, "curve", path, tip.curve, true)) return false;
-    if (!NamedCurveArcs(tip.curve, tip.arcs))
-      return r.Fail(path + ".curve", "unknown curve '" + tip.curve + "' (JL3.5, JL4, JL5, JL4-guide, JR4, EBU3.5, SIM2, BER, VERT, MPA)");
-  } else {
-    return r.Fail(path + ".shape", "unknown shape '" + shape + "' (straight, j, angled, curve)");
+bool ParseTip(const JsonNode& t, TipShape& tip) {
+  if (!t.ExpectObject() ||
+      !t.Enum("shape", {{"straight", TipShapeKind::Straight}, {"j", TipShapeKind::J}, {"angled", TipShapeKind::Angled},
+                        {"curve", TipShapeKind::Curve}}, "shape", tip.kind))
+    return false;
+  switch (tip.kind) {
+    case TipShapeKind::Straight: break;
+    case TipShapeKind::J:
+      if (!t.Number("radius_mm", kJRadius, tip.j_radius_mm) || !t.Number("arc_deg", kJArc, tip.j_arc_deg, Need::Optional))
+        return false;
+      tip.arcs.push_back(TipArc{0, tip.j_radius_mm * tip.j_arc_deg * kDeg, tip.j_arc_deg, 0});
+      break;
+    case TipShapeKind::Angled:
+      if (!t.Number("angle_deg", kTipAngle, tip.angle_deg) || !t.Number("length_mm", kTipLength, tip.angle_length_mm))
+        return false;
+      // the bend itself is a short arc (2 mm, GK) so the rest curvature stays finite
+      tip.arcs.push_back(TipArc{tip.angle_length_mm, tip.angle_length_mm + 2.0, tip.angle_deg, 0});
+      break;
+    case TipShapeKind::Curve:
+      if (!t.String("curve", tip.curve)) return false;
+      if (!NamedCurveArcs(tip.curve, tip.arcs))
+        return t.Fail("curve", "unknown curve '" + tip.curve + "' (JL3.5, JL4, JL5, JL4-guide, JR4, EBU3.5, SIM2, BER, VERT, MPA)");
+      break;
   }
   // explicit arcs replace the expanded ones (custom shapes)
-  if (t.contains("arcs")) tip.arcs.clear();
-  const bool arcs_ok = r.Objects(t, "arcs", path, [&](const json& a, const std::string& p) {
+  if (t.Has("arcs")) tip.arcs.clear();
+  const bool arcs_ok = Objects(t, "arcs", [&](const JsonNode& a) {
     TipArc arc;
-    if (!r.Number(a, "from_mm", p, arc.from_mm, true) || !r.Number(a, "to_mm", p, arc.to_mm, true) ||
-        !r.Number(a, "angle_deg", p, arc.angle_deg, true) || !r.Number(a, "plane_deg", p, arc.plane_deg, false))
+    if (!a.Number("from_mm", kAlong, arc.from_mm) || !a.Number("to_mm", kAlong, arc.to_mm) ||
+        !a.Number("angle_deg", kArcAngle, arc.angle_deg) || !a.Number("plane_deg", kPlane, arc.plane_deg, Need::Optional))
       return false;
     tip.arcs.push_back(arc);
     return true;
   });
   if (!arcs_ok) return false;
   for (size_t i = 0; i < tip.arcs.size(); ++i) {
-    const std::string p = path + ".arcs[" + std::to_string(i) + "]";
+    const std::string p = "arcs[" + std::to_string(i) + "]";
     if (!(tip.arcs[i].from_mm >= 0) || !(tip.arcs[i].to_mm > tip.arcs[i].from_mm))
-      return r.Fail(p, "needs 0 <= from_mm < to_mm");
-    if (i > 0 && tip.arcs[i].from_mm < tip.arcs[i - 1].to_mm) return r.Fail(p, "overlaps the previous arc");
+      return t.Fail(p.c_str(), "needs 0 <= from_mm < to_mm");
+    if (i > 0 && tip.arcs[i].from_mm < tip.arcs[i - 1].to_mm) return t.Fail(p.c_str(), "overlaps the previous arc");
   }
   return true;
 }
 
-bool ParseDevice(Reader& r, const json& o, const std::string& path, DeviceDesc& d) {
-  if (!o.is_object()) return r.Fail(path, "a device must be a JSON object");
-  std::string kind;
-  if (!r.String(o, "id", path, d.id, true) || !r.String(o, "name", path, d.name, true) ||
-      !r.String(o, "kind", path, kind, true))
+bool ParseBraid(const JsonNode& bo, const DeviceDesc& d, BraidDesc& b) {
+  std::int64_t wires = 0;
+  if (!bo.Number("from_mm", kAlong, b.from_mm) || !bo.Number("to_mm", kAlong, b.to_mm) ||
+      !bo.Integer("wires", kBraidWires, wires) || !bo.Number("wire_width_mm", kBraidWire, b.wire_width_mm) ||
+      !bo.Number("wire_thickness_mm", kBraidWire, b.wire_thickness_mm) ||
+      !bo.Number("diameter_mm", kBraidDiameter, b.diameter_mm) || !bo.Number("angle_deg", kBraidAngle, b.angle_deg) ||
+      !bo.Number("E_GPa", kBraidModulus, b.e_gpa, Need::Optional))
     return false;
-  if (d.id.empty()) return r.Fail(path + ".id", "must not be empty");
-  if (!ParseKind(kind, d.kind))
-    return r.Fail(path + ".kind",
-                  "unknown kind '" + kind + "' (guidewire, catheter, guide_catheter, microcatheter, balloon, stent_delivery)");
-  if (!r.Number(o, "outer_diameter_mm", path, d.outer_diameter_mm, true) ||
-      !r.Number(o, "inner_diameter_mm", path, d.inner_diameter_mm, true) ||
-      !r.Number(o, "length_mm", path, d.length_mm, true) || !r.Number(o, "friction", path, d.friction, true) ||
-      !r.Bool(o, "closed_tip", path, d.closed_tip, true) || !r.Number(o, "poisson", path, d.poisson, false) ||
-      !r.Number(o, "density_kg_m3", path, d.density_kg_m3, false) ||
-      !r.Number(o, "axial_modulus_GPa", path, d.axial_modulus_gpa, false) ||
-      !r.String(o, "source", path, d.source, false) || !r.String(o, "notes", path, d.notes, false))
+  b.wires = static_cast<int>(wires);
+  if (!(b.diameter_mm > d.inner_diameter_mm && b.diameter_mm < d.outer_diameter_mm))
+    return bo.Fail("diameter_mm", "must lie in the wall (between inner_diameter_mm and outer_diameter_mm)");
+  const Real a = b.angle_deg * kDeg, rr = 0.5 * b.diameter_mm;
+  const Real area = b.wires * b.wire_width_mm * b.wire_thickness_mm;
+  b.gj_N_mm2 = b.e_gpa * 1e3 * area * rr * rr * std::sin(a) * std::sin(a) * std::cos(a);
+  return true;
+}
+
+bool ParseDevice(const JsonNode& o, DeviceDesc& d) {
+  if (!o.ExpectObject() || !o.String("id", d.id) || !o.String("name", d.name) ||
+      !o.Enum("kind", {{"guidewire", DeviceKind::Guidewire}, {"catheter", DeviceKind::Catheter},
+                       {"guide_catheter", DeviceKind::GuideCatheter}, {"microcatheter", DeviceKind::Microcatheter},
+                       {"balloon", DeviceKind::Balloon}, {"stent_delivery", DeviceKind::StentDelivery}},
+              "kind", d.kind))
+    return false;
+  if (d.id.empty()) return o.Fail("id", "must not be empty");
+  if (!o.Number("outer_diameter_mm", kOuterDiameter, d.outer_diameter_mm) ||
+      !o.Number("inner_diameter_mm", kInnerDiameter, d.inner_diameter_mm) || !o.Number("length_mm", kLength, d.length_mm) ||
+      !o.Number("friction", kFriction, d.friction) || !o.Bool("closed_tip", d.closed_tip) ||
+      !o.Number("poisson", kPoisson, d.poisson, Need::Optional) ||
+      !o.Number("density_kg_m3", kDensity, d.density_kg_m3, Need::Optional) ||
+      !o.Number("axial_modulus_GPa", kAxialModulus, d.axial_modulus_gpa, Need::Optional) ||
+      !o.String("source", d.source, Need::Optional) || !o.String("notes", d.notes, Need::Optional))
     return false;
   // geometry first: E-based sections need the diameters
-  if (!(d.outer_diameter_mm > 0)) return r.Fail(path + ".outer_diameter_mm", "must be > 0");
-  if (d.inner_diameter_mm < 0) return r.Fail(path + ".inner_diameter_mm", "must be >= 0");
-  if (d.inner_diameter_mm >= d.outer_diameter_mm) return r.Fail(path + ".inner_diameter_mm", "must be < outer_diameter_mm");
-  if (!(d.length_mm > 0)) return r.Fail(path + ".length_mm", "must be > 0");
-  if (!o.contains("sections")) return r.Fail(path + ".sections", "missing required field");
-  const json& secs = o["sections"];
-  if (!secs.is_array() || secs.empty()) return r.Fail(path + ".sections", "must be a non-empty array");
+  if (d.inner_diameter_mm >= d.outer_diameter_mm) return o.Fail("inner_diameter_mm", "must be < outer_diameter_mm");
+  JsonNode secs;
+  if (!o.Array("sections", secs, Need::Required, 1)) return false;
   for (size_t i = 0; i < secs.size(); ++i) {
     StiffnessSection s;
-    if (!ParseSection(r, secs[i], path + ".sections[" + std::to_string(i) + "]", d, s)) return false;
+    if (!ParseSection(secs.At(i), d, s)) return false;
     d.sections.push_back(s);
   }
-  if (!o.contains("tip")) return r.Fail(path + ".tip", "missing required field");
-  if (!ParseTip(r, o["tip"], path + ".tip", d.tip)) return false;
-  const bool radiopaque_ok = r.Objects(o, "radiopaque", path, [&](const json& ro, const std::string& p) {
+  JsonNode tip;
+  if (!o.Object("tip", tip) || !ParseTip(tip, d.tip)) return false;
+  const bool radiopaque_ok = Objects(o, "radiopaque", [&](const JsonNode& ro) {
     RadiopaqueSection s;
-    if (!r.Number(ro, "from_mm", p, s.from_mm, true) || !r.Number(ro, "to_mm", p, s.to_mm, true) ||
-        !r.String(ro, "material", p, s.material, true))
+    if (!ro.Number("from_mm", kAlong, s.from_mm) || !ro.Number("to_mm", kAlong, s.to_mm) || !ro.String("material", s.material))
       return false;
     d.radiopaque.push_back(s);
     return true;
   });
   if (!radiopaque_ok) return false;
-  const bool braid_ok = r.Objects(o, "braid", path, [&](const json& bo, const std::string& p) {
+  const bool braid_ok = Objects(o, "braid", [&](const JsonNode& bo) {
     BraidDesc b;
-    Real wires = 0;
-    if (!r.Number(bo, "from_mm", p, b.from_mm, true) || !r.Number(bo, "to_mm", p, b.to_mm, true) ||
-        !r.Number(bo, "wires", p, wires, true) || !r.Number(bo, "wire_width_mm", p, b.wire_width_mm, true) ||
-        !r.Number(bo, "wire_thickness_mm", p, b.wire_thickness_mm, true) ||
-        !r.Number(bo, "diameter_mm", p, b.diameter_mm, true) || !r.Number(bo, "angle_deg", p, b.angle_deg, true) ||
-        !r.Number(bo, "E_GPa", p, b.e_gpa, false))
-      return false;
-    if (!(wires >= 2 && wires <= 64 && wires == std::floor(wires))) return r.Fail(p + ".wires", "must be a whole number in [2, 64]");
-    b.wires = static_cast<int>(wires);
-    if (!(b.wire_width_mm > 0)) return r.Fail(p + ".wire_width_mm", "must be > 0");
-    if (!(b.wire_thickness_mm > 0)) return r.Fail(p + ".wire_thickness_mm", "must be > 0");
-    if (!(b.angle_deg > 0 && b.angle_deg < 90)) return r.Fail(p + ".angle_deg", "must be in (0, 90)");
-    if (!(b.e_gpa > 0)) return r.Fail(p + ".E_GPa", "must be > 0");
-    if (!(b.diameter_mm > d.inner_diameter_mm && b.diameter_mm < d.outer_diameter_mm))
-      return r.Fail(p + ".diameter_mm", "must lie in the wall (between inner_diameter_mm and outer_diameter_mm)");
-    const Real a = b.angle_deg * kDeg, rr = 0.5 * b.diameter_mm;
-    const Real area = b.wires * b.wire_width_mm * b.wire_thickness_mm;
-    b.gj_N_mm2 = b.e_gpa * 1e3 * area * rr * rr * std::sin(a) * std::sin(a) * std::cos(a);
+    if (!ParseBraid(bo, d, b)) return false;
     d.braids.push_back(b);
     return true;
   });
   if (!braid_ok) return false;
-  if (o.contains("balloon")) {
-    const json& b = o["balloon"];
-    const std::string p = path + ".balloon";
-    if (!b.is_object()) return r.Fail(p, "must be an object");
-    if (!r.Number(b, "diameter_mm", p, d.balloon_diameter_mm, true) || !r.Number(b, "length_mm", p, d.balloon_length_mm, true) ||
-        !r.Number(b, "from_mm", p, d.balloon_from_mm, false))
-      return false;
-  }
-  d.definition_json = o.dump(2);
-  const Status v = ValidateDevice(d, r.file + ": " + path);
-  if (!v.ok()) {
-    if (r.error.empty()) r.error = v.error().message;
+  JsonNode balloon;
+  if (!o.Object("balloon", balloon, Need::Optional)) return false;
+  if (balloon.present() &&
+      (!balloon.Number("diameter_mm", kBalloonDiameter, d.balloon_diameter_mm) ||
+       !balloon.Number("length_mm", kBalloonLength, d.balloon_length_mm) ||
+       !balloon.Number("from_mm", kAlong, d.balloon_from_mm, Need::Optional)))
     return false;
-  }
+  d.definition_json = o.raw().dump(2);
   return true;
+}
+
+// one device entry: read, then the semantic rules, both refusing in the reader's format
+bool ReadDevice(JsonReader& r, const JsonNode& o, DeviceDesc& d) {
+  if (!ParseDevice(o, d)) return false;
+  const Status v = ValidateDevice(d, o.path());
+  if (v.ok()) return true;
+  // ValidateDevice says "$.path.field: reason"
+  const std::string& m = v.error().message;
+  const size_t colon = m.find(": ");
+  return r.Fail(m.substr(0, colon), colon == std::string::npos ? "" : m.substr(colon + 2));
 }
 
 }  // namespace
@@ -340,20 +308,21 @@ Status ValidateDevice(const DeviceDesc& d, const std::string& where) {
     return MakeError(ErrorCode::Invalid, where + "." + field + ": " + reason);
   };
   if (d.id.empty()) return bad("id", "must not be empty");
-  if (!(d.outer_diameter_mm > 0)) return bad("outer_diameter_mm", "must be > 0");
-  if (d.inner_diameter_mm < 0) return bad("inner_diameter_mm", "must be >= 0");
+  // the loader's ranges, with its messages, for a description built in code
+  const std::pair<const char*, std::pair<const NumberSpec*, Real>> ranged[] = {
+      {"outer_diameter_mm", {&kOuterDiameter, d.outer_diameter_mm}}, {"inner_diameter_mm", {&kInnerDiameter, d.inner_diameter_mm}},
+      {"length_mm", {&kLength, d.length_mm}},                       {"friction", {&kFriction, d.friction}},
+      {"poisson", {&kPoisson, d.poisson}},                           {"density_kg_m3", {&kDensity, d.density_kg_m3}},
+      {"axial_modulus_GPa", {&kAxialModulus, d.axial_modulus_gpa}}};
+  for (const auto& [field, spec_value] : ranged)
+    if (!InRange(*spec_value.first, spec_value.second)) return bad(field, OutOfRange(*spec_value.first, spec_value.second));
   if (d.inner_diameter_mm >= d.outer_diameter_mm) return bad("inner_diameter_mm", "must be < outer_diameter_mm");
-  if (!(d.length_mm > 0)) return bad("length_mm", "must be > 0");
   const bool is_wire = d.kind == DeviceKind::Guidewire;
   if (is_wire && d.inner_diameter_mm != 0) return bad("inner_diameter_mm", "must be 0 for a guidewire");
   if (!is_wire && d.inner_diameter_mm <= 0) return bad("inner_diameter_mm", "must be > 0 for a catheter or delivery system");
   const bool must_close = is_wire || d.kind == DeviceKind::Balloon || d.kind == DeviceKind::StentDelivery;
   if (must_close && !d.closed_tip) return bad("closed_tip", std::string("must be true for a ") + DeviceKindName(d.kind));
   if (!must_close && d.closed_tip) return bad("closed_tip", std::string("must be false for a ") + DeviceKindName(d.kind));
-  if (!(d.friction >= 0 && d.friction <= 1)) return bad("friction", "must be in [0, 1]");
-  if (!(d.poisson > -1 && d.poisson < 0.5)) return bad("poisson", "must be in (-1, 0.5)");
-  if (!(d.density_kg_m3 > 0)) return bad("density_kg_m3", "must be > 0");
-  if (d.axial_modulus_gpa < 0) return bad("axial_modulus_GPa", "must be >= 0");
   // sections: sorted, contiguous, covering [0, length]
   if (d.sections.empty()) return bad("sections", "must not be empty");
   const Real tol = 1e-9;
@@ -394,25 +363,23 @@ Status ValidateDevice(const DeviceDesc& d, const std::string& where) {
 }
 
 Result<std::vector<DeviceDesc>> ParseDeviceFile(const std::string& text, const std::string& file) {
-  auto parsed = ParseJsonText(text, file);
-  if (!parsed) return parsed.error();
-  const json& root = parsed.value();
-  Reader r{file, {}};
+  auto reader = JsonReader::Parse(text, file);
+  if (!reader) return reader.error();
+  JsonReader& r = reader.value();
+  const JsonNode root = r.Root();
   std::vector<DeviceDesc> out;
-  if (root.is_object() && root.contains("devices")) {
-    const json& arr = root["devices"];
-    if (!arr.is_array()) return MakeError(ErrorCode::Invalid, file + ": $.devices: must be an array");
-    for (size_t i = 0; i < arr.size(); ++i) {
-      DeviceDesc d;
-      d.file = file;
-      if (!ParseDevice(r, arr[i], "$.devices[" + std::to_string(i) + "]", d)) return MakeError(ErrorCode::Invalid, r.error);
-      out.push_back(std::move(d));
+  JsonNode list;
+  if (root.IsObject() && root.Has("devices")) {
+    if (!root.Array("devices", list)) return r.error();
+    out.resize(list.size());
+    for (size_t i = 0; i < list.size(); ++i) {
+      out[i].file = file;
+      if (!ReadDevice(r, list.At(i), out[i])) return r.error();
     }
   } else {
-    DeviceDesc d;
-    d.file = file;
-    if (!ParseDevice(r, root, "$", d)) return MakeError(ErrorCode::Invalid, r.error);
-    out.push_back(std::move(d));
+    out.resize(1);
+    out[0].file = file;
+    if (!ReadDevice(r, root, out[0])) return r.error();
   }
   return out;
 }
@@ -420,7 +387,8 @@ Result<std::vector<DeviceDesc>> ParseDeviceFile(const std::string& text, const s
 Result<DeviceCatalog> LoadDeviceCatalog(const std::string& folder) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (!fs::is_directory(folder, ec)) return MakeError(ErrorCode::NotFound, folder + ": not a folder");
+  if (!fs::exists(folder, ec)) return MakeError(ErrorCode::NotFound, folder + ": no such folder");
+  if (!fs::is_directory(folder, ec)) return MakeError(ErrorCode::NotFound, folder + ": is a file, not a folder");
   std::vector<std::string> files;
   for (const auto& e : fs::directory_iterator(folder, ec))
     if (e.path().extension() == ".json") files.push_back(e.path().string());
@@ -428,7 +396,7 @@ Result<DeviceCatalog> LoadDeviceCatalog(const std::string& folder) {
   std::sort(files.begin(), files.end());
   DeviceCatalog cat;
   for (const auto& f : files) {
-    auto text = ReadTextFile(f);
+    auto text = ReadContentFile(f);  // a folder named x.json is refused as a directory
     if (!text) return text.error();
     auto parsed = ParseDeviceFile(text.value(), f);
     if (!parsed.ok()) return parsed.error();
