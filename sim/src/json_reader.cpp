@@ -303,7 +303,8 @@ bool JsonNode::ExpectArray(std::size_t min_size, std::size_t max_size) const {
     const std::string want = min_size == max_size ? std::to_string(min_size)
                              : max_size == SIZE_MAX ? "at least " + std::to_string(min_size)
                                                     : std::to_string(min_size) + " to " + std::to_string(max_size);
-    return Fail("must have " + want + ((max_size == SIZE_MAX ? min_size : max_size) == 1 ? " element" : " elements") + ", has " + std::to_string(n));
+    const bool one = (max_size == SIZE_MAX ? min_size : max_size) == 1;
+    return Fail("must have " + want + (one ? " element" : " elements") + ", has " + std::to_string(n));
   }
   return true;
 }

@@ -303,6 +303,12 @@ TEST(DeviceCatalog, RefusesAbsurdValuesWithTheRange) {
             "bad.json: $.length_mm: length 1e+12 mm is out of range [10, 5000] mm");
   EXPECT_EQ(message(Replace(Good(), R"("friction": 0.05)", R"("friction": 0.05, "density_kg_m3": 1e9)")),
             "bad.json: $.density_kg_m3: density 1e+09 kg/m^3 is out of range [500, 25000] kg/m^3");
+  EXPECT_EQ(message(Replace(Good(), R"("radius_mm": 3)",
+                            R"("radius_mm": 3, "arcs": [{"from_mm": 0, "to_mm": 5, "angle_deg": 90},
+                                                        {"from_mm": 4, "to_mm": 6, "angle_deg": 90}])")),
+            "bad.json: $.tip.arcs[1]: overlaps the previous arc");
+  EXPECT_EQ(message(Replace(Good(), R"("radius_mm": 3)", R"("radius_mm": 3, "arcs": [{"from_mm": 5, "to_mm": 5, "angle_deg": 9}])")),
+            "bad.json: $.tip.arcs[0]: needs 0 <= from_mm < to_mm");
   EXPECT_EQ(message(Replace(Good(), R"("radius_mm": 3)", R"("radius_mm": 3, "arc_deg": 400)")),
             "bad.json: $.tip.arc_deg: J arc 400 deg is out of range (0, 360] deg");
   EXPECT_EQ(message(Replace(Good(), R"("to_mm": 30, )", R"("to_mm": 1e9, )")),

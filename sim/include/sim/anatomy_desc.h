@@ -1,6 +1,8 @@
 // Vessel tree description: what content files and generators write, what the anatomy compiler
 // reads. Lengths here are in millimetres, as authored (suffix _mm); the compiled Anatomy
 // (anatomy.h) is in SI. Keeping the authored form in mm makes the JSON round trip exact.
+// "Range" on a field is what an anatomy file may hold (sim/src/anatomy/json_io.cpp refuses the
+// rest with the file, JSON path, value and range); generous around DOMAIN.md §1.
 #pragma once
 
 #include <cstdint>
@@ -13,8 +15,8 @@ namespace sim {
 
 /// One centreline point of a segment: position and lumen radius (unit: mm).
 struct CenterlinePoint {
-  Vec3 p_mm;
-  Real radius_mm = 0;
+  Vec3 p_mm;           ///< range per coordinate -1e6..1e6 mm (finite distances; any point count)
+  Real radius_mm = 0;  ///< range 0.1..25 mm (a 0.2 mm branch to an aneurysmal aorta)
   bool operator==(const CenterlinePoint&) const = default;
 };
 
@@ -28,10 +30,12 @@ struct SegmentDesc {
   std::string region;  ///< grouping for display and the jigsaw: "access", "aorta", "coronary", "neuro"
   /// Points proximal to distal, at least 2. points[0] lies on or inside the parent's lumen.
   std::vector<CenterlinePoint> points;
-  Real rupture_force_N = 1.0;  ///< sustained normal tip force that perforates the wall (unit: N)
-  Real warning_force_N = 0.5;  ///< tip force above which a WallForceWarning is raised (unit: N)
-  Real flow_share = 1.0;       ///< fraction of the parent's flow that enters this segment, (0, 1]
-  Real mean_velocity_m_s = 0.1;  ///< mean blood velocity at rest (unit: m/s)
+  /// sustained normal tip force that perforates the wall (unit: N), range 0.01..1000
+  Real rupture_force_N = 1.0;
+  /// tip force above which a WallForceWarning is raised (unit: N), range 0.01..1000, <= rupture
+  Real warning_force_N = 0.5;
+  Real flow_share = 1.0;       ///< fraction of the parent's flow that enters this segment, range (0, 1]
+  Real mean_velocity_m_s = 0.1;  ///< mean blood velocity at rest (unit: m/s), range 0..5
   bool operator==(const SegmentDesc&) const = default;
 };
 
@@ -43,13 +47,13 @@ struct LesionDesc {
   std::string id;       ///< unique within the tree, e.g. "lad_prox_70"
   LesionKind kind = LesionKind::Stenosis;
   std::string segment;  ///< segment name
-  Real position = 0.5;  ///< lesion centre as a fraction of the segment's arc length, [0, 1]
-  Real length_mm = 10;  ///< stenosis / occlusion length (unit: mm)
-  Real percent_diameter = 50;  ///< stenosis: lumen diameter reduction in %, (0, 100); occlusion: 100
-  Real eccentricity = 0;  ///< 0 concentric .. 1 plaque wholly on one side (stenosis only)
-  Real angle_deg = 0;     ///< side of an eccentric plaque, or the aneurysm's direction (unit: deg)
-  Real neck_mm = 0;       ///< aneurysm neck width (unit: mm)
-  Real dome_mm = 0;       ///< aneurysm dome diameter (unit: mm)
+  Real position = 0.5;  ///< lesion centre as a fraction of the segment's arc length, range [0, 1]
+  Real length_mm = 10;  ///< stenosis / occlusion length (unit: mm), range 0.1..500, < the segment's length
+  Real percent_diameter = 50;  ///< stenosis: lumen diameter reduction in %, range (0, 100); occlusion: 100
+  Real eccentricity = 0;  ///< 0 concentric .. 1 plaque wholly on one side (stenosis only), range [0, 1]
+  Real angle_deg = 0;     ///< side of an eccentric plaque, or the aneurysm's direction (unit: deg), range -360..360
+  Real neck_mm = 0;       ///< aneurysm neck width (unit: mm), range 0.5..30, <= dome
+  Real dome_mm = 0;       ///< aneurysm dome diameter (unit: mm), range 1..50 (giant aneurysms reach 25+)
   bool operator==(const LesionDesc&) const = default;
 };
 

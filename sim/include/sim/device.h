@@ -2,6 +2,9 @@
 // stent delivery systems, as authored in content/devices/*.json (lengths in mm, stiffness in
 // N·mm², angles in degrees, all measured along the device FROM THE DISTAL TIP). The rod model
 // (rod.h) reads them through the SI evaluation functions at the bottom of this file.
+// "Range" on a field is what a catalog file may hold (sim/src/device/device_catalog.cpp refuses
+// the rest with the file, JSON path, value and range); generous around DOMAIN.md §2. Distances
+// along the device (from_mm, to_mm) are 0..5000 mm and within length_mm.
 //
 // [SECTION] DeviceDesc   [SECTION] catalog loading   [SECTION] SI evaluation
 #pragma once
@@ -26,10 +29,12 @@ const char* DeviceKindName(DeviceKind kind);
 struct StiffnessSection {
   Real from_mm = 0;             ///< start, from the distal tip (unit: mm)
   Real to_mm = 0;               ///< end, from the distal tip (unit: mm), > from_mm
-  Real ei_from_N_mm2 = 0;       ///< bending stiffness at from_mm (unit: N·mm²)
-  Real ei_to_N_mm2 = 0;         ///< bending stiffness at to_mm (unit: N·mm²)
-  Real e_gpa = 0;               ///< Young's modulus when authored as E + diameters, else 0 (unit: GPa)
-  Real core_from_mm = 0;        ///< core diameter at from_mm when authored as E + core (unit: mm), else 0
+  Real ei_from_N_mm2 = 0;       ///< bending stiffness at from_mm (unit: N·mm²), authored range 1e-6..1e7
+  Real ei_to_N_mm2 = 0;         ///< bending stiffness at to_mm (unit: N·mm²), authored range 1e-6..1e7
+  /// Young's modulus when authored as E + diameters, else 0 (unit: GPa), range 0.001..1000
+  Real e_gpa = 0;
+  /// core diameter at from_mm when authored as E + core (unit: mm), else 0; range 0.01..10, <= outer
+  Real core_from_mm = 0;
   Real core_to_mm = 0;          ///< core diameter at to_mm (unit: mm)
   bool operator==(const StiffnessSection&) const = default;
 };
@@ -39,8 +44,8 @@ struct StiffnessSection {
 struct TipArc {
   Real from_mm = 0;      ///< unit: mm from the distal tip
   Real to_mm = 0;        ///< unit: mm from the distal tip, > from_mm
-  Real angle_deg = 0;    ///< total turning over the arc (unit: deg)
-  Real plane_deg = 0;    ///< direction of curving in the material frame (unit: deg)
+  Real angle_deg = 0;    ///< total turning over the arc (unit: deg), range -720..720
+  Real plane_deg = 0;    ///< direction of curving in the material frame (unit: deg), range -360..360
   bool operator==(const TipArc&) const = default;
 };
 
@@ -50,10 +55,10 @@ enum class TipShapeKind { Straight, J, Angled, Curve };
 /// curves into arcs), so the rod model only reads `arcs`.
 struct TipShape {
   TipShapeKind kind = TipShapeKind::Straight;
-  Real j_radius_mm = 0;        ///< J: bend radius (unit: mm)
-  Real j_arc_deg = 180;        ///< J: how far the J turns (unit: deg)
-  Real angle_deg = 0;          ///< Angled: tip angle (unit: deg)
-  Real angle_length_mm = 0;    ///< Angled: length of the straight tip beyond the bend (unit: mm)
+  Real j_radius_mm = 0;        ///< J: bend radius (unit: mm), range 0.1..50
+  Real j_arc_deg = 180;        ///< J: how far the J turns (unit: deg), range (0, 360]
+  Real angle_deg = 0;          ///< Angled: tip angle (unit: deg), range (0, 180)
+  Real angle_length_mm = 0;    ///< Angled: length of the straight tip beyond the bend (unit: mm), range 0..100
   std::string curve;           ///< Curve: "JL4", "JR4", "EBU3.5", "SIM2", "BER", "VERT", "MPA"
   std::vector<TipArc> arcs;    ///< expanded rest curvature, sorted by from_mm, non-overlapping
   bool operator==(const TipShape&) const = default;
@@ -74,12 +79,12 @@ struct RadiopaqueSection {
 struct BraidDesc {
   Real from_mm = 0;
   Real to_mm = 0;
-  int wires = 0;
-  Real wire_width_mm = 0;
-  Real wire_thickness_mm = 0;
-  Real diameter_mm = 0;       ///< mean braid diameter (unit: mm)
-  Real angle_deg = 45;        ///< helix angle to the catheter axis
-  Real e_gpa = 193;           ///< wire modulus (304 stainless steel)
+  int wires = 0;              ///< range 2..64, whole
+  Real wire_width_mm = 0;     ///< range 0.005..1 mm
+  Real wire_thickness_mm = 0; ///< range 0.005..1 mm
+  Real diameter_mm = 0;       ///< mean braid diameter (unit: mm), range 0.1..10, inside the wall
+  Real angle_deg = 45;        ///< helix angle to the catheter axis, range (0, 90) deg
+  Real e_gpa = 193;           ///< wire modulus (304 stainless steel), range 1..1000 GPa
   /// Derived: GJ of the braid (unit: N·mm²). A wire at helix angle a on radius r of a tube
   /// twisted at rate tau stretches by r tau sin(a) cos(a) (the shear strain r tau resolved on
   /// the wire's direction); its axial force E A eps has the moment arm r sin(a) about the axis, so
@@ -93,20 +98,20 @@ struct DeviceDesc {
   std::string id;                  ///< unique catalog id, e.g. "wire-035-j-hydro"
   std::string name;                ///< display name
   DeviceKind kind = DeviceKind::Guidewire;
-  Real outer_diameter_mm = 0;      ///< unit: mm, > 0
-  Real inner_diameter_mm = 0;      ///< lumen (unit: mm); 0 for wires, < outer
-  Real length_mm = 0;              ///< working length (unit: mm)
+  Real outer_diameter_mm = 0;      ///< unit: mm, range 0.1..10 (a 0.010" wire to a 30 F sheath)
+  Real inner_diameter_mm = 0;      ///< lumen (unit: mm); 0 for wires, < outer; range [0, 10)
+  Real length_mm = 0;              ///< working length (unit: mm), range 10..5000
   std::vector<StiffnessSection> sections;  ///< cover [0, length_mm] without gaps, sorted
-  Real poisson = 0.33;             ///< for GJ = EI / (1 + nu) of a round section
+  Real poisson = 0.33;             ///< for GJ = EI / (1 + nu) of a round section, range (-1, 0.5)
   std::vector<BraidDesc> braids;   ///< catheter wall braid (adds torsional stiffness), may be empty
-  Real axial_modulus_gpa = 0;      ///< E for EA; 0 = derived from the stiffest section
-  Real density_kg_m3 = 6450;       ///< mass per volume of the wall / wire (unit: kg/m³)
+  Real axial_modulus_gpa = 0;      ///< E for EA; 0 = derived from the stiffest section; range 0..1000 GPa
+  Real density_kg_m3 = 6450;       ///< mass per volume of the wall / wire (unit: kg/m³), range 500..25000
   TipShape tip;
-  Real friction = 0.1;             ///< Coulomb coefficient against the vessel wall
+  Real friction = 0.1;             ///< Coulomb coefficient against the vessel wall, range [0, 1]
   std::vector<RadiopaqueSection> radiopaque;
   bool closed_tip = true;          ///< balloons, stents and wires closed; catheters open
-  Real balloon_diameter_mm = 0;    ///< balloon / stent nominal diameter (unit: mm), else 0
-  Real balloon_length_mm = 0;      ///< balloon / stent length (unit: mm), else 0
+  Real balloon_diameter_mm = 0;    ///< balloon / stent nominal diameter (unit: mm), else 0; range 0.5..40
+  Real balloon_length_mm = 0;      ///< balloon / stent length (unit: mm), else 0; range 2..300
   Real balloon_from_mm = 0;        ///< distance of the balloon's distal end from the tip (unit: mm)
   std::string source;              ///< where the numbers come from (DOMAIN.md tags)
   std::string notes;
@@ -124,7 +129,7 @@ struct DeviceCatalog {
 };
 
 /// Parses one file's text: either one device object or {"devices": [ ... ]}. `file` names the
-/// source in error messages: "file: /devices/2/sections/1/to_mm: reason".
+/// source in error messages: "file: $.devices[2].sections[1].to_mm: reason" (sim/json_reader.h).
 [[nodiscard]] Result<std::vector<DeviceDesc>> ParseDeviceFile(const std::string& text, const std::string& file);
 /// Loads every *.json in `folder` (sorted by file name); duplicate ids are an error.
 [[nodiscard]] Result<DeviceCatalog> LoadDeviceCatalog(const std::string& folder);

@@ -207,17 +207,12 @@ bool ParseTip(const JsonNode& t, TipShape& tip) {
     if (!a.Number("from_mm", kAlong, arc.from_mm) || !a.Number("to_mm", kAlong, arc.to_mm) ||
         !a.Number("angle_deg", kArcAngle, arc.angle_deg) || !a.Number("plane_deg", kPlane, arc.plane_deg, Need::Optional))
       return false;
+    if (!(arc.to_mm > arc.from_mm)) return a.Fail("needs 0 <= from_mm < to_mm");
+    if (!tip.arcs.empty() && arc.from_mm < tip.arcs.back().to_mm) return a.Fail("overlaps the previous arc");
     tip.arcs.push_back(arc);
     return true;
   });
-  if (!arcs_ok) return false;
-  for (size_t i = 0; i < tip.arcs.size(); ++i) {
-    const std::string p = "arcs[" + std::to_string(i) + "]";
-    if (!(tip.arcs[i].from_mm >= 0) || !(tip.arcs[i].to_mm > tip.arcs[i].from_mm))
-      return t.Fail(p.c_str(), "needs 0 <= from_mm < to_mm");
-    if (i > 0 && tip.arcs[i].from_mm < tip.arcs[i - 1].to_mm) return t.Fail(p.c_str(), "overlaps the previous arc");
-  }
-  return true;
+  return arcs_ok;
 }
 
 bool ParseBraid(const JsonNode& bo, const DeviceDesc& d, BraidDesc& b) {
