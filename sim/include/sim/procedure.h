@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "sim/anatomy.h"
@@ -84,6 +85,10 @@ struct ContrastDesc {
   /// 2 keeps the mean velocity along a segment (DOMAIN.md §6 [76]: LAD peak velocity falls only
   /// 38.6 -> 28.1 cm/s from proximal to distal while the lumen halves).
   Real taper_exponent = 2.0;
+  /// Segments of this region keep their flow along their taper (exponent 0): the cervical and
+  /// intracranial ICA has no branches worth modelling before the circle of Willis (GK), and its
+  /// taper (bulb 7.6 -> terminus 3.6 mm, DOMAIN.md §1) speeds the blood up instead (MCA 0.55 m/s).
+  std::string taper_exempt_region = "neuro";
   Real cell_min = 1.0e-3;             ///< shortest transport cell (unit: m)
   Real cell_max = 4.0e-3;             ///< longest transport cell (unit: m); a cell is ~ r/2 between
   /// The heart-side aortic segment (the sinus of Valsalva) is one well-mixed cell: diastolic
@@ -161,6 +166,7 @@ struct ContrastState {
   Real total_mL = 0;              ///< delivered in all injections (unit: mL)
   int injections = 0;             ///< started
   int active = -1;                ///< log index of the running injection, -1 if none
+  Real injection_remaining = 0;   ///< of the running injection (unit: m^3)
   bool warned = false, limited = false;
   Real volume_limit_mL = 0;
   int injection_limit = 0;
@@ -227,6 +233,7 @@ class ContrastModel {
  private:
   ContrastModel() = default;
   void UpdateFlows();
+  void RefreshInjection();
   void EndInjection(bool cut, ProcedureEvents& events);
   struct Impl;
   std::unique_ptr<Impl> impl_;

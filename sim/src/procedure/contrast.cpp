@@ -167,7 +167,7 @@ struct ContrastModel::Impl {
   int nsub = 1;
   // running injection
   int tip_cell = -1, reflux_cell = -1;
-  Real rate = 0, remaining = 0, split = 1;  // split: share going downstream
+  Real rate = 0, split = 1;  // split: share going downstream
   Real threshold = 0;
   int scan_log = -1;  // log index whose first-opacified times are being filled
   Real scan_start = 0;
@@ -401,15 +401,18 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
   {
     std::vector<Real> wout(ncell, 0.0);
     std::vector<char> has_end(ncell, 0);
+    auto kt = [&](int cell) {
+      return tree.segments[I.cell_seg[cell]].region == desc.taper_exempt_region ? 0.0 : desc.taper_exponent;
+    };
     const int nf = static_cast<int>(I.faces.size());
     for (int fi = 0; fi < nf; ++fi) {
       const Face& f = I.faces[fi];
       if (f.from < 0) continue;
       if (f.to < 0) has_end[f.from] = 1;
-      else if (!f.fixed_share) wout[f.from] += std::pow(I.area_ref[f.to] / kPi, 0.5 * desc.taper_exponent);
+      else if (!f.fixed_share) wout[f.from] += std::pow(I.area_ref[f.to] / kPi, 0.5 * kt(f.from));
     }
     for (int c = 0; c < ncell; ++c) {
-      const Real wc = std::pow(I.area_ref[c] / kPi, 0.5 * desc.taper_exponent);
+      const Real wc = std::pow(I.area_ref[c] / kPi, 0.5 * kt(c));
       if (!has_end[c] && wc > wout[c] * (1 + 1e-9)) I.faces[add_face(c, -1, kOutlet, -1)].side = true;
     }
   }
@@ -505,12 +508,13 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
         else if (!f.side) wsum += weight(f);
       }
       // the unnamed side branches take 1 - sum r_i^kt / r_c^kt (kt: taper_exponent)
+      const Real kt = tree.segments[I.cell_seg[c]].region == desc.taper_exempt_region ? 0.0 : desc.taper_exponent;
       Real wt = 0;
       for (int k = I.out_begin[c]; k < I.out_begin[c + 1]; ++k) {
         const Face& f = I.faces[I.out_list[k]];
-        if (!f.fixed_share && !f.side) wt += std::pow((f.to >= 0 ? I.area_ref[f.to] : I.area_ref[c]) / kPi, 0.5 * desc.taper_exponent);
+        if (!f.fixed_share && !f.side) wt += std::pow((f.to >= 0 ? I.area_ref[f.to] : I.area_ref[c]) / kPi, 0.5 * kt);
       }
-      const Real side_share = std::max(0.0, 1.0 - wt / std::pow(I.area_ref[c] / kPi, 0.5 * desc.taper_exponent));
+      const Real side_share = std::max(0.0, 1.0 - wt / std::pow(I.area_ref[c] / kPi, 0.5 * kt));
       const Real rest = std::max(0.0, avail - fixed * fscale);
       bool has_side = false;
       for (int k = I.out_begin[c]; k < I.out_begin[c + 1]; ++k) has_side |= I.faces[I.out_list[k]].side;
@@ -624,6 +628,15 @@ void ContrastModel::UpdateFlows() {
     I.vol[c] = I.area_ref[c] * frac * I.seg[si].cell_length;
   }
   I.cached_dt = -1;
+  RefreshInjection();
+}
+
+// a running injection mixes into the flow at its tip now
+void ContrastModel::RefreshInjection() {
+  Impl& I = *impl_;
+  if (state_.active < 0 || I.tip_cell < 0) return;
+  const Real qb = I.q_cell[I.tip_cell];
+  I.split = qb > 0 ? qb / (I.rate + qb) : 0.0;
 }
 
 // [SECTION] step -------------------------------------------------------------------------------
@@ -643,7 +656,7 @@ Refusal ContrastModel::Check(const InjectCommand& cmd) const {
   if (!std::isfinite(cmd.rate_mL_s) || cmd.rate_mL_s <= 0 || cmd.rate_mL_s > desc_.max_rate_mL_s) return Refusal::BadRate;
   if (cmd.segment < 0 || cmd.segment >= static_cast<int>(impl_->seg.size()) || !std::isfinite(cmd.s)) return Refusal::BadTip;
   if (state_.active >= 0 && !cmd.stop) return Refusal::Busy;
-  if (state_.limited || (state_.volume_limit_mL > 0 && state_.total_mL >= state_.volume_limit_mL)) return Refusal::VolumeLimit;
+  if (state_.limited || (state_.volume_limit_mL > 0 && state_.total_mL >= state_.volume_limit_mL - 1e-6)) return Refusal::VolumeLimit;
   if (state_.injection_limit > 0 && state_.injections >= state_.injection_limit) return Refusal::CountLimit;
   return Refusal::None;
 }
@@ -666,7 +679,7 @@ void ContrastModel::EndInjection(bool cut, ProcedureEvents& events) {
   }
   events.Add(e);
   st.active = -1;
-  I.remaining = 0;
+  st.injection_remaining = 0;
   I.tip_cell = -1;
 }
 
@@ -695,7 +708,7 @@ void ContrastModel::Step(Real dt, const InjectCommand& cmd, ProcedureEvents& eve
       I.tip_cell = cell;
       I.reflux_cell = I.seg_feeder[seg] >= 0 ? I.seg_feeder[seg] : cell;
       I.rate = qrate;
-      I.remaining = cmd.volume_mL * kMl;
+      st.injection_remaining = cmd.volume_mL * kMl;
       I.split = qb > 0 ? qb / (qrate + qb) : 0.0;
       const Real inlet = qrate / (qrate + qb);
       I.threshold = desc_.opacified_fraction * inlet;
@@ -776,10 +789,10 @@ void ContrastModel::Step(Real dt, const InjectCommand& cmd, ProcedureEvents& eve
     }
     for (int k = 0; k < ncell; ++k) c[k] += h * I.net[k] / I.vol[k];
     // injection: the mixed part goes on from the tip, the rest refluxes upstream
-    if (st.active >= 0 && I.remaining > 0) {
-      Real v = std::min(I.rate * h, I.remaining);
+    if (st.active >= 0 && st.injection_remaining > 0) {
+      Real v = std::min(I.rate * h, st.injection_remaining);
       if (st.volume_limit_mL > 0) v = std::min(v, std::max(0.0, st.volume_limit_mL * kMl - st.total_mL * kMl));
-      I.remaining -= v;
+      st.injection_remaining -= v;
       st.total_mL += v / kMl;
       if (st.active < desc_.log_capacity) st.log[st.active].delivered_mL += v / kMl;
       const Real down = v * I.split;
@@ -809,9 +822,10 @@ void ContrastModel::Step(Real dt, const InjectCommand& cmd, ProcedureEvents& eve
   st.time += dt;
 
   // the running injection: done, or cut at the limit
-  if (st.active >= 0 && I.remaining <= 0) EndInjection(false, events);
+  if (st.active >= 0 && st.injection_remaining <= 0) EndInjection(false, events);
   if (st.volume_limit_mL > 0) {
-    if (!st.warned && st.total_mL >= desc_.warning_fraction * st.volume_limit_mL) {
+    // a nanolitre of slack: the volume is a sum of per-substep amounts
+    if (!st.warned && st.total_mL >= desc_.warning_fraction * st.volume_limit_mL - 1e-6) {
       st.warned = true;
       ProcedureEvent e;
       e.kind = ProcedureEventKind::ContrastWarning;
@@ -819,7 +833,7 @@ void ContrastModel::Step(Real dt, const InjectCommand& cmd, ProcedureEvents& eve
       e.value = st.total_mL;
       events.Add(e);
     }
-    if (!st.limited && st.total_mL >= st.volume_limit_mL * (1 - 1e-12)) {
+    if (!st.limited && st.total_mL >= st.volume_limit_mL - 1e-6) {
       st.limited = true;
       ProcedureEvent e;
       e.kind = ProcedureEventKind::ContrastLimit;
@@ -931,9 +945,7 @@ Status ContrastModel::Restore(const ContrastState& s) {
         I.tip_cell = CellAt(r.segment, r.s);
         I.reflux_cell = I.seg_feeder[r.segment] >= 0 ? I.seg_feeder[r.segment] : I.tip_cell;
         I.rate = r.rate_mL_s * kMl;
-        I.remaining = (r.volume_mL - r.delivered_mL) * kMl;
-        const Real qb = I.q_cell[I.tip_cell];
-        I.split = qb > 0 ? qb / (I.rate + qb) : 0.0;
+        RefreshInjection();
       }
     }
   }
@@ -960,6 +972,7 @@ uint64_t ContrastModel::StateHash() const {
   h = Fnv(h, &s.total_mL, sizeof s.total_mL);
   h = Fnv(h, &s.injections, sizeof s.injections);
   h = Fnv(h, &s.active, sizeof s.active);
+  h = Fnv(h, &s.injection_remaining, sizeof s.injection_remaining);
   const int flags = (s.warned ? 1 : 0) | (s.limited ? 2 : 0);
   h = Fnv(h, &flags, sizeof flags);
   h = Fnv(h, &s.volume_limit_mL, sizeof s.volume_limit_mL);
