@@ -123,6 +123,12 @@ struct Face {
   int entry_segment = -1;    // the face enters this segment (for entered_mL)
   bool side = false;         // an outlet into the branches the tree does not name
 };
+// what the transport loop reads of a face that carries flow out of a cell
+struct HotFace {
+  int from = -1, to = -1, up = -1, entry = -1;
+  Real q = 0;
+  Real coef = 0;  // Q_from / V_from: the Courant number per second
+};
 struct LesionInfo {
   int lesion = -1;
   int segment = -1;
@@ -152,7 +158,9 @@ struct ContrastModel::Impl {
   std::vector<Face> faces;
   std::vector<Real> q, q0;         // face flows now / at rest
   std::vector<int> out_begin, out_list;  // CSR out-faces per cell
-  std::vector<Real> flux, net, gain, need, ext_in;
+  std::vector<Real> net, gain, need, ext_in, inv_vol;
+  std::vector<HotFace> hot;
+  int hot_count = 0;
   std::vector<int> seg_feeder;     // cell feeding each segment's entry, -1
   std::vector<char> residual_outlet;  // per face
   std::vector<LesionInfo> lesions;
@@ -540,7 +548,8 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
   I.q = I.q0;
   I.q_cell.assign(ncell, 0.0);
   I.vol.assign(ncell, 0.0);
-  I.flux.assign(nface, 0.0);
+  I.hot.assign(nface, HotFace{});
+  I.inv_vol.assign(ncell, 0.0);
   I.net.assign(ncell, 0.0);
   I.gain.assign(ncell, 1.0);
   I.need.assign(ncell, 0.0);
@@ -626,6 +635,20 @@ void ContrastModel::UpdateFlows() {
     }
     frac = std::max(frac, desc_.min_area_fraction);
     I.vol[c] = I.area_ref[c] * frac * I.seg[si].cell_length;
+    I.inv_vol[c] = 1.0 / I.vol[c];
+  }
+  // the faces that move contrast: flow out of a cell (the inlet and collaterals bring none)
+  I.hot_count = 0;
+  for (int fi = 0; fi < nface; ++fi) {
+    const Face& f = I.faces[fi];
+    if (f.from < 0 || I.q[fi] <= 0) continue;
+    HotFace& h = I.hot[I.hot_count++];
+    h.from = f.from;
+    h.to = f.to;
+    h.up = I.up[f.from];
+    h.entry = f.entry_segment;
+    h.q = I.q[fi];
+    h.coef = I.q_cell[f.from] / I.vol[f.from];
   }
   I.cached_dt = -1;
   RefreshInjection();
@@ -749,45 +772,34 @@ void ContrastModel::Step(Real dt, const InjectCommand& cmd, ProcedureEvents& eve
   }
   const int nsub = I.nsub;
   const Real h = dt / nsub;
-  const int nface = static_cast<int>(I.faces.size());
   const int ncell = static_cast<int>(I.cell_seg.size());
   Real* c = st.fraction.data();
   for (int sub = 0; sub < nsub; ++sub) {
-    // fluxes: flux-limited Lax-Wendroff across each face (Sweby 1984), upwind at the ends
-    for (int fi = 0; fi < nface; ++fi) {
-      const Real q = I.q[fi];
-      if (q <= 0) {
-        I.flux[fi] = 0;
-        continue;
+    // fluxes: flux-limited Lax-Wendroff across each face (Sweby 1984), upwind at the ends; faces
+    // without contrast on either side carry none
+    Real washed = 0;
+    for (int k = 0; k < I.hot_count; ++k) {
+      const HotFace& f = I.hot[k];
+      const Real ca = c[f.from];
+      const Real cb = f.to >= 0 ? c[f.to] : ca;
+      if (ca == 0 && cb == 0) continue;
+      Real cf = ca;
+      const Real d1 = cb - ca;
+      if (d1 != 0) {
+        const Real d0 = f.up >= 0 ? ca - c[f.up] : 0.0;
+        cf = ca + 0.5 * Superbee(d0 / d1) * (1 - f.coef * h) * d1;
       }
-      const Face& f = I.faces[fi];
-      Real cf = 0;
-      if (f.from >= 0) {
-        const Real ca = c[f.from];
-        cf = ca;
-        if (f.to >= 0) {
-          const Real d1 = c[f.to] - ca;
-          if (d1 != 0) {
-            const int ua = I.up[f.from];
-            const Real d0 = ua >= 0 ? ca - c[ua] : 0.0;
-            const Real courant = I.q_cell[f.from] * h / I.vol[f.from];
-            cf = ca + 0.5 * Superbee(d0 / d1) * (1 - courant) * d1;
-          }
-        }
-      }
-      I.flux[fi] = q * cf;
-    }
-    std::fill(I.net.begin(), I.net.end(), 0.0);
-    for (int fi = 0; fi < nface; ++fi) {
-      const Real F = I.flux[fi];
-      if (F == 0) continue;
-      const Face& f = I.faces[fi];
-      if (f.from >= 0) I.net[f.from] -= F;
+      const Real F = f.q * cf;
+      I.net[f.from] -= F;
       if (f.to >= 0) I.net[f.to] += F;
-      else st.washed_out_mL += F * h / kMl;
-      if (f.entry_segment >= 0) st.entered_mL[f.entry_segment] += F * h / kMl;
+      else washed += F;
+      if (f.entry >= 0) st.entered_mL[f.entry] += F * h / kMl;
     }
-    for (int k = 0; k < ncell; ++k) c[k] += h * I.net[k] / I.vol[k];
+    st.washed_out_mL += washed * h / kMl;
+    for (int k = 0; k < ncell; ++k) {
+      c[k] = std::clamp(c[k] + h * I.net[k] * I.inv_vol[k], 0.0, 1.0);
+      I.net[k] = 0;
+    }
     // injection: the mixed part goes on from the tip, the rest refluxes upstream
     if (st.active >= 0 && st.injection_remaining > 0) {
       Real v = std::min(I.rate * h, st.injection_remaining);
@@ -796,8 +808,8 @@ void ContrastModel::Step(Real dt, const InjectCommand& cmd, ProcedureEvents& eve
       st.total_mL += v / kMl;
       if (st.active < desc_.log_capacity) st.log[st.active].delivered_mL += v / kMl;
       const Real down = v * I.split;
-      c[I.tip_cell] += down / I.vol[I.tip_cell];
-      c[I.reflux_cell] += (v - down) / I.vol[I.reflux_cell];
+      c[I.tip_cell] = std::min(1.0, c[I.tip_cell] + down / I.vol[I.tip_cell]);
+      c[I.reflux_cell] = std::min(1.0, c[I.reflux_cell] + (v - down) / I.vol[I.reflux_cell]);
       if (I.reflux_cell != I.tip_cell) st.refluxed_mL += (v - down) / kMl;
     }
     // aneurysm sacs: well mixed, exchanging with their parent cell (exact exponential)
@@ -807,7 +819,7 @@ void ContrastModel::Step(Real dt, const InjectCommand& cmd, ProcedureEvents& eve
       if (qx <= 0) continue;
       const Real cs = st.sac_fraction[k], cp = c[sac.cell];
       const Real next = cp + (cs - cp) * std::exp(-qx * h / sac.volume);
-      c[sac.cell] -= (next - cs) * sac.volume / I.vol[sac.cell];
+      c[sac.cell] = std::clamp(c[sac.cell] - (next - cs) * sac.volume / I.vol[sac.cell], 0.0, 1.0);
       st.sac_fraction[k] = next;
     }
     // perforations: a leak from the cell into a stain that stays
@@ -817,7 +829,6 @@ void ContrastModel::Step(Real dt, const InjectCommand& cmd, ProcedureEvents& eve
       c[cell] -= leak / I.vol[cell];
       st.stain_mL[k] += leak / kMl;
     }
-    for (int k = 0; k < ncell; ++k) c[k] = std::clamp(c[k], 0.0, 1.0);
   }
   st.time += dt;
 
