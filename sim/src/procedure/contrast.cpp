@@ -17,9 +17,10 @@
 // in series with the bed beyond it, which autoregulates (Gould 1974): its resistance falls from
 // R_rest = P / Q_rest to at least R_rest / flow_reserve to keep Q_rest, and once exhausted the
 // flow falls. Collaterals feed the bed from outside, Q_c = (P - P_d) / R_c, R_c set so that an
-// occluded vessel's bed (at R_min) gets collateral_fraction x Q_rest. So a 70 % lesion keeps its
-// resting flow (TIMI 3), a 90 % one lets ~15 % through and the bed beyond it gets that diluted by
-// unopacified collateral blood (late and faint, TIMI 2), an occlusion none (TIMI 0). Serial
+// occluded vessel's bed (at R_min) gets collateral_fraction x Q_rest. In a 3.7 mm LAD, 10 mm
+// long: a 70 % lesion keeps its resting flow (96 % antegrade, dP 16 mmHg: TIMI 3), a 90 % one
+// lets 11 % through and its bed gets 31 % of its flow at 37 % of the contrast, the rest being
+// unopacified collateral blood (late and faint, TIMI 1-2), an occlusion none (TIMI 0). Serial
 // lesions multiply their factors (each solved at its own resting flow).
 //
 // Transport: finite volumes along the tree (cells of ~r/2, 1-4 mm), a face per connection
