@@ -33,6 +33,13 @@ if(APP_TESTS)
   gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endif()
 
+# the trainee store and reports (assessment/): SQLite used directly only to damage files in tests
+file(GLOB ASSESSMENT_TESTS CONFIGURE_DEPENDS assessment/*.cpp)
+find_package(SQLite3 REQUIRED)
+add_executable(assessment_tests ${ASSESSMENT_TESTS})
+target_link_libraries(assessment_tests PRIVATE irsim_assessment SQLite::SQLite3 GTest::gtest_main)
+gtest_discover_tests(assessment_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
 if(IRSIM_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

@@ -1,0 +1,318 @@
+// The trainee database: one SQLite file holding accounts and roles, cohorts, curricula and
+// exercise versions, attempts (score, pass, metrics, objectives, events, replay record),
+// instructor feedback, jigsaw results and an audit log.
+//
+// Why this shape: every read and write goes through Store, which takes the acting user (an
+// Actor, obtained only from Login or SetupAdmin) and applies the access rules itself, so a screen
+// or a command cannot forget them. All SQL lives in store.cpp behind this interface: no SQLite
+// type appears here, so a PostgreSQL backend for a multi-site program can later sit behind it.
+// Times are the caller's clock (Unix milliseconds), which keeps tests and the crash journal
+// deterministic; only the audit log's timestamps come from SQLite's clock.
+//
+// Access rules: a trainee reads only their own attempts; an instructor those of the trainees in
+// the cohorts they teach; a program director and an admin every cohort; only an admin manages
+// users (adds them, sets roles and passwords); cohorts are created by an admin or a director.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sim/status.h"
+
+namespace assess {
+
+using sim::Error;
+using sim::Result;
+using sim::Status;
+
+enum class Role { Trainee, Instructor, Director, Admin };
+const char* RoleName(Role r);
+/// "trainee", "instructor", "director" (or "program-director"), "admin"; false if none.
+bool ParseRole(const std::string& s, Role* out);
+
+enum class AttemptStatus { Running, Complete, Aborted, Incomplete };
+const char* AttemptStatusName(AttemptStatus s);
+
+/// The acting user. Only Store::Login and Store::SetupAdmin make a valid one: the store checks
+/// `session` against those it issued and takes the role from its own table, so an Actor built
+/// by hand (or from another Store) is refused.
+struct Actor {
+  int64_t id = 0;
+  std::string name;
+  Role role = Role::Trainee;
+  uint64_t session = 0;
+};
+
+struct OpenOptions {
+  bool create = false;           ///< create the file (and schema) if missing; else a missing file is an error
+  int busy_timeout_ms = 5000;    ///< how long a write waits for another process's lock
+  int64_t max_bytes = 0;         ///< size limit of the database file (0 = none), a quota
+  bool check = true;             ///< run PRAGMA quick_check on open and refuse a corrupt file
+};
+
+/// Per-user data directory: $XDG_DATA_HOME/irsim/trainees.db, else ~/.local/share/irsim/trainees.db.
+std::string DefaultDbPath();
+
+/// Failed logins before an account is locked, and for how long (the caller's clock).
+constexpr int kMaxFailedLogins = 5;
+constexpr int64_t kLockoutMs = 60'000;
+
+/// The newest schema version this build reads and writes (PRAGMA user_version).
+int SchemaVersion();
+
+struct CohortInfo {
+  int64_t id = 0;
+  std::string name;
+  std::vector<std::string> instructors;
+  int trainees = 0;
+  int attempts = 0;
+};
+
+struct UserInfo {
+  int64_t id = 0;
+  std::string name;
+  Role role = Role::Trainee;
+  bool has_password = false;
+};
+
+/// One version of an exercise, as a curriculum places it.
+struct ExerciseDesc {
+  std::string exercise_id;      ///< e.g. "pci.engage_lmca_jl4"
+  int version = 1;
+  std::string title;
+  std::string curriculum;       ///< e.g. "PCI"
+  int stage = 1;                ///< 1-based stage in the curriculum
+  std::string stage_name;       ///< e.g. "Coronary engagement"
+  double pass_score = 70;       ///< score at or above which an attempt passes (0..100)
+  double expert_score = 90;     ///< the expert benchmark for learning curves
+  int passes_to_advance = 3;    ///< progression rule: passes in a row at pass_score
+};
+
+struct Metric {
+  std::string name;   ///< e.g. "fluoro_time_s"
+  double value = 0;
+  std::string unit;   ///< "s", "mL", "N", ...
+};
+struct Objective {
+  std::string name;
+  bool met = false;
+  std::string detail;
+};
+struct Event {
+  double t_s = 0;     ///< simulated time of the event
+  std::string kind;   ///< "WallContact", "Rupture", ...
+  std::string detail;
+};
+
+/// What a running attempt journals (at least once a second of wall time): the replay record so
+/// far and the metrics so far. Each journal replaces the previous one, in one transaction.
+struct Journal {
+  int64_t now_ms = 0;
+  std::string record;            ///< replay record bytes so far
+  std::vector<Metric> metrics;
+};
+
+/// The end of an attempt.
+struct AttemptResult {
+  int64_t end_ms = 0;
+  AttemptStatus status = AttemptStatus::Complete;  ///< Complete or Aborted
+  double score = 0;
+  bool pass = false;
+  std::vector<Metric> metrics;
+  std::vector<Objective> objectives;
+  std::vector<Event> events;
+  std::string record;            ///< the whole replay record
+};
+
+/// Decides when a running attempt journals: true at the first call and then once at least
+/// `interval_ms` of the caller's wall clock has passed since the last true.
+class JournalTimer {
+ public:
+  explicit JournalTimer(int64_t interval_ms = 1000) : interval_ms_(interval_ms) {}
+  bool Due(int64_t now_ms) {
+    if (last_ms_ >= 0 && now_ms - last_ms_ < interval_ms_) return false;
+    last_ms_ = now_ms;
+    return true;
+  }
+
+ private:
+  int64_t interval_ms_;
+  int64_t last_ms_ = -1;
+};
+
+struct AttemptRow {
+  int64_t id = 0;
+  std::string trainee;
+  std::string exercise_id;
+  int version = 1;
+  std::string curriculum;
+  int stage = 1;
+  int64_t start_ms = 0;
+  int64_t end_ms = 0;            ///< 0 while running
+  AttemptStatus status = AttemptStatus::Running;
+  double score = 0;
+  bool pass = false;
+};
+
+struct Feedback {
+  std::string author;
+  int64_t at_ms = 0;
+  std::string text;
+};
+
+struct AttemptDetail {
+  AttemptRow row;
+  std::vector<Metric> metrics;
+  std::vector<Objective> objectives;
+  std::vector<Event> events;
+  std::vector<Feedback> feedback;
+  int64_t record_bytes = 0;
+  bool record_ok = false;         ///< the stored record matches its checksum
+  std::string record_problem;     ///< why not, when !record_ok and a record exists
+};
+
+struct AttemptFilter {
+  std::string trainee;      ///< "" = every trainee the actor may see
+  std::string exercise_id;  ///< "" = every exercise
+  std::string cohort;       ///< "" = every cohort
+  int64_t from_ms = 0;      ///< start_ms >= from_ms (0 = no bound)
+  int64_t to_ms = 0;        ///< start_ms < to_ms (0 = no bound)
+};
+
+struct JigsawResult {
+  std::string anatomy;
+  std::string mode;         ///< "assemble" or "name"
+  double score = 0;
+  double duration_s = 0;
+  int64_t at_ms = 0;
+};
+
+struct CheckReport {
+  bool integrity_ok = false;
+  std::string integrity;    ///< PRAGMA integrity_check's text ("ok")
+  int schema_version = 0;
+  int users = 0;
+  int cohorts = 0;
+  int attempts_complete = 0, attempts_aborted = 0, attempts_incomplete = 0, attempts_running = 0;
+  int records_bad = 0;      ///< replay records that fail their checksum
+};
+
+/// Everything a cohort report draws, read in one pass.
+struct CohortData {
+  std::string cohort;
+  std::vector<std::string> instructors;
+  std::vector<std::string> trainees;           ///< sorted by name
+  std::vector<ExerciseDesc> exercises;         ///< sorted by (curriculum, stage, exercise_id, version)
+  struct Attempt {
+    int trainee = 0;                           ///< index into trainees
+    int exercise = 0;                          ///< index into exercises
+    int64_t start_ms = 0, end_ms = 0;
+    AttemptStatus status = AttemptStatus::Complete;
+    double score = 0;
+    bool pass = false;
+    std::vector<double> metrics;               ///< by metric_names; NaN where absent
+  };
+  std::vector<Attempt> attempts;               ///< by (trainee, start_ms)
+  std::vector<std::string> metric_names;       ///< sorted
+  std::vector<std::string> metric_units;
+  int64_t from_ms = 0, to_ms = 0;
+};
+
+struct AuditRow {
+  int64_t at_ms = 0;
+  std::string actor;
+  std::string action;
+  std::string target;
+};
+
+/// A finished attempt loaded in bulk (demo databases, benchmarks).
+struct BulkAttempt {
+  std::string trainee;
+  std::string exercise_id;
+  int version = 1;
+  int64_t start_ms = 0;
+  AttemptResult result;
+};
+
+class Store {
+ public:
+  /// Opens (or with options.create, creates) the database at `path`, migrating an older schema.
+  /// Refuses a file that is not an IR Trainer database, one from a newer schema, or a corrupt one.
+  /// Marks attempts left running by a process that no longer exists as incomplete (record kept).
+  static Result<Store> Open(const std::string& path, const OpenOptions& options = {});
+
+  Store(Store&&) noexcept;
+  Store& operator=(Store&&) noexcept;
+  ~Store();
+
+  const std::string& path() const;
+  /// Attempts marked incomplete when this store opened (left running by a killed process).
+  int recovered_attempts() const;
+
+  // [SECTION] accounts
+  /// True when the database has no user yet (first run: SetupAdmin is the only way in).
+  Result<bool> NeedsSetup();
+  /// First-run setup: creates the admin. Refused once any user exists.
+  Result<Actor> SetupAdmin(const std::string& name, const std::string& password, int64_t now_ms);
+  /// Checks the password (argon2id). After kMaxFailedLogins failures in a row the account is
+  /// locked for kLockoutMs of the caller's clock; a success resets the count.
+  Result<Actor> Login(const std::string& name, const std::string& password, int64_t now_ms);
+  /// Admin only. An empty password makes an account that cannot log in until one is set.
+  Result<int64_t> AddUser(const Actor& actor, const std::string& name, Role role, const std::string& password);
+  /// Admin only.
+  Status SetPassword(const Actor& actor, const std::string& name, const std::string& password);
+  /// Admin only.
+  Result<std::vector<UserInfo>> ListUsers(const Actor& actor);
+
+  // [SECTION] cohorts
+  /// Admin or director.
+  Result<int64_t> AddCohort(const Actor& actor, const std::string& name);
+  /// Admin or director: `user` joins `cohort` as a trainee (role trainee) or teacher (role instructor).
+  Status AddToCohort(const Actor& actor, const std::string& cohort, const std::string& user);
+  /// The cohorts the actor may see: a trainee's own, an instructor's taught, all for director/admin.
+  Result<std::vector<CohortInfo>> ListCohorts(const Actor& actor);
+
+  // [SECTION] curricula
+  /// Registers an exercise version (idempotent for the same id and version). Admin or director.
+  Result<int64_t> AddExercise(const Actor& actor, const ExerciseDesc& desc);
+
+  // [SECTION] attempts
+  /// Starts an attempt of the actor at `exercise_id` version `version`.
+  Result<int64_t> BeginAttempt(const Actor& actor, const std::string& exercise_id, int version, int64_t start_ms);
+  /// Saves the record and metrics so far of the actor's running attempt, in one transaction.
+  Status JournalAttempt(const Actor& actor, int64_t attempt, const Journal& journal);
+  /// Ends the actor's running attempt.
+  Status FinishAttempt(const Actor& actor, int64_t attempt, const AttemptResult& result);
+  Result<std::vector<AttemptRow>> ListAttempts(const Actor& actor, const AttemptFilter& filter);
+  /// Metrics, debrief and feedback of one attempt (audited as a view).
+  Result<AttemptDetail> GetAttempt(const Actor& actor, int64_t attempt);
+  /// The replay record, refused if it fails its checksum (truncated or edited).
+  Result<std::string> ReadRecord(const Actor& actor, int64_t attempt);
+  /// Instructor of the trainee's cohort, director or admin.
+  Status AddFeedback(const Actor& actor, int64_t attempt, const std::string& text, int64_t now_ms);
+
+  // [SECTION] jigsaw
+  Status AddJigsawResult(const Actor& actor, const JigsawResult& result);
+  Result<std::vector<JigsawResult>> ListJigsawResults(const Actor& actor, const std::string& user);
+
+  // [SECTION] reports and checks
+  /// All a cohort report needs (audited as an export). Refused for a cohort that does not exist
+  /// or that the actor may not see.
+  Result<CohortData> ReadCohort(const Actor& actor, const std::string& cohort, int64_t from_ms, int64_t to_ms,
+                                const std::string& what);
+  /// Integrity, schema version, counts. Needs no actor: it reveals no trainee data.
+  Result<CheckReport> Check();
+  /// Director or admin.
+  Result<std::vector<AuditRow>> ReadAudit(const Actor& actor);
+  /// Admin only: many finished attempts of existing trainees in one transaction.
+  Status BulkAddAttempts(const Actor& actor, const std::vector<BulkAttempt>& attempts);
+
+  struct Impl;
+
+ private:
+  explicit Store(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+}  // namespace assess

@@ -1,0 +1,1220 @@
+// The SQLite trainee store: all of the project's SQL is in this file (schema, migrations, queries).
+//
+// Why these choices:
+// - WAL journal: readers (an instructor's screen) never block the writer (a running attempt's
+//   journal), and a kill -9 loses at most the transaction in flight (sqlite.org/wal.html).
+// - synchronous=NORMAL in WAL keeps every committed transaction across a process crash; only a
+//   power cut can lose the last ones, never corrupt the file (sqlite.org/pragma.html#pragma_synchronous).
+// - Every write is one BEGIN IMMEDIATE transaction (Impl::Write), so a write either lands whole
+//   or not at all, and a locked database waits busy_timeout and then says so, instead of
+//   failing halfway with SQLITE_BUSY on a lock upgrade.
+// - Migrations: kMigrations[i] takes the schema from version i to i+1, recorded in
+//   PRAGMA user_version; PRAGMA application_id marks the file as ours ('IRTR').
+// - Crash recovery: a running attempt keeps the pid of its process; on open, running attempts
+//   whose process no longer exists become incomplete, their last journal kept.
+// - Replay records carry their SHA-256 (libsodium), checked on every read.
+// - Passwords: argon2id (libsodium crypto_pwhash_str_alg, interactive limits: 2 passes, 64 MiB).
+#include "assess/store.h"
+
+#include <signal.h>
+#include <sodium.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <algorithm>
+#include <cstring>
+#include <functional>
+#include <map>
+#include <set>
+
+#include "sql.h"
+
+namespace assess {
+
+using sim::ErrorCode;
+using sim::MakeError;
+using sql::Stmt;
+
+// [SECTION] names
+
+const char* RoleName(Role r) {
+  switch (r) {
+    case Role::Trainee: return "trainee";
+    case Role::Instructor: return "instructor";
+    case Role::Director: return "director";
+    case Role::Admin: return "admin";
+  }
+  return "trainee";
+}
+
+bool ParseRole(const std::string& s, Role* out) {
+  if (s == "trainee") *out = Role::Trainee;
+  else if (s == "instructor") *out = Role::Instructor;
+  else if (s == "director" || s == "program-director") *out = Role::Director;
+  else if (s == "admin") *out = Role::Admin;
+  else return false;
+  return true;
+}
+
+const char* AttemptStatusName(AttemptStatus s) {
+  switch (s) {
+    case AttemptStatus::Running: return "running";
+    case AttemptStatus::Complete: return "complete";
+    case AttemptStatus::Aborted: return "aborted";
+    case AttemptStatus::Incomplete: return "incomplete";
+  }
+  return "running";
+}
+
+static AttemptStatus ParseStatus(const std::string& s) {
+  if (s == "complete") return AttemptStatus::Complete;
+  if (s == "aborted") return AttemptStatus::Aborted;
+  if (s == "incomplete") return AttemptStatus::Incomplete;
+  return AttemptStatus::Running;
+}
+
+std::string DefaultDbPath() {
+  const char* xdg = std::getenv("XDG_DATA_HOME");
+  std::string base;
+  if (xdg && *xdg) base = xdg;
+  else {
+    const char* home = std::getenv("HOME");
+    base = std::string(home && *home ? home : ".") + "/.local/share";
+  }
+  return base + "/irsim/trainees.db";
+}
+
+// [SECTION] schema
+
+constexpr int32_t kApplicationId = 0x49525452;  // 'IRTR'
+
+// kMigrations[i] takes user_version i to i + 1. Never edit a shipped entry: add one.
+const char* const kMigrations[] = {
+    R"sql(
+CREATE TABLE users(
+  id INTEGER PRIMARY KEY,
+  name TEXT NOT NULL UNIQUE,
+  role TEXT NOT NULL CHECK(role IN ('trainee','instructor','director','admin')),
+  pw_hash TEXT,
+  failed_logins INTEGER NOT NULL DEFAULT 0,
+  locked_until_ms INTEGER NOT NULL DEFAULT 0);
+CREATE TABLE cohorts(id INTEGER PRIMARY KEY, name TEXT NOT NULL UNIQUE);
+CREATE TABLE cohort_members(
+  cohort_id INTEGER NOT NULL REFERENCES cohorts(id),
+  user_id INTEGER NOT NULL REFERENCES users(id),
+  kind TEXT NOT NULL CHECK(kind IN ('trainee','instructor')),
+  PRIMARY KEY(cohort_id, user_id)) WITHOUT ROWID;
+CREATE INDEX cohort_members_user ON cohort_members(user_id, cohort_id);
+CREATE TABLE curricula(id INTEGER PRIMARY KEY, name TEXT NOT NULL UNIQUE);
+CREATE TABLE exercises(
+  id INTEGER PRIMARY KEY,
+  curriculum_id INTEGER NOT NULL REFERENCES curricula(id),
+  exercise_id TEXT NOT NULL,
+  version INTEGER NOT NULL,
+  title TEXT NOT NULL,
+  stage INTEGER NOT NULL,
+  stage_name TEXT NOT NULL,
+  pass_score REAL NOT NULL,
+  expert_score REAL NOT NULL,
+  passes_to_advance INTEGER NOT NULL,
+  UNIQUE(exercise_id, version));
+CREATE TABLE attempts(
+  id INTEGER PRIMARY KEY,
+  user_id INTEGER NOT NULL REFERENCES users(id),
+  exercise_ref INTEGER NOT NULL REFERENCES exercises(id),
+  start_ms INTEGER NOT NULL,
+  end_ms INTEGER,
+  last_journal_ms INTEGER,
+  status TEXT NOT NULL CHECK(status IN ('running','complete','aborted','incomplete')),
+  score REAL,
+  pass INTEGER,
+  owner_pid INTEGER);
+CREATE INDEX attempts_user ON attempts(user_id, start_ms);
+CREATE INDEX attempts_status ON attempts(status);
+CREATE TABLE attempt_metrics(
+  attempt_id INTEGER NOT NULL REFERENCES attempts(id),
+  name TEXT NOT NULL, value REAL NOT NULL, unit TEXT NOT NULL,
+  PRIMARY KEY(attempt_id, name)) WITHOUT ROWID;
+CREATE TABLE attempt_objectives(
+  attempt_id INTEGER NOT NULL REFERENCES attempts(id),
+  seq INTEGER NOT NULL, name TEXT NOT NULL, met INTEGER NOT NULL, detail TEXT NOT NULL,
+  PRIMARY KEY(attempt_id, seq)) WITHOUT ROWID;
+CREATE TABLE attempt_events(
+  attempt_id INTEGER NOT NULL REFERENCES attempts(id),
+  seq INTEGER NOT NULL, t_s REAL NOT NULL, kind TEXT NOT NULL, detail TEXT NOT NULL,
+  PRIMARY KEY(attempt_id, seq)) WITHOUT ROWID;
+CREATE TABLE replay_records(
+  attempt_id INTEGER PRIMARY KEY REFERENCES attempts(id),
+  bytes INTEGER NOT NULL, sha256 BLOB NOT NULL, data BLOB NOT NULL);
+CREATE TABLE feedback(
+  id INTEGER PRIMARY KEY,
+  attempt_id INTEGER NOT NULL REFERENCES attempts(id),
+  author_id INTEGER NOT NULL REFERENCES users(id),
+  at_ms INTEGER NOT NULL, text TEXT NOT NULL);
+CREATE INDEX feedback_attempt ON feedback(attempt_id);
+CREATE TABLE jigsaw_results(
+  id INTEGER PRIMARY KEY,
+  user_id INTEGER NOT NULL REFERENCES users(id),
+  anatomy TEXT NOT NULL, mode TEXT NOT NULL, score REAL NOT NULL, duration_s REAL NOT NULL,
+  at_ms INTEGER NOT NULL);
+CREATE TABLE audit_log(
+  id INTEGER PRIMARY KEY,
+  at_ms INTEGER NOT NULL DEFAULT (CAST((julianday('now') - 2440587.5) * 86400000 AS INTEGER)),
+  actor_id INTEGER REFERENCES users(id),
+  action TEXT NOT NULL, target TEXT NOT NULL);
+)sql",
+};
+constexpr int kSchemaVersion = static_cast<int>(sizeof(kMigrations) / sizeof(kMigrations[0]));
+
+int SchemaVersion() { return kSchemaVersion; }
+
+// [SECTION] errors
+
+namespace sql {
+sim::Error MakeSqlError(sqlite3* db, int rc, const std::string& path, const std::string& what, int busy_timeout_ms,
+                        int64_t max_bytes) {
+  const int primary = rc & 0xff;
+  const std::string where = "database " + path + ": " + what + ": ";
+  switch (primary) {
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+      return MakeError(ErrorCode::Io, where + "the database is locked by another process (waited " +
+                                          std::to_string(busy_timeout_ms) + " ms); nothing was written, try again");
+    case SQLITE_FULL:
+      return MakeError(ErrorCode::Io,
+                       where + (max_bytes > 0 ? "the database is full (its size limit is " + std::to_string(max_bytes) +
+                                                    " bytes, or the disk is full)"
+                                              : std::string("the disk is full")) +
+                           "; this write was not stored, everything stored before is intact");
+    case SQLITE_NOTADB:
+      return MakeError(ErrorCode::Invalid, where + "the file is not an SQLite database (wrong file given as --db?)");
+    case SQLITE_CORRUPT:
+      return MakeError(ErrorCode::Invalid,
+                       where + "the database file is corrupt (" + sqlite3_errmsg(db) +
+                           "); nothing was changed: restore it from a backup");
+    case SQLITE_CANTOPEN:
+      return MakeError(ErrorCode::Io, where + "cannot open the file (" + sqlite3_errmsg(db) + ")");
+    case SQLITE_READONLY:
+      return MakeError(ErrorCode::Io, where + "the file is read-only");
+    case SQLITE_IOERR:
+      return MakeError(ErrorCode::Io, where + "the operating system refused a read or write (" +
+                                          std::string(sqlite3_errmsg(db)) + ")");
+    default:
+      return MakeError(ErrorCode::Io, where + sqlite3_errmsg(db));
+  }
+}
+}  // namespace sql
+
+static Error Denied(const std::string& what) { return MakeError(ErrorCode::InvalidArgument, "permission denied: " + what); }
+
+// [SECTION] Impl
+
+struct Store::Impl {
+  sqlite3* db = nullptr;
+  std::string path;
+  OpenOptions options;
+  int recovered = 0;
+  std::map<uint64_t, Actor> sessions;  // issued by Login / SetupAdmin
+
+  ~Impl() {
+    if (db) sqlite3_close_v2(db);
+  }
+
+  Error Err(int rc, const std::string& what) const {
+    return sql::MakeSqlError(db, rc, path, what, options.busy_timeout_ms, options.max_bytes);
+  }
+
+  Status Exec(const char* sql, const std::string& what) {
+    const int rc = sqlite3_exec(db, sql, nullptr, nullptr, nullptr);
+    if (rc != SQLITE_OK) return Err(rc, what);
+    return sim::Ok{};
+  }
+
+  Status Done(Stmt& s, const std::string& what) {
+    if (!s.prepared()) return Err(s.prepare_rc(), what);
+    const int rc = s.Step();
+    if (rc != SQLITE_DONE && rc != SQLITE_ROW) return Err(rc, what);
+    return sim::Ok{};
+  }
+
+  // one write = one IMMEDIATE transaction; fn's error or a failed COMMIT rolls it back whole
+  Status Write(const std::string& what, const std::function<Status()>& fn) {
+    int rc = sqlite3_exec(db, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr);
+    if (rc != SQLITE_OK) return Err(rc, what);
+    Status st = fn();
+    if (st.ok()) {
+      rc = sqlite3_exec(db, "COMMIT", nullptr, nullptr, nullptr);
+      if (rc == SQLITE_OK) return st;
+      st = Err(rc, what);
+    }
+    sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
+    return st;
+  }
+
+  Status Audit(int64_t actor_id, const std::string& action, const std::string& target) {
+    Stmt s(db, "INSERT INTO audit_log(actor_id, action, target) VALUES(?,?,?)");
+    if (actor_id > 0) s.Bind(1, actor_id);
+    else s.BindNull(1);
+    s.Bind(2, action).Bind(3, target);
+    return Done(s, "audit log");
+  }
+
+  // the actor as this store knows it: the session must be one it issued
+  Result<Actor> Resolve(const Actor& a) {
+    auto it = sessions.find(a.session);
+    if (a.session == 0 || it == sessions.end() || it->second.id != a.id)
+      return Denied("not logged in to " + path + " (log in first)");
+    // the role may have changed since login: read it again
+    Stmt s(db, "SELECT role FROM users WHERE id = ?");
+    s.Bind(1, a.id);
+    const int rc = s.Step();
+    if (rc != SQLITE_ROW) return Denied("user '" + it->second.name + "' no longer exists");
+    Role r = Role::Trainee;
+    ParseRole(s.Text(0), &r);
+    it->second.role = r;
+    return it->second;
+  }
+
+  Result<int64_t> UserId(const std::string& name, Role* role = nullptr) {
+    Stmt s(db, "SELECT id, role FROM users WHERE name = ?");
+    s.Bind(1, name);
+    const int rc = s.Step();
+    if (rc == SQLITE_DONE) return MakeError(ErrorCode::NotFound, "no user named '" + name + "' in " + path);
+    if (rc != SQLITE_ROW) return Err(rc, "looking up user '" + name + "'");
+    if (role) ParseRole(s.Text(1), role);
+    return s.Int(0);
+  }
+
+  Result<int64_t> CohortId(const std::string& name) {
+    Stmt s(db, "SELECT id FROM cohorts WHERE name = ?");
+    s.Bind(1, name);
+    const int rc = s.Step();
+    if (rc == SQLITE_DONE) return MakeError(ErrorCode::NotFound, "no cohort named '" + name + "' in " + path);
+    if (rc != SQLITE_ROW) return Err(rc, "looking up cohort '" + name + "'");
+    return s.Int(0);
+  }
+
+  // may `a` read the attempts of user `trainee`?
+  bool CanSeeTrainee(const Actor& a, int64_t trainee) {
+    if (a.role == Role::Director || a.role == Role::Admin || a.id == trainee) return true;
+    if (a.role != Role::Instructor) return false;
+    Stmt s(db,
+           "SELECT 1 FROM cohort_members i JOIN cohort_members t ON t.cohort_id = i.cohort_id "
+           "WHERE i.user_id = ? AND i.kind = 'instructor' AND t.user_id = ? AND t.kind = 'trainee' LIMIT 1");
+    s.Bind(1, a.id).Bind(2, trainee);
+    return s.Step() == SQLITE_ROW;
+  }
+
+  bool TeachesCohort(const Actor& a, int64_t cohort) {
+    Stmt s(db, "SELECT 1 FROM cohort_members WHERE cohort_id = ? AND user_id = ? AND kind = 'instructor'");
+    s.Bind(1, cohort).Bind(2, a.id);
+    return s.Step() == SQLITE_ROW;
+  }
+
+  Result<int64_t> ExerciseRef(const std::string& exercise_id, int version) {
+    Stmt s(db, "SELECT id FROM exercises WHERE exercise_id = ? AND version = ?");
+    s.Bind(1, exercise_id).Bind(2, version);
+    const int rc = s.Step();
+    if (rc == SQLITE_DONE)
+      return MakeError(ErrorCode::NotFound, "no exercise '" + exercise_id + "' version " + std::to_string(version) +
+                                                " in " + path);
+    if (rc != SQLITE_ROW) return Err(rc, "looking up exercise '" + exercise_id + "'");
+    return s.Int(0);
+  }
+
+  Status WriteMetrics(int64_t attempt, const std::vector<Metric>& metrics) {
+    Stmt del(db, "DELETE FROM attempt_metrics WHERE attempt_id = ?");
+    del.Bind(1, attempt);
+    if (auto st = Done(del, "replacing metrics"); !st) return st;
+    Stmt ins(db, "INSERT OR REPLACE INTO attempt_metrics(attempt_id, name, value, unit) VALUES(?,?,?,?)");
+    for (const auto& m : metrics) {
+      if (!std::isfinite(m.value))
+        return MakeError(ErrorCode::InvalidArgument, "metric '" + m.name + "' of attempt " + std::to_string(attempt) +
+                                                         " is not a finite number");
+      ins.Reset();
+      ins.Bind(1, attempt).Bind(2, m.name).Bind(3, m.value).Bind(4, m.unit);
+      if (auto st = Done(ins, "storing metric '" + m.name + "'"); !st) return st;
+    }
+    return sim::Ok{};
+  }
+
+  Status WriteRecord(int64_t attempt, const std::string& record) {
+    unsigned char hash[crypto_hash_sha256_BYTES];
+    crypto_hash_sha256(hash, reinterpret_cast<const unsigned char*>(record.data()), record.size());
+    Stmt s(db, "INSERT OR REPLACE INTO replay_records(attempt_id, bytes, sha256, data) VALUES(?,?,?,?)");
+    s.Bind(1, attempt).Bind(2, static_cast<int64_t>(record.size())).BindBlob(3, hash, sizeof hash);
+    s.BindBlob(4, record.data(), record.size());
+    return Done(s, "storing the replay record of attempt " + std::to_string(attempt));
+  }
+
+  Status WriteDebrief(int64_t attempt, const AttemptResult& r) {
+    Stmt o(db, "INSERT INTO attempt_objectives(attempt_id, seq, name, met, detail) VALUES(?,?,?,?,?)");
+    for (size_t i = 0; i < r.objectives.size(); ++i) {
+      o.Reset();
+      o.Bind(1, attempt).Bind(2, static_cast<int64_t>(i)).Bind(3, r.objectives[i].name);
+      o.Bind(4, r.objectives[i].met ? 1 : 0).Bind(5, r.objectives[i].detail);
+      if (auto st = Done(o, "storing objectives"); !st) return st;
+    }
+    Stmt e(db, "INSERT INTO attempt_events(attempt_id, seq, t_s, kind, detail) VALUES(?,?,?,?,?)");
+    for (size_t i = 0; i < r.events.size(); ++i) {
+      e.Reset();
+      e.Bind(1, attempt).Bind(2, static_cast<int64_t>(i)).Bind(3, r.events[i].t_s).Bind(4, r.events[i].kind);
+      e.Bind(5, r.events[i].detail);
+      if (auto st = Done(e, "storing events"); !st) return st;
+    }
+    return sim::Ok{};
+  }
+
+  // (owner, problem) of the stored record; problem is "" when it matches its checksum
+  std::string RecordProblem(int64_t attempt, int64_t* bytes, std::string* data) {
+    Stmt s(db, "SELECT bytes, sha256, data FROM replay_records WHERE attempt_id = ?");
+    s.Bind(1, attempt);
+    if (s.Step() != SQLITE_ROW) {
+      *bytes = 0;
+      return "attempt " + std::to_string(attempt) + " has no replay record";
+    }
+    *bytes = s.Int(0);
+    const std::string hash = s.Blob(1);
+    std::string d = s.Blob(2);
+    if (static_cast<int64_t>(d.size()) != *bytes)
+      return "replay record of attempt " + std::to_string(attempt) + " is truncated: " + std::to_string(d.size()) +
+             " bytes stored, " + std::to_string(*bytes) + " written";
+    unsigned char h[crypto_hash_sha256_BYTES];
+    crypto_hash_sha256(h, reinterpret_cast<const unsigned char*>(d.data()), d.size());
+    if (hash.size() != sizeof h || std::memcmp(hash.data(), h, sizeof h) != 0)
+      return "replay record of attempt " + std::to_string(attempt) +
+             " fails its SHA-256 checksum (edited or damaged after it was written)";
+    if (data) *data = std::move(d);
+    return "";
+  }
+
+  Result<AttemptRow> Row(int64_t attempt) {
+    Stmt s(db,
+           "SELECT a.id, u.name, e.exercise_id, e.version, c.name, e.stage, a.start_ms, a.end_ms, a.status, "
+           "a.score, a.pass, a.user_id FROM attempts a JOIN users u ON u.id = a.user_id "
+           "JOIN exercises e ON e.id = a.exercise_ref JOIN curricula c ON c.id = e.curriculum_id WHERE a.id = ?");
+    s.Bind(1, attempt);
+    const int rc = s.Step();
+    if (rc == SQLITE_DONE) return MakeError(ErrorCode::NotFound, "no attempt " + std::to_string(attempt) + " in " + path);
+    if (rc != SQLITE_ROW) return Err(rc, "reading attempt " + std::to_string(attempt));
+    return ReadRow(s);
+  }
+
+  static AttemptRow ReadRow(const Stmt& s) {
+    AttemptRow r;
+    r.id = s.Int(0);
+    r.trainee = s.Text(1);
+    r.exercise_id = s.Text(2);
+    r.version = static_cast<int>(s.Int(3));
+    r.curriculum = s.Text(4);
+    r.stage = static_cast<int>(s.Int(5));
+    r.start_ms = s.Int(6);
+    r.end_ms = s.IsNull(7) ? 0 : s.Int(7);
+    r.status = ParseStatus(s.Text(8));
+    r.score = s.IsNull(9) ? 0 : s.Real(9);
+    r.pass = !s.IsNull(10) && s.Int(10) != 0;
+    return r;
+  }
+
+  // owner of attempt `id` and its status
+  Result<std::pair<int64_t, AttemptStatus>> Owner(int64_t attempt) {
+    Stmt s(db, "SELECT user_id, status FROM attempts WHERE id = ?");
+    s.Bind(1, attempt);
+    const int rc = s.Step();
+    if (rc == SQLITE_DONE) return MakeError(ErrorCode::NotFound, "no attempt " + std::to_string(attempt) + " in " + path);
+    if (rc != SQLITE_ROW) return Err(rc, "reading attempt " + std::to_string(attempt));
+    return std::make_pair(s.Int(0), ParseStatus(s.Text(1)));
+  }
+
+  Result<Actor> Issue(int64_t id, const std::string& name, Role role) {
+    Actor a{id, name, role, 0};
+    do randombytes_buf(&a.session, sizeof a.session);
+    while (a.session == 0 || sessions.count(a.session));
+    sessions[a.session] = a;
+    return a;
+  }
+};
+
+// [SECTION] open
+
+Store::Store(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Store::Store(Store&&) noexcept = default;
+Store& Store::operator=(Store&&) noexcept = default;
+Store::~Store() = default;
+const std::string& Store::path() const { return impl_->path; }
+int Store::recovered_attempts() const { return impl_->recovered; }
+
+static bool FileExists(const std::string& p) {
+  struct stat st;
+  return ::stat(p.c_str(), &st) == 0;
+}
+
+Result<Store> Store::Open(const std::string& path, const OpenOptions& options) {
+  if (sodium_init() < 0) return MakeError(ErrorCode::Io, "libsodium failed to initialise");
+  auto impl = std::make_unique<Impl>();
+  impl->path = path;
+  impl->options = options;
+  const bool existed = FileExists(path);
+  if (!existed && !options.create)
+    return MakeError(ErrorCode::NotFound, "no database at " + path + " (create one with 'irsim db init --db " + path + "')");
+
+  int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX;
+  if (options.create) flags |= SQLITE_OPEN_CREATE;
+  int rc = sqlite3_open_v2(path.c_str(), &impl->db, flags, nullptr);
+  if (rc != SQLITE_OK) return impl->Err(rc, "opening");
+  sqlite3_extended_result_codes(impl->db, 1);
+  sqlite3_busy_timeout(impl->db, options.busy_timeout_ms);
+
+  // whose file is it? read the header before changing anything (WAL rewrites it)
+  int app_id = 0, version = 0, tables = 0;
+  {
+    Stmt s(impl->db, "PRAGMA application_id");
+    if ((rc = s.Step()) != SQLITE_ROW) return impl->Err(rc, "reading the header");
+    app_id = static_cast<int>(s.Int(0));
+  }
+  {
+    Stmt s(impl->db, "PRAGMA user_version");
+    if ((rc = s.Step()) != SQLITE_ROW) return impl->Err(rc, "reading the schema version");
+    version = static_cast<int>(s.Int(0));
+  }
+  {
+    Stmt s(impl->db, "SELECT count(*) FROM sqlite_schema");
+    if ((rc = s.Step()) != SQLITE_ROW) return impl->Err(rc, "reading the schema");
+    tables = static_cast<int>(s.Int(0));
+  }
+  if (app_id != kApplicationId && (app_id != 0 || tables > 0 || version != 0))
+    return MakeError(ErrorCode::Invalid, "database " + path +
+                                             ": an SQLite database, but not an IR Trainer one (application_id " +
+                                             std::to_string(app_id) + ", " + std::to_string(tables) +
+                                             " schema entries); nothing was changed");
+  if (version > kSchemaVersion)
+    return MakeError(ErrorCode::Invalid, "database " + path + ": schema version " + std::to_string(version) +
+                                             " is newer than this build's " + std::to_string(kSchemaVersion) +
+                                             " (use a newer irsim); nothing was changed");
+  if (options.check && existed) {
+    Stmt s(impl->db, "PRAGMA quick_check");
+    rc = s.Step();
+    if (rc != SQLITE_ROW) return impl->Err(rc, "checking integrity");
+    if (s.Text(0) != "ok")
+      return MakeError(ErrorCode::Invalid, "database " + path + ": the database file is corrupt (" + s.Text(0) +
+                                               "); nothing was changed: restore it from a backup");
+  }
+
+  // connection settings
+  if (auto st = impl->Exec("PRAGMA foreign_keys = ON", "enabling foreign keys"); !st) return st.error();
+  {
+    Stmt s(impl->db, "PRAGMA journal_mode = WAL");
+    rc = s.Step();
+    if (rc != SQLITE_ROW) return impl->Err(rc, "switching to WAL");
+    if (s.Text(0) != "wal")
+      return MakeError(ErrorCode::Io, "database " + path + ": cannot use a write-ahead log (journal mode " + s.Text(0) + ")");
+  }
+  if (auto st = impl->Exec("PRAGMA synchronous = NORMAL", "setting synchronous"); !st) return st.error();
+  if (options.max_bytes > 0) {
+    Stmt ps(impl->db, "PRAGMA page_size");
+    ps.Step();
+    const int64_t pages = std::max<int64_t>(1, options.max_bytes / std::max<int64_t>(512, ps.Int(0)));
+    const std::string q = "PRAGMA max_page_count = " + std::to_string(pages);
+    if (auto st = impl->Exec(q.c_str(), "setting the size limit"); !st) return st.error();
+  }
+
+  // migrate, one transaction per step
+  for (int v = version; v < kSchemaVersion; ++v) {
+    auto st = impl->Write("migrating the schema to version " + std::to_string(v + 1), [&]() -> Status {
+      if (auto e = impl->Exec(kMigrations[v], "schema version " + std::to_string(v + 1)); !e) return e;
+      const std::string q = "PRAGMA user_version = " + std::to_string(v + 1) +
+                            "; PRAGMA application_id = " + std::to_string(kApplicationId);
+      return impl->Exec(q.c_str(), "recording the schema version");
+    });
+    if (!st) return st.error();
+  }
+
+  // recover attempts whose process died while they ran
+  std::vector<int64_t> dead;
+  {
+    Stmt s(impl->db, "SELECT id, owner_pid FROM attempts WHERE status = 'running'");
+    while ((rc = s.Step()) == SQLITE_ROW) {
+      const pid_t pid = static_cast<pid_t>(s.Int(1));
+      if (pid <= 0 || (pid != ::getpid() && ::kill(pid, 0) != 0 && errno == ESRCH)) dead.push_back(s.Int(0));
+    }
+    if (rc != SQLITE_DONE) return impl->Err(rc, "looking for interrupted attempts");
+  }
+  if (!dead.empty()) {
+    auto st = impl->Write("marking interrupted attempts incomplete", [&]() -> Status {
+      Stmt u(impl->db,
+             "UPDATE attempts SET status = 'incomplete', end_ms = coalesce(last_journal_ms, start_ms), pass = 0 "
+             "WHERE id = ? AND status = 'running'");
+      for (int64_t id : dead) {
+        u.Reset();
+        u.Bind(1, id);
+        if (auto e = impl->Done(u, "attempt " + std::to_string(id)); !e) return e;
+        if (auto e = impl->Audit(0, "recover", "attempt " + std::to_string(id) + " marked incomplete"); !e) return e;
+      }
+      return sim::Ok{};
+    });
+    if (!st) return st.error();
+    impl->recovered = static_cast<int>(dead.size());
+  }
+  return Store(std::move(impl));
+}
+
+// [SECTION] accounts
+
+static Result<std::string> HashPassword(const std::string& pw) {
+  char out[crypto_pwhash_STRBYTES];
+  if (crypto_pwhash_str_alg(out, pw.data(), pw.size(), crypto_pwhash_OPSLIMIT_INTERACTIVE,
+                            crypto_pwhash_MEMLIMIT_INTERACTIVE, crypto_pwhash_ALG_ARGON2ID13) != 0)
+    return MakeError(ErrorCode::Io, "hashing a password failed (out of memory: argon2id needs 64 MiB)");
+  return std::string(out);
+}
+
+static Status CheckNewPassword(const std::string& name, const std::string& pw) {
+  if (pw.size() < 8)
+    return MakeError(ErrorCode::InvalidArgument, "the password of '" + name + "' is " + std::to_string(pw.size()) +
+                                                     " characters; it needs at least 8");
+  return sim::Ok{};
+}
+
+static Status CheckName(const std::string& what, const std::string& name) {
+  if (name.empty() || name.size() > 64)
+    return MakeError(ErrorCode::InvalidArgument, what + " name '" + name + "' must have 1 to 64 characters");
+  for (unsigned char c : name)
+    if (c < 0x20 || c == 0x7f)
+      return MakeError(ErrorCode::InvalidArgument, what + " name '" + name + "' contains a control character");
+  return sim::Ok{};
+}
+
+Result<bool> Store::NeedsSetup() {
+  Stmt s(impl_->db, "SELECT count(*) FROM users");
+  const int rc = s.Step();
+  if (rc != SQLITE_ROW) return impl_->Err(rc, "counting users");
+  return s.Int(0) == 0;
+}
+
+Result<Actor> Store::SetupAdmin(const std::string& name, const std::string& password, int64_t) {
+  if (auto st = CheckName("user", name); !st) return st.error();
+  if (auto st = CheckNewPassword(name, password); !st) return st.error();
+  auto hash = HashPassword(password);
+  if (!hash) return hash.error();
+  int64_t id = 0;
+  auto st = impl_->Write("first-run setup", [&]() -> Status {
+    Stmt c(impl_->db, "SELECT count(*) FROM users");
+    c.Step();
+    if (c.Int(0) != 0) return Denied("first-run setup of " + impl_->path + ": the database already has users");
+    Stmt s(impl_->db, "INSERT INTO users(name, role, pw_hash) VALUES(?, 'admin', ?)");
+    s.Bind(1, name).Bind(2, *hash);
+    if (auto e = impl_->Done(s, "creating the admin"); !e) return e;
+    id = sqlite3_last_insert_rowid(impl_->db);
+    return impl_->Audit(id, "setup", "admin " + name);
+  });
+  if (!st) return st.error();
+  return impl_->Issue(id, name, Role::Admin);
+}
+
+Result<Actor> Store::Login(const std::string& name, const std::string& password, int64_t now_ms) {
+  const Error bad = MakeError(ErrorCode::InvalidArgument, "login refused: unknown user or wrong password for '" + name + "'");
+  Stmt s(impl_->db, "SELECT id, role, pw_hash, failed_logins, locked_until_ms FROM users WHERE name = ?");
+  s.Bind(1, name);
+  int rc = s.Step();
+  if (rc == SQLITE_DONE) return bad;
+  if (rc != SQLITE_ROW) return impl_->Err(rc, "logging in");
+  const int64_t id = s.Int(0);
+  Role role = Role::Trainee;
+  ParseRole(s.Text(1), &role);
+  const bool has_pw = !s.IsNull(2);
+  const std::string hash = s.Text(2);
+  const int64_t locked_until = s.Int(4);
+  if (now_ms < locked_until)
+    return MakeError(ErrorCode::InvalidArgument,
+                     "login refused: account '" + name + "' is locked after " + std::to_string(kMaxFailedLogins) +
+                         " failed logins; try again in " + std::to_string((locked_until - now_ms + 999) / 1000) + " s");
+  if (!has_pw)
+    return MakeError(ErrorCode::InvalidArgument, "login refused: account '" + name +
+                                                     "' has no password yet (an admin sets one)");
+  const bool good = crypto_pwhash_str_verify(hash.c_str(), password.data(), password.size()) == 0;
+  auto st = impl_->Write("recording a login", [&]() -> Status {
+    Stmt u(impl_->db, good ? "UPDATE users SET failed_logins = 0, locked_until_ms = 0 WHERE id = ?"
+                           : "UPDATE users SET locked_until_ms = CASE WHEN "
+                             "failed_logins + 1 >= ? THEN ? ELSE 0 END, failed_logins = CASE WHEN failed_logins + 1 >= "
+                             "? THEN 0 ELSE failed_logins + 1 END WHERE id = ?");
+    if (good) u.Bind(1, id);
+    else u.Bind(1, kMaxFailedLogins).Bind(2, now_ms + kLockoutMs).Bind(3, kMaxFailedLogins).Bind(4, id);
+    if (auto e = impl_->Done(u, "recording a login"); !e) return e;
+    return impl_->Audit(id, good ? "login" : "login-failed", name);
+  });
+  if (!st) return st.error();
+  if (!good) return bad;
+  return impl_->Issue(id, name, role);
+}
+
+Result<int64_t> Store::AddUser(const Actor& actor, const std::string& name, Role role, const std::string& password) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  if (a->role != Role::Admin) return Denied(a->name + " (" + RoleName(a->role) + ") may not add users: only an admin");
+  if (auto st = CheckName("user", name); !st) return st.error();
+  std::string hash;
+  if (!password.empty()) {
+    if (auto st = CheckNewPassword(name, password); !st) return st.error();
+    auto h = HashPassword(password);
+    if (!h) return h.error();
+    hash = *h;
+  }
+  int64_t id = 0;
+  auto st = impl_->Write("adding user '" + name + "'", [&]() -> Status {
+    if (impl_->UserId(name)) return MakeError(ErrorCode::InvalidArgument, "user '" + name + "' already exists");
+    Stmt s(impl_->db, "INSERT INTO users(name, role, pw_hash) VALUES(?,?,?)");
+    s.Bind(1, name).Bind(2, std::string(RoleName(role)));
+    if (hash.empty()) s.BindNull(3);
+    else s.Bind(3, hash);
+    if (auto e = impl_->Done(s, "adding user '" + name + "'"); !e) return e;
+    id = sqlite3_last_insert_rowid(impl_->db);
+    return impl_->Audit(a->id, "add-user", name + " as " + RoleName(role));
+  });
+  if (!st) return st.error();
+  return id;
+}
+
+Status Store::SetPassword(const Actor& actor, const std::string& name, const std::string& password) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  if (a->role != Role::Admin) return Denied(a->name + " (" + RoleName(a->role) + ") may not set passwords: only an admin");
+  if (auto st = CheckNewPassword(name, password); !st) return st;
+  auto h = HashPassword(password);
+  if (!h) return h.error();
+  return impl_->Write("setting the password of '" + name + "'", [&]() -> Status {
+    auto id = impl_->UserId(name);
+    if (!id) return id.error();
+    Stmt s(impl_->db, "UPDATE users SET pw_hash = ?, failed_logins = 0, locked_until_ms = 0 WHERE id = ?");
+    s.Bind(1, *h).Bind(2, *id);
+    if (auto e = impl_->Done(s, "setting a password"); !e) return e;
+    return impl_->Audit(a->id, "set-password", name);
+  });
+}
+
+Result<std::vector<UserInfo>> Store::ListUsers(const Actor& actor) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  if (a->role != Role::Admin) return Denied(a->name + " (" + RoleName(a->role) + ") may not list users: only an admin");
+  Stmt s(impl_->db, "SELECT id, name, role, pw_hash IS NOT NULL FROM users ORDER BY name");
+  std::vector<UserInfo> out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) {
+    UserInfo u;
+    u.id = s.Int(0);
+    u.name = s.Text(1);
+    ParseRole(s.Text(2), &u.role);
+    u.has_password = s.Int(3) != 0;
+    out.push_back(u);
+  }
+  if (rc != SQLITE_DONE) return impl_->Err(rc, "listing users");
+  return out;
+}
+
+// [SECTION] cohorts
+
+Result<int64_t> Store::AddCohort(const Actor& actor, const std::string& name) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  if (a->role != Role::Admin && a->role != Role::Director)
+    return Denied(a->name + " (" + RoleName(a->role) + ") may not add cohorts: only an admin or a program director");
+  if (auto st = CheckName("cohort", name); !st) return st.error();
+  int64_t id = 0;
+  auto st = impl_->Write("adding cohort '" + name + "'", [&]() -> Status {
+    if (impl_->CohortId(name)) return MakeError(ErrorCode::InvalidArgument, "cohort '" + name + "' already exists");
+    Stmt s(impl_->db, "INSERT INTO cohorts(name) VALUES(?)");
+    s.Bind(1, name);
+    if (auto e = impl_->Done(s, "adding cohort '" + name + "'"); !e) return e;
+    id = sqlite3_last_insert_rowid(impl_->db);
+    return impl_->Audit(a->id, "add-cohort", name);
+  });
+  if (!st) return st.error();
+  return id;
+}
+
+Status Store::AddToCohort(const Actor& actor, const std::string& cohort, const std::string& user) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  if (a->role != Role::Admin && a->role != Role::Director)
+    return Denied(a->name + " (" + RoleName(a->role) + ") may not change cohorts: only an admin or a program director");
+  return impl_->Write("adding '" + user + "' to cohort '" + cohort + "'", [&]() -> Status {
+    auto c = impl_->CohortId(cohort);
+    if (!c) return c.error();
+    Role role = Role::Trainee;
+    auto u = impl_->UserId(user, &role);
+    if (!u) return u.error();
+    if (role != Role::Trainee && role != Role::Instructor)
+      return MakeError(ErrorCode::InvalidArgument, "user '" + user + "' is a " + RoleName(role) +
+                                                       "; only trainees and instructors belong to cohorts");
+    Stmt s(impl_->db, "INSERT OR IGNORE INTO cohort_members(cohort_id, user_id, kind) VALUES(?,?,?)");
+    s.Bind(1, *c).Bind(2, *u).Bind(3, std::string(RoleName(role)));
+    if (auto e = impl_->Done(s, "adding a member"); !e) return e;
+    return impl_->Audit(a->id, "add-member", cohort + ": " + user);
+  });
+}
+
+Result<std::vector<CohortInfo>> Store::ListCohorts(const Actor& actor) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  const bool all = a->role == Role::Director || a->role == Role::Admin;
+  Stmt s(impl_->db,
+         all ? "SELECT c.id, c.name FROM cohorts c WHERE ? IS NOT NULL ORDER BY c.name"
+             : "SELECT c.id, c.name FROM cohorts c JOIN cohort_members m ON m.cohort_id = c.id WHERE m.user_id = ? "
+               "ORDER BY c.name");
+  s.Bind(1, a->id);
+  std::vector<CohortInfo> out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) out.push_back(CohortInfo{s.Int(0), s.Text(1), {}, 0, 0});
+  if (rc != SQLITE_DONE) return impl_->Err(rc, "listing cohorts");
+  Stmt i(impl_->db,
+         "SELECT u.name FROM cohort_members m JOIN users u ON u.id = m.user_id WHERE m.cohort_id = ? AND "
+         "m.kind = 'instructor' ORDER BY u.name");
+  Stmt n(impl_->db,
+         "SELECT count(*), (SELECT count(*) FROM attempts a JOIN cohort_members t ON t.user_id = a.user_id AND "
+         "t.kind = 'trainee' WHERE t.cohort_id = ?1) FROM cohort_members WHERE cohort_id = ?1 AND kind = 'trainee'");
+  for (auto& c : out) {
+    i.Reset();
+    i.Bind(1, c.id);
+    while (i.Step() == SQLITE_ROW) c.instructors.push_back(i.Text(0));
+    n.Reset();
+    n.Bind(1, c.id);
+    if (n.Step() == SQLITE_ROW) {
+      c.trainees = static_cast<int>(n.Int(0));
+      c.attempts = static_cast<int>(n.Int(1));
+    }
+  }
+  return out;
+}
+
+// [SECTION] curricula
+
+Result<int64_t> Store::AddExercise(const Actor& actor, const ExerciseDesc& d) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  if (a->role != Role::Admin && a->role != Role::Director)
+    return Denied(a->name + " (" + RoleName(a->role) + ") may not add exercises: only an admin or a program director");
+  if (d.exercise_id.empty() || d.curriculum.empty() || d.version < 1 || d.stage < 1)
+    return MakeError(ErrorCode::InvalidArgument, "exercise '" + d.exercise_id + "' version " + std::to_string(d.version) +
+                                                     ": needs an id, a curriculum, version >= 1 and stage >= 1");
+  int64_t id = 0;
+  auto st = impl_->Write("adding exercise '" + d.exercise_id + "'", [&]() -> Status {
+    if (auto e = impl_->ExerciseRef(d.exercise_id, d.version)) {
+      id = *e;
+      return sim::Ok{};
+    }
+    Stmt c(impl_->db, "INSERT OR IGNORE INTO curricula(name) VALUES(?)");
+    c.Bind(1, d.curriculum);
+    if (auto e = impl_->Done(c, "adding curriculum '" + d.curriculum + "'"); !e) return e;
+    Stmt s(impl_->db,
+           "INSERT INTO exercises(curriculum_id, exercise_id, version, title, stage, stage_name, pass_score, "
+           "expert_score, passes_to_advance) VALUES((SELECT id FROM curricula WHERE name = ?),?,?,?,?,?,?,?,?)");
+    s.Bind(1, d.curriculum).Bind(2, d.exercise_id).Bind(3, d.version).Bind(4, d.title).Bind(5, d.stage);
+    s.Bind(6, d.stage_name).Bind(7, d.pass_score).Bind(8, d.expert_score).Bind(9, d.passes_to_advance);
+    if (auto e = impl_->Done(s, "adding exercise '" + d.exercise_id + "'"); !e) return e;
+    id = sqlite3_last_insert_rowid(impl_->db);
+    return sim::Ok{};
+  });
+  if (!st) return st.error();
+  return id;
+}
+
+// [SECTION] attempts
+
+Result<int64_t> Store::BeginAttempt(const Actor& actor, const std::string& exercise_id, int version, int64_t start_ms) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  int64_t id = 0;
+  auto st = impl_->Write("starting an attempt", [&]() -> Status {
+    auto ex = impl_->ExerciseRef(exercise_id, version);
+    if (!ex) return ex.error();
+    Stmt s(impl_->db,
+           "INSERT INTO attempts(user_id, exercise_ref, start_ms, last_journal_ms, status, owner_pid) "
+           "VALUES(?,?,?,?, 'running', ?)");
+    s.Bind(1, a->id).Bind(2, *ex).Bind(3, start_ms).Bind(4, start_ms).Bind(5, static_cast<int64_t>(::getpid()));
+    if (auto e = impl_->Done(s, "starting an attempt"); !e) return e;
+    id = sqlite3_last_insert_rowid(impl_->db);
+    return impl_->WriteRecord(id, "");
+  });
+  if (!st) return st.error();
+  return id;
+}
+
+static Status RunningOwnedBy(Store::Impl& impl, const Actor& a, int64_t attempt, const char* verb) {
+  auto o = impl.Owner(attempt);
+  if (!o) return o.error();
+  if (o->first != a.id)
+    return Denied(a.name + " may not " + verb + " attempt " + std::to_string(attempt) + ": it is another user's");
+  if (o->second != AttemptStatus::Running)
+    return MakeError(ErrorCode::InvalidArgument, "attempt " + std::to_string(attempt) + " is " +
+                                                     AttemptStatusName(o->second) + ", not running");
+  return sim::Ok{};
+}
+
+Status Store::JournalAttempt(const Actor& actor, int64_t attempt, const Journal& j) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  return impl_->Write("journaling attempt " + std::to_string(attempt), [&]() -> Status {
+    if (auto e = RunningOwnedBy(*impl_, *a, attempt, "journal"); !e) return e;
+    Stmt s(impl_->db, "UPDATE attempts SET last_journal_ms = ? WHERE id = ?");
+    s.Bind(1, j.now_ms).Bind(2, attempt);
+    if (auto e = impl_->Done(s, "journaling"); !e) return e;
+    if (auto e = impl_->WriteMetrics(attempt, j.metrics); !e) return e;
+    return impl_->WriteRecord(attempt, j.record);
+  });
+}
+
+Status Store::FinishAttempt(const Actor& actor, int64_t attempt, const AttemptResult& r) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  if (r.status != AttemptStatus::Complete && r.status != AttemptStatus::Aborted)
+    return MakeError(ErrorCode::InvalidArgument, std::string("an attempt finishes complete or aborted, not ") +
+                                                     AttemptStatusName(r.status));
+  if (!std::isfinite(r.score) || r.score < 0 || r.score > 100)
+    return MakeError(ErrorCode::InvalidArgument, "score " + std::to_string(r.score) + " of attempt " +
+                                                     std::to_string(attempt) + " is outside 0..100");
+  return impl_->Write("finishing attempt " + std::to_string(attempt), [&]() -> Status {
+    if (auto e = RunningOwnedBy(*impl_, *a, attempt, "finish"); !e) return e;
+    Stmt s(impl_->db,
+           "UPDATE attempts SET end_ms = ?, last_journal_ms = ?, status = ?, score = ?, pass = ?, owner_pid = NULL "
+           "WHERE id = ?");
+    s.Bind(1, r.end_ms).Bind(2, r.end_ms).Bind(3, std::string(AttemptStatusName(r.status))).Bind(4, r.score);
+    s.Bind(5, r.pass ? 1 : 0).Bind(6, attempt);
+    if (auto e = impl_->Done(s, "finishing"); !e) return e;
+    if (auto e = impl_->WriteMetrics(attempt, r.metrics); !e) return e;
+    if (auto e = impl_->WriteDebrief(attempt, r); !e) return e;
+    return impl_->WriteRecord(attempt, r.record);
+  });
+}
+
+Status Store::BulkAddAttempts(const Actor& actor, const std::vector<BulkAttempt>& list) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  if (a->role != Role::Admin) return Denied(a->name + " (" + RoleName(a->role) + ") may not load attempts: only an admin");
+  return impl_->Write("loading " + std::to_string(list.size()) + " attempts", [&]() -> Status {
+    std::map<std::string, int64_t> users;
+    std::map<std::pair<std::string, int>, int64_t> exercises;
+    Stmt s(impl_->db,
+           "INSERT INTO attempts(user_id, exercise_ref, start_ms, end_ms, last_journal_ms, status, score, pass) "
+           "VALUES(?,?,?,?,?,?,?,?)");
+    for (const auto& b : list) {
+      auto u = users.find(b.trainee);
+      if (u == users.end()) {
+        auto id = impl_->UserId(b.trainee);
+        if (!id) return id.error();
+        u = users.emplace(b.trainee, *id).first;
+      }
+      auto e = exercises.find({b.exercise_id, b.version});
+      if (e == exercises.end()) {
+        auto id = impl_->ExerciseRef(b.exercise_id, b.version);
+        if (!id) return id.error();
+        e = exercises.emplace(std::make_pair(b.exercise_id, b.version), *id).first;
+      }
+      s.Reset();
+      s.Bind(1, u->second).Bind(2, e->second).Bind(3, b.start_ms).Bind(4, b.result.end_ms).Bind(5, b.result.end_ms);
+      s.Bind(6, std::string(AttemptStatusName(b.result.status))).Bind(7, b.result.score).Bind(8, b.result.pass ? 1 : 0);
+      if (auto st = impl_->Done(s, "loading an attempt"); !st) return st;
+      const int64_t id = sqlite3_last_insert_rowid(impl_->db);
+      if (auto st = impl_->WriteMetrics(id, b.result.metrics); !st) return st;
+      if (auto st = impl_->WriteDebrief(id, b.result); !st) return st;
+      if (auto st = impl_->WriteRecord(id, b.result.record); !st) return st;
+    }
+    return impl_->Audit(a->id, "bulk-load", std::to_string(list.size()) + " attempts");
+  });
+}
+
+Result<std::vector<AttemptRow>> Store::ListAttempts(const Actor& actor, const AttemptFilter& f) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  int64_t trainee = 0;
+  if (!f.trainee.empty()) {
+    auto t = impl_->UserId(f.trainee);
+    if (!t) return t.error();
+    if (!impl_->CanSeeTrainee(*a, *t)) return Denied(a->name + " may not see the attempts of " + f.trainee);
+    trainee = *t;
+  }
+  int64_t cohort = 0;
+  if (!f.cohort.empty()) {
+    auto c = impl_->CohortId(f.cohort);
+    if (!c) return c.error();
+    cohort = *c;
+  }
+  // visibility in SQL: own attempts; an instructor's cohorts' trainees; everything for director/admin
+  Stmt s(impl_->db,
+         "SELECT a.id, u.name, e.exercise_id, e.version, c.name, e.stage, a.start_ms, a.end_ms, a.status, a.score, "
+         "a.pass FROM attempts a JOIN users u ON u.id = a.user_id JOIN exercises e ON e.id = a.exercise_ref "
+         "JOIN curricula c ON c.id = e.curriculum_id WHERE "
+         "(?1 IN ('director','admin') OR a.user_id = ?2 OR (?1 = 'instructor' AND EXISTS(SELECT 1 FROM "
+         "cohort_members i JOIN cohort_members t ON t.cohort_id = i.cohort_id WHERE i.user_id = ?2 AND i.kind = "
+         "'instructor' AND t.user_id = a.user_id AND t.kind = 'trainee'))) "
+         "AND (?3 = 0 OR a.user_id = ?3) AND (?4 = '' OR e.exercise_id = ?4) "
+         "AND (?5 = 0 OR EXISTS(SELECT 1 FROM cohort_members m WHERE m.cohort_id = ?5 AND m.user_id = a.user_id "
+         "AND m.kind = 'trainee')) AND (?6 = 0 OR a.start_ms >= ?6) AND (?7 = 0 OR a.start_ms < ?7) "
+         "ORDER BY a.id");
+  s.Bind(1, std::string(RoleName(a->role))).Bind(2, a->id).Bind(3, trainee).Bind(4, f.exercise_id).Bind(5, cohort);
+  s.Bind(6, f.from_ms).Bind(7, f.to_ms);
+  std::vector<AttemptRow> out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) out.push_back(Impl::ReadRow(s));
+  if (rc != SQLITE_DONE) return impl_->Err(rc, "listing attempts");
+  return out;
+}
+
+Result<AttemptDetail> Store::GetAttempt(const Actor& actor, int64_t attempt) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  auto o = impl_->Owner(attempt);
+  if (!o) return o.error();
+  if (!impl_->CanSeeTrainee(*a, o->first))
+    return Denied(a->name + " may not see attempt " + std::to_string(attempt) + ": it is another trainee's");
+  auto row = impl_->Row(attempt);
+  if (!row) return row.error();
+  AttemptDetail d;
+  d.row = *row;
+  Stmt m(impl_->db, "SELECT name, value, unit FROM attempt_metrics WHERE attempt_id = ? ORDER BY name");
+  m.Bind(1, attempt);
+  while (m.Step() == SQLITE_ROW) d.metrics.push_back(Metric{m.Text(0), m.Real(1), m.Text(2)});
+  Stmt ob(impl_->db, "SELECT name, met, detail FROM attempt_objectives WHERE attempt_id = ? ORDER BY seq");
+  ob.Bind(1, attempt);
+  while (ob.Step() == SQLITE_ROW) d.objectives.push_back(Objective{ob.Text(0), ob.Int(1) != 0, ob.Text(2)});
+  Stmt ev(impl_->db, "SELECT t_s, kind, detail FROM attempt_events WHERE attempt_id = ? ORDER BY seq");
+  ev.Bind(1, attempt);
+  while (ev.Step() == SQLITE_ROW) d.events.push_back(Event{ev.Real(0), ev.Text(1), ev.Text(2)});
+  Stmt fb(impl_->db,
+          "SELECT u.name, f.at_ms, f.text FROM feedback f JOIN users u ON u.id = f.author_id WHERE f.attempt_id = ? "
+          "ORDER BY f.id");
+  fb.Bind(1, attempt);
+  while (fb.Step() == SQLITE_ROW) d.feedback.push_back(Feedback{fb.Text(0), fb.Int(1), fb.Text(2)});
+  d.record_problem = impl_->RecordProblem(attempt, &d.record_bytes, nullptr);
+  d.record_ok = d.record_problem.empty();
+  if (auto st = impl_->Write("auditing a view", [&] { return impl_->Audit(a->id, "view", "attempt " + std::to_string(attempt)); });
+      !st)
+    return st.error();
+  return d;
+}
+
+Result<std::string> Store::ReadRecord(const Actor& actor, int64_t attempt) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  auto o = impl_->Owner(attempt);
+  if (!o) return o.error();
+  if (!impl_->CanSeeTrainee(*a, o->first))
+    return Denied(a->name + " may not see the replay of attempt " + std::to_string(attempt) + ": it is another trainee's");
+  int64_t bytes = 0;
+  std::string data;
+  const std::string problem = impl_->RecordProblem(attempt, &bytes, &data);
+  if (!problem.empty()) return MakeError(ErrorCode::Invalid, "database " + impl_->path + ": " + problem);
+  if (auto st = impl_->Write("auditing a replay", [&] { return impl_->Audit(a->id, "replay", "attempt " + std::to_string(attempt)); });
+      !st)
+    return st.error();
+  return data;
+}
+
+Status Store::AddFeedback(const Actor& actor, int64_t attempt, const std::string& text, int64_t now_ms) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  auto o = impl_->Owner(attempt);
+  if (!o) return o.error();
+  if (a->role == Role::Trainee || !impl_->CanSeeTrainee(*a, o->first))
+    return Denied(a->name + " (" + RoleName(a->role) + ") may not give feedback on attempt " + std::to_string(attempt) +
+                  ": only an instructor of the trainee's cohort, a director or an admin");
+  if (text.empty()) return MakeError(ErrorCode::InvalidArgument, "feedback on attempt " + std::to_string(attempt) + " is empty");
+  return impl_->Write("adding feedback", [&]() -> Status {
+    Stmt s(impl_->db, "INSERT INTO feedback(attempt_id, author_id, at_ms, text) VALUES(?,?,?,?)");
+    s.Bind(1, attempt).Bind(2, a->id).Bind(3, now_ms).Bind(4, text);
+    if (auto e = impl_->Done(s, "adding feedback"); !e) return e;
+    return impl_->Audit(a->id, "feedback", "attempt " + std::to_string(attempt));
+  });
+}
+
+// [SECTION] jigsaw
+
+Status Store::AddJigsawResult(const Actor& actor, const JigsawResult& r) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  if (!std::isfinite(r.score) || !std::isfinite(r.duration_s))
+    return MakeError(ErrorCode::InvalidArgument, "jigsaw result on '" + r.anatomy + "' has a non-finite score or duration");
+  return impl_->Write("storing a jigsaw result", [&]() -> Status {
+    Stmt s(impl_->db, "INSERT INTO jigsaw_results(user_id, anatomy, mode, score, duration_s, at_ms) VALUES(?,?,?,?,?,?)");
+    s.Bind(1, a->id).Bind(2, r.anatomy).Bind(3, r.mode).Bind(4, r.score).Bind(5, r.duration_s).Bind(6, r.at_ms);
+    return impl_->Done(s, "storing a jigsaw result");
+  });
+}
+
+Result<std::vector<JigsawResult>> Store::ListJigsawResults(const Actor& actor, const std::string& user) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  auto u = impl_->UserId(user);
+  if (!u) return u.error();
+  if (!impl_->CanSeeTrainee(*a, *u)) return Denied(a->name + " may not see the jigsaw results of " + user);
+  Stmt s(impl_->db, "SELECT anatomy, mode, score, duration_s, at_ms FROM jigsaw_results WHERE user_id = ? ORDER BY id");
+  s.Bind(1, *u);
+  std::vector<JigsawResult> out;
+  while (s.Step() == SQLITE_ROW) out.push_back(JigsawResult{s.Text(0), s.Text(1), s.Real(2), s.Real(3), s.Int(4)});
+  return out;
+}
+
+// [SECTION] reports and checks
+
+Result<CohortData> Store::ReadCohort(const Actor& actor, const std::string& cohort, int64_t from_ms, int64_t to_ms,
+                                     const std::string& what) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  auto c = impl_->CohortId(cohort);
+  if (!c) return c.error();
+  if (a->role == Role::Trainee || (a->role == Role::Instructor && !impl_->TeachesCohort(*a, *c)))
+    return Denied(a->name + " (" + RoleName(a->role) + ") may not report on cohort '" + cohort +
+                  "': only its instructors, a program director or an admin");
+  CohortData d;
+  d.cohort = cohort;
+  d.from_ms = from_ms;
+  d.to_ms = to_ms;
+  std::map<int64_t, int> trainee_index;
+  {
+    Stmt s(impl_->db,
+           "SELECT u.id, u.name, m.kind FROM cohort_members m JOIN users u ON u.id = m.user_id WHERE m.cohort_id = ? "
+           "ORDER BY u.name");
+    s.Bind(1, *c);
+    while (s.Step() == SQLITE_ROW) {
+      if (s.Text(2) == "instructor") d.instructors.push_back(s.Text(1));
+      else {
+        trainee_index[s.Int(0)] = static_cast<int>(d.trainees.size());
+        d.trainees.push_back(s.Text(1));
+      }
+    }
+  }
+  std::map<int64_t, int> exercise_index;
+  {
+    Stmt s(impl_->db,
+           "SELECT e.id, e.exercise_id, e.version, e.title, c.name, e.stage, e.stage_name, e.pass_score, "
+           "e.expert_score, e.passes_to_advance FROM exercises e JOIN curricula c ON c.id = e.curriculum_id "
+           "ORDER BY c.name, e.stage, e.exercise_id, e.version");
+    while (s.Step() == SQLITE_ROW) {
+      ExerciseDesc e;
+      e.exercise_id = s.Text(1);
+      e.version = static_cast<int>(s.Int(2));
+      e.title = s.Text(3);
+      e.curriculum = s.Text(4);
+      e.stage = static_cast<int>(s.Int(5));
+      e.stage_name = s.Text(6);
+      e.pass_score = s.Real(7);
+      e.expert_score = s.Real(8);
+      e.passes_to_advance = static_cast<int>(s.Int(9));
+      exercise_index[s.Int(0)] = static_cast<int>(d.exercises.size());
+      d.exercises.push_back(e);
+    }
+  }
+  const char* kWhere =
+      " FROM attempts a JOIN cohort_members m ON m.user_id = a.user_id AND m.kind = 'trainee' AND m.cohort_id = ?1 "
+      "WHERE a.status <> 'running' AND (?2 = 0 OR a.start_ms >= ?2) AND (?3 = 0 OR a.start_ms < ?3)";
+  {
+    Stmt s(impl_->db, (std::string("SELECT DISTINCT am.name, am.unit FROM attempt_metrics am WHERE am.attempt_id IN "
+                                   "(SELECT a.id") + kWhere + ") ORDER BY am.name").c_str());
+    s.Bind(1, *c).Bind(2, from_ms).Bind(3, to_ms);
+    while (s.Step() == SQLITE_ROW) {
+      if (!d.metric_names.empty() && d.metric_names.back() == s.Text(0)) continue;
+      d.metric_names.push_back(s.Text(0));
+      d.metric_units.push_back(s.Text(1));
+    }
+  }
+  std::map<std::string, int> metric_index;
+  for (size_t i = 0; i < d.metric_names.size(); ++i) metric_index[d.metric_names[i]] = static_cast<int>(i);
+  std::map<int64_t, size_t> attempt_index;
+  {
+    Stmt s(impl_->db, (std::string("SELECT a.id, a.user_id, a.exercise_ref, a.start_ms, a.end_ms, a.status, a.score, "
+                                   "a.pass") + kWhere + " ORDER BY a.user_id, a.start_ms, a.id").c_str());
+    s.Bind(1, *c).Bind(2, from_ms).Bind(3, to_ms);
+    int rc;
+    while ((rc = s.Step()) == SQLITE_ROW) {
+      CohortData::Attempt t;
+      t.trainee = trainee_index[s.Int(1)];
+      t.exercise = exercise_index[s.Int(2)];
+      t.start_ms = s.Int(3);
+      t.end_ms = s.IsNull(4) ? t.start_ms : s.Int(4);
+      t.status = ParseStatus(s.Text(5));
+      t.score = s.IsNull(6) ? 0 : s.Real(6);
+      t.pass = !s.IsNull(7) && s.Int(7) != 0;
+      t.metrics.assign(d.metric_names.size(), std::nan(""));
+      attempt_index[s.Int(0)] = d.attempts.size();
+      d.attempts.push_back(std::move(t));
+    }
+    if (rc != SQLITE_DONE) return impl_->Err(rc, "reading the attempts of cohort '" + cohort + "'");
+  }
+  {
+    Stmt s(impl_->db, (std::string("SELECT am.attempt_id, am.name, am.value FROM attempt_metrics am WHERE "
+                                   "am.attempt_id IN (SELECT a.id") + kWhere + ")").c_str());
+    s.Bind(1, *c).Bind(2, from_ms).Bind(3, to_ms);
+    while (s.Step() == SQLITE_ROW) {
+      auto at = attempt_index.find(s.Int(0));
+      auto mi = metric_index.find(s.Text(1));
+      if (at != attempt_index.end() && mi != metric_index.end()) d.attempts[at->second].metrics[mi->second] = s.Real(2);
+    }
+  }
+  // attempts by (trainee name, start): trainees are sorted by name, ids are not
+  std::stable_sort(d.attempts.begin(), d.attempts.end(), [](const CohortData::Attempt& x, const CohortData::Attempt& y) {
+    return x.trainee != y.trainee ? x.trainee < y.trainee : x.start_ms < y.start_ms;
+  });
+  if (auto st = impl_->Write("auditing an export", [&] { return impl_->Audit(a->id, "export", what + " of cohort " + cohort); });
+      !st)
+    return st.error();
+  return d;
+}
+
+Result<CheckReport> Store::Check() {
+  CheckReport r;
+  {
+    Stmt s(impl_->db, "PRAGMA integrity_check");
+    int rc;
+    while ((rc = s.Step()) == SQLITE_ROW) r.integrity += (r.integrity.empty() ? "" : "\n") + s.Text(0);
+    if (rc != SQLITE_DONE) return impl_->Err(rc, "checking integrity");
+    r.integrity_ok = r.integrity == "ok";
+  }
+  {
+    Stmt s(impl_->db, "PRAGMA foreign_key_check");
+    int n = 0;
+    while (s.Step() == SQLITE_ROW) ++n;
+    if (n) {
+      r.integrity_ok = false;
+      r.integrity += "\n" + std::to_string(n) + " rows break a foreign key";
+    }
+  }
+  Stmt v(impl_->db, "PRAGMA user_version");
+  if (v.Step() == SQLITE_ROW) r.schema_version = static_cast<int>(v.Int(0));
+  Stmt u(impl_->db, "SELECT (SELECT count(*) FROM users), (SELECT count(*) FROM cohorts)");
+  if (u.Step() == SQLITE_ROW) {
+    r.users = static_cast<int>(u.Int(0));
+    r.cohorts = static_cast<int>(u.Int(1));
+  }
+  Stmt a(impl_->db, "SELECT status, count(*) FROM attempts GROUP BY status");
+  while (a.Step() == SQLITE_ROW) {
+    const int n = static_cast<int>(a.Int(1));
+    switch (ParseStatus(a.Text(0))) {
+      case AttemptStatus::Complete: r.attempts_complete = n; break;
+      case AttemptStatus::Aborted: r.attempts_aborted = n; break;
+      case AttemptStatus::Incomplete: r.attempts_incomplete = n; break;
+      case AttemptStatus::Running: r.attempts_running = n; break;
+    }
+  }
+  Stmt ids(impl_->db, "SELECT attempt_id FROM replay_records");
+  while (ids.Step() == SQLITE_ROW) {
+    int64_t bytes = 0;
+    if (!impl_->RecordProblem(ids.Int(0), &bytes, nullptr).empty()) ++r.records_bad;
+  }
+  return r;
+}
+
+Result<std::vector<AuditRow>> Store::ReadAudit(const Actor& actor) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  if (a->role != Role::Admin && a->role != Role::Director)
+    return Denied(a->name + " (" + RoleName(a->role) + ") may not read the audit log: only a director or an admin");
+  Stmt s(impl_->db,
+         "SELECT l.at_ms, coalesce(u.name, '(system)'), l.action, l.target FROM audit_log l LEFT JOIN users u ON "
+         "u.id = l.actor_id ORDER BY l.id");
+  std::vector<AuditRow> out;
+  while (s.Step() == SQLITE_ROW) out.push_back(AuditRow{s.Int(0), s.Text(1), s.Text(2), s.Text(3)});
+  return out;
+}
+
+}  // namespace assess

@@ -1,0 +1,91 @@
+// Shared by the assessment tests: a fresh database in its own temporary folder, with an admin,
+// and a small cohort (two trainees, one instructor, a director) when a test asks for one.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "assess/store.h"
+
+namespace assesstest {
+
+inline const std::string kPw = "correct horse battery";
+
+class StoreTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char tmpl[] = "/tmp/irsim_store_XXXXXX";
+    ASSERT_NE(mkdtemp(tmpl), nullptr);
+    dir_ = tmpl;
+    path_ = dir_ + "/trainees.db";
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  assess::Store OpenNew(assess::OpenOptions o = {}) {
+    o.create = true;
+    auto s = assess::Store::Open(path_, o);
+    EXPECT_TRUE(s.ok()) << (s.ok() ? "" : s.error().message);
+    return std::move(s).value();
+  }
+
+  // admin + instructor "ina" teaching cohort "A" with trainees "tom", "tia"; trainee "bob" in
+  // cohort "B" taught by "ivo"; director "dora"; one exercise
+  void MakeCohorts(assess::Store& s) {
+    auto a = s.SetupAdmin("root", kPw, 0);
+    ASSERT_TRUE(a.ok()) << a.error().message;
+    admin_ = *a;
+    for (auto [name, role] : {std::pair{"ina", assess::Role::Instructor}, {"ivo", assess::Role::Instructor},
+                              {"tom", assess::Role::Trainee}, {"tia", assess::Role::Trainee},
+                              {"bob", assess::Role::Trainee}, {"dora", assess::Role::Director}})
+      ASSERT_TRUE(s.AddUser(admin_, name, role, kPw).ok());
+    ASSERT_TRUE(s.AddCohort(admin_, "A").ok());
+    ASSERT_TRUE(s.AddCohort(admin_, "B").ok());
+    for (auto [c, u] : {std::pair{"A", "ina"}, {"A", "tom"}, {"A", "tia"}, {"B", "ivo"}, {"B", "bob"}})
+      ASSERT_TRUE(s.AddToCohort(admin_, c, u).ok());
+    assess::ExerciseDesc e;
+    e.exercise_id = "pci.engage_lmca";
+    e.title = "Engage the left main";
+    e.curriculum = "PCI";
+    e.stage_name = "Coronary engagement";
+    ASSERT_TRUE(s.AddExercise(admin_, e).ok());
+  }
+
+  assess::Actor As(assess::Store& s, const std::string& name) {
+    auto a = s.Login(name, kPw, 0);
+    EXPECT_TRUE(a.ok()) << (a.ok() ? "" : a.error().message);
+    return a.ok() ? *a : assess::Actor{};
+  }
+
+  // a finished attempt of `who`
+  int64_t Attempt(assess::Store& s, const assess::Actor& who, double score, int64_t t0 = 1000) {
+    auto id = s.BeginAttempt(who, "pci.engage_lmca", 1, t0);
+    EXPECT_TRUE(id.ok()) << (id.ok() ? "" : id.error().message);
+    assess::AttemptResult r;
+    r.end_ms = t0 + 60000;
+    r.score = score;
+    r.pass = score >= 70;
+    r.metrics = {{"fluoro_time_s", 42.5, "s"}, {"contrast_ml", 18, "mL"}};
+    r.objectives = {{"engage LMCA", true, "at 31 s"}};
+    r.events = {{12.0, "WallContact", "0.4 N"}};
+    r.record = "replay:" + who.name + ":" + std::to_string(score);
+    EXPECT_TRUE(s.FinishAttempt(who, *id, r).ok());
+    return *id;
+  }
+
+  // a raw connection for damaging or locking the file as another program would
+  sqlite3* Raw() {
+    sqlite3* db = nullptr;
+    EXPECT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+    return db;
+  }
+
+  std::string dir_, path_;
+  assess::Actor admin_;
+};
+
+}  // namespace assesstest
