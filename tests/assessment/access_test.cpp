@@ -16,8 +16,7 @@ class AccessTest : public StoreTest {
  protected:
   void SetUp() override {
     StoreTest::SetUp();
-    store_ = std::make_unique<Store>(OpenNew());
-    MakeCohorts(*store_);
+    store_ = std::make_unique<Store>(OpenCohorts());
     tom_ = As(*store_, "tom");
     tia_ = As(*store_, "tia");
     bob_ = As(*store_, "bob");

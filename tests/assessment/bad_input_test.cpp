@@ -54,8 +54,7 @@ TEST_F(StoreTest, AnotherProgramsSqliteFileIsRefusedAndLeftAlone) {
 
 TEST_F(StoreTest, ACorruptDatabaseIsRefusedAndNotChanged) {
   {
-    auto s = OpenNew();
-    MakeCohorts(s);
+    auto s = OpenCohorts();
     auto tom = As(s, "tom");
     for (int i = 0; i < 40; ++i) Attempt(s, tom, i);
   }
@@ -78,13 +77,16 @@ TEST_F(StoreTest, ACorruptDatabaseIsRefusedAndNotChanged) {
   auto c = Store::Open(path_, o);
   if (c.ok()) {
     auto r = c->Check();
-    if (r.ok()) EXPECT_FALSE(r->integrity_ok);
-    else EXPECT_THAT(r.error().message, HasSubstr("corrupt"));
+    if (r.ok()) {
+      EXPECT_FALSE(r->integrity_ok);
+    } else {
+      EXPECT_THAT(r.error().message, HasSubstr("corrupt"));
+    }
   }
 }
 
 TEST_F(StoreTest, ANewerSchemaIsRefusedAndNotChanged) {
-  { auto s = OpenNew(); MakeCohorts(s); }
+  { auto s = OpenCohorts(); }
   sqlite3* db = Raw();
   Exec(db, ("PRAGMA user_version = " + std::to_string(SchemaVersion() + 1)).c_str());
   Exec(db, "PRAGMA wal_checkpoint(TRUNCATE)");
@@ -100,7 +102,7 @@ TEST_F(StoreTest, ANewerSchemaIsRefusedAndNotChanged) {
 TEST_F(StoreTest, ALockedDatabaseWaitsThenSaysSoAndLosesNothing) {
   OpenOptions o;
   o.busy_timeout_ms = 200;
-  auto s = [&] { auto x = OpenNew(o); MakeCohorts(x); return x; }();
+  auto s = OpenCohorts(o);
   auto tom = As(s, "tom");
   const int64_t id = Attempt(s, tom, 77);
   // another process holds the write lock
@@ -120,7 +122,7 @@ TEST_F(StoreTest, ALockedDatabaseWaitsThenSaysSoAndLosesNothing) {
 TEST_F(StoreTest, AFullDiskDuringAWriteStoresNothingOfItAndKeepsTheRest) {
   OpenOptions o;
   o.max_bytes = 256 * 1024;  // a quota: PRAGMA max_page_count, the same SQLITE_FULL a full disk gives
-  auto s = [&] { auto x = OpenNew(o); MakeCohorts(x); return x; }();
+  auto s = OpenCohorts(o);
   auto tom = As(s, "tom");
   const int64_t kept = Attempt(s, tom, 66);
   auto id = s.BeginAttempt(tom, "pci.engage_lmca", 1, 0);
@@ -161,7 +163,9 @@ TEST_F(StoreTest, AFullTmpfsDuringAWriteStoresNothingOfItAndKeepsTheRest) {
       st = s->JournalAttempt(*root, *id, Journal{2, std::string(300 * 1024, 'z'), {}});
     // either the WAL or the file hits the limit; the message says the disk is full
     EXPECT_FALSE(st.ok());
-    if (!st.ok()) EXPECT_THAT(st.error().message, ::testing::AnyOf(HasSubstr("full"), HasSubstr("refused")));
+    if (!st.ok()) {
+      EXPECT_THAT(st.error().message, ::testing::AnyOf(HasSubstr("full"), HasSubstr("refused")));
+    }
   }
   {
     auto s = Store::Open(mnt + "/t.db");
@@ -172,8 +176,7 @@ TEST_F(StoreTest, AFullTmpfsDuringAWriteStoresNothingOfItAndKeepsTheRest) {
 }
 
 TEST_F(StoreTest, ATruncatedOrEditedReplayRecordIsRefusedAndTheRestKept) {
-  auto s = OpenNew();
-  MakeCohorts(s);
+  auto s = OpenCohorts();
   auto tom = As(s, "tom");
   const int64_t a = Attempt(s, tom, 80), b = Attempt(s, tom, 81), c = Attempt(s, tom, 82);
   sqlite3* db = Raw();
@@ -198,8 +201,7 @@ TEST_F(StoreTest, ATruncatedOrEditedReplayRecordIsRefusedAndTheRestKept) {
 }
 
 TEST_F(StoreTest, AReportOnAMissingCohortNamesIt) {
-  auto s = OpenNew();
-  MakeCohorts(s);
+  auto s = OpenCohorts();
   auto r = s.ReadCohort(admin_, "Z", 0, 0, "csv");
   ASSERT_FALSE(r.ok());
   EXPECT_THAT(r.error().message, HasSubstr("no cohort named 'Z'"));

@@ -50,8 +50,7 @@ std::string RecordAfter(int n) {
 
 TEST_F(StoreTest, AKilledAttemptIsMarkedIncompleteWithItsRecordKept) {
   {
-    auto s = OpenNew();
-    MakeCohorts(s);
+    auto s = OpenCohorts();
     Attempt(s, As(s, "tia"), 88);  // a finished attempt that must come through unchanged
   }
   int fds[2];
@@ -108,8 +107,7 @@ TEST_F(StoreTest, AKilledAttemptIsMarkedIncompleteWithItsRecordKept) {
 }
 
 TEST_F(StoreTest, ARunningAttemptOfALiveProcessIsNotRecovered) {
-  auto s = OpenNew();
-  MakeCohorts(s);
+  auto s = OpenCohorts();
   auto tom = As(s, "tom");
   auto id = s.BeginAttempt(tom, "pci.engage_lmca", 1, 0);
   ASSERT_TRUE(id.ok());

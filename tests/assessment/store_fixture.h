@@ -17,6 +17,9 @@ namespace assesstest {
 inline const std::string kPw = "correct horse battery";
 
 class StoreTest : public ::testing::Test {
+ public:
+  void TestBody() override {}
+
  protected:
   void SetUp() override {
     char tmpl[] = "/tmp/irsim_store_XXXXXX";
@@ -53,6 +56,32 @@ class StoreTest : public ::testing::Test {
     e.curriculum = "PCI";
     e.stage_name = "Coronary engagement";
     ASSERT_TRUE(s.AddExercise(admin_, e).ok());
+  }
+
+  // the cohorts of MakeCohorts, copied from a file built once per process (argon2id hashing
+  // of seven passwords takes seconds on a loaded machine)
+  assess::Store OpenCohorts(assess::OpenOptions o = {}) {
+    static const std::string tmpl = [] {
+      char t[] = "/tmp/irsim_store_tmpl_XXXXXX";
+      EXPECT_NE(mkdtemp(t), nullptr);
+      const std::string p = std::string(t) + "/template.db";
+      StoreTest maker;
+      {
+        assess::OpenOptions c;
+        c.create = true;
+        auto s = assess::Store::Open(p, c);
+        EXPECT_TRUE(s.ok());
+        maker.MakeCohorts(*s);
+      }  // closing the last connection checkpoints the WAL into the file
+      static std::string dir = t;
+      std::atexit([] { std::filesystem::remove_all(dir); });
+      return p;
+    }();
+    std::filesystem::copy_file(tmpl, path_, std::filesystem::copy_options::overwrite_existing);
+    auto s = assess::Store::Open(path_, o);
+    EXPECT_TRUE(s.ok()) << (s.ok() ? "" : s.error().message);
+    admin_ = As(*s, "root");
+    return std::move(s).value();
   }
 
   assess::Actor As(assess::Store& s, const std::string& name) {

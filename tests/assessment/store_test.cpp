@@ -37,8 +37,7 @@ TEST_F(StoreTest, NewDatabaseHasWalForeignKeysAndTheSchemaVersion) {
 }
 
 TEST_F(StoreTest, ForeignKeysAreEnforced) {
-  auto s = OpenNew();
-  MakeCohorts(s);
+  auto s = OpenCohorts();
   auto tom = As(s, "tom");
   // an attempt at an exercise that does not exist is refused, and names it
   auto r = s.BeginAttempt(tom, "pci.nope", 1, 0);
@@ -82,8 +81,7 @@ TEST_F(StoreTest, FirstRunSetupHappensOnce) {
 }
 
 TEST_F(StoreTest, PasswordsAreStoredAsArgon2idAtInteractiveLimitsOrStronger) {
-  auto s = OpenNew();
-  MakeCohorts(s);
+  auto s = OpenCohorts();
   sqlite3* db = Raw();
   const std::string h = Pragma(db, "SELECT pw_hash FROM users WHERE name = 'tom'");
   sqlite3_close(db);
@@ -93,8 +91,7 @@ TEST_F(StoreTest, PasswordsAreStoredAsArgon2idAtInteractiveLimitsOrStronger) {
 }
 
 TEST_F(StoreTest, FailedLoginsLockTheAccountForAMinute) {
-  auto s = OpenNew();
-  MakeCohorts(s);
+  auto s = OpenCohorts();
   for (int i = 0; i < kMaxFailedLogins; ++i) {
     auto r = s.Login("tom", "wrong password", 1000 + i);
     ASSERT_FALSE(r.ok());
@@ -114,8 +111,7 @@ TEST_F(StoreTest, FailedLoginsLockTheAccountForAMinute) {
 }
 
 TEST_F(StoreTest, AnAccountWithoutPasswordCannotLogIn) {
-  auto s = OpenNew();
-  MakeCohorts(s);
+  auto s = OpenCohorts();
   ASSERT_TRUE(s.AddUser(admin_, "nopw", Role::Trainee, "").ok());
   EXPECT_THAT(s.Login("nopw", "", 0).error().message, HasSubstr("no password yet"));
   ASSERT_TRUE(s.SetPassword(admin_, "nopw", kPw).ok());
@@ -123,8 +119,7 @@ TEST_F(StoreTest, AnAccountWithoutPasswordCannotLogIn) {
 }
 
 TEST_F(StoreTest, AnAttemptKeepsScoreMetricsDebriefRecordAndFeedback) {
-  auto s = OpenNew();
-  MakeCohorts(s);
+  auto s = OpenCohorts();
   auto tom = As(s, "tom");
   const int64_t id = Attempt(s, tom, 82.5);
   auto ina = As(s, "ina");
@@ -154,8 +149,7 @@ TEST_F(StoreTest, AnAttemptKeepsScoreMetricsDebriefRecordAndFeedback) {
 }
 
 TEST_F(StoreTest, FinishRefusesAScoreOutsideZeroToHundredAndNonFiniteMetrics) {
-  auto s = OpenNew();
-  MakeCohorts(s);
+  auto s = OpenCohorts();
   auto tom = As(s, "tom");
   auto id = s.BeginAttempt(tom, "pci.engage_lmca", 1, 0);
   ASSERT_TRUE(id.ok());
@@ -170,8 +164,7 @@ TEST_F(StoreTest, FinishRefusesAScoreOutsideZeroToHundredAndNonFiniteMetrics) {
 }
 
 TEST_F(StoreTest, JournalReplacesRecordAndMetricsOfTheRunningAttempt) {
-  auto s = OpenNew();
-  MakeCohorts(s);
+  auto s = OpenCohorts();
   auto tom = As(s, "tom");
   auto id = s.BeginAttempt(tom, "pci.engage_lmca", 1, 0);
   ASSERT_TRUE(id.ok());
@@ -208,8 +201,7 @@ TEST(DefaultDbPath, FollowsXdgDataHomeThenHome) {
 }
 
 TEST_F(StoreTest, CheckCountsUsersAndAttemptsByStatus) {
-  auto s = OpenNew();
-  MakeCohorts(s);
+  auto s = OpenCohorts();
   auto tom = As(s, "tom");
   Attempt(s, tom, 80);
   Attempt(s, tom, 40);
@@ -230,8 +222,7 @@ TEST_F(StoreTest, CheckCountsUsersAndAttemptsByStatus) {
 }
 
 TEST_F(StoreTest, TheAuditLogRecordsViewsExportsAndUserManagement) {
-  auto s = OpenNew();
-  MakeCohorts(s);
+  auto s = OpenCohorts();
   auto tom = As(s, "tom");
   const int64_t id = Attempt(s, tom, 80);
   auto ina = As(s, "ina");
@@ -252,8 +243,7 @@ TEST_F(StoreTest, TheAuditLogRecordsViewsExportsAndUserManagement) {
 }
 
 TEST_F(StoreTest, JigsawResultsAreStoredPerUser) {
-  auto s = OpenNew();
-  MakeCohorts(s);
+  auto s = OpenCohorts();
   auto tom = As(s, "tom");
   ASSERT_TRUE(s.AddJigsawResult(tom, JigsawResult{"pci_standard", "assemble", 90, 75.5, 1000}).ok());
   auto r = s.ListJigsawResults(As(s, "ina"), "tom");
