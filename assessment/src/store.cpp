@@ -121,6 +121,10 @@ CREATE TABLE exercises(
   expert_score REAL NOT NULL,
   passes_to_advance INTEGER NOT NULL,
   UNIQUE(exercise_id, version));
+CREATE TABLE exercise_benchmarks(
+  exercise_ref INTEGER NOT NULL REFERENCES exercises(id),
+  name TEXT NOT NULL, value REAL NOT NULL, unit TEXT NOT NULL,
+  PRIMARY KEY(exercise_ref, name)) WITHOUT ROWID;
 CREATE TABLE attempts(
   id INTEGER PRIMARY KEY,
   user_id INTEGER NOT NULL REFERENCES users(id),
@@ -814,6 +818,12 @@ Result<int64_t> Store::AddExercise(const Actor& actor, const ExerciseDesc& d) {
     s.Bind(6, d.stage_name).Bind(7, d.pass_score).Bind(8, d.expert_score).Bind(9, d.passes_to_advance);
     if (auto e = impl_->Done(s, "adding exercise '" + d.exercise_id + "'"); !e) return e;
     id = sqlite3_last_insert_rowid(impl_->db);
+    Stmt b(impl_->db, "INSERT OR REPLACE INTO exercise_benchmarks(exercise_ref, name, value, unit) VALUES(?,?,?,?)");
+    for (const auto& m : d.expert_metrics) {
+      b.Reset();
+      b.Bind(1, id).Bind(2, m.name).Bind(3, m.value).Bind(4, m.unit);
+      if (auto e = impl_->Done(b, "adding the benchmark '" + m.name + "'"); !e) return e;
+    }
     return sim::Ok{};
   });
   if (!st) return st.error();
@@ -1103,6 +1113,11 @@ Result<CohortData> Store::ReadCohort(const Actor& actor, const std::string& coho
       e.passes_to_advance = static_cast<int>(s.Int(9));
       exercise_index[s.Int(0)] = static_cast<int>(d.exercises.size());
       d.exercises.push_back(e);
+    }
+    Stmt b(impl_->db, "SELECT exercise_ref, name, value, unit FROM exercise_benchmarks ORDER BY exercise_ref, name");
+    while (b.Step() == SQLITE_ROW) {
+      auto it = exercise_index.find(b.Int(0));
+      if (it != exercise_index.end()) d.exercises[it->second].expert_metrics.push_back(Metric{b.Text(1), b.Real(2), b.Text(3)});
     }
   }
   const char* kWhere =

@@ -77,6 +77,12 @@ struct UserInfo {
   bool has_password = false;
 };
 
+struct Metric {
+  std::string name;   ///< e.g. "fluoro_time_s"
+  double value = 0;
+  std::string unit;   ///< "s", "mL", "N", ...
+};
+
 /// One version of an exercise, as a curriculum places it.
 struct ExerciseDesc {
   std::string exercise_id;      ///< e.g. "pci.engage_lmca_jl4"
@@ -88,13 +94,9 @@ struct ExerciseDesc {
   double pass_score = 70;       ///< score at or above which an attempt passes (0..100)
   double expert_score = 90;     ///< the expert benchmark for learning curves
   int passes_to_advance = 3;    ///< progression rule: passes in a row at pass_score
+  std::vector<Metric> expert_metrics;  ///< the expert's values of the key metrics
 };
 
-struct Metric {
-  std::string name;   ///< e.g. "fluoro_time_s"
-  double value = 0;
-  std::string unit;   ///< "s", "mL", "N", ...
-};
 struct Objective {
   std::string name;
   bool met = false;

@@ -1,0 +1,276 @@
+// `irsim db init|check`, `irsim user add|list`, `irsim cohort add|list`, `irsim attempts
+// list|show`, `irsim demo-db`: administration and use of the trainee database (assess/store.h)
+// from the command line. Each command that reads or changes trainee data acts as a named user
+// (--as NAME, the password the first line of standard input) and the store's access rules apply.
+#include <sys/stat.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "assess/demo.h"
+#include "assess/report.h"
+#include "cli/store_cli.h"
+
+namespace {
+
+using app::Fail;
+
+std::string Iso(int64_t ms) {
+  if (ms <= 0) return "-";
+  const time_t t = static_cast<time_t>(ms / 1000);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char b[32];
+  std::strftime(b, sizeof b, "%Y-%m-%d %H:%M", &tm);
+  return b;
+}
+
+bool Exists(const std::string& p) {
+  struct stat st;
+  return ::stat(p.c_str(), &st) == 0;
+}
+
+int DbRun(app::Args& args) {
+  const std::string sub = args.Positional("subcommand (init or check)");
+  const std::string db = app::DbPathOption(args);
+  const std::string admin = sub == "init" ? args.Option("--admin") : "";
+  if (!args.Finish()) return args.Usage();
+  if (sub == "init") {
+    if (admin.empty()) {
+      args.Fail("init needs --admin NAME");
+      return args.Usage();
+    }
+    if (Exists(db)) return Fail("db", db + " already exists (db init creates a new database)");
+    std::string pw;
+    if (!app::ReadSecretLine(&pw)) return Fail("db", "expected the admin's password on standard input");
+    // the folder of the default location may not exist yet
+    const auto slash = db.rfind('/');
+    if (slash != std::string::npos && slash > 0) std::system(("mkdir -p '" + db.substr(0, slash) + "'").c_str());
+    assess::OpenOptions o;
+    o.create = true;
+    auto s = assess::Store::Open(db, o);
+    if (!s) return Fail("db", s.error().message);
+    auto a = s->SetupAdmin(admin, pw, app::WallMs());
+    if (!a) {
+      std::remove(db.c_str());
+      return Fail("db", a.error().message);
+    }
+    std::printf("created %s (schema version %d), admin %s\n", db.c_str(), assess::SchemaVersion(), admin.c_str());
+    return 0;
+  }
+  if (sub == "check") {
+    assess::OpenOptions o;
+    o.check = false;  // report the damage instead of refusing to open
+    auto s = assess::Store::Open(db, o);
+    if (!s) return Fail("db", s.error().message);
+    auto c = s->Check();
+    if (!c) return Fail("db", c.error().message);
+    std::printf("database %s\nintegrity %s\nschema version %d\nusers %d\ncohorts %d\n", db.c_str(), c->integrity.c_str(),
+                c->schema_version, c->users, c->cohorts);
+    std::printf("attempts complete %d\nattempts aborted %d\nattempts incomplete %d\n", c->attempts_complete,
+                c->attempts_aborted, c->attempts_incomplete);
+    if (c->attempts_running) std::printf("attempts running %d\n", c->attempts_running);
+    if (s->recovered_attempts()) std::printf("recovered %d interrupted attempts (now incomplete)\n", s->recovered_attempts());
+    std::printf("replay records failing their checksum %d\n", c->records_bad);
+    return c->integrity_ok && c->records_bad == 0 ? 0 : 1;
+  }
+  args.Fail("unknown subcommand '" + sub + "' (init or check)");
+  return args.Usage();
+}
+
+int UserRun(app::Args& args) {
+  const std::string sub = args.Positional("subcommand (add or list)");
+  const std::string name = sub == "add" ? args.Positional("user name") : "";
+  const std::string role_s = args.Option("--role");
+  const std::string cohort = args.Option("--cohort");
+  const std::string as = args.Option("--as");
+  const std::string db = app::DbPathOption(args);
+  if (!args.Finish()) return args.Usage();
+  if (sub != "add" && sub != "list") {
+    args.Fail("unknown subcommand '" + sub + "' (add or list)");
+    return args.Usage();
+  }
+  assess::Role role = assess::Role::Trainee;
+  if (sub == "add" && !assess::ParseRole(role_s, &role)) {
+    args.Fail("--role needs trainee, instructor, director or admin, got '" + role_s + "'");
+    return args.Usage();
+  }
+  std::optional<assess::Store> s;
+  assess::Actor actor;
+  if (int rc = app::OpenAs("user", db, as, &s, &actor)) return rc;
+  if (sub == "list") {
+    auto l = s->ListUsers(actor);
+    if (!l) return Fail("user", l.error().message);
+    for (const auto& u : *l)
+      std::printf("%s %s%s\n", u.name.c_str(), assess::RoleName(u.role), u.has_password ? "" : " (no password)");
+    return 0;
+  }
+  std::string pw;
+  if (!app::ReadSecretLine(&pw)) return Fail("user", "expected the new user's password on the second line of standard input");
+  auto id = s->AddUser(actor, name, role, pw);
+  if (!id) return Fail("user", id.error().message);
+  if (!cohort.empty())
+    if (auto st = s->AddToCohort(actor, cohort, name); !st)
+      return Fail("user", "added " + name + ", but not to the cohort: " + st.error().message);
+  std::printf("added %s as %s%s\n", name.c_str(), assess::RoleName(role), cohort.empty() ? "" : (" in " + cohort).c_str());
+  return 0;
+}
+
+int CohortRun(app::Args& args) {
+  const std::string sub = args.Positional("subcommand (add or list)");
+  const std::string name = sub == "add" ? args.Positional("cohort name") : "";
+  const std::string instructor = args.Option("--instructor");
+  const std::string as = args.Option("--as");
+  const std::string db = app::DbPathOption(args);
+  if (!args.Finish()) return args.Usage();
+  if (sub != "add" && sub != "list") {
+    args.Fail("unknown subcommand '" + sub + "' (add or list)");
+    return args.Usage();
+  }
+  std::optional<assess::Store> s;
+  assess::Actor actor;
+  if (int rc = app::OpenAs("cohort", db, as, &s, &actor)) return rc;
+  if (sub == "list") {
+    auto l = s->ListCohorts(actor);
+    if (!l) return Fail("cohort", l.error().message);
+    for (const auto& c : *l) {
+      std::string inst;
+      for (const auto& i : c.instructors) inst += (inst.empty() ? "" : ",") + i;
+      std::printf("%s\ttrainees %d\tattempts %d\tinstructors %s\n", c.name.c_str(), c.trainees, c.attempts,
+                  inst.empty() ? "-" : inst.c_str());
+    }
+    return 0;
+  }
+  auto id = s->AddCohort(actor, name);
+  if (!id) return Fail("cohort", id.error().message);
+  if (!instructor.empty())
+    if (auto st = s->AddToCohort(actor, name, instructor); !st)
+      return Fail("cohort", "added " + name + ", but not its instructor: " + st.error().message);
+  std::printf("added cohort %s%s\n", name.c_str(), instructor.empty() ? "" : (" taught by " + instructor).c_str());
+  return 0;
+}
+
+int AttemptsRun(app::Args& args) {
+  const std::string sub = args.Positional("subcommand (list or show)");
+  const std::string n = sub == "show" ? args.Positional("attempt number") : "";
+  assess::AttemptFilter f;
+  f.trainee = args.Option("--trainee");
+  f.exercise_id = args.Option("--exercise");
+  f.cohort = args.Option("--cohort");
+  const std::string as = args.Option("--as");
+  const std::string db = app::DbPathOption(args);
+  if (!args.Finish()) return args.Usage();
+  if (sub != "list" && sub != "show") {
+    args.Fail("unknown subcommand '" + sub + "' (list or show)");
+    return args.Usage();
+  }
+  char* end = nullptr;
+  const long long id = sub == "show" ? std::strtoll(n.c_str(), &end, 10) : 0;
+  if (sub == "show" && (n.empty() || *end != '\0' || id <= 0)) {
+    args.Fail("attempt number must be a positive integer, got '" + n + "'");
+    return args.Usage();
+  }
+  std::optional<assess::Store> s;
+  assess::Actor actor;
+  if (int rc = app::OpenAs("attempts", db, as, &s, &actor)) return rc;
+  if (sub == "list") {
+    auto l = s->ListAttempts(actor, f);
+    if (!l) return Fail("attempts", l.error().message);
+    std::printf("%-7s %-24s %-26s %-16s %8s %-10s %6s %s\n", "id", "trainee", "exercise", "start (UTC)", "dur s",
+                "status", "score", "pass");
+    for (const auto& r : *l)
+      std::printf("%-7lld %-24s %-26s %-16s %8.0f %-10s %6.1f %s\n", static_cast<long long>(r.id), r.trainee.c_str(),
+                  (r.exercise_id + " v" + std::to_string(r.version)).c_str(), Iso(r.start_ms).c_str(),
+                  r.end_ms ? (r.end_ms - r.start_ms) / 1000.0 : 0.0, assess::AttemptStatusName(r.status), r.score,
+                  r.pass ? "yes" : "no");
+    return 0;
+  }
+  auto d = s->GetAttempt(actor, id);
+  if (!d) return Fail("attempts", d.error().message);
+  const auto& r = d->row;
+  std::printf("attempt %lld: %s, %s version %d (%s stage %d)\n", id, r.trainee.c_str(), r.exercise_id.c_str(), r.version,
+              r.curriculum.c_str(), r.stage);
+  std::printf("started %s UTC, ended %s, status %s, score %.1f, %s\n", Iso(r.start_ms).c_str(), Iso(r.end_ms).c_str(),
+              assess::AttemptStatusName(r.status), r.score, r.pass ? "passed" : "not passed");
+  std::printf("metrics:\n");
+  for (const auto& m : d->metrics) std::printf("  %-22s %10.4g %s\n", m.name.c_str(), m.value, m.unit.c_str());
+  std::printf("debrief:\n");
+  for (const auto& o : d->objectives)
+    std::printf("  [%s] %s%s%s\n", o.met ? "x" : " ", o.name.c_str(), o.detail.empty() ? "" : ": ", o.detail.c_str());
+  for (const auto& e : d->events) std::printf("  %8.1f s  %s %s\n", e.t_s, e.kind.c_str(), e.detail.c_str());
+  std::printf("feedback:\n");
+  if (d->feedback.empty()) std::printf("  (none yet)\n");
+  for (const auto& fb : d->feedback) std::printf("  %s, %s: %s\n", fb.author.c_str(), Iso(fb.at_ms).c_str(), fb.text.c_str());
+  if (d->record_ok) std::printf("replay record: %lld bytes, checksum ok\n", static_cast<long long>(d->record_bytes));
+  else std::printf("replay record: %s\n", d->record_problem.c_str());
+  return 0;
+}
+
+int DemoDbRun(app::Args& args) {
+  const std::string db = args.Option("--db");
+  const std::string admin = args.Option("--admin", "admin");
+  assess::DemoOptions o;
+  o.trainees = static_cast<int>(args.Number("--trainees", o.trainees));
+  o.attempts = static_cast<int>(args.Number("--attempts", o.attempts));
+  o.seed = static_cast<uint64_t>(args.Number("--seed", static_cast<double>(o.seed)));
+  o.cohort_size = static_cast<int>(args.Number("--cohort-size", o.cohort_size));
+  if (!args.Finish()) return args.Usage();
+  if (db.empty()) {
+    args.Fail("needs --db FILE (a new file)");
+    return args.Usage();
+  }
+  if (o.trainees < 1 || o.trainees > 100000 || o.attempts < 0 || o.attempts > 100000) {
+    args.Fail("--trainees must be 1..100000 and --attempts 0..100000");
+    return args.Usage();
+  }
+  if (Exists(db)) return Fail("demo-db", db + " already exists (demo-db creates a new database; remove it first)");
+  std::string pw;
+  if (!app::ReadSecretLine(&pw)) return Fail("demo-db", "expected the admin's password on standard input");
+  assess::OpenOptions oo;
+  oo.create = true;
+  auto s = assess::Store::Open(db, oo);
+  if (!s) return Fail("demo-db", s.error().message);
+  auto a = s->SetupAdmin(admin, pw, app::WallMs());
+  if (!a) {
+    std::remove(db.c_str());
+    return Fail("demo-db", a.error().message);
+  }
+  if (auto st = assess::FillDemo(*s, *a, o); !st) return Fail("demo-db", st.error().message);
+  auto c = s->Check();
+  std::printf("created %s: %d users, %d cohorts, %d attempts (synthetic learning curves, seed %llu; no exercise runs yet)\n",
+              db.c_str(), c ? c->users : 0, c ? c->cohorts : 0,
+              c ? c->attempts_complete + c->attempts_aborted + c->attempts_incomplete : 0,
+              static_cast<unsigned long long>(o.seed));
+  return 0;
+}
+
+IRSIM_COMMAND("db", "create (init) or check the trainee database",
+              "usage: irsim db init [--db FILE] --admin NAME    (the admin's password on standard input)\n"
+              "       irsim db check [--db FILE]               (integrity, schema version, counts)\n"
+              "The default database is $XDG_DATA_HOME/irsim/trainees.db (~/.local/share/irsim/trainees.db).\n",
+              DbRun);
+IRSIM_COMMAND("user", "add or list users of the trainee database (admin only)",
+              "usage: irsim user add NAME --role trainee|instructor|director|admin [--cohort NAME] --as ADMIN [--db FILE]\n"
+              "       irsim user list --as ADMIN [--db FILE]\n"
+              "Standard input: the acting user's password, then (add) the new user's, one a line.\n",
+              UserRun);
+IRSIM_COMMAND("cohort", "add or list cohorts",
+              "usage: irsim cohort add NAME [--instructor NAME] --as NAME [--db FILE]   (admin or director)\n"
+              "       irsim cohort list --as NAME [--db FILE]   (one cohort a line, its name first)\n"
+              "The acting user's password on standard input.\n",
+              CohortRun);
+IRSIM_COMMAND("attempts", "list or show attempts the acting user may see",
+              "usage: irsim attempts list [--trainee NAME] [--exercise ID] [--cohort NAME] --as NAME [--db FILE]\n"
+              "       irsim attempts show N --as NAME [--db FILE]   (metrics, debrief, feedback)\n"
+              "The acting user's password on standard input.\n",
+              AttemptsRun);
+IRSIM_COMMAND("demo-db", "create a demo trainee database with synthetic cohorts",
+              "usage: irsim demo-db --db FILE [--trainees N] [--attempts M] [--seed S] [--cohort-size K] [--admin NAME]\n"
+              "Refuses an existing FILE. The admin (default 'admin') password on standard input; the other\n"
+              "accounts have no password until an admin sets one. The attempts are synthetic learning\n"
+              "curves (deterministic from the seed): no exercises exist yet to run.\n",
+              DemoDbRun);
+
+}  // namespace

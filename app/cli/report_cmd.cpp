@@ -1,0 +1,71 @@
+// `irsim report --cohort NAME --format csv|pdf --out FILE [--from DATE --to DATE]`: the cohort
+// report (assess/report.h) as the acting user, who must be one of the cohort's instructors, a
+// program director or an admin; the export is written to the audit log.
+#include <cstdio>
+#include <string>
+
+#include "assess/report.h"
+#include "cli/store_cli.h"
+
+namespace {
+
+int ReportRun(app::Args& args) {
+  const std::string cohort = args.Option("--cohort");
+  const std::string format = args.Option("--format", "pdf");
+  const std::string out = args.Option("--out");
+  const std::string from = args.Option("--from");
+  const std::string to = args.Option("--to");
+  const std::string as = args.Option("--as");
+  const std::string db = app::DbPathOption(args);
+  if (!args.Finish()) return args.Usage();
+  if (cohort.empty() || out.empty()) {
+    args.Fail("needs --cohort NAME and --out FILE");
+    return args.Usage();
+  }
+  if (format != "csv" && format != "pdf") {
+    args.Fail("--format needs csv or pdf, got '" + format + "'");
+    return args.Usage();
+  }
+  int64_t from_ms = 0, to_ms = 0;
+  if (!from.empty()) {
+    auto r = assess::ParseDate(from);
+    if (!r) {
+      args.Fail("--from: " + r.error().message);
+      return args.Usage();
+    }
+    from_ms = *r;
+  }
+  if (!to.empty()) {
+    auto r = assess::ParseDate(to);
+    if (!r) {
+      args.Fail("--to: " + r.error().message);
+      return args.Usage();
+    }
+    to_ms = *r + 86400000;  // --to is inclusive: the whole day
+  }
+  if (from_ms && to_ms && to_ms <= from_ms) {
+    args.Fail("--to " + to + " is before --from " + from);
+    return args.Usage();
+  }
+  std::optional<assess::Store> s;
+  assess::Actor actor;
+  if (int rc = app::OpenAs("report", db, as, &s, &actor)) return rc;
+  auto d = s->ReadCohort(actor, cohort, from_ms, to_ms, format + " report to " + out);
+  if (!d) return app::Fail("report", d.error().message);
+  auto st = format == "csv" ? assess::WriteCohortCsv(*d, out) : assess::WriteCohortPdf(*d, out);
+  if (!st) return app::Fail("report", st.error().message);
+  std::printf("wrote %s: cohort %s, %zu trainees, %zu attempts\n", out.c_str(), cohort.c_str(), d->trainees.size(),
+              d->attempts.size());
+  return 0;
+}
+
+IRSIM_COMMAND("report", "cohort report as CSV or PDF",
+              "usage: irsim report --cohort NAME --format csv|pdf --out FILE [--from YYYY-MM-DD] [--to YYYY-MM-DD]\n"
+              "                    --as NAME [--db FILE]\n"
+              "CSV: one row per attempt (trainee, exercise, version, date, duration, score, pass, each metric).\n"
+              "PDF: cohort summary, progress through the stages, learning curves against the expert benchmark,\n"
+              "proficiency status, the exercises where the cohort struggles most. The acting user's password\n"
+              "on standard input; only the cohort's instructors, a program director or an admin may.\n",
+              ReportRun);
+
+}  // namespace

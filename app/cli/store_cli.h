@@ -1,0 +1,51 @@
+// Shared by the trainee-database commands (db_cmd.cpp, report_cmd.cpp): --db and --as, the
+// passwords read one a line from standard input, the caller's clock.
+#pragma once
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <optional>
+#include <string>
+
+#include "assess/store.h"
+#include "cli/command.h"
+
+namespace app {
+
+inline int64_t WallMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+/// One line of standard input (a password), without its line ending; false at end of input.
+inline bool ReadSecretLine(std::string* out) {
+  if (!std::getline(std::cin, *out)) return false;
+  if (!out->empty() && out->back() == '\r') out->pop_back();
+  return true;
+}
+
+/// --db FILE, else the per-user default.
+inline std::string DbPathOption(Args& args) { return args.Option("--db", assess::DefaultDbPath()); }
+
+/// Prints "irsim CMD: message" and returns 1.
+inline int Fail(const char* cmd, const std::string& message) {
+  std::fprintf(stderr, "irsim %s: %s\n", cmd, message.c_str());
+  return 1;
+}
+
+/// Opens the database and logs in `as` with the first line of standard input.
+inline int OpenAs(const char* cmd, const std::string& db, const std::string& as, std::optional<assess::Store>* store,
+                  assess::Actor* actor) {
+  if (as.empty()) return Fail(cmd, "needs --as NAME (the acting user; password on standard input)");
+  auto s = assess::Store::Open(db);
+  if (!s) return Fail(cmd, s.error().message);
+  std::string pw;
+  if (!ReadSecretLine(&pw)) return Fail(cmd, "expected the password of '" + as + "' on standard input");
+  auto a = s->Login(as, pw, WallMs());
+  if (!a) return Fail(cmd, a.error().message);
+  store->emplace(std::move(s).value());
+  *actor = *a;
+  return 0;
+}
+
+}  // namespace app

@@ -1,0 +1,213 @@
+// Cohort summary and CSV report (assess/report.h). Proficiency follows the curriculum's own
+// progression rule: a stage is done when each of its exercises has `passes_to_advance`
+// complete passes in a row; a trainee whose last ten attempts at the current exercise gained
+// less than 2 points (last five against the five before) while below the pass mark is on a plateau.
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <map>
+#include <set>
+
+#include "assess/report.h"
+
+namespace assess {
+
+using sim::ErrorCode;
+using sim::MakeError;
+
+Result<int64_t> ParseDate(const std::string& text) {
+  int y = 0, m = 0, d = 0;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%4d-%2d-%2d%c", &y, &m, &d, &tail) != 3 || m < 1 || m > 12 || d < 1 || d > 31 ||
+      y < 1970)
+    return MakeError(ErrorCode::InvalidArgument, "date '" + text + "' is not of the form YYYY-MM-DD");
+  std::tm tm{};
+  tm.tm_year = y - 1900;
+  tm.tm_mon = m - 1;
+  tm.tm_mday = d;
+  const time_t t = timegm(&tm);
+  std::tm back{};
+  gmtime_r(&t, &back);
+  if (back.tm_mday != d) return MakeError(ErrorCode::InvalidArgument, "date '" + text + "' does not exist");
+  return static_cast<int64_t>(t) * 1000;
+}
+
+static std::string FormatTime(int64_t ms, const char* fmt) {
+  const time_t t = static_cast<time_t>(ms / 1000);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, fmt, &tm);
+  return buf;
+}
+std::string FormatDate(int64_t ms) { return FormatTime(ms, "%Y-%m-%d"); }
+
+CohortSummary Summarize(const CohortData& d) {
+  CohortSummary s;
+  const size_t nt = d.trainees.size(), ne = d.exercises.size();
+  std::vector<std::vector<const CohortData::Attempt*>> by_trainee(nt);
+  for (const auto& a : d.attempts) by_trainee[a.trainee].push_back(&a);
+  std::vector<ExerciseStruggle> ex(ne);
+  std::vector<int> advanced(ne, 0), advance_sum(ne, 0), ex_complete(ne, 0), ex_pass(ne, 0);
+  for (size_t e = 0; e < ne; ++e) ex[e].exercise = static_cast<int>(e);
+
+  for (size_t t = 0; t < nt; ++t) {
+    TraineeProgress p;
+    p.name = d.trainees[t];
+    const auto& list = by_trainee[t];
+    std::map<std::string, int> per_track;
+    for (const auto* a : list) ++per_track[d.exercises[a->exercise].curriculum];
+    for (const auto& [k, n] : per_track)
+      if (p.track.empty() || n > per_track[p.track]) p.track = k;
+    // per exercise: attempts until the streak first reached the rule, and the recent scores
+    std::vector<int> streak(ne, 0), tries(ne, 0), done_at(ne, 0);
+    std::vector<std::vector<double>> scores(ne);
+    for (const auto* a : list) {
+      const int e = a->exercise;
+      ++p.attempts;
+      ++s.attempts;
+      ++ex[e].attempts;
+      ++tries[e];
+      if (a->status == AttemptStatus::Aborted) ++s.aborted;
+      if (a->status == AttemptStatus::Incomplete) ++s.incomplete;
+      if (a->status != AttemptStatus::Complete) continue;
+      ++s.complete;
+      ++ex_complete[e];
+      scores[e].push_back(a->score);
+      if (a->pass) {
+        ++p.passes;
+        ++s.passes;
+        ++ex_pass[e];
+      }
+      streak[e] = a->pass ? streak[e] + 1 : 0;
+      if (!done_at[e] && streak[e] >= d.exercises[e].passes_to_advance) done_at[e] = tries[e];
+    }
+    // stages of the track, in order; the first not done is the current one
+    std::map<int, std::vector<int>> stages;
+    for (size_t e = 0; e < ne; ++e)
+      if (d.exercises[e].curriculum == p.track) stages[d.exercises[e].stage].push_back(static_cast<int>(e));
+    p.stages_total = static_cast<int>(stages.size());
+    bool blocked = false;
+    for (const auto& [stage, list_e] : stages) {
+      bool done = true;
+      for (int e : list_e) {
+        if (done_at[e]) {
+          ++advanced[e];
+          advance_sum[e] += done_at[e];
+        } else {
+          done = false;
+          if (!blocked && p.current.empty()) p.current = d.exercises[e].exercise_id;
+        }
+      }
+      if (done && !blocked) ++p.stages_done;
+      else blocked = true;
+    }
+    // recent form and plateau
+    std::vector<double> all;
+    for (const auto* a : list)
+      if (a->status == AttemptStatus::Complete) all.push_back(a->score);
+    const size_t k = std::min<size_t>(5, all.size());
+    for (size_t i = all.size() - k; i < all.size(); ++i) p.recent_mean += all[i] / k;
+    bool plateau = false;
+    int cur = -1;
+    for (size_t e = 0; e < ne; ++e)
+      if (d.exercises[e].exercise_id == p.current && d.exercises[e].curriculum == p.track) cur = static_cast<int>(e);
+    if (cur >= 0 && scores[cur].size() >= 10) {
+      const auto& sc = scores[cur];
+      double last = 0, before = 0;
+      for (size_t i = 0; i < 5; ++i) {
+        last += sc[sc.size() - 1 - i] / 5;
+        before += sc[sc.size() - 6 - i] / 5;
+      }
+      plateau = last - before < 2.0 && last < d.exercises[cur].pass_score;
+      if (plateau) ++ex[cur].stuck;
+    }
+    if (p.attempts == 0) p.status = "Not started";
+    else if (p.stages_total > 0 && p.stages_done == p.stages_total) p.status = "Proficient";
+    else if (plateau) p.status = "Plateau";
+    else p.status = "Progressing";
+    if (p.status == "Proficient") {
+      ++s.proficient;
+      p.current.clear();
+    }
+    if (p.status == "Plateau") ++s.plateau;
+    s.trainees.push_back(p);
+  }
+  for (size_t e = 0; e < ne; ++e) {
+    ex[e].pass_rate = ex_complete[e] ? double(ex_pass[e]) / ex_complete[e] : 0;
+    ex[e].attempts_to_advance = advanced[e] ? double(advance_sum[e]) / advanced[e] : 0;
+    if (ex[e].attempts > 0) s.struggles.push_back(ex[e]);
+  }
+  // worst first: the lowest pass rate, then the most stuck
+  std::stable_sort(s.struggles.begin(), s.struggles.end(), [](const ExerciseStruggle& a, const ExerciseStruggle& b) {
+    return a.pass_rate != b.pass_rate ? a.pass_rate < b.pass_rate : a.stuck > b.stuck;
+  });
+  return s;
+}
+
+// RFC 4180: quote a field holding a comma, quote or line break
+static void CsvField(std::string& out, const std::string& f) {
+  if (f.find_first_of(",\"\r\n") == std::string::npos) {
+    out += f;
+    return;
+  }
+  out += '"';
+  for (char c : f) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  out += '"';
+}
+
+Status WriteCohortCsv(const CohortData& d, const std::string& path) {
+  std::string out;
+  out.reserve(64 + d.attempts.size() * (100 + 12 * d.metric_names.size()));
+  out += "trainee,exercise,version,curriculum,stage,date,start_utc,duration_s,status,score,pass";
+  for (size_t m = 0; m < d.metric_names.size(); ++m) {
+    out += ',';
+    CsvField(out, d.metric_units[m].empty() ? d.metric_names[m] : d.metric_names[m] + " (" + d.metric_units[m] + ")");
+  }
+  out += "\r\n";
+  char num[64];
+  for (const auto& a : d.attempts) {
+    const ExerciseDesc& e = d.exercises[a.exercise];
+    CsvField(out, d.trainees[a.trainee]);
+    out += ',';
+    CsvField(out, e.exercise_id);
+    std::snprintf(num, sizeof num, ",%d,", e.version);
+    out += num;
+    CsvField(out, e.curriculum);
+    std::snprintf(num, sizeof num, ",%d,", e.stage);
+    out += num;
+    out += FormatDate(a.start_ms) + "," + FormatTime(a.start_ms, "%H:%M:%S");
+    std::snprintf(num, sizeof num, ",%.1f,%s,%.1f,%s", (a.end_ms - a.start_ms) / 1000.0, AttemptStatusName(a.status),
+                  a.score, a.pass ? "yes" : "no");
+    out += num;
+    for (double v : a.metrics) {
+      out += ',';
+      if (std::isfinite(v)) {
+        std::snprintf(num, sizeof num, "%.6g", v);
+        out += num;
+      }
+    }
+    out += "\r\n";
+  }
+  // write to a temporary file and rename, so a failed write never leaves half a report
+  const std::string tmp = path + ".part";
+  FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) return MakeError(ErrorCode::Io, "cannot write " + path + ": " + std::strerror(errno));
+  const bool wrote = std::fwrite(out.data(), 1, out.size(), f) == out.size();
+  const int err = errno;
+  if (std::fclose(f) != 0 || !wrote) {
+    std::remove(tmp.c_str());
+    return MakeError(ErrorCode::Io, "cannot write " + path + ": " + std::strerror(wrote ? errno : err));
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    return MakeError(ErrorCode::Io, "cannot write " + path + ": " + std::strerror(errno));
+  return sim::Ok{};
+}
+
+}  // namespace assess
