@@ -39,6 +39,12 @@ find_package(SQLite3 REQUIRED)
 add_executable(assessment_tests ${ASSESSMENT_TESTS})
 target_link_libraries(assessment_tests PRIVATE irsim_assessment SQLite::SQLite3 GTest::gtest_main)
 gtest_discover_tests(assessment_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# the trainee-database commands, run as the irsim program
+add_executable(store_cli_tests assessment/cli/store_cli_test.cpp)
+target_link_libraries(store_cli_tests PRIVATE GTest::gmock GTest::gtest_main)
+target_compile_definitions(store_cli_tests PRIVATE IRSIM_EXE="$<TARGET_FILE:irsim>")
+add_dependencies(store_cli_tests irsim)
+gtest_discover_tests(store_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 if(IRSIM_BUILD_BENCH)
   add_subdirectory(bench)

@@ -1,0 +1,155 @@
+// The trainee-database commands of `irsim` (app/cli/db_cmd.cpp, report_cmd.cpp), run as a
+// program: passwords on standard input, exit codes, messages, and the access rules.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+
+namespace {
+
+struct RunResult {
+  int code = -1;
+  std::string out, err;
+};
+
+class StoreCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char t[] = "/tmp/irsim_cli_XXXXXX";
+    ASSERT_NE(mkdtemp(t), nullptr);
+    dir_ = t;
+    db_ = dir_ + "/t.db";
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  static std::string Read(const std::string& p) {
+    std::ifstream f(p, std::ios::binary);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+  }
+  // runs `irsim ARGS` with `input` on standard input
+  RunResult Irsim(const std::string& args, const std::string& input, const std::string& env = "") {
+    std::ofstream(dir_ + "/in") << input;
+    const std::string cmd = env + " " IRSIM_EXE " " + args + " < " + dir_ + "/in > " + dir_ + "/out 2> " + dir_ + "/err";
+    const int st = std::system(cmd.c_str());
+    return RunResult{WIFEXITED(st) ? WEXITSTATUS(st) : -1, Read(dir_ + "/out"), Read(dir_ + "/err")};
+  }
+  // root (admin), ina (instructor of A), tom (trainee in A), cohort B with no instructor
+  void MakeSmallDb() {
+    ASSERT_EQ(Irsim("db init --db " + db_ + " --admin root", "rootpass1\n").code, 0);
+    ASSERT_EQ(Irsim("user add ina --role instructor --as root --db " + db_, "rootpass1\ninapass12\n").code, 0);
+    auto c = Irsim("cohort add A --instructor ina --as root --db " + db_, "rootpass1\n");
+    ASSERT_EQ(c.code, 0) << c.err;
+    ASSERT_EQ(Irsim("cohort add B --as root --db " + db_, "rootpass1\n").code, 0);
+    auto u = Irsim("user add tom --role trainee --cohort A --as root --db " + db_, "rootpass1\ntompass12\n");
+    ASSERT_EQ(u.code, 0) << u.err;
+    EXPECT_THAT(u.out, HasSubstr("added tom as trainee in A"));
+  }
+  std::string dir_, db_;
+};
+
+}  // namespace
+
+TEST_F(StoreCli, InitThenCheck) {
+  auto init = Irsim("db init --db " + db_ + " --admin root", "rootpass1\n");
+  ASSERT_EQ(init.code, 0) << init.err;
+  auto check = Irsim("db check --db " + db_, "");
+  ASSERT_EQ(check.code, 0) << check.err;
+  EXPECT_THAT(check.out, HasSubstr("integrity ok\nschema version 1\nusers 1\n"));
+  EXPECT_THAT(check.out, HasSubstr("attempts complete 0\nattempts aborted 0\nattempts incomplete 0\n"));
+  // a second init is refused and the file kept
+  auto again = Irsim("db init --db " + db_ + " --admin other", "otherpass1\n");
+  EXPECT_EQ(again.code, 1);
+  EXPECT_THAT(again.err, HasSubstr("already exists"));
+  EXPECT_EQ(Irsim("user list --as root --db " + db_, "rootpass1\n").out, "root admin\n");
+}
+
+TEST_F(StoreCli, TheDefaultLocationIsTheXdgDataDirectory) {
+  auto init = Irsim("db init --admin root", "rootpass1\n", "XDG_DATA_HOME=" + dir_ + "/xdg");
+  ASSERT_EQ(init.code, 0) << init.err;
+  EXPECT_TRUE(std::filesystem::exists(dir_ + "/xdg/irsim/trainees.db"));
+  EXPECT_EQ(Irsim("db check", "", "XDG_DATA_HOME=" + dir_ + "/xdg").code, 0);
+}
+
+TEST_F(StoreCli, UsersCohortsAndTheirAccessRules) {
+  MakeSmallDb();
+  auto list = Irsim("cohort list --as ina --db " + db_, "inapass12\n");
+  ASSERT_EQ(list.code, 0) << list.err;
+  EXPECT_THAT(list.out, StartsWith("A\t"));
+  EXPECT_EQ(std::count(list.out.begin(), list.out.end(), '\n'), 1);  // ina sees only A
+  auto all = Irsim("cohort list --as root --db " + db_, "rootpass1\n");
+  EXPECT_THAT(all.out, HasSubstr("\nB\t"));
+  // refused: a trainee adding a user, an instructor adding a cohort, a wrong password
+  auto t = Irsim("user add eve --role admin --as tom --db " + db_, "tompass12\nevepass12\n");
+  EXPECT_EQ(t.code, 1);
+  EXPECT_THAT(t.err, HasSubstr("permission denied"));
+  auto i = Irsim("cohort add C --as ina --db " + db_, "inapass12\n");
+  EXPECT_EQ(i.code, 1);
+  EXPECT_THAT(i.err, HasSubstr("permission denied"));
+  auto w = Irsim("cohort list --as root --db " + db_, "wrong\n");
+  EXPECT_EQ(w.code, 1);
+  EXPECT_THAT(w.err, HasSubstr("wrong password"));
+  EXPECT_EQ(Irsim("user list --as root --db " + db_, "rootpass1\n").out, "ina instructor\nroot admin\ntom trainee\n");
+  // a report on a cohort the instructor does not teach, and on one that does not exist
+  auto r = Irsim("report --cohort B --format csv --out " + dir_ + "/b.csv --as ina --db " + db_, "inapass12\n");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("may not report on cohort 'B'"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/b.csv"));
+  auto z = Irsim("report --cohort Z --format pdf --out " + dir_ + "/z.pdf --as root --db " + db_, "rootpass1\n");
+  EXPECT_EQ(z.code, 1);
+  EXPECT_THAT(z.err, HasSubstr("no cohort named 'Z'"));
+}
+
+TEST_F(StoreCli, DemoDatabaseAttemptsAndReports) {
+  auto demo = Irsim("demo-db --db " + db_ + " --trainees 10 --attempts 12 --seed 3", "adminpass\n");
+  ASSERT_EQ(demo.code, 0) << demo.err;
+  EXPECT_THAT(demo.out, HasSubstr("120 attempts"));
+  auto again = Irsim("demo-db --db " + db_ + " --trainees 10 --attempts 12 --seed 3", "adminpass\n");
+  EXPECT_EQ(again.code, 1);
+  EXPECT_THAT(again.err, HasSubstr("already exists"));
+  auto list = Irsim("attempts list --exercise pci.radial_access --as admin --db " + db_, "adminpass\n");
+  ASSERT_EQ(list.code, 0) << list.err;
+  EXPECT_THAT(list.out, HasSubstr("pci.radial_access v1"));
+  EXPECT_THAT(list.out, ::testing::Not(HasSubstr("neuro.")));
+  auto show = Irsim("attempts show 1 --as admin --db " + db_, "adminpass\n");
+  ASSERT_EQ(show.code, 0) << show.err;
+  EXPECT_THAT(show.out, HasSubstr("metrics:\n"));
+  EXPECT_THAT(show.out, HasSubstr("fluoro_time_s"));
+  EXPECT_THAT(show.out, HasSubstr("debrief:\n"));
+  EXPECT_THAT(show.out, HasSubstr("replay record:"));
+  auto csv = Irsim("report --cohort \"PCI 2026 A\" --format csv --out " + dir_ + "/a.csv --as admin --db " + db_,
+                   "adminpass\n");
+  ASSERT_EQ(csv.code, 0) << csv.err;
+  const std::string text = Read(dir_ + "/a.csv");
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1 + 8 * 12);  // cohorts of 8
+  auto pdf = Irsim("report --cohort \"PCI 2026 A\" --format pdf --out " + dir_ + "/a.pdf --from 2026-07-01 --to 2026-12-31 --as admin --db " + db_,
+                   "adminpass\n");
+  ASSERT_EQ(pdf.code, 0) << pdf.err;
+  EXPECT_EQ(Read(dir_ + "/a.pdf").rfind("%PDF-", 0), 0u);
+  auto bad = Irsim("report --cohort A --format pdf --out x.pdf --from 2026-13-01 --as admin --db " + db_, "adminpass\n");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("'2026-13-01' is not of the form YYYY-MM-DD"));
+  auto check = Irsim("db check --db " + db_, "");
+  EXPECT_EQ(check.code, 0);
+  EXPECT_THAT(check.out, HasSubstr("users 14\ncohorts 2\n"));  // admin, director, 2 instructors, 10 trainees
+}
+
+TEST_F(StoreCli, AForeignFileIsRefusedWithItsName) {
+  std::ofstream(db_) << "not a database at all, just text\n" << std::string(1000, '#');
+  auto c = Irsim("db check --db " + db_, "");
+  EXPECT_EQ(c.code, 1);
+  EXPECT_THAT(c.err, HasSubstr(db_));
+  EXPECT_THAT(c.err, HasSubstr("not an SQLite database"));
+  auto m = Irsim("db check --db " + dir_ + "/missing.db", "");
+  EXPECT_EQ(m.code, 1);
+  EXPECT_THAT(m.err, HasSubstr("no database at"));
+}
