@@ -429,7 +429,7 @@ void TraineePanel(Painter& p, const CohortData& d, const TraineeProgress& tp, co
   }
   StagePips(p, d, tp.track, tp, x + 10, y + 48, w - 20);
   const double plot_x = x + 30, plot_w = w - 42;
-  const double sy = y + 76, sh = (h - 76 - 40) * 0.62, my = sy + sh + 16, mh = (h - 76 - 40) * 0.38;
+  const double sy = y + 76, sh = (h - 76 - 46) * 0.62, my = sy + sh + 24, mh = (h - 76 - 46) * 0.38;
   p.Text(plot_x + plot_w, sy - 3, "score against attempt number", 6.5, kMuted, false, 1);
   ScorePlot(p, d, t, plot_x, sy + 2, plot_w, sh - 2);
   p.Text(plot_x + plot_w, my - 3, "fluoro time and contrast as multiples of the expert's", 6.5, kMuted, false, 1);
