@@ -335,6 +335,27 @@ void SummaryPage(Painter& p, const CohortData& d, const CohortSummary& s, int pa
     p.Text(mx, my + 22 + rows * rh + 10, "… and " + std::to_string(s.trainees.size() - rows) +
                                              " more: every trainee has a panel on the following pages",
            7, kMuted);
+  // where the trainees are now: a column per stage of the first track, when the matrix leaves room
+  const double top = my + 22 + rows * rh + 24, bottom = kH - 52;
+  if (bottom - top > 110 && !stages[track].empty()) {
+    p.Text(mx, top + 8, "Where the trainees are now", 11, kInk, true);
+    p.Text(mx, top + 20, track + " track: trainees by the stage they are working on", 7, kMuted);
+    std::vector<int> at(stages[track].size() + 1, 0);
+    for (const auto& t : s.trainees)
+      if (t.track == track) ++at[std::min<size_t>(t.stages_done, at.size() - 1)];
+    const int most = std::max(1, *std::max_element(at.begin(), at.end()));
+    const double bx = mx + 10, bw = (mw - 20) / at.size(), by = top + 32, bh = bottom - by - 22;
+    int i = 0;
+    for (auto it = stages[track].begin(); i < static_cast<int>(at.size()); ++i) {
+      const double h = bh * at[i] / most;
+      const bool done = i == static_cast<int>(at.size()) - 1;
+      p.Rect(bx + i * bw + 8, by + bh - h, bw - 16, h, done ? kGreen : kBlue, 0.8);
+      p.Text(bx + i * bw + bw / 2, by + bh - h - 3, std::to_string(at[i]), 8, kInk, true, 0.5);
+      std::string label = done ? "proficient" : std::to_string(it->first) + " " + it->second;
+      if (!done) ++it;
+      p.Fit(bx + i * bw + 4, by + bh + 10, label, 6.5, kMuted, bw - 8);
+    }
+  }
   // legend
   {
     const double ly = kH - 34;

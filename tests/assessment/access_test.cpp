@@ -50,7 +50,7 @@ class AccessTest : public StoreTest {
   void ExpectNoCohortManagement(const Actor& a) {
     ExpectDenied(store_->AddCohort(a, "C"), "AddCohort");
     ExpectDenied(store_->AddToCohort(a, "A", "bob"), "AddToCohort");
-    ExpectDenied(store_->AddExercise(a, ExerciseDesc{"pci.x", 1, "x", "PCI", 1, "s", 70, 90, 3}), "AddExercise");
+    ExpectDenied(store_->AddExercise(a, ExerciseDesc{"pci.x", 1, "x", "PCI", 1, "s", 70, 90, 3, {}}), "AddExercise");
     ExpectDenied(store_->ReadAudit(a), "ReadAudit");
   }
   // another user's running attempt

@@ -154,7 +154,7 @@ TEST_F(StoreTest, AFullTmpfsDuringAWriteStoresNothingOfItAndKeepsTheRest) {
     auto s = Store::Open(mnt + "/t.db", o);
     ASSERT_TRUE(s.ok()) << s.error().message;
     auto root = s->SetupAdmin("root", kPw, 0);
-    ExerciseDesc e{"pci.x", 1, "x", "PCI", 1, "s", 70, 90, 3};
+    ExerciseDesc e{"pci.x", 1, "x", "PCI", 1, "s", 70, 90, 3, {}};
     ASSERT_TRUE(s->AddExercise(*root, e).ok());
     auto id = s->BeginAttempt(*root, "pci.x", 1, 0);
     ASSERT_TRUE(s->JournalAttempt(*root, *id, Journal{1, "first", {}}).ok());
