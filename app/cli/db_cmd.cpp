@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 
 #include "assess/demo.h"
@@ -46,8 +47,10 @@ int DbRun(app::Args& args) {
     std::string pw;
     if (!app::ReadSecretLine(&pw)) return Fail("db", "expected the admin's password on standard input");
     // the folder of the default location may not exist yet
-    const auto slash = db.rfind('/');
-    if (slash != std::string::npos && slash > 0) std::system(("mkdir -p '" + db.substr(0, slash) + "'").c_str());
+    std::error_code ec;
+    const auto parent = std::filesystem::path(db).parent_path();
+    if (!parent.empty() && !std::filesystem::create_directories(parent, ec) && ec)
+      return Fail("db", "cannot create the folder " + parent.string() + ": " + ec.message());
     assess::OpenOptions o;
     o.create = true;
     auto s = assess::Store::Open(db, o);

@@ -469,6 +469,8 @@ Result<Store> Store::Open(const std::string& path, const OpenOptions& options) {
   if (options.create) flags |= SQLITE_OPEN_CREATE;
   int rc = sqlite3_open_v2(path.c_str(), &impl->db, flags, nullptr);
   if (rc != SQLITE_OK) return impl->Err(rc, "opening");
+  // trainee records: readable by their owner only (SQLite gives the -wal and -shm files the same mode)
+  if (!existed) ::chmod(path.c_str(), 0600);
   sqlite3_extended_result_codes(impl->db, 1);
   sqlite3_busy_timeout(impl->db, options.busy_timeout_ms);
 

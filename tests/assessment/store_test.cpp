@@ -36,6 +36,12 @@ TEST_F(StoreTest, NewDatabaseHasWalForeignKeysAndTheSchemaVersion) {
   sqlite3_close(db);
 }
 
+TEST_F(StoreTest, ANewDatabaseIsReadableByItsOwnerOnly) {
+  auto s = OpenNew();
+  const auto perms = std::filesystem::status(path_).permissions();
+  EXPECT_EQ(perms & std::filesystem::perms::all, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+}
+
 TEST_F(StoreTest, ForeignKeysAreEnforced) {
   auto s = OpenCohorts();
   auto tom = As(s, "tom");
