@@ -2,32 +2,39 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdarg>
+#include <cstdio>
 #include <cstdlib>
+
+#include "content/content.h"
+#include "sim/script.h"
 
 namespace app {
 
-static std::vector<Command>& Registry() {
-  static std::vector<Command> commands;
-  return commands;
+void Print(std::ostream& os, const char* fmt, ...) {
+  char small[1024];
+  va_list ap;
+  va_start(ap, fmt);
+  va_list again;
+  va_copy(again, ap);
+  const int n = std::vsnprintf(small, sizeof small, fmt, ap);
+  va_end(ap);
+  if (n < 0) {
+    va_end(again);
+    os.setstate(std::ios::failbit);
+    return;
+  }
+  if (static_cast<size_t>(n) < sizeof small) {
+    os.write(small, n);
+  } else {
+    std::string big(static_cast<size_t>(n) + 1, '\0');
+    std::vsnprintf(big.data(), big.size(), fmt, again);
+    os.write(big.data(), n);
+  }
+  va_end(again);
 }
 
-CommandRegistrar::CommandRegistrar(const Command& c) {
-  auto& r = Registry();
-  r.push_back(c);
-  std::sort(r.begin(), r.end(), [](const Command& a, const Command& b) { return std::string(a.name) < b.name; });
-}
-
-const std::vector<Command>& Commands() { return Registry(); }
-
-static std::string& ContentDirRef() {
-  static std::string dir = [] {
-    const char* env = std::getenv("IRSIM_CONTENT");
-    return std::string(env && *env ? env : IRSIM_CONTENT_DIR);
-  }();
-  return dir;
-}
-const std::string& ContentDir() { return ContentDirRef(); }
-void SetContentDir(const std::string& dir) { ContentDirRef() = dir; }
+const char* Version() { return IRSIM_VERSION; }
 
 bool Args::Flag(const std::string& name) {
   auto it = std::find(args_.begin(), args_.end(), name);
@@ -46,16 +53,19 @@ std::string Args::Option(const std::string& name, const std::string& fallback) {
   }
   std::string v = *(it + 1);
   args_.erase(it, it + 2);
-  return v;
+  // an empty value (--hz '') is a mistake, not a request for the default
+  if (v.empty()) Fail(name + " needs a value, got an empty one");
+  return v.empty() ? fallback : v;
 }
 
 double Args::Number(const std::string& name, double fallback) {
+  const bool given = std::find(args_.begin(), args_.end(), name) != args_.end();
   const std::string s = Option(name, "");
-  if (s.empty()) return fallback;
+  if (!given || failed()) return fallback;
   char* end = nullptr;
   const double v = std::strtod(s.c_str(), &end);
-  if (end == s.c_str() || *end != '\0' || !std::isfinite(v)) {
-    Fail(name + " needs a number, got '" + s + "'");
+  if (end != s.c_str() + s.size() || s.empty() || !std::isfinite(v)) {
+    Fail(name + " needs a number, got " + sim::QuoteToken(s));
     return fallback;
   }
   return v;
@@ -77,7 +87,7 @@ std::string Args::Positional(const std::string& what) {
 }
 
 bool Args::Finish() {
-  if (!failed() && !args_.empty()) Fail("unknown argument '" + args_.front() + "'");
+  if (!failed() && !args_.empty()) Fail("unknown argument " + sim::QuoteToken(args_.front()));
   return !failed();
 }
 
@@ -86,8 +96,62 @@ void Args::Fail(const std::string& reason) {
 }
 
 int Args::Usage() const {
-  std::fprintf(stderr, "irsim %s: %s (see 'irsim %s --help')\n", command_.c_str(), error_.c_str(), command_.c_str());
+  Print(*err_, "irsim %s: %s (see 'irsim %s --help')\n", command_.c_str(), error_.c_str(), command_.c_str());
   return 2;
+}
+
+namespace {
+
+void PrintHelp(std::ostream& out) {
+  Print(out, "IR Trainer %s: a simulator for practising PCI and neurovascular procedures.\n\n", Version());
+  Print(out, "usage: irsim [--content DIR] COMMAND [ARGS]   (irsim COMMAND --help for each)\n\ncommands:\n");
+  for (const Command* c : Commands()) Print(out, "  %-12s %s\n", c->name, c->summary);
+}
+
+int Dispatch(std::vector<std::string> args, Io& io) {
+  // global options
+  while (!args.empty() && args[0] == "--content") {
+    if (args.size() < 2 || args[1].empty()) {
+      Print(io.err, "irsim: --content needs a folder\n");
+      return 2;
+    }
+    SetContentDir(args[1]);
+    args.erase(args.begin(), args.begin() + 2);
+  }
+  if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
+    PrintHelp(io.out);
+    return 0;
+  }
+  if (args[0] == "--version") {
+    Print(io.out, "irsim %s\n", Version());
+    return 0;
+  }
+  for (const Command* c : Commands()) {
+    if (args[0] != c->name) continue;
+    std::vector<std::string> rest(args.begin() + 1, args.end());
+    for (const auto& a : rest)
+      if (a == "--help" || a == "-h") {
+        Print(io.out, "%s", c->help);
+        return 0;
+      }
+    Args parsed(c->name, rest, io.err);
+    return c->run(parsed, io);
+  }
+  Print(io.err, "irsim: unknown command %s (see 'irsim --help')\n", sim::QuoteToken(args[0]).c_str());
+  return 2;
+}
+
+}  // namespace
+
+int RunCli(const std::vector<std::string>& args, Io& io) {
+  const int code = Dispatch(args, io);
+  // a full disk or a closed pipe loses the output: that is a failure, not a success
+  io.out.flush();
+  if (!io.out) {
+    Print(io.err, "irsim: writing the output failed (disk full or pipe closed?)\n");
+    return 1;
+  }
+  return code;
 }
 
 }  // namespace app

@@ -1,44 +1,60 @@
-// CLI subcommands of `irsim`. Each cli/*.cpp file registers its commands with a static
-// IRSIM_COMMAND(...) so main.cpp never changes when one is added.
-// Exit codes: 0 ok, 1 the command failed (message on stderr), 2 bad arguments (one line).
+// CLI subcommands of `irsim`. Each command lives in its own cli/*_cmd.cpp file, which defines a
+// `const Command kXxxCommand`; cli/commands.cpp lists them all in one table (a static library
+// would drop self-registering objects nobody references, so the table is explicit).
+// Commands write to the streams they are given, never to stdout/stderr directly, so the tests
+// run them in-process and the write failures of the real streams are seen by RunCli.
+// Exit codes: 0 ok, 1 the command failed (message on err), 2 bad arguments (one line on err).
 #pragma once
 
-#include <cstdio>
+#include <ostream>
+#include <span>
 #include <string>
 #include <vector>
 
 namespace app {
 
+/// The streams a command writes to: its output and its messages.
+struct Io {
+  std::ostream& out;
+  std::ostream& err;
+};
+
+/// printf-style formatting into a stream (the commands' tables and summaries are printf formats).
+void Print(std::ostream& os, const char* fmt, ...) __attribute__((format(printf, 2, 3)));
+
 /// Arguments after the subcommand name, with helpers that report a bad one as a one-line reason.
 class Args {
  public:
-  Args(std::string command, std::vector<std::string> args) : command_(std::move(command)), args_(std::move(args)) {}
+  Args(std::string command, std::vector<std::string> args, std::ostream& err)
+      : command_(std::move(command)), args_(std::move(args)), err_(&err) {}
 
   /// True (and removed) when the flag is present.
   bool Flag(const std::string& name);
-  /// Value after `name` (removed with it); `fallback` if absent. Sets an error if it has no value.
+  /// Value after `name` (removed with it); `fallback` if absent. Sets an error if it has no value
+  /// or the value is empty.
   std::string Option(const std::string& name, const std::string& fallback = "");
-  /// Numeric option; sets an error if it is not a finite number.
+  /// Numeric option; sets an error if it is not a finite number (the whole value, nothing after it).
   double Number(const std::string& name, double fallback);
   /// Next positional argument (removed), or "" with an error naming `what`.
   std::string Positional(const std::string& what);
   /// True if there is another positional argument (not starting with "--").
   bool HasPositional() const;
-  /// After parsing: any leftover argument is an error. Returns false and prints the reason.
+  /// After parsing: any leftover argument is an error. Returns false when there is an error.
   bool Finish();
   /// Records a usage error (the first one is kept).
   void Fail(const std::string& reason);
   bool failed() const { return !error_.empty(); }
-  /// Prints "irsim CMD: reason" and returns 2.
+  /// Prints "irsim CMD: reason (see 'irsim CMD --help')" on the error stream and returns 2.
   int Usage() const;
 
  private:
   std::string command_;
   std::vector<std::string> args_;
   std::string error_;
+  std::ostream* err_;
 };
 
-using CommandFn = int (*)(Args& args);
+using CommandFn = int (*)(Args& args, Io& io);
 
 struct Command {
   const char* name;
@@ -47,18 +63,13 @@ struct Command {
   CommandFn run;
 };
 
-/// Registers a command at static-initialisation time.
-struct CommandRegistrar {
-  explicit CommandRegistrar(const Command& c);
-};
-const std::vector<Command>& Commands();
+/// Every command, in the order `irsim --help` lists them (the table in cli/commands.cpp).
+std::span<const Command* const> Commands();
 
-/// The content folder: --content DIR, else $IRSIM_CONTENT, else the source tree's content/.
-const std::string& ContentDir();
-void SetContentDir(const std::string& dir);
+/// Runs `irsim ARGS` (argv without the program name): global options, help, the command. Checks
+/// that io.out took everything written to it (a full disk, a closed pipe): exit 1 if not.
+int RunCli(const std::vector<std::string>& args, Io& io);
+
+const char* Version();
 
 }  // namespace app
-
-#define IRSIM_CONCAT2(a, b) a##b
-#define IRSIM_CONCAT(a, b) IRSIM_CONCAT2(a, b)
-#define IRSIM_COMMAND(...) static ::app::CommandRegistrar IRSIM_CONCAT(irsim_command_, __LINE__)(::app::Command{__VA_ARGS__})

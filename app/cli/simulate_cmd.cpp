@@ -13,20 +13,18 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.h"
-#include "cli/content.h"
-#include "sim/anatomy.h"
-#include "sim/device.h"
-#include "sim/script.h"
-#include "sim/script_player.h"
-#include "sim/world.h"
+#include "run/run_builder.h"
 
 namespace app {
 namespace {
 
 using nlohmann::json;
 
-constexpr double kSettle = 0.5;         // simulated seconds after the script ends (unit: s)
-constexpr double kMaxSimulated = 3600;  // a script that never ends is cut here (unit: s)
+constexpr double kSettle = 0.5;  // simulated seconds after the script ends (unit: s)
+
+/// nlohmann's dump, with bytes that are not UTF-8 (a file name, an anatomy argument) written as
+/// U+FFFD instead of throwing type_error.316 after the whole run.
+std::string Dump(const json& j, int indent) { return j.dump(indent, ' ', false, json::error_handler_t::replace); }
 
 json Mm3(const sim::Vec3& v) { return json::array({v.x * 1e3, v.y * 1e3, v.z * 1e3}); }
 json Unit3(const sim::Vec3& v) { return json::array({v.x, v.y, v.z}); }
@@ -82,61 +80,53 @@ std::string Quoted(const json& s) {
   return q;
 }
 
-void PrintSummary(const json& r) {
-  std::printf("%s on %s: %lld steps (%.3f s simulated) in %.2f s\n", r["script"].get<std::string>().c_str(),
+void PrintSummary(std::ostream& out, const json& r) {
+  Print(out, "%s on %s: %lld steps (%.3f s simulated) in %.2f s\n", r["script"].get<std::string>().c_str(),
               r["anatomy"].get<std::string>().c_str(), static_cast<long long>(r["steps"].get<int64_t>()),
               r["final"]["t"].get<double>(), r["wall_time_s"].get<double>());
-  std::printf("final:\n");
+  Print(out, "final:\n");
   for (const auto& i : r["final"]["instruments"])
-    std::printf("  %-12s %-28s depth %7.1f mm  roll %7.1f deg  tip in %-24s wall force %.3f N%s\n",
+    Print(out, "  %-12s %-28s depth %7.1f mm  roll %7.1f deg  tip in %-24s wall force %.3f N%s\n",
                 i["name"].get<std::string>().c_str(), i["device"].get<std::string>().c_str(),
                 i["depth_mm"].get<double>(), i["roll_deg"].get<double>(),
                 Quoted(i["segment"]).c_str(), i["tip_wall_force_N"].get<double>(),
                 i["leading"].get<bool>() ? "  (leading)" : "");
-  if (r["final"]["instruments"].empty()) std::printf("  no instrument in the body\n");
-  std::printf("  sheath force %.3f N, torque %.2e N*m, %d nodes, %d contacts\n",
+  if (r["final"]["instruments"].empty()) Print(out, "  no instrument in the body\n");
+  Print(out, "  sheath force %.3f N, torque %.2e N*m, %d nodes, %d contacts\n",
               r["final"]["sheath_force_N"].get<double>(), r["final"]["sheath_torque_Nm"].get<double>(),
               r["final"]["nodes"].get<int>(), r["final"]["contacts"].get<int>());
-  std::printf("events: %zu\n", r["events"].size());
+  Print(out, "events: %zu\n", r["events"].size());
   for (const auto& e : r["events"])
-    std::printf("  %8.3f s  %-16s %-12s in %-24s %.3f N\n", e["t"].get<double>(), e["kind"].get<std::string>().c_str(),
+    Print(out, "  %8.3f s  %-16s %-12s in %-24s %.3f N\n", e["t"].get<double>(), e["kind"].get<std::string>().c_str(),
                 e["instrument"].get<std::string>().c_str(), Quoted(e["segment"]).c_str(),
                 e["force_N"].get<double>());
 }
 
-int Run(Args& args) {
-  const std::string anatomy_name = args.Option("--anatomy");
-  const std::string script_path = args.Option("--script");
+int Run(Args& args, Io& io) {
+  RunDesc desc;
+  desc.anatomy = args.Option("--anatomy");
+  desc.script_path = args.Option("--script");
   const double hz = args.Number("--hz", 10);
   const double duration = args.Number("--duration", 0);
   const std::string states_path = args.Option("--states");
   const bool as_json = args.Flag("--json");
-  if (!args.failed() && anatomy_name.empty()) args.Fail("--anatomy NAME[:PRESET] is required");
-  if (!args.failed() && script_path.empty()) args.Fail("--script FILE is required");
+  if (!args.failed() && desc.anatomy.empty()) args.Fail("--anatomy NAME[:PRESET] is required");
+  if (!args.failed() && desc.script_path.empty()) args.Fail("--script FILE is required");
   if (!args.failed() && !(hz > 0 && hz <= 1000)) args.Fail("--hz must be in (0, 1000]");
-  if (!args.failed() && !(duration >= 0 && duration <= kMaxSimulated))
+  if (!args.failed() && !(duration >= 0 && duration <= sim::kMaxScriptTime))
     args.Fail("--duration must be in [0, 3600] s (0: until the script ends)");
   if (!args.Finish()) return args.Usage();
 
-  // content
-  auto fail = [](const std::string& m) {
-    std::fprintf(stderr, "irsim simulate: %s\n", m.c_str());
+  auto fail = [&](const std::string& m) {
+    Print(io.err, "irsim simulate: %s\n", m.c_str());
     return 1;
   };
-  auto tree = LoadAnatomyByName(anatomy_name);
-  if (!tree) return fail(tree.error().message);
-  auto anatomy = sim::Anatomy::Build(tree.value());
-  if (!anatomy) return fail(anatomy.error().message);
-  auto catalog = sim::LoadDeviceCatalog(ContentDir() + "/devices");
-  if (!catalog) return fail(catalog.error().message);
-  auto script = sim::LoadScript(script_path);
-  if (!script) return fail(script.error().message);
-  sim::WorldDesc desc;
-  auto player = sim::ScriptPlayer::Create(script.value(), &catalog.value(), desc.dt);
-  if (!player) return fail(player.error().message);
-  auto world_r = sim::World::Create(desc, anatomy.value(), &catalog.value());
-  if (!world_r) return fail(world_r.error().message);
-  sim::World& world = *world_r.value();
+  auto built = ScriptedRun::Build(desc);
+  if (!built) return fail(built.error().message);
+  ScriptedRun& run = *built.value();
+  const sim::World& world = run.world();
+  const sim::ScriptPlayer& player = run.player();
+  const double dt = desc.world.dt;
   std::ofstream states;
   if (!states_path.empty()) {
     states.open(states_path, std::ios::binary);
@@ -144,27 +134,24 @@ int Run(Args& args) {
   }
 
   // run: the script, then a settle, or --duration
-  json result = {{"anatomy", anatomy_name}, {"script", script_path}, {"dt", desc.dt}};
+  json result = {{"anatomy", desc.anatomy}, {"script", desc.script_path}, {"dt", dt}};
   json samples = json::array(), events = json::array();
-  const int64_t every = std::max<int64_t>(1, std::llround(1.0 / (hz * desc.dt)));
-  const int64_t max_steps = std::llround((duration > 0 ? duration : kMaxSimulated) / desc.dt);
-  const int64_t settle_steps = std::llround(kSettle / desc.dt);
+  const int64_t every = std::max<int64_t>(1, std::llround(1.0 / (hz * dt)));
+  const int64_t max_steps = std::llround((duration > 0 ? duration : sim::kMaxScriptTime + kSettle) / dt);
+  const int64_t settle_steps = std::llround(kSettle / dt);
   int64_t done_at = -1, steps = 0;
   int diverged = 0;
-  sim::StepInput in;
   sim::StepOutput out;
   bool sampled_last = false;
   const auto t0 = std::chrono::steady_clock::now();
   while (steps < max_steps) {
     if (done_at >= 0 && steps >= done_at + settle_steps) break;
-    if (sim::Status s = player->Advance(world, in); !s) return fail(s.error().message);
+    auto st = run.Step(out);
+    if (!st) return fail(st.error().message);
     // the step in which the last action ends commands nothing: the settle starts with it
-    if (done_at < 0 && player->done()) done_at = steps;
-    const sim::StepStatus st = world.Step(in, out);
+    if (done_at < 0 && player.done()) done_at = steps;
     ++steps;
-    if (st == sim::StepStatus::BadInput)
-      return fail("t = " + std::to_string(out.time) + " s: the world refused the script's input as out of range");
-    if (st == sim::StepStatus::Diverged) {
+    if (st.value() == sim::StepStatus::Diverged) {
       ++diverged;
       events.push_back({{"t", out.time}, {"kind", "Diverged"}, {"instrument", ""}, {"segment", ""},
                         {"force_N", 0.0}, {"position_mm", json::array({0.0, 0.0, 0.0})}});
@@ -173,39 +160,42 @@ int Run(Args& args) {
       const sim::Event& ev = out.events[e];
       events.push_back({{"t", ev.time},
                         {"kind", sim::EventKindName(ev.kind)},
-                        {"instrument", player->name(ev.instrument)},
+                        {"instrument", player.name(ev.instrument)},
                         {"segment", SegmentName(world.anatomy(), ev.segment)},
                         {"force_N", ev.force},
                         {"position_mm", Mm3(ev.position)}});
     }
     sampled_last = steps % every == 0;
     if (sampled_last) {
-      samples.push_back(Sample(world, out, *player, steps * desc.dt));
-      if (states.is_open()) states << States(world, steps * desc.dt).dump() << '\n';
+      samples.push_back(Sample(world, out, player, steps * dt));
+      if (states.is_open()) states << Dump(States(world, steps * dt), -1) << '\n';
     }
   }
   if (steps == 0) return fail("nothing to simulate");
   if (!sampled_last) {
-    samples.push_back(Sample(world, out, *player, steps * desc.dt));
-    if (states.is_open()) states << States(world, steps * desc.dt).dump() << '\n';
+    samples.push_back(Sample(world, out, player, steps * dt));
+    if (states.is_open()) states << Dump(States(world, steps * dt), -1) << '\n';
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result["samples"] = samples;
   result["events"] = events;
   result["final"] = samples.back();
   result["steps"] = steps;
-  result["script_done"] = player->done();
+  result["script_done"] = player.done();
   result["diverged_steps"] = diverged;
   result["wall_time_s"] = wall;
-  if (states.is_open() && !states) return fail(states_path + ": write failed");
-  if (as_json) std::printf("%s\n", result.dump(1).c_str());
-  else PrintSummary(result);
+  if (states.is_open()) {
+    states.close();
+    if (!states) return fail(states_path + ": write failed");
+  }
+  if (as_json) io.out << Dump(result, 1) << '\n';
+  else PrintSummary(io.out, result);
   return 0;
 }
 
 }  // namespace
 
-IRSIM_COMMAND("simulate", "run an input script headless through the World and report where the tips went",
+extern const Command kSimulateCommand = {"simulate", "run an input script headless through the World and report where the tips went",
               "usage: irsim simulate --anatomy NAME[:PRESET] --script FILE [--hz N] [--duration S]\n"
               "                      [--states FILE] [--json]\n\n"
               "Plays the input script (content/scripts/*, format in sim/script.h) into the World at 1 kHz\n"
@@ -224,6 +214,6 @@ IRSIM_COMMAND("simulate", "run an input script headless through the World and re
               "                  final (the last sample), steps, wall_time_s\n"
               "Without --json: a summary (each instrument's final depth and tip segment, the events).\n"
               "Exit: 0 ran, 1 bad anatomy / script / device or a refused action (file:line), 2 bad arguments.\n",
-              Run);
+              Run};
 
 }  // namespace app

@@ -22,14 +22,14 @@ struct ImGuiContextScope {
   ~ImGuiContextScope() { ImGui::DestroyContext(); }
 };
 
-int Window(Args& args) {
+int Window(Args& args, Io& io) {
   const std::string anatomy = args.Option("--anatomy", "pci_standard");
   if (!args.Finish()) return args.Usage();
   ImGuiContextScope imgui;
   std::string error;
   auto backend = CreateWindowBackend(1500, 900, "IR Trainer", &error);
   if (!backend) {
-    std::fprintf(stderr, "irsim ui: %s (run 'irsim headless' without a display)\n", error.c_str());
+    Print(io.err, "irsim ui: %s (run 'irsim headless' without a display)\n", error.c_str());
     return 1;
   }
   AtlasScreen screen;
@@ -41,7 +41,7 @@ int Window(Args& args) {
   return 0;
 }
 
-int Snapshot(Args& args) {
+int Snapshot(Args& args, Io& io) {
   const std::string out = args.Option("--out", "");
   const std::string anatomy = args.Option("--anatomy", "pci_standard");
   const int width = static_cast<int>(args.Number("--width", 1500));
@@ -54,12 +54,12 @@ int Snapshot(Args& args) {
   std::string error;
   auto backend = CreateOffscreenBackend(width, height, &error);
   if (!backend) {
-    std::fprintf(stderr, "irsim ui-snapshot: %s\n", error.c_str());
+    Print(io.err, "irsim ui-snapshot: %s\n", error.c_str());
     return 1;
   }
   AtlasScreen screen;
   if (!screen.Select(anatomy)) {
-    std::fprintf(stderr, "irsim ui-snapshot: %s\n", screen.status().c_str());
+    Print(io.err, "irsim ui-snapshot: %s\n", screen.status().c_str());
     return 1;
   }
   // a few frames so layout settles (ImGui sizes windows on the frame after they appear)
@@ -70,20 +70,20 @@ int Snapshot(Args& args) {
   }
   const std::vector<uint8_t> rgba = backend->ReadPixels();
   if (!WritePngRgba(out, width, height, rgba)) {
-    std::fprintf(stderr, "irsim ui-snapshot: cannot write %s\n", out.c_str());
+    Print(io.err, "irsim ui-snapshot: cannot write %s\n", out.c_str());
     return 1;
   }
-  std::printf("wrote %s (%dx%d): %s\n", out.c_str(), width, height, screen.status().c_str());
+  Print(io.out, "wrote %s (%dx%d): %s\n", out.c_str(), width, height, screen.status().c_str());
   return 0;
 }
 
 }  // namespace
 
-IRSIM_COMMAND("ui", "open the trainer's window (needs a display)",
-              "usage: irsim ui [--anatomy NAME[:PRESET]]\n\nOpens the trainer's window on the anatomy atlas.\n", Window);
-IRSIM_COMMAND("ui-snapshot", "render the trainer's screen offscreen to a PNG",
+extern const Command kUiCommand = {"ui", "open the trainer's window (needs a display)",
+              "usage: irsim ui [--anatomy NAME[:PRESET]]\n\nOpens the trainer's window on the anatomy atlas.\n", Window};
+extern const Command kUiSnapshotCommand = {"ui-snapshot", "render the trainer's screen offscreen to a PNG",
               "usage: irsim ui-snapshot --out FILE.png [--anatomy NAME[:PRESET]] [--width W] [--height H]\n\n"
               "Renders the trainer's screen with OSMesa (no display needed) and writes it as a PNG.\n",
-              Snapshot);
+              Snapshot};
 
 }  // namespace app

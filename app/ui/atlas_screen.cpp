@@ -4,30 +4,26 @@
 
 #include <cstdio>
 
-#include "cli/content.h"
+#include "content/content.h"
 #include "platform/backend.h"
 #include "render/projection.h"
+#include "run/run_builder.h"
 
 namespace app {
 
 AtlasScreen::AtlasScreen() : names_(AnatomyNames()) {}
 
 bool AtlasScreen::Select(const std::string& name) {
-  auto tree = LoadAnatomyByName(name);
-  if (!tree) {
-    status_ = tree.error().message;
-    return false;
-  }
-  auto anatomy = sim::Anatomy::Build(tree.value());
-  if (!anatomy) {
-    status_ = anatomy.error().message;
+  auto loaded = LoadAnatomy(name);
+  if (!loaded) {
+    status_ = loaded.error().message;
     return false;
   }
   const size_t colon = name.rfind(':');
   selected_ = name.substr(0, colon);
   preset_ = colon == std::string::npos ? "" : name.substr(colon + 1);
-  tree_ = tree.value();
-  anatomy_ = anatomy.value();
+  tree_ = std::move(loaded->tree);
+  anatomy_ = std::move(loaded->anatomy);
   mesh_ = anatomy_->WallMesh(0.5e-3);
   const sim::MeshReport r = sim::InspectMesh(mesh_);
   char buf[256];

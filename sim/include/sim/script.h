@@ -13,7 +13,13 @@
 //   +    withdraw wire at 50 mm/s              pull all the way out and remove
 //   +    exchange wire  wire-035-stiff at 50 mm/s   withdraw it, insert the new device as `wire`,
 //                                              push it back to the depth the old one had
-// Errors name the file, the line and the reason.
+// Numbers are whole tokens (`10mm` or `10\0xyz` is not 10), finite; instrument names and device ids
+// are UTF-8 without control characters. A script lasts at most kMaxScriptTime: a line that would
+// start or end later (a start of 1e300 s, `hold 1e9 s`, a push of 1e12 mm) is refused, since
+// it would only run the World empty or toward the cap. The World's own limits (speeds, rates,
+// travel) are checked by the ScriptPlayer, which knows them.
+// Errors name the file, the line, the value and the limit or reason; a token from the file is
+// echoed at most 40 characters long (QuoteToken).
 #pragma once
 
 #include <string>
@@ -23,6 +29,9 @@
 #include "sim/types.h"
 
 namespace sim {
+
+/// The longest a script may run, from its start to the end of its last timed action (unit: s).
+constexpr Real kMaxScriptTime = 3600;
 
 enum class ActionVerb { Insert, Push, Pull, Roll, Hold, Withdraw, Exchange };
 
@@ -52,5 +61,11 @@ struct Script {
 Result<Script> ParseScript(const std::string& text, const std::string& source);
 Result<Script> LoadScript(const std::string& path);
 const char* ActionVerbName(ActionVerb v);
+
+/// A token from user input, quoted for a message: 'token', cut to 40 characters plus "...", with
+/// control and non-UTF-8 bytes shown as \xNN (a 1 MB or binary token must not flood a message).
+std::string QuoteToken(const std::string& token);
+/// True when `s` is well-formed UTF-8 (no overlong forms, no surrogates, at most U+10FFFF).
+bool IsUtf8(const std::string& s);
 
 }  // namespace sim

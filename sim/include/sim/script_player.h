@@ -11,6 +11,14 @@
 // the same slot and pushes it back to the depth the old one had at the exchange's start (a push of
 // that distance at the same speed). Actions on one instrument that overlap add their velocities.
 //
+// Limits. Create refuses a line whose speed or roll rate is above the World's limits
+// (WorldDesc::max_push_speed, max_roll_rate), naming the line, the value and the limit; a last
+// partial step (the remainder of the distance) never commands more than the limit, so a line at
+// the limit (200 mm at 200 mm/s) plays; below it the remainder may exceed the line's rate by a
+// few ulps of rounding, kept so that the shipped scripts' results stay as they were.
+// Overlapping lines on one instrument whose sum passes a limit are refused by Advance, naming the
+// later line.
+//
 // Slots. Instrument names map to World slots in order of first insert (at most kMaxInstruments);
 // a name withdrawn and inserted again keeps its slot. Create checks the names and device ids up
 // front, so a script that cannot play is refused before the first step.
@@ -31,10 +39,12 @@ namespace sim {
 
 class ScriptPlayer {
  public:
-  /// A player for `script` stepping at `dt` (unit: s, > 0). `catalog` (may be nullptr: no check)
-  /// is used to refuse unknown device ids on their line. Refuses a script with more instrument names
-  /// than kMaxInstruments, naming the line of the first one too many.
-  static Result<ScriptPlayer> Create(const Script& script, const DeviceCatalog* catalog = nullptr, Real dt = 1e-3);
+  /// A player for `script` stepping at world.dt (unit: s, > 0) within the World's limits.
+  /// `catalog` (may be nullptr: no check) is used to refuse unknown device ids on their line.
+  /// Refuses a script with more instrument names than kMaxInstruments, naming the line of the
+  /// first one too many, and a line above the World's speed or roll-rate limit.
+  static Result<ScriptPlayer> Create(const Script& script, const DeviceCatalog* catalog = nullptr,
+                                     const WorldDesc& world = WorldDesc{});
 
   /// Call once before each world.Step: starts the actions whose time has come (inserting,
   /// removing and exchanging instruments in `world`) and writes every slot's command into `in`
@@ -88,6 +98,8 @@ class ScriptPlayer {
   std::vector<Play> actions_;
   std::vector<std::string> names_;
   Real dt_ = 1e-3;
+  Real max_push_speed_ = 0, max_roll_rate_ = 0;  ///< the World's limits (unit: m/s, rad/s)
+  int last_mover_[kMaxInstruments] = {};         ///< the last action that commanded each slot this step
   int64_t step_ = 0;
   int finished_ = 0;
   int first_open_ = 0;  ///< all actions before this one are Done

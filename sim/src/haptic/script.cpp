@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -21,14 +23,89 @@ struct Line {
   std::string Take() { return Done() ? "" : words[next++]; }
 };
 
+/// No catheter or wire is longer than this (exchange wires are 3 m): a longer push or pull is a
+/// typo, not a move (unit: m).
+constexpr Real kMaxTravel = 5.0;
+
+/// The whole token is one finite number: strtod stopping early (`10mm`, `10\0xyz`) is refused.
 bool ParseNumber(const std::string& s, Real& out) {
   if (s.empty()) return false;
   char* end = nullptr;
   out = std::strtod(s.c_str(), &end);
-  return end && *end == '\0' && std::isfinite(out);
+  return end == s.c_str() + s.size() && std::isfinite(out);
+}
+
+/// Length of the UTF-8 sequence starting at s[i] (RFC 3629: no overlong forms, no surrogates,
+/// at most U+10FFFF), 0 if it is not one.
+size_t Utf8Length(const std::string& s, size_t i) {
+  const auto b = [&](size_t k) { return static_cast<unsigned char>(s[k]); };
+  const unsigned char c = b(i);
+  if (c < 0x80) return 1;
+  size_t n = 0;
+  unsigned lo = 0x80, hi = 0xBF;  // allowed range of the second byte
+  if (c >= 0xC2 && c <= 0xDF) n = 2;
+  else if (c >= 0xE0 && c <= 0xEF) {
+    n = 3;
+    if (c == 0xE0) lo = 0xA0;
+    if (c == 0xED) hi = 0x9F;
+  } else if (c >= 0xF0 && c <= 0xF4) {
+    n = 4;
+    if (c == 0xF0) lo = 0x90;
+    if (c == 0xF4) hi = 0x8F;
+  } else {
+    return 0;
+  }
+  if (i + n > s.size() || b(i + 1) < lo || b(i + 1) > hi) return 0;
+  for (size_t k = 2; k < n; ++k)
+    if (b(i + k) < 0x80 || b(i + k) > 0xBF) return 0;
+  return n;
+}
+
+std::string Seconds(Real t) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g s", t);
+  return buf;
+}
+
+std::string Millimetres(Real m) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g mm", m * 1e3);
+  return buf;
 }
 
 }  // namespace
+
+bool IsUtf8(const std::string& s) {
+  for (size_t i = 0; i < s.size();) {
+    const size_t n = Utf8Length(s, i);
+    if (n == 0) return false;
+    i += n;
+  }
+  return true;
+}
+
+std::string QuoteToken(const std::string& token) {
+  constexpr int kMaxShown = 40;  // characters
+  std::string q(1, '\'');
+  int shown = 0;
+  size_t i = 0;
+  for (; i < token.size() && shown < kMaxShown; ++shown) {
+    const size_t n = Utf8Length(token, i);
+    const unsigned char c = static_cast<unsigned char>(token[i]);
+    if (n == 0 || c < 0x20 || c == 0x7F) {
+      char esc[8];
+      std::snprintf(esc, sizeof esc, "\\x%02X", c);
+      q += esc;
+      ++i;
+    } else {
+      q.append(token, i, n);
+      i += n;
+    }
+  }
+  if (i < token.size()) q += "...";
+  q += '\'';
+  return q;
+}
 
 const char* ActionVerbName(ActionVerb v) {
   switch (v) {
@@ -50,6 +127,7 @@ Result<Script> ParseScript(const std::string& text, const std::string& source) {
   std::string raw;
   int line_no = 0;
   std::set<std::string> known;
+  Real previous_end = 0;  // when the line before ends (withdraw / exchange: a lower bound)
   auto fail = [&](const std::string& reason) {
     return MakeError(ErrorCode::Invalid, source + ":" + std::to_string(line_no) + ": " + reason);
   };
@@ -70,13 +148,13 @@ Result<Script> ParseScript(const std::string& text, const std::string& source) {
     if (t[0] == '+') {
       Real delay = 0;
       if (t.size() > 1 && (!ParseNumber(t.substr(1), delay) || delay < 0))
-        return fail("'" + t + "' is not a time: use seconds (2.5), + (after the previous action) or +DELAY");
+        return fail(QuoteToken(t) + " is not a time: use seconds (2.5), + (after the previous action) or +DELAY");
       a.start = delay;
       a.relative = true;
     } else if (ParseNumber(t, value) && value >= 0) {
       a.start = value;
     } else {
-      return fail("'" + t + "' is not a time: use seconds (2.5), + (after the previous action) or +DELAY");
+      return fail(QuoteToken(t) + " is not a time: use seconds (2.5), + (after the previous action) or +DELAY");
     }
     // verb
     const std::string verb = line.Take();
@@ -84,8 +162,8 @@ Result<Script> ParseScript(const std::string& text, const std::string& source) {
     auto quantity = [&](const char* what, const char* unit, Real scale, Real& out, bool positive) -> std::string {
       const std::string n = line.Take(), u = line.Take();
       if (n.empty()) return std::string("missing ") + what + " (" + unit + ")";
-      if (!ParseNumber(n, out)) return "'" + n + "' is not a number (" + what + ")";
-      if (u != unit) return std::string(what) + " needs the unit " + unit + (u.empty() ? "" : ", got '" + u + "'");
+      if (!ParseNumber(n, out)) return QuoteToken(n) + " is not a number (" + what + ")";
+      if (u != unit) return std::string(what) + " needs the unit " + unit + (u.empty() ? "" : ", got " + QuoteToken(u));
       if (positive && !(out > 0)) return std::string(what) + " must be positive";
       out *= scale;
       return "";
@@ -99,23 +177,37 @@ Result<Script> ParseScript(const std::string& text, const std::string& source) {
       line.Take();
       return quantity("speed", unit, scale, out, true);
     };
+    // names end up in messages and JSON: UTF-8 text, no control bytes
+    auto name = [&](const char* what, std::string& out) -> std::string {
+      out = line.Take();
+      if (out.empty()) return "";
+      if (!IsUtf8(out)) return std::string(what) + " " + QuoteToken(out) + " is not UTF-8 text";
+      for (unsigned char c : out)
+        if (c < 0x20 || c == 0x7F) return std::string(what) + " " + QuoteToken(out) + " has a control character";
+      return "";
+    };
     auto instrument = [&]() -> std::string {
-      a.instrument = line.Take();
+      if (std::string e = name("instrument name", a.instrument); !e.empty()) return e;
       if (a.instrument.empty()) return "missing instrument name";
+      return "";
+    };
+    auto device = [&](const char* missing) -> std::string {
+      if (std::string e = name("device id", a.device); !e.empty()) return e;
+      if (a.device.empty()) return missing;
       return "";
     };
     std::string err;
     constexpr Real kDefaultSpeed = 20e-3, kDefaultRate = 90 * kDeg;
     if (verb == "insert") {
       a.verb = ActionVerb::Insert;
-      if ((err = instrument()).empty()) {
-        a.device = line.Take();
-        if (a.device.empty()) err = "insert needs a device id";
-      }
+      if ((err = instrument()).empty()) err = device("insert needs a device id");
     } else if (verb == "push" || verb == "pull") {
       a.verb = verb == "push" ? ActionVerb::Push : ActionVerb::Pull;
       if ((err = instrument()).empty() && (err = quantity("distance", "mm", 1e-3, a.distance, true)).empty())
         err = rate("mm/s", 1e-3, kDefaultSpeed, a.speed);
+      if (err.empty() && a.distance > kMaxTravel)
+        err = "distance " + Millimetres(a.distance) + " is longer than any device can travel (at most " +
+              Millimetres(kMaxTravel) + ")";
       if (err.empty()) a.duration = a.distance / a.speed;
     } else if (verb == "roll") {
       a.verb = ActionVerb::Roll;
@@ -131,22 +223,29 @@ Result<Script> ParseScript(const std::string& text, const std::string& source) {
       if ((err = instrument()).empty()) err = rate("mm/s", 1e-3, 50e-3, a.speed);
     } else if (verb == "exchange") {
       a.verb = ActionVerb::Exchange;
-      if ((err = instrument()).empty()) {
-        a.device = line.Take();
-        if (a.device.empty()) err = "exchange needs the new device id";
-        else err = rate("mm/s", 1e-3, 50e-3, a.speed);
-      }
+      if ((err = instrument()).empty() && (err = device("exchange needs the new device id")).empty())
+        err = rate("mm/s", 1e-3, 50e-3, a.speed);
     } else if (verb.empty()) {
       err = "missing action after the time";
     } else {
-      err = "unknown action '" + verb + "' (insert, push, pull, roll, hold, withdraw, exchange)";
+      err = "unknown action " + QuoteToken(verb) + " (insert, push, pull, roll, hold, withdraw, exchange)";
     }
-    if (err.empty() && !line.Done()) err = "unexpected '" + line.Peek() + "'";
+    if (err.empty() && !line.Done()) err = "unexpected " + QuoteToken(line.Peek());
     if (!err.empty()) return fail(err);
+    // the script's length: this line's start and end against the cap
+    const Real start = a.relative ? previous_end + a.start : a.start;
+    const Real end = start + a.duration;
+    if (start > kMaxScriptTime)
+      return fail(std::string(ActionVerbName(a.verb)) + " starts at " + Seconds(start) + ", past the " +
+                  Seconds(kMaxScriptTime) + " a script may last");
+    if (end > kMaxScriptTime)
+      return fail(std::string(ActionVerbName(a.verb)) + " from " + Seconds(start) + " lasts " + Seconds(a.duration) +
+                  " and would end at " + Seconds(end) + ", past the " + Seconds(kMaxScriptTime) + " a script may last");
+    previous_end = end;
     if (a.verb == ActionVerb::Insert) {
       known.insert(a.instrument);
     } else if (!a.instrument.empty() && !known.count(a.instrument)) {
-      return fail("instrument '" + a.instrument + "' is not inserted on an earlier line");
+      return fail("instrument " + QuoteToken(a.instrument) + " is not inserted on an earlier line");
     }
     script.actions.push_back(a);
   }
@@ -155,6 +254,8 @@ Result<Script> ParseScript(const std::string& text, const std::string& source) {
 }
 
 Result<Script> LoadScript(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return MakeError(ErrorCode::NotFound, path + ": is a folder, not a script file");
   auto text = ReadTextFile(path);
   if (!text) return text.error();
   return ParseScript(text.value(), path);

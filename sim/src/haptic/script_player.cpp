@@ -34,14 +34,33 @@ std::string Mm(Real m) {
   return buf;
 }
 
+std::string Format(const char* fmt, Real v) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, fmt, v);
+  return buf;
+}
+
+/// The rate of the last, partial step of a move of `amount` at `rate` over `steps` steps: the
+/// remainder over dt, never above the World's `limit` (200 mm at 200 mm/s leaves
+/// 0.20000000000000573 m/s by rounding, which the World would refuse). Below the limit the
+/// remainder is kept as computed, a few ulps above `rate` at most: clamping it to `rate` would
+/// change the shipped scripts' results (the JL4 script's 550 mm at 40 mm/s ends at 0.04 + 4e-14).
+Real LastRate(Real amount, Real rate, Real dt, int64_t steps, Real limit) {
+  const Real last = (amount - rate * dt * static_cast<Real>(steps - 1)) / dt;
+  return last < limit ? last : limit;
+}
+
 }  // namespace
 
-Result<ScriptPlayer> ScriptPlayer::Create(const Script& script, const DeviceCatalog* catalog, Real dt) {
+Result<ScriptPlayer> ScriptPlayer::Create(const Script& script, const DeviceCatalog* catalog, const WorldDesc& world) {
+  const Real dt = world.dt;
   if (!(dt > 0) || !std::isfinite(dt))
     return MakeError(ErrorCode::InvalidArgument, script.source + ": the step dt must be positive");
   ScriptPlayer p;
   p.script_ = script;
   p.dt_ = dt;
+  p.max_push_speed_ = world.max_push_speed;
+  p.max_roll_rate_ = world.max_roll_rate;
   p.actions_.resize(script.actions.size());
   p.names_.reserve(kMaxInstruments);
   for (size_t i = 0; i < script.actions.size(); ++i) {
@@ -52,9 +71,9 @@ Result<ScriptPlayer> ScriptPlayer::Create(const Script& script, const DeviceCata
       play.slot = p.SlotOf(a.instrument);
       if (play.slot < 0) {
         if (a.verb != ActionVerb::Insert)
-          return p.LineError(static_cast<int>(i), "instrument '" + a.instrument + "' is not inserted on an earlier line");
+          return p.LineError(static_cast<int>(i), "instrument " + QuoteToken(a.instrument) + " is not inserted on an earlier line");
         if (p.slot_count() == kMaxInstruments)
-          return p.LineError(static_cast<int>(i), "'" + a.instrument + "' would be instrument " +
+          return p.LineError(static_cast<int>(i), QuoteToken(a.instrument) + " would be instrument " +
                                                       std::to_string(kMaxInstruments + 1) + " (at most " +
                                                       std::to_string(kMaxInstruments) + " at a time)");
         play.slot = p.slot_count();
@@ -62,18 +81,29 @@ Result<ScriptPlayer> ScriptPlayer::Create(const Script& script, const DeviceCata
       }
     }
     if (catalog && (a.verb == ActionVerb::Insert || a.verb == ActionVerb::Exchange) && !catalog->Find(a.device))
-      return p.LineError(static_cast<int>(i), "unknown device '" + a.device + "'");
+      return p.LineError(static_cast<int>(i), "unknown device " + QuoteToken(a.device));
+    // the World's limits, so a line it would refuse is refused here, before the first step
+    const bool moves = a.verb == ActionVerb::Push || a.verb == ActionVerb::Pull || a.verb == ActionVerb::Withdraw ||
+                       a.verb == ActionVerb::Exchange;
+    if (moves && !(a.speed <= world.max_push_speed))
+      return p.LineError(static_cast<int>(i), std::string(ActionVerbName(a.verb)) + " speed " +
+                                                  Format("%g mm/s", a.speed * 1e3) + " is above the World's limit of " +
+                                                  Format("%g mm/s", world.max_push_speed * 1e3));
+    if (a.verb == ActionVerb::Roll && !(a.rate <= world.max_roll_rate))
+      return p.LineError(static_cast<int>(i), "roll rate " + Format("%g deg/s", a.rate / kDeg) +
+                                                  " is above the World's limit of " +
+                                                  Format("%g deg/s", world.max_roll_rate / kDeg));
     // fixed durations as whole steps, the remainder in the last one
     if (a.verb == ActionVerb::Push || a.verb == ActionVerb::Pull) {
       play.run_steps = CoverSteps(a.distance / a.speed, dt);
       const Real sign = a.verb == ActionVerb::Push ? 1 : -1;
       play.velocity = sign * a.speed;
-      play.last_velocity = sign * (a.distance - a.speed * dt * static_cast<Real>(play.run_steps - 1)) / dt;
+      play.last_velocity = sign * LastRate(a.distance, a.speed, dt, play.run_steps, world.max_push_speed);
     } else if (a.verb == ActionVerb::Roll) {
       play.run_steps = CoverSteps(std::fabs(a.angle) / a.rate, dt);
       const Real sign = a.angle > 0 ? 1 : -1;
       play.roll_rate = sign * a.rate;
-      play.last_roll_rate = sign * (std::fabs(a.angle) - a.rate * dt * static_cast<Real>(play.run_steps - 1)) / dt;
+      play.last_roll_rate = sign * LastRate(std::fabs(a.angle), a.rate, dt, play.run_steps, world.max_roll_rate);
     } else if (a.verb == ActionVerb::Hold) {
       play.run_steps = Steps(a.duration, dt);
       if (play.run_steps < 1) play.run_steps = 1;
@@ -117,7 +147,7 @@ Status ScriptPlayer::Start(int i, World& world) {
     }
     case ActionVerb::Withdraw:
     case ActionVerb::Exchange: {
-      if (!inside_[p.slot]) return LineError(i, "'" + a.instrument + "' is not in the body");
+      if (!inside_[p.slot]) return LineError(i, QuoteToken(a.instrument) + " is not in the body");
       const Real depth = world.instrument(p.slot).depth;
       p.target_depth = depth;
       p.best_depth = depth;
@@ -127,7 +157,7 @@ Status ScriptPlayer::Start(int i, World& world) {
     }
     default:
       if (p.slot >= 0 && !inside_[p.slot])
-        return LineError(i, "'" + a.instrument + "' is not in the body");
+        return LineError(i, QuoteToken(a.instrument) + " is not in the body");
       p.phase = Phase::Running;
       return Ok{};
   }
@@ -155,15 +185,14 @@ Status ScriptPlayer::Run(int i, World& world, StepInput& in) {
       p.push_from = step_;
       p.push_steps = p.target_depth > kOutDepth ? CoverSteps(p.target_depth / a.speed, dt_) : 0;
       p.velocity = a.speed;
-      if (p.push_steps > 0)
-        p.last_velocity = (p.target_depth - a.speed * dt_ * static_cast<Real>(p.push_steps - 1)) / dt_;
+      if (p.push_steps > 0) p.last_velocity = LastRate(p.target_depth, a.speed, dt_, p.push_steps, max_push_speed_);
     } else {
       // stall check: the instrument must keep coming out
       if (depth < p.best_depth - kStallProgress) {
         p.best_depth = depth;
         p.best_step = step_;
       } else if (static_cast<Real>(step_ - p.best_step) * dt_ > kStallTime) {
-        return LineError(i, "'" + a.instrument + "' does not come out (stuck at " + Mm(depth) + ")");
+        return LineError(i, QuoteToken(a.instrument) + " does not come out (stuck at " + Mm(depth) + ")");
       }
       in.instrument[p.slot].push_velocity -= depth / dt_ < a.speed ? depth / dt_ : a.speed;
       return Ok{};
@@ -210,6 +239,19 @@ Status ScriptPlayer::Advance(World& world, StepInput& in) {
       if (p.phase == Phase::Done) continue;
     }
     if (Status s = Run(i, world, in); !s) return s;
+    if (p.slot >= 0) last_mover_[p.slot] = i;
+  }
+  // overlapping lines on one instrument add up: their sum must stay within the World's limits
+  for (int k = 0; k < slot_count(); ++k) {
+    const InstrumentCommand& c = in.instrument[k];
+    if (std::fabs(c.push_velocity) > max_push_speed_)
+      return LineError(last_mover_[k], "with the lines overlapping it, " + QuoteToken(names_[k]) + " would move at " +
+                                           Format("%g mm/s", std::fabs(c.push_velocity) * 1e3) +
+                                           ", above the World's limit of " + Format("%g mm/s", max_push_speed_ * 1e3));
+    if (std::fabs(c.roll_rate) > max_roll_rate_)
+      return LineError(last_mover_[k], "with the lines overlapping it, " + QuoteToken(names_[k]) + " would roll at " +
+                                           Format("%g deg/s", std::fabs(c.roll_rate) / kDeg) +
+                                           ", above the World's limit of " + Format("%g deg/s", max_roll_rate_ / kDeg));
   }
   while (first_open_ < n && actions_[first_open_].phase == Phase::Done) ++first_open_;
   ++step_;

@@ -1,14 +1,26 @@
-#include "cli/content.h"
+#include "content/content.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 
-#include "cli/command.h"
 #include "sim/anatomy.h"
+#include "sim/script.h"
 
 namespace app {
 
 namespace fs = std::filesystem;
+
+static std::string& ContentDirRef() {
+  static std::string dir = [] {
+    const char* env = std::getenv("IRSIM_CONTENT");
+    return std::string(env && *env ? env : IRSIM_CONTENT_DIR);
+  }();
+  return dir;
+}
+const std::string& ContentDir() { return ContentDirRef(); }
+void SetContentDir(const std::string& dir) { ContentDirRef() = dir; }
+std::string DevicesDir() { return ContentDir() + "/devices"; }
 
 std::vector<std::string> AnatomyNames() {
   std::vector<std::string> names;
@@ -32,8 +44,8 @@ sim::Result<sim::VesselTreeDesc> LoadAnatomyByName(const std::string& name) {
     if (!fs::exists(path)) {
       std::string known;
       for (const auto& n : AnatomyNames()) known += (known.empty() ? "" : ", ") + n;
-      return sim::MakeError(sim::ErrorCode::NotFound,
-                            "no anatomy named '" + base + "' (known: " + (known.empty() ? "none" : known) + ")");
+      return sim::MakeError(sim::ErrorCode::NotFound, "no anatomy named " + sim::QuoteToken(base) + " (known: " +
+                                                          (known.empty() ? "none" : known) + ")");
     }
   }
   auto tree = sim::LoadAnatomyFile(path);

@@ -1,4 +1,5 @@
-// Finding shipped content by name for the CLI.
+// Finding shipped content (content/anatomy, content/devices, content/scripts) by name, for the
+// CLI, the run builder and the UI.
 #pragma once
 
 #include <string>
@@ -8,6 +9,12 @@
 #include "sim/status.h"
 
 namespace app {
+
+/// The content folder: --content DIR, else $IRSIM_CONTENT, else the source tree's content/.
+const std::string& ContentDir();
+void SetContentDir(const std::string& dir);
+/// The device catalog folder (CONTENT/devices).
+std::string DevicesDir();
 
 /// Names of the anatomies in the content folder (files content/anatomy/*.json), sorted.
 std::vector<std::string> AnatomyNames();

@@ -1,0 +1,60 @@
+#include "run/run_builder.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include "content/content.h"
+
+namespace app {
+
+sim::Result<LoadedAnatomy> LoadAnatomy(const std::string& name) {
+  auto tree = LoadAnatomyByName(name);
+  if (!tree) return tree.error();
+  auto anatomy = sim::Anatomy::Build(tree.value());
+  if (!anatomy) return anatomy.error();
+  return LoadedAnatomy{std::move(tree.value()), std::move(anatomy.value())};
+}
+
+sim::Result<std::unique_ptr<ScriptedRun>> ScriptedRun::Build(const RunDesc& desc) {
+  std::unique_ptr<ScriptedRun> run(new ScriptedRun());
+  run->desc_ = desc;
+  auto anatomy = LoadAnatomy(desc.anatomy);
+  if (!anatomy) return anatomy.error();
+  run->anatomy_ = std::move(anatomy.value());
+  auto catalog = sim::LoadDeviceCatalog(DevicesDir());
+  if (!catalog) return catalog.error();
+  run->catalog_ = std::move(catalog.value());
+  auto script = sim::LoadScript(desc.script_path);
+  if (!script) return script.error();
+  // the player checks every line against the World's limits before the first step
+  auto player = sim::ScriptPlayer::Create(script.value(), &run->catalog_, desc.world);
+  if (!player) return player.error();
+  run->player_.emplace(std::move(player.value()));
+  auto world = sim::World::Create(desc.world, run->anatomy_.anatomy, &run->catalog_);
+  if (!world) return world.error();
+  run->world_ = std::move(world.value());
+  return run;
+}
+
+sim::Result<sim::StepStatus> ScriptedRun::Step(sim::StepOutput& out) {
+  if (sim::Status s = player_->Advance(*world_, in_); !s) return s.error();
+  const sim::StepStatus st = world_->Step(in_, out);
+  ++steps_;
+  if (st != sim::StepStatus::BadInput) return st;
+  // the player keeps its commands within the limits, so this is a bug: say what was sent
+  std::string cmds;
+  for (int k = 0; k < sim::kMaxInstruments; ++k) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%sslot %d push %.17g m/s roll %.17g rad/s", k ? ", " : "", k,
+                  in_.instrument[k].push_velocity, in_.instrument[k].roll_rate);
+    cmds += buf;
+  }
+  char limits[160];
+  std::snprintf(limits, sizeof limits, "limits %.17g m/s, %.17g rad/s", desc_.world.max_push_speed,
+                desc_.world.max_roll_rate);
+  return sim::MakeError(sim::ErrorCode::Invalid, desc_.script_path + ": step " + std::to_string(steps_) + " (t = " +
+                                                     std::to_string(world_->time()) + " s): the world refused " +
+                                                     cmds + " (" + limits + ")");
+}
+
+}  // namespace app
