@@ -327,3 +327,59 @@ TEST_F(ScriptPlayerTest, SameScriptSameStates) {
 }
 
 }  // namespace
+
+namespace {
+
+// [SECTION] the World's limits
+
+TEST_F(ScriptPlayerTest, SpeedsAboveTheWorldsLimitsAreRefusedOnTheirLine) {
+  EXPECT_EQ(CreateError("0 insert wire wire-035-j-hydro\n+ push wire 10 mm at 300 mm/s\n").message,
+            "s.txt:2: push speed 300 mm/s is above the World's limit of 200 mm/s");
+  EXPECT_EQ(CreateError("0 insert wire wire-035-j-hydro\n+ push wire 10 mm\n+ withdraw wire at 250 mm/s\n").message,
+            "s.txt:3: withdraw speed 250 mm/s is above the World's limit of 200 mm/s");
+  EXPECT_EQ(CreateError("0 insert wire wire-035-j-hydro\n+ roll wire 90 deg at 2000 deg/s\n").message,
+            "s.txt:2: roll rate 2000 deg/s is above the World's limit of 1440 deg/s");
+  // the limits are the WorldDesc's the player is made for
+  WorldDesc slow;
+  slow.max_push_speed = 0.05;
+  auto s = ParseScript("0 insert wire wire-035-j-hydro\n+ push wire 10 mm at 60 mm/s\n", "s.txt");
+  ASSERT_TRUE(s);
+  auto p = ScriptPlayer::Create(s.value(), catalog_, slow);
+  ASSERT_FALSE(p);
+  EXPECT_EQ(p.error().message, "s.txt:2: push speed 60 mm/s is above the World's limit of 50 mm/s");
+}
+
+// 200 mm at the stated maximum of 200 mm/s: the last step's remainder computes 0.20000000000000573
+// m/s, above the World's limit; the player commands the limit itself and the World accepts every step.
+TEST_F(ScriptPlayerTest, AMoveAtTheLimitPlays) {
+  auto w = MakeWorld();
+  ASSERT_TRUE(w);
+  ScriptPlayer p = MakePlayer(
+      "0 insert wire wire-035-j-hydro\n"
+      "+ push wire 200 mm at 200 mm/s\n"
+      "+ roll wire 720 deg at 1440 deg/s\n"
+      "+ pull wire 200 mm at 200 mm/s\n");
+  std::vector<StepInput> inputs;
+  EXPECT_EQ(Play(p, *w, 5000, &inputs), "");
+  EXPECT_TRUE(p.done());
+  const WorldDesc d;
+  for (const StepInput& in : inputs) {
+    ASSERT_LE(std::fabs(in.instrument[0].push_velocity), d.max_push_speed);
+    ASSERT_LE(std::fabs(in.instrument[0].roll_rate), d.max_roll_rate);
+  }
+}
+
+// Two overlapping pushes at 150 mm/s each would move the wire at 300 mm/s: refused, naming the
+// later line, before the World sees it.
+TEST_F(ScriptPlayerTest, OverlappingMovesAboveTheLimitAreRefused) {
+  auto w = MakeWorld();
+  ASSERT_TRUE(w);
+  ScriptPlayer p = MakePlayer(
+      "0 insert wire wire-035-j-hydro\n"
+      "0 push wire 30 mm at 150 mm/s\n"
+      "0.1 push wire 30 mm at 150 mm/s\n");
+  EXPECT_EQ(Play(p, *w, 1000), "s.txt:3: with the lines overlapping it, 'wire' would move at 300 mm/s, above the World's "
+                               "limit of 200 mm/s");
+}
+
+}  // namespace

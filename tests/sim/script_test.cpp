@@ -61,3 +61,59 @@ TEST(Script, RefusalsNameFileLineAndReason) {
   EXPECT_EQ(ErrorOf("# nothing\n\n"), "bad.txt: no actions");
   EXPECT_NE(LoadScript("/nonexistent.txt").error().message.find("/nonexistent.txt"), std::string::npos);
 }
+
+// A number is the whole token: `10\0xyz` (a NUL inside) and `10mm` are not 10.
+TEST(Script, ANumberWithTrailingBytesIsRefused) {
+  const std::string nul = std::string("0 insert w x\n+ push w 10") + '\0' + "xyz mm\n";
+  EXPECT_EQ(ErrorOf(nul), "bad.txt:2: '10\\x00xyz' is not a number (distance)");
+  EXPECT_EQ(ErrorOf("0 insert w x\n+ push w 10mm\n"), "bad.txt:2: '10mm' is not a number (distance)");
+  EXPECT_EQ(ErrorOf("0 insert w x\n+ hold 2x s\n"), "bad.txt:2: '2x' is not a number (duration)");
+  EXPECT_EQ(ErrorOf("1e400 insert w x\n"),
+            "bad.txt:1: '1e400' is not a time: use seconds (2.5), + (after the previous action) or +DELAY");
+}
+
+// What would only run the World empty or toward the cap is refused with the limit.
+TEST(Script, LinesPastTheScriptLengthAreRefusedWithTheLimit) {
+  EXPECT_EQ(ErrorOf("0 insert w x\n1e300 push w 10 mm\n"),
+            "bad.txt:2: push starts at 1e+300 s, past the 3600 s a script may last");
+  EXPECT_EQ(ErrorOf("0 insert w x\n+ hold 1e9 s\n"),
+            "bad.txt:2: hold from 0 s lasts 1e+09 s and would end at 1e+09 s, past the 3600 s a script may last");
+  // relative lines add up: two 2000 s holds end at 4000 s
+  EXPECT_EQ(ErrorOf("0 insert w x\n+ hold 2000 s\n+1 hold 2000 s\n"),
+            "bad.txt:3: hold from 2001 s lasts 2000 s and would end at 4001 s, past the 3600 s a script may last");
+  EXPECT_EQ(ErrorOf("0 insert w x\n+ push w 1e12 mm\n"),
+            "bad.txt:2: distance 1e+12 mm is longer than any device can travel (at most 5000 mm)");
+  // a long push that fits in an hour is fine, and so is one ending exactly at the cap
+  EXPECT_EQ(ErrorOf("0 insert w x\n+ push w 4000 mm at 2 mm/s\n"), "(accepted)");
+  EXPECT_EQ(ErrorOf("0 insert w x\n+ hold 3600 s\n"), "(accepted)");
+}
+
+// Names go into messages and JSON: UTF-8 without control bytes, refused on their line otherwise.
+TEST(Script, NamesMustBeUtf8Text) {
+  EXPECT_EQ(ErrorOf("0 insert w\xff x\n"), "bad.txt:1: instrument name 'w\\xFF' is not UTF-8 text");
+  EXPECT_EQ(ErrorOf("0 insert w dev\xc3\n"), "bad.txt:1: device id 'dev\\xC3' is not UTF-8 text");
+  EXPECT_EQ(ErrorOf(std::string("0 insert w") + '\x01' + " x\n"),
+            "bad.txt:1: instrument name 'w\\x01' has a control character");
+  EXPECT_EQ(ErrorOf("0 insert fil\xc3\xa9 x\n"), "(accepted)");  // é
+  EXPECT_TRUE(IsUtf8("ascii \xc3\xa9 \xe2\x82\xac \xf0\x9f\x98\x80"));
+  EXPECT_FALSE(IsUtf8("\xc0\xaf"));          // overlong '/'
+  EXPECT_FALSE(IsUtf8("\xed\xa0\x80"));      // a surrogate
+  EXPECT_FALSE(IsUtf8("\xf4\x90\x80\x80"));  // past U+10FFFF
+  EXPECT_FALSE(IsUtf8("\xe2\x82"));          // cut short
+}
+
+// A 1 MB token is echoed as its first 40 characters.
+TEST(Script, EchoedTokensAreCut) {
+  const std::string big(1 << 20, 'a');
+  const std::string e = ErrorOf("0 insert w x\n+ " + big + " w 1 mm\n");
+  EXPECT_EQ(e, "bad.txt:2: unknown action '" + std::string(40, 'a') + "...' (insert, push, pull, roll, hold, withdraw, exchange)");
+  EXPECT_EQ(QuoteToken(std::string(40, 'b')), "'" + std::string(40, 'b') + "'");
+  EXPECT_EQ(QuoteToken("\xc3\xa9t\xc3\xa9"), "'\xc3\xa9t\xc3\xa9'");
+}
+
+TEST(Script, AFolderIsNotAScript) {
+  const std::string dir = ::testing::TempDir();
+  auto s = LoadScript(dir);
+  ASSERT_FALSE(s);
+  EXPECT_EQ(s.error().message, dir + ": is a folder, not a script file");
+}

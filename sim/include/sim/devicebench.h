@@ -52,7 +52,9 @@ struct BenchResult {
   Real residual_N = 0;          ///< final force residual (unit: N)
 };
 
-/// Runs one bench test. Errors: bad lengths / loads, a section beyond the device's length.
+/// Runs one bench test. Errors: bad lengths / loads, a section beyond the device's length, a
+/// static solve that diverged or did not converge (its residual above 0.1% of the load + 1e-8 N,
+/// named with the residual and the iterations).
 [[nodiscard]] Result<BenchResult> RunDeviceBench(const DeviceDesc& device, const BenchDesc& bench);
 
 }  // namespace sim

@@ -3,7 +3,9 @@
 // (Rod::Build, same TargetSpacing), so what the bench reports is what the trainee feels.
 #include "sim/devicebench.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 namespace sim {
@@ -26,6 +28,24 @@ const char* BenchTestName(BenchTest test) {
 }
 
 namespace {
+
+/// A static solve counts as converged when its force residual is below this fraction of the
+/// load (or of 1 uN for a tiny load) plus a floor: the Newton solve stalls near 1e-9 N on sound
+/// problems (residuals of 1e-12..3e-9 N measured for 1 mN..1 N on the catalog's devices), and
+/// sits at the whole load when it fails (1e6 N residual at 1e6 N).
+constexpr Real kResidualFraction = 1e-3;
+constexpr Real kResidualFloor = 1e-8;  // unit: N
+
+Status CheckConverged(const BenchResult& out) {
+  const Real accepted = kResidualFraction * std::max(out.load_N, 1e-6) + kResidualFloor;
+  if (out.residual_N <= accepted) return Ok{};
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "bench: the static solve did not converge at %g N: force residual %g N after %d iterations "
+                "(converged means below %g N); no deflection to report",
+                out.load_N, out.residual_N, out.iterations, accepted);
+  return MakeError(ErrorCode::Invalid, buf);
+}
 
 // static solve with load stepping; returns false if the rod diverged
 bool SolveLoaded(Rod& rod, int steps, const RodContact* contacts, int nc, std::vector<Real>& w_node, Vec3 load,
@@ -120,6 +140,7 @@ Result<BenchResult> RunDeviceBench(const DeviceDesc& d, const BenchDesc& b) {
     w[0] = 1.0;
     if (!SolveLoaded(rod, std::max(1, b.load_steps), nullptr, 0, w, Vec3{0, 0, -b.load_N}, out))
       return MakeError(ErrorCode::Invalid, "bench: the rod diverged");
+    if (Status c = CheckConverged(out); !c) return c.error();
     const Vec3 tip = rod.position(0);
     out.tip_deflection_mm = (tip0.z - tip.z) / kMm;
     out.tip_horizontal_mm = (tip0.x - tip.x) / kMm;
@@ -159,6 +180,7 @@ Result<BenchResult> RunDeviceBench(const DeviceDesc& d, const BenchDesc& b) {
   }
   for (int i = 0; i < n; ++i)
     if (!IsFinite(rod.position(i))) return MakeError(ErrorCode::Invalid, "bench: the rod diverged");
+  if (Status c = CheckConverged(out); !c) return c.error();
   out.midspan_deflection_mm = (d0 - (midz() - supports())) / kMm;
   if (out.midspan_deflection_mm > 0)
     out.ei_implied_N_mm2 = b.load_N * std::pow(len_mm, 3) / (48 * out.midspan_deflection_mm);
