@@ -25,8 +25,9 @@ gtest_discover_tests(soak_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1500 LAB
 
 file(GLOB APP_TESTS CONFIGURE_DEPENDS app/*.cpp)
 if(APP_TESTS)
+  # the commands run in-process (irsim_app); executable_test.cpp alone runs the binary (IRSIM_EXE)
   add_executable(app_tests ${APP_TESTS})
-  target_link_libraries(app_tests PRIVATE irsim_test_support GTest::gtest_main nlohmann_json::nlohmann_json stb)
+  target_link_libraries(app_tests PRIVATE irsim_app irsim_test_support GTest::gtest_main nlohmann_json::nlohmann_json stb)
   target_include_directories(app_tests PRIVATE /usr/include/stb)
   target_compile_definitions(app_tests PRIVATE IRSIM_EXE="$<TARGET_FILE:irsim>")
   add_dependencies(app_tests irsim)

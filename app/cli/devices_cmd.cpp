@@ -165,7 +165,9 @@ extern const Command kDevicebenchCommand = {"devicebench", "virtual bench test o
               "             of the discrete tangent stiffness) next to Euler's pi^2 EI / (4 L^2).\n"
               "No gravity, blood or walls unless --gravity. Defaults: --length 50 --load 0.01.\n"
               "--json prints one JSON object (device, test, length_mm, offset_mm, load_N, ei_N_mm2,\n"
-              "ei_min_N_mm2 / ei_max_N_mm2 when not uniform, tip_deflection_mm, tip_slope_deg, nodes...).\n",
+              "ei_min_N_mm2 / ei_max_N_mm2 when not uniform, tip_deflection_mm, tip_slope_deg, nodes...).\n"
+              "Exit: 0 solved, 1 unknown device or a solve that diverged or did not converge (the residual\n"
+              "is named; nothing is printed on stdout), 2 bad arguments.\n",
               BenchRun};
 
 }  // namespace app

@@ -179,7 +179,9 @@ int Run(Args& args, Io& io) {
 extern const Command kHeadlessCommand = {"headless", "run without a display: pictures and a report under --out",
               "usage: irsim headless [--out DIR] [--resolution MM] [--anatomy NAME]\n\n"
               "Writes, for every shipped anatomy (or only NAME), its wall mesh (STL), its centreline tree (JSON)\n"
-              "and projection angiograms (PNG) under DIR/anatomy (default out/), and DIR/report.md.\n",
+              "and projection angiograms (PNG) under DIR/anatomy (default out/), and DIR/report.md.\n"
+              "Exit: 0 done, 1 an unknown --anatomy, an anatomy that does not load or mesh closed, the\n"
+              "device run failing or a file that cannot be written, 2 bad arguments.\n",
               Run};
 
 }  // namespace app

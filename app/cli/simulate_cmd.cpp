@@ -112,7 +112,8 @@ int Run(Args& args, Io& io) {
   const bool as_json = args.Flag("--json");
   if (!args.failed() && desc.anatomy.empty()) args.Fail("--anatomy NAME[:PRESET] is required");
   if (!args.failed() && desc.script_path.empty()) args.Fail("--script FILE is required");
-  if (!args.failed() && !(hz > 0 && hz <= 1000)) args.Fail("--hz must be in (0, 1000]");
+  // at least one sample per script length (past it the sample interval overflows a step count)
+  if (!args.failed() && !(hz >= 1 / sim::kMaxScriptTime && hz <= 1000)) args.Fail("--hz must be in [1/3600, 1000]");
   if (!args.failed() && !(duration >= 0 && duration <= sim::kMaxScriptTime))
     args.Fail("--duration must be in [0, 3600] s (0: until the script ends)");
   if (!args.Finish()) return args.Usage();

@@ -44,12 +44,12 @@ int Window(Args& args, Io& io) {
 int Snapshot(Args& args, Io& io) {
   const std::string out = args.Option("--out", "");
   const std::string anatomy = args.Option("--anatomy", "pci_standard");
-  const int width = static_cast<int>(args.Number("--width", 1500));
-  const int height = static_cast<int>(args.Number("--height", 900));
+  const double w = args.Number("--width", 1500), h = args.Number("--height", 900);
   if (!args.failed() && out.empty()) args.Fail("--out FILE.png is required");
-  if (!args.failed() && (width < 320 || height < 240 || width > 4096 || height > 4096))
+  if (!args.failed() && !(w >= 320 && h >= 240 && w <= 4096 && h <= 4096))
     args.Fail("--width/--height must be within 320x240 .. 4096x4096");
   if (!args.Finish()) return args.Usage();
+  const int width = static_cast<int>(w), height = static_cast<int>(h);
   ImGuiContextScope imgui;
   std::string error;
   auto backend = CreateOffscreenBackend(width, height, &error);

@@ -1,8 +1,7 @@
-// The irsim executable: --help, argument refusals (one line, exit 2), anatomy list/show/export,
-// and an exported STL that an independent reader (admesh) accepts as closed.
+// irsim's CLI in-process: --help, argument refusals (one line, exit 2), anatomy list/show/export,
+// an exported STL that an independent reader (admesh) accepts as closed, the offscreen screen,
+// and output that cannot be written.
 #include <gtest/gtest.h>
-
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <cstring>
@@ -13,42 +12,20 @@
 
 #include <nlohmann/json.hpp>
 
-namespace {
+#include "cli_run.h"
 
-struct CliRun {
-  int code = -1;
-  std::string out;  // stdout and stderr
-};
-
-CliRun Irsim(const std::string& args) {
-  CliRun r;
-  const std::string cmd = std::string(IRSIM_EXE) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-int Lines(const std::string& s) {
-  int n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
-}
-
-}  // namespace
+using apptest::CliRun;
+using apptest::Irsim;
+using apptest::Lines;
 
 TEST(IrsimCli, HelpListsSubcommandsAndEachHasHelp) {
   const CliRun help = Irsim("--help");
   EXPECT_EQ(help.code, 0);
   for (const char* c : {"anatomy", "headless", "ui", "ui-snapshot", "devices", "devicebench"}) {
-    EXPECT_NE(help.out.find(std::string("  ") + c + " "), std::string::npos) << c;
+    EXPECT_NE(help.all().find(std::string("  ") + c + " "), std::string::npos) << c;
     const CliRun sub = Irsim(std::string(c) + " --help");
     EXPECT_EQ(sub.code, 0) << c;
-    EXPECT_NE(sub.out.find("usage: irsim"), std::string::npos) << c << ": " << sub.out;
+    EXPECT_NE(sub.all().find("usage: irsim"), std::string::npos) << c << ": " << sub.all();
   }
 }
 
@@ -57,34 +34,34 @@ TEST(IrsimCli, BadArgumentsGiveOneLineAndExitTwo) {
                            "anatomy export pci_standard --stl", "anatomy export pci_standard --stl x.stl --resolution fine",
                            "anatomy list --verbose", "headless --resolution 0"}) {
     const CliRun r = Irsim(args);
-    EXPECT_EQ(r.code, 2) << args << ": " << r.out;
-    EXPECT_EQ(Lines(r.out), 1) << args << ": " << r.out;
+    EXPECT_EQ(r.code, 2) << args << ": " << r.all();
+    EXPECT_EQ(Lines(r.all()), 1) << args << ": " << r.all();
   }
 }
 
 TEST(IrsimCli, AnatomyListAndShow) {
   const CliRun list = Irsim("anatomy list");
-  ASSERT_EQ(list.code, 0) << list.out;
+  ASSERT_EQ(list.code, 0) << list.all();
   for (const char* n : {"pci_standard", "pci_left_dominant", "neuro_type1_arch", "neuro_type3_arch"})
-    EXPECT_NE(list.out.find(n), std::string::npos) << n;
+    EXPECT_NE(list.all().find(n), std::string::npos) << n;
   const CliRun show = Irsim("anatomy show pci_standard:lad_prox_70");
-  ASSERT_EQ(show.code, 0) << show.out;
-  EXPECT_NE(show.out.find("LAD proximal"), std::string::npos);
-  EXPECT_NE(show.out.find("70% diameter"), std::string::npos);
+  ASSERT_EQ(show.code, 0) << show.all();
+  EXPECT_NE(show.all().find("LAD proximal"), std::string::npos);
+  EXPECT_NE(show.all().find("70% diameter"), std::string::npos);
   const CliRun unknown = Irsim("anatomy show pci_nonexistent");
   EXPECT_EQ(unknown.code, 1);
-  EXPECT_NE(unknown.out.find("no anatomy named 'pci_nonexistent' (known: "), std::string::npos) << unknown.out;
+  EXPECT_NE(unknown.all().find("no anatomy named 'pci_nonexistent' (known: "), std::string::npos) << unknown.all();
   const CliRun preset = Irsim("anatomy show pci_standard:nope");
   EXPECT_EQ(preset.code, 1);
-  EXPECT_NE(preset.out.find("no lesion preset 'nope'"), std::string::npos) << preset.out;
+  EXPECT_NE(preset.all().find("no lesion preset 'nope'"), std::string::npos) << preset.all();
 }
 
 TEST(IrsimCli, ExportedStlIsClosedForAdmesh) {
   const std::string dir = testing::TempDir();
   const std::string stl = dir + "/pci_standard.stl", json = dir + "/pci_standard.json", obj = dir + "/pci.obj";
   const CliRun r = Irsim("anatomy export pci_standard --stl " + stl + " --json " + json);
-  ASSERT_EQ(r.code, 0) << r.out;
-  EXPECT_NE(r.out.find("closed yes, oriented yes, euler 2"), std::string::npos) << r.out;
+  ASSERT_EQ(r.code, 0) << r.all();
+  EXPECT_NE(r.all().find("closed yes, oriented yes, euler 2"), std::string::npos) << r.all();
   // an independent STL reader agrees: every facet connected on all three edges, one part
   FILE* p = popen(("admesh " + stl + " 2>&1").c_str(), "r");
   ASSERT_TRUE(p);
@@ -111,7 +88,7 @@ TEST(IrsimCli, ExportedStlIsClosedForAdmesh) {
   EXPECT_GE(checked, 5) << out;
   // the exported JSON tree loads back as an anatomy file
   const CliRun back = Irsim("anatomy show " + json);
-  EXPECT_EQ(back.code, 0) << back.out;
+  EXPECT_EQ(back.code, 0) << back.all();
 }
 
 #include <stb_image.h>
@@ -121,7 +98,7 @@ TEST(IrsimCli, ExportedStlIsClosedForAdmesh) {
 TEST(IrsimCli, UiSnapshotRendersTheScreenOffscreen) {
   const std::string png = testing::TempDir() + "/atlas.png";
   const CliRun r = Irsim("ui-snapshot --out " + png + " --anatomy pci_standard --width 960 --height 600");
-  ASSERT_EQ(r.code, 0) << r.out;
+  ASSERT_EQ(r.code, 0) << r.all();
   int w = 0, h = 0, c = 0;
   unsigned char* px = stbi_load(png.c_str(), &w, &h, &c, 1);
   ASSERT_NE(px, nullptr);
@@ -147,8 +124,8 @@ TEST(IrsimCli, ImportChecksMeshAndCentreline) {
   const std::string stl = dir + "/imp.stl", json = dir + "/imp.json";
   ASSERT_EQ(Irsim("anatomy export pci_standard --stl " + stl + " --json " + json + " --resolution 0.6").code, 0);
   const CliRun ok = Irsim("anatomy import " + stl + " --centreline " + json);
-  EXPECT_EQ(ok.code, 0) << ok.out;
-  EXPECT_NE(ok.out.find("every centreline point inside the lumen"), std::string::npos) << ok.out;
+  EXPECT_EQ(ok.code, 0) << ok.all();
+  EXPECT_NE(ok.all().find("every centreline point inside the lumen"), std::string::npos) << ok.all();
   // a hole: drop the last facet of the binary STL (and fix its count)
   {
     std::ifstream in(stl, std::ios::binary);
@@ -162,7 +139,7 @@ TEST(IrsimCli, ImportChecksMeshAndCentreline) {
   }
   const CliRun hole = Irsim("anatomy import " + dir + "/hole.stl --centreline " + json);
   EXPECT_EQ(hole.code, 1);
-  EXPECT_NE(hole.out.find("not closed"), std::string::npos) << hole.out;
+  EXPECT_NE(hole.all().find("not closed"), std::string::npos) << hole.all();
   // a centreline point moved 40 mm off its vessel
   {
     std::ifstream in(json);
@@ -173,6 +150,6 @@ TEST(IrsimCli, ImportChecksMeshAndCentreline) {
   }
   const CliRun off = Irsim("anatomy import " + stl + " --centreline " + dir + "/off.json");
   EXPECT_EQ(off.code, 1);
-  EXPECT_NE(off.out.find("('LAD mid').points_mm[0]"), std::string::npos) << off.out;
-  EXPECT_NE(off.out.find("outside the lumen mesh"), std::string::npos) << off.out;
+  EXPECT_NE(off.all().find("('LAD mid').points_mm[0]"), std::string::npos) << off.all();
+  EXPECT_NE(off.all().find("outside the lumen mesh"), std::string::npos) << off.all();
 }

@@ -1,9 +1,7 @@
 // `irsim simulate`: the shipped physics scripts (content/scripts/physics) end where their header
 // comments say, the JSON and --states outputs have their documented shape, and bad input is
-// refused with the documented exit codes and messages. Runs the real irsim binary (IRSIM_EXE).
+// refused with the documented exit codes and messages. Runs the command in-process (cli_run.h).
 #include <gtest/gtest.h>
-
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -16,16 +14,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_run.h"
 #include "content.h"
 
 using nlohmann::json;
 
 namespace {
 
-struct RunResult {
-  int code = -1;
-  std::string out, err;
-};
+using RunResult = apptest::CliRun;
+using apptest::Irsim;
+using apptest::Lines;
 
 std::string TempPath(const std::string& name) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
@@ -41,21 +39,6 @@ std::string ReadFile(const std::string& path) {
 
 void WriteFile(const std::string& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;
-}
-
-/// Runs `irsim ARGS`, capturing stdout, stderr and the exit code.
-RunResult Irsim(const std::string& args) {
-  const std::string err_path = TempPath("stderr.txt");
-  const std::string cmd = std::string("\"") + IRSIM_EXE + "\" " + args + " 2>\"" + err_path + "\"";
-  RunResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[65536];
-  for (size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = ReadFile(err_path);
-  return r;
 }
 
 std::string Script(const std::string& name) { return simtest::ContentDir() + "/scripts/physics/" + name; }
@@ -106,11 +89,6 @@ int Count(const json& run, const std::string& kind) {
   return n;
 }
 
-int Lines(const std::string& s) {
-  int n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
-}
 
 // the script text with the first `from` replaced by `to` (a test failure if it is not there)
 std::string ReplaceOnce(std::string t, const std::string& from, const std::string& to) {
@@ -156,9 +134,8 @@ TEST(SimulatePhysics, Jl4EngagesTheLeftMain) {
 }
 
 // Not one lucky script: the wire pulled back 10 mm less and every catheter move 20 % slower, or
-// the wire pulled back 15 mm more. Over the nine combinations of 190/200/215 mm and x0.8/1/1.2
-// (measured), all nine end in the left main, eight without a Rupture; in the ninth (215 mm, x1.2)
-// the tip, snapping in, is held above the LM's rupture force for 50 ms.
+// the wire pulled back 15 mm more, also end in the left main without a rupture (the README gives
+// the table of other hands).
 TEST(SimulatePhysics, Jl4EngagesTheLeftMainWithOtherHands) {
   const std::string text = ReadFile(Script("jl4_engage_left_main.txt"));
   struct Variant {
