@@ -11,10 +11,17 @@ extern const Command kHeadlessCommand;
 extern const Command kSimulateCommand;
 extern const Command kUiCommand;
 extern const Command kUiSnapshotCommand;
+extern const Command kDbCommand;
+extern const Command kUserCommand;
+extern const Command kCohortCommand;
+extern const Command kAttemptsCommand;
+extern const Command kDemoDbCommand;
+extern const Command kReportCommand;
 
 static const Command* const kCommands[] = {
-    &kAnatomyCommand, &kDevicebenchCommand, &kDevicesCommand, &kHeadlessCommand,
-    &kSimulateCommand, &kUiCommand,         &kUiSnapshotCommand,
+    &kAnatomyCommand, &kAttemptsCommand, &kCohortCommand, &kDbCommand,       &kDemoDbCommand,
+    &kDevicebenchCommand, &kDevicesCommand, &kHeadlessCommand, &kReportCommand, &kSimulateCommand,
+    &kUiCommand, &kUiSnapshotCommand, &kUserCommand,
 };
 
 std::span<const Command* const> Commands() { return kCommands; }

@@ -33,7 +33,7 @@ bool Exists(const std::string& p) {
   return ::stat(p.c_str(), &st) == 0;
 }
 
-int DbRun(app::Args& args) {
+int DbRun(app::Args& args, app::Io& io) {
   const std::string sub = args.Positional("subcommand (init or check)");
   const std::string db = app::DbPathOption(args);
   const std::string admin = sub == "init" ? args.Option("--admin") : "";
@@ -60,7 +60,7 @@ int DbRun(app::Args& args) {
       std::remove(db.c_str());
       return Fail("db", a.error().message);
     }
-    std::printf("created %s (schema version %d), admin %s\n", db.c_str(), assess::SchemaVersion(), admin.c_str());
+    app::Print(io.out, "created %s (schema version %d), admin %s\n", db.c_str(), assess::SchemaVersion(), admin.c_str());
     return 0;
   }
   if (sub == "check") {
@@ -70,20 +70,20 @@ int DbRun(app::Args& args) {
     if (!s) return Fail("db", s.error().message);
     auto c = s->Check();
     if (!c) return Fail("db", c.error().message);
-    std::printf("database %s\nintegrity %s\nschema version %d\nusers %d\ncohorts %d\n", db.c_str(), c->integrity.c_str(),
+    app::Print(io.out, "database %s\nintegrity %s\nschema version %d\nusers %d\ncohorts %d\n", db.c_str(), c->integrity.c_str(),
                 c->schema_version, c->users, c->cohorts);
-    std::printf("attempts complete %d\nattempts aborted %d\nattempts incomplete %d\n", c->attempts_complete,
+    app::Print(io.out, "attempts complete %d\nattempts aborted %d\nattempts incomplete %d\n", c->attempts_complete,
                 c->attempts_aborted, c->attempts_incomplete);
-    if (c->attempts_running) std::printf("attempts running %d\n", c->attempts_running);
-    if (s->recovered_attempts()) std::printf("recovered %d interrupted attempts (now incomplete)\n", s->recovered_attempts());
-    std::printf("replay records failing their checksum %d\n", c->records_bad);
+    if (c->attempts_running) app::Print(io.out, "attempts running %d\n", c->attempts_running);
+    if (s->recovered_attempts()) app::Print(io.out, "recovered %d interrupted attempts (now incomplete)\n", s->recovered_attempts());
+    app::Print(io.out, "replay records failing their checksum %d\n", c->records_bad);
     return c->integrity_ok && c->records_bad == 0 ? 0 : 1;
   }
   args.Fail("unknown subcommand '" + sub + "' (init or check)");
   return args.Usage();
 }
 
-int UserRun(app::Args& args) {
+int UserRun(app::Args& args, app::Io& io) {
   const std::string sub = args.Positional("subcommand (add or list)");
   const std::string name = sub == "add" ? args.Positional("user name") : "";
   const std::string role_s = args.Option("--role");
@@ -107,7 +107,7 @@ int UserRun(app::Args& args) {
     auto l = s->ListUsers(actor);
     if (!l) return Fail("user", l.error().message);
     for (const auto& u : *l)
-      std::printf("%s %s%s\n", u.name.c_str(), assess::RoleName(u.role), u.has_password ? "" : " (no password)");
+      app::Print(io.out, "%s %s%s\n", u.name.c_str(), assess::RoleName(u.role), u.has_password ? "" : " (no password)");
     return 0;
   }
   std::string pw;
@@ -117,11 +117,11 @@ int UserRun(app::Args& args) {
   if (!cohort.empty())
     if (auto st = s->AddToCohort(actor, cohort, name); !st)
       return Fail("user", "added " + name + ", but not to the cohort: " + st.error().message);
-  std::printf("added %s as %s%s\n", name.c_str(), assess::RoleName(role), cohort.empty() ? "" : (" in " + cohort).c_str());
+  app::Print(io.out, "added %s as %s%s\n", name.c_str(), assess::RoleName(role), cohort.empty() ? "" : (" in " + cohort).c_str());
   return 0;
 }
 
-int CohortRun(app::Args& args) {
+int CohortRun(app::Args& args, app::Io& io) {
   const std::string sub = args.Positional("subcommand (add or list)");
   const std::string name = sub == "add" ? args.Positional("cohort name") : "";
   const std::string instructor = args.Option("--instructor");
@@ -141,7 +141,7 @@ int CohortRun(app::Args& args) {
     for (const auto& c : *l) {
       std::string inst;
       for (const auto& i : c.instructors) inst += (inst.empty() ? "" : ",") + i;
-      std::printf("%s\ttrainees %d\tattempts %d\tinstructors %s\n", c.name.c_str(), c.trainees, c.attempts,
+      app::Print(io.out, "%s\ttrainees %d\tattempts %d\tinstructors %s\n", c.name.c_str(), c.trainees, c.attempts,
                   inst.empty() ? "-" : inst.c_str());
     }
     return 0;
@@ -151,11 +151,11 @@ int CohortRun(app::Args& args) {
   if (!instructor.empty())
     if (auto st = s->AddToCohort(actor, name, instructor); !st)
       return Fail("cohort", "added " + name + ", but not its instructor: " + st.error().message);
-  std::printf("added cohort %s%s\n", name.c_str(), instructor.empty() ? "" : (" taught by " + instructor).c_str());
+  app::Print(io.out, "added cohort %s%s\n", name.c_str(), instructor.empty() ? "" : (" taught by " + instructor).c_str());
   return 0;
 }
 
-int AttemptsRun(app::Args& args) {
+int AttemptsRun(app::Args& args, app::Io& io) {
   const std::string sub = args.Positional("subcommand (list or show)");
   const std::string n = sub == "show" ? args.Positional("attempt number") : "";
   assess::AttemptFilter f;
@@ -181,10 +181,10 @@ int AttemptsRun(app::Args& args) {
   if (sub == "list") {
     auto l = s->ListAttempts(actor, f);
     if (!l) return Fail("attempts", l.error().message);
-    std::printf("%-7s %-24s %-26s %-16s %8s %-10s %6s %s\n", "id", "trainee", "exercise", "start (UTC)", "dur s",
+    app::Print(io.out, "%-7s %-24s %-26s %-16s %8s %-10s %6s %s\n", "id", "trainee", "exercise", "start (UTC)", "dur s",
                 "status", "score", "pass");
     for (const auto& r : *l)
-      std::printf("%-7lld %-24s %-26s %-16s %8.0f %-10s %6.1f %s\n", static_cast<long long>(r.id), r.trainee.c_str(),
+      app::Print(io.out, "%-7lld %-24s %-26s %-16s %8.0f %-10s %6.1f %s\n", static_cast<long long>(r.id), r.trainee.c_str(),
                   (r.exercise_id + " v" + std::to_string(r.version)).c_str(), Iso(r.start_ms).c_str(),
                   r.end_ms ? (r.end_ms - r.start_ms) / 1000.0 : 0.0, assess::AttemptStatusName(r.status), r.score,
                   r.pass ? "yes" : "no");
@@ -193,25 +193,25 @@ int AttemptsRun(app::Args& args) {
   auto d = s->GetAttempt(actor, id);
   if (!d) return Fail("attempts", d.error().message);
   const auto& r = d->row;
-  std::printf("attempt %lld: %s, %s version %d (%s stage %d)\n", id, r.trainee.c_str(), r.exercise_id.c_str(), r.version,
+  app::Print(io.out, "attempt %lld: %s, %s version %d (%s stage %d)\n", id, r.trainee.c_str(), r.exercise_id.c_str(), r.version,
               r.curriculum.c_str(), r.stage);
-  std::printf("started %s UTC, ended %s, status %s, score %.1f, %s\n", Iso(r.start_ms).c_str(), Iso(r.end_ms).c_str(),
+  app::Print(io.out, "started %s UTC, ended %s, status %s, score %.1f, %s\n", Iso(r.start_ms).c_str(), Iso(r.end_ms).c_str(),
               assess::AttemptStatusName(r.status), r.score, r.pass ? "passed" : "not passed");
-  std::printf("metrics:\n");
-  for (const auto& m : d->metrics) std::printf("  %-22s %10.4g %s\n", m.name.c_str(), m.value, m.unit.c_str());
-  std::printf("debrief:\n");
+  app::Print(io.out, "metrics:\n");
+  for (const auto& m : d->metrics) app::Print(io.out, "  %-22s %10.4g %s\n", m.name.c_str(), m.value, m.unit.c_str());
+  app::Print(io.out, "debrief:\n");
   for (const auto& o : d->objectives)
-    std::printf("  [%s] %s%s%s\n", o.met ? "x" : " ", o.name.c_str(), o.detail.empty() ? "" : ": ", o.detail.c_str());
-  for (const auto& e : d->events) std::printf("  %8.1f s  %s %s\n", e.t_s, e.kind.c_str(), e.detail.c_str());
-  std::printf("feedback:\n");
-  if (d->feedback.empty()) std::printf("  (none yet)\n");
-  for (const auto& fb : d->feedback) std::printf("  %s, %s: %s\n", fb.author.c_str(), Iso(fb.at_ms).c_str(), fb.text.c_str());
-  if (d->record_ok) std::printf("replay record: %lld bytes, checksum ok\n", static_cast<long long>(d->record_bytes));
-  else std::printf("replay record: %s\n", d->record_problem.c_str());
+    app::Print(io.out, "  [%s] %s%s%s\n", o.met ? "x" : " ", o.name.c_str(), o.detail.empty() ? "" : ": ", o.detail.c_str());
+  for (const auto& e : d->events) app::Print(io.out, "  %8.1f s  %s %s\n", e.t_s, e.kind.c_str(), e.detail.c_str());
+  app::Print(io.out, "feedback:\n");
+  if (d->feedback.empty()) app::Print(io.out, "  (none yet)\n");
+  for (const auto& fb : d->feedback) app::Print(io.out, "  %s, %s: %s\n", fb.author.c_str(), Iso(fb.at_ms).c_str(), fb.text.c_str());
+  if (d->record_ok) app::Print(io.out, "replay record: %lld bytes, checksum ok\n", static_cast<long long>(d->record_bytes));
+  else app::Print(io.out, "replay record: %s\n", d->record_problem.c_str());
   return 0;
 }
 
-int DemoDbRun(app::Args& args) {
+int DemoDbRun(app::Args& args, app::Io& io) {
   const std::string db = args.Option("--db");
   const std::string admin = args.Option("--admin", "admin");
   assess::DemoOptions o;
@@ -242,38 +242,42 @@ int DemoDbRun(app::Args& args) {
   }
   if (auto st = assess::FillDemo(*s, *a, o); !st) return Fail("demo-db", st.error().message);
   auto c = s->Check();
-  std::printf("created %s: %d users, %d cohorts, %d attempts (synthetic learning curves, seed %llu; no exercise runs yet)\n",
+  app::Print(io.out, "created %s: %d users, %d cohorts, %d attempts (synthetic learning curves, seed %llu; no exercise runs yet)\n",
               db.c_str(), c ? c->users : 0, c ? c->cohorts : 0,
               c ? c->attempts_complete + c->attempts_aborted + c->attempts_incomplete : 0,
               static_cast<unsigned long long>(o.seed));
   return 0;
 }
 
-IRSIM_COMMAND("db", "create (init) or check the trainee database",
+}  // namespace
+
+namespace app {
+
+extern const Command kDbCommand = {"db", "create (init) or check the trainee database",
               "usage: irsim db init [--db FILE] --admin NAME    (the admin's password on standard input)\n"
               "       irsim db check [--db FILE]               (integrity, schema version, counts)\n"
               "The default database is $XDG_DATA_HOME/irsim/trainees.db (~/.local/share/irsim/trainees.db).\n",
-              DbRun);
-IRSIM_COMMAND("user", "add or list users of the trainee database (admin only)",
+              DbRun};
+extern const Command kUserCommand = {"user", "add or list users of the trainee database (admin only)",
               "usage: irsim user add NAME --role trainee|instructor|director|admin [--cohort NAME] --as ADMIN [--db FILE]\n"
               "       irsim user list --as ADMIN [--db FILE]\n"
               "Standard input: the acting user's password, then (add) the new user's, one a line.\n",
-              UserRun);
-IRSIM_COMMAND("cohort", "add or list cohorts",
+              UserRun};
+extern const Command kCohortCommand = {"cohort", "add or list cohorts",
               "usage: irsim cohort add NAME [--instructor NAME] --as NAME [--db FILE]   (admin or director)\n"
               "       irsim cohort list --as NAME [--db FILE]   (one cohort a line, its name first)\n"
               "The acting user's password on standard input.\n",
-              CohortRun);
-IRSIM_COMMAND("attempts", "list or show attempts the acting user may see",
+              CohortRun};
+extern const Command kAttemptsCommand = {"attempts", "list or show attempts the acting user may see",
               "usage: irsim attempts list [--trainee NAME] [--exercise ID] [--cohort NAME] --as NAME [--db FILE]\n"
               "       irsim attempts show N --as NAME [--db FILE]   (metrics, debrief, feedback)\n"
               "The acting user's password on standard input.\n",
-              AttemptsRun);
-IRSIM_COMMAND("demo-db", "create a demo trainee database with synthetic cohorts",
+              AttemptsRun};
+extern const Command kDemoDbCommand = {"demo-db", "create a demo trainee database with synthetic cohorts",
               "usage: irsim demo-db --db FILE [--trainees N] [--attempts M] [--seed S] [--cohort-size K] [--admin NAME]\n"
               "Refuses an existing FILE. The admin (default 'admin') password on standard input; the other\n"
               "accounts have no password until an admin sets one. The attempts are synthetic learning\n"
               "curves (deterministic from the seed): no exercises exist yet to run.\n",
-              DemoDbRun);
+              DemoDbRun};
 
-}  // namespace
+}  // namespace app

@@ -9,7 +9,7 @@
 
 namespace {
 
-int ReportRun(app::Args& args) {
+int ReportRun(app::Args& args, app::Io& io) {
   const std::string cohort = args.Option("--cohort");
   const std::string format = args.Option("--format", "pdf");
   const std::string out = args.Option("--out");
@@ -54,18 +54,22 @@ int ReportRun(app::Args& args) {
   if (!d) return app::Fail("report", d.error().message);
   auto st = format == "csv" ? assess::WriteCohortCsv(*d, out) : assess::WriteCohortPdf(*d, out);
   if (!st) return app::Fail("report", st.error().message);
-  std::printf("wrote %s: cohort %s, %zu trainees, %zu attempts\n", out.c_str(), cohort.c_str(), d->trainees.size(),
+  app::Print(io.out, "wrote %s: cohort %s, %zu trainees, %zu attempts\n", out.c_str(), cohort.c_str(), d->trainees.size(),
               d->attempts.size());
   return 0;
 }
 
-IRSIM_COMMAND("report", "cohort report as CSV or PDF",
+}  // namespace
+
+namespace app {
+
+extern const Command kReportCommand = {"report", "cohort report as CSV or PDF",
               "usage: irsim report --cohort NAME --format csv|pdf --out FILE [--from YYYY-MM-DD] [--to YYYY-MM-DD]\n"
               "                    --as NAME [--db FILE]\n"
               "CSV: one row per attempt (trainee, exercise, version, date, duration, score, pass, each metric).\n"
               "PDF: cohort summary, progress through the stages, learning curves against the expert benchmark,\n"
               "proficiency status, the exercises where the cohort struggles most. The acting user's password\n"
               "on standard input; only the cohort's instructors, a program director or an admin may.\n",
-              ReportRun);
+              ReportRun};
 
-}  // namespace
+}  // namespace app
