@@ -95,7 +95,6 @@ struct World::Impl {
   std::vector<RodContact> contacts;
   std::vector<Real> tmp_s;
   std::vector<Vec3> tmp_x;
-  std::vector<Vec3> tmp_m1;
   int contact_count = 0;
   RodStepReport last_report;
   const Anatomy* anatomy = nullptr;
@@ -104,7 +103,6 @@ struct World::Impl {
   bool InputValid(const StepInput& in) const;
   void MoveAtSheath(StepContext& ctx);
   bool LayOutComposite(StepContext& ctx);
-  bool Relabel(StepContext& ctx);
   void FindContacts(StepContext& ctx);
   bool SolveRod(StepContext& ctx);
   void LocateTips(StepContext& ctx);
@@ -150,7 +148,6 @@ Result<std::unique_ptr<World>> World::Create(const WorldDesc& desc, std::shared_
   m.contacts.assign(cap, RodContact{});
   m.tmp_s.assign(cap, 0);
   m.tmp_x.assign(cap, Vec3{});
-  m.tmp_m1.assign(cap, Vec3{});
   return w;
 }
 
@@ -467,7 +464,10 @@ bool World::Impl::LayOutComposite(StepContext& ctx) {
     w.leader = leader;
     for (auto& c : w.caches) c.Reset();
   } else if (leader != w.leader) {
-    if (!Relabel(ctx)) return false;
+    // the lead passed to another instrument: the rod re-labels its nodes with the new leader's
+    // material coordinate, keeping every position (the distance from the sheath is what is shared)
+    const Real turn = w.instrument[w.leader].roll - w.instrument[leader].roll;  // material angle = -roll
+    if (!w.rod.Relabel(m.src, ctx.lead_depth - w.rod_insertion, boundary, turn)) return false;
     w.leader = leader;
     for (auto& c : w.caches) c.Reset();
   } else {
@@ -488,59 +488,6 @@ bool World::Impl::LayOutComposite(StepContext& ctx) {
     w.slot[ctx.layer_slot[i]].last_tip_u = ctx.layers[i].tip_u;
     w.slot[ctx.layer_slot[i]].last_rel_roll = ctx.layers[i].roll;
   }
-  return true;
-}
-
-// the lead passed to another instrument: re-label the nodes with its material coordinate,
-// keeping every position (distance from the sheath w = old insertion - s is what is shared)
-bool World::Impl::Relabel(StepContext& ctx) {
-  Impl& m = *this;
-  WorldState& w = m.state;
-  Rod& rod = w.rod;
-  const int n = rod.node_count();
-  const Real shift = ctx.lead_depth - w.rod_insertion;
-  int out_n = 0;
-  if (shift > 0) {
-    // the new leader is ahead: new nodes in front of the first node, along its direction, each
-    // at its material distance from it (the first node is at s = 0, see below, but measure)
-    const Vec3 tip = rod.tip(), dir = rod.tip_direction();
-    const Real ahead = shift + rod.material_s(0);
-    const int extra = std::max(1, static_cast<int>(std::ceil(ahead / m.desc.rod.spacing_tip)));
-    for (int e = 0; e < extra; ++e) {
-      const Real s = ahead * e / extra;
-      m.tmp_s[out_n] = s;
-      m.tmp_x[out_n++] = tip + dir * (ahead - s);
-    }
-  }
-  for (int i = 0; i < n && out_n < rod.capacity(); ++i) {
-    const Real s = rod.material_s(i) + shift;
-    if (s < 0) continue;  // beyond the new leader's tip: the old leader withdrew from there
-    if (out_n == 0 && s > 1e-7 && i > 0) {
-      // the new leader's tip lies between two old nodes: a node exactly there, so that the rod
-      // starts at the tip (a first node behind it would be taken for the tip, and a later lead
-      // change measured from it would build an edge far shorter than its rest length)
-      const Real s0 = rod.material_s(i - 1) + shift;
-      const Real f = s / (s - s0);
-      m.tmp_s[out_n] = 0;
-      m.tmp_x[out_n++] = rod.position(i) * (1 - f) + rod.position(i - 1) * f;
-      if (s < 0.2 * m.desc.rod.spacing_tip) continue;  // too close to the new node: drop it
-    }
-    if (out_n > 0 && s <= m.tmp_s[out_n - 1] + 1e-7) continue;
-    m.tmp_s[out_n] = s;
-    m.tmp_x[out_n++] = rod.position(i);
-  }
-  // each new edge keeps the material frame of the old edge at its middle, turned by the roll of
-  // the new leader relative to the old one (the shared frame is the leader's material frame):
-  // the composite's twist state survives the re-labelling
-  for (int j = 0, e = 0; j + 1 < out_n; ++j) {
-    const Real mid = 0.5 * (m.tmp_s[j] + m.tmp_s[j + 1]) - shift;  // old material coordinate
-    while (e + 2 < n && rod.material_s(e + 1) < mid) ++e;
-    m.tmp_m1[j] = rod.material_m1(e);
-  }
-  const Real turn = w.instrument[w.leader].roll - w.instrument[ctx.leader].roll;  // material angle = -roll
-  if (out_n < 2 ||
-      !rod.BuildFromPoints(m.src, m.tmp_s.data(), m.tmp_x.data(), out_n, ctx.boundary, m.tmp_m1.data(), turn))
-    return static_cast<bool>(rod.Build(m.src, 0, ctx.boundary));
   return true;
 }
 

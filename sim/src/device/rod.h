@@ -97,6 +97,13 @@ class Rod {
   /// a rebuilt rod keeps its twist state.
   [[nodiscard]] Status BuildFromPoints(const SectionSource& src, const Real* s, const Vec3* x, int n,
                                        const RodBoundary& boundary, const Vec3* m1 = nullptr, Real turn = 0);
+  /// Re-labels the nodes with the material coordinate of a new leading instrument whose tip is
+  /// `shift` (unit: m) ahead of the old one's (< 0: behind it), keeping every position: nodes
+  /// beyond the new tip go, new ones are laid ahead along the tip's direction, and each new edge
+  /// keeps the material frame of the old edge at its middle turned by `turn` (the new leader's
+  /// roll against the old one's; unit: rad), so the composite's twist state survives. Falls back
+  /// to Build(src, 0, boundary) when the re-labelled nodes would not make a rod. Allocation-free.
+  [[nodiscard]] Status Relabel(const SectionSource& src, Real shift, const RodBoundary& boundary, Real turn);
   /// Spacing wanted at material coordinate s (from the tip) with local curvature kappa (1/m).
   Real TargetSpacing(Real s, Real kappa) const;
   /// Changes the adaptive spacing rule (unit: m, m/m); takes effect at the next Resample / insertion.
@@ -259,6 +266,8 @@ class Rod {
   std::vector<Vec3> x_lin_;
   std::vector<Real> roll_friction_;           // per node: mu N r of its contacts (unit: N·m), last solve
   std::vector<Vec3> x_start_, v_start_, d1_start_;  // rollback copies
+  std::vector<Real> relabel_s_;                     // Relabel's new stations, positions and frames
+  std::vector<Vec3> relabel_x_, relabel_m1_;
   std::vector<Real> theta_start_, twist_ref_start_;
   Vec3 ghost_d1_{0, 1, 0};   // reference frame of the ghost edge (sheath)
   Vec3 ghost_dir_{1, 0, 0};  // sheath direction of the last step (for time-parallel transport)

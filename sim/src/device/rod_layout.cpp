@@ -49,6 +49,9 @@ Result<Rod> Rod::Create(const RodParams& p) {
                   &r.tri_c_, &r.tri_r_, &r.theta_start_, &r.twist_ref_start_})
     v->assign(n, 0.0);
   r.props_.assign(n, SectionProps{});
+  r.relabel_s_.assign(n, 0.0);
+  r.relabel_x_.assign(n, Vec3{});
+  r.relabel_m1_.assign(n, Vec3{});
   r.band_.assign(3 * n * band::kW, 0.0);
   r.band_copy_.assign(3 * n * band::kW, 0.0);
   r.rhs_.assign(3 * n, 0.0);
@@ -78,6 +81,53 @@ void Rod::CopyStateFrom(const Rod& o) {
     ++i;
   };
   Visit(o, copy);
+}
+
+Status Rod::Relabel(const SectionSource& src, Real shift, const RodBoundary& boundary, Real turn) {
+  const int n = n_, cap = params_.max_nodes;
+  Real* ns = relabel_s_.data();
+  Vec3* nx = relabel_x_.data();
+  Vec3* nm1 = relabel_m1_.data();
+  int out_n = 0;
+  if (shift > 0) {
+    // the new leader is ahead: new nodes in front of the first node, along its direction, each
+    // at its material distance from it (the first node is at s = 0, see below, but measure)
+    const Vec3 tip = x_[0], dir = tip_direction();
+    const Real ahead = shift + s_[0];
+    const int extra = std::max(1, static_cast<int>(std::ceil(ahead / params_.spacing_tip)));
+    if (extra >= cap) return Build(src, 0, boundary);
+    for (int e = 0; e < extra; ++e) {
+      const Real s = ahead * e / extra;
+      ns[out_n] = s;
+      nx[out_n++] = tip + dir * (ahead - s);
+    }
+  }
+  for (int i = 0; i < n && out_n < cap; ++i) {
+    const Real s = s_[i] + shift;
+    if (s < 0) continue;  // beyond the new leader's tip: the old leader withdrew from there
+    if (out_n == 0 && s > 1e-7 && i > 0) {
+      // the new tip lies between two old nodes: a node exactly there, so that the rod starts at
+      // the tip (a first node behind it would be taken for the tip, and a later lead change
+      // measured from it would build an edge far shorter than its rest length)
+      const Real s0 = s_[i - 1] + shift;
+      const Real f = s / (s - s0);
+      ns[out_n] = 0;
+      nx[out_n++] = x_[i] * (1 - f) + x_[i - 1] * f;
+      if (s < 0.2 * params_.spacing_tip) continue;  // too close to the new node: drop it
+    }
+    if (out_n > 0 && s <= ns[out_n - 1] + 1e-7) continue;
+    ns[out_n] = s;
+    nx[out_n++] = x_[i];
+  }
+  // each new edge keeps the material frame of the old edge at its middle (the shared frame is
+  // the leader's material frame, turned below by the roll between the two leaders)
+  for (int j = 0, e = 0; j + 1 < out_n; ++j) {
+    const Real mid = 0.5 * (ns[j] + ns[j + 1]) - shift;  // old material coordinate
+    while (e + 2 < n && s_[e + 1] < mid) ++e;
+    nm1[j] = material_m1(e);
+  }
+  if (out_n < 2 || !BuildFromPoints(src, ns, nx, out_n, boundary, nm1, turn)) return Build(src, 0, boundary);
+  return Ok{};
 }
 
 Real Rod::TargetSpacing(Real s, Real kappa) const {
