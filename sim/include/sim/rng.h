@@ -25,8 +25,14 @@ class Rng {
     const uint32_t rot = static_cast<uint32_t>(old >> 59u);
     return (xorshifted >> rot) | (xorshifted << ((32u - rot) & 31u));
   }
-  /// Uniform in [0, 1).
-  double Uniform() { return (static_cast<uint64_t>(NextU32()) << 21 ^ NextU32()) * (1.0 / 9007199254740992.0); }
+  /// Uniform in [0, 1): 53 bits from two draws, the first one the high bits.
+  double Uniform() {
+    // two statements: in one expression the order of the draws would be the compiler's choice
+    // (GCC 12 drew the high bits first, so this keeps every generated anatomy as it was)
+    const uint64_t hi = NextU32();
+    const uint64_t lo = NextU32();
+    return (hi << 21 ^ lo) * (1.0 / 9007199254740992.0);
+  }
   /// Uniform in [lo, hi).
   double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
   /// Standard normal by Box-Muller (deterministic: only sqrt/log/cos from <cmath>).
