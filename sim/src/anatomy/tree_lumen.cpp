@@ -108,7 +108,27 @@ static Real SegmentDistance(const Vec3& a, const Vec3& b, const Vec3& p) {
   return Distance(p, a + ab * t);
 }
 
-TreeLumen::TreeLumen(std::vector<LumenPrimitive> prims) : prims_(std::move(prims)) {
+// is box b within k of box a (per axis)? The fillet partner test, the same expression everywhere
+static bool Near(const Aabb& a, const Aabb& b, Real k) {
+  return a.lo.x - k <= b.hi.x && b.lo.x <= a.hi.x + k && a.lo.y - k <= b.hi.y && b.lo.y <= a.hi.y + k &&
+         a.lo.z - k <= b.hi.z && b.lo.z <= a.hi.z + k;
+}
+
+// a lumen primitive lies inside the capsule of its axis with its larger radius
+static Real PlainBound(const LumenPrimitive& c, const Vec3& p) {
+  return SegmentDistance(c.a, c.b, p) - std::max(c.ra, c.rb);
+}
+
+// bounds and distances round differently: candidate sets keep a nanometre of margin, the exact
+// search a picometre (rounding is ~1e-16 m here; a wider margin would keep the neighbours of
+// the nearest primitive in a densely sampled vessel, whose distances differ by less) (unit: m)
+constexpr Real kBoundMargin = 1e-9;
+constexpr Real kExactMargin = 1e-12;
+// a point whose candidate set did not fit its cache takes exact queries while it stays this
+// close to where that happened, then tries to gather a set again (unit: m)
+constexpr Real kExactSpan = 2e-3;
+
+TreeLumen::TreeLumen(std::vector<LumenPrimitive> prims, size_t max_partner_ids) : prims_(std::move(prims)) {
   const int n = static_cast<int>(prims_.size());
   prim_box_.resize(n);
   cones_.resize(n);
@@ -119,40 +139,155 @@ TreeLumen::TreeLumen(std::vector<LumenPrimitive> prims) : prims_(std::move(prims
     bounds_.Add(prim_box_[i]);
     order_[i] = i;
   }
+  for (const auto& c : prims_) max_blend_ = std::max(max_blend_, 1.25 * c.blend);
+  nodes_.reserve(2 * n + 1);
+  extra_.reserve(2 * n + 1);
+  if (n > 0) Build(0, n);
   // fillet partners: for each blended primitive, the primitives of its partner segment near it.
   // The fillet uses exactly these, so the value at a point does not depend on which candidate
   // set a cache holds (neighbouring mesher blocks and cached/uncached queries agree bit for bit).
+  // Found by a walk of the BVH, in ascending id order; dropped when they grow past
+  // max_partner_ids (then PartnerDistance finds the same set in the BVH per query).
   partner_first_.assign(n + 1, 0);
+  std::vector<int32_t> found;
   for (int i = 0; i < n; ++i) {
     partner_first_[i] = static_cast<int>(partners_.size());
     const LumenPrimitive& c = prims_[i];
     if (c.blend_with < 0) continue;
     const Real k = 2 * c.blend;
     const Aabb& a = prim_box_[i];
-    for (int j = 0; j < n; ++j) {
-      const LumenPrimitive& o = prims_[j];
-      // the partner's own vessel, not a dome on it
-      if (j == i || o.segment != c.blend_with || o.blend_with == o.segment) continue;
-      const Aabb& b = prim_box_[j];
-      if (a.lo.x - k <= b.hi.x && b.lo.x <= a.hi.x + k && a.lo.y - k <= b.hi.y && b.lo.y <= a.hi.y + k &&
-          a.lo.z - k <= b.hi.z && b.lo.z <= a.hi.z + k)
-        partners_.push_back(j);
+    found.clear();
+    int stack[128];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+      const int ni = stack[--top];
+      const Node& nd = nodes_[ni];
+      if (c.blend_with < extra_[ni].seg_lo || c.blend_with > extra_[ni].seg_hi || !Near(a, nd.box, k)) continue;
+      if (nd.left >= 0) {
+        if (top + 2 > 128) continue;  // depth is log2(n / 4): never reached
+        stack[top++] = nd.left;
+        stack[top++] = nd.right;
+        continue;
+      }
+      for (int q = nd.first; q < nd.first + nd.count; ++q) {
+        const int32_t j = order_[q];
+        const LumenPrimitive& o = prims_[j];
+        // the partner's own vessel, not a dome on it
+        if (j == i || o.segment != c.blend_with || o.blend_with == o.segment) continue;
+        if (Near(a, prim_box_[j], k)) found.push_back(j);
+      }
+    }
+    std::sort(found.begin(), found.end());
+    partners_.insert(partners_.end(), found.begin(), found.end());
+    if (partners_.size() > max_partner_ids) {
+      partner_first_.clear();
+      partners_.clear();
+      partners_.shrink_to_fit();
+      break;
     }
   }
-  partner_first_[n] = static_cast<int>(partners_.size());
-  for (const auto& c : prims_) max_blend_ = std::max(max_blend_, 1.25 * c.blend);
-  nodes_.reserve(2 * n + 1);
-  if (n > 0) Build(0, n);
+  if (!partner_first_.empty()) partner_first_[n] = static_cast<int>(partners_.size());
+  // the partners' hulls, from whole nodes where a node lies inside the partner region (so this
+  // costs about the region's boundary, not its content)
+  hull_of_.assign(n, -1);
+  for (int i = 0; i < n; ++i) {
+    const LumenPrimitive& c = prims_[i];
+    if (c.blend_with < 0) continue;
+    const Real k = 2 * c.blend;
+    const Aabb& a = prim_box_[i];
+    PartnerHull h;
+    int stack[128];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+      const int ni = stack[--top];
+      const Node& nd = nodes_[ni];
+      const NodeExtra& e = extra_[ni];
+      if (c.blend_with < e.seg_lo || c.blend_with > e.seg_hi || !Near(a, nd.box, k)) continue;
+      const bool inside = nd.box.lo.x >= a.lo.x - k && nd.box.hi.x <= a.hi.x + k && nd.box.lo.y >= a.lo.y - k &&
+                          nd.box.hi.y <= a.hi.y + k && nd.box.lo.z >= a.lo.z - k && nd.box.hi.z <= a.hi.z + k;
+      if (inside && e.seg_lo == e.seg_hi && !e.dome) {  // every primitive of the node is a partner
+        h.box.Add(nd.box);
+        h.max_radius = std::max(h.max_radius, nd.max_radius);
+        continue;
+      }
+      if (nd.left >= 0) {
+        if (top + 2 > 128) continue;
+        stack[top++] = nd.left;
+        stack[top++] = nd.right;
+        continue;
+      }
+      for (int q = nd.first; q < nd.first + nd.count; ++q) {
+        const int32_t j = order_[q];
+        const LumenPrimitive& o = prims_[j];
+        if (j == i || o.segment != c.blend_with || o.blend_with == o.segment || !Near(a, prim_box_[j], k)) continue;
+        h.box.Add(prim_box_[j]);
+        h.max_radius = std::max({h.max_radius, o.ra, o.rb});
+      }
+    }
+    if (h.box.Empty()) continue;  // no partner near: no fillet
+    hull_of_[i] = static_cast<int32_t>(hulls_.size());
+    hulls_.push_back(h);
+  }
 }
 
 int TreeLumen::Build(int first, int count) {
   Node node;
+  NodeExtra extra;
+  extra.seg_lo = prims_[order_[first]].segment;
+  extra.seg_hi = extra.seg_lo;
+  bool blended = false, one_partner = true;
   for (int i = first; i < first + count; ++i) {
+    const LumenPrimitive& c = prims_[order_[i]];
     node.box.Add(prim_box_[order_[i]]);
-    node.max_radius = std::max({node.max_radius, prims_[order_[i]].ra, prims_[order_[i]].rb});
+    node.max_radius = std::max({node.max_radius, c.ra, c.rb});
+    extra.seg_lo = std::min(extra.seg_lo, c.segment);
+    extra.seg_hi = std::max(extra.seg_hi, c.segment);
+    if (c.blend_with < 0) continue;
+    if (c.blend_with == c.segment) extra.dome = true;
+    if (!blended) extra.partner = c.blend_with;
+    if (extra.partner != c.blend_with) one_partner = false;
+    blended = true;
+    extra.max_blend = std::max(extra.max_blend, c.blend);
+  }
+  if (!one_partner) extra.partner = -1;
+  // the node's own round cone, holding every primitive (so its distance bounds theirs from
+  // below, tight along a densely sampled vessel where all boxes overlap): the chord between the
+  // axis ends farthest apart along the box's widest axis, with their radii, widened by the most
+  // any primitive's end sphere pokes out of it (the round cone is the union of the spheres
+  // interpolated between its ends, and it is convex, so it then holds each primitive's hull)
+  {
+    const Vec3 ext = node.box.hi - node.box.lo;
+    const int axis = ext.x >= ext.y && ext.x >= ext.z ? 0 : (ext.y >= ext.z ? 1 : 2);
+    LumenPrimitive& k = extra.cone;
+    k.a = k.b = prims_[order_[first]].a;
+    k.ra = k.rb = prims_[order_[first]].ra;
+    for (int i = first; i < first + count; ++i) {
+      const LumenPrimitive& c = prims_[order_[i]];
+      if (c.a[axis] < k.a[axis]) k.a = c.a, k.ra = c.ra;
+      if (c.b[axis] < k.a[axis]) k.a = c.b, k.ra = c.rb;
+      if (c.a[axis] > k.b[axis]) k.b = c.a, k.rb = c.ra;
+      if (c.b[axis] > k.b[axis]) k.b = c.b, k.rb = c.rb;
+    }
+    const Vec3 ab = k.b - k.a;
+    const Real l2 = LengthSq(ab);
+    Real widen = 0;
+    for (int i = first; i < first + count; ++i) {
+      const LumenPrimitive& c = prims_[order_[i]];
+      for (int end = 0; end < 2; ++end) {
+        const Vec3& e = end ? c.b : c.a;
+        const Real t = l2 > 0 ? std::clamp(Dot(e - k.a, ab) / l2, 0.0, 1.0) : 0;
+        widen = std::max(widen, Distance(e, k.a + ab * t) + (end ? c.rb : c.ra) - (k.ra + (k.rb - k.ra) * t));
+      }
+    }
+    k.ra += widen;
+    k.rb += widen;
+    extra.cone_k = MakeConeConstants(k);
   }
   const int index = static_cast<int>(nodes_.size());
   nodes_.push_back(node);
+  extra_.push_back(extra);
   if (count <= 4) {
     nodes_[index].first = first;
     nodes_[index].count = count;
@@ -183,12 +318,18 @@ Real TreeLumen::NodeBound(const Node& n, const Vec3& p) const {
   return d > 0 ? d : -n.max_radius;
 }
 
+Real TreeLumen::TightBound(int node, const Vec3& p) const {
+  const Node& n = nodes_[node];
+  const NodeExtra& e = extra_[node];
+  return std::max(NodeBound(n, p), RoundConeDistance(e.cone, e.cone_k, p, nullptr));
+}
+
 // lower bound of a primitive's signed distance, lowered for a blended primitive by how far its
 // fillet can reach: the fillet f = smin(d_i, d_p, k) differs from min only where |d_i - d_p| < k
 // and lies at most k/4 below both, and its partner d_p is a plain distance >= the nearest one,
 // so it can be the lumen's value only where d_i < nearest + 1.25 k
 static Real PrimitiveBound(const LumenPrimitive& c, const Vec3& p) {
-  const Real lb = SegmentDistance(c.a, c.b, p) - std::max(c.ra, c.rb);
+  const Real lb = PlainBound(c, p);
   return c.blend_with >= 0 ? lb - 1.25 * c.blend : lb;
 }
 
@@ -211,7 +352,7 @@ Real TreeLumen::Nearest(const Vec3& p) const {
     }
     // nearer child last, so it is popped first
     const Real dl = NodeBound(nodes_[n.left], p), dr = NodeBound(nodes_[n.right], p);
-    if (top + 2 > 128) continue;  // depth is log2(n) ~ 12: never reached
+    if (top + 2 > 128) continue;  // depth is log2(n / 4) ~ 18 at 1e6 primitives: never reached
     if (dl < dr) {
       stack[top++] = n.right;
       stack[top++] = n.left;
@@ -224,8 +365,7 @@ Real TreeLumen::Nearest(const Vec3& p) const {
 }
 
 int TreeLumen::Collect(const Vec3& p, Real threshold, int32_t* ids, int cap) const {
-  // bounds and distances round differently: a nanometre of margin keeps the nearest one in
-  threshold += 1e-9;
+  threshold += kBoundMargin;
   int count = 0;
   int stack[128];
   int top = 0;
@@ -238,8 +378,8 @@ int TreeLumen::Collect(const Vec3& p, Real threshold, int32_t* ids, int cap) con
         const int32_t id = order_[i];
         const LumenPrimitive& c = prims_[id];
         if (PrimitiveBound(c, p) > threshold) continue;
-        if (count < cap) ids[count] = id;
-        ++count;
+        if (count == cap) return cap + 1;  // does not fit: the caller takes another way
+        ids[count++] = id;
       }
       continue;
     }
@@ -248,8 +388,87 @@ int TreeLumen::Collect(const Vec3& p, Real threshold, int32_t* ids, int cap) con
     stack[top++] = n.right;
   }
   // a fixed order for the same set, whatever the traversal
-  std::sort(ids, ids + std::min(count, cap));
+  std::sort(ids, ids + count);
   return count;
+}
+
+Real TreeLumen::NearestOf(const Vec3& p, int segment, int near_box, int32_t* id, Vec3* grad) const {
+  Real best = 1e300;
+  int32_t best_id = -1;
+  const Aabb* nb = near_box >= 0 ? &prim_box_[near_box] : nullptr;
+  const Real k = nb ? 2 * prims_[near_box].blend : 0;
+  // depth-first branch and bound, nearer child first; a node's bound travels with it
+  struct Entry {
+    int node;
+    Real bound;
+  };
+  Entry stack[128];
+  int top = 0;
+  if (!nodes_.empty()) stack[top++] = {0, TightBound(0, p)};
+  while (top > 0) {
+    const Entry en = stack[--top];
+    if (en.bound > best + kExactMargin) continue;
+    const Node& n = nodes_[en.node];
+    if (n.left < 0) {
+      for (int i = n.first; i < n.first + n.count; ++i) {
+        const int32_t j = order_[i];
+        const LumenPrimitive& c = prims_[j];
+        if (segment >= 0 && (c.segment != segment || c.blend_with == c.segment)) continue;
+        if (nb && (j == near_box || !Near(*nb, prim_box_[j], k))) continue;
+        if (PlainBound(c, p) > best + kExactMargin) continue;
+        const Real d = RoundConeDistance(c, cones_[j], p, nullptr);
+        if (d < best || (d == best && j < best_id)) {
+          best = d;
+          best_id = j;
+        }
+      }
+      continue;
+    }
+    Entry child[2];
+    int m = 0;
+    for (const int c : {n.left, n.right}) {
+      if (segment >= 0 && (segment < extra_[c].seg_lo || segment > extra_[c].seg_hi)) continue;
+      if (nb && !Near(*nb, nodes_[c].box, k)) continue;
+      child[m++] = {c, TightBound(c, p)};
+    }
+    if (top + 2 > 128) continue;  // depth is log2(n / 4): never reached
+    if (m == 2 && child[0].bound < child[1].bound) std::swap(child[0], child[1]);
+    for (int c = 0; c < m; ++c) stack[top++] = child[c];
+  }
+  *id = best_id;
+  if (grad && best_id >= 0) RoundConeDistance(prims_[best_id], cones_[best_id], p, grad);
+  return best;
+}
+
+Real TreeLumen::PartnerDistance(int32_t id, const Vec3& p, Vec3* grad) const {
+  if (partner_first_.empty()) {
+    int32_t j;
+    return NearestOf(p, prims_[id].blend_with, id, &j, grad);
+  }
+  Real dp = 1e300;
+  for (int k = partner_first_[id]; k < partner_first_[id + 1]; ++k) {
+    Vec3 g2;
+    const Real d2 = RoundConeDistance(prims_[partners_[k]], cones_[partners_[k]], p, &g2);
+    if (d2 < dp) {
+      dp = d2;
+      *grad = g2;
+    }
+  }
+  return dp;
+}
+
+void TreeLumen::ApplyFillet(int32_t id, const Vec3& p, Real d, const Vec3& g, LumenSample* out) const {
+  const LumenPrimitive& c = prims_[id];
+  Vec3 gp;
+  const Real dp = PartnerDistance(id, p, &gp);
+  if (dp >= 1e300) return;
+  Real h;
+  const Real f = SmoothMin(d, dp, c.blend, &h);
+  if (f < out->distance) {
+    out->distance = f;
+    out->normal = Normalized(g * h + gp * (1 - h));
+    out->segment = d <= dp ? c.segment : c.blend_with;
+  }
 }
 
 LumenSample TreeLumen::Evaluate(const Vec3& p, const int32_t* ids, int count) const {
@@ -272,32 +491,110 @@ LumenSample TreeLumen::Evaluate(const Vec3& p, const int32_t* ids, int count) co
       out.segment = prims_[ids[i]].segment;
     }
   }
-  // fillets: each blended primitive against its partner vessel (its fixed partner list)
-  for (int i = 0; i < count; ++i) {
-    const LumenPrimitive& c = prims_[ids[i]];
-    if (c.blend_with < 0) continue;
-    Real dp = 1e300;
-    Vec3 gp;
-    for (int k = partner_first_[ids[i]]; k < partner_first_[ids[i] + 1]; ++k) {
-      Vec3 g2;
-      const Real d2 = RoundConeDistance(prims_[partners_[k]], cones_[partners_[k]], p, &g2);
-      if (d2 < dp) {
-        dp = d2;
-        gp = g2;
-      }
-    }
-    if (dp >= 1e300) continue;
-    Real h;
-    const Real f = SmoothMin(d[i], dp, c.blend, &h);
-    if (f < out.distance) {
-      out.distance = f;
-      out.normal = Normalized(Vec3{gx[i], gy[i], gz[i]} * h + gp * (1 - h));
-      out.segment = d[i] <= dp ? c.segment : c.blend_with;
-    }
-  }
+  // fillets: each blended primitive against its partner vessel (its fixed partner list), in
+  // ascending id order: the first lowest one wins
+  for (int i = 0; i < count; ++i)
+    if (prims_[ids[i]].blend_with >= 0) ApplyFillet(ids[i], p, d[i], Vec3{gx[i], gy[i], gz[i]}, &out);
   if (count == 0) {  // far from everything (outside the body's box): distance to the bounds
     out.distance = 1e3;
     out.normal = Vec3{0, 0, 1};
+  }
+  return out;
+}
+
+// The answer of Evaluate depends only on the nearest primitive (the lowest id among equals) and
+// the fillets that come out below its distance D (the lowest id among equals): any candidate set
+// holding those gives it. Exact finds exactly those by branch and bound. A fillet
+// smin(d_i, d_p, k) is monotone in d_i and d_p and falls with k, so smin(lower bound of d_i,
+// nearest distance of the partner segment, k) bounds it from below, and it can be below D only
+// where d_i < D + 1.25 k (see PrimitiveBound).
+LumenSample TreeLumen::Exact(const Vec3& p) const {
+  LumenSample out;
+  int32_t nearest = -1;
+  const Real d_min = NearestOf(p, -1, -1, &nearest, &out.normal);
+  if (nearest < 0) {  // no primitives, as Evaluate with none
+    out.distance = 1e3;
+    out.normal = Vec3{0, 0, 1};
+    return out;
+  }
+  out.distance = d_min;
+  out.segment = prims_[nearest].segment;
+  if (max_blend_ <= 0) return out;
+  // nearest distance of each partner segment met (a few at a junction); the nearest overall
+  // where more are met (a lower bound too)
+  constexpr int kFloors = 8;
+  int floor_segment[kFloors];
+  Real floor_value[kFloors];
+  int floors = 0;
+  auto partner_floor = [&](int s) {
+    if (s < 0) return d_min;
+    for (int i = 0; i < floors; ++i)
+      if (floor_segment[i] == s) return floor_value[i];
+    if (floors == kFloors) return d_min;
+    int32_t j;
+    floor_segment[floors] = s;
+    floor_value[floors] = NearestOf(p, s, -1, &j, nullptr);
+    return floor_value[floors++];
+  };
+  auto smin = [](Real a, Real b, Real k) {
+    Real h;
+    return SmoothMin(a, b, k, &h);
+  };
+  // the fillets below d_min: the lowest value, the lowest id among equals
+  Real best = d_min;
+  int32_t winner = -1;
+  auto try_fillet = [&](int32_t id) {
+    const LumenPrimitive& c = prims_[id];
+    if (c.blend_with < 0 || hull_of_[id] < 0) return;  // no partner: no fillet
+    const Real lbi = PlainBound(c, p);
+    if (lbi > d_min + 1.25 * c.blend + kExactMargin) return;
+    // the partner distance is at least the partner segment's nearest and its hull's bound
+    const PartnerHull& hull = hulls_[hull_of_[id]];
+    const Real hull_d = BoxDistance(hull.box, p);
+    const Real floor = std::max(partner_floor(c.blend_with), hull_d > 0 ? hull_d : -hull.max_radius);
+    if (smin(lbi, floor, c.blend) > best + kExactMargin) return;
+    Vec3 g;
+    const Real d = RoundConeDistance(c, cones_[id], p, &g);
+    if (smin(d, floor, c.blend) > best + kExactMargin) return;
+    LumenSample f;
+    f.distance = winner >= 0 && id < winner ? std::nextafter(best, 1e300) : best;
+    ApplyFillet(id, p, d, g, &f);
+    if (f.segment < 0) return;  // not below
+    best = f.distance;
+    winner = id;
+    out = f;
+  };
+  // the nearest primitive's own fillet first (usually the lowest one: a tight bound early),
+  // then the rest best first
+  try_fillet(nearest);
+  struct Entry {
+    int node;
+    Real bound;
+  };
+  auto node_bound = [&](int ni) {
+    const NodeExtra& e = extra_[ni];
+    if (e.max_blend <= 0) return 1e300;
+    const Real lb = TightBound(ni, p);
+    if (lb > d_min + 1.25 * e.max_blend + kExactMargin) return 1e300;
+    return smin(lb, partner_floor(e.partner), e.max_blend);
+  };
+  Entry stack[128];
+  int top = 0;
+  stack[top++] = {0, node_bound(0)};
+  while (top > 0) {
+    const Entry en = stack[--top];
+    if (en.bound > best + kExactMargin) continue;
+    const Node& n = nodes_[en.node];
+    if (n.left < 0) {
+      for (int i = n.first; i < n.first + n.count; ++i)
+        if (order_[i] != nearest) try_fillet(order_[i]);
+      continue;
+    }
+    if (top + 2 > 128) continue;  // depth is log2(n / 4): never reached
+    Entry l{n.left, node_bound(n.left)}, r{n.right, node_bound(n.right)};
+    if (l.bound < r.bound) std::swap(l, r);
+    stack[top++] = l;
+    stack[top++] = r;
   }
   return out;
 }
@@ -316,6 +613,12 @@ bool TreeLumen::Prepare(const Vec3& center, Real radius, LumenCache* cache) cons
 }
 
 LumenSample TreeLumen::Query(const Vec3& p, LumenCache* cache) const {
+  if (cache && cache->block == this) {
+    // this point's candidate set did not fit its cache (a densely sampled vessel): exact queries
+    // until it has moved on
+    if (LengthSq(p - cache->anchor) <= kExactSpan * kExactSpan) return Exact(p);
+    cache->Reset();
+  }
   if (cache && cache->reach >= 0 && LengthSq(p - cache->anchor) <= cache->reach * cache->reach)
     return Evaluate(p, cache->ids, cache->count);
   const Real best = Nearest(p);
@@ -331,10 +634,14 @@ LumenSample TreeLumen::Query(const Vec3& p, LumenCache* cache) const {
       return Evaluate(p, cache->ids, n);
     }
     cache->Reset();
+    cache->block = this;
+    cache->anchor = p;
+    return Exact(p);
   }
   int32_t local[256];
   const int n = Collect(p, best, local, 256);
-  return Evaluate(p, local, std::min(n, 256));
+  if (n > 256) return Exact(p);
+  return Evaluate(p, local, n);
 }
 
 // [SECTION] lumen of the tree, with lesions ---------------------------------------------------

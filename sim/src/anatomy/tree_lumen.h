@@ -32,11 +32,21 @@ ConeConstants MakeConeConstants(const LumenPrimitive& c);
 
 class TreeLumen final : public LumenQuery {
  public:
-  explicit TreeLumen(std::vector<LumenPrimitive> prims);
+  /// Fillet partner lists are stored while they hold at most `max_partner_ids` ids in all (a
+  /// densely sampled vessel would need millions); past that each partner search walks the BVH.
+  /// Either way a query gives the same result, bit for bit.
+  static constexpr size_t kMaxPartnerIds = 1 << 20;
+  explicit TreeLumen(std::vector<LumenPrimitive> prims, size_t max_partner_ids = kMaxPartnerIds);
   LumenSample Query(const Vec3& p, LumenCache* cache) const override;
   Aabb Bounds() const override { return bounds_; }
   bool Prepare(const Vec3& center, Real radius, LumenCache* cache) const override;
   const std::vector<LumenPrimitive>& primitives() const { return prims_; }
+  /// The query without a candidate set: branch and bound over the BVH, logarithmic in the
+  /// primitives. Bit-identical to Query (the answer of a candidate set that holds the nearest
+  /// primitive and every fillet below it does not depend on the rest of the set).
+  LumenSample Exact(const Vec3& p) const;
+  /// True when the fillet partner lists are stored (see the constructor).
+  bool partner_lists() const { return !partner_first_.empty(); }
 
  private:
   struct Node {
@@ -45,21 +55,51 @@ class TreeLumen final : public LumenQuery {
     int left = -1, right = -1;  // children, or -1 for a leaf
     int first = 0, count = 0;   // leaf range in order_
   };
+  // what the exact query needs of a node besides its box (apart, so the cached path's traversal
+  // stays as compact as it was)
+  struct NodeExtra {
+    LumenPrimitive cone;  // a round cone holding every primitive of the node (see Build)
+    ConeConstants cone_k;
+    Real max_blend = 0;            // largest fillet radius of a primitive in the node, 0: none
+    int seg_lo = 0, seg_hi = 0;    // range of the primitives' segments
+    int partner = -1;              // the one partner segment of its blended primitives, or -1
+    bool dome = false;             // holds an aneurysm dome
+  };
+  // the box around a blended primitive's fillet partners and their largest radius: a lower
+  // bound of its partner distance
+  struct PartnerHull {
+    Aabb box;
+    Real max_radius = 0;
+  };
   int Build(int first, int count);
   // lower bound of the signed distance of anything in the node
   Real NodeBound(const Node& n, const Vec3& p) const;
-  // every primitive whose distance may be <= threshold, into ids; returns the count (may exceed cap)
+  // NodeBound tightened by the node's round cone
+  Real TightBound(int node, const Vec3& p) const;
+  // every primitive whose distance may be <= threshold, into ids; returns the count (cap + 1 if
+  // more)
   int Collect(const Vec3& p, Real threshold, int32_t* ids, int cap) const;
   Real Nearest(const Vec3& p) const;
   LumenSample Evaluate(const Vec3& p, const int32_t* ids, int count) const;
+  // the nearest non-dome primitive of `segment` (-1: any non-dome primitive), lowest id among
+  // equals; with `near_box` >= 0 only those whose box is within 2 x its blend of that
+  // primitive's box (its fillet partners). Returns the distance (1e300: none), *id and *grad.
+  Real NearestOf(const Vec3& p, int segment, int near_box, int32_t* id, Vec3* grad) const;
+  // distance and gradient of primitive id's partner vessel at p (1e300: no partner)
+  Real PartnerDistance(int32_t id, const Vec3& p, Vec3* grad) const;
+  // the fillet of blended primitive id (own distance d, gradient g) replaces `out` if below it
+  void ApplyFillet(int32_t id, const Vec3& p, Real d, const Vec3& g, LumenSample* out) const;
 
   std::vector<LumenPrimitive> prims_;
   std::vector<Aabb> prim_box_;
   std::vector<ConeConstants> cones_;
   std::vector<int32_t> order_;
   std::vector<Node> nodes_;
+  std::vector<NodeExtra> extra_;
   Aabb bounds_;
-  std::vector<int> partner_first_, partners_;  // fillet partners of each primitive (CSR)
+  std::vector<int> partner_first_, partners_;  // fillet partners of each primitive (CSR), or empty
+  std::vector<int32_t> hull_of_;  // index into hulls_ of a blended primitive, -1 without partners
+  std::vector<PartnerHull> hulls_;
   Real max_blend_ = 0;  // 1.25 x the largest fillet radius: how far a fillet reaches (unit: m)
 };
 
