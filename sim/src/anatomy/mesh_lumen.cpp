@@ -407,8 +407,7 @@ class MeshLumenQuery final : public LumenQuery {
   size_t skipped_cells_ = 0;
 
   const int32_t* BandList(const Vec3& p, LumenCache* cache, int* n) const;
-
- private:
+  // signed distance, normal and segment from the nearest triangle t
   LumenSample Finish(const Vec3& p, int t) const;
 };
 
@@ -928,6 +927,21 @@ MeshLumenStats GetMeshLumenStats(const LumenQuery& lumen) {
                                     sizeof(std::array<int, 3>) + sizeof(int)) +
              q->vertex_normal_.capacity() * sizeof(Vec3);
   return st;
+}
+
+int MeshLumenTreeNearest(const LumenQuery& lumen, const Vec3& p, Real* dist2) {
+  const auto* q = dynamic_cast<const MeshLumenQuery*>(&lumen);
+  if (!q) return -1;
+  int best = -1;
+  *dist2 = std::numeric_limits<Real>::infinity();
+  q->tree_.Nearest(p, [&](int id) { return Dist2ToTriangle(p, q->tris_[id]); }, dist2, &best);
+  return best;
+}
+
+LumenSample MeshLumenAnswerFrom(const LumenQuery& lumen, const Vec3& p, int triangle) {
+  const auto* q = dynamic_cast<const MeshLumenQuery*>(&lumen);
+  if (!q || triangle < 0 || triangle >= static_cast<int>(q->tris_.size())) return {};
+  return q->Finish(p, triangle);
 }
 
 int MeshLumenBandCandidates(const LumenQuery& lumen, const Vec3& p) {

@@ -26,4 +26,14 @@ MeshLumenStats GetMeshLumenStats(const LumenQuery& lumen);
 /// search answers there), -1 if `lumen` is not a mesh lumen.
 int MeshLumenBandCandidates(const LumenQuery& lumen, const Vec3& p);
 
+/// The exact nearest-triangle search of a mesh lumen's AABB tree alone (no band, no cache hint),
+/// as the query runs it outside the band: the nearest triangle (mesh order; the lowest id among
+/// equals) and its squared distance in *dist2; -1 if `lumen` is not a mesh lumen. For comparing
+/// the tree with other searches (tests/bench/mesh_fcl_bench.cpp).
+int MeshLumenTreeNearest(const LumenQuery& lumen, const Vec3& p, Real* dist2);
+
+/// The signed answer at p from a given nearest triangle: the sign from the closest feature's
+/// angle-weighted pseudonormal, as the query gives it. segment -1 if `lumen` is not a mesh lumen.
+LumenSample MeshLumenAnswerFrom(const LumenQuery& lumen, const Vec3& p, int triangle);
+
 }  // namespace sim
