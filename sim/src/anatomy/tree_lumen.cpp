@@ -13,6 +13,13 @@
 //
 // Coherence: each moving point keeps the set of primitives that can be nearest while it stays
 // within `reach` of where the set was gathered (LumenCache); a query then evaluates only those.
+//
+// Scale: the primitives are indexed by a BVH built once with the lumen. Where a point's set does
+// not fit its cache (a densely sampled centreline, as CT pipelines write, puts hundreds of
+// primitives within reach), the query is an exact branch and bound over the BVH instead
+// (TreeLumen::Exact), logarithmic in the primitives; nodes carry a round cone holding their
+// primitives, so the bound stays tight where all boxes overlap. Both ways give the same answer
+// bit for bit (see Exact).
 #include "tree_lumen.h"
 
 #include <algorithm>
