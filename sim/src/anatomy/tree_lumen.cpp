@@ -465,9 +465,13 @@ Real TreeLumen::PartnerDistance(int32_t id, const Vec3& p, Vec3* grad) const {
 }
 
 void TreeLumen::ApplyFillet(int32_t id, const Vec3& p, Real d, const Vec3& g, LumenSample* out) const {
-  const LumenPrimitive& c = prims_[id];
   Vec3 gp;
   const Real dp = PartnerDistance(id, p, &gp);
+  Blend(id, d, g, dp, gp, out);
+}
+
+void TreeLumen::Blend(int32_t id, Real d, const Vec3& g, Real dp, const Vec3& gp, LumenSample* out) const {
+  const LumenPrimitive& c = prims_[id];
   if (dp >= 1e300) return;
   Real h;
   const Real f = SmoothMin(d, dp, c.blend, &h);
@@ -529,19 +533,30 @@ LumenSample TreeLumen::Exact(const Vec3& p) const {
   if (max_blend_ <= 0) return out;
   // nearest distance of each partner segment met (a few at a junction); the nearest overall
   // where more are met (a lower bound too)
+  // (with the primitive that has it: where it is among a primitive's partners, it is the partner
+  // distance, the lowest id among equals there too)
   constexpr int kFloors = 8;
-  int floor_segment[kFloors];
-  Real floor_value[kFloors];
+  struct Floor {
+    int segment;
+    Real value;
+    int32_t id;
+    Vec3 grad;
+  };
+  Floor floor_of[kFloors];
   int floors = 0;
-  auto partner_floor = [&](int s) {
-    if (s < 0) return d_min;
+  auto find_floor = [&](int s) -> const Floor* {
+    if (s < 0) return nullptr;
     for (int i = 0; i < floors; ++i)
-      if (floor_segment[i] == s) return floor_value[i];
-    if (floors == kFloors) return d_min;
-    int32_t j;
-    floor_segment[floors] = s;
-    floor_value[floors] = NearestOf(p, s, -1, &j, nullptr);
-    return floor_value[floors++];
+      if (floor_of[i].segment == s) return &floor_of[i];
+    if (floors == kFloors) return nullptr;
+    Floor& f = floor_of[floors++];
+    f.segment = s;
+    f.value = NearestOf(p, s, -1, &f.id, &f.grad);
+    return &f;
+  };
+  auto partner_floor = [&](int s) {
+    const Floor* f = find_floor(s);
+    return f ? f->value : d_min;
   };
   auto smin = [](Real a, Real b, Real k) {
     Real h;
@@ -565,7 +580,11 @@ LumenSample TreeLumen::Exact(const Vec3& p) const {
     if (smin(d, floor, c.blend) > best + kExactMargin) return;
     LumenSample f;
     f.distance = winner >= 0 && id < winner ? std::nextafter(best, 1e300) : best;
-    ApplyFillet(id, p, d, g, &f);
+    const Floor* pf = find_floor(c.blend_with);
+    if (pf && pf->id >= 0 && pf->id != id && Near(prim_box_[id], prim_box_[pf->id], 2 * c.blend))
+      Blend(id, d, g, pf->value, pf->grad, &f);
+    else
+      ApplyFillet(id, p, d, g, &f);
     if (f.segment < 0) return;  // not below
     best = f.distance;
     winner = id;

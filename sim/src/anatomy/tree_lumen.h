@@ -89,6 +89,8 @@ class TreeLumen final : public LumenQuery {
   Real PartnerDistance(int32_t id, const Vec3& p, Vec3* grad) const;
   // the fillet of blended primitive id (own distance d, gradient g) replaces `out` if below it
   void ApplyFillet(int32_t id, const Vec3& p, Real d, const Vec3& g, LumenSample* out) const;
+  // the same with its partner distance dp and gradient gp known
+  void Blend(int32_t id, Real d, const Vec3& g, Real dp, const Vec3& gp, LumenSample* out) const;
 
   std::vector<LumenPrimitive> prims_;
   std::vector<Aabb> prim_box_;
