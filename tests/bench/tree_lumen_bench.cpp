@@ -13,7 +13,8 @@
 // BM_DenseAnatomyLoad: parsing the 1e6-point anatomy's JSON and compiling it (Anatomy::Build).
 //
 // BM_WorldStepDense: world_bench's step (a wire in a JL4 guide to the mid LAD, 200 nodes) in
-// the generated tree and in its 1e6-point copy, in the same run.
+// the generated tree, in a copy at a CT pipeline's density (ct_0_1mm: one point per ~0.1 mm)
+// and in its 1e6-point copy (one point per ~2 um), in the same run.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -64,6 +65,11 @@ std::shared_ptr<const sim::Anatomy> Dense() {
   static auto a = LoadDense();
   return a;
 }
+// a CT pipeline's density: every piece split in 16, one point per ~0.1 mm (about 19 000 points)
+std::shared_ptr<const sim::Anatomy> Ct() {
+  static auto a = sim::Anatomy::Build(simtest::Densify(PciTree(), 16)).value();
+  return a;
+}
 
 void SetCounters(benchmark::State& state, const sim::Anatomy& anatomy, int per_iteration) {
   state.SetItemsProcessed(state.iterations() * per_iteration);
@@ -96,6 +102,7 @@ void BM_TreeLumenNearWall(benchmark::State& state, std::shared_ptr<const sim::An
   SetCounters(state, *anatomy, kPoints);
 }
 BENCHMARK_CAPTURE(BM_TreeLumenNearWall, generated, Generated)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_TreeLumenNearWall, ct_0_1mm, Ct)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_TreeLumenNearWall, dense, Dense)->Unit(benchmark::kMicrosecond);
 
 void BM_TreeLumenUncached(benchmark::State& state, std::shared_ptr<const sim::Anatomy> (*make)()) {
@@ -167,6 +174,7 @@ void BM_WorldStepDense(benchmark::State& state, std::shared_ptr<const sim::Anato
   state.counters["points"] = double(simtest::CountPoints(make()->tree()));
 }
 BENCHMARK_CAPTURE(BM_WorldStepDense, generated, Generated)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_WorldStepDense, ct_0_1mm, Ct)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_WorldStepDense, dense, Dense)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
