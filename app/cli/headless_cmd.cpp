@@ -3,6 +3,7 @@
 // mesh (STL), its explicit tree (JSON), angiogram-like projections of the whole tree and of the
 // coronary or cerebral region, and the mesh checks.
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -10,6 +11,9 @@
 #include <fstream>
 #include <string>
 
+#include "assess/demo.h"
+#include "assess/report.h"
+#include "assess/store.h"
 #include "cli/command.h"
 #include "content/content.h"
 #include "render/projection.h"
@@ -20,6 +24,56 @@ namespace app {
 namespace {
 
 namespace fs = std::filesystem;
+
+// The trainee-database chain a newcomer should see from one command: a demo database of
+// synthetic cohorts (no exercise files exist yet to run) and each cohort's CSV and PDF report.
+// Returns the report's lines, or a problem.
+std::string DemoDatabase(const std::string& out, int* failures) {
+  const std::string db = out + "/demo_trainees.db";
+  for (const char* ext : {"", "-wal", "-shm"}) fs::remove(db + ext);
+  assess::OpenOptions oo;
+  oo.create = true;
+  auto store = assess::Store::Open(db, oo);
+  const int64_t now_ms = 1782864000000;  // 2026-07-01: the demo's academic year, not the clock
+  std::string problem;
+  std::string md = "\n## Trainee database (demo)\n\n";
+  if (!store) problem = store.error().message;
+  else if (auto admin = store->SetupAdmin("admin", "demo-password", now_ms); !admin) problem = admin.error().message;
+  else {
+    assess::DemoOptions o;
+    o.trainees = 24;
+    o.attempts = 40;
+    o.seed = 1;
+    if (auto st = assess::FillDemo(*store, *admin, o); !st) problem = st.error().message;
+    auto cohorts = store->ListCohorts(*admin);
+    if (problem.empty() && !cohorts) problem = cohorts.error().message;
+    if (problem.empty()) {
+      md += db + ": synthetic learning curves (24 trainees x 40 attempts, seed 1); admin 'admin', password 'demo-password' "
+                 "(`echo demo-password | irsim attempts list --as admin --db " + db + "`). Cohort reports:\n\n";
+      fs::create_directories(out + "/reports");
+      for (const assess::CohortInfo& c : *cohorts) {
+        auto data = store->ReadCohort(*admin, c.name, 0, 0, "headless demo report");
+        if (!data) {
+          problem = data.error().message;
+          break;
+        }
+        std::string stem = c.name;
+        for (char& ch : stem) if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+        const std::string csv = out + "/reports/" + stem + ".csv", pdf = out + "/reports/" + stem + ".pdf";
+        if (auto st = assess::WriteCohortCsv(*data, csv); !st) problem = st.error().message;
+        else if (auto sp = assess::WriteCohortPdf(*data, pdf); !sp) problem = sp.error().message;
+        if (!problem.empty()) break;
+        md += "- " + c.name + ": " + std::to_string(c.trainees) + " trainees, " + std::to_string(c.attempts) +
+              " attempts: " + pdf + ", " + csv + "\n";
+      }
+    }
+  }
+  if (!problem.empty()) {
+    ++*failures;
+    md += "demo database failed: " + problem + "\n";
+  }
+  return md;
+}
 
 struct Picture {
   std::string file;
@@ -161,7 +215,10 @@ int Run(Args& args, Io& io) {
       ++failures;
     }
   }
-  md += "\nExercises, scoring and the trainee database are not in this build yet.\n";
+  Print(io.out, "  trainee database: a demo under %s/demo_trainees.db and its cohort reports under %s/reports/\n",
+        out.c_str(), out.c_str());
+  md += DemoDatabase(out, &failures);
+  md += "\nExercises and scoring are not in this build yet: the demo's attempts are synthetic.\n";
   const std::string report = out + "/report.md";
   std::ofstream rf(report, std::ios::binary);
   rf << md;
