@@ -235,6 +235,8 @@ class ContrastModel {
   void UpdateFlows();
   void RefreshInjection();
   void EndInjection(bool cut, ProcedureEvents& events);
+  void StartInjection(const InjectCommand& cmd, ProcedureEvents& events);
+  void CheckVolumeLimit(ProcedureEvents& events);
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::shared_ptr<const Anatomy> anatomy_;

@@ -62,6 +62,14 @@ uint64_t FnvVec(uint64_t h, const std::vector<T>& v) {
   return v.empty() ? h : Fnv(h, v.data(), v.size() * sizeof(T));
 }
 
+// an event of this step; the caller fills what applies
+ProcedureEvent Event(ProcedureEventKind kind, Real time) {
+  ProcedureEvent e;
+  e.kind = kind;
+  e.time = time;
+  return e;
+}
+
 // superbee (Roe 1985)
 inline Real Superbee(Real r) { return std::max({0.0, std::min(2 * r, 1.0), std::min(r, 2.0)}); }
 }  // namespace
@@ -70,15 +78,27 @@ inline Real Superbee(Real r) { return std::max({0.0, std::min(2 * r, 1.0), std::
 
 namespace contrast {
 
-Real StenosisPressureDrop(Real q, Real d0, Real percent, Real length, const ContrastDesc& d) {
-  const Real sev = std::clamp(percent / 100.0, 0.0, 0.999999);
+namespace {
+// Young-Tsai's dP = a Q + b Q^2 for a lesion of severity sev (diameter fraction, < 1)
+struct YoungTsai {
+  Real a = 0, b = 0;
+};
+YoungTsai YoungTsaiCoefficients(Real d0, Real sev, Real length, const ContrastDesc& d) {
   const Real ds = d0 * (1 - sev);
   const Real a0 = kPi * d0 * d0 / 4;
   const Real ratio = (d0 * d0) / (ds * ds);  // A0 / As
   const Real kv = 32 * (0.83 * length + 1.64 * ds) / d0 * ratio * ratio;
-  const Real a = kv * d.viscosity / (d0 * a0);
-  const Real b = d.turbulent_loss * d.density / (2 * a0 * a0) * (ratio - 1) * (ratio - 1);
-  return a * q + b * q * std::fabs(q);
+  YoungTsai c;
+  c.a = kv * d.viscosity / (d0 * a0);
+  c.b = d.turbulent_loss * d.density / (2 * a0 * a0) * (ratio - 1) * (ratio - 1);
+  return c;
+}
+}  // namespace
+
+Real StenosisPressureDrop(Real q, Real d0, Real percent, Real length, const ContrastDesc& d) {
+  const Real sev = std::clamp(percent / 100.0, 0.0, 0.999999);
+  const YoungTsai c = YoungTsaiCoefficients(d0, sev, length, d);
+  return c.a * q + c.b * q * std::fabs(q);
 }
 
 LesionFlow SolveLesionFlow(Real q_rest, Real d0, Real percent, Real length, const ContrastDesc& d) {
@@ -90,12 +110,8 @@ LesionFlow SolveLesionFlow(Real q_rest, Real d0, Real percent, Real length, cons
   // collateral resistance: an occluded vessel's dilated bed gets collateral_fraction x Q_rest
   const Real inv_rc = d.collateral_fraction > 0 ? 1.0 / (p / (d.collateral_fraction * q_rest) - r_min) : 0.0;
   if (sev >= 1) return {0, p / (r_min + (inv_rc > 0 ? 1.0 / inv_rc : 1e300))};
-  const Real ds = d0 * (1 - sev);
-  const Real a0 = kPi * d0 * d0 / 4;
-  const Real ratio = (d0 * d0) / (ds * ds);
-  const Real kv = 32 * (0.83 * length + 1.64 * ds) / d0 * ratio * ratio;
-  const Real a = kv * d.viscosity / (d0 * a0);
-  const Real b = d.turbulent_loss * d.density / (2 * a0 * a0) * (ratio - 1) * (ratio - 1);
+  const YoungTsai yt = YoungTsaiCoefficients(d0, sev, length, d);
+  const Real a = yt.a, b = yt.b;
   // autoregulated: Q + (a Q + b Q^2) / Rc = Q_rest (stable root form)
   {
     const Real bb = 1 + a * inv_rc, cc = b * inv_rc;
@@ -180,6 +196,13 @@ struct ContrastModel::Impl {
   Real threshold = 0;
   int scan_log = -1;  // log index whose first-opacified times are being filled
   Real scan_start = 0;
+
+  // step stages ([SECTION] step)
+  void Advect(ContrastState& st, Real h);
+  void Inject(ContrastState& st, const ContrastDesc& d, Real h);
+  void ExchangeSacs(ContrastState& st, const ContrastDesc& d, Real h);
+  void Leak(ContrastState& st, const ContrastDesc& d, Real h);
+  void RecordFirstOpacified(ContrastState& st);
 };
 
 namespace {
@@ -690,9 +713,7 @@ void ContrastModel::EndInjection(bool cut, ProcedureEvents& events) {
   ContrastState& st = state_;
   const int li = st.active;
   if (li < 0) return;
-  ProcedureEvent e;
-  e.kind = ProcedureEventKind::InjectionEnded;
-  e.time = st.time;
+  ProcedureEvent e = Event(ProcedureEventKind::InjectionEnded, st.time);
   e.injection = li < desc_.log_capacity ? li : -1;
   e.value = st.total_mL;
   if (li < desc_.log_capacity) {
@@ -707,169 +728,197 @@ void ContrastModel::EndInjection(bool cut, ProcedureEvents& events) {
   I.tip_cell = -1;
 }
 
+// one transport substep of h: the flux-limited advection across the hot faces, then the
+// injection's contrast, the aneurysm sacs' exchange and the perforations' leaks
+void ContrastModel::Impl::Advect(ContrastState& st, Real h) {
+  Real* c = st.fraction.data();
+  // fluxes: flux-limited Lax-Wendroff across each face (Sweby 1984), upwind at the ends; faces
+  // without contrast on either side carry none
+  Real washed = 0;
+  for (int k = 0; k < hot_count; ++k) {
+    const HotFace& f = hot[k];
+    const Real ca = c[f.from];
+    const Real cb = f.to >= 0 ? c[f.to] : ca;
+    if (ca == 0 && cb == 0) continue;
+    Real cf = ca;
+    const Real d1 = cb - ca;
+    if (d1 != 0) {
+      const Real d0 = f.up >= 0 ? ca - c[f.up] : 0.0;
+      cf = ca + 0.5 * Superbee(d0 / d1) * (1 - f.coef * h) * d1;
+    }
+    const Real F = f.q * cf;
+    net[f.from] -= F;
+    if (f.to >= 0) net[f.to] += F;
+    else washed += F;
+    if (f.entry >= 0) st.entered_mL[f.entry] += F * h / kMl;
+  }
+  st.washed_out_mL += washed * h / kMl;
+  const int ncell = static_cast<int>(cell_seg.size());
+  for (int k = 0; k < ncell; ++k) {
+    c[k] = std::clamp(c[k] + h * net[k] * inv_vol[k], 0.0, 1.0);
+    net[k] = 0;
+  }
+}
+
+// injection: the mixed part goes on from the tip, the rest refluxes upstream
+void ContrastModel::Impl::Inject(ContrastState& st, const ContrastDesc& d, Real h) {
+  if (!(st.active >= 0 && st.injection_remaining > 0)) return;
+  Real* c = st.fraction.data();
+  Real v = std::min(rate * h, st.injection_remaining);
+  if (st.volume_limit_mL > 0) v = std::min(v, std::max(0.0, st.volume_limit_mL * kMl - st.total_mL * kMl));
+  st.injection_remaining -= v;
+  st.total_mL += v / kMl;
+  if (st.active < d.log_capacity) st.log[st.active].delivered_mL += v / kMl;
+  const Real down = v * split;
+  c[tip_cell] = std::min(1.0, c[tip_cell] + down / vol[tip_cell]);
+  c[reflux_cell] = std::min(1.0, c[reflux_cell] + (v - down) / vol[reflux_cell]);
+  if (reflux_cell != tip_cell) st.refluxed_mL += (v - down) / kMl;
+}
+
+// aneurysm sacs: well mixed, exchanging with their parent cell (exact exponential)
+void ContrastModel::Impl::ExchangeSacs(ContrastState& st, const ContrastDesc& d, Real h) {
+  Real* c = st.fraction.data();
+  for (size_t k = 0; k < sacs.size(); ++k) {
+    const SacInfo& sac = sacs[k];
+    const Real qx = d.aneurysm_exchange * st.sac_inflow[sac.lesion] * q_cell[sac.cell];
+    if (qx <= 0) continue;
+    const Real cs = st.sac_fraction[k], cp = c[sac.cell];
+    const Real next = cp + (cs - cp) * std::exp(-qx * h / sac.volume);
+    c[sac.cell] = std::clamp(c[sac.cell] - (next - cs) * sac.volume / vol[sac.cell], 0.0, 1.0);
+    st.sac_fraction[k] = next;
+  }
+}
+
+// perforations: a leak from the cell into a stain that stays
+void ContrastModel::Impl::Leak(ContrastState& st, const ContrastDesc& d, Real h) {
+  Real* c = st.fraction.data();
+  for (int k = 0; k < st.perforations; ++k) {
+    const int cell = perf_cell[k];
+    const Real leak = std::min(d.perforation_leak * q_cell[cell] * h, vol[cell]) * c[cell];
+    c[cell] -= leak / vol[cell];
+    st.stain_mL[k] += leak / kMl;
+  }
+}
+
+// first opacification of each segment for the latest injection
+void ContrastModel::Impl::RecordFirstOpacified(ContrastState& st) {
+  if (scan_log < 0) return;
+  const Real* c = st.fraction.data();
+  const int nseg = static_cast<int>(seg.size());
+  Real* first = &st.first_opacified[static_cast<size_t>(scan_log) * nseg];
+  for (int si = 0; si < nseg; ++si) {
+    if (first[si] >= 0) continue;
+    const SegmentCells& sc = seg[si];
+    for (int k = sc.first; k < sc.first + sc.count; ++k)
+      if (c[k] >= threshold) {
+        first[si] = st.time - scan_start;
+        break;
+      }
+  }
+}
+
+// a checked start: the tip's cell and its feeder, the mixing split, the log record
+void ContrastModel::StartInjection(const InjectCommand& cmd, ProcedureEvents& events) {
+  Impl& I = *impl_;
+  ContrastState& st = state_;
+  const Refusal r = Check(cmd);
+  if (r != Refusal::None) {
+    ProcedureEvent e = Event(ProcedureEventKind::InjectionRefused, st.time);
+    e.segment = cmd.segment;
+    e.instrument = cmd.instrument;
+    e.value = cmd.volume_mL;
+    e.refusal = r;
+    events.Add(e);
+    return;
+  }
+  const int seg = cmd.segment;
+  const Real s = std::clamp(cmd.s, 0.0, anatomy_->segments()[seg].length);
+  const int cell = CellAt(seg, s);
+  const Real qrate = cmd.rate_mL_s * kMl;
+  const Real qb = I.q_cell[cell];
+  I.tip_cell = cell;
+  I.reflux_cell = I.seg_feeder[seg] >= 0 ? I.seg_feeder[seg] : cell;
+  I.rate = qrate;
+  st.injection_remaining = cmd.volume_mL * kMl;
+  I.split = qb > 0 ? qb / (qrate + qb) : 0.0;
+  const Real inlet = qrate / (qrate + qb);
+  I.threshold = desc_.opacified_fraction * inlet;
+  const int li = st.injections++;
+  st.active = li;
+  if (li < desc_.log_capacity) {
+    InjectionRecord& rec = st.log[li];
+    rec = InjectionRecord{};
+    rec.time = st.time;
+    rec.volume_mL = cmd.volume_mL;
+    rec.rate_mL_s = cmd.rate_mL_s;
+    rec.segment = seg;
+    rec.s = s;
+    rec.instrument = cmd.instrument;
+    rec.engaged = !I.seg[seg].retrograde && anatomy_->tree().segments[seg].region != "aorta" &&
+                  I.seg_feeder[seg] >= 0;
+    rec.inlet_fraction = inlet;
+    rec.running = true;
+    I.scan_log = li;
+    I.scan_start = st.time;
+  } else {
+    I.scan_log = -1;
+  }
+  ProcedureEvent e = Event(ProcedureEventKind::InjectionStarted, st.time);
+  e.segment = seg;
+  e.instrument = cmd.instrument;
+  e.injection = li < desc_.log_capacity ? li : -1;
+  e.value = cmd.volume_mL;
+  events.Add(e);
+}
+
+// the volume limit's warning and cut, each once (a nanolitre of slack: the volume is a sum of
+// per-substep amounts)
+void ContrastModel::CheckVolumeLimit(ProcedureEvents& events) {
+  ContrastState& st = state_;
+  if (!(st.volume_limit_mL > 0)) return;
+  if (!st.warned && st.total_mL >= desc_.warning_fraction * st.volume_limit_mL - 1e-6) {
+    st.warned = true;
+    ProcedureEvent e = Event(ProcedureEventKind::ContrastWarning, st.time);
+    e.value = st.total_mL;
+    events.Add(e);
+  }
+  if (!st.limited && st.total_mL >= st.volume_limit_mL - 1e-6) {
+    st.limited = true;
+    ProcedureEvent e = Event(ProcedureEventKind::ContrastLimit, st.time);
+    e.value = st.total_mL;
+    events.Add(e);
+    if (st.active >= 0) EndInjection(true, events);
+  }
+}
+
 void ContrastModel::Step(Real dt, const InjectCommand& cmd, ProcedureEvents& events) {
   Impl& I = *impl_;
   ContrastState& st = state_;
   if (!(dt > 0) || !std::isfinite(dt)) return;
-  if (cmd.stop && st.active >= 0) EndInjection(false, events);
-  if (cmd.start) {
-    const Refusal r = Check(cmd);
-    if (r != Refusal::None) {
-      ProcedureEvent e;
-      e.kind = ProcedureEventKind::InjectionRefused;
-      e.time = st.time;
-      e.segment = cmd.segment;
-      e.instrument = cmd.instrument;
-      e.value = cmd.volume_mL;
-      e.refusal = r;
-      events.Add(e);
-    } else {
-      const int seg = cmd.segment;
-      const Real s = std::clamp(cmd.s, 0.0, anatomy_->segments()[seg].length);
-      const int cell = CellAt(seg, s);
-      const Real qrate = cmd.rate_mL_s * kMl;
-      const Real qb = I.q_cell[cell];
-      I.tip_cell = cell;
-      I.reflux_cell = I.seg_feeder[seg] >= 0 ? I.seg_feeder[seg] : cell;
-      I.rate = qrate;
-      st.injection_remaining = cmd.volume_mL * kMl;
-      I.split = qb > 0 ? qb / (qrate + qb) : 0.0;
-      const Real inlet = qrate / (qrate + qb);
-      I.threshold = desc_.opacified_fraction * inlet;
-      const int li = st.injections++;
-      st.active = li;
-      if (li < desc_.log_capacity) {
-        InjectionRecord& rec = st.log[li];
-        rec = InjectionRecord{};
-        rec.time = st.time;
-        rec.volume_mL = cmd.volume_mL;
-        rec.rate_mL_s = cmd.rate_mL_s;
-        rec.segment = seg;
-        rec.s = s;
-        rec.instrument = cmd.instrument;
-        rec.engaged = !I.seg[seg].retrograde && anatomy_->tree().segments[seg].region != "aorta" &&
-                      I.seg_feeder[seg] >= 0;
-        rec.inlet_fraction = inlet;
-        rec.running = true;
-        I.scan_log = li;
-        I.scan_start = st.time;
-      } else {
-        I.scan_log = -1;
-      }
-      ProcedureEvent e;
-      e.kind = ProcedureEventKind::InjectionStarted;
-      e.time = st.time;
-      e.segment = seg;
-      e.instrument = cmd.instrument;
-      e.injection = li < desc_.log_capacity ? li : -1;
-      e.value = cmd.volume_mL;
-      events.Add(e);
-    }
-  }
 
+  // stop, then start (a refused start only reports)
+  if (cmd.stop && st.active >= 0) EndInjection(false, events);
+  if (cmd.start) StartInjection(cmd, events);
+
+  // transport in substeps that keep the Courant number below max_cfl
   if (I.cached_dt != dt) {
     I.nsub = SubstepsFor(dt);
     I.cached_dt = dt;
   }
   const int nsub = I.nsub;
   const Real h = dt / nsub;
-  const int ncell = static_cast<int>(I.cell_seg.size());
-  Real* c = st.fraction.data();
   for (int sub = 0; sub < nsub; ++sub) {
-    // fluxes: flux-limited Lax-Wendroff across each face (Sweby 1984), upwind at the ends; faces
-    // without contrast on either side carry none
-    Real washed = 0;
-    for (int k = 0; k < I.hot_count; ++k) {
-      const HotFace& f = I.hot[k];
-      const Real ca = c[f.from];
-      const Real cb = f.to >= 0 ? c[f.to] : ca;
-      if (ca == 0 && cb == 0) continue;
-      Real cf = ca;
-      const Real d1 = cb - ca;
-      if (d1 != 0) {
-        const Real d0 = f.up >= 0 ? ca - c[f.up] : 0.0;
-        cf = ca + 0.5 * Superbee(d0 / d1) * (1 - f.coef * h) * d1;
-      }
-      const Real F = f.q * cf;
-      I.net[f.from] -= F;
-      if (f.to >= 0) I.net[f.to] += F;
-      else washed += F;
-      if (f.entry >= 0) st.entered_mL[f.entry] += F * h / kMl;
-    }
-    st.washed_out_mL += washed * h / kMl;
-    for (int k = 0; k < ncell; ++k) {
-      c[k] = std::clamp(c[k] + h * I.net[k] * I.inv_vol[k], 0.0, 1.0);
-      I.net[k] = 0;
-    }
-    // injection: the mixed part goes on from the tip, the rest refluxes upstream
-    if (st.active >= 0 && st.injection_remaining > 0) {
-      Real v = std::min(I.rate * h, st.injection_remaining);
-      if (st.volume_limit_mL > 0) v = std::min(v, std::max(0.0, st.volume_limit_mL * kMl - st.total_mL * kMl));
-      st.injection_remaining -= v;
-      st.total_mL += v / kMl;
-      if (st.active < desc_.log_capacity) st.log[st.active].delivered_mL += v / kMl;
-      const Real down = v * I.split;
-      c[I.tip_cell] = std::min(1.0, c[I.tip_cell] + down / I.vol[I.tip_cell]);
-      c[I.reflux_cell] = std::min(1.0, c[I.reflux_cell] + (v - down) / I.vol[I.reflux_cell]);
-      if (I.reflux_cell != I.tip_cell) st.refluxed_mL += (v - down) / kMl;
-    }
-    // aneurysm sacs: well mixed, exchanging with their parent cell (exact exponential)
-    for (size_t k = 0; k < I.sacs.size(); ++k) {
-      const SacInfo& sac = I.sacs[k];
-      const Real qx = desc_.aneurysm_exchange * st.sac_inflow[sac.lesion] * I.q_cell[sac.cell];
-      if (qx <= 0) continue;
-      const Real cs = st.sac_fraction[k], cp = c[sac.cell];
-      const Real next = cp + (cs - cp) * std::exp(-qx * h / sac.volume);
-      c[sac.cell] = std::clamp(c[sac.cell] - (next - cs) * sac.volume / I.vol[sac.cell], 0.0, 1.0);
-      st.sac_fraction[k] = next;
-    }
-    // perforations: a leak from the cell into a stain that stays
-    for (int k = 0; k < st.perforations; ++k) {
-      const int cell = I.perf_cell[k];
-      const Real leak = std::min(desc_.perforation_leak * I.q_cell[cell] * h, I.vol[cell]) * c[cell];
-      c[cell] -= leak / I.vol[cell];
-      st.stain_mL[k] += leak / kMl;
-    }
+    I.Advect(st, h);
+    I.Inject(st, desc_, h);
+    I.ExchangeSacs(st, desc_, h);
+    I.Leak(st, desc_, h);
   }
   st.time += dt;
 
   // the running injection: done, or cut at the limit
   if (st.active >= 0 && st.injection_remaining <= 0) EndInjection(false, events);
-  if (st.volume_limit_mL > 0) {
-    // a nanolitre of slack: the volume is a sum of per-substep amounts
-    if (!st.warned && st.total_mL >= desc_.warning_fraction * st.volume_limit_mL - 1e-6) {
-      st.warned = true;
-      ProcedureEvent e;
-      e.kind = ProcedureEventKind::ContrastWarning;
-      e.time = st.time;
-      e.value = st.total_mL;
-      events.Add(e);
-    }
-    if (!st.limited && st.total_mL >= st.volume_limit_mL - 1e-6) {
-      st.limited = true;
-      ProcedureEvent e;
-      e.kind = ProcedureEventKind::ContrastLimit;
-      e.time = st.time;
-      e.value = st.total_mL;
-      events.Add(e);
-      if (st.active >= 0) EndInjection(true, events);
-    }
-  }
-
-  // first opacification of each segment for the latest injection
-  if (I.scan_log >= 0) {
-    const int nseg = static_cast<int>(I.seg.size());
-    Real* first = &st.first_opacified[static_cast<size_t>(I.scan_log) * nseg];
-    for (int si = 0; si < nseg; ++si) {
-      if (first[si] >= 0) continue;
-      const SegmentCells& sc = I.seg[si];
-      for (int k = sc.first; k < sc.first + sc.count; ++k)
-        if (c[k] >= I.threshold) {
-          first[si] = st.time - I.scan_start;
-          break;
-        }
-    }
-  }
+  CheckVolumeLimit(events);
+  I.RecordFirstOpacified(st);
 }
 
 // [SECTION] runtime changes --------------------------------------------------------------------
