@@ -120,6 +120,126 @@ const char* ActionVerbName(ActionVerb v) {
   return "";
 }
 
+namespace {
+
+// a line's words, the comment after '#' removed
+Line SplitLine(std::string raw) {
+  const size_t hash = raw.find('#');
+  if (hash != std::string::npos) raw.resize(hash);
+  Line line;
+  std::istringstream ws(raw);
+  for (std::string w; ws >> w;) line.words.push_back(w);
+  return line;
+}
+
+// the time: seconds, "+" (after the previous action) or "+DELAY"
+std::string ParseTime(Line& line, ScriptAction& a) {
+  const std::string t = line.Take();
+  Real value = 0;
+  if (t[0] == '+') {
+    Real delay = 0;
+    if (t.size() > 1 && (!ParseNumber(t.substr(1), delay) || delay < 0))
+      return QuoteToken(t) + " is not a time: use seconds (2.5), + (after the previous action) or +DELAY";
+    a.start = delay;
+    a.relative = true;
+  } else if (ParseNumber(t, value) && value >= 0) {
+    a.start = value;
+  } else {
+    return QuoteToken(t) + " is not a time: use seconds (2.5), + (after the previous action) or +DELAY";
+  }
+  return "";
+}
+
+// "N UNIT" with a required unit
+std::string ParseQuantity(Line& line, const char* what, const char* unit, Real scale, Real& out, bool positive) {
+  const std::string n = line.Take(), u = line.Take();
+  if (n.empty()) return std::string("missing ") + what + " (" + unit + ")";
+  if (!ParseNumber(n, out)) return QuoteToken(n) + " is not a number (" + what + ")";
+  if (u != unit) return std::string(what) + " needs the unit " + unit + (u.empty() ? "" : ", got " + QuoteToken(u));
+  if (positive && !(out > 0)) return std::string(what) + " must be positive";
+  out *= scale;
+  return "";
+}
+
+// optional "at N UNIT"
+std::string ParseRate(Line& line, const char* unit, Real scale, Real fallback, Real& out) {
+  if (line.Peek() != "at") {
+    out = fallback;
+    return "";
+  }
+  line.Take();
+  return ParseQuantity(line, "speed", unit, scale, out, true);
+}
+
+// names end up in messages and JSON: UTF-8 text, no control bytes; `missing` if there is none
+std::string ParseName(Line& line, const char* what, const char* missing, std::string& out) {
+  out = line.Take();
+  if (out.empty()) return missing;
+  if (!IsUtf8(out)) return std::string(what) + " " + QuoteToken(out) + " is not UTF-8 text";
+  for (unsigned char c : out)
+    if (c < 0x20 || c == 0x7F) return std::string(what) + " " + QuoteToken(out) + " has a control character";
+  return "";
+}
+
+// the verb and its arguments; the duration of a move from its distance and speed
+std::string ParseAction(Line& line, ScriptAction& a) {
+  const std::string verb = line.Take();
+  auto instrument = [&] { return ParseName(line, "instrument name", "missing instrument name", a.instrument); };
+  std::string err;
+  constexpr Real kDefaultSpeed = 20e-3, kDefaultRate = 90 * kDeg;
+  if (verb == "insert") {
+    a.verb = ActionVerb::Insert;
+    if ((err = instrument()).empty()) err = ParseName(line, "device id", "insert needs a device id", a.device);
+  } else if (verb == "push" || verb == "pull") {
+    a.verb = verb == "push" ? ActionVerb::Push : ActionVerb::Pull;
+    if ((err = instrument()).empty() && (err = ParseQuantity(line, "distance", "mm", 1e-3, a.distance, true)).empty())
+      err = ParseRate(line, "mm/s", 1e-3, kDefaultSpeed, a.speed);
+    if (err.empty() && a.distance > kMaxTravel)
+      err = "distance " + Millimetres(a.distance) + " is longer than any device can travel (at most " +
+            Millimetres(kMaxTravel) + ")";
+    if (err.empty()) a.duration = a.distance / a.speed;
+  } else if (verb == "roll") {
+    a.verb = ActionVerb::Roll;
+    if ((err = instrument()).empty() && (err = ParseQuantity(line, "angle", "deg", kDeg, a.angle, false)).empty())
+      err = ParseRate(line, "deg/s", kDeg, kDefaultRate, a.rate);
+    if (err.empty() && a.angle == 0) err = "roll angle must not be 0";
+    if (err.empty()) a.duration = std::fabs(a.angle) / a.rate;
+  } else if (verb == "hold") {
+    a.verb = ActionVerb::Hold;
+    err = ParseQuantity(line, "duration", "s", 1.0, a.duration, true);
+  } else if (verb == "withdraw") {
+    a.verb = ActionVerb::Withdraw;
+    if ((err = instrument()).empty()) err = ParseRate(line, "mm/s", 1e-3, 50e-3, a.speed);
+  } else if (verb == "exchange") {
+    a.verb = ActionVerb::Exchange;
+    if ((err = instrument()).empty() &&
+        (err = ParseName(line, "device id", "exchange needs the new device id", a.device)).empty())
+      err = ParseRate(line, "mm/s", 1e-3, 50e-3, a.speed);
+  } else if (verb.empty()) {
+    err = "missing action after the time";
+  } else {
+    err = "unknown action " + QuoteToken(verb) + " (insert, push, pull, roll, hold, withdraw, exchange)";
+  }
+  if (err.empty() && !line.Done()) err = "unexpected " + QuoteToken(line.Peek());
+  return err;
+}
+
+// the script's length: this line's start and end against the cap
+std::string CheckScriptTime(const ScriptAction& a, Real& previous_end) {
+  const Real start = a.relative ? previous_end + a.start : a.start;
+  const Real end = start + a.duration;
+  if (start > kMaxScriptTime)
+    return std::string(ActionVerbName(a.verb)) + " starts at " + Seconds(start) + ", past the " +
+           Seconds(kMaxScriptTime) + " a script may last";
+  if (end > kMaxScriptTime)
+    return std::string(ActionVerbName(a.verb)) + " from " + Seconds(start) + " lasts " + Seconds(a.duration) +
+           " and would end at " + Seconds(end) + ", past the " + Seconds(kMaxScriptTime) + " a script may last";
+  previous_end = end;
+  return "";
+}
+
+}  // namespace
+
 Result<Script> ParseScript(const std::string& text, const std::string& source) {
   Script script;
   script.source = source;
@@ -133,115 +253,14 @@ Result<Script> ParseScript(const std::string& text, const std::string& source) {
   };
   while (std::getline(in, raw)) {
     ++line_no;
-    const size_t hash = raw.find('#');
-    if (hash != std::string::npos) raw.resize(hash);
-    Line line;
-    std::istringstream ws(raw);
-    for (std::string w; ws >> w;) line.words.push_back(w);
+    Line line = SplitLine(raw);
     if (line.words.empty()) continue;
-
     ScriptAction a;
     a.line = line_no;
-    // time
-    const std::string t = line.Take();
-    Real value = 0;
-    if (t[0] == '+') {
-      Real delay = 0;
-      if (t.size() > 1 && (!ParseNumber(t.substr(1), delay) || delay < 0))
-        return fail(QuoteToken(t) + " is not a time: use seconds (2.5), + (after the previous action) or +DELAY");
-      a.start = delay;
-      a.relative = true;
-    } else if (ParseNumber(t, value) && value >= 0) {
-      a.start = value;
-    } else {
-      return fail(QuoteToken(t) + " is not a time: use seconds (2.5), + (after the previous action) or +DELAY");
-    }
-    // verb
-    const std::string verb = line.Take();
-    // "N UNIT" with a required unit
-    auto quantity = [&](const char* what, const char* unit, Real scale, Real& out, bool positive) -> std::string {
-      const std::string n = line.Take(), u = line.Take();
-      if (n.empty()) return std::string("missing ") + what + " (" + unit + ")";
-      if (!ParseNumber(n, out)) return QuoteToken(n) + " is not a number (" + what + ")";
-      if (u != unit) return std::string(what) + " needs the unit " + unit + (u.empty() ? "" : ", got " + QuoteToken(u));
-      if (positive && !(out > 0)) return std::string(what) + " must be positive";
-      out *= scale;
-      return "";
-    };
-    // optional "at N UNIT"
-    auto rate = [&](const char* unit, Real scale, Real fallback, Real& out) -> std::string {
-      if (line.Peek() != "at") {
-        out = fallback;
-        return "";
-      }
-      line.Take();
-      return quantity("speed", unit, scale, out, true);
-    };
-    // names end up in messages and JSON: UTF-8 text, no control bytes
-    auto name = [&](const char* what, std::string& out) -> std::string {
-      out = line.Take();
-      if (out.empty()) return "";
-      if (!IsUtf8(out)) return std::string(what) + " " + QuoteToken(out) + " is not UTF-8 text";
-      for (unsigned char c : out)
-        if (c < 0x20 || c == 0x7F) return std::string(what) + " " + QuoteToken(out) + " has a control character";
-      return "";
-    };
-    auto instrument = [&]() -> std::string {
-      if (std::string e = name("instrument name", a.instrument); !e.empty()) return e;
-      if (a.instrument.empty()) return "missing instrument name";
-      return "";
-    };
-    auto device = [&](const char* missing) -> std::string {
-      if (std::string e = name("device id", a.device); !e.empty()) return e;
-      if (a.device.empty()) return missing;
-      return "";
-    };
-    std::string err;
-    constexpr Real kDefaultSpeed = 20e-3, kDefaultRate = 90 * kDeg;
-    if (verb == "insert") {
-      a.verb = ActionVerb::Insert;
-      if ((err = instrument()).empty()) err = device("insert needs a device id");
-    } else if (verb == "push" || verb == "pull") {
-      a.verb = verb == "push" ? ActionVerb::Push : ActionVerb::Pull;
-      if ((err = instrument()).empty() && (err = quantity("distance", "mm", 1e-3, a.distance, true)).empty())
-        err = rate("mm/s", 1e-3, kDefaultSpeed, a.speed);
-      if (err.empty() && a.distance > kMaxTravel)
-        err = "distance " + Millimetres(a.distance) + " is longer than any device can travel (at most " +
-              Millimetres(kMaxTravel) + ")";
-      if (err.empty()) a.duration = a.distance / a.speed;
-    } else if (verb == "roll") {
-      a.verb = ActionVerb::Roll;
-      if ((err = instrument()).empty() && (err = quantity("angle", "deg", kDeg, a.angle, false)).empty())
-        err = rate("deg/s", kDeg, kDefaultRate, a.rate);
-      if (err.empty() && a.angle == 0) err = "roll angle must not be 0";
-      if (err.empty()) a.duration = std::fabs(a.angle) / a.rate;
-    } else if (verb == "hold") {
-      a.verb = ActionVerb::Hold;
-      err = quantity("duration", "s", 1.0, a.duration, true);
-    } else if (verb == "withdraw") {
-      a.verb = ActionVerb::Withdraw;
-      if ((err = instrument()).empty()) err = rate("mm/s", 1e-3, 50e-3, a.speed);
-    } else if (verb == "exchange") {
-      a.verb = ActionVerb::Exchange;
-      if ((err = instrument()).empty() && (err = device("exchange needs the new device id")).empty())
-        err = rate("mm/s", 1e-3, 50e-3, a.speed);
-    } else if (verb.empty()) {
-      err = "missing action after the time";
-    } else {
-      err = "unknown action " + QuoteToken(verb) + " (insert, push, pull, roll, hold, withdraw, exchange)";
-    }
-    if (err.empty() && !line.Done()) err = "unexpected " + QuoteToken(line.Peek());
-    if (!err.empty()) return fail(err);
-    // the script's length: this line's start and end against the cap
-    const Real start = a.relative ? previous_end + a.start : a.start;
-    const Real end = start + a.duration;
-    if (start > kMaxScriptTime)
-      return fail(std::string(ActionVerbName(a.verb)) + " starts at " + Seconds(start) + ", past the " +
-                  Seconds(kMaxScriptTime) + " a script may last");
-    if (end > kMaxScriptTime)
-      return fail(std::string(ActionVerbName(a.verb)) + " from " + Seconds(start) + " lasts " + Seconds(a.duration) +
-                  " and would end at " + Seconds(end) + ", past the " + Seconds(kMaxScriptTime) + " a script may last");
-    previous_end = end;
+    if (std::string e = ParseTime(line, a); !e.empty()) return fail(e);
+    if (std::string e = ParseAction(line, a); !e.empty()) return fail(e);
+    if (std::string e = CheckScriptTime(a, previous_end); !e.empty()) return fail(e);
+    // an instrument is named by an earlier insert
     if (a.verb == ActionVerb::Insert) {
       known.insert(a.instrument);
     } else if (!a.instrument.empty() && !known.count(a.instrument)) {
