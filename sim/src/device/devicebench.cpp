@@ -67,17 +67,8 @@ bool SolveLoaded(Rod& rod, int steps, const RodContact* contacts, int nc, std::v
   return true;
 }
 
-}  // namespace
-
-Result<BenchResult> RunDeviceBench(const DeviceDesc& d, const BenchDesc& b) {
-  BenchResult out;
-  out.device = d.id;
-  out.test = b.test;
-  out.load_N = b.load_N;
-  out.offset_mm = b.offset_mm;
-  const Real len_mm = b.test == BenchTest::ThreePoint ? (b.span_mm > 0 ? b.span_mm : b.length_mm) : b.length_mm;
-  out.length_mm = len_mm;
-  out.span_mm = b.test == BenchTest::ThreePoint ? len_mm : 0;
+// the bench's geometry against the device: a section that exists, a load that is a number
+Status CheckBench(const DeviceDesc& d, const BenchDesc& b, Real len_mm) {
   if (!(len_mm > 0)) return MakeError(ErrorCode::InvalidArgument, "bench: length / span must be > 0 mm");
   if (!(b.offset_mm >= 0)) return MakeError(ErrorCode::InvalidArgument, "bench: offset must be >= 0 mm");
   if (b.offset_mm + len_mm > d.length_mm + 1e-9)
@@ -85,75 +76,50 @@ Result<BenchResult> RunDeviceBench(const DeviceDesc& d, const BenchDesc& b) {
                                                      std::to_string(d.length_mm) + " mm)");
   if (b.test != BenchTest::Buckling && !(std::isfinite(b.load_N) && b.load_N >= 0))
     return MakeError(ErrorCode::InvalidArgument, "bench: load must be >= 0 N");
-  const Real s0 = b.offset_mm * kMm, L = len_mm * kMm;
-  Real ei_min = 0, ei_max = 0;
-  DeviceEIRange(d, s0, s0 + L, ei_min, ei_max);
-  Real ei_mean = 0;
-  for (int k = 0; k < 400; ++k) ei_mean += DeviceEI(d, s0 + L * (k + 0.5) / 400) / 400;
-  out.ei_N_mm2 = ei_mean * 1e6;
-  out.ei_min_N_mm2 = ei_min * 1e6;
-  out.ei_max_N_mm2 = ei_max * 1e6;
-  out.uniform = ei_max - ei_min <= 1e-3 * ei_max;
+  return Ok{};
+}
 
-  RodParams rp = b.rod;
-  // the trainer's resolution along the device: its spacing grows from the device tip, so a section
-  // starting `offset` from the tip starts at the spacing the trainer uses there
-  rp.spacing_tip = std::min(rp.spacing_max, rp.spacing_tip + rp.spacing_growth * s0);
-  if (b.gravity) rp.gravity = Vec3{0, 0, -9.81};
-  auto created = Rod::Create(rp);
-  if (!created.ok()) return created.error();
-  Rod& rod = created.value();
-  const DeviceSectionSource src(d, s0);
-  RodBoundary bd;
-  bd.position = Vec3{0, 0, 0};
-  bd.direction = Vec3{1, 0, 0};  // the section runs from the clamp at x = 0 to its free end at +x
-  bd.insertion = L;
-  bd.mode = b.test == BenchTest::ThreePoint ? ProximalMode::Pinned : ProximalMode::Clamped;
-
-  if (b.test == BenchTest::Buckling) {
-    // straight clamped-free section, inertia count of the tangent stiffness (rod.h)
-    Status st = rod.Build(src, 0, bd);
-    if (!st.ok()) return st.error();
-    std::vector<Real> s(rod.node_count());
-    std::vector<Vec3> x(rod.node_count());
-    for (int i = 0; i < rod.node_count(); ++i) {
-      s[i] = rod.material_s(i);
-      x[i] = Vec3{L - s[i], 0, 0};
-    }
-    st = rod.BuildFromPoints(src, s.data(), x.data(), static_cast<int>(s.size()), bd);
-    if (!st.ok()) return st.error();
-    out.nodes = rod.node_count();
-    out.euler_load_N = kPi * kPi * ei_mean / (4 * L * L);
-    out.critical_load_N = rod.CriticalAxialLoad(100 * kPi * kPi * ei_max / (4 * L * L));
-    return out;
-  }
-
+// buckling: straight clamped-free section, inertia count of the tangent stiffness (rod.h),
+// against Euler's clamped-free load
+Result<BenchResult> RunBuckling(Rod& rod, const DeviceSectionSource& src, const RodBoundary& bd, Real L, Real ei_mean,
+                                Real ei_max, BenchResult out) {
   Status st = rod.Build(src, 0, bd);
   if (!st.ok()) return st.error();
-  const int n = rod.node_count();
-  out.nodes = n;
-  std::vector<Real> w(n, 0.0);
-  std::vector<Vec3> rest(n);
-  for (int i = 0; i < n; ++i) rest[i] = rod.position(i);
-
-  if (b.test == BenchTest::Cantilever) {
-    // deflection from the unloaded rest shape; with --gravity it includes the section's weight
-    const Vec3 tip0 = rod.position(0);
-    w[0] = 1.0;
-    if (!SolveLoaded(rod, std::max(1, b.load_steps), nullptr, 0, w, Vec3{0, 0, -b.load_N}, out))
-      return MakeError(ErrorCode::Invalid, "bench: the rod diverged");
-    if (Status c = CheckConverged(out); !c) return c.error();
-    const Vec3 tip = rod.position(0);
-    out.tip_deflection_mm = (tip0.z - tip.z) / kMm;
-    out.tip_horizontal_mm = (tip0.x - tip.x) / kMm;
-    const Vec3 dir = rod.tip_direction();
-    out.tip_slope_deg = std::atan2(-dir.z, std::hypot(dir.x, dir.y)) / kDeg;
-    if (out.tip_deflection_mm > 0) out.ei_implied_N_mm2 = b.load_N * std::pow(len_mm, 3) / (3 * out.tip_deflection_mm);
-    return out;
+  std::vector<Real> s(rod.node_count());
+  std::vector<Vec3> x(rod.node_count());
+  for (int i = 0; i < rod.node_count(); ++i) {
+    s[i] = rod.material_s(i);
+    x[i] = Vec3{L - s[i], 0, 0};
   }
+  st = rod.BuildFromPoints(src, s.data(), x.data(), static_cast<int>(s.size()), bd);
+  if (!st.ok()) return st.error();
+  out.nodes = rod.node_count();
+  out.euler_load_N = kPi * kPi * ei_mean / (4 * L * L);
+  out.critical_load_N = rod.CriticalAxialLoad(100 * kPi * kPi * ei_max / (4 * L * L));
+  return out;
+}
 
-  // three-point: pinned at the proximal support (x = 0), roller (unilateral contact, +z) at the
-  // distal support, load shared by the two nodes around midspan by linear interpolation
+// deflection from the unloaded rest shape; with --gravity it includes the section's weight
+Result<BenchResult> RunCantilever(Rod& rod, const BenchDesc& b, Real len_mm, std::vector<Real>& w, BenchResult out) {
+  const Vec3 tip0 = rod.position(0);
+  w[0] = 1.0;
+  if (!SolveLoaded(rod, std::max(1, b.load_steps), nullptr, 0, w, Vec3{0, 0, -b.load_N}, out))
+    return MakeError(ErrorCode::Invalid, "bench: the rod diverged");
+  if (Status c = CheckConverged(out); !c) return c.error();
+  const Vec3 tip = rod.position(0);
+  out.tip_deflection_mm = (tip0.z - tip.z) / kMm;
+  out.tip_horizontal_mm = (tip0.x - tip.x) / kMm;
+  const Vec3 dir = rod.tip_direction();
+  out.tip_slope_deg = std::atan2(-dir.z, std::hypot(dir.x, dir.y)) / kDeg;
+  if (out.tip_deflection_mm > 0) out.ei_implied_N_mm2 = b.load_N * std::pow(len_mm, 3) / (3 * out.tip_deflection_mm);
+  return out;
+}
+
+// three-point: pinned at the proximal support (x = 0), roller (unilateral contact, +z) at the
+// distal support, load shared by the two nodes around midspan by linear interpolation
+Result<BenchResult> RunThreePoint(Rod& rod, const BenchDesc& b, Real len_mm, Real L, std::vector<Real>& w,
+                                  BenchResult out) {
+  const int n = rod.node_count();
   const Real smid = 0.5 * L;
   int j = 0;
   while (j + 2 < n && rod.material_s(j + 1) < smid) ++j;
@@ -187,6 +153,55 @@ Result<BenchResult> RunDeviceBench(const DeviceDesc& d, const BenchDesc& b) {
   if (out.midspan_deflection_mm > 0)
     out.ei_implied_N_mm2 = b.load_N * std::pow(len_mm, 3) / (48 * out.midspan_deflection_mm);
   return out;
+}
+
+}  // namespace
+
+Result<BenchResult> RunDeviceBench(const DeviceDesc& d, const BenchDesc& b) {
+  BenchResult out;
+  out.device = d.id;
+  out.test = b.test;
+  out.load_N = b.load_N;
+  out.offset_mm = b.offset_mm;
+  const Real len_mm = b.test == BenchTest::ThreePoint ? (b.span_mm > 0 ? b.span_mm : b.length_mm) : b.length_mm;
+  out.length_mm = len_mm;
+  out.span_mm = b.test == BenchTest::ThreePoint ? len_mm : 0;
+  if (Status c = CheckBench(d, b, len_mm); !c) return c.error();
+
+  // the section's bending stiffness: range and mean over 400 samples
+  const Real s0 = b.offset_mm * kMm, L = len_mm * kMm;
+  Real ei_min = 0, ei_max = 0;
+  DeviceEIRange(d, s0, s0 + L, ei_min, ei_max);
+  Real ei_mean = 0;
+  for (int k = 0; k < 400; ++k) ei_mean += DeviceEI(d, s0 + L * (k + 0.5) / 400) / 400;
+  out.ei_N_mm2 = ei_mean * 1e6;
+  out.ei_min_N_mm2 = ei_min * 1e6;
+  out.ei_max_N_mm2 = ei_max * 1e6;
+  out.uniform = ei_max - ei_min <= 1e-3 * ei_max;
+
+  RodParams rp = b.rod;
+  // the trainer's resolution along the device: its spacing grows from the device tip, so a section
+  // starting `offset` from the tip starts at the spacing the trainer uses there
+  rp.spacing_tip = std::min(rp.spacing_max, rp.spacing_tip + rp.spacing_growth * s0);
+  if (b.gravity) rp.gravity = Vec3{0, 0, -9.81};
+  auto created = Rod::Create(rp);
+  if (!created.ok()) return created.error();
+  Rod& rod = created.value();
+  const DeviceSectionSource src(d, s0);
+  RodBoundary bd;
+  bd.position = Vec3{0, 0, 0};
+  bd.direction = Vec3{1, 0, 0};  // the section runs from the clamp at x = 0 to its free end at +x
+  bd.insertion = L;
+  bd.mode = b.test == BenchTest::ThreePoint ? ProximalMode::Pinned : ProximalMode::Clamped;
+  if (b.test == BenchTest::Buckling) return RunBuckling(rod, src, bd, L, ei_mean, ei_max, out);
+
+  // the loaded tests start from the rod as the trainer builds it
+  Status st = rod.Build(src, 0, bd);
+  if (!st.ok()) return st.error();
+  out.nodes = rod.node_count();
+  std::vector<Real> w(rod.node_count(), 0.0);
+  if (b.test == BenchTest::Cantilever) return RunCantilever(rod, b, len_mm, w, out);
+  return RunThreePoint(rod, b, len_mm, L, w, out);
 }
 
 }  // namespace sim
