@@ -463,6 +463,9 @@ void BuildAccessAorta(const GeneratorParams& params, VesselTreeDesc& tree) {
 
 // [SECTION] coronaries -------------------------------------------------------------------------
 
+// One recipe read top to bottom as anatomy (LM, LAD, LCx, their branches, RCA, crux), not split by
+// system: every dimension is drawn from one stream in this order, and the branches share the heart
+// sphere and the helpers built from it.
 void BuildCoronaries(const GeneratorParams& params, VesselTreeDesc& tree) {
   Dims d(params, kStreamCoronary);
   const Real h = params.point_spacing_mm;
@@ -711,6 +714,9 @@ void BuildCoronaries(const GeneratorParams& params, VesselTreeDesc& tree) {
 
 // [SECTION] neuro ------------------------------------------------------------------------------
 
+// One recipe read top to bottom as anatomy (arch, great vessels, carotids, ICAs, circle of Willis,
+// vertebrobasilar), not split by territory: the dimensions come from one stream in recipe order
+// (most up front) and are used across territories (the neck aims at the skull base, PComs at P1s).
 void BuildNeuro(const GeneratorParams& params, VesselTreeDesc& tree) {
   Dims d(params, kStreamNeuro);
   const Real h = params.point_spacing_mm;
