@@ -161,6 +161,14 @@ struct SacInfo {
   int cell = -1;
   Real volume = 0;
 };
+// what the build stages read of the anatomy
+struct BuildInput {
+  const VesselTreeDesc& tree;
+  const std::vector<SegmentGeometry>& G;
+  const ContrastDesc& desc;
+  const std::vector<char>& retro;  // per segment: blood runs against the tree (heart to root)
+  int heart;                       // the deepest aorta segment, -1 without an aorta
+};
 }  // namespace
 
 struct ContrastModel::Impl {
@@ -203,6 +211,20 @@ struct ContrastModel::Impl {
   void ExchangeSacs(ContrastState& st, const ContrastDesc& d, Real h);
   void Leak(ContrastState& st, const ContrastDesc& d, Real h);
   void RecordFirstOpacified(ContrastState& st);
+
+  // build stages (Create)
+  int CellOf(int segi, Real s) const;
+  int EntryCell(int segi) const;
+  int ExitCell(int segi) const;
+  int AddFace(int from, int to, int kind, int entry_segment);
+  void BuildCells(const BuildInput& in);
+  std::vector<int> BuildFaces(const BuildInput& in);
+  void OrderCells(std::vector<int>& join_faces);
+  void AddOutlets(const BuildInput& in);
+  void AddLesions(const BuildInput& in, ContrastState& st);
+  void BuildAdjacency(const BuildInput& in);
+  void RestingFlows(const BuildInput& in);
+  void Allocate(const ContrastDesc& desc, ContrastState& st);
 };
 
 namespace {
@@ -281,30 +303,34 @@ Status CheckDesc(const ContrastDesc& d) {
 
 }  // namespace
 
-Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<const Anatomy> anatomy,
-                                                             const ContrastDesc& desc) {
-  if (!anatomy) return MakeError(ErrorCode::InvalidArgument, "ContrastModel::Create: no anatomy");
-  if (auto s = CheckDesc(desc); !s) return s.error();
-  std::unique_ptr<ContrastModel> m(new ContrastModel());
-  m->anatomy_ = anatomy;
-  m->desc_ = desc;
-  m->impl_ = std::make_unique<Impl>();
-  Impl& I = *m->impl_;
-  const Anatomy& A = *anatomy;
-  const VesselTreeDesc& tree = A.tree();
-  const auto& G = A.segments();
+// [SECTION] build stages
+int ContrastModel::Impl::CellOf(int segi, Real s) const {
+  const SegmentCells& sc = seg[segi];
+  const int k = std::clamp(static_cast<int>(std::floor(s / sc.cell_length)), 0, sc.count - 1);
+  return sc.first + k;
+}
+// the cell blood enters a segment by, and the one it leaves by
+int ContrastModel::Impl::EntryCell(int segi) const { return seg[segi].retrograde ? seg[segi].first + seg[segi].count - 1 : seg[segi].first; }
+int ContrastModel::Impl::ExitCell(int segi) const { return seg[segi].retrograde ? seg[segi].first : seg[segi].first + seg[segi].count - 1; }
+
+int ContrastModel::Impl::AddFace(int from, int to, int kind, int entry_segment) {
+  Face f;
+  f.from = from;
+  f.to = to;
+  f.kind = kind;
+  f.entry_segment = entry_segment;
+  faces.push_back(f);
+  return static_cast<int>(faces.size()) - 1;
+}
+
+// cells: ~r/2 long (cell_min..cell_max) along each segment, a mixed root in one; reference areas
+void ContrastModel::Impl::BuildCells(const BuildInput& in) {
+  Impl& I = *this;
+  const std::vector<SegmentGeometry>& G = in.G;
+  const ContrastDesc& desc = in.desc;
+  const std::vector<char>& retro = in.retro;
+  const int heart = in.heart;
   const int nseg = static_cast<int>(G.size());
-  if (nseg == 0) return MakeError(ErrorCode::InvalidArgument, "ContrastModel::Create: the anatomy has no segments");
-
-  // the heart end: the deepest aorta segment; it and its ancestors carry blood toward the root
-  int heart = -1;
-  for (int i = 0; i < nseg; ++i)
-    if (tree.segments[i].region == "aorta" && (heart < 0 || G[i].depth > G[heart].depth)) heart = i;
-  I.has_aorta = heart >= 0;
-  std::vector<char> retro(nseg, 0);
-  for (int s = heart; s >= 0; s = G[s].parent) retro[s] = 1;
-
-  // cells
   I.seg.resize(nseg);
   int ncell = 0;
   for (int i = 0; i < nseg; ++i) {
@@ -342,29 +368,23 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
       }
     }
   }
-  auto cell_at = [&](int segi, Real s) {
-    const SegmentCells& sc = I.seg[segi];
-    const int k = std::clamp(static_cast<int>(std::floor(s / sc.cell_length)), 0, sc.count - 1);
-    return sc.first + k;
-  };
-  auto entry_cell = [&](int segi) { return I.seg[segi].retrograde ? I.seg[segi].first + I.seg[segi].count - 1 : I.seg[segi].first; };
-  auto exit_cell = [&](int segi) { return I.seg[segi].retrograde ? I.seg[segi].first : I.seg[segi].first + I.seg[segi].count - 1; };
+}
 
-  // faces
-  auto add_face = [&](int from, int to, int kind, int entry_segment) {
-    Face f;
-    f.from = from;
-    f.to = to;
-    f.kind = kind;
-    f.entry_segment = entry_segment;
-    I.faces.push_back(f);
-    return static_cast<int>(I.faces.size()) - 1;
-  };
+// faces: along each segment, at each attachment (an ostium of the aorta at a fixed share), joins
+// and the inlet; returns the join faces
+std::vector<int> ContrastModel::Impl::BuildFaces(const BuildInput& in) {
+  Impl& I = *this;
+  const VesselTreeDesc& tree = in.tree;
+  const std::vector<SegmentGeometry>& G = in.G;
+  const ContrastDesc& desc = in.desc;
+  const std::vector<char>& retro = in.retro;
+  const int heart = in.heart;
+  const int nseg = static_cast<int>(seg.size());
   for (int i = 0; i < nseg; ++i) {
     const SegmentCells& sc = I.seg[i];
     for (int k = 0; k + 1 < sc.count; ++k) {
-      if (sc.retrograde) add_face(sc.first + k + 1, sc.first + k, kInternal, -1);
-      else add_face(sc.first + k, sc.first + k + 1, kInternal, -1);
+      if (sc.retrograde) I.AddFace(sc.first + k + 1, sc.first + k, kInternal, -1);
+      else I.AddFace(sc.first + k, sc.first + k + 1, kInternal, -1);
     }
   }
   std::vector<int> join_faces;
@@ -373,9 +393,9 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
     if (p < 0) continue;
     const Real s_att = ProjectArc(G[p].centerline, G[i].centerline.front());
     if (retro[i]) {
-      add_face(exit_cell(i), cell_at(p, s_att), kInternal, p);
+      I.AddFace(I.ExitCell(i), I.CellOf(p, s_att), kInternal, p);
     } else {
-      const int f = add_face(cell_at(p, s_att), entry_cell(i), kInternal, i);
+      const int f = I.AddFace(I.CellOf(p, s_att), I.EntryCell(i), kInternal, i);
       I.faces[f].fixed_share = I.has_aorta && (retro[p] || tree.segments[p].region == "aorta") &&
                                tree.segments[i].flow_share < 1.0;
     }
@@ -384,18 +404,23 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
     const int j = G[i].joins;
     if (j < 0 || retro[i] || retro[j]) continue;
     const Real s_att = ProjectArc(G[j].centerline, G[i].centerline.back());
-    join_faces.push_back(add_face(exit_cell(i), cell_at(j, s_att), kJoin, -1));
+    join_faces.push_back(I.AddFace(I.ExitCell(i), I.CellOf(j, s_att), kJoin, -1));
   }
   if (I.has_aorta) {
-    I.inlet_face = add_face(-1, entry_cell(heart), kInlet, heart);
+    I.inlet_face = I.AddFace(-1, I.EntryCell(heart), kInlet, heart);
     I.inlet_rest = desc.cardiac_output;
   } else {
-    I.inlet_face = add_face(-1, entry_cell(0), kInlet, 0);
+    I.inlet_face = I.AddFace(-1, I.EntryCell(0), kInlet, 0);
     const Real r0 = G[0].radius.front();
     I.inlet_rest = tree.segments[0].mean_velocity_m_s * kPi * r0 * r0;
   }
+  return join_faces;
+}
 
-  // topological order (Kahn); a join that closes a cycle is dropped
+// topological order (Kahn); a join that closes a cycle is dropped
+void ContrastModel::Impl::OrderCells(std::vector<int>& join_faces) {
+  Impl& I = *this;
+  const int ncell = static_cast<int>(cell_seg.size());
   for (int attempt = 0; attempt < 2; ++attempt) {
     std::vector<int> indeg(ncell, 0);
     for (const Face& f : I.faces)
@@ -419,13 +444,20 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
     }
     join_faces.clear();
   }
+}
+
+void ContrastModel::Impl::AddOutlets(const BuildInput& in) {
+  Impl& I = *this;
+  const VesselTreeDesc& tree = in.tree;
+  const ContrastDesc& desc = in.desc;
+  const int ncell = static_cast<int>(cell_seg.size());
   // free ends: cells with no way out
   {
     std::vector<int> outdeg(ncell, 0);
     for (const Face& f : I.faces)
       if (f.from >= 0) ++outdeg[f.from];
     for (int c = 0; c < ncell; ++c)
-      if (outdeg[c] == 0) add_face(c, -1, kOutlet, -1);
+      if (outdeg[c] == 0) I.AddFace(c, -1, kOutlet, -1);
   }
   // unresolved side branches: where the lumens downstream of a cell (its continuation and named
   // branches) have less than r^kt of it, the rest of its flow goes into the small branches the
@@ -445,15 +477,23 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
     }
     for (int c = 0; c < ncell; ++c) {
       const Real wc = std::pow(I.area_ref[c] / kPi, 0.5 * kt(c));
-      if (!has_end[c] && wc > wout[c] * (1 + 1e-9)) I.faces[add_face(c, -1, kOutlet, -1)].side = true;
+      if (!has_end[c] && wc > wout[c] * (1 + 1e-9)) I.faces[I.AddFace(c, -1, kOutlet, -1)].side = true;
     }
   }
-  // lesions: stenoses and occlusions get a collateral face into the cell at their distal end
+}
+
+// lesions: stenoses and occlusions get a collateral face into the cell at their distal end;
+// aneurysms a sac
+void ContrastModel::Impl::AddLesions(const BuildInput& in, ContrastState& st) {
+  Impl& I = *this;
+  const VesselTreeDesc& tree = in.tree;
+  const std::vector<SegmentGeometry>& G = in.G;
+  const std::vector<char>& retro = in.retro;
   const int nles = static_cast<int>(tree.lesions.size());
   I.lesion_slot.assign(nles, -1);
   I.sac_of_lesion.assign(nles, -1);
-  m->state_.severity.assign(nles, 0.0);
-  m->state_.sac_inflow.assign(nles, 1.0);
+  st.severity.assign(nles, 0.0);
+  st.sac_inflow.assign(nles, 1.0);
   for (int li = 0; li < nles; ++li) {
     const LesionDesc& l = tree.lesions[li];
     const int si = FindSegment(tree, l.segment);
@@ -464,7 +504,7 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
       if (rho <= 0) continue;
       SacInfo s;
       s.lesion = li;
-      s.cell = cell_at(si, centre);
+      s.cell = I.CellOf(si, centre);
       s.volume = 4.0 / 3.0 * kPi * rho * rho * rho;
       I.sac_of_lesion[li] = static_cast<int>(I.sacs.size());
       I.sacs.push_back(s);
@@ -477,13 +517,21 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
     info.length = std::max(l.length_mm * kMm, 1e-4);
     info.d0 = 2 * RadiusAt(G[si], centre);
     const Real distal = retro[si] ? centre - 0.5 * info.length : centre + 0.5 * info.length;
-    info.exit_cell = cell_at(si, std::clamp(distal, 0.0, G[si].length));
-    info.collateral_face = add_face(-1, info.exit_cell, kCollateral, -1);
-    m->state_.severity[li] = l.kind == LesionKind::Occlusion ? 100.0 : l.percent_diameter;
+    info.exit_cell = I.CellOf(si, std::clamp(distal, 0.0, G[si].length));
+    info.collateral_face = I.AddFace(-1, info.exit_cell, kCollateral, -1);
+    st.severity[li] = l.kind == LesionKind::Occlusion ? 100.0 : l.percent_diameter;
     I.lesion_slot[li] = static_cast<int>(I.lesions.size());
     I.lesions.push_back(info);
   }
-  // adjacency
+}
+
+// adjacency: out-faces per cell, tree in-faces, segment feeders, residual outlets
+void ContrastModel::Impl::BuildAdjacency(const BuildInput& in) {
+  Impl& I = *this;
+  const VesselTreeDesc& tree = in.tree;
+  const std::vector<char>& retro = in.retro;
+  const int nseg = static_cast<int>(seg.size());
+  const int ncell = static_cast<int>(cell_seg.size());
   const int nface = static_cast<int>(I.faces.size());
   I.out_begin.assign(ncell + 1, 0);
   for (const Face& f : I.faces)
@@ -505,7 +553,7 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
   }
   I.seg_feeder.assign(nseg, -1);
   for (int i = 0; i < nseg; ++i) {
-    const int fi = I.tree_in[entry_cell(i)];
+    const int fi = I.tree_in[I.EntryCell(i)];
     if (fi >= 0 && I.faces[fi].from >= 0 && I.cell_seg[I.faces[fi].from] != i) I.seg_feeder[i] = I.faces[fi].from;
   }
   I.residual_outlet.assign(nface, 0);
@@ -516,8 +564,15 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
     const std::string& region = tree.segments[si].region;
     I.residual_outlet[fi] = I.has_aorta && (retro[si] || region == "aorta" || region == "access");
   }
+}
 
-  // resting flows, from the inlet down: fixed ostial shares, then Murray
+// resting flows, from the inlet down: fixed ostial shares, then Murray
+void ContrastModel::Impl::RestingFlows(const BuildInput& in) {
+  Impl& I = *this;
+  const VesselTreeDesc& tree = in.tree;
+  const ContrastDesc& desc = in.desc;
+  const int ncell = static_cast<int>(cell_seg.size());
+  const int nface = static_cast<int>(faces.size());
   I.q0.assign(nface, 0.0);
   I.q0[I.inlet_face] = I.inlet_rest;
   {
@@ -567,8 +622,14 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
     const int fi = I.tree_in[l.exit_cell];
     l.q_rest = fi >= 0 ? I.q0[fi] : 0.0;
   }
+}
 
-  // state and scratch
+// state and scratch, sized once
+void ContrastModel::Impl::Allocate(const ContrastDesc& desc, ContrastState& st) {
+  Impl& I = *this;
+  const int nseg = static_cast<int>(seg.size());
+  const int ncell = static_cast<int>(cell_seg.size());
+  const int nface = static_cast<int>(faces.size());
   I.q = I.q0;
   I.q_cell.assign(ncell, 0.0);
   I.vol.assign(ncell, 0.0);
@@ -579,7 +640,6 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
   I.need.assign(ncell, 0.0);
   I.ext_in.assign(ncell, 0.0);
   I.perf_cell.assign(desc.max_perforations, -1);
-  ContrastState& st = m->state_;
   st.fraction.assign(ncell, 0.0);
   st.sac_fraction.assign(I.sacs.size(), 0.0);
   st.perforation_segment.assign(desc.max_perforations, -1);
@@ -590,6 +650,40 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
   st.injection_limit = desc.injection_limit;
   st.log.assign(desc.log_capacity, InjectionRecord{});
   st.first_opacified.assign(static_cast<size_t>(desc.log_capacity) * nseg, -1.0);
+}
+
+Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<const Anatomy> anatomy,
+                                                             const ContrastDesc& desc) {
+  if (!anatomy) return MakeError(ErrorCode::InvalidArgument, "ContrastModel::Create: no anatomy");
+  if (auto s = CheckDesc(desc); !s) return s.error();
+  std::unique_ptr<ContrastModel> m(new ContrastModel());
+  m->anatomy_ = anatomy;
+  m->desc_ = desc;
+  m->impl_ = std::make_unique<Impl>();
+  Impl& I = *m->impl_;
+  const Anatomy& A = *anatomy;
+  const VesselTreeDesc& tree = A.tree();
+  const auto& G = A.segments();
+  const int nseg = static_cast<int>(G.size());
+  if (nseg == 0) return MakeError(ErrorCode::InvalidArgument, "ContrastModel::Create: the anatomy has no segments");
+
+  // the heart end: the deepest aorta segment; it and its ancestors carry blood toward the root
+  int heart = -1;
+  for (int i = 0; i < nseg; ++i)
+    if (tree.segments[i].region == "aorta" && (heart < 0 || G[i].depth > G[heart].depth)) heart = i;
+  I.has_aorta = heart >= 0;
+  std::vector<char> retro(nseg, 0);
+  for (int s = heart; s >= 0; s = G[s].parent) retro[s] = 1;
+
+  const BuildInput in{tree, G, desc, retro, heart};
+  I.BuildCells(in);
+  std::vector<int> join_faces = I.BuildFaces(in);
+  I.OrderCells(join_faces);
+  I.AddOutlets(in);
+  I.AddLesions(in, m->state_);
+  I.BuildAdjacency(in);
+  I.RestingFlows(in);
+  I.Allocate(desc, m->state_);
   m->UpdateFlows();
   return m;
 }
