@@ -217,6 +217,26 @@ class Rod {
   int ContactForces(const RodContact* contacts, int count, bool dynamic);
   // energies (rod_energy.cpp)
   Real Potential(const Vec3* x, const RodContact* contacts, int count, bool dynamic) const;
+  // a contact's node displacement over the step (dx) and its wall gap now
+  Real ContactGap(const RodContact& ct, Vec3& dx) const {
+    dx = x_[ct.node] - x0_[ct.node];
+    return rodterm::Wall::Gap(ct.gap, ct.normal, dx);
+  }
+  Real ContactGap(const RodContact& ct) const {
+    Vec3 dx;
+    return ContactGap(ct, dx);
+  }
+  // f(contact, wall, dx, gap) for each contact that is on
+  template <class F>
+  void ForEachContactOn(const RodContact* contacts, int count, F&& f) const {
+    for (int k = 0; k < count; ++k) {
+      if (contact_stage_[k] == ContactStage::Off) continue;
+      const RodContact& ct = contacts[k];
+      Vec3 dx;
+      const Real g = ContactGap(ct, dx);
+      f(ct, wall_[k], dx, g);
+    }
+  }
   rodterm::Stretch StretchOf(int j) const { return rodterm::Stretch::Of(s_.data(), props_.data(), j); }
   Real Voronoi(int i) const { return rodterm::VoronoiLength(s_.data(), n_, i); }
   rodterm::Bend BendOf(int i) const { return {props_[i].ei, Voronoi(i), kbar_[i]}; }

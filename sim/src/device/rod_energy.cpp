@@ -142,12 +142,7 @@ void Rod::AssembleNodes(Real* a, int nf, bool dynamic, Real& e) {
 
 // The wall (stiff penalty) and lagged friction of each contact that is on.
 void Rod::AssembleContacts(Real* a, const RodContact* contacts, int count, Real& e) {
-  for (int k = 0; k < count; ++k) {
-    if (contact_stage_[k] == ContactStage::Off) continue;
-    const RodContact& ct = contacts[k];
-    const Wall& w = wall_[k];
-    const Vec3 dx = x_[ct.node] - x0_[ct.node];
-    const Real g = Wall::Gap(ct.gap, ct.normal, dx);
+  ForEachContactOn(contacts, count, [&](const RodContact& ct, const Wall& w, const Vec3& dx, Real g) {
     if (g < 0) {
       e += w.NormalEnergy(g);
       grad_[ct.node] -= ct.normal * w.NormalForce(g);
@@ -161,7 +156,7 @@ void Rod::AssembleContacts(Real* a, const RodContact* contacts, int count, Real&
       grad_[ct.node] += dt * w.kf;
     }
     band::AddBlock(a, ct.node, ct.node, hc.m);
-  }
+  });
 }
 
 // [SECTION] queries

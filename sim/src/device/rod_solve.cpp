@@ -258,7 +258,7 @@ int Rod::FlagClosingContacts(const RodContact* contacts, int count) {
   for (int k = 0; k < count; ++k) {
     if (contact_stage_[k] == ContactStage::Off) continue;
     const RodContact& ct = contacts[k];
-    const Real g = Wall::Gap(ct.gap, ct.normal, x_[ct.node] - x0_[ct.node]);
+    const Real g = ContactGap(ct);
     const Real g1 = g + Dot(ct.normal, dx_[ct.node]);
     const Real touch = rodterm::kTouch * props_[ct.node].radius, y = wall_[k].y;
     if (g >= touch && g1 < 0) contact_stage_[k] = ContactStage::ClosingSoft;
@@ -289,7 +289,7 @@ void Rod::ResolveWithClosing(const RodContact* contacts, int count, int nf, Real
     const bool rigid = stage == ContactStage::ClosingRigid;
     contact_stage_[k] = ContactStage::On;
     const RodContact& ct = contacts[k];
-    const Real g = Wall::Gap(ct.gap, ct.normal, x_[ct.node] - x0_[ct.node]);
+    const Real g = ContactGap(ct);
     const Real ks = rigid ? wall_[k].k2 : wall_[k].k1;
     const Real gs = rigid ? -wall_[k].y : 0.0;
     const rodmath::M3 hc = rodmath::Scale(rodmath::Outer(ct.normal, ct.normal), ks);
@@ -330,12 +330,7 @@ int Rod::ContactForces(const RodContact* contacts, int count, bool dynamic) {
     roll_friction_[i] = 0;
   }
   int active = 0;
-  for (int k = 0; k < count; ++k) {
-    if (contact_stage_[k] == ContactStage::Off) continue;
-    const RodContact& ct = contacts[k];
-    const Wall& w = wall_[k];
-    const Vec3 dx = x_[ct.node] - x0_[ct.node];
-    const Real g = Wall::Gap(ct.gap, ct.normal, dx);
+  ForEachContactOn(contacts, count, [&](const RodContact& ct, const Wall& w, const Vec3& dx, Real g) {
     if (g < 0) {
       const Real fn = w.NormalForce(g);
       fcontact_[ct.node] += ct.normal * fn;
@@ -345,7 +340,7 @@ int Rod::ContactForces(const RodContact* contacts, int count, bool dynamic) {
     }
     const Vec3 dt = Wall::TangentSlip(ct.normal, ct.surface_slip, dx, params_.dt);
     fcontact_[ct.node] -= dt * w.kf;
-  }
+  });
   return active;
 }
 
