@@ -62,6 +62,14 @@ uint64_t FnvVec(uint64_t h, const std::vector<T>& v) {
   return v.empty() ? h : Fnv(h, v.data(), v.size() * sizeof(T));
 }
 
+// an event of this step; the caller fills what applies
+ProcedureEvent Event(ProcedureEventKind kind, Real time) {
+  ProcedureEvent e;
+  e.kind = kind;
+  e.time = time;
+  return e;
+}
+
 // superbee (Roe 1985)
 inline Real Superbee(Real r) { return std::max({0.0, std::min(2 * r, 1.0), std::min(r, 2.0)}); }
 }  // namespace
@@ -70,15 +78,27 @@ inline Real Superbee(Real r) { return std::max({0.0, std::min(2 * r, 1.0), std::
 
 namespace contrast {
 
-Real StenosisPressureDrop(Real q, Real d0, Real percent, Real length, const ContrastDesc& d) {
-  const Real sev = std::clamp(percent / 100.0, 0.0, 0.999999);
+namespace {
+// Young-Tsai's dP = a Q + b Q^2 for a lesion of severity sev (diameter fraction, < 1)
+struct YoungTsai {
+  Real a = 0, b = 0;
+};
+YoungTsai YoungTsaiCoefficients(Real d0, Real sev, Real length, const ContrastDesc& d) {
   const Real ds = d0 * (1 - sev);
   const Real a0 = kPi * d0 * d0 / 4;
   const Real ratio = (d0 * d0) / (ds * ds);  // A0 / As
   const Real kv = 32 * (0.83 * length + 1.64 * ds) / d0 * ratio * ratio;
-  const Real a = kv * d.viscosity / (d0 * a0);
-  const Real b = d.turbulent_loss * d.density / (2 * a0 * a0) * (ratio - 1) * (ratio - 1);
-  return a * q + b * q * std::fabs(q);
+  YoungTsai c;
+  c.a = kv * d.viscosity / (d0 * a0);
+  c.b = d.turbulent_loss * d.density / (2 * a0 * a0) * (ratio - 1) * (ratio - 1);
+  return c;
+}
+}  // namespace
+
+Real StenosisPressureDrop(Real q, Real d0, Real percent, Real length, const ContrastDesc& d) {
+  const Real sev = std::clamp(percent / 100.0, 0.0, 0.999999);
+  const YoungTsai c = YoungTsaiCoefficients(d0, sev, length, d);
+  return c.a * q + c.b * q * std::fabs(q);
 }
 
 LesionFlow SolveLesionFlow(Real q_rest, Real d0, Real percent, Real length, const ContrastDesc& d) {
@@ -90,12 +110,8 @@ LesionFlow SolveLesionFlow(Real q_rest, Real d0, Real percent, Real length, cons
   // collateral resistance: an occluded vessel's dilated bed gets collateral_fraction x Q_rest
   const Real inv_rc = d.collateral_fraction > 0 ? 1.0 / (p / (d.collateral_fraction * q_rest) - r_min) : 0.0;
   if (sev >= 1) return {0, p / (r_min + (inv_rc > 0 ? 1.0 / inv_rc : 1e300))};
-  const Real ds = d0 * (1 - sev);
-  const Real a0 = kPi * d0 * d0 / 4;
-  const Real ratio = (d0 * d0) / (ds * ds);
-  const Real kv = 32 * (0.83 * length + 1.64 * ds) / d0 * ratio * ratio;
-  const Real a = kv * d.viscosity / (d0 * a0);
-  const Real b = d.turbulent_loss * d.density / (2 * a0 * a0) * (ratio - 1) * (ratio - 1);
+  const YoungTsai yt = YoungTsaiCoefficients(d0, sev, length, d);
+  const Real a = yt.a, b = yt.b;
   // autoregulated: Q + (a Q + b Q^2) / Rc = Q_rest (stable root form)
   {
     const Real bb = 1 + a * inv_rc, cc = b * inv_rc;
@@ -145,6 +161,14 @@ struct SacInfo {
   int cell = -1;
   Real volume = 0;
 };
+// what the build stages read of the anatomy
+struct BuildInput {
+  const VesselTreeDesc& tree;
+  const std::vector<SegmentGeometry>& G;
+  const ContrastDesc& desc;
+  const std::vector<char>& retro;  // per segment: blood runs against the tree (heart to root)
+  int heart;                       // the deepest aorta segment, -1 without an aorta
+};
 }  // namespace
 
 struct ContrastModel::Impl {
@@ -180,6 +204,27 @@ struct ContrastModel::Impl {
   Real threshold = 0;
   int scan_log = -1;  // log index whose first-opacified times are being filled
   Real scan_start = 0;
+
+  // step stages ([SECTION] step)
+  void Advect(ContrastState& st, Real h);
+  void Inject(ContrastState& st, const ContrastDesc& d, Real h);
+  void ExchangeSacs(ContrastState& st, const ContrastDesc& d, Real h);
+  void Leak(ContrastState& st, const ContrastDesc& d, Real h);
+  void RecordFirstOpacified(ContrastState& st);
+
+  // build stages (Create)
+  int CellOf(int segi, Real s) const;
+  int EntryCell(int segi) const;
+  int ExitCell(int segi) const;
+  int AddFace(int from, int to, int kind, int entry_segment);
+  void BuildCells(const BuildInput& in);
+  std::vector<int> BuildFaces(const BuildInput& in);
+  void OrderCells(std::vector<int>& join_faces);
+  void AddOutlets(const BuildInput& in);
+  void AddLesions(const BuildInput& in, ContrastState& st);
+  void BuildAdjacency(const BuildInput& in);
+  void RestingFlows(const BuildInput& in);
+  void Allocate(const ContrastDesc& desc, ContrastState& st);
 };
 
 namespace {
@@ -258,30 +303,34 @@ Status CheckDesc(const ContrastDesc& d) {
 
 }  // namespace
 
-Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<const Anatomy> anatomy,
-                                                             const ContrastDesc& desc) {
-  if (!anatomy) return MakeError(ErrorCode::InvalidArgument, "ContrastModel::Create: no anatomy");
-  if (auto s = CheckDesc(desc); !s) return s.error();
-  std::unique_ptr<ContrastModel> m(new ContrastModel());
-  m->anatomy_ = anatomy;
-  m->desc_ = desc;
-  m->impl_ = std::make_unique<Impl>();
-  Impl& I = *m->impl_;
-  const Anatomy& A = *anatomy;
-  const VesselTreeDesc& tree = A.tree();
-  const auto& G = A.segments();
+// [SECTION] build stages
+int ContrastModel::Impl::CellOf(int segi, Real s) const {
+  const SegmentCells& sc = seg[segi];
+  const int k = std::clamp(static_cast<int>(std::floor(s / sc.cell_length)), 0, sc.count - 1);
+  return sc.first + k;
+}
+// the cell blood enters a segment by, and the one it leaves by
+int ContrastModel::Impl::EntryCell(int segi) const { return seg[segi].retrograde ? seg[segi].first + seg[segi].count - 1 : seg[segi].first; }
+int ContrastModel::Impl::ExitCell(int segi) const { return seg[segi].retrograde ? seg[segi].first : seg[segi].first + seg[segi].count - 1; }
+
+int ContrastModel::Impl::AddFace(int from, int to, int kind, int entry_segment) {
+  Face f;
+  f.from = from;
+  f.to = to;
+  f.kind = kind;
+  f.entry_segment = entry_segment;
+  faces.push_back(f);
+  return static_cast<int>(faces.size()) - 1;
+}
+
+// cells: ~r/2 long (cell_min..cell_max) along each segment, a mixed root in one; reference areas
+void ContrastModel::Impl::BuildCells(const BuildInput& in) {
+  Impl& I = *this;
+  const std::vector<SegmentGeometry>& G = in.G;
+  const ContrastDesc& desc = in.desc;
+  const std::vector<char>& retro = in.retro;
+  const int heart = in.heart;
   const int nseg = static_cast<int>(G.size());
-  if (nseg == 0) return MakeError(ErrorCode::InvalidArgument, "ContrastModel::Create: the anatomy has no segments");
-
-  // the heart end: the deepest aorta segment; it and its ancestors carry blood toward the root
-  int heart = -1;
-  for (int i = 0; i < nseg; ++i)
-    if (tree.segments[i].region == "aorta" && (heart < 0 || G[i].depth > G[heart].depth)) heart = i;
-  I.has_aorta = heart >= 0;
-  std::vector<char> retro(nseg, 0);
-  for (int s = heart; s >= 0; s = G[s].parent) retro[s] = 1;
-
-  // cells
   I.seg.resize(nseg);
   int ncell = 0;
   for (int i = 0; i < nseg; ++i) {
@@ -319,29 +368,23 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
       }
     }
   }
-  auto cell_at = [&](int segi, Real s) {
-    const SegmentCells& sc = I.seg[segi];
-    const int k = std::clamp(static_cast<int>(std::floor(s / sc.cell_length)), 0, sc.count - 1);
-    return sc.first + k;
-  };
-  auto entry_cell = [&](int segi) { return I.seg[segi].retrograde ? I.seg[segi].first + I.seg[segi].count - 1 : I.seg[segi].first; };
-  auto exit_cell = [&](int segi) { return I.seg[segi].retrograde ? I.seg[segi].first : I.seg[segi].first + I.seg[segi].count - 1; };
+}
 
-  // faces
-  auto add_face = [&](int from, int to, int kind, int entry_segment) {
-    Face f;
-    f.from = from;
-    f.to = to;
-    f.kind = kind;
-    f.entry_segment = entry_segment;
-    I.faces.push_back(f);
-    return static_cast<int>(I.faces.size()) - 1;
-  };
+// faces: along each segment, at each attachment (an ostium of the aorta at a fixed share), joins
+// and the inlet; returns the join faces
+std::vector<int> ContrastModel::Impl::BuildFaces(const BuildInput& in) {
+  Impl& I = *this;
+  const VesselTreeDesc& tree = in.tree;
+  const std::vector<SegmentGeometry>& G = in.G;
+  const ContrastDesc& desc = in.desc;
+  const std::vector<char>& retro = in.retro;
+  const int heart = in.heart;
+  const int nseg = static_cast<int>(seg.size());
   for (int i = 0; i < nseg; ++i) {
     const SegmentCells& sc = I.seg[i];
     for (int k = 0; k + 1 < sc.count; ++k) {
-      if (sc.retrograde) add_face(sc.first + k + 1, sc.first + k, kInternal, -1);
-      else add_face(sc.first + k, sc.first + k + 1, kInternal, -1);
+      if (sc.retrograde) I.AddFace(sc.first + k + 1, sc.first + k, kInternal, -1);
+      else I.AddFace(sc.first + k, sc.first + k + 1, kInternal, -1);
     }
   }
   std::vector<int> join_faces;
@@ -350,9 +393,9 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
     if (p < 0) continue;
     const Real s_att = ProjectArc(G[p].centerline, G[i].centerline.front());
     if (retro[i]) {
-      add_face(exit_cell(i), cell_at(p, s_att), kInternal, p);
+      I.AddFace(I.ExitCell(i), I.CellOf(p, s_att), kInternal, p);
     } else {
-      const int f = add_face(cell_at(p, s_att), entry_cell(i), kInternal, i);
+      const int f = I.AddFace(I.CellOf(p, s_att), I.EntryCell(i), kInternal, i);
       I.faces[f].fixed_share = I.has_aorta && (retro[p] || tree.segments[p].region == "aorta") &&
                                tree.segments[i].flow_share < 1.0;
     }
@@ -361,18 +404,23 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
     const int j = G[i].joins;
     if (j < 0 || retro[i] || retro[j]) continue;
     const Real s_att = ProjectArc(G[j].centerline, G[i].centerline.back());
-    join_faces.push_back(add_face(exit_cell(i), cell_at(j, s_att), kJoin, -1));
+    join_faces.push_back(I.AddFace(I.ExitCell(i), I.CellOf(j, s_att), kJoin, -1));
   }
   if (I.has_aorta) {
-    I.inlet_face = add_face(-1, entry_cell(heart), kInlet, heart);
+    I.inlet_face = I.AddFace(-1, I.EntryCell(heart), kInlet, heart);
     I.inlet_rest = desc.cardiac_output;
   } else {
-    I.inlet_face = add_face(-1, entry_cell(0), kInlet, 0);
+    I.inlet_face = I.AddFace(-1, I.EntryCell(0), kInlet, 0);
     const Real r0 = G[0].radius.front();
     I.inlet_rest = tree.segments[0].mean_velocity_m_s * kPi * r0 * r0;
   }
+  return join_faces;
+}
 
-  // topological order (Kahn); a join that closes a cycle is dropped
+// topological order (Kahn); a join that closes a cycle is dropped
+void ContrastModel::Impl::OrderCells(std::vector<int>& join_faces) {
+  Impl& I = *this;
+  const int ncell = static_cast<int>(cell_seg.size());
   for (int attempt = 0; attempt < 2; ++attempt) {
     std::vector<int> indeg(ncell, 0);
     for (const Face& f : I.faces)
@@ -396,13 +444,20 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
     }
     join_faces.clear();
   }
+}
+
+void ContrastModel::Impl::AddOutlets(const BuildInput& in) {
+  Impl& I = *this;
+  const VesselTreeDesc& tree = in.tree;
+  const ContrastDesc& desc = in.desc;
+  const int ncell = static_cast<int>(cell_seg.size());
   // free ends: cells with no way out
   {
     std::vector<int> outdeg(ncell, 0);
     for (const Face& f : I.faces)
       if (f.from >= 0) ++outdeg[f.from];
     for (int c = 0; c < ncell; ++c)
-      if (outdeg[c] == 0) add_face(c, -1, kOutlet, -1);
+      if (outdeg[c] == 0) I.AddFace(c, -1, kOutlet, -1);
   }
   // unresolved side branches: where the lumens downstream of a cell (its continuation and named
   // branches) have less than r^kt of it, the rest of its flow goes into the small branches the
@@ -422,15 +477,23 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
     }
     for (int c = 0; c < ncell; ++c) {
       const Real wc = std::pow(I.area_ref[c] / kPi, 0.5 * kt(c));
-      if (!has_end[c] && wc > wout[c] * (1 + 1e-9)) I.faces[add_face(c, -1, kOutlet, -1)].side = true;
+      if (!has_end[c] && wc > wout[c] * (1 + 1e-9)) I.faces[I.AddFace(c, -1, kOutlet, -1)].side = true;
     }
   }
-  // lesions: stenoses and occlusions get a collateral face into the cell at their distal end
+}
+
+// lesions: stenoses and occlusions get a collateral face into the cell at their distal end;
+// aneurysms a sac
+void ContrastModel::Impl::AddLesions(const BuildInput& in, ContrastState& st) {
+  Impl& I = *this;
+  const VesselTreeDesc& tree = in.tree;
+  const std::vector<SegmentGeometry>& G = in.G;
+  const std::vector<char>& retro = in.retro;
   const int nles = static_cast<int>(tree.lesions.size());
   I.lesion_slot.assign(nles, -1);
   I.sac_of_lesion.assign(nles, -1);
-  m->state_.severity.assign(nles, 0.0);
-  m->state_.sac_inflow.assign(nles, 1.0);
+  st.severity.assign(nles, 0.0);
+  st.sac_inflow.assign(nles, 1.0);
   for (int li = 0; li < nles; ++li) {
     const LesionDesc& l = tree.lesions[li];
     const int si = FindSegment(tree, l.segment);
@@ -441,7 +504,7 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
       if (rho <= 0) continue;
       SacInfo s;
       s.lesion = li;
-      s.cell = cell_at(si, centre);
+      s.cell = I.CellOf(si, centre);
       s.volume = 4.0 / 3.0 * kPi * rho * rho * rho;
       I.sac_of_lesion[li] = static_cast<int>(I.sacs.size());
       I.sacs.push_back(s);
@@ -454,13 +517,21 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
     info.length = std::max(l.length_mm * kMm, 1e-4);
     info.d0 = 2 * RadiusAt(G[si], centre);
     const Real distal = retro[si] ? centre - 0.5 * info.length : centre + 0.5 * info.length;
-    info.exit_cell = cell_at(si, std::clamp(distal, 0.0, G[si].length));
-    info.collateral_face = add_face(-1, info.exit_cell, kCollateral, -1);
-    m->state_.severity[li] = l.kind == LesionKind::Occlusion ? 100.0 : l.percent_diameter;
+    info.exit_cell = I.CellOf(si, std::clamp(distal, 0.0, G[si].length));
+    info.collateral_face = I.AddFace(-1, info.exit_cell, kCollateral, -1);
+    st.severity[li] = l.kind == LesionKind::Occlusion ? 100.0 : l.percent_diameter;
     I.lesion_slot[li] = static_cast<int>(I.lesions.size());
     I.lesions.push_back(info);
   }
-  // adjacency
+}
+
+// adjacency: out-faces per cell, tree in-faces, segment feeders, residual outlets
+void ContrastModel::Impl::BuildAdjacency(const BuildInput& in) {
+  Impl& I = *this;
+  const VesselTreeDesc& tree = in.tree;
+  const std::vector<char>& retro = in.retro;
+  const int nseg = static_cast<int>(seg.size());
+  const int ncell = static_cast<int>(cell_seg.size());
   const int nface = static_cast<int>(I.faces.size());
   I.out_begin.assign(ncell + 1, 0);
   for (const Face& f : I.faces)
@@ -482,7 +553,7 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
   }
   I.seg_feeder.assign(nseg, -1);
   for (int i = 0; i < nseg; ++i) {
-    const int fi = I.tree_in[entry_cell(i)];
+    const int fi = I.tree_in[I.EntryCell(i)];
     if (fi >= 0 && I.faces[fi].from >= 0 && I.cell_seg[I.faces[fi].from] != i) I.seg_feeder[i] = I.faces[fi].from;
   }
   I.residual_outlet.assign(nface, 0);
@@ -493,8 +564,15 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
     const std::string& region = tree.segments[si].region;
     I.residual_outlet[fi] = I.has_aorta && (retro[si] || region == "aorta" || region == "access");
   }
+}
 
-  // resting flows, from the inlet down: fixed ostial shares, then Murray
+// resting flows, from the inlet down: fixed ostial shares, then Murray
+void ContrastModel::Impl::RestingFlows(const BuildInput& in) {
+  Impl& I = *this;
+  const VesselTreeDesc& tree = in.tree;
+  const ContrastDesc& desc = in.desc;
+  const int ncell = static_cast<int>(cell_seg.size());
+  const int nface = static_cast<int>(faces.size());
   I.q0.assign(nface, 0.0);
   I.q0[I.inlet_face] = I.inlet_rest;
   {
@@ -544,8 +622,14 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
     const int fi = I.tree_in[l.exit_cell];
     l.q_rest = fi >= 0 ? I.q0[fi] : 0.0;
   }
+}
 
-  // state and scratch
+// state and scratch, sized once
+void ContrastModel::Impl::Allocate(const ContrastDesc& desc, ContrastState& st) {
+  Impl& I = *this;
+  const int nseg = static_cast<int>(seg.size());
+  const int ncell = static_cast<int>(cell_seg.size());
+  const int nface = static_cast<int>(faces.size());
   I.q = I.q0;
   I.q_cell.assign(ncell, 0.0);
   I.vol.assign(ncell, 0.0);
@@ -556,7 +640,6 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
   I.need.assign(ncell, 0.0);
   I.ext_in.assign(ncell, 0.0);
   I.perf_cell.assign(desc.max_perforations, -1);
-  ContrastState& st = m->state_;
   st.fraction.assign(ncell, 0.0);
   st.sac_fraction.assign(I.sacs.size(), 0.0);
   st.perforation_segment.assign(desc.max_perforations, -1);
@@ -567,6 +650,40 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
   st.injection_limit = desc.injection_limit;
   st.log.assign(desc.log_capacity, InjectionRecord{});
   st.first_opacified.assign(static_cast<size_t>(desc.log_capacity) * nseg, -1.0);
+}
+
+Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<const Anatomy> anatomy,
+                                                             const ContrastDesc& desc) {
+  if (!anatomy) return MakeError(ErrorCode::InvalidArgument, "ContrastModel::Create: no anatomy");
+  if (auto s = CheckDesc(desc); !s) return s.error();
+  std::unique_ptr<ContrastModel> m(new ContrastModel());
+  m->anatomy_ = anatomy;
+  m->desc_ = desc;
+  m->impl_ = std::make_unique<Impl>();
+  Impl& I = *m->impl_;
+  const Anatomy& A = *anatomy;
+  const VesselTreeDesc& tree = A.tree();
+  const auto& G = A.segments();
+  const int nseg = static_cast<int>(G.size());
+  if (nseg == 0) return MakeError(ErrorCode::InvalidArgument, "ContrastModel::Create: the anatomy has no segments");
+
+  // the heart end: the deepest aorta segment; it and its ancestors carry blood toward the root
+  int heart = -1;
+  for (int i = 0; i < nseg; ++i)
+    if (tree.segments[i].region == "aorta" && (heart < 0 || G[i].depth > G[heart].depth)) heart = i;
+  I.has_aorta = heart >= 0;
+  std::vector<char> retro(nseg, 0);
+  for (int s = heart; s >= 0; s = G[s].parent) retro[s] = 1;
+
+  const BuildInput in{tree, G, desc, retro, heart};
+  I.BuildCells(in);
+  std::vector<int> join_faces = I.BuildFaces(in);
+  I.OrderCells(join_faces);
+  I.AddOutlets(in);
+  I.AddLesions(in, m->state_);
+  I.BuildAdjacency(in);
+  I.RestingFlows(in);
+  I.Allocate(desc, m->state_);
   m->UpdateFlows();
   return m;
 }
@@ -690,9 +807,7 @@ void ContrastModel::EndInjection(bool cut, ProcedureEvents& events) {
   ContrastState& st = state_;
   const int li = st.active;
   if (li < 0) return;
-  ProcedureEvent e;
-  e.kind = ProcedureEventKind::InjectionEnded;
-  e.time = st.time;
+  ProcedureEvent e = Event(ProcedureEventKind::InjectionEnded, st.time);
   e.injection = li < desc_.log_capacity ? li : -1;
   e.value = st.total_mL;
   if (li < desc_.log_capacity) {
@@ -707,169 +822,197 @@ void ContrastModel::EndInjection(bool cut, ProcedureEvents& events) {
   I.tip_cell = -1;
 }
 
+// one transport substep of h: the flux-limited advection across the hot faces, then the
+// injection's contrast, the aneurysm sacs' exchange and the perforations' leaks
+void ContrastModel::Impl::Advect(ContrastState& st, Real h) {
+  Real* c = st.fraction.data();
+  // fluxes: flux-limited Lax-Wendroff across each face (Sweby 1984), upwind at the ends; faces
+  // without contrast on either side carry none
+  Real washed = 0;
+  for (int k = 0; k < hot_count; ++k) {
+    const HotFace& f = hot[k];
+    const Real ca = c[f.from];
+    const Real cb = f.to >= 0 ? c[f.to] : ca;
+    if (ca == 0 && cb == 0) continue;
+    Real cf = ca;
+    const Real d1 = cb - ca;
+    if (d1 != 0) {
+      const Real d0 = f.up >= 0 ? ca - c[f.up] : 0.0;
+      cf = ca + 0.5 * Superbee(d0 / d1) * (1 - f.coef * h) * d1;
+    }
+    const Real F = f.q * cf;
+    net[f.from] -= F;
+    if (f.to >= 0) net[f.to] += F;
+    else washed += F;
+    if (f.entry >= 0) st.entered_mL[f.entry] += F * h / kMl;
+  }
+  st.washed_out_mL += washed * h / kMl;
+  const int ncell = static_cast<int>(cell_seg.size());
+  for (int k = 0; k < ncell; ++k) {
+    c[k] = std::clamp(c[k] + h * net[k] * inv_vol[k], 0.0, 1.0);
+    net[k] = 0;
+  }
+}
+
+// injection: the mixed part goes on from the tip, the rest refluxes upstream
+void ContrastModel::Impl::Inject(ContrastState& st, const ContrastDesc& d, Real h) {
+  if (!(st.active >= 0 && st.injection_remaining > 0)) return;
+  Real* c = st.fraction.data();
+  Real v = std::min(rate * h, st.injection_remaining);
+  if (st.volume_limit_mL > 0) v = std::min(v, std::max(0.0, st.volume_limit_mL * kMl - st.total_mL * kMl));
+  st.injection_remaining -= v;
+  st.total_mL += v / kMl;
+  if (st.active < d.log_capacity) st.log[st.active].delivered_mL += v / kMl;
+  const Real down = v * split;
+  c[tip_cell] = std::min(1.0, c[tip_cell] + down / vol[tip_cell]);
+  c[reflux_cell] = std::min(1.0, c[reflux_cell] + (v - down) / vol[reflux_cell]);
+  if (reflux_cell != tip_cell) st.refluxed_mL += (v - down) / kMl;
+}
+
+// aneurysm sacs: well mixed, exchanging with their parent cell (exact exponential)
+void ContrastModel::Impl::ExchangeSacs(ContrastState& st, const ContrastDesc& d, Real h) {
+  Real* c = st.fraction.data();
+  for (size_t k = 0; k < sacs.size(); ++k) {
+    const SacInfo& sac = sacs[k];
+    const Real qx = d.aneurysm_exchange * st.sac_inflow[sac.lesion] * q_cell[sac.cell];
+    if (qx <= 0) continue;
+    const Real cs = st.sac_fraction[k], cp = c[sac.cell];
+    const Real next = cp + (cs - cp) * std::exp(-qx * h / sac.volume);
+    c[sac.cell] = std::clamp(c[sac.cell] - (next - cs) * sac.volume / vol[sac.cell], 0.0, 1.0);
+    st.sac_fraction[k] = next;
+  }
+}
+
+// perforations: a leak from the cell into a stain that stays
+void ContrastModel::Impl::Leak(ContrastState& st, const ContrastDesc& d, Real h) {
+  Real* c = st.fraction.data();
+  for (int k = 0; k < st.perforations; ++k) {
+    const int cell = perf_cell[k];
+    const Real leak = std::min(d.perforation_leak * q_cell[cell] * h, vol[cell]) * c[cell];
+    c[cell] -= leak / vol[cell];
+    st.stain_mL[k] += leak / kMl;
+  }
+}
+
+// first opacification of each segment for the latest injection
+void ContrastModel::Impl::RecordFirstOpacified(ContrastState& st) {
+  if (scan_log < 0) return;
+  const Real* c = st.fraction.data();
+  const int nseg = static_cast<int>(seg.size());
+  Real* first = &st.first_opacified[static_cast<size_t>(scan_log) * nseg];
+  for (int si = 0; si < nseg; ++si) {
+    if (first[si] >= 0) continue;
+    const SegmentCells& sc = seg[si];
+    for (int k = sc.first; k < sc.first + sc.count; ++k)
+      if (c[k] >= threshold) {
+        first[si] = st.time - scan_start;
+        break;
+      }
+  }
+}
+
+// a checked start: the tip's cell and its feeder, the mixing split, the log record
+void ContrastModel::StartInjection(const InjectCommand& cmd, ProcedureEvents& events) {
+  Impl& I = *impl_;
+  ContrastState& st = state_;
+  const Refusal r = Check(cmd);
+  if (r != Refusal::None) {
+    ProcedureEvent e = Event(ProcedureEventKind::InjectionRefused, st.time);
+    e.segment = cmd.segment;
+    e.instrument = cmd.instrument;
+    e.value = cmd.volume_mL;
+    e.refusal = r;
+    events.Add(e);
+    return;
+  }
+  const int seg = cmd.segment;
+  const Real s = std::clamp(cmd.s, 0.0, anatomy_->segments()[seg].length);
+  const int cell = CellAt(seg, s);
+  const Real qrate = cmd.rate_mL_s * kMl;
+  const Real qb = I.q_cell[cell];
+  I.tip_cell = cell;
+  I.reflux_cell = I.seg_feeder[seg] >= 0 ? I.seg_feeder[seg] : cell;
+  I.rate = qrate;
+  st.injection_remaining = cmd.volume_mL * kMl;
+  I.split = qb > 0 ? qb / (qrate + qb) : 0.0;
+  const Real inlet = qrate / (qrate + qb);
+  I.threshold = desc_.opacified_fraction * inlet;
+  const int li = st.injections++;
+  st.active = li;
+  if (li < desc_.log_capacity) {
+    InjectionRecord& rec = st.log[li];
+    rec = InjectionRecord{};
+    rec.time = st.time;
+    rec.volume_mL = cmd.volume_mL;
+    rec.rate_mL_s = cmd.rate_mL_s;
+    rec.segment = seg;
+    rec.s = s;
+    rec.instrument = cmd.instrument;
+    rec.engaged = !I.seg[seg].retrograde && anatomy_->tree().segments[seg].region != "aorta" &&
+                  I.seg_feeder[seg] >= 0;
+    rec.inlet_fraction = inlet;
+    rec.running = true;
+    I.scan_log = li;
+    I.scan_start = st.time;
+  } else {
+    I.scan_log = -1;
+  }
+  ProcedureEvent e = Event(ProcedureEventKind::InjectionStarted, st.time);
+  e.segment = seg;
+  e.instrument = cmd.instrument;
+  e.injection = li < desc_.log_capacity ? li : -1;
+  e.value = cmd.volume_mL;
+  events.Add(e);
+}
+
+// the volume limit's warning and cut, each once (a nanolitre of slack: the volume is a sum of
+// per-substep amounts)
+void ContrastModel::CheckVolumeLimit(ProcedureEvents& events) {
+  ContrastState& st = state_;
+  if (!(st.volume_limit_mL > 0)) return;
+  if (!st.warned && st.total_mL >= desc_.warning_fraction * st.volume_limit_mL - 1e-6) {
+    st.warned = true;
+    ProcedureEvent e = Event(ProcedureEventKind::ContrastWarning, st.time);
+    e.value = st.total_mL;
+    events.Add(e);
+  }
+  if (!st.limited && st.total_mL >= st.volume_limit_mL - 1e-6) {
+    st.limited = true;
+    ProcedureEvent e = Event(ProcedureEventKind::ContrastLimit, st.time);
+    e.value = st.total_mL;
+    events.Add(e);
+    if (st.active >= 0) EndInjection(true, events);
+  }
+}
+
 void ContrastModel::Step(Real dt, const InjectCommand& cmd, ProcedureEvents& events) {
   Impl& I = *impl_;
   ContrastState& st = state_;
   if (!(dt > 0) || !std::isfinite(dt)) return;
-  if (cmd.stop && st.active >= 0) EndInjection(false, events);
-  if (cmd.start) {
-    const Refusal r = Check(cmd);
-    if (r != Refusal::None) {
-      ProcedureEvent e;
-      e.kind = ProcedureEventKind::InjectionRefused;
-      e.time = st.time;
-      e.segment = cmd.segment;
-      e.instrument = cmd.instrument;
-      e.value = cmd.volume_mL;
-      e.refusal = r;
-      events.Add(e);
-    } else {
-      const int seg = cmd.segment;
-      const Real s = std::clamp(cmd.s, 0.0, anatomy_->segments()[seg].length);
-      const int cell = CellAt(seg, s);
-      const Real qrate = cmd.rate_mL_s * kMl;
-      const Real qb = I.q_cell[cell];
-      I.tip_cell = cell;
-      I.reflux_cell = I.seg_feeder[seg] >= 0 ? I.seg_feeder[seg] : cell;
-      I.rate = qrate;
-      st.injection_remaining = cmd.volume_mL * kMl;
-      I.split = qb > 0 ? qb / (qrate + qb) : 0.0;
-      const Real inlet = qrate / (qrate + qb);
-      I.threshold = desc_.opacified_fraction * inlet;
-      const int li = st.injections++;
-      st.active = li;
-      if (li < desc_.log_capacity) {
-        InjectionRecord& rec = st.log[li];
-        rec = InjectionRecord{};
-        rec.time = st.time;
-        rec.volume_mL = cmd.volume_mL;
-        rec.rate_mL_s = cmd.rate_mL_s;
-        rec.segment = seg;
-        rec.s = s;
-        rec.instrument = cmd.instrument;
-        rec.engaged = !I.seg[seg].retrograde && anatomy_->tree().segments[seg].region != "aorta" &&
-                      I.seg_feeder[seg] >= 0;
-        rec.inlet_fraction = inlet;
-        rec.running = true;
-        I.scan_log = li;
-        I.scan_start = st.time;
-      } else {
-        I.scan_log = -1;
-      }
-      ProcedureEvent e;
-      e.kind = ProcedureEventKind::InjectionStarted;
-      e.time = st.time;
-      e.segment = seg;
-      e.instrument = cmd.instrument;
-      e.injection = li < desc_.log_capacity ? li : -1;
-      e.value = cmd.volume_mL;
-      events.Add(e);
-    }
-  }
 
+  // stop, then start (a refused start only reports)
+  if (cmd.stop && st.active >= 0) EndInjection(false, events);
+  if (cmd.start) StartInjection(cmd, events);
+
+  // transport in substeps that keep the Courant number below max_cfl
   if (I.cached_dt != dt) {
     I.nsub = SubstepsFor(dt);
     I.cached_dt = dt;
   }
   const int nsub = I.nsub;
   const Real h = dt / nsub;
-  const int ncell = static_cast<int>(I.cell_seg.size());
-  Real* c = st.fraction.data();
   for (int sub = 0; sub < nsub; ++sub) {
-    // fluxes: flux-limited Lax-Wendroff across each face (Sweby 1984), upwind at the ends; faces
-    // without contrast on either side carry none
-    Real washed = 0;
-    for (int k = 0; k < I.hot_count; ++k) {
-      const HotFace& f = I.hot[k];
-      const Real ca = c[f.from];
-      const Real cb = f.to >= 0 ? c[f.to] : ca;
-      if (ca == 0 && cb == 0) continue;
-      Real cf = ca;
-      const Real d1 = cb - ca;
-      if (d1 != 0) {
-        const Real d0 = f.up >= 0 ? ca - c[f.up] : 0.0;
-        cf = ca + 0.5 * Superbee(d0 / d1) * (1 - f.coef * h) * d1;
-      }
-      const Real F = f.q * cf;
-      I.net[f.from] -= F;
-      if (f.to >= 0) I.net[f.to] += F;
-      else washed += F;
-      if (f.entry >= 0) st.entered_mL[f.entry] += F * h / kMl;
-    }
-    st.washed_out_mL += washed * h / kMl;
-    for (int k = 0; k < ncell; ++k) {
-      c[k] = std::clamp(c[k] + h * I.net[k] * I.inv_vol[k], 0.0, 1.0);
-      I.net[k] = 0;
-    }
-    // injection: the mixed part goes on from the tip, the rest refluxes upstream
-    if (st.active >= 0 && st.injection_remaining > 0) {
-      Real v = std::min(I.rate * h, st.injection_remaining);
-      if (st.volume_limit_mL > 0) v = std::min(v, std::max(0.0, st.volume_limit_mL * kMl - st.total_mL * kMl));
-      st.injection_remaining -= v;
-      st.total_mL += v / kMl;
-      if (st.active < desc_.log_capacity) st.log[st.active].delivered_mL += v / kMl;
-      const Real down = v * I.split;
-      c[I.tip_cell] = std::min(1.0, c[I.tip_cell] + down / I.vol[I.tip_cell]);
-      c[I.reflux_cell] = std::min(1.0, c[I.reflux_cell] + (v - down) / I.vol[I.reflux_cell]);
-      if (I.reflux_cell != I.tip_cell) st.refluxed_mL += (v - down) / kMl;
-    }
-    // aneurysm sacs: well mixed, exchanging with their parent cell (exact exponential)
-    for (size_t k = 0; k < I.sacs.size(); ++k) {
-      const SacInfo& sac = I.sacs[k];
-      const Real qx = desc_.aneurysm_exchange * st.sac_inflow[sac.lesion] * I.q_cell[sac.cell];
-      if (qx <= 0) continue;
-      const Real cs = st.sac_fraction[k], cp = c[sac.cell];
-      const Real next = cp + (cs - cp) * std::exp(-qx * h / sac.volume);
-      c[sac.cell] = std::clamp(c[sac.cell] - (next - cs) * sac.volume / I.vol[sac.cell], 0.0, 1.0);
-      st.sac_fraction[k] = next;
-    }
-    // perforations: a leak from the cell into a stain that stays
-    for (int k = 0; k < st.perforations; ++k) {
-      const int cell = I.perf_cell[k];
-      const Real leak = std::min(desc_.perforation_leak * I.q_cell[cell] * h, I.vol[cell]) * c[cell];
-      c[cell] -= leak / I.vol[cell];
-      st.stain_mL[k] += leak / kMl;
-    }
+    I.Advect(st, h);
+    I.Inject(st, desc_, h);
+    I.ExchangeSacs(st, desc_, h);
+    I.Leak(st, desc_, h);
   }
   st.time += dt;
 
   // the running injection: done, or cut at the limit
   if (st.active >= 0 && st.injection_remaining <= 0) EndInjection(false, events);
-  if (st.volume_limit_mL > 0) {
-    // a nanolitre of slack: the volume is a sum of per-substep amounts
-    if (!st.warned && st.total_mL >= desc_.warning_fraction * st.volume_limit_mL - 1e-6) {
-      st.warned = true;
-      ProcedureEvent e;
-      e.kind = ProcedureEventKind::ContrastWarning;
-      e.time = st.time;
-      e.value = st.total_mL;
-      events.Add(e);
-    }
-    if (!st.limited && st.total_mL >= st.volume_limit_mL - 1e-6) {
-      st.limited = true;
-      ProcedureEvent e;
-      e.kind = ProcedureEventKind::ContrastLimit;
-      e.time = st.time;
-      e.value = st.total_mL;
-      events.Add(e);
-      if (st.active >= 0) EndInjection(true, events);
-    }
-  }
-
-  // first opacification of each segment for the latest injection
-  if (I.scan_log >= 0) {
-    const int nseg = static_cast<int>(I.seg.size());
-    Real* first = &st.first_opacified[static_cast<size_t>(I.scan_log) * nseg];
-    for (int si = 0; si < nseg; ++si) {
-      if (first[si] >= 0) continue;
-      const SegmentCells& sc = I.seg[si];
-      for (int k = sc.first; k < sc.first + sc.count; ++k)
-        if (c[k] >= I.threshold) {
-          first[si] = st.time - I.scan_start;
-          break;
-        }
-    }
-  }
+  CheckVolumeLimit(events);
+  I.RecordFirstOpacified(st);
 }
 
 // [SECTION] runtime changes --------------------------------------------------------------------
