@@ -1,7 +1,9 @@
 // The analytic tree lumen's BVH queries (sim/src/anatomy/tree_lumen.cpp): the exact branch and
 // bound query gives what the candidate-set query gives, bit for bit, on every shipped anatomy;
-// so do the stored and the searched fillet partners; and a densely sampled copy of a tree (as
-// an imported CT centreline is) answers as the original within rounding, through the cache too.
+// so do the stored and the searched fillet partners; the simplification of densely sampled
+// centrelines keeps every sample of every shipped and generated tree; and a densely sampled copy
+// of a tree (as an imported CT centreline is), simplified, answers as the original and as its
+// unsimplified self within the simplification's tolerance, lesions included, through the cache too.
 #include "anatomy/tree_lumen.h"
 
 #include <gtest/gtest.h>
@@ -13,6 +15,7 @@
 
 #include "dense_tree.h"
 #include "scenarios.h"
+#include "sim/generators.h"
 #include "sim/rng.h"
 
 namespace {
@@ -115,9 +118,114 @@ TEST(TreeLumen, CachedQueriesAreExact) {
   ExpectCachedIsExact(*simtest::ShippedAnatomy("pci_standard"), "pci_standard");
 }
 
+bool SamePrimitives(const std::vector<sim::LumenPrimitive>& a, const std::vector<sim::LumenPrimitive>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const sim::LumenPrimitive &x = a[i], &y = b[i];
+    if (!(x.a == y.a && x.b == y.b && x.ra == y.ra && x.rb == y.rb && x.segment == y.segment &&
+          x.blend_with == y.blend_with && x.blend == y.blend))
+      return false;
+  }
+  return true;
+}
+
+// the lumen's primitives as built without simplification
+std::vector<sim::LumenPrimitive> Unsimplified(const sim::Anatomy& a) {
+  std::vector<sim::SegmentGeometry> segs = a.segments();
+  return sim::BuildLumenPrimitives(a.tree(), segs, false);
+}
+
+// every sample of every shipped anatomy (with each preset) and of generated trees (both recipes,
+// 8 seeds at full variability, and the mean trees at 0.8 and 1.2 mm spacing: at 0.6 mm some
+// samples go, within the tolerance; from 2 x kDenseGap on no two gaps of a generated run are
+// both below it) is kept: their lumens are what they were before the simplification, bit for bit
+TEST(TreeLumen, SimplificationKeepsEverySampleOfShippedAndGeneratedTrees) {
+  std::vector<std::pair<std::string, sim::VesselTreeDesc>> trees;
+  for (const char* name : {"pci_standard", "pci_left_dominant", "neuro_type1_arch", "neuro_type3_arch"}) {
+    const auto base = simtest::ShippedAnatomy(name);
+    trees.push_back({name, base->tree()});
+    for (const auto& p : base->tree().presets) trees.push_back({std::string(name) + ":" + p.name, sim::ApplyPreset(base->tree(), p.name).value()});
+  }
+  for (int seed = 1; seed <= 8; ++seed)
+    for (const auto& parts : {std::vector<std::string>{"access_aorta", "coronary"}, std::vector<std::string>{"access_aorta", "neuro"}}) {
+      sim::GeneratorParams p;
+      p.seed = seed;
+      p.variability = 1;
+      auto t = sim::GenerateTree(parts, p);
+      ASSERT_TRUE(t) << t.error().message;
+      trees.push_back({parts.back() + " seed " + std::to_string(seed), t.value()});
+    }
+  for (const Real spacing : {0.8, 1.2})
+    for (const auto& parts : {std::vector<std::string>{"access_aorta", "coronary"}, std::vector<std::string>{"access_aorta", "neuro"}}) {
+    sim::GeneratorParams p;
+    p.point_spacing_mm = spacing;
+    auto t = sim::GenerateTree(parts, p);
+    ASSERT_TRUE(t) << t.error().message;
+    trees.push_back({parts.back() + " at " + std::to_string(spacing) + " mm", t.value()});
+  }
+  for (const auto& [name, tree] : trees) {
+    auto built = sim::Anatomy::Build(tree);
+    ASSERT_TRUE(built) << name << ": " << built.error().message;
+    EXPECT_TRUE(SamePrimitives(TreeOf(*built.value()).primitives(), Unsimplified(*built.value()))) << name;
+  }
+}
+
+// a densely sampled copy of `name` (every centreline piece split in `parts`), simplified,
+// against itself unsimplified: distances within the tolerance at the sample (the primitive's
+// radius; 2 um at most), normals within `normal_tol`, at points around every segment and along
+// every lesion
+void ExpectSimplifiedWithinTolerance(const std::string& name, int parts, Real normal_tol) {
+  const auto original = simtest::ShippedAnatomy(name);
+  auto built = sim::Anatomy::Build(simtest::Densify(original->tree(), parts));
+  ASSERT_TRUE(built) << built.error().message;
+  const sim::Anatomy& dense = *built.value();
+  const sim::TreeLumen& simplified = TreeOf(dense);
+  const sim::TreeLumen full(Unsimplified(dense));
+  // coarser than the dense copy: fewer primitives than the original has samples, about
+  EXPECT_LT(simplified.primitives().size(), full.primitives().size() / 4) << name;
+  std::vector<Vec3> pts = PointsAround(dense, 300, 21);
+  // along each lesion's extent, on the axis and out to the wall
+  sim::Rng rng(22);
+  for (const sim::LesionDesc& l : dense.tree().lesions) {
+    const int s = sim::FindSegment(dense.tree(), l.segment);
+    const sim::SegmentGeometry& g = dense.segments()[s];
+    const Real c = l.position * g.length, half = 0.5 * std::max({l.length_mm, l.dome_mm}) * sim::kMm;
+    for (int k = 0; k < 200; ++k) {
+      const Real t = std::clamp(c - 1.5 * half + 3 * half * rng.Uniform(), 0.0, g.length);
+      const Vec3 dir = sim::Normalized(Vec3{rng.Normal(), rng.Normal(), rng.Normal()});
+      pts.push_back(dense.PointAt(s, t) + dir * (1.2 * g.radius.front() * rng.Uniform()));
+    }
+  }
+  Real worst_d = 0, worst_n = 0;
+  int i = 0;
+  for (const Vec3& p : pts) {
+    const sim::LumenSample qa = full.Query(p, nullptr), qb = simplified.Query(p, nullptr);
+    const std::string where = name + " point " + std::to_string(i++);
+    worst_d = std::max(worst_d, std::fabs(qa.distance - qb.distance));
+    EXPECT_NEAR(qa.distance, qb.distance, sim::kSimplifyTolerance) << where;
+    // the normal is only meaningful near the wall (deep inside, the nearest side may flip)
+    if (qa.distance > -0.5 * sim::kMm) {
+      worst_n = std::max(worst_n, sim::Length(qa.normal - qb.normal));
+      EXPECT_NEAR(sim::Length(qa.normal - qb.normal), 0, normal_tol) << where;
+    }
+    ExpectSame(simplified.Exact(p), qb, where);
+    if (::testing::Test::HasFailure()) break;
+  }
+  std::printf("%s split in %d: %zu primitives of %zu, worst distance %.3g m, worst normal %.3g\n", name.c_str(), parts,
+              simplified.primitives().size(), full.primitives().size(), worst_d, worst_n);
+}
+
+TEST(TreeLumen, ASimplifiedDenseLumenIsTheUnsimplifiedOneWithinTheTolerance) {
+  // CT 0.1 mm (split in 16) with every kind of lesion: stenosis, eccentric, CTO, aneurysm
+  for (const char* name : {"pci_standard", "pci_standard:lad_prox_70", "pci_standard:lcx_prox_eccentric_60",
+                           "pci_standard:lad_mid_cto", "neuro_type1_arch:mca_bifurcation_aneurysm"})
+    ExpectSimplifiedWithinTolerance(name, 16, 0.05);
+}
+
 // pci_standard exported through the anatomy API with every centreline piece split in 8 (about
-// 30 000 points, one per 0.06 mm): the same lumen, so the same distances and normals within
-// rounding, with or without the cache. The 1e6-point copy is in tree_lumen_bench.
+// 30 000 points, one per 0.06 mm): the same lumen, simplified, so the same distances within the
+// simplification's tolerance, with or without the cache. The 1e6-point copy is in
+// tree_lumen_bench.
 TEST(TreeLumen, ADenselySampledTreeAnswersAsTheOriginal) {
   const auto original = simtest::ShippedAnatomy("pci_standard");
   const sim::VesselTreeDesc dense_desc = simtest::Densify(original->tree(), 8);
@@ -135,10 +243,11 @@ TEST(TreeLumen, ADenselySampledTreeAnswersAsTheOriginal) {
     const sim::LumenSample qa = a.Query(p, nullptr), qb = b.Query(p, nullptr);
     const std::string where = "point " + std::to_string(i++);
     worst_d = std::max(worst_d, std::fabs(qa.distance - qb.distance));
-    worst_n = std::max(worst_n, sim::Length(qa.normal - qb.normal));
-    EXPECT_NEAR(qa.distance, qb.distance, 1e-12) << where;
-    EXPECT_NEAR(sim::Length(qa.normal - qb.normal), 0, 1e-8) << where;
-    EXPECT_EQ(qa.segment, qb.segment) << where;
+    EXPECT_NEAR(qa.distance, qb.distance, sim::kSimplifyTolerance) << where;
+    if (qa.distance > -0.5 * sim::kMm) {
+      worst_n = std::max(worst_n, sim::Length(qa.normal - qb.normal));
+      EXPECT_NEAR(sim::Length(qa.normal - qb.normal), 0, 0.05) << where;
+    }
     ExpectSame(b.Exact(p), qb, where);
     if (::testing::Test::HasFailure()) break;
   }

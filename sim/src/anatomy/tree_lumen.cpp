@@ -717,9 +717,76 @@ Real Severity(const LesionDesc& l, Real s, Real centre) {
   return 0.5 * (1 + std::cos(kPi * u)) * l.percent_diameter / 100.0;
 }
 
+// how far a dropped lumen sample's sphere may lie from the round cone that replaces it: its
+// centre's distance to the cone's axis plus its radius's difference to the cone's radius there
+Real SimplifyDeviation(const Vec3& a, Real ra, const Vec3& b, Real rb, const Vec3& c, Real r) {
+  const Vec3 ab = b - a;
+  const Real l2 = LengthSq(ab);
+  const Real t = l2 > 0 ? std::clamp(Dot(c - a, ab) / l2, 0.0, 1.0) : 0;
+  return Distance(c, a + ab * t) + std::fabs(r - (ra + (rb - ra) * t));
+}
+
 }  // namespace
 
-std::vector<LumenPrimitive> BuildLumenPrimitives(const VesselTreeDesc& tree, std::vector<SegmentGeometry>& segs) {
+Real SimplifyTolerance(Real radius) { return std::min(kSimplifyTolerance, kSimplifyRelative * radius); }
+
+// Greedy, from the segment's start: each cone reaches as far as every sample it passes over is
+// droppable and within SimplifyTolerance of it (galloping, then bisection, so a run of n samples
+// costs about n log n deviation tests). A sample is droppable where it is as dense as only an
+// import is (both gaps below kDenseGap), open, outside every lesion's extent, and the cones on
+// both sides have the same fillet. Union of balls: each dropped sphere is within its tolerance
+// of the cone's sphere at its projection, and the spheres between two samples interpolate to
+// the cone's between their projections, so the lumen moves by at most the tolerance.
+template <class FilletOf>
+std::vector<char> KeptLumenSamples(const VesselTreeDesc& tree, const SegmentGeometry& g, const std::string& name,
+                                   Real closed, const FilletOf& fillet_of) {
+  const std::vector<Real>& ls = g.lumen_s;
+  const size_t n = ls.size();
+  std::vector<char> keep(n, 1), droppable(n, 0);
+  for (size_t k = 1; k + 1 < n; ++k) {
+    if (ls[k] - ls[k - 1] >= kDenseGap || ls[k + 1] - ls[k] >= kDenseGap) continue;
+    if (g.lumen_radius[k - 1] <= closed || g.lumen_radius[k] <= closed || g.lumen_radius[k + 1] <= closed) continue;
+    if (fillet_of(k - 1) != fillet_of(k)) continue;
+    bool in_lesion = false;
+    for (const LesionDesc& l : tree.lesions) {
+      if (l.segment != name) continue;
+      const Real c = l.position * g.length;
+      const Real half = 0.5 * std::max({l.length_mm, l.neck_mm, l.dome_mm}) * kMm;
+      if (ls[k] >= c - half - 1e-7 && ls[k] <= c + half + 1e-7) in_lesion = true;
+    }
+    droppable[k] = !in_lesion;
+  }
+  const std::vector<Vec3>& c = g.lumen_center;
+  const std::vector<Real>& r = g.lumen_radius;
+  auto fits = [&](size_t i, size_t j) {
+    for (size_t k = i + 1; k < j; ++k)
+      if (SimplifyDeviation(c[i], r[i], c[j], r[j], c[k], r[k]) > SimplifyTolerance(r[k])) return false;
+    return true;
+  };
+  size_t i = 0;
+  while (i + 1 < n) {
+    size_t run = 0;  // droppable samples after i
+    while (i + 1 + run < n && droppable[i + 1 + run]) ++run;
+    size_t good = i + 1, bad = i + run + 2;  // j = good fits; j >= bad does not (or is past the run)
+    for (size_t step = 1; good + step < bad; step *= 2) {
+      if (!fits(i, good + step)) {
+        bad = good + step;
+        break;
+      }
+      good += step;
+    }
+    while (bad - good > 1) {
+      const size_t mid = good + (bad - good) / 2;
+      (fits(i, mid) ? good : bad) = mid;
+    }
+    for (size_t k = i + 1; k < good; ++k) keep[k] = 0;
+    i = good;
+  }
+  return keep;
+}
+
+std::vector<LumenPrimitive> BuildLumenPrimitives(const VesselTreeDesc& tree, std::vector<SegmentGeometry>& segs,
+                                                 bool simplify) {
   std::vector<LumenPrimitive> prims;
   const int nseg = static_cast<int>(tree.segments.size());
   for (int si = 0; si < nseg; ++si) {
@@ -783,14 +850,26 @@ std::vector<LumenPrimitive> BuildLumenPrimitives(const VesselTreeDesc& tree, std
       const Real r = g.lumen_radius.front();
       prims.push_back(LumenPrimitive{a + back * kAccessContinuation, a, r, r, si, -1, 0});
     }
+    // the fillet of the cone from sample k to k + 1: where the branch leaves its parent, and
+    // where a loop vessel merges into another (0: none, 1: parent, 2: joined vessel)
+    auto fillet_of = [&](size_t k) {
+      if (side_branch && ls[k] < 2.5 * parent_r + 3 * r0) return 1;
+      if (joins_side && ls[k + 1] > g.length - (2.5 * segs[g.joins].radius.front() + 3 * r0)) return 2;
+      return 0;
+    };
+    const std::vector<char> keep = simplify ? KeptLumenSamples(tree, g, sd.name, closed, fillet_of)
+                                            : std::vector<char>(ls.size(), 1);
     for (size_t k = 0; k + 1 < ls.size(); ++k) {
-      if (g.lumen_radius[k] <= closed || g.lumen_radius[k + 1] <= closed) continue;
-      LumenPrimitive c{g.lumen_center[k], g.lumen_center[k + 1], g.lumen_radius[k], g.lumen_radius[k + 1], si, -1, 0};
-      // fillet where the branch leaves its parent, and where a loop vessel merges into another
-      if (side_branch && ls[k] < 2.5 * parent_r + 3 * r0) {
+      if (!keep[k]) continue;
+      size_t j = k + 1;
+      while (!keep[j]) ++j;  // the last sample is always kept
+      if (g.lumen_radius[k] <= closed || g.lumen_radius[j] <= closed) continue;
+      LumenPrimitive c{g.lumen_center[k], g.lumen_center[j], g.lumen_radius[k], g.lumen_radius[j], si, -1, 0};
+      const int fillet = fillet_of(k);  // the same for every cone merged into this one
+      if (fillet == 1) {
         c.blend_with = g.parent;
         c.blend = 0.6 * r0;
-      } else if (joins_side && ls[k + 1] > g.length - (2.5 * segs[g.joins].radius.front() + 3 * r0)) {
+      } else if (fillet == 2) {
         c.blend_with = g.joins;
         c.blend = 0.6 * g.radius.back();
       }

@@ -105,9 +105,23 @@ class TreeLumen final : public LumenQuery {
   Real max_blend_ = 0;  // 1.25 x the largest fillet radius: how far a fillet reaches (unit: m)
 };
 
+/// Simplification of a densely sampled lumen (an imported CT centreline): a lumen sample is left
+/// out of the round cones where both its gaps are below kDenseGap (generated trees sample at
+/// point_spacing_mm, 2 mm unless set) and the cone over it stays within SimplifyTolerance of it
+/// (centre to axis plus radius to the cone's radius). Samples inside a lesion's extent, at a
+/// closed stretch or where the fillet changes are kept. The segment's lumen polylines
+/// (SegmentGeometry::lumen_*) keep every sample.
+constexpr Real kDenseGap = 0.6e-3;            // unit: m
+constexpr Real kSimplifyTolerance = 2e-6;     // unit: m
+constexpr Real kSimplifyRelative = 0.002;     // of the sample's radius
+/// min(kSimplifyTolerance, kSimplifyRelative x radius) (unit: m).
+Real SimplifyTolerance(Real radius);
+
 /// Builds the lesion-shaped lumen polylines of every segment (SegmentGeometry::lumen_*) and the
-/// primitives of the tree's analytic lumen.
-std::vector<LumenPrimitive> BuildLumenPrimitives(const VesselTreeDesc& tree, std::vector<SegmentGeometry>& segments);
+/// primitives of the tree's analytic lumen, simplified where densely sampled (see kDenseGap) unless
+/// `simplify` is false.
+std::vector<LumenPrimitive> BuildLumenPrimitives(const VesselTreeDesc& tree, std::vector<SegmentGeometry>& segments,
+                                                 bool simplify = true);
 
 /// Signed distance of p to a round cone, with its gradient (unit outward direction).
 Real RoundConeDistance(const LumenPrimitive& c, const Vec3& p, Vec3* grad);
