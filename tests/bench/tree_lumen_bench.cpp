@@ -6,7 +6,8 @@
 // 50 mm/s), each point with its own LumenCache. Target: median <= 1 us per point. `dense` is the
 // same tree exported through the anatomy API with every centreline piece split so the tree has
 // about 1e6 points (simtest::Densify: the same lumen); its query must cost what the generated
-// tree's does (the primitives are indexed by a BVH, so a query is logarithmic in them).
+// tree's does (the lumen is simplified where densely sampled when it is built, see kDenseGap in
+// tree_lumen.h, and its primitives are indexed by a BVH). `primitives` counts the lumen's.
 //
 // BM_TreeLumenUncached: the same points queried without a cache (every query a full search).
 //
@@ -23,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "anatomy/tree_lumen.h"
 #include "dense_tree.h"
 #include "scenarios.h"
 #include "sim/world.h"
@@ -71,8 +73,14 @@ std::shared_ptr<const sim::Anatomy> Ct() {
   return a;
 }
 
+double Primitives(const sim::Anatomy& anatomy) {
+  const auto* t = dynamic_cast<const sim::TreeLumen*>(&anatomy.lumen());
+  return t ? double(t->primitives().size()) : 0;
+}
+
 void SetCounters(benchmark::State& state, const sim::Anatomy& anatomy, int per_iteration) {
   state.SetItemsProcessed(state.iterations() * per_iteration);
+  state.counters["primitives"] = Primitives(anatomy);
   state.counters["points"] = double(simtest::CountPoints(anatomy.tree()));
   state.counters["time_per_query"] = benchmark::Counter(double(state.iterations()) * per_iteration,
                                                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
@@ -141,6 +149,7 @@ void BM_DenseAnatomyLoad(benchmark::State& state) {
     build_s += std::chrono::duration<double>(t2 - t1).count();
   }
   state.counters["points"] = double(simtest::CountPoints(Dense()->tree()));
+  state.counters["primitives"] = Primitives(*Dense());
   state.counters["json_MB"] = text.size() / 1e6;
   state.counters["parse_s"] = parse_s / state.iterations();
   state.counters["build_s"] = build_s / state.iterations();
@@ -172,6 +181,7 @@ void BM_WorldStepDense(benchmark::State& state, std::shared_ptr<const sim::Anato
   state.counters["nodes"] = out.nodes;
   state.counters["contacts"] = out.contacts;
   state.counters["points"] = double(simtest::CountPoints(make()->tree()));
+  state.counters["primitives"] = Primitives(*make());
 }
 BENCHMARK_CAPTURE(BM_WorldStepDense, generated, Generated)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_WorldStepDense, ct_0_1mm, Ct)->Unit(benchmark::kMicrosecond);

@@ -136,32 +136,35 @@ std::vector<sim::LumenPrimitive> Unsimplified(const sim::Anatomy& a) {
 }
 
 // every sample of every shipped anatomy (with each preset) and of generated trees (both recipes,
-// 8 seeds at full variability, and the mean trees at 0.8 and 1.2 mm spacing: at 0.6 mm some
-// samples go, within the tolerance; from 2 x kDenseGap on no two gaps of a generated run are
-// both below it) is kept: their lumens are what they were before the simplification, bit for bit
+// 8 seeds at full variability, and the mean trees at 0.8 and 1.2 mm spacing; the default is 2 mm)
+// is kept: their lumens are what they were before the simplification, bit for bit. (At 0.6 mm
+// spacing some samples of straight runs go, within the tolerance.)
 TEST(TreeLumen, SimplificationKeepsEverySampleOfShippedAndGeneratedTrees) {
+  const std::vector<std::vector<std::string>> recipes = {{"access_aorta", "coronary"}, {"access_aorta", "neuro"}};
   std::vector<std::pair<std::string, sim::VesselTreeDesc>> trees;
   for (const char* name : {"pci_standard", "pci_left_dominant", "neuro_type1_arch", "neuro_type3_arch"}) {
     const auto base = simtest::ShippedAnatomy(name);
     trees.push_back({name, base->tree()});
-    for (const auto& p : base->tree().presets) trees.push_back({std::string(name) + ":" + p.name, sim::ApplyPreset(base->tree(), p.name).value()});
+    for (const auto& p : base->tree().presets)
+      trees.push_back({std::string(name) + ":" + p.name, sim::ApplyPreset(base->tree(), p.name).value()});
   }
-  for (int seed = 1; seed <= 8; ++seed)
-    for (const auto& parts : {std::vector<std::string>{"access_aorta", "coronary"}, std::vector<std::string>{"access_aorta", "neuro"}}) {
+  auto generate = [&](const std::vector<std::string>& parts, const sim::GeneratorParams& p, const std::string& what) {
+    auto t = sim::GenerateTree(parts, p);
+    ASSERT_TRUE(t) << what << ": " << t.error().message;
+    trees.push_back({what, t.value()});
+  };
+  for (const auto& parts : recipes) {
+    for (int seed = 1; seed <= 8; ++seed) {
       sim::GeneratorParams p;
       p.seed = seed;
       p.variability = 1;
-      auto t = sim::GenerateTree(parts, p);
-      ASSERT_TRUE(t) << t.error().message;
-      trees.push_back({parts.back() + " seed " + std::to_string(seed), t.value()});
+      generate(parts, p, parts.back() + " seed " + std::to_string(seed));
     }
-  for (const Real spacing : {0.8, 1.2})
-    for (const auto& parts : {std::vector<std::string>{"access_aorta", "coronary"}, std::vector<std::string>{"access_aorta", "neuro"}}) {
-    sim::GeneratorParams p;
-    p.point_spacing_mm = spacing;
-    auto t = sim::GenerateTree(parts, p);
-    ASSERT_TRUE(t) << t.error().message;
-    trees.push_back({parts.back() + " at " + std::to_string(spacing) + " mm", t.value()});
+    for (const Real spacing : {0.8, 1.2}) {
+      sim::GeneratorParams p;
+      p.point_spacing_mm = spacing;
+      generate(parts, p, parts.back() + " at " + std::to_string(spacing) + " mm");
+    }
   }
   for (const auto& [name, tree] : trees) {
     auto built = sim::Anatomy::Build(tree);

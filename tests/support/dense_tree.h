@@ -2,7 +2,8 @@
 // 0.1-0.5 mm): every centreline piece split into equal parts, points and radii interpolated
 // linearly. The lumen is unchanged by this (a round cone is the union of the spheres
 // interpolated between its end spheres, and the pieces' side lines are the cone's), so the
-// dense tree's lumen must answer as the original's within rounding.
+// dense tree's lumen must answer as the original's within rounding, and within the
+// simplification's tolerance once it is simplified (tree_lumen.h, kDenseGap).
 #pragma once
 
 #include <cstddef>

@@ -20,6 +20,11 @@
 // (TreeLumen::Exact), logarithmic in the primitives; nodes carry a round cone holding their
 // primitives, so the bound stays tight where all boxes overlap. Both ways give the same answer
 // bit for bit (see Exact).
+// Before that, a densely sampled centreline is simplified where the geometry does not need its
+// samples (KeptLumenSamples: greedy chain simplification within a tolerance, as Douglas-Peucker
+// in spirit, tested on the spheres rather than the points), so a straight, smooth stretch of a
+// CT centreline costs what a generated one does; generated trees (2 mm spacing unless set; every
+// spacing from 0.8 mm up is tested) keep every sample.
 #include "tree_lumen.h"
 
 #include <algorithm>
