@@ -34,7 +34,51 @@ std::string SegmentName(const sim::Anatomy& a, int seg) {
   return seg >= 0 && seg < static_cast<int>(s.size()) ? s[seg].name : "";
 }
 
-json Sample(const sim::World& world, const sim::StepOutput& out, const sim::ScriptPlayer& player, double t) {
+// the procedure's running totals (only for runs that use it: the physics scripts' JSON stays as it was)
+json ProcedureJson(const sim::ProcedureSummary& p) {
+  return {{"contrast_mL", p.contrast_mL},
+          {"injections", p.injections},
+          {"fluoro_s", p.fluoro_s},
+          {"cine_runs", p.cine_runs},
+          {"air_kerma_mGy", p.air_kerma_mGy},
+          {"dap_Gy_cm2", p.dap_Gy_cm2},
+          {"carm", {{"lao_deg", p.lao_deg}, {"cra_deg", p.cra_deg}}}};
+}
+
+// the injection log: where each went and when each segment first opacified (5 % of the
+// injected concentration), in seconds after the injection began
+json Injections(const sim::World& world, const sim::ScriptPlayer& player) {
+  const sim::ContrastModel& c = world.procedure().contrast();
+  const sim::ContrastState& st = c.state();
+  const int nseg = static_cast<int>(world.anatomy().tree().segments.size());
+  const int used = std::min(st.injections, static_cast<int>(st.log.size()));
+  json list = json::array();
+  for (int i = 0; i < used; ++i) {
+    const sim::InjectionRecord& r = st.log[i];
+    json first = json::object();
+    for (int s = 0; s < nseg; ++s) {
+      const double t = st.first_opacified[static_cast<size_t>(i) * nseg + s];
+      if (t >= 0) first[SegmentName(world.anatomy(), s)] = t;
+    }
+    list.push_back({{"t", r.time},
+                    {"mL", r.volume_mL},
+                    {"delivered_mL", r.delivered_mL},
+                    {"rate_mL_s", r.rate_mL_s},
+                    {"catheter", player.name(r.instrument)},
+                    {"segment", SegmentName(world.anatomy(), r.segment)},
+                    {"engaged", r.engaged},
+                    {"cut_by_limit", r.cut_by_limit},
+                    {"first_opacified_s", first}});
+  }
+  return list;
+}
+
+bool IsProcedureEvent(sim::EventKind k) {
+  return k != sim::EventKind::WallForceWarning && k != sim::EventKind::Rupture && k != sim::EventKind::Blocked;
+}
+
+json Sample(const sim::World& world, const sim::StepOutput& out, const sim::ScriptPlayer& player, double t,
+            bool procedure) {
   json inst = json::array();
   for (int k = 0; k < player.slot_count(); ++k) {
     const sim::InstrumentState& st = out.instrument[k];
@@ -50,13 +94,15 @@ json Sample(const sim::World& world, const sim::StepOutput& out, const sim::Scri
                     {"tip_wall_force_N", st.tip_wall_force},
                     {"leading", st.leading}});
   }
-  return {{"t", t},
-          {"instruments", inst},
-          {"sheath_force_N", out.sheath_force},
-          {"sheath_torque_Nm", out.sheath_torque},
-          {"nodes", out.nodes},
-          {"contacts", out.contacts},
-          {"max_wall_force_N", out.max_wall_force}};
+  json sample = {{"t", t},
+                 {"instruments", inst},
+                 {"sheath_force_N", out.sheath_force},
+                 {"sheath_torque_Nm", out.sheath_torque},
+                 {"nodes", out.nodes},
+                 {"contacts", out.contacts},
+                 {"max_wall_force_N", out.max_wall_force}};
+  if (procedure) sample["procedure"] = ProcedureJson(out.procedure);
+  return sample;
 }
 
 json States(const sim::World& world, double t) {
@@ -95,6 +141,19 @@ void PrintSummary(std::ostream& out, const json& r) {
   Print(out, "  sheath force %.3f N, torque %.2e N*m, %d nodes, %d contacts\n",
               r["final"]["sheath_force_N"].get<double>(), r["final"]["sheath_torque_Nm"].get<double>(),
               r["final"]["nodes"].get<int>(), r["final"]["contacts"].get<int>());
+  if (r.contains("injections")) {
+    const auto& p = r["final"]["procedure"];
+    Print(out, "  contrast %.1f mL in %d injections, fluoroscopy %.1f s, %d cine runs, air kerma %.2f mGy, DAP %.3f Gy*cm2\n",
+          p["contrast_mL"].get<double>(), p["injections"].get<int>(), p["fluoro_s"].get<double>(),
+          p["cine_runs"].get<int>(), p["air_kerma_mGy"].get<double>(), p["dap_Gy_cm2"].get<double>());
+    for (const auto& i : r["injections"]) {
+      Print(out, "  injection at %.3f s: %.1f mL at %.1f mL/s from %s in %s%s, opacified:", i["t"].get<double>(),
+            i["mL"].get<double>(), i["rate_mL_s"].get<double>(), i["catheter"].get<std::string>().c_str(),
+            Quoted(i["segment"]).c_str(), i["engaged"].get<bool>() ? " (engaged)" : "");
+      for (const auto& [seg, t] : i["first_opacified_s"].items()) Print(out, " %s %.2f s;", seg.c_str(), t.get<double>());
+      Print(out, "\n");
+    }
+  }
   Print(out, "events: %zu\n", r["events"].size());
   for (const auto& e : r["events"])
     Print(out, "  %8.3f s  %-16s %-12s in %-24s %.3f N\n", e["t"].get<double>(), e["kind"].get<std::string>().c_str(),
@@ -110,13 +169,30 @@ int Run(Args& args, Io& io) {
   const double duration = args.Number("--duration", 0);
   const std::string states_path = args.Option("--states");
   const bool as_json = args.Flag("--json");
+  const double nan = std::nan("");
+  const double limit = args.Number("--contrast-limit", nan);
+  const double weight = args.Number("--patient-weight", nan);
+  const double creatinine = args.Number("--creatinine", nan);
   if (!args.failed() && desc.anatomy.empty()) args.Fail("--anatomy NAME[:PRESET] is required");
   if (!args.failed() && desc.script_path.empty()) args.Fail("--script FILE is required");
   // at least one sample per script length (past it the sample interval overflows a step count)
   if (!args.failed() && !(hz >= 1 / sim::kMaxScriptTime && hz <= 1000)) args.Fail("--hz must be in [1/3600, 1000]");
   if (!args.failed() && !(duration >= 0 && duration <= sim::kMaxScriptTime))
     args.Fail("--duration must be in [0, 3600] s (0: until the script ends)");
+  if (!args.failed() && !std::isnan(limit) && !(limit > 0 && limit <= 10000))
+    args.Fail("--contrast-limit must be in (0, 10000] mL");
+  if (!args.failed() && std::isnan(weight) != std::isnan(creatinine))
+    args.Fail("--patient-weight KG and --creatinine MG_DL go together (the MACD limit needs both)");
+  if (!args.failed() && !std::isnan(weight) && !(weight >= 1 && weight <= 500))
+    args.Fail("--patient-weight must be in [1, 500] kg");
+  if (!args.failed() && !std::isnan(creatinine) && !(creatinine >= 0.1 && creatinine <= 20))
+    args.Fail("--creatinine must be in [0.1, 20] mg/dL");
   if (!args.Finish()) return args.Usage();
+  if (!std::isnan(limit)) desc.world.procedure.contrast.volume_limit_mL = limit;
+  if (!std::isnan(weight)) {
+    desc.world.patient_weight_kg = weight;
+    desc.world.creatinine_mg_dL = creatinine;
+  }
 
   auto fail = [&](const std::string& m) {
     Print(io.err, "irsim simulate: %s\n", m.c_str());
@@ -128,6 +204,8 @@ int Run(Args& args, Io& io) {
   const sim::World& world = run.world();
   const sim::ScriptPlayer& player = run.player();
   const double dt = desc.world.dt;
+  // the procedure's JSON only where the run has one: the physics scripts' output is unchanged
+  const bool procedure = sim::UsesProcedure(player.script()) || !std::isnan(limit) || !std::isnan(weight);
   std::ofstream states;
   if (!states_path.empty()) {
     states.open(states_path, std::ios::binary);
@@ -159,27 +237,33 @@ int Run(Args& args, Io& io) {
     }
     for (int e = 0; e < out.event_count && e < sim::kMaxEvents; ++e) {
       const sim::Event& ev = out.events[e];
-      events.push_back({{"t", ev.time},
-                        {"kind", sim::EventKindName(ev.kind)},
-                        {"instrument", player.name(ev.instrument)},
-                        {"segment", SegmentName(world.anatomy(), ev.segment)},
-                        {"force_N", ev.force},
-                        {"position_mm", Mm3(ev.position)}});
+      json j = {{"t", ev.time},
+                {"kind", sim::EventKindName(ev.kind)},
+                {"instrument", player.name(ev.instrument)},
+                {"segment", SegmentName(world.anatomy(), ev.segment)},
+                {"force_N", ev.force},
+                {"position_mm", Mm3(ev.position)}};
+      if (IsProcedureEvent(ev.kind)) {
+        j["value_mL"] = ev.value;
+        j["detail"] = ev.detail ? ev.detail : "";
+      }
+      events.push_back(std::move(j));
     }
     sampled_last = steps % every == 0;
     if (sampled_last) {
-      samples.push_back(Sample(world, out, player, steps * dt));
+      samples.push_back(Sample(world, out, player, steps * dt, procedure));
       if (states.is_open()) states << Dump(States(world, steps * dt), -1) << '\n';
     }
   }
   if (steps == 0) return fail("nothing to simulate");
   if (!sampled_last) {
-    samples.push_back(Sample(world, out, player, steps * dt));
+    samples.push_back(Sample(world, out, player, steps * dt, procedure));
     if (states.is_open()) states << Dump(States(world, steps * dt), -1) << '\n';
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result["samples"] = samples;
   result["events"] = events;
+  if (procedure) result["injections"] = Injections(world, player);
   result["final"] = samples.back();
   result["steps"] = steps;
   result["script_done"] = player.done();
@@ -198,7 +282,8 @@ int Run(Args& args, Io& io) {
 
 extern const Command kSimulateCommand = {"simulate", "run an input script headless through the World and report where the tips went",
               "usage: irsim simulate --anatomy NAME[:PRESET] --script FILE [--hz N] [--duration S]\n"
-              "                      [--states FILE] [--json]\n\n"
+              "                      [--states FILE] [--json] [--contrast-limit ML]\n"
+              "                      [--patient-weight KG --creatinine MG_DL]\n\n"
               "Plays the input script (content/scripts/*, format in sim/script.h) into the World at 1 kHz\n"
               "(WorldDesc defaults) until the script has ended plus 0.5 s of settling, or for --duration S\n"
               "simulated seconds. NAME is a shipped anatomy (irsim anatomy list) or an anatomy .json path;\n"
@@ -213,6 +298,16 @@ extern const Command kSimulateCommand = {"simulate", "run an input script headle
               "                  tip_wall_force_N, leading; sheath_force_N, sheath_torque_Nm, nodes,\n"
               "                  contacts), events (t, kind, instrument, segment, force_N, position_mm),\n"
               "                  final (the last sample), steps, wall_time_s\n"
+              "  --contrast-limit ML   the run's contrast volume limit: ContrastWarning at 80 %, ContrastLimit\n"
+              "                  and further injections refused at 100 %\n"
+              "  --patient-weight KG --creatinine MG_DL   the limit is the MACD, 5 mL x kg / (mg/dL), at most\n"
+              "                  300 mL (Cigarroa 1989), or --contrast-limit if smaller\n"
+              "  With a procedure verb in the script (inject, fluoro, cine, carm) or a limit, --json adds per\n"
+              "  sample \"procedure\": {contrast_mL, injections, fluoro_s, cine_runs, air_kerma_mGy, dap_Gy_cm2,\n"
+              "  carm: {lao_deg, cra_deg}}, top level \"injections\": [{t, mL, delivered_mL, rate_mL_s, catheter,\n"
+              "  segment, engaged, cut_by_limit, first_opacified_s: {SEGMENT: s after the injection began}}],\n"
+              "  and the procedure events (InjectionStarted/Ended/Refused, ContrastWarning, ContrastLimit,\n"
+              "  CineStarted/Ended, ImagingRefused) with value_mL and detail\n"
               "Without --json: a summary (each instrument's final depth and tip segment, the events).\n"
               "Exit: 0 ran, 1 bad anatomy / script / device or a refused action (file:line), 2 bad arguments.\n",
               Run};

@@ -3,7 +3,8 @@
 //   validate input -> sheath: insert / retract / roll each instrument -> composite layout (who is
 //   where along the shared centreline; lead changes re-label the nodes) -> wall contacts (lumen
 //   query per node, cached) -> implicit rod step (contact + friction inside) -> forces at the tip
-//   and the sheath -> rupture and warnings -> output.
+//   and the sheath -> rupture and warnings -> procedure (contrast out of a tip, transport,
+//   fluoroscopy and dose, C-arm; procedure.h) -> output.
 //
 // All buffers are sized in Create; Step allocates nothing and reads no clock.
 #include "sim/world.h"
@@ -40,6 +41,52 @@ Real ShapeExtent(const DeviceDesc& d) {
   return std::min(e, 0.25);
 }
 
+// the step's fluoroscopy, cine and C-arm commands for the imaging part (the pose other than its
+// angles stays as set)
+void ImagingInput(const ProcedureCommand& p, ImagingCommand& ic, const CarmPose* target = nullptr) {
+  ic = ImagingCommand{};
+  ic.fluoro = p.fluoro == ProcedureCommand::Pedal::On    ? ImagingCommand::Pedal::On
+              : p.fluoro == ProcedureCommand::Pedal::Off ? ImagingCommand::Pedal::Off
+                                                         : ImagingCommand::Pedal::Keep;
+  ic.pulse_rate = p.pulse_rate;
+  ic.cine_start = p.cine;
+  ic.cine_stop = p.stop_cine;
+  ic.cine_fps = p.cine_fps;
+  ic.cine_duration = p.cine_s;
+  ic.set_carm = p.carm;
+  if (target) ic.carm = *target;
+  ic.carm.lao_deg = p.lao_deg;
+  ic.carm.cra_deg = p.cra_deg;
+}
+
+// arc length along a segment's centreline of its point nearest to p (unit: m)
+Real NearestArc(const SegmentGeometry& g, const Vec3& p) {
+  Real best = 1e300, arc = 0, at = 0;
+  for (size_t i = 0; i < g.centerline.size(); ++i) {
+    if (i > 0) arc += Distance(g.centerline[i], g.centerline[i - 1]);
+    const Real d = LengthSq(g.centerline[i] - p);
+    if (d < best) {
+      best = d;
+      at = arc;
+    }
+  }
+  return at;
+}
+
+EventKind ToEventKind(ProcedureEventKind k) {
+  switch (k) {
+    case ProcedureEventKind::InjectionStarted: return EventKind::InjectionStarted;
+    case ProcedureEventKind::InjectionEnded: return EventKind::InjectionEnded;
+    case ProcedureEventKind::InjectionRefused: return EventKind::InjectionRefused;
+    case ProcedureEventKind::ContrastWarning: return EventKind::ContrastWarning;
+    case ProcedureEventKind::ContrastLimit: return EventKind::ContrastLimit;
+    case ProcedureEventKind::CineStarted: return EventKind::CineStarted;
+    case ProcedureEventKind::CineEnded: return EventKind::CineEnded;
+    case ProcedureEventKind::CommandRefused: return EventKind::ImagingRefused;
+  }
+  return EventKind::ImagingRefused;
+}
+
 uint64_t Fnv(uint64_t h, const void* data, size_t n) {
   const unsigned char* p = static_cast<const unsigned char*>(data);
   for (size_t i = 0; i < n; ++i) {
@@ -56,6 +103,14 @@ const char* EventKindName(EventKind k) {
     case EventKind::WallForceWarning: return "WallForceWarning";
     case EventKind::Rupture: return "Rupture";
     case EventKind::Blocked: return "Blocked";
+    case EventKind::InjectionStarted: return "InjectionStarted";
+    case EventKind::InjectionEnded: return "InjectionEnded";
+    case EventKind::InjectionRefused: return "InjectionRefused";
+    case EventKind::ContrastWarning: return "ContrastWarning";
+    case EventKind::ContrastLimit: return "ContrastLimit";
+    case EventKind::CineStarted: return "CineStarted";
+    case EventKind::CineEnded: return "CineEnded";
+    case EventKind::ImagingRefused: return "ImagingRefused";
   }
   return "";
 }
@@ -99,6 +154,9 @@ struct World::Impl {
   int contact_count = 0;
   RodStepReport last_report;
   const Anatomy* anatomy = nullptr;
+  std::unique_ptr<Procedure> procedure;  // works on state.contrast in place
+  ProcedureInput proc_in;
+  ProcedureOutput proc_out;
 
   // the stages of a step, in order (World::Step)
   bool InputValid(const StepInput& in) const;
@@ -109,7 +167,9 @@ struct World::Impl {
   bool SolveRod(StepContext& ctx);
   void LocateTips(StepContext& ctx);
   void CheckWallForces(StepContext& ctx);
+  void RunProcedure(StepContext& ctx);
   void EmitOutput(StepContext& ctx);
+  void Summarize(StepOutput& out) const;
   StepStatus Refuse(StepStatus status, StepOutput& out);
 };
 
@@ -126,6 +186,20 @@ Result<std::unique_ptr<World>> World::Create(const WorldDesc& desc, std::shared_
     return MakeError(ErrorCode::InvalidArgument, "World::Create: rupture_tip_diameter must be > 0");
   if (!(desc.wall_stiffness > 0)) return MakeError(ErrorCode::InvalidArgument, "World::Create: wall_stiffness must be > 0 N/m");
   if (!(desc.wall_yield > 0)) return MakeError(ErrorCode::InvalidArgument, "World::Create: wall_yield must be > 0");
+  if (!(desc.patient_weight_kg >= 0) || !std::isfinite(desc.patient_weight_kg) || !(desc.creatinine_mg_dL >= 0) ||
+      !std::isfinite(desc.creatinine_mg_dL) || ((desc.patient_weight_kg > 0) != (desc.creatinine_mg_dL > 0)))
+    return MakeError(ErrorCode::InvalidArgument, "World::Create: patient_weight_kg (" + std::to_string(desc.patient_weight_kg) +
+                                                     ") and creatinine_mg_dL (" + std::to_string(desc.creatinine_mg_dL) +
+                                                     ") must be both > 0 (the MACD limit) or both 0");
+  ProcedureDesc pd = desc.procedure;
+  if (desc.patient_weight_kg > 0) {
+    auto macd = MacdLimit_mL(desc.patient_weight_kg, desc.creatinine_mg_dL);
+    if (!macd) return macd.error();
+    const Real set = pd.contrast.volume_limit_mL;
+    pd.contrast.volume_limit_mL = set > 0 ? std::min(set, macd.value()) : macd.value();
+  }
+  auto procedure = Procedure::Create(anatomy, pd);
+  if (!procedure) return procedure.error();
   RodParams rp = desc.rod;
   rp.dt = desc.dt;
   if (!(rp.contact_stiffness > 0)) {
@@ -142,6 +216,10 @@ Result<std::unique_ptr<World>> World::Create(const WorldDesc& desc, std::shared_
   m.state.anatomy = m.anatomy;
   m.desc = desc;
   m.desc.rod = rp;
+  m.desc.procedure = pd;
+  m.procedure = std::move(procedure.value());
+  m.procedure->contrast().BindState(&m.state.contrast);
+  m.state.imaging = m.procedure->imaging().state();
   m.catalog = catalog;
   const int cap = rp.max_nodes + 1;
   m.state.caches.assign(cap, LumenCache{});
@@ -324,6 +402,7 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
   // reject bad operator input before touching state
   if (!m.InputValid(in)) {
     out.time = m.state.time;
+    m.Summarize(out);
     return StepStatus::BadInput;
   }
   // the state before the step, for a rollback (O(nodes), no allocation)
@@ -337,7 +416,7 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
   }
   m.LocateTips(ctx);
   m.CheckWallForces(ctx);
-  // procedure: contrast transport, fluoroscopy and dose, balloons and stents (issue 12)
+  m.RunProcedure(ctx);  // contrast, fluoroscopy and dose, C-arm (balloons and stents: issue 12)
   m.EmitOutput(ctx);
   return StepStatus::Ok;
 }
@@ -348,6 +427,7 @@ StepStatus World::Impl::Refuse(StepStatus status, StepOutput& out) {
   CopyWorldState(m.state, m.last_good);
   out.event_count = 0;
   out.time = m.state.time;
+  m.Summarize(out);
   return status;
 }
 
@@ -357,6 +437,23 @@ bool World::Impl::InputValid(const StepInput& in) const {
     if (!std::isfinite(c.push_velocity) || !std::isfinite(c.roll_rate) || std::fabs(c.push_velocity) > d.max_push_speed ||
         std::fabs(c.roll_rate) > d.max_roll_rate)
       return false;
+  // the procedure's commands: what no state could accept (limits and a running injection are
+  // the stage's to refuse, with an event)
+  const ProcedureCommand& p = in.procedure;
+  if (p.inject) {
+    if (!std::isfinite(p.inject_mL) || !(p.inject_mL > 0)) return false;
+    if (!std::isfinite(p.inject_rate_mL_s) || !(p.inject_rate_mL_s > 0) ||
+        p.inject_rate_mL_s > procedure->contrast().desc().max_rate_mL_s)
+      return false;
+    if (p.inject_slot < 0 || p.inject_slot >= kMaxInstruments) return false;
+    const InstrumentState& tip = state.instrument[p.inject_slot];
+    if (!tip.present || !(tip.depth > 0) || !state.rod_built || tip.tip_segment < 0) return false;
+  }
+  if (p.fluoro != ProcedureCommand::Pedal::Keep || p.cine || p.carm) {
+    ImagingCommand ic;
+    ImagingInput(p, ic);
+    if (procedure->imaging().Check(ic) != Refusal::None) return false;
+  }
   return true;
 }
 
@@ -658,6 +755,77 @@ void World::Impl::CheckWallForces(StepContext& ctx) {
   }
 }
 
+// the procedure stage: a rupture this step leaks contrast from now on; an injection goes out of
+// its instrument's tip (segment and arc position found here); contrast transport, fluoroscopy,
+// dose and the C-arm advance (the contrast model works on state.contrast in place)
+void World::Impl::RunProcedure(StepContext& ctx) {
+  Impl& m = *this;
+  WorldState& w = m.state;
+  const ProcedureCommand& p = ctx.in.procedure;
+  ContrastModel& contrast = m.procedure->contrast();
+  for (int e = 0; e < ctx.out.event_count; ++e) {
+    const Event& ev = ctx.out.events[e];
+    // (past the model's slots the hole is not tracked for contrast; its refusal would allocate)
+    if (ev.kind == EventKind::Rupture && ev.segment >= 0 && w.contrast.perforations < contrast.desc().max_perforations)
+      (void)contrast.AddPerforation(ev.segment, NearestArc(anatomy->segments()[ev.segment], ev.position));
+  }
+  InjectCommand& ic = m.proc_in.inject;
+  ic = InjectCommand{};
+  ic.stop = p.stop_injection;
+  if (p.inject) {
+    const InstrumentState& tip = w.instrument[p.inject_slot];
+    ic.start = true;
+    ic.volume_mL = p.inject_mL;
+    ic.rate_mL_s = p.inject_rate_mL_s;
+    ic.instrument = p.inject_slot;
+    ic.segment = tip.tip_segment;
+    ic.s = NearestArc(anatomy->segments()[tip.tip_segment], tip.tip);
+  }
+  ImagingInput(p, m.proc_in.imaging, &w.imaging.carm_target);
+  Imaging& imaging = m.procedure->imaging();
+  imaging.Restore(w.imaging);
+  m.procedure->Step(ctx.dt, m.proc_in, m.proc_out);
+  w.imaging = imaging.state();
+  const Real event_time = static_cast<Real>(w.steps + 1) * ctx.dt;
+  const ProcedureEvents& pe = m.proc_out.events;
+  for (int i = 0; i < pe.count && ctx.out.event_count < kMaxEvents; ++i) {
+    const ProcedureEvent& e = pe.events[i];
+    Event& ev = ctx.out.events[ctx.out.event_count++];
+    ev = Event{};
+    ev.kind = ToEventKind(e.kind);
+    ev.instrument = e.instrument;
+    ev.time = event_time;
+    ev.segment = e.segment;
+    ev.value = e.value;
+    ev.injection = e.injection;
+    if (e.instrument >= 0 && e.instrument < kMaxInstruments) ev.position = w.instrument[e.instrument].tip;
+    if (e.refusal != Refusal::None) ev.detail = RefusalText(e.refusal);
+    else if (e.kind == ProcedureEventKind::InjectionEnded && e.injection >= 0 &&
+             e.injection < static_cast<int>(w.contrast.log.size()) && w.contrast.log[e.injection].cut_by_limit)
+      ev.detail = "cut at the contrast volume limit";
+  }
+  Summarize(ctx.out);
+}
+
+void World::Impl::Summarize(StepOutput& out) const {
+  const ContrastState& c = state.contrast;
+  const ImagingState& im = state.imaging;
+  ProcedureSummary& s = out.procedure;
+  s.contrast_mL = c.total_mL;
+  s.injections = c.injections;
+  s.injecting = c.active >= 0;
+  s.contrast_limit_mL = c.volume_limit_mL;
+  s.fluoro_on = im.fluoro_on;
+  s.fluoro_s = im.fluoro_s();
+  s.cine_on = im.cine_on;
+  s.cine_runs = im.cine_runs;
+  s.cine_frames = im.cine_frames;
+  s.air_kerma_mGy = im.air_kerma_mGy();
+  s.dap_Gy_cm2 = im.dap_Gy_cm2();
+  s.lao_deg = im.carm.lao_deg;
+  s.cra_deg = im.carm.cra_deg;
+}
+
 void World::Impl::EmitOutput(StepContext& ctx) {
   Impl& m = *this;
   WorldState& w = m.state;
@@ -683,6 +851,38 @@ void World::Impl::EmitOutput(StepContext& ctx) {
 
 // [SECTION] state ------------------------------------------------------------------------------
 
+// what VisitContrastState lists, into a state of the same model (equal sizes: no allocation)
+static void CopyContrastState(ContrastState& d, const ContrastState& s) {
+  auto copy = [](auto& to, const auto& from, size_t n) {
+    SIM_ASSERT(to.size() >= n, "a contrast state of the same model");
+    std::copy_n(from.begin(), std::min(n, to.size()), to.begin());
+  };
+  d.time = s.time;
+  copy(d.fraction, s.fraction, s.fraction.size());
+  copy(d.sac_fraction, s.sac_fraction, s.sac_fraction.size());
+  copy(d.severity, s.severity, s.severity.size());
+  copy(d.sac_inflow, s.sac_inflow, s.sac_inflow.size());
+  d.perforations = s.perforations;
+  copy(d.perforation_segment, s.perforation_segment, s.perforation_segment.size());
+  copy(d.perforation_s, s.perforation_s, s.perforation_s.size());
+  copy(d.stain_mL, s.stain_mL, s.stain_mL.size());
+  copy(d.entered_mL, s.entered_mL, s.entered_mL.size());
+  d.washed_out_mL = s.washed_out_mL;
+  d.refluxed_mL = s.refluxed_mL;
+  d.total_mL = s.total_mL;
+  d.injections = s.injections;
+  d.active = s.active;
+  d.injection_remaining = s.injection_remaining;
+  d.warned = s.warned;
+  d.limited = s.limited;
+  d.volume_limit_mL = s.volume_limit_mL;
+  d.injection_limit = s.injection_limit;
+  const size_t used = static_cast<size_t>(std::clamp(s.injections, 0, static_cast<int>(s.log.size())));
+  copy(d.log, s.log, used);
+  const size_t nseg = s.log.empty() ? 0 : s.first_opacified.size() / s.log.size();
+  copy(d.first_opacified, s.first_opacified, used * nseg);
+}
+
 void CopyWorldState(WorldState& dst, const WorldState& src) {
   const int n_dst = dst.rod.node_count();
   dst.time = src.time;
@@ -704,6 +904,8 @@ void CopyWorldState(WorldState& dst, const WorldState& src) {
   std::copy(src.node_segment.begin(), src.node_segment.begin() + n, dst.node_segment.begin());
   // past the live nodes the caches are empty in every state
   for (int i = n; i < n_dst; ++i) dst.caches[i].Reset();
+  CopyContrastState(dst.contrast, src.contrast);
+  dst.imaging = src.imaging;
 }
 
 WorldSnapshot::WorldSnapshot() = default;
@@ -734,7 +936,11 @@ Status World::Restore(const WorldSnapshot& snapshot) {
   for (const InstrumentState& in : s.instrument)
     if (in.present && m.catalog->Find(in.device->id) != in.device)
       return MakeError(ErrorCode::InvalidArgument, "World::Restore: the snapshot holds a device of another catalog");
+  // the contrast model first (it refuses another model's state, and its flows follow the
+  // snapshot's lesions), then the rest
+  if (Status st = m.procedure->contrast().Restore(s.contrast); !st) return st;
   m.state = s;
+  m.procedure->imaging().Restore(m.state.imaging);
   return Ok{};
 }
 
@@ -762,6 +968,7 @@ uint64_t World::StateHash() const { return HashWorldState(impl_->state); }
 Real World::time() const { return impl_->state.time; }
 int64_t World::step_count() const { return impl_->state.steps; }
 const InstrumentState& World::instrument(int slot) const { return impl_->state.instrument[slot]; }
+const Procedure& World::procedure() const { return *impl_->procedure; }
 
 int World::node_count() const { return impl_->state.rod_built ? impl_->state.rod.node_count() : 0; }
 Vec3 World::node(int i) const {

@@ -5,12 +5,14 @@
 // into a snapshot of the same world).
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
 #include "contact/wall_contact.h"
 #include "sim/anatomy.h"
 #include "sim/lumen.h"
+#include "sim/procedure.h"
 #include "device/rod.h"
 #include "sim/step_io.h"
 
@@ -52,7 +54,81 @@ struct WorldState {
   // per node, kept between steps: the lumen's candidate cache and the segment last found
   std::vector<LumenCache> caches;
   std::vector<int> node_segment;
+  // the procedure stage's: the contrast model works on this one in place (BindState)
+  ContrastState contrast;
+  ImagingState imaging;
 };
+
+/// The contrast state's parts (its log and first-opacification rows up to the injections made:
+/// a new injection clears its row, so rows past those carry nothing).
+template <class F>
+void VisitContrastState(const ContrastState& c, F&& f) {
+  f(&c.time, 1);
+  f(c.fraction.data(), static_cast<int>(c.fraction.size()));
+  f(c.sac_fraction.data(), static_cast<int>(c.sac_fraction.size()));
+  f(c.severity.data(), static_cast<int>(c.severity.size()));
+  f(c.sac_inflow.data(), static_cast<int>(c.sac_inflow.size()));
+  f(&c.perforations, 1);
+  f(c.perforation_segment.data(), static_cast<int>(c.perforation_segment.size()));
+  f(c.perforation_s.data(), static_cast<int>(c.perforation_s.size()));
+  f(c.stain_mL.data(), static_cast<int>(c.stain_mL.size()));
+  f(c.entered_mL.data(), static_cast<int>(c.entered_mL.size()));
+  f(&c.washed_out_mL, 1);
+  f(&c.refluxed_mL, 1);
+  f(&c.total_mL, 1);
+  f(&c.injections, 1);
+  f(&c.active, 1);
+  f(&c.injection_remaining, 1);
+  f(&c.warned, 1);
+  f(&c.limited, 1);
+  f(&c.volume_limit_mL, 1);
+  f(&c.injection_limit, 1);
+  const int used = std::min(c.injections, static_cast<int>(c.log.size()));
+  for (int i = 0; i < used; ++i) {
+    const InjectionRecord& r = c.log[i];
+    f(&r.time, 1);
+    f(&r.volume_mL, 1);
+    f(&r.delivered_mL, 1);
+    f(&r.rate_mL_s, 1);
+    f(&r.segment, 1);
+    f(&r.s, 1);
+    f(&r.instrument, 1);
+    f(&r.engaged, 1);
+    f(&r.inlet_fraction, 1);
+    f(&r.running, 1);
+    f(&r.cut_by_limit, 1);
+  }
+  const size_t nseg = c.log.empty() ? 0 : c.first_opacified.size() / c.log.size();
+  f(c.first_opacified.data(), static_cast<int>(used * nseg));
+}
+
+template <class F>
+void VisitImagingState(const ImagingState& m, F&& f) {
+  f(&m.time, 1);
+  f(&m.fluoro_on, 1);
+  f(&m.pulse_rate, 1);
+  f(&m.fluoro_ns, 1);
+  f(&m.fluoro_on_ns, 1);
+  f(&m.fluoro_pulses, 1);
+  f(&m.cine_on, 1);
+  f(&m.cine_fps, 1);
+  f(&m.cine_duration_ns, 1);
+  f(&m.cine_on_ns, 1);
+  f(&m.cine_ns, 1);
+  f(&m.cine_runs, 1);
+  f(&m.cine_frames, 1);
+  f(&m.air_kerma, 1);
+  f(&m.dap, 1);
+  for (const CarmPose* p : {&m.carm, &m.carm_target}) {
+    f(&p->lao_deg, 1);
+    f(&p->cra_deg, 1);
+    f(&p->sid, 1);
+    f(&p->field, 1);
+    f(&p->collimation_x, 1);
+    f(&p->collimation_y, 1);
+    f(&p->table, 1);
+  }
+}
 
 /// Calls f(pointer, count) for each part of the dynamic state (the rod's through
 /// Rod::VisitState). The per-node arrays are visited up to the rod's node count.
@@ -107,6 +183,8 @@ void VisitWorldState(const WorldState& s, F&& f) {
     f(&c.block, 1);
   }
   f(s.node_segment.data(), n);
+  VisitContrastState(s.contrast, f);
+  VisitImagingState(s.imaging, f);
 }
 
 /// FNV-1a over every visited part (World::StateHash).

@@ -1,6 +1,7 @@
 // The simulation step allocates nothing after creation (DESIGN.md): global operator new is
 // counted in this executable of its own, and stepping a World with two coaxial instruments
-// through pushes, pulls, rolls, contact, resampling and changes of the lead must not call it.
+// through pushes, pulls, rolls, contact, resampling and changes of the lead, with injections,
+// fluoroscopy, a cine run and a C-arm move, must not call it.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -42,7 +43,7 @@ TEST(StepAllocations, WorldStepAllocatesNothing) {
   for (int i = 0; i < 200; ++i) ASSERT_EQ(w.Step(in, out), StepStatus::Ok);
   WorldSnapshot snap = w.Snapshot();  // the real-time loop publishes one per frame
   const long before = g_allocations.load();
-  int leads = 0;
+  int leads = 0, injections = 0, refused = 0;
   bool wire_led = true;
   for (int i = 0; i < 6000; ++i) {
     // the wire and the catheter take turns leading; both roll
@@ -51,7 +52,30 @@ TEST(StepAllocations, WorldStepAllocatesNothing) {
     in.instrument[0].push_velocity = wire_phase ? 0.0 : 0.05;
     in.instrument[0].roll_rate = 2.0 * std::sin(i * 0.01);
     in.instrument[1].roll_rate = 6.0;
+    // the procedure: injections (one refused while another runs), fluoroscopy, cine, C-arm
+    in.procedure = ProcedureCommand{};
+    if (i % 1000 == 500 || i % 1000 == 600) {
+      in.procedure.inject = true;
+      in.procedure.inject_slot = w.instrument(0).depth > 0 ? 0 : 1;
+      in.procedure.inject_mL = 3;
+      in.procedure.inject_rate_mL_s = 6;
+    }
+    if (i == 100) in.procedure.fluoro = ProcedureCommand::Pedal::On;
+    if (i == 4000) in.procedure.fluoro = ProcedureCommand::Pedal::Off;
+    if (i == 4500) {
+      in.procedure.cine = true;
+      in.procedure.cine_s = 1;
+    }
+    if (i == 2000) {
+      in.procedure.carm = true;
+      in.procedure.lao_deg = 30;
+      in.procedure.cra_deg = 20;
+    }
     ASSERT_EQ(w.Step(in, out), StepStatus::Ok) << i;
+    for (int e = 0; e < out.event_count; ++e) {
+      injections += out.events[e].kind == EventKind::InjectionStarted;
+      refused += out.events[e].kind == EventKind::InjectionRefused;
+    }
     if (i % 16 == 0) w.Snapshot(snap);
     if (i == 3000) ASSERT_TRUE(w.Restore(snap));
     if (out.instrument[1].leading != wire_led) {
@@ -67,4 +91,8 @@ TEST(StepAllocations, WorldStepAllocatesNothing) {
   EXPECT_EQ(probe.size(), static_cast<size_t>(out.nodes) + 1);
   EXPECT_GT(leads, 0);  // the lead changed hands at least once
   EXPECT_GT(out.contacts, 0);
+  EXPECT_GE(injections, 5);
+  EXPECT_GE(refused, 5);  // the second command of each pair comes while the first runs
+  EXPECT_GT(out.procedure.fluoro_s, 3.0);
+  EXPECT_EQ(out.procedure.cine_runs, 1);
 }

@@ -306,6 +306,72 @@ TEST_F(ScriptPlayerTest, MovingAWithdrawnInstrumentIsRefusedOnItsLine) {
   EXPECT_EQ(err, "s.txt:4: 'wire' is not in the body");
 }
 
+// [SECTION] the procedure's verbs
+
+// inject commands the injection out of its instrument in its first step and lasts volume / rate;
+// fluoro and carm take no time; cine lasts its length. The World delivers what was scripted.
+TEST_F(ScriptPlayerTest, ProcedureVerbsCommandTheWorld) {
+  auto w = MakeWorld();
+  ASSERT_TRUE(w);
+  ScriptPlayer p = MakePlayer(
+      "0 insert cath cath-5f-jl4\n"
+      "0 push cath 300 mm at 100 mm/s\n"
+      "+ carm LAO 30 CRA 20\n"
+      "+ fluoro on 15 pps\n"
+      "+ inject cath 2 mL at 4 mL/s\n"
+      "+ fluoro off\n"
+      "+ cine 1 s at 30 fps\n");
+  std::vector<StepInput> inputs;
+  ASSERT_EQ(Play(p, *w, 10000, &inputs), "");
+  const int64_t push_end = p.ended_at(1);
+  EXPECT_EQ(p.started_at(2), push_end);
+  EXPECT_EQ(p.ended_at(2), push_end);  // carm: no time
+  EXPECT_EQ(p.started_at(4), push_end);
+  EXPECT_EQ(p.ended_at(4) - p.started_at(4), 500);  // 2 mL at 4 mL/s
+  EXPECT_EQ(p.ended_at(6) - p.started_at(6), 1000);
+  int injects = 0, carms = 0, cines = 0;
+  for (size_t k = 0; k < inputs.size(); ++k) {
+    const ProcedureCommand& c = inputs[k].procedure;
+    if (c.inject) {
+      ++injects;
+      EXPECT_EQ(static_cast<int64_t>(k), p.started_at(4));
+      EXPECT_EQ(c.inject_slot, 0);
+      EXPECT_EQ(c.inject_mL, 2);
+      EXPECT_EQ(c.inject_rate_mL_s, 4);
+    }
+    if (c.carm) {
+      ++carms;
+      EXPECT_EQ(c.lao_deg, 30);
+      EXPECT_EQ(c.cra_deg, 20);
+      EXPECT_EQ(inputs[k].procedure.fluoro, ProcedureCommand::Pedal::On);  // same step
+    }
+    cines += c.cine;
+  }
+  EXPECT_EQ(injects, 1);
+  EXPECT_EQ(carms, 1);
+  EXPECT_EQ(cines, 1);
+  const ContrastState& cs = w->procedure().contrast().state();
+  EXPECT_NEAR(cs.total_mL, 2, 1e-9);
+  EXPECT_EQ(cs.injections, 1);
+  EXPECT_NEAR(w->procedure().imaging().state().fluoro_s(), 0.5, 1e-9);
+  EXPECT_EQ(w->procedure().imaging().state().cine_runs, 1);
+}
+
+TEST_F(ScriptPlayerTest, InjectingFromAnInstrumentNotInTheBodyIsRefusedOnItsLine) {
+  auto w = MakeWorld();
+  ASSERT_TRUE(w);
+  ScriptPlayer p = MakePlayer("0 insert cath cath-5f-jl4\n+ inject cath 8 mL at 4 mL/s\n");
+  EXPECT_EQ(Play(p, *w, 100), "s.txt:2: 'cath' is not in the body: nothing to inject from");
+  EXPECT_EQ(w->procedure().contrast().state().injections, 0);
+}
+
+TEST_F(ScriptPlayerTest, ProcedureValuesPastTheWorldsLimitsAreRefusedOnTheirLine) {
+  EXPECT_EQ(CreateError("0 insert cath cath-5f-jl4\n+ inject cath 8 mL at 40 mL/s\n").message,
+            "s.txt:2: injection rate 40 mL/s is above the injector's limit of 30 mL/s");
+  EXPECT_EQ(CreateError("0 carm CRA 60\n").message, "s.txt:1: C-arm 60 deg CRA is past its travel of 50 deg");
+  EXPECT_EQ(CreateError("0 carm RAO 130\n").message, "s.txt:1: C-arm 130 deg RAO is past its travel of 120 deg");
+}
+
 // [SECTION] determinism
 
 TEST_F(ScriptPlayerTest, SameScriptSameStates) {

@@ -49,7 +49,8 @@ TEST(Script, RefusalsNameFileLineAndReason) {
   EXPECT_EQ(ErrorOf("0 insert w x\nsoon push w 1 mm\n"),
             "bad.txt:2: 'soon' is not a time: use seconds (2.5), + (after the previous action) or +DELAY");
   EXPECT_EQ(ErrorOf("0 insert w x\n+ shove w 1 mm\n"),
-            "bad.txt:2: unknown action 'shove' (insert, push, pull, roll, hold, withdraw, exchange)");
+            "bad.txt:2: unknown action 'shove' (insert, push, pull, roll, hold, withdraw, exchange, inject, fluoro, cine, "
+            "carm)");
   EXPECT_EQ(ErrorOf("0 insert w x\n+ push w 10 cm\n"), "bad.txt:2: distance needs the unit mm, got 'cm'");
   EXPECT_EQ(ErrorOf("0 insert w x\n+ push w -10 mm\n"), "bad.txt:2: distance must be positive");
   EXPECT_EQ(ErrorOf("0 insert w x\n+ push w ten mm\n"), "bad.txt:2: 'ten' is not a number (distance)");
@@ -60,6 +61,83 @@ TEST(Script, RefusalsNameFileLineAndReason) {
   EXPECT_EQ(ErrorOf("0 insert w x\n+ hold 2 s now\n"), "bad.txt:2: unexpected 'now'");
   EXPECT_EQ(ErrorOf("# nothing\n\n"), "bad.txt: no actions");
   EXPECT_NE(LoadScript("/nonexistent.txt").error().message.find("/nonexistent.txt"), std::string::npos);
+}
+
+// The procedure's verbs (issue 12): inject, fluoro, cine, carm, in their units, and whether a
+// script uses them.
+TEST(Script, ParsesTheProcedureVerbs) {
+  auto s = ParseScript(
+      "0 insert cath cath-5f-jl4\n"
+      "+ carm LAO 30 CRA 20\n"
+      "+ carm RAO 20 CAU 10\n"
+      "+ carm AP\n"
+      "+ carm CAU 25\n"
+      "+ fluoro on 7.5 pps\n"
+      "+ fluoro on\n"
+      "+ inject cath 8 mL at 4 mL/s\n"
+      "+ fluoro off\n"
+      "+ cine 4 s at 30 fps\n"
+      "+ cine 2 s\n",
+      "p.txt");
+  ASSERT_TRUE(s) << s.error().message;
+  const auto& a = s->actions;
+  ASSERT_EQ(a.size(), 11u);
+  EXPECT_EQ(a[1].verb, ActionVerb::Carm);
+  EXPECT_EQ(a[1].lao_deg, 30);
+  EXPECT_EQ(a[1].cra_deg, 20);
+  EXPECT_EQ(a[2].lao_deg, -20);
+  EXPECT_EQ(a[2].cra_deg, -10);
+  EXPECT_EQ(a[3].lao_deg, 0);
+  EXPECT_EQ(a[3].cra_deg, 0);
+  EXPECT_EQ(a[4].lao_deg, 0);
+  EXPECT_EQ(a[4].cra_deg, -25);
+  EXPECT_EQ(a[5].verb, ActionVerb::Fluoro);
+  EXPECT_TRUE(a[5].on);
+  EXPECT_EQ(a[5].frame_rate, 7.5);
+  EXPECT_EQ(a[6].frame_rate, 15);  // default
+  EXPECT_EQ(a[7].verb, ActionVerb::Inject);
+  EXPECT_EQ(a[7].instrument, "cath");
+  EXPECT_EQ(a[7].volume_mL, 8);
+  EXPECT_EQ(a[7].rate_mL_s, 4);
+  EXPECT_DOUBLE_EQ(a[7].duration, 2.0);
+  EXPECT_FALSE(a[8].on);
+  EXPECT_EQ(a[8].duration, 0);
+  EXPECT_EQ(a[9].verb, ActionVerb::Cine);
+  EXPECT_EQ(a[9].duration, 4);
+  EXPECT_EQ(a[9].frame_rate, 30);
+  EXPECT_EQ(a[10].frame_rate, 15);
+  EXPECT_TRUE(UsesProcedure(s.value()));
+  auto plain = ParseScript("0 insert w x\n+ push w 10 mm\n", "q.txt");
+  ASSERT_TRUE(plain);
+  EXPECT_FALSE(UsesProcedure(plain.value()));
+}
+
+TEST(Script, ProcedureRefusalsNameFileLineAndReason) {
+  const std::string pre = "0 insert cath cath-5f-jl4\n";
+  EXPECT_EQ(ErrorOf(pre + "+ inject cath -8 mL at 4 mL/s\n"), "bad.txt:2: injection volume -8 mL must be positive");
+  EXPECT_EQ(ErrorOf(pre + "+ inject cath 0 mL at 4 mL/s\n"), "bad.txt:2: injection volume 0 mL must be positive");
+  EXPECT_EQ(ErrorOf(pre + "+ inject cath nan mL at 4 mL/s\n"), "bad.txt:2: 'nan' is not a number (volume)");
+  EXPECT_EQ(ErrorOf(pre + "+ inject cath inf mL at 4 mL/s\n"), "bad.txt:2: 'inf' is not a number (volume)");
+  EXPECT_EQ(ErrorOf(pre + "+ inject cath 500 mL at 4 mL/s\n"),
+            "bad.txt:2: injection volume 500 mL is more than one injection can be (at most 100 mL)");
+  EXPECT_EQ(ErrorOf(pre + "+ inject cath 8 cc at 4 mL/s\n"), "bad.txt:2: volume needs the unit mL, got 'cc'");
+  EXPECT_EQ(ErrorOf(pre + "+ inject cath 8 mL\n"), "bad.txt:2: inject needs its rate: at N mL/s");
+  EXPECT_EQ(ErrorOf(pre + "+ inject cath 8 mL at -4 mL/s\n"), "bad.txt:2: injection rate -4 mL/s must be positive");
+  EXPECT_EQ(ErrorOf(pre + "+ inject guide 8 mL at 4 mL/s\n"),
+            "bad.txt:2: instrument 'guide' is not inserted on an earlier line");
+  EXPECT_EQ(ErrorOf(pre + "+ inject\n"), "bad.txt:2: missing instrument name");
+  EXPECT_EQ(ErrorOf(pre + "+ fluoro on 10 pps\n"),
+            "bad.txt:2: fluoroscopy pulse rate 10 pps is not offered (3.75, 7.5, 15 or 30 pps)");
+  EXPECT_EQ(ErrorOf(pre + "+ fluoro on 15 Hz\n"), "bad.txt:2: pulse rate needs the unit pps, got 'Hz'");
+  EXPECT_EQ(ErrorOf(pre + "+ fluoro maybe\n"), "bad.txt:2: fluoro needs on or off, got 'maybe'");
+  EXPECT_EQ(ErrorOf(pre + "+ fluoro off 15 pps\n"), "bad.txt:2: unexpected '15'");
+  EXPECT_EQ(ErrorOf(pre + "+ cine 4 s at 24 fps\n"), "bad.txt:2: cine frame rate 24 fps is not offered (15 or 30 fps)");
+  EXPECT_EQ(ErrorOf(pre + "+ cine -4 s\n"), "bad.txt:2: duration must be positive");
+  EXPECT_EQ(ErrorOf(pre + "+ carm LAO -30\n"), "bad.txt:2: LAO angle -30 deg must be >= 0 (RAO is the other way)");
+  EXPECT_EQ(ErrorOf(pre + "+ carm LAO\n"), "bad.txt:2: LAO needs an angle in degrees");
+  EXPECT_EQ(ErrorOf(pre + "+ carm LAO inf\n"), "bad.txt:2: 'inf' is not a number (LAO angle)");
+  EXPECT_EQ(ErrorOf(pre + "+ carm left 30\n"), "bad.txt:2: carm needs AP, or LAO/RAO N and/or CRA/CAU N, got 'left'");
+  EXPECT_EQ(ErrorOf(pre + "+ carm CRA 20 LAO 30\n"), "bad.txt:2: unexpected 'LAO'");
 }
 
 // A number is the whole token: `10\0xyz` (a NUL inside) and `10mm` are not 10.

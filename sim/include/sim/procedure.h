@@ -197,8 +197,12 @@ class ContrastModel {
   Status SetVolumeLimit(Real limit_mL);
   Status SetInjectionLimit(int count);
 
+  /// Keeps the dynamic state in *s from now on (the World's, so that its snapshots and rollback
+  /// copy it in place): *s becomes a copy of the current state (allocates once, at setup).
+  void BindState(ContrastState* s);
+
   // reading
-  const ContrastState& state() const { return state_; }
+  const ContrastState& state() const { return *state_; }
   /// Restores a state copied from this model (same sizes); flows follow its lesion severities.
   Status Restore(const ContrastState& s);
   uint64_t StateHash() const;
@@ -239,7 +243,8 @@ class ContrastModel {
   std::unique_ptr<Impl> impl_;
   std::shared_ptr<const Anatomy> anatomy_;
   ContrastDesc desc_;
-  ContrastState state_;
+  ContrastState own_;              // the state unless BindState moved it
+  ContrastState* state_ = &own_;   // where the state is
 };
 
 /// Maximum acceptable contrast dose (Cigarroa et al. 1989, DOMAIN.md §3 [45]):

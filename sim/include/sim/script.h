@@ -13,6 +13,19 @@
 //   +    withdraw wire at 50 mm/s              pull all the way out and remove
 //   +    exchange wire  wire-035-stiff at 50 mm/s   withdraw it, insert the new device as `wire`,
 //                                              push it back to the depth the old one had
+// The procedure's verbs (issue 12; the World's procedure stage, sim/procedure.h):
+//   +    inject   guide 8 mL at 4 mL/s         contrast out of the instrument's tip; lasts
+//                                              volume / rate (refused by the World, with an
+//                                              InjectionRefused event, once the limit is reached)
+//   +    fluoro   on 15 pps                    pedal down at 3.75, 7.5, 15 or 30 pulses/s (default 15)
+//   +    fluoro   off                          pedal up
+//   +    cine     4 s at 15 fps                a cine run of 4 s at 15 or 30 frames/s (default 15)
+//   +    carm     LAO 30 CRA 20                C-arm angles (RAO / CAU the other way; either part
+//   +    carm     RAO 20 CAU 10                may be left out, meaning 0); `carm AP` is 0, 0
+//   +    carm     AP
+// fluoro and carm take no time (the next `+` line starts in the same step); inject lasts its
+// volume / rate and cine its length, so a cine meant to record an injection starts first, e.g.
+// `+ cine 4 s` then `+0.5 inject ...` would wait for the cine's end: give absolute times there.
 // Numbers are whole tokens (`10mm` or `10\0xyz` is not 10), finite; instrument names and device ids
 // are UTF-8 without control characters. A script lasts at most kMaxScriptTime: a line that would
 // start or end later (a start of 1e300 s, `hold 1e9 s`, a push of 1e12 mm) is refused, since
@@ -33,7 +46,7 @@ namespace sim {
 /// The longest a script may run, from its start to the end of its last timed action (unit: s).
 constexpr Real kMaxScriptTime = 3600;
 
-enum class ActionVerb { Insert, Push, Pull, Roll, Hold, Withdraw, Exchange };
+enum class ActionVerb { Insert, Push, Pull, Roll, Hold, Withdraw, Exchange, Inject, Fluoro, Cine, Carm };
 
 /// One line of a script, in SI units.
 struct ScriptAction {
@@ -49,6 +62,12 @@ struct ScriptAction {
   Real speed = 0;          ///< push/pull/withdraw/exchange: unit: m/s (> 0)
   Real angle = 0;          ///< roll: unit: rad (signed)
   Real rate = 0;           ///< roll: unit: rad/s (> 0)
+  Real volume_mL = 0;      ///< inject: unit: mL (> 0)
+  Real rate_mL_s = 0;      ///< inject: unit: mL/s (> 0)
+  bool on = false;         ///< fluoro: pedal down
+  Real frame_rate = 0;     ///< fluoro on: pulses/s; cine: frames/s
+  Real lao_deg = 0;        ///< carm: LAO +, RAO - (unit: deg)
+  Real cra_deg = 0;        ///< carm: CRA +, CAU - (unit: deg)
   int line = 0;            ///< line number in the file
 };
 
@@ -61,6 +80,8 @@ struct Script {
 Result<Script> ParseScript(const std::string& text, const std::string& source);
 Result<Script> LoadScript(const std::string& path);
 const char* ActionVerbName(ActionVerb v);
+/// True when the script uses a procedure verb (inject, fluoro, cine, carm).
+bool UsesProcedure(const Script& script);
 
 /// A token from user input, quoted for a message: 'token', cut to 40 characters plus "...", with
 /// control and non-UTF-8 bytes shown as \xNN (a 1 MB or binary token must not flood a message).

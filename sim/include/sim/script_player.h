@@ -19,6 +19,12 @@
 // Overlapping lines on one instrument whose sum passes a limit are refused by Advance, naming the
 // later line.
 //
+// Procedure verbs. inject commands the injection in its first step and lasts
+// ceil(volume / rate / dt) steps; cine likewise for its length; fluoro and carm take no time.
+// Create refuses an injection rate above ContrastDesc::max_rate_mL_s and a C-arm angle past
+// ImagingDesc's travel (WorldDesc::procedure); inject refuses, on its line, an instrument that is
+// not in the body (at depth 0 or withdrawn).
+//
 // Slots. Instrument names map to World slots in order of first insert (at most kMaxInstruments);
 // a name withdrawn and inserted again keeps its slot. Create checks the names and device ids up
 // front, so a script that cannot play is refused before the first step.
@@ -48,6 +54,7 @@ class ScriptPlayer {
 
   /// Call once before each world.Step: starts the actions whose time has come (inserting,
   /// removing and exchanging instruments in `world`) and writes every slot's command into `in`
+  /// and the procedure's one-shot commands (inject, fluoro, cine, carm) into in.procedure
   /// (the commands are overwritten; other fields of `in` are left alone). An Error names the
   /// script line (a World refusal of insert/remove, a withdrawal that stalls).
   Status Advance(World& world, StepInput& in);
@@ -90,7 +97,7 @@ class ScriptPlayer {
 
   ScriptPlayer() = default;
   Error LineError(int action, const std::string& reason) const;
-  Status Start(int i, World& world);
+  Status Start(int i, World& world, StepInput& in);
   Status Run(int i, World& world, StepInput& in);
   void Finish(int i);
 

@@ -4,6 +4,8 @@
 // values only, no World internals.
 #pragma once
 
+#include <cstdint>
+
 #include "sim/types.h"
 
 namespace sim {
@@ -19,15 +21,46 @@ struct InstrumentCommand {
   Real roll_rate = 0;      ///< unit: rad/s, positive clockwise seen from the operator
 };
 
+/// The procedure's commands for one step (issue 12); each is one-shot: it acts in the step it is
+/// given in. The default commands nothing.
+struct ProcedureCommand {
+  /// An injection out of the tip of the instrument in `inject_slot` (the World finds the tip's
+  /// segment and arc position): `inject_mL` at `inject_rate_mL_s`.
+  bool inject = false;
+  int inject_slot = -1;
+  Real inject_mL = 0;         ///< unit: mL, > 0
+  Real inject_rate_mL_s = 0;  ///< unit: mL/s, > 0
+  bool stop_injection = false;  ///< end a running injection (before a new one in the same step)
+  enum class Pedal { Keep, On, Off };
+  Pedal fluoro = Pedal::Keep;   ///< the fluoroscopy pedal
+  Real pulse_rate = 15;         ///< with On: 3.75, 7.5, 15 or 30 pulses/s
+  bool cine = false;            ///< start a cine run (ends a running one first)
+  bool stop_cine = false;
+  Real cine_fps = 15;           ///< 15 or 30 frames/s
+  Real cine_s = 0;              ///< run length (unit: s); 0 = until stop_cine
+  bool carm = false;            ///< move the C-arm to the angles below
+  Real lao_deg = 0;             ///< LAO +, RAO - (unit: deg)
+  Real cra_deg = 0;             ///< CRA +, CAU - (unit: deg)
+};
+
 struct StepInput {
   InstrumentCommand instrument[kMaxInstruments];  ///< by slot
-  // the procedure's commands (contrast, fluoroscopy, C-arm, balloons, stents) go here (issue 12)
+  ProcedureCommand procedure;  ///< contrast, fluoroscopy, C-arm (balloons and stents to come, issue 12)
 };
 
 enum class EventKind {
   WallForceWarning,  ///< the tip's wall force rose above the segment's warning force
   Rupture,           ///< the tip's wall force stayed above the rupture force: perforation
   Blocked,           ///< an instrument could not move as commanded (closed tip ahead, end of travel, slips in the hand)
+  // the procedure's (issue 12); value and detail say more
+  InjectionStarted,  ///< an injection began: value = its volume (mL), injection = its log index
+  InjectionEnded,    ///< it delivered its volume, or was cut at the limit (detail says so): value = total mL so far
+  InjectionRefused,  ///< an injection was refused (detail: why): value = the volume asked for (mL)
+  ContrastWarning,   ///< the total contrast volume crossed 80 % of the limit: value = total mL
+  ContrastLimit,     ///< it reached the limit; later injections are refused: value = total mL
+  CineStarted,       ///< a cine run began
+  CineEnded,         ///< a cine run ended
+  ImagingRefused,    ///< a fluoroscopy, cine or C-arm command was refused (detail: why)
 };
 const char* EventKindName(EventKind k);
 
@@ -38,6 +71,9 @@ struct Event {
   Vec3 position;        ///< unit: m
   Real force = 0;       ///< unit: N
   int segment = -1;     ///< vessel segment index
+  Real value = 0;       ///< procedure events: a volume (unit: mL, see EventKind)
+  int injection = -1;   ///< procedure events: index in the injection log, where it applies
+  const char* detail = "";  ///< procedure events: a refusal's reason, or "cut at the limit" (static text)
 };
 
 /// One instrument after the step.
@@ -59,6 +95,23 @@ enum class StepStatus {
   Diverged,  ///< the solver produced a non-finite state: the world is back in the state before the step
 };
 
+/// The procedure's running totals after the step.
+struct ProcedureSummary {
+  Real contrast_mL = 0;      ///< delivered in all injections (unit: mL)
+  int injections = 0;        ///< started
+  bool injecting = false;    ///< an injection is running
+  Real contrast_limit_mL = 0;  ///< the volume limit (unit: mL; 0 = none)
+  bool fluoro_on = false;
+  Real fluoro_s = 0;         ///< accumulated fluoroscopy time (unit: s)
+  bool cine_on = false;
+  int cine_runs = 0;
+  int64_t cine_frames = 0;
+  Real air_kerma_mGy = 0;    ///< at the interventional reference point (estimate)
+  Real dap_Gy_cm2 = 0;       ///< dose-area product (estimate)
+  Real lao_deg = 0;          ///< C-arm now: LAO +, RAO - (unit: deg)
+  Real cra_deg = 0;          ///< CRA +, CAU - (unit: deg)
+};
+
 struct StepOutput {
   Real time = 0;  ///< after the step (unit: s); on BadInput / Diverged the unchanged time
   InstrumentState instrument[kMaxInstruments];
@@ -67,6 +120,7 @@ struct StepOutput {
   int nodes = 0;
   int contacts = 0;
   Real max_wall_force = 0;  ///< largest node contact force (unit: N)
+  ProcedureSummary procedure;
   int event_count = 0;
   Event events[kMaxEvents];  ///< valid until the next step
 };

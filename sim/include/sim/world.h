@@ -19,6 +19,7 @@
 
 #include "sim/anatomy.h"
 #include "sim/device.h"
+#include "sim/procedure.h"
 #include "sim/rod_params.h"
 #include "sim/status.h"
 #include "sim/step_io.h"
@@ -60,6 +61,14 @@ struct WorldDesc {
   /// them (unit: N): past it a push or pull does not move the instrument at the sheath, and the
   /// force stops growing, as at the real table.
   Real max_hand_force = 25.0;
+  /// The procedure stage (procedure.h): contrast transport and its limits, fluoroscopy and dose,
+  /// the C-arm. procedure.contrast.volume_limit_mL is the run's contrast limit (0 = none).
+  ProcedureDesc procedure;
+  /// The patient, for the contrast limit: with both set (> 0) the limit is the MACD, 5 mL x kg /
+  /// (mg/dL), at most 300 mL (Cigarroa 1989), or procedure.contrast.volume_limit_mL if that is
+  /// set and smaller. 0 = not given.
+  Real patient_weight_kg = 0;
+  Real creatinine_mg_dL = 0;
 };
 
 struct WorldState;
@@ -107,6 +116,11 @@ class World {
 
   /// One step of dt (the pipeline in world.cpp). On BadInput and Diverged the world is left in
   /// the state it had before the call and `out` holds that state's time and no events.
+  /// BadInput also covers the procedure's commands: a non-finite or non-positive injection volume
+  /// or rate (or one above ContrastDesc::max_rate_mL_s), an injection from a slot with no
+  /// instrument in the body, a pulse or frame rate not offered, a non-finite cine length, a C-arm
+  /// angle out of its travel. An injection refused by the state (one already running, the volume
+  /// or count limit reached) is not bad input: the step runs and reports InjectionRefused.
   [[nodiscard]] StepStatus Step(const StepInput& in, StepOutput& out);
 
   /// Copies the dynamic state into `into` (allocation-free when it already held this world's).
@@ -120,7 +134,8 @@ class World {
   int64_t step_count() const;
   /// FNV-1a over every bit of the dynamic state that Restore restores (time, instruments, the
   /// rod's nodes, frames and twist, the leader, the grip, warning and rupture timers and flags,
-  /// the ruptures, the lumen caches): equal hashes, equal states (up to FNV collisions).
+  /// the ruptures, the lumen caches, the contrast and imaging states): equal hashes, equal
+  /// states (up to FNV collisions).
   uint64_t StateHash() const;
 
   /// The shared centreline (unit: m), node 0 at the leading tip.
@@ -139,6 +154,9 @@ class World {
   void edge_rolls(std::span<Real> out) const;
   const Anatomy& anatomy() const { return *anatomy_; }
   const InstrumentState& instrument(int slot) const;
+  /// The procedure stage: the contrast model (its state() is the World's: concentrations along
+  /// every segment, the injection log) and the imaging (fluoroscopy, dose, C-arm) after the last step.
+  const Procedure& procedure() const;
 
   ~World();
   World(const World&) = delete;

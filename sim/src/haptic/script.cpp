@@ -67,6 +67,16 @@ std::string Seconds(Real t) {
   return buf;
 }
 
+std::string Num(Real v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+/// No single injection is larger than this (a left ventriculogram is 30-45 mL, GK): a larger one
+/// is a typo (unit: mL).
+constexpr Real kMaxInjection_mL = 100;
+
 std::string Millimetres(Real m) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g mm", m * 1e3);
@@ -116,8 +126,20 @@ const char* ActionVerbName(ActionVerb v) {
     case ActionVerb::Hold: return "hold";
     case ActionVerb::Withdraw: return "withdraw";
     case ActionVerb::Exchange: return "exchange";
+    case ActionVerb::Inject: return "inject";
+    case ActionVerb::Fluoro: return "fluoro";
+    case ActionVerb::Cine: return "cine";
+    case ActionVerb::Carm: return "carm";
   }
   return "";
+}
+
+bool UsesProcedure(const Script& script) {
+  for (const ScriptAction& a : script.actions)
+    if (a.verb == ActionVerb::Inject || a.verb == ActionVerb::Fluoro || a.verb == ActionVerb::Cine ||
+        a.verb == ActionVerb::Carm)
+      return true;
+  return false;
 }
 
 Result<Script> ParseScript(const std::string& text, const std::string& source) {
@@ -225,10 +247,68 @@ Result<Script> ParseScript(const std::string& text, const std::string& source) {
       a.verb = ActionVerb::Exchange;
       if ((err = instrument()).empty() && (err = device("exchange needs the new device id")).empty())
         err = rate("mm/s", 1e-3, 50e-3, a.speed);
+    } else if (verb == "inject") {
+      a.verb = ActionVerb::Inject;
+      if ((err = instrument()).empty() && (err = quantity("volume", "mL", 1.0, a.volume_mL, false)).empty()) {
+        if (!(a.volume_mL > 0)) err = "injection volume " + Num(a.volume_mL) + " mL must be positive";
+        else if (a.volume_mL > kMaxInjection_mL)
+          err = "injection volume " + Num(a.volume_mL) + " mL is more than one injection can be (at most " +
+                Num(kMaxInjection_mL) + " mL)";
+        else if (line.Take() != "at") err = "inject needs its rate: at N mL/s";
+        else if ((err = quantity("rate", "mL/s", 1.0, a.rate_mL_s, false)).empty() && !(a.rate_mL_s > 0))
+          err = "injection rate " + Num(a.rate_mL_s) + " mL/s must be positive";
+      }
+      if (err.empty()) a.duration = a.volume_mL / a.rate_mL_s;
+    } else if (verb == "fluoro") {
+      a.verb = ActionVerb::Fluoro;
+      const std::string state = line.Take();
+      if (state == "off") {
+        a.on = false;
+      } else if (state == "on") {
+        a.on = true;
+        a.frame_rate = 15;
+        if (!line.Done() && (err = quantity("pulse rate", "pps", 1.0, a.frame_rate, false)).empty() &&
+            !(a.frame_rate == 3.75 || a.frame_rate == 7.5 || a.frame_rate == 15 || a.frame_rate == 30))
+          err = "fluoroscopy pulse rate " + Num(a.frame_rate) + " pps is not offered (3.75, 7.5, 15 or 30 pps)";
+      } else {
+        err = "fluoro needs on or off" + (state.empty() ? std::string() : ", got " + QuoteToken(state));
+      }
+    } else if (verb == "cine") {
+      a.verb = ActionVerb::Cine;
+      a.frame_rate = 15;
+      if ((err = quantity("duration", "s", 1.0, a.duration, true)).empty() && line.Peek() == "at") {
+        line.Take();
+        if ((err = quantity("frame rate", "fps", 1.0, a.frame_rate, false)).empty() &&
+            !(a.frame_rate == 15 || a.frame_rate == 30))
+          err = "cine frame rate " + Num(a.frame_rate) + " fps is not offered (15 or 30 fps)";
+      }
+    } else if (verb == "carm") {
+      a.verb = ActionVerb::Carm;
+      // AP, or [LAO|RAO N] [CRA|CAU N]: the side word gives the sign, the number is >= 0
+      auto angle = [&](const char* plus, const char* minus, Real& out) -> std::string {
+        const std::string side = line.Peek();
+        if (side != plus && side != minus) return "";
+        line.Take();
+        const std::string n = line.Take();
+        Real v = 0;
+        if (n.empty()) return side + " needs an angle in degrees";
+        if (!ParseNumber(n, v)) return QuoteToken(n) + " is not a number (" + side + " angle)";
+        if (v < 0) return side + " angle " + Num(v) + " deg must be >= 0 (" + minus + " is the other way)";
+        out = side == plus ? v : -v;
+        return "";
+      };
+      if (line.Peek() == "AP") {
+        line.Take();
+      } else if ((err = angle("LAO", "RAO", a.lao_deg)).empty() && (err = angle("CRA", "CAU", a.cra_deg)).empty() &&
+                 line.next == 2) {  // neither side given
+        err = "carm needs AP, or LAO/RAO N and/or CRA/CAU N" +
+              (line.Done() ? std::string() : ", got " + QuoteToken(line.Peek()));
+      }
     } else if (verb.empty()) {
       err = "missing action after the time";
     } else {
-      err = "unknown action " + QuoteToken(verb) + " (insert, push, pull, roll, hold, withdraw, exchange)";
+      err = "unknown action " + QuoteToken(verb) +
+            " (insert, push, pull, roll, hold, withdraw, exchange, inject, fluoro, cine, carm)";
     }
     if (err.empty() && !line.Done()) err = "unexpected " + QuoteToken(line.Peek());
     if (!err.empty()) return fail(err);

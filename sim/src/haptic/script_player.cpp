@@ -107,7 +107,24 @@ Result<ScriptPlayer> ScriptPlayer::Create(const Script& script, const DeviceCata
     } else if (a.verb == ActionVerb::Hold) {
       play.run_steps = Steps(a.duration, dt);
       if (play.run_steps < 1) play.run_steps = 1;
+    } else if (a.verb == ActionVerb::Inject || a.verb == ActionVerb::Cine) {
+      play.run_steps = CoverSteps(a.duration, dt);
     }
+    // the procedure's limits (the World would refuse the step)
+    const ContrastDesc& contrast = world.procedure.contrast;
+    const ImagingDesc& imaging = world.procedure.imaging;
+    if (a.verb == ActionVerb::Inject && !(a.rate_mL_s <= contrast.max_rate_mL_s))
+      return p.LineError(static_cast<int>(i), "injection rate " + Format("%g mL/s", a.rate_mL_s) +
+                                                  " is above the injector's limit of " +
+                                                  Format("%g mL/s", contrast.max_rate_mL_s));
+    if (a.verb == ActionVerb::Carm && !(std::fabs(a.lao_deg) <= imaging.max_lao_deg))
+      return p.LineError(static_cast<int>(i), Format("C-arm %g deg ", std::fabs(a.lao_deg)) +
+                                                  (a.lao_deg < 0 ? "RAO" : "LAO") + " is past its travel of " +
+                                                  Format("%g deg", imaging.max_lao_deg));
+    if (a.verb == ActionVerb::Carm && !(std::fabs(a.cra_deg) <= imaging.max_cra_deg))
+      return p.LineError(static_cast<int>(i), Format("C-arm %g deg ", std::fabs(a.cra_deg)) +
+                                                  (a.cra_deg < 0 ? "CAU" : "CRA") + " is past its travel of " +
+                                                  Format("%g deg", imaging.max_cra_deg));
   }
   return p;
 }
@@ -134,11 +151,38 @@ void ScriptPlayer::Finish(int i) {
   ++finished_;
 }
 
-Status ScriptPlayer::Start(int i, World& world) {
+Status ScriptPlayer::Start(int i, World& world, StepInput& in) {
   const ScriptAction& a = script_.actions[i];
   Play& p = actions_[i];
   p.start_step = step_;
+  ProcedureCommand& pc = in.procedure;
   switch (a.verb) {
+    case ActionVerb::Fluoro:
+      pc.fluoro = a.on ? ProcedureCommand::Pedal::On : ProcedureCommand::Pedal::Off;
+      pc.pulse_rate = a.on ? a.frame_rate : pc.pulse_rate;
+      Finish(i);
+      return Ok{};
+    case ActionVerb::Carm:
+      pc.carm = true;
+      pc.lao_deg = a.lao_deg;
+      pc.cra_deg = a.cra_deg;
+      Finish(i);
+      return Ok{};
+    case ActionVerb::Cine:
+      pc.cine = true;
+      pc.cine_fps = a.frame_rate;
+      pc.cine_s = a.duration;
+      p.phase = Phase::Running;
+      return Ok{};
+    case ActionVerb::Inject:
+      if (!inside_[p.slot] || !(world.instrument(p.slot).depth > 0))
+        return LineError(i, QuoteToken(a.instrument) + " is not in the body: nothing to inject from");
+      pc.inject = true;
+      pc.inject_slot = p.slot;
+      pc.inject_mL = a.volume_mL;
+      pc.inject_rate_mL_s = a.rate_mL_s;
+      p.phase = Phase::Running;
+      return Ok{};
     case ActionVerb::Insert: {
       if (Status s = world.Insert(p.slot, a.device); !s) return LineError(i, s.error().message);
       inside_[p.slot] = true;
@@ -223,6 +267,7 @@ Status ScriptPlayer::Run(int i, World& world, StepInput& in) {
 
 Status ScriptPlayer::Advance(World& world, StepInput& in) {
   for (auto& c : in.instrument) c = InstrumentCommand{};
+  in.procedure = ProcedureCommand{};
   const int n = static_cast<int>(actions_.size());
   for (int i = first_open_; i < n; ++i) {
     Play& p = actions_[i];
@@ -235,7 +280,7 @@ Status ScriptPlayer::Advance(World& world, StepInput& in) {
       else if (i == 0) start = Steps(a.start, dt_);
       else if (actions_[i - 1].phase == Phase::Done) start = actions_[i - 1].end_step + Steps(a.start, dt_);
       if (start < 0 || start > step_) continue;
-      if (Status s = Start(i, world); !s) return s;
+      if (Status s = Start(i, world, in); !s) return s;
       if (p.phase == Phase::Done) continue;
     }
     if (Status s = Run(i, world, in); !s) return s;

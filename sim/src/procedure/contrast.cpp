@@ -429,8 +429,8 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
   const int nles = static_cast<int>(tree.lesions.size());
   I.lesion_slot.assign(nles, -1);
   I.sac_of_lesion.assign(nles, -1);
-  m->state_.severity.assign(nles, 0.0);
-  m->state_.sac_inflow.assign(nles, 1.0);
+  m->state_->severity.assign(nles, 0.0);
+  m->state_->sac_inflow.assign(nles, 1.0);
   for (int li = 0; li < nles; ++li) {
     const LesionDesc& l = tree.lesions[li];
     const int si = FindSegment(tree, l.segment);
@@ -456,7 +456,7 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
     const Real distal = retro[si] ? centre - 0.5 * info.length : centre + 0.5 * info.length;
     info.exit_cell = cell_at(si, std::clamp(distal, 0.0, G[si].length));
     info.collateral_face = add_face(-1, info.exit_cell, kCollateral, -1);
-    m->state_.severity[li] = l.kind == LesionKind::Occlusion ? 100.0 : l.percent_diameter;
+    m->state_->severity[li] = l.kind == LesionKind::Occlusion ? 100.0 : l.percent_diameter;
     I.lesion_slot[li] = static_cast<int>(I.lesions.size());
     I.lesions.push_back(info);
   }
@@ -556,7 +556,7 @@ Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<con
   I.need.assign(ncell, 0.0);
   I.ext_in.assign(ncell, 0.0);
   I.perf_cell.assign(desc.max_perforations, -1);
-  ContrastState& st = m->state_;
+  ContrastState& st = *m->state_;
   st.fraction.assign(ncell, 0.0);
   st.sac_fraction.assign(I.sacs.size(), 0.0);
   st.perforation_segment.assign(desc.max_perforations, -1);
@@ -581,7 +581,7 @@ void ContrastModel::UpdateFlows() {
   const int nface = static_cast<int>(I.faces.size());
   // each lesion's factor at its own resting flow
   for (LesionInfo& l : I.lesions) {
-    l.flow = contrast::SolveLesionFlow(l.q_rest, l.d0, state_.severity[l.lesion], l.length, desc_);
+    l.flow = contrast::SolveLesionFlow(l.q_rest, l.d0, state_->severity[l.lesion], l.length, desc_);
     l.g = l.q_rest > 0 ? (l.flow.through + l.flow.collateral) / l.q_rest : 1.0;
   }
   // gain from the inlet down: the product of the factors of the lesions upstream
@@ -631,7 +631,7 @@ void ContrastModel::UpdateFlows() {
       if (l.segment != si) continue;
       const Real u = (I.cell_s[c] - l.centre) / (0.5 * l.length);
       if (std::fabs(u) >= 1) continue;
-      const Real sev = std::min(1.0, state_.severity[l.lesion] / 100.0) * 0.5 * (1 + std::cos(kPi * u));
+      const Real sev = std::min(1.0, state_->severity[l.lesion] / 100.0) * 0.5 * (1 + std::cos(kPi * u));
       frac = std::min(frac, (1 - sev) * (1 - sev));
     }
     frac = std::max(frac, desc_.min_area_fraction);
@@ -658,7 +658,7 @@ void ContrastModel::UpdateFlows() {
 // a running injection mixes into the flow at its tip now
 void ContrastModel::RefreshInjection() {
   Impl& I = *impl_;
-  if (state_.active < 0 || I.tip_cell < 0) return;
+  if (state_->active < 0 || I.tip_cell < 0) return;
   const Real qb = I.q_cell[I.tip_cell];
   I.split = qb > 0 ? qb / (I.rate + qb) : 0.0;
 }
@@ -679,15 +679,15 @@ Refusal ContrastModel::Check(const InjectCommand& cmd) const {
   if (!std::isfinite(cmd.volume_mL) || cmd.volume_mL <= 0) return Refusal::BadVolume;
   if (!std::isfinite(cmd.rate_mL_s) || cmd.rate_mL_s <= 0 || cmd.rate_mL_s > desc_.max_rate_mL_s) return Refusal::BadRate;
   if (cmd.segment < 0 || cmd.segment >= static_cast<int>(impl_->seg.size()) || !std::isfinite(cmd.s)) return Refusal::BadTip;
-  if (state_.active >= 0 && !cmd.stop) return Refusal::Busy;
-  if (state_.limited || (state_.volume_limit_mL > 0 && state_.total_mL >= state_.volume_limit_mL - 1e-6)) return Refusal::VolumeLimit;
-  if (state_.injection_limit > 0 && state_.injections >= state_.injection_limit) return Refusal::CountLimit;
+  if (state_->active >= 0 && !cmd.stop) return Refusal::Busy;
+  if (state_->limited || (state_->volume_limit_mL > 0 && state_->total_mL >= state_->volume_limit_mL - 1e-6)) return Refusal::VolumeLimit;
+  if (state_->injection_limit > 0 && state_->injections >= state_->injection_limit) return Refusal::CountLimit;
   return Refusal::None;
 }
 
 void ContrastModel::EndInjection(bool cut, ProcedureEvents& events) {
   Impl& I = *impl_;
-  ContrastState& st = state_;
+  ContrastState& st = *state_;
   const int li = st.active;
   if (li < 0) return;
   ProcedureEvent e;
@@ -709,7 +709,7 @@ void ContrastModel::EndInjection(bool cut, ProcedureEvents& events) {
 
 void ContrastModel::Step(Real dt, const InjectCommand& cmd, ProcedureEvents& events) {
   Impl& I = *impl_;
-  ContrastState& st = state_;
+  ContrastState& st = *state_;
   if (!(dt > 0) || !std::isfinite(dt)) return;
   if (cmd.stop && st.active >= 0) EndInjection(false, events);
   if (cmd.start) {
@@ -751,6 +751,9 @@ void ContrastModel::Step(Real dt, const InjectCommand& cmd, ProcedureEvents& eve
                       I.seg_feeder[seg] >= 0;
         rec.inlet_fraction = inlet;
         rec.running = true;
+        // this record's first-opacification row starts empty (a restored state may have used it)
+        const size_t nseg = I.seg.size();
+        std::fill_n(st.first_opacified.begin() + static_cast<std::ptrdiff_t>(li * nseg), nseg, -1.0);
         I.scan_log = li;
         I.scan_start = st.time;
       } else {
@@ -885,7 +888,7 @@ Status ContrastModel::SetLesionSeverity(int lesion, Real percent) {
   if (!std::isfinite(percent) || percent < 0 || percent > 100)
     return MakeError(ErrorCode::InvalidArgument, "SetLesionSeverity: lesion '" + les[lesion].id + "': " + Num(percent) +
                                                      " % is outside [0, 100]");
-  state_.severity[lesion] = percent;
+  state_->severity[lesion] = percent;
   UpdateFlows();
   return Ok{};
 }
@@ -898,7 +901,7 @@ Status ContrastModel::SetAneurysmInflow(int lesion, Real factor) {
   if (!std::isfinite(factor) || factor < 0 || factor > 1)
     return MakeError(ErrorCode::InvalidArgument, "SetAneurysmInflow: lesion '" + les[lesion].id + "': factor " +
                                                      Num(factor) + " is outside [0, 1]");
-  state_.sac_inflow[lesion] = factor;
+  state_->sac_inflow[lesion] = factor;
   return Ok{};
 }
 
@@ -906,13 +909,13 @@ Result<int> ContrastModel::AddPerforation(int segment, Real s) {
   if (segment < 0 || segment >= static_cast<int>(impl_->seg.size()))
     return MakeError(ErrorCode::InvalidArgument, "AddPerforation: segment " + std::to_string(segment) + " does not exist");
   if (!std::isfinite(s)) return MakeError(ErrorCode::InvalidArgument, "AddPerforation: arc position is not finite");
-  if (state_.perforations >= desc_.max_perforations)
-    return MakeError(ErrorCode::InvalidArgument, "AddPerforation: already " + std::to_string(state_.perforations) +
+  if (state_->perforations >= desc_.max_perforations)
+    return MakeError(ErrorCode::InvalidArgument, "AddPerforation: already " + std::to_string(state_->perforations) +
                                                      " perforations (ContrastDesc.max_perforations)");
   const Real sc = std::clamp(s, 0.0, anatomy_->segments()[segment].length);
-  const int k = state_.perforations++;
-  state_.perforation_segment[k] = segment;
-  state_.perforation_s[k] = sc;
+  const int k = state_->perforations++;
+  state_->perforation_segment[k] = segment;
+  state_->perforation_s[k] = sc;
   impl_->perf_cell[k] = CellAt(segment, sc);
   return k;
 }
@@ -920,40 +923,40 @@ Result<int> ContrastModel::AddPerforation(int segment, Real s) {
 Status ContrastModel::SetVolumeLimit(Real limit_mL) {
   if (!std::isfinite(limit_mL) || limit_mL < 0)
     return MakeError(ErrorCode::InvalidArgument, "SetVolumeLimit: " + Num(limit_mL) + " mL: must be >= 0 (0 = none)");
-  state_.volume_limit_mL = limit_mL;
-  state_.warned = limit_mL > 0 && state_.total_mL >= desc_.warning_fraction * limit_mL;
-  state_.limited = limit_mL > 0 && state_.total_mL >= limit_mL;
+  state_->volume_limit_mL = limit_mL;
+  state_->warned = limit_mL > 0 && state_->total_mL >= desc_.warning_fraction * limit_mL;
+  state_->limited = limit_mL > 0 && state_->total_mL >= limit_mL;
   return Ok{};
 }
 
 Status ContrastModel::SetInjectionLimit(int count) {
   if (count < 0) return MakeError(ErrorCode::InvalidArgument, "SetInjectionLimit: " + std::to_string(count) + ": must be >= 0 (0 = none)");
-  state_.injection_limit = count;
+  state_->injection_limit = count;
   return Ok{};
 }
 
 Status ContrastModel::Restore(const ContrastState& s) {
-  const ContrastState& t = state_;
+  const ContrastState& t = *state_;
   if (s.fraction.size() != t.fraction.size() || s.severity.size() != t.severity.size() ||
       s.log.size() != t.log.size() || s.first_opacified.size() != t.first_opacified.size() ||
       s.stain_mL.size() != t.stain_mL.size() || s.sac_fraction.size() != t.sac_fraction.size())
     return MakeError(ErrorCode::InvalidArgument, "ContrastModel::Restore: the state is from another model (sizes differ)");
   const bool flows = s.severity != t.severity;
-  state_ = s;
-  for (int k = 0; k < state_.perforations; ++k)
-    impl_->perf_cell[k] = CellAt(state_.perforation_segment[k], state_.perforation_s[k]);
+  *state_ = s;
+  for (int k = 0; k < state_->perforations; ++k)
+    impl_->perf_cell[k] = CellAt(state_->perforation_segment[k], state_->perforation_s[k]);
   if (flows) UpdateFlows();
   // the running injection's derived values
   Impl& I = *impl_;
   I.scan_log = -1;
-  if (state_.injections > 0) {
-    const int last = state_.injections - 1;
+  if (state_->injections > 0) {
+    const int last = state_->injections - 1;
     if (last < desc_.log_capacity) {
-      const InjectionRecord& r = state_.log[last];
+      const InjectionRecord& r = state_->log[last];
       I.scan_log = last;
       I.scan_start = r.time;
       I.threshold = desc_.opacified_fraction * r.inlet_fraction;
-      if (state_.active == last) {
+      if (state_->active == last) {
         I.tip_cell = CellAt(r.segment, r.s);
         I.reflux_cell = I.seg_feeder[r.segment] >= 0 ? I.seg_feeder[r.segment] : I.tip_cell;
         I.rate = r.rate_mL_s * kMl;
@@ -964,10 +967,17 @@ Status ContrastModel::Restore(const ContrastState& s) {
   return Ok{};
 }
 
+void ContrastModel::BindState(ContrastState* s) {
+  ContrastState* to = s ? s : &own_;
+  if (to == state_) return;
+  *to = *state_;
+  state_ = to;
+}
+
 // [SECTION] queries ----------------------------------------------------------------------------
 
 uint64_t ContrastModel::StateHash() const {
-  const ContrastState& s = state_;
+  const ContrastState& s = *state_;
   uint64_t h = 1469598103934665603ULL;
   h = Fnv(h, &s.time, sizeof s.time);
   h = FnvVec(h, s.fraction);
@@ -1016,7 +1026,7 @@ Real ContrastModel::FractionAt(int segment, Real s) const {
   const int k0 = std::clamp(static_cast<int>(std::floor(x)), 0, sc.count - 1);
   const int k1 = std::min(k0 + 1, sc.count - 1);
   const Real w = std::clamp(x - k0, 0.0, 1.0);
-  return state_.fraction[sc.first + k0] * (1 - w) + state_.fraction[sc.first + k1] * w;
+  return state_->fraction[sc.first + k0] * (1 - w) + state_->fraction[sc.first + k1] * w;
 }
 
 Real ContrastModel::cell_flow(int cell) const { return impl_->q_cell[cell]; }
@@ -1045,8 +1055,8 @@ Real ContrastModel::aneurysm_volume(int k) const { return impl_->sacs[k].volume;
 Real ContrastModel::ResidentVolume_mL() const {
   const Impl& I = *impl_;
   Real v = 0;
-  for (size_t c = 0; c < I.vol.size(); ++c) v += I.vol[c] * state_.fraction[c];
-  for (size_t k = 0; k < I.sacs.size(); ++k) v += I.sacs[k].volume * state_.sac_fraction[k];
+  for (size_t c = 0; c < I.vol.size(); ++c) v += I.vol[c] * state_->fraction[c];
+  for (size_t k = 0; k < I.sacs.size(); ++k) v += I.sacs[k].volume * state_->sac_fraction[k];
   return v / kMl;
 }
 
