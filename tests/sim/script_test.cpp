@@ -184,7 +184,7 @@ TEST(Script, NamesMustBeUtf8Text) {
 TEST(Script, EchoedTokensAreCut) {
   const std::string big(1 << 20, 'a');
   const std::string e = ErrorOf("0 insert w x\n+ " + big + " w 1 mm\n");
-  EXPECT_EQ(e, "bad.txt:2: unknown action '" + std::string(40, 'a') + "...' (insert, push, pull, roll, hold, withdraw, exchange)");
+  EXPECT_EQ(e, "bad.txt:2: unknown action '" + std::string(40, 'a') + "...' (insert, push, pull, roll, hold, withdraw, exchange, inject, fluoro, cine, carm)");
   EXPECT_EQ(QuoteToken(std::string(40, 'b')), "'" + std::string(40, 'b') + "'");
   EXPECT_EQ(QuoteToken("\xc3\xa9t\xc3\xa9"), "'\xc3\xa9t\xc3\xa9'");
 }

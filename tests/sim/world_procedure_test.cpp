@@ -32,7 +32,7 @@ StepInput Inject(int slot, Real mL, Real rate) {
 int Seg(const World& w, const char* name) { return FindSegment(w.anatomy().tree(), name); }
 
 // steps `n` times with nothing commanded; counts the events of `kind`
-int Run(World& w, int n, EventKind kind = EventKind::Blocked, StepOutput* last = nullptr) {
+int StepIdle(World& w, int n, EventKind kind = EventKind::Blocked, StepOutput* last = nullptr) {
   StepInput in;
   StepOutput out;
   int count = 0;
@@ -63,7 +63,7 @@ TEST(WorldProcedure, InjectionFromTheEngagedGuideFillsTheLad) {
     }
   EXPECT_EQ(started, 1);
   EXPECT_TRUE(out.procedure.injecting);
-  EXPECT_EQ(Run(*w, 3000, EventKind::InjectionEnded, &out), 1);
+  EXPECT_EQ(StepIdle(*w, 3000, EventKind::InjectionEnded, &out), 1);
   EXPECT_NEAR(out.procedure.contrast_mL, 8, 1e-6);
   EXPECT_EQ(out.procedure.injections, 1);
   EXPECT_FALSE(out.procedure.injecting);
@@ -89,12 +89,12 @@ TEST(WorldProcedure, VolumeLimitWarnsAt80AndRefusesAt100) {
   auto w = GuideInLeftMain(desc);
   StepOutput out;
   ASSERT_EQ(w->Step(Inject(0, 8, 8), out), StepStatus::Ok);  // 8 mL: 40 %
-  EXPECT_EQ(Run(*w, 1500, EventKind::ContrastWarning), 0);
+  EXPECT_EQ(StepIdle(*w, 1500, EventKind::ContrastWarning), 0);
   ASSERT_EQ(w->Step(Inject(0, 8, 8), out), StepStatus::Ok);  // 16 mL: 80 %
-  EXPECT_EQ(Run(*w, 1500, EventKind::ContrastWarning), 1);
+  EXPECT_EQ(StepIdle(*w, 1500, EventKind::ContrastWarning), 1);
   EXPECT_NEAR(w->procedure().contrast().state().total_mL, 16, 1e-6);
   ASSERT_EQ(w->Step(Inject(0, 8, 8), out), StepStatus::Ok);  // would be 24: cut at 20
-  EXPECT_EQ(Run(*w, 1500, EventKind::ContrastLimit, &out), 1);
+  EXPECT_EQ(StepIdle(*w, 1500, EventKind::ContrastLimit, &out), 1);
   EXPECT_NEAR(out.procedure.contrast_mL, 20, 1e-6);
   EXPECT_EQ(out.procedure.contrast_limit_mL, 20);
   EXPECT_TRUE(w->procedure().contrast().state().log[2].cut_by_limit);
@@ -108,7 +108,7 @@ TEST(WorldProcedure, VolumeLimitWarnsAt80AndRefusesAt100) {
       EXPECT_NE(std::string(out.events[e].detail).find("limit"), std::string::npos) << out.events[e].detail;
     }
   EXPECT_EQ(refused, 1);
-  Run(*w, 500, EventKind::Blocked, &out);
+  StepIdle(*w, 500, EventKind::Blocked, &out);
   EXPECT_NEAR(out.procedure.contrast_mL, 20, 1e-6);
   EXPECT_EQ(out.procedure.injections, 3);
 }
@@ -142,7 +142,7 @@ TEST(WorldProcedure, FluoroscopyCineAndCarmAccumulate) {
   in.procedure.lao_deg = 30;
   in.procedure.cra_deg = -20;
   ASSERT_EQ(w->Step(in, out), StepStatus::Ok);
-  Run(*w, 1999, EventKind::Blocked, &out);
+  StepIdle(*w, 1999, EventKind::Blocked, &out);
   EXPECT_NEAR(out.procedure.fluoro_s, 2.0, 1e-9);
   EXPECT_TRUE(out.procedure.fluoro_on);
   EXPECT_EQ(out.procedure.lao_deg, 30);
@@ -155,7 +155,7 @@ TEST(WorldProcedure, FluoroscopyCineAndCarmAccumulate) {
   in.procedure.cine_s = 1;
   in.procedure.cine_fps = 15;
   ASSERT_EQ(w->Step(in, out), StepStatus::Ok);
-  EXPECT_EQ(Run(*w, 1500, EventKind::CineEnded, &out), 1);
+  EXPECT_EQ(StepIdle(*w, 1500, EventKind::CineEnded, &out), 1);
   EXPECT_NEAR(out.procedure.fluoro_s, 2.0, 1e-9);
   EXPECT_EQ(out.procedure.cine_runs, 1);
   EXPECT_EQ(out.procedure.cine_frames, 15);
@@ -168,7 +168,7 @@ TEST(WorldProcedure, SnapshotRestoreWithABolusGivesTheSameRun) {
   StepOutput out;
   const uint64_t before_injection = w->StateHash();
   ASSERT_EQ(w->Step(Inject(0, 6, 3), out), StepStatus::Ok);
-  Run(*w, 400);
+  StepIdle(*w, 400);
   EXPECT_NE(w->StateHash(), before_injection);
   const WorldSnapshot snap = w->Snapshot();
   const uint64_t at_snap = w->StateHash();
@@ -193,7 +193,7 @@ TEST(WorldProcedure, SnapshotRestoreWithABolusGivesTheSameRun) {
 TEST(WorldProcedure, BadProcedureInputChangesNothing) {
   auto w = GuideInLeftMain();
   StepOutput out;
-  Run(*w, 10);
+  StepIdle(*w, 10);
   const uint64_t h = w->StateHash();
   const Real t = w->time();
   std::vector<StepInput> bad = {Inject(0, -8, 4), Inject(0, 0, 4), Inject(0, std::nan(""), 4),
@@ -222,20 +222,49 @@ TEST(WorldProcedure, BadProcedureInputChangesNothing) {
   EXPECT_EQ(w->time(), t);
 }
 
-// A rupture makes the contrast leak there: the next injection leaves a stain.
+// A rupture makes the contrast leak there: the World adds a perforation at the tip, and the next
+// injection leaves a stain. (Walls made weak, 0.01 mN, so that the wire's tip ruptures one.)
 TEST(WorldProcedure, RuptureAddsAPerforationThatStains) {
-  auto w = GuideInLeftMain();
+  VesselTreeDesc tree = simtest::ShippedAnatomy("pci_standard")->tree();
+  for (SegmentDesc& s : tree.segments) {
+    s.rupture_force_N = 1e-5;
+    s.warning_force_N = 0.5e-5;
+  }
+  auto anatomy = Anatomy::Build(tree);
+  ASSERT_TRUE(anatomy) << anatomy.error().message;
+  auto made = World::Create(WorldDesc{}, anatomy.value(), &simtest::ShippedCatalog());
+  ASSERT_TRUE(made);
+  World& w = *made.value();
+  ASSERT_EQ(simtest::PlaceWireInGuideToLad(w, 0), "");
   StepInput in;
   StepOutput out;
-  in.instrument[1].push_velocity = 0.05;  // drive the wire into the LAD's end
-  int ruptures = 0;
-  for (int i = 0; i < 6000 && ruptures == 0; ++i) {
-    ASSERT_NE(w->Step(in, out), StepStatus::BadInput);
-    for (int e = 0; e < out.event_count; ++e) ruptures += out.events[e].kind == EventKind::Rupture;
+  in.instrument[1].push_velocity = 0.02;
+  const ContrastState& c = w.procedure().contrast().state();
+  const int before = c.perforations;  // the settle may already have torn one
+  int ruptures = 0, segment = -1;
+  for (int i = 0; i < 3000 && ruptures == 0; ++i) {
+    ASSERT_NE(w.Step(in, out), StepStatus::BadInput);
+    for (int e = 0; e < out.event_count; ++e)
+      if (out.events[e].kind == EventKind::Rupture) {
+        ++ruptures;
+        segment = out.events[e].segment;
+      }
   }
-  if (ruptures == 0) GTEST_SKIP() << "the wire did not rupture the wall in this scene";
-  EXPECT_EQ(w->procedure().contrast().state().perforations, 1);
-  ASSERT_EQ(w->Step(Inject(0, 8, 4), out), StepStatus::Ok);
-  Run(*w, 3000);
-  EXPECT_GT(w->procedure().contrast().state().stain_mL[0], 0);
+  ASSERT_EQ(ruptures, 1) << "the weak wall did not rupture";
+  ASSERT_EQ(c.perforations, before + 1);
+  EXPECT_EQ(c.perforation_segment[before], segment);
+  auto stain = [&] {
+    Real v = 0;
+    for (int k = 0; k < c.perforations; ++k) v += c.stain_mL[k];
+    return v;
+  };
+  EXPECT_EQ(stain(), 0);  // nothing injected yet
+  ASSERT_EQ(w.Step(Inject(0, 8, 4), out), StepStatus::Ok);
+  in.instrument[1].push_velocity = 0;
+  for (int i = 0; i < 3000; ++i) ASSERT_NE(w.Step(in, out), StepStatus::BadInput);
+  const Real first = stain();
+  EXPECT_GT(first, 0);
+  ASSERT_EQ(w.Step(Inject(0, 8, 4), out), StepStatus::Ok);
+  for (int i = 0; i < 3000; ++i) ASSERT_NE(w.Step(in, out), StepStatus::BadInput);
+  EXPECT_GT(stain(), first);  // it grows with each injection
 }

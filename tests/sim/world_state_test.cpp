@@ -216,7 +216,7 @@ TEST(WorldState, GoldenHash) {
     in.instrument[1].roll_rate = 2.0;
     ASSERT_EQ(w->Step(in, out), StepStatus::Ok);
   }
-  EXPECT_EQ(w->StateHash(), 0x61c5062fa90af629ull) << std::hex << w->StateHash();
+  EXPECT_EQ(w->StateHash(), 0x9baf9163d9babde1ull) << std::hex << w->StateHash();
 }
 
 namespace {
