@@ -49,6 +49,15 @@ sim::Result<sim::StepStatus> ScriptedRun::Step(sim::StepOutput& out) {
                   in_.instrument[k].push_velocity, in_.instrument[k].roll_rate);
     cmds += buf;
   }
+  const sim::ProcedureCommand& pc = in_.procedure;
+  if (pc.inject || pc.fluoro != sim::ProcedureCommand::Pedal::Keep || pc.cine || pc.carm) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, ", procedure: inject %d (slot %d, %.17g mL at %.17g mL/s), fluoro %d at %.17g pps, cine %d "
+                  "(%.17g s at %.17g fps), carm %d (LAO %.17g, CRA %.17g deg)", pc.inject, pc.inject_slot, pc.inject_mL,
+                  pc.inject_rate_mL_s, static_cast<int>(pc.fluoro), pc.pulse_rate, pc.cine, pc.cine_s, pc.cine_fps, pc.carm,
+                  pc.lao_deg, pc.cra_deg);
+    cmds += buf;
+  }
   char limits[160];
   std::snprintf(limits, sizeof limits, "limits %.17g m/s, %.17g rad/s", desc_.world.max_push_speed,
                 desc_.world.max_roll_rate);
