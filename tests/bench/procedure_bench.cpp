@@ -80,8 +80,26 @@ void BM_ProcedureStagePci(benchmark::State& state) {
   }
 }
 
+// no contrast anywhere (before the first injection: every physics-only run)
+void BM_ContrastPciIdle(benchmark::State& state) {
+  auto a = simtest::ShippedAnatomy("pci_standard");
+  auto made = ContrastModel::Create(a, ContrastDesc{});
+  if (!made) {
+    state.SkipWithError(made.error().message.c_str());
+    return;
+  }
+  ContrastModel& m = *made.value();
+  ProcedureEvents ev;
+  for (auto _ : state) {
+    ev.Clear();
+    m.Step(1e-3, InjectCommand{}, ev);
+  }
+  state.counters["substeps"] = m.substeps();
+}
+
 }  // namespace
 
+BENCHMARK(BM_ContrastPciIdle)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ContrastPci)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ContrastPci90Lad)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ContrastNeuro)->Unit(benchmark::kMicrosecond);

@@ -778,7 +778,15 @@ void ContrastModel::Step(Real dt, const InjectCommand& cmd, ProcedureEvents& eve
   const Real h = dt / nsub;
   const int ncell = static_cast<int>(I.cell_seg.size());
   Real* c = st.fraction.data();
-  for (int sub = 0; sub < nsub; ++sub) {
+  // nothing to carry (no injection delivering, no contrast in any cell or sac: before the first
+  // injection, every physics-only run): transporting zeros gives zeros, so skipping changes no bit
+  const auto zero = [](const std::vector<Real>& v) {
+    for (Real x : v)
+      if (x != 0) return false;
+    return true;
+  };
+  const bool idle = !(st.active >= 0 && st.injection_remaining > 0) && zero(st.fraction) && zero(st.sac_fraction);
+  for (int sub = 0; sub < (idle ? 0 : nsub); ++sub) {
     // fluxes: flux-limited Lax-Wendroff across each face (Sweby 1984), upwind at the ends; faces
     // without contrast on either side carry none
     Real washed = 0;
