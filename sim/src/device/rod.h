@@ -97,6 +97,13 @@ class Rod {
   /// a rebuilt rod keeps its twist state.
   [[nodiscard]] Status BuildFromPoints(const SectionSource& src, const Real* s, const Vec3* x, int n,
                                        const RodBoundary& boundary, const Vec3* m1 = nullptr, Real turn = 0);
+  /// Re-labels the nodes with the material coordinate of a new leading instrument whose tip is
+  /// `shift` (unit: m) ahead of the old one's (< 0: behind it), keeping every position: nodes
+  /// beyond the new tip go, new ones are laid ahead along the tip's direction, and each new edge
+  /// keeps the material frame of the old edge at its middle turned by `turn` (the new leader's
+  /// roll against the old one's; unit: rad), so the composite's twist state survives. Falls back
+  /// to Build(src, 0, boundary) when the re-labelled nodes would not make a rod. Allocation-free.
+  [[nodiscard]] Status Relabel(const SectionSource& src, Real shift, const RodBoundary& boundary, Real turn);
   /// Spacing wanted at material coordinate s (from the tip) with local curvature kappa (1/m).
   Real TargetSpacing(Real s, Real kappa) const;
   /// Changes the adaptive spacing rule (unit: m, m/m); takes effect at the next Resample / insertion.
@@ -217,6 +224,26 @@ class Rod {
   int ContactForces(const RodContact* contacts, int count, bool dynamic);
   // energies (rod_energy.cpp)
   Real Potential(const Vec3* x, const RodContact* contacts, int count, bool dynamic) const;
+  // a contact's node displacement over the step (dx) and its wall gap now
+  Real ContactGap(const RodContact& ct, Vec3& dx) const {
+    dx = x_[ct.node] - x0_[ct.node];
+    return rodterm::Wall::Gap(ct.gap, ct.normal, dx);
+  }
+  Real ContactGap(const RodContact& ct) const {
+    Vec3 dx;
+    return ContactGap(ct, dx);
+  }
+  // f(contact, wall, dx, gap) for each contact that is on
+  template <class F>
+  void ForEachContactOn(const RodContact* contacts, int count, F&& f) const {
+    for (int k = 0; k < count; ++k) {
+      if (contact_stage_[k] == ContactStage::Off) continue;
+      const RodContact& ct = contacts[k];
+      Vec3 dx;
+      const Real g = ContactGap(ct, dx);
+      f(ct, wall_[k], dx, g);
+    }
+  }
   rodterm::Stretch StretchOf(int j) const { return rodterm::Stretch::Of(s_.data(), props_.data(), j); }
   Real Voronoi(int i) const { return rodterm::VoronoiLength(s_.data(), n_, i); }
   rodterm::Bend BendOf(int i) const { return {props_[i].ei, Voronoi(i), kbar_[i]}; }
@@ -259,6 +286,8 @@ class Rod {
   std::vector<Vec3> x_lin_;
   std::vector<Real> roll_friction_;           // per node: mu N r of its contacts (unit: N·m), last solve
   std::vector<Vec3> x_start_, v_start_, d1_start_;  // rollback copies
+  std::vector<Real> relabel_s_;                     // Relabel's new stations, positions and frames
+  std::vector<Vec3> relabel_x_, relabel_m1_;
   std::vector<Real> theta_start_, twist_ref_start_;
   Vec3 ghost_d1_{0, 1, 0};   // reference frame of the ghost edge (sheath)
   Vec3 ghost_dir_{1, 0, 0};  // sheath direction of the last step (for time-parallel transport)
