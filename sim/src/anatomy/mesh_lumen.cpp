@@ -618,7 +618,10 @@ void LabelTriangles(const TriMesh& mesh, const VesselTreeDesc& tree, MeshLumenQu
   }
 }
 
-// the sparse band: mark cells near each triangle at its level, then list each cell's candidates
+// the sparse band: mark cells near each triangle at its level, then list each cell's candidates.
+// Long (about 220 lines) because its four phases (levels, mark, fill, join; each opened by a
+// comment) share the grid, the per-triangle levels and the brick layout it builds; it runs once
+// per imported mesh, not per step.
 void BuildBand(MeshLumenQuery& q, const std::vector<Aabb>& boxes, const std::vector<Real>& radius) {
   const int nt = static_cast<int>(q.tris_.size());
 
