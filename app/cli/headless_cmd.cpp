@@ -28,7 +28,7 @@ namespace fs = std::filesystem;
 // The trainee-database chain a newcomer should see from one command: a demo database of
 // synthetic cohorts (no exercise files exist yet to run) and each cohort's CSV and PDF report.
 // Returns the report's lines, or a problem.
-std::string DemoDatabase(const std::string& out, int* failures) {
+std::string DemoDatabase(const std::string& out, int& failures) {
   const std::string db = out + "/demo_trainees.db";
   for (const char* ext : {"", "-wal", "-shm"}) fs::remove(db + ext);
   assess::OpenOptions oo;
@@ -69,7 +69,7 @@ std::string DemoDatabase(const std::string& out, int* failures) {
     }
   }
   if (!problem.empty()) {
-    ++*failures;
+    ++failures;
     md += "demo database failed: " + problem + "\n";
   }
   return md;
@@ -88,33 +88,10 @@ Picture Render(const sim::TriMesh& mesh, View view, sim::Aabb box, double pixel,
   return {path, p.width, p.height};
 }
 
-int Run(Args& args, Io& io) {
-  const std::string out = args.Option("--out", "out");
-  const double resolution_mm = args.Number("--resolution", 0.4);
-  const std::string only = args.Option("--anatomy", "");
-  if (!args.failed() && !(resolution_mm >= 0.1 && resolution_mm <= 5)) args.Fail("--resolution must be in [0.1, 5] mm");
-  if (!args.Finish()) return args.Usage();
-  // an unknown --anatomy fails as simulate's does (exit 1, the names it knows), before any output
-  const std::vector<std::string> names = AnatomyNames();
-  if (!only.empty() && std::find(names.begin(), names.end(), only) == names.end()) {
-    auto missing = LoadAnatomyByName(only);
-    Print(io.err, "irsim headless: %s\n",
-          missing ? ("--anatomy takes a shipped anatomy's name, not " + sim::QuoteToken(only)).c_str()
-                  : missing.error().message.c_str());
-    return 1;
-  }
-  std::error_code ec;
-  fs::create_directories(out + "/anatomy", ec);
-  if (ec) {
-    Print(io.err, "irsim headless: cannot create %s/anatomy: %s\n", out.c_str(), ec.message().c_str());
-    return 1;
-  }
-  Print(io.out, "IR Trainer headless run (no display): writing under %s/\n", out.c_str());
-  std::string md = "# IR Trainer headless report\n\nAnatomies meshed at " + std::to_string(resolution_mm).substr(0, 4) +
-                   " mm. Pictures are projection angiograms (iodine-filled lumen, AP unless named).\n\n"
-                   "| anatomy | segments | triangles | closed | oriented | Euler | volume mL | mesh s | pictures |\n"
-                   "|---|---|---|---|---|---|---|---|---|\n";
-  int failures = 0;
+// every shipped anatomy (or `only`): wall mesh (STL), tree (JSON), projections, the mesh checks;
+// appends its rows to the report and counts what failed
+void MeshAnatomies(const std::vector<std::string>& names, const std::string& only, const std::string& out,
+                   double resolution_mm, Io& io, std::string& md, int& failures) {
   for (const std::string& name : names) {
     if (!only.empty() && name != only) continue;
     auto loaded = LoadAnatomy(name);
@@ -163,61 +140,93 @@ int Run(Args& args, Io& io) {
                   r.volume * 1e6, secs, pics.c_str());
     md += row;
   }
-  // a device run: the J-wire script through the World, pictured as fluoroscopy shows it
-  if (only.empty() || only == "pci_standard") {
-    md += "\n## Device simulation\n\n";
-    RunDesc desc;
-    desc.anatomy = "pci_standard";
-    desc.script_path = ContentDir() + "/scripts/physics/jwire_to_root.txt";
-    std::string problem;
-    auto built = ScriptedRun::Build(desc);
-    if (!built) problem = built.error().message;
-    else {
-      ScriptedRun& run = *built.value();
-      sim::StepOutput so;
-      int events = 0;
-      const auto t0 = std::chrono::steady_clock::now();
-      const int64_t max_steps = std::llround(120.0 / desc.world.dt);  // the script lasts about 60 s
-      while (run.steps() < max_steps && !run.player().done()) {
-        if (auto st = run.Step(so); !st) {
-          problem = st.error().message;
-          break;
-        }
-        events += so.event_count;
+}
+
+// a device run: the J-wire script through the World, pictured as fluoroscopy shows it
+void DeviceRun(const std::string& out, double resolution_mm, Io& io, std::string& md, int& failures) {
+  md += "\n## Device simulation\n\n";
+  RunDesc desc;
+  desc.anatomy = "pci_standard";
+  desc.script_path = ContentDir() + "/scripts/physics/jwire_to_root.txt";
+  std::string problem;
+  auto built = ScriptedRun::Build(desc);
+  if (!built) problem = built.error().message;
+  else {
+    ScriptedRun& run = *built.value();
+    sim::StepOutput so;
+    int events = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    const int64_t max_steps = std::llround(120.0 / desc.world.dt);  // the script lasts about 60 s
+    while (run.steps() < max_steps && !run.player().done()) {
+      if (auto st = run.Step(so); !st) {
+        problem = st.error().message;
+        break;
       }
-      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const int64_t steps = run.steps();
-      std::vector<sim::Vec3> nodes;
-      for (int i = 0; i < run.world().node_count(); ++i) nodes.push_back(run.world().node(i));
-      const sim::TriMesh mesh = run.anatomy()->WallMesh(resolution_mm * sim::kMm);
-      const sim::Aabb box = run.anatomy()->lumen().Bounds();
-      const sim::Vec3 pad{2e-3, 2e-3, 2e-3};
-      const double pixel = 0.5e-3;
-      const Projection p = ProjectThickness(mesh, View::AP, box.lo - pad, box.hi + pad, pixel);
-      std::vector<uint8_t> img = Angiogram(p, 60.0);  // diluted contrast: the wire stands out
-      DrawDevice(img, p.width, p.height, View::AP, box.lo - pad, box.hi + pad, pixel, nodes, 2.0);
-      const std::string png = out + "/simulation_jwire_to_root.png";
-      if (!WritePngGrey(png, p.width, p.height, img)) problem = png + ": cannot write the picture";
-      const sim::InstrumentState& w = so.instrument[0];
-      const std::string seg = w.tip_segment >= 0 ? run.tree().segments[w.tip_segment].name : "?";
-      char line[512];
-      std::snprintf(line, sizeof line,
-                    "J-wire script (%s): %.1f s simulated in %.1f s (%.0f us per step), wire %.0f mm in, tip in '%s', "
-                    "sheath force %.2f N, %d events; picture %s\n",
-                    desc.script_path.c_str(), steps * desc.world.dt, secs, secs / std::max<int64_t>(steps, 1) * 1e6,
-                    w.depth * 1e3, seg.c_str(), so.sheath_force, events, png.c_str());
-      Print(io.out, "  %s", line);
-      md += line;
+      events += so.event_count;
     }
-    if (!problem.empty()) {
-      Print(io.out, "  device run: %s\n", problem.c_str());
-      md += "device run failed: " + problem + "\n";
-      ++failures;
-    }
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const int64_t steps = run.steps();
+    std::vector<sim::Vec3> nodes;
+    for (int i = 0; i < run.world().node_count(); ++i) nodes.push_back(run.world().node(i));
+    const sim::TriMesh mesh = run.anatomy()->WallMesh(resolution_mm * sim::kMm);
+    const sim::Aabb box = run.anatomy()->lumen().Bounds();
+    const sim::Vec3 pad{2e-3, 2e-3, 2e-3};
+    const double pixel = 0.5e-3;
+    const Projection p = ProjectThickness(mesh, View::AP, box.lo - pad, box.hi + pad, pixel);
+    std::vector<uint8_t> img = Angiogram(p, 60.0);  // diluted contrast: the wire stands out
+    DrawDevice(img, p.width, p.height, View::AP, box.lo - pad, box.hi + pad, pixel, nodes, 2.0);
+    const std::string png = out + "/simulation_jwire_to_root.png";
+    if (!WritePngGrey(png, p.width, p.height, img)) problem = png + ": cannot write the picture";
+    const sim::InstrumentState& w = so.instrument[0];
+    const std::string seg = w.tip_segment >= 0 ? run.tree().segments[w.tip_segment].name : "?";
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "J-wire script (%s): %.1f s simulated in %.1f s (%.0f us per step), wire %.0f mm in, tip in '%s', "
+                  "sheath force %.2f N, %d events; picture %s\n",
+                  desc.script_path.c_str(), steps * desc.world.dt, secs, secs / std::max<int64_t>(steps, 1) * 1e6,
+                  w.depth * 1e3, seg.c_str(), so.sheath_force, events, png.c_str());
+    Print(io.out, "  %s", line);
+    md += line;
   }
+  if (!problem.empty()) {
+    Print(io.out, "  device run: %s\n", problem.c_str());
+    md += "device run failed: " + problem + "\n";
+    ++failures;
+  }
+}
+
+int Run(Args& args, Io& io) {
+  const std::string out = args.Option("--out", "out");
+  const double resolution_mm = args.Number("--resolution", 0.4);
+  const std::string only = args.Option("--anatomy", "");
+  if (!args.failed() && !(resolution_mm >= 0.1 && resolution_mm <= 5)) args.Fail("--resolution must be in [0.1, 5] mm");
+  if (!args.Finish()) return args.Usage();
+  // an unknown --anatomy fails as simulate's does (exit 1, the names it knows), before any output
+  const std::vector<std::string> names = AnatomyNames();
+  if (!only.empty() && std::find(names.begin(), names.end(), only) == names.end()) {
+    auto missing = LoadAnatomyByName(only);
+    Print(io.err, "irsim headless: %s\n",
+          missing ? ("--anatomy takes a shipped anatomy's name, not " + sim::QuoteToken(only)).c_str()
+                  : missing.error().message.c_str());
+    return 1;
+  }
+  std::error_code ec;
+  fs::create_directories(out + "/anatomy", ec);
+  if (ec) {
+    Print(io.err, "irsim headless: cannot create %s/anatomy: %s\n", out.c_str(), ec.message().c_str());
+    return 1;
+  }
+  Print(io.out, "IR Trainer headless run (no display): writing under %s/\n", out.c_str());
+  std::string md = "# IR Trainer headless report\n\nAnatomies meshed at " + std::to_string(resolution_mm).substr(0, 4) +
+                   " mm. Pictures are projection angiograms (iodine-filled lumen, AP unless named).\n\n"
+                   "| anatomy | segments | triangles | closed | oriented | Euler | volume mL | mesh s | pictures |\n"
+                   "|---|---|---|---|---|---|---|---|---|\n";
+  int failures = 0;
+  MeshAnatomies(names, only, out, resolution_mm, io, md, failures);
+  if (only.empty() || only == "pci_standard") DeviceRun(out, resolution_mm, io, md, failures);
   Print(io.out, "  trainee database: a demo under %s/demo_trainees.db and its cohort reports under %s/reports/\n",
         out.c_str(), out.c_str());
-  md += DemoDatabase(out, &failures);
+  md += DemoDatabase(out, failures);
   md += "\nExercises and scoring are not in this build yet: the demo's attempts are synthetic.\n";
   const std::string report = out + "/report.md";
   std::ofstream rf(report, std::ios::binary);

@@ -173,8 +173,7 @@ void BM_WorldStepDense(benchmark::State& state, std::shared_ptr<const sim::Anato
   // world_bench's hands: the wire going back and forth 10 mm/s and turning
   int64_t i = 0;
   for (auto _ : state) {
-    in.instrument[1].push_velocity = (i / 500) % 2 ? -0.01 : 0.01;
-    in.instrument[1].roll_rate = 2.0;
+    simtest::WireInGuideHands(i, in);
     benchmark::DoNotOptimize(world.Step(in, out));
     ++i;
   }

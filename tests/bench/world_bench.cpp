@@ -30,8 +30,7 @@ void BM_WorldStepWireInGuideToLad(benchmark::State& state) {
   // step with the wire going back and forth 10 mm/s and turning
   int64_t i = 0;
   for (auto _ : state) {
-    in.instrument[1].push_velocity = (i / 500) % 2 ? -0.01 : 0.01;
-    in.instrument[1].roll_rate = 2.0;
+    simtest::WireInGuideHands(i, in);
     if (world.Step(in, out) != sim::StepStatus::Ok) {
       state.SkipWithError("the step failed");
       break;
@@ -45,11 +44,7 @@ void BM_WorldStepWireInGuideToLad(benchmark::State& state) {
   // the nodes smoothly (about 0); an unconverged solve on the wall shows as a jitter
   const simtest::Motion m = simtest::MeasureMotion(
       world, 500,
-      [&](int, sim::StepInput& hand) {
-        hand.instrument[1].push_velocity = (i / 500) % 2 ? -0.01 : 0.01;
-        hand.instrument[1].roll_rate = 2.0;
-        ++i;
-      },
+      [&](int, sim::StepInput& hand) { simtest::WireInGuideHands(i++, hand); },
       out);
   state.counters["jitter_mm"] = 1e3 * m.jerk;
 }

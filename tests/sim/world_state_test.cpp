@@ -212,8 +212,7 @@ TEST(WorldState, GoldenHash) {
   StepInput in;
   StepOutput out;
   for (int k = 0; k < 3000; ++k) {
-    in.instrument[1].push_velocity = (k / 500) % 2 ? -0.01 : 0.01;
-    in.instrument[1].roll_rate = 2.0;
+    simtest::WireInGuideHands(k, in);
     ASSERT_EQ(w->Step(in, out), StepStatus::Ok);
   }
   EXPECT_EQ(w->StateHash(), 0x9baf9163d9babde1ull) << std::hex << w->StateHash();

@@ -55,6 +55,12 @@ namespace simtest {
 /// rod has that many nodes (within 2 %; the bends refine it beyond the uniform spacing);
 /// 0: the trainer's adaptive spacing. Returns an empty string or what failed.
 std::string PlaceWireInGuideToLad(sim::World& world, int nodes);
+/// world_bench's hands in that scene before step k: the wire (slot 1) pushed back and forth at
+/// 10 mm/s, reversing every 500 steps, and rolled at 2 rad/s.
+inline void WireInGuideHands(int64_t k, sim::StepInput& in) {
+  in.instrument[1].push_velocity = (k / 500) % 2 ? -0.01 : 0.01;
+  in.instrument[1].roll_rate = 2.0;
+}
 }  // namespace simtest
 
 #include <functional>
