@@ -273,8 +273,11 @@ void StagePips(Painter& p, const CohortData& d, const std::string& track, const 
   }
 }
 
-void SummaryPage(Painter& p, const CohortData& d, const CohortSummary& s, int pages) {
-  Header(p, d, "Cohort summary: progress, proficiency and where the cohort struggles", 1, pages);
+// the summary page's right column starts here (unit: pt)
+constexpr double kSideX = 524, kSideY = 146;
+
+// key figures: six tiles across the top
+void KeyFigures(Painter& p, const CohortData& d, const CohortSummary& s) {
   // key figures
   const double ty = 66, th = 58, gap = 10, tw = (kW - 2 * kMargin - 5 * gap) / 6;
   const double pass_rate = s.complete ? 100.0 * s.passes / s.complete : 0;
@@ -298,7 +301,10 @@ void SummaryPage(Painter& p, const CohortData& d, const CohortSummary& s, int pa
        kRed);
   Tile(p, kMargin + 5 * (tw + gap), ty, tw, th, "Recent mean score", Fmt("%.0f", mean_recent),
        Fmt("median %.0f attempts each", median_attempts), kPurple);
+}
 
+// the progress matrix, where the trainees are now, and the legend (left column)
+void ProgressPanel(Painter& p, const CohortData& d, const CohortSummary& s) {
   // progress matrix (first trainees; the rest continue on the trainee pages)
   const double mx = kMargin, my = 146, mw = 470;
   p.Text(mx, my, "Progress through the curriculum", 11, kInk, true);
@@ -365,9 +371,12 @@ void SummaryPage(Painter& p, const CohortData& d, const CohortSummary& s, int pa
       lx += 18 + p.Text(lx + 18, ly, label, 7, kMuted) + 12;
     }
   }
+}
 
+// the exercises where the cohort struggles (right column)
+void StrugglePanel(Painter& p, const CohortData& d, const CohortSummary& s) {
   // where the cohort struggles
-  const double sx = 524, sy = 146, sw = kW - kMargin - sx;
+  const double sx = kSideX, sy = kSideY, sw = kW - kMargin - sx;
   p.Text(sx, sy, "Where the cohort struggles", 11, kInk, true);
   p.Text(sx, sy + 12, "pass rate of complete attempts, lowest first", 7, kMuted);
   const int shown = static_cast<int>(std::min<size_t>(s.struggles.size(), 5));
@@ -385,7 +394,11 @@ void SummaryPage(Painter& p, const CohortData& d, const CohortSummary& s, int pa
     if (st.stuck) sub += " · " + std::to_string(st.stuck) + " stuck";
     p.Text(sx, y + 28, sub, 6.5, kMuted);
   }
+}
 
+// the cohort's mean learning curve against the expert (right column, below the struggles)
+void CohortCurve(Painter& p, const CohortData& d) {
+  const double sx = kSideX, sy = kSideY, sw = kW - kMargin - sx;
   // the cohort's mean learning curve: mean score by attempt number at each trainee's exercise
   const double cy = sy + 24 + 5 * 30 + 18, ch = kH - 48 - cy - 22, cx = sx + 22, cwid = sw - 22;
   p.Text(sx, cy, "Cohort learning curve", 11, kInk, true);
@@ -428,6 +441,14 @@ void SummaryPage(Painter& p, const CohortData& d, const CohortSummary& s, int pa
   p.Text(cx + cwid - 102, py0 + ch - 5.5, "cohort mean", 6.5, kMuted);
   p.Line(cx + cwid - 50, py0 + ch - 8, cx + cwid - 36, py0 + ch - 8, kGreen, 1.2, 3);
   p.Text(cx + cwid - 32, py0 + ch - 5.5, "expert", 6.5, kMuted);
+}
+
+void SummaryPage(Painter& p, const CohortData& d, const CohortSummary& s, int pages) {
+  Header(p, d, "Cohort summary: progress, proficiency and where the cohort struggles", 1, pages);
+  KeyFigures(p, d, s);
+  ProgressPanel(p, d, s);
+  StrugglePanel(p, d, s);
+  CohortCurve(p, d);
 }
 
 void TraineePanel(Painter& p, const CohortData& d, const TraineeProgress& tp, const TraineeAttempts& t, double x,
