@@ -16,7 +16,7 @@ target_include_directories(irsim_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                      PRIVATE /usr/include/stb /usr/include/imgui /usr/include/imgui/backends)
 target_link_libraries(irsim_app PUBLIC irsim_curricula irsim_assessment irsim_sim
                                 PRIVATE imgui stb glfw OSMesa nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
-target_compile_definitions(irsim_app PRIVATE IRSIM_CONTENT_DIR="${IRSIM_CONTENT_DIR}"
+target_compile_definitions(irsim_app PRIVATE IRSIM_CONTENT_DIR="${IRSIM_CONTENT_DIR}" IRSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                              IRSIM_VERSION="${PROJECT_VERSION}")
 
 add_executable(irsim main.cpp)

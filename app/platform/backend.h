@@ -36,6 +36,10 @@ std::unique_ptr<Backend> CreateWindowBackend(int width, int height, const char* 
 /// An offscreen OSMesa OpenGL 3.3 core context of the given size, or null with the reason.
 std::unique_ptr<Backend> CreateOffscreenBackend(int width, int height, std::string* error);
 
+/// The current context's GL entry point `name` (from GLFW or OSMesa, whichever made the context),
+/// or null before any backend made one; for renderers that need more of GL than ImGui's loader.
+void* GlProcAddress(const char* name);
+
 /// Uploads an 8-bit grey image as an RGBA texture; returns the GL texture name (0 on failure).
 unsigned UploadGreyTexture(const std::vector<uint8_t>& grey, int width, int height, unsigned previous = 0);
 

@@ -35,11 +35,13 @@ class GlfwBackend final : public Backend {
     }
     glfwMakeContextCurrent(window_);
     glfwSwapInterval(1);
-    if (!ImGui_ImplGlfw_InitForOpenGL(window_, true)) {
-      if (error) *error = "Dear ImGui's GLFW backend did not start";
-      return false;
+    if (ImGui::GetCurrentContext()) {
+      if (!ImGui_ImplGlfw_InitForOpenGL(window_, true)) {
+        if (error) *error = "Dear ImGui's GLFW backend did not start";
+        return false;
+      }
+      glfw_ready_ = true;
     }
-    glfw_ready_ = true;
     return InitGl([](const char* n) { return reinterpret_cast<void*>(glfwGetProcAddress(n)); }, error);
   }
 

@@ -11,12 +11,16 @@ namespace app {
 static void* (*g_get_proc)(const char*) = nullptr;
 static GL3WglProc GetProc(const char* name) { return reinterpret_cast<GL3WglProc>(g_get_proc(name)); }
 
+void* GlProcAddress(const char* name) { return g_get_proc ? g_get_proc(name) : nullptr; }
+
 bool Backend::InitGl(void* (*get_proc)(const char*), std::string* error) {
   g_get_proc = get_proc;
   if (imgl3wInit2(GetProc) != GL3W_OK || !imgl3wIsSupported(3, 3)) {
     if (error) *error = "OpenGL 3.3 is not available";
     return false;
   }
+  // a renderer without ImGui (irsim render, the image tests) makes a context with no ImGui one
+  if (!ImGui::GetCurrentContext()) return true;
   if (!ImGui_ImplOpenGL3_Init("#version 330 core")) {
     if (error) *error = "Dear ImGui's OpenGL 3 renderer did not start";
     return false;

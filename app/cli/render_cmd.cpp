@@ -1,0 +1,195 @@
+// irsim render: one frame of a scripted run (or of the anatomy at rest) as fluoroscopy, DSA or the
+// 3D view, drawn offscreen (OSMesa) into a PNG; --project prints where 3D points land on the
+// detector for the same C-arm and size, from the projection the renderer uses.
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/command.h"
+#include "content/content.h"
+#include "platform/backend.h"
+#include "render/frame.h"
+#include "run/run_builder.h"
+
+namespace app {
+namespace {
+
+bool ParseSize(const std::string& s, int* w, int* h) {
+  const size_t x = s.find('x');
+  if (x == std::string::npos) return false;
+  char* end = nullptr;
+  const long a = std::strtol(s.c_str(), &end, 10);
+  if (end != s.c_str() + x) return false;
+  const long b = std::strtol(s.c_str() + x + 1, &end, 10);
+  if (*end || end == s.c_str() + x + 1) return false;
+  *w = int(a);
+  *h = int(b);
+  return a >= 64 && b >= 64 && a <= 4096 && b <= 4096;
+}
+
+bool ParsePoint(const std::string& s, sim::Vec3* p) {
+  double v[3];
+  const char* c = s.c_str();
+  for (int k = 0; k < 3; ++k) {
+    char* end = nullptr;
+    v[k] = std::strtod(c, &end);
+    if (end == c || !std::isfinite(v[k])) return false;
+    c = end;
+    if (k < 2) {
+      if (*c != ',') return false;
+      ++c;
+    }
+  }
+  if (*c) return false;
+  *p = sim::Vec3{v[0], v[1], v[2]} * sim::kMm;
+  return true;
+}
+
+int Run(Args& args, Io& io) {
+  const std::string anatomy = args.Option("--anatomy", "");
+  const std::string script = args.Option("--script", "");
+  const double at = args.Number("--at", -1);
+  const std::string view_s = args.Option("--view", "fluoro");
+  const std::string carm_s = args.Option("--carm", "");
+  const std::string size_s = args.Option("--size", "1024x1024");
+  const double seed = args.Number("--seed", 1);
+  const std::string out = args.Option("--out", "");
+  std::vector<sim::Vec3> points;
+  std::vector<std::string> point_text;
+  for (std::string p = args.Option("--project", ""); !p.empty() && !args.failed(); p = args.Option("--project", "")) {
+    sim::Vec3 v;
+    if (!ParsePoint(p, &v)) args.Fail("--project takes X,Y,Z in mm (three numbers), not '" + p + "'");
+    points.push_back(v);
+    point_text.push_back(p);
+  }
+  ViewKind kind = ViewKind::Fluoro;
+  int width = 0, height = 0;
+  if (!args.failed() && anatomy.empty()) args.Fail("--anatomy NAME[:PRESET] is required");
+  if (!args.failed() && !ParseViewKind(view_s, &kind)) args.Fail("--view must be fluoro, dsa or 3d, not '" + view_s + "'");
+  if (!args.failed() && !ParseSize(size_s, &width, &height))
+    args.Fail("--size must be WxH with each side in 64..4096 pixels, not '" + size_s + "'");
+  if (!args.failed() && !(seed >= 0 && seed < 4294967296.0 && seed == std::floor(seed)))
+    args.Fail("--seed must be a whole number in 0..4294967295");
+  if (!args.failed() && !script.empty() && at < 0) args.Fail("--script needs --at SECONDS (>= 0), the time to draw");
+  if (!args.failed() && script.empty() && at >= 0) args.Fail("--at needs --script FILE");
+  if (!args.failed() && at > 3600) args.Fail("--at must be at most 3600 s");
+  if (!args.failed() && out.empty() && points.empty()) args.Fail("--out FILE.png (or --project X,Y,Z) is required");
+  if (!args.Finish()) return args.Usage();
+
+  // the run: the script to --at, or the anatomy at rest with no instruments and no contrast
+  RunDesc desc;
+  desc.anatomy = anatomy;
+  desc.script_path = script;
+  std::unique_ptr<ScriptedRun> run;
+  std::shared_ptr<const sim::Anatomy> anat;
+  std::unique_ptr<sim::World> rest;
+  sim::DeviceCatalog catalog;
+  const sim::World* world = nullptr;
+  if (!script.empty()) {
+    auto built = ScriptedRun::Build(desc);
+    if (!built) {
+      Print(io.err, "irsim render: %s\n", built.error().message.c_str());
+      return 1;
+    }
+    run = std::move(built.value());
+    sim::StepOutput so;
+    while (run->world().time() < at - 1e-9) {
+      if (auto st = run->Step(so); !st) {
+        Print(io.err, "irsim render: %s\n", st.error().message.c_str());
+        return 1;
+      }
+    }
+    world = &run->world();
+    anat = run->anatomy();
+  } else {
+    auto loaded = LoadAnatomy(anatomy);
+    if (!loaded) {
+      Print(io.err, "irsim render: %s\n", loaded.error().message.c_str());
+      return 1;
+    }
+    anat = loaded->anatomy;
+    auto w = sim::World::Create(desc.world, anat, &catalog);
+    if (!w) {
+      Print(io.err, "irsim render: %s\n", w.error().message.c_str());
+      return 1;
+    }
+    rest = std::move(w.value());
+    world = rest.get();
+  }
+  std::optional<sim::CarmPose> carm;
+  if (!carm_s.empty()) {
+    sim::CarmPose pose = world->procedure().imaging().state().carm;
+    if (auto st = ParseCarm(carm_s, world->procedure().imaging().desc(), &pose); !st) {
+      Print(io.err, "irsim render: %s\n", st.error().message.c_str());
+      return 2;
+    }
+    carm = pose;
+  }
+  const XrayView view = WorldView(*world, carm, width, height);
+  if (!points.empty()) {
+    nlohmann::ordered_json j;
+    const sim::CarmPose pose = carm ? *carm : world->procedure().imaging().state().carm;
+    j["size"] = {width, height};
+    j["carm"] = {{"lao_deg", pose.lao_deg}, {"cra_deg", pose.cra_deg}, {"sid_mm", pose.sid * 1e3},
+                 {"source_to_isocentre_mm", world->procedure().imaging().desc().source_to_isocentre * 1e3},
+                 {"field_mm", pose.field * 1e3}};
+    j["points"] = nlohmann::json::array();
+    for (size_t i = 0; i < points.size(); ++i) {
+      const sim::DetectorPoint d = DetectorPixel(view, points[i]);
+      j["points"].push_back({{"mm", {points[i].x * 1e3, points[i].y * 1e3, points[i].z * 1e3}},
+                             {"column", d.px}, {"row", d.py}, {"magnification", d.magnification},
+                             {"in_front", d.in_front}});
+    }
+    io.out << j.dump(1) << "\n";
+  }
+  if (out.empty()) return 0;
+  auto ctx = MakeOffscreenContext();
+  if (!ctx) {
+    Print(io.err, "irsim render: %s\n", ctx.error().message.c_str());
+    return 1;
+  }
+  auto fr = FrameRenderer::Create(*anat, uint32_t(seed));
+  if (!fr) {
+    Print(io.err, "irsim render: %s\n", fr.error().message.c_str());
+    return 1;
+  }
+  FrameRequest req;
+  req.kind = kind;
+  req.width = width;
+  req.height = height;
+  req.seed = uint32_t(seed);
+  req.carm = carm;
+  auto pic = fr.value()->Render(*world, req);
+  if (!pic) {
+    Print(io.err, "irsim render: %s\n", pic.error().message.c_str());
+    return 1;
+  }
+  if (!WritePicture(out, *pic)) {
+    Print(io.err, "irsim render: cannot write %s\n", out.c_str());
+    return 1;
+  }
+  if (points.empty())
+    Print(io.out, "wrote %s (%dx%d, %s, t = %.3f s)\n", out.c_str(), width, height, view_s.c_str(), world->time());
+  return 0;
+}
+
+}  // namespace
+
+extern const Command kRenderCommand = {
+    "render", "draw one frame (fluoroscopy, DSA or 3D) of a scripted run to a PNG",
+    "usage: irsim render --anatomy NAME[:PRESET] [--script FILE --at SECONDS] [--view fluoro|dsa|3d]\n"
+    "                    [--carm \"LAO 30 CRA 20\"] [--size WxH] [--seed N] --out FILE.png\n"
+    "       irsim render --anatomy NAME[:PRESET] [...] --project X,Y,Z [--project X,Y,Z ...]\n\n"
+    "Runs the script headless to SECONDS and draws the frame of that state with the C-arm then in\n"
+    "force (--carm overrides it: LAO/RAO and CRA/CAU in degrees, or AP). Without --script: the\n"
+    "anatomy at rest, no instruments, no contrast. fluoro: one pulse with quantum noise for the dose\n"
+    "per pulse; dsa: a mask of the same state without contrast subtracted; 3d: the wall, the\n"
+    "instruments and the C-arm. --size default 1024x1024 (the detector field spans the shorter\n"
+    "side), --seed default 1 (noise and the procedural patient). --project prints, as JSON, the pixel\n"
+    "column and row (from the top left, pixel centres at .5) where each point (patient mm) lands.\n"
+    "Exit: 0 done, 1 the run, the GL context (\"no OpenGL context\") or the file failed, 2 bad arguments.\n",
+    Run};
+
+}  // namespace app

@@ -1,0 +1,126 @@
+#include "render/frame.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+#include "platform/backend.h"
+#include "render/projection.h"
+
+namespace app {
+
+bool ParseViewKind(const std::string& s, ViewKind* kind) {
+  if (s == "fluoro") *kind = ViewKind::Fluoro;
+  else if (s == "dsa") *kind = ViewKind::Dsa;
+  else if (s == "3d") *kind = ViewKind::ThreeD;
+  else return false;
+  return true;
+}
+
+sim::Status ParseCarm(const std::string& text, const sim::ImagingDesc& lim, sim::CarmPose* pose) {
+  std::istringstream in(text);
+  std::string word;
+  double lao = 0, cra = 0;
+  bool any = false;
+  auto bad = [&](const std::string& why) {
+    return sim::MakeError(sim::ErrorCode::InvalidArgument, "--carm \"" + text + "\": " + why);
+  };
+  while (in >> word) {
+    for (char& c : word) c = char(std::toupper(static_cast<unsigned char>(c)));
+    if (word == "AP" || word == "PA") {
+      any = true;
+      continue;
+    }
+    const bool lr = word == "LAO" || word == "RAO", cc = word == "CRA" || word == "CAU";
+    if (!lr && !cc) return bad("'" + word + "' is not LAO, RAO, CRA, CAU or AP");
+    std::string num;
+    if (!(in >> num)) return bad(word + " needs an angle in degrees");
+    char* end = nullptr;
+    const double v = std::strtod(num.c_str(), &end);
+    if (end == num.c_str() || *end || !std::isfinite(v) || v < 0) return bad("'" + num + "' after " + word + " is not an angle >= 0");
+    const double lim_deg = lr ? lim.max_lao_deg : lim.max_cra_deg;
+    if (v > lim_deg)
+      return bad(word + " " + num + " is beyond the C-arm's travel (at most " + std::to_string(int(lim_deg)) + " deg)");
+    (lr ? lao : cra) = (word == "RAO" || word == "CAU") ? -v : v;
+    any = true;
+  }
+  if (!any) return bad("give angles such as \"LAO 30 CRA 20\" or \"AP\"");
+  pose->lao_deg = lao;
+  pose->cra_deg = cra;
+  return sim::Ok{};
+}
+
+XrayView WorldView(const sim::World& world, const std::optional<sim::CarmPose>& carm, int width, int height) {
+  const sim::Imaging& im = world.procedure().imaging();
+  XrayView v;
+  const sim::CarmPose pose = carm ? *carm : im.state().carm;
+  v.frame = sim::MakeCarmFrame(pose, im.desc().isocentre, im.desc().source_to_isocentre);
+  v.width = width;
+  v.height = height;
+  v.collimation_x = pose.collimation_x;
+  v.collimation_y = pose.collimation_y;
+  return v;
+}
+
+sim::Result<std::unique_ptr<FrameRenderer>> FrameRenderer::Create(const sim::Anatomy& anatomy, uint32_t seed) {
+  std::unique_ptr<FrameRenderer> r(new FrameRenderer());
+  auto x = XrayRenderer::Create();
+  if (!x) return x.error();
+  auto v = View3dRenderer::Create();
+  if (!v) return v.error();
+  r->xray_ = std::move(x.value());
+  r->view3d_ = std::move(v.value());
+  r->anatomy_ = BuildXrayAnatomy(anatomy, seed);
+  r->xray_->SetAnatomy(r->anatomy_);
+  r->view3d_->SetAnatomy(r->anatomy_);
+  return r;
+}
+
+sim::Result<Picture> FrameRenderer::Render(const sim::World& world, const FrameRequest& req) {
+  FillXrayFrame(world, anatomy_, frame_);
+  const XrayView view = WorldView(world, req.carm, req.width, req.height);
+  Picture pic;
+  pic.width = req.width;
+  pic.height = req.height;
+  if (req.kind == ViewKind::ThreeD) {
+    view3d_->Render(frame_, view, Camera3d{}, req.width, req.height);
+    pic.channels = 4;
+    pic.pixels = view3d_->ReadRgba();
+    return pic;
+  }
+  const sim::Imaging& im = world.procedure().imaging();
+  const sim::ImagingState& st = im.state();
+  const sim::CarmPose pose = req.carm ? *req.carm : st.carm;
+  XrayChain chain;
+  chain.seed = req.seed;
+  chain.frame = uint32_t(st.fluoro_pulses + st.cine_frames);
+  if (req.noise) {
+    const double kerma = im.PulseKerma(pose, st.pulse_rate) * req.dose_scale;
+    chain.quanta = QuantaPerPixel(kerma, im.desc().source_to_isocentre - im.desc().reference_point_offset, view);
+  }
+  if (req.kind == ViewKind::Dsa) {
+    // the mask: the same pose and instruments before the contrast, its own pulse's noise
+    XrayChain mask = chain;
+    mask.frame = chain.frame + 0x9E3779B9u;
+    xray_->ExposeMask(frame_, view, mask);
+    chain.mode = XrayMode::Dsa;
+  }
+  xray_->Expose(frame_, view, chain);
+  pic.channels = 1;
+  pic.pixels = xray_->ReadGrey();
+  return pic;
+}
+
+sim::Result<std::unique_ptr<Backend>> MakeOffscreenContext() {
+  std::string error;
+  // the renderers draw into their own framebuffers: the context's own buffer stays tiny
+  auto b = CreateOffscreenBackend(16, 16, &error);
+  if (!b) return sim::MakeError(sim::ErrorCode::NotFound, "no OpenGL context: " + error);
+  return b;
+}
+
+bool WritePicture(const std::string& path, const Picture& p) {
+  return p.channels == 1 ? WritePngGrey(path, p.width, p.height, p.pixels) : WritePngRgba(path, p.width, p.height, p.pixels);
+}
+
+}  // namespace app

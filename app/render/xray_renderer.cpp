@@ -1,0 +1,402 @@
+#include "render/xray_renderer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "render/gl_api.h"
+
+namespace app {
+
+using sim::Vec3;
+
+sim::DetectorPoint DetectorPixel(const XrayView& view, const Vec3& p) {
+  const int s = std::min(view.width, view.height);
+  sim::DetectorPoint d = sim::ProjectToDetector(view.frame, p, s);
+  d.px += 0.5 * (view.width - s);
+  d.py += 0.5 * (view.height - s);
+  return d;
+}
+
+std::array<float, 16> XrayClipMatrix(const XrayView& view, const Vec3& origin) {
+  const sim::CarmFrame& f = view.frame;
+  const double s = std::min(view.width, view.height);
+  // clip x = 2 sid / field * (S / W) * (p - src).u; y likewise with v; w = (p - src).d, so that
+  // x / w is ProjectToDetector's detector coordinate over half the field
+  const double sx = 2 * f.sid / f.field * s / view.width, sy = 2 * f.sid / f.field * s / view.height;
+  const double n = 0.05, fa = 3.0, za = (fa + n) / (fa - n), zb = -2 * fa * n / (fa - n);
+  const Vec3 src = f.source - origin;
+  const double rows[4][4] = {
+      {sx * f.u.x, sx * f.u.y, sx * f.u.z, -sx * sim::Dot(f.u, src)},
+      {sy * f.v.x, sy * f.v.y, sy * f.v.z, -sy * sim::Dot(f.v, src)},
+      {za * f.d.x, za * f.d.y, za * f.d.z, -za * sim::Dot(f.d, src) + zb},
+      {f.d.x, f.d.y, f.d.z, -sim::Dot(f.d, src)},
+  };
+  std::array<float, 16> m{};
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) m[c * 4 + r] = float(rows[r][c]);
+  return m;
+}
+
+double QuantaPerPixel(double pulse_kerma_gy, double source_to_irp, const XrayView& view) {
+  const double pixel_mm = view.frame.field / std::min(view.width, view.height) * 1e3;
+  const double kerma_at_detector = pulse_kerma_gy * std::pow(source_to_irp / view.frame.sid, 2);
+  return 3.1e10 * 0.6 * kerma_at_detector * pixel_mm * pixel_mm;
+}
+
+namespace {
+
+// the unit cube's 12 triangles, outward counter-clockwise
+const float kCube[] = {
+    0, 0, 0, 0, 1, 0, 1, 1, 0, 0, 0, 0, 1, 1, 0, 1, 0, 0,  // z = 0
+    0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 0, 1, 1, 1, 1, 0, 1, 1,  // z = 1
+    0, 0, 0, 1, 0, 0, 1, 0, 1, 0, 0, 0, 1, 0, 1, 0, 0, 1,  // y = 0
+    0, 1, 0, 0, 1, 1, 1, 1, 1, 0, 1, 0, 1, 1, 1, 1, 1, 0,  // y = 1
+    0, 0, 0, 0, 0, 1, 0, 1, 1, 0, 0, 0, 0, 1, 1, 0, 1, 0,  // x = 0
+    1, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 0, 1, 1, 1, 1, 0, 1,  // x = 1
+};
+
+struct Batch {
+  GLuint vao = 0, inst = 0, mu = 0;
+  int count = 0, capacity = 0;
+};
+
+bool SameFrame(const XrayView& a, const XrayView& b) {
+  const sim::CarmFrame &f = a.frame, &g = b.frame;
+  return a.width == b.width && a.height == b.height && f.source == g.source && f.u == g.u && f.v == g.v &&
+         f.d == g.d && f.sid == g.sid && f.field == g.field;
+}
+
+}  // namespace
+
+struct XrayRenderer::Impl {
+  GLuint tube_prog = 0, ell_prog = 0, detect_prog = 0, display_prog = 0;
+  GLuint cube = 0, empty_vao = 0;
+  Batch vessels, bone, body, devices, blobs;
+  gl::Target bg, line, log, mask, road, out;
+  XrayView bg_view;
+  bool bg_valid = false, anatomy_set = false, has_mask = false, has_road = false;
+  Vec3 origin;
+  double auto_level = 4, auto_window = 4, level = 0, window = 0;
+  bool timing = false;
+  XrayStageTimes times;
+
+  ~Impl() {
+    for (gl::Target* t : {&bg, &line, &log, &mask, &road, &out}) t->Release();
+    for (Batch* b : {&vessels, &bone, &body, &devices, &blobs}) {
+      if (b->vao) gl::DeleteVertexArrays(1, &b->vao);
+      GLuint bufs[2] = {b->inst, b->mu};
+      gl::DeleteBuffers(2, bufs);
+    }
+    if (cube) gl::DeleteBuffers(1, &cube);
+    if (empty_vao) gl::DeleteVertexArrays(1, &empty_vao);
+    for (GLuint p : {tube_prog, ell_prog, detect_prog, display_prog})
+      if (p) gl::DeleteProgram(p);
+  }
+
+  void MakeBatch(Batch& b, bool tube, bool separate_mu) {
+    gl::GenVertexArrays(1, &b.vao);
+    gl::GenBuffers(1, &b.inst);
+    gl::BindVertexArray(b.vao);
+    gl::BindBuffer(GL_ARRAY_BUFFER, cube);
+    gl::EnableVertexAttribArray(0);
+    gl::VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 12, nullptr);
+    gl::BindBuffer(GL_ARRAY_BUFFER, b.inst);
+    const GLsizei stride = tube ? sizeof(XrayTube) : sizeof(XrayEllipsoid);
+    auto attr = [&](int loc, int n, size_t off) {
+      gl::EnableVertexAttribArray(loc);
+      gl::VertexAttribPointer(loc, n, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(off));
+      gl::VertexAttribDivisor(loc, 1);
+    };
+    for (int k = 0; k < 4; ++k) attr(1 + k, 3, 12 * k);
+    attr(5, tube ? 2 : 2, 48);
+    if (tube) {
+      if (separate_mu) {
+        gl::GenBuffers(1, &b.mu);
+        gl::BindBuffer(GL_ARRAY_BUFFER, b.mu);
+        gl::EnableVertexAttribArray(6);
+        gl::VertexAttribPointer(6, 1, GL_FLOAT, GL_FALSE, 4, nullptr);
+        gl::VertexAttribDivisor(6, 1);
+      } else {
+        attr(6, 1, 56);
+      }
+    }
+    gl::BindVertexArray(0);
+  }
+
+  template <class T>
+  static void Upload(Batch& b, const std::vector<T>& items) {
+    gl::BindBuffer(GL_ARRAY_BUFFER, b.inst);
+    const GLsizeiptr bytes = GLsizeiptr(items.size() * sizeof(T));
+    if (int(items.size()) > b.capacity) {
+      b.capacity = int(items.size() * 3 / 2 + 16);
+      gl::BufferData(GL_ARRAY_BUFFER, GLsizeiptr(b.capacity * sizeof(T)), nullptr, GL_DYNAMIC_DRAW);
+    }
+    if (bytes) gl::BufferSubData(GL_ARRAY_BUFFER, 0, bytes, items.data());
+    b.count = int(items.size());
+  }
+
+  void SetCommon(GLuint prog, const XrayView& v, float channel_iodine) {
+    gl::UseProgram(prog);
+    const std::array<float, 16> m = XrayClipMatrix(v, origin);
+    gl::UniformMatrix4fv(gl::GetUniformLocation(prog, "u_clip"), 1, GL_FALSE, m.data());
+    gl::Uniform3f(gl::GetUniformLocation(prog, "u_origin"), float(origin.x), float(origin.y), float(origin.z));
+    const Vec3 src = v.frame.source - origin;
+    gl::Uniform3f(gl::GetUniformLocation(prog, "u_src"), float(src.x), float(src.y), float(src.z));
+    gl::Uniform3f(gl::GetUniformLocation(prog, "u_dir"), float(v.frame.d.x), float(v.frame.d.y), float(v.frame.d.z));
+    gl::Uniform1f(gl::GetUniformLocation(prog, "u_pix"), float(v.frame.field / std::min(v.width, v.height)));
+    gl::Uniform1f(gl::GetUniformLocation(prog, "u_sid"), float(v.frame.sid));
+    gl::Uniform2f(gl::GetUniformLocation(prog, "u_channel"), 1 - channel_iodine, channel_iodine);
+  }
+
+  void Draw(const Batch& b) {
+    if (!b.count) return;
+    gl::BindVertexArray(b.vao);
+    gl::DrawArraysInstanced(GL_TRIANGLES, 0, 36, b.count);
+  }
+
+  void Additive() {
+    gl::Disable(GL_DEPTH_TEST);
+    gl::Enable(GL_CULL_FACE);
+    gl::CullFace(GL_BACK);
+    gl::Enable(GL_BLEND);
+    gl::BlendEquation(GL_FUNC_ADD);
+    gl::BlendFunc(GL_ONE, GL_ONE);
+  }
+
+  void Resize(const XrayView& v) {
+    if (out.width == v.width && out.height == v.height) return;
+    bg.Make(v.width, v.height, GL_R32F, false);
+    line.Make(v.width, v.height, GL_RG32F, false);
+    log.Make(v.width, v.height, GL_R32F, false);
+    mask.Make(v.width, v.height, GL_R32F, false);
+    road.Make(v.width, v.height, GL_RG32F, false);
+    out.Make(v.width, v.height, GL_RGBA8, false);
+    bg_valid = has_mask = has_road = false;
+  }
+
+  // the patient for this pose and size, and the window it needs (from its own percentiles)
+  void Background(const XrayView& v) {
+    if (bg_valid && SameFrame(v, bg_view)) return;
+    bg.Bind();
+    gl::ClearColor(0, 0, 0, 0);
+    gl::Clear(GL_COLOR_BUFFER_BIT);
+    Additive();
+    SetCommon(ell_prog, v, 0);
+    Draw(body);
+    SetCommon(tube_prog, v, 0);
+    Draw(bone);
+    std::vector<float> px(size_t(v.width) * v.height);
+    gl::PixelStorei(GL_PACK_ALIGNMENT, 4);
+    gl::ReadPixels(0, 0, v.width, v.height, GL_RED, GL_FLOAT, px.data());
+    std::vector<float> sample;
+    for (size_t i = 0; i < px.size(); i += 7) sample.push_back(px[i]);
+    std::sort(sample.begin(), sample.end());
+    const double lo = sample[sample.size() / 100], hi = sample[sample.size() * 99 / 100];
+    // room above the patient's darkest for contrast and instruments
+    auto_window = std::max(1.0, hi - lo + 1.4);
+    auto_level = lo + 0.5 * auto_window;
+    bg_view = v;
+    bg_valid = true;
+  }
+
+  void Lines(const XrayFrame& f, const XrayView& v) {
+    line.Bind();
+    gl::ClearColor(0, 0, 0, 0);
+    gl::Clear(GL_COLOR_BUFFER_BIT);
+    Additive();
+    SetCommon(tube_prog, v, 1);
+    Draw(vessels);
+    SetCommon(ell_prog, v, 1);
+    Draw(blobs);
+    SetCommon(tube_prog, v, 0);
+    Draw(devices);
+    (void)f;
+  }
+
+  void Detect(const gl::Target& into, const XrayView& v, const XrayChain& c, float iodine) {
+    into.Bind();
+    gl::Disable(GL_BLEND);
+    gl::Disable(GL_CULL_FACE);
+    gl::UseProgram(detect_prog);
+    gl::ActiveTexture(GL_TEXTURE0);
+    gl::BindTexture(GL_TEXTURE_2D, bg.tex);
+    gl::ActiveTexture(GL_TEXTURE1);
+    gl::BindTexture(GL_TEXTURE_2D, line.tex);
+    gl::Uniform1i(gl::GetUniformLocation(detect_prog, "u_bg"), 0);
+    gl::Uniform1i(gl::GetUniformLocation(detect_prog, "u_line"), 1);
+    gl::Uniform1f(gl::GetUniformLocation(detect_prog, "u_iodine"), iodine);
+    gl::Uniform1f(gl::GetUniformLocation(detect_prog, "u_quanta"), float(c.quanta));
+    gl::Uniform1ui(gl::GetUniformLocation(detect_prog, "u_seed"), c.seed);
+    gl::Uniform1ui(gl::GetUniformLocation(detect_prog, "u_frame"), c.frame);
+    const double s = std::min(v.width, v.height);
+    gl::Uniform2f(gl::GetUniformLocation(detect_prog, "u_open"), float(0.5 * s * v.collimation_x * v.width / s),
+                  float(0.5 * s * v.collimation_y * v.height / s));
+    gl::Uniform2f(gl::GetUniformLocation(detect_prog, "u_centre"), 0.5f * v.width, 0.5f * v.height);
+    gl::BindVertexArray(empty_vao);
+    gl::DrawArrays(GL_TRIANGLES, 0, 3);
+  }
+
+  void Display(const XrayChain& c) {
+    out.Bind();
+    gl::UseProgram(display_prog);
+    const GLuint texs[3] = {log.tex, mask.tex, road.tex};
+    const char* names[3] = {"u_log", "u_mask", "u_road"};
+    for (int k = 0; k < 3; ++k) {
+      gl::ActiveTexture(GL_TEXTURE0 + k);
+      gl::BindTexture(GL_TEXTURE_2D, texs[k]);
+      gl::Uniform1i(gl::GetUniformLocation(display_prog, names[k]), k);
+    }
+    const bool dsa = c.mode == XrayMode::Dsa && has_mask;
+    // DSA: the subtracted image is ~0 where nothing changed; shown light grey, vessels dark
+    window = c.window > 0 ? c.window : dsa ? 1.6 : auto_window;
+    level = c.window > 0 ? c.level : dsa ? 0.4 : auto_level;
+    gl::Uniform1i(gl::GetUniformLocation(display_prog, "u_dsa"), dsa);
+    gl::Uniform1i(gl::GetUniformLocation(display_prog, "u_roadmap"), c.roadmap && has_road);
+    gl::Uniform1f(gl::GetUniformLocation(display_prog, "u_level"), float(level));
+    gl::Uniform1f(gl::GetUniformLocation(display_prog, "u_window"), float(window));
+    gl::Uniform1f(gl::GetUniformLocation(display_prog, "u_edge"), float(c.edge));
+    gl::Uniform1f(gl::GetUniformLocation(display_prog, "u_road_gain"), float(c.roadmap_gain));
+    gl::BindVertexArray(empty_vao);
+    gl::DrawArrays(GL_TRIANGLES, 0, 3);
+  }
+
+  // the line integrals of a frame (background lazily), with stage times when asked
+  void Trace(const XrayFrame& f, const XrayView& v) {
+    using Clock = std::chrono::steady_clock;
+    auto t = Clock::now();
+    auto lap = [&](double& into) {
+      if (!timing) return;
+      gl::Finish();
+      const auto now = Clock::now();
+      into = std::chrono::duration<double, std::milli>(now - t).count();
+      t = now;
+    };
+    Resize(v);
+    // the frame's iodine and instruments
+    gl::BindBuffer(GL_ARRAY_BUFFER, vessels.mu);
+    if (!f.vessel_mu.empty() && int(f.vessel_mu.size()) == vessels.count)
+      gl::BufferSubData(GL_ARRAY_BUFFER, 0, GLsizeiptr(f.vessel_mu.size() * 4), f.vessel_mu.data());
+    Upload(devices, f.devices);
+    Upload(blobs, f.iodine_blobs);
+    lap(times.upload);
+    Background(v);
+    lap(times.background);
+    Lines(f, v);
+    lap(times.lines);
+  }
+};
+
+XrayRenderer::XrayRenderer() : impl_(std::make_unique<Impl>()) {}
+XrayRenderer::~XrayRenderer() = default;
+
+sim::Result<std::unique_ptr<XrayRenderer>> XrayRenderer::Create() {
+  std::string error;
+  if (!gl::Load(&error)) return sim::MakeError(sim::ErrorCode::NotFound, error);
+  std::unique_ptr<XrayRenderer> r(new XrayRenderer());
+  Impl& m = *r->impl_;
+  if (!(m.tube_prog = gl::Program("xray_tube.vert", "xray_tube.frag", &error)) ||
+      !(m.ell_prog = gl::Program("xray_ellipsoid.vert", "xray_ellipsoid.frag", &error)) ||
+      !(m.detect_prog = gl::Program("fullscreen.vert", "xray_detect.frag", &error)) ||
+      !(m.display_prog = gl::Program("fullscreen.vert", "xray_display.frag", &error)))
+    return sim::MakeError(sim::ErrorCode::NotFound, error);
+  gl::GenBuffers(1, &m.cube);
+  gl::BindBuffer(GL_ARRAY_BUFFER, m.cube);
+  gl::BufferData(GL_ARRAY_BUFFER, sizeof kCube, kCube, GL_STATIC_DRAW);
+  gl::GenVertexArrays(1, &m.empty_vao);
+  m.MakeBatch(m.vessels, true, true);
+  m.MakeBatch(m.bone, true, false);
+  m.MakeBatch(m.devices, true, false);
+  m.MakeBatch(m.body, false, false);
+  m.MakeBatch(m.blobs, false, false);
+  return r;
+}
+
+void XrayRenderer::SetAnatomy(const XrayAnatomy& a) {
+  Impl& m = *impl_;
+  m.origin = a.isocentre;
+  Impl::Upload(m.vessels, a.vessels);
+  gl::BindBuffer(GL_ARRAY_BUFFER, m.vessels.mu);
+  std::vector<float> zero(a.vessels.size(), 0.0f);
+  gl::BufferData(GL_ARRAY_BUFFER, GLsizeiptr(zero.size() * 4 + 4), nullptr, GL_DYNAMIC_DRAW);
+  gl::BufferSubData(GL_ARRAY_BUFFER, 0, GLsizeiptr(zero.size() * 4), zero.data());
+  Impl::Upload(m.bone, a.bone_tubes);
+  Impl::Upload(m.body, a.body);
+  m.bg_valid = false;
+  m.anatomy_set = true;
+}
+
+void XrayRenderer::Expose(const XrayFrame& f, const XrayView& v, const XrayChain& c) {
+  Impl& m = *impl_;
+  m.Trace(f, v);
+  using Clock = std::chrono::steady_clock;
+  auto t = Clock::now();
+  m.Detect(m.log, v, c, 1);
+  if (m.timing) {
+    gl::Finish();
+    m.times.detect = std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+    t = Clock::now();
+  }
+  m.Display(c);
+  if (m.timing) {
+    gl::Finish();
+    m.times.display = std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+  }
+  gl::BindFramebuffer(GL_FRAMEBUFFER, 0);
+}
+
+void XrayRenderer::ExposeMask(const XrayFrame& f, const XrayView& v, const XrayChain& c) {
+  Impl& m = *impl_;
+  m.Trace(f, v);
+  m.Detect(m.mask, v, c, 0);
+  m.has_mask = true;
+  gl::BindFramebuffer(GL_FRAMEBUFFER, 0);
+}
+
+void XrayRenderer::StoreRoadmap() {
+  Impl& m = *impl_;
+  // copy the iodine line integrals: draw nothing, read and re-upload (once per stored roadmap)
+  std::vector<float> px(size_t(m.line.width) * m.line.height * 2);
+  gl::BindFramebuffer(GL_FRAMEBUFFER, m.line.fbo);
+  gl::PixelStorei(GL_PACK_ALIGNMENT, 4);
+  gl::ReadPixels(0, 0, m.line.width, m.line.height, GL_RG, GL_FLOAT, px.data());
+  gl::BindTexture(GL_TEXTURE_2D, m.road.tex);
+  gl::TexImage2D(GL_TEXTURE_2D, 0, GL_RG32F, m.line.width, m.line.height, 0, GL_RG, GL_FLOAT, px.data());
+  gl::BindFramebuffer(GL_FRAMEBUFFER, 0);
+  m.has_road = true;
+}
+
+unsigned XrayRenderer::texture() const { return impl_->out.tex; }
+int XrayRenderer::width() const { return impl_->out.width; }
+int XrayRenderer::height() const { return impl_->out.height; }
+double XrayRenderer::window() const { return impl_->window; }
+double XrayRenderer::level() const { return impl_->level; }
+void XrayRenderer::set_timing(bool on) { impl_->timing = on; }
+const XrayStageTimes& XrayRenderer::times() const { return impl_->times; }
+
+std::vector<uint8_t> XrayRenderer::ReadGrey() const {
+  const gl::Target& o = impl_->out;
+  std::vector<uint8_t> rgba(size_t(o.width) * o.height * 4), grey(size_t(o.width) * o.height);
+  gl::BindFramebuffer(GL_FRAMEBUFFER, o.fbo);
+  gl::PixelStorei(GL_PACK_ALIGNMENT, 1);
+  gl::ReadPixels(0, 0, o.width, o.height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+  gl::BindFramebuffer(GL_FRAMEBUFFER, 0);
+  // GL's first row is the bottom one
+  for (int y = 0; y < o.height; ++y)
+    for (int x = 0; x < o.width; ++x) grey[size_t(o.height - 1 - y) * o.width + x] = rgba[(size_t(y) * o.width + x) * 4];
+  return grey;
+}
+
+std::vector<float> XrayRenderer::ReadLog() const {
+  const gl::Target& o = impl_->log;
+  std::vector<float> px(size_t(o.width) * o.height), flipped(px.size());
+  gl::BindFramebuffer(GL_FRAMEBUFFER, o.fbo);
+  gl::PixelStorei(GL_PACK_ALIGNMENT, 4);
+  gl::ReadPixels(0, 0, o.width, o.height, GL_RED, GL_FLOAT, px.data());
+  gl::BindFramebuffer(GL_FRAMEBUFFER, 0);
+  for (int y = 0; y < o.height; ++y)
+    std::copy_n(&px[size_t(y) * o.width], o.width, &flipped[size_t(o.height - 1 - y) * o.width]);
+  return flipped;
+}
+
+}  // namespace app

@@ -1,0 +1,108 @@
+// The fluoroscopy image on OpenGL 3.3 core, the same in a GLFW window or an OSMesa context.
+//
+// Each pixel is I = I0 exp(-sum mu_i t_i) along its ray from the C-arm's source to the detector
+// (perspective from sim::MakeCarmFrame; seed 004, Wang et al., renders vessels from their
+// thickness the same way). The chords t_i are analytic: every lumen piece, instrument layer and
+// patient part is a box-bounded impostor whose fragment intersects the pixel's ray with its
+// cylinder or ellipsoid, and the products mu t are summed by additive blending into a float
+// target (instruments in one channel, iodine in another). The patient is drawn once per C-arm
+// pose and size into its own texture. The chain then makes the picture:
+//   detect   exp(-L), quantum noise for the quanta per pixel of the pulse (seeded), log
+//   display  DSA subtraction of a mask's log image, 3x3 unsharp-mask edge enhancement,
+//            window / level, the stored roadmap's vessels overlaid light
+// Last-image hold: with the pedal up the caller does not expose, and texture() keeps the last.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "render/xray_scene.h"
+#include "sim/procedure.h"
+#include "sim/status.h"
+
+namespace app {
+
+/// The beam and the image: the C-arm frame and the picture's size in pixels. The detector field
+/// (frame.field) spans the shorter side; collimation opens a centred fraction of each side.
+struct XrayView {
+  sim::CarmFrame frame;
+  int width = 1024, height = 1024;
+  double collimation_x = 1, collimation_y = 1;  ///< open fraction (0, 1]
+};
+
+/// The pixel a point lands on (column right, row down from the top-left, pixel centres at .5),
+/// from sim::ProjectToDetector on the square of the shorter side, centred. The renderer and
+/// `irsim render --project` share it.
+sim::DetectorPoint DetectorPixel(const XrayView& view, const sim::Vec3& p);
+
+/// The 4x4 clip matrix (column-major) of the view, for points relative to `origin` (unit: m).
+std::array<float, 16> XrayClipMatrix(const XrayView& view, const sim::Vec3& origin);
+
+/// Quanta per detector pixel per pulse with no patient in the beam, from the pulse's air kerma at
+/// the reference point (unit: Gy) `source_to_irp` from the source (unit: m): 3.1e10 quanta per
+/// mm^2 per Gy at 60 keV (NIST fluence-to-kerma) times a detector DQE of 0.6 (GK), with the
+/// inverse-square fall-off to the detector.
+double QuantaPerPixel(double pulse_kerma_gy, double source_to_irp, const XrayView& view);
+
+enum class XrayMode { Fluoro, Dsa };
+
+/// The image chain's settings for one exposure.
+struct XrayChain {
+  XrayMode mode = XrayMode::Fluoro;
+  double quanta = 0;     ///< quanta per pixel per pulse without the patient; 0 = no noise
+  uint32_t seed = 1;     ///< the noise's seed
+  uint32_t frame = 0;    ///< pulse number: each pulse its own noise
+  double window = 0;     ///< line-integral units across the grey range; 0 = from the patient
+  double level = 0;      ///< line integral shown mid-grey (0 with window 0 = automatic)
+  double edge = 0.6;     ///< unsharp-mask gain (0 = none)
+  bool roadmap = false;  ///< overlay the stored roadmap
+  double roadmap_gain = 1.5;  ///< per unit iodine line integral
+};
+
+/// Milliseconds per stage of the last exposure (filled when timing is on: a glFinish after each).
+struct XrayStageTimes {
+  double upload = 0, background = 0, lines = 0, detect = 0, display = 0;
+};
+
+class XrayRenderer {
+ public:
+  /// Loads GL (a context must be current) and the shaders; an error says which was missing.
+  static sim::Result<std::unique_ptr<XrayRenderer>> Create();
+  ~XrayRenderer();
+  XrayRenderer(const XrayRenderer&) = delete;
+  XrayRenderer& operator=(const XrayRenderer&) = delete;
+
+  /// The anatomy's lumen pieces and patient (uploaded once; the background is redrawn lazily).
+  void SetAnatomy(const XrayAnatomy& anatomy);
+  /// One pulse: line integrals of `frame`, the chain, into texture().
+  void Expose(const XrayFrame& frame, const XrayView& view, const XrayChain& chain);
+  /// A DSA mask pulse: the same, without the iodine, kept as the mask that Dsa subtracts.
+  void ExposeMask(const XrayFrame& frame, const XrayView& view, const XrayChain& chain);
+  /// Keeps the last exposure's iodine as the roadmap (XrayChain::roadmap overlays it).
+  void StoreRoadmap();
+
+  /// The displayed image (RGBA8, grey) of the last exposure; 0 before any.
+  unsigned texture() const;
+  int width() const;
+  int height() const;
+  /// The displayed image's grey values, rows top first.
+  std::vector<uint8_t> ReadGrey() const;
+  /// The detected log image (line integrals with noise, before the display stage), rows top first.
+  std::vector<float> ReadLog() const;
+  /// Window and level used by the last exposure.
+  double window() const;
+  double level() const;
+
+  void set_timing(bool on);
+  const XrayStageTimes& times() const;
+
+ private:
+  XrayRenderer();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace app

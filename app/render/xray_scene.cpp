@@ -1,0 +1,426 @@
+#include "render/xray_scene.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sim/procedure.h"
+#include "sim/world.h"
+
+namespace app {
+
+using sim::Vec3;
+
+namespace {
+
+Float3 F(const Vec3& v) { return {float(v.x), float(v.y), float(v.z)}; }
+
+// splitmix64: the patient's jitter, reproducible from the seed
+struct Jitter {
+  uint64_t s;
+  double Next() {
+    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return double((z ^ (z >> 31)) >> 11) / double(1ull << 53);
+  }
+  double Around(double v, double frac) { return v * (1 + frac * (2 * Next() - 1)); }
+};
+
+// tubes along a polyline with mitred ends (the bisector planes)
+void AddPolyline(const std::vector<Vec3>& p, const std::vector<float>& r_out, const std::vector<float>& r_in,
+                 const std::vector<float>& mu, std::vector<XrayTube>& out) {
+  const size_t n = p.size();
+  if (n < 2) return;
+  std::vector<Vec3> t(n - 1);
+  for (size_t i = 0; i + 1 < n; ++i) t[i] = sim::Normalized(p[i + 1] - p[i]);
+  for (size_t i = 0; i + 1 < n; ++i) {
+    if (sim::Distance(p[i], p[i + 1]) < 1e-7) continue;
+    XrayTube tube;
+    tube.p0 = F(p[i]);
+    tube.p1 = F(p[i + 1]);
+    const Vec3 a = i > 0 ? sim::Normalized(t[i - 1] + t[i]) : t[i];
+    const Vec3 b = i + 2 < n ? sim::Normalized(t[i] + t[i + 1]) : t[i];
+    // a reversal has no bisector: cut square instead
+    tube.n0 = F(sim::Dot(a, t[i]) > 0.2 ? a : t[i]);
+    tube.n1 = F(sim::Dot(b, t[i]) > 0.2 ? b : t[i]);
+    tube.r_out = r_out[i];
+    tube.r_in = r_in[i];
+    tube.mu = mu[i];
+    out.push_back(tube);
+  }
+}
+
+XrayEllipsoid Ellipsoid(const Vec3& c, const Vec3& semi, float mu, float inner = 0) {
+  XrayEllipsoid e;
+  e.c = F(c);
+  e.ax = {float(semi.x), 0, 0};
+  e.ay = {0, float(semi.y), 0};
+  e.az = {0, 0, float(semi.z)};
+  e.mu = mu;
+  e.inner = inner;
+  return e;
+}
+
+// a tube along z from z0 to z1 at (x, y)
+void AddColumn(const Vec3& base, double height, double r_out, double r_in, float mu, std::vector<XrayTube>& out) {
+  AddPolyline({base, base + Vec3{0, 0, height}}, {float(r_out)}, {float(r_in)}, {mu}, out);
+}
+
+// spine centre in the AP plane at height z: behind the abdominal aorta, the thoracic aorta and
+// (in the neck) the vertebral arteries, from the generator's layout (aorta on x = 0 at z = 0)
+Vec3 SpineAt(double z, double z_arch) {
+  const double mm = sim::kMm;
+  double y;
+  if (z < 130 * mm) y = 45 * mm;
+  else if (z < z_arch) y = (45 + 23 * (z - 130 * mm) / (z_arch - 130 * mm)) * mm;
+  else if (z < z_arch + 130 * mm) y = (68 - 48 * (z - z_arch) / (130 * mm)) * mm;
+  else y = 20 * mm;
+  return {0, y, z};
+}
+
+void BuildPatient(const sim::Anatomy& anatomy, uint64_t seed, XrayAnatomy& xa) {
+  const double mm = sim::kMm;
+  Jitter j{seed * 0x2545F4914F6CDD1Dull + 1};
+  const auto& tree = anatomy.tree();
+  // the aortic root's distal end places the heart; the arch top places the shoulders
+  Vec3 root{0, 0, 250 * mm};
+  double z_arch = 320 * mm;
+  bool coronary = false, neuro = false;
+  for (size_t i = 0; i < tree.segments.size(); ++i) {
+    const auto& seg = anatomy.segments()[i];
+    if (seg.centerline.empty()) continue;
+    if (tree.segments[i].name == "aortic root") root = seg.centerline.back();
+    if (tree.segments[i].name == "aortic arch") z_arch = seg.centerline.front().z;
+    coronary |= tree.segments[i].region == "coronary";
+    neuro |= tree.segments[i].region == "neuro";
+  }
+  xa.chest = coronary || !neuro;
+  xa.head = neuro;
+  // trunk: soft tissue from the pelvis to the shoulders, an elliptic cylinder 30 x 21 cm
+  const double z_shoulder = z_arch + 60 * mm;
+  const double trunk_lo = -250 * mm;
+  xa.body.push_back(Ellipsoid({0, 10 * mm, (trunk_lo + z_shoulder) / 2}, {150 * mm, 105 * mm, (z_shoulder - trunk_lo) / 2},
+                              mu::kSoftTissue));
+  // soft tissue that is not uniform: a few faint seeded lumps (fat and muscle differ by ~10 %)
+  for (int k = 0; k < 24; ++k) {
+    const Vec3 c{(2 * j.Next() - 1) * 110 * mm, (2 * j.Next() - 1) * 60 * mm, trunk_lo + j.Next() * (z_shoulder - trunk_lo)};
+    const double r = (25 + 35 * j.Next()) * mm;
+    xa.body.push_back(Ellipsoid(c, {r, r * 0.8, r * 1.3}, float((2 * j.Next() - 1) * 0.1 * mu::kSoftTissue)));
+  }
+  // lungs (air) above domed diaphragms, the right dome higher (the liver), the heart between
+  const Vec3 heart = root + Vec3{j.Around(28, 0.1) * mm, -18 * mm, -28 * mm};
+  for (int side : {-1, 1}) {
+    const double dome = side < 0 ? 0 : -12 * mm;  // right (x < 0) hemidiaphragm higher
+    xa.body.push_back(Ellipsoid({side * j.Around(78, 0.04) * mm, 20 * mm, heart.z + 55 * mm + dome},
+                                {j.Around(62, 0.05) * mm, 78 * mm, j.Around(135, 0.04) * mm}, mu::kAirInLung));
+  }
+  {
+    // heart: tissue where the lungs' air took it, tilted toward the left
+    XrayEllipsoid h = Ellipsoid(heart, {1, 1, 1}, -mu::kAirInLung);
+    const double rx = j.Around(62, 0.06) * mm, ry = 52 * mm, rz = j.Around(58, 0.06) * mm;
+    const double a = 35 * sim::kDeg;  // long axis down and to the left
+    h.ax = F(Vec3{std::cos(a), 0, -std::sin(a)} * rx);
+    h.ay = F(Vec3{0, 1, 0} * ry);
+    h.az = F(Vec3{std::sin(a), 0, std::cos(a)} * rz);
+    xa.body.push_back(h);
+  }
+  // spine: vertebral bodies (cortical shell, cancellous core), discs between, posterior elements
+  const double z_skull = xa.head ? z_arch + 230 * mm : z_shoulder + 120 * mm;
+  double z = trunk_lo;
+  while (z < z_skull) {
+    const bool cervical = z > z_arch + 110 * mm, lumbar = z < 130 * mm;
+    const double r = (cervical ? 9 : lumbar ? 22 : 17) * mm, h = j.Around(cervical ? 14 : lumbar ? 28 : 21, 0.06) * mm;
+    const Vec3 c = SpineAt(z, z_arch);
+    AddColumn(c, h, r, r - 1.5 * mm, mu::kCorticalExcess, xa.bone_tubes);
+    AddColumn(c, h, r - 1.5 * mm, 0, mu::kCancellousExcess, xa.bone_tubes);
+    const Vec3 mid = c + Vec3{0, 0, h / 2};
+    for (int side : {-1, 1}) {
+      xa.body.push_back(Ellipsoid(mid + Vec3{side * r * 0.7, r + 4 * mm, 0}, {4 * mm, 7 * mm, h * 0.35}, mu::kCorticalExcess));
+      xa.body.push_back(Ellipsoid(mid + Vec3{side * (r + 10 * mm), r + 6 * mm, 0}, {11 * mm, 4 * mm, 4 * mm},
+                                  mu::kCorticalExcess * 0.8f));
+    }
+    xa.body.push_back(Ellipsoid(mid + Vec3{0, r + 22 * mm, -h * 0.2}, {3.5 * mm, 12 * mm, h * 0.3}, mu::kCorticalExcess));
+    z += h + (cervical ? 4 : 6) * mm;
+  }
+  if (xa.chest || xa.head) {
+    // ribs: from the transverse processes of the 12 thoracic vertebrae round the trunk, falling
+    // toward the front; the upper ones short of the sternum
+    for (int k = 0; k < 12; ++k) {
+      const double zk = z_arch + 40 * mm - k * j.Around(24, 0.04) * mm;
+      const Vec3 back = SpineAt(zk, z_arch);
+      const double reach = (k < 1 ? 120 : k < 7 ? 160 : 130 - (k - 7) * 14) * sim::kDeg;  // angle round from the back
+      const double ax = (60 + std::min(k, 6) * 12) * mm, ay = (60 + std::min(k, 5) * 8) * mm;
+      const double drop = j.Around(55 + 4 * k, 0.08) * mm;
+      for (int side : {-1, 1}) {
+        std::vector<Vec3> pts;
+        const int n = 18;
+        for (int i = 0; i <= n; ++i) {
+          const double f = double(i) / n, th = f * reach;
+          // the rib leaves the spine sideways, then curves forward: an ellipse about a centre in front of the spine
+          const Vec3 c{0, back.y - ay + 10 * mm, 0};
+          pts.push_back(Vec3{side * (ax * std::sin(th) + 14 * mm * (1 - f)), c.y + ay * std::cos(th), zk - drop * f * f});
+        }
+        const size_t m = pts.size() - 1;
+        AddPolyline(pts, std::vector<float>(m, float(5.5 * mm)), std::vector<float>(m, float(3.8 * mm)),
+                    std::vector<float>(m, mu::kCorticalExcess), xa.bone_tubes);
+      }
+    }
+    // clavicles
+    for (int side : {-1, 1}) {
+      std::vector<Vec3> pts{{side * 20.0 * mm, -60 * mm, z_shoulder - 25 * mm},
+                            {side * 80.0 * mm, -50 * mm, z_shoulder - 10 * mm},
+                            {side * 140.0 * mm, 0, z_shoulder}};
+      AddPolyline(pts, {float(7 * mm), float(7 * mm)}, {float(4 * mm), float(4 * mm)},
+                  {mu::kCorticalExcess, mu::kCorticalExcess}, xa.bone_tubes);
+    }
+  }
+  if (xa.head) {
+    // neck and head tissue, the skull a shell 7 mm thick, the dense petrous ridges at its base
+    const double zn = z_arch + 60 * mm, zh = z_arch + 280 * mm;
+    xa.body.push_back(Ellipsoid({0, 10 * mm, zn + 80 * mm}, {60 * mm, 62 * mm, 95 * mm}, mu::kSoftTissue));
+    xa.body.push_back(Ellipsoid({0, -5 * mm, zh}, {78 * mm, 98 * mm, 92 * mm}, mu::kSoftTissue));
+    xa.body.push_back(Ellipsoid({0, -5 * mm, zh}, {j.Around(73, 0.03) * mm, j.Around(93, 0.03) * mm, 87 * mm},
+                                mu::kCorticalExcess, 0.92f));
+    for (int side : {-1, 1}) {
+      XrayEllipsoid p = Ellipsoid({side * 32.0 * mm, 5 * mm, zh - 40 * mm}, {1, 1, 1}, mu::kCorticalExcess * 1.3f);
+      const double a = side * 40 * sim::kDeg;
+      p.ax = F(Vec3{std::cos(a), std::sin(a), 0} * (30 * mm));
+      p.ay = F(Vec3{-std::sin(a), std::cos(a), 0} * (9 * mm));
+      p.az = F(Vec3{0, 0, 9 * mm});
+      xa.body.push_back(p);
+    }
+    // teeth on two arches and the mandible below them
+    for (int row = 0; row < 2; ++row) {
+      const double zt = zh - (row ? 78 : 62) * mm;
+      for (int k = 0; k < 14; ++k) {
+        const double th = (-78 + 12 * k) * sim::kDeg;
+        const Vec3 c{28 * mm * std::sin(th), -40 * mm - 34 * mm * std::cos(th), zt};
+        xa.body.push_back(Ellipsoid(c, {j.Around(3.5, 0.1) * mm, 4 * mm, 8 * mm}, mu::kEnamelExcess));
+      }
+    }
+    std::vector<Vec3> jaw;
+    for (int k = 0; k <= 12; ++k) {
+      const double th = (-95 + 190.0 * k / 12) * sim::kDeg;
+      jaw.push_back({44 * mm * std::sin(th), -30 * mm - 42 * mm * std::cos(th),
+                     zh - 95 * mm + 30 * mm * std::pow(std::fabs(std::sin(th)), 3)});
+    }
+    AddPolyline(jaw, std::vector<float>(12, float(8 * mm)), std::vector<float>(12, float(5 * mm)),
+                std::vector<float>(12, mu::kCorticalExcess), xa.bone_tubes);
+  }
+}
+
+}  // namespace
+
+float MaterialMu(const std::string& m) {
+  auto has = [&](const char* w) { return m.find(w) != std::string::npos; };
+  if (has("loaded")) return has("tungsten") ? mu::kTungstenPolymer : has("barium") ? mu::kBariumPolymer : mu::kBariumPolymer;
+  if (has("platinum")) return mu::kPlatinum;
+  if (has("gold")) return mu::kGold;
+  if (has("tungsten")) return mu::kTungsten;
+  if (has("cobalt") || has("chrom")) return mu::kCobaltChromium;
+  if (has("steel")) return mu::kSteel;
+  if (has("nitinol")) return mu::kNitinol;
+  return mu::kPolymer;
+}
+
+void DeviceLayers(const sim::DeviceDesc& d, double s, std::vector<XrayTube>& out) {
+  const double s_mm = s * 1e3, ro = d.outer_diameter_mm * 0.5e-3, ri = d.inner_diameter_mm * 0.5e-3;
+  auto layer = [&](double r_out, double r_in, float m) {
+    if (r_out <= r_in || m == 0) return;
+    XrayTube t;
+    t.r_out = float(r_out);
+    t.r_in = float(r_in);
+    t.mu = m;
+    out.push_back(t);
+  };
+  // radiopaque sections covering s: a loaded polymer is the wall itself, metal is a band or coil
+  float wall = mu::kPolymer;
+  bool coil = false, band = false, stent = false;
+  for (const sim::RadiopaqueSection& r : d.radiopaque) {
+    if (s_mm < r.from_mm || s_mm > r.to_mm) continue;
+    const float m = MaterialMu(r.material);
+    if (r.material.find("loaded") != std::string::npos) wall = std::max(wall, m);
+    else if (r.material.find("stent") != std::string::npos) stent = true;
+    else if (r.material.find("coil") != std::string::npos) coil = true;
+    else band = true;
+    if (band || coil) wall = std::max(wall, mu::kPolymer);
+  }
+  const bool wire = d.kind == sim::DeviceKind::Guidewire;
+  if (wire) {
+    // core: the authored core diameter where there is one, else ~60 % of the wire; steel when the
+    // modulus says so (>= 150 GPa), nitinol otherwise
+    double core = 0;
+    for (const sim::StiffnessSection& sec : d.sections)
+      if (s_mm >= sec.from_mm && s_mm <= sec.to_mm && sec.core_from_mm > 0)
+        core = sec.core_from_mm + (sec.core_to_mm - sec.core_from_mm) * (s_mm - sec.from_mm) / (sec.to_mm - sec.from_mm);
+    double e_gpa = 0;
+    for (const sim::StiffnessSection& sec : d.sections) e_gpa = std::max(e_gpa, sec.e_gpa);
+    const float core_mu = e_gpa >= 150 || d.axial_modulus_gpa >= 150 ? mu::kSteel : mu::kNitinol;
+    const double rc = core > 0 ? core * 0.5e-3 : 0.6 * ro;
+    layer(rc, 0, core_mu);
+    // a coil is wound wire ~0.07 mm thick, ~75 % metal by volume (GK)
+    if (coil) layer(ro, std::max(rc, ro - 0.07e-3), mu::kPlatinum * 0.75f);
+    else layer(ro, rc, wall);
+    return;
+  }
+  // catheters, balloons, delivery systems: the wall annulus
+  bool braided = false;
+  double braid_from = 0;
+  for (const sim::BraidDesc& b : d.braids) {
+    braid_from = b.from_mm;
+    if (s_mm < b.from_mm || s_mm > b.to_mm) continue;
+    braided = true;
+    // the braid's metal as a shell of the same cross-section area: N w t / cos(angle) / (pi D)
+    const double t_eq = b.wires * b.wire_width_mm * b.wire_thickness_mm / std::cos(b.angle_deg * sim::kDeg) /
+                        (sim::kPi * b.diameter_mm) * 1e-3;
+    const double rb = b.diameter_mm * 0.5e-3;
+    layer(rb + t_eq * 0.5, rb - t_eq * 0.5, mu::kSteel);
+  }
+  // a braided catheter's unbraided soft tip is where its radiopaque tip is (its loading is
+  // heavier than the shaft's, GK); the catalog gives no tip material, so it is assumed here
+  const bool catheter = d.kind == sim::DeviceKind::Catheter || d.kind == sim::DeviceKind::GuideCatheter;
+  if (catheter && !braided && braid_from > 0 && s_mm <= braid_from) wall = mu::kTungstenPolymer;
+  layer(ro, ri, wall);
+  if (band) layer(ro + 0.03e-3, ro - 0.05e-3, mu::kPlatinum);
+  if (stent) layer(ro + 0.05e-3, ro - 0.05e-3, mu::kCobaltChromium * 0.45f);  // crimped struts ~45 % cover
+}
+
+XrayAnatomy BuildXrayAnatomy(const sim::Anatomy& anatomy, uint64_t seed) {
+  XrayAnatomy xa;
+  xa.isocentre = sim::ProcedureCentre(anatomy);
+  const auto& segs = anatomy.segments();
+  const auto& tree = anatomy.tree();
+  for (size_t si = 0; si < segs.size(); ++si) {
+    const sim::SegmentGeometry& g = segs[si];
+    const size_t n = g.lumen_center.size();
+    if (n < 2) continue;
+    // a branch starts on its parent's centreline: drop its samples inside the parent's lumen so
+    // the ostium is not counted twice
+    size_t first = 0;
+    // (a continuation, starting where its parent ends, keeps all of them)
+    if (g.parent >= 0 && !segs[g.parent].lumen_center.empty() &&
+        sim::Distance(segs[g.parent].lumen_center.back(), g.lumen_center.front()) > 0.3 * segs[g.parent].lumen_radius.back()) {
+      const sim::SegmentGeometry& pg = segs[g.parent];
+      while (first + 2 < n) {
+        double best = 1e9, r = 0;
+        for (size_t k = 0; k < pg.lumen_center.size(); ++k) {
+          const double dd = sim::Distance(pg.lumen_center[k], g.lumen_center[first]);
+          if (dd < best) best = dd, r = pg.lumen_radius[k];
+        }
+        if (best > r) break;
+        ++first;
+      }
+    }
+    std::vector<Vec3> p(g.lumen_center.begin() + first, g.lumen_center.end());
+    std::vector<float> ro, ri, m;
+    for (size_t k = first; k + 1 < n; ++k) {
+      ro.push_back(float(std::max(0.0, 0.5 * (g.lumen_radius[k] + g.lumen_radius[k + 1]))));
+      ri.push_back(0);
+      m.push_back(0);
+    }
+    const size_t before = xa.vessels.size();
+    AddPolyline(p, ro, ri, m, xa.vessels);
+    // refs: recompute each piece's middle arc from its ends (AddPolyline drops degenerate pieces)
+    size_t k = first;
+    for (size_t t = before; t < xa.vessels.size(); ++t) {
+      while (k + 1 < n && !(F(g.lumen_center[k]).x == xa.vessels[t].p0.x && F(g.lumen_center[k]).y == xa.vessels[t].p0.y &&
+                            F(g.lumen_center[k]).z == xa.vessels[t].p0.z))
+        ++k;
+      const double s = k + 1 < n ? 0.5 * (g.lumen_s[k] + g.lumen_s[k + 1]) : g.lumen_s[k];
+      xa.vessel_ref.push_back({int(si), float(s)});
+      bool lesion = false;
+      for (const sim::LesionDesc& l : tree.lesions) {
+        if (sim::FindSegment(tree, l.segment) != int(si)) continue;
+        const double c = l.position * g.length, half = 0.5 * std::max(l.length_mm, l.dome_mm) * sim::kMm;
+        lesion |= std::fabs(s - c) <= half;
+      }
+      xa.vessel_lesion.push_back(lesion);
+    }
+  }
+  BuildPatient(anatomy, seed, xa);
+  return xa;
+}
+
+void FillXrayFrame(const sim::World& world, const XrayAnatomy& xa, XrayFrame& frame) {
+  const sim::ContrastModel& contrast = world.procedure().contrast();
+  frame.vessel_mu.resize(xa.vessels.size());
+  for (size_t i = 0; i < xa.vessels.size(); ++i)
+    frame.vessel_mu[i] = float(contrast.FractionAt(xa.vessel_ref[i].segment, xa.vessel_ref[i].s)) * mu::kIodine350;
+  // extravasated medium: a blob where a third of the volume is medium (GK)
+  frame.iodine_blobs.clear();
+  const sim::ContrastState& cs = contrast.state();
+  for (int k = 0; k < cs.perforations && k < int(cs.stain_mL.size()); ++k) {
+    const double v = cs.stain_mL[k] * 1e-6 / 0.33;
+    if (v <= 0) continue;
+    const double r = std::cbrt(3 * v / (4 * sim::kPi));
+    const Vec3 c = world.anatomy().PointAt(cs.perforation_segment[k], cs.perforation_s[k]);
+    frame.iodine_blobs.push_back(Ellipsoid(c, {r * 1.3, r * 0.9, r}, mu::kIodine350 * 0.33f));
+  }
+  // instruments: slot k occupies the nodes whose mask has bit k; its own arc from its tip is the
+  // shared arc less the leader's lead
+  frame.devices.clear();
+  frame.instruments.clear();
+  double lead_depth = 0;
+  for (int k = 0; k < sim::kMaxInstruments; ++k)
+    if (world.instrument(k).present) lead_depth = std::max(lead_depth, world.instrument(k).depth);
+  std::vector<XrayTube> layers;
+  for (int k = 0; k < sim::kMaxInstruments; ++k) {
+    const sim::InstrumentState& is = world.instrument(k);
+    if (!is.present || !is.device) continue;
+    const sim::DeviceDesc& d = *is.device;
+    const double offset = lead_depth - is.depth;
+    std::vector<Vec3> p;
+    std::vector<double> s;
+    for (int i = 0; i < world.node_count(); ++i) {
+      if (!(world.node_instruments(i) & (1u << k))) continue;
+      const double si = world.node_u(i) - offset;
+      if (si < -1e-6) continue;
+      p.push_back(world.node(i));
+      s.push_back(std::max(0.0, si));
+    }
+    if (p.size() < 2) continue;
+    // split the polyline where the materials change, so a 1 mm marker band is its own piece
+    std::vector<double> cuts;
+    for (const auto& r : d.radiopaque) cuts.insert(cuts.end(), {r.from_mm * 1e-3, r.to_mm * 1e-3});
+    for (const auto& b : d.braids) cuts.insert(cuts.end(), {b.from_mm * 1e-3, b.to_mm * 1e-3});
+    std::vector<Vec3> q{p[0]};
+    std::vector<double> qs{s[0]};
+    for (size_t i = 0; i + 1 < p.size(); ++i) {
+      std::vector<double> inner;
+      for (double c : cuts)
+        if (c > s[i] + 1e-5 && c < s[i + 1] - 1e-5) inner.push_back(c);
+      std::sort(inner.begin(), inner.end());
+      for (double c : inner) {
+        const double f = (c - s[i]) / (s[i + 1] - s[i]);
+        q.push_back(p[i] + (p[i + 1] - p[i]) * f);
+        qs.push_back(c);
+      }
+      q.push_back(p[i + 1]);
+      qs.push_back(s[i + 1]);
+    }
+    // one polyline per layer kind: layers at each piece's middle, drawn as separate tubes
+    std::vector<XrayTube> geom;
+    const size_t m = q.size() - 1;
+    AddPolyline(q, std::vector<float>(m, 1), std::vector<float>(m, 0), std::vector<float>(m, 1), geom);
+    size_t qi = 0;
+    for (XrayTube& g : geom) {
+      while (qi + 1 < q.size() && !(F(q[qi]).x == g.p0.x && F(q[qi]).y == g.p0.y && F(q[qi]).z == g.p0.z)) ++qi;
+      const double mid = qi + 1 < q.size() ? 0.5 * (qs[qi] + qs[qi + 1]) : qs[qi];
+      layers.clear();
+      DeviceLayers(d, mid, layers);
+      for (XrayTube l : layers) {
+        l.p0 = g.p0, l.p1 = g.p1, l.n0 = g.n0, l.n1 = g.n1;
+        frame.devices.push_back(l);
+      }
+    }
+    InstrumentLine line;
+    for (const Vec3& v : p) line.points.push_back(F(v));
+    line.radius = float(d.outer_diameter_mm * 0.5e-3);
+    line.kind = d.kind;
+    for (const auto& r : d.radiopaque)
+      if (r.material.find("loaded") == std::string::npos) line.markers.push_back({float(r.from_mm * 1e-3), float(r.to_mm * 1e-3)});
+    frame.instruments.push_back(std::move(line));
+  }
+}
+
+}  // namespace app

@@ -1,0 +1,123 @@
+// What the X-ray and 3D renderers draw, as plain data taken from the World: the vessel lumen as
+// short tube pieces along the lesion-shaped lumen centreline (each with the contrast fraction of
+// its place in the tree this frame), the instruments as tube pieces by material, extravasated
+// contrast as blobs, and a procedural patient (spine, ribs, lungs and diaphragm, heart, soft
+// tissue; skull, teeth and mandible for the head) that is not a CT but is placed from the
+// anatomy's own aorta so that it sits behind the vessels plausibly, and seeded.
+//
+// Attenuation (DOMAIN.md §5, NIST mu/rho at 60 keV, the effective energy of a 70-80 kVp
+// fluoroscopy beam after the patient): every mu here is the excess over blood / soft tissue
+// (0.217 /cm), since an instrument or contrast displaces blood, so I = I0 exp(-sum mu_i t_i)
+// with the patient's soft tissue counted once in the background.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sim/anatomy.h"
+#include "sim/device.h"
+#include "sim/types.h"
+
+namespace sim {
+class World;
+}
+
+namespace app {
+
+// [SECTION] materials --------------------------------------------------------------------------
+
+/// Linear attenuation at 60 keV (unit: 1/m; DOMAIN.md §5, excess over soft tissue where noted).
+namespace mu {
+constexpr float kSoftTissue = 21.7f;              ///< 0.217 /cm (absolute; the patient's body)
+constexpr float kCorticalExcess = 60.4f - 21.7f;  ///< cortical bone 0.604 /cm
+constexpr float kCancellousExcess = 12.0f;        ///< trabecular bone ~30 % cortical (GK)
+constexpr float kEnamelExcess = 90.0f;            ///< enamel ~1.5x cortical density and mineral (GK)
+constexpr float kAirInLung = -0.75f * 21.7f;      ///< lung ~0.25 g/mL: three quarters of the tissue missing
+constexpr float kIodine350 = 270.0f - 21.7f;      ///< iodine 350 mgI/mL with solvent, 2.7 /cm
+constexpr float kNitinol = 760.0f, kSteel = 950.0f, kTungsten = 7200.0f, kPlatinum = 9300.0f;
+constexpr float kGold = 8900.0f;                  ///< GK from NIST mu/rho 4.6 cm^2/g at 60 keV
+constexpr float kCobaltChromium = 1100.0f;        ///< L605 (9.1 g/mL), GK from NIST
+constexpr float kBariumPolymer = 200.0f;          ///< ~25 % BaSO4 in the wall (GK)
+constexpr float kTungstenPolymer = 1000.0f;       ///< tungsten-loaded jacket / soft tip (GK)
+constexpr float kPolymer = 3.0f;                  ///< plain polymer: about blood
+}  // namespace mu
+
+/// Attenuation of a catalog material name ("platinum coil", "barium-loaded polymer", ...)
+/// (unit: 1/m, excess over blood); kPolymer for a name it does not know.
+float MaterialMu(const std::string& material);
+
+// [SECTION] primitives -------------------------------------------------------------------------
+
+struct Float3 {
+  float x = 0, y = 0, z = 0;
+};
+
+/// A tube piece from p0 to p1, cut at each end by the plane through that end with normal n0 / n1
+/// (unit vectors along the tube: the bisectors of the neighbouring pieces' directions, so
+/// consecutive pieces meet without gap or overlap). An annulus r_in..r_out (r_in 0: solid) of
+/// attenuation mu. Positions in patient coordinates (unit: m).
+struct XrayTube {
+  Float3 p0, p1, n0, n1;
+  float r_out = 0, r_in = 0;
+  float mu = 0;  ///< unit: 1/m
+};
+
+/// An ellipsoid: centre c and its three semi-axis vectors (unit: m); a shell when inner > 0
+/// (the inner surface is the outer scaled by `inner` about c).
+struct XrayEllipsoid {
+  Float3 c, ax, ay, az;
+  float inner = 0;
+  float mu = 0;  ///< unit: 1/m
+};
+
+// [SECTION] the anatomy's part (built once) ------------------------------------------------------
+
+/// One lumen piece's place in the tree, for its contrast fraction.
+struct VesselPieceRef {
+  int segment = 0;
+  float s = 0;  ///< arc length of the piece's middle along its segment (unit: m)
+};
+
+/// What does not change during a run: the lumen pieces (mu = 1 per unit iodine fraction), the
+/// background patient, and the lesions to highlight in 3D.
+struct XrayAnatomy {
+  std::vector<XrayTube> vessels;          ///< mu 0 here; the frame gives each its iodine
+  std::vector<VesselPieceRef> vessel_ref; ///< one per vessel piece
+  std::vector<uint8_t> vessel_lesion;     ///< 1 where a piece lies in a lesion (3D highlight)
+  std::vector<XrayTube> bone_tubes;       ///< background: ribs, vertebral bodies, mandible
+  std::vector<XrayEllipsoid> body;        ///< background: body, lungs, heart, skull, teeth, processes
+  bool chest = false, head = false;       ///< which parts of the patient were made
+  sim::Vec3 isocentre;                    ///< ProcedureCentre of the anatomy (unit: m)
+};
+
+/// Builds the lumen pieces and the patient from `seed` (the same seed, the same patient).
+XrayAnatomy BuildXrayAnatomy(const sim::Anatomy& anatomy, uint64_t seed);
+
+// [SECTION] one frame ----------------------------------------------------------------------------
+
+/// An instrument in the body for the 3D view: its centreline and what it is.
+struct InstrumentLine {
+  std::vector<Float3> points;  ///< distal tip first (unit: m)
+  float radius = 0;            ///< outer radius (unit: m)
+  sim::DeviceKind kind = sim::DeviceKind::Guidewire;
+  std::vector<std::pair<float, float>> markers;  ///< radiopaque bands [from, to] along `points` from the tip (unit: m)
+};
+
+/// What changes from frame to frame.
+struct XrayFrame {
+  std::vector<float> vessel_mu;         ///< per XrayAnatomy::vessels piece: iodine mu (unit: 1/m)
+  std::vector<XrayTube> devices;        ///< every instrument's layers, by material
+  std::vector<XrayEllipsoid> iodine_blobs;  ///< extravasated contrast (unit: m, 1/m)
+  std::vector<InstrumentLine> instruments;  ///< for the 3D view
+};
+
+/// Fills `frame` from the World's state now: iodine along the tree from the contrast state, the
+/// instruments from the shared rod (each on the nodes it occupies), the stains at perforations.
+void FillXrayFrame(const sim::World& world, const XrayAnatomy& anatomy, XrayFrame& frame);
+
+/// The layers of a catalog device at arc length s from its distal tip (unit: m) as tubes without
+/// their geometry (r_out, r_in, mu set), appended to `out`. Exposed for the tests.
+void DeviceLayers(const sim::DeviceDesc& device, double s, std::vector<XrayTube>& out);
+
+}  // namespace app

@@ -1,0 +1,25 @@
+#version 330 core
+// Chord of the pixel's ray through an ellipsoid (or a shell between it and a scaled copy), in the
+// unit sphere's space where the ray parameter stays the patient's metres.
+in vec3 v_pos;
+flat in vec3 v_c;
+flat in mat3 v_inv;
+flat in vec2 v_shell;
+uniform vec3 u_src;
+uniform vec2 u_channel;
+out vec4 o_line;
+void main() {
+  vec3 dir = normalize(v_pos - u_src);
+  vec3 o = v_inv * (u_src + dir * dot(v_c - u_src, dir) - v_c);
+  vec3 d = v_inv * dir;
+  float A = dot(d, d), B = dot(o, d), oo = dot(o, o);
+  float disc = B * B - A * (oo - 1.0);
+  if (disc <= 0.0) discard;
+  float t = 2.0 * sqrt(disc) / A;
+  float k = v_shell.x;
+  if (k > 0.0) {
+    float di = B * B - A * (oo - k * k);
+    if (di > 0.0) t -= 2.0 * sqrt(di) / A;
+  }
+  o_line = vec4(u_channel * (v_shell.y * t), 0.0, 0.0);
+}
