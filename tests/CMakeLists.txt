@@ -34,6 +34,12 @@ if(APP_TESTS)
   gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endif()
 
+# the renderers' image tests on OSMesa renders (irsim_app; the commands run in-process)
+file(GLOB RENDER_TESTS CONFIGURE_DEPENDS render/*.cpp)
+add_executable(render_tests ${RENDER_TESTS})
+target_link_libraries(render_tests PRIVATE irsim_app irsim_test_support GTest::gtest_main nlohmann_json::nlohmann_json)
+gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
 # the trainee store and reports (assessment/): SQLite used directly only to damage files in tests
 file(GLOB ASSESSMENT_TESTS CONFIGURE_DEPENDS assessment/*.cpp)
 find_package(SQLite3 REQUIRED)

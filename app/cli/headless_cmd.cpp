@@ -16,6 +16,9 @@
 #include "assess/store.h"
 #include "cli/command.h"
 #include "content/content.h"
+#include "platform/backend.h"
+#include "render/frame.h"
+#include "render/gl_api.h"
 #include "render/projection.h"
 #include "run/run_builder.h"
 #include "sim/script.h"
@@ -195,6 +198,85 @@ void DeviceRun(const std::string& out, double resolution_mm, Io& io, std::string
   }
 }
 
+// the imaging chain's pictures: a fluoroscopy frame of a left coronary injection, a DSA frame of
+// a carotid injection, and the 3D view of each, drawn offscreen from the scripted states
+void ImagingRun(const std::string& out, Io& io, std::string& md, int& failures) {
+  md += "\n## Imaging\n\nFrames drawn offscreen (OSMesa) from scripted states by the X-ray renderer (I = I0 exp(-sum mu t), "
+        "quantum noise for the dose per pulse, log, window/level, edge enhancement; DSA subtracts a mask without contrast) "
+        "and the 3D view. Each: `irsim render --anatomy A --script S --at T --view V --out F`.\n\n"
+        "| picture | state | view | ms to draw |\n|---|---|---|---|\n";
+  auto fail = [&](const std::string& what) {
+    Print(io.out, "  imaging: %s\n", what.c_str());
+    md += "imaging failed: " + what + "\n";
+    ++failures;
+  };
+  auto ctx = MakeOffscreenContext();
+  if (!ctx) return fail(ctx.error().message);
+  std::error_code ec;
+  fs::create_directories(out + "/imaging", ec);
+  struct Shot {
+    const char* anatomy;
+    const char* script;
+    double at;
+    const char* what;
+    ViewKind kind;
+    const char* file;
+    std::optional<sim::CarmPose> carm;
+  };
+  // the carotid run is framed on the neck and head: AP, a 30 cm field, the table 40 mm caudal
+  // (the isocentre 40 mm cranial of the neuro tree's centre, the ICA terminus in the field)
+  sim::CarmPose neuro;
+  neuro.field = 0.30;
+  neuro.table = {0, 0, 0.04};
+  const Shot shots[] = {
+      {"pci_standard", "left_coronary_injection.txt", 53.5, "1.1 s into the 8 mL left main shot, LAO 30 CRA 20",
+       ViewKind::Fluoro, "pci_fluoro_lao30_cra20.png", std::nullopt},
+      {"pci_standard", "left_coronary_injection.txt", 53.5, "the same state", ViewKind::ThreeD, "pci_3d.png",
+       std::nullopt},
+      {"neuro_type1_arch", "carotid_injection_dsa.txt", 46.3, "1.3 s into the 7 mL left common carotid shot, AP",
+       ViewKind::Dsa, "neuro_dsa_ap.png", neuro},
+      {"neuro_type1_arch", "carotid_injection_dsa.txt", 46.3, "the same state", ViewKind::ThreeD, "neuro_3d.png",
+       std::nullopt},
+  };
+  std::unique_ptr<ScriptedRun> run;
+  std::unique_ptr<FrameRenderer> renderer;
+  for (const Shot& shot : shots) {
+    const std::string script = ContentDir() + "/scripts/procedure/" + shot.script;
+    if (!run || run->desc().script_path != script) {
+      RunDesc d;
+      d.anatomy = shot.anatomy;
+      d.script_path = script;
+      auto built = ScriptedRun::Build(d);
+      if (!built) return fail(built.error().message);
+      run = std::move(built.value());
+      sim::StepOutput so;
+      while (run->world().time() < shot.at - 1e-9)
+        if (auto st = run->Step(so); !st) return fail(st.error().message);
+      auto fr = FrameRenderer::Create(*run->anatomy(), 1);
+      if (!fr) return fail(fr.error().message);
+      renderer = std::move(fr.value());
+    }
+    FrameRequest req;
+    req.kind = shot.kind;
+    req.width = req.height = 1024;
+    req.carm = shot.carm;
+    const auto t0 = std::chrono::steady_clock::now();
+    auto pic = renderer->Render(run->world(), req);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (!pic) return fail(pic.error().message);
+    const std::string path = out + "/imaging/" + shot.file;
+    if (!WritePicture(path, *pic)) return fail(path + ": cannot write the picture");
+    const char* view = shot.kind == ViewKind::Fluoro ? "fluoro" : shot.kind == ViewKind::Dsa ? "dsa" : "3d";
+    Print(io.out, "  imaging: %s (%s, %s at %.1f s: %s), %.0f ms\n", path.c_str(), view, shot.anatomy, shot.at,
+          shot.what, ms);
+    char row[512];
+    std::snprintf(row, sizeof row, "| imaging/%s | %s, %s at %.1f s: %s | %s | %.0f |\n", shot.file, shot.anatomy,
+                  shot.script, shot.at, shot.what, view, ms);
+    md += row;
+  }
+  md += "\nGL renderer: " + gl::RendererName() + "\n";
+}
+
 int Run(Args& args, Io& io) {
   const std::string out = args.Option("--out", "out");
   const double resolution_mm = args.Number("--resolution", 0.4);
@@ -224,6 +306,7 @@ int Run(Args& args, Io& io) {
   int failures = 0;
   MeshAnatomies(names, only, out, resolution_mm, io, md, failures);
   if (only.empty() || only == "pci_standard") DeviceRun(out, resolution_mm, io, md, failures);
+  if (only.empty()) ImagingRun(out, io, md, failures);
   Print(io.out, "  trainee database: a demo under %s/demo_trainees.db and its cohort reports under %s/reports/\n",
         out.c_str(), out.c_str());
   md += DemoDatabase(out, failures);
@@ -245,9 +328,11 @@ int Run(Args& args, Io& io) {
 extern const Command kHeadlessCommand = {"headless", "run without a display: pictures and a report under --out",
               "usage: irsim headless [--out DIR] [--resolution MM] [--anatomy NAME]\n\n"
               "Writes, for every shipped anatomy (or only NAME), its wall mesh (STL), its centreline tree (JSON)\n"
-              "and projection angiograms (PNG) under DIR/anatomy (default out/), and DIR/report.md.\n"
+              "and projection angiograms (PNG) under DIR/anatomy (default out/), and DIR/report.md; without\n"
+              "--anatomy also the imaging frames under DIR/imaging (fluoroscopy of a left coronary injection,\n"
+              "DSA of a carotid injection, the 3D view of each).\n"
               "Exit: 0 done, 1 an unknown --anatomy, an anatomy that does not load or mesh closed, the\n"
-              "device run failing or a file that cannot be written, 2 bad arguments.\n",
+              "device run or the imaging failing or a file that cannot be written, 2 bad arguments.\n",
               Run};
 
 }  // namespace app

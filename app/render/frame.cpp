@@ -95,7 +95,11 @@ sim::Result<Picture> FrameRenderer::Render(const sim::World& world, const FrameR
   chain.seed = req.seed;
   chain.frame = uint32_t(st.fluoro_pulses + st.cine_frames);
   if (req.noise) {
-    const double kerma = im.PulseKerma(pose, st.pulse_rate) * req.dose_scale;
+    // a DSA acquisition frame takes about three cine frames' dose (GK), a cine frame ~10 pulses
+    const double kerma = (req.kind == ViewKind::Dsa ? 3 * im.FrameKerma(pose)
+                          : st.cine_on                ? im.FrameKerma(pose)
+                                                      : im.PulseKerma(pose, st.pulse_rate)) *
+                         req.dose_scale;
     chain.quanta = QuantaPerPixel(kerma, im.desc().source_to_isocentre - im.desc().reference_point_offset, view);
   }
   if (req.kind == ViewKind::Dsa) {

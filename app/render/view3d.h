@@ -21,7 +21,7 @@ std::array<float, 3> InstrumentColour(sim::DeviceKind kind);
 
 /// Where the 3D camera is: orbiting the isocentre (unit: deg, m).
 struct Camera3d {
-  double azimuth_deg = -30;   /// about the patient's z from anterior (0) toward the patient's left (+)
+  double azimuth_deg = -30;   ///< about the patient's z from anterior (0) toward the patient's left (+)
   double elevation_deg = 15;  ///< toward the head
   double distance = 0.24;     ///< from the isocentre (unit: m)
   double fov_deg = 40;        ///< vertical field of view

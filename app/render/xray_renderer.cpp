@@ -192,10 +192,11 @@ struct XrayRenderer::Impl {
     std::vector<float> sample;
     for (size_t i = 0; i < px.size(); i += 7) sample.push_back(px[i]);
     std::sort(sample.begin(), sample.end());
-    const double lo = sample[sample.size() / 100], hi = sample[sample.size() * 99 / 100];
-    // room above the patient's darkest for contrast and instruments
-    auto_window = std::max(1.0, hi - lo + 1.4);
-    auto_level = lo + 0.5 * auto_window;
+    // the middle 90 % of the patient's range plus room above it for contrast and instruments
+    // (the lung fields may clip light, as on a cath-lab monitor)
+    const double lo = sample[sample.size() / 20], hi = sample[sample.size() * 19 / 20];
+    auto_window = std::max(1.0, hi - lo + 1.2);
+    auto_level = lo - 0.15 + 0.5 * auto_window;
     bg_view = v;
     bg_valid = true;
   }

@@ -28,7 +28,8 @@ struct Jitter {
 
 // tubes along a polyline with mitred ends (the bisector planes)
 void AddPolyline(const std::vector<Vec3>& p, const std::vector<float>& r_out, const std::vector<float>& r_in,
-                 const std::vector<float>& mu, std::vector<XrayTube>& out) {
+                 const std::vector<float>& mu, std::vector<XrayTube>& out, const Vec3* n_first = nullptr,
+                 const Vec3* n_last = nullptr) {
   const size_t n = p.size();
   if (n < 2) return;
   std::vector<Vec3> t(n - 1);
@@ -38,8 +39,8 @@ void AddPolyline(const std::vector<Vec3>& p, const std::vector<float>& r_out, co
     XrayTube tube;
     tube.p0 = F(p[i]);
     tube.p1 = F(p[i + 1]);
-    const Vec3 a = i > 0 ? sim::Normalized(t[i - 1] + t[i]) : t[i];
-    const Vec3 b = i + 2 < n ? sim::Normalized(t[i] + t[i + 1]) : t[i];
+    const Vec3 a = i > 0 ? sim::Normalized(t[i - 1] + t[i]) : n_first ? *n_first : t[i];
+    const Vec3 b = i + 2 < n ? sim::Normalized(t[i] + t[i + 1]) : n_last ? *n_last : t[i];
     // a reversal has no bisector: cut square instead
     tube.n0 = F(sim::Dot(a, t[i]) > 0.2 ? a : t[i]);
     tube.n1 = F(sim::Dot(b, t[i]) > 0.2 ? b : t[i]);
@@ -104,8 +105,8 @@ void BuildPatient(const sim::Anatomy& anatomy, uint64_t seed, XrayAnatomy& xa) {
   // soft tissue that is not uniform: a few faint seeded lumps (fat and muscle differ by ~10 %)
   for (int k = 0; k < 24; ++k) {
     const Vec3 c{(2 * j.Next() - 1) * 110 * mm, (2 * j.Next() - 1) * 60 * mm, trunk_lo + j.Next() * (z_shoulder - trunk_lo)};
-    const double r = (25 + 35 * j.Next()) * mm;
-    xa.body.push_back(Ellipsoid(c, {r, r * 0.8, r * 1.3}, float((2 * j.Next() - 1) * 0.1 * mu::kSoftTissue)));
+    const double r = (40 + 40 * j.Next()) * mm;
+    xa.body.push_back(Ellipsoid(c, {r, r * 0.8, r * 1.3}, float((2 * j.Next() - 1) * 0.04 * mu::kSoftTissue)));
   }
   // lungs (air) above domed diaphragms, the right dome higher (the liver), the heart between
   const Vec3 heart = root + Vec3{j.Around(28, 0.1) * mm, -18 * mm, -28 * mm};
@@ -114,11 +115,14 @@ void BuildPatient(const sim::Anatomy& anatomy, uint64_t seed, XrayAnatomy& xa) {
     xa.body.push_back(Ellipsoid({side * j.Around(78, 0.04) * mm, 20 * mm, heart.z + 55 * mm + dome},
                                 {j.Around(62, 0.05) * mm, 78 * mm, j.Around(135, 0.04) * mm}, mu::kAirInLung));
   }
-  {
-    // heart: tissue where the lungs' air took it, tilted toward the left
-    XrayEllipsoid h = Ellipsoid(heart, {1, 1, 1}, -mu::kAirInLung);
-    const double rx = j.Around(62, 0.06) * mm, ry = 52 * mm, rz = j.Around(58, 0.06) * mm;
-    const double a = 35 * sim::kDeg;  // long axis down and to the left
+  // heart: tissue where the lungs' air took it, the ventricles tilted down and to the left and
+  // the atria above and to the right (two ellipsoids, so its shadow is not a disc)
+  for (int part = 0; part < 2; ++part) {
+    const Vec3 c = part == 0 ? heart : heart + Vec3{-22 * mm, 15 * mm, 28 * mm};
+    XrayEllipsoid h = Ellipsoid(c, {1, 1, 1}, -mu::kAirInLung * (part == 0 ? 1.0f : 0.6f));
+    const double rx = j.Around(part == 0 ? 62 : 42, 0.06) * mm, ry = (part == 0 ? 50 : 35) * mm,
+                 rz = j.Around(part == 0 ? 52 : 38, 0.06) * mm;
+    const double a = (part == 0 ? 35 : 10) * sim::kDeg;
     h.ax = F(Vec3{std::cos(a), 0, -std::sin(a)} * rx);
     h.ay = F(Vec3{0, 1, 0} * ry);
     h.az = F(Vec3{std::sin(a), 0, std::cos(a)} * rz);
@@ -290,27 +294,58 @@ XrayAnatomy BuildXrayAnatomy(const sim::Anatomy& anatomy, uint64_t seed) {
   xa.isocentre = sim::ProcedureCentre(anatomy);
   const auto& segs = anatomy.segments();
   const auto& tree = anatomy.tree();
+  // where a segment continues its parent from the parent's end, the two meet on the plane that
+  // bisects their directions (the widest such child of a parent is its continuation)
+  auto first_dir = [&](size_t i) { return sim::Normalized(segs[i].lumen_center[1] - segs[i].lumen_center[0]); };
+  auto last_dir = [&](size_t i) {
+    const auto& c = segs[i].lumen_center;
+    return sim::Normalized(c[c.size() - 1] - c[c.size() - 2]);
+  };
+  std::vector<int> continuation(segs.size(), -1);
+  for (size_t si = 0; si < segs.size(); ++si) {
+    const int par = segs[si].parent;
+    if (par < 0 || segs[si].lumen_center.size() < 2 || segs[par].lumen_center.size() < 2) continue;
+    if (sim::Distance(segs[par].lumen_center.back(), segs[si].lumen_center.front()) > 0.3 * segs[par].lumen_radius.back())
+      continue;
+    const int cur = continuation[par];
+    if (cur < 0 || segs[si].lumen_radius.front() > segs[cur].lumen_radius.front()) continuation[par] = int(si);
+  }
   for (size_t si = 0; si < segs.size(); ++si) {
     const sim::SegmentGeometry& g = segs[si];
     const size_t n = g.lumen_center.size();
     if (n < 2) continue;
-    // a branch starts on its parent's centreline: drop its samples inside the parent's lumen so
-    // the ostium is not counted twice
-    size_t first = 0;
-    // (a continuation, starting where its parent ends, keeps all of them)
-    if (g.parent >= 0 && !segs[g.parent].lumen_center.empty() &&
-        sim::Distance(segs[g.parent].lumen_center.back(), g.lumen_center.front()) > 0.3 * segs[g.parent].lumen_radius.back()) {
+    Vec3 n_first, n_last;
+    const bool joined_first = g.parent >= 0 && continuation[g.parent] == int(si);
+    if (joined_first) n_first = sim::Normalized(last_dir(g.parent) + first_dir(si));
+    const bool joined_last = continuation[si] >= 0;
+    if (joined_last) n_last = sim::Normalized(last_dir(si) + first_dir(continuation[si]));
+    // a branch starts on its parent's centreline, and siblings of a bifurcation start at the same
+    // point: drop its first samples inside the parent's lumen (unless it continues the parent
+    // from its end) or inside a larger sibling's, so no ostium is counted twice
+    std::vector<int> over;
+    if (g.parent >= 0) {
       const sim::SegmentGeometry& pg = segs[g.parent];
-      while (first + 2 < n) {
-        double best = 1e9, r = 0;
-        for (size_t k = 0; k < pg.lumen_center.size(); ++k) {
-          const double dd = sim::Distance(pg.lumen_center[k], g.lumen_center[first]);
-          if (dd < best) best = dd, r = pg.lumen_radius[k];
-        }
-        if (best > r) break;
-        ++first;
+      if (!pg.lumen_center.empty() &&
+          sim::Distance(pg.lumen_center.back(), g.lumen_center.front()) > 0.3 * pg.lumen_radius.back())
+        over.push_back(g.parent);
+      for (size_t o = 0; o < segs.size(); ++o) {
+        if (o == si || segs[o].parent != g.parent || segs[o].lumen_radius.empty()) continue;
+        const double ro0 = segs[o].lumen_radius.front(), rs0 = g.lumen_radius.front();
+        if ((ro0 > rs0 || (ro0 == rs0 && o < si)) &&
+            sim::Distance(segs[o].lumen_center.front(), g.lumen_center.front()) < 0.5 * ro0)
+          over.push_back(int(o));
       }
     }
+    size_t first = 0;
+    auto inside = [&](const Vec3& q) {
+      for (int o : over) {
+        const sim::SegmentGeometry& og = segs[o];
+        for (size_t k = 0; k < og.lumen_center.size(); ++k)
+          if (sim::Distance(og.lumen_center[k], q) < og.lumen_radius[k]) return true;
+      }
+      return false;
+    };
+    while (first + 2 < n && inside(g.lumen_center[first])) ++first;
     std::vector<Vec3> p(g.lumen_center.begin() + first, g.lumen_center.end());
     std::vector<float> ro, ri, m;
     for (size_t k = first; k + 1 < n; ++k) {
@@ -319,7 +354,7 @@ XrayAnatomy BuildXrayAnatomy(const sim::Anatomy& anatomy, uint64_t seed) {
       m.push_back(0);
     }
     const size_t before = xa.vessels.size();
-    AddPolyline(p, ro, ri, m, xa.vessels);
+    AddPolyline(p, ro, ri, m, xa.vessels, joined_first && first == 0 ? &n_first : nullptr, joined_last ? &n_last : nullptr);
     // refs: recompute each piece's middle arc from its ends (AddPolyline drops degenerate pieces)
     size_t k = first;
     for (size_t t = before; t < xa.vessels.size(); ++t) {

@@ -1,0 +1,558 @@
+// Image tests of the X-ray and 3D renderers on real OSMesa renders (issue 13, "Done when"): what a
+// trainee must see, measured in the pixels. The scripted states (a left coronary injection, a
+// carotid injection) are run once per suite and snapshotted; every picture is drawn from them.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "../app/cli_run.h"
+#include "content/content.h"
+#include "platform/backend.h"
+#include "render/assets.h"
+#include "render/frame.h"
+#include "render/gl_api.h"
+#include "run/run_builder.h"
+#include "scenarios.h"
+
+namespace {
+
+using sim::Vec3;
+
+// [SECTION] helpers ------------------------------------------------------------------------------
+
+std::unique_ptr<app::Backend>& Context() {
+  static std::unique_ptr<app::Backend> ctx = [] {
+    auto c = app::MakeOffscreenContext();
+    return c ? std::move(c.value()) : nullptr;
+  }();
+  return ctx;
+}
+
+// a scripted run stepped to a time
+std::unique_ptr<app::ScriptedRun> RunTo(const std::string& anatomy, const std::string& script, double t) {
+  app::RunDesc d;
+  d.anatomy = anatomy;
+  d.script_path = app::ContentDir() + "/scripts/procedure/" + script;
+  auto run = app::ScriptedRun::Build(d);
+  EXPECT_TRUE(run) << (run ? "" : run.error().message);
+  if (!run) return nullptr;
+  sim::StepOutput so;
+  while (run.value()->world().time() < t - 1e-9) EXPECT_TRUE(run.value()->Step(so));
+  return std::move(run.value());
+}
+
+int SegmentIndex(const sim::Anatomy& a, const std::string& name) { return sim::FindSegment(a.tree(), name); }
+
+struct Image {
+  int w = 0, h = 0;
+  std::vector<uint8_t> px;
+  double At(double x, double y) const {
+    const int ix = std::clamp(int(x), 0, w - 1), iy = std::clamp(int(y), 0, h - 1);
+    return px[size_t(iy) * w + ix];
+  }
+  // mean over a (2r+1)^2 box
+  double Box(double x, double y, int r) const {
+    double s = 0;
+    int n = 0;
+    for (int dy = -r; dy <= r; ++dy)
+      for (int dx = -r; dx <= r; ++dx, ++n) s += At(x + dx, y + dy);
+    return s / n;
+  }
+  // median on a ring of radius r around (x, y)
+  double Ring(double x, double y, double r) const {
+    std::vector<double> v;
+    for (int k = 0; k < 32; ++k) v.push_back(At(x + r * std::cos(k * sim::kPi / 16), y + r * std::sin(k * sim::kPi / 16)));
+    std::nth_element(v.begin(), v.begin() + 16, v.end());
+    return v[16];
+  }
+  bool Inside(double x, double y, int margin) const { return x >= margin && y >= margin && x < w - margin && y < h - margin; }
+};
+
+Image Grey(const app::Picture& p) { return {p.width, p.height, p.pixels}; }
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// how much darker a segment's projected centreline is than the image beside it (grey levels):
+// the median over its points of (mean of the two sides at radius + 7 px) - (centre 3x3)
+double CentrelineDarkening(const Image& img, const app::XrayView& view, const sim::Anatomy& a, int seg) {
+  const sim::SegmentGeometry& g = a.segments()[seg];
+  std::vector<double> d;
+  for (size_t k = 2; k + 2 < g.centerline.size(); ++k) {
+    const sim::DetectorPoint p = app::DetectorPixel(view, g.centerline[k]);
+    const sim::DetectorPoint q = app::DetectorPixel(view, g.centerline[k + 1]);
+    if (!img.Inside(p.px, p.py, 20)) continue;
+    double nx = -(q.py - p.py), ny = q.px - p.px;
+    const double l = std::hypot(nx, ny);
+    if (l < 1e-9) continue;
+    nx /= l, ny /= l;
+    const double off = g.radius[k] * p.magnification / (view.frame.field / view.width) + 7;
+    const double side = 0.5 * (img.Box(p.px + nx * off, p.py + ny * off, 1) + img.Box(p.px - nx * off, p.py - ny * off, 1));
+    d.push_back(side - img.Box(p.px, p.py, 1));
+  }
+  return Median(d);
+}
+
+// [SECTION] the coronary injection ---------------------------------------------------------------
+
+// pci_standard with left_coronary_injection.txt: before the shot (52.3 s; it starts at 52.418 s)
+// and during it (53.5 s), LAO 30 CRA 20 set by the script
+class CoronaryInjection : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    if (!Context()) return;
+    run_ = RunTo("pci_standard", "left_coronary_injection.txt", 52.3).release();
+    if (!run_) return;
+    before_ = new sim::WorldSnapshot(run_->world().Snapshot());
+    // (the script player is not part of a snapshot: every state is taken on this one pass)
+    sim::StepOutput so;
+    while (run_->world().time() < 52.418 + 0.25 - 1e-9) ASSERT_TRUE(run_->Step(so));
+    early_ = new sim::WorldSnapshot(run_->world().Snapshot());
+    while (run_->world().time() < 53.5 - 1e-9) ASSERT_TRUE(run_->Step(so));
+    during_ = new sim::WorldSnapshot(run_->world().Snapshot());
+    auto fr = app::FrameRenderer::Create(*run_->anatomy(), 1);
+    ASSERT_TRUE(fr) << fr.error().message;
+    renderer_ = fr.value().release();
+  }
+  static void TearDownTestSuite() {
+    delete renderer_;
+    delete before_;
+    delete early_;
+    delete during_;
+    delete run_;
+  }
+  void SetUp() override {
+    if (!Context()) GTEST_SKIP() << "no OSMesa context";
+    ASSERT_TRUE(renderer_);
+  }
+  static app::Picture Draw(const sim::WorldSnapshot& at, app::FrameRequest req = {}) {
+    EXPECT_TRUE(run_->world().Restore(at));
+    auto p = renderer_->Render(run_->world(), req);
+    EXPECT_TRUE(p);
+    return p ? p.value() : app::Picture{};
+  }
+  static app::XrayView View(app::FrameRequest req = {}) {
+    return app::WorldView(run_->world(), req.carm, req.width, req.height);
+  }
+  static inline app::ScriptedRun* run_ = nullptr;
+  static inline sim::WorldSnapshot *before_ = nullptr, *early_ = nullptr, *during_ = nullptr;
+  static inline app::FrameRenderer* renderer_ = nullptr;
+};
+
+// the LAD fills during the shot (darker than beside it by >= 15 grey levels, the median along
+// its proximal and mid segments) and is not there before (under 8 levels: crossing ribs and the
+// heart's edge are what is left)
+TEST_F(CoronaryInjection, LadDarkensDuringTheInjectionOnly) {
+  const sim::Anatomy& a = *run_->anatomy();
+  const Image pre = Grey(Draw(*before_)), mid = Grey(Draw(*during_));
+  const app::XrayView view = View();
+  EXPECT_NEAR(view.frame.d.x, std::sin(30 * sim::kDeg) * std::cos(20 * sim::kDeg), 1e-9);  // LAO 30 CRA 20 from the script
+  for (const char* name : {"LAD proximal", "LAD mid"}) {
+    const int seg = SegmentIndex(a, name);
+    ASSERT_GE(seg, 0);
+    const double d_pre = CentrelineDarkening(pre, view, a, seg), d_mid = CentrelineDarkening(mid, view, a, seg);
+    EXPECT_LT(std::fabs(d_pre), 8.0) << name << " before the injection";
+    EXPECT_GT(d_mid, 15.0) << name << " during the injection";
+    std::printf("%s: %.1f grey levels darker than beside it before the shot, %.1f during it\n", name, d_pre, d_mid);
+  }
+}
+
+// the bolus front moves: early in the shot the proximal LAD is full and the distal LAD not yet
+TEST_F(CoronaryInjection, BolusFrontMovesAlongTheTree) {
+  const sim::Anatomy& a = *run_->anatomy();
+  const Image img = Grey(Draw(*early_));
+  const app::XrayView view = View();
+  const double prox = CentrelineDarkening(img, view, a, SegmentIndex(a, "LAD proximal"));
+  const double dist = CentrelineDarkening(img, view, a, SegmentIndex(a, "LAD distal"));
+  EXPECT_GT(prox, 15.0);
+  EXPECT_LT(dist, 0.5 * prox);
+  std::printf("0.25 s into the shot: LAD proximal %.1f, distal %.1f grey levels darker than beside them\n", prox, dist);
+}
+
+// the 5F JL4's unbraided radiopaque tip shows darker than its polymer shaft 40 mm back (contrast
+// against a ring 9 px round each, before the shot: the tip in the left main ostium)
+TEST_F(CoronaryInjection, CatheterShaftFainterThanItsTip) {
+  const Image img = Grey(Draw(*before_));
+  const app::XrayView view = View();
+  const sim::World& w = run_->world();
+  int cath = -1;
+  double lead = 0;
+  for (int k = 0; k < sim::kMaxInstruments; ++k) {
+    if (!w.instrument(k).present) continue;
+    lead = std::max(lead, w.instrument(k).depth);
+    if (w.instrument(k).device->id == "cath-5f-jl4") cath = k;
+  }
+  ASSERT_GE(cath, 0);
+  // a point s from the catheter's tip along the rod (the nodes' shared arc less the lead)
+  auto along = [&](double s) {
+    const double off = lead - w.instrument(cath).depth;
+    for (int i = 0; i + 1 < w.node_count(); ++i) {
+      const double s0 = w.node_u(i) - off, s1 = w.node_u(i + 1) - off;
+      if (s0 <= s && s1 >= s) return w.node(i) + (w.node(i + 1) - w.node(i)) * ((s - s0) / (s1 - s0));
+    }
+    return w.instrument(cath).tip;
+  };
+  const sim::DetectorPoint ct = app::DetectorPixel(view, along(1.5e-3)), cs = app::DetectorPixel(view, along(40e-3));
+  ASSERT_TRUE(img.Inside(ct.px, ct.py, 16) && img.Inside(cs.px, cs.py, 16));
+  const double tip_dark = img.Ring(ct.px, ct.py, 9) - img.Box(ct.px, ct.py, 1);
+  const double shaft_dark = img.Ring(cs.px, cs.py, 9) - img.Box(cs.px, cs.py, 1);
+  std::printf("5F catheter: tip %.1f, shaft %.1f grey levels darker than round them\n", tip_dark, shaft_dark);
+  EXPECT_GT(tip_dark, shaft_dark + 8.0);
+  EXPECT_GT(shaft_dark, 0.0) << "the shaft is still visible, faintly";
+}
+
+// [SECTION] a 0.014" wire in the LAD ------------------------------------------------------------
+
+// world_bench's scene: a 6F JL4 guide engaged in the left main, a 0.014" workhorse wire 30 mm
+// into the mid LAD; before and 1 s into a 6 mL shot from the guide, LAO 30 CRA 20
+class PciWire : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    if (!Context()) return;
+    auto loaded = app::LoadAnatomy("pci_standard");
+    ASSERT_TRUE(loaded);
+    anatomy_ = new std::shared_ptr<const sim::Anatomy>(loaded->anatomy);
+    auto w = sim::World::Create({}, *anatomy_, &simtest::ShippedCatalog());
+    ASSERT_TRUE(w) << w.error().message;
+    world_ = w.value().release();
+    ASSERT_EQ(simtest::PlaceWireInGuideToLad(*world_, 0), "");
+    sim::StepInput in;
+    sim::StepOutput out;
+    in.procedure.carm = true;
+    in.procedure.lao_deg = 30;
+    in.procedure.cra_deg = 20;
+    ASSERT_EQ(world_->Step(in, out), sim::StepStatus::Ok);
+    before_ = new sim::WorldSnapshot(world_->Snapshot());
+    in.procedure = {};
+    in.procedure.inject = true;
+    in.procedure.inject_slot = 0;
+    in.procedure.inject_mL = 6;
+    in.procedure.inject_rate_mL_s = 3;
+    ASSERT_EQ(world_->Step(in, out), sim::StepStatus::Ok);
+    in.procedure = {};
+    for (int i = 0; i < 1000; ++i) ASSERT_EQ(world_->Step(in, out), sim::StepStatus::Ok);
+    during_ = new sim::WorldSnapshot(world_->Snapshot());
+    auto fr = app::FrameRenderer::Create(**anatomy_, 1);
+    ASSERT_TRUE(fr) << fr.error().message;
+    renderer_ = fr.value().release();
+  }
+  static void TearDownTestSuite() {
+    delete renderer_;
+    delete before_;
+    delete during_;
+    delete world_;
+    delete anatomy_;
+  }
+  void SetUp() override {
+    if (!Context()) GTEST_SKIP() << "no OSMesa context";
+    ASSERT_TRUE(renderer_);
+  }
+  static inline std::shared_ptr<const sim::Anatomy>* anatomy_ = nullptr;
+  static inline sim::World* world_ = nullptr;
+  static inline sim::WorldSnapshot *before_ = nullptr, *during_ = nullptr;
+  static inline app::FrameRenderer* renderer_ = nullptr;
+};
+
+// the wire's platinum tip coil is darker than a ring 8 px round it by >= 12 grey levels, with and
+// without contrast in the LAD round it
+TEST_F(PciWire, RadiopaqueTipVisibleWithAndWithoutContrast) {
+  for (const sim::WorldSnapshot* snap : {before_, during_}) {
+    ASSERT_TRUE(world_->Restore(*snap));
+    auto pic = renderer_->Render(*world_, {});
+    ASSERT_TRUE(pic);
+    const Image img = Grey(*pic);
+    const app::XrayView view = app::WorldView(*world_, std::nullopt, 1024, 1024);
+    const sim::InstrumentState& wire = world_->instrument(1);
+    ASSERT_EQ(wire.device->id, "wire-014-workhorse");
+    if (const char* dump = std::getenv("IRSIM_TEST_PICTURES"))
+      app::WritePicture(std::string(dump) + (snap == before_ ? "/pci_wire_before.png" : "/pci_wire_during.png"), *pic);
+    // points along the 30 mm coil (the wire leads: node 0 is its tip, node_u its arc)
+    auto along = [&](double s) {
+      for (int i = 0; i + 1 < world_->node_count(); ++i)
+        if (world_->node_u(i + 1) >= s)
+          return world_->node(i) + (world_->node(i + 1) - world_->node(i)) *
+                                       ((s - world_->node_u(i)) / (world_->node_u(i + 1) - world_->node_u(i)));
+      return wire.tip;
+    };
+    double worst = 1e9;
+    for (double back_mm : {2.0, 8.0, 15.0}) {
+      const sim::DetectorPoint tip = app::DetectorPixel(view, along(back_mm * 1e-3));
+      ASSERT_TRUE(img.Inside(tip.px, tip.py, 16));
+      worst = std::min(worst, img.Ring(tip.px, tip.py, 8) - img.Box(tip.px, tip.py, 0));
+    }
+    std::printf("0.014\" wire tip coil %s contrast: >= %.1f grey levels darker than round it\n",
+                snap == before_ ? "without" : "with", worst);
+    EXPECT_GT(worst, 12.0) << (snap == before_ ? "without contrast" : "with contrast");
+  }
+}
+
+// DSA removes the patient: the difference between the most and least attenuating tenth of the
+// background (spine, ribs, heart vs lungs) is >= 40 levels in fluoroscopy and <= 4 in DSA, while
+// the LAD stays >= 25 levels darker than beside it
+TEST_F(CoronaryInjection, DsaRemovesSpineAndRibsKeepsVessels) {
+  const sim::Anatomy& a = *run_->anatomy();
+  app::FrameRequest fl, dsa;
+  dsa.kind = app::ViewKind::Dsa;
+  const Image f = Grey(Draw(*during_, fl));
+  const Image d = Grey(Draw(*during_, dsa));
+  // the background alone, noise-free: its line integrals
+  app::XrayFrame empty;
+  empty.vessel_mu.assign(renderer_->anatomy().vessels.size(), 0.0f);
+  app::XrayChain quiet;
+  renderer_->xray().Expose(empty, View(), quiet);
+  const std::vector<float> bg = renderer_->xray().ReadLog();
+  std::vector<size_t> order(bg.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](size_t i, size_t j) { return bg[i] < bg[j]; });
+  auto band = [&](const Image& img, size_t from, size_t to) {
+    std::vector<double> v;
+    for (size_t k = from; k < to; k += 3) v.push_back(img.px[order[k]]);
+    return Median(v);
+  };
+  const size_t n = order.size();
+  const double fl_contrast = band(f, 0, n / 10) - band(f, n * 9 / 10, n);
+  const double dsa_contrast = band(d, 0, n / 10) - band(d, n * 9 / 10, n);
+  EXPECT_GT(fl_contrast, 40.0);
+  EXPECT_LT(std::fabs(dsa_contrast), 4.0);
+  EXPECT_GT(CentrelineDarkening(d, View(), a, SegmentIndex(a, "LAD proximal")), 25.0);
+}
+
+// quantum noise: the log image's deviation from the noise-free one falls as 1/sqrt(dose per pulse)
+TEST_F(CoronaryInjection, NoiseFallsWithDosePerPulse) {
+  ASSERT_TRUE(run_->world().Restore(*during_));
+  app::XrayFrame& frame = renderer_->frame();
+  app::FillXrayFrame(run_->world(), renderer_->anatomy(), frame);
+  const app::XrayView view = View();
+  app::XrayChain chain;
+  renderer_->xray().Expose(frame, view, chain);
+  const std::vector<float> clean = renderer_->xray().ReadLog();
+  const sim::Imaging& im = run_->world().procedure().imaging();
+  const double q = app::QuantaPerPixel(im.PulseKerma(im.state().carm, 15), 0.6, view);
+  std::vector<double> sigma;
+  for (double scale : {0.25, 1.0, 4.0}) {
+    chain.quanta = q * scale;
+    renderer_->xray().Expose(frame, view, chain);
+    const std::vector<float> noisy = renderer_->xray().ReadLog();
+    double s2 = 0;
+    for (size_t i = 0; i < clean.size(); ++i) s2 += double(noisy[i] - clean[i]) * (noisy[i] - clean[i]);
+    sigma.push_back(std::sqrt(s2 / clean.size()));
+  }
+  EXPECT_GT(sigma[0], sigma[1]);
+  EXPECT_GT(sigma[1], sigma[2]);
+  // Poisson: four times the dose, half the noise (within 20 %)
+  EXPECT_NEAR(sigma[0] / sigma[1], 2.0, 0.4);
+  EXPECT_NEAR(sigma[1] / sigma[2], 2.0, 0.4);
+}
+
+// the same seed gives the same image bit for bit (a fresh renderer too); another seed does not
+TEST_F(CoronaryInjection, SameSeedSameBits) {
+  const app::Picture a = Draw(*during_);
+  const app::Picture b = Draw(*during_);
+  auto fresh = app::FrameRenderer::Create(*run_->anatomy(), 1);
+  ASSERT_TRUE(fresh);
+  ASSERT_TRUE(run_->world().Restore(*during_));
+  auto c = fresh.value()->Render(run_->world(), {});
+  ASSERT_TRUE(c);
+  EXPECT_EQ(a.pixels, b.pixels);
+  EXPECT_EQ(a.pixels, c->pixels);
+  app::FrameRequest other;
+  other.seed = 2;
+  EXPECT_NE(Draw(*during_, other).pixels, a.pixels);
+}
+
+// the 3D view: the wall, the instruments in their colours, the C-arm inset all drawn
+TEST_F(CoronaryInjection, ThreeDViewShowsWallInstrumentsAndCarm) {
+  app::FrameRequest req;
+  req.kind = app::ViewKind::ThreeD;
+  req.width = req.height = 512;
+  const app::Picture p = Draw(*during_, req);
+  ASSERT_EQ(p.channels, 4);
+  int reddish = 0, blue = 0, inset_grey = 0;
+  for (int y = 0; y < p.height; ++y)
+    for (int x = 0; x < p.width; ++x) {
+      const uint8_t* c = &p.pixels[(size_t(y) * p.width + x) * 4];
+      reddish += c[0] > c[1] + 30 && c[0] > c[2] + 30;
+      blue += c[2] > c[0] + 60 && c[2] > 120;  // the 5F catheter (blue)
+      inset_grey += x > p.width * 2 / 3 && y > p.height * 2 / 3 && c[0] > 150 && std::abs(c[0] - c[2]) < 20;
+    }
+  EXPECT_GT(reddish, 2000) << "vessel wall";
+  EXPECT_GT(blue, 30) << "catheter";
+  EXPECT_GT(inset_grey, 100) << "C-arm in the inset";
+}
+
+// [SECTION] the C-arm geometry -------------------------------------------------------------------
+
+// the test's own projection: the detector direction turned from anterior (-y) toward the patient's
+// left by LAO and toward the head by CRA, the image's right the patient's left rotated with it
+struct OwnCarm {
+  double lao, cra, sod = 0.75, sid = 1.0, field = 0.2;
+  Vec3 iso;
+  void Project(const Vec3& p, int w, int h, double* col, double* row) const {
+    const double a = lao * sim::kPi / 180, b = cra * sim::kPi / 180;
+    // rotations: Rz(a) takes anterior (0,-1,0) to (sin a, -cos a, 0); tilting it by b toward +z
+    const Vec3 d{std::sin(a) * std::cos(b), -std::cos(a) * std::cos(b), std::sin(b)};
+    const Vec3 u{std::cos(a), std::sin(a), 0};
+    const Vec3 v = sim::Cross(d, u);
+    const Vec3 src = iso - d * sod;
+    const Vec3 r = p - src;
+    const double depth = sim::Dot(r, d);
+    const double x = sim::Dot(r, u) * sid / depth, y = sim::Dot(r, v) * sid / depth;
+    const double s = std::min(w, h);
+    *col = w / 2.0 + x / field * s;
+    *row = h / 2.0 - y / field * s;
+  }
+};
+
+// small iodine spheres at known points land (centroid of their dark pixels) within 2 px of the
+// test's own projection, for several poses; --project prints the same pixels
+TEST(CarmGeometry, KnownPointsLandWherePredicted) {
+  if (!Context()) GTEST_SKIP() << "no OSMesa context";
+  auto r = app::XrayRenderer::Create();
+  ASSERT_TRUE(r) << r.error().message;
+  app::XrayAnatomy empty;
+  empty.isocentre = {0.01, 0.02, 0.25};
+  r.value()->SetAnatomy(empty);
+  const std::vector<Vec3> pts{{0.01, 0.02, 0.25}, {0.05, -0.02, 0.28}, {-0.04, 0.03, 0.21}, {0.02, -0.06, 0.3}};
+  for (auto [lao, cra] : std::vector<std::pair<double, double>>{{0, 0}, {30, 20}, {-30, -20}, {90, 0}, {-45, 35}}) {
+    sim::CarmPose pose;
+    pose.lao_deg = lao;
+    pose.cra_deg = cra;
+    app::XrayView view;
+    view.width = 640;
+    view.height = 480;
+    view.frame = sim::MakeCarmFrame(pose, empty.isocentre, 0.75);
+    OwnCarm own{lao, cra};
+    own.iso = empty.isocentre;
+    for (const Vec3& p : pts) {
+      app::XrayFrame f;
+      app::XrayEllipsoid e;
+      e.c = {float(p.x), float(p.y), float(p.z)};
+      e.ax = {1.5e-3f, 0, 0};
+      e.ay = {0, 1.5e-3f, 0};
+      e.az = {0, 0, 1.5e-3f};
+      e.mu = 2000;
+      f.iodine_blobs.push_back(e);
+      app::XrayChain chain;
+      chain.window = 2;
+      chain.level = 0;
+      chain.edge = 0;
+      r.value()->Expose(f, view, chain);
+      const std::vector<uint8_t> g = r.value()->ReadGrey();
+      double sx = 0, sy = 0, sw = 0;
+      for (int y = 0; y < view.height; ++y)
+        for (int x = 0; x < view.width; ++x) {
+          const double wgt = 127.0 - g[size_t(y) * view.width + x];  // darkness below the empty field's mid-grey
+          if (wgt <= 1) continue;
+          sx += wgt * (x + 0.5);
+          sy += wgt * (y + 0.5);
+          sw += wgt;
+        }
+      ASSERT_GT(sw, 0) << "the sphere is not in the picture";
+      double col, row;
+      own.Project(p, view.width, view.height, &col, &row);
+      EXPECT_NEAR(sx / sw, col, 2.0) << "LAO " << lao << " CRA " << cra;
+      EXPECT_NEAR(sy / sw, row, 2.0) << "LAO " << lao << " CRA " << cra;
+      const sim::DetectorPoint dp = app::DetectorPixel(view, p);
+      EXPECT_NEAR(dp.px, col, 1e-6);
+      EXPECT_NEAR(dp.py, row, 1e-6);
+    }
+  }
+}
+
+TEST(RenderCli, ProjectPrintsThePredictedPixels) {
+  const auto r = apptest::Irsim("render --anatomy pci_standard --carm \"RAO 30 CAU 20\" --size 800x600 --project 10,-20,250 --project 0,0,270");
+  ASSERT_EQ(r.code, 0) << r.all();
+  const auto j = nlohmann::json::parse(r.out);
+  auto loaded = app::LoadAnatomy("pci_standard");
+  ASSERT_TRUE(loaded);
+  OwnCarm own{-30, -20};
+  own.iso = sim::ProcedureCentre(*loaded->anatomy);
+  const Vec3 pts[2] = {{0.010, -0.020, 0.250}, {0, 0, 0.270}};
+  ASSERT_EQ(j["points"].size(), 2u);
+  for (int k = 0; k < 2; ++k) {
+    double col, row;
+    own.Project(pts[k], 800, 600, &col, &row);
+    EXPECT_NEAR(j["points"][k]["column"].get<double>(), col, 1e-6);
+    EXPECT_NEAR(j["points"][k]["row"].get<double>(), row, 1e-6);
+  }
+}
+
+// [SECTION] arguments and assets -----------------------------------------------------------------
+
+TEST(RenderCli, BadArgumentsAreRefusedWithTheReason) {
+  const std::map<std::string, std::string> cases = {
+      {"render --out x.png", "--anatomy NAME[:PRESET] is required"},
+      {"render --anatomy pci_standard --view xray --out x.png", "--view must be fluoro, dsa or 3d, not 'xray'"},
+      {"render --anatomy pci_standard --size 1024 --out x.png", "--size must be WxH"},
+      {"render --anatomy pci_standard --size 10x10 --out x.png", "each side in 64..4096"},
+      {"render --anatomy pci_standard --seed -1 --out x.png", "--seed must be a whole number"},
+      {"render --anatomy pci_standard --at 3 --out x.png", "--at needs --script FILE"},
+      {"render --anatomy pci_standard --script s.txt --out x.png", "--script needs --at SECONDS"},
+      {"render --anatomy pci_standard", "--out FILE.png (or --project X,Y,Z) is required"},
+      {"render --anatomy pci_standard --project 1,2 --out x.png", "--project takes X,Y,Z in mm (three numbers), not '1,2'"},
+  };
+  for (const auto& [line, want] : cases) {
+    const auto r = apptest::Irsim(line);
+    EXPECT_EQ(r.code, 2) << line;
+    EXPECT_NE(r.err.find(want), std::string::npos) << line << " -> " << r.err;
+    EXPECT_EQ(apptest::Lines(r.err), 1) << r.err;
+  }
+  const auto carm = apptest::Irsim("render --anatomy pci_standard --carm \"LAO 30 CRA 70\" --out x.png");
+  EXPECT_EQ(carm.code, 2);
+  EXPECT_NE(carm.err.find("CRA 70 is beyond the C-arm's travel (at most 50 deg)"), std::string::npos) << carm.err;
+  const auto word = apptest::Irsim("render --anatomy pci_standard --carm \"LEFT 30\" --out x.png");
+  EXPECT_NE(word.err.find("'LEFT' is not LAO, RAO, CRA, CAU or AP"), std::string::npos) << word.err;
+  const auto anat = apptest::Irsim("render --anatomy no_such_anatomy --out x.png");
+  EXPECT_EQ(anat.code, 1);
+  EXPECT_NE(anat.err.find("no_such_anatomy"), std::string::npos) << anat.err;
+}
+
+TEST(Assets, FoundAndAMissingOneNamed) {
+  auto dir = app::FindAssetsDir();
+  ASSERT_TRUE(dir) << dir.error().message;
+  auto missing = app::ReadAsset("shaders/no_such_shader.frag");
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.error().message.find(dir.value() + "/shaders/no_such_shader.frag: cannot read this asset"),
+            std::string::npos)
+      << missing.error().message;
+}
+
+// the same frame in a GLFW window's context and in OSMesa, pixel for pixel, where a display exists
+TEST(Backends, GlfwAndOsMesaGiveTheSamePixels) {
+  std::string error;
+  auto win = app::CreateWindowBackend(64, 64, "render test", &error);
+  if (!win) GTEST_SKIP() << "no display here (" << error << "): the GLFW comparison cannot run";
+  // (with a display: render the rest frame in both contexts and compare)
+  auto loaded = app::LoadAnatomy("pci_standard");
+  ASSERT_TRUE(loaded);
+  sim::DeviceCatalog cat;
+  auto world = sim::World::Create({}, loaded->anatomy, &cat);
+  ASSERT_TRUE(world);
+  app::FrameRequest req;
+  req.width = req.height = 256;
+  auto fw = app::FrameRenderer::Create(*loaded->anatomy, 1);
+  ASSERT_TRUE(fw);
+  auto in_window = fw.value()->Render(*world.value(), req);
+  win.reset();
+  Context().reset();
+  Context() = std::move(app::MakeOffscreenContext().value());
+  auto fo = app::FrameRenderer::Create(*loaded->anatomy, 1);
+  ASSERT_TRUE(fo);
+  auto offscreen = fo.value()->Render(*world.value(), req);
+  ASSERT_TRUE(in_window && offscreen);
+  EXPECT_EQ(in_window->pixels, offscreen->pixels);
+}
+
+}  // namespace
