@@ -94,6 +94,8 @@ sim::Result<Picture> FrameRenderer::Render(const sim::World& world, const FrameR
   XrayChain chain;
   chain.seed = req.seed;
   chain.frame = uint32_t(st.fluoro_pulses + st.cine_frames);
+  // fluoroscopy reads the panel binned 2 x 2; cine and DSA every pixel
+  chain.binning = req.kind == ViewKind::Fluoro && !st.cine_on ? 2 : 1;
   if (req.noise) {
     // a DSA acquisition frame takes about three cine frames' dose (GK), a cine frame ~10 pulses
     const double kerma = (req.kind == ViewKind::Dsa ? 3 * im.FrameKerma(pose)

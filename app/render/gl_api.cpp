@@ -22,14 +22,19 @@ bool Load(std::string* error) {
   return true;
 }
 
-static GLuint Compile(GLenum type, const std::string& name, std::string* error) {
+static GLuint Compile(GLenum type, const std::string& name, std::string* error, const std::string& defines = "") {
   auto text = ReadAsset("shaders/" + name);
   if (!text) {
     if (error) *error = text.error().message;
     return 0;
   }
   const GLuint sh = CreateShader(type);
-  const char* src = text.value().c_str();
+  std::string code = text.value();
+  if (!defines.empty()) {
+    const size_t eol = code.find('\n');
+    code.insert(eol == std::string::npos ? code.size() : eol + 1, defines);
+  }
+  const char* src = code.c_str();
   ShaderSource(sh, 1, &src, nullptr);
   CompileShader(sh);
   GLint ok = 0;
@@ -44,10 +49,10 @@ static GLuint Compile(GLenum type, const std::string& name, std::string* error) 
   return sh;
 }
 
-GLuint Program(const std::string& vert, const std::string& frag, std::string* error) {
+GLuint Program(const std::string& vert, const std::string& frag, std::string* error, const std::string& defines) {
   const GLuint vs = Compile(GL_VERTEX_SHADER, vert, error);
   if (!vs) return 0;
-  const GLuint fs = Compile(GL_FRAGMENT_SHADER, frag, error);
+  const GLuint fs = Compile(GL_FRAGMENT_SHADER, frag, error, defines);
   if (!fs) {
     DeleteShader(vs);
     return 0;

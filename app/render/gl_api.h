@@ -14,7 +14,7 @@
   X(PFNGLACTIVETEXTUREPROC, ActiveTexture) X(PFNGLATTACHSHADERPROC, AttachShader)                    \
   X(PFNGLBINDBUFFERPROC, BindBuffer) X(PFNGLBINDFRAMEBUFFERPROC, BindFramebuffer)                    \
   X(PFNGLBINDRENDERBUFFERPROC, BindRenderbuffer) X(PFNGLBINDTEXTUREPROC, BindTexture)                \
-  X(PFNGLBINDVERTEXARRAYPROC, BindVertexArray) X(PFNGLBLENDEQUATIONPROC, BlendEquation)              \
+  X(PFNGLBINDVERTEXARRAYPROC, BindVertexArray) X(PFNGLBLITFRAMEBUFFERPROC, BlitFramebuffer) X(PFNGLBLENDEQUATIONPROC, BlendEquation)              \
   X(PFNGLBLENDFUNCPROC, BlendFunc) X(PFNGLBUFFERDATAPROC, BufferData)                                \
   X(PFNGLBUFFERSUBDATAPROC, BufferSubData) X(PFNGLCHECKFRAMEBUFFERSTATUSPROC, CheckFramebufferStatus) \
   X(PFNGLCLEARPROC, Clear) X(PFNGLCLEARCOLORPROC, ClearColor) X(PFNGLCLEARDEPTHPROC, ClearDepth)     \
@@ -55,9 +55,9 @@ IRSIM_GL_FUNCTIONS(IRSIM_GL_DECLARE)
 /// Fills the table from the current context. False with the first missing function's name.
 bool Load(std::string* error);
 
-/// Compiles and links assets/shaders/VERT with assets/shaders/FRAG; 0 with the file and the
-/// compiler's log in *error.
-GLuint Program(const std::string& vert, const std::string& frag, std::string* error);
+/// Compiles and links assets/shaders/VERT with assets/shaders/FRAG (`defines`, e.g. "#define DSA 1\n",
+/// inserted after the fragment shader's #version line); 0 with the file and the compiler's log in *error.
+GLuint Program(const std::string& vert, const std::string& frag, std::string* error, const std::string& defines = "");
 
 /// A colour render target: a texture of `internal_format` (GL_R32F, GL_RG32F, GL_RGBA8) of the
 /// size with nearest filtering, and its framebuffer (with a depth buffer when `depth`).

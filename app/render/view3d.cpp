@@ -265,7 +265,8 @@ void View3dRenderer::Render(const XrayFrame& f, const XrayView& view, const Came
     const auto mat = LookAt(eye, iso, up, c.fov_deg, double(w) / h);
     gl::UniformMatrix4fv(mvp, 1, GL_FALSE, mat.data());
     gl::Uniform3f(eye_loc, float(eye.x), float(eye.y), float(eye.z));
-    // opaque first, then the translucent wall without depth writes, back faces before front
+    // opaque first, then the translucent wall's front faces without depth writes (its back faces
+    // would double the fill for little: the rim's opacity already reads as a tube)
     gl::Enable(GL_DEPTH_TEST);
     gl::DepthFunc(GL_LESS);
     gl::DepthMask(GL_TRUE);
@@ -278,11 +279,9 @@ void View3dRenderer::Render(const XrayFrame& f, const XrayView& view, const Came
     gl::BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
     gl::DepthMask(GL_FALSE);
     gl::Enable(GL_CULL_FACE);
-    for (GLenum face : {GL_FRONT, GL_BACK}) {
-      gl::CullFace(face);
-      m.wall.Draw();
-      if (with_room) m.body.Draw();
-    }
+    gl::CullFace(GL_BACK);
+    m.wall.Draw();
+    if (with_room) m.body.Draw();
     gl::DepthMask(GL_TRUE);
     gl::Disable(GL_CULL_FACE);
     gl::Disable(GL_BLEND);

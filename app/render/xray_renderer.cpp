@@ -46,20 +46,23 @@ double QuantaPerPixel(double pulse_kerma_gy, double source_to_irp, const XrayVie
 
 namespace {
 
-// the unit cube's 12 triangles, outward counter-clockwise
-const float kCube[] = {
-    0, 0, 0, 0, 1, 0, 1, 1, 0, 0, 0, 0, 1, 1, 0, 1, 0, 0,  // z = 0
-    0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 0, 1, 1, 1, 1, 0, 1, 1,  // z = 1
-    0, 0, 0, 1, 0, 0, 1, 0, 1, 0, 0, 0, 1, 0, 1, 0, 0, 1,  // y = 0
-    0, 1, 0, 0, 1, 1, 1, 1, 1, 0, 1, 0, 1, 1, 1, 1, 1, 0,  // y = 1
-    0, 0, 0, 0, 0, 1, 0, 1, 1, 0, 0, 0, 0, 1, 1, 0, 1, 0,  // x = 0
-    1, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 0, 1, 1, 1, 1, 0, 1,  // x = 1
-};
+// the unit quad's two triangles (each impostor's screen rectangle)
+const float kQuad[] = {0, 0, 1, 0, 1, 1, 0, 0, 1, 1, 0, 1};
 
 struct Batch {
   GLuint vao = 0, inst = 0, mu = 0;
   int count = 0, capacity = 0;
 };
+
+// lowbias32 (C. Wellons), as in xray_detect.frag
+uint32_t Hash(uint32_t x) {
+  x ^= x >> 16;
+  x *= 0x7feb352du;
+  x ^= x >> 15;
+  x *= 0x846ca68bu;
+  x ^= x >> 16;
+  return x;
+}
 
 bool SameFrame(const XrayView& a, const XrayView& b) {
   const sim::CarmFrame &f = a.frame, &g = b.frame;
@@ -70,10 +73,11 @@ bool SameFrame(const XrayView& a, const XrayView& b) {
 }  // namespace
 
 struct XrayRenderer::Impl {
-  GLuint tube_prog = 0, ell_prog = 0, detect_prog = 0, display_prog = 0;
+  GLuint tube_prog = 0, ell_prog = 0, detect_prog = 0, display_prog = 0, dsa_prog = 0;
   GLuint cube = 0, empty_vao = 0;
   Batch vessels, bone, body, devices, blobs;
-  gl::Target bg, line, log, mask, road, out;
+  gl::Target bg, line, log, mask, road, grey;
+  int out_w = 0, out_h = 0;  // the picture's size
   XrayView bg_view;
   bool bg_valid = false, anatomy_set = false, has_mask = false, has_road = false;
   Vec3 origin;
@@ -82,7 +86,7 @@ struct XrayRenderer::Impl {
   XrayStageTimes times;
 
   ~Impl() {
-    for (gl::Target* t : {&bg, &line, &log, &mask, &road, &out}) t->Release();
+    for (gl::Target* t : {&bg, &line, &log, &mask, &road, &grey}) t->Release();
     for (Batch* b : {&vessels, &bone, &body, &devices, &blobs}) {
       if (b->vao) gl::DeleteVertexArrays(1, &b->vao);
       GLuint bufs[2] = {b->inst, b->mu};
@@ -90,7 +94,7 @@ struct XrayRenderer::Impl {
     }
     if (cube) gl::DeleteBuffers(1, &cube);
     if (empty_vao) gl::DeleteVertexArrays(1, &empty_vao);
-    for (GLuint p : {tube_prog, ell_prog, detect_prog, display_prog})
+    for (GLuint p : {tube_prog, ell_prog, detect_prog, display_prog, dsa_prog})
       if (p) gl::DeleteProgram(p);
   }
 
@@ -100,7 +104,7 @@ struct XrayRenderer::Impl {
     gl::BindVertexArray(b.vao);
     gl::BindBuffer(GL_ARRAY_BUFFER, cube);
     gl::EnableVertexAttribArray(0);
-    gl::VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 12, nullptr);
+    gl::VertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 8, nullptr);
     gl::BindBuffer(GL_ARRAY_BUFFER, b.inst);
     const GLsizei stride = tube ? sizeof(XrayTube) : sizeof(XrayEllipsoid);
     auto attr = [&](int loc, int n, size_t off) {
@@ -146,33 +150,45 @@ struct XrayRenderer::Impl {
     gl::Uniform3f(gl::GetUniformLocation(prog, "u_dir"), float(v.frame.d.x), float(v.frame.d.y), float(v.frame.d.z));
     gl::Uniform1f(gl::GetUniformLocation(prog, "u_pix"), float(v.frame.field / std::min(v.width, v.height)));
     gl::Uniform1f(gl::GetUniformLocation(prog, "u_sid"), float(v.frame.sid));
+    // each fragment's ray: from the source to its pixel's centre on the detector
+    const double pix = v.frame.field / std::min(v.width, v.height);
+    const Vec3 det = v.frame.detector - origin, du = v.frame.u * pix, dv = v.frame.v * pix;
+    gl::Uniform3f(gl::GetUniformLocation(prog, "u_det"), float(det.x), float(det.y), float(det.z));
+    gl::Uniform3f(gl::GetUniformLocation(prog, "u_du"), float(du.x), float(du.y), float(du.z));
+    gl::Uniform3f(gl::GetUniformLocation(prog, "u_dv"), float(dv.x), float(dv.y), float(dv.z));
+    gl::Uniform2f(gl::GetUniformLocation(prog, "u_half"), 0.5f * v.width, 0.5f * v.height);
     gl::Uniform2f(gl::GetUniformLocation(prog, "u_channel"), 1 - channel_iodine, channel_iodine);
+    // a lumen piece below 0.5 /m (0.2 % contrast) darkens a 30 mm aorta by 1.5 %: under the noise
+    if (const GLint loc = gl::GetUniformLocation(prog, "u_min_mu"); loc >= 0) gl::Uniform1f(loc, 0.5f);
   }
 
   void Draw(const Batch& b) {
     if (!b.count) return;
     gl::BindVertexArray(b.vao);
-    gl::DrawArraysInstanced(GL_TRIANGLES, 0, 36, b.count);
+    gl::DrawArraysInstanced(GL_TRIANGLES, 0, 6, b.count);
   }
 
   void Additive() {
     gl::Disable(GL_DEPTH_TEST);
-    gl::Enable(GL_CULL_FACE);
-    gl::CullFace(GL_BACK);
+    gl::Disable(GL_CULL_FACE);
     gl::Enable(GL_BLEND);
     gl::BlendEquation(GL_FUNC_ADD);
     gl::BlendFunc(GL_ONE, GL_ONE);
   }
 
-  void Resize(const XrayView& v) {
-    if (out.width == v.width && out.height == v.height) return;
-    bg.Make(v.width, v.height, GL_R32F, false);
-    line.Make(v.width, v.height, GL_RG32F, false);
-    log.Make(v.width, v.height, GL_R32F, false);
-    mask.Make(v.width, v.height, GL_R32F, false);
-    road.Make(v.width, v.height, GL_RG32F, false);
-    out.Make(v.width, v.height, GL_RGBA8, false);
-    bg_valid = has_mask = has_road = false;
+  // the detector's targets at the (binned) readout size, the monitor's at the picture's
+  void Resize(const XrayView& v, int ow, int oh) {
+    if (line.width != v.width || line.height != v.height) {
+      bg.Make(v.width, v.height, GL_R32F, false);
+      line.Make(v.width, v.height, GL_RG32F, false);
+      log.Make(v.width, v.height, GL_R32F, false);
+      mask.Make(v.width, v.height, GL_R32F, false);
+      road.Make(v.width, v.height, GL_RG32F, false);
+      grey.Make(v.width, v.height, GL_RGBA8, false);
+      bg_valid = has_mask = has_road = false;
+    }
+    out_w = ow;
+    out_h = oh;
   }
 
   // the patient for this pose and size, and the window it needs (from its own percentiles)
@@ -228,8 +244,7 @@ struct XrayRenderer::Impl {
     gl::Uniform1i(gl::GetUniformLocation(detect_prog, "u_line"), 1);
     gl::Uniform1f(gl::GetUniformLocation(detect_prog, "u_iodine"), iodine);
     gl::Uniform1f(gl::GetUniformLocation(detect_prog, "u_quanta"), float(c.quanta));
-    gl::Uniform1ui(gl::GetUniformLocation(detect_prog, "u_seed"), c.seed);
-    gl::Uniform1ui(gl::GetUniformLocation(detect_prog, "u_frame"), c.frame);
+    gl::Uniform1ui(gl::GetUniformLocation(detect_prog, "u_key"), Hash(c.frame + Hash(c.seed)));
     const double s = std::min(v.width, v.height);
     gl::Uniform2f(gl::GetUniformLocation(detect_prog, "u_open"), float(0.5 * s * v.collimation_x * v.width / s),
                   float(0.5 * s * v.collimation_y * v.height / s));
@@ -238,32 +253,34 @@ struct XrayRenderer::Impl {
     gl::DrawArrays(GL_TRIANGLES, 0, 3);
   }
 
+  // window, level and edges at the readout's size: texture(); the screen that draws it scales a
+  // binned readout to the picture (ReadGrey does the same, bilinear, for files and tests)
   void Display(const XrayChain& c) {
-    out.Bind();
-    gl::UseProgram(display_prog);
+    grey.Bind();
+    const bool dsa = c.mode == XrayMode::Dsa && has_mask;
+    const GLuint prog = dsa ? dsa_prog : display_prog;
+    gl::UseProgram(prog);
     const GLuint texs[3] = {log.tex, mask.tex, road.tex};
     const char* names[3] = {"u_log", "u_mask", "u_road"};
     for (int k = 0; k < 3; ++k) {
       gl::ActiveTexture(GL_TEXTURE0 + k);
       gl::BindTexture(GL_TEXTURE_2D, texs[k]);
-      gl::Uniform1i(gl::GetUniformLocation(display_prog, names[k]), k);
+      if (const GLint loc = gl::GetUniformLocation(prog, names[k]); loc >= 0) gl::Uniform1i(loc, k);
     }
-    const bool dsa = c.mode == XrayMode::Dsa && has_mask;
     // DSA: the subtracted image is ~0 where nothing changed; shown light grey, vessels dark
     window = c.window > 0 ? c.window : dsa ? 1.6 : auto_window;
     level = c.window > 0 ? c.level : dsa ? 0.4 : auto_level;
-    gl::Uniform1i(gl::GetUniformLocation(display_prog, "u_dsa"), dsa);
-    gl::Uniform1i(gl::GetUniformLocation(display_prog, "u_roadmap"), c.roadmap && has_road);
-    gl::Uniform1f(gl::GetUniformLocation(display_prog, "u_level"), float(level));
-    gl::Uniform1f(gl::GetUniformLocation(display_prog, "u_window"), float(window));
-    gl::Uniform1f(gl::GetUniformLocation(display_prog, "u_edge"), float(c.edge));
-    gl::Uniform1f(gl::GetUniformLocation(display_prog, "u_road_gain"), float(c.roadmap_gain));
+    gl::Uniform1i(gl::GetUniformLocation(prog, "u_roadmap"), c.roadmap && has_road);
+    gl::Uniform1f(gl::GetUniformLocation(prog, "u_level"), float(level));
+    gl::Uniform1f(gl::GetUniformLocation(prog, "u_window"), float(window));
+    gl::Uniform1f(gl::GetUniformLocation(prog, "u_edge"), float(c.edge));
+    gl::Uniform1f(gl::GetUniformLocation(prog, "u_road_gain"), float(c.roadmap_gain));
     gl::BindVertexArray(empty_vao);
     gl::DrawArrays(GL_TRIANGLES, 0, 3);
   }
 
   // the line integrals of a frame (background lazily), with stage times when asked
-  void Trace(const XrayFrame& f, const XrayView& v) {
+  void Trace(const XrayFrame& f, const XrayView& v, int out_w, int out_h) {
     using Clock = std::chrono::steady_clock;
     auto t = Clock::now();
     auto lap = [&](double& into) {
@@ -273,7 +290,7 @@ struct XrayRenderer::Impl {
       into = std::chrono::duration<double, std::milli>(now - t).count();
       t = now;
     };
-    Resize(v);
+    Resize(v, out_w, out_h);
     // the frame's iodine and instruments
     gl::BindBuffer(GL_ARRAY_BUFFER, vessels.mu);
     if (!f.vessel_mu.empty() && int(f.vessel_mu.size()) == vessels.count)
@@ -299,11 +316,12 @@ sim::Result<std::unique_ptr<XrayRenderer>> XrayRenderer::Create() {
   if (!(m.tube_prog = gl::Program("xray_tube.vert", "xray_tube.frag", &error)) ||
       !(m.ell_prog = gl::Program("xray_ellipsoid.vert", "xray_ellipsoid.frag", &error)) ||
       !(m.detect_prog = gl::Program("fullscreen.vert", "xray_detect.frag", &error)) ||
-      !(m.display_prog = gl::Program("fullscreen.vert", "xray_display.frag", &error)))
+      !(m.display_prog = gl::Program("fullscreen.vert", "xray_display.frag", &error)) ||
+      !(m.dsa_prog = gl::Program("fullscreen.vert", "xray_display.frag", &error, "#define DSA 1\n")))
     return sim::MakeError(sim::ErrorCode::NotFound, error);
   gl::GenBuffers(1, &m.cube);
   gl::BindBuffer(GL_ARRAY_BUFFER, m.cube);
-  gl::BufferData(GL_ARRAY_BUFFER, sizeof kCube, kCube, GL_STATIC_DRAW);
+  gl::BufferData(GL_ARRAY_BUFFER, sizeof kQuad, kQuad, GL_STATIC_DRAW);
   gl::GenVertexArrays(1, &m.empty_vao);
   m.MakeBatch(m.vessels, true, true);
   m.MakeBatch(m.bone, true, false);
@@ -327,9 +345,25 @@ void XrayRenderer::SetAnatomy(const XrayAnatomy& a) {
   m.anatomy_set = true;
 }
 
-void XrayRenderer::Expose(const XrayFrame& f, const XrayView& v, const XrayChain& c) {
+namespace {
+// the detector's readout: binning b x b pixels into one (the picture's size / b), each binned
+// pixel collecting b^2 pixels' quanta
+XrayView Readout(const XrayView& v, const XrayChain& c, XrayChain* scaled) {
+  const int b = std::clamp(c.binning, 1, 4);
+  XrayView r = v;
+  r.width = std::max(1, v.width / b);
+  r.height = std::max(1, v.height / b);
+  *scaled = c;
+  scaled->quanta = c.quanta * b * b;
+  return r;
+}
+}  // namespace
+
+void XrayRenderer::Expose(const XrayFrame& f, const XrayView& view, const XrayChain& chain) {
   Impl& m = *impl_;
-  m.Trace(f, v);
+  XrayChain c;
+  const XrayView v = Readout(view, chain, &c);
+  m.Trace(f, v, view.width, view.height);
   using Clock = std::chrono::steady_clock;
   auto t = Clock::now();
   m.Detect(m.log, v, c, 1);
@@ -346,9 +380,11 @@ void XrayRenderer::Expose(const XrayFrame& f, const XrayView& v, const XrayChain
   gl::BindFramebuffer(GL_FRAMEBUFFER, 0);
 }
 
-void XrayRenderer::ExposeMask(const XrayFrame& f, const XrayView& v, const XrayChain& c) {
+void XrayRenderer::ExposeMask(const XrayFrame& f, const XrayView& view, const XrayChain& chain) {
   Impl& m = *impl_;
-  m.Trace(f, v);
+  XrayChain c;
+  const XrayView v = Readout(view, chain, &c);
+  m.Trace(f, v, view.width, view.height);
   m.Detect(m.mask, v, c, 0);
   m.has_mask = true;
   gl::BindFramebuffer(GL_FRAMEBUFFER, 0);
@@ -367,24 +403,41 @@ void XrayRenderer::StoreRoadmap() {
   m.has_road = true;
 }
 
-unsigned XrayRenderer::texture() const { return impl_->out.tex; }
-int XrayRenderer::width() const { return impl_->out.width; }
-int XrayRenderer::height() const { return impl_->out.height; }
+unsigned XrayRenderer::texture() const { return impl_->grey.tex; }
+int XrayRenderer::width() const { return impl_->out_w; }
+int XrayRenderer::height() const { return impl_->out_h; }
+int XrayRenderer::texture_width() const { return impl_->grey.width; }
+int XrayRenderer::texture_height() const { return impl_->grey.height; }
 double XrayRenderer::window() const { return impl_->window; }
 double XrayRenderer::level() const { return impl_->level; }
 void XrayRenderer::set_timing(bool on) { impl_->timing = on; }
 const XrayStageTimes& XrayRenderer::times() const { return impl_->times; }
 
 std::vector<uint8_t> XrayRenderer::ReadGrey() const {
-  const gl::Target& o = impl_->out;
-  std::vector<uint8_t> rgba(size_t(o.width) * o.height * 4), grey(size_t(o.width) * o.height);
+  const gl::Target& o = impl_->grey;
+  std::vector<uint8_t> rgba(size_t(o.width) * o.height * 4);
   gl::BindFramebuffer(GL_FRAMEBUFFER, o.fbo);
   gl::PixelStorei(GL_PACK_ALIGNMENT, 1);
   gl::ReadPixels(0, 0, o.width, o.height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
   gl::BindFramebuffer(GL_FRAMEBUFFER, 0);
-  // GL's first row is the bottom one
-  for (int y = 0; y < o.height; ++y)
-    for (int x = 0; x < o.width; ++x) grey[size_t(o.height - 1 - y) * o.width + x] = rgba[(size_t(y) * o.width + x) * 4];
+  // to the picture's size (bilinear between readout pixel centres), rows top first (GL's first
+  // row is the bottom one)
+  const int W = impl_->out_w, H = impl_->out_h;
+  std::vector<uint8_t> grey(size_t(W) * H);
+  const double sx = double(o.width) / W, sy = double(o.height) / H;
+  for (int y = 0; y < H; ++y) {
+    const double fy = std::clamp((H - 1 - y + 0.5) * sy - 0.5, 0.0, o.height - 1.0);
+    const int y0 = int(fy), y1 = std::min(y0 + 1, o.height - 1);
+    const double ty = fy - y0;
+    for (int x = 0; x < W; ++x) {
+      const double fx = std::clamp((x + 0.5) * sx - 0.5, 0.0, o.width - 1.0);
+      const int x0 = int(fx), x1 = std::min(x0 + 1, o.width - 1);
+      const double tx = fx - x0;
+      auto at = [&](int xx, int yy) { return double(rgba[(size_t(yy) * o.width + xx) * 4]); };
+      const double v = (at(x0, y0) * (1 - tx) + at(x1, y0) * tx) * (1 - ty) + (at(x0, y1) * (1 - tx) + at(x1, y1) * tx) * ty;
+      grey[size_t(y) * W + x] = uint8_t(std::lround(v));
+    }
+  }
   return grey;
 }
 

@@ -3,8 +3,8 @@
 // Each pixel is I = I0 exp(-sum mu_i t_i) along its ray from the C-arm's source to the detector
 // (perspective from sim::MakeCarmFrame; seed 004, Wang et al., renders vessels from their
 // thickness the same way). The chords t_i are analytic: every lumen piece, instrument layer and
-// patient part is a box-bounded impostor whose fragment intersects the pixel's ray with its
-// cylinder or ellipsoid, and the products mu t are summed by additive blending into a float
+// patient part is an impostor, a screen rectangle round its projected bounding box, whose
+// fragment intersects the pixel's ray with its cylinder or ellipsoid, and the products mu t are summed by additive blending into a float
 // target (instruments in one channel, iodine in another). The patient is drawn once per C-arm
 // pose and size into its own texture. The chain then makes the picture:
 //   detect   exp(-L), quantum noise for the quanta per pixel of the pulse (seeded), log
@@ -58,6 +58,9 @@ struct XrayChain {
   double window = 0;     ///< line-integral units across the grey range; 0 = from the patient
   double level = 0;      ///< line integral shown mid-grey (0 with window 0 = automatic)
   double edge = 0.6;     ///< unsharp-mask gain (0 = none)
+  /// Detector binning: b x b pixels read out as one (1, 2, 4). Flat panels bin 2 x 2 in
+  /// fluoroscopy and read every pixel for cine and DSA (GK); the monitor interpolates.
+  int binning = 1;
   bool roadmap = false;  ///< overlay the stored roadmap
   double roadmap_gain = 1.5;  ///< per unit iodine line integral
 };
@@ -84,13 +87,20 @@ class XrayRenderer {
   /// Keeps the last exposure's iodine as the roadmap (XrayChain::roadmap overlays it).
   void StoreRoadmap();
 
-  /// The displayed image (RGBA8, grey) of the last exposure; 0 before any.
+  /// The displayed image (RGBA8, grey) of the last exposure at the detector readout's size
+  /// (texture_width x texture_height; the picture's over the binning), for a screen to draw at the
+  /// picture's size; 0 before any exposure. With the pedal up, it holds the last image.
   unsigned texture() const;
+  int texture_width() const;
+  int texture_height() const;
+  /// The picture's size (the view's).
   int width() const;
   int height() const;
-  /// The displayed image's grey values, rows top first.
+  /// The displayed image's grey values at the picture's size (bilinear from a binned readout),
+  /// rows top first.
   std::vector<uint8_t> ReadGrey() const;
-  /// The detected log image (line integrals with noise, before the display stage), rows top first.
+  /// The detected log image (line integrals with noise, before the display stage) at the readout
+  /// size (the picture's over the binning), rows top first.
   std::vector<float> ReadLog() const;
   /// Window and level used by the last exposure.
   double window() const;

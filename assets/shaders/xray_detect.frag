@@ -6,8 +6,7 @@ uniform sampler2D u_bg;     // R: background line integral
 uniform sampler2D u_line;   // R: instruments, G: iodine
 uniform float u_iodine;     // weight of the iodine channel (0 for a mask without contrast)
 uniform float u_quanta;     // quanta per pixel per pulse with no patient; 0: no noise
-uniform uint u_seed;
-uniform uint u_frame;
+uniform uint u_key;        // Hash(frame + Hash(seed)), once per pulse
 uniform vec2 u_open;        // collimator opening, half-widths in pixels from the centre
 uniform vec2 u_centre;      // image centre in pixels
 out vec4 o_log;
@@ -25,10 +24,11 @@ void main() {
   if (off.x > u_open.x || off.y > u_open.y) L += 12.0;  // lead blades
   if (u_quanta > 0.0) {
     float n = u_quanta * exp(-L);
-    uint h = Hash(uint(p.x) + Hash(uint(p.y) + Hash(u_frame + Hash(u_seed))));
-    float u1 = (float(h >> 8) + 0.5) / 16777216.0;
-    float u2 = (float(Hash(h) >> 8) + 0.5) / 16777216.0;
-    float g = sqrt(-2.0 * log(u1)) * cos(6.2831853 * u2);
+    // a near-Gaussian deviate from one hash: the sum of its four bytes (Irwin-Hall, variance
+    // 4 x (256^2 - 1) / 12), cheaper on a software rasteriser than Box-Muller's log and cos
+    uint h = Hash(uint(p.x) + Hash(uint(p.y) + u_key));
+    float sum = float(h & 255u) + float((h >> 8) & 255u) + float((h >> 16) & 255u) + float(h >> 24);
+    float g = (sum - 510.0) / 147.8;
     L = -log(max(n + sqrt(n) * g, 0.5) / u_quanta);
   }
   o_log = vec4(L, 0.0, 0.0, 0.0);

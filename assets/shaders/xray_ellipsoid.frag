@@ -1,15 +1,17 @@
 #version 330 core
 // Chord of the pixel's ray through an ellipsoid (or a shell between it and a scaled copy), in the
 // unit sphere's space where the ray parameter stays the patient's metres.
-in vec3 v_pos;
 flat in vec3 v_c;
 flat in mat3 v_inv;
 flat in vec2 v_shell;
 uniform vec3 u_src;
+uniform vec3 u_det, u_du, u_dv;  // detector centre (relative to the origin), its axes times the pixel size
+uniform vec2 u_half;             // half the target's size in pixels
 uniform vec2 u_channel;
 out vec4 o_line;
 void main() {
-  vec3 dir = normalize(v_pos - u_src);
+  vec2 f = gl_FragCoord.xy - u_half;
+  vec3 dir = normalize(u_det + u_du * f.x + u_dv * f.y - u_src);
   vec3 o = v_inv * (u_src + dir * dot(v_c - u_src, dir) - v_c);
   vec3 d = v_inv * dir;
   float A = dot(d, d), B = dot(o, d), oo = dot(o, o);

@@ -1,10 +1,11 @@
 #version 330 core
 // Chord of the pixel's ray through a tube piece (an annulus between two mitre planes), times its
 // attenuation, added into the line-integral target: channel 0 non-iodine, 1 iodine (u_channel).
-in vec3 v_pos;
 flat in vec3 v_p0, v_p1, v_a, v_n0, v_n1;
 flat in vec3 v_rmu;
 uniform vec3 u_src;
+uniform vec3 u_det, u_du, u_dv;  // detector centre (relative to the origin), its axes times the pixel size
+uniform vec2 u_half;             // half the target's size in pixels
 uniform vec2 u_channel;
 out vec4 o_line;
 
@@ -18,7 +19,8 @@ float Chord(vec3 op, vec3 dp, float A, float B, float r, float lo, float hi) {
 }
 
 void main() {
-  vec3 dir = normalize(v_pos - u_src);
+  vec2 f = gl_FragCoord.xy - u_half;
+  vec3 dir = normalize(u_det + u_du * f.x + u_dv * f.y - u_src);
   // local origin: the ray's closest point to p0 (keeps float precision 0.75 m from the source)
   vec3 o = u_src + dir * dot(v_p0 - u_src, dir) - v_p0;
   float lo = -1.0, hi = 1.0;

@@ -1,8 +1,10 @@
 #version 330 core
-// A tube piece's bounding box (instanced unit cube), for the ray-cylinder chord in xray_tube.frag.
+// A tube piece's screen quad: the projected axis widened by the projected radius at each end
+// plus a pixel, and lengthened by it (the mitred ends), so a thin oblique piece costs only its own
+// pixels; two triangles per piece. The chord itself is computed in xray_tube.frag.
 // Tubes thinner than a pixel are widened to 0.7 px with their attenuation lowered by the area
 // ratio, so a 0.36 mm wire keeps its integral darkness instead of aliasing to gaps.
-layout(location = 0) in vec3 a_corner;  // [0,1]^3
+layout(location = 0) in vec2 a_corner;  // [0,1]^2, the quad's corner
 layout(location = 1) in vec3 a_p0;
 layout(location = 2) in vec3 a_p1;
 layout(location = 3) in vec3 a_n0;
@@ -15,10 +17,15 @@ uniform vec3 u_src;       // source relative to u_origin
 uniform vec3 u_dir;       // beam direction
 uniform float u_pix;      // pixel size at the detector (m)
 uniform float u_sid;      // m
-out vec3 v_pos;
+uniform vec2 u_half;      // half the target's size in pixels
+uniform float u_min_mu;   // pieces fainter than this (1/m) are not drawn (a lumen without contrast)
 flat out vec3 v_p0, v_p1, v_a, v_n0, v_n1;
 flat out vec3 v_rmu;      // r_out, r_in, mu after widening
 void main() {
+  if (abs(a_mu) < u_min_mu) {
+    gl_Position = vec4(2.0, 2.0, 2.0, 1.0);  // outside the clip volume: no fragments
+    return;
+  }
   vec3 p0 = a_p0 - u_origin, p1 = a_p1 - u_origin;
   vec3 ax = p1 - p0;
   float len = max(length(ax), 1e-9);
@@ -26,12 +33,18 @@ void main() {
   float depth = max(dot(0.5 * (p0 + p1) - u_src, u_dir), 1e-3);
   float re = max(a_r.x, 0.7 * u_pix * depth / u_sid);
   float k = re / max(a_r.x, 1e-9);
-  vec3 b = normalize(cross(a, abs(a.x) < 0.9 ? vec3(1, 0, 0) : vec3(0, 1, 0)));
-  vec3 c = cross(a, b);
-  vec3 pos = p0 + a * mix(-re, len + re, a_corner.x) + b * (re * (2.0 * a_corner.y - 1.0)) +
-             c * (re * (2.0 * a_corner.z - 1.0));
-  v_pos = pos;
+  // both ends in pixels, with the radius' size there (perspective: sid / depth)
+  vec4 h0 = u_clip * vec4(p0, 1.0), h1 = u_clip * vec4(p1, 1.0);
+  vec2 s0 = h0.xy / h0.w * u_half, s1 = h1.xy / h1.w * u_half;
+  float w0 = re * u_sid / (dot(p0 - u_src, u_dir) * u_pix) + 1.0;
+  float w1 = re * u_sid / (dot(p1 - u_src, u_dir) * u_pix) + 1.0;
+  vec2 t = s1 - s0;
+  float tl = length(t);
+  t = tl > 1e-4 ? t / tl : vec2(1.0, 0.0);
+  vec2 n = vec2(-t.y, t.x);
+  vec2 q = a_corner.x < 0.5 ? s0 - t * w0 + n * (a_corner.y < 0.5 ? -w0 : w0)
+                            : s1 + t * w1 + n * (a_corner.y < 0.5 ? -w1 : w1);
   v_p0 = p0; v_p1 = p1; v_a = a; v_n0 = a_n0; v_n1 = a_n1;
   v_rmu = vec3(re, a_r.y * k, a_mu / (k * k));
-  gl_Position = u_clip * vec4(pos, 1.0);
+  gl_Position = vec4(q / u_half, 0.5, 1.0);
 }
