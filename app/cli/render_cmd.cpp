@@ -56,6 +56,7 @@ int Run(Args& args, Io& io) {
   const std::string size_s = args.Option("--size", "1024x1024");
   const double seed = args.Number("--seed", 1);
   const std::string out = args.Option("--out", "");
+  const double dose_scale = args.Number("--dose-scale", 1);
   std::vector<sim::Vec3> points;
   std::vector<std::string> point_text;
   for (std::string p = args.Option("--project", ""); !p.empty() && !args.failed(); p = args.Option("--project", "")) {
@@ -75,6 +76,8 @@ int Run(Args& args, Io& io) {
   if (!args.failed() && !script.empty() && at < 0) args.Fail("--script needs --at SECONDS (>= 0), the time to draw");
   if (!args.failed() && script.empty() && at >= 0) args.Fail("--at needs --script FILE");
   if (!args.failed() && at > 3600) args.Fail("--at must be at most 3600 s");
+  if (!args.failed() && !(dose_scale >= 0.1 && dose_scale <= 100))
+    args.Fail("--dose-scale must be in 0.1..100 (times the run's dose per pulse)");
   if (!args.failed() && out.empty() && points.empty()) args.Fail("--out FILE.png (or --project X,Y,Z) is required");
   if (!args.Finish()) return args.Usage();
 
@@ -161,6 +164,7 @@ int Run(Args& args, Io& io) {
   req.height = height;
   req.seed = uint32_t(seed);
   req.carm = carm;
+  req.dose_scale = dose_scale;
   auto pic = fr.value()->Render(*world, req);
   if (!pic) {
     Print(io.err, "irsim render: %s\n", pic.error().message.c_str());
@@ -180,14 +184,15 @@ int Run(Args& args, Io& io) {
 extern const Command kRenderCommand = {
     "render", "draw one frame (fluoroscopy, DSA or 3D) of a scripted run to a PNG",
     "usage: irsim render --anatomy NAME[:PRESET] [--script FILE --at SECONDS] [--view fluoro|dsa|3d]\n"
-    "                    [--carm \"LAO 30 CRA 20\"] [--size WxH] [--seed N] --out FILE.png\n"
+    "                    [--carm \"LAO 30 CRA 20\"] [--size WxH] [--seed N] [--dose-scale F] --out FILE.png\n"
     "       irsim render --anatomy NAME[:PRESET] [...] --project X,Y,Z [--project X,Y,Z ...]\n\n"
     "Runs the script headless to SECONDS and draws the frame of that state with the C-arm then in\n"
     "force (--carm overrides it: LAO/RAO and CRA/CAU in degrees, or AP). Without --script: the\n"
     "anatomy at rest, no instruments, no contrast. fluoro: one pulse with quantum noise for the dose\n"
     "per pulse; dsa: a mask of the same state without contrast subtracted; 3d: the wall, the\n"
     "instruments and the C-arm. --size default 1024x1024 (the detector field spans the shorter\n"
-    "side), --seed default 1 (noise and the procedural patient). --project prints, as JSON, the pixel\n"
+    "side), --seed default 1 (noise and the procedural patient), --dose-scale F times the dose per pulse\n"
+    "(0.1..100; the noise falls as 1/sqrt(F)). --project prints, as JSON, the pixel\n"
     "column and row (from the top left, pixel centres at .5) where each point (patient mm) lands.\n"
     "Exit: 0 done, 1 the run, the GL context (\"no OpenGL context\") or the file failed, 2 bad arguments.\n",
     Run};

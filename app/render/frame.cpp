@@ -1,5 +1,6 @@
 #include "render/frame.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -94,8 +95,10 @@ sim::Result<Picture> FrameRenderer::Render(const sim::World& world, const FrameR
   XrayChain chain;
   chain.seed = req.seed;
   chain.frame = uint32_t(st.fluoro_pulses + st.cine_frames);
-  // fluoroscopy reads the panel binned 2 x 2; cine and DSA every pixel
-  chain.binning = req.kind == ViewKind::Fluoro && !st.cine_on ? 2 : 1;
+  // fluoroscopy reads the panel binned 2 x 2 (a picture of 768 pixels or more stands for the
+  // panel's ~1000 native ones; a smaller one is already coarser than the panel); cine and DSA
+  // read every pixel
+  chain.binning = req.kind == ViewKind::Fluoro && !st.cine_on && std::min(req.width, req.height) >= 768 ? 2 : 1;
   if (req.noise) {
     // a DSA acquisition frame takes about three cine frames' dose (GK), a cine frame ~10 pulses
     const double kerma = (req.kind == ViewKind::Dsa ? 3 * im.FrameKerma(pose)

@@ -289,10 +289,10 @@ void View3dRenderer::Render(const XrayFrame& f, const XrayView& view, const Came
   pass(cam, 0, 0, width, height, false);
   if (cam.inset) {
     // the room from afar, lower right, framed
-    const int w = width / 3, h = height / 3;
+    const int w = width * 2 / 5, h = height * 2 / 5;
     gl::Enable(GL_SCISSOR_TEST);
     Camera3d far = cam;
-    far.distance = 2.8;
+    far.distance = 2.1;
     far.fov_deg = 45;
     gl::Scissor(width - w - 8, 8, w, h);
     gl::ClearColor(0.12f, 0.13f, 0.16f, 1);

@@ -25,7 +25,7 @@ struct Camera3d {
   double elevation_deg = 15;  ///< toward the head
   double distance = 0.24;     ///< from the isocentre (unit: m)
   double fov_deg = 40;        ///< vertical field of view
-  bool inset = true;          ///< the room view (C-arm and table) in the lower right quarter
+  bool inset = true;          ///< the room view (C-arm and table) in the lower right, 2/5 of each side
 };
 
 class View3dRenderer {

@@ -165,7 +165,7 @@ void BuildPatient(const sim::Anatomy& anatomy, uint64_t seed, XrayAnatomy& xa) {
           pts.push_back(Vec3{side * (ax * std::sin(th) + 14 * mm * (1 - f)), c.y + ay * std::cos(th), zk - drop * f * f});
         }
         const size_t m = pts.size() - 1;
-        AddPolyline(pts, std::vector<float>(m, float(5.5 * mm)), std::vector<float>(m, float(3.8 * mm)),
+        AddPolyline(pts, std::vector<float>(m, float(5.5 * mm)), std::vector<float>(m, float(4.3 * mm)),
                     std::vector<float>(m, mu::kCorticalExcess), xa.bone_tubes);
       }
     }

@@ -324,6 +324,8 @@ TEST_F(CoronaryInjection, DsaRemovesSpineAndRibsKeepsVessels) {
   const size_t n = order.size();
   const double fl_contrast = band(f, 0, n / 10) - band(f, n * 9 / 10, n);
   const double dsa_contrast = band(d, 0, n / 10) - band(d, n * 9 / 10, n);
+  std::printf("patient's densest tenth vs its lightest: %.1f grey levels in fluoroscopy, %.1f in DSA\n", fl_contrast,
+              dsa_contrast);
   EXPECT_GT(fl_contrast, 40.0);
   EXPECT_LT(std::fabs(dsa_contrast), 4.0);
   EXPECT_GT(CentrelineDarkening(d, View(), a, SegmentIndex(a, "LAD proximal")), 25.0);
@@ -352,6 +354,7 @@ TEST_F(CoronaryInjection, NoiseFallsWithDosePerPulse) {
   EXPECT_GT(sigma[0], sigma[1]);
   EXPECT_GT(sigma[1], sigma[2]);
   // Poisson: four times the dose, half the noise (within 20 %)
+  std::printf("log-image noise at 0.25, 1, 4 x the dose per pulse: %.4f %.4f %.4f\n", sigma[0], sigma[1], sigma[2]);
   EXPECT_NEAR(sigma[0] / sigma[1], 2.0, 0.4);
   EXPECT_NEAR(sigma[1] / sigma[2], 2.0, 0.4);
 }
@@ -392,6 +395,54 @@ TEST_F(CoronaryInjection, ThreeDViewShowsWallInstrumentsAndCarm) {
   EXPECT_GT(inset_grey, 100) << "C-arm in the inset";
 }
 
+// [SECTION] the carotid injection (DSA) -------------------------------------------------------
+
+// neuro_type1_arch with carotid_injection_dsa.txt (the script's expected outcome: one engaged
+// injection from "guide" in the left common carotid, no rupture) at 46.3 s, 1.3 s into the shot:
+// the DSA frame the headless run writes (AP, a 30 cm field, the table 40 mm caudal)
+TEST(CarotidInjection, DsaShowsTheCarotidAndRemovesTheSpine) {
+  if (!Context()) GTEST_SKIP() << "no OSMesa context";
+  auto run = RunTo("neuro_type1_arch", "carotid_injection_dsa.txt", 46.3);
+  ASSERT_TRUE(run);
+  const sim::ContrastState& cs = run->world().procedure().contrast().state();
+  ASSERT_EQ(cs.injections, 1);
+  const sim::Anatomy& a = *run->anatomy();
+  EXPECT_EQ(a.tree().segments[cs.log[0].segment].name, "left common carotid");
+  EXPECT_TRUE(cs.log[0].engaged);
+  EXPECT_EQ(cs.perforations, 0);
+  auto fr = app::FrameRenderer::Create(a, 1);
+  ASSERT_TRUE(fr);
+  sim::CarmPose pose;
+  pose.field = 0.30;
+  pose.table = {0, 0, 0.04};
+  app::FrameRequest dsa, fl;
+  dsa.kind = app::ViewKind::Dsa;
+  dsa.carm = fl.carm = pose;
+  const Image d = Grey(fr.value()->Render(run->world(), dsa).value());
+  const Image f = Grey(fr.value()->Render(run->world(), fl).value());
+  const app::XrayView view = app::WorldView(run->world(), pose, 1024, 1024);
+  const double ica = CentrelineDarkening(d, view, a, SegmentIndex(a, "left ICA cervical"));
+  const double ica_fl = CentrelineDarkening(f, view, a, SegmentIndex(a, "left ICA cervical"));
+  std::printf("left ICA cervical: %.1f grey levels darker than beside it in DSA, %.1f in fluoroscopy\n", ica, ica_fl);
+  EXPECT_GT(ica, 25.0);
+  // the cervical spine's bodies: their centres against 22 mm to the side, fluoroscopy vs DSA
+  std::vector<double> df, dd;
+  for (const app::XrayTube& t : fr.value()->anatomy().bone_tubes) {
+    if (t.r_in != 0 || t.r_out > 10e-3 || t.p0.x != 0) continue;  // the cancellous core of a cervical body
+    const Vec3 c{0, t.p0.y, 0.5 * (t.p0.z + t.p1.z)};
+    // (to the patient's right: the injected left carotid runs 25 mm to the left)
+    const sim::DetectorPoint p = app::DetectorPixel(view, c), q = app::DetectorPixel(view, c + Vec3{-0.022, 0, 0});
+    if (!f.Inside(p.px, p.py, 10) || !f.Inside(q.px, q.py, 10)) continue;
+    df.push_back(f.Box(q.px, q.py, 3) - f.Box(p.px, p.py, 3));
+    dd.push_back(d.Box(q.px, q.py, 3) - d.Box(p.px, p.py, 3));
+  }
+  ASSERT_GE(df.size(), 3u);
+  std::printf("cervical vertebral bodies: %.1f grey levels darker than beside them in fluoroscopy, %.1f in DSA\n",
+              Median(df), Median(dd));
+  EXPECT_GT(Median(df), 10.0);
+  EXPECT_LT(std::fabs(Median(dd)), 3.0);
+}
+
 // [SECTION] the C-arm geometry -------------------------------------------------------------------
 
 // the test's own projection: the detector direction turned from anterior (-y) toward the patient's
@@ -424,6 +475,7 @@ TEST(CarmGeometry, KnownPointsLandWherePredicted) {
   app::XrayAnatomy empty;
   empty.isocentre = {0.01, 0.02, 0.25};
   r.value()->SetAnatomy(empty);
+  double worst = 0;
   const std::vector<Vec3> pts{{0.01, 0.02, 0.25}, {0.05, -0.02, 0.28}, {-0.04, 0.03, 0.21}, {0.02, -0.06, 0.3}};
   for (auto [lao, cra] : std::vector<std::pair<double, double>>{{0, 0}, {30, 20}, {-30, -20}, {90, 0}, {-45, 35}}) {
     sim::CarmPose pose;
@@ -462,6 +514,7 @@ TEST(CarmGeometry, KnownPointsLandWherePredicted) {
       ASSERT_GT(sw, 0) << "the sphere is not in the picture";
       double col, row;
       own.Project(p, view.width, view.height, &col, &row);
+      worst = std::max({worst, std::fabs(sx / sw - col), std::fabs(sy / sw - row)});
       EXPECT_NEAR(sx / sw, col, 2.0) << "LAO " << lao << " CRA " << cra;
       EXPECT_NEAR(sy / sw, row, 2.0) << "LAO " << lao << " CRA " << cra;
       const sim::DetectorPoint dp = app::DetectorPixel(view, p);
@@ -469,6 +522,7 @@ TEST(CarmGeometry, KnownPointsLandWherePredicted) {
       EXPECT_NEAR(dp.py, row, 1e-6);
     }
   }
+  std::printf("rendered sphere centroids vs the test's own projection: at most %.2f px off\n", worst);
 }
 
 TEST(RenderCli, ProjectPrintsThePredictedPixels) {
@@ -501,6 +555,7 @@ TEST(RenderCli, BadArgumentsAreRefusedWithTheReason) {
       {"render --anatomy pci_standard --at 3 --out x.png", "--at needs --script FILE"},
       {"render --anatomy pci_standard --script s.txt --out x.png", "--script needs --at SECONDS"},
       {"render --anatomy pci_standard", "--out FILE.png (or --project X,Y,Z) is required"},
+      {"render --anatomy pci_standard --dose-scale 0 --out x.png", "--dose-scale must be in 0.1..100"},
       {"render --anatomy pci_standard --project 1,2 --out x.png", "--project takes X,Y,Z in mm (three numbers), not '1,2'"},
   };
   for (const auto& [line, want] : cases) {
