@@ -38,6 +38,8 @@ endif()
 file(GLOB RENDER_TESTS CONFIGURE_DEPENDS render/*.cpp)
 add_executable(render_tests ${RENDER_TESTS})
 target_link_libraries(render_tests PRIVATE irsim_app irsim_test_support GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(render_tests PRIVATE IRSIM_EXE="$<TARGET_FILE:irsim>")
+add_dependencies(render_tests irsim)
 gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # the trainee store and reports (assessment/): SQLite used directly only to damage files in tests

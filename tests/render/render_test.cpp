@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <sys/wait.h>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -582,6 +583,20 @@ TEST(Assets, FoundAndAMissingOneNamed) {
   EXPECT_NE(missing.error().message.find(dir.value() + "/shaders/no_such_shader.frag: cannot read this asset"),
             std::string::npos)
       << missing.error().message;
+}
+
+// without a GL 3.3 context (Mesa capped at 3.0 here) irsim render says so in one line, exit 1
+TEST(RenderCli, NoGlContextIsOneLineAndExitOne) {
+  const std::string cmd = "MESA_GL_VERSION_OVERRIDE=3.0 " IRSIM_EXE " render --anatomy pci_standard --size 64x64 --out " +
+                          ::testing::TempDir() + "/nogl.png 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_TRUE(p);
+  std::string text;
+  char buf[512];
+  while (fgets(buf, sizeof buf, p)) text += buf;
+  const int status = pclose(p);
+  EXPECT_EQ(WEXITSTATUS(status), 1) << text;
+  EXPECT_EQ(text, "irsim render: no OpenGL context: OSMesa could not create an OpenGL 3.3 core context\n");
 }
 
 // the same frame in a GLFW window's context and in OSMesa, pixel for pixel, where a display exists
