@@ -120,6 +120,16 @@ sim::Result<Picture> FrameRenderer::Render(const sim::World& world, const FrameR
   return pic;
 }
 
+bool FrameRenderer::Pulse(const sim::World& world, const FrameRequest& req) {
+  const sim::ImagingState& st = world.procedure().imaging().state();
+  const int64_t pulse = st.fluoro_pulses + st.cine_frames;
+  if (!(st.fluoro_on || st.cine_on) || pulse == last_pulse_) return false;
+  last_pulse_ = pulse;
+  FrameRequest r = req;
+  if (r.kind == ViewKind::ThreeD) r.kind = ViewKind::Fluoro;
+  return bool(Render(world, r));
+}
+
 sim::Result<std::unique_ptr<Backend>> MakeOffscreenContext() {
   std::string error;
   // the renderers draw into their own framebuffers: the context's own buffer stays tiny

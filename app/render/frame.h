@@ -48,6 +48,11 @@ class FrameRenderer {
   /// The picture of the World now. DSA: a mask exposed from the same state without contrast,
   /// then the live frame, subtracted.
   sim::Result<Picture> Render(const sim::World& world, const FrameRequest& req);
+  /// The live monitor, called as often as the screen redraws: a new fluoroscopy pulse or cine
+  /// frame of the World (its pulse count moved on since the last call) is exposed into
+  /// xray().texture(); otherwise, and whenever the pedal is up, the last image is held (last-image
+  /// hold). True when it exposed.
+  bool Pulse(const sim::World& world, const FrameRequest& req);
   XrayRenderer& xray() { return *xray_; }
   View3dRenderer& view3d() { return *view3d_; }
   const XrayAnatomy& anatomy() const { return anatomy_; }
@@ -59,6 +64,7 @@ class FrameRenderer {
   XrayFrame frame_;
   std::unique_ptr<XrayRenderer> xray_;
   std::unique_ptr<View3dRenderer> view3d_;
+  int64_t last_pulse_ = -1;
 };
 
 /// An offscreen GL 3.3 core context (OSMesa), or the reason there is none.

@@ -175,21 +175,29 @@ void View3dRenderer::SetAnatomy(const XrayAnatomy& a) {
   // one tube per run of consecutive pieces (a segment), red wall, lesions yellow and denser
   const std::array<float, 4> wall{0.86f, 0.30f, 0.28f, 0.30f}, lesion{1.0f, 0.85f, 0.10f, 0.75f};
   size_t i = 0;
+  // (rings at every other lumen sample and 10 sides: triangle setup is what a software
+  // rasteriser pays most for here)
   while (i < a.vessels.size()) {
     std::vector<Vec3> p{D3(a.vessels[i].p0) - m.origin};
     std::vector<double> r{a.vessels[i].r_out};
     std::vector<std::array<float, 4>> col;
     size_t j = i;
+    bool lesion_run = false;
     for (; j < a.vessels.size(); ++j) {
       const XrayTube& t = a.vessels[j];
       if (j > i && (a.vessel_ref[j].segment != a.vessel_ref[i].segment ||
                     sim::Distance(D3(t.p0), D3(a.vessels[j - 1].p1)) > 1e-6))
         break;
+      lesion_run |= a.vessel_lesion[j] != 0;
+      const bool last = j + 1 == a.vessels.size() || a.vessel_ref[j + 1].segment != a.vessel_ref[i].segment ||
+                        sim::Distance(D3(a.vessels[j + 1].p0), D3(t.p1)) > 1e-6;
+      if ((j - i) % 2 == 0 && !last && !a.vessel_lesion[j]) continue;
       p.push_back(D3(t.p1) - m.origin);
       r.push_back(t.r_out);
-      col.push_back(a.vessel_lesion[j] ? lesion : wall);
+      col.push_back(lesion_run ? lesion : wall);
+      lesion_run = false;
     }
-    AddTube(mesh, p, r, col, 14);
+    AddTube(mesh, p, r, col, 10);
     i = j;
   }
   m.wall.Upload(mesh);
@@ -280,7 +288,7 @@ void View3dRenderer::Render(const XrayFrame& f, const XrayView& view, const Came
     gl::DepthMask(GL_FALSE);
     gl::Enable(GL_CULL_FACE);
     gl::CullFace(GL_BACK);
-    m.wall.Draw();
+    if (!with_room) m.wall.Draw();  // the room view is too far to see the vessels: the patient's outline instead
     if (with_room) m.body.Draw();
     gl::DepthMask(GL_TRUE);
     gl::Disable(GL_CULL_FACE);
@@ -292,7 +300,7 @@ void View3dRenderer::Render(const XrayFrame& f, const XrayView& view, const Came
     const int w = width * 2 / 5, h = height * 2 / 5;
     gl::Enable(GL_SCISSOR_TEST);
     Camera3d far = cam;
-    far.distance = 2.1;
+    far.distance = 2.6;
     far.fov_deg = 45;
     gl::Scissor(width - w - 8, 8, w, h);
     gl::ClearColor(0.12f, 0.13f, 0.16f, 1);

@@ -376,6 +376,65 @@ TEST_F(CoronaryInjection, SameSeedSameBits) {
   EXPECT_NE(Draw(*during_, other).pixels, a.pixels);
 }
 
+// last-image hold: with the pedal up the monitor keeps the last pulse bit for bit while the
+// contrast moves on; with it down each new pulse is a new image
+TEST_F(CoronaryInjection, LastImageHoldWithThePedalUp) {
+  // the script: pedal down at 15 pulses/s from the C-arm move until a second after the shot
+  ASSERT_TRUE(run_->world().Restore(*during_));
+  ASSERT_TRUE(run_->world().procedure().imaging().state().fluoro_on);
+  auto fr = app::FrameRenderer::Create(*run_->anatomy(), 1);
+  ASSERT_TRUE(fr);
+  app::FrameRequest req;
+  req.width = req.height = 256;
+  EXPECT_TRUE(fr.value()->Pulse(run_->world(), req));
+  const std::vector<uint8_t> first = fr.value()->xray().ReadGrey();
+  EXPECT_FALSE(fr.value()->Pulse(run_->world(), req)) << "no new pulse yet: held";
+  sim::StepOutput so;
+  const double t0 = run_->world().time();
+  while (run_->world().time() < t0 + 0.1) ASSERT_TRUE(run_->Step(so));  // 1.5 pulses later
+  EXPECT_TRUE(fr.value()->Pulse(run_->world(), req));
+  const std::vector<uint8_t> second = fr.value()->xray().ReadGrey();
+  EXPECT_NE(first, second);
+  // pedal up (the script lifts it at 55.4 s, then records a 4 s cine run): held however the
+  // state moves once the cine run has ended too
+  auto beam_on = [&] {
+    const sim::ImagingState& st = run_->world().procedure().imaging().state();
+    return st.fluoro_on || st.cine_on;
+  };
+  while (beam_on() || run_->world().time() < 56) ASSERT_TRUE(run_->Step(so));
+  (void)fr.value()->Pulse(run_->world(), req);  // shows the cine run's last frame if it was not yet
+  const std::vector<uint8_t> last = fr.value()->xray().ReadGrey();
+  for (int k = 0; k < 3; ++k) {
+    for (int i = 0; i < 100; ++i) ASSERT_TRUE(run_->Step(so));
+    EXPECT_FALSE(fr.value()->Pulse(run_->world(), req));
+    EXPECT_EQ(fr.value()->xray().ReadGrey(), last);
+  }
+}
+
+// a stored roadmap overlays the opacified tree light on later frames without contrast
+TEST_F(CoronaryInjection, RoadmapOverlaysTheStoredTree) {
+  const sim::Anatomy& a = *run_->anatomy();
+  ASSERT_TRUE(run_->world().Restore(*during_));
+  app::XrayFrame& frame = renderer_->frame();
+  app::FillXrayFrame(run_->world(), renderer_->anatomy(), frame);
+  const app::XrayView view = View();
+  app::XrayChain chain;
+  renderer_->xray().Expose(frame, view, chain);
+  renderer_->xray().StoreRoadmap();
+  ASSERT_TRUE(run_->world().Restore(*before_));
+  app::FillXrayFrame(run_->world(), renderer_->anatomy(), frame);
+  renderer_->xray().Expose(frame, view, chain);
+  const Image plain{view.width, view.height, renderer_->xray().ReadGrey()};
+  chain.roadmap = true;
+  renderer_->xray().Expose(frame, view, chain);
+  const Image road{view.width, view.height, renderer_->xray().ReadGrey()};
+  const int seg = SegmentIndex(a, "LAD proximal");
+  const double without = CentrelineDarkening(plain, view, a, seg), with = CentrelineDarkening(road, view, a, seg);
+  std::printf("LAD proximal before the shot: %.1f grey levels darker than beside it, %.1f with the roadmap\n", without,
+              with);
+  EXPECT_LT(with, without - 15.0) << "the roadmap shows the vessel light";
+}
+
 // the 3D view: the wall, the instruments in their colours, the C-arm inset all drawn
 TEST_F(CoronaryInjection, ThreeDViewShowsWallInstrumentsAndCarm) {
   app::FrameRequest req;
