@@ -179,7 +179,11 @@ struct XrayRenderer::Impl {
   // the detector's targets at the (binned) readout size, the monitor's at the picture's
   void Resize(const XrayView& v, int ow, int oh) {
     if (line.width != v.width || line.height != v.height) {
-      bg.Make(v.width, v.height, GL_R32F, false);
+      // the patient is smooth: drawn at half the readout's size, interpolated by the detector pass
+      bg.Make(std::max(1, v.width / 2), std::max(1, v.height / 2), GL_R32F, false);
+      gl::BindTexture(GL_TEXTURE_2D, bg.tex);
+      gl::TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+      gl::TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
       line.Make(v.width, v.height, GL_RG32F, false);
       log.Make(v.width, v.height, GL_R32F, false);
       mask.Make(v.width, v.height, GL_R32F, false);
@@ -194,17 +198,20 @@ struct XrayRenderer::Impl {
   // the patient for this pose and size, and the window it needs (from its own percentiles)
   void Background(const XrayView& v) {
     if (bg_valid && SameFrame(v, bg_view)) return;
+    XrayView half = v;
+    half.width = bg.width;
+    half.height = bg.height;
     bg.Bind();
     gl::ClearColor(0, 0, 0, 0);
     gl::Clear(GL_COLOR_BUFFER_BIT);
     Additive();
-    SetCommon(ell_prog, v, 0);
+    SetCommon(ell_prog, half, 0);
     Draw(body);
-    SetCommon(tube_prog, v, 0);
+    SetCommon(tube_prog, half, 0);
     Draw(bone);
-    std::vector<float> px(size_t(v.width) * v.height);
+    std::vector<float> px(size_t(half.width) * half.height);
     gl::PixelStorei(GL_PACK_ALIGNMENT, 4);
-    gl::ReadPixels(0, 0, v.width, v.height, GL_RED, GL_FLOAT, px.data());
+    gl::ReadPixels(0, 0, half.width, half.height, GL_RED, GL_FLOAT, px.data());
     std::vector<float> sample;
     for (size_t i = 0; i < px.size(); i += 7) sample.push_back(px[i]);
     std::sort(sample.begin(), sample.end());
@@ -249,6 +256,7 @@ struct XrayRenderer::Impl {
     gl::Uniform2f(gl::GetUniformLocation(detect_prog, "u_open"), float(0.5 * s * v.collimation_x * v.width / s),
                   float(0.5 * s * v.collimation_y * v.height / s));
     gl::Uniform2f(gl::GetUniformLocation(detect_prog, "u_centre"), 0.5f * v.width, 0.5f * v.height);
+    gl::Uniform2f(gl::GetUniformLocation(detect_prog, "u_size"), float(v.width), float(v.height));
     gl::BindVertexArray(empty_vao);
     gl::DrawArrays(GL_TRIANGLES, 0, 3);
   }

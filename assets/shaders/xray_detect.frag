@@ -2,13 +2,14 @@
 // The detector: I = I0 exp(-(background + instruments + iodine)), quantum noise for the quanta
 // a pixel gets per pulse (Poisson, as a Gaussian of variance N: N is tens to thousands), then
 // the log transform back to line integrals. Collimator blades stop the beam outside the field.
-uniform sampler2D u_bg;     // R: background line integral
+uniform sampler2D u_bg;     // R: background line integral, at half the size (interpolated)
 uniform sampler2D u_line;   // R: instruments, G: iodine
 uniform float u_iodine;     // weight of the iodine channel (0 for a mask without contrast)
 uniform float u_quanta;     // quanta per pixel per pulse with no patient; 0: no noise
 uniform uint u_key;        // Hash(frame + Hash(seed)), once per pulse
 uniform vec2 u_open;        // collimator opening, half-widths in pixels from the centre
 uniform vec2 u_centre;      // image centre in pixels
+uniform vec2 u_size;        // target size in pixels
 out vec4 o_log;
 
 uint Hash(uint x) {  // lowbias32 (C. Wellons)
@@ -19,7 +20,7 @@ uint Hash(uint x) {  // lowbias32 (C. Wellons)
 void main() {
   ivec2 p = ivec2(gl_FragCoord.xy);
   vec2 line = texelFetch(u_line, p, 0).rg;
-  float L = texelFetch(u_bg, p, 0).r + line.r + u_iodine * line.g;
+  float L = texture(u_bg, gl_FragCoord.xy / u_size).r + line.r + u_iodine * line.g;
   vec2 off = abs(gl_FragCoord.xy - u_centre);
   if (off.x > u_open.x || off.y > u_open.y) L += 12.0;  // lead blades
   if (u_quanta > 0.0) {
