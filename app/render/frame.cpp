@@ -84,7 +84,10 @@ sim::Result<Picture> FrameRenderer::Render(const sim::World& world, const FrameR
   pic.width = req.width;
   pic.height = req.height;
   if (req.kind == ViewKind::ThreeD) {
-    view3d_->Render(frame_, view, Camera3d{}, req.width, req.height);
+    // far enough back for the procedure region to fill the view (the coronary tree from 0.24 m)
+    Camera3d cam;
+    cam.distance = std::max(cam.distance, 1.15 * anatomy_.region_radius / std::tan(0.5 * cam.fov_deg * sim::kDeg));
+    view3d_->Render(frame_, view, cam, req.width, req.height);
     pic.channels = 4;
     pic.pixels = view3d_->ReadRgba();
     return pic;

@@ -292,6 +292,12 @@ void DeviceLayers(const sim::DeviceDesc& d, double s, std::vector<XrayTube>& out
 XrayAnatomy BuildXrayAnatomy(const sim::Anatomy& anatomy, uint64_t seed) {
   XrayAnatomy xa;
   xa.isocentre = sim::ProcedureCentre(anatomy);
+  for (size_t i = 0; i < anatomy.segments().size(); ++i) {
+    const std::string& region = anatomy.tree().segments[i].region;
+    if (region == "access" || region == "aorta") continue;
+    for (const Vec3& c : anatomy.segments()[i].centerline)
+      xa.region_radius = std::max(xa.region_radius, sim::Distance(c, xa.isocentre));
+  }
   const auto& segs = anatomy.segments();
   const auto& tree = anatomy.tree();
   // where a segment continues its parent from the parent's end, the two meet on the plane that

@@ -89,6 +89,7 @@ struct XrayAnatomy {
   std::vector<XrayEllipsoid> body;        ///< background: body, lungs, heart, skull, teeth, processes
   bool chest = false, head = false;       ///< which parts of the patient were made
   sim::Vec3 isocentre;                    ///< ProcedureCentre of the anatomy (unit: m)
+  double region_radius = 0;               ///< farthest procedure-region centreline point from it (unit: m)
 };
 
 /// Builds the lumen pieces and the patient from `seed` (the same seed, the same patient).
