@@ -17,10 +17,11 @@ extern const Command kCohortCommand;
 extern const Command kAttemptsCommand;
 extern const Command kDemoDbCommand;
 extern const Command kReportCommand;
+extern const Command kHapticEmulatorCommand, kLiveCommand;  // issue 14: the real-time loop
 
 static const Command* const kCommands[] = {
     &kAnatomyCommand, &kAttemptsCommand, &kCohortCommand, &kDbCommand,       &kDemoDbCommand,
-    &kDevicebenchCommand, &kDevicesCommand, &kHeadlessCommand, &kReportCommand, &kSimulateCommand,
+    &kDevicebenchCommand, &kDevicesCommand, &kHapticEmulatorCommand, &kHeadlessCommand, &kLiveCommand, &kReportCommand, &kSimulateCommand,
     &kUiCommand, &kUiSnapshotCommand, &kUserCommand,
 };
 
