@@ -1,5 +1,8 @@
 #include "haptic/emulator.h"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -130,6 +133,11 @@ void HapticEmulator::Receive(int64_t t0, std::ostream* out) {
 }
 
 void HapticEmulator::Run(std::ostream* out) {
+  if (desc_.fifo) {
+    sched_param sp{};
+    sp.sched_priority = 40;
+    pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+  }
   const double seconds = desc_.seconds > 0 ? desc_.seconds : profile_.length() + 0.5;
   const int64_t period = static_cast<int64_t>(std::llround(1e9 / desc_.rate_hz));
   const int64_t t0 = rt::NowNs();

@@ -29,6 +29,7 @@ struct EmulatorDesc {
   float max_axial_N = 2, max_torque_Nmm = 20;          ///< declared in the Hello
   float axial_rate_N_s = 200, torque_rate_Nmm_s = 2000;
   std::string name = "irsim-emulator";
+  bool fifo = false;             ///< run the playing thread SCHED_FIFO (as a device's firmware would be real-time)
 };
 
 struct ReceivedForce {
@@ -56,6 +57,8 @@ class HapticEmulator {
   /// Ends Run early (from another thread).
   void RequestStop() { stop_ = true; }
   const EmulatorStats& stats() const { return stats_; }
+  /// The settings, changeable between runs (a second Run goes on with the same session).
+  EmulatorDesc& desc() { return desc_; }
   /// Median and 99th percentile of the latencies (unit: ms); zeros when none.
   void Latency(double& median_ms, double& p99_ms) const;
   std::string Summary() const;

@@ -52,6 +52,10 @@ class StepDriver {
   virtual void Stop(int64_t now_ns) = 0;
   /// The force feedback of the last step (for the frame).
   virtual sim::ForceFeedback LastFeedback() const { return {}; }
+  /// Where the hand holds each instrument (depth m, roll rad) for a position device; NaN otherwise.
+  virtual void HandTargets(double (&depth)[sim::kMaxInstruments], double (&roll)[sim::kMaxInstruments]) const {
+    for (int k = 0; k < sim::kMaxInstruments; ++k) depth[k] = roll[k] = __builtin_nan("");
+  }
 };
 
 struct LoopDesc {
@@ -87,6 +91,8 @@ struct LiveFrame {
   char message[160] = {};      ///< the hold's or failure's reason
   sim::StepOutput out;         ///< the last step's output (its events: see events below)
   sim::ForceFeedback feedback;
+  double hand_depth[sim::kMaxInstruments] = {};  ///< StepDriver::HandTargets (unit: m)
+  double hand_roll[sim::kMaxInstruments] = {};   ///< unit: rad
   LoopStats stats;
   int node_count = 0;
   std::vector<sim::Vec3> nodes;  ///< sized max_nodes once; node_count valid
