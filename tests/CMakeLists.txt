@@ -28,7 +28,7 @@ if(APP_TESTS)
   # the commands run in-process (irsim_app); executable_test.cpp alone runs the binary (IRSIM_EXE)
   add_executable(app_tests ${APP_TESTS})
   target_link_libraries(app_tests PRIVATE irsim_app irsim_test_support GTest::gtest_main nlohmann_json::nlohmann_json stb)
-  target_include_directories(app_tests PRIVATE /usr/include/stb)
+  target_include_directories(app_tests PRIVATE /usr/include/stb /usr/include/imgui)  # imgui: the live screen driven through its input state
   target_compile_definitions(app_tests PRIVATE IRSIM_EXE="$<TARGET_FILE:irsim>")
   add_dependencies(app_tests irsim)
   gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -12,17 +12,10 @@
 #include <vector>
 
 #include "cli/command.h"
-#include "content/content.h"
 #include "haptic/bridge.h"
-#include "haptic/haptic_driver.h"
-#include "haptic/motion_profile.h"
 #include "input/bindings.h"
 #include "realtime/clock.h"
-#include "realtime/script_driver.h"
-#include "realtime/sim_loop.h"
-#include "run/run_builder.h"
-#include "sim/instrument_io.h"
-#include "sim/script.h"
+#include "realtime/live_session.h"
 
 namespace app {
 namespace {
@@ -73,62 +66,31 @@ int Live(Args& args, Io& io) {
     args.Fail("--insert and --profile go with --haptic-port (a script inserts its own instruments)");
   if (!args.Finish()) return args.Usage();
 
-  sim::InputSettings settings;
-  if (!settings_path.empty()) {
-    auto s = sim::LoadInputSettings(settings_path);
-    if (!s) return Print(io.err, "irsim live: %s\n", s.error().message.c_str()), 1;
-    settings = std::move(s.value());
-  }
-  auto loaded = LoadAnatomy(anatomy);
-  if (!loaded) return Print(io.err, "irsim live: %s\n", loaded.error().message.c_str()), 1;
-  auto catalog = sim::LoadDeviceCatalog(DevicesDir());
-  if (!catalog) return Print(io.err, "irsim live: %s\n", catalog.error().message.c_str()), 1;
-  sim::WorldDesc wd;
-  wd.dt = 1.0 / rate;
-  auto created = sim::World::Create(wd, loaded->anatomy, &catalog.value());
-  if (!created) return Print(io.err, "irsim live: %s\n", created.error().message.c_str()), 1;
-  sim::World& world = *created.value();
-
-  std::unique_ptr<haptic::HapticBridge> bridge;
-  std::unique_ptr<rt::StepDriver> driver;
+  rt::LiveDesc desc;
+  desc.anatomy = anatomy;
+  desc.rate_hz = rate;
+  desc.settings_path = settings_path;
   if (port >= 0) {
-    std::vector<std::string> devices = SplitComma(inserts);
-    if (!profile_path.empty()) {
-      auto script = sim::LoadScript(profile_path);
-      if (!script) return Print(io.err, "irsim live: %s\n", script.error().message.c_str()), 1;
-      auto profile = haptic::MotionProfile::Create(script.value());
-      if (!profile) return Print(io.err, "irsim live: %s\n", profile.error().message.c_str()), 1;
-      for (int k = 0; k < profile->channels(); ++k) devices.push_back(profile->device(k));
-    }
-    if (devices.size() > static_cast<size_t>(sim::kMaxInstruments))
-      return Print(io.err, "irsim live: %zu instruments, the World holds %d\n", devices.size(), sim::kMaxInstruments), 1;
-    for (size_t k = 0; k < devices.size(); ++k)
-      if (sim::Status s = world.Insert(static_cast<int>(k), devices[k]); !s)
-        return Print(io.err, "irsim live: --insert %s: %s\n", devices[k].c_str(), s.error().message.c_str()), 1;
-    haptic::BridgeDesc bd;
-    bd.host = host;
-    bd.port = static_cast<uint16_t>(port);
-    bd.sim_rate_hz = static_cast<uint16_t>(rate);
-    bd.calibration = settings.tracker;
-    bridge = std::make_unique<haptic::HapticBridge>(bd);
-    std::string error;
-    if (!bridge->Open(&error)) return Print(io.err, "irsim live: %s\n", error.c_str()), 1;
+    desc.source = rt::LiveDesc::Source::Haptic;
+    desc.haptic_port = static_cast<int>(port);
+    desc.host = host;
+    desc.insert = SplitComma(inserts);
+    desc.profile_path = profile_path;
+  } else {
+    desc.source = rt::LiveDesc::Source::Script;
+    desc.script_path = script_path;
+  }
+  auto built = rt::LiveSession::Build(desc);
+  if (!built) return Print(io.err, "irsim live: %s\n", built.error().message.c_str()), 1;
+  rt::LiveSession& session = *built.value();
+  sim::World& world = session.world();
+  haptic::HapticBridge* bridge = session.bridge();
+  if (bridge) {
     Print(io.out, "listening for an instrument tracker on UDP %s:%u (protocol v%d)\n", host.c_str(), bridge->port(),
           haptic::kVersion);
     io.out.flush();
-    driver = std::make_unique<haptic::HapticDriver>(
-        *bridge, sim::MakeMappingDesc(settings, wd.dt, wd.max_push_speed, wd.max_roll_rate), settings.tracker);
-  } else {
-    auto script = sim::LoadScript(script_path);
-    if (!script) return Print(io.err, "irsim live: %s\n", script.error().message.c_str()), 1;
-    auto player = sim::ScriptPlayer::Create(script.value(), &catalog.value(), wd);
-    if (!player) return Print(io.err, "irsim live: %s\n", player.error().message.c_str()), 1;
-    driver = std::make_unique<rt::ScriptDriver>(std::move(player.value()));
   }
-
-  rt::LoopDesc ld;
-  ld.rate_hz = rate;
-  rt::SimLoop loop(world, *driver, ld);
+  rt::SimLoop& loop = session.loop();
   loop.Start();
   // this thread reads the frames as the render thread does, at 60 Hz
   const int64_t t0 = rt::NowNs(), end = t0 + static_cast<int64_t>(seconds * 1e9);

@@ -192,22 +192,29 @@ void HapticBridge::Close(int64_t now_ns) {
 }
 
 std::string HapticBridge::Summary() const {
+  char b[768];
+  Summary(b, sizeof b);
+  return b;
+}
+
+void HapticBridge::Summary(char* b, size_t n) const {
   const BridgeCounters& c = counters_;
   const char* st = state_ == State::Connected ? "connected" : state_ == State::Lost ? "lost" : "no device";
-  char b[768];
-  std::snprintf(b, sizeof b,
-                "bridge: %s%s%s; datagrams %lld, sensor ok %lld, forces sent %lld, hellos %lld, losses %lld, returns %lld, "
+  char addr[32] = "";
+  if (state_ != State::NoDevice) std::snprintf(addr, sizeof addr, " %u.%u.%u.%u:%u", device_.ip >> 24, (device_.ip >> 16) & 255,
+                                              (device_.ip >> 8) & 255, device_.ip & 255, device_.port);
+  std::snprintf(b, n,
+                "bridge: %s%s; datagrams %lld, sensor ok %lld, forces sent %lld, hellos %lld, losses %lld, returns %lld, "
                 "seq gaps %lld; dropped %lld (short %lld, oversized %lld, not ours %lld, wrong version %lld, unknown type %lld, "
                 "wrong length %lld, wrong CRC %lld, bad field %lld, duplicate %lld, reordered %lld, stale %lld, foreign %lld, "
                 "before hello %lld, implausible %lld, wrong direction %lld); full polls %lld",
-                st, state_ != State::NoDevice ? " " : "", state_ != State::NoDevice ? device_.ToString().c_str() : "",
+                st, addr,
                 (long long)c.datagrams, (long long)c.sensor_ok, (long long)c.forces_sent, (long long)c.hellos,
                 (long long)c.losses, (long long)c.returns, (long long)c.seq_gaps, (long long)c.dropped(),
                 (long long)c.framing[1], (long long)c.framing[2], (long long)c.framing[3], (long long)c.framing[4],
                 (long long)c.framing[5], (long long)c.framing[6], (long long)c.framing[7], (long long)c.framing[8],
                 (long long)c.duplicate, (long long)c.reordered, (long long)c.stale, (long long)c.foreign,
                 (long long)c.no_hello, (long long)c.implausible, (long long)c.wrong_direction, (long long)c.full_polls);
-  return b;
 }
 
 }  // namespace app::haptic

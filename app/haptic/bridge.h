@@ -86,6 +86,8 @@ class HapticBridge {
   const sim::ForceFeedback& last_sent() const { return shaper_.last(); }
   /// One line: state, device, packet counts and drops by reason.
   std::string Summary() const;
+  /// The same into buf (allocation-free, for the loop's frames).
+  void Summary(char* buf, size_t n) const;
 
  private:
   void OnDatagram(const uint8_t* data, long n, const Address& from, int64_t now_ns);

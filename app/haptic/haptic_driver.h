@@ -22,6 +22,7 @@ class HapticDriver : public rt::StepDriver {
   rt::DriverStatus Idle(sim::World& world, int64_t now_ns) override;
   void Stop(int64_t now_ns) override;
   sim::ForceFeedback LastFeedback() const override { return bridge_.last_sent(); }
+  void Describe(char* buf, size_t n) const override { bridge_.Summary(buf, n); }
   void HandTargets(double (&depth)[sim::kMaxInstruments], double (&roll)[sim::kMaxInstruments]) const override {
     for (int k = 0; k < sim::kMaxInstruments; ++k) depth[k] = target_depth_[k], roll[k] = target_roll_[k];
   }

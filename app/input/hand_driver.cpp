@@ -86,6 +86,7 @@ HandDriver::HandDriver(const sim::InputSettings& settings, const sim::MappingDes
 rt::DriverStatus HandDriver::Prepare(sim::World& world, int64_t, sim::StepInput& in) {
   hands_.Update();
   MapHands(settings_, hands_.front(), mapping_.dt, state_, device_);
+  selected_.store(state_.selected, std::memory_order_relaxed);
   sim::InstrumentState now[sim::kMaxInstruments];
   for (int k = 0; k < sim::kMaxInstruments; ++k) now[k] = world.instrument(k);
   sim::MapDeviceInput(mapping_, device_, now, mapper_, in);

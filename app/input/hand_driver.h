@@ -5,6 +5,8 @@
 // paid out over the following steps at up to 50 mm/s and 360 deg/s so nothing jumps.
 #pragma once
 
+#include <atomic>
+
 #include "input/bindings.h"
 #include "realtime/sim_loop.h"
 #include "realtime/triple_buffer.h"
@@ -39,7 +41,7 @@ class HandDriver : public rt::StepDriver {
   void Stop(int64_t) override {}
   sim::ForceFeedback LastFeedback() const override { return feedback_; }
   /// The selected slot (written on the sim thread; the UI reads it for display only).
-  int selected() const { return state_.selected; }
+  int selected() const { return selected_.load(std::memory_order_relaxed); }
 
  private:
   sim::InputSettings settings_;
@@ -49,6 +51,7 @@ class HandDriver : public rt::StepDriver {
   sim::MapperState mapper_;
   sim::DeviceInput device_;
   sim::ForceFeedback feedback_;
+  std::atomic<int> selected_{0};
 };
 
 }  // namespace app::input

@@ -86,6 +86,7 @@ void SimLoop::PublishFrame(int64_t now_ns, const char* message) {
   f.out = out_;
   f.feedback = driver_.LastFeedback();
   driver_.HandTargets(f.hand_depth, f.hand_roll);
+  driver_.Describe(f.link, sizeof f.link);
   f.stats = stats_;
   f.node_count = std::min<int>(world_.node_count(), static_cast<int>(f.nodes.size()));
   for (int i = 0; i < f.node_count; ++i) f.nodes[i] = world_.node(i);

@@ -52,6 +52,10 @@ class StepDriver {
   virtual void Stop(int64_t now_ns) = 0;
   /// The force feedback of the last step (for the frame).
   virtual sim::ForceFeedback LastFeedback() const { return {}; }
+  /// One line on the device's link for the status panel (written into `buf`; allocation-free).
+  virtual void Describe(char* buf, size_t n) const {
+    if (n) buf[0] = 0;
+  }
   /// Where the hand holds each instrument (depth m, roll rad) for a position device; NaN otherwise.
   virtual void HandTargets(double (&depth)[sim::kMaxInstruments], double (&roll)[sim::kMaxInstruments]) const {
     for (int k = 0; k < sim::kMaxInstruments; ++k) depth[k] = roll[k] = __builtin_nan("");
@@ -93,6 +97,7 @@ struct LiveFrame {
   sim::ForceFeedback feedback;
   double hand_depth[sim::kMaxInstruments] = {};  ///< StepDriver::HandTargets (unit: m)
   double hand_roll[sim::kMaxInstruments] = {};   ///< unit: rad
+  char link[720] = {};           ///< StepDriver::Describe: the device's link and its counts
   LoopStats stats;
   int node_count = 0;
   std::vector<sim::Vec3> nodes;  ///< sized max_nodes once; node_count valid

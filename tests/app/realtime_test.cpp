@@ -82,8 +82,12 @@ TEST(TripleBuffer, TheReaderAlwaysSeesAWholeValueAndTheNewestOne) {
     done = true;
   });
   int64_t last = 0, torn = 0, back = 0, reads = 0;
-  while (!done || tb.Update()) {
-    if (!tb.Update()) continue;
+  for (;;) {
+    const bool finished = done.load();
+    if (!tb.Update()) {
+      if (finished) break;
+      continue;
+    }
     const Big& b = tb.front();
     ++reads;
     for (int64_t x : b.v) torn += x != b.v[0];
@@ -91,7 +95,6 @@ TEST(TripleBuffer, TheReaderAlwaysSeesAWholeValueAndTheNewestOne) {
     last = b.v[0];
   }
   writer.join();
-  tb.Update();
   EXPECT_EQ(torn, 0);
   EXPECT_EQ(back, 0);
   EXPECT_EQ(tb.front().v[0], 200000);  // the last value published is the one left

@@ -1,0 +1,62 @@
+// A live run put together: the anatomy (NAME[:PRESET]), the catalog, the World at the loop's rate,
+// one input source (a script played live, the instrument tracker over UDP, or keyboard, mouse and
+// gamepad), and the loop. Used by `irsim live` (headless) and `irsim ui` (the window), so a live
+// run set up one way is set up every way, as run_builder does for the headless runs.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "haptic/bridge.h"
+#include "input/hand_driver.h"
+#include "realtime/sim_loop.h"
+#include "run/run_builder.h"
+#include "sim/instrument_io.h"
+
+namespace app::rt {
+
+struct LiveDesc {
+  enum class Source { Script, Haptic, Hands } source = Source::Hands;
+  std::string anatomy = "pci_standard";
+  double rate_hz = 1000;
+  std::string script_path;                 ///< Script
+  int haptic_port = 0;                     ///< Haptic: UDP port (0: any free one)
+  std::string host = "0.0.0.0";            ///< Haptic: address to listen on
+  std::vector<std::string> insert;         ///< Haptic, Hands: catalog devices for slots 0, 1, 2
+  std::string profile_path;                ///< Haptic: take the devices from a profile's insert lines
+  std::string settings_path;               ///< calibration and bindings' speeds (sim/instrument_io.h)
+  bool fifo = true;                        ///< ask SCHED_FIFO for the loop's thread
+};
+
+class LiveSession {
+ public:
+  /// Loads and builds everything; the first failure with its file / line message.
+  static sim::Result<std::unique_ptr<LiveSession>> Build(const LiveDesc& desc);
+  ~LiveSession();
+
+  SimLoop& loop() { return *loop_; }
+  sim::World& world() { return *world_; }
+  const LiveDesc& desc() const { return desc_; }
+  const LoadedAnatomy& anatomy() const { return anatomy_; }
+  const sim::DeviceCatalog& catalog() const { return catalog_; }
+  const sim::InputSettings& settings() const { return settings_; }
+  /// The bridge (Haptic) or null.
+  haptic::HapticBridge* bridge() { return bridge_.get(); }
+  /// The hands' driver (Hands) or null: the UI thread publishes HandState into it.
+  input::HandDriver* hands() { return hands_; }
+
+ private:
+  LiveSession() = default;
+  LiveDesc desc_;
+  LoadedAnatomy anatomy_;
+  sim::DeviceCatalog catalog_;
+  sim::InputSettings settings_;
+  std::unique_ptr<sim::World> world_;
+  std::unique_ptr<haptic::HapticBridge> bridge_;
+  std::unique_ptr<StepDriver> driver_;
+  input::HandDriver* hands_ = nullptr;
+  std::unique_ptr<SimLoop> loop_;
+};
+
+}  // namespace app::rt

@@ -1,0 +1,31 @@
+// The live run's panels (issue 14), drawn from the loop's published frame only (the UI thread
+// never touches the World): the instruments (which is in, which one is selected, depth, roll, tip
+// segment, tip force against the segment's warning level, the force fed back), the procedure's
+// readouts (fluoroscopy time, contrast against its limit, dose, C-arm), the events (warnings in
+// amber, a rupture in red, each with what happened), the loop's and the device link's status,
+// and a banner while paused or held (a silent device). The procedure screen (issue 14 part B)
+// puts the fluoroscopy monitor beside them.
+#pragma once
+
+#include "realtime/sim_loop.h"
+#include "sim/anatomy_desc.h"
+
+namespace app {
+
+class LivePanel {
+ public:
+  explicit LivePanel(const sim::VesselTreeDesc& tree) : tree_(tree) {}
+  /// The instruments and readouts in the current ImGui window; `selected` is the hands' slot (-1: none).
+  void DrawInstruments(const rt::LiveFrame& f, int selected);
+  void DrawReadouts(const rt::LiveFrame& f);
+  void DrawEvents(const rt::LiveFrame& f);
+  void DrawStatus(const rt::LiveFrame& f);
+  /// The paused / held banner (nothing when running).
+  void DrawBanner(const rt::LiveFrame& f);
+
+ private:
+  const char* Segment(int i) const;
+  const sim::VesselTreeDesc& tree_;
+};
+
+}  // namespace app

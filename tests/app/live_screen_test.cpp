@@ -1,0 +1,145 @@
+// The live screen (app/ui/live_screen) in an OSMesa context, driven through Dear ImGui's input
+// state (ImGui 1.86: io.KeysDown by GLFW key code, what the GLFW backend fills), with the real loop
+// on its thread stepping pci_standard: a key held for a second advances the selected instrument
+// by speed x time; Tab selects, I injects, F2 turns the C-arm, Space pauses and resumes.
+#include <gtest/gtest.h>
+#include <imgui.h>
+
+#include <cmath>
+#include <functional>
+
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+
+#include "platform/backend.h"
+#include "realtime/clock.h"
+#include "realtime/live_session.h"
+#include "ui/live_screen.h"
+
+using namespace app;
+
+namespace {
+
+struct Screen : ::testing::Test {
+  std::unique_ptr<rt::LiveSession> session;
+  std::unique_ptr<Backend> backend;
+  std::unique_ptr<LiveScreen> screen;
+  void SetUp() override {
+    IMGUI_CHECKVERSION();
+    ImGui::CreateContext();
+    ImGui::GetIO().IniFilename = nullptr;
+    std::string error;
+    backend = CreateOffscreenBackend(1200, 800, &error);
+    ASSERT_TRUE(backend) << error;
+    rt::LiveDesc d;
+    d.source = rt::LiveDesc::Source::Hands;
+    d.insert = {"cath-5f-jl4", "wire-035-j-hydro"};
+    auto s = rt::LiveSession::Build(d);
+    ASSERT_TRUE(s) << s.error().message;
+    session = std::move(s.value());
+    screen = std::make_unique<LiveScreen>(*session);
+    session->loop().Start();
+  }
+  void TearDown() override {
+    if (session) session->loop().Stop();
+    screen.reset();
+    session.reset();
+    backend.reset();
+    ImGui::DestroyContext();
+  }
+  // UI frames at about 60 Hz for `seconds`; `each` runs before every frame
+  void Frames(double seconds, const std::function<void()>& each = {}) {
+    const int64_t end = rt::NowNs() + static_cast<int64_t>(seconds * 1e9);
+    do {
+      const int64_t next = rt::NowNs() + 16666667;
+      if (each) each();
+      backend->NewFrame();
+      screen->Frame();
+      backend->Present();
+      rt::SleepUntil(next, 0);
+    } while (rt::NowNs() < end);
+  }
+  void Key(int key, bool down) { ImGui::GetIO().KeysDown[key] = down; }
+  // a press: down for two frames, then up for two
+  void Press(int key) {
+    Key(key, true);
+    Frames(0.03);
+    Key(key, false);
+    Frames(0.03);
+  }
+  const rt::LiveFrame& F() { return screen->frame(); }
+};
+
+}  // namespace
+
+TEST_F(Screen, AKeyHeldForASecondAdvancesTheSelectedInstrumentBySpeedTimesTime) {
+  Frames(0.1);
+  ASSERT_TRUE(F().out.instrument[0].present);
+  const double d0 = F().out.instrument[0].depth;
+  Key(GLFW_KEY_UP, true);
+  const int64_t down = rt::NowNs();
+  Frames(1.0);
+  Key(GLFW_KEY_UP, false);
+  const double held = 1e-9 * (rt::NowNs() - down);
+  Frames(0.1);
+  const double moved = F().out.instrument[0].depth - d0;
+  // 20 mm/s (KeyboardSettings) for as long as the key was down, within two UI frames
+  EXPECT_NEAR(moved, 0.020 * held, 0.020 * 2 / 60.0) << "held " << held << " s";
+  EXPECT_EQ(F().out.instrument[1].depth, 0) << "only the selected instrument moves";
+  // slow motion: Shift with the key, x 0.2
+  const double d1 = F().out.instrument[0].depth;
+  Key(GLFW_KEY_LEFT_SHIFT, true);
+  Key(GLFW_KEY_UP, true);
+  const int64_t down2 = rt::NowNs();
+  Frames(0.5);
+  Key(GLFW_KEY_UP, false);
+  Key(GLFW_KEY_LEFT_SHIFT, false);
+  const double held2 = 1e-9 * (rt::NowNs() - down2);
+  Frames(0.1);
+  EXPECT_NEAR(F().out.instrument[0].depth - d1, 0.004 * held2, 0.004 * 2 / 60.0);
+}
+
+TEST_F(Screen, TabSelectsIInjectsF2TurnsTheCarmSpacePausesAndHShowsTheHelp) {
+  // the catheter into the body, then inject through it
+  Key(GLFW_KEY_W, true);
+  Frames(0.5);
+  Key(GLFW_KEY_W, false);
+  Press(GLFW_KEY_I);
+  Frames(0.1);
+  EXPECT_EQ(F().out.procedure.injections, 1);
+  EXPECT_GT(F().out.procedure.contrast_mL, 0);
+  // Tab: the wire is selected and moves, the catheter stays
+  Press(GLFW_KEY_TAB);
+  EXPECT_EQ(session->hands()->selected(), 1);
+  const double cath = F().out.instrument[0].depth;
+  Key(GLFW_KEY_UP, true);
+  Frames(0.3);
+  Key(GLFW_KEY_UP, false);
+  Frames(0.05);
+  EXPECT_GT(F().out.instrument[1].depth, 0.004);
+  EXPECT_EQ(F().out.instrument[0].depth, cath);
+  // F2: LAO 30
+  Press(GLFW_KEY_F2);
+  Frames(0.05);
+  EXPECT_EQ(F().out.procedure.lao_deg, 30);
+  EXPECT_EQ(F().out.procedure.cra_deg, 0);
+  // Space: paused, the World stands still (keys do nothing), Space again: it goes on
+  Press(GLFW_KEY_SPACE);
+  Frames(0.05);
+  EXPECT_TRUE(screen->paused());
+  EXPECT_TRUE(F().paused);
+  const int64_t step = F().step;
+  Key(GLFW_KEY_UP, true);
+  Frames(0.3);
+  Key(GLFW_KEY_UP, false);
+  EXPECT_EQ(F().step, step);
+  Press(GLFW_KEY_SPACE);
+  Frames(0.2);
+  EXPECT_FALSE(F().paused);
+  EXPECT_GT(F().step, step + 100);
+  // H: the help window
+  Press(GLFW_KEY_H);
+  EXPECT_TRUE(screen->help());
+  const std::vector<uint8_t> px = backend->ReadPixels();
+  ASSERT_EQ(px.size(), size_t(1200 * 800 * 4));
+}
