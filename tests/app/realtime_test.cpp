@@ -320,15 +320,17 @@ TEST(HapticLoopback, ASilentDeviceGetsZeroForceWithin50msHoldsTheRunAndResumesIt
   ed.seconds = 0.6;
   ed.silent_at = 0.4;
   ed.print_every = 0;
+  ed.fifo = true;  // a device keeps its rate (a stall of 10 ms would be a loss too)
   haptic::HapticEmulator emu(profile.value(), ed);
   ASSERT_TRUE(emu.Connect(&error)) << error;
   std::atomic<bool> silent_seen{false};
   int64_t step_in_silence = -1;
   std::string message;
+  const int64_t started = NowNs();
   std::thread device([&] { emu.Run(nullptr); });
-  while (!silent_seen) {  // the render thread sees the hold
+  while (!silent_seen) {  // the render thread sees the hold (after the silence began)
     rt::SleepUntil(NowNs() + 5000000, 0);
-    if (loop.Update() && loop.frame().held && loop.frame().step > 0) {
+    if (loop.Update() && loop.frame().held && loop.frame().step > 0 && NowNs() - started > 400000000) {
       silent_seen = true;
       step_in_silence = loop.frame().step;
       message = loop.frame().message;
