@@ -1,0 +1,136 @@
+// The real-time path allocates nothing once running: global operator new is counted in app_tests
+// (this file; it only counts), and the loop's thread stepping a World with a script or the hands,
+// and the bridge's poll, mapping and force command with a device sending at 1 kHz, must not call it.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "haptic/bridge.h"
+#include "haptic/haptic_driver.h"
+#include "haptic/protocol.h"
+#include "haptic/udp_socket.h"
+#include "input/hand_driver.h"
+#include "realtime/clock.h"
+#include "realtime/script_driver.h"
+#include "realtime/sim_loop.h"
+#include "scenarios.h"
+#include "sim/script.h"
+#include "sim/world.h"
+
+static std::atomic<long> g_news{0};
+
+void* operator new(std::size_t n) {
+  g_news.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace app;
+
+namespace {
+std::unique_ptr<sim::World> Lad(int nodes) {
+  auto w = sim::World::Create(sim::WorldDesc{}, simtest::ShippedAnatomy("pci_standard"), &simtest::ShippedCatalog());
+  EXPECT_TRUE(w);
+  EXPECT_EQ(simtest::PlaceWireInGuideToLad(*w.value(), nodes), "");
+  return std::move(w.value());
+}
+}  // namespace
+
+TEST(LoopAllocations, TheCounterCounts) {
+  const long before = g_news.load();
+  void* p = ::operator new(16);  // a new-expression may be elided, a call may not
+  ::operator delete(p);
+  EXPECT_EQ(g_news.load() - before, 1);
+}
+
+TEST(LoopAllocations, TheLoopThreadAllocatesNothingWhileItSteps) {
+  auto world = Lad(200);
+  sim::InputSettings settings;
+  input::HandDriver hands(settings, sim::MappingDesc{});
+  rt::SimLoop loop(*world, hands, rt::LoopDesc{});
+  loop.Start();
+  input::HandState h;
+  h.held[static_cast<int>(input::Action::Push)] = true;
+  rt::SleepUntil(rt::NowNs() + 200000000, 0);
+  const long before = g_news.load();
+  for (int i = 0; i < 30; ++i) {  // the UI thread's side too: publish the hands at 60 Hz
+    h.held[static_cast<int>(input::Action::RollCw)] = i % 2;
+    hands.hands().back() = h;
+    hands.hands().Publish();
+    loop.Update();
+    rt::SleepUntil(rt::NowNs() + 16666667, 0);
+  }
+  const long during = g_news.load() - before;
+  loop.Stop();
+  EXPECT_EQ(during, 0) << "allocations in 0.5 s of the loop at 1 kHz";
+  EXPECT_GT(loop.stats().steps, 600);
+}
+
+TEST(LoopAllocations, AScriptPlayedLiveAllocatesNothing) {
+  auto w = sim::World::Create(sim::WorldDesc{}, simtest::ShippedAnatomy("pci_standard"), &simtest::ShippedCatalog());
+  ASSERT_TRUE(w);
+  auto script = sim::ParseScript("0 insert cath cath-5f-jl4\n0 insert wire wire-035-j-hydro\n0 push wire 30 mm at 30 mm/s\n"
+                                 "0 push cath 20 mm at 20 mm/s\n0.2 fluoro on\n0.3 roll wire 90 deg at 180 deg/s\n",
+                                 "s.txt");
+  ASSERT_TRUE(script);
+  auto player = sim::ScriptPlayer::Create(script.value(), &simtest::ShippedCatalog());
+  ASSERT_TRUE(player) << player.error().message;
+  rt::ScriptDriver driver(std::move(player.value()));
+  rt::SimLoop loop(*w.value(), driver, rt::LoopDesc{});
+  loop.Start();
+  rt::SleepUntil(rt::NowNs() + 100000000, 0);  // the inserts (they allocate) are done by then
+  const long before = g_news.load();
+  rt::SleepUntil(rt::NowNs() + 500000000, 0);
+  const long during = g_news.load() - before;
+  loop.Stop();
+  EXPECT_EQ(during, 0);
+}
+
+TEST(LoopAllocations, TheBridgePollMappingAndForceCommandAllocateNothing) {
+  auto world = Lad(200);
+  haptic::HapticBridge bridge(haptic::BridgeDesc{});
+  std::string e;
+  ASSERT_TRUE(bridge.Open(&e)) << e;
+  haptic::HapticDriver driver(bridge, sim::MappingDesc{}, sim::TrackerCalibration{});
+  haptic::UdpSocket dev;
+  ASSERT_TRUE(dev.Open("127.0.0.1", 0, &e)) << e;
+  haptic::Address sim_addr;
+  haptic::UdpSocket::Resolve("127.0.0.1", bridge.port(), sim_addr);
+  uint8_t b[haptic::kMaxPacketBytes];
+  uint32_t seq = 0;
+  haptic::Hello hello;
+  hello.channels = 2;
+  hello.sensor_rate_hz = 1000;
+  for (int k = 0; k < 2; ++k) hello.channel[k] = {15, 1, 10, 100, 1000};
+  dev.Send(b, haptic::Encode(haptic::Header{haptic::PacketType::Hello, seq++, 0}, hello, b), sim_addr);
+  while (bridge.counters().hellos == 0) bridge.Poll(rt::NowNs());
+  sim::StepInput in;
+  sim::StepOutput out;
+  haptic::Sensor s;
+  s.active = 3;
+  const auto one = [&](int i) {
+    s.axial_counts[1] = i % 1000 < 500 ? i % 1000 : 1000 - i % 1000;  // 10 mm/s in and out
+    s.roll_counts[1] = i / 10;
+    const size_t n = haptic::Encode(haptic::Header{haptic::PacketType::Sensor, seq++, uint64_t(rt::NowNs() / 1000)}, s, b);
+    dev.Send(b, n, sim_addr);
+    while (bridge.counters().datagrams < seq) bridge.Poll(rt::NowNs());
+    ASSERT_EQ(driver.Prepare(*world, rt::NowNs(), in).kind, rt::DriverStatus::Run);
+    ASSERT_EQ(world->Step(in, out), sim::StepStatus::Ok);
+    driver.Feedback(in, out, rt::NowNs());
+    haptic::Address from;
+    while (dev.Receive(b, sizeof b, from) > 0) {
+    }
+  };
+  for (int i = 0; i < 50; ++i) one(i);
+  const long before = g_news.load();
+  for (int i = 50; i < 1050; ++i) one(i);
+  EXPECT_EQ(g_news.load() - before, 0);
+  EXPECT_EQ(bridge.counters().dropped(), 0) << bridge.Summary();
+}
