@@ -466,3 +466,67 @@ TEST(LiveCommands, AScriptPlaysLiveInRealTime) {
   EXPECT_NE(r.out.find("loop: 1000 Hz"), std::string::npos) << r.out;
   EXPECT_GE(wall, 1.0);
 }
+
+// A flood on the bridge's port: at 20,000 bad packets a second (20 times the device's rate, within
+// what 32 reads a step take) no packet of the device is lost and the loop keeps its rate; at as
+// many as one thread can send, the loop still keeps its rate (the bounded polls), whatever the
+// kernel drops from the overflowing socket.
+TEST(HapticLoopback, AFloodDoesNotStarveTheLoop) {
+  auto world = TestWorld(simtest::ShippedAnatomy("pci_standard"));
+  auto profile = haptic::MotionProfile::Create(Parse("0 insert cath cath-5f-jl4\n0 push cath 30 mm at 20 mm/s\n"));
+  ASSERT_TRUE(profile);
+  ASSERT_TRUE(world->Insert(0, "cath-5f-jl4"));
+  haptic::HapticBridge bridge(haptic::BridgeDesc{});
+  std::string error;
+  ASSERT_TRUE(bridge.Open(&error)) << error;
+  haptic::HapticDriver driver(bridge, sim::MappingDesc{}, sim::TrackerCalibration{});
+  rt::SimLoop loop(*world, driver, rt::LoopDesc{});
+  loop.Start();
+  for (const double rate : {20000.0, 0.0}) {  // 0: as fast as it goes
+    haptic::EmulatorDesc ed;
+    ed.port = bridge.port();
+    ed.seconds = 1.0;
+    ed.print_every = 0;
+    ed.fifo = true;
+    haptic::HapticEmulator emu(profile.value(), ed);
+    ASSERT_TRUE(emu.Connect(&error)) << error;
+    const haptic::BridgeCounters before = bridge.counters();
+    const rt::LoopStats loop_before = loop.stats();
+    std::atomic<bool> stop{false};
+    int64_t flooded = 0;
+    std::thread flood([&] {
+      haptic::UdpSocket s;
+      std::string e;
+      if (!s.Open("127.0.0.1", 0, &e)) return;
+      haptic::Address to;
+      haptic::UdpSocket::Resolve("127.0.0.1", bridge.port(), to);
+      uint8_t b[haptic::kMaxPacketBytes];
+      const size_t n = haptic::Encode(haptic::Header{haptic::PacketType::Sensor, 0, 0}, haptic::Sensor{}, b);
+      const int64_t t0 = NowNs();
+      while (!stop) {
+        if (rate > 0) rt::SleepUntil(t0 + static_cast<int64_t>(1e9 * static_cast<double>(flooded) / rate), 0);
+        flooded += s.Send(b, n, to);
+      }
+    });
+    const int64_t t0 = NowNs();
+    emu.Run(nullptr);
+    const double wall = 1e-9 * (NowNs() - t0);
+    stop = true;
+    flood.join();
+    const haptic::BridgeCounters& c = bridge.counters();
+    const int64_t steps = loop.stats().steps + loop.stats().paused_wakes - loop_before.steps - loop_before.paused_wakes;
+    std::printf("flood at %s: %lld packets sent, %lld read as foreign, full polls %lld; device %lld sent, %lld accepted; "
+                "%lld periods in %.2f s, dropped %lld\n",
+                rate > 0 ? "20000/s" : "full speed", (long long)flooded, (long long)(c.foreign - before.foreign),
+                (long long)(c.full_polls - before.full_polls), (long long)emu.stats().sensors_sent,
+                (long long)(c.sensor_ok - before.sensor_ok), (long long)steps, wall,
+                (long long)(loop.stats().dropped - loop_before.dropped));
+    EXPECT_GT(flooded, rate > 0 ? 15000 : 30000);
+    EXPECT_NEAR(static_cast<double>(steps), wall * 1000, wall * 1000 * 0.05) << "the loop kept its rate";
+    if (rate > 0) {
+      EXPECT_EQ(c.sensor_ok - before.sensor_ok, emu.stats().sensors_sent) << bridge.Summary();
+      EXPECT_EQ(c.seq_gaps, before.seq_gaps);
+    }
+  }
+  loop.Stop();
+}
