@@ -1,8 +1,8 @@
 // The real-time loop's clock: CLOCK_MONOTONIC in nanoseconds, and a sleep to an absolute deadline
 // that wakes on time. clock_nanosleep(TIMER_ABSTIME) to `spin` before the deadline (so a late
 // wake-up of the scheduler does not accumulate into the next period), then a spin on the clock
-// for the rest: on a shared 2-core machine the kernel wakes a sleeper 50-100 us late, the spin
-// takes that out. Only app/ reads clocks (DESIGN.md, Threads).
+// for the rest: on a shared 2-core machine the kernel wakes a sleeper 50-150 us late (a
+// SCHED_FIFO one; a normal one milliseconds at the p99), the spin takes that out. Only app/ reads clocks (DESIGN.md, Threads).
 #pragma once
 
 #include <cstdint>

@@ -23,6 +23,15 @@ SimLoop::SimLoop(sim::World& world, StepDriver& driver, const LoopDesc& desc)
   }
   while (frames_.Update()) {
   }
+  // every slot holds a state of this world before the thread starts, so copies into them reuse it
+  if (desc_.snapshot_every > 0) {
+    for (int i = 0; i < 3; ++i) {
+      world_.Snapshot(snapshots_.back());
+      snapshots_.Publish();
+    }
+    while (snapshots_.Update()) {
+    }
+  }
   trace_wake_.reserve(desc_.trace);
   trace_due_.reserve(desc_.trace);
 }
@@ -160,6 +169,10 @@ void SimLoop::Run() {
       ++stats_.steps;
       for (int e = 0; e < out_.event_count; ++e) event_ring_[event_total_++ % LiveFrame::kEventRing] = out_.events[e];
       driver_.Feedback(in_, out_, NowNs());
+      if (desc_.snapshot_every > 0 && stats_.steps % desc_.snapshot_every == 0) {
+        world_.Snapshot(snapshots_.back());
+        snapshots_.Publish();
+      }
       stats_.last_step_ns = NowNs() - t_start;
       stats_.max_step_ns = std::max(stats_.max_step_ns, stats_.last_step_ns);
       in_.procedure = sim::ProcedureCommand{};

@@ -65,10 +65,16 @@ class StepDriver {
 struct LoopDesc {
   double rate_hz = 1000;       ///< steps per second (the World's dt must be 1 / rate)
   int max_catch_up = 4;        ///< extra steps run in one wake-up when late
-  int64_t spin_ns = 200000;    ///< spin this long before each deadline (see clock.h)
+  /// Spin this long before each deadline (see clock.h). On this 2-core machine at load 7 a
+  /// SCHED_FIFO sleeper wakes > 0.2 ms late in more than 1 % of periods: 0.2 ms of spin gave a
+  /// period error p99 of 0.68 ms, 0.4 ms gave 0.21 ms (loop_bench), for 40 % of a core.
+  int64_t spin_ns = 400000;
   bool try_fifo = true;        ///< ask for SCHED_FIFO (granted only with the right; ignored otherwise)
   size_t trace = 0;            ///< record this many wake-ups' times (benchmarks)
   int max_nodes = 4096;        ///< frame node capacity
+  /// Publish the World's whole state (WorldSnapshot) every this many steps for the render thread,
+  /// which restores it into a World of its own to draw from (0: none). 16: about 60 Hz at 1 kHz.
+  int snapshot_every = 0;
 };
 
 struct LoopStats {
@@ -140,6 +146,9 @@ class SimLoop {
   /// The render thread's view: true when a newer frame arrived (then frame() is it).
   bool Update() { return frames_.Update(); }
   const LiveFrame& frame() const { return frames_.front(); }
+  /// The render thread's World state (LoopDesc::snapshot_every): true when a newer one arrived.
+  bool UpdateSnapshot() { return snapshots_.Update(); }
+  const sim::WorldSnapshot& snapshot() const { return snapshots_.front(); }
   /// After Stop: the final statistics and the trace (wake-up times, ns since start; the step
   /// time of each wake in trace_step_ns).
   const LoopStats& stats() const { return stats_; }
@@ -157,6 +166,7 @@ class SimLoop {
   std::thread thread_;
   std::atomic<bool> running_{false}, stop_{false};
   TripleBuffer<LiveFrame> frames_;
+  TripleBuffer<sim::WorldSnapshot> snapshots_;
   LoopStats stats_;
   sim::StepInput in_;
   sim::StepOutput out_;

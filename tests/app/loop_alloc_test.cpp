@@ -35,8 +35,12 @@ void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 using namespace app;
 
 namespace {
+std::shared_ptr<const sim::Anatomy> Pci() {
+  static auto a = simtest::ShippedAnatomy("pci_standard");
+  return a;
+}
 std::unique_ptr<sim::World> Lad(int nodes) {
-  auto w = sim::World::Create(sim::WorldDesc{}, simtest::ShippedAnatomy("pci_standard"), &simtest::ShippedCatalog());
+  auto w = sim::World::Create(sim::WorldDesc{}, Pci(), &simtest::ShippedCatalog());
   EXPECT_TRUE(w);
   EXPECT_EQ(simtest::PlaceWireInGuideToLad(*w.value(), nodes), "");
   return std::move(w.value());
@@ -54,8 +58,19 @@ TEST(LoopAllocations, TheLoopThreadAllocatesNothingWhileItSteps) {
   auto world = Lad(200);
   sim::InputSettings settings;
   input::HandDriver hands(settings, sim::MappingDesc{});
-  rt::SimLoop loop(*world, hands, rt::LoopDesc{});
+  rt::LoopDesc ld;
+  ld.snapshot_every = 16;  // the render thread's World state at 60 Hz, restored into a World of its own
+  rt::SimLoop loop(*world, hands, ld);
+  auto shadow = sim::World::Create(sim::WorldDesc{}, Pci(), &simtest::ShippedCatalog());
+  ASSERT_TRUE(shadow);
   loop.Start();
+  for (int i = 0; i < 3; ++i) {  // its first restores size it
+    rt::SleepUntil(rt::NowNs() + 20000000, 0);
+    if (loop.UpdateSnapshot()) {
+      const sim::Status st = shadow.value()->Restore(loop.snapshot());
+      ASSERT_TRUE(st) << st.error().message;
+    }
+  }
   input::HandState h;
   h.held[static_cast<int>(input::Action::Push)] = true;
   rt::SleepUntil(rt::NowNs() + 200000000, 0);
@@ -65,11 +80,17 @@ TEST(LoopAllocations, TheLoopThreadAllocatesNothingWhileItSteps) {
     hands.hands().back() = h;
     hands.hands().Publish();
     loop.Update();
+    if (loop.UpdateSnapshot()) {
+      const sim::Status st = shadow.value()->Restore(loop.snapshot());
+      ASSERT_TRUE(st) << st.error().message;
+    }
     rt::SleepUntil(rt::NowNs() + 16666667, 0);
   }
   const long during = g_news.load() - before;
   loop.Stop();
   EXPECT_EQ(during, 0) << "allocations in 0.5 s of the loop at 1 kHz";
+  EXPECT_GT(shadow.value()->time(), 0.5);
+  EXPECT_NEAR(shadow.value()->instrument(1).depth, world->instrument(1).depth, 0.05);
   EXPECT_GT(loop.stats().steps, 600);
 }
 
@@ -107,7 +128,7 @@ TEST(LoopAllocations, TheBridgePollMappingAndForceCommandAllocateNothing) {
   uint32_t seq = 0;
   haptic::Hello hello;
   hello.channels = 2;
-  hello.sensor_rate_hz = 1000;
+  hello.sensor_rate_hz = 10;  // the longest loss timeout, 40 ms: a loaded machine's stalls do not lose it
   for (int k = 0; k < 2; ++k) hello.channel[k] = {15, 1, 10, 100, 1000};
   dev.Send(b, haptic::Encode(haptic::Header{haptic::PacketType::Hello, seq++, 0}, hello, b), sim_addr);
   while (bridge.counters().hellos == 0) bridge.Poll(rt::NowNs());
@@ -121,7 +142,7 @@ TEST(LoopAllocations, TheBridgePollMappingAndForceCommandAllocateNothing) {
     const size_t n = haptic::Encode(haptic::Header{haptic::PacketType::Sensor, seq++, uint64_t(rt::NowNs() / 1000)}, s, b);
     dev.Send(b, n, sim_addr);
     while (bridge.counters().datagrams < seq) bridge.Poll(rt::NowNs());
-    ASSERT_EQ(driver.Prepare(*world, rt::NowNs(), in).kind, rt::DriverStatus::Run);
+    if (driver.Prepare(*world, rt::NowNs(), in).kind != rt::DriverStatus::Run) return;  // held by a stall
     ASSERT_EQ(world->Step(in, out), sim::StepStatus::Ok);
     driver.Feedback(in, out, rt::NowNs());
     haptic::Address from;

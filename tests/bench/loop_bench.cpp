@@ -38,6 +38,12 @@ double RunSeconds() {
   return v > 0.2 ? v : 5.0;
 }
 
+// $IRSIM_LOOP_SPIN_US: the loop's spin before each deadline (default LoopDesc's)
+int64_t SpinNs() {
+  const char* s = std::getenv("IRSIM_LOOP_SPIN_US");
+  return s ? static_cast<int64_t>(std::atof(s) * 1000) : app::rt::LoopDesc{}.spin_ns;
+}
+
 double Load1() {
   double l[1] = {0};
   return getloadavg(l, 1) == 1 ? l[0] : -1;
@@ -114,6 +120,9 @@ void BM_LoopJitter(benchmark::State& state) {
     BenchHands hands;
     app::rt::LoopDesc d;
     d.try_fifo = state.range(0) != 0;
+    d.snapshot_every = 16;  // the render thread's World state at 60 Hz, as the live screen asks
+    d.spin_ns = SpinNs();
+    state.counters["spin_us"] = 1e-3 * static_cast<double>(d.spin_ns);
     d.trace = static_cast<size_t>(seconds * 1000) + 100;
     const double load0 = Load1();
     app::rt::SimLoop loop(*world, hands, d);
@@ -159,6 +168,9 @@ void BM_BridgeLatency(benchmark::State& state) {
     app::haptic::HapticDriver driver(bridge, md, sim::TrackerCalibration{});
     app::rt::LoopDesc d;
     d.try_fifo = state.range(0) != 0;
+    d.snapshot_every = 16;  // the render thread's World state at 60 Hz, as the live screen asks
+    d.spin_ns = SpinNs();
+    state.counters["spin_us"] = 1e-3 * static_cast<double>(d.spin_ns);
     d.trace = static_cast<size_t>(seconds * 1000) + 2000;
     const double load0 = Load1();
     app::rt::SimLoop loop(*world, driver, d);
