@@ -17,21 +17,9 @@ SimLoop::SimLoop(sim::World& world, StepDriver& driver, const LoopDesc& desc)
   desc_.rate_hz = desc.rate_hz > 0 ? desc.rate_hz : 1000;
   desc_.max_catch_up = std::max(0, desc.max_catch_up);
   desc_.max_nodes = std::max(16, desc.max_nodes);
-  for (int i = 0; i < 3; ++i) {
-    frames_.back().nodes.resize(desc_.max_nodes);
-    frames_.Publish();
-  }
-  while (frames_.Update()) {
-  }
+  frames_.Prepare([&](LiveFrame& f) { f.nodes.resize(desc_.max_nodes); });
   // every slot holds a state of this world before the thread starts, so copies into them reuse it
-  if (desc_.snapshot_every > 0) {
-    for (int i = 0; i < 3; ++i) {
-      world_.Snapshot(snapshots_.back());
-      snapshots_.Publish();
-    }
-    while (snapshots_.Update()) {
-    }
-  }
+  if (desc_.snapshot_every > 0) snapshots_.Prepare([&](sim::WorldSnapshot& s) { world_.Snapshot(s); });
   trace_wake_.reserve(desc_.trace);
   trace_due_.reserve(desc_.trace);
 }

@@ -15,6 +15,12 @@ template <class T>
 class TripleBuffer {
  public:
   TripleBuffer() : slots_(new T[3]) {}
+  /// Before the threads start: `f` on each of the three slots (sizing them, so that writes later
+  /// reuse their storage).
+  template <class F>
+  void Prepare(F&& f) {
+    for (int i = 0; i < 3; ++i) f(slots_[i]);
+  }
   /// The value the writer fills (valid until Publish).
   T& back() { return slots_[back_]; }
   /// Makes back() the newest value; the writer gets another slot to fill.

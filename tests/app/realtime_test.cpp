@@ -140,7 +140,8 @@ TEST(SimLoop, StepsAtTheRateNeverAheadOfTheClockAndPausesAndResumes) {
   EXPECT_LE(world->time(), wall);
   EXPECT_GE(s.paused_wakes, 190);
   // the frame holds the rod
-  EXPECT_GT(loop.frame().node_count, 1);
+  EXPECT_GT(loop.frame().node_count, 1) << "depth " << world->instrument(0).depth << " bad steps " << s.bad_steps
+                                        << " steps " << s.steps << " time " << world->time();
   EXPECT_EQ(loop.frame().node_count, world->node_count());
   EXPECT_NEAR(world->instrument(0).depth, 0.05 * world->time(), 1e-3);
 }
