@@ -29,6 +29,7 @@ sim::Result<std::unique_ptr<LiveSession>> LiveSession::Build(const LiveDesc& des
   s->catalog_ = std::move(catalog.value());
   sim::WorldDesc wd;
   wd.dt = 1.0 / desc.rate_hz;
+  s->world_desc_ = wd;
   auto world = sim::World::Create(wd, s->anatomy_.anatomy, &s->catalog_);
   if (!world) return world.error();
   s->world_ = std::move(world.value());
@@ -81,6 +82,7 @@ sim::Result<std::unique_ptr<LiveSession>> LiveSession::Build(const LiveDesc& des
   LoopDesc ld;
   ld.rate_hz = desc.rate_hz;
   ld.try_fifo = desc.fifo;
+  ld.snapshot_every = desc.snapshot_every;
   s->loop_ = std::make_unique<SimLoop>(*s->world_, *s->driver_, ld);
   return s;
 }

@@ -27,6 +27,7 @@ struct LiveDesc {
   std::string profile_path;                ///< Haptic: take the devices from a profile's insert lines
   std::string settings_path;               ///< calibration and bindings' speeds (sim/instrument_io.h)
   bool fifo = true;                        ///< ask SCHED_FIFO for the loop's thread
+  int snapshot_every = 16;                 ///< World states for the render thread (about 60 Hz)
 };
 
 class LiveSession {
@@ -41,6 +42,8 @@ class LiveSession {
   const LoadedAnatomy& anatomy() const { return anatomy_; }
   const sim::DeviceCatalog& catalog() const { return catalog_; }
   const sim::InputSettings& settings() const { return settings_; }
+  /// The World's desc (the render thread makes a World of its own with it for the snapshots).
+  const sim::WorldDesc& world_desc() const { return world_desc_; }
   /// The bridge (Haptic) or null.
   haptic::HapticBridge* bridge() { return bridge_.get(); }
   /// The hands' driver (Hands) or null: the UI thread publishes HandState into it.
@@ -52,6 +55,7 @@ class LiveSession {
   LoadedAnatomy anatomy_;
   sim::DeviceCatalog catalog_;
   sim::InputSettings settings_;
+  sim::WorldDesc world_desc_;
   std::unique_ptr<sim::World> world_;
   std::unique_ptr<haptic::HapticBridge> bridge_;
   std::unique_ptr<StepDriver> driver_;

@@ -2,11 +2,78 @@
 
 #include <imgui.h>
 
+#include <algorithm>
+#include <cstdio>
+
 #include "input/ui_hands.h"
 
 namespace app {
 
-LiveScreen::LiveScreen(rt::LiveSession& session) : session_(session), panel_(session.anatomy().tree) {}
+LiveScreen::LiveScreen(rt::LiveSession& session) : session_(session), panel_(session.anatomy().tree) {
+  auto w = sim::World::Create(session.world_desc(), session.anatomy().anatomy, &session.catalog());
+  if (w) shadow_ = std::move(w.value());
+}
+
+void LiveScreen::UpdateShadow(const rt::LiveFrame& f) {
+  if (!shadow_) return;
+  rt::SimLoop& loop = session_.loop();
+  if (loop.UpdateSnapshot()) (void)shadow_->Restore(loop.snapshot());
+  // what fits changes with what is in: try each catalog device in each free slot
+  std::string key;
+  for (int k = 0; k < sim::kMaxInstruments; ++k)
+    key += (f.out.instrument[k].present && f.out.instrument[k].device ? f.out.instrument[k].device->id : "-") + ",";
+  if (key == fit_key_) return;
+  fit_key_ = key;
+  for (int k = 0; k < sim::kMaxInstruments; ++k) {
+    fits_[k].clear();
+    choice_[k] = 0;
+    if (f.out.instrument[k].present) continue;
+    for (const sim::DeviceDesc& d : session_.catalog().devices)
+      if (shadow_->Insert(k, d.id)) {
+        fits_[k].push_back(d.id);
+        (void)shadow_->Remove(k);
+      }
+  }
+}
+
+void LiveScreen::DrawCatalog(const rt::LiveFrame& f) {
+  rt::SimLoop& loop = session_.loop();
+  for (int k = 0; k < sim::kMaxInstruments; ++k) {
+    ImGui::PushID(k);
+    const sim::InstrumentState& s = f.out.instrument[k];
+    if (s.present) {
+      if (s.depth <= 0) {
+        ImGui::Text("slot %d: %s at the sheath", k + 1, s.device ? s.device->id.c_str() : "?");
+        ImGui::SameLine();
+        if (ImGui::SmallButton("Remove")) {
+          rt::LoopCommand c = rt::SimLoop::Command(rt::LoopCommand::Remove);
+          c.slot = k;
+          loop.Post(c);
+        }
+      }
+    } else if (!fits_[k].empty()) {
+      ImGui::Text("slot %d:", k + 1);
+      ImGui::SameLine();
+      ImGui::SetNextItemWidth(220);
+      const int n = static_cast<int>(fits_[k].size());
+      choice_[k] = std::min(choice_[k], n - 1);
+      if (ImGui::BeginCombo("##fit", fits_[k][choice_[k]].c_str())) {
+        for (int i = 0; i < n; ++i)
+          if (ImGui::Selectable(fits_[k][i].c_str(), i == choice_[k])) choice_[k] = i;
+        ImGui::EndCombo();
+      }
+      ImGui::SameLine();
+      if (ImGui::SmallButton("Insert")) {
+        rt::LoopCommand c = rt::SimLoop::Command(rt::LoopCommand::Insert);
+        c.slot = k;
+        std::snprintf(c.device, sizeof c.device, "%s", fits_[k][choice_[k]].c_str());
+        loop.Post(c);
+      }
+    }
+    ImGui::PopID();
+  }
+  ImGui::TextDisabled("(an instrument is removed at the sheath: pull it back to depth 0 first)");
+}
 
 void LiveScreen::Frame() {
   rt::SimLoop& loop = session_.loop();
@@ -27,6 +94,7 @@ void LiveScreen::Frame() {
 
   loop.Update();
   const rt::LiveFrame& f = loop.frame();
+  UpdateShadow(f);
   const rt::LiveDesc& desc = session_.desc();
   const ImGuiViewport* vp = ImGui::GetMainViewport();
   ImGui::SetNextWindowPos(vp->Pos);
@@ -40,6 +108,7 @@ void LiveScreen::Frame() {
   panel_.DrawBanner(f);
   ImGui::Separator();
   panel_.DrawInstruments(f, session_.hands() ? session_.hands()->selected() : -1);
+  DrawCatalog(f);
   ImGui::Separator();
   panel_.DrawReadouts(f);
   ImGui::Separator();

@@ -143,3 +143,30 @@ TEST_F(Screen, TabSelectsIInjectsF2TurnsTheCarmSpacePausesAndHShowsTheHelp) {
   const std::vector<uint8_t> px = backend->ReadPixels();
   ASSERT_EQ(px.size(), size_t(1200 * 800 * 4));
 }
+
+TEST_F(Screen, TheCatalogOffersOnlyWhatFitsAndInsertsIt) {
+  Frames(0.1);
+  ASSERT_NE(screen->shadow(), nullptr);
+  EXPECT_GT(screen->shadow()->time(), 0) << "the render thread's World follows the loop's snapshots";
+  EXPECT_TRUE(screen->fits(0).empty());  // taken
+  EXPECT_TRUE(screen->fits(1).empty());
+  const auto& fits = screen->fits(2);
+  ASSERT_FALSE(fits.empty());
+  // each offered device nests with the JL4 and the 0.035" wire; no second wire is offered
+  for (const std::string& id : fits) {
+    const sim::DeviceDesc* d = session->catalog().Find(id);
+    ASSERT_NE(d, nullptr);
+    EXPECT_NE(d->kind, sim::DeviceKind::Guidewire) << id;
+  }
+  EXPECT_LT(fits.size(), session->catalog().devices.size());
+  // insert the first through the loop's queue (what the Insert button posts)
+  rt::LoopCommand c = rt::SimLoop::Command(rt::LoopCommand::Insert);
+  c.slot = 2;
+  std::snprintf(c.device, sizeof c.device, "%s", fits[0].c_str());
+  const std::string id = fits[0];
+  ASSERT_TRUE(session->loop().Post(c));
+  Frames(0.1);
+  ASSERT_TRUE(F().out.instrument[2].present);
+  EXPECT_EQ(F().out.instrument[2].device->id, id);
+  EXPECT_TRUE(screen->fits(2).empty());
+}
