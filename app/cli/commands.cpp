@@ -17,11 +17,13 @@ extern const Command kCohortCommand;
 extern const Command kAttemptsCommand;
 extern const Command kDemoDbCommand;
 extern const Command kReportCommand;
+extern const Command kRenderCommand;
 extern const Command kHapticEmulatorCommand, kLiveCommand;  // issue 14: the real-time loop
 
 static const Command* const kCommands[] = {
     &kAnatomyCommand, &kAttemptsCommand, &kCohortCommand, &kDbCommand,       &kDemoDbCommand,
-    &kDevicebenchCommand, &kDevicesCommand, &kHapticEmulatorCommand, &kHeadlessCommand, &kLiveCommand, &kReportCommand, &kSimulateCommand,
+    &kDevicebenchCommand, &kDevicesCommand, &kHapticEmulatorCommand, &kHeadlessCommand, &kLiveCommand, &kRenderCommand,
+    &kReportCommand, &kSimulateCommand,
     &kUiCommand, &kUiSnapshotCommand, &kUserCommand,
 };
 
