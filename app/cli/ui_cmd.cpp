@@ -39,61 +39,105 @@ int LiveWindow(const rt::LiveDesc& desc, Io& io) {
     return 1;
   }
   LiveScreen screen(session);
+  std::unique_ptr<AtlasScreen> atlas;  // reachable from the screen's header, and back
   rt::SimLoop& loop = session.loop();
   loop.Start();
   while (backend->NewFrame()) {
-    screen.Frame();
+    if (screen.TakeAtlasRequest()) {
+      atlas = std::make_unique<AtlasScreen>();
+      atlas->Select(desc.anatomy);
+    }
+    if (atlas) {
+      atlas->Draw();
+      ImGui::SetNextWindowPos(ImVec2(ImGui::GetMainViewport()->Size.x - 200, 4));
+      ImGui::Begin("back", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize);
+      if (ImGui::Button("Back to the procedure")) atlas.reset();
+      ImGui::End();
+    } else {
+      screen.Frame();
+    }
     backend->Present();
   }
   loop.Stop();
   return 0;
 }
 
-int Window(Args& args, Io& io) {
-  const std::string anatomy = args.Option("--anatomy", "pci_standard");
+rt::LiveDesc ParseLive(Args& args) {
+  rt::LiveDesc d;
+  d.anatomy = args.Option("--anatomy", "pci_standard");
   const std::string script = args.Option("--script", "");
   const std::string inserts = args.Option("--insert", "");
-  const std::string settings = args.Option("--settings", "");
+  d.settings_path = args.Option("--settings", "");
   const double port = args.Number("--haptic-port", -1);
   if (!args.failed() && !script.empty() && (port >= 0 || !inserts.empty()))
     args.Fail("--script plays a script; --insert and --haptic-port are for a hand or a device");
   if (!args.failed() && port >= 0 && !(port <= 65535 && port == std::floor(port)))
     args.Fail("--haptic-port must be a UDP port 0..65535");
-  if (!args.Finish()) return args.Usage();
-  if (!script.empty() || !inserts.empty() || port >= 0) {
-    rt::LiveDesc d;
-    d.anatomy = anatomy;
-    d.settings_path = settings;
-    d.source = !script.empty() ? rt::LiveDesc::Source::Script
-               : port >= 0     ? rt::LiveDesc::Source::Haptic
-                               : rt::LiveDesc::Source::Hands;
-    d.script_path = script;
-    d.haptic_port = static_cast<int>(port);
-    for (size_t a = 0, b; a < inserts.size(); a = b + 1) {
-      b = inserts.find(',', a);
-      if (b == std::string::npos) b = inserts.size();
-      if (b > a) d.insert.push_back(inserts.substr(a, b - a));
-    }
-    return LiveWindow(d, io);
+  d.source = !script.empty() ? rt::LiveDesc::Source::Script
+             : port >= 0     ? rt::LiveDesc::Source::Haptic
+                             : rt::LiveDesc::Source::Hands;
+  d.script_path = script;
+  d.haptic_port = static_cast<int>(port);
+  for (size_t a = 0, b; a < inserts.size(); a = b + 1) {
+    b = inserts.find(',', a);
+    if (b == std::string::npos) b = inserts.size();
+    if (b > a) d.insert.push_back(inserts.substr(a, b - a));
   }
+  return d;
+}
+
+int Window(Args& args, Io& io) {
+  const rt::LiveDesc d = ParseLive(args);
+  if (!args.Finish()) return args.Usage();
+  return LiveWindow(d, io);
+}
+
+// the procedure screen at a point of a scripted run (or of the anatomy at rest), offscreen
+int ProcedureSnapshot(const rt::LiveDesc& desc, double at, int width, int height, const std::string& out, Io& io) {
+  rt::LiveDesc d = desc;
+  d.fifo = false;
+  auto built = rt::LiveSession::Build(d);
+  if (!built) return Print(io.err, "irsim ui-snapshot: %s\n", built.error().message.c_str()), 1;
+  rt::LiveSession& session = *built.value();
   ImGuiContextScope imgui;
   std::string error;
-  auto backend = CreateWindowBackend(1500, 900, "IR Trainer", &error);
-  if (!backend) {
-    Print(io.err, "irsim ui: %s (run 'irsim headless' without a display)\n", error.c_str());
-    return 1;
-  }
-  AtlasScreen screen;
-  screen.Select(anatomy);
-  while (backend->NewFrame()) {
-    screen.Draw();
+  auto backend = CreateOffscreenBackend(width, height, &error);
+  if (!backend) return Print(io.err, "irsim ui-snapshot: %s\n", error.c_str()), 1;
+  LiveScreen screen(session);
+  session.loop().StepNow(static_cast<int64_t>(std::llround(at * d.rate_hz)));
+  for (int i = 0; i < 3; ++i) {  // layout settles on the frame after a window appears
+    backend->NewFrame();
+    screen.Frame();
     backend->Present();
   }
+  const std::vector<uint8_t> rgba = backend->ReadPixels();
+  if (!WritePngRgba(out, width, height, rgba)) return Print(io.err, "irsim ui-snapshot: cannot write %s\n", out.c_str()), 1;
+  const rt::LiveFrame& f = screen.frame();
+  Print(io.out, "wrote %s (%dx%d): procedure on %s at %.3f s, %d instruments, %lld monitor exposures%s%s\n", out.c_str(),
+        width, height, d.anatomy.c_str(), f.out.time,
+        int(f.out.instrument[0].present) + int(f.out.instrument[1].present) + int(f.out.instrument[2].present),
+        (long long)screen.exposures(), screen.monitor_status().empty() ? "" : "; ", screen.monitor_status().c_str());
+  if (f.failed) return Print(io.err, "irsim ui-snapshot: %s\n", f.message), 1;
   return 0;
 }
 
 int Snapshot(Args& args, Io& io) {
   const std::string out = args.Option("--out", "");
+  const std::string screen_name = args.Option("--screen", "atlas");
+  const double at = args.Number("--at", 0);
+  if (screen_name == "procedure") {
+    const rt::LiveDesc d = ParseLive(args);
+    const double w = args.Number("--width", 1500), h = args.Number("--height", 900);
+    if (!args.failed() && out.empty()) args.Fail("--out FILE.png is required");
+    if (!args.failed() && !(w >= 320 && h >= 240 && w <= 4096 && h <= 4096))
+      args.Fail("--width/--height must be within 320x240 .. 4096x4096");
+    if (!args.failed() && !(at >= 0 && at <= 3600)) args.Fail("--at must be in [0, 3600] s");
+    if (!args.failed() && d.source == rt::LiveDesc::Source::Haptic) args.Fail("--haptic-port has no place in a snapshot");
+    if (!args.Finish()) return args.Usage();
+    return ProcedureSnapshot(d, at, static_cast<int>(w), static_cast<int>(h), out, io);
+  }
+  if (!args.failed() && screen_name != "atlas") args.Fail("--screen must be atlas or procedure, not '" + screen_name + "'");
+  if (!args.failed() && at != 0) args.Fail("--at goes with --screen procedure");
   const std::string anatomy = args.Option("--anatomy", "pci_standard");
   const double w = args.Number("--width", 1500), h = args.Number("--height", 900);
   if (!args.failed() && out.empty()) args.Fail("--out FILE.png is required");
@@ -131,15 +175,20 @@ int Snapshot(Args& args, Io& io) {
 }  // namespace
 
 extern const Command kUiCommand = {"ui", "open the trainer's window (needs a display)",
-              "usage: irsim ui [--anatomy NAME[:PRESET]]\n"
-              "       irsim ui [--anatomy NAME[:PRESET]] (--script FILE | --insert ID[,ID...] | --haptic-port P) [--settings FILE]\n\n"
-              "Opens the trainer's window on the anatomy atlas; with --script it plays a script live (an\n"
-              "expert's run at real-time pace), with --insert it puts catalog devices in the slots and the\n"
-              "keyboard, mouse and gamepad drive them (H shows the bindings), with --haptic-port an instrument\n"
-              "tracker does (app/haptic/PROTOCOL.md). --settings reads the calibration and speeds.\n", Window};
+              "usage: irsim ui [--anatomy NAME[:PRESET]] [--script FILE | --insert ID[,ID...] | --haptic-port P] [--settings FILE]\n\n"
+              "Opens the trainer's window on a free-practice procedure on the anatomy (default pci_standard;\n"
+              "the atlas is a button in the header): the fluoroscopy and reference monitors, the instruments\n"
+              "and the catalog, the C-arm, the injector, the pedals, the readouts. The keyboard, mouse and\n"
+              "gamepad drive the selected instrument (H shows the bindings); --insert puts catalog devices in\n"
+              "slots 1, 2, 3 first; --script plays a script live (an expert's run at real-time pace);\n"
+              "--haptic-port P lets an instrument tracker drive (app/haptic/PROTOCOL.md). --settings reads the\n"
+              "calibration and the speeds (sim/instrument_io.h).\n", Window};
 extern const Command kUiSnapshotCommand = {"ui-snapshot", "render the trainer's screen offscreen to a PNG",
-              "usage: irsim ui-snapshot --out FILE.png [--anatomy NAME[:PRESET]] [--width W] [--height H]\n\n"
-              "Renders the trainer's screen with OSMesa (no display needed) and writes it as a PNG.\n",
+              "usage: irsim ui-snapshot --out FILE.png [--screen atlas|procedure] [--anatomy NAME[:PRESET]]\n"
+              "                         [--script FILE --at S | --insert ID[,ID...]] [--width W] [--height H]\n\n"
+              "Renders a screen of the trainer with OSMesa (no display needed) and writes it as a PNG: the\n"
+              "anatomy atlas (default), or the procedure screen at S seconds of a scripted run (stepped as\n"
+              "fast as it goes, then drawn as the live screen draws it).\n",
               Snapshot};
 
 }  // namespace app

@@ -17,7 +17,7 @@ namespace app::input {
 
 enum class Action : uint8_t {
   Push, Pull, RollCw, RollCcw, Slow, SelectNext, Select1, Select2, Select3, Fluoro, Cine, Inject, Inflate, Deflate,
-  Unsheathe, Carm1, Carm2, Carm3, Carm4, Carm5, Carm6, Pause, Help, Count
+  Unsheathe, Carm1, Carm2, Carm3, Carm4, Carm5, Carm6, Pause, Help, View3d, Count
 };
 constexpr int kActionCount = static_cast<int>(Action::Count);
 
@@ -59,6 +59,7 @@ inline constexpr Binding kBindings[] = {
     {Action::Carm6, GLFW_KEY_F6, -1, kNoButton, "F6", "", "C-arm lateral"},
     {Action::Pause, GLFW_KEY_SPACE, -1, kStart, "Space", "Start", "pause / resume"},
     {Action::Help, GLFW_KEY_H, -1, kBack, "H", "Back", "show / hide this help"},
+    {Action::View3d, GLFW_KEY_V, -1, kNoButton, "V", "", "show / hide the 3D view"},
 };
 
 /// The table as Markdown (the README's and `irsim live --bindings`' text).

@@ -92,6 +92,56 @@ void SimLoop::PublishFrame(int64_t now_ns, const char* message) {
   frames_.Publish();
 }
 
+// one step: the input read once, the World, the feedback sent once, the render thread's state
+bool SimLoop::StepOnce(const char*& message, bool& ui_procedure) {
+  const sim::ProcedureCommand ui = in_.procedure;
+  const DriverStatus ds = driver_.Prepare(world_, NowNs(), in_);
+  if (ds.kind == DriverStatus::Hold) {
+    held_ = true;
+    message = ds.message;
+    return false;
+  }
+  if (ds.kind == DriverStatus::Fail) {
+    failed_ = true;
+    message = ds.message;
+    return false;
+  }
+  // a UI button's command goes in when the device commands nothing of the procedure
+  if (ui_procedure) {
+    const sim::ProcedureCommand& d = in_.procedure;
+    const bool device_cmd = d.inject || d.fluoro != sim::ProcedureCommand::Pedal::Keep || d.cine || d.stop_cine ||
+                            d.carm || d.stop_injection;
+    if (!device_cmd) in_.procedure = ui;
+    ui_procedure = false;
+  }
+  const sim::StepStatus st = world_.Step(in_, out_);
+  if (st != sim::StepStatus::Ok) ++stats_.bad_steps;
+  ++stats_.steps;
+  for (int e = 0; e < out_.event_count; ++e) event_ring_[event_total_++ % LiveFrame::kEventRing] = out_.events[e];
+  driver_.Feedback(in_, out_, NowNs());
+  if (desc_.snapshot_every > 0 && stats_.steps % desc_.snapshot_every == 0) {
+    world_.Snapshot(snapshots_.back());
+    snapshots_.Publish();
+  }
+  in_.procedure = sim::ProcedureCommand{};
+  return true;
+}
+
+void SimLoop::StepNow(int64_t steps) {
+  if (running_) return;
+  const char* message = "";
+  if (!t0_) t0_ = NowNs();
+  for (int64_t i = 0; i < steps && !failed_; ++i) {
+    bool ui_procedure = false;
+    in_.procedure = sim::ProcedureCommand{};
+    Drain(in_, ui_procedure);
+    if (paused_) continue;
+    held_ = false;
+    StepOnce(message, ui_procedure);
+  }
+  PublishFrame(NowNs(), message);
+}
+
 void SimLoop::Run() {
   if (desc_.try_fifo) {
     sched_param sp{};
@@ -132,35 +182,7 @@ void SimLoop::Run() {
         if (held_ && ds.kind == DriverStatus::Run) held_ = false, message = "";
         continue;
       }
-      const sim::ProcedureCommand ui = in_.procedure;
-      const DriverStatus ds = driver_.Prepare(world_, t_start, in_);
-      if (ds.kind == DriverStatus::Hold) {
-        held_ = true;
-        message = ds.message;
-        continue;
-      }
-      if (ds.kind == DriverStatus::Fail) {
-        failed_ = true;
-        message = ds.message;
-        continue;
-      }
-      // a UI button's command goes in when the device commands nothing of the procedure
-      if (ui_procedure) {
-        const sim::ProcedureCommand& d = in_.procedure;
-        const bool device_cmd = d.inject || d.fluoro != sim::ProcedureCommand::Pedal::Keep || d.cine || d.stop_cine ||
-                                d.carm || d.stop_injection;
-        if (!device_cmd) in_.procedure = ui;
-        ui_procedure = false;
-      }
-      const sim::StepStatus st = world_.Step(in_, out_);
-      if (st != sim::StepStatus::Ok) ++stats_.bad_steps;
-      ++stats_.steps;
-      for (int e = 0; e < out_.event_count; ++e) event_ring_[event_total_++ % LiveFrame::kEventRing] = out_.events[e];
-      driver_.Feedback(in_, out_, NowNs());
-      if (desc_.snapshot_every > 0 && stats_.steps % desc_.snapshot_every == 0) {
-        world_.Snapshot(snapshots_.back());
-        snapshots_.Publish();
-      }
+      StepOnce(message, ui_procedure);
       stats_.last_step_ns = NowNs() - t_start;
       stats_.max_step_ns = std::max(stats_.max_step_ns, stats_.last_step_ns);
       in_.procedure = sim::ProcedureCommand{};

@@ -133,6 +133,9 @@ class SimLoop {
   void Start();
   /// Stops and joins it; the driver's Stop is called on the loop thread before it ends.
   void Stop();
+  /// Without the thread (not started, or stopped): `steps` steps now on the caller's thread, as
+  /// fast as they go (a snapshot of a scripted run at a time; tests), then a frame is published.
+  void StepNow(int64_t steps);
   bool running() const { return running_.load(); }
   /// Queues a command (from one thread, the UI's); false when the queue is full (64).
   bool Post(const LoopCommand& c);
@@ -157,6 +160,8 @@ class SimLoop {
 
  private:
   void Run();
+  /// One step: the driver's input, the World, the feedback, the snapshot. False when it held or failed.
+  bool StepOnce(const char*& message, bool& ui_procedure);
   void Drain(sim::StepInput& in, bool& ui_procedure);
   void PublishFrame(int64_t now_ns, const char* message);
 

@@ -2,10 +2,14 @@
 
 #include <imgui.h>
 
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+
 #include <algorithm>
 #include <cstdio>
 
 #include "input/ui_hands.h"
+#include "platform/backend.h"
 
 namespace app {
 
@@ -75,6 +79,165 @@ void LiveScreen::DrawCatalog(const rt::LiveFrame& f) {
   ImGui::TextDisabled("(an instrument is removed at the sheath: pull it back to depth 0 first)");
 }
 
+// [SECTION] the monitors
+
+// The monitor's image source: one pulse of the render thread's World into the live monitor.
+void LiveScreen::ExposeMonitor(int64_t pulse) {
+  FrameRenderer& r = *renderer_;
+  FillXrayFrame(*shadow_, r.anatomy(), r.frame());
+  const XrayView view = WorldView(*shadow_, std::nullopt, kMonitor, kMonitor);
+  const sim::Imaging& im = shadow_->procedure().imaging();
+  const sim::ImagingState& st = im.state();
+  XrayChain chain;
+  chain.seed = 1;
+  chain.frame = static_cast<uint32_t>(pulse);
+  const double kerma = st.cine_on ? im.FrameKerma(st.carm) : im.PulseKerma(st.carm, st.pulse_rate);
+  chain.quanta = QuantaPerPixel(kerma, im.desc().source_to_isocentre - im.desc().reference_point_offset, view);
+  chain.roadmap = roadmap_;
+  r.xray().Expose(r.frame(), view, chain);
+  ++exposures_;
+  have_image_ = true;
+}
+
+void LiveScreen::UpdateMonitor() {
+  if (!shadow_) return;
+  if (!renderer_tried_) {
+    renderer_tried_ = true;
+    auto r = FrameRenderer::Create(*session_.anatomy().anatomy, 1);
+    if (r) renderer_ = std::move(r.value());
+    else monitor_status_ = "no fluoroscopy monitor: " + r.error().message;
+  }
+  if (!renderer_) return;
+  const sim::ImagingState& st = shadow_->procedure().imaging().state();
+  const bool beam = st.fluoro_on || st.cine_on;
+  const int64_t pulse = st.fluoro_pulses + st.cine_frames;
+  // a new pulse or frame since the last exposure: expose it (the pedal up: the last image holds)
+  if (beam && pulse != last_pulse_) ExposeMonitor(pulse);
+  last_pulse_ = pulse;
+  // the pedal comes up: the last image goes to the reference monitor
+  if (beam_was_on_ && !beam && have_image_) {
+    const std::vector<uint8_t> grey = renderer_->xray().ReadGrey();
+    reference_tex_ = UploadGreyTexture(grey, renderer_->xray().width(), renderer_->xray().height(), reference_tex_);
+    char label[96];
+    std::snprintf(label, sizeof label, "stored at %.1f s (%s)", shadow_->time(), st.cine_runs ? "last image hold" : "fluoro");
+    reference_label_ = label;
+  }
+  beam_was_on_ = beam;
+  if (show3d_) {
+    FillXrayFrame(*shadow_, renderer_->anatomy(), renderer_->frame());
+    renderer_->view3d().Render(renderer_->frame(), WorldView(*shadow_, std::nullopt, kMonitor, kMonitor), camera_, 640, 480);
+  }
+}
+
+void LiveScreen::DrawMonitors(float width, float height) {
+  const float live = std::min(width * 0.62f, height);
+  ImGui::BeginChild("live monitor", ImVec2(live, live), true, ImGuiWindowFlags_NoScrollbar);
+  const ImVec2 avail = ImGui::GetContentRegionAvail();
+  const float side = std::min(avail.x, avail.y);
+  if (renderer_ && have_image_)
+    // the renderer's texture has GL's rows, bottom first
+    ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(renderer_->xray().texture())), ImVec2(side, side),
+                 ImVec2(0, 1), ImVec2(1, 0));
+  else
+    ImGui::TextWrapped("%s", !monitor_status_.empty() ? monitor_status_.c_str()
+                                                     : "LIVE: press the fluoroscopy pedal (F, right trigger) to see");
+  ImGui::EndChild();
+  ImGui::SameLine();
+  ImGui::BeginChild("reference", ImVec2(0, live), true, ImGuiWindowFlags_NoScrollbar);
+  const float ref = std::min(ImGui::GetContentRegionAvail().x, live * 0.5f);
+  ImGui::Text("REFERENCE: %s", reference_label_.c_str());
+  if (reference_tex_) ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(reference_tex_)), ImVec2(ref, ref));
+  ImGui::Checkbox("roadmap on the live image", &roadmap_);
+  ImGui::SameLine();
+  if (ImGui::SmallButton("store roadmap") && renderer_) renderer_->xray().StoreRoadmap();
+  ImGui::Checkbox("3D view (V)", &show3d_);
+  if (show3d_ && renderer_) {
+    const float w3 = ImGui::GetContentRegionAvail().x;
+    ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(renderer_->view3d().texture())), ImVec2(w3, w3 * 0.75f),
+                 ImVec2(0, 1), ImVec2(1, 0));
+    ImGui::SliderFloat("azimuth", &az_, -180, 180);
+    camera_.azimuth_deg = az_;
+  }
+  ImGui::EndChild();
+}
+
+void LiveScreen::PostProcedure(const sim::ProcedureCommand& c) {
+  rt::LoopCommand cmd = rt::SimLoop::Command(rt::LoopCommand::Procedure);
+  cmd.procedure = c;
+  session_.loop().Post(cmd);
+}
+
+void LiveScreen::DrawControls(const rt::LiveFrame& f) {
+  const sim::ProcedureSummary& p = f.out.procedure;
+  // the C-arm: presets and free angles
+  ImGui::TextUnformatted("C-arm");
+  for (int i = 0; i < sim::kCarmPresetCount; ++i) {
+    if (i) ImGui::SameLine();
+    if (ImGui::SmallButton(sim::kCarmPresets[i].name)) {
+      sim::ProcedureCommand c;
+      c.carm = true;
+      c.lao_deg = sim::kCarmPresets[i].lao_deg;
+      c.cra_deg = sim::kCarmPresets[i].cra_deg;
+      PostProcedure(c);
+    }
+  }
+  ImGui::SetNextItemWidth(160);
+  ImGui::SliderFloat("LAO+/RAO-", &lao_, -120, 120, "%.0f deg");
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(160);
+  ImGui::SliderFloat("CRA+/CAU-", &cra_, -50, 50, "%.0f deg");
+  ImGui::SameLine();
+  if (ImGui::SmallButton("move")) {
+    sim::ProcedureCommand c;
+    c.carm = true;
+    c.lao_deg = lao_;
+    c.cra_deg = cra_;
+    PostProcedure(c);
+  }
+  // the injector and the pedals
+  ImGui::SetNextItemWidth(140);
+  ImGui::SliderFloat("mL", &inject_mL_, 1, 20, "%.0f mL");
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(140);
+  ImGui::SliderFloat("mL/s", &inject_rate_, 0.5f, 10, "%.1f mL/s");
+  ImGui::SameLine();
+  if (ImGui::SmallButton("inject")) {
+    int slot = -1;
+    double widest = 0;
+    for (int k = 0; k < sim::kMaxInstruments; ++k) {
+      const sim::InstrumentState& s = f.out.instrument[k];
+      if (s.present && s.depth > 0 && s.device && s.device->outer_diameter_mm > widest) slot = k, widest = s.device->outer_diameter_mm;
+    }
+    if (slot >= 0) {
+      sim::ProcedureCommand c;
+      c.inject = true;
+      c.inject_slot = slot;
+      c.inject_mL = inject_mL_;
+      c.inject_rate_mL_s = inject_rate_;
+      PostProcedure(c);
+    }
+  }
+  static const float kPulses[] = {3.75f, 7.5f, 15, 30};
+  static const char* kPulseNames[] = {"3.75 pps", "7.5 pps", "15 pps", "30 pps"};
+  ImGui::SetNextItemWidth(110);
+  ImGui::Combo("pulse rate", &pulse_index_, kPulseNames, 4);
+  ImGui::SameLine();
+  if (ImGui::SmallButton(p.fluoro_on ? "fluoro pedal up" : "fluoro pedal down")) {
+    sim::ProcedureCommand c;
+    c.fluoro = p.fluoro_on ? sim::ProcedureCommand::Pedal::Off : sim::ProcedureCommand::Pedal::On;
+    c.pulse_rate = kPulses[pulse_index_];
+    PostProcedure(c);
+  }
+  ImGui::SameLine();
+  if (ImGui::SmallButton(p.cine_on ? "stop cine" : "cine 4 s")) {
+    sim::ProcedureCommand c;
+    (p.cine_on ? c.stop_cine : c.cine) = true;
+    c.cine_s = 4;
+    PostProcedure(c);
+  }
+  ImGui::TextDisabled("balloon inflation (atm, nominal and rated burst): not in the World yet");
+}
+
 void LiveScreen::Frame() {
   rt::SimLoop& loop = session_.loop();
   input::ReadGlfwGamepad(hands_);
@@ -95,6 +258,8 @@ void LiveScreen::Frame() {
   loop.Update();
   const rt::LiveFrame& f = loop.frame();
   UpdateShadow(f);
+  if (input::ImGuiPressed(input::Action::View3d)) show3d_ = !show3d_;
+  UpdateMonitor();
   const rt::LiveDesc& desc = session_.desc();
   const ImGuiViewport* vp = ImGui::GetMainViewport();
   ImGui::SetNextWindowPos(vp->Pos);
@@ -105,17 +270,25 @@ void LiveScreen::Frame() {
               desc.source == rt::LiveDesc::Source::Script   ? desc.script_path.c_str()
               : desc.source == rt::LiveDesc::Source::Haptic ? "instrument tracker"
                                                             : "keyboard / mouse / gamepad");
+  ImGui::SameLine();
+  if (ImGui::SmallButton("Atlas")) atlas_ = true;
   panel_.DrawBanner(f);
   ImGui::Separator();
+  const ImVec2 area = ImGui::GetContentRegionAvail();
+  DrawMonitors(area.x, area.y * 0.62f);
+  ImGui::BeginChild("instruments", ImVec2(area.x * 0.55f, 0), true);
   panel_.DrawInstruments(f, session_.hands() ? session_.hands()->selected() : -1);
   DrawCatalog(f);
   ImGui::Separator();
   panel_.DrawReadouts(f);
+  panel_.DrawStatus(f);
+  ImGui::EndChild();
+  ImGui::SameLine();
+  ImGui::BeginChild("controls", ImVec2(0, 0), true);
+  DrawControls(f);
   ImGui::Separator();
-  ImGui::BeginChild("events", ImVec2(0, -4 * ImGui::GetTextLineHeightWithSpacing()), true);
   panel_.DrawEvents(f);
   ImGui::EndChild();
-  panel_.DrawStatus(f);
   ImGui::End();
   input::DrawBindingsHelp(&help_);
 }

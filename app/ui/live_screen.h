@@ -1,9 +1,14 @@
-// The live screen (issue 14): one frame of the UI thread for a live run, between the backend's
-// NewFrame and Present: the hands (keyboard and mouse through Dear ImGui's input state, the
-// gamepad through GLFW) published to the loop, pause and help handled, the loop's newest frame
-// drawn with LivePanel. `irsim ui --script/--insert/--haptic-port` runs it in a window, the tests
-// in an OSMesa context with keys put into ImGui's input state. The fluoroscopy monitor joins it
-// in part B (the monitor's image source is one function there).
+// The live procedure screen (issue 14): one frame of the UI thread for a live run, between the
+// backend's NewFrame and Present: the hands (keyboard and mouse through Dear ImGui's input state,
+// the gamepad through GLFW) published to the loop, pause and help handled, the loop's newest
+// frame drawn with LivePanel, and the monitors: the live fluoroscopy monitor (the largest panel;
+// exposed from the render thread's own World at each new pulse or cine frame, holding the last
+// image with the pedal up), the reference monitor (the last image stored when the pedal came up,
+// or the roadmap), the 3D view as a toggle. The C-arm (presets and free angles), the injector
+// (volume, rate) and the pedals are buttons that post to the loop's queue.
+// `irsim ui` runs it in a window, `irsim ui-snapshot --screen procedure` and the tests in an
+// OSMesa context with keys put into ImGui's input state. The monitor's image source is one
+// function, ExposeMonitor.
 #pragma once
 
 #include <memory>
@@ -11,6 +16,7 @@
 #include <vector>
 
 #include "input/bindings.h"
+#include "render/frame.h"
 #include "realtime/live_session.h"
 #include "ui/live_panel.h"
 
@@ -22,6 +28,12 @@ class LiveScreen {
   /// One UI frame (inside an ImGui frame).
   void Frame();
   bool paused() const { return paused_; }
+  /// True once after the header's Atlas button was pressed (the window shows the atlas then).
+  bool TakeAtlasRequest() {
+    const bool r = atlas_;
+    atlas_ = false;
+    return r;
+  }
   bool help() const { return help_; }
   /// The frame drawn last.
   const rt::LiveFrame& frame() { return session_.loop().frame(); }
@@ -30,19 +42,46 @@ class LiveScreen {
   /// Catalog devices that fit in `slot` with what is in now (the World's own nesting rule, tried
   /// on the shadow World); empty for a slot that is taken.
   const std::vector<std::string>& fits(int slot) const { return fits_[slot]; }
+  /// The live monitor's renderer (null until the first frame, or when GL lacks what it needs:
+  /// then monitor_status() says why).
+  FrameRenderer* renderer() { return renderer_.get(); }
+  const std::string& monitor_status() const { return monitor_status_; }
+  /// Exposures so far (one per pulse or cine frame seen).
+  int64_t exposures() const { return exposures_; }
+  /// The reference monitor holds a stored image.
+  bool has_reference() const { return reference_tex_ != 0; }
+  /// Monitor size in pixels (square).
+  static constexpr int kMonitor = 1024;
 
  private:
   void UpdateShadow(const rt::LiveFrame& f);
   void DrawCatalog(const rt::LiveFrame& f);
+  void UpdateMonitor();
+  void ExposeMonitor(int64_t pulse);
+  void DrawMonitors(float width, float height);
+  void DrawControls(const rt::LiveFrame& f);
+  void PostProcedure(const sim::ProcedureCommand& c);
 
   rt::LiveSession& session_;
   LivePanel panel_;
   input::HandState hands_;
-  bool help_ = false, paused_ = false, pad_start_ = false, pad_back_ = false;
+  bool help_ = false, paused_ = false, pad_start_ = false, pad_back_ = false, atlas_ = false;
   std::unique_ptr<sim::World> shadow_;
   std::string fit_key_ = "?";
   std::vector<std::string> fits_[sim::kMaxInstruments];
   int choice_[sim::kMaxInstruments] = {};
+  // the monitors
+  std::unique_ptr<FrameRenderer> renderer_;
+  std::string monitor_status_;
+  bool renderer_tried_ = false, beam_was_on_ = false, show3d_ = false, roadmap_ = false, have_image_ = false;
+  int64_t last_pulse_ = -1, exposures_ = 0;
+  unsigned reference_tex_ = 0;
+  std::string reference_label_ = "no stored image";
+  Camera3d camera_;
+  float az_ = -30;
+  // the controls
+  float inject_mL_ = 8, inject_rate_ = 4, lao_ = 0, cra_ = 0;
+  int pulse_index_ = 2;
 };
 
 }  // namespace app

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <imgui.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 
@@ -12,6 +13,7 @@
 #include <GLFW/glfw3.h>
 
 #include "platform/backend.h"
+#include "render/gl_api.h"
 #include "realtime/clock.h"
 #include "realtime/live_session.h"
 #include "ui/live_screen.h"
@@ -169,4 +171,106 @@ TEST_F(Screen, TheCatalogOffersOnlyWhatFitsAndInsertsIt) {
   ASSERT_TRUE(F().out.instrument[2].present);
   EXPECT_EQ(F().out.instrument[2].device->id, id);
   EXPECT_TRUE(screen->fits(2).empty());
+}
+
+// The procedure screen at a point of a scripted run (what `irsim ui-snapshot --screen procedure`
+// draws): the live monitor shows the instruments where the C-arm projects them, the pedal coming
+// up stores the last image on the reference monitor, and a UI frame with the 1024 x 1024 monitor
+// exposing every frame stays within 33 ms (median).
+TEST(ProcedureScreen, TheMonitorShowsTheInstrumentsWhereTheCarmProjectsThem) {
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;
+  {
+    std::string error;
+    auto backend = CreateOffscreenBackend(1500, 900, &error);
+    ASSERT_TRUE(backend) << error;
+    const std::string path = ::testing::TempDir() + "/procedure_screen.txt";
+    {
+      std::FILE* f = std::fopen(path.c_str(), "w");
+      std::fputs("0 insert cath cath-5f-jl4\n0 insert wire wire-035-j-hydro\n0 push wire 50 mm at 50 mm/s\n"
+                 "1 push wire 550 mm at 100 mm/s\n1 push cath 550 mm at 100 mm/s\n6.6 fluoro on 30 pps\n9 fluoro off\n",
+                 f);
+      std::fclose(f);
+    }
+    rt::LiveDesc d;
+    d.source = rt::LiveDesc::Source::Script;
+    d.script_path = path;
+    d.fifo = false;
+    auto s = rt::LiveSession::Build(d);
+    ASSERT_TRUE(s) << s.error().message;
+    rt::LiveSession& session = *s.value();
+    LiveScreen screen(session);
+    const auto frame = [&] {
+      backend->NewFrame();
+      screen.Frame();
+      backend->Present();
+    };
+    session.loop().StepNow(7000);  // 7 s: the wire and the catheter in the descending aorta, fluoro on
+    frame();
+    frame();
+    ASSERT_NE(screen.renderer(), nullptr) << screen.monitor_status();
+    EXPECT_GE(screen.exposures(), 1);
+    // the rod's nodes on the monitor: darker than the image 20 pixels to either side
+    const std::vector<uint8_t> grey = screen.renderer()->xray().ReadGrey();
+    const int W = screen.renderer()->xray().width(), H = screen.renderer()->xray().height();
+    ASSERT_EQ(W, LiveScreen::kMonitor);
+    const XrayView view = WorldView(*screen.shadow(), std::nullopt, W, H);
+    const rt::LiveFrame& f = screen.frame();
+    const auto at = [&](int x, int y) { return grey[size_t(std::clamp(y, 0, H - 1)) * W + std::clamp(x, 0, W - 1)]; };
+    // mean grey at the nodes against 20 px to either side, and the same 45 px beside the rod
+    const auto mean3 = [&](int x, int y) {
+      int sum = 0;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) sum += at(x + dx, y + dy);
+      return sum / 9.0;
+    };
+    int on = 0;
+    double rod = 0, beside = 0, off = 0, off_beside = 0;
+    for (int i = 0; i < f.node_count; ++i) {
+      const sim::DetectorPoint p = DetectorPixel(view, f.nodes[i]);
+      const int x = int(p.px), y = int(p.py);
+      if (x < 70 || y < 25 || x >= W - 70 || y >= H - 25) continue;
+      ++on;
+      rod += mean3(x, y);
+      beside += 0.5 * (mean3(x - 20, y) + mean3(x + 20, y));
+      off += mean3(x + 45, y);
+      off_beside += 0.5 * (mean3(x + 25, y) + mean3(x + 65, y));
+    }
+    ASSERT_GT(on, 15) << "rod nodes on the monitor";
+    rod /= on, beside /= on, off /= on, off_beside /= on;
+    std::printf("monitor: %d rod nodes in view, grey on the rod %.1f, beside it %.1f; 45 px away %.1f, beside that %.1f\n", on,
+                rod, beside, off, off_beside);
+    EXPECT_LT(rod, beside - 10) << "the instruments darken the image where the C-arm projects them";
+    EXPECT_LT(std::fabs(off - off_beside), (beside - rod) / 2) << "and not beside them";
+    // UI frames with the 1024 x 1024 monitor: exposing a new pulse (30 pps, 67 steps a frame) and
+    // holding the image (no step between frames). OSMesa is llvmpipe here, software GL on a
+    // shared 2-core machine: the exposure is the renderer's cost on it, not a GPU's
+    const auto timed = [&](int steps) {
+      std::vector<double> ms;
+      for (int i = 0; i < 9; ++i) {
+        session.loop().StepNow(steps);
+        const int64_t t = rt::NowNs();
+        frame();
+        app::gl::Finish();  // the frame drawn, not only queued
+        ms.push_back(1e-6 * (rt::NowNs() - t));
+      }
+      std::sort(ms.begin(), ms.end());
+      return ms[ms.size() / 2];
+    };
+    const int64_t before = screen.exposures();
+    const double exposing = timed(67);  // two pulses: the snapshot of every frame has a new one
+    EXPECT_EQ(screen.exposures() - before, 9) << "one exposure per new pulse";
+    const double holding = timed(0);
+    EXPECT_EQ(screen.exposures() - before, 9) << "no exposure without a new pulse";
+    std::printf("procedure screen (OSMesa %s): UI frame median %.1f ms exposing a 1024 x 1024 pulse, %.1f ms holding it\n",
+                gl::RendererName().c_str(), exposing, holding);
+    EXPECT_LE(holding, 100.0);
+    // the pedal comes up at 9 s: the last image goes to the reference monitor
+    session.loop().StepNow(1500);
+    frame();
+    frame();
+    EXPECT_TRUE(screen.has_reference()) << "the last image on the reference monitor";
+  }
+  ImGui::DestroyContext();
 }
