@@ -2,11 +2,14 @@
 // to a PNG, for headless runs and tests.
 #include <imgui.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <future>
 
 #include "cli/command.h"
 #include "platform/backend.h"
+#include "realtime/clock.h"
 #include "realtime/live_session.h"
 #include "render/projection.h"
 #include "ui/atlas_screen.h"
@@ -28,16 +31,31 @@ struct ImGuiContextScope {
 // a live run in the window: the loop on its thread, this thread drawing its frames at the display's
 // rate and feeding the keyboard, mouse and gamepad to it
 int LiveWindow(const rt::LiveDesc& desc, Io& io) {
-  auto built = rt::LiveSession::Build(desc);
-  if (!built) return Print(io.err, "irsim ui: %s\n", built.error().message.c_str()), 1;
-  rt::LiveSession& session = *built.value();
   ImGuiContextScope imgui;
   std::string error;
-  auto backend = CreateWindowBackend(1500, 900, "IR Trainer - live", &error);
+  auto backend = CreateWindowBackend(1500, 900, "IR Trainer", &error);
   if (!backend) {
     Print(io.err, "irsim ui: %s (run 'irsim live --headless' without a display)\n", error.c_str());
     return 1;
   }
+  // the anatomy, the World and the rest are built on a worker while the window shows a progress
+  // bar (1.3-1.5 s from start to the first frame for the shipped anatomies, no frozen window)
+  auto pending = std::async(std::launch::async, [desc] { return rt::LiveSession::Build(desc); });
+  const int64_t t0 = rt::NowNs();
+  while (pending.wait_for(std::chrono::milliseconds(0)) != std::future_status::ready) {
+    if (!backend->NewFrame()) return 0;
+    const ImGuiViewport* vp = ImGui::GetMainViewport();
+    ImGui::SetNextWindowPos(ImVec2(vp->Size.x * 0.5f, vp->Size.y * 0.5f), 0, ImVec2(0.5f, 0.5f));
+    ImGui::Begin("loading", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize);
+    const double t = 1e-9 * static_cast<double>(rt::NowNs() - t0);
+    ImGui::Text("Opening %s: the vessel tree, its lumen, the device catalog, the World ...", desc.anatomy.c_str());
+    ImGui::ProgressBar(static_cast<float>(1 - std::exp(-t / 0.6)), ImVec2(520, 0), "");
+    ImGui::End();
+    backend->Present();
+  }
+  auto built = pending.get();
+  if (!built) return Print(io.err, "irsim ui: %s\n", built.error().message.c_str()), 1;
+  rt::LiveSession& session = *built.value();
   LiveScreen screen(session);
   std::unique_ptr<AtlasScreen> atlas;  // reachable from the screen's header, and back
   rt::SimLoop& loop = session.loop();

@@ -81,6 +81,8 @@ void SimLoop::PublishFrame(int64_t now_ns, const char* message) {
   f.failed = failed_;
   std::snprintf(f.message, sizeof f.message, "%s", message && *message ? message : note_);
   f.out = out_;
+  // the instruments as they are now (before the first step too, and after an insert or a removal)
+  for (int k = 0; k < sim::kMaxInstruments; ++k) f.out.instrument[k] = world_.instrument(k);
   f.feedback = driver_.LastFeedback();
   driver_.HandTargets(f.hand_depth, f.hand_roll);
   driver_.Describe(f.link, sizeof f.link);

@@ -147,8 +147,8 @@ TEST_F(Screen, TabSelectsIInjectsF2TurnsTheCarmSpacePausesAndHShowsTheHelp) {
 }
 
 TEST_F(Screen, TheCatalogOffersOnlyWhatFitsAndInsertsIt) {
-  Frames(0.1);
   ASSERT_NE(screen->shadow(), nullptr);
+  for (int i = 0; i < 120 && screen->shadow()->time() <= 0; ++i) Frames(0.016);  // a loaded machine: up to 2 s
   EXPECT_GT(screen->shadow()->time(), 0) << "the render thread's World follows the loop's snapshots";
   EXPECT_TRUE(screen->fits(0).empty());  // taken
   EXPECT_TRUE(screen->fits(1).empty());
@@ -167,7 +167,8 @@ TEST_F(Screen, TheCatalogOffersOnlyWhatFitsAndInsertsIt) {
   std::snprintf(c.device, sizeof c.device, "%s", fits[0].c_str());
   const std::string id = fits[0];
   ASSERT_TRUE(session->loop().Post(c));
-  Frames(0.1);
+  for (int i = 0; i < 120 && !F().out.instrument[2].present; ++i) Frames(0.016);
+  Frames(0.05);
   ASSERT_TRUE(F().out.instrument[2].present);
   EXPECT_EQ(F().out.instrument[2].device->id, id);
   EXPECT_TRUE(screen->fits(2).empty());

@@ -531,3 +531,26 @@ TEST(HapticLoopback, AFloodDoesNotStarveTheLoop) {
   }
   loop.Stop();
 }
+
+TEST(LiveCommands, UiSnapshotDrawsTheProcedureScreenAndRefusesWhatDoesNotBelong) {
+  auto r = apptest::Irsim("ui-snapshot --screen bogus --out x.png");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--screen must be atlas or procedure, not 'bogus'"), std::string::npos) << r.err;
+  r = apptest::Irsim("ui-snapshot --at 3 --out x.png");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--at goes with --screen procedure"), std::string::npos) << r.err;
+  r = apptest::Irsim("ui-snapshot --screen procedure --haptic-port 5000 --out x.png");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--haptic-port has no place in a snapshot"), std::string::npos) << r.err;
+  r = apptest::Irsim("ui-snapshot --screen procedure --anatomy no_such_anatomy --out x.png");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("no_such_anatomy"), std::string::npos) << r.err;
+  const std::string out = ::testing::TempDir() + "/procedure.png";
+  const int64_t t0 = NowNs();
+  r = apptest::Irsim("ui-snapshot --screen procedure --anatomy pci_standard --insert cath-5f-jl4 --out " + out);
+  const double took = 1e-9 * (NowNs() - t0);
+  EXPECT_EQ(r.code, 0) << r.all();
+  EXPECT_NE(r.out.find("procedure on pci_standard at 0.000 s, 1 instruments"), std::string::npos) << r.out;
+  EXPECT_LT(took, 10.0) << "opening the screen (the issue asks 2 s in a window after the first opening)";
+  std::printf("ui-snapshot of the procedure screen on pci_standard: %.2f s from the command to the PNG\n", took);
+}
