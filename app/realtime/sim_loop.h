@@ -152,6 +152,7 @@ class SimLoop {
   /// The render thread's World state (LoopDesc::snapshot_every): true when a newer one arrived.
   bool UpdateSnapshot() { return snapshots_.Update(); }
   const sim::WorldSnapshot& snapshot() const { return snapshots_.front(); }
+  bool snapshot_enabled() const { return desc_.snapshot_every > 0; }
   /// After Stop: the final statistics and the trace (wake-up times, ns since start; the step
   /// time of each wake in trace_step_ns).
   const LoopStats& stats() const { return stats_; }

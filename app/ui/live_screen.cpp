@@ -16,6 +16,8 @@ namespace app {
 LiveScreen::LiveScreen(rt::LiveSession& session) : session_(session), panel_(session.anatomy().tree) {
   auto w = sim::World::Create(session.world_desc(), session.anatomy().anatomy, &session.catalog());
   if (w) shadow_ = std::move(w.value());
+  // the loop's snapshot slots hold its World as it was made (instruments inserted): start from that
+  if (shadow_ && session.loop().snapshot_enabled()) (void)shadow_->Restore(session.loop().snapshot());
 }
 
 void LiveScreen::UpdateShadow(const rt::LiveFrame& f) {
@@ -23,15 +25,19 @@ void LiveScreen::UpdateShadow(const rt::LiveFrame& f) {
   rt::SimLoop& loop = session_.loop();
   if (loop.UpdateSnapshot()) (void)shadow_->Restore(loop.snapshot());
   // what fits changes with what is in: try each catalog device in each free slot
+  // (the shadow's instruments: the ones the trials below nest with)
+  (void)f;
   std::string key;
-  for (int k = 0; k < sim::kMaxInstruments; ++k)
-    key += (f.out.instrument[k].present && f.out.instrument[k].device ? f.out.instrument[k].device->id : "-") + ",";
+  for (int k = 0; k < sim::kMaxInstruments; ++k) {
+    const sim::InstrumentState& in = shadow_->instrument(k);
+    key += (in.present && in.device ? in.device->id : "-") + ",";
+  }
   if (key == fit_key_) return;
   fit_key_ = key;
   for (int k = 0; k < sim::kMaxInstruments; ++k) {
     fits_[k].clear();
     choice_[k] = 0;
-    if (f.out.instrument[k].present) continue;
+    if (shadow_->instrument(k).present) continue;
     for (const sim::DeviceDesc& d : session_.catalog().devices)
       if (shadow_->Insert(k, d.id)) {
         fits_[k].push_back(d.id);

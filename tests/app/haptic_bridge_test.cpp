@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <ctime>
 #include <memory>
 #include <vector>
 
@@ -325,9 +326,15 @@ TEST(HapticBridge, AFloodIsReadInBoundedPollsThatStayShort) {
     b[n - 1] ^= 1;  // all refused, every one must still be read and checked
     dev.Send(b, n);
   }
-  const int64_t t = NowNs();
+  // the poll's CPU time (a loaded machine may preempt the thread; that is not the poll's cost)
+  const auto cpu = [] {
+    timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+  };
+  const int64_t t = cpu();
   bridge->Poll(NowNs());
-  const int64_t took = NowNs() - t;
+  const int64_t took = cpu() - t;
   EXPECT_EQ(bridge->counters().datagrams, 1 + 32);
   EXPECT_EQ(bridge->counters().full_polls, 1);
   EXPECT_LT(took, 1000000) << "one poll of 32 packets took " << took << " ns";
