@@ -73,6 +73,44 @@ json Injections(const sim::World& world, const sim::ScriptPlayer& player) {
   return list;
 }
 
+json Stents(const sim::World& world) {
+  json list = json::array();
+  const sim::Anatomy& a = world.anatomy();
+  for (const sim::StentRecord& s : world.procedure().stents()) {
+    if (!s.deployed) continue;
+    json j = {{"device", s.device ? s.device->id : ""},
+              {"kind", sim::StentTypeName(s.kind)},
+              {"from", {{"segment", SegmentName(a, s.from_segment)}, {"mm", s.from_s * 1e3}}},
+              {"to", {{"segment", SegmentName(a, s.to_segment)}, {"mm", s.to_s * 1e3}}},
+              {"length_mm", s.length * 1e3},
+              {"diameter_mm", s.diameter * 1e3},
+              {"lesion", s.lesion >= 0 ? json(a.tree().lesions[s.lesion].id) : json(nullptr)},
+              {"centre_error_mm", s.centre_error * 1e3},
+              {"coverage_pct", s.coverage * 100},
+              {"proximal_margin_mm", s.proximal_margin * 1e3},
+              {"distal_margin_mm", s.distal_margin * 1e3},
+              {"stent_artery_ratio", s.stent_artery_ratio},
+              {"residual_stenosis_pct", s.residual_stenosis},
+              {"malapposed_mm", s.malapposed * 1e3}};
+    if (s.kind == sim::StentType::FlowDiverter) j["neck_coverage_pct"] = s.neck_coverage * 100;
+    list.push_back(std::move(j));
+  }
+  return list;
+}
+
+// an event's value under the name its kind gives it
+const char* ValueName(sim::EventKind k) {
+  switch (k) {
+    case sim::EventKind::BalloonInflated:
+    case sim::EventKind::BalloonDeflated:
+    case sim::EventKind::StentDeployed: return "diameter_mm";
+    case sim::EventKind::BalloonBurst: return "pressure_atm";
+    case sim::EventKind::Dissection: return "nhlbi_type";
+    case sim::EventKind::WirePositionLost: return "proximal_mm";
+    default: return "value_mL";
+  }
+}
+
 bool IsProcedureEvent(sim::EventKind k) {
   return k != sim::EventKind::WallForceWarning && k != sim::EventKind::Rupture && k != sim::EventKind::Blocked;
 }
@@ -244,7 +282,7 @@ int Run(Args& args, Io& io) {
                 {"force_N", ev.force},
                 {"position_mm", Mm3(ev.position)}};
       if (IsProcedureEvent(ev.kind)) {
-        j["value_mL"] = ev.value;
+        j[ValueName(ev.kind)] = ev.value;
         j["detail"] = ev.detail ? ev.detail : "";
       }
       events.push_back(std::move(j));
@@ -264,6 +302,7 @@ int Run(Args& args, Io& io) {
   result["samples"] = samples;
   result["events"] = events;
   if (procedure) result["injections"] = Injections(world, player);
+  if (procedure) result["stents"] = Stents(world);
   result["final"] = samples.back();
   result["steps"] = steps;
   result["script_done"] = player.done();

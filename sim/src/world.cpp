@@ -17,6 +17,7 @@
 
 #include "contact/wall_contact.h"
 #include "device/rod.h"
+#include "procedure/therapy.h"
 #include "sim/assert.h"
 #include "world_state.h"
 
@@ -83,6 +84,12 @@ EventKind ToEventKind(ProcedureEventKind k) {
     case ProcedureEventKind::CineStarted: return EventKind::CineStarted;
     case ProcedureEventKind::CineEnded: return EventKind::CineEnded;
     case ProcedureEventKind::CommandRefused: return EventKind::ImagingRefused;
+    case ProcedureEventKind::BalloonInflated: return EventKind::BalloonInflated;
+    case ProcedureEventKind::BalloonDeflated: return EventKind::BalloonDeflated;
+    case ProcedureEventKind::BalloonBurst: return EventKind::BalloonBurst;
+    case ProcedureEventKind::StentDeployed: return EventKind::StentDeployed;
+    case ProcedureEventKind::Dissection: return EventKind::Dissection;
+    case ProcedureEventKind::WirePositionLost: return EventKind::WirePositionLost;
   }
   return EventKind::ImagingRefused;
 }
@@ -111,6 +118,12 @@ const char* EventKindName(EventKind k) {
     case EventKind::CineStarted: return "CineStarted";
     case EventKind::CineEnded: return "CineEnded";
     case EventKind::ImagingRefused: return "ImagingRefused";
+    case EventKind::BalloonInflated: return "BalloonInflated";
+    case EventKind::BalloonDeflated: return "BalloonDeflated";
+    case EventKind::BalloonBurst: return "BalloonBurst";
+    case EventKind::StentDeployed: return "StentDeployed";
+    case EventKind::Dissection: return "Dissection";
+    case EventKind::WirePositionLost: return "WirePositionLost";
   }
   return "";
 }
@@ -156,6 +169,11 @@ struct World::Impl {
   std::unique_ptr<Procedure> procedure;  // works on state.contrast in place
   ProcedureInput proc_in;
   ProcedureOutput proc_out;
+  std::unique_ptr<Therapy> therapy;      // works on state.therapy in place; its lumen is the World's
+  ProcedureEvents therapy_events;        // this step's (a tip's dissection, balloons, stents)
+  // the `place` start state: each slot's target segment and depth beyond its ostium (unit: m)
+  int place_segment[kMaxInstruments] = {-1, -1, -1};
+  Real place_into[kMaxInstruments] = {};
 
   // the stages of a step, in order (World::Step)
   bool InputValid(const StepInput& in) const;
@@ -166,6 +184,7 @@ struct World::Impl {
   void LocateTips(StepContext& ctx);
   void CheckWallForces(StepContext& ctx);
   void RunProcedure(StepContext& ctx);
+  TherapyWorld MakeTherapyWorld(Real time) const;
   void EmitOutput(StepContext& ctx);
   void Summarize(StepOutput& out) const;
   StepStatus Refuse(StepStatus status, StepOutput& out);
@@ -218,6 +237,8 @@ Result<std::unique_ptr<World>> World::Create(const WorldDesc& desc, std::shared_
   m.procedure = std::move(procedure.value());
   m.procedure->contrast().BindState(&m.state.contrast);
   m.state.imaging = m.procedure->imaging().state();
+  m.therapy = std::make_unique<Therapy>(w->anatomy_, pd.therapy, &m.procedure->contrast(), &m.state.therapy);
+  m.procedure->BindTherapy(&m.state.therapy, pd.therapy);
   m.catalog = catalog;
   const int cap = rp.max_nodes + 1;
   m.state.caches.assign(cap, LumenCache{});
@@ -388,6 +409,125 @@ Status World::PlaceOnPath(const std::vector<std::string>& chain, std::span<const
   return Ok{};
 }
 
+// arc length along a child segment's centreline where it leaves its parent's lumen (the ostium;
+// 0 for the root): the first point farther from the parent's centreline than its radius there
+static Real OstiumArc(const Anatomy& a, int seg) {
+  const SegmentGeometry& g = a.segments()[seg];
+  if (g.parent < 0) return 0;
+  const SegmentGeometry& p = a.segments()[g.parent];
+  // a continuation (it starts at the parent's end, the LAD from the left main): no ostium inside
+  size_t nearest = 0;
+  for (size_t k = 0; k < p.centerline.size(); ++k)
+    if (LengthSq(p.centerline[k] - g.centerline.front()) < LengthSq(p.centerline[nearest] - g.centerline.front())) nearest = k;
+  if (nearest + 1 == p.centerline.size()) return 0;
+  Real arc = 0;
+  for (size_t i = 0; i < g.centerline.size(); ++i) {
+    if (i > 0) arc += Distance(g.centerline[i], g.centerline[i - 1]);
+    Real best = 1e300, r = 0;
+    for (size_t k = 0; k < p.centerline.size(); ++k) {
+      const Real d = Distance(p.centerline[k], g.centerline[i]);
+      if (d < best) best = d, r = p.radius[k];
+    }
+    if (best > r) return arc;
+  }
+  return arc;
+}
+
+Status World::PlaceTo(int slot, const std::string& segment, Real into) {
+  Impl& m = *impl_;
+  WorldState& w = m.state;
+  const VesselTreeDesc& tree = anatomy_->tree();
+  if (w.steps > 0)
+    return MakeError(ErrorCode::InvalidArgument, "place sets the start state: the world has already run " +
+                                                     std::to_string(w.steps) + " steps");
+  if (slot < 0 || slot >= kMaxInstruments || !w.instrument[slot].present)
+    return MakeError(ErrorCode::InvalidArgument, "no instrument in slot " + std::to_string(slot) + " to place");
+  if (!std::isfinite(into) || into < 0 || into > 1.0)
+    return MakeError(ErrorCode::InvalidArgument, "place depth into the segment must be in [0, 1000] mm");
+  const int seg = FindSegment(tree, segment);
+  if (seg < 0) return MakeError(ErrorCode::NotFound, "no segment '" + segment + "' in " + tree.name);
+  const auto& segs = anatomy_->segments();
+  auto chain_of = [&](int s) {
+    std::vector<int> c;
+    for (; s >= 0; s = segs[s].parent) c.push_back(s);
+    std::reverse(c.begin(), c.end());
+    return c;
+  };
+  if (chain_of(seg).front() != 0)
+    return MakeError(ErrorCode::InvalidArgument, "segment '" + segment + "' is not on any path from the access");
+  int targets[kMaxInstruments];
+  Real intos[kMaxInstruments];
+  for (int k = 0; k < kMaxInstruments; ++k) {
+    targets[k] = w.instrument[k].present ? m.place_segment[k] : -1;
+    intos[k] = m.place_into[k];
+  }
+  targets[slot] = seg;
+  intos[slot] = into;
+  // the deepest target: every other one lies on its path
+  int deepest = seg;
+  for (int k = 0; k < kMaxInstruments; ++k)
+    if (targets[k] >= 0 && segs[targets[k]].depth > segs[deepest].depth) deepest = targets[k];
+  const std::vector<int> chain = chain_of(deepest);
+  for (int k = 0; k < kMaxInstruments; ++k)
+    if (targets[k] >= 0 && std::find(chain.begin(), chain.end(), targets[k]) == chain.end())
+      return MakeError(ErrorCode::InvalidArgument, "'" + tree.segments[targets[k]].name + "' is not on the path to '" +
+                                                       tree.segments[deepest].name +
+                                                       "': coaxial instruments share one path");
+  // each chain segment's start along the joined path (as PlaceOnPath joins it)
+  std::vector<std::string> names;
+  std::vector<Real> start(chain.size(), 0);
+  std::vector<Vec3> path;
+  std::vector<Real> arc;
+  for (size_t c = 0; c < chain.size(); ++c) {
+    const SegmentGeometry& g = segs[chain[c]];
+    names.push_back(tree.segments[chain[c]].name);
+    if (!path.empty()) {
+      size_t cut = 0;
+      for (size_t i = 0; i < path.size(); ++i)
+        if (LengthSq(path[i] - g.centerline.front()) < LengthSq(path[cut] - g.centerline.front())) cut = i;
+      path.resize(cut);
+      arc.resize(cut);
+    }
+    for (const Vec3& q : g.centerline) {
+      arc.push_back(path.empty() ? 0 : arc.back() + Distance(path.back(), q));
+      path.push_back(q);
+    }
+    start[c] = arc[arc.size() - g.centerline.size()];
+  }
+  Real depths[kMaxInstruments] = {};
+  for (int k = 0; k < kMaxInstruments; ++k) {
+    if (targets[k] < 0) continue;
+    const size_t c = std::find(chain.begin(), chain.end(), targets[k]) - chain.begin();
+    depths[k] = start[c] + OstiumArc(*anatomy_, targets[k]) + intos[k];
+    const DeviceDesc& d = *w.instrument[k].device;
+    if (depths[k] > d.length_mm * kMm) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf, "'%s' is %.0f mm long; the path to %.1f mm into '%s' is %.0f mm", d.id.c_str(),
+                    d.length_mm, intos[k] / kMm, tree.segments[targets[k]].name.c_str(), depths[k] / kMm);
+      return MakeError(ErrorCode::InvalidArgument, buf);
+    }
+    if (depths[k] > arc.back() + 1e-9) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf, "'%s' is %.1f mm long: %.1f mm into it is past its end",
+                    tree.segments[targets[k]].name.c_str(), segs[targets[k]].length / kMm, intos[k] / kMm);
+      return MakeError(ErrorCode::InvalidArgument, buf);
+    }
+  }
+  // nothing goes past a closed tip that holds it
+  int order[kMaxInstruments];
+  const int n = NestingOrder(w.instrument, order);
+  for (int i = 1; i < n; ++i) {
+    const InstrumentState& outer = w.instrument[order[i - 1]];
+    if (outer.device->closed_tip && depths[order[i]] > depths[order[i - 1]] + 1e-9)
+      return MakeError(ErrorCode::InvalidArgument, "'" + w.instrument[order[i]].device->id + "' cannot reach past the closed tip of '" +
+                                                       outer.device->id + "'");
+  }
+  if (Status st = PlaceOnPath(names, depths); !st) return st;
+  m.place_segment[slot] = seg;
+  m.place_into[slot] = into;
+  return Ok{};
+}
+
 // [SECTION] step -------------------------------------------------------------------------------
 
 StepStatus World::Step(const StepInput& in, StepOutput& out) {
@@ -395,6 +535,8 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
   StepContext ctx(in, out);
   ctx.dt = m.desc.dt;
   out.event_count = 0;
+  out.events_dropped = 0;
+  m.therapy_events.Clear();
 
   // reject bad operator input before touching state
   if (!m.InputValid(in)) {
@@ -451,7 +593,31 @@ bool World::Impl::InputValid(const StepInput& in) const {
     ImagingInput(p, ic);
     if (procedure->imaging().Check(ic) != Refusal::None) return false;
   }
+  if ((p.inflate || p.deflate || p.unsheathe) && (!state.rod_built || therapy->Check(p, MakeTherapyWorld(0))))
+    return false;
   return true;
+}
+
+// the point `behind` proximal of a slot's tip along the rod (for the therapy)
+static Vec3 PointBehindTip(const void* ctx, int slot, Real behind) {
+  const WorldState& w = *static_cast<const WorldState*>(ctx);
+  const int n = w.rod_built ? w.rod.node_count() : 0;
+  if (n < 2 || w.leader < 0) return w.instrument[slot].tip;
+  const Real u = w.instrument[w.leader].depth - w.instrument[slot].depth + behind;
+  int i = 0;
+  while (i + 1 < n - 1 && w.rod.material_s(i + 1) <= u) ++i;
+  const Real s0 = w.rod.material_s(i), s1 = w.rod.material_s(i + 1);
+  const Real f = s1 > s0 ? std::clamp((u - s0) / (s1 - s0), 0.0, 1.0) : 0;
+  return w.rod.position(i) * (1 - f) + w.rod.position(i + 1) * f;
+}
+
+TherapyWorld World::Impl::MakeTherapyWorld(Real time) const {
+  TherapyWorld t;
+  t.instrument = state.instrument;
+  t.point_behind_tip = &PointBehindTip;
+  t.ctx = &state;
+  t.time = time;
+  return t;
 }
 
 // sheath: each instrument's depth and roll, within its travel and behind a closed tip ahead of
@@ -594,7 +760,7 @@ void World::Impl::FindContacts(StepContext& ctx) {
   Impl& m = *this;
   WorldState& w = m.state;
   if (m.desc.resample_every > 0 && w.steps % m.desc.resample_every == 0) w.rod.Resample(m.src);
-  m.contact_count = FindWallContacts(anatomy->lumen(), w.rod, m.desc.contact_margin, ctx.dt, w.ruptures,
+  m.contact_count = FindWallContacts(m.therapy->lumen(), w.rod, m.desc.contact_margin, ctx.dt, w.ruptures,
                                      w.rupture_count, m.desc.rupture_radius, w.caches.data(), w.node_segment.data(),
                                      m.contacts.data(), static_cast<int>(m.contacts.size()));
   // the surface against the wall is the outermost layer there; where that is not the leading
@@ -691,6 +857,7 @@ void World::Impl::CheckWallForces(StepContext& ctx) {
   if (sl.over_warning >= m.desc.warning_hold - 1e-9 && f > warning && !sl.warned) {
     sl.warned = true;
     ctx.Emit(EventKind::WallForceWarning, leader, s.tip, f, s.tip_segment, event_time);
+    m.therapy->TipPressed(leader, s.tip, s.tip_segment, event_time, m.therapy_events);
   }
   sl.below_warning = f < 0.8 * warning ? sl.below_warning + dt : 0;
   if (sl.below_warning >= 0.5) sl.warned = false;
@@ -734,9 +901,18 @@ void World::Impl::RunProcedure(StepContext& ctx) {
   m.procedure->Step(ctx.dt, m.proc_in, m.proc_out);
   w.imaging = imaging.state();
   const Real event_time = static_cast<Real>(w.steps + 1) * ctx.dt;
+  // balloons and stents, after the transport (their lesion changes act on the next step's flow)
+  m.therapy->Step(ctx.dt, p, m.MakeTherapyWorld(event_time), m.therapy_events);
+  // the procedure's events share the step's cap with the others; past it they are counted
   const ProcedureEvents& pe = m.proc_out.events;
-  for (int i = 0; i < pe.count && ctx.out.event_count < kMaxEvents; ++i) {
-    const ProcedureEvent& e = pe.events[i];
+  const ProcedureEvents& te = m.therapy_events;
+  ctx.out.events_dropped += pe.dropped + te.dropped;
+  for (int i = 0; i < pe.count + te.count; ++i) {
+    const ProcedureEvent& e = i < pe.count ? pe.events[i] : te.events[i - pe.count];
+    if (ctx.out.event_count >= kMaxEvents) {
+      ++ctx.out.events_dropped;
+      continue;
+    }
     Event& ev = ctx.out.events[ctx.out.event_count++];
     ev = Event{};
     ev.kind = ToEventKind(e.kind);
@@ -746,6 +922,10 @@ void World::Impl::RunProcedure(StepContext& ctx) {
     ev.value = e.value;
     ev.injection = e.injection;
     if (e.instrument >= 0 && e.instrument < kMaxInstruments) ev.position = w.instrument[e.instrument].tip;
+    ev.stent = e.stent;
+    static const char* const kNhlbi[] = {"NHLBI type A", "NHLBI type B", "NHLBI type C",
+                                         "NHLBI type D", "NHLBI type E", "NHLBI type F"};
+    if (e.kind == ProcedureEventKind::Dissection) ev.detail = kNhlbi[std::clamp(static_cast<int>(e.value), 0, 5)];
     if (e.refusal != Refusal::None) ev.detail = RefusalText(e.refusal);
     else if (e.kind == ProcedureEventKind::InjectionEnded && e.injection >= 0 &&
              e.injection < static_cast<int>(w.contrast.log.size()) && w.contrast.log[e.injection].cut_by_limit)
@@ -853,6 +1033,7 @@ void CopyWorldState(WorldState& dst, const WorldState& src) {
   for (int i = n; i < n_dst; ++i) dst.caches[i].Reset();
   CopyContrastState(dst.contrast, src.contrast);
   dst.imaging = src.imaging;
+  dst.therapy = src.therapy;
 }
 
 WorldSnapshot::WorldSnapshot() = default;
@@ -916,6 +1097,16 @@ Real World::time() const { return impl_->state.time; }
 int64_t World::step_count() const { return impl_->state.steps; }
 const InstrumentState& World::instrument(int slot) const { return impl_->state.instrument[slot]; }
 const Procedure& World::procedure() const { return *impl_->procedure; }
+const LumenQuery& World::lumen() const { return impl_->therapy->lumen(); }
+Real World::LumenRadius(int segment, Real s) const { return impl_->therapy->LumenRadius(segment, s); }
+const char* World::CheckProcedure(const ProcedureCommand& p) const {
+  const Impl& m = *impl_;
+  if (p.inflate || p.deflate || p.unsheathe) {
+    if (!m.state.rod_built) return "nothing is in the body";
+    if (const char* why = m.therapy->Check(p, m.MakeTherapyWorld(0))) return why;
+  }
+  return nullptr;
+}
 
 int World::node_count() const { return impl_->state.rod_built ? impl_->state.rod.node_count() : 0; }
 Vec3 World::node(int i) const {

@@ -57,6 +57,7 @@ struct WorldState {
   // the procedure stage's: the contrast model works on this one in place (BindState)
   ContrastState contrast;
   ImagingState imaging;
+  TherapyState therapy;  // balloons, stents, the treated lumen zones (fixed size)
 };
 
 /// The contrast state's parts (its log and first-opacification rows up to the injections made:
@@ -130,6 +131,78 @@ void VisitImagingState(const ImagingState& m, F&& f) {
   }
 }
 
+template <class F>
+void VisitTherapyState(const TherapyState& t, F&& f) {
+  for (const BalloonState& b : t.balloon) {
+    f(&b.active, 1);
+    f(&b.burst, 1);
+    f(&b.deflating, 1);
+    f(&b.pressure_atm, 1);
+    f(&b.target_atm, 1);
+    f(&b.rate_atm_s, 1);
+    f(&b.chart_diameter, 1);
+    f(&b.max_ratio, 1);
+    f(&b.dissected, 1);
+    f(&b.reported, 1);
+    f(&b.zone, 1);
+    f(&b.points, 1);
+    f(b.p, b.points);
+    f(b.ref_r, b.points);
+    f(b.lumen_r, b.points);
+    f(b.reach_d, b.points);
+  }
+  f(t.unsheathed, kMaxInstruments);
+  f(t.unsheathe_to, kMaxInstruments);
+  f(t.unsheathe_speed, kMaxInstruments);
+  f(t.released, kMaxInstruments);
+  f(&t.stent_count, 1);
+  for (int i = 0; i < t.stent_count; ++i) {
+    const StentRecord& s = t.stents[i];
+    f(&s.kind, 1);
+    f(&s.device, 1);
+    f(&s.slot, 1);
+    f(&s.deployed, 1);
+    f(&s.from_segment, 1);
+    f(&s.from_s, 1);
+    f(&s.to_segment, 1);
+    f(&s.to_s, 1);
+    f(&s.length, 1);
+    f(&s.diameter, 1);
+    f(&s.nominal_diameter, 1);
+    f(&s.points, 1);
+    f(s.p, s.points);
+    f(s.r, s.points);
+    f(s.ref_r, s.points);
+    f(s.wall_r, s.points);
+    f(&s.crowns, 1);
+    f(&s.strands, 1);
+    f(&s.strut_thickness, 1);
+    f(&s.metal_coverage, 1);
+    f(&s.zone, 1);
+    f(&s.lesion, 1);
+    f(&s.centre_error, 1);
+    f(&s.coverage, 1);
+    f(&s.proximal_margin, 1);
+    f(&s.distal_margin, 1);
+    f(&s.stent_artery_ratio, 1);
+    f(&s.residual_stenosis, 1);
+    f(&s.malapposed, 1);
+    f(&s.neck_coverage, 1);
+  }
+  f(&t.zone_count, 1);
+  for (int i = 0; i < t.zone_count; ++i) {
+    const LumenZone& z = t.zones[i];
+    f(&z.narrow, 1);
+    f(&z.points, 1);
+    f(z.p, z.points);
+    f(z.r, z.points);
+    f(&z.centre, 1);
+    f(&z.reach, 1);
+  }
+  f(&t.dissections, 1);
+  f(t.crossed, kMaxInstruments);
+}
+
 /// Calls f(pointer, count) for each part of the dynamic state (the rod's through
 /// Rod::VisitState). The per-node arrays are visited up to the rod's node count.
 template <class F>
@@ -185,6 +258,7 @@ void VisitWorldState(const WorldState& s, F&& f) {
   f(s.node_segment.data(), n);
   VisitContrastState(s.contrast, f);
   VisitImagingState(s.imaging, f);
+  VisitTherapyState(s.therapy, f);
 }
 
 /// FNV-1a over every visited part (World::StateHash).

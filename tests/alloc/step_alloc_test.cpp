@@ -96,3 +96,57 @@ TEST(StepAllocations, WorldStepAllocatesNothing) {
   EXPECT_GT(out.procedure.fluoro_s, 3.0);
   EXPECT_EQ(out.procedure.cine_runs, 1);
 }
+
+// Balloons and stents: inflating, deflating (a stent put on the wall, a post-dilation on its
+// own balloon), an injection meanwhile, a wire pulled back past them, snapshots and a restore, in
+// pci_standard with its 70 % LAD lesion: nothing allocates (the therapy state is fixed size).
+TEST(StepAllocations, BalloonsAndStentsAllocateNothing) {
+  auto anatomy = simtest::ShippedAnatomy("pci_standard:lad_prox_70");
+  auto created = World::Create(WorldDesc{}, anatomy, &simtest::ShippedCatalog());
+  ASSERT_TRUE(created) << created.error().message;
+  World& w = *created.value();
+  ASSERT_TRUE(w.Insert(0, "guide-6f-jl4"));
+  ASSERT_TRUE(w.Insert(1, "stent-30x18"));
+  ASSERT_TRUE(w.Insert(2, "wire-014-workhorse"));
+  ASSERT_TRUE(w.PlaceTo(0, "left main", 5e-3));
+  ASSERT_TRUE(w.PlaceTo(1, "LAD proximal", 30e-3));
+  ASSERT_TRUE(w.PlaceTo(2, "LAD distal", 10e-3));
+  StepInput in;
+  StepOutput out;
+  for (int i = 0; i < 100; ++i) ASSERT_EQ(w.Step(in, out), StepStatus::Ok);
+  WorldSnapshot snap = w.Snapshot();
+  const long before = g_allocations.load();
+  int deployed = 0, deflated = 0;
+  for (int i = 0; i < 6000; ++i) {
+    in = StepInput{};
+    ProcedureCommand& p = in.procedure;
+    p.therapy_slot = 1;
+    if (i == 10 || i == 2500) {
+      p.inflate = true;
+      p.inflate_atm = i == 10 ? 12 : 16;
+      p.inflate_s = 0.5;
+    }
+    if (i == 1500 || i == 3500) {
+      p.deflate = true;
+      p.deflate_s = 0.3;
+    }
+    if (i == 300) {  // an injection while the balloon is up
+      p.inject = true;
+      p.inject_slot = 0;
+      p.inject_mL = 3;
+      p.inject_rate_mL_s = 3;
+    }
+    if (i > 4000) in.instrument[2].push_velocity = -0.03;  // the wire back past the stent
+    ASSERT_EQ(w.Step(in, out), StepStatus::Ok) << i;
+    for (int e = 0; e < out.event_count; ++e) {
+      deployed += out.events[e].kind == EventKind::StentDeployed;
+      deflated += out.events[e].kind == EventKind::BalloonDeflated;
+    }
+    if (i % 16 == 0) w.Snapshot(snap);
+  }
+  ASSERT_TRUE(w.Restore(snap));
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(deployed, 1);
+  EXPECT_EQ(deflated, 2);
+  EXPECT_EQ(w.procedure().stents().size(), 1u);
+}

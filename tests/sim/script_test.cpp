@@ -50,7 +50,7 @@ TEST(Script, RefusalsNameFileLineAndReason) {
             "bad.txt:2: 'soon' is not a time: use seconds (2.5), + (after the previous action) or +DELAY");
   EXPECT_EQ(ErrorOf("0 insert w x\n+ shove w 1 mm\n"),
             "bad.txt:2: unknown action 'shove' (insert, push, pull, roll, hold, withdraw, exchange, inject, fluoro, cine, "
-            "carm)");
+            "carm, place, inflate, deflate, unsheathe)");
   EXPECT_EQ(ErrorOf("0 insert w x\n+ push w 10 cm\n"), "bad.txt:2: distance needs the unit mm, got 'cm'");
   EXPECT_EQ(ErrorOf("0 insert w x\n+ push w -10 mm\n"), "bad.txt:2: distance must be positive");
   EXPECT_EQ(ErrorOf("0 insert w x\n+ push w ten mm\n"), "bad.txt:2: 'ten' is not a number (distance)");
@@ -184,7 +184,7 @@ TEST(Script, NamesMustBeUtf8Text) {
 TEST(Script, EchoedTokensAreCut) {
   const std::string big(1 << 20, 'a');
   const std::string e = ErrorOf("0 insert w x\n+ " + big + " w 1 mm\n");
-  EXPECT_EQ(e, "bad.txt:2: unknown action '" + std::string(40, 'a') + "...' (insert, push, pull, roll, hold, withdraw, exchange, inject, fluoro, cine, carm)");
+  EXPECT_EQ(e, "bad.txt:2: unknown action '" + std::string(40, 'a') + "...' (insert, push, pull, roll, hold, withdraw, exchange, inject, fluoro, cine, carm, place, inflate, deflate, unsheathe)");
   EXPECT_EQ(QuoteToken(std::string(40, 'b')), "'" + std::string(40, 'b') + "'");
   EXPECT_EQ(QuoteToken("\xc3\xa9t\xc3\xa9"), "'\xc3\xa9t\xc3\xa9'");
 }

@@ -215,7 +215,7 @@ TEST(WorldState, GoldenHash) {
     simtest::WireInGuideHands(k, in);
     ASSERT_EQ(w->Step(in, out), StepStatus::Ok);
   }
-  EXPECT_EQ(w->StateHash(), 0x9baf9163d9babde1ull) << std::hex << w->StateHash();
+  EXPECT_EQ(w->StateHash(), 0xe4d31b4d322837adull) << std::hex << w->StateHash();
 }
 
 namespace {

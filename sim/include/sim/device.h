@@ -21,6 +21,12 @@ namespace sim {
 
 enum class DeviceKind { Guidewire, Catheter, GuideCatheter, Microcatheter, Balloon, StentDelivery };
 
+/// What a stent delivery system carries: a balloon-expandable stent (crimped on its balloon), a
+/// self-expanding stent or a flow diverter (held in a sheath that is pulled back).
+enum class StentType { None, BalloonExpandable, SelfExpanding, FlowDiverter };
+/// "", "balloon_expandable", "self_expanding", "flow_diverter".
+const char* StentTypeName(StentType type);
+
 /// "guidewire", "catheter", "guide_catheter", "microcatheter", "balloon", "stent_delivery".
 const char* DeviceKindName(DeviceKind kind);
 
@@ -113,6 +119,24 @@ struct DeviceDesc {
   Real balloon_diameter_mm = 0;    ///< balloon / stent nominal diameter (unit: mm), else 0; range 0.5..40
   Real balloon_length_mm = 0;      ///< balloon / stent length (unit: mm), else 0; range 2..300
   Real balloon_from_mm = 0;        ///< distance of the balloon's distal end from the tip (unit: mm)
+  /// Compliance chart (DOMAIN.md §7): the balloon reaches balloon_diameter_mm at nominal_atm and
+  /// grows linearly by compliance_mm_per_atm above it (shrinks below it), up to the rated burst
+  /// pressure rated_burst_atm. Ranges: nominal 1..30 atm, rated burst > nominal and <= 40 atm,
+  /// compliance 0..0.5 mm/atm. Defaults (semi-compliant, DOMAIN.md §4/§7 GK): 8 / 14 atm, 0.056 mm/atm.
+  Real nominal_atm = 8;
+  Real rated_burst_atm = 14;
+  Real compliance_mm_per_atm = 0.056;
+  /// The stent of a stent delivery system ("stent" in the catalog; StentType::None otherwise).
+  StentType stent_type = StentType::None;
+  Real stent_diameter_mm = 0;      ///< nominal (unconstrained) diameter (unit: mm), range 1..40
+  Real stent_length_mm = 0;        ///< crimped length (unit: mm), range 4..150
+  Real stent_from_mm = 0;          ///< distance of the stent's distal end from the tip (unit: mm)
+  Real stent_recoil = 0.05;        ///< acute diameter recoil after deflation, fraction (range 0..0.5; CoCr 5 %, [89])
+  Real stent_foreshortening = 0;   ///< length lost at nominal diameter, fraction (range 0..0.6; Wallstent ~0.3, [65])
+  int stent_crowns = 0;            ///< strut pattern: crowns (zig-zag peaks) per ring, 0 for a braid; range 0..32
+  int stent_strands = 0;           ///< braided: wire strands (flow diverters 48, [67]), 0 for laser cut; range 0..128
+  Real strut_thickness_mm = 0.08;  ///< strut / wire thickness (unit: mm), range 0.01..0.3 (Xience 0.081, [95])
+  Real metal_coverage = 0.15;      ///< fraction of the wall covered by metal (range 0.01..0.6; FD 0.30-0.35, §7)
   std::string source;              ///< where the numbers come from (DOMAIN.md tags)
   std::string notes;
   std::string file;                ///< file the entry was loaded from

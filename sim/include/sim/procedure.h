@@ -11,11 +11,14 @@
 
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "sim/anatomy.h"
+#include "sim/device.h"
 #include "sim/status.h"
+#include "sim/step_io.h"
 #include "sim/types.h"
 
 namespace sim {
@@ -31,6 +34,13 @@ enum class ProcedureEventKind {
   CineStarted,       ///< a cine run began
   CineEnded,         ///< a cine run ended (its duration elapsed or it was stopped)
   CommandRefused,    ///< an imaging or C-arm command was refused (refusal says why)
+  // balloons and stents (value says more, see EventKind)
+  BalloonInflated,   ///< a balloon reached its commanded pressure (value: diameter it reached, mm)
+  BalloonDeflated,   ///< a balloon was deflated (value: the lumen it left at its centre, diameter mm)
+  BalloonBurst,      ///< a balloon burst above its rated burst pressure (value: atm)
+  StentDeployed,     ///< a stent is on the wall (value: its mean diameter, mm; stent = its index)
+  Dissection,        ///< a dissection (value: NHLBI type, 0 = A .. 5 = F)
+  WirePositionLost,  ///< a wire's tip came back proximal to a lesion or stent it had crossed (value: mm proximal)
 };
 const char* ProcedureEventKindName(ProcedureEventKind k);
 
@@ -59,6 +69,7 @@ struct ProcedureEvent {
   int instrument = -1; ///< instrument slot given with the command
   Real value = 0;      ///< total contrast volume for contrast events (unit: mL); volume asked for a refusal
   Refusal refusal = Refusal::None;
+  int stent = -1;      ///< index in TherapyState::stents, where it applies
 };
 
 constexpr int kMaxProcedureEvents = 16;
@@ -383,11 +394,119 @@ class Imaging {
   ImagingState state_;
 };
 
+// [SECTION] balloons and stents ---------------------------------------------------------------
+
+/// Balloon and stent figures (sources in sim/src/procedure/therapy.cpp's header).
+struct TherapyDesc {
+  Real open_atm = 2;            ///< below this the balloon is still unfolding (diameter grows from the shaft's; GK)
+  Real burst_factor = 1.25;     ///< a balloon bursts at this x its rated burst pressure (GK: mean burst 1.2-1.3 x RBP)
+  Real dissection_ratio = 1.2;  ///< chart diameter : reference diameter above this dissects (DOMAIN.md §4 [59][60])
+  Real dissection_ratio_c = 1.35;  ///< at or above this the dissection is NHLBI type C, below it type B (GK)
+  Real flap_b = 0.30;           ///< diameter a type B flap takes from the lumen there, fraction (GK)
+  Real flap_c = 0.45;           ///< the same for type C and a tip's dissection (GK)
+  Real balloon_recoil = 0.30;   ///< elastic recoil of a lesion after plain balloon angioplasty, of the balloon diameter (GK)
+  Real se_gain = 0.7;           ///< fraction of the way a self-expanding stent opens a lesion toward its diameter (GK)
+  Real fd_inflow_reduction = 0.8;  ///< sac inflow lost under a fully covered neck (GK: CFD 70-90 %)
+  Real lost_margin = 2e-3;      ///< a crossed wire is lost this far proximal of the lesion or stent (unit: m)
+  Real max_oversize = 2.0;      ///< a stent nominally this x the vessel does not fit (GK)
+};
+
+constexpr int kStentPoints = 9;     ///< axis samples of a stent, balloon or treated lumen zone
+constexpr int kMaxStents = 8;       ///< stents a run may deploy
+constexpr int kMaxLumenZones = 24;  ///< treated lumen zones (balloon sites, stents, flaps)
+
+/// A changed stretch of lumen: along the axis p[0] (proximal) .. p[points-1] (distal) the lumen
+/// is at least r (opened: a balloon site, a stent) or at most r (narrow: a dissection flap).
+/// The World's lumen query (World::lumen()) applies the zones in order over the anatomy's.
+struct LumenZone {
+  bool narrow = false;
+  int points = 0;
+  Vec3 p[kStentPoints];
+  Real r[kStentPoints] = {};  ///< unit: m
+  Vec3 centre;                ///< bounding sphere of the zone (unit: m)
+  Real reach = 0;
+};
+
+/// One balloon (a balloon catheter's or a stent delivery system's), per instrument slot.
+struct BalloonState {
+  bool active = false;      ///< inflated or being inflated / deflated
+  bool burst = false;       ///< burst: it cannot be inflated again
+  bool deflating = false;
+  Real pressure_atm = 0;
+  Real target_atm = 0;
+  Real rate_atm_s = 0;      ///< ramp toward target (unit: atm/s, signed)
+  Real chart_diameter = 0;  ///< its chart's diameter at the pressure now (unit: m)
+  Real max_ratio = 0;       ///< largest chart : reference diameter ratio of this inflation
+  bool dissected = false;   ///< this inflation raised a Dissection
+  bool reported = false;    ///< BalloonInflated given for this target
+  int zone = -1;            ///< its lumen zone (the lumen it holds open)
+  int points = 0;           ///< where it lies (sampled when the inflation began), proximal to distal
+  Vec3 p[kStentPoints];
+  Real ref_r[kStentPoints] = {};    ///< vessel reference radius at each (unit: m)
+  Real lumen_r[kStentPoints] = {};  ///< lumen radius before this inflation (unit: m)
+  Real reach_d[kStentPoints] = {};  ///< largest diameter it reached there (unit: m)
+};
+
+/// A deployed stent, plain data for the renderer (radiopaque struts) and the scoring.
+/// Geometry: `points` axis samples p[0] (proximal end) .. p[points-1] (distal end), world space
+/// (unit: m), with the stent's expanded radius r[] and the vessel's reference radius ref_r[] at
+/// each. Strut pattern: laser-cut rings of `crowns` zig-zag peaks (crowns > 0) or a braid of
+/// `strands` wires (strands > 0), struts strut_thickness thick covering metal_coverage of the
+/// wall. Measurements against `lesion` (the anatomy lesion it treats, the nearest within 30 mm
+/// of its centre; -1 none): see the fields.
+struct StentRecord {
+  StentType kind = StentType::BalloonExpandable;
+  const DeviceDesc* device = nullptr;
+  int slot = -1;                       ///< instrument that delivered it
+  bool deployed = false;               ///< on the wall (a BE stent: once its balloon deflated)
+  int from_segment = -1;               ///< proximal end: segment and arc length in it (unit: m)
+  Real from_s = 0;
+  int to_segment = -1;                 ///< distal end
+  Real to_s = 0;
+  Real length = 0;                     ///< deployed (foreshortened) length (unit: m)
+  Real diameter = 0;                   ///< mean expanded diameter (unit: m)
+  Real nominal_diameter = 0;           ///< unit: m
+  int points = 0;
+  Vec3 p[kStentPoints];
+  Real r[kStentPoints] = {};
+  Real ref_r[kStentPoints] = {};
+  Real wall_r[kStentPoints] = {};      ///< the lumen's radius there before the stent (unit: m)
+  int crowns = 0, strands = 0;
+  Real strut_thickness = 0;            ///< unit: m
+  Real metal_coverage = 0;             ///< fraction
+  int zone = -1;                       ///< its lumen zone
+  int lesion = -1;
+  Real centre_error = 0;               ///< stent centre to lesion centre along the axis (unit: m)
+  Real coverage = 0;                   ///< lesion length covered, fraction
+  Real proximal_margin = 0;            ///< stent beyond the lesion's proximal end (unit: m; negative: geographic miss)
+  Real distal_margin = 0;              ///< the same at the distal end (unit: m)
+  Real stent_artery_ratio = 0;         ///< mean stent diameter : mean reference diameter
+  Real residual_stenosis = 0;          ///< of the treated lesion after it (unit: %)
+  Real malapposed = 0;                 ///< length where the stent stands off the wall by more than a strut (unit: m)
+  Real neck_coverage = 0;              ///< flow diverter over an aneurysm: fraction of the neck covered
+};
+
+/// Everything balloons and stents change: fixed size, a plain copy (WorldState holds it).
+struct TherapyState {
+  BalloonState balloon[kMaxInstruments];
+  Real unsheathed[kMaxInstruments] = {};      ///< sheath pulled back so far (unit: m)
+  Real unsheathe_to[kMaxInstruments] = {};    ///< pulled back to (unit: m)
+  Real unsheathe_speed[kMaxInstruments] = {}; ///< unit: m/s; 0: not unsheathing
+  bool released[kMaxInstruments] = {};        ///< the stent this slot carried is out
+  int stent_count = 0;
+  StentRecord stents[kMaxStents];
+  int zone_count = 0;
+  LumenZone zones[kMaxLumenZones];
+  int dissections = 0;
+  uint32_t crossed[kMaxInstruments] = {};  ///< per wire: lesions (bits 0-15) and stents (bits 16-23) crossed
+};
+
 // [SECTION] the procedure stage ----------------------------------------------------------------
 
 struct ProcedureDesc {
   ContrastDesc contrast;
   ImagingDesc imaging;
+  TherapyDesc therapy;
   bool isocentre_from_anatomy = true;  ///< imaging.isocentre = ProcedureCentre(anatomy)
 };
 
@@ -412,11 +531,21 @@ class Procedure {
   Imaging& imaging() { return imaging_; }
   const Imaging& imaging() const { return imaging_; }
   uint64_t StateHash() const;
+  /// Balloons and stents (the World's state, bound with BindTherapy; empty before).
+  const TherapyState& therapy() const { return *therapy_; }
+  /// The deployed stents (and a balloon-expandable one on its inflated balloon), oldest first:
+  /// plain data the renderer draws as radiopaque struts (StentRecord).
+  std::span<const StentRecord> stents() const { return {therapy_->stents, static_cast<size_t>(therapy_->stent_count)}; }
+  const TherapyDesc& therapy_desc() const { return therapy_desc_; }
+  void BindTherapy(const TherapyState* s, const TherapyDesc& d) { therapy_ = s; therapy_desc_ = d; }
 
  private:
   Procedure(std::unique_ptr<ContrastModel> c, Imaging i) : contrast_(std::move(c)), imaging_(std::move(i)) {}
   std::unique_ptr<ContrastModel> contrast_;
   Imaging imaging_;
+  TherapyState empty_therapy_;
+  const TherapyState* therapy_ = &empty_therapy_;
+  TherapyDesc therapy_desc_;
 };
 
 }  // namespace sim

@@ -23,6 +23,20 @@
 //   +    carm     LAO 30 CRA 20                C-arm angles (RAO / CAU the other way; either part
 //   +    carm     RAO 20 CAU 10                may be left out, meaning 0); `carm AP` is 0, 0
 //   +    carm     AP
+// Start state, balloons and stents (issue 12; World::PlaceTo, the World's therapy):
+//   0    place    guide guide-6f-jl4 to "left main" 5 mm   insert the device as `guide` and lay it
+//                                              along the path from the access, its tip 5 mm beyond
+//                                              the segment's ostium (quotes: a name with spaces)
+//   0    place    wire wire-014-workhorse to "LAD distal" 10 mm   several place lines build a
+//                                              coaxial start state (outer first, then what goes
+//                                              inside it, on the same path); only before the
+//                                              first other line, at time 0 (or +)
+//   +    inflate  balloon 12 atm over 5 s      the balloon (a balloon catheter's or a stent
+//                                              delivery system's) to 12 atm, ramped over 5 s
+//                                              (`over` optional: at once); lasts the ramp
+//   +    deflate  balloon over 3 s             lasts the ramp (optional)
+//   +    unsheathe stent 40 mm at 5 mm/s       pull a self-expanding stent's or flow diverter's
+//                                              sheath back (speed optional, default 5 mm/s)
 // fluoro and carm take no time (the next `+` line starts in the same step); inject lasts its
 // volume / rate and cine its length, so a cine meant to record an injection starts first, e.g.
 // `+ cine 4 s` then `+0.5 inject ...` would wait for the cine's end: give absolute times there.
@@ -46,7 +60,9 @@ namespace sim {
 /// The longest a script may run, from its start to the end of its last timed action (unit: s).
 constexpr Real kMaxScriptTime = 3600;
 
-enum class ActionVerb { Insert, Push, Pull, Roll, Hold, Withdraw, Exchange, Inject, Fluoro, Cine, Carm };
+enum class ActionVerb {
+  Insert, Push, Pull, Roll, Hold, Withdraw, Exchange, Inject, Fluoro, Cine, Carm, Place, Inflate, Deflate, Unsheathe
+};
 
 /// One line of a script, in SI units.
 struct ScriptAction {
@@ -68,6 +84,8 @@ struct ScriptAction {
   Real frame_rate = 0;     ///< fluoro on: pulses/s; cine: frames/s
   Real lao_deg = 0;        ///< carm: LAO +, RAO - (unit: deg)
   Real cra_deg = 0;        ///< carm: CRA +, CAU - (unit: deg)
+  std::string segment;     ///< place: target segment name
+  Real pressure_atm = 0;   ///< inflate: unit: atm (> 0)
   int line = 0;            ///< line number in the file
 };
 
@@ -80,7 +98,7 @@ struct Script {
 Result<Script> ParseScript(const std::string& text, const std::string& source);
 Result<Script> LoadScript(const std::string& path);
 const char* ActionVerbName(ActionVerb v);
-/// True when the script uses a procedure verb (inject, fluoro, cine, carm).
+/// True when the script uses a procedure verb (inject, fluoro, cine, carm, inflate, deflate, unsheathe).
 bool UsesProcedure(const Script& script);
 
 /// A token from user input, quoted for a message: 'token', cut to 40 characters plus "...", with

@@ -41,11 +41,24 @@ struct ProcedureCommand {
   bool carm = false;            ///< move the C-arm to the angles below
   Real lao_deg = 0;             ///< LAO +, RAO - (unit: deg)
   Real cra_deg = 0;             ///< CRA +, CAU - (unit: deg)
+  /// Balloons and stents, on the instrument in `therapy_slot`: inflate its balloon (a balloon
+  /// catheter's or a balloon-expandable stent's) to `inflate_atm` over `inflate_s` (0: at once),
+  /// deflate it over `deflate_s`, or pull the sheath of a self-expanding stent or flow diverter
+  /// back by `unsheathe_m` at `unsheathe_speed`.
+  int therapy_slot = -1;
+  bool inflate = false;
+  Real inflate_atm = 0;         ///< unit: atm, > 0
+  Real inflate_s = 0;           ///< unit: s, >= 0
+  bool deflate = false;
+  Real deflate_s = 0;           ///< unit: s, >= 0
+  bool unsheathe = false;
+  Real unsheathe_m = 0;         ///< unit: m, > 0
+  Real unsheathe_speed = 0;     ///< unit: m/s, > 0
 };
 
 struct StepInput {
   InstrumentCommand instrument[kMaxInstruments];  ///< by slot
-  ProcedureCommand procedure;  ///< contrast, fluoroscopy, C-arm (balloons and stents to come, issue 12)
+  ProcedureCommand procedure;  ///< contrast, fluoroscopy, C-arm, balloons and stents (issue 12)
 };
 
 enum class EventKind {
@@ -61,6 +74,12 @@ enum class EventKind {
   CineStarted,       ///< a cine run began
   CineEnded,         ///< a cine run ended
   ImagingRefused,    ///< a fluoroscopy, cine or C-arm command was refused (detail: why)
+  BalloonInflated,   ///< a balloon reached its commanded pressure: value = the diameter it reached (mm)
+  BalloonDeflated,   ///< a balloon was deflated: value = the lumen diameter it left at its centre (mm)
+  BalloonBurst,      ///< a balloon burst above its rated burst pressure: value = the pressure (atm)
+  StentDeployed,     ///< a stent is on the wall: value = its mean diameter (mm), stent = its index
+  Dissection,        ///< a dissection: value = NHLBI type 0..5 (A..F), detail "NHLBI type B" etc.
+  WirePositionLost,  ///< a wire's tip came back proximal to a lesion or stent it had crossed: value = mm proximal
 };
 const char* EventKindName(EventKind k);
 
@@ -74,6 +93,7 @@ struct Event {
   Real value = 0;       ///< procedure events: a volume (unit: mL, see EventKind)
   int injection = -1;   ///< procedure events: index in the injection log, where it applies
   const char* detail = "";  ///< procedure events: a refusal's reason, or "cut at the limit" (static text)
+  int stent = -1;       ///< stent events: index in the procedure's stent list
 };
 
 /// One instrument after the step.
@@ -123,6 +143,7 @@ struct StepOutput {
   ProcedureSummary procedure;
   int event_count = 0;
   Event events[kMaxEvents];  ///< valid until the next step
+  int events_dropped = 0;    ///< events of this step past kMaxEvents (counted, not stored)
 };
 
 }  // namespace sim

@@ -113,6 +113,13 @@ class World {
   /// start with a catheter in place, and for benchmarks.
   Status PlaceOnPath(const std::vector<std::string>& chain, std::span<const Real, kMaxInstruments> depths,
                      Real spacing = 0);
+  /// Start state by target (the script's `place`): the instrument in `slot` (inserted) with its
+  /// tip `into` (unit: m, >= 0) beyond the ostium of `segment` (where its centreline leaves the
+  /// parent's lumen; the root's start), every instrument placed so far laid by PlaceOnPath along
+  /// the path to the deepest target. Only before the first step; each target must lie on the
+  /// path to the deepest (coaxial instruments share one path), within the device's length.
+  /// Refuses with the reason otherwise, changing nothing.
+  Status PlaceTo(int slot, const std::string& segment, Real into);
 
   /// One step of dt (the pipeline in world.cpp). On BadInput and Diverged the world is left in
   /// the state it had before the call and `out` holds that state's time and no events.
@@ -157,6 +164,15 @@ class World {
   /// The procedure stage: the contrast model (its state() is the World's: concentrations along
   /// every segment, the injection log) and the imaging (fluoroscopy, dose, C-arm) after the last step.
   const Procedure& procedure() const;
+  /// The lumen the instruments meet now: the anatomy's with what balloons, stents and flaps
+  /// changed (TherapyState::zones over it; the anatomy's own query, bit for bit, before any).
+  const LumenQuery& lumen() const;
+  /// Lumen radius now at arc s (unit: m) of a segment's centreline (unit: m; <= 0 occluded).
+  Real LumenRadius(int segment, Real s) const;
+  /// Why a balloon / stent command (inflate, deflate, unsheathe) cannot be done now (static
+  /// text: no balloon, burst, still inside the guide, does not fit the vessel, bad pressure ...),
+  /// or nullptr. Step refuses such a command as BadInput.
+  const char* CheckProcedure(const ProcedureCommand& p) const;
 
   ~World();
   World(const World&) = delete;

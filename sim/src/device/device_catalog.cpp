@@ -40,6 +40,16 @@ const char* DeviceKindName(DeviceKind kind) {
   return "?";
 }
 
+const char* StentTypeName(StentType type) {
+  switch (type) {
+    case StentType::None: return "";
+    case StentType::BalloonExpandable: return "balloon_expandable";
+    case StentType::SelfExpanding: return "self_expanding";
+    case StentType::FlowDiverter: return "flow_diverter";
+  }
+  return "?";
+}
+
 const DeviceDesc* DeviceCatalog::Find(const std::string& id) const {
   for (const auto& d : devices)
     if (d.id == id) return &d;
@@ -77,6 +87,17 @@ constexpr NumberSpec kBraidAngle{.what = "braid angle", .unit = "deg", .min = 0,
 constexpr NumberSpec kBraidModulus{.what = "wire modulus", .unit = "GPa", .min = 1, .max = 1000};
 constexpr NumberSpec kBalloonDiameter{.what = "balloon diameter", .unit = "mm", .min = 0.5, .max = 40};
 constexpr NumberSpec kBalloonLength{.what = "balloon length", .unit = "mm", .min = 2, .max = 300};
+constexpr NumberSpec kNominal{.what = "nominal pressure", .unit = "atm", .min = 1, .max = 30};
+constexpr NumberSpec kBurst{.what = "rated burst pressure", .unit = "atm", .min = 1, .max = 40};
+constexpr NumberSpec kCompliance{.what = "compliance", .unit = "mm/atm", .min = 0, .max = 0.5};
+constexpr NumberSpec kStentDiameter{.what = "stent diameter", .unit = "mm", .min = 1, .max = 40};
+constexpr NumberSpec kStentLength{.what = "stent length", .unit = "mm", .min = 4, .max = 150};
+constexpr NumberSpec kPercent{.what = "percentage", .unit = "%", .min = 0, .max = 50};
+constexpr NumberSpec kForeshortening{.what = "foreshortening", .unit = "%", .min = 0, .max = 60};
+constexpr NumberSpec kCoverage{.what = "metal coverage", .unit = "%", .min = 1, .max = 60};
+constexpr NumberSpec kStrut{.what = "strut thickness", .unit = "mm", .min = 0.01, .max = 0.3};
+constexpr IntegerSpec kCrowns{.what = "crowns", .min = 0, .max = 32};
+constexpr IntegerSpec kStrands{.what = "strands", .min = 0, .max = 128};
 
 // a number or a [from, to] pair of numbers, each in the spec's range
 bool Pair(const JsonNode& o, const char* key, const NumberSpec& spec, Real& a, Real& b) {
@@ -279,8 +300,37 @@ bool ParseDevice(const JsonNode& o, DeviceDesc& d) {
   if (balloon.present() &&
       (!balloon.Number("diameter_mm", kBalloonDiameter, d.balloon_diameter_mm) ||
        !balloon.Number("length_mm", kBalloonLength, d.balloon_length_mm) ||
-       !balloon.Number("from_mm", kAlong, d.balloon_from_mm, Need::Optional)))
+       !balloon.Number("from_mm", kAlong, d.balloon_from_mm, Need::Optional) ||
+       !balloon.Number("nominal_atm", kNominal, d.nominal_atm, Need::Optional) ||
+       !balloon.Number("rated_burst_atm", kBurst, d.rated_burst_atm, Need::Optional) ||
+       !balloon.Number("compliance_mm_per_atm", kCompliance, d.compliance_mm_per_atm, Need::Optional)))
     return false;
+  if (balloon.present() && !(d.rated_burst_atm > d.nominal_atm))
+    return balloon.Fail("rated_burst_atm", "must be above nominal_atm");
+  JsonNode stent;
+  if (!o.Object("stent", stent, Need::Optional)) return false;
+  if (stent.present()) {
+    Real recoil = d.stent_recoil * 100, fs = 0, coverage = d.metal_coverage * 100;
+    std::int64_t crowns = 0, strands = 0;
+    if (!stent.Enum("type", {{"balloon_expandable", StentType::BalloonExpandable}, {"self_expanding", StentType::SelfExpanding},
+                             {"flow_diverter", StentType::FlowDiverter}},
+                    "stent type", d.stent_type) ||
+        !stent.Number("diameter_mm", kStentDiameter, d.stent_diameter_mm) ||
+        !stent.Number("length_mm", kStentLength, d.stent_length_mm) ||
+        !stent.Number("from_mm", kAlong, d.stent_from_mm, Need::Optional) ||
+        !stent.Number("recoil_pct", kPercent, recoil, Need::Optional) ||
+        !stent.Number("foreshortening_pct", kForeshortening, fs, Need::Optional) ||
+        !stent.Number("metal_coverage_pct", kCoverage, coverage, Need::Optional) ||
+        !stent.Number("strut_mm", kStrut, d.strut_thickness_mm, Need::Optional) ||
+        !stent.Integer("crowns", kCrowns, crowns, Need::Optional) ||
+        !stent.Integer("strands", kStrands, strands, Need::Optional))
+      return false;
+    d.stent_recoil = recoil / 100;
+    d.stent_foreshortening = fs / 100;
+    d.metal_coverage = coverage / 100;
+    d.stent_crowns = static_cast<int>(crowns);
+    d.stent_strands = static_cast<int>(strands);
+  }
   d.definition_json = o.raw().dump(2);
   return true;
 }
@@ -315,9 +365,11 @@ Status ValidateDevice(const DeviceDesc& d, const std::string& where) {
   const bool is_wire = d.kind == DeviceKind::Guidewire;
   if (is_wire && d.inner_diameter_mm != 0) return bad("inner_diameter_mm", "must be 0 for a guidewire");
   if (!is_wire && d.inner_diameter_mm <= 0) return bad("inner_diameter_mm", "must be > 0 for a catheter or delivery system");
-  const bool must_close = is_wire || d.kind == DeviceKind::Balloon || d.kind == DeviceKind::StentDelivery;
-  if (must_close && !d.closed_tip) return bad("closed_tip", std::string("must be true for a ") + DeviceKindName(d.kind));
-  if (!must_close && d.closed_tip) return bad("closed_tip", std::string("must be false for a ") + DeviceKindName(d.kind));
+  // a balloon or stent delivery system may be closed (on its own shaft) or ride over the wire
+  const bool delivery = d.kind == DeviceKind::Balloon || d.kind == DeviceKind::StentDelivery;
+  if (is_wire && !d.closed_tip) return bad("closed_tip", std::string("must be true for a ") + DeviceKindName(d.kind));
+  if (!is_wire && !delivery && d.closed_tip)
+    return bad("closed_tip", std::string("must be false for a ") + DeviceKindName(d.kind));
   // sections: sorted, contiguous, covering [0, length]
   if (d.sections.empty()) return bad("sections", "must not be empty");
   const Real tol = 1e-9;
@@ -351,9 +403,17 @@ Status ValidateDevice(const DeviceDesc& d, const std::string& where) {
       return bad(f, "needs 0 <= from_mm < to_mm <= length_mm");
     if (i > 0 && b.from_mm < d.braids[i - 1].to_mm) return bad(f + ".from_mm", "overlaps the previous braid");
   }
-  const bool has_balloon = d.kind == DeviceKind::Balloon || d.kind == DeviceKind::StentDelivery;
+  const bool self_expanding = d.stent_type == StentType::SelfExpanding || d.stent_type == StentType::FlowDiverter;
+  const bool has_balloon = d.kind == DeviceKind::Balloon || (d.kind == DeviceKind::StentDelivery && !self_expanding);
   if (has_balloon && !(d.balloon_diameter_mm > 0 && d.balloon_length_mm > 0))
     return bad("balloon", "a balloon or stent delivery system needs balloon.diameter_mm and balloon.length_mm > 0");
+  if (d.balloon_diameter_mm > 0 && !(d.rated_burst_atm > d.nominal_atm))
+    return bad("balloon.rated_burst_atm", "must be above nominal_atm");
+  if ((d.kind == DeviceKind::StentDelivery) != (d.stent_type != StentType::None))
+    return bad("stent", d.kind == DeviceKind::StentDelivery ? "a stent delivery system needs a stent {type, diameter_mm, length_mm}"
+                                                            : "only a stent delivery system carries a stent");
+  if (d.stent_type != StentType::None && d.stent_from_mm + d.stent_length_mm > d.length_mm)
+    return bad("stent", "extends beyond length_mm");
   return Status(Ok{});
 }
 

@@ -76,6 +76,8 @@ std::string Num(Real v) {
 /// No single injection is larger than this (a left ventriculogram is 30-45 mL, GK): a larger one
 /// is a typo (unit: mL).
 constexpr Real kMaxInjection_mL = 100;
+/// No balloon holds more (non-compliant balloons are rated to 20-22 atm, DOMAIN.md §7, GK).
+constexpr Real kMaxPressure_atm = 40;
 
 std::string Millimetres(Real m) {
   char buf[32];
@@ -130,6 +132,10 @@ const char* ActionVerbName(ActionVerb v) {
     case ActionVerb::Fluoro: return "fluoro";
     case ActionVerb::Cine: return "cine";
     case ActionVerb::Carm: return "carm";
+    case ActionVerb::Place: return "place";
+    case ActionVerb::Inflate: return "inflate";
+    case ActionVerb::Deflate: return "deflate";
+    case ActionVerb::Unsheathe: return "unsheathe";
   }
   return "";
 }
@@ -137,20 +143,40 @@ const char* ActionVerbName(ActionVerb v) {
 bool UsesProcedure(const Script& script) {
   for (const ScriptAction& a : script.actions)
     if (a.verb == ActionVerb::Inject || a.verb == ActionVerb::Fluoro || a.verb == ActionVerb::Cine ||
-        a.verb == ActionVerb::Carm)
+        a.verb == ActionVerb::Carm || a.verb == ActionVerb::Inflate || a.verb == ActionVerb::Deflate ||
+        a.verb == ActionVerb::Unsheathe)
       return true;
   return false;
 }
 
 namespace {
 
-// a line's words, the comment after '#' removed
-Line SplitLine(std::string raw) {
+// a line's words, the comment after '#' removed; "a quoted name" is one word (segment names
+// have spaces). `unclosed` when a quote is not closed.
+Line SplitLine(std::string raw, bool& unclosed) {
   const size_t hash = raw.find('#');
   if (hash != std::string::npos) raw.resize(hash);
   Line line;
-  std::istringstream ws(raw);
-  for (std::string w; ws >> w;) line.words.push_back(w);
+  unclosed = false;
+  size_t i = 0;
+  const auto space = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f'; };
+  while (i < raw.size()) {
+    while (i < raw.size() && space(raw[i])) ++i;
+    if (i >= raw.size()) break;
+    std::string w;
+    if (raw[i] == '"') {
+      const size_t end = raw.find('"', i + 1);
+      if (end == std::string::npos) {
+        unclosed = true;
+        return line;
+      }
+      w = raw.substr(i + 1, end - i - 1);
+      i = end + 1;
+    } else {
+      while (i < raw.size() && !space(raw[i])) w += raw[i++];
+    }
+    line.words.push_back(w);
+  }
   return line;
 }
 
@@ -294,11 +320,50 @@ std::string ParseAction(Line& line, ScriptAction& a) {
       err = "carm needs AP, or LAO/RAO N and/or CRA/CAU N" +
             (line.Done() ? std::string() : ", got " + QuoteToken(line.Peek()));
     }
+  } else if (verb == "place") {
+    // place NAME DEVICE to SEGMENT N mm
+    a.verb = ActionVerb::Place;
+    if ((err = instrument()).empty() && (err = ParseName(line, "device id", "place needs a device id", a.device)).empty()) {
+      if (line.Take() != "to") err = "place needs: place NAME DEVICE to \"SEGMENT\" N mm";
+      else if ((err = ParseName(line, "segment name", "place needs a segment name after to", a.segment)).empty() &&
+               (err = ParseQuantity(line, "depth into the segment", "mm", 1e-3, a.distance, false)).empty() &&
+               !(a.distance >= 0 && a.distance <= 1.0))
+        err = "depth into the segment " + Millimetres(a.distance) + " must be in [0, 1000] mm";
+    }
+  } else if (verb == "inflate") {
+    // inflate NAME P atm [over T s]
+    a.verb = ActionVerb::Inflate;
+    if ((err = instrument()).empty() && (err = ParseQuantity(line, "pressure", "atm", 1.0, a.pressure_atm, false)).empty()) {
+      if (!(a.pressure_atm > 0)) err = "inflation pressure " + Num(a.pressure_atm) + " atm must be positive";
+      else if (a.pressure_atm > kMaxPressure_atm)
+        err = "inflation pressure " + Num(a.pressure_atm) + " atm is more than any balloon holds (at most " +
+              Num(kMaxPressure_atm) + " atm)";
+      else if (line.Peek() == "over") {
+        line.Take();
+        if ((err = ParseQuantity(line, "inflation time", "s", 1.0, a.duration, false)).empty() && a.duration < 0)
+          err = "inflation time " + Num(a.duration) + " s must not be negative";
+      }
+    }
+  } else if (verb == "deflate") {
+    a.verb = ActionVerb::Deflate;
+    if ((err = instrument()).empty() && line.Peek() == "over") {
+      line.Take();
+      if ((err = ParseQuantity(line, "deflation time", "s", 1.0, a.duration, false)).empty() && a.duration < 0)
+        err = "deflation time " + Num(a.duration) + " s must not be negative";
+    }
+  } else if (verb == "unsheathe") {
+    // unsheathe NAME L mm [at V mm/s]
+    a.verb = ActionVerb::Unsheathe;
+    if ((err = instrument()).empty() && (err = ParseQuantity(line, "length", "mm", 1e-3, a.distance, true)).empty())
+      err = ParseRate(line, "mm/s", 1e-3, 5e-3, a.speed);
+    if (err.empty() && a.distance > 0.2) err = "unsheathing length " + Millimetres(a.distance) + " is longer than any stent (at most 200 mm)";
+    if (err.empty() && a.speed > 0.05) err = "unsheathing speed " + Num(a.speed * 1e3) + " mm/s is above 50 mm/s";
+    if (err.empty()) a.duration = a.distance / a.speed;
   } else if (verb.empty()) {
     err = "missing action after the time";
   } else {
     err = "unknown action " + QuoteToken(verb) +
-          " (insert, push, pull, roll, hold, withdraw, exchange, inject, fluoro, cine, carm)";
+          " (insert, push, pull, roll, hold, withdraw, exchange, inject, fluoro, cine, carm, place, inflate, deflate, unsheathe)";
   }
   if (err.empty() && !line.Done()) err = "unexpected " + QuoteToken(line.Peek());
   return err;
@@ -328,20 +393,33 @@ Result<Script> ParseScript(const std::string& text, const std::string& source) {
   int line_no = 0;
   std::set<std::string> known;
   Real previous_end = 0;  // when the line before ends (withdraw / exchange: a lower bound)
+  int first_other = 0;    // line of the first action that is not a place (0: none yet)
   auto fail = [&](const std::string& reason) {
     return MakeError(ErrorCode::Invalid, source + ":" + std::to_string(line_no) + ": " + reason);
   };
   while (std::getline(in, raw)) {
     ++line_no;
-    Line line = SplitLine(raw);
+    bool unclosed = false;
+    Line line = SplitLine(raw, unclosed);
+    if (unclosed) return fail("a quoted name is not closed (missing \")");
     if (line.words.empty()) continue;
     ScriptAction a;
     a.line = line_no;
     if (std::string e = ParseTime(line, a); !e.empty()) return fail(e);
     if (std::string e = ParseAction(line, a); !e.empty()) return fail(e);
     if (std::string e = CheckScriptTime(a, previous_end); !e.empty()) return fail(e);
-    // an instrument is named by an earlier insert
-    if (a.verb == ActionVerb::Insert) {
+    // place builds the start state: only before anything moves, at time 0
+    if (a.verb == ActionVerb::Place) {
+      if (first_other > 0)
+        return fail("place is only valid before the first motion (line " + std::to_string(first_other) +
+                    " comes first); use insert and push after it");
+      if (a.start != 0) return fail("place sets the start state: its time must be 0 or +");
+      if (known.count(a.instrument)) return fail("instrument " + QuoteToken(a.instrument) + " is already in the body");
+    } else if (first_other == 0 && a.verb != ActionVerb::Insert) {
+      first_other = line_no;
+    }
+    // an instrument is named by an earlier insert (or place)
+    if (a.verb == ActionVerb::Insert || a.verb == ActionVerb::Place) {
       known.insert(a.instrument);
     } else if (!a.instrument.empty() && !known.count(a.instrument)) {
       return fail("instrument " + QuoteToken(a.instrument) + " is not inserted on an earlier line");

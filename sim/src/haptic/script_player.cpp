@@ -62,6 +62,7 @@ Result<ScriptPlayer> ScriptPlayer::Create(const Script& script, const DeviceCata
   p.max_push_speed_ = world.max_push_speed;
   p.max_roll_rate_ = world.max_roll_rate;
   p.actions_.resize(script.actions.size());
+  const DeviceDesc* device_of[kMaxInstruments] = {};
   p.names_.reserve(kMaxInstruments);
   for (size_t i = 0; i < script.actions.size(); ++i) {
     const ScriptAction& a = script.actions[i];
@@ -70,7 +71,7 @@ Result<ScriptPlayer> ScriptPlayer::Create(const Script& script, const DeviceCata
     if (!a.instrument.empty()) {
       play.slot = p.SlotOf(a.instrument);
       if (play.slot < 0) {
-        if (a.verb != ActionVerb::Insert)
+        if (a.verb != ActionVerb::Insert && a.verb != ActionVerb::Place)
           return p.LineError(static_cast<int>(i), "instrument " + QuoteToken(a.instrument) + " is not inserted on an earlier line");
         if (p.slot_count() == kMaxInstruments)
           return p.LineError(static_cast<int>(i), QuoteToken(a.instrument) + " would be instrument " +
@@ -80,8 +81,23 @@ Result<ScriptPlayer> ScriptPlayer::Create(const Script& script, const DeviceCata
         p.names_.push_back(a.instrument);
       }
     }
-    if (catalog && (a.verb == ActionVerb::Insert || a.verb == ActionVerb::Exchange) && !catalog->Find(a.device))
+    const bool names_device = a.verb == ActionVerb::Insert || a.verb == ActionVerb::Exchange || a.verb == ActionVerb::Place;
+    if (catalog && names_device && !catalog->Find(a.device))
       return p.LineError(static_cast<int>(i), "unknown device " + QuoteToken(a.device));
+    // what each name holds at this line, for the balloon and stent verbs
+    if (catalog && names_device) device_of[play.slot] = catalog->Find(a.device);
+    const DeviceDesc* held = play.slot >= 0 ? device_of[play.slot] : nullptr;
+    if (held && (a.verb == ActionVerb::Inflate || a.verb == ActionVerb::Deflate) && !(held->balloon_diameter_mm > 0))
+      return p.LineError(static_cast<int>(i), QuoteToken(a.instrument) + " (" + held->id + ") has no balloon to " +
+                                                  ActionVerbName(a.verb));
+    if (held && a.verb == ActionVerb::Unsheathe &&
+        !(held->stent_type == StentType::SelfExpanding || held->stent_type == StentType::FlowDiverter))
+      return p.LineError(static_cast<int>(i), QuoteToken(a.instrument) + " (" + held->id +
+                                                  ") carries no self-expanding stent or flow diverter to unsheathe");
+    if (held && a.verb == ActionVerb::Inflate && a.pressure_atm > held->rated_burst_atm * 1.5)
+      return p.LineError(static_cast<int>(i), Format("inflation pressure %g atm", a.pressure_atm) + " is far above " +
+                                                  held->id + "'s rated burst pressure of " +
+                                                  Format("%g atm", held->rated_burst_atm));
     // the World's limits, so a line it would refuse is refused here, before the first step
     const bool moves = a.verb == ActionVerb::Push || a.verb == ActionVerb::Pull || a.verb == ActionVerb::Withdraw ||
                        a.verb == ActionVerb::Exchange;
@@ -107,7 +123,8 @@ Result<ScriptPlayer> ScriptPlayer::Create(const Script& script, const DeviceCata
     } else if (a.verb == ActionVerb::Hold) {
       play.run_steps = Steps(a.duration, dt);
       if (play.run_steps < 1) play.run_steps = 1;
-    } else if (a.verb == ActionVerb::Inject || a.verb == ActionVerb::Cine) {
+    } else if (a.verb == ActionVerb::Inject || a.verb == ActionVerb::Cine || a.verb == ActionVerb::Inflate ||
+               a.verb == ActionVerb::Deflate || a.verb == ActionVerb::Unsheathe) {
       play.run_steps = CoverSteps(a.duration, dt);
     }
     // the procedure's limits (the World would refuse the step)
@@ -187,6 +204,38 @@ Status ScriptPlayer::Start(int i, World& world, StepInput& in) {
       if (Status s = world.Insert(p.slot, a.device); !s) return LineError(i, s.error().message);
       inside_[p.slot] = true;
       Finish(i);
+      return Ok{};
+    }
+    case ActionVerb::Place: {
+      if (Status s = world.Insert(p.slot, a.device); !s) return LineError(i, s.error().message);
+      if (Status s = world.PlaceTo(p.slot, a.segment, a.distance); !s) {
+        (void)world.Remove(p.slot);
+        return LineError(i, s.error().message);
+      }
+      inside_[p.slot] = true;
+      Finish(i);
+      return Ok{};
+    }
+    case ActionVerb::Inflate:
+    case ActionVerb::Deflate:
+    case ActionVerb::Unsheathe: {
+      if (!inside_[p.slot] || !(world.instrument(p.slot).depth > 0))
+        return LineError(i, QuoteToken(a.instrument) + " is not in the body");
+      pc.therapy_slot = p.slot;
+      pc.inflate = a.verb == ActionVerb::Inflate;
+      pc.inflate_atm = a.pressure_atm;
+      pc.inflate_s = a.duration;
+      pc.deflate = a.verb == ActionVerb::Deflate;
+      pc.deflate_s = a.duration;
+      pc.unsheathe = a.verb == ActionVerb::Unsheathe;
+      pc.unsheathe_m = a.distance;
+      pc.unsheathe_speed = a.speed;
+      if (const char* why = world.CheckProcedure(pc)) {
+        pc.inflate = pc.deflate = pc.unsheathe = false;
+        return LineError(i, std::string("cannot ") + ActionVerbName(a.verb) + " " + QuoteToken(a.instrument) + " (" +
+                                world.instrument(p.slot).device->id + "): " + why);
+      }
+      p.phase = Phase::Running;
       return Ok{};
     }
     case ActionVerb::Withdraw:

@@ -63,7 +63,7 @@ uint64_t FnvVec(uint64_t h, const std::vector<T>& v) {
 }
 
 // an event of this step; the caller fills what applies
-ProcedureEvent Event(ProcedureEventKind kind, Real time) {
+ProcedureEvent MakeEvent(ProcedureEventKind kind, Real time) {
   ProcedureEvent e;
   e.kind = kind;
   e.time = time;
@@ -807,7 +807,7 @@ void ContrastModel::EndInjection(bool cut, ProcedureEvents& events) {
   ContrastState& st = *state_;
   const int li = st.active;
   if (li < 0) return;
-  ProcedureEvent e = Event(ProcedureEventKind::InjectionEnded, st.time);
+  ProcedureEvent e = MakeEvent(ProcedureEventKind::InjectionEnded, st.time);
   e.injection = li < desc_.log_capacity ? li : -1;
   e.value = st.total_mL;
   if (li < desc_.log_capacity) {
@@ -917,7 +917,7 @@ void ContrastModel::StartInjection(const InjectCommand& cmd, ProcedureEvents& ev
   ContrastState& st = *state_;
   const Refusal r = Check(cmd);
   if (r != Refusal::None) {
-    ProcedureEvent e = Event(ProcedureEventKind::InjectionRefused, st.time);
+    ProcedureEvent e = MakeEvent(ProcedureEventKind::InjectionRefused, st.time);
     e.segment = cmd.segment;
     e.instrument = cmd.instrument;
     e.value = cmd.volume_mL;
@@ -960,7 +960,7 @@ void ContrastModel::StartInjection(const InjectCommand& cmd, ProcedureEvents& ev
   } else {
     I.scan_log = -1;
   }
-  ProcedureEvent e = Event(ProcedureEventKind::InjectionStarted, st.time);
+  ProcedureEvent e = MakeEvent(ProcedureEventKind::InjectionStarted, st.time);
   e.segment = seg;
   e.instrument = cmd.instrument;
   e.injection = li < desc_.log_capacity ? li : -1;
@@ -975,13 +975,13 @@ void ContrastModel::CheckVolumeLimit(ProcedureEvents& events) {
   if (!(st.volume_limit_mL > 0)) return;
   if (!st.warned && st.total_mL >= desc_.warning_fraction * st.volume_limit_mL - 1e-6) {
     st.warned = true;
-    ProcedureEvent e = Event(ProcedureEventKind::ContrastWarning, st.time);
+    ProcedureEvent e = MakeEvent(ProcedureEventKind::ContrastWarning, st.time);
     e.value = st.total_mL;
     events.Add(e);
   }
   if (!st.limited && st.total_mL >= st.volume_limit_mL - 1e-6) {
     st.limited = true;
-    ProcedureEvent e = Event(ProcedureEventKind::ContrastLimit, st.time);
+    ProcedureEvent e = MakeEvent(ProcedureEventKind::ContrastLimit, st.time);
     e.value = st.total_mL;
     events.Add(e);
     if (st.active >= 0) EndInjection(true, events);

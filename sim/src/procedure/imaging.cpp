@@ -300,6 +300,12 @@ const char* ProcedureEventKindName(ProcedureEventKind k) {
     case ProcedureEventKind::CineStarted: return "CineStarted";
     case ProcedureEventKind::CineEnded: return "CineEnded";
     case ProcedureEventKind::CommandRefused: return "CommandRefused";
+    case ProcedureEventKind::BalloonInflated: return "BalloonInflated";
+    case ProcedureEventKind::BalloonDeflated: return "BalloonDeflated";
+    case ProcedureEventKind::BalloonBurst: return "BalloonBurst";
+    case ProcedureEventKind::StentDeployed: return "StentDeployed";
+    case ProcedureEventKind::Dissection: return "Dissection";
+    case ProcedureEventKind::WirePositionLost: return "WirePositionLost";
   }
   return "?";
 }
