@@ -508,8 +508,9 @@ Status World::PlaceTo(int slot, const std::string& segment, Real into) {
     }
     if (depths[k] > arc.back() + 1e-9) {
       char buf[256];
-      std::snprintf(buf, sizeof buf, "'%s' is %.1f mm long: %.1f mm into it is past its end",
-                    tree.segments[targets[k]].name.c_str(), segs[targets[k]].length / kMm, intos[k] / kMm);
+      const Real beyond = segs[targets[k]].length - OstiumArc(*anatomy_, targets[k]);
+      std::snprintf(buf, sizeof buf, "'%s' reaches %.1f mm beyond its ostium: %.1f mm into it is past its end",
+                    tree.segments[targets[k]].name.c_str(), beyond / kMm, intos[k] / kMm);
       return MakeError(ErrorCode::InvalidArgument, buf);
     }
   }

@@ -161,6 +161,7 @@ void VisitTherapyState(const TherapyState& t, F&& f) {
     f(&s.kind, 1);
     f(&s.device, 1);
     f(&s.slot, 1);
+    f(&s.path_segment, 1);
     f(&s.deployed, 1);
     f(&s.from_segment, 1);
     f(&s.from_s, 1);

@@ -458,6 +458,7 @@ struct StentRecord {
   StentType kind = StentType::BalloonExpandable;
   const DeviceDesc* device = nullptr;
   int slot = -1;                       ///< instrument that delivered it
+  int path_segment = -1;               ///< the delivery system's tip segment then: the stent lies on the path to it
   bool deployed = false;               ///< on the wall (a BE stent: once its balloon deflated)
   int from_segment = -1;               ///< proximal end: segment and arc length in it (unit: m)
   Real from_s = 0;

@@ -180,6 +180,30 @@ Therapy::Vessel Therapy::VesselAt(const Vec3& q) const {
   return v;
 }
 
+// the same on the path to `tip_segment` (it and its ancestors): a balloon or stent lies along the
+// wire's path, not in the side branch whose start happens to be nearest at a bifurcation
+Therapy::Vessel Therapy::VesselOnPath(const Vec3& q, int tip_segment) const {
+  if (tip_segment < 0) return VesselAt(q);
+  const auto& segs = anatomy_->segments();
+  Vessel v;
+  Real best = 1e300;
+  for (int seg = tip_segment, n = 0; seg >= 0 && n < 6; seg = segs[seg].parent, ++n) {
+    const Real s = ArcOf(seg, q);
+    const Vec3 c = anatomy_->PointAt(seg, s);
+    const Real d = Distance(c, q);
+    if (d < best) {
+      best = d;
+      v.segment = seg;
+      v.s = s;
+      v.on_axis = c;
+    }
+  }
+  v.inside = lumen_.base().Query(q, nullptr).distance < 0;
+  v.ref_r = RefRadius(v.segment, v.s);
+  v.lumen_r = LumenRadius(v.segment, v.s);
+  return v;
+}
+
 Real Therapy::LumenRadius(int segment, Real s) const {
   if (segment < 0 || segment >= static_cast<int>(arcs_.size())) return 0;
   return -lumen_.Query(anatomy_->PointAt(segment, s), nullptr).distance;
@@ -191,7 +215,7 @@ Real Therapy::LumenRadius(int segment, Real s) const {
 void Therapy::Sample(const TherapyWorld& w, int slot, Real from, Real length, Vec3* p, int n) const {
   for (int i = 0; i < n; ++i) {
     p[i] = w.point_behind_tip(w.ctx, slot, from + length * (1 - static_cast<Real>(i) / (n - 1)));
-    const Vessel v = VesselAt(p[i]);
+    const Vessel v = VesselOnPath(p[i], w.instrument[slot].tip_segment);
     if (v.segment >= 0) p[i] = v.on_axis;
   }
 }
@@ -267,7 +291,7 @@ const char* Therapy::Check(const ProcedureCommand& p, const TherapyWorld& w) con
     if (inside_outer((d.balloon_from_mm + d.balloon_length_mm) * kMm)) return "the balloon is still inside the guide catheter";
     // a balloon-expandable stent that does not fit where it is
     if (d.stent_type == StentType::BalloonExpandable && !st_->released[k] && !b.active) {
-      const Vessel v = VesselAt(w.point_behind_tip(w.ctx, k, (d.stent_from_mm + 0.5 * d.stent_length_mm) * kMm));
+      const Vessel v = VesselOnPath(w.point_behind_tip(w.ctx, k, (d.stent_from_mm + 0.5 * d.stent_length_mm) * kMm), in.tip_segment);
       if (v.segment < 0 || !v.inside) return "the stent is not inside a vessel";
       const Real nominal = d.stent_diameter_mm * kMm, dmax = Chart(d, d.rated_burst_atm);
       if (nominal > desc_.max_oversize * 2 * v.ref_r) return "the stent is too large for the vessel there";
@@ -288,7 +312,7 @@ const char* Therapy::Check(const ProcedureCommand& p, const TherapyWorld& w) con
       return "unsheathing speed must be in (0, 50] mm/s";
     if (st_->released[k]) return "the stent is already deployed";
     if (inside_outer((d.stent_from_mm + d.stent_length_mm) * kMm)) return "the stent is still inside the guide catheter";
-    const Vessel v = VesselAt(w.point_behind_tip(w.ctx, k, (d.stent_from_mm + 0.5 * d.stent_length_mm) * kMm));
+    const Vessel v = VesselOnPath(w.point_behind_tip(w.ctx, k, (d.stent_from_mm + 0.5 * d.stent_length_mm) * kMm), in.tip_segment);
     if (v.segment < 0 || !v.inside) return "the stent is not inside a vessel";
     const Real nominal = d.stent_diameter_mm * kMm;
     if (nominal > desc_.max_oversize * 2 * v.ref_r) return "the stent is too large for the vessel there";
@@ -312,7 +336,7 @@ void Therapy::StartInflation(int k, const ProcedureCommand& p, const TherapyWorl
     b.points = kStentPoints;
     Sample(w, k, d.balloon_from_mm * kMm, d.balloon_length_mm * kMm, b.p, b.points);
     for (int i = 0; i < b.points; ++i) {
-      const Vessel v = VesselAt(b.p[i]);
+      const Vessel v = VesselOnPath(b.p[i], w.instrument[k].tip_segment);
       b.ref_r[i] = v.segment >= 0 ? v.ref_r : 0.5 * d.balloon_diameter_mm * kMm;
       b.lumen_r[i] = v.segment >= 0 ? std::max(v.lumen_r, 0.0) : 0;
       b.reach_d[i] = 0;
@@ -335,8 +359,9 @@ void Therapy::StartInflation(int k, const ProcedureCommand& p, const TherapyWorl
       s.strands = d.stent_strands;
       s.strut_thickness = d.strut_thickness_mm * kMm;
       s.metal_coverage = d.metal_coverage;
+      s.path_segment = w.instrument[k].tip_segment;
       for (int i = 0; i < s.points; ++i) {
-        const Vessel v = VesselAt(s.p[i]);
+        const Vessel v = VesselOnPath(s.p[i], s.path_segment);
         s.ref_r[i] = v.ref_r;
         s.wall_r[i] = std::max(v.lumen_r, 0.0);
         s.r[i] = 0.5 * d.outer_diameter_mm * kMm;  // crimped
@@ -372,7 +397,10 @@ void Therapy::Deflate(int k, const TherapyWorld& w, ProcedureEvents& events) {
       if (!h.interior || h.dist > b.ref_r[h.edge] + 1e-3) continue;
       const Real dia = Lerp(b.reach_d[h.edge], b.reach_d[h.edge + 1], h.t);
       const Real recoil = s.device ? s.device->stent_recoil : 0;
-      s.r[j] = std::max(own ? s.wall_r[j] : s.r[j], 0.5 * dia * (1 - recoil));
+      s.r[j] = own ? 0.5 * dia * (1 - recoil) : std::max(s.r[j], 0.5 * dia * (1 - recoil));
+      // where the balloon reached the wall, the wall recoils with the stent (apposed); where it
+      // did not, a gap stays (malapposed)
+      if (0.5 * dia >= s.wall_r[j] - s.strut_thickness) s.wall_r[j] = s.r[j];
       touched = true;
     }
     if (own && touched) {
@@ -385,7 +413,7 @@ void Therapy::Deflate(int k, const TherapyWorld& w, ProcedureEvents& events) {
   // a dissection's flap over the balloon's middle half
   if (b.dissected) {
     const int mid = b.points / 2;
-    const Vessel v = VesselAt(b.p[mid]);
+    const Vessel v = VesselOnPath(b.p[mid], w.instrument[k].tip_segment);
     const Real flap = b.max_ratio >= desc_.dissection_ratio_c ? desc_.flap_c : desc_.flap_b;
     if (v.segment >= 0) AddFlap(b.p[mid], v.segment, v.s, 0.25 * d.balloon_length_mm * kMm, flap);
   }
@@ -395,7 +423,9 @@ void Therapy::Deflate(int k, const TherapyWorld& w, ProcedureEvents& events) {
     if (st_->stents[n].deployed) Measure(st_->stents[n]);
   b.deflating = true;
   ProcedureEvent e = Ev(ProcedureEventKind::BalloonDeflated, w.time, k);
-  e.value = 2 * kept[b.points / 2] / kMm;
+  const Vessel at = VesselOnPath(b.p[b.points / 2], w.instrument[k].tip_segment);
+  e.value = 2 * std::max(at.lumen_r, 0.0) / kMm;  // the lumen now, with what a stent holds open
+  e.segment = at.segment;
   events.Add(e);
   if (deployed_now >= 0) {
     const StentRecord& s = st_->stents[deployed_now];
@@ -454,20 +484,22 @@ void Therapy::DeploySelfExpanding(int k, const TherapyWorld& w, ProcedureEvents&
   s.metal_coverage = d.metal_coverage;
   // the crimped length first, to find how far it expands; then foreshortened from its distal end
   const Real from = d.stent_from_mm * kMm, crimped = d.stent_length_mm * kMm;
+  s.path_segment = w.instrument[k].tip_segment;
   Sample(w, k, from, crimped, s.p, s.points);
   Real ratio = 0;
   for (int i = 0; i < s.points; ++i) {
-    const Vessel v = VesselAt(s.p[i]);
+    const Vessel v = VesselOnPath(s.p[i], s.path_segment);
     ratio += std::min(1.0, 2 * v.ref_r / s.nominal_diameter) / s.points;
   }
   s.length = crimped * (1 - d.stent_foreshortening * ratio);
   Sample(w, k, from, s.length, s.p, s.points);
   for (int i = 0; i < s.points; ++i) {
-    const Vessel v = VesselAt(s.p[i]);
+    const Vessel v = VesselOnPath(s.p[i], s.path_segment);
     s.ref_r[i] = v.ref_r;
     s.wall_r[i] = std::max(v.lumen_r, 0.0);
     const Real target = 0.5 * std::min(s.nominal_diameter, 2 * v.ref_r);
     s.r[i] = s.wall_r[i] >= target ? target : s.wall_r[i] + (target - s.wall_r[i]) * desc_.se_gain;
+    if (s.r[i] >= s.wall_r[i] - s.strut_thickness) s.wall_r[i] = s.r[i];  // apposed (a lesion pushed out)
   }
   s.zone = AddZone(false);
   SetZone(s.zone, s.p, s.r, s.points);
@@ -518,7 +550,7 @@ void Therapy::Measure(StentRecord& s) const {
   s.diameter = dsum;
   s.stent_artery_ratio = rsum > 0 ? dsum / rsum : 0;
   s.malapposed = mal;
-  const Vessel prox = VesselAt(s.p[0]), dist = VesselAt(s.p[n - 1]);
+  const Vessel prox = VesselOnPath(s.p[0], s.path_segment), dist = VesselOnPath(s.p[n - 1], s.path_segment);
   s.from_segment = prox.segment;
   s.from_s = prox.s;
   s.to_segment = dist.segment;
@@ -677,8 +709,7 @@ void Therapy::Step(Real dt, const ProcedureCommand& p, const TherapyWorld& w, Pr
       b.dissected = true;
       ++st_->dissections;
       ProcedureEvent e = Ev(ProcedureEventKind::Dissection, w.time, s);
-      const Vessel v = VesselAt(b.p[mid]);
-      e.segment = v.segment;
+      e.segment = VesselOnPath(b.p[mid], in.tip_segment).segment;
       e.value = ratio >= desc_.dissection_ratio_c ? 2 : 1;  // NHLBI C : B
       events.Add(e);
     }
@@ -698,7 +729,7 @@ void Therapy::Step(Real dt, const ProcedureCommand& p, const TherapyWorld& w, Pr
       b.reported = true;
       ProcedureEvent e = Ev(ProcedureEventKind::BalloonInflated, w.time, s);
       e.value = std::min(b.chart_diameter, 2 * b.ref_r[mid]) / kMm;
-      e.segment = VesselAt(b.p[mid]).segment;
+      e.segment = VesselOnPath(b.p[mid], in.tip_segment).segment;
       events.Add(e);
     }
   }

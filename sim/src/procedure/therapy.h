@@ -71,6 +71,7 @@ class Therapy {
     bool inside = false;
   };
   Vessel VesselAt(const Vec3& q) const;
+  Vessel VesselOnPath(const Vec3& q, int tip_segment) const;
   Real RefRadius(int segment, Real s) const;
   Real ArcOf(int segment, const Vec3& q) const;
   void Sample(const TherapyWorld& w, int slot, Real from, Real length, Vec3* p, int n) const;
