@@ -42,7 +42,10 @@ json ProcedureJson(const sim::ProcedureSummary& p) {
           {"cine_runs", p.cine_runs},
           {"air_kerma_mGy", p.air_kerma_mGy},
           {"dap_Gy_cm2", p.dap_Gy_cm2},
-          {"carm", {{"lao_deg", p.lao_deg}, {"cra_deg", p.cra_deg}}}};
+          {"carm", {{"lao_deg", p.lao_deg}, {"cra_deg", p.cra_deg}}},
+          {"stain_mL", p.stain_mL},
+          {"stents", p.stents},
+          {"dissections", p.dissections}};
 }
 
 // the injection log: where each went and when each segment first opacified (5 % of the
@@ -55,10 +58,12 @@ json Injections(const sim::World& world, const sim::ScriptPlayer& player) {
   json list = json::array();
   for (int i = 0; i < used; ++i) {
     const sim::InjectionRecord& r = st.log[i];
-    json first = json::object();
+    json first = json::object(), peak = json::object();
     for (int s = 0; s < nseg; ++s) {
       const double t = st.first_opacified[static_cast<size_t>(i) * nseg + s];
       if (t >= 0) first[SegmentName(world.anatomy(), s)] = t;
+      const double top = st.peak_fraction[static_cast<size_t>(i) * nseg + s];
+      if (top > 0) peak[SegmentName(world.anatomy(), s)] = 100 * top;  // of the injected medium's concentration
     }
     list.push_back({{"t", r.time},
                     {"mL", r.volume_mL},
@@ -68,7 +73,8 @@ json Injections(const sim::World& world, const sim::ScriptPlayer& player) {
                     {"segment", SegmentName(world.anatomy(), r.segment)},
                     {"engaged", r.engaged},
                     {"cut_by_limit", r.cut_by_limit},
-                    {"first_opacified_s", first}});
+                    {"first_opacified_s", first},
+                    {"peak_pct", peak}});
   }
   return list;
 }
@@ -98,6 +104,16 @@ json Stents(const sim::World& world) {
   return list;
 }
 
+json Perforations(const sim::World& world) {
+  const sim::ContrastState& c = world.procedure().contrast().state();
+  json list = json::array();
+  for (int k = 0; k < c.perforations; ++k)
+    list.push_back({{"segment", SegmentName(world.anatomy(), c.perforation_segment[k])},
+                    {"mm", c.perforation_s[k] * 1e3},
+                    {"stain_mL", c.stain_mL[k]}});
+  return list;
+}
+
 // an event's value under the name its kind gives it
 const char* ValueName(sim::EventKind k) {
   switch (k) {
@@ -107,6 +123,7 @@ const char* ValueName(sim::EventKind k) {
     case sim::EventKind::BalloonBurst: return "pressure_atm";
     case sim::EventKind::Dissection: return "nhlbi_type";
     case sim::EventKind::WirePositionLost: return "proximal_mm";
+    case sim::EventKind::Perforation: return "balloon_artery_ratio";
     default: return "value_mL";
   }
 }
@@ -303,6 +320,7 @@ int Run(Args& args, Io& io) {
   result["events"] = events;
   if (procedure) result["injections"] = Injections(world, player);
   if (procedure) result["stents"] = Stents(world);
+  if (procedure) result["perforations"] = Perforations(world);
   result["final"] = samples.back();
   result["steps"] = steps;
   result["script_done"] = player.done();

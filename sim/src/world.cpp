@@ -90,6 +90,7 @@ EventKind ToEventKind(ProcedureEventKind k) {
     case ProcedureEventKind::StentDeployed: return EventKind::StentDeployed;
     case ProcedureEventKind::Dissection: return EventKind::Dissection;
     case ProcedureEventKind::WirePositionLost: return EventKind::WirePositionLost;
+    case ProcedureEventKind::Perforation: return EventKind::Perforation;
   }
   return EventKind::ImagingRefused;
 }
@@ -124,6 +125,7 @@ const char* EventKindName(EventKind k) {
     case EventKind::StentDeployed: return "StentDeployed";
     case EventKind::Dissection: return "Dissection";
     case EventKind::WirePositionLost: return "WirePositionLost";
+    case EventKind::Perforation: return "Perforation";
   }
   return "";
 }
@@ -952,6 +954,12 @@ void World::Impl::Summarize(StepOutput& out) const {
   s.dap_Gy_cm2 = im.dap_Gy_cm2();
   s.lao_deg = im.carm.lao_deg;
   s.cra_deg = im.carm.cra_deg;
+  s.stain_mL = 0;
+  for (int k = 0; k < c.perforations; ++k) s.stain_mL += c.stain_mL[k];
+  const TherapyState& t = state.therapy;
+  s.stents = 0;
+  for (int k = 0; k < t.stent_count; ++k) s.stents += t.stents[k].deployed ? 1 : 0;
+  s.dissections = t.dissections;
 }
 
 void World::Impl::EmitOutput(StepContext& ctx) {
@@ -1009,6 +1017,7 @@ static void CopyContrastState(ContrastState& d, const ContrastState& s) {
   copy(d.log, s.log, used);
   const size_t nseg = s.log.empty() ? 0 : s.first_opacified.size() / s.log.size();
   copy(d.first_opacified, s.first_opacified, used * nseg);
+  copy(d.peak_fraction, s.peak_fraction, used * nseg);
 }
 
 void CopyWorldState(WorldState& dst, const WorldState& src) {

@@ -101,6 +101,7 @@ void VisitContrastState(const ContrastState& c, F&& f) {
   }
   const size_t nseg = c.log.empty() ? 0 : c.first_opacified.size() / c.log.size();
   f(c.first_opacified.data(), static_cast<int>(used * nseg));
+  f(c.peak_fraction.data(), static_cast<int>(used * nseg));
 }
 
 template <class F>
@@ -143,6 +144,7 @@ void VisitTherapyState(const TherapyState& t, F&& f) {
     f(&b.chart_diameter, 1);
     f(&b.max_ratio, 1);
     f(&b.dissected, 1);
+    f(&b.perforated, 1);
     f(&b.reported, 1);
     f(&b.zone, 1);
     f(&b.points, 1);

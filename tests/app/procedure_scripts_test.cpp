@@ -5,6 +5,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdio>
+#include <fstream>
+#include <string>
+
 #include "cli_run.h"
 #include "content.h"
 
@@ -13,8 +17,8 @@ using apptest::Irsim;
 
 namespace {
 
-json Simulate(const std::string& script, const std::string& extra = "") {
-  const apptest::CliRun r = Irsim("simulate --anatomy pci_standard --script \"" + simtest::ContentDir() +
+json Simulate(const std::string& script, const std::string& extra = "", const std::string& anatomy = "pci_standard") {
+  const apptest::CliRun r = Irsim("simulate --anatomy " + anatomy + " --script \"" + simtest::ContentDir() +
                                   "/scripts/procedure/" + script + "\" --json --hz 1" + extra);
   EXPECT_EQ(r.code, 0) << r.err;
   return r.code == 0 ? json::parse(r.out) : json::object();
@@ -123,4 +127,179 @@ TEST(ProcedureScripts, PhysicsScriptsJsonHasNoProcedure) {
   const json j = json::parse(r.out);
   EXPECT_FALSE(j.contains("injections"));
   EXPECT_FALSE(j["final"].contains("procedure"));
+}
+
+// [SECTION] balloons and stents (issue 12) --------------------------------------------------------
+
+namespace {
+
+const json& OnlyStent(const json& r) {
+  static const json none = json::object();
+  EXPECT_EQ(r["stents"].size(), 1u);
+  return r["stents"].size() == 1 ? r["stents"][0] : none;
+}
+
+// a script in a temporary file, for the refusals
+std::string TempScript(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+}  // namespace
+
+// The 70 % LAD lesion predilated (2.5 mm at 10 atm) and stented (3.0 x 18 mm at 14 atm): the
+// stent centred on it, covering it with ~4 mm margins, residual under 20 %
+TEST(ProcedureScripts, LadLesionPredilatedAndStented) {
+  const json r = Simulate("lad_predilate_stent.txt", "", "pci_standard:lad_prox_70");
+  const json& s = OnlyStent(r);
+  ASSERT_FALSE(s.empty());
+  EXPECT_EQ(s["device"], "stent-30x18");
+  EXPECT_EQ(s["kind"], "balloon_expandable");
+  EXPECT_EQ(s["lesion"], "lad_prox_70");
+  EXPECT_EQ(s["from"]["segment"], "LAD proximal");
+  EXPECT_EQ(s["to"]["segment"], "LAD proximal");
+  EXPECT_NEAR(s["coverage_pct"].get<double>(), 100, 1e-9);
+  EXPECT_NEAR(s["proximal_margin_mm"].get<double>(), 4, 1.0);
+  EXPECT_NEAR(s["distal_margin_mm"].get<double>(), 4, 1.0);
+  EXPECT_LT(s["centre_error_mm"].get<double>(), 1.0);
+  EXPECT_LT(s["residual_stenosis_pct"].get<double>(), 20);
+  EXPECT_GT(s["stent_artery_ratio"].get<double>(), 0.75);
+  EXPECT_EQ(Count(r, "BalloonInflated"), 2);
+  EXPECT_EQ(Count(r, "BalloonDeflated"), 2);
+  EXPECT_EQ(Count(r, "StentDeployed"), 1);
+  EXPECT_EQ(Count(r, "Dissection"), 0);
+  EXPECT_EQ(Count(r, "BalloonBurst"), 0);
+  // the predilation leaves less lumen than the stent holds open
+  std::vector<double> left;
+  for (const json& e : r["events"])
+    if (e["kind"] == "BalloonDeflated") left.push_back(e["diameter_mm"].get<double>());
+  ASSERT_EQ(left.size(), 2u);
+  EXPECT_LT(left[0], left[1]);
+  EXPECT_EQ(r["final"]["procedure"]["stents"], 1);
+}
+
+// The self-expanding carotid stent opens from the common carotid into the ICA over the lesion
+TEST(ProcedureScripts, CarotidSelfExpandingStentCoversTheLesion) {
+  const json r = Simulate("carotid_self_expanding_stent.txt", "", "neuro_type1_arch:left_ica_origin_stenosis");
+  const json& s = OnlyStent(r);
+  ASSERT_FALSE(s.empty());
+  EXPECT_EQ(s["kind"], "self_expanding");
+  EXPECT_EQ(s["lesion"], "left_ica_origin_stenosis");
+  EXPECT_EQ(s["from"]["segment"], "left common carotid");
+  EXPECT_EQ(s["to"]["segment"], "left ICA cervical");
+  EXPECT_NEAR(s["coverage_pct"].get<double>(), 100, 1e-9);
+  EXPECT_GT(s["proximal_margin_mm"].get<double>(), 10);
+  EXPECT_GT(s["distal_margin_mm"].get<double>(), 10);
+  EXPECT_GT(s["residual_stenosis_pct"].get<double>(), 15);  // no post-dilation
+  EXPECT_LT(s["residual_stenosis_pct"].get<double>(), 35);
+  EXPECT_NEAR(s["malapposed_mm"].get<double>(), 0, 1e-9);
+  EXPECT_LT(s["length_mm"].get<double>(), 40);  // it foreshortens
+  EXPECT_EQ(Count(r, "StentDeployed"), 1);
+}
+
+// The flow diverter across the MCA aneurysm's neck covers all of it
+TEST(ProcedureScripts, FlowDiverterCoversTheAneurysmNeck) {
+  const json r = Simulate("flow_diverter_mca.txt", "", "neuro_type1_arch:mca_bifurcation_aneurysm");
+  const json& s = OnlyStent(r);
+  ASSERT_FALSE(s.empty());
+  EXPECT_EQ(s["kind"], "flow_diverter");
+  EXPECT_EQ(s["lesion"], "mca_bifurcation_aneurysm");
+  EXPECT_EQ(s["from"]["segment"], "left M1");
+  EXPECT_EQ(s["to"]["segment"], "left M2 superior");
+  EXPECT_NEAR(s["neck_coverage_pct"].get<double>(), 100, 1e-9);
+  EXPECT_GT(s["proximal_margin_mm"].get<double>(), 2);
+  EXPECT_GT(s["distal_margin_mm"].get<double>(), 2);
+  EXPECT_LT(s["length_mm"].get<double>(), 14);  // a braid opened to a vessel below its nominal
+  EXPECT_EQ(Count(r, "StentDeployed"), 1);
+}
+
+// The oversized balloon dissects, then perforates; the stain is nothing after the baseline shot
+// and grows with each shot after the perforation
+TEST(ProcedureScripts, BalloonPerforationStainsWithEachInjection) {
+  const json r = Simulate("balloon_perforation.txt");
+  EXPECT_EQ(Count(r, "Dissection"), 1);
+  EXPECT_EQ(Count(r, "Perforation"), 1);
+  for (const json& e : r["events"]) {
+    if (e["kind"] == "Dissection") {
+      EXPECT_EQ(e["detail"], "NHLBI type B");
+      EXPECT_EQ(e["segment"], "LAD distal");
+    }
+    if (e["kind"] == "Perforation") EXPECT_GE(e["balloon_artery_ratio"].get<double>(), 1.5);
+  }
+  ASSERT_EQ(r["perforations"].size(), 1u);
+  EXPECT_EQ(r["perforations"][0]["segment"], "LAD distal");
+  ASSERT_EQ(r["injections"].size(), 3u);
+  // the stain when each later injection starts, and at the end
+  auto stain_at = [&](double t) {
+    double v = -1;
+    for (const json& s : r["samples"])
+      if (s["t"].get<double>() <= t + 1e-9) v = s["procedure"]["stain_mL"].get<double>();
+    return v;
+  };
+  const double t2 = r["injections"][1]["t"].get<double>(), t3 = r["injections"][2]["t"].get<double>();
+  const double before = stain_at(t2), between = stain_at(t3), after = r["perforations"][0]["stain_mL"].get<double>();
+  EXPECT_LT(before, 1e-6);  // the baseline shot was before the hole
+  EXPECT_GT(between, before + 1e-4);
+  EXPECT_GT(after, between + 1e-4);
+}
+
+// A cusp shot's coronaries are faint: the LAD's peak concentration, against the injected one,
+// is far below the engaged shot's
+TEST(ProcedureScripts, CuspShotPeakConcentrationIsFaint) {
+  const json cusp = Simulate("cusp_shot.txt"), engaged = Simulate("left_coronary_injection.txt");
+  const json& pc = cusp["injections"][0]["peak_pct"];
+  const json& pe = engaged["injections"][0]["peak_pct"];
+  ASSERT_TRUE(pe.contains("LAD proximal"));
+  const double lad_engaged = pe["LAD proximal"].get<double>();
+  const double lad_cusp = pc.contains("LAD proximal") ? pc["LAD proximal"].get<double>() : 0;
+  EXPECT_GT(lad_engaged, 50);
+  EXPECT_LT(lad_cusp, 0.5 * lad_engaged) << lad_cusp << " vs " << lad_engaged;
+}
+
+// The new verbs' refusals name the file and line: place after motion, a segment that is not
+// there, inflating a wire, unsheathing a balloon-expandable stent or one still in the guide
+TEST(ProcedureScripts, BalloonAndStentVerbsRefuseWithFileAndLine) {
+  struct Case {
+    const char* name;
+    const char* text;
+    const char* anatomy;
+    const char* expect;
+  };
+  const Case cases[] = {
+      {"after_motion.txt", "0 insert wire wire-014-workhorse\n0 push wire 10 mm\n0 place guide guide-6f-jl4 to \"left main\" 5 mm\n",
+       "pci_standard", "after_motion.txt:3: place is only valid before the first motion (line 2 comes first)"},
+      {"no_segment.txt", "0 place guide guide-6f-jl4 to \"left mian\" 5 mm\n", "pci_standard",
+       "no_segment.txt:1: no segment 'left mian'"},
+      {"unquoted.txt", "0 place guide guide-6f-jl4 to \"left main 5 mm\n", "pci_standard",
+       "unquoted.txt:1: a quoted name is not closed"},
+      {"wire_balloon.txt",
+       "0 place guide guide-6f-jl4 to \"left main\" 7 mm\n0 place wire wire-014-workhorse to \"LAD distal\" 10 mm\n"
+       "+ inflate wire 8 atm over 2 s\n",
+       "pci_standard", "wire_balloon.txt:3: 'wire' (wire-014-workhorse) has no balloon to inflate"},
+      {"be_unsheathe.txt",
+       "0 place wire wire-014-workhorse to \"LAD distal\" 10 mm\n0 place stent stent-30x18 to \"LAD proximal\" 30 mm\n"
+       "+ unsheathe stent 18 mm at 5 mm/s\n",
+       "pci_standard:lad_prox_70",
+       "be_unsheathe.txt:3: 'stent' (stent-30x18) carries no self-expanding stent or flow diverter to unsheathe"},
+      {"in_guide.txt",
+       "0 place guide guide-6f-jl4 to \"left main\" 7 mm\n0 place stent stent-se-carotid-8x40 to \"left main\" 5 mm\n"
+       "0 place wire wire-014-workhorse to \"LAD distal\" 10 mm\n+ hold 0.1 s\n+ unsheathe stent 40 mm at 5 mm/s\n",
+       "pci_standard", "in_guide.txt:5: cannot unsheathe 'stent' (stent-se-carotid-8x40): the stent is still inside the guide catheter"},
+      {"bad_pressure.txt", "0 place wire wire-014-workhorse to \"LAD distal\" 10 mm\n0 place b balloon-30x20 to \"LAD proximal\" 20 mm\n"
+       "+ inflate b -3 atm\n",
+       "pci_standard", "bad_pressure.txt:3: inflation pressure -3 atm must be positive"},
+      {"nan_pressure.txt", "0 place wire wire-014-workhorse to \"LAD distal\" 10 mm\n0 place b balloon-30x20 to \"LAD proximal\" 20 mm\n"
+       "+ inflate b nan atm\n",
+       "pci_standard", "nan_pressure.txt:3: 'nan' is not a number (pressure)"},
+      {"too_big.txt", "0 place wire wire-014-workhorse to \"LAD distal\" 10 mm\n0 place s stent-se-carotid-8x40 to \"LAD proximal\" 30 mm\n"
+       "+ unsheathe s 40 mm\n",
+       "pci_standard", "too_big.txt:3: cannot unsheathe 's' (stent-se-carotid-8x40): the stent is too large for the vessel there"},
+  };
+  for (const Case& c : cases) {
+    const std::string path = TempScript(c.name, c.text);
+    const apptest::CliRun r = Irsim("simulate --anatomy " + std::string(c.anatomy) + " --script \"" + path + "\" --json");
+    EXPECT_EQ(r.code, 1) << c.name << ": " << r.err;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.name << ": " << r.err;
+  }
 }

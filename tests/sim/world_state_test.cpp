@@ -215,7 +215,7 @@ TEST(WorldState, GoldenHash) {
     simtest::WireInGuideHands(k, in);
     ASSERT_EQ(w->Step(in, out), StepStatus::Ok);
   }
-  EXPECT_EQ(w->StateHash(), 0xe4d31b4d322837adull) << std::hex << w->StateHash();
+  EXPECT_EQ(w->StateHash(), 0xca4c9ea7e980cf3full) << std::hex << w->StateHash();
 }
 
 namespace {

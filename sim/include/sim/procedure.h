@@ -41,6 +41,7 @@ enum class ProcedureEventKind {
   StentDeployed,     ///< a stent is on the wall (value: its mean diameter, mm; stent = its index)
   Dissection,        ///< a dissection (value: NHLBI type, 0 = A .. 5 = F)
   WirePositionLost,  ///< a wire's tip came back proximal to a lesion or stent it had crossed (value: mm proximal)
+  Perforation,       ///< a balloon far above the vessel's size tore it (value: chart : reference ratio); contrast leaks there
 };
 const char* ProcedureEventKindName(ProcedureEventKind k);
 
@@ -183,6 +184,10 @@ struct ContrastState {
   int injection_limit = 0;
   std::vector<InjectionRecord> log;     ///< log_capacity records; the first min(injections, capacity) are used
   std::vector<Real> first_opacified;    ///< log_capacity x segments: seconds after the start, -1 not yet
+  /// log_capacity x segments: highest contrast fraction anywhere in the segment since the
+  /// injection began (until the next one), of the injected medium's concentration (1 = neat
+  /// contrast): a cusp shot's coronaries stay faint, an engaged shot's fill densely
+  std::vector<Real> peak_fraction;
 };
 
 /// Contrast medium in the vessel tree: flow model + advection (contrast.cpp).
@@ -402,6 +407,9 @@ struct TherapyDesc {
   Real burst_factor = 1.25;     ///< a balloon bursts at this x its rated burst pressure (GK: mean burst 1.2-1.3 x RBP)
   Real dissection_ratio = 1.2;  ///< chart diameter : reference diameter above this dissects (DOMAIN.md §4 [59][60])
   Real dissection_ratio_c = 1.35;  ///< at or above this the dissection is NHLBI type C, below it type B (GK)
+  /// chart : reference diameter above this perforates the vessel (GK: oversized balloons are the
+  /// commonest cause of coronary perforation, Ellis 1994); contrast then stains there
+  Real perforation_ratio = 1.5;
   Real flap_b = 0.30;           ///< diameter a type B flap takes from the lumen there, fraction (GK)
   Real flap_c = 0.45;           ///< the same for type C and a tip's dissection (GK)
   Real balloon_recoil = 0.30;   ///< elastic recoil of a lesion after plain balloon angioplasty, of the balloon diameter (GK)
@@ -438,6 +446,7 @@ struct BalloonState {
   Real chart_diameter = 0;  ///< its chart's diameter at the pressure now (unit: m)
   Real max_ratio = 0;       ///< largest chart : reference diameter ratio of this inflation
   bool dissected = false;   ///< this inflation raised a Dissection
+  bool perforated = false;  ///< this inflation tore the vessel
   bool reported = false;    ///< BalloonInflated given for this target
   int zone = -1;            ///< its lumen zone (the lumen it holds open)
   int points = 0;           ///< where it lies (sampled when the inflation began), proximal to distal

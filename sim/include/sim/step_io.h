@@ -80,6 +80,7 @@ enum class EventKind {
   StentDeployed,     ///< a stent is on the wall: value = its mean diameter (mm), stent = its index
   Dissection,        ///< a dissection: value = NHLBI type 0..5 (A..F), detail "NHLBI type B" etc.
   WirePositionLost,  ///< a wire's tip came back proximal to a lesion or stent it had crossed: value = mm proximal
+  Perforation,       ///< a balloon far above the vessel's size tore it: value = its chart : reference diameter ratio
 };
 const char* EventKindName(EventKind k);
 
@@ -130,6 +131,9 @@ struct ProcedureSummary {
   Real dap_Gy_cm2 = 0;       ///< dose-area product (estimate)
   Real lao_deg = 0;          ///< C-arm now: LAO +, RAO - (unit: deg)
   Real cra_deg = 0;          ///< CRA +, CAU - (unit: deg)
+  Real stain_mL = 0;         ///< contrast extravasated at perforations so far (unit: mL)
+  int stents = 0;            ///< deployed
+  int dissections = 0;
 };
 
 struct StepOutput {

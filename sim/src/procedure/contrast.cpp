@@ -650,6 +650,7 @@ void ContrastModel::Impl::Allocate(const ContrastDesc& desc, ContrastState& st) 
   st.injection_limit = desc.injection_limit;
   st.log.assign(desc.log_capacity, InjectionRecord{});
   st.first_opacified.assign(static_cast<size_t>(desc.log_capacity) * nseg, -1.0);
+  st.peak_fraction.assign(static_cast<size_t>(desc.log_capacity) * nseg, 0.0);
 }
 
 Result<std::unique_ptr<ContrastModel>> ContrastModel::Create(std::shared_ptr<const Anatomy> anatomy,
@@ -894,20 +895,19 @@ void ContrastModel::Impl::Leak(ContrastState& st, const ContrastDesc& d, Real h)
   }
 }
 
-// first opacification of each segment for the latest injection
+// first opacification and peak concentration of each segment for the latest injection
 void ContrastModel::Impl::RecordFirstOpacified(ContrastState& st) {
   if (scan_log < 0) return;
   const Real* c = st.fraction.data();
   const int nseg = static_cast<int>(seg.size());
   Real* first = &st.first_opacified[static_cast<size_t>(scan_log) * nseg];
+  Real* peak = &st.peak_fraction[static_cast<size_t>(scan_log) * nseg];
   for (int si = 0; si < nseg; ++si) {
-    if (first[si] >= 0) continue;
     const SegmentCells& sc = seg[si];
-    for (int k = sc.first; k < sc.first + sc.count; ++k)
-      if (c[k] >= threshold) {
-        first[si] = st.time - scan_start;
-        break;
-      }
+    Real top = peak[si];
+    for (int k = sc.first; k < sc.first + sc.count; ++k) top = std::max(top, c[k]);
+    peak[si] = top;
+    if (first[si] < 0 && top >= threshold) first[si] = st.time - scan_start;
   }
 }
 
@@ -955,6 +955,7 @@ void ContrastModel::StartInjection(const InjectCommand& cmd, ProcedureEvents& ev
     // this record's first-opacification row starts empty (a restored state may have used it)
     const size_t nseg = I.seg.size();
     std::fill_n(st.first_opacified.begin() + static_cast<std::ptrdiff_t>(li * nseg), nseg, -1.0);
+    std::fill_n(st.peak_fraction.begin() + static_cast<std::ptrdiff_t>(li * nseg), nseg, 0.0);
     I.scan_log = li;
     I.scan_start = st.time;
   } else {
@@ -1090,6 +1091,7 @@ Status ContrastModel::Restore(const ContrastState& s) {
   const ContrastState& t = *state_;
   if (s.fraction.size() != t.fraction.size() || s.severity.size() != t.severity.size() ||
       s.log.size() != t.log.size() || s.first_opacified.size() != t.first_opacified.size() ||
+      s.peak_fraction.size() != t.peak_fraction.size() ||
       s.stain_mL.size() != t.stain_mL.size() || s.sac_fraction.size() != t.sac_fraction.size())
     return MakeError(ErrorCode::InvalidArgument, "ContrastModel::Restore: the state is from another model (sizes differ)");
   const bool flows = s.severity != t.severity;
@@ -1159,6 +1161,7 @@ uint64_t ContrastModel::StateHash() const {
     h = Fnv(h, &r.s, sizeof r.s);
   }
   h = FnvVec(h, s.first_opacified);
+  h = FnvVec(h, s.peak_fraction);
   return h;
 }
 

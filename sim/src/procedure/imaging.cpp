@@ -306,6 +306,7 @@ const char* ProcedureEventKindName(ProcedureEventKind k) {
     case ProcedureEventKind::StentDeployed: return "StentDeployed";
     case ProcedureEventKind::Dissection: return "Dissection";
     case ProcedureEventKind::WirePositionLost: return "WirePositionLost";
+    case ProcedureEventKind::Perforation: return "Perforation";
   }
   return "?";
 }

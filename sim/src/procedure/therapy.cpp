@@ -14,8 +14,10 @@
 // diameter above dissection_ratio x the reference diameter dissects (DOMAIN.md §4: >= 1.1 is
 // hyperexpansion [59]; 1.2 always expands fully [60]): NHLBI type B below dissection_ratio_c, C
 // above (DOMAIN.md §9 [126]), a flap narrowing the lumen over the balloon's middle half, unless a
-// stent holds it up. A tip held pressed (above its warning force) into a stenosis' wall
-// dissects there (type C, a subintimal track; GK).
+// stent holds it up. Above perforation_ratio the balloon tears the vessel: a perforation in the
+// contrast model at its centre, which stains with each injection (GK, Ellis 1994). A tip held
+// pressed (above its warning force) into a stenosis' wall dissects there (type C, a subintimal
+// track; GK).
 // Self-expanding stents and flow diverters deploy as their sheath is pulled back over their
 // crimped length: each sample expands to min(nominal, vessel reference diameter) and opens a
 // lesion se_gain of the way toward it (GK; carotid stents are post-dilated for that reason);
@@ -711,6 +713,16 @@ void Therapy::Step(Real dt, const ProcedureCommand& p, const TherapyWorld& w, Pr
       ProcedureEvent e = Ev(ProcedureEventKind::Dissection, w.time, s);
       e.segment = VesselOnPath(b.p[mid], in.tip_segment).segment;
       e.value = ratio >= desc_.dissection_ratio_c ? 2 : 1;  // NHLBI C : B
+      events.Add(e);
+    }
+    if (!b.perforated && ratio > desc_.perforation_ratio && contrast_ &&
+        contrast_->state().perforations < contrast_->desc().max_perforations) {
+      b.perforated = true;
+      const Vessel v = VesselOnPath(b.p[mid], in.tip_segment);
+      if (v.segment >= 0) (void)contrast_->AddPerforation(v.segment, v.s);
+      ProcedureEvent e = Ev(ProcedureEventKind::Perforation, w.time, s);
+      e.segment = v.segment;
+      e.value = ratio;
       events.Add(e);
     }
     if (b.pressure_atm > desc_.burst_factor * d.rated_burst_atm) {
