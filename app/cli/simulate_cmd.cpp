@@ -364,7 +364,15 @@ extern const Command kSimulateCommand = {"simulate", "run an input script headle
               "  carm: {lao_deg, cra_deg}}, top level \"injections\": [{t, mL, delivered_mL, rate_mL_s, catheter,\n"
               "  segment, engaged, cut_by_limit, first_opacified_s: {SEGMENT: s after the injection began}}],\n"
               "  and the procedure events (InjectionStarted/Ended/Refused, ContrastWarning, ContrastLimit,\n"
-              "  CineStarted/Ended, ImagingRefused) with value_mL and detail\n"
+              "  CineStarted/Ended, ImagingRefused) with value_mL and detail. Balloons and stents (inflate,\n"
+              "  deflate, unsheathe): per sample procedure.stain_mL, stents, dissections; per injection\n"
+              "  peak_pct {SEGMENT: highest % of the injected concentration}; top level \"stents\": [{device,\n"
+              "  kind, from: {segment, mm}, to: {segment, mm}, length_mm, diameter_mm, lesion, centre_error_mm,\n"
+              "  coverage_pct, proximal_margin_mm, distal_margin_mm, stent_artery_ratio,\n"
+              "  residual_stenosis_pct, malapposed_mm, neck_coverage_pct (flow diverters)}], \"perforations\":\n"
+              "  [{segment, mm, stain_mL}]; events BalloonInflated/Deflated (diameter_mm), BalloonBurst\n"
+              "  (pressure_atm), StentDeployed (diameter_mm), Dissection (nhlbi_type, detail), Perforation\n"
+              "  (balloon_artery_ratio), WirePositionLost (proximal_mm)\n"
               "Without --json: a summary (each instrument's final depth and tip segment, the events).\n"
               "Exit: 0 ran, 1 bad anatomy / script / device or a refused action (file:line), 2 bad arguments.\n",
               Run};

@@ -2,9 +2,11 @@
 //
 //   validate input -> sheath: insert / retract / roll each instrument -> composite layout (who is
 //   where along the shared centreline; lead changes re-label the nodes) -> wall contacts (lumen
-//   query per node, cached) -> implicit rod step (contact + friction inside) -> forces at the tip
-//   and the sheath -> rupture and warnings -> procedure (contrast out of a tip, transport,
-//   fluoroscopy and dose, C-arm; procedure.h) -> output.
+//   query per node, cached, through the treated lumen: the anatomy's with what balloons, stents
+//   and flaps changed) -> implicit rod step (contact + friction inside) -> forces at the tip
+//   and the sheath -> rupture and warnings (a held press in a stenosis dissects) -> procedure
+//   (contrast out of a tip, transport, fluoroscopy and dose, C-arm; then balloons, stents and
+//   the wire checks, procedure/therapy.cpp) -> output.
 //
 // All buffers are sized in Create; Step allocates nothing and reads no clock.
 #include "sim/world.h"
@@ -558,7 +560,7 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
   }
   m.LocateTips(ctx);
   m.CheckWallForces(ctx);
-  m.RunProcedure(ctx);  // contrast, fluoroscopy and dose, C-arm (balloons and stents: issue 12)
+  m.RunProcedure(ctx);  // contrast, fluoroscopy and dose, C-arm, balloons and stents
   m.EmitOutput(ctx);
   return StepStatus::Ok;
 }

@@ -7,6 +7,7 @@
 
 #include "scenarios.h"
 #include "sim/procedure.h"
+#include "sim/world.h"
 
 namespace {
 
@@ -97,8 +98,50 @@ void BM_ContrastPciIdle(benchmark::State& state) {
   state.counters["substeps"] = m.substeps();
 }
 
+// The whole World step with balloons and stents (issue 12): a guide in the left main, the wire
+// in the distal LAD and a 3.0 x 18 mm stent on the 70 % lesion, still (range 0), its balloon
+// held at 14 atm (1) or the stent deployed and the balloon down (2): the therapy's per-step
+// cost is the balloon ramp and the treated lumen's zones in every contact query.
+void BM_WorldStepStent(benchmark::State& state) {
+  auto a = simtest::ShippedAnatomy("pci_standard:lad_prox_70");
+  auto made = World::Create(WorldDesc{}, a, &simtest::ShippedCatalog());
+  if (!made) {
+    state.SkipWithError(made.error().message.c_str());
+    return;
+  }
+  World& w = *made.value();
+  if (!w.Insert(0, "guide-6f-jl4") || !w.Insert(1, "stent-30x18") || !w.Insert(2, "wire-014-workhorse") ||
+      !w.PlaceTo(0, "left main", 7e-3) || !w.PlaceTo(1, "LAD proximal", 30e-3) || !w.PlaceTo(2, "LAD distal", 10e-3)) {
+    state.SkipWithError("placing failed");
+    return;
+  }
+  StepInput in;
+  StepOutput out;
+  for (int i = 0; i < 200; ++i) (void)w.Step(in, out);
+  if (state.range(0) >= 1) {
+    in.procedure.therapy_slot = 1;
+    in.procedure.inflate = true;
+    in.procedure.inflate_atm = 14;
+    in.procedure.inflate_s = 0.2;
+    (void)w.Step(in, out);
+    in = StepInput{};
+    for (int i = 0; i < 300; ++i) (void)w.Step(in, out);
+  }
+  if (state.range(0) >= 2) {
+    in.procedure.therapy_slot = 1;
+    in.procedure.deflate = true;
+    (void)w.Step(in, out);
+    in = StepInput{};
+    for (int i = 0; i < 100; ++i) (void)w.Step(in, out);
+  }
+  for (auto _ : state) (void)w.Step(in, out);
+  state.counters["nodes"] = out.nodes;
+  state.counters["zones"] = w.procedure().therapy().zone_count;
+}
+
 }  // namespace
 
+BENCHMARK(BM_WorldStepStent)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ContrastPciIdle)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ContrastPci)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ContrastPci90Lad)->Unit(benchmark::kMicrosecond);

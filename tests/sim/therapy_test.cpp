@@ -461,3 +461,50 @@ TEST(Stent, SnapshotRestoreRepeatsTheRun) {
   EXPECT_EQ(w->StateHash(), end);
   EXPECT_EQ(w->procedure().contrast().state().severity[0], residual);
 }
+
+// A flow diverter across the MCA aneurysm's neck (flow_diverter_mca.txt's start) covers it and
+// cuts the sac's inflow to 1 - fd_inflow_reduction x the neck covered
+TEST(Stent, FlowDiverterOverTheNeckCutsTheSacInflow) {
+  auto a = simtest::ShippedAnatomy("neuro_type1_arch:mca_bifurcation_aneurysm");
+  auto w = MakeWorld(a);
+  ASSERT_TRUE(w->Insert(0, "fd-40x16"));
+  ASSERT_TRUE(w->Insert(1, "wire-014-neuro"));
+  ASSERT_TRUE(w->PlaceTo(1, "left M2 superior", 25e-3));
+  ASSERT_TRUE(w->PlaceTo(0, "left M2 superior", 9.4e-3));
+  EXPECT_EQ(w->procedure().contrast().state().sac_inflow[0], 1.0);
+  Tally run;
+  ASSERT_EQ(StepWith(*w, ProcedureCommand{}, 300, &run), StepStatus::Ok);
+  ASSERT_EQ(StepWith(*w, Unsheathe(0, 16, 4), 4200, &run), StepStatus::Ok);
+  ASSERT_EQ(N(run, EventKind::StentDeployed), 1);
+  const StentRecord& s = w->procedure().stents()[0];
+  EXPECT_EQ(s.kind, StentType::FlowDiverter);
+  EXPECT_EQ(s.lesion, 0);
+  EXPECT_EQ(s.strands, 48);
+  EXPECT_NEAR(s.neck_coverage, 1.0, 1e-9);
+  EXPECT_NEAR(w->procedure().contrast().state().sac_inflow[0], 1 - TherapyDesc{}.fd_inflow_reduction, 1e-9);
+}
+
+// A wire tip held pressed into a stenosis' wall dissects there (NHLBI C, a subintimal track)
+TEST(Stent, ATipPressedIntoADiseasedWallDissects) {
+  auto w = MakeWorld(Tube(1.5, 90));  // 0.3 mm lumen: the 0.89 mm wire cannot pass
+  ASSERT_TRUE(w->Insert(0, "wire-035-angled-hydro"));
+  ASSERT_TRUE(w->PlaceTo(0, "vessel", 30e-3));
+  StepInput in;
+  in.instrument[0].push_velocity = 0.02;
+  StepOutput out;
+  int warnings = 0, dissections = 0;
+  const char* detail = "";
+  for (int i = 0; i < 1500; ++i) {
+    ASSERT_EQ(w->Step(in, out), StepStatus::Ok);
+    for (int e = 0; e < out.event_count; ++e) {
+      warnings += out.events[e].kind == EventKind::WallForceWarning;
+      if (out.events[e].kind == EventKind::Dissection) {
+        ++dissections;
+        detail = out.events[e].detail;
+      }
+    }
+  }
+  ASSERT_GE(warnings, 1);
+  EXPECT_EQ(dissections, warnings);  // each held press in the lesion
+  EXPECT_STREQ(detail, "NHLBI type C");
+}

@@ -1,7 +1,8 @@
 // Procedure physics (issue 12): contrast transport along the vessel tree, fluoroscopy / cine
-// state with an estimated dose, and the C-arm with the projection the renderer shares.
-// The models and their sources are at the top of sim/src/procedure/contrast.cpp and
-// imaging.cpp. Like the World: Create once (all memory reserved), then Step(dt, input, output)
+// state with an estimated dose, the C-arm with the projection the renderer shares, and balloons
+// and stents (TherapyState: the World's, read through Procedure::therapy() / stents()).
+// The models and their sources are at the top of sim/src/procedure/contrast.cpp, imaging.cpp
+// and therapy.cpp. Like the World: Create once (all memory reserved), then Step(dt, input, output)
 // is deterministic, allocation-free and free of I/O; the dynamic state is one plain struct per
 // part (ContrastState, ImagingState) that a snapshot copies and StateHash() covers.
 //

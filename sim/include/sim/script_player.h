@@ -25,6 +25,17 @@
 // ImagingDesc's travel (WorldDesc::procedure); inject refuses, on its line, an instrument that is
 // not in the body (at depth 0 or withdrawn).
 //
+// Start state, balloons and stents. place inserts its device and calls World::PlaceTo in the
+// first step (before World::Step), so several place lines lay a coaxial start state; a refusal
+// (no such segment, off the path, too long) names the line. inflate, deflate and unsheathe
+// command the World's therapy in their first step and last their ramp (inflate / deflate) or
+// length / speed (unsheathe); Create refuses inflating or deflating a device with no balloon and
+// unsheathing one with no self-expanding stent or flow diverter (by the device the name holds
+// at that line), and a pressure far (1.5 x) above the device's rated burst pressure; when played,
+// what the World refuses (World::CheckProcedure: still inside the guide, does not fit the vessel,
+// burst, not inflated) is refused on its line with the World's reason. One balloon or stent
+// command per step: two on the same step, the later line's wins.
+//
 // Slots. Instrument names map to World slots in order of first insert (at most kMaxInstruments);
 // a name withdrawn and inserted again keeps its slot. Create checks the names and device ids up
 // front, so a script that cannot play is refused before the first step.
