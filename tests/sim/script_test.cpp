@@ -195,3 +195,70 @@ TEST(Script, AFolderIsNotAScript) {
   ASSERT_FALSE(s);
   EXPECT_EQ(s.error().message, dir + ": is a folder, not a script file");
 }
+
+// place, inflate, deflate and unsheathe in SI; a quoted segment name is one word
+TEST(Script, ParsesTheBalloonAndStentVerbs) {
+  auto s = ParseScript(
+      "0 place guide guide-6f-jl4 to \"left main\" 5 mm\n"
+      "+ place wire wire-014-workhorse to \"LAD distal\" 10 mm   # inside the guide\n"
+      "+ place b balloon-30x20 to \"LAD proximal\" 20.5 mm\n"
+      "+ inflate b 12 atm over 5 s\n"
+      "+ inflate b 14 atm\n"
+      "+ deflate b over 3 s\n"
+      "+ deflate b\n"
+      "+ unsheathe b 40 mm at 5 mm/s\n"
+      "+ unsheathe b 16 mm\n",
+      "p.txt");
+  ASSERT_TRUE(s) << s.error().message;
+  const auto& a = s->actions;
+  ASSERT_EQ(a.size(), 9u);
+  EXPECT_EQ(a[0].verb, ActionVerb::Place);
+  EXPECT_EQ(a[0].instrument, "guide");
+  EXPECT_EQ(a[0].device, "guide-6f-jl4");
+  EXPECT_EQ(a[0].segment, "left main");
+  EXPECT_NEAR(a[0].distance, 5e-3, 1e-15);
+  EXPECT_EQ(a[1].segment, "LAD distal");
+  EXPECT_NEAR(a[2].distance, 20.5e-3, 1e-15);
+  EXPECT_EQ(a[3].verb, ActionVerb::Inflate);
+  EXPECT_EQ(a[3].pressure_atm, 12);
+  EXPECT_EQ(a[3].duration, 5);
+  EXPECT_EQ(a[4].duration, 0);  // at once
+  EXPECT_EQ(a[5].verb, ActionVerb::Deflate);
+  EXPECT_EQ(a[5].duration, 3);
+  EXPECT_EQ(a[6].duration, 0);
+  EXPECT_EQ(a[7].verb, ActionVerb::Unsheathe);
+  EXPECT_NEAR(a[7].distance, 40e-3, 1e-15);
+  EXPECT_NEAR(a[7].speed, 5e-3, 1e-15);
+  EXPECT_NEAR(a[7].duration, 8, 1e-12);
+  EXPECT_NEAR(a[8].speed, 5e-3, 1e-15);  // the default
+  EXPECT_TRUE(UsesProcedure(s.value()));
+}
+
+TEST(Script, BalloonAndStentRefusalsNameFileLineAndReason) {
+  auto err = [](const std::string& text) {
+    auto s = ParseScript(text, "bad.txt");
+    return s ? std::string() : s.error().message;
+  };
+  EXPECT_EQ(err("0 place g guide-6f-jl4 to \"left main\" 5 mm\n1 place w wire-014-workhorse to \"LAD distal\" 1 mm\n"),
+            "bad.txt:2: place sets the start state: its time must be 0 or +");
+  EXPECT_EQ(err("0 insert w wire-014-workhorse\n+ push w 5 mm\n+ place g guide-6f-jl4 to \"left main\" 5 mm\n"),
+            "bad.txt:3: place is only valid before the first motion (line 2 comes first); use insert and push after it");
+  EXPECT_EQ(err("0 place g guide-6f-jl4 \"left main\" 5 mm\n"),
+            "bad.txt:1: place needs: place NAME DEVICE to \"SEGMENT\" N mm");
+  EXPECT_EQ(err("0 place g guide-6f-jl4 to \"left main\" -5 mm\n"),
+            "bad.txt:1: depth into the segment -5 mm must be in [0, 1000] mm");
+  EXPECT_EQ(err("0 place g guide-6f-jl4 to \"left main 5 mm\n"), "bad.txt:1: a quoted name is not closed (missing \")");
+  EXPECT_EQ(err("0 place g guide-6f-jl4 to \"left main\" 5 mm\n0 place g guide-6f-jl4 to \"left main\" 5 mm\n"),
+            "bad.txt:2: instrument 'g' is already in the body");
+  EXPECT_EQ(err("0 insert b balloon-30x20\n+ inflate b 0 atm\n"), "bad.txt:2: inflation pressure 0 atm must be positive");
+  EXPECT_EQ(err("0 insert b balloon-30x20\n+ inflate b 50 atm\n"),
+            "bad.txt:2: inflation pressure 50 atm is more than any balloon holds (at most 40 atm)");
+  EXPECT_EQ(err("0 insert b balloon-30x20\n+ inflate b inf atm\n"), "bad.txt:2: 'inf' is not a number (pressure)");
+  EXPECT_EQ(err("0 insert b balloon-30x20\n+ inflate b 8 atm over -1 s\n"),
+            "bad.txt:2: inflation time -1 s must not be negative");
+  EXPECT_EQ(err("0 insert b balloon-30x20\n+ deflate b over -1 s\n"), "bad.txt:2: deflation time -1 s must not be negative");
+  EXPECT_EQ(err("0 insert s stent-se-carotid-8x40\n+ unsheathe s -4 mm\n"), "bad.txt:2: length must be positive");
+  EXPECT_EQ(err("0 insert s stent-se-carotid-8x40\n+ unsheathe s 400 mm\n"),
+            "bad.txt:2: unsheathing length 400 mm is longer than any stent (at most 200 mm)");
+  EXPECT_EQ(err("+ inflate b 8 atm\n"), "bad.txt:1: instrument 'b' is not inserted on an earlier line");
+}
