@@ -219,6 +219,25 @@ Result<std::unique_ptr<World>> World::Create(const WorldDesc& desc, std::shared_
     const Real set = pd.contrast.volume_limit_mL;
     pd.contrast.volume_limit_mL = set > 0 ? std::min(set, macd.value()) : macd.value();
   }
+  {
+    const TherapyDesc& t = pd.therapy;
+    const std::pair<const char*, bool> checks[] = {
+        {"open_atm must be in (0, 10] atm", t.open_atm > 0 && t.open_atm <= 10},
+        {"burst_factor must be in [1, 3]", t.burst_factor >= 1 && t.burst_factor <= 3},
+        {"dissection_ratio must be in (1, 3]", t.dissection_ratio > 1 && t.dissection_ratio <= 3},
+        {"dissection_ratio_c must be in [dissection_ratio, 3]",
+         t.dissection_ratio_c >= t.dissection_ratio && t.dissection_ratio_c <= 3},
+        {"perforation_ratio must be in [dissection_ratio, 5]", t.perforation_ratio >= t.dissection_ratio && t.perforation_ratio <= 5},
+        {"flap_b and flap_c must be in [0, 1)", t.flap_b >= 0 && t.flap_b < 1 && t.flap_c >= 0 && t.flap_c < 1},
+        {"balloon_recoil must be in [0, 1)", t.balloon_recoil >= 0 && t.balloon_recoil < 1},
+        {"se_gain must be in [0, 1]", t.se_gain >= 0 && t.se_gain <= 1},
+        {"fd_inflow_reduction must be in [0, 1]", t.fd_inflow_reduction >= 0 && t.fd_inflow_reduction <= 1},
+        {"lost_margin must be in [0, 50 mm]", t.lost_margin >= 0 && t.lost_margin <= 0.05},
+        {"max_oversize must be in (1, 10]", t.max_oversize > 1 && t.max_oversize <= 10},
+    };
+    for (const auto& [what, ok] : checks)
+      if (!ok) return MakeError(ErrorCode::InvalidArgument, std::string("World::Create: procedure.therapy.") + what);
+  }
   auto procedure = Procedure::Create(anatomy, pd);
   if (!procedure) return procedure.error();
   RodParams rp = desc.rod;

@@ -508,3 +508,17 @@ TEST(Stent, ATipPressedIntoADiseasedWallDissects) {
   EXPECT_EQ(dissections, warnings);  // each held press in the lesion
   EXPECT_STREQ(detail, "NHLBI type C");
 }
+
+TEST(Stent, CreateRefusesABadTherapyDesc) {
+  WorldDesc d;
+  d.procedure.therapy.dissection_ratio = std::nan("");
+  auto w = World::Create(d, Tube(1.5), &simtest::ShippedCatalog());
+  ASSERT_FALSE(w);
+  EXPECT_NE(w.error().message.find("procedure.therapy.dissection_ratio must be in (1, 3]"), std::string::npos)
+      << w.error().message;
+  d = WorldDesc{};
+  d.procedure.therapy.balloon_recoil = 1.5;
+  w = World::Create(d, Tube(1.5), &simtest::ShippedCatalog());
+  ASSERT_FALSE(w);
+  EXPECT_NE(w.error().message.find("balloon_recoil"), std::string::npos) << w.error().message;
+}
