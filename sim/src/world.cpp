@@ -2,9 +2,11 @@
 //
 //   validate input -> sheath: insert / retract / roll each instrument -> composite layout (who is
 //   where along the shared centreline; lead changes re-label the nodes) -> wall contacts (lumen
-//   query per node, cached) -> implicit rod step (contact + friction inside) -> forces at the tip
-//   and the sheath -> rupture and warnings -> procedure (contrast out of a tip, transport,
-//   fluoroscopy and dose, C-arm; procedure.h) -> output.
+//   query per node, cached, through the treated lumen: the anatomy's with what balloons, stents
+//   and flaps changed) -> implicit rod step (contact + friction inside) -> forces at the tip
+//   and the sheath -> rupture and warnings (a held press in a stenosis dissects) -> procedure
+//   (contrast out of a tip, transport, fluoroscopy and dose, C-arm; then balloons, stents and
+//   the wire checks, procedure/therapy.cpp) -> output.
 //
 // All buffers are sized in Create; Step allocates nothing and reads no clock.
 #include "sim/world.h"
@@ -17,6 +19,7 @@
 
 #include "contact/wall_contact.h"
 #include "device/rod.h"
+#include "procedure/therapy.h"
 #include "sim/assert.h"
 #include "world_state.h"
 
@@ -83,6 +86,13 @@ EventKind ToEventKind(ProcedureEventKind k) {
     case ProcedureEventKind::CineStarted: return EventKind::CineStarted;
     case ProcedureEventKind::CineEnded: return EventKind::CineEnded;
     case ProcedureEventKind::CommandRefused: return EventKind::ImagingRefused;
+    case ProcedureEventKind::BalloonInflated: return EventKind::BalloonInflated;
+    case ProcedureEventKind::BalloonDeflated: return EventKind::BalloonDeflated;
+    case ProcedureEventKind::BalloonBurst: return EventKind::BalloonBurst;
+    case ProcedureEventKind::StentDeployed: return EventKind::StentDeployed;
+    case ProcedureEventKind::Dissection: return EventKind::Dissection;
+    case ProcedureEventKind::WirePositionLost: return EventKind::WirePositionLost;
+    case ProcedureEventKind::Perforation: return EventKind::Perforation;
   }
   return EventKind::ImagingRefused;
 }
@@ -111,6 +121,13 @@ const char* EventKindName(EventKind k) {
     case EventKind::CineStarted: return "CineStarted";
     case EventKind::CineEnded: return "CineEnded";
     case EventKind::ImagingRefused: return "ImagingRefused";
+    case EventKind::BalloonInflated: return "BalloonInflated";
+    case EventKind::BalloonDeflated: return "BalloonDeflated";
+    case EventKind::BalloonBurst: return "BalloonBurst";
+    case EventKind::StentDeployed: return "StentDeployed";
+    case EventKind::Dissection: return "Dissection";
+    case EventKind::WirePositionLost: return "WirePositionLost";
+    case EventKind::Perforation: return "Perforation";
   }
   return "";
 }
@@ -156,6 +173,11 @@ struct World::Impl {
   std::unique_ptr<Procedure> procedure;  // works on state.contrast in place
   ProcedureInput proc_in;
   ProcedureOutput proc_out;
+  std::unique_ptr<Therapy> therapy;      // works on state.therapy in place; its lumen is the World's
+  ProcedureEvents therapy_events;        // this step's (a tip's dissection, balloons, stents)
+  // the `place` start state: each slot's target segment and depth beyond its ostium (unit: m)
+  int place_segment[kMaxInstruments] = {-1, -1, -1};
+  Real place_into[kMaxInstruments] = {};
 
   // the stages of a step, in order (World::Step)
   bool InputValid(const StepInput& in) const;
@@ -166,6 +188,7 @@ struct World::Impl {
   void LocateTips(StepContext& ctx);
   void CheckWallForces(StepContext& ctx);
   void RunProcedure(StepContext& ctx);
+  TherapyWorld MakeTherapyWorld(Real time) const;
   void EmitOutput(StepContext& ctx);
   void Summarize(StepOutput& out) const;
   StepStatus Refuse(StepStatus status, StepOutput& out);
@@ -196,6 +219,25 @@ Result<std::unique_ptr<World>> World::Create(const WorldDesc& desc, std::shared_
     const Real set = pd.contrast.volume_limit_mL;
     pd.contrast.volume_limit_mL = set > 0 ? std::min(set, macd.value()) : macd.value();
   }
+  {
+    const TherapyDesc& t = pd.therapy;
+    const std::pair<const char*, bool> checks[] = {
+        {"open_atm must be in (0, 10] atm", t.open_atm > 0 && t.open_atm <= 10},
+        {"burst_factor must be in [1, 3]", t.burst_factor >= 1 && t.burst_factor <= 3},
+        {"dissection_ratio must be in (1, 3]", t.dissection_ratio > 1 && t.dissection_ratio <= 3},
+        {"dissection_ratio_c must be in [dissection_ratio, 3]",
+         t.dissection_ratio_c >= t.dissection_ratio && t.dissection_ratio_c <= 3},
+        {"perforation_ratio must be in [dissection_ratio, 5]", t.perforation_ratio >= t.dissection_ratio && t.perforation_ratio <= 5},
+        {"flap_b and flap_c must be in [0, 1)", t.flap_b >= 0 && t.flap_b < 1 && t.flap_c >= 0 && t.flap_c < 1},
+        {"balloon_recoil must be in [0, 1)", t.balloon_recoil >= 0 && t.balloon_recoil < 1},
+        {"se_gain must be in [0, 1]", t.se_gain >= 0 && t.se_gain <= 1},
+        {"fd_inflow_reduction must be in [0, 1]", t.fd_inflow_reduction >= 0 && t.fd_inflow_reduction <= 1},
+        {"lost_margin must be in [0, 50 mm]", t.lost_margin >= 0 && t.lost_margin <= 0.05},
+        {"max_oversize must be in (1, 10]", t.max_oversize > 1 && t.max_oversize <= 10},
+    };
+    for (const auto& [what, ok] : checks)
+      if (!ok) return MakeError(ErrorCode::InvalidArgument, std::string("World::Create: procedure.therapy.") + what);
+  }
   auto procedure = Procedure::Create(anatomy, pd);
   if (!procedure) return procedure.error();
   RodParams rp = desc.rod;
@@ -218,6 +260,8 @@ Result<std::unique_ptr<World>> World::Create(const WorldDesc& desc, std::shared_
   m.procedure = std::move(procedure.value());
   m.procedure->contrast().BindState(&m.state.contrast);
   m.state.imaging = m.procedure->imaging().state();
+  m.therapy = std::make_unique<Therapy>(w->anatomy_, pd.therapy, &m.procedure->contrast(), &m.state.therapy);
+  m.procedure->BindTherapy(&m.state.therapy, pd.therapy);
   m.catalog = catalog;
   const int cap = rp.max_nodes + 1;
   m.state.caches.assign(cap, LumenCache{});
@@ -388,6 +432,126 @@ Status World::PlaceOnPath(const std::vector<std::string>& chain, std::span<const
   return Ok{};
 }
 
+// arc length along a child segment's centreline where it leaves its parent's lumen (the ostium;
+// 0 for the root): the first point farther from the parent's centreline than its radius there
+static Real OstiumArc(const Anatomy& a, int seg) {
+  const SegmentGeometry& g = a.segments()[seg];
+  if (g.parent < 0) return 0;
+  const SegmentGeometry& p = a.segments()[g.parent];
+  // a continuation (it starts at the parent's end, the LAD from the left main): no ostium inside
+  size_t nearest = 0;
+  for (size_t k = 0; k < p.centerline.size(); ++k)
+    if (LengthSq(p.centerline[k] - g.centerline.front()) < LengthSq(p.centerline[nearest] - g.centerline.front())) nearest = k;
+  if (nearest + 1 == p.centerline.size()) return 0;
+  Real arc = 0;
+  for (size_t i = 0; i < g.centerline.size(); ++i) {
+    if (i > 0) arc += Distance(g.centerline[i], g.centerline[i - 1]);
+    Real best = 1e300, r = 0;
+    for (size_t k = 0; k < p.centerline.size(); ++k) {
+      const Real d = Distance(p.centerline[k], g.centerline[i]);
+      if (d < best) best = d, r = p.radius[k];
+    }
+    if (best > r) return arc;
+  }
+  return arc;
+}
+
+Status World::PlaceTo(int slot, const std::string& segment, Real into) {
+  Impl& m = *impl_;
+  WorldState& w = m.state;
+  const VesselTreeDesc& tree = anatomy_->tree();
+  if (w.steps > 0)
+    return MakeError(ErrorCode::InvalidArgument, "place sets the start state: the world has already run " +
+                                                     std::to_string(w.steps) + " steps");
+  if (slot < 0 || slot >= kMaxInstruments || !w.instrument[slot].present)
+    return MakeError(ErrorCode::InvalidArgument, "no instrument in slot " + std::to_string(slot) + " to place");
+  if (!std::isfinite(into) || into < 0 || into > 1.0)
+    return MakeError(ErrorCode::InvalidArgument, "place depth into the segment must be in [0, 1000] mm");
+  const int seg = FindSegment(tree, segment);
+  if (seg < 0) return MakeError(ErrorCode::NotFound, "no segment '" + segment + "' in " + tree.name);
+  const auto& segs = anatomy_->segments();
+  auto chain_of = [&](int s) {
+    std::vector<int> c;
+    for (; s >= 0; s = segs[s].parent) c.push_back(s);
+    std::reverse(c.begin(), c.end());
+    return c;
+  };
+  if (chain_of(seg).front() != 0)
+    return MakeError(ErrorCode::InvalidArgument, "segment '" + segment + "' is not on any path from the access");
+  int targets[kMaxInstruments];
+  Real intos[kMaxInstruments];
+  for (int k = 0; k < kMaxInstruments; ++k) {
+    targets[k] = w.instrument[k].present ? m.place_segment[k] : -1;
+    intos[k] = m.place_into[k];
+  }
+  targets[slot] = seg;
+  intos[slot] = into;
+  // the deepest target: every other one lies on its path
+  int deepest = seg;
+  for (int k = 0; k < kMaxInstruments; ++k)
+    if (targets[k] >= 0 && segs[targets[k]].depth > segs[deepest].depth) deepest = targets[k];
+  const std::vector<int> chain = chain_of(deepest);
+  for (int k = 0; k < kMaxInstruments; ++k)
+    if (targets[k] >= 0 && std::find(chain.begin(), chain.end(), targets[k]) == chain.end())
+      return MakeError(ErrorCode::InvalidArgument, "'" + tree.segments[targets[k]].name + "' is not on the path to '" +
+                                                       tree.segments[deepest].name +
+                                                       "': coaxial instruments share one path");
+  // each chain segment's start along the joined path (as PlaceOnPath joins it)
+  std::vector<std::string> names;
+  std::vector<Real> start(chain.size(), 0);
+  std::vector<Vec3> path;
+  std::vector<Real> arc;
+  for (size_t c = 0; c < chain.size(); ++c) {
+    const SegmentGeometry& g = segs[chain[c]];
+    names.push_back(tree.segments[chain[c]].name);
+    if (!path.empty()) {
+      size_t cut = 0;
+      for (size_t i = 0; i < path.size(); ++i)
+        if (LengthSq(path[i] - g.centerline.front()) < LengthSq(path[cut] - g.centerline.front())) cut = i;
+      path.resize(cut);
+      arc.resize(cut);
+    }
+    for (const Vec3& q : g.centerline) {
+      arc.push_back(path.empty() ? 0 : arc.back() + Distance(path.back(), q));
+      path.push_back(q);
+    }
+    start[c] = arc[arc.size() - g.centerline.size()];
+  }
+  Real depths[kMaxInstruments] = {};
+  for (int k = 0; k < kMaxInstruments; ++k) {
+    if (targets[k] < 0) continue;
+    const size_t c = std::find(chain.begin(), chain.end(), targets[k]) - chain.begin();
+    depths[k] = start[c] + OstiumArc(*anatomy_, targets[k]) + intos[k];
+    const DeviceDesc& d = *w.instrument[k].device;
+    if (depths[k] > d.length_mm * kMm) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf, "'%s' is %.0f mm long; the path to %.1f mm into '%s' is %.0f mm", d.id.c_str(),
+                    d.length_mm, intos[k] / kMm, tree.segments[targets[k]].name.c_str(), depths[k] / kMm);
+      return MakeError(ErrorCode::InvalidArgument, buf);
+    }
+    if (depths[k] > arc.back() + 1e-9) {
+      char buf[256];
+      const Real beyond = segs[targets[k]].length - OstiumArc(*anatomy_, targets[k]);
+      std::snprintf(buf, sizeof buf, "'%s' reaches %.1f mm beyond its ostium: %.1f mm into it is past its end",
+                    tree.segments[targets[k]].name.c_str(), beyond / kMm, intos[k] / kMm);
+      return MakeError(ErrorCode::InvalidArgument, buf);
+    }
+  }
+  // nothing goes past a closed tip that holds it
+  int order[kMaxInstruments];
+  const int n = NestingOrder(w.instrument, order);
+  for (int i = 1; i < n; ++i) {
+    const InstrumentState& outer = w.instrument[order[i - 1]];
+    if (outer.device->closed_tip && depths[order[i]] > depths[order[i - 1]] + 1e-9)
+      return MakeError(ErrorCode::InvalidArgument, "'" + w.instrument[order[i]].device->id + "' cannot reach past the closed tip of '" +
+                                                       outer.device->id + "'");
+  }
+  if (Status st = PlaceOnPath(names, depths); !st) return st;
+  m.place_segment[slot] = seg;
+  m.place_into[slot] = into;
+  return Ok{};
+}
+
 // [SECTION] step -------------------------------------------------------------------------------
 
 StepStatus World::Step(const StepInput& in, StepOutput& out) {
@@ -395,6 +559,8 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
   StepContext ctx(in, out);
   ctx.dt = m.desc.dt;
   out.event_count = 0;
+  out.events_dropped = 0;
+  m.therapy_events.Clear();
 
   // reject bad operator input before touching state
   if (!m.InputValid(in)) {
@@ -413,7 +579,7 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
   }
   m.LocateTips(ctx);
   m.CheckWallForces(ctx);
-  m.RunProcedure(ctx);  // contrast, fluoroscopy and dose, C-arm (balloons and stents: issue 12)
+  m.RunProcedure(ctx);  // contrast, fluoroscopy and dose, C-arm, balloons and stents
   m.EmitOutput(ctx);
   return StepStatus::Ok;
 }
@@ -451,7 +617,31 @@ bool World::Impl::InputValid(const StepInput& in) const {
     ImagingInput(p, ic);
     if (procedure->imaging().Check(ic) != Refusal::None) return false;
   }
+  if ((p.inflate || p.deflate || p.unsheathe) && (!state.rod_built || therapy->Check(p, MakeTherapyWorld(0))))
+    return false;
   return true;
+}
+
+// the point `behind` proximal of a slot's tip along the rod (for the therapy)
+static Vec3 PointBehindTip(const void* ctx, int slot, Real behind) {
+  const WorldState& w = *static_cast<const WorldState*>(ctx);
+  const int n = w.rod_built ? w.rod.node_count() : 0;
+  if (n < 2 || w.leader < 0) return w.instrument[slot].tip;
+  const Real u = w.instrument[w.leader].depth - w.instrument[slot].depth + behind;
+  int i = 0;
+  while (i + 1 < n - 1 && w.rod.material_s(i + 1) <= u) ++i;
+  const Real s0 = w.rod.material_s(i), s1 = w.rod.material_s(i + 1);
+  const Real f = s1 > s0 ? std::clamp((u - s0) / (s1 - s0), 0.0, 1.0) : 0;
+  return w.rod.position(i) * (1 - f) + w.rod.position(i + 1) * f;
+}
+
+TherapyWorld World::Impl::MakeTherapyWorld(Real time) const {
+  TherapyWorld t;
+  t.instrument = state.instrument;
+  t.point_behind_tip = &PointBehindTip;
+  t.ctx = &state;
+  t.time = time;
+  return t;
 }
 
 // sheath: each instrument's depth and roll, within its travel and behind a closed tip ahead of
@@ -594,7 +784,7 @@ void World::Impl::FindContacts(StepContext& ctx) {
   Impl& m = *this;
   WorldState& w = m.state;
   if (m.desc.resample_every > 0 && w.steps % m.desc.resample_every == 0) w.rod.Resample(m.src);
-  m.contact_count = FindWallContacts(anatomy->lumen(), w.rod, m.desc.contact_margin, ctx.dt, w.ruptures,
+  m.contact_count = FindWallContacts(m.therapy->lumen(), w.rod, m.desc.contact_margin, ctx.dt, w.ruptures,
                                      w.rupture_count, m.desc.rupture_radius, w.caches.data(), w.node_segment.data(),
                                      m.contacts.data(), static_cast<int>(m.contacts.size()));
   // the surface against the wall is the outermost layer there; where that is not the leading
@@ -691,6 +881,7 @@ void World::Impl::CheckWallForces(StepContext& ctx) {
   if (sl.over_warning >= m.desc.warning_hold - 1e-9 && f > warning && !sl.warned) {
     sl.warned = true;
     ctx.Emit(EventKind::WallForceWarning, leader, s.tip, f, s.tip_segment, event_time);
+    m.therapy->TipPressed(leader, s.tip, s.tip_segment, event_time, m.therapy_events);
   }
   sl.below_warning = f < 0.8 * warning ? sl.below_warning + dt : 0;
   if (sl.below_warning >= 0.5) sl.warned = false;
@@ -734,9 +925,18 @@ void World::Impl::RunProcedure(StepContext& ctx) {
   m.procedure->Step(ctx.dt, m.proc_in, m.proc_out);
   w.imaging = imaging.state();
   const Real event_time = static_cast<Real>(w.steps + 1) * ctx.dt;
+  // balloons and stents, after the transport (their lesion changes act on the next step's flow)
+  m.therapy->Step(ctx.dt, p, m.MakeTherapyWorld(event_time), m.therapy_events);
+  // the procedure's events share the step's cap with the others; past it they are counted
   const ProcedureEvents& pe = m.proc_out.events;
-  for (int i = 0; i < pe.count && ctx.out.event_count < kMaxEvents; ++i) {
-    const ProcedureEvent& e = pe.events[i];
+  const ProcedureEvents& te = m.therapy_events;
+  ctx.out.events_dropped += pe.dropped + te.dropped;
+  for (int i = 0; i < pe.count + te.count; ++i) {
+    const ProcedureEvent& e = i < pe.count ? pe.events[i] : te.events[i - pe.count];
+    if (ctx.out.event_count >= kMaxEvents) {
+      ++ctx.out.events_dropped;
+      continue;
+    }
     Event& ev = ctx.out.events[ctx.out.event_count++];
     ev = Event{};
     ev.kind = ToEventKind(e.kind);
@@ -746,6 +946,10 @@ void World::Impl::RunProcedure(StepContext& ctx) {
     ev.value = e.value;
     ev.injection = e.injection;
     if (e.instrument >= 0 && e.instrument < kMaxInstruments) ev.position = w.instrument[e.instrument].tip;
+    ev.stent = e.stent;
+    static const char* const kNhlbi[] = {"NHLBI type A", "NHLBI type B", "NHLBI type C",
+                                         "NHLBI type D", "NHLBI type E", "NHLBI type F"};
+    if (e.kind == ProcedureEventKind::Dissection) ev.detail = kNhlbi[std::clamp(static_cast<int>(e.value), 0, 5)];
     if (e.refusal != Refusal::None) ev.detail = RefusalText(e.refusal);
     else if (e.kind == ProcedureEventKind::InjectionEnded && e.injection >= 0 &&
              e.injection < static_cast<int>(w.contrast.log.size()) && w.contrast.log[e.injection].cut_by_limit)
@@ -771,6 +975,12 @@ void World::Impl::Summarize(StepOutput& out) const {
   s.dap_Gy_cm2 = im.dap_Gy_cm2();
   s.lao_deg = im.carm.lao_deg;
   s.cra_deg = im.carm.cra_deg;
+  s.stain_mL = 0;
+  for (int k = 0; k < c.perforations; ++k) s.stain_mL += c.stain_mL[k];
+  const TherapyState& t = state.therapy;
+  s.stents = 0;
+  for (int k = 0; k < t.stent_count; ++k) s.stents += t.stents[k].deployed ? 1 : 0;
+  s.dissections = t.dissections;
 }
 
 void World::Impl::EmitOutput(StepContext& ctx) {
@@ -828,6 +1038,7 @@ static void CopyContrastState(ContrastState& d, const ContrastState& s) {
   copy(d.log, s.log, used);
   const size_t nseg = s.log.empty() ? 0 : s.first_opacified.size() / s.log.size();
   copy(d.first_opacified, s.first_opacified, used * nseg);
+  copy(d.peak_fraction, s.peak_fraction, used * nseg);
 }
 
 void CopyWorldState(WorldState& dst, const WorldState& src) {
@@ -853,6 +1064,7 @@ void CopyWorldState(WorldState& dst, const WorldState& src) {
   for (int i = n; i < n_dst; ++i) dst.caches[i].Reset();
   CopyContrastState(dst.contrast, src.contrast);
   dst.imaging = src.imaging;
+  dst.therapy = src.therapy;
 }
 
 WorldSnapshot::WorldSnapshot() = default;
@@ -916,6 +1128,16 @@ Real World::time() const { return impl_->state.time; }
 int64_t World::step_count() const { return impl_->state.steps; }
 const InstrumentState& World::instrument(int slot) const { return impl_->state.instrument[slot]; }
 const Procedure& World::procedure() const { return *impl_->procedure; }
+const LumenQuery& World::lumen() const { return impl_->therapy->lumen(); }
+Real World::LumenRadius(int segment, Real s) const { return impl_->therapy->LumenRadius(segment, s); }
+const char* World::CheckProcedure(const ProcedureCommand& p) const {
+  const Impl& m = *impl_;
+  if (p.inflate || p.deflate || p.unsheathe) {
+    if (!m.state.rod_built) return "nothing is in the body";
+    if (const char* why = m.therapy->Check(p, m.MakeTherapyWorld(0))) return why;
+  }
+  return nullptr;
+}
 
 int World::node_count() const { return impl_->state.rod_built ? impl_->state.rod.node_count() : 0; }
 Vec3 World::node(int i) const {
