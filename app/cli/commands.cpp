@@ -18,10 +18,12 @@ extern const Command kAttemptsCommand;
 extern const Command kDemoDbCommand;
 extern const Command kReportCommand;
 extern const Command kRenderCommand;
+extern const Command kHapticEmulatorCommand, kLiveCommand;  // issue 14: the real-time loop
 
 static const Command* const kCommands[] = {
     &kAnatomyCommand, &kAttemptsCommand, &kCohortCommand, &kDbCommand,       &kDemoDbCommand,
-    &kDevicebenchCommand, &kDevicesCommand, &kHeadlessCommand, &kRenderCommand, &kReportCommand, &kSimulateCommand,
+    &kDevicebenchCommand, &kDevicesCommand, &kHapticEmulatorCommand, &kHeadlessCommand, &kLiveCommand, &kRenderCommand,
+    &kReportCommand, &kSimulateCommand,
     &kUiCommand, &kUiSnapshotCommand, &kUserCommand,
 };
 

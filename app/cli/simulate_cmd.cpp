@@ -42,7 +42,10 @@ json ProcedureJson(const sim::ProcedureSummary& p) {
           {"cine_runs", p.cine_runs},
           {"air_kerma_mGy", p.air_kerma_mGy},
           {"dap_Gy_cm2", p.dap_Gy_cm2},
-          {"carm", {{"lao_deg", p.lao_deg}, {"cra_deg", p.cra_deg}}}};
+          {"carm", {{"lao_deg", p.lao_deg}, {"cra_deg", p.cra_deg}}},
+          {"stain_mL", p.stain_mL},
+          {"stents", p.stents},
+          {"dissections", p.dissections}};
 }
 
 // the injection log: where each went and when each segment first opacified (5 % of the
@@ -55,10 +58,12 @@ json Injections(const sim::World& world, const sim::ScriptPlayer& player) {
   json list = json::array();
   for (int i = 0; i < used; ++i) {
     const sim::InjectionRecord& r = st.log[i];
-    json first = json::object();
+    json first = json::object(), peak = json::object();
     for (int s = 0; s < nseg; ++s) {
       const double t = st.first_opacified[static_cast<size_t>(i) * nseg + s];
       if (t >= 0) first[SegmentName(world.anatomy(), s)] = t;
+      const double top = st.peak_fraction[static_cast<size_t>(i) * nseg + s];
+      if (top > 0) peak[SegmentName(world.anatomy(), s)] = 100 * top;  // of the injected medium's concentration
     }
     list.push_back({{"t", r.time},
                     {"mL", r.volume_mL},
@@ -68,9 +73,59 @@ json Injections(const sim::World& world, const sim::ScriptPlayer& player) {
                     {"segment", SegmentName(world.anatomy(), r.segment)},
                     {"engaged", r.engaged},
                     {"cut_by_limit", r.cut_by_limit},
-                    {"first_opacified_s", first}});
+                    {"first_opacified_s", first},
+                    {"peak_pct", peak}});
   }
   return list;
+}
+
+json Stents(const sim::World& world) {
+  json list = json::array();
+  const sim::Anatomy& a = world.anatomy();
+  for (const sim::StentRecord& s : world.procedure().stents()) {
+    if (!s.deployed) continue;
+    json j = {{"device", s.device ? s.device->id : ""},
+              {"kind", sim::StentTypeName(s.kind)},
+              {"from", {{"segment", SegmentName(a, s.from_segment)}, {"mm", s.from_s * 1e3}}},
+              {"to", {{"segment", SegmentName(a, s.to_segment)}, {"mm", s.to_s * 1e3}}},
+              {"length_mm", s.length * 1e3},
+              {"diameter_mm", s.diameter * 1e3},
+              {"lesion", s.lesion >= 0 ? json(a.tree().lesions[s.lesion].id) : json(nullptr)},
+              {"centre_error_mm", s.centre_error * 1e3},
+              {"coverage_pct", s.coverage * 100},
+              {"proximal_margin_mm", s.proximal_margin * 1e3},
+              {"distal_margin_mm", s.distal_margin * 1e3},
+              {"stent_artery_ratio", s.stent_artery_ratio},
+              {"residual_stenosis_pct", s.residual_stenosis},
+              {"malapposed_mm", s.malapposed * 1e3}};
+    if (s.kind == sim::StentType::FlowDiverter) j["neck_coverage_pct"] = s.neck_coverage * 100;
+    list.push_back(std::move(j));
+  }
+  return list;
+}
+
+json Perforations(const sim::World& world) {
+  const sim::ContrastState& c = world.procedure().contrast().state();
+  json list = json::array();
+  for (int k = 0; k < c.perforations; ++k)
+    list.push_back({{"segment", SegmentName(world.anatomy(), c.perforation_segment[k])},
+                    {"mm", c.perforation_s[k] * 1e3},
+                    {"stain_mL", c.stain_mL[k]}});
+  return list;
+}
+
+// an event's value under the name its kind gives it
+const char* ValueName(sim::EventKind k) {
+  switch (k) {
+    case sim::EventKind::BalloonInflated:
+    case sim::EventKind::BalloonDeflated:
+    case sim::EventKind::StentDeployed: return "diameter_mm";
+    case sim::EventKind::BalloonBurst: return "pressure_atm";
+    case sim::EventKind::Dissection: return "nhlbi_type";
+    case sim::EventKind::WirePositionLost: return "proximal_mm";
+    case sim::EventKind::Perforation: return "balloon_artery_ratio";
+    default: return "value_mL";
+  }
 }
 
 bool IsProcedureEvent(sim::EventKind k) {
@@ -244,7 +299,7 @@ int Run(Args& args, Io& io) {
                 {"force_N", ev.force},
                 {"position_mm", Mm3(ev.position)}};
       if (IsProcedureEvent(ev.kind)) {
-        j["value_mL"] = ev.value;
+        j[ValueName(ev.kind)] = ev.value;
         j["detail"] = ev.detail ? ev.detail : "";
       }
       events.push_back(std::move(j));
@@ -264,6 +319,8 @@ int Run(Args& args, Io& io) {
   result["samples"] = samples;
   result["events"] = events;
   if (procedure) result["injections"] = Injections(world, player);
+  if (procedure) result["stents"] = Stents(world);
+  if (procedure) result["perforations"] = Perforations(world);
   result["final"] = samples.back();
   result["steps"] = steps;
   result["script_done"] = player.done();
@@ -307,7 +364,15 @@ extern const Command kSimulateCommand = {"simulate", "run an input script headle
               "  carm: {lao_deg, cra_deg}}, top level \"injections\": [{t, mL, delivered_mL, rate_mL_s, catheter,\n"
               "  segment, engaged, cut_by_limit, first_opacified_s: {SEGMENT: s after the injection began}}],\n"
               "  and the procedure events (InjectionStarted/Ended/Refused, ContrastWarning, ContrastLimit,\n"
-              "  CineStarted/Ended, ImagingRefused) with value_mL and detail\n"
+              "  CineStarted/Ended, ImagingRefused) with value_mL and detail. Balloons and stents (inflate,\n"
+              "  deflate, unsheathe): per sample procedure.stain_mL, stents, dissections; per injection\n"
+              "  peak_pct {SEGMENT: highest % of the injected concentration}; top level \"stents\": [{device,\n"
+              "  kind, from: {segment, mm}, to: {segment, mm}, length_mm, diameter_mm, lesion, centre_error_mm,\n"
+              "  coverage_pct, proximal_margin_mm, distal_margin_mm, stent_artery_ratio,\n"
+              "  residual_stenosis_pct, malapposed_mm, neck_coverage_pct (flow diverters)}], \"perforations\":\n"
+              "  [{segment, mm, stain_mL}]; events BalloonInflated/Deflated (diameter_mm), BalloonBurst\n"
+              "  (pressure_atm), StentDeployed (diameter_mm), Dissection (nhlbi_type, detail), Perforation\n"
+              "  (balloon_artery_ratio), WirePositionLost (proximal_mm)\n"
               "Without --json: a summary (each instrument's final depth and tip segment, the events).\n"
               "Exit: 0 ran, 1 bad anatomy / script / device or a refused action (file:line), 2 bad arguments.\n",
               Run};

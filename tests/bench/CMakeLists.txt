@@ -10,7 +10,7 @@ foreach(src ${BENCH_SOURCES})
   if(name STREQUAL "store_bench")
     target_link_libraries(${name} PRIVATE irsim_assessment)
   endif()
-  if(name STREQUAL "render_bench")
+  if(name STREQUAL "loop_bench" OR name STREQUAL "render_bench")  # the real-time loop, the bridge and the renderers live in the app
     target_link_libraries(${name} PRIVATE irsim_app)
   endif()
   add_test(NAME ${name}_smoke COMMAND ${name} --benchmark_min_time=0.01)
