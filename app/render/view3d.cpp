@@ -226,6 +226,12 @@ void View3dRenderer::Render(const XrayFrame& f, const XrayView& view, const Came
     }
     AddTube(solid, p, r, col, 8);
   }
+  // stents: their struts as fine metal wires
+  const std::array<float, 4> metal{0.72f, 0.74f, 0.78f, 1};
+  for (const XrayTube& t : f.struts) {
+    const double r = std::max<double>(t.r_out * 1.5, 0.06e-3);
+    AddTube(solid, {D3(t.p0) - m.origin, D3(t.p1) - m.origin}, {r, r}, {metal}, 4);
+  }
   m.solid.Upload(solid);
   // the room: C-arm arc from the source housing round to the detector, table under the patient
   Mesh room;

@@ -227,7 +227,7 @@ float MaterialMu(const std::string& m) {
   return mu::kPolymer;
 }
 
-void DeviceLayers(const sim::DeviceDesc& d, double s, std::vector<XrayTube>& out) {
+void DeviceLayers(const sim::DeviceDesc& d, double s, std::vector<XrayTube>& out, bool stent_released) {
   const double s_mm = s * 1e3, ro = d.outer_diameter_mm * 0.5e-3, ri = d.inner_diameter_mm * 0.5e-3;
   auto layer = [&](double r_out, double r_in, float m) {
     if (r_out <= r_in || m == 0) return;
@@ -244,7 +244,7 @@ void DeviceLayers(const sim::DeviceDesc& d, double s, std::vector<XrayTube>& out
     if (s_mm < r.from_mm || s_mm > r.to_mm) continue;
     const float m = MaterialMu(r.material);
     if (r.material.find("loaded") != std::string::npos) wall = std::max(wall, m);
-    else if (r.material.find("stent") != std::string::npos) stent = true;
+    else if (r.material.find("stent") != std::string::npos) stent = !stent_released;
     else if (r.material.find("coil") != std::string::npos) coil = true;
     else band = true;
     if (band || coil) wall = std::max(wall, mu::kPolymer);
@@ -287,6 +287,67 @@ void DeviceLayers(const sim::DeviceDesc& d, double s, std::vector<XrayTube>& out
   layer(ro, ri, wall);
   if (band) layer(ro + 0.03e-3, ro - 0.05e-3, mu::kPlatinum);
   if (stent) layer(ro + 0.05e-3, ro - 0.05e-3, mu::kCobaltChromium * 0.45f);  // crimped struts ~45 % cover
+}
+
+void StentStruts(const sim::StentRecord& st, std::vector<XrayTube>& out) {
+  if (st.points < 2) return;
+  // the axis by arc length, with a frame carried along it
+  std::vector<double> arc(st.points, 0.0);
+  for (int i = 1; i < st.points; ++i) arc[i] = arc[i - 1] + sim::Distance(st.p[i], st.p[i - 1]);
+  const double len = arc.back();
+  if (len <= 0) return;
+  std::vector<Vec3> tan(st.points), nrm(st.points);
+  for (int i = 0; i < st.points; ++i)
+    tan[i] = sim::Normalized(st.p[std::min(i + 1, st.points - 1)] - st.p[std::max(i - 1, 0)]);
+  nrm[0] = sim::AnyPerpendicular(tan[0]);
+  for (int i = 1; i < st.points; ++i) nrm[i] = sim::Normalized(nrm[i - 1] - tan[i] * sim::Dot(nrm[i - 1], tan[i]));
+  // a point on the stent's surface at axial position a (m from the proximal end), angle th
+  auto at = [&](double a, double th) {
+    a = std::clamp(a, 0.0, len);
+    int i = 0;
+    while (i + 2 < st.points && arc[i + 1] < a) ++i;
+    const double f = (a - arc[i]) / std::max(arc[i + 1] - arc[i], 1e-12);
+    const Vec3 c = st.p[i] + (st.p[i + 1] - st.p[i]) * f;
+    const Vec3 t = sim::Normalized(tan[i] + (tan[i + 1] - tan[i]) * f);
+    const Vec3 n = sim::Normalized(nrm[i] + (nrm[i + 1] - nrm[i]) * f);
+    const double r = st.r[i] + (st.r[i + 1] - st.r[i]) * f;
+    return c + (n * std::cos(th) + sim::Cross(t, n) * std::sin(th)) * r;
+  };
+  const bool braid = st.strands > 0;
+  const float metal = st.kind == sim::StentType::BalloonExpandable ? mu::kCobaltChromium : mu::kNitinol;
+  const float rs = float(std::max(st.strut_thickness, 40e-6) * 0.5);
+  auto strut = [&](const std::vector<Vec3>& pts) {
+    const size_t m = pts.size() - 1;
+    AddPolyline(pts, std::vector<float>(m, rs), std::vector<float>(m, 0), std::vector<float>(m, metal), out);
+  };
+  if (braid) {
+    // each strand a helix at 45 degrees: one turn per pi * diameter of length
+    const double pitch = sim::kPi * 2 * st.r[st.points / 2];
+    const int per = std::max(1, st.strands / 2), steps = std::max(8, int(len / pitch * 24));
+    for (int dir : {-1, 1})
+      for (int k = 0; k < per; ++k) {
+        std::vector<Vec3> pts;
+        for (int i = 0; i <= steps; ++i) {
+          const double a = len * i / steps;
+          pts.push_back(at(a, 2 * sim::kPi * (double(k) / per + dir * a / pitch)));
+        }
+        strut(pts);
+      }
+    return;
+  }
+  // rings of zig-zag crowns ~1 mm long, links every third crown
+  const int crowns = std::max(st.crowns, 4);
+  const int rings = std::max(2, int(std::lround(len / 1.0e-3)));
+  const double ring = len / rings;
+  for (int k = 0; k < rings; ++k) {
+    std::vector<Vec3> zig;
+    for (int c = 0; c <= 2 * crowns; ++c)
+      zig.push_back(at(k * ring + (c % 2 ? 0.85 : 0.0) * ring, sim::kPi * c / crowns));
+    strut(zig);
+    if (k + 1 < rings)
+      for (int c = 0; c < 2 * crowns; c += 6) strut({at(k * ring + 0.85 * ring, sim::kPi * (c + 1) / crowns),
+                                                      at((k + 1) * ring, sim::kPi * (c + 1) / crowns)});
+  }
 }
 
 XrayAnatomy BuildXrayAnatomy(const sim::Anatomy& anatomy, uint64_t seed) {
@@ -397,6 +458,10 @@ void FillXrayFrame(const sim::World& world, const XrayAnatomy& xa, XrayFrame& fr
     const Vec3 c = world.anatomy().PointAt(cs.perforation_segment[k], cs.perforation_s[k]);
     frame.iodine_blobs.push_back(Ellipsoid(c, {r * 1.3, r * 0.9, r}, mu::kIodine350 * 0.33f));
   }
+  // deployed stents' struts
+  frame.struts.clear();
+  for (const sim::StentRecord& st : world.procedure().stents())
+    if (st.deployed) StentStruts(st, frame.struts);
   // instruments: slot k occupies the nodes whose mask has bit k; its own arc from its tip is the
   // shared arc less the leader's lead
   frame.devices.clear();
@@ -448,7 +513,7 @@ void FillXrayFrame(const sim::World& world, const XrayAnatomy& xa, XrayFrame& fr
       while (qi + 1 < q.size() && !(F(q[qi]).x == g.p0.x && F(q[qi]).y == g.p0.y && F(q[qi]).z == g.p0.z)) ++qi;
       const double mid = qi + 1 < q.size() ? 0.5 * (qs[qi] + qs[qi + 1]) : qs[qi];
       layers.clear();
-      DeviceLayers(d, mid, layers);
+      DeviceLayers(d, mid, layers, world.procedure().therapy().released[k]);
       for (XrayTube l : layers) {
         l.p0 = g.p0, l.p1 = g.p1, l.n0 = g.n0, l.n1 = g.n1;
         frame.devices.push_back(l);
@@ -462,6 +527,7 @@ void FillXrayFrame(const sim::World& world, const XrayAnatomy& xa, XrayFrame& fr
       if (r.material.find("loaded") == std::string::npos) line.markers.push_back({float(r.from_mm * 1e-3), float(r.to_mm * 1e-3)});
     frame.instruments.push_back(std::move(line));
   }
+  frame.devices.insert(frame.devices.end(), frame.struts.begin(), frame.struts.end());
 }
 
 }  // namespace app

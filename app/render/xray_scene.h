@@ -17,6 +17,7 @@
 
 #include "sim/anatomy.h"
 #include "sim/device.h"
+#include "sim/procedure.h"
 #include "sim/types.h"
 
 namespace sim {
@@ -37,7 +38,7 @@ constexpr float kAirInLung = -0.75f * 21.7f;      ///< lung ~0.25 g/mL: three qu
 constexpr float kIodine350 = 270.0f - 21.7f;      ///< iodine 350 mgI/mL with solvent, 2.7 /cm
 constexpr float kNitinol = 760.0f, kSteel = 950.0f, kTungsten = 7200.0f, kPlatinum = 9300.0f;
 constexpr float kGold = 8900.0f;                  ///< GK from NIST mu/rho 4.6 cm^2/g at 60 keV
-constexpr float kCobaltChromium = 1100.0f;        ///< L605 (9.1 g/mL), GK from NIST
+constexpr float kCobaltChromium = 1270.0f;        ///< L605 (9.1 g/mL, 15 % tungsten: 1.4 cm^2/g), GK from NIST
 constexpr float kBariumPolymer = 200.0f;          ///< ~25 % BaSO4 in the wall (GK)
 constexpr float kTungstenPolymer = 1000.0f;       ///< tungsten-loaded jacket / soft tip (GK)
 constexpr float kPolymer = 3.0f;                  ///< plain polymer: about blood
@@ -111,14 +112,21 @@ struct XrayFrame {
   std::vector<XrayTube> devices;        ///< every instrument's layers, by material
   std::vector<XrayEllipsoid> iodine_blobs;  ///< extravasated contrast (unit: m, 1/m)
   std::vector<InstrumentLine> instruments;  ///< for the 3D view
+  std::vector<XrayTube> struts;         ///< deployed stents' struts (X-ray: in `devices` too; 3D: drawn as wires)
 };
+
+/// The struts of a deployed stent as tube pieces on its axis samples and radii: laser-cut rings
+/// of zig-zag crowns ~1 mm apart joined by links every third crown, or for a braid its strands as
+/// helices both ways at 45 degrees; struts round of strut_thickness, of the stent's metal
+/// (cobalt-chromium for balloon-expandable, nitinol for self-expanding and flow diverters).
+void StentStruts(const sim::StentRecord& stent, std::vector<XrayTube>& out);
 
 /// Fills `frame` from the World's state now: iodine along the tree from the contrast state, the
 /// instruments from the shared rod (each on the nodes it occupies), the stains at perforations.
 void FillXrayFrame(const sim::World& world, const XrayAnatomy& anatomy, XrayFrame& frame);
 
 /// The layers of a catalog device at arc length s from its distal tip (unit: m) as tubes without
-/// their geometry (r_out, r_in, mu set), appended to `out`. Exposed for the tests.
-void DeviceLayers(const sim::DeviceDesc& device, double s, std::vector<XrayTube>& out);
+/// their geometry (r_out, r_in, mu set), appended to `out` (a released stent no longer on it).
+void DeviceLayers(const sim::DeviceDesc& device, double s, std::vector<XrayTube>& out, bool stent_released = false);
 
 }  // namespace app
