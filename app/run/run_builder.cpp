@@ -58,6 +58,14 @@ sim::Result<sim::StepStatus> ScriptedRun::Step(sim::StepOutput& out) {
                   pc.lao_deg, pc.cra_deg);
     cmds += buf;
   }
+  if (pc.inflate || pc.deflate || pc.unsheathe) {
+    char buf[256];
+    const char* why = world_->CheckProcedure(pc);
+    std::snprintf(buf, sizeof buf, ", therapy: slot %d inflate %d (%.17g atm over %.17g s), deflate %d, unsheathe %d "
+                  "(%.17g m at %.17g m/s): %s", pc.therapy_slot, pc.inflate, pc.inflate_atm, pc.inflate_s, pc.deflate,
+                  pc.unsheathe, pc.unsheathe_m, pc.unsheathe_speed, why ? why : "accepted now");
+    cmds += buf;
+  }
   char limits[160];
   std::snprintf(limits, sizeof limits, "limits %.17g m/s, %.17g rad/s", desc_.world.max_push_speed,
                 desc_.world.max_roll_rate);
