@@ -1,5 +1,6 @@
 #include "render/frame.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -83,7 +84,10 @@ sim::Result<Picture> FrameRenderer::Render(const sim::World& world, const FrameR
   pic.width = req.width;
   pic.height = req.height;
   if (req.kind == ViewKind::ThreeD) {
-    view3d_->Render(frame_, view, Camera3d{}, req.width, req.height);
+    // far enough back for the procedure region to fill the view (the coronary tree from 0.24 m)
+    Camera3d cam;
+    cam.distance = std::max(cam.distance, 1.15 * anatomy_.region_radius / std::tan(0.5 * cam.fov_deg * sim::kDeg));
+    view3d_->Render(frame_, view, cam, req.width, req.height);
     pic.channels = 4;
     pic.pixels = view3d_->ReadRgba();
     return pic;
@@ -94,6 +98,10 @@ sim::Result<Picture> FrameRenderer::Render(const sim::World& world, const FrameR
   XrayChain chain;
   chain.seed = req.seed;
   chain.frame = uint32_t(st.fluoro_pulses + st.cine_frames);
+  // fluoroscopy reads the panel binned 2 x 2 (a picture of 768 pixels or more stands for the
+  // panel's ~1000 native ones; a smaller one is already coarser than the panel); cine and DSA
+  // read every pixel
+  chain.binning = req.kind == ViewKind::Fluoro && !st.cine_on && std::min(req.width, req.height) >= 768 ? 2 : 1;
   if (req.noise) {
     // a DSA acquisition frame takes about three cine frames' dose (GK), a cine frame ~10 pulses
     const double kerma = (req.kind == ViewKind::Dsa ? 3 * im.FrameKerma(pose)
@@ -113,6 +121,16 @@ sim::Result<Picture> FrameRenderer::Render(const sim::World& world, const FrameR
   pic.channels = 1;
   pic.pixels = xray_->ReadGrey();
   return pic;
+}
+
+bool FrameRenderer::Pulse(const sim::World& world, const FrameRequest& req) {
+  const sim::ImagingState& st = world.procedure().imaging().state();
+  const int64_t pulse = st.fluoro_pulses + st.cine_frames;
+  if (!(st.fluoro_on || st.cine_on) || pulse == last_pulse_) return false;
+  last_pulse_ = pulse;
+  FrameRequest r = req;
+  if (r.kind == ViewKind::ThreeD) r.kind = ViewKind::Fluoro;
+  return bool(Render(world, r));
 }
 
 sim::Result<std::unique_ptr<Backend>> MakeOffscreenContext() {

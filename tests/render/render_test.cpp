@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <sys/wait.h>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -324,6 +325,8 @@ TEST_F(CoronaryInjection, DsaRemovesSpineAndRibsKeepsVessels) {
   const size_t n = order.size();
   const double fl_contrast = band(f, 0, n / 10) - band(f, n * 9 / 10, n);
   const double dsa_contrast = band(d, 0, n / 10) - band(d, n * 9 / 10, n);
+  std::printf("patient's densest tenth vs its lightest: %.1f grey levels in fluoroscopy, %.1f in DSA\n", fl_contrast,
+              dsa_contrast);
   EXPECT_GT(fl_contrast, 40.0);
   EXPECT_LT(std::fabs(dsa_contrast), 4.0);
   EXPECT_GT(CentrelineDarkening(d, View(), a, SegmentIndex(a, "LAD proximal")), 25.0);
@@ -352,6 +355,7 @@ TEST_F(CoronaryInjection, NoiseFallsWithDosePerPulse) {
   EXPECT_GT(sigma[0], sigma[1]);
   EXPECT_GT(sigma[1], sigma[2]);
   // Poisson: four times the dose, half the noise (within 20 %)
+  std::printf("log-image noise at 0.25, 1, 4 x the dose per pulse: %.4f %.4f %.4f\n", sigma[0], sigma[1], sigma[2]);
   EXPECT_NEAR(sigma[0] / sigma[1], 2.0, 0.4);
   EXPECT_NEAR(sigma[1] / sigma[2], 2.0, 0.4);
 }
@@ -372,6 +376,65 @@ TEST_F(CoronaryInjection, SameSeedSameBits) {
   EXPECT_NE(Draw(*during_, other).pixels, a.pixels);
 }
 
+// last-image hold: with the pedal up the monitor keeps the last pulse bit for bit while the
+// contrast moves on; with it down each new pulse is a new image
+TEST_F(CoronaryInjection, LastImageHoldWithThePedalUp) {
+  // the script: pedal down at 15 pulses/s from the C-arm move until a second after the shot
+  ASSERT_TRUE(run_->world().Restore(*during_));
+  ASSERT_TRUE(run_->world().procedure().imaging().state().fluoro_on);
+  auto fr = app::FrameRenderer::Create(*run_->anatomy(), 1);
+  ASSERT_TRUE(fr);
+  app::FrameRequest req;
+  req.width = req.height = 256;
+  EXPECT_TRUE(fr.value()->Pulse(run_->world(), req));
+  const std::vector<uint8_t> first = fr.value()->xray().ReadGrey();
+  EXPECT_FALSE(fr.value()->Pulse(run_->world(), req)) << "no new pulse yet: held";
+  sim::StepOutput so;
+  const double t0 = run_->world().time();
+  while (run_->world().time() < t0 + 0.1) ASSERT_TRUE(run_->Step(so));  // 1.5 pulses later
+  EXPECT_TRUE(fr.value()->Pulse(run_->world(), req));
+  const std::vector<uint8_t> second = fr.value()->xray().ReadGrey();
+  EXPECT_NE(first, second);
+  // pedal up (the script lifts it at 55.4 s, then records a 4 s cine run): held however the
+  // state moves once the cine run has ended too
+  auto beam_on = [&] {
+    const sim::ImagingState& st = run_->world().procedure().imaging().state();
+    return st.fluoro_on || st.cine_on;
+  };
+  while (beam_on() || run_->world().time() < 56) ASSERT_TRUE(run_->Step(so));
+  (void)fr.value()->Pulse(run_->world(), req);  // shows the cine run's last frame if it was not yet
+  const std::vector<uint8_t> last = fr.value()->xray().ReadGrey();
+  for (int k = 0; k < 3; ++k) {
+    for (int i = 0; i < 100; ++i) ASSERT_TRUE(run_->Step(so));
+    EXPECT_FALSE(fr.value()->Pulse(run_->world(), req));
+    EXPECT_EQ(fr.value()->xray().ReadGrey(), last);
+  }
+}
+
+// a stored roadmap overlays the opacified tree light on later frames without contrast
+TEST_F(CoronaryInjection, RoadmapOverlaysTheStoredTree) {
+  const sim::Anatomy& a = *run_->anatomy();
+  ASSERT_TRUE(run_->world().Restore(*during_));
+  app::XrayFrame& frame = renderer_->frame();
+  app::FillXrayFrame(run_->world(), renderer_->anatomy(), frame);
+  const app::XrayView view = View();
+  app::XrayChain chain;
+  renderer_->xray().Expose(frame, view, chain);
+  renderer_->xray().StoreRoadmap();
+  ASSERT_TRUE(run_->world().Restore(*before_));
+  app::FillXrayFrame(run_->world(), renderer_->anatomy(), frame);
+  renderer_->xray().Expose(frame, view, chain);
+  const Image plain{view.width, view.height, renderer_->xray().ReadGrey()};
+  chain.roadmap = true;
+  renderer_->xray().Expose(frame, view, chain);
+  const Image road{view.width, view.height, renderer_->xray().ReadGrey()};
+  const int seg = SegmentIndex(a, "LAD proximal");
+  const double without = CentrelineDarkening(plain, view, a, seg), with = CentrelineDarkening(road, view, a, seg);
+  std::printf("LAD proximal before the shot: %.1f grey levels darker than beside it, %.1f with the roadmap\n", without,
+              with);
+  EXPECT_LT(with, without - 15.0) << "the roadmap shows the vessel light";
+}
+
 // the 3D view: the wall, the instruments in their colours, the C-arm inset all drawn
 TEST_F(CoronaryInjection, ThreeDViewShowsWallInstrumentsAndCarm) {
   app::FrameRequest req;
@@ -390,6 +453,118 @@ TEST_F(CoronaryInjection, ThreeDViewShowsWallInstrumentsAndCarm) {
   EXPECT_GT(reddish, 2000) << "vessel wall";
   EXPECT_GT(blue, 30) << "catheter";
   EXPECT_GT(inset_grey, 100) << "C-arm in the inset";
+}
+
+// [SECTION] the carotid injection (DSA) -------------------------------------------------------
+
+// neuro_type1_arch with carotid_injection_dsa.txt (the script's expected outcome: one engaged
+// injection from "guide" in the left common carotid, no rupture) at 46.3 s, 1.3 s into the shot:
+// the DSA frame the headless run writes (AP, a 30 cm field, the table 40 mm caudal)
+TEST(CarotidInjection, DsaShowsTheCarotidAndRemovesTheSpine) {
+  if (!Context()) GTEST_SKIP() << "no OSMesa context";
+  auto run = RunTo("neuro_type1_arch", "carotid_injection_dsa.txt", 46.3);
+  ASSERT_TRUE(run);
+  const sim::ContrastState& cs = run->world().procedure().contrast().state();
+  ASSERT_EQ(cs.injections, 1);
+  const sim::Anatomy& a = *run->anatomy();
+  EXPECT_EQ(a.tree().segments[cs.log[0].segment].name, "left common carotid");
+  EXPECT_TRUE(cs.log[0].engaged);
+  EXPECT_EQ(cs.perforations, 0);
+  auto fr = app::FrameRenderer::Create(a, 1);
+  ASSERT_TRUE(fr);
+  sim::CarmPose pose;
+  pose.field = 0.30;
+  pose.table = {0, 0, 0.04};
+  app::FrameRequest dsa, fl;
+  dsa.kind = app::ViewKind::Dsa;
+  dsa.carm = fl.carm = pose;
+  const Image d = Grey(fr.value()->Render(run->world(), dsa).value());
+  const Image f = Grey(fr.value()->Render(run->world(), fl).value());
+  const app::XrayView view = app::WorldView(run->world(), pose, 1024, 1024);
+  const double ica = CentrelineDarkening(d, view, a, SegmentIndex(a, "left ICA cervical"));
+  const double ica_fl = CentrelineDarkening(f, view, a, SegmentIndex(a, "left ICA cervical"));
+  std::printf("left ICA cervical: %.1f grey levels darker than beside it in DSA, %.1f in fluoroscopy\n", ica, ica_fl);
+  EXPECT_GT(ica, 25.0);
+  // the cervical spine's bodies: their centres against 22 mm to the side, fluoroscopy vs DSA
+  std::vector<double> df, dd;
+  for (const app::XrayTube& t : fr.value()->anatomy().bone_tubes) {
+    if (t.r_in != 0 || t.r_out > 10e-3 || t.p0.x != 0) continue;  // the cancellous core of a cervical body
+    const Vec3 c{0, t.p0.y, 0.5 * (t.p0.z + t.p1.z)};
+    // (to the patient's right: the injected left carotid runs 25 mm to the left)
+    const sim::DetectorPoint p = app::DetectorPixel(view, c), q = app::DetectorPixel(view, c + Vec3{-0.022, 0, 0});
+    if (!f.Inside(p.px, p.py, 10) || !f.Inside(q.px, q.py, 10)) continue;
+    df.push_back(f.Box(q.px, q.py, 3) - f.Box(p.px, p.py, 3));
+    dd.push_back(d.Box(q.px, q.py, 3) - d.Box(p.px, p.py, 3));
+  }
+  ASSERT_GE(df.size(), 3u);
+  std::printf("cervical vertebral bodies: %.1f grey levels darker than beside them in fluoroscopy, %.1f in DSA\n",
+              Median(df), Median(dd));
+  EXPECT_GT(Median(df), 10.0);
+  EXPECT_LT(std::fabs(Median(dd)), 3.0);
+}
+
+// [SECTION] a deployed stent ------------------------------------------------------------------
+
+// pci_standard:lad_prox_70 with lad_predilate_stent.txt at 42.5 s (the 3.0 x 18 mm stent deployed
+// at 41.68 s, its balloon deflated): seen LAO 30 CRA 20 (and
+// noise-free) the stent's outline is darker with its struts than the same frame without them (the
+// darkest tenth by >= 3 grey levels, the mean by > 1), nothing else changes, and the 3D view draws them
+TEST(DeployedStent, StrutsShow) {
+  if (!Context()) GTEST_SKIP() << "no OSMesa context";
+  auto run = RunTo("pci_standard:lad_prox_70", "lad_predilate_stent.txt", 42.5);
+  ASSERT_TRUE(run);
+  const auto stents = run->world().procedure().stents();
+  ASSERT_EQ(stents.size(), 1u);
+  ASSERT_TRUE(stents[0].deployed);
+  const sim::StentRecord& st = stents[0];
+  auto fr = app::FrameRenderer::Create(*run->anatomy(), 1);
+  ASSERT_TRUE(fr);
+  sim::CarmPose pose;
+  pose.lao_deg = 30;
+  pose.cra_deg = 20;
+  const app::XrayView view = app::WorldView(run->world(), pose, 1024, 1024);
+  app::XrayFrame& frame = fr.value()->frame();
+  app::FillXrayFrame(run->world(), fr.value()->anatomy(), frame);
+  ASSERT_GT(frame.struts.size(), 100u);
+  std::printf("stent: %.1f mm long, %.2f mm across, %d crowns, struts %.0f um, metal coverage %.2f, %zu strut pieces\n", st.length * 1e3,
+              st.diameter * 1e3, st.crowns, st.strut_thickness * 1e6, st.metal_coverage, frame.struts.size());
+  app::XrayChain chain;
+  fr.value()->xray().Expose(frame, view, chain);
+  const Image with{1024, 1024, fr.value()->xray().ReadGrey()};
+  frame.devices.resize(frame.devices.size() - frame.struts.size());  // the struts are the last pieces
+  fr.value()->xray().Expose(frame, view, chain);
+  const Image without{1024, 1024, fr.value()->xray().ReadGrey()};
+  // every pixel within the stent's projected outline (axis +- radius)
+  std::vector<double> d;
+  int outside = 0;
+  for (int y = 0; y < 1024; ++y)
+    for (int x = 0; x < 1024; ++x) {
+      bool in = false;
+      for (int i = 0; i + 1 < st.points && !in; ++i) {
+        const sim::DetectorPoint a = app::DetectorPixel(view, st.p[i]), b = app::DetectorPixel(view, st.p[i + 1]);
+        const double r = st.r[i] * a.magnification / (view.frame.field / 1024) + 1;
+        const double vx = b.px - a.px, vy = b.py - a.py, l2 = vx * vx + vy * vy;
+        const double t = l2 > 0 ? std::clamp(((x + 0.5 - a.px) * vx + (y + 0.5 - a.py) * vy) / l2, 0.0, 1.0) : 0;
+        in = std::hypot(x + 0.5 - a.px - t * vx, y + 0.5 - a.py - t * vy) <= r;
+      }
+      const double diff = without.px[size_t(y) * 1024 + x] - with.px[size_t(y) * 1024 + x];
+      if (in) d.push_back(diff);
+      else outside += diff != 0;
+    }
+  std::sort(d.begin(), d.end());
+  const double p90 = d[d.size() * 9 / 10], mean = std::accumulate(d.begin(), d.end(), 0.0) / d.size();
+  std::printf("stent (%zu pixels): struts darken it by %.1f grey levels on average, its darkest tenth by >= %.1f; "
+              "%d pixels outside it change\n", d.size(), mean, p90, outside);
+  // faint, as thin-strut cobalt-chromium stents are at fluoroscopy energies (one effective
+  // energy, 60 keV, here: the README's limits)
+  EXPECT_GE(p90, 3.0) << "the struts' pattern";
+  EXPECT_GT(mean, 1.0);
+  EXPECT_LT(outside, 200) << "nothing but the stent changes";
+  app::FrameRequest req;
+  req.kind = app::ViewKind::ThreeD;
+  req.width = req.height = 256;
+  EXPECT_TRUE(fr.value()->Render(run->world(), req));
+  EXPECT_GT(fr.value()->view3d().triangles(), int(frame.struts.size()) * 8 / 2);
 }
 
 // [SECTION] the C-arm geometry -------------------------------------------------------------------
@@ -424,6 +599,7 @@ TEST(CarmGeometry, KnownPointsLandWherePredicted) {
   app::XrayAnatomy empty;
   empty.isocentre = {0.01, 0.02, 0.25};
   r.value()->SetAnatomy(empty);
+  double worst = 0;
   const std::vector<Vec3> pts{{0.01, 0.02, 0.25}, {0.05, -0.02, 0.28}, {-0.04, 0.03, 0.21}, {0.02, -0.06, 0.3}};
   for (auto [lao, cra] : std::vector<std::pair<double, double>>{{0, 0}, {30, 20}, {-30, -20}, {90, 0}, {-45, 35}}) {
     sim::CarmPose pose;
@@ -462,6 +638,7 @@ TEST(CarmGeometry, KnownPointsLandWherePredicted) {
       ASSERT_GT(sw, 0) << "the sphere is not in the picture";
       double col, row;
       own.Project(p, view.width, view.height, &col, &row);
+      worst = std::max({worst, std::fabs(sx / sw - col), std::fabs(sy / sw - row)});
       EXPECT_NEAR(sx / sw, col, 2.0) << "LAO " << lao << " CRA " << cra;
       EXPECT_NEAR(sy / sw, row, 2.0) << "LAO " << lao << " CRA " << cra;
       const sim::DetectorPoint dp = app::DetectorPixel(view, p);
@@ -469,6 +646,7 @@ TEST(CarmGeometry, KnownPointsLandWherePredicted) {
       EXPECT_NEAR(dp.py, row, 1e-6);
     }
   }
+  std::printf("rendered sphere centroids vs the test's own projection: at most %.2f px off\n", worst);
 }
 
 TEST(RenderCli, ProjectPrintsThePredictedPixels) {
@@ -501,6 +679,7 @@ TEST(RenderCli, BadArgumentsAreRefusedWithTheReason) {
       {"render --anatomy pci_standard --at 3 --out x.png", "--at needs --script FILE"},
       {"render --anatomy pci_standard --script s.txt --out x.png", "--script needs --at SECONDS"},
       {"render --anatomy pci_standard", "--out FILE.png (or --project X,Y,Z) is required"},
+      {"render --anatomy pci_standard --dose-scale 0 --out x.png", "--dose-scale must be in 0.1..100"},
       {"render --anatomy pci_standard --project 1,2 --out x.png", "--project takes X,Y,Z in mm (three numbers), not '1,2'"},
   };
   for (const auto& [line, want] : cases) {
@@ -527,6 +706,20 @@ TEST(Assets, FoundAndAMissingOneNamed) {
   EXPECT_NE(missing.error().message.find(dir.value() + "/shaders/no_such_shader.frag: cannot read this asset"),
             std::string::npos)
       << missing.error().message;
+}
+
+// without a GL 3.3 context (Mesa capped at 3.0 here) irsim render says so in one line, exit 1
+TEST(RenderCli, NoGlContextIsOneLineAndExitOne) {
+  const std::string cmd = "MESA_GL_VERSION_OVERRIDE=3.0 " IRSIM_EXE " render --anatomy pci_standard --size 64x64 --out " +
+                          ::testing::TempDir() + "/nogl.png 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_TRUE(p);
+  std::string text;
+  char buf[512];
+  while (fgets(buf, sizeof buf, p)) text += buf;
+  const int status = pclose(p);
+  EXPECT_EQ(WEXITSTATUS(status), 1) << text;
+  EXPECT_EQ(text, "irsim render: no OpenGL context: OSMesa could not create an OpenGL 3.3 core context\n");
 }
 
 // the same frame in a GLFW window's context and in OSMesa, pixel for pixel, where a display exists
