@@ -5,9 +5,11 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 
 #include "sim/device.h"
 #include "sim/instrument_io.h"
+#include "sim/procedure.h"
 
 using namespace sim;
 
@@ -107,7 +109,7 @@ TEST(InstrumentIo, PedalsActOnTheirEdgesAndInjectGoesThroughTheWidestInstrumentI
   MapDeviceInput(d, dev, s.now, st, in);
   EXPECT_FALSE(in.procedure.inject);
   EXPECT_EQ(st.inject_refused, 1);
-  // inflate: counted, nothing commanded (no balloon command in the World yet)
+  // inflate without the World's balloon state: counted, nothing commanded
   dev.panel.held = kInflateButton;
   MapDeviceInput(d, dev, s.now, st, in);
   EXPECT_EQ(st.unsupported, 1);
@@ -227,4 +229,159 @@ TEST(InstrumentIo, SettingsRefusalsNameTheFileThePathAndTheReason) {
   ASSERT_FALSE(missing);
   EXPECT_NE(missing.error().message.find("/nonexistent/irsim-settings.json"), std::string::npos);
   EXPECT_EQ(missing.error().code, ErrorCode::NotFound);
+}
+
+namespace {
+
+// a guide (selected), a balloon and a self-expanding stent, and the World's balloon state
+struct Therapy {
+  DeviceDesc guide, balloon, se;
+  InstrumentState now[kMaxInstruments];
+  std::unique_ptr<TherapyState> t = std::make_unique<TherapyState>();
+  MappingDesc d;  // 2 atm/s, deflate over 3 s, unsheathe at 3 mm/s
+  DeviceInput dev;
+  MapperState st;
+  StepInput in;
+  Therapy() {
+    guide.outer_diameter_mm = 2.0;
+    balloon.outer_diameter_mm = 0.9;
+    balloon.balloon_diameter_mm = 2.5;
+    balloon.balloon_length_mm = 12;
+    balloon.nominal_atm = 8;
+    balloon.rated_burst_atm = 14;
+    se.outer_diameter_mm = 1.6;
+    se.stent_type = StentType::SelfExpanding;
+    se.stent_length_mm = 40;
+    Set(now[0], &guide, 0.7, 0);
+    Set(now[2], &balloon, 0.76, 0);
+    dev.panel.select = 0;
+  }
+  const ProcedureCommand& Map(uint32_t held, Real target = 0) {
+    dev.panel.held = held;
+    dev.panel.inflate_atm = target;
+    MapDeviceInput(d, dev, now, *t, st, in);
+    return in.procedure;
+  }
+  void Pressure(Real atm, Real rate) {
+    BalloonState& b = t->balloon[2];
+    b.active = true;
+    b.pressure_atm = atm;
+    b.rate_atm_s = rate;
+  }
+};
+
+}  // namespace
+
+TEST(InstrumentIo, InflateHeldRampsTowardThePanelTargetAndTheReleaseHoldsThePressure) {
+  Therapy s;
+  // the selected guide has no balloon: the press acts on the balloon in slot 3, 10 atm at 2 atm/s
+  const ProcedureCommand& p = s.Map(kInflateButton, 10);
+  EXPECT_TRUE(p.inflate);
+  EXPECT_EQ(p.therapy_slot, 2);
+  EXPECT_EQ(p.inflate_atm, 10);
+  EXPECT_DOUBLE_EQ(p.inflate_s, 5);
+  // held: the World ramps it, nothing more is commanded
+  s.Pressure(3, 2);
+  EXPECT_FALSE(s.Map(kInflateButton, 10).inflate);
+  // released at 3 atm: the pressure holds there (at once)
+  const ProcedureCommand& r = s.Map(0, 10);
+  EXPECT_TRUE(r.inflate);
+  EXPECT_EQ(r.inflate_atm, 3);
+  EXPECT_EQ(r.inflate_s, 0);
+  s.Pressure(3, 0);
+  EXPECT_FALSE(s.Map(0, 10).inflate);
+  // pressed again: on from 3 atm; the target raised while held: re-aimed from where it is
+  EXPECT_DOUBLE_EQ(s.Map(kInflateButton, 10).inflate_s, 3.5);
+  s.Pressure(5, 2);
+  const ProcedureCommand& up = s.Map(kInflateButton, 12);
+  EXPECT_EQ(up.inflate_atm, 12);
+  EXPECT_DOUBLE_EQ(up.inflate_s, 3.5);
+  // the target turned down below the pressure while held: it holds where it is
+  s.Pressure(6, 2);
+  const ProcedureCommand& down = s.Map(kInflateButton, 4);
+  EXPECT_EQ(down.inflate_atm, 6);
+  EXPECT_EQ(down.inflate_s, 0);
+  // no panel target: the chart's nominal pressure
+  s.Map(0);
+  s.Pressure(0, 0);
+  s.t->balloon[2].active = false;
+  EXPECT_EQ(s.Map(kInflateButton).inflate_atm, 8);
+  EXPECT_EQ(s.st.therapy_refused, 0);
+}
+
+TEST(InstrumentIo, DeflateWinsOverAHeldInflateAndRefusalsAreCountedWithTheirReason) {
+  Therapy s;
+  s.Map(kInflateButton, 10);
+  s.Pressure(4, 2);
+  // N while B is held: deflate over 3 s; B does nothing until it is released and pressed again
+  const ProcedureCommand& p = s.Map(kInflateButton | kDeflateButton, 10);
+  EXPECT_TRUE(p.deflate);
+  EXPECT_FALSE(p.inflate);
+  EXPECT_EQ(p.therapy_slot, 2);
+  EXPECT_EQ(p.deflate_s, 3);
+  s.t->balloon[2].deflating = true;
+  EXPECT_FALSE(s.Map(kInflateButton, 10).inflate);
+  EXPECT_FALSE(s.Map(0, 10).inflate) << "no hold on a release after a deflate";
+  // deflate with nothing inflated; inflate at or above the target; a burst balloon; no balloon in
+  s.t->balloon[2] = BalloonState{};
+  EXPECT_FALSE(s.Map(kDeflateButton).deflate);
+  EXPECT_EQ(s.st.therapy_refused, 1);
+  EXPECT_STREQ(s.st.therapy_note, "no balloon is inflated");
+  s.Map(0);
+  s.Pressure(9, 0);
+  EXPECT_FALSE(s.Map(kInflateButton, 8).inflate);
+  EXPECT_STREQ(s.st.therapy_note, "the balloon is at or above the target pressure (deflate first)");
+  s.Map(0);
+  s.t->balloon[2] = BalloonState{};
+  s.t->balloon[2].burst = true;
+  EXPECT_FALSE(s.Map(kInflateButton, 8).inflate);
+  EXPECT_STREQ(s.st.therapy_note, "the balloon has burst");
+  s.Map(0);
+  s.now[2].depth = 0;  // at the sheath: not in the body
+  EXPECT_FALSE(s.Map(kInflateButton, 8).inflate);
+  EXPECT_STREQ(s.st.therapy_note, "no balloon in the body");
+  EXPECT_EQ(s.st.therapy_refused, 4);
+}
+
+TEST(InstrumentIo, UnsheatheHeldPullsTheSheathOneStepAtATimeAndStopsOnRelease) {
+  Therapy s;
+  Set(s.now[1], &s.se, 0.6, 0);
+  for (int i = 0; i < 3; ++i) {
+    const ProcedureCommand& p = s.Map(kUnsheatheButton);
+    ASSERT_TRUE(p.unsheathe);
+    EXPECT_EQ(p.therapy_slot, 1);
+    EXPECT_DOUBLE_EQ(p.unsheathe_speed, 3e-3);
+    EXPECT_DOUBLE_EQ(p.unsheathe_m, 3e-6);  // one 1 ms step at 3 mm/s
+  }
+  EXPECT_FALSE(s.Map(0).unsheathe);
+  // the stent is out: nothing left to unsheathe
+  s.t->released[1] = true;
+  EXPECT_FALSE(s.Map(kUnsheatheButton).unsheathe);
+  EXPECT_STREQ(s.st.therapy_note, "no self-expanding stent or flow diverter to unsheathe");
+  // inflate and unsheathe together: one therapy command a step, the balloon's
+  s.t->released[1] = false;
+  s.Map(0);
+  const ProcedureCommand& both = s.Map(kInflateButton | kUnsheatheButton, 6);
+  EXPECT_TRUE(both.inflate);
+  EXPECT_FALSE(both.unsheathe);
+  EXPECT_TRUE(s.Map(kInflateButton | kUnsheatheButton, 6).unsheathe);
+}
+
+TEST(InstrumentIo, TherapySettingsReadAndRefused) {
+  auto s = ParseInputSettings(R"({"therapy": {"inflate_atm_s": 1, "deflate_s": 5, "unsheathe_mm_s": 2}})", "t.json");
+  ASSERT_TRUE(s) << s.error().message;
+  const MappingDesc d = MakeMappingDesc(*s, 1e-3, 0.2, 8 * kPi);
+  EXPECT_EQ(d.inflate_rate_atm_s, 1);
+  EXPECT_EQ(d.deflate_s, 5);
+  EXPECT_DOUBLE_EQ(d.unsheathe_speed, 2e-3);
+  const auto error = [](const std::string& text) {
+    auto r = ParseInputSettings(text, "t.json");
+    return r ? std::string("(accepted)") : r.error().message;
+  };
+  EXPECT_EQ(error(R"({"therapy": {"inflate_atm_s": 0}})"),
+            "t.json: $.therapy.inflate_atm_s: inflation rate 0 atm/s is out of range (0, 10] atm/s");
+  EXPECT_EQ(error(R"({"therapy": {"deflate_s": 31}})"), "t.json: $.therapy.deflate_s: deflation time 31 s is out of range [0, 30] s");
+  EXPECT_EQ(error(R"({"therapy": {"unsheathe_mm_s": 60}})"),
+            "t.json: $.therapy.unsheathe_mm_s: unsheathing speed 60 mm/s is out of range (0, 50] mm/s");
+  EXPECT_EQ(error(R"({"therapy": {"inflate_rate": 2}})").rfind("t.json: $.therapy.inflate_rate: unknown field 'inflate_rate'", 0), 0u);
 }

@@ -18,8 +18,18 @@
 // Pedals and buttons are levels (held or not); the mapping acts on their edges: fluoroscopy and
 // cine are pedals (down starts, up stops), inject is a button (press: one injection of the
 // injector's volume at its rate out of the widest instrument in the body, the guide), C-arm
-// presets are selected by index. Inflate, deflate and unsheathe are carried by the interface
-// and counted, but the World has no such commands yet (issue 12's balloons): they do nothing.
+// presets are selected by index.
+//
+// Balloons and stents (issue 12's ProcedureCommand on `therapy_slot`), an indeflator in the hand:
+// inflate held raises the balloon's pressure at a set rate (2 atm/s) toward the target set on the
+// panel (PanelState::inflate_atm; the chart's nominal pressure when unset), and on release the
+// pressure holds where it got to (the indeflator's lock); a deflate press empties it over a few
+// seconds (3 s); unsheathe held pulls a self-expanding stent's sheath back at a set speed (3 mm/s)
+// and stops when released. They act on the selected instrument when it has a balloon (a stent),
+// else on the first in the body that has. The mapping reads the World's balloon state
+// (TherapyState) to know the pressure reached; the World overload also drops a command the World
+// would refuse (still in the guide, burst, does not fit), noting why, so the step is never
+// refused for it. Without a TherapyState the buttons are only counted (MapperState::unsupported).
 //
 // Calibration (per device, from a settings JSON, LoadInputSettings): counts to SI per axis
 // (mm and degrees per count, direction), a dead zone in counts (a backlash band: the output
@@ -35,6 +45,9 @@
 #include "sim/types.h"
 
 namespace sim {
+
+struct TherapyState;
+class World;
 
 enum class AxisMode : uint8_t {
   Velocity,  ///< the value is a rate: push m/s, roll rad/s
@@ -65,6 +78,7 @@ struct PanelState {
   uint32_t held = 0;    ///< PanelBit levels
   int select = -1;      ///< slot the device selects (-1: no change)
   int carm_preset = -1; ///< index into kCarmPresets the device asks for (-1: none); acted on when it changes
+  Real inflate_atm = 0; ///< the indeflator's target (unit: atm; 0: the balloon's nominal pressure)
 };
 
 struct DeviceInput {
@@ -92,6 +106,9 @@ struct MappingDesc {
   Real inject_rate_mL_s = 4;     ///< unit: mL/s
   Real pulse_rate = 15;          ///< fluoroscopy pulses/s
   Real cine_fps = 15;            ///< cine frames/s
+  Real inflate_rate_atm_s = 2;   ///< pressure rise while inflate is held (unit: atm/s)
+  Real deflate_s = 3;            ///< a deflate press empties the balloon over this (unit: s)
+  Real unsheathe_speed = 3e-3;   ///< sheath pull-back while unsheathe is held (unit: m/s)
 };
 
 /// What the mapping remembers between steps (edges, selection, who felt the force last).
@@ -101,8 +118,14 @@ struct MapperState {
   int selected = 0;       ///< the selected slot (keyboard and gamepad drive it)
   int axial_driver = -1;  ///< slot that last felt the axial force
   int roll_driver = -1;   ///< slot that last felt the torque
-  int64_t unsupported = 0;  ///< presses the World cannot act on yet (inflate, deflate, unsheathe)
+  int64_t unsupported = 0;  ///< inflate, deflate, unsheathe presses mapped without a TherapyState
   int64_t inject_refused = 0;  ///< inject presses with no instrument in the body
+  int therapy_slot = -1;       ///< the balloon the held inflate drives (-1: none)
+  bool inflating = false;      ///< inflate held and its ramp commanded
+  bool inflate_blocked = false;  ///< a deflate came while inflate was held: wait for its release
+  Real inflate_target = 0;     ///< where that ramp goes (unit: atm)
+  int64_t therapy_refused = 0; ///< balloon / stent presses with nothing to act on, or that the World refused
+  const char* therapy_note = "";  ///< why the last one was refused (static text)
 };
 
 /// Sets `in` (every slot's command and the procedure's one-shot commands) from the device's
@@ -111,6 +134,14 @@ struct MapperState {
 /// 0 to 0); inactive or absent slots get zero. Pure apart from `state`; allocation-free.
 void MapDeviceInput(const MappingDesc& desc, const DeviceInput& device, const InstrumentState (&now)[kMaxInstruments],
                     MapperState& state, StepInput& in);
+/// The same with the balloons and stents acted on (see the top of the file), given the World's
+/// TherapyState after the previous step. Pure apart from `state`; allocation-free.
+void MapDeviceInput(const MappingDesc& desc, const DeviceInput& device, const InstrumentState (&now)[kMaxInstruments],
+                    const TherapyState& therapy, MapperState& state, StepInput& in);
+/// The same from the World's instruments and therapy; a balloon or stent command the World would
+/// refuse (World::CheckProcedure) is dropped, its reason in state.therapy_note. Allocation-free.
+void MapDeviceInput(const MappingDesc& desc, const DeviceInput& device, const World& world, MapperState& state,
+                    StepInput& in);
 
 /// Force feedback per instrument (StepOutput's sheath force and torque, see the top of the file).
 struct ForceFeedback {
@@ -169,6 +200,8 @@ struct InputSettings {
   KeyboardSettings keyboard;
   Real inject_mL = 8, inject_rate_mL_s = 4;  ///< the injector (unit: mL, mL/s)
   Real pulse_rate = 15, cine_fps = 15;
+  /// "therapy": {"inflate_atm_s", "deflate_s", "unsheathe_mm_s"} (MappingDesc's indeflator and sheath)
+  Real inflate_rate_atm_s = 2, deflate_s = 3, unsheathe_speed = 3e-3;
   std::string file;  ///< where it was read from ("" for the defaults)
 };
 

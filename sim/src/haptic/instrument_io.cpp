@@ -6,6 +6,8 @@
 
 #include "sim/device.h"
 #include "sim/json_reader.h"
+#include "sim/procedure.h"
+#include "sim/world.h"
 
 namespace sim {
 
@@ -30,10 +32,150 @@ int InjectSlot(const InstrumentState (&now)[kMaxInstruments]) {
   return best;
 }
 
+bool InBody(const InstrumentState& s) { return s.present && s.device && s.depth > 0; }
+bool HasBalloon(const InstrumentState& s) { return InBody(s) && s.device->balloon_diameter_mm > 0; }
+bool Sheathed(const InstrumentState& s, const TherapyState& t, int k) {
+  return InBody(s) && !t.released[k] &&
+         (s.device->stent_type == StentType::SelfExpanding || s.device->stent_type == StentType::FlowDiverter);
+}
+
+// the instrument a balloon or stent button acts on: the selected one when it qualifies, else the first that does
+template <class Pred>
+int TherapySlot(int selected, Pred ok) {
+  if (selected >= 0 && selected < kMaxInstruments && ok(selected)) return selected;
+  for (int k = 0; k < kMaxInstruments; ++k)
+    if (ok(k)) return k;
+  return -1;
+}
+
+void Refuse(MapperState& state, const char* why) {
+  ++state.therapy_refused;
+  state.therapy_note = why;
+}
+
+// the indeflator and the sheath (see the header): at most one therapy command a step, deflate first
+void MapTherapy(const MappingDesc& desc, const DeviceInput& device, const InstrumentState (&now)[kMaxInstruments],
+                const TherapyState& t, uint32_t held, uint32_t down, MapperState& state, ProcedureCommand& p) {
+  const Real dt = desc.dt > 0 ? desc.dt : 1e-3;
+  const int sel = device.panel.select >= 0 && device.panel.select < kMaxInstruments ? device.panel.select : state.selected;
+  bool cmd = false;
+  if (down & kDeflateButton) {
+    const int k = TherapySlot(sel, [&](int j) { return HasBalloon(now[j]) && t.balloon[j].active && !t.balloon[j].deflating; });
+    if (k < 0) {
+      Refuse(state, "no balloon is inflated");
+    } else {
+      p.therapy_slot = k;
+      p.deflate = true;
+      p.deflate_s = desc.deflate_s;
+      cmd = true;
+      state.inflating = false;
+      state.inflate_blocked = (held & kInflateButton) != 0;
+    }
+  }
+  if (!(held & kInflateButton)) {
+    state.inflate_blocked = false;
+    // released during the ramp: the pressure holds where it got to
+    const int k = state.therapy_slot;
+    if (state.inflating && !cmd && k >= 0 && HasBalloon(now[k])) {
+      const BalloonState& b = t.balloon[k];
+      if (b.active && !b.deflating && !b.burst && b.rate_atm_s > 0 && b.pressure_atm > 0) {
+        p.therapy_slot = k;
+        p.inflate = true;
+        p.inflate_atm = b.pressure_atm;
+        p.inflate_s = 0;
+        cmd = true;
+      }
+    }
+    state.inflating = false;
+  } else if (!cmd && !state.inflate_blocked) {
+    const bool press = (down & kInflateButton) != 0;
+    const int k = press ? TherapySlot(sel, [&](int j) { return HasBalloon(now[j]); }) : state.therapy_slot;
+    if (k >= 0 && HasBalloon(now[k])) {
+      const DeviceDesc& d = *now[k].device;
+      const BalloonState& b = t.balloon[k];
+      const Real asked = device.panel.inflate_atm;
+      const Real target = std::isfinite(asked) && asked > 0 ? std::min<Real>(asked, 40) : d.nominal_atm;
+      const Real at = b.active ? b.pressure_atm : 0;
+      if (press || (state.inflating && target != state.inflate_target)) {
+        if (b.burst) {
+          if (press) Refuse(state, "the balloon has burst");
+          state.inflating = false;
+        } else if (target > at) {
+          const Real rate = desc.inflate_rate_atm_s > 0 ? desc.inflate_rate_atm_s : 2;
+          p.therapy_slot = k;
+          p.inflate = true;
+          p.inflate_atm = target;
+          p.inflate_s = std::min<Real>((target - at) / rate, 600);
+          cmd = true;
+          state.inflating = true;
+          state.inflate_target = target;
+          state.therapy_slot = k;
+        } else if (state.inflating && b.active && !b.deflating && b.rate_atm_s > 0 && at > 0) {
+          // the target turned down below the pressure during the ramp: hold where it is
+          p.therapy_slot = k;
+          p.inflate = true;
+          p.inflate_atm = at;
+          p.inflate_s = 0;
+          cmd = true;
+          state.inflating = false;
+        } else if (press) {
+          Refuse(state, "the balloon is at or above the target pressure (deflate first)");
+        }
+      }
+    } else if (press) {
+      Refuse(state, "no balloon in the body");
+    }
+  }
+  if ((held & kUnsheatheButton) && !cmd) {
+    const int k = TherapySlot(sel, [&](int j) { return Sheathed(now[j], t, j); });
+    if (k >= 0) {
+      const Real v = std::clamp<Real>(desc.unsheathe_speed, 1e-6, 0.05);
+      p.therapy_slot = k;
+      p.unsheathe = true;
+      p.unsheathe_m = v * dt;  // one step's pull: it stops the step the button comes up
+      p.unsheathe_speed = v;
+    } else if (down & kUnsheatheButton) {
+      Refuse(state, "no self-expanding stent or flow diverter to unsheathe");
+    }
+  }
+}
+
+void MapAll(const MappingDesc& desc, const DeviceInput& device, const InstrumentState (&now)[kMaxInstruments],
+            const TherapyState* therapy, MapperState& state, StepInput& in);
+
 }  // namespace
 
 void MapDeviceInput(const MappingDesc& desc, const DeviceInput& device, const InstrumentState (&now)[kMaxInstruments],
                     MapperState& state, StepInput& in) {
+  MapAll(desc, device, now, nullptr, state, in);
+}
+
+void MapDeviceInput(const MappingDesc& desc, const DeviceInput& device, const InstrumentState (&now)[kMaxInstruments],
+                    const TherapyState& therapy, MapperState& state, StepInput& in) {
+  MapAll(desc, device, now, &therapy, state, in);
+}
+
+void MapDeviceInput(const MappingDesc& desc, const DeviceInput& device, const World& world, MapperState& state,
+                    StepInput& in) {
+  InstrumentState now[kMaxInstruments];
+  for (int k = 0; k < kMaxInstruments; ++k) now[k] = world.instrument(k);
+  MapAll(desc, device, now, &world.procedure().therapy(), state, in);
+  ProcedureCommand& p = in.procedure;
+  if (p.inflate || p.deflate || p.unsheathe) {
+    if (const char* why = world.CheckProcedure(p)) {
+      // a refused command would refuse the whole step: drop it, say why (once a press)
+      if (state.therapy_note != why || p.inflate || p.deflate) Refuse(state, why);
+      if (p.inflate) state.inflating = false;
+      p.inflate = p.deflate = p.unsheathe = false;
+      p.therapy_slot = -1;
+    }
+  }
+}
+
+namespace {
+
+void MapAll(const MappingDesc& desc, const DeviceInput& device, const InstrumentState (&now)[kMaxInstruments],
+            const TherapyState* therapy, MapperState& state, StepInput& in) {
   const Real dt = desc.dt > 0 ? desc.dt : 1e-3;
   for (int k = 0; k < kMaxInstruments; ++k) {
     InstrumentCommand& c = in.instrument[k];
@@ -78,7 +220,11 @@ void MapDeviceInput(const MappingDesc& desc, const DeviceInput& device, const In
       ++state.inject_refused;
     }
   }
-  if (down & (kInflateButton | kDeflateButton | kUnsheatheButton)) ++state.unsupported;
+  if (therapy) {
+    MapTherapy(desc, device, now, *therapy, held, down, state, p);
+  } else if (down & (kInflateButton | kDeflateButton | kUnsheatheButton)) {
+    ++state.unsupported;
+  }
   const int preset = device.panel.carm_preset;
   if (preset != state.carm_preset && preset >= 0 && preset < kCarmPresetCount) {
     p.carm = true;
@@ -89,6 +235,8 @@ void MapDeviceInput(const MappingDesc& desc, const DeviceInput& device, const In
   if (device.panel.select >= 0 && device.panel.select < kMaxInstruments) state.selected = device.panel.select;
   state.held = held;
 }
+
+}  // namespace
 
 void FeedbackFrom(const StepInput& in, const StepOutput& out, MapperState& state, ForceFeedback& fb) {
   fb = ForceFeedback{};
@@ -153,6 +301,9 @@ constexpr NumberSpec kWheelMm{.what = "wheel step", .unit = "mm", .min = 0, .max
 constexpr NumberSpec kDragDeg{.what = "drag roll", .unit = "deg", .min = 0, .max = 45, .min_open = true, .scale = kDeg};
 constexpr NumberSpec kInjectMl{.what = "injection volume", .unit = "mL", .min = 0, .max = 100, .min_open = true};
 constexpr NumberSpec kInjectRate{.what = "injection rate", .unit = "mL/s", .min = 0, .max = 30, .min_open = true};
+constexpr NumberSpec kInflateRate{.what = "inflation rate", .unit = "atm/s", .min = 0, .max = 10, .min_open = true};
+constexpr NumberSpec kDeflateS{.what = "deflation time", .unit = "s", .min = 0, .max = 30};
+constexpr NumberSpec kUnsheatheMmS{.what = "unsheathing speed", .unit = "mm/s", .min = 0, .max = 50, .min_open = true, .scale = 1e-3};
 constexpr NumberSpec kAnyRate{.what = "rate", .unit = "1/s", .min = 0, .max = 100};
 
 bool Direction(const JsonNode& n, const char* key, int& out) {
@@ -191,10 +342,10 @@ bool OfferedRate(const JsonNode& n, const char* key, std::initializer_list<Real>
 
 bool ReadSettings(const JsonNode& root, InputSettings& s) {
   if (!root.ExpectObject()) return false;
-  if (!root.OnlyKeys({"version", "tracker", "gamepad", "keyboard", "injector", "fluoro_pps", "cine_fps"})) return false;
+  if (!root.OnlyKeys({"version", "tracker", "gamepad", "keyboard", "injector", "therapy", "fluoro_pps", "cine_fps"})) return false;
   std::int64_t version = 1;
   if (!root.Integer("version", {.what = "settings version", .min = 1, .max = 1}, version, Need::Optional)) return false;
-  JsonNode tracker, gamepad, keyboard, injector, list;
+  JsonNode tracker, gamepad, keyboard, injector, therapy, list;
   if (!root.Object("tracker", tracker, Need::Optional)) return false;
   if (tracker.present()) {
     if (!tracker.OnlyKeys({"instruments"}) || !tracker.Array("instruments", list, Need::Required, 1, kMaxInstruments))
@@ -229,6 +380,13 @@ bool ReadSettings(const JsonNode& root, InputSettings& s) {
        !injector.Number("volume_mL", kInjectMl, s.inject_mL, Need::Optional) ||
        !injector.Number("rate_mL_s", kInjectRate, s.inject_rate_mL_s, Need::Optional)))
     return false;
+  if (!root.Object("therapy", therapy, Need::Optional)) return false;
+  if (therapy.present() &&
+      (!therapy.OnlyKeys({"inflate_atm_s", "deflate_s", "unsheathe_mm_s"}) ||
+       !therapy.Number("inflate_atm_s", kInflateRate, s.inflate_rate_atm_s, Need::Optional) ||
+       !therapy.Number("deflate_s", kDeflateS, s.deflate_s, Need::Optional) ||
+       !therapy.Number("unsheathe_mm_s", kUnsheatheMmS, s.unsheathe_speed, Need::Optional)))
+    return false;
   return OfferedRate(root, "fluoro_pps", {3.75, 7.5, 15, 30}, s.pulse_rate) &&
          OfferedRate(root, "cine_fps", {15, 30}, s.cine_fps);
 }
@@ -259,6 +417,9 @@ MappingDesc MakeMappingDesc(const InputSettings& s, Real dt, Real max_push_speed
   d.inject_rate_mL_s = s.inject_rate_mL_s;
   d.pulse_rate = s.pulse_rate;
   d.cine_fps = s.cine_fps;
+  d.inflate_rate_atm_s = s.inflate_rate_atm_s;
+  d.deflate_s = s.deflate_s;
+  d.unsheathe_speed = s.unsheathe_speed;
   return d;
 }
 
