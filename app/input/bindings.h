@@ -48,9 +48,9 @@ inline constexpr Binding kBindings[] = {
     {Action::Fluoro, GLFW_KEY_F, -1, kNoButton, "F (held)", "right trigger (held)", "fluoroscopy pedal"},
     {Action::Cine, GLFW_KEY_C, -1, kX, "C (held)", "X (held)", "cine pedal"},
     {Action::Inject, GLFW_KEY_I, -1, kA, "I", "A", "inject contrast (the injector's volume and rate) through the guide"},
-    {Action::Inflate, GLFW_KEY_B, -1, kDpadUp, "B", "D-pad up", "inflate the balloon (not in the World yet: counted only)"},
-    {Action::Deflate, GLFW_KEY_N, -1, kDpadDown, "N", "D-pad down", "deflate the balloon (not in the World yet: counted only)"},
-    {Action::Unsheathe, GLFW_KEY_U, -1, kDpadLeft, "U", "D-pad left", "unsheathe (not in the World yet: counted only)"},
+    {Action::Inflate, GLFW_KEY_B, -1, kDpadUp, "B (held)", "D-pad up (held)", "inflate the balloon (held: +2 atm/s up to the panel's target; released: the pressure holds; settings: therapy.inflate_atm_s)"},
+    {Action::Deflate, GLFW_KEY_N, -1, kDpadDown, "N", "D-pad down", "deflate the balloon (over 3 s; settings: therapy.deflate_s)"},
+    {Action::Unsheathe, GLFW_KEY_U, -1, kDpadLeft, "U (held)", "D-pad left (held)", "unsheathe a self-expanding stent or flow diverter (held: 3 mm/s; settings: therapy.unsheathe_mm_s)"},
     {Action::Carm1, GLFW_KEY_F1, -1, kNoButton, "F1", "Y cycles the presets", "C-arm AP"},
     {Action::Carm2, GLFW_KEY_F2, -1, kNoButton, "F2", "", "C-arm LAO 30"},
     {Action::Carm3, GLFW_KEY_F3, -1, kNoButton, "F3", "", "C-arm RAO 30"},
@@ -73,6 +73,7 @@ struct HandState {
   bool pad = false;               ///< a gamepad is connected
   float axes[6] = {};             ///< GLFW: sticks -1..1 (y down +), triggers -1 (released) .. 1
   bool buttons[15] = {};
+  double inflate_atm = 0;         ///< the indeflator's target set on the balloon panel (unit: atm; 0: nominal)
 };
 
 }  // namespace app::input

@@ -76,6 +76,7 @@ void MapHands(const sim::InputSettings& settings, const HandState& h, double dt,
   out.panel.held = held;
   out.panel.select = s;
   out.panel.carm_preset = st.carm;
+  out.panel.inflate_atm = h.inflate_atm;
   std::copy(std::begin(h.held), std::end(h.held), std::begin(st.held));
   for (int b = 0; b < 15; ++b) st.buttons[b] = Button(h, b);
 }
@@ -87,9 +88,9 @@ rt::DriverStatus HandDriver::Prepare(sim::World& world, int64_t, sim::StepInput&
   hands_.Update();
   MapHands(settings_, hands_.front(), mapping_.dt, state_, device_);
   selected_.store(state_.selected, std::memory_order_relaxed);
-  sim::InstrumentState now[sim::kMaxInstruments];
-  for (int k = 0; k < sim::kMaxInstruments; ++k) now[k] = world.instrument(k);
-  sim::MapDeviceInput(mapping_, device_, now, mapper_, in);
+  sim::MapDeviceInput(mapping_, device_, world, mapper_, in);
+  therapy_note_.store(mapper_.therapy_note, std::memory_order_relaxed);
+  therapy_refused_.store(mapper_.therapy_refused, std::memory_order_relaxed);
   return {};
 }
 

@@ -42,6 +42,9 @@ class HandDriver : public rt::StepDriver {
   sim::ForceFeedback LastFeedback() const override { return feedback_; }
   /// The selected slot (written on the sim thread; the UI reads it for display only).
   int selected() const { return selected_.load(std::memory_order_relaxed); }
+  /// Why the last balloon or stent press was refused (static text, "" none) and how many were.
+  const char* therapy_note() const { return therapy_note_.load(std::memory_order_relaxed); }
+  int64_t therapy_refused() const { return therapy_refused_.load(std::memory_order_relaxed); }
 
  private:
   sim::InputSettings settings_;
@@ -52,6 +55,8 @@ class HandDriver : public rt::StepDriver {
   sim::DeviceInput device_;
   sim::ForceFeedback feedback_;
   std::atomic<int> selected_{0};
+  std::atomic<const char*> therapy_note_{""};
+  std::atomic<int64_t> therapy_refused_{0};
 };
 
 }  // namespace app::input

@@ -22,9 +22,18 @@ class LivePanel {
   void DrawStatus(const rt::LiveFrame& f);
   /// The paused / held banner (nothing when running).
   void DrawBanner(const rt::LiveFrame& f);
+  /// The balloon and stent panel for what the instruments carry (`world`: the render thread's
+  /// World, for the balloon and stent state): the indeflator's target slider (`target_atm`, in atm,
+  /// the chart's nominal and rated burst pressure marked), the pressure and diameter reached, a
+  /// burst, dissection or perforation in red with what happened; the sheath pulled back of a
+  /// self-expanding stent; the deployed stents with coverage, margins and residual stenosis.
+  /// `note`: why the last balloon or stent press was refused ("" none). Returns the balloon's
+  /// slot the slider sets (-1: no balloon in).
+  int DrawTherapy(const rt::LiveFrame& f, const sim::World& world, int selected, float& target_atm, const char* note);
 
  private:
   const char* Segment(int i) const;
+  const sim::DeviceDesc* target_device_ = nullptr;  ///< the device the slider was last set for
   const sim::VesselTreeDesc& tree_;
 };
 

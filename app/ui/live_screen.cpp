@@ -241,7 +241,13 @@ void LiveScreen::DrawControls(const rt::LiveFrame& f) {
     c.cine_s = 4;
     PostProcedure(c);
   }
-  ImGui::TextDisabled("balloon inflation (atm, nominal and rated burst): not in the World yet");
+  // balloons and stents: what the instruments carry (B / N / U act through the hands' driver)
+  if (shadow_) {
+    ImGui::Separator();
+    input::HandDriver* hands = session_.hands();
+    balloon_slot_ = panel_.DrawTherapy(f, *shadow_, hands ? hands->selected() : -1, target_atm_,
+                                       hands ? hands->therapy_note() : "");
+  }
 }
 
 void LiveScreen::Frame() {
@@ -249,6 +255,7 @@ void LiveScreen::Frame() {
   input::ReadGlfwGamepad(hands_);
   if (input::HandDriver* driver = session_.hands()) {
     input::ReadImGuiHands(hands_, !ImGui::GetIO().WantCaptureMouse);
+    hands_.inflate_atm = balloon_slot_ >= 0 ? target_atm_ : 0;
     driver->hands().back() = hands_;
     driver->hands().Publish();
   }

@@ -50,6 +50,10 @@ class LiveScreen {
   int64_t exposures() const { return exposures_; }
   /// The reference monitor holds a stored image.
   bool has_reference() const { return reference_tex_ != 0; }
+  /// The balloon panel's target pressure (unit: atm) and the slot it is for (-1: no balloon in).
+  float target_atm() const { return target_atm_; }
+  void set_target_atm(float atm) { target_atm_ = atm; }
+  int balloon_slot() const { return balloon_slot_; }
   /// Monitor size in pixels (square).
   static constexpr int kMonitor = 1024;
 
@@ -82,6 +86,8 @@ class LiveScreen {
   // the controls
   float inject_mL_ = 8, inject_rate_ = 4, lao_ = 0, cra_ = 0;
   int pulse_index_ = 2;
+  float target_atm_ = 8;   ///< the indeflator's target on the balloon panel (unit: atm)
+  int balloon_slot_ = -1;  ///< the balloon the panel shows (-1: none)
 };
 
 }  // namespace app

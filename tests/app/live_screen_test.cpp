@@ -275,3 +275,93 @@ TEST(ProcedureScreen, TheMonitorShowsTheInstrumentsWhereTheCarmProjectsThem) {
   }
   ImGui::DestroyContext();
 }
+
+// The balloon through the keys, as a trainee works the indeflator: a 2.5 x 12 mm balloon placed
+// across the 70 % proximal LAD lesion (lad_predilate_stent.txt's start state) on the real loop;
+// B held raises the pressure at 2 atm/s, released it holds (BalloonInflated at the pressure it
+// got to), B again takes it on to the panel's target, N deflates it over 3 s (BalloonDeflated).
+TEST(BalloonScreen, HoldingBRaisesThePressureAndTheBalloonInflatesInTheWorldNDeflates) {
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;
+  {
+    std::string error;
+    auto backend = CreateOffscreenBackend(1500, 900, &error);
+    ASSERT_TRUE(backend) << error;
+    rt::LiveDesc d;
+    d.source = rt::LiveDesc::Source::Hands;
+    d.anatomy = "pci_standard:lad_prox_70";
+    d.insert = {"guide-6f-jl4", "wire-014-workhorse", "balloon-25x12"};
+    d.fifo = false;
+    auto s = rt::LiveSession::Build(d);
+    ASSERT_TRUE(s) << s.error().message;
+    rt::LiveSession& session = *s.value();
+    sim::World& w = session.world();
+    ASSERT_TRUE(w.PlaceTo(0, "left main", 7e-3));
+    ASSERT_TRUE(w.PlaceTo(1, "LAD distal", 10e-3));
+    ASSERT_TRUE(w.PlaceTo(2, "LAD proximal", 33e-3));
+    LiveScreen screen(session);
+    const auto frames = [&](double seconds, const std::function<bool()>& until = {}) {
+      const int64_t end = rt::NowNs() + static_cast<int64_t>(seconds * 1e9);
+      do {
+        const int64_t next = rt::NowNs() + 16666667;
+        backend->NewFrame();
+        screen.Frame();
+        backend->Present();
+        if (until && until()) return true;
+        rt::SleepUntil(next, 0);
+      } while (rt::NowNs() < end);
+      return false;
+    };
+    const auto key = [](bool down) { ImGui::GetIO().KeysDown[GLFW_KEY_B] = down; };
+    const auto balloon = [&]() -> const sim::BalloonState& { return screen.shadow()->procedure().therapy().balloon[2]; };
+    const auto events = [&](sim::EventKind kind) {
+      int n = 0;
+      const rt::LiveFrame& f = screen.frame();
+      for (int64_t i = std::max<int64_t>(0, f.event_total - rt::LiveFrame::kEventRing); i < f.event_total; ++i)
+        n += f.events[i % rt::LiveFrame::kEventRing].kind == kind && f.events[i % rt::LiveFrame::kEventRing].instrument == 2;
+      return n;
+    };
+    session.loop().Start();
+    frames(0.4);  // settle (the script holds 0.3 s)
+    ASSERT_EQ(screen.balloon_slot(), 2) << "the balloon panel is for the balloon, not the selected guide";
+    EXPECT_EQ(screen.target_atm(), 8) << "the panel starts at the chart's nominal pressure";
+    screen.set_target_atm(5);
+    // B held for a second: the pressure rises at about 2 atm/s of simulated time
+    key(true);
+    const double t0 = screen.frame().out.time;
+    frames(1.0);
+    key(false);
+    const double rising = balloon().pressure_atm, held_s = screen.frame().out.time - t0;
+    EXPECT_TRUE(balloon().active);
+    EXPECT_GT(rising, 0.5);
+    EXPECT_LE(rising, 2 * held_s + 0.1) << "held " << held_s << " s of simulated time";
+    // released: it holds where it got to, and the World says it is inflated there
+    ASSERT_TRUE(frames(2.0, [&] { return events(sim::EventKind::BalloonInflated) >= 1 && balloon().rate_atm_s == 0; }));
+    const double hold = balloon().pressure_atm;
+    EXPECT_GE(hold, rising);
+    EXPECT_LT(hold, 5);
+    frames(0.3);
+    EXPECT_EQ(balloon().pressure_atm, hold) << "the indeflator's lock holds the pressure";
+    // B again: on to the panel's 5 atm, where the balloon opens the lesion to its chart's diameter
+    key(true);
+    ASSERT_TRUE(frames(5.0, [&] { return events(sim::EventKind::BalloonInflated) >= 2; })) << balloon().pressure_atm;
+    key(false);
+    frames(0.1);
+    EXPECT_EQ(balloon().pressure_atm, 5);
+    EXPECT_NEAR(balloon().chart_diameter, (2.5 - 3 * 0.056) * 1e-3, 0.1e-3) << "the chart at 5 atm";
+    EXPECT_GT(balloon().reach_d[4], 1.5e-3);
+    // N: deflated over 3 s
+    ImGui::GetIO().KeysDown[GLFW_KEY_N] = true;
+    frames(0.1);
+    ImGui::GetIO().KeysDown[GLFW_KEY_N] = false;
+    EXPECT_EQ(events(sim::EventKind::BalloonDeflated), 1);
+    EXPECT_TRUE(balloon().deflating);
+    ASSERT_TRUE(frames(6.0, [&] { return !balloon().active; })) << balloon().pressure_atm;
+    EXPECT_EQ(balloon().pressure_atm, 0);
+    EXPECT_EQ(events(sim::EventKind::BalloonBurst), 0);
+    EXPECT_EQ(session.hands()->therapy_refused(), 0) << session.hands()->therapy_note();
+    session.loop().Stop();
+  }
+  ImGui::DestroyContext();
+}
