@@ -10,6 +10,8 @@
 #include "sim/device.h"
 #include "sim/instrument_io.h"
 #include "sim/procedure.h"
+#include "sim/world.h"
+#include "scenarios.h"
 
 using namespace sim;
 
@@ -384,4 +386,78 @@ TEST(InstrumentIo, TherapySettingsReadAndRefused) {
   EXPECT_EQ(error(R"({"therapy": {"unsheathe_mm_s": 60}})"),
             "t.json: $.therapy.unsheathe_mm_s: unsheathing speed 60 mm/s is out of range (0, 50] mm/s");
   EXPECT_EQ(error(R"({"therapy": {"inflate_rate": 2}})").rfind("t.json: $.therapy.inflate_rate: unknown field 'inflate_rate'", 0), 0u);
+}
+
+namespace {
+// a straight 80 mm vessel of radius r_mm along +z ("vessel")
+std::unique_ptr<World> TubeWorld(double r_mm) {
+  VesselTreeDesc t;
+  t.name = "tube";
+  SegmentDesc v;
+  v.name = "vessel";
+  v.region = "coronary";
+  for (int i = 0; i <= 80; ++i) v.points.push_back({{0, 0, double(i)}, r_mm});
+  t.segments = {v};
+  auto a = Anatomy::Build(t);
+  EXPECT_TRUE(a);
+  if (!a) return nullptr;
+  auto w = World::Create(WorldDesc{}, a.value(), &simtest::ShippedCatalog());
+  EXPECT_TRUE(w);
+  return w ? std::move(w.value()) : nullptr;
+}
+}  // namespace
+
+// Through the World: B held inflates the balloon in the World at 2 atm/s and the release holds
+// it there; a press the World would refuse (a carotid stent in a 2 mm vessel) is dropped with
+// its reason and the step still runs (the hand's push goes on).
+TEST(InstrumentIo, TheWorldOverloadInflatesInTheWorldAndDropsWhatTheWorldRefuses) {
+  auto w = TubeWorld(1.5);
+  ASSERT_TRUE(w);
+  ASSERT_TRUE(w->Insert(0, "balloon-25x12"));
+  ASSERT_TRUE(w->Insert(1, "wire-014-workhorse"));
+  ASSERT_TRUE(w->PlaceTo(0, "vessel", 40e-3));
+  ASSERT_TRUE(w->PlaceTo(1, "vessel", 70e-3));
+  MappingDesc d;
+  DeviceInput dev;
+  MapperState st;
+  StepInput in;
+  StepOutput out;
+  dev.panel.inflate_atm = 6;
+  dev.panel.held = kInflateButton;
+  for (int i = 0; i < 500; ++i) {
+    MapDeviceInput(d, dev, *w, st, in);
+    ASSERT_EQ(w->Step(in, out), StepStatus::Ok) << i;
+  }
+  const BalloonState& b = w->procedure().therapy().balloon[0];
+  EXPECT_TRUE(b.active);
+  EXPECT_NEAR(b.pressure_atm, 1.0, 0.01) << "2 atm/s for 0.5 s";
+  dev.panel.held = 0;
+  for (int i = 0; i < 200; ++i) {
+    MapDeviceInput(d, dev, *w, st, in);
+    ASSERT_EQ(w->Step(in, out), StepStatus::Ok);
+  }
+  EXPECT_NEAR(b.pressure_atm, 1.0, 0.01) << "held where the release left it";
+  EXPECT_EQ(b.rate_atm_s, 0);
+  EXPECT_EQ(st.therapy_refused, 0) << st.therapy_note;
+
+  auto se = TubeWorld(1.0);
+  ASSERT_TRUE(se);
+  ASSERT_TRUE(se->Insert(0, "stent-se-carotid-8x40"));
+  ASSERT_TRUE(se->Insert(1, "wire-014-workhorse"));
+  ASSERT_TRUE(se->PlaceTo(1, "vessel", 70e-3));
+  ASSERT_TRUE(se->PlaceTo(0, "vessel", 50e-3));
+  MapperState st2;
+  dev = DeviceInput{};
+  dev.panel.held = kUnsheatheButton;
+  dev.instrument[0] = {.active = true, .axial = -0.01};
+  const double depth = se->instrument(0).depth;
+  for (int i = 0; i < 10; ++i) {
+    MapDeviceInput(d, dev, *se, st2, in);
+    EXPECT_FALSE(in.procedure.unsheathe);
+    ASSERT_EQ(se->Step(in, out), StepStatus::Ok);
+  }
+  EXPECT_STREQ(st2.therapy_note, "the stent is too large for the vessel there");
+  EXPECT_EQ(st2.therapy_refused, 1) << "counted once for the press, not each step";
+  EXPECT_LT(se->instrument(0).depth, depth) << "the pull went on";
+  EXPECT_EQ(se->procedure().therapy().unsheathed[0], 0);
 }
