@@ -77,6 +77,10 @@ TEST(LoopAllocations, TheLoopThreadAllocatesNothingWhileItSteps) {
   const long before = g_news.load();
   for (int i = 0; i < 30; ++i) {  // the UI thread's side too: publish the hands at 60 Hz
     h.held[static_cast<int>(input::Action::RollCw)] = i % 2;
+    // the balloon and stent buttons too (no balloon in: the refusal path)
+    h.held[static_cast<int>(input::Action::Inflate)] = i % 6 < 3;
+    h.held[static_cast<int>(input::Action::Deflate)] = i % 6 == 4;
+    h.held[static_cast<int>(input::Action::Unsheathe)] = i % 4 < 2;
     hands.hands().back() = h;
     hands.hands().Publish();
     loop.Update();
