@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdarg>
 #include <cstdio>
 
 namespace app {
@@ -109,6 +110,17 @@ int TherapySlot(int selected, Pred ok) {
     if (ok(k)) return k;
   return -1;
 }
+// red, wrapped to the panel (what happened can be long)
+void RedWrapped(const char* fmt, ...) {
+  char buf[320];
+  va_list ap;
+  va_start(ap, fmt);
+  std::vsnprintf(buf, sizeof buf, fmt, ap);
+  va_end(ap);
+  ImGui::PushStyleColor(ImGuiCol_Text, kRed);
+  ImGui::TextWrapped("%s", buf);
+  ImGui::PopStyleColor();
+}
 // the newest event of a kind on a slot in the frame's ring (null: none there)
 const sim::Event* Newest(const rt::LiveFrame& f, sim::EventKind kind, int slot) {
   const int64_t n = std::min<int64_t>(f.event_total, rt::LiveFrame::kEventRing);
@@ -136,8 +148,9 @@ int LivePanel::DrawTherapy(const rt::LiveFrame& f, const sim::World& world, int 
   if (bk >= 0) {
     const sim::DeviceDesc& d = *f.out.instrument[bk].device;
     const sim::BalloonState& b = t.balloon[bk];
-    if (target_device_ != &d) {  // a new balloon: its nominal pressure
+    if (target_device_ != &d) {  // a new balloon: its nominal pressure; its events from now on
       target_device_ = &d;
+      device_since_ = f.out.time;
       target_atm = static_cast<float>(d.nominal_atm);
     }
     const bool be = d.stent_type == sim::StentType::BalloonExpandable;
@@ -145,11 +158,12 @@ int LivePanel::DrawTherapy(const rt::LiveFrame& f, const sim::World& world, int 
                 d.id.c_str(), bk + 1, d.balloon_diameter_mm, d.balloon_length_mm, d.nominal_atm, d.rated_burst_atm);
     // the target slider with the chart's marks: nominal (green) and rated burst (red)
     const float hi = static_cast<float>(std::min(40.0, std::ceil(1.3 * d.rated_burst_atm)));
-    ImGui::SetNextItemWidth(-90);
+    const float frame_w = ImGui::GetContentRegionAvail().x - 90;  // the slider's frame (its item rect has the label too)
+    ImGui::SetNextItemWidth(frame_w);
     ImGui::SliderFloat("target", &target_atm, 1, hi, "%.1f atm");
     target_atm = std::clamp(target_atm, 1.0f, hi);
-    const ImVec2 a = ImGui::GetItemRectMin(), z = ImGui::GetItemRectMax();
-    const float grab = ImGui::GetStyle().GrabMinSize * 0.5f + ImGui::GetStyle().FramePadding.x;
+    const ImVec2 a = ImGui::GetItemRectMin(), z(a.x + frame_w, ImGui::GetItemRectMax().y);
+    const float grab = ImGui::GetStyle().GrabMinSize * 0.5f + 2;  // ImGui 1.86's slider: 2 px padding, then the grab
     const auto x_at = [&](double atm) { return a.x + grab + float((atm - 1) / (hi - 1)) * (z.x - a.x - 2 * grab); };
     ImDrawList* dl = ImGui::GetWindowDrawList();
     dl->AddLine(ImVec2(x_at(d.nominal_atm), a.y), ImVec2(x_at(d.nominal_atm), z.y), IM_COL32(80, 220, 80, 255), 2);
@@ -175,18 +189,18 @@ int LivePanel::DrawTherapy(const rt::LiveFrame& f, const sim::World& world, int 
     } else if (!b.burst) {
       ImGui::TextDisabled("not inflated yet (B held inflates at the settings' rate, N deflates)");
     }
-    if (const sim::Event* e = Newest(f, sim::EventKind::BalloonInflated, bk))
+    if (const sim::Event* e = Newest(f, sim::EventKind::BalloonInflated, bk); e && e->time >= device_since_)
       ImGui::Text("inflated at %.1f s: %.2f mm", e->time, e->value);
     if (b.burst) {
       const sim::Event* e = Newest(f, sim::EventKind::BalloonBurst, bk);
-      ImGui::TextColored(kRed, "BALLOON BURST%s%.1f atm: above %.2f x its rated burst pressure (%.0f atm); it cannot be inflated again",
+      RedWrapped("BALLOON BURST%s%.1f atm: above %.2f x its rated burst pressure (%.0f atm); it cannot be inflated again",
                          e ? " at " : " ", e ? e->value : 0.0, world.procedure().therapy_desc().burst_factor, d.rated_burst_atm);
     }
     if (const sim::Event* e = Newest(f, sim::EventKind::Dissection, -1))
-      ImGui::TextColored(kRed, "DISSECTION at %.1f s (NHLBI type %c) in %s: the balloon oversized the vessel (chart : reference %.2f)",
+      RedWrapped("DISSECTION at %.1f s (NHLBI type %c) in %s: the balloon oversized the vessel (chart : reference %.2f)",
                          e->time, e->value >= 2 ? 'C' : 'B', Segment(e->segment), b.max_ratio);
     if (const sim::Event* e = Newest(f, sim::EventKind::Perforation, -1))
-      ImGui::TextColored(kRed, "PERFORATION at %.1f s in %s: chart : reference %.2f, contrast leaks there", e->time,
+      RedWrapped("PERFORATION at %.1f s in %s: chart : reference %.2f, contrast leaks there", e->time,
                          Segment(e->segment), e->value);
     if (f.out.procedure.dissections > 0)
       ImGui::TextColored(kRed, "dissections in this run: %d", f.out.procedure.dissections);
@@ -220,7 +234,12 @@ int LivePanel::DrawTherapy(const rt::LiveFrame& f, const sim::World& world, int 
       ImGui::TableNextColumn();
       ImGui::TextUnformatted(s.deployed ? "deployed" : "expanding");
       ImGui::TableNextColumn();
-      ImGui::Text("%.2f", s.diameter * 1e3);
+      double dia = s.diameter;
+      if (!s.deployed && s.points > 0) {  // on its balloon: as far as it has opened
+        dia = 0;
+        for (int i = 0; i < s.points; ++i) dia += 2 * s.r[i] / s.points;
+      }
+      ImGui::Text("%.2f", dia * 1e3);
       ImGui::TableNextColumn();
       ImGui::Text("%.1f", s.length * 1e3);
       if (s.lesion < 0 || !s.deployed) {

@@ -34,6 +34,7 @@ class LivePanel {
  private:
   const char* Segment(int i) const;
   const sim::DeviceDesc* target_device_ = nullptr;  ///< the device the slider was last set for
+  double device_since_ = 0;  ///< simulated time it was first seen (unit: s): earlier events were another device's
   const sim::VesselTreeDesc& tree_;
 };
 

@@ -247,6 +247,7 @@ void LiveScreen::DrawControls(const rt::LiveFrame& f) {
     input::HandDriver* hands = session_.hands();
     balloon_slot_ = panel_.DrawTherapy(f, *shadow_, hands ? hands->selected() : -1, target_atm_,
                                        hands ? hands->therapy_note() : "");
+    if (!hands && balloon_slot_ >= 0) ImGui::TextDisabled("(the run's source drives the balloon: the target is for B held)");
   }
 }
 
