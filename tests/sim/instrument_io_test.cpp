@@ -461,3 +461,34 @@ TEST(InstrumentIo, TheWorldOverloadInflatesInTheWorldAndDropsWhatTheWorldRefuses
   EXPECT_LT(se->instrument(0).depth, depth) << "the pull went on";
   EXPECT_EQ(se->procedure().therapy().unsheathed[0], 0);
 }
+
+// Through the World: U held pulls a self-expanding stent's sheath back at 3 mm/s of simulated
+// time and it stops the step the button comes up.
+TEST(InstrumentIo, UnsheatheHeldPullsTheSheathInTheWorldAndStopsOnRelease) {
+  auto w = TubeWorld(3.5);
+  ASSERT_TRUE(w);
+  ASSERT_TRUE(w->Insert(0, "stent-se-carotid-8x40"));
+  ASSERT_TRUE(w->Insert(1, "wire-014-workhorse"));
+  ASSERT_TRUE(w->PlaceTo(1, "vessel", 75e-3));
+  ASSERT_TRUE(w->PlaceTo(0, "vessel", 65e-3));
+  MappingDesc d;
+  DeviceInput dev;
+  MapperState st;
+  StepInput in;
+  StepOutput out;
+  dev.panel.held = kUnsheatheButton;
+  for (int i = 0; i < 1000; ++i) {
+    MapDeviceInput(d, dev, *w, st, in);
+    ASSERT_EQ(w->Step(in, out), StepStatus::Ok) << i;
+  }
+  EXPECT_EQ(st.therapy_refused, 0) << st.therapy_note;
+  const Real& pulled = w->procedure().therapy().unsheathed[0];
+  EXPECT_NEAR(pulled, 3e-3, 1e-9) << "1 s at 3 mm/s";
+  dev.panel.held = 0;
+  for (int i = 0; i < 100; ++i) {
+    MapDeviceInput(d, dev, *w, st, in);
+    ASSERT_EQ(w->Step(in, out), StepStatus::Ok);
+  }
+  EXPECT_NEAR(pulled, 3e-3, 1e-9) << "stopped on release";
+  EXPECT_FALSE(w->procedure().therapy().released[0]);
+}
