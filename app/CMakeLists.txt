@@ -16,7 +16,15 @@ target_include_directories(irsim_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                      PRIVATE /usr/include/stb /usr/include/imgui /usr/include/imgui/backends)
 target_link_libraries(irsim_app PUBLIC irsim_curricula irsim_assessment irsim_sim
                                 PRIVATE imgui stb glfw OSMesa nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+# the build id a replay record carries: the version and the source commit at configure time
+execute_process(COMMAND git -C ${CMAKE_SOURCE_DIR} rev-parse --short=12 HEAD OUTPUT_VARIABLE IRSIM_GIT_COMMIT
+                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT IRSIM_GIT_COMMIT)
+  set(IRSIM_GIT_COMMIT "nogit")
+endif()
 target_compile_definitions(irsim_app PRIVATE IRSIM_CONTENT_DIR="${IRSIM_CONTENT_DIR}"
+                                             IRSIM_CURRICULA_DIR="${CMAKE_SOURCE_DIR}/curricula"
+                                             IRSIM_BUILD_ID="${PROJECT_VERSION}+${IRSIM_GIT_COMMIT}"
                                              IRSIM_VERSION="${PROJECT_VERSION}")
 
 add_executable(irsim main.cpp)

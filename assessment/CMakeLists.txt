@@ -1,5 +1,5 @@
 # irsim_assessment: metrics, scoring, the SQLite trainee store, replays and reports.
-# SQLite, libsodium and cairo are PRIVATE: no public header names them (DESIGN.md, "Folders").
+# SQLite, libsodium, cairo and zlib are PRIVATE: no public header names them (DESIGN.md, "Folders").
 file(GLOB_RECURSE ASSESS_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 add_library(irsim_assessment STATIC ${ASSESS_SOURCES})
 add_library(irsim::assessment ALIAS irsim_assessment)
@@ -7,4 +7,7 @@ target_include_directories(irsim_assessment PUBLIC include PRIVATE src)
 find_package(SQLite3 REQUIRED)
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
-target_link_libraries(irsim_assessment PUBLIC irsim_sim PRIVATE SQLite::SQLite3 PkgConfig::SODIUM PkgConfig::CAIRO)
+# zlib (Debian zlib1g-dev) deflates the replay records (a 10-minute attempt within 2 MB)
+find_package(ZLIB REQUIRED)
+target_link_libraries(irsim_assessment PUBLIC irsim_sim
+                      PRIVATE SQLite::SQLite3 PkgConfig::SODIUM PkgConfig::CAIRO ZLIB::ZLIB nlohmann_json::nlohmann_json)

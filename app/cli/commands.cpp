@@ -17,10 +17,12 @@ extern const Command kCohortCommand;
 extern const Command kAttemptsCommand;
 extern const Command kDemoDbCommand;
 extern const Command kReportCommand;
+extern const Command kExercisesCommand;
+extern const Command kRunCommand;
 
 static const Command* const kCommands[] = {
     &kAnatomyCommand, &kAttemptsCommand, &kCohortCommand, &kDbCommand,       &kDemoDbCommand,
-    &kDevicebenchCommand, &kDevicesCommand, &kHeadlessCommand, &kReportCommand, &kSimulateCommand,
+    &kDevicebenchCommand, &kDevicesCommand, &kExercisesCommand, &kHeadlessCommand, &kReportCommand, &kRunCommand, &kSimulateCommand,
     &kUiCommand, &kUiSnapshotCommand, &kUserCommand,
 };
 

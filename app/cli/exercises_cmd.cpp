@@ -1,0 +1,103 @@
+// irsim exercises list | show ID | check: the exercises of the curricula folder (validated on load).
+#include <cstdio>
+
+#include "cli/command.h"
+#include "cli/exercise_run.h"
+
+namespace app {
+namespace {
+
+std::string Num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
+void Show(std::ostream& out, const ExerciseEntry& e) {
+  const assess::Exercise& x = e.exercise;
+  Print(out, "%s (version %d): %s\n", x.id.c_str(), x.version, x.title.c_str());
+  Print(out, "track %s, anatomy %s%s%s, patient %s kg, creatinine %s mg/dL\n", x.track.c_str(), x.anatomy.c_str(),
+        x.preset.empty() ? "" : ":", x.preset.c_str(), Num(x.patient_weight_kg).c_str(), Num(x.creatinine_mg_dL).c_str());
+  Print(out, "\nBriefing:\n  %s\n", x.briefing.c_str());
+  Print(out, "\nDevices:");
+  for (const auto& d : x.devices) Print(out, " %s", d.c_str());
+  Print(out, "\n\nObjectives:\n");
+  for (const auto& o : x.objectives) {
+    Print(out, "  %-16s %-7s", o.id.c_str(), assess::ObjectiveKindName(o.kind));
+    if (!o.instrument.empty()) Print(out, " %s", o.instrument.c_str());
+    for (size_t i = 0; i < o.segments.size(); ++i) Print(out, "%s%s", i ? ", " : " in ", o.segments[i].c_str());
+    if (!o.lesion.empty()) Print(out, " lesion %s", o.lesion.c_str());
+    if (o.kind == assess::ObjectiveKind::Engage && o.hold_s > 0) Print(out, ", held %s s", Num(o.hold_s).c_str());
+    if (!o.view.empty()) Print(out, ", C-arm within %s deg of %s", Num(o.tolerance_deg).c_str(), o.view.c_str());
+    Print(out, "%s\n", o.required ? "" : " (optional)");
+  }
+  Print(out, "\nLimits:");
+  if (x.limits.macd) Print(out, " contrast: MACD (5 mL x kg / creatinine, at most 300 mL)");
+  if (x.limits.contrast_mL > 0) Print(out, " contrast %s mL", Num(x.limits.contrast_mL).c_str());
+  if (x.limits.injections > 0) Print(out, ", %d injections", x.limits.injections);
+  if (x.limits.fluoro_s > 0) Print(out, ", fluoroscopy %s s", Num(x.limits.fluoro_s).c_str());
+  if (x.limits.procedure_s > 0) Print(out, ", procedure %s s", Num(x.limits.procedure_s).c_str());
+  Print(out, "\n\nRubric (pass mark %s; critical errors fail:", Num(x.rubric.pass_mark).c_str());
+  for (const auto& c : x.rubric.critical) Print(out, " %s", c.c_str());
+  Print(out, ")\n");
+  for (const auto& m : x.rubric.metrics)
+    Print(out, "  %-26s target %-8s limit %-8s weight %s%s%s\n", m.metric.c_str(), Num(m.target).c_str(),
+          Num(m.limit).c_str(), Num(m.weight).c_str(), m.critical.empty() ? "" : ", over the limit: ",
+          m.critical.c_str());
+}
+
+int Run(Args& args, Io& io) {
+  const std::string verb = args.Positional("a verb: list, show ID or check");
+  std::string id;
+  if (!args.failed() && verb == "show") id = args.Positional("the exercise ID");
+  if (!args.failed() && verb != "list" && verb != "show" && verb != "check")
+    args.Fail("unknown verb '" + verb + "' (list, show ID, check)");
+  if (!args.Finish()) return args.Usage();
+  if (verb == "show") {
+    auto e = FindExercise(id);
+    if (!e) {
+      Print(io.err, "irsim exercises: %s\n", e.error().message.c_str());
+      return 1;
+    }
+    Show(io.out, e.value());
+    return 0;
+  }
+  auto all = LoadExercises();
+  if (!all) {
+    Print(io.err, "irsim exercises: %s\n", all.error().message.c_str());
+    return 1;
+  }
+  if (verb == "check") {
+    std::vector<std::string> ids;
+    for (const auto& e : all.value()) ids.push_back(e.exercise.id);
+    int n = 0;
+    for (const auto& path : curricula::CurriculumFiles(CurriculaDir())) {
+      auto c = curricula::LoadCurriculum(path, ids);
+      if (!c) {
+        Print(io.err, "irsim exercises: %s\n", c.error().message.c_str());
+        return 1;
+      }
+      ++n;
+    }
+    Print(io.out, "%zu exercises and %d curricula valid\n", all.value().size(), n);
+    return 0;
+  }
+  for (const auto& e : all.value())
+    Print(io.out, "%-28s v%-3d %-6s %s\n", e.exercise.id.c_str(), e.exercise.version, e.exercise.track.c_str(),
+          e.exercise.title.c_str());
+  return 0;
+}
+
+}  // namespace
+
+extern const Command kExercisesCommand = {
+    "exercises", "list the exercises, show one (briefing, objectives, limits, rubric), check every file",
+    "usage: irsim exercises list | show ID | check\n\n"
+    "  list       one exercise a line: id, version, track, title\n"
+    "  show ID    its briefing, devices, objectives, limits and rubric\n"
+    "  check      loads every exercise and curriculum file through the validator\n"
+    "The files are curricula/exercises/*.json and curricula/*.curriculum.json ($IRSIM_CURRICULA\n"
+    "overrides the folder). Exit: 0 ok, 1 a file refused (file: JSON path: reason), 2 bad arguments.\n",
+    Run};
+
+}  // namespace app

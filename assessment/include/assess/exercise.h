@@ -1,0 +1,101 @@
+// An exercise as the assessment reads it: objectives, limits and rubric, in plain values. The
+// file format (irsim-exercise/1) and its validator are curricula's (curricula/exercise_file.h);
+// the metrics engine (metrics.h) checks the objectives and the scoring (scoring.h) applies the
+// rubric, so this header is the contract between the two and names nothing of sim's internals.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace assess {
+
+enum class ObjectiveKind {
+  Reach,   ///< an instrument's tip in one of the target segments
+  Engage,  ///< a catheter's tip in the target segment (an ostial segment), stable for hold_s
+  Image,   ///< an injection that opacifies every target segment while the C-arm is within
+           ///< tolerance_deg of the view and X-ray is on
+  Cross,   ///< a wire's tip beyond a lesion (in the lesion's segment past it, or a descendant)
+  Stent,   ///< a stent deployed on the lesion (needs the stent measurements: stents on main)
+};
+const char* ObjectiveKindName(ObjectiveKind k);
+
+/// A named C-arm view (LAO +, CRA +, degrees).
+struct View {
+  std::string name;
+  double lao_deg = 0;
+  double cra_deg = 0;
+};
+/// The standard views an exercise may name ("LAO 30 CRA 20" style names are not parsed: the
+/// table is the vocabulary, so a typo is refused). nullptr when unknown.
+const View* FindView(const std::string& name);
+/// Every standard view's name, for messages.
+std::vector<std::string> ViewNames();
+
+struct ObjectiveDesc {
+  std::string id;                    ///< unique within the exercise, e.g. "engage_lm"
+  ObjectiveKind kind = ObjectiveKind::Reach;
+  std::string instrument;            ///< the script's instrument name ("" = any instrument)
+  std::vector<std::string> segments; ///< target segments (reach/engage: any one; image: all)
+  std::string lesion;                ///< cross / stent: the lesion id
+  double hold_s = 0;                 ///< engage: how long the tip must stay (unit: s)
+  std::string view;                  ///< image: a standard view name
+  double tolerance_deg = 10;         ///< image: C-arm within this of the view (unit: deg)
+  bool required = true;
+};
+
+/// What the World enforces (contrast, injections) and what the engine checks (fluoro, time).
+struct Limits {
+  double contrast_mL = 0;   ///< 0 = none; with macd the smaller of the two
+  bool macd = false;        ///< the limit is the patient's MACD (5 mL x kg / SCr, at most 300 mL)
+  int injections = 0;       ///< 0 = none
+  double fluoro_s = 0;      ///< 0 = none; past it a critical error "fluoro-limit"
+  double procedure_s = 0;   ///< 0 = none; past it a critical error "time-limit" and the run ends
+};
+
+/// One scored metric: full points at or below target, none at or above limit, linear between
+/// (every metric scored is "less is better": time, contrast, force, entries).
+struct RubricMetric {
+  std::string metric;     ///< a metric name (MetricNames())
+  double target = 0;
+  double limit = 0;       ///< > target
+  double weight = 0;      ///< > 0: points = weight share of 100
+  std::string critical;   ///< non-empty: exceeding the limit is this critical error (e.g. "wrong-branch")
+};
+
+struct Rubric {
+  std::vector<RubricMetric> metrics;
+  /// Critical errors that fail the attempt: "perforation", "dissection", "contrast-limit",
+  /// "geographic-miss", "fluoro-limit", "time-limit", plus each metric's `critical` name.
+  std::vector<std::string> critical;
+  double pass_mark = 80;  ///< 0..100
+};
+
+/// The critical error kinds the engine itself raises (CriticalKinds()).
+std::vector<std::string> CriticalKinds();
+
+struct StartInstrument {
+  std::string name;      ///< the instrument name scripts use for it
+  std::string device;    ///< catalog id
+  double depth_mm = 0;   ///< inserted along the start path
+};
+
+struct Exercise {
+  std::string id;
+  int version = 1;
+  std::string title;
+  std::string track;          ///< "pci" or "neuro"
+  std::string briefing;
+  std::string anatomy;        ///< a shipped anatomy name
+  std::string preset;         ///< its lesion preset ("" = none)
+  double patient_weight_kg = 0;
+  double creatinine_mg_dL = 0;
+  std::vector<std::string> start_path;          ///< segments from the access, for a placed start
+  std::vector<StartInstrument> start_instruments;
+  std::vector<std::string> devices;             ///< catalog ids the trainee may use
+  std::vector<ObjectiveDesc> objectives;        ///< in order
+  Limits limits;
+  Rubric rubric;
+  std::string source;         ///< the file it came from, for messages
+};
+
+}  // namespace assess

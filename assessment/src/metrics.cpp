@@ -1,0 +1,471 @@
+// The metrics engine (metrics.h). Everything is measured from the StepOutput: tips, their
+// segments and wall forces, the procedure's running totals and the step's events; the only
+// other input is which segments the contrast opacifies now (for `image`).
+//
+// Choices, each a plain rule a trainee can be told:
+// - wall contact: a tip's wall force rising above 0.05 N after being below 0.02 N (hysteresis, so
+//   a tip resting on the wall is one contact, not one per step);
+// - time above warning: any tip above its segment's warning force, scaled up for tips wider than
+//   0.035" as the World scales it (world.h: rupture_tip_diameter);
+// - wrong branch: a tip that enters a segment off the path to the current target (the first
+//   unmet reach/engage/cross objective: its segments, their ancestors and descendants) and stays
+//   there 0.2 s (a tip on a bifurcation flickers between the nearest segments);
+// - tip path length: every tip's travel, sampled every 10 ms (a step's sub-millimetre jitter is
+//   not hand movement; Rolls 2017 tracked video at 25 fps);
+// - mean tip force: over the time some tip touches the wall (above 0.02 N).
+#include "assess/metrics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "sim/device.h"
+
+namespace assess {
+
+namespace {
+
+constexpr double kContactOn = 0.05, kContactOff = 0.02;  // unit: N
+constexpr double kWrongBranchDwell = 0.2;                // unit: s
+constexpr double kPathSample = 0.01;                     // unit: s
+constexpr double kCurveSample = 0.1;                     // unit: s
+constexpr double kWireTipDiameter_mm = 0.889;            // the World's rupture_tip_diameter
+constexpr size_t kTimelineCapacity = 4096;
+
+const MetricInfo kMetrics[] = {
+    {"procedure_time_s", "s", "procedure time"},
+    {"fluoro_time_s", "s", "fluoroscopy time"},
+    {"cine_runs", "", "cine runs"},
+    {"contrast_mL", "mL", "contrast volume"},
+    {"injections", "", "contrast injections"},
+    {"air_kerma_mGy", "mGy", "air kerma (dose estimate)"},
+    {"dap_Gy_cm2", "Gy*cm2", "dose-area product (estimate)"},
+    {"max_tip_force_N", "N", "largest tip force on the vessel wall"},
+    {"mean_tip_force_N", "N", "mean tip force while touching the wall"},
+    {"time_above_warning_s", "s", "time pressing harder than the warning force"},
+    {"wall_contacts", "", "wall contacts"},
+    {"wall_force_warnings", "", "wall force warnings"},
+    {"wrong_branch_entries", "", "wrong-branch entries"},
+    {"tip_path_length_mm", "mm", "instrument tip path length"},
+    {"critical_events", "", "critical errors"},
+};
+
+}  // namespace
+
+const char* ObjectiveKindName(ObjectiveKind k) {
+  switch (k) {
+    case ObjectiveKind::Reach: return "reach";
+    case ObjectiveKind::Engage: return "engage";
+    case ObjectiveKind::Image: return "image";
+    case ObjectiveKind::Cross: return "cross";
+    case ObjectiveKind::Stent: return "stent";
+  }
+  return "?";
+}
+
+// Standard angiographic projections (Kern, Cardiac Catheterization Handbook; neuro: AP and lateral).
+static const View kViews[] = {
+    {"AP", 0, 0},           {"LAO 30 CRA 20", 30, 20}, {"LAO 45 CAU 30", 45, -30}, {"RAO 30 CAU 20", -30, -20},
+    {"RAO 30 CRA 20", -30, 20}, {"LAO 30", 30, 0},     {"RAO 30", -30, 0},         {"LAO 60", 60, 0},
+    {"lateral", 90, 0},     {"AP CRA 30", 0, 30},      {"AP CAU 30", 0, -30},
+};
+
+const View* FindView(const std::string& name) {
+  for (const View& v : kViews)
+    if (v.name == name) return &v;
+  return nullptr;
+}
+
+std::vector<std::string> ViewNames() {
+  std::vector<std::string> n;
+  for (const View& v : kViews) n.push_back(v.name);
+  return n;
+}
+
+std::vector<std::string> CriticalKinds() {
+  return {"perforation", "dissection", "contrast-limit", "geographic-miss", "fluoro-limit", "time-limit"};
+}
+
+std::span<const MetricInfo> Metrics() { return kMetrics; }
+
+const MetricInfo* FindMetric(const std::string& name) {
+  for (const MetricInfo& m : kMetrics)
+    if (name == m.name) return &m;
+  return nullptr;
+}
+
+const MetricValue* FindValue(const RunSummary& run, const std::string& name) {
+  for (const MetricValue& m : run.metrics)
+    if (m.name == name) return &m;
+  return nullptr;
+}
+
+struct MetricsEngine::Impl {
+  Exercise ex;
+  sim::VesselTreeDesc tree;
+  std::vector<std::string> slot_names;
+  std::vector<int> parent;                 // per segment
+  std::vector<std::vector<uint8_t>> path;  // per objective: segments on the path to its target
+  std::vector<std::vector<uint8_t>> target;  // per objective: target segments (reach: + descendants)
+  std::vector<int> slot_of;                // per objective: instrument slot, -1 = any
+  std::vector<const View*> view;           // per objective (image)
+  struct CrossTarget { int segment = -1; double beyond = 0; };  // arc fraction past the lesion
+  std::vector<CrossTarget> cross;
+  std::vector<double> engaged_since;       // per objective (engage): -1 when not in place
+  std::vector<ObjectiveResult> results;
+  std::vector<CriticalEvent> critical;
+  std::vector<TimelineEvent> timeline;
+  std::vector<CurveSample> curves;
+
+  double time = 0, last_time = 0;
+  sim::ProcedureSummary proc;
+  double max_force = 0, force_sum = 0, contact_time = 0, above_warning = 0, path_mm = 0;
+  int contacts = 0, warnings = 0, wrong_branches = 0;
+  bool in_contact[sim::kMaxInstruments] = {};
+  int last_segment[sim::kMaxInstruments];
+  bool off_path[sim::kMaxInstruments] = {};
+  double off_since[sim::kMaxInstruments];
+  bool off_counted[sim::kMaxInstruments] = {};
+  sim::Vec3 last_tip[sim::kMaxInstruments];
+  bool tip_valid[sim::kMaxInstruments] = {};
+  double next_path = 0, next_curve = 0;
+  bool fluoro_over = false, time_over = false;
+
+  const std::string& SegName(int s) const {
+    static const std::string none;
+    return s >= 0 && s < static_cast<int>(tree.segments.size()) ? tree.segments[s].name : none;
+  }
+  const std::string& SlotName(int k) const {
+    static const std::string none;
+    return k >= 0 && k < static_cast<int>(slot_names.size()) ? slot_names[k] : none;
+  }
+  void AddTimeline(double t, const char* kind, int slot, int seg, double value) {
+    if (timeline.size() < kTimelineCapacity) timeline.push_back({t, kind, SlotName(slot), SegName(seg), value});
+  }
+  void AddCritical(const char* kind, double t, int seg, const std::string& detail) {
+    if (critical.size() < kTimelineCapacity) critical.push_back({kind, t, SegName(seg), detail});
+  }
+  bool IsDescendantOrSelf(int s, int of) const {
+    for (int k = s; k >= 0; k = parent[k])
+      if (k == of) return true;
+    return false;
+  }
+  /// Arc fraction of the point's projection on segment s's centreline.
+  double ArcFraction(int s, const sim::Vec3& p_m) const {
+    const auto& pts = tree.segments[s].points;
+    double best = 1e300, best_arc = 0, arc = 0, total = sim::SegmentLengthMm(tree.segments[s]);
+    const sim::Vec3 p{p_m.x * 1e3, p_m.y * 1e3, p_m.z * 1e3};
+    for (size_t i = 0; i + 1 < pts.size(); ++i) {
+      const sim::Vec3 a = pts[i].p_mm, b = pts[i + 1].p_mm;
+      const sim::Vec3 ab{b.x - a.x, b.y - a.y, b.z - a.z};
+      const double len2 = ab.x * ab.x + ab.y * ab.y + ab.z * ab.z;
+      const double len = std::sqrt(len2);
+      double u = len2 > 0 ? ((p.x - a.x) * ab.x + (p.y - a.y) * ab.y + (p.z - a.z) * ab.z) / len2 : 0;
+      u = std::clamp(u, 0.0, 1.0);
+      const double dx = a.x + u * ab.x - p.x, dy = a.y + u * ab.y - p.y, dz = a.z + u * ab.z - p.z;
+      const double d2 = dx * dx + dy * dy + dz * dz;
+      if (d2 < best) best = d2, best_arc = arc + u * len;
+      arc += len;
+    }
+    return total > 0 ? best_arc / total : 0;
+  }
+  /// The objective whose path wrong branches are judged against: the first unmet navigation one,
+  /// else the last navigation one; -1 if there is none.
+  int CurrentNavigation() const {
+    int last = -1;
+    for (size_t i = 0; i < ex.objectives.size(); ++i) {
+      const ObjectiveKind k = ex.objectives[i].kind;
+      if (k != ObjectiveKind::Reach && k != ObjectiveKind::Engage && k != ObjectiveKind::Cross) continue;
+      if (!results[i].met) return static_cast<int>(i);
+      last = static_cast<int>(i);
+    }
+    return last;
+  }
+  void Met(size_t i, double t) {
+    if (results[i].met) return;
+    results[i].met = true;
+    results[i].t = t;
+    // the objective's id in the instrument field: the timeline names what was met
+    if (timeline.size() < kTimelineCapacity) timeline.push_back({t, "ObjectiveMet", ex.objectives[i].id, "", 0});
+  }
+};
+
+MetricsEngine::MetricsEngine() : impl_(std::make_unique<Impl>()) {}
+MetricsEngine::~MetricsEngine() = default;
+
+sim::Result<std::unique_ptr<MetricsEngine>> MetricsEngine::Create(const Exercise& exercise,
+                                                                  const sim::VesselTreeDesc& tree,
+                                                                  std::vector<std::string> slot_names) {
+  std::unique_ptr<MetricsEngine> e(new MetricsEngine());
+  Impl& m = *e->impl_;
+  m.ex = exercise;
+  m.tree = tree;
+  m.slot_names = std::move(slot_names);
+  const int n = static_cast<int>(tree.segments.size());
+  m.parent.assign(n, -1);
+  for (int s = 0; s < n; ++s) m.parent[s] = sim::FindSegment(tree, tree.segments[s].parent);
+  auto where = [&](size_t i) { return exercise.source + ": objective '" + exercise.objectives[i].id + "': "; };
+  const size_t no = exercise.objectives.size();
+  m.path.assign(no, std::vector<uint8_t>(n, 0));
+  m.target.assign(no, std::vector<uint8_t>(n, 0));
+  m.slot_of.assign(no, -1);
+  m.view.assign(no, nullptr);
+  m.cross.assign(no, {});
+  m.engaged_since.assign(no, -1);
+  for (size_t i = 0; i < no; ++i) {
+    const ObjectiveDesc& o = exercise.objectives[i];
+    m.results.push_back({o.id, false, -1, o.required});
+    if (!o.instrument.empty()) {
+      auto it = std::find(m.slot_names.begin(), m.slot_names.end(), o.instrument);
+      // an instrument the script never inserts cannot meet it: the objective stays unmet
+      m.slot_of[i] = it == m.slot_names.end() ? sim::kMaxInstruments : static_cast<int>(it - m.slot_names.begin());
+    }
+    std::vector<int> segs;
+    for (const std::string& name : o.segments) {
+      const int s = sim::FindSegment(tree, name);
+      if (s < 0) return sim::MakeError(sim::ErrorCode::Invalid, where(i) + "no segment '" + name + "' in the anatomy");
+      segs.push_back(s);
+    }
+    if (o.kind == ObjectiveKind::Cross || o.kind == ObjectiveKind::Stent) {
+      const sim::LesionDesc* lesion = nullptr;
+      for (const auto& l : tree.lesions)
+        if (l.id == o.lesion) lesion = &l;
+      if (!lesion) return sim::MakeError(sim::ErrorCode::Invalid, where(i) + "no lesion '" + o.lesion + "' in the anatomy");
+      const int s = sim::FindSegment(tree, lesion->segment);
+      if (s < 0) return sim::MakeError(sim::ErrorCode::Invalid, where(i) + "lesion segment missing");
+      const double len = sim::SegmentLengthMm(tree.segments[s]);
+      m.cross[i] = {s, lesion->position + (len > 0 ? 0.5 * lesion->length_mm / len : 0)};
+      segs.push_back(s);
+    }
+    if (o.kind == ObjectiveKind::Image) {
+      m.view[i] = FindView(o.view);
+      if (!m.view[i]) return sim::MakeError(sim::ErrorCode::Invalid, where(i) + "unknown view '" + o.view + "'");
+    }
+    for (int t : segs) {
+      m.target[i][t] = 1;
+      for (int k = t; k >= 0; k = m.parent[k]) m.path[i][k] = 1;  // ancestors
+      for (int s = 0; s < n; ++s)
+        if (m.IsDescendantOrSelf(s, t)) {
+          m.path[i][s] = 1;
+          if (o.kind == ObjectiveKind::Reach) m.target[i][s] = 1;
+        }
+    }
+  }
+  for (int k = 0; k < sim::kMaxInstruments; ++k) m.last_segment[k] = -1, m.off_since[k] = 0;
+  m.timeline.reserve(kTimelineCapacity);
+  m.critical.reserve(kTimelineCapacity);
+  const double span = exercise.limits.procedure_s > 0 ? exercise.limits.procedure_s : 3600;
+  m.curves.reserve(static_cast<size_t>(span / kCurveSample) + 16);
+  return e;
+}
+
+void MetricsEngine::Feed(const sim::StepOutput& out, std::span<const uint8_t> opacified) {
+  Impl& m = *impl_;
+  const double t = out.time, dt = std::max(0.0, t - m.last_time);
+  m.last_time = t;
+  m.time = t;
+  m.proc = out.procedure;
+  const int nseg = static_cast<int>(m.tree.segments.size());
+
+  // forces and contacts
+  double step_max = 0;
+  bool above = false;
+  for (int k = 0; k < sim::kMaxInstruments; ++k) {
+    const sim::InstrumentState& st = out.instrument[k];
+    if (!st.present || st.depth <= 0) {
+      m.in_contact[k] = false;
+      m.tip_valid[k] = false;
+      continue;
+    }
+    const double f = st.tip_wall_force;
+    step_max = std::max(step_max, f);
+    if (!m.in_contact[k] && f > kContactOn) {
+      m.in_contact[k] = true;
+      ++m.contacts;
+    } else if (m.in_contact[k] && f < kContactOff) {
+      m.in_contact[k] = false;
+    }
+    if (st.tip_segment >= 0 && st.tip_segment < nseg) {
+      double warn = m.tree.segments[st.tip_segment].warning_force_N;
+      if (st.device) warn *= std::max(1.0, st.device->outer_diameter_mm / kWireTipDiameter_mm);
+      if (f > warn) above = true;
+    }
+  }
+  m.max_force = std::max(m.max_force, step_max);
+  if (step_max > kContactOff) m.force_sum += step_max * dt, m.contact_time += dt;
+  if (above) m.above_warning += dt;
+
+  // tip path length
+  if (t + 1e-12 >= m.next_path) {
+    m.next_path = t + kPathSample;
+    for (int k = 0; k < sim::kMaxInstruments; ++k) {
+      const sim::InstrumentState& st = out.instrument[k];
+      if (!st.present || st.depth <= 0) continue;
+      if (m.tip_valid[k]) {
+        const double dx = st.tip.x - m.last_tip[k].x, dy = st.tip.y - m.last_tip[k].y, dz = st.tip.z - m.last_tip[k].z;
+        m.path_mm += std::sqrt(dx * dx + dy * dy + dz * dz) * 1e3;
+      }
+      m.last_tip[k] = st.tip;
+      m.tip_valid[k] = true;
+    }
+  }
+  if (t + 1e-12 >= m.next_curve && m.curves.size() < m.curves.capacity()) {
+    m.next_curve = t + kCurveSample;
+    m.curves.push_back({static_cast<float>(t), static_cast<float>(step_max), static_cast<float>(out.procedure.contrast_mL)});
+  }
+
+  // events
+  for (int e = 0; e < out.event_count && e < sim::kMaxEvents; ++e) {
+    const sim::Event& ev = out.events[e];
+    switch (ev.kind) {
+      case sim::EventKind::Rupture: {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "the %s perforated the vessel wall (%.2f N at the tip)",
+                      m.SlotName(ev.instrument).c_str(), ev.force);
+        m.AddCritical("perforation", ev.time, ev.segment, buf);
+        m.AddTimeline(ev.time, "Rupture", ev.instrument, ev.segment, ev.force);
+        break;
+      }
+      case sim::EventKind::WallForceWarning:
+        ++m.warnings;
+        m.AddTimeline(ev.time, "WallForceWarning", ev.instrument, ev.segment, ev.force);
+        break;
+      case sim::EventKind::ContrastLimit: {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "the contrast limit was reached (%.0f mL): no more injections possible", ev.value);
+        m.AddCritical("contrast-limit", ev.time, -1, buf);
+        m.AddTimeline(ev.time, "ContrastLimit", -1, -1, ev.value);
+        break;
+      }
+      case sim::EventKind::ContrastWarning: m.AddTimeline(ev.time, "ContrastWarning", -1, -1, ev.value); break;
+      case sim::EventKind::InjectionStarted: m.AddTimeline(ev.time, "Injection", ev.instrument, ev.segment, ev.value); break;
+      case sim::EventKind::InjectionRefused: m.AddTimeline(ev.time, "InjectionRefused", ev.instrument, ev.segment, ev.value); break;
+      case sim::EventKind::CineStarted: m.AddTimeline(ev.time, "Cine", -1, -1, 0); break;
+      default: break;
+    }
+  }
+  if (m.ex.limits.fluoro_s > 0 && !m.fluoro_over && out.procedure.fluoro_s > m.ex.limits.fluoro_s) {
+    m.fluoro_over = true;
+    char buf[120];
+    std::snprintf(buf, sizeof buf, "fluoroscopy time passed the limit of %.0f s", m.ex.limits.fluoro_s);
+    m.AddCritical("fluoro-limit", t, -1, buf);
+  }
+  if (m.ex.limits.procedure_s > 0 && !m.time_over && t > m.ex.limits.procedure_s) {
+    m.time_over = true;
+    char buf[120];
+    std::snprintf(buf, sizeof buf, "the procedure took longer than the limit of %.0f s", m.ex.limits.procedure_s);
+    m.AddCritical("time-limit", t, -1, buf);
+  }
+
+  // objectives
+  for (size_t i = 0; i < m.ex.objectives.size(); ++i) {
+    if (m.results[i].met) continue;
+    const ObjectiveDesc& o = m.ex.objectives[i];
+    auto tip_in = [&](auto pred) {
+      for (int k = 0; k < sim::kMaxInstruments; ++k) {
+        if (m.slot_of[i] >= 0 && k != m.slot_of[i]) continue;
+        const sim::InstrumentState& st = out.instrument[k];
+        if (st.present && st.depth > 0 && st.tip_segment >= 0 && st.tip_segment < nseg && pred(st)) return true;
+      }
+      return false;
+    };
+    switch (o.kind) {
+      case ObjectiveKind::Reach:
+        if (tip_in([&](const sim::InstrumentState& st) { return m.target[i][st.tip_segment] != 0; })) m.Met(i, t);
+        break;
+      case ObjectiveKind::Engage:
+        if (tip_in([&](const sim::InstrumentState& st) { return m.target[i][st.tip_segment] != 0; })) {
+          if (m.engaged_since[i] < 0) m.engaged_since[i] = t;
+          if (t - m.engaged_since[i] + 1e-9 >= o.hold_s) m.Met(i, m.engaged_since[i]);
+        } else {
+          m.engaged_since[i] = -1;
+        }
+        break;
+      case ObjectiveKind::Cross: {
+        const Impl::CrossTarget ct = m.cross[i];
+        if (tip_in([&](const sim::InstrumentState& st) {
+              if (st.tip_segment == ct.segment) return m.ArcFraction(ct.segment, st.tip) > ct.beyond;
+              return m.IsDescendantOrSelf(st.tip_segment, ct.segment);
+            }))
+          m.Met(i, t);
+        break;
+      }
+      case ObjectiveKind::Image: {
+        if (static_cast<int>(opacified.size()) != nseg) break;
+        if (!out.procedure.fluoro_on && !out.procedure.cine_on) break;
+        const View* v = m.view[i];
+        if (std::fabs(out.procedure.lao_deg - v->lao_deg) > o.tolerance_deg ||
+            std::fabs(out.procedure.cra_deg - v->cra_deg) > o.tolerance_deg)
+          break;
+        bool all = true;
+        for (int s = 0; s < nseg && all; ++s)
+          if (m.target[i][s] && !opacified[s]) all = false;
+        if (all) m.Met(i, t);
+        break;
+      }
+      case ObjectiveKind::Stent: break;  // needs the stent measurements (issue 12's stents)
+    }
+  }
+
+  // wrong branches, against the current navigation target
+  const int nav = m.CurrentNavigation();
+  for (int k = 0; k < sim::kMaxInstruments; ++k) {
+    const sim::InstrumentState& st = out.instrument[k];
+    if (nav < 0 || !st.present || st.depth <= 0 || st.tip_segment < 0 || st.tip_segment >= nseg) {
+      m.off_path[k] = false;
+      continue;
+    }
+    const bool off = !m.path[nav][st.tip_segment];
+    if (off && (!m.off_path[k] || st.tip_segment != m.last_segment[k])) {
+      m.off_path[k] = true;
+      m.off_since[k] = t;
+      m.off_counted[k] = false;
+    } else if (!off) {
+      m.off_path[k] = false;
+    }
+    if (m.off_path[k] && !m.off_counted[k] && t - m.off_since[k] >= kWrongBranchDwell) {
+      m.off_counted[k] = true;
+      ++m.wrong_branches;
+      m.AddTimeline(m.off_since[k], "WrongBranch", k, st.tip_segment, 0);
+    }
+    m.last_segment[k] = st.tip_segment;
+  }
+}
+
+bool MetricsEngine::time_up() const { return impl_->time_over; }
+
+RunSummary MetricsEngine::Summary() const {
+  const Impl& m = *impl_;
+  RunSummary r;
+  r.exercise_id = m.ex.id;
+  r.exercise_version = m.ex.version;
+  r.end_time = m.time;
+  auto add = [&](const char* name, double v) {
+    const MetricInfo* info = FindMetric(name);
+    r.metrics.push_back({name, v, info ? info->unit : ""});
+  };
+  add("procedure_time_s", m.time);
+  add("fluoro_time_s", m.proc.fluoro_s);
+  add("cine_runs", m.proc.cine_runs);
+  add("contrast_mL", m.proc.contrast_mL);
+  add("injections", m.proc.injections);
+  add("air_kerma_mGy", m.proc.air_kerma_mGy);
+  add("dap_Gy_cm2", m.proc.dap_Gy_cm2);
+  add("max_tip_force_N", m.max_force);
+  add("mean_tip_force_N", m.contact_time > 0 ? m.force_sum / m.contact_time : 0);
+  add("time_above_warning_s", m.above_warning);
+  add("wall_contacts", m.contacts);
+  add("wall_force_warnings", m.warnings);
+  add("wrong_branch_entries", m.wrong_branches);
+  add("tip_path_length_mm", m.path_mm);
+  add("critical_events", static_cast<double>(m.critical.size()));
+  for (const ObjectiveResult& o : m.results)
+    if (o.met) r.metrics.push_back({"time_to_" + o.id + "_s", o.t, "s"});
+  r.objectives = m.results;
+  r.critical = m.critical;
+  r.timeline = m.timeline;
+  r.curves = m.curves;
+  return r;
+}
+
+}  // namespace assess
