@@ -23,7 +23,7 @@ add_executable(soak_tests soak/soak_test.cpp)
 target_link_libraries(soak_tests PRIVATE irsim_test_support GTest::gtest_main)
 gtest_discover_tests(soak_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1500 LABELS soak)
 
-file(GLOB APP_TESTS CONFIGURE_DEPENDS app/*.cpp)
+file(GLOB APP_TESTS CONFIGURE_DEPENDS app/*.cpp curricula/*.cpp)  # curricula/: the validator with the shipped content
 if(APP_TESTS)
   # the commands run in-process (irsim_app); executable_test.cpp alone runs the binary (IRSIM_EXE)
   add_executable(app_tests ${APP_TESTS})

@@ -12,7 +12,10 @@
 //   there 0.2 s (a tip on a bifurcation flickers between the nearest segments);
 // - tip path length: every tip's travel, sampled every 10 ms (a step's sub-millimetre jitter is
 //   not hand movement; Rolls 2017 tracked video at 25 fps);
-// - mean tip force: over the time some tip touches the wall (above 0.02 N).
+// - tip force: each tip's force averaged over the last 20 ms, the World's warning hold (world.h:
+//   what a trainee is warned of is a force held, as force-sensing catheters report it, not the
+//   few-millisecond peaks a shaped tip gives as it snaps); the largest of those is the maximum,
+//   and the mean is over the time some tip touches the wall (above 0.02 N).
 #include "assess/metrics.h"
 
 #include <algorithm>
@@ -31,6 +34,7 @@ constexpr double kPathSample = 0.01;                     // unit: s
 constexpr double kCurveSample = 0.1;                     // unit: s
 constexpr double kWireTipDiameter_mm = 0.889;            // the World's rupture_tip_diameter
 constexpr size_t kTimelineCapacity = 4096;
+constexpr int kForceWindow = 20;                         // steps averaged (20 ms at 1 kHz)
 
 const MetricInfo kMetrics[] = {
     {"procedure_time_s", "s", "procedure time"},
@@ -122,6 +126,9 @@ struct MetricsEngine::Impl {
   double max_force = 0, force_sum = 0, contact_time = 0, above_warning = 0, path_mm = 0;
   int contacts = 0, warnings = 0, wrong_branches = 0;
   bool in_contact[sim::kMaxInstruments] = {};
+  double force_ring[sim::kMaxInstruments][kForceWindow] = {};
+  double force_window_sum[sim::kMaxInstruments] = {};
+  int ring_at = 0;
   int last_segment[sim::kMaxInstruments];
   bool off_path[sim::kMaxInstruments] = {};
   double off_since[sim::kMaxInstruments];
@@ -270,14 +277,19 @@ void MetricsEngine::Feed(const sim::StepOutput& out, std::span<const uint8_t> op
   // forces and contacts
   double step_max = 0;
   bool above = false;
+  m.ring_at = (m.ring_at + 1) % kForceWindow;
   for (int k = 0; k < sim::kMaxInstruments; ++k) {
     const sim::InstrumentState& st = out.instrument[k];
-    if (!st.present || st.depth <= 0) {
+    const bool in_body = st.present && st.depth > 0;
+    const double raw = in_body ? st.tip_wall_force : 0;
+    m.force_window_sum[k] += raw - m.force_ring[k][m.ring_at];
+    m.force_ring[k][m.ring_at] = raw;
+    if (!in_body) {
       m.in_contact[k] = false;
       m.tip_valid[k] = false;
       continue;
     }
-    const double f = st.tip_wall_force;
+    const double f = std::max(0.0, m.force_window_sum[k] / kForceWindow);
     step_max = std::max(step_max, f);
     if (!m.in_contact[k] && f > kContactOn) {
       m.in_contact[k] = true;

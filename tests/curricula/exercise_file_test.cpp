@@ -1,0 +1,203 @@
+// The exercise and curriculum validator: every shipped file loads; every kind of bad file is
+// refused with its file, JSON path and reason.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/exercise_run.h"
+#include "content/content.h"
+#include "curricula/files.h"
+
+namespace {
+
+using nlohmann::json;
+
+class ExerciseFile : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto c = sim::LoadDeviceCatalog(app::DevicesDir());
+    ASSERT_TRUE(c.ok()) << c.error().message;
+    catalog_ = std::move(c.value());
+    index_ = app::AppContentIndex(&catalog_);
+  }
+  static json Base() {
+    return json::parse(R"({
+      "format": "irsim-exercise/1", "id": "t", "version": 1, "title": "T", "track": "pci", "briefing": "b",
+      "anatomy": "pci_standard", "preset": "lad_prox_70",
+      "patient": {"weight_kg": 80, "creatinine_mg_dL": 1.0},
+      "devices": ["cath-5f-jl4", "wire-014-workhorse"],
+      "objectives": [
+        {"id": "engage", "kind": "engage", "instrument": "cath", "segments": ["left main"], "hold_s": 2},
+        {"id": "img", "kind": "image", "segments": ["LAD mid"], "view": "LAO 30 CRA 20"},
+        {"id": "cross", "kind": "cross", "instrument": "wire", "lesion": "lad_prox_70"}
+      ],
+      "limits": {"contrast_mL": 40, "fluoro_s": 90},
+      "rubric": {"pass_mark": 80, "critical": ["perforation"],
+                 "metrics": [{"metric": "fluoro_time_s", "target": 30, "limit": 90, "weight": 10},
+                             {"metric": "time_to_engage_s", "target": 30, "limit": 90, "weight": 10}]}
+    })");
+  }
+  std::string Refusal(const json& j) {
+    auto r = curricula::ParseExercise(j.dump(), "ex.json", index_);
+    EXPECT_FALSE(r.ok());
+    return r.ok() ? "" : r.error().message;
+  }
+  sim::DeviceCatalog catalog_;
+  curricula::ContentIndex index_;
+};
+
+TEST_F(ExerciseFile, BaseLoads) {
+  auto r = curricula::ParseExercise(Base().dump(), "ex.json", index_);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r.value().objectives.size(), 3u);
+  EXPECT_EQ(r.value().rubric.metrics[1].metric, "time_to_engage_s");
+}
+
+TEST_F(ExerciseFile, UnknownAnatomy) {
+  json j = Base();
+  j["anatomy"] = "no_such_tree";
+  EXPECT_NE(Refusal(j).find("ex.json: $.anatomy: unknown anatomy 'no_such_tree'"), std::string::npos) << Refusal(j);
+}
+
+TEST_F(ExerciseFile, UnknownPreset) {
+  json j = Base();
+  j["preset"] = "lad_prox_99";
+  EXPECT_NE(Refusal(j).find("ex.json: $.preset: unknown preset 'lad_prox_99'"), std::string::npos) << Refusal(j);
+}
+
+TEST_F(ExerciseFile, UnknownDevice) {
+  json j = Base();
+  j["devices"][1] = "wire-999";
+  EXPECT_NE(Refusal(j).find("ex.json: $.devices[1]: unknown device 'wire-999'"), std::string::npos) << Refusal(j);
+}
+
+TEST_F(ExerciseFile, UnknownSegment) {
+  json j = Base();
+  j["objectives"][0]["segments"][0] = "left mainn";
+  EXPECT_NE(Refusal(j).find("ex.json: $.objectives[0].segments[0]: unknown segment 'left mainn'"), std::string::npos)
+      << Refusal(j);
+}
+
+TEST_F(ExerciseFile, UnknownLesion) {
+  json j = Base();
+  j["objectives"][2]["lesion"] = "rca_mid_80";  // a lesion of another preset
+  EXPECT_NE(Refusal(j).find("ex.json: $.objectives[2].lesion: unknown lesion 'rca_mid_80'"), std::string::npos)
+      << Refusal(j);
+}
+
+TEST_F(ExerciseFile, UnknownMetric) {
+  json j = Base();
+  j["rubric"]["metrics"][0]["metric"] = "fluoro_minutes";
+  EXPECT_NE(Refusal(j).find("ex.json: $.rubric.metrics[0].metric: unknown metric 'fluoro_minutes'"), std::string::npos)
+      << Refusal(j);
+  j = Base();
+  j["rubric"]["metrics"][1]["metric"] = "time_to_nothing_s";  // names no objective
+  EXPECT_NE(Refusal(j).find("$.rubric.metrics[1].metric: unknown metric 'time_to_nothing_s'"), std::string::npos);
+}
+
+TEST_F(ExerciseFile, UnknownView) {
+  json j = Base();
+  j["objectives"][1]["view"] = "LAO 31 CRA 20";
+  EXPECT_NE(Refusal(j).find("ex.json: $.objectives[1].view: unknown view 'LAO 31 CRA 20'"), std::string::npos)
+      << Refusal(j);
+}
+
+TEST_F(ExerciseFile, MissingField) {
+  for (const char* key : {"briefing", "patient", "objectives", "limits", "rubric", "devices"}) {
+    json j = Base();
+    j.erase(key);
+    EXPECT_NE(Refusal(j).find(std::string("ex.json: $.") + key + ": missing required field"), std::string::npos)
+        << key << ": " << Refusal(j);
+  }
+  json j = Base();
+  j["objectives"][1].erase("view");
+  EXPECT_NE(Refusal(j).find("$.objectives[1].view: missing required field"), std::string::npos) << Refusal(j);
+}
+
+TEST_F(ExerciseFile, NegativeLimit) {
+  for (const char* key : {"contrast_mL", "fluoro_s", "procedure_s", "injections"}) {
+    json j = Base();
+    j["limits"][key] = -1;
+    const std::string m = Refusal(j);
+    EXPECT_NE(m.find(std::string("ex.json: $.limits.") + key + ": "), std::string::npos) << m;
+    EXPECT_NE(m.find("-1"), std::string::npos) << m;
+  }
+  json j = Base();
+  j["rubric"]["metrics"][0]["limit"] = 10;  // below its target
+  EXPECT_NE(Refusal(j).find("$.rubric.metrics[0].limit: limit 10 must be above the target 30"), std::string::npos)
+      << Refusal(j);
+}
+
+TEST_F(ExerciseFile, UnknownCriticalAndKind) {
+  json j = Base();
+  j["rubric"]["critical"][0] = "bleeding";
+  EXPECT_NE(Refusal(j).find("$.rubric.critical[0]: unknown critical error 'bleeding'"), std::string::npos) << Refusal(j);
+  j = Base();
+  j["objectives"][0]["kind"] = "park";
+  EXPECT_NE(Refusal(j).find("$.objectives[0].kind: unknown objective kind 'park'"), std::string::npos) << Refusal(j);
+  j = Base();
+  j["format"] = "irsim-exercise/2";
+  EXPECT_NE(Refusal(j).find("$.format: 'irsim-exercise/2' is not irsim-exercise/1"), std::string::npos);
+}
+
+json Curriculum() {
+  return json::parse(R"({"format": "irsim-curriculum/1", "id": "c", "title": "C", "tracks": [
+    {"id": "pci", "title": "PCI", "stages": [
+      {"id": "s1", "title": "one", "exercises": ["a"]},
+      {"id": "s2", "title": "two", "exercises": ["b"], "unlock": {"passes_in_a_row": 2, "min_score": 80}}]}]})");
+}
+
+TEST(CurriculumFile, LoadsAndChainsStages) {
+  auto c = curricula::ParseCurriculum(Curriculum().dump(), "c.json", {"a", "b"});
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  ASSERT_EQ(c.value().tracks[0].stages[1].unlock.after.size(), 1u);
+  EXPECT_EQ(c.value().tracks[0].stages[1].unlock.after[0], "s1");
+}
+
+TEST(CurriculumFile, MissingExercise) {
+  auto c = curricula::ParseCurriculum(Curriculum().dump(), "c.json", {"a"});
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.error().message.find("c.json: $.tracks[0].stages[1].exercises[0]: no exercise 'b'"), std::string::npos)
+      << c.error().message;
+}
+
+TEST(CurriculumFile, Cycle) {
+  json j = Curriculum();
+  j["tracks"][0]["stages"][0]["unlock"] = {{"after", {"s2"}}};
+  auto c = curricula::ParseCurriculum(j.dump(), "c.json", {"a", "b"});
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.error().message.find("c.json: $.tracks[0].stages["), std::string::npos) << c.error().message;
+  EXPECT_NE(c.error().message.find("the unlock rules form a cycle: s1 -> s2 -> s1"), std::string::npos)
+      << c.error().message;
+}
+
+TEST(CurriculumFile, UnknownStage) {
+  json j = Curriculum();
+  j["tracks"][0]["stages"][1]["unlock"]["after"] = {"s9"};
+  auto c = curricula::ParseCurriculum(j.dump(), "c.json", {"a", "b"});
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.error().message.find("c.json: $.tracks[0].stages[1].unlock.after[0]: no stage 's9'"), std::string::npos)
+      << c.error().message;
+}
+
+// every shipped exercise and curriculum file goes through the validator
+TEST(ShippedCurricula, EveryFileValidates) {
+  auto all = app::LoadExercises();
+  ASSERT_TRUE(all.ok()) << all.error().message;
+  EXPECT_GE(all.value().size(), 4u);
+  std::vector<std::string> ids;
+  for (const auto& e : all.value()) {
+    ids.push_back(e.exercise.id);
+    const auto scripts = curricula::ScriptsOf(e.path, e.exercise.id);
+    EXPECT_FALSE(scripts.expert.empty()) << e.path << ": no expert script";
+    EXPECT_GE(scripts.novices.size(), 2u) << e.path << ": fewer than two novice scripts";
+  }
+  const auto files = curricula::CurriculumFiles(app::CurriculaDir());
+  ASSERT_FALSE(files.empty());
+  for (const auto& f : files) {
+    auto c = curricula::LoadCurriculum(f, ids);
+    EXPECT_TRUE(c.ok()) << c.error().message;
+  }
+}
+
+}  // namespace
