@@ -19,10 +19,12 @@ extern const Command kDemoDbCommand;
 extern const Command kReportCommand;
 extern const Command kExercisesCommand;
 extern const Command kRunCommand;
+extern const Command kReplayCommand;
+extern const Command kRescoreCommand;
 
 static const Command* const kCommands[] = {
     &kAnatomyCommand, &kAttemptsCommand, &kCohortCommand, &kDbCommand,       &kDemoDbCommand,
-    &kDevicebenchCommand, &kDevicesCommand, &kExercisesCommand, &kHeadlessCommand, &kReportCommand, &kRunCommand, &kSimulateCommand,
+    &kDevicebenchCommand, &kDevicesCommand, &kExercisesCommand, &kHeadlessCommand, &kReplayCommand, &kReportCommand, &kRescoreCommand, &kRunCommand, &kSimulateCommand,
     &kUiCommand, &kUiSnapshotCommand, &kUserCommand,
 };
 

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 
 #include <nlohmann/json.hpp>
@@ -32,6 +33,12 @@ constexpr double kSettle = 0.5;         // simulated seconds after the script en
 constexpr int kOpacityEvery = 10;       // steps between opacity reads (10 ms)
 constexpr double kFrameRate = 30;       // display track (Hz)
 constexpr double kCentrelineStep = 2e-3;  // display centreline spacing (unit: m)
+
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 int64_t NowMs() {
   return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now().time_since_epoch())
@@ -152,6 +159,17 @@ sim::Result<ExerciseEntry> FindExercise(const std::string& id_or_path) {
   return sim::MakeError(sim::ErrorCode::NotFound, "no exercise '" + id_or_path + "' (known: " + known + ")");
 }
 
+sim::WorldDesc ExerciseWorldDesc(const assess::Exercise& ex) {
+  sim::WorldDesc wd;
+  wd.procedure.contrast.volume_limit_mL = ex.limits.contrast_mL;
+  wd.procedure.contrast.injection_limit = ex.limits.injections;
+  if (ex.limits.macd) {
+    wd.patient_weight_kg = ex.patient_weight_kg;
+    wd.creatinine_mg_dL = ex.creatinine_mg_dL;
+  }
+  return wd;
+}
+
 sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& ex, const std::string& script_path,
                                            const ExerciseRunOptions& options) {
   const std::string anatomy_name = ex.preset.empty() ? ex.anatomy : ex.anatomy + ":" + ex.preset;
@@ -164,13 +182,7 @@ sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& ex, const std
                           ex.source + ": $.start: a start with instruments in place is not playable yet (the script "
                                       "player cannot take over pre-placed slots)");
 
-  sim::WorldDesc wd;
-  wd.procedure.contrast.volume_limit_mL = ex.limits.contrast_mL;
-  wd.procedure.contrast.injection_limit = ex.limits.injections;
-  if (ex.limits.macd) {
-    wd.patient_weight_kg = ex.patient_weight_kg;
-    wd.creatinine_mg_dL = ex.creatinine_mg_dL;
-  }
+  const sim::WorldDesc wd = ExerciseWorldDesc(ex);
 
   // the script (checked against the exercise's devices) or the recorded input log
   std::optional<sim::ScriptPlayer> player;
@@ -226,6 +238,7 @@ sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& ex, const std
   double next_frame = 0;
   int64_t last_journal = NowMs();
   const auto t0 = std::chrono::steady_clock::now();
+  const double cpu0 = ThreadCpuSeconds();
   while (step < max_steps) {
     if (player) {
       if (done_at >= 0 && step >= done_at + settle) break;
@@ -283,6 +296,7 @@ sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& ex, const std
   }
   if (rec.hashes.empty() || rec.hashes.back().step != step) rec.hashes.push_back({step, world.StateHash()});
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  res.cpu_time_s = ThreadCpuSeconds() - cpu0;
   res.steps = step;
   res.summary = engine->Summary();
   res.score = assess::Score(res.summary, ex.rubric);
@@ -324,8 +338,88 @@ std::string RunJson(const assess::Exercise& ex, const ExerciseRunResult& run, co
             {"debrief", run.debrief},
             {"simulated_s", sim_time},
             {"wall_time_s", run.wall_time_s},
+            {"cpu_time_s", run.cpu_time_s},
             {"steps", run.steps}};
   return j.dump(1, ' ', false, json::error_handler_t::replace);
+}
+
+}  // namespace app
+
+namespace app {
+
+struct ReplaySimulation::Snap {
+  sim::WorldSnapshot world;
+  int64_t step = 0;
+  size_t next_input = 0;
+  sim::StepInput in;
+};
+
+ReplaySimulation::~ReplaySimulation() = default;
+
+sim::Result<std::unique_ptr<ReplaySimulation>> ReplaySimulation::Create(const assess::ReplayRecord& record,
+                                                                        const assess::Exercise& exercise,
+                                                                        double snapshot_every_s) {
+  std::unique_ptr<ReplaySimulation> r(new ReplaySimulation());
+  r->record_ = &record;
+  auto anatomy = LoadAnatomy(record.anatomy);
+  if (!anatomy) return anatomy.error();
+  r->anatomy_ = anatomy.value().anatomy;
+  auto catalog = Catalog();
+  if (!catalog) return catalog.error();
+  r->catalog_ = std::make_unique<sim::DeviceCatalog>(std::move(catalog.value()));
+  sim::WorldDesc wd = ExerciseWorldDesc(exercise);
+  wd.dt = record.dt;
+  auto world = sim::World::Create(wd, r->anatomy_, r->catalog_.get());
+  if (!world) return world.error();
+  r->world_ = std::move(world.value());
+  r->every_ = std::max<int64_t>(1, std::llround(snapshot_every_s / record.dt));
+  r->snaps_.push_back({r->world_->Snapshot(), 0, 0, {}});
+  return r;
+}
+
+double ReplaySimulation::time() const { return world_->time(); }
+int ReplaySimulation::snapshots() const { return static_cast<int>(snaps_.size()); }
+
+sim::Result<bool> ReplaySimulation::StepOnce() {
+  if (step_ >= record_->steps) return false;
+  const assess::InputLog& log = record_->inputs;
+  for (; next_input_ < log.size() && log[next_input_].step == step_; ++next_input_) {
+    const assess::InputEntry& e = log[next_input_];
+    sim::Status s = sim::Ok{};
+    if (e.kind == assess::InputEntry::Kind::Command) in_ = e.input;
+    else if (e.kind == assess::InputEntry::Kind::Insert) s = world_->Insert(e.slot, e.device);
+    else s = world_->Remove(e.slot);
+    if (!s) return s.error();
+  }
+  sim::StepOutput out;
+  if (world_->Step(in_, out) == sim::StepStatus::BadInput)
+    return sim::MakeError(sim::ErrorCode::Invalid, "step " + std::to_string(step_) + ": the world refused the recorded input");
+  ++step_;
+  ++computed_;
+  if (step_ % every_ == 0 && snaps_.back().step < step_) snaps_.push_back({world_->Snapshot(), step_, next_input_, in_});
+  return true;
+}
+
+sim::Status ReplaySimulation::Seek(double t) {
+  const int64_t target = std::clamp<int64_t>(static_cast<int64_t>(std::floor(t / record_->dt + 1e-9)), 0, record_->steps);
+  if (target < step_ || (target - step_ > every_)) {
+    // the nearest snapshot at or before the target, if it is ahead of where we are or we must go back
+    const Snap* best = nullptr;
+    for (const Snap& s : snaps_)
+      if (s.step <= target && (!best || s.step > best->step)) best = &s;
+    if (best && (target < step_ || best->step > step_)) {
+      if (sim::Status s = world_->Restore(best->world); !s) return s.error();
+      step_ = best->step;
+      next_input_ = best->next_input;
+      in_ = best->in;
+    }
+  }
+  while (step_ < target) {
+    auto r = StepOnce();
+    if (!r) return r.error();
+    if (!r.value()) break;
+  }
+  return sim::Ok{};
 }
 
 }  // namespace app

@@ -16,6 +16,7 @@
 #include "assess/scoring.h"
 #include "curricula/files.h"
 #include "sim/status.h"
+#include "sim/world.h"
 
 namespace app {
 
@@ -54,12 +55,50 @@ struct ExerciseRunResult {
   std::vector<std::string> debrief;
   assess::ReplayRecord record;  ///< filled when options.record
   double wall_time_s = 0;
+  double cpu_time_s = 0;  ///< this thread's CPU time: what the run costs, whatever else the machine runs
   int64_t steps = 0;
 };
 
 /// Runs `exercise` with the script at `script_path` (its devices must be among the exercise's).
 sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& exercise, const std::string& script_path,
                                            const ExerciseRunOptions& options = {});
+
+/// The World's description for an exercise: its contrast and injection limits, the patient (MACD).
+sim::WorldDesc ExerciseWorldDesc(const assess::Exercise& exercise);
+
+/// Re-simulates a replay record's input log with the current physics (to show it, or to seek in
+/// it), keeping a World snapshot every `snapshot_every_s` simulated seconds: seeking back
+/// restores the nearest snapshot at or before the time and steps on from there, instead of
+/// replaying from the start.
+class ReplaySimulation {
+ public:
+  static sim::Result<std::unique_ptr<ReplaySimulation>> Create(const assess::ReplayRecord& record,
+                                                               const assess::Exercise& exercise,
+                                                               double snapshot_every_s = 5);
+  /// To the state after the step that ends at or before t (clamped to the record's length).
+  sim::Status Seek(double t);
+  /// One step forward (false at the record's end).
+  sim::Result<bool> StepOnce();
+  int64_t step() const { return step_; }
+  double time() const;
+  const sim::World& world() const { return *world_; }
+  int snapshots() const;
+  /// World steps computed since creation (seeking back from a snapshot costs few).
+  int64_t steps_computed() const { return computed_; }
+  ~ReplaySimulation();
+
+ private:
+  ReplaySimulation() = default;
+  struct Snap;
+  const assess::ReplayRecord* record_ = nullptr;
+  std::shared_ptr<const sim::Anatomy> anatomy_;
+  std::unique_ptr<sim::DeviceCatalog> catalog_;
+  std::unique_ptr<sim::World> world_;
+  std::vector<Snap> snaps_;
+  int64_t every_ = 5000, step_ = 0, computed_ = 0;
+  size_t next_input_ = 0;
+  sim::StepInput in_;
+};
 
 /// The run's JSON for `irsim run --json` (score, pass, fail_reason, metrics, objectives,
 /// critical, debrief, and the run's figures).

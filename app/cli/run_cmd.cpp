@@ -47,7 +47,7 @@ int Run(Args& args, Io& io) {
     io.out << RunJson(ex, r, script) << '\n';
   } else {
     for (const std::string& line : r.debrief) Print(io.out, "%s\n", line.c_str());
-    Print(io.out, "(%.1f s simulated in %.1f s)\n", r.summary.end_time, r.wall_time_s);
+    Print(io.out, "(%.1f s simulated in %.1f s, %.1f s of CPU)\n", r.summary.end_time, r.wall_time_s, r.cpu_time_s);
   }
   return 0;
 }

@@ -8,8 +8,11 @@
 #include "assess/replay.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 #include <nlohmann/json.hpp>
@@ -23,6 +26,7 @@ using nlohmann::json;
 
 constexpr char kMagic[8] = {'I', 'R', 'S', 'I', 'M', 'R', 'P', '1'};
 constexpr double kPosQuantum = 1e-4;  // unit: m (0.1 mm)
+constexpr int32_t kDeadBand = 5;       // quanta (0.5 mm): smaller moves of a display sample are not sent
 constexpr size_t kMaxPayload = size_t{1} << 31;
 
 struct Writer {
@@ -190,25 +194,36 @@ std::string EncodeReplay(const ReplayRecord& r) {
   }
   w.U(r.hashes.size());
   for (const HashEntry& e : r.hashes) w.U(e.step), w.D(std::bit_cast<double>(e.hash));
+  const size_t before_frames = w.b.size();
   w.U(r.frames.size());
-  const DisplayFrame empty;
-  const DisplayFrame* prev = &empty;
+  // positions as the decoder will have them (quantised), so each delta is against what it holds;
+  // a sample that moved less than the dead band keeps its value (the rod's sub-millimetre jitter
+  // is invisible on a display and would cost most of the record)
+  std::vector<std::array<int32_t, 3>> prev_q, cur_q;
+  std::vector<uint8_t> prev_op;
   for (const DisplayFrame& f : r.frames) {
     w.D(f.t);
     for (float d : f.depth) w.S(d < 0 ? -1 : Q(d));
     w.S(std::lround(f.lao_deg * 10)), w.S(std::lround(f.cra_deg * 10));
     w.U((f.fluoro ? 1u : 0u) | (f.cine ? 2u : 0u) | (f.injecting ? 4u : 0u));
     w.U(f.centreline.size());
+    cur_q.resize(f.centreline.size());
     for (size_t i = 0; i < f.centreline.size(); ++i) {
       const Point3f& p = f.centreline[i];
-      const Point3f base = i < prev->centreline.size() ? prev->centreline[i] : i > 0 ? f.centreline[i - 1] : Point3f{};
-      w.S(Q(p.x) - Q(base.x)), w.S(Q(p.y) - Q(base.y)), w.S(Q(p.z) - Q(base.z));
+      const int32_t v[3] = {Q(p.x), Q(p.y), Q(p.z)};
+      const bool from_prev = i < prev_q.size();
+      const std::array<int32_t, 3> base = from_prev ? prev_q[i] : i > 0 ? cur_q[i - 1] : std::array<int32_t, 3>{0, 0, 0};
+      int32_t d[3] = {v[0] - base[0], v[1] - base[1], v[2] - base[2]};
+      if (from_prev && std::abs(d[0]) <= kDeadBand && std::abs(d[1]) <= kDeadBand && std::abs(d[2]) <= kDeadBand)
+        d[0] = d[1] = d[2] = 0;
+      for (int k = 0; k < 3; ++k) w.S(d[k]), cur_q[i][k] = base[k] + d[k];
     }
+    std::swap(prev_q, cur_q);
     w.U(f.opacity.size());
-    for (size_t i = 0; i < f.opacity.size(); ++i)
-      w.S(static_cast<int>(f.opacity[i]) - (i < prev->opacity.size() ? prev->opacity[i] : 0));
-    prev = &f;
+    for (size_t i = 0; i < f.opacity.size(); ++i) w.S(static_cast<int>(f.opacity[i]) - (i < prev_op.size() ? prev_op[i] : 0));
+    prev_op = f.opacity;
   }
+  if (std::getenv("IRSIM_REPLAY_SIZES")) std::fprintf(stderr, "payload %zu, frames %zu\n", w.b.size(), w.b.size() - before_frames);
   // compress
   uLongf bound = compressBound(w.b.size());
   std::string z(bound, '\0');

@@ -1,6 +1,6 @@
 // Every shipped exercise with every one of its scripts: the expert passes with at least 80, each
-// novice fails for the reason its file name gives (ID.novice-REASON.txt), and an expert run takes
-// no longer in wall time than it simulates (irsim run is faster than real time).
+// novice fails for the reason its file name gives (ID.novice-REASON.txt), and an expert run costs
+// no more CPU time than it simulates (irsim run is faster than real time).
 #include <gtest/gtest.h>
 
 #include "cli/exercise_run.h"
@@ -27,7 +27,8 @@ TEST_P(ShippedExercise, ExpertPassesNovicesFailForTheirReason) {
   for (const auto& l : expert.value().debrief) debrief += l + "\n";
   EXPECT_TRUE(expert.value().score.pass) << debrief;
   EXPECT_GE(expert.value().score.score, 80) << debrief;
-  EXPECT_LE(expert.value().wall_time_s, expert.value().summary.end_time) << "slower than real time";
+  // CPU time, not wall time: the bound is on what the run costs, not on what else the machine runs
+  EXPECT_LE(expert.value().cpu_time_s, expert.value().summary.end_time) << "slower than real time";
   ASSERT_GE(scripts.novices.size(), 2u);
   for (size_t i = 0; i < scripts.novices.size(); ++i) {
     auto run = app::RunExercise(ex, scripts.novices[i], NoRecord());

@@ -1,0 +1,164 @@
+// Replay records of real exercise runs: verify re-simulates and accepts an honest record, names the
+// first mismatch of an edited one (a metric, the input log), rescore applies a new rubric, seeking
+// in a re-simulation restores snapshots, and a 10-minute attempt's record stays within 2 MB.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/exercise_run.h"
+#include "cli_run.h"
+#include "sim/json_reader.h"
+
+namespace {
+
+std::string Temp(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("irsim_replay_test_" + std::to_string(getpid()) + "_" + name)).string();
+}
+
+void Write(const std::string& path, const std::string& bytes) {
+  std::ofstream f(path, std::ios::binary);
+  f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+class ReplayFile : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    auto entry = app::FindExercise("pci-diagnostic-left");
+    ASSERT_TRUE(entry.ok()) << entry.error().message;
+    exercise_ = new assess::Exercise(entry.value().exercise);
+    auto run = app::RunExercise(*exercise_, app::CurriculaDir() + "/exercises/pci-diagnostic-left.expert.txt");
+    ASSERT_TRUE(run.ok()) << run.error().message;
+    record_ = new assess::ReplayRecord(run.value().record);
+    path_ = new std::string(Temp("expert.rec"));
+    Write(*path_, assess::EncodeReplay(*record_));
+  }
+  static void TearDownTestSuite() {
+    std::filesystem::remove(*path_);
+    delete exercise_;
+    delete record_;
+    delete path_;
+  }
+  static assess::Exercise* exercise_;
+  static assess::ReplayRecord* record_;
+  static std::string* path_;
+};
+assess::Exercise* ReplayFile::exercise_ = nullptr;
+assess::ReplayRecord* ReplayFile::record_ = nullptr;
+std::string* ReplayFile::path_ = nullptr;
+
+TEST_F(ReplayFile, InfoAndVerify) {
+  auto info = apptest::Irsim({"replay", "info", *path_});
+  EXPECT_EQ(info.code, 0) << info.all();
+  EXPECT_NE(info.out.find("exercise pci-diagnostic-left version 1"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("score 100.0, pass"), std::string::npos) << info.out;
+  auto v = apptest::Irsim({"replay", "verify", *path_});
+  EXPECT_EQ(v.code, 0) << v.all();
+  EXPECT_NE(v.out.find("verified: " + std::to_string(record_->hashes.size()) + " state hashes"), std::string::npos) << v.out;
+}
+
+TEST_F(ReplayFile, EditedMetricIsCaught) {
+  assess::ReplayRecord r = *record_;
+  for (auto& m : r.summary.metrics)
+    if (m.name == "contrast_mL") m.value = 6;  // claims less contrast than was given
+  const std::string p = Temp("metric.rec");
+  Write(p, assess::EncodeReplay(r));  // a valid checksum: only re-simulation can tell
+  auto v = apptest::Irsim({"replay", "verify", p});
+  EXPECT_EQ(v.code, 1) << v.all();
+  EXPECT_NE(v.err.find("metric contrast_mL recorded 6, re-simulated 16"), std::string::npos) << v.err;
+  std::filesystem::remove(p);
+}
+
+TEST_F(ReplayFile, EditedInputLogIsCaught) {
+  assess::ReplayRecord r = *record_;
+  bool edited = false;
+  for (auto& e : r.inputs)
+    if (!edited && e.kind == assess::InputEntry::Kind::Command && e.input.instrument[0].push_velocity > 0) {
+      e.input.instrument[0].push_velocity *= 1.01;  // the hand pushed 1 % faster
+      edited = true;
+    }
+  ASSERT_TRUE(edited);
+  const std::string p = Temp("inputs.rec");
+  Write(p, assess::EncodeReplay(r));
+  auto v = apptest::Irsim({"replay", "verify", p});
+  EXPECT_EQ(v.code, 1) << v.all();
+  EXPECT_NE(v.err.find(": state hash "), std::string::npos) << v.err;
+  EXPECT_NE(v.err.find("differs: recorded"), std::string::npos) << v.err;
+  std::filesystem::remove(p);
+}
+
+TEST_F(ReplayFile, TruncatedFileRefused) {
+  auto bytes = sim::ReadContentFile(*path_, 1 << 26);
+  ASSERT_TRUE(bytes.ok());
+  const std::string p = Temp("cut.rec");
+  Write(p, bytes.value().substr(0, bytes.value().size() / 2));
+  for (const char* verb : {"info", "verify"}) {
+    auto v = apptest::Irsim({"replay", verb, p});
+    EXPECT_EQ(v.code, 1) << v.all();
+    EXPECT_NE(v.err.find(p + ": truncated: the header gives"), std::string::npos) << v.err;
+  }
+  auto rs = apptest::Irsim({"rescore", p});
+  EXPECT_EQ(rs.code, 1);
+  std::filesystem::remove(p);
+}
+
+TEST_F(ReplayFile, RescoreWithANewRubric) {
+  auto same = apptest::Irsim({"rescore", *path_, "--json"});
+  ASSERT_EQ(same.code, 0) << same.all();
+  EXPECT_EQ(nlohmann::json::parse(same.out)["score"].get<double>(), record_->score);
+  // a stricter rubric: the contrast target is 4 mL (the run used 16 of a 40 mL limit)
+  auto text = sim::ReadContentFile(exercise_->source);
+  ASSERT_TRUE(text.ok());
+  nlohmann::json ex = nlohmann::json::parse(text.value());
+  for (auto& m : ex["rubric"]["metrics"])
+    if (m["metric"] == "contrast_mL") m["target"] = 4;
+  const std::string p = Temp("strict.json");
+  Write(p, ex.dump());
+  auto strict = apptest::Irsim({"rescore", *path_, "--exercise", p, "--json"});
+  ASSERT_EQ(strict.code, 0) << strict.all();
+  const double score = nlohmann::json::parse(strict.out)["score"].get<double>();
+  EXPECT_NEAR(score, 100 - 20 * (16.0 - 4) / (40 - 4), 0.06);  // contrast weighs 20 of 100
+  std::filesystem::remove(p);
+}
+
+TEST_F(ReplayFile, SeekingBackRestoresASnapshot) {
+  auto sim_r = app::ReplaySimulation::Create(*record_, *exercise_, 5);
+  ASSERT_TRUE(sim_r.ok()) << sim_r.error().message;
+  app::ReplaySimulation& s = *sim_r.value();
+  ASSERT_TRUE(s.Seek(30).ok());
+  EXPECT_EQ(s.step(), 30000);
+  const uint64_t h30 = s.world().StateHash();
+  // the recorded hash at 30 s is this state's
+  for (const auto& h : record_->hashes)
+    if (h.step == 30000) EXPECT_EQ(h.hash, h30);
+  EXPECT_GE(s.snapshots(), 7);
+  const int64_t before = s.steps_computed();
+  ASSERT_TRUE(s.Seek(12).ok());  // back: from the 10 s snapshot, 2000 steps
+  EXPECT_EQ(s.steps_computed() - before, 2000);
+  ASSERT_TRUE(s.Seek(30).ok());  // forward again: from the 30 s snapshot, no step at all
+  EXPECT_EQ(s.world().StateHash(), h30);
+  EXPECT_EQ(s.steps_computed() - before, 2000);
+}
+
+// issue 15: a 10-minute scripted attempt's record is at most 2 MB (and decodes; its verify is the
+// same code as InfoAndVerify's, run on the short expert record to keep the suite's time down)
+TEST(ReplaySize, TenMinuteAttemptWithinTwoMegabytes) {
+  auto entry = app::FindExercise("pci-diagnostic-left");
+  ASSERT_TRUE(entry.ok());
+  auto run = app::RunExercise(entry.value().exercise, std::string(IRSIM_SOURCE_DIR) + "/tests/app/ten_minute_attempt.txt");
+  ASSERT_TRUE(run.ok()) << run.error().message;
+  EXPECT_GE(run.value().summary.end_time, 600);
+  const std::string bytes = assess::EncodeReplay(run.value().record);
+  std::printf("10-minute attempt: %.1f s simulated, %zu display frames, record %zu bytes, %.1f s CPU\n",
+              run.value().summary.end_time, run.value().record.frames.size(), bytes.size(), run.value().cpu_time_s);
+  EXPECT_LE(bytes.size(), 2u << 20);
+  auto back = assess::DecodeReplay(bytes, "ten.rec");
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_EQ(back.value().frames.size(), run.value().record.frames.size());
+  EXPECT_GE(back.value().frames.size(), 30u * 600);
+}
+
+}  // namespace
