@@ -194,7 +194,6 @@ std::string EncodeReplay(const ReplayRecord& r) {
   }
   w.U(r.hashes.size());
   for (const HashEntry& e : r.hashes) w.U(e.step), w.D(std::bit_cast<double>(e.hash));
-  const size_t before_frames = w.b.size();
   w.U(r.frames.size());
   // positions as the decoder will have them (quantised), so each delta is against what it holds;
   // a sample that moved less than the dead band keeps its value (the rod's sub-millimetre jitter
@@ -223,7 +222,6 @@ std::string EncodeReplay(const ReplayRecord& r) {
     for (size_t i = 0; i < f.opacity.size(); ++i) w.S(static_cast<int>(f.opacity[i]) - (i < prev_op.size() ? prev_op[i] : 0));
     prev_op = f.opacity;
   }
-  if (std::getenv("IRSIM_REPLAY_SIZES")) std::fprintf(stderr, "payload %zu, frames %zu\n", w.b.size(), w.b.size() - before_frames);
   // compress
   uLongf bound = compressBound(w.b.size());
   std::string z(bound, '\0');

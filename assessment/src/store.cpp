@@ -10,8 +10,11 @@
 //   failing halfway with SQLITE_BUSY on a lock upgrade.
 // - Migrations: kMigrations[i] takes the schema from version i to i+1, recorded in
 //   PRAGMA user_version; PRAGMA application_id marks the file as ours ('IRTR').
-// - Crash recovery: a running attempt keeps the pid of its process; on open, running attempts
-//   whose process no longer exists become incomplete, their last journal kept.
+// - Crash recovery: a running attempt keeps the host id and the pid of its process; on open,
+//   running attempts of this host whose process no longer exists become incomplete, their last
+//   journal kept. Another host's attempt is left running (its pid means nothing here): a store
+//   on a shared file system must not end a run still going on another machine. Rows from before
+//   the host was kept (schema 1) are judged by their pid alone, as they were.
 // - Replay records carry their SHA-256 (libsodium), checked on every read.
 // - Passwords: argon2id (libsodium crypto_pwhash_str_alg, interactive limits: 2 passes, 64 MiB).
 #include "assess/store.h"
@@ -26,6 +29,7 @@
 #include <cstdlib>
 #include <algorithm>
 #include <cstring>
+#include <fstream>
 #include <functional>
 #include <map>
 #include <set>
@@ -74,6 +78,19 @@ static AttemptStatus ParseStatus(const std::string& s) {
   if (s == "aborted") return AttemptStatus::Aborted;
   if (s == "incomplete") return AttemptStatus::Incomplete;
   return AttemptStatus::Running;
+}
+
+std::string HostId() {
+  // systemd's machine id is stable across reboots and unique per installation; the host name is
+  // the fallback (containers without /etc/machine-id)
+  for (const char* path : {"/etc/machine-id", "/var/lib/dbus/machine-id"}) {
+    std::ifstream f(path);
+    std::string id;
+    if (f && std::getline(f, id) && id.size() >= 16) return "machine:" + id;
+  }
+  char name[256] = {};
+  if (::gethostname(name, sizeof name - 1) == 0 && name[0]) return std::string("host:") + name;
+  return "host:unknown";
 }
 
 std::string DefaultDbPath() {
@@ -169,6 +186,10 @@ CREATE TABLE audit_log(
   at_ms INTEGER NOT NULL DEFAULT (CAST((julianday('now') - 2440587.5) * 86400000 AS INTEGER)),
   actor_id INTEGER REFERENCES users(id),
   action TEXT NOT NULL, target TEXT NOT NULL);
+)sql",
+    // 2: the host that runs an attempt, with its pid: a pid names a process only on its own host
+    R"sql(
+ALTER TABLE attempts ADD COLUMN owner_host TEXT;
 )sql",
 };
 constexpr int kSchemaVersion = static_cast<int>(sizeof(kMigrations) / sizeof(kMigrations[0]));
@@ -541,9 +562,12 @@ Result<Store> Store::Open(const std::string& path, const OpenOptions& options) {
   // recover attempts whose process died while they ran
   std::vector<int64_t> dead;
   {
-    Stmt s(impl->db, "SELECT id, owner_pid FROM attempts WHERE status = 'running'");
+    const std::string host = HostId();
+    Stmt s(impl->db, "SELECT id, owner_pid, owner_host FROM attempts WHERE status = 'running'");
     while ((rc = s.Step()) == SQLITE_ROW) {
       const pid_t pid = static_cast<pid_t>(s.Int(1));
+      const std::string owner_host = s.Text(2);
+      if (!owner_host.empty() && owner_host != host) continue;
       if (pid <= 0 || (pid != ::getpid() && ::kill(pid, 0) != 0 && errno == ESRCH)) dead.push_back(s.Int(0));
     }
     if (rc != SQLITE_DONE) return impl->Err(rc, "looking for interrupted attempts");
@@ -842,9 +866,10 @@ Result<int64_t> Store::BeginAttempt(const Actor& actor, const std::string& exerc
     auto ex = impl_->ExerciseRef(exercise_id, version);
     if (!ex) return ex.error();
     Stmt s(impl_->db,
-           "INSERT INTO attempts(user_id, exercise_ref, start_ms, last_journal_ms, status, owner_pid) "
-           "VALUES(?,?,?,?, 'running', ?)");
+           "INSERT INTO attempts(user_id, exercise_ref, start_ms, last_journal_ms, status, owner_pid, owner_host) "
+           "VALUES(?,?,?,?, 'running', ?, ?)");
     s.Bind(1, a->id).Bind(2, *ex).Bind(3, start_ms).Bind(4, start_ms).Bind(5, static_cast<int64_t>(::getpid()));
+    s.Bind(6, HostId());
     if (auto e = impl_->Done(s, "starting an attempt"); !e) return e;
     id = sqlite3_last_insert_rowid(impl_->db);
     return impl_->WriteRecord(id, "");
@@ -889,7 +914,7 @@ Status Store::FinishAttempt(const Actor& actor, int64_t attempt, const AttemptRe
   return impl_->Write("finishing attempt " + std::to_string(attempt), [&]() -> Status {
     if (auto e = RunningOwnedBy(*impl_, *a, attempt, "finish"); !e) return e;
     Stmt s(impl_->db,
-           "UPDATE attempts SET end_ms = ?, last_journal_ms = ?, status = ?, score = ?, pass = ?, owner_pid = NULL "
+           "UPDATE attempts SET end_ms = ?, last_journal_ms = ?, status = ?, score = ?, pass = ?, owner_pid = NULL, owner_host = NULL "
            "WHERE id = ?");
     s.Bind(1, r.end_ms).Bind(2, r.end_ms).Bind(3, std::string(AttemptStatusName(r.status))).Bind(4, r.score);
     s.Bind(5, r.pass ? 1 : 0).Bind(6, attempt);

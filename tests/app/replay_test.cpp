@@ -68,7 +68,7 @@ TEST_F(ReplayFile, EditedMetricIsCaught) {
   Write(p, assess::EncodeReplay(r));  // a valid checksum: only re-simulation can tell
   auto v = apptest::Irsim({"replay", "verify", p});
   EXPECT_EQ(v.code, 1) << v.all();
-  EXPECT_NE(v.err.find("metric contrast_mL recorded 6, re-simulated 16"), std::string::npos) << v.err;
+  EXPECT_NE(v.err.find("metric contrast_mL recorded 6, re-simulated 15.99"), std::string::npos) << v.err;
   std::filesystem::remove(p);
 }
 

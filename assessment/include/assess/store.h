@@ -52,6 +52,10 @@ struct OpenOptions {
   bool check = true;             ///< run PRAGMA quick_check on open and refuse a corrupt file
 };
 
+/// This machine's id for the attempts it runs (systemd's machine id, else "host:" + the host
+/// name): with the pid it says whether a running attempt's process is gone (crash recovery).
+std::string HostId();
+
 /// Per-user data directory: $XDG_DATA_HOME/irsim/trainees.db, else ~/.local/share/irsim/trainees.db.
 std::string DefaultDbPath();
 
