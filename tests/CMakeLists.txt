@@ -43,7 +43,7 @@ gtest_discover_tests(assessment_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60
 # the trainee-database commands, run as the irsim program
 add_executable(store_cli_tests assessment/cli/store_cli_test.cpp)
 target_link_libraries(store_cli_tests PRIVATE GTest::gmock GTest::gtest_main)
-target_compile_definitions(store_cli_tests PRIVATE IRSIM_EXE="$<TARGET_FILE:irsim>")
+target_compile_definitions(store_cli_tests PRIVATE IRSIM_EXE="$<TARGET_FILE:irsim>" IRSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(store_cli_tests irsim)
 gtest_discover_tests(store_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 

@@ -12,6 +12,7 @@
 
 #include "assess/demo.h"
 #include "assess/report.h"
+#include "cli/exercise_run.h"
 #include "cli/store_cli.h"
 
 namespace {
@@ -60,7 +61,13 @@ int DbRun(app::Args& args, app::Io& io) {
       std::remove(db.c_str());
       return Fail("db", a.error().message);
     }
-    app::Print(io.out, "created %s (schema version %d), admin %s\n", db.c_str(), assess::SchemaVersion(), admin.c_str());
+    // the shipped exercises, so trainees can store their runs (irsim run --as) from the start
+    int registered = 0;
+    if (auto all = app::LoadExercises())
+      for (const auto& e : all.value())
+        if (s->AddExercise(*a, app::StoreExerciseDesc(e.exercise))) ++registered;
+    app::Print(io.out, "created %s (schema version %d), admin %s, %d shipped exercises registered\n", db.c_str(),
+               assess::SchemaVersion(), admin.c_str(), registered);
     return 0;
   }
   if (sub == "check") {
@@ -219,6 +226,7 @@ int DemoDbRun(app::Args& args, app::Io& io) {
   o.attempts = static_cast<int>(args.Number("--attempts", o.attempts));
   o.seed = static_cast<uint64_t>(args.Number("--seed", static_cast<double>(o.seed)));
   o.cohort_size = static_cast<int>(args.Number("--cohort-size", o.cohort_size));
+  const bool synthetic_only = args.Flag("--synthetic-only");
   if (!args.Finish()) return args.Usage();
   if (db.empty()) {
     args.Fail("needs --db FILE (a new file)");
@@ -240,12 +248,45 @@ int DemoDbRun(app::Args& args, app::Io& io) {
     std::remove(db.c_str());
     return Fail("demo-db", a.error().message);
   }
+  // real runs of every shipped exercise's scripts: the expert's and each novice's
+  int real_runs = 0;
+  if (!synthetic_only) {
+    auto all = app::LoadExercises();
+    if (!all) return Fail("demo-db", all.error().message);
+    static const std::pair<const char*, const char*> kReplaces[] = {
+        {"pci-diagnostic-left", "pci.engage_lmca_jl4"}, {"pci-diagnostic-right", "pci.engage_rca_jr4"},
+        {"neuro-diagnostic-carotid", "neuro.arch_type1"}, {"neuro-microcatheter-mca", "neuro.m1_microcatheter"}};
+    for (const auto& e : all.value()) {
+      const char* replaces = nullptr;
+      for (const auto& [id, syn] : kReplaces)
+        if (e.exercise.id == id) replaces = syn;
+      if (!replaces) continue;
+      const auto scripts = curricula::ScriptsOf(e.path, e.exercise.id);
+      if (scripts.expert.empty()) continue;
+      assess::RealExercise re;
+      re.replaces = replaces;
+      std::vector<std::string> paths = {scripts.expert};
+      paths.insert(paths.end(), scripts.novices.begin(), scripts.novices.end());
+      for (size_t i = 0; i < paths.size(); ++i) {
+        auto run = app::RunExercise(e.exercise, paths[i]);
+        if (!run) return Fail("demo-db", run.error().message);
+        if (i == 0) re.desc = app::StoreExerciseDesc(e.exercise, &run.value());
+        re.runs.push_back(app::StoreResult(run.value()));
+        re.durations_s.push_back(run.value().summary.end_time);
+        app::Print(io.out, "real run %s %s: score %.1f %s\n", e.exercise.id.c_str(),
+                   std::filesystem::path(paths[i]).filename().c_str(), run.value().score.score,
+                   run.value().score.pass ? "pass" : ("fail: " + run.value().score.fail_reason).c_str());
+        ++real_runs;
+      }
+      o.real.push_back(std::move(re));
+    }
+  }
   if (auto st = assess::FillDemo(*s, *a, o); !st) return Fail("demo-db", st.error().message);
   auto c = s->Check();
-  app::Print(io.out, "created %s: %d users, %d cohorts, %d attempts (synthetic learning curves, seed %llu; no exercise runs yet)\n",
+  app::Print(io.out, "created %s: %d users, %d cohorts, %d attempts (learning curves, seed %llu; %zu exercises from %d real runs of their scripts, the rest synthetic)\n",
               db.c_str(), c ? c->users : 0, c ? c->cohorts : 0,
               c ? c->attempts_complete + c->attempts_aborted + c->attempts_incomplete : 0,
-              static_cast<unsigned long long>(o.seed));
+              static_cast<unsigned long long>(o.seed), o.real.size(), real_runs);
   return 0;
 }
 
@@ -275,9 +316,13 @@ extern const Command kAttemptsCommand = {"attempts", "list or show attempts the 
               AttemptsRun};
 extern const Command kDemoDbCommand = {"demo-db", "create a demo trainee database with synthetic cohorts",
               "usage: irsim demo-db --db FILE [--trainees N] [--attempts M] [--seed S] [--cohort-size K] [--admin NAME]\n"
+              "                     [--synthetic-only]\n"
               "Refuses an existing FILE. The admin (default 'admin') password on standard input; the other\n"
-              "accounts have no password until an admin sets one. The attempts are synthetic learning\n"
-              "curves (deterministic from the seed): no exercises exist yet to run.\n",
+              "accounts have no password until an admin sets one. The shipped exercises' attempts come from\n"
+              "real scored runs of their expert and novice scripts (run first: a few minutes), novice runs\n"
+              "early on a trainee's learning curve and the expert's once it passes; each run's replay record\n"
+              "is stored once. The other exercises of the demo curriculum are synthetic learning curves\n"
+              "(deterministic from the seed); --synthetic-only makes every exercise synthetic (fast).\n",
               DemoDbRun};
 
 }  // namespace app

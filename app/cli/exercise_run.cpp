@@ -159,6 +159,57 @@ sim::Result<ExerciseEntry> FindExercise(const std::string& id_or_path) {
   return sim::MakeError(sim::ErrorCode::NotFound, "no exercise '" + id_or_path + "' (known: " + known + ")");
 }
 
+assess::ExerciseDesc StoreExerciseDesc(const assess::Exercise& ex, const ExerciseRunResult* expert) {
+  assess::ExerciseDesc d;
+  d.exercise_id = ex.id;
+  d.version = ex.version;
+  d.title = ex.title;
+  d.curriculum = ex.track == "pci" ? "PCI" : "Neuro";
+  d.stage = 1;
+  d.stage_name = ex.track;
+  d.pass_score = ex.rubric.pass_mark;
+  std::vector<std::string> ids;
+  if (auto all = LoadExercises())
+    for (const auto& e : all.value()) ids.push_back(e.exercise.id);
+  for (const std::string& path : curricula::CurriculumFiles(CurriculaDir())) {
+    auto c = curricula::LoadCurriculum(path, ids);
+    if (!c) continue;
+    for (const auto& t : c.value().tracks)
+      for (size_t k = 0; k < t.stages.size(); ++k)
+        if (std::find(t.stages[k].exercises.begin(), t.stages[k].exercises.end(), ex.id) != t.stages[k].exercises.end()) {
+          d.curriculum = t.title;
+          d.stage = static_cast<int>(k) + 1;
+          d.stage_name = t.stages[k].title;
+          if (k + 1 < t.stages.size()) d.passes_to_advance = t.stages[k + 1].unlock.passes_in_a_row;
+        }
+  }
+  if (expert) {
+    d.expert_score = expert->score.score;
+    for (const char* key : {"fluoro_time_s", "contrast_mL", "max_tip_force_N", "procedure_time_s"})
+      if (const assess::MetricValue* v = assess::FindValue(expert->summary, key)) d.expert_metrics.push_back({v->name, v->value, v->unit});
+  }
+  return d;
+}
+
+assess::AttemptResult StoreResult(const ExerciseRunResult& r) {
+  assess::AttemptResult ar;
+  ar.status = assess::AttemptStatus::Complete;
+  ar.score = r.score.score;
+  ar.pass = r.score.pass;
+  for (const auto& m : r.summary.metrics) ar.metrics.push_back({m.name, m.value, m.unit});
+  for (const auto& o : r.summary.objectives) {
+    char b[64];
+    std::snprintf(b, sizeof b, "met at %.1f s", o.t);
+    ar.objectives.push_back({o.id, o.met, o.met ? b : (o.required ? "not met" : "not met (optional)")});
+  }
+  for (const auto& c : r.score.critical) ar.events.push_back({c.t, "Critical:" + c.kind, c.detail});
+  for (const auto& e : r.summary.timeline)
+    ar.events.push_back({e.t, e.kind, e.instrument + (e.segment.empty() ? "" : " in " + e.segment)});
+  for (const auto& l : r.debrief) ar.events.push_back({r.summary.end_time, "Debrief", l});
+  ar.record = assess::EncodeReplay(r.record);
+  return ar;
+}
+
 sim::WorldDesc ExerciseWorldDesc(const assess::Exercise& ex) {
   sim::WorldDesc wd;
   wd.procedure.contrast.volume_limit_mL = ex.limits.contrast_mL;

@@ -16,6 +16,7 @@
 #include "assess/scoring.h"
 #include "curricula/files.h"
 #include "sim/status.h"
+#include "assess/store.h"
 #include "sim/world.h"
 
 namespace app {
@@ -62,6 +63,16 @@ struct ExerciseRunResult {
 /// Runs `exercise` with the script at `script_path` (its devices must be among the exercise's).
 sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& exercise, const std::string& script_path,
                                            const ExerciseRunOptions& options = {});
+
+/// How the trainee database records a shipped exercise: its curriculum, stage and stage name
+/// from the curriculum files (an exercise no curriculum names is stage 1 of its track), the pass
+/// mark, the unlock rule's passes in a row; `expert` (optional) gives the expert benchmark (its
+/// score and key metrics) from a real expert run.
+assess::ExerciseDesc StoreExerciseDesc(const assess::Exercise& exercise, const ExerciseRunResult* expert = nullptr);
+
+/// What the trainee database keeps of a finished run: score, pass, metrics, objectives, the
+/// critical errors and timeline as events, the debrief, the replay record (complete, end_ms 0).
+assess::AttemptResult StoreResult(const ExerciseRunResult& run);
 
 /// The World's description for an exercise: its contrast and injection limits, the patient (MACD).
 sim::WorldDesc ExerciseWorldDesc(const assess::Exercise& exercise);

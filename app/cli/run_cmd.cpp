@@ -19,10 +19,11 @@ int Run(Args& args, Io& io) {
   const std::string script = args.Option("--script");
   const bool as_json = args.Flag("--json");
   const std::string record_path = args.Option("--record");
-  const bool has_db = args.Option("--db", "").size() > 0;
-  (void)has_db;
+  const std::string db_option = args.Option("--db");
+  const std::string as = args.Option("--as");
   if (!args.failed() && id.empty()) args.Fail("--exercise ID is required (irsim exercises list)");
   if (!args.failed() && script.empty()) args.Fail("--script FILE is required");
+  if (!args.failed() && !db_option.empty() && as.empty()) args.Fail("--db FILE needs --as NAME (who made the attempt)");
   if (!args.Finish()) return args.Usage();
   auto fail = [&](const std::string& m) {
     Print(io.err, "irsim run: %s\n", m.c_str());
@@ -32,10 +33,49 @@ int Run(Args& args, Io& io) {
   if (!entry) return fail(entry.error().message);
   const assess::Exercise& ex = entry.value().exercise;
   ExerciseRunOptions opt;
-  opt.record = !record_path.empty();
+  opt.record = !record_path.empty() || !as.empty();
+
+  // with --as: the attempt goes into the trainee database (default location without --db),
+  // begun before the run and journalled about once a second of wall time while it runs
+  std::optional<assess::Store> store;
+  assess::Actor actor;
+  int64_t attempt = 0;
+  std::string journal_error;
+  if (!as.empty()) {
+    const std::string db = db_option.empty() ? assess::DefaultDbPath() : db_option;
+    if (int rc = OpenAs("run", db, as, &store, &actor); rc) return rc;
+    if (actor.role == assess::Role::Admin || actor.role == assess::Role::Director)
+      if (auto e = store->AddExercise(actor, StoreExerciseDesc(ex)); !e) return fail(e.error().message);
+    auto id = store->BeginAttempt(actor, ex.id, ex.version, WallMs());
+    if (!id) {
+      std::string m = id.error().message;
+      if (id.error().code == sim::ErrorCode::NotFound)
+        m += " (an admin or director registers it by running it once with --as, or with irsim db init)";
+      return fail(m);
+    }
+    attempt = id.value();
+    opt.journal = [&](const assess::RunSummary& s, const std::string& record) {
+      assess::Journal j{WallMs(), record, {}};
+      for (const auto& m : s.metrics) j.metrics.push_back({m.name, m.value, m.unit});
+      if (auto e = store->JournalAttempt(actor, attempt, j); !e && journal_error.empty()) journal_error = e.error().message;
+    };
+  }
   auto run = RunExercise(ex, script, opt);
-  if (!run) return fail(run.error().message);
+  if (!run) {
+    if (store) {
+      assess::AttemptResult ab;
+      ab.end_ms = WallMs();
+      ab.status = assess::AttemptStatus::Aborted;
+      (void)store->FinishAttempt(actor, attempt, ab);
+    }
+    return fail(run.error().message);
+  }
   ExerciseRunResult& r = run.value();
+  if (store) {
+    assess::AttemptResult ar = StoreResult(r);
+    ar.end_ms = WallMs();
+    if (auto e = store->FinishAttempt(actor, attempt, ar); !e) return fail(e.error().message);
+  }
   if (!record_path.empty()) {
     const std::string bytes = assess::EncodeReplay(r.record);
     std::ofstream f(record_path, std::ios::binary);
@@ -44,8 +84,11 @@ int Run(Args& args, Io& io) {
     if (!f) return fail(record_path + ": cannot write the record");
   }
   if (as_json) {
-    io.out << RunJson(ex, r, script) << '\n';
+    std::string j = RunJson(ex, r, script);
+    if (store) j.insert(1, "\n \"attempt\": " + std::to_string(attempt) + ",");
+    io.out << j << '\n';
   } else {
+    if (store) Print(io.out, "stored as attempt %lld of %s\n", static_cast<long long>(attempt), as.c_str());
     for (const std::string& line : r.debrief) Print(io.out, "%s\n", line.c_str());
     Print(io.out, "(%.1f s simulated in %.1f s, %.1f s of CPU)\n", r.summary.end_time, r.wall_time_s, r.cpu_time_s);
   }
@@ -56,7 +99,7 @@ int Run(Args& args, Io& io) {
 
 extern const Command kRunCommand = {
     "run", "run an exercise headless with a script as the trainee's hands, and score it",
-    "usage: irsim run --exercise ID --script FILE [--json] [--record FILE]\n\n"
+    "usage: irsim run --exercise ID --script FILE [--json] [--record FILE] [--as NAME [--db FILE]]\n\n"
     "Plays the script (sim/script.h format; only the exercise's devices) in the exercise's anatomy with\n"
     "its limits, checks the objectives every step, scores the run with the exercise's rubric and prints\n"
     "the debrief. ID is an exercise id (irsim exercises list) or the path of an exercise file.\n"
@@ -65,6 +108,10 @@ extern const Command kRunCommand = {
     "                    \"segment\", \"detail\"}], \"rubric\": [{metric, value, target, limit, weight, points}],\n"
     "                    \"debrief\": [lines], \"simulated_s\", \"wall_time_s\", \"steps\"}\n"
     "  --record FILE    write the replay record (irsim replay info|verify FILE, irsim rescore FILE)\n"
+    "  --as NAME        store the attempt in the trainee database as NAME's (the password on standard\n"
+    "                   input), journalled about once a second while it runs; --db FILE (default:\n"
+    "                   $XDG_DATA_HOME/irsim/trainees.db). An admin or director registers the exercise\n"
+    "                   version if the database does not have it yet\n"
     "Exit: 0 ran (pass or fail), 1 bad exercise / script / refused action, 2 bad arguments.\n",
     Run};
 

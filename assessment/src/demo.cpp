@@ -23,6 +23,7 @@ namespace {
 
 struct DemoExercise {
   ExerciseDesc desc;
+  const RealExercise* real = nullptr;  // attempts from its real runs
   double difficulty;      // 0 easy .. 1 hard
   double fluoro_s;        // expert fluoroscopy time
   double contrast_ml;     // expert contrast volume
@@ -34,8 +35,8 @@ std::vector<DemoExercise> Exercises() {
   auto e = [](const char* id, const char* title, const char* cur, int stage, const char* stage_name, double pass,
               double expert, double diff, double fl, double co, double tf, double du) {
     ExerciseDesc d{id, 1, title, cur, stage, stage_name, pass, expert, 3, {}};
-    d.expert_metrics = {{"fluoro_time_s", fl, "s"}, {"contrast_ml", co, "mL"}, {"peak_tip_force_N", tf, "N"}};
-    return DemoExercise{d, diff, fl, co, tf, du};
+    d.expert_metrics = {{"fluoro_time_s", fl, "s"}, {"contrast_mL", co, "mL"}, {"max_tip_force_N", tf, "N"}};
+    return DemoExercise{d, nullptr, diff, fl, co, tf, du};
   };
   return {
       e("pci.radial_access", "Radial access and sheath", "PCI", 1, "Access", 70, 93, 0.1, 20, 0, 0.15, 240),
@@ -71,7 +72,22 @@ Status FillDemo(Store& store, const Actor& admin, const DemoOptions& o) {
   if (o.trainees < 1 || o.attempts < 0)
     return sim::MakeError(sim::ErrorCode::InvalidArgument, "demo database: needs at least 1 trainee and 0 or more attempts, got " +
                                                               std::to_string(o.trainees) + " and " + std::to_string(o.attempts));
-  const auto exercises = Exercises();
+  auto exercises = Exercises();
+  for (const RealExercise& re : o.real) {
+    if (re.runs.empty()) continue;
+    for (auto& e : exercises)
+      if (e.desc.exercise_id == re.replaces && !e.real) {
+        const int stage = e.desc.stage;
+        const std::string stage_name = e.desc.stage_name, curriculum = e.desc.curriculum;
+        e.desc = re.desc;
+        e.desc.curriculum = curriculum;  // its place in the demo curriculum
+        e.desc.stage = stage;
+        e.desc.stage_name = stage_name;
+        e.real = &re;
+      }
+  }
+  std::vector<std::vector<bool>> record_stored(o.real.size());
+  for (size_t i = 0; i < o.real.size(); ++i) record_stored[i].assign(o.real[i].runs.size(), false);
   for (const auto& e : exercises)
     if (auto r = store.AddExercise(admin, e.desc); !r) return r.error();
   if (auto r = store.AddUser(admin, "director", Role::Director, ""); !r) return r.error();
@@ -145,8 +161,8 @@ Status FillDemo(Store& store, const Actor& admin, const DemoOptions& o) {
       r.pass = r.status == AttemptStatus::Complete && r.score >= pass;
       r.metrics = {
           {"fluoro_time_s", std::round(e.fluoro_s * (1.0 + worse) * spread * frac), "s"},
-          {"contrast_ml", std::round(e.contrast_ml * (1.0 + 0.8 * worse) * spread * frac), "mL"},
-          {"peak_tip_force_N", std::round(e.tip_force_n * (1.0 + 0.9 * worse) * std::exp(0.2 * rng.Normal()) * 100) / 100, "N"},
+          {"contrast_mL", std::round(e.contrast_ml * (1.0 + 0.8 * worse) * spread * frac), "mL"},
+          {"max_tip_force_N", std::round(e.tip_force_n * (1.0 + 0.9 * worse) * std::exp(0.2 * rng.Normal()) * 100) / 100, "N"},
           {"wall_contacts", std::round(std::max(0.0, 3.0 + 14.0 * worse * spread + 2.0 * rng.Normal())), ""},
       };
       r.objectives = {{"reach the target", score >= pass - 8, ""},
@@ -154,6 +170,19 @@ Status FillDemo(Store& store, const Actor& admin, const DemoOptions& o) {
       if (score < 35 && rng.Uniform() < 0.3) r.events.push_back({duration * 0.6, "Rupture", "vessel wall"});
       r.record = "synthetic demo attempt (no replay): seed " + std::to_string(o.seed) + ", trainee " +
                  std::to_string(t + 1) + ", attempt " + std::to_string(k + 1);
+      if (e.real && r.status == AttemptStatus::Complete) {
+        // a real run: the expert's once the curve is past the pass mark, else one of the novices'
+        const RealExercise& re = *e.real;
+        const size_t novices = re.runs.size() - 1;
+        const size_t pick = score >= pass || novices == 0 ? 0 : 1 + rng.NextU32() % novices;
+        const std::string note = r.record;
+        r = re.runs[pick];
+        r.end_ms = start + static_cast<int64_t>(re.durations_s[pick] * 1000.0);
+        const size_t which = static_cast<size_t>(&re - o.real.data());
+        // each run's replay record is stored once (a demo of thousands of attempts stays small)
+        if (record_stored[which][pick]) r.record = note + "; the same run as an earlier attempt's record";
+        record_stored[which][pick] = true;
+      }
       batch.push_back(std::move(b));
 
       // progression: passes in a row

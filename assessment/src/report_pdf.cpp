@@ -225,7 +225,7 @@ void ScorePlot(Painter& p, const CohortData& d, const TraineeAttempts& t, double
 // key metrics as multiples of the expert's value of the same exercise; 1 = expert
 void MetricPlot(Painter& p, const CohortData& d, const TraineeAttempts& t, double x, double y, double w, double h) {
   const int n = static_cast<int>(t.list.size());
-  const char* names[] = {"fluoro_time_s", "contrast_ml"};
+  const char* names[] = {"fluoro_time_s", "contrast_mL"};  // the metrics engine's names (assess/metrics.h)
   const Rgb colors[] = {kBlue, kPurple};
   Axes(p, x, y, w, h, 0, 3, 1, n, "%.0f×");
   if (n == 0) return;

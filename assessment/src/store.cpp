@@ -80,6 +80,20 @@ static AttemptStatus ParseStatus(const std::string& s) {
   return AttemptStatus::Running;
 }
 
+// A process that exited but was not reaped (its parent gone and an init that does not reap, as
+// in some containers) is a zombie: kill(pid, 0) still finds it, /proc says it is dead.
+static bool ProcessAlive(pid_t pid) {
+  if (::kill(pid, 0) != 0 && errno == ESRCH) return false;
+  std::ifstream f("/proc/" + std::to_string(pid) + "/stat");
+  std::string stat;
+  if (f && std::getline(f, stat)) {
+    const size_t paren = stat.rfind(')');  // the command name may hold spaces and parentheses
+    if (paren != std::string::npos && paren + 2 < stat.size() && (stat[paren + 2] == 'Z' || stat[paren + 2] == 'X'))
+      return false;
+  }
+  return true;
+}
+
 std::string HostId() {
   // systemd's machine id is stable across reboots and unique per installation; the host name is
   // the fallback (containers without /etc/machine-id)
@@ -568,7 +582,7 @@ Result<Store> Store::Open(const std::string& path, const OpenOptions& options) {
       const pid_t pid = static_cast<pid_t>(s.Int(1));
       const std::string owner_host = s.Text(2);
       if (!owner_host.empty() && owner_host != host) continue;
-      if (pid <= 0 || (pid != ::getpid() && ::kill(pid, 0) != 0 && errno == ESRCH)) dead.push_back(s.Int(0));
+      if (pid <= 0 || (pid != ::getpid() && !ProcessAlive(pid))) dead.push_back(s.Int(0));
     }
     if (rc != SQLITE_DONE) return impl->Err(rc, "looking for interrupted attempts");
   }

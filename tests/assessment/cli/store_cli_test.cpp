@@ -64,7 +64,7 @@ TEST_F(StoreCli, InitThenCheck) {
   ASSERT_EQ(init.code, 0) << init.err;
   auto check = Irsim("db check --db " + db_, "");
   ASSERT_EQ(check.code, 0) << check.err;
-  EXPECT_THAT(check.out, HasSubstr("integrity ok\nschema version 1\nusers 1\n"));
+  EXPECT_THAT(check.out, HasSubstr("integrity ok\nschema version 2\nusers 1\n"));
   EXPECT_THAT(check.out, HasSubstr("attempts complete 0\nattempts aborted 0\nattempts incomplete 0\n"));
   // a second init is refused and the file kept
   auto again = Irsim("db init --db " + db_ + " --admin other", "otherpass1\n");
@@ -110,7 +110,7 @@ TEST_F(StoreCli, UsersCohortsAndTheirAccessRules) {
 }
 
 TEST_F(StoreCli, DemoDatabaseAttemptsAndReports) {
-  auto demo = Irsim("demo-db --db " + db_ + " --trainees 10 --attempts 12 --seed 3", "adminpass\n");
+  auto demo = Irsim("demo-db --db " + db_ + " --trainees 10 --attempts 12 --seed 3 --synthetic-only", "adminpass\n");
   ASSERT_EQ(demo.code, 0) << demo.err;
   EXPECT_THAT(demo.out, HasSubstr("120 attempts"));
   auto again = Irsim("demo-db --db " + db_ + " --trainees 10 --attempts 12 --seed 3", "adminpass\n");
@@ -152,4 +152,68 @@ TEST_F(StoreCli, AForeignFileIsRefusedWithItsName) {
   auto m = Irsim("db check --db " + dir_ + "/missing.db", "");
   EXPECT_EQ(m.code, 1);
   EXPECT_THAT(m.err, HasSubstr("no database at"));
+}
+
+// issue 16: `irsim run --exercise ID --script FILE --db FILE --as NAME` stores the scored attempt
+TEST_F(StoreCli, RunStoresTheScoredAttempt) {
+  MakeSmallDb();
+  const std::string ex = std::string(IRSIM_SOURCE_DIR) + "/curricula/exercises/";
+  auto run = Irsim("run --exercise pci-diagnostic-left --script " + ex +
+                       "pci-diagnostic-left.novice-objective-image_rao_cau.txt --db " + db_ + " --as tom",
+                   "tompass12\n");
+  ASSERT_EQ(run.code, 0) << run.err;
+  EXPECT_THAT(run.out, HasSubstr("stored as attempt 1 of tom"));
+  EXPECT_THAT(run.out, HasSubstr("Failed: the objective 'image_rao_cau' was not met."));
+  auto list = Irsim("attempts list --as tom --db " + db_, "tompass12\n");
+  ASSERT_EQ(list.code, 0) << list.err;
+  EXPECT_THAT(list.out, HasSubstr("pci-diagnostic-left v1"));
+  EXPECT_THAT(list.out, HasSubstr("complete"));
+  auto show = Irsim("attempts show 1 --as ina --db " + db_, "inapass12\n");  // tom's instructor
+  ASSERT_EQ(show.code, 0) << show.err;
+  EXPECT_THAT(show.out, HasSubstr("contrast_mL"));
+  EXPECT_THAT(show.out, HasSubstr("[ ] image_rao_cau: not met"));
+  EXPECT_THAT(show.out, HasSubstr("replay record:"));
+  // a wrong password stores nothing
+  auto bad = Irsim("run --exercise pci-diagnostic-left --script " + ex + "pci-diagnostic-left.expert.txt --db " + db_ +
+                       " --as tom",
+                   "wrongpass\n");
+  EXPECT_EQ(bad.code, 1);
+  auto check = Irsim("db check --db " + db_, "");
+  EXPECT_THAT(check.out, HasSubstr("attempts complete 1\n"));
+}
+
+// a headless run killed mid-attempt: the next open finds it incomplete, its journal kept
+TEST_F(StoreCli, AKilledRunIsIncompleteAfterwards) {
+  MakeSmallDb();
+  const std::string ex = std::string(IRSIM_SOURCE_DIR) + "/curricula/exercises/";
+  std::ofstream(dir_ + "/pw") << "tompass12\n";
+  const std::string cmd = IRSIM_EXE " run --exercise neuro-microcatheter-mca --script " + ex +
+                          "neuro-microcatheter-mca.expert.txt --db " + db_ + " --as tom < " + dir_ + "/pw > " + dir_ +
+                          "/run.out 2>&1 & echo $! > " + dir_ + "/pid";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  // let it journal a few times (once a second of wall time), then kill -9
+  std::system("sleep 6");
+  const std::string pid = Read(dir_ + "/pid");
+  ASSERT_FALSE(pid.empty());
+  ASSERT_EQ(std::system(("kill -9 " + pid).c_str()), 0) << Read(dir_ + "/run.out");
+  std::system("sleep 0.5");
+  auto check = Irsim("db check --db " + db_, "");
+  ASSERT_EQ(check.code, 0) << check.err;
+  EXPECT_THAT(check.out, HasSubstr("integrity ok\n"));
+  EXPECT_THAT(check.out, HasSubstr("attempts incomplete 1\n")) << check.out;
+  auto show = Irsim("attempts show 1 --as root --db " + db_, "rootpass1\n");
+  ASSERT_EQ(show.code, 0) << show.err;
+  EXPECT_THAT(show.out, HasSubstr("status incomplete"));
+  EXPECT_THAT(show.out, HasSubstr("fluoro_time_s"));  // the journalled metrics
+}
+
+// demo-db from real runs of the shipped exercises' scripts
+TEST_F(StoreCli, DemoDatabaseFromRealRuns) {
+  auto demo = Irsim("demo-db --db " + db_ + " --trainees 6 --attempts 8 --seed 5", "adminpass\n");
+  ASSERT_EQ(demo.code, 0) << demo.err;
+  EXPECT_THAT(demo.out, HasSubstr("real run pci-diagnostic-left pci-diagnostic-left.expert.txt: score 100.0 pass"));
+  EXPECT_THAT(demo.out, HasSubstr("4 exercises from 13 real runs"));
+  auto list = Irsim("attempts list --exercise pci-diagnostic-left --as admin --db " + db_, "adminpass\n");
+  ASSERT_EQ(list.code, 0) << list.err;
+  EXPECT_THAT(list.out, HasSubstr("pci-diagnostic-left v1"));
 }
