@@ -227,6 +227,7 @@ int DemoDbRun(app::Args& args, app::Io& io) {
   o.seed = static_cast<uint64_t>(args.Number("--seed", static_cast<double>(o.seed)));
   o.cohort_size = static_cast<int>(args.Number("--cohort-size", o.cohort_size));
   const bool synthetic_only = args.Flag("--synthetic-only");
+  const bool experts_only = args.Flag("--experts-only");
   if (!args.Finish()) return args.Usage();
   if (db.empty()) {
     args.Fail("needs --db FILE (a new file)");
@@ -266,7 +267,7 @@ int DemoDbRun(app::Args& args, app::Io& io) {
       assess::RealExercise re;
       re.replaces = replaces;
       std::vector<std::string> paths = {scripts.expert};
-      paths.insert(paths.end(), scripts.novices.begin(), scripts.novices.end());
+      if (!experts_only) paths.insert(paths.end(), scripts.novices.begin(), scripts.novices.end());
       for (size_t i = 0; i < paths.size(); ++i) {
         auto run = app::RunExercise(e.exercise, paths[i]);
         if (!run) return Fail("demo-db", run.error().message);
@@ -316,13 +317,15 @@ extern const Command kAttemptsCommand = {"attempts", "list or show attempts the 
               AttemptsRun};
 extern const Command kDemoDbCommand = {"demo-db", "create a demo trainee database with synthetic cohorts",
               "usage: irsim demo-db --db FILE [--trainees N] [--attempts M] [--seed S] [--cohort-size K] [--admin NAME]\n"
-              "                     [--synthetic-only]\n"
+              "                     [--synthetic-only | --experts-only]\n"
               "Refuses an existing FILE. The admin (default 'admin') password on standard input; the other\n"
               "accounts have no password until an admin sets one. The shipped exercises' attempts come from\n"
               "real scored runs of their expert and novice scripts (run first: a few minutes), novice runs\n"
               "early on a trainee's learning curve and the expert's once it passes; each run's replay record\n"
               "is stored once. The other exercises of the demo curriculum are synthetic learning curves\n"
-              "(deterministic from the seed); --synthetic-only makes every exercise synthetic (fast).\n",
+              "(deterministic from the seed); --synthetic-only makes every exercise synthetic (fast);\n"
+              "--experts-only runs only the expert scripts (every attempt of a shipped exercise is then its\n"
+              "expert run: for tests).\n",
               DemoDbRun};
 
 }  // namespace app

@@ -148,7 +148,10 @@ TEST_F(ReplayFile, SeekingBackRestoresASnapshot) {
 TEST(ReplaySize, TenMinuteAttemptWithinTwoMegabytes) {
   auto entry = app::FindExercise("pci-diagnostic-left");
   ASSERT_TRUE(entry.ok());
-  auto run = app::RunExercise(entry.value().exercise, std::string(IRSIM_SOURCE_DIR) + "/tests/app/ten_minute_attempt.txt");
+  assess::Exercise ex = entry.value().exercise;
+  ex.limits.procedure_s = 0;  // the exercise's 300 s limit would end the attempt at half its length
+  ex.limits.fluoro_s = 0;
+  auto run = app::RunExercise(ex, std::string(IRSIM_SOURCE_DIR) + "/tests/app/ten_minute_attempt.txt");
   ASSERT_TRUE(run.ok()) << run.error().message;
   EXPECT_GE(run.value().summary.end_time, 600);
   const std::string bytes = assess::EncodeReplay(run.value().record);

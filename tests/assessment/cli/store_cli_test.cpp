@@ -207,12 +207,13 @@ TEST_F(StoreCli, AKilledRunIsIncompleteAfterwards) {
   EXPECT_THAT(show.out, HasSubstr("fluoro_time_s"));  // the journalled metrics
 }
 
-// demo-db from real runs of the shipped exercises' scripts
+// demo-db from real runs of the shipped exercises' scripts (the experts' only: every novice
+// script as well takes minutes, and the scripts' scores are the exercise tests' business)
 TEST_F(StoreCli, DemoDatabaseFromRealRuns) {
-  auto demo = Irsim("demo-db --db " + db_ + " --trainees 6 --attempts 8 --seed 5", "adminpass\n");
+  auto demo = Irsim("demo-db --db " + db_ + " --trainees 6 --attempts 8 --seed 5 --experts-only", "adminpass\n");
   ASSERT_EQ(demo.code, 0) << demo.err;
   EXPECT_THAT(demo.out, HasSubstr("real run pci-diagnostic-left pci-diagnostic-left.expert.txt: score 100.0 pass"));
-  EXPECT_THAT(demo.out, HasSubstr("4 exercises from 13 real runs"));
+  EXPECT_THAT(demo.out, HasSubstr("4 exercises from 4 real runs"));
   auto list = Irsim("attempts list --exercise pci-diagnostic-left --as admin --db " + db_, "adminpass\n");
   ASSERT_EQ(list.code, 0) << list.err;
   EXPECT_THAT(list.out, HasSubstr("pci-diagnostic-left v1"));
