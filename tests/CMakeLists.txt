@@ -23,13 +23,13 @@ add_executable(soak_tests soak/soak_test.cpp)
 target_link_libraries(soak_tests PRIVATE irsim_test_support GTest::gtest_main)
 gtest_discover_tests(soak_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1500 LABELS soak)
 
-file(GLOB APP_TESTS CONFIGURE_DEPENDS app/*.cpp)
+file(GLOB APP_TESTS CONFIGURE_DEPENDS app/*.cpp curricula/*.cpp)  # curricula/: the validator with the shipped content
 if(APP_TESTS)
   # the commands run in-process (irsim_app); executable_test.cpp alone runs the binary (IRSIM_EXE)
   add_executable(app_tests ${APP_TESTS})
   target_link_libraries(app_tests PRIVATE irsim_app irsim_test_support GTest::gtest_main nlohmann_json::nlohmann_json stb)
   target_include_directories(app_tests PRIVATE /usr/include/stb /usr/include/imgui)  # imgui: the live screen driven through its input state
-  target_compile_definitions(app_tests PRIVATE IRSIM_EXE="$<TARGET_FILE:irsim>")
+  target_compile_definitions(app_tests PRIVATE IRSIM_EXE="$<TARGET_FILE:irsim>" IRSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(app_tests irsim)
   gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endif()
@@ -51,7 +51,7 @@ gtest_discover_tests(assessment_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60
 # the trainee-database commands, run as the irsim program
 add_executable(store_cli_tests assessment/cli/store_cli_test.cpp)
 target_link_libraries(store_cli_tests PRIVATE GTest::gmock GTest::gtest_main)
-target_compile_definitions(store_cli_tests PRIVATE IRSIM_EXE="$<TARGET_FILE:irsim>")
+target_compile_definitions(store_cli_tests PRIVATE IRSIM_EXE="$<TARGET_FILE:irsim>" IRSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(store_cli_tests irsim)
 gtest_discover_tests(store_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 

@@ -19,11 +19,15 @@ extern const Command kDemoDbCommand;
 extern const Command kReportCommand;
 extern const Command kRenderCommand;
 extern const Command kHapticEmulatorCommand, kLiveCommand;  // issue 14: the real-time loop
+extern const Command kExercisesCommand;
+extern const Command kRunCommand;
+extern const Command kReplayCommand;
+extern const Command kRescoreCommand;
 
 static const Command* const kCommands[] = {
     &kAnatomyCommand, &kAttemptsCommand, &kCohortCommand, &kDbCommand,       &kDemoDbCommand,
-    &kDevicebenchCommand, &kDevicesCommand, &kHapticEmulatorCommand, &kHeadlessCommand, &kLiveCommand, &kRenderCommand,
-    &kReportCommand, &kSimulateCommand,
+    &kDevicebenchCommand, &kDevicesCommand, &kExercisesCommand, &kHapticEmulatorCommand, &kHeadlessCommand, &kLiveCommand,
+    &kRenderCommand, &kReplayCommand, &kReportCommand, &kRescoreCommand, &kRunCommand, &kSimulateCommand,
     &kUiCommand, &kUiSnapshotCommand, &kUserCommand,
 };
 
