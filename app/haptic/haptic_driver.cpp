@@ -57,7 +57,7 @@ rt::DriverStatus HapticDriver::Prepare(sim::World& world, int64_t now_ns, sim::S
   device_.panel.held = s.held;
   device_.panel.select = s.select == 0xFF ? -1 : s.select;
   device_.panel.carm_preset = s.carm_preset == 0xFF ? -1 : s.carm_preset;
-  sim::MapDeviceInput(mapping_, device_, now, mapper_, in);
+  sim::MapDeviceInput(mapping_, device_, world, mapper_, in);  // the World's overload: balloon and stent buttons act
   return {};
 }
 

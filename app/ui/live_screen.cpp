@@ -99,6 +99,7 @@ void LiveScreen::ExposeMonitor(int64_t pulse) {
   chain.frame = static_cast<uint32_t>(pulse);
   const double kerma = st.cine_on ? im.FrameKerma(st.carm) : im.PulseKerma(st.carm, st.pulse_rate);
   chain.quanta = QuantaPerPixel(kerma, im.desc().source_to_isocentre - im.desc().reference_point_offset, view);
+  chain.binning = st.cine_on ? 1 : 2;  // fluoroscopy is read out 2 x 2 as flat panels do; cine at full resolution
   chain.roadmap = roadmap_;
   r.xray().Expose(r.frame(), view, chain);
   ++exposures_;
