@@ -10,8 +10,12 @@ foreach(src ${BENCH_SOURCES})
   if(name STREQUAL "store_bench")
     target_link_libraries(${name} PRIVATE irsim_assessment)
   endif()
-  if(name STREQUAL "loop_bench" OR name STREQUAL "render_bench")  # the real-time loop, the bridge and the renderers live in the app
+  if(name STREQUAL "loop_bench" OR name STREQUAL "render_bench" OR name STREQUAL "ui_bench")  # the real-time loop, the bridge, the renderers and the screens live in the app
     target_link_libraries(${name} PRIVATE irsim_app)
+  endif()
+  if(name STREQUAL "ui_bench")
+    target_include_directories(${name} PRIVATE /usr/include/imgui)
+    target_compile_definitions(${name} PRIVATE IRSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   endif()
   add_test(NAME ${name}_smoke COMMAND ${name} --benchmark_min_time=0.01)
   set_tests_properties(${name}_smoke PROPERTIES LABELS bench-smoke TIMEOUT 600)

@@ -1,0 +1,65 @@
+// The live procedure screen's UI frame (issue 14: at most 33 ms median with a 1024 x 1024
+// monitor): the whole screen drawn offscreen (OSMesa) at 1500 x 900 while the fluoroscopy pedal
+// is down in the cusp-shot script, so every frame exposes a new pulse (the loop is stepped by
+// 1/15 s between frames, one pulse at 15 pps); and the same screen holding its last image.
+#include <benchmark/benchmark.h>
+#include <imgui.h>
+
+#include <cstdio>
+#include <string>
+
+#include "platform/backend.h"
+#include "realtime/live_session.h"
+#include "ui/live_screen.h"
+
+namespace {
+
+void BM_ProcedureScreen(benchmark::State& state) {
+  const bool exposing = state.range(0) != 0;
+  app::rt::LiveDesc d;
+  d.source = app::rt::LiveDesc::Source::Script;
+  d.anatomy = "pci_standard";
+  d.script_path = std::string(IRSIM_SOURCE_DIR) + "/content/scripts/procedure/cusp_shot.txt";
+  d.fifo = false;
+  auto built = app::rt::LiveSession::Build(d);
+  if (!built) return state.SkipWithError(built.error().message.c_str());
+  app::rt::LiveSession& session = *built.value();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;
+  std::string error;
+  auto backend = app::CreateOffscreenBackend(1500, 900, &error);
+  if (!backend) {
+    ImGui::DestroyContext();
+    return state.SkipWithError(error.c_str());
+  }
+  {
+    app::LiveScreen screen(session);
+    session.loop().StepNow(40500);  // the cusp shot's pedal is down from 40.42 s to 43.42 s
+    for (int i = 0; i < 3; ++i) {
+      backend->NewFrame();
+      screen.Frame();
+      backend->Present();
+    }
+    const int64_t before = screen.exposures();
+    for (auto _ : state) {
+      if (exposing) {  // the loop's steps are its thread's cost, not the UI frame's
+        state.PauseTiming();
+        session.loop().StepNow(67);
+        state.ResumeTiming();
+      }
+      backend->NewFrame();
+      screen.Frame();
+      backend->Present();
+    }
+    state.counters["exposures_per_frame"] =
+        static_cast<double>(screen.exposures() - before) / static_cast<double>(state.iterations());
+    state.SetLabel(screen.monitor_status().empty() ? "monitor live" : screen.monitor_status());
+  }
+  backend.reset();
+  ImGui::DestroyContext();
+}
+BENCHMARK(BM_ProcedureScreen)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(30);
+
+}  // namespace
+
+BENCHMARK_MAIN();
