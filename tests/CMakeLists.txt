@@ -46,7 +46,9 @@ gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 file(GLOB ASSESSMENT_TESTS CONFIGURE_DEPENDS assessment/*.cpp)
 find_package(SQLite3 REQUIRED)
 add_executable(assessment_tests ${ASSESSMENT_TESTS})
-target_link_libraries(assessment_tests PRIVATE irsim_assessment SQLite::SQLite3 GTest::gtest_main)
+# zlib: a test writes an irsim-replay/1 record (the layout before therapy commands) byte by byte
+find_package(ZLIB REQUIRED)
+target_link_libraries(assessment_tests PRIVATE irsim_assessment SQLite::SQLite3 ZLIB::ZLIB GTest::gtest_main)
 gtest_discover_tests(assessment_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 # the trainee-database commands, run as the irsim program
 add_executable(store_cli_tests assessment/cli/store_cli_test.cpp)

@@ -15,7 +15,14 @@
 // - tip force: each tip's force averaged over the last 20 ms, the World's warning hold (world.h:
 //   what a trainee is warned of is a force held, as force-sensing catheters report it, not the
 //   few-millisecond peaks a shaped tip gives as it snaps); the largest of those is the maximum,
-//   and the mean is over the time some tip touches the wall (above 0.02 N).
+//   and the mean is over the time some tip touches the wall (above 0.02 N);
+// - stents: measured as the World reports them when a StentDeployed event names one (the
+//   `stent` objective: on its lesion, covering coverage_pct of it; a negative margin there is a
+//   geographic miss); the stent metrics are those of the stent on an objective's lesion, else
+//   the last deployed, and absent when none was deployed. A balloon perforation is a critical
+//   error; a dissection is one when it is of NHLBI type C or worse (types A and B, lucency and
+//   a non-flow-limiting linear flap, are benign; C-F carry the risk of abrupt closure: Huber et
+//   al., Am J Cardiol 1991), otherwise a timeline event.
 #include "assess/metrics.h"
 
 #include <algorithm>
@@ -35,6 +42,7 @@ constexpr double kCurveSample = 0.1;                     // unit: s
 constexpr double kWireTipDiameter_mm = 0.889;            // the World's rupture_tip_diameter
 constexpr size_t kTimelineCapacity = 4096;
 constexpr int kForceWindow = 20;                         // steps averaged (20 ms at 1 kHz)
+constexpr double kCriticalDissectionType = 2;            // NHLBI type C (A = 0)
 
 const MetricInfo kMetrics[] = {
     {"procedure_time_s", "s", "procedure time"},
@@ -52,6 +60,14 @@ const MetricInfo kMetrics[] = {
     {"wrong_branch_entries", "", "wrong-branch entries"},
     {"tip_path_length_mm", "mm", "instrument tip path length"},
     {"critical_events", "", "critical errors"},
+    {"stents_deployed", "", "stents deployed"},
+    {"coverage_pct", "%", "lesion length the stent covers"},
+    {"proximal_margin_mm", "mm", "stent beyond the lesion's proximal end"},
+    {"distal_margin_mm", "mm", "stent beyond the lesion's distal end"},
+    {"residual_stenosis_pct", "%", "residual stenosis after the stent"},
+    {"stent_artery_ratio", "", "stent : artery diameter ratio"},
+    {"malapposed_mm", "mm", "stent length standing off the wall"},
+    {"centre_error_mm", "mm", "stent centre to lesion centre"},
 };
 
 }  // namespace
@@ -136,6 +152,13 @@ struct MetricsEngine::Impl {
   sim::Vec3 last_tip[sim::kMaxInstruments];
   bool tip_valid[sim::kMaxInstruments] = {};
   double next_path = 0, next_curve = 0;
+  std::vector<int> lesion_of;              // per objective (stent): index in tree.lesions, -1 = none
+  int stents_deployed = 0;
+  bool have_stent = false, stent_on_objective = false;
+  int stent_index = -1;                    // the one the stent metrics report (index in the stent list)
+  struct StentMetrics { double coverage = 0, proximal = 0, distal = 0, residual = 0, ratio = 0, malapposed = 0, centre = 0; };
+  StentMetrics stent;                      // its measurements as of the last step (a post-dilation changes them)
+  bool miss_raised[sim::kMaxStents] = {};
   bool fluoro_over = false, time_over = false;
 
   const std::string& SegName(int s) const {
@@ -219,6 +242,7 @@ sim::Result<std::unique_ptr<MetricsEngine>> MetricsEngine::Create(const Exercise
   m.view.assign(no, nullptr);
   m.cross.assign(no, {});
   m.engaged_since.assign(no, -1);
+  m.lesion_of.assign(no, -1);
   for (size_t i = 0; i < no; ++i) {
     const ObjectiveDesc& o = exercise.objectives[i];
     m.results.push_back({o.id, false, -1, o.required});
@@ -242,6 +266,7 @@ sim::Result<std::unique_ptr<MetricsEngine>> MetricsEngine::Create(const Exercise
       if (s < 0) return sim::MakeError(sim::ErrorCode::Invalid, where(i) + "lesion segment missing");
       const double len = sim::SegmentLengthMm(tree.segments[s]);
       m.cross[i] = {s, lesion->position + (len > 0 ? 0.5 * lesion->length_mm / len : 0)};
+      m.lesion_of[i] = static_cast<int>(lesion - tree.lesions.data());
       segs.push_back(s);
     }
     if (o.kind == ObjectiveKind::Image) {
@@ -266,7 +291,8 @@ sim::Result<std::unique_ptr<MetricsEngine>> MetricsEngine::Create(const Exercise
   return e;
 }
 
-void MetricsEngine::Feed(const sim::StepOutput& out, std::span<const uint8_t> opacified) {
+void MetricsEngine::Feed(const sim::StepOutput& out, std::span<const uint8_t> opacified,
+                         std::span<const sim::StentRecord> stents) {
   Impl& m = *impl_;
   const double t = out.time, dt = std::max(0.0, t - m.last_time);
   m.last_time = t;
@@ -353,8 +379,64 @@ void MetricsEngine::Feed(const sim::StepOutput& out, std::span<const uint8_t> op
       case sim::EventKind::InjectionStarted: m.AddTimeline(ev.time, "Injection", ev.instrument, ev.segment, ev.value); break;
       case sim::EventKind::InjectionRefused: m.AddTimeline(ev.time, "InjectionRefused", ev.instrument, ev.segment, ev.value); break;
       case sim::EventKind::CineStarted: m.AddTimeline(ev.time, "Cine", -1, -1, 0); break;
+      case sim::EventKind::Dissection: {
+        m.AddTimeline(ev.time, "Dissection", ev.instrument, ev.segment, ev.value);
+        if (ev.value < kCriticalDissectionType) break;
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "the %s dissected the vessel (%s)", m.SlotName(ev.instrument).c_str(), ev.detail);
+        m.AddCritical("dissection", ev.time, ev.segment, buf);
+        break;
+      }
+      case sim::EventKind::Perforation: {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "the %s tore the vessel: balloon %.2f x the reference diameter",
+                      m.SlotName(ev.instrument).c_str(), ev.value);
+        m.AddCritical("perforation", ev.time, ev.segment, buf);
+        m.AddTimeline(ev.time, "Perforation", ev.instrument, ev.segment, ev.value);
+        break;
+      }
+      case sim::EventKind::BalloonInflated: m.AddTimeline(ev.time, "BalloonInflated", ev.instrument, ev.segment, ev.value); break;
+      case sim::EventKind::BalloonBurst: m.AddTimeline(ev.time, "BalloonBurst", ev.instrument, ev.segment, ev.value); break;
+      case sim::EventKind::WirePositionLost:
+        m.AddTimeline(ev.time, "WirePositionLost", ev.instrument, ev.segment, ev.value);
+        break;
+      case sim::EventKind::StentDeployed: {
+        m.AddTimeline(ev.time, "StentDeployed", ev.instrument, ev.segment, ev.value);
+        if (ev.stent < 0 || ev.stent >= static_cast<int>(stents.size()) || ev.stent >= sim::kMaxStents) break;
+        const sim::StentRecord& sr = stents[ev.stent];
+        ++m.stents_deployed;
+        bool on_objective = false;
+        for (size_t i = 0; i < m.ex.objectives.size(); ++i) {
+          if (m.ex.objectives[i].kind != ObjectiveKind::Stent || sr.lesion < 0 || sr.lesion != m.lesion_of[i]) continue;
+          on_objective = true;
+          if (sr.coverage * 100 + 1e-9 >= m.ex.objectives[i].coverage_pct) m.Met(i, ev.time);
+        }
+        // the first stent on an objective's lesion keeps the metrics; otherwise the last one
+        if (on_objective || !m.stent_on_objective) {
+          m.stent_index = ev.stent;
+          m.have_stent = true;
+          m.stent_on_objective = m.stent_on_objective || on_objective;
+        }
+        if (sr.lesion >= 0 && (sr.proximal_margin < 0 || sr.distal_margin < 0) && !m.miss_raised[ev.stent]) {
+          m.miss_raised[ev.stent] = true;
+          const bool prox = sr.proximal_margin < 0;
+          char buf[200];
+          std::snprintf(buf, sizeof buf, "geographic miss: the stent ends %.1f mm inside the lesion's %s end (it covers %.0f %%)",
+                        -1e3 * (prox ? sr.proximal_margin : sr.distal_margin), prox ? "proximal" : "distal",
+                        sr.coverage * 100);
+          const int seg = sr.lesion < static_cast<int>(m.tree.lesions.size())
+                              ? sim::FindSegment(m.tree, m.tree.lesions[sr.lesion].segment) : -1;
+          m.AddCritical("geographic-miss", ev.time, seg, buf);
+        }
+        break;
+      }
       default: break;
     }
+  }
+  if (m.stent_index >= 0 && m.stent_index < static_cast<int>(stents.size())) {
+    const sim::StentRecord& sr = stents[m.stent_index];
+    m.stent = {sr.coverage, sr.proximal_margin, sr.distal_margin, sr.residual_stenosis, sr.stent_artery_ratio,
+               sr.malapposed, sr.centre_error};
   }
   if (m.ex.limits.fluoro_s > 0 && !m.fluoro_over && out.procedure.fluoro_s > m.ex.limits.fluoro_s) {
     m.fluoro_over = true;
@@ -415,7 +497,7 @@ void MetricsEngine::Feed(const sim::StepOutput& out, std::span<const uint8_t> op
         if (all) m.Met(i, t);
         break;
       }
-      case ObjectiveKind::Stent: break;  // needs the stent measurements (issue 12's stents)
+      case ObjectiveKind::Stent: break;  // at the StentDeployed event, above
     }
   }
 
@@ -471,6 +553,16 @@ RunSummary MetricsEngine::Summary() const {
   add("wrong_branch_entries", m.wrong_branches);
   add("tip_path_length_mm", m.path_mm);
   add("critical_events", static_cast<double>(m.critical.size()));
+  add("stents_deployed", m.stents_deployed);
+  if (m.have_stent) {
+    add("coverage_pct", m.stent.coverage * 100);
+    add("proximal_margin_mm", m.stent.proximal * 1e3);
+    add("distal_margin_mm", m.stent.distal * 1e3);
+    add("residual_stenosis_pct", m.stent.residual);
+    add("stent_artery_ratio", m.stent.ratio);
+    add("malapposed_mm", m.stent.malapposed * 1e3);
+    add("centre_error_mm", m.stent.centre * 1e3);
+  }
   for (const ObjectiveResult& o : m.results)
     if (o.met) r.metrics.push_back({"time_to_" + o.id + "_s", o.t, "s"});
   r.objectives = m.results;

@@ -2,7 +2,8 @@
 //
 // Payload layout (before zlib): u32 header length, the header JSON (ids, build, seed, dt, slots,
 // summary, score, the exercise text); then sections, each a varint count and its entries:
-// inputs, events, hashes, frames. Integers are LEB128 varints (signed ones zigzag), doubles the 8
+// inputs (irsim-replay/2 adds the therapy command to each; /1 records still read, idle therapy), events,
+// hashes, frames. Integers are LEB128 varints (signed ones zigzag), doubles the 8
 // bytes of their IEEE representation (inputs must replay bit for bit), display positions int32
 // units of 0.1 mm delta-coded against the same sample of the frame before.
 #include "assess/replay.h"
@@ -99,9 +100,14 @@ void PutInput(Writer& w, const sim::StepInput& in) {
   w.S(p.inject_slot);
   w.D(p.inject_mL), w.D(p.inject_rate_mL_s), w.D(p.pulse_rate), w.D(p.cine_fps), w.D(p.cine_s), w.D(p.lao_deg),
       w.D(p.cra_deg);
+  // irsim-replay/2: the therapy command (issue 12's balloons and stents)
+  w.U((p.inflate ? 1u : 0u) | (p.deflate ? 2u : 0u) | (p.unsheathe ? 4u : 0u));
+  w.S(p.therapy_slot);
+  w.D(p.inflate_atm), w.D(p.inflate_s), w.D(p.deflate_s), w.D(p.unsheathe_m), w.D(p.unsheathe_speed);
 }
 
-sim::StepInput GetInput(Reader& r) {
+/// `version` 1 records hold no therapy command (they predate balloons and stents): it stays idle.
+sim::StepInput GetInput(Reader& r, int version) {
   sim::StepInput in;
   for (auto& c : in.instrument) c.push_velocity = r.D(), c.roll_rate = r.D();
   sim::ProcedureCommand& p = in.procedure;
@@ -113,6 +119,13 @@ sim::StepInput GetInput(Reader& r) {
   p.inject_slot = static_cast<int>(r.S());
   p.inject_mL = r.D(), p.inject_rate_mL_s = r.D(), p.pulse_rate = r.D(), p.cine_fps = r.D(), p.cine_s = r.D(),
   p.lao_deg = r.D(), p.cra_deg = r.D();
+  if (version >= 2) {
+    const uint64_t t = r.U();
+    if (t > 7) r.bad = true;
+    p.inflate = t & 1, p.deflate = t & 2, p.unsheathe = t & 4;
+    p.therapy_slot = static_cast<int>(r.S());
+    p.inflate_atm = r.D(), p.inflate_s = r.D(), p.deflate_s = r.D(), p.unsheathe_m = r.D(), p.unsheathe_speed = r.D();
+  }
   return in;
 }
 
@@ -165,7 +178,7 @@ sim::Result<RunSummary> ParseSummaryJson(const std::string& text, const std::str
 }
 
 std::string EncodeReplay(const ReplayRecord& r) {
-  json h = {{"format", "irsim-replay/1"},
+  json h = {{"format", "irsim-replay/2"},
             {"exercise", {{"id", r.exercise_id}, {"version", r.exercise_version}}},
             {"exercise_text", r.exercise_text},
             {"build", r.build_id},
@@ -186,7 +199,10 @@ std::string EncodeReplay(const ReplayRecord& r) {
     w.U(e.step);
     w.U(static_cast<unsigned>(e.kind));
     if (e.kind == InputEntry::Kind::Command) PutInput(w, e.input);
-    else w.S(e.slot), w.Str(e.device);
+    else {
+      w.S(e.slot), w.Str(e.device);
+      if (e.kind == InputEntry::Kind::Place) w.Str(e.segment), w.D(e.into);
+    }
   }
   w.U(r.events.size());
   for (const EventEntry& e : r.events) {
@@ -265,12 +281,16 @@ sim::Result<ReplayRecord> DecodeReplay(const std::string& bytes, const std::stri
   if (Fnv1a(payload.data(), payload.size()) != sum) return bad("checksum mismatch: the record was edited or damaged");
 
   ReplayRecord r;
+  int version = 2;
   Reader rd(payload);
   const std::string header = rd.Str();
   if (rd.bad) return bad("the header is cut short");
   try {
     const json h = json::parse(header);
-    if (h.at("format") != "irsim-replay/1") return bad("format '" + h.at("format").get<std::string>() + "' is not irsim-replay/1");
+    const std::string format = h.at("format");
+    if (format == "irsim-replay/1") version = 1;
+    else if (format != "irsim-replay/2")
+      return bad("format '" + format + "' is neither irsim-replay/2 nor irsim-replay/1");
     r.exercise_id = h.at("exercise").at("id");
     r.exercise_version = h.at("exercise").at("version");
     r.exercise_text = h.at("exercise_text");
@@ -295,12 +315,13 @@ sim::Result<ReplayRecord> DecodeReplay(const std::string& bytes, const std::stri
     InputEntry e;
     e.step = static_cast<int64_t>(rd.U());
     const uint64_t kind = rd.U();
-    if (kind > 2) return bad("input log entry " + std::to_string(i) + " has an unknown kind");
+    if (kind > (version >= 2 ? 3u : 2u)) return bad("input log entry " + std::to_string(i) + " has an unknown kind");
     e.kind = static_cast<InputEntry::Kind>(kind);
-    if (e.kind == InputEntry::Kind::Command) e.input = GetInput(rd);
+    if (e.kind == InputEntry::Kind::Command) e.input = GetInput(rd, version);
     else {
       e.slot = static_cast<int>(rd.S());
       e.device = rd.Str();
+      if (e.kind == InputEntry::Kind::Place) e.segment = rd.Str(), e.into = rd.D();
       if (e.slot < 0 || e.slot >= sim::kMaxInstruments) return bad("input log entry " + std::to_string(i) + ": slot out of range");
     }
     if (!r.inputs.empty() && e.step < r.inputs.back().step) return bad("input log entry " + std::to_string(i) + " is out of order");

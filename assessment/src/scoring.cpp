@@ -123,6 +123,8 @@ std::vector<std::string> Debrief(const Exercise& ex, const RunSummary& run, cons
           for (size_t k = 0; k < od.segments.size(); ++k) what += (k ? ", " : "") + od.segments[k];
           if (!od.view.empty()) what += " in " + od.view;
           what += ")";
+        } else if (!od.lesion.empty()) {
+          what += " (lesion " + od.lesion + ")";
         }
       }
     d.push_back("Objective " + what + (o.met ? ": met at " + Value(o.t, "s") : ": not met") +
@@ -138,6 +140,16 @@ std::vector<std::string> Debrief(const Exercise& ex, const RunSummary& run, cons
     if (m.present && m.value > m.limit) line += ", over the limit";
     else if (m.present && m.value > m.target) line += ", above the target";
     d.push_back(line + ".");
+  }
+  if (const MetricValue* cov = FindValue(run, "coverage_pct")) {
+    auto val = [&](const char* name) {
+      const MetricValue* v = FindValue(run, name);
+      return v ? v->value : 0.0;
+    };
+    d.push_back("Stent: covers " + Fmt("%.0f", cov->value) + " % of the lesion, margins " +
+                Fmt("%.1f", val("proximal_margin_mm")) + " mm proximal and " + Fmt("%.1f", val("distal_margin_mm")) +
+                " mm distal, residual stenosis " + Fmt("%.0f", val("residual_stenosis_pct")) + " %, stent : artery " +
+                Fmt("%.2f", val("stent_artery_ratio")) + ", malapposed " + Fmt("%.1f", val("malapposed_mm")) + " mm.");
   }
   int wrong = 0;
   for (const TimelineEvent& e : run.timeline)

@@ -40,7 +40,8 @@ bool StringList(const JsonNode& obj, const char* key, std::vector<std::string>& 
 bool ReadObjective(const JsonNode& o, const sim::VesselTreeDesc& tree, const std::vector<sim::LesionDesc>& lesions,
                    assess::ObjectiveDesc& d) {
   if (!o.ExpectObject() ||
-      !o.OnlyKeys({"id", "kind", "instrument", "segments", "lesion", "hold_s", "view", "tolerance_deg", "required"}) ||
+      !o.OnlyKeys({"id", "kind", "instrument", "segments", "lesion", "hold_s", "view", "tolerance_deg", "coverage_pct",
+                   "required"}) ||
       !o.String("id", d.id) ||
       !o.Enum<assess::ObjectiveKind>("kind",
                                      {{"reach", assess::ObjectiveKind::Reach},
@@ -70,6 +71,9 @@ bool ReadObjective(const JsonNode& o, const sim::VesselTreeDesc& tree, const std
                                   (ids.empty() ? std::string("none") : Join(ids)) + ")");
     }
   }
+  if (d.kind == assess::ObjectiveKind::Stent &&
+      !o.Number("coverage_pct", sim::NumberSpec{"lesion coverage", "%", 1, 100}, d.coverage_pct, Need::Optional))
+    return false;
   if (d.kind == assess::ObjectiveKind::Engage &&
       !o.Number("hold_s", sim::NumberSpec{"hold", "s", 0, 600}, d.hold_s, Need::Optional))
     return false;

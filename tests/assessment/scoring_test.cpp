@@ -1,7 +1,12 @@
 // Rubric scoring and the debrief as pure functions of a run summary; the replay record's
-// encoding, its refusals and the display-track playback.
+// encoding, its refusals and the display-track playback; the metrics engine's balloon and stent
+// errors and measurements (issue 12) from World events.
 #include <gtest/gtest.h>
+#include <zlib.h>
 
+#include <cstring>
+
+#include "assess/metrics.h"
 #include "assess/replay.h"
 #include "assess/scoring.h"
 
@@ -93,6 +98,242 @@ TEST(Scoring, DebriefSaysEverythingInWords) {
   EXPECT_NE(all.find("fluoroscopy time: 60 s (target 30 s, limit 90 s): 25.0 of 50 points, above the target."),
             std::string::npos)
       << all;
+}
+
+// --- the metrics engine on balloon and stent events -------------------------------------------
+
+sim::VesselTreeDesc StentTree() {
+  sim::VesselTreeDesc t;
+  t.name = "t";
+  t.segments.push_back({"access", "", "", "access", {{{0, 0, 0}, 3}, {{0, 0, 100}, 3}}});
+  t.segments.push_back({"LAD proximal", "access", "", "coronary", {{{0, 0, 100}, 1.5}, {{0, 0, 140}, 1.5}}});
+  sim::LesionDesc l;
+  l.id = "lad_prox_70";
+  l.segment = "LAD proximal";
+  l.length_mm = 10;
+  l.percent_diameter = 70;
+  t.lesions.push_back(l);
+  return t;
+}
+
+assess::Exercise StentExercise() {
+  assess::Exercise ex;
+  ex.id = "stent-test";
+  ex.source = "stent-test.json";
+  assess::ObjectiveDesc o;
+  o.id = "stent_lesion";
+  o.kind = assess::ObjectiveKind::Stent;
+  o.lesion = "lad_prox_70";
+  o.coverage_pct = 95;
+  ex.objectives.push_back(o);
+  ex.rubric.critical = {"perforation", "dissection", "geographic-miss"};
+  ex.rubric.metrics = {{"residual_stenosis_pct", 10, 40, 100, ""}};
+  return ex;
+}
+
+sim::StentRecord Stent(double coverage, double proximal_mm, double distal_mm) {
+  sim::StentRecord s;
+  s.deployed = true;
+  s.slot = 2;
+  s.lesion = 0;
+  s.coverage = coverage;
+  s.proximal_margin = proximal_mm * 1e-3;
+  s.distal_margin = distal_mm * 1e-3;
+  s.residual_stenosis = 12;
+  s.stent_artery_ratio = 1.08;
+  s.malapposed = 0.5e-3;
+  return s;
+}
+
+/// One step at t with one event; the stent list as given.
+assess::RunSummary FeedOne(sim::EventKind kind, double value, std::span<const sim::StentRecord> stents,
+                           const char* detail = "") {
+  auto e = assess::MetricsEngine::Create(StentExercise(), StentTree(), {"guide", "wire", "balloon"});
+  EXPECT_TRUE(e.ok());
+  sim::StepOutput out;
+  out.time = 0.001;
+  e.value()->Feed(out, {}, stents);
+  out.time = 5;
+  out.event_count = 1;
+  out.events[0].kind = kind;
+  out.events[0].instrument = 2;
+  out.events[0].time = 5;
+  out.events[0].segment = 1;
+  out.events[0].value = value;
+  out.events[0].detail = detail;
+  out.events[0].stent = stents.empty() ? -1 : 0;
+  e.value()->Feed(out, {}, stents);
+  // a later post-dilation's measurements are what the metrics report
+  out.event_count = 0;
+  out.time = 6;
+  e.value()->Feed(out, {}, stents);
+  return e.value()->Summary();
+}
+
+TEST(StentMetrics, StentOnTheLesionMeetsTheObjectiveAndReportsItsMeasurements) {
+  const sim::StentRecord s[1] = {Stent(1.0, 4.0, 3.5)};
+  const assess::RunSummary r = FeedOne(sim::EventKind::StentDeployed, 3.0, s);
+  ASSERT_EQ(r.objectives.size(), 1u);
+  EXPECT_TRUE(r.objectives[0].met);
+  EXPECT_DOUBLE_EQ(r.objectives[0].t, 5);
+  EXPECT_TRUE(r.critical.empty());
+  ASSERT_NE(assess::FindValue(r, "coverage_pct"), nullptr);
+  EXPECT_DOUBLE_EQ(assess::FindValue(r, "coverage_pct")->value, 100);
+  EXPECT_NEAR(assess::FindValue(r, "proximal_margin_mm")->value, 4.0, 1e-9);
+  EXPECT_NEAR(assess::FindValue(r, "distal_margin_mm")->value, 3.5, 1e-9);
+  EXPECT_DOUBLE_EQ(assess::FindValue(r, "residual_stenosis_pct")->value, 12);
+  EXPECT_DOUBLE_EQ(assess::FindValue(r, "stent_artery_ratio")->value, 1.08);
+  EXPECT_NEAR(assess::FindValue(r, "malapposed_mm")->value, 0.5, 1e-9);
+  EXPECT_DOUBLE_EQ(assess::FindValue(r, "stents_deployed")->value, 1);
+  const assess::ScoreResult sc = assess::Score(r, StentExercise().rubric);
+  EXPECT_TRUE(sc.pass) << sc.fail_reason;
+  EXPECT_NEAR(sc.score, 100.0 * (40 - 12) / 30, 0.05);  // residual 12 % of target 10, limit 40 (score to 0.1)
+  std::string all;
+  for (const auto& l : assess::Debrief(StentExercise(), r, sc)) all += l + "\n";
+  EXPECT_NE(all.find("Objective stent 'stent_lesion' (lesion lad_prox_70): met at 5 s."), std::string::npos) << all;
+  EXPECT_NE(all.find("Stent: covers 100 % of the lesion, margins 4.0 mm proximal and 3.5 mm distal, residual "
+                     "stenosis 12 %, stent : artery 1.08, malapposed 0.5 mm."),
+            std::string::npos)
+      << all;
+}
+
+TEST(StentMetrics, NegativeMarginIsAGeographicMiss) {
+  const sim::StentRecord s[1] = {Stent(0.7, -3.0, 6.0)};
+  const assess::RunSummary r = FeedOne(sim::EventKind::StentDeployed, 3.0, s);
+  EXPECT_FALSE(r.objectives[0].met);  // 70 % < 95 %
+  ASSERT_EQ(r.critical.size(), 1u);
+  EXPECT_EQ(r.critical[0].kind, "geographic-miss");
+  EXPECT_EQ(r.critical[0].segment, "LAD proximal");
+  EXPECT_NE(r.critical[0].detail.find("3.0 mm inside the lesion's proximal end"), std::string::npos) << r.critical[0].detail;
+  const assess::ScoreResult sc = assess::Score(r, StentExercise().rubric);
+  EXPECT_EQ(sc.fail_reason, "geographic-miss");
+}
+
+TEST(StentMetrics, StentOffTheLesionMeetsNothingAndMissesNothing) {
+  sim::StentRecord s[1] = {Stent(0, 0, 0)};
+  s[0].lesion = -1;  // no lesion within reach: not on the lesion, not a miss of it
+  const assess::RunSummary r = FeedOne(sim::EventKind::StentDeployed, 3.0, s);
+  EXPECT_FALSE(r.objectives[0].met);
+  EXPECT_TRUE(r.critical.empty());
+  EXPECT_EQ(assess::Score(r, StentExercise().rubric).fail_reason, "objective-stent_lesion");
+}
+
+TEST(StentMetrics, DissectionAndPerforationAreCriticalErrors) {
+  const assess::RunSummary b = FeedOne(sim::EventKind::Dissection, 1, {}, "NHLBI type B");
+  EXPECT_TRUE(b.critical.empty());  // types A and B are benign: on the timeline only
+  ASSERT_FALSE(b.timeline.empty());
+  EXPECT_EQ(b.timeline.back().kind, "Dissection");
+  const assess::RunSummary d = FeedOne(sim::EventKind::Dissection, 2, {}, "NHLBI type C");
+  ASSERT_EQ(d.critical.size(), 1u);
+  EXPECT_EQ(d.critical[0].kind, "dissection");
+  EXPECT_NE(d.critical[0].detail.find("the balloon dissected the vessel (NHLBI type C)"), std::string::npos) << d.critical[0].detail;
+  EXPECT_EQ(assess::FindValue(d, "coverage_pct"), nullptr);  // no stent: no stent metrics
+  EXPECT_EQ(assess::Score(d, StentExercise().rubric).fail_reason, "dissection");
+  const assess::RunSummary p = FeedOne(sim::EventKind::Perforation, 1.45, {});
+  ASSERT_EQ(p.critical.size(), 1u);
+  EXPECT_EQ(p.critical[0].kind, "perforation");
+  EXPECT_NE(p.critical[0].detail.find("balloon 1.45 x the reference diameter"), std::string::npos) << p.critical[0].detail;
+  EXPECT_EQ(p.critical[0].segment, "LAD proximal");
+}
+
+TEST(Replay, TherapyCommandAndPlaceRoundTrip) {
+  assess::ReplayRecord r;
+  r.exercise_id = "x";
+  r.build_id = "b";
+  r.dt = 1e-3;
+  r.steps = 10;
+  assess::InputEntry place;
+  place.kind = assess::InputEntry::Kind::Place;
+  place.slot = 1;
+  place.device = "wire-014-workhorse";
+  place.segment = "LAD distal";
+  place.into = 0.01;
+  r.inputs.push_back(place);
+  assess::InputEntry cmd;
+  cmd.step = 3;
+  sim::ProcedureCommand& p = cmd.input.procedure;
+  p.therapy_slot = 2, p.inflate = true, p.inflate_atm = 10.5, p.inflate_s = 3, p.deflate_s = 2;
+  p.unsheathe = true, p.unsheathe_m = 0.03, p.unsheathe_speed = 0.002;
+  r.inputs.push_back(cmd);
+  auto d = assess::DecodeReplay(assess::EncodeReplay(r), "r.rec");
+  ASSERT_TRUE(d.ok()) << d.error().message;
+  ASSERT_EQ(d.value().inputs.size(), 2u);
+  const assess::InputEntry& x = d.value().inputs[0];
+  EXPECT_EQ(x.kind, assess::InputEntry::Kind::Place);
+  EXPECT_EQ(x.slot, 1);
+  EXPECT_EQ(x.device, "wire-014-workhorse");
+  EXPECT_EQ(x.segment, "LAD distal");
+  EXPECT_EQ(x.into, 0.01);
+  const sim::ProcedureCommand& q = d.value().inputs[1].input.procedure;
+  EXPECT_EQ(q.therapy_slot, 2);
+  EXPECT_TRUE(q.inflate);
+  EXPECT_FALSE(q.deflate);
+  EXPECT_TRUE(q.unsheathe);
+  EXPECT_EQ(q.inflate_atm, 10.5);
+  EXPECT_EQ(q.inflate_s, 3);
+  EXPECT_EQ(q.deflate_s, 2);
+  EXPECT_EQ(q.unsheathe_m, 0.03);
+  EXPECT_EQ(q.unsheathe_speed, 0.002);
+}
+
+// An irsim-replay/1 record (before therapy commands and place entries), written byte by byte as
+// that version's encoder wrote it: one command input with an injection.
+std::string V1Record(const std::string& format, uint64_t input_kind) {
+  std::string p;
+  auto U = [&](uint64_t v) {
+    while (v >= 0x80) p.push_back(static_cast<char>((v & 0x7f) | 0x80)), v >>= 7;
+    p.push_back(static_cast<char>(v));
+  };
+  auto S = [&](int64_t v) { U((static_cast<uint64_t>(v) << 1) ^ static_cast<uint64_t>(v >> 63)); };
+  auto D = [&](double d) {
+    uint64_t u;
+    std::memcpy(&u, &d, 8);
+    for (int i = 0; i < 8; ++i) p.push_back(static_cast<char>(u >> (8 * i)));
+  };
+  assess::RunSummary sum;
+  sum.exercise_id = "x";
+  const std::string h = R"({"format":")" + format + R"(","exercise":{"id":"x","version":1},"exercise_text":"{}",)" +
+                        R"("build":"b","seed":0,"dt":0.001,"anatomy":"pci_standard","script":"s.txt","slots":["cath"],)" +
+                        R"("steps":10,"score":0,"pass":false,"fail_reason":"","summary":)" + assess::SummaryJson(sum) + "}";
+  U(h.size());
+  p += h;
+  U(1), U(4), U(input_kind);  // one input at step 4
+  for (int k = 0; k < sim::kMaxInstruments; ++k) D(k == 0 ? 0.02 : 0), D(0);
+  U(1), S(0), D(6), D(3), D(15), D(15), D(0), D(0), D(0);  // inject 6 mL at 3 mL/s from slot 0
+  U(0), U(0), U(0);                                          // no events, hashes, frames
+  uLongf bound = compressBound(p.size());
+  std::string z(bound, '\0');
+  compress2(reinterpret_cast<Bytef*>(z.data()), &bound, reinterpret_cast<const Bytef*>(p.data()), p.size(), 9);
+  z.resize(bound);
+  std::string out = "IRSIMRP1";
+  for (uint32_t v : {static_cast<uint32_t>(p.size()), static_cast<uint32_t>(z.size())})
+    for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>(v >> (8 * i)));
+  const uint64_t sum64 = assess::Fnv1a(p.data(), p.size());
+  for (int i = 0; i < 8; ++i) out.push_back(static_cast<char>(sum64 >> (8 * i)));
+  return out + z;
+}
+
+TEST(Replay, VersionOneRecordsStillRead) {
+  auto d = assess::DecodeReplay(V1Record("irsim-replay/1", 0), "old.rec");
+  ASSERT_TRUE(d.ok()) << d.error().message;
+  ASSERT_EQ(d.value().inputs.size(), 1u);
+  const sim::StepInput& in = d.value().inputs[0].input;
+  EXPECT_EQ(d.value().inputs[0].step, 4);
+  EXPECT_EQ(in.instrument[0].push_velocity, 0.02);
+  EXPECT_TRUE(in.procedure.inject);
+  EXPECT_EQ(in.procedure.inject_mL, 6);
+  EXPECT_EQ(in.procedure.therapy_slot, -1);  // no therapy in a /1 record
+  EXPECT_FALSE(in.procedure.inflate);
+  // a /1 record has no place entries (kind 3), and an unknown format is named
+  auto bad = assess::DecodeReplay(V1Record("irsim-replay/1", 3), "old.rec");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("old.rec: input log entry 0 has an unknown kind"), std::string::npos)
+      << bad.error().message;
+  auto future = assess::DecodeReplay(V1Record("irsim-replay/9", 0), "new.rec");
+  ASSERT_FALSE(future.ok());
+  EXPECT_NE(future.error().message.find("format 'irsim-replay/9' is neither irsim-replay/2 nor irsim-replay/1"),
+            std::string::npos)
+      << future.error().message;
 }
 
 assess::ReplayRecord Record() {

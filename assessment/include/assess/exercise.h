@@ -15,7 +15,7 @@ enum class ObjectiveKind {
   Image,   ///< an injection that opacifies every target segment while the C-arm is within
            ///< tolerance_deg of the view and X-ray is on
   Cross,   ///< a wire's tip beyond a lesion (in the lesion's segment past it, or a descendant)
-  Stent,   ///< a stent deployed on the lesion (needs the stent measurements: stents on main)
+  Stent,   ///< a stent deployed on the lesion covering at least coverage_pct of its length
 };
 const char* ObjectiveKindName(ObjectiveKind k);
 
@@ -40,6 +40,7 @@ struct ObjectiveDesc {
   double hold_s = 0;                 ///< engage: how long the tip must stay (unit: s)
   std::string view;                  ///< image: a standard view name
   double tolerance_deg = 10;         ///< image: C-arm within this of the view (unit: deg)
+  double coverage_pct = 90;          ///< stent: lesion length the stent must cover (unit: %)
   bool required = true;
 };
 

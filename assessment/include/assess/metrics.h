@@ -4,7 +4,8 @@
 // ends with, a RunSummary, is all the scoring (scoring.h) reads: scores are a pure function of
 // the recorded run. Published simulator metrics (DOMAIN.md §8): procedure and fluoroscopy time,
 // contrast, cine runs, handling errors (wall force, wrong branches), catheter-tip path length
-// (Rolls 2017) and placement.
+// (Rolls 2017) and placement; for stents (issue 12) the World's measurements of the stent on the
+// lesion (coverage, margins, residual stenosis, stent : artery ratio, malapposition).
 //
 // Feed allocates nothing: every buffer is sized in Create.
 #pragma once
@@ -17,6 +18,7 @@
 
 #include "assess/exercise.h"
 #include "sim/anatomy_desc.h"
+#include "sim/procedure.h"
 #include "sim/status.h"
 #include "sim/step_io.h"
 
@@ -95,7 +97,9 @@ class MetricsEngine {
 
   /// One step. `opacified[s]` is nonzero when segment s is opacified now (size: segments, or
   /// empty when not known this step: the image objective is then not checked).
-  void Feed(const sim::StepOutput& out, std::span<const uint8_t> opacified);
+  /// `stents` is the procedure's stent list now (sim::Procedure::stents()); empty when none.
+  void Feed(const sim::StepOutput& out, std::span<const uint8_t> opacified,
+            std::span<const sim::StentRecord> stents = {});
   /// True once procedure_s is exceeded: the run should end.
   bool time_up() const;
   /// The summary so far (may be called mid-run, for the crash journal).

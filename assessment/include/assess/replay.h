@@ -29,12 +29,16 @@ namespace assess {
 
 /// One change of the input log.
 struct InputEntry {
-  enum class Kind : uint8_t { Command, Insert, Remove };
+  /// Place (irsim-replay/2): the start state's `place` line, replayed as World::Insert and
+  /// World::PlaceTo in the same order before the first step.
+  enum class Kind : uint8_t { Command, Insert, Remove, Place };
   int64_t step = 0;
   Kind kind = Kind::Command;
-  int slot = -1;             ///< Insert / Remove
-  std::string device;        ///< Insert: catalog id
+  int slot = -1;             ///< Insert / Remove / Place
+  std::string device;        ///< Insert / Place: catalog id
   sim::StepInput input;      ///< Command: the step's whole input (it changed from the step before)
+  std::string segment;       ///< Place: the target segment
+  double into = 0;           ///< Place: the tip's distance beyond the segment's ostium (unit: m)
 };
 using InputLog = std::vector<InputEntry>;
 
