@@ -54,7 +54,18 @@ bool SameInput(const sim::StepInput& a, const sim::StepInput& b) {
   return p.inject == q.inject && p.inject_slot == q.inject_slot && p.inject_mL == q.inject_mL &&
          p.inject_rate_mL_s == q.inject_rate_mL_s && p.stop_injection == q.stop_injection && p.fluoro == q.fluoro &&
          p.pulse_rate == q.pulse_rate && p.cine == q.cine && p.stop_cine == q.stop_cine && p.cine_fps == q.cine_fps &&
-         p.cine_s == q.cine_s && p.carm == q.carm && p.lao_deg == q.lao_deg && p.cra_deg == q.cra_deg;
+         p.cine_s == q.cine_s && p.carm == q.carm && p.lao_deg == q.lao_deg && p.cra_deg == q.cra_deg &&
+         p.therapy_slot == q.therapy_slot && p.inflate == q.inflate && p.inflate_atm == q.inflate_atm &&
+         p.inflate_s == q.inflate_s && p.deflate == q.deflate && p.deflate_s == q.deflate_s &&
+         p.unsheathe == q.unsheathe && p.unsheathe_m == q.unsheathe_m && p.unsheathe_speed == q.unsheathe_speed;
+}
+
+/// An input log entry's insert, removal or start-state placement, in the World.
+sim::Status ApplyEntry(sim::World& world, const assess::InputEntry& e) {
+  if (e.kind == assess::InputEntry::Kind::Insert) return world.Insert(e.slot, e.device);
+  if (e.kind == assess::InputEntry::Kind::Remove) return world.Remove(e.slot);
+  if (sim::Status s = world.Insert(e.slot, e.device); !s) return s;
+  return world.PlaceTo(e.slot, e.segment, e.into);
 }
 
 /// Segments opacified now: contrast at the segment's middle at least the opacified fraction of
@@ -238,14 +249,18 @@ sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& ex, const std
   // the script (checked against the exercise's devices) or the recorded input log
   std::optional<sim::ScriptPlayer> player;
   std::vector<std::string> slot_names;
+  std::vector<sim::ScriptAction> places;
   if (!options.replay) {
     auto script = sim::LoadScript(script_path);
     if (!script) return script.error();
-    for (const sim::ScriptAction& a : script.value().actions)
-      if ((a.verb == sim::ActionVerb::Insert || a.verb == sim::ActionVerb::Exchange) &&
+    for (const sim::ScriptAction& a : script.value().actions) {
+      // the start state: place lines (LoadScript keeps them before any motion, at time 0)
+      if (a.verb == sim::ActionVerb::Place) places.push_back(a);
+      if ((a.verb == sim::ActionVerb::Insert || a.verb == sim::ActionVerb::Exchange || a.verb == sim::ActionVerb::Place) &&
           std::find(ex.devices.begin(), ex.devices.end(), a.device) == ex.devices.end())
         return sim::MakeError(sim::ErrorCode::Invalid, script_path + ":" + std::to_string(a.line) + ": device '" + a.device +
                                                            "' is not one the exercise allows (" + ex.source + ": $.devices)");
+    }
     auto p = sim::ScriptPlayer::Create(script.value(), &catalog.value(), wd);
     if (!p) return p.error();
     player.emplace(std::move(p.value()));
@@ -295,7 +310,14 @@ sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& ex, const std
       if (done_at >= 0 && step >= done_at + settle) break;
       if (engine->time_up()) break;
       if (sim::Status s = player->Advance(world, in); !s) return s.error();
-      // inserts and removals the player made, into the log
+      // the start state's place lines (played in the first step, in file order), then the inserts
+      // and removals the player made, into the log
+      if (step == 0)
+        for (const sim::ScriptAction& a : places) {
+          const int k = player->SlotOf(a.instrument);
+          rec.inputs.push_back({0, assess::InputEntry::Kind::Place, k, a.device, {}, a.segment, a.distance});
+          held[k] = world.instrument(k).device;
+        }
       for (int k = 0; k < sim::kMaxInstruments; ++k) {
         const sim::InstrumentState& st = world.instrument(k);
         const sim::DeviceDesc* now = st.present ? st.device : nullptr;
@@ -313,8 +335,7 @@ sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& ex, const std
         const assess::InputEntry& e = log[next_input];
         sim::Status s = sim::Ok{};
         if (e.kind == assess::InputEntry::Kind::Command) in = e.input;
-        else if (e.kind == assess::InputEntry::Kind::Insert) s = world.Insert(e.slot, e.device);
-        else s = world.Remove(e.slot);
+        else s = ApplyEntry(world, e);
         if (!s) return sim::MakeError(sim::ErrorCode::Invalid, "input log entry " + std::to_string(next_input) +
                                                                    " (step " + std::to_string(step) + "): " + s.error().message);
       }
@@ -332,7 +353,8 @@ sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& ex, const std
     }
     const bool read_opacity = step % kOpacityEvery == 0;
     if (read_opacity) Opacity(world, tree, opaque, nullptr);
-    engine->Feed(out, read_opacity ? std::span<const uint8_t>(opaque) : std::span<const uint8_t>());
+    engine->Feed(out, read_opacity ? std::span<const uint8_t>(opaque) : std::span<const uint8_t>(),
+                 world.procedure().stents());
     if (step % hash_every == 0) rec.hashes.push_back({step, world.StateHash()});
     if (options.record && out.time + 1e-9 >= next_frame) {
       next_frame += 1.0 / kFrameRate;
@@ -438,8 +460,7 @@ sim::Result<bool> ReplaySimulation::StepOnce() {
     const assess::InputEntry& e = log[next_input_];
     sim::Status s = sim::Ok{};
     if (e.kind == assess::InputEntry::Kind::Command) in_ = e.input;
-    else if (e.kind == assess::InputEntry::Kind::Insert) s = world_->Insert(e.slot, e.device);
-    else s = world_->Remove(e.slot);
+    else s = ApplyEntry(*world_, e);
     if (!s) return s.error();
   }
   sim::StepOutput out;

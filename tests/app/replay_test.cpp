@@ -143,6 +143,29 @@ TEST_F(ReplayFile, SeekingBackRestoresASnapshot) {
   EXPECT_EQ(s.steps_computed() - before, 2000);
 }
 
+// issue 12 in replays: a run that starts from place lines and inflates balloons records both (place
+// entries, the therapy command) and its record verifies by re-simulation.
+TEST(ReplayTherapy, BalloonAndStentRunRecordsAndVerifies) {
+  auto entry = app::FindExercise("pci-lad-stent");
+  ASSERT_TRUE(entry.ok()) << entry.error().message;
+  auto run = app::RunExercise(entry.value().exercise, app::CurriculaDir() + "/exercises/pci-lad-stent.expert.txt");
+  ASSERT_TRUE(run.ok()) << run.error().message;
+  const assess::ReplayRecord& rec = run.value().record;
+  int places = 0, inflations = 0;
+  for (const auto& e : rec.inputs) {
+    places += e.kind == assess::InputEntry::Kind::Place;
+    inflations += e.kind == assess::InputEntry::Kind::Command && e.input.procedure.inflate;
+  }
+  EXPECT_EQ(places, 3);       // guide, wire, balloon
+  EXPECT_GE(inflations, 2);   // predilation and deployment
+  const std::string path = Temp("stent.rec");
+  Write(path, assess::EncodeReplay(rec));
+  auto v = apptest::Irsim({"replay", "verify", path});
+  EXPECT_EQ(v.code, 0) << v.all();
+  EXPECT_NE(v.out.find("verified: " + std::to_string(rec.hashes.size()) + " state hashes"), std::string::npos) << v.out;
+  std::filesystem::remove(path);
+}
+
 // issue 15: a 10-minute scripted attempt's record is at most 2 MB (and decodes; its verify is the
 // same code as InfoAndVerify's, run on the short expert record to keep the suite's time down)
 TEST(ReplaySize, TenMinuteAttemptWithinTwoMegabytes) {

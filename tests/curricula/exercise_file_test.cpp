@@ -128,6 +128,18 @@ TEST_F(ExerciseFile, NegativeLimit) {
       << Refusal(j);
 }
 
+TEST_F(ExerciseFile, StentCoverageOutOfRange) {
+  json j = Base();
+  j["objectives"].push_back({{"id", "stent"}, {"kind", "stent"}, {"lesion", "lad_prox_70"}, {"coverage_pct", 150}});
+  const std::string m = Refusal(j);
+  EXPECT_NE(m.find("ex.json: $.objectives[3].coverage_pct: "), std::string::npos) << m;
+  EXPECT_NE(m.find("150"), std::string::npos) << m;
+  j["objectives"][3]["coverage_pct"] = 90;
+  auto ok = curricula::ParseExercise(j.dump(), "ex.json", index_);
+  ASSERT_TRUE(ok.ok()) << ok.error().message;
+  EXPECT_DOUBLE_EQ(ok.value().objectives[3].coverage_pct, 90);
+}
+
 TEST_F(ExerciseFile, UnknownCriticalAndKind) {
   json j = Base();
   j["rubric"]["critical"][0] = "bleeding";
