@@ -3,6 +3,9 @@
 // no more CPU time than it simulates (irsim run is faster than real time).
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <fstream>
+
 #include "cli/exercise_run.h"
 
 namespace {
@@ -38,6 +41,23 @@ TEST_P(ShippedExercise, ExpertPassesNovicesFailForTheirReason) {
     EXPECT_FALSE(run.value().score.pass) << scripts.novices[i] << "\n" << d;
     EXPECT_EQ(run.value().score.fail_reason, scripts.reasons[i]) << scripts.novices[i] << "\n" << d;
   }
+}
+
+// a start state's place lines name devices too: one the exercise does not allow is refused on its line
+TEST(ExerciseStart, PlaceOfADeviceNotAllowedIsRefused) {
+  auto entry = app::FindExercise("pci-diagnostic-left");
+  ASSERT_TRUE(entry.ok()) << entry.error().message;
+  const std::string path = ::testing::TempDir() + "/irsim_place_refused.txt";
+  {
+    std::ofstream f(path);
+    f << "# a guide the exercise does not list\n0 place guide guide-6f-jl4 to \"left main\" 7 mm\n+ hold 1 s\n";
+  }
+  auto run = app::RunExercise(entry.value().exercise, path, NoRecord());
+  ASSERT_FALSE(run.ok());
+  EXPECT_NE(run.error().message.find(path + ":2: device 'guide-6f-jl4' is not one the exercise allows ("), std::string::npos)
+      << run.error().message;
+  EXPECT_NE(run.error().message.find("$.devices)"), std::string::npos) << run.error().message;
+  std::remove(path.c_str());
 }
 
 std::vector<std::string> Ids() {
