@@ -27,6 +27,7 @@ void Show(std::ostream& out, const ExerciseEntry& e) {
     if (!o.instrument.empty()) Print(out, " %s", o.instrument.c_str());
     for (size_t i = 0; i < o.segments.size(); ++i) Print(out, "%s%s", i ? ", " : " in ", o.segments[i].c_str());
     if (!o.lesion.empty()) Print(out, " lesion %s", o.lesion.c_str());
+    if (o.kind == assess::ObjectiveKind::Stent) Print(out, ", covering at least %s %%", Num(o.coverage_pct).c_str());
     if (o.kind == assess::ObjectiveKind::Engage && o.hold_s > 0) Print(out, ", held %s s", Num(o.hold_s).c_str());
     if (!o.view.empty()) Print(out, ", C-arm within %s deg of %s", Num(o.tolerance_deg).c_str(), o.view.c_str());
     Print(out, "%s\n", o.required ? "" : " (optional)");
