@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "assess/demo.h"
@@ -34,6 +35,24 @@ bool Exists(const std::string& p) {
   return ::stat(p.c_str(), &st) == 0;
 }
 
+// A new database file with its first admin (db init, demo-db); a file whose admin was refused is
+// removed, so a failed command leaves nothing behind. Empty on success, else the reason.
+std::string CreateWithAdmin(const std::string& db, const std::string& admin, const std::string& pw,
+                            std::optional<assess::Store>& store, std::optional<assess::Actor>& actor) {
+  assess::OpenOptions o;
+  o.create = true;
+  auto s = assess::Store::Open(db, o);
+  if (!s) return s.error().message;
+  auto a = s->SetupAdmin(admin, pw, app::WallMs());
+  if (!a) {
+    std::remove(db.c_str());
+    return a.error().message;
+  }
+  store.emplace(std::move(s.value()));
+  actor.emplace(a.value());
+  return {};
+}
+
 int DbRun(app::Args& args, app::Io& io) {
   const std::string sub = args.Positional("subcommand (init or check)");
   const std::string db = app::DbPathOption(args);
@@ -52,15 +71,9 @@ int DbRun(app::Args& args, app::Io& io) {
     const auto parent = std::filesystem::path(db).parent_path();
     if (!parent.empty() && !std::filesystem::create_directories(parent, ec) && ec)
       return Fail("db", "cannot create the folder " + parent.string() + ": " + ec.message());
-    assess::OpenOptions o;
-    o.create = true;
-    auto s = assess::Store::Open(db, o);
-    if (!s) return Fail("db", s.error().message);
-    auto a = s->SetupAdmin(admin, pw, app::WallMs());
-    if (!a) {
-      std::remove(db.c_str());
-      return Fail("db", a.error().message);
-    }
+    std::optional<assess::Store> s;
+    std::optional<assess::Actor> a;
+    if (std::string why = CreateWithAdmin(db, admin, pw, s, a); !why.empty()) return Fail("db", why);
     // the shipped exercises, so trainees can store their runs (irsim run --as) from the start
     int registered = 0;
     if (auto all = app::LoadExercises())
@@ -240,15 +253,9 @@ int DemoDbRun(app::Args& args, app::Io& io) {
   if (Exists(db)) return Fail("demo-db", db + " already exists (demo-db creates a new database; remove it first)");
   std::string pw;
   if (!app::ReadSecretLine(&pw)) return Fail("demo-db", "expected the admin's password on standard input");
-  assess::OpenOptions oo;
-  oo.create = true;
-  auto s = assess::Store::Open(db, oo);
-  if (!s) return Fail("demo-db", s.error().message);
-  auto a = s->SetupAdmin(admin, pw, app::WallMs());
-  if (!a) {
-    std::remove(db.c_str());
-    return Fail("demo-db", a.error().message);
-  }
+  std::optional<assess::Store> s;
+  std::optional<assess::Actor> a;
+  if (std::string why = CreateWithAdmin(db, admin, pw, s, a); !why.empty()) return Fail("demo-db", why);
   // real runs of every shipped exercise's scripts: the expert's and each novice's
   int real_runs = 0;
   if (!synthetic_only) {
