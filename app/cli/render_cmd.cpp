@@ -47,6 +47,59 @@ bool ParsePoint(const std::string& s, sim::Vec3* p) {
   return true;
 }
 
+// The state a frame is drawn from: the script run to --at, or the anatomy at rest with no
+// instruments and no contrast. The catalog outlives the resting World that points to it.
+struct RenderedState {
+  std::unique_ptr<ScriptedRun> run;
+  sim::DeviceCatalog catalog;
+  std::unique_ptr<sim::World> rest;
+  std::shared_ptr<const sim::Anatomy> anatomy;
+  const sim::World* world = nullptr;
+};
+
+sim::Status RunToTime(const std::string& anatomy, const std::string& script, double at, RenderedState& s) {
+  RunDesc desc;
+  desc.anatomy = anatomy;
+  desc.script_path = script;
+  if (!script.empty()) {
+    auto built = ScriptedRun::Build(desc);
+    if (!built) return built.error();
+    s.run = std::move(built.value());
+    sim::StepOutput so;
+    while (s.run->world().time() < at - 1e-9)
+      if (auto st = s.run->Step(so); !st) return st.error();
+    s.world = &s.run->world();
+    s.anatomy = s.run->anatomy();
+    return sim::Ok{};
+  }
+  auto loaded = LoadAnatomy(anatomy);
+  if (!loaded) return loaded.error();
+  s.anatomy = loaded->anatomy;
+  auto w = sim::World::Create(desc.world, s.anatomy, &s.catalog);
+  if (!w) return w.error();
+  s.rest = std::move(w.value());
+  s.world = s.rest.get();
+  return sim::Ok{};
+}
+
+// --project: each point's pixel from the projection the renderer uses, as JSON
+void PrintProjection(const sim::World& world, const XrayView& view, const std::optional<sim::CarmPose>& carm,
+                     const std::vector<sim::Vec3>& points, Io& io) {
+  nlohmann::ordered_json j;
+  const sim::CarmPose pose = carm ? *carm : world.procedure().imaging().state().carm;
+  j["size"] = {view.width, view.height};
+  j["carm"] = {{"lao_deg", pose.lao_deg}, {"cra_deg", pose.cra_deg}, {"sid_mm", pose.sid * 1e3},
+               {"source_to_isocentre_mm", world.procedure().imaging().desc().source_to_isocentre * 1e3},
+               {"field_mm", pose.field * 1e3}};
+  j["points"] = nlohmann::json::array();
+  for (const sim::Vec3& p : points) {
+    const sim::DetectorPoint d = DetectorPixel(view, p);
+    j["points"].push_back({{"mm", {p.x * 1e3, p.y * 1e3, p.z * 1e3}}, {"column", d.px}, {"row", d.py},
+                           {"magnification", d.magnification}, {"in_front", d.in_front}});
+  }
+  io.out << j.dump(1) << "\n";
+}
+
 int Run(Args& args, Io& io) {
   const std::string anatomy = args.Option("--anatomy", "");
   const std::string script = args.Option("--script", "");
@@ -58,12 +111,10 @@ int Run(Args& args, Io& io) {
   const std::string out = args.Option("--out", "");
   const double dose_scale = args.Number("--dose-scale", 1);
   std::vector<sim::Vec3> points;
-  std::vector<std::string> point_text;
   for (std::string p = args.Option("--project", ""); !p.empty() && !args.failed(); p = args.Option("--project", "")) {
     sim::Vec3 v;
     if (!ParsePoint(p, &v)) args.Fail("--project takes X,Y,Z in mm (three numbers), not '" + p + "'");
     points.push_back(v);
-    point_text.push_back(p);
   }
   ViewKind kind = ViewKind::Fluoro;
   int width = 0, height = 0;
@@ -81,46 +132,13 @@ int Run(Args& args, Io& io) {
   if (!args.failed() && out.empty() && points.empty()) args.Fail("--out FILE.png (or --project X,Y,Z) is required");
   if (!args.Finish()) return args.Usage();
 
-  // the run: the script to --at, or the anatomy at rest with no instruments and no contrast
-  RunDesc desc;
-  desc.anatomy = anatomy;
-  desc.script_path = script;
-  std::unique_ptr<ScriptedRun> run;
-  std::shared_ptr<const sim::Anatomy> anat;
-  std::unique_ptr<sim::World> rest;
-  sim::DeviceCatalog catalog;
-  const sim::World* world = nullptr;
-  if (!script.empty()) {
-    auto built = ScriptedRun::Build(desc);
-    if (!built) {
-      Print(io.err, "irsim render: %s\n", built.error().message.c_str());
-      return 1;
-    }
-    run = std::move(built.value());
-    sim::StepOutput so;
-    while (run->world().time() < at - 1e-9) {
-      if (auto st = run->Step(so); !st) {
-        Print(io.err, "irsim render: %s\n", st.error().message.c_str());
-        return 1;
-      }
-    }
-    world = &run->world();
-    anat = run->anatomy();
-  } else {
-    auto loaded = LoadAnatomy(anatomy);
-    if (!loaded) {
-      Print(io.err, "irsim render: %s\n", loaded.error().message.c_str());
-      return 1;
-    }
-    anat = loaded->anatomy;
-    auto w = sim::World::Create(desc.world, anat, &catalog);
-    if (!w) {
-      Print(io.err, "irsim render: %s\n", w.error().message.c_str());
-      return 1;
-    }
-    rest = std::move(w.value());
-    world = rest.get();
+  RenderedState state;
+  if (auto st = RunToTime(anatomy, script, at, state); !st) {
+    Print(io.err, "irsim render: %s\n", st.error().message.c_str());
+    return 1;
   }
+  const sim::World* world = state.world;
+  const std::shared_ptr<const sim::Anatomy>& anat = state.anatomy;
   std::optional<sim::CarmPose> carm;
   if (!carm_s.empty()) {
     sim::CarmPose pose = world->procedure().imaging().state().carm;
@@ -131,22 +149,7 @@ int Run(Args& args, Io& io) {
     carm = pose;
   }
   const XrayView view = WorldView(*world, carm, width, height);
-  if (!points.empty()) {
-    nlohmann::ordered_json j;
-    const sim::CarmPose pose = carm ? *carm : world->procedure().imaging().state().carm;
-    j["size"] = {width, height};
-    j["carm"] = {{"lao_deg", pose.lao_deg}, {"cra_deg", pose.cra_deg}, {"sid_mm", pose.sid * 1e3},
-                 {"source_to_isocentre_mm", world->procedure().imaging().desc().source_to_isocentre * 1e3},
-                 {"field_mm", pose.field * 1e3}};
-    j["points"] = nlohmann::json::array();
-    for (size_t i = 0; i < points.size(); ++i) {
-      const sim::DetectorPoint d = DetectorPixel(view, points[i]);
-      j["points"].push_back({{"mm", {points[i].x * 1e3, points[i].y * 1e3, points[i].z * 1e3}},
-                             {"column", d.px}, {"row", d.py}, {"magnification", d.magnification},
-                             {"in_front", d.in_front}});
-    }
-    io.out << j.dump(1) << "\n";
-  }
+  if (!points.empty()) PrintProjection(*world, view, carm, points, io);
   if (out.empty()) return 0;
   auto ctx = MakeOffscreenContext();
   if (!ctx) {
