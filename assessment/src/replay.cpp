@@ -255,10 +255,10 @@ std::string EncodeReplay(const ReplayRecord& r) {
   return out;
 }
 
-sim::Result<ReplayRecord> DecodeReplay(const std::string& bytes, const std::string& where) {
-  auto bad = [&](const std::string& why) { return sim::MakeError(sim::ErrorCode::Invalid, where + ": " + why); };
+// The record's envelope: magic, sizes, zlib and the checksum. The payload, or the reason (empty).
+static std::string Unwrap(const std::string& bytes, std::string& payload) {
   if (bytes.size() < 24 || std::memcmp(bytes.data(), kMagic, 8) != 0)
-    return bad(bytes.size() < 8 ? "not a replay record (too short)" : "not a replay record (no IRSIMRP1 header)");
+    return bytes.size() < 8 ? "not a replay record (too short)" : "not a replay record (no IRSIMRP1 header)";
   auto u32 = [&](size_t at) {
     uint32_t v = 0;
     for (int i = 0; i < 4; ++i) v |= static_cast<uint32_t>(static_cast<uint8_t>(bytes[at + i])) << (8 * i);
@@ -268,17 +268,52 @@ sim::Result<ReplayRecord> DecodeReplay(const std::string& bytes, const std::stri
   uint64_t sum = 0;
   for (int i = 0; i < 8; ++i) sum |= static_cast<uint64_t>(static_cast<uint8_t>(bytes[16 + i])) << (8 * i);
   if (bytes.size() - 24 < packed)
-    return bad("truncated: the header gives " + std::to_string(packed) + " compressed bytes, the file has " +
-               std::to_string(bytes.size() - 24));
-  if (bytes.size() - 24 > packed)
-    return bad(std::to_string(bytes.size() - 24 - packed) + " bytes after the record's end");
-  if (raw > kMaxPayload) return bad("payload size " + std::to_string(raw) + " is implausible");
-  std::string payload(raw, '\0');
+    return "truncated: the header gives " + std::to_string(packed) + " compressed bytes, the file has " +
+           std::to_string(bytes.size() - 24);
+  if (bytes.size() - 24 > packed) return std::to_string(bytes.size() - 24 - packed) + " bytes after the record's end";
+  if (raw > kMaxPayload) return "payload size " + std::to_string(raw) + " is implausible";
+  payload.assign(raw, '\0');
   uLongf got = raw;
   const int zr = uncompress(reinterpret_cast<Bytef*>(payload.data()), &got,
                             reinterpret_cast<const Bytef*>(bytes.data() + 24), packed);
-  if (zr != Z_OK || got != raw) return bad(std::string("the compressed data is damaged (zlib: ") + zError(zr) + ")");
-  if (Fnv1a(payload.data(), payload.size()) != sum) return bad("checksum mismatch: the record was edited or damaged");
+  if (zr != Z_OK || got != raw) return std::string("the compressed data is damaged (zlib: ") + zError(zr) + ")";
+  if (Fnv1a(payload.data(), payload.size()) != sum) return "checksum mismatch: the record was edited or damaged";
+  return {};
+}
+
+// One 30 Hz display frame, delta-coded against the frame before (prev; null for the first).
+static DisplayFrame ReadFrame(Reader& rd, const DisplayFrame* prev) {
+  DisplayFrame f;
+  f.t = static_cast<float>(rd.D());
+  for (float& d : f.depth) {
+    const int64_t q = rd.S();
+    d = q < 0 ? -1.f : static_cast<float>(q * kPosQuantum);
+  }
+  f.lao_deg = static_cast<float>(rd.S() / 10.0);
+  f.cra_deg = static_cast<float>(rd.S() / 10.0);
+  const uint64_t flags = rd.U();
+  f.fluoro = flags & 1, f.cine = flags & 2, f.injecting = flags & 4;
+  const uint64_t n = rd.Count(3);
+  f.centreline.resize(n);
+  for (uint64_t k = 0; k < n && !rd.bad; ++k) {
+    Point3f base{};
+    if (prev && k < prev->centreline.size()) base = prev->centreline[k];
+    else if (k > 0) base = f.centreline[k - 1];
+    f.centreline[k] = {static_cast<float>((Q(base.x) + rd.S()) * kPosQuantum),
+                       static_cast<float>((Q(base.y) + rd.S()) * kPosQuantum),
+                       static_cast<float>((Q(base.z) + rd.S()) * kPosQuantum)};
+  }
+  const uint64_t no = rd.Count(1);
+  f.opacity.resize(no);
+  for (uint64_t k = 0; k < no && !rd.bad; ++k)
+    f.opacity[k] = static_cast<uint8_t>((prev && k < prev->opacity.size() ? prev->opacity[k] : 0) + rd.S());
+  return f;
+}
+
+sim::Result<ReplayRecord> DecodeReplay(const std::string& bytes, const std::string& where) {
+  auto bad = [&](const std::string& why) { return sim::MakeError(sim::ErrorCode::Invalid, where + ": " + why); };
+  std::string payload;
+  if (std::string why = Unwrap(bytes, payload); !why.empty()) return bad(why);
 
   ReplayRecord r;
   int version = 2;
@@ -348,34 +383,7 @@ sim::Result<ReplayRecord> DecodeReplay(const std::string& bytes, const std::stri
   }
   const uint64_t nf = rd.Count(8);
   r.frames.reserve(nf);
-  for (uint64_t i = 0; i < nf && !rd.bad; ++i) {
-    DisplayFrame f;
-    const DisplayFrame* prev = r.frames.empty() ? nullptr : &r.frames.back();
-    f.t = static_cast<float>(rd.D());
-    for (float& d : f.depth) {
-      const int64_t q = rd.S();
-      d = q < 0 ? -1.f : static_cast<float>(q * kPosQuantum);
-    }
-    f.lao_deg = static_cast<float>(rd.S() / 10.0);
-    f.cra_deg = static_cast<float>(rd.S() / 10.0);
-    const uint64_t flags = rd.U();
-    f.fluoro = flags & 1, f.cine = flags & 2, f.injecting = flags & 4;
-    const uint64_t n = rd.Count(3);
-    f.centreline.resize(n);
-    for (uint64_t k = 0; k < n && !rd.bad; ++k) {
-      Point3f base{};
-      if (prev && k < prev->centreline.size()) base = prev->centreline[k];
-      else if (k > 0) base = f.centreline[k - 1];
-      f.centreline[k] = {static_cast<float>((Q(base.x) + rd.S()) * kPosQuantum),
-                         static_cast<float>((Q(base.y) + rd.S()) * kPosQuantum),
-                         static_cast<float>((Q(base.z) + rd.S()) * kPosQuantum)};
-    }
-    const uint64_t no = rd.Count(1);
-    f.opacity.resize(no);
-    for (uint64_t k = 0; k < no && !rd.bad; ++k)
-      f.opacity[k] = static_cast<uint8_t>((prev && k < prev->opacity.size() ? prev->opacity[k] : 0) + rd.S());
-    r.frames.push_back(std::move(f));
-  }
+  for (uint64_t i = 0; i < nf && !rd.bad; ++i) r.frames.push_back(ReadFrame(rd, r.frames.empty() ? nullptr : &r.frames.back()));
   if (rd.bad) return bad("a section is cut short or damaged (at payload byte " + std::to_string(rd.p) + ")");
   if (rd.p != payload.size()) return bad("unexpected bytes after the last section");
   return r;
