@@ -30,6 +30,7 @@
 #include <cstdio>
 
 #include "sim/device.h"
+#include "sim/world.h"
 
 namespace assess {
 
@@ -39,7 +40,8 @@ constexpr double kContactOn = 0.05, kContactOff = 0.02;  // unit: N
 constexpr double kWrongBranchDwell = 0.2;                // unit: s
 constexpr double kPathSample = 0.01;                     // unit: s
 constexpr double kCurveSample = 0.1;                     // unit: s
-constexpr double kWireTipDiameter_mm = 0.889;            // the World's rupture_tip_diameter
+// the tip the World's rupture and warning forces are for (one figure: world.h)
+const double kWireTipDiameter_mm = sim::WorldDesc{}.rupture_tip_diameter * 1e3;
 constexpr size_t kTimelineCapacity = 4096;
 constexpr int kForceWindow = 20;                         // steps averaged (20 ms at 1 kHz)
 constexpr double kCriticalDissectionType = 2;            // NHLBI type C (A = 0)
