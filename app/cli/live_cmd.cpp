@@ -15,7 +15,7 @@
 #include "haptic/bridge.h"
 #include "input/bindings.h"
 #include "realtime/clock.h"
-#include "realtime/live_session.h"
+#include "run/live_session.h"
 
 namespace app {
 namespace {

@@ -10,7 +10,7 @@
 #include "cli/command.h"
 #include "platform/backend.h"
 #include "realtime/clock.h"
-#include "realtime/live_session.h"
+#include "run/live_session.h"
 #include "render/projection.h"
 #include "ui/atlas_screen.h"
 #include "ui/live_screen.h"

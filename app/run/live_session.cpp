@@ -1,4 +1,4 @@
-#include "realtime/live_session.h"
+#include "run/live_session.h"
 
 #include "content/content.h"
 #include "haptic/haptic_driver.h"

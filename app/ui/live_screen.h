@@ -17,7 +17,7 @@
 
 #include "input/bindings.h"
 #include "render/frame.h"
-#include "realtime/live_session.h"
+#include "run/live_session.h"
 #include "ui/live_panel.h"
 
 namespace app {

@@ -15,7 +15,7 @@
 #include "platform/backend.h"
 #include "render/gl_api.h"
 #include "realtime/clock.h"
-#include "realtime/live_session.h"
+#include "run/live_session.h"
 #include "ui/live_screen.h"
 
 using namespace app;

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "platform/backend.h"
-#include "realtime/live_session.h"
+#include "run/live_session.h"
 #include "ui/live_screen.h"
 
 namespace {
