@@ -201,13 +201,17 @@ int AttemptsRun(app::Args& args, app::Io& io) {
   if (sub == "list") {
     auto l = s->ListAttempts(actor, f);
     if (!l) return Fail("attempts", l.error().message);
-    app::Print(io.out, "%-7s %-24s %-26s %-16s %8s %-10s %6s %s\n", "id", "trainee", "exercise", "start (UTC)", "dur s",
-                "status", "score", "pass");
-    for (const auto& r : *l)
-      app::Print(io.out, "%-7lld %-24s %-26s %-16s %8.0f %-10s %6.1f %s\n", static_cast<long long>(r.id), r.trainee.c_str(),
-                  (r.exercise_id + " v" + std::to_string(r.version)).c_str(), Iso(r.start_ms).c_str(),
+    // sim s: the procedure's simulated time (what the rubric scores); wall s: how long the run took
+    app::Print(io.out, "%-7s %-24s %-26s %-16s %8s %8s %-10s %6s %s\n", "id", "trainee", "exercise", "start (UTC)", "sim s",
+                "wall s", "status", "score", "pass");
+    for (const auto& r : *l) {
+      char sim_s[16] = "-";
+      if (r.procedure_s >= 0) std::snprintf(sim_s, sizeof sim_s, "%.1f", r.procedure_s);
+      app::Print(io.out, "%-7lld %-24s %-26s %-16s %8s %8.0f %-10s %6.1f %s\n", static_cast<long long>(r.id), r.trainee.c_str(),
+                  (r.exercise_id + " v" + std::to_string(r.version)).c_str(), Iso(r.start_ms).c_str(), sim_s,
                   r.end_ms ? (r.end_ms - r.start_ms) / 1000.0 : 0.0, assess::AttemptStatusName(r.status), r.score,
                   r.pass ? "yes" : "no");
+    }
     return 0;
   }
   auto d = s->GetAttempt(actor, id);

@@ -994,7 +994,8 @@ Result<std::vector<AttemptRow>> Store::ListAttempts(const Actor& actor, const At
   // visibility in SQL: own attempts; an instructor's cohorts' trainees; everything for director/admin
   Stmt s(impl_->db,
          "SELECT a.id, u.name, e.exercise_id, e.version, c.name, e.stage, a.start_ms, a.end_ms, a.status, a.score, "
-         "a.pass FROM attempts a JOIN users u ON u.id = a.user_id JOIN exercises e ON e.id = a.exercise_ref "
+         "a.pass, (SELECT m.value FROM attempt_metrics m WHERE m.attempt_id = a.id AND m.name = 'procedure_time_s') "
+         "FROM attempts a JOIN users u ON u.id = a.user_id JOIN exercises e ON e.id = a.exercise_ref "
          "JOIN curricula c ON c.id = e.curriculum_id WHERE "
          "(?1 IN ('director','admin') OR a.user_id = ?2 OR (?1 = 'instructor' AND EXISTS(SELECT 1 FROM "
          "cohort_members i JOIN cohort_members t ON t.cohort_id = i.cohort_id WHERE i.user_id = ?2 AND i.kind = "
@@ -1007,7 +1008,10 @@ Result<std::vector<AttemptRow>> Store::ListAttempts(const Actor& actor, const At
   s.Bind(6, f.from_ms).Bind(7, f.to_ms);
   std::vector<AttemptRow> out;
   int rc;
-  while ((rc = s.Step()) == SQLITE_ROW) out.push_back(Impl::ReadRow(s));
+  while ((rc = s.Step()) == SQLITE_ROW) {
+    out.push_back(Impl::ReadRow(s));
+    out.back().procedure_s = s.IsNull(11) ? -1 : s.Real(11);
+  }
   if (rc != SQLITE_DONE) return impl_->Err(rc, "listing attempts");
   return out;
 }

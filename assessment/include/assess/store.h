@@ -160,6 +160,9 @@ struct AttemptRow {
   AttemptStatus status = AttemptStatus::Running;
   double score = 0;
   bool pass = false;
+  /// the procedure's simulated time (its procedure_time_s metric; unit: s), -1 until it has one;
+  /// filled by ListAttempts
+  double procedure_s = -1;
 };
 
 struct Feedback {

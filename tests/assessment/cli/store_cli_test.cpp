@@ -5,6 +5,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -173,6 +176,16 @@ TEST_F(StoreCli, RunStoresTheScoredAttempt) {
   EXPECT_THAT(show.out, HasSubstr("contrast_mL"));
   EXPECT_THAT(show.out, HasSubstr("[ ] image_rao_cau: not met"));
   EXPECT_THAT(show.out, HasSubstr("replay record:"));
+  // the list gives the procedure's simulated time (the metric), not only the run's wall time
+  EXPECT_THAT(list.out, HasSubstr("sim s"));
+  EXPECT_THAT(list.out, HasSubstr("wall s"));
+  const size_t at = show.out.find("procedure_time_s");
+  ASSERT_NE(at, std::string::npos) << show.out;
+  const double sim_s = std::strtod(show.out.c_str() + at + std::strlen("procedure_time_s"), nullptr);
+  EXPECT_GT(sim_s, 10);
+  char cell[32];
+  std::snprintf(cell, sizeof cell, " %.1f ", sim_s);
+  EXPECT_THAT(list.out, HasSubstr(cell)) << list.out;
   // a wrong password stores nothing
   auto bad = Irsim("run --exercise pci-diagnostic-left --script " + ex + "pci-diagnostic-left.expert.txt --db " + db_ +
                        " --as tom",
