@@ -29,7 +29,7 @@ namespace {
 namespace fs = std::filesystem;
 
 // The trainee-database chain a newcomer should see from one command: a demo database of
-// synthetic cohorts (no exercise files exist yet to run) and each cohort's CSV and PDF report.
+// synthetic cohorts (quick: no real runs) and each cohort's CSV and PDF report.
 // Returns the report's lines, or a problem.
 std::string DemoDatabase(const std::string& out, int& failures) {
   const std::string db = out + "/demo_trainees.db";
@@ -310,7 +310,10 @@ int Run(Args& args, Io& io) {
   Print(io.out, "  trainee database: a demo under %s/demo_trainees.db and its cohort reports under %s/reports/\n",
         out.c_str(), out.c_str());
   md += DemoDatabase(out, failures);
-  md += "\nExercises and scoring are not in this build yet: the demo's attempts are synthetic.\n";
+  md += "\n## Exercises\n\nThe shipped exercises (`irsim exercises list`) are scored by `irsim run --exercise ID "
+        "--script FILE`, each with an expert and novice scripts in curricula/exercises/ (docs/exercises.md). The demo's "
+        "learning curves above are synthetic to keep this run quick; `irsim demo-db` stores real scored runs of those "
+        "scripts among them.\n";
   const std::string report = out + "/report.md";
   std::ofstream rf(report, std::ios::binary);
   rf << md;
