@@ -25,6 +25,8 @@ irsim_install_packages() {
   fi
 }
 
+# irsim_setup [TARGET...]: the packages, the configured build tree, then the named targets (run.sh:
+# only irsim, what it runs) or, with none, everything (test.sh: the tests and benchmarks too)
 irsim_setup() {
   irsim_install_packages
   # ccache keeps its default cache (~/.cache/ccache), shared by every clone on the machine
@@ -33,5 +35,7 @@ irsim_setup() {
   if [[ ! -f build/CMakeCache.txt ]]; then
     cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
   fi
-  cmake --build build -j"$jobs"
+  local targets=()
+  for t in "$@"; do targets+=(--target "$t"); done
+  cmake --build build -j"$jobs" "${targets[@]}"
 }
