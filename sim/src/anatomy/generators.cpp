@@ -465,58 +465,88 @@ void BuildAccessAorta(const GeneratorParams& params, VesselTreeDesc& tree) {
 
 // One recipe read top to bottom as anatomy (LM, LAD, LCx, their branches, RCA, crux), not split by
 // system: every dimension is drawn from one stream in this order, and the branches share the heart
-// sphere and the helpers built from it.
-void BuildCoronaries(const GeneratorParams& params, VesselTreeDesc& tree) {
-  Dims d(params, kStreamCoronary);
-  const Real h = params.point_spacing_mm;
-  const Dominance dom = params.dominance;
-  const bool right_dom = dom == Dominance::Right, left_dom = dom == Dominance::Left;
+// sphere and the helpers built from it. BuildCoronaries calls the stages in that order; each draws
+// what it uses, so the stream's order is the stages' order.
+constexpr Real kCoronaryTurn = 1.0 / 14;  // max steering curvature (1/mm): Rc >= 14 mm >= 1.5 x 2.5
 
+struct CoronaryRecipe {
+  CoronaryRecipe(const GeneratorParams& params, VesselTreeDesc& t)
+      : d(params, kStreamCoronary), tree(t), h(params.point_spacing_mm), dom(params.dominance),
+        right_dom(dom == Dominance::Right), left_dom(dom == Dominance::Left) {}
+
+  Dims d;
+  VesselTreeDesc& tree;
+  const Real h;
+  const Dominance dom;
+  const bool right_dom, left_dom;
+  Real r_lm = 0, r_lad_p = 0, r_lad_d = 0, r_lad_m = 0, r_rca = 0, r_lcx = 0;  // radii (mm)
+  Real l_lm = 0, l_lad = 0, l_lcx = 0;                                         // lengths (mm)
+  Origin o_r;  // the right coronary ostium on the root
+  Heart hz;
+
+  void DrawDimensions();
+  Path LeftMainPath() const;
+  void PlaceHeart(const Path& lm);
+  void Lad(const Origin& b, Real phi_b);
+  void Lcx(const Origin& b);
+  void LeftBranches();
+  void Rca();
+  void RightBranches();
+  void Crux();
+
+  // a side branch on the heart surface: leaves `parent` at `fraction`, turned by `turn_deg`
+  // toward one of the surface directions, runs straight a few mm, then follows a guide
+  enum class Side { Apex, Base, PlusPhi, MinusPhi };
+  Vec3 Turned(const Origin& o, Side side, Real turn_deg) const;
+  void SurfaceBranch(const std::string& name, const std::string& parent, Real fraction, Side side, Real turn_deg,
+                     Real len, Real r0, Real r1, const Guide& g, const SegAttr& a);
+  void Septal(const std::string& name, const std::string& parent, Real fraction, Real len, Real r0);
+  Real PhiAt(const std::string& seg, Real f) const { return hz.Phi(OriginAt(tree, seg, f).p); }
+};
+
+void CoronaryRecipe::DrawDimensions() {
   // diameters (mm): LM 4.5 +- 0.5, prox LAD 3.7 +- 0.4, distal LAD 1.9 +- 0.4 [12]; prox RCA 3.9
   // (R-dominant) vs 2.8 (L-dominant), LCx 3.4 vs 4.2, +- 0.5 [12]; codominant: between (GK)
-  const Real r_lm = 0.5 * d.Draw(4.5, 0.5);
-  const Real r_lad_p = 0.5 * d.Draw(3.7, 0.4);
-  const Real r_lad_d = 0.5 * d.Draw(1.9, 0.4);
-  const Real r_lad_m = 0.5 * (r_lad_p + r_lad_d);  // no figure: midway (Derived)
+  r_lm = 0.5 * d.Draw(4.5, 0.5);
+  r_lad_p = 0.5 * d.Draw(3.7, 0.4);
+  r_lad_d = 0.5 * d.Draw(1.9, 0.4);
+  r_lad_m = 0.5 * (r_lad_p + r_lad_d);  // no figure: midway (Derived)
   const Real rca_mean = right_dom ? 3.9 : (left_dom ? 2.8 : 3.35);
   const Real lcx_mean = right_dom ? 3.4 : (left_dom ? 4.2 : 3.8);
-  const Real r_rca = 0.5 * d.Draw(rca_mean, 0.5);
-  const Real r_lcx = 0.5 * d.Draw(lcx_mean, 0.5);
+  r_rca = 0.5 * d.Draw(rca_mean, 0.5);
+  r_lcx = 0.5 * d.Draw(lcx_mean, 0.5);
   // lengths (mm): LM 9.9 +- 4.2 [14] (kept >= 5 so the ostium clears the root wall); LAD ~130,
   // LCx ~90 [18] (weak source, sd 8 % assumed)
-  const Real l_lm = std::max(5.0, d.Draw(9.9, 4.2));
-  const Real l_lad = d.Draw(120, 6);  // 120: the sphere heart leaves the apex 10 deg beyond
-  const Real l_lcx = right_dom ? d.Draw(80, 5) : (left_dom ? d.Draw(105, 5) : d.Draw(95, 5));
+  l_lm = std::max(5.0, d.Draw(9.9, 4.2));
+  l_lad = d.Draw(120, 6);  // 120: the sphere heart leaves the apex 10 deg beyond
+  l_lcx = right_dom ? d.Draw(80, 5) : (left_dom ? d.Draw(105, 5) : d.Draw(95, 5));
+}
 
-  // the root: the right coronary ostium in the right (anterior) sinus, from the root centreline
-  const Origin o_r = OriginAt(tree, "aortic root", 0.086);
+// left main: its ostium is in the left coronary sinus, which is left-posterior on the root
+// (42 deg from the patient's left toward posterior), in the sinus's upper part (28 % of
+// the root below the sinotubular junction, ~14 mm above the valve) (GK). That is where a
+// Judkins left catheter's tip, sliding down the left wall of the root, meets the wall square
+// on; an ostium on the anterior-left is not on that path. The LM leaves the wall along its
+// normal, turns (Rc 6 mm) to run left and a little anterior, behind the pulmonary trunk, and
+// bifurcates l_lm past the wall.
+Path CoronaryRecipe::LeftMainPath() const {
+  const Origin o = OriginAt(tree, "aortic root", 0.28);
+  const Vec3 left = Normalized(Vec3{1, 0, 0} - o.t * o.t.x);  // o.t points to the valve
+  const Vec3 ant = Cross(o.t, left);
+  auto radial = [&](Real az) { return left * std::cos(az * kDeg) + ant * std::sin(az * kDeg); };
+  Turtle t(o.p, radial(-42), h);
+  t.Straight(o.r + 1);
+  t.TurnTo(radial(10), 6);
+  t.StraightTo(o.r + l_lm);
+  return t.Take();
+}
 
-  // left main: its ostium is in the left coronary sinus, which is left-posterior on the root
-  // (42 deg from the patient's left toward posterior), in the sinus's upper part (28 % of
-  // the root below the sinotubular junction, ~14 mm above the valve) (GK). That is where a
-  // Judkins left catheter's tip, sliding down the left wall of the root, meets the wall square
-  // on; an ostium on the anterior-left, the generator's earlier place, is not on that path. The
-  // LM leaves the wall along its normal, turns (Rc 6 mm) to run left and a little anterior,
-  // behind the pulmonary trunk, and bifurcates l_lm past the wall.
-  Path lm;
-  {
-    const Origin o = OriginAt(tree, "aortic root", 0.28);
-    const Vec3 left = Normalized(Vec3{1, 0, 0} - o.t * o.t.x);  // o.t points to the valve
-    const Vec3 ant = Cross(o.t, left);
-    auto radial = [&](Real az) { return left * std::cos(az * kDeg) + ant * std::sin(az * kDeg); };
-    Turtle t(o.p, radial(-42), h);
-    t.Straight(o.r + 1);
-    t.TurnTo(radial(10), 6);
-    t.StraightTo(o.r + l_lm);
-    lm = t.Take();
-  }
+// heart: a sphere (R 50 mm, GK) left-inferior-anterior of the root, touching the LM's end: the LM
+// meets the surface tangentially at its bifurcation, then everything wraps the surface. The
+// direction from the LM's end to the centre and the sphere's axis were searched (GK) until the
+// recipes met every DOMAIN.md dimension with no lumens overlapping (generators_test).
+void CoronaryRecipe::PlaceHeart(const Path& lm) {
   const Vec3 b_lm = lm.p.back(), t_lm = lm.t.back();
-
-  // heart: a sphere (R 50 mm, GK) left-inferior-anterior of the root, touching the LM's end: the LM
-  // meets the surface tangentially at its bifurcation, then everything wraps the surface. The
-  // direction from the LM's end to the centre and the sphere's axis were searched (GK) until the
-  // recipes met every DOMAIN.md dimension with no lumens overlapping (generators_test).
-  Heart hz;
   hz.r = 50;
   hz.axis = Normalized({0.417, -0.715, -0.678});
   {
@@ -528,274 +558,327 @@ void BuildCoronaries(const GeneratorParams& params, VesselTreeDesc& tree) {
     hz.e1 = Normalized(a - hz.axis * Dot(a, hz.axis));
   }
   hz.e2 = Cross(hz.axis, hz.e1);
+}
 
-  // a coronary ostium: straight from the root centre to the tangent point at azimuth phi
-  auto ostial = [&](const Origin& o, Real phi, Path& path) {
-    const Real dc = Distance(o.p, hz.c);
+// LAD: 25 deg off the LM toward the anterior, then down the anterior interventricular groove
+void CoronaryRecipe::Lad(const Origin& b, Real phi_b) {
+  Path p;
+  p.Push(b.p, b.t);
+  Vec3 hd = Normalized(b.t * std::cos(25 * kDeg) + hz.EPhi(b.p) * std::sin(25 * kDeg));
+  Guide g{Guide::Meridian, phi_b + 32 * kDeg, 1, 2.0};
+  HeartWalk(p, hz, hd, l_lad, g, kCoronaryTurn, h);
+  const Real lp = 0.27 * l_lad, lmid = 0.35 * l_lad;  // GK split: to S1/D1, to D2, distal
+  const std::vector<Knot> r = {{0, r_lad_p * 1.04}, {lp, r_lad_p * 0.96}, {lp + 4, r_lad_m * 1.12},
+                               {lp + lmid, r_lad_m * 0.88}, {lp + lmid + 4, r_lad_d * 1.2}, {l_lad, r_lad_d * 0.8}};
+  Emit(tree, p, r, "left main",
+       {{"LAD proximal", lp, Attr("coronary", 0.55, 0.11, kRuptureCoronaryN)},
+        {"LAD mid", lmid, Attr("coronary", 0.75, 0.10, kRuptureCoronaryN)},
+        {"LAD distal", 0, Attr("coronary", 0.7, 0.08, kRuptureCoronaryN)}});
+}
+
+// LCx: 45 deg off the LM the other way, into the left AV groove
+void CoronaryRecipe::Lcx(const Origin& b) {
+  Path p;
+  p.Push(b.p, b.t);
+  Vec3 hd = Normalized(b.t * std::cos(45 * kDeg) - hz.EPhi(b.p) * std::sin(45 * kDeg));
+  const Real theta_groove = 48 * kDeg;
+  Guide g{Guide::Latitude, theta_groove, -1, 3.0};
+  HeartWalk(p, hz, hd, 0.42 * l_lcx, g, kCoronaryTurn, h);
+  if (right_dom) {
+    // the distal LCx turns down the lateral wall after OM2
+    HeartWalk(p, hz, hd, 0.58 * l_lcx, Guide{Guide::Meridian, hz.Phi(p.p.back()) - 22 * kDeg, 1, 2.0}, kCoronaryTurn, h);
+  } else {
+    // on round the AV groove: to the crux (left) or short of it (codominant)
+    const Real phi_end = (left_dom ? -178 : -166) * kDeg;
+    const Real rr = hz.r * std::sin(theta_groove);
+    const Real rest = std::max(20.0, rr * WrapAngle(hz.Phi(p.p.back()) - phi_end));
+    HeartWalk(p, hz, hd, rest, g, kCoronaryTurn, h);
+  }
+  const Real l_lcx_all = p.Length();
+  const std::vector<Knot> r = {{0, r_lcx * 1.03}, {0.42 * l_lcx, r_lcx * 0.97}, {0.42 * l_lcx + 4, r_lcx * 0.75},
+                               {l_lcx_all, r_lcx * (left_dom ? 0.62 : 0.5)}};
+  Emit(tree, p, r, "left main",
+       {{"LCx proximal", 0.42 * l_lcx, Attr("coronary", 0.45, 0.08, kRuptureCoronaryN)},
+        {"LCx distal", 0, Attr("coronary", 0.6, 0.07, kRuptureCoronaryN)}});
+}
+
+Vec3 CoronaryRecipe::Turned(const Origin& o, Side side, Real turn_deg) const {
+  const Vec3 dir = side == Side::Apex ? hz.ETheta(o.p)
+                   : side == Side::Base ? -hz.ETheta(o.p)
+                   : side == Side::PlusPhi ? hz.EPhi(o.p) : -hz.EPhi(o.p);
+  const Vec3 w = Normalized(dir - o.t * Dot(dir, o.t));
+  return Normalized(o.t * std::cos(turn_deg * kDeg) + w * std::sin(turn_deg * kDeg));
+}
+
+void CoronaryRecipe::SurfaceBranch(const std::string& name, const std::string& parent, Real fraction, Side side,
+                                   Real turn_deg, Real len, Real r0, Real r1, const Guide& g, const SegAttr& a) {
+  const Origin o = OriginAt(tree, parent, fraction);
+  Vec3 hd = Turned(o, side, turn_deg);
+  Path p;
+  p.Push(o.p, hd);
+  const Real hold = std::min(0.25 * len, 4 * (r0 + o.r));
+  HeartWalk(p, hz, hd, hold, Guide{}, kCoronaryTurn, h);
+  HeartWalk(p, hz, hd, len - hold, g, kCoronaryTurn, h);
+  Emit(tree, p, {{0, r0}, {len, r1}}, parent, One(name, a));
+}
+
+// septals (GK: 1.4, 1.2 mm, 25 mm): into the septum, inward and toward the apex
+void CoronaryRecipe::Septal(const std::string& name, const std::string& parent, Real fraction, Real len, Real r0) {
+  const Origin o = OriginAt(tree, parent, fraction);
+  const Vec3 n = hz.N(o.p);
+  Turtle t(o.p, Normalized(o.t * 0.55 - n * 0.75 + hz.EPhi(o.p) * 0.35), h);
+  t.Straight(len * 0.4).Turn(o.t, 20 * kDeg, 30).StraightTo(len);
+  Emit(tree, t.Take(), {{0, r0}, {len, r0 * 0.7}}, parent, One(name, Attr("coronary", 0.08, 0.06, kRuptureCoronaryN)));
+}
+
+// the LAD's and LCx's branches: diagonals, septals, obtuse marginals (each length drawn in turn)
+void CoronaryRecipe::LeftBranches() {
+  const SegAttr br = Attr("coronary", 0.2, 0.08, kRuptureCoronaryN);
+  // diagonals (GK: D1 2.2 mm, D2 1.8 mm) toward the lateral wall; the LAD heads toward +azimuth
+  // from the LM, so lateral is -azimuth
+  SurfaceBranch("D1", "LAD proximal", 0.8, Side::MinusPhi, 45, d.Draw(60, 5), 1.1, 0.7,
+                Guide{Guide::Meridian, PhiAt("LAD proximal", 0.8) - 40 * kDeg, 1, 2.0}, br);
+  SurfaceBranch("D2", "LAD mid", 0.6, Side::MinusPhi, 45, d.Draw(50, 4), 0.9, 0.6,
+                Guide{Guide::Meridian, PhiAt("LAD mid", 0.6) - 25 * kDeg, 1, 2.0}, br);
+  Septal("S1", "LAD proximal", 0.45, d.Draw(25, 2), 0.7);
+  Septal("S2", "LAD mid", 0.3, d.Draw(22, 2), 0.6);
+  // obtuse marginals (GK: 2.2, 2.0 mm) down the lateral wall toward the apex
+  SurfaceBranch("OM1", "LCx proximal", 0.85, Side::Apex, 60, d.Draw(55, 4), 1.1, 0.7,
+                Guide{Guide::Meridian, PhiAt("LCx proximal", 0.85) + 4 * kDeg, 1, 2.0}, br);
+  SurfaceBranch("OM2", "LCx distal", left_dom ? 0.35 : 0.4, Side::Apex, 60, d.Draw(45, 4), 1.0, 0.65,
+                Guide{Guide::Meridian, PhiAt("LCx distal", left_dom ? 0.35 : 0.4) + 4 * kDeg, 1, 2.0}, br);
+}
+
+// RCA: out of the right sinus to the right AV groove, around the acute margin to the crux
+void CoronaryRecipe::Rca() {
+  // the ostium: straight from the root centre to the heart's tangent point at azimuth 42 deg
+  Path p;
+  {
+    const Real phi = 42 * kDeg;
+    const Real dc = Distance(o_r.p, hz.c);
     const Real theta = std::acos(Clamp(hz.r / dc, -1, 1));
-    // tangent circle of the cone from o: polar angle theta about the axis through o
-    const Vec3 ax = Normalized(o.p - hz.c);
+    // tangent circle of the cone from o_r: polar angle theta about the axis through it
+    const Vec3 ax = Normalized(o_r.p - hz.c);
     const Vec3 f1 = Normalized(hz.e1 - ax * Dot(hz.e1, ax));
     const Vec3 f2 = Cross(f1, ax);  // same sense as the heart's azimuth (ax ~ -axis)
     const Vec3 n = ax * std::cos(theta) + (f1 * std::cos(phi) + f2 * std::sin(phi)) * std::sin(theta);
     const Vec3 b = hz.c + n * hz.r;
-    Turtle t(o.p, b - o.p, h);
-    t.Straight(Distance(o.p, b));
-    path = t.Take();
-  };
-  const SegAttr lm_a = Attr("coronary", 0.027, 0.16, kRuptureCoronaryN);  // [75]
-  const Real deg = kDeg;
-  constexpr Real kTurn = 1.0 / 14;  // max steering curvature (1/mm): Rc >= 14 mm >= 1.5 x 2.5
-
-  // left main -> LAD, LCx
-  Emit(tree, lm, {{0, r_lm}}, "aortic root", One("left main", lm_a));
-  const Origin b = EndOf(tree, "left main");
-  const Real phi_b = hz.Phi(b.p);
-
-  // LAD: 25 deg off the LM toward the anterior, then down the anterior interventricular groove
-  {
-    Path p;
-    p.Push(b.p, b.t);
-    Vec3 hd = Normalized(b.t * std::cos(25 * deg) + hz.EPhi(b.p) * std::sin(25 * deg));
-    Guide g{Guide::Meridian, phi_b + 32 * deg, 1, 2.0};
-    HeartWalk(p, hz, hd, l_lad, g, kTurn, h);
-    const Real lp = 0.27 * l_lad, lmid = 0.35 * l_lad;  // GK split: to S1/D1, to D2, distal
-    const std::vector<Knot> r = {{0, r_lad_p * 1.04}, {lp, r_lad_p * 0.96}, {lp + 4, r_lad_m * 1.12},
-                                 {lp + lmid, r_lad_m * 0.88}, {lp + lmid + 4, r_lad_d * 1.2}, {l_lad, r_lad_d * 0.8}};
-    Emit(tree, p, r, "left main",
-         {{"LAD proximal", lp, Attr("coronary", 0.55, 0.11, kRuptureCoronaryN)},
-          {"LAD mid", lmid, Attr("coronary", 0.75, 0.10, kRuptureCoronaryN)},
-          {"LAD distal", 0, Attr("coronary", 0.7, 0.08, kRuptureCoronaryN)}});
+    Turtle t(o_r.p, b - o_r.p, h);
+    t.Straight(Distance(o_r.p, b));
+    p = t.Take();
   }
-  // LCx: 45 deg off the LM the other way, into the left AV groove
-  {
-    Path p;
-    p.Push(b.p, b.t);
-    Vec3 hd = Normalized(b.t * std::cos(45 * deg) - hz.EPhi(b.p) * std::sin(45 * deg));
-    const Real theta_groove = 48 * deg;
-    Guide g{Guide::Latitude, theta_groove, -1, 3.0};
-    HeartWalk(p, hz, hd, 0.42 * l_lcx, g, kTurn, h);
-    if (right_dom) {
-      // the distal LCx turns down the lateral wall after OM2
-      HeartWalk(p, hz, hd, 0.58 * l_lcx, Guide{Guide::Meridian, hz.Phi(p.p.back()) - 22 * deg, 1, 2.0}, kTurn, h);
-    } else {
-      // on round the AV groove: to the crux (left) or short of it (codominant)
-      const Real phi_end = (left_dom ? -178 : -166) * deg;
-      const Real rr = hz.r * std::sin(theta_groove);
-      const Real rest = std::max(20.0, rr * WrapAngle(hz.Phi(p.p.back()) - phi_end));
-      HeartWalk(p, hz, hd, rest, g, kTurn, h);
-    }
-    const Real l_lcx_all = p.Length();
-    const std::vector<Knot> r = {{0, r_lcx * 1.03}, {0.42 * l_lcx, r_lcx * 0.97}, {0.42 * l_lcx + 4, r_lcx * 0.75},
-                                 {l_lcx_all, r_lcx * (left_dom ? 0.62 : 0.5)}};
-    Emit(tree, p, r, "left main",
-         {{"LCx proximal", 0.42 * l_lcx, Attr("coronary", 0.45, 0.08, kRuptureCoronaryN)},
-          {"LCx distal", 0, Attr("coronary", 0.6, 0.07, kRuptureCoronaryN)}});
+  const Real l_ost = p.Length();
+  Vec3 hd = p.t.back();  // the walk turns into the groove at the steering limit
+  const Guide g{Guide::Latitude, 50 * kDeg, 1, 3.0};
+  // lengths (GK): R-dominant to the crux (~110 mm beyond the ostium); L-dominant ends at the
+  // acute margin
+  const Real l_mid = right_dom || dom == Dominance::Codominant ? d.Draw(38, 3) : d.Draw(36, 3);
+  const Real l_dist = right_dom || dom == Dominance::Codominant ? 0 : d.Draw(25, 3);
+  const Real l_prox_surface = d.Draw(28, 2);
+  HeartWalk(p, hz, hd, l_prox_surface + l_mid, g, kCoronaryTurn, h);
+  const Real s_pm = l_ost + l_prox_surface, s_md = s_pm + l_mid;
+  if (l_dist > 0) {
+    HeartWalk(p, hz, hd, l_dist, Guide{Guide::Latitude, 62 * kDeg, 1, 2.0}, kCoronaryTurn, h);
+  } else {
+    // walk on to the crux (azimuth 178 deg)
+    const Real rr = hz.r * std::sin(50 * kDeg);
+    Real phi = hz.Phi(p.p.back());
+    const Real rest = std::max(15.0, rr * WrapAngle(178 * kDeg - phi + 2 * kPi * (phi > 178 * kDeg ? 1 : 0)));
+    HeartWalk(p, hz, hd, rest, g, kCoronaryTurn, h);
   }
-  // a side branch on the heart surface: leaves `parent` at `fraction`, turned by `turn_deg`
-  // toward one of the surface directions, runs straight a few mm, then follows a guide
-  enum class Side { Apex, Base, PlusPhi, MinusPhi };
-  auto turned = [&](const Origin& o, Side side, Real turn_deg) {
-    const Vec3 dir = side == Side::Apex ? hz.ETheta(o.p)
-                     : side == Side::Base ? -hz.ETheta(o.p)
-                     : side == Side::PlusPhi ? hz.EPhi(o.p) : -hz.EPhi(o.p);
-    const Vec3 w = Normalized(dir - o.t * Dot(dir, o.t));
-    return Normalized(o.t * std::cos(turn_deg * deg) + w * std::sin(turn_deg * deg));
-  };
-  auto surface_branch = [&](const std::string& name, const std::string& parent, Real fraction, Side side,
-                            Real turn_deg, Real len, Real r0, Real r1, const Guide& g, const SegAttr& a) {
-    const Origin o = OriginAt(tree, parent, fraction);
-    Vec3 hd = turned(o, side, turn_deg);
-    Path p;
-    p.Push(o.p, hd);
-    const Real hold = std::min(0.25 * len, 4 * (r0 + o.r));
-    HeartWalk(p, hz, hd, hold, Guide{}, kTurn, h);
-    HeartWalk(p, hz, hd, len - hold, g, kTurn, h);
-    Emit(tree, p, {{0, r0}, {len, r1}}, parent, One(name, a));
-  };
-  auto phi_at = [&](const std::string& seg, Real f) { return hz.Phi(OriginAt(tree, seg, f).p); };
-  const SegAttr br = Attr("coronary", 0.2, 0.08, kRuptureCoronaryN);
+  const Real total = p.Length();
+  const Real r_end = right_dom ? 0.75 * r_rca : 0.55 * r_rca;
+  const std::vector<Knot> r = {{0, r_rca * 1.025}, {s_pm, r_rca * 0.975}, {s_md, r_rca * 0.82}, {total, r_end}};
+  const Real rca_flow = right_dom ? 0.015 : (left_dom ? 0.008 : 0.012);
+  Emit(tree, p, r, "aortic root",
+       {{"RCA proximal", s_pm, Attr("coronary", rca_flow, 0.12, kRuptureCoronaryN)},
+        {"RCA mid", l_mid, Attr("coronary", 0.8, 0.11, kRuptureCoronaryN)},
+        {"RCA distal", 0, Attr("coronary", 0.7, 0.10, kRuptureCoronaryN)}});
+}
 
-  // diagonals (GK: D1 2.2 mm, D2 1.8 mm) toward the lateral wall; the LAD heads toward +azimuth
-  // from the LM, so lateral is -azimuth
-  surface_branch("D1", "LAD proximal", 0.8, Side::MinusPhi, 45, d.Draw(60, 5), 1.1, 0.7,
-                 Guide{Guide::Meridian, phi_at("LAD proximal", 0.8) - 40 * deg, 1, 2.0}, br);
-  surface_branch("D2", "LAD mid", 0.6, Side::MinusPhi, 45, d.Draw(50, 4), 0.9, 0.6,
-                 Guide{Guide::Meridian, phi_at("LAD mid", 0.6) - 25 * deg, 1, 2.0}, br);
-  // septals (GK: 1.4, 1.2 mm, 25 mm): into the septum, inward and toward the apex
-  auto septal = [&](const std::string& name, const std::string& parent, Real fraction, Real len, Real r0) {
-    const Origin o = OriginAt(tree, parent, fraction);
-    const Vec3 n = hz.N(o.p);
-    Turtle t(o.p, Normalized(o.t * 0.55 - n * 0.75 + hz.EPhi(o.p) * 0.35), h);
-    t.Straight(len * 0.4).Turn(o.t, 20 * deg, 30).StraightTo(len);
-    Emit(tree, t.Take(), {{0, r0}, {len, r0 * 0.7}}, parent, One(name, Attr("coronary", 0.08, 0.06, kRuptureCoronaryN)));
-  };
-  septal("S1", "LAD proximal", 0.45, d.Draw(25, 2), 0.7);
-  septal("S2", "LAD mid", 0.3, d.Draw(22, 2), 0.6);
-  // obtuse marginals (GK: 2.2, 2.0 mm) down the lateral wall toward the apex
-  surface_branch("OM1", "LCx proximal", 0.85, Side::Apex, 60, d.Draw(55, 4), 1.1, 0.7,
-                 Guide{Guide::Meridian, phi_at("LCx proximal", 0.85) + 4 * deg, 1, 2.0}, br);
-  surface_branch("OM2", "LCx distal", left_dom ? 0.35 : 0.4, Side::Apex, 60, d.Draw(45, 4), 1.0, 0.65,
-                 Guide{Guide::Meridian, phi_at("LCx distal", left_dom ? 0.35 : 0.4) + 4 * deg, 1, 2.0}, br);
-
-  // RCA: out of the right sinus to the right AV groove, around the acute margin to the crux
-  {
-    Path p;
-    ostial(o_r, 42 * deg, p);
-    const Real l_ost = p.Length();
-    Vec3 hd = p.t.back();  // the walk turns into the groove at the steering limit
-    const Guide g{Guide::Latitude, 50 * deg, 1, 3.0};
-    // lengths (GK): R-dominant to the crux (~110 mm beyond the ostium); L-dominant ends at the
-    // acute margin
-    const Real l_mid = right_dom || dom == Dominance::Codominant ? d.Draw(38, 3) : d.Draw(36, 3);
-    const Real l_dist = right_dom || dom == Dominance::Codominant ? 0 : d.Draw(25, 3);
-    const Real l_prox_surface = d.Draw(28, 2);
-    HeartWalk(p, hz, hd, l_prox_surface + l_mid, g, kTurn, h);
-    const Real s_pm = l_ost + l_prox_surface, s_md = s_pm + l_mid;
-    if (l_dist > 0) {
-      HeartWalk(p, hz, hd, l_dist, Guide{Guide::Latitude, 62 * deg, 1, 2.0}, kTurn, h);
-    } else {
-      // walk on to the crux (azimuth 178 deg)
-      const Real rr = hz.r * std::sin(50 * deg);
-      Real phi = hz.Phi(p.p.back());
-      const Real rest = std::max(15.0, rr * WrapAngle(178 * deg - phi + 2 * kPi * (phi > 178 * deg ? 1 : 0)));
-      HeartWalk(p, hz, hd, rest, g, kTurn, h);
-    }
-    const Real total = p.Length();
-    const Real r_end = right_dom ? 0.75 * r_rca : 0.55 * r_rca;
-    const std::vector<Knot> r = {{0, r_rca * 1.025}, {s_pm, r_rca * 0.975}, {s_md, r_rca * 0.82}, {total, r_end}};
-    const Real rca_flow = right_dom ? 0.015 : (left_dom ? 0.008 : 0.012);
-    Emit(tree, p, r, "aortic root",
-         {{"RCA proximal", s_pm, Attr("coronary", rca_flow, 0.12, kRuptureCoronaryN)},
-          {"RCA mid", l_mid, Attr("coronary", 0.8, 0.11, kRuptureCoronaryN)},
-          {"RCA distal", 0, Attr("coronary", 0.7, 0.10, kRuptureCoronaryN)}});
-  }
+void CoronaryRecipe::RightBranches() {
   // conus (GK 1.2 mm, 20 mm): first RCA branch, anterior over the RVOT
-  surface_branch("conus branch", "RCA proximal", 0.5, Side::MinusPhi, 70, d.Draw(20, 2), 0.6, 0.45,
-                 Guide{Guide::Latitude, 30 * deg, -1, 2.0}, Attr("coronary", 0.08, 0.06, kRuptureCoronaryN));
+  SurfaceBranch("conus branch", "RCA proximal", 0.5, Side::MinusPhi, 70, d.Draw(20, 2), 0.6, 0.45,
+                Guide{Guide::Latitude, 30 * kDeg, -1, 2.0}, Attr("coronary", 0.08, 0.06, kRuptureCoronaryN));
   // acute marginal (GK 1.6 mm, 50 mm) down the right ventricle's free wall
-  surface_branch("acute marginal", "RCA mid", 0.7, Side::Apex, 70, d.Draw(50, 4), 0.85, 0.55,
-                 Guide{Guide::Meridian, phi_at("RCA mid", 0.7) + 4 * deg, 1, 2.0}, br);
+  SurfaceBranch("acute marginal", "RCA mid", 0.7, Side::Apex, 70, d.Draw(50, 4), 0.85, 0.55,
+                Guide{Guide::Meridian, PhiAt("RCA mid", 0.7) + 4 * kDeg, 1, 2.0}, Attr("coronary", 0.2, 0.08, kRuptureCoronaryN));
+}
 
-  // PDA and posterolateral at the crux (GK: PDA 1.8 mm, 70 mm; PL 1.6 mm, 45 mm)
+// PDA and posterolateral at the crux (GK: PDA 1.8 mm, 70 mm; PL 1.6 mm, 45 mm)
+void CoronaryRecipe::Crux() {
   const std::string pda_parent = left_dom ? "LCx distal" : "RCA distal";
   {
     const Origin o = EndOf(tree, pda_parent);
-    Vec3 hd = turned(o, Side::Apex, 65);
+    Vec3 hd = Turned(o, Side::Apex, 65);
     Path p;
     p.Push(o.p, hd);
     const Real len = d.Draw(70, 5);
     const Real sgn = left_dom ? -1 : 1;  // drift away from the vessel it came from
-    HeartWalk(p, hz, hd, len, Guide{Guide::Meridian, hz.Phi(o.p) + sgn * 4 * deg, 1, 2.0}, kTurn, h);
+    HeartWalk(p, hz, hd, len, Guide{Guide::Meridian, hz.Phi(o.p) + sgn * 4 * kDeg, 1, 2.0}, kCoronaryTurn, h);
     Emit(tree, p, {{0, 0.9}, {len, 0.6}}, pda_parent, One("PDA", Attr("coronary", 0.55, 0.08, kRuptureCoronaryN)));
   }
-  {
-    // right-dominant: the RCA continues past the crux; codominant / left: from the LCx
-    const bool from_rca = right_dom;
-    const std::string parent = from_rca ? "RCA distal" : "LCx distal";
-    const Origin o = OriginAt(tree, parent, left_dom ? 0.62 : 1.0);
-    const Real len = d.Draw(45, 4);
-    Path p;
-    Vec3 hd;
-    if (from_rca) {
-      hd = turned(o, Side::Apex, 20);
-      p.Push(o.p, hd);
-      HeartWalk(p, hz, hd, 10, Guide{Guide::Latitude, 55 * deg, 1, 2.0}, kTurn, h);
-      HeartWalk(p, hz, hd, len - 10, Guide{Guide::Meridian, hz.Phi(p.p.back()) + 3 * deg, 1, 2.0}, kTurn, h);
-    } else {
-      hd = turned(o, Side::Apex, 45);
-      p.Push(o.p, hd);
-      HeartWalk(p, hz, hd, 6, Guide{}, kTurn, h);
-      HeartWalk(p, hz, hd, len - 6, Guide{Guide::Meridian, hz.Phi(o.p) + 8 * deg, 1, 2.0}, kTurn, h);
-    }
-    Emit(tree, p, {{0, 0.8}, {len, 0.55}}, parent, One("posterolateral", Attr("coronary", 0.4, 0.07, kRuptureCoronaryN)));
+  // right-dominant: the RCA continues past the crux; codominant / left: from the LCx
+  const bool from_rca = right_dom;
+  const std::string parent = from_rca ? "RCA distal" : "LCx distal";
+  const Origin o = OriginAt(tree, parent, left_dom ? 0.62 : 1.0);
+  const Real len = d.Draw(45, 4);
+  Path p;
+  Vec3 hd;
+  if (from_rca) {
+    hd = Turned(o, Side::Apex, 20);
+    p.Push(o.p, hd);
+    HeartWalk(p, hz, hd, 10, Guide{Guide::Latitude, 55 * kDeg, 1, 2.0}, kCoronaryTurn, h);
+    HeartWalk(p, hz, hd, len - 10, Guide{Guide::Meridian, hz.Phi(p.p.back()) + 3 * kDeg, 1, 2.0}, kCoronaryTurn, h);
+  } else {
+    hd = Turned(o, Side::Apex, 45);
+    p.Push(o.p, hd);
+    HeartWalk(p, hz, hd, 6, Guide{}, kCoronaryTurn, h);
+    HeartWalk(p, hz, hd, len - 6, Guide{Guide::Meridian, hz.Phi(o.p) + 8 * kDeg, 1, 2.0}, kCoronaryTurn, h);
   }
+  Emit(tree, p, {{0, 0.8}, {len, 0.55}}, parent, One("posterolateral", Attr("coronary", 0.4, 0.07, kRuptureCoronaryN)));
+}
+
+void BuildCoronaries(const GeneratorParams& params, VesselTreeDesc& tree) {
+  CoronaryRecipe c(params, tree);
+  c.DrawDimensions();
+  c.o_r = OriginAt(tree, "aortic root", 0.086);  // the right coronary ostium, in the right sinus
+  const Path lm = c.LeftMainPath();
+  c.PlaceHeart(lm);
+  Emit(tree, lm, {{0, c.r_lm}}, "aortic root", One("left main", Attr("coronary", 0.027, 0.16, kRuptureCoronaryN)));  // [75]
+  const Origin b = EndOf(tree, "left main");
+  const Real phi_b = c.hz.Phi(b.p);
+  c.Lad(b, phi_b);
+  c.Lcx(b);
+  c.LeftBranches();
+  c.Rca();
+  c.RightBranches();
+  c.Crux();
 }
 
 // [SECTION] neuro ------------------------------------------------------------------------------
 
 // One recipe read top to bottom as anatomy (arch, great vessels, carotids, ICAs, circle of Willis,
 // vertebrobasilar), not split by territory: the dimensions come from one stream in recipe order
-// (most up front) and are used across territories (the neck aims at the skull base, PComs at P1s).
-void BuildNeuro(const GeneratorParams& params, VesselTreeDesc& tree) {
-  Dims d(params, kStreamNeuro);
-  const Real h = params.point_spacing_mm;
+// (most up front, DrawDimensions) and are used across territories (the neck aims at the skull
+// base, PComs at P1s). BuildNeuro calls the stages in that order.
+struct NeuroRecipe {
+  NeuroRecipe(const GeneratorParams& p, VesselTreeDesc& t)
+      : params(p), d(p, kStreamNeuro), tree(t), h(p.point_spacing_mm),
+        hypo_a1(p.willis == WillisVariant::HypoplasticA1Left), fetal(p.willis == WillisVariant::FetalPcaLeft),
+        pcoms(p.willis != WillisVariant::AbsentPcoms) {}
 
+  const GeneratorParams& params;
+  Dims d;
+  VesselTreeDesc& tree;
+  const Real h;
+  const bool hypo_a1, fetal, pcoms;
+  const Vec3 up{0, 0, 1};
+  // drawn up front (radii and lengths in mm)
+  Real r_bct = 0, r_lcca0 = 0, r_lsa0 = 0, gap1 = 0, gap2 = 0;
+  Real r_cca = 0, r_bulb = 0, r_ica_c = 0, r_petr = 0, r_cav = 0, r_term = 0, l_cav_term = 0;
+  Real r_m1 = 0, r_m2 = 0, l_m1 = 0, l_va4 = 0, r_va0 = 0, r_va1 = 0, l_ba = 0, r_ba0 = 0, r_ba1 = 0;
+  Real r_pca = 0, r_a1 = 0, l_a1 = 0, r_acom = 0, l_acom = 0, r_pcom = 0;
+  // the arch and the neck
+  Vec3 u, centre;
+  Real phi_bct = 0, phi_lcca = 0, phi_lsa = 0, z_bif = 0, z_skull = 0;
+  // the intracranial layout (left; the right is its mirror)
+  Vec3 canal;
+  Path icaL;  // petrous -> cavernous -> terminus
+  Real s_petr = 0, s_cav = 0, s_term_end = 0;
+  Vec3 tL, ba_tip, ba_dir, ba_start, a1_end, q, fm;
+
+  void DrawDimensions();
+  void LayOutArch();
+  void GreatVessels();
+  void LayOutSkullBase();
+  void Cervical(const std::string& side, const std::string& cca, const Vec3& canal_entry, Real sx);
+  void Intracranial(const std::string& side, Real sx);
+  void ACom();
+  void Vertebral(const std::string& side, const std::string& subclavian, Real sx);
+  void Vertebrobasilar();
+  void Pca(const std::string& side, Real sx);
+  void PCom(const std::string& side, Real sx);
+
+  Origin ArchOrigin(Real phi) const { return OriginAt(tree, "aortic arch", (phi + 0.5 * kPi) / kPi); }
+  Vec3 Outward(const Vec3& p) const { return Normalized(p - centre); }
+};
+
+void NeuroRecipe::DrawDimensions() {
   // origin diameters (mm): BCT 12.5 +- 2.0, LCCA 8.3 +- 1.5, LSA 10.4 +- 2.2 [7]; BCT 12.1 +- 1.6
   // [8]; edge gaps BCT-LCCA 4.4 +- 2.5, LCCA-LSA 6.4 +- 4.0 [7] (kept >= 4.4 mm: narrower gaps let the origins' lumens touch)
-  const Real r_bct = 0.5 * d.Draw(12.1, 1.6);
-  const Real r_lcca0 = 0.5 * d.Draw(8.3, 1.5);
-  const Real r_lsa0 = 0.5 * d.Draw(10.4, 2.2);
-  const Real gap1 = std::max(4.4, d.Draw(4.4, 2.5)), gap2 = std::max(4.4, d.Draw(6.4, 4.0));
+  r_bct = 0.5 * d.Draw(12.1, 1.6);
+  r_lcca0 = 0.5 * d.Draw(8.3, 1.5);
+  r_lsa0 = 0.5 * d.Draw(10.4, 2.2);
+  gap1 = std::max(4.4, d.Draw(4.4, 2.5));
+  gap2 = std::max(4.4, d.Draw(6.4, 4.0));
   // CCA 6.52 +- 0.98 (M) [19]; ICA 5.11 +- 0.87 [19]; bulb 7.6 +- 1.0, distal cervical 4.7 +- 0.5,
   // intracranial 4.5 -> 2.7 pre-MCA [20]; cavernous 5.0 +- 0.6, terminus 3.6 +- 0.4, 33 +- 6 mm
   // between [21]; M1 3.1 +- 0.4, M2 2.4 +- 0.4, MCA 22.5 +- 8.1 mm [21]; VA intracranial 40 +- 11 mm,
   // 3.9 -> 2.8 [22]; basilar 27 +- 6 mm, 3.6 -> 3.1, PCA 2.2 [22]; A1 2.05 / 14.0, ACom 1.16 / 3.0
   // [23]; PCom ~45 % < 1 mm [24] -> 1.1 mm
-  const Real r_cca = 0.5 * d.Draw(6.52, 0.98);
-  const Real r_bulb = 0.5 * d.Draw(7.6, 1.0);
-  const Real r_ica_c = 0.5 * d.Draw(4.7, 0.5);
-  const Real r_petr = 0.5 * d.DrawMean(4.5);
-  const Real r_cav = 0.5 * d.Draw(5.0, 0.6);
-  const Real r_term = 0.5 * d.Draw(3.6, 0.4);
-  const Real l_cav_term = d.Draw(33, 6);
-  const Real r_m1 = 0.5 * d.Draw(3.1, 0.4);
-  const Real r_m2 = 0.5 * d.Draw(2.4, 0.4);
-  const Real l_m1 = Clamp(d.Draw(22.5, 8.1), 12, 35);
-  const Real l_va4 = Clamp(d.Draw(40, 11), 26, 55);
-  const Real r_va0 = 0.5 * d.DrawMean(3.9), r_va1 = 0.5 * d.DrawMean(2.8);
-  const Real l_ba = Clamp(d.Draw(27, 6), 18, 38);
-  const Real r_ba0 = 0.5 * d.DrawMean(3.6), r_ba1 = 0.5 * d.DrawMean(3.1);
-  const Real r_pca = 0.5 * d.DrawMean(2.2);
-  const Real r_a1 = 0.5 * d.DrawMean(2.05);
-  const Real l_a1 = d.DrawMean(14.0);
-  const Real r_acom = 0.5 * d.DrawMean(1.16), l_acom = d.DrawMean(3.0);
-  const Real r_pcom = 0.5 * 1.1;
+  r_cca = 0.5 * d.Draw(6.52, 0.98);
+  r_bulb = 0.5 * d.Draw(7.6, 1.0);
+  r_ica_c = 0.5 * d.Draw(4.7, 0.5);
+  r_petr = 0.5 * d.DrawMean(4.5);
+  r_cav = 0.5 * d.Draw(5.0, 0.6);
+  r_term = 0.5 * d.Draw(3.6, 0.4);
+  l_cav_term = d.Draw(33, 6);
+  r_m1 = 0.5 * d.Draw(3.1, 0.4);
+  r_m2 = 0.5 * d.Draw(2.4, 0.4);
+  l_m1 = Clamp(d.Draw(22.5, 8.1), 12, 35);
+  l_va4 = Clamp(d.Draw(40, 11), 26, 55);
+  r_va0 = 0.5 * d.DrawMean(3.9);
+  r_va1 = 0.5 * d.DrawMean(2.8);
+  l_ba = Clamp(d.Draw(27, 6), 18, 38);
+  r_ba0 = 0.5 * d.DrawMean(3.6);
+  r_ba1 = 0.5 * d.DrawMean(3.1);
+  r_pca = 0.5 * d.DrawMean(2.2);
+  r_a1 = 0.5 * d.DrawMean(2.05);
+  l_a1 = d.DrawMean(14.0);
+  r_acom = 0.5 * d.DrawMean(1.16);
+  l_acom = d.DrawMean(3.0);
+  r_pcom = 0.5 * 1.1;
+}
 
-  // the arch: its centre of curvature and plane are those of BuildAccessAorta
-  const int arch = Find(tree, "aortic arch");
-  const SegmentDesc& ar = tree.segments[arch];
+// the arch: its centre of curvature and plane are those of BuildAccessAorta; the great vessels'
+// origins along it by arch type
+void NeuroRecipe::LayOutArch() {
+  const SegmentDesc& ar = tree.segments[Find(tree, "aortic arch")];
   const Vec3 isthmus = ar.points.front().p_mm;
-  const Vec3 u = Normalized({-0.525, -0.851, 0});
-  const Vec3 centre = isthmus + u * kArchRcMm;
+  u = Normalized({-0.525, -0.851, 0});
+  centre = isthmus + u * kArchRcMm;
   const Real r_arch = ar.points[ar.points.size() / 2].radius_mm;
   // arch type: BCT origin depth below the arch top in LCCA diameters, <1 / 1-2 / >2 [9];
   // phi is the angle from the apex toward the ascending aorta
   const Real lcca_dia = 2 * r_lcca0;
   const Real depth_in_lcca = params.arch == ArchType::I ? 0.45 : (params.arch == ArchType::II ? 1.5 : 2.6);
-  const Real phi_bct = std::acos(Clamp(1 - depth_in_lcca * lcca_dia / kArchRcMm, -1, 1));
+  phi_bct = std::acos(Clamp(1 - depth_in_lcca * lcca_dia / kArchRcMm, -1, 1));
   const Real outer = kArchRcMm + r_arch;
-  const Real phi_lcca = phi_bct - (r_bct + gap1 + r_lcca0) / outer;
-  const Real phi_lsa = phi_lcca - (r_lcca0 + gap2 + r_lsa0) / outer;
-  auto arch_fraction = [&](Real phi) { return (phi + 0.5 * kPi) / kPi; };
-  auto arch_origin = [&](Real phi) {
-    Origin o = OriginAt(tree, "aortic arch", arch_fraction(phi));
-    return o;
-  };
-  auto outward = [&](const Vec3& p) { return Normalized(p - centre); };
-
-  const SegAttr gv = Attr("neuro", 0.12, 0.25, kRuptureGreatVesselN);
-  const Vec3 up{0, 0, 1};
+  phi_lcca = phi_bct - (r_bct + gap1 + r_lcca0) / outer;
+  phi_lsa = phi_lcca - (r_lcca0 + gap2 + r_lsa0) / outer;
   // neck levels: CCA bifurcations ~120 mm above the arch top (C4, GK), skull base 80 mm above
   const Real z_top = centre.z + kArchRcMm;
-  const Real z_bif = z_top + 118;
-  const Real z_skull = z_bif + 80;
+  z_bif = z_top + 118;
+  z_skull = z_bif + 80;
+}
 
+// the great vessels off the arch, and the right subclavian and common carotid off the BCT
+void NeuroRecipe::GreatVessels() {
+  const SegAttr gv = Attr("neuro", 0.12, 0.25, kRuptureGreatVesselN);
   // brachiocephalic trunk: 45 mm beyond the arch wall (40-50 [8]), up and to the right
-  const Origin ob = arch_origin(phi_bct);
+  const Origin ob = ArchOrigin(phi_bct);
   const Real l_bct = ob.r + d.Draw(45, 2.5);
   {
-    Turtle t(ob.p, Normalized(outward(ob.p) + up + u * 0.45), h);
+    Turtle t(ob.p, Normalized(Outward(ob.p) + up + u * 0.45), h);
     t.Straight(ob.r * 0.8).TurnTo(Normalized({-0.38, -0.05, 1}), 40).StraightTo(l_bct);
     Emit(tree, t.Take(), {{0, r_bct * 1.03}, {l_bct, r_bct * 0.95}}, "aortic arch", One("brachiocephalic trunk", gv));
   }
   // left common carotid: up and a little left
-  const Origin oc = arch_origin(phi_lcca);
+  const Origin oc = ArchOrigin(phi_lcca);
   const Vec3 lcca_bif{27, -8, z_bif};
   {
-    Path p;
-    p.Push(oc.p, Normalized(outward(oc.p) + up));
-    Turtle t(oc.p, Normalized(outward(oc.p) + up * 1.5 + u * 0.15), h);
+    Turtle t(oc.p, Normalized(Outward(oc.p) + up * 1.5 + u * 0.15), h);
     t.Straight(oc.r + 4);
     Path q = t.Take();
     AppendHermite(q, q.t.back(), lcca_bif, up, h, 0.9);
@@ -804,9 +887,9 @@ void BuildNeuro(const GeneratorParams& params, VesselTreeDesc& tree) {
          One("left common carotid", Attr("neuro", 0.08, 0.22, kRuptureNeckN)));
   }
   // left subclavian: up, then laterally over the first rib (GK 9 mm, ~60 mm beyond the wall)
-  const Origin os = arch_origin(phi_lsa);
+  const Origin os = ArchOrigin(phi_lsa);
   {
-    Turtle t(os.p, Normalized(outward(os.p) + up * 1.2 - u * 0.5), h);
+    Turtle t(os.p, Normalized(Outward(os.p) + up * 1.2 - u * 0.5), h);
     t.Straight(os.r + 6).TurnTo(Normalized({0.55, 0.05, 1}), 30).Straight(14).TurnTo(Normalized({1, 0.15, -0.25}), 30);
     t.StraightTo(t.Length() + 25);
     const Real len = t.Length();
@@ -829,12 +912,13 @@ void BuildNeuro(const GeneratorParams& params, VesselTreeDesc& tree) {
     Emit(tree, p, {{0, r_cca * 1.08}, {12, r_cca}, {p.Length(), r_cca * 0.97}}, "brachiocephalic trunk",
          One("right common carotid", Attr("neuro", 0.55, 0.22, kRuptureNeckN)));
   }
+}
 
-  // intracranial layout (left side; the right is its mirror): carotid canal entry at the skull
-  // base, terminus, basilar. Built first so the cervical vessels can aim at them.
-  const Vec3 canal{25, 6, z_skull};
-  Path icaL;  // petrous -> cavernous -> terminus, left
-  Real s_petr, s_cav;
+// intracranial layout (left side; the right is its mirror): carotid canal entry at the skull
+// base, terminus, basilar, the A1s' and P1s' ends, the foramen magnum. Laid out before the
+// cervical vessels so they can aim at it.
+void NeuroRecipe::LayOutSkullBase() {
+  canal = Vec3{25, 6, z_skull};
   {
     Turtle t(canal, up, h);
     // petrous: vertical, genu, horizontal anteromedial, up into the cavernous sinus (GK ~32 mm)
@@ -850,126 +934,117 @@ void BuildNeuro(const GeneratorParams& params, VesselTreeDesc& tree) {
     t.StraightTo(s_cav + rest);
     icaL = t.Take();
   }
-  const Real s_term_end = icaL.Length();
-  const Vec3 tL = icaL.p.back();  // left ICA terminus
+  s_term_end = icaL.Length();
+  tL = icaL.p.back();  // left ICA terminus
   // posterior circulation, from the terminus: basilar tip 18 mm posterior, 7 mm lower (GK)
-  const Vec3 ba_tip{0, tL.y + 18, tL.z - 7};
-  const Vec3 ba_dir = Normalized({0, -0.25, 1});
-  const Vec3 ba_start = ba_tip - ba_dir * l_ba;
-
-  // cervical ICA and ECA stump from each CCA bifurcation
-  const SegAttr neck_ica = Attr("neuro", 0.7, 0.30, kRuptureNeckN);
-  const SegAttr intra = Attr("neuro", 1.0, 0.35, kRuptureIntracranialN);
-  auto cervical = [&](const std::string& side, const std::string& cca, const Vec3& canal_entry, Real sx) {
-    const Origin o = EndOf(tree, cca);
-    Path p;
-    p.Push(o.p, Normalized({sx * 0.35, 0.6, 1}));
-    AppendHermite(p, Normalized({sx * 0.35, 0.6, 1}), canal_entry, up, h, 1.0);
-    const Real len = p.Length();
-    Emit(tree, p, {{0, r_bulb * 0.9}, {6, r_bulb}, {16, r_ica_c * 1.05}, {len, r_ica_c}}, cca,
-         One(side + " ICA cervical", neck_ica));
-    // ECA stump (GK 4.5 mm, 30 mm): anterior and medial
-    Turtle t(o.p, Normalized({-sx * 0.25, -0.85, 1}), h);
-    t.Straight(8).TurnTo(Normalized({-sx * 0.1, -0.3, 1}), 25).StraightTo(30);
-    Emit(tree, t.Take(), {{0, 2.4}, {30, 2.0}}, cca, One(side + " ECA", Attr("neuro", 0.3, 0.20, kRuptureNeckN)));
-  };
-  cervical("left", "left common carotid", canal, 1);
-  cervical("right", "right common carotid", MirrorV(canal), -1);
-
-  const bool hypo_a1 = params.willis == WillisVariant::HypoplasticA1Left;
-  const bool fetal = params.willis == WillisVariant::FetalPcaLeft;
-  const bool pcoms = params.willis != WillisVariant::AbsentPcoms;
-
+  ba_tip = Vec3{0, tL.y + 18, tL.z - 7};
+  ba_dir = Normalized({0, -0.25, 1});
+  ba_start = ba_tip - ba_dir * l_ba;
   // A1 end points: ACom across the midline; A1 with a mild medial-anterior arc
   const Real a1_dx = tL.x - 0.5 * l_acom;
   const Real a1_rest = std::sqrt(std::max(1.0, 0.93 * l_a1 * 0.93 * l_a1 - a1_dx * a1_dx));
-  const Vec3 a1_end{0.5 * l_acom, tL.y - 0.86 * a1_rest, tL.z + 0.51 * a1_rest};
-  auto intracranial = [&](const std::string& side, Real sx) {
-    const bool left = sx > 0;
-    const Path ica = left ? icaL : Mirror(icaL);
-    // each segment at its own mean; the steps between them taper inside the longer proximal one
-    const std::vector<Knot> r_ica = {{0, r_petr * 1.03},         {s_petr - 4, r_petr * 0.99}, {s_petr, r_cav * 1.0},
-                                     {s_petr + 3, r_cav * 1.03}, {s_cav - 2.5, r_cav * 0.99}, {s_cav, r_term * 1.02},
-                                     {s_term_end, r_term * 0.98}};
-    Emit(tree, ica, r_ica, side + " ICA cervical",
-         {{side + " ICA petrous", s_petr, intra}, {side + " ICA cavernous", s_cav - s_petr, intra},
-          {side + " ICA terminus", 0, intra}});
-    // the tapers between them move each segment's mean: put it back on the drawn value
-    SetMeanRadius(tree, side + " ICA petrous", r_petr);
-    SetMeanRadius(tree, side + " ICA cavernous", r_cav);
-    SetMeanRadius(tree, side + " ICA terminus", r_term);
-    const Origin t = EndOf(tree, side + " ICA terminus");
-    // M1 lateral, slightly up and forward; M2 superior / inferior trunks (GK 30 mm)
-    {
-      Turtle m(t.p, Normalized({sx * 1, -0.15, 0.25}), h);
-      m.Straight(4).TurnTo(Normalized({sx * 1, -0.05, 0.05}), 20).StraightTo(l_m1);
-      Emit(tree, m.Take(), {{0, r_m1 * 1.05}, {l_m1, r_m1 * 0.95}}, side + " ICA terminus",
-           One(side + " M1", Attr("neuro", 0.62, 0.55, kRuptureIntracranialN)));
-      const Origin mb = EndOf(tree, side + " M1");
-      Turtle s(mb.p, Normalized({sx * 0.7, 0.35, 0.65}), h);
-      s.Straight(6).TurnTo(Normalized({sx * 0.35, 0.75, 0.55}), 20).StraightTo(30);
-      Emit(tree, s.Take(), {{0, r_m2}, {30, r_m2 * 0.8}}, side + " M1",
-           One(side + " M2 superior", Attr("neuro", 0.5, 0.45, kRuptureIntracranialN)));
-      Turtle i(mb.p, Normalized({sx * 0.7, 0.35, -0.6}), h);
-      i.Straight(6).TurnTo(Normalized({sx * 0.3, 0.85, -0.4}), 20).StraightTo(30);
-      Emit(tree, i.Take(), {{0, r_m2}, {30, r_m2 * 0.8}}, side + " M1",
-           One(side + " M2 inferior", Attr("neuro", 0.5, 0.45, kRuptureIntracranialN)));
-    }
-    // A1 medial and forward to the ACom; A2 up over the corpus callosum (GK 2.0 mm, 40 mm)
-    {
-      const Real ra1 = left && hypo_a1 ? 0.45 : r_a1;
-      const Vec3 e = left ? a1_end : MirrorV(a1_end);
-      const Vec3 chord = Normalized(e - t.p);
-      const Vec3 a_t0 = Normalized(chord + Vec3{-sx * 0.25, 0, -0.15}), a_t1 = Normalized(chord + Vec3{0, -0.2, 0.25});
-      Path a;
-      a.Push(t.p, a_t0);
-      AppendHermite(a, a_t0, e, a_t1, h, 1.0);
-      Emit(tree, a, {{0, ra1}}, side + " ICA terminus",
-           One(side + " A1", Attr("neuro", left && hypo_a1 ? 0.1 : 0.38, 0.45, kRuptureIntracranialN)));
-      Turtle a2(e, Normalized({sx * 0.15, -0.55, 0.8}), h);
-      a2.Straight(3).TurnTo(Normalized({sx * 0.18, -0.35, 1}), 15).Straight(15).TurnTo(Normalized({sx * 0.2, 0.4, 1}), 25);
-      a2.StraightTo(40);
-      Emit(tree, a2.Take(), {{0, 1.0}, {40, 0.85}}, side + " A1",
-           One(side + " A2", Attr("neuro", 1.0, 0.40, kRuptureIntracranialN)));
-    }
-  };
-  intracranial("left", 1);
-  intracranial("right", -1);
-  // ACom: straight across the midline from the left to the right A1/A2 junction
-  {
-    Path p;
-    const Vec3 a = a1_end, b = MirrorV(a1_end);
-    p.Push(a, Normalized(b - a));
-    const int n = std::max(1, static_cast<int>(std::ceil(Distance(a, b) / h)));
-    for (int i = 1; i < n; ++i) p.Push(a + (b - a) * (static_cast<Real>(i) / n), Normalized(b - a));
-    p.Push(b, Normalized(b - a));
-    Emit(tree, p, {{0, r_acom}}, "left A1", One("ACom", Attr("neuro", 0.05, 0.20, kRuptureIntracranialN)), "right A1");
-  }
+  a1_end = Vec3{0.5 * l_acom, tL.y - 0.86 * a1_rest, tL.z + 0.51 * a1_rest};
+  fm = Vec3{9, ba_start.y + 8, ba_start.z - l_va4 * 0.85};  // foramen magnum entry (left)
+  q = Vec3{8, ba_tip.y - 1, ba_tip.z + 2};                   // the P1/PCom junction (left)
+}
 
-  // vertebrals: from each subclavian up the transverse foramina (GK 3.8 mm) to the foramen
-  // magnum, then intracranial V4 to the confluence; the right V4 joins the basilar
-  const SegAttr va = Attr("neuro", 0.35, 0.25, kRuptureNeckN);
-  const Vec3 fm{9, ba_start.y + 8, ba_start.z - l_va4 * 0.85};  // foramen magnum entry (left)
-  auto vertebral = [&](const std::string& side, const std::string& subclavian, Real sx) {
-    const Origin o = OriginAt(tree, subclavian, side == "left" ? 0.55 : 0.32);
-    Path p;
-    p.Push(o.p, Normalized({-sx * 0.1, 0.35, 1}));
-    const Vec3 c2{sx * 30, 22, z_bif + 30};  // transverse foramen of C2 (GK)
-    AppendHermite(p, Normalized({-sx * 0.1, 0.35, 1}), c2, up, h, 0.8);
-    const Vec3 e = sx > 0 ? fm : MirrorV(fm);
-    AppendHermite(p, up, e, Normalized({-sx * 0.35, -0.2, 1}), h, 1.0);
-    Emit(tree, p, {{0, 1.9}, {p.Length(), 1.9}}, subclavian, One(side + " vertebral", va));
-  };
-  vertebral("left", "left subclavian", 1);
-  vertebral("right", "right subclavian", -1);
+// cervical ICA and ECA stump from a CCA bifurcation
+void NeuroRecipe::Cervical(const std::string& side, const std::string& cca, const Vec3& canal_entry, Real sx) {
+  const Origin o = EndOf(tree, cca);
+  Path p;
+  p.Push(o.p, Normalized({sx * 0.35, 0.6, 1}));
+  AppendHermite(p, Normalized({sx * 0.35, 0.6, 1}), canal_entry, up, h, 1.0);
+  const Real len = p.Length();
+  Emit(tree, p, {{0, r_bulb * 0.9}, {6, r_bulb}, {16, r_ica_c * 1.05}, {len, r_ica_c}}, cca,
+       One(side + " ICA cervical", Attr("neuro", 0.7, 0.30, kRuptureNeckN)));
+  // ECA stump (GK 4.5 mm, 30 mm): anterior and medial
+  Turtle t(o.p, Normalized({-sx * 0.25, -0.85, 1}), h);
+  t.Straight(8).TurnTo(Normalized({-sx * 0.1, -0.3, 1}), 25).StraightTo(30);
+  Emit(tree, t.Take(), {{0, 2.4}, {30, 2.0}}, cca, One(side + " ECA", Attr("neuro", 0.3, 0.20, kRuptureNeckN)));
+}
+
+// one side's intracranial ICA, M1 and M2s, A1 and A2
+void NeuroRecipe::Intracranial(const std::string& side, Real sx) {
+  const SegAttr intra = Attr("neuro", 1.0, 0.35, kRuptureIntracranialN);
+  const bool left = sx > 0;
+  const Path ica = left ? icaL : Mirror(icaL);
+  // each segment at its own mean; the steps between them taper inside the longer proximal one
+  const std::vector<Knot> r_ica = {{0, r_petr * 1.03},         {s_petr - 4, r_petr * 0.99}, {s_petr, r_cav * 1.0},
+                                   {s_petr + 3, r_cav * 1.03}, {s_cav - 2.5, r_cav * 0.99}, {s_cav, r_term * 1.02},
+                                   {s_term_end, r_term * 0.98}};
+  Emit(tree, ica, r_ica, side + " ICA cervical",
+       {{side + " ICA petrous", s_petr, intra}, {side + " ICA cavernous", s_cav - s_petr, intra},
+        {side + " ICA terminus", 0, intra}});
+  // the tapers between them move each segment's mean: put it back on the drawn value
+  SetMeanRadius(tree, side + " ICA petrous", r_petr);
+  SetMeanRadius(tree, side + " ICA cavernous", r_cav);
+  SetMeanRadius(tree, side + " ICA terminus", r_term);
+  const Origin t = EndOf(tree, side + " ICA terminus");
+  // M1 lateral, slightly up and forward; M2 superior / inferior trunks (GK 30 mm)
+  {
+    Turtle m(t.p, Normalized({sx * 1, -0.15, 0.25}), h);
+    m.Straight(4).TurnTo(Normalized({sx * 1, -0.05, 0.05}), 20).StraightTo(l_m1);
+    Emit(tree, m.Take(), {{0, r_m1 * 1.05}, {l_m1, r_m1 * 0.95}}, side + " ICA terminus",
+         One(side + " M1", Attr("neuro", 0.62, 0.55, kRuptureIntracranialN)));
+    const Origin mb = EndOf(tree, side + " M1");
+    Turtle s(mb.p, Normalized({sx * 0.7, 0.35, 0.65}), h);
+    s.Straight(6).TurnTo(Normalized({sx * 0.35, 0.75, 0.55}), 20).StraightTo(30);
+    Emit(tree, s.Take(), {{0, r_m2}, {30, r_m2 * 0.8}}, side + " M1",
+         One(side + " M2 superior", Attr("neuro", 0.5, 0.45, kRuptureIntracranialN)));
+    Turtle i(mb.p, Normalized({sx * 0.7, 0.35, -0.6}), h);
+    i.Straight(6).TurnTo(Normalized({sx * 0.3, 0.85, -0.4}), 20).StraightTo(30);
+    Emit(tree, i.Take(), {{0, r_m2}, {30, r_m2 * 0.8}}, side + " M1",
+         One(side + " M2 inferior", Attr("neuro", 0.5, 0.45, kRuptureIntracranialN)));
+  }
+  // A1 medial and forward to the ACom; A2 up over the corpus callosum (GK 2.0 mm, 40 mm)
+  const Real ra1 = left && hypo_a1 ? 0.45 : r_a1;
+  const Vec3 e = left ? a1_end : MirrorV(a1_end);
+  const Vec3 chord = Normalized(e - t.p);
+  const Vec3 a_t0 = Normalized(chord + Vec3{-sx * 0.25, 0, -0.15}), a_t1 = Normalized(chord + Vec3{0, -0.2, 0.25});
+  Path a;
+  a.Push(t.p, a_t0);
+  AppendHermite(a, a_t0, e, a_t1, h, 1.0);
+  Emit(tree, a, {{0, ra1}}, side + " ICA terminus",
+       One(side + " A1", Attr("neuro", left && hypo_a1 ? 0.1 : 0.38, 0.45, kRuptureIntracranialN)));
+  Turtle a2(e, Normalized({sx * 0.15, -0.55, 0.8}), h);
+  a2.Straight(3).TurnTo(Normalized({sx * 0.18, -0.35, 1}), 15).Straight(15).TurnTo(Normalized({sx * 0.2, 0.4, 1}), 25);
+  a2.StraightTo(40);
+  Emit(tree, a2.Take(), {{0, 1.0}, {40, 0.85}}, side + " A1", One(side + " A2", Attr("neuro", 1.0, 0.40, kRuptureIntracranialN)));
+}
+
+// ACom: straight across the midline from the left to the right A1/A2 junction
+void NeuroRecipe::ACom() {
+  Path p;
+  const Vec3 a = a1_end, b = MirrorV(a1_end);
+  p.Push(a, Normalized(b - a));
+  const int n = std::max(1, static_cast<int>(std::ceil(Distance(a, b) / h)));
+  for (int i = 1; i < n; ++i) p.Push(a + (b - a) * (static_cast<Real>(i) / n), Normalized(b - a));
+  p.Push(b, Normalized(b - a));
+  Emit(tree, p, {{0, r_acom}}, "left A1", One("ACom", Attr("neuro", 0.05, 0.20, kRuptureIntracranialN)), "right A1");
+}
+
+// a vertebral: from its subclavian up the transverse foramina (GK 3.8 mm) to the foramen magnum
+void NeuroRecipe::Vertebral(const std::string& side, const std::string& subclavian, Real sx) {
+  const Origin o = OriginAt(tree, subclavian, side == "left" ? 0.55 : 0.32);
+  Path p;
+  p.Push(o.p, Normalized({-sx * 0.1, 0.35, 1}));
+  const Vec3 c2{sx * 30, 22, z_bif + 30};  // transverse foramen of C2 (GK)
+  AppendHermite(p, Normalized({-sx * 0.1, 0.35, 1}), c2, up, h, 0.8);
+  const Vec3 e = sx > 0 ? fm : MirrorV(fm);
+  AppendHermite(p, up, e, Normalized({-sx * 0.35, -0.2, 1}), h, 1.0);
+  Emit(tree, p, {{0, 1.9}, {p.Length(), 1.9}}, subclavian, One(side + " vertebral", Attr("neuro", 0.35, 0.25, kRuptureNeckN)));
+}
+
+// the vertebrals, then intracranial V4 to the confluence; the right V4 joins the basilar
+void NeuroRecipe::Vertebrobasilar() {
+  Vertebral("left", "left subclavian", 1);
+  Vertebral("right", "right subclavian", -1);
   Path v4L;
   v4L.Push(fm, Normalized({-0.35, -0.2, 1}));
   AppendHermite(v4L, Normalized({-0.35, -0.2, 1}), ba_start, Normalized({-0.45, -0.1, 1}), h, 1.0);
   const SegAttr v4a = Attr("neuro", 1.0, 0.30, kRuptureIntracranialN);
   Emit(tree, v4L, {{0, r_va0}, {v4L.Length(), r_va1}}, "left vertebral", One("left vertebral intracranial", v4a));
   {
-    Path ba;
-    ba.Push(ba_start, ba_dir);
     Turtle t(ba_start, ba_dir, h);
     t.Straight(l_ba);
     Emit(tree, t.Take(), {{0, r_ba0}, {l_ba, r_ba1}}, "left vertebral intracranial",
@@ -977,38 +1052,52 @@ void BuildNeuro(const GeneratorParams& params, VesselTreeDesc& tree) {
   }
   Emit(tree, Mirror(v4L), {{0, r_va0}, {v4L.Length(), r_va1}}, "right vertebral", One("right vertebral intracranial", v4a),
        "basilar");
+}
 
-  // PCAs: P1 from the basilar tip to the PCom junction (GK 8 mm), P2 around the midbrain (GK 40 mm)
-  const Vec3 q{8, ba_tip.y - 1, ba_tip.z + 2};
-  auto pca = [&](const std::string& side, Real sx) {
-    const bool left = sx > 0;
-    const Real rp1 = left && fetal ? 0.5 : r_pca;
-    Path p;
-    p.Push(ba_tip, Normalized({sx, -0.1, 0.35}));
-    AppendHermite(p, Normalized({sx, -0.1, 0.35}), left ? q : MirrorV(q), Normalized({sx * 0.8, 0.45, 0.1}), h, 1.0);
-    Emit(tree, p, {{0, rp1}}, "basilar", One(side + " P1", Attr("neuro", left && fetal ? 0.1 : 0.5, 0.40, kRuptureIntracranialN)));
-    Turtle t(p.p.back(), Normalized({sx * 0.8, 0.45, 0.1}), h);
-    t.Straight(6).TurnTo(Normalized({sx * 0.35, 1, 0.15}), 25).StraightTo(40);
-    Emit(tree, t.Take(), {{0, r_pca * 0.95}, {40, r_pca * 0.8}}, side + " P1",
-         One(side + " P2", Attr("neuro", 1.0, 0.40, kRuptureIntracranialN)));
-  };
-  pca("left", 1);
-  pca("right", -1);
-  // PComs: from the posterior wall of the terminus segment back to the P1/P2 junction
-  if (pcoms) {
-    auto pcom = [&](const std::string& side, Real sx) {
-      const bool left = sx > 0;
-      const Origin o = OriginAt(tree, side + " ICA terminus", 0.45);
-      Path p;
-      const Vec3 t0 = Normalized({-sx * 0.2, 1, -0.3});
-      p.Push(o.p, t0);
-      AppendHermite(p, t0, left ? q : MirrorV(q), Normalized({-sx * 0.1, 1, 0.0}), h, 1.0);
-      const Real rr = left && fetal ? 1.0 : r_pcom;
-      Emit(tree, p, {{0, rr}}, side + " ICA terminus",
-           One(side + " PCom", Attr("neuro", left && fetal ? 0.3 : 0.05, 0.20, kRuptureIntracranialN)), side + " P1");
-    };
-    pcom("left", 1);
-    pcom("right", -1);
+// a PCA: P1 from the basilar tip to the PCom junction (GK 8 mm), P2 around the midbrain (GK 40 mm)
+void NeuroRecipe::Pca(const std::string& side, Real sx) {
+  const bool left = sx > 0;
+  const Real rp1 = left && fetal ? 0.5 : r_pca;
+  Path p;
+  p.Push(ba_tip, Normalized({sx, -0.1, 0.35}));
+  AppendHermite(p, Normalized({sx, -0.1, 0.35}), left ? q : MirrorV(q), Normalized({sx * 0.8, 0.45, 0.1}), h, 1.0);
+  Emit(tree, p, {{0, rp1}}, "basilar", One(side + " P1", Attr("neuro", left && fetal ? 0.1 : 0.5, 0.40, kRuptureIntracranialN)));
+  Turtle t(p.p.back(), Normalized({sx * 0.8, 0.45, 0.1}), h);
+  t.Straight(6).TurnTo(Normalized({sx * 0.35, 1, 0.15}), 25).StraightTo(40);
+  Emit(tree, t.Take(), {{0, r_pca * 0.95}, {40, r_pca * 0.8}}, side + " P1",
+       One(side + " P2", Attr("neuro", 1.0, 0.40, kRuptureIntracranialN)));
+}
+
+// a PCom: from the posterior wall of the terminus segment back to the P1/P2 junction
+void NeuroRecipe::PCom(const std::string& side, Real sx) {
+  const bool left = sx > 0;
+  const Origin o = OriginAt(tree, side + " ICA terminus", 0.45);
+  Path p;
+  const Vec3 t0 = Normalized({-sx * 0.2, 1, -0.3});
+  p.Push(o.p, t0);
+  AppendHermite(p, t0, left ? q : MirrorV(q), Normalized({-sx * 0.1, 1, 0.0}), h, 1.0);
+  const Real rr = left && fetal ? 1.0 : r_pcom;
+  Emit(tree, p, {{0, rr}}, side + " ICA terminus",
+       One(side + " PCom", Attr("neuro", left && fetal ? 0.3 : 0.05, 0.20, kRuptureIntracranialN)), side + " P1");
+}
+
+void BuildNeuro(const GeneratorParams& params, VesselTreeDesc& tree) {
+  NeuroRecipe n(params, tree);
+  n.DrawDimensions();
+  n.LayOutArch();
+  n.GreatVessels();
+  n.LayOutSkullBase();
+  n.Cervical("left", "left common carotid", n.canal, 1);
+  n.Cervical("right", "right common carotid", MirrorV(n.canal), -1);
+  n.Intracranial("left", 1);
+  n.Intracranial("right", -1);
+  n.ACom();
+  n.Vertebrobasilar();
+  n.Pca("left", 1);
+  n.Pca("right", -1);
+  if (n.pcoms) {
+    n.PCom("left", 1);
+    n.PCom("right", -1);
   }
 }
 
