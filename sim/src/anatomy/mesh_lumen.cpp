@@ -60,6 +60,7 @@
 #include <thread>
 #include <vector>
 
+#include "anatomy/bvh_walk.h"
 #include "anatomy/mesh_lumen_internal.h"
 #include "sim/anatomy.h"
 #include "sim/lumen.h"
@@ -160,7 +161,6 @@ inline Real Dist2ToSegment(const Vec3& p, const Vec3& a, const Vec3& b) {
 class BoxTree {
  public:
   static constexpr int kLeaf = 4;
-  static constexpr int kMaxStack = 64;
 
   void Build(const std::vector<Aabb>& boxes) {
     const int n = static_cast<int>(boxes.size());
@@ -180,12 +180,9 @@ class BoxTree {
   template <class Dist2>
   void Nearest(const Vec3& p, const Dist2& dist2, Real* best_d2, int* best_id) const {
     if (nodes_.empty()) return;
-    int stack[kMaxStack];
-    int top = 0;
-    stack[top++] = 0;
-    while (top > 0) {
-      const Node& nd = nodes_[stack[--top]];
-      if (BoxDist2(p, nd.lo, nd.hi) > *best_d2) continue;
+    WalkBvh(0, [&](const BvhEntry& en, BvhStack& stack) {
+      const Node& nd = nodes_[en.node];
+      if (BoxDist2(p, nd.lo, nd.hi) > *best_d2) return;
       if (nd.count > 0) {
         for (int k = 0; k < nd.count; ++k) {
           const int id = order_[nd.first + k];
@@ -195,20 +192,16 @@ class BoxTree {
             *best_id = id;
           }
         }
-        continue;
+        return;
       }
-      // visit the nearer child first (pushed last)
-      const int l = static_cast<int>(&nd - nodes_.data()) + 1, r = nd.first;
+      // visit the nearer child first (pushed last); the farther only while it can still be nearer
+      const int l = en.node + 1, r = nd.first;
       const Real dl = BoxDist2(p, nodes_[l].lo, nodes_[l].hi);
       const Real dr = BoxDist2(p, nodes_[r].lo, nodes_[r].hi);
-      if (dl <= dr) {
-        if (dr <= *best_d2) stack[top++] = r;
-        stack[top++] = l;
-      } else {
-        if (dl <= *best_d2) stack[top++] = l;
-        stack[top++] = r;
-      }
-    }
+      const int near = dl <= dr ? l : r, far = dl <= dr ? r : l;
+      if (std::max(dl, dr) <= *best_d2) stack.Push(far);
+      stack.Push(near);
+    });
   }
 
   // every primitive whose box lies within sqrt(radius2_fn()) of p; radius may shrink as the
@@ -216,27 +209,19 @@ class BoxTree {
   template <class Visit, class Radius2>
   void Within(const Vec3& p, const Visit& visit, const Radius2& radius2) const {
     if (nodes_.empty()) return;
-    int stack[kMaxStack];
-    int top = 0;
-    stack[top++] = 0;
-    while (top > 0) {
-      const Node& nd = nodes_[stack[--top]];
-      if (BoxDist2(p, nd.lo, nd.hi) > radius2()) continue;
+    WalkBvh(0, [&](const BvhEntry& en, BvhStack& stack) {
+      const Node& nd = nodes_[en.node];
+      if (BoxDist2(p, nd.lo, nd.hi) > radius2()) return;
       if (nd.count > 0) {
         for (int k = 0; k < nd.count; ++k) visit(order_[nd.first + k]);
-        continue;
+        return;
       }
-      const int l = static_cast<int>(&nd - nodes_.data()) + 1, r = nd.first;
+      const int l = en.node + 1, r = nd.first;
       const Real dl = BoxDist2(p, nodes_[l].lo, nodes_[l].hi);
       const Real dr = BoxDist2(p, nodes_[r].lo, nodes_[r].hi);
-      if (dl <= dr) {
-        stack[top++] = r;
-        stack[top++] = l;
-      } else {
-        stack[top++] = l;
-        stack[top++] = r;
-      }
-    }
+      stack.Push(dl <= dr ? r : l);  // the nearer child pushed last
+      stack.Push(dl <= dr ? l : r);
+    });
   }
 
   size_t bytes() const { return nodes_.capacity() * sizeof(Node) + order_.capacity() * sizeof(int); }

@@ -30,6 +30,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "anatomy/bvh_walk.h"
+
 namespace sim {
 
 // [SECTION] round cone ------------------------------------------------------------------------
@@ -140,6 +142,31 @@ constexpr Real kExactMargin = 1e-12;
 // close to where that happened, then tries to gather a set again (unit: m)
 constexpr Real kExactSpan = 2e-3;
 
+template <class Whole, class Partner>
+void TreeLumen::VisitPartners(int i, const Whole& whole, const Partner& partner) const {
+  const LumenPrimitive& c = prims_[i];
+  const Real k = 2 * c.blend;
+  const Aabb& a = prim_box_[i];
+  WalkBvh(0, [&](const BvhEntry& en, BvhStack& stack) {
+    const Node& nd = nodes_[en.node];
+    const NodeExtra& e = extra_[en.node];
+    if (c.blend_with < e.seg_lo || c.blend_with > e.seg_hi || !Near(a, nd.box, k)) return;
+    if (whole(nd, e)) return;
+    if (nd.left >= 0) {
+      stack.Push(nd.left);
+      stack.Push(nd.right);
+      return;
+    }
+    for (int q = nd.first; q < nd.first + nd.count; ++q) {
+      const int32_t j = order_[q];
+      const LumenPrimitive& o = prims_[j];
+      // the partner's own vessel, not a dome on it
+      if (j == i || o.segment != c.blend_with || o.blend_with == o.segment || !Near(a, prim_box_[j], k)) continue;
+      partner(j);
+    }
+  });
+}
+
 TreeLumen::TreeLumen(std::vector<LumenPrimitive> prims, size_t max_partner_ids) : prims_(std::move(prims)) {
   const int n = static_cast<int>(prims_.size());
   prim_box_.resize(n);
@@ -166,30 +193,8 @@ TreeLumen::TreeLumen(std::vector<LumenPrimitive> prims, size_t max_partner_ids) 
     partner_first_[i] = static_cast<int>(partners_.size());
     const LumenPrimitive& c = prims_[i];
     if (c.blend_with < 0) continue;
-    const Real k = 2 * c.blend;
-    const Aabb& a = prim_box_[i];
     found.clear();
-    int stack[128];
-    int top = 0;
-    stack[top++] = 0;
-    while (top > 0) {
-      const int ni = stack[--top];
-      const Node& nd = nodes_[ni];
-      if (c.blend_with < extra_[ni].seg_lo || c.blend_with > extra_[ni].seg_hi || !Near(a, nd.box, k)) continue;
-      if (nd.left >= 0) {
-        if (top + 2 > 128) continue;  // depth is log2(n / 4): never reached
-        stack[top++] = nd.left;
-        stack[top++] = nd.right;
-        continue;
-      }
-      for (int q = nd.first; q < nd.first + nd.count; ++q) {
-        const int32_t j = order_[q];
-        const LumenPrimitive& o = prims_[j];
-        // the partner's own vessel, not a dome on it
-        if (j == i || o.segment != c.blend_with || o.blend_with == o.segment) continue;
-        if (Near(a, prim_box_[j], k)) found.push_back(j);
-      }
-    }
+    VisitPartners(i, [](const Node&, const NodeExtra&) { return false; }, [&](int32_t j) { found.push_back(j); });
     std::sort(found.begin(), found.end());
     partners_.insert(partners_.end(), found.begin(), found.end());
     if (partners_.size() > max_partner_ids) {
@@ -209,35 +214,18 @@ TreeLumen::TreeLumen(std::vector<LumenPrimitive> prims, size_t max_partner_ids) 
     const Real k = 2 * c.blend;
     const Aabb& a = prim_box_[i];
     PartnerHull h;
-    int stack[128];
-    int top = 0;
-    stack[top++] = 0;
-    while (top > 0) {
-      const int ni = stack[--top];
-      const Node& nd = nodes_[ni];
-      const NodeExtra& e = extra_[ni];
-      if (c.blend_with < e.seg_lo || c.blend_with > e.seg_hi || !Near(a, nd.box, k)) continue;
+    auto whole = [&](const Node& nd, const NodeExtra& e) {
       const bool inside = nd.box.lo.x >= a.lo.x - k && nd.box.hi.x <= a.hi.x + k && nd.box.lo.y >= a.lo.y - k &&
                           nd.box.hi.y <= a.hi.y + k && nd.box.lo.z >= a.lo.z - k && nd.box.hi.z <= a.hi.z + k;
-      if (inside && e.seg_lo == e.seg_hi && !e.dome) {  // every primitive of the node is a partner
-        h.box.Add(nd.box);
-        h.max_radius = std::max(h.max_radius, nd.max_radius);
-        continue;
-      }
-      if (nd.left >= 0) {
-        if (top + 2 > 128) continue;
-        stack[top++] = nd.left;
-        stack[top++] = nd.right;
-        continue;
-      }
-      for (int q = nd.first; q < nd.first + nd.count; ++q) {
-        const int32_t j = order_[q];
-        const LumenPrimitive& o = prims_[j];
-        if (j == i || o.segment != c.blend_with || o.blend_with == o.segment || !Near(a, prim_box_[j], k)) continue;
-        h.box.Add(prim_box_[j]);
-        h.max_radius = std::max({h.max_radius, o.ra, o.rb});
-      }
-    }
+      if (!(inside && e.seg_lo == e.seg_hi && !e.dome)) return false;
+      h.box.Add(nd.box);  // every primitive of the node is a partner
+      h.max_radius = std::max(h.max_radius, nd.max_radius);
+      return true;
+    };
+    VisitPartners(i, whole, [&](int32_t j) {
+      h.box.Add(prim_box_[j]);
+      h.max_radius = std::max({h.max_radius, prims_[j].ra, prims_[j].rb});
+    });
     if (h.box.Empty()) continue;  // no partner near: no fillet
     hull_of_[i] = static_cast<int32_t>(hulls_.size());
     hulls_.push_back(h);
@@ -348,57 +336,51 @@ static Real PrimitiveBound(const LumenPrimitive& c, const Vec3& p) {
 Real TreeLumen::Nearest(const Vec3& p) const {
   // best plain distance (an upper bound of the lumen's distance), branch and bound
   Real best = 1e300;
-  int stack[128];
-  int top = 0;
-  if (!nodes_.empty()) stack[top++] = 0;
-  while (top > 0) {
-    const Node& n = nodes_[stack[--top]];
-    if (NodeBound(n, p) >= best) continue;
+  if (nodes_.empty()) return best;
+  WalkBvh(0, [&](const BvhEntry& en, BvhStack& stack) {
+    const Node& n = nodes_[en.node];
+    if (NodeBound(n, p) >= best) return;
     if (n.left < 0) {
       for (int i = n.first; i < n.first + n.count; ++i) {
         const LumenPrimitive& c = prims_[order_[i]];
         if (PrimitiveBound(c, p) >= best) continue;
         best = std::min(best, RoundConeDistance(c, cones_[order_[i]], p, nullptr));
       }
-      continue;
+      return;
     }
     // nearer child last, so it is popped first
     const Real dl = NodeBound(nodes_[n.left], p), dr = NodeBound(nodes_[n.right], p);
-    if (top + 2 > 128) continue;  // depth is log2(n / 4) ~ 18 at 1e6 primitives: never reached
-    if (dl < dr) {
-      stack[top++] = n.right;
-      stack[top++] = n.left;
-    } else {
-      stack[top++] = n.left;
-      stack[top++] = n.right;
-    }
-  }
+    stack.Push(dl < dr ? n.right : n.left);
+    stack.Push(dl < dr ? n.left : n.right);
+  });
   return best;
 }
 
 int TreeLumen::Collect(const Vec3& p, Real threshold, int32_t* ids, int cap) const {
   threshold += kBoundMargin;
   int count = 0;
-  int stack[128];
-  int top = 0;
-  if (!nodes_.empty()) stack[top++] = 0;
-  while (top > 0) {
-    const Node& n = nodes_[stack[--top]];
-    if (NodeBound(n, p) > threshold + max_blend_) continue;
+  if (nodes_.empty()) return 0;
+  WalkBvh(0, [&](const BvhEntry& en, BvhStack& stack) {
+    const Node& n = nodes_[en.node];
+    if (NodeBound(n, p) > threshold + max_blend_) return;
     if (n.left < 0) {
       for (int i = n.first; i < n.first + n.count; ++i) {
         const int32_t id = order_[i];
         const LumenPrimitive& c = prims_[id];
         if (PrimitiveBound(c, p) > threshold) continue;
-        if (count == cap) return cap + 1;  // does not fit: the caller takes another way
+        if (count > cap - 1) {  // does not fit: the caller takes another way
+          count = cap + 1;
+          stack.Clear();
+          return;
+        }
         ids[count++] = id;
       }
-      continue;
+      return;
     }
-    if (top + 2 > 128) continue;
-    stack[top++] = n.left;
-    stack[top++] = n.right;
-  }
+    stack.Push(n.left);
+    stack.Push(n.right);
+  });
+  if (count > cap) return cap + 1;
   // a fixed order for the same set, whatever the traversal
   std::sort(ids, ids + count);
   return count;
@@ -410,16 +392,8 @@ Real TreeLumen::NearestOf(const Vec3& p, int segment, int near_box, int32_t* id,
   const Aabb* nb = near_box >= 0 ? &prim_box_[near_box] : nullptr;
   const Real k = nb ? 2 * prims_[near_box].blend : 0;
   // depth-first branch and bound, nearer child first; a node's bound travels with it
-  struct Entry {
-    int node;
-    Real bound;
-  };
-  Entry stack[128];
-  int top = 0;
-  if (!nodes_.empty()) stack[top++] = {0, TightBound(0, p)};
-  while (top > 0) {
-    const Entry en = stack[--top];
-    if (en.bound > best + kExactMargin) continue;
+  if (!nodes_.empty()) WalkBvh(TightBound(0, p), [&](const BvhEntry& en, BvhStack& stack) {
+    if (en.bound > best + kExactMargin) return;
     const Node& n = nodes_[en.node];
     if (n.left < 0) {
       for (int i = n.first; i < n.first + n.count; ++i) {
@@ -434,19 +408,18 @@ Real TreeLumen::NearestOf(const Vec3& p, int segment, int near_box, int32_t* id,
           best_id = j;
         }
       }
-      continue;
+      return;
     }
-    Entry child[2];
+    BvhEntry child[2];
     int m = 0;
     for (const int c : {n.left, n.right}) {
       if (segment >= 0 && (segment < extra_[c].seg_lo || segment > extra_[c].seg_hi)) continue;
       if (nb && !Near(*nb, nodes_[c].box, k)) continue;
       child[m++] = {c, TightBound(c, p)};
     }
-    if (top + 2 > 128) continue;  // depth is log2(n / 4): never reached
     if (m == 2 && child[0].bound < child[1].bound) std::swap(child[0], child[1]);
-    for (int c = 0; c < m; ++c) stack[top++] = child[c];
-  }
+    for (int c = 0; c < m; ++c) stack.Push(child[c].node, child[c].bound);
+  });
   *id = best_id;
   if (grad && best_id >= 0) RoundConeDistance(prims_[best_id], cones_[best_id], p, grad);
   return best;
@@ -598,10 +571,6 @@ LumenSample TreeLumen::Exact(const Vec3& p) const {
   // the nearest primitive's own fillet first (usually the lowest one: a tight bound early),
   // then the rest best first
   try_fillet(nearest);
-  struct Entry {
-    int node;
-    Real bound;
-  };
   auto node_bound = [&](int ni) {
     const NodeExtra& e = extra_[ni];
     if (e.max_blend <= 0) return 1e300;
@@ -609,24 +578,19 @@ LumenSample TreeLumen::Exact(const Vec3& p) const {
     if (lb > d_min + 1.25 * e.max_blend + kExactMargin) return 1e300;
     return smin(lb, partner_floor(e.partner), e.max_blend);
   };
-  Entry stack[128];
-  int top = 0;
-  stack[top++] = {0, node_bound(0)};
-  while (top > 0) {
-    const Entry en = stack[--top];
-    if (en.bound > best + kExactMargin) continue;
+  WalkBvh(node_bound(0), [&](const BvhEntry& en, BvhStack& stack) {
+    if (en.bound > best + kExactMargin) return;
     const Node& n = nodes_[en.node];
     if (n.left < 0) {
       for (int i = n.first; i < n.first + n.count; ++i)
         if (order_[i] != nearest) try_fillet(order_[i]);
-      continue;
+      return;
     }
-    if (top + 2 > 128) continue;  // depth is log2(n / 4): never reached
-    Entry l{n.left, node_bound(n.left)}, r{n.right, node_bound(n.right)};
+    BvhEntry l{n.left, node_bound(n.left)}, r{n.right, node_bound(n.right)};
     if (l.bound < r.bound) std::swap(l, r);
-    stack[top++] = l;
-    stack[top++] = r;
-  }
+    stack.Push(l.node, l.bound);
+    stack.Push(r.node, r.bound);
+  });
   return out;
 }
 

@@ -49,6 +49,12 @@ class TreeLumen final : public LumenQuery {
   bool partner_lists() const { return !partner_first_.empty(); }
 
  private:
+  // the BVH walk over primitive i's fillet partners (the primitives of its partner segment near
+  // it): whole(node) may take a node as a whole and return true, else each partner primitive j
+  // goes to partner(j)
+  template <class Whole, class Partner>
+  void VisitPartners(int i, const Whole& whole, const Partner& partner) const;
+
   struct Node {
     Aabb box;
     Real max_radius = 0;
