@@ -347,21 +347,10 @@ void Therapy::StartInflation(int k, const ProcedureCommand& p, const TherapyWorl
     b.zone = keep_zone >= 0 && Distance(st_->zones[keep_zone].centre, b.p[b.points / 2]) < 1e-3 ? keep_zone : AddZone(false);
     // a balloon-expandable stent on it: a record that expands with the balloon
     if (d.stent_type == StentType::BalloonExpandable && !st_->released[k] && st_->stent_count < kMaxStents) {
-      StentRecord& s = st_->stents[st_->stent_count++];
-      s = StentRecord{};
-      s.kind = d.stent_type;
-      s.device = &d;
-      s.slot = k;
-      s.points = kStentPoints;
+      StentRecord& s = NewStent(k, w);
       s.length = d.stent_length_mm * kMm * (1 - d.stent_foreshortening);
       const Real mid = (d.stent_from_mm + 0.5 * d.stent_length_mm) * kMm;
       Sample(w, k, mid - 0.5 * s.length, s.length, s.p, s.points);
-      s.nominal_diameter = d.stent_diameter_mm * kMm;
-      s.crowns = d.stent_crowns;
-      s.strands = d.stent_strands;
-      s.strut_thickness = d.strut_thickness_mm * kMm;
-      s.metal_coverage = d.metal_coverage;
-      s.path_segment = w.instrument[k].tip_segment;
       for (int i = 0; i < s.points; ++i) {
         const Vessel v = VesselOnPath(s.p[i], s.path_segment);
         s.ref_r[i] = v.ref_r;
@@ -471,7 +460,7 @@ void Therapy::AddFlap(const Vec3& centre, int segment, Real s, Real half, Real f
   SetZone(z, p, r, kStentPoints);
 }
 
-void Therapy::DeploySelfExpanding(int k, const TherapyWorld& w, ProcedureEvents& events) {
+StentRecord& Therapy::NewStent(int k, const TherapyWorld& w) {
   const DeviceDesc& d = *w.instrument[k].device;
   StentRecord& s = st_->stents[st_->stent_count++];
   s = StentRecord{};
@@ -484,9 +473,15 @@ void Therapy::DeploySelfExpanding(int k, const TherapyWorld& w, ProcedureEvents&
   s.strands = d.stent_strands;
   s.strut_thickness = d.strut_thickness_mm * kMm;
   s.metal_coverage = d.metal_coverage;
+  s.path_segment = w.instrument[k].tip_segment;
+  return s;
+}
+
+void Therapy::DeploySelfExpanding(int k, const TherapyWorld& w, ProcedureEvents& events) {
+  const DeviceDesc& d = *w.instrument[k].device;
+  StentRecord& s = NewStent(k, w);
   // the crimped length first, to find how far it expands; then foreshortened from its distal end
   const Real from = d.stent_from_mm * kMm, crimped = d.stent_length_mm * kMm;
-  s.path_segment = w.instrument[k].tip_segment;
   Sample(w, k, from, crimped, s.p, s.points);
   Real ratio = 0;
   for (int i = 0; i < s.points; ++i) {

@@ -80,6 +80,8 @@ class Therapy {
   void StartInflation(int slot, const ProcedureCommand& p, const TherapyWorld& w);
   void Deflate(int slot, const TherapyWorld& w, ProcedureEvents& events);
   void DeploySelfExpanding(int slot, const TherapyWorld& w, ProcedureEvents& events);
+  /// the next stent record, its device's fields set (kind, size, struts) for slot `slot`
+  StentRecord& NewStent(int slot, const TherapyWorld& w);
   void TackFlaps(const StentRecord& s);
   void AddFlap(const Vec3& centre, int segment, Real s, Real half, Real flap);
   void UpdateLesions(const Vec3* p, int n);
