@@ -79,27 +79,37 @@ Vec3 SpineAt(double z, double z_arch) {
   return {0, y, z};
 }
 
-void BuildPatient(const sim::Anatomy& anatomy, uint64_t seed, XrayAnatomy& xa) {
-  const double mm = sim::kMm;
-  Jitter j{seed * 0x2545F4914F6CDD1Dull + 1};
+// where the patient's parts go, from the vessel tree: the aortic root's distal end places the
+// heart, the arch top the shoulders; a coronary tree gets the chest, a neuro one the head
+struct PatientLayout {
+  Vec3 root{0, 0, 250 * sim::kMm};
+  double z_arch = 320 * sim::kMm;
+  double z_shoulder = 0, trunk_lo = -250 * sim::kMm;
+};
+
+PatientLayout LayOutPatient(const sim::Anatomy& anatomy, XrayAnatomy& xa) {
+  PatientLayout L;
   const auto& tree = anatomy.tree();
-  // the aortic root's distal end places the heart; the arch top places the shoulders
-  Vec3 root{0, 0, 250 * mm};
-  double z_arch = 320 * mm;
   bool coronary = false, neuro = false;
   for (size_t i = 0; i < tree.segments.size(); ++i) {
     const auto& seg = anatomy.segments()[i];
     if (seg.centerline.empty()) continue;
-    if (tree.segments[i].name == "aortic root") root = seg.centerline.back();
-    if (tree.segments[i].name == "aortic arch") z_arch = seg.centerline.front().z;
+    if (tree.segments[i].name == "aortic root") L.root = seg.centerline.back();
+    if (tree.segments[i].name == "aortic arch") L.z_arch = seg.centerline.front().z;
     coronary |= tree.segments[i].region == "coronary";
     neuro |= tree.segments[i].region == "neuro";
   }
   xa.chest = coronary || !neuro;
   xa.head = neuro;
+  L.z_shoulder = L.z_arch + 60 * sim::kMm;
+  return L;
+}
+
+// The patient's stages below draw from one seeded stream (Jitter) in BuildPatient's order.
+
+void AddTrunk(const PatientLayout& L, Jitter& j, XrayAnatomy& xa) {
+  const double mm = sim::kMm, z_shoulder = L.z_shoulder, trunk_lo = L.trunk_lo;
   // trunk: soft tissue from the pelvis to the shoulders, an elliptic cylinder 30 x 21 cm
-  const double z_shoulder = z_arch + 60 * mm;
-  const double trunk_lo = -250 * mm;
   xa.body.push_back(Ellipsoid({0, 10 * mm, (trunk_lo + z_shoulder) / 2}, {150 * mm, 105 * mm, (z_shoulder - trunk_lo) / 2},
                               mu::kSoftTissue));
   // soft tissue that is not uniform: a few faint seeded lumps (fat and muscle differ by ~10 %)
@@ -108,6 +118,11 @@ void BuildPatient(const sim::Anatomy& anatomy, uint64_t seed, XrayAnatomy& xa) {
     const double r = (40 + 40 * j.Next()) * mm;
     xa.body.push_back(Ellipsoid(c, {r, r * 0.8, r * 1.3}, float((2 * j.Next() - 1) * 0.04 * mu::kSoftTissue)));
   }
+}
+
+void AddLungsAndHeart(const PatientLayout& L, Jitter& j, XrayAnatomy& xa) {
+  const double mm = sim::kMm;
+  const Vec3 root = L.root;
   // lungs (air) above domed diaphragms, the right dome higher (the liver), the heart between
   const Vec3 heart = root + Vec3{j.Around(28, 0.1) * mm, -18 * mm, -28 * mm};
   for (int side : {-1, 1}) {
@@ -128,6 +143,10 @@ void BuildPatient(const sim::Anatomy& anatomy, uint64_t seed, XrayAnatomy& xa) {
     h.az = F(Vec3{std::sin(a), 0, std::cos(a)} * rz);
     xa.body.push_back(h);
   }
+}
+
+void AddSpine(const PatientLayout& L, Jitter& j, XrayAnatomy& xa) {
+  const double mm = sim::kMm, z_arch = L.z_arch, z_shoulder = L.z_shoulder, trunk_lo = L.trunk_lo;
   // spine: vertebral bodies (cortical shell, cancellous core), discs between, posterior elements
   const double z_skull = xa.head ? z_arch + 230 * mm : z_shoulder + 120 * mm;
   double z = trunk_lo;
@@ -146,6 +165,10 @@ void BuildPatient(const sim::Anatomy& anatomy, uint64_t seed, XrayAnatomy& xa) {
     xa.body.push_back(Ellipsoid(mid + Vec3{0, r + 22 * mm, -h * 0.2}, {3.5 * mm, 12 * mm, h * 0.3}, mu::kCorticalExcess));
     z += h + (cervical ? 4 : 6) * mm;
   }
+}
+
+void AddRibsAndClavicles(const PatientLayout& L, Jitter& j, XrayAnatomy& xa) {
+  const double mm = sim::kMm, z_arch = L.z_arch, z_shoulder = L.z_shoulder;
   if (xa.chest || xa.head) {
     // ribs: from the transverse processes of the 12 thoracic vertebrae round the trunk, falling
     // toward the front; the upper ones short of the sternum
@@ -178,6 +201,10 @@ void BuildPatient(const sim::Anatomy& anatomy, uint64_t seed, XrayAnatomy& xa) {
                   {mu::kCorticalExcess, mu::kCorticalExcess}, xa.bone_tubes);
     }
   }
+}
+
+void AddHead(const PatientLayout& L, Jitter& j, XrayAnatomy& xa) {
+  const double mm = sim::kMm, z_arch = L.z_arch;
   if (xa.head) {
     // neck and head tissue, the skull a shell 7 mm thick, the dense petrous ridges at its base
     const double zn = z_arch + 60 * mm, zh = z_arch + 280 * mm;
@@ -211,6 +238,16 @@ void BuildPatient(const sim::Anatomy& anatomy, uint64_t seed, XrayAnatomy& xa) {
     AddPolyline(jaw, std::vector<float>(12, float(8 * mm)), std::vector<float>(12, float(5 * mm)),
                 std::vector<float>(12, mu::kCorticalExcess), xa.bone_tubes);
   }
+}
+
+void BuildPatient(const sim::Anatomy& anatomy, uint64_t seed, XrayAnatomy& xa) {
+  Jitter j{seed * 0x2545F4914F6CDD1Dull + 1};
+  const PatientLayout L = LayOutPatient(anatomy, xa);
+  AddTrunk(L, j, xa);
+  AddLungsAndHeart(L, j, xa);
+  AddSpine(L, j, xa);
+  AddRibsAndClavicles(L, j, xa);
+  AddHead(L, j, xa);
 }
 
 }  // namespace
