@@ -4,18 +4,23 @@ include(GoogleTest)
 
 file(GLOB SIM_TESTS CONFIGURE_DEPENDS sim/*.cpp)
 file(GLOB SUPPORT_SOURCES CONFIGURE_DEPENDS support/*.cpp)
+list(REMOVE_ITEM SUPPORT_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/support/alloc_counter.cpp)
+# the counting global operator new (support/alloc_counter.h), only in the executables that check
+# a path allocates nothing: objects, so the replacement is always linked in
+add_library(irsim_alloc_counter OBJECT support/alloc_counter.cpp)
+target_include_directories(irsim_alloc_counter PUBLIC support)
 add_library(irsim_test_support STATIC ${SUPPORT_SOURCES})
 target_include_directories(irsim_test_support PUBLIC support ${CMAKE_SOURCE_DIR}/sim/src)
 target_link_libraries(irsim_test_support PUBLIC irsim_sim GTest::gtest)
 target_compile_definitions(irsim_test_support PUBLIC IRSIM_CONTENT_DIR="${IRSIM_CONTENT_DIR}")
 
 add_executable(sim_tests ${SIM_TESTS})
-target_link_libraries(sim_tests PRIVATE irsim_test_support GTest::gtest_main Eigen3::Eigen)  # Eigen: dense reference solves
+target_link_libraries(sim_tests PRIVATE irsim_test_support irsim_alloc_counter GTest::gtest_main Eigen3::Eigen)  # Eigen: dense reference solves
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
-# the step allocates nothing: counted by a global operator new of its own executable
+# the step allocates nothing: counted by the global operator new of its own executable
 add_executable(alloc_tests alloc/step_alloc_test.cpp)
-target_link_libraries(alloc_tests PRIVATE irsim_test_support GTest::gtest_main)
+target_link_libraries(alloc_tests PRIVATE irsim_test_support irsim_alloc_counter GTest::gtest_main)
 gtest_discover_tests(alloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # the soak: 10 simulated minutes per shipped anatomy (label soak)
@@ -27,7 +32,7 @@ file(GLOB APP_TESTS CONFIGURE_DEPENDS app/*.cpp curricula/*.cpp)  # curricula/: 
 if(APP_TESTS)
   # the commands run in-process (irsim_app); executable_test.cpp alone runs the binary (IRSIM_EXE)
   add_executable(app_tests ${APP_TESTS})
-  target_link_libraries(app_tests PRIVATE irsim_app irsim_test_support GTest::gtest_main nlohmann_json::nlohmann_json stb)
+  target_link_libraries(app_tests PRIVATE irsim_app irsim_test_support irsim_alloc_counter GTest::gtest_main nlohmann_json::nlohmann_json stb)
   target_include_directories(app_tests PRIVATE /usr/include/stb /usr/include/imgui)  # imgui: the live screen driven through its input state
   target_compile_definitions(app_tests PRIVATE IRSIM_EXE="$<TARGET_FILE:irsim>" IRSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(app_tests irsim)
@@ -49,10 +54,12 @@ add_executable(assessment_tests ${ASSESSMENT_TESTS})
 # zlib: a test writes an irsim-replay/1 record (the layout before therapy commands) byte by byte
 find_package(ZLIB REQUIRED)
 target_link_libraries(assessment_tests PRIVATE irsim_assessment SQLite::SQLite3 ZLIB::ZLIB GTest::gtest_main)
+target_include_directories(assessment_tests PRIVATE support)  # files.h
 gtest_discover_tests(assessment_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 # the trainee-database commands, run as the irsim program
 add_executable(store_cli_tests assessment/cli/store_cli_test.cpp)
 target_link_libraries(store_cli_tests PRIVATE GTest::gmock GTest::gtest_main)
+target_include_directories(store_cli_tests PRIVATE support)  # files.h
 target_compile_definitions(store_cli_tests PRIVATE IRSIM_EXE="$<TARGET_FILE:irsim>" IRSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(store_cli_tests irsim)
 gtest_discover_tests(store_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -1,30 +1,16 @@
 // The simulation step allocates nothing after creation (DESIGN.md): global operator new is
-// counted in this executable of its own, and stepping a World with two coaxial instruments
+// counted (tests/support/alloc_counter.h) in this executable of its own, and stepping a World with two coaxial instruments
 // through pushes, pulls, rolls, contact, resampling and changes of the lead, with injections,
 // fluoroscopy, a cine run and a C-arm move, must not call it.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
-#include <cstdlib>
-#include <new>
 #include <vector>
 
+#include "alloc_counter.h"
 #include "scenarios.h"
 #include "sim/world.h"
 
-static std::atomic<long> g_allocations{0};
-
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace sim;
 
@@ -42,7 +28,7 @@ TEST(StepAllocations, WorldStepAllocatesNothing) {
   in.instrument[1].push_velocity = 0.04;
   for (int i = 0; i < 200; ++i) ASSERT_EQ(w.Step(in, out), StepStatus::Ok);
   WorldSnapshot snap = w.Snapshot();  // the real-time loop publishes one per frame
-  const long before = g_allocations.load();
+  const long before = simtest::Allocations();
   int leads = 0, injections = 0, refused = 0;
   bool wire_led = true;
   for (int i = 0; i < 6000; ++i) {
@@ -83,11 +69,11 @@ TEST(StepAllocations, WorldStepAllocatesNothing) {
       ++leads;
     }
   }
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(simtest::Allocations() - before, 0);
   // and the counter counts
-  const long probe_before = g_allocations.load();
+  const long probe_before = simtest::Allocations();
   std::vector<int> probe(static_cast<size_t>(out.nodes) + 1);
-  EXPECT_EQ(g_allocations.load() - probe_before, 1);
+  EXPECT_EQ(simtest::Allocations() - probe_before, 1);
   EXPECT_EQ(probe.size(), static_cast<size_t>(out.nodes) + 1);
   EXPECT_GT(leads, 0);  // the lead changed hands at least once
   EXPECT_GT(out.contacts, 0);
@@ -115,7 +101,7 @@ TEST(StepAllocations, BalloonsAndStentsAllocateNothing) {
   StepOutput out;
   for (int i = 0; i < 100; ++i) ASSERT_EQ(w.Step(in, out), StepStatus::Ok);
   WorldSnapshot snap = w.Snapshot();
-  const long before = g_allocations.load();
+  const long before = simtest::Allocations();
   int deployed = 0, deflated = 0;
   for (int i = 0; i < 6000; ++i) {
     in = StepInput{};
@@ -145,7 +131,7 @@ TEST(StepAllocations, BalloonsAndStentsAllocateNothing) {
     if (i % 16 == 0) w.Snapshot(snap);
   }
   ASSERT_TRUE(w.Restore(snap));
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(simtest::Allocations() - before, 0);
   EXPECT_EQ(deployed, 1);
   EXPECT_EQ(deflated, 2);
   EXPECT_EQ(w.procedure().stents().size(), 1u);

@@ -11,6 +11,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "files.h"
+
 namespace {
 
 struct Exec {
@@ -30,12 +32,7 @@ Exec RunIrsim(const std::string& args) {
   return r;
 }
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using simtest::ReadFile;
 
 TEST(IrsimExecutable, RunsAScriptEndToEndAndFailsWhenStdoutIsFull) {
   const std::string dir = ::testing::TempDir();

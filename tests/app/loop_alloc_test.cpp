@@ -1,11 +1,8 @@
 // The real-time path allocates nothing once running: global operator new is counted in app_tests
-// (this file; it only counts), and the loop's thread stepping a World with a script or the hands,
+// (tests/support/alloc_counter.h), and the loop's thread stepping a World with a script or the hands,
 // and the bridge's poll, mapping and force command with a device sending at 1 kHz, must not call it.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
 
 #include "haptic/bridge.h"
 #include "haptic/haptic_driver.h"
@@ -15,22 +12,10 @@
 #include "realtime/clock.h"
 #include "realtime/script_driver.h"
 #include "realtime/sim_loop.h"
+#include "alloc_counter.h"
 #include "scenarios.h"
 #include "sim/script.h"
 #include "sim/world.h"
-
-static std::atomic<long> g_news{0};
-
-void* operator new(std::size_t n) {
-  g_news.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace app;
 
@@ -48,10 +33,10 @@ std::unique_ptr<sim::World> Lad(int nodes) {
 }  // namespace
 
 TEST(LoopAllocations, TheCounterCounts) {
-  const long before = g_news.load();
+  const long before = simtest::Allocations();
   void* p = ::operator new(16);  // a new-expression may be elided, a call may not
   ::operator delete(p);
-  EXPECT_EQ(g_news.load() - before, 1);
+  EXPECT_EQ(simtest::Allocations() - before, 1);
 }
 
 TEST(LoopAllocations, TheLoopThreadAllocatesNothingWhileItSteps) {
@@ -74,7 +59,7 @@ TEST(LoopAllocations, TheLoopThreadAllocatesNothingWhileItSteps) {
   input::HandState h;
   h.held[static_cast<int>(input::Action::Push)] = true;
   rt::SleepUntil(rt::NowNs() + 200000000, 0);
-  const long before = g_news.load();
+  const long before = simtest::Allocations();
   for (int i = 0; i < 30; ++i) {  // the UI thread's side too: publish the hands at 60 Hz
     h.held[static_cast<int>(input::Action::RollCw)] = i % 2;
     // the balloon and stent buttons too (no balloon in: the refusal path)
@@ -90,7 +75,7 @@ TEST(LoopAllocations, TheLoopThreadAllocatesNothingWhileItSteps) {
     }
     rt::SleepUntil(rt::NowNs() + 16666667, 0);
   }
-  const long during = g_news.load() - before;
+  const long during = simtest::Allocations() - before;
   loop.Stop();
   EXPECT_EQ(during, 0) << "allocations in 0.5 s of the loop at 1 kHz";
   EXPECT_GT(shadow.value()->time(), 0.5);
@@ -111,9 +96,9 @@ TEST(LoopAllocations, AScriptPlayedLiveAllocatesNothing) {
   rt::SimLoop loop(*w.value(), driver, rt::LoopDesc{});
   loop.Start();
   rt::SleepUntil(rt::NowNs() + 100000000, 0);  // the inserts (they allocate) are done by then
-  const long before = g_news.load();
+  const long before = simtest::Allocations();
   rt::SleepUntil(rt::NowNs() + 500000000, 0);
-  const long during = g_news.load() - before;
+  const long during = simtest::Allocations() - before;
   loop.Stop();
   EXPECT_EQ(during, 0);
 }
@@ -154,8 +139,8 @@ TEST(LoopAllocations, TheBridgePollMappingAndForceCommandAllocateNothing) {
     }
   };
   for (int i = 0; i < 50; ++i) one(i);
-  const long before = g_news.load();
+  const long before = simtest::Allocations();
   for (int i = 50; i < 1050; ++i) one(i);
-  EXPECT_EQ(g_news.load() - before, 0);
+  EXPECT_EQ(simtest::Allocations() - before, 0);
   EXPECT_EQ(bridge.counters().dropped(), 0) << bridge.Summary();
 }

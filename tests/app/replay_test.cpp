@@ -9,6 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "figures.h"
+#include "files.h"
 #include "cli/exercise_run.h"
 #include "cli_run.h"
 #include "sim/json_reader.h"
@@ -19,10 +21,6 @@ std::string Temp(const std::string& name) {
   return (std::filesystem::temp_directory_path() / ("irsim_replay_test_" + std::to_string(getpid()) + "_" + name)).string();
 }
 
-void Write(const std::string& path, const std::string& bytes) {
-  std::ofstream f(path, std::ios::binary);
-  f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-}
 
 class ReplayFile : public ::testing::Test {
  protected:
@@ -34,7 +32,7 @@ class ReplayFile : public ::testing::Test {
     ASSERT_TRUE(run.ok()) << run.error().message;
     record_ = new assess::ReplayRecord(run.value().record);
     path_ = new std::string(Temp("expert.rec"));
-    Write(*path_, assess::EncodeReplay(*record_));
+    simtest::WriteFile(*path_, assess::EncodeReplay(*record_));
   }
   static void TearDownTestSuite() {
     std::filesystem::remove(*path_);
@@ -65,7 +63,7 @@ TEST_F(ReplayFile, EditedMetricIsCaught) {
   for (auto& m : r.summary.metrics)
     if (m.name == "contrast_mL") m.value = 6;  // claims less contrast than was given
   const std::string p = Temp("metric.rec");
-  Write(p, assess::EncodeReplay(r));  // a valid checksum: only re-simulation can tell
+  simtest::WriteFile(p, assess::EncodeReplay(r));  // a valid checksum: only re-simulation can tell
   auto v = apptest::Irsim({"replay", "verify", p});
   EXPECT_EQ(v.code, 1) << v.all();
   EXPECT_NE(v.err.find("metric contrast_mL recorded 6, re-simulated 15.99"), std::string::npos) << v.err;
@@ -82,7 +80,7 @@ TEST_F(ReplayFile, EditedInputLogIsCaught) {
     }
   ASSERT_TRUE(edited);
   const std::string p = Temp("inputs.rec");
-  Write(p, assess::EncodeReplay(r));
+  simtest::WriteFile(p, assess::EncodeReplay(r));
   auto v = apptest::Irsim({"replay", "verify", p});
   EXPECT_EQ(v.code, 1) << v.all();
   EXPECT_NE(v.err.find(": state hash "), std::string::npos) << v.err;
@@ -94,7 +92,7 @@ TEST_F(ReplayFile, TruncatedFileRefused) {
   auto bytes = sim::ReadContentFile(*path_, 1 << 26);
   ASSERT_TRUE(bytes.ok());
   const std::string p = Temp("cut.rec");
-  Write(p, bytes.value().substr(0, bytes.value().size() / 2));
+  simtest::WriteFile(p, bytes.value().substr(0, bytes.value().size() / 2));
   for (const char* verb : {"info", "verify"}) {
     auto v = apptest::Irsim({"replay", verb, p});
     EXPECT_EQ(v.code, 1) << v.all();
@@ -116,7 +114,7 @@ TEST_F(ReplayFile, RescoreWithANewRubric) {
   for (auto& m : ex["rubric"]["metrics"])
     if (m["metric"] == "contrast_mL") m["target"] = 4;
   const std::string p = Temp("strict.json");
-  Write(p, ex.dump());
+  simtest::WriteFile(p, ex.dump());
   auto strict = apptest::Irsim({"rescore", *path_, "--exercise", p, "--json"});
   ASSERT_EQ(strict.code, 0) << strict.all();
   const double score = nlohmann::json::parse(strict.out)["score"].get<double>();
@@ -159,7 +157,7 @@ TEST(ReplayTherapy, BalloonAndStentRunRecordsAndVerifies) {
   EXPECT_EQ(places, 3);       // guide, wire, balloon
   EXPECT_GE(inflations, 2);   // predilation and deployment
   const std::string path = Temp("stent.rec");
-  Write(path, assess::EncodeReplay(rec));
+  simtest::WriteFile(path, assess::EncodeReplay(rec));
   auto v = apptest::Irsim({"replay", "verify", path});
   EXPECT_EQ(v.code, 0) << v.all();
   EXPECT_NE(v.out.find("verified: " + std::to_string(rec.hashes.size()) + " state hashes"), std::string::npos) << v.out;
@@ -178,7 +176,7 @@ TEST(ReplaySize, TenMinuteAttemptWithinTwoMegabytes) {
   ASSERT_TRUE(run.ok()) << run.error().message;
   EXPECT_GE(run.value().summary.end_time, 600);
   const std::string bytes = assess::EncodeReplay(run.value().record);
-  std::printf("10-minute attempt: %.1f s simulated, %zu display frames, record %zu bytes, %.1f s CPU\n",
+  simtest::RecordFigures("ten_minute_attempt", "10-minute attempt: %.1f s simulated, %zu display frames, record %zu bytes, %.1f s CPU\n",
               run.value().summary.end_time, run.value().record.frames.size(), bytes.size(), run.value().cpu_time_s);
   EXPECT_LE(bytes.size(), 2u << 20);
   auto back = assess::DecodeReplay(bytes, "ten.rec");

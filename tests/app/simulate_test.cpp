@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "files.h"
 #include "cli_run.h"
 #include "content.h"
 
@@ -30,16 +31,9 @@ std::string TempPath(const std::string& name) {
   return ::testing::TempDir() + "irsim_sim_" + info->name() + "_" + name;
 }
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using simtest::ReadFile;
 
-void WriteFile(const std::string& path, const std::string& text) {
-  std::ofstream(path, std::ios::binary) << text;
-}
+using simtest::WriteFile;
 
 std::string Script(const std::string& name) { return simtest::ContentDir() + "/scripts/physics/" + name; }
 

@@ -15,12 +15,7 @@ using ::testing::HasSubstr;
 
 namespace {
 
-std::string ReadFile(const std::string& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using simtest::ReadFile;
 
 void Exec(sqlite3* db, const char* q) { ASSERT_EQ(sqlite3_exec(db, q, nullptr, nullptr, nullptr), SQLITE_OK) << q; }
 

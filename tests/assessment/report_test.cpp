@@ -14,12 +14,7 @@ using ::testing::HasSubstr;
 
 namespace {
 
-std::string ReadFile(const std::string& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using simtest::ReadFile;
 
 int Count(const std::string& s, const std::string& what) {
   int n = 0;

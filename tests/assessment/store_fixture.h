@@ -11,6 +11,7 @@
 #include <string>
 
 #include "assess/store.h"
+#include "files.h"
 
 namespace assesstest {
 
@@ -22,12 +23,9 @@ class StoreTest : public ::testing::Test {
 
  protected:
   void SetUp() override {
-    char tmpl[] = "/tmp/irsim_store_XXXXXX";
-    ASSERT_NE(mkdtemp(tmpl), nullptr);
-    dir_ = tmpl;
-    path_ = dir_ + "/trainees.db";
+    dir_ = folder_.path();
+    path_ = folder_.File("trainees.db");
   }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
 
   assess::Store OpenNew(assess::OpenOptions o = {}) {
     o.create = true;
@@ -113,6 +111,7 @@ class StoreTest : public ::testing::Test {
     return db;
   }
 
+  simtest::TempFolder folder_{"irsim_store"};  // removed with the fixture
   std::string dir_, path_;
   assess::Actor admin_;
 };

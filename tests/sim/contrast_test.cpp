@@ -4,30 +4,16 @@
 // limits and refusals, conservation, determinism, and no allocation in Step.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
 #include <cstdlib>
-#include <new>
 #include <string>
 #include <vector>
 
 #include "procedure/contrast.h"
+#include "alloc_counter.h"
 #include "scenarios.h"
 #include "sim/procedure.h"
 
-// allocation counter for this test executable (the step must not allocate)
-static std::atomic<long> g_contrast_allocs{0};
-static std::atomic<bool> g_contrast_counting{false};
-void* operator new(std::size_t n) {
-  if (g_contrast_counting.load()) ++g_contrast_allocs;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace sim;
 
@@ -451,20 +437,17 @@ TEST(Contrast, StepAllocatesNothing) {
   ASSERT_TRUE(m->AddPerforation(Seg(*m, "LAD mid"), 5e-3));
   ProcedureEvents ev;
   ContrastState snap = m->state();
-  g_contrast_allocs = 0;
-  g_contrast_counting = true;
+  const long before = simtest::Allocations();
   for (int i = 0; i < 6000; ++i) {
     ev.Clear();
     m->Step(1e-3, i % 2000 == 0 ? Inject(*m, "left main", 5e-3, 4, 4) : InjectCommand{}, ev);
     if (i == 3000) (void)m->SetLesionSeverity(0, 30);
     if (i == 4000) snap = m->state();
   }
-  g_contrast_counting = false;
-  EXPECT_EQ(g_contrast_allocs.load(), 0);
+  EXPECT_EQ(simtest::Allocations() - before, 0);
   // and the counter counts
-  g_contrast_counting = true;
-  std::vector<int>* probe = new std::vector<int>(10);
-  g_contrast_counting = false;
-  delete probe;
-  EXPECT_GE(g_contrast_allocs.load(), 1);
+  const long probe_before = simtest::Allocations();
+  void* probe = ::operator new(16);  // a new-expression may be elided, a call may not
+  ::operator delete(probe);
+  EXPECT_EQ(simtest::Allocations() - probe_before, 1);
 }

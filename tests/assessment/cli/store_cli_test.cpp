@@ -13,6 +13,8 @@
 #include <sstream>
 #include <string>
 
+#include "files.h"
+
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
@@ -26,19 +28,10 @@ struct RunResult {
 class StoreCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    char t[] = "/tmp/irsim_cli_XXXXXX";
-    ASSERT_NE(mkdtemp(t), nullptr);
-    dir_ = t;
-    db_ = dir_ + "/t.db";
+    dir_ = folder_.path();
+    db_ = folder_.File("t.db");
   }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-
-  static std::string Read(const std::string& p) {
-    std::ifstream f(p, std::ios::binary);
-    std::stringstream ss;
-    ss << f.rdbuf();
-    return ss.str();
-  }
+  static std::string Read(const std::string& p) { return simtest::ReadFile(p); }
   // runs `irsim ARGS` with `input` on standard input
   RunResult Irsim(const std::string& args, const std::string& input, const std::string& env = "") {
     std::ofstream(dir_ + "/in") << input;
@@ -57,6 +50,7 @@ class StoreCli : public ::testing::Test {
     ASSERT_EQ(u.code, 0) << u.err;
     EXPECT_THAT(u.out, HasSubstr("added tom as trainee in A"));
   }
+  simtest::TempFolder folder_{"irsim_cli"};  // removed with the fixture
   std::string dir_, db_;
 };
 
