@@ -11,6 +11,7 @@
 #include <memory>
 #include <vector>
 
+#include "figures.h"
 #include "haptic/bridge.h"
 #include "haptic/force_safety.h"
 #include "haptic/haptic_driver.h"
@@ -528,5 +529,5 @@ TEST(HapticBridge, FuzzOf100000RandomAndMutatedPacketsMovesNothing) {
   EXPECT_EQ(world.instrument(0).depth, depth0);
   EXPECT_EQ(world.instrument(1).depth, depth1);
   EXPECT_EQ(world.instrument(1).roll, roll1);
-  std::printf("fuzz: %lld packets dropped; %s\n", (long long)fuzz, bridge->Summary().c_str());
+  simtest::RecordFigures("fuzz", "fuzz: %lld packets dropped; %s\n", (long long)fuzz, bridge->Summary().c_str());
 }

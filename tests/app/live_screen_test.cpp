@@ -12,6 +12,7 @@
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 
+#include "figures.h"
 #include "platform/backend.h"
 #include "render/gl_api.h"
 #include "realtime/clock.h"
@@ -240,7 +241,7 @@ TEST(ProcedureScreen, TheMonitorShowsTheInstrumentsWhereTheCarmProjectsThem) {
     }
     ASSERT_GT(on, 15) << "rod nodes on the monitor";
     rod /= on, beside /= on, off /= on, off_beside /= on;
-    std::printf("monitor: %d rod nodes in view, grey on the rod %.1f, beside it %.1f; 45 px away %.1f, beside that %.1f\n", on,
+    simtest::RecordFigures("monitor", "monitor: %d rod nodes in view, grey on the rod %.1f, beside it %.1f; 45 px away %.1f, beside that %.1f\n", on,
                 rod, beside, off, off_beside);
     EXPECT_LT(rod, beside - 10) << "the instruments darken the image where the C-arm projects them";
     EXPECT_LT(std::fabs(off - off_beside), (beside - rod) / 2) << "and not beside them";
@@ -264,7 +265,7 @@ TEST(ProcedureScreen, TheMonitorShowsTheInstrumentsWhereTheCarmProjectsThem) {
     EXPECT_EQ(screen.exposures() - before, 9) << "one exposure per new pulse";
     const double holding = timed(0);
     EXPECT_EQ(screen.exposures() - before, 9) << "no exposure without a new pulse";
-    std::printf("procedure screen (OSMesa %s): UI frame median %.1f ms exposing a 1024 x 1024 pulse, %.1f ms holding it\n",
+    simtest::RecordFigures("ui_frame_ms", "procedure screen (OSMesa %s): UI frame median %.1f ms exposing a 1024 x 1024 pulse, %.1f ms holding it\n",
                 gl::RendererName().c_str(), exposing, holding);
     EXPECT_LE(holding, 100.0);
     // the pedal comes up at 9 s: the last image goes to the reference monitor

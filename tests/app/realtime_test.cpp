@@ -9,6 +9,7 @@
 #include <thread>
 #include <vector>
 
+#include "figures.h"
 #include "cli_run.h"
 #include "haptic/bridge.h"
 #include "haptic/emulator.h"
@@ -297,7 +298,7 @@ TEST(HapticLoopback, TheEmulatorDrivesTheBridgeAt1kHzFor10sWithNoLossAndTheSimFo
   for (int k = 0; k < 2; ++k) EXPECT_LE(es.max_axial_N[k], 0.05 + 1e-6) << "the clamp at the declared maximum";
   double med = 0, p99 = 0;
   emu.Latency(med, p99);
-  std::printf("loopback: %lld sensor packets, %lld forces, latency median %.3f ms p99 %.3f ms, lag %.3f mm %.2f deg, "
+  simtest::RecordFigures("loopback", "loopback: %lld sensor packets, %lld forces, latency median %.3f ms p99 %.3f ms, lag %.3f mm %.2f deg, "
               "late wakes %lld dropped %lld\n%s\n",
               (long long)es.sensors_sent, (long long)es.forces, med, p99, worst_depth * 1e3, worst_roll / sim::kDeg,
               (long long)s.late_wakes, (long long)s.dropped, bridge.Summary().c_str());
@@ -329,7 +330,9 @@ TEST(HapticLoopback, ASilentDeviceGetsZeroForceWithin50msHoldsTheRunAndResumesIt
   std::string message;
   const int64_t started = NowNs();
   std::thread device([&] { emu.Run(nullptr); });
-  while (!silent_seen) {  // the render thread sees the hold (after the silence began)
+  // the render thread sees the hold (after the silence began, 0.4 s in); 10 s without it is a hang
+  const int64_t give_up = started + 10000000000;
+  while (!silent_seen && NowNs() < give_up) {
     rt::SleepUntil(NowNs() + 5000000, 0);
     if (loop.Update() && loop.frame().held && loop.frame().step > 0 && NowNs() - started > 400000000) {
       silent_seen = true;
@@ -338,6 +341,7 @@ TEST(HapticLoopback, ASilentDeviceGetsZeroForceWithin50msHoldsTheRunAndResumesIt
     }
   }
   device.join();
+  ASSERT_TRUE(silent_seen) << "the run was not seen held within 10 s of the device going silent";
   const haptic::EmulatorStats& es = emu.stats();
   ASSERT_GE(es.zero_after_silence_ns, 0) << "no zero force after the device went silent";
   EXPECT_LE(es.zero_after_silence_ns - es.last_sensor_ns, 50000000)
@@ -516,7 +520,7 @@ TEST(HapticLoopback, AFloodDoesNotStarveTheLoop) {
     flood.join();
     const haptic::BridgeCounters& c = bridge.counters();
     const int64_t steps = loop.stats().steps + loop.stats().paused_wakes - loop_before.steps - loop_before.paused_wakes;
-    std::printf("flood at %s: %lld packets sent, %lld read as foreign, full polls %lld; device %lld sent, %lld accepted; "
+    simtest::RecordFigures("flood", "flood at %s: %lld packets sent, %lld read as foreign, full polls %lld; device %lld sent, %lld accepted; "
                 "%lld periods in %.2f s, dropped %lld\n",
                 rate > 0 ? "20000/s" : "full speed", (long long)flooded, (long long)(c.foreign - before.foreign),
                 (long long)(c.full_polls - before.full_polls), (long long)emu.stats().sensors_sent,
@@ -552,5 +556,5 @@ TEST(LiveCommands, UiSnapshotDrawsTheProcedureScreenAndRefusesWhatDoesNotBelong)
   EXPECT_EQ(r.code, 0) << r.all();
   EXPECT_NE(r.out.find("procedure on pci_standard at 0.000 s, 1 instruments"), std::string::npos) << r.out;
   EXPECT_LT(took, 10.0) << "opening the screen (the issue asks 2 s in a window after the first opening)";
-  std::printf("ui-snapshot of the procedure screen on pci_standard: %.2f s from the command to the PNG\n", took);
+  simtest::RecordFigures("ui_snapshot_s", "ui-snapshot of the procedure screen on pci_standard: %.2f s from the command to the PNG\n", took);
 }

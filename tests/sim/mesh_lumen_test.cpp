@@ -11,6 +11,7 @@
 #include <thread>
 #include <vector>
 
+#include "figures.h"
 #include "anatomy/mesh_lumen_internal.h"
 #include "sim/anatomy.h"
 #include "sim/mesh.h"
@@ -149,7 +150,7 @@ int ExpectMatchesReference(const TriMesh& m, const sim::LumenQuery& lumen, const
     if (sim::MeshLumenBandCandidates(lumen, p) > 0) ++in_band;
   }
   EXPECT_GT(face_checked, static_cast<int>(points.size()) / 8);
-  std::printf("  %zu points: worst distance error %.3g m, worst face-normal angle %.3g deg, %d in band\n",
+  simtest::RecordFigures("query_error", "  %zu points: worst distance error %.3g m, worst face-normal angle %.3g deg, %d in band\n",
               points.size(), worst, worst_angle, in_band);
   return in_band;
 }
@@ -415,7 +416,7 @@ TEST(MeshLumen, StatsDescribeTheBand) {
   const sim::MeshLumenStats st = sim::GetMeshLumenStats(*lumen);
   EXPECT_GT(st.band_cells, 1000u);
   EXPECT_GT(st.bytes, 0u);
-  std::printf("  tube: %d triangles, %zu bricks, %zu cells (%zu skipped), %.1f ids/cell, %d levels, %.1f MB\n",
+  simtest::RecordFigures("tube_index", "  tube: %d triangles, %zu bricks, %zu cells (%zu skipped), %.1f ids/cell, %d levels, %.1f MB\n",
               st.triangles, st.bricks, st.band_cells, st.skipped_cells,
               double(st.candidate_ids) / double(st.band_cells), st.levels, st.bytes / 1e6);
 }

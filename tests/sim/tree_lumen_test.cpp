@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "dense_tree.h"
+#include "figures.h"
 #include "scenarios.h"
 #include "sim/generators.h"
 #include "sim/rng.h"
@@ -214,7 +215,7 @@ void ExpectSimplifiedWithinTolerance(const std::string& name, int parts, Real no
     ExpectSame(simplified.Exact(p), qb, where);
     if (::testing::Test::HasFailure()) break;
   }
-  std::printf("%s split in %d: %zu primitives of %zu, worst distance %.3g m, worst normal %.3g\n", name.c_str(), parts,
+  simtest::RecordFigures(name + "_split", "%s split in %d: %zu primitives of %zu, worst distance %.3g m, worst normal %.3g\n", name.c_str(), parts,
               simplified.primitives().size(), full.primitives().size(), worst_d, worst_n);
 }
 
@@ -254,7 +255,7 @@ TEST(TreeLumen, ADenselySampledTreeAnswersAsTheOriginal) {
     ExpectSame(b.Exact(p), qb, where);
     if (::testing::Test::HasFailure()) break;
   }
-  std::printf("dense vs original: worst distance %.3g m, worst normal %.3g\n", worst_d, worst_n);
+  simtest::RecordFigures("dense_vs_original", "dense vs original: worst distance %.3g m, worst normal %.3g\n", worst_d, worst_n);
   ExpectCachedIsExact(dense, "dense pci_standard");
 }
 
