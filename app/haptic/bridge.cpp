@@ -7,6 +7,18 @@
 
 namespace app::haptic {
 
+namespace {
+// the device counts as lost after this many of its sensor periods of silence, kept within the
+// protocol's 10-40 ms to zero force (PROTOCOL.md)
+constexpr int kLossPeriods = 3;
+constexpr int64_t kMinLossTimeout_ns = 10000000, kMaxLossTimeout_ns = 40000000;
+// an encoder jump is implausible past the hand's top speed over the packets' interval plus this
+// (a count or two of quantisation and the packet's timestamp jitter)
+constexpr double kJumpSlack_m = 2e-3, kJumpSlack_rad = 0.5;
+// a lost device hears from us at 100 Hz only (it may be gone)
+constexpr int64_t kLostSendInterval_ns = 10000000;
+}  // namespace
+
 int64_t BridgeCounters::dropped() const {
   int64_t n = duplicate + reordered + stale + foreign + no_hello + implausible + wrong_direction;
   for (int i = 1; i < 9; ++i) n += framing[i];
@@ -97,7 +109,7 @@ void HapticBridge::OnHello(const Packet& p, const Address& from, int64_t now_ns)
   shaper_.SetLimits(LimitsFrom(hello_));
   shaper_.Reset();
   const int64_t period = 1000000000 / std::max<int64_t>(hello_.sensor_rate_hz, 1);
-  loss_timeout_ns_ = std::clamp<int64_t>(3 * period, 10000000, 40000000);
+  loss_timeout_ns_ = std::clamp<int64_t>(kLossPeriods * period, kMinLossTimeout_ns, kMaxLossTimeout_ns);
   state_ = State::Connected;
   have_sensor_ = false;
   rehome_ = true;
@@ -122,8 +134,8 @@ void HapticBridge::OnSensor(const Packet& p, int64_t now_ns) {
       for (int k = 0; k < kChannels; ++k) {
         const double da = std::fabs(static_cast<double>(static_cast<int32_t>(s.axial_counts[k] - raw_axial_[k])));
         const double dr = std::fabs(static_cast<double>(static_cast<int32_t>(s.roll_counts[k] - raw_roll_[k])));
-        if (da * desc_.calibration.axial[k].per_count > desc_.max_hand_speed * dt + 2e-3 ||
-            dr * desc_.calibration.roll[k].per_count > desc_.max_hand_roll * dt + 0.5)
+        if (da * desc_.calibration.axial[k].per_count > desc_.max_hand_speed * dt + kJumpSlack_m ||
+            dr * desc_.calibration.roll[k].per_count > desc_.max_hand_roll * dt + kJumpSlack_rad)
           return void(++counters_.implausible);
       }
     }
@@ -161,8 +173,7 @@ void HapticBridge::OnSensor(const Packet& p, int64_t now_ns) {
 void HapticBridge::SendForces(const sim::ForceFeedback& want, LinkState link, uint64_t sim_time_us, int64_t now_ns) {
   if (state_ == State::NoDevice || !socket_.is_open()) return;
   const bool is_live = live(now_ns) && link == LinkState::Running;
-  // a lost device hears from us at 100 Hz only (it may be gone)
-  if (state_ == State::Lost && last_send_ns_ && now_ns - last_send_ns_ < 10000000) return;
+  if (state_ == State::Lost && last_send_ns_ && now_ns - last_send_ns_ < kLostSendInterval_ns) return;
   const double dt = last_send_ns_ ? 1e-9 * static_cast<double>(now_ns - last_send_ns_) : 0;
   const sim::ForceFeedback f = shaper_.Shape(want, is_live, dt);
   last_send_ns_ = now_ns;

@@ -12,6 +12,12 @@
 
 namespace app::rt {
 
+namespace {
+// SCHED_FIFO priority of the loop's thread (1-99): above every normal thread, mid-range so the
+// kernel's own real-time threads (99) stay above it
+constexpr int kFifoPriority = 50;
+}  // namespace
+
 SimLoop::SimLoop(sim::World& world, StepDriver& driver, const LoopDesc& desc)
     : world_(world), driver_(driver), desc_(desc) {
   desc_.rate_hz = desc.rate_hz > 0 ? desc.rate_hz : 1000;
@@ -147,7 +153,7 @@ void SimLoop::StepNow(int64_t steps) {
 void SimLoop::Run() {
   if (desc_.try_fifo) {
     sched_param sp{};
-    sp.sched_priority = 50;
+    sp.sched_priority = kFifoPriority;
     stats_.fifo = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
   }
   const int64_t period = static_cast<int64_t>(std::llround(1e9 / desc_.rate_hz));

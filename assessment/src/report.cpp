@@ -15,6 +15,14 @@
 
 namespace assess {
 
+namespace {
+// a trainee's recent form is the mean of their last kRecentAttempts scores; they are on a plateau
+// when the last kRecentAttempts on their current exercise beat the kRecentAttempts before those
+// by less than kPlateauGain_points, still below the pass mark
+constexpr size_t kRecentAttempts = 5;
+constexpr double kPlateauGain_points = 2.0;
+}  // namespace
+
 using sim::ErrorCode;
 using sim::MakeError;
 
@@ -109,20 +117,20 @@ CohortSummary Summarize(const CohortData& d) {
     std::vector<double> all;
     for (const auto* a : list)
       if (a->status == AttemptStatus::Complete) all.push_back(a->score);
-    const size_t k = std::min<size_t>(5, all.size());
+    const size_t k = std::min<size_t>(kRecentAttempts, all.size());
     for (size_t i = all.size() - k; i < all.size(); ++i) p.recent_mean += all[i] / k;
     bool plateau = false;
     int cur = -1;
     for (size_t e = 0; e < ne; ++e)
       if (d.exercises[e].exercise_id == p.current && d.exercises[e].curriculum == p.track) cur = static_cast<int>(e);
-    if (cur >= 0 && scores[cur].size() >= 10) {
+    if (cur >= 0 && scores[cur].size() >= 2 * kRecentAttempts) {
       const auto& sc = scores[cur];
       double last = 0, before = 0;
-      for (size_t i = 0; i < 5; ++i) {
-        last += sc[sc.size() - 1 - i] / 5;
-        before += sc[sc.size() - 6 - i] / 5;
+      for (size_t i = 0; i < kRecentAttempts; ++i) {
+        last += sc[sc.size() - 1 - i] / kRecentAttempts;
+        before += sc[sc.size() - 1 - kRecentAttempts - i] / kRecentAttempts;
       }
-      plateau = last - before < 2.0 && last < d.exercises[cur].pass_score;
+      plateau = last - before < kPlateauGain_points && last < d.exercises[cur].pass_score;
       if (plateau) ++ex[cur].stuck;
     }
     if (p.attempts == 0) p.status = "Not started";
