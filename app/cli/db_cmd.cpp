@@ -4,9 +4,11 @@
 // (--as NAME, the password the first line of standard input) and the store's access rules apply.
 #include <sys/stat.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -175,9 +177,36 @@ int CohortRun(app::Args& args, app::Io& io) {
   return 0;
 }
 
+// `attempts export N --record FILE`: the stored replay record, written whole or not at all (a
+// temporary file beside FILE renamed over it), refused when the store's checksum fails
+int ExportFail(app::Io& io, const std::string& m) {
+  app::Print(io.err, "irsim attempts: %s\n", m.c_str());
+  return 1;
+}
+
+int ExportRecord(assess::Store& s, const assess::Actor& actor, long long id, const std::string& path, app::Io& io) {
+  auto bytes = s.ReadRecord(actor, id);
+  if (!bytes) return ExportFail(io, bytes.error().message);
+  if (bytes->empty()) return ExportFail(io, "attempt " + std::to_string(id) + " has no replay record stored");
+  const std::string tmp = path + ".part";
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) return ExportFail(io, path + ": cannot write the record (" + std::strerror(errno) + ")");
+  const bool wrote = std::fwrite(bytes->data(), 1, bytes->size(), f) == bytes->size();
+  const bool closed = std::fclose(f) == 0;
+  if (!wrote || !closed || std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    std::remove(tmp.c_str());
+    return ExportFail(io, path + ": cannot write the record (" + why + ")");
+  }
+  app::Print(io.out, "wrote %s: attempt %lld's replay record, %zu bytes (irsim replay verify %s)\n", path.c_str(), id,
+             bytes->size(), path.c_str());
+  return 0;
+}
+
 int AttemptsRun(app::Args& args, app::Io& io) {
-  const std::string sub = args.Positional("subcommand (list or show)");
-  const std::string n = sub == "show" ? args.Positional("attempt number") : "";
+  const std::string sub = args.Positional("subcommand (list, show or export)");
+  const std::string n = sub == "show" || sub == "export" ? args.Positional("attempt number") : "";
+  const std::string record = sub == "export" ? args.Option("--record") : "";
   assess::AttemptFilter f;
   f.trainee = args.Option("--trainee");
   f.exercise_id = args.Option("--exercise");
@@ -185,14 +214,18 @@ int AttemptsRun(app::Args& args, app::Io& io) {
   const std::string as = args.Option("--as");
   const std::string db = app::DbPathOption(args);
   if (!args.Finish()) return args.Usage();
-  if (sub != "list" && sub != "show") {
-    args.Fail("unknown subcommand '" + sub + "' (list or show)");
+  if (sub != "list" && sub != "show" && sub != "export") {
+    args.Fail("unknown subcommand '" + sub + "' (list, show or export)");
     return args.Usage();
   }
   char* end = nullptr;
-  const long long id = sub == "show" ? std::strtoll(n.c_str(), &end, 10) : 0;
-  if (sub == "show" && (n.empty() || *end != '\0' || id <= 0)) {
+  const long long id = sub != "list" ? std::strtoll(n.c_str(), &end, 10) : 0;
+  if (sub != "list" && (n.empty() || *end != '\0' || id <= 0)) {
     args.Fail("attempt number must be a positive integer, got '" + n + "'");
+    return args.Usage();
+  }
+  if (sub == "export" && record.empty()) {
+    args.Fail("export needs --record FILE (where to write the attempt's replay record)");
     return args.Usage();
   }
   std::optional<assess::Store> s;
@@ -210,6 +243,7 @@ int AttemptsRun(app::Args& args, app::Io& io) {
                   r.pass ? "yes" : "no");
     return 0;
   }
+  if (sub == "export") return ExportRecord(*s, actor, id, record, io);
   auto d = s->GetAttempt(actor, id);
   if (!d) return Fail("attempts", d.error().message);
   const auto& r = d->row;
@@ -320,6 +354,8 @@ extern const Command kCohortCommand = {"cohort", "add or list cohorts",
 extern const Command kAttemptsCommand = {"attempts", "list or show attempts the acting user may see",
               "usage: irsim attempts list [--trainee NAME] [--exercise ID] [--cohort NAME] --as NAME [--db FILE]\n"
               "       irsim attempts show N --as NAME [--db FILE]   (metrics, debrief, feedback)\n"
+              "       irsim attempts export N --record FILE --as NAME [--db FILE]   (the replay record, for\n"
+              "                                    irsim replay info|verify FILE and irsim rescore FILE)\n"
               "The acting user's password on standard input.\n",
               AttemptsRun};
 extern const Command kDemoDbCommand = {"demo-db", "create a demo trainee database with synthetic cohorts",

@@ -48,10 +48,10 @@ bool ParsePoint(const std::string& s, sim::Vec3* p) {
 }
 
 // The state a frame is drawn from: the script run to --at, or the anatomy at rest with no
-// instruments and no contrast. The catalog outlives the resting World that points to it.
+// instruments and no contrast. The content outlives the resting World that points to it.
 struct RenderedState {
   std::unique_ptr<ScriptedRun> run;
-  sim::DeviceCatalog catalog;
+  std::unique_ptr<RunContent> content;
   std::unique_ptr<sim::World> rest;
   std::shared_ptr<const sim::Anatomy> anatomy;
   const sim::World* world = nullptr;
@@ -72,10 +72,11 @@ sim::Status RunToTime(const std::string& anatomy, const std::string& script, dou
     s.anatomy = s.run->anatomy();
     return sim::Ok{};
   }
-  auto loaded = LoadAnatomy(anatomy);
-  if (!loaded) return loaded.error();
-  s.anatomy = loaded->anatomy;
-  auto w = sim::World::Create(desc.world, s.anatomy, &s.catalog);
+  auto content = RunContent::Load(anatomy);
+  if (!content) return content.error();
+  s.content = std::move(content.value());
+  s.anatomy = s.content->anatomy();
+  auto w = s.content->MakeWorld(desc.world);
   if (!w) return w.error();
   s.rest = std::move(w.value());
   s.world = s.rest.get();

@@ -1,6 +1,5 @@
 #include "realtime/live_session.h"
 
-#include "content/content.h"
 #include "haptic/haptic_driver.h"
 #include "haptic/motion_profile.h"
 #include "realtime/script_driver.h"
@@ -8,6 +7,16 @@
 #include "sim/script_player.h"
 
 namespace app::rt {
+
+// the loop's steps into the exercise session; the loop stops stepping when the attempt ends
+struct LiveSession::Recorder : StepObserver {
+  explicit Recorder(ExerciseSession& s) : session(s) {}
+  bool OnStep(const sim::StepInput& in, const sim::StepOutput& out) override {
+    session.Record(in, out);
+    return !session.ended();
+  }
+  ExerciseSession& session;
+};
 
 LiveSession::~LiveSession() {
   if (loop_) loop_->Stop();
@@ -21,21 +30,32 @@ sim::Result<std::unique_ptr<LiveSession>> LiveSession::Build(const LiveDesc& des
     if (!st) return st.error();
     s->settings_ = std::move(st.value());
   }
-  auto loaded = LoadAnatomy(desc.anatomy);
-  if (!loaded) return loaded.error();
-  s->anatomy_ = std::move(loaded.value());
-  auto catalog = sim::LoadDeviceCatalog(DevicesDir());
-  if (!catalog) return catalog.error();
-  s->catalog_ = std::move(catalog.value());
   sim::WorldDesc wd;
-  wd.dt = 1.0 / desc.rate_hz;
+  if (ExerciseSession* ex = desc.exercise) {
+    // a graded attempt: the session's World at the session's rate, the tray left to the trainee
+    if (desc.source != LiveDesc::Source::Hands)
+      return sim::MakeError(sim::ErrorCode::InvalidArgument, "an exercise in the window is driven by the hands");
+    s->content_ = &ex->content();
+    s->world_ = &ex->world();
+    wd = ex->world_desc();
+    s->desc_.rate_hz = 1.0 / wd.dt;
+    s->desc_.anatomy = ex->anatomy_name();
+    s->desc_.insert.clear();
+  } else {
+    auto content = RunContent::Load(desc.anatomy);
+    if (!content) return content.error();
+    s->own_content_ = std::move(content.value());
+    s->content_ = s->own_content_.get();
+    wd.dt = 1.0 / desc.rate_hz;
+    auto world = s->content_->MakeWorld(wd);
+    if (!world) return world.error();
+    s->own_world_ = std::move(world.value());
+    s->world_ = s->own_world_.get();
+  }
   s->world_desc_ = wd;
-  auto world = sim::World::Create(wd, s->anatomy_.anatomy, &s->catalog_);
-  if (!world) return world.error();
-  s->world_ = std::move(world.value());
   const sim::MappingDesc md = sim::MakeMappingDesc(s->settings_, wd.dt, wd.max_push_speed, wd.max_roll_rate);
 
-  std::vector<std::string> devices = desc.insert;
+  std::vector<std::string> devices = s->desc_.insert;
   if (desc.source == LiveDesc::Source::Haptic && !desc.profile_path.empty()) {
     auto script = sim::LoadScript(desc.profile_path);
     if (!script) return script.error();
@@ -55,7 +75,7 @@ sim::Result<std::unique_ptr<LiveSession>> LiveSession::Build(const LiveDesc& des
     case LiveDesc::Source::Script: {
       auto script = sim::LoadScript(desc.script_path);
       if (!script) return script.error();
-      auto player = sim::ScriptPlayer::Create(script.value(), &s->catalog_, wd);
+      auto player = sim::ScriptPlayer::Create(script.value(), &s->content_->catalog(), wd);
       if (!player) return player.error();
       s->driver_ = std::make_unique<ScriptDriver>(std::move(player.value()));
       break;
@@ -80,10 +100,14 @@ sim::Result<std::unique_ptr<LiveSession>> LiveSession::Build(const LiveDesc& des
     }
   }
   LoopDesc ld;
-  ld.rate_hz = desc.rate_hz;
+  ld.rate_hz = s->desc_.rate_hz;
   ld.try_fifo = desc.fifo;
   ld.snapshot_every = desc.snapshot_every;
   s->loop_ = std::make_unique<SimLoop>(*s->world_, *s->driver_, ld);
+  if (desc.exercise) {
+    s->recorder_ = std::make_unique<Recorder>(*desc.exercise);
+    s->loop_->set_observer(s->recorder_.get());
+  }
   return s;
 }
 

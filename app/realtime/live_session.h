@@ -1,7 +1,9 @@
-// A live run put together: the anatomy (NAME[:PRESET]), the catalog, the World at the loop's rate,
-// one input source (a script played live, the instrument tracker over UDP, or keyboard, mouse and
-// gamepad), and the loop. Used by `irsim live` (headless) and `irsim ui` (the window), so a live
-// run set up one way is set up every way, as run_builder does for the headless runs.
+// A live run put together: the content and the World (run_builder's RunContent; an exercise
+// session's World when the run is a graded attempt), one input source (a script played live, the
+// instrument tracker over UDP, or keyboard, mouse and gamepad), and the loop. Used by
+// `irsim live` (headless), `irsim ui` (the window) and the exercise screen, so a live run set up
+// one way is set up every way. With an exercise session every step of the loop goes to it
+// (SimLoop's StepObserver) and the loop stops stepping when the attempt ends.
 #pragma once
 
 #include <memory>
@@ -12,6 +14,7 @@
 #include "input/hand_driver.h"
 #include "realtime/sim_loop.h"
 #include "run/run_builder.h"
+#include "session/exercise_session.h"
 #include "sim/instrument_io.h"
 
 namespace app::rt {
@@ -28,6 +31,9 @@ struct LiveDesc {
   std::string settings_path;               ///< calibration and bindings' speeds (sim/instrument_io.h)
   bool fifo = true;                        ///< ask SCHED_FIFO for the loop's thread
   int snapshot_every = 16;                 ///< World states for the render thread (about 60 Hz)
+  /// A graded attempt: the session's World, content and rate (anatomy, rate_hz and insert are
+  /// then not used); every step is recorded into it. It outlives the LiveSession. null: free practice.
+  ExerciseSession* exercise = nullptr;
 };
 
 class LiveSession {
@@ -39,8 +45,12 @@ class LiveSession {
   SimLoop& loop() { return *loop_; }
   sim::World& world() { return *world_; }
   const LiveDesc& desc() const { return desc_; }
-  const LoadedAnatomy& anatomy() const { return anatomy_; }
-  const sim::DeviceCatalog& catalog() const { return catalog_; }
+  /// The anatomy and catalog (the render thread makes its shadow World on them).
+  const RunContent& content() const { return *content_; }
+  const sim::VesselTreeDesc& tree() const { return content_->tree(); }
+  const sim::DeviceCatalog& catalog() const { return content_->catalog(); }
+  /// The graded attempt (LiveDesc::exercise) or null.
+  ExerciseSession* exercise() { return desc_.exercise; }
   const sim::InputSettings& settings() const { return settings_; }
   /// The World's desc (the render thread makes a World of its own with it for the snapshots).
   const sim::WorldDesc& world_desc() const { return world_desc_; }
@@ -51,12 +61,15 @@ class LiveSession {
 
  private:
   LiveSession() = default;
+  struct Recorder;
   LiveDesc desc_;
-  LoadedAnatomy anatomy_;
-  sim::DeviceCatalog catalog_;
+  std::unique_ptr<RunContent> own_content_;
+  const RunContent* content_ = nullptr;
   sim::InputSettings settings_;
   sim::WorldDesc world_desc_;
-  std::unique_ptr<sim::World> world_;
+  std::unique_ptr<sim::World> own_world_;
+  sim::World* world_ = nullptr;
+  std::unique_ptr<Recorder> recorder_;
   std::unique_ptr<haptic::HapticBridge> bridge_;
   std::unique_ptr<StepDriver> driver_;
   input::HandDriver* hands_ = nullptr;

@@ -56,10 +56,12 @@ void SimLoop::Drain(sim::StepInput& in, bool& ui_procedure) {
       case LoopCommand::Pause: paused_ = true; break;
       case LoopCommand::Resume: paused_ = false; break;
       case LoopCommand::Insert:
+        if (ended_) break;  // the run is over: its World stays as it was recorded
         if (sim::Status s = world_.Insert(c.slot, c.device); !s)
           std::snprintf(note_, sizeof note_, "insert refused: %s", s.error().message.c_str());
         break;
       case LoopCommand::Remove:
+        if (ended_) break;
         if (sim::Status s = world_.Remove(c.slot); !s)
           std::snprintf(note_, sizeof note_, "remove refused: %s", s.error().message.c_str());
         break;
@@ -79,6 +81,7 @@ void SimLoop::PublishFrame(int64_t now_ns, const char* message) {
   f.paused = paused_;
   f.held = held_;
   f.failed = failed_;
+  f.ended = ended_;
   std::snprintf(f.message, sizeof f.message, "%s", message && *message ? message : note_);
   f.out = out_;
   // the instruments as they are now (before the first step too, and after an insert or a removal)
@@ -119,6 +122,8 @@ bool SimLoop::StepOnce(const char*& message, bool& ui_procedure) {
   const sim::StepStatus st = world_.Step(in_, out_);
   if (st != sim::StepStatus::Ok) ++stats_.bad_steps;
   ++stats_.steps;
+  // a refused input did not step the World: nothing to record
+  if (observer_ && st != sim::StepStatus::BadInput && !observer_->OnStep(in_, out_)) ended_ = true;
   for (int e = 0; e < out_.event_count; ++e) event_ring_[event_total_++ % LiveFrame::kEventRing] = out_.events[e];
   driver_.Feedback(in_, out_, NowNs());
   if (desc_.snapshot_every > 0 && stats_.steps % desc_.snapshot_every == 0) {
@@ -133,7 +138,7 @@ void SimLoop::StepNow(int64_t steps) {
   if (running_) return;
   const char* message = "";
   if (!t0_) t0_ = NowNs();
-  for (int64_t i = 0; i < steps && !failed_; ++i) {
+  for (int64_t i = 0; i < steps && !failed_ && !ended_; ++i) {
     bool ui_procedure = false;
     in_.procedure = sim::ProcedureCommand{};
     Drain(in_, ui_procedure);
@@ -178,7 +183,7 @@ void SimLoop::Run() {
     Drain(in_, ui_procedure);
     for (int64_t k = 0; k <= behind; ++k, due += period) {
       const int64_t t_start = NowNs();
-      if (paused_ || held_ || failed_) {
+      if (paused_ || held_ || failed_ || ended_) {
         ++stats_.paused_wakes;
         const DriverStatus ds = driver_.Idle(world_, t_start);
         if (held_ && ds.kind == DriverStatus::Run) held_ = false, message = "";

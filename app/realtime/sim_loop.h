@@ -62,6 +62,16 @@ class StepDriver {
   }
 };
 
+/// Sees every step the loop runs, on the loop's thread, right after World::Step (the exercise
+/// session records and scores it). Must neither allocate nor block: it runs at 1 kHz.
+class StepObserver {
+ public:
+  virtual ~StepObserver() = default;
+  /// `in` is the step's whole input, `out` its output. false: the run is over (an exercise's
+  /// attempt ended); the loop stops stepping and says so in its frames (LiveFrame::ended).
+  virtual bool OnStep(const sim::StepInput& in, const sim::StepOutput& out) = 0;
+};
+
 struct LoopDesc {
   double rate_hz = 1000;       ///< steps per second (the World's dt must be 1 / rate)
   int max_catch_up = 4;        ///< extra steps run in one wake-up when late
@@ -98,6 +108,7 @@ struct LiveFrame {
   bool paused = false;         ///< by the user
   bool held = false;           ///< by the driver (device silent)
   bool failed = false;
+  bool ended = false;          ///< the observer ended the run (the World steps no more)
   char message[160] = {};      ///< the hold's or failure's reason
   sim::StepOutput out;         ///< the last step's output (its events: see events below)
   sim::ForceFeedback feedback;
@@ -129,6 +140,8 @@ class SimLoop {
   SimLoop(const SimLoop&) = delete;
   SimLoop& operator=(const SimLoop&) = delete;
 
+  /// Every step goes to `observer` (before Start; it outlives the loop; null: none).
+  void set_observer(StepObserver* observer) { observer_ = observer; }
   /// Starts the thread (once).
   void Start();
   /// Stops and joins it; the driver's Stop is called on the loop thread before it ends.
@@ -176,7 +189,8 @@ class SimLoop {
   LoopStats stats_;
   sim::StepInput in_;
   sim::StepOutput out_;
-  bool paused_ = false, held_ = false, failed_ = false;
+  StepObserver* observer_ = nullptr;
+  bool paused_ = false, held_ = false, failed_ = false, ended_ = false;
   int64_t t0_ = 0;
   int64_t event_total_ = 0;
   sim::Event event_ring_[LiveFrame::kEventRing];

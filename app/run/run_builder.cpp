@@ -15,22 +15,35 @@ sim::Result<LoadedAnatomy> LoadAnatomy(const std::string& name) {
   return LoadedAnatomy{std::move(tree.value()), std::move(anatomy.value())};
 }
 
+sim::Result<std::unique_ptr<RunContent>> RunContent::Load(const std::string& anatomy) {
+  std::unique_ptr<RunContent> c(new RunContent());
+  c->name_ = anatomy;
+  auto loaded = LoadAnatomy(anatomy);
+  if (!loaded) return loaded.error();
+  c->anatomy_ = std::move(loaded.value());
+  auto catalog = sim::LoadDeviceCatalog(DevicesDir());
+  if (!catalog) return catalog.error();
+  c->catalog_ = std::move(catalog.value());
+  return c;
+}
+
+sim::Result<std::unique_ptr<sim::World>> RunContent::MakeWorld(const sim::WorldDesc& desc) const {
+  return sim::World::Create(desc, anatomy_.anatomy, &catalog_);
+}
+
 sim::Result<std::unique_ptr<ScriptedRun>> ScriptedRun::Build(const RunDesc& desc) {
   std::unique_ptr<ScriptedRun> run(new ScriptedRun());
   run->desc_ = desc;
-  auto anatomy = LoadAnatomy(desc.anatomy);
-  if (!anatomy) return anatomy.error();
-  run->anatomy_ = std::move(anatomy.value());
-  auto catalog = sim::LoadDeviceCatalog(DevicesDir());
-  if (!catalog) return catalog.error();
-  run->catalog_ = std::move(catalog.value());
+  auto content = RunContent::Load(desc.anatomy);
+  if (!content) return content.error();
+  run->content_ = std::move(content.value());
   auto script = sim::LoadScript(desc.script_path);
   if (!script) return script.error();
   // the player checks every line against the World's limits before the first step
-  auto player = sim::ScriptPlayer::Create(script.value(), &run->catalog_, desc.world);
+  auto player = sim::ScriptPlayer::Create(script.value(), &run->content_->catalog(), desc.world);
   if (!player) return player.error();
   run->player_.emplace(std::move(player.value()));
-  auto world = sim::World::Create(desc.world, run->anatomy_.anatomy, &run->catalog_);
+  auto world = run->content_->MakeWorld(desc.world);
   if (!world) return world.error();
   run->world_ = std::move(world.value());
   return run;

@@ -1,6 +1,7 @@
 // The one place a run is put together: the anatomy (NAME[:PRESET] or a path, built into its
-// lumen), the device catalog, the World made from a WorldDesc, the script and its player. Used by
-// `simulate`, `headless`, the UI and the tests, so a run set up one way is set up every way.
+// lumen), the device catalog, the World made from a WorldDesc (RunContent), and for a scripted run
+// the script and its player (ScriptedRun). Used by `simulate`, `headless`, `render`, `run`, the
+// exercise session, the live loop, the UI and the tests, so a run set up one way is set up every way.
 #pragma once
 
 #include <cstdint>
@@ -25,6 +26,30 @@ struct LoadedAnatomy {
 /// "NAME", "NAME:PRESET" (content/anatomy) or a path to an anatomy .json file.
 sim::Result<LoadedAnatomy> LoadAnatomy(const std::string& name);
 
+/// The content a run stands on: the anatomy and the catalog, loaded once; the Worlds made on it
+/// (the run's own, the render thread's shadow, a replay's) point into it, so it is held by
+/// unique_ptr and outlives them.
+class RunContent {
+ public:
+  /// `anatomy`: NAME[:PRESET] or an anatomy .json path.
+  static sim::Result<std::unique_ptr<RunContent>> Load(const std::string& anatomy);
+  /// A World of this anatomy and catalog.
+  sim::Result<std::unique_ptr<sim::World>> MakeWorld(const sim::WorldDesc& desc) const;
+  const std::string& name() const { return name_; }
+  const sim::VesselTreeDesc& tree() const { return anatomy_.tree; }
+  const std::shared_ptr<const sim::Anatomy>& anatomy() const { return anatomy_.anatomy; }
+  const sim::DeviceCatalog& catalog() const { return catalog_; }
+
+  RunContent(const RunContent&) = delete;
+  RunContent& operator=(const RunContent&) = delete;
+
+ private:
+  RunContent() = default;
+  std::string name_;
+  LoadedAnatomy anatomy_;
+  sim::DeviceCatalog catalog_;
+};
+
 struct RunDesc {
   std::string anatomy;      ///< NAME[:PRESET] or an anatomy .json path
   std::string script_path;  ///< input script (sim/script.h)
@@ -44,9 +69,10 @@ class ScriptedRun {
   sim::Result<sim::StepStatus> Step(sim::StepOutput& out);
 
   const RunDesc& desc() const { return desc_; }
-  const sim::VesselTreeDesc& tree() const { return anatomy_.tree; }
-  const std::shared_ptr<const sim::Anatomy>& anatomy() const { return anatomy_.anatomy; }
-  const sim::DeviceCatalog& catalog() const { return catalog_; }
+  const RunContent& content() const { return *content_; }
+  const sim::VesselTreeDesc& tree() const { return content_->tree(); }
+  const std::shared_ptr<const sim::Anatomy>& anatomy() const { return content_->anatomy(); }
+  const sim::DeviceCatalog& catalog() const { return content_->catalog(); }
   sim::World& world() { return *world_; }
   const sim::World& world() const { return *world_; }
   const sim::ScriptPlayer& player() const { return *player_; }
@@ -59,8 +85,7 @@ class ScriptedRun {
  private:
   ScriptedRun() = default;
   RunDesc desc_;
-  LoadedAnatomy anatomy_;
-  sim::DeviceCatalog catalog_;
+  std::unique_ptr<RunContent> content_;
   std::unique_ptr<sim::World> world_;
   std::optional<sim::ScriptPlayer> player_;
   sim::StepInput in_;

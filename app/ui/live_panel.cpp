@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
+#include <cstring>
 
 namespace app {
 
@@ -23,15 +24,20 @@ void LivePanel::DrawBanner(const rt::LiveFrame& f) {
   else if (f.paused) ImGui::TextColored(kAmber, "PAUSED (Space resumes)");
 }
 
-void LivePanel::DrawInstruments(const rt::LiveFrame& f, int selected) {
-  if (!ImGui::BeginTable("instruments", 7, ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV)) return;
+void LivePanel::DrawInstruments(const rt::LiveFrame& f, int selected, bool developer) {
+  // columns as wide as their widest entry (no device or segment name cut off), scrolled when narrow
+  const int columns = developer ? 7 : 6;
+  if (!ImGui::BeginTable("instruments", columns, ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV |
+                                                     ImGuiTableFlags_SizingFixedFit | ImGuiTableFlags_ScrollX,
+                         ImVec2(0, ImGui::GetTextLineHeightWithSpacing() * 4.6f)))
+    return;
   ImGui::TableSetupColumn("slot");
   ImGui::TableSetupColumn("device");
   ImGui::TableSetupColumn("depth mm");
   ImGui::TableSetupColumn("roll deg");
   ImGui::TableSetupColumn("tip in");
   ImGui::TableSetupColumn("tip force N");
-  ImGui::TableSetupColumn("feedback N / N*mm");
+  if (developer) ImGui::TableSetupColumn("feedback N / N*mm");
   ImGui::TableHeadersRow();
   for (int k = 0; k < sim::kMaxInstruments; ++k) {
     const sim::InstrumentState& s = f.out.instrument[k];
@@ -56,13 +62,14 @@ void LivePanel::DrawInstruments(const rt::LiveFrame& f, int selected) {
                             : 0;
     if (warn > 0 && s.tip_wall_force >= warn) ImGui::TextColored(kAmber, "%.3f / %.2f", s.tip_wall_force, warn);
     else ImGui::Text("%.3f / %.2f", s.tip_wall_force, warn);
+    if (!developer) continue;
     ImGui::TableNextColumn();
     ImGui::Text("%+.3f  %+.2f", f.feedback.axial_N[k], f.feedback.torque_Nmm[k]);
   }
   ImGui::EndTable();
 }
 
-void LivePanel::DrawReadouts(const rt::LiveFrame& f) {
+void LivePanel::DrawReadouts(const rt::LiveFrame& f, bool developer) {
   const sim::ProcedureSummary& p = f.out.procedure;
   ImGui::Text("time %.1f s   fluoroscopy %.1f s%s   cine runs %d", f.out.time, p.fluoro_s, p.fluoro_on ? " (ON)" : "",
               p.cine_runs);
@@ -73,9 +80,11 @@ void LivePanel::DrawReadouts(const rt::LiveFrame& f) {
   } else {
     ImGui::Text("contrast %.1f mL (no limit)%s", p.contrast_mL, p.injecting ? " (injecting)" : "");
   }
-  ImGui::Text("air kerma %.2f mGy   DAP %.3f Gy*cm2   C-arm %s %.0f  %s %.0f", p.air_kerma_mGy, p.dap_Gy_cm2,
-              p.lao_deg >= 0 ? "LAO" : "RAO", std::fabs(p.lao_deg), p.cra_deg >= 0 ? "CRA" : "CAU", std::fabs(p.cra_deg));
-  ImGui::Text("nodes %d   contacts %d   largest wall force %.3f N", f.out.nodes, f.out.contacts, f.out.max_wall_force);
+  ImGui::Text("dose: air kerma %.2f mGy   DAP %.3f Gy*cm2", p.air_kerma_mGy, p.dap_Gy_cm2);
+  ImGui::Text("C-arm %s %.0f  %s %.0f", p.lao_deg >= 0 ? "LAO" : "RAO", std::fabs(p.lao_deg), p.cra_deg >= 0 ? "CRA" : "CAU",
+              std::fabs(p.cra_deg));
+  if (developer)
+    ImGui::Text("nodes %d   contacts %d   largest wall force %.3f N", f.out.nodes, f.out.contacts, f.out.max_wall_force);
 }
 
 void LivePanel::DrawEvents(const rt::LiveFrame& f) {
@@ -87,8 +96,14 @@ void LivePanel::DrawEvents(const rt::LiveFrame& f) {
     const bool amber = e.kind == sim::EventKind::WallForceWarning || e.kind == sim::EventKind::ContrastWarning ||
                        e.kind == sim::EventKind::InjectionRefused || e.kind == sim::EventKind::ImagingRefused;
     const ImVec4 c = red ? kRed : amber ? kAmber : kGrey;
-    ImGui::TextColored(c, "%7.2f s  %s  slot %d  %s  %.3f N%s%s", e.time, sim::EventKindName(e.kind), e.instrument + 1,
-                       Segment(e.segment), e.force, *e.detail ? "  " : "", e.detail);
+    // wrapped to the panel, so nothing of what happened is cut off
+    char where[96] = "", force[32] = "";
+    if (e.instrument >= 0) std::snprintf(where, sizeof where, "  slot %d", e.instrument + 1);
+    if (e.segment >= 0) std::snprintf(where + std::strlen(where), sizeof where - std::strlen(where), "  %s", Segment(e.segment));
+    if (e.force > 0) std::snprintf(force, sizeof force, "  %.3f N", e.force);
+    ImGui::PushStyleColor(ImGuiCol_Text, c);
+    ImGui::TextWrapped("%.2f s  %s%s%s%s%s", e.time, sim::EventKindName(e.kind), where, force, *e.detail ? "  " : "", e.detail);
+    ImGui::PopStyleColor();
   }
 }
 
@@ -157,6 +172,8 @@ int LivePanel::DrawTherapy(const rt::LiveFrame& f, const sim::World& world, int 
     ImGui::Text("%s %s (slot %d): %.2f mm x %.0f mm, nominal %.0f atm, rated burst %.0f atm", be ? "stent balloon" : "balloon",
                 d.id.c_str(), bk + 1, d.balloon_diameter_mm, d.balloon_length_mm, d.nominal_atm, d.rated_burst_atm);
     // the target slider with the chart's marks: nominal (green) and rated burst (red)
+    // while a command inflates it, the target shows the pressure being applied (a script's or the hands')
+    if (b.active && !b.deflating && b.target_atm > 0) target_atm = static_cast<float>(b.target_atm);
     const float hi = static_cast<float>(std::min(40.0, std::ceil(1.3 * d.rated_burst_atm)));
     const float frame_w = ImGui::GetContentRegionAvail().x - 90;  // the slider's frame (its item rect has the label too)
     ImGui::SetNextItemWidth(frame_w);
@@ -183,7 +200,10 @@ int LivePanel::DrawTherapy(const rt::LiveFrame& f, const sim::World& world, int 
     ImGui::SameLine();
     ImGui::TextUnformatted("pressure");
     const int mid = b.points / 2;
-    if (b.points > 0) {
+    if (b.points > 0 && (!b.active || b.chart_diameter <= 0)) {
+      // deflated: folded on its shaft (no chart diameter to show), what it left behind
+      ImGui::Text("deflated   reached at its centre %.2f mm   vessel there %.2f mm", b.reach_d[mid] * 1e3, 2e3 * b.ref_r[mid]);
+    } else if (b.points > 0) {
       ImGui::Text("chart diameter %.2f mm   reached at its centre %.2f mm   vessel there %.2f mm", b.chart_diameter * 1e3,
                   b.reach_d[mid] * 1e3, 2e3 * b.ref_r[mid]);
     } else if (!b.burst) {
@@ -222,7 +242,9 @@ int LivePanel::DrawTherapy(const rt::LiveFrame& f, const sim::World& world, int 
   if (note && *note) ImGui::TextColored(kAmber, "refused: %s", note);
   // the stents on the wall (and a balloon-expandable one on its inflated balloon)
   const auto stents = world.procedure().stents();
-  if (!stents.empty() && ImGui::BeginTable("stents", 9, ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV)) {
+  if (!stents.empty() && ImGui::BeginTable("stents", 9, ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV |
+                                                           ImGuiTableFlags_SizingFixedFit | ImGuiTableFlags_ScrollX,
+                                           ImVec2(0, ImGui::GetTextLineHeightWithSpacing() * (1.6f + stents.size())))) {
     for (const char* h : {"stent", "state", "diam mm", "length mm", "coverage", "prox margin mm", "dist margin mm",
                           "residual", "stent : artery"})
       ImGui::TableSetupColumn(h);

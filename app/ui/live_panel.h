@@ -15,9 +15,10 @@ namespace app {
 class LivePanel {
  public:
   explicit LivePanel(const sim::VesselTreeDesc& tree) : tree_(tree) {}
-  /// The instruments and readouts in the current ImGui window; `selected` is the hands' slot (-1: none).
-  void DrawInstruments(const rt::LiveFrame& f, int selected);
-  void DrawReadouts(const rt::LiveFrame& f);
+  /// The instruments and readouts in the current ImGui window; `selected` is the hands' slot
+  /// (-1: none); `developer` adds the engineering figures (force fed back, nodes, contacts).
+  void DrawInstruments(const rt::LiveFrame& f, int selected, bool developer = false);
+  void DrawReadouts(const rt::LiveFrame& f, bool developer = false);
   void DrawEvents(const rt::LiveFrame& f);
   void DrawStatus(const rt::LiveFrame& f);
   /// The paused / held banner (nothing when running).

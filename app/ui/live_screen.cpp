@@ -13,8 +13,8 @@
 
 namespace app {
 
-LiveScreen::LiveScreen(rt::LiveSession& session) : session_(session), panel_(session.anatomy().tree) {
-  auto w = sim::World::Create(session.world_desc(), session.anatomy().anatomy, &session.catalog());
+LiveScreen::LiveScreen(rt::LiveSession& session) : session_(session), panel_(session.tree()) {
+  auto w = session.content().MakeWorld(session.world_desc());
   if (w) shadow_ = std::move(w.value());
   // the loop's snapshot slots hold its World as it was made (instruments inserted): start from that
   if (shadow_ && session.loop().snapshot_enabled()) (void)shadow_->Restore(session.loop().snapshot());
@@ -24,9 +24,8 @@ void LiveScreen::UpdateShadow(const rt::LiveFrame& f) {
   if (!shadow_) return;
   rt::SimLoop& loop = session_.loop();
   if (loop.UpdateSnapshot()) (void)shadow_->Restore(loop.snapshot());
-  // what fits changes with what is in: try each catalog device in each free slot
-  // (the shadow's instruments: the ones the trials below nest with)
   (void)f;
+  // what fits changes with what is in: the World answers for each tray device in each free slot
   std::string key;
   for (int k = 0; k < sim::kMaxInstruments; ++k) {
     const sim::InstrumentState& in = shadow_->instrument(k);
@@ -36,14 +35,25 @@ void LiveScreen::UpdateShadow(const rt::LiveFrame& f) {
   fit_key_ = key;
   for (int k = 0; k < sim::kMaxInstruments; ++k) {
     fits_[k].clear();
-    choice_[k] = 0;
+    choice_[k] = -1;  // an empty slot offers no device until one is chosen
     if (shadow_->instrument(k).present) continue;
-    for (const sim::DeviceDesc& d : session_.catalog().devices)
-      if (shadow_->Insert(k, d.id)) {
-        fits_[k].push_back(d.id);
-        (void)shadow_->Remove(k);
-      }
+    for (const std::string& id : Tray())
+      if (shadow_->CheckInsert(k, id)) fits_[k].push_back(id);
   }
+}
+
+std::vector<std::string> LiveScreen::Tray() const {
+  if (!tray_.empty()) return tray_;
+  std::vector<std::string> all;
+  for (const sim::DeviceDesc& d : session_.catalog().devices) all.push_back(d.id);
+  return all;
+}
+
+bool LiveScreen::Choose(int slot, const std::string& device) {
+  if (slot < 0 || slot >= sim::kMaxInstruments) return false;
+  for (size_t i = 0; i < fits_[slot].size(); ++i)
+    if (fits_[slot][i] == device) return choice_[slot] = static_cast<int>(i), true;
+  return false;
 }
 
 void LiveScreen::DrawCatalog(const rt::LiveFrame& f) {
@@ -62,18 +72,24 @@ void LiveScreen::DrawCatalog(const rt::LiveFrame& f) {
         }
       }
     } else if (!fits_[k].empty()) {
-      ImGui::Text("slot %d:", k + 1);
+      ImGui::Text("slot %d%s%s:", k + 1, slot_names_[k].empty() ? "" : " ", slot_names_[k].c_str());
       ImGui::SameLine();
-      ImGui::SetNextItemWidth(220);
+      // as wide as the longest device name, so none is cut off
+      float widest = ImGui::CalcTextSize("(choose a device)").x;
+      for (const std::string& id : fits_[k]) widest = std::max(widest, ImGui::CalcTextSize(id.c_str()).x);
+      ImGui::SetNextItemWidth(widest + ImGui::GetFrameHeight() + 2 * ImGui::GetStyle().FramePadding.x);
       const int n = static_cast<int>(fits_[k].size());
       choice_[k] = std::min(choice_[k], n - 1);
-      if (ImGui::BeginCombo("##fit", fits_[k][choice_[k]].c_str())) {
+      if (ImGui::BeginCombo("##fit", choice_[k] >= 0 ? fits_[k][choice_[k]].c_str() : "(choose a device)")) {
         for (int i = 0; i < n; ++i)
           if (ImGui::Selectable(fits_[k][i].c_str(), i == choice_[k])) choice_[k] = i;
         ImGui::EndCombo();
       }
       ImGui::SameLine();
-      if (ImGui::SmallButton("Insert")) {
+      ImGui::BeginDisabled(choice_[k] < 0);
+      const bool insert = ImGui::SmallButton("Insert");
+      ImGui::EndDisabled();
+      if (insert && choice_[k] >= 0) {
         rt::LoopCommand c = rt::SimLoop::Command(rt::LoopCommand::Insert);
         c.slot = k;
         std::snprintf(c.device, sizeof c.device, "%s", fits_[k][choice_[k]].c_str());
@@ -110,7 +126,7 @@ void LiveScreen::UpdateMonitor() {
   if (!shadow_) return;
   if (!renderer_tried_) {
     renderer_tried_ = true;
-    auto r = FrameRenderer::Create(*session_.anatomy().anatomy, 1);
+    auto r = FrameRenderer::Create(*session_.content().anatomy(), 1);
     if (r) renderer_ = std::move(r.value());
     else monitor_status_ = "no fluoroscopy monitor: " + r.error().message;
   }
@@ -136,34 +152,46 @@ void LiveScreen::UpdateMonitor() {
   }
 }
 
-void LiveScreen::DrawMonitors(float width, float height) {
-  const float live = std::min(width * 0.62f, height);
-  ImGui::BeginChild("live monitor", ImVec2(live, live), true, ImGuiWindowFlags_NoScrollbar);
+namespace {
+// a square image centred in the space left in the current child, as large as fits (keeps its aspect)
+void SquareImage(unsigned tex, bool flip) {
   const ImVec2 avail = ImGui::GetContentRegionAvail();
-  const float side = std::min(avail.x, avail.y);
+  const float side = std::max(1.0f, std::min(avail.x, avail.y));
+  ImGui::SetCursorPosX(ImGui::GetCursorPosX() + 0.5f * (avail.x - side));
+  ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(tex)), ImVec2(side, side), ImVec2(0, flip ? 1.f : 0.f),
+               ImVec2(1, flip ? 0.f : 1.f));
+}
+}  // namespace
+
+// the live monitor: the largest thing on the screen, square
+void LiveScreen::DrawLiveMonitor(float side) {
+  ImGui::BeginChild("live monitor", ImVec2(side, side), true, ImGuiWindowFlags_NoScrollbar);
   if (renderer_ && have_image_)
-    // the renderer's texture has GL's rows, bottom first
-    ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(renderer_->xray().texture())), ImVec2(side, side),
-                 ImVec2(0, 1), ImVec2(1, 0));
+    SquareImage(renderer_->xray().texture(), true);  // the renderer's texture has GL's rows, bottom first
   else
     ImGui::TextWrapped("%s", !monitor_status_.empty() ? monitor_status_.c_str()
                                                      : "LIVE: press the fluoroscopy pedal (F, right trigger) to see");
   ImGui::EndChild();
-  ImGui::SameLine();
-  ImGui::BeginChild("reference", ImVec2(0, live), true, ImGuiWindowFlags_NoScrollbar);
-  const float ref = std::min(ImGui::GetContentRegionAvail().x, live * 0.5f);
-  ImGui::Text("REFERENCE: %s", reference_label_.c_str());
-  if (reference_tex_) ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(reference_tex_)), ImVec2(ref, ref));
-  ImGui::Checkbox("roadmap on the live image", &roadmap_);
+}
+
+// the reference monitor (at most as large as the live one) with the roadmap and 3D toggles
+void LiveScreen::DrawReferenceMonitor(float side) {
+  ImGui::BeginChild("reference", ImVec2(side, side), true, ImGuiWindowFlags_NoScrollbar);
+  ImGui::TextWrapped("REFERENCE: %s", reference_label_.c_str());
+  ImGui::Checkbox("roadmap on live", &roadmap_);
   ImGui::SameLine();
   if (ImGui::SmallButton("store roadmap") && renderer_) renderer_->xray().StoreRoadmap();
-  ImGui::Checkbox("3D view (V)", &show3d_);
+  ImGui::SameLine();
+  ImGui::Checkbox("3D (V)", &show3d_);
   if (show3d_ && renderer_) {
-    const float w3 = ImGui::GetContentRegionAvail().x;
-    ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(renderer_->view3d().texture())), ImVec2(w3, w3 * 0.75f),
-                 ImVec2(0, 1), ImVec2(1, 0));
-    ImGui::SliderFloat("azimuth", &az_, -180, 180);
+    ImGui::SetNextItemWidth(-1);
+    ImGui::SliderFloat("##azimuth", &az_, -180, 180, "azimuth %.0f deg");
     camera_.azimuth_deg = az_;
+    const float w3 = ImGui::GetContentRegionAvail().x;
+    ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(renderer_->view3d().texture())),
+                 ImVec2(w3, std::min(ImGui::GetContentRegionAvail().y, w3 * 0.75f)), ImVec2(0, 1), ImVec2(1, 0));
+  } else if (reference_tex_) {
+    SquareImage(reference_tex_, false);
   }
   ImGui::EndChild();
 }
@@ -176,23 +204,33 @@ void LiveScreen::PostProcedure(const sim::ProcedureCommand& c) {
 
 void LiveScreen::DrawControls(const rt::LiveFrame& f) {
   const sim::ProcedureSummary& p = f.out.procedure;
-  // the C-arm: presets and free angles
-  ImGui::TextUnformatted("C-arm");
+  // the C-arm: presets and free angles; the sliders show the pose in force until they are moved
+  ImGui::Text("C-arm: %s %.0f  %s %.0f", p.lao_deg >= 0 ? "LAO" : "RAO", std::fabs(p.lao_deg), p.cra_deg >= 0 ? "CRA" : "CAU",
+              std::fabs(p.cra_deg));
   for (int i = 0; i < sim::kCarmPresetCount; ++i) {
-    if (i) ImGui::SameLine();
+    // the presets flow onto the next line rather than past the panel's edge
+    const float w = ImGui::CalcTextSize(sim::kCarmPresets[i].name).x + 2 * ImGui::GetStyle().FramePadding.x;
+    if (i && ImGui::GetItemRectMax().x + ImGui::GetStyle().ItemSpacing.x + w <= ImGui::GetWindowPos().x + ImGui::GetWindowContentRegionMax().x)
+      ImGui::SameLine();
     if (ImGui::SmallButton(sim::kCarmPresets[i].name)) {
       sim::ProcedureCommand c;
       c.carm = true;
       c.lao_deg = sim::kCarmPresets[i].lao_deg;
       c.cra_deg = sim::kCarmPresets[i].cra_deg;
       PostProcedure(c);
+      carm_edit_ = false;
     }
   }
-  ImGui::SetNextItemWidth(160);
-  ImGui::SliderFloat("LAO+/RAO-", &lao_, -120, 120, "%.0f deg");
+  if (!carm_edit_) lao_ = static_cast<float>(p.lao_deg), cra_ = static_cast<float>(p.cra_deg);
+  const float slider = std::max(110.0f, 0.5f * (ImGui::GetContentRegionAvail().x - 160));
+  ImGui::SetNextItemWidth(slider);
+  carm_edit_ |= ImGui::SliderFloat("##lao", &lao_, -120, 120, "");
   ImGui::SameLine();
-  ImGui::SetNextItemWidth(160);
-  ImGui::SliderFloat("CRA+/CAU-", &cra_, -50, 50, "%.0f deg");
+  ImGui::Text("%s %.0f", lao_ >= 0 ? "LAO" : "RAO", std::fabs(lao_));
+  ImGui::SetNextItemWidth(slider);
+  carm_edit_ |= ImGui::SliderFloat("##cra", &cra_, -50, 50, "");
+  ImGui::SameLine();
+  ImGui::Text("%s %.0f", cra_ >= 0 ? "CRA" : "CAU", std::fabs(cra_));
   ImGui::SameLine();
   if (ImGui::SmallButton("move")) {
     sim::ProcedureCommand c;
@@ -200,13 +238,17 @@ void LiveScreen::DrawControls(const rt::LiveFrame& f) {
     c.lao_deg = lao_;
     c.cra_deg = cra_;
     PostProcedure(c);
+    carm_edit_ = false;
   }
-  // the injector and the pedals
-  ImGui::SetNextItemWidth(140);
-  ImGui::SliderFloat("mL", &inject_mL_, 1, 20, "%.0f mL");
+  // the injector and the pedals (values beside the sliders, never under their handles)
+  ImGui::SetNextItemWidth(slider);
+  ImGui::SliderFloat("##mL", &inject_mL_, 1, 20, "");
   ImGui::SameLine();
-  ImGui::SetNextItemWidth(140);
-  ImGui::SliderFloat("mL/s", &inject_rate_, 0.5f, 10, "%.1f mL/s");
+  ImGui::Text("%.0f mL", inject_mL_);
+  ImGui::SetNextItemWidth(slider);
+  ImGui::SliderFloat("##rate", &inject_rate_, 0.5f, 10, "");
+  ImGui::SameLine();
+  ImGui::Text("%.1f mL/s", inject_rate_);
   ImGui::SameLine();
   if (ImGui::SmallButton("inject")) {
     int slot = -1;
@@ -226,8 +268,8 @@ void LiveScreen::DrawControls(const rt::LiveFrame& f) {
   }
   static const float kPulses[] = {3.75f, 7.5f, 15, 30};
   static const char* kPulseNames[] = {"3.75 pps", "7.5 pps", "15 pps", "30 pps"};
-  ImGui::SetNextItemWidth(110);
-  ImGui::Combo("pulse rate", &pulse_index_, kPulseNames, 4);
+  ImGui::SetNextItemWidth(ImGui::CalcTextSize("3.75 pps").x + ImGui::GetFrameHeight() + 12);
+  ImGui::Combo("##pulse rate", &pulse_index_, kPulseNames, 4);
   ImGui::SameLine();
   if (ImGui::SmallButton(p.fluoro_on ? "fluoro pedal up" : "fluoro pedal down")) {
     sim::ProcedureCommand c;
@@ -250,6 +292,58 @@ void LiveScreen::DrawControls(const rt::LiveFrame& f) {
                                        hands ? hands->therapy_note() : "");
     if (!hands && balloon_slot_ >= 0) ImGui::TextDisabled("(the run's source drives the balloon: the target is for B held)");
   }
+}
+
+// the cath lab's layout: the live monitor the largest thing on the screen (square, as tall as the
+// body allows, at most half the width), the reference monitor beside it at most as large with the
+// exercise's panel (or the readouts) next to it, and below them the instruments and the controls
+void LiveScreen::DrawLayout(const rt::LiveFrame& f) {
+  const rt::LiveDesc& desc = session_.desc();
+  const ImGuiViewport* vp = ImGui::GetMainViewport();
+  ImGui::SetNextWindowPos(vp->Pos);
+  ImGui::SetNextWindowSize(vp->Size);
+  ImGui::Begin("IR Trainer live", nullptr,
+               ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoBringToFrontOnFocus);
+  ImGui::Text("IR Trainer  |  %s on %s  |  %s  |  H: help, Space: pause", session_.exercise() ? "exercise" : "free practice",
+              desc.anatomy.c_str(),
+              desc.source == rt::LiveDesc::Source::Script   ? desc.script_path.c_str()
+              : desc.source == rt::LiveDesc::Source::Haptic ? "instrument tracker"
+                                                            : "keyboard / mouse / gamepad");
+  ImGui::SameLine();
+  if (ImGui::SmallButton("Atlas")) atlas_ = true;
+  ImGui::SameLine();
+  ImGui::Checkbox("developer", &developer_);
+  panel_.DrawBanner(f);
+  if (banner_) banner_(f);
+  const ImVec2 area = ImGui::GetContentRegionAvail();
+  const float gap = ImGui::GetStyle().ItemSpacing.x;
+  const float live = std::floor(std::min(area.y, 0.55f * area.x));
+  DrawLiveMonitor(live);
+  ImGui::SameLine();
+  ImGui::BeginGroup();
+  const float right = area.x - live - gap;
+  const float ref = std::floor(std::min({live, 0.5f * right, 0.5f * area.y}));
+  DrawReferenceMonitor(ref);
+  ImGui::SameLine();
+  ImGui::BeginChild("panel", ImVec2(0, ref), true);
+  if (exercise_panel_) exercise_panel_(f);
+  else panel_.DrawReadouts(f, developer_);
+  ImGui::EndChild();
+  ImGui::BeginChild("instruments", ImVec2(right, 0.45f * (area.y - ref)), true);
+  panel_.DrawInstruments(f, session_.hands() ? session_.hands()->selected() : -1, developer_);
+  DrawCatalog(f);
+  if (exercise_panel_) panel_.DrawReadouts(f, developer_);
+  if (developer_) panel_.DrawStatus(f);
+  ImGui::EndChild();
+  ImGui::BeginChild("controls", ImVec2(0.58f * right, 0), true);
+  DrawControls(f);
+  ImGui::EndChild();
+  ImGui::SameLine();
+  ImGui::BeginChild("events", ImVec2(0, 0), true);
+  panel_.DrawEvents(f);
+  ImGui::EndChild();
+  ImGui::EndGroup();
+  ImGui::End();
 }
 
 void LiveScreen::Frame() {
@@ -275,36 +369,7 @@ void LiveScreen::Frame() {
   UpdateShadow(f);
   if (input::ImGuiPressed(input::Action::View3d)) show3d_ = !show3d_;
   UpdateMonitor();
-  const rt::LiveDesc& desc = session_.desc();
-  const ImGuiViewport* vp = ImGui::GetMainViewport();
-  ImGui::SetNextWindowPos(vp->Pos);
-  ImGui::SetNextWindowSize(vp->Size);
-  ImGui::Begin("IR Trainer live", nullptr,
-               ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoBringToFrontOnFocus);
-  ImGui::Text("IR Trainer  |  live on %s  |  %s  |  H: help, Space: pause", desc.anatomy.c_str(),
-              desc.source == rt::LiveDesc::Source::Script   ? desc.script_path.c_str()
-              : desc.source == rt::LiveDesc::Source::Haptic ? "instrument tracker"
-                                                            : "keyboard / mouse / gamepad");
-  ImGui::SameLine();
-  if (ImGui::SmallButton("Atlas")) atlas_ = true;
-  panel_.DrawBanner(f);
-  ImGui::Separator();
-  const ImVec2 area = ImGui::GetContentRegionAvail();
-  DrawMonitors(area.x, area.y * 0.62f);
-  ImGui::BeginChild("instruments", ImVec2(area.x * 0.55f, 0), true);
-  panel_.DrawInstruments(f, session_.hands() ? session_.hands()->selected() : -1);
-  DrawCatalog(f);
-  ImGui::Separator();
-  panel_.DrawReadouts(f);
-  panel_.DrawStatus(f);
-  ImGui::EndChild();
-  ImGui::SameLine();
-  ImGui::BeginChild("controls", ImVec2(0, 0), true);
-  DrawControls(f);
-  ImGui::Separator();
-  panel_.DrawEvents(f);
-  ImGui::EndChild();
-  ImGui::End();
+  DrawLayout(f);
   input::DrawBindingsHelp(&help_);
 }
 

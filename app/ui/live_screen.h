@@ -11,6 +11,7 @@
 // function, ExposeMonitor.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -35,12 +36,30 @@ class LiveScreen {
     return r;
   }
   bool help() const { return help_; }
+  /// An exercise's tray: only these devices are offered (empty: the whole catalog), and the
+  /// slots' instrument names shown beside them.
+  void SetTray(std::vector<std::string> devices, std::vector<std::string> slot_names) {
+    tray_ = std::move(devices);
+    for (int k = 0; k < sim::kMaxInstruments; ++k) slot_names_[k] = k < (int)slot_names.size() ? slot_names[k] : "";
+    fit_key_ = "?";
+  }
+  /// An exercise's panel (drawn beside the reference monitor instead of the readouts) and its
+  /// banner (under the header), each drawn inside the screen's window every frame.
+  void SetExercisePanel(std::function<void(const rt::LiveFrame&)> panel, std::function<void(const rt::LiveFrame&)> banner) {
+    exercise_panel_ = std::move(panel);
+    banner_ = std::move(banner);
+  }
+  /// The engineering readouts (nodes, contacts, the loop, the device link) are shown.
+  bool developer() const { return developer_; }
+  void set_developer(bool on) { developer_ = on; }
+  /// Chooses tray device `device` for the empty `slot` (what the slot's combo does); false when it does not fit.
+  bool Choose(int slot, const std::string& device);
   /// The frame drawn last.
   const rt::LiveFrame& frame() { return session_.loop().frame(); }
   /// The render thread's World: the loop's newest snapshot restored (never the live World).
   const sim::World* shadow() const { return shadow_.get(); }
-  /// Catalog devices that fit in `slot` with what is in now (the World's own nesting rule, tried
-  /// on the shadow World); empty for a slot that is taken.
+  /// Tray devices that fit in `slot` with what is in now (World::CheckInsert on the render
+  /// thread's World); empty for a slot that is taken.
   const std::vector<std::string>& fits(int slot) const { return fits_[slot]; }
   /// The live monitor's renderer (null until the first frame, or when GL lacks what it needs:
   /// then monitor_status() says why).
@@ -59,10 +78,13 @@ class LiveScreen {
 
  private:
   void UpdateShadow(const rt::LiveFrame& f);
+  std::vector<std::string> Tray() const;
   void DrawCatalog(const rt::LiveFrame& f);
   void UpdateMonitor();
   void ExposeMonitor(int64_t pulse);
-  void DrawMonitors(float width, float height);
+  void DrawLayout(const rt::LiveFrame& f);
+  void DrawLiveMonitor(float side);
+  void DrawReferenceMonitor(float side);
   void DrawControls(const rt::LiveFrame& f);
   void PostProcedure(const sim::ProcedureCommand& c);
 
@@ -73,7 +95,9 @@ class LiveScreen {
   std::unique_ptr<sim::World> shadow_;
   std::string fit_key_ = "?";
   std::vector<std::string> fits_[sim::kMaxInstruments];
-  int choice_[sim::kMaxInstruments] = {};
+  int choice_[sim::kMaxInstruments] = {-1, -1, -1};
+  std::vector<std::string> tray_;
+  std::string slot_names_[sim::kMaxInstruments];
   // the monitors
   std::unique_ptr<FrameRenderer> renderer_;
   std::string monitor_status_;
@@ -85,6 +109,9 @@ class LiveScreen {
   float az_ = -30;
   // the controls
   float inject_mL_ = 8, inject_rate_ = 4, lao_ = 0, cra_ = 0;
+  bool carm_edit_ = false;  ///< the C-arm sliders were moved and not yet sent (else they show the pose in force)
+  bool developer_ = false;
+  std::function<void(const rt::LiveFrame&)> exercise_panel_, banner_;
   int pulse_index_ = 2;
   float target_atm_ = 8;   ///< the indeflator's target on the balloon panel (unit: atm)
   int balloon_slot_ = -1;  ///< the balloon the panel shows (-1: none)

@@ -527,6 +527,9 @@ void MetricsEngine::Feed(const sim::StepOutput& out, std::span<const uint8_t> op
 }
 
 bool MetricsEngine::time_up() const { return impl_->time_over; }
+std::span<const ObjectiveResult> MetricsEngine::objectives() const { return impl_->results; }
+std::span<const CriticalEvent> MetricsEngine::critical() const { return impl_->critical; }
+void MetricsEngine::CopyStateFrom(const MetricsEngine& other) { *impl_ = *other.impl_; }
 
 RunSummary MetricsEngine::Summary() const {
   const Impl& m = *impl_;

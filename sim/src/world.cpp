@@ -303,8 +303,8 @@ static int BuildLayers(const InstrumentState* st, const int* order, int n_inst, 
   return nl;
 }
 
-Status World::Insert(int slot, const std::string& device_id) {
-  InstrumentState* state_ = impl_->state.instrument;
+Status World::CheckInsert(int slot, const std::string& device_id) const {
+  const InstrumentState* state_ = impl_->state.instrument;
   if (slot < 0 || slot >= kMaxInstruments)
     return MakeError(ErrorCode::InvalidArgument, "instrument slot " + std::to_string(slot) + " does not exist (0.." +
                                                      std::to_string(kMaxInstruments - 1) + ")");
@@ -330,6 +330,13 @@ Status World::Insert(int slot, const std::string& device_id) {
       return MakeError(ErrorCode::InvalidArgument, buf);
     }
   }
+  return Ok{};
+}
+
+Status World::Insert(int slot, const std::string& device_id) {
+  if (Status ok = CheckInsert(slot, device_id); !ok) return ok;
+  InstrumentState* state_ = impl_->state.instrument;
+  const DeviceDesc* d = impl_->catalog->Find(device_id);
   InstrumentState& s = state_[slot];
   s = InstrumentState{};
   s.present = true;

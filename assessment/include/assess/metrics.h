@@ -104,6 +104,14 @@ class MetricsEngine {
   bool time_up() const;
   /// The summary so far (may be called mid-run, for the crash journal).
   RunSummary Summary() const;
+  /// The objectives (in order) and the critical errors so far, without a copy (valid until the
+  /// next Feed): what a screen shows while the run goes on.
+  std::span<const ObjectiveResult> objectives() const;
+  std::span<const CriticalEvent> critical() const;
+  /// This engine becomes a copy of `other` (an engine Created for the same exercise and tree):
+  /// a consistent snapshot that another thread can summarise while `other` goes on. No
+  /// allocation beyond what strings longer than their earlier copies need.
+  void CopyStateFrom(const MetricsEngine& other);
 
   ~MetricsEngine();
   MetricsEngine(const MetricsEngine&) = delete;

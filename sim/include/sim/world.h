@@ -103,6 +103,9 @@ class World {
   /// there: inside an instrument whose lumen it fits, or over one that fits inside it. Refuses
   /// with the reason when it fits neither way, the slot is taken or the id is unknown.
   Status Insert(int slot, const std::string& device_id);
+  /// Whether Insert(slot, device_id) would be accepted now, with Insert's reason when not (a
+  /// tray asks this of each device; the World is not changed).
+  Status CheckInsert(int slot, const std::string& device_id) const;
   /// Removes the instrument in `slot`; it must be fully withdrawn (depth 0).
   Status Remove(int slot);
 

@@ -1,0 +1,158 @@
+// The exercise session: one graded attempt at an exercise, whoever drives its steps. It builds
+// the exercise's World through the run builder (its anatomy, limits, patient and start state),
+// and after every World::Step it is handed the step's input and output: it feeds the metrics
+// engine (objectives, critical errors), records the replay (the input log of changes, the events,
+// a state hash every second, a 30 Hz display track) and journals the attempt at least once a
+// second. Finish scores it. The drivers: `irsim run` (a script, on the caller's thread), the
+// window's 1 kHz loop (realtime/sim_loop.h's StepObserver), `irsim replay verify` (a record's
+// input log) and the tests, so an attempt scored one way is scored every way.
+//
+// On the 1 kHz loop nothing is allocated and nothing is written to the store by the stepping
+// thread: Record writes into rings preallocated at Create (fixed-size entries; the display
+// frames' buffers sized for the longest centreline), which the journal's own thread drains into
+// the record and hands to the journal function once a second (StartJournalThread). A script's
+// run drains them on its own thread after each step (JournalInline), as `irsim run --as` always did.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "assess/exercise.h"
+#include "assess/metrics.h"
+#include "assess/replay.h"
+#include "assess/scoring.h"
+#include "run/run_builder.h"
+#include "sim/status.h"
+#include "sim/world.h"
+
+namespace app {
+
+struct ExerciseRunResult;  // cli/exercise_run.h until the session owns it
+
+/// How a session records.
+struct SessionDesc {
+  bool record = true;                   ///< keep the replay record (display track, input log, hashes)
+  std::string script;                   ///< what drives it, for the record ("window", a script's path)
+  std::vector<std::string> slot_names;  ///< each slot's instrument name (a script's names; "slot 1".. in the window)
+  double dt = 0;                        ///< the step (unit: s); 0: the WorldDesc default (1 ms)
+};
+
+/// The summary so far and the record so far (bytes): what a running attempt journals.
+using JournalFn = std::function<void(const assess::RunSummary&, const std::string& record)>;
+
+/// What a screen shows while the attempt runs: plain values copied out on the stepping thread
+/// (no allocation), read from any other.
+struct SessionProgress {
+  static constexpr int kMaxObjectives = 16;
+  struct Objective {
+    char id[48] = {};
+    bool met = false, required = true;
+    double t = -1;  ///< when it was met (unit: s)
+  };
+  int objective_count = 0;
+  Objective objective[kMaxObjectives];
+  int critical_count = 0;
+  char last_critical[320] = {};  ///< "perforation at 41.2 s in LAD proximal: ..." ("" none)
+  double last_critical_t = -1;
+  bool ended = false;            ///< the time is up or a critical error ends the procedure
+  char end_reason[160] = {};
+  double time = 0;               ///< simulated (unit: s)
+  int64_t steps = 0;
+};
+
+class ExerciseSession {
+ public:
+  /// The World of `exercise` (its anatomy and preset, ExerciseWorldDesc, the start state) and a
+  /// metrics engine over it. The exercise is copied.
+  static sim::Result<std::unique_ptr<ExerciseSession>> Create(const assess::Exercise& exercise, const SessionDesc& desc);
+  ~ExerciseSession();
+  ExerciseSession(const ExerciseSession&) = delete;
+  ExerciseSession& operator=(const ExerciseSession&) = delete;
+
+  sim::World& world() { return *world_; }
+  const sim::World& world() const { return *world_; }
+  const RunContent& content() const { return *content_; }
+  const assess::Exercise& exercise() const { return exercise_; }
+  const sim::WorldDesc& world_desc() const { return world_desc_; }
+  const std::string& anatomy_name() const { return anatomy_name_; }
+  /// Steps recorded.
+  int64_t steps() const { return step_; }
+
+  /// A start-state placement made before the first step (Place entry at step 0).
+  void RecordPlace(int slot, const std::string& device, const std::string& segment, double into);
+  /// After each World::Step of world(), on the stepping thread, with the step's input and
+  /// output: the inserts and removals made since the last step, the input when it changed, the
+  /// events, the metrics, a hash every second, a display frame at 30 Hz. Allocation-free.
+  void Record(const sim::StepInput& in, const sim::StepOutput& out);
+  /// The exercise's time is up, or a critical error that ends the procedure happened
+  /// (perforation, time-limit): the driver stops stepping and finishes.
+  bool ended() const { return ended_.load(std::memory_order_acquire); }
+  /// The screen's view, from any thread.
+  void ReadProgress(SessionProgress& into) const;
+
+  /// Journals from Record, on the stepping thread, about once a second of wall time (a
+  /// script's run: `irsim run --as`).
+  void JournalInline(JournalFn fn);
+  /// Journals from a thread of its own, at least once a second of wall time (the 1 kHz loop).
+  void StartJournalThread(JournalFn fn);
+  /// Journal calls that failed (the function's own business) are not the session's; this is
+  /// the count of steps the rings could not take (0 unless the journal thread starved).
+  int64_t overflowed() const { return overflow_.load(); }
+
+  /// Ends the session once nobody steps it any more: stops the journal thread, drains the rings
+  /// into the record, summarises and scores (the record's summary, score and pass).
+  sim::Result<ExerciseRunResult> Finish();
+
+ private:
+  ExerciseSession() = default;
+  struct Rings;
+  void Drain();
+  void ServeSnapshot();
+  void PublishProgress();
+  void JournalNow(const assess::RunSummary& summary);
+  void JournalLoop();
+
+  assess::Exercise exercise_;
+  SessionDesc desc_;
+  std::string anatomy_name_;
+  sim::WorldDesc world_desc_;
+  std::unique_ptr<RunContent> content_;
+  std::unique_ptr<sim::World> world_;
+  std::unique_ptr<assess::MetricsEngine> engine_;
+  std::unique_ptr<Rings> rings_;
+  assess::ReplayRecord record_;  ///< drained into (by the draining thread only)
+
+  // the stepping thread's bookkeeping
+  int64_t step_ = 0;
+  sim::StepInput last_in_;
+  const sim::DeviceDesc* held_[sim::kMaxInstruments] = {};
+  std::vector<uint8_t> opaque_;
+  double next_frame_ = 0;
+  int64_t hash_every_ = 1000;
+  std::atomic<bool> ended_{false};
+  std::atomic<int64_t> overflow_{0};
+
+  // the journal
+  JournalFn journal_;
+  bool inline_journal_ = false;
+  int64_t last_journal_ms_ = 0;
+  std::thread journal_thread_;
+  std::atomic<bool> stop_journal_{false};
+  std::unique_ptr<assess::MetricsEngine> snapshot_;  ///< the engine copied for the journal thread
+  std::mutex snapshot_mu_;
+  std::atomic<bool> snapshot_wanted_{false};
+  std::atomic<int64_t> recorded_steps_{0};
+
+  // the progress a screen reads
+  mutable std::mutex progress_mu_;
+  SessionProgress progress_;
+  SessionProgress progress_scratch_;
+};
+
+}  // namespace app
