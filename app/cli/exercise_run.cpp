@@ -232,6 +232,20 @@ sim::WorldDesc ExerciseWorldDesc(const assess::Exercise& ex) {
   return wd;
 }
 
+sim::Status PlaceStart(sim::World& world, const assess::Exercise& ex) {
+  for (size_t k = 0; k < ex.start.size(); ++k) {
+    const assess::StartInstrument& si = ex.start[k];
+    const int slot = static_cast<int>(k);
+    sim::Status s = world.Insert(slot, si.device);
+    if (s) s = world.PlaceTo(slot, si.segment, si.depth_mm * 1e-3);
+    if (!s)
+      return sim::MakeError(sim::ErrorCode::Invalid, ex.source + ": $.start.instruments[" + std::to_string(k) +
+                                                         "]: cannot place " + si.name + " (" + si.device + "): " +
+                                                         s.error().message);
+  }
+  return sim::Ok{};
+}
+
 sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& ex, const std::string& script_path,
                                            const ExerciseRunOptions& options) {
   const std::string anatomy_name = ex.preset.empty() ? ex.anatomy : ex.anatomy + ":" + ex.preset;
@@ -239,29 +253,30 @@ sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& ex, const std
   if (!anatomy) return anatomy.error();
   auto catalog = Catalog();
   if (!catalog) return catalog.error();
-  if (!ex.start_instruments.empty())
-    return sim::MakeError(sim::ErrorCode::Invalid,
-                          ex.source + ": $.start: a start with instruments in place is not playable yet (the script "
-                                      "player cannot take over pre-placed slots)");
-
   const sim::WorldDesc wd = ExerciseWorldDesc(ex);
 
   // the script (checked against the exercise's devices) or the recorded input log
   std::optional<sim::ScriptPlayer> player;
   std::vector<std::string> slot_names;
-  std::vector<sim::ScriptAction> places;
   if (!options.replay) {
-    auto script = sim::LoadScript(script_path);
+    std::vector<std::string> start_names;
+    for (const assess::StartInstrument& si : ex.start) start_names.push_back(si.name);
+    auto script = sim::LoadScript(script_path, start_names);
     if (!script) return script.error();
     for (const sim::ScriptAction& a : script.value().actions) {
-      // the start state: place lines (LoadScript keeps them before any motion, at time 0)
-      if (a.verb == sim::ActionVerb::Place) places.push_back(a);
-      if ((a.verb == sim::ActionVerb::Insert || a.verb == sim::ActionVerb::Exchange || a.verb == sim::ActionVerb::Place) &&
+      // the start state is the exercise's: a script that placed its own could start anywhere
+      if (a.verb == sim::ActionVerb::Place)
+        return sim::MakeError(sim::ErrorCode::Invalid,
+                              script_path + ":" + std::to_string(a.line) + ": place is not allowed in an exercise run: " +
+                                  "every attempt starts from the exercise's start state (" + ex.source + ": $.start)");
+      if ((a.verb == sim::ActionVerb::Insert || a.verb == sim::ActionVerb::Exchange) &&
           std::find(ex.devices.begin(), ex.devices.end(), a.device) == ex.devices.end())
         return sim::MakeError(sim::ErrorCode::Invalid, script_path + ":" + std::to_string(a.line) + ": device '" + a.device +
                                                            "' is not one the exercise allows (" + ex.source + ": $.devices)");
     }
-    auto p = sim::ScriptPlayer::Create(script.value(), &catalog.value(), wd);
+    std::vector<sim::PlacedInstrument> placed;
+    for (const assess::StartInstrument& si : ex.start) placed.push_back({si.name, si.device});
+    auto p = sim::ScriptPlayer::Create(script.value(), &catalog.value(), wd, placed);
     if (!p) return p.error();
     player.emplace(std::move(p.value()));
     for (int k = 0; k < player->slot_count(); ++k) slot_names.push_back(player->name(k));
@@ -271,6 +286,7 @@ sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& ex, const std
   auto world_r = sim::World::Create(wd, anatomy.value().anatomy, &catalog.value());
   if (!world_r) return world_r.error();
   sim::World& world = *world_r.value();
+  if (sim::Status s = PlaceStart(world, ex); !s) return s.error();
   const sim::VesselTreeDesc& tree = anatomy.value().tree;
 
   ExerciseRunResult res;
@@ -295,7 +311,8 @@ sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& ex, const std
   sim::StepInput in, last_in;
   sim::StepOutput out;
   std::vector<uint8_t> opaque(tree.segments.size());
-  const sim::DeviceDesc* held[sim::kMaxInstruments] = {};
+  const sim::DeviceDesc* held[sim::kMaxInstruments] = {};  // the start's instruments are no inserts
+  for (size_t k = 0; k < ex.start.size(); ++k) held[k] = world.instrument(static_cast<int>(k)).device;
   const int64_t max_steps = std::llround((sim::kMaxScriptTime + kSettle) / wd.dt);
   const int64_t settle = std::llround(kSettle / wd.dt);
   const int64_t hash_every = std::llround(1.0 / wd.dt);
@@ -310,14 +327,7 @@ sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& ex, const std
       if (done_at >= 0 && step >= done_at + settle) break;
       if (engine->time_up()) break;
       if (sim::Status s = player->Advance(world, in); !s) return s.error();
-      // the start state's place lines (played in the first step, in file order), then the inserts
-      // and removals the player made, into the log
-      if (step == 0)
-        for (const sim::ScriptAction& a : places) {
-          const int k = player->SlotOf(a.instrument);
-          rec.inputs.push_back({0, assess::InputEntry::Kind::Place, k, a.device, {}, a.segment, a.distance});
-          held[k] = world.instrument(k).device;
-        }
+      // the inserts and removals the player made, into the log
       for (int k = 0; k < sim::kMaxInstruments; ++k) {
         const sim::InstrumentState& st = world.instrument(k);
         const sim::DeviceDesc* now = st.present ? st.device : nullptr;
@@ -444,6 +454,7 @@ sim::Result<std::unique_ptr<ReplaySimulation>> ReplaySimulation::Create(const as
   wd.dt = record.dt;
   auto world = sim::World::Create(wd, r->anatomy_, r->catalog_.get());
   if (!world) return world.error();
+  if (sim::Status s = PlaceStart(*world.value(), exercise); !s) return s.error();
   r->world_ = std::move(world.value());
   r->every_ = std::max<int64_t>(1, std::llround(snapshot_every_s / record.dt));
   r->snaps_.push_back({r->world_->Snapshot(), 0, 0, {}});

@@ -60,7 +60,13 @@ struct ExerciseRunResult {
   int64_t steps = 0;
 };
 
-/// Runs `exercise` with the script at `script_path` (its devices must be among the exercise's).
+/// The exercise's start state in a World not yet stepped: each $.start instrument inserted in
+/// slot i and placed (World::PlaceTo); a refusal names the exercise file and the entry.
+sim::Status PlaceStart(sim::World& world, const assess::Exercise& exercise);
+
+/// Runs `exercise` with the script at `script_path` (its devices must be among the exercise's; it
+/// may not `place`: the World starts from the exercise's start state, the record's input log
+/// holds no start, and a replay takes it from the record's exercise text).
 sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& exercise, const std::string& script_path,
                                            const ExerciseRunOptions& options = {});
 

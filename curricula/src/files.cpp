@@ -9,6 +9,7 @@
 
 #include "assess/metrics.h"
 #include "sim/json_reader.h"
+#include "sim/step_io.h"
 
 namespace curricula {
 
@@ -101,6 +102,52 @@ std::vector<std::string> MetricNames() {
   return n;
 }
 
+/// $.start: {"instruments": [{"name", "device", "segment", "depth_mm"}, ...]}, at most
+/// kMaxInstruments, outer first; each device one of the exercise's, each name once, each segment
+/// on the path to the deepest one (coaxial instruments share one path, as World::PlaceTo needs).
+bool ReadStart(const JsonNode& root, const sim::VesselTreeDesc& tree, assess::Exercise& ex) {
+  JsonNode start, inst;
+  if (!root.Object("start", start, Need::Optional)) return false;
+  if (!start.present()) return true;
+  if (!start.OnlyKeys({"instruments"}) || !start.Array("instruments", inst, Need::Required, 1, sim::kMaxInstruments))
+    return false;
+  std::vector<int> segs;
+  for (size_t i = 0; i < inst.size(); ++i) {
+    JsonNode e = inst.At(i);
+    assess::StartInstrument si;
+    if (!e.ExpectObject() || !e.OnlyKeys({"name", "device", "segment", "depth_mm"}) || !e.String("name", si.name) ||
+        !e.String("device", si.device) || !e.String("segment", si.segment) ||
+        !e.Number("depth_mm", sim::NumberSpec{"depth beyond the ostium", "mm", 0, 1000}, si.depth_mm))
+      return false;
+    if (si.name.empty()) return e.Fail("name", "must not be empty");
+    for (const assess::StartInstrument& o : ex.start)
+      if (o.name == si.name) return e.Fail("name", "instrument name '" + si.name + "' is used twice");
+    if (std::find(ex.devices.begin(), ex.devices.end(), si.device) == ex.devices.end())
+      return e.Fail("device", "device '" + si.device + "' is not in the exercise's devices");
+    const int s = sim::FindSegment(tree, si.segment);
+    if (s < 0) return e.Fail("segment", "unknown segment '" + si.segment + "' in anatomy '" + tree.name + "'");
+    segs.push_back(s);
+    ex.start.push_back(si);
+  }
+  // the deepest target's chain of parents holds every other target
+  auto depth = [&](int s) {
+    int d = 0;
+    for (; s >= 0; s = sim::FindSegment(tree, tree.segments[s].parent)) ++d;
+    return d;
+  };
+  size_t deepest = 0;
+  for (size_t i = 1; i < segs.size(); ++i)
+    if (depth(segs[i]) > depth(segs[deepest])) deepest = i;
+  for (size_t i = 0; i < segs.size(); ++i) {
+    bool on = false;
+    for (int s = segs[deepest]; s >= 0 && !on; s = sim::FindSegment(tree, tree.segments[s].parent)) on = s == segs[i];
+    if (!on)
+      return inst.At(i).Fail("segment", "'" + ex.start[i].segment + "' is not on the path to '" + ex.start[deepest].segment +
+                                            "': the start's instruments are coaxial and share one path");
+  }
+  return true;
+}
+
 }  // namespace
 
 sim::Result<assess::Exercise> ParseExercise(const std::string& text, const std::string& where,
@@ -177,39 +224,7 @@ sim::Result<assess::Exercise> ParseExercise(const std::string& text, const std::
     }
 
   // start state
-  JsonNode start;
-  if (!root.Object("start", start, Need::Optional)) return fail();
-  if (start.present()) {
-    if (!start.OnlyKeys({"path", "instruments"}) || !StringList(start, "path", ex.start_path, Need::Required, 1))
-      return fail();
-    JsonNode path = start.Get("path");
-    for (size_t i = 0; i < ex.start_path.size(); ++i) {
-      const int s = sim::FindSegment(tree.value(), ex.start_path[i]);
-      if (s < 0) {
-        path.At(i).Fail("unknown segment '" + ex.start_path[i] + "' in anatomy '" + ex.anatomy + "'");
-        return fail();
-      }
-      if (i > 0 && tree.value().segments[s].parent != ex.start_path[i - 1]) {
-        path.At(i).Fail("'" + ex.start_path[i] + "' is not a branch of '" + ex.start_path[i - 1] + "'");
-        return fail();
-      }
-    }
-    JsonNode inst;
-    if (!start.Array("instruments", inst, Need::Required, 1, 3)) return fail();
-    for (size_t i = 0; i < inst.size(); ++i) {
-      JsonNode e = inst.At(i);
-      assess::StartInstrument si;
-      if (!e.ExpectObject() || !e.OnlyKeys({"name", "device", "depth_mm"}) || !e.String("name", si.name) ||
-          !e.String("device", si.device) ||
-          !e.Number("depth_mm", sim::NumberSpec{"depth", "mm", 0, 3000}, si.depth_mm))
-        return fail();
-      if (std::find(ex.devices.begin(), ex.devices.end(), si.device) == ex.devices.end()) {
-        e.Fail("device", "device '" + si.device + "' is not in the exercise's devices");
-        return fail();
-      }
-      ex.start_instruments.push_back(si);
-    }
-  }
+  if (!ReadStart(root, tree.value(), ex)) return fail();
 
   // objectives
   JsonNode objs;

@@ -43,21 +43,79 @@ TEST_P(ShippedExercise, ExpertPassesNovicesFailForTheirReason) {
   }
 }
 
-// a start state's place lines name devices too: one the exercise does not allow is refused on its line
-TEST(ExerciseStart, PlaceOfADeviceNotAllowedIsRefused) {
-  auto entry = app::FindExercise("pci-diagnostic-left");
-  ASSERT_TRUE(entry.ok()) << entry.error().message;
-  const std::string path = ::testing::TempDir() + "/irsim_place_refused.txt";
-  {
-    std::ofstream f(path);
-    f << "# a guide the exercise does not list\n0 place guide guide-6f-jl4 to \"left main\" 7 mm\n+ hold 1 s\n";
+std::string WriteScript(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+// the start state is the exercise's: a script's own place line is refused on its line, with the
+// reason, whether it names a new instrument or one the start already holds
+TEST(ExerciseStart, PlaceInAScriptIsRefused) {
+  for (const char* id : {"pci-diagnostic-left", "pci-lad-stent"}) {
+    auto entry = app::FindExercise(id);
+    ASSERT_TRUE(entry.ok()) << entry.error().message;
+    const std::string path = WriteScript("irsim_place_refused.txt",
+                                         "# the stent straight onto the lesion\n"
+                                         "0 place stent stent-30x18 to \"LAD proximal\" 33 mm\n+ hold 0.5 s\n");
+    auto run = app::RunExercise(entry.value().exercise, path, NoRecord());
+    ASSERT_FALSE(run.ok()) << id;
+    EXPECT_NE(run.error().message.find(path + ":2: place is not allowed in an exercise run: every attempt starts from the "
+                                       "exercise's start state ("),
+              std::string::npos)
+        << run.error().message;
+    std::remove(path.c_str());
   }
+  auto entry = app::FindExercise("pci-lad-stent");
+  ASSERT_TRUE(entry.ok());
+  const std::string path = WriteScript("irsim_place_start.txt", "0 place balloon stent-30x18 to \"LAD proximal\" 33 mm\n");
   auto run = app::RunExercise(entry.value().exercise, path, NoRecord());
   ASSERT_FALSE(run.ok());
-  EXPECT_NE(run.error().message.find(path + ":2: device 'guide-6f-jl4' is not one the exercise allows ("), std::string::npos)
+  EXPECT_NE(run.error().message.find(path + ":1: place is not allowed: 'balloon' is already in place in the start state"),
+            std::string::npos)
       << run.error().message;
-  EXPECT_NE(run.error().message.find("$.devices)"), std::string::npos) << run.error().message;
   std::remove(path.c_str());
+}
+
+// every attempt starts from $.start: a script that only waits finds the guide, wire and balloon where
+// the file puts them (the balloon on the lesion, so the stent is not), and an insert of a device
+// the exercise does not allow is still refused on its line
+TEST(ExerciseStart, EveryAttemptStartsFromTheExercisesStart) {
+  auto entry = app::FindExercise("pci-lad-stent");
+  ASSERT_TRUE(entry.ok()) << entry.error().message;
+  const assess::Exercise& ex = entry.value().exercise;
+  ASSERT_EQ(ex.start.size(), 3u);
+  const std::string wait = WriteScript("irsim_wait.txt", "+ hold 1 s\n");
+  auto run = app::RunExercise(ex, wait, NoRecord());
+  ASSERT_TRUE(run.ok()) << run.error().message;
+  // the wire crosses the lesion in the start, but nothing is stented
+  const auto& objectives = run.value().summary.objectives;
+  ASSERT_EQ(objectives.size(), ex.objectives.size());
+  for (const auto& o : objectives)
+    if (o.id == "stent_lesion") EXPECT_FALSE(o.met);
+  EXPECT_FALSE(run.value().score.pass);
+  const std::string bad = WriteScript("irsim_bad_device.txt", "+ hold 0.5 s\n+ insert cath cath-5f-jl4\n");
+  auto refused = app::RunExercise(ex, bad, NoRecord());
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find(bad + ":2: device 'cath-5f-jl4' is not one the exercise allows ("),
+            std::string::npos)
+      << refused.error().message;
+  std::remove(wait.c_str());
+  std::remove(bad.c_str());
+}
+
+// a start the World cannot lay (a depth past the segment's path) is refused naming the file's entry
+TEST(ExerciseStart, UnplaceableStartIsRefused) {
+  auto entry = app::FindExercise("pci-lad-stent");
+  ASSERT_TRUE(entry.ok());
+  assess::Exercise ex = entry.value().exercise;
+  ex.start[1].depth_mm = 900;  // the wire far past the LAD's end
+  const std::string wait = WriteScript("irsim_wait2.txt", "+ hold 0.1 s\n");
+  auto run = app::RunExercise(ex, wait, NoRecord());
+  ASSERT_FALSE(run.ok());
+  EXPECT_NE(run.error().message.find("$.start.instruments[1]: cannot place wire (wire-014-workhorse): "), std::string::npos)
+      << run.error().message;
+  std::remove(wait.c_str());
 }
 
 std::vector<std::string> Ids() {

@@ -143,11 +143,13 @@ TEST_F(ReplayFile, SeekingBackRestoresASnapshot) {
   EXPECT_EQ(s.steps_computed() - before, 2000);
 }
 
-// issue 12 in replays: a run that starts from place lines and inflates balloons records both (place
-// entries, the therapy command) and its record verifies by re-simulation.
+// issue 12 in replays, issue 21's start states: a run that starts from the exercise's start and
+// inflates balloons records the therapy commands but no start (no place entries: the start is the
+// exercise text's, which the record carries), and its record verifies by re-simulation from it.
 TEST(ReplayTherapy, BalloonAndStentRunRecordsAndVerifies) {
   auto entry = app::FindExercise("pci-lad-stent");
   ASSERT_TRUE(entry.ok()) << entry.error().message;
+  ASSERT_EQ(entry.value().exercise.start.size(), 3u);  // guide, wire, balloon
   auto run = app::RunExercise(entry.value().exercise, app::CurriculaDir() + "/exercises/pci-lad-stent.expert.txt");
   ASSERT_TRUE(run.ok()) << run.error().message;
   const assess::ReplayRecord& rec = run.value().record;
@@ -156,7 +158,8 @@ TEST(ReplayTherapy, BalloonAndStentRunRecordsAndVerifies) {
     places += e.kind == assess::InputEntry::Kind::Place;
     inflations += e.kind == assess::InputEntry::Kind::Command && e.input.procedure.inflate;
   }
-  EXPECT_EQ(places, 3);       // guide, wire, balloon
+  EXPECT_EQ(places, 0);
+  EXPECT_NE(rec.exercise_text.find("\"start\""), std::string::npos);
   EXPECT_GE(inflations, 2);   // predilation and deployment
   const std::string path = Temp("stent.rec");
   Write(path, assess::EncodeReplay(rec));

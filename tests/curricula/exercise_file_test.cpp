@@ -152,6 +152,61 @@ TEST_F(ExerciseFile, UnknownCriticalAndKind) {
   EXPECT_NE(Refusal(j).find("$.format: 'irsim-exercise/2' is not irsim-exercise/1"), std::string::npos);
 }
 
+// $.start: instruments in place (World::PlaceTo's terms), each refusal naming its JSON path
+TEST_F(ExerciseFile, StartLoadsInFileOrder) {
+  json j = Base();
+  j["start"] = {{"instruments",
+                 {{{"name", "cath"}, {"device", "cath-5f-jl4"}, {"segment", "left main"}, {"depth_mm", 5}},
+                  {{"name", "wire"}, {"device", "wire-014-workhorse"}, {"segment", "LAD distal"}, {"depth_mm", 10}}}}};
+  auto r = curricula::ParseExercise(j.dump(), "ex.json", index_);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_EQ(r.value().start.size(), 2u);
+  EXPECT_EQ(r.value().start[1].name, "wire");
+  EXPECT_EQ(r.value().start[1].segment, "LAD distal");
+  EXPECT_DOUBLE_EQ(r.value().start[1].depth_mm, 10);
+  EXPECT_TRUE(curricula::ParseExercise(Base().dump(), "ex.json", index_).value().start.empty());
+}
+
+TEST_F(ExerciseFile, StartRefusals) {
+  const json ok = {{"name", "cath"}, {"device", "cath-5f-jl4"}, {"segment", "left main"}, {"depth_mm", 5}};
+  auto with = [&](std::vector<json> list) {
+    json j = Base();
+    j["start"] = {{"instruments", list}};
+    return Refusal(j);
+  };
+  json e = ok;
+  e["segment"] = "left mainn";
+  EXPECT_NE(with({e}).find("ex.json: $.start.instruments[0].segment: unknown segment 'left mainn'"), std::string::npos)
+      << with({e});
+  e = ok;
+  e["device"] = "cath-5f-jr4";  // in the catalog, not in the exercise
+  EXPECT_NE(with({e}).find("$.start.instruments[0].device: device 'cath-5f-jr4' is not in the exercise's devices"),
+            std::string::npos)
+      << with({e});
+  e = ok;
+  e["depth_mm"] = -3;
+  EXPECT_NE(with({e}).find("$.start.instruments[0].depth_mm: "), std::string::npos) << with({e});
+  e = ok;
+  e.erase("segment");
+  EXPECT_NE(with({e}).find("$.start.instruments[0].segment: missing required field"), std::string::npos) << with({e});
+  e = ok;
+  e["path"] = {"aorta"};  // the old path-based start's key
+  EXPECT_NE(with({e}).find("$.start.instruments[0]"), std::string::npos) << with({e});
+  json w = {{"name", "cath"}, {"device", "wire-014-workhorse"}, {"segment", "LAD distal"}, {"depth_mm", 10}};
+  EXPECT_NE(with({ok, w}).find("$.start.instruments[1].name: instrument name 'cath' is used twice"), std::string::npos)
+      << with({ok, w});
+  w["name"] = "wire";
+  w["segment"] = "RCA proximal";  // not on the left main's path
+  const std::string m = with({ok, w});
+  EXPECT_NE(m.find("].segment: '"), std::string::npos) << m;
+  EXPECT_NE(m.find("is not on the path to"), std::string::npos) << m;
+  json four = ok;
+  EXPECT_NE(with({ok, four, four, four}).find("$.start.instruments: "), std::string::npos) << with({ok, four, four, four});
+  json j = Base();
+  j["start"] = {{"instruments", json::array()}};
+  EXPECT_NE(Refusal(j).find("$.start.instruments: "), std::string::npos) << Refusal(j);
+}
+
 json Curriculum() {
   return json::parse(R"({"format": "irsim-curriculum/1", "id": "c", "title": "C", "tracks": [
     {"id": "pci", "title": "PCI", "stages": [

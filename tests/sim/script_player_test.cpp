@@ -449,3 +449,36 @@ TEST_F(ScriptPlayerTest, OverlappingMovesAboveTheLimitAreRefused) {
 }
 
 }  // namespace
+
+namespace {
+
+// an exercise's start state: instruments already in the World hold slots 0.. in the given order and
+// count as inserted, so a script moves them by name without inserting them; without `placed` the
+// same script is refused on its line, and a script may not place a name the start holds
+TEST_F(ScriptPlayerTest, PlacedInstrumentsAreMovedByName) {
+  auto w = MakeWorld();
+  ASSERT_TRUE(w);
+  ASSERT_TRUE(w->Insert(0, "cath-5f-jl4"));
+  ASSERT_TRUE(w->PlaceTo(0, "ascending aorta", 0.02));
+  const Real before = w->instrument(0).depth;
+  const std::string text = "+ pull cath 10 mm at 20 mm/s\n+ insert wire wire-035-j-hydro\n";
+  auto s = ParseScript(text, "s.txt", {"cath"});
+  ASSERT_TRUE(s) << s.error().message;
+  auto p = ScriptPlayer::Create(s.value(), catalog_, WorldDesc{}, {{"cath", "cath-5f-jl4"}});
+  ASSERT_TRUE(p) << p.error().message;
+  EXPECT_EQ(p.value().SlotOf("cath"), 0);
+  EXPECT_EQ(p.value().SlotOf("wire"), 1);
+  EXPECT_EQ(Play(p.value(), *w, 2000), "");
+  EXPECT_NEAR(w->instrument(0).depth, before - 0.010, 1e-6);
+  EXPECT_TRUE(w->instrument(1).present);
+  auto unplaced = ParseScript(text, "s.txt");
+  ASSERT_FALSE(unplaced);
+  EXPECT_NE(unplaced.error().message.find("s.txt:1: instrument 'cath' is not inserted on an earlier line"), std::string::npos)
+      << unplaced.error().message;
+  auto replace = ParseScript("0 place cath cath-5f-jl4 to \"left main\" 5 mm\n", "s.txt", {"cath"});
+  ASSERT_FALSE(replace);
+  EXPECT_NE(replace.error().message.find("s.txt:1: place is not allowed: 'cath' is already in place"), std::string::npos)
+      << replace.error().message;
+}
+
+}  // namespace

@@ -74,10 +74,15 @@ struct Rubric {
 /// The critical error kinds the engine itself raises (CriticalKinds()).
 std::vector<std::string> CriticalKinds();
 
+/// One instrument of the start state (the exercise file's $.start.instruments[i]): inserted and
+/// laid along the path from the access with its tip depth_mm beyond the ostium of `segment`
+/// (World::PlaceTo), in file order (outer first). Every attempt starts from it; scripts in an
+/// exercise run may not `place`.
 struct StartInstrument {
-  std::string name;      ///< the instrument name scripts use for it
-  std::string device;    ///< catalog id
-  double depth_mm = 0;   ///< inserted along the start path
+  std::string name;      ///< the instrument name scripts use for it (its slot: the index)
+  std::string device;    ///< catalog id, one of the exercise's devices
+  std::string segment;   ///< the target segment
+  double depth_mm = 0;   ///< tip beyond the segment's ostium (unit: mm)
 };
 
 struct Exercise {
@@ -90,8 +95,7 @@ struct Exercise {
   std::string preset;         ///< its lesion preset ("" = none)
   double patient_weight_kg = 0;
   double creatinine_mg_dL = 0;
-  std::vector<std::string> start_path;          ///< segments from the access, for a placed start
-  std::vector<StartInstrument> start_instruments;
+  std::vector<StartInstrument> start;           ///< instruments in place at the start (may be empty)
   std::vector<std::string> devices;             ///< catalog ids the trainee may use
   std::vector<ObjectiveDesc> objectives;        ///< in order
   Limits limits;

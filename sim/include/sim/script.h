@@ -94,9 +94,12 @@ struct Script {
   std::vector<ScriptAction> actions;  ///< in file order
 };
 
-/// Parses script text; `source` names it in errors ("f.txt:12: ...").
-Result<Script> ParseScript(const std::string& text, const std::string& source);
-Result<Script> LoadScript(const std::string& path);
+/// Parses script text; `source` names it in errors ("f.txt:12: ..."). `placed`: names of
+/// instruments already in the body when the script starts (an exercise's start state), which its
+/// lines may use without inserting them.
+Result<Script> ParseScript(const std::string& text, const std::string& source,
+                           const std::vector<std::string>& placed = {});
+Result<Script> LoadScript(const std::string& path, const std::vector<std::string>& placed = {});
 const char* ActionVerbName(ActionVerb v);
 /// True when the script uses a procedure verb (inject, fluoro, cine, carm, inflate, deflate, unsheathe).
 bool UsesProcedure(const Script& script);

@@ -37,7 +37,9 @@
 // command per step: two on the same step, the later line's wins.
 //
 // Slots. Instrument names map to World slots in order of first insert (at most kMaxInstruments);
-// a name withdrawn and inserted again keeps its slot. Create checks the names and device ids up
+// a name withdrawn and inserted again keeps its slot. Instruments already in the World when the
+// script starts (an exercise's start state) are given to Create as `placed`: they hold slots
+// 0..n-1 in that order and count as inserted, so the script moves them by name. Create checks the names and device ids up
 // front, so a script that cannot play is refused before the first step.
 //
 // Errors name the script file and line ("f.txt:12: reason"). Advance allocates nothing unless it
@@ -54,14 +56,22 @@
 
 namespace sim {
 
+/// An instrument in the World before the script's first line (slot = its index in the list).
+struct PlacedInstrument {
+  std::string name;    ///< the script's name for it
+  std::string device;  ///< catalog id
+};
+
 class ScriptPlayer {
  public:
   /// A player for `script` stepping at world.dt (unit: s, > 0) within the World's limits.
   /// `catalog` (may be nullptr: no check) is used to refuse unknown device ids on their line.
   /// Refuses a script with more instrument names than kMaxInstruments, naming the line of the
-  /// first one too many, and a line above the World's speed or roll-rate limit.
+  /// first one too many, and a line above the World's speed or roll-rate limit. `placed`: the
+  /// instruments the World already holds in slots 0..placed.size()-1 (see "Slots").
   static Result<ScriptPlayer> Create(const Script& script, const DeviceCatalog* catalog = nullptr,
-                                     const WorldDesc& world = WorldDesc{});
+                                     const WorldDesc& world = WorldDesc{},
+                                     const std::vector<PlacedInstrument>& placed = {});
 
   /// Call once before each world.Step: starts the actions whose time has come (inserting,
   /// removing and exchanging instruments in `world`) and writes every slot's command into `in`

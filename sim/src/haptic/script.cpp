@@ -385,13 +385,13 @@ std::string CheckScriptTime(const ScriptAction& a, Real& previous_end) {
 
 }  // namespace
 
-Result<Script> ParseScript(const std::string& text, const std::string& source) {
+Result<Script> ParseScript(const std::string& text, const std::string& source, const std::vector<std::string>& placed) {
   Script script;
   script.source = source;
   std::istringstream in(text);
   std::string raw;
   int line_no = 0;
-  std::set<std::string> known;
+  std::set<std::string> known(placed.begin(), placed.end());
   Real previous_end = 0;  // when the line before ends (withdraw / exchange: a lower bound)
   int first_other = 0;    // line of the first action that is not a place (0: none yet)
   auto fail = [&](const std::string& reason) {
@@ -410,6 +410,9 @@ Result<Script> ParseScript(const std::string& text, const std::string& source) {
     if (std::string e = CheckScriptTime(a, previous_end); !e.empty()) return fail(e);
     // place builds the start state: only before anything moves, at time 0
     if (a.verb == ActionVerb::Place) {
+      if (std::find(placed.begin(), placed.end(), a.instrument) != placed.end())
+        return fail("place is not allowed: " + QuoteToken(a.instrument) +
+                    " is already in place in the start state this script starts from");
       if (first_other > 0)
         return fail("place is only valid before the first motion (line " + std::to_string(first_other) +
                     " comes first); use insert and push after it");
@@ -430,12 +433,12 @@ Result<Script> ParseScript(const std::string& text, const std::string& source) {
   return script;
 }
 
-Result<Script> LoadScript(const std::string& path) {
+Result<Script> LoadScript(const std::string& path, const std::vector<std::string>& placed) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) return MakeError(ErrorCode::NotFound, path + ": is a folder, not a script file");
   auto text = ReadTextFile(path);
   if (!text) return text.error();
-  return ParseScript(text.value(), path);
+  return ParseScript(text.value(), path, placed);
 }
 
 }  // namespace sim

@@ -52,7 +52,8 @@ Real LastRate(Real amount, Real rate, Real dt, int64_t steps, Real limit) {
 
 }  // namespace
 
-Result<ScriptPlayer> ScriptPlayer::Create(const Script& script, const DeviceCatalog* catalog, const WorldDesc& world) {
+Result<ScriptPlayer> ScriptPlayer::Create(const Script& script, const DeviceCatalog* catalog, const WorldDesc& world,
+                                          const std::vector<PlacedInstrument>& placed) {
   const Real dt = world.dt;
   if (!(dt > 0) || !std::isfinite(dt))
     return MakeError(ErrorCode::InvalidArgument, script.source + ": the step dt must be positive");
@@ -64,6 +65,15 @@ Result<ScriptPlayer> ScriptPlayer::Create(const Script& script, const DeviceCata
   p.actions_.resize(script.actions.size());
   const DeviceDesc* device_of[kMaxInstruments] = {};
   p.names_.reserve(kMaxInstruments);
+  if (placed.size() > static_cast<size_t>(kMaxInstruments))
+    return MakeError(ErrorCode::InvalidArgument, script.source + ": " + std::to_string(placed.size()) +
+                                                     " instruments in place at the start (at most " +
+                                                     std::to_string(kMaxInstruments) + ")");
+  for (const PlacedInstrument& pi : placed) {
+    device_of[p.slot_count()] = catalog ? catalog->Find(pi.device) : nullptr;
+    p.inside_[p.slot_count()] = true;
+    p.names_.push_back(pi.name);
+  }
   for (size_t i = 0; i < script.actions.size(); ++i) {
     const ScriptAction& a = script.actions[i];
     Play& play = p.actions_[i];
