@@ -1,4 +1,4 @@
-#include "realtime/live_session.h"
+#include "run/live_session.h"
 
 #include "haptic/haptic_driver.h"
 #include "haptic/motion_profile.h"
