@@ -1,7 +1,7 @@
-// Running an exercise headless: the exercise's anatomy and limits in a World, a script as the
-// trainee's hands, the metrics engine fed every step, the replay record written as it goes, and
-// the score and debrief at the end. Used by `irsim run`, `irsim replay verify`, `demo-db` and
-// the exercise tests, so a run scored one way is scored every way.
+// Running an exercise headless: an exercise session (session/exercise_session.h) driven by a
+// script as the trainee's hands, or by a recorded input log (replay verify), one step at a time.
+// Used by `irsim run`, `irsim replay verify`, `demo-db` and the exercise tests; the window drives
+// the same session from its 1 kHz loop, so an attempt scored one way is scored every way.
 #pragma once
 
 #include <cstdint>
@@ -17,23 +17,10 @@
 #include "curricula/files.h"
 #include "sim/status.h"
 #include "assess/store.h"
+#include "session/exercise_session.h"
 #include "sim/world.h"
 
 namespace app {
-
-/// The curricula folder: $IRSIM_CURRICULA, else the source tree's curricula/.
-std::string CurriculaDir();
-/// What exercise files may name: the shipped anatomies and the device catalog.
-curricula::ContentIndex AppContentIndex(const sim::DeviceCatalog* catalog);
-
-/// Every exercise file of the curricula folder, validated (the first refusal is returned).
-struct ExerciseEntry {
-  std::string path;
-  assess::Exercise exercise;
-};
-sim::Result<std::vector<ExerciseEntry>> LoadExercises();
-/// One exercise by id, or the path of an exercise file.
-sim::Result<ExerciseEntry> FindExercise(const std::string& id_or_path);
 
 struct ExerciseRunOptions {
   bool record = true;  ///< keep the replay record (display track, hashes, input log)
@@ -50,38 +37,11 @@ struct ExerciseRunOptions {
   const Replay* replay = nullptr;
 };
 
-struct ExerciseRunResult {
-  assess::RunSummary summary;
-  assess::ScoreResult score;
-  std::vector<std::string> debrief;
-  assess::ReplayRecord record;  ///< filled when options.record
-  double wall_time_s = 0;
-  double cpu_time_s = 0;  ///< this thread's CPU time: what the run costs, whatever else the machine runs
-  int64_t steps = 0;
-};
-
-/// The exercise's start state in a World not yet stepped: each $.start instrument inserted in
-/// slot i and placed (World::PlaceTo); a refusal names the exercise file and the entry.
-sim::Status PlaceStart(sim::World& world, const assess::Exercise& exercise);
-
 /// Runs `exercise` with the script at `script_path` (its devices must be among the exercise's; it
 /// may not `place`: the World starts from the exercise's start state, the record's input log
 /// holds no start, and a replay takes it from the record's exercise text).
 sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& exercise, const std::string& script_path,
                                            const ExerciseRunOptions& options = {});
-
-/// How the trainee database records a shipped exercise: its curriculum, stage and stage name
-/// from the curriculum files (an exercise no curriculum names is stage 1 of its track), the pass
-/// mark, the unlock rule's passes in a row; `expert` (optional) gives the expert benchmark (its
-/// score and key metrics) from a real expert run.
-assess::ExerciseDesc StoreExerciseDesc(const assess::Exercise& exercise, const ExerciseRunResult* expert = nullptr);
-
-/// What the trainee database keeps of a finished run: score, pass, metrics, objectives, the
-/// critical errors and timeline as events, the debrief, the replay record (complete, end_ms 0).
-assess::AttemptResult StoreResult(const ExerciseRunResult& run);
-
-/// The World's description for an exercise: its contrast and injection limits, the patient (MACD).
-sim::WorldDesc ExerciseWorldDesc(const assess::Exercise& exercise);
 
 /// Re-simulates a replay record's input log with the current physics (to show it, or to seek in
 /// it), keeping a World snapshot every `snapshot_every_s` simulated seconds: seeking back
@@ -108,8 +68,7 @@ class ReplaySimulation {
   ReplaySimulation() = default;
   struct Snap;
   const assess::ReplayRecord* record_ = nullptr;
-  std::shared_ptr<const sim::Anatomy> anatomy_;
-  std::unique_ptr<sim::DeviceCatalog> catalog_;
+  std::unique_ptr<RunContent> content_;
   std::unique_ptr<sim::World> world_;
   std::vector<Snap> snaps_;
   int64_t every_ = 5000, step_ = 0, computed_ = 0;

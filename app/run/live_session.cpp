@@ -8,16 +8,6 @@
 
 namespace app::rt {
 
-// the loop's steps into the exercise session; the loop stops stepping when the attempt ends
-struct LiveSession::Recorder : StepObserver {
-  explicit Recorder(ExerciseSession& s) : session(s) {}
-  bool OnStep(const sim::StepInput& in, const sim::StepOutput& out) override {
-    session.Record(in, out);
-    return !session.ended();
-  }
-  ExerciseSession& session;
-};
-
 LiveSession::~LiveSession() {
   if (loop_) loop_->Stop();
 }
@@ -31,15 +21,15 @@ sim::Result<std::unique_ptr<LiveSession>> LiveSession::Build(const LiveDesc& des
     s->settings_ = std::move(st.value());
   }
   sim::WorldDesc wd;
-  if (ExerciseSession* ex = desc.exercise) {
-    // a graded attempt: the session's World at the session's rate, the tray left to the trainee
-    if (desc.source != LiveDesc::Source::Hands)
-      return sim::MakeError(sim::ErrorCode::InvalidArgument, "an exercise in the window is driven by the hands");
-    s->content_ = &ex->content();
-    s->world_ = &ex->world();
-    wd = ex->world_desc();
+  if (desc.world) {
+    // a graded attempt: the session's World at its rate, the tray left to the trainee
+    if (desc.source != LiveDesc::Source::Hands || !desc.content || !desc.world_desc)
+      return sim::MakeError(sim::ErrorCode::InvalidArgument, "a World made elsewhere is driven by the hands, with its content");
+    s->content_ = desc.content;
+    s->world_ = desc.world;
+    wd = *desc.world_desc;
     s->desc_.rate_hz = 1.0 / wd.dt;
-    s->desc_.anatomy = ex->anatomy_name();
+    s->desc_.anatomy = desc.content->name();
     s->desc_.insert.clear();
   } else {
     auto content = RunContent::Load(desc.anatomy);
@@ -104,10 +94,7 @@ sim::Result<std::unique_ptr<LiveSession>> LiveSession::Build(const LiveDesc& des
   ld.try_fifo = desc.fifo;
   ld.snapshot_every = desc.snapshot_every;
   s->loop_ = std::make_unique<SimLoop>(*s->world_, *s->driver_, ld);
-  if (desc.exercise) {
-    s->recorder_ = std::make_unique<Recorder>(*desc.exercise);
-    s->loop_->set_observer(s->recorder_.get());
-  }
+  if (desc.observer) s->loop_->set_observer(desc.observer);
   return s;
 }
 

@@ -2,8 +2,8 @@
 // session's World when the run is a graded attempt), one input source (a script played live, the
 // instrument tracker over UDP, or keyboard, mouse and gamepad), and the loop. Used by
 // `irsim live` (headless), `irsim ui` (the window) and the exercise screen, so a live run set up
-// one way is set up every way. With an exercise session every step of the loop goes to it
-// (SimLoop's StepObserver) and the loop stops stepping when the attempt ends.
+// one way is set up every way. For a graded attempt the World is the exercise session's and
+// every step of the loop goes to it (SimLoop's StepObserver), without this file knowing sessions.
 #pragma once
 
 #include <memory>
@@ -14,7 +14,6 @@
 #include "input/hand_driver.h"
 #include "realtime/sim_loop.h"
 #include "run/run_builder.h"
-#include "session/exercise_session.h"
 #include "sim/instrument_io.h"
 
 namespace app::rt {
@@ -31,9 +30,14 @@ struct LiveDesc {
   std::string settings_path;               ///< calibration and bindings' speeds (sim/instrument_io.h)
   bool fifo = true;                        ///< ask SCHED_FIFO for the loop's thread
   int snapshot_every = 16;                 ///< World states for the render thread (about 60 Hz)
-  /// A graded attempt: the session's World, content and rate (anatomy, rate_hz and insert are
-  /// then not used); every step is recorded into it. It outlives the LiveSession. null: free practice.
-  ExerciseSession* exercise = nullptr;
+  /// A World made elsewhere (a graded attempt's: the exercise session's) instead of a new one on
+  /// `anatomy`: its content and World, stepped at the World's dt (`rate_hz` = 1 / dt), every step
+  /// handed to `observer`; `insert` is not used (the tray is the trainee's). All outlive the
+  /// LiveSession. Null: free practice on a World of its own.
+  const RunContent* content = nullptr;
+  sim::World* world = nullptr;
+  const sim::WorldDesc* world_desc = nullptr;  ///< what `world` was made with
+  StepObserver* observer = nullptr;
 };
 
 class LiveSession {
@@ -49,8 +53,8 @@ class LiveSession {
   const RunContent& content() const { return *content_; }
   const sim::VesselTreeDesc& tree() const { return content_->tree(); }
   const sim::DeviceCatalog& catalog() const { return content_->catalog(); }
-  /// The graded attempt (LiveDesc::exercise) or null.
-  ExerciseSession* exercise() { return desc_.exercise; }
+  /// The run steps a World made elsewhere (a graded attempt).
+  bool external() const { return desc_.world != nullptr; }
   const sim::InputSettings& settings() const { return settings_; }
   /// The World's desc (the render thread makes a World of its own with it for the snapshots).
   const sim::WorldDesc& world_desc() const { return world_desc_; }
@@ -61,7 +65,6 @@ class LiveSession {
 
  private:
   LiveSession() = default;
-  struct Recorder;
   LiveDesc desc_;
   std::unique_ptr<RunContent> own_content_;
   const RunContent* content_ = nullptr;
@@ -69,7 +72,6 @@ class LiveSession {
   sim::WorldDesc world_desc_;
   std::unique_ptr<sim::World> own_world_;
   sim::World* world_ = nullptr;
-  std::unique_ptr<Recorder> recorder_;
   std::unique_ptr<haptic::HapticBridge> bridge_;
   std::unique_ptr<StepDriver> driver_;
   input::HandDriver* hands_ = nullptr;

@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <cstring>
 
-#include "cli/exercise_run.h"
 #include "sim/json_reader.h"
 
 #ifndef IRSIM_BUILD_ID
@@ -172,10 +171,6 @@ sim::Result<std::unique_ptr<ExerciseSession>> ExerciseSession::Create(const asse
   s->exercise_ = ex;
   s->desc_ = desc;
   s->anatomy_name_ = ex.preset.empty() ? ex.anatomy : ex.anatomy + ":" + ex.preset;
-  if (!ex.start_instruments.empty())
-    return sim::MakeError(sim::ErrorCode::Invalid,
-                          ex.source + ": $.start: a start with instruments in place is not playable yet (the script "
-                                      "player cannot take over pre-placed slots)");
   auto content = RunContent::Load(s->anatomy_name_);
   if (!content) return content.error();
   s->content_ = std::move(content.value());
@@ -184,6 +179,10 @@ sim::Result<std::unique_ptr<ExerciseSession>> ExerciseSession::Create(const asse
   auto world = s->content_->MakeWorld(s->world_desc_);
   if (!world) return world.error();
   s->world_ = std::move(world.value());
+  // the exercise's start state: its instruments are in place before the first step, no inserts
+  if (sim::Status st = PlaceStart(*s->world_, ex); !st) return st.error();
+  for (size_t k = 0; k < ex.start.size() && k < static_cast<size_t>(sim::kMaxInstruments); ++k)
+    s->held_[k] = s->world_->instrument(static_cast<int>(k)).device;
   const sim::VesselTreeDesc& tree = s->content_->tree();
   auto engine = assess::MetricsEngine::Create(ex, tree, desc.slot_names);
   if (!engine) return engine.error();
@@ -226,22 +225,6 @@ sim::Result<std::unique_ptr<ExerciseSession>> ExerciseSession::Create(const asse
 }
 
 // [SECTION] recording (the stepping thread)
-
-void ExerciseSession::RecordPlace(int slot, const std::string& device, const std::string& segment, double into) {
-  if (InputSlot* e = rings_->inputs.Claim()) {
-    *e = InputSlot{};
-    e->step = 0;
-    e->kind = assess::InputEntry::Kind::Place;
-    e->slot = slot;
-    CopyText(e->device, sizeof e->device, device);
-    CopyText(e->segment, sizeof e->segment, segment);
-    e->into = into;
-    rings_->inputs.Commit();
-  } else {
-    ++overflow_;
-  }
-  if (slot >= 0 && slot < sim::kMaxInstruments) held_[slot] = world_->instrument(slot).device;
-}
 
 void ExerciseSession::Record(const sim::StepInput& in, const sim::StepOutput& out) {
   Rings& r = *rings_;

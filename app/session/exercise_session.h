@@ -27,13 +27,60 @@
 #include "assess/metrics.h"
 #include "assess/replay.h"
 #include "assess/scoring.h"
+#include "assess/store.h"
+#include "curricula/files.h"
+#include "realtime/sim_loop.h"
 #include "run/run_builder.h"
 #include "sim/status.h"
 #include "sim/world.h"
 
 namespace app {
 
-struct ExerciseRunResult;  // cli/exercise_run.h until the session owns it
+// [SECTION] the exercise files
+
+/// The curricula folder: $IRSIM_CURRICULA, else the source tree's curricula/.
+std::string CurriculaDir();
+/// What exercise files may name: the shipped anatomies and the device catalog.
+curricula::ContentIndex AppContentIndex(const sim::DeviceCatalog* catalog);
+
+/// Every exercise file of the curricula folder, validated (the first refusal is returned).
+struct ExerciseEntry {
+  std::string path;
+  assess::Exercise exercise;
+};
+sim::Result<std::vector<ExerciseEntry>> LoadExercises();
+/// One exercise by id, or the path of an exercise file.
+sim::Result<ExerciseEntry> FindExercise(const std::string& id_or_path);
+
+struct ExerciseRunResult {
+  assess::RunSummary summary;
+  assess::ScoreResult score;
+  std::vector<std::string> debrief;
+  assess::ReplayRecord record;  ///< filled when options.record
+  double wall_time_s = 0;
+  double cpu_time_s = 0;  ///< this thread's CPU time: what the run costs, whatever else the machine runs
+  int64_t steps = 0;
+};
+
+/// The exercise's start state in a World not yet stepped: each $.start instrument inserted in
+/// slot i and placed (World::PlaceTo); a refusal names the exercise file and the entry.
+sim::Status PlaceStart(sim::World& world, const assess::Exercise& exercise);
+
+/// How the trainee database records a shipped exercise: its curriculum, stage and stage name
+/// from the curriculum files (an exercise no curriculum names is stage 1 of its track), the pass
+/// mark, the unlock rule's passes in a row; `expert` (optional) gives the expert benchmark (its
+/// score and key metrics) from a real expert run.
+assess::ExerciseDesc StoreExerciseDesc(const assess::Exercise& exercise, const ExerciseRunResult* expert = nullptr);
+
+/// What the trainee database keeps of a finished run: score, pass, metrics, objectives, the
+/// critical errors and timeline as events, the debrief, the replay record (complete, end_ms 0).
+assess::AttemptResult StoreResult(const ExerciseRunResult& run);
+
+/// The World's description for an exercise: its contrast and injection limits, the patient (MACD).
+sim::WorldDesc ExerciseWorldDesc(const assess::Exercise& exercise);
+
+// [SECTION] the session
+
 
 /// How a session records.
 struct SessionDesc {
@@ -68,8 +115,9 @@ struct SessionProgress {
 
 class ExerciseSession {
  public:
-  /// The World of `exercise` (its anatomy and preset, ExerciseWorldDesc, the start state) and a
-  /// metrics engine over it. The exercise is copied.
+  /// The World of `exercise` (its anatomy and preset, ExerciseWorldDesc, PlaceStart) and a
+  /// metrics engine over it. The exercise is copied. `desc.slot_names` begin with the start's
+  /// instrument names (a script's player names them so).
   static sim::Result<std::unique_ptr<ExerciseSession>> Create(const assess::Exercise& exercise, const SessionDesc& desc);
   ~ExerciseSession();
   ExerciseSession(const ExerciseSession&) = delete;
@@ -84,14 +132,14 @@ class ExerciseSession {
   /// Steps recorded.
   int64_t steps() const { return step_; }
 
-  /// A start-state placement made before the first step (Place entry at step 0).
-  void RecordPlace(int slot, const std::string& device, const std::string& segment, double into);
   /// After each World::Step of world(), on the stepping thread, with the step's input and
   /// output: the inserts and removals made since the last step, the input when it changed, the
   /// events, the metrics, a hash every second, a display frame at 30 Hz. Allocation-free.
   void Record(const sim::StepInput& in, const sim::StepOutput& out);
-  /// The exercise's time is up, or a critical error that ends the procedure happened
-  /// (perforation, time-limit): the driver stops stepping and finishes.
+  /// The exercise's time is up: every driver stops stepping.
+  bool time_up() const { return engine_->time_up(); }
+  /// The time is up, or a critical error that ends the procedure happened (perforation): the
+  /// window stops stepping and finishes (a script plays on to its end, as it always did).
   bool ended() const { return ended_.load(std::memory_order_acquire); }
   /// The screen's view, from any thread.
   void ReadProgress(SessionProgress& into) const;
@@ -153,6 +201,20 @@ class ExerciseSession {
   mutable std::mutex progress_mu_;
   SessionProgress progress_;
   SessionProgress progress_scratch_;
+};
+
+/// The live loop's steps into a session (SimLoop's StepObserver): the loop stops stepping once
+/// the attempt has ended.
+class SessionRecorder : public rt::StepObserver {
+ public:
+  explicit SessionRecorder(ExerciseSession& session) : session_(session) {}
+  bool OnStep(const sim::StepInput& in, const sim::StepOutput& out) override {
+    session_.Record(in, out);
+    return !session_.ended();
+  }
+
+ private:
+  ExerciseSession& session_;
 };
 
 }  // namespace app

@@ -304,7 +304,7 @@ void LiveScreen::DrawLayout(const rt::LiveFrame& f) {
   ImGui::SetNextWindowSize(vp->Size);
   ImGui::Begin("IR Trainer live", nullptr,
                ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoBringToFrontOnFocus);
-  ImGui::Text("IR Trainer  |  %s on %s  |  %s  |  H: help, Space: pause", session_.exercise() ? "exercise" : "free practice",
+  ImGui::Text("IR Trainer  |  %s on %s  |  %s  |  H: help, Space: pause", session_.external() ? "exercise" : "free practice",
               desc.anatomy.c_str(),
               desc.source == rt::LiveDesc::Source::Script   ? desc.script_path.c_str()
               : desc.source == rt::LiveDesc::Source::Haptic ? "instrument tracker"

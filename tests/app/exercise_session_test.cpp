@@ -14,7 +14,7 @@
 #include "cli/exercise_run.h"
 #include "cli_run.h"
 #include "input/hand_driver.h"
-#include "realtime/live_session.h"
+#include "run/live_session.h"
 #include "realtime/script_driver.h"
 #include "realtime/sim_loop.h"
 #include "session/exercise_session.h"
@@ -32,16 +32,6 @@ assess::Exercise Exercise(const std::string& id) {
   return e ? e.value().exercise : assess::Exercise{};
 }
 
-// the loop's steps into the session, as LiveSession's recorder does
-struct Feed : rt::StepObserver {
-  explicit Feed(ExerciseSession& s) : session(s) {}
-  bool OnStep(const sim::StepInput& in, const sim::StepOutput& out) override {
-    session.Record(in, out);
-    return !session.ended();
-  }
-  ExerciseSession& session;
-};
-
 std::string WriteFile(const std::string& name, const std::string& bytes) {
   const std::string path = ::testing::TempDir() + "/" + name;
   std::ofstream f(path, std::ios::binary);
@@ -58,8 +48,12 @@ ExerciseRunResult HandsAttempt(double seconds) {
   sd.slot_names = {"cath", "wire", "slot 3"};
   auto session = ExerciseSession::Create(ex, sd);
   EXPECT_TRUE(session) << session.error().message;
+  SessionRecorder recorder(*session.value());
   rt::LiveDesc ld;
-  ld.exercise = session.value().get();
+  ld.content = &session.value()->content();
+  ld.world = &session.value()->world();
+  ld.world_desc = &session.value()->world_desc();
+  ld.observer = &recorder;
   ld.fifo = false;
   auto live = rt::LiveSession::Build(ld);
   EXPECT_TRUE(live) << live.error().message;
@@ -110,7 +104,7 @@ TEST(ExerciseSession, AScriptThroughTheLoopScoresWhatIrsimRunScores) {
   ASSERT_TRUE(player) << player.error().message;
   rt::ScriptDriver driver(std::move(player.value()));
   rt::SimLoop loop(s.world(), driver, rt::LoopDesc{});
-  Feed feed(s);
+  SessionRecorder feed(s);
   loop.set_observer(&feed);
   loop.StepNow(run.value().steps);
   auto done = s.Finish();

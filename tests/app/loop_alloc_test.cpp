@@ -1,12 +1,16 @@
 // The real-time path allocates nothing once running: global operator new is counted in app_tests
 // (this file; it only counts), and the loop's thread stepping a World with a script or the hands,
-// and the bridge's poll, mapping and force command with a device sending at 1 kHz, must not call it.
+// and the bridge's poll, mapping and force command with a device sending at 1 kHz, must not call it;
+// nor the exercise session recording every step of the loop while its journal thread allocates
+// and writes to a real store (counted per thread: the loop's thread marks itself).
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <cstdlib>
 #include <new>
 
+#include "assess/store.h"
+#include "cli/exercise_run.h"
 #include "haptic/bridge.h"
 #include "haptic/haptic_driver.h"
 #include "haptic/protocol.h"
@@ -14,15 +18,20 @@
 #include "input/hand_driver.h"
 #include "realtime/clock.h"
 #include "realtime/script_driver.h"
+#include "run/live_session.h"
 #include "realtime/sim_loop.h"
+#include "session/exercise_session.h"
 #include "scenarios.h"
 #include "sim/script.h"
 #include "sim/world.h"
 
 static std::atomic<long> g_news{0};
+static std::atomic<long> g_loop_news{0};       // on a thread that marked itself as the loop's
+static thread_local bool t_loop_thread = false;
 
 void* operator new(std::size_t n) {
   g_news.fetch_add(1, std::memory_order_relaxed);
+  if (t_loop_thread) g_loop_news.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
@@ -158,4 +167,88 @@ TEST(LoopAllocations, TheBridgePollMappingAndForceCommandAllocateNothing) {
   for (int i = 50; i < 1050; ++i) one(i);
   EXPECT_EQ(g_news.load() - before, 0);
   EXPECT_EQ(bridge.counters().dropped(), 0) << bridge.Summary();
+}
+
+namespace {
+// the session's recorder on the loop's thread, marking that thread for the per-thread counter
+struct MarkedFeed : rt::StepObserver {
+  explicit MarkedFeed(app::ExerciseSession& s) : session(s) {}
+  bool OnStep(const sim::StepInput& in, const sim::StepOutput& out) override {
+    t_loop_thread = true;
+    session.Record(in, out);
+    return !session.ended();
+  }
+  app::ExerciseSession& session;
+};
+}  // namespace
+
+TEST(LoopAllocations, AnExerciseAttemptOnTheLoopAllocatesNothingOnItsThreadWhileItsJournalWrites) {
+  auto entry = app::FindExercise("pci-diagnostic-left");
+  ASSERT_TRUE(entry) << entry.error().message;
+  const assess::Exercise& ex = entry.value().exercise;
+  app::SessionDesc sd;
+  sd.script = "window";
+  sd.slot_names = {"cath", "wire", "slot 3"};
+  auto session = app::ExerciseSession::Create(ex, sd);
+  ASSERT_TRUE(session) << session.error().message;
+  app::ExerciseSession& s = *session.value();
+  // the journal into a real store, from the session's own thread
+  const std::string db = ::testing::TempDir() + "/loop_alloc_journal.db";
+  std::remove(db.c_str());
+  assess::OpenOptions o;
+  o.create = true;
+  auto store = assess::Store::Open(db, o);
+  ASSERT_TRUE(store) << store.error().message;
+  auto admin = store->SetupAdmin("root", "rootpass1", 1000);
+  ASSERT_TRUE(admin);
+  ASSERT_TRUE(store->AddExercise(*admin, app::StoreExerciseDesc(ex)));
+  auto attempt = store->BeginAttempt(*admin, ex.id, ex.version, 2000);
+  ASSERT_TRUE(attempt);
+  std::atomic<int> journals{0};
+  s.StartJournalThread([&](const assess::RunSummary& sum, const std::string& record) {
+    assess::Journal j{3000 + journals.load(), record, {}};
+    for (const auto& m : sum.metrics) j.metrics.push_back({m.name, m.value, m.unit});
+    EXPECT_TRUE(store->JournalAttempt(*admin, attempt.value(), j));
+    ++journals;
+  });
+  // the hands drive the catheter and the wire the UI inserted, fluoroscopy on
+  sim::InputSettings settings;
+  input::HandDriver hands(settings, sim::MappingDesc{});
+  rt::LoopDesc ld;
+  ld.snapshot_every = 16;
+  rt::SimLoop loop(s.world(), hands, ld);
+  MarkedFeed feed(s);
+  loop.set_observer(&feed);
+  for (const char* device : {"cath-5f-jl4", "wire-035-j-hydro"}) {
+    rt::LoopCommand c = rt::SimLoop::Command(rt::LoopCommand::Insert);
+    c.slot = device[0] == 'c' ? 0 : 1;
+    std::snprintf(c.device, sizeof c.device, "%s", device);
+    ASSERT_TRUE(loop.Post(c));
+  }
+  loop.Start();
+  rt::SleepUntil(rt::NowNs() + 300000000, 0);  // the inserts (they allocate) are done by then
+  const long before = g_loop_news.load();
+  input::HandState h;
+  for (int i = 0; i < 150; ++i) {  // 2.5 s at 60 Hz: the journal writes twice
+    h.held[static_cast<int>(input::Action::Push)] = i % 20 < 15;
+    h.held[static_cast<int>(input::Action::Fluoro)] = i == 10;
+    h.held[static_cast<int>(input::Action::Inject)] = i == 60;
+    hands.hands().back() = h;
+    hands.hands().Publish();
+    rt::SleepUntil(rt::NowNs() + 16666667, 0);
+  }
+  const long during = g_loop_news.load() - before;
+  loop.Stop();
+  EXPECT_EQ(during, 0) << "allocations on the loop's thread in 2.5 s of an exercise attempt at 1 kHz";
+  EXPECT_GE(journals.load(), 2) << "the journal thread wrote the attempt at least once a second";
+  auto r = s.Finish();
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_GT(r.value().steps, 2000);
+  EXPECT_EQ(s.overflowed(), 0);
+  // what the journal stored is a record of the attempt so far
+  auto stored = store->ReadRecord(*admin, attempt.value());
+  ASSERT_TRUE(stored) << stored.error().message;
+  auto rec = assess::DecodeReplay(stored.value(), "journal");
+  ASSERT_TRUE(rec) << rec.error().message;
+  EXPECT_GT(rec.value().steps, 1000);
 }

@@ -12,10 +12,10 @@
 #include <future>
 #include <mutex>
 
-#include "cli/exercise_run.h"
-#include "realtime/clock.h"
-#include "realtime/live_session.h"
 #include "session/exercise_session.h"
+#include "sim/script.h"
+#include "realtime/clock.h"
+#include "run/live_session.h"
 #include "ui/live_screen.h"
 
 namespace app {
@@ -31,7 +31,14 @@ int64_t WallNowMs() {
 // what the window built on its worker: the session, then the live run on its World
 struct Built {
   std::unique_ptr<ExerciseSession> session;
-  std::unique_ptr<rt::LiveSession> live;
+  std::unique_ptr<SessionRecorder> recorder;
+  std::unique_ptr<rt::LiveSession> live;  // last: its loop stops before the recorder goes
+  ~Built() {
+    if (live) live->loop().Stop();
+  }
+  Built() = default;
+  Built(Built&&) = default;
+  Built& operator=(Built&&) = default;
 };
 
 // one limit as a bar: amber from 80 %, red at the limit
@@ -127,11 +134,14 @@ static std::vector<std::string> WindowSlotNames(const ExerciseEntry& e) {
         names.size() < static_cast<size_t>(sim::kMaxInstruments))
       names.push_back(n);
   };
+  for (const assess::StartInstrument& si : e.exercise.start) add(si.name);  // the start's slots come first
   std::string expert = e.path;
   if (expert.size() > 5 && expert.ends_with(".json")) expert = expert.substr(0, expert.size() - 5) + ".expert.txt";
-  if (auto script = sim::LoadScript(expert))
+  std::vector<std::string> start;
+  for (const assess::StartInstrument& si : e.exercise.start) start.push_back(si.name);
+  if (auto script = sim::LoadScript(expert, start))
     for (const sim::ScriptAction& a : script.value().actions)
-      if (a.verb == sim::ActionVerb::Insert || a.verb == sim::ActionVerb::Place) add(a.instrument);
+      if (a.verb == sim::ActionVerb::Insert) add(a.instrument);
   for (const assess::ObjectiveDesc& o : e.exercise.objectives) add(o.instrument);
   for (int k = static_cast<int>(names.size()); k < sim::kMaxInstruments; ++k) names.push_back("slot " + std::to_string(k + 1));
   return names;
@@ -159,13 +169,20 @@ void ExerciseScreen::Open(const ExerciseEntry& entry, assess::Store* store, cons
     sd.slot_names = names;
     auto session = ExerciseSession::Create(ex, sd);
     if (!session) return session.error();
+    Built b;
+    b.session = std::move(session.value());
+    b.recorder = std::make_unique<SessionRecorder>(*b.session);
     rt::LiveDesc ld;
     ld.source = rt::LiveDesc::Source::Hands;
-    ld.exercise = session.value().get();
+    ld.content = &b.session->content();
+    ld.world = &b.session->world();
+    ld.world_desc = &b.session->world_desc();
+    ld.observer = b.recorder.get();
     ld.fifo = fifo;
     auto live = rt::LiveSession::Build(ld);
     if (!live) return live.error();
-    return Built{std::move(session.value()), std::move(live.value())};
+    b.live = std::move(live.value());
+    return b;
   });
 }
 

@@ -1,0 +1,142 @@
+// The exercise files (exercise_session.h's first section): the curricula folder, the exercises
+// validated against the shipped content, how the trainee database records an exercise and a
+// finished run, the World an exercise runs in and its start state.
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+
+#include "content/content.h"
+#include "session/exercise_session.h"
+
+#ifndef IRSIM_CURRICULA_DIR
+#define IRSIM_CURRICULA_DIR "curricula"
+#endif
+
+namespace app {
+
+std::string CurriculaDir() {
+  if (const char* env = std::getenv("IRSIM_CURRICULA"); env && *env) return env;
+  return IRSIM_CURRICULA_DIR;
+}
+
+curricula::ContentIndex AppContentIndex(const sim::DeviceCatalog* catalog) {
+  curricula::ContentIndex c;
+  c.anatomy = [](const std::string& name) { return LoadAnatomyByName(name); };
+  c.catalog = catalog;
+  return c;
+}
+
+static sim::Result<sim::DeviceCatalog> Catalog() { return sim::LoadDeviceCatalog(DevicesDir()); }
+
+sim::Result<std::vector<ExerciseEntry>> LoadExercises() {
+  auto catalog = Catalog();
+  if (!catalog) return catalog.error();
+  const curricula::ContentIndex index = AppContentIndex(&catalog.value());
+  std::vector<ExerciseEntry> list;
+  for (const std::string& path : curricula::ExerciseFiles(CurriculaDir())) {
+    auto ex = curricula::LoadExercise(path, index);
+    if (!ex) return ex.error();
+    for (const ExerciseEntry& e : list)
+      if (e.exercise.id == ex.value().id)
+        return sim::MakeError(sim::ErrorCode::Invalid, path + ": $.id: exercise id '" + ex.value().id +
+                                                           "' is also the id of " + e.path);
+    list.push_back({path, std::move(ex.value())});
+  }
+  return list;
+}
+
+sim::Result<ExerciseEntry> FindExercise(const std::string& id_or_path) {
+  if (id_or_path.find('/') != std::string::npos || id_or_path.ends_with(".json")) {
+    auto catalog = Catalog();
+    if (!catalog) return catalog.error();
+    auto ex = curricula::LoadExercise(id_or_path, AppContentIndex(&catalog.value()));
+    if (!ex) return ex.error();
+    return ExerciseEntry{id_or_path, std::move(ex.value())};
+  }
+  auto all = LoadExercises();
+  if (!all) return all.error();
+  std::string known;
+  for (ExerciseEntry& e : all.value()) {
+    if (e.exercise.id == id_or_path) return std::move(e);
+    known += (known.empty() ? "" : ", ") + e.exercise.id;
+  }
+  return sim::MakeError(sim::ErrorCode::NotFound, "no exercise '" + id_or_path + "' (known: " + known + ")");
+}
+
+assess::ExerciseDesc StoreExerciseDesc(const assess::Exercise& ex, const ExerciseRunResult* expert) {
+  assess::ExerciseDesc d;
+  d.exercise_id = ex.id;
+  d.version = ex.version;
+  d.title = ex.title;
+  d.curriculum = ex.track == "pci" ? "PCI" : "Neuro";
+  d.stage = 1;
+  d.stage_name = ex.track;
+  d.pass_score = ex.rubric.pass_mark;
+  std::vector<std::string> ids;
+  if (auto all = LoadExercises())
+    for (const auto& e : all.value()) ids.push_back(e.exercise.id);
+  for (const std::string& path : curricula::CurriculumFiles(CurriculaDir())) {
+    auto c = curricula::LoadCurriculum(path, ids);
+    if (!c) continue;
+    for (const auto& t : c.value().tracks)
+      for (size_t k = 0; k < t.stages.size(); ++k)
+        if (std::find(t.stages[k].exercises.begin(), t.stages[k].exercises.end(), ex.id) != t.stages[k].exercises.end()) {
+          d.curriculum = t.title;
+          d.stage = static_cast<int>(k) + 1;
+          d.stage_name = t.stages[k].title;
+          if (k + 1 < t.stages.size()) d.passes_to_advance = t.stages[k + 1].unlock.passes_in_a_row;
+        }
+  }
+  if (expert) {
+    d.expert_score = expert->score.score;
+    for (const char* key : {"fluoro_time_s", "contrast_mL", "max_tip_force_N", "procedure_time_s"})
+      if (const assess::MetricValue* v = assess::FindValue(expert->summary, key)) d.expert_metrics.push_back({v->name, v->value, v->unit});
+  }
+  return d;
+}
+
+assess::AttemptResult StoreResult(const ExerciseRunResult& r) {
+  assess::AttemptResult ar;
+  ar.status = assess::AttemptStatus::Complete;
+  ar.score = r.score.score;
+  ar.pass = r.score.pass;
+  for (const auto& m : r.summary.metrics) ar.metrics.push_back({m.name, m.value, m.unit});
+  for (const auto& o : r.summary.objectives) {
+    char b[64];
+    std::snprintf(b, sizeof b, "met at %.1f s", o.t);
+    ar.objectives.push_back({o.id, o.met, o.met ? b : (o.required ? "not met" : "not met (optional)")});
+  }
+  for (const auto& c : r.score.critical) ar.events.push_back({c.t, "Critical:" + c.kind, c.detail});
+  for (const auto& e : r.summary.timeline)
+    ar.events.push_back({e.t, e.kind, e.instrument + (e.segment.empty() ? "" : " in " + e.segment)});
+  for (const auto& l : r.debrief) ar.events.push_back({r.summary.end_time, "Debrief", l});
+  ar.record = assess::EncodeReplay(r.record);
+  return ar;
+}
+
+sim::WorldDesc ExerciseWorldDesc(const assess::Exercise& ex) {
+  sim::WorldDesc wd;
+  wd.procedure.contrast.volume_limit_mL = ex.limits.contrast_mL;
+  wd.procedure.contrast.injection_limit = ex.limits.injections;
+  if (ex.limits.macd) {
+    wd.patient_weight_kg = ex.patient_weight_kg;
+    wd.creatinine_mg_dL = ex.creatinine_mg_dL;
+  }
+  return wd;
+}
+
+sim::Status PlaceStart(sim::World& world, const assess::Exercise& ex) {
+  for (size_t k = 0; k < ex.start.size(); ++k) {
+    const assess::StartInstrument& si = ex.start[k];
+    const int slot = static_cast<int>(k);
+    sim::Status s = world.Insert(slot, si.device);
+    if (s) s = world.PlaceTo(slot, si.segment, si.depth_mm * 1e-3);
+    if (!s)
+      return sim::MakeError(sim::ErrorCode::Invalid, ex.source + ": $.start.instruments[" + std::to_string(k) +
+                                                         "]: cannot place " + si.name + " (" + si.device + "): " +
+                                                         s.error().message);
+  }
+  return sim::Ok{};
+}
+
+}  // namespace app
