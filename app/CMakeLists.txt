@@ -3,7 +3,7 @@
 # irsim: main.cpp on top of it.
 find_package(glfw3 REQUIRED)
 set(IMGUI_BACKENDS /usr/share/doc/libimgui-dev/examples/backends)
-file(GLOB APP_SOURCES CONFIGURE_DEPENDS cli/*.cpp content/*.cpp run/*.cpp render/*.cpp platform/*.cpp ui/*.cpp realtime/*.cpp haptic/*.cpp input/*.cpp)
+file(GLOB APP_SOURCES CONFIGURE_DEPENDS cli/*.cpp content/*.cpp run/*.cpp render/*.cpp platform/*.cpp ui/*.cpp ui/screens/*.cpp realtime/*.cpp haptic/*.cpp input/*.cpp)
 add_library(irsim_app STATIC ${APP_SOURCES} ${IMGUI_BACKENDS}/imgui_impl_glfw.cpp ${IMGUI_BACKENDS}/imgui_impl_opengl3.cpp)
 # the OpenGL 3 backend takes its GL entry points from the gl3w table that platform/gl.cpp fills
 # from GLFW or OSMesa (IMGUI_IMPL_OPENGL_LOADER_CUSTOM + the loader header forced in)

@@ -43,6 +43,10 @@ bool Args::Flag(const std::string& name) {
   return true;
 }
 
+bool Args::HasOption(const std::string& name) const {
+  return std::find(args_.begin(), args_.end(), name) != args_.end();
+}
+
 std::string Args::Option(const std::string& name, const std::string& fallback) {
   auto it = std::find(args_.begin(), args_.end(), name);
   if (it == args_.end()) return fallback;

@@ -30,6 +30,8 @@ class Args {
 
   /// True (and removed) when the flag is present.
   bool Flag(const std::string& name);
+  /// True when `name` is among the arguments (not removed).
+  bool HasOption(const std::string& name) const;
   /// Value after `name` (removed with it); `fallback` if absent. Sets an error if it has no value
   /// or the value is empty.
   std::string Option(const std::string& name, const std::string& fallback = "");

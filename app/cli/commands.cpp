@@ -23,12 +23,14 @@ extern const Command kExercisesCommand;
 extern const Command kRunCommand;
 extern const Command kReplayCommand;
 extern const Command kRescoreCommand;
+extern const Command kProgressCommand;
+extern const Command kUiDriveCommand;
 
 static const Command* const kCommands[] = {
     &kAnatomyCommand, &kAttemptsCommand, &kCohortCommand, &kDbCommand,       &kDemoDbCommand,
     &kDevicebenchCommand, &kDevicesCommand, &kExercisesCommand, &kHapticEmulatorCommand, &kHeadlessCommand, &kLiveCommand,
-    &kRenderCommand, &kReplayCommand, &kReportCommand, &kRescoreCommand, &kRunCommand, &kSimulateCommand,
-    &kUiCommand, &kUiSnapshotCommand, &kUserCommand,
+    &kProgressCommand, &kRenderCommand, &kReplayCommand, &kReportCommand, &kRescoreCommand, &kRunCommand, &kSimulateCommand,
+    &kUiCommand, &kUiDriveCommand, &kUiSnapshotCommand, &kUserCommand,
 };
 
 std::span<const Command* const> Commands() { return kCommands; }

@@ -14,6 +14,7 @@
 #include "assess/demo.h"
 #include "assess/report.h"
 #include "cli/exercise_run.h"
+#include "cli/shipped.h"
 #include "cli/store_cli.h"
 
 namespace {
@@ -75,12 +76,10 @@ int DbRun(app::Args& args, app::Io& io) {
     std::optional<assess::Actor> a;
     if (std::string why = CreateWithAdmin(db, admin, pw, s, a); !why.empty()) return Fail("db", why);
     // the shipped exercises, so trainees can store their runs (irsim run --as) from the start
-    int registered = 0;
-    if (auto all = app::LoadExercises())
-      for (const auto& e : all.value())
-        if (s->AddExercise(*a, app::StoreExerciseDesc(e.exercise))) ++registered;
-    app::Print(io.out, "created %s (schema version %d), admin %s, %d shipped exercises registered\n", db.c_str(),
-               assess::SchemaVersion(), admin.c_str(), registered);
+    const app::Registered r = app::RegisterShipped(*s, *a);
+    for (const std::string& p : r.problems) app::Print(io.err, "irsim db: not registered: %s\n", p.c_str());
+    app::Print(io.out, "created %s (schema version %d), admin %s, %d shipped exercises registered, %d curricula\n", db.c_str(),
+               assess::SchemaVersion(), admin.c_str(), r.exercises, r.curricula);
     return 0;
   }
   if (sub == "check") {

@@ -12,8 +12,12 @@
 #include "realtime/clock.h"
 #include "realtime/live_session.h"
 #include "render/projection.h"
+#include "cli/store_cli.h"
 #include "ui/atlas_screen.h"
 #include "ui/live_screen.h"
+#include "ui/screens/driver.h"
+#include "ui/screens/screens.h"
+#include "ui/screens/views.h"
 
 namespace app {
 namespace {
@@ -104,10 +108,99 @@ rt::LiveDesc ParseLive(Args& args) {
   return d;
 }
 
+// the application: first run or login, the homes, briefing, exercise, debrief
+int AppWindow(const AppOptions& o, Io& io) {
+  ImGuiContextScope imgui;
+  std::string error;
+  auto backend = CreateWindowBackend(1500, 900, "IR Trainer", &error);
+  if (!backend) {
+    Print(io.err, "irsim ui: %s (run 'irsim headless' without a display)\n", error.c_str());
+    return 1;
+  }
+  AppState app(o);
+  Router go;
+  OpenFirstScreen(app, go);
+  while (AppFrame(*backend, app, go, false)) {
+  }
+  // the window closed: an open exercise ends as aborted with its record (its destructor)
+  app.exercise.reset();
+  app.practice.reset();
+  return 0;
+}
+
 int Window(Args& args, Io& io) {
-  const rt::LiveDesc d = ParseLive(args);
+  const bool practice = args.Flag("--practice");
+  const std::string db = args.Option("--db");
+  const bool live_options = args.HasOption("--anatomy") || args.HasOption("--script") || args.HasOption("--insert") ||
+                            args.HasOption("--haptic-port") || args.HasOption("--settings");
+  if (practice || live_options) {
+    if (!args.failed() && !db.empty()) args.Fail("--db goes with the application, not with --practice");
+    const rt::LiveDesc d = ParseLive(args);
+    if (!args.Finish()) return args.Usage();
+    return LiveWindow(d, io);
+  }
   if (!args.Finish()) return args.Usage();
-  return LiveWindow(d, io);
+  AppOptions o;
+  o.db_path = db;
+  return AppWindow(o, io);
+}
+
+// an application screen with real data, offscreen: the database (first run when it is missing),
+// logged in as `as` (the password on standard input) for the screens that need someone
+int AppSnapshot(Screen screen, const std::string& db, const std::string& as, const std::string& exercise, int64_t attempt,
+                int width, int height, const std::string& out, Io& io) {
+  ImGuiContextScope imgui;
+  std::string error;
+  auto backend = CreateOffscreenBackend(width, height, &error);
+  if (!backend) return Print(io.err, "irsim ui-snapshot: %s\n", error.c_str()), 1;
+  AppOptions o;
+  o.db_path = db;
+  o.realtime = false;
+  AppState app(o);
+  Router go;
+  OpenFirstScreen(app, go);
+  UiDriver d(*backend, app, go);
+  if (!app.dialog_title.empty()) return Print(io.err, "irsim ui-snapshot: %s: %s\n", app.dialog_title.c_str(), app.dialog_text.c_str()), 1;
+  const bool needs_actor = screen == Screen::Home || screen == Screen::StaffHome || screen == Screen::Debrief;
+  if (!as.empty()) {
+    if (!app.store) return Print(io.err, "irsim ui-snapshot: no database at %s\n", db.c_str()), 1;
+    std::string pw;
+    if (!ReadSecretLine(&pw)) return Print(io.err, "irsim ui-snapshot: expected the password of '%s' on standard input\n", as.c_str()), 1;
+    auto a = app.store->Login(as, pw, WallMs());
+    if (!a) return Print(io.err, "irsim ui-snapshot: %s\n", a.error().message.c_str()), 1;
+    GoHome(app, go, *a);
+  } else if (needs_actor) {
+    return Print(io.err, "irsim ui-snapshot: --screen %s needs --as NAME (the password on standard input)\n", ScreenName(screen)), 2;
+  }
+  switch (screen) {
+    case Screen::FirstRun:
+      if (go.top().screen != Screen::FirstRun)
+        return Print(io.err, "irsim ui-snapshot: %s already has users: first-run shows only for a new database\n", db.c_str()), 1;
+      break;
+    case Screen::Login: go.Reset({Screen::Login}); go.actor.reset(); break;
+    case Screen::Briefing: case Screen::Exercise: go.Push({Screen::Briefing, exercise}); if (screen == Screen::Exercise) go.Push({Screen::Exercise, exercise}); break;
+    case Screen::Debrief: {
+      int64_t n = attempt;
+      if (n == 0) {
+        assess::AttemptFilter f;
+        if (go.actor->role == assess::Role::Trainee) f.trainee = go.actor->name;
+        auto rows = app.store->ListAttempts(*go.actor, f);
+        if (!rows || rows->empty()) return Print(io.err, "irsim ui-snapshot: %s has no attempt to debrief (--attempt N)\n", as.c_str()), 1;
+        n = rows->back().id;
+      }
+      GoDebrief(app, go, n);
+      if (!app.dialog_title.empty()) return Print(io.err, "irsim ui-snapshot: %s\n", app.dialog_text.c_str()), 1;
+      break;
+    }
+    case Screen::Practice: go.Push({Screen::Practice}); break;
+    case Screen::Atlas: go.Push({Screen::Atlas}); break;
+    default: break;
+  }
+  for (int i = 0; i < 4; ++i) d.Frame();
+  if (auto st = d.Snapshot(out); !st) return Print(io.err, "irsim ui-snapshot: %s\n", st.error().message.c_str()), 1;
+  Print(io.out, "wrote %s (%dx%d): the %s screen%s%s\n", out.c_str(), width, height, ScreenName(go.top().screen),
+        app.dialog_title.empty() ? "" : ", with the dialog: ", app.dialog_text.c_str());
+  return 0;
 }
 
 // the procedure screen at a point of a scripted run (or of the anatomy at rest), offscreen
@@ -154,7 +247,25 @@ int Snapshot(Args& args, Io& io) {
     if (!args.Finish()) return args.Usage();
     return ProcedureSnapshot(d, at, static_cast<int>(w), static_cast<int>(h), out, io);
   }
-  if (!args.failed() && screen_name != "atlas") args.Fail("--screen must be atlas or procedure, not '" + screen_name + "'");
+  Screen which = Screen::Atlas;
+  const bool app_screen = screen_name != "atlas" || args.HasOption("--db") || args.HasOption("--as");
+  if (app_screen) {
+    if (!ParseScreen(screen_name, &which) || which == Screen::StaffHome)
+      args.Fail("--screen must be first-run, login, home, briefing, exercise, debrief, practice, atlas or procedure, not '" +
+                screen_name + "'");
+    const std::string db = args.Option("--db", assess::DefaultDbPath());
+    const std::string as = args.Option("--as");
+    const std::string exercise = args.Option("--exercise", "pci-diagnostic-left");
+    const double attempt = args.Number("--attempt", 0);
+    const double w = args.Number("--width", 1500), h = args.Number("--height", 900);
+    if (!args.failed() && out.empty()) args.Fail("--out FILE.png is required");
+    if (!args.failed() && !(w >= 320 && h >= 240 && w <= 4096 && h <= 4096))
+      args.Fail("--width/--height must be within 320x240 .. 4096x4096");
+    if (!args.failed() && !(attempt >= 0 && attempt == std::floor(attempt))) args.Fail("--attempt must be an attempt number");
+    if (!args.failed() && at != 0) args.Fail("--at goes with --screen procedure (a script's state)");
+    if (!args.Finish()) return args.Usage();
+    return AppSnapshot(which, db, as, exercise, static_cast<int64_t>(attempt), static_cast<int>(w), static_cast<int>(h), out, io);
+  }
   if (!args.failed() && at != 0) args.Fail("--at goes with --screen procedure");
   const std::string anatomy = args.Option("--anatomy", "pci_standard");
   const double w = args.Number("--width", 1500), h = args.Number("--height", 900);
@@ -193,8 +304,12 @@ int Snapshot(Args& args, Io& io) {
 }  // namespace
 
 extern const Command kUiCommand = {"ui", "open the trainer's window (needs a display)",
-              "usage: irsim ui [--anatomy NAME[:PRESET]] [--script FILE | --insert ID[,ID...] | --haptic-port P] [--settings FILE]\n\n"
-              "Opens the trainer's window on a free-practice procedure on the anatomy (default pci_standard;\n"
+              "usage: irsim ui [--db FILE]\n"
+              "       irsim ui --practice [--anatomy NAME[:PRESET]] [--script FILE | --insert ID[,ID...] | --haptic-port P] [--settings FILE]\n\n"
+              "Opens the trainer's window: the first-run screen when the database (default\n"
+              "$XDG_DATA_HOME/irsim/trainees.db, or --db) does not exist yet, else the login; then the home of\n"
+              "the user's role, the briefings, the exercises and their debriefs (docs/screens.md).\n"
+              "--practice (or any of the options after it) opens free practice directly: a procedure on the anatomy (default pci_standard;\n"
               "the atlas is a button in the header): the fluoroscopy and reference monitors, the instruments\n"
               "and the catalog, the C-arm, the injector, the pedals, the readouts. The keyboard, mouse and\n"
               "gamepad drive the selected instrument (H shows the bindings); --insert puts catalog devices in\n"
@@ -202,8 +317,13 @@ extern const Command kUiCommand = {"ui", "open the trainer's window (needs a dis
               "--haptic-port P lets an instrument tracker drive (app/haptic/PROTOCOL.md). --settings reads the\n"
               "calibration and the speeds (sim/instrument_io.h).\n", Window};
 extern const Command kUiSnapshotCommand = {"ui-snapshot", "render the trainer's screen offscreen to a PNG",
-              "usage: irsim ui-snapshot --out FILE.png [--screen atlas|procedure] [--anatomy NAME[:PRESET]]\n"
+              "usage: irsim ui-snapshot --out FILE.png --screen first-run|login|home|briefing|exercise|debrief|practice|atlas\n"
+              "                         [--db FILE] [--as NAME] [--exercise ID] [--attempt N] [--width W] [--height H]\n"
+              "       irsim ui-snapshot --out FILE.png [--screen atlas|procedure] [--anatomy NAME[:PRESET]]\n"
               "                         [--script FILE --at S | --insert ID[,ID...]] [--width W] [--height H]\n\n"
+              "The application's screens with the database's real data (home and debrief need --as NAME, the\n"
+              "password on standard input; debrief shows attempt N, default the newest; briefing and exercise\n"
+              "show --exercise ID, default pci-diagnostic-left). The second form:\n"
               "Renders a screen of the trainer with OSMesa (no display needed) and writes it as a PNG: the\n"
               "anatomy atlas (default), or the procedure screen at S seconds of a scripted run (stepped as\n"
               "fast as it goes, then drawn as the live screen draws it).\n",

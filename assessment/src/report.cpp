@@ -1,6 +1,5 @@
-// Cohort summary and CSV report (assess/report.h). Proficiency follows the curriculum's own
-// progression rule: a stage is done when each of its exercises has `passes_to_advance`
-// complete passes in a row; a trainee whose last ten attempts at the current exercise gained
+// Cohort summary and CSV report (assess/report.h). Stages done, the current exercise and
+// proficiency are the progression function's (assess/progression.h); a trainee whose last ten attempts at the current exercise gained
 // less than 2 points (last five against the five before) while below the pass mark is on a plateau.
 #include <algorithm>
 #include <cerrno>
@@ -11,6 +10,7 @@
 #include <map>
 #include <set>
 
+#include "assess/progression.h"
 #include "assess/report.h"
 
 namespace assess {
@@ -53,6 +53,7 @@ CohortSummary Summarize(const CohortData& d) {
   std::vector<ExerciseStruggle> ex(ne);
   std::vector<int> advanced(ne, 0), advance_sum(ne, 0), ex_complete(ne, 0), ex_pass(ne, 0);
   for (size_t e = 0; e < ne; ++e) ex[e].exercise = static_cast<int>(e);
+  const std::vector<CurriculumRules> rules = d.curricula.empty() ? RulesFromExercises(d.exercises) : d.curricula;
 
   for (size_t t = 0; t < nt; ++t) {
     TraineeProgress p;
@@ -85,26 +86,32 @@ CohortSummary Summarize(const CohortData& d) {
       streak[e] = a->pass ? streak[e] + 1 : 0;
       if (!done_at[e] && streak[e] >= d.exercises[e].passes_to_advance) done_at[e] = tries[e];
     }
-    // stages of the track, in order; the first not done is the current one
-    std::map<int, std::vector<int>> stages;
-    for (size_t e = 0; e < ne; ++e)
-      if (d.exercises[e].curriculum == p.track) stages[d.exercises[e].stage].push_back(static_cast<int>(e));
-    p.stages_total = static_cast<int>(stages.size());
-    bool blocked = false;
-    for (const auto& [stage, list_e] : stages) {
-      bool done = true;
-      for (int e : list_e) {
-        if (done_at[e]) {
-          ++advanced[e];
-          advance_sum[e] += done_at[e];
-        } else {
-          done = false;
-          if (!blocked && p.current.empty()) p.current = d.exercises[e].exercise_id;
-        }
-      }
-      if (done && !blocked) ++p.stages_done;
-      else blocked = true;
+    // stages of the track, passed and current: the progression function's answer
+    std::vector<AttemptRow> rows;
+    for (const auto* a : list) {
+      AttemptRow r;
+      r.id = static_cast<int64_t>(a - d.attempts.data()) + 1;
+      r.exercise_id = d.exercises[a->exercise].exercise_id;
+      r.start_ms = a->start_ms;
+      r.status = a->status;
+      r.score = a->score;
+      r.pass = a->pass;
+      rows.push_back(r);
     }
+    const Progress progress = ComputeProgress(rules, rows);
+    bool proficient = false;
+    for (const TrackProgress& tp : progress.tracks)
+      if (tp.title == p.track) {
+        p.stages_total = static_cast<int>(tp.stages.size());
+        p.stages_done = tp.stages_passed;
+        p.current = tp.current;
+        proficient = tp.proficient;
+      }
+    for (size_t e = 0; e < ne; ++e)
+      if (done_at[e]) {
+        ++advanced[e];
+        advance_sum[e] += done_at[e];
+      }
     // recent form and plateau
     std::vector<double> all;
     for (const auto* a : list)
@@ -126,7 +133,7 @@ CohortSummary Summarize(const CohortData& d) {
       if (plateau) ++ex[cur].stuck;
     }
     if (p.attempts == 0) p.status = "Not started";
-    else if (p.stages_total > 0 && p.stages_done == p.stages_total) p.status = "Proficient";
+    else if (proficient) p.status = "Proficient";
     else if (plateau) p.status = "Plateau";
     else p.status = "Progressing";
     if (p.status == "Proficient") {

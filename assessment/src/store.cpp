@@ -34,6 +34,7 @@
 #include <map>
 #include <set>
 
+#include "assess/progression.h"
 #include "sql.h"
 
 namespace assess {
@@ -204,6 +205,22 @@ CREATE TABLE audit_log(
     // 2: the host that runs an attempt, with its pid: a pid names a process only on its own host
     R"sql(
 ALTER TABLE attempts ADD COLUMN owner_host TEXT;
+)sql",
+    // 3: each curriculum's stages and unlock rules, as its file gives them (assess/progression.h)
+    R"sql(
+CREATE TABLE IF NOT EXISTS curriculum_rules(id TEXT PRIMARY KEY, title TEXT NOT NULL) WITHOUT ROWID;
+CREATE TABLE IF NOT EXISTS curriculum_stages(
+  curriculum TEXT NOT NULL REFERENCES curriculum_rules(id),
+  stage_id TEXT NOT NULL,
+  track_seq INTEGER NOT NULL, track_id TEXT NOT NULL, track_title TEXT NOT NULL,
+  seq INTEGER NOT NULL, title TEXT NOT NULL,
+  passes_in_a_row INTEGER NOT NULL, min_score REAL NOT NULL,
+  PRIMARY KEY(curriculum, stage_id)) WITHOUT ROWID;
+CREATE TABLE IF NOT EXISTS curriculum_stage_items(
+  curriculum TEXT NOT NULL, stage_id TEXT NOT NULL,
+  kind TEXT NOT NULL CHECK(kind IN ('exercise','after')), seq INTEGER NOT NULL,
+  ref TEXT NOT NULL, title TEXT NOT NULL,
+  PRIMARY KEY(curriculum, stage_id, kind, seq)) WITHOUT ROWID;
 )sql",
 };
 constexpr int kSchemaVersion = static_cast<int>(sizeof(kMigrations) / sizeof(kMigrations[0]));
@@ -1214,6 +1231,9 @@ Result<CohortData> Store::ReadCohort(const Actor& actor, const std::string& coho
   if (auto st = impl_->Write("auditing an export", [&] { return impl_->Audit(a->id, "export", what + " of cohort " + cohort); });
       !st)
     return st.error();
+  auto rules = ReadCurricula(actor);
+  if (!rules) return rules.error();
+  d.curricula = std::move(*rules);
   return d;
 }
 
@@ -1270,6 +1290,145 @@ Result<std::vector<AuditRow>> Store::ReadAudit(const Actor& actor) {
          "u.id = l.actor_id ORDER BY l.id");
   std::vector<AuditRow> out;
   while (s.Step() == SQLITE_ROW) out.push_back(AuditRow{s.Int(0), s.Text(1), s.Text(2), s.Text(3)});
+  return out;
+}
+
+// [SECTION] curriculum rules and feedback (what the progression function reads)
+
+Status Store::RegisterCurriculum(const Actor& actor, const CurriculumRules& c) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  if (a->role != Role::Admin && a->role != Role::Director)
+    return Denied(a->name + " (" + RoleName(a->role) + ") may not register curricula: only an admin or a program director");
+  if (c.id.empty()) return MakeError(ErrorCode::InvalidArgument, "a curriculum needs an id");
+  std::set<std::string> ids;
+  for (const StageRule& st : c.stages) {
+    if (st.stage_id.empty() || !ids.insert(st.stage_id).second)
+      return MakeError(ErrorCode::InvalidArgument, "curriculum '" + c.id + "': stage id '" + st.stage_id +
+                                                       "' is empty or repeated");
+    if (st.passes_in_a_row < 1 || !(st.min_score >= 0 && st.min_score <= 100))
+      return MakeError(ErrorCode::InvalidArgument, "curriculum '" + c.id + "' stage '" + st.stage_id +
+                                                       "': passes_in_a_row must be >= 1 and min_score 0..100");
+  }
+  // tracks keep the order they first appear in
+  std::vector<std::string> tracks;
+  for (const StageRule& st : c.stages)
+    if (std::find(tracks.begin(), tracks.end(), st.track_id) == tracks.end()) tracks.push_back(st.track_id);
+  return impl_->Write("registering curriculum '" + c.id + "'", [&]() -> Status {
+    for (const char* sql : {"DELETE FROM curriculum_stage_items WHERE curriculum = ?",
+                            "DELETE FROM curriculum_stages WHERE curriculum = ?"}) {
+      Stmt d(impl_->db, sql);
+      d.Bind(1, c.id);
+      if (auto e = impl_->Done(d, "replacing curriculum '" + c.id + "'"); !e) return e;
+    }
+    Stmt h(impl_->db, "INSERT OR REPLACE INTO curriculum_rules(id, title) VALUES(?,?)");
+    h.Bind(1, c.id).Bind(2, c.title);
+    if (auto e = impl_->Done(h, "registering curriculum '" + c.id + "'"); !e) return e;
+    Stmt s(impl_->db,
+           "INSERT INTO curriculum_stages(curriculum, stage_id, track_seq, track_id, track_title, seq, title, "
+           "passes_in_a_row, min_score) VALUES(?,?,?,?,?,?,?,?,?)");
+    Stmt it(impl_->db, "INSERT INTO curriculum_stage_items(curriculum, stage_id, kind, seq, ref, title) VALUES(?,?,?,?,?,?)");
+    for (const StageRule& st : c.stages) {
+      const int64_t track_seq = std::find(tracks.begin(), tracks.end(), st.track_id) - tracks.begin();
+      s.Reset();
+      s.Bind(1, c.id).Bind(2, st.stage_id).Bind(3, track_seq).Bind(4, st.track_id).Bind(5, st.track_title);
+      s.Bind(6, st.seq).Bind(7, st.title).Bind(8, st.passes_in_a_row).Bind(9, st.min_score);
+      if (auto e = impl_->Done(s, "registering stage '" + st.stage_id + "'"); !e) return e;
+      auto items = [&](const char* kind, const std::vector<std::string>& refs, const std::vector<std::string>* titles) -> Status {
+        for (size_t i = 0; i < refs.size(); ++i) {
+          it.Reset();
+          it.Bind(1, c.id).Bind(2, st.stage_id).Bind(3, std::string(kind)).Bind(4, static_cast<int64_t>(i)).Bind(5, refs[i]);
+          it.Bind(6, titles && i < titles->size() ? (*titles)[i] : std::string());
+          if (auto e = impl_->Done(it, "registering stage '" + st.stage_id + "'"); !e) return e;
+        }
+        return sim::Ok{};
+      };
+      if (auto e = items("exercise", st.exercises, &st.exercise_titles); !e) return e;
+      if (auto e = items("after", st.after, nullptr); !e) return e;
+    }
+    return impl_->Audit(a->id, "register curriculum", c.id);
+  });
+}
+
+Result<std::vector<CurriculumRules>> Store::ReadCurricula(const Actor& actor) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  std::vector<CurriculumRules> out;
+  Stmt h(impl_->db, "SELECT id, title FROM curriculum_rules ORDER BY id");
+  int rc;
+  while ((rc = h.Step()) == SQLITE_ROW) out.push_back(CurriculumRules{h.Text(0), h.Text(1), {}});
+  if (rc != SQLITE_DONE) return impl_->Err(rc, "reading the curricula");
+  Stmt s(impl_->db,
+         "SELECT stage_id, track_id, track_title, seq, title, passes_in_a_row, min_score FROM curriculum_stages "
+         "WHERE curriculum = ? ORDER BY track_seq, seq");
+  Stmt it(impl_->db, "SELECT kind, ref, title FROM curriculum_stage_items WHERE curriculum = ? AND stage_id = ? ORDER BY kind, seq");
+  for (CurriculumRules& c : out) {
+    s.Reset();
+    s.Bind(1, c.id);
+    while ((rc = s.Step()) == SQLITE_ROW) {
+      StageRule st;
+      st.stage_id = s.Text(0);
+      st.track_id = s.Text(1);
+      st.track_title = s.Text(2);
+      st.seq = static_cast<int>(s.Int(3));
+      st.title = s.Text(4);
+      st.passes_in_a_row = static_cast<int>(s.Int(5));
+      st.min_score = s.Real(6);
+      it.Reset();
+      it.Bind(1, c.id).Bind(2, st.stage_id);
+      while (it.Step() == SQLITE_ROW) {
+        if (it.Text(0) == "after") st.after.push_back(it.Text(1));
+        else {
+          st.exercises.push_back(it.Text(1));
+          st.exercise_titles.push_back(it.Text(2));
+        }
+      }
+      c.stages.push_back(std::move(st));
+    }
+    if (rc != SQLITE_DONE) return impl_->Err(rc, "reading curriculum '" + c.id + "'");
+  }
+  // exercises no registered curriculum places (databases from before schema 3, the demo's
+  // synthetic ones): the stages their own rows imply
+  std::set<std::string> placed;
+  for (const CurriculumRules& c : out)
+    for (const StageRule& st : c.stages) placed.insert(st.exercises.begin(), st.exercises.end());
+  Stmt e(impl_->db,
+         "SELECT e.exercise_id, e.version, e.title, c.name, e.stage, e.stage_name, e.pass_score, e.passes_to_advance "
+         "FROM exercises e JOIN curricula c ON c.id = e.curriculum_id ORDER BY c.name, e.stage, e.exercise_id, e.version");
+  std::vector<ExerciseDesc> loose;
+  while ((rc = e.Step()) == SQLITE_ROW) {
+    if (placed.count(e.Text(0))) continue;
+    ExerciseDesc d;
+    d.exercise_id = e.Text(0);
+    d.version = static_cast<int>(e.Int(1));
+    d.title = e.Text(2);
+    d.curriculum = e.Text(3);
+    d.stage = static_cast<int>(e.Int(4));
+    d.stage_name = e.Text(5);
+    d.pass_score = e.Real(6);
+    d.passes_to_advance = static_cast<int>(e.Int(7));
+    loose.push_back(std::move(d));
+  }
+  if (rc != SQLITE_DONE) return impl_->Err(rc, "reading the exercises");
+  for (CurriculumRules& c : RulesFromExercises(loose)) out.push_back(std::move(c));
+  return out;
+}
+
+Result<std::vector<AttemptFeedback>> Store::ListFeedback(const Actor& actor, const std::string& trainee, int limit) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  auto t = impl_->UserId(trainee);
+  if (!t) return t.error();
+  if (!impl_->CanSeeTrainee(*a, *t)) return Denied(a->name + " may not see the feedback of " + trainee);
+  Stmt s(impl_->db,
+         "SELECT f.attempt_id, e.exercise_id, u.name, f.at_ms, f.text FROM feedback f JOIN attempts at ON at.id = "
+         "f.attempt_id JOIN exercises e ON e.id = at.exercise_ref JOIN users u ON u.id = f.author_id WHERE at.user_id = ? "
+         "ORDER BY f.at_ms DESC, f.id DESC LIMIT ?");
+  s.Bind(1, *t).Bind(2, static_cast<int64_t>(std::max(limit, 0)));
+  std::vector<AttemptFeedback> out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) out.push_back(AttemptFeedback{s.Int(0), s.Text(1), Feedback{s.Text(2), s.Int(3), s.Text(4)}});
+  if (rc != SQLITE_DONE) return impl_->Err(rc, "reading feedback");
   return out;
 }
 

@@ -205,6 +205,23 @@ struct CheckReport {
   int records_bad = 0;      ///< replay records that fail their checksum
 };
 
+/// One stage of a registered curriculum and its unlock rule, as the curriculum file gives it
+/// (curricula/files.h): the progression function (assess/progression.h) reads these.
+struct StageRule {
+  std::string track_id, track_title;
+  std::string stage_id, title;
+  int seq = 0;                             ///< 0-based order within its track
+  std::vector<std::string> exercises;      ///< exercise ids, in order
+  std::vector<std::string> exercise_titles;  ///< their titles (same order; "" when unknown)
+  std::vector<std::string> after;          ///< stage ids that must be completed first ({} = open from the start)
+  int passes_in_a_row = 2;                 ///< in every exercise of the `after` stages
+  double min_score = 80;                   ///< each of those passes at this score or more
+};
+struct CurriculumRules {
+  std::string id, title;
+  std::vector<StageRule> stages;           ///< by (track order, seq)
+};
+
 /// Everything a cohort report draws, read in one pass.
 struct CohortData {
   std::string cohort;
@@ -224,6 +241,7 @@ struct CohortData {
   std::vector<std::string> metric_names;       ///< sorted
   std::vector<std::string> metric_units;
   int64_t from_ms = 0, to_ms = 0;
+  std::vector<CurriculumRules> curricula;      ///< the stage rules (Store::ReadCurricula)
 };
 
 struct AuditRow {
@@ -231,6 +249,13 @@ struct AuditRow {
   std::string actor;
   std::string action;
   std::string target;
+};
+
+/// Feedback on one of the trainee's attempts, for their home screen.
+struct AttemptFeedback {
+  int64_t attempt = 0;
+  std::string exercise_id;
+  Feedback feedback;
 };
 
 /// A finished attempt loaded in bulk (demo databases, benchmarks).
@@ -284,6 +309,11 @@ class Store {
   /// Registers an exercise version (idempotent for the same id and version). Admin or director.
   Result<int64_t> AddExercise(const Actor& actor, const ExerciseDesc& desc);
 
+  /// Registers (or replaces) a curriculum's stages and unlock rules. Admin or director.
+  Status RegisterCurriculum(const Actor& actor, const CurriculumRules& rules);
+  /// Every registered curriculum, by id. Any logged-in user (the rules reveal no trainee data).
+  Result<std::vector<CurriculumRules>> ReadCurricula(const Actor& actor);
+
   // [SECTION] attempts
   /// Starts an attempt of the actor at `exercise_id` version `version`.
   Result<int64_t> BeginAttempt(const Actor& actor, const std::string& exercise_id, int version, int64_t start_ms);
@@ -296,6 +326,8 @@ class Store {
   Result<AttemptDetail> GetAttempt(const Actor& actor, int64_t attempt);
   /// The replay record, refused if it fails its checksum (truncated or edited).
   Result<std::string> ReadRecord(const Actor& actor, int64_t attempt);
+  /// Feedback on `trainee`'s attempts, newest first (who may see the attempts may see it).
+  Result<std::vector<AttemptFeedback>> ListFeedback(const Actor& actor, const std::string& trainee, int limit = 20);
   /// Instructor of the trainee's cohort, director or admin.
   Status AddFeedback(const Actor& actor, int64_t attempt, const std::string& text, int64_t now_ms);
 

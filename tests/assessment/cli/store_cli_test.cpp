@@ -64,7 +64,7 @@ TEST_F(StoreCli, InitThenCheck) {
   ASSERT_EQ(init.code, 0) << init.err;
   auto check = Irsim("db check --db " + db_, "");
   ASSERT_EQ(check.code, 0) << check.err;
-  EXPECT_THAT(check.out, HasSubstr("integrity ok\nschema version 2\nusers 1\n"));
+  EXPECT_THAT(check.out, HasSubstr("integrity ok\nschema version 3\nusers 1\n"));
   EXPECT_THAT(check.out, HasSubstr("attempts complete 0\nattempts aborted 0\nattempts incomplete 0\n"));
   // a second init is refused and the file kept
   auto again = Irsim("db init --db " + db_ + " --admin other", "otherpass1\n");

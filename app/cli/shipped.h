@@ -1,0 +1,27 @@
+// The shipped exercises and curricula, registered in a trainee database: each exercise version
+// (StoreExerciseDesc) and each curriculum's stages and unlock rules as its file gives them
+// (Store::RegisterCurriculum), so the progression function reads the rules the files state.
+// Used by `irsim db init`, the window's first run, and an admin's or director's login.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "assess/store.h"
+#include "cli/exercise_run.h"
+#include "curricula/files.h"
+
+namespace app {
+
+/// A curriculum file's stages as the store keeps them (titles from `exercises`).
+assess::CurriculumRules CurriculumRulesOf(const curricula::Curriculum& c, const std::vector<ExerciseEntry>& exercises);
+
+struct Registered {
+  int exercises = 0;
+  int curricula = 0;
+  std::vector<std::string> problems;  ///< files that did not validate or register, with the reason
+};
+/// Registers every valid shipped exercise and every curriculum (admin or director).
+Registered RegisterShipped(assess::Store& store, const assess::Actor& actor);
+
+}  // namespace app

@@ -1,0 +1,169 @@
+// irsim ui-drive --events FILE [--db F] [--out DIR] [--realtime]: plays a file of user actions
+// on the application offscreen (OSMesa) and exits non-zero at the first expectation that fails.
+// One action a line ('#' starts a comment):
+//   click "LABEL"        the button or field whose label the user reads
+//   type "TEXT"          into the focused field
+//   key KEY [for S s]    press (or hold) a key
+//   wait S s             let the clock run
+//   expect "TEXT"        the text is on screen
+//   expect-not "TEXT"    the text is not on screen
+//   snapshot NAME        the screen as DIR/NAME.png
+#include <imgui.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "cli/command.h"
+#include "platform/backend.h"
+#include "ui/screens/driver.h"
+#include "ui/screens/screens.h"
+
+namespace app {
+namespace {
+
+struct ImGuiScope {
+  ImGuiScope() {
+    IMGUI_CHECKVERSION();
+    ImGui::CreateContext();
+    ImGui::GetIO().IniFilename = nullptr;
+    ImGui::StyleColorsDark();
+  }
+  ~ImGuiScope() { ImGui::DestroyContext(); }
+};
+
+// "quoted text" at the start of `rest`; false when it is not quoted
+bool Quoted(const std::string& rest, std::string* out, std::string* tail) {
+  const size_t a = rest.find_first_not_of(' ');
+  if (a == std::string::npos || rest[a] != '"') return false;
+  std::string s;
+  size_t i = a + 1;
+  for (; i < rest.size() && rest[i] != '"'; ++i) {
+    if (rest[i] == '\\' && i + 1 < rest.size()) ++i;
+    s += rest[i];
+  }
+  if (i >= rest.size()) return false;
+  *out = s;
+  *tail = rest.substr(i + 1);
+  return true;
+}
+
+// "S s" (seconds); false when not a number followed by s
+bool Seconds(const std::string& text, double* s) {
+  std::istringstream in(text);
+  std::string unit;
+  if (!(in >> *s) || !(in >> unit) || unit != "s" || !(*s >= 0 && *s <= 3600)) return false;
+  std::string extra;
+  return !(in >> extra);
+}
+
+int Drive(Args& args, Io& io) {
+  const std::string events = args.Option("--events");
+  const std::string db = args.Option("--db", assess::DefaultDbPath());
+  const std::string out = args.Option("--out", ".");
+  const bool realtime = args.Flag("--realtime");
+  const double w = args.Number("--width", 1500), h = args.Number("--height", 900);
+  if (!args.failed() && events.empty()) args.Fail("--events FILE is required");
+  if (!args.failed() && !(w >= 320 && h >= 240 && w <= 4096 && h <= 4096))
+    args.Fail("--width/--height must be within 320x240 .. 4096x4096");
+  if (!args.Finish()) return args.Usage();
+  std::ifstream f(events);
+  if (!f) return Print(io.err, "irsim ui-drive: cannot read %s\n", events.c_str()), 1;
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(f, l);) lines.push_back(l);
+
+  ImGuiScope imgui;
+  std::string error;
+  auto backend = CreateOffscreenBackend(static_cast<int>(w), static_cast<int>(h), &error);
+  if (!backend) return Print(io.err, "irsim ui-drive: %s\n", error.c_str()), 1;
+  AppOptions o;
+  o.db_path = db;
+  o.realtime = realtime;
+  AppState app(o);
+  Router go;
+  OpenFirstScreen(app, go);
+  UiDriver d(*backend, app, go);
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+
+  for (size_t n = 0; n < lines.size(); ++n) {
+    std::string line = lines[n];
+    if (const size_t c = line.find_first_not_of(" \t"); c == std::string::npos || line[c] == '#') continue;
+    line = line.substr(line.find_first_not_of(" \t"));
+    const std::string where = events + ":" + std::to_string(n + 1) + ": ";
+    const size_t sp = line.find(' ');
+    const std::string verb = line.substr(0, sp), rest = sp == std::string::npos ? "" : line.substr(sp + 1);
+    std::string text, tail;
+    sim::Status st = sim::Ok{};
+    if (verb == "click" || verb == "type" || verb == "expect" || verb == "expect-not") {
+      if (!Quoted(rest, &text, &tail) || tail.find_first_not_of(' ') != std::string::npos)
+        return Print(io.err, "irsim ui-drive: %s%s needs one \"quoted\" text\n", where.c_str(), verb.c_str()), 2;
+      if (verb == "click") st = d.Click(text);
+      else if (verb == "type") st = d.Type(text);
+      else {
+        std::string screen;
+        const bool seen = d.Expect(text, &screen);
+        if (seen != (verb == "expect")) {
+          if (verb == "expect") screen = d.screen_text();
+          Print(io.err, "irsim ui-drive: %s%s \"%s\" failed: %s on screen (%s). The screen shows:\n%s\n", where.c_str(),
+                verb.c_str(), text.c_str(), seen ? "it is" : "it is not", ScreenName(go.top().screen), d.screen_text().c_str());
+          if (auto s = d.Snapshot(out + "/failed.png"); s) Print(io.err, "(picture: %s/failed.png)\n", out.c_str());
+          return 1;
+        }
+      }
+    } else if (verb == "key") {
+      std::istringstream in(rest);
+      std::string key, word;
+      in >> key;
+      double s = 0;
+      if (in >> word) {
+        std::string restk;
+        std::getline(in, restk);
+        if (word != "for" || !Seconds(restk, &s))
+          return Print(io.err, "irsim ui-drive: %skey KEY [for S s], got '%s'\n", where.c_str(), line.c_str()), 2;
+      }
+      st = d.Key(key, s);
+    } else if (verb == "wait") {
+      double s = 0;
+      if (!Seconds(rest, &s)) return Print(io.err, "irsim ui-drive: %swait S s, got '%s'\n", where.c_str(), line.c_str()), 2;
+      d.Wait(s);
+    } else if (verb == "snapshot") {
+      if (rest.empty() || rest.find('/') != std::string::npos)
+        return Print(io.err, "irsim ui-drive: %ssnapshot NAME (a file name, no folder)\n", where.c_str()), 2;
+      st = d.Snapshot(out + "/" + rest + ".png");
+      if (st) Print(io.out, "snapshot %s/%s.png\n", out.c_str(), rest.c_str());
+    } else {
+      return Print(io.err, "irsim ui-drive: %sunknown action '%s' (click, type, key, wait, expect, expect-not, snapshot)\n",
+                   where.c_str(), verb.c_str()), 2;
+    }
+    if (!st) {
+      Print(io.err, "irsim ui-drive: %s%s\n", where.c_str(), st.error().message.c_str());
+      return 1;
+    }
+  }
+  if (!app.dialog_title.empty())
+    Print(io.out, "dialog on screen at the end: %s: %s\n", app.dialog_title.c_str(), app.dialog_text.c_str());
+  Print(io.out, "played %s: %zu lines, ended on the %s screen\n", events.c_str(), lines.size(), ScreenName(go.top().screen));
+  return 0;
+}
+
+}  // namespace
+
+extern const Command kUiDriveCommand = {"ui-drive", "play a file of user actions on the window, offscreen",
+              "usage: irsim ui-drive --events FILE [--db FILE] [--out DIR] [--realtime] [--width W] [--height H]\n\n"
+              "Plays user actions on the trainer's window drawn offscreen (OSMesa), one a line:\n"
+              "  click \"LABEL\"      a button or field, by the label the user reads\n"
+              "  type \"TEXT\"        into the focused field\n"
+              "  key KEY [for S s]  press or hold a key (A..Z, 0..9, Up, Down, Left, Right, Enter, Tab, Space,\n"
+              "                     Escape, Backspace, Shift, Ctrl, F1..F12, [ ])\n"
+              "  wait S s           let the clock run\n"
+              "  expect \"TEXT\"      the text is on screen (expect-not: it is not)\n"
+              "  snapshot NAME      the screen as DIR/NAME.png\n"
+              "The clock is stepped: each frame advances the application and the simulation by 1/60 s, and\n"
+              "background work (the password check, loading) is waited for, so a loaded machine changes only\n"
+              "the wall time; --realtime runs on the wall clock instead. Exit 1 at the first action that fails\n"
+              "(what the screen showed is printed, the picture in DIR/failed.png), 2 for a bad events file.\n",
+              Drive};
+
+}  // namespace app

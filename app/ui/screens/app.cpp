@@ -1,0 +1,107 @@
+// The application frame: the router's top screen, the background task's spinner, the dialog.
+#include <imgui.h>
+
+#include <filesystem>
+
+#include "cli/shipped.h"
+#include "ui/atlas_screen.h"
+#include "ui/screens/screens.h"
+#include "ui/screens/views.h"
+#include "ui/screens/widgets.h"
+
+namespace app {
+
+bool BeginScreen(const char* id) {
+  const ImGuiViewport* vp = ImGui::GetMainViewport();
+  ImGui::SetNextWindowPos(vp->Pos);
+  ImGui::SetNextWindowSize(vp->Size);
+  return ImGui::Begin(id, nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove |
+                                       ImGuiWindowFlags_NoBringToFrontOnFocus | ImGuiWindowFlags_NoSavedSettings);
+}
+void EndScreen() { ImGui::End(); }
+
+void OpenFirstScreen(AppState& app, Router& go) {
+  std::error_code ec;
+  if (!std::filesystem::exists(app.options.db_path, ec)) {
+    app.needs_setup = true;
+    go.Reset({Screen::FirstRun});
+    return;
+  }
+  if (!app.OpenStore(false)) {
+    app.Dialog("The trainee database cannot be opened", app.store_problem);
+    go.Reset({Screen::Login});
+    return;
+  }
+  go.Reset({app.needs_setup ? Screen::FirstRun : Screen::Login});
+}
+
+void GoHome(AppState& app, Router& go, const assess::Actor& actor) {
+  go.actor = actor;
+  if (actor.role == assess::Role::Trainee) {
+    app.RefreshHome(actor);
+    go.Reset({Screen::Home});
+  } else {
+    go.Reset({Screen::StaffHome});
+  }
+}
+
+void GoDebrief(AppState& app, Router& go, int64_t attempt, const std::string& change) {
+  auto d = app.store->GetAttempt(*go.actor, attempt);
+  if (!d) {
+    app.Dialog("Cannot open the debrief of attempt " + std::to_string(attempt), d.error().message);
+    return;
+  }
+  app.debrief = std::move(*d);
+  app.debrief_change = change;
+  go.Push({Screen::Debrief, app.debrief->row.exercise_id, attempt});
+}
+
+static void DrawDialog(AppState& app) {
+  if (app.dialog_title.empty()) return;
+  ImGui::OpenPopup("dialog");
+  const ImGuiViewport* vp = ImGui::GetMainViewport();
+  ImGui::SetNextWindowPos(ImVec2(vp->Size.x * 0.5f, vp->Size.y * 0.4f), ImGuiCond_Always, ImVec2(0.5f, 0.5f));
+  ImGui::SetNextWindowSize(ImVec2(std::min(760.0f, vp->Size.x - 40), 0));
+  if (ImGui::BeginPopupModal("dialog", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize)) {
+    ui::ColoredText(ui::kRed, "%s", app.dialog_title.c_str());
+    ImGui::Separator();
+    ImGui::TextWrapped("%s", app.dialog_text.c_str());
+    ImGui::Spacing();
+    if (ui::Button("OK##dialog", true, ImVec2(120, 0))) {
+      app.dialog_title.clear();
+      app.dialog_text.clear();
+      ImGui::CloseCurrentPopup();
+    }
+    ImGui::EndPopup();
+  }
+}
+
+static void DrawTask(AppState& app) {
+  if (!app.task) return;
+  const ImGuiViewport* vp = ImGui::GetMainViewport();
+  ImGui::SetNextWindowPos(ImVec2(vp->Size.x * 0.5f, vp->Size.y - 60), ImGuiCond_Always, ImVec2(0.5f, 0.5f));
+  ImGui::Begin("task", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize);
+  ui::Spinner();
+  ImGui::SameLine();
+  ImGui::TextUnformatted(app.task->label.c_str());
+  ImGui::End();
+}
+
+void DrawApp(AppState& app, Router& go) {
+  app.Poll(go);
+  switch (go.top().screen) {
+    case Screen::FirstRun: DrawFirstRun(app, go); break;
+    case Screen::Login: DrawLogin(app, go); break;
+    case Screen::Home: DrawHome(app, go); break;
+    case Screen::StaffHome: DrawStaffHome(app, go); break;
+    case Screen::Briefing: DrawBriefing(app, go); break;
+    case Screen::Exercise: DrawExercise(app, go); break;
+    case Screen::Debrief: DrawDebrief(app, go); break;
+    case Screen::Practice: DrawPractice(app, go); break;
+    case Screen::Atlas: DrawAtlas(app, go); break;
+  }
+  DrawTask(app);
+  DrawDialog(app);
+}
+
+}  // namespace app

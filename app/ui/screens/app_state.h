@@ -1,0 +1,141 @@
+// The trainer application's state and router (DESIGN.md "The application"): one AppState the
+// screens draw from, a Router they ask to go somewhere. Screens (screens.h) are plain functions
+// `void DrawX(AppState&, Router&)`; none owns another, none holds model logic: progress comes
+// from assess::ReadProgress, scores from the store, what an exercise is from its file.
+//
+// Long work runs off the UI thread (AppState::Task): the argon2id check at login, loading and
+// validating the exercise files, reading a big database. The UI keeps drawing a spinner or a
+// progress bar; `busy()` tells ui-drive to let the task finish before the next action.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <future>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "assess/progression.h"
+#include "assess/store.h"
+#include "cli/exercise_run.h"
+
+namespace app {
+
+class AtlasScreen;
+class PracticeView;
+class ExerciseView;
+
+enum class Screen { FirstRun, Login, Home, StaffHome, Briefing, Exercise, Debrief, Practice, Atlas };
+/// "first-run", "login", "home", ... (the names `ui-snapshot --screen` takes).
+const char* ScreenName(Screen s);
+bool ParseScreen(const std::string& name, Screen* out);
+
+/// The screen stack, the logged-in actor and the open exercise.
+class Router {
+ public:
+  struct Entry {
+    Screen screen = Screen::Login;
+    std::string exercise;  ///< Briefing, Exercise, Debrief: the exercise id
+    int64_t attempt = 0;   ///< Debrief: the attempt shown
+  };
+  void Push(Entry e) { stack_.push_back(std::move(e)); }
+  void Replace(Entry e) {
+    if (!stack_.empty()) stack_.pop_back();
+    stack_.push_back(std::move(e));
+  }
+  void Pop() {
+    if (stack_.size() > 1) stack_.pop_back();
+  }
+  /// Only `e` on the stack (log in, log out).
+  void Reset(Entry e) { stack_.assign(1, std::move(e)); }
+  const Entry& top() const { return stack_.back(); }
+  size_t depth() const { return stack_.size(); }
+
+  std::optional<assess::Actor> actor;  ///< the logged-in user
+  std::string open_exercise;           ///< the exercise whose attempt is open ("" = none)
+
+ private:
+  std::vector<Entry> stack_{Entry{}};
+};
+
+/// An exercise file as the home shows it: valid (entry) or unavailable with the reason.
+struct ExerciseCard {
+  std::string id;       ///< the file's id (its name when it does not parse)
+  std::string path;
+  std::optional<ExerciseEntry> entry;
+  std::string problem;  ///< why it is unavailable ("" when valid)
+};
+
+/// Every exercise file of the curricula folder, each validated on its own: one bad file makes
+/// that exercise unavailable (with its reason), not the whole home.
+std::vector<ExerciseCard> LoadExerciseCards();
+
+struct AppOptions {
+  std::string db_path;          ///< the database (default: assess::DefaultDbPath())
+  bool realtime = true;         ///< false: a stepped clock (ui-drive, snapshots)
+  double frame_s = 1.0 / 60;    ///< stepped clock: seconds per frame
+};
+
+struct AppState {
+  explicit AppState(AppOptions options);
+  ~AppState();
+
+  AppOptions options;
+  /// The caller's clock (Unix ms): the wall clock, or the stepped one (start + frames x frame_s).
+  int64_t NowMs() const;
+  void AdvanceFrame() { ++frames_; }
+
+  // the database: open, or the reason it is not
+  std::optional<assess::Store> store;
+  std::string store_problem;
+  bool needs_setup = false;
+  /// Opens (or with create, creates) options.db_path; false with a dialog on failure.
+  bool OpenStore(bool create);
+
+  // the exercise files, validated on a worker from start-up
+  const std::vector<ExerciseCard>* cards();  ///< null while loading
+  const ExerciseCard* Card(const std::string& id);
+
+  // what the home, briefing and debrief show (read when their screen opens)
+  std::optional<assess::Progress> progress;
+  std::vector<assess::AttemptRow> recent;           ///< newest first
+  std::vector<assess::AttemptFeedback> feedback;
+  /// Reads the logged-in trainee's progress, recent attempts and feedback; false with a dialog.
+  bool RefreshHome(const assess::Actor& actor);
+  std::optional<assess::AttemptDetail> debrief;
+  std::string debrief_change;   ///< what the attempt did to progression, in a sentence
+
+  // a background task (login, setup): drawn as a spinner with its label until done
+  struct Task {
+    std::string label;
+    std::future<std::function<void(AppState&, Router&)>> done;  ///< what to do on the UI thread after
+  };
+  std::optional<Task> task;
+  bool busy();  ///< a task or the exercise files are still loading
+  /// Runs `work` on a worker; its returned function runs on the UI thread when it is done.
+  void Start(std::string label, std::function<std::function<void(AppState&, Router&)>()> work);
+  void Poll(Router& go);
+
+  // an error dialog: a title and the reason (never a silent failure)
+  std::string dialog_title, dialog_text;
+  void Dialog(std::string title, std::string text) {
+    dialog_title = std::move(title);
+    dialog_text = std::move(text);
+  }
+
+  // form fields (first run, login)
+  std::string name, password, password2, message;
+
+  // the screens that own heavy state
+  std::unique_ptr<AtlasScreen> atlas;
+  std::unique_ptr<PracticeView> practice;
+  std::unique_ptr<ExerciseView> exercise;
+
+ private:
+  int64_t frames_ = 0;
+  int64_t start_ms_ = 0;
+  std::shared_future<std::vector<ExerciseCard>> cards_;
+};
+
+}  // namespace app

@@ -1,0 +1,130 @@
+// The briefing: the clinical case, the patient (weight, creatinine and the contrast maximum
+// that follows), the objectives in order, the devices on the tray, the limits, how it is scored
+// (the rubric's metrics with target and limit in plain words), and Start.
+#include <imgui.h>
+
+#include <cstdio>
+
+#include "assess/metrics.h"
+#include "sim/procedure.h"
+#include "ui/screens/screens.h"
+#include "ui/screens/widgets.h"
+
+namespace app {
+
+/// A metric's plain words ("fluoroscopy time"); objective times read "time to engage_lm".
+std::string MetricWords(const std::string& metric) {
+  if (const assess::MetricInfo* m = assess::FindMetric(metric)) return m->words;
+  if (metric.starts_with("time_to_") && metric.ends_with("_s")) return "time to " + metric.substr(8, metric.size() - 10);
+  return metric;
+}
+
+/// A metric's unit ("s", "mL", ...), "" when it has none.
+std::string MetricUnit(const std::string& metric) {
+  if (const assess::MetricInfo* m = assess::FindMetric(metric)) return m->unit;
+  if (metric.starts_with("time_to_")) return "s";
+  return "";
+}
+
+static std::string ObjectiveWords(const assess::ObjectiveDesc& o) {
+  std::string segs;
+  for (size_t i = 0; i < o.segments.size(); ++i) segs += (i ? (i + 1 == o.segments.size() ? " and " : ", ") : "") + o.segments[i];
+  char b[512];
+  switch (o.kind) {
+    case assess::ObjectiveKind::Reach:
+      std::snprintf(b, sizeof b, "bring the %s's tip to the %s", o.instrument.empty() ? "instrument" : o.instrument.c_str(), segs.c_str());
+      break;
+    case assess::ObjectiveKind::Engage:
+      std::snprintf(b, sizeof b, "engage the %s with the %s and hold it %.0f s", segs.c_str(),
+                    o.instrument.empty() ? "catheter" : o.instrument.c_str(), o.hold_s);
+      break;
+    case assess::ObjectiveKind::Image:
+      std::snprintf(b, sizeof b, "image the %s in %s (within %.0f deg)", segs.c_str(), o.view.c_str(), o.tolerance_deg);
+      break;
+    case assess::ObjectiveKind::Cross:
+      std::snprintf(b, sizeof b, "cross the lesion %s with the wire", o.lesion.c_str());
+      break;
+    case assess::ObjectiveKind::Stent:
+      std::snprintf(b, sizeof b, "deploy a stent on %s covering %.0f %% of it", o.lesion.c_str(), o.coverage_pct);
+      break;
+  }
+  return b;
+}
+
+void DrawBriefing(AppState& app, Router& go) {
+  const ExerciseCard* card = app.Card(go.top().exercise);
+  BeginScreen("briefing");
+  if (!card || !card->entry) {
+    ui::ColoredText(ui::kRed, "The exercise '%s' is unavailable: %s", go.top().exercise.c_str(),
+                    card ? card->problem.c_str() : "no exercise file has this id");
+    if (ui::Button("Back to home")) go.Pop();
+    EndScreen();
+    return;
+  }
+  const assess::Exercise& x = card->entry->exercise;
+  ImGui::SetWindowFontScale(1.5f);
+  ImGui::TextUnformatted(x.title.c_str());
+  ImGui::SetWindowFontScale(1.0f);
+  ui::ColoredText(ui::kMuted, "%s, version %d, anatomy %s%s%s", x.id.c_str(), x.version, x.anatomy.c_str(),
+                  x.preset.empty() ? "" : ", lesion ", x.preset.c_str());
+  ImGui::Separator();
+  const float col = ImGui::GetContentRegionAvail().x * 0.5f;
+  ImGui::BeginChild("case", ImVec2(col - 8, -48), false);
+  ImGui::TextUnformatted("The case");
+  ImGui::PushTextWrapPos(col - 24);
+  ImGui::TextWrapped("%s", x.briefing.c_str());
+  ImGui::PopTextWrapPos();
+  ImGui::Spacing();
+  ImGui::TextUnformatted("The patient");
+  ImGui::PushTextWrapPos(col - 24);
+  ImGui::BulletText("weight %.0f kg, creatinine %.1f mg/dL", x.patient_weight_kg, x.creatinine_mg_dL);
+  auto macd = sim::MacdLimit_mL(x.patient_weight_kg, x.creatinine_mg_dL);
+  if (macd) {
+    const double limit = x.limits.contrast_mL > 0 && (!x.limits.macd || x.limits.contrast_mL < *macd) ? x.limits.contrast_mL : *macd;
+    ImGui::Bullet();
+    ImGui::TextWrapped("contrast maximum %.0f mL (the patient's MACD, 5 mL x %.0f kg / %.1f mg/dL capped at 300, is %.0f mL%s)",
+                       limit, x.patient_weight_kg, x.creatinine_mg_dL, *macd, limit < *macd ? "; this exercise allows less" : "");
+  } else if (x.limits.contrast_mL > 0) {
+    ImGui::BulletText("contrast maximum %.0f mL", x.limits.contrast_mL);
+  }
+  ImGui::PopTextWrapPos();
+  ImGui::Spacing();
+  ImGui::TextUnformatted("Objectives, in order");
+  for (size_t i = 0; i < x.objectives.size(); ++i)
+    ImGui::Text("  %zu. %s%s", i + 1, ObjectiveWords(x.objectives[i]).c_str(), x.objectives[i].required ? "" : " (optional)");
+  ImGui::Spacing();
+  ImGui::TextUnformatted("Devices on the tray");
+  for (const std::string& d : x.devices) ImGui::BulletText("%s", d.c_str());
+  ImGui::EndChild();
+  ImGui::SameLine();
+  ImGui::BeginChild("scoring", ImVec2(0, -48), true);
+  ImGui::TextUnformatted("Limits");
+  if (x.limits.injections) ImGui::BulletText("at most %d injections", x.limits.injections);
+  if (x.limits.fluoro_s) ImGui::BulletText("fluoroscopy at most %.0f s", x.limits.fluoro_s);
+  if (x.limits.procedure_s) ImGui::BulletText("the procedure ends at %.0f s", x.limits.procedure_s);
+  ImGui::Spacing();
+  ImGui::Text("How it is scored: pass at %.0f of 100, every required objective met, no critical error", x.rubric.pass_mark);
+  double total = 0;
+  for (const auto& m : x.rubric.metrics) total += m.weight;
+  for (const auto& m : x.rubric.metrics) {
+    const std::string u = MetricUnit(m.metric).empty() ? "" : " " + MetricUnit(m.metric);
+    ImGui::BulletText("%s: full %.0f points at %g%s or less, none at %g%s or more%s", MetricWords(m.metric).c_str(),
+                      total > 0 ? 100 * m.weight / total : 0, m.target, u.c_str(), m.limit, u.c_str(),
+                      m.critical.empty() ? "" : (" (past it: " + m.critical + ", a fail)").c_str());
+  }
+  ImGui::Spacing();
+  ImGui::TextUnformatted("Critical errors (any one fails the attempt)");
+  std::string crit;
+  for (const auto& c : x.rubric.critical) crit += (crit.empty() ? "" : ", ") + c;
+  ImGui::TextWrapped("%s", crit.c_str());
+  ImGui::EndChild();
+  if (ui::Button("Start", true, ImVec2(160, 36))) {
+    go.open_exercise = x.id;
+    go.Push({Screen::Exercise, x.id});
+  }
+  ImGui::SameLine();
+  if (ui::Button("Back to home", true, ImVec2(160, 36))) go.Pop();
+  EndScreen();
+}
+
+}  // namespace app

@@ -1,0 +1,145 @@
+// The debrief of a stored attempt: pass or fail and the reason in a sentence, the score, every
+// metric with its value, target, limit and points (the scoring function's, over the stored
+// metrics), the objectives with their times, the critical errors with theirs, what the attempt
+// did to progression; Retry, Back to home, and Watch replay (the player comes with part 2).
+#include <imgui.h>
+
+#include "assess/scoring.h"
+#include "ui/screens/screens.h"
+#include "ui/screens/widgets.h"
+
+namespace app {
+
+std::string MetricWords(const std::string& metric);  // briefing.cpp
+std::string MetricUnit(const std::string& metric);
+
+namespace {
+
+// the stored attempt as the scoring function reads it (metrics only: points per metric)
+assess::RunSummary StoredSummary(const assess::AttemptDetail& d) {
+  assess::RunSummary s;
+  s.exercise_id = d.row.exercise_id;
+  s.exercise_version = d.row.version;
+  for (const assess::Metric& m : d.metrics) s.metrics.push_back({m.name, m.value, m.unit});
+  return s;
+}
+
+std::string Reason(const assess::AttemptDetail& d, double pass_mark) {
+  if (d.row.status == assess::AttemptStatus::Aborted) return "Aborted: the attempt was ended before it was finished; it does not count.";
+  if (d.row.status == assess::AttemptStatus::Incomplete)
+    return "Incomplete: the trainer stopped during the attempt; its journal up to then is kept, it does not count.";
+  if (d.row.status == assess::AttemptStatus::Running) return "Still running.";
+  for (const assess::Event& e : d.events)
+    if (e.kind == "Debrief") return e.detail;  // the scoring's own first line
+  char b[160];
+  std::snprintf(b, sizeof b, d.row.pass ? "Passed: score %.0f, pass mark %.0f." : "Failed: score %.0f, below the pass mark %.0f.",
+                d.row.score, pass_mark);
+  return b;
+}
+
+}  // namespace
+
+void DrawDebrief(AppState& app, Router& go) {
+  BeginScreen("debrief");
+  if (!app.debrief) {
+    ui::ColoredText(ui::kRed, "No attempt to show.");
+    if (ui::Button("Back to home")) go.Pop();
+    EndScreen();
+    return;
+  }
+  const assess::AttemptDetail& d = *app.debrief;
+  const ExerciseCard* card = app.Card(d.row.exercise_id);
+  const assess::Exercise* x = card && card->entry ? &card->entry->exercise : nullptr;
+  const bool complete = d.row.status == assess::AttemptStatus::Complete;
+  ImGui::SetWindowFontScale(1.5f);
+  ui::ColoredText(!complete ? ui::kAmber : d.row.pass ? ui::kGreen : ui::kRed, "%s",
+                  !complete ? assess::AttemptStatusName(d.row.status) : d.row.pass ? "Passed" : "Not passed");
+  ImGui::SameLine();
+  ImGui::Text("  score %.0f of 100", d.row.score);
+  ImGui::SetWindowFontScale(1.0f);
+  ImGui::Text("%s (attempt %lld)", x ? x->title.c_str() : d.row.exercise_id.c_str(), static_cast<long long>(d.row.id));
+  ImGui::TextWrapped("%s", Reason(d, x ? x->rubric.pass_mark : 80).c_str());
+  if (!app.debrief_change.empty()) ui::ColoredText(ui::kBlue, "Progression: %s", app.debrief_change.c_str());
+  ImGui::Separator();
+
+  // metrics: value, target, limit, points
+  ImGui::TextUnformatted("Metrics");
+  if (ImGui::BeginTable("metrics", 5, ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerH | ImGuiTableFlags_SizingFixedFit)) {
+    for (const char* h : {"metric", "value", "target", "limit", "points"}) ImGui::TableSetupColumn(h);
+    ImGui::TableHeadersRow();
+    std::vector<std::string> shown;
+    if (x) {
+      const assess::ScoreResult sr = assess::Score(StoredSummary(d), x->rubric);
+      double total = 0;
+      for (const auto& m : sr.items) total += m.weight;
+      for (const auto& m : sr.items) {
+        const std::string u = MetricUnit(m.metric);
+        ImGui::TableNextRow();
+        ImGui::TableNextColumn();
+        ImGui::TextUnformatted(MetricWords(m.metric).c_str());
+        ImGui::TableNextColumn();
+        if (m.present) ImGui::Text("%.4g %s", m.value, u.c_str());
+        else ui::ColoredText(ui::kMuted, "not reached");
+        ImGui::TableNextColumn();
+        ImGui::Text("%g %s", m.target, u.c_str());
+        ImGui::TableNextColumn();
+        ImGui::Text("%g %s", m.limit, u.c_str());
+        ImGui::TableNextColumn();
+        ImGui::Text("%.1f of %.0f", total > 0 ? 100 * m.points / total : 0, total > 0 ? 100 * m.weight / total : 0);
+        shown.push_back(m.metric);
+      }
+    }
+    // the rest of what was measured (not scored)
+    for (const assess::Metric& m : d.metrics) {
+      if (std::find(shown.begin(), shown.end(), m.name) != shown.end()) continue;
+      ImGui::TableNextRow();
+      ImGui::TableNextColumn();
+      ui::ColoredText(ui::kMuted, "%s", MetricWords(m.name).c_str());
+      ImGui::TableNextColumn();
+      ui::ColoredText(ui::kMuted, "%.4g %s", m.value, m.unit.c_str());
+      for (int i = 0; i < 3; ++i) {
+        ImGui::TableNextColumn();
+        ui::ColoredText(ui::kMuted, "-");
+      }
+    }
+    ImGui::EndTable();
+  }
+  ImGui::Spacing();
+  ImGui::TextUnformatted("Objectives");
+  if (d.objectives.empty()) ui::ColoredText(ui::kMuted, "none recorded");
+  for (const assess::Objective& o : d.objectives)
+    ui::ColoredText(o.met ? ui::kGreen : ui::kRed, "  [%s] %s: %s", o.met ? "x" : " ", o.name.c_str(), o.detail.c_str());
+  ImGui::Spacing();
+  ImGui::TextUnformatted("Critical errors");
+  bool any = false;
+  for (const assess::Event& e : d.events)
+    if (e.kind.starts_with("Critical:")) {
+      ui::ColoredText(ui::kRed, "  %.1f s  %s: %s", e.t_s, e.kind.substr(9).c_str(), e.detail.c_str());
+      any = true;
+    }
+  if (!any) ui::ColoredText(ui::kMuted, "  none");
+  if (!d.feedback.empty()) {
+    ImGui::Spacing();
+    ImGui::TextUnformatted("Feedback");
+    for (const assess::Feedback& f : d.feedback) ImGui::TextWrapped("%s: %s", f.author.c_str(), f.text.c_str());
+  }
+  ImGui::Spacing();
+  ImGui::Separator();
+  if (ui::Button("Retry", x != nullptr, ImVec2(140, 32))) {
+    const std::string id = d.row.exercise_id;
+    go.Reset({Screen::Home});
+    go.Push({Screen::Briefing, id});
+  }
+  ImGui::SameLine();
+  if (ui::Button("Back to home", true, ImVec2(140, 32))) {
+    if (go.actor && go.actor->role == assess::Role::Trainee) app.RefreshHome(*go.actor);
+    go.Reset({go.actor && go.actor->role != assess::Role::Trainee ? Screen::StaffHome : Screen::Home});
+  }
+  ImGui::SameLine();
+  ui::Button("Watch replay", false, ImVec2(140, 32));
+  ImGui::SameLine();
+  ui::ColoredText(ui::kMuted, "the replay player comes with part 2 of the application");
+  EndScreen();
+}
+
+}  // namespace app

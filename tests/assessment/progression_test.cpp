@@ -1,0 +1,180 @@
+// Progression (assess/progression.h): the unlock rules as the curriculum gives them, stored and
+// read back, over attempts; the scripts of attempts that try to open a stage without meeting
+// the rule (one pass too few, a pass under the score, passes not in a row) and fail to.
+#include <gtest/gtest.h>
+
+#include "assess/progression.h"
+#include "store_fixture.h"
+
+using namespace assess;
+using assesstest::kPw;
+using assesstest::StoreTest;
+
+namespace {
+
+// the core curriculum's coronary track: diagnostic (two exercises), then intervention after
+// two passes in a row at 80 or more in each
+CurriculumRules Core() {
+  CurriculumRules c{"core", "Core", {}};
+  StageRule d;
+  d.track_id = "pci";
+  d.track_title = "Coronary";
+  d.stage_id = "pci-diagnostic";
+  d.title = "Diagnostic coronary angiography";
+  d.exercises = {"left", "right"};
+  d.exercise_titles = {"Left coronary", "Right coronary"};
+  StageRule i = d;
+  i.stage_id = "pci-intervention";
+  i.title = "Coronary intervention";
+  i.seq = 1;
+  i.exercises = {"stent"};
+  i.exercise_titles = {"LAD stent"};
+  i.after = {"pci-diagnostic"};
+  i.passes_in_a_row = 2;
+  i.min_score = 80;
+  c.stages = {d, i};
+  return c;
+}
+
+struct Attempts {
+  std::vector<AttemptRow> rows;
+  Attempts& Add(const std::string& ex, double score, AttemptStatus st = AttemptStatus::Complete) {
+    AttemptRow r;
+    r.id = static_cast<int64_t>(rows.size()) + 1;
+    r.trainee = "tom";
+    r.exercise_id = ex;
+    r.start_ms = 1000 * r.id;
+    r.status = st;
+    r.score = score;
+    r.pass = st == AttemptStatus::Complete && score >= 80;
+    rows.push_back(r);
+    return *this;
+  }
+};
+
+const StageProgress& Stage(const Progress& p, int i) { return p.tracks.at(0).stages.at(i); }
+
+}  // namespace
+
+TEST(Progression, TheSecondStageIsLockedWithTheRuleInWords) {
+  const Progress p = ComputeProgress({Core()}, {});
+  ASSERT_EQ(p.tracks.size(), 1u);
+  EXPECT_EQ(Stage(p, 0).state, ProgressState::Open);
+  EXPECT_EQ(Stage(p, 0).rule, "open from the start");
+  EXPECT_EQ(Stage(p, 1).state, ProgressState::Locked);
+  EXPECT_EQ(Stage(p, 1).rule, "pass every exercise of Diagnostic coronary angiography twice in a row at 80 or more");
+  EXPECT_EQ(Stage(p, 1).exercises[0].state, ProgressState::Locked);
+  EXPECT_EQ(p.tracks[0].current, "left");
+}
+
+TEST(Progression, TwoPassesInARowInEveryExerciseOpenTheNextStage) {
+  Attempts a;
+  a.Add("left", 85).Add("left", 90).Add("right", 70).Add("right", 82).Add("right", 30, AttemptStatus::Aborted).Add("right", 88);
+  const Progress p = ComputeProgress({Core()}, a.rows);
+  EXPECT_EQ(Stage(p, 0).state, ProgressState::Passed);
+  EXPECT_EQ(Stage(p, 1).state, ProgressState::Open);
+  EXPECT_EQ(Stage(p, 0).exercises[1].streak, 2);  // the aborted attempt neither counts nor breaks it
+  EXPECT_EQ(Stage(p, 0).exercises[1].best, 88);
+  EXPECT_EQ(Stage(p, 0).exercises[1].last, 88);
+  EXPECT_EQ(Stage(p, 0).exercises[1].attempts, 4);
+  EXPECT_EQ(p.tracks[0].current, "stent");
+  EXPECT_FALSE(p.tracks[0].proficient);
+}
+
+TEST(Progression, PassesNotInARowOrUnderTheScoreOpenNothing) {
+  // one exercise at 2 in a row, the other passed twice but with a fail between
+  Attempts broken;
+  broken.Add("left", 85).Add("left", 90).Add("right", 85).Add("right", 60).Add("right", 85);
+  EXPECT_EQ(Stage(ComputeProgress({Core()}, broken.rows), 1).state, ProgressState::Locked);
+  // every exercise twice, one of them at 79 (a pass by a rubric with a lower mark)
+  Attempts low;
+  low.Add("left", 85).Add("left", 90).Add("right", 85).Add("right", 79);
+  low.rows.back().pass = true;
+  EXPECT_EQ(Stage(ComputeProgress({Core()}, low.rows), 1).state, ProgressState::Locked);
+  // scores at 80+ that the rubric failed (a critical error) do not count either
+  Attempts critical;
+  critical.Add("left", 85).Add("left", 90).Add("right", 85).Add("right", 95);
+  critical.rows.back().pass = false;
+  EXPECT_EQ(Stage(ComputeProgress({Core()}, critical.rows), 1).state, ProgressState::Locked);
+  // one pass of each: the diagnostic stage is not passed yet either
+  Attempts once;
+  once.Add("left", 85).Add("right", 85);
+  EXPECT_EQ(Stage(ComputeProgress({Core()}, once.rows), 0).state, ProgressState::Open);
+}
+
+TEST(Progression, AnOpenedStageStaysOpenAndEveryStagePassedIsProficient) {
+  Attempts a;
+  a.Add("left", 85).Add("left", 90).Add("right", 82).Add("right", 88).Add("left", 20).Add("stent", 81).Add("stent", 84);
+  const Progress p = ComputeProgress({Core()}, a.rows);
+  EXPECT_EQ(Stage(p, 1).state, ProgressState::Proficient);
+  EXPECT_TRUE(p.tracks[0].proficient);
+  EXPECT_EQ(p.tracks[0].current, "");
+  EXPECT_EQ(Stage(p, 0).exercises[0].state, ProgressState::Proficient);
+}
+
+TEST(Progression, TheDebriefSentenceSaysWhatTheAttemptOpened) {
+  Attempts a;
+  a.Add("left", 85).Add("left", 90).Add("right", 82);
+  const Progress before = ComputeProgress({Core()}, a.rows);
+  EXPECT_EQ(ProgressChange(ComputeProgress({Core()}, {}), before, "right"),
+            "1 of 2 passes in a row at 80 or more toward Coronary intervention");
+  a.Add("right", 88);
+  const Progress after = ComputeProgress({Core()}, a.rows);
+  EXPECT_EQ(ProgressChange(before, after, "right"), "2 of 2 passes in a row at 80 or more: Coronary intervention is now open");
+}
+
+TEST(Progression, ExercisesWithoutARegisteredCurriculumFollowTheirStageNumbers) {
+  const std::vector<CurriculumRules> r = RulesFromExercises(
+      {ExerciseDesc{"x.one", 1, "One", "PCI", 1, "First", 70, 90, 3, {}}, ExerciseDesc{"x.two", 1, "Two", "PCI", 2, "Second", 75, 90, 2, {}}});
+  ASSERT_EQ(r.size(), 1u);
+  ASSERT_EQ(r[0].stages.size(), 2u);
+  EXPECT_EQ(r[0].stages[1].after, std::vector<std::string>{"PCI:1"});
+  EXPECT_EQ(r[0].stages[1].passes_in_a_row, 3);  // x.one's passes_to_advance at its pass mark
+  EXPECT_EQ(r[0].stages[1].min_score, 70);
+}
+
+TEST_F(StoreTest, TheStoreKeepsTheRulesAndTheProgressReadsThem) {
+  Store s = OpenCohorts();
+  Actor admin = *s.Login("root", kPw, 0);
+  Actor tom = *s.Login("tom", kPw, 0);
+  // a trainee may not register a curriculum; an admin may, and anyone reads it back
+  EXPECT_FALSE(s.RegisterCurriculum(tom, Core()).ok());
+  ASSERT_TRUE(s.RegisterCurriculum(admin, Core()).ok());
+  ASSERT_TRUE(s.RegisterCurriculum(admin, Core()).ok());  // replaced, not doubled
+  auto rules = s.ReadCurricula(tom);
+  ASSERT_TRUE(rules.ok()) << rules.error().message;
+  ASSERT_GE(rules->size(), 1u);
+  const CurriculumRules& c = rules->at(0);
+  EXPECT_EQ(c.id, "core");
+  ASSERT_EQ(c.stages.size(), 2u);
+  EXPECT_EQ(c.stages[1].after, std::vector<std::string>{"pci-diagnostic"});
+  EXPECT_EQ(c.stages[1].passes_in_a_row, 2);
+  EXPECT_EQ(c.stages[0].exercise_titles, (std::vector<std::string>{"Left coronary", "Right coronary"}));
+  // the fixture's exercise, which no curriculum names, comes as a stage of its own
+  ASSERT_EQ(rules->size(), 2u);
+  EXPECT_EQ(rules->at(1).stages.at(0).exercises, std::vector<std::string>{"pci.engage_lmca"});
+
+  // tom's attempts at the registered exercises, through the store
+  for (const char* id : {"left", "right", "stent"}) {
+    ExerciseDesc e;
+    e.exercise_id = id;
+    e.title = id;
+    e.curriculum = "Coronary";
+    ASSERT_TRUE(s.AddExercise(admin, e).ok());
+  }
+  for (auto [id, score] : {std::pair{"left", 85.0}, {"left", 91.0}, {"right", 86.0}, {"right", 92.0}}) {
+    auto at = s.BeginAttempt(tom, id, 1, 10);
+    ASSERT_TRUE(at.ok()) << at.error().message;
+    AttemptResult r;
+    r.end_ms = 20;
+    r.score = score;
+    r.pass = true;
+    ASSERT_TRUE(s.FinishAttempt(tom, *at, r).ok());
+  }
+  auto p = ReadProgress(s, tom, "tom");
+  ASSERT_TRUE(p.ok()) << p.error().message;
+  EXPECT_EQ(p->tracks.at(0).stages.at(1).state, ProgressState::Open);
+  // another trainee's progress is refused as their attempts are
+  EXPECT_FALSE(ReadProgress(s, *s.Login("bob", kPw, 0), "tom").ok());
+  EXPECT_NE(ProgressJson(*p).find("\"state\": \"open\""), std::string::npos);
+}
