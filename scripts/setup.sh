@@ -8,7 +8,7 @@ IRSIM_PACKAGES=(
   libimgui-dev libglfw3-dev libosmesa6-dev libgl-dev
   libsodium-dev libcairo2-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  admesh
+  admesh xvfb
 )
 
 irsim_install_packages() {

@@ -22,6 +22,8 @@
 #include "render/projection.h"
 #include "run/run_builder.h"
 #include "sim/script.h"
+#include "cli/shipped.h"
+#include "ui/screens/snapshot.h"
 
 namespace app {
 namespace {
@@ -277,6 +279,80 @@ void ImagingRun(const std::string& out, Io& io, std::string& md, int& failures) 
   md += "\nGL renderer: " + gl::RendererName() + "\n";
 }
 
+// every screen of the application drawn offscreen with the demo database's data: the shipped
+// curricula registered beside the demo's, a demo trainee given a password, their attempts
+void ScreensRun(const std::string& out, Io& io, std::string& md, int& failures) {
+  md += "\n## Screens\n\nThe application's screens drawn offscreen (OSMesa) with the demo database's data "
+        "(`irsim ui-snapshot --screen NAME --db " + out + "/demo_trainees.db --as NAME --out F.png`; docs/screens.md):\n\n"
+        "| screen | picture | what |\n|---|---|---|\n";
+  const std::string db = out + "/demo_trainees.db";
+  std::string trainee;
+  {
+    auto store = assess::Store::Open(db);
+    if (!store) {
+      ++failures;
+      md += "screens: " + store.error().message + "\n";
+      return;
+    }
+    auto admin = store->Login("admin", "demo-password", 1782864000000);
+    auto users = admin ? store->ListUsers(*admin) : sim::Result<std::vector<assess::UserInfo>>(admin.error());
+    if (!users) {
+      ++failures;
+      md += "screens: " + users.error().message + "\n";
+      return;
+    }
+    (void)RegisterShipped(*store, *admin);
+    for (const assess::UserInfo& u : *users)
+      if (u.role == assess::Role::Trainee && trainee.empty()) trainee = u.name;
+    if (auto st = store->SetPassword(*admin, trainee, "demo-password"); !st) {
+      ++failures;
+      md += "screens: " + st.error().message + "\n";
+      return;
+    }
+  }
+  std::error_code ec;
+  fs::create_directories(out + "/screens", ec);
+  const std::string fresh = out + "/screens/first-run.db";
+  struct Shot {
+    Screen screen;
+    const char* as;
+    const char* what;
+  };
+  const Shot shots[] = {
+      {Screen::FirstRun, "", "a database that does not exist yet: the first admin"},
+      {Screen::Login, "", "the login"},
+      {Screen::Home, "trainee", "the trainee's curriculum map, recent attempts, feedback"},
+      {Screen::Briefing, "trainee", "pci-diagnostic-left's briefing"},
+      {Screen::Exercise, "trainee", "the exercise screen"},
+      {Screen::Debrief, "trainee", "the trainee's newest attempt"},
+      {Screen::StaffHome, "admin", "the admin's home"},
+      {Screen::Practice, "", "free practice on pci_standard"},
+      {Screen::Atlas, "", "the anatomy atlas"},
+  };
+  for (const Shot& shot : shots) {
+    SnapshotRequest q;
+    q.screen = shot.screen == Screen::StaffHome ? Screen::Home : shot.screen;
+    q.db = shot.screen == Screen::FirstRun ? fresh : db;
+    q.as = std::string(shot.as) == "trainee" ? trainee : shot.as;
+    if (!q.as.empty()) q.password = "demo-password";
+    const std::string name = ScreenName(shot.screen);
+    q.out = out + "/screens/" + name + ".png";
+    std::string summary;
+    const auto t0 = std::chrono::steady_clock::now();
+    auto st = SnapshotScreen(q, &summary);
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!st) {
+      ++failures;
+      Print(io.out, "  screen %s: %s\n", name.c_str(), st.error().message.c_str());
+      md += "| " + name + " | - | failed: " + st.error().message + " |\n";
+      continue;
+    }
+    Print(io.out, "  screen %s: %s (%.1f s)\n", name.c_str(), q.out.c_str(), secs);
+    md += "| " + name + " | screens/" + name + ".png | " + shot.what + (q.as.empty() ? "" : " (as " + q.as + ")") + " |\n";
+  }
+  for (const char* ext : {"", "-wal", "-shm"}) fs::remove(fresh + ext, ec);
+}
+
 int Run(Args& args, Io& io) {
   const std::string out = args.Option("--out", "out");
   const double resolution_mm = args.Number("--resolution", 0.4);
@@ -310,6 +386,7 @@ int Run(Args& args, Io& io) {
   Print(io.out, "  trainee database: a demo under %s/demo_trainees.db and its cohort reports under %s/reports/\n",
         out.c_str(), out.c_str());
   md += DemoDatabase(out, failures);
+  if (only.empty()) ScreensRun(out, io, md, failures);
   md += "\nExercises and scoring are not in this build yet: the demo's attempts are synthetic.\n";
   const std::string report = out + "/report.md";
   std::ofstream rf(report, std::ios::binary);

@@ -17,6 +17,7 @@
 #include "ui/live_screen.h"
 #include "ui/screens/driver.h"
 #include "ui/screens/screens.h"
+#include "ui/screens/snapshot.h"
 #include "ui/screens/views.h"
 
 namespace app {
@@ -145,61 +146,23 @@ int Window(Args& args, Io& io) {
   return AppWindow(o, io);
 }
 
-// an application screen with real data, offscreen: the database (first run when it is missing),
-// logged in as `as` (the password on standard input) for the screens that need someone
+// an application screen with real data, offscreen (ui/screens/snapshot.h)
 int AppSnapshot(Screen screen, const std::string& db, const std::string& as, const std::string& exercise, int64_t attempt,
                 int width, int height, const std::string& out, Io& io) {
-  ImGuiContextScope imgui;
-  std::string error;
-  auto backend = CreateOffscreenBackend(width, height, &error);
-  if (!backend) return Print(io.err, "irsim ui-snapshot: %s\n", error.c_str()), 1;
-  AppOptions o;
-  o.db_path = db;
-  o.realtime = false;
-  AppState app(o);
-  Router go;
-  OpenFirstScreen(app, go);
-  UiDriver d(*backend, app, go);
-  if (!app.dialog_title.empty()) return Print(io.err, "irsim ui-snapshot: %s: %s\n", app.dialog_title.c_str(), app.dialog_text.c_str()), 1;
-  const bool needs_actor = screen == Screen::Home || screen == Screen::StaffHome || screen == Screen::Debrief;
-  if (!as.empty()) {
-    if (!app.store) return Print(io.err, "irsim ui-snapshot: no database at %s\n", db.c_str()), 1;
-    std::string pw;
-    if (!ReadSecretLine(&pw)) return Print(io.err, "irsim ui-snapshot: expected the password of '%s' on standard input\n", as.c_str()), 1;
-    auto a = app.store->Login(as, pw, WallMs());
-    if (!a) return Print(io.err, "irsim ui-snapshot: %s\n", a.error().message.c_str()), 1;
-    GoHome(app, go, *a);
-  } else if (needs_actor) {
-    return Print(io.err, "irsim ui-snapshot: --screen %s needs --as NAME (the password on standard input)\n", ScreenName(screen)), 2;
-  }
-  switch (screen) {
-    case Screen::FirstRun:
-      if (go.top().screen != Screen::FirstRun)
-        return Print(io.err, "irsim ui-snapshot: %s already has users: first-run shows only for a new database\n", db.c_str()), 1;
-      break;
-    case Screen::Login: go.Reset({Screen::Login}); go.actor.reset(); break;
-    case Screen::Briefing: case Screen::Exercise: go.Push({Screen::Briefing, exercise}); if (screen == Screen::Exercise) go.Push({Screen::Exercise, exercise}); break;
-    case Screen::Debrief: {
-      int64_t n = attempt;
-      if (n == 0) {
-        assess::AttemptFilter f;
-        if (go.actor->role == assess::Role::Trainee) f.trainee = go.actor->name;
-        auto rows = app.store->ListAttempts(*go.actor, f);
-        if (!rows || rows->empty()) return Print(io.err, "irsim ui-snapshot: %s has no attempt to debrief (--attempt N)\n", as.c_str()), 1;
-        n = rows->back().id;
-      }
-      GoDebrief(app, go, n);
-      if (!app.dialog_title.empty()) return Print(io.err, "irsim ui-snapshot: %s\n", app.dialog_text.c_str()), 1;
-      break;
-    }
-    case Screen::Practice: go.Push({Screen::Practice}); break;
-    case Screen::Atlas: go.Push({Screen::Atlas}); break;
-    default: break;
-  }
-  for (int i = 0; i < 4; ++i) d.Frame();
-  if (auto st = d.Snapshot(out); !st) return Print(io.err, "irsim ui-snapshot: %s\n", st.error().message.c_str()), 1;
-  Print(io.out, "wrote %s (%dx%d): the %s screen%s%s\n", out.c_str(), width, height, ScreenName(go.top().screen),
-        app.dialog_title.empty() ? "" : ", with the dialog: ", app.dialog_text.c_str());
+  SnapshotRequest r;
+  r.screen = screen;
+  r.db = db;
+  r.as = as;
+  r.exercise = exercise;
+  r.attempt = attempt;
+  r.width = width;
+  r.height = height;
+  r.out = out;
+  if (!as.empty() && !ReadSecretLine(&r.password))
+    return Print(io.err, "irsim ui-snapshot: expected the password of '%s' on standard input\n", as.c_str()), 1;
+  std::string summary;
+  if (auto st = SnapshotScreen(r, &summary); !st) return Print(io.err, "irsim ui-snapshot: %s\n", st.error().message.c_str()), 1;
+  Print(io.out, "%s\n", summary.c_str());
   return 0;
 }
 

@@ -22,6 +22,9 @@ class Backend {
   virtual int height() const = 0;
   /// The last presented frame as RGBA rows, top row first.
   std::vector<uint8_t> ReadPixels() const;
+  /// A window keeps each frame's pixels, read before the swap (after it the back buffer is
+  /// undefined), so ReadPixels returns what the window showed (the window tests).
+  void KeepPresentedFrames(bool keep) { keep_presented_ = keep; }
   /// Shuts ImGui's backends down; called by the destructors.
   void ShutdownImGui();
 
@@ -29,6 +32,8 @@ class Backend {
   /// Loads GL entry points and starts ImGui's OpenGL 3 renderer. False with a reason on failure.
   bool InitGl(void* (*get_proc)(const char*), std::string* error);
   bool imgui_ready_ = false;
+  bool keep_presented_ = false;
+  std::vector<uint8_t> presented_;
 };
 
 /// A window with an OpenGL 3.3 context, or null with the reason (no display, no GL).

@@ -62,6 +62,10 @@ class GlfwBackend final : public Backend {
     glClearColor(0.1f, 0.1f, 0.11f, 1);
     glClear(GL_COLOR_BUFFER_BIT);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    if (keep_presented_) {
+      presented_.clear();
+      presented_ = ReadPixels();
+    }
     glfwSwapBuffers(window_);
   }
 

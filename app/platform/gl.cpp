@@ -30,6 +30,7 @@ bool Backend::InitGl(void* (*get_proc)(const char*), std::string* error) {
 }
 
 std::vector<uint8_t> Backend::ReadPixels() const {
+  if (keep_presented_ && !presented_.empty()) return presented_;
   const int w = width(), h = height();
   std::vector<uint8_t> rgba(static_cast<size_t>(w) * h * 4);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);

@@ -3,6 +3,8 @@
 // carotid injection) are run once per suite and snapshotted; every picture is drawn from them.
 #include <gtest/gtest.h>
 
+#include "xvfb.h"
+
 #include <algorithm>
 #include <cstdlib>
 #include <sys/wait.h>
@@ -722,12 +724,14 @@ TEST(RenderCli, NoGlContextIsOneLineAndExitOne) {
   EXPECT_EQ(text, "irsim render: no OpenGL context: OSMesa could not create an OpenGL 3.3 core context\n");
 }
 
-// the same frame in a GLFW window's context and in OSMesa, pixel for pixel, where a display exists
+// the same frame in a GLFW window's context and in OSMesa, pixel for pixel (on $DISPLAY, else
+// on an Xvfb the test starts: never skipped)
 TEST(Backends, GlfwAndOsMesaGiveTheSamePixels) {
+  const std::string no_display = testsupport::Xvfb::EnsureDisplay();
+  ASSERT_EQ(no_display, "");
   std::string error;
   auto win = app::CreateWindowBackend(64, 64, "render test", &error);
-  if (!win) GTEST_SKIP() << "no display here (" << error << "): the GLFW comparison cannot run";
-  // (with a display: render the rest frame in both contexts and compare)
+  ASSERT_TRUE(win) << error;
   auto loaded = app::LoadAnatomy("pci_standard");
   ASSERT_TRUE(loaded);
   sim::DeviceCatalog cat;

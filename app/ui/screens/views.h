@@ -8,7 +8,7 @@
 #include <string>
 
 #include "assess/exercise.h"
-#include "realtime/live_session.h"
+#include "run/live_session.h"
 #include "ui/live_screen.h"
 
 namespace app {

@@ -1,0 +1,85 @@
+#include "ui/screens/snapshot.h"
+
+#include <imgui.h>
+
+#include "ui/screens/driver.h"
+#include "ui/screens/screens.h"
+
+namespace app {
+
+namespace {
+struct ImGuiScope {
+  ImGuiScope() {
+    ImGui::CreateContext();
+    ImGui::GetIO().IniFilename = nullptr;
+    ImGui::StyleColorsDark();
+  }
+  ~ImGuiScope() { ImGui::DestroyContext(); }
+};
+sim::Error Fail(const std::string& m) { return sim::MakeError(sim::ErrorCode::Invalid, m); }
+}  // namespace
+
+sim::Status SnapshotScreen(const SnapshotRequest& q, std::string* summary) {
+  ImGuiScope imgui;
+  std::string error;
+  auto backend = CreateOffscreenBackend(q.width, q.height, &error);
+  if (!backend) return Fail(error);
+  AppOptions o;
+  o.db_path = q.db;
+  o.realtime = false;
+  AppState app(o);
+  Router go;
+  OpenFirstScreen(app, go);
+  UiDriver d(*backend, app, go);
+  if (!app.dialog_title.empty()) return Fail(app.dialog_title + ": " + app.dialog_text);
+  const Screen s = q.screen;
+  const bool needs_actor = s == Screen::Home || s == Screen::StaffHome || s == Screen::Debrief;
+  if (!q.as.empty()) {
+    if (!app.store) return Fail("no database at " + q.db);
+    auto a = app.store->Login(q.as, q.password, app.NowMs());
+    if (!a) return a.error();
+    GoHome(app, go, *a);
+    if (s == Screen::Home && a->role != assess::Role::Trainee) go.Reset({Screen::StaffHome});
+  } else if (needs_actor) {
+    return Fail(std::string("--screen ") + ScreenName(s) + " needs --as NAME (the password on standard input)");
+  }
+  switch (s) {
+    case Screen::FirstRun:
+      if (go.top().screen != Screen::FirstRun) return Fail(q.db + " already has users: first-run shows only for a new database");
+      break;
+    case Screen::Login:
+      go.actor.reset();
+      go.Reset({Screen::Login});
+      break;
+    case Screen::Briefing:
+    case Screen::Exercise:
+      go.Push({Screen::Briefing, q.exercise});
+      if (s == Screen::Exercise) go.Push({Screen::Exercise, q.exercise});
+      break;
+    case Screen::Debrief: {
+      int64_t n = q.attempt;
+      if (n == 0) {
+        assess::AttemptFilter f;
+        if (go.actor->role == assess::Role::Trainee) f.trainee = go.actor->name;
+        auto rows = app.store->ListAttempts(*go.actor, f);
+        if (!rows) return rows.error();
+        if (rows->empty()) return Fail(q.as + " has no attempt to debrief (--attempt N)");
+        n = rows->back().id;
+      }
+      GoDebrief(app, go, n);
+      if (!app.dialog_title.empty()) return Fail(app.dialog_text);
+      break;
+    }
+    case Screen::Practice: go.Push({Screen::Practice}); break;
+    case Screen::Atlas: go.Push({Screen::Atlas}); break;
+    default: break;
+  }
+  for (int i = 0; i < 4; ++i) d.Frame();
+  if (auto st = d.Snapshot(q.out); !st) return st;
+  if (summary)
+    *summary = "wrote " + q.out + " (" + std::to_string(q.width) + "x" + std::to_string(q.height) + "): the " +
+               ScreenName(go.top().screen) + " screen" + (app.dialog_title.empty() ? "" : ", with the dialog: " + app.dialog_text);
+  return sim::Ok{};
+}
+
+}  // namespace app

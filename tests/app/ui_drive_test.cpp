@@ -1,0 +1,133 @@
+// The trainee's path through the window, driven by `irsim ui-drive` files (tests/app/ui/*.events)
+// on the real screens, offscreen (OSMesa), with a real database: first run, login right, wrong and
+// locked, the home with locked and open stages, a briefing, progression opening the next stage
+// once the rule is met (and not before), a debrief; then what the store holds afterwards.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "assess/progression.h"
+#include "assess/store.h"
+#include "cli/shipped.h"
+#include "cli_run.h"
+
+using apptest::Irsim;
+
+namespace {
+
+const std::string kEvents = std::string(IRSIM_SOURCE_DIR) + "/tests/app/ui/";
+const std::string kAdminPw = "pw-admin-123", kTraineePw = "trainee-pw-1";
+
+class UiDrive : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char tmpl[] = "/tmp/irsim_ui_XXXXXX";
+    ASSERT_NE(mkdtemp(tmpl), nullptr);
+    dir_ = tmpl;
+    db_ = dir_ + "/trainees.db";
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  // a database with the shipped curricula, the admin root and the trainee tom
+  void MakeDb() {
+    assess::OpenOptions o;
+    o.create = true;
+    auto s = assess::Store::Open(db_, o);
+    ASSERT_TRUE(s.ok()) << s.error().message;
+    auto admin = s->SetupAdmin("root", kAdminPw, 0);
+    ASSERT_TRUE(admin.ok());
+    const app::Registered r = app::RegisterShipped(*s, *admin);
+    ASSERT_TRUE(r.problems.empty()) << r.problems.front();
+    ASSERT_TRUE(s->AddUser(*admin, "tom", assess::Role::Trainee, kTraineePw).ok());
+  }
+
+  // finished attempts of tom, stored as the store stores any (scores and metrics given)
+  void AddAttempts(const std::vector<std::pair<std::string, double>>& attempts) {
+    auto s = assess::Store::Open(db_);
+    ASSERT_TRUE(s.ok());
+    auto admin = s->Login("root", kAdminPw, 0);
+    ASSERT_TRUE(admin.ok());
+    std::vector<assess::BulkAttempt> bulk;
+    int64_t t = 1782864000000;
+    for (const auto& [id, score] : attempts) {
+      assess::BulkAttempt b;
+      b.trainee = "tom";
+      b.exercise_id = id;
+      b.start_ms = t += 3600000;
+      b.result.end_ms = b.start_ms + 120000;
+      b.result.score = score;
+      b.result.pass = score >= 80;
+      b.result.metrics = {{"procedure_time_s", 110, "s"}, {"fluoro_time_s", 41, "s"}, {"contrast_mL", 18, "mL"}};
+      b.result.objectives = {{"engage_lm", true, "met at 41.6 s"}, {"image_rao_cau", score >= 80, score >= 80 ? "met at 80.2 s" : "not met"}};
+      b.result.events = {{112, "Debrief", std::string(score >= 80 ? "Passed" : "Failed: the objective 'image_rao_cau' was not met") + "."}};
+      bulk.push_back(b);
+    }
+    ASSERT_TRUE(s->BulkAddAttempts(*admin, bulk).ok());
+  }
+
+  apptest::CliRun Drive(const std::string& events) {
+    return Irsim({"ui-drive", "--events", kEvents + events, "--db", db_, "--out", dir_ + "/shots"});
+  }
+
+  std::string dir_, db_;
+};
+
+}  // namespace
+
+TEST_F(UiDrive, FirstRunCreatesTheDatabaseWithItsAdminAndTheCurricula) {
+  const auto r = Drive("first_run.events");
+  ASSERT_EQ(r.code, 0) << r.all();
+  EXPECT_TRUE(std::filesystem::exists(dir_ + "/shots/admin-home.png"));
+  // the window's database: the admin logs in, the shipped curriculum's rules are there
+  auto s = assess::Store::Open(db_);
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  auto admin = s->Login("root", kAdminPw, 0);
+  ASSERT_TRUE(admin.ok()) << admin.error().message;
+  auto rules = s->ReadCurricula(*admin);
+  ASSERT_TRUE(rules.ok());
+  ASSERT_FALSE(rules->empty());
+  EXPECT_EQ(rules->at(0).id, "core");
+}
+
+TEST_F(UiDrive, AWrongPasswordSaysSoAndTheRightOneOpensTheHome) {
+  MakeDb();
+  const auto r = Drive("login.events");
+  EXPECT_EQ(r.code, 0) << r.all();
+}
+
+TEST_F(UiDrive, FiveWrongPasswordsLockTheAccountAndTheScreenSaysForHowLong) {
+  MakeDb();
+  const auto r = Drive("locked.events");
+  EXPECT_EQ(r.code, 0) << r.all();
+}
+
+TEST_F(UiDrive, TheHomeShowsLockedAndOpenStagesAndTheBriefingTheExercise) {
+  MakeDb();
+  const auto r = Drive("home_briefing.events");
+  EXPECT_EQ(r.code, 0) << r.all();
+}
+
+TEST_F(UiDrive, TheNextStageOpensOnlyOnceTheRuleIsMet) {
+  MakeDb();
+  // two passes of the left, one of the right at 80+ with a fail between: still locked
+  AddAttempts({{"pci-diagnostic-left", 85}, {"pci-diagnostic-left", 90}, {"pci-diagnostic-right", 84},
+               {"pci-diagnostic-right", 60}, {"pci-diagnostic-right", 86}});
+  auto locked = Drive("stage_locked.events");
+  EXPECT_EQ(locked.code, 0) << locked.all();
+  // the second pass in a row of the right opens Coronary intervention
+  AddAttempts({{"pci-diagnostic-right", 88}});
+  auto open = Drive("stage_open.events");
+  EXPECT_EQ(open.code, 0) << open.all();
+  // irsim progress says the same (the same function)
+  std::ofstream(dir_ + "/pw") << kTraineePw << "\n";
+  const std::string cmd = std::string("\"") + IRSIM_EXE + "\" progress --as tom --db " + db_ + " < " + dir_ + "/pw";
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string out;
+  char buf[512];
+  while (size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  EXPECT_EQ(pclose(p), 0) << out;
+  EXPECT_NE(out.find("stage 2 Coronary intervention: balloon and stent: open"), std::string::npos) << out;
+}

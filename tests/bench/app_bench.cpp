@@ -1,0 +1,98 @@
+// The application's start and login (issue 20: start to the login screen drawn at most 1 s;
+// login to the home at most 1.5 s including the argon2id check), offscreen (OSMesa) on a real
+// database with the shipped curricula registered.
+//   BM_StartToLogin: the ImGui context, the GL context, the app state (the exercise files start
+//     loading on a worker), the database opened and checked, the login screen's first frame.
+//   BM_LoginToHome: "Log in" clicked with the right password: the argon2id check on its worker,
+//     the progress read, the home's first frame drawn with the curriculum map.
+#include <benchmark/benchmark.h>
+#include <imgui.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+
+#include "assess/store.h"
+#include "cli/shipped.h"
+#include "platform/backend.h"
+#include "ui/screens/driver.h"
+#include "ui/screens/screens.h"
+#include "ui/screens/widgets.h"
+
+namespace {
+
+const std::string& Db() {
+  static const std::string path = [] {
+    char tmpl[] = "/tmp/irsim_app_bench_XXXXXX";
+    const std::string dir = mkdtemp(tmpl) ? tmpl : "/tmp";
+    const std::string db = dir + "/trainees.db";
+    assess::OpenOptions o;
+    o.create = true;
+    auto s = assess::Store::Open(db, o);
+    auto admin = s->SetupAdmin("root", "pw-admin-123", 0);
+    (void)app::RegisterShipped(*s, *admin);
+    (void)s->AddUser(*admin, "tom", assess::Role::Trainee, "trainee-pw-1");
+    return db;
+  }();
+  return path;
+}
+
+void BM_StartToLogin(benchmark::State& state) {
+  const std::string db = Db();
+  for (auto _ : state) {
+    ImGui::CreateContext();
+    ImGui::GetIO().IniFilename = nullptr;
+    {
+      std::string error;
+      auto backend = app::CreateOffscreenBackend(1500, 900, &error);
+      if (!backend) {
+        ImGui::DestroyContext();
+        return state.SkipWithError(error.c_str());
+      }
+      app::AppOptions o;
+      o.db_path = db;
+      app::AppState a(o);
+      app::Router go;
+      app::OpenFirstScreen(a, go);
+      app::AppFrame(*backend, a, go, false);
+      if (go.top().screen != app::Screen::Login) state.SkipWithError("not the login screen");
+      state.PauseTiming();  // the exercise files' worker finishes outside the figure
+    }
+    ImGui::DestroyContext();
+    state.ResumeTiming();
+  }
+}
+BENCHMARK(BM_StartToLogin)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_LoginToHome(benchmark::State& state) {
+  const std::string db = Db();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;
+  std::string error;
+  auto backend = app::CreateOffscreenBackend(1500, 900, &error);
+  if (!backend) return state.SkipWithError(error.c_str());
+  for (auto _ : state) {
+    state.PauseTiming();
+    app::AppOptions o;
+    o.db_path = db;
+    app::AppState a(o);
+    app::Router go;
+    app::OpenFirstScreen(a, go);
+    app::UiDriver d(*backend, a, go);
+    (void)d.Click("Name");
+    (void)d.Type("tom");
+    (void)d.Click("Password");
+    (void)d.Type("trainee-pw-1");
+    (void)d.Settle();  // the exercise files loaded since the start (they load while the user types)
+    state.ResumeTiming();
+    (void)d.Click("Log in");  // waits for the check, then draws the home
+    if (go.top().screen != app::Screen::Home) state.SkipWithError("the home did not open");
+  }
+  backend.reset();
+  ImGui::DestroyContext();
+}
+BENCHMARK(BM_LoginToHome)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
