@@ -8,12 +8,12 @@ namespace app::haptic {
 sim::Result<MotionProfile> MotionProfile::Create(const sim::Script& script) {
   MotionProfile p;
   double depth[sim::kMaxInstruments] = {};
-  double prev_end = 0;
+  double prev_start = 0, prev_end = 0;
   const auto fail = [&](const sim::ScriptAction& a, const std::string& why) {
     return sim::MakeError(sim::ErrorCode::Invalid, script.source + ":" + std::to_string(a.line) + ": " + why);
   };
   for (const sim::ScriptAction& a : script.actions) {
-    const double start = a.relative ? prev_end + a.start : a.start;
+    const double start = !a.relative ? a.start : a.from_start ? prev_start + a.start : prev_end + a.start;
     int ch = -1;
     if (!a.instrument.empty()) {
       auto it = std::find(p.names_.begin(), p.names_.end(), a.instrument);
@@ -81,6 +81,7 @@ sim::Result<MotionProfile> MotionProfile::Create(const sim::Script& script) {
     const bool moves = a.verb == sim::ActionVerb::Push || a.verb == sim::ActionVerb::Pull || a.verb == sim::ActionVerb::Roll ||
                        a.verb == sim::ActionVerb::Withdraw || a.verb == sim::ActionVerb::Exchange;
     if (moves) p.moves_.push_back(m);
+    prev_start = start;
     prev_end = end;
     p.length_ = std::max(p.length_, end);
   }

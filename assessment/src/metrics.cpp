@@ -22,7 +22,10 @@
 //   the last deployed, and absent when none was deployed. A balloon perforation is a critical
 //   error; a dissection is one when it is of NHLBI type C or worse (types A and B, lucency and
 //   a non-flow-limiting linear flap, are benign; C-F carry the risk of abrupt closure: Huber et
-//   al., Am J Cardiol 1991), otherwise a timeline event.
+//   al., Am J Cardiol 1991), otherwise a timeline event;
+// - blind deployment: a balloon reaching its pressure or a stent released with no X-ray (fluoro
+//   or cine) in the last kBlindWindow is a critical error: a device is only ever expanded under
+//   fluoroscopy, since its position on the lesion is seen nowhere else (issue 21).
 #include "assess/metrics.h"
 
 #include <algorithm>
@@ -43,6 +46,7 @@ constexpr double kWireTipDiameter_mm = 0.889;            // the World's rupture_
 constexpr size_t kTimelineCapacity = 4096;
 constexpr int kForceWindow = 20;                         // steps averaged (20 ms at 1 kHz)
 constexpr double kCriticalDissectionType = 2;            // NHLBI type C (A = 0)
+constexpr double kBlindWindow = 0.5;                     // unit: s
 
 const MetricInfo kMetrics[] = {
     {"procedure_time_s", "s", "procedure time"},
@@ -103,7 +107,8 @@ std::vector<std::string> ViewNames() {
 }
 
 std::vector<std::string> CriticalKinds() {
-  return {"perforation", "dissection", "contrast-limit", "geographic-miss", "fluoro-limit", "time-limit"};
+  return {"perforation", "dissection", "contrast-limit", "geographic-miss", "fluoro-limit", "time-limit",
+          "blind-deployment"};
 }
 
 std::span<const MetricInfo> Metrics() { return kMetrics; }
@@ -160,6 +165,8 @@ struct MetricsEngine::Impl {
   StentMetrics stent;                      // its measurements as of the last step (a post-dilation changes them)
   bool miss_raised[sim::kMaxStents] = {};
   bool fluoro_over = false, time_over = false;
+  double last_xray = -1e300;               // last time fluoro or cine was on (unit: s)
+  bool blind_raised = false;
 
   const std::string& SegName(int s) const {
     static const std::string none;
@@ -210,6 +217,15 @@ struct MetricsEngine::Impl {
       last = static_cast<int>(i);
     }
     return last;
+  }
+  /// A balloon or stent expanded at `t` with no X-ray since t - kBlindWindow: one critical error.
+  void CheckBlind(double t, int slot, int seg, const char* what) {
+    if (t - last_xray <= kBlindWindow || blind_raised) return;
+    blind_raised = true;
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "the %s %s with no fluoroscopy or cine on: a deployment nobody saw", SlotName(slot).c_str(),
+                  what);
+    AddCritical("blind-deployment", t, seg, buf);
   }
   void Met(size_t i, double t) {
     if (results[i].met) return;
@@ -298,6 +314,7 @@ void MetricsEngine::Feed(const sim::StepOutput& out, std::span<const uint8_t> op
   m.last_time = t;
   m.time = t;
   m.proc = out.procedure;
+  if (out.procedure.fluoro_on || out.procedure.cine_on) m.last_xray = t;
   const int nseg = static_cast<int>(m.tree.segments.size());
 
   // forces and contacts
@@ -395,13 +412,17 @@ void MetricsEngine::Feed(const sim::StepOutput& out, std::span<const uint8_t> op
         m.AddTimeline(ev.time, "Perforation", ev.instrument, ev.segment, ev.value);
         break;
       }
-      case sim::EventKind::BalloonInflated: m.AddTimeline(ev.time, "BalloonInflated", ev.instrument, ev.segment, ev.value); break;
+      case sim::EventKind::BalloonInflated:
+        m.AddTimeline(ev.time, "BalloonInflated", ev.instrument, ev.segment, ev.value);
+        m.CheckBlind(ev.time, ev.instrument, ev.segment, "balloon was inflated");
+        break;
       case sim::EventKind::BalloonBurst: m.AddTimeline(ev.time, "BalloonBurst", ev.instrument, ev.segment, ev.value); break;
       case sim::EventKind::WirePositionLost:
         m.AddTimeline(ev.time, "WirePositionLost", ev.instrument, ev.segment, ev.value);
         break;
       case sim::EventKind::StentDeployed: {
         m.AddTimeline(ev.time, "StentDeployed", ev.instrument, ev.segment, ev.value);
+        m.CheckBlind(ev.time, ev.instrument, ev.segment, "stent was deployed");
         if (ev.stent < 0 || ev.stent >= static_cast<int>(stents.size()) || ev.stent >= sim::kMaxStents) break;
         const sim::StentRecord& sr = stents[ev.stent];
         ++m.stents_deployed;

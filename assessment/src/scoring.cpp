@@ -40,6 +40,7 @@ const char* Plain(const std::string& kind) {
   if (kind == "geographic-miss") return "Geographic miss (the stent does not cover the lesion)";
   if (kind == "fluoro-limit") return "Fluoroscopy time over the limit";
   if (kind == "time-limit") return "Procedure time over the limit";
+  if (kind == "blind-deployment") return "Deployment without fluoroscopy";
   return nullptr;
 }
 
@@ -86,6 +87,9 @@ ScoreResult Score(const RunSummary& run, const Rubric& rubric) {
         r.fail_reason = "objective-" + o.id;
         break;
       }
+  r.points_score = r.score;
+  // a failed attempt never reads as a pass: waiting 5 s earned 85 points of time and dose
+  if (!r.fail_reason.empty()) r.score = std::min(r.score, kFailedScoreCap);
   if (r.fail_reason.empty() && r.score < rubric.pass_mark) r.fail_reason = "score";
   r.pass = r.fail_reason.empty();
   return r;
@@ -105,6 +109,9 @@ std::vector<std::string> Debrief(const Exercise& ex, const RunSummary& run, cons
     head += "Failed: the score is below the pass mark.";
   }
   d.push_back(head);
+  if (score.points_score > score.score)
+    d.push_back("The metrics earned " + Fmt("%.0f", score.points_score) + " points; a failed attempt scores at most " +
+                Fmt("%.0f", kFailedScoreCap) + ".");
   for (const CriticalEvent& c : score.critical) {
     const char* plain = Plain(c.kind);
     std::string line = std::string(plain ? plain : c.kind.c_str()) + " at " + Value(c.t, "s");

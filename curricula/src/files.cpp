@@ -437,17 +437,22 @@ ExerciseScripts ScriptsOf(const std::string& exercise_path, const std::string& i
   const std::filesystem::path dir = std::filesystem::path(exercise_path).parent_path();
   std::error_code ec;
   if (std::filesystem::exists(dir / (id + ".expert.txt"), ec)) s.expert = (dir / (id + ".expert.txt")).string();
-  const std::string prefix = id + ".novice-";
-  std::vector<std::string> names;
-  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
-    const std::string n = e.path().filename().string();
-    if (n.rfind(prefix, 0) == 0 && n.size() > prefix.size() + 4 && n.substr(n.size() - 4) == ".txt") names.push_back(n);
-  }
-  std::sort(names.begin(), names.end());
-  for (const std::string& n : names) {
-    s.novices.push_back((dir / n).string());
-    s.reasons.push_back(n.substr(prefix.size(), n.size() - prefix.size() - 4));
-  }
+  // ID.KIND-NAME.txt files, sorted: their paths and NAMEs
+  auto collect = [&](const std::string& kind, std::vector<std::string>& paths, std::vector<std::string>& names_out) {
+    const std::string prefix = id + "." + kind + "-";
+    std::vector<std::string> names;
+    for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+      const std::string n = e.path().filename().string();
+      if (n.rfind(prefix, 0) == 0 && n.size() > prefix.size() + 4 && n.substr(n.size() - 4) == ".txt") names.push_back(n);
+    }
+    std::sort(names.begin(), names.end());
+    for (const std::string& n : names) {
+      paths.push_back((dir / n).string());
+      names_out.push_back(n.substr(prefix.size(), n.size() - prefix.size() - 4));
+    }
+  };
+  collect("novice", s.novices, s.reasons);
+  collect("gaming", s.gaming, s.gaming_kinds);
   return s;
 }
 

@@ -40,6 +40,30 @@ TEST_P(ShippedExercise, ExpertPassesNovicesFailForTheirReason) {
     for (const auto& l : run.value().debrief) d += l + "\n";
     EXPECT_FALSE(run.value().score.pass) << scripts.novices[i] << "\n" << d;
     EXPECT_EQ(run.value().score.fail_reason, scripts.reasons[i]) << scripts.novices[i] << "\n" << d;
+    EXPECT_LE(run.value().score.score, assess::kFailedScoreCap) << scripts.novices[i];
+    RecordProperty("novice_" + scripts.reasons[i], std::to_string(run.value().score.score));
+  }
+  RecordProperty("expert", std::to_string(expert.value().score.score));
+}
+
+// issue 21: every attempt at the credit without the skill fails, with at most 60 (the figures go
+// in docs/exercises.md as this test's properties)
+TEST_P(ShippedExercise, GamingScriptsFail) {
+  auto entry = app::FindExercise(GetParam());
+  ASSERT_TRUE(entry.ok()) << entry.error().message;
+  const assess::Exercise& ex = entry.value().exercise;
+  const auto scripts = curricula::ScriptsOf(entry.value().path, ex.id);
+  ASSERT_FALSE(scripts.gaming.empty()) << ex.id << ": no gaming scripts";
+  for (size_t i = 0; i < scripts.gaming.size(); ++i) {
+    auto run = app::RunExercise(ex, scripts.gaming[i], NoRecord());
+    ASSERT_TRUE(run.ok()) << run.error().message;
+    std::string d;
+    for (const auto& l : run.value().debrief) d += l + "\n";
+    EXPECT_FALSE(run.value().score.pass) << scripts.gaming[i] << "\n" << d;
+    EXPECT_LE(run.value().score.score, assess::kFailedScoreCap) << scripts.gaming[i] << "\n" << d;
+    if (scripts.gaming_kinds[i] == "blind-deployment") EXPECT_EQ(run.value().score.fail_reason, "blind-deployment") << d;
+    RecordProperty("gaming_" + scripts.gaming_kinds[i],
+                   std::to_string(run.value().score.score) + " " + run.value().score.fail_reason);
   }
 }
 

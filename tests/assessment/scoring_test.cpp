@@ -52,6 +52,8 @@ TEST(Scoring, PassNeedsObjectivesAndNoCriticalError) {
   s = assess::Score(r, Rubric());
   EXPECT_FALSE(s.pass);
   EXPECT_EQ(s.fail_reason, "objective-image");
+  EXPECT_DOUBLE_EQ(s.score, assess::kFailedScoreCap);  // 90 points, but a failed attempt reads as a fail
+  EXPECT_DOUBLE_EQ(s.points_score, 90);
 
   r = SampleRun();
   r.metrics[0].value = 30;
@@ -61,7 +63,27 @@ TEST(Scoring, PassNeedsObjectivesAndNoCriticalError) {
   EXPECT_FALSE(s.pass);
   EXPECT_EQ(s.fail_reason, "perforation");
   ASSERT_EQ(s.critical.size(), 1u);  // only what the rubric names fails
-  EXPECT_DOUBLE_EQ(s.score, 90);     // a critical error fails without changing the points
+  EXPECT_DOUBLE_EQ(s.points_score, 90);  // a critical error fails without changing the points ...
+  EXPECT_DOUBLE_EQ(s.score, 60);         // ... but caps the score
+}
+
+// issue 21, finding 6: an attempt that only waits earns the time and dose points and misses every
+// objective: its stored score is capped below the pass mark, and the debrief says so
+TEST(Scoring, DoingNothingScoresAtMostTheCap) {
+  assess::RunSummary r = SampleRun();
+  r.metrics = {{"fluoro_time_s", 0, "s"}, {"contrast_mL", 0, "mL"}, {"wrong_branch_entries", 0, ""}};
+  for (auto& o : r.objectives) o.met = false;
+  const assess::ScoreResult s = assess::Score(r, Rubric());
+  EXPECT_DOUBLE_EQ(s.points_score, 100);
+  EXPECT_DOUBLE_EQ(s.score, 60);
+  EXPECT_FALSE(s.pass);
+  assess::Exercise ex;
+  ex.title = "T";
+  ex.rubric = Rubric();
+  std::string d;
+  for (const auto& l : assess::Debrief(ex, r, s)) d += l + "\n";
+  EXPECT_NE(d.find("score 60 of 100"), std::string::npos) << d;
+  EXPECT_NE(d.find("The metrics earned 100 points; a failed attempt scores at most 60."), std::string::npos) << d;
 }
 
 TEST(Scoring, MetricOverItsCriticalLimitFails) {
@@ -92,7 +114,7 @@ TEST(Scoring, DebriefSaysEverythingInWords) {
   const auto d = assess::Debrief(ex, r, s);
   std::string all;
   for (const auto& l : d) all += l + "\n";
-  EXPECT_NE(all.find("score 65 of 100, pass mark 80. Failed: a critical error (perforation)."), std::string::npos) << all;
+  EXPECT_NE(all.find("score 60 of 100, pass mark 80. Failed: a critical error (perforation)."), std::string::npos) << all;
   EXPECT_NE(all.find("Perforation at 12.5 s in the LAD mid: the wire perforated the vessel wall."), std::string::npos) << all;
   EXPECT_NE(all.find("Objective engage 'engage' (left main): met at 40 s."), std::string::npos) << all;
   EXPECT_NE(all.find("fluoroscopy time: 60 s (target 30 s, limit 90 s): 25.0 of 50 points, above the target."),

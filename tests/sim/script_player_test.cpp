@@ -452,6 +452,24 @@ TEST_F(ScriptPlayerTest, OverlappingMovesAboveTheLimitAreRefused) {
 
 namespace {
 
+// `^DELAY` starts a line after the previous line's start: an injection 0.5 s into a cine, where `+0.5`
+// would wait for the cine's end
+TEST_F(ScriptPlayerTest, CaretLineStartsAfterThePreviousLinesStart) {
+  auto w = MakeWorld();
+  ASSERT_TRUE(w);
+  ScriptPlayer p = MakePlayer(
+      "0 insert cath cath-5f-jl4\n"
+      "+ push cath 30 mm at 30 mm/s\n"        // 1: steps 0..999
+      "+ cine 2 s\n"                           // 2: steps 1000..2999
+      "^0.5 inject cath 2 mL at 4 mL/s\n"      // 3: 500 steps after the cine's start
+      "+0.5 hold 0.1 s\n");                    // 4: 500 steps after the injection's end
+  ASSERT_EQ(Play(p, *w, 5000), "");
+  EXPECT_EQ(p.started_at(2), 1000);
+  EXPECT_EQ(p.started_at(3), 1500);
+  EXPECT_EQ(p.ended_at(3), 2000);
+  EXPECT_EQ(p.started_at(4), 2500);
+}
+
 // an exercise's start state: instruments already in the World hold slots 0.. in the given order and
 // count as inserted, so a script moves them by name without inserting them; without `placed` the
 // same script is refused on its line, and a script may not place a name the start holds

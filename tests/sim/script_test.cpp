@@ -47,7 +47,7 @@ std::string ErrorOf(const std::string& text) {
 
 TEST(Script, RefusalsNameFileLineAndReason) {
   EXPECT_EQ(ErrorOf("0 insert w x\nsoon push w 1 mm\n"),
-            "bad.txt:2: 'soon' is not a time: use seconds (2.5), + (after the previous action) or +DELAY");
+            "bad.txt:2: 'soon' is not a time: use seconds (2.5), + (after the previous action), +DELAY or ^DELAY");
   EXPECT_EQ(ErrorOf("0 insert w x\n+ shove w 1 mm\n"),
             "bad.txt:2: unknown action 'shove' (insert, push, pull, roll, hold, withdraw, exchange, inject, fluoro, cine, "
             "carm, place, inflate, deflate, unsheathe)");
@@ -121,7 +121,7 @@ TEST(Script, ProcedureRefusalsNameFileLineAndReason) {
   EXPECT_EQ(ErrorOf(pre + "+ inject cath 500 mL at 4 mL/s\n"),
             "bad.txt:2: injection volume 500 mL is more than one injection can be (at most 100 mL)");
   EXPECT_EQ(ErrorOf(pre + "+ inject cath 8 cc at 4 mL/s\n"), "bad.txt:2: volume needs the unit mL, got 'cc'");
-  EXPECT_EQ(ErrorOf(pre + "+ inject cath 8 mL\n"), "bad.txt:2: inject needs its rate: at N mL/s");
+  EXPECT_EQ(ErrorOf(pre + "+ inject cath 8 mL 4 mL/s\n"), "bad.txt:2: inject's rate is written: at N mL/s");
   EXPECT_EQ(ErrorOf(pre + "+ inject cath 8 mL at -4 mL/s\n"), "bad.txt:2: injection rate -4 mL/s must be positive");
   EXPECT_EQ(ErrorOf(pre + "+ inject guide 8 mL at 4 mL/s\n"),
             "bad.txt:2: instrument 'guide' is not inserted on an earlier line");
@@ -137,7 +137,7 @@ TEST(Script, ProcedureRefusalsNameFileLineAndReason) {
   EXPECT_EQ(ErrorOf(pre + "+ carm LAO\n"), "bad.txt:2: LAO needs an angle in degrees");
   EXPECT_EQ(ErrorOf(pre + "+ carm LAO inf\n"), "bad.txt:2: 'inf' is not a number (LAO angle)");
   EXPECT_EQ(ErrorOf(pre + "+ carm left 30\n"), "bad.txt:2: carm needs AP, or LAO/RAO N and/or CRA/CAU N, got 'left'");
-  EXPECT_EQ(ErrorOf(pre + "+ carm CRA 20 LAO 30\n"), "bad.txt:2: unexpected 'LAO'");
+  EXPECT_EQ(ErrorOf(pre + "+ carm CRA 20 LAO 30 RAO 10\n"), "bad.txt:2: unexpected 'RAO'");
 }
 
 // A number is the whole token: `10\0xyz` (a NUL inside) and `10mm` are not 10.
@@ -147,7 +147,7 @@ TEST(Script, ANumberWithTrailingBytesIsRefused) {
   EXPECT_EQ(ErrorOf("0 insert w x\n+ push w 10mm\n"), "bad.txt:2: '10mm' is not a number (distance)");
   EXPECT_EQ(ErrorOf("0 insert w x\n+ hold 2x s\n"), "bad.txt:2: '2x' is not a number (duration)");
   EXPECT_EQ(ErrorOf("1e400 insert w x\n"),
-            "bad.txt:1: '1e400' is not a time: use seconds (2.5), + (after the previous action) or +DELAY");
+            "bad.txt:1: '1e400' is not a time: use seconds (2.5), + (after the previous action), +DELAY or ^DELAY");
 }
 
 // What would only run the World empty or toward the cap is refused with the limit.
@@ -261,4 +261,44 @@ TEST(Script, BalloonAndStentRefusalsNameFileLineAndReason) {
   EXPECT_EQ(err("0 insert s stent-se-carotid-8x40\n+ unsheathe s 400 mm\n"),
             "bad.txt:2: unsheathing length 400 mm is longer than any stent (at most 200 mm)");
   EXPECT_EQ(err("+ inflate b 8 atm\n"), "bad.txt:1: instrument 'b' is not inserted on an earlier line");
+}
+
+// issue 21, finding 10: the lines a trainee writes: `carm lateral`, the angles in either order,
+// `fluoro on at 15 pps`, an injection without a rate (3 mL/s), `ml` and `sec`, and `^DELAY`
+// (relative to the previous line's start: an injection half a second into a cine)
+TEST(Script, ParsesTheLinesTraineesWrite) {
+  auto s = ParseScript(
+      "0 insert cath cath-5f-jl4\n"
+      "+ carm lateral\n"
+      "+ carm CRA 20 LAO 30\n"
+      "+ fluoro on at 15 pps\n"
+      "+ inject cath 8 mL\n"
+      "+ inject cath 6 ml at 3 ml/s\n"
+      "+ hold 2 sec\n"
+      "+ cine 4 s at 15 fps\n"
+      "^0.5 inject cath 8 mL at 4 mL/s\n"
+      "+ carm RAO 30\n",
+      "t.txt");
+  ASSERT_TRUE(s) << s.error().message;
+  const auto& a = s->actions;
+  EXPECT_DOUBLE_EQ(a[1].lao_deg, 90);
+  EXPECT_DOUBLE_EQ(a[1].cra_deg, 0);
+  EXPECT_DOUBLE_EQ(a[2].lao_deg, 30);
+  EXPECT_DOUBLE_EQ(a[2].cra_deg, 20);
+  EXPECT_TRUE(a[3].on);
+  EXPECT_DOUBLE_EQ(a[3].frame_rate, 15);
+  EXPECT_DOUBLE_EQ(a[4].rate_mL_s, 3);
+  EXPECT_DOUBLE_EQ(a[4].duration, 8.0 / 3);
+  EXPECT_DOUBLE_EQ(a[5].volume_mL, 6);
+  EXPECT_DOUBLE_EQ(a[5].rate_mL_s, 3);
+  EXPECT_DOUBLE_EQ(a[6].duration, 2);
+  EXPECT_TRUE(a[8].relative);
+  EXPECT_TRUE(a[8].from_start);
+  EXPECT_DOUBLE_EQ(a[8].start, 0.5);
+  EXPECT_FALSE(a[9].from_start);
+  // still refused: a side twice, a word that is no rate, an unknown view word
+  EXPECT_EQ(ErrorOf("0 insert c x\n+ carm LAO 30 LAO 20\n"), "bad.txt:2: unexpected 'LAO'");
+  EXPECT_EQ(ErrorOf("0 insert c x\n+ inject c 8 mL quickly\n"), "bad.txt:2: inject's rate is written: at N mL/s");
+  EXPECT_EQ(ErrorOf("0 insert c x\n+ hold 2 minutes\n"), "bad.txt:2: duration needs the unit s, got 'minutes'");
+  EXPECT_NE(ErrorOf("0 insert c x\n^x push c 1 mm\n").find("^DELAY"), std::string::npos);
 }

@@ -80,6 +80,10 @@ struct ExerciseScripts {
   std::string expert;                  ///< "" if absent
   std::vector<std::string> novices;    ///< paths
   std::vector<std::string> reasons;    ///< the REASON of each novice script
+  /// ID.gaming-KIND.txt: attempts at the credit without the skill (do nothing, a root or arch
+  /// shot, deploying blind, forcing the catheter): each must fail with at most kFailedScoreCap
+  std::vector<std::string> gaming;     ///< paths
+  std::vector<std::string> gaming_kinds;  ///< the KIND of each
 };
 ExerciseScripts ScriptsOf(const std::string& exercise_path, const std::string& id);
 

@@ -4,7 +4,8 @@
 // Format: plain text, one action per line; `#` starts a comment; blank lines are ignored.
 //   TIME VERB [INSTRUMENT] ARGUMENTS
 // TIME is seconds from the start (`2.5`), or `+` for "when the previous action ends", or `+1.5`
-// for "1.5 s after the previous action ends". Lengths in mm, angles in degrees, as a hand moves:
+// for "1.5 s after the previous action ends", or `^0.5` for "0.5 s after the previous action
+// starts" (an injection half a second into a cine). Lengths in mm, angles in degrees, as a hand moves:
 //   0    insert   wire  wire-035-j-hydro       a new instrument named `wire`, at the sheath
 //   +    push     wire  400 mm at 50 mm/s      advance (speed optional, default 20 mm/s)
 //   +    pull     wire  20 mm at 10 mm/s       retract
@@ -14,15 +15,18 @@
 //   +    exchange wire  wire-035-stiff at 50 mm/s   withdraw it, insert the new device as `wire`,
 //                                              push it back to the depth the old one had
 // The procedure's verbs (issue 12; the World's procedure stage, sim/procedure.h):
-//   +    inject   guide 8 mL at 4 mL/s         contrast out of the instrument's tip; lasts
+//   +    inject   guide 8 mL at 4 mL/s         contrast out of the instrument's tip (rate optional,
+//                                              default 3 mL/s; `ml` is mL too); lasts
 //                                              volume / rate (refused by the World, with an
 //                                              InjectionRefused event, once the limit is reached)
-//   +    fluoro   on 15 pps                    pedal down at 3.75, 7.5, 15 or 30 pulses/s (default 15)
+//   +    fluoro   on 15 pps                    pedal down at 3.75, 7.5, 15 or 30 pulses/s (default 15;
+//                                              `on at 15 pps` too)
 //   +    fluoro   off                          pedal up
 //   +    cine     4 s at 15 fps                a cine run of 4 s at 15 or 30 frames/s (default 15)
 //   +    carm     LAO 30 CRA 20                C-arm angles (RAO / CAU the other way; either part
 //   +    carm     RAO 20 CAU 10                may be left out, meaning 0); `carm AP` is 0, 0
 //   +    carm     AP
+//   +    carm     lateral                      LAO 90; `CRA 20 LAO 30` is LAO 30 CRA 20 (either order)
 // Start state, balloons and stents (issue 12; World::PlaceTo, the World's therapy):
 //   0    place    guide guide-6f-jl4 to "left main" 5 mm   insert the device as `guide` and lay it
 //                                              along the path from the access, its tip 5 mm beyond
@@ -39,7 +43,8 @@
 //                                              sheath back (speed optional, default 5 mm/s)
 // fluoro and carm take no time (the next `+` line starts in the same step); inject lasts its
 // volume / rate and cine its length, so a cine meant to record an injection starts first, e.g.
-// `+ cine 4 s` then `+0.5 inject ...` would wait for the cine's end: give absolute times there.
+// `+ cine 4 s` then `+0.5 inject ...` would wait for the cine's end: write `^0.5 inject ...` (0.5 s
+// after the cine starts). `sec` is s too.
 // Numbers are whole tokens (`10mm` or `10\0xyz` is not 10), finite; instrument names and device ids
 // are UTF-8 without control characters. A script lasts at most kMaxScriptTime: a line that would
 // start or end later (a start of 1e300 s, `hold 1e9 s`, a push of 1e12 mm) is refused, since
@@ -70,6 +75,7 @@ struct ScriptAction {
   /// (known only when played: a withdrawal lasts as long as the depth it has to pull back).
   Real start = 0;
   bool relative = false;
+  bool from_start = false;  ///< relative to the previous line's start (`^DELAY`), not its end
   Real duration = 0;       ///< unit: s (0 for insert; withdraw/exchange: computed when played)
   ActionVerb verb = ActionVerb::Hold;
   std::string instrument;  ///< instrument name ("" for hold)

@@ -4,8 +4,8 @@
 //
 // Timing. Time is counted in steps of the player's dt from the first Advance (step 0 covers
 // [0, dt)). A line with an absolute start begins at step round(start / dt); a relative line
-// begins round(delay / dt) steps after the previous line's action ended. Push, pull, roll and hold
-// last ceil(duration / dt) steps; the last step moves only the remainder, so a push covers exactly
+// begins round(delay / dt) steps after the previous line's action ended (`^DELAY`: after it
+// started). Push, pull, roll and hold last ceil(duration / dt) steps; the last step moves only the remainder, so a push covers exactly
 // its distance. Insert takes no time (it ends the step it starts). Withdraw lasts until the world
 // reports the instrument at depth 0, then removes it; exchange withdraws, inserts the new device in
 // the same slot and pushes it back to the depth the old one had at the exchange's start (a push of

@@ -184,18 +184,28 @@ Line SplitLine(std::string raw, bool& unclosed) {
 std::string ParseTime(Line& line, ScriptAction& a) {
   const std::string t = line.Take();
   Real value = 0;
-  if (t[0] == '+') {
+  if (t[0] == '+' || t[0] == '^') {
     Real delay = 0;
     if (t.size() > 1 && (!ParseNumber(t.substr(1), delay) || delay < 0))
-      return QuoteToken(t) + " is not a time: use seconds (2.5), + (after the previous action) or +DELAY";
+      return QuoteToken(t) + " is not a time: use seconds (2.5), + (after the previous action), +DELAY or ^DELAY";
     a.start = delay;
     a.relative = true;
+    a.from_start = t[0] == '^';
   } else if (ParseNumber(t, value) && value >= 0) {
     a.start = value;
   } else {
-    return QuoteToken(t) + " is not a time: use seconds (2.5), + (after the previous action) or +DELAY";
+    return QuoteToken(t) + " is not a time: use seconds (2.5), + (after the previous action), +DELAY or ^DELAY";
   }
   return "";
+}
+
+// the unit as written, or the spellings people write for it (ml, ml/s, sec)
+bool SameUnit(const std::string& u, const std::string& unit) {
+  if (u == unit) return true;
+  if (unit == "mL") return u == "ml";
+  if (unit == "mL/s") return u == "ml/s";
+  if (unit == "s") return u == "sec";
+  return false;
 }
 
 // "N UNIT" with a required unit
@@ -203,7 +213,7 @@ std::string ParseQuantity(Line& line, const char* what, const char* unit, Real s
   const std::string n = line.Take(), u = line.Take();
   if (n.empty()) return std::string("missing ") + what + " (" + unit + ")";
   if (!ParseNumber(n, out)) return QuoteToken(n) + " is not a number (" + what + ")";
-  if (u != unit) return std::string(what) + " needs the unit " + unit + (u.empty() ? "" : ", got " + QuoteToken(u));
+  if (!SameUnit(u, unit)) return std::string(what) + " needs the unit " + unit + (u.empty() ? "" : ", got " + QuoteToken(u));
   if (positive && !(out > 0)) return std::string(what) + " must be positive";
   out *= scale;
   return "";
@@ -235,6 +245,8 @@ std::string ParseAction(Line& line, ScriptAction& a) {
   auto instrument = [&] { return ParseName(line, "instrument name", "missing instrument name", a.instrument); };
   std::string err;
   constexpr Real kDefaultSpeed = 20e-3, kDefaultRate = 90 * kDeg;
+  // a coronary hand injection (DOMAIN.md [51]: LCA 7.1 mL at 2.1 mL/s; the shipped experts 3-5 mL/s)
+  constexpr Real kDefaultInjectRate = 3;
   if (verb == "insert") {
     a.verb = ActionVerb::Insert;
     if ((err = instrument()).empty()) err = ParseName(line, "device id", "insert needs a device id", a.device);
@@ -270,7 +282,8 @@ std::string ParseAction(Line& line, ScriptAction& a) {
       else if (a.volume_mL > kMaxInjection_mL)
         err = "injection volume " + Num(a.volume_mL) + " mL is more than one injection can be (at most " +
               Num(kMaxInjection_mL) + " mL)";
-      else if (line.Take() != "at") err = "inject needs its rate: at N mL/s";
+      else if (line.Done()) a.rate_mL_s = kDefaultInjectRate;
+      else if (line.Take() != "at") err = "inject's rate is written: at N mL/s";
       else if ((err = ParseQuantity(line, "rate", "mL/s", 1.0, a.rate_mL_s, false)).empty() && !(a.rate_mL_s > 0))
         err = "injection rate " + Num(a.rate_mL_s) + " mL/s must be positive";
     }
@@ -283,6 +296,7 @@ std::string ParseAction(Line& line, ScriptAction& a) {
     } else if (state == "on") {
       a.on = true;
       a.frame_rate = 15;
+      if (line.Peek() == "at") line.Take();
       if (!line.Done() && (err = ParseQuantity(line, "pulse rate", "pps", 1.0, a.frame_rate, false)).empty() &&
           !(a.frame_rate == 3.75 || a.frame_rate == 7.5 || a.frame_rate == 15 || a.frame_rate == 30))
         err = "fluoroscopy pulse rate " + Num(a.frame_rate) + " pps is not offered (3.75, 7.5, 15 or 30 pps)";
@@ -315,7 +329,15 @@ std::string ParseAction(Line& line, ScriptAction& a) {
     };
     if (line.Peek() == "AP") {
       line.Take();
-    } else if ((err = angle("LAO", "RAO", a.lao_deg)).empty() && (err = angle("CRA", "CAU", a.cra_deg)).empty() &&
+    } else if (line.Peek() == "lateral" || line.Peek() == "LAT") {  // the neuro view: the beam side to side
+      line.Take();
+      a.lao_deg = 90;
+    } else if ((err = angle("LAO", "RAO", a.lao_deg)).empty() && [&] {
+                 const size_t lao_given = line.next > 2;
+                 if ((err = angle("CRA", "CAU", a.cra_deg)).empty() && !lao_given)
+                   err = angle("LAO", "RAO", a.lao_deg);  // CRA 20 LAO 30: either order
+                 return err.empty();
+               }() &&
                line.next == 2) {  // neither side given
       err = "carm needs AP, or LAO/RAO N and/or CRA/CAU N" +
             (line.Done() ? std::string() : ", got " + QuoteToken(line.Peek()));
@@ -370,8 +392,8 @@ std::string ParseAction(Line& line, ScriptAction& a) {
 }
 
 // the script's length: this line's start and end against the cap
-std::string CheckScriptTime(const ScriptAction& a, Real& previous_end) {
-  const Real start = a.relative ? previous_end + a.start : a.start;
+std::string CheckScriptTime(const ScriptAction& a, Real& previous_start, Real& previous_end) {
+  const Real start = !a.relative ? a.start : a.from_start ? previous_start + a.start : previous_end + a.start;
   const Real end = start + a.duration;
   if (start > kMaxScriptTime)
     return std::string(ActionVerbName(a.verb)) + " starts at " + Seconds(start) + ", past the " +
@@ -379,6 +401,7 @@ std::string CheckScriptTime(const ScriptAction& a, Real& previous_end) {
   if (end > kMaxScriptTime)
     return std::string(ActionVerbName(a.verb)) + " from " + Seconds(start) + " lasts " + Seconds(a.duration) +
            " and would end at " + Seconds(end) + ", past the " + Seconds(kMaxScriptTime) + " a script may last";
+  previous_start = start;
   previous_end = end;
   return "";
 }
@@ -392,6 +415,7 @@ Result<Script> ParseScript(const std::string& text, const std::string& source, c
   std::string raw;
   int line_no = 0;
   std::set<std::string> known(placed.begin(), placed.end());
+  Real previous_start = 0;  // when the line before starts
   Real previous_end = 0;  // when the line before ends (withdraw / exchange: a lower bound)
   int first_other = 0;    // line of the first action that is not a place (0: none yet)
   auto fail = [&](const std::string& reason) {
@@ -407,7 +431,7 @@ Result<Script> ParseScript(const std::string& text, const std::string& source, c
     a.line = line_no;
     if (std::string e = ParseTime(line, a); !e.empty()) return fail(e);
     if (std::string e = ParseAction(line, a); !e.empty()) return fail(e);
-    if (std::string e = CheckScriptTime(a, previous_end); !e.empty()) return fail(e);
+    if (std::string e = CheckScriptTime(a, previous_start, previous_end); !e.empty()) return fail(e);
     // place builds the start state: only before anything moves, at time 0
     if (a.verb == ActionVerb::Place) {
       if (std::find(placed.begin(), placed.end(), a.instrument) != placed.end())

@@ -337,7 +337,8 @@ Status ScriptPlayer::Advance(World& world, StepInput& in) {
       int64_t start = -1;
       if (!a.relative) start = Steps(a.start, dt_);
       else if (i == 0) start = Steps(a.start, dt_);
-      else if (actions_[i - 1].phase == Phase::Done) start = actions_[i - 1].end_step + Steps(a.start, dt_);
+      else if (a.from_start && actions_[i - 1].start_step >= 0) start = actions_[i - 1].start_step + Steps(a.start, dt_);
+      else if (!a.from_start && actions_[i - 1].phase == Phase::Done) start = actions_[i - 1].end_step + Steps(a.start, dt_);
       if (start < 0 || start > step_) continue;
       if (Status s = Start(i, world, in); !s) return s;
       if (p.phase == Phase::Done) continue;
