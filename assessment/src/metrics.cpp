@@ -33,6 +33,7 @@
 #include <cstdio>
 
 #include "sim/device.h"
+#include "sim/world.h"
 
 namespace assess {
 
@@ -42,7 +43,8 @@ constexpr double kContactOn = 0.05, kContactOff = 0.02;  // unit: N
 constexpr double kWrongBranchDwell = 0.2;                // unit: s
 constexpr double kPathSample = 0.01;                     // unit: s
 constexpr double kCurveSample = 0.1;                     // unit: s
-constexpr double kWireTipDiameter_mm = 0.889;            // the World's rupture_tip_diameter
+// the tip the World's rupture and warning forces are for (one figure: world.h)
+const double kWireTipDiameter_mm = sim::WorldDesc{}.rupture_tip_diameter * 1e3;
 constexpr size_t kTimelineCapacity = 4096;
 constexpr int kForceWindow = 20;                         // steps averaged (20 ms at 1 kHz)
 constexpr double kCriticalDissectionType = 2;            // NHLBI type C (A = 0)
@@ -548,6 +550,9 @@ void MetricsEngine::Feed(const sim::StepOutput& out, std::span<const uint8_t> op
 }
 
 bool MetricsEngine::time_up() const { return impl_->time_over; }
+std::span<const ObjectiveResult> MetricsEngine::objectives() const { return impl_->results; }
+std::span<const CriticalEvent> MetricsEngine::critical() const { return impl_->critical; }
+void MetricsEngine::CopyStateFrom(const MetricsEngine& other) { *impl_ = *other.impl_; }
 
 RunSummary MetricsEngine::Summary() const {
   const Impl& m = *impl_;
