@@ -9,14 +9,19 @@
 
 namespace {
 std::atomic<long> g_allocations{0};
+std::atomic<long> g_marked{0};  // on a thread that marked itself
+thread_local bool t_marked = false;
 }  // namespace
 
 namespace simtest {
 long Allocations() { return g_allocations.load(std::memory_order_relaxed); }
+void MarkThisThread(bool marked) { t_marked = marked; }
+long MarkedAllocations() { return g_marked.load(std::memory_order_relaxed); }
 }  // namespace simtest
 
 void* operator new(std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (t_marked) g_marked.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }

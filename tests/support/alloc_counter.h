@@ -8,4 +8,9 @@ namespace simtest {
 /// Calls of the global operator new and new[] in this process so far, from any thread.
 long Allocations();
 
+/// Marks the calling thread as the one a test watches (e.g. the real-time loop's), or unmarks it;
+/// MarkedAllocations() counts the calls made on marked threads only.
+void MarkThisThread(bool marked);
+long MarkedAllocations();
+
 }  // namespace simtest
