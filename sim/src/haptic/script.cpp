@@ -239,148 +239,214 @@ std::string ParseName(Line& line, const char* what, const char* missing, std::st
   return "";
 }
 
+// defaults of the script's verbs: a hand's push and roll, a coronary hand injection (DOMAIN.md
+// [51]: LCA 7.1 mL at 2.1 mL/s; the shipped experts 3-5 mL/s)
+constexpr Real kDefaultSpeed = 20e-3, kDefaultRate = 90 * kDeg;
+constexpr Real kDefaultInjectRate = 3;
+
+std::string ParseInstrument(Line& line, ScriptAction& a) {
+  return ParseName(line, "instrument name", "missing instrument name", a.instrument);
+}
+
+// one function per verb that takes more than a name (ParseAction dispatches)
+std::string ParseMove(const std::string& verb, Line& line, ScriptAction& a) {
+  std::string err;
+  a.verb = verb == "push" ? ActionVerb::Push : ActionVerb::Pull;
+  if ((err = ParseInstrument(line, a)).empty() && (err = ParseQuantity(line, "distance", "mm", 1e-3, a.distance, true)).empty())
+    err = ParseRate(line, "mm/s", 1e-3, kDefaultSpeed, a.speed);
+  if (err.empty() && a.distance > kMaxTravel)
+    err = "distance " + Millimetres(a.distance) + " is longer than any device can travel (at most " +
+          Millimetres(kMaxTravel) + ")";
+  if (err.empty()) a.duration = a.distance / a.speed;
+  return err;
+}
+
+std::string ParseRoll(Line& line, ScriptAction& a) {
+  std::string err;
+  a.verb = ActionVerb::Roll;
+  if ((err = ParseInstrument(line, a)).empty() && (err = ParseQuantity(line, "angle", "deg", kDeg, a.angle, false)).empty())
+    err = ParseRate(line, "deg/s", kDeg, kDefaultRate, a.rate);
+  if (err.empty() && a.angle == 0) err = "roll angle must not be 0";
+  if (err.empty()) a.duration = std::fabs(a.angle) / a.rate;
+  return err;
+}
+
+std::string ParseInject(Line& line, ScriptAction& a) {
+  std::string err;
+  a.verb = ActionVerb::Inject;
+  if ((err = ParseInstrument(line, a)).empty() && (err = ParseQuantity(line, "volume", "mL", 1.0, a.volume_mL, false)).empty()) {
+    if (!(a.volume_mL > 0)) err = "injection volume " + Num(a.volume_mL) + " mL must be positive";
+    else if (a.volume_mL > kMaxInjection_mL)
+      err = "injection volume " + Num(a.volume_mL) + " mL is more than one injection can be (at most " +
+            Num(kMaxInjection_mL) + " mL)";
+    else if (line.Done()) a.rate_mL_s = kDefaultInjectRate;
+    else if (line.Take() != "at") err = "inject's rate is written: at N mL/s";
+    else if ((err = ParseQuantity(line, "rate", "mL/s", 1.0, a.rate_mL_s, false)).empty() && !(a.rate_mL_s > 0))
+      err = "injection rate " + Num(a.rate_mL_s) + " mL/s must be positive";
+  }
+  if (err.empty()) a.duration = a.volume_mL / a.rate_mL_s;
+  return err;
+}
+
+std::string ParseFluoro(Line& line, ScriptAction& a) {
+  std::string err;
+  a.verb = ActionVerb::Fluoro;
+  const std::string state = line.Take();
+  if (state == "off") {
+    a.on = false;
+  } else if (state == "on") {
+    a.on = true;
+    a.frame_rate = 15;
+    if (line.Peek() == "at") line.Take();
+    if (!line.Done() && (err = ParseQuantity(line, "pulse rate", "pps", 1.0, a.frame_rate, false)).empty() &&
+        !(a.frame_rate == 3.75 || a.frame_rate == 7.5 || a.frame_rate == 15 || a.frame_rate == 30))
+      err = "fluoroscopy pulse rate " + Num(a.frame_rate) + " pps is not offered (3.75, 7.5, 15 or 30 pps)";
+  } else {
+    err = "fluoro needs on or off" + (state.empty() ? std::string() : ", got " + QuoteToken(state));
+  }
+  return err;
+}
+
+std::string ParseCine(Line& line, ScriptAction& a) {
+  std::string err;
+  a.verb = ActionVerb::Cine;
+  a.frame_rate = 15;
+  if ((err = ParseQuantity(line, "duration", "s", 1.0, a.duration, true)).empty() && line.Peek() == "at") {
+    line.Take();
+    if ((err = ParseQuantity(line, "frame rate", "fps", 1.0, a.frame_rate, false)).empty() &&
+        !(a.frame_rate == 15 || a.frame_rate == 30))
+      err = "cine frame rate " + Num(a.frame_rate) + " fps is not offered (15 or 30 fps)";
+  }
+  return err;
+}
+
+std::string ParseCarm(Line& line, ScriptAction& a) {
+  std::string err;
+  a.verb = ActionVerb::Carm;
+  // AP, or [LAO|RAO N] [CRA|CAU N]: the side word gives the sign, the number is >= 0
+  auto angle = [&](const char* plus, const char* minus, Real& out) -> std::string {
+    const std::string side = line.Peek();
+    if (side != plus && side != minus) return "";
+    line.Take();
+    const std::string n = line.Take();
+    Real v = 0;
+    if (n.empty()) return side + " needs an angle in degrees";
+    if (!ParseNumber(n, v)) return QuoteToken(n) + " is not a number (" + side + " angle)";
+    if (v < 0) return side + " angle " + Num(v) + " deg must be >= 0 (" + minus + " is the other way)";
+    out = side == plus ? v : -v;
+    return "";
+  };
+  if (line.Peek() == "AP") {
+    line.Take();
+  } else if (line.Peek() == "lateral" || line.Peek() == "LAT") {  // the neuro view: the beam side to side
+    line.Take();
+    a.lao_deg = 90;
+  } else if ((err = angle("LAO", "RAO", a.lao_deg)).empty() && [&] {
+               const size_t lao_given = line.next > 2;
+               if ((err = angle("CRA", "CAU", a.cra_deg)).empty() && !lao_given)
+                 err = angle("LAO", "RAO", a.lao_deg);  // CRA 20 LAO 30: either order
+               return err.empty();
+             }() &&
+             line.next == 2) {  // neither side given
+    err = "carm needs AP, or LAO/RAO N and/or CRA/CAU N" +
+          (line.Done() ? std::string() : ", got " + QuoteToken(line.Peek()));
+  }
+  return err;
+}
+
+std::string ParsePlace(Line& line, ScriptAction& a) {
+  std::string err;
+  // place NAME DEVICE to SEGMENT N mm
+  a.verb = ActionVerb::Place;
+  if ((err = ParseInstrument(line, a)).empty() && (err = ParseName(line, "device id", "place needs a device id", a.device)).empty()) {
+    if (line.Take() != "to") err = "place needs: place NAME DEVICE to \"SEGMENT\" N mm";
+    else if ((err = ParseName(line, "segment name", "place needs a segment name after to", a.segment)).empty() &&
+             (err = ParseQuantity(line, "depth into the segment", "mm", 1e-3, a.distance, false)).empty() &&
+             !(a.distance >= 0 && a.distance <= 1.0))
+      err = "depth into the segment " + Millimetres(a.distance) + " must be in [0, 1000] mm";
+  }
+  return err;
+}
+
+std::string ParseInflate(Line& line, ScriptAction& a) {
+  std::string err;
+  // inflate NAME P atm [over T s]
+  a.verb = ActionVerb::Inflate;
+  if ((err = ParseInstrument(line, a)).empty() && (err = ParseQuantity(line, "pressure", "atm", 1.0, a.pressure_atm, false)).empty()) {
+    if (!(a.pressure_atm > 0)) err = "inflation pressure " + Num(a.pressure_atm) + " atm must be positive";
+    else if (a.pressure_atm > kMaxPressure_atm)
+      err = "inflation pressure " + Num(a.pressure_atm) + " atm is more than any balloon holds (at most " +
+            Num(kMaxPressure_atm) + " atm)";
+    else if (line.Peek() == "over") {
+      line.Take();
+      if ((err = ParseQuantity(line, "inflation time", "s", 1.0, a.duration, false)).empty() && a.duration < 0)
+        err = "inflation time " + Num(a.duration) + " s must not be negative";
+    }
+  }
+  return err;
+}
+
+std::string ParseDeflate(Line& line, ScriptAction& a) {
+  std::string err;
+  a.verb = ActionVerb::Deflate;
+  if ((err = ParseInstrument(line, a)).empty() && line.Peek() == "over") {
+    line.Take();
+    if ((err = ParseQuantity(line, "deflation time", "s", 1.0, a.duration, false)).empty() && a.duration < 0)
+      err = "deflation time " + Num(a.duration) + " s must not be negative";
+  }
+  return err;
+}
+
+std::string ParseUnsheathe(Line& line, ScriptAction& a) {
+  std::string err;
+  // unsheathe NAME L mm [at V mm/s]
+  a.verb = ActionVerb::Unsheathe;
+  if ((err = ParseInstrument(line, a)).empty() && (err = ParseQuantity(line, "length", "mm", 1e-3, a.distance, true)).empty())
+    err = ParseRate(line, "mm/s", 1e-3, 5e-3, a.speed);
+  if (err.empty() && a.distance > 0.2) err = "unsheathing length " + Millimetres(a.distance) + " is longer than any stent (at most 200 mm)";
+  if (err.empty() && a.speed > 0.05) err = "unsheathing speed " + Num(a.speed * 1e3) + " mm/s is above 50 mm/s";
+  if (err.empty()) a.duration = a.distance / a.speed;
+  return err;
+}
+
 // the verb and its arguments; the duration of a move from its distance and speed
 std::string ParseAction(Line& line, ScriptAction& a) {
   const std::string verb = line.Take();
-  auto instrument = [&] { return ParseName(line, "instrument name", "missing instrument name", a.instrument); };
   std::string err;
-  constexpr Real kDefaultSpeed = 20e-3, kDefaultRate = 90 * kDeg;
-  // a coronary hand injection (DOMAIN.md [51]: LCA 7.1 mL at 2.1 mL/s; the shipped experts 3-5 mL/s)
-  constexpr Real kDefaultInjectRate = 3;
   if (verb == "insert") {
     a.verb = ActionVerb::Insert;
-    if ((err = instrument()).empty()) err = ParseName(line, "device id", "insert needs a device id", a.device);
+    if ((err = ParseInstrument(line, a)).empty()) err = ParseName(line, "device id", "insert needs a device id", a.device);
   } else if (verb == "push" || verb == "pull") {
-    a.verb = verb == "push" ? ActionVerb::Push : ActionVerb::Pull;
-    if ((err = instrument()).empty() && (err = ParseQuantity(line, "distance", "mm", 1e-3, a.distance, true)).empty())
-      err = ParseRate(line, "mm/s", 1e-3, kDefaultSpeed, a.speed);
-    if (err.empty() && a.distance > kMaxTravel)
-      err = "distance " + Millimetres(a.distance) + " is longer than any device can travel (at most " +
-            Millimetres(kMaxTravel) + ")";
-    if (err.empty()) a.duration = a.distance / a.speed;
+    err = ParseMove(verb, line, a);
   } else if (verb == "roll") {
-    a.verb = ActionVerb::Roll;
-    if ((err = instrument()).empty() && (err = ParseQuantity(line, "angle", "deg", kDeg, a.angle, false)).empty())
-      err = ParseRate(line, "deg/s", kDeg, kDefaultRate, a.rate);
-    if (err.empty() && a.angle == 0) err = "roll angle must not be 0";
-    if (err.empty()) a.duration = std::fabs(a.angle) / a.rate;
+    err = ParseRoll(line, a);
   } else if (verb == "hold") {
     a.verb = ActionVerb::Hold;
     err = ParseQuantity(line, "duration", "s", 1.0, a.duration, true);
   } else if (verb == "withdraw") {
     a.verb = ActionVerb::Withdraw;
-    if ((err = instrument()).empty()) err = ParseRate(line, "mm/s", 1e-3, 50e-3, a.speed);
+    if ((err = ParseInstrument(line, a)).empty()) err = ParseRate(line, "mm/s", 1e-3, 50e-3, a.speed);
   } else if (verb == "exchange") {
     a.verb = ActionVerb::Exchange;
-    if ((err = instrument()).empty() &&
+    if ((err = ParseInstrument(line, a)).empty() &&
         (err = ParseName(line, "device id", "exchange needs the new device id", a.device)).empty())
       err = ParseRate(line, "mm/s", 1e-3, 50e-3, a.speed);
   } else if (verb == "inject") {
-    a.verb = ActionVerb::Inject;
-    if ((err = instrument()).empty() && (err = ParseQuantity(line, "volume", "mL", 1.0, a.volume_mL, false)).empty()) {
-      if (!(a.volume_mL > 0)) err = "injection volume " + Num(a.volume_mL) + " mL must be positive";
-      else if (a.volume_mL > kMaxInjection_mL)
-        err = "injection volume " + Num(a.volume_mL) + " mL is more than one injection can be (at most " +
-              Num(kMaxInjection_mL) + " mL)";
-      else if (line.Done()) a.rate_mL_s = kDefaultInjectRate;
-      else if (line.Take() != "at") err = "inject's rate is written: at N mL/s";
-      else if ((err = ParseQuantity(line, "rate", "mL/s", 1.0, a.rate_mL_s, false)).empty() && !(a.rate_mL_s > 0))
-        err = "injection rate " + Num(a.rate_mL_s) + " mL/s must be positive";
-    }
-    if (err.empty()) a.duration = a.volume_mL / a.rate_mL_s;
+    err = ParseInject(line, a);
   } else if (verb == "fluoro") {
-    a.verb = ActionVerb::Fluoro;
-    const std::string state = line.Take();
-    if (state == "off") {
-      a.on = false;
-    } else if (state == "on") {
-      a.on = true;
-      a.frame_rate = 15;
-      if (line.Peek() == "at") line.Take();
-      if (!line.Done() && (err = ParseQuantity(line, "pulse rate", "pps", 1.0, a.frame_rate, false)).empty() &&
-          !(a.frame_rate == 3.75 || a.frame_rate == 7.5 || a.frame_rate == 15 || a.frame_rate == 30))
-        err = "fluoroscopy pulse rate " + Num(a.frame_rate) + " pps is not offered (3.75, 7.5, 15 or 30 pps)";
-    } else {
-      err = "fluoro needs on or off" + (state.empty() ? std::string() : ", got " + QuoteToken(state));
-    }
+    err = ParseFluoro(line, a);
   } else if (verb == "cine") {
-    a.verb = ActionVerb::Cine;
-    a.frame_rate = 15;
-    if ((err = ParseQuantity(line, "duration", "s", 1.0, a.duration, true)).empty() && line.Peek() == "at") {
-      line.Take();
-      if ((err = ParseQuantity(line, "frame rate", "fps", 1.0, a.frame_rate, false)).empty() &&
-          !(a.frame_rate == 15 || a.frame_rate == 30))
-        err = "cine frame rate " + Num(a.frame_rate) + " fps is not offered (15 or 30 fps)";
-    }
+    err = ParseCine(line, a);
   } else if (verb == "carm") {
-    a.verb = ActionVerb::Carm;
-    // AP, or [LAO|RAO N] [CRA|CAU N]: the side word gives the sign, the number is >= 0
-    auto angle = [&](const char* plus, const char* minus, Real& out) -> std::string {
-      const std::string side = line.Peek();
-      if (side != plus && side != minus) return "";
-      line.Take();
-      const std::string n = line.Take();
-      Real v = 0;
-      if (n.empty()) return side + " needs an angle in degrees";
-      if (!ParseNumber(n, v)) return QuoteToken(n) + " is not a number (" + side + " angle)";
-      if (v < 0) return side + " angle " + Num(v) + " deg must be >= 0 (" + minus + " is the other way)";
-      out = side == plus ? v : -v;
-      return "";
-    };
-    if (line.Peek() == "AP") {
-      line.Take();
-    } else if (line.Peek() == "lateral" || line.Peek() == "LAT") {  // the neuro view: the beam side to side
-      line.Take();
-      a.lao_deg = 90;
-    } else if ((err = angle("LAO", "RAO", a.lao_deg)).empty() && [&] {
-                 const size_t lao_given = line.next > 2;
-                 if ((err = angle("CRA", "CAU", a.cra_deg)).empty() && !lao_given)
-                   err = angle("LAO", "RAO", a.lao_deg);  // CRA 20 LAO 30: either order
-                 return err.empty();
-               }() &&
-               line.next == 2) {  // neither side given
-      err = "carm needs AP, or LAO/RAO N and/or CRA/CAU N" +
-            (line.Done() ? std::string() : ", got " + QuoteToken(line.Peek()));
-    }
+    err = ParseCarm(line, a);
   } else if (verb == "place") {
-    // place NAME DEVICE to SEGMENT N mm
-    a.verb = ActionVerb::Place;
-    if ((err = instrument()).empty() && (err = ParseName(line, "device id", "place needs a device id", a.device)).empty()) {
-      if (line.Take() != "to") err = "place needs: place NAME DEVICE to \"SEGMENT\" N mm";
-      else if ((err = ParseName(line, "segment name", "place needs a segment name after to", a.segment)).empty() &&
-               (err = ParseQuantity(line, "depth into the segment", "mm", 1e-3, a.distance, false)).empty() &&
-               !(a.distance >= 0 && a.distance <= 1.0))
-        err = "depth into the segment " + Millimetres(a.distance) + " must be in [0, 1000] mm";
-    }
+    err = ParsePlace(line, a);
   } else if (verb == "inflate") {
-    // inflate NAME P atm [over T s]
-    a.verb = ActionVerb::Inflate;
-    if ((err = instrument()).empty() && (err = ParseQuantity(line, "pressure", "atm", 1.0, a.pressure_atm, false)).empty()) {
-      if (!(a.pressure_atm > 0)) err = "inflation pressure " + Num(a.pressure_atm) + " atm must be positive";
-      else if (a.pressure_atm > kMaxPressure_atm)
-        err = "inflation pressure " + Num(a.pressure_atm) + " atm is more than any balloon holds (at most " +
-              Num(kMaxPressure_atm) + " atm)";
-      else if (line.Peek() == "over") {
-        line.Take();
-        if ((err = ParseQuantity(line, "inflation time", "s", 1.0, a.duration, false)).empty() && a.duration < 0)
-          err = "inflation time " + Num(a.duration) + " s must not be negative";
-      }
-    }
+    err = ParseInflate(line, a);
   } else if (verb == "deflate") {
-    a.verb = ActionVerb::Deflate;
-    if ((err = instrument()).empty() && line.Peek() == "over") {
-      line.Take();
-      if ((err = ParseQuantity(line, "deflation time", "s", 1.0, a.duration, false)).empty() && a.duration < 0)
-        err = "deflation time " + Num(a.duration) + " s must not be negative";
-    }
+    err = ParseDeflate(line, a);
   } else if (verb == "unsheathe") {
-    // unsheathe NAME L mm [at V mm/s]
-    a.verb = ActionVerb::Unsheathe;
-    if ((err = instrument()).empty() && (err = ParseQuantity(line, "length", "mm", 1e-3, a.distance, true)).empty())
-      err = ParseRate(line, "mm/s", 1e-3, 5e-3, a.speed);
-    if (err.empty() && a.distance > 0.2) err = "unsheathing length " + Millimetres(a.distance) + " is longer than any stent (at most 200 mm)";
-    if (err.empty() && a.speed > 0.05) err = "unsheathing speed " + Num(a.speed * 1e3) + " mm/s is above 50 mm/s";
-    if (err.empty()) a.duration = a.distance / a.speed;
+    err = ParseUnsheathe(line, a);
   } else if (verb.empty()) {
     err = "missing action after the time";
   } else {
