@@ -67,6 +67,7 @@ gtest_discover_tests(store_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600
 # the README and docs/: links lead to files, irsim commands in code blocks exist, citations resolve
 add_executable(docs_tests docs/docs_test.cpp)
 target_link_libraries(docs_tests PRIVATE GTest::gtest_main)
+target_include_directories(docs_tests PRIVATE support)  # files.h
 target_compile_definitions(docs_tests PRIVATE IRSIM_EXE="$<TARGET_FILE:irsim>" IRSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(docs_tests irsim)
 gtest_discover_tests(docs_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

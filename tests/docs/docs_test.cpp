@@ -15,18 +15,15 @@
 #include <string>
 #include <vector>
 
+#include "files.h"
+
 namespace fs = std::filesystem;
 
 namespace {
 
 const fs::path kRoot = IRSIM_SOURCE_DIR;
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+std::string Slurp(const fs::path& p) { return simtest::ReadFile(p.string()); }
 
 std::vector<std::string> Lines(const std::string& text) {
   std::vector<std::string> out;
