@@ -43,6 +43,8 @@ constexpr double kCurveSample = 0.1;                     // unit: s
 // the tip the World's rupture and warning forces are for (one figure: world.h)
 const double kWireTipDiameter_mm = sim::WorldDesc{}.rupture_tip_diameter * 1e3;
 constexpr size_t kTimelineCapacity = 4096;
+constexpr size_t kCriticalCapacity = 256;
+constexpr size_t kNameRoom = 64, kDetailRoom = 240;      // characters each pooled entry's strings hold
 constexpr int kForceWindow = 20;                         // steps averaged (20 ms at 1 kHz)
 constexpr double kCriticalDissectionType = 2;            // NHLBI type C (A = 0)
 
@@ -136,7 +138,10 @@ struct MetricsEngine::Impl {
   std::vector<double> engaged_since;       // per objective (engage): -1 when not in place
   std::vector<ObjectiveResult> results;
   std::vector<CriticalEvent> critical;
+  // the timeline and the critical errors are pools sized (their strings' room too) in Create:
+  // Feed and CopyStateFrom assign into them, so neither allocates on the 1 kHz loop
   std::vector<TimelineEvent> timeline;
+  size_t timeline_n = 0, critical_n = 0;
   std::vector<CurveSample> curves;
 
   double time = 0, last_time = 0;
@@ -171,11 +176,25 @@ struct MetricsEngine::Impl {
     static const std::string none;
     return k >= 0 && k < static_cast<int>(slot_names.size()) ? slot_names[k] : none;
   }
-  void AddTimeline(double t, const char* kind, int slot, int seg, double value) {
-    if (timeline.size() < kTimelineCapacity) timeline.push_back({t, kind, SlotName(slot), SegName(seg), value});
+  void AddTimeline(double t, const char* kind, const std::string& instrument, const std::string& segment, double value) {
+    if (timeline_n >= timeline.size()) return;
+    TimelineEvent& e = timeline[timeline_n++];
+    e.t = t;
+    e.kind = kind;
+    e.instrument = instrument;
+    e.segment = segment;
+    e.value = value;
   }
-  void AddCritical(const char* kind, double t, int seg, const std::string& detail) {
-    if (critical.size() < kTimelineCapacity) critical.push_back({kind, t, SegName(seg), detail});
+  void AddTimeline(double t, const char* kind, int slot, int seg, double value) {
+    AddTimeline(t, kind, SlotName(slot), SegName(seg), value);
+  }
+  void AddCritical(const char* kind, double t, int seg, const char* detail) {
+    if (critical_n >= critical.size()) return;
+    CriticalEvent& e = critical[critical_n++];
+    e.kind = kind;
+    e.t = t;
+    e.segment = SegName(seg);
+    e.detail = detail;
   }
   bool IsDescendantOrSelf(int s, int of) const {
     for (int k = s; k >= 0; k = parent[k])
@@ -218,7 +237,8 @@ struct MetricsEngine::Impl {
     results[i].met = true;
     results[i].t = t;
     // the objective's id in the instrument field: the timeline names what was met
-    if (timeline.size() < kTimelineCapacity) timeline.push_back({t, "ObjectiveMet", ex.objectives[i].id, "", 0});
+    static const std::string none;
+    AddTimeline(t, "ObjectiveMet", ex.objectives[i].id, none, 0);
   }
 };
 
@@ -286,8 +306,10 @@ sim::Result<std::unique_ptr<MetricsEngine>> MetricsEngine::Create(const Exercise
     }
   }
   for (int k = 0; k < sim::kMaxInstruments; ++k) m.last_segment[k] = -1, m.off_since[k] = 0;
-  m.timeline.reserve(kTimelineCapacity);
-  m.critical.reserve(kTimelineCapacity);
+  m.timeline.resize(kTimelineCapacity);
+  for (TimelineEvent& e : m.timeline) e.kind.reserve(kNameRoom), e.instrument.reserve(kNameRoom), e.segment.reserve(kNameRoom);
+  m.critical.resize(kCriticalCapacity);
+  for (CriticalEvent& e : m.critical) e.kind.reserve(kNameRoom), e.segment.reserve(kNameRoom), e.detail.reserve(kDetailRoom);
   const double span = exercise.limits.procedure_s > 0 ? exercise.limits.procedure_s : 3600;
   m.curves.reserve(static_cast<size_t>(span / kCurveSample) + 16);
   return e;
@@ -530,7 +552,7 @@ void MetricsEngine::Feed(const sim::StepOutput& out, std::span<const uint8_t> op
 
 bool MetricsEngine::time_up() const { return impl_->time_over; }
 std::span<const ObjectiveResult> MetricsEngine::objectives() const { return impl_->results; }
-std::span<const CriticalEvent> MetricsEngine::critical() const { return impl_->critical; }
+std::span<const CriticalEvent> MetricsEngine::critical() const { return {impl_->critical.data(), impl_->critical_n}; }
 void MetricsEngine::CopyStateFrom(const MetricsEngine& other) { *impl_ = *other.impl_; }
 
 RunSummary MetricsEngine::Summary() const {
@@ -557,7 +579,7 @@ RunSummary MetricsEngine::Summary() const {
   add("wall_force_warnings", m.warnings);
   add("wrong_branch_entries", m.wrong_branches);
   add("tip_path_length_mm", m.path_mm);
-  add("critical_events", static_cast<double>(m.critical.size()));
+  add("critical_events", static_cast<double>(m.critical_n));
   add("stents_deployed", m.stents_deployed);
   if (m.have_stent) {
     add("coverage_pct", m.stent.coverage * 100);
@@ -571,8 +593,8 @@ RunSummary MetricsEngine::Summary() const {
   for (const ObjectiveResult& o : m.results)
     if (o.met) r.metrics.push_back({"time_to_" + o.id + "_s", o.t, "s"});
   r.objectives = m.results;
-  r.critical = m.critical;
-  r.timeline = m.timeline;
+  r.critical.assign(m.critical.begin(), m.critical.begin() + static_cast<std::ptrdiff_t>(m.critical_n));
+  r.timeline.assign(m.timeline.begin(), m.timeline.begin() + static_cast<std::ptrdiff_t>(m.timeline_n));
   r.curves = m.curves;
   return r;
 }
