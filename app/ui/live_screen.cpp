@@ -10,6 +10,7 @@
 
 #include "input/ui_hands.h"
 #include "platform/backend.h"
+#include "ui/screens/widgets.h"
 
 namespace app {
 
@@ -68,6 +69,18 @@ void LiveScreen::DrawCatalog(const rt::LiveFrame& f) {
         if (ImGui::SmallButton("Remove")) {
           rt::LoopCommand c = rt::SimLoop::Command(rt::LoopCommand::Remove);
           c.slot = k;
+          loop.Post(c);
+        }
+      }
+    } else if (!fits_[k].empty() && !tray_.empty()) {
+      // an exercise's tray: a button for each of its devices that fits this slot (none chosen for you)
+      ImGui::Text("slot %d%s%s:", k + 1, slot_names_[k].empty() ? "" : " ", slot_names_[k].c_str());
+      for (const std::string& id : fits_[k]) {
+        ImGui::SameLine();
+        if (ui::Button(("Insert " + id).c_str())) {
+          rt::LoopCommand c = rt::SimLoop::Command(rt::LoopCommand::Insert);
+          c.slot = k;
+          std::snprintf(c.device, sizeof c.device, "%s", id.c_str());
           loop.Post(c);
         }
       }

@@ -131,3 +131,55 @@ TEST_F(UiDrive, TheNextStageOpensOnlyOnceTheRuleIsMet) {
   EXPECT_EQ(pclose(p), 0) << out;
   EXPECT_NE(out.find("stage 2 Coronary intervention: balloon and stent: open"), std::string::npos) << out;
 }
+
+// The exercise screen driven by keys through ui-drive (stepped clock, OSMesa): Finish stores the
+// scored attempt, Complete, with a record that `irsim replay verify` accepts after `irsim attempts
+// export`; Abort stores it Aborted with its record
+TEST_F(UiDrive, AnExerciseDrivenByKeysIsFinishedScoredStoredAndItsRecordVerifies) {
+  MakeDb();
+  const auto r = Drive("exercise_finish.events");
+  ASSERT_EQ(r.code, 0) << r.all();
+  EXPECT_TRUE(std::filesystem::exists(dir_ + "/shots/exercise.png"));
+  auto s = assess::Store::Open(db_);
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  auto tom = s->Login("tom", kTraineePw, 0);
+  ASSERT_TRUE(tom.ok());
+  auto list = s->ListAttempts(*tom, {});
+  ASSERT_TRUE(list.ok());
+  ASSERT_EQ(list->size(), 1u);
+  const assess::AttemptRow& a = list->front();
+  EXPECT_EQ(a.status, assess::AttemptStatus::Complete);
+  EXPECT_FALSE(a.pass);
+  auto d = s->GetAttempt(*tom, a.id);
+  ASSERT_TRUE(d.ok());
+  const assess::Metric* contrast = nullptr;
+  for (const auto& m : d->metrics)
+    if (m.name == "contrast_mL") contrast = &m;
+  ASSERT_NE(contrast, nullptr);
+  EXPECT_GT(contrast->value, 0) << "the I key's injection is in the stored metrics";
+  // the stored record, exported, verifies as a scripted one does
+  std::ofstream(dir_ + "/pw") << kTraineePw << "\n";
+  const std::string rec = dir_ + "/window.irsim-replay";
+  const std::string cmd = std::string("\"") + IRSIM_EXE + "\" attempts export " + std::to_string(a.id) + " --record " + rec +
+                          " --as tom --db " + db_ + " < " + dir_ + "/pw > /dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const auto v = Irsim("replay verify " + rec);
+  EXPECT_EQ(v.code, 0) << v.all();
+}
+
+TEST_F(UiDrive, AnAbortedExerciseIsStoredAbortedWithItsRecord) {
+  MakeDb();
+  const auto r = Drive("exercise_abort.events");
+  ASSERT_EQ(r.code, 0) << r.all();
+  auto s = assess::Store::Open(db_);
+  ASSERT_TRUE(s.ok());
+  auto tom = s->Login("tom", kTraineePw, 0);
+  ASSERT_TRUE(tom.ok());
+  auto list = s->ListAttempts(*tom, {});
+  ASSERT_TRUE(list.ok());
+  ASSERT_EQ(list->size(), 1u);
+  EXPECT_EQ(list->front().status, assess::AttemptStatus::Aborted);
+  auto rec = s->ReadRecord(*tom, list->front().id);
+  ASSERT_TRUE(rec.ok()) << rec.error().message;
+  EXPECT_GT(rec->size(), 100u);
+}

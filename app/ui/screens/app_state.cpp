@@ -142,6 +142,7 @@ bool AppState::RefreshHome(const assess::Actor& actor) {
 
 bool AppState::busy() {
   if (task) return true;
+  if (exercise && exercise->screen.opening()) return true;  // the exercise's World is being built
   return cards_.wait_for(std::chrono::seconds(0)) != std::future_status::ready;
 }
 

@@ -1,6 +1,6 @@
-// The exercise in the window. Until the exercise screen (exercise_screen.h, ExerciseSession)
-// lands, Start opens the procedure screen on the exercise's anatomy as ungraded practice, and
-// says so on screen: nothing is stored and no debrief follows.
+// The exercise in the window: the exercise screen (exercise_screen.h) opened on the briefing's
+// exercise for the logged-in actor, its attempt stored as it runs; finished, the debrief opens
+// with what the attempt did to progression; aborted, back to the briefing; failed, a dialog.
 #include <imgui.h>
 
 #include "ui/screens/screens.h"
@@ -16,25 +16,26 @@ void DrawExercise(AppState& app, Router& go) {
     go.Pop();
     return;
   }
-  if (!app.exercise) app.exercise = std::make_unique<ExerciseView>(card->entry->exercise, app.options.realtime, app.options.frame_s);
-  if (!app.exercise->practice.Draw()) {
-    app.Dialog("The exercise's anatomy could not open", app.exercise->practice.problem());
-    app.exercise.reset();
-    go.Pop();
-    return;
+  if (!app.exercise) {
+    app.exercise = std::make_unique<ExerciseView>();
+    if (app.store && go.actor)
+      if (auto p = assess::ReadProgress(*app.store, *go.actor, go.actor->name)) app.exercise->before = std::move(*p);
+    ExerciseScreenOptions o;
+    o.realtime = app.options.realtime;
+    o.frame_s = app.options.frame_s;
+    app.exercise->screen.Open(*card->entry, app.store ? &*app.store : nullptr, go.actor.value_or(assess::Actor{}), o);
   }
-  const ImGuiViewport* vp = ImGui::GetMainViewport();
-  ImGui::SetNextWindowPos(ImVec2(vp->Size.x * 0.5f, vp->Size.y - 8), 0, ImVec2(0.5f, 1));
-  ImGui::Begin("exercise-note", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize);
-  ui::ColoredText(ui::kAmber, "Ungraded practice on the anatomy of %s: the graded exercise screen is not in this build yet.",
-                  card->entry->exercise.title.c_str());
-  ImGui::SameLine();
-  if (ui::Button("Back to the briefing")) {
-    app.exercise.reset();
-    go.open_exercise.clear();
-    go.Pop();
-  }
-  ImGui::End();
+  const ExerciseOutcome out = app.exercise->screen.Draw();
+  if (out.state == ExerciseOutcome::State::Opening || out.state == ExerciseOutcome::State::Running) return;
+  std::string change;
+  if (out.state == ExerciseOutcome::State::Finished && app.exercise->before && app.store && go.actor)
+    if (auto after = assess::ReadProgress(*app.store, *go.actor, go.actor->name))
+      change = assess::ProgressChange(*app.exercise->before, *after, card->entry->exercise.id);
+  app.exercise.reset();
+  go.open_exercise.clear();
+  go.Pop();  // back to the briefing (the debrief goes on top of it: Retry is the briefing's Start)
+  if (out.state == ExerciseOutcome::State::Finished && out.attempt > 0) GoDebrief(app, go, out.attempt, change);
+  else if (out.state == ExerciseOutcome::State::Failed) app.Dialog("The attempt could not go on", out.message);
 }
 
 }  // namespace app

@@ -83,6 +83,8 @@ class ExerciseScreen {
   void Abort(const std::string& why);
   /// The exercise has been opened and not yet finished or aborted.
   bool running() const;
+  /// Its World is still being built (Draw shows the progress bar): background work, for ui-drive.
+  bool opening() const;
 
   struct Impl;  ///< exercise_screen.cpp
 

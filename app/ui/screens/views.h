@@ -5,11 +5,14 @@
 
 #include <future>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "assess/exercise.h"
+#include "assess/progression.h"
 #include "run/live_session.h"
 #include "ui/live_screen.h"
+#include "ui/screens/exercise_screen.h"
 
 namespace app {
 
@@ -37,12 +40,11 @@ class PracticeView {
   std::unique_ptr<LiveScreen> screen_;
 };
 
-/// The open exercise (until the exercise screen lands: ungraded practice on its anatomy).
-class ExerciseView {
- public:
-  ExerciseView(const assess::Exercise& x, bool realtime, double frame_s)
-      : practice(x.preset.empty() ? x.anatomy : x.anatomy + ":" + x.preset, realtime, frame_s) {}
-  PracticeView practice;
+/// The open exercise: the exercise screen (the graded attempt) and the trainee's progress before
+/// it, for the debrief's sentence on what the attempt changed.
+struct ExerciseView {
+  ExerciseScreen screen;
+  std::optional<assess::Progress> before;
 };
 
 /// A progress bar in the middle of the viewport (long work whose end is not known: it
