@@ -1,5 +1,8 @@
 #include "ui/atlas_screen.h"
 
+#include <map>
+#include <mutex>
+
 #include <imgui.h>
 
 #include <cstdio>
@@ -13,19 +16,46 @@ namespace app {
 
 AtlasScreen::AtlasScreen() : names_(AnatomyNames()) {}
 
-bool AtlasScreen::Select(const std::string& name) {
+namespace {
+// an anatomy as the atlas shows it: its lumen and its wall mesh (seconds to build: kept for the
+// process, so the atlas opens at once the second time)
+struct AtlasEntry {
+  sim::VesselTreeDesc tree;
+  std::shared_ptr<const sim::Anatomy> anatomy;
+  sim::TriMesh mesh;
+  sim::MeshReport report;
+};
+sim::Result<std::shared_ptr<const AtlasEntry>> CachedAnatomy(const std::string& name) {
+  static std::mutex mu;
+  static std::map<std::string, std::shared_ptr<const AtlasEntry>> cache;
+  std::lock_guard<std::mutex> lock(mu);
+  if (auto it = cache.find(name); it != cache.end()) return it->second;
   auto loaded = LoadAnatomy(name);
+  if (!loaded) return loaded.error();
+  auto e = std::make_shared<AtlasEntry>();
+  e->tree = std::move(loaded->tree);
+  e->anatomy = std::move(loaded->anatomy);
+  e->mesh = e->anatomy->WallMesh(0.5e-3);
+  e->report = sim::InspectMesh(e->mesh);
+  cache[name] = e;
+  return std::shared_ptr<const AtlasEntry>(e);
+}
+}  // namespace
+
+bool AtlasScreen::Select(const std::string& name) {
+  auto loaded = CachedAnatomy(name);
   if (!loaded) {
     status_ = loaded.error().message;
     return false;
   }
+  const AtlasEntry& e = *loaded.value();
   const size_t colon = name.rfind(':');
   selected_ = name.substr(0, colon);
   preset_ = colon == std::string::npos ? "" : name.substr(colon + 1);
-  tree_ = std::move(loaded->tree);
-  anatomy_ = std::move(loaded->anatomy);
-  mesh_ = anatomy_->WallMesh(0.5e-3);
-  const sim::MeshReport r = sim::InspectMesh(mesh_);
+  tree_ = e.tree;
+  anatomy_ = e.anatomy;
+  mesh_ = e.mesh;
+  const sim::MeshReport r = e.report;
   char buf[256];
   std::snprintf(buf, sizeof buf, "%s: %zu segments, %zu lesions; wall mesh %d triangles, %s, volume %.0f mL",
                 name.c_str(), tree_.segments.size(), tree_.lesions.size(), r.triangles,

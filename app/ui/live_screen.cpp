@@ -322,8 +322,15 @@ void LiveScreen::DrawLayout(const rt::LiveFrame& f) {
               desc.source == rt::LiveDesc::Source::Script   ? desc.script_path.c_str()
               : desc.source == rt::LiveDesc::Source::Haptic ? "instrument tracker"
                                                             : "keyboard / mouse / gamepad");
-  ImGui::SameLine();
-  if (ImGui::SmallButton("Atlas")) atlas_ = true;
+  // the atlas from free practice pauses the simulation while it is open (Frame resumes it);
+  // an exercise's clock is not stopped for it, so it has no atlas button
+  if (!session_.external()) {
+    ImGui::SameLine();
+    if (ui::Button("Atlas")) {
+      atlas_ = true;
+      if (!paused_) session_.loop().Pause(), atlas_paused_ = true;
+    }
+  }
   ImGui::SameLine();
   ImGui::Checkbox("developer", &developer_);
   panel_.DrawBanner(f);
@@ -361,6 +368,7 @@ void LiveScreen::DrawLayout(const rt::LiveFrame& f) {
 
 void LiveScreen::Frame() {
   rt::SimLoop& loop = session_.loop();
+  if (atlas_paused_) loop.Resume(), atlas_paused_ = false;  // drawn again: the atlas is closed
   input::ReadGlfwGamepad(hands_);
   if (input::HandDriver* driver = session_.hands()) {
     input::ReadImGuiHands(hands_, !ImGui::GetIO().WantCaptureMouse);

@@ -109,7 +109,8 @@ class LiveScreen {
   float az_ = -30;
   // the controls
   float inject_mL_ = 8, inject_rate_ = 4, lao_ = 0, cra_ = 0;
-  bool carm_edit_ = false;  ///< the C-arm sliders were moved and not yet sent (else they show the pose in force)
+  bool carm_edit_ = false;
+  bool atlas_paused_ = false;  ///< the Atlas button paused the loop (resumed when the screen is drawn again)  ///< the C-arm sliders were moved and not yet sent (else they show the pose in force)
   bool developer_ = false;
   std::function<void(const rt::LiveFrame&)> exercise_panel_, banner_;
   int pulse_index_ = 2;

@@ -5,6 +5,9 @@
 //     loading on a worker), the database opened and checked, the login screen's first frame.
 //   BM_LoginToHome: "Log in" clicked with the right password: the argon2id check on its worker,
 //     the progress read, the home's first frame drawn with the curriculum map.
+//   BM_HomeToExercise (issue 20: at most 2 s with a progress bar): the briefing's Start clicked:
+//     the exercise's World built on a worker behind the progress bar, the attempt begun in the
+//     store, the exercise screen's first frame (monitors, objectives, limits) drawn.
 #include <benchmark/benchmark.h>
 #include <imgui.h>
 #include <unistd.h>
@@ -92,6 +95,48 @@ void BM_LoginToHome(benchmark::State& state) {
   ImGui::DestroyContext();
 }
 BENCHMARK(BM_LoginToHome)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_HomeToExercise(benchmark::State& state) {
+  const std::string db = Db();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;
+  std::string error;
+  auto backend = app::CreateOffscreenBackend(1500, 900, &error);
+  if (!backend) return state.SkipWithError(error.c_str());
+  for (auto _ : state) {
+    state.PauseTiming();
+    {
+      app::AppOptions o;
+      o.db_path = db;
+      o.realtime = false;
+      app::AppState a(o);
+      app::Router go;
+      app::OpenFirstScreen(a, go);
+      app::UiDriver d(*backend, a, go);
+      (void)d.Click("Name");
+      (void)d.Type("tom");
+      (void)d.Click("Password");
+      (void)d.Type("trainee-pw-1");
+      (void)d.Click("Log in");
+      (void)d.Click("Diagnostic left coronary angiography (JL4, femoral)");
+      (void)d.Settle();
+      state.ResumeTiming();
+      sim::Status clicked = d.Click("Start");
+      if (clicked) clicked = d.Settle();  // the World built (the progress bar meanwhile), then the first frames
+      state.PauseTiming();
+      if (!clicked || go.top().screen != app::Screen::Exercise || d.screen_text().find("Objectives") == std::string::npos) {
+        state.SkipWithError(("the exercise screen did not open: " + (clicked ? d.screen_text().substr(0, 300) : clicked.error().message)).c_str());
+        break;
+      }
+      (void)d.Click("Abort");
+      (void)d.Click("Abort the attempt");
+    }
+    state.ResumeTiming();
+  }
+  backend.reset();
+  ImGui::DestroyContext();
+}
+BENCHMARK(BM_HomeToExercise)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 
 }  // namespace
 

@@ -2,6 +2,9 @@
 // monitor): the whole screen drawn offscreen (OSMesa) at 1500 x 900 while the fluoroscopy pedal
 // is down in the cusp-shot script, so every frame exposes a new pulse (the loop is stepped by
 // 1/15 s between frames, one pulse at 15 pps); and the same screen holding its last image.
+// BM_ProcedureScreenWithLoop: the same two with the 1 kHz loop running on its own thread beside
+// the UI (the hands' driver, two instruments in, the pedal down at 30 pps: a new pulse about
+// every UI frame at 30 Hz, or the pedal up: the image held).
 #include <benchmark/benchmark.h>
 #include <imgui.h>
 
@@ -59,6 +62,62 @@ void BM_ProcedureScreen(benchmark::State& state) {
   ImGui::DestroyContext();
 }
 BENCHMARK(BM_ProcedureScreen)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(30);
+
+void BM_ProcedureScreenWithLoop(benchmark::State& state) {
+  const bool exposing = state.range(0) != 0;
+  app::rt::LiveDesc d;
+  d.source = app::rt::LiveDesc::Source::Hands;
+  d.insert = {"cath-5f-jl4", "wire-035-j-hydro"};
+  d.fifo = true;
+  auto built = app::rt::LiveSession::Build(d);
+  if (!built) return state.SkipWithError(built.error().message.c_str());
+  app::rt::LiveSession& session = *built.value();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;
+  std::string error;
+  auto backend = app::CreateOffscreenBackend(1500, 900, &error);
+  if (!backend) {
+    ImGui::DestroyContext();
+    return state.SkipWithError(error.c_str());
+  }
+  {
+    app::LiveScreen screen(session);
+    session.loop().StepNow(300);  // the instruments 0.3 s in
+    session.loop().Start();
+    app::rt::LoopCommand c = app::rt::SimLoop::Command(app::rt::LoopCommand::Procedure);
+    c.procedure.fluoro = sim::ProcedureCommand::Pedal::On;
+    c.procedure.pulse_rate = 30;
+    session.loop().Post(c);
+    for (int i = 0; i < 10; ++i) {  // the first pulses, the renderer made
+      backend->NewFrame();
+      screen.Frame();
+      backend->Present();
+    }
+    if (!exposing) {
+      c.procedure.fluoro = sim::ProcedureCommand::Pedal::Off;
+      session.loop().Post(c);
+      for (int i = 0; i < 5; ++i) {
+        backend->NewFrame();
+        screen.Frame();
+        backend->Present();
+      }
+    }
+    const int64_t before = screen.exposures();
+    for (auto _ : state) {
+      backend->NewFrame();
+      screen.Frame();
+      backend->Present();
+    }
+    session.loop().Stop();
+    state.counters["exposures_per_frame"] =
+        static_cast<double>(screen.exposures() - before) / static_cast<double>(state.iterations());
+    state.counters["loop_late_wakes"] = static_cast<double>(session.loop().stats().late_wakes);
+    state.counters["loop_steps"] = static_cast<double>(session.loop().stats().steps);
+  }
+  backend.reset();
+  ImGui::DestroyContext();
+}
+BENCHMARK(BM_ProcedureScreenWithLoop)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(60);
 
 }  // namespace
 

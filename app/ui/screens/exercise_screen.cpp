@@ -246,8 +246,11 @@ void ExerciseScreen::Impl::DrawPanel(const rt::LiveFrame& f) {
   for (int i = 0; i < progress.objective_count; ++i) {
     const SessionProgress::Objective& o = progress.objective[i];
     const std::string words = i < static_cast<int>(ex.objectives.size()) ? ObjectiveWords(ex.objectives[i]) : o.id;
-    if (o.met) ImGui::TextColored(kGreen, "[x] %s  (%.1f s)", words.c_str(), o.t);
-    else ImGui::Text("[ ] %s%s", words.c_str(), o.required ? "" : " (optional)");
+    // wrapped to the panel: an objective is never cut off
+    if (o.met) ImGui::PushStyleColor(ImGuiCol_Text, kGreen);
+    if (o.met) ImGui::TextWrapped("[x] %s  (met at %.1f s)", words.c_str(), o.t);
+    else ImGui::TextWrapped("[ ] %s%s", words.c_str(), o.required ? "" : " (optional)");
+    if (o.met) ImGui::PopStyleColor();
   }
   ImGui::Separator();
   const sim::ProcedureSummary& p = f.out.procedure;
