@@ -172,10 +172,6 @@ sim::Result<std::unique_ptr<ExerciseSession>> ExerciseSession::Create(const asse
   s->exercise_ = ex;
   s->desc_ = desc;
   s->anatomy_name_ = ex.preset.empty() ? ex.anatomy : ex.anatomy + ":" + ex.preset;
-  if (!ex.start_instruments.empty())
-    return sim::MakeError(sim::ErrorCode::Invalid,
-                          ex.source + ": $.start: a start with instruments in place is not playable yet (the script "
-                                      "player cannot take over pre-placed slots)");
   auto content = RunContent::Load(s->anatomy_name_);
   if (!content) return content.error();
   s->content_ = std::move(content.value());
@@ -184,6 +180,9 @@ sim::Result<std::unique_ptr<ExerciseSession>> ExerciseSession::Create(const asse
   auto world = s->content_->MakeWorld(s->world_desc_);
   if (!world) return world.error();
   s->world_ = std::move(world.value());
+  // the exercise's start state (no input-log entry: a replay takes it from the exercise text)
+  if (sim::Status st = PlaceStart(*s->world_, ex); !st) return st.error();
+  for (size_t k = 0; k < ex.start.size(); ++k) s->held_[k] = s->world_->instrument(static_cast<int>(k)).device;
   const sim::VesselTreeDesc& tree = s->content_->tree();
   auto engine = assess::MetricsEngine::Create(ex, tree, desc.slot_names);
   if (!engine) return engine.error();

@@ -14,7 +14,7 @@
 
 #include "cli/exercise_run.h"
 #include "realtime/clock.h"
-#include "realtime/live_session.h"
+#include "run/live_session.h"
 #include "session/exercise_session.h"
 #include "ui/live_screen.h"
 
@@ -127,9 +127,12 @@ static std::vector<std::string> WindowSlotNames(const ExerciseEntry& e) {
         names.size() < static_cast<size_t>(sim::kMaxInstruments))
       names.push_back(n);
   };
+  // the start's instruments hold the first slots, by their names
+  std::vector<std::string> start;
+  for (const assess::StartInstrument& si : e.exercise.start) start.push_back(si.name), add(si.name);
   std::string expert = e.path;
   if (expert.size() > 5 && expert.ends_with(".json")) expert = expert.substr(0, expert.size() - 5) + ".expert.txt";
-  if (auto script = sim::LoadScript(expert))
+  if (auto script = sim::LoadScript(expert, start))
     for (const sim::ScriptAction& a : script.value().actions)
       if (a.verb == sim::ActionVerb::Insert || a.verb == sim::ActionVerb::Place) add(a.instrument);
   for (const assess::ObjectiveDesc& o : e.exercise.objectives) add(o.instrument);
