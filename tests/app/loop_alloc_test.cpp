@@ -156,7 +156,7 @@ namespace {
 struct MarkedFeed : rt::StepObserver {
   explicit MarkedFeed(app::ExerciseSession& s) : session(s) {}
   bool OnStep(const sim::StepInput& in, const sim::StepOutput& out) override {
-    simtest::MarkThisThread(true);
+    simtest::MarkThisThread();
     session.Record(in, out);
     return !session.ended();
   }
@@ -209,7 +209,7 @@ TEST(LoopAllocations, AnExerciseAttemptOnTheLoopAllocatesNothingOnItsThreadWhile
   }
   loop.Start();
   rt::SleepUntil(rt::NowNs() + 300000000, 0);  // the inserts (they allocate) are done by then
-  const long before = simtest::MarkedAllocations();
+  const long before = simtest::MarkedThreadAllocations();
   input::HandState h;
   for (int i = 0; i < 150; ++i) {  // 2.5 s at 60 Hz: the journal writes twice
     h.held[static_cast<int>(input::Action::Push)] = i % 20 < 15;
@@ -219,7 +219,7 @@ TEST(LoopAllocations, AnExerciseAttemptOnTheLoopAllocatesNothingOnItsThreadWhile
     hands.hands().Publish();
     rt::SleepUntil(rt::NowNs() + 16666667, 0);
   }
-  const long during = simtest::MarkedAllocations() - before;
+  const long during = simtest::MarkedThreadAllocations() - before;
   loop.Stop();
   EXPECT_EQ(during, 0) << "allocations on the loop's thread in 2.5 s of an exercise attempt at 1 kHz";
   EXPECT_GE(journals.load(), 2) << "the journal thread wrote the attempt at least once a second";

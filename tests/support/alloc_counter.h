@@ -7,10 +7,10 @@ namespace simtest {
 
 /// Calls of the global operator new and new[] in this process so far, from any thread.
 long Allocations();
-
-/// Marks the calling thread as the one a test watches (e.g. the real-time loop's), or unmarks it;
-/// MarkedAllocations() counts the calls made on marked threads only.
-void MarkThisThread(bool marked);
-long MarkedAllocations();
+/// Marks the calling thread (e.g. a loop's thread, from its first callback): its allocations are
+/// also counted apart, so a test can hold one thread to zero while others allocate.
+void MarkThisThread();
+/// Calls of the global operator new and new[] so far on threads that marked themselves.
+long MarkedThreadAllocations();
 
 }  // namespace simtest
