@@ -3,6 +3,7 @@
 // carotid injection) are run once per suite and snapshotted; every picture is drawn from them.
 #include <gtest/gtest.h>
 
+#include "figures.h"
 #include "xvfb.h"
 
 #include <algorithm>
@@ -137,7 +138,7 @@ class CoronaryInjection : public ::testing::Test {
     delete run_;
   }
   void SetUp() override {
-    if (!Context()) GTEST_SKIP() << "no OSMesa context";
+    IRSIM_REQUIRE_GL(Context(), "OSMesa could not make a context");
     ASSERT_TRUE(renderer_);
   }
   static app::Picture Draw(const sim::WorldSnapshot& at, app::FrameRequest req = {}) {
@@ -168,7 +169,7 @@ TEST_F(CoronaryInjection, LadDarkensDuringTheInjectionOnly) {
     const double d_pre = CentrelineDarkening(pre, view, a, seg), d_mid = CentrelineDarkening(mid, view, a, seg);
     EXPECT_LT(std::fabs(d_pre), 8.0) << name << " before the injection";
     EXPECT_GT(d_mid, 15.0) << name << " during the injection";
-    std::printf("%s: %.1f grey levels darker than beside it before the shot, %.1f during it\n", name, d_pre, d_mid);
+    simtest::RecordFigures(name, "%s: %.1f grey levels darker than beside it before the shot, %.1f during it\n", name, d_pre, d_mid);
   }
 }
 
@@ -181,7 +182,7 @@ TEST_F(CoronaryInjection, BolusFrontMovesAlongTheTree) {
   const double dist = CentrelineDarkening(img, view, a, SegmentIndex(a, "LAD distal"));
   EXPECT_GT(prox, 15.0);
   EXPECT_LT(dist, 0.5 * prox);
-  std::printf("0.25 s into the shot: LAD proximal %.1f, distal %.1f grey levels darker than beside them\n", prox, dist);
+  simtest::RecordFigures("lad_bolus_front", "0.25 s into the shot: LAD proximal %.1f, distal %.1f grey levels darker than beside them\n", prox, dist);
 }
 
 // the 5F JL4's unbraided radiopaque tip shows darker than its polymer shaft 40 mm back (contrast
@@ -211,7 +212,7 @@ TEST_F(CoronaryInjection, CatheterShaftFainterThanItsTip) {
   ASSERT_TRUE(img.Inside(ct.px, ct.py, 16) && img.Inside(cs.px, cs.py, 16));
   const double tip_dark = img.Ring(ct.px, ct.py, 9) - img.Box(ct.px, ct.py, 1);
   const double shaft_dark = img.Ring(cs.px, cs.py, 9) - img.Box(cs.px, cs.py, 1);
-  std::printf("5F catheter: tip %.1f, shaft %.1f grey levels darker than round them\n", tip_dark, shaft_dark);
+  simtest::RecordFigures("catheter_tip_shaft", "5F catheter: tip %.1f, shaft %.1f grey levels darker than round them\n", tip_dark, shaft_dark);
   EXPECT_GT(tip_dark, shaft_dark + 8.0);
   EXPECT_GT(shaft_dark, 0.0) << "the shaft is still visible, faintly";
 }
@@ -259,7 +260,7 @@ class PciWire : public ::testing::Test {
     delete anatomy_;
   }
   void SetUp() override {
-    if (!Context()) GTEST_SKIP() << "no OSMesa context";
+    IRSIM_REQUIRE_GL(Context(), "OSMesa could not make a context");
     ASSERT_TRUE(renderer_);
   }
   static inline std::shared_ptr<const sim::Anatomy>* anatomy_ = nullptr;
@@ -295,7 +296,7 @@ TEST_F(PciWire, RadiopaqueTipVisibleWithAndWithoutContrast) {
       ASSERT_TRUE(img.Inside(tip.px, tip.py, 16));
       worst = std::min(worst, img.Ring(tip.px, tip.py, 8) - img.Box(tip.px, tip.py, 0));
     }
-    std::printf("0.014\" wire tip coil %s contrast: >= %.1f grey levels darker than round it\n",
+    simtest::RecordFigures("wire_tip_coil", "0.014\" wire tip coil %s contrast: >= %.1f grey levels darker than round it\n",
                 snap == before_ ? "without" : "with", worst);
     EXPECT_GT(worst, 12.0) << (snap == before_ ? "without contrast" : "with contrast");
   }
@@ -327,7 +328,7 @@ TEST_F(CoronaryInjection, DsaRemovesSpineAndRibsKeepsVessels) {
   const size_t n = order.size();
   const double fl_contrast = band(f, 0, n / 10) - band(f, n * 9 / 10, n);
   const double dsa_contrast = band(d, 0, n / 10) - band(d, n * 9 / 10, n);
-  std::printf("patient's densest tenth vs its lightest: %.1f grey levels in fluoroscopy, %.1f in DSA\n", fl_contrast,
+  simtest::RecordFigures("patient_dsa", "patient's densest tenth vs its lightest: %.1f grey levels in fluoroscopy, %.1f in DSA\n", fl_contrast,
               dsa_contrast);
   EXPECT_GT(fl_contrast, 40.0);
   EXPECT_LT(std::fabs(dsa_contrast), 4.0);
@@ -357,7 +358,7 @@ TEST_F(CoronaryInjection, NoiseFallsWithDosePerPulse) {
   EXPECT_GT(sigma[0], sigma[1]);
   EXPECT_GT(sigma[1], sigma[2]);
   // Poisson: four times the dose, half the noise (within 20 %)
-  std::printf("log-image noise at 0.25, 1, 4 x the dose per pulse: %.4f %.4f %.4f\n", sigma[0], sigma[1], sigma[2]);
+  simtest::RecordFigures("noise_sigma", "log-image noise at 0.25, 1, 4 x the dose per pulse: %.4f %.4f %.4f\n", sigma[0], sigma[1], sigma[2]);
   EXPECT_NEAR(sigma[0] / sigma[1], 2.0, 0.4);
   EXPECT_NEAR(sigma[1] / sigma[2], 2.0, 0.4);
 }
@@ -432,7 +433,7 @@ TEST_F(CoronaryInjection, RoadmapOverlaysTheStoredTree) {
   const Image road{view.width, view.height, renderer_->xray().ReadGrey()};
   const int seg = SegmentIndex(a, "LAD proximal");
   const double without = CentrelineDarkening(plain, view, a, seg), with = CentrelineDarkening(road, view, a, seg);
-  std::printf("LAD proximal before the shot: %.1f grey levels darker than beside it, %.1f with the roadmap\n", without,
+  simtest::RecordFigures("roadmap", "LAD proximal before the shot: %.1f grey levels darker than beside it, %.1f with the roadmap\n", without,
               with);
   EXPECT_LT(with, without - 15.0) << "the roadmap shows the vessel light";
 }
@@ -463,7 +464,7 @@ TEST_F(CoronaryInjection, ThreeDViewShowsWallInstrumentsAndCarm) {
 // injection from "guide" in the left common carotid, no rupture) at 46.3 s, 1.3 s into the shot:
 // the DSA frame the headless run writes (AP, a 30 cm field, the table 40 mm caudal)
 TEST(CarotidInjection, DsaShowsTheCarotidAndRemovesTheSpine) {
-  if (!Context()) GTEST_SKIP() << "no OSMesa context";
+  IRSIM_REQUIRE_GL(Context(), "OSMesa could not make a context");
   auto run = RunTo("neuro_type1_arch", "carotid_injection_dsa.txt", 46.3);
   ASSERT_TRUE(run);
   const sim::ContrastState& cs = run->world().procedure().contrast().state();
@@ -485,7 +486,7 @@ TEST(CarotidInjection, DsaShowsTheCarotidAndRemovesTheSpine) {
   const app::XrayView view = app::WorldView(run->world(), pose, 1024, 1024);
   const double ica = CentrelineDarkening(d, view, a, SegmentIndex(a, "left ICA cervical"));
   const double ica_fl = CentrelineDarkening(f, view, a, SegmentIndex(a, "left ICA cervical"));
-  std::printf("left ICA cervical: %.1f grey levels darker than beside it in DSA, %.1f in fluoroscopy\n", ica, ica_fl);
+  simtest::RecordFigures("ica_dsa", "left ICA cervical: %.1f grey levels darker than beside it in DSA, %.1f in fluoroscopy\n", ica, ica_fl);
   EXPECT_GT(ica, 25.0);
   // the cervical spine's bodies: their centres against 22 mm to the side, fluoroscopy vs DSA
   std::vector<double> df, dd;
@@ -499,7 +500,7 @@ TEST(CarotidInjection, DsaShowsTheCarotidAndRemovesTheSpine) {
     dd.push_back(d.Box(q.px, q.py, 3) - d.Box(p.px, p.py, 3));
   }
   ASSERT_GE(df.size(), 3u);
-  std::printf("cervical vertebral bodies: %.1f grey levels darker than beside them in fluoroscopy, %.1f in DSA\n",
+  simtest::RecordFigures("vertebrae_dsa", "cervical vertebral bodies: %.1f grey levels darker than beside them in fluoroscopy, %.1f in DSA\n",
               Median(df), Median(dd));
   EXPECT_GT(Median(df), 10.0);
   EXPECT_LT(std::fabs(Median(dd)), 3.0);
@@ -512,7 +513,7 @@ TEST(CarotidInjection, DsaShowsTheCarotidAndRemovesTheSpine) {
 // noise-free) the stent's outline is darker with its struts than the same frame without them (the
 // darkest tenth by >= 3 grey levels, the mean by > 1), nothing else changes, and the 3D view draws them
 TEST(DeployedStent, StrutsShow) {
-  if (!Context()) GTEST_SKIP() << "no OSMesa context";
+  IRSIM_REQUIRE_GL(Context(), "OSMesa could not make a context");
   auto run = RunTo("pci_standard:lad_prox_70", "lad_predilate_stent.txt", 42.5);
   ASSERT_TRUE(run);
   const auto stents = run->world().procedure().stents();
@@ -528,7 +529,7 @@ TEST(DeployedStent, StrutsShow) {
   app::XrayFrame& frame = fr.value()->frame();
   app::FillXrayFrame(run->world(), fr.value()->anatomy(), frame);
   ASSERT_GT(frame.struts.size(), 100u);
-  std::printf("stent: %.1f mm long, %.2f mm across, %d crowns, struts %.0f um, metal coverage %.2f, %zu strut pieces\n", st.length * 1e3,
+  simtest::RecordFigures("stent_geometry", "stent: %.1f mm long, %.2f mm across, %d crowns, struts %.0f um, metal coverage %.2f, %zu strut pieces\n", st.length * 1e3,
               st.diameter * 1e3, st.crowns, st.strut_thickness * 1e6, st.metal_coverage, frame.struts.size());
   app::XrayChain chain;
   fr.value()->xray().Expose(frame, view, chain);
@@ -555,7 +556,7 @@ TEST(DeployedStent, StrutsShow) {
     }
   std::sort(d.begin(), d.end());
   const double p90 = d[d.size() * 9 / 10], mean = std::accumulate(d.begin(), d.end(), 0.0) / d.size();
-  std::printf("stent (%zu pixels): struts darken it by %.1f grey levels on average, its darkest tenth by >= %.1f; "
+  simtest::RecordFigures("stent_struts", "stent (%zu pixels): struts darken it by %.1f grey levels on average, its darkest tenth by >= %.1f; "
               "%d pixels outside it change\n", d.size(), mean, p90, outside);
   // faint, as thin-strut cobalt-chromium stents are at fluoroscopy energies (one effective
   // energy, 60 keV, here: the README's limits)
@@ -595,7 +596,7 @@ struct OwnCarm {
 // small iodine spheres at known points land (centroid of their dark pixels) within 2 px of the
 // test's own projection, for several poses; --project prints the same pixels
 TEST(CarmGeometry, KnownPointsLandWherePredicted) {
-  if (!Context()) GTEST_SKIP() << "no OSMesa context";
+  IRSIM_REQUIRE_GL(Context(), "OSMesa could not make a context");
   auto r = app::XrayRenderer::Create();
   ASSERT_TRUE(r) << r.error().message;
   app::XrayAnatomy empty;
@@ -648,7 +649,7 @@ TEST(CarmGeometry, KnownPointsLandWherePredicted) {
       EXPECT_NEAR(dp.py, row, 1e-6);
     }
   }
-  std::printf("rendered sphere centroids vs the test's own projection: at most %.2f px off\n", worst);
+  simtest::RecordFigures("projection_error", "rendered sphere centroids vs the test's own projection: at most %.2f px off\n", worst);
 }
 
 TEST(RenderCli, ProjectPrintsThePredictedPixels) {
