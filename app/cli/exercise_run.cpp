@@ -362,7 +362,7 @@ sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& ex, const std
       rec.events.push_back({step, static_cast<int>(ev.kind), ev.instrument, ev.time, ev.segment, ev.force, ev.value});
     }
     const bool read_opacity = step % kOpacityEvery == 0;
-    if (read_opacity) Opacity(world, tree, opaque, nullptr);
+    if (read_opacity) assess::ContrastLevels(world, tree, opaque);
     engine->Feed(out, read_opacity ? std::span<const uint8_t>(opaque) : std::span<const uint8_t>(),
                  world.procedure().stents());
     if (step % hash_every == 0) rec.hashes.push_back({step, world.StateHash()});

@@ -283,7 +283,7 @@ void ExerciseSession::Record(const sim::StepInput& in, const sim::StepOutput& ou
     r.events.Commit();
   }
   const bool read_opacity = step_ % kOpacityEvery == 0;
-  if (read_opacity) Opacity(*world_, tree, opaque_, nullptr);
+  if (read_opacity) assess::ContrastLevels(*world_, tree, opaque_);
   const size_t critical_before = engine_->critical().size();
   engine_->Feed(out, read_opacity ? std::span<const uint8_t>(opaque_) : std::span<const uint8_t>(),
                 world_->procedure().stents());

@@ -3,6 +3,11 @@
 // other input is which segments the contrast opacifies now (for `image`).
 //
 // Choices, each a plain rule a trainee can be told:
+// - image: selective imaging only. During an injection that started with the injecting tip in one
+//   of the objective's `from` segments, with X-ray on and the C-arm in the view, every target
+//   segment's contrast (at its middle, as a share of the injected concentration, 1/255 steps)
+//   reaches min_peak_pct (until kImageTail after the injection ends, as the bolus runs off): a
+//   root or arch shot reaches a few percent in every branch alike;
 // - wall contact: a tip's wall force rising above 0.05 N after being below 0.02 N (hysteresis, so
 //   a tip resting on the wall is one contact, not one per step);
 // - time above warning: any tip above its segment's warning force, scaled up for tips wider than
@@ -34,6 +39,7 @@
 
 #include "sim/device.h"
 #include "sim/world.h"
+#include "sim/world.h"
 
 namespace assess {
 
@@ -49,6 +55,7 @@ constexpr size_t kTimelineCapacity = 4096;
 constexpr int kForceWindow = 20;                         // steps averaged (20 ms at 1 kHz)
 constexpr double kCriticalDissectionType = 2;            // NHLBI type C (A = 0)
 constexpr double kBlindWindow = 0.5;                     // unit: s
+constexpr double kImageTail = 1.0;                       // an image counts this long after its injection (unit: s)
 
 const MetricInfo kMetrics[] = {
     {"procedure_time_s", "s", "procedure time"},
@@ -127,6 +134,19 @@ const MetricValue* FindValue(const RunSummary& run, const std::string& name) {
   return nullptr;
 }
 
+void ContrastLevels(const sim::World& world, const sim::VesselTreeDesc& tree, std::vector<uint8_t>& level) {
+  const sim::ContrastModel& c = world.procedure().contrast();
+  const sim::ContrastState& st = c.state();
+  const int used = std::min(st.injections, static_cast<int>(st.log.size()));
+  const double inlet = used > 0 ? st.log[used - 1].inlet_fraction : 0;
+  level.assign(tree.segments.size(), 0);
+  if (!(inlet > 0)) return;
+  for (size_t s = 0; s < tree.segments.size(); ++s) {
+    const double f = c.FractionAt(static_cast<int>(s), 0.5 * sim::SegmentLengthMm(tree.segments[s]) * 1e-3);
+    level[s] = static_cast<uint8_t>(std::clamp(f / inlet, 0.0, 1.0) * 255 + 0.5);
+  }
+}
+
 struct MetricsEngine::Impl {
   Exercise ex;
   sim::VesselTreeDesc tree;
@@ -136,6 +156,9 @@ struct MetricsEngine::Impl {
   std::vector<std::vector<uint8_t>> target;  // per objective: target segments (reach: + descendants)
   std::vector<int> slot_of;                // per objective: instrument slot, -1 = any
   std::vector<const View*> view;           // per objective (image)
+  std::vector<std::vector<int>> from;      // per objective (image): segments the injection must start in
+  int inject_segment = -1;                 // the running injection's tip segment at its start
+  double last_injecting = -1e300;          // last time an injection ran (unit: s)
   struct CrossTarget { int segment = -1; double beyond = 0; };  // arc fraction past the lesion
   std::vector<CrossTarget> cross;
   std::vector<double> engaged_since;       // per objective (engage): -1 when not in place
@@ -258,6 +281,7 @@ sim::Result<std::unique_ptr<MetricsEngine>> MetricsEngine::Create(const Exercise
   m.target.assign(no, std::vector<uint8_t>(n, 0));
   m.slot_of.assign(no, -1);
   m.view.assign(no, nullptr);
+  m.from.assign(no, {});
   m.cross.assign(no, {});
   m.engaged_since.assign(no, -1);
   m.lesion_of.assign(no, -1);
@@ -288,6 +312,7 @@ sim::Result<std::unique_ptr<MetricsEngine>> MetricsEngine::Create(const Exercise
       segs.push_back(s);
     }
     if (o.kind == ObjectiveKind::Image) {
+      for (const std::string& name : o.from) m.from[i].push_back(sim::FindSegment(tree, name));
       m.view[i] = FindView(o.view);
       if (!m.view[i]) return sim::MakeError(sim::ErrorCode::Invalid, where(i) + "unknown view '" + o.view + "'");
     }
@@ -317,6 +342,7 @@ void MetricsEngine::Feed(const sim::StepOutput& out, std::span<const uint8_t> op
   m.time = t;
   m.proc = out.procedure;
   if (out.procedure.fluoro_on || out.procedure.cine_on) m.last_xray = t;
+  if (out.procedure.injecting) m.last_injecting = t;
   const int nseg = static_cast<int>(m.tree.segments.size());
 
   // forces and contacts
@@ -395,7 +421,10 @@ void MetricsEngine::Feed(const sim::StepOutput& out, std::span<const uint8_t> op
         break;
       }
       case sim::EventKind::ContrastWarning: m.AddTimeline(ev.time, "ContrastWarning", -1, -1, ev.value); break;
-      case sim::EventKind::InjectionStarted: m.AddTimeline(ev.time, "Injection", ev.instrument, ev.segment, ev.value); break;
+      case sim::EventKind::InjectionStarted:
+        m.inject_segment = ev.segment;
+        m.AddTimeline(ev.time, "Injection", ev.instrument, ev.segment, ev.value);
+        break;
       case sim::EventKind::InjectionRefused: m.AddTimeline(ev.time, "InjectionRefused", ev.instrument, ev.segment, ev.value); break;
       case sim::EventKind::CineStarted: m.AddTimeline(ev.time, "Cine", -1, -1, 0); break;
       case sim::EventKind::Dissection: {
@@ -514,9 +543,13 @@ void MetricsEngine::Feed(const sim::StepOutput& out, std::span<const uint8_t> op
         if (std::fabs(out.procedure.lao_deg - v->lao_deg) > o.tolerance_deg ||
             std::fabs(out.procedure.cra_deg - v->cra_deg) > o.tolerance_deg)
           break;
+        if (t - m.last_injecting > kImageTail) break;
+        if (!m.from[i].empty() && std::find(m.from[i].begin(), m.from[i].end(), m.inject_segment) == m.from[i].end())
+          break;
+        const double need = std::max(1.0, o.min_peak_pct * 2.55);  // levels are 1/255 of the injected concentration
         bool all = true;
         for (int s = 0; s < nseg && all; ++s)
-          if (m.target[i][s] && !opacified[s]) all = false;
+          if (m.target[i][s] && opacified[s] < need) all = false;
         if (all) m.Met(i, t);
         break;
       }

@@ -42,7 +42,7 @@ bool ReadObjective(const JsonNode& o, const sim::VesselTreeDesc& tree, const std
                    assess::ObjectiveDesc& d) {
   if (!o.ExpectObject() ||
       !o.OnlyKeys({"id", "kind", "instrument", "segments", "lesion", "hold_s", "view", "tolerance_deg", "coverage_pct",
-                   "required"}) ||
+                   "required", "from", "min_peak_pct"}) ||
       !o.String("id", d.id) ||
       !o.Enum<assess::ObjectiveKind>("kind",
                                      {{"reach", assess::ObjectiveKind::Reach},
@@ -84,6 +84,13 @@ bool ReadObjective(const JsonNode& o, const sim::VesselTreeDesc& tree, const std
       return o.Fail("view", "unknown view '" + d.view + "' (known: " + Join(assess::ViewNames()) + ")");
     if (!o.Number("tolerance_deg", sim::NumberSpec{"tolerance", "deg", 0, 45, true}, d.tolerance_deg, Need::Optional))
       return false;
+    if (!o.Number("min_peak_pct", sim::NumberSpec{"selective peak", "%", 0, 100, true}, d.min_peak_pct, Need::Optional) ||
+        !StringList(o, "from", d.from, Need::Optional))
+      return false;
+    JsonNode from = o.Get("from");
+    for (size_t i = 0; i < d.from.size(); ++i)
+      if (sim::FindSegment(tree, d.from[i]) < 0)
+        return from.At(i).Fail("unknown segment '" + d.from[i] + "' in anatomy '" + tree.name + "'");
   }
   return true;
 }

@@ -62,6 +62,11 @@ TEST_P(ShippedExercise, GamingScriptsFail) {
     EXPECT_FALSE(run.value().score.pass) << scripts.gaming[i] << "\n" << d;
     EXPECT_LE(run.value().score.score, assess::kFailedScoreCap) << scripts.gaming[i] << "\n" << d;
     if (scripts.gaming_kinds[i] == "blind-deployment") EXPECT_EQ(run.value().score.fail_reason, "blind-deployment") << d;
+    // a root or arch shot meets no image objective: the shot was not selective
+    if (scripts.gaming_kinds[i].ends_with("-shot"))
+      for (size_t k = 0; k < ex.objectives.size(); ++k)
+        if (ex.objectives[k].kind == assess::ObjectiveKind::Image)
+          EXPECT_FALSE(run.value().summary.objectives[k].met) << scripts.gaming[i] << ": " << ex.objectives[k].id;
     RecordProperty("gaming_" + scripts.gaming_kinds[i],
                    std::to_string(run.value().score.score) + " " + run.value().score.fail_reason);
   }

@@ -167,12 +167,13 @@ sim::StentRecord Stent(double coverage, double proximal_mm, double distal_mm) {
   return s;
 }
 
-/// One step at t with one event; the stent list as given.
+/// One step at t with one event, under fluoroscopy unless `blind`; the stent list as given.
 assess::RunSummary FeedOne(sim::EventKind kind, double value, std::span<const sim::StentRecord> stents,
-                           const char* detail = "") {
+                           const char* detail = "", bool blind = false) {
   auto e = assess::MetricsEngine::Create(StentExercise(), StentTree(), {"guide", "wire", "balloon"});
   EXPECT_TRUE(e.ok());
   sim::StepOutput out;
+  out.procedure.fluoro_on = !blind;
   out.time = 0.001;
   e.value()->Feed(out, {}, stents);
   out.time = 5;
@@ -238,6 +239,19 @@ TEST(StentMetrics, StentOffTheLesionMeetsNothingAndMissesNothing) {
   EXPECT_FALSE(r.objectives[0].met);
   EXPECT_TRUE(r.critical.empty());
   EXPECT_EQ(assess::Score(r, StentExercise().rubric).fail_reason, "objective-stent_lesion");
+}
+
+// issue 21, finding 2: a stent released or a balloon inflated with no X-ray is a critical error
+TEST(StentMetrics, DeployingWithoutFluoroscopyIsACriticalError) {
+  const sim::StentRecord s[1] = {Stent(1.0, 4.0, 3.5)};
+  const assess::RunSummary blind = FeedOne(sim::EventKind::StentDeployed, 3.0, s, "", true);
+  ASSERT_EQ(blind.critical.size(), 1u);
+  EXPECT_EQ(blind.critical[0].kind, "blind-deployment");
+  EXPECT_TRUE(blind.objectives[0].met);  // placed right, but nobody saw it: the rubric fails it
+  const assess::RunSummary inflated = FeedOne(sim::EventKind::BalloonInflated, 2.5, {}, "", true);
+  ASSERT_EQ(inflated.critical.size(), 1u);
+  EXPECT_EQ(inflated.critical[0].kind, "blind-deployment");
+  EXPECT_TRUE(FeedOne(sim::EventKind::BalloonInflated, 2.5, {}).critical.empty());
 }
 
 TEST(StentMetrics, DissectionAndPerforationAreCriticalErrors) {

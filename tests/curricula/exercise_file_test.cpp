@@ -207,6 +207,25 @@ TEST_F(ExerciseFile, StartRefusals) {
   EXPECT_NE(Refusal(j).find("$.start.instruments: "), std::string::npos) << Refusal(j);
 }
 
+// an image objective's selective terms: where the injection starts, the peak it needs
+TEST_F(ExerciseFile, ImageFromAndPeak) {
+  json j = Base();
+  auto r = curricula::ParseExercise(j.dump(), "ex.json", index_);
+  ASSERT_TRUE(r.ok());
+  EXPECT_DOUBLE_EQ(r.value().objectives[1].min_peak_pct, assess::kDefaultSelectivePeakPct);
+  j["objectives"][1]["from"] = {"left main"};
+  j["objectives"][1]["min_peak_pct"] = 25;
+  r = curricula::ParseExercise(j.dump(), "ex.json", index_);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r.value().objectives[1].from, std::vector<std::string>{"left main"});
+  EXPECT_DOUBLE_EQ(r.value().objectives[1].min_peak_pct, 25);
+  j["objectives"][1]["from"] = {"left mian"};
+  EXPECT_NE(Refusal(j).find("ex.json: $.objectives[1].from[0]: unknown segment 'left mian'"), std::string::npos) << Refusal(j);
+  j["objectives"][1]["from"] = {"left main"};
+  j["objectives"][1]["min_peak_pct"] = 0;
+  EXPECT_NE(Refusal(j).find("ex.json: $.objectives[1].min_peak_pct: "), std::string::npos) << Refusal(j);
+}
+
 json Curriculum() {
   return json::parse(R"({"format": "irsim-curriculum/1", "id": "c", "title": "C", "tracks": [
     {"id": "pci", "title": "PCI", "stages": [

@@ -12,7 +12,8 @@ namespace assess {
 enum class ObjectiveKind {
   Reach,   ///< an instrument's tip in one of the target segments
   Engage,  ///< a catheter's tip in the target segment (an ostial segment), stable for hold_s
-  Image,   ///< an injection that opacifies every target segment while the C-arm is within
+  Image,   ///< a selective injection (from the `from` segments) that brings every target segment
+           ///< to min_peak_pct of the injected concentration while the C-arm is within
            ///< tolerance_deg of the view and X-ray is on
   Cross,   ///< a wire's tip beyond a lesion (in the lesion's segment past it, or a descendant)
   Stent,   ///< a stent deployed on the lesion covering at least coverage_pct of its length
@@ -31,6 +32,9 @@ const View* FindView(const std::string& name);
 /// Every standard view's name, for messages.
 std::vector<std::string> ViewNames();
 
+/// An image objective's default threshold (ObjectiveDesc::min_peak_pct, unit: %).
+constexpr double kDefaultSelectivePeakPct = 10;
+
 struct ObjectiveDesc {
   std::string id;                    ///< unique within the exercise, e.g. "engage_lm"
   ObjectiveKind kind = ObjectiveKind::Reach;
@@ -41,6 +45,15 @@ struct ObjectiveDesc {
   std::string view;                  ///< image: a standard view name
   double tolerance_deg = 10;         ///< image: C-arm within this of the view (unit: deg)
   double coverage_pct = 90;          ///< stent: lesion length the stent must cover (unit: %)
+  /// image: where the injecting instrument's tip must be when the injection starts (one of these
+  /// segments, not their branches: a catheter in the ECA is not in the common carotid); empty =
+  /// anywhere (a file should name it: a root or arch shot is not selective)
+  std::vector<std::string> from;
+  /// image: each target segment's contrast at its middle must reach this share of the injected
+  /// concentration (unit: %). The default is above what a root or arch shot gives any branch
+  /// (measured: 3.6 % in every coronary from the aortic root, 1.1 % in the ICA from the arch) and
+  /// below a selective shot's (docs/exercises.md gives the figures).
+  double min_peak_pct = kDefaultSelectivePeakPct;
   bool required = true;
 };
 

@@ -22,6 +22,10 @@
 #include "sim/status.h"
 #include "sim/step_io.h"
 
+namespace sim {
+class World;
+}
+
 namespace assess {
 
 struct MetricValue {
@@ -87,6 +91,11 @@ const MetricInfo* FindMetric(const std::string& name);
 /// Value of a metric by name in a summary; nullptr if absent.
 const MetricValue* FindValue(const RunSummary& run, const std::string& name);
 
+/// Every segment's contrast level now, for MetricsEngine::Feed: the concentration at the segment's
+/// middle over the last injection's inlet concentration, 0..255 for 0..100 % (0 before any
+/// injection). `level` is resized to the tree's segments.
+void ContrastLevels(const sim::World& world, const sim::VesselTreeDesc& tree, std::vector<uint8_t>& level);
+
 class MetricsEngine {
  public:
   /// An engine for `exercise` in the tree it runs in (the preset applied); `slot_names[k]` is
@@ -95,7 +104,8 @@ class MetricsEngine {
   static sim::Result<std::unique_ptr<MetricsEngine>> Create(const Exercise& exercise, const sim::VesselTreeDesc& tree,
                                                             std::vector<std::string> slot_names);
 
-  /// One step. `opacified[s]` is nonzero when segment s is opacified now (size: segments, or
+  /// One step. `opacified[s]` is segment s's contrast now at its middle as a share of the last
+  /// injection's inlet concentration, 0..255 for 0..100 % (ContrastLevels; size: segments, or
   /// empty when not known this step: the image objective is then not checked).
   /// `stents` is the procedure's stent list now (sim::Procedure::stents()); empty when none.
   void Feed(const sim::StepOutput& out, std::span<const uint8_t> opacified,
