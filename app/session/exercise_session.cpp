@@ -221,6 +221,7 @@ sim::Result<std::unique_ptr<ExerciseSession>> ExerciseSession::Create(const asse
   const double span = ex.limits.procedure_s > 0 ? ex.limits.procedure_s : 600;
   rec.frames.reserve(desc.record ? static_cast<size_t>(span * kFrameRate) + 16 : 0);
   rec.hashes.reserve(static_cast<size_t>(span) + 16);
+  s->PublishProgress();  // the objectives, unmet, before the first step
   return s;
 }
 
