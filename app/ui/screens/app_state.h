@@ -18,7 +18,7 @@
 
 #include "assess/progression.h"
 #include "assess/store.h"
-#include "cli/exercise_run.h"
+#include "session/exercise_session.h"  // ExerciseEntry, LoadExercises
 
 namespace app {
 
