@@ -3,12 +3,16 @@
 // locked, the home with locked and open stages, a briefing, progression opening the next stage
 // once the rule is met (and not before), a debrief; then what the store holds afterwards.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <csignal>
 
 #include <filesystem>
 #include <fstream>
 
 #include "assess/progression.h"
+#include "assess/replay.h"
 #include "assess/store.h"
 #include "cli/shipped.h"
 #include "cli_run.h"
@@ -182,4 +186,57 @@ TEST_F(UiDrive, AnAbortedExerciseIsStoredAbortedWithItsRecord) {
   auto rec = s->ReadRecord(*tom, list->front().id);
   ASSERT_TRUE(rec.ok()) << rec.error().message;
   EXPECT_GT(rec->size(), 100u);
+}
+
+// A window killed (SIGKILL) mid-attempt: the journal the session's thread wrote at least once a
+// second is what remains; the next open of the database finds the attempt incomplete, its record
+// readable up to the last journal
+TEST_F(UiDrive, AWindowKilledMidAttemptLeavesTheJournalledAttemptIncomplete) {
+  MakeDb();
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string events = kEvents + "exercise_long.events";
+    std::freopen((dir_ + "/drive.log").c_str(), "w", stdout);
+    std::freopen((dir_ + "/drive.err").c_str(), "w", stderr);
+    execl(IRSIM_EXE, IRSIM_EXE, "ui-drive", "--events", events.c_str(), "--db", db_.c_str(), nullptr);
+    _exit(127);
+  }
+  // until the attempt has been journalled twice (its record grows), at most 120 s on a loaded machine
+  int64_t first = -1, bytes = 0;
+  for (int i = 0; i < 60 && (first < 0 || bytes <= first); ++i) {
+    sleep(2);  // a look every 2 s, on a connection of its own (the window's process is alive: it stays running)
+    auto look = assess::Store::Open(db_);
+    if (!look.ok()) continue;
+    auto root = look->Login("root", kAdminPw, 0);
+    if (!root.ok()) continue;
+    auto list = look->ListAttempts(*root, {});
+    if (!list.ok() || list->empty()) continue;
+    auto d = look->GetAttempt(*root, list->front().id);
+    if (!d.ok() || d->record_bytes == 0) continue;
+    if (first < 0) first = d->record_bytes;
+    bytes = d->record_bytes;
+  }
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_GT(first, 0) << "the attempt was journalled while it ran; ui-drive said: " << [&] {
+    std::ifstream f(dir_ + "/drive.err");
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  }();
+  ASSERT_GT(bytes, first) << "and again, its record grown";
+  auto s = assess::Store::Open(db_);
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  EXPECT_EQ(s->recovered_attempts(), 1);
+  auto tom = s->Login("tom", kTraineePw, 0);
+  ASSERT_TRUE(tom.ok());
+  auto list = s->ListAttempts(*tom, {});
+  ASSERT_TRUE(list.ok());
+  ASSERT_EQ(list->size(), 1u);
+  EXPECT_EQ(list->front().status, assess::AttemptStatus::Incomplete);
+  auto rec = s->ReadRecord(*tom, list->front().id);
+  ASSERT_TRUE(rec.ok()) << rec.error().message;
+  auto decoded = assess::DecodeReplay(*rec, "journal");
+  ASSERT_TRUE(decoded.ok()) << decoded.error().message;
+  EXPECT_GT(decoded->steps, 0);
 }
