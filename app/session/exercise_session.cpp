@@ -172,7 +172,7 @@ sim::Result<std::unique_ptr<ExerciseSession>> ExerciseSession::Create(const asse
   s->exercise_ = ex;
   s->desc_ = desc;
   s->anatomy_name_ = ex.preset.empty() ? ex.anatomy : ex.anatomy + ":" + ex.preset;
-  if (!ex.start_instruments.empty())
+  if (!ex.start.empty())
     return sim::MakeError(sim::ErrorCode::Invalid,
                           ex.source + ": $.start: a start with instruments in place is not playable yet (the script "
                                       "player cannot take over pre-placed slots)");

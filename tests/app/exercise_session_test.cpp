@@ -14,7 +14,7 @@
 #include "cli/exercise_run.h"
 #include "cli_run.h"
 #include "input/hand_driver.h"
-#include "realtime/live_session.h"
+#include "run/live_session.h"
 #include "realtime/script_driver.h"
 #include "realtime/sim_loop.h"
 #include "session/exercise_session.h"

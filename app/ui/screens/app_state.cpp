@@ -142,6 +142,7 @@ bool AppState::RefreshHome(const assess::Actor& actor) {
 
 bool AppState::busy() {
   if (task) return true;
+  if (exercise && exercise->state == ExerciseOutcome::State::Opening) return true;
   return cards_.wait_for(std::chrono::seconds(0)) != std::future_status::ready;
 }
 

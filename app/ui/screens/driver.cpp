@@ -115,8 +115,10 @@ sim::Status UiDriver::Click(const std::string& label) {
   if (!item->enabled) return sim::MakeError(sim::ErrorCode::Invalid, "\"" + label + "\" is on screen but disabled");
   mouse_x_ = std::floor((item->min.x + item->max.x) * 0.5f);
   mouse_y_ = std::floor((item->min.y + item->max.y) * 0.5f);
-  Frame();  // hover
+  Frame();  // hover (the window under the mouse is found from the frame before)
+  Frame();
   mouse_down_ = true;
+  Frame();
   Frame();
   mouse_down_ = false;
   Frame();  // a button fires on release

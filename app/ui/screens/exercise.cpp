@@ -1,6 +1,6 @@
-// The exercise in the window. Until the exercise screen (exercise_screen.h, ExerciseSession)
-// lands, Start opens the procedure screen on the exercise's anatomy as ungraded practice, and
-// says so on screen: nothing is stored and no debrief follows.
+// The exercise in the window: the exercise screen (exercise_screen.h) opened on the briefing's
+// exercise as the logged-in trainee's attempt; when it ends, the debrief (Finished, with what the
+// attempt did to progression), back to the briefing (Aborted), or a dialog with the reason (Failed).
 #include <imgui.h>
 
 #include "ui/screens/screens.h"
@@ -16,25 +16,48 @@ void DrawExercise(AppState& app, Router& go) {
     go.Pop();
     return;
   }
-  if (!app.exercise) app.exercise = std::make_unique<ExerciseView>(card->entry->exercise, app.options.realtime, app.options.frame_s);
-  if (!app.exercise->practice.Draw()) {
-    app.Dialog("The exercise's anatomy could not open", app.exercise->practice.problem());
-    app.exercise.reset();
-    go.Pop();
-    return;
+  if (!app.exercise) {
+    app.exercise = std::make_unique<ExerciseView>();
+    app.exercise->before = app.progress;
+    ExerciseScreenOptions o;
+    o.realtime = app.options.realtime;
+    o.frame_s = app.options.frame_s;
+    o.fifo = app.options.realtime;
+    // without a logged-in user (a snapshot of the screen) the attempt is not stored
+    app.exercise->screen.Open(*card->entry, go.actor && app.store ? &*app.store : nullptr, go.actor.value_or(assess::Actor{}), o);
   }
-  const ImGuiViewport* vp = ImGui::GetMainViewport();
-  ImGui::SetNextWindowPos(ImVec2(vp->Size.x * 0.5f, vp->Size.y - 8), 0, ImVec2(0.5f, 1));
-  ImGui::Begin("exercise-note", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize);
-  ui::ColoredText(ui::kAmber, "Ungraded practice on the anatomy of %s: the graded exercise screen is not in this build yet.",
-                  card->entry->exercise.title.c_str());
-  ImGui::SameLine();
-  if (ui::Button("Back to the briefing")) {
-    app.exercise.reset();
-    go.open_exercise.clear();
-    go.Pop();
+  const ExerciseOutcome out = app.exercise->screen.Draw();
+  app.exercise->state = out.state;
+  switch (out.state) {
+    case ExerciseOutcome::State::Opening:
+    case ExerciseOutcome::State::Running: return;
+    case ExerciseOutcome::State::Finished: {
+      const std::string id = go.top().exercise;
+      std::string change;
+      if (go.actor && go.actor->role == assess::Role::Trainee) {
+        const std::optional<assess::Progress> before = app.exercise->before;
+        app.exercise.reset();
+        if (app.RefreshHome(*go.actor) && before && app.progress) change = assess::ProgressChange(*before, *app.progress, id);
+      }
+      app.exercise.reset();
+      go.open_exercise.clear();
+      go.Pop();  // the debrief goes on the briefing: Retry and Back to home lead on from there
+      if (out.attempt > 0) GoDebrief(app, go, out.attempt, change);
+      return;
+    }
+    case ExerciseOutcome::State::Aborted:
+      app.Dialog("Attempt " + std::to_string(out.attempt) + " aborted",
+                 (out.message.empty() ? std::string("ended by you") : out.message) +
+                     ". It is stored as aborted with its record so far and does not count toward progression.");
+      break;
+    case ExerciseOutcome::State::Failed:
+      app.Dialog("The exercise could not run", out.message);
+      break;
   }
-  ImGui::End();
+  app.exercise.reset();
+  go.open_exercise.clear();
+  if (go.actor && go.actor->role == assess::Role::Trainee) app.RefreshHome(*go.actor);
+  go.Pop();
 }
 
 }  // namespace app

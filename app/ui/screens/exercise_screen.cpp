@@ -3,6 +3,7 @@
 // (objectives, limits, Finish / Abort) and banner, and the end: the session finished, scored and
 // stored. The screen draws and posts; the session (app/session/) and assessment/ decide.
 #include "ui/screens/exercise_screen.h"
+#include "ui/screens/widgets.h"
 
 #include <imgui.h>
 
@@ -14,7 +15,7 @@
 
 #include "cli/exercise_run.h"
 #include "realtime/clock.h"
-#include "realtime/live_session.h"
+#include "run/live_session.h"
 #include "session/exercise_session.h"
 #include "ui/live_screen.h"
 
@@ -236,9 +237,9 @@ void ExerciseScreen::Impl::DrawPanel(const rt::LiveFrame& f) {
   LimitBar("fluoroscopy", p.fluoro_s, ex.limits.fluoro_s, "s");
   LimitBar("procedure time", f.out.time, ex.limits.procedure_s, "s");
   ImGui::Separator();
-  if (ImGui::Button("Finish")) confirm_finish = true;
+  if (ui::Button("Finish")) confirm_finish = true;
   ImGui::SameLine();
-  if (ImGui::Button("Abort")) confirm_abort = true;
+  if (ui::Button("Abort")) confirm_abort = true;
   std::lock_guard<std::mutex> lock(journal_mu);
   if (!journal_error.empty()) ImGui::TextColored(kAmber, "journal: %s", journal_error.c_str());
 }
@@ -314,16 +315,16 @@ ExerciseOutcome ExerciseScreen::Draw() {
   bool finish = false, abort = false;
   if (ImGui::BeginPopupModal("Finish the attempt?", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
     ImGui::TextUnformatted("The attempt ends here and is scored.");
-    if (ImGui::Button("Finish and score")) finish = true, ImGui::CloseCurrentPopup();
+    if (ui::Button("Finish and score")) finish = true, ImGui::CloseCurrentPopup();
     ImGui::SameLine();
-    if (ImGui::Button("Keep going")) ImGui::CloseCurrentPopup();
+    if (ui::Button("Keep going")) ImGui::CloseCurrentPopup();
     ImGui::EndPopup();
   }
   if (ImGui::BeginPopupModal("Abort the attempt?", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
     ImGui::TextUnformatted("The attempt is stored as aborted, without a score.");
-    if (ImGui::Button("Abort the attempt")) abort = true, ImGui::CloseCurrentPopup();
+    if (ui::Button("Abort the attempt")) abort = true, ImGui::CloseCurrentPopup();
     ImGui::SameLine();
-    if (ImGui::Button("Keep going")) ImGui::CloseCurrentPopup();
+    if (ui::Button("Keep going")) ImGui::CloseCurrentPopup();
     ImGui::EndPopup();
   }
   // a critical error that ends the procedure (or the time up) ends the attempt as complete

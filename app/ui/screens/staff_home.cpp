@@ -47,7 +47,7 @@ void DrawStaffHome(AppState& app, Router& go) {
   if (a.role == assess::Role::Admin || a.role == assess::Role::Director)
     line("Create a cohort with its instructor", "irsim cohort add NAME --instructor NAME" + as);
   line("See the attempts of your trainees", "irsim attempts list" + as);
-  line("A trainee's progress through the curriculum", "irsim progress --as NAME" + db);
+  line("A trainee's progress through the curriculum", "irsim progress --trainee NAME" + as);
   line("A cohort's report (PDF or CSV)", "irsim report --cohort NAME --format pdf --out report.pdf" + as);
   ImGui::Spacing();
   ui::ColoredText(ui::kMuted, "The cohort, trainee, replay and report screens come with part 2 of the application.");

@@ -5,9 +5,11 @@
 
 #include <future>
 #include <memory>
+#include <optional>
 #include <string>
 
-#include "assess/exercise.h"
+#include "assess/progression.h"
+#include "ui/screens/exercise_screen.h"
 #include "run/live_session.h"
 #include "ui/live_screen.h"
 
@@ -37,12 +39,12 @@ class PracticeView {
   std::unique_ptr<LiveScreen> screen_;
 };
 
-/// The open exercise (until the exercise screen lands: ungraded practice on its anatomy).
-class ExerciseView {
- public:
-  ExerciseView(const assess::Exercise& x, bool realtime, double frame_s)
-      : practice(x.preset.empty() ? x.anatomy : x.anatomy + ":" + x.preset, realtime, frame_s) {}
-  PracticeView practice;
+/// The open exercise: the exercise screen (exercise_screen.h) and the progress before it began
+/// (what the debrief's progression sentence compares with).
+struct ExerciseView {
+  ExerciseScreen screen;
+  std::optional<assess::Progress> before;
+  ExerciseOutcome::State state = ExerciseOutcome::State::Opening;  ///< after the last Draw
 };
 
 /// A progress bar in the middle of the viewport (long work whose end is not known: it
