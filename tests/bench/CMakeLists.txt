@@ -13,7 +13,7 @@ foreach(src ${BENCH_SOURCES})
   if(name STREQUAL "loop_bench" OR name STREQUAL "render_bench" OR name STREQUAL "ui_bench" OR name STREQUAL "app_bench")  # the real-time loop, the bridge, the renderers and the screens live in the app
     target_link_libraries(${name} PRIVATE irsim_app)
   endif()
-  if(name STREQUAL "ui_bench")
+  if(name STREQUAL "ui_bench" OR name STREQUAL "app_bench")
     target_include_directories(${name} PRIVATE /usr/include/imgui)
     target_compile_definitions(${name} PRIVATE IRSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   endif()
