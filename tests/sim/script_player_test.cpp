@@ -449,3 +449,35 @@ TEST_F(ScriptPlayerTest, OverlappingMovesAboveTheLimitAreRefused) {
 }
 
 }  // namespace
+
+// Issue 23: a step costs the lines it plays, not the lines still to come. A million one-step
+// holds in a chain (each starts when the one before ends) and a line at an absolute time far
+// behind them: the rescan of every pending line each step took past a minute here (1e5 lines:
+// 26 s); linear, the million play in about a second.
+TEST_F(ScriptPlayerTest, AMillionOneStepHoldsPlayInLinearTime) {
+  constexpr int kLines = 1000000;
+  std::string text;
+  text.reserve(16 * kLines + 64);
+  for (int i = 0; i < kLines; ++i) text += "+ hold 0.001 s\n";
+  text += "1500 carm LAO 10 CRA 0\n";
+  ScriptPlayer p = MakePlayer(text);
+  auto w = MakeWorld();
+  ASSERT_TRUE(w);
+  StepInput in;
+  int64_t steps = 0;
+  bool carm_seen = false;
+  while (!p.done() && steps < 2 * kLines) {
+    Status s = p.Advance(*w, in);
+    ASSERT_TRUE(s) << s.error().message;
+    carm_seen |= in.procedure.carm;
+    ++steps;
+  }
+  ASSERT_TRUE(p.done()) << steps << " steps";
+  // each hold takes its step, the next starting in the step after: the chain ends at 1000 s,
+  // the C-arm line at its own 1500 s
+  EXPECT_EQ(p.started_at(0), 0);
+  EXPECT_EQ(p.started_at(kLines - 1), p.ended_at(kLines - 2));
+  EXPECT_EQ(p.started_at(kLines), 1500000);
+  EXPECT_TRUE(carm_seen);
+  EXPECT_EQ(steps, 1500001);
+}

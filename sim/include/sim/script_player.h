@@ -111,6 +111,7 @@ class ScriptPlayer {
   Status Start(int i, World& world, StepInput& in);
   Status Run(int i, World& world, StepInput& in);
   void Finish(int i);
+  void Released(int i);
 
   Script script_;
   std::vector<Play> actions_;
@@ -120,7 +121,11 @@ class ScriptPlayer {
   int last_mover_[kMaxInstruments] = {};         ///< the last action that commanded each slot this step
   int64_t step_ = 0;
   int finished_ = 0;
-  int first_open_ = 0;  ///< all actions before this one are Done
+  // the lines a step visits, so a step costs the lines it plays, not the lines still to come
+  // (a million one-step holds play in linear time); all reserved in Create (no allocation per step)
+  std::vector<std::pair<int64_t, int>> waiting_;  ///< min-heap of (start step, line): starts known, not yet begun
+  std::vector<int> running_;                      ///< begun and not Done, ascending
+  std::vector<int> visit_;                        ///< this step's lines, a min-heap by index
   bool inside_[kMaxInstruments] = {};  ///< inserted by this player and not removed since
 };
 

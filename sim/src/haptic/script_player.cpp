@@ -7,7 +7,9 @@
 // every line whose time has come, including chains of zero-duration inserts in the same step.
 #include "sim/script_player.h"
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <cstdio>
 
 namespace sim {
@@ -90,6 +92,11 @@ Result<ScriptPlayer> ScriptPlayer::Create(const Script& script, const DeviceCata
     if (held && (a.verb == ActionVerb::Inflate || a.verb == ActionVerb::Deflate) && !(held->balloon_diameter_mm > 0))
       return p.LineError(static_cast<int>(i), QuoteToken(a.instrument) + " (" + held->id + ") has no balloon to " +
                                                   ActionVerbName(a.verb));
+    // contrast goes down a lumen: the catalog's inner diameter says which instruments have one
+    if (held && a.verb == ActionVerb::Inject && !(held->inner_diameter_mm > 0))
+      return p.LineError(static_cast<int>(i), QuoteToken(a.instrument) + " (" + held->id +
+                                                  ") has no lumen to inject through (the catalog gives it no inner "
+                                                  "diameter): inject from a catheter");
     if (held && a.verb == ActionVerb::Unsheathe &&
         !(held->stent_type == StentType::SelfExpanding || held->stent_type == StentType::FlowDiverter))
       return p.LineError(static_cast<int>(i), QuoteToken(a.instrument) + " (" + held->id +
@@ -143,6 +150,15 @@ Result<ScriptPlayer> ScriptPlayer::Create(const Script& script, const DeviceCata
                                                   (a.cra_deg < 0 ? "CAU" : "CRA") + " is past its travel of " +
                                                   Format("%g deg", imaging.max_cra_deg));
   }
+  // the lines whose start is known now: absolute ones (and a first relative one); a relative
+  // line's start is known when the line before it ends (Released)
+  const size_t n = script.actions.size();
+  p.waiting_.reserve(n);
+  p.running_.reserve(n);
+  p.visit_.reserve(n);
+  for (size_t i = 0; i < n; ++i)
+    if (!script.actions[i].relative || i == 0) p.waiting_.push_back({Steps(script.actions[i].start, dt), static_cast<int>(i)});
+  std::make_heap(p.waiting_.begin(), p.waiting_.end(), std::greater<>());
   return p;
 }
 
@@ -166,6 +182,23 @@ void ScriptPlayer::Finish(int i) {
   actions_[i].phase = Phase::Done;
   actions_[i].end_step = step_;
   ++finished_;
+}
+
+// line i is Done: a relative line after it now has its start, this step (visited later in it,
+// as its index is higher) or a later one
+void ScriptPlayer::Released(int i) {
+  const int next = i + 1;
+  if (next >= static_cast<int>(actions_.size()) || !script_.actions[next].relative ||
+      actions_[next].phase != Phase::Pending)
+    return;
+  const int64_t start = actions_[i].end_step + Steps(script_.actions[next].start, dt_);
+  if (start <= step_) {
+    visit_.push_back(next);
+    std::push_heap(visit_.begin(), visit_.end(), std::greater<>());
+  } else {
+    waiting_.push_back({start, next});
+    std::push_heap(waiting_.begin(), waiting_.end(), std::greater<>());
+  }
 }
 
 Status ScriptPlayer::Start(int i, World& world, StepInput& in) {
@@ -317,23 +350,31 @@ Status ScriptPlayer::Run(int i, World& world, StepInput& in) {
 Status ScriptPlayer::Advance(World& world, StepInput& in) {
   for (auto& c : in.instrument) c = InstrumentCommand{};
   in.procedure = ProcedureCommand{};
-  const int n = static_cast<int>(actions_.size());
-  for (int i = first_open_; i < n; ++i) {
+  // this step's lines in line order: those running, and those whose start has come
+  visit_.assign(running_.begin(), running_.end());  // ascending: already a min-heap
+  running_.clear();
+  while (!waiting_.empty() && waiting_.front().first <= step_) {
+    std::pop_heap(waiting_.begin(), waiting_.end(), std::greater<>());
+    visit_.push_back(waiting_.back().second);
+    waiting_.pop_back();
+    std::push_heap(visit_.begin(), visit_.end(), std::greater<>());
+  }
+  while (!visit_.empty()) {
+    std::pop_heap(visit_.begin(), visit_.end(), std::greater<>());
+    const int i = visit_.back();
+    visit_.pop_back();
     Play& p = actions_[i];
-    if (p.phase == Phase::Done) continue;
     if (p.phase == Phase::Pending) {
-      // when does it start: absolute, or after the previous line ended
-      const ScriptAction& a = script_.actions[i];
-      int64_t start = -1;
-      if (!a.relative) start = Steps(a.start, dt_);
-      else if (i == 0) start = Steps(a.start, dt_);
-      else if (actions_[i - 1].phase == Phase::Done) start = actions_[i - 1].end_step + Steps(a.start, dt_);
-      if (start < 0 || start > step_) continue;
       if (Status s = Start(i, world, in); !s) return s;
-      if (p.phase == Phase::Done) continue;
+      if (p.phase == Phase::Done) {
+        Released(i);
+        continue;
+      }
     }
     if (Status s = Run(i, world, in); !s) return s;
     if (p.slot >= 0) last_mover_[p.slot] = i;
+    if (p.phase == Phase::Done) Released(i);
+    else running_.push_back(i);
   }
   // overlapping lines on one instrument add up: their sum must stay within the World's limits
   for (int k = 0; k < slot_count(); ++k) {
@@ -347,7 +388,6 @@ Status ScriptPlayer::Advance(World& world, StepInput& in) {
                                            Format("%g deg/s", std::fabs(c.roll_rate) / kDeg) +
                                            ", above the World's limit of " + Format("%g deg/s", max_roll_rate_ / kDeg));
   }
-  while (first_open_ < n && actions_[first_open_].phase == Phase::Done) ++first_open_;
   ++step_;
   return Ok{};
 }
