@@ -136,6 +136,7 @@ class PathSax {
   bool string(std::string& v) { return Value(dom_.string(v)); }
   bool binary(json::binary_t& v) { return Value(dom_.binary(v)); }
   bool start_object(std::size_t n) {
+    if (!Deeper()) return false;
     frames_.push_back({false, 0, {}});
     return dom_.start_object(n);
   }
@@ -148,6 +149,7 @@ class PathSax {
     return Value(dom_.end_object());
   }
   bool start_array(std::size_t n) {
+    if (!Deeper()) return false;
     frames_.push_back({true, 0, {}});
     return dom_.start_array(n);
   }
@@ -167,6 +169,9 @@ class PathSax {
   std::size_t error_position = 0;
   std::string error_token, error_what, error_path;
   int error_id = 0;
+  bool too_deep = false;
+  /// No content file nests deeper; a million levels would make a path of megabytes.
+  static constexpr std::size_t kMaxDepth = 256;
 
  private:
   struct Frame {
@@ -174,6 +179,12 @@ class PathSax {
     std::size_t count;  // elements already read (the next one's index)
     std::string key;    // the member being read
   };
+  bool Deeper() {
+    if (frames_.size() < kMaxDepth) return true;
+    too_deep = true;
+    error_path = Path();
+    return false;
+  }
   bool Value(bool ok) {
     if (!frames_.empty() && frames_.back().array) ++frames_.back().count;
     return ok;
@@ -239,6 +250,13 @@ Result<JsonReader> JsonReader::Parse(const std::string& text, const std::string&
     return MakeError(ErrorCode::Io, where + ": cannot parse: " + Cut(e.what(), 200));
   }
   if (ok) return r;
+  // a path is cut in its middle: its start says which member, its end where in it
+  std::string path = sax.error_path;
+  if (path.size() > 160) path = path.substr(0, 80) + "..." + path.substr(path.size() - 60);
+  sax.error_path = path;
+  if (sax.too_deep)
+    return MakeError(ErrorCode::Parse, where + ": " + path + ": nested more than " +
+                                           std::to_string(PathSax::kMaxDepth) + " levels deep (no content file is)");
   if (sax.error_id == 406)  // out_of_range.406: the number overflows a double
     return MakeError(ErrorCode::Parse, where + ": " + sax.error_path + ": the number " + Cut(sax.error_token, 40) +
                                            " is beyond the range of a double (about 1.8e308), at " +

@@ -212,3 +212,18 @@ TEST(JsonReader, BothLoadersGiveTheSameMessageForTheSameFault) {
   EXPECT_EQ(anatomy2.error().message, "a.json: $.name: missing required field");
   EXPECT_EQ(device2.error().message, "d.json: $.name: missing required field");
 }
+
+// Issue 23: a document nested a million levels deep was refused with its whole path, 3 MB of
+// "[0]"; it is refused at the depth limit with a path cut in the middle.
+TEST(JsonReader, ADocumentNestedAMillionDeepIsRefusedShortly) {
+  const std::string deep = std::string(1000000, '[') + std::string(1000000, ']');
+  const std::string e = ParseError(deep);
+  EXPECT_NE(e.find("f.json: $[0][0]"), std::string::npos) << e.substr(0, 300);
+  EXPECT_NE(e.find("nested more than 256 levels deep"), std::string::npos) << e.substr(0, 300);
+  EXPECT_LT(e.size(), 300u);
+  std::string o;
+  for (int i = 0; i < 100000; ++i) o += "{\"a\":";
+  EXPECT_NE(ParseError(o).find("nested more than 256 levels deep"), std::string::npos);
+  // 200 levels is a document (an unusual one)
+  EXPECT_EQ(ParseError(std::string(200, '[') + std::string(200, ']')), "(accepted)");
+}
