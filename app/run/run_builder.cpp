@@ -41,8 +41,9 @@ sim::Result<sim::StepStatus> ScriptedRun::Step(sim::StepOutput& out) {
   const sim::StepStatus st = world_->Step(in_, out);
   ++steps_;
   if (st != sim::StepStatus::BadInput) return st;
-  // the player keeps its commands within the limits, so this is a bug: say what was sent
-  std::string cmds;
+  // the refused step left the World as it was: it says why, then what was sent
+  const char* why = world_->CheckInput(in_);
+  std::string cmds = std::string(why ? why : "a command no state accepts") + "; the step's input: ";
   for (int k = 0; k < sim::kMaxInstruments; ++k) {
     char buf[160];
     std::snprintf(buf, sizeof buf, "%sslot %d push %.17g m/s roll %.17g rad/s", k ? ", " : "", k,
@@ -60,10 +61,10 @@ sim::Result<sim::StepStatus> ScriptedRun::Step(sim::StepOutput& out) {
   }
   if (pc.inflate || pc.deflate || pc.unsheathe) {
     char buf[256];
-    const char* why = world_->CheckProcedure(pc);
+    const char* therapy_why = world_->CheckProcedure(pc);
     std::snprintf(buf, sizeof buf, ", therapy: slot %d inflate %d (%.17g atm over %.17g s), deflate %d, unsheathe %d "
                   "(%.17g m at %.17g m/s): %s", pc.therapy_slot, pc.inflate, pc.inflate_atm, pc.inflate_s, pc.deflate,
-                  pc.unsheathe, pc.unsheathe_m, pc.unsheathe_speed, why ? why : "accepted now");
+                  pc.unsheathe, pc.unsheathe_m, pc.unsheathe_speed, therapy_why ? therapy_why : "accepted now");
     cmds += buf;
   }
   char limits[160];

@@ -180,7 +180,7 @@ struct World::Impl {
   Real place_into[kMaxInstruments] = {};
 
   // the stages of a step, in order (World::Step)
-  bool InputValid(const StepInput& in) const;
+  const char* InputProblem(const StepInput& in) const;
   void MoveAtSheath(StepContext& ctx);
   bool LayOutComposite(StepContext& ctx);
   void FindContacts(StepContext& ctx);
@@ -563,7 +563,7 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
   m.therapy_events.Clear();
 
   // reject bad operator input before touching state
-  if (!m.InputValid(in)) {
+  if (m.InputProblem(in)) {
     out.time = m.state.time;
     m.Summarize(out);
     return StepStatus::BadInput;
@@ -594,33 +594,44 @@ StepStatus World::Impl::Refuse(StepStatus status, StepOutput& out) {
   return status;
 }
 
-bool World::Impl::InputValid(const StepInput& in) const {
+// why no state could accept `in` (static text, no allocation), or nullptr: limits and a running
+// injection are the stage's to refuse, with an event
+const char* World::Impl::InputProblem(const StepInput& in) const {
   const WorldDesc& d = desc;
-  for (const InstrumentCommand& c : in.instrument)
-    if (!std::isfinite(c.push_velocity) || !std::isfinite(c.roll_rate) || std::fabs(c.push_velocity) > d.max_push_speed ||
-        std::fabs(c.roll_rate) > d.max_roll_rate)
-      return false;
-  // the procedure's commands: what no state could accept (limits and a running injection are
-  // the stage's to refuse, with an event)
+  for (const InstrumentCommand& c : in.instrument) {
+    if (!std::isfinite(c.push_velocity) || !std::isfinite(c.roll_rate)) return "a push or roll rate is not finite";
+    if (std::fabs(c.push_velocity) > d.max_push_speed) return "a push is faster than the World's limit";
+    if (std::fabs(c.roll_rate) > d.max_roll_rate) return "a roll is faster than the World's limit";
+  }
   const ProcedureCommand& p = in.procedure;
   if (p.inject) {
-    if (!std::isfinite(p.inject_mL) || !(p.inject_mL > 0)) return false;
-    if (!std::isfinite(p.inject_rate_mL_s) || !(p.inject_rate_mL_s > 0) ||
-        p.inject_rate_mL_s > procedure->contrast().desc().max_rate_mL_s)
-      return false;
-    if (p.inject_slot < 0 || p.inject_slot >= kMaxInstruments) return false;
+    if (!std::isfinite(p.inject_mL) || !(p.inject_mL > 0)) return "the injection volume is not a positive number";
+    if (!std::isfinite(p.inject_rate_mL_s) || !(p.inject_rate_mL_s > 0))
+      return "the injection rate is not a positive number";
+    if (p.inject_rate_mL_s > procedure->contrast().desc().max_rate_mL_s) return "the injection rate is above the injector's limit";
+    if (p.inject_slot < 0 || p.inject_slot >= kMaxInstruments) return "the injection names no instrument slot";
     const InstrumentState& tip = state.instrument[p.inject_slot];
-    if (!tip.present || !(tip.depth > 0) || !state.rod_built || tip.tip_segment < 0) return false;
+    if (!tip.present) return "the injecting instrument is not inserted";
+    // contrast goes down a lumen: a guidewire (the catalog's inner diameter 0) has none
+    if (!tip.device || !(tip.device->inner_diameter_mm > 0))
+      return "the injecting instrument has no lumen (the catalog gives it no inner diameter)";
+    if (!(tip.depth > 0) || !state.rod_built) return "the injecting instrument is not in the body yet";
+    if (tip.tip_segment < 0) return "the injecting instrument's tip is in no vessel segment";
   }
   if (p.fluoro != ProcedureCommand::Pedal::Keep || p.cine || p.carm) {
     ImagingCommand ic;
     ImagingInput(p, ic);
-    if (procedure->imaging().Check(ic) != Refusal::None) return false;
+    if (procedure->imaging().Check(ic) != Refusal::None)
+      return "the imaging command is not one the system offers (pulse or frame rate, cine length or C-arm angle)";
   }
-  if ((p.inflate || p.deflate || p.unsheathe) && (!state.rod_built || therapy->Check(p, MakeTherapyWorld(0))))
-    return false;
-  return true;
+  if (p.inflate || p.deflate || p.unsheathe) {
+    if (!state.rod_built) return "nothing is in the body for the balloon or stent command";
+    if (const char* why = therapy->Check(p, MakeTherapyWorld(0))) return why;
+  }
+  return nullptr;
 }
+
+const char* World::CheckInput(const StepInput& in) const { return impl_->InputProblem(in); }
 
 // the point `behind` proximal of a slot's tip along the rod (for the therapy)
 static Vec3 PointBehindTip(const void* ctx, int slot, Real behind) {

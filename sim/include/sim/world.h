@@ -173,6 +173,9 @@ class World {
   /// text: no balloon, burst, still inside the guide, does not fit the vessel, bad pressure ...),
   /// or nullptr. Step refuses such a command as BadInput.
   const char* CheckProcedure(const ProcedureCommand& p) const;
+  /// Why Step would refuse `in` as BadInput (static text: which input and why, e.g. an injection
+  /// from an instrument with no lumen), or nullptr. Allocation-free.
+  const char* CheckInput(const StepInput& in) const;
 
   ~World();
   World(const World&) = delete;
