@@ -1,8 +1,10 @@
 // irsim exercises list | show ID | check: the exercises of the curricula folder (validated on load).
 #include <cstdio>
+#include <map>
 
 #include "cli/command.h"
 #include "cli/exercise_run.h"
+#include "sim/script.h"
 
 namespace app {
 namespace {
@@ -72,10 +74,16 @@ int Run(Args& args, Io& io) {
     std::vector<std::string> ids;
     for (const auto& e : all.value()) ids.push_back(e.exercise.id);
     int n = 0;
+    std::map<std::string, std::string> file_of;  // curriculum id -> its file: two files, one id, is refused
     for (const auto& path : curricula::CurriculumFiles(CurriculaDir())) {
       auto c = curricula::LoadCurriculum(path, ids);
       if (!c) {
         Print(io.err, "irsim exercises: %s\n", c.error().message.c_str());
+        return 1;
+      }
+      if (auto [at, fresh] = file_of.emplace(c.value().id, path); !fresh) {
+        Print(io.err, "irsim exercises: %s: $.id: curriculum id %s is also the id of %s\n", path.c_str(),
+              sim::QuoteToken(c.value().id).c_str(), at->second.c_str());
         return 1;
       }
       ++n;

@@ -9,6 +9,7 @@
 
 #include "assess/metrics.h"
 #include "sim/json_reader.h"
+#include "sim/script.h"
 
 namespace curricula {
 
@@ -136,6 +137,13 @@ sim::Result<assess::Exercise> ParseExercise(const std::string& text, const std::
     root.Fail("id", "must not be empty");
     return fail();
   }
+  // an id is a name in messages, the database and file names: short, printable, no spaces
+  if (ex.id.size() > 64 || ex.id.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789._-") !=
+                               std::string::npos) {
+    root.Fail("id", "exercise id " + sim::QuoteToken(ex.id) + " (" + std::to_string(ex.id.size()) +
+                        " bytes) must be 1 to 64 letters, digits, '.', '_' or '-'");
+    return fail();
+  }
 
   // the anatomy and its preset
   if (!content.anatomy) {
@@ -170,11 +178,16 @@ sim::Result<assess::Exercise> ParseExercise(const std::string& text, const std::
   // devices
   if (!StringList(root, "devices", ex.devices, Need::Required, 1)) return fail();
   JsonNode devs = root.Get("devices");
-  for (size_t i = 0; i < ex.devices.size(); ++i)
+  for (size_t i = 0; i < ex.devices.size(); ++i) {
+    if (std::find(ex.devices.begin(), ex.devices.begin() + i, ex.devices[i]) != ex.devices.begin() + i) {
+      devs.At(i).Fail("device " + sim::QuoteToken(ex.devices[i]) + " is listed twice");
+      return fail();
+    }
     if (content.catalog && !content.catalog->Find(ex.devices[i])) {
       devs.At(i).Fail("unknown device '" + ex.devices[i] + "' (irsim devices list)");
       return fail();
     }
+  }
 
   // start state
   JsonNode start;
@@ -316,12 +329,17 @@ sim::Result<Curriculum> ParseCurriculum(const std::string& text, const std::stri
   if (!root.String("id", c.id) || !root.String("title", c.title) || !root.Array("tracks", tracks, Need::Required, 1))
     return fail();
   std::map<std::string, std::string> stage_path;  // stage id -> JSON path, for messages
+  std::map<std::string, std::string> exercise_path, track_path;  // exercise / track id -> JSON path
   for (size_t t = 0; t < tracks.size(); ++t) {
     JsonNode tn = tracks.At(t), stages;
     Track track;
     if (!tn.ExpectObject() || !tn.OnlyKeys({"id", "title", "stages"}) || !tn.String("id", track.id) ||
         !tn.String("title", track.title) || !tn.Array("stages", stages, Need::Required, 1))
       return fail();
+    if (!track_path.emplace(track.id, tn.path()).second) {
+      tn.Fail("id", "track id " + sim::QuoteToken(track.id) + " is used twice (also " + track_path[track.id] + ")");
+      return fail();
+    }
     for (size_t s = 0; s < stages.size(); ++s) {
       JsonNode sn = stages.At(s), unlock;
       Stage st;
@@ -337,6 +355,10 @@ sim::Result<Curriculum> ParseCurriculum(const std::string& text, const std::stri
       for (size_t e = 0; e < st.exercises.size(); ++e)
         if (std::find(exercise_ids.begin(), exercise_ids.end(), st.exercises[e]) == exercise_ids.end()) {
           ex.At(e).Fail("no exercise '" + st.exercises[e] + "' (known: " + Join(exercise_ids) + ")");
+          return fail();
+        } else if (auto [at, fresh] = exercise_path.emplace(st.exercises[e], ex.At(e).path()); !fresh) {
+          // an exercise in two stages: which stage's unlock rule would its passes count for?
+          ex.At(e).Fail("exercise " + sim::QuoteToken(st.exercises[e]) + " is already in a stage (" + at->second + ")");
           return fail();
         }
       bool explicit_after = false;

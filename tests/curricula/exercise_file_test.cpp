@@ -212,4 +212,44 @@ TEST(ShippedCurricula, EveryFileValidates) {
   }
 }
 
+// Issue 23: accepted without complaint before
+TEST_F(ExerciseFile, IdsThatAreNotNamesAreRefused) {
+  json j = Base();
+  j["id"] = std::string(10000, 'x');
+  const std::string big = Refusal(j);
+  EXPECT_NE(big.find("ex.json: $.id: exercise id 'xxxx"), std::string::npos) << big.substr(0, 200);
+  EXPECT_NE(big.find("(10000 bytes) must be 1 to 64 letters, digits"), std::string::npos) << big.substr(0, 200);
+  EXPECT_LT(big.size(), 300u);
+  j["id"] = "pci\x1b[2J\nx";
+  const std::string ctl = Refusal(j);
+  EXPECT_NE(ctl.find("'pci\\x1B[2J\\x0Ax'"), std::string::npos) << ctl;
+  EXPECT_EQ(ctl.find('\x1b'), std::string::npos);
+}
+
+TEST_F(ExerciseFile, ADeviceListedTwiceIsRefused) {
+  json j = Base();
+  j["devices"].push_back("cath-5f-jl4");
+  EXPECT_NE(Refusal(j).find("ex.json: $.devices[2]: device 'cath-5f-jl4' is listed twice"), std::string::npos) << Refusal(j);
+}
+
+TEST(CurriculumFile, AnExerciseInTwoStagesOrATrackTwiceIsRefused) {
+  json j = Curriculum();
+  j["tracks"][0]["stages"][1]["exercises"].push_back("a");
+  auto c = curricula::ParseCurriculum(j.dump(), "c.json", {"a", "b"});
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.error().message.find("c.json: $.tracks[0].stages[1].exercises[1]: exercise 'a' is already in a stage "
+                                   "($.tracks[0].stages[0].exercises[0])"),
+            std::string::npos)
+      << c.error().message;
+  j = Curriculum();
+  j["tracks"].push_back(j["tracks"][0]);
+  j["tracks"][1]["stages"][0]["id"] = "s3";
+  j["tracks"][1]["stages"][1]["id"] = "s4";
+  c = curricula::ParseCurriculum(j.dump(), "c.json", {"a", "b"});
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.error().message.find("c.json: $.tracks[1].id: track id 'pci' is used twice (also $.tracks[0])"),
+            std::string::npos)
+      << c.error().message;
+}
+
 }  // namespace
