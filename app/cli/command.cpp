@@ -36,6 +36,14 @@ void Print(std::ostream& os, const char* fmt, ...) {
 
 const char* Version() { return IRSIM_VERSION; }
 
+namespace {
+std::string Print17(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+}  // namespace
+
 bool Args::Flag(const std::string& name) {
   auto it = std::find(args_.begin(), args_.end(), name);
   if (it == args_.end()) return false;
@@ -52,6 +60,11 @@ std::string Args::Option(const std::string& name, const std::string& fallback) {
     return fallback;
   }
   std::string v = *(it + 1);
+  if (v.size() > 2 && v.rfind("--", 0) == 0) {
+    Fail(name + " needs a value, and is followed by the option " + sim::QuoteToken(v));
+    args_.erase(it);
+    return fallback;
+  }
   args_.erase(it, it + 2);
   // an empty value (--hz '') is a mistake, not a request for the default
   if (v.empty()) Fail(name + " needs a value, got an empty one");
@@ -69,6 +82,34 @@ double Args::Number(const std::string& name, double fallback) {
     return fallback;
   }
   return v;
+}
+
+double Args::Number(const std::string& name, double fallback, double lo, double hi) {
+  const bool given = std::find(args_.begin(), args_.end(), name) != args_.end();
+  const bool before = failed();
+  const double v = Number(name, fallback);
+  if (!given || failed() != before || failed()) return v;
+  if (!(v >= lo && v <= hi)) {
+    char b[160];
+    std::snprintf(b, sizeof b, " needs a number from %g to %g, got %.17g", lo, hi, v);
+    Fail(name + b);
+    return fallback;
+  }
+  return v;
+}
+
+int64_t Args::Integer(const std::string& name, int64_t fallback, int64_t lo, int64_t hi) {
+  const bool given = std::find(args_.begin(), args_.end(), name) != args_.end();
+  const bool before = failed();
+  const double v = Number(name, static_cast<double>(fallback));
+  if (!given || failed() != before || failed()) return fallback;
+  // compared as doubles before any cast: a cast of 1e300 to an integer is undefined
+  if (!(v == std::floor(v) && v >= static_cast<double>(lo) && v <= static_cast<double>(hi))) {
+    Fail(name + " needs a whole number from " + std::to_string(lo) + " to " + std::to_string(hi) + ", got " +
+         sim::QuoteToken(Print17(v)));
+    return fallback;
+  }
+  return static_cast<int64_t>(v);
 }
 
 bool Args::HasPositional() const {

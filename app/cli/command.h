@@ -6,6 +6,7 @@
 // Exit codes: 0 ok, 1 the command failed (message on err), 2 bad arguments (one line on err).
 #pragma once
 
+#include <cstdint>
 #include <ostream>
 #include <span>
 #include <string>
@@ -30,11 +31,17 @@ class Args {
 
   /// True (and removed) when the flag is present.
   bool Flag(const std::string& name);
-  /// Value after `name` (removed with it); `fallback` if absent. Sets an error if it has no value
-  /// or the value is empty.
+  /// Value after `name` (removed with it); `fallback` if absent. Sets an error if it has no value,
+  /// the value is empty, or the next word is another option ("--anatomy --hz 5": --anatomy has
+  /// no value; the error names it, not '5').
   std::string Option(const std::string& name, const std::string& fallback = "");
   /// Numeric option; sets an error if it is not a finite number (the whole value, nothing after it).
   double Number(const std::string& name, double fallback);
+  /// Numeric option in [lo, hi]; sets an error naming the range otherwise.
+  double Number(const std::string& name, double fallback, double lo, double hi);
+  /// Whole-number option in [lo, hi] (2.5, 1e300 and -1 for a count are refused, never cast);
+  /// sets an error naming the range otherwise.
+  int64_t Integer(const std::string& name, int64_t fallback, int64_t lo, int64_t hi);
   /// Next positional argument (removed), or "" with an error naming `what`.
   std::string Positional(const std::string& what);
   /// True if there is another positional argument (not starting with "--").

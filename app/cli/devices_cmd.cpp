@@ -60,10 +60,13 @@ int BenchRun(Args& args, Io& io) {
   const std::string id = args.Option("--device");
   const std::string test = args.Option("--test", "cantilever");
   sim::BenchDesc b;
-  b.length_mm = args.Number("--length", 50);
-  b.span_mm = args.Number("--span", 0);
-  b.load_N = args.Number("--load", 0.01);
-  b.offset_mm = args.Number("--offset", 0);
+  // a bench's ranges: a device is at most a few metres long; a load past a meganewton is a slip
+  // of the keyboard (1e308 was handed to the solver), while one that merely does not converge
+  // (a kilonewton on a wire) is the solver's to report
+  b.length_mm = args.Number("--length", 50, 0, 5000);
+  b.span_mm = args.Number("--span", 0, 0, 5000);
+  b.load_N = args.Number("--load", 0.01, 0, 1e6);
+  b.offset_mm = args.Number("--offset", 0, 0, 5000);
   b.gravity = args.Flag("--gravity");
   const bool json = args.Flag("--json");
   if (!args.Finish()) return args.Usage();

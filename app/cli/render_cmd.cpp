@@ -12,6 +12,7 @@
 #include "platform/backend.h"
 #include "render/frame.h"
 #include "run/run_builder.h"
+#include "sim/script.h"
 
 namespace app {
 namespace {
@@ -35,7 +36,8 @@ bool ParsePoint(const std::string& s, sim::Vec3* p) {
   for (int k = 0; k < 3; ++k) {
     char* end = nullptr;
     v[k] = std::strtod(c, &end);
-    if (end == c || !std::isfinite(v[k])) return false;
+    // within 10 m of the isocentre: farther is a typing slip, and projects to no pixel at all
+    if (end == c || !std::isfinite(v[k]) || std::abs(v[k]) > 1e4) return false;
     c = end;
     if (k < 2) {
       if (*c != ',') return false;
@@ -57,7 +59,11 @@ struct RenderedState {
   const sim::World* world = nullptr;
 };
 
-sim::Status RunToTime(const std::string& anatomy, const std::string& script, double at, RenderedState& s) {
+// Past the script's end there is nothing more to simulate: the end state is drawn, and
+// `ended_at` says when the script ended (negative when it reached `at`).
+sim::Status RunToTime(const std::string& anatomy, const std::string& script, double at, RenderedState& s,
+                      double* ended_at) {
+  *ended_at = -1;
   RunDesc desc;
   desc.anatomy = anatomy;
   desc.script_path = script;
@@ -66,8 +72,13 @@ sim::Status RunToTime(const std::string& anatomy, const std::string& script, dou
     if (!built) return built.error();
     s.run = std::move(built.value());
     sim::StepOutput so;
-    while (s.run->world().time() < at - 1e-9)
+    while (s.run->world().time() < at - 1e-9) {
+      if (s.run->player().done()) {
+        *ended_at = s.run->world().time();
+        break;
+      }
       if (auto st = s.run->Step(so); !st) return st.error();
+    }
     s.world = &s.run->world();
     s.anatomy = s.run->anatomy();
     return sim::Ok{};
@@ -103,7 +114,7 @@ void PrintProjection(const sim::World& world, const XrayView& view, const std::o
 int Run(Args& args, Io& io) {
   const std::string anatomy = args.Option("--anatomy", "");
   const std::string script = args.Option("--script", "");
-  const double at = args.Number("--at", -1);
+  const double at = args.Number("--at", std::nan(""));  // NaN: not given
   const std::string view_s = args.Option("--view", "fluoro");
   const std::string carm_s = args.Option("--carm", "");
   const std::string size_s = args.Option("--size", "1024x1024");
@@ -113,7 +124,8 @@ int Run(Args& args, Io& io) {
   std::vector<sim::Vec3> points;
   for (std::string p = args.Option("--project", ""); !p.empty() && !args.failed(); p = args.Option("--project", "")) {
     sim::Vec3 v;
-    if (!ParsePoint(p, &v)) args.Fail("--project takes X,Y,Z in mm (three numbers), not '" + p + "'");
+    if (!ParsePoint(p, &v))
+      args.Fail("--project takes X,Y,Z in mm (three numbers, each within 10000 mm), not " + sim::QuoteToken(p));
     points.push_back(v);
   }
   ViewKind kind = ViewKind::Fluoro;
@@ -124,8 +136,9 @@ int Run(Args& args, Io& io) {
     args.Fail("--size must be WxH with each side in 64..4096 pixels, not '" + size_s + "'");
   if (!args.failed() && !(seed >= 0 && seed < 4294967296.0 && seed == std::floor(seed)))
     args.Fail("--seed must be a whole number in 0..4294967295");
-  if (!args.failed() && !script.empty() && at < 0) args.Fail("--script needs --at SECONDS (>= 0), the time to draw");
-  if (!args.failed() && script.empty() && at >= 0) args.Fail("--at needs --script FILE");
+  if (!args.failed() && !script.empty() && std::isnan(at)) args.Fail("--script needs --at SECONDS (>= 0), the time to draw");
+  if (!args.failed() && !std::isnan(at) && at < 0) args.Fail("--at must be a time >= 0 s, got " + std::to_string(at));
+  if (!args.failed() && script.empty() && !std::isnan(at)) args.Fail("--at needs --script FILE");
   if (!args.failed() && at > 3600) args.Fail("--at must be at most 3600 s");
   if (!args.failed() && !(dose_scale >= 0.1 && dose_scale <= 100))
     args.Fail("--dose-scale must be in 0.1..100 (times the run's dose per pulse)");
@@ -133,10 +146,13 @@ int Run(Args& args, Io& io) {
   if (!args.Finish()) return args.Usage();
 
   RenderedState state;
-  if (auto st = RunToTime(anatomy, script, at, state); !st) {
+  double ended_at = -1;
+  if (auto st = RunToTime(anatomy, script, at, state, &ended_at); !st) {
     Print(io.err, "irsim render: %s\n", st.error().message.c_str());
     return 1;
   }
+  if (ended_at >= 0)
+    Print(io.err, "irsim render: the script ends at %.3f s, before --at %g s: drawing its end state\n", ended_at, at);
   const sim::World* world = state.world;
   const std::shared_ptr<const sim::Anatomy>& anat = state.anatomy;
   std::optional<sim::CarmPose> carm;

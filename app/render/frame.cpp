@@ -7,6 +7,7 @@
 
 #include "platform/backend.h"
 #include "render/projection.h"
+#include "sim/script.h"
 
 namespace app {
 
@@ -22,23 +23,29 @@ sim::Status ParseCarm(const std::string& text, const sim::ImagingDesc& lim, sim:
   std::istringstream in(text);
   std::string word;
   double lao = 0, cra = 0;
-  bool any = false;
+  bool any = false, ap = false, have_lr = false, have_cc = false;
   auto bad = [&](const std::string& why) {
-    return sim::MakeError(sim::ErrorCode::InvalidArgument, "--carm \"" + text + "\": " + why);
+    return sim::MakeError(sim::ErrorCode::InvalidArgument, "--carm " + sim::QuoteToken(text) + ": " + why);
   };
   while (in >> word) {
     for (char& c : word) c = char(std::toupper(static_cast<unsigned char>(c)));
     if (word == "AP" || word == "PA") {
-      any = true;
+      if (any) return bad(word + " with other angles: give AP alone, or LAO/RAO and CRA/CAU angles");
+      any = ap = true;
       continue;
     }
     const bool lr = word == "LAO" || word == "RAO", cc = word == "CRA" || word == "CAU";
-    if (!lr && !cc) return bad("'" + word + "' is not LAO, RAO, CRA, CAU or AP");
+    if (!lr && !cc) return bad(sim::QuoteToken(word) + " is not LAO, RAO, CRA, CAU or AP");
+    if (ap) return bad(word + " after AP: give AP alone, or LAO/RAO and CRA/CAU angles");
+    // each axis once: "LAO 30 LAO 40" names two positions of one axis
+    if ((lr && have_lr) || (cc && have_cc))
+      return bad(std::string(lr ? "LAO/RAO" : "CRA/CAU") + " given twice: one angle for each axis");
+    (lr ? have_lr : have_cc) = true;
     std::string num;
     if (!(in >> num)) return bad(word + " needs an angle in degrees");
     char* end = nullptr;
     const double v = std::strtod(num.c_str(), &end);
-    if (end == num.c_str() || *end || !std::isfinite(v) || v < 0) return bad("'" + num + "' after " + word + " is not an angle >= 0");
+    if (end == num.c_str() || *end || !std::isfinite(v) || v < 0) return bad(sim::QuoteToken(num) + " after " + word + " is not an angle >= 0");
     const double lim_deg = lr ? lim.max_lao_deg : lim.max_cra_deg;
     if (v > lim_deg)
       return bad(word + " " + num + " is beyond the C-arm's travel (at most " + std::to_string(int(lim_deg)) + " deg)");

@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <sys/wait.h>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <numeric>
@@ -680,7 +682,11 @@ TEST(RenderCli, BadArgumentsAreRefusedWithTheReason) {
       {"render --anatomy pci_standard --script s.txt --out x.png", "--script needs --at SECONDS"},
       {"render --anatomy pci_standard", "--out FILE.png (or --project X,Y,Z) is required"},
       {"render --anatomy pci_standard --dose-scale 0 --out x.png", "--dose-scale must be in 0.1..100"},
-      {"render --anatomy pci_standard --project 1,2 --out x.png", "--project takes X,Y,Z in mm (three numbers), not '1,2'"},
+      {"render --anatomy pci_standard --project 1,2 --out x.png", "--project takes X,Y,Z in mm (three numbers"},
+      // issue 23: accepted without complaint before
+      {"render --anatomy pci_standard --at -1 --out x.png", "--at must be a time >= 0 s"},
+      {"render --anatomy pci_standard --project 1e308,0,0", "each within 10000 mm), not '1e308,0,0'"},
+      {"render --anatomy --out x.png", "--anatomy needs a value, and is followed by the option '--out'"},
   };
   for (const auto& [line, want] : cases) {
     const auto r = apptest::Irsim(line);
@@ -691,6 +697,18 @@ TEST(RenderCli, BadArgumentsAreRefusedWithTheReason) {
   const auto carm = apptest::Irsim("render --anatomy pci_standard --carm \"LAO 30 CRA 70\" --out x.png");
   EXPECT_EQ(carm.code, 2);
   EXPECT_NE(carm.err.find("CRA 70 is beyond the C-arm's travel (at most 50 deg)"), std::string::npos) << carm.err;
+  const auto twice = apptest::Irsim("render --anatomy pci_standard --carm \"LAO 30 LAO 40\" --project 0,0,250");
+  EXPECT_EQ(twice.code, 2);
+  EXPECT_NE(twice.err.find("--carm 'LAO 30 LAO 40': LAO/RAO given twice: one angle for each axis"), std::string::npos)
+      << twice.err;
+  // past the script's end: it says so and draws the end state, instead of simulating an hour
+  const std::string script = ::testing::TempDir() + "irsim_render_short.txt";
+  std::ofstream(script) << "0 insert cath cath-5f-jl4\n0 push cath 30 mm at 20 mm/s\n";
+  const auto past = apptest::Irsim("render --anatomy pci_standard --script " + script + " --at 3600 --project 0,0,250");
+  EXPECT_EQ(past.code, 0) << past.err;
+  EXPECT_NE(past.err.find("the script ends at 1.501 s, before --at 3600 s: drawing its end state"), std::string::npos)
+      << past.err;
+  std::remove(script.c_str());
   const auto word = apptest::Irsim("render --anatomy pci_standard --carm \"LEFT 30\" --out x.png");
   EXPECT_NE(word.err.find("'LEFT' is not LAO, RAO, CRA, CAU or AP"), std::string::npos) << word.err;
   const auto anat = apptest::Irsim("render --anatomy no_such_anatomy --out x.png");
