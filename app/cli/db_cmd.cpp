@@ -4,7 +4,9 @@
 // (--as NAME, the password the first line of standard input) and the store's access rules apply.
 #include <sys/stat.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -15,6 +17,7 @@
 #include "assess/report.h"
 #include "cli/exercise_run.h"
 #include "cli/store_cli.h"
+#include "sim/script.h"
 
 namespace {
 
@@ -45,7 +48,9 @@ std::string CreateWithAdmin(const std::string& db, const std::string& admin, con
   if (!s) return s.error().message;
   auto a = s->SetupAdmin(admin, pw, app::WallMs());
   if (!a) {
-    std::remove(db.c_str());
+    // closed first (the close checkpoints the log), then every file the open made
+    s = a.error();
+    for (const char* ext : {"", "-wal", "-shm", "-journal"}) std::remove((db + ext).c_str());
     return a.error().message;
   }
   store.emplace(std::move(s.value()));
@@ -53,10 +58,28 @@ std::string CreateWithAdmin(const std::string& db, const std::string& admin, con
   return {};
 }
 
+// `db register EXERCISE`: an exercise version enters a database only by an admin's (or a
+// director's) command, by the content of its file.
+int RegisterExercise(const std::string& exercise, const std::string& as, const std::string& db, app::Io& io) {
+  auto e = app::FindExercise(exercise);
+  if (!e) return Fail("db", e.error().message);
+  std::optional<assess::Store> s;
+  assess::Actor actor;
+  if (int rc = app::OpenAs("db", db, as, &s, &actor)) return rc;
+  const assess::ExerciseDesc d = app::StoreExerciseDesc(e->exercise);
+  auto r = s->AddExercise(actor, d);
+  if (!r) return Fail("db", r.error().message);
+  app::Print(io.out, "registered %s version %d (sha256 %s) in %s\n", sim::QuoteToken(d.exercise_id).c_str(), d.version,
+             d.content_sha256.c_str(), db.c_str());
+  return 0;
+}
+
 int DbRun(app::Args& args, app::Io& io) {
   const std::string sub = args.Positional("subcommand (init or check)");
   const std::string db = app::DbPathOption(args);
   const std::string admin = sub == "init" ? args.Option("--admin") : "";
+  const std::string exercise = sub == "register" ? args.Positional("exercise id or FILE") : "";
+  const std::string as = sub == "register" ? args.Option("--as") : "";
   if (!args.Finish()) return args.Usage();
   if (sub == "init") {
     if (admin.empty()) {
@@ -64,6 +87,8 @@ int DbRun(app::Args& args, app::Io& io) {
       return args.Usage();
     }
     if (Exists(db)) return Fail("db", db + " already exists (db init creates a new database)");
+    // before any folder is made for it: "postgresql://host/db" is not a path
+    if (auto st = assess::RefuseUriScheme(db); !st) return Fail("db", st.error().message);
     std::string pw;
     if (!app::ReadSecretLine(&pw)) return Fail("db", "expected the admin's password on standard input");
     // the folder of the default location may not exist yet
@@ -74,17 +99,17 @@ int DbRun(app::Args& args, app::Io& io) {
     std::optional<assess::Store> s;
     std::optional<assess::Actor> a;
     if (std::string why = CreateWithAdmin(db, admin, pw, s, a); !why.empty()) return Fail("db", why);
-    // the shipped exercises, so trainees can store their runs (irsim run --as) from the start
+    // the shipped exercises by content, so trainees can store their runs (irsim run --as)
     int registered = 0;
-    if (auto all = app::LoadExercises())
-      for (const auto& e : all.value())
-        if (s->AddExercise(*a, app::StoreExerciseDesc(e.exercise))) ++registered;
+    for (const assess::ExerciseDesc& d : app::ShippedExerciseDescs())
+      if (auto r = s->AddExercise(*a, d)) ++registered;
+      else app::Print(io.err, "irsim db: %s\n", r.error().message.c_str());
     app::Print(io.out, "created %s (schema version %d), admin %s, %d shipped exercises registered\n", db.c_str(),
                assess::SchemaVersion(), admin.c_str(), registered);
     return 0;
   }
   if (sub == "check") {
-    assess::OpenOptions o;
+    assess::OpenOptions o = app::ExistingDbOptions();
     o.check = false;  // report the damage instead of refusing to open
     auto s = assess::Store::Open(db, o);
     if (!s) return Fail("db", s.error().message);
@@ -96,10 +121,11 @@ int DbRun(app::Args& args, app::Io& io) {
                 c->attempts_aborted, c->attempts_incomplete);
     if (c->attempts_running) app::Print(io.out, "attempts running %d\n", c->attempts_running);
     if (s->recovered_attempts()) app::Print(io.out, "recovered %d interrupted attempts (now incomplete)\n", s->recovered_attempts());
-    app::Print(io.out, "replay records failing their checksum %d\n", c->records_bad);
+    app::Print(io.out, "replay records failing their checksum or MAC %d\n", c->records_bad);
     return c->integrity_ok && c->records_bad == 0 ? 0 : 1;
   }
-  args.Fail("unknown subcommand '" + sub + "' (init or check)");
+  if (sub == "register") return RegisterExercise(exercise, as, db, io);
+  args.Fail("unknown subcommand " + sim::QuoteToken(sub) + " (init, check or register)");
   return args.Usage();
 }
 
@@ -132,11 +158,8 @@ int UserRun(app::Args& args, app::Io& io) {
   }
   std::string pw;
   if (!app::ReadSecretLine(&pw)) return Fail("user", "expected the new user's password on the second line of standard input");
-  auto id = s->AddUser(actor, name, role, pw);
+  auto id = s->AddUser(actor, name, role, pw, cohort);  // one transaction: a refused cohort adds no user
   if (!id) return Fail("user", id.error().message);
-  if (!cohort.empty())
-    if (auto st = s->AddToCohort(actor, cohort, name); !st)
-      return Fail("user", "added " + name + ", but not to the cohort: " + st.error().message);
   app::Print(io.out, "added %s as %s%s\n", name.c_str(), assess::RoleName(role), cohort.empty() ? "" : (" in " + cohort).c_str());
   return 0;
 }
@@ -166,11 +189,8 @@ int CohortRun(app::Args& args, app::Io& io) {
     }
     return 0;
   }
-  auto id = s->AddCohort(actor, name);
+  auto id = s->AddCohort(actor, name, instructor);  // one transaction: a refused instructor adds no cohort
   if (!id) return Fail("cohort", id.error().message);
-  if (!instructor.empty())
-    if (auto st = s->AddToCohort(actor, name, instructor); !st)
-      return Fail("cohort", "added " + name + ", but not its instructor: " + st.error().message);
   app::Print(io.out, "added cohort %s%s\n", name.c_str(), instructor.empty() ? "" : (" taught by " + instructor).c_str());
   return 0;
 }
@@ -190,9 +210,11 @@ int AttemptsRun(app::Args& args, app::Io& io) {
     return args.Usage();
   }
   char* end = nullptr;
+  errno = 0;
   const long long id = sub == "show" ? std::strtoll(n.c_str(), &end, 10) : 0;
-  if (sub == "show" && (n.empty() || *end != '\0' || id <= 0)) {
-    args.Fail("attempt number must be a positive integer, got '" + n + "'");
+  if (sub == "show" && (n.empty() || *end != '\0' || id <= 0 || errno == ERANGE)) {
+    args.Fail("attempt number must be a whole number from 1 to " + std::to_string(INT64_MAX) + ", got " +
+              sim::QuoteToken(n));
     return args.Usage();
   }
   std::optional<assess::Store> s;
@@ -226,7 +248,8 @@ int AttemptsRun(app::Args& args, app::Io& io) {
   app::Print(io.out, "feedback:\n");
   if (d->feedback.empty()) app::Print(io.out, "  (none yet)\n");
   for (const auto& fb : d->feedback) app::Print(io.out, "  %s, %s: %s\n", fb.author.c_str(), Iso(fb.at_ms).c_str(), fb.text.c_str());
-  if (d->record_ok) app::Print(io.out, "replay record: %lld bytes, checksum ok\n", static_cast<long long>(d->record_bytes));
+  if (d->journals) app::Print(io.out, "journalled %d times while it ran\n", d->journals);
+  if (d->record_ok) app::Print(io.out, "replay record: %lld bytes, checksum and MAC ok\n", static_cast<long long>(d->record_bytes));
   else app::Print(io.out, "replay record: %s\n", d->record_problem.c_str());
   return 0;
 }
@@ -235,19 +258,18 @@ int DemoDbRun(app::Args& args, app::Io& io) {
   const std::string db = args.Option("--db");
   const std::string admin = args.Option("--admin", "admin");
   assess::DemoOptions o;
-  o.trainees = static_cast<int>(args.Number("--trainees", o.trainees));
-  o.attempts = static_cast<int>(args.Number("--attempts", o.attempts));
-  o.seed = static_cast<uint64_t>(args.Number("--seed", static_cast<double>(o.seed)));
-  o.cohort_size = static_cast<int>(args.Number("--cohort-size", o.cohort_size));
+  // whole numbers in their ranges, refused otherwise (never truncated or cast out of range)
+  o.trainees = static_cast<int>(args.Integer("--trainees", o.trainees, 1, 100000));
+  o.attempts = static_cast<int>(args.Integer("--attempts", o.attempts, 0, 100000));
+  o.seed = static_cast<uint64_t>(args.Integer("--seed", static_cast<int64_t>(o.seed), 0, int64_t{1} << 53));
+  o.cohort_size = static_cast<int>(args.Integer("--cohort-size", o.cohort_size, 0, 100000));
   const bool synthetic_only = args.Flag("--synthetic-only");
   const bool experts_only = args.Flag("--experts-only");
+  if (!args.failed() && synthetic_only && experts_only)
+    args.Fail("--synthetic-only (no real runs) and --experts-only (real expert runs) exclude each other");
   if (!args.Finish()) return args.Usage();
   if (db.empty()) {
     args.Fail("needs --db FILE (a new file)");
-    return args.Usage();
-  }
-  if (o.trainees < 1 || o.trainees > 100000 || o.attempts < 0 || o.attempts > 100000) {
-    args.Fail("--trainees must be 1..100000 and --attempts 0..100000");
     return args.Usage();
   }
   if (Exists(db)) return Fail("demo-db", db + " already exists (demo-db creates a new database; remove it first)");
@@ -305,6 +327,8 @@ namespace app {
 extern const Command kDbCommand = {"db", "create (init) or check the trainee database",
               "usage: irsim db init [--db FILE] --admin NAME    (the admin's password on standard input)\n"
               "       irsim db check [--db FILE]               (integrity, schema version, counts)\n"
+              "       irsim db register EXERCISE --as ADMIN [--db FILE]   (an exercise version by its file's\n"
+              "                                                content; admin or director)\n"
               "The default database is $XDG_DATA_HOME/irsim/trainees.db (~/.local/share/irsim/trainees.db).\n",
               DbRun};
 extern const Command kUserCommand = {"user", "add or list users of the trainee database (admin only)",

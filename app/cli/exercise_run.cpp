@@ -136,6 +136,13 @@ curricula::ContentIndex AppContentIndex(const sim::DeviceCatalog* catalog) {
 static sim::Result<sim::DeviceCatalog> Catalog() { return sim::LoadDeviceCatalog(DevicesDir()); }
 
 sim::Result<std::vector<ExerciseEntry>> LoadExercises() {
+  // a missing folder or a file is not "0 exercises valid"
+  const std::string dir = CurriculaDir();
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec))
+    return sim::MakeError(sim::ErrorCode::NotFound,
+                          dir + ": the curricula folder" + (std::getenv("IRSIM_CURRICULA") ? " ($IRSIM_CURRICULA)" : "") +
+                              (std::filesystem::exists(dir, ec) ? " is not a folder" : " is not a folder: it does not exist"));
   auto catalog = Catalog();
   if (!catalog) return catalog.error();
   const curricula::ContentIndex index = AppContentIndex(&catalog.value());
@@ -170,9 +177,22 @@ sim::Result<ExerciseEntry> FindExercise(const std::string& id_or_path) {
   return sim::MakeError(sim::ErrorCode::NotFound, "no exercise '" + id_or_path + "' (known: " + known + ")");
 }
 
+std::string ExerciseContentSha256(const assess::Exercise& ex) {
+  auto text = sim::ReadContentFile(ex.source);
+  return text ? assess::Sha256Hex(text.value()) : "unreadable";
+}
+
+std::vector<assess::ExerciseDesc> ShippedExerciseDescs() {
+  std::vector<assess::ExerciseDesc> out;
+  if (auto all = LoadExercises())
+    for (const auto& e : all.value()) out.push_back(StoreExerciseDesc(e.exercise));
+  return out;
+}
+
 assess::ExerciseDesc StoreExerciseDesc(const assess::Exercise& ex, const ExerciseRunResult* expert) {
   assess::ExerciseDesc d;
   d.exercise_id = ex.id;
+  d.content_sha256 = ExerciseContentSha256(ex);
   d.version = ex.version;
   d.title = ex.title;
   d.curriculum = ex.track == "pci" ? "PCI" : "Neuro";
@@ -302,7 +322,7 @@ sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& ex, const std
   int64_t done_at = -1, step = 0;
   size_t next_input = 0;
   double next_frame = 0;
-  int64_t last_journal = NowMs();
+  int64_t last_journal = NowMs() - 1000;  // the first journal at the first step: even a short run has one
   const auto t0 = std::chrono::steady_clock::now();
   const double cpu0 = ThreadCpuSeconds();
   while (step < max_steps) {
@@ -343,8 +363,12 @@ sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& ex, const std
         return sim::MakeError(sim::ErrorCode::Invalid, "input log entry " + std::to_string(next_input) + " is out of step order");
     }
     const sim::StepStatus st = world.Step(in, out);
-    if (st == sim::StepStatus::BadInput)
-      return sim::MakeError(sim::ErrorCode::Invalid, script_path + ": step " + std::to_string(step) + ": the world refused the commands");
+    if (st == sim::StepStatus::BadInput) {
+      const char* why = world.CheckInput(in);
+      return sim::MakeError(sim::ErrorCode::Invalid, script_path + ": step " + std::to_string(step) +
+                                                         ": the world refused the step's commands: " +
+                                                         (why ? why : "a command no state accepts"));
+    }
     if (player && done_at < 0 && player->done()) done_at = step;
     ++step;
     for (int e = 0; e < out.event_count && e < sim::kMaxEvents; ++e) {
@@ -464,8 +488,11 @@ sim::Result<bool> ReplaySimulation::StepOnce() {
     if (!s) return s.error();
   }
   sim::StepOutput out;
-  if (world_->Step(in_, out) == sim::StepStatus::BadInput)
-    return sim::MakeError(sim::ErrorCode::Invalid, "step " + std::to_string(step_) + ": the world refused the recorded input");
+  if (world_->Step(in_, out) == sim::StepStatus::BadInput) {
+    const char* why = world_->CheckInput(in_);
+    return sim::MakeError(sim::ErrorCode::Invalid, "step " + std::to_string(step_) + ": the world refused the recorded input: " +
+                                                       (why ? why : "a command no state accepts"));
+  }
   ++step_;
   ++computed_;
   if (step_ % every_ == 0 && snaps_.back().step < step_) snaps_.push_back({world_->Snapshot(), step_, next_input_, in_});

@@ -69,6 +69,11 @@ sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& exercise, con
 /// mark, the unlock rule's passes in a row; `expert` (optional) gives the expert benchmark (its
 /// score and key metrics) from a real expert run.
 assess::ExerciseDesc StoreExerciseDesc(const assess::Exercise& exercise, const ExerciseRunResult* expert = nullptr);
+/// assess::Sha256Hex of the exercise file's bytes: the content the database registers for its
+/// version and checks each attempt against ("unreadable" if the file cannot be read).
+std::string ExerciseContentSha256(const assess::Exercise& exercise);
+/// StoreExerciseDesc of every shipped exercise (db init, a database's schema upgrade).
+std::vector<assess::ExerciseDesc> ShippedExerciseDescs();
 
 /// What the trainee database keeps of a finished run: score, pass, metrics, objectives, the
 /// critical errors and timeline as events, the debrief, the replay record (complete, end_ms 0).

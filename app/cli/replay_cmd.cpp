@@ -1,6 +1,12 @@
 // irsim replay info|verify FILE and irsim rescore FILE [--exercise FILE]: what a replay record
 // holds, whether the current build reproduces it (every state hash and the score), and a new
 // rubric over an old run without re-simulating it.
+//
+// Why verify checks the exercise before it re-simulates: the record carries the exercise text it
+// was scored with, and its FNV-1a checksum anyone can recompute, so a record with an edited
+// rubric "verifies" by its own lights. The text must be the content a database registered for
+// that version (--db: the record found by the store's keyed MAC, so only a record the store
+// wrote passes) or, without a database, the shipped file's; verify says which it checked.
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -10,6 +16,8 @@
 
 #include "cli/command.h"
 #include "cli/exercise_run.h"
+#include "cli/store_cli.h"
+#include "sim/script.h"
 #include "content/content.h"
 #include "sim/json_reader.h"
 
@@ -59,24 +67,108 @@ int Info(const std::string& path, Io& io) {
   return 0;
 }
 
-int Verify(const std::string& path, Io& io) {
+// Where the record's exercise is checked: the version a database registered, or the shipped file.
+struct VerifyAgainst {
+  std::string db, as;
+  int64_t attempt = 0;  ///< with db: the stored record of this attempt (0: the FILE's bytes, found in the store)
+};
+
+// The record's bytes: the file, or the attempt's stored record (MAC checked by the store).
+// With a database, `attempt` is set to the attempt the record is, and `store`/`actor` opened.
+sim::Result<std::string> RecordBytes(const std::string& path, VerifyAgainst& v, std::optional<assess::Store>& store,
+                                     assess::Actor& actor) {
+  if (!v.db.empty()) {
+    if (OpenAs("replay verify", v.db, v.as, &store, &actor) != 0)
+      return sim::MakeError(sim::ErrorCode::Invalid, "cannot open " + v.db + " as " + sim::QuoteToken(v.as));
+    if (v.attempt > 0) return store->ReadRecord(actor, v.attempt);
+  }
+  auto bytes = sim::ReadContentFile(path, std::size_t{64} << 20);
+  if (!bytes || v.db.empty()) return bytes;
+  auto found = store->FindRecord(actor, bytes.value());
+  if (!found) return sim::MakeError(sim::ErrorCode::Invalid, path + ": " + found.error().message);
+  v.attempt = found.value();
+  return bytes;
+}
+
+// The exercise text in the record against the registered version (database) or the shipped
+// file: "" and `said` (what it was checked against), or the refusal.
+std::string CheckExercise(const assess::ReplayRecord& x, const std::string& where, const VerifyAgainst& v,
+                          assess::Store* store, const assess::Actor& actor, std::string& said) {
+  const std::string text_sha = assess::Sha256Hex(x.exercise_text);
+  const std::string id = sim::QuoteToken(x.exercise_id) + " version " + std::to_string(x.exercise_version);
+  if (store) {
+    auto d = store->GetAttempt(actor, v.attempt);
+    if (!d) return d.error().message;
+    if (d->row.exercise_id != x.exercise_id || d->row.version != x.exercise_version)
+      return where + ": the record says exercise " + id + ", attempt " + std::to_string(v.attempt) + " was of " +
+             sim::QuoteToken(d->row.exercise_id) + " version " + std::to_string(d->row.version);
+    if (d->exercise_sha256 != text_sha)
+      return where + ": the exercise text in the record (sha256 " + text_sha.substr(0, 12) + ") is not " + id +
+             " as " + v.db + " registered it (sha256 " + d->exercise_sha256.substr(0, 12) +
+             "): its rubric or objectives were changed";
+    said = "checked against " + id + " as " + v.db + " registered it (sha256 " + text_sha.substr(0, 12) +
+           "), the record stored as attempt " + std::to_string(v.attempt) + " (MAC ok)";
+    return {};
+  }
+  auto all = LoadExercises();
+  if (!all) return all.error().message;
+  for (const ExerciseEntry& e : all.value()) {
+    if (e.exercise.id != x.exercise_id) continue;
+    const std::string shipped_sha = ExerciseContentSha256(e.exercise);
+    if (e.exercise.version != x.exercise_version || shipped_sha != text_sha)
+      return where + ": the exercise text in the record (" + id + ", sha256 " + text_sha.substr(0, 12) +
+             ") is not the shipped " + e.path + " (version " + std::to_string(e.exercise.version) + ", sha256 " +
+             shipped_sha.substr(0, 12) + "): its rubric or objectives were changed, or it is another version "
+             "(verify it with --db against the database that registered it)";
+    said = "checked against the shipped exercise " + e.path + " only (no --db: whether a database stored this record "
+           "is not checked)";
+    return {};
+  }
+  return where + ": exercise " + id + " is not a shipped one: verify the record with --db against the database "
+         "that registered it";
+}
+
+// The header's facts that decide how much work a re-simulation is, before any of it.
+std::string CheckHeader(const assess::ReplayRecord& x, const assess::Exercise& ex, const std::string& where) {
+  const std::string anatomy = ex.preset.empty() ? ex.anatomy : ex.anatomy + ":" + ex.preset;
+  if (x.anatomy != anatomy)
+    return where + ": the record's anatomy " + sim::QuoteToken(x.anatomy) + " is not its exercise's (" +
+           sim::QuoteToken(anatomy) + ")";
+  const double dt = ExerciseWorldDesc(ex).dt;
+  if (x.dt != dt) return where + ": the record's step " + std::to_string(x.dt) + " s is not the World's " + std::to_string(dt) + " s";
+  const int64_t hash_every = std::llround(1.0 / dt);
+  const int64_t max_steps = std::llround((sim::kMaxScriptTime + 1.0) / dt);
+  if (std::string why = assess::ReplayRunProblem(x, hash_every, max_steps); !why.empty()) return where + ": " + why;
+  return {};
+}
+
+int Verify(const std::string& path, VerifyAgainst against, Io& io) {
   auto fail = [&](const std::string& m) {
     Print(io.err, "irsim replay verify: %s\n", m.c_str());
     return 1;
   };
-  auto r = ReadRecord(path);
+  std::optional<assess::Store> store;
+  assess::Actor actor;
+  auto bytes = RecordBytes(path, against, store, actor);
+  if (!bytes) return fail(bytes.error().message);
+  const std::string where = against.attempt > 0 && path.empty() ? against.db + " attempt " + std::to_string(against.attempt) : path;
+  auto r = assess::DecodeReplay(bytes.value(), where);
   if (!r) return fail(r.error().message);
   const assess::ReplayRecord& x = r.value();
-  auto ex = RecordedExercise(x, path);
+  std::string said;
+  if (std::string why = CheckExercise(x, where, against, store ? &*store : nullptr, actor, said); !why.empty())
+    return fail(why);
+  auto ex = RecordedExercise(x, where);
   if (!ex) return fail(ex.error().message);
   if (ex.value().id != x.exercise_id || ex.value().version != x.exercise_version)
-    return fail(path + ": the record says exercise " + x.exercise_id + " version " + std::to_string(x.exercise_version) +
+    return fail(where + ": the record says exercise " + x.exercise_id + " version " + std::to_string(x.exercise_version) +
                 " but carries " + ex.value().id + " version " + std::to_string(ex.value().version));
+  if (std::string why = CheckHeader(x, ex.value(), where); !why.empty()) return fail(why);
   ExerciseRunOptions opt;
   opt.record = false;
   ExerciseRunOptions::Replay replay{&x.inputs, x.steps, x.slot_names};
   opt.replay = &replay;
-  auto run = RunExercise(ex.value(), path, opt);
+  auto run = RunExercise(ex.value(), where, opt);
   if (!run) return fail(run.error().message);
   const ExerciseRunResult& v = run.value();
   const std::string build = x.build_id == IRSIM_BUILD_ID ? "" : " (recorded by build " + x.build_id + ", this is " + IRSIM_BUILD_ID + ")";
@@ -84,55 +176,71 @@ int Verify(const std::string& path, Io& io) {
   const auto& got = v.record.hashes;
   for (size_t i = 0; i < x.hashes.size(); ++i) {
     if (i >= got.size())
-      return fail(path + ": the re-simulation ended before the recorded hash at step " + std::to_string(x.hashes[i].step) + build);
+      return fail(where + ": the re-simulation ended before the recorded hash at step " + std::to_string(x.hashes[i].step) + build);
     if (got[i].step != x.hashes[i].step || got[i].hash != x.hashes[i].hash) {
       char b[200];
       std::snprintf(b, sizeof b, ": state hash %zu at step %lld (t = %.3f s) differs: recorded %016llx, re-simulated %016llx", i,
                     static_cast<long long>(x.hashes[i].step), x.hashes[i].step * x.dt,
                     static_cast<unsigned long long>(x.hashes[i].hash), static_cast<unsigned long long>(got[i].hash));
-      return fail(path + b + build);
+      return fail(where + b + build);
     }
   }
   if (got.size() != x.hashes.size())
-    return fail(path + ": " + std::to_string(got.size()) + " state hashes re-simulated, " + std::to_string(x.hashes.size()) + " recorded");
+    return fail(where + ": " + std::to_string(got.size()) + " state hashes re-simulated, " + std::to_string(x.hashes.size()) + " recorded");
   const auto& rm = x.summary.metrics;
   const auto& vm = v.summary.metrics;
   for (size_t i = 0; i < std::max(rm.size(), vm.size()); ++i) {
     if (i >= rm.size() || i >= vm.size() || rm[i].name != vm[i].name)
-      return fail(path + ": the metrics differ in their list at entry " + std::to_string(i));
+      return fail(where + ": the metrics differ in their list at entry " + std::to_string(i));
     if (rm[i].value != vm[i].value)
-      return fail(path + ": metric " + rm[i].name + " recorded " + G(rm[i].value) + ", re-simulated " + G(vm[i].value));
+      return fail(where + ": metric " + rm[i].name + " recorded " + G(rm[i].value) + ", re-simulated " + G(vm[i].value));
   }
   for (size_t i = 0; i < std::max(x.summary.objectives.size(), v.summary.objectives.size()); ++i) {
     if (i >= x.summary.objectives.size() || i >= v.summary.objectives.size())
-      return fail(path + ": the objectives differ in number");
+      return fail(where + ": the objectives differ in number");
     const auto &a = x.summary.objectives[i], &b = v.summary.objectives[i];
     if (a.id != b.id || a.met != b.met || a.t != b.t)
-      return fail(path + ": objective " + a.id + " recorded " + (a.met ? "met at " + G(a.t) : "not met") + ", re-simulated " +
+      return fail(where + ": objective " + a.id + " recorded " + (a.met ? "met at " + G(a.t) : "not met") + ", re-simulated " +
                   (b.met ? "met at " + G(b.t) : "not met"));
   }
   if (x.summary.critical.size() != v.summary.critical.size())
-    return fail(path + ": " + std::to_string(x.summary.critical.size()) + " critical errors recorded, " +
+    return fail(where + ": " + std::to_string(x.summary.critical.size()) + " critical errors recorded, " +
                 std::to_string(v.summary.critical.size()) + " re-simulated");
   // the score must follow from the recorded summary and from the re-simulated one alike
   const assess::ScoreResult rescored = assess::Score(x.summary, ex.value().rubric);
   if (rescored.score != x.score || rescored.pass != x.pass || rescored.fail_reason != x.fail_reason)
-    return fail(path + ": the recorded score " + G(x.score) + (x.pass ? " (pass)" : " (fail)") +
+    return fail(where + ": the recorded score " + G(x.score) + (x.pass ? " (pass)" : " (fail)") +
                 " does not follow from its metrics: " + G(rescored.score) + (rescored.pass ? " (pass)" : " (fail)"));
   if (v.score.score != x.score || v.score.pass != x.pass)
-    return fail(path + ": score recorded " + G(x.score) + ", re-simulated " + G(v.score.score));
-  Print(io.out, "%s: verified: %zu state hashes over %lld steps, %zu metrics, score %.1f (%s)%s\n", path.c_str(),
-        x.hashes.size(), static_cast<long long>(x.steps), rm.size(), x.score, x.pass ? "pass" : "fail", build.c_str());
+    return fail(where + ": score recorded " + G(x.score) + ", re-simulated " + G(v.score.score));
+  Print(io.out, "%s: verified: %zu state hashes over %lld steps, %zu metrics, score %.1f (%s)%s\n%s\n", where.c_str(),
+        x.hashes.size(), static_cast<long long>(x.steps), rm.size(), x.score, x.pass ? "pass" : "fail", build.c_str(),
+        said.c_str());
   return 0;
 }
 
 int ReplayRun(Args& args, Io& io) {
   const std::string verb = args.Positional("a verb: info FILE or verify FILE");
+  VerifyAgainst against;
+  against.db = args.Option("--db");
+  against.as = args.Option("--as");
+  const double attempt = args.Number("--attempt", 0);
   std::string file;
-  if (!args.failed()) file = args.Positional("the record FILE");
-  if (!args.failed() && verb != "info" && verb != "verify") args.Fail("unknown verb '" + verb + "' (info, verify)");
+  if (!args.failed() && verb != "info" && verb != "verify") args.Fail("unknown verb " + sim::QuoteToken(verb) + " (info, verify)");
+  if (!args.failed() && (attempt != 0 || !against.db.empty() || !against.as.empty()) && verb != "verify")
+    args.Fail("--db, --as and --attempt belong to replay verify");
+  if (!args.failed() && attempt != 0 && (attempt < 1 || attempt > 9.0e15 || attempt != std::floor(attempt)))
+    args.Fail("--attempt needs a whole number from 1, got " + G(attempt));
+  if (!args.failed() && attempt != 0 && against.db.empty()) args.Fail("--attempt N needs --db FILE (and --as NAME)");
+  if (!args.failed() && !against.db.empty() && against.as.empty()) args.Fail("--db FILE needs --as NAME (who verifies)");
+  if (!args.failed() && (attempt == 0 || args.HasPositional())) file = args.Positional("the record FILE");
   if (!args.Finish()) return args.Usage();
-  return verb == "info" ? Info(file, io) : Verify(file, io);
+  if (attempt != 0 && !file.empty()) {
+    args.Fail("give the record FILE or --attempt N, not both");
+    return args.Usage();
+  }
+  against.attempt = static_cast<int64_t>(attempt);
+  return verb == "info" ? Info(file, io) : Verify(file, against, io);
 }
 
 int RescoreRun(Args& args, Io& io) {
@@ -176,9 +284,14 @@ int RescoreRun(Args& args, Io& io) {
 
 extern const Command kReplayCommand = {
     "replay", "what a replay record holds, or re-simulate it and check every state hash and the score",
-    "usage: irsim replay info FILE | irsim replay verify FILE\n\n"
+    "usage: irsim replay info FILE\n"
+    "       irsim replay verify FILE | verify FILE --db DB --as NAME | verify --attempt N --db DB --as NAME\n\n"
     "  info     the exercise and version, build id, seed, input log, events, hashes, frames, score\n"
-    "  verify   re-simulates the input log with this build and the exercise the record carries,\n"
+    "  verify   checks the exercise the record carries against the version the database registered\n"
+    "           (--db: the record must also be one the database stored, by its keyed MAC; --attempt N\n"
+    "           reads attempt N's stored record) or, without --db, against the shipped exercise file\n"
+    "           (and says it checked only that); checks the header (anatomy, step, steps against the\n"
+    "           state hashes) before any work; then re-simulates the input log with this build,\n"
     "           compares every state hash (one a simulated second), the metrics, the objectives and\n"
     "           the score; exit 1 naming the first mismatch\n"
     "A truncated, edited or foreign file is refused with the reason (exit 1).\n",

@@ -47,6 +47,8 @@ int ReportRun(app::Args& args, app::Io& io) {
     args.Fail("--to " + to + " is before --from " + from);
     return args.Usage();
   }
+  // refused before the store is opened: a refused export is not in the audit log as one
+  if (auto st = assess::CheckReportDestination(out); !st) return app::Fail("report", st.error().message);
   std::optional<assess::Store> s;
   assess::Actor actor;
   if (int rc = app::OpenAs("report", db, as, &s, &actor)) return rc;

@@ -10,6 +10,7 @@
 #include "cli/command.h"
 #include "cli/exercise_run.h"
 #include "cli/store_cli.h"
+#include "sim/script.h"
 
 namespace app {
 namespace {
@@ -44,13 +45,13 @@ int Run(Args& args, Io& io) {
   if (!as.empty()) {
     const std::string db = db_option.empty() ? assess::DefaultDbPath() : db_option;
     if (int rc = OpenAs("run", db, as, &store, &actor); rc) return rc;
-    if (actor.role == assess::Role::Admin || actor.role == assess::Role::Director)
-      if (auto e = store->AddExercise(actor, StoreExerciseDesc(ex)); !e) return fail(e.error().message);
-    auto id = store->BeginAttempt(actor, ex.id, ex.version, WallMs());
+    // stored only against the content the database registered for this id and version: a
+    // file claiming a registered id with another rubric is refused, not stored as a pass
+    auto id = store->BeginAttempt(actor, ex.id, ex.version, WallMs(), ExerciseContentSha256(ex));
     if (!id) {
       std::string m = id.error().message;
       if (id.error().code == sim::ErrorCode::NotFound)
-        m += " (an admin or director registers it by running it once with --as, or with irsim db init)";
+        m += " (an admin or director registers it: irsim db register " + sim::QuoteToken(entry.value().path) + ")";
       return fail(m);
     }
     attempt = id.value();
@@ -110,8 +111,9 @@ extern const Command kRunCommand = {
     "  --record FILE    write the replay record (irsim replay info|verify FILE, irsim rescore FILE)\n"
     "  --as NAME        store the attempt in the trainee database as NAME's (the password on standard\n"
     "                   input), journalled about once a second while it runs; --db FILE (default:\n"
-    "                   $XDG_DATA_HOME/irsim/trainees.db). An admin or director registers the exercise\n"
-    "                   version if the database does not have it yet\n"
+    "                   $XDG_DATA_HOME/irsim/trainees.db). The exercise file must be the content the\n"
+    "                   database registered for its id and version (irsim db init registers the shipped\n"
+    "                   ones; irsim db register FILE any other, by an admin or director)\n"
     "Exit: 0 ran (pass or fail), 1 bad exercise / script / refused action, 2 bad arguments.\n",
     Run};
 

@@ -10,6 +10,7 @@
 
 #include "assess/store.h"
 #include "cli/command.h"
+#include "cli/exercise_run.h"
 
 namespace app {
 
@@ -33,11 +34,18 @@ inline int Fail(const char* cmd, const std::string& message) {
   return 1;
 }
 
+/// How the commands open an existing database: an upgrade registers the shipped exercises.
+inline assess::OpenOptions ExistingDbOptions() {
+  assess::OpenOptions o;
+  o.shipped = [] { return ShippedExerciseDescs(); };
+  return o;
+}
+
 /// Opens the database and logs in `as` with the first line of standard input.
 inline int OpenAs(const char* cmd, const std::string& db, const std::string& as, std::optional<assess::Store>* store,
                   assess::Actor* actor) {
   if (as.empty()) return Fail(cmd, "needs --as NAME (the acting user; password on standard input)");
-  auto s = assess::Store::Open(db);
+  auto s = assess::Store::Open(db, ExistingDbOptions());
   if (!s) return Fail(cmd, s.error().message);
   std::string pw;
   if (!ReadSecretLine(&pw)) return Fail(cmd, "expected the password of '" + as + "' on standard input");

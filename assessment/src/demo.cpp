@@ -34,7 +34,7 @@ struct DemoExercise {
 std::vector<DemoExercise> Exercises() {
   auto e = [](const char* id, const char* title, const char* cur, int stage, const char* stage_name, double pass,
               double expert, double diff, double fl, double co, double tf, double du) {
-    ExerciseDesc d{id, 1, title, cur, stage, stage_name, pass, expert, 3, {}};
+    ExerciseDesc d{id, 1, title, cur, stage, stage_name, pass, expert, 3, {}, {}};
     d.expert_metrics = {{"fluoro_time_s", fl, "s"}, {"contrast_mL", co, "mL"}, {"max_tip_force_N", tf, "N"}};
     return DemoExercise{d, nullptr, diff, fl, co, tf, du};
   };

@@ -28,7 +28,10 @@ using nlohmann::json;
 constexpr char kMagic[8] = {'I', 'R', 'S', 'I', 'M', 'R', 'P', '1'};
 constexpr double kPosQuantum = 1e-4;  // unit: m (0.1 mm)
 constexpr int32_t kDeadBand = 5;       // quanta (0.5 mm): smaller moves of a display sample are not sent
-constexpr size_t kMaxPayload = size_t{1} << 31;
+constexpr size_t kMaxPayload = size_t{1} << 30;  // 1 GiB: a 10-minute attempt's payload is a few MB
+// deflate's best case is about 1032:1 (zlib's technical notes), so a larger stated payload is a
+// lie in the header: refused before any allocation
+constexpr uint64_t kMaxInflateRatio = 1032;
 
 struct Writer {
   std::string b;
@@ -271,7 +274,10 @@ static std::string Unwrap(const std::string& bytes, std::string& payload) {
     return "truncated: the header gives " + std::to_string(packed) + " compressed bytes, the file has " +
            std::to_string(bytes.size() - 24);
   if (bytes.size() - 24 > packed) return std::to_string(bytes.size() - 24 - packed) + " bytes after the record's end";
-  if (raw > kMaxPayload) return "payload size " + std::to_string(raw) + " is implausible";
+  if (raw > kMaxPayload) return "payload size " + std::to_string(raw) + " is implausible (over 1 GiB)";
+  if (raw > kMaxInflateRatio * packed + 64)
+    return "payload size " + std::to_string(raw) + " is implausible for " + std::to_string(packed) +
+           " compressed bytes (deflate expands at most " + std::to_string(kMaxInflateRatio) + ":1)";
   payload.assign(raw, '\0');
   uLongf got = raw;
   const int zr = uncompress(reinterpret_cast<Bytef*>(payload.data()), &got,
@@ -387,6 +393,33 @@ sim::Result<ReplayRecord> DecodeReplay(const std::string& bytes, const std::stri
   if (rd.bad) return bad("a section is cut short or damaged (at payload byte " + std::to_string(rd.p) + ")");
   if (rd.p != payload.size()) return bad("unexpected bytes after the last section");
   return r;
+}
+
+std::string ReplayRunProblem(const ReplayRecord& r, int64_t hash_every, int64_t max_steps) {
+  const std::string steps = std::to_string(r.steps);
+  if (r.steps < 0 || r.steps > max_steps)
+    return "the header's steps " + steps + " is outside 0.." + std::to_string(max_steps) + " (the longest run)";
+  if (hash_every < 1) return "no state hash interval";
+  // a hash every hash_every steps and one at the last step: the count follows from steps
+  const size_t want = static_cast<size_t>(r.steps / hash_every + (r.steps % hash_every != 0 || r.steps == 0 ? 1 : 0));
+  if (r.hashes.size() != want)
+    return "the header's steps " + steps + " needs " + std::to_string(want) + " state hashes (one every " +
+           std::to_string(hash_every) + " steps and the last), the record has " + std::to_string(r.hashes.size());
+  for (size_t i = 0; i < r.hashes.size(); ++i) {
+    const int64_t at = i + 1 == r.hashes.size() ? r.steps : static_cast<int64_t>(i + 1) * hash_every;
+    if (r.hashes[i].step != at)
+      return "state hash " + std::to_string(i) + " is at step " + std::to_string(r.hashes[i].step) + ", not " +
+             std::to_string(at) + " (steps " + steps + ")";
+  }
+  for (size_t i = 0; i < r.inputs.size(); ++i)
+    if (r.inputs[i].step > r.steps || r.inputs[i].step < 0)
+      return "input log entry " + std::to_string(i) + " is at step " + std::to_string(r.inputs[i].step) +
+             ", past the record's " + steps + " steps";
+  for (size_t i = 0; i < r.events.size(); ++i)
+    if (r.events[i].step > r.steps || r.events[i].step < 0)
+      return "event " + std::to_string(i) + " is at step " + std::to_string(r.events[i].step) + ", past the record's " +
+             steps + " steps";
+  return {};
 }
 
 // [SECTION] playback ---------------------------------------------------------------------------

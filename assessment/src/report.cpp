@@ -2,6 +2,8 @@
 // progression rule: a stage is done when each of its exercises has `passes_to_advance`
 // complete passes in a row; a trainee whose last ten attempts at the current exercise gained
 // less than 2 points (last five against the five before) while below the pass mark is on a plateau.
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -195,6 +197,7 @@ Status WriteCohortCsv(const CohortData& d, const std::string& path) {
     }
     out += "\r\n";
   }
+  if (auto st = CheckReportDestination(path); !st) return st;
   // write to a temporary file and rename, so a failed write never leaves half a report
   const std::string tmp = path + ".part";
   FILE* f = std::fopen(tmp.c_str(), "wb");
@@ -207,6 +210,26 @@ Status WriteCohortCsv(const CohortData& d, const std::string& path) {
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0)
     return MakeError(ErrorCode::Io, "cannot write " + path + ": " + std::strerror(errno));
+  return sim::Ok{};
+}
+
+Status CheckReportDestination(const std::string& path) {
+  for (const std::string& p : {path, path + ".part"}) {
+    struct stat st;
+    if (::lstat(p.c_str(), &st) != 0) {
+      if (errno == ENOENT) continue;
+      return MakeError(ErrorCode::Io, "cannot write " + path + ": " + p + ": " + std::strerror(errno));
+    }
+    if (!S_ISREG(st.st_mode))
+      return MakeError(ErrorCode::InvalidArgument,
+                       "will not write the report to " + path + ": " + p + " exists and is " +
+                           (S_ISDIR(st.st_mode)   ? "a folder"
+                            : S_ISLNK(st.st_mode) ? "a symbolic link"
+                            : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "a device"
+                            : S_ISFIFO(st.st_mode) ? "a pipe"
+                                                   : "not a regular file") +
+                           ", which the report would replace; nothing was written");
+  }
   return sim::Ok{};
 }
 

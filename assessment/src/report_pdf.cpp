@@ -499,6 +499,7 @@ Status WriteCohortPdf(const CohortData& d, const std::string& path) {
   std::vector<TraineeAttempts> per(d.trainees.size());
   for (const auto& a : d.attempts) per[a.trainee].list.push_back(&a);
 
+  if (auto st = CheckReportDestination(path); !st) return st;
   const std::string tmp = path + ".part";
   cairo_surface_t* surface = cairo_pdf_surface_create(tmp.c_str(), kW, kH);
   if (cairo_surface_status(surface) != CAIRO_STATUS_SUCCESS) {

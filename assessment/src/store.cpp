@@ -15,8 +15,19 @@
 //   journal kept. Another host's attempt is left running (its pid means nothing here): a store
 //   on a shared file system must not end a run still going on another machine. Rows from before
 //   the host was kept (schema 1) are judged by their pid alone, as they were.
-// - Replay records carry their SHA-256 (libsodium), checked on every read.
+// - Replay records carry their SHA-256 (damage) and a keyed MAC (BLAKE2b, libsodium's
+//   crypto_generichash with a 32-byte key only this database holds, over the attempt id and the
+//   record), checked on every read: a checksum anyone can recompute proves nothing about who
+//   wrote the record; the MAC proves this store did, for this attempt.
+// - Exercises are registered by the SHA-256 of their file (schema 3): an attempt is begun only
+//   against the content its id and version registered, so a file claiming a shipped id with
+//   another rubric is refused instead of stored as a pass.
 // - Passwords: argon2id (libsodium crypto_pwhash_str_alg, interactive limits: 2 passes, 64 MiB).
+//   Login runs one argon2id check on every path (a fixed hash for an unknown name), so an
+//   unknown name and a wrong password take the same time and get the same message; no read
+//   statement stays open across the check (a stale read snapshot cannot be upgraded to a write,
+//   which SQLite refuses at once, without waiting).
+// - Messages echo names and ids through sim::QuoteToken: control bytes escaped, 40 characters.
 #include "assess/store.h"
 
 #include <signal.h>
@@ -24,6 +35,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -34,6 +46,7 @@
 #include <map>
 #include <set>
 
+#include "sim/script.h"
 #include "sql.h"
 
 namespace assess {
@@ -41,6 +54,29 @@ namespace assess {
 using sim::ErrorCode;
 using sim::MakeError;
 using sql::Stmt;
+
+// a user-given name or id in a message: quoted, control bytes escaped, long values cut
+static std::string Q(const std::string& s) { return sim::QuoteToken(s); }
+
+std::string Sha256Hex(const std::string& bytes) {
+  unsigned char h[crypto_hash_sha256_BYTES];
+  crypto_hash_sha256(h, reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size());
+  char hex[2 * sizeof h + 1];
+  sodium_bin2hex(hex, sizeof hex, h, sizeof h);
+  return hex;
+}
+
+Status RefuseUriScheme(const std::string& path) {
+  // RFC 3986 scheme: ALPHA *( ALPHA / DIGIT / "+" / "-" / "." ) then "://"
+  const size_t colon = path.find("://");
+  if (colon == std::string::npos || colon == 0 || !std::isalpha(static_cast<unsigned char>(path[0]))) return sim::Ok{};
+  for (size_t i = 1; i < colon; ++i) {
+    const unsigned char c = static_cast<unsigned char>(path[i]);
+    if (!std::isalnum(c) && c != '+' && c != '-' && c != '.') return sim::Ok{};
+  }
+  return MakeError(ErrorCode::InvalidArgument, "database " + Q(path) + ": the store opens SQLite files, not " +
+                                                   Q(path.substr(0, colon) + "://") + " addresses; nothing was created");
+}
 
 // [SECTION] names
 
@@ -205,6 +241,13 @@ CREATE TABLE audit_log(
     R"sql(
 ALTER TABLE attempts ADD COLUMN owner_host TEXT;
 )sql",
+    // 3: exercises by content hash, the records' keyed MAC and its key, journal writes counted
+    R"sql(
+ALTER TABLE exercises ADD COLUMN content_sha256 TEXT;
+ALTER TABLE replay_records ADD COLUMN mac BLOB;
+ALTER TABLE attempts ADD COLUMN journals INTEGER NOT NULL DEFAULT 0;
+CREATE TABLE store_keys(id INTEGER PRIMARY KEY CHECK(id = 1), record_key BLOB NOT NULL);
+)sql",
 };
 constexpr int kSchemaVersion = static_cast<int>(sizeof(kMigrations) / sizeof(kMigrations[0]));
 
@@ -257,6 +300,7 @@ struct Store::Impl {
   OpenOptions options;
   int recovered = 0;
   std::map<uint64_t, Actor> sessions;  // issued by Login / SetupAdmin
+  std::string record_key;              // crypto_generichash_KEYBYTES, from store_keys
 
   ~Impl() {
     if (db) sqlite3_close_v2(db);
@@ -310,7 +354,7 @@ struct Store::Impl {
     Stmt s(db, "SELECT role FROM users WHERE id = ?");
     s.Bind(1, a.id);
     const int rc = s.Step();
-    if (rc != SQLITE_ROW) return Denied("user '" + it->second.name + "' no longer exists");
+    if (rc != SQLITE_ROW) return Denied("user " + Q(it->second.name) + " no longer exists");
     Role r = Role::Trainee;
     ParseRole(s.Text(0), &r);
     it->second.role = r;
@@ -321,8 +365,8 @@ struct Store::Impl {
     Stmt s(db, "SELECT id, role FROM users WHERE name = ?");
     s.Bind(1, name);
     const int rc = s.Step();
-    if (rc == SQLITE_DONE) return MakeError(ErrorCode::NotFound, "no user named '" + name + "' in " + path);
-    if (rc != SQLITE_ROW) return Err(rc, "looking up user '" + name + "'");
+    if (rc == SQLITE_DONE) return MakeError(ErrorCode::NotFound, "no user named " + Q(name) + " in " + path);
+    if (rc != SQLITE_ROW) return Err(rc, "looking up user " + Q(name));
     if (role) ParseRole(s.Text(1), role);
     return s.Int(0);
   }
@@ -331,8 +375,8 @@ struct Store::Impl {
     Stmt s(db, "SELECT id FROM cohorts WHERE name = ?");
     s.Bind(1, name);
     const int rc = s.Step();
-    if (rc == SQLITE_DONE) return MakeError(ErrorCode::NotFound, "no cohort named '" + name + "' in " + path);
-    if (rc != SQLITE_ROW) return Err(rc, "looking up cohort '" + name + "'");
+    if (rc == SQLITE_DONE) return MakeError(ErrorCode::NotFound, "no cohort named " + Q(name) + " in " + path);
+    if (rc != SQLITE_ROW) return Err(rc, "looking up cohort " + Q(name));
     return s.Int(0);
   }
 
@@ -353,15 +397,142 @@ struct Store::Impl {
     return s.Step() == SQLITE_ROW;
   }
 
-  Result<int64_t> ExerciseRef(const std::string& exercise_id, int version) {
-    Stmt s(db, "SELECT id FROM exercises WHERE exercise_id = ? AND version = ?");
+  // the registered row of an exercise version; `sha256` gets its content hash, or "(none)" for a
+  // row registered before schema 3 whose content is unknown
+  Result<int64_t> ExerciseRef(const std::string& exercise_id, int version, std::string* sha256 = nullptr) {
+    Stmt s(db, "SELECT id, content_sha256 FROM exercises WHERE exercise_id = ? AND version = ?");
     s.Bind(1, exercise_id).Bind(2, version);
     const int rc = s.Step();
     if (rc == SQLITE_DONE)
-      return MakeError(ErrorCode::NotFound, "no exercise '" + exercise_id + "' version " + std::to_string(version) +
+      return MakeError(ErrorCode::NotFound, "no exercise " + Q(exercise_id) + " version " + std::to_string(version) +
                                                 " in " + path);
-    if (rc != SQLITE_ROW) return Err(rc, "looking up exercise '" + exercise_id + "'");
+    if (rc != SQLITE_ROW) return Err(rc, "looking up exercise " + Q(exercise_id));
+    if (sha256) *sha256 = s.IsNull(1) ? "(none)" : s.Text(1);
     return s.Int(0);
+  }
+
+  // an exercise version's rows (curriculum, exercise, benchmarks), inside the caller's transaction
+  Result<int64_t> InsertExercise(const ExerciseDesc& d) {
+    Stmt c(db, "INSERT OR IGNORE INTO curricula(name) VALUES(?)");
+    c.Bind(1, d.curriculum);
+    if (auto e = Done(c, "adding curriculum " + Q(d.curriculum)); !e) return e.error();
+    Stmt s(db,
+           "INSERT INTO exercises(curriculum_id, exercise_id, version, title, stage, stage_name, pass_score, "
+           "expert_score, passes_to_advance, content_sha256) VALUES((SELECT id FROM curricula WHERE name = ?),?,?,?,?,?,?,?,?,?)");
+    s.Bind(1, d.curriculum).Bind(2, d.exercise_id).Bind(3, d.version).Bind(4, d.title).Bind(5, d.stage);
+    s.Bind(6, d.stage_name).Bind(7, d.pass_score).Bind(8, d.expert_score).Bind(9, d.passes_to_advance);
+    s.Bind(10, d.content_sha256);
+    if (auto e = Done(s, "adding exercise " + Q(d.exercise_id)); !e) return e.error();
+    const int64_t id = sqlite3_last_insert_rowid(db);
+    Stmt b(db, "INSERT OR REPLACE INTO exercise_benchmarks(exercise_ref, name, value, unit) VALUES(?,?,?,?)");
+    for (const auto& m : d.expert_metrics) {
+      b.Reset();
+      b.Bind(1, id).Bind(2, m.name).Bind(3, m.value).Bind(4, m.unit);
+      if (auto e = Done(b, "adding the benchmark " + Q(m.name)); !e) return e.error();
+    }
+    return id;
+  }
+
+  // registers `d` or finds it registered with the same content (inside the caller's transaction)
+  Result<int64_t> RegisterExercise(const ExerciseDesc& d, int64_t actor_id) {
+    std::string have;
+    if (auto e = ExerciseRef(d.exercise_id, d.version, &have)) {
+      if (have == d.content_sha256) return *e;
+      if (have == "(none)") {  // registered before content hashes: this registration names it
+        Stmt u(db, "UPDATE exercises SET content_sha256 = ? WHERE id = ?");
+        u.Bind(1, d.content_sha256).Bind(2, *e);
+        if (auto st = Done(u, "recording the content of exercise " + Q(d.exercise_id)); !st) return st.error();
+        if (auto st = Audit(actor_id, "register-exercise", d.exercise_id + " v" + std::to_string(d.version) + " " +
+                                                               d.content_sha256); !st) return st.error();
+        return *e;
+      }
+      return MakeError(ErrorCode::Invalid,
+                       "exercise " + Q(d.exercise_id) + " version " + std::to_string(d.version) + " is registered in " +
+                           path + " with other content (sha256 " + Short(have) + ", this file " + Short(d.content_sha256) +
+                           "): a changed exercise needs a new version");
+    }
+    auto id = InsertExercise(d);
+    if (!id) return id;
+    if (auto st = Audit(actor_id, "register-exercise", d.exercise_id + " v" + std::to_string(d.version) + " " +
+                                                           (d.content_sha256.empty() ? "(no file)" : d.content_sha256));
+        !st) return st.error();
+    return id;
+  }
+
+  static std::string Short(const std::string& sha) { return sha.empty() ? "(no file)" : sha.substr(0, 12); }
+
+  // `user` joins `cohort` (inside the caller's transaction); `as` is the membership the command
+  // asked for ("" = the user's own role: trainee or instructor)
+  Status AddMember(int64_t actor_id, const std::string& cohort, const std::string& user, const char* as) {
+    auto c = CohortId(cohort);
+    if (!c) return c.error();
+    Role role = Role::Trainee;
+    auto u = UserId(user, &role);
+    if (!u) return u.error();
+    if (role != Role::Trainee && role != Role::Instructor)
+      return MakeError(ErrorCode::InvalidArgument, "user " + Q(user) + " has the role " + RoleName(role) +
+                                                       "; only trainees and instructors belong to cohorts");
+    if (as && *as && std::string(as) != RoleName(role))
+      return MakeError(ErrorCode::InvalidArgument, "user " + Q(user) + " has the role " + RoleName(role) + ", not " + as);
+    Stmt s(db, "INSERT OR IGNORE INTO cohort_members(cohort_id, user_id, kind) VALUES(?,?,?)");
+    s.Bind(1, *c).Bind(2, *u).Bind(3, std::string(RoleName(role)));
+    if (auto e = Done(s, "adding a member"); !e) return e;
+    return Audit(actor_id, "add-member", cohort + ": " + user);
+  }
+
+  // BLAKE2b keyed with the store's key over the attempt id and the record: only this store can
+  // make it, and a record moved to another attempt fails it
+  std::string Mac(int64_t attempt, const std::string& record) const {
+    unsigned char out[crypto_generichash_BYTES];
+    crypto_generichash_state st;
+    crypto_generichash_init(&st, reinterpret_cast<const unsigned char*>(record_key.data()), record_key.size(), sizeof out);
+    unsigned char id[8];
+    for (int i = 0; i < 8; ++i) id[i] = static_cast<unsigned char>(static_cast<uint64_t>(attempt) >> (8 * i));
+    crypto_generichash_update(&st, id, sizeof id);
+    crypto_generichash_update(&st, reinterpret_cast<const unsigned char*>(record.data()), record.size());
+    crypto_generichash_final(&st, out, sizeof out);
+    return std::string(reinterpret_cast<const char*>(out), sizeof out);
+  }
+
+  // schema 3's data: the MAC key, the MACs of the records already stored (those that pass their
+  // SHA-256), and on an upgrade the shipped exercises' content hashes
+  Status Upgrade3(const std::function<std::vector<ExerciseDesc>()>* shipped) {
+    unsigned char key[crypto_generichash_KEYBYTES];
+    randombytes_buf(key, sizeof key);
+    Stmt k(db, "INSERT INTO store_keys(id, record_key) VALUES(1, ?)");
+    k.BindBlob(1, key, sizeof key);
+    if (auto e = Done(k, "creating the record key"); !e) return e;
+    record_key.assign(reinterpret_cast<const char*>(key), sizeof key);
+    sodium_memzero(key, sizeof key);
+    std::vector<int64_t> ids;
+    {
+      Stmt r(db, "SELECT attempt_id FROM replay_records");
+      while (r.Step() == SQLITE_ROW) ids.push_back(r.Int(0));
+    }
+    Stmt u(db, "UPDATE replay_records SET mac = ? WHERE attempt_id = ?");
+    for (int64_t id : ids) {
+      int64_t bytes = 0;
+      std::string data;
+      if (!Unsigned(id, &bytes, &data).empty()) continue;  // damaged before the upgrade: stays refused
+      const std::string mac = Mac(id, data);
+      u.Reset();
+      u.BindBlob(1, mac.data(), mac.size()).Bind(2, id);
+      if (auto e = Done(u, "signing the record of attempt " + std::to_string(id)); !e) return e;
+    }
+    if (shipped && *shipped)
+      for (const ExerciseDesc& d : (*shipped)())
+        if (auto e = RegisterExercise(d, 0); !e) return e.error();
+    return sim::Ok{};
+  }
+
+  Status LoadKey() {
+    Stmt s(db, "SELECT record_key FROM store_keys WHERE id = 1");
+    const int rc = s.Step();
+    if (rc != SQLITE_ROW || s.Blob(0).size() != crypto_generichash_KEYBYTES)
+      return MakeError(ErrorCode::Invalid, "database " + path + ": the record key is missing or damaged; "
+                                           "no replay record in it can be trusted (restore it from a backup)");
+    record_key = s.Blob(0);
+    return sim::Ok{};
   }
 
   Status WriteMetrics(int64_t attempt, const std::vector<Metric>& metrics) {
@@ -371,11 +542,11 @@ struct Store::Impl {
     Stmt ins(db, "INSERT OR REPLACE INTO attempt_metrics(attempt_id, name, value, unit) VALUES(?,?,?,?)");
     for (const auto& m : metrics) {
       if (!std::isfinite(m.value))
-        return MakeError(ErrorCode::InvalidArgument, "metric '" + m.name + "' of attempt " + std::to_string(attempt) +
+        return MakeError(ErrorCode::InvalidArgument, "metric " + Q(m.name) + " of attempt " + std::to_string(attempt) +
                                                          " is not a finite number");
       ins.Reset();
       ins.Bind(1, attempt).Bind(2, m.name).Bind(3, m.value).Bind(4, m.unit);
-      if (auto st = Done(ins, "storing metric '" + m.name + "'"); !st) return st;
+      if (auto st = Done(ins, "storing metric " + Q(m.name)); !st) return st;
     }
     return sim::Ok{};
   }
@@ -383,9 +554,10 @@ struct Store::Impl {
   Status WriteRecord(int64_t attempt, const std::string& record) {
     unsigned char hash[crypto_hash_sha256_BYTES];
     crypto_hash_sha256(hash, reinterpret_cast<const unsigned char*>(record.data()), record.size());
-    Stmt s(db, "INSERT OR REPLACE INTO replay_records(attempt_id, bytes, sha256, data) VALUES(?,?,?,?)");
+    const std::string mac = Mac(attempt, record);
+    Stmt s(db, "INSERT OR REPLACE INTO replay_records(attempt_id, bytes, sha256, data, mac) VALUES(?,?,?,?,?)");
     s.Bind(1, attempt).Bind(2, static_cast<int64_t>(record.size())).BindBlob(3, hash, sizeof hash);
-    s.BindBlob(4, record.data(), record.size());
+    s.BindBlob(4, record.data(), record.size()).BindBlob(5, mac.data(), mac.size());
     return Done(s, "storing the replay record of attempt " + std::to_string(attempt));
   }
 
@@ -407,8 +579,23 @@ struct Store::Impl {
     return sim::Ok{};
   }
 
-  // (owner, problem) of the stored record; problem is "" when it matches its checksum
+  // what is wrong with the stored record ("" when it matches its checksum and the store's MAC)
   std::string RecordProblem(int64_t attempt, int64_t* bytes, std::string* data) {
+    std::string d;
+    if (std::string why = Unsigned(attempt, bytes, &d); !why.empty()) return why;
+    Stmt s(db, "SELECT mac FROM replay_records WHERE attempt_id = ?");
+    s.Bind(1, attempt);
+    const std::string mac = s.Step() == SQLITE_ROW ? s.Blob(0) : std::string();
+    const std::string want = Mac(attempt, d);
+    if (mac.size() != want.size() || sodium_memcmp(mac.data(), want.data(), want.size()) != 0)
+      return "replay record of attempt " + std::to_string(attempt) +
+             " fails the database's MAC (written or changed by something other than this store)";
+    if (data) *data = std::move(d);
+    return "";
+  }
+
+  // the record's own checks (length, SHA-256) without the MAC
+  std::string Unsigned(int64_t attempt, int64_t* bytes, std::string* data) {
     Stmt s(db, "SELECT bytes, sha256, data FROM replay_records WHERE attempt_id = ?");
     s.Bind(1, attempt);
     if (s.Step() != SQLITE_ROW) {
@@ -486,19 +673,29 @@ Store::~Store() = default;
 const std::string& Store::path() const { return impl_->path; }
 int Store::recovered_attempts() const { return impl_->recovered; }
 
-static bool FileExists(const std::string& p) {
+static bool FileExists(const std::string& p, struct stat* out = nullptr) {
   struct stat st;
-  return ::stat(p.c_str(), &st) == 0;
+  const bool ok = ::stat(p.c_str(), &st) == 0;
+  if (ok && out) *out = st;
+  return ok;
 }
 
 Result<Store> Store::Open(const std::string& path, const OpenOptions& options) {
   if (sodium_init() < 0) return MakeError(ErrorCode::Io, "libsodium failed to initialise");
+  if (auto st = RefuseUriScheme(path); !st) return st.error();
   auto impl = std::make_unique<Impl>();
   impl->path = path;
   impl->options = options;
-  const bool existed = FileExists(path);
+  struct stat st {};
+  const bool existed = FileExists(path, &st);
   if (!existed && !options.create)
     return MakeError(ErrorCode::NotFound, "no database at " + path + " (create one with 'irsim db init --db " + path + "')");
+  // only the commands that create a database make one; any other refuses what is not one
+  if (existed && !S_ISREG(st.st_mode))
+    return MakeError(ErrorCode::Invalid, "database " + path + ": not a regular file; nothing was changed");
+  if (existed && !options.create && st.st_size == 0)
+    return MakeError(ErrorCode::Invalid, "database " + path + ": the file is empty (0 bytes), not a trainee database; "
+                                         "nothing was changed (create one with 'irsim db init')");
 
   int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX;
   if (options.create) flags |= SQLITE_OPEN_CREATE;
@@ -531,6 +728,9 @@ Result<Store> Store::Open(const std::string& path, const OpenOptions& options) {
                                              ": an SQLite database, but not an IR Trainer one (application_id " +
                                              std::to_string(app_id) + ", " + std::to_string(tables) +
                                              " schema entries); nothing was changed");
+  if (!options.create && app_id == 0 && tables == 0 && version == 0)
+    return MakeError(ErrorCode::Invalid, "database " + path + ": an empty SQLite file, not a trainee database; "
+                                         "nothing was changed (create one with 'irsim db init')");
   if (version > kSchemaVersion)
     return MakeError(ErrorCode::Invalid, "database " + path + ": schema version " + std::to_string(version) +
                                              " is newer than this build's " + std::to_string(kSchemaVersion) +
@@ -566,12 +766,18 @@ Result<Store> Store::Open(const std::string& path, const OpenOptions& options) {
   for (int v = version; v < kSchemaVersion; ++v) {
     auto st = impl->Write("migrating the schema to version " + std::to_string(v + 1), [&]() -> Status {
       if (auto e = impl->Exec(kMigrations[v], "schema version " + std::to_string(v + 1)); !e) return e;
+      // an existing database's upgrade registers the shipped exercises; a new one's creator does
+      if (v + 1 == 3)
+        if (auto e = impl->Upgrade3(version > 0 ? &options.shipped : nullptr); !e) return e;
       const std::string q = "PRAGMA user_version = " + std::to_string(v + 1) +
                             "; PRAGMA application_id = " + std::to_string(kApplicationId);
       return impl->Exec(q.c_str(), "recording the schema version");
     });
     if (!st) return st.error();
   }
+
+  if (impl->record_key.empty())
+    if (auto e = impl->LoadKey(); !e) return e.error();
 
   // recover attempts whose process died while they ran
   std::vector<int64_t> dead;
@@ -617,19 +823,26 @@ static Result<std::string> HashPassword(const std::string& pw) {
 
 static Status CheckNewPassword(const std::string& name, const std::string& pw) {
   if (pw.size() < 8)
-    return MakeError(ErrorCode::InvalidArgument, "the password of '" + name + "' is " + std::to_string(pw.size()) +
+    return MakeError(ErrorCode::InvalidArgument, "the password of " + Q(name) + " is " + std::to_string(pw.size()) +
                                                      " characters; it needs at least 8");
   return sim::Ok{};
 }
 
 static Status CheckName(const std::string& what, const std::string& name) {
   if (name.empty() || name.size() > 64)
-    return MakeError(ErrorCode::InvalidArgument, what + " name '" + name + "' must have 1 to 64 characters");
+    return MakeError(ErrorCode::InvalidArgument, what + " name " + Q(name) + " (" + std::to_string(name.size()) +
+                                                     " bytes) must have 1 to 64 characters");
   for (unsigned char c : name)
     if (c < 0x20 || c == 0x7f)
-      return MakeError(ErrorCode::InvalidArgument, what + " name '" + name + "' contains a control character");
+      return MakeError(ErrorCode::InvalidArgument, what + " name " + Q(name) + " contains a control character");
   return sim::Ok{};
 }
+
+// An argon2id hash (interactive limits, as HashPassword makes) of a random password nobody
+// knows: Login checks an unknown name's password against it, so the refusal takes the time of
+// a wrong password.
+constexpr const char* kNoUserHash =
+    "$argon2id$v=19$m=65536,t=2,p=1$y2g0pL+fI2x0HsNvkZRVmg$L5SIDgacJU5KzMLmeEYyCUBbVyT46CAkE8GZM163690";
 
 Result<bool> Store::NeedsSetup() {
   Stmt s(impl_->db, "SELECT count(*) FROM users");
@@ -659,26 +872,37 @@ Result<Actor> Store::SetupAdmin(const std::string& name, const std::string& pass
 }
 
 Result<Actor> Store::Login(const std::string& name, const std::string& password, int64_t now_ms) {
-  const Error bad = MakeError(ErrorCode::InvalidArgument, "login refused: unknown user or wrong password for '" + name + "'");
-  Stmt s(impl_->db, "SELECT id, role, pw_hash, failed_logins, locked_until_ms FROM users WHERE name = ?");
-  s.Bind(1, name);
-  int rc = s.Step();
-  if (rc == SQLITE_DONE) return bad;
-  if (rc != SQLITE_ROW) return impl_->Err(rc, "logging in");
-  const int64_t id = s.Int(0);
+  const Error bad = MakeError(ErrorCode::InvalidArgument, "login refused: unknown user or wrong password for " + Q(name));
+  bool found = false, has_pw = false;
+  int64_t id = 0, locked_until = 0;
   Role role = Role::Trainee;
-  ParseRole(s.Text(1), &role);
-  const bool has_pw = !s.IsNull(2);
-  const std::string hash = s.Text(2);
-  const int64_t locked_until = s.Int(4);
+  std::string hash;
+  {
+    // the read ends with this block: no statement stays open across the hash and the write
+    Stmt s(impl_->db, "SELECT id, role, pw_hash, failed_logins, locked_until_ms FROM users WHERE name = ?");
+    s.Bind(1, name);
+    const int rc = s.Step();
+    if (rc != SQLITE_DONE && rc != SQLITE_ROW) return impl_->Err(rc, "logging in");
+    if (rc == SQLITE_ROW) {
+      found = true;
+      id = s.Int(0);
+      ParseRole(s.Text(1), &role);
+      has_pw = !s.IsNull(2);
+      hash = s.Text(2);
+      locked_until = s.Int(4);
+    }
+  }
+  // one argon2id check on every path: an unknown name is not told apart by the time it takes
+  const std::string& against = found && has_pw ? hash : std::string(kNoUserHash);
+  const bool good = crypto_pwhash_str_verify(against.c_str(), password.data(), password.size()) == 0 && found && has_pw;
+  if (!found) return bad;
   if (now_ms < locked_until)
     return MakeError(ErrorCode::InvalidArgument,
-                     "login refused: account '" + name + "' is locked after " + std::to_string(kMaxFailedLogins) +
+                     "login refused: account " + Q(name) + " is locked after " + std::to_string(kMaxFailedLogins) +
                          " failed logins; try again in " + std::to_string((locked_until - now_ms + 999) / 1000) + " s");
   if (!has_pw)
-    return MakeError(ErrorCode::InvalidArgument, "login refused: account '" + name +
-                                                     "' has no password yet (an admin sets one)");
-  const bool good = crypto_pwhash_str_verify(hash.c_str(), password.data(), password.size()) == 0;
+    return MakeError(ErrorCode::InvalidArgument, "login refused: account " + Q(name) +
+                                                     " has no password yet (an admin sets one)");
   auto st = impl_->Write("recording a login", [&]() -> Status {
     Stmt u(impl_->db, good ? "UPDATE users SET failed_logins = 0, locked_until_ms = 0 WHERE id = ?"
                            : "UPDATE users SET locked_until_ms = CASE WHEN "
@@ -694,7 +918,8 @@ Result<Actor> Store::Login(const std::string& name, const std::string& password,
   return impl_->Issue(id, name, role);
 }
 
-Result<int64_t> Store::AddUser(const Actor& actor, const std::string& name, Role role, const std::string& password) {
+Result<int64_t> Store::AddUser(const Actor& actor, const std::string& name, Role role, const std::string& password,
+                               const std::string& cohort) {
   auto a = impl_->Resolve(actor);
   if (!a) return a.error();
   if (a->role != Role::Admin) return Denied(a->name + " (" + RoleName(a->role) + ") may not add users: only an admin");
@@ -707,15 +932,19 @@ Result<int64_t> Store::AddUser(const Actor& actor, const std::string& name, Role
     hash = *h;
   }
   int64_t id = 0;
-  auto st = impl_->Write("adding user '" + name + "'", [&]() -> Status {
-    if (impl_->UserId(name)) return MakeError(ErrorCode::InvalidArgument, "user '" + name + "' already exists");
+  auto st = impl_->Write("adding user " + Q(name), [&]() -> Status {
+    if (impl_->UserId(name)) return MakeError(ErrorCode::InvalidArgument, "user " + Q(name) + " already exists");
     Stmt s(impl_->db, "INSERT INTO users(name, role, pw_hash) VALUES(?,?,?)");
     s.Bind(1, name).Bind(2, std::string(RoleName(role)));
     if (hash.empty()) s.BindNull(3);
     else s.Bind(3, hash);
-    if (auto e = impl_->Done(s, "adding user '" + name + "'"); !e) return e;
+    if (auto e = impl_->Done(s, "adding user " + Q(name)); !e) return e;
     id = sqlite3_last_insert_rowid(impl_->db);
-    return impl_->Audit(a->id, "add-user", name + " as " + RoleName(role));
+    if (auto e = impl_->Audit(a->id, "add-user", name + " as " + RoleName(role)); !e) return e;
+    if (cohort.empty()) return sim::Ok{};
+    if (auto e = impl_->AddMember(a->id, cohort, name, nullptr); !e)
+      return MakeError(e.error().code, "user " + Q(name) + " not added: " + e.error().message);
+    return sim::Ok{};
   });
   if (!st) return st.error();
   return id;
@@ -728,7 +957,7 @@ Status Store::SetPassword(const Actor& actor, const std::string& name, const std
   if (auto st = CheckNewPassword(name, password); !st) return st;
   auto h = HashPassword(password);
   if (!h) return h.error();
-  return impl_->Write("setting the password of '" + name + "'", [&]() -> Status {
+  return impl_->Write("setting the password of " + Q(name), [&]() -> Status {
     auto id = impl_->UserId(name);
     if (!id) return id.error();
     Stmt s(impl_->db, "UPDATE users SET pw_hash = ?, failed_logins = 0, locked_until_ms = 0 WHERE id = ?");
@@ -759,20 +988,24 @@ Result<std::vector<UserInfo>> Store::ListUsers(const Actor& actor) {
 
 // [SECTION] cohorts
 
-Result<int64_t> Store::AddCohort(const Actor& actor, const std::string& name) {
+Result<int64_t> Store::AddCohort(const Actor& actor, const std::string& name, const std::string& instructor) {
   auto a = impl_->Resolve(actor);
   if (!a) return a.error();
   if (a->role != Role::Admin && a->role != Role::Director)
     return Denied(a->name + " (" + RoleName(a->role) + ") may not add cohorts: only an admin or a program director");
   if (auto st = CheckName("cohort", name); !st) return st.error();
   int64_t id = 0;
-  auto st = impl_->Write("adding cohort '" + name + "'", [&]() -> Status {
-    if (impl_->CohortId(name)) return MakeError(ErrorCode::InvalidArgument, "cohort '" + name + "' already exists");
+  auto st = impl_->Write("adding cohort " + Q(name), [&]() -> Status {
+    if (impl_->CohortId(name)) return MakeError(ErrorCode::InvalidArgument, "cohort " + Q(name) + " already exists");
     Stmt s(impl_->db, "INSERT INTO cohorts(name) VALUES(?)");
     s.Bind(1, name);
-    if (auto e = impl_->Done(s, "adding cohort '" + name + "'"); !e) return e;
+    if (auto e = impl_->Done(s, "adding cohort " + Q(name)); !e) return e;
     id = sqlite3_last_insert_rowid(impl_->db);
-    return impl_->Audit(a->id, "add-cohort", name);
+    if (auto e = impl_->Audit(a->id, "add-cohort", name); !e) return e;
+    if (instructor.empty()) return sim::Ok{};
+    if (auto e = impl_->AddMember(a->id, name, instructor, "instructor"); !e)
+      return MakeError(e.error().code, "cohort " + Q(name) + " not added: " + e.error().message);
+    return sim::Ok{};
   });
   if (!st) return st.error();
   return id;
@@ -783,20 +1016,8 @@ Status Store::AddToCohort(const Actor& actor, const std::string& cohort, const s
   if (!a) return a.error();
   if (a->role != Role::Admin && a->role != Role::Director)
     return Denied(a->name + " (" + RoleName(a->role) + ") may not change cohorts: only an admin or a program director");
-  return impl_->Write("adding '" + user + "' to cohort '" + cohort + "'", [&]() -> Status {
-    auto c = impl_->CohortId(cohort);
-    if (!c) return c.error();
-    Role role = Role::Trainee;
-    auto u = impl_->UserId(user, &role);
-    if (!u) return u.error();
-    if (role != Role::Trainee && role != Role::Instructor)
-      return MakeError(ErrorCode::InvalidArgument, "user '" + user + "' is a " + RoleName(role) +
-                                                       "; only trainees and instructors belong to cohorts");
-    Stmt s(impl_->db, "INSERT OR IGNORE INTO cohort_members(cohort_id, user_id, kind) VALUES(?,?,?)");
-    s.Bind(1, *c).Bind(2, *u).Bind(3, std::string(RoleName(role)));
-    if (auto e = impl_->Done(s, "adding a member"); !e) return e;
-    return impl_->Audit(a->id, "add-member", cohort + ": " + user);
-  });
+  return impl_->Write("adding " + Q(user) + " to cohort " + Q(cohort),
+                      [&]() -> Status { return impl_->AddMember(a->id, cohort, user, nullptr); });
 }
 
 Result<std::vector<CohortInfo>> Store::ListCohorts(const Actor& actor) {
@@ -840,30 +1061,17 @@ Result<int64_t> Store::AddExercise(const Actor& actor, const ExerciseDesc& d) {
   if (a->role != Role::Admin && a->role != Role::Director)
     return Denied(a->name + " (" + RoleName(a->role) + ") may not add exercises: only an admin or a program director");
   if (d.exercise_id.empty() || d.curriculum.empty() || d.version < 1 || d.stage < 1)
-    return MakeError(ErrorCode::InvalidArgument, "exercise '" + d.exercise_id + "' version " + std::to_string(d.version) +
+    return MakeError(ErrorCode::InvalidArgument, "exercise " + Q(d.exercise_id) + " version " + std::to_string(d.version) +
                                                      ": needs an id, a curriculum, version >= 1 and stage >= 1");
+  if (!d.content_sha256.empty() &&
+      (d.content_sha256.size() != 64 || d.content_sha256.find_first_not_of("0123456789abcdef") != std::string::npos))
+    return MakeError(ErrorCode::InvalidArgument, "exercise " + Q(d.exercise_id) + ": content hash " +
+                                                     Q(d.content_sha256) + " is not a SHA-256 in hex");
   int64_t id = 0;
-  auto st = impl_->Write("adding exercise '" + d.exercise_id + "'", [&]() -> Status {
-    if (auto e = impl_->ExerciseRef(d.exercise_id, d.version)) {
-      id = *e;
-      return sim::Ok{};
-    }
-    Stmt c(impl_->db, "INSERT OR IGNORE INTO curricula(name) VALUES(?)");
-    c.Bind(1, d.curriculum);
-    if (auto e = impl_->Done(c, "adding curriculum '" + d.curriculum + "'"); !e) return e;
-    Stmt s(impl_->db,
-           "INSERT INTO exercises(curriculum_id, exercise_id, version, title, stage, stage_name, pass_score, "
-           "expert_score, passes_to_advance) VALUES((SELECT id FROM curricula WHERE name = ?),?,?,?,?,?,?,?,?)");
-    s.Bind(1, d.curriculum).Bind(2, d.exercise_id).Bind(3, d.version).Bind(4, d.title).Bind(5, d.stage);
-    s.Bind(6, d.stage_name).Bind(7, d.pass_score).Bind(8, d.expert_score).Bind(9, d.passes_to_advance);
-    if (auto e = impl_->Done(s, "adding exercise '" + d.exercise_id + "'"); !e) return e;
-    id = sqlite3_last_insert_rowid(impl_->db);
-    Stmt b(impl_->db, "INSERT OR REPLACE INTO exercise_benchmarks(exercise_ref, name, value, unit) VALUES(?,?,?,?)");
-    for (const auto& m : d.expert_metrics) {
-      b.Reset();
-      b.Bind(1, id).Bind(2, m.name).Bind(3, m.value).Bind(4, m.unit);
-      if (auto e = impl_->Done(b, "adding the benchmark '" + m.name + "'"); !e) return e;
-    }
+  auto st = impl_->Write("adding exercise " + Q(d.exercise_id), [&]() -> Status {
+    auto r = impl_->RegisterExercise(d, a->id);
+    if (!r) return r.error();
+    id = *r;
     return sim::Ok{};
   });
   if (!st) return st.error();
@@ -872,13 +1080,27 @@ Result<int64_t> Store::AddExercise(const Actor& actor, const ExerciseDesc& d) {
 
 // [SECTION] attempts
 
-Result<int64_t> Store::BeginAttempt(const Actor& actor, const std::string& exercise_id, int version, int64_t start_ms) {
+Result<int64_t> Store::BeginAttempt(const Actor& actor, const std::string& exercise_id, int version, int64_t start_ms,
+                                    const std::string& content_sha256) {
   auto a = impl_->Resolve(actor);
   if (!a) return a.error();
   int64_t id = 0;
   auto st = impl_->Write("starting an attempt", [&]() -> Status {
-    auto ex = impl_->ExerciseRef(exercise_id, version);
+    std::string registered;
+    auto ex = impl_->ExerciseRef(exercise_id, version, &registered);
     if (!ex) return ex.error();
+    // the attempt is scored by the file the trainee runs: it must be the registered content
+    if (registered == "(none)")
+      return MakeError(ErrorCode::Invalid, "exercise " + Q(exercise_id) + " version " + std::to_string(version) +
+                                               " was registered in " + impl_->path +
+                                               " before exercises were registered by content: an admin registers "
+                                               "its file again (irsim db register FILE)");
+    if (registered != content_sha256)
+      return MakeError(ErrorCode::Invalid,
+                       "exercise " + Q(exercise_id) + " version " + std::to_string(version) + ": this file's content " +
+                           Impl::Short(content_sha256) + " is not the version " + impl_->path + " registered (" +
+                           Impl::Short(registered) + "); nothing was stored. A changed exercise needs a new version, "
+                           "registered by an admin (irsim db register FILE)");
     Stmt s(impl_->db,
            "INSERT INTO attempts(user_id, exercise_ref, start_ms, last_journal_ms, status, owner_pid, owner_host) "
            "VALUES(?,?,?,?, 'running', ?, ?)");
@@ -908,7 +1130,7 @@ Status Store::JournalAttempt(const Actor& actor, int64_t attempt, const Journal&
   if (!a) return a.error();
   return impl_->Write("journaling attempt " + std::to_string(attempt), [&]() -> Status {
     if (auto e = RunningOwnedBy(*impl_, *a, attempt, "journal"); !e) return e;
-    Stmt s(impl_->db, "UPDATE attempts SET last_journal_ms = ? WHERE id = ?");
+    Stmt s(impl_->db, "UPDATE attempts SET last_journal_ms = ?, journals = journals + 1 WHERE id = ?");
     s.Bind(1, j.now_ms).Bind(2, attempt);
     if (auto e = impl_->Done(s, "journaling"); !e) return e;
     if (auto e = impl_->WriteMetrics(attempt, j.metrics); !e) return e;
@@ -980,9 +1202,11 @@ Result<std::vector<AttemptRow>> Store::ListAttempts(const Actor& actor, const At
   if (!a) return a.error();
   int64_t trainee = 0;
   if (!f.trainee.empty()) {
+    // to one who may not see every trainee, an unknown name and another's look the same
+    const bool all = a->role == Role::Director || a->role == Role::Admin;
     auto t = impl_->UserId(f.trainee);
-    if (!t) return t.error();
-    if (!impl_->CanSeeTrainee(*a, *t)) return Denied(a->name + " may not see the attempts of " + f.trainee);
+    if (!t && all) return t.error();
+    if (!t || !impl_->CanSeeTrainee(*a, *t)) return Denied(Q(a->name) + " may not see the attempts of " + Q(f.trainee));
     trainee = *t;
   }
   int64_t cohort = 0;
@@ -1039,6 +1263,14 @@ Result<AttemptDetail> Store::GetAttempt(const Actor& actor, int64_t attempt) {
   while (fb.Step() == SQLITE_ROW) d.feedback.push_back(Feedback{fb.Text(0), fb.Int(1), fb.Text(2)});
   d.record_problem = impl_->RecordProblem(attempt, &d.record_bytes, nullptr);
   d.record_ok = d.record_problem.empty();
+  Stmt ej(impl_->db,
+          "SELECT e.content_sha256, a.journals FROM attempts a JOIN exercises e ON e.id = a.exercise_ref WHERE a.id = ?");
+  ej.Bind(1, attempt);
+  if (ej.Step() == SQLITE_ROW) {
+    d.exercise_sha256 = ej.IsNull(0) ? "" : ej.Text(0);
+    d.journals = static_cast<int>(ej.Int(1));
+  }
+  ej.Reset();
   if (auto st = impl_->Write("auditing a view", [&] { return impl_->Audit(a->id, "view", "attempt " + std::to_string(attempt)); });
       !st)
     return st.error();
@@ -1060,6 +1292,28 @@ Result<std::string> Store::ReadRecord(const Actor& actor, int64_t attempt) {
       !st)
     return st.error();
   return data;
+}
+
+Result<int64_t> Store::FindRecord(const Actor& actor, const std::string& record) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  unsigned char h[crypto_hash_sha256_BYTES];
+  crypto_hash_sha256(h, reinterpret_cast<const unsigned char*>(record.data()), record.size());
+  std::vector<int64_t> ids;
+  {
+    Stmt s(impl_->db, "SELECT attempt_id FROM replay_records WHERE sha256 = ? AND bytes = ?");
+    s.BindBlob(1, h, sizeof h).Bind(2, static_cast<int64_t>(record.size()));
+    while (s.Step() == SQLITE_ROW) ids.push_back(s.Int(0));
+  }
+  for (int64_t id : ids) {
+    auto o = impl_->Owner(id);
+    if (!o || !impl_->CanSeeTrainee(*a, o->first)) continue;
+    int64_t bytes = 0;
+    if (impl_->RecordProblem(id, &bytes, nullptr).empty()) return id;
+  }
+  return MakeError(ErrorCode::NotFound, "database " + impl_->path +
+                                            ": holds no record with these bytes and its MAC that " + Q(a->name) +
+                                            " may see (not stored by this database, or edited since)");
 }
 
 Status Store::AddFeedback(const Actor& actor, int64_t attempt, const std::string& text, int64_t now_ms) {
@@ -1085,7 +1339,7 @@ Status Store::AddJigsawResult(const Actor& actor, const JigsawResult& r) {
   auto a = impl_->Resolve(actor);
   if (!a) return a.error();
   if (!std::isfinite(r.score) || !std::isfinite(r.duration_s))
-    return MakeError(ErrorCode::InvalidArgument, "jigsaw result on '" + r.anatomy + "' has a non-finite score or duration");
+    return MakeError(ErrorCode::InvalidArgument, "jigsaw result on " + Q(r.anatomy) + " has a non-finite score or duration");
   return impl_->Write("storing a jigsaw result", [&]() -> Status {
     Stmt s(impl_->db, "INSERT INTO jigsaw_results(user_id, anatomy, mode, score, duration_s, at_ms) VALUES(?,?,?,?,?,?)");
     s.Bind(1, a->id).Bind(2, r.anatomy).Bind(3, r.mode).Bind(4, r.score).Bind(5, r.duration_s).Bind(6, r.at_ms);
@@ -1096,9 +1350,10 @@ Status Store::AddJigsawResult(const Actor& actor, const JigsawResult& r) {
 Result<std::vector<JigsawResult>> Store::ListJigsawResults(const Actor& actor, const std::string& user) {
   auto a = impl_->Resolve(actor);
   if (!a) return a.error();
+  const bool all = a->role == Role::Director || a->role == Role::Admin;
   auto u = impl_->UserId(user);
-  if (!u) return u.error();
-  if (!impl_->CanSeeTrainee(*a, *u)) return Denied(a->name + " may not see the jigsaw results of " + user);
+  if (!u && all) return u.error();
+  if (!u || !impl_->CanSeeTrainee(*a, *u)) return Denied(Q(a->name) + " may not see the jigsaw results of " + Q(user));
   Stmt s(impl_->db, "SELECT anatomy, mode, score, duration_s, at_ms FROM jigsaw_results WHERE user_id = ? ORDER BY id");
   s.Bind(1, *u);
   std::vector<JigsawResult> out;
@@ -1115,8 +1370,8 @@ Result<CohortData> Store::ReadCohort(const Actor& actor, const std::string& coho
   auto c = impl_->CohortId(cohort);
   if (!c) return c.error();
   if (a->role == Role::Trainee || (a->role == Role::Instructor && !impl_->TeachesCohort(*a, *c)))
-    return Denied(a->name + " (" + RoleName(a->role) + ") may not report on cohort '" + cohort +
-                  "': only its instructors, a program director or an admin");
+    return Denied(a->name + " (" + RoleName(a->role) + ") may not report on cohort " + Q(cohort) +
+                  ": only its instructors, a program director or an admin");
   CohortData d;
   d.cohort = cohort;
   d.from_ms = from_ms;
@@ -1195,7 +1450,7 @@ Result<CohortData> Store::ReadCohort(const Actor& actor, const std::string& coho
       attempt_index[s.Int(0)] = d.attempts.size();
       d.attempts.push_back(std::move(t));
     }
-    if (rc != SQLITE_DONE) return impl_->Err(rc, "reading the attempts of cohort '" + cohort + "'");
+    if (rc != SQLITE_DONE) return impl_->Err(rc, "reading the attempts of cohort " + Q(cohort));
   }
   {
     Stmt s(impl_->db, (std::string("SELECT am.attempt_id, am.name, am.value FROM attempt_metrics am WHERE "

@@ -6,9 +6,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
+#include "assess/store.h"
 #include "cli/exercise_run.h"
 #include "cli_run.h"
 #include "sim/json_reader.h"
@@ -58,6 +61,9 @@ TEST_F(ReplayFile, InfoAndVerify) {
   auto v = apptest::Irsim({"replay", "verify", *path_});
   EXPECT_EQ(v.code, 0) << v.all();
   EXPECT_NE(v.out.find("verified: " + std::to_string(record_->hashes.size()) + " state hashes"), std::string::npos) << v.out;
+  // without a database, it says what it checked the exercise against, and what not
+  EXPECT_NE(v.out.find("checked against the shipped exercise "), std::string::npos) << v.out;
+  EXPECT_NE(v.out.find("only (no --db: whether a database stored this record is not checked)"), std::string::npos) << v.out;
 }
 
 TEST_F(ReplayFile, EditedMetricIsCaught) {
@@ -185,6 +191,126 @@ TEST(ReplaySize, TenMinuteAttemptWithinTwoMegabytes) {
   ASSERT_TRUE(back.ok()) << back.error().message;
   EXPECT_EQ(back.value().frames.size(), run.value().record.frames.size());
   EXPECT_GE(back.value().frames.size(), 30u * 600);
+}
+
+// Issue 23: a record whose rubric was edited and whose checksum (FNV-1a, anyone can recompute
+// it) was recomputed "verified" with the forged score. Without a database the exercise text is
+// checked against the shipped file, and verify says that is all it checked.
+TEST_F(ReplayFile, AnEditedRubricIsRefusedWhateverItsChecksum) {
+  assess::ReplayRecord r = *record_;
+  nlohmann::json ex = nlohmann::json::parse(r.exercise_text);
+  ex["rubric"]["pass_mark"] = 0;
+  r.exercise_text = ex.dump(2);
+  const std::string p = Temp("rubric.rec");
+  Write(p, assess::EncodeReplay(r));
+  auto v = apptest::Irsim({"replay", "verify", p});
+  EXPECT_EQ(v.code, 1) << v.all();
+  EXPECT_NE(v.err.find(p + ": the exercise text in the record ('pci-diagnostic-left' version 1, sha256 "), std::string::npos)
+      << v.err;
+  EXPECT_NE(v.err.find("is not the shipped "), std::string::npos) << v.err;
+  EXPECT_NE(v.err.find("its rubric or objectives were changed"), std::string::npos) << v.err;
+  std::filesystem::remove(p);
+}
+
+// A header that would cost an hour of re-simulation, or gigabytes, is refused before any work.
+TEST_F(ReplayFile, HeaderLiesAreRefusedBeforeAnyWork) {
+  auto refused = [&](assess::ReplayRecord r, const std::string& why) {
+    const std::string p = Temp("header.rec");
+    Write(p, assess::EncodeReplay(r));
+    auto v = apptest::Irsim({"replay", "verify", p});
+    EXPECT_EQ(v.code, 1) << v.all();
+    EXPECT_NE(v.err.find(p + ": " + why), std::string::npos) << v.err;
+    std::filesystem::remove(p);
+  };
+  assess::ReplayRecord r = *record_;
+  r.steps = 3600000;  // an hour, for a run of about a minute
+  refused(r, "the header's steps 3600000 needs 3600 state hashes");
+  r = *record_;
+  r.steps = 36000000000;
+  refused(r, "the header's steps 36000000000 is outside 0..3601000");
+  r = *record_;
+  r.anatomy = "nowhere";
+  refused(r, "the record's anatomy 'nowhere' is not its exercise's");
+  r = *record_;
+  r.inputs.back().step = r.steps + 10;
+  refused(r, "input log entry " + std::to_string(r.inputs.size() - 1) + " is at step");
+  // a payload size of 2 GiB, and one more than deflate could make of the compressed bytes
+  auto bytes = sim::ReadContentFile(*path_, 1 << 26);
+  ASSERT_TRUE(bytes.ok());
+  for (const uint32_t raw : {uint32_t{1} << 31, static_cast<uint32_t>(bytes.value().size() * 1100)}) {
+    std::string b = bytes.value();
+    for (int i = 0; i < 4; ++i) b[8 + i] = static_cast<char>(raw >> (8 * i));
+    const std::string p = Temp("size.rec");
+    Write(p, b);
+    auto v = apptest::Irsim({"replay", "verify", p});
+    EXPECT_EQ(v.code, 1) << v.all();
+    EXPECT_NE(v.err.find(p + ": payload size " + std::to_string(raw) + " is implausible"), std::string::npos) << v.err;
+    std::filesystem::remove(p);
+  }
+}
+
+// With the database: the record must be one the store wrote (its MAC), the exercise the version
+// the database registered, and verify says so. A 0.7 s run keeps the two re-simulations cheap.
+TEST_F(ReplayFile, VerifyWithTheDatabaseChecksTheMacAndTheRegisteredVersion) {
+  const std::string script = Temp("short.txt");
+  Write(script, "0 fluoro on 7.5 pps\n0.2 fluoro off\n");
+  auto run = app::RunExercise(*exercise_, script);
+  ASSERT_TRUE(run.ok()) << run.error().message;
+  const assess::ReplayRecord& rec = run.value().record;
+  const std::string file = Temp("short.rec");
+  Write(file, assess::EncodeReplay(rec));
+  const std::string db = Temp("verify.db");
+  for (const char* ext : {"", "-wal", "-shm"}) std::filesystem::remove(db + ext);
+  {
+    assess::OpenOptions o;
+    o.create = true;
+    auto s = assess::Store::Open(db, o);
+    ASSERT_TRUE(s.ok()) << s.error().message;
+    auto root = s->SetupAdmin("root", "rootpass1", 0);
+    ASSERT_TRUE(root.ok());
+    ASSERT_TRUE(s->AddExercise(*root, app::StoreExerciseDesc(*exercise_)).ok());
+    ASSERT_TRUE(s->AddUser(*root, "tom", assess::Role::Trainee, "tompass12").ok());
+    auto tom = s->Login("tom", "tompass12", 0);
+    ASSERT_TRUE(tom.ok());
+    auto id = s->BeginAttempt(*tom, exercise_->id, exercise_->version, 0, app::ExerciseContentSha256(*exercise_));
+    ASSERT_TRUE(id.ok()) << id.error().message;
+    assess::AttemptResult ar;
+    ar.end_ms = 1000;
+    ar.score = rec.score;
+    ar.pass = rec.pass;
+    ar.record = assess::EncodeReplay(rec);
+    ASSERT_TRUE(s->FinishAttempt(*tom, *id, ar).ok());
+  }
+  auto as_tom = [&](const std::vector<std::string>& args) {
+    std::istringstream in("tompass12\n");
+    std::streambuf* old = std::cin.rdbuf(in.rdbuf());
+    auto r = apptest::Irsim(args);
+    std::cin.rdbuf(old);
+    return r;
+  };
+  auto stored = as_tom({"replay", "verify", "--attempt", "1", "--db", db, "--as", "tom"});
+  EXPECT_EQ(stored.code, 0) << stored.all();
+  EXPECT_NE(stored.out.find("as " + db + " registered it (sha256 "), std::string::npos) << stored.out;
+  EXPECT_NE(stored.out.find("the record stored as attempt 1 (MAC ok)"), std::string::npos) << stored.out;
+  // a file: found in the store by its bytes and MAC (the same bytes as the stored record)
+  auto by_file = as_tom({"replay", "verify", file, "--db", db, "--as", "tom"});
+  EXPECT_EQ(by_file.code, 0) << by_file.all();
+  EXPECT_NE(by_file.out.find("attempt 1 (MAC ok)"), std::string::npos) << by_file.out;
+  // a record the store did not write is refused before anything is re-simulated
+  assess::ReplayRecord r = rec;
+  r.fail_reason += " ";
+  const std::string p = Temp("other.rec");
+  Write(p, assess::EncodeReplay(r));
+  auto other = as_tom({"replay", "verify", p, "--db", db, "--as", "tom"});
+  EXPECT_EQ(other.code, 1) << other.all();
+  EXPECT_NE(other.err.find("holds no record with these bytes and its MAC that 'tom' may see"), std::string::npos) << other.err;
+  auto usage = apptest::Irsim({"replay", "verify", "--attempt", "1"});
+  EXPECT_EQ(usage.code, 2);
+  EXPECT_NE(usage.err.find("--attempt N needs --db FILE"), std::string::npos) << usage.err;
+  std::filesystem::remove(p);
+  std::filesystem::remove(file);
+  std::filesystem::remove(script);
+  for (const char* ext : {"", "-wal", "-shm"}) std::filesystem::remove(db + ext);
 }
 
 }  // namespace

@@ -78,6 +78,22 @@ void BM_CohortRead200x100(benchmark::State& state) {
 }
 BENCHMARK(BM_CohortRead200x100)->Unit(benchmark::kMillisecond);
 
+// Issue 23: a refused login costs the same for an unknown name as for a wrong password (both
+// run one argon2id check), so names cannot be probed by timing. The admin exists; "nobody" not.
+void BM_LoginWrongPassword(benchmark::State& state) {
+  auto& db = Db();
+  for (auto _ : state)
+    if (db.store->Login("admin", "not the password", 0)) state.SkipWithError("login accepted");
+}
+BENCHMARK(BM_LoginWrongPassword)->Unit(benchmark::kMillisecond);
+
+void BM_LoginUnknownName(benchmark::State& state) {
+  auto& db = Db();
+  for (auto _ : state)
+    if (db.store->Login("nobody", "not the password", 0)) state.SkipWithError("login accepted");
+}
+BENCHMARK(BM_LoginUnknownName)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 
 BENCHMARK_MAIN();

@@ -96,6 +96,12 @@ std::string EncodeReplay(const ReplayRecord& r);
 /// Refuses a truncated or damaged file, naming what is wrong (`where` names it).
 sim::Result<ReplayRecord> DecodeReplay(const std::string& bytes, const std::string& where);
 
+/// Whether a record's run is consistent before anything re-simulates it ("" if so, else the
+/// reason): steps within 0..max_steps, one state hash every `hash_every` steps and one at the
+/// last step, no input or event past the last step. `replay verify` refuses an edited `steps`
+/// (an hour of re-simulation for a 1 s run) with it, before any work.
+std::string ReplayRunProblem(const ReplayRecord& r, int64_t hash_every, int64_t max_steps);
+
 /// RunSummary <-> JSON text (the record's header and the store's journal use it).
 std::string SummaryJson(const RunSummary& s);
 sim::Result<RunSummary> ParseSummaryJson(const std::string& text, const std::string& where);

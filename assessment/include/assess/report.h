@@ -45,6 +45,11 @@ struct CohortSummary {
 /// The summary the PDF draws (pure function of the data).
 CohortSummary Summarize(const CohortData& data);
 
+/// Whether a report may be written to `path`: it is written to PATH.part and renamed over PATH,
+/// which would replace a device, a folder's link, a pipe or a symbolic link with a regular file,
+/// so either must be absent or a regular file. Refused with the reason; nothing is touched.
+Status CheckReportDestination(const std::string& path);
+
 /// One row per attempt: trainee, exercise, version, curriculum, stage, date, start, duration,
 /// status, score, pass, then one column per metric.
 Status WriteCohortCsv(const CohortData& data, const std::string& path);

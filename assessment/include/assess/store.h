@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -45,12 +46,26 @@ struct Actor {
   uint64_t session = 0;
 };
 
+struct ExerciseDesc;
+
 struct OpenOptions {
   bool create = false;           ///< create the file (and schema) if missing; else a missing file is an error
   int busy_timeout_ms = 5000;    ///< how long a write waits for another process's lock
   int64_t max_bytes = 0;         ///< size limit of the database file (0 = none), a quota
   bool check = true;             ///< run PRAGMA quick_check on open and refuse a corrupt file
+  /// The shipped exercise versions with their content hashes, asked for only when an existing
+  /// database's schema is upgraded to one that registers exercises by content (version 3): they
+  /// are registered then, and an older row of the same id and version takes its hash.
+  std::function<std::vector<ExerciseDesc>()> shipped;
 };
+
+/// Lower-case hex SHA-256 of `bytes`: how the store names an exercise file's content.
+std::string Sha256Hex(const std::string& bytes);
+
+/// Refuses a `path` that starts with a URI scheme ("postgresql://", "file://"), naming it: the
+/// store opens only plain file paths, and a scheme taken as a folder name would make a folder
+/// "postgresql:" with an SQLite file in it.
+Status RefuseUriScheme(const std::string& path);
 
 /// This machine's id for the attempts it runs (systemd's machine id, else "host:" + the host
 /// name): with the pid it says whether a running attempt's process is gone (crash recovery).
@@ -99,6 +114,9 @@ struct ExerciseDesc {
   double expert_score = 90;     ///< the expert benchmark for learning curves
   int passes_to_advance = 3;    ///< progression rule: passes in a row at pass_score
   std::vector<Metric> expert_metrics;  ///< the expert's values of the key metrics
+  /// Sha256Hex of the exercise file's bytes; "" for an exercise with no file (the demo's
+  /// synthetic ones). An attempt is stored only against the content its version registered.
+  std::string content_sha256;
 };
 
 struct Objective {
@@ -175,8 +193,10 @@ struct AttemptDetail {
   std::vector<Event> events;
   std::vector<Feedback> feedback;
   int64_t record_bytes = 0;
-  bool record_ok = false;         ///< the stored record matches its checksum
+  bool record_ok = false;         ///< the stored record matches its checksum and the store's MAC
   std::string record_problem;     ///< why not, when !record_ok and a record exists
+  std::string exercise_sha256;    ///< the registered content of the attempt's exercise version
+  int journals = 0;               ///< journal writes while it ran
 };
 
 struct AttemptFilter {
@@ -202,7 +222,7 @@ struct CheckReport {
   int users = 0;
   int cohorts = 0;
   int attempts_complete = 0, attempts_aborted = 0, attempts_incomplete = 0, attempts_running = 0;
-  int records_bad = 0;      ///< replay records that fail their checksum
+  int records_bad = 0;      ///< replay records that fail their checksum or the store's MAC
 };
 
 /// Everything a cohort report draws, read in one pass.
@@ -265,28 +285,36 @@ class Store {
   /// Checks the password (argon2id). After kMaxFailedLogins failures in a row the account is
   /// locked for kLockoutMs of the caller's clock; a success resets the count.
   Result<Actor> Login(const std::string& name, const std::string& password, int64_t now_ms);
-  /// Admin only. An empty password makes an account that cannot log in until one is set.
-  Result<int64_t> AddUser(const Actor& actor, const std::string& name, Role role, const std::string& password);
+  /// Admin only. An empty password makes an account that cannot log in until one is set. With a
+  /// `cohort`, the user joins it in the same transaction: a refused cohort adds no user.
+  Result<int64_t> AddUser(const Actor& actor, const std::string& name, Role role, const std::string& password,
+                          const std::string& cohort = "");
   /// Admin only.
   Status SetPassword(const Actor& actor, const std::string& name, const std::string& password);
   /// Admin only.
   Result<std::vector<UserInfo>> ListUsers(const Actor& actor);
 
   // [SECTION] cohorts
-  /// Admin or director.
-  Result<int64_t> AddCohort(const Actor& actor, const std::string& name);
+  /// Admin or director. With an `instructor` (a user of role instructor), they teach it from the
+  /// same transaction: a refused instructor creates no cohort.
+  Result<int64_t> AddCohort(const Actor& actor, const std::string& name, const std::string& instructor = "");
   /// Admin or director: `user` joins `cohort` as a trainee (role trainee) or teacher (role instructor).
   Status AddToCohort(const Actor& actor, const std::string& cohort, const std::string& user);
   /// The cohorts the actor may see: a trainee's own, an instructor's taught, all for director/admin.
   Result<std::vector<CohortInfo>> ListCohorts(const Actor& actor);
 
   // [SECTION] curricula
-  /// Registers an exercise version (idempotent for the same id and version). Admin or director.
+  /// Registers an exercise version with its content hash. Admin or director. Idempotent for the
+  /// same id, version and content; the same id and version with other content is refused (a
+  /// changed exercise is a new version).
   Result<int64_t> AddExercise(const Actor& actor, const ExerciseDesc& desc);
 
   // [SECTION] attempts
-  /// Starts an attempt of the actor at `exercise_id` version `version`.
-  Result<int64_t> BeginAttempt(const Actor& actor, const std::string& exercise_id, int version, int64_t start_ms);
+  /// Starts an attempt of the actor at `exercise_id` version `version`, whose file has the content
+  /// `content_sha256` (Sha256Hex; "" for a synthetic exercise with no file): refused unless that
+  /// is the content the database registered for the version (a forged or edited file).
+  Result<int64_t> BeginAttempt(const Actor& actor, const std::string& exercise_id, int version, int64_t start_ms,
+                               const std::string& content_sha256 = "");
   /// Saves the record and metrics so far of the actor's running attempt, in one transaction.
   Status JournalAttempt(const Actor& actor, int64_t attempt, const Journal& journal);
   /// Ends the actor's running attempt.
@@ -294,8 +322,12 @@ class Store {
   Result<std::vector<AttemptRow>> ListAttempts(const Actor& actor, const AttemptFilter& filter);
   /// Metrics, debrief and feedback of one attempt (audited as a view).
   Result<AttemptDetail> GetAttempt(const Actor& actor, int64_t attempt);
-  /// The replay record, refused if it fails its checksum (truncated or edited).
+  /// The replay record, refused if it fails its checksum (truncated or damaged) or the store's
+  /// keyed MAC (edited, or moved from another attempt or database).
   Result<std::string> ReadRecord(const Actor& actor, int64_t attempt);
+  /// The attempt whose stored record is exactly `record` (a record file exported from this
+  /// database) and passes the store's MAC; refused for a record this database did not store.
+  Result<int64_t> FindRecord(const Actor& actor, const std::string& record);
   /// Instructor of the trainee's cohort, director or admin.
   Status AddFeedback(const Actor& actor, int64_t attempt, const std::string& text, int64_t now_ms);
 

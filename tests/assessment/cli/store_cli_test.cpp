@@ -2,6 +2,7 @@
 // program: passwords on standard input, exit codes, messages, and the access rules.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -11,6 +12,7 @@
 #include <string>
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 using ::testing::StartsWith;
 
 namespace {
@@ -64,7 +66,7 @@ TEST_F(StoreCli, InitThenCheck) {
   ASSERT_EQ(init.code, 0) << init.err;
   auto check = Irsim("db check --db " + db_, "");
   ASSERT_EQ(check.code, 0) << check.err;
-  EXPECT_THAT(check.out, HasSubstr("integrity ok\nschema version 2\nusers 1\n"));
+  EXPECT_THAT(check.out, HasSubstr("integrity ok\nschema version 3\nusers 1\n"));
   EXPECT_THAT(check.out, HasSubstr("attempts complete 0\nattempts aborted 0\nattempts incomplete 0\n"));
   // a second init is refused and the file kept
   auto again = Irsim("db init --db " + db_ + " --admin other", "otherpass1\n");
@@ -217,4 +219,206 @@ TEST_F(StoreCli, DemoDatabaseFromRealRuns) {
   auto list = Irsim("attempts list --exercise pci-diagnostic-left --as admin --db " + db_, "adminpass\n");
   ASSERT_EQ(list.code, 0) << list.err;
   EXPECT_THAT(list.out, HasSubstr("pci-diagnostic-left v1"));
+}
+
+// Issue 23: nothing forged, nothing destroyed, nothing half-done, run as the program.
+namespace {
+
+// a copy of a shipped exercise with a pass mark of 0 and no required objective (same id, version)
+std::string ForgedExercise(const std::string& dir, const std::string& id = "") {
+  std::ifstream f(std::string(IRSIM_SOURCE_DIR) + "/curricula/exercises/pci-diagnostic-left.json");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  std::string text = ss.str();
+  auto replace = [&](const std::string& a, const std::string& b) {
+    for (size_t at = text.find(a); at != std::string::npos; at = text.find(a, at + b.size())) text.replace(at, a.size(), b);
+  };
+  replace("\"pass_mark\": 80", "\"pass_mark\": 0");
+  if (!id.empty()) replace("\"id\": \"pci-diagnostic-left\"", "\"id\": \"" + id + "\"");
+  const std::string p = dir + "/" + (id.empty() ? "forged" : id) + ".json";
+  std::ofstream(p) << text;
+  return p;
+}
+
+}  // namespace
+
+TEST_F(StoreCli, AForgedExerciseFileIsRefusedAndStoresNothing) {
+  MakeSmallDb();
+  std::ofstream(dir_ + "/short.txt") << "0 fluoro on 7.5 pps\n0.2 fluoro off\n";
+  const std::string forged = ForgedExercise(dir_);
+  ASSERT_NE(Read(forged).find("\"pass_mark\": 0"), std::string::npos);
+  auto run = Irsim("run --exercise " + forged + " --script " + dir_ + "/short.txt --db " + db_ + " --as tom", "tompass12\n");
+  EXPECT_EQ(run.code, 1) << run.out;
+  EXPECT_THAT(run.err, HasSubstr("exercise 'pci-diagnostic-left' version 1: this file's content"));
+  EXPECT_THAT(run.err, HasSubstr("is not the version " + db_ + " registered"));
+  EXPECT_THAT(run.err, HasSubstr("nothing was stored"));
+  // a new id enters only by an admin's command, and then by its content
+  const std::string other = ForgedExercise(dir_, "pci-easy-pass");
+  auto unknown = Irsim("run --exercise " + other + " --script " + dir_ + "/short.txt --db " + db_ + " --as tom", "tompass12\n");
+  EXPECT_EQ(unknown.code, 1);
+  EXPECT_THAT(unknown.err, HasSubstr("no exercise 'pci-easy-pass' version 1"));
+  EXPECT_THAT(unknown.err, HasSubstr("irsim db register"));
+  auto by_trainee = Irsim("db register " + other + " --as tom --db " + db_, "tompass12\n");
+  EXPECT_EQ(by_trainee.code, 1);
+  EXPECT_THAT(by_trainee.err, HasSubstr("permission denied"));
+  auto check = Irsim("db check --db " + db_, "");
+  EXPECT_THAT(check.out, HasSubstr("attempts complete 0\nattempts aborted 0\nattempts incomplete 0\n"));
+  auto reg = Irsim("db register " + other + " --as root --db " + db_, "rootpass1\n");
+  ASSERT_EQ(reg.code, 0) << reg.err;
+  EXPECT_THAT(reg.out, HasSubstr("registered 'pci-easy-pass' version 1 (sha256 "));
+  // the shipped file itself is stored against
+  auto ok = Irsim("run --exercise pci-diagnostic-left --script " + dir_ + "/short.txt --db " + db_ + " --as tom", "tompass12\n");
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  EXPECT_THAT(ok.out, HasSubstr("stored as attempt 1 of tom"));
+  auto show = Irsim("attempts show 1 --as tom --db " + db_, "tompass12\n");
+  EXPECT_THAT(show.out, HasSubstr("not passed"));
+  EXPECT_THAT(show.out, HasSubstr("journalled"));
+  EXPECT_THAT(show.out, HasSubstr("checksum and MAC ok"));
+}
+
+TEST_F(StoreCli, AReportIsNeverRenamedOverWhatIsNotARegularFile) {
+  MakeSmallDb();
+  ASSERT_EQ(mkfifo((dir_ + "/fifo").c_str(), 0600), 0);
+  std::ofstream(dir_ + "/target.csv") << "keep me\n";
+  std::filesystem::create_symlink(dir_ + "/target.csv", dir_ + "/link.csv");
+  std::filesystem::create_directory(dir_ + "/folder");
+  for (const auto& [out, kind] : {std::pair<std::string, std::string>{dir_ + "/fifo", "a pipe"},
+                                  {dir_ + "/link.csv", "a symbolic link"},
+                                  {dir_ + "/folder", "a folder"},
+                                  {"/dev/null", "a device"}}) {
+    auto r = Irsim("report --cohort A --format csv --out " + out + " --as root --db " + db_, "rootpass1\n");
+    EXPECT_EQ(r.code, 1) << out;
+    EXPECT_THAT(r.err, HasSubstr("will not write the report to " + out + ": " + out + " exists and is " + kind)) << r.err;
+    EXPECT_THAT(r.out, Not(HasSubstr("wrote")));
+  }
+  EXPECT_TRUE(std::filesystem::is_fifo(dir_ + "/fifo"));
+  EXPECT_TRUE(std::filesystem::is_symlink(dir_ + "/link.csv"));
+  EXPECT_EQ(Read(dir_ + "/target.csv"), "keep me\n");
+  EXPECT_TRUE(std::filesystem::is_character_file("/dev/null"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/fifo.part"));
+  // a regular file is replaced, as asked
+  auto ok = Irsim("report --cohort A --format csv --out " + dir_ + "/target.csv --as root --db " + db_, "rootpass1\n");
+  EXPECT_EQ(ok.code, 0) << ok.err;
+  EXPECT_NE(Read(dir_ + "/target.csv"), "keep me\n");
+}
+
+TEST_F(StoreCli, OnlyTheCreatingCommandsMakeADatabase) {
+  { std::ofstream f(db_); }  // an empty file
+  for (const std::string& cmd : {"db check --db " + db_, "attempts list --as root --db " + db_,
+                                 "user list --as root --db " + db_, "cohort list --as root --db " + db_}) {
+    auto r = Irsim(cmd, "rootpass1\n");
+    EXPECT_EQ(r.code, 1) << cmd;
+    EXPECT_THAT(r.err, HasSubstr("database " + db_ + ": the file is empty (0 bytes), not a trainee database")) << cmd;
+  }
+  EXPECT_EQ(std::filesystem::file_size(db_), 0u);
+  EXPECT_FALSE(std::filesystem::exists(db_ + "-wal"));
+  EXPECT_FALSE(std::filesystem::exists(db_ + "-shm"));
+  // a URI scheme the store does not speak: named, and no folder 'postgresql:' made
+  auto uri = Irsim("db check --db postgresql://db.example/trainees", "", "cd " + dir_ + " &&");
+  EXPECT_EQ(uri.code, 1);
+  EXPECT_THAT(uri.err, HasSubstr("not 'postgresql://' addresses"));
+  auto init = Irsim("db init --db irsim-x://host/t.db --admin root", "rootpass1\n", "cd " + dir_ + " &&");
+  EXPECT_EQ(init.code, 1);
+  EXPECT_THAT(init.err, HasSubstr("not 'irsim-x://' addresses"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/postgresql:"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/irsim-x:"));
+  // a refused db init (a short admin password) leaves no database, no -wal, no -shm
+  const std::string fresh = dir_ + "/fresh.db";
+  auto refused = Irsim("db init --db " + fresh + " --admin root", "short\n");
+  EXPECT_EQ(refused.code, 1);
+  EXPECT_THAT(refused.err, HasSubstr("needs at least 8"));
+  for (const char* ext : {"", "-wal", "-shm", "-journal"}) EXPECT_FALSE(std::filesystem::exists(fresh + ext)) << ext;
+}
+
+TEST_F(StoreCli, ARefusedCommandChangesNothing) {
+  MakeSmallDb();
+  const std::string users = Irsim("user list --as root --db " + db_, "rootpass1\n").out;
+  const std::string cohorts = Irsim("cohort list --as root --db " + db_, "rootpass1\n").out;
+  auto u = Irsim("user add eve --role trainee --cohort NOPE --as root --db " + db_, "rootpass1\nevepass12\n");
+  EXPECT_EQ(u.code, 1);
+  EXPECT_THAT(u.err, HasSubstr("user 'eve' not added: no cohort named 'NOPE'"));
+  for (const char* who : {"nobody", "root", "tom"}) {
+    auto c = Irsim(std::string("cohort add C --instructor ") + who + " --as root --db " + db_, "rootpass1\n");
+    EXPECT_EQ(c.code, 1) << who;
+    EXPECT_THAT(c.err, HasSubstr("cohort 'C' not added")) << who;
+  }
+  EXPECT_EQ(Irsim("user list --as root --db " + db_, "rootpass1\n").out, users);
+  EXPECT_EQ(Irsim("cohort list --as root --db " + db_, "rootpass1\n").out, cohorts);
+  // a name with terminal control bytes is echoed escaped, a 10 kB one cut
+  auto esc = Irsim("user add \"$(printf '\\033[2Jx\\ny')\" --role trainee --as root --db " + db_, "rootpass1\nevepass12\n");
+  EXPECT_EQ(esc.code, 1);
+  EXPECT_THAT(esc.err, HasSubstr("'\\x1B[2Jx\\x0Ay'"));
+  EXPECT_EQ(std::count(esc.err.begin(), esc.err.end(), '\n'), 1) << esc.err;
+  auto big = Irsim("attempts list --as " + std::string(10000, 'n') + " --db " + db_, "x\n");
+  EXPECT_EQ(big.code, 1);
+  EXPECT_LT(big.err.size(), 300u);
+  // numbers: whole, in range, or refused before anything is opened
+  auto huge = Irsim("attempts show 99999999999999999999 --as root --db " + db_, "rootpass1\n");
+  EXPECT_EQ(huge.code, 2);
+  EXPECT_THAT(huge.err, HasSubstr("attempt number must be a whole number from 1 to 9223372036854775807, got "
+                                  "'99999999999999999999'"));
+  for (const auto& [opts, why] : {std::pair<std::string, std::string>{"--trainees 2.5", "--trainees needs a whole number from 1 to 100000, got '2.5'"},
+                                  {"--seed -1", "--seed needs a whole number from 0 to"},
+                                  {"--seed 1e300", "--seed needs a whole number from 0 to"},
+                                  {"--cohort-size 1e10", "--cohort-size needs a whole number from 0 to 100000"},
+                                  {"--synthetic-only --experts-only", "exclude each other"}}) {
+    auto d = Irsim("demo-db --db " + dir_ + "/demo.db " + opts, "adminpass\n");
+    EXPECT_EQ(d.code, 2) << opts;
+    EXPECT_THAT(d.err, HasSubstr(why)) << opts;
+    EXPECT_FALSE(std::filesystem::exists(dir_ + "/demo.db")) << opts;
+  }
+}
+
+// Twenty trainees start an attempt at the same moment against one file, while the instructor
+// lists attempts and the director exports a report: every attempt is stored, journalled and
+// finished (each run 0.7 s simulated: the cost is the processes' argon2id and start-up).
+TEST_F(StoreCli, TwentyTraineesStartAtOnce) {
+  MakeSmallDb();
+  std::ofstream(dir_ + "/short.txt") << "0 fluoro on 7.5 pps\n0.2 fluoro off\n";
+  std::ofstream(dir_ + "/tom") << "tompass12\n";
+  std::ofstream(dir_ + "/ina") << "inapass12\n";
+  std::ofstream(dir_ + "/root") << "rootpass1\n";
+  std::string script = "cd " + dir_ + " && for i in $(seq 1 20); do (" IRSIM_EXE " run --exercise pci-diagnostic-left --script short.txt --db " +
+                       db_ + " --as tom < tom > run.$i.out 2>&1; echo $? > run.$i.rc) & done; "
+                       "(" IRSIM_EXE " attempts list --as ina --db " + db_ + " < ina > list.out 2>&1; echo $? > list.rc) & "
+                       "(" IRSIM_EXE " report --cohort A --format csv --out a.csv --as root --db " + db_ +
+                       " < root > report.out 2>&1; echo $? > report.rc) & wait";
+  ASSERT_EQ(std::system(script.c_str()), 0);
+  for (int i = 1; i <= 20; ++i) {
+    const std::string p = dir_ + "/run." + std::to_string(i);
+    EXPECT_EQ(Read(p + ".rc"), "0\n") << Read(p + ".out");
+  }
+  EXPECT_EQ(Read(dir_ + "/list.rc"), "0\n") << Read(dir_ + "/list.out");
+  EXPECT_EQ(Read(dir_ + "/report.rc"), "0\n") << Read(dir_ + "/report.out");
+  auto check = Irsim("db check --db " + db_, "");
+  EXPECT_THAT(check.out, HasSubstr("integrity ok\n"));
+  EXPECT_THAT(check.out, HasSubstr("attempts complete 20\nattempts aborted 0\nattempts incomplete 0\n")) << check.out;
+  EXPECT_THAT(check.out, HasSubstr("replay records failing their checksum or MAC 0\n"));
+  for (int id = 1; id <= 20; ++id) {
+    auto show = Irsim("attempts show " + std::to_string(id) + " --as tom --db " + db_, "tompass12\n");
+    EXPECT_THAT(show.out, HasSubstr("journalled")) << id;
+    EXPECT_THAT(show.out, HasSubstr("status complete")) << id;
+  }
+}
+
+// kill -9 at any moment of a command that changes the store: all of it or none of it
+TEST_F(StoreCli, AKilledCommandLeavesAllOrNothing) {
+  MakeSmallDb();
+  std::ofstream(dir_ + "/in") << "rootpass1\nevepass12\n";
+  for (int k = 0; k < 8; ++k) {
+    const std::string name = "eve" + std::to_string(k);
+    const std::string cmd = IRSIM_EXE " user add " + name + " --role trainee --cohort A --as root --db " + db_ + " < " +
+                            dir_ + "/in > /dev/null 2>&1 & pid=$!; sleep 0." + std::to_string(1 + k) + "; kill -9 $pid; wait $pid";
+    std::system(cmd.c_str());
+    const std::string users = Irsim("user list --as root --db " + db_, "rootpass1\n").out;
+    const std::string cohorts = Irsim("cohort list --as root --db " + db_, "rootpass1\n").out;
+    const bool added = users.find(name + " trainee") != std::string::npos;
+    // cohort A's trainee count: tom, plus every eve that was added
+    int eves = 0;
+    for (int j = 0; j <= k; ++j) eves += users.find("eve" + std::to_string(j) + " trainee") != std::string::npos;
+    EXPECT_THAT(cohorts, HasSubstr("A\ttrainees " + std::to_string(1 + eves) + "\t")) << k << (added ? " added" : " not added");
+  }
+  auto check = Irsim("db check --db " + db_, "");
+  EXPECT_EQ(check.code, 0) << check.out << check.err;
+  EXPECT_THAT(check.out, HasSubstr("integrity ok\n"));
 }

@@ -1,0 +1,92 @@
+// Bad input accepted without complaint before issue 23, now refused with what is wrong and
+// where: an injection through a guidewire (no lumen in the catalog), a step the World refuses
+// (it says which input and why), an option followed by another option instead of its value,
+// numeric options outside their range, a curricula folder that is not one.
+#include <gtest/gtest.h>
+#include <stdlib.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "cli_run.h"
+
+using apptest::Irsim;
+
+namespace {
+
+std::string WriteTemp(const std::string& name, const std::string& text) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const std::string path = ::testing::TempDir() + "irsim_bad_input_" + info->name() + "_" + name;
+  std::ofstream(path, std::ios::binary) << text;
+  return path;
+}
+
+}  // namespace
+
+TEST(BadInput, OnlyAnInstrumentWithALumenInjects) {
+  const std::string s = WriteTemp("wire.txt",
+                                  "0 insert cath cath-5f-jl4\n"
+                                  "0 insert wire wire-035-j-hydro\n"
+                                  "0 push wire 50 mm at 20 mm/s\n"
+                                  "+ inject wire 5 mL at 3 mL/s\n");
+  auto r = Irsim({"simulate", "--anatomy", "pci_standard", "--script", s});
+  EXPECT_EQ(r.code, 1) << r.all();
+  EXPECT_NE(r.err.find(s + ":4: 'wire' (wire-035-j-hydro) has no lumen to inject through"), std::string::npos) << r.err;
+  // the catheter it rides in has one
+  const std::string ok = WriteTemp("cath.txt",
+                                   "0 insert cath cath-5f-jl4\n"
+                                   "0 insert wire wire-035-j-hydro\n"
+                                   "0 push wire 50 mm at 20 mm/s\n"
+                                   "+ push cath 40 mm at 20 mm/s\n"
+                                   "+ inject cath 2 mL at 2 mL/s\n");
+  auto c = Irsim({"simulate", "--anatomy", "pci_standard", "--script", ok});
+  EXPECT_EQ(c.code, 0) << c.all();
+}
+
+TEST(BadInput, AnOptionFollowedByAnotherOptionNamesTheOptionMissingItsValue) {
+  auto r = Irsim({"simulate", "--anatomy", "--hz", "5"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--anatomy needs a value, and is followed by the option '--hz'"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("unknown argument"), std::string::npos) << r.err;
+}
+
+TEST(BadInput, NumbersOutsideTheirRangeAreRefusedBeforeAnyWork) {
+  for (const auto& [args, why] : std::vector<std::pair<std::vector<std::string>, std::string>>{
+           {{"devicebench", "--device", "wire-035-j-hydro", "--load", "1e308"}, "--load needs a number from 0 to 1e+06, got 1e+308"},
+           {{"devicebench", "--device", "wire-035-j-hydro", "--length", "1e9"}, "--length needs a number from 0 to 5000"}}) {
+    auto r = Irsim(args);
+    EXPECT_EQ(r.code, 2) << why;
+    EXPECT_NE(r.err.find(why), std::string::npos) << r.err;
+  }
+}
+
+TEST(BadInput, ACurriculaFolderThatIsNotOneIsRefused) {
+  const std::string file = WriteTemp("not_a_folder", "x");
+  for (const std::string& where : {file, std::string("/nonexistent/irsim/curricula")}) {
+    setenv("IRSIM_CURRICULA", where.c_str(), 1);
+    auto r = Irsim(std::vector<std::string>{"exercises", "check"});
+    unsetenv("IRSIM_CURRICULA");
+    EXPECT_EQ(r.code, 1) << where << ": " << r.all();
+    EXPECT_NE(r.err.find(where + ": "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("is not a folder"), std::string::npos) << r.err;
+  }
+}
+
+TEST(BadInput, TwoCurriculumFilesWithOneIdAreRefused) {
+  const std::string dir = ::testing::TempDir() + "irsim_bad_input_two_curricula";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string shipped = std::string(IRSIM_SOURCE_DIR) + "/curricula";
+  std::filesystem::create_directory_symlink(shipped + "/exercises", dir + "/exercises");
+  std::filesystem::copy_file(shipped + "/core.curriculum.json", dir + "/a.curriculum.json");
+  std::filesystem::copy_file(shipped + "/core.curriculum.json", dir + "/b.curriculum.json");
+  setenv("IRSIM_CURRICULA", dir.c_str(), 1);
+  auto r = Irsim(std::vector<std::string>{"exercises", "check"});
+  unsetenv("IRSIM_CURRICULA");
+  EXPECT_EQ(r.code, 1) << r.all();
+  EXPECT_NE(r.err.find(dir + "/b.curriculum.json: $.id: curriculum id "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("is also the id of " + dir + "/a.curriculum.json"), std::string::npos) << r.err;
+  std::filesystem::remove_all(dir);
+}
