@@ -31,6 +31,8 @@ class Args {
 
   /// True (and removed) when the flag is present.
   bool Flag(const std::string& name);
+  /// True when `name` is among the arguments (not removed).
+  bool HasOption(const std::string& name) const;
   /// Value after `name` (removed with it); `fallback` if absent. Sets an error if it has no value,
   /// the value is empty, or the next word is another option ("--anatomy --hz 5": --anatomy has
   /// no value; the error names it, not '5').

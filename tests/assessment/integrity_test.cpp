@@ -257,6 +257,6 @@ TEST_F(StoreTest, AnUpgradeRegistersTheShippedExercisesAndSignsTheRecords) {
   EXPECT_TRUE(s->BeginAttempt(tom, "pci.x", 1, 5, kShipped).ok());  // registered by the upgrade
   auto c = s->Check();
   ASSERT_TRUE(c.ok());
-  EXPECT_EQ(c->schema_version, 3);
+  EXPECT_EQ(c->schema_version, SchemaVersion());
   EXPECT_EQ(c->records_bad, 0);
 }

@@ -178,6 +178,9 @@ struct AttemptRow {
   AttemptStatus status = AttemptStatus::Running;
   double score = 0;
   bool pass = false;
+  /// the procedure's simulated time (its procedure_time_s metric; unit: s), -1 until it has one;
+  /// filled by ListAttempts
+  double procedure_s = -1;
 };
 
 struct Feedback {
@@ -225,6 +228,23 @@ struct CheckReport {
   int records_bad = 0;      ///< replay records that fail their checksum or the store's MAC
 };
 
+/// One stage of a registered curriculum and its unlock rule, as the curriculum file gives it
+/// (curricula/files.h): the progression function (assess/progression.h) reads these.
+struct StageRule {
+  std::string track_id, track_title;
+  std::string stage_id, title;
+  int seq = 0;                             ///< 0-based order within its track
+  std::vector<std::string> exercises;      ///< exercise ids, in order
+  std::vector<std::string> exercise_titles;  ///< their titles (same order; "" when unknown)
+  std::vector<std::string> after;          ///< stage ids that must be completed first ({} = open from the start)
+  int passes_in_a_row = 2;                 ///< in every exercise of the `after` stages
+  double min_score = 80;                   ///< each of those passes at this score or more
+};
+struct CurriculumRules {
+  std::string id, title;
+  std::vector<StageRule> stages;           ///< by (track order, seq)
+};
+
 /// Everything a cohort report draws, read in one pass.
 struct CohortData {
   std::string cohort;
@@ -244,6 +264,7 @@ struct CohortData {
   std::vector<std::string> metric_names;       ///< sorted
   std::vector<std::string> metric_units;
   int64_t from_ms = 0, to_ms = 0;
+  std::vector<CurriculumRules> curricula;      ///< the stage rules (Store::ReadCurricula)
 };
 
 struct AuditRow {
@@ -251,6 +272,13 @@ struct AuditRow {
   std::string actor;
   std::string action;
   std::string target;
+};
+
+/// Feedback on one of the trainee's attempts, for their home screen.
+struct AttemptFeedback {
+  int64_t attempt = 0;
+  std::string exercise_id;
+  Feedback feedback;
 };
 
 /// A finished attempt loaded in bulk (demo databases, benchmarks).
@@ -309,6 +337,11 @@ class Store {
   /// changed exercise is a new version).
   Result<int64_t> AddExercise(const Actor& actor, const ExerciseDesc& desc);
 
+  /// Registers (or replaces) a curriculum's stages and unlock rules. Admin or director.
+  Status RegisterCurriculum(const Actor& actor, const CurriculumRules& rules);
+  /// Every registered curriculum, by id. Any logged-in user (the rules reveal no trainee data).
+  Result<std::vector<CurriculumRules>> ReadCurricula(const Actor& actor);
+
   // [SECTION] attempts
   /// Starts an attempt of the actor at `exercise_id` version `version`, whose file has the content
   /// `content_sha256` (Sha256Hex; "" for a synthetic exercise with no file): refused unless that
@@ -328,6 +361,8 @@ class Store {
   /// The attempt whose stored record is exactly `record` (a record file exported from this
   /// database) and passes the store's MAC; refused for a record this database did not store.
   Result<int64_t> FindRecord(const Actor& actor, const std::string& record);
+  /// Feedback on `trainee`'s attempts, newest first (who may see the attempts may see it).
+  Result<std::vector<AttemptFeedback>> ListFeedback(const Actor& actor, const std::string& trainee, int limit = 20);
   /// Instructor of the trainee's cohort, director or admin.
   Status AddFeedback(const Actor& actor, int64_t attempt, const std::string& text, int64_t now_ms);
 

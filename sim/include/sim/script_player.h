@@ -4,8 +4,8 @@
 //
 // Timing. Time is counted in steps of the player's dt from the first Advance (step 0 covers
 // [0, dt)). A line with an absolute start begins at step round(start / dt); a relative line
-// begins round(delay / dt) steps after the previous line's action ended. Push, pull, roll and hold
-// last ceil(duration / dt) steps; the last step moves only the remainder, so a push covers exactly
+// begins round(delay / dt) steps after the previous line's action ended (`^DELAY`: after it
+// started). Push, pull, roll and hold last ceil(duration / dt) steps; the last step moves only the remainder, so a push covers exactly
 // its distance. Insert takes no time (it ends the step it starts). Withdraw lasts until the world
 // reports the instrument at depth 0, then removes it; exchange withdraws, inserts the new device in
 // the same slot and pushes it back to the depth the old one had at the exchange's start (a push of
@@ -37,7 +37,9 @@
 // command per step: two on the same step, the later line's wins.
 //
 // Slots. Instrument names map to World slots in order of first insert (at most kMaxInstruments);
-// a name withdrawn and inserted again keeps its slot. Create checks the names and device ids up
+// a name withdrawn and inserted again keeps its slot. Instruments already in the World when the
+// script starts (an exercise's start state) are given to Create as `placed`: they hold slots
+// 0..n-1 in that order and count as inserted, so the script moves them by name. Create checks the names and device ids up
 // front, so a script that cannot play is refused before the first step.
 //
 // Errors name the script file and line ("f.txt:12: reason"). Advance allocates nothing unless it
@@ -54,14 +56,22 @@
 
 namespace sim {
 
+/// An instrument in the World before the script's first line (slot = its index in the list).
+struct PlacedInstrument {
+  std::string name;    ///< the script's name for it
+  std::string device;  ///< catalog id
+};
+
 class ScriptPlayer {
  public:
   /// A player for `script` stepping at world.dt (unit: s, > 0) within the World's limits.
   /// `catalog` (may be nullptr: no check) is used to refuse unknown device ids on their line.
   /// Refuses a script with more instrument names than kMaxInstruments, naming the line of the
-  /// first one too many, and a line above the World's speed or roll-rate limit.
+  /// first one too many, and a line above the World's speed or roll-rate limit. `placed`: the
+  /// instruments the World already holds in slots 0..placed.size()-1 (see "Slots").
   static Result<ScriptPlayer> Create(const Script& script, const DeviceCatalog* catalog = nullptr,
-                                     const WorldDesc& world = WorldDesc{});
+                                     const WorldDesc& world = WorldDesc{},
+                                     const std::vector<PlacedInstrument>& placed = {});
 
   /// Call once before each world.Step: starts the actions whose time has come (inserting,
   /// removing and exchanging instruments in `world`) and writes every slot's command into `in`
@@ -111,7 +121,9 @@ class ScriptPlayer {
   Status Start(int i, World& world, StepInput& in);
   Status Run(int i, World& world, StepInput& in);
   void Finish(int i);
+  void Started(int i);
   void Released(int i);
+  void Schedule(int line, int64_t start);
 
   Script script_;
   std::vector<Play> actions_;

@@ -54,7 +54,8 @@ Real LastRate(Real amount, Real rate, Real dt, int64_t steps, Real limit) {
 
 }  // namespace
 
-Result<ScriptPlayer> ScriptPlayer::Create(const Script& script, const DeviceCatalog* catalog, const WorldDesc& world) {
+Result<ScriptPlayer> ScriptPlayer::Create(const Script& script, const DeviceCatalog* catalog, const WorldDesc& world,
+                                          const std::vector<PlacedInstrument>& placed) {
   const Real dt = world.dt;
   if (!(dt > 0) || !std::isfinite(dt))
     return MakeError(ErrorCode::InvalidArgument, script.source + ": the step dt must be positive");
@@ -66,6 +67,15 @@ Result<ScriptPlayer> ScriptPlayer::Create(const Script& script, const DeviceCata
   p.actions_.resize(script.actions.size());
   const DeviceDesc* device_of[kMaxInstruments] = {};
   p.names_.reserve(kMaxInstruments);
+  if (placed.size() > static_cast<size_t>(kMaxInstruments))
+    return MakeError(ErrorCode::InvalidArgument, script.source + ": " + std::to_string(placed.size()) +
+                                                     " instruments in place at the start (at most " +
+                                                     std::to_string(kMaxInstruments) + ")");
+  for (const PlacedInstrument& pi : placed) {
+    device_of[p.slot_count()] = catalog ? catalog->Find(pi.device) : nullptr;
+    p.inside_[p.slot_count()] = true;
+    p.names_.push_back(pi.name);
+  }
   for (size_t i = 0; i < script.actions.size(); ++i) {
     const ScriptAction& a = script.actions[i];
     Play& play = p.actions_[i];
@@ -184,19 +194,30 @@ void ScriptPlayer::Finish(int i) {
   ++finished_;
 }
 
-// line i is Done: a relative line after it now has its start, this step (visited later in it,
-// as its index is higher) or a later one
+// line i has started: a `^DELAY` line after it (relative to its start) now has its start
+void ScriptPlayer::Started(int i) {
+  const int next = i + 1;
+  if (next < static_cast<int>(actions_.size()) && script_.actions[next].relative && script_.actions[next].from_start &&
+      actions_[next].phase == Phase::Pending)
+    Schedule(next, actions_[i].start_step + Steps(script_.actions[next].start, dt_));
+}
+
+// line i is Done: a `+DELAY` line after it (relative to its end) now has its start
 void ScriptPlayer::Released(int i) {
   const int next = i + 1;
-  if (next >= static_cast<int>(actions_.size()) || !script_.actions[next].relative ||
-      actions_[next].phase != Phase::Pending)
-    return;
-  const int64_t start = actions_[i].end_step + Steps(script_.actions[next].start, dt_);
+  if (next < static_cast<int>(actions_.size()) && script_.actions[next].relative && !script_.actions[next].from_start &&
+      actions_[next].phase == Phase::Pending)
+    Schedule(next, actions_[i].end_step + Steps(script_.actions[next].start, dt_));
+}
+
+// a line whose start is now known: this step (visited later in it, as its index is higher than
+// the line that made it known) or a later one
+void ScriptPlayer::Schedule(int line, int64_t start) {
   if (start <= step_) {
-    visit_.push_back(next);
+    visit_.push_back(line);
     std::push_heap(visit_.begin(), visit_.end(), std::greater<>());
   } else {
-    waiting_.push_back({start, next});
+    waiting_.push_back({start, line});
     std::push_heap(waiting_.begin(), waiting_.end(), std::greater<>());
   }
 }
@@ -366,6 +387,7 @@ Status ScriptPlayer::Advance(World& world, StepInput& in) {
     Play& p = actions_[i];
     if (p.phase == Phase::Pending) {
       if (Status s = Start(i, world, in); !s) return s;
+      Started(i);
       if (p.phase == Phase::Done) {
         Released(i);
         continue;

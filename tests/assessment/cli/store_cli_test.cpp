@@ -6,6 +6,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -66,7 +69,7 @@ TEST_F(StoreCli, InitThenCheck) {
   ASSERT_EQ(init.code, 0) << init.err;
   auto check = Irsim("db check --db " + db_, "");
   ASSERT_EQ(check.code, 0) << check.err;
-  EXPECT_THAT(check.out, HasSubstr("integrity ok\nschema version 3\nusers 1\n"));
+  EXPECT_THAT(check.out, HasSubstr("integrity ok\nschema version 4\nusers 1\n"));
   EXPECT_THAT(check.out, HasSubstr("attempts complete 0\nattempts aborted 0\nattempts incomplete 0\n"));
   // a second init is refused and the file kept
   auto again = Irsim("db init --db " + db_ + " --admin other", "otherpass1\n");
@@ -175,6 +178,16 @@ TEST_F(StoreCli, RunStoresTheScoredAttempt) {
   EXPECT_THAT(show.out, HasSubstr("contrast_mL"));
   EXPECT_THAT(show.out, HasSubstr("[ ] image_rao_cau: not met"));
   EXPECT_THAT(show.out, HasSubstr("replay record:"));
+  // the list gives the procedure's simulated time (the metric), not only the run's wall time
+  EXPECT_THAT(list.out, HasSubstr("sim s"));
+  EXPECT_THAT(list.out, HasSubstr("wall s"));
+  const size_t at = show.out.find("procedure_time_s");
+  ASSERT_NE(at, std::string::npos) << show.out;
+  const double sim_s = std::strtod(show.out.c_str() + at + std::strlen("procedure_time_s"), nullptr);
+  EXPECT_GT(sim_s, 10);
+  char cell[32];
+  std::snprintf(cell, sizeof cell, " %.1f ", sim_s);
+  EXPECT_THAT(list.out, HasSubstr(cell)) << list.out;
   // a wrong password stores nothing
   auto bad = Irsim("run --exercise pci-diagnostic-left --script " + ex + "pci-diagnostic-left.expert.txt --db " + db_ +
                        " --as tom",
