@@ -175,7 +175,7 @@ TEST(AttemptsExport, WritesTheStoredRecordAndRefusesABadNumberOrFile) {
   ASSERT_TRUE(admin) << admin.error().message;
   const assess::Exercise ex = Exercise("pci-diagnostic-left");
   ASSERT_TRUE(store->AddExercise(*admin, StoreExerciseDesc(ex)));
-  auto id = store->BeginAttempt(*admin, ex.id, ex.version, 2000);
+  auto id = store->BeginAttempt(*admin, ex.id, ex.version, 2000, ExerciseContentSha256(ex));
   ASSERT_TRUE(id) << id.error().message;
   assess::AttemptResult ar = StoreResult(HandsAttempt(1));
   ar.end_ms = 3000;
@@ -191,7 +191,7 @@ TEST(AttemptsExport, WritesTheStoredRecordAndRefusesABadNumberOrFile) {
 
   const apptest::CliRun zero = WithInput("attempts export 0 --record " + out + " --as root --db " + db, "rootpass1\n");
   EXPECT_NE(zero.code, 0);
-  EXPECT_NE(zero.err.find("attempt number must be a positive integer, got '0'"), std::string::npos) << zero.err;
+  EXPECT_NE(zero.err.find("attempt number must be a whole number from 1 to 9223372036854775807, got '0'"), std::string::npos) << zero.err;
   const apptest::CliRun missing = WithInput("attempts export 99 --record " + out + " --as root --db " + db, "rootpass1\n");
   EXPECT_NE(missing.code, 0);
   EXPECT_NE(missing.err.find("99"), std::string::npos) << missing.err;

@@ -202,7 +202,7 @@ TEST(LoopAllocations, AnExerciseAttemptOnTheLoopAllocatesNothingOnItsThreadWhile
   auto admin = store->SetupAdmin("root", "rootpass1", 1000);
   ASSERT_TRUE(admin);
   ASSERT_TRUE(store->AddExercise(*admin, app::StoreExerciseDesc(ex)));
-  auto attempt = store->BeginAttempt(*admin, ex.id, ex.version, 2000);
+  auto attempt = store->BeginAttempt(*admin, ex.id, ex.version, 2000, app::ExerciseContentSha256(ex));
   ASSERT_TRUE(attempt);
   std::atomic<int> journals{0};
   s.StartJournalThread([&](const assess::RunSummary& sum, const std::string& record) {

@@ -29,6 +29,7 @@ struct Instruments {
   InstrumentState now[kMaxInstruments];
   Instruments() {
     guide.outer_diameter_mm = 2.0;
+    guide.inner_diameter_mm = 1.8;  // a guide catheter has a lumen, the wire none (contrast goes down a lumen)
     wire.outer_diameter_mm = 0.36;
     Set(now[0], &guide, 0.10, 0.5);
     Set(now[1], &wire, 0.15, -1.0);

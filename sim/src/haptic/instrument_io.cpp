@@ -17,13 +17,14 @@ namespace {
 
 Real Clip(Real v, Real limit) { return std::clamp(v, -limit, limit); }
 
-// the instrument contrast goes through: the widest one in the body (the guide catheter)
+// the instrument contrast goes through: the widest one in the body with a lumen (the guide catheter)
 int InjectSlot(const InstrumentState (&now)[kMaxInstruments]) {
   int best = -1;
   Real widest = 0;
   for (int k = 0; k < kMaxInstruments; ++k) {
     const InstrumentState& s = now[k];
-    if (!s.present || s.depth <= 0 || !s.device) continue;
+    // contrast goes down a lumen: a guidewire (no inner diameter in the catalog) cannot inject
+    if (!s.present || s.depth <= 0 || !s.device || !(s.device->inner_diameter_mm > 0)) continue;
     if (best < 0 || s.device->outer_diameter_mm > widest) {
       best = k;
       widest = s.device->outer_diameter_mm;
