@@ -147,8 +147,12 @@ sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& ex, const std
       if (sim::Status s = ApplyLogged(world, *options.replay->log, step, next_input, in); !s) return s.error();
     }
     const sim::StepStatus st = world.Step(in, out);
-    if (st == sim::StepStatus::BadInput)
-      return sim::MakeError(sim::ErrorCode::Invalid, script_path + ": step " + std::to_string(step) + ": the world refused the commands");
+    if (st == sim::StepStatus::BadInput) {
+      const char* why = world.CheckInput(in);
+      return sim::MakeError(sim::ErrorCode::Invalid, script_path + ": step " + std::to_string(step) +
+                                                         ": the world refused the step's commands: " +
+                                                         (why ? why : "a command no state accepts"));
+    }
     if (player && done_at < 0 && player->done()) done_at = step;
     ++step;
     session.Record(in, out);
@@ -240,8 +244,11 @@ sim::Result<bool> ReplaySimulation::StepOnce() {
     if (!s) return s.error();
   }
   sim::StepOutput out;
-  if (world_->Step(in_, out) == sim::StepStatus::BadInput)
-    return sim::MakeError(sim::ErrorCode::Invalid, "step " + std::to_string(step_) + ": the world refused the recorded input");
+  if (world_->Step(in_, out) == sim::StepStatus::BadInput) {
+    const char* why = world_->CheckInput(in_);
+    return sim::MakeError(sim::ErrorCode::Invalid, "step " + std::to_string(step_) + ": the world refused the recorded input: " +
+                                                       (why ? why : "a command no state accepts"));
+  }
   ++step_;
   ++computed_;
   if (step_ % every_ == 0 && snaps_.back().step < step_) snaps_.push_back({world_->Snapshot(), step_, next_input_, in_});

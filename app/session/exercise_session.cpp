@@ -393,7 +393,7 @@ void ExerciseSession::JournalNow(const assess::RunSummary& summary) {
 
 void ExerciseSession::JournalInline(JournalFn fn) {
   journal_ = std::move(fn);
-  last_journal_ms_ = NowMs();
+  last_journal_ms_ = NowMs() - kJournalMs;  // the first journal at the first step: even a short run has one
 }
 
 void ExerciseSession::StartJournalThread(JournalFn fn) {

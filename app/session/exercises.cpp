@@ -4,8 +4,10 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 
 #include "content/content.h"
+#include "sim/json_reader.h"
 #include "session/exercise_session.h"
 
 #ifndef IRSIM_CURRICULA_DIR
@@ -29,6 +31,13 @@ curricula::ContentIndex AppContentIndex(const sim::DeviceCatalog* catalog) {
 static sim::Result<sim::DeviceCatalog> Catalog() { return sim::LoadDeviceCatalog(DevicesDir()); }
 
 sim::Result<std::vector<ExerciseEntry>> LoadExercises() {
+  // a missing folder or a file is not "0 exercises valid"
+  const std::string dir = CurriculaDir();
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec))
+    return sim::MakeError(sim::ErrorCode::NotFound,
+                          dir + ": the curricula folder" + (std::getenv("IRSIM_CURRICULA") ? " ($IRSIM_CURRICULA)" : "") +
+                              (std::filesystem::exists(dir, ec) ? " is not a folder" : " is not a folder: it does not exist"));
   auto catalog = Catalog();
   if (!catalog) return catalog.error();
   const curricula::ContentIndex index = AppContentIndex(&catalog.value());
@@ -63,9 +72,22 @@ sim::Result<ExerciseEntry> FindExercise(const std::string& id_or_path) {
   return sim::MakeError(sim::ErrorCode::NotFound, "no exercise '" + id_or_path + "' (known: " + known + ")");
 }
 
+std::string ExerciseContentSha256(const assess::Exercise& ex) {
+  auto text = sim::ReadContentFile(ex.source);
+  return text ? assess::Sha256Hex(text.value()) : "unreadable";
+}
+
+std::vector<assess::ExerciseDesc> ShippedExerciseDescs() {
+  std::vector<assess::ExerciseDesc> out;
+  if (auto all = LoadExercises())
+    for (const auto& e : all.value()) out.push_back(StoreExerciseDesc(e.exercise));
+  return out;
+}
+
 assess::ExerciseDesc StoreExerciseDesc(const assess::Exercise& ex, const ExerciseRunResult* expert) {
   assess::ExerciseDesc d;
   d.exercise_id = ex.id;
+  d.content_sha256 = ExerciseContentSha256(ex);
   d.version = ex.version;
   d.title = ex.title;
   d.curriculum = ex.track == "pci" ? "PCI" : "Neuro";

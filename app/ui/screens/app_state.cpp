@@ -80,6 +80,7 @@ bool AppState::OpenStore(bool create) {
   store.reset();
   assess::OpenOptions o;
   o.create = create;
+  o.shipped = [] { return ShippedExerciseDescs(); };  // an older database's upgrade registers them
   if (create) {
     std::error_code ec;
     const auto parent = std::filesystem::path(options.db_path).parent_path();

@@ -200,7 +200,8 @@ void ExerciseScreen::Impl::Begin() {
   if (store) {
     if (actor.role == assess::Role::Admin || actor.role == assess::Role::Director)
       if (auto e = store->AddExercise(actor, StoreExerciseDesc(ex)); !e) return Fail(e.error().message);
-    auto id = store->BeginAttempt(actor, ex.id, ex.version, start_ms);
+    // stored only against the content the database registered (a forged file is refused)
+    auto id = store->BeginAttempt(actor, ex.id, ex.version, start_ms, ExerciseContentSha256(ex));
     if (!id) return Fail(id.error().message);
     attempt = id.value();
     outcome.attempt = attempt;
