@@ -22,7 +22,10 @@
 //   the last deployed, and absent when none was deployed. A balloon perforation is a critical
 //   error; a dissection is one when it is of NHLBI type C or worse (types A and B, lucency and
 //   a non-flow-limiting linear flap, are benign; C-F carry the risk of abrupt closure: Huber et
-//   al., Am J Cardiol 1991), otherwise a timeline event.
+//   al., Am J Cardiol 1991), otherwise a timeline event;
+// - blind deployment: a balloon reaching its pressure or a stent released with no X-ray (fluoro
+//   or cine) in the last kBlindWindow is a critical error: a device is only ever expanded under
+//   fluoroscopy, since its position on the lesion is seen nowhere else (issue 21).
 #include "assess/metrics.h"
 
 #include <algorithm>
@@ -43,8 +46,11 @@ constexpr double kCurveSample = 0.1;                     // unit: s
 // the tip the World's rupture and warning forces are for (one figure: world.h)
 const double kWireTipDiameter_mm = sim::WorldDesc{}.rupture_tip_diameter * 1e3;
 constexpr size_t kTimelineCapacity = 4096;
+constexpr size_t kCriticalCapacity = 256;
+constexpr size_t kNameRoom = 64, kDetailRoom = 240;      // characters each pooled entry's strings hold
 constexpr int kForceWindow = 20;                         // steps averaged (20 ms at 1 kHz)
 constexpr double kCriticalDissectionType = 2;            // NHLBI type C (A = 0)
+constexpr double kBlindWindow = 0.5;                     // unit: s
 
 const MetricInfo kMetrics[] = {
     {"procedure_time_s", "s", "procedure time"},
@@ -105,7 +111,8 @@ std::vector<std::string> ViewNames() {
 }
 
 std::vector<std::string> CriticalKinds() {
-  return {"perforation", "dissection", "contrast-limit", "geographic-miss", "fluoro-limit", "time-limit"};
+  return {"perforation", "dissection", "contrast-limit", "geographic-miss", "fluoro-limit", "time-limit",
+          "blind-deployment"};
 }
 
 std::span<const MetricInfo> Metrics() { return kMetrics; }
@@ -136,7 +143,10 @@ struct MetricsEngine::Impl {
   std::vector<double> engaged_since;       // per objective (engage): -1 when not in place
   std::vector<ObjectiveResult> results;
   std::vector<CriticalEvent> critical;
+  // the timeline and the critical errors are pools sized (their strings' room too) in Create:
+  // Feed and CopyStateFrom assign into them, so neither allocates on the 1 kHz loop
   std::vector<TimelineEvent> timeline;
+  size_t timeline_n = 0, critical_n = 0;
   std::vector<CurveSample> curves;
 
   double time = 0, last_time = 0;
@@ -162,6 +172,8 @@ struct MetricsEngine::Impl {
   StentMetrics stent;                      // its measurements as of the last step (a post-dilation changes them)
   bool miss_raised[sim::kMaxStents] = {};
   bool fluoro_over = false, time_over = false;
+  double last_xray = -1e300;               // last time fluoro or cine was on (unit: s)
+  bool blind_raised = false;
 
   const std::string& SegName(int s) const {
     static const std::string none;
@@ -171,11 +183,25 @@ struct MetricsEngine::Impl {
     static const std::string none;
     return k >= 0 && k < static_cast<int>(slot_names.size()) ? slot_names[k] : none;
   }
-  void AddTimeline(double t, const char* kind, int slot, int seg, double value) {
-    if (timeline.size() < kTimelineCapacity) timeline.push_back({t, kind, SlotName(slot), SegName(seg), value});
+  void AddTimeline(double t, const char* kind, const std::string& instrument, const std::string& segment, double value) {
+    if (timeline_n >= timeline.size()) return;
+    TimelineEvent& e = timeline[timeline_n++];
+    e.t = t;
+    e.kind = kind;
+    e.instrument = instrument;
+    e.segment = segment;
+    e.value = value;
   }
-  void AddCritical(const char* kind, double t, int seg, const std::string& detail) {
-    if (critical.size() < kTimelineCapacity) critical.push_back({kind, t, SegName(seg), detail});
+  void AddTimeline(double t, const char* kind, int slot, int seg, double value) {
+    AddTimeline(t, kind, SlotName(slot), SegName(seg), value);
+  }
+  void AddCritical(const char* kind, double t, int seg, const char* detail) {
+    if (critical_n >= critical.size()) return;
+    CriticalEvent& e = critical[critical_n++];
+    e.kind = kind;
+    e.t = t;
+    e.segment = SegName(seg);
+    e.detail = detail;
   }
   bool IsDescendantOrSelf(int s, int of) const {
     for (int k = s; k >= 0; k = parent[k])
@@ -213,12 +239,22 @@ struct MetricsEngine::Impl {
     }
     return last;
   }
+  /// A balloon or stent expanded at `t` with no X-ray since t - kBlindWindow: one critical error.
+  void CheckBlind(double t, int slot, int seg, const char* what) {
+    if (t - last_xray <= kBlindWindow || blind_raised) return;
+    blind_raised = true;
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "the %s %s with no fluoroscopy or cine on: a deployment nobody saw", SlotName(slot).c_str(),
+                  what);
+    AddCritical("blind-deployment", t, seg, buf);
+  }
   void Met(size_t i, double t) {
     if (results[i].met) return;
     results[i].met = true;
     results[i].t = t;
     // the objective's id in the instrument field: the timeline names what was met
-    if (timeline.size() < kTimelineCapacity) timeline.push_back({t, "ObjectiveMet", ex.objectives[i].id, "", 0});
+    static const std::string none;
+    AddTimeline(t, "ObjectiveMet", ex.objectives[i].id, none, 0);
   }
 };
 
@@ -286,8 +322,10 @@ sim::Result<std::unique_ptr<MetricsEngine>> MetricsEngine::Create(const Exercise
     }
   }
   for (int k = 0; k < sim::kMaxInstruments; ++k) m.last_segment[k] = -1, m.off_since[k] = 0;
-  m.timeline.reserve(kTimelineCapacity);
-  m.critical.reserve(kTimelineCapacity);
+  m.timeline.resize(kTimelineCapacity);
+  for (TimelineEvent& e : m.timeline) e.kind.reserve(kNameRoom), e.instrument.reserve(kNameRoom), e.segment.reserve(kNameRoom);
+  m.critical.resize(kCriticalCapacity);
+  for (CriticalEvent& e : m.critical) e.kind.reserve(kNameRoom), e.segment.reserve(kNameRoom), e.detail.reserve(kDetailRoom);
   const double span = exercise.limits.procedure_s > 0 ? exercise.limits.procedure_s : 3600;
   m.curves.reserve(static_cast<size_t>(span / kCurveSample) + 16);
   return e;
@@ -300,6 +338,7 @@ void MetricsEngine::Feed(const sim::StepOutput& out, std::span<const uint8_t> op
   m.last_time = t;
   m.time = t;
   m.proc = out.procedure;
+  if (out.procedure.fluoro_on || out.procedure.cine_on) m.last_xray = t;
   const int nseg = static_cast<int>(m.tree.segments.size());
 
   // forces and contacts
@@ -397,13 +436,17 @@ void MetricsEngine::Feed(const sim::StepOutput& out, std::span<const uint8_t> op
         m.AddTimeline(ev.time, "Perforation", ev.instrument, ev.segment, ev.value);
         break;
       }
-      case sim::EventKind::BalloonInflated: m.AddTimeline(ev.time, "BalloonInflated", ev.instrument, ev.segment, ev.value); break;
+      case sim::EventKind::BalloonInflated:
+        m.AddTimeline(ev.time, "BalloonInflated", ev.instrument, ev.segment, ev.value);
+        m.CheckBlind(ev.time, ev.instrument, ev.segment, "balloon was inflated");
+        break;
       case sim::EventKind::BalloonBurst: m.AddTimeline(ev.time, "BalloonBurst", ev.instrument, ev.segment, ev.value); break;
       case sim::EventKind::WirePositionLost:
         m.AddTimeline(ev.time, "WirePositionLost", ev.instrument, ev.segment, ev.value);
         break;
       case sim::EventKind::StentDeployed: {
         m.AddTimeline(ev.time, "StentDeployed", ev.instrument, ev.segment, ev.value);
+        m.CheckBlind(ev.time, ev.instrument, ev.segment, "stent was deployed");
         if (ev.stent < 0 || ev.stent >= static_cast<int>(stents.size()) || ev.stent >= sim::kMaxStents) break;
         const sim::StentRecord& sr = stents[ev.stent];
         ++m.stents_deployed;
@@ -530,7 +573,7 @@ void MetricsEngine::Feed(const sim::StepOutput& out, std::span<const uint8_t> op
 
 bool MetricsEngine::time_up() const { return impl_->time_over; }
 std::span<const ObjectiveResult> MetricsEngine::objectives() const { return impl_->results; }
-std::span<const CriticalEvent> MetricsEngine::critical() const { return impl_->critical; }
+std::span<const CriticalEvent> MetricsEngine::critical() const { return {impl_->critical.data(), impl_->critical_n}; }
 void MetricsEngine::CopyStateFrom(const MetricsEngine& other) { *impl_ = *other.impl_; }
 
 RunSummary MetricsEngine::Summary() const {
@@ -557,7 +600,7 @@ RunSummary MetricsEngine::Summary() const {
   add("wall_force_warnings", m.warnings);
   add("wrong_branch_entries", m.wrong_branches);
   add("tip_path_length_mm", m.path_mm);
-  add("critical_events", static_cast<double>(m.critical.size()));
+  add("critical_events", static_cast<double>(m.critical_n));
   add("stents_deployed", m.stents_deployed);
   if (m.have_stent) {
     add("coverage_pct", m.stent.coverage * 100);
@@ -571,8 +614,8 @@ RunSummary MetricsEngine::Summary() const {
   for (const ObjectiveResult& o : m.results)
     if (o.met) r.metrics.push_back({"time_to_" + o.id + "_s", o.t, "s"});
   r.objectives = m.results;
-  r.critical = m.critical;
-  r.timeline = m.timeline;
+  r.critical.assign(m.critical.begin(), m.critical.begin() + static_cast<std::ptrdiff_t>(m.critical_n));
+  r.timeline.assign(m.timeline.begin(), m.timeline.begin() + static_cast<std::ptrdiff_t>(m.timeline_n));
   r.curves = m.curves;
   return r;
 }

@@ -1,6 +1,6 @@
 // The exercise in the window: the exercise screen (exercise_screen.h) opened on the briefing's
-// exercise as the logged-in trainee's attempt; when it ends, the debrief (Finished, with what the
-// attempt did to progression), back to the briefing (Aborted), or a dialog with the reason (Failed).
+// exercise for the logged-in actor, its attempt stored as it runs; finished, the debrief opens
+// with what the attempt did to progression; aborted, back to the briefing; failed, a dialog.
 #include <imgui.h>
 
 #include "ui/screens/screens.h"
@@ -18,46 +18,24 @@ void DrawExercise(AppState& app, Router& go) {
   }
   if (!app.exercise) {
     app.exercise = std::make_unique<ExerciseView>();
-    app.exercise->before = app.progress;
+    if (app.store && go.actor)
+      if (auto p = assess::ReadProgress(*app.store, *go.actor, go.actor->name)) app.exercise->before = std::move(*p);
     ExerciseScreenOptions o;
     o.realtime = app.options.realtime;
     o.frame_s = app.options.frame_s;
-    o.fifo = app.options.realtime;
-    // without a logged-in user (a snapshot of the screen) the attempt is not stored
-    app.exercise->screen.Open(*card->entry, go.actor && app.store ? &*app.store : nullptr, go.actor.value_or(assess::Actor{}), o);
+    app.exercise->screen.Open(*card->entry, app.store ? &*app.store : nullptr, go.actor.value_or(assess::Actor{}), o);
   }
   const ExerciseOutcome out = app.exercise->screen.Draw();
-  app.exercise->state = out.state;
-  switch (out.state) {
-    case ExerciseOutcome::State::Opening:
-    case ExerciseOutcome::State::Running: return;
-    case ExerciseOutcome::State::Finished: {
-      const std::string id = go.top().exercise;
-      std::string change;
-      if (go.actor && go.actor->role == assess::Role::Trainee) {
-        const std::optional<assess::Progress> before = app.exercise->before;
-        app.exercise.reset();
-        if (app.RefreshHome(*go.actor) && before && app.progress) change = assess::ProgressChange(*before, *app.progress, id);
-      }
-      app.exercise.reset();
-      go.open_exercise.clear();
-      go.Pop();  // the debrief goes on the briefing: Retry and Back to home lead on from there
-      if (out.attempt > 0) GoDebrief(app, go, out.attempt, change);
-      return;
-    }
-    case ExerciseOutcome::State::Aborted:
-      app.Dialog("Attempt " + std::to_string(out.attempt) + " aborted",
-                 (out.message.empty() ? std::string("ended by you") : out.message) +
-                     ". It is stored as aborted with its record so far and does not count toward progression.");
-      break;
-    case ExerciseOutcome::State::Failed:
-      app.Dialog("The exercise could not run", out.message);
-      break;
-  }
+  if (out.state == ExerciseOutcome::State::Opening || out.state == ExerciseOutcome::State::Running) return;
+  std::string change;
+  if (out.state == ExerciseOutcome::State::Finished && app.exercise->before && app.store && go.actor)
+    if (auto after = assess::ReadProgress(*app.store, *go.actor, go.actor->name))
+      change = assess::ProgressChange(*app.exercise->before, *after, card->entry->exercise.id);
   app.exercise.reset();
   go.open_exercise.clear();
-  if (go.actor && go.actor->role == assess::Role::Trainee) app.RefreshHome(*go.actor);
-  go.Pop();
+  go.Pop();  // back to the briefing (the debrief goes on top of it: Retry is the briefing's Start)
+  if (out.state == ExerciseOutcome::State::Finished && out.attempt > 0) GoDebrief(app, go, out.attempt, change);
+  else if (out.state == ExerciseOutcome::State::Failed) app.Dialog("The attempt could not go on", out.message);
 }
 
 }  // namespace app

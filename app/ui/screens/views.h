@@ -8,10 +8,11 @@
 #include <optional>
 #include <string>
 
+#include "assess/exercise.h"
 #include "assess/progression.h"
-#include "ui/screens/exercise_screen.h"
 #include "run/live_session.h"
 #include "ui/live_screen.h"
+#include "ui/screens/exercise_screen.h"
 
 namespace app {
 
@@ -39,12 +40,11 @@ class PracticeView {
   std::unique_ptr<LiveScreen> screen_;
 };
 
-/// The open exercise: the exercise screen (exercise_screen.h) and the progress before it began
-/// (what the debrief's progression sentence compares with).
+/// The open exercise: the exercise screen (the graded attempt) and the trainee's progress before
+/// it, for the debrief's sentence on what the attempt changed.
 struct ExerciseView {
   ExerciseScreen screen;
   std::optional<assess::Progress> before;
-  ExerciseOutcome::State state = ExerciseOutcome::State::Opening;  ///< after the last Draw
 };
 
 /// A progress bar in the middle of the viewport (long work whose end is not known: it
