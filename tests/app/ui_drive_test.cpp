@@ -136,6 +136,21 @@ TEST_F(UiDrive, TheNextStageOpensOnlyOnceTheRuleIsMet) {
   EXPECT_NE(out.find("stage 2 Coronary intervention: balloon and stent: open"), std::string::npos) << out;
 }
 
+TEST_F(UiDrive, AnExerciseFinishedBeforeItsObjectivesIsStoredNotPassedForThatReason) {
+  MakeDb();
+  const auto r = Drive("exercise_fail.events");
+  ASSERT_EQ(r.code, 0) << r.all();
+  auto s = assess::Store::Open(db_);
+  ASSERT_TRUE(s.ok());
+  auto tom = s->Login("tom", kTraineePw, 0);
+  ASSERT_TRUE(tom.ok());
+  auto d = s->GetAttempt(*tom, 1);
+  ASSERT_TRUE(d.ok()) << d.error().message;
+  EXPECT_EQ(d->row.status, assess::AttemptStatus::Complete);
+  EXPECT_FALSE(d->row.pass);
+  EXPECT_TRUE(d->record_ok) << d->record_problem;  // the window's record, checksummed as a scripted one's
+}
+
 // The exercise screen driven by keys through ui-drive (stepped clock, OSMesa): Finish stores the
 // scored attempt, Complete, with a record that `irsim replay verify` accepts after `irsim attempts
 // export`; Abort stores it Aborted with its record
