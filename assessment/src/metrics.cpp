@@ -12,9 +12,12 @@
 //   a tip resting on the wall is one contact, not one per step);
 // - time above warning: any tip above its segment's warning force, scaled up for tips wider than
 //   0.035" as the World scales it (world.h: rupture_tip_diameter);
-// - wrong branch: a tip that enters a segment off the path to the current target (the first
-//   unmet reach/engage/cross objective: its segments, their ancestors and descendants) and stays
-//   there 0.2 s (a tip on a bifurcation flickers between the nearest segments);
+// - wrong branch: a tip that enters a segment off the route to the current target (the first
+//   unmet reach/engage/cross objective: its segments and their ancestors; their branches only for
+//   a cross objective or one marked `descendants`; plus every other objective's and the
+//   exercise's `route`) and stays there 0.2 s (a tip on a bifurcation flickers
+//   between the nearest segments). A reach objective is met in its segments only, or their
+//   branches too when marked `descendants`;
 // - tip path length: every tip's travel, sampled every 10 ms (a step's sub-millimetre jitter is
 //   not hand movement; Rolls 2017 tracked video at 25 fps);
 // - tip force: each tip's force averaged over the last 20 ms, the World's warning hold (world.h:
@@ -316,9 +319,13 @@ sim::Result<std::unique_ptr<MetricsEngine>> MetricsEngine::Create(const Exercise
       m.view[i] = FindView(o.view);
       if (!m.view[i]) return sim::MakeError(sim::ErrorCode::Invalid, where(i) + "unknown view '" + o.view + "'");
     }
+    // past a target is off the route (the ECA past the common carotid) unless the objective says
+    // its branches count; a wire crosses a lesion into the vessel beyond it
+    const bool beyond = o.descendants || o.kind == ObjectiveKind::Cross || o.kind == ObjectiveKind::Stent;
     for (int t : segs) {
       m.target[i][t] = 1;
       for (int k = t; k >= 0; k = m.parent[k]) m.path[i][k] = 1;  // ancestors
+      if (!beyond) continue;
       for (int s = 0; s < n; ++s)
         if (m.IsDescendantOrSelf(s, t)) {
           m.path[i][s] = 1;
@@ -326,6 +333,15 @@ sim::Result<std::unique_ptr<MetricsEngine>> MetricsEngine::Create(const Exercise
         }
     }
   }
+  // one route for the exercise: every objective's, and the exercise's own route segments (the
+  // expert's way through a trunk)
+  std::vector<uint8_t> shared(n, 0);
+  for (size_t i = 0; i < no; ++i)
+    for (int s = 0; s < n; ++s) shared[s] |= m.path[i][s];
+  for (const std::string& name : exercise.route)
+    if (const int s = sim::FindSegment(tree, name); s >= 0) shared[s] = 1;
+  for (size_t i = 0; i < no; ++i)
+    for (int s = 0; s < n; ++s) m.path[i][s] |= shared[s];
   for (int k = 0; k < sim::kMaxInstruments; ++k) m.last_segment[k] = -1, m.off_since[k] = 0;
   m.timeline.reserve(kTimelineCapacity);
   m.critical.reserve(kTimelineCapacity);

@@ -42,7 +42,7 @@ bool ReadObjective(const JsonNode& o, const sim::VesselTreeDesc& tree, const std
                    assess::ObjectiveDesc& d) {
   if (!o.ExpectObject() ||
       !o.OnlyKeys({"id", "kind", "instrument", "segments", "lesion", "hold_s", "view", "tolerance_deg", "coverage_pct",
-                   "required", "from", "min_peak_pct"}) ||
+                   "required", "from", "min_peak_pct", "descendants"}) ||
       !o.String("id", d.id) ||
       !o.Enum<assess::ObjectiveKind>("kind",
                                      {{"reach", assess::ObjectiveKind::Reach},
@@ -51,7 +51,8 @@ bool ReadObjective(const JsonNode& o, const sim::VesselTreeDesc& tree, const std
                                       {"cross", assess::ObjectiveKind::Cross},
                                       {"stent", assess::ObjectiveKind::Stent}},
                                      "objective kind", d.kind) ||
-      !o.String("instrument", d.instrument, Need::Optional) || !o.Bool("required", d.required, Need::Optional))
+      !o.String("instrument", d.instrument, Need::Optional) || !o.Bool("required", d.required, Need::Optional) ||
+      !o.Bool("descendants", d.descendants, Need::Optional))
     return false;
   if (d.id.empty()) return o.Fail("id", "must not be empty");
   const bool needs_segments = d.kind == assess::ObjectiveKind::Reach || d.kind == assess::ObjectiveKind::Engage ||
@@ -170,7 +171,7 @@ sim::Result<assess::Exercise> ParseExercise(const std::string& text, const std::
   auto fail = [&]() -> sim::Result<assess::Exercise> { return r.error(); };
   if (!root.ExpectObject() ||
       !root.OnlyKeys({"format", "id", "version", "title", "track", "briefing", "anatomy", "preset", "patient", "start",
-                      "devices", "objectives", "limits", "rubric"}) ||
+                      "route", "devices", "objectives", "limits", "rubric"}) ||
       !root.String("format", format))
     return fail();
   if (format != "irsim-exercise/1") {
@@ -232,6 +233,14 @@ sim::Result<assess::Exercise> ParseExercise(const std::string& text, const std::
 
   // start state
   if (!ReadStart(root, tree.value(), ex)) return fail();
+
+  // extra route segments
+  if (!StringList(root, "route", ex.route, Need::Optional)) return fail();
+  for (size_t i = 0; i < ex.route.size(); ++i)
+    if (sim::FindSegment(tree.value(), ex.route[i]) < 0) {
+      root.Get("route").At(i).Fail("unknown segment '" + ex.route[i] + "' in anatomy '" + ex.anatomy + "'");
+      return fail();
+    }
 
   // objectives
   JsonNode objs;

@@ -55,6 +55,9 @@ struct ObjectiveDesc {
   /// below a selective shot's (docs/exercises.md gives the figures).
   double min_peak_pct = kDefaultSelectivePeakPct;
   bool required = true;
+  /// reach / engage: the targets' branches count as the target and as on the route (default: a
+  /// tip past the target is beyond it, and a wrong branch)
+  bool descendants = false;
 };
 
 /// What the World enforces (contrast, injections) and what the engine checks (fluoro, time).
@@ -111,6 +114,9 @@ struct Exercise {
   std::vector<StartInstrument> start;           ///< instruments in place at the start (may be empty)
   std::vector<std::string> devices;             ///< catalog ids the trainee may use
   std::vector<ObjectiveDesc> objectives;        ///< in order
+  /// segments on the route besides the objectives' (the expert's way through a trunk: selecting
+  /// the left common carotid from the brachiocephalic trunk); not wrong branches
+  std::vector<std::string> route;
   Limits limits;
   Rubric rubric;
   std::string source;         ///< the file it came from, for messages
