@@ -10,6 +10,7 @@
 
 #include "input/ui_hands.h"
 #include "platform/backend.h"
+#include "ui/screens/widgets.h"
 
 namespace app {
 
@@ -68,6 +69,18 @@ void LiveScreen::DrawCatalog(const rt::LiveFrame& f) {
         if (ImGui::SmallButton("Remove")) {
           rt::LoopCommand c = rt::SimLoop::Command(rt::LoopCommand::Remove);
           c.slot = k;
+          loop.Post(c);
+        }
+      }
+    } else if (!fits_[k].empty() && !tray_.empty()) {
+      // an exercise's tray: a button for each of its devices that fits this slot (none chosen for you)
+      ImGui::Text("slot %d%s%s:", k + 1, slot_names_[k].empty() ? "" : " ", slot_names_[k].c_str());
+      for (const std::string& id : fits_[k]) {
+        ImGui::SameLine();
+        if (ui::Button(("Insert " + id).c_str())) {
+          rt::LoopCommand c = rt::SimLoop::Command(rt::LoopCommand::Insert);
+          c.slot = k;
+          std::snprintf(c.device, sizeof c.device, "%s", id.c_str());
           loop.Post(c);
         }
       }
@@ -309,8 +322,15 @@ void LiveScreen::DrawLayout(const rt::LiveFrame& f) {
               desc.source == rt::LiveDesc::Source::Script   ? desc.script_path.c_str()
               : desc.source == rt::LiveDesc::Source::Haptic ? "instrument tracker"
                                                             : "keyboard / mouse / gamepad");
-  ImGui::SameLine();
-  if (ImGui::SmallButton("Atlas")) atlas_ = true;
+  // the atlas from free practice pauses the simulation while it is open (Frame resumes it);
+  // an exercise's clock is not stopped for it, so it has no atlas button
+  if (!session_.external()) {
+    ImGui::SameLine();
+    if (ui::Button("Atlas")) {
+      atlas_ = true;
+      if (!paused_) session_.loop().Pause(), atlas_paused_ = true;
+    }
+  }
   ImGui::SameLine();
   ImGui::Checkbox("developer", &developer_);
   panel_.DrawBanner(f);
@@ -348,6 +368,7 @@ void LiveScreen::DrawLayout(const rt::LiveFrame& f) {
 
 void LiveScreen::Frame() {
   rt::SimLoop& loop = session_.loop();
+  if (atlas_paused_) loop.Resume(), atlas_paused_ = false;  // drawn again: the atlas is closed
   input::ReadGlfwGamepad(hands_);
   if (input::HandDriver* driver = session_.hands()) {
     input::ReadImGuiHands(hands_, !ImGui::GetIO().WantCaptureMouse);

@@ -17,6 +17,7 @@
 #include "realtime/clock.h"
 #include "run/live_session.h"
 #include "ui/live_screen.h"
+#include "ui/screens/widgets.h"
 
 namespace app {
 
@@ -119,6 +120,8 @@ ExerciseScreen::ExerciseScreen() : impl_(std::make_unique<Impl>()) {}
 ExerciseScreen::~ExerciseScreen() {
   if (running()) Abort("screen closed");
 }
+
+bool ExerciseScreen::opening() const { return impl_->outcome.state == ExerciseOutcome::State::Opening; }
 
 bool ExerciseScreen::running() const {
   const auto s = impl_->outcome.state;
@@ -244,8 +247,11 @@ void ExerciseScreen::Impl::DrawPanel(const rt::LiveFrame& f) {
   for (int i = 0; i < progress.objective_count; ++i) {
     const SessionProgress::Objective& o = progress.objective[i];
     const std::string words = i < static_cast<int>(ex.objectives.size()) ? ObjectiveWords(ex.objectives[i]) : o.id;
-    if (o.met) ImGui::TextColored(kGreen, "[x] %s  (%.1f s)", words.c_str(), o.t);
-    else ImGui::Text("[ ] %s%s", words.c_str(), o.required ? "" : " (optional)");
+    // wrapped to the panel: an objective is never cut off
+    if (o.met) ImGui::PushStyleColor(ImGuiCol_Text, kGreen);
+    if (o.met) ImGui::TextWrapped("[x] %s  (met at %.1f s)", words.c_str(), o.t);
+    else ImGui::TextWrapped("[ ] %s%s", words.c_str(), o.required ? "" : " (optional)");
+    if (o.met) ImGui::PopStyleColor();
   }
   ImGui::Separator();
   const sim::ProcedureSummary& p = f.out.procedure;
@@ -254,9 +260,9 @@ void ExerciseScreen::Impl::DrawPanel(const rt::LiveFrame& f) {
   LimitBar("fluoroscopy", p.fluoro_s, ex.limits.fluoro_s, "s");
   LimitBar("procedure time", f.out.time, ex.limits.procedure_s, "s");
   ImGui::Separator();
-  if (ImGui::Button("Finish")) confirm_finish = true;
+  if (ui::Button("Finish")) confirm_finish = true;
   ImGui::SameLine();
-  if (ImGui::Button("Abort")) confirm_abort = true;
+  if (ui::Button("Abort")) confirm_abort = true;
   std::lock_guard<std::mutex> lock(journal_mu);
   if (!journal_error.empty()) ImGui::TextColored(kAmber, "journal: %s", journal_error.c_str());
 }
@@ -332,16 +338,16 @@ ExerciseOutcome ExerciseScreen::Draw() {
   bool finish = false, abort = false;
   if (ImGui::BeginPopupModal("Finish the attempt?", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
     ImGui::TextUnformatted("The attempt ends here and is scored.");
-    if (ImGui::Button("Finish and score")) finish = true, ImGui::CloseCurrentPopup();
+    if (ui::Button("Finish and score")) finish = true, ImGui::CloseCurrentPopup();
     ImGui::SameLine();
-    if (ImGui::Button("Keep going")) ImGui::CloseCurrentPopup();
+    if (ui::Button("Keep going")) ImGui::CloseCurrentPopup();
     ImGui::EndPopup();
   }
   if (ImGui::BeginPopupModal("Abort the attempt?", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
     ImGui::TextUnformatted("The attempt is stored as aborted, without a score.");
-    if (ImGui::Button("Abort the attempt")) abort = true, ImGui::CloseCurrentPopup();
+    if (ui::Button("Abort the attempt")) abort = true, ImGui::CloseCurrentPopup();
     ImGui::SameLine();
-    if (ImGui::Button("Keep going")) ImGui::CloseCurrentPopup();
+    if (ui::Button("Keep going")) ImGui::CloseCurrentPopup();
     ImGui::EndPopup();
   }
   // a critical error that ends the procedure (or the time up) ends the attempt as complete
