@@ -203,7 +203,7 @@ TEST_F(ReplayFile, AnEditedRubricIsRefusedWhateverItsChecksum) {
   ex["rubric"]["pass_mark"] = 0;
   r.exercise_text = ex.dump(2);
   const std::string p = Temp("rubric.rec");
-  Write(p, assess::EncodeReplay(r));
+  simtest::WriteFile(p, assess::EncodeReplay(r));
   auto v = apptest::Irsim({"replay", "verify", p});
   EXPECT_EQ(v.code, 1) << v.all();
   EXPECT_NE(v.err.find(p + ": the exercise text in the record ('pci-diagnostic-left' version 1, sha256 "), std::string::npos)
@@ -217,7 +217,7 @@ TEST_F(ReplayFile, AnEditedRubricIsRefusedWhateverItsChecksum) {
 TEST_F(ReplayFile, HeaderLiesAreRefusedBeforeAnyWork) {
   auto refused = [&](assess::ReplayRecord r, const std::string& why) {
     const std::string p = Temp("header.rec");
-    Write(p, assess::EncodeReplay(r));
+    simtest::WriteFile(p, assess::EncodeReplay(r));
     auto v = apptest::Irsim({"replay", "verify", p});
     EXPECT_EQ(v.code, 1) << v.all();
     EXPECT_NE(v.err.find(p + ": " + why), std::string::npos) << v.err;
@@ -242,7 +242,7 @@ TEST_F(ReplayFile, HeaderLiesAreRefusedBeforeAnyWork) {
     std::string b = bytes.value();
     for (int i = 0; i < 4; ++i) b[8 + i] = static_cast<char>(raw >> (8 * i));
     const std::string p = Temp("size.rec");
-    Write(p, b);
+    simtest::WriteFile(p, b);
     auto v = apptest::Irsim({"replay", "verify", p});
     EXPECT_EQ(v.code, 1) << v.all();
     EXPECT_NE(v.err.find(p + ": payload size " + std::to_string(raw) + " is implausible"), std::string::npos) << v.err;
@@ -254,12 +254,12 @@ TEST_F(ReplayFile, HeaderLiesAreRefusedBeforeAnyWork) {
 // the database registered, and verify says so. A 0.7 s run keeps the two re-simulations cheap.
 TEST_F(ReplayFile, VerifyWithTheDatabaseChecksTheMacAndTheRegisteredVersion) {
   const std::string script = Temp("short.txt");
-  Write(script, "0 fluoro on 7.5 pps\n0.2 fluoro off\n");
+  simtest::WriteFile(script, "0 fluoro on 7.5 pps\n0.2 fluoro off\n");
   auto run = app::RunExercise(*exercise_, script);
   ASSERT_TRUE(run.ok()) << run.error().message;
   const assess::ReplayRecord& rec = run.value().record;
   const std::string file = Temp("short.rec");
-  Write(file, assess::EncodeReplay(rec));
+  simtest::WriteFile(file, assess::EncodeReplay(rec));
   const std::string db = Temp("verify.db");
   for (const char* ext : {"", "-wal", "-shm"}) std::filesystem::remove(db + ext);
   {
@@ -301,7 +301,7 @@ TEST_F(ReplayFile, VerifyWithTheDatabaseChecksTheMacAndTheRegisteredVersion) {
   assess::ReplayRecord r = rec;
   r.fail_reason += " ";
   const std::string p = Temp("other.rec");
-  Write(p, assess::EncodeReplay(r));
+  simtest::WriteFile(p, assess::EncodeReplay(r));
   auto other = as_tom({"replay", "verify", p, "--db", db, "--as", "tom"});
   EXPECT_EQ(other.code, 1) << other.all();
   EXPECT_NE(other.err.find("holds no record with these bytes and its MAC that 'tom' may see"), std::string::npos) << other.err;
