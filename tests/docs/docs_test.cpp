@@ -41,7 +41,7 @@ std::vector<fs::path> Pages() {
 }
 
 // the pages docs/README.md lists under "## Coming" ("- `NAME.md`: ..."): being written by work
-// not merged yet; a link to one resolves once it lands, and the list must lose it then
+// not merged yet; a link to one is accepted while it is missing and resolves once it lands
 std::set<std::string> ComingPages() {
   std::set<std::string> out;
   bool in = false;
@@ -284,9 +284,9 @@ TEST(Docs, TheChecksFailOnABadPage) {
 }
 
 TEST(Docs, EveryRelativeLinkLeadsToAFile) {
+  // a listed page that has landed is simply linked (its entry is then stale, not wrong: the pages
+  // land from other branches, so the check must not fail the merge that brings one)
   const std::set<std::string> coming = ComingPages();
-  for (const std::string& c : coming)
-    if (fs::exists(kRoot / "docs" / c)) ADD_FAILURE() << "docs/" << c << " exists: take it off docs/README.md's Coming list";
   int links = 0;
   for (const fs::path& p : Pages()) {
     const std::string text = Slurp(p);
