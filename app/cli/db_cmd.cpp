@@ -17,7 +17,7 @@
 #include "assess/demo.h"
 #include "assess/report.h"
 #include "cli/exercise_run.h"
-#include "cli/shipped.h"
+#include "session/shipped.h"
 #include "cli/store_cli.h"
 #include "sim/script.h"
 

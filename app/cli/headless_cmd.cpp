@@ -22,7 +22,7 @@
 #include "render/projection.h"
 #include "run/run_builder.h"
 #include "sim/script.h"
-#include "cli/shipped.h"
+#include "session/shipped.h"
 #include "ui/screens/snapshot.h"
 
 namespace app {

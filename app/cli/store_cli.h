@@ -11,12 +11,9 @@
 #include "assess/store.h"
 #include "cli/command.h"
 #include "cli/exercise_run.h"
+#include "session/shipped.h"  // ExistingDbOptions, WallMs
 
 namespace app {
-
-inline int64_t WallMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
 
 /// One line of standard input (a password), without its line ending; false at end of input.
 inline bool ReadSecretLine(std::string* out) {
@@ -32,13 +29,6 @@ inline std::string DbPathOption(Args& args) { return args.Option("--db", assess:
 inline int Fail(const char* cmd, const std::string& message) {
   std::fprintf(stderr, "irsim %s: %s\n", cmd, message.c_str());
   return 1;
-}
-
-/// How the commands open an existing database: an upgrade registers the shipped exercises.
-inline assess::OpenOptions ExistingDbOptions() {
-  assess::OpenOptions o;
-  o.shipped = [] { return ShippedExerciseDescs(); };
-  return o;
 }
 
 /// Opens the database and logs in `as` with the first line of standard input.

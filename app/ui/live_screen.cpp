@@ -215,21 +215,35 @@ void LiveScreen::PostProcedure(const sim::ProcedureCommand& c) {
   session_.loop().Post(cmd);
 }
 
+void LiveScreen::SetViews(const std::vector<View>& views) {
+  views_.clear();
+  for (const View& v : views) {
+    bool known = false;
+    for (const sim::CarmPreset& p : sim::kCarmPresets)
+      known |= v.name == p.name && v.lao_deg == p.lao_deg && v.cra_deg == p.cra_deg;
+    for (const View& w : views_) known |= v.name == w.name;
+    if (!known) views_.push_back(v);
+  }
+}
+
 void LiveScreen::DrawControls(const rt::LiveFrame& f) {
   const sim::ProcedureSummary& p = f.out.procedure;
   // the C-arm: presets and free angles; the sliders show the pose in force until they are moved
   ImGui::Text("C-arm: %s %.0f  %s %.0f", p.lao_deg >= 0 ? "LAO" : "RAO", std::fabs(p.lao_deg), p.cra_deg >= 0 ? "CRA" : "CAU",
               std::fabs(p.cra_deg));
-  for (int i = 0; i < sim::kCarmPresetCount; ++i) {
-    // the presets flow onto the next line rather than past the panel's edge
-    const float w = ImGui::CalcTextSize(sim::kCarmPresets[i].name).x + 2 * ImGui::GetStyle().FramePadding.x;
+  // the lab's presets, then the exercise's views; they flow onto the next line rather than past the panel's edge
+  const int npresets = sim::kCarmPresetCount + static_cast<int>(views_.size());
+  for (int i = 0; i < npresets; ++i) {
+    const bool lab = i < sim::kCarmPresetCount;
+    const char* name = lab ? sim::kCarmPresets[i].name : views_[i - sim::kCarmPresetCount].name.c_str();
+    const float w = ImGui::CalcTextSize(name).x + 2 * ImGui::GetStyle().FramePadding.x;
     if (i && ImGui::GetItemRectMax().x + ImGui::GetStyle().ItemSpacing.x + w <= ImGui::GetWindowPos().x + ImGui::GetWindowContentRegionMax().x)
       ImGui::SameLine();
-    if (ImGui::SmallButton(sim::kCarmPresets[i].name)) {
+    if (ui::SmallButton(name)) {  // recorded: ui-drive clicks a view by its name
       sim::ProcedureCommand c;
       c.carm = true;
-      c.lao_deg = sim::kCarmPresets[i].lao_deg;
-      c.cra_deg = sim::kCarmPresets[i].cra_deg;
+      c.lao_deg = lab ? sim::kCarmPresets[i].lao_deg : views_[i - sim::kCarmPresetCount].lao_deg;
+      c.cra_deg = lab ? sim::kCarmPresets[i].cra_deg : views_[i - sim::kCarmPresetCount].cra_deg;
       PostProcedure(c);
       carm_edit_ = false;
     }

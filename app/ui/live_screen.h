@@ -43,6 +43,14 @@ class LiveScreen {
     for (int k = 0; k < sim::kMaxInstruments; ++k) slot_names_[k] = k < (int)slot_names.size() ? slot_names[k] : "";
     fit_key_ = "?";
   }
+  /// A C-arm view an exercise names, offered as a preset button after the lab's own (LAO +, CRA +).
+  struct View {
+    std::string name;
+    double lao_deg = 0, cra_deg = 0;
+  };
+  /// The exercise's views (its image objectives'): each a preset button labelled with its name;
+  /// one the lab's presets already hold (same name and angles) is not offered twice.
+  void SetViews(const std::vector<View>& views);
   /// An exercise's panel (drawn beside the reference monitor instead of the readouts) and its
   /// banner (under the header), each drawn inside the screen's window every frame.
   void SetExercisePanel(std::function<void(const rt::LiveFrame&)> panel, std::function<void(const rt::LiveFrame&)> banner) {
@@ -98,6 +106,7 @@ class LiveScreen {
   int choice_[sim::kMaxInstruments] = {-1, -1, -1};
   std::vector<std::string> tray_;
   std::string slot_names_[sim::kMaxInstruments];
+  std::vector<View> views_;  ///< the exercise's views beyond the lab's presets
   // the monitors
   std::unique_ptr<FrameRenderer> renderer_;
   std::string monitor_status_;

@@ -14,7 +14,7 @@
 #include "assess/progression.h"
 #include "assess/replay.h"
 #include "assess/store.h"
-#include "cli/shipped.h"
+#include "session/shipped.h"
 #include "cli_run.h"
 
 using apptest::Irsim;
@@ -73,6 +73,17 @@ class UiDrive : public ::testing::Test {
 
   apptest::CliRun Drive(const std::string& events) {
     return Irsim({"ui-drive", "--events", kEvents + events, "--db", db_, "--out", dir_ + "/shots"});
+  }
+
+  // tom's stored attempt `id`, exported by `irsim attempts export`, verifies with `irsim replay verify`
+  void ExpectExportedRecordVerifies(int64_t id) {
+    std::ofstream(dir_ + "/pw") << kTraineePw << "\n";
+    const std::string rec = dir_ + "/window.irsim-replay";
+    const std::string cmd = std::string("\"") + IRSIM_EXE + "\" attempts export " + std::to_string(id) + " --record " + rec +
+                            " --as tom --db " + db_ + " < " + dir_ + "/pw > /dev/null";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    const auto v = Irsim("replay verify " + rec);
+    EXPECT_EQ(v.code, 0) << v.all();
   }
 
   std::string dir_, db_;
@@ -177,13 +188,31 @@ TEST_F(UiDrive, AnExerciseDrivenByKeysIsFinishedScoredStoredAndItsRecordVerifies
   ASSERT_NE(contrast, nullptr);
   EXPECT_GT(contrast->value, 0) << "the I key's injection is in the stored metrics";
   // the stored record, exported, verifies as a scripted one does
-  std::ofstream(dir_ + "/pw") << kTraineePw << "\n";
-  const std::string rec = dir_ + "/window.irsim-replay";
-  const std::string cmd = std::string("\"") + IRSIM_EXE + "\" attempts export " + std::to_string(a.id) + " --record " + rec +
-                          " --as tom --db " + db_ + " < " + dir_ + "/pw > /dev/null";
-  ASSERT_EQ(std::system(cmd.c_str()), 0);
-  const auto v = Irsim("replay verify " + rec);
-  EXPECT_EQ(v.code, 0) << v.all();
+  ExpectExportedRecordVerifies(a.id);
+}
+
+// pci-diagnostic-left to a pass by keys, clicks and waits after its expert script: the C-arm
+// offers the exercise's views as preset buttons, so the image objectives can be met from the window
+TEST_F(UiDrive, AnExerciseDrivenByKeysAfterItsExpertScriptPassesAndItsRecordVerifies) {
+  MakeDb();
+  const auto r = Drive("exercise_pass.events");
+  ASSERT_EQ(r.code, 0) << r.all();
+  auto s = assess::Store::Open(db_);
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  auto tom = s->Login("tom", kTraineePw, 0);
+  ASSERT_TRUE(tom.ok());
+  auto list = s->ListAttempts(*tom, {});
+  ASSERT_TRUE(list.ok());
+  ASSERT_EQ(list->size(), 1u);
+  const assess::AttemptRow& a = list->front();
+  EXPECT_EQ(a.status, assess::AttemptStatus::Complete);
+  EXPECT_TRUE(a.pass);
+  EXPECT_GE(a.score, 80);
+  RecordProperty("score", std::to_string(a.score));
+  auto d = s->GetAttempt(*tom, a.id);
+  ASSERT_TRUE(d.ok());
+  for (const auto& o : d->objectives) EXPECT_TRUE(o.met || o.name == "wire_to_root") << o.name << ": " << o.detail;
+  ExpectExportedRecordVerifies(a.id);
 }
 
 TEST_F(UiDrive, AnAbortedExerciseIsStoredAbortedWithItsRecord) {

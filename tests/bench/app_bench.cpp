@@ -16,7 +16,7 @@
 #include <string>
 
 #include "assess/store.h"
-#include "cli/shipped.h"
+#include "session/shipped.h"
 #include "platform/backend.h"
 #include "ui/screens/driver.h"
 #include "ui/screens/screens.h"

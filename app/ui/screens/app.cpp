@@ -3,7 +3,7 @@
 
 #include <filesystem>
 
-#include "cli/shipped.h"
+#include "session/shipped.h"
 #include "ui/atlas_screen.h"
 #include "ui/screens/screens.h"
 #include "ui/screens/views.h"

@@ -5,7 +5,7 @@
 #include <chrono>
 #include <filesystem>
 
-#include "cli/store_cli.h"
+#include "session/shipped.h"  // ExistingDbOptions, WallMs
 #include "content/content.h"
 #include "curricula/files.h"
 #include "sim/device.h"
@@ -78,9 +78,8 @@ int64_t AppState::NowMs() const {
 
 bool AppState::OpenStore(bool create) {
   store.reset();
-  assess::OpenOptions o;
+  assess::OpenOptions o = ExistingDbOptions();  // an older database's upgrade registers the shipped exercises
   o.create = create;
-  o.shipped = [] { return ShippedExerciseDescs(); };  // an older database's upgrade registers them
   if (create) {
     std::error_code ec;
     const auto parent = std::filesystem::path(options.db_path).parent_path();

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <thread>
+#include <vector>
 
 #include "render/projection.h"
 #include "ui/screens/screens.h"
@@ -133,13 +134,22 @@ sim::Status UiDriver::Type(const std::string& text) {
 }
 
 sim::Status UiDriver::Key(const std::string& name, double seconds) {
-  const int code = KeyCode(name);
-  if (code < 0) return sim::MakeError(sim::ErrorCode::InvalidArgument, "unknown key '" + name + "'");
+  // a chord ("Shift+Up", "F+Up") holds its keys together; "+" alone is the key itself
+  std::vector<int> codes;
+  for (size_t at = 0;;) {
+    const size_t plus = name.size() > 1 ? name.find('+', at) : std::string::npos;
+    const std::string part = name.substr(at, plus == std::string::npos ? std::string::npos : plus - at);
+    const int code = KeyCode(part);
+    if (code < 0) return sim::MakeError(sim::ErrorCode::InvalidArgument, "unknown key '" + part + "' in '" + name + "'");
+    codes.push_back(code);
+    if (plus == std::string::npos) break;
+    at = plus + 1;
+  }
   ImGuiIO& io = ImGui::GetIO();
-  io.KeysDown[code] = true;
+  for (int code : codes) io.KeysDown[code] = true;
   const int frames = std::max(1, static_cast<int>(std::llround(seconds / app_.options.frame_s)));
   for (int i = 0; i < frames; ++i) Frame();
-  io.KeysDown[code] = false;
+  for (int code : codes) io.KeysDown[code] = false;
   Frame();
   return sim::Ok{};
 }

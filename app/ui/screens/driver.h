@@ -25,7 +25,7 @@ class UiDriver {
   sim::Status Type(const std::string& text);
   /// Holds the key for `seconds` of the clock (one frame when 0). Names: A..Z, 0..9, Up, Down,
   /// Left, Right, Enter, Tab, Space, Escape, Backspace, Delete, Shift, Ctrl, F1..F12, and
-  /// punctuation as itself ("[", "]", ...).
+  /// punctuation as itself ("[", "]", ...); a chord joins names with '+' ("Shift+Up": slow push).
   sim::Status Key(const std::string& name, double seconds);
   void Wait(double seconds);
   /// True when `text` is on screen (within a few frames); else false and `screen` holds what is.

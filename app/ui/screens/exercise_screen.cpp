@@ -221,6 +221,11 @@ void ExerciseScreen::Impl::Begin() {
   }
   screen = std::make_unique<LiveScreen>(*built.live);
   screen->SetTray(ex.devices, slot_names);
+  // the C-arm offers the views the exercise's image objectives name, as a lab's presets are set up for a case
+  std::vector<LiveScreen::View> views;
+  for (const auto& o : ex.objectives)
+    if (const assess::View* v = o.view.empty() ? nullptr : assess::FindView(o.view)) views.push_back({v->name, v->lao_deg, v->cra_deg});
+  screen->SetViews(views);
   screen->SetExercisePanel([this](const rt::LiveFrame& f) { DrawPanel(f); }, [this](const rt::LiveFrame& f) { DrawBanner(f); });
   run_ns = rt::NowNs();
   if (options.realtime) built.live->loop().Start();

@@ -3,7 +3,7 @@
 // curricula are registered, and the screen says where it is.
 #include <imgui.h>
 
-#include "cli/shipped.h"
+#include "session/shipped.h"
 #include "ui/screens/screens.h"
 #include "ui/screens/widgets.h"
 

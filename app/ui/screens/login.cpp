@@ -3,7 +3,7 @@
 // how long); the role read from the store decides which home opens.
 #include <imgui.h>
 
-#include "cli/shipped.h"
+#include "session/shipped.h"
 #include "ui/screens/screens.h"
 #include "ui/screens/widgets.h"
 

@@ -86,6 +86,12 @@ bool Button(const char* label, bool enabled, ImVec2 size) {
   return pressed && enabled;
 }
 
+bool SmallButton(const char* label) {
+  const bool pressed = ImGui::SmallButton(label);
+  Registry::Get().Add({Visible(label), ImGui::GetItemRectMin(), ImGui::GetItemRectMax(), true, false});
+  return pressed;
+}
+
 static int Resize(ImGuiInputTextCallbackData* d) {
   if (d->EventFlag == ImGuiInputTextFlags_CallbackResize) {
     auto* s = static_cast<std::string*>(d->UserData);

@@ -45,6 +45,8 @@ class Registry {
 
 /// A button, recorded; disabled ones are drawn dim and never return true.
 bool Button(const char* label, bool enabled = true, ImVec2 size = ImVec2(0, 0));
+/// A small button (ImGui::SmallButton), recorded.
+bool SmallButton(const char* label);
 /// A single-line text field over a std::string, recorded; true when Enter was pressed in it.
 bool InputText(const char* label, std::string& value, bool password = false, float width = 320);
 /// A spinner (long work in progress): a rotating arc of radius r.

@@ -1,15 +1,18 @@
 // The shipped exercises and curricula, registered in a trainee database: each exercise version
 // (StoreExerciseDesc) and each curriculum's stages and unlock rules as its file gives them
 // (Store::RegisterCurriculum), so the progression function reads the rules the files state.
-// Used by `irsim db init`, the window's first run, and an admin's or director's login.
+// Used by `irsim db init`, the window's first run, and an admin's or director's login; and how
+// the commands and the window open an existing database (an upgrade registers the shipped exercises).
 #pragma once
 
+#include <chrono>
+#include <cstdint>
 #include <string>
 #include <vector>
 
 #include "assess/store.h"
-#include "cli/exercise_run.h"
 #include "curricula/files.h"
+#include "session/exercise_session.h"
 
 namespace app {
 
@@ -23,5 +26,17 @@ struct Registered {
 };
 /// Registers every valid shipped exercise and every curriculum (admin or director).
 Registered RegisterShipped(assess::Store& store, const assess::Actor& actor);
+
+/// How the commands and the window open an existing database: an upgrade registers the shipped exercises.
+inline assess::OpenOptions ExistingDbOptions() {
+  assess::OpenOptions o;
+  o.shipped = [] { return ShippedExerciseDescs(); };
+  return o;
+}
+
+/// The wall clock in ms since the epoch (the store's times).
+inline int64_t WallMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
 
 }  // namespace app

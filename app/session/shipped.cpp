@@ -1,4 +1,4 @@
-#include "cli/shipped.h"
+#include "session/shipped.h"
 
 namespace app {
 
