@@ -3,7 +3,7 @@
 // One action a line ('#' starts a comment):
 //   click "LABEL"        the button or field whose label the user reads
 //   type "TEXT"          into the focused field
-//   key KEY [for S s]    press (or hold) a key
+//   key KEY [for S s]    press (or hold) a key, or a chord (F+Shift+Up)
 //   wait S s             let the clock run
 //   expect "TEXT"        the text is on screen
 //   expect-not "TEXT"    the text is not on screen
@@ -156,7 +156,8 @@ extern const Command kUiDriveCommand = {"ui-drive", "play a file of user actions
               "  click \"LABEL\"      a button or field, by the label the user reads\n"
               "  type \"TEXT\"        into the focused field\n"
               "  key KEY [for S s]  press or hold a key (A..Z, 0..9, Up, Down, Left, Right, Enter, Tab, Space,\n"
-              "                     Escape, Backspace, Shift, Ctrl, F1..F12, [ ])\n"
+              "                     Escape, Backspace, Shift, Ctrl, F1..F12, [ ]); a chord joins them with +:\n"
+              "                     key F+Shift+Up for 5 s\n"
               "  wait S s           let the clock run\n"
               "  expect \"TEXT\"      the text is on screen (expect-not: it is not)\n"
               "  snapshot NAME      the screen as DIR/NAME.png\n"

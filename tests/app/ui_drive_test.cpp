@@ -215,6 +215,16 @@ TEST_F(UiDrive, AnExerciseDrivenByKeysAfterItsExpertScriptPassesAndItsRecordVeri
   ExpectExportedRecordVerifies(a.id);
 }
 
+// a chord holds its keys together; a key it does not know is refused by name and line
+TEST_F(UiDrive, AnUnknownKeyInAChordIsRefusedByNameAndLine) {
+  const std::string events = dir_ + "/chord.events";
+  std::ofstream(events) << "key Shift+Up for 0.1 s\nkey F+Nope for 1 s\n";
+  const auto r = Irsim({"ui-drive", "--events", events, "--db", db_, "--out", dir_ + "/shots"});
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.all().find("unknown key 'Nope' in 'F+Nope'"), std::string::npos) << r.all();
+  EXPECT_NE(r.all().find("chord.events:2"), std::string::npos) << r.all();
+}
+
 TEST_F(UiDrive, AnAbortedExerciseIsStoredAbortedWithItsRecord) {
   MakeDb();
   const auto r = Drive("exercise_abort.events");
