@@ -16,12 +16,13 @@
 
 namespace app {
 
-bool AppFrame(Backend& backend, AppState& app, Router& go, bool capture_text) {
+bool AppFrame(Backend& backend, AppState& app, Router& go, bool capture_text, bool present) {
   if (!backend.NewFrame()) return false;
   ui::Registry::Get().BeginFrame(capture_text);
   DrawApp(app, go);
   ui::Registry::Get().EndFrame();
-  backend.Present();
+  if (present) backend.Present();
+  else ImGui::Render();
   ui::Registry::Get().ReadText(ImGui::GetDrawData());
   return true;
 }
@@ -79,12 +80,12 @@ UiDriver::UiDriver(Backend& backend, AppState& app, Router& go) : backend_(backe
   for (const auto& [k, code] : map) io.KeyMap[k] = code;
 }
 
-void UiDriver::Frame() {
+void UiDriver::Frame(bool present) {
   ImGuiIO& io = ImGui::GetIO();
   io.MousePos = ImVec2(mouse_x_, mouse_y_);
   io.MouseDown[0] = mouse_down_;
   SetModifiers(io);
-  AppFrame(backend_, app_, go_, true);
+  AppFrame(backend_, app_, go_, true, present);
   app_.AdvanceFrame();
 }
 
@@ -148,7 +149,8 @@ sim::Status UiDriver::Key(const std::string& name, double seconds) {
   ImGuiIO& io = ImGui::GetIO();
   for (int code : codes) io.KeysDown[code] = true;
   const int frames = std::max(1, static_cast<int>(std::llround(seconds / app_.options.frame_s)));
-  for (int i = 0; i < frames; ++i) Frame();
+  // a hold's frames are drawn but only its last rasterized (software GL is most of a long hold's cost)
+  for (int i = 0; i < frames; ++i) Frame(i + 1 == frames);
   for (int code : codes) io.KeysDown[code] = false;
   Frame();
   return sim::Ok{};
@@ -156,7 +158,7 @@ sim::Status UiDriver::Key(const std::string& name, double seconds) {
 
 void UiDriver::Wait(double seconds) {
   const int frames = static_cast<int>(std::llround(seconds / app_.options.frame_s));
-  for (int i = 0; i < frames; ++i) Frame();
+  for (int i = 0; i < frames; ++i) Frame(i + 1 == frames);
 }
 
 const std::string& UiDriver::screen_text() const { return ui::Registry::Get().last_text(); }

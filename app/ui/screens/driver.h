@@ -18,7 +18,7 @@ class UiDriver {
  public:
   UiDriver(Backend& backend, AppState& app, Router& go);
   /// One frame (input state as set), the clock advanced.
-  void Frame();
+  void Frame(bool present = true);
   /// Frames until no background work runs (at most `max_s` of wall time), then two to settle.
   sim::Status Settle(double max_s = 60);
   sim::Status Click(const std::string& label);
@@ -42,7 +42,8 @@ class UiDriver {
   bool mouse_down_ = false;
 };
 
-/// One application frame on `backend` (false when the window was closed).
-bool AppFrame(Backend& backend, AppState& app, Router& go, bool capture_text);
+/// One application frame on `backend` (false when the window was closed); without `present` the
+/// frame is drawn and ended (its text and items recorded) but not rasterized onto the backend.
+bool AppFrame(Backend& backend, AppState& app, Router& go, bool capture_text, bool present = true);
 
 }  // namespace app
