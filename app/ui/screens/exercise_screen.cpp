@@ -12,11 +12,12 @@
 #include <future>
 #include <mutex>
 
-#include "cli/exercise_run.h"
+#include "session/exercise_session.h"
+#include "sim/script.h"
 #include "realtime/clock.h"
 #include "run/live_session.h"
-#include "session/exercise_session.h"
 #include "ui/live_screen.h"
+#include "ui/screens/widgets.h"
 
 namespace app {
 
@@ -31,7 +32,14 @@ int64_t WallNowMs() {
 // what the window built on its worker: the session, then the live run on its World
 struct Built {
   std::unique_ptr<ExerciseSession> session;
-  std::unique_ptr<rt::LiveSession> live;
+  std::unique_ptr<SessionRecorder> recorder;
+  std::unique_ptr<rt::LiveSession> live;  // last: its loop stops before the recorder goes
+  ~Built() {
+    if (live) live->loop().Stop();
+  }
+  Built() = default;
+  Built(Built&&) = default;
+  Built& operator=(Built&&) = default;
 };
 
 // one limit as a bar: amber from 80 %, red at the limit
@@ -113,6 +121,8 @@ ExerciseScreen::~ExerciseScreen() {
   if (running()) Abort("screen closed");
 }
 
+bool ExerciseScreen::opening() const { return impl_->outcome.state == ExerciseOutcome::State::Opening; }
+
 bool ExerciseScreen::running() const {
   const auto s = impl_->outcome.state;
   return s == ExerciseOutcome::State::Opening || s == ExerciseOutcome::State::Running;
@@ -127,14 +137,14 @@ static std::vector<std::string> WindowSlotNames(const ExerciseEntry& e) {
         names.size() < static_cast<size_t>(sim::kMaxInstruments))
       names.push_back(n);
   };
-  // the start's instruments hold the first slots, by their names
-  std::vector<std::string> start;
-  for (const assess::StartInstrument& si : e.exercise.start) start.push_back(si.name), add(si.name);
+  for (const assess::StartInstrument& si : e.exercise.start) add(si.name);  // the start's slots come first
   std::string expert = e.path;
   if (expert.size() > 5 && expert.ends_with(".json")) expert = expert.substr(0, expert.size() - 5) + ".expert.txt";
+  std::vector<std::string> start;
+  for (const assess::StartInstrument& si : e.exercise.start) start.push_back(si.name);
   if (auto script = sim::LoadScript(expert, start))
     for (const sim::ScriptAction& a : script.value().actions)
-      if (a.verb == sim::ActionVerb::Insert || a.verb == sim::ActionVerb::Place) add(a.instrument);
+      if (a.verb == sim::ActionVerb::Insert) add(a.instrument);
   for (const assess::ObjectiveDesc& o : e.exercise.objectives) add(o.instrument);
   for (int k = static_cast<int>(names.size()); k < sim::kMaxInstruments; ++k) names.push_back("slot " + std::to_string(k + 1));
   return names;
@@ -162,13 +172,20 @@ void ExerciseScreen::Open(const ExerciseEntry& entry, assess::Store* store, cons
     sd.slot_names = names;
     auto session = ExerciseSession::Create(ex, sd);
     if (!session) return session.error();
+    Built b;
+    b.session = std::move(session.value());
+    b.recorder = std::make_unique<SessionRecorder>(*b.session);
     rt::LiveDesc ld;
     ld.source = rt::LiveDesc::Source::Hands;
-    ld.exercise = session.value().get();
+    ld.content = &b.session->content();
+    ld.world = &b.session->world();
+    ld.world_desc = &b.session->world_desc();
+    ld.observer = b.recorder.get();
     ld.fifo = fifo;
     auto live = rt::LiveSession::Build(ld);
     if (!live) return live.error();
-    return Built{std::move(session.value()), std::move(live.value())};
+    b.live = std::move(live.value());
+    return b;
   });
 }
 
@@ -229,8 +246,11 @@ void ExerciseScreen::Impl::DrawPanel(const rt::LiveFrame& f) {
   for (int i = 0; i < progress.objective_count; ++i) {
     const SessionProgress::Objective& o = progress.objective[i];
     const std::string words = i < static_cast<int>(ex.objectives.size()) ? ObjectiveWords(ex.objectives[i]) : o.id;
-    if (o.met) ImGui::TextColored(kGreen, "[x] %s  (%.1f s)", words.c_str(), o.t);
-    else ImGui::Text("[ ] %s%s", words.c_str(), o.required ? "" : " (optional)");
+    // wrapped to the panel: an objective is never cut off
+    if (o.met) ImGui::PushStyleColor(ImGuiCol_Text, kGreen);
+    if (o.met) ImGui::TextWrapped("[x] %s  (met at %.1f s)", words.c_str(), o.t);
+    else ImGui::TextWrapped("[ ] %s%s", words.c_str(), o.required ? "" : " (optional)");
+    if (o.met) ImGui::PopStyleColor();
   }
   ImGui::Separator();
   const sim::ProcedureSummary& p = f.out.procedure;
@@ -239,9 +259,9 @@ void ExerciseScreen::Impl::DrawPanel(const rt::LiveFrame& f) {
   LimitBar("fluoroscopy", p.fluoro_s, ex.limits.fluoro_s, "s");
   LimitBar("procedure time", f.out.time, ex.limits.procedure_s, "s");
   ImGui::Separator();
-  if (ImGui::Button("Finish")) confirm_finish = true;
+  if (ui::Button("Finish")) confirm_finish = true;
   ImGui::SameLine();
-  if (ImGui::Button("Abort")) confirm_abort = true;
+  if (ui::Button("Abort")) confirm_abort = true;
   std::lock_guard<std::mutex> lock(journal_mu);
   if (!journal_error.empty()) ImGui::TextColored(kAmber, "journal: %s", journal_error.c_str());
 }
@@ -317,16 +337,16 @@ ExerciseOutcome ExerciseScreen::Draw() {
   bool finish = false, abort = false;
   if (ImGui::BeginPopupModal("Finish the attempt?", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
     ImGui::TextUnformatted("The attempt ends here and is scored.");
-    if (ImGui::Button("Finish and score")) finish = true, ImGui::CloseCurrentPopup();
+    if (ui::Button("Finish and score")) finish = true, ImGui::CloseCurrentPopup();
     ImGui::SameLine();
-    if (ImGui::Button("Keep going")) ImGui::CloseCurrentPopup();
+    if (ui::Button("Keep going")) ImGui::CloseCurrentPopup();
     ImGui::EndPopup();
   }
   if (ImGui::BeginPopupModal("Abort the attempt?", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
     ImGui::TextUnformatted("The attempt is stored as aborted, without a score.");
-    if (ImGui::Button("Abort the attempt")) abort = true, ImGui::CloseCurrentPopup();
+    if (ui::Button("Abort the attempt")) abort = true, ImGui::CloseCurrentPopup();
     ImGui::SameLine();
-    if (ImGui::Button("Keep going")) ImGui::CloseCurrentPopup();
+    if (ui::Button("Keep going")) ImGui::CloseCurrentPopup();
     ImGui::EndPopup();
   }
   // a critical error that ends the procedure (or the time up) ends the attempt as complete
