@@ -542,6 +542,11 @@ struct Store::Impl {
     return sim::Ok{};
   }
 
+  Status CheckHeader(bool existed, int* version);
+  Status Configure();
+  Status Migrate(int version);
+  Status RecoverInterrupted();
+
   Status LoadKey() {
     Stmt s(db, "SELECT record_key FROM store_keys WHERE id = 1");
     const int rc = s.Step();
@@ -697,6 +702,128 @@ static bool FileExists(const std::string& p, struct stat* out = nullptr) {
   return ok;
 }
 
+// Store::Open's stages, on the connection just opened (Impl holds the path and options)
+
+// whose file is it? read the header before changing anything (WAL rewrites it); the schema
+// version found goes to *version
+Status Store::Impl::CheckHeader(bool existed, int* version_out) {
+  int rc = SQLITE_OK;
+  int app_id = 0, version = 0, tables = 0;
+  {
+    Stmt s(db, "PRAGMA application_id");
+    if ((rc = s.Step()) != SQLITE_ROW) return Err(rc, "reading the header");
+    app_id = static_cast<int>(s.Int(0));
+  }
+  {
+    Stmt s(db, "PRAGMA user_version");
+    if ((rc = s.Step()) != SQLITE_ROW) return Err(rc, "reading the schema version");
+    version = static_cast<int>(s.Int(0));
+  }
+  {
+    Stmt s(db, "SELECT count(*) FROM sqlite_schema");
+    if ((rc = s.Step()) != SQLITE_ROW) return Err(rc, "reading the schema");
+    tables = static_cast<int>(s.Int(0));
+  }
+  if (app_id != kApplicationId && (app_id != 0 || tables > 0 || version != 0))
+    return MakeError(ErrorCode::Invalid, "database " + path +
+                                             ": an SQLite database, but not an IR Trainer one (application_id " +
+                                             std::to_string(app_id) + ", " + std::to_string(tables) +
+                                             " schema entries); nothing was changed");
+  if (!options.create && app_id == 0 && tables == 0 && version == 0)
+    return MakeError(ErrorCode::Invalid, "database " + path + ": an empty SQLite file, not a trainee database; "
+                                         "nothing was changed (create one with 'irsim db init')");
+  if (version > kSchemaVersion)
+    return MakeError(ErrorCode::Invalid, "database " + path + ": schema version " + std::to_string(version) +
+                                             " is newer than this build's " + std::to_string(kSchemaVersion) +
+                                             " (use a newer irsim); nothing was changed");
+  if (options.check && existed) {
+    Stmt s(db, "PRAGMA quick_check");
+    rc = s.Step();
+    if (rc != SQLITE_ROW) return Err(rc, "checking integrity");
+    if (s.Text(0) != "ok")
+      return MakeError(ErrorCode::Invalid, "database " + path + ": the database file is corrupt (" + s.Text(0) +
+                                               "); nothing was changed: restore it from a backup");
+  }
+
+  *version_out = version;
+  return sim::Ok{};
+}
+
+// connection settings: foreign keys, WAL, synchronous, the size limit
+Status Store::Impl::Configure() {
+  int rc = SQLITE_OK;
+  if (auto st = Exec("PRAGMA foreign_keys = ON", "enabling foreign keys"); !st) return st.error();
+  {
+    Stmt s(db, "PRAGMA journal_mode = WAL");
+    rc = s.Step();
+    if (rc != SQLITE_ROW) return Err(rc, "switching to WAL");
+    if (s.Text(0) != "wal")
+      return MakeError(ErrorCode::Io, "database " + path + ": cannot use a write-ahead log (journal mode " + s.Text(0) + ")");
+  }
+  if (auto st = Exec("PRAGMA synchronous = NORMAL", "setting synchronous"); !st) return st.error();
+  if (options.max_bytes > 0) {
+    Stmt ps(db, "PRAGMA page_size");
+    ps.Step();
+    const int64_t pages = std::max<int64_t>(1, options.max_bytes / std::max<int64_t>(512, ps.Int(0)));
+    const std::string q = "PRAGMA max_page_count = " + std::to_string(pages);
+    if (auto st = Exec(q.c_str(), "setting the size limit"); !st) return st.error();
+  }
+
+  return sim::Ok{};
+}
+
+// migrate from `version`, one transaction per step
+Status Store::Impl::Migrate(int version) {
+  for (int v = version; v < kSchemaVersion; ++v) {
+    auto st = Write("migrating the schema to version " + std::to_string(v + 1), [&]() -> Status {
+      if (auto e = Exec(kMigrations[v], "schema version " + std::to_string(v + 1)); !e) return e;
+      // an existing database's upgrade registers the shipped exercises; a new one's creator does
+      if (v + 1 == 4)
+        if (auto e = Upgrade4(version > 0 ? &options.shipped : nullptr); !e) return e;
+      const std::string q = "PRAGMA user_version = " + std::to_string(v + 1) +
+                            "; PRAGMA application_id = " + std::to_string(kApplicationId);
+      return Exec(q.c_str(), "recording the schema version");
+    });
+    if (!st) return st.error();
+  }
+
+  return sim::Ok{};
+}
+
+// recover attempts whose process died while they ran: marked incomplete at their last journal
+Status Store::Impl::RecoverInterrupted() {
+  int rc = SQLITE_OK;
+  std::vector<int64_t> dead;
+  {
+    const std::string host = HostId();
+    Stmt s(db, "SELECT id, owner_pid, owner_host FROM attempts WHERE status = 'running'");
+    while ((rc = s.Step()) == SQLITE_ROW) {
+      const pid_t pid = static_cast<pid_t>(s.Int(1));
+      const std::string owner_host = s.Text(2);
+      if (!owner_host.empty() && owner_host != host) continue;
+      if (pid <= 0 || (pid != ::getpid() && !ProcessAlive(pid))) dead.push_back(s.Int(0));
+    }
+    if (rc != SQLITE_DONE) return Err(rc, "looking for interrupted attempts");
+  }
+  if (!dead.empty()) {
+    auto st = Write("marking interrupted attempts incomplete", [&]() -> Status {
+      Stmt u(db,
+             "UPDATE attempts SET status = 'incomplete', end_ms = coalesce(last_journal_ms, start_ms), pass = 0 "
+             "WHERE id = ? AND status = 'running'");
+      for (int64_t id : dead) {
+        u.Reset();
+        u.Bind(1, id);
+        if (auto e = Done(u, "attempt " + std::to_string(id)); !e) return e;
+        if (auto e = Audit(0, "recover", "attempt " + std::to_string(id) + " marked incomplete"); !e) return e;
+      }
+      return sim::Ok{};
+    });
+    if (!st) return st.error();
+    recovered = static_cast<int>(dead.size());
+  }
+  return sim::Ok{};
+}
+
 Result<Store> Store::Open(const std::string& path, const OpenOptions& options) {
   if (sodium_init() < 0) return MakeError(ErrorCode::Io, "libsodium failed to initialise");
   if (auto st = RefuseUriScheme(path); !st) return st.error();
@@ -723,108 +850,13 @@ Result<Store> Store::Open(const std::string& path, const OpenOptions& options) {
   sqlite3_extended_result_codes(impl->db, 1);
   sqlite3_busy_timeout(impl->db, options.busy_timeout_ms);
 
-  // whose file is it? read the header before changing anything (WAL rewrites it)
-  int app_id = 0, version = 0, tables = 0;
-  {
-    Stmt s(impl->db, "PRAGMA application_id");
-    if ((rc = s.Step()) != SQLITE_ROW) return impl->Err(rc, "reading the header");
-    app_id = static_cast<int>(s.Int(0));
-  }
-  {
-    Stmt s(impl->db, "PRAGMA user_version");
-    if ((rc = s.Step()) != SQLITE_ROW) return impl->Err(rc, "reading the schema version");
-    version = static_cast<int>(s.Int(0));
-  }
-  {
-    Stmt s(impl->db, "SELECT count(*) FROM sqlite_schema");
-    if ((rc = s.Step()) != SQLITE_ROW) return impl->Err(rc, "reading the schema");
-    tables = static_cast<int>(s.Int(0));
-  }
-  if (app_id != kApplicationId && (app_id != 0 || tables > 0 || version != 0))
-    return MakeError(ErrorCode::Invalid, "database " + path +
-                                             ": an SQLite database, but not an IR Trainer one (application_id " +
-                                             std::to_string(app_id) + ", " + std::to_string(tables) +
-                                             " schema entries); nothing was changed");
-  if (!options.create && app_id == 0 && tables == 0 && version == 0)
-    return MakeError(ErrorCode::Invalid, "database " + path + ": an empty SQLite file, not a trainee database; "
-                                         "nothing was changed (create one with 'irsim db init')");
-  if (version > kSchemaVersion)
-    return MakeError(ErrorCode::Invalid, "database " + path + ": schema version " + std::to_string(version) +
-                                             " is newer than this build's " + std::to_string(kSchemaVersion) +
-                                             " (use a newer irsim); nothing was changed");
-  if (options.check && existed) {
-    Stmt s(impl->db, "PRAGMA quick_check");
-    rc = s.Step();
-    if (rc != SQLITE_ROW) return impl->Err(rc, "checking integrity");
-    if (s.Text(0) != "ok")
-      return MakeError(ErrorCode::Invalid, "database " + path + ": the database file is corrupt (" + s.Text(0) +
-                                               "); nothing was changed: restore it from a backup");
-  }
-
-  // connection settings
-  if (auto st = impl->Exec("PRAGMA foreign_keys = ON", "enabling foreign keys"); !st) return st.error();
-  {
-    Stmt s(impl->db, "PRAGMA journal_mode = WAL");
-    rc = s.Step();
-    if (rc != SQLITE_ROW) return impl->Err(rc, "switching to WAL");
-    if (s.Text(0) != "wal")
-      return MakeError(ErrorCode::Io, "database " + path + ": cannot use a write-ahead log (journal mode " + s.Text(0) + ")");
-  }
-  if (auto st = impl->Exec("PRAGMA synchronous = NORMAL", "setting synchronous"); !st) return st.error();
-  if (options.max_bytes > 0) {
-    Stmt ps(impl->db, "PRAGMA page_size");
-    ps.Step();
-    const int64_t pages = std::max<int64_t>(1, options.max_bytes / std::max<int64_t>(512, ps.Int(0)));
-    const std::string q = "PRAGMA max_page_count = " + std::to_string(pages);
-    if (auto st = impl->Exec(q.c_str(), "setting the size limit"); !st) return st.error();
-  }
-
-  // migrate, one transaction per step
-  for (int v = version; v < kSchemaVersion; ++v) {
-    auto st = impl->Write("migrating the schema to version " + std::to_string(v + 1), [&]() -> Status {
-      if (auto e = impl->Exec(kMigrations[v], "schema version " + std::to_string(v + 1)); !e) return e;
-      // an existing database's upgrade registers the shipped exercises; a new one's creator does
-      if (v + 1 == 4)
-        if (auto e = impl->Upgrade4(version > 0 ? &options.shipped : nullptr); !e) return e;
-      const std::string q = "PRAGMA user_version = " + std::to_string(v + 1) +
-                            "; PRAGMA application_id = " + std::to_string(kApplicationId);
-      return impl->Exec(q.c_str(), "recording the schema version");
-    });
-    if (!st) return st.error();
-  }
-
+  int version = 0;
+  if (auto e = impl->CheckHeader(existed, &version); !e) return e.error();
+  if (auto e = impl->Configure(); !e) return e.error();
+  if (auto e = impl->Migrate(version); !e) return e.error();
   if (impl->record_key.empty())
     if (auto e = impl->LoadKey(); !e) return e.error();
-
-  // recover attempts whose process died while they ran
-  std::vector<int64_t> dead;
-  {
-    const std::string host = HostId();
-    Stmt s(impl->db, "SELECT id, owner_pid, owner_host FROM attempts WHERE status = 'running'");
-    while ((rc = s.Step()) == SQLITE_ROW) {
-      const pid_t pid = static_cast<pid_t>(s.Int(1));
-      const std::string owner_host = s.Text(2);
-      if (!owner_host.empty() && owner_host != host) continue;
-      if (pid <= 0 || (pid != ::getpid() && !ProcessAlive(pid))) dead.push_back(s.Int(0));
-    }
-    if (rc != SQLITE_DONE) return impl->Err(rc, "looking for interrupted attempts");
-  }
-  if (!dead.empty()) {
-    auto st = impl->Write("marking interrupted attempts incomplete", [&]() -> Status {
-      Stmt u(impl->db,
-             "UPDATE attempts SET status = 'incomplete', end_ms = coalesce(last_journal_ms, start_ms), pass = 0 "
-             "WHERE id = ? AND status = 'running'");
-      for (int64_t id : dead) {
-        u.Reset();
-        u.Bind(1, id);
-        if (auto e = impl->Done(u, "attempt " + std::to_string(id)); !e) return e;
-        if (auto e = impl->Audit(0, "recover", "attempt " + std::to_string(id) + " marked incomplete"); !e) return e;
-      }
-      return sim::Ok{};
-    });
-    if (!st) return st.error();
-    impl->recovered = static_cast<int>(dead.size());
-  }
+  if (auto e = impl->RecoverInterrupted(); !e) return e.error();
   return Store(std::move(impl));
 }
 
