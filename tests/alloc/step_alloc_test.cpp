@@ -40,9 +40,10 @@ TEST(StepAllocations, WorldStepAllocatesNothing) {
     in.instrument[1].roll_rate = 6.0;
     // the procedure: injections (one refused while another runs), fluoroscopy, cine, C-arm
     in.procedure = ProcedureCommand{};
-    if (i % 1000 == 500 || i % 1000 == 600) {
+    // through the catheter once it is in (a wire has no lumen to inject through)
+    if ((i % 1000 == 700 || i % 1000 == 800) && w.instrument(0).depth > 0) {
       in.procedure.inject = true;
-      in.procedure.inject_slot = w.instrument(0).depth > 0 ? 0 : 1;
+      in.procedure.inject_slot = 0;
       in.procedure.inject_mL = 3;
       in.procedure.inject_rate_mL_s = 6;
     }
