@@ -1,5 +1,6 @@
 #include "ui/atlas_screen.h"
 
+#include <chrono>
 #include <map>
 #include <mutex>
 
@@ -41,6 +42,23 @@ sim::Result<std::shared_ptr<const AtlasEntry>> CachedAnatomy(const std::string& 
   return std::shared_ptr<const AtlasEntry>(e);
 }
 }  // namespace
+
+void AtlasScreen::Request(const std::string& name) {
+  if (loading()) return;  // one build at a time; the list is inert meanwhile
+  pending_name_ = name;
+  pending_ = std::async(std::launch::async, [name] { return CachedAnatomy(name).ok(); });
+}
+
+// the requested anatomy still building: its name and a moving bar (the mesh's end is not known)
+void AtlasScreen::DrawLoading() {
+  const ImGuiViewport* vp = ImGui::GetMainViewport();
+  ImGui::SetNextWindowPos(ImVec2(vp->Pos.x + vp->Size.x * 0.5f, vp->Pos.y + vp->Size.y * 0.5f), ImGuiCond_Always,
+                          ImVec2(0.5f, 0.5f));
+  ImGui::Begin("atlas-loading", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize);
+  ImGui::Text("Building the wall mesh of %s ...", pending_name_.c_str());
+  ImGui::ProgressBar(-1.0f * static_cast<float>(ImGui::GetTime()), ImVec2(360, 0), "");
+  ImGui::End();
+}
 
 bool AtlasScreen::Select(const std::string& name) {
   auto loaded = CachedAnatomy(name);
@@ -89,6 +107,11 @@ void AtlasScreen::RenderPicture() {
 }
 
 void AtlasScreen::Draw() {
+  // a requested anatomy: selected once built (from the cache, at once), its progress until then
+  if (loading() && pending_.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
+    pending_.get();
+    if (!Select(pending_name_)) error_ = status_;  // Select's own load names why
+  }
   const ImGuiViewport* vp = ImGui::GetMainViewport();
   ImGui::SetNextWindowPos(vp->Pos);
   ImGui::SetNextWindowSize(vp->Size);
@@ -101,13 +124,13 @@ void AtlasScreen::Draw() {
   ImGui::BeginChild("list", ImVec2(250, -ImGui::GetFrameHeightWithSpacing()), true);
   ImGui::TextDisabled("Anatomies");
   for (const auto& n : names_)
-    if (ImGui::Selectable(n.c_str(), n == selected_)) Select(n);
+    if (ImGui::Selectable(n.c_str(), n == selected_)) Request(n);
   if (!tree_.presets.empty()) {
     ImGui::Separator();
     ImGui::TextDisabled("Lesion presets");
-    if (ImGui::Selectable("(none)", preset_.empty())) Select(selected_);
+    if (ImGui::Selectable("(none)", preset_.empty())) Request(selected_);
     for (const auto& p : tree_.presets) {
-      if (ImGui::Selectable(p.name.c_str(), p.name == preset_)) Select(selected_ + ":" + p.name);
+      if (ImGui::Selectable(p.name.c_str(), p.name == preset_)) Request(selected_ + ":" + p.name);
       if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", p.description.c_str());
     }
   }
@@ -157,6 +180,7 @@ void AtlasScreen::Draw() {
 
   ImGui::TextUnformatted(status_.c_str());
   ImGui::End();
+  if (loading()) DrawLoading();
 }
 
 }  // namespace app

@@ -101,6 +101,12 @@ TEST_F(UiDrive, AWrongPasswordSaysSoAndTheRightOneOpensTheHome) {
   EXPECT_EQ(r.code, 0) << r.all();
 }
 
+TEST_F(UiDrive, TheAtlasBuildsItsAnatomyOffTheUiThreadAndShowsIt) {
+  MakeDb();
+  const auto r = Drive("atlas.events");
+  EXPECT_EQ(r.code, 0) << r.all();
+}
+
 TEST_F(UiDrive, FiveWrongPasswordsLockTheAccountAndTheScreenSaysForHowLong) {
   MakeDb();
   const auto r = Drive("locked.events");

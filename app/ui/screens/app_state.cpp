@@ -144,6 +144,7 @@ bool AppState::RefreshHome(const assess::Actor& actor) {
 bool AppState::busy() {
   if (task) return true;
   if (exercise && exercise->screen.opening()) return true;  // the exercise's World is being built
+  if (atlas && atlas->loading()) return true;               // the atlas's anatomy is being meshed
   return cards_.wait_for(std::chrono::seconds(0)) != std::future_status::ready;
 }
 

@@ -10,9 +10,10 @@ namespace app {
 void DrawAtlas(AppState& app, Router& go) {
   if (!app.atlas) {
     app.atlas = std::make_unique<AtlasScreen>();
-    if (!app.atlas->Select("pci_standard")) app.Dialog("The atlas could not open the anatomy", app.atlas->status());
+    app.atlas->Request("pci_standard");  // built off the UI thread; the screen shows its progress
   }
   app.atlas->Draw();
+  if (std::string why = app.atlas->TakeError(); !why.empty()) app.Dialog("The atlas could not open the anatomy", why);
   ImGui::SetNextWindowPos(ImVec2(ImGui::GetMainViewport()->Size.x - 120, 4));
   ImGui::Begin("atlas-back", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize);
   if (ui::Button("Back##atlas")) {

@@ -74,6 +74,8 @@ sim::Status SnapshotScreen(const SnapshotRequest& q, std::string* summary) {
     case Screen::Atlas: go.Push({Screen::Atlas}); break;
     default: break;
   }
+  // long work (the atlas's mesh, an exercise's World) done before the picture is taken
+  if (auto st = d.Settle(600); !st) return st;
   for (int i = 0; i < 4; ++i) d.Frame();
   if (auto st = d.Snapshot(q.out); !st) return st;
   if (summary)
