@@ -172,8 +172,9 @@ int LivePanel::DrawTherapy(const rt::LiveFrame& f, const sim::World& world, int 
     ImGui::Text("%s %s (slot %d): %.2f mm x %.0f mm, nominal %.0f atm, rated burst %.0f atm", be ? "stent balloon" : "balloon",
                 d.id.c_str(), bk + 1, d.balloon_diameter_mm, d.balloon_length_mm, d.nominal_atm, d.rated_burst_atm);
     // the target slider with the chart's marks: nominal (green) and rated burst (red)
-    // while a command inflates it, the target shows the pressure being applied (a script's or the hands')
-    if (b.active && !b.deflating && b.target_atm > 0) target_atm = static_cast<float>(b.target_atm);
+    // while a command inflates it, the target shows the pressure being applied (a script's or the
+    // hands'); once it holds (B released mid-way, the indeflator locked) the panel keeps its own
+    if (b.active && !b.deflating && b.rate_atm_s > 0 && b.target_atm > 0) target_atm = static_cast<float>(b.target_atm);
     const float hi = static_cast<float>(std::min(40.0, std::ceil(1.3 * d.rated_burst_atm)));
     const float frame_w = ImGui::GetContentRegionAvail().x - 90;  // the slider's frame (its item rect has the label too)
     ImGui::SetNextItemWidth(frame_w);
