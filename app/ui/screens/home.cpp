@@ -81,7 +81,7 @@ void DrawMap(AppState& app, Router& go) {
       if (ImGui::BeginTable(s.stage_id.c_str(), 4, ImGuiTableFlags_SizingFixedFit)) {
         ImGui::TableSetupColumn("exercise", ImGuiTableColumnFlags_WidthStretch);
         ImGui::TableSetupColumn("state", ImGuiTableColumnFlags_WidthFixed, 90);
-        ImGui::TableSetupColumn("scores", ImGuiTableColumnFlags_WidthFixed, 120);
+        ImGui::TableSetupColumn("scores", ImGuiTableColumnFlags_WidthFixed, 170);
         ImGui::TableSetupColumn("streak", ImGuiTableColumnFlags_WidthFixed, 180);
         for (const assess::ExerciseProgress& e : s.exercises) DrawExerciseRow(app, go, s, e);
         ImGui::EndTable();
