@@ -20,6 +20,30 @@ bool BeginScreen(const char* id) {
 }
 void EndScreen() { ImGui::End(); }
 
+bool DrawHomeHeader(AppState& app, Router& go, const char* role) {
+  ImGui::SetWindowFontScale(1.5f);
+  ImGui::Text("Welcome, %s", go.actor ? go.actor->name.c_str() : "?");
+  ImGui::SetWindowFontScale(1.0f);
+  if (role) {
+    ImGui::SameLine();
+    ui::ColoredText(ui::kMuted, "(%s)", role);
+  }
+  ImGui::SameLine(ImGui::GetWindowWidth() - 330);
+  if (ui::Button("Free practice")) go.Push({Screen::Practice});
+  ImGui::SameLine();
+  if (ui::Button("Atlas")) go.Push({Screen::Atlas});
+  ImGui::SameLine();
+  if (ui::Button("Log out")) {
+    go.actor.reset();
+    app.progress.reset();
+    go.Reset({Screen::Login});
+    EndScreen();
+    return false;
+  }
+  ImGui::Separator();
+  return true;
+}
+
 void OpenFirstScreen(AppState& app, Router& go) {
   std::error_code ec;
   if (!std::filesystem::exists(app.options.db_path, ec)) {

@@ -136,23 +136,7 @@ void DrawRecent(AppState& app, Router& go) {
 
 void DrawHome(AppState& app, Router& go) {
   BeginScreen("home");
-  const char* name = go.actor ? go.actor->name.c_str() : "?";
-  ImGui::SetWindowFontScale(1.5f);
-  ImGui::Text("Welcome, %s", name);
-  ImGui::SetWindowFontScale(1.0f);
-  ImGui::SameLine(ImGui::GetWindowWidth() - 330);
-  if (ui::Button("Free practice")) go.Push({Screen::Practice});
-  ImGui::SameLine();
-  if (ui::Button("Atlas")) go.Push({Screen::Atlas});
-  ImGui::SameLine();
-  if (ui::Button("Log out")) {
-    go.actor.reset();
-    app.progress.reset();
-    go.Reset({Screen::Login});
-    EndScreen();
-    return;
-  }
-  ImGui::Separator();
+  if (!DrawHomeHeader(app, go, nullptr)) return;
   if (!app.progress) {
     ui::ColoredText(ui::kMuted, "Your progress is not loaded.");
     EndScreen();

@@ -30,5 +30,8 @@ void OpenFirstScreen(AppState& app, Router& go);
 /// A full-viewport window with no decoration (each screen draws into one).
 bool BeginScreen(const char* id);
 void EndScreen();
+/// A home's first line: "Welcome, NAME" (with `role` beside it when given), then Free practice,
+/// Atlas and Log out. False when the user logged out (the screen is ended: return at once).
+bool DrawHomeHeader(AppState& app, Router& go, const char* role);
 
 }  // namespace app

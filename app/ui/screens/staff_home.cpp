@@ -11,23 +11,7 @@ namespace app {
 void DrawStaffHome(AppState& app, Router& go) {
   BeginScreen("staff-home");
   const assess::Actor& a = *go.actor;
-  ImGui::SetWindowFontScale(1.5f);
-  ImGui::Text("Welcome, %s", a.name.c_str());
-  ImGui::SetWindowFontScale(1.0f);
-  ImGui::SameLine();
-  ui::ColoredText(ui::kMuted, "(%s)", assess::RoleName(a.role));
-  ImGui::SameLine(ImGui::GetWindowWidth() - 330);
-  if (ui::Button("Free practice")) go.Push({Screen::Practice});
-  ImGui::SameLine();
-  if (ui::Button("Atlas")) go.Push({Screen::Atlas});
-  ImGui::SameLine();
-  if (ui::Button("Log out")) {
-    go.actor.reset();
-    go.Reset({Screen::Login});
-    EndScreen();
-    return;
-  }
-  ImGui::Separator();
+  if (!DrawHomeHeader(app, go, assess::RoleName(a.role))) return;
   if (!app.message.empty()) ui::ColoredText(ui::kGreen, "%s", app.message.c_str());
   ImGui::TextUnformatted("What you can do today:");
   const std::string db = " --db " + app.options.db_path;
