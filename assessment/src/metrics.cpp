@@ -163,6 +163,9 @@ struct MetricsEngine::Impl {
   std::vector<const View*> view;           // per objective (image)
   std::vector<std::vector<int>> from;      // per objective (image): segments the injection must start in
   int inject_segment = -1;                 // the running injection's tip segment at its start
+  double inject_start = -1e300;            // when the running (or last) injection started (unit: s)
+  double first_therapy = -1;               // first balloon at pressure or stent released, -1: none yet
+  double first_stent = -1;                 // first stent deployed, -1: none yet
   double last_injecting = -1e300;          // last time an injection ran (unit: s)
   struct CrossTarget { int segment = -1; double beyond = 0; };  // arc fraction past the lesion
   std::vector<CrossTarget> cross;
@@ -461,6 +464,7 @@ void MetricsEngine::Feed(const sim::StepOutput& out, std::span<const uint8_t> op
       case sim::EventKind::ContrastWarning: m.AddTimeline(ev.time, "ContrastWarning", -1, -1, ev.value); break;
       case sim::EventKind::InjectionStarted:
         m.inject_segment = ev.segment;
+        m.inject_start = ev.time;
         m.AddTimeline(ev.time, "Injection", ev.instrument, ev.segment, ev.value);
         break;
       case sim::EventKind::InjectionRefused: m.AddTimeline(ev.time, "InjectionRefused", ev.instrument, ev.segment, ev.value); break;
@@ -483,6 +487,7 @@ void MetricsEngine::Feed(const sim::StepOutput& out, std::span<const uint8_t> op
       }
       case sim::EventKind::BalloonInflated:
         m.AddTimeline(ev.time, "BalloonInflated", ev.instrument, ev.segment, ev.value);
+        if (m.first_therapy < 0) m.first_therapy = ev.time;
         m.CheckBlind(ev.time, ev.instrument, ev.segment, "balloon was inflated");
         break;
       case sim::EventKind::BalloonBurst: m.AddTimeline(ev.time, "BalloonBurst", ev.instrument, ev.segment, ev.value); break;
@@ -491,6 +496,8 @@ void MetricsEngine::Feed(const sim::StepOutput& out, std::span<const uint8_t> op
         break;
       case sim::EventKind::StentDeployed: {
         m.AddTimeline(ev.time, "StentDeployed", ev.instrument, ev.segment, ev.value);
+        if (m.first_therapy < 0) m.first_therapy = ev.time;
+        if (m.first_stent < 0) m.first_stent = ev.time;
         m.CheckBlind(ev.time, ev.instrument, ev.segment, "stent was deployed");
         if (ev.stent < 0 || ev.stent >= static_cast<int>(stents.size()) || ev.stent >= sim::kMaxStents) break;
         const sim::StentRecord& sr = stents[ev.stent];
@@ -584,6 +591,9 @@ void MetricsEngine::Feed(const sim::StepOutput& out, std::span<const uint8_t> op
         if (t - m.last_injecting > kImageTail) break;
         if (!m.from[i].empty() && std::find(m.from[i].begin(), m.from[i].end(), m.inject_segment) == m.from[i].end())
           break;
+        // a baseline shot is taken before the lesion is treated, a final one after the stent
+        if (o.when == ObjectiveDesc::When::BeforeTherapy && m.first_therapy >= 0 && m.inject_start >= m.first_therapy) break;
+        if (o.when == ObjectiveDesc::When::AfterStent && (m.first_stent < 0 || m.inject_start < m.first_stent)) break;
         const double need = std::max(1.0, o.min_peak_pct * 2.55);  // levels are 1/255 of the injected concentration
         bool all = true;
         for (int s = 0; s < nseg && all; ++s)

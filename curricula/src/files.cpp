@@ -43,7 +43,7 @@ bool ReadObjective(const JsonNode& o, const sim::VesselTreeDesc& tree, const std
                    assess::ObjectiveDesc& d) {
   if (!o.ExpectObject() ||
       !o.OnlyKeys({"id", "kind", "instrument", "segments", "lesion", "hold_s", "view", "tolerance_deg", "coverage_pct",
-                   "required", "from", "min_peak_pct", "descendants"}) ||
+                   "required", "from", "min_peak_pct", "descendants", "when"}) ||
       !o.String("id", d.id) ||
       !o.Enum<assess::ObjectiveKind>("kind",
                                      {{"reach", assess::ObjectiveKind::Reach},
@@ -87,7 +87,12 @@ bool ReadObjective(const JsonNode& o, const sim::VesselTreeDesc& tree, const std
     if (!o.Number("tolerance_deg", sim::NumberSpec{"tolerance", "deg", 0, 45, true}, d.tolerance_deg, Need::Optional))
       return false;
     if (!o.Number("min_peak_pct", sim::NumberSpec{"selective peak", "%", 0, 100, true}, d.min_peak_pct, Need::Optional) ||
-        !StringList(o, "from", d.from, Need::Optional))
+        !StringList(o, "from", d.from, Need::Optional) ||
+        !o.Enum<assess::ObjectiveDesc::When>("when",
+                                             {{"any", assess::ObjectiveDesc::When::Any},
+                                              {"before-therapy", assess::ObjectiveDesc::When::BeforeTherapy},
+                                              {"after-stent", assess::ObjectiveDesc::When::AfterStent}},
+                                             "shot timing", d.when, Need::Optional))
       return false;
     JsonNode from = o.Get("from");
     for (size_t i = 0; i < d.from.size(); ++i)

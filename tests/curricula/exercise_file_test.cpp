@@ -226,6 +226,25 @@ TEST_F(ExerciseFile, ImageFromAndPeak) {
   EXPECT_NE(Refusal(j).find("ex.json: $.objectives[1].min_peak_pct: "), std::string::npos) << Refusal(j);
 }
 
+// a stenting exercise's baseline and final shots: when the injection must start (issue 21)
+TEST_F(ExerciseFile, ImageWhen) {
+  json j = Base();
+  auto r = curricula::ParseExercise(j.dump(), "ex.json", index_);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r.value().objectives[1].when, assess::ObjectiveDesc::When::Any);
+  j["objectives"][1]["when"] = "before-therapy";
+  r = curricula::ParseExercise(j.dump(), "ex.json", index_);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r.value().objectives[1].when, assess::ObjectiveDesc::When::BeforeTherapy);
+  j["objectives"][1]["when"] = "after-stent";
+  r = curricula::ParseExercise(j.dump(), "ex.json", index_);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r.value().objectives[1].when, assess::ObjectiveDesc::When::AfterStent);
+  j["objectives"][1]["when"] = "afterwards";
+  EXPECT_NE(Refusal(j).find("ex.json: $.objectives[1].when: "), std::string::npos) << Refusal(j);
+  EXPECT_NE(Refusal(j).find("after-stent"), std::string::npos) << Refusal(j);
+}
+
 json Curriculum() {
   return json::parse(R"({"format": "irsim-curriculum/1", "id": "c", "title": "C", "tracks": [
     {"id": "pci", "title": "PCI", "stages": [

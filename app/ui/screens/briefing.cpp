@@ -39,7 +39,10 @@ static std::string ObjectiveWords(const assess::ObjectiveDesc& o) {
                     o.instrument.empty() ? "catheter" : o.instrument.c_str(), o.hold_s);
       break;
     case assess::ObjectiveKind::Image:
-      std::snprintf(b, sizeof b, "image the %s in %s (within %.0f deg)", segs.c_str(), o.view.c_str(), o.tolerance_deg);
+      std::snprintf(b, sizeof b, "image the %s in %s (within %.0f deg)%s", segs.c_str(), o.view.c_str(), o.tolerance_deg,
+                    o.when == assess::ObjectiveDesc::When::BeforeTherapy ? " before the first inflation"
+                    : o.when == assess::ObjectiveDesc::When::AfterStent  ? " after the stent is deployed"
+                                                                          : "");
       break;
     case assess::ObjectiveKind::Cross:
       std::snprintf(b, sizeof b, "cross the lesion %s with the wire", o.lesion.c_str());

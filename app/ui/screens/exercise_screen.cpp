@@ -68,7 +68,12 @@ std::string ObjectiveWords(const assess::ObjectiveDesc& o) {
     case assess::ObjectiveKind::Engage:
       std::snprintf(b, sizeof b, "%s engaged in %s for %.0f s", who.c_str(), segs.c_str(), o.hold_s);
       break;
-    case assess::ObjectiveKind::Image: std::snprintf(b, sizeof b, "%s opacified in %s", segs.c_str(), o.view.c_str()); break;
+    case assess::ObjectiveKind::Image:
+      std::snprintf(b, sizeof b, "%s opacified in %s%s", segs.c_str(), o.view.c_str(),
+                    o.when == assess::ObjectiveDesc::When::BeforeTherapy ? " (baseline)"
+                    : o.when == assess::ObjectiveDesc::When::AfterStent  ? " (final)"
+                                                                          : "");
+      break;
     case assess::ObjectiveKind::Cross: std::snprintf(b, sizeof b, "%s across %s", who.c_str(), o.lesion.c_str()); break;
     case assess::ObjectiveKind::Stent:
       std::snprintf(b, sizeof b, "stent on %s (%.0f %% covered)", o.lesion.c_str(), o.coverage_pct);

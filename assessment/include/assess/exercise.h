@@ -54,6 +54,10 @@ struct ObjectiveDesc {
   /// (measured: 3.6 % in every coronary from the aortic root, 1.1 % in the ICA from the arch) and
   /// below a selective shot's (docs/exercises.md gives the figures).
   double min_peak_pct = kDefaultSelectivePeakPct;
+  /// image: when the injection must start, for a stenting exercise's baseline and final shots
+  /// (issue 21): Any, BeforeTherapy (before the attempt's first balloon or stent reached its
+  /// pressure or was released) or AfterStent (after a stent was deployed)
+  enum class When { Any, BeforeTherapy, AfterStent } when = When::Any;
   bool required = true;
   /// reach / engage: the targets' branches count as the target and as on the route (default: a
   /// tip past the target is beyond it, and a wrong branch)
