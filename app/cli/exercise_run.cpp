@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -167,6 +169,34 @@ sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& ex, const std
 }  // namespace app
 
 namespace app {
+
+namespace {
+
+// the expert's script text and its parse (with the start's names placed)
+sim::Result<std::pair<sim::Script, std::string>> ExpertScript(const ExerciseEntry& entry) {
+  const std::string path = curricula::ScriptsOf(entry.path, entry.exercise.id).expert;
+  if (path.empty())
+    return sim::MakeError(sim::ErrorCode::NotFound, entry.path + ": exercise " + entry.exercise.id + " has no expert script");
+  auto script = ExerciseScript(entry.exercise, path);
+  if (!script) return script.error();
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return std::make_pair(std::move(script.value()), text.str());
+}
+
+}  // namespace
+
+sim::Result<std::string> PerturbedExpert(const ExerciseEntry& entry, sim::PerturbKind kind, int site) {
+  auto expert = ExpertScript(entry);
+  if (!expert) return expert.error();
+  return sim::PerturbScript(expert.value().first, expert.value().second, kind, site);
+}
+
+int ExpertPullbackSites(const ExerciseEntry& entry) {
+  auto expert = ExpertScript(entry);
+  return expert ? static_cast<int>(sim::PullbackSites(expert.value().first).size()) : 0;
+}
 
 std::string RunJson(const assess::Exercise& ex, const ExerciseRunResult& run, const std::string& script) {
   using nlohmann::json;

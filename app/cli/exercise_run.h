@@ -15,6 +15,7 @@
 #include "assess/replay.h"
 #include "assess/scoring.h"
 #include "curricula/files.h"
+#include "sim/script_perturb.h"
 #include "sim/status.h"
 #include "assess/store.h"
 #include "session/exercise_session.h"
@@ -42,6 +43,13 @@ struct ExerciseRunOptions {
 /// holds no start, and a replay takes it from the record's exercise text).
 sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& exercise, const std::string& script_path,
                                            const ExerciseRunOptions& options = {});
+
+/// The exercise's expert script (curricula/exercises/ID.expert.txt) perturbed by `kind`
+/// (sim/script_perturb.h; `site`: which pull-back site, -1 the last), as script text. Used by
+/// `irsim exercises perturb` and the perturbed-expert tests.
+sim::Result<std::string> PerturbedExpert(const ExerciseEntry& entry, sim::PerturbKind kind, int site = -1);
+/// How many pull-back sites the exercise's expert script has (0 when it has none or no expert).
+int ExpertPullbackSites(const ExerciseEntry& entry);
 
 /// Re-simulates a replay record's input log with the current physics (to show it, or to seek in
 /// it), keeping a World snapshot every `snapshot_every_s` simulated seconds: seeking back

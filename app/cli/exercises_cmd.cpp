@@ -5,6 +5,7 @@
 #include "cli/command.h"
 #include "cli/exercise_run.h"
 #include "sim/script.h"
+#include "sim/script_perturb.h"
 
 namespace app {
 namespace {
@@ -50,12 +51,25 @@ void Show(std::ostream& out, const ExerciseEntry& e) {
 }
 
 int Run(Args& args, Io& io) {
-  const std::string verb = args.Positional("a verb: list, show ID or check");
-  std::string id;
-  if (!args.failed() && verb == "show") id = args.Positional("the exercise ID");
-  if (!args.failed() && verb != "list" && verb != "show" && verb != "check")
-    args.Fail("unknown verb '" + verb + "' (list, show ID, check)");
+  const std::string verb = args.Positional("a verb: list, show ID, perturb ID KIND or check");
+  std::string id, kind_name;
+  if (!args.failed() && (verb == "show" || verb == "perturb")) id = args.Positional("the exercise ID");
+  if (!args.failed() && verb == "perturb") kind_name = args.Positional("the perturbation KIND");
+  const int64_t site = verb == "perturb" ? args.Integer("--site", -1, -1, 1000) : -1;
+  if (!args.failed() && verb != "list" && verb != "show" && verb != "check" && verb != "perturb")
+    args.Fail("unknown verb '" + verb + "' (list, show ID, perturb ID KIND, check)");
   if (!args.Finish()) return args.Usage();
+  if (verb == "perturb") {
+    auto kind = sim::ParsePerturbKind(kind_name);
+    auto e = kind ? FindExercise(id) : sim::Result<ExerciseEntry>(kind.error());
+    auto text = e ? PerturbedExpert(e.value(), kind.value(), static_cast<int>(site)) : sim::Result<std::string>(e.error());
+    if (!text) {
+      Print(io.err, "irsim exercises: %s\n", text.error().message.c_str());
+      return 1;
+    }
+    Print(io.out, "%s", text.value().c_str());
+    return 0;
+  }
   if (verb == "show") {
     auto e = FindExercise(id);
     if (!e) {
@@ -101,9 +115,13 @@ int Run(Args& args, Io& io) {
 
 extern const Command kExercisesCommand = {
     "exercises", "list the exercises, show one (briefing, objectives, limits, rubric), check every file",
-    "usage: irsim exercises list | show ID | check\n\n"
+    "usage: irsim exercises list | show ID | perturb ID KIND [--site N] | check\n\n"
     "  list       one exercise a line: id, version, track, title\n"
     "  show ID    its briefing, devices, objectives, limits and rubric\n"
+    "  perturb ID KIND   the expert script played by another hand (sim/script_perturb.h): KIND is\n"
+    "             slow, fast (push/pull x0.7, x1.4), hold-short, hold-long (holds -+30 %),\n"
+    "             roll-less, roll-more (rolls -+15 deg) or pullback (an extra 5 mm pull-back and\n"
+    "             re-advance after push line --site N, default the last); run it with irsim run\n"
     "  check      loads every exercise and curriculum file through the validator\n"
     "The files are curricula/exercises/*.json and curricula/*.curriculum.json ($IRSIM_CURRICULA\n"
     "overrides the folder). Exit: 0 ok, 1 a file refused (file: JSON path: reason), 2 bad arguments.\n",
