@@ -45,9 +45,9 @@ void Show(std::ostream& out, const ExerciseEntry& e) {
   for (const auto& c : x.rubric.critical) Print(out, " %s", c.c_str());
   Print(out, ")\n");
   for (const auto& m : x.rubric.metrics)
-    Print(out, "  %-26s target %-8s limit %-8s weight %s%s%s\n", m.metric.c_str(), Num(m.target).c_str(),
+    Print(out, "  %-26s target %-8s limit %-8s weight %s%s%s%s%s\n", m.metric.c_str(), Num(m.target).c_str(),
           Num(m.limit).c_str(), Num(m.weight).c_str(), m.critical.empty() ? "" : ", over the limit: ",
-          m.critical.c_str());
+          m.critical.c_str(), m.minimum >= 0 ? ", fails below " : "", m.minimum >= 0 ? Num(m.minimum).c_str() : "");
 }
 
 int Run(Args& args, Io& io) {

@@ -81,6 +81,11 @@ ScoreResult Score(const RunSummary& run, const Rubric& rubric) {
   r.score = std::round(r.score * 10) / 10;
   r.critical = CriticalErrors(run, rubric);
   if (!r.critical.empty()) r.fail_reason = r.critical.front().kind;
+  // an act the briefing demands, left out: no fluoroscopy is not the best fluoroscopy time
+  for (const ScoredMetric& s : r.items)
+    for (const RubricMetric& m : rubric.metrics)
+      if (r.fail_reason.empty() && m.metric == s.metric && m.minimum >= 0 && (!s.present || s.value < m.minimum))
+        r.fail_reason = "minimum-" + m.metric;
   if (r.fail_reason.empty())
     for (const ObjectiveResult& o : run.objectives)
       if (o.required && !o.met) {
@@ -105,6 +110,8 @@ std::vector<std::string> Debrief(const Exercise& ex, const RunSummary& run, cons
     head += "Failed: a critical error (" + score.critical.front().kind + ").";
   } else if (score.fail_reason.rfind("objective-", 0) == 0) {
     head += "Failed: the objective '" + score.fail_reason.substr(10) + "' was not met.";
+  } else if (score.fail_reason.rfind("minimum-", 0) == 0) {
+    head += "Failed: " + Words(score.fail_reason.substr(8)) + " is below the minimum the briefing demands.";
   } else {
     head += "Failed: the score is below the pass mark.";
   }
@@ -142,9 +149,14 @@ std::vector<std::string> Debrief(const Exercise& ex, const RunSummary& run, cons
     const std::string unit = v ? v->unit : "";
     std::string line = Words(m.metric) + ": ";
     line += m.present ? Value(m.value, unit) : "not measured";
-    line += " (target " + Value(m.target, unit) + ", limit " + Value(m.limit, unit) + "): " + Fmt("%.1f", m.points) +
-            " of " + Fmt("%.0f", m.weight) + " points";
-    if (m.present && m.value > m.limit) line += ", over the limit";
+    double minimum = -1;
+    for (const RubricMetric& rm : ex.rubric.metrics)
+      if (rm.metric == m.metric) minimum = rm.minimum;
+    line += " (" + (minimum >= 0 ? "minimum " + Value(minimum, unit) + ", " : std::string()) + "target " +
+            Value(m.target, unit) + ", limit " + Value(m.limit, unit) + "): " + Fmt("%.1f", m.points) + " of " +
+            Fmt("%.0f", m.weight) + " points";
+    if (minimum >= 0 && (!m.present || m.value < minimum)) line += ", below the minimum";
+    else if (m.present && m.value > m.limit) line += ", over the limit";
     else if (m.present && m.value > m.target) line += ", above the target";
     d.push_back(line + ".");
   }

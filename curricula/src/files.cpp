@@ -303,7 +303,7 @@ sim::Result<assess::Exercise> ParseExercise(const std::string& text, const std::
   for (size_t i = 0; i < metrics.size(); ++i) {
     JsonNode m = metrics.At(i);
     assess::RubricMetric rm;
-    if (!m.ExpectObject() || !m.OnlyKeys({"metric", "target", "limit", "weight", "critical"}) ||
+    if (!m.ExpectObject() || !m.OnlyKeys({"metric", "target", "limit", "weight", "critical", "minimum"}) ||
         !m.String("metric", rm.metric) || !m.String("critical", rm.critical, Need::Optional))
       return fail();
     if (!KnownMetric(rm.metric, ex)) {
@@ -321,6 +321,15 @@ sim::Result<assess::Exercise> ParseExercise(const std::string& text, const std::
     if (!(rm.limit > rm.target)) {
       m.Fail("limit", "limit " + sim::FormatNumber(rm.limit) + " must be above the target " + sim::FormatNumber(rm.target));
       return fail();
+    }
+    if (m.Has("minimum")) {
+      if (!m.Number("minimum", sim::NumberSpec{"minimum", "", 0, 1e6}, rm.minimum)) return fail();
+      // below the target: the least of the act that still earns full points is at least the minimum
+      if (rm.minimum > rm.target) {
+        m.Fail("minimum", "minimum " + sim::FormatNumber(rm.minimum) + " must not be above the target " +
+                              sim::FormatNumber(rm.target));
+        return fail();
+      }
     }
     if (!rm.critical.empty()) kinds.push_back(rm.critical);
     ex.rubric.metrics.push_back(rm);

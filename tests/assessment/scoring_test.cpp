@@ -95,6 +95,39 @@ TEST(Scoring, MetricOverItsCriticalLimitFails) {
   EXPECT_EQ(s.fail_reason, "wrong-branch");
 }
 
+// issue 21 finding 2: fluoroscopy the briefing demands, left out, is not the best fluoroscopy time
+TEST(Scoring, MetricBelowItsMinimumFailsAtMostTheCap) {
+  assess::RunSummary r = SampleRun();
+  r.metrics[0].value = 0;  // no fluoroscopy at all: full points without a minimum
+  assess::Rubric b = Rubric();
+  assess::ScoreResult s = assess::Score(r, b);
+  EXPECT_TRUE(s.pass) << s.fail_reason;
+  EXPECT_DOUBLE_EQ(s.score, 90);
+  b.metrics[0].minimum = 10;
+  s = assess::Score(r, b);
+  EXPECT_FALSE(s.pass);
+  EXPECT_EQ(s.fail_reason, "minimum-fluoro_time_s");
+  EXPECT_DOUBLE_EQ(s.score, assess::kFailedScoreCap);
+  EXPECT_DOUBLE_EQ(s.points_score, 90);
+  // at the minimum it passes; a critical error still comes first
+  r.metrics[0].value = 10;
+  EXPECT_TRUE(assess::Score(r, b).pass);
+  r.metrics[0].value = 5;
+  r.critical.push_back({"perforation", 20, "LAD", ""});
+  EXPECT_EQ(assess::Score(r, b).fail_reason, "perforation");
+  // the debrief says which act was left out, and the line gives the minimum
+  assess::Exercise ex;
+  ex.title = "T";
+  ex.rubric = b;
+  r.critical.clear();
+  const auto d = assess::Debrief(ex, r, assess::Score(r, b));
+  std::string all;
+  for (const auto& l : d) all += l + "\n";
+  EXPECT_NE(all.find("Failed: fluoroscopy time is below the minimum the briefing demands."), std::string::npos) << all;
+  EXPECT_NE(all.find("(minimum 10 s, target 30 s, limit 90 s): 50.0 of 50 points, below the minimum."), std::string::npos)
+      << all;
+}
+
 TEST(Scoring, MissingMetricScoresNothing) {
   assess::RunSummary r = SampleRun();
   r.metrics.erase(r.metrics.begin());

@@ -128,6 +128,19 @@ TEST_F(ExerciseFile, NegativeLimit) {
       << Refusal(j);
 }
 
+// a metric's minimum (issue 21 finding 2) is a number at most the target: a minimum above it would
+// fail every attempt that earns the metric's full points
+TEST_F(ExerciseFile, MetricMinimumRefusedAboveTheTargetOrNotANumber) {
+  json j = Base();
+  j["rubric"]["metrics"][0]["minimum"] = 40;
+  EXPECT_NE(Refusal(j).find("$.rubric.metrics[0].minimum: minimum 40 must not be above the target 30"), std::string::npos)
+      << Refusal(j);
+  j["rubric"]["metrics"][0]["minimum"] = "some";
+  EXPECT_NE(Refusal(j).find("$.rubric.metrics[0].minimum: "), std::string::npos) << Refusal(j);
+  j["rubric"]["metrics"][0]["minimum"] = -1;
+  EXPECT_NE(Refusal(j).find("$.rubric.metrics[0].minimum: "), std::string::npos) << Refusal(j);
+}
+
 TEST_F(ExerciseFile, StentCoverageOutOfRange) {
   json j = Base();
   j["objectives"].push_back({{"id", "stent"}, {"kind", "stent"}, {"lesion", "lad_prox_70"}, {"coverage_pct", 150}});

@@ -77,6 +77,9 @@ struct RubricMetric {
   double limit = 0;       ///< > target
   double weight = 0;      ///< > 0: points = weight share of 100
   std::string critical;   ///< non-empty: exceeding the limit is this critical error (e.g. "wrong-branch")
+  /// >= 0: a value below it fails the attempt ("minimum-METRIC", capped at kFailedScoreCap): the
+  /// act the briefing demands (fluoroscopy while navigating) was left out; -1 = none. <= target.
+  double minimum = -1;
 };
 
 struct Rubric {
