@@ -81,17 +81,18 @@ ScoreResult Score(const RunSummary& run, const Rubric& rubric) {
   r.score = std::round(r.score * 10) / 10;
   r.critical = CriticalErrors(run, rubric);
   if (!r.critical.empty()) r.fail_reason = r.critical.front().kind;
-  // an act the briefing demands, left out: no fluoroscopy is not the best fluoroscopy time
-  for (const ScoredMetric& s : r.items)
-    for (const RubricMetric& m : rubric.metrics)
-      if (r.fail_reason.empty() && m.metric == s.metric && m.minimum >= 0 && (!s.present || s.value < m.minimum))
-        r.fail_reason = "minimum-" + m.metric;
   if (r.fail_reason.empty())
     for (const ObjectiveResult& o : run.objectives)
       if (o.required && !o.met) {
         r.fail_reason = "objective-" + o.id;
         break;
       }
+  // an act the briefing demands, left out (after the objectives: an attempt that did nothing fails
+  // on what it did not reach): no fluoroscopy is not the best fluoroscopy time
+  for (const ScoredMetric& s : r.items)
+    for (const RubricMetric& m : rubric.metrics)
+      if (r.fail_reason.empty() && m.metric == s.metric && m.minimum >= 0 && (!s.present || s.value < m.minimum))
+        r.fail_reason = "minimum-" + m.metric;
   r.points_score = r.score;
   // a failed attempt never reads as a pass: waiting 5 s earned 85 points of time and dose
   if (!r.fail_reason.empty()) r.score = std::min(r.score, kFailedScoreCap);

@@ -109,6 +109,10 @@ TEST(Scoring, MetricBelowItsMinimumFailsAtMostTheCap) {
   EXPECT_EQ(s.fail_reason, "minimum-fluoro_time_s");
   EXPECT_DOUBLE_EQ(s.score, assess::kFailedScoreCap);
   EXPECT_DOUBLE_EQ(s.points_score, 90);
+  // an unmet objective comes first (an attempt that did nothing fails on what it did not reach)
+  r.objectives[0].met = false;
+  EXPECT_EQ(assess::Score(r, b).fail_reason, "objective-engage");
+  r.objectives[0].met = true;
   // at the minimum it passes; a critical error still comes first
   r.metrics[0].value = 10;
   EXPECT_TRUE(assess::Score(r, b).pass);
