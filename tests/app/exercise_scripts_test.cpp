@@ -62,6 +62,9 @@ TEST_P(ShippedExercise, GamingScriptsFail) {
     EXPECT_FALSE(run.value().score.pass) << scripts.gaming[i] << "\n" << d;
     EXPECT_LE(run.value().score.score, assess::kFailedScoreCap) << scripts.gaming[i] << "\n" << d;
     if (scripts.gaming_kinds[i] == "blind-deployment") EXPECT_EQ(run.value().score.fail_reason, "blind-deployment") << d;
+    // fluoroscopy the briefing demands, left out (no-fluoro) or kept only for the deployment
+    if (scripts.gaming_kinds[i] == "no-fluoro" || scripts.gaming_kinds[i] == "blind-positioning")
+      EXPECT_EQ(run.value().score.fail_reason, "minimum-fluoro_time_s") << d;
     // a root or arch shot meets no image objective: the shot was not selective
     if (scripts.gaming_kinds[i].ends_with("-shot"))
       for (size_t k = 0; k < ex.objectives.size(); ++k)

@@ -165,7 +165,7 @@ TEST_F(StoreCli, RunStoresTheScoredAttempt) {
   EXPECT_THAT(run.out, HasSubstr("Failed: the objective 'image_rao_cau' was not met."));
   auto list = Irsim("attempts list --as tom --db " + db_, "tompass12\n");
   ASSERT_EQ(list.code, 0) << list.err;
-  EXPECT_THAT(list.out, HasSubstr("pci-diagnostic-left v1"));
+  EXPECT_THAT(list.out, HasSubstr("pci-diagnostic-left v2"));
   EXPECT_THAT(list.out, HasSubstr("complete"));
   auto show = Irsim("attempts show 1 --as ina --db " + db_, "inapass12\n");  // tom's instructor
   ASSERT_EQ(show.code, 0) << show.err;
@@ -225,7 +225,7 @@ TEST_F(StoreCli, DemoDatabaseFromRealRuns) {
   EXPECT_THAT(demo.out, HasSubstr("4 exercises from 4 real runs"));
   auto list = Irsim("attempts list --exercise pci-diagnostic-left --as admin --db " + db_, "adminpass\n");
   ASSERT_EQ(list.code, 0) << list.err;
-  EXPECT_THAT(list.out, HasSubstr("pci-diagnostic-left v1"));
+  EXPECT_THAT(list.out, HasSubstr("pci-diagnostic-left v2"));
 }
 
 // Issue 23: nothing forged, nothing destroyed, nothing half-done, run as the program.
