@@ -20,6 +20,7 @@ extern const Command kReportCommand;
 extern const Command kRenderCommand;
 extern const Command kHapticEmulatorCommand, kLiveCommand;  // issue 14: the real-time loop
 extern const Command kExercisesCommand;
+extern const Command kFeedbackCommand;
 extern const Command kRunCommand;
 extern const Command kReplayCommand;
 extern const Command kRescoreCommand;
@@ -28,7 +29,7 @@ extern const Command kUiDriveCommand;
 
 static const Command* const kCommands[] = {
     &kAnatomyCommand, &kAttemptsCommand, &kCohortCommand, &kDbCommand,       &kDemoDbCommand,
-    &kDevicebenchCommand, &kDevicesCommand, &kExercisesCommand, &kHapticEmulatorCommand, &kHeadlessCommand, &kLiveCommand,
+    &kDevicebenchCommand, &kDevicesCommand, &kExercisesCommand, &kFeedbackCommand, &kHapticEmulatorCommand, &kHeadlessCommand, &kLiveCommand,
     &kProgressCommand, &kRenderCommand, &kReplayCommand, &kReportCommand, &kRescoreCommand, &kRunCommand, &kSimulateCommand,
     &kUiCommand, &kUiDriveCommand, &kUiSnapshotCommand, &kUserCommand,
 };

@@ -35,6 +35,9 @@ struct ExerciseRunOptions {
     std::vector<std::string> slot_names;
   };
   const Replay* replay = nullptr;
+  /// Called every simulated second with the steps done (and, for a replay, the steps it has);
+  /// false stops the run with the error "cancelled" (the player's verification). May be empty.
+  std::function<bool(int64_t done, int64_t of)> progress;
 };
 
 /// Runs `exercise` with the script at `script_path` (its devices must be among the exercise's; it

@@ -15,6 +15,7 @@
 #include "assess/report.h"
 #include "assess/store.h"
 #include "cli/command.h"
+#include "cli/exercise_run.h"
 #include "content/content.h"
 #include "platform/backend.h"
 #include "render/frame.h"
@@ -287,6 +288,7 @@ void ScreensRun(const std::string& out, Io& io, std::string& md, int& failures) 
         "| screen | picture | what |\n|---|---|---|\n";
   const std::string db = out + "/demo_trainees.db";
   std::string trainee;
+  double player_at = 0;
   {
     auto store = assess::Store::Open(db);
     if (!store) {
@@ -309,6 +311,21 @@ void ScreensRun(const std::string& out, Io& io, std::string& md, int& failures) 
       md += "screens: " + st.error().message + "\n";
       return;
     }
+    // one real attempt with its replay record for the player (the demo's attempts have none):
+    // pci-diagnostic-left by its contrast-limit novice script, stored as `irsim run --as` stores it
+    auto ex = FindExercise("pci-diagnostic-left");
+    auto run = ex ? RunExercise(ex->exercise, CurriculaDir() + "/exercises/pci-diagnostic-left.novice-contrast-limit.txt")
+                  : sim::Result<ExerciseRunResult>(ex.error());
+    assess::BulkAttempt b{trainee, "pci-diagnostic-left", ex ? ex->exercise.version : 1, 1782950400000, {}};
+    if (run) {
+      b.result = StoreResult(*run);
+      b.result.end_ms = b.start_ms + static_cast<int64_t>(run->summary.end_time * 1000);
+      if (!run->summary.critical.empty()) player_at = run->summary.critical.front().t;
+    }
+    if (auto st = run ? store->BulkAddAttempts(*admin, {b}) : sim::Status(run.error()); !st) {
+      ++failures;
+      md += "screens: the player's attempt: " + st.error().message + "\n";
+    }
   }
   std::error_code ec;
   fs::create_directories(out + "/screens", ec);
@@ -325,6 +342,7 @@ void ScreensRun(const std::string& out, Io& io, std::string& md, int& failures) 
       {Screen::Briefing, "trainee", "pci-diagnostic-left's briefing"},
       {Screen::Exercise, "trainee", "the exercise screen"},
       {Screen::Debrief, "trainee", "the trainee's newest attempt"},
+      {Screen::Player, "trainee", "the replay player of that attempt at its critical error"},
       {Screen::StaffHome, "admin", "the admin's home"},
       {Screen::Practice, "", "free practice on pci_standard"},
       {Screen::Atlas, "", "the anatomy atlas"},
@@ -335,6 +353,7 @@ void ScreensRun(const std::string& out, Io& io, std::string& md, int& failures) 
     q.db = shot.screen == Screen::FirstRun ? fresh : db;
     q.as = std::string(shot.as) == "trainee" ? trainee : shot.as;
     if (!q.as.empty()) q.password = "demo-password";
+    if (shot.screen == Screen::Player) q.at_s = player_at;
     const std::string name = ScreenName(shot.screen);
     q.out = out + "/screens/" + name + ".png";
     std::string summary;

@@ -16,6 +16,7 @@
 
 #include "cli/command.h"
 #include "cli/exercise_run.h"
+#include "cli/replay_verify.h"
 #include "cli/store_cli.h"
 #include "sim/script.h"
 #include "content/content.h"
@@ -33,13 +34,6 @@ sim::Result<assess::ReplayRecord> ReadRecord(const std::string& path) {
   auto bytes = sim::ReadContentFile(path, std::size_t{64} << 20);
   if (!bytes) return bytes.error();
   return assess::DecodeReplay(bytes.value(), path);
-}
-
-sim::Result<assess::Exercise> RecordedExercise(const assess::ReplayRecord& r, const std::string& path) {
-  auto catalog = sim::LoadDeviceCatalog(DevicesDir());
-  if (!catalog) return catalog.error();
-  return curricula::ParseExercise(r.exercise_text, path + " (its exercise " + r.exercise_id + ")",
-                                  AppContentIndex(&catalog.value()));
 }
 
 std::string G(double v) {
@@ -90,58 +84,6 @@ sim::Result<std::string> RecordBytes(const std::string& path, VerifyAgainst& v, 
   return bytes;
 }
 
-// The exercise text in the record against the registered version (database) or the shipped
-// file: "" and `said` (what it was checked against), or the refusal.
-std::string CheckExercise(const assess::ReplayRecord& x, const std::string& where, const VerifyAgainst& v,
-                          assess::Store* store, const assess::Actor& actor, std::string& said) {
-  const std::string text_sha = assess::Sha256Hex(x.exercise_text);
-  const std::string id = sim::QuoteToken(x.exercise_id) + " version " + std::to_string(x.exercise_version);
-  if (store) {
-    auto d = store->GetAttempt(actor, v.attempt);
-    if (!d) return d.error().message;
-    if (d->row.exercise_id != x.exercise_id || d->row.version != x.exercise_version)
-      return where + ": the record says exercise " + id + ", attempt " + std::to_string(v.attempt) + " was of " +
-             sim::QuoteToken(d->row.exercise_id) + " version " + std::to_string(d->row.version);
-    if (d->exercise_sha256 != text_sha)
-      return where + ": the exercise text in the record (sha256 " + text_sha.substr(0, 12) + ") is not " + id +
-             " as " + v.db + " registered it (sha256 " + d->exercise_sha256.substr(0, 12) +
-             "): its rubric or objectives were changed";
-    said = "checked against " + id + " as " + v.db + " registered it (sha256 " + text_sha.substr(0, 12) +
-           "), the record stored as attempt " + std::to_string(v.attempt) + " (MAC ok)";
-    return {};
-  }
-  auto all = LoadExercises();
-  if (!all) return all.error().message;
-  for (const ExerciseEntry& e : all.value()) {
-    if (e.exercise.id != x.exercise_id) continue;
-    const std::string shipped_sha = ExerciseContentSha256(e.exercise);
-    if (e.exercise.version != x.exercise_version || shipped_sha != text_sha)
-      return where + ": the exercise text in the record (" + id + ", sha256 " + text_sha.substr(0, 12) +
-             ") is not the shipped " + e.path + " (version " + std::to_string(e.exercise.version) + ", sha256 " +
-             shipped_sha.substr(0, 12) + "): its rubric or objectives were changed, or it is another version "
-             "(verify it with --db against the database that registered it)";
-    said = "checked against the shipped exercise " + e.path + " only (no --db: whether a database stored this record "
-           "is not checked)";
-    return {};
-  }
-  return where + ": exercise " + id + " is not a shipped one: verify the record with --db against the database "
-         "that registered it";
-}
-
-// The header's facts that decide how much work a re-simulation is, before any of it.
-std::string CheckHeader(const assess::ReplayRecord& x, const assess::Exercise& ex, const std::string& where) {
-  const std::string anatomy = ex.preset.empty() ? ex.anatomy : ex.anatomy + ":" + ex.preset;
-  if (x.anatomy != anatomy)
-    return where + ": the record's anatomy " + sim::QuoteToken(x.anatomy) + " is not its exercise's (" +
-           sim::QuoteToken(anatomy) + ")";
-  const double dt = ExerciseWorldDesc(ex).dt;
-  if (x.dt != dt) return where + ": the record's step " + std::to_string(x.dt) + " s is not the World's " + std::to_string(dt) + " s";
-  const int64_t hash_every = std::llround(1.0 / dt);
-  const int64_t max_steps = std::llround((sim::kMaxScriptTime + 1.0) / dt);
-  if (std::string why = assess::ReplayRunProblem(x, hash_every, max_steps); !why.empty()) return where + ": " + why;
-  return {};
-}
-
 int Verify(const std::string& path, VerifyAgainst against, Io& io) {
   auto fail = [&](const std::string& m) {
     Print(io.err, "irsim replay verify: %s\n", m.c_str());
@@ -154,68 +96,15 @@ int Verify(const std::string& path, VerifyAgainst against, Io& io) {
   const std::string where = against.attempt > 0 && path.empty() ? against.db + " attempt " + std::to_string(against.attempt) : path;
   auto r = assess::DecodeReplay(bytes.value(), where);
   if (!r) return fail(r.error().message);
-  const assess::ReplayRecord& x = r.value();
-  std::string said;
-  if (std::string why = CheckExercise(x, where, against, store ? &*store : nullptr, actor, said); !why.empty())
-    return fail(why);
-  auto ex = RecordedExercise(x, where);
-  if (!ex) return fail(ex.error().message);
-  if (ex.value().id != x.exercise_id || ex.value().version != x.exercise_version)
-    return fail(where + ": the record says exercise " + x.exercise_id + " version " + std::to_string(x.exercise_version) +
-                " but carries " + ex.value().id + " version " + std::to_string(ex.value().version));
-  if (std::string why = CheckHeader(x, ex.value(), where); !why.empty()) return fail(why);
-  ExerciseRunOptions opt;
-  opt.record = false;
-  ExerciseRunOptions::Replay replay{&x.inputs, x.steps, x.slot_names};
-  opt.replay = &replay;
-  auto run = RunExercise(ex.value(), where, opt);
-  if (!run) return fail(run.error().message);
-  const ExerciseRunResult& v = run.value();
-  const std::string build = x.build_id == IRSIM_BUILD_ID ? "" : " (recorded by build " + x.build_id + ", this is " + IRSIM_BUILD_ID + ")";
-  // the first mismatch, in the order the run makes them: state hashes, then the scored results
-  const auto& got = v.record.hashes;
-  for (size_t i = 0; i < x.hashes.size(); ++i) {
-    if (i >= got.size())
-      return fail(where + ": the re-simulation ended before the recorded hash at step " + std::to_string(x.hashes[i].step) + build);
-    if (got[i].step != x.hashes[i].step || got[i].hash != x.hashes[i].hash) {
-      char b[200];
-      std::snprintf(b, sizeof b, ": state hash %zu at step %lld (t = %.3f s) differs: recorded %016llx, re-simulated %016llx", i,
-                    static_cast<long long>(x.hashes[i].step), x.hashes[i].step * x.dt,
-                    static_cast<unsigned long long>(x.hashes[i].hash), static_cast<unsigned long long>(got[i].hash));
-      return fail(where + b + build);
-    }
+  std::optional<RegisteredAttempt> reg;
+  if (store) {
+    auto d = store->GetAttempt(actor, against.attempt);
+    if (!d) return fail(d.error().message);
+    reg = RegisteredAttempt{against.db, against.attempt, d->row.exercise_id, d->row.version, d->exercise_sha256};
   }
-  if (got.size() != x.hashes.size())
-    return fail(where + ": " + std::to_string(got.size()) + " state hashes re-simulated, " + std::to_string(x.hashes.size()) + " recorded");
-  const auto& rm = x.summary.metrics;
-  const auto& vm = v.summary.metrics;
-  for (size_t i = 0; i < std::max(rm.size(), vm.size()); ++i) {
-    if (i >= rm.size() || i >= vm.size() || rm[i].name != vm[i].name)
-      return fail(where + ": the metrics differ in their list at entry " + std::to_string(i));
-    if (rm[i].value != vm[i].value)
-      return fail(where + ": metric " + rm[i].name + " recorded " + G(rm[i].value) + ", re-simulated " + G(vm[i].value));
-  }
-  for (size_t i = 0; i < std::max(x.summary.objectives.size(), v.summary.objectives.size()); ++i) {
-    if (i >= x.summary.objectives.size() || i >= v.summary.objectives.size())
-      return fail(where + ": the objectives differ in number");
-    const auto &a = x.summary.objectives[i], &b = v.summary.objectives[i];
-    if (a.id != b.id || a.met != b.met || a.t != b.t)
-      return fail(where + ": objective " + a.id + " recorded " + (a.met ? "met at " + G(a.t) : "not met") + ", re-simulated " +
-                  (b.met ? "met at " + G(b.t) : "not met"));
-  }
-  if (x.summary.critical.size() != v.summary.critical.size())
-    return fail(where + ": " + std::to_string(x.summary.critical.size()) + " critical errors recorded, " +
-                std::to_string(v.summary.critical.size()) + " re-simulated");
-  // the score must follow from the recorded summary and from the re-simulated one alike
-  const assess::ScoreResult rescored = assess::Score(x.summary, ex.value().rubric);
-  if (rescored.score != x.score || rescored.pass != x.pass || rescored.fail_reason != x.fail_reason)
-    return fail(where + ": the recorded score " + G(x.score) + (x.pass ? " (pass)" : " (fail)") +
-                " does not follow from its metrics: " + G(rescored.score) + (rescored.pass ? " (pass)" : " (fail)"));
-  if (v.score.score != x.score || v.score.pass != x.pass)
-    return fail(where + ": score recorded " + G(x.score) + ", re-simulated " + G(v.score.score));
-  Print(io.out, "%s: verified: %zu state hashes over %lld steps, %zu metrics, score %.1f (%s)%s\n%s\n", where.c_str(),
-        x.hashes.size(), static_cast<long long>(x.steps), rm.size(), x.score, x.pass ? "pass" : "fail", build.c_str(),
-        said.c_str());
+  const VerifyOutcome v = VerifyRecord(r.value(), where, reg ? &*reg : nullptr);
+  if (!v.verified) return fail(v.text);
+  Print(io.out, "%s\n%s\n", v.text.c_str(), v.checked.c_str());
   return 0;
 }
 

@@ -480,6 +480,53 @@ XrayAnatomy BuildXrayAnatomy(const sim::Anatomy& anatomy, uint64_t seed) {
   return xa;
 }
 
+void AddInstrument(const sim::DeviceDesc& d, const std::vector<Vec3>& p, const std::vector<double>& s, bool released,
+                   XrayFrame& frame) {
+  if (p.size() < 2 || s.size() != p.size()) return;
+  std::vector<XrayTube> layers;
+  // split the polyline where the materials change, so a 1 mm marker band is its own piece
+  std::vector<double> cuts;
+  for (const auto& r : d.radiopaque) cuts.insert(cuts.end(), {r.from_mm * 1e-3, r.to_mm * 1e-3});
+  for (const auto& b : d.braids) cuts.insert(cuts.end(), {b.from_mm * 1e-3, b.to_mm * 1e-3});
+  std::vector<Vec3> q{p[0]};
+  std::vector<double> qs{s[0]};
+  for (size_t i = 0; i + 1 < p.size(); ++i) {
+    std::vector<double> inner;
+    for (double c : cuts)
+      if (c > s[i] + 1e-5 && c < s[i + 1] - 1e-5) inner.push_back(c);
+    std::sort(inner.begin(), inner.end());
+    for (double c : inner) {
+      const double f = (c - s[i]) / (s[i + 1] - s[i]);
+      q.push_back(p[i] + (p[i + 1] - p[i]) * f);
+      qs.push_back(c);
+    }
+    q.push_back(p[i + 1]);
+    qs.push_back(s[i + 1]);
+  }
+  // one polyline per layer kind: layers at each piece's middle, drawn as separate tubes
+  std::vector<XrayTube> geom;
+  const size_t m = q.size() - 1;
+  AddPolyline(q, std::vector<float>(m, 1), std::vector<float>(m, 0), std::vector<float>(m, 1), geom);
+  size_t qi = 0;
+  for (XrayTube& g : geom) {
+    while (qi + 1 < q.size() && !(F(q[qi]).x == g.p0.x && F(q[qi]).y == g.p0.y && F(q[qi]).z == g.p0.z)) ++qi;
+    const double mid = qi + 1 < q.size() ? 0.5 * (qs[qi] + qs[qi + 1]) : qs[qi];
+    layers.clear();
+    DeviceLayers(d, mid, layers, released);
+    for (XrayTube l : layers) {
+      l.p0 = g.p0, l.p1 = g.p1, l.n0 = g.n0, l.n1 = g.n1;
+      frame.devices.push_back(l);
+    }
+  }
+  InstrumentLine line;
+  for (const Vec3& v : p) line.points.push_back(F(v));
+  line.radius = float(d.outer_diameter_mm * 0.5e-3);
+  line.kind = d.kind;
+  for (const auto& r : d.radiopaque)
+    if (r.material.find("loaded") == std::string::npos) line.markers.push_back({float(r.from_mm * 1e-3), float(r.to_mm * 1e-3)});
+  frame.instruments.push_back(std::move(line));
+}
+
 void FillXrayFrame(const sim::World& world, const XrayAnatomy& xa, XrayFrame& frame) {
   const sim::ContrastModel& contrast = world.procedure().contrast();
   frame.vessel_mu.resize(xa.vessels.size());
@@ -506,11 +553,9 @@ void FillXrayFrame(const sim::World& world, const XrayAnatomy& xa, XrayFrame& fr
   double lead_depth = 0;
   for (int k = 0; k < sim::kMaxInstruments; ++k)
     if (world.instrument(k).present) lead_depth = std::max(lead_depth, world.instrument(k).depth);
-  std::vector<XrayTube> layers;
   for (int k = 0; k < sim::kMaxInstruments; ++k) {
     const sim::InstrumentState& is = world.instrument(k);
     if (!is.present || !is.device) continue;
-    const sim::DeviceDesc& d = *is.device;
     const double offset = lead_depth - is.depth;
     std::vector<Vec3> p;
     std::vector<double> s;
@@ -521,48 +566,7 @@ void FillXrayFrame(const sim::World& world, const XrayAnatomy& xa, XrayFrame& fr
       p.push_back(world.node(i));
       s.push_back(std::max(0.0, si));
     }
-    if (p.size() < 2) continue;
-    // split the polyline where the materials change, so a 1 mm marker band is its own piece
-    std::vector<double> cuts;
-    for (const auto& r : d.radiopaque) cuts.insert(cuts.end(), {r.from_mm * 1e-3, r.to_mm * 1e-3});
-    for (const auto& b : d.braids) cuts.insert(cuts.end(), {b.from_mm * 1e-3, b.to_mm * 1e-3});
-    std::vector<Vec3> q{p[0]};
-    std::vector<double> qs{s[0]};
-    for (size_t i = 0; i + 1 < p.size(); ++i) {
-      std::vector<double> inner;
-      for (double c : cuts)
-        if (c > s[i] + 1e-5 && c < s[i + 1] - 1e-5) inner.push_back(c);
-      std::sort(inner.begin(), inner.end());
-      for (double c : inner) {
-        const double f = (c - s[i]) / (s[i + 1] - s[i]);
-        q.push_back(p[i] + (p[i + 1] - p[i]) * f);
-        qs.push_back(c);
-      }
-      q.push_back(p[i + 1]);
-      qs.push_back(s[i + 1]);
-    }
-    // one polyline per layer kind: layers at each piece's middle, drawn as separate tubes
-    std::vector<XrayTube> geom;
-    const size_t m = q.size() - 1;
-    AddPolyline(q, std::vector<float>(m, 1), std::vector<float>(m, 0), std::vector<float>(m, 1), geom);
-    size_t qi = 0;
-    for (XrayTube& g : geom) {
-      while (qi + 1 < q.size() && !(F(q[qi]).x == g.p0.x && F(q[qi]).y == g.p0.y && F(q[qi]).z == g.p0.z)) ++qi;
-      const double mid = qi + 1 < q.size() ? 0.5 * (qs[qi] + qs[qi + 1]) : qs[qi];
-      layers.clear();
-      DeviceLayers(d, mid, layers, world.procedure().therapy().released[k]);
-      for (XrayTube l : layers) {
-        l.p0 = g.p0, l.p1 = g.p1, l.n0 = g.n0, l.n1 = g.n1;
-        frame.devices.push_back(l);
-      }
-    }
-    InstrumentLine line;
-    for (const Vec3& v : p) line.points.push_back(F(v));
-    line.radius = float(d.outer_diameter_mm * 0.5e-3);
-    line.kind = d.kind;
-    for (const auto& r : d.radiopaque)
-      if (r.material.find("loaded") == std::string::npos) line.markers.push_back({float(r.from_mm * 1e-3), float(r.to_mm * 1e-3)});
-    frame.instruments.push_back(std::move(line));
+    AddInstrument(*is.device, p, s, world.procedure().therapy().released[k], frame);
   }
   frame.devices.insert(frame.devices.end(), frame.struts.begin(), frame.struts.end());
 }

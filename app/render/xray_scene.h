@@ -125,6 +125,13 @@ void StentStruts(const sim::StentRecord& stent, std::vector<XrayTube>& out);
 /// instruments from the shared rod (each on the nodes it occupies), the stains at perforations.
 void FillXrayFrame(const sim::World& world, const XrayAnatomy& anatomy, XrayFrame& frame);
 
+/// One instrument into `frame`: its tubes by material (split where the materials change) and its
+/// line for the 3D view, along `points` (distal tip first, unit: m) whose arc lengths from the
+/// instrument's own tip are `s` (unit: m). FillXrayFrame calls it per slot; the replay player
+/// with a display track's centreline.
+void AddInstrument(const sim::DeviceDesc& device, const std::vector<sim::Vec3>& points, const std::vector<double>& s,
+                   bool stent_released, XrayFrame& frame);
+
 /// The layers of a catalog device at arc length s from its distal tip (unit: m) as tubes without
 /// their geometry (r_out, r_in, mu set), appended to `out` (a released stent no longer on it).
 void DeviceLayers(const sim::DeviceDesc& device, double s, std::vector<XrayTube>& out, bool stent_released = false);

@@ -23,6 +23,7 @@ assess::CurriculumRules CurriculumRulesOf(const curricula::Curriculum& c, const 
       st.after = s.unlock.after;
       st.passes_in_a_row = s.unlock.passes_in_a_row;
       st.min_score = s.unlock.min_score;
+      st.sign_off = s.unlock.sign_off;
       r.stages.push_back(std::move(st));
     }
   return r;

@@ -66,12 +66,13 @@ std::string RuleText(const StageRule& st, const std::map<std::string, const Stag
     several = several || (a && a->exercises.size() > 1);
   }
   return std::string("pass ") + (several ? "every exercise of " : "") + names + " " + Times(st.passes_in_a_row) +
-         " in a row at " + Score(st.min_score) + " or more";
+         " in a row at " + Score(st.min_score) + " or more" + (st.sign_off ? ", then an instructor's sign-off" : "");
 }
 
 }  // namespace
 
-Progress ComputeProgress(const std::vector<CurriculumRules>& curricula, const std::vector<AttemptRow>& attempts_in) {
+Progress ComputeProgress(const std::vector<CurriculumRules>& curricula, const std::vector<AttemptRow>& attempts_in,
+                         const std::vector<SignOff>& sign_offs) {
   // the attempts in the order they were made
   std::vector<const AttemptRow*> attempts;
   for (const AttemptRow& a : attempts_in) attempts.push_back(&a);
@@ -102,7 +103,16 @@ Progress ComputeProgress(const std::vector<CurriculumRules>& curricula, const st
         r.first = std::max(r.first, st.passes_in_a_row);
         r.second = std::max(r.second, st.min_score);
       }
-    // stages whose completion another stage waits for, per rule: met?
+    auto signed_off = [&](const std::string& stage) -> const SignOff* {
+      for (const SignOff& so : sign_offs)
+        if (so.curriculum == c.id && so.stage_id == stage) return &so;
+      return nullptr;
+    };
+    std::map<std::string, bool> asked;  // stages a sign-off rule waits for
+    for (const StageRule& st : c.stages)
+      if (st.sign_off)
+        for (const std::string& a : st.after) asked[a] = true;
+    // stages whose completion another stage waits for, per rule: the passes met?
     auto met_for = [&](const StageRule& next) {
       for (const std::string& a : next.after) {
         auto it = by_id.find(a);
@@ -129,7 +139,14 @@ Progress ComputeProgress(const std::vector<CurriculumRules>& curricula, const st
       sp.passes_in_a_row = st.passes_in_a_row;
       sp.min_score = st.min_score;
       sp.rule = RuleText(st, by_id);
-      const bool open = st.after.empty() || met_for(st);
+      const bool passes = st.after.empty() || met_for(st);
+      bool signs = true;
+      for (const std::string& a : st.after) signs = signs && (!st.sign_off || signed_off(a));
+      const bool open = passes && signs;
+      sp.needs_sign_off = st.sign_off && !st.after.empty();
+      sp.waiting_sign_off = passes && !signs;
+      sp.sign_off_asked = asked.count(st.stage_id) > 0;
+      if (const SignOff* so = signed_off(st.stage_id)) sp.signed_off_by = so->instructor, sp.signed_off_ms = so->at_ms;
       // judged by the strictest rule of the stages after it, else by its own
       sp.streak_needed = st.passes_in_a_row;
       sp.streak_score = st.min_score;
@@ -187,7 +204,9 @@ Result<Progress> ReadProgress(Store& store, const Actor& actor, const std::strin
   f.trainee = trainee;
   auto rows = store.ListAttempts(actor, f);
   if (!rows) return rows.error();
-  Progress p = ComputeProgress(*rules, *rows);
+  auto signs = store.ListSignOffs(actor, trainee);
+  if (!signs) return signs.error();
+  Progress p = ComputeProgress(*rules, *rows, *signs);
   p.trainee = trainee;
   return p;
 }
@@ -292,6 +311,8 @@ std::string ProgressJson(const Progress& p) {
       js["title"] = s.title;
       js["state"] = ProgressStateName(s.state);
       js["rule"] = s.rule;
+      if (s.needs_sign_off) js["waiting_sign_off"] = s.waiting_sign_off;
+      if (!s.signed_off_by.empty()) js["signed_off_by"] = s.signed_off_by;
       js["exercises"] = nlohmann::ordered_json::array();
       for (const ExerciseProgress& e : s.exercises) {
         nlohmann::ordered_json je;

@@ -462,4 +462,30 @@ std::vector<TimelineEvent> Playback::EventsBetween(double t0, double t1) const {
   return out;
 }
 
+PlaybackValues Playback::ValuesAt(double t) const {
+  PlaybackValues v;
+  v.t = std::clamp(t, 0.0, duration());
+  const auto& f = record_->frames;
+  // beam-on time: each frame stands for the interval to the next
+  for (size_t i = 0; i + 1 < f.size() && f[i].t < v.t; ++i)
+    if (f[i].fluoro || f[i].cine) v.fluoro_s += std::min<double>(f[i + 1].t, v.t) - f[i].t;
+  for (const CurveSample& c : record_->summary.curves) {
+    if (c.t > v.t) break;
+    v.contrast_mL = c.contrast_mL;
+    v.tip_force_N = c.tip_force;
+    v.peak_tip_force_N = std::max<double>(v.peak_tip_force_N, c.tip_force);
+  }
+  for (const TimelineEvent& e : record_->summary.timeline) {
+    if (e.t > v.t) continue;
+    if (e.kind == "Injection") ++v.injections;
+    else if (e.kind == "ObjectiveMet") ++v.objectives_met;
+    else if (e.kind.find("Warning") != std::string::npos || e.kind == "WrongBranch" || e.kind == "InjectionRefused" ||
+             e.kind == "WirePositionLost")
+      ++v.warnings;
+  }
+  for (const CriticalEvent& c : record_->summary.critical)
+    if (c.t <= v.t) ++v.critical;
+  return v;
+}
+
 }  // namespace assess

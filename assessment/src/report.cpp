@@ -108,7 +108,7 @@ CohortSummary Summarize(const CohortData& d) {
       r.pass = a->pass;
       rows.push_back(r);
     }
-    const Progress progress = ComputeProgress(rules, rows);
+    const Progress progress = ComputeProgress(rules, rows, t < d.sign_offs.size() ? d.sign_offs[t] : std::vector<SignOff>{});
     bool proficient = false;
     for (const TrackProgress& tp : progress.tracks)
       if (tp.title == p.track) {

@@ -38,6 +38,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <algorithm>
 #include <cstring>
@@ -264,6 +265,19 @@ ALTER TABLE exercises ADD COLUMN content_sha256 TEXT;
 ALTER TABLE replay_records ADD COLUMN mac BLOB;
 ALTER TABLE attempts ADD COLUMN journals INTEGER NOT NULL DEFAULT 0;
 CREATE TABLE store_keys(id INTEGER PRIMARY KEY CHECK(id = 1), record_key BLOB NOT NULL);
+)sql",
+    // the replay time a comment is about (issue 24: a marker on the player's timeline); a stage
+    // rule's instructor sign-off and the sign-offs given
+    R"sql(
+ALTER TABLE feedback ADD COLUMN replay_s REAL;
+ALTER TABLE curriculum_stages ADD COLUMN sign_off INTEGER NOT NULL DEFAULT 0;
+CREATE TABLE stage_signoffs(
+  trainee_id INTEGER NOT NULL REFERENCES users(id),
+  curriculum TEXT NOT NULL, stage_id TEXT NOT NULL,
+  author_id INTEGER NOT NULL REFERENCES users(id),
+  attempt_id INTEGER REFERENCES attempts(id),
+  at_ms INTEGER NOT NULL,
+  PRIMARY KEY(trainee_id, curriculum, stage_id)) WITHOUT ROWID;
 )sql",
 };
 constexpr int kSchemaVersion = static_cast<int>(sizeof(kMigrations) / sizeof(kMigrations[0]));
@@ -1310,10 +1324,11 @@ Result<AttemptDetail> Store::GetAttempt(const Actor& actor, int64_t attempt) {
   ev.Bind(1, attempt);
   while (ev.Step() == SQLITE_ROW) d.events.push_back(Event{ev.Real(0), ev.Text(1), ev.Text(2)});
   Stmt fb(impl_->db,
-          "SELECT u.name, f.at_ms, f.text FROM feedback f JOIN users u ON u.id = f.author_id WHERE f.attempt_id = ? "
+          "SELECT u.name, f.at_ms, f.text, f.replay_s FROM feedback f JOIN users u ON u.id = f.author_id WHERE f.attempt_id = ? "
           "ORDER BY f.id");
   fb.Bind(1, attempt);
-  while (fb.Step() == SQLITE_ROW) d.feedback.push_back(Feedback{fb.Text(0), fb.Int(1), fb.Text(2)});
+  while (fb.Step() == SQLITE_ROW)
+    d.feedback.push_back(Feedback{fb.Text(0), fb.Int(1), fb.Text(2), fb.IsNull(3) ? -1.0 : fb.Real(3)});
   d.record_problem = impl_->RecordProblem(attempt, &d.record_bytes, nullptr);
   d.record_ok = d.record_problem.empty();
   Stmt ej(impl_->db,
@@ -1369,7 +1384,7 @@ Result<int64_t> Store::FindRecord(const Actor& actor, const std::string& record)
                                             " may see (not stored by this database, or edited since)");
 }
 
-Status Store::AddFeedback(const Actor& actor, int64_t attempt, const std::string& text, int64_t now_ms) {
+Status Store::AddFeedback(const Actor& actor, int64_t attempt, const std::string& text, int64_t now_ms, double replay_s) {
   auto a = impl_->Resolve(actor);
   if (!a) return a.error();
   auto o = impl_->Owner(attempt);
@@ -1377,13 +1392,79 @@ Status Store::AddFeedback(const Actor& actor, int64_t attempt, const std::string
   if (a->role == Role::Trainee || !impl_->CanSeeTrainee(*a, o->first))
     return Denied(a->name + " (" + RoleName(a->role) + ") may not give feedback on attempt " + std::to_string(attempt) +
                   ": only an instructor of the trainee's cohort, a director or an admin");
-  if (text.empty()) return MakeError(ErrorCode::InvalidArgument, "feedback on attempt " + std::to_string(attempt) + " is empty");
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos)
+    return MakeError(ErrorCode::InvalidArgument, "feedback on attempt " + std::to_string(attempt) + " is empty");
+  if (replay_s != -1) {
+    // a time within the attempt's procedure (its procedure_time_s, when it has one)
+    double end_s = -1;
+    Stmt m(impl_->db, "SELECT value FROM attempt_metrics WHERE attempt_id = ? AND name = 'procedure_time_s'");
+    m.Bind(1, attempt);
+    if (m.Step() == SQLITE_ROW) end_s = m.Real(0);
+    if (!std::isfinite(replay_s) || replay_s < 0 || (end_s >= 0 && replay_s > end_s + 0.5)) {
+      char b[160];
+      std::snprintf(b, sizeof b, "the replay time %g s of feedback on attempt %lld is outside the attempt (0 to %g s)", replay_s,
+                    static_cast<long long>(attempt), end_s >= 0 ? end_s : 0.0);
+      return MakeError(ErrorCode::InvalidArgument, end_s >= 0 ? b : "the replay time of feedback must be a time >= 0 s");
+    }
+  }
   return impl_->Write("adding feedback", [&]() -> Status {
-    Stmt s(impl_->db, "INSERT INTO feedback(attempt_id, author_id, at_ms, text) VALUES(?,?,?,?)");
+    Stmt s(impl_->db, "INSERT INTO feedback(attempt_id, author_id, at_ms, text, replay_s) VALUES(?,?,?,?,?)");
     s.Bind(1, attempt).Bind(2, a->id).Bind(3, now_ms).Bind(4, text);
+    if (replay_s != -1) s.Bind(5, replay_s);
+    else s.BindNull(5);
     if (auto e = impl_->Done(s, "adding feedback"); !e) return e;
     return impl_->Audit(a->id, "feedback", "attempt " + std::to_string(attempt));
   });
+}
+
+Status Store::SignOffStage(const Actor& actor, int64_t attempt, const std::string& curriculum, const std::string& stage_id,
+                           int64_t now_ms) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  auto o = impl_->Owner(attempt);
+  if (!o) return o.error();
+  if (a->role != Role::Instructor || !impl_->CanSeeTrainee(*a, o->first))
+    return Denied(a->name + " (" + RoleName(a->role) + ") may not sign off the stage of attempt " + std::to_string(attempt) +
+                  ": only an instructor who teaches the trainee");
+  Stmt st(impl_->db, "SELECT title FROM curriculum_stages WHERE curriculum = ? AND stage_id = ?");
+  st.Bind(1, curriculum).Bind(2, stage_id);
+  if (st.Step() != SQLITE_ROW)
+    return MakeError(ErrorCode::NotFound, "no stage " + Q(stage_id) + " in a registered curriculum " + Q(curriculum));
+  const std::string title = st.Text(0);
+  st.Reset();
+  Stmt had(impl_->db,
+           "SELECT u.name, s.at_ms FROM stage_signoffs s JOIN users u ON u.id = s.author_id WHERE s.trainee_id = ? AND "
+           "s.curriculum = ? AND s.stage_id = ?");
+  had.Bind(1, o->first).Bind(2, curriculum).Bind(3, stage_id);
+  if (had.Step() == SQLITE_ROW)
+    return MakeError(ErrorCode::InvalidArgument, "stage " + Q(title) + " is already signed off for this trainee (by " +
+                                                     had.Text(0) + ")");
+  had.Reset();
+  return impl_->Write("signing off a stage", [&]() -> Status {
+    Stmt s(impl_->db,
+           "INSERT INTO stage_signoffs(trainee_id, curriculum, stage_id, author_id, attempt_id, at_ms) VALUES(?,?,?,?,?,?)");
+    s.Bind(1, o->first).Bind(2, curriculum).Bind(3, stage_id).Bind(4, a->id).Bind(5, attempt).Bind(6, now_ms);
+    if (auto e = impl_->Done(s, "signing off a stage"); !e) return e;
+    return impl_->Audit(a->id, "sign off", curriculum + ":" + stage_id + " attempt " + std::to_string(attempt));
+  });
+}
+
+Result<std::vector<SignOff>> Store::ListSignOffs(const Actor& actor, const std::string& trainee) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  auto t = impl_->UserId(trainee);
+  if (!t) return t.error();
+  if (!impl_->CanSeeTrainee(*a, *t)) return Denied(a->name + " may not see the sign-offs of " + trainee);
+  Stmt s(impl_->db,
+         "SELECT s.curriculum, s.stage_id, coalesce(c.title, s.stage_id), u.name, s.at_ms, coalesce(s.attempt_id, 0) FROM "
+         "stage_signoffs s JOIN users u ON u.id = s.author_id LEFT JOIN curriculum_stages c ON c.curriculum = s.curriculum "
+         "AND c.stage_id = s.stage_id WHERE s.trainee_id = ? ORDER BY s.at_ms, s.curriculum, s.stage_id");
+  s.Bind(1, *t);
+  std::vector<SignOff> out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) out.push_back(SignOff{s.Text(0), s.Text(1), s.Text(2), s.Text(3), s.Int(4), s.Int(5)});
+  if (rc != SQLITE_DONE) return impl_->Err(rc, "reading sign-offs");
+  return out;
 }
 
 // [SECTION] jigsaw
@@ -1525,6 +1606,13 @@ Result<CohortData> Store::ReadCohort(const Actor& actor, const std::string& coho
   auto rules = ReadCurricula(actor);
   if (!rules) return rules.error();
   d.curricula = std::move(*rules);
+  // the trainees' stage sign-offs (a "sign_off" rule waits for them)
+  d.sign_offs.resize(d.trainees.size());
+  for (size_t t = 0; t < d.trainees.size(); ++t) {
+    auto so = ListSignOffs(actor, d.trainees[t]);
+    if (!so) return so.error();
+    d.sign_offs[t] = std::move(*so);
+  }
   return d;
 }
 
@@ -1617,13 +1705,13 @@ Status Store::RegisterCurriculum(const Actor& actor, const CurriculumRules& c) {
     if (auto e = impl_->Done(h, "registering curriculum '" + c.id + "'"); !e) return e;
     Stmt s(impl_->db,
            "INSERT INTO curriculum_stages(curriculum, stage_id, track_seq, track_id, track_title, seq, title, "
-           "passes_in_a_row, min_score) VALUES(?,?,?,?,?,?,?,?,?)");
+           "passes_in_a_row, min_score, sign_off) VALUES(?,?,?,?,?,?,?,?,?,?)");
     Stmt it(impl_->db, "INSERT INTO curriculum_stage_items(curriculum, stage_id, kind, seq, ref, title) VALUES(?,?,?,?,?,?)");
     for (const StageRule& st : c.stages) {
       const int64_t track_seq = std::find(tracks.begin(), tracks.end(), st.track_id) - tracks.begin();
       s.Reset();
       s.Bind(1, c.id).Bind(2, st.stage_id).Bind(3, track_seq).Bind(4, st.track_id).Bind(5, st.track_title);
-      s.Bind(6, st.seq).Bind(7, st.title).Bind(8, st.passes_in_a_row).Bind(9, st.min_score);
+      s.Bind(6, st.seq).Bind(7, st.title).Bind(8, st.passes_in_a_row).Bind(9, st.min_score).Bind(10, int64_t{st.sign_off});
       if (auto e = impl_->Done(s, "registering stage '" + st.stage_id + "'"); !e) return e;
       auto items = [&](const char* kind, const std::vector<std::string>& refs, const std::vector<std::string>* titles) -> Status {
         for (size_t i = 0; i < refs.size(); ++i) {
@@ -1650,7 +1738,7 @@ Result<std::vector<CurriculumRules>> Store::ReadCurricula(const Actor& actor) {
   while ((rc = h.Step()) == SQLITE_ROW) out.push_back(CurriculumRules{h.Text(0), h.Text(1), {}});
   if (rc != SQLITE_DONE) return impl_->Err(rc, "reading the curricula");
   Stmt s(impl_->db,
-         "SELECT stage_id, track_id, track_title, seq, title, passes_in_a_row, min_score FROM curriculum_stages "
+         "SELECT stage_id, track_id, track_title, seq, title, passes_in_a_row, min_score, sign_off FROM curriculum_stages "
          "WHERE curriculum = ? ORDER BY track_seq, seq");
   Stmt it(impl_->db, "SELECT kind, ref, title FROM curriculum_stage_items WHERE curriculum = ? AND stage_id = ? ORDER BY kind, seq");
   for (CurriculumRules& c : out) {
@@ -1665,6 +1753,7 @@ Result<std::vector<CurriculumRules>> Store::ReadCurricula(const Actor& actor) {
       st.title = s.Text(4);
       st.passes_in_a_row = static_cast<int>(s.Int(5));
       st.min_score = s.Real(6);
+      st.sign_off = s.Int(7) != 0;
       it.Reset();
       it.Bind(1, c.id).Bind(2, st.stage_id);
       while (it.Step() == SQLITE_ROW) {
@@ -1712,13 +1801,14 @@ Result<std::vector<AttemptFeedback>> Store::ListFeedback(const Actor& actor, con
   if (!t) return t.error();
   if (!impl_->CanSeeTrainee(*a, *t)) return Denied(a->name + " may not see the feedback of " + trainee);
   Stmt s(impl_->db,
-         "SELECT f.attempt_id, e.exercise_id, u.name, f.at_ms, f.text FROM feedback f JOIN attempts at ON at.id = "
+         "SELECT f.attempt_id, e.exercise_id, u.name, f.at_ms, f.text, f.replay_s FROM feedback f JOIN attempts at ON at.id = "
          "f.attempt_id JOIN exercises e ON e.id = at.exercise_ref JOIN users u ON u.id = f.author_id WHERE at.user_id = ? "
          "ORDER BY f.at_ms DESC, f.id DESC LIMIT ?");
   s.Bind(1, *t).Bind(2, static_cast<int64_t>(std::max(limit, 0)));
   std::vector<AttemptFeedback> out;
   int rc;
-  while ((rc = s.Step()) == SQLITE_ROW) out.push_back(AttemptFeedback{s.Int(0), s.Text(1), Feedback{s.Text(2), s.Int(3), s.Text(4)}});
+  while ((rc = s.Step()) == SQLITE_ROW)
+    out.push_back(AttemptFeedback{s.Int(0), s.Text(1), Feedback{s.Text(2), s.Int(3), s.Text(4), s.IsNull(5) ? -1.0 : s.Real(5)}});
   if (rc != SQLITE_DONE) return impl_->Err(rc, "reading feedback");
   return out;
 }

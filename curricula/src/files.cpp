@@ -395,7 +395,8 @@ sim::Result<Curriculum> ParseCurriculum(const std::string& text, const std::stri
       bool explicit_after = false;
       if (unlock.present()) {
         int64_t passes = st.unlock.passes_in_a_row;
-        if (!unlock.OnlyKeys({"after", "passes_in_a_row", "min_score"}) ||
+        if (!unlock.OnlyKeys({"after", "passes_in_a_row", "min_score", "sign_off"}) ||
+            !unlock.Bool("sign_off", st.unlock.sign_off, Need::Optional) ||
             !StringList(unlock, "after", st.unlock.after, Need::Optional) ||
             !unlock.Integer("passes_in_a_row", sim::IntegerSpec{"passes in a row", 1, 100}, passes, Need::Optional) ||
             !unlock.Number("min_score", sim::NumberSpec{"minimum score", "", 0, 100}, st.unlock.min_score, Need::Optional))
@@ -404,6 +405,10 @@ sim::Result<Curriculum> ParseCurriculum(const std::string& text, const std::stri
         explicit_after = unlock.Has("after");
       }
       if (!explicit_after && s > 0) st.unlock.after = {track.stages.back().id};
+      if (st.unlock.sign_off && st.unlock.after.empty()) {
+        unlock.Fail("sign_off", "a sign-off is of the stages this one comes after, and it comes after none");
+        return fail();
+      }
       track.stages.push_back(st);
     }
     c.tracks.push_back(track);

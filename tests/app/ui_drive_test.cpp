@@ -14,6 +14,7 @@
 #include "assess/progression.h"
 #include "assess/replay.h"
 #include "assess/store.h"
+#include "cli/exercise_run.h"
 #include "session/shipped.h"
 #include "cli_run.h"
 
@@ -22,7 +23,7 @@ using apptest::Irsim;
 namespace {
 
 const std::string kEvents = std::string(IRSIM_SOURCE_DIR) + "/tests/app/ui/";
-const std::string kAdminPw = "pw-admin-123", kTraineePw = "trainee-pw-1";
+const std::string kAdminPw = "pw-admin-123", kTraineePw = "trainee-pw-1", kInstructorPw = "instr-pw-1";
 
 class UiDrive : public ::testing::Test {
  protected:
@@ -86,7 +87,52 @@ class UiDrive : public ::testing::Test {
     EXPECT_EQ(v.code, 0) << v.all();
   }
 
+  // tom's attempt of pci-diagnostic-left played by its contrast-limit novice script (a critical
+  // error at 64.4 s), stored with its record as `irsim run --as tom` stores it; ines teaches tom
+  // and ann (cohort c1), ivan teaches nobody; ann has an attempt of her own (attempt 2)
+  void MakeReviewDb() {
+    MakeDb();
+    static const app::ExerciseRunResult run = [] {
+      auto ex = app::FindExercise("pci-diagnostic-left");
+      auto r = app::RunExercise(ex.value().exercise,
+                                app::CurriculaDir() + "/exercises/pci-diagnostic-left.novice-contrast-limit.txt");
+      return r.ok() ? std::move(r.value()) : app::ExerciseRunResult{};
+    }();
+    ASSERT_FALSE(run.summary.critical.empty()) << "the novice run ends in its critical error";
+    auto s = assess::Store::Open(db_);
+    ASSERT_TRUE(s.ok());
+    auto admin = s->Login("root", kAdminPw, 0);
+    ASSERT_TRUE(admin.ok());
+    ASSERT_TRUE(s->AddUser(*admin, "ines", assess::Role::Instructor, kInstructorPw).ok());
+    ASSERT_TRUE(s->AddUser(*admin, "ivan", assess::Role::Instructor, kInstructorPw).ok());
+    ASSERT_TRUE(s->AddCohort(*admin, "c1", "ines").ok());
+    ASSERT_TRUE(s->AddToCohort(*admin, "c1", "tom").ok());
+    ASSERT_TRUE(s->AddUser(*admin, "ann", assess::Role::Trainee, kTraineePw, "c1").ok());
+    assess::BulkAttempt tom{"tom", "pci-diagnostic-left", 1, 1782864000000, app::StoreResult(run)};
+    tom.result.end_ms = tom.start_ms + 70000;
+    assess::BulkAttempt ann = tom;
+    ann.trainee = "ann";
+    ann.start_ms += 3600000;
+    ann.result.end_ms += 3600000;
+    ASSERT_TRUE(s->BulkAddAttempts(*admin, {tom, ann}).ok());
+    critical_t_ = run.summary.critical.front().t;
+  }
+
+  // `irsim ui-snapshot --screen player` as `who` (the password on standard input)
+  int SnapshotPlayer(const std::string& who, const std::string& pw, int64_t attempt, std::string* said) {
+    std::ofstream(dir_ + "/pw") << pw << "\n";
+    const std::string cmd = std::string("\"") + IRSIM_EXE + "\" ui-snapshot --screen player --db " + db_ + " --as " + who +
+                            " --attempt " + std::to_string(attempt) + " --at 64.4 --out " + dir_ + "/" + who + ".png < " +
+                            dir_ + "/pw 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    char buf[512];
+    said->clear();
+    while (size_t n = fread(buf, 1, sizeof buf, p)) said->append(buf, n);
+    return pclose(p);
+  }
+
   std::string dir_, db_;
+  double critical_t_ = 0;
 };
 
 }  // namespace
@@ -299,4 +345,48 @@ TEST_F(UiDrive, AWindowKilledMidAttemptLeavesTheJournalledAttemptIncomplete) {
   auto decoded = assess::DecodeReplay(*rec, "journal");
   ASSERT_TRUE(decoded.ok()) << decoded.error().message;
   EXPECT_GT(decoded->steps, 0);
+}
+
+// Issue 24: the instructor plays tom's attempt, jumps to its critical error by its marker and
+// leaves feedback at that time (player_feedback.events); tom sees it on his home and debrief and
+// opens the player there. The store holds the comment at the critical error's replay time.
+TEST_F(UiDrive, AnInstructorLeavesFeedbackAtAReplaysCriticalErrorThatTheTraineeSees) {
+  MakeReviewDb();
+  const auto r = Drive("player_feedback.events");
+  ASSERT_EQ(r.code, 0) << r.all();
+  EXPECT_TRUE(std::filesystem::exists(dir_ + "/shots/player-feedback.png"));
+  auto s = assess::Store::Open(db_);
+  ASSERT_TRUE(s.ok());
+  auto tom = s->Login("tom", kTraineePw, 0);
+  ASSERT_TRUE(tom.ok());
+  auto d = s->GetAttempt(*tom, 1);
+  ASSERT_TRUE(d.ok()) << d.error().message;
+  ASSERT_EQ(d->feedback.size(), 1u);
+  EXPECT_EQ(d->feedback[0].author, "ines");
+  EXPECT_NEAR(d->feedback[0].replay_s, critical_t_, 1e-6) << "at the critical error the marker jumped to";
+  EXPECT_NE(d->feedback[0].text.find("contrast limit"), std::string::npos);
+  auto ann = s->Login("ann", kTraineePw, 0);
+  ASSERT_TRUE(ann.ok());
+  auto theirs = s->ListFeedback(*ann, "ann");
+  ASSERT_TRUE(theirs.ok());
+  EXPECT_TRUE(theirs->empty()) << "ann's attempt got none";
+}
+
+// The player opens only what the store lets the user see: a trainee another trainee's attempt,
+// an instructor the attempt of a trainee they do not teach, each refused with the store's reason
+// (through ui-snapshot, the window's OpenPlayer); the instructor who teaches tom opens it.
+TEST_F(UiDrive, TheReplayPlayerOpensOnlyAttemptsTheUserMaySee) {
+  MakeReviewDb();
+  std::string said;
+  EXPECT_NE(SnapshotPlayer("ann", kTraineePw, 1, &said), 0);
+  EXPECT_NE(said.find("Cannot open the replay of attempt 1: permission denied: ann may not see attempt 1: it is another trainee's"),
+            std::string::npos) << said;
+  EXPECT_NE(SnapshotPlayer("tom", kTraineePw, 2, &said), 0);
+  EXPECT_NE(said.find("permission denied: tom may not see attempt 2"), std::string::npos) << said;
+  EXPECT_NE(SnapshotPlayer("ivan", kInstructorPw, 1, &said), 0);
+  EXPECT_NE(said.find("permission denied: ivan may not see attempt 1"), std::string::npos) << said;
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/ivan.png"));
+  ASSERT_EQ(SnapshotPlayer("ines", kInstructorPw, 1, &said), 0) << said;
+  EXPECT_NE(said.find("the player screen"), std::string::npos) << said;
+  EXPECT_TRUE(std::filesystem::exists(dir_ + "/ines.png"));
 }

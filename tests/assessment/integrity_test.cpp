@@ -236,7 +236,8 @@ TEST_F(StoreTest, AnUpgradeRegistersTheShippedExercisesAndSignsTheRecords) {
   }
   // back to schema 2 as the build before this one wrote it: no content hashes, no MACs
   sqlite3* raw = Raw();
-  Exec(raw, "DROP TABLE store_keys; ALTER TABLE exercises DROP COLUMN content_sha256; ALTER TABLE replay_records DROP "
+  Exec(raw, "DROP TABLE stage_signoffs; ALTER TABLE feedback DROP COLUMN replay_s; ALTER TABLE curriculum_stages DROP COLUMN sign_off; "  // schema 5's
+              "DROP TABLE store_keys; ALTER TABLE exercises DROP COLUMN content_sha256; ALTER TABLE replay_records DROP "
             "COLUMN mac; ALTER TABLE attempts DROP COLUMN journals; PRAGMA user_version = 2");
   sqlite3_close(raw);
   OpenOptions o;

@@ -3,6 +3,8 @@
 // the rule (one pass too few, a pass under the score, passes not in a row) and fail to.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "assess/progression.h"
 #include "store_fixture.h"
 
@@ -177,4 +179,126 @@ TEST_F(StoreTest, TheStoreKeepsTheRulesAndTheProgressReadsThem) {
   // another trainee's progress is refused as their attempts are
   EXPECT_FALSE(ReadProgress(s, *s.Login("bob", kPw, 0), "tom").ok());
   EXPECT_NE(ProgressJson(*p).find("\"state\": \"open\""), std::string::npos);
+}
+
+// Issue 24: a rule with "sign_off" opens its stage only once an instructor has signed off the
+// stage it comes after. The passes alone (the script that tries the credit without the
+// instructor) leave it locked, waiting; a sign-off without the passes opens nothing either.
+TEST(Progression, ASignOffRuleNeedsThePassesAndTheInstructorsSignOff) {
+  CurriculumRules c = Core();
+  c.stages[1].sign_off = true;
+  Attempts a;
+  a.Add("left", 85).Add("left", 90).Add("right", 84).Add("right", 88);
+  const Progress passes_only = ComputeProgress({c}, a.rows);
+  EXPECT_EQ(Stage(passes_only, 1).state, ProgressState::Locked);
+  EXPECT_TRUE(Stage(passes_only, 1).waiting_sign_off);
+  EXPECT_TRUE(Stage(passes_only, 1).needs_sign_off);
+  EXPECT_TRUE(Stage(passes_only, 0).sign_off_asked);
+  EXPECT_NE(Stage(passes_only, 1).rule.find("then an instructor's sign-off"), std::string::npos) << Stage(passes_only, 1).rule;
+  const std::vector<SignOff> signed_by = {{"core", "pci-diagnostic", "Diagnostic", "ina", 5000, 4}};
+  const Progress both = ComputeProgress({c}, a.rows, signed_by);
+  EXPECT_EQ(Stage(both, 1).state, ProgressState::Open);
+  EXPECT_EQ(Stage(both, 0).signed_off_by, "ina");
+  EXPECT_FALSE(Stage(both, 1).waiting_sign_off);
+  // signed off, one pass short
+  Attempts short_one;
+  short_one.Add("left", 85).Add("left", 90).Add("right", 88);
+  const Progress sign_only = ComputeProgress({c}, short_one.rows, signed_by);
+  EXPECT_EQ(Stage(sign_only, 1).state, ProgressState::Locked);
+  EXPECT_FALSE(Stage(sign_only, 1).waiting_sign_off);
+  // another curriculum's sign-off of a stage with the same id counts for nothing
+  const Progress elsewhere = ComputeProgress({c}, a.rows, {{"other", "pci-diagnostic", "Diagnostic", "ina", 5000, 4}});
+  EXPECT_EQ(Stage(elsewhere, 1).state, ProgressState::Locked);
+}
+
+// the store keeps the rule's sign_off and the sign-offs; only an instructor who teaches the
+// trainee signs off, once, a registered stage; ReadProgress opens the stage with it
+TEST_F(StoreTest, AnInstructorWhoTeachesTheTraineeSignsOffAStageOnce) {
+  Store s = OpenCohorts();
+  Actor admin = *s.Login("root", kPw, 0);
+  CurriculumRules c = Core();
+  c.stages[1].sign_off = true;
+  ASSERT_TRUE(s.RegisterCurriculum(admin, c).ok());
+  auto rules = s.ReadCurricula(admin);
+  ASSERT_TRUE(rules.ok());
+  EXPECT_TRUE(rules->at(0).stages.at(1).sign_off);
+  EXPECT_FALSE(rules->at(0).stages.at(0).sign_off);
+  for (const char* id : {"left", "right", "stent"}) {
+    ExerciseDesc e;
+    e.exercise_id = id;
+    e.title = id;
+    e.curriculum = "Coronary";
+    ASSERT_TRUE(s.AddExercise(admin, e).ok());
+  }
+  Actor tom = *s.Login("tom", kPw, 0);
+  int64_t last = 0;
+  for (auto [id, score] : {std::pair{"left", 85.0}, {"left", 91.0}, {"right", 86.0}, {"right", 92.0}}) {
+    auto at = s.BeginAttempt(tom, id, 1, 10);
+    ASSERT_TRUE(at.ok());
+    AttemptResult r;
+    r.end_ms = 20;
+    r.score = score;
+    r.pass = true;
+    ASSERT_TRUE(s.FinishAttempt(tom, *at, r).ok());
+    last = *at;
+  }
+  auto before = ReadProgress(s, tom, "tom");
+  ASSERT_TRUE(before.ok());
+  EXPECT_EQ(before->tracks.at(0).stages.at(1).state, ProgressState::Locked);
+  EXPECT_TRUE(before->tracks.at(0).stages.at(1).waiting_sign_off);
+  // refusals, each with its reason
+  auto refused = [&](const Actor& who, const std::string& stage, const std::string& why) {
+    const Status st = s.SignOffStage(who, last, "core", stage, 100);
+    ASSERT_FALSE(st.ok()) << who.name;
+    EXPECT_NE(st.error().message.find(why), std::string::npos) << st.error().message;
+  };
+  refused(tom, "pci-diagnostic", "permission denied: tom (trainee) may not sign off");
+  refused(*s.Login("ivo", kPw, 0), "pci-diagnostic", "only an instructor who teaches the trainee");
+  refused(*s.Login("dora", kPw, 0), "pci-diagnostic", "only an instructor who teaches the trainee");
+  refused(*s.Login("ina", kPw, 0), "no-such-stage", "no stage 'no-such-stage' in a registered curriculum 'core'");
+  Actor ina = *s.Login("ina", kPw, 0);
+  ASSERT_TRUE(s.SignOffStage(ina, last, "core", "pci-diagnostic", 100).ok());
+  refused(ina, "pci-diagnostic", "is already signed off for this trainee (by ina)");
+  auto after = ReadProgress(s, tom, "tom");
+  ASSERT_TRUE(after.ok());
+  EXPECT_EQ(after->tracks.at(0).stages.at(1).state, ProgressState::Open);
+  EXPECT_EQ(after->tracks.at(0).stages.at(0).signed_off_by, "ina");
+  auto list = s.ListSignOffs(tom, "tom");
+  ASSERT_TRUE(list.ok());
+  ASSERT_EQ(list->size(), 1u);
+  EXPECT_EQ(list->at(0).stage_title, "Diagnostic coronary angiography");
+  EXPECT_EQ(list->at(0).attempt, last);
+  EXPECT_FALSE(s.ListSignOffs(*s.Login("bob", kPw, 0), "tom").ok());
+}
+
+// feedback at a replay time: kept with the comment, listed for the trainee; a time outside the
+// attempt (its procedure_time_s) or not a number is refused, and nothing is stored
+TEST_F(StoreTest, FeedbackAtAReplayTimeIsKeptAndATimeOutsideTheAttemptRefused) {
+  Store s = OpenCohorts();
+  Actor tom = *s.Login("tom", kPw, 0);
+  auto id = s.BeginAttempt(tom, "pci.engage_lmca", 1, 1000);
+  ASSERT_TRUE(id.ok());
+  AttemptResult r;
+  r.end_ms = 61000;
+  r.metrics = {{"procedure_time_s", 60, "s"}};
+  ASSERT_TRUE(s.FinishAttempt(tom, *id, r).ok());
+  Actor ina = *s.Login("ina", kPw, 0);
+  ASSERT_TRUE(s.AddFeedback(ina, *id, "the tip is not coaxial here", 2000, 41.5).ok());
+  ASSERT_TRUE(s.AddFeedback(ina, *id, "good views overall", 3000).ok());
+  for (double bad : {-1.5, 75.0, std::nan("")}) {
+    const Status st = s.AddFeedback(ina, *id, "late", 4000, bad);
+    ASSERT_FALSE(st.ok()) << bad;
+    EXPECT_NE(st.error().message.find("is outside the attempt (0 to 60 s)"), std::string::npos) << st.error().message;
+  }
+  EXPECT_FALSE(s.AddFeedback(ina, *id, "   ", 4000, 10).ok());
+  EXPECT_FALSE(s.AddFeedback(tom, *id, "self", 4000, 10).ok());
+  auto d = s.GetAttempt(tom, *id);
+  ASSERT_TRUE(d.ok());
+  ASSERT_EQ(d->feedback.size(), 2u);
+  EXPECT_DOUBLE_EQ(d->feedback[0].replay_s, 41.5);
+  EXPECT_DOUBLE_EQ(d->feedback[1].replay_s, -1);
+  auto list = s.ListFeedback(tom, "tom");
+  ASSERT_TRUE(list.ok());
+  ASSERT_EQ(list->size(), 2u);
+  EXPECT_DOUBLE_EQ(list->at(1).feedback.replay_s, 41.5);
 }

@@ -10,10 +10,11 @@ foreach(src ${BENCH_SOURCES})
   if(name STREQUAL "store_bench")
     target_link_libraries(${name} PRIVATE irsim_assessment)
   endif()
-  if(name STREQUAL "loop_bench" OR name STREQUAL "render_bench" OR name STREQUAL "ui_bench" OR name STREQUAL "app_bench")  # the real-time loop, the bridge, the renderers and the screens live in the app
+  if(name STREQUAL "loop_bench" OR name STREQUAL "render_bench" OR name STREQUAL "ui_bench" OR name STREQUAL "app_bench"
+     OR name STREQUAL "player_bench")  # the real-time loop, the bridge, the renderers and the screens live in the app
     target_link_libraries(${name} PRIVATE irsim_app)
   endif()
-  if(name STREQUAL "ui_bench" OR name STREQUAL "app_bench")  # the screens' benchmarks drive ImGui
+  if(name STREQUAL "ui_bench" OR name STREQUAL "app_bench" OR name STREQUAL "player_bench")  # the screens' benchmarks drive ImGui
     target_include_directories(${name} PRIVATE /usr/include/imgui)
     target_compile_definitions(${name} PRIVATE IRSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   endif()
@@ -21,6 +22,11 @@ foreach(src ${BENCH_SOURCES})
   set_tests_properties(${name}_smoke PROPERTIES LABELS bench-smoke TIMEOUT 600)
   list(APPEND BENCH_RUNS COMMAND ${name} --benchmark_repetitions=5 --benchmark_report_aggregates_only=true)
 endforeach()
+# the player's benchmark first makes a 10-minute attempt (minutes of CPU; kept in the temporary
+# folder for the next run): not a smoke test
+if(TEST player_bench_smoke)
+  set_tests_properties(player_bench_smoke PROPERTIES LABELS "bench-smoke;validation")
+endif()
 if(BENCH_RUNS)
   add_custom_target(bench ${BENCH_RUNS} USES_TERMINAL)
 endif()

@@ -327,3 +327,25 @@ TEST(CurriculumFile, AnExerciseInTwoStagesOrATrackTwiceIsRefused) {
 }
 
 }  // namespace
+
+// Issue 24: "sign_off" in unlock, a boolean, and only where there is a stage to sign off
+TEST(CurriculumFile, SignOffIsABooleanOfARuleWithAStageBeforeIt) {
+  json j = Curriculum();
+  j["tracks"][0]["stages"][1]["unlock"]["sign_off"] = true;
+  auto c = curricula::ParseCurriculum(j.dump(), "c.json", {"a", "b"});
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  EXPECT_TRUE(c.value().tracks[0].stages[1].unlock.sign_off);
+  EXPECT_FALSE(c.value().tracks[0].stages[0].unlock.sign_off);
+  j["tracks"][0]["stages"][1]["unlock"]["sign_off"] = "yes";
+  auto bad = curricula::ParseCurriculum(j.dump(), "c.json", {"a", "b"});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("c.json: $.tracks[0].stages[1].unlock.sign_off"), std::string::npos) << bad.error().message;
+  json first = Curriculum();
+  first["tracks"][0]["stages"][0]["unlock"] = {{"sign_off", true}};
+  auto none = curricula::ParseCurriculum(first.dump(), "c.json", {"a", "b"});
+  ASSERT_FALSE(none.ok());
+  EXPECT_NE(none.error().message.find("c.json: $.tracks[0].stages[0].unlock.sign_off: a sign-off is of the stages this one "
+                                      "comes after, and it comes after none"),
+            std::string::npos)
+      << none.error().message;
+}

@@ -6,6 +6,7 @@
 #include "session/shipped.h"
 #include "ui/atlas_screen.h"
 #include "ui/screens/screens.h"
+#include "ui/screens/player_view.h"
 #include "ui/screens/views.h"
 #include "ui/screens/widgets.h"
 
@@ -36,6 +37,9 @@ bool DrawHomeHeader(AppState& app, Router& go, const char* role) {
   if (ui::Button("Log out")) {
     go.actor.reset();
     app.progress.reset();
+    app.player.reset();
+    app.name.clear();  // the next user logs in as themselves
+    app.password.clear();
     go.Reset({Screen::Login});
     EndScreen();
     return false;
@@ -65,6 +69,11 @@ void GoHome(AppState& app, Router& go, const assess::Actor& actor) {
     app.RefreshHome(actor);
     go.Reset({Screen::Home});
   } else {
+    // the newest attempts the actor may review (the staff home's way to the player)
+    assess::AttemptFilter f;
+    auto rows = app.store->ListAttempts(actor, f);
+    app.recent.clear();
+    if (rows) app.recent.assign(rows->rbegin(), rows->rbegin() + std::min<size_t>(rows->size(), 8));
     go.Reset({Screen::StaffHome});
   }
 }
@@ -77,6 +86,10 @@ void GoDebrief(AppState& app, Router& go, int64_t attempt, const std::string& ch
   }
   app.debrief = std::move(*d);
   app.debrief_change = change;
+  // the trainee's progress, for the stage sign-off (player.cpp DrawStageSignOff)
+  app.review_progress.reset();
+  app.review_message.clear();
+  if (auto p = assess::ReadProgress(*app.store, *go.actor, app.debrief->row.trainee)) app.review_progress = std::move(*p);
   go.Push({Screen::Debrief, app.debrief->row.exercise_id, attempt});
 }
 
@@ -123,6 +136,7 @@ void DrawApp(AppState& app, Router& go) {
     case Screen::Debrief: DrawDebrief(app, go); break;
     case Screen::Practice: DrawPractice(app, go); break;
     case Screen::Atlas: DrawAtlas(app, go); break;
+    case Screen::Player: DrawPlayer(app, go); break;
   }
   DrawTask(app);
   DrawDialog(app);

@@ -10,6 +10,7 @@
 #include "curricula/files.h"
 #include "sim/device.h"
 #include "ui/atlas_screen.h"
+#include "ui/screens/player_view.h"
 #include "ui/screens/views.h"
 
 namespace app {
@@ -25,13 +26,14 @@ const char* ScreenName(Screen s) {
     case Screen::Debrief: return "debrief";
     case Screen::Practice: return "practice";
     case Screen::Atlas: return "atlas";
+    case Screen::Player: return "player";
   }
   return "login";
 }
 
 bool ParseScreen(const std::string& name, Screen* out) {
   for (Screen s : {Screen::FirstRun, Screen::Login, Screen::Home, Screen::StaffHome, Screen::Briefing, Screen::Exercise,
-                   Screen::Debrief, Screen::Practice, Screen::Atlas})
+                   Screen::Debrief, Screen::Practice, Screen::Atlas, Screen::Player})
     if (name == ScreenName(s)) {
       *out = s;
       return true;
@@ -144,6 +146,7 @@ bool AppState::busy() {
   if (task) return true;
   if (exercise && exercise->screen.opening()) return true;  // the exercise's World is being built
   if (atlas && atlas->loading()) return true;               // the atlas's anatomy is being meshed
+  if (player && player->loading()) return true;             // the replay's record and anatomy are being read
   return cards_.wait_for(std::chrono::seconds(0)) != std::future_status::ready;
 }
 

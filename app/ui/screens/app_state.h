@@ -25,8 +25,9 @@ namespace app {
 class AtlasScreen;
 class PracticeView;
 class ExerciseView;
+class PlayerView;
 
-enum class Screen { FirstRun, Login, Home, StaffHome, Briefing, Exercise, Debrief, Practice, Atlas };
+enum class Screen { FirstRun, Login, Home, StaffHome, Briefing, Exercise, Debrief, Practice, Atlas, Player };
 /// "first-run", "login", "home", ... (the names `ui-snapshot --screen` takes).
 const char* ScreenName(Screen s);
 bool ParseScreen(const std::string& name, Screen* out);
@@ -37,7 +38,8 @@ class Router {
   struct Entry {
     Screen screen = Screen::Login;
     std::string exercise;  ///< Briefing, Exercise, Debrief: the exercise id
-    int64_t attempt = 0;   ///< Debrief: the attempt shown
+    int64_t attempt = 0;   ///< Debrief, Player: the attempt shown
+    double at_s = 0;       ///< Player: the replay time the cursor opens at (unit: s)
   };
   void Push(Entry e) { stack_.push_back(std::move(e)); }
   void Replace(Entry e) {
@@ -105,6 +107,8 @@ struct AppState {
   bool RefreshHome(const assess::Actor& actor);
   std::optional<assess::AttemptDetail> debrief;
   std::string debrief_change;   ///< what the attempt did to progression, in a sentence
+  std::optional<assess::Progress> review_progress;  ///< the debrief's trainee's (stage sign-off)
+  std::string review_message;   ///< the debrief's sign-off result
 
   // a background task (login, setup): drawn as a spinner with its label until done
   struct Task {
@@ -131,6 +135,7 @@ struct AppState {
   std::unique_ptr<AtlasScreen> atlas;
   std::unique_ptr<PracticeView> practice;
   std::unique_ptr<ExerciseView> exercise;
+  std::unique_ptr<PlayerView> player;  ///< the replay player's attempt (player_view.h)
 
  private:
   int64_t frames_ = 0;

@@ -1,7 +1,7 @@
 // The debrief of a stored attempt: pass or fail and the reason in a sentence, the score, every
 // metric with its value, target, limit and points (the scoring function's, over the stored
 // metrics), the objectives with their times, the critical errors with theirs, what the attempt
-// did to progression; Retry, Back to home, and Watch replay (the player comes with part 2).
+// did to progression; Retry, Back to home, and Watch replay (player.cpp).
 #include <imgui.h>
 
 #include "assess/scoring.h"
@@ -121,8 +121,22 @@ void DrawDebrief(AppState& app, Router& go) {
   if (!d.feedback.empty()) {
     ImGui::Spacing();
     ImGui::TextUnformatted("Feedback");
-    for (const assess::Feedback& f : d.feedback) ImGui::TextWrapped("%s: %s", f.author.c_str(), f.text.c_str());
+    for (const assess::Feedback& f : d.feedback) {
+      ImGui::PushID(&f);
+      if (f.replay_s >= 0 && d.record_bytes > 0) {
+        char at[48];
+        std::snprintf(at, sizeof at, "Watch at %.1f s", f.replay_s);
+        if (ui::Button(at)) OpenPlayer(app, go, d.row.id, f.replay_s);
+        ImGui::SameLine();
+      }
+      ImGui::TextWrapped("%s: %s", f.author.c_str(), f.text.c_str());
+      ImGui::PopID();
+    }
   }
+  ImGui::Spacing();
+  if (DrawStageSignOff(app, go, d.row, app.review_progress, app.review_message) || !app.review_message.empty())
+    ui::ColoredText(app.review_message.find("signed off for") != std::string::npos ? ui::kGreen : ui::kRed, "%s",
+                    app.review_message.c_str());
   ImGui::Spacing();
   ImGui::Separator();
   if (ui::Button("Retry", x != nullptr, ImVec2(140, 32))) {
@@ -136,9 +150,12 @@ void DrawDebrief(AppState& app, Router& go) {
     go.Reset({go.actor && go.actor->role != assess::Role::Trainee ? Screen::StaffHome : Screen::Home});
   }
   ImGui::SameLine();
-  ui::Button("Watch replay", false, ImVec2(140, 32));
-  ImGui::SameLine();
-  ui::ColoredText(ui::kMuted, "the replay player comes with part 2 of the application");
+  // the player needs the attempt's record (an attempt that never journalled has none)
+  if (ui::Button("Watch replay", d.record_bytes > 0, ImVec2(140, 32))) OpenPlayer(app, go, d.row.id);
+  if (d.record_bytes == 0) {
+    ImGui::SameLine();
+    ui::ColoredText(ui::kMuted, "no replay record was stored for this attempt");
+  }
   EndScreen();
 }
 

@@ -75,7 +75,8 @@ void DrawMap(AppState& app, Router& go) {
       ui::ColoredText(StateColour(s.state), " %s", assess::ProgressStateName(s.state));
       if (s.state == assess::ProgressState::Locked) {
         ImGui::Indent(16);
-        ui::ColoredText(ui::kMuted, "Locked: %s", s.rule.c_str());
+        if (s.waiting_sign_off) ui::ColoredText(ui::kAmber, "Locked: the passes are there; waiting for an instructor's sign-off");
+        else ui::ColoredText(ui::kMuted, "Locked: %s", s.rule.c_str());
         ImGui::Unindent(16);
       }
       if (ImGui::BeginTable(s.stage_id.c_str(), 4, ImGuiTableFlags_SizingFixedFit)) {
@@ -126,10 +127,28 @@ void DrawRecent(AppState& app, Router& go) {
   ImGui::SetWindowFontScale(1.0f);
   if (app.feedback.empty()) ui::ColoredText(ui::kMuted, "No feedback yet.");
   for (const assess::AttemptFeedback& f : app.feedback) {
+    ImGui::PushID(&f);
     ui::ColoredText(ui::kMuted, "%s on attempt %lld (%s), %s:", f.feedback.author.c_str(), static_cast<long long>(f.attempt),
                     f.exercise_id.c_str(), assess::FormatDate(f.feedback.at_ms).c_str());
+    if (f.feedback.replay_s >= 0) {
+      char at[48];
+      std::snprintf(at, sizeof at, "at %.1f s of the replay", f.feedback.replay_s);
+      if (ui::Button(at)) OpenPlayer(app, go, f.attempt, f.feedback.replay_s);
+      ImGui::SameLine();
+    }
     ImGui::TextWrapped("%s", f.feedback.text.c_str());
+    ImGui::PopID();
   }
+  // the instructors' stage sign-offs (a stage rule with "sign_off" waits for one)
+  bool any = false;
+  for (const assess::TrackProgress& t : app.progress->tracks)
+    for (const assess::StageProgress& s : t.stages)
+      if (!s.signed_off_by.empty()) {
+        if (!any) ImGui::Spacing(), ImGui::TextUnformatted("Sign-offs");
+        any = true;
+        ui::ColoredText(ui::kGreen, "%s signed off by %s, %s", s.title.c_str(), s.signed_off_by.c_str(),
+                        assess::FormatDate(s.signed_off_ms).c_str());
+      }
 }
 
 }  // namespace

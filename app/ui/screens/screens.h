@@ -15,6 +15,7 @@ void DrawExercise(AppState& app, Router& go);   ///< exercise.cpp: the attempt i
 void DrawDebrief(AppState& app, Router& go);    ///< debrief.cpp
 void DrawPractice(AppState& app, Router& go);   ///< practice.cpp: free practice (the procedure screen)
 void DrawAtlas(AppState& app, Router& go);      ///< atlas.cpp
+void DrawPlayer(AppState& app, Router& go);     ///< player.cpp: the replay player of a stored attempt
 
 /// One frame of the application (between ImGui::NewFrame and ImGui::Render).
 void DrawApp(AppState& app, Router& go);
@@ -23,6 +24,21 @@ void DrawApp(AppState& app, Router& go);
 void GoHome(AppState& app, Router& go, const assess::Actor& actor);
 /// Opens the debrief of `attempt` (reads it and the progression sentence).
 void GoDebrief(AppState& app, Router& go, int64_t attempt, const std::string& change = "");
+
+/// Opens the replay player on `attempt` with its cursor at `at_s` (the debrief's Watch replay,
+/// the trainee page's attempts): the store's access rules decide (a denial is a dialog and the
+/// screen stays); the record is decoded and its anatomy built on a worker behind a progress bar.
+void OpenPlayer(AppState& app, Router& go, int64_t attempt, double at_s = 0);
+
+/// The stage sign-off of `row`'s exercise where a stage after it asks for one (the player's and
+/// the debrief's): who signed it and when, or for an instructor who teaches the trainee the
+/// "Sign off STAGE" button (its result in `message`; `progress`, the trainee's, is re-read).
+/// True when the button was pressed.
+bool DrawStageSignOff(AppState& app, Router& go, const assess::AttemptRow& row, std::optional<assess::Progress>& progress,
+                      std::string& message);
+/// The newest attempts the actor may see, each with its Watch button (the staff home's way to
+/// the player until the trainee pages list them).
+void DrawRecentReplays(AppState& app, Router& go, int count = 5);
 
 /// The first screen: first run when the database is missing or has no user, else login.
 void OpenFirstScreen(AppState& app, Router& go);

@@ -33,7 +33,7 @@ sim::Status SnapshotScreen(const SnapshotRequest& q, std::string* summary) {
   UiDriver d(*backend, app, go);
   if (!app.dialog_title.empty()) return Fail(app.dialog_title + ": " + app.dialog_text);
   const Screen s = q.screen;
-  const bool needs_actor = s == Screen::Home || s == Screen::StaffHome || s == Screen::Debrief;
+  const bool needs_actor = s == Screen::Home || s == Screen::StaffHome || s == Screen::Debrief || s == Screen::Player;
   if (!q.as.empty()) {
     if (!app.store) return Fail("no database at " + q.db);
     auto a = app.store->Login(q.as, q.password, app.NowMs());
@@ -56,6 +56,7 @@ sim::Status SnapshotScreen(const SnapshotRequest& q, std::string* summary) {
       go.Push({Screen::Briefing, q.exercise});
       if (s == Screen::Exercise) go.Push({Screen::Exercise, q.exercise});
       break;
+    case Screen::Player:
     case Screen::Debrief: {
       int64_t n = q.attempt;
       if (n == 0) {
@@ -63,11 +64,12 @@ sim::Status SnapshotScreen(const SnapshotRequest& q, std::string* summary) {
         if (go.actor->role == assess::Role::Trainee) f.trainee = go.actor->name;
         auto rows = app.store->ListAttempts(*go.actor, f);
         if (!rows) return rows.error();
-        if (rows->empty()) return Fail(q.as + " has no attempt to debrief (--attempt N)");
+        if (rows->empty()) return Fail(q.as + " has no attempt to " + (s == Screen::Player ? "replay" : "debrief") + " (--attempt N)");
         n = rows->back().id;
       }
-      GoDebrief(app, go, n);
-      if (!app.dialog_title.empty()) return Fail(app.dialog_text);
+      if (s == Screen::Player) OpenPlayer(app, go, n, q.at_s);
+      else GoDebrief(app, go, n);
+      if (!app.dialog_title.empty()) return Fail(app.dialog_title + ": " + app.dialog_text);
       break;
     }
     case Screen::Practice: go.Push({Screen::Practice}); break;

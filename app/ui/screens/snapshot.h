@@ -15,7 +15,8 @@ struct SnapshotRequest {
   std::string db;                                  ///< the database (first-run: a path without one)
   std::string as, password;                        ///< who is logged in (home, staff-home, debrief need one)
   std::string exercise = "pci-diagnostic-left";    ///< briefing, exercise
-  int64_t attempt = 0;                             ///< debrief (0: the newest the user may see)
+  int64_t attempt = 0;                             ///< debrief, player (0: the newest the user may see)
+  double at_s = 0;                                 ///< player: the replay time shown (unit: s)
   int width = 1500, height = 900;
   std::string out;                                 ///< PNG path
 };

@@ -36,6 +36,8 @@ void DrawStaffHome(AppState& app, Router& go) {
   ImGui::Spacing();
   ui::ColoredText(ui::kMuted, "The cohort, trainee, replay and report screens come with part 2 of the application.");
   ImGui::Spacing();
+  DrawRecentReplays(app, go);
+  ImGui::Spacing();
   auto cohorts = app.task ? sim::Result<std::vector<assess::CohortInfo>>(std::vector<assess::CohortInfo>{})
                           : app.store->ListCohorts(a);
   ImGui::TextUnformatted(a.role == assess::Role::Instructor ? "Cohorts you teach:" : "Cohorts:");

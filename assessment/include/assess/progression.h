@@ -12,7 +12,9 @@
 // - A stage's unlock rule (StageRule: after, passes_in_a_row, min_score) is met when every
 //   exercise of every `after` stage has had `passes_in_a_row` complete passes in a row at
 //   `min_score` or more. Once met it stays met: a later bad attempt does not lock a stage again.
-//   A stage with no `after` is open from the start.
+//   A stage with no `after` is open from the start. A rule with "sign_off" also needs each of
+//   its `after` stages signed off for the trainee by an instructor (Store::SignOffStage); until
+//   then the stage stays locked, waiting for it.
 // - A stage is *passed* when it is open and every exercise in it is passed.
 // - A track is *proficient* when every one of its stages is passed (the full-tracks issue will
 //   add its expert-benchmark rule here; nothing else defines proficient). Every exercise of a
@@ -56,6 +58,15 @@ struct StageProgress {
   int streak_needed = 1;
   double streak_score = 0;
   std::vector<ExerciseProgress> exercises;
+  /// Its unlock rule asks for the `after` stages' sign-off.
+  bool needs_sign_off = false;
+  /// Locked only for the sign-off: the passes are there.
+  bool waiting_sign_off = false;
+  /// A stage after it waits for its sign-off (so an instructor may give one) ...
+  bool sign_off_asked = false;
+  /// ... and this trainee has it: by whom ("" none).
+  std::string signed_off_by;
+  int64_t signed_off_ms = 0;
 };
 
 struct TrackProgress {
@@ -76,7 +87,8 @@ struct Progress {
 
 /// The pure function: progress through `curricula` given the trainee's attempts (any order; ids
 /// break ties of start time).
-Progress ComputeProgress(const std::vector<CurriculumRules>& curricula, const std::vector<AttemptRow>& attempts);
+Progress ComputeProgress(const std::vector<CurriculumRules>& curricula, const std::vector<AttemptRow>& attempts,
+                         const std::vector<SignOff>& sign_offs = {});
 
 /// The trainee's progress through every curriculum the store has registered (the actor must be
 /// allowed to see the trainee's attempts).

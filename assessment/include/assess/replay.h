@@ -106,6 +106,16 @@ std::string ReplayRunProblem(const ReplayRecord& r, int64_t hash_every, int64_t 
 std::string SummaryJson(const RunSummary& s);
 sim::Result<RunSummary> ParseSummaryJson(const std::string& text, const std::string& where);
 
+/// What a record says of its run up to a replay time (the player's values at its cursor).
+struct PlaybackValues {
+  double t = 0;                 ///< unit: s
+  double fluoro_s = 0;          ///< beam-on time so far, fluoroscopy and cine (unit: s)
+  double contrast_mL = 0;       ///< contrast used so far
+  double tip_force_N = 0;       ///< the tip force at t (the curve's sample at or before it)
+  double peak_tip_force_N = 0;  ///< the largest so far
+  double injections = 0, objectives_met = 0, warnings = 0, critical = 0;  ///< counts so far
+};
+
 /// Plays a record's display track: seek, step, play at a speed; the events on a timeline and the
 /// force and contrast curves over time. Needs no physics.
 class Playback {
@@ -127,6 +137,8 @@ class Playback {
   /// Timeline events in [t0, t1].
   std::vector<TimelineEvent> EventsBetween(double t0, double t1) const;
   std::span<const CurveSample> curves() const { return record_->summary.curves; }
+  /// The run up to t: the display track's beam-on frames, the curves, the timeline's counts.
+  PlaybackValues ValuesAt(double t) const;
 
  private:
   const ReplayRecord* record_;

@@ -187,6 +187,15 @@ struct Feedback {
   std::string author;
   int64_t at_ms = 0;
   std::string text;
+  double replay_s = -1;  ///< the replay time it is about (unit: s); -1: the attempt as a whole
+};
+
+/// An instructor's sign-off of a trainee's stage (a stage rule with "sign_off": true waits for it).
+struct SignOff {
+  std::string curriculum, stage_id, stage_title;
+  std::string instructor;
+  int64_t at_ms = 0;
+  int64_t attempt = 0;  ///< the attempt it was given from (0: none)
 };
 
 struct AttemptDetail {
@@ -239,6 +248,8 @@ struct StageRule {
   std::vector<std::string> after;          ///< stage ids that must be completed first ({} = open from the start)
   int passes_in_a_row = 2;                 ///< in every exercise of the `after` stages
   double min_score = 80;                   ///< each of those passes at this score or more
+  /// The `after` stages must also be signed off by an instructor (Store::SignOffStage).
+  bool sign_off = false;
 };
 struct CurriculumRules {
   std::string id, title;
@@ -265,6 +276,7 @@ struct CohortData {
   std::vector<std::string> metric_units;
   int64_t from_ms = 0, to_ms = 0;
   std::vector<CurriculumRules> curricula;      ///< the stage rules (Store::ReadCurricula)
+  std::vector<std::vector<SignOff>> sign_offs; ///< per trainee (same order): their stage sign-offs
 };
 
 struct AuditRow {
@@ -363,8 +375,15 @@ class Store {
   Result<int64_t> FindRecord(const Actor& actor, const std::string& record);
   /// Feedback on `trainee`'s attempts, newest first (who may see the attempts may see it).
   Result<std::vector<AttemptFeedback>> ListFeedback(const Actor& actor, const std::string& trainee, int limit = 20);
-  /// Instructor of the trainee's cohort, director or admin.
-  Status AddFeedback(const Actor& actor, int64_t attempt, const std::string& text, int64_t now_ms);
+  /// Instructor of the trainee's cohort, director or admin. `replay_s` (unit: s; -1 none) ties
+  /// the comment to a time of the replay, within the attempt (refused outside it).
+  Status AddFeedback(const Actor& actor, int64_t attempt, const std::string& text, int64_t now_ms, double replay_s = -1);
+  /// An instructor who teaches the attempt's trainee signs off `stage_id` of `curriculum` for
+  /// them (once; a second is refused naming who signed). The stage must be registered.
+  Status SignOffStage(const Actor& actor, int64_t attempt, const std::string& curriculum, const std::string& stage_id,
+                      int64_t now_ms);
+  /// The trainee's stage sign-offs, oldest first (who may see their attempts may see them).
+  Result<std::vector<SignOff>> ListSignOffs(const Actor& actor, const std::string& trainee);
 
   // [SECTION] jigsaw
   Status AddJigsawResult(const Actor& actor, const JigsawResult& result);

@@ -19,8 +19,11 @@
 // Curriculum file:
 //   {"format": "irsim-curriculum/1", "id", "title",
 //    "tracks": [{"id", "title", "stages": [{"id", "title", "exercises": [ID, ...],
-//                "unlock": {"after": [STAGE_ID, ...], "passes_in_a_row": 2, "min_score": 80}}]}]}
+//                "unlock": {"after": [STAGE_ID, ...], "passes_in_a_row": 2, "min_score": 80,
+//                           "sign_off": true (optional)}}]}]}
 // A stage without "after" follows the stage before it in its track (the first has none).
+// "sign_off": the stage opens only once an instructor has also signed off its `after` stages for
+// the trainee (a rule with nothing after it has nothing to sign off, and is refused).
 #pragma once
 
 #include <functional>
@@ -50,6 +53,7 @@ struct Unlock {
   std::vector<std::string> after;  ///< stage ids that must be completed first
   int passes_in_a_row = 2;         ///< in every exercise of those stages
   double min_score = 80;
+  bool sign_off = false;           ///< an instructor must sign off the `after` stages too
 };
 struct Stage {
   std::string id, title;
