@@ -1,5 +1,5 @@
-// `irsim db init|check`, `irsim user add|list`, `irsim cohort add|list`, `irsim attempts
-// list|show`, `irsim demo-db`: administration and use of the trainee database (assess/store.h)
+// `irsim db init|check`, `irsim cohort add|list`, `irsim attempts list|show`, `irsim demo-db`
+// (`irsim user ...` is in user_cmd.cpp): administration and use of the trainee database (assess/store.h)
 // from the command line. Each command that reads or changes trainee data acts as a named user
 // (--as NAME, the password the first line of standard input) and the store's access rules apply.
 #include <sys/stat.h>
@@ -19,6 +19,7 @@
 #include "cli/exercise_run.h"
 #include "session/shipped.h"
 #include "cli/store_cli.h"
+#include "session/accounts.h"
 #include "sim/script.h"
 
 namespace {
@@ -127,41 +128,6 @@ int DbRun(app::Args& args, app::Io& io) {
   if (sub == "register") return RegisterExercise(exercise, as, db, io);
   args.Fail("unknown subcommand " + sim::QuoteToken(sub) + " (init, check or register)");
   return args.Usage();
-}
-
-int UserRun(app::Args& args, app::Io& io) {
-  const std::string sub = args.Positional("subcommand (add or list)");
-  const std::string name = sub == "add" ? args.Positional("user name") : "";
-  const std::string role_s = args.Option("--role");
-  const std::string cohort = args.Option("--cohort");
-  const std::string as = args.Option("--as");
-  const std::string db = app::DbPathOption(args);
-  if (!args.Finish()) return args.Usage();
-  if (sub != "add" && sub != "list") {
-    args.Fail("unknown subcommand '" + sub + "' (add or list)");
-    return args.Usage();
-  }
-  assess::Role role = assess::Role::Trainee;
-  if (sub == "add" && !assess::ParseRole(role_s, &role)) {
-    args.Fail("--role needs trainee, instructor, director or admin, got '" + role_s + "'");
-    return args.Usage();
-  }
-  std::optional<assess::Store> s;
-  assess::Actor actor;
-  if (int rc = app::OpenAs("user", db, as, &s, &actor)) return rc;
-  if (sub == "list") {
-    auto l = s->ListUsers(actor);
-    if (!l) return Fail("user", l.error().message);
-    for (const auto& u : *l)
-      app::Print(io.out, "%s %s%s\n", u.name.c_str(), assess::RoleName(u.role), u.has_password ? "" : " (no password)");
-    return 0;
-  }
-  std::string pw;
-  if (!app::ReadSecretLine(&pw)) return Fail("user", "expected the new user's password on the second line of standard input");
-  auto id = s->AddUser(actor, name, role, pw, cohort);  // one transaction: a refused cohort adds no user
-  if (!id) return Fail("user", id.error().message);
-  app::Print(io.out, "added %s as %s%s\n", name.c_str(), assess::RoleName(role), cohort.empty() ? "" : (" in " + cohort).c_str());
-  return 0;
 }
 
 int CohortRun(app::Args& args, app::Io& io) {
@@ -290,6 +256,26 @@ int AttemptsRun(app::Args& args, app::Io& io) {
   return 0;
 }
 
+// demo-db --passwords FILE: every account but the admin gets a one-time password, written to FILE
+// (0600) in the same transaction; each user chooses their own at first login
+int DemoPasswords(assess::Store& s, const assess::Actor& admin, const std::string& db, const std::string& file, app::Io& io) {
+  auto users = s.ListUsers(admin);
+  if (!users) return Fail("demo-db", users.error().message);
+  std::vector<std::string> names;
+  for (const auto& u : *users)
+    if (u.name != admin.name) names.push_back(u.name);
+  assess::OneTimeOptions o;
+  o.before_commit = [&](const std::vector<assess::OneTimePassword>& list) {
+    return app::WritePrivateFile(file, app::OneTimePasswordsText(list, "the demo database " + db));
+  };
+  auto r = s.IssueOneTimePasswords(admin, names, o);
+  if (!r) return Fail("demo-db", r.error().message + " (the database is made; give passwords with irsim user passwd NAME --as " +
+                                     admin.name + ")");
+  app::Print(io.out, "one-time passwords of the %zu other accounts in %s (mode 0600: only you can read it); each chooses their "
+                     "own at first login\n", r->size(), file.c_str());
+  return 0;
+}
+
 int DemoDbRun(app::Args& args, app::Io& io) {
   const std::string db = args.Option("--db");
   const std::string admin = args.Option("--admin", "admin");
@@ -301,6 +287,7 @@ int DemoDbRun(app::Args& args, app::Io& io) {
   o.cohort_size = static_cast<int>(args.Integer("--cohort-size", o.cohort_size, 0, 100000));
   const bool synthetic_only = args.Flag("--synthetic-only");
   const bool experts_only = args.Flag("--experts-only");
+  const std::string passwords = args.Option("--passwords");
   if (!args.failed() && synthetic_only && experts_only)
     args.Fail("--synthetic-only (no real runs) and --experts-only (real expert runs) exclude each other");
   if (!args.Finish()) return args.Usage();
@@ -309,6 +296,8 @@ int DemoDbRun(app::Args& args, app::Io& io) {
     return args.Usage();
   }
   if (Exists(db)) return Fail("demo-db", db + " already exists (demo-db creates a new database; remove it first)");
+  if (!passwords.empty() && Exists(passwords))
+    return Fail("demo-db", passwords + " already exists (--passwords writes a new file; move the old one away)");
   std::string pw;
   if (!app::ReadSecretLine(&pw)) return Fail("demo-db", "expected the admin's password on standard input");
   std::optional<assess::Store> s;
@@ -348,6 +337,8 @@ int DemoDbRun(app::Args& args, app::Io& io) {
     }
   }
   if (auto st = assess::FillDemo(*s, *a, o); !st) return Fail("demo-db", st.error().message);
+  if (!passwords.empty())
+    if (int rc = DemoPasswords(*s, *a, db, passwords, io)) return rc;
   auto c = s->Check();
   app::Print(io.out, "created %s: %d users, %d cohorts, %d attempts (learning curves, seed %llu; %zu exercises from %d real runs of their scripts, the rest synthetic)\n",
               db.c_str(), c ? c->users : 0, c ? c->cohorts : 0,
@@ -367,11 +358,6 @@ extern const Command kDbCommand = {"db", "create (init) or check the trainee dat
               "                                                content; admin or director)\n"
               "The default database is $XDG_DATA_HOME/irsim/trainees.db (~/.local/share/irsim/trainees.db).\n",
               DbRun};
-extern const Command kUserCommand = {"user", "add or list users of the trainee database (admin only)",
-              "usage: irsim user add NAME --role trainee|instructor|director|admin [--cohort NAME] --as ADMIN [--db FILE]\n"
-              "       irsim user list --as ADMIN [--db FILE]\n"
-              "Standard input: the acting user's password, then (add) the new user's, one a line.\n",
-              UserRun};
 extern const Command kCohortCommand = {"cohort", "add or list cohorts",
               "usage: irsim cohort add NAME [--instructor NAME] --as NAME [--db FILE]   (admin or director)\n"
               "       irsim cohort list --as NAME [--db FILE]   (one cohort a line, its name first)\n"
@@ -386,9 +372,12 @@ extern const Command kAttemptsCommand = {"attempts", "list or show attempts the 
               AttemptsRun};
 extern const Command kDemoDbCommand = {"demo-db", "create a demo trainee database with synthetic cohorts",
               "usage: irsim demo-db --db FILE [--trainees N] [--attempts M] [--seed S] [--cohort-size K] [--admin NAME]\n"
-              "                     [--synthetic-only | --experts-only]\n"
-              "Refuses an existing FILE. The admin (default 'admin') password on standard input; the other\n"
-              "accounts have no password until an admin sets one. The shipped exercises' attempts come from\n"
+              "                     [--synthetic-only | --experts-only] [--passwords OUT]\n"
+              "Refuses an existing FILE. The admin (default 'admin') password on standard input. With\n"
+              "--passwords OUT every other account (the director, the instructors, the trainees) gets a\n"
+              "random one-time password, written to OUT (a new file, mode 0600); each chooses their own at\n"
+              "first login. Without it they have no password until an admin sets one\n"
+              "(irsim user passwd NAME --as ADMIN). The shipped exercises' attempts come from\n"
               "real scored runs of their expert and novice scripts (run first: a few minutes), novice runs\n"
               "early on a trainee's learning curve and the expert's once it passes; each run's replay record\n"
               "is stored once. The other exercises of the demo curriculum are synthetic learning curves\n"

@@ -214,7 +214,8 @@ int Snapshot(Args& args, Io& io) {
   const bool app_screen = screen_name != "atlas" || args.HasOption("--db") || args.HasOption("--as");
   if (app_screen) {
     if (!ParseScreen(screen_name, &which) || which == Screen::StaffHome)
-      args.Fail("--screen must be first-run, login, home, briefing, exercise, debrief, practice, atlas or procedure, not '" +
+      args.Fail("--screen must be first-run, login, home, briefing, exercise, debrief, practice, atlas, users, audit, "
+                "change-password or procedure, not '" +
                 screen_name + "'");
     const std::string db = args.Option("--db", assess::DefaultDbPath());
     const std::string as = args.Option("--as");
@@ -280,12 +281,14 @@ extern const Command kUiCommand = {"ui", "open the trainer's window (needs a dis
               "--haptic-port P lets an instrument tracker drive (app/haptic/PROTOCOL.md). --settings reads the\n"
               "calibration and the speeds (sim/instrument_io.h).\n", Window};
 extern const Command kUiSnapshotCommand = {"ui-snapshot", "render the trainer's screen offscreen to a PNG",
-              "usage: irsim ui-snapshot --out FILE.png --screen first-run|login|home|briefing|exercise|debrief|practice|atlas\n"
+              "usage: irsim ui-snapshot --out FILE.png --screen first-run|login|home|briefing|exercise|debrief|practice|atlas|\n"
+              "                                                 users|audit|change-password\n"
               "                         [--db FILE] [--as NAME] [--exercise ID] [--attempt N] [--width W] [--height H]\n"
               "       irsim ui-snapshot --out FILE.png [--screen atlas|procedure] [--anatomy NAME[:PRESET]]\n"
               "                         [--script FILE --at S | --insert ID[,ID...]] [--width W] [--height H]\n\n"
-              "The application's screens with the database's real data (home and debrief need --as NAME, the\n"
-              "password on standard input; debrief shows attempt N, default the newest; briefing and exercise\n"
+              "The application's screens with the database's real data (home, debrief, users, audit and\n"
+              "change-password need --as NAME, the password on standard input: users and audit show the\n"
+              "store's refusal to anyone it refuses; debrief shows attempt N, default the newest; briefing and exercise\n"
               "show --exercise ID, default pci-diagnostic-left). The second form:\n"
               "Renders a screen of the trainer with OSMesa (no display needed) and writes it as a PNG: the\n"
               "anatomy atlas (default), or the procedure screen at S seconds of a scripted run (stepped as\n"

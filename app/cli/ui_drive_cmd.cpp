@@ -8,6 +8,8 @@
 //   expect "TEXT"        the text is on screen
 //   expect-not "TEXT"    the text is not on screen
 //   snapshot NAME        the screen as DIR/NAME.png
+//   open "SCREEN"        go to users or audit as their buttons do, whatever the user's role (a
+//                        role without the button tries the screen anyway: the store refuses it)
 #include <imgui.h>
 
 #include <cstdio>
@@ -112,6 +114,16 @@ int Drive(Args& args, Io& io) {
           return 1;
         }
       }
+    } else if (verb == "open") {
+      if (!Quoted(rest, &text, &tail) || tail.find_first_not_of(' ') != std::string::npos || (text != "users" && text != "audit"))
+        return Print(io.err, "irsim ui-drive: %sopen needs \"users\" or \"audit\"\n", where.c_str()), 2;
+      st = d.Settle();
+      if (st && !go.actor) st = sim::MakeError(sim::ErrorCode::Invalid, "open \"" + text + "\": nobody is logged in");
+      if (st) {
+        if (text == "users") OpenUsers(app, go);
+        else OpenAudit(app, go);
+        st = d.Settle();
+      }
     } else if (verb == "key") {
       std::istringstream in(rest);
       std::string key, word;
@@ -134,7 +146,7 @@ int Drive(Args& args, Io& io) {
       st = d.Snapshot(out + "/" + rest + ".png");
       if (st) Print(io.out, "snapshot %s/%s.png\n", out.c_str(), rest.c_str());
     } else {
-      return Print(io.err, "irsim ui-drive: %sunknown action '%s' (click, type, key, wait, expect, expect-not, snapshot)\n",
+      return Print(io.err, "irsim ui-drive: %sunknown action '%s' (click, type, key, wait, expect, expect-not, snapshot, open)\n",
                    where.c_str(), verb.c_str()), 2;
     }
     if (!st) {
@@ -161,6 +173,8 @@ extern const Command kUiDriveCommand = {"ui-drive", "play a file of user actions
               "  wait S s           let the clock run\n"
               "  expect \"TEXT\"      the text is on screen (expect-not: it is not)\n"
               "  snapshot NAME      the screen as DIR/NAME.png\n"
+              "  open \"SCREEN\"      users or audit, as their buttons open them, whatever the role (the store\n"
+              "                     refuses a role it does not allow, and the screen says so)\n"
               "The clock is stepped: each frame advances the application and the simulation by 1/60 s, and\n"
               "background work (the password check, loading) is waited for, so a loaded machine changes only\n"
               "the wall time; --realtime runs on the wall clock instead. Exit 1 at the first action that fails\n"

@@ -49,6 +49,7 @@
 #include "assess/progression.h"
 #include "sim/script.h"
 #include "sql.h"
+#include "users_csv.h"
 
 namespace assess {
 
@@ -265,6 +266,11 @@ ALTER TABLE replay_records ADD COLUMN mac BLOB;
 ALTER TABLE attempts ADD COLUMN journals INTEGER NOT NULL DEFAULT 0;
 CREATE TABLE store_keys(id INTEGER PRIMARY KEY CHECK(id = 1), record_key BLOB NOT NULL);
 )sql",
+    // next: accounts an admin deactivated (attempts kept) and one-time passwords (reset, import)
+    R"sql(
+ALTER TABLE users ADD COLUMN deactivated INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE users ADD COLUMN must_change_password INTEGER NOT NULL DEFAULT 0;
+)sql",
 };
 constexpr int kSchemaVersion = static_cast<int>(sizeof(kMigrations) / sizeof(kMigrations[0]));
 
@@ -362,20 +368,29 @@ struct Store::Impl {
     return Done(s, "audit log");
   }
 
-  // the actor as this store knows it: the session must be one it issued
-  Result<Actor> Resolve(const Actor& a) {
+  // the actor as this store knows it: the session must be one it issued, of an active account
+  // whose password is not one-time (unless `one_time_ok`: the call that changes it)
+  Result<Actor> Resolve(const Actor& a, bool one_time_ok = false) {
     auto it = sessions.find(a.session);
     if (a.session == 0 || it == sessions.end() || it->second.id != a.id)
       return Denied("not logged in to " + path + " (log in first)");
-    // the role may have changed since login: read it again
-    Stmt s(db, "SELECT role FROM users WHERE id = ?");
+    // the role and the flags may have changed since login: read them again
+    Stmt s(db, "SELECT role, deactivated, must_change_password FROM users WHERE id = ?");
     s.Bind(1, a.id);
     const int rc = s.Step();
     if (rc != SQLITE_ROW) return Denied("user " + Q(it->second.name) + " no longer exists");
     Role r = Role::Trainee;
     ParseRole(s.Text(0), &r);
     it->second.role = r;
+    it->second.must_change_password = s.Int(2) != 0;
+    if (s.Int(1) != 0) return Denied("the account " + Q(it->second.name) + " has been deactivated by an admin");
+    if (it->second.must_change_password && !one_time_ok) return OneTime(it->second.name);
     return it->second;
+  }
+
+  static Error OneTime(const std::string& name) {
+    return Denied(Q(name) + " has a one-time password: choose a new one first (log in in the window, or irsim user "
+                  "passwd " + name + ")");
   }
 
   Result<int64_t> UserId(const std::string& name, Role* role = nullptr) {
@@ -677,8 +692,8 @@ struct Store::Impl {
     return std::make_pair(s.Int(0), ParseStatus(s.Text(1)));
   }
 
-  Result<Actor> Issue(int64_t id, const std::string& name, Role role) {
-    Actor a{id, name, role, 0};
+  Result<Actor> Issue(int64_t id, const std::string& name, Role role, bool must_change = false) {
+    Actor a{id, name, role, 0, must_change};
     do randombytes_buf(&a.session, sizeof a.session);
     while (a.session == 0 || sessions.count(a.session));
     sessions[a.session] = a;
@@ -922,13 +937,14 @@ Result<Actor> Store::SetupAdmin(const std::string& name, const std::string& pass
 
 Result<Actor> Store::Login(const std::string& name, const std::string& password, int64_t now_ms) {
   const Error bad = MakeError(ErrorCode::InvalidArgument, "login refused: unknown user or wrong password for " + Q(name));
-  bool found = false, has_pw = false;
+  bool found = false, has_pw = false, deactivated = false, must_change = false;
   int64_t id = 0, locked_until = 0;
   Role role = Role::Trainee;
   std::string hash;
   {
     // the read ends with this block: no statement stays open across the hash and the write
-    Stmt s(impl_->db, "SELECT id, role, pw_hash, failed_logins, locked_until_ms FROM users WHERE name = ?");
+    Stmt s(impl_->db, "SELECT id, role, pw_hash, failed_logins, locked_until_ms, deactivated, must_change_password "
+                      "FROM users WHERE name = ?");
     s.Bind(1, name);
     const int rc = s.Step();
     if (rc != SQLITE_DONE && rc != SQLITE_ROW) return impl_->Err(rc, "logging in");
@@ -939,6 +955,8 @@ Result<Actor> Store::Login(const std::string& name, const std::string& password,
       has_pw = !s.IsNull(2);
       hash = s.Text(2);
       locked_until = s.Int(4);
+      deactivated = s.Int(5) != 0;
+      must_change = s.Int(6) != 0;
     }
   }
   // one argon2id check on every path: an unknown name is not told apart by the time it takes
@@ -952,6 +970,14 @@ Result<Actor> Store::Login(const std::string& name, const std::string& password,
   if (!has_pw)
     return MakeError(ErrorCode::InvalidArgument, "login refused: account " + Q(name) +
                                                      " has no password yet (an admin sets one)");
+  // deactivated: said only to who knows the password (a guess learns nothing), and not counted
+  if (good && deactivated) {
+    if (auto st = impl_->Write("recording a login", [&] { return impl_->Audit(id, "login-deactivated", name); }); !st)
+      return st.error();
+    return MakeError(ErrorCode::InvalidArgument, "login refused: the account " + Q(name) +
+                                                     " has been deactivated by an admin (its attempts are kept; an admin "
+                                                     "can reactivate it)");
+  }
   auto st = impl_->Write("recording a login", [&]() -> Status {
     Stmt u(impl_->db, good ? "UPDATE users SET failed_logins = 0, locked_until_ms = 0 WHERE id = ?"
                            : "UPDATE users SET locked_until_ms = CASE WHEN "
@@ -964,11 +990,11 @@ Result<Actor> Store::Login(const std::string& name, const std::string& password,
   });
   if (!st) return st.error();
   if (!good) return bad;
-  return impl_->Issue(id, name, role);
+  return impl_->Issue(id, name, role, must_change);
 }
 
 Result<int64_t> Store::AddUser(const Actor& actor, const std::string& name, Role role, const std::string& password,
-                               const std::string& cohort) {
+                               const std::string& cohort, bool must_change) {
   auto a = impl_->Resolve(actor);
   if (!a) return a.error();
   if (a->role != Role::Admin) return Denied(a->name + " (" + RoleName(a->role) + ") may not add users: only an admin");
@@ -983,10 +1009,11 @@ Result<int64_t> Store::AddUser(const Actor& actor, const std::string& name, Role
   int64_t id = 0;
   auto st = impl_->Write("adding user " + Q(name), [&]() -> Status {
     if (impl_->UserId(name)) return MakeError(ErrorCode::InvalidArgument, "user " + Q(name) + " already exists");
-    Stmt s(impl_->db, "INSERT INTO users(name, role, pw_hash) VALUES(?,?,?)");
+    Stmt s(impl_->db, "INSERT INTO users(name, role, pw_hash, must_change_password) VALUES(?,?,?,?)");
     s.Bind(1, name).Bind(2, std::string(RoleName(role)));
     if (hash.empty()) s.BindNull(3);
     else s.Bind(3, hash);
+    s.Bind(4, must_change && !hash.empty() ? 1 : 0);
     if (auto e = impl_->Done(s, "adding user " + Q(name)); !e) return e;
     id = sqlite3_last_insert_rowid(impl_->db);
     if (auto e = impl_->Audit(a->id, "add-user", name + " as " + RoleName(role)); !e) return e;
@@ -999,29 +1026,48 @@ Result<int64_t> Store::AddUser(const Actor& actor, const std::string& name, Role
   return id;
 }
 
-Status Store::SetPassword(const Actor& actor, const std::string& name, const std::string& password) {
-  auto a = impl_->Resolve(actor);
+Status Store::SetPassword(const Actor& actor, const std::string& name, const std::string& password, bool must_change) {
+  auto a = impl_->Resolve(actor, /*one_time_ok=*/true);
   if (!a) return a.error();
-  if (a->role != Role::Admin) return Denied(a->name + " (" + RoleName(a->role) + ") may not set passwords: only an admin");
+  const bool own = a->name == name;
+  if (a->must_change_password && !own) return Impl::OneTime(a->name);
+  if (!own && a->role != Role::Admin)
+    return Denied(a->name + " (" + RoleName(a->role) + ") may not set the password of " + Q(name) +
+                  ": only an admin (anyone may change their own)");
   if (auto st = CheckNewPassword(name, password); !st) return st;
+  if (own) {
+    // a new password, not the one-time one again
+    Stmt s(impl_->db, "SELECT pw_hash FROM users WHERE id = ?");
+    s.Bind(1, a->id);
+    if (s.Step() == SQLITE_ROW && !s.IsNull(0) &&
+        crypto_pwhash_str_verify(s.Text(0).c_str(), password.data(), password.size()) == 0)
+      return MakeError(ErrorCode::InvalidArgument, "the new password of " + Q(name) + " is the current one: choose another");
+  }
   auto h = HashPassword(password);
   if (!h) return h.error();
-  return impl_->Write("setting the password of " + Q(name), [&]() -> Status {
+  const bool one_time = must_change && !own;
+  auto st = impl_->Write("setting the password of " + Q(name), [&]() -> Status {
     auto id = impl_->UserId(name);
     if (!id) return id.error();
-    Stmt s(impl_->db, "UPDATE users SET pw_hash = ?, failed_logins = 0, locked_until_ms = 0 WHERE id = ?");
-    s.Bind(1, *h).Bind(2, *id);
+    Stmt s(impl_->db, "UPDATE users SET pw_hash = ?, failed_logins = 0, locked_until_ms = 0, must_change_password = ? "
+                      "WHERE id = ?");
+    s.Bind(1, *h).Bind(2, one_time ? 1 : 0).Bind(3, *id);
     if (auto e = impl_->Done(s, "setting a password"); !e) return e;
-    return impl_->Audit(a->id, "set-password", name);
+    return impl_->Audit(a->id, own ? "change-password" : one_time ? "reset-password" : "set-password", name);
   });
+  if (st && own) impl_->sessions[actor.session].must_change_password = false;
+  return st;
 }
 
 Result<std::vector<UserInfo>> Store::ListUsers(const Actor& actor) {
   auto a = impl_->Resolve(actor);
   if (!a) return a.error();
   if (a->role != Role::Admin) return Denied(a->name + " (" + RoleName(a->role) + ") may not list users: only an admin");
-  Stmt s(impl_->db, "SELECT id, name, role, pw_hash IS NOT NULL FROM users ORDER BY name");
+  Stmt s(impl_->db,
+         "SELECT u.id, u.name, u.role, u.pw_hash IS NOT NULL, u.deactivated, u.must_change_password, u.locked_until_ms, "
+         "u.failed_logins, (SELECT count(*) FROM attempts a WHERE a.user_id = u.id) FROM users u ORDER BY u.name");
   std::vector<UserInfo> out;
+  std::map<int64_t, size_t> index;
   int rc;
   while ((rc = s.Step()) == SQLITE_ROW) {
     UserInfo u;
@@ -1029,9 +1075,208 @@ Result<std::vector<UserInfo>> Store::ListUsers(const Actor& actor) {
     u.name = s.Text(1);
     ParseRole(s.Text(2), &u.role);
     u.has_password = s.Int(3) != 0;
+    u.deactivated = s.Int(4) != 0;
+    u.must_change_password = s.Int(5) != 0;
+    u.locked_until_ms = s.Int(6);
+    u.failed_logins = static_cast<int>(s.Int(7));
+    u.attempts = static_cast<int>(s.Int(8));
+    index[u.id] = out.size();
     out.push_back(u);
   }
   if (rc != SQLITE_DONE) return impl_->Err(rc, "listing users");
+  Stmt m(impl_->db, "SELECT m.user_id, c.name FROM cohort_members m JOIN cohorts c ON c.id = m.cohort_id ORDER BY c.name");
+  while ((rc = m.Step()) == SQLITE_ROW)
+    if (auto it = index.find(m.Int(0)); it != index.end()) out[it->second].cohorts.push_back(m.Text(1));
+  if (rc != SQLITE_DONE) return impl_->Err(rc, "listing cohort members");
+  return out;
+}
+
+// [SECTION] account management: unlock, deactivate, roles, one-time passwords, CSV import
+
+static Error AdminOnly(const Actor& a, const std::string& what) {
+  return Denied(a.name + " (" + RoleName(a.role) + ") may not " + what + ": only an admin");
+}
+
+// active admins (inside the caller's transaction): the last one is never demoted or deactivated
+static int64_t ActiveAdmins(sqlite3* db) {
+  Stmt s(db, "SELECT count(*) FROM users WHERE role = 'admin' AND deactivated = 0");
+  return s.Step() == SQLITE_ROW ? s.Int(0) : 0;
+}
+
+// a one-time password for each name, hashed (argon2id, about 0.1 s each) outside any transaction;
+// false when `progress` cancelled
+static Result<bool> HashOneTime(const std::vector<std::string>& names, const OneTimeOptions& o,
+                                std::vector<OneTimePassword>* out, std::vector<std::string>* hashes) {
+  const int n = static_cast<int>(names.size());
+  if (o.progress && !o.progress(0, n)) return false;
+  for (int i = 0; i < n; ++i) {
+    OneTimePassword p{names[i], MakeOneTimePassword()};
+    auto h = HashPassword(p.password);
+    if (!h) return h.error();
+    out->push_back(std::move(p));
+    hashes->push_back(std::move(*h));
+    if (o.progress && !o.progress(i + 1, n)) return false;
+  }
+  return true;
+}
+
+Result<bool> Store::UnlockUser(const Actor& actor, const std::string& name, int64_t now_ms) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  if (a->role != Role::Admin) return AdminOnly(*a, "unlock accounts");
+  bool was_locked = false;
+  auto st = impl_->Write("unlocking " + Q(name), [&]() -> Status {
+    int64_t id = 0;
+    {
+      Stmt s(impl_->db, "SELECT id, locked_until_ms FROM users WHERE name = ?");
+      s.Bind(1, name);
+      if (s.Step() != SQLITE_ROW) return MakeError(ErrorCode::NotFound, "no user named " + Q(name) + " in " + impl_->path);
+      id = s.Int(0);
+      was_locked = now_ms < s.Int(1);
+    }
+    Stmt u(impl_->db, "UPDATE users SET failed_logins = 0, locked_until_ms = 0 WHERE id = ?");
+    u.Bind(1, id);
+    if (auto e = impl_->Done(u, "unlocking " + Q(name)); !e) return e;
+    return impl_->Audit(a->id, "unlock", name + (was_locked ? "" : " (was not locked)"));
+  });
+  if (!st) return st.error();
+  return was_locked;
+}
+
+Status Store::SetActive(const Actor& actor, const std::string& name, bool active) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  if (a->role != Role::Admin) return AdminOnly(*a, active ? "reactivate accounts" : "deactivate accounts");
+  if (!active && name == a->name)
+    return MakeError(ErrorCode::InvalidArgument, "an admin cannot deactivate their own account (" + Q(name) +
+                                                     "): another admin can");
+  return impl_->Write((active ? "reactivating " : "deactivating ") + Q(name), [&]() -> Status {
+    Role role = Role::Trainee;
+    auto id = impl_->UserId(name, &role);
+    if (!id) return id.error();
+    if (!active && role == Role::Admin && ActiveAdmins(impl_->db) <= 1)
+      return MakeError(ErrorCode::InvalidArgument, Q(name) + " is the last active admin: nobody could manage users");
+    Stmt u(impl_->db, "UPDATE users SET deactivated = ? WHERE id = ?");
+    u.Bind(1, active ? 0 : 1).Bind(2, *id);
+    if (auto e = impl_->Done(u, "deactivating " + Q(name)); !e) return e;
+    return impl_->Audit(a->id, active ? "reactivate" : "deactivate", name);
+  });
+}
+
+Status Store::SetRole(const Actor& actor, const std::string& name, Role role) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  if (a->role != Role::Admin) return AdminOnly(*a, "set roles");
+  if (name == a->name)
+    return MakeError(ErrorCode::InvalidArgument, "an admin cannot change their own role (" + Q(name) + "): another admin can");
+  return impl_->Write("setting the role of " + Q(name), [&]() -> Status {
+    Role old = Role::Trainee;
+    auto id = impl_->UserId(name, &old);
+    if (!id) return id.error();
+    if (old == role) return sim::Ok{};
+    if (old == Role::Admin && ActiveAdmins(impl_->db) <= 1)
+      return MakeError(ErrorCode::InvalidArgument, Q(name) + " is the last active admin: nobody could manage users");
+    {
+      // a membership is as trainee or as instructor: one that would not fit the new role is refused
+      Stmt m(impl_->db, "SELECT c.name, m.kind FROM cohort_members m JOIN cohorts c ON c.id = m.cohort_id WHERE "
+                        "m.user_id = ? ORDER BY c.name");
+      m.Bind(1, *id);
+      while (m.Step() == SQLITE_ROW)
+        if (m.Text(1) != RoleName(role))
+          return MakeError(ErrorCode::InvalidArgument, Q(name) + " is in cohort " + Q(m.Text(0)) + " as " + m.Text(1) +
+                                                           ": remove them from it before making them " + RoleName(role));
+    }
+    Stmt u(impl_->db, "UPDATE users SET role = ? WHERE id = ?");
+    u.Bind(1, std::string(RoleName(role))).Bind(2, *id);
+    if (auto e = impl_->Done(u, "setting a role"); !e) return e;
+    return impl_->Audit(a->id, "set-role", name + " as " + RoleName(role));
+  });
+}
+
+Result<UserImport> Store::ImportUsers(const Actor& actor, const std::string& csv, const UserImportOptions& o) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  if (a->role != Role::Admin) return AdminOnly(*a, "import users");
+  UserImport out;
+  std::vector<UserCsvRow> rows = ParseUsersCsv(csv, &out.problems);
+  // what needs the database: names taken, cohorts that exist
+  std::vector<std::string> create;
+  for (const UserCsvRow& r : rows) {
+    if (impl_->UserId(r.name)) out.problems.push_back({r.line, "user " + Q(r.name) + " already exists"});
+    if (r.cohort.empty() || impl_->CohortId(r.cohort)) continue;
+    if (!o.create_cohorts)
+      out.problems.push_back({r.line, "no cohort named " + Q(r.cohort) + " (create it first, or let the import create "
+                                      "missing cohorts)"});
+    else if (auto st = CheckName("cohort", r.cohort); !st)
+      out.problems.push_back({r.line, st.error().message});
+    else if (std::find(create.begin(), create.end(), r.cohort) == create.end())
+      create.push_back(r.cohort);
+  }
+  std::stable_sort(out.problems.begin(), out.problems.end(),
+                   [](const UserImportProblem& x, const UserImportProblem& y) { return x.line < y.line; });
+  if (!out.problems.empty()) return out;
+  std::vector<std::string> names, hashes;
+  for (const UserCsvRow& r : rows) names.push_back(r.name);
+  auto hashed = HashOneTime(names, o, &out.users, &hashes);
+  if (!hashed) return hashed.error();
+  if (!*hashed) {
+    out.users.clear();
+    out.cancelled = true;
+    return out;
+  }
+  auto st = impl_->Write("importing users from " + o.source, [&]() -> Status {
+    for (const std::string& c : create) {
+      if (impl_->CohortId(c)) continue;  // made by someone else meanwhile
+      Stmt s(impl_->db, "INSERT INTO cohorts(name) VALUES(?)");
+      s.Bind(1, c);
+      if (auto e = impl_->Done(s, "adding cohort " + Q(c)); !e) return e;
+      if (auto e = impl_->Audit(a->id, "add-cohort", c); !e) return e;
+      out.cohorts_created.push_back(c);
+    }
+    Stmt ins(impl_->db, "INSERT INTO users(name, role, pw_hash, must_change_password) VALUES(?,?,?,1)");
+    for (size_t i = 0; i < rows.size(); ++i) {
+      const UserCsvRow& r = rows[i];
+      if (impl_->UserId(r.name))
+        return MakeError(ErrorCode::InvalidArgument, o.source + ":" + std::to_string(r.line) + ": user " + Q(r.name) +
+                                                         " was added meanwhile; nothing was imported");
+      ins.Reset();
+      ins.Bind(1, r.name).Bind(2, std::string(RoleName(r.role))).Bind(3, hashes[i]);
+      if (auto e = impl_->Done(ins, "adding user " + Q(r.name)); !e) return e;
+      if (auto e = impl_->Audit(a->id, "add-user", r.name + " as " + RoleName(r.role)); !e) return e;
+      if (!r.cohort.empty())
+        if (auto e = impl_->AddMember(a->id, r.cohort, r.name, nullptr); !e) return e;
+    }
+    if (auto e = impl_->Audit(a->id, "import-users", std::to_string(rows.size()) + " users from " + o.source); !e) return e;
+    return o.before_commit ? o.before_commit(out.users) : Status(sim::Ok{});
+  });
+  if (!st) return st.error();
+  return out;
+}
+
+Result<std::vector<OneTimePassword>> Store::IssueOneTimePasswords(const Actor& actor, const std::vector<std::string>& names,
+                                                                  const OneTimeOptions& o) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  if (a->role != Role::Admin) return AdminOnly(*a, "set passwords");
+  for (const std::string& n : names)
+    if (auto id = impl_->UserId(n); !id) return id.error();
+  std::vector<OneTimePassword> out;
+  std::vector<std::string> hashes;
+  auto hashed = HashOneTime(names, o, &out, &hashes);
+  if (!hashed) return hashed.error();
+  if (!*hashed) return MakeError(ErrorCode::InvalidArgument, "cancelled: no password was changed");
+  auto st = impl_->Write("issuing one-time passwords", [&]() -> Status {
+    Stmt u(impl_->db, "UPDATE users SET pw_hash = ?, must_change_password = 1, failed_logins = 0, locked_until_ms = 0 "
+                      "WHERE name = ?");
+    for (size_t i = 0; i < out.size(); ++i) {
+      u.Reset();
+      u.Bind(1, hashes[i]).Bind(2, out[i].name);
+      if (auto e = impl_->Done(u, "setting the password of " + Q(out[i].name)); !e) return e;
+      if (auto e = impl_->Audit(a->id, "reset-password", out[i].name); !e) return e;
+    }
+    return o.before_commit ? o.before_commit(out) : Status(sim::Ok{});
+  });
+  if (!st) return st.error();
   return out;
 }
 
@@ -1067,6 +1312,25 @@ Status Store::AddToCohort(const Actor& actor, const std::string& cohort, const s
     return Denied(a->name + " (" + RoleName(a->role) + ") may not change cohorts: only an admin or a program director");
   return impl_->Write("adding " + Q(user) + " to cohort " + Q(cohort),
                       [&]() -> Status { return impl_->AddMember(a->id, cohort, user, nullptr); });
+}
+
+Status Store::RemoveFromCohort(const Actor& actor, const std::string& cohort, const std::string& user) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  if (a->role != Role::Admin && a->role != Role::Director)
+    return Denied(a->name + " (" + RoleName(a->role) + ") may not change cohorts: only an admin or a program director");
+  return impl_->Write("removing " + Q(user) + " from cohort " + Q(cohort), [&]() -> Status {
+    auto c = impl_->CohortId(cohort);
+    if (!c) return c.error();
+    auto u = impl_->UserId(user);
+    if (!u) return u.error();
+    Stmt d(impl_->db, "DELETE FROM cohort_members WHERE cohort_id = ? AND user_id = ?");
+    d.Bind(1, *c).Bind(2, *u);
+    if (auto e = impl_->Done(d, "removing a member"); !e) return e;
+    if (sqlite3_changes(impl_->db) == 0)
+      return MakeError(ErrorCode::InvalidArgument, Q(user) + " is not in cohort " + Q(cohort));
+    return impl_->Audit(a->id, "remove-member", cohort + ": " + user);
+  });
 }
 
 Result<std::vector<CohortInfo>> Store::ListCohorts(const Actor& actor) {
@@ -1571,16 +1835,22 @@ Result<CheckReport> Store::Check() {
   return r;
 }
 
-Result<std::vector<AuditRow>> Store::ReadAudit(const Actor& actor) {
+Result<std::vector<AuditRow>> Store::ReadAudit(const Actor& actor, const AuditFilter& f) {
   auto a = impl_->Resolve(actor);
   if (!a) return a.error();
   if (a->role != Role::Admin && a->role != Role::Director)
     return Denied(a->name + " (" + RoleName(a->role) + ") may not read the audit log: only a director or an admin");
   Stmt s(impl_->db,
          "SELECT l.at_ms, coalesce(u.name, '(system)'), l.action, l.target FROM audit_log l LEFT JOIN users u ON "
-         "u.id = l.actor_id ORDER BY l.id");
+         "u.id = l.actor_id WHERE (?1 = '' OR coalesce(u.name, '(system)') = ?1) AND (?2 = '' OR l.action = ?2) AND "
+         "(?3 = '' OR instr(lower(l.target), lower(?3)) > 0) AND (?4 = 0 OR l.at_ms >= ?4) AND (?5 = 0 OR l.at_ms < ?5) "
+         "ORDER BY l.id DESC LIMIT ?6");
+  s.Bind(1, f.actor).Bind(2, f.action).Bind(3, f.target).Bind(4, f.from_ms).Bind(5, f.to_ms);
+  s.Bind(6, static_cast<int64_t>(std::max(f.limit, 0)));
   std::vector<AuditRow> out;
-  while (s.Step() == SQLITE_ROW) out.push_back(AuditRow{s.Int(0), s.Text(1), s.Text(2), s.Text(3)});
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) out.push_back(AuditRow{s.Int(0), s.Text(1), s.Text(2), s.Text(3)});
+  if (rc != SQLITE_DONE) return impl_->Err(rc, "reading the audit log");
   return out;
 }
 

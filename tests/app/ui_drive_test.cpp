@@ -3,6 +3,7 @@
 // locked, the home with locked and open stages, a briefing, progression opening the next stage
 // once the rule is met (and not before), a debrief; then what the store holds afterwards.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -299,4 +300,116 @@ TEST_F(UiDrive, AWindowKilledMidAttemptLeavesTheJournalledAttemptIncomplete) {
   auto decoded = assess::DecodeReplay(*rec, "journal");
   ASSERT_TRUE(decoded.ok()) << decoded.error().message;
   EXPECT_GT(decoded->steps, 0);
+}
+
+// [SECTION] the admin's screens (issue 24): users and cohorts, the audit log, and who may open them
+
+namespace {
+
+class AdminDrive : public UiDrive {
+ protected:
+  // MakeDb's root and tom, the instructor ina teaching cohort A (tom in it), tom's two attempts
+  void SetUp() override {
+    UiDrive::SetUp();
+    MakeDb();
+    auto s = assess::Store::Open(db_);
+    ASSERT_TRUE(s.ok());
+    auto root = s->Login("root", kAdminPw, 0);
+    ASSERT_TRUE(root.ok());
+    ASSERT_TRUE(s->AddUser(*root, "ina", assess::Role::Instructor, "instructor-pw-1").ok());
+    ASSERT_TRUE(s->AddCohort(*root, "A", "ina").ok());
+    ASSERT_TRUE(s->AddToCohort(*root, "A", "tom").ok());
+  }
+  // the events file with $DIR replaced by the test's folder (where the test writes its CSV files)
+  apptest::CliRun DriveHere(const std::string& events) {
+    std::ifstream in(kEvents + events);
+    std::string text((std::istreambuf_iterator<char>(in)), {});
+    for (size_t at; (at = text.find("$DIR")) != std::string::npos;) text.replace(at, 4, dir_);
+    std::ofstream(dir_ + "/" + events) << text;
+    return Irsim({"ui-drive", "--events", dir_ + "/" + events, "--db", db_, "--out", dir_ + "/shots"});
+  }
+  std::vector<assess::UserInfo> Users() {
+    auto s = assess::Store::Open(db_);
+    auto root = s->Login("root", kAdminPw, 0);
+    auto l = s->ListUsers(*root);
+    return l.ok() ? *l : std::vector<assess::UserInfo>{};
+  }
+  const assess::UserInfo* User(const std::vector<assess::UserInfo>& all, const std::string& name) {
+    for (const auto& u : all)
+      if (u.name == name) return &u;
+    return nullptr;
+  }
+};
+
+}  // namespace
+
+TEST_F(AdminDrive, AnImportWithABadRowStoresNothingThenTheGoodFileImportsEveryone) {
+  std::ofstream(dir_ + "/bad.csv") << "name,role,cohort\nzoe.good,trainee,A\nbo.bad,surgeon,A\ncy.bad,trainee,Nowhere\n";
+  std::ofstream(dir_ + "/good.csv") << "name,role,cohort\nana.lima,trainee,A\nben.okafor,trainee,A\ndr.sato,instructor,A\n";
+  const auto r = DriveHere("admin_import.events");
+  ASSERT_EQ(r.code, 0) << r.all();
+  const auto users = Users();
+  EXPECT_EQ(users.size(), 6u);
+  EXPECT_EQ(User(users, "zoe.good"), nullptr) << "a good row of the refused file was stored";
+  ASSERT_NE(User(users, "ana.lima"), nullptr);
+  EXPECT_TRUE(User(users, "ana.lima")->must_change_password);
+  EXPECT_EQ(User(users, "ana.lima")->cohorts, std::vector<std::string>{"A"});
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/bad.csv.passwords"));
+  // the one-time passwords, for the admin alone; each logs in (to choose its own)
+  const std::string file = dir_ + "/good.csv.passwords";
+  struct stat st;
+  ASSERT_EQ(::stat(file.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0600u);
+  std::ifstream in(file);
+  int logins = 0;
+  auto s = assess::Store::Open(db_);
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    auto a = s->Login(line.substr(0, line.find('\t')), line.substr(line.find('\t') + 1), 0);
+    ASSERT_TRUE(a.ok()) << line << ": " << a.error().message;
+    EXPECT_TRUE(a->must_change_password);
+    ++logins;
+  }
+  EXPECT_EQ(logins, 3);
+}
+
+TEST_F(AdminDrive, AResetPasswordMustBeChangedAtTheNextLogin) {
+  const auto r = Drive("admin_reset.events");
+  ASSERT_EQ(r.code, 0) << r.all();
+  auto s = assess::Store::Open(db_);
+  EXPECT_FALSE(s->Login("tom", "temporary-pw-1", 0).ok());
+  EXPECT_FALSE(s->Login("tom", kTraineePw, 0).ok());
+  auto tom = s->Login("tom", "toms-own-pw-1", 0);
+  ASSERT_TRUE(tom.ok()) << tom.error().message;
+  EXPECT_FALSE(tom->must_change_password);
+}
+
+TEST_F(AdminDrive, ALockedUserIsUnlockedAndLogsInAtOnce) {
+  const auto r = Drive("admin_unlock.events");
+  EXPECT_EQ(r.code, 0) << r.all();
+}
+
+TEST_F(AdminDrive, ADeactivatedUserIsRefusedAndTheirAttemptsAreKept) {
+  AddAttempts({{"pci-diagnostic-left", 85}, {"pci-diagnostic-left", 60}});
+  const auto r = Drive("admin_deactivate.events");
+  ASSERT_EQ(r.code, 0) << r.all();
+  const auto users = Users();
+  ASSERT_NE(User(users, "tom"), nullptr);
+  EXPECT_TRUE(User(users, "tom")->deactivated);
+  EXPECT_EQ(User(users, "tom")->attempts, 2);
+}
+
+TEST_F(AdminDrive, ATraineeAndAnInstructorAreRefusedTheUsersAndAuditScreens) {
+  const auto r = Drive("admin_denied.events");
+  EXPECT_EQ(r.code, 0) << r.all();
+}
+
+TEST_F(AdminDrive, TheAuditLogIsFilteredByUserActionAndDate) {
+  {
+    auto s = assess::Store::Open(db_);
+    EXPECT_FALSE(s->Login("tom", "wrong-1", 0).ok());
+    EXPECT_FALSE(s->Login("tom", "wrong-2", 0).ok());
+  }
+  const auto r = Drive("admin_audit.events");
+  EXPECT_EQ(r.code, 0) << r.all();
 }

@@ -74,7 +74,9 @@ TEST_F(StoreTest, ASchemaOneFileMigratesAndKeepsItsAttempts) {
   }
   // back to schema 1 as an old build wrote it: no owner_host column
   const pid_t dead = DeadPid();
-  Exec(path_, "DROP TABLE store_keys; ALTER TABLE exercises DROP COLUMN content_sha256; ALTER TABLE replay_records DROP "
+  Exec(path_, "ALTER TABLE users DROP COLUMN deactivated; ALTER TABLE users DROP COLUMN "
+              "must_change_password; "  // the account flags' migration
+              "DROP TABLE store_keys; ALTER TABLE exercises DROP COLUMN content_sha256; ALTER TABLE replay_records DROP "
               "COLUMN mac; ALTER TABLE attempts DROP COLUMN journals; "  // schema 3's
               "ALTER TABLE attempts DROP COLUMN owner_host; PRAGMA user_version = 1; UPDATE attempts SET owner_pid = " +
                   std::to_string(dead));

@@ -236,7 +236,9 @@ TEST_F(StoreTest, AnUpgradeRegistersTheShippedExercisesAndSignsTheRecords) {
   }
   // back to schema 2 as the build before this one wrote it: no content hashes, no MACs
   sqlite3* raw = Raw();
-  Exec(raw, "DROP TABLE store_keys; ALTER TABLE exercises DROP COLUMN content_sha256; ALTER TABLE replay_records DROP "
+  Exec(raw, "ALTER TABLE users DROP COLUMN deactivated; ALTER TABLE users DROP COLUMN "
+              "must_change_password; "  // the account flags' migration
+              "DROP TABLE store_keys; ALTER TABLE exercises DROP COLUMN content_sha256; ALTER TABLE replay_records DROP "
             "COLUMN mac; ALTER TABLE attempts DROP COLUMN journals; PRAGMA user_version = 2");
   sqlite3_close(raw);
   OpenOptions o;

@@ -61,7 +61,9 @@ void OpenFirstScreen(AppState& app, Router& go) {
 
 void GoHome(AppState& app, Router& go, const assess::Actor& actor) {
   go.actor = actor;
-  if (actor.role == assess::Role::Trainee) {
+  if (actor.must_change_password) {
+    go.Reset({Screen::ChangePassword});
+  } else if (actor.role == assess::Role::Trainee) {
     app.RefreshHome(actor);
     go.Reset({Screen::Home});
   } else {
@@ -123,6 +125,9 @@ void DrawApp(AppState& app, Router& go) {
     case Screen::Debrief: DrawDebrief(app, go); break;
     case Screen::Practice: DrawPractice(app, go); break;
     case Screen::Atlas: DrawAtlas(app, go); break;
+    case Screen::ChangePassword: DrawChangePassword(app, go); break;
+    case Screen::Users: DrawUsers(app, go); break;
+    case Screen::Audit: DrawAudit(app, go); break;
   }
   DrawTask(app);
   DrawDialog(app);

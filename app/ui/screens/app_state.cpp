@@ -10,6 +10,7 @@
 #include "curricula/files.h"
 #include "sim/device.h"
 #include "ui/atlas_screen.h"
+#include "ui/screens/admin_view.h"
 #include "ui/screens/views.h"
 
 namespace app {
@@ -25,13 +26,16 @@ const char* ScreenName(Screen s) {
     case Screen::Debrief: return "debrief";
     case Screen::Practice: return "practice";
     case Screen::Atlas: return "atlas";
+    case Screen::ChangePassword: return "change-password";
+    case Screen::Users: return "users";
+    case Screen::Audit: return "audit";
   }
   return "login";
 }
 
 bool ParseScreen(const std::string& name, Screen* out) {
   for (Screen s : {Screen::FirstRun, Screen::Login, Screen::Home, Screen::StaffHome, Screen::Briefing, Screen::Exercise,
-                   Screen::Debrief, Screen::Practice, Screen::Atlas})
+                   Screen::Debrief, Screen::Practice, Screen::Atlas, Screen::ChangePassword, Screen::Users, Screen::Audit})
     if (name == ScreenName(s)) {
       *out = s;
       return true;

@@ -25,8 +25,9 @@ namespace app {
 class AtlasScreen;
 class PracticeView;
 class ExerciseView;
+struct AdminView;
 
-enum class Screen { FirstRun, Login, Home, StaffHome, Briefing, Exercise, Debrief, Practice, Atlas };
+enum class Screen { FirstRun, Login, Home, StaffHome, Briefing, Exercise, Debrief, Practice, Atlas, ChangePassword, Users, Audit };
 /// "first-run", "login", "home", ... (the names `ui-snapshot --screen` takes).
 const char* ScreenName(Screen s);
 bool ParseScreen(const std::string& name, Screen* out);
@@ -131,6 +132,7 @@ struct AppState {
   std::unique_ptr<AtlasScreen> atlas;
   std::unique_ptr<PracticeView> practice;
   std::unique_ptr<ExerciseView> exercise;
+  std::unique_ptr<AdminView> admin;  ///< the users and audit screens (admin_view.h)
 
  private:
   int64_t frames_ = 0;

@@ -15,11 +15,21 @@ void DrawExercise(AppState& app, Router& go);   ///< exercise.cpp: the attempt i
 void DrawDebrief(AppState& app, Router& go);    ///< debrief.cpp
 void DrawPractice(AppState& app, Router& go);   ///< practice.cpp: free practice (the procedure screen)
 void DrawAtlas(AppState& app, Router& go);      ///< atlas.cpp
+void DrawChangePassword(AppState& app, Router& go);  ///< login.cpp: a one-time password's replacement
+void DrawUsers(AppState& app, Router& go);      ///< users.cpp: the admin's users and cohorts
+void DrawAudit(AppState& app, Router& go);      ///< audit.cpp: the audit log
+
+/// Opens the users screen (reads what it shows; the store refuses anyone but an admin, and the
+/// screen then shows why).
+void OpenUsers(AppState& app, Router& go);
+/// Opens the audit log (director or admin; anyone else sees the store's refusal).
+void OpenAudit(AppState& app, Router& go);
 
 /// One frame of the application (between ImGui::NewFrame and ImGui::Render).
 void DrawApp(AppState& app, Router& go);
 
-/// Goes to the home the actor's role opens (and reads what it shows).
+/// Goes to the home the actor's role opens (and reads what it shows); an actor with a one-time
+/// password goes to choose their own first.
 void GoHome(AppState& app, Router& go, const assess::Actor& actor);
 /// Opens the debrief of `attempt` (reads it and the progression sentence).
 void GoDebrief(AppState& app, Router& go, int64_t attempt, const std::string& change = "");

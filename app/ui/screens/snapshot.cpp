@@ -33,7 +33,8 @@ sim::Status SnapshotScreen(const SnapshotRequest& q, std::string* summary) {
   UiDriver d(*backend, app, go);
   if (!app.dialog_title.empty()) return Fail(app.dialog_title + ": " + app.dialog_text);
   const Screen s = q.screen;
-  const bool needs_actor = s == Screen::Home || s == Screen::StaffHome || s == Screen::Debrief;
+  const bool needs_actor = s == Screen::Home || s == Screen::StaffHome || s == Screen::Debrief || s == Screen::Users ||
+                           s == Screen::Audit || s == Screen::ChangePassword;
   if (!q.as.empty()) {
     if (!app.store) return Fail("no database at " + q.db);
     auto a = app.store->Login(q.as, q.password, app.NowMs());
@@ -70,6 +71,15 @@ sim::Status SnapshotScreen(const SnapshotRequest& q, std::string* summary) {
       if (!app.dialog_title.empty()) return Fail(app.dialog_text);
       break;
     }
+    case Screen::Users:
+    case Screen::Audit:
+      if (go.top().screen == Screen::ChangePassword) break;  // a one-time password: that screen first
+      if (s == Screen::Users) OpenUsers(app, go);
+      else OpenAudit(app, go);
+      break;
+    case Screen::ChangePassword:
+      if (go.top().screen != Screen::ChangePassword) return Fail(q.as + " has no one-time password: nothing to change");
+      break;
     case Screen::Practice: go.Push({Screen::Practice}); break;
     case Screen::Atlas: go.Push({Screen::Atlas}); break;
     default: break;

@@ -13,6 +13,8 @@ void DrawStaffHome(AppState& app, Router& go) {
   const assess::Actor& a = *go.actor;
   if (!DrawHomeHeader(app, go, assess::RoleName(a.role))) return;
   if (!app.message.empty()) ui::ColoredText(ui::kGreen, "%s", app.message.c_str());
+  if (a.role == assess::Role::Admin && ui::Button("Users and cohorts")) OpenUsers(app, go);   // users.cpp
+  if (a.role != assess::Role::Instructor && ui::Button("Audit log")) OpenAudit(app, go);      // audit.cpp
   ImGui::TextUnformatted("What you can do today:");
   const std::string db = " --db " + app.options.db_path;
   auto line = [](const std::string& what, const std::string& cmd) {

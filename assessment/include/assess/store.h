@@ -11,7 +11,11 @@
 //
 // Access rules: a trainee reads only their own attempts; an instructor those of the trainees in
 // the cohorts they teach; a program director and an admin every cohort; only an admin manages
-// users (adds them, sets roles and passwords); cohorts are created by an admin or a director.
+// users (adds, imports, sets roles, resets passwords, unlocks, deactivates); any user changes
+// their own password; cohorts are created by an admin or a director. A deactivated account
+// cannot log in and its open sessions are refused; an account whose password is one-time (set by
+// an admin, an import or demo-db) logs in only to choose its own: until then every other call
+// of its session is refused with that reason.
 #pragma once
 
 #include <cstdint>
@@ -44,6 +48,9 @@ struct Actor {
   std::string name;
   Role role = Role::Trainee;
   uint64_t session = 0;
+  /// The password is one-time: the store refuses this session everything but SetPassword of its
+  /// own name (which clears it).
+  bool must_change_password = false;
 };
 
 struct ExerciseDesc;
@@ -94,6 +101,60 @@ struct UserInfo {
   std::string name;
   Role role = Role::Trainee;
   bool has_password = false;
+  bool deactivated = false;            ///< cannot log in; attempts kept
+  bool must_change_password = false;   ///< the password is one-time
+  int64_t locked_until_ms = 0;         ///< locked while the caller's clock is before this
+  int failed_logins = 0;               ///< wrong passwords in a row since the last success
+  std::vector<std::string> cohorts;    ///< the cohorts they belong to (as trainee) or teach, by name
+  int attempts = 0;
+};
+
+/// A random one-time password given to a user (import, demo-db): the user must change it at
+/// first login.
+struct OneTimePassword {
+  std::string name;
+  std::string password;
+};
+
+/// How a batch of one-time passwords is issued: argon2id hashing takes about 0.1 s a user, so
+/// `progress` (users hashed, of total; false cancels, nothing stored) lets a window show it;
+/// `before_commit` runs inside the transaction with the passwords (write them to the admin's
+/// file there: an error rolls everything back, so no user is stored whose password is lost).
+struct OneTimeOptions {
+  std::function<bool(int done, int total)> progress;
+  std::function<Status(const std::vector<OneTimePassword>&)> before_commit;
+};
+
+struct UserImportOptions : OneTimeOptions {
+  /// a cohort the file names that does not exist is created (else that row is refused)
+  bool create_cohorts = false;
+  std::string source = "CSV";   ///< the file's name, for the audit log
+};
+
+/// One refused row of a users CSV: its 1-based line in the file and why.
+struct UserImportProblem {
+  int line = 0;
+  std::string reason;
+};
+
+/// What an import did: every user with their one-time password, or (problems non-empty, or
+/// cancelled) nothing at all.
+struct UserImport {
+  std::vector<UserImportProblem> problems;
+  std::vector<OneTimePassword> users;
+  std::vector<std::string> cohorts_created;
+  bool cancelled = false;
+  bool ok() const { return problems.empty() && !cancelled; }
+};
+
+/// Which audit rows to read (empty = any); rows come newest first.
+struct AuditFilter {
+  std::string actor;        ///< the acting user's name, exactly
+  std::string action;       ///< e.g. "view", "export", "login-failed"
+  std::string target;       ///< a part of what was acted on ("attempt 12", "cohort PCI 2026 A")
+  int64_t from_ms = 0;      ///< at_ms >= from_ms (0 = no bound)
+  int64_t to_ms = 0;        ///< at_ms < to_ms (0 = no bound)
+  int limit = 2000;
 };
 
 struct Metric {
@@ -314,13 +375,34 @@ class Store {
   /// locked for kLockoutMs of the caller's clock; a success resets the count.
   Result<Actor> Login(const std::string& name, const std::string& password, int64_t now_ms);
   /// Admin only. An empty password makes an account that cannot log in until one is set. With a
-  /// `cohort`, the user joins it in the same transaction: a refused cohort adds no user.
+  /// `cohort`, the user joins it in the same transaction: a refused cohort adds no user. With
+  /// `must_change`, the password is one-time (the user chooses their own at first login).
   Result<int64_t> AddUser(const Actor& actor, const std::string& name, Role role, const std::string& password,
-                          const std::string& cohort = "");
-  /// Admin only.
-  Status SetPassword(const Actor& actor, const std::string& name, const std::string& password);
+                          const std::string& cohort = "", bool must_change = false);
+  /// An admin sets anyone's password (with `must_change` a reset: the user must choose a new one
+  /// at next login) and clears a lock; any user sets their own (it must differ from the current
+  /// one, and it ends a one-time password).
+  Status SetPassword(const Actor& actor, const std::string& name, const std::string& password, bool must_change = false);
   /// Admin only.
   Result<std::vector<UserInfo>> ListUsers(const Actor& actor);
+  /// Admin only: clears the failed-login count and the lock; true if the account was locked at `now_ms`.
+  Result<bool> UnlockUser(const Actor& actor, const std::string& name, int64_t now_ms);
+  /// Admin only: a deactivated user cannot log in (their attempts, feedback and audit rows are
+  /// kept); `active` reactivates. An admin cannot deactivate themselves or the last active admin.
+  Status SetActive(const Actor& actor, const std::string& name, bool active);
+  /// Admin only. Refused for one's own role, the last active admin, and a user whose cohorts
+  /// would not fit the new role (remove them from those cohorts first).
+  Status SetRole(const Actor& actor, const std::string& name, Role role);
+  /// Admin only: users from a CSV of `name,role,cohort` rows (an optional header line of those
+  /// words; RFC 4180 quotes; an empty cohort is none). Every bad row is refused with its line and
+  /// reason (missing or extra column, empty or bad name, unknown role, a name repeated or already
+  /// taken, a cohort that does not exist unless create_cohorts, a cohort for a director or admin),
+  /// and then nothing is stored; else all users are stored in one transaction, each with a random
+  /// one-time password.
+  Result<UserImport> ImportUsers(const Actor& actor, const std::string& csv, const UserImportOptions& options = {});
+  /// Admin only: a random one-time password for each named user, in one transaction (demo-db).
+  Result<std::vector<OneTimePassword>> IssueOneTimePasswords(const Actor& actor, const std::vector<std::string>& names,
+                                                             const OneTimeOptions& options = {});
 
   // [SECTION] cohorts
   /// Admin or director. With an `instructor` (a user of role instructor), they teach it from the
@@ -328,6 +410,8 @@ class Store {
   Result<int64_t> AddCohort(const Actor& actor, const std::string& name, const std::string& instructor = "");
   /// Admin or director: `user` joins `cohort` as a trainee (role trainee) or teacher (role instructor).
   Status AddToCohort(const Actor& actor, const std::string& cohort, const std::string& user);
+  /// Admin or director: `user` leaves `cohort`.
+  Status RemoveFromCohort(const Actor& actor, const std::string& cohort, const std::string& user);
   /// The cohorts the actor may see: a trainee's own, an instructor's taught, all for director/admin.
   Result<std::vector<CohortInfo>> ListCohorts(const Actor& actor);
 
@@ -377,8 +461,8 @@ class Store {
                                 const std::string& what);
   /// Integrity, schema version, counts. Needs no actor: it reveals no trainee data.
   Result<CheckReport> Check();
-  /// Director or admin.
-  Result<std::vector<AuditRow>> ReadAudit(const Actor& actor);
+  /// Director or admin: the audit log, newest first, as `filter` selects.
+  Result<std::vector<AuditRow>> ReadAudit(const Actor& actor, const AuditFilter& filter = {});
   /// Admin only: many finished attempts of existing trainees in one transaction.
   Status BulkAddAttempts(const Actor& actor, const std::vector<BulkAttempt>& attempts);
 
