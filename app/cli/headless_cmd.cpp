@@ -279,6 +279,20 @@ void ImagingRun(const std::string& out, Io& io, std::string& md, int& failures) 
   md += "\nGL renderer: " + gl::RendererName() + "\n";
 }
 
+// what the users and audit screens show on the demo: three other trainees locked (five wrong
+// passwords), reset (a one-time password) and deactivated, by the wall clock the screens use
+void AdminDemo(assess::Store& store, const assess::Actor& admin, const std::vector<assess::UserInfo>& users,
+               const std::string& skip) {
+  std::vector<std::string> others;
+  for (const assess::UserInfo& u : users)
+    if (u.role == assess::Role::Trainee && u.name != skip && others.size() < 3) others.push_back(u.name);
+  if (others.size() < 3) return;
+  (void)store.SetPassword(admin, others[0], "demo-password");
+  for (int i = 0; i < assess::kMaxFailedLogins; ++i) (void)store.Login(others[0], "a wrong guess", WallMs());
+  (void)store.SetPassword(admin, others[1], "demo-one-time", /*must_change=*/true);
+  (void)store.SetActive(admin, others[2], false);
+}
+
 // every screen of the application drawn offscreen with the demo database's data: the shipped
 // curricula registered beside the demo's, a demo trainee given a password, their attempts
 void ScreensRun(const std::string& out, Io& io, std::string& md, int& failures) {
@@ -309,6 +323,7 @@ void ScreensRun(const std::string& out, Io& io, std::string& md, int& failures) 
       md += "screens: " + st.error().message + "\n";
       return;
     }
+    AdminDemo(*store, *admin, *users, trainee);
   }
   std::error_code ec;
   fs::create_directories(out + "/screens", ec);
@@ -326,6 +341,8 @@ void ScreensRun(const std::string& out, Io& io, std::string& md, int& failures) 
       {Screen::Exercise, "trainee", "the exercise screen"},
       {Screen::Debrief, "trainee", "the trainee's newest attempt"},
       {Screen::StaffHome, "admin", "the admin's home"},
+      {Screen::Users, "admin", "users and cohorts: roles, cohorts, states (locked, one-time password, deactivated)"},
+      {Screen::Audit, "admin", "the audit log: logins, views, exports, account changes"},
       {Screen::Practice, "", "free practice on pci_standard"},
       {Screen::Atlas, "", "the anatomy atlas"},
   };

@@ -282,12 +282,12 @@ void DrawAddUser(AppState& app, Router& go, AdminView& v) {
   }
   ImGui::Spacing();
   ImGui::TextUnformatted("Add a cohort");
-  ui::InputText("Cohort name", v.cohort_name, false, 220);
+  ui::InputText("Cohort name", v.cohort_name, false, 160);
   ImGui::SameLine();
   std::vector<std::string> instructors = {""};
   for (const auto& u : v.users)
     if (u.role == assess::Role::Instructor && !u.deactivated) instructors.push_back(u.name);
-  Choose("Instructor##cohort", instructors, v.cohort_instructor, 180);
+  Choose("Instructor##cohort", instructors, v.cohort_instructor, 150);
   ImGui::SameLine();
   if (ui::Button("Add cohort", idle && !v.cohort_name.empty())) {
     const std::string c = v.cohort_name, i = v.cohort_instructor;
@@ -358,8 +358,13 @@ void DrawImport(AppState& app, Router& go, AdminView& v) {
     if (ui::Button("Cancel##import")) v.import_cancel = true;
   }
   if (!v.import_problems.empty()) {
-    ImGui::BeginChild("problems", ImVec2(0, std::min(8.0f, static_cast<float>(v.import_problems.size())) * 20 + 8), true);
-    for (const auto& p : v.import_problems) ui::ColoredText(ui::kRed, "line %d: %s", p.line, p.reason.c_str());
+    ImGui::TextUnformatted("The refused rows (fix them and import again):");
+    ImGui::BeginChild("problems", ImVec2(0, std::min(10.0f, 2.0f * static_cast<float>(v.import_problems.size())) * 18 + 12), true);
+    ImGui::PushTextWrapPos(0);
+    ImGui::PushStyleColor(ImGuiCol_Text, ui::kRed);
+    for (const auto& p : v.import_problems) ImGui::TextWrapped("line %d: %s", p.line, p.reason.c_str());
+    ImGui::PopStyleColor();
+    ImGui::PopTextWrapPos();
     ImGui::EndChild();
   }
 }
@@ -393,7 +398,11 @@ void DrawUsers(AppState& app, Router& go) {
     EndScreen();
     return;
   }
-  if (!v.message.empty()) ui::ColoredText(v.message_ok ? ui::kGreen : ui::kRed, "%s", v.message.c_str());
+  if (!v.message.empty()) {
+    ImGui::PushStyleColor(ImGuiCol_Text, v.message_ok ? ui::kGreen : ui::kRed);
+    ImGui::TextWrapped("%s", v.message.c_str());
+    ImGui::PopStyleColor();
+  }
   const float right = 640;
   ImGui::BeginChild("user-list", ImVec2(ImGui::GetContentRegionAvail().x - right - 10, 0));
   DrawUserTable(app, v);
