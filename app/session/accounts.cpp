@@ -57,6 +57,13 @@ sim::Result<assess::UserImport> ImportUsersFile(assess::Store& store, const asse
                                                 std::function<bool(int, int)> progress) {
   std::ifstream f(csv_path, std::ios::binary);
   if (!f) return sim::MakeError(sim::ErrorCode::NotFound, csv_path + ": cannot read the file (" + std::strerror(errno) + ")");
+  // a users CSV is small (10000 users at most, about 1 MB): a file far larger is the wrong file
+  f.seekg(0, std::ios::end);
+  if (f.tellg() > 16 * 1024 * 1024)
+    return sim::MakeError(sim::ErrorCode::InvalidArgument,
+                          csv_path + ": " + std::to_string(static_cast<long long>(f.tellg())) +
+                              " bytes is not a users CSV (at most 16 MB); nothing was imported");
+  f.seekg(0);
   std::ostringstream text;
   text << f.rdbuf();
   if (passwords_path.empty()) passwords_path = DefaultPasswordsPath(csv_path);

@@ -1199,6 +1199,13 @@ Result<UserImport> Store::ImportUsers(const Actor& actor, const std::string& csv
   if (a->role != Role::Admin) return AdminOnly(*a, "import users");
   UserImport out;
   std::vector<UserCsvRow> rows = ParseUsersCsv(csv, &out.problems);
+  // each user costs an argon2id hash (about 0.1 s): a runaway file is refused, not hashed for hours
+  constexpr size_t kMaxImport = 10000;
+  if (rows.size() > kMaxImport) {
+    out.problems.insert(out.problems.begin(), {0, std::to_string(rows.size()) + " users in one file; an import takes at most " +
+                                                      std::to_string(kMaxImport) + " (split the file)"});
+    return out;
+  }
   // what needs the database: names taken, cohorts that exist
   std::vector<std::string> create;
   for (const UserCsvRow& r : rows) {

@@ -90,6 +90,13 @@ TEST_F(AccountsTest, EachBadRowIsRefusedWithItsLineAndNothingIsImported) {
   EXPECT_EQ(many->problems[0].line, 2);
   EXPECT_EQ(many->problems[1].line, 3);
   EXPECT_EQ(many->problems[2].line, 4);
+  // a runaway file is refused before a single hash (each costs about 0.1 s)
+  std::string huge;
+  for (int i = 0; i <= 10000; ++i) huge += "u" + std::to_string(i) + ",trainee,\n";
+  auto big = store_->ImportUsers(admin_, huge);
+  ASSERT_TRUE(big.ok());
+  ASSERT_FALSE(big->problems.empty());
+  EXPECT_THAT(big->problems[0].reason, HasSubstr("10001 users in one file; an import takes at most 10000"));
   auto empty = store_->ImportUsers(admin_, "name,role,cohort\n\n");
   ASSERT_TRUE(empty.ok());
   ASSERT_EQ(empty->problems.size(), 1u);

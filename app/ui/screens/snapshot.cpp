@@ -40,7 +40,7 @@ sim::Status SnapshotScreen(const SnapshotRequest& q, std::string* summary) {
     auto a = app.store->Login(q.as, q.password, app.NowMs());
     if (!a) return a.error();
     GoHome(app, go, *a);
-    if (s == Screen::Home && a->role != assess::Role::Trainee) go.Reset({Screen::StaffHome});
+    if (s == Screen::Home && a->role != assess::Role::Trainee && !a->must_change_password) go.Reset({Screen::StaffHome});
   } else if (needs_actor) {
     return Fail(std::string("--screen ") + ScreenName(s) + " needs --as NAME (the password on standard input)");
   }
