@@ -413,3 +413,16 @@ TEST_F(AdminDrive, TheAuditLogIsFilteredByUserActionAndDate) {
   const auto r = Drive("admin_audit.events");
   EXPECT_EQ(r.code, 0) << r.all();
 }
+
+TEST_F(AdminDrive, ACohortAUserInItAndARoleAreSetInTheWindow) {
+  const auto r = Drive("admin_roles.events");
+  ASSERT_EQ(r.code, 0) << r.all();
+  const auto users = Users();
+  ASSERT_NE(User(users, "zed"), nullptr);
+  EXPECT_EQ(User(users, "zed")->role, assess::Role::Instructor);
+  EXPECT_TRUE(User(users, "zed")->must_change_password);
+  EXPECT_EQ(User(users, "zed")->cohorts, std::vector<std::string>{"B"});
+  EXPECT_EQ(User(users, "tom")->role, assess::Role::Instructor);
+  EXPECT_TRUE(User(users, "tom")->cohorts.empty());
+  EXPECT_EQ(User(users, "ina")->cohorts, (std::vector<std::string>{"A", "B"}));
+}

@@ -31,10 +31,12 @@ std::string Visible(const char* label) {
   return hash ? std::string(label, hash) : std::string(label);
 }
 
-// a selectable row, recorded for ui-drive like the widgets' buttons
-bool Pick(const char* label, bool selected, ImGuiSelectableFlags flags = 0) {
+// a selectable row, recorded for ui-drive like the widgets' buttons; while a combo's list is open
+// a click elsewhere only closes it, so only the list's own items are there to click
+bool Pick(const char* label, bool selected, ImGuiSelectableFlags flags = 0, bool in_popup = false) {
   const bool pressed = ImGui::Selectable(label, selected, flags);
-  ui::Registry::Get().Add({Visible(label), ImGui::GetItemRectMin(), ImGui::GetItemRectMax(), true, false});
+  if (in_popup || !ImGui::IsPopupOpen("", ImGuiPopupFlags_AnyPopupId))
+    ui::Registry::Get().Add({Visible(label), ImGui::GetItemRectMin(), ImGui::GetItemRectMax(), true, false});
   return pressed;
 }
 
@@ -46,7 +48,7 @@ bool Choose(const char* label, const std::vector<std::string>& options, std::str
   ui::Registry::Get().Add({Visible(label), ImGui::GetItemRectMin(), ImGui::GetItemRectMax(), true, false});
   if (open) {
     for (const std::string& o : options)
-      if (Pick((o.empty() ? std::string("(none)") : o).c_str(), o == value)) {
+      if (Pick((o.empty() ? std::string("(none)") : o).c_str(), o == value, 0, true)) {
         value = o;
         changed = true;
       }
@@ -296,6 +298,7 @@ void DrawAddUser(AppState& app, Router& go, AdminView& v) {
       return "Added cohort " + c + (i.empty() ? "." : ", taught by " + i + ".");
     });
     v.cohort_name.clear();
+    v.cohort_instructor.clear();
   }
 }
 
