@@ -326,6 +326,7 @@ void StartImport(AppState& app, Router& go, AdminView& v) {
               return [r, csv, out, actor](AppState& s, Router&) {
                 AdminView& v = Admin(s);
                 v.import_file = csv;
+                v.import_total = 0;  // the progress bar is the import's only
                 if (!r) return Say(v, r.error().message, false);
                 if (r->cancelled) return Say(v, "Import of " + csv + " cancelled: nothing was imported.", false);
                 if (!r->problems.empty()) {
