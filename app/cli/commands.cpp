@@ -13,6 +13,7 @@ extern const Command kUiCommand;
 extern const Command kUiSnapshotCommand;
 extern const Command kDbCommand;
 extern const Command kUserCommand;
+extern const Command kAuditCommand;  // user_cmd.cpp
 extern const Command kCohortCommand;
 extern const Command kAttemptsCommand;
 extern const Command kDemoDbCommand;
@@ -27,7 +28,7 @@ extern const Command kProgressCommand;
 extern const Command kUiDriveCommand;
 
 static const Command* const kCommands[] = {
-    &kAnatomyCommand, &kAttemptsCommand, &kCohortCommand, &kDbCommand,       &kDemoDbCommand,
+    &kAnatomyCommand, &kAttemptsCommand, &kAuditCommand, &kCohortCommand, &kDbCommand,       &kDemoDbCommand,
     &kDevicebenchCommand, &kDevicesCommand, &kExercisesCommand, &kHapticEmulatorCommand, &kHeadlessCommand, &kLiveCommand,
     &kProgressCommand, &kRenderCommand, &kReplayCommand, &kReportCommand, &kRescoreCommand, &kRunCommand, &kSimulateCommand,
     &kUiCommand, &kUiDriveCommand, &kUiSnapshotCommand, &kUserCommand,

@@ -2,9 +2,12 @@
 // accounts from the command line, for scripts and for sites without a display (the users screen
 // does the same in the window). The acting user's password is the first line of standard input,
 // a new password the next: never an argument, which other users could read in the process list.
+#include <ctime>
 #include <optional>
 #include <string>
+#include <tuple>
 
+#include "assess/report.h"  // ParseDate
 #include "cli/store_cli.h"
 #include "session/accounts.h"
 #include "sim/script.h"
@@ -115,9 +118,55 @@ int UserRun(app::Args& args, app::Io& io) {
   return 0;
 }
 
+// `irsim audit`: the audit log as a table, filtered as the audit screen filters it
+int AuditRun(app::Args& args, app::Io& io) {
+  assess::AuditFilter f;
+  f.actor = args.Option("--user");
+  f.action = args.Option("--action");
+  f.target = args.Option("--target");
+  const std::string from = args.Option("--from"), to = args.Option("--to");
+  f.limit = static_cast<int>(args.Integer("--limit", f.limit, 1, 1000000));
+  const std::string as = args.Option("--as");
+  const std::string db = app::DbPathOption(args);
+  if (!args.Finish()) return args.Usage();
+  for (auto [text, out, day] : {std::tuple{&from, &f.from_ms, int64_t{0}}, std::tuple{&to, &f.to_ms, int64_t{86'400'000}}}) {
+    if (text->empty()) continue;
+    auto d = assess::ParseDate(*text);
+    if (!d) {
+      args.Fail(d.error().message);
+      return args.Usage();
+    }
+    *out = *d + day;  // --to includes its day
+  }
+  std::optional<assess::Store> s;
+  assess::Actor actor;
+  if (int rc = app::OpenAs("audit", db, as, &s, &actor)) return rc;
+  auto rows = s->ReadAudit(actor, f);
+  if (!rows) return Fail("audit", rows.error().message);
+  for (const auto& r : *rows) {
+    const time_t t = static_cast<time_t>(r.at_ms / 1000);
+    std::tm tm{};
+    gmtime_r(&t, &tm);
+    char when[32];
+    std::strftime(when, sizeof when, "%Y-%m-%d %H:%M:%S", &tm);
+    app::Print(io.out, "%s\t%s\t%s\t%s\n", when, r.actor.c_str(), r.action.c_str(), r.target.c_str());
+  }
+  return 0;
+}
+
 }  // namespace
 
 namespace app {
+
+extern const Command kAuditCommand = {"audit", "the audit log: who viewed, exported or changed what, when (director or admin)",
+              "usage: irsim audit [--user NAME] [--action ACTION] [--target TEXT] [--from YYYY-MM-DD] [--to YYYY-MM-DD]\n"
+              "                   [--limit N] --as NAME [--db FILE]\n"
+              "One entry a line, newest first: time (UTC), who, action, what (tab-separated). --user and\n"
+              "--action match exactly (login, login-failed, view, replay, export, add-user, import-users,\n"
+              "reset-password, unlock, deactivate, ...), --target a part of what was acted on (any case),\n"
+              "--to includes its day; --limit (default 2000) the newest entries. The acting user's password\n"
+              "on standard input.\n",
+              AuditRun};
 
 extern const Command kUserCommand = {"user", "manage the users of the trainee database (admin; passwd: anyone's own)",
               "usage: irsim user add NAME --role trainee|instructor|director|admin [--cohort NAME] [--one-time] --as ADMIN [--db FILE]\n"

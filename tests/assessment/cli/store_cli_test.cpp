@@ -551,3 +551,24 @@ TEST_F(StoreCli, DemoDbPasswordsLetItsStaffLogIn) {
   EXPECT_THAT(again.err, HasSubstr("already exists"));
   EXPECT_FALSE(std::filesystem::exists(dir_ + "/other.db"));
 }
+
+// `irsim audit`: the log filtered by who, what and when; a trainee is refused with the rule
+TEST_F(StoreCli, TheAuditLogFromTheCommandLine) {
+  MakeSmallDb();
+  Irsim("cohort list --as tom --db " + db_, "wrong\n");
+  auto tom = Irsim("audit --user tom --as root --db " + db_, "rootpass1\n");
+  ASSERT_EQ(tom.code, 0) << tom.err;
+  EXPECT_THAT(tom.out, HasSubstr("\ttom\tlogin-failed\ttom\n"));
+  EXPECT_THAT(tom.out, Not(HasSubstr("\troot\t")));
+  auto adds = Irsim("audit --action add-user --target TOM --as root --db " + db_, "rootpass1\n");
+  ASSERT_EQ(adds.code, 0) << adds.err;
+  EXPECT_EQ(std::count(adds.out.begin(), adds.out.end(), '\n'), 1) << adds.out;
+  EXPECT_THAT(adds.out, HasSubstr("\troot\tadd-user\ttom as trainee\n"));
+  EXPECT_EQ(Irsim("audit --from 2999-01-01 --as root --db " + db_, "rootpass1\n").out, "");
+  auto denied = Irsim("audit --as tom --db " + db_, "tompass12\n");
+  EXPECT_EQ(denied.code, 1);
+  EXPECT_THAT(denied.err, HasSubstr("tom (trainee) may not read the audit log: only a director or an admin"));
+  auto bad = Irsim("audit --to 2026-13-01 --as root --db " + db_, "rootpass1\n");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("'2026-13-01' is not of the form YYYY-MM-DD"));
+}
