@@ -5,9 +5,7 @@
 #include <ctime>
 #include <optional>
 #include <string>
-#include <tuple>
 
-#include "assess/report.h"  // ParseDate
 #include "cli/store_cli.h"
 #include "session/accounts.h"
 #include "sim/script.h"
@@ -129,14 +127,9 @@ int AuditRun(app::Args& args, app::Io& io) {
   const std::string as = args.Option("--as");
   const std::string db = app::DbPathOption(args);
   if (!args.Finish()) return args.Usage();
-  for (auto [text, out, day] : {std::tuple{&from, &f.from_ms, int64_t{0}}, std::tuple{&to, &f.to_ms, int64_t{86'400'000}}}) {
-    if (text->empty()) continue;
-    auto d = assess::ParseDate(*text);
-    if (!d) {
-      args.Fail(d.error().message);
-      return args.Usage();
-    }
-    *out = *d + day;  // --to includes its day
+  if (auto st = app::SetAuditDates(from, to, &f); !st) {
+    args.Fail(st.error().message);
+    return args.Usage();
   }
   std::optional<assess::Store> s;
   assess::Actor actor;

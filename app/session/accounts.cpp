@@ -9,6 +9,9 @@
 #include <ctime>
 #include <fstream>
 #include <sstream>
+#include <tuple>
+
+#include "assess/report.h"  // ParseDate
 
 namespace app {
 
@@ -50,6 +53,16 @@ std::string OneTimePasswordsText(const std::vector<assess::OneTimePassword>& use
                   "# Each user logs in with theirs once and then must choose their own. Hand them out, then delete this file.\n";
   for (const auto& u : users) s += u.name + "\t" + u.password + "\n";
   return s;
+}
+
+sim::Status SetAuditDates(const std::string& from, const std::string& to, assess::AuditFilter* f) {
+  for (auto [text, out, day] : {std::tuple{&from, &f->from_ms, int64_t{0}}, std::tuple{&to, &f->to_ms, int64_t{86'400'000}}}) {
+    if (text->empty()) continue;
+    auto d = assess::ParseDate(*text);
+    if (!d) return d.error();
+    *out = *d + day;
+  }
+  return sim::Ok{};
 }
 
 sim::Result<assess::UserImport> ImportUsersFile(assess::Store& store, const assess::Actor& admin, const std::string& csv_path,

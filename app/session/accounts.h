@@ -21,6 +21,10 @@ sim::Status WritePrivateFile(const std::string& path, const std::string& text);
 /// The passwords file: a comment saying what it is, then "name<TAB>password" a line.
 std::string OneTimePasswordsText(const std::vector<assess::OneTimePassword>& users, const std::string& what);
 
+/// Sets the filter's dates from "YYYY-MM-DD" texts ("" = no bound; the "to" day is included),
+/// or says which does not parse (the audit screen and `irsim audit`).
+sim::Status SetAuditDates(const std::string& from, const std::string& to, assess::AuditFilter* filter);
+
 /// Reads `csv_path` and imports it (Store::ImportUsers); the one-time passwords go to
 /// `passwords_path` ("" = DefaultPasswordsPath) inside the import's transaction. A refused file
 /// (bad rows: UserImport::problems), a cancel, or a file that cannot be written stores nothing.

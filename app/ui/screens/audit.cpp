@@ -6,7 +6,7 @@
 
 #include <ctime>
 
-#include "assess/report.h"  // ParseDate
+#include "session/accounts.h"  // SetAuditDates
 #include "ui/screens/admin_view.h"
 #include "ui/screens/screens.h"
 #include "ui/screens/widgets.h"
@@ -32,14 +32,9 @@ void Read(AppState& app, const assess::Actor& actor) {
   f.action = v.f_action;
   f.target = v.f_target;
   v.audit_filter_problem.clear();
-  for (auto [text, out, day] : {std::tuple{&v.f_from, &f.from_ms, int64_t{0}}, std::tuple{&v.f_to, &f.to_ms, int64_t{86'400'000}}}) {
-    if (text->empty()) continue;
-    auto d = assess::ParseDate(*text);
-    if (!d) {
-      v.audit_filter_problem = d.error().message;
-      return;
-    }
-    *out = *d + day;  // "to" includes its day
+  if (auto st = SetAuditDates(v.f_from, v.f_to, &f); !st) {
+    v.audit_filter_problem = st.error().message;
+    return;
   }
   auto rows = app.store->ReadAudit(actor, f);
   if (!rows) {
