@@ -11,6 +11,7 @@
 #include "sim/device.h"
 #include "ui/atlas_screen.h"
 #include "ui/screens/player_view.h"
+#include "ui/screens/admin_view.h"
 #include "ui/screens/views.h"
 
 namespace app {
@@ -27,13 +28,17 @@ const char* ScreenName(Screen s) {
     case Screen::Practice: return "practice";
     case Screen::Atlas: return "atlas";
     case Screen::Player: return "player";
+    case Screen::ChangePassword: return "change-password";
+    case Screen::Users: return "users";
+    case Screen::Audit: return "audit";
   }
   return "login";
 }
 
 bool ParseScreen(const std::string& name, Screen* out) {
   for (Screen s : {Screen::FirstRun, Screen::Login, Screen::Home, Screen::StaffHome, Screen::Briefing, Screen::Exercise,
-                   Screen::Debrief, Screen::Practice, Screen::Atlas, Screen::Player})
+                   Screen::Debrief, Screen::Practice, Screen::Atlas, Screen::Player, Screen::ChangePassword, Screen::Users,
+                   Screen::Audit})
     if (name == ScreenName(s)) {
       *out = s;
       return true;

@@ -26,8 +26,9 @@ class AtlasScreen;
 class PracticeView;
 class ExerciseView;
 class PlayerView;
+struct AdminView;
 
-enum class Screen { FirstRun, Login, Home, StaffHome, Briefing, Exercise, Debrief, Practice, Atlas, Player };
+enum class Screen { FirstRun, Login, Home, StaffHome, Briefing, Exercise, Debrief, Practice, Atlas, Player, ChangePassword, Users, Audit };
 /// "first-run", "login", "home", ... (the names `ui-snapshot --screen` takes).
 const char* ScreenName(Screen s);
 bool ParseScreen(const std::string& name, Screen* out);
@@ -136,6 +137,7 @@ struct AppState {
   std::unique_ptr<PracticeView> practice;
   std::unique_ptr<ExerciseView> exercise;
   std::unique_ptr<PlayerView> player;  ///< the replay player's attempt (player_view.h)
+  std::unique_ptr<AdminView> admin;  ///< the users and audit screens (admin_view.h)
 
  private:
   int64_t frames_ = 0;
