@@ -37,6 +37,12 @@ if(APP_TESTS)
   target_compile_definitions(app_tests PRIVATE IRSIM_EXE="$<TARGET_FILE:irsim>" IRSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(app_tests irsim)
   gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # the full perturbed-expert and engagement grids (issue 21): label validation, which test.sh
+  # leaves out unless asked (./test.sh -L validation); about 25 min of CPU on these cores
+  add_executable(validation_tests validation/perturbed_grid_test.cpp app/engagement_grid.cpp)
+  target_link_libraries(validation_tests PRIVATE irsim_app irsim_test_support GTest::gtest_main)
+  target_include_directories(validation_tests PRIVATE app)
+  gtest_discover_tests(validation_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 3600 LABELS validation)
 endif()
 
 # the renderers' image tests on OSMesa renders (irsim_app; the commands run in-process)

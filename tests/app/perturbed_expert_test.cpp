@@ -1,0 +1,78 @@
+// Perturbed experts in CI (issue 21, "Tests"): for every exercise, one attempt per kind of
+// perturbation that applies to its expert (speed, hold, roll, pull-back), each its own ctest case so
+// ctest -j2 spreads them. The direction alternates over the exercises (slow / fast, shorter /
+// longer holds, smaller / larger rolls; the pull-back after the expert's last push that allows one);
+// the full grid, every kind both ways and a pull-back after every push, runs under the label
+// validation (tests/validation/perturbed_grid_test.cpp). Each must pass, except the kinds listed in
+// kBrittle: issue 21 finding 7, measured and not yet fixed (docs/exercises.md, "Engagement over a
+// range of hands"), pinned so that the day they pass the list is shortened, not forgotten.
+#include <gtest/gtest.h>
+
+#include "perturbed_expert.h"
+
+namespace {
+
+struct Case {
+  std::string exercise;
+  sim::PerturbKind kind;
+};
+
+// the JR4 enters the RCA ostium only over about 40 deg of hand roll (189-231 deg of the expert's
+// 210 at 730 mm): both turns 15 deg smaller never reach it, 15 deg larger carry the tip through
+struct Brittle {
+  const char* exercise;
+  sim::PerturbKind kind;
+  const char* fails_on;
+};
+constexpr Brittle kBrittle[] = {{"pci-diagnostic-right", sim::PerturbKind::RollLess, "objective-engage_rca"},
+                                {"pci-diagnostic-right", sim::PerturbKind::RollMore, "objective-engage_rca"}};
+
+const Brittle* BrittleOf(const Case& c) {
+  for (const Brittle& b : kBrittle)
+    if (c.exercise == b.exercise && c.kind == b.kind) return &b;
+  return nullptr;
+}
+
+std::vector<Case> Cases() {
+  std::vector<Case> cases;
+  auto all = app::LoadExercises();
+  if (!all) return cases;
+  int parity = 0;
+  for (const auto& e : all.value()) {
+    const bool even = parity++ % 2 == 0;
+    for (sim::PerturbKind k : {even ? sim::PerturbKind::Slow : sim::PerturbKind::Fast,
+                               even ? sim::PerturbKind::HoldShort : sim::PerturbKind::HoldLong,
+                               even ? sim::PerturbKind::RollLess : sim::PerturbKind::RollMore, sim::PerturbKind::Pullback})
+      if (app::PerturbedExpert(e, k).ok()) cases.push_back({e.exercise.id, k});
+  }
+  return cases;
+}
+
+void PrintTo(const Case& c, std::ostream* os) { *os << c.exercise << " " << sim::PerturbKindName(c.kind); }
+
+class PerturbedExpert : public ::testing::TestWithParam<Case> {};
+
+TEST_P(PerturbedExpert, Passes) {
+  auto run = perturbed::Run(GetParam().exercise, GetParam().kind);
+  ASSERT_TRUE(run.ok()) << run.error().message;
+  if (const Brittle* b = BrittleOf(GetParam())) {
+    EXPECT_EQ(run.value().score.fail_reason, b->fails_on)
+        << "finding 7 pinned: this perturbed expert now " << (run.value().score.pass ? "passes" : "fails otherwise")
+        << "; take it out of kBrittle\n" << perturbed::Debrief(run.value());
+  } else {
+    EXPECT_TRUE(run.value().score.pass) << perturbed::Debrief(run.value());
+  }
+  RecordProperty("score", std::to_string(run.value().score.score));
+  RecordProperty("cpu_s", std::to_string(run.value().cpu_time_s));
+}
+
+std::string Name(const ::testing::TestParamInfo<Case>& p) {
+  std::string n = p.param.exercise + "_" + sim::PerturbKindName(p.param.kind);
+  for (char& c : n)
+    if (!isalnum(static_cast<unsigned char>(c))) c = '_';
+  return n;
+}
+
+INSTANTIATE_TEST_SUITE_P(Exercises, PerturbedExpert, ::testing::ValuesIn(Cases()), Name);
+
+}  // namespace
