@@ -90,3 +90,30 @@ TEST(BadInput, TwoCurriculumFilesWithOneIdAreRefused) {
   EXPECT_NE(r.err.find("is also the id of " + dir + "/a.curriculum.json"), std::string::npos) << r.err;
   std::filesystem::remove_all(dir);
 }
+
+// irsim exercises perturb: an unknown kind, a kind that changes nothing in the expert, a pull-back
+// site out of range and an unknown exercise each refused with the reason; a good one prints a
+// script that parses (the transform itself: tests/sim/script_perturb_test.cpp)
+TEST(BadInput, PerturbRefusalsNameTheReason) {
+  auto kind = Irsim(std::vector<std::string>{"exercises", "perturb", "pci-diagnostic-right", "sideways"});
+  EXPECT_EQ(kind.code, 1);
+  EXPECT_NE(kind.err.find("unknown perturbation 'sideways' (slow, fast, hold-short, hold-long, roll-less, roll-more, pullback)"),
+            std::string::npos)
+      << kind.err;
+  auto none = Irsim(std::vector<std::string>{"exercises", "perturb", "pci-lad-stent", "roll-more"});
+  EXPECT_EQ(none.code, 1);
+  EXPECT_NE(none.err.find("pci-lad-stent.expert.txt: perturbation roll-more changes nothing in this script"),
+            std::string::npos)
+      << none.err;
+  auto site = Irsim(std::vector<std::string>{"exercises", "perturb", "pci-lad-stent", "pullback", "--site", "7"});
+  EXPECT_EQ(site.code, 1);
+  EXPECT_NE(site.err.find("pull-back site 7 is out of range (0..0)"), std::string::npos) << site.err;
+  auto unknown = Irsim(std::vector<std::string>{"exercises", "perturb", "no-such-exercise", "slow"});
+  EXPECT_EQ(unknown.code, 1);
+  EXPECT_NE(unknown.err.find("no-such-exercise"), std::string::npos) << unknown.err;
+  auto ok = Irsim(std::vector<std::string>{"exercises", "perturb", "pci-diagnostic-right", "roll-more"});
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  EXPECT_NE(ok.out.find("perturbed: roll-more"), std::string::npos) << ok.out;
+  EXPECT_NE(ok.out.find("roll cath 135 deg at 30 deg/s"), std::string::npos) << ok.out;
+  EXPECT_NE(ok.out.find("roll cath 105 deg at 30 deg/s"), std::string::npos) << ok.out;
+}
