@@ -304,11 +304,13 @@ void ScreensRun(const std::string& out, Io& io, std::string& md, int& failures) 
     (void)RegisterShipped(*store, *admin);
     for (const assess::UserInfo& u : *users)
       if (u.role == assess::Role::Trainee && trainee.empty()) trainee = u.name;
-    if (auto st = store->SetPassword(*admin, trainee, "demo-password"); !st) {
-      ++failures;
-      md += "screens: " + st.error().message + "\n";
-      return;
-    }
+    // the trainee, the first cohort's instructor and the director (the staff screens)
+    for (const std::string& u : {trainee, std::string("dr.rossi"), std::string("director")})
+      if (auto st = store->SetPassword(*admin, u, "demo-password"); !st) {
+        ++failures;
+        md += "screens: " + st.error().message + "\n";
+        return;
+      }
   }
   std::error_code ec;
   fs::create_directories(out + "/screens", ec);
@@ -328,12 +330,17 @@ void ScreensRun(const std::string& out, Io& io, std::string& md, int& failures) 
       {Screen::StaffHome, "admin", "the admin's home"},
       {Screen::Practice, "", "free practice on pci_standard"},
       {Screen::Atlas, "", "the anatomy atlas"},
+      {Screen::Cohorts, "dr.rossi", "the cohort an instructor teaches, one row per trainee with the flags"},
+      {Screen::Trainee, "director", "a trainee's learning curves per exercise"},
+      {Screen::Dashboard, "director", "the program dashboard: every cohort, the cohorts' learning curves"},
+      {Screen::Export, "director", "the export dialog (a cohort's PDF or CSV report)"},
   };
   for (const Shot& shot : shots) {
     SnapshotRequest q;
     q.screen = shot.screen == Screen::StaffHome ? Screen::Home : shot.screen;
     q.db = shot.screen == Screen::FirstRun ? fresh : db;
     q.as = std::string(shot.as) == "trainee" ? trainee : shot.as;
+    if (shot.screen == Screen::Trainee) q.trainee = trainee;
     if (!q.as.empty()) q.password = "demo-password";
     const std::string name = ScreenName(shot.screen);
     q.out = out + "/screens/" + name + ".png";

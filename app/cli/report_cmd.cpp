@@ -26,27 +26,12 @@ int ReportRun(app::Args& args, app::Io& io) {
     args.Fail("--format needs csv or pdf, got '" + format + "'");
     return args.Usage();
   }
-  int64_t from_ms = 0, to_ms = 0;
-  if (!from.empty()) {
-    auto r = assess::ParseDate(from);
-    if (!r) {
-      args.Fail("--from: " + r.error().message);
-      return args.Usage();
-    }
-    from_ms = *r;
-  }
-  if (!to.empty()) {
-    auto r = assess::ParseDate(to);
-    if (!r) {
-      args.Fail("--to: " + r.error().message);
-      return args.Usage();
-    }
-    to_ms = *r + 86400000;  // --to is inclusive: the whole day
-  }
-  if (from_ms && to_ms && to_ms <= from_ms) {
-    args.Fail("--to " + to + " is before --from " + from);
+  auto range = assess::ParseDateRange(from, to);  // --to is inclusive: the whole day
+  if (!range) {
+    args.Fail("--" + range.error().message);
     return args.Usage();
   }
+  const int64_t from_ms = range->from_ms, to_ms = range->to_ms;
   // refused before the store is opened: a refused export is not in the audit log as one
   if (auto st = assess::CheckReportDestination(out); !st) return app::Fail("report", st.error().message);
   std::optional<assess::Store> s;

@@ -8,6 +8,10 @@
 //   expect "TEXT"        the text is on screen
 //   expect-not "TEXT"    the text is not on screen
 //   snapshot NAME        the screen as DIR/NAME.png
+//   expect-order "A" "B" both on screen, A before B (a sorted table)
+//   open "SCREEN" ["ARG"] the screen as a link to it would open it (what a role may not open is
+//                        refused by the screen, as for a stale or forged link): cohorts, dashboard,
+//                        export, trainee "NAME"
 #include <imgui.h>
 
 #include <cstdio>
@@ -56,6 +60,19 @@ bool Seconds(const std::string& text, double* s) {
   if (!(in >> *s) || !(in >> unit) || unit != "s" || !(*s >= 0 && *s <= 3600)) return false;
   std::string extra;
   return !(in >> extra);
+}
+
+// `open "SCREEN" ["ARG"]`: a staff screen opened as its link would (the screen applies the rules)
+sim::Status OpenByName(AppState& app, Router& go, const std::string& screen, const std::string& arg) {
+  if (!go.actor) return sim::MakeError(sim::ErrorCode::Invalid, "open \"" + screen + "\": nobody is logged in");
+  if (screen == "cohorts") OpenCohorts(app, go);
+  else if (screen == "dashboard") OpenDashboard(app, go);
+  else if (screen == "export") OpenExport(app, go);
+  else if (screen == "trainee" && !arg.empty()) OpenTrainee(app, go, arg);
+  else
+    return sim::MakeError(sim::ErrorCode::InvalidArgument,
+                          "open \"" + screen + "\": not a screen to open (cohorts, dashboard, export, trainee \"NAME\")");
+  return sim::Ok{};
 }
 
 int Drive(Args& args, Io& io) {
@@ -112,6 +129,27 @@ int Drive(Args& args, Io& io) {
           return 1;
         }
       }
+    } else if (verb == "expect-order" || verb == "open") {
+      std::string second, tail2;
+      const bool two = Quoted(rest, &text, &tail) && (tail.find_first_not_of(' ') == std::string::npos ||
+                                                     (Quoted(tail, &second, &tail2) && tail2.find_first_not_of(' ') == std::string::npos));
+      if (!two || (verb == "expect-order" && second.empty()))
+        return Print(io.err, "irsim ui-drive: %s%s needs %s\n", where.c_str(), verb.c_str(),
+                     verb == "open" ? "\"SCREEN\" [\"ARG\"]" : "two \"quoted\" texts"), 2;
+      if (verb == "open") {
+        st = OpenByName(app, go, text, second);
+        if (st) st = d.Settle();
+      } else {
+        std::string screen;
+        const bool seen = d.Expect(text, &screen) && d.Expect(second, &screen);
+        const std::string& now = d.screen_text();
+        const size_t a = now.find(text), b = now.find(second);
+        if (!seen || a == std::string::npos || b == std::string::npos || a > b) {
+          Print(io.err, "irsim ui-drive: %sexpect-order \"%s\" before \"%s\" failed (%s). The screen shows:\n%s\n", where.c_str(),
+                text.c_str(), second.c_str(), !seen ? "not both on screen" : "in the other order", now.c_str());
+          return 1;
+        }
+      }
     } else if (verb == "key") {
       std::istringstream in(rest);
       std::string key, word;
@@ -134,7 +172,7 @@ int Drive(Args& args, Io& io) {
       st = d.Snapshot(out + "/" + rest + ".png");
       if (st) Print(io.out, "snapshot %s/%s.png\n", out.c_str(), rest.c_str());
     } else {
-      return Print(io.err, "irsim ui-drive: %sunknown action '%s' (click, type, key, wait, expect, expect-not, snapshot)\n",
+      return Print(io.err, "irsim ui-drive: %sunknown action '%s' (click, type, key, wait, expect, expect-not, expect-order, open, snapshot)\n",
                    where.c_str(), verb.c_str()), 2;
     }
     if (!st) {
@@ -161,6 +199,8 @@ extern const Command kUiDriveCommand = {"ui-drive", "play a file of user actions
               "  wait S s           let the clock run\n"
               "  expect \"TEXT\"      the text is on screen (expect-not: it is not)\n"
               "  snapshot NAME      the screen as DIR/NAME.png\n"
+              "  expect-order \"A\" \"B\"  both on screen, A before B\n"
+              "  open \"SCREEN\" [\"ARG\"]  a screen as a link would open it: cohorts, dashboard, export, trainee \"NAME\"\n"
               "The clock is stepped: each frame advances the application and the simulation by 1/60 s, and\n"
               "background work (the password check, loading) is waited for, so a loaded machine changes only\n"
               "the wall time; --realtime runs on the wall clock instead. Exit 1 at the first action that fails\n"

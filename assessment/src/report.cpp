@@ -63,7 +63,7 @@ CohortSummary Summarize(const CohortData& d) {
   std::vector<ExerciseStruggle> ex(ne);
   std::vector<int> advanced(ne, 0), advance_sum(ne, 0), ex_complete(ne, 0), ex_pass(ne, 0);
   for (size_t e = 0; e < ne; ++e) ex[e].exercise = static_cast<int>(e);
-  const std::vector<CurriculumRules> rules = d.curricula.empty() ? RulesFromExercises(d.exercises) : d.curricula;
+  const std::vector<CurriculumRules> rules = ReportRules(d);
 
   for (size_t t = 0; t < nt; ++t) {
     TraineeProgress p;
@@ -97,18 +97,7 @@ CohortSummary Summarize(const CohortData& d) {
       if (!done_at[e] && streak[e] >= d.exercises[e].passes_to_advance) done_at[e] = tries[e];
     }
     // stages of the track, passed and current: the progression function's answer
-    std::vector<AttemptRow> rows;
-    for (const auto* a : list) {
-      AttemptRow r;
-      r.id = static_cast<int64_t>(a - d.attempts.data()) + 1;
-      r.exercise_id = d.exercises[a->exercise].exercise_id;
-      r.start_ms = a->start_ms;
-      r.status = a->status;
-      r.score = a->score;
-      r.pass = a->pass;
-      rows.push_back(r);
-    }
-    const Progress progress = ComputeProgress(rules, rows);
+    const Progress progress = ComputeProgress(rules, TraineeAttemptRows(d, static_cast<int>(t)));
     bool proficient = false;
     for (const TrackProgress& tp : progress.tracks)
       if (tp.title == p.track) {
@@ -132,15 +121,9 @@ CohortSummary Summarize(const CohortData& d) {
     int cur = -1;
     for (size_t e = 0; e < ne; ++e)
       if (d.exercises[e].exercise_id == p.current && d.exercises[e].curriculum == p.track) cur = static_cast<int>(e);
-    if (cur >= 0 && scores[cur].size() >= 2 * kRecentAttempts) {
-      const auto& sc = scores[cur];
-      double last = 0, before = 0;
-      for (size_t i = 0; i < kRecentAttempts; ++i) {
-        last += sc[sc.size() - 1 - i] / kRecentAttempts;
-        before += sc[sc.size() - 1 - kRecentAttempts - i] / kRecentAttempts;
-      }
-      plateau = last - before < kPlateauGain_points && last < d.exercises[cur].pass_score;
-      if (plateau) ++ex[cur].stuck;
+    if (cur >= 0 && OnPlateau(scores[cur], d.exercises[cur].pass_score)) {
+      plateau = true;
+      ++ex[cur].stuck;
     }
     if (p.attempts == 0) p.status = "Not started";
     else if (proficient) p.status = "Proficient";
@@ -165,6 +148,89 @@ CohortSummary Summarize(const CohortData& d) {
   return s;
 }
 
+std::vector<CurriculumRules> ReportRules(const CohortData& d) {
+  std::vector<CurriculumRules> rules = d.curricula;
+  std::set<std::string> placed;
+  for (const CurriculumRules& c : rules)
+    for (const StageRule& st : c.stages) placed.insert(st.exercises.begin(), st.exercises.end());
+  std::vector<ExerciseDesc> rest;
+  for (const ExerciseDesc& e : d.exercises)
+    if (!placed.count(e.exercise_id)) rest.push_back(e);
+  for (CurriculumRules& c : RulesFromExercises(rest)) rules.push_back(std::move(c));
+  return rules;
+}
+
+std::vector<AttemptRow> TraineeAttemptRows(const CohortData& d, int trainee) {
+  std::vector<AttemptRow> rows;
+  for (const auto& a : d.attempts) {
+    if (a.trainee != trainee) continue;
+    AttemptRow r;
+    r.id = static_cast<int64_t>(&a - d.attempts.data()) + 1;
+    r.trainee = d.trainees[a.trainee];
+    r.exercise_id = d.exercises[a.exercise].exercise_id;
+    r.version = d.exercises[a.exercise].version;
+    r.curriculum = d.exercises[a.exercise].curriculum;
+    r.stage = d.exercises[a.exercise].stage;
+    r.start_ms = a.start_ms;
+    r.end_ms = a.end_ms;
+    r.status = a.status;
+    r.score = a.score;
+    r.pass = a.pass;
+    r.critical = a.critical;
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+bool OnPlateau(const std::vector<double>& sc, double pass_score) {
+  if (sc.size() < 2 * kRecentAttempts) return false;
+  double last = 0, before = 0;
+  for (size_t i = 0; i < kRecentAttempts; ++i) {
+    last += sc[sc.size() - 1 - i] / kRecentAttempts;
+    before += sc[sc.size() - 1 - kRecentAttempts - i] / kRecentAttempts;
+  }
+  return last - before < kPlateauGain_points && last < pass_score;
+}
+
+std::vector<CurvePoint> CohortLearningCurve(const CohortData& d, int max_k) {
+  std::vector<double> sum(max_k, 0), expert(max_k, 0);
+  std::vector<int> n(max_k, 0);
+  std::vector<std::map<int, int>> tries(d.trainees.size());
+  for (const auto& a : d.attempts) {
+    if (a.status != AttemptStatus::Complete) continue;
+    const int k = tries[a.trainee][a.exercise]++;
+    if (k >= max_k) continue;
+    sum[k] += a.score;
+    expert[k] += d.exercises[a.exercise].expert_score;
+    ++n[k];
+  }
+  std::vector<CurvePoint> out;
+  for (int k = 0; k < max_k; ++k)
+    if (n[k] > 0) out.push_back({k + 1, sum[k] / n[k], expert[k] / n[k], n[k]});
+  return out;
+}
+
+Result<DateRange> ParseDateRange(const std::string& from, const std::string& to) {
+  DateRange r;
+  if (!from.empty()) {
+    auto f = ParseDate(from);
+    if (!f) return MakeError(ErrorCode::InvalidArgument, "from: " + f.error().message);
+    r.from_ms = *f;
+  }
+  if (!to.empty()) {
+    auto t = ParseDate(to);
+    if (!t) return MakeError(ErrorCode::InvalidArgument, "to: " + t.error().message);
+    r.to_ms = *t + 86400000;  // inclusive: the whole day
+  }
+  if (r.from_ms && r.to_ms && r.to_ms <= r.from_ms)
+    return MakeError(ErrorCode::InvalidArgument, "to " + to + " is before from " + from);
+  return r;
+}
+
+static const char kCancelled[] = "the report was cancelled; nothing was written to ";
+bool IsCancelled(const Error& e) { return e.message.rfind(kCancelled, 0) == 0; }
+Error CancelledError(const std::string& path) { return MakeError(ErrorCode::Io, kCancelled + path); }
+
 // RFC 4180: quote a field holding a comma, quote or line break
 static void CsvField(std::string& out, const std::string& f) {
   if (f.find_first_of(",\"\r\n") == std::string::npos) {
@@ -179,7 +245,7 @@ static void CsvField(std::string& out, const std::string& f) {
   out += '"';
 }
 
-Status WriteCohortCsv(const CohortData& d, const std::string& path) {
+Status WriteCohortCsv(const CohortData& d, const std::string& path, const ReportProgress& progress) {
   std::string out;
   out.reserve(64 + d.attempts.size() * (100 + 12 * d.metric_names.size()));
   out += "trainee,exercise,version,curriculum,stage,date,start_utc,duration_s,status,score,pass";
@@ -190,6 +256,10 @@ Status WriteCohortCsv(const CohortData& d, const std::string& path) {
   out += "\r\n";
   char num[64];
   for (const auto& a : d.attempts) {
+    // progress every 256 rows (the file itself is written at the end, in one piece)
+    if (progress && (&a - d.attempts.data()) % 256 == 0 &&
+        !progress(0.9 * static_cast<double>(&a - d.attempts.data()) / static_cast<double>(d.attempts.size())))
+      return CancelledError(path);
     const ExerciseDesc& e = d.exercises[a.exercise];
     CsvField(out, d.trainees[a.trainee]);
     out += ',';
@@ -212,6 +282,7 @@ Status WriteCohortCsv(const CohortData& d, const std::string& path) {
     }
     out += "\r\n";
   }
+  if (progress && !progress(0.9)) return CancelledError(path);
   if (auto st = CheckReportDestination(path); !st) return st;
   // write to a temporary file and rename, so a failed write never leaves half a report
   const std::string tmp = path + ".part";
@@ -225,6 +296,7 @@ Status WriteCohortCsv(const CohortData& d, const std::string& path) {
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0)
     return MakeError(ErrorCode::Io, "cannot write " + path + ": " + std::strerror(errno));
+  if (progress) progress(1.0);
   return sim::Ok{};
 }
 

@@ -403,18 +403,7 @@ void CohortCurve(Painter& p, const CohortData& d) {
   const double cy = sy + 24 + 5 * 30 + 18, ch = kH - 48 - cy - 22, cx = sx + 22, cwid = sw - 22;
   p.Text(sx, cy, "Cohort learning curve", 11, kInk, true);
   p.Text(sx, cy + 12, "mean score at the k-th attempt of an exercise", 7, kMuted);
-  std::vector<double> sum(30, 0), cnt(30, 0), ex_sum(30, 0);
-  {
-    std::vector<std::map<int, int>> tries(d.trainees.size());
-    for (const auto& a : d.attempts) {
-      if (a.status != AttemptStatus::Complete) continue;
-      const int k = tries[a.trainee][a.exercise]++;
-      if (k >= 30) continue;
-      sum[k] += a.score;
-      ex_sum[k] += d.exercises[a.exercise].expert_score;
-      cnt[k] += 1;
-    }
-  }
+  const std::vector<CurvePoint> curve = CohortLearningCurve(d, 30);
   const double py0 = cy + 20;
   Axes(p, cx, py0, cwid, ch, 0, 100, 25, 30, "%.0f");
   cairo_t* cr = p.cr();
@@ -426,10 +415,9 @@ void CohortCurve(Painter& p, const CohortData& d) {
       cairo_set_dash(cr, dash, 2, 0);
     }
     bool pen = false;
-    for (int k = 0; k < 30; ++k) {
-      if (cnt[k] < 1) continue;
-      const double v = (pass ? ex_sum[k] : sum[k]) / cnt[k];
-      const double X = cx + (k + 0.5) / 30 * cwid, Y = py0 + ch - v / 100 * ch;
+    for (const CurvePoint& c : curve) {
+      const double v = pass ? c.expert : c.mean;
+      const double X = cx + (c.k - 0.5) / 30 * cwid, Y = py0 + ch - v / 100 * ch;
       if (pen) cairo_line_to(cr, X, Y);
       else cairo_move_to(cr, X, Y);
       pen = true;
@@ -494,7 +482,9 @@ void TraineePanel(Painter& p, const CohortData& d, const TraineeProgress& tp, co
 
 }  // namespace
 
-Status WriteCohortPdf(const CohortData& d, const std::string& path) {
+Error CancelledError(const std::string& path);  // report.cpp
+
+Status WriteCohortPdf(const CohortData& d, const std::string& path, const ReportProgress& progress) {
   const CohortSummary s = Summarize(d);
   std::vector<TraineeAttempts> per(d.trainees.size());
   for (const auto& a : d.attempts) per[a.trainee].list.push_back(&a);
@@ -513,10 +503,20 @@ Status WriteCohortPdf(const CohortData& d, const std::string& path) {
   Painter p(cr);
   const int per_page = 4;
   const int pages = 1 + static_cast<int>((d.trainees.size() + per_page - 1) / per_page);
+  // a cancelled report: the surface is finished and its temporary file removed
+  auto cancelled = [&](int done) {
+    if (!progress || progress(static_cast<double>(done) / (pages + 1))) return false;
+    cairo_destroy(cr);
+    cairo_surface_destroy(surface);
+    std::remove(tmp.c_str());
+    return true;
+  };
+  if (cancelled(0)) return CancelledError(path);
   SummaryPage(p, d, s, pages);
   cairo_show_page(cr);
   for (size_t i = 0; i < d.trainees.size(); i += per_page) {
     const int page = 2 + static_cast<int>(i / per_page);
+    if (cancelled(page - 1)) return CancelledError(path);
     Header(p, d, "Trainees " + std::to_string(i + 1) + " to " + std::to_string(std::min(i + per_page, d.trainees.size())) +
                      " of " + std::to_string(d.trainees.size()) + ": learning curves against the expert benchmark",
            page, pages);
@@ -537,6 +537,7 @@ Status WriteCohortPdf(const CohortData& d, const std::string& path) {
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0)
     return sim::MakeError(sim::ErrorCode::Io, "cannot write " + path + ": rename failed");
+  if (progress) progress(1.0);
   return sim::Ok{};
 }
 

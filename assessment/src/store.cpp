@@ -651,6 +651,36 @@ struct Store::Impl {
     return ReadRow(s);
   }
 
+  // every registered exercise version with its benchmarks, by (curriculum, stage, id, version);
+  // `index` maps the exercises row id to its place
+  void ReadExercises(std::vector<ExerciseDesc>* exercises, std::map<int64_t, int>* index) {
+    std::vector<ExerciseDesc>& out = *exercises;
+    std::map<int64_t, int>& exercise_index = *index;
+    Stmt s(db,
+           "SELECT e.id, e.exercise_id, e.version, e.title, c.name, e.stage, e.stage_name, e.pass_score, "
+           "e.expert_score, e.passes_to_advance FROM exercises e JOIN curricula c ON c.id = e.curriculum_id "
+           "ORDER BY c.name, e.stage, e.exercise_id, e.version");
+    while (s.Step() == SQLITE_ROW) {
+      ExerciseDesc e;
+      e.exercise_id = s.Text(1);
+      e.version = static_cast<int>(s.Int(2));
+      e.title = s.Text(3);
+      e.curriculum = s.Text(4);
+      e.stage = static_cast<int>(s.Int(5));
+      e.stage_name = s.Text(6);
+      e.pass_score = s.Real(7);
+      e.expert_score = s.Real(8);
+      e.passes_to_advance = static_cast<int>(s.Int(9));
+      exercise_index[s.Int(0)] = static_cast<int>(out.size());
+      out.push_back(e);
+    }
+    Stmt b(db, "SELECT exercise_ref, name, value, unit FROM exercise_benchmarks ORDER BY exercise_ref, name");
+    while (b.Step() == SQLITE_ROW) {
+      auto it = exercise_index.find(b.Int(0));
+      if (it != exercise_index.end()) out[it->second].expert_metrics.push_back(Metric{b.Text(1), b.Real(2), b.Text(3)});
+    }
+  }
+
   static AttemptRow ReadRow(const Stmt& s) {
     AttemptRow r;
     r.id = s.Int(0);
@@ -1267,7 +1297,11 @@ Result<std::vector<AttemptRow>> Store::ListAttempts(const Actor& actor, const At
   // visibility in SQL: own attempts; an instructor's cohorts' trainees; everything for director/admin
   Stmt s(impl_->db,
          "SELECT a.id, u.name, e.exercise_id, e.version, c.name, e.stage, a.start_ms, a.end_ms, a.status, a.score, "
-         "a.pass, (SELECT m.value FROM attempt_metrics m WHERE m.attempt_id = a.id AND m.name = 'procedure_time_s') "
+         "a.pass, (SELECT m.value FROM attempt_metrics m WHERE m.attempt_id = a.id AND m.name = 'procedure_time_s'), "
+         "(SELECT m.value FROM attempt_metrics m WHERE m.attempt_id = a.id AND m.name = 'fluoro_time_s'), "
+         "(SELECT m.value FROM attempt_metrics m WHERE m.attempt_id = a.id AND m.name = 'contrast_mL'), "
+         "(SELECT v.detail FROM attempt_events v WHERE v.attempt_id = a.id AND v.kind = 'Debrief' ORDER BY v.seq LIMIT 1), "
+         "(SELECT count(*) FROM attempt_events v WHERE v.attempt_id = a.id AND v.kind LIKE 'Critical:%') "
          "FROM attempts a JOIN users u ON u.id = a.user_id JOIN exercises e ON e.id = a.exercise_ref "
          "JOIN curricula c ON c.id = e.curriculum_id WHERE "
          "(?1 IN ('director','admin') OR a.user_id = ?2 OR (?1 = 'instructor' AND EXISTS(SELECT 1 FROM "
@@ -1284,6 +1318,10 @@ Result<std::vector<AttemptRow>> Store::ListAttempts(const Actor& actor, const At
   while ((rc = s.Step()) == SQLITE_ROW) {
     out.push_back(Impl::ReadRow(s));
     out.back().procedure_s = s.IsNull(11) ? -1 : s.Real(11);
+    out.back().fluoro_s = s.IsNull(12) ? -1 : s.Real(12);
+    out.back().contrast_mL = s.IsNull(13) ? -1 : s.Real(13);
+    out.back().reason = s.IsNull(14) ? "" : s.Text(14);
+    out.back().critical = static_cast<int>(s.Int(15));
   }
   if (rc != SQLITE_DONE) return impl_->Err(rc, "listing attempts");
   return out;
@@ -1417,13 +1455,14 @@ Result<std::vector<JigsawResult>> Store::ListJigsawResults(const Actor& actor, c
 // [SECTION] reports and checks
 
 Result<CohortData> Store::ReadCohort(const Actor& actor, const std::string& cohort, int64_t from_ms, int64_t to_ms,
-                                     const std::string& what) {
+                                     const std::string& what, const std::string& action) {
   auto a = impl_->Resolve(actor);
   if (!a) return a.error();
   auto c = impl_->CohortId(cohort);
   if (!c) return c.error();
   if (a->role == Role::Trainee || (a->role == Role::Instructor && !impl_->TeachesCohort(*a, *c)))
-    return Denied(a->name + " (" + RoleName(a->role) + ") may not report on cohort " + Q(cohort) +
+    return Denied(a->name + " (" + RoleName(a->role) + ") may not " + (action == "export" ? "report on" : action) +
+                  " cohort " + Q(cohort) +
                   ": only its instructors, a program director or an admin");
   CohortData d;
   d.cohort = cohort;
@@ -1444,31 +1483,7 @@ Result<CohortData> Store::ReadCohort(const Actor& actor, const std::string& coho
     }
   }
   std::map<int64_t, int> exercise_index;
-  {
-    Stmt s(impl_->db,
-           "SELECT e.id, e.exercise_id, e.version, e.title, c.name, e.stage, e.stage_name, e.pass_score, "
-           "e.expert_score, e.passes_to_advance FROM exercises e JOIN curricula c ON c.id = e.curriculum_id "
-           "ORDER BY c.name, e.stage, e.exercise_id, e.version");
-    while (s.Step() == SQLITE_ROW) {
-      ExerciseDesc e;
-      e.exercise_id = s.Text(1);
-      e.version = static_cast<int>(s.Int(2));
-      e.title = s.Text(3);
-      e.curriculum = s.Text(4);
-      e.stage = static_cast<int>(s.Int(5));
-      e.stage_name = s.Text(6);
-      e.pass_score = s.Real(7);
-      e.expert_score = s.Real(8);
-      e.passes_to_advance = static_cast<int>(s.Int(9));
-      exercise_index[s.Int(0)] = static_cast<int>(d.exercises.size());
-      d.exercises.push_back(e);
-    }
-    Stmt b(impl_->db, "SELECT exercise_ref, name, value, unit FROM exercise_benchmarks ORDER BY exercise_ref, name");
-    while (b.Step() == SQLITE_ROW) {
-      auto it = exercise_index.find(b.Int(0));
-      if (it != exercise_index.end()) d.exercises[it->second].expert_metrics.push_back(Metric{b.Text(1), b.Real(2), b.Text(3)});
-    }
-  }
+  impl_->ReadExercises(&d.exercises, &exercise_index);
   const char* kWhere =
       " FROM attempts a JOIN cohort_members m ON m.user_id = a.user_id AND m.kind = 'trainee' AND m.cohort_id = ?1 "
       "WHERE a.status <> 'running' AND (?2 = 0 OR a.start_ms >= ?2) AND (?3 = 0 OR a.start_ms < ?3)";
@@ -1515,11 +1530,22 @@ Result<CohortData> Store::ReadCohort(const Actor& actor, const std::string& coho
       if (at != attempt_index.end() && mi != metric_index.end()) d.attempts[at->second].metrics[mi->second] = s.Real(2);
     }
   }
+  // critical errors per attempt (the cohort table's flag)
+  {
+    Stmt s(impl_->db, (std::string("SELECT v.attempt_id, count(*) FROM attempt_events v WHERE v.kind LIKE 'Critical:%' AND "
+                                   "v.attempt_id IN (SELECT a.id") + kWhere + ") GROUP BY v.attempt_id").c_str());
+    s.Bind(1, *c).Bind(2, from_ms).Bind(3, to_ms);
+    while (s.Step() == SQLITE_ROW) {
+      auto at = attempt_index.find(s.Int(0));
+      if (at != attempt_index.end()) d.attempts[at->second].critical = static_cast<int>(s.Int(1));
+    }
+  }
   // attempts by (trainee name, start): trainees are sorted by name, ids are not
   std::stable_sort(d.attempts.begin(), d.attempts.end(), [](const CohortData::Attempt& x, const CohortData::Attempt& y) {
     return x.trainee != y.trainee ? x.trainee < y.trainee : x.start_ms < y.start_ms;
   });
-  if (auto st = impl_->Write("auditing an export", [&] { return impl_->Audit(a->id, "export", what + " of cohort " + cohort); });
+  if (auto st = impl_->Write("auditing " + (action == "export" ? std::string("an export") : "a " + action),
+                             [&] { return impl_->Audit(a->id, action, what + " of cohort " + cohort); });
       !st)
     return st.error();
   auto rules = ReadCurricula(actor);
@@ -1639,6 +1665,24 @@ Status Store::RegisterCurriculum(const Actor& actor, const CurriculumRules& c) {
     }
     return impl_->Audit(a->id, "register curriculum", c.id);
   });
+}
+
+Status Store::MayReview(const Actor& actor) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  if (a->role == Role::Trainee)
+    return Denied(a->name + " (trainee) may not review cohorts or trainees: only their instructors, a program director "
+                            "or an admin");
+  return sim::Ok{};
+}
+
+Result<std::vector<ExerciseDesc>> Store::ListExercises(const Actor& actor) {
+  auto a = impl_->Resolve(actor);
+  if (!a) return a.error();
+  std::vector<ExerciseDesc> out;
+  std::map<int64_t, int> index;
+  impl_->ReadExercises(&out, &index);
+  return out;
 }
 
 Result<std::vector<CurriculumRules>> Store::ReadCurricula(const Actor& actor) {

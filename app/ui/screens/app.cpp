@@ -123,6 +123,10 @@ void DrawApp(AppState& app, Router& go) {
     case Screen::Debrief: DrawDebrief(app, go); break;
     case Screen::Practice: DrawPractice(app, go); break;
     case Screen::Atlas: DrawAtlas(app, go); break;
+    case Screen::Cohorts: DrawCohorts(app, go); break;
+    case Screen::Trainee: DrawTrainee(app, go); break;
+    case Screen::Dashboard: DrawDashboard(app, go); break;
+    case Screen::Export: DrawExport(app, go); break;
   }
   DrawTask(app);
   DrawDialog(app);

@@ -10,6 +10,7 @@
 #include "curricula/files.h"
 #include "sim/device.h"
 #include "ui/atlas_screen.h"
+#include "ui/screens/staff.h"
 #include "ui/screens/views.h"
 
 namespace app {
@@ -25,13 +26,18 @@ const char* ScreenName(Screen s) {
     case Screen::Debrief: return "debrief";
     case Screen::Practice: return "practice";
     case Screen::Atlas: return "atlas";
+    case Screen::Cohorts: return "cohorts";
+    case Screen::Trainee: return "trainee";
+    case Screen::Dashboard: return "dashboard";
+    case Screen::Export: return "export";
   }
   return "login";
 }
 
 bool ParseScreen(const std::string& name, Screen* out) {
   for (Screen s : {Screen::FirstRun, Screen::Login, Screen::Home, Screen::StaffHome, Screen::Briefing, Screen::Exercise,
-                   Screen::Debrief, Screen::Practice, Screen::Atlas})
+                   Screen::Debrief, Screen::Practice, Screen::Atlas, Screen::Cohorts, Screen::Trainee, Screen::Dashboard,
+                   Screen::Export})
     if (name == ScreenName(s)) {
       *out = s;
       return true;
@@ -144,6 +150,7 @@ bool AppState::busy() {
   if (task) return true;
   if (exercise && exercise->screen.opening()) return true;  // the exercise's World is being built
   if (atlas && atlas->loading()) return true;               // the atlas's anatomy is being meshed
+  if (staff && staff->busy()) return true;                  // an export is being written
   return cards_.wait_for(std::chrono::seconds(0)) != std::future_status::ready;
 }
 

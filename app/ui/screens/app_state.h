@@ -25,8 +25,12 @@ namespace app {
 class AtlasScreen;
 class PracticeView;
 class ExerciseView;
+struct StaffViews;
 
-enum class Screen { FirstRun, Login, Home, StaffHome, Briefing, Exercise, Debrief, Practice, Atlas };
+enum class Screen {
+  FirstRun, Login, Home, StaffHome, Briefing, Exercise, Debrief, Practice, Atlas,
+  Cohorts, Trainee, Dashboard, Export  // the staff's (staff.h)
+};
 /// "first-run", "login", "home", ... (the names `ui-snapshot --screen` takes).
 const char* ScreenName(Screen s);
 bool ParseScreen(const std::string& name, Screen* out);
@@ -38,6 +42,7 @@ class Router {
     Screen screen = Screen::Login;
     std::string exercise;  ///< Briefing, Exercise, Debrief: the exercise id
     int64_t attempt = 0;   ///< Debrief: the attempt shown
+    std::string trainee;   ///< Trainee: whose page
   };
   void Push(Entry e) { stack_.push_back(std::move(e)); }
   void Replace(Entry e) {
@@ -131,6 +136,7 @@ struct AppState {
   std::unique_ptr<AtlasScreen> atlas;
   std::unique_ptr<PracticeView> practice;
   std::unique_ptr<ExerciseView> exercise;
+  std::unique_ptr<StaffViews> staff;  ///< cohorts, trainee, dashboard, export (staff.h)
 
  private:
   int64_t frames_ = 0;

@@ -15,6 +15,17 @@ void DrawExercise(AppState& app, Router& go);   ///< exercise.cpp: the attempt i
 void DrawDebrief(AppState& app, Router& go);    ///< debrief.cpp
 void DrawPractice(AppState& app, Router& go);   ///< practice.cpp: free practice (the procedure screen)
 void DrawAtlas(AppState& app, Router& go);      ///< atlas.cpp
+void DrawCohorts(AppState& app, Router& go);    ///< cohorts.cpp: the cohorts an instructor teaches (all for a director)
+void DrawTrainee(AppState& app, Router& go);    ///< trainee.cpp: one trainee's attempts and learning curves
+void DrawDashboard(AppState& app, Router& go);  ///< dashboard.cpp: the program director's dashboard
+void DrawExport(AppState& app, Router& go);     ///< export.cpp: a cohort report to a file, in the background
+
+/// Open a staff screen (push it and read what it shows, off the UI thread); the store's refusal,
+/// for a role that may not, is the screen's message.
+void OpenCohorts(AppState& app, Router& go);
+void OpenTrainee(AppState& app, Router& go, const std::string& trainee);
+void OpenDashboard(AppState& app, Router& go);
+void OpenExport(AppState& app, Router& go);
 
 /// One frame of the application (between ImGui::NewFrame and ImGui::Render).
 void DrawApp(AppState& app, Router& go);

@@ -4,6 +4,7 @@
 
 #include "ui/screens/driver.h"
 #include "ui/screens/screens.h"
+#include "ui/screens/staff.h"
 
 namespace app {
 
@@ -33,7 +34,9 @@ sim::Status SnapshotScreen(const SnapshotRequest& q, std::string* summary) {
   UiDriver d(*backend, app, go);
   if (!app.dialog_title.empty()) return Fail(app.dialog_title + ": " + app.dialog_text);
   const Screen s = q.screen;
-  const bool needs_actor = s == Screen::Home || s == Screen::StaffHome || s == Screen::Debrief;
+  const bool needs_actor = s == Screen::Home || s == Screen::StaffHome || s == Screen::Debrief || s == Screen::Cohorts ||
+                           s == Screen::Trainee || s == Screen::Dashboard || s == Screen::Export;
+  if (s == Screen::Trainee && q.trainee.empty()) return Fail("--screen trainee needs --trainee NAME");
   if (!q.as.empty()) {
     if (!app.store) return Fail("no database at " + q.db);
     auto a = app.store->Login(q.as, q.password, app.NowMs());
@@ -70,6 +73,10 @@ sim::Status SnapshotScreen(const SnapshotRequest& q, std::string* summary) {
       if (!app.dialog_title.empty()) return Fail(app.dialog_text);
       break;
     }
+    case Screen::Cohorts: OpenCohorts(app, go); break;
+    case Screen::Trainee: OpenTrainee(app, go, q.trainee); break;
+    case Screen::Dashboard: OpenDashboard(app, go); break;
+    case Screen::Export: OpenExport(app, go); break;
     case Screen::Practice: go.Push({Screen::Practice}); break;
     case Screen::Atlas: go.Push({Screen::Atlas}); break;
     default: break;

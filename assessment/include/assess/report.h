@@ -4,6 +4,7 @@
 // Both read a CohortData (Store::ReadCohort), so the access rules and the audit apply.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -45,15 +46,50 @@ struct CohortSummary {
 /// The summary the PDF draws (pure function of the data).
 CohortSummary Summarize(const CohortData& data);
 
+/// The stage rules a report judges progress by: the registered curricula, and for the exercises
+/// none of them names, the rules their registration implies (RulesFromExercises).
+std::vector<CurriculumRules> ReportRules(const CohortData& data);
+
+/// Trainee `trainee`'s attempts (an index into data.trainees) as the progression function reads
+/// them, in order; an AttemptRow's id is its place in data.attempts + 1.
+std::vector<AttemptRow> TraineeAttemptRows(const CohortData& data, int trainee);
+/// The plateau rule (the report's and the cohort table's): at least ten complete scores at one
+/// exercise, the last five beat the five before by less than 2 points, and still below the pass mark.
+bool OnPlateau(const std::vector<double>& scores, double pass_score);
+
+/// One point of a cohort's mean learning curve: the mean score of the k-th complete attempt of
+/// an exercise (k = 1, 2, ... over every trainee and exercise) and the mean expert benchmark there.
+struct CurvePoint {
+  int k = 0;
+  double mean = 0, expert = 0;
+  int n = 0;           ///< attempts averaged
+};
+/// The cohort's mean learning curve up to the `max_k`-th attempt (the PDF's and the dashboard's).
+std::vector<CurvePoint> CohortLearningCurve(const CohortData& data, int max_k = 30);
+
+/// A report's period from the text the user gave ("" = no bound): `to` is inclusive (the whole
+/// day). Refused with the option's name when a date is malformed or `to` is before `from`.
+struct DateRange {
+  int64_t from_ms = 0, to_ms = 0;
+};
+Result<DateRange> ParseDateRange(const std::string& from, const std::string& to);
+
 /// Whether a report may be written to `path`: it is written to PATH.part and renamed over PATH,
 /// which would replace a device, a folder's link, a pipe or a symbolic link with a regular file,
 /// so either must be absent or a regular file. Refused with the reason; nothing is touched.
 Status CheckReportDestination(const std::string& path);
 
+/// Told the fraction of a report written so far (0..1); returning false cancels it: the writer
+/// stops, removes its temporary file and returns an error saying it was cancelled (nothing at PATH
+/// is touched). An empty function: no progress, no cancel.
+using ReportProgress = std::function<bool(double fraction)>;
+
 /// One row per attempt: trainee, exercise, version, curriculum, stage, date, start, duration,
 /// status, score, pass, then one column per metric.
-Status WriteCohortCsv(const CohortData& data, const std::string& path);
+Status WriteCohortCsv(const CohortData& data, const std::string& path, const ReportProgress& progress = {});
 /// The PDF dashboard (A4 landscape).
-Status WriteCohortPdf(const CohortData& data, const std::string& path);
+Status WriteCohortPdf(const CohortData& data, const std::string& path, const ReportProgress& progress = {});
+/// The message of a report cancelled through ReportProgress.
+bool IsCancelled(const Error& e);
 
 }  // namespace assess

@@ -181,6 +181,11 @@ struct AttemptRow {
   /// the procedure's simulated time (its procedure_time_s metric; unit: s), -1 until it has one;
   /// filled by ListAttempts
   double procedure_s = -1;
+  /// fluoroscopy time (fluoro_time_s; unit: s) and contrast (contrast_mL; unit: mL), -1 when not
+  /// measured; filled by ListAttempts
+  double fluoro_s = -1, contrast_mL = -1;
+  std::string reason;            ///< the debrief's first line (its "Debrief" event), "" if none; ListAttempts
+  int critical = 0;              ///< critical errors ("Critical:" events); ListAttempts
 };
 
 struct Feedback {
@@ -259,6 +264,7 @@ struct CohortData {
     double score = 0;
     bool pass = false;
     std::vector<double> metrics;               ///< by metric_names; NaN where absent
+    int critical = 0;                          ///< critical errors ("Critical:" events)
   };
   std::vector<Attempt> attempts;               ///< by (trainee, start_ms)
   std::vector<std::string> metric_names;       ///< sorted
@@ -371,10 +377,16 @@ class Store {
   Result<std::vector<JigsawResult>> ListJigsawResults(const Actor& actor, const std::string& user);
 
   // [SECTION] reports and checks
-  /// All a cohort report needs (audited as an export). Refused for a cohort that does not exist
-  /// or that the actor may not see.
+  /// All a cohort report needs (audited as `action`: an export, or "view" for a screen). Refused
+  /// for a cohort that does not exist or that the actor may not see.
   Result<CohortData> ReadCohort(const Actor& actor, const std::string& cohort, int64_t from_ms, int64_t to_ms,
-                                const std::string& what);
+                                const std::string& what, const std::string& action = "export");
+  /// Whether the actor may open the staff's review screens (cohorts, a trainee's page, the
+  /// dashboard, exports): an instructor, a director or an admin; a trainee is refused, by name.
+  Status MayReview(const Actor& actor);
+  /// Every registered exercise version with its pass mark and expert benchmark, sorted as
+  /// CohortData::exercises. Any logged-in user (it reveals no trainee data).
+  Result<std::vector<ExerciseDesc>> ListExercises(const Actor& actor);
   /// Integrity, schema version, counts. Needs no actor: it reveals no trainee data.
   Result<CheckReport> Check();
   /// Director or admin.

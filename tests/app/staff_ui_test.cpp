@@ -1,0 +1,160 @@
+// The staff's screens driven by `irsim ui-drive` files (tests/app/ui/*.events) offscreen on the
+// demo database (assess::FillDemo, as `irsim demo-db --synthetic-only` makes it), its staff given
+// passwords through the store: an instructor's cohort table, sorted, a trainee's page and an
+// attempt's debrief; a director's dashboard and exports (the CSV byte for byte `irsim report`'s);
+// a trainee refused every staff screen. Then what the store recorded (the exports in the audit log).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+#include <chrono>
+
+#include "assess/demo.h"
+#include "assess/report.h"
+#include "assess/store.h"
+#include "cli_run.h"
+#include "ui/screens/staff.h"
+
+using apptest::Irsim;
+
+namespace {
+
+const std::string kEvents = std::string(IRSIM_SOURCE_DIR) + "/tests/app/ui/";
+const std::string kAdminPw = "pw-admin-123", kStaffPw = "staff-pw-123";
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+class StaffUi : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char tmpl[] = "/tmp/irsim_staff_XXXXXX";
+    ASSERT_NE(mkdtemp(tmpl), nullptr);
+    dir_ = tmpl;
+    db_ = dir_ + "/trainees.db";
+    MakeDemo();
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  // the demo database (24 trainees x 40 attempts, seed 1) with passwords for its staff and one
+  // trainee, and one more attempt of sam.rossi.1 yesterday: failed with a critical error
+  void MakeDemo() {
+    assess::OpenOptions o;
+    o.create = true;
+    auto s = assess::Store::Open(db_, o);
+    ASSERT_TRUE(s.ok()) << s.error().message;
+    auto admin = s->SetupAdmin("root", kAdminPw, 0);
+    ASSERT_TRUE(admin.ok());
+    ASSERT_TRUE(assess::FillDemo(*s, *admin, assess::DemoOptions{}).ok());
+    for (const char* u : {"dr.rossi", "director", "sam.rossi.1"}) ASSERT_TRUE(s->SetPassword(*admin, u, kStaffPw).ok()) << u;
+    assess::BulkAttempt b;
+    b.trainee = "sam.rossi.1";
+    b.exercise_id = "pci.engage_lmca_jl4";
+    b.start_ms = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch()).count() -
+                 86400000;
+    b.result.end_ms = b.start_ms + 300000;
+    b.result.score = 31;
+    b.result.metrics = {{"fluoro_time_s", 260, "s"}, {"contrast_mL", 61, "mL"}};
+    b.result.events = {{141, "Critical:Perforation", "the catheter tip perforated the vessel wall"},
+                       {300, "Debrief", "Failed: the guide perforated the left main."}};
+    ASSERT_TRUE(s->BulkAddAttempts(*admin, {b}).ok());
+  }
+
+  // ui-drive in the test's folder (where the export dialog saves by default)
+  apptest::CliRun Drive(const std::string& events) {
+    const auto cwd = std::filesystem::current_path();
+    std::filesystem::current_path(dir_);
+    auto r = Irsim({"ui-drive", "--events", kEvents + events, "--db", db_, "--out", dir_ + "/shots"});
+    std::filesystem::current_path(cwd);
+    return r;
+  }
+
+  std::string dir_, db_;
+};
+
+}  // namespace
+
+TEST_F(StaffUi, AnInstructorSortsTheCohortTheyTeachOpensATraineeAndAnAttemptsDebrief) {
+  const auto r = Drive("instructor_cohorts.events");
+  ASSERT_EQ(r.code, 0) << r.all();
+  EXPECT_TRUE(std::filesystem::exists(dir_ + "/shots/trainee.png"));
+  // the views were audited as views, not as exports
+  auto s = assess::Store::Open(db_);
+  ASSERT_TRUE(s.ok());
+  auto root = s->Login("root", kAdminPw, 0);
+  ASSERT_TRUE(root.ok());
+  auto audit = s->ReadAudit(*root);
+  ASSERT_TRUE(audit.ok());
+  int views = 0, exports = 0;
+  for (const auto& a : *audit) {
+    views += a.actor == "dr.rossi" && a.action == "view" && a.target == "cohorts screen of cohort PCI 2026 A";
+    exports += a.action == "export";
+  }
+  EXPECT_EQ(views, 1);
+  EXPECT_EQ(exports, 0);
+}
+
+TEST_F(StaffUi, ADirectorExportsAPdfAndACsvThatIsIrsimReportsByteForByte) {
+  const auto r = Drive("director_export.events");
+  ASSERT_EQ(r.code, 0) << r.all();
+  const std::string csv = dir_ + "/PCI_2026_A.csv", pdf = dir_ + "/PCI_2026_A.pdf";
+  ASSERT_TRUE(std::filesystem::exists(csv)) << r.all();
+  ASSERT_TRUE(std::filesystem::exists(pdf)) << r.all();
+  EXPECT_EQ(ReadAll(pdf).substr(0, 5), "%PDF-");
+  EXPECT_FALSE(std::filesystem::exists(csv + ".part"));
+  // the same cohort from the command line
+  std::ofstream(dir_ + "/pw") << kStaffPw << "\n";
+  const std::string cli = dir_ + "/cli.csv";
+  const std::string cmd = std::string("\"") + IRSIM_EXE + "\" report --cohort \"PCI 2026 A\" --format csv --out " + cli +
+                          " --as director --db " + db_ + " < " + dir_ + "/pw > /dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const std::string window = ReadAll(csv), command = ReadAll(cli);
+  EXPECT_GT(window.size(), 1000u);
+  EXPECT_TRUE(window == command) << "the window's CSV (" << window.size() << " bytes) differs from irsim report's ("
+                                 << command.size() << " bytes)";
+  // each export is in the audit log, by the director
+  auto s = assess::Store::Open(db_);
+  ASSERT_TRUE(s.ok());
+  auto root = s->Login("root", kAdminPw, 0);
+  auto audit = s->ReadAudit(*root);
+  ASSERT_TRUE(audit.ok());
+  int exports = 0;
+  for (const auto& a : *audit) exports += a.actor == "director" && a.action == "export";
+  EXPECT_EQ(exports, 3);  // the window's CSV and PDF, the command's CSV; the refused date range none
+}
+
+TEST_F(StaffUi, ATraineeIsRefusedEveryStaffScreenWithAMessage) {
+  const auto r = Drive("trainee_staff_refused.events");
+  EXPECT_EQ(r.code, 0) << r.all();
+}
+
+// the export's worker: the report writers of `irsim report`, cancellable; a job's CSV is the
+// writer's own, and the instructor may export only the cohort they teach
+TEST_F(StaffUi, AnExportJobWritesTheReportAndRefusesACohortTheInstructorDoesNotTeach) {
+  auto s = assess::Store::Open(db_);
+  ASSERT_TRUE(s.ok());
+  auto rossi = s->Login("dr.rossi", kStaffPw, 0);
+  ASSERT_TRUE(rossi.ok());
+  {
+    app::ExportJob job(*s, *rossi, "PCI 2026 A", {}, "csv", dir_ + "/a.csv");
+    while (job.running()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    EXPECT_EQ(job.problem(), "");
+    EXPECT_DOUBLE_EQ(job.fraction(), 1.0);
+  }
+  auto d = s->ReadCohort(*rossi, "PCI 2026 A", 0, 0, "test");
+  ASSERT_TRUE(d.ok());
+  ASSERT_TRUE(assess::WriteCohortCsv(*d, dir_ + "/b.csv").ok());
+  EXPECT_EQ(ReadAll(dir_ + "/a.csv"), ReadAll(dir_ + "/b.csv"));
+  app::ExportJob other(*s, *rossi, "PCI 2026 B", {}, "pdf", dir_ + "/b.pdf");
+  while (other.running()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_NE(other.problem().find("dr.rossi (instructor) may not report on cohort 'PCI 2026 B'"), std::string::npos)
+      << other.problem();
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/b.pdf"));
+}
