@@ -135,6 +135,11 @@ void DrawDebrief(AppState& app, Router& go) {
     if (go.actor && go.actor->role == assess::Role::Trainee) app.RefreshHome(*go.actor);
     go.Reset({go.actor && go.actor->role != assess::Role::Trainee ? Screen::StaffHome : Screen::Home});
   }
+  // staff came from a trainee's page: back to it
+  if (go.actor && go.actor->role != assess::Role::Trainee && go.depth() > 1) {
+    ImGui::SameLine();
+    if (ui::Button("Back", true, ImVec2(140, 32))) go.Pop();
+  }
   ImGui::SameLine();
   ui::Button("Watch replay", false, ImVec2(140, 32));
   ImGui::SameLine();

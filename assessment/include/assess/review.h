@@ -79,7 +79,7 @@ struct CohortOverview {
   std::vector<std::string> instructors;
   int trainees = 0, attempts = 0;
   std::vector<std::string> stage_titles;     ///< the curriculum's stages, 1..S
-  /// trainees per place: [0] not started, [k] at stage k, [S + 1] proficient
+  /// trainees per place: index 0 not started, k at stage k, S + 1 proficient
   std::vector<int> stage_counts;
   std::vector<double> stage_pass_rate;       ///< per stage 1..S: passes / complete attempts (0..1)
   std::vector<int> stage_complete;           ///< complete attempts per stage
