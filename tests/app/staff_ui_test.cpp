@@ -97,7 +97,7 @@ TEST_F(StaffUi, AnInstructorSortsTheCohortTheyTeachOpensATraineeAndAnAttemptsDeb
     views += a.actor == "dr.rossi" && a.action == "view" && a.target == "cohorts screen of cohort PCI 2026 A";
     exports += a.action == "export";
   }
-  EXPECT_EQ(views, 1);
+  EXPECT_EQ(views, 3);  // opened, opened again, dates applied (the refused date reads nothing)
   EXPECT_EQ(exports, 0);
 }
 
