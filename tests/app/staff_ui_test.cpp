@@ -158,3 +158,30 @@ TEST_F(StaffUi, AnExportJobWritesTheReportAndRefusesACohortTheInstructorDoesNotT
       << other.problem();
   EXPECT_FALSE(std::filesystem::exists(dir_ + "/b.pdf"));
 }
+
+// the headless tools' own refusals: a trainee page without a trainee, ui-drive's open of an
+// unknown screen, and expect-order naming the order it saw
+TEST_F(StaffUi, TheStaffScreensToolsRefuseWhatIsMissingOrWrongByName) {
+  auto r = Irsim({"ui-snapshot", "--screen", "trainee", "--db", db_, "--as", "dr.rossi", "--out", dir_ + "/t.png"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--screen trainee needs --trainee NAME"), std::string::npos) << r.all();
+  r = Irsim({"ui-snapshot", "--screen", "cohorts", "--trainee", "x", "--db", db_, "--as", "dr.rossi", "--out", dir_ + "/t.png"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--trainee goes with --screen trainee"), std::string::npos) << r.all();
+  const std::string events = dir_ + "/open.events";
+  std::ofstream(events) << "click \"Name\"\ntype \"dr.rossi\"\nclick \"Password\"\ntype \"" << kStaffPw
+                        << "\"\nclick \"Log in\"\nclick \"Cohorts you teach\"\nexpect-order \"sam.rossi.1\" \"raj.berg.4\"\n";
+  r = Irsim({"ui-drive", "--events", events, "--db", db_, "--out", dir_ + "/shots"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("open.events:7: expect-order \"sam.rossi.1\" before \"raj.berg.4\" failed (in the other order)"),
+            std::string::npos)
+      << r.all();
+  std::ofstream(events) << "open \"cohorts\"\n";
+  r = Irsim({"ui-drive", "--events", events, "--db", db_, "--out", dir_ + "/shots"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("open.events:1: open \"cohorts\": nobody is logged in"), std::string::npos) << r.all();
+  std::ofstream(events) << "open\n";
+  r = Irsim({"ui-drive", "--events", events, "--db", db_, "--out", dir_ + "/shots"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("open needs \"SCREEN\" [\"ARG\"]"), std::string::npos) << r.all();
+}
