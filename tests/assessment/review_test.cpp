@@ -11,6 +11,7 @@
 
 #include "assess/report.h"
 #include "assess/review.h"
+#include "store_fixture.h"
 
 using namespace assess;
 
@@ -222,4 +223,77 @@ TEST(Review, AReportWriterToldToStopWritesNothingAndSaysSo) {
     EXPECT_DOUBLE_EQ(seen.back(), 1.0);
   }
   std::filesystem::remove_all(dir);
+}
+
+// the store's side: who may review, the cohorts read as a view (audited so, refused by name), the
+// attempts' new columns (fluoroscopy, contrast, the debrief's reason, critical errors)
+class ReviewStore : public assesstest::StoreTest {};
+
+TEST_F(ReviewStore, OnlyStaffMayReviewAndAnInstructorOnlyTheCohortsTheyTeach) {
+  Store s = OpenCohorts();
+  const Actor tom = As(s, "tom"), ina = As(s, "ina"), dora = As(s, "dora");
+  auto st = s.MayReview(tom);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.error().message.find("tom (trainee) may not review cohorts or trainees"), std::string::npos);
+  EXPECT_TRUE(s.MayReview(ina).ok());
+  auto trainee = ReadReviewCohorts(s, tom, 0, 0, "test");
+  ASSERT_FALSE(trainee.ok()) << "a trainee in cohort A still may not read it";
+  auto mine = ReadReviewCohorts(s, ina, 0, 0, "cohorts screen");
+  ASSERT_TRUE(mine.ok()) << mine.error().message;
+  ASSERT_EQ(mine->size(), 1u);
+  EXPECT_EQ(mine->front().cohort, "A");
+  auto all = ReadReviewCohorts(s, dora, 0, 0, "program dashboard");
+  ASSERT_TRUE(all.ok());
+  EXPECT_EQ(all->size(), 2u);
+  auto other = s.ReadCohort(ina, "B", 0, 0, "cohorts screen", "view");
+  ASSERT_FALSE(other.ok());
+  EXPECT_NE(other.error().message.find("ina (instructor) may not view cohort 'B'"), std::string::npos) << other.error().message;
+  auto audit = s.ReadAudit(dora);
+  ASSERT_TRUE(audit.ok());
+  int views = 0, exports = 0;
+  for (const auto& a : *audit) {
+    views += a.action == "view";
+    exports += a.action == "export";
+  }
+  EXPECT_EQ(views, 3);  // ina's A, dora's A and B
+  EXPECT_EQ(exports, 0);
+}
+
+TEST_F(ReviewStore, ListAttemptsCarriesFluoroContrastTheReasonAndCriticalErrors) {
+  Store s = OpenCohorts();
+  const Actor ina = As(s, "ina");
+  BulkAttempt b;
+  b.trainee = "tom";
+  b.exercise_id = "pci.engage_lmca";
+  b.start_ms = 5000;
+  b.result.end_ms = 9000;
+  b.result.score = 20;
+  b.result.metrics = {{"fluoro_time_s", 88, "s"}, {"contrast_mL", 17, "mL"}};
+  b.result.events = {{1, "Critical:Perforation", "perforated"}, {2, "Critical:Dissection", "dissected"},
+                     {3, "Debrief", "Failed: two critical errors."}};
+  BulkAttempt quiet = b;
+  quiet.start_ms = 10000;
+  quiet.result.metrics.clear();
+  quiet.result.events.clear();
+  ASSERT_TRUE(s.BulkAddAttempts(admin_, {b, quiet}).ok());
+  AttemptFilter f;
+  f.trainee = "tom";
+  auto rows = s.ListAttempts(ina, f);
+  ASSERT_TRUE(rows.ok()) << rows.error().message;
+  ASSERT_EQ(rows->size(), 2u);
+  EXPECT_DOUBLE_EQ(rows->at(0).fluoro_s, 88);
+  EXPECT_DOUBLE_EQ(rows->at(0).contrast_mL, 17);
+  EXPECT_EQ(rows->at(0).reason, "Failed: two critical errors.");
+  EXPECT_EQ(rows->at(0).critical, 2);
+  EXPECT_DOUBLE_EQ(rows->at(1).fluoro_s, -1);
+  EXPECT_EQ(rows->at(1).reason, "");
+  EXPECT_EQ(rows->at(1).critical, 0);
+  auto d = s.ReadCohort(ina, "A", 0, 0, "test", "view");
+  ASSERT_TRUE(d.ok());
+  ASSERT_EQ(d->attempts.size(), 2u);
+  EXPECT_EQ(d->attempts[0].critical + d->attempts[1].critical, 2);
+  auto ex = s.ListExercises(As(s, "tom"));
+  ASSERT_TRUE(ex.ok());
+  ASSERT_EQ(ex->size(), 1u);
+  EXPECT_EQ(ex->front().exercise_id, "pci.engage_lmca");
 }
