@@ -39,7 +39,12 @@ void StageBar(const assess::CohortOverview& c, float width) {
   for (int k = 0; k < places; ++k) {
     const float w = width * static_cast<float>(c.stage_counts[k]) / static_cast<float>(total);
     if (w <= 0) continue;
-    const ImU32 col = k == 0 ? ui::Rgb(95, 98, 105) : k == places - 1 ? ui::Rgb(230, 180, 60) : ui::SeriesColour(k - 1);
+    // grey, then the stages light to dark blue, then gold
+    const float f = places > 3 ? static_cast<float>(k - 1) / static_cast<float>(places - 3) : 0.0f;
+    const ImU32 col = k == 0 ? ui::Rgb(95, 98, 105)
+                      : k == places - 1
+                          ? ui::Rgb(230, 180, 60)
+                          : ui::Rgb(static_cast<int>(160 - 100 * f), static_cast<int>(200 - 110 * f), static_cast<int>(245 - 45 * f));
     dl->AddRectFilled(ImVec2(x, p.y), ImVec2(x + w - 1, p.y + h), col);
     const std::string n = std::to_string(c.stage_counts[k]);
     if (w > 14) dl->AddText(ImVec2(x + w / 2 - 4, p.y + 2), IM_COL32(20, 20, 20, 255), n.c_str());
