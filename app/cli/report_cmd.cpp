@@ -26,9 +26,9 @@ int ReportRun(app::Args& args, app::Io& io) {
     args.Fail("--format needs csv or pdf, got '" + format + "'");
     return args.Usage();
   }
-  auto range = assess::ParseDateRange(from, to);  // --to is inclusive: the whole day
+  auto range = assess::ParseDateRange(from, to, "--from", "--to");  // --to is inclusive: the whole day
   if (!range) {
-    args.Fail("--" + range.error().message);
+    args.Fail(range.error().message);
     return args.Usage();
   }
   const int64_t from_ms = range->from_ms, to_ms = range->to_ms;

@@ -210,20 +210,21 @@ std::vector<CurvePoint> CohortLearningCurve(const CohortData& d, int max_k) {
   return out;
 }
 
-Result<DateRange> ParseDateRange(const std::string& from, const std::string& to) {
+Result<DateRange> ParseDateRange(const std::string& from, const std::string& to, const std::string& from_name,
+                                 const std::string& to_name) {
   DateRange r;
   if (!from.empty()) {
     auto f = ParseDate(from);
-    if (!f) return MakeError(ErrorCode::InvalidArgument, "from: " + f.error().message);
+    if (!f) return MakeError(ErrorCode::InvalidArgument, from_name + ": " + f.error().message);
     r.from_ms = *f;
   }
   if (!to.empty()) {
     auto t = ParseDate(to);
-    if (!t) return MakeError(ErrorCode::InvalidArgument, "to: " + t.error().message);
+    if (!t) return MakeError(ErrorCode::InvalidArgument, to_name + ": " + t.error().message);
     r.to_ms = *t + 86400000;  // inclusive: the whole day
   }
   if (r.from_ms && r.to_ms && r.to_ms <= r.from_ms)
-    return MakeError(ErrorCode::InvalidArgument, "to " + to + " is before from " + from);
+    return MakeError(ErrorCode::InvalidArgument, to_name + " " + to + " is before " + from_name + " " + from);
   return r;
 }
 

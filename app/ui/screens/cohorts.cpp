@@ -147,7 +147,7 @@ void Load(AppState& app, const assess::Actor& actor) {
   CohortsView& v = Staff(app).cohorts;
   v.loaded = false;
   v.filter_problem.clear();
-  auto range = assess::ParseDateRange(v.from, v.to);
+  auto range = assess::ParseDateRange(v.from, v.to, "first day", "last day");
   if (!range) {
     v.filter_problem = range.error().message;
     v.loaded = true;

@@ -5,6 +5,7 @@
 // progress bar and Cancel (the writers' ReportProgress), then the dialog says where the file is.
 #include <imgui.h>
 
+#include <chrono>
 #include <filesystem>
 
 #include "assess/report.h"
@@ -61,7 +62,7 @@ std::string DefaultPath(const ExportForm& f) {
 
 void Start(AppState& app, Router& go, ExportForm& f) {
   f.message.clear();
-  auto range = assess::ParseDateRange(f.from, f.to);
+  auto range = assess::ParseDateRange(f.from, f.to, "first day", "last day");
   if (!range) {
     f.message = range.error().message;
     f.message_ok = false;

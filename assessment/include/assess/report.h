@@ -68,11 +68,13 @@ struct CurvePoint {
 std::vector<CurvePoint> CohortLearningCurve(const CohortData& data, int max_k = 30);
 
 /// A report's period from the text the user gave ("" = no bound): `to` is inclusive (the whole
-/// day). Refused with the option's name when a date is malformed or `to` is before `from`.
+/// day). Refused, naming the field as the user knows it (`from_name`, `to_name`: "--from", or
+/// "first day"), when a date is malformed or `to` is before `from`.
 struct DateRange {
   int64_t from_ms = 0, to_ms = 0;
 };
-Result<DateRange> ParseDateRange(const std::string& from, const std::string& to);
+Result<DateRange> ParseDateRange(const std::string& from, const std::string& to, const std::string& from_name = "from",
+                                 const std::string& to_name = "to");
 
 /// Whether a report may be written to `path`: it is written to PATH.part and renamed over PATH,
 /// which would replace a device, a folder's link, a pipe or a symbolic link with a regular file,
@@ -89,7 +91,7 @@ using ReportProgress = std::function<bool(double fraction)>;
 Status WriteCohortCsv(const CohortData& data, const std::string& path, const ReportProgress& progress = {});
 /// The PDF dashboard (A4 landscape).
 Status WriteCohortPdf(const CohortData& data, const std::string& path, const ReportProgress& progress = {});
-/// The message of a report cancelled through ReportProgress.
+/// Whether `e` is a report's cancel through ReportProgress (not a failure).
 bool IsCancelled(const Error& e);
 
 }  // namespace assess
