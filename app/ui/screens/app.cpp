@@ -6,6 +6,7 @@
 #include "session/shipped.h"
 #include "ui/atlas_screen.h"
 #include "ui/screens/screens.h"
+#include "ui/screens/staff.h"
 #include "ui/screens/views.h"
 #include "ui/screens/widgets.h"
 
@@ -36,6 +37,7 @@ bool DrawHomeHeader(AppState& app, Router& go, const char* role) {
   if (ui::Button("Log out")) {
     go.actor.reset();
     app.progress.reset();
+    app.staff.reset();  // what the staff screens read goes with the user
     go.Reset({Screen::Login});
     EndScreen();
     return false;
