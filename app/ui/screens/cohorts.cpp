@@ -59,7 +59,9 @@ void DrawRow(AppState& app, Router& go, const assess::TraineeReviewRow& r) {
   ImGui::TableNextRow();
   ImGui::TableNextColumn();
   // a selectable, not a small button: its text is not clipped at the descenders
+  ImGui::PushStyleColor(ImGuiCol_Text, ui::kBlue);  // a link
   if (ImGui::Selectable(r.name.c_str())) OpenTrainee(app, go, r.name);
+  ImGui::PopStyleColor();
   ui::Registry::Get().Add({r.name, ImGui::GetItemRectMin(), ImGui::GetItemRectMax(), true, false});
   ImGui::TableNextColumn();
   if (r.stage == 0) ui::ColoredText(ui::kMuted, "not started");
