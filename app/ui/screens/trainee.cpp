@@ -90,7 +90,16 @@ void DrawAttempts(AppState& app, Router& go, const TraineeView& v) {
     if (a.critical > 0) ui::ColoredText(ui::kRed, "%d critical error%s. ", a.critical, a.critical > 1 ? "s" : "");
     if (a.critical > 0 && !a.reason.empty()) ImGui::SameLine(0, 0);
     if (!a.reason.empty()) ImGui::TextUnformatted(a.reason.c_str());
-    else if (complete) ui::ColoredText(ui::kMuted, a.pass ? "passed" : "below the pass mark");
+    else if (complete) {
+      double mark = -1;
+      for (const assess::ExerciseCurve& c : v.curves)
+        if (c.exercise_id == a.exercise_id) mark = c.pass_score;
+      if (a.pass) ui::ColoredText(ui::kMuted, "passed");
+      else if (mark >= 0) ui::ColoredText(ui::kMuted, "below the pass mark %.0f", mark);
+      else ui::ColoredText(ui::kMuted, "below the pass mark");
+    } else {
+      ui::ColoredText(ui::kMuted, "does not count");
+    }
     ImGui::PopID();
   }
   ImGui::EndTable();
