@@ -97,7 +97,8 @@ CohortSummary Summarize(const CohortData& d) {
       if (!done_at[e] && streak[e] >= d.exercises[e].passes_to_advance) done_at[e] = tries[e];
     }
     // stages of the track, passed and current: the progression function's answer
-    const Progress progress = ComputeProgress(rules, TraineeAttemptRows(d, static_cast<int>(t)));
+    const Progress progress = ComputeProgress(rules, TraineeAttemptRows(d, static_cast<int>(t)),
+                                              t < d.sign_offs.size() ? d.sign_offs[t] : std::vector<SignOff>{});
     bool proficient = false;
     for (const TrackProgress& tp : progress.tracks)
       if (tp.title == p.track) {

@@ -213,7 +213,8 @@ CohortOverview OverviewCohort(const CohortData& d) {
     ++o.proficient;
     const std::vector<AttemptRow> rows = TraineeAttemptRows(d, static_cast<int>(t));
     auto proficient_after = [&](size_t n) {
-      const Progress p = ComputeProgress(rules, std::vector<AttemptRow>(rows.begin(), rows.begin() + n));
+      const Progress p = ComputeProgress(rules, std::vector<AttemptRow>(rows.begin(), rows.begin() + n),
+                                         t < d.sign_offs.size() ? d.sign_offs[t] : std::vector<SignOff>{});
       return std::any_of(p.tracks.begin(), p.tracks.end(), [](const TrackProgress& tp) { return tp.proficient; });
     };
     size_t lo = 1, hi = rows.size();

@@ -128,6 +128,19 @@ TEST_F(ExerciseFile, NegativeLimit) {
       << Refusal(j);
 }
 
+// a metric's minimum (issue 21 finding 2) is a number at most the target: a minimum above it would
+// fail every attempt that earns the metric's full points
+TEST_F(ExerciseFile, MetricMinimumRefusedAboveTheTargetOrNotANumber) {
+  json j = Base();
+  j["rubric"]["metrics"][0]["minimum"] = 40;
+  EXPECT_NE(Refusal(j).find("$.rubric.metrics[0].minimum: minimum 40 must not be above the target 30"), std::string::npos)
+      << Refusal(j);
+  j["rubric"]["metrics"][0]["minimum"] = "some";
+  EXPECT_NE(Refusal(j).find("$.rubric.metrics[0].minimum: "), std::string::npos) << Refusal(j);
+  j["rubric"]["metrics"][0]["minimum"] = -1;
+  EXPECT_NE(Refusal(j).find("$.rubric.metrics[0].minimum: "), std::string::npos) << Refusal(j);
+}
+
 TEST_F(ExerciseFile, StentCoverageOutOfRange) {
   json j = Base();
   j["objectives"].push_back({{"id", "stent"}, {"kind", "stent"}, {"lesion", "lad_prox_70"}, {"coverage_pct", 150}});
@@ -224,6 +237,25 @@ TEST_F(ExerciseFile, ImageFromAndPeak) {
   j["objectives"][1]["from"] = {"left main"};
   j["objectives"][1]["min_peak_pct"] = 0;
   EXPECT_NE(Refusal(j).find("ex.json: $.objectives[1].min_peak_pct: "), std::string::npos) << Refusal(j);
+}
+
+// a stenting exercise's baseline and final shots: when the injection must start (issue 21)
+TEST_F(ExerciseFile, ImageWhen) {
+  json j = Base();
+  auto r = curricula::ParseExercise(j.dump(), "ex.json", index_);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r.value().objectives[1].when, assess::ObjectiveDesc::When::Any);
+  j["objectives"][1]["when"] = "before-therapy";
+  r = curricula::ParseExercise(j.dump(), "ex.json", index_);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r.value().objectives[1].when, assess::ObjectiveDesc::When::BeforeTherapy);
+  j["objectives"][1]["when"] = "after-stent";
+  r = curricula::ParseExercise(j.dump(), "ex.json", index_);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r.value().objectives[1].when, assess::ObjectiveDesc::When::AfterStent);
+  j["objectives"][1]["when"] = "afterwards";
+  EXPECT_NE(Refusal(j).find("ex.json: $.objectives[1].when: "), std::string::npos) << Refusal(j);
+  EXPECT_NE(Refusal(j).find("after-stent"), std::string::npos) << Refusal(j);
 }
 
 json Curriculum() {
@@ -327,3 +359,25 @@ TEST(CurriculumFile, AnExerciseInTwoStagesOrATrackTwiceIsRefused) {
 }
 
 }  // namespace
+
+// Issue 24: "sign_off" in unlock, a boolean, and only where there is a stage to sign off
+TEST(CurriculumFile, SignOffIsABooleanOfARuleWithAStageBeforeIt) {
+  json j = Curriculum();
+  j["tracks"][0]["stages"][1]["unlock"]["sign_off"] = true;
+  auto c = curricula::ParseCurriculum(j.dump(), "c.json", {"a", "b"});
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  EXPECT_TRUE(c.value().tracks[0].stages[1].unlock.sign_off);
+  EXPECT_FALSE(c.value().tracks[0].stages[0].unlock.sign_off);
+  j["tracks"][0]["stages"][1]["unlock"]["sign_off"] = "yes";
+  auto bad = curricula::ParseCurriculum(j.dump(), "c.json", {"a", "b"});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("c.json: $.tracks[0].stages[1].unlock.sign_off"), std::string::npos) << bad.error().message;
+  json first = Curriculum();
+  first["tracks"][0]["stages"][0]["unlock"] = {{"sign_off", true}};
+  auto none = curricula::ParseCurriculum(first.dump(), "c.json", {"a", "b"});
+  ASSERT_FALSE(none.ok());
+  EXPECT_NE(none.error().message.find("c.json: $.tracks[0].stages[0].unlock.sign_off: a sign-off is of the stages this one "
+                                      "comes after, and it comes after none"),
+            std::string::npos)
+      << none.error().message;
+}

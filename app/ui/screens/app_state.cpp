@@ -11,6 +11,7 @@
 #include "sim/device.h"
 #include "ui/atlas_screen.h"
 #include "ui/screens/staff.h"
+#include "ui/screens/player_view.h"
 #include "ui/screens/views.h"
 
 namespace app {
@@ -30,14 +31,15 @@ const char* ScreenName(Screen s) {
     case Screen::Trainee: return "trainee";
     case Screen::Dashboard: return "dashboard";
     case Screen::Export: return "export";
+    case Screen::Player: return "player";
   }
   return "login";
 }
 
 bool ParseScreen(const std::string& name, Screen* out) {
   for (Screen s : {Screen::FirstRun, Screen::Login, Screen::Home, Screen::StaffHome, Screen::Briefing, Screen::Exercise,
-                   Screen::Debrief, Screen::Practice, Screen::Atlas, Screen::Cohorts, Screen::Trainee, Screen::Dashboard,
-                   Screen::Export})
+                   Screen::Debrief, Screen::Practice, Screen::Atlas, Screen::Player, Screen::Cohorts, Screen::Trainee,
+                   Screen::Dashboard, Screen::Export})
     if (name == ScreenName(s)) {
       *out = s;
       return true;
@@ -151,6 +153,7 @@ bool AppState::busy() {
   if (exercise && exercise->screen.opening()) return true;  // the exercise's World is being built
   if (atlas && atlas->loading()) return true;               // the atlas's anatomy is being meshed
   if (staff && staff->busy()) return true;                  // an export is being written
+  if (player && player->loading()) return true;             // the replay's record and anatomy are being read
   return cards_.wait_for(std::chrono::seconds(0)) != std::future_status::ready;
 }
 

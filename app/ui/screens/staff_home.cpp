@@ -72,6 +72,9 @@ void DrawStaffHome(AppState& app, Router& go) {
     for (const assess::CohortInfo& c : *cohorts)
       ImGui::BulletText("%s: %d trainees, %d attempts", c.name.c_str(), c.trainees, c.attempts);
 
+  ImGui::Spacing();
+  DrawRecentReplays(app, go);  // player.cpp
+
   // what has no screen yet: the commands
   ImGui::Spacing();
   ImGui::TextUnformatted("From a terminal:");

@@ -71,6 +71,8 @@ void DrawAttempts(AppState& app, Router& go, const TraineeView& v) {
     ImGui::TableNextRow();
     ImGui::TableNextColumn();
     if (ui::SmallButton(("attempt " + std::to_string(a.id)).c_str())) GoDebrief(app, go, a.id);
+    ImGui::SameLine();
+    if (ui::SmallButton(("replay##" + std::to_string(a.id)).c_str())) OpenPlayer(app, go, a.id);
     ImGui::TableNextColumn();
     ImGui::TextUnformatted(a.exercise_id.c_str());
     ImGui::TableNextColumn();
