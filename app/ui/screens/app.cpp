@@ -6,6 +6,7 @@
 #include "session/shipped.h"
 #include "ui/atlas_screen.h"
 #include "ui/screens/screens.h"
+#include "ui/screens/staff.h"
 #include "ui/screens/player_view.h"
 #include "ui/screens/views.h"
 #include "ui/screens/widgets.h"
@@ -37,6 +38,7 @@ bool DrawHomeHeader(AppState& app, Router& go, const char* role) {
   if (ui::Button("Log out")) {
     go.actor.reset();
     app.progress.reset();
+    app.staff.reset();  // what the staff screens read goes with the user
     app.player.reset();
     app.name.clear();  // the next user logs in as themselves
     app.password.clear();
@@ -138,6 +140,10 @@ void DrawApp(AppState& app, Router& go) {
     case Screen::Debrief: DrawDebrief(app, go); break;
     case Screen::Practice: DrawPractice(app, go); break;
     case Screen::Atlas: DrawAtlas(app, go); break;
+    case Screen::Cohorts: DrawCohorts(app, go); break;
+    case Screen::Trainee: DrawTrainee(app, go); break;
+    case Screen::Dashboard: DrawDashboard(app, go); break;
+    case Screen::Export: DrawExport(app, go); break;
     case Screen::Player: DrawPlayer(app, go); break;
     case Screen::ChangePassword: DrawChangePassword(app, go); break;
     case Screen::Users: DrawUsers(app, go); break;

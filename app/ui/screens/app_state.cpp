@@ -10,6 +10,7 @@
 #include "curricula/files.h"
 #include "sim/device.h"
 #include "ui/atlas_screen.h"
+#include "ui/screens/staff.h"
 #include "ui/screens/player_view.h"
 #include "ui/screens/admin_view.h"
 #include "ui/screens/views.h"
@@ -27,6 +28,10 @@ const char* ScreenName(Screen s) {
     case Screen::Debrief: return "debrief";
     case Screen::Practice: return "practice";
     case Screen::Atlas: return "atlas";
+    case Screen::Cohorts: return "cohorts";
+    case Screen::Trainee: return "trainee";
+    case Screen::Dashboard: return "dashboard";
+    case Screen::Export: return "export";
     case Screen::Player: return "player";
     case Screen::ChangePassword: return "change-password";
     case Screen::Users: return "users";
@@ -37,8 +42,8 @@ const char* ScreenName(Screen s) {
 
 bool ParseScreen(const std::string& name, Screen* out) {
   for (Screen s : {Screen::FirstRun, Screen::Login, Screen::Home, Screen::StaffHome, Screen::Briefing, Screen::Exercise,
-                   Screen::Debrief, Screen::Practice, Screen::Atlas, Screen::Player, Screen::ChangePassword, Screen::Users,
-                   Screen::Audit})
+                   Screen::Debrief, Screen::Practice, Screen::Atlas, Screen::Player, Screen::Cohorts, Screen::Trainee,
+                   Screen::Dashboard, Screen::Export, Screen::ChangePassword, Screen::Users, Screen::Audit})
     if (name == ScreenName(s)) {
       *out = s;
       return true;
@@ -151,6 +156,7 @@ bool AppState::busy() {
   if (task) return true;
   if (exercise && exercise->screen.opening()) return true;  // the exercise's World is being built
   if (atlas && atlas->loading()) return true;               // the atlas's anatomy is being meshed
+  if (staff && staff->busy()) return true;                  // an export is being written
   if (player && player->loading()) return true;             // the replay's record and anatomy are being read
   return cards_.wait_for(std::chrono::seconds(0)) != std::future_status::ready;
 }

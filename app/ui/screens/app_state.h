@@ -25,10 +25,15 @@ namespace app {
 class AtlasScreen;
 class PracticeView;
 class ExerciseView;
+struct StaffViews;
 class PlayerView;
 struct AdminView;
 
-enum class Screen { FirstRun, Login, Home, StaffHome, Briefing, Exercise, Debrief, Practice, Atlas, Player, ChangePassword, Users, Audit };
+enum class Screen {
+  FirstRun, Login, Home, StaffHome, Briefing, Exercise, Debrief, Practice, Atlas, Player,
+  Cohorts, Trainee, Dashboard, Export,  // the staff's (staff.h)
+  ChangePassword, Users, Audit          // accounts (admin_view.h)
+};
 /// "first-run", "login", "home", ... (the names `ui-snapshot --screen` takes).
 const char* ScreenName(Screen s);
 bool ParseScreen(const std::string& name, Screen* out);
@@ -41,6 +46,7 @@ class Router {
     std::string exercise;  ///< Briefing, Exercise, Debrief: the exercise id
     int64_t attempt = 0;   ///< Debrief, Player: the attempt shown
     double at_s = 0;       ///< Player: the replay time the cursor opens at (unit: s)
+    std::string trainee;   ///< Trainee: whose page
   };
   void Push(Entry e) { stack_.push_back(std::move(e)); }
   void Replace(Entry e) {
@@ -136,6 +142,7 @@ struct AppState {
   std::unique_ptr<AtlasScreen> atlas;
   std::unique_ptr<PracticeView> practice;
   std::unique_ptr<ExerciseView> exercise;
+  std::unique_ptr<StaffViews> staff;  ///< cohorts, trainee, dashboard, export (staff.h)
   std::unique_ptr<PlayerView> player;  ///< the replay player's attempt (player_view.h)
   std::unique_ptr<AdminView> admin;  ///< the users and audit screens (admin_view.h)
 

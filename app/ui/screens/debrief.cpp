@@ -149,6 +149,11 @@ void DrawDebrief(AppState& app, Router& go) {
     if (go.actor && go.actor->role == assess::Role::Trainee) app.RefreshHome(*go.actor);
     go.Reset({go.actor && go.actor->role != assess::Role::Trainee ? Screen::StaffHome : Screen::Home});
   }
+  // staff came from a trainee's page: back to it
+  if (go.actor && go.actor->role != assess::Role::Trainee && go.depth() > 1) {
+    ImGui::SameLine();
+    if (ui::Button("Back", true, ImVec2(140, 32))) go.Pop();
+  }
   ImGui::SameLine();
   // the player needs the attempt's record (an attempt that never journalled has none)
   if (ui::Button("Watch replay", d.record_bytes > 0, ImVec2(140, 32))) OpenPlayer(app, go, d.row.id);

@@ -17,6 +17,7 @@ struct SnapshotRequest {
   std::string exercise = "pci-diagnostic-left";    ///< briefing, exercise
   int64_t attempt = 0;                             ///< debrief, player (0: the newest the user may see)
   double at_s = 0;                                 ///< player: the replay time shown (unit: s)
+  std::string trainee;                             ///< trainee: whose page
   int width = 1500, height = 900;
   std::string out;                                 ///< PNG path
 };
