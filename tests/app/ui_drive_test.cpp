@@ -93,6 +93,7 @@ class UiDrive : public ::testing::Test {
   // and ann (cohort c1), ivan teaches nobody; ann has an attempt of her own (attempt 2)
   void MakeReviewDb() {
     MakeDb();
+    static const int version = app::FindExercise("pci-diagnostic-left").value().exercise.version;
     static const app::ExerciseRunResult run = [] {
       auto ex = app::FindExercise("pci-diagnostic-left");
       auto r = app::RunExercise(ex.value().exercise,
@@ -109,7 +110,7 @@ class UiDrive : public ::testing::Test {
     ASSERT_TRUE(s->AddCohort(*admin, "c1", "ines").ok());
     ASSERT_TRUE(s->AddToCohort(*admin, "c1", "tom").ok());
     ASSERT_TRUE(s->AddUser(*admin, "ann", assess::Role::Trainee, kTraineePw, "c1").ok());
-    assess::BulkAttempt tom{"tom", "pci-diagnostic-left", 1, 1782864000000, app::StoreResult(run)};
+    assess::BulkAttempt tom{"tom", "pci-diagnostic-left", version, 1782864000000, app::StoreResult(run)};
     tom.result.end_ms = tom.start_ms + 70000;
     assess::BulkAttempt ann = tom;
     ann.trainee = "ann";
