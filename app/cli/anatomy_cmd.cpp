@@ -61,15 +61,18 @@ int Show(Args& args, Io& io) {
     return 1;
   }
   const sim::VesselTreeDesc& tree = t.value();
-  Print(io.out, "%s: %s\n%zu segments (lengths and radii in mm)\n\n", tree.name.c_str(), tree.description.c_str(),
-              tree.segments.size());
-  Print(io.out, "  %-28s %-28s %8s %7s %7s %7s  %s\n", "segment", "parent", "length", "r prox", "r dist", "r mean",
-              "region");
-  for (const auto& s : tree.segments) {
+  Print(io.out, "%s: %s\n%zu segments (lengths and radii in mm; a branch's length is from its ostium, where it\n"
+              "leaves its parent's wall: 'in parent' is the stretch of its centreline inside the parent)\n\n",
+              tree.name.c_str(), tree.description.c_str(), tree.segments.size());
+  Print(io.out, "  %-28s %-28s %8s %9s %7s %7s %7s  %s\n", "segment", "parent", "length", "in parent", "r prox",
+              "r dist", "r mean", "region");
+  for (size_t i = 0; i < tree.segments.size(); ++i) {
+    const sim::SegmentDesc& s = tree.segments[i];
     std::string parent = s.parent.empty() ? "(access)" : s.parent;
     if (!s.joins.empty()) parent += " -> " + s.joins;
-    Print(io.out, "  %-28s %-28s %8.1f %7.2f %7.2f %7.2f  %s\n", s.name.c_str(), parent.c_str(), sim::SegmentLengthMm(s),
-                s.points.front().radius_mm, s.points.back().radius_mm, sim::SegmentMeanRadiusMm(s), s.region.c_str());
+    const int si = static_cast<int>(i);
+    Print(io.out, "  %-28s %-28s %8.1f %9.1f %7.2f %7.2f %7.2f  %s\n", s.name.c_str(), parent.c_str(),
+                sim::SegmentLengthBeyondOstiumMm(tree, si), sim::OstiumArcMm(tree, si), s.points.front().radius_mm, s.points.back().radius_mm, sim::SegmentMeanRadiusMm(s), s.region.c_str());
   }
   Print(io.out, "\nlesions:%s\n", tree.lesions.empty() ? " none" : "");
   for (const auto& l : tree.lesions) PrintLesion(io.out, l);

@@ -61,7 +61,8 @@ void Opacity(const sim::World& world, const sim::VesselTreeDesc& tree, std::vect
   const double inlet = used > 0 ? st.log[used - 1].inlet_fraction : 0;
   const double threshold = c.desc().opacified_fraction * inlet;
   for (size_t s = 0; s < tree.segments.size(); ++s) {
-    const double f = used > 0 ? c.FractionAt(static_cast<int>(s), 0.5 * sim::SegmentLengthMm(tree.segments[s]) * 1e-3) : 0;
+    const sim::SegmentGeometry& g = world.anatomy().segments()[s];  // the middle beyond the ostium
+    const double f = used > 0 ? c.FractionAt(static_cast<int>(s), 0.5 * (g.ostium + g.length)) : 0;
     opaque[s] = used > 0 && f >= threshold && f > 0;
     if (level) (*level)[s] = static_cast<uint8_t>(std::clamp(inlet > 0 ? f / inlet : 0.0, 0.0, 1.0) * 255 + 0.5);
   }

@@ -162,12 +162,13 @@ void AtlasScreen::Draw() {
     ImGui::TableSetupColumn("radius mm", ImGuiTableColumnFlags_WidthFixed, 70);
     ImGui::TableSetupScrollFreeze(0, 1);
     ImGui::TableHeadersRow();
-    for (const auto& s : tree_.segments) {
+    for (size_t i = 0; i < tree_.segments.size(); ++i) {
+      const sim::SegmentDesc& s = tree_.segments[i];
       ImGui::TableNextRow();
       ImGui::TableNextColumn();
       ImGui::TextUnformatted(s.name.c_str());
       ImGui::TableNextColumn();
-      ImGui::Text("%.1f", sim::SegmentLengthMm(s));
+      ImGui::Text("%.1f", sim::SegmentLengthBeyondOstiumMm(tree_, static_cast<int>(i)));  // from the ostium
       ImGui::TableNextColumn();
       ImGui::Text("%.2f", sim::SegmentMeanRadiusMm(s));
     }

@@ -147,7 +147,8 @@ void ContrastLevels(const sim::World& world, const sim::VesselTreeDesc& tree, st
   level.assign(tree.segments.size(), 0);
   if (!(inlet > 0)) return;
   for (size_t s = 0; s < tree.segments.size(); ++s) {
-    const double f = c.FractionAt(static_cast<int>(s), 0.5 * sim::SegmentLengthMm(tree.segments[s]) * 1e-3);
+    const sim::SegmentGeometry& g = world.anatomy().segments()[s];
+    const double f = c.FractionAt(static_cast<int>(s), 0.5 * (g.ostium + g.length));  // the middle beyond the ostium
     level[s] = static_cast<uint8_t>(std::clamp(f / inlet, 0.0, 1.0) * 255 + 0.5);
   }
 }

@@ -439,30 +439,6 @@ Status World::PlaceOnPath(const std::vector<std::string>& chain, std::span<const
   return Ok{};
 }
 
-// arc length along a child segment's centreline where it leaves its parent's lumen (the ostium;
-// 0 for the root): the first point farther from the parent's centreline than its radius there
-static Real OstiumArc(const Anatomy& a, int seg) {
-  const SegmentGeometry& g = a.segments()[seg];
-  if (g.parent < 0) return 0;
-  const SegmentGeometry& p = a.segments()[g.parent];
-  // a continuation (it starts at the parent's end, the LAD from the left main): no ostium inside
-  size_t nearest = 0;
-  for (size_t k = 0; k < p.centerline.size(); ++k)
-    if (LengthSq(p.centerline[k] - g.centerline.front()) < LengthSq(p.centerline[nearest] - g.centerline.front())) nearest = k;
-  if (nearest + 1 == p.centerline.size()) return 0;
-  Real arc = 0;
-  for (size_t i = 0; i < g.centerline.size(); ++i) {
-    if (i > 0) arc += Distance(g.centerline[i], g.centerline[i - 1]);
-    Real best = 1e300, r = 0;
-    for (size_t k = 0; k < p.centerline.size(); ++k) {
-      const Real d = Distance(p.centerline[k], g.centerline[i]);
-      if (d < best) best = d, r = p.radius[k];
-    }
-    if (best > r) return arc;
-  }
-  return arc;
-}
-
 Status World::PlaceTo(int slot, const std::string& segment, Real into) {
   Impl& m = *impl_;
   WorldState& w = m.state;
@@ -528,7 +504,7 @@ Status World::PlaceTo(int slot, const std::string& segment, Real into) {
   for (int k = 0; k < kMaxInstruments; ++k) {
     if (targets[k] < 0) continue;
     const size_t c = std::find(chain.begin(), chain.end(), targets[k]) - chain.begin();
-    depths[k] = start[c] + OstiumArc(*anatomy_, targets[k]) + intos[k];
+    depths[k] = start[c] + segs[targets[k]].ostium + intos[k];
     const DeviceDesc& d = *w.instrument[k].device;
     if (depths[k] > d.length_mm * kMm) {
       char buf[256];
@@ -538,7 +514,7 @@ Status World::PlaceTo(int slot, const std::string& segment, Real into) {
     }
     if (depths[k] > arc.back() + 1e-9) {
       char buf[256];
-      const Real beyond = segs[targets[k]].length - OstiumArc(*anatomy_, targets[k]);
+      const Real beyond = segs[targets[k]].length - segs[targets[k]].ostium;
       std::snprintf(buf, sizeof buf, "'%s' reaches %.1f mm beyond its ostium: %.1f mm into it is past its end",
                     tree.segments[targets[k]].name.c_str(), beyond / kMm, intos[k] / kMm);
       return MakeError(ErrorCode::InvalidArgument, buf);

@@ -48,6 +48,15 @@ TEST(IrsimCli, AnatomyListAndShow) {
   ASSERT_EQ(show.code, 0) << show.all();
   EXPECT_NE(show.all().find("LAD proximal"), std::string::npos);
   EXPECT_NE(show.all().find("70% diameter"), std::string::npos);
+  // lengths from the ostium (issue 21 finding 11): the left main is 9.9 mm beyond the root's
+  // wall, and its first 16.5 mm run inside the root
+  {
+    const std::string& t = show.all();
+    const size_t at = t.find("\n  left main ");
+    ASSERT_NE(at, std::string::npos) << t;
+    const std::string line = t.substr(at + 1, t.find('\n', at + 1) - at - 1);
+    EXPECT_NE(line.find("     9.9      16.5 "), std::string::npos) << line;
+  }
   const CliRun unknown = Irsim("anatomy show pci_nonexistent");
   EXPECT_EQ(unknown.code, 1);
   EXPECT_NE(unknown.all().find("no anatomy named 'pci_nonexistent' (known: "), std::string::npos) << unknown.all();

@@ -298,7 +298,7 @@ TEST(BalloonScreen, HoldingBRaisesThePressureAndTheBalloonInflatesInTheWorldNDef
     ASSERT_TRUE(s) << s.error().message;
     rt::LiveSession& session = *s.value();
     sim::World& w = session.world();
-    ASSERT_TRUE(w.PlaceTo(0, "left main", 7e-3));
+    ASSERT_TRUE(w.PlaceTo(0, "left main", 8e-3));
     ASSERT_TRUE(w.PlaceTo(1, "LAD distal", 10e-3));
     ASSERT_TRUE(w.PlaceTo(2, "LAD proximal", 33e-3));
     LiveScreen screen(session);

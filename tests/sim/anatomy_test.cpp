@@ -469,3 +469,37 @@ TEST(WallMesh, ShippedAnatomiesAreClosedWithTheirTopology) {
     EXPECT_EQ(r.euler, 2 * r.components - 2 * loops) << name << ":" << preset;
   }
 }
+
+// the depth convention (docs/content.md): a branch starting on its parent's centreline has its
+// ostium where the centreline crosses the parent's wall; a continuation's is its start
+TEST(AnatomyOstium, WhereTheCentrelineLeavesTheParentsWall) {
+  VesselTreeDesc t;
+  t.name = "ostia";
+  auto seg = [&](const std::string& name, const std::string& parent, std::vector<CenterlinePoint> pts) {
+    SegmentDesc s;
+    s.name = name;
+    s.parent = parent;
+    s.points = std::move(pts);
+    t.segments.push_back(s);
+  };
+  seg("trunk", "", {{{0, 0, 0}, 5}, {{100, 0, 0}, 5}});
+  seg("square", "trunk", {{{50, 0, 0}, 1}, {{50, 20, 0}, 1}});                 // leaves at 90 deg
+  seg("oblique", "trunk", {{{20, 0, 0}, 1}, {{40, 20, 0}, 1}});                // at 45 deg
+  seg("on", "trunk", {{{100, 0, 0}, 4}, {{150, 0, 0}, 4}});                    // continues the trunk
+  seg("wide", "trunk", {{{70, 0, 0}, 1}, {{70, 2, 0}, 1}, {{70, 30, 0}, 1}});  // coarse points
+  EXPECT_NEAR(OstiumArcMm(t, 0), 0, 1e-12);
+  EXPECT_NEAR(OstiumArcMm(t, 1), 5, 1e-9);
+  EXPECT_NEAR(OstiumArcMm(t, 2), 5 * std::sqrt(2.0), 1e-9);
+  EXPECT_NEAR(OstiumArcMm(t, 3), 0, 1e-12);
+  EXPECT_NEAR(OstiumArcMm(t, 4), 5, 1e-9);  // interpolated between the points around the wall
+  EXPECT_NEAR(SegmentLengthBeyondOstiumMm(t, 1), 15, 1e-9);
+  EXPECT_NEAR(SegmentLengthBeyondOstiumMm(t, 3), 50, 1e-9);
+  // the compiled anatomy carries it (unit: m)
+  auto a = simtest::ShippedAnatomy("pci_standard");
+  const VesselTreeDesc& tree = a->tree();
+  const int lm = FindSegment(tree, "left main"), rca = FindSegment(tree, "RCA proximal");
+  EXPECT_NEAR(a->segments()[lm].ostium, OstiumArcMm(tree, lm) * kMm, 1e-12);
+  EXPECT_NEAR(OstiumArcMm(tree, lm), 16.5, 0.1);   // the root's radius: it leaves along the wall's normal
+  EXPECT_NEAR(OstiumArcMm(tree, rca), 19.3, 0.5);  // oblique out of the right sinus
+  EXPECT_EQ(OstiumArcMm(tree, FindSegment(tree, "LAD proximal")), 0);
+}

@@ -126,18 +126,40 @@ const Event& Last(const Tally& r, EventKind k) { return r.last[static_cast<int>(
 // place lays the guide with its tip 5 mm beyond the left main's ostium and the wire inside it
 // to 10 mm into the distal LAD, at the path lengths the centrelines give (measured on the
 // exported pci_standard: the left main starts 686.2 mm along the path from the femoral access
-// and leaves the aortic root's lumen 17.5 mm in; the distal LAD starts 786.6 mm along)
+// and leaves the aortic root's lumen 16.5 mm in, the root's radius; the distal LAD starts 786.6 mm along)
 TEST(Place, LaysACoaxialStartStateAlongThePath) {
   auto w = MakeWorld(simtest::ShippedAnatomy("pci_standard"));
   ASSERT_TRUE(w->Insert(0, "guide-6f-jl4"));
   ASSERT_TRUE(w->Insert(1, "wire-014-workhorse"));
   ASSERT_TRUE(w->PlaceTo(0, "left main", 5e-3));
   ASSERT_TRUE(w->PlaceTo(1, "LAD distal", 10e-3));
-  EXPECT_NEAR(w->instrument(0).depth, 0.7087, 0.5e-3);
+  EXPECT_NEAR(w->instrument(0).depth, 0.7077, 0.5e-3);
   EXPECT_NEAR(w->instrument(1).depth, 0.7966, 0.5e-3);
   StepOutput out;
   for (int i = 0; i < 50; ++i) ASSERT_EQ(w->Step(StepInput{}, out), StepStatus::Ok);
   EXPECT_EQ(w->anatomy().tree().segments[out.instrument[1].tip_segment].name, "LAD distal");
+}
+
+// issue 21 finding 11: a depth beyond the ostium is beyond the parent's wall: a JR4 placed 4 mm
+// into the RCA starts with its tip out of the aortic root's lumen, in the RCA (it starts on the
+// root's centreline and runs 19.3 mm inside the root)
+TEST(Place, DepthCountsFromTheParentsWall) {
+  auto w = MakeWorld(simtest::ShippedAnatomy("pci_standard"));
+  ASSERT_TRUE(w->Insert(0, "cath-5f-jr4"));
+  ASSERT_TRUE(w->PlaceTo(0, "RCA proximal", 4e-3));
+  StepOutput out;
+  ASSERT_EQ(w->Step(StepInput{}, out), StepStatus::Ok);
+  const VesselTreeDesc& tree = w->anatomy().tree();
+  EXPECT_EQ(tree.segments[out.instrument[0].tip_segment].name, "RCA proximal");
+  // outside the root's lumen: farther from its centreline than its radius
+  const auto& root = w->anatomy().segments()[FindSegment(tree, "aortic root")];
+  double nearest = 1e300;
+  for (size_t k = 0; k + 1 < root.centerline.size(); ++k) {
+    const Vec3 a = root.centerline[k], ab = root.centerline[k + 1] - a;
+    const double u = std::clamp(Dot(out.instrument[0].tip - a, ab) / Dot(ab, ab), 0.0, 1.0);
+    nearest = std::min(nearest, Distance(out.instrument[0].tip, a + ab * u) - root.radius[k]);
+  }
+  EXPECT_GT(nearest, 1e-3) << "the tip is " << nearest * 1e3 << " mm outside the root's wall";
 }
 
 TEST(Place, RefusesWhatCannotBeAStartState) {

@@ -41,6 +41,7 @@ struct SegmentGeometry {
   std::vector<Real> lumen_radius; ///< lumen radius after lesions (unit: m); <= 0 where occluded
   std::vector<Real> lumen_s;      ///< arc length of each lumen sample along the centreline (unit: m)
   Real length = 0;                ///< centreline arc length (unit: m)
+  Real ostium = 0;                ///< arc length to where it leaves its parent's lumen (unit: m; OstiumArcMm)
   int parent = -1;                ///< parent segment index, -1 for the root
   int joins = -1;                 ///< segment the distal end merges into, or -1
   int depth = 0;                  ///< number of ancestors

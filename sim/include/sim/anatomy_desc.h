@@ -83,5 +83,13 @@ int FindSegment(const VesselTreeDesc& tree, const std::string& name);
 Real SegmentLengthMm(const SegmentDesc& s);
 /// Lumen radius statistics along a segment (unit: mm).
 Real SegmentMeanRadiusMm(const SegmentDesc& s);
+/// The depth convention (docs/content.md): a side branch's centreline starts inside its parent
+/// (on the parent's centreline, as generated), so its anatomical part begins at its ostium, where
+/// the centreline leaves the parent's lumen. This is that arc length along the segment (unit: mm):
+/// 0 for the access vessel and for a continuation (a vessel split into named parts, which starts
+/// at its parent's last point).
+Real OstiumArcMm(const VesselTreeDesc& tree, int segment);
+/// The length of a segment beyond its ostium (unit: mm): SegmentLengthMm - OstiumArcMm.
+Real SegmentLengthBeyondOstiumMm(const VesselTreeDesc& tree, int segment);
 
 }  // namespace sim

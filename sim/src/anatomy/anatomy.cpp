@@ -23,6 +23,7 @@ struct AnatomyBuilder {
       for (size_t k = 1; k < g.centerline.size(); ++k) g.length += Distance(g.centerline[k], g.centerline[k - 1]);
       g.parent = d.parent.empty() ? -1 : FindSegment(tree, d.parent);
       g.joins = d.joins.empty() ? -1 : FindSegment(tree, d.joins);
+      g.ostium = OstiumArcMm(tree, i) * kMm;
     }
     for (int i = 0; i < n; ++i) {
       int depth = 0;

@@ -1,5 +1,6 @@
 // Vessel-tree bookkeeping and validation. Messages name the JSON path of the offending field,
 // with the same indices as the anatomy file, so an author can find it.
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <set>
@@ -30,6 +31,51 @@ Real SegmentMeanRadiusMm(const SegmentDesc& s) {
   }
   if (len <= 0) return s.points.empty() ? 0 : s.points[0].radius_mm;
   return acc / len;
+}
+
+// distance from p to the parent's centreline polyline and the parent's radius there (unit: mm)
+static void NearestOnCentreline(const SegmentDesc& parent, const Vec3& p, Real& distance, Real& radius) {
+  distance = 1e300;
+  radius = 0;
+  const auto& c = parent.points;
+  for (size_t i = 0; i + 1 < c.size(); ++i) {
+    const Vec3 ab = c[i + 1].p_mm - c[i].p_mm;
+    const Real l2 = Dot(ab, ab);
+    const Real w = l2 > 0 ? std::clamp(Dot(p - c[i].p_mm, ab) / l2, 0.0, 1.0) : 0;
+    const Real d = Distance(p, c[i].p_mm + ab * w);
+    if (d < distance) distance = d, radius = c[i].radius_mm * (1 - w) + c[i + 1].radius_mm * w;
+  }
+}
+
+Real OstiumArcMm(const VesselTreeDesc& tree, int segment) {
+  if (segment < 0 || segment >= static_cast<int>(tree.segments.size())) return 0;
+  const SegmentDesc& g = tree.segments[segment];
+  const int pi = g.parent.empty() ? -1 : FindSegment(tree, g.parent);
+  if (pi < 0 || g.points.empty()) return 0;
+  const SegmentDesc& p = tree.segments[pi];
+  // a continuation starts at its parent's end: its ostium is its start
+  if (p.points.empty() || Distance(g.points.front().p_mm, p.points.back().p_mm) <= 1e-6) return 0;
+  // the first crossing of the parent's wall (outside minus inside changes sign), interpolated
+  // between the two centreline points around it
+  Real arc = 0, prev_excess = 0;
+  for (size_t i = 0; i < g.points.size(); ++i) {
+    const Real step = i > 0 ? Distance(g.points[i].p_mm, g.points[i - 1].p_mm) : 0;
+    Real d, r;
+    NearestOnCentreline(p, g.points[i].p_mm, d, r);
+    const Real excess = d - r;
+    if (excess >= 0) {
+      if (i == 0) return 0;  // it starts on the parent's wall or outside it
+      return arc + step * (-prev_excess / (excess - prev_excess));
+    }
+    arc += step;
+    prev_excess = excess;
+  }
+  return arc;  // never leaves the parent (a degenerate tree): all of it is inside
+}
+
+Real SegmentLengthBeyondOstiumMm(const VesselTreeDesc& tree, int segment) {
+  if (segment < 0 || segment >= static_cast<int>(tree.segments.size())) return 0;
+  return std::max(0.0, SegmentLengthMm(tree.segments[segment]) - OstiumArcMm(tree, segment));
 }
 
 static Error Invalid(const std::string& where, const std::string& path, const std::string& reason) {
