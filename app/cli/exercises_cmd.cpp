@@ -32,6 +32,9 @@ void Show(std::ostream& out, const ExerciseEntry& e) {
     if (o.kind == assess::ObjectiveKind::Stent) Print(out, ", covering at least %s %%", Num(o.coverage_pct).c_str());
     if (o.kind == assess::ObjectiveKind::Engage && o.hold_s > 0) Print(out, ", held %s s", Num(o.hold_s).c_str());
     if (!o.view.empty()) Print(out, ", C-arm within %s deg of %s", Num(o.tolerance_deg).c_str(), o.view.c_str());
+    for (size_t i = 0; i < o.from.size(); ++i) Print(out, "%s%s", i ? ", " : ", injected from ", o.from[i].c_str());
+    if (o.when == assess::ObjectiveDesc::When::BeforeTherapy) Print(out, ", before the first inflation (baseline)");
+    if (o.when == assess::ObjectiveDesc::When::AfterStent) Print(out, ", after the stent is deployed (final)");
     Print(out, "%s\n", o.required ? "" : " (optional)");
   }
   Print(out, "\nLimits:");
