@@ -25,10 +25,11 @@ extern const Command kReplayCommand;
 extern const Command kRescoreCommand;
 extern const Command kProgressCommand;
 extern const Command kUiDriveCommand;
+extern const Command kJigsawCommand;  // issue 25: the anatomy jigsaw
 
 static const Command* const kCommands[] = {
     &kAnatomyCommand, &kAttemptsCommand, &kCohortCommand, &kDbCommand,       &kDemoDbCommand,
-    &kDevicebenchCommand, &kDevicesCommand, &kExercisesCommand, &kHapticEmulatorCommand, &kHeadlessCommand, &kLiveCommand,
+    &kDevicebenchCommand, &kDevicesCommand, &kExercisesCommand, &kHapticEmulatorCommand, &kHeadlessCommand, &kJigsawCommand, &kLiveCommand,
     &kProgressCommand, &kRenderCommand, &kReplayCommand, &kReportCommand, &kRescoreCommand, &kRunCommand, &kSimulateCommand,
     &kUiCommand, &kUiDriveCommand, &kUiSnapshotCommand, &kUserCommand,
 };

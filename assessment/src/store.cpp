@@ -265,6 +265,14 @@ ALTER TABLE replay_records ADD COLUMN mac BLOB;
 ALTER TABLE attempts ADD COLUMN journals INTEGER NOT NULL DEFAULT 0;
 CREATE TABLE store_keys(id INTEGER PRIMARY KEY CHECK(id = 1), record_key BLOB NOT NULL);
 )sql",
+    // 5: the anatomy jigsaw's games (issue 25): region, level, wrong attempts and hints of each
+    R"sql(
+ALTER TABLE jigsaw_results ADD COLUMN region TEXT NOT NULL DEFAULT '';
+ALTER TABLE jigsaw_results ADD COLUMN level INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE jigsaw_results ADD COLUMN wrong INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE jigsaw_results ADD COLUMN hints INTEGER NOT NULL DEFAULT 0;
+CREATE INDEX jigsaw_results_user ON jigsaw_results(user_id);
+)sql",
 };
 constexpr int kSchemaVersion = static_cast<int>(sizeof(kMigrations) / sizeof(kMigrations[0]));
 
@@ -1393,9 +1401,15 @@ Status Store::AddJigsawResult(const Actor& actor, const JigsawResult& r) {
   if (!a) return a.error();
   if (!std::isfinite(r.score) || !std::isfinite(r.duration_s))
     return MakeError(ErrorCode::InvalidArgument, "jigsaw result on " + Q(r.anatomy) + " has a non-finite score or duration");
+  if (r.score < 0 || r.score > 100 || r.duration_s < 0 || r.level < 0 || r.wrong < 0 || r.hints < 0)
+    return MakeError(ErrorCode::InvalidArgument, "jigsaw result on " + Q(r.anatomy) +
+                                                     ": score must be in [0, 100], time, level, wrong attempts and hints not negative");
   return impl_->Write("storing a jigsaw result", [&]() -> Status {
-    Stmt s(impl_->db, "INSERT INTO jigsaw_results(user_id, anatomy, mode, score, duration_s, at_ms) VALUES(?,?,?,?,?,?)");
+    Stmt s(impl_->db,
+           "INSERT INTO jigsaw_results(user_id, anatomy, mode, score, duration_s, at_ms, region, level, wrong, hints) "
+           "VALUES(?,?,?,?,?,?,?,?,?,?)");
     s.Bind(1, a->id).Bind(2, r.anatomy).Bind(3, r.mode).Bind(4, r.score).Bind(5, r.duration_s).Bind(6, r.at_ms);
+    s.Bind(7, r.region).Bind(8, r.level).Bind(9, r.wrong).Bind(10, r.hints);
     return impl_->Done(s, "storing a jigsaw result");
   });
 }
@@ -1407,10 +1421,14 @@ Result<std::vector<JigsawResult>> Store::ListJigsawResults(const Actor& actor, c
   auto u = impl_->UserId(user);
   if (!u && all) return u.error();
   if (!u || !impl_->CanSeeTrainee(*a, *u)) return Denied(Q(a->name) + " may not see the jigsaw results of " + Q(user));
-  Stmt s(impl_->db, "SELECT anatomy, mode, score, duration_s, at_ms FROM jigsaw_results WHERE user_id = ? ORDER BY id");
+  Stmt s(impl_->db,
+         "SELECT anatomy, mode, score, duration_s, at_ms, region, level, wrong, hints FROM jigsaw_results "
+         "WHERE user_id = ? ORDER BY id");
   s.Bind(1, *u);
   std::vector<JigsawResult> out;
-  while (s.Step() == SQLITE_ROW) out.push_back(JigsawResult{s.Text(0), s.Text(1), s.Real(2), s.Real(3), s.Int(4)});
+  while (s.Step() == SQLITE_ROW)
+    out.push_back(JigsawResult{s.Text(0), s.Text(1), s.Real(2), s.Real(3), s.Int(4), s.Text(5), static_cast<int>(s.Int(6)),
+                               static_cast<int>(s.Int(7)), static_cast<int>(s.Int(8))});
   return out;
 }
 

@@ -74,7 +74,10 @@ TEST_F(StoreTest, ASchemaOneFileMigratesAndKeepsItsAttempts) {
   }
   // back to schema 1 as an old build wrote it: no owner_host column
   const pid_t dead = DeadPid();
-  Exec(path_, "DROP TABLE store_keys; ALTER TABLE exercises DROP COLUMN content_sha256; ALTER TABLE replay_records DROP "
+  Exec(path_, "DROP INDEX jigsaw_results_user; ALTER TABLE jigsaw_results DROP COLUMN region; ALTER TABLE "
+              "jigsaw_results DROP COLUMN level; ALTER TABLE jigsaw_results DROP COLUMN wrong; ALTER TABLE "
+              "jigsaw_results DROP COLUMN hints; "  // schema 5's
+              "DROP TABLE store_keys; ALTER TABLE exercises DROP COLUMN content_sha256; ALTER TABLE replay_records DROP "
               "COLUMN mac; ALTER TABLE attempts DROP COLUMN journals; "  // schema 3's
               "ALTER TABLE attempts DROP COLUMN owner_host; PRAGMA user_version = 1; UPDATE attempts SET owner_pid = " +
                   std::to_string(dead));

@@ -236,7 +236,10 @@ TEST_F(StoreTest, AnUpgradeRegistersTheShippedExercisesAndSignsTheRecords) {
   }
   // back to schema 2 as the build before this one wrote it: no content hashes, no MACs
   sqlite3* raw = Raw();
-  Exec(raw, "DROP TABLE store_keys; ALTER TABLE exercises DROP COLUMN content_sha256; ALTER TABLE replay_records DROP "
+  Exec(raw, "DROP INDEX jigsaw_results_user; ALTER TABLE jigsaw_results DROP COLUMN region; ALTER TABLE "
+            "jigsaw_results DROP COLUMN level; ALTER TABLE jigsaw_results DROP COLUMN wrong; ALTER TABLE "
+            "jigsaw_results DROP COLUMN hints; "  // schema 5's
+            "DROP TABLE store_keys; ALTER TABLE exercises DROP COLUMN content_sha256; ALTER TABLE replay_records DROP "
             "COLUMN mac; ALTER TABLE attempts DROP COLUMN journals; PRAGMA user_version = 2");
   sqlite3_close(raw);
   OpenOptions o;

@@ -2,6 +2,7 @@
 #include <gmock/gmock.h>
 
 #include "store_fixture.h"
+#include "assess/jigsaw_results.h"
 
 using namespace assess;
 using assesstest::kPw;
@@ -257,4 +258,30 @@ TEST_F(StoreTest, JigsawResultsAreStoredPerUser) {
   ASSERT_EQ(r->size(), 1u);
   EXPECT_EQ((*r)[0].anatomy, "pci_standard");
   EXPECT_DOUBLE_EQ((*r)[0].duration_s, 75.5);
+}
+
+TEST_F(StoreTest, JigsawResultsKeepRegionLevelWrongAndHints) {
+  auto s = OpenCohorts();
+  auto tom = As(s, "tom");
+  JigsawResult r{"neuro_type1_arch", "route", 72.5, 40, 2000, "willis", 3, 4, 1};
+  ASSERT_TRUE(s.AddJigsawResult(tom, r).ok());
+  ASSERT_TRUE(s.AddJigsawResult(tom, JigsawResult{"neuro_type1_arch", "route", 90, 30, 3000, "willis", 3, 1, 0}).ok());
+  ASSERT_TRUE(s.AddJigsawResult(tom, JigsawResult{"pci_standard", "name", 50, 30, 4000, "coronary", 1, 6, 2}).ok());
+  auto list = s.ListJigsawResults(tom, "tom");
+  ASSERT_TRUE(list.ok());
+  ASSERT_EQ(list->size(), 3u);
+  EXPECT_EQ((*list)[0].region, "willis");
+  EXPECT_EQ((*list)[0].level, 3);
+  EXPECT_EQ((*list)[0].wrong, 4);
+  EXPECT_EQ((*list)[0].hints, 1);
+  const auto best = assess::BestJigsawResults(*list);
+  ASSERT_EQ(best.size(), 2u);
+  EXPECT_EQ(best[0].region, "coronary");  // region order, not insertion order
+  EXPECT_EQ(best[1].mode, "route");
+  EXPECT_DOUBLE_EQ(best[1].best.score, 90);
+  EXPECT_EQ(best[1].games, 2);
+  // out of range: refused, nothing stored
+  EXPECT_FALSE(s.AddJigsawResult(tom, JigsawResult{"pci_standard", "name", 120, 30, 1, "coronary", 1, 0, 0}).ok());
+  EXPECT_FALSE(s.AddJigsawResult(tom, JigsawResult{"pci_standard", "name", 50, 30, 1, "coronary", 1, -1, 0}).ok());
+  EXPECT_EQ(s.ListJigsawResults(tom, "tom")->size(), 3u);
 }

@@ -212,10 +212,14 @@ struct AttemptFilter {
 
 struct JigsawResult {
   std::string anatomy;
-  std::string mode;         ///< "assemble" or "name"
+  std::string mode;         ///< "assemble", "name" or "route"
   double score = 0;
   double duration_s = 0;
   int64_t at_ms = 0;
+  std::string region;       ///< "coronary", "arch", "willis" ("" before schema 5)
+  int level = 0;            ///< 1 (few large pieces) .. the region's finest
+  int wrong = 0;            ///< wrong attempts
+  int hints = 0;
 };
 
 struct CheckReport {

@@ -19,18 +19,26 @@ namespace sim {
 
 namespace {
 
-// per triangle, the triangle across each of its edges (a closed mesh has one)
-std::vector<std::array<int, 3>> Neighbours(const TriMesh& m) {
-  std::unordered_map<uint64_t, int> half;  // directed edge (a, b) -> triangle * 3 + k
-  half.reserve(m.triangles.size() * 3);
+// per triangle of a group (g >= 0), the triangle across each of its edges when that one is in
+// a group too, else -1: sorted directed edges, each looked up reversed (no hash table: the
+// region is a few hundred thousand half-edges)
+std::vector<std::array<int, 3>> Neighbours(const TriMesh& m, const std::vector<int>& g) {
+  std::vector<std::pair<uint64_t, int>> half;
   auto key = [](int a, int b) { return (static_cast<uint64_t>(a) << 32) | static_cast<uint32_t>(b); };
   for (size_t t = 0; t < m.triangles.size(); ++t)
-    for (int k = 0; k < 3; ++k) half[key(m.triangles[t][k], m.triangles[t][(k + 1) % 3])] = static_cast<int>(t * 3 + k);
+    if (g[t] >= 0)
+      for (int k = 0; k < 3; ++k)
+        half.emplace_back(key(m.triangles[t][k], m.triangles[t][(k + 1) % 3]), static_cast<int>(t));
+  std::sort(half.begin(), half.end());
   std::vector<std::array<int, 3>> nb(m.triangles.size(), {-1, -1, -1});
-  for (size_t t = 0; t < m.triangles.size(); ++t)
-    for (int k = 0; k < 3; ++k)
-      if (auto it = half.find(key(m.triangles[t][(k + 1) % 3], m.triangles[t][k])); it != half.end())
-        nb[t][k] = it->second / 3;
+  for (size_t t = 0; t < m.triangles.size(); ++t) {
+    if (g[t] < 0) continue;
+    for (int k = 0; k < 3; ++k) {
+      const uint64_t twin = key(m.triangles[t][(k + 1) % 3], m.triangles[t][k]);
+      auto it = std::lower_bound(half.begin(), half.end(), std::make_pair(twin, -1));
+      if (it != half.end() && it->first == twin) nb[t][k] = it->second;
+    }
+  }
   return nb;
 }
 
@@ -55,15 +63,18 @@ void MergeIslands(const std::vector<std::array<int, 3>>& nb, int groups, std::ve
           if (u >= 0 && comp[u] < 0 && g[u] == g[t]) comp[u] = c, stack.push_back(u);
       }
     }
-    // the largest component of each group stays; every other one is an island
+    // the largest component of each group
     std::vector<int> largest(groups, -1);
     for (size_t c = 0; c < comp_size.size(); ++c) {
       int& l = largest[comp_group[c]];
       if (l < 0 || comp_size[c] > comp_size[l]) l = static_cast<int>(c);
     }
+    // an island: under a tenth of its group's largest part (the frame's four feeding arteries of
+    // the circle of Willis are four parts of one group, each kept)
+    auto island = [&](int c) { return 10 * comp_size[c] < comp_size[largest[comp_group[c]]]; };
     std::vector<std::vector<int>> votes(comp_size.size());
     for (int t = 0; t < n; ++t) {
-      if (comp[t] < 0 || largest[g[t]] == comp[t]) continue;
+      if (comp[t] < 0 || !island(comp[t])) continue;
       for (int u : nb[t])
         if (u >= 0 && g[u] >= 0 && g[u] != g[t]) votes[comp[t]].push_back(g[u]);
     }
@@ -223,7 +234,7 @@ Result<JigsawPuzzle> CutJigsaw(const VesselTreeDesc& tree, const TriMesh& wall, 
     if (s < 0 || s >= static_cast<int>(tree.segments.size())) continue;
     g[t] = in_frame[s] ? frame_group : pz.segment_piece[s];
   }
-  const auto nb = Neighbours(wall);
+  const auto nb = Neighbours(wall, g);
   MergeIslands(nb, pieces + 1, g);
 
   // pieces and the frame
