@@ -148,8 +148,9 @@ int Window(Args& args, Io& io) {
 
 // an application screen with real data, offscreen (ui/screens/snapshot.h)
 int AppSnapshot(Screen screen, const std::string& db, const std::string& as, const std::string& exercise, int64_t attempt,
-                int width, int height, const std::string& out, Io& io) {
+                int width, int height, const std::string& out, Io& io, const std::string& jigsaw = "") {
   SnapshotRequest r;
+  r.jigsaw = jigsaw;
   r.screen = screen;
   r.db = db;
   r.as = as;
@@ -214,20 +215,23 @@ int Snapshot(Args& args, Io& io) {
   const bool app_screen = screen_name != "atlas" || args.HasOption("--db") || args.HasOption("--as");
   if (app_screen) {
     if (!ParseScreen(screen_name, &which) || which == Screen::StaffHome)
-      args.Fail("--screen must be first-run, login, home, briefing, exercise, debrief, practice, atlas or procedure, not '" +
+      args.Fail("--screen must be first-run, login, home, briefing, exercise, debrief, practice, atlas, jigsaw or procedure, not '" +
                 screen_name + "'");
     const std::string db = args.Option("--db", assess::DefaultDbPath());
     const std::string as = args.Option("--as");
     const std::string exercise = args.Option("--exercise", "pci-diagnostic-left");
     const double attempt = args.Number("--attempt", 0);
+    const std::string jigsaw = args.Option("--jigsaw");
     const double w = args.Number("--width", 1500), h = args.Number("--height", 900);
     if (!args.failed() && out.empty()) args.Fail("--out FILE.png is required");
+    if (!args.failed() && !jigsaw.empty() && which != Screen::Jigsaw) args.Fail("--jigsaw goes with --screen jigsaw");
     if (!args.failed() && !(w >= 320 && h >= 240 && w <= 4096 && h <= 4096))
       args.Fail("--width/--height must be within 320x240 .. 4096x4096");
     if (!args.failed() && !(attempt >= 0 && attempt == std::floor(attempt))) args.Fail("--attempt must be an attempt number");
     if (!args.failed() && at != 0) args.Fail("--at goes with --screen procedure (a script's state)");
     if (!args.Finish()) return args.Usage();
-    return AppSnapshot(which, db, as, exercise, static_cast<int64_t>(attempt), static_cast<int>(w), static_cast<int>(h), out, io);
+    return AppSnapshot(which, db, as, exercise, static_cast<int64_t>(attempt), static_cast<int>(w), static_cast<int>(h), out, io,
+                       jigsaw);
   }
   if (!args.failed() && at != 0) args.Fail("--at goes with --screen procedure");
   const std::string anatomy = args.Option("--anatomy", "pci_standard");
@@ -280,13 +284,15 @@ extern const Command kUiCommand = {"ui", "open the trainer's window (needs a dis
               "--haptic-port P lets an instrument tracker drive (app/haptic/PROTOCOL.md). --settings reads the\n"
               "calibration and the speeds (sim/instrument_io.h).\n", Window};
 extern const Command kUiSnapshotCommand = {"ui-snapshot", "render the trainer's screen offscreen to a PNG",
-              "usage: irsim ui-snapshot --out FILE.png --screen first-run|login|home|briefing|exercise|debrief|practice|atlas\n"
+              "usage: irsim ui-snapshot --out FILE.png --screen first-run|login|home|briefing|exercise|debrief|practice|atlas|jigsaw\n"
               "                         [--db FILE] [--as NAME] [--exercise ID] [--attempt N] [--width W] [--height H]\n"
+              "                         [--jigsaw REGION:MODE[:LEVEL]]\n"
               "       irsim ui-snapshot --out FILE.png [--screen atlas|procedure] [--anatomy NAME[:PRESET]]\n"
               "                         [--script FILE --at S | --insert ID[,ID...]] [--width W] [--height H]\n\n"
               "The application's screens with the database's real data (home and debrief need --as NAME, the\n"
               "password on standard input; debrief shows attempt N, default the newest; briefing and exercise\n"
-              "show --exercise ID, default pci-diagnostic-left). The second form:\n"
+              "show --exercise ID, default pci-diagnostic-left; jigsaw with --jigsaw starts that game, seed 1, e.g.\n"
+              "coronary:assemble:1). The second form:\n"
               "Renders a screen of the trainer with OSMesa (no display needed) and writes it as a PNG: the\n"
               "anatomy atlas (default), or the procedure screen at S seconds of a scripted run (stepped as\n"
               "fast as it goes, then drawn as the live screen draws it).\n",

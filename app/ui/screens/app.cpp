@@ -123,6 +123,7 @@ void DrawApp(AppState& app, Router& go) {
     case Screen::Debrief: DrawDebrief(app, go); break;
     case Screen::Practice: DrawPractice(app, go); break;
     case Screen::Atlas: DrawAtlas(app, go); break;
+    case Screen::Jigsaw: DrawJigsaw(app, go); break;
   }
   DrawTask(app);
   DrawDialog(app);

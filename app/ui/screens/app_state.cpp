@@ -10,6 +10,7 @@
 #include "curricula/files.h"
 #include "sim/device.h"
 #include "ui/atlas_screen.h"
+#include "ui/jigsaw_screen.h"
 #include "ui/screens/views.h"
 
 namespace app {
@@ -25,13 +26,14 @@ const char* ScreenName(Screen s) {
     case Screen::Debrief: return "debrief";
     case Screen::Practice: return "practice";
     case Screen::Atlas: return "atlas";
+    case Screen::Jigsaw: return "jigsaw";
   }
   return "login";
 }
 
 bool ParseScreen(const std::string& name, Screen* out) {
   for (Screen s : {Screen::FirstRun, Screen::Login, Screen::Home, Screen::StaffHome, Screen::Briefing, Screen::Exercise,
-                   Screen::Debrief, Screen::Practice, Screen::Atlas})
+                   Screen::Debrief, Screen::Practice, Screen::Atlas, Screen::Jigsaw})
     if (name == ScreenName(s)) {
       *out = s;
       return true;
@@ -137,6 +139,12 @@ bool AppState::RefreshHome(const assess::Actor& actor) {
     return false;
   }
   feedback = std::move(*fb);
+  auto jig = store->ListJigsawResults(actor, actor.name);
+  if (!jig) {
+    Dialog("Cannot read your jigsaw results", jig.error().message);
+    return false;
+  }
+  jigsaw_best = assess::BestJigsawResults(*jig);
   return true;
 }
 
@@ -144,6 +152,7 @@ bool AppState::busy() {
   if (task) return true;
   if (exercise && exercise->screen.opening()) return true;  // the exercise's World is being built
   if (atlas && atlas->loading()) return true;               // the atlas's anatomy is being meshed
+  if (jigsaw && jigsaw->loading()) return true;             // the jigsaw's region is being cut
   return cards_.wait_for(std::chrono::seconds(0)) != std::future_status::ready;
 }
 

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "assess/jigsaw_results.h"
 #include "assess/progression.h"
 #include "assess/store.h"
 #include "session/exercise_session.h"  // ExerciseEntry, LoadExercises
@@ -23,10 +24,11 @@
 namespace app {
 
 class AtlasScreen;
+class JigsawScreen;
 class PracticeView;
 class ExerciseView;
 
-enum class Screen { FirstRun, Login, Home, StaffHome, Briefing, Exercise, Debrief, Practice, Atlas };
+enum class Screen { FirstRun, Login, Home, StaffHome, Briefing, Exercise, Debrief, Practice, Atlas, Jigsaw };
 /// "first-run", "login", "home", ... (the names `ui-snapshot --screen` takes).
 const char* ScreenName(Screen s);
 bool ParseScreen(const std::string& name, Screen* out);
@@ -101,6 +103,7 @@ struct AppState {
   std::optional<assess::Progress> progress;
   std::vector<assess::AttemptRow> recent;           ///< newest first
   std::vector<assess::AttemptFeedback> feedback;
+  std::vector<assess::JigsawBest> jigsaw_best;     ///< best jigsaw result per region and mode
   /// Reads the logged-in trainee's progress, recent attempts and feedback; false with a dialog.
   bool RefreshHome(const assess::Actor& actor);
   std::optional<assess::AttemptDetail> debrief;
@@ -129,6 +132,7 @@ struct AppState {
 
   // the screens that own heavy state
   std::unique_ptr<AtlasScreen> atlas;
+  std::unique_ptr<JigsawScreen> jigsaw;
   std::unique_ptr<PracticeView> practice;
   std::unique_ptr<ExerciseView> exercise;
 

@@ -1,6 +1,7 @@
 // The trainee's home: the curriculum map (tracks, their stages in order, each stage's exercises
 // with their state, best and last score and the streak toward the rule), the recent attempts
-// (each opens its debrief), the instructor's feedback, free practice and the atlas. It reads the
+// (each opens its debrief), the instructor's feedback, the jigsaw's best results, free practice
+// and the atlas. It reads the
 // progression function's answer (assess/progression.h) and never computes it.
 #include <imgui.h>
 
@@ -130,6 +131,18 @@ void DrawRecent(AppState& app, Router& go) {
                     f.exercise_id.c_str(), assess::FormatDate(f.feedback.at_ms).c_str());
     ImGui::TextWrapped("%s", f.feedback.text.c_str());
   }
+  // the anatomy jigsaw: best result per region and mode (assess::BestJigsawResults)
+  ImGui::Spacing();
+  ImGui::Separator();
+  ImGui::SetWindowFontScale(1.25f);
+  ImGui::TextUnformatted("Anatomy jigsaw");
+  ImGui::SetWindowFontScale(1.0f);
+  ImGui::SameLine();
+  if (ui::Button("Jigsaw")) go.Push({Screen::Jigsaw});
+  if (app.jigsaw_best.empty()) ui::ColoredText(ui::kMuted, "No games yet.");
+  for (const assess::JigsawBest& b : app.jigsaw_best)
+    ImGui::Text("%s %s: best %.0f (level %d, %.0f s), %d %s", b.region.c_str(), b.mode.c_str(), b.best.score, b.best.level,
+                b.best.duration_s, b.games, b.games == 1 ? "game" : "games");
 }
 
 }  // namespace

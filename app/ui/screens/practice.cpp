@@ -68,8 +68,10 @@ void DrawPractice(AppState& app, Router& go) {
   }
   if (app.practice->TakeAtlasRequest()) go.Push({Screen::Atlas});
   // the way back, over the procedure screen's header
-  ImGui::SetNextWindowPos(ImVec2(ImGui::GetMainViewport()->Size.x - 150, ImGui::GetMainViewport()->Size.y - 44));
+  ImGui::SetNextWindowPos(ImVec2(ImGui::GetMainViewport()->Size.x - 230, ImGui::GetMainViewport()->Size.y - 44));
   ImGui::Begin("practice-back", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize);
+  if (ui::Button("Jigsaw")) go.Push({Screen::Jigsaw});
+  ImGui::SameLine();
   if (ui::Button(go.depth() > 1 ? "Leave practice" : "Quit practice")) {
     app.practice.reset();
     go.Pop();

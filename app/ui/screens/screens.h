@@ -15,6 +15,7 @@ void DrawExercise(AppState& app, Router& go);   ///< exercise.cpp: the attempt i
 void DrawDebrief(AppState& app, Router& go);    ///< debrief.cpp
 void DrawPractice(AppState& app, Router& go);   ///< practice.cpp: free practice (the procedure screen)
 void DrawAtlas(AppState& app, Router& go);      ///< atlas.cpp
+void DrawJigsaw(AppState& app, Router& go);     ///< jigsaw.cpp: the anatomy jigsaw
 
 /// One frame of the application (between ImGui::NewFrame and ImGui::Render).
 void DrawApp(AppState& app, Router& go);

@@ -2,6 +2,9 @@
 
 #include <imgui.h>
 
+#include <cstdlib>
+
+#include "ui/jigsaw_screen.h"
 #include "ui/screens/driver.h"
 #include "ui/screens/screens.h"
 
@@ -72,6 +75,21 @@ sim::Status SnapshotScreen(const SnapshotRequest& q, std::string* summary) {
     }
     case Screen::Practice: go.Push({Screen::Practice}); break;
     case Screen::Atlas: go.Push({Screen::Atlas}); break;
+    case Screen::Jigsaw: {
+      go.Push({Screen::Jigsaw});
+      if (q.jigsaw.empty()) break;
+      // REGION:MODE[:LEVEL]
+      const size_t a = q.jigsaw.find(':'), b = q.jigsaw.find(':', a == std::string::npos ? a : a + 1);
+      auto region = sim::ParseJigsawRegion(q.jigsaw.substr(0, a));
+      if (!region) return region.error();
+      auto mode = sim::ParseJigsawMode(a == std::string::npos ? "" : q.jigsaw.substr(a + 1, b == std::string::npos ? b : b - a - 1));
+      if (!mode) return mode.error();
+      const int level = b == std::string::npos ? sim::JigsawLevels(*region) : std::atoi(q.jigsaw.c_str() + b + 1);
+      if (level < 1 || level > sim::JigsawLevels(*region)) return Fail("--jigsaw: no level " + q.jigsaw.substr(b + 1));
+      app.jigsaw = std::make_unique<JigsawScreen>();
+      app.jigsaw->Start(*region, *mode, level, 1);
+      break;
+    }
     default: break;
   }
   // long work (the atlas's mesh, an exercise's World) done before the picture is taken

@@ -16,6 +16,7 @@ struct SnapshotRequest {
   std::string as, password;                        ///< who is logged in (home, staff-home, debrief need one)
   std::string exercise = "pci-diagnostic-left";    ///< briefing, exercise
   int64_t attempt = 0;                             ///< debrief (0: the newest the user may see)
+  std::string jigsaw;                              ///< jigsaw: "REGION:MODE:LEVEL" starts a game ("": the choice)
   int width = 1500, height = 900;
   std::string out;                                 ///< PNG path
 };

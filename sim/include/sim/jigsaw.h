@@ -100,7 +100,9 @@ const char* DropOutcomeName(DropOutcome outcome);
 /// collision along the path, in steps finer than the thinner piece).
 class JigsawBoard {
  public:
-  /// Scatters the pieces around the assembly, randomly turned, from `seed`.
+  /// Scatters the pieces on a ring around the assembly in the coronal (x-z) plane from `seed`:
+  /// at level 1 upright and at their home depth, at middle levels turned about the front view's
+  /// axis (y), at the finest level turned about any axis and at any depth.
   static std::unique_ptr<JigsawBoard> Create(std::shared_ptr<const JigsawPuzzle> puzzle, uint64_t seed);
   ~JigsawBoard();
   JigsawBoard(const JigsawBoard&) = delete;

@@ -171,6 +171,7 @@ std::unique_ptr<JigsawBoard> JigsawBoard::Create(std::shared_ptr<const JigsawPuz
   Rng rng(seed, 0x6a16);
   const Vec3 c = (b->assembly_.lo + b->assembly_.hi) * 0.5, h = (b->assembly_.hi - b->assembly_.lo) * 0.5;
   const size_t n = pz.pieces.size();
+  const bool finest = pz.level >= JigsawLevels(pz.region);
   const Real offset = rng.Uniform(0, 2 * kPi);
   for (size_t i = 0; i < n; ++i) {
     const JigsawPiece& p = pz.pieces[i];
@@ -178,10 +179,16 @@ std::unique_ptr<JigsawBoard> JigsawBoard::Create(std::shared_ptr<const JigsawPuz
     const Real a = offset + 2 * kPi * (static_cast<Real>(i) + rng.Uniform(0.1, 0.9)) / static_cast<Real>(n);
     Vec3 axis{rng.Normal(), rng.Normal(), rng.Normal()};
     axis = Normalized(axis);
+    const Real turn = rng.Uniform(0.5, kPi), depth = rng.Uniform(-0.5, 0.5) * h.y;
+    // harder levels turn the pieces more: level 1 not at all and at the depth of home (a drag in
+    // the front view's plane is all it needs), middle levels about the front view's axis only,
+    // the finest level about any axis and at any depth
     JigsawPose pose;
-    pose.rotation = RotationFromVector(axis * rng.Uniform(0.5, kPi));
+    Real y = p.home.y;
+    if (finest) pose.rotation = RotationFromVector(axis * turn), y = c.y + depth;
+    else if (pz.level > 1) pose.rotation = RotationFromVector(Vec3{0, 1, 0} * (turn - 0.5 * kPi));
     // the ring ellipse just outside the assembly's box, the piece's reach beyond it
-    pose.position = c + Vec3{std::cos(a) * (h.x + reach), rng.Uniform(-0.5, 0.5) * h.y, std::sin(a) * (h.z + reach)};
+    pose.position = Vec3{c.x + std::cos(a) * (h.x + reach), y, c.z + std::sin(a) * (h.z + reach)};
     b->poses_.push_back(pose);
   }
   return b;
