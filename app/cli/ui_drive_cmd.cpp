@@ -8,6 +8,8 @@
 //   expect "TEXT"        the text is on screen
 //   expect-not "TEXT"    the text is not on screen
 //   snapshot NAME        the screen as DIR/NAME.png
+//   drag-piece "P" home | by DX DY | through "Q"   the jigsaw: drag piece P by the mouse
+//   click-piece "P"      the jigsaw: click on piece P
 #include <imgui.h>
 
 #include <cstdio>
@@ -17,6 +19,7 @@
 
 #include "cli/command.h"
 #include "platform/backend.h"
+#include "ui/jigsaw_screen.h"
 #include "ui/screens/driver.h"
 #include "ui/screens/screens.h"
 
@@ -128,13 +131,40 @@ int Drive(Args& args, Io& io) {
       double s = 0;
       if (!Seconds(rest, &s)) return Print(io.err, "irsim ui-drive: %swait S s, got '%s'\n", where.c_str(), line.c_str()), 2;
       d.Wait(s);
+    } else if (verb == "drag-piece" || verb == "click-piece") {
+      // where the jigsaw screen draws the piece (a point of its surface that a click there picks)
+      if (!Quoted(rest, &text, &tail)) return Print(io.err, "irsim ui-drive: %s%s needs a \"quoted\" piece name\n", where.c_str(), verb.c_str()), 2;
+      if (auto s = d.Settle(); !s) st = s;
+      float x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+      if (!app.jigsaw || !app.jigsaw->PieceAnchor(text, &x0, &y0))
+        return Print(io.err, "irsim ui-drive: %sno piece \"%s\" in view on the jigsaw screen\n", where.c_str(), text.c_str()), 1;
+      std::istringstream in(tail);
+      std::string how, other, other_tail;
+      in >> how;
+      if (verb == "click-piece") {
+        st = d.Drag(x0, y0, x0, y0, 1);
+      } else if (how == "home") {
+        app.jigsaw->HomeAnchor(text, &x1, &y1);
+        st = d.Drag(x0, y0, x1, y1);
+      } else if (how == "by") {
+        double dx = 0, dy = 0;
+        if (!(in >> dx >> dy)) return Print(io.err, "irsim ui-drive: %sdrag-piece \"P\" by DX DY (pixels)\n", where.c_str()), 2;
+        st = d.Drag(x0, y0, x0 + float(dx), y0 + float(dy));
+      } else if (how == "through" && Quoted(tail.substr(tail.find("through") + 7), &other, &other_tail)) {
+        float ox = 0, oy = 0;
+        if (!app.jigsaw->PieceAnchor(other, &ox, &oy))
+          return Print(io.err, "irsim ui-drive: %sno piece \"%s\" in view on the jigsaw screen\n", where.c_str(), other.c_str()), 1;
+        st = d.Drag(x0, y0, ox + (ox - x0) * 0.6f, oy + (oy - y0) * 0.6f, 48);
+      } else {
+        return Print(io.err, "irsim ui-drive: %sdrag-piece \"P\" home | by DX DY | through \"Q\"\n", where.c_str()), 2;
+      }
     } else if (verb == "snapshot") {
       if (rest.empty() || rest.find('/') != std::string::npos)
         return Print(io.err, "irsim ui-drive: %ssnapshot NAME (a file name, no folder)\n", where.c_str()), 2;
       st = d.Snapshot(out + "/" + rest + ".png");
       if (st) Print(io.out, "snapshot %s/%s.png\n", out.c_str(), rest.c_str());
     } else {
-      return Print(io.err, "irsim ui-drive: %sunknown action '%s' (click, type, key, wait, expect, expect-not, snapshot)\n",
+      return Print(io.err, "irsim ui-drive: %sunknown action '%s' (click, type, key, wait, expect, expect-not, snapshot, drag-piece, click-piece)\n",
                    where.c_str(), verb.c_str()), 2;
     }
     if (!st) {
@@ -161,6 +191,9 @@ extern const Command kUiDriveCommand = {"ui-drive", "play a file of user actions
               "  wait S s           let the clock run\n"
               "  expect \"TEXT\"      the text is on screen (expect-not: it is not)\n"
               "  snapshot NAME      the screen as DIR/NAME.png\n"
+              "  drag-piece \"P\" home | by DX DY | through \"Q\"   on the jigsaw: drag piece P by the mouse to\n"
+              "                     its place, by DX DY pixels, or across piece Q and beyond\n"
+              "  click-piece \"P\"    on the jigsaw: click on piece P\n"
               "The clock is stepped: each frame advances the application and the simulation by 1/60 s, and\n"
               "background work (the password check, loading) is waited for, so a loaded machine changes only\n"
               "the wall time; --realtime runs on the wall clock instead. Exit 1 at the first action that fails\n"

@@ -164,7 +164,7 @@ void JigsawScreen::HandleMouse(float x0, float y0, float w, float h) {
     sim::JigsawPose target = game_->board().pose(drag_);
     target.position += (r * dx - u * dy) * ps;
     const auto o = game_->MovePiece(drag_, target);
-    if (!o.ok) status_ = "Stopped: a piece cannot pass through a placed one.";
+    if (!o.ok) status_ = "Stopped: a piece cannot pass through a placed one.", blocked_ = true;
   }
   // turn about the view's up and right axes
   if (turn_ >= 0 && ImGui::IsMouseDown(1) && (dx != 0 || dy != 0)) {
@@ -190,10 +190,13 @@ void JigsawScreen::HandleMouse(float x0, float y0, float w, float h) {
   if (drag_ >= 0 && ImGui::IsMouseReleased(0)) {
     const auto o = game_->DropPiece(drag_);
     const std::string& name = game_->puzzle().pieces[drag_].name;
-    if (o.ok) status_ = "Snapped into place: " + name + ".";
-    else if (o.counted) status_ = "Not its place: " + name + " (a wrong drop, counted).";
-    else if (o.what == "aside") status_ = "Put aside: " + name + ".";
+    // a drag that was stopped says so beside where the piece was left
+    const std::string stopped = blocked_ ? "Stopped: a piece cannot pass through a placed one. " : "";
+    if (o.ok) status_ = stopped + "Snapped into place: " + name + ".";
+    else if (o.counted) status_ = stopped + "Not its place: " + name + " (a wrong drop, counted).";
+    else if (o.what == "aside") status_ = stopped + "Put aside: " + name + ".";
     drag_ = -1;
+    blocked_ = false;
   }
   if (!ImGui::IsMouseDown(0) && !ImGui::IsMouseDown(1)) orbit_ = false, turn_ = -1;
 }
@@ -201,8 +204,9 @@ void JigsawScreen::HandleMouse(float x0, float y0, float w, float h) {
 // [SECTION] anchors for the driver
 
 int JigsawScreen::AnchorVertex(int piece) const {
-  const sim::JigsawPiece& p = game_->puzzle().pieces[piece];
-  const sim::JigsawPose& pose = game_->board().pose(piece);
+  // the frame is piece -2 to Pick, and stays at home
+  const sim::JigsawPiece& p = piece == -2 ? game_->puzzle().frame : game_->puzzle().pieces[piece];
+  const sim::JigsawPose pose = piece == -2 ? sim::JigsawPose{p.home} : game_->board().pose(piece);
   // candidates spread over the piece, the nearest to its centre first
   std::vector<int> order;
   const int step = std::max<int>(1, int(p.mesh.vertices.size()) / 60);
@@ -220,12 +224,13 @@ int JigsawScreen::AnchorVertex(int piece) const {
 }
 
 bool JigsawScreen::PieceAnchor(const std::string& name, float* x, float* y) const {
-  const int piece = PieceByName(name);
-  if (piece < 0) return false;
+  const int piece = name == "frame" && game_ ? -2 : PieceByName(name);
+  if (piece == -1) return false;
   const int v = AnchorVertex(piece);
   if (v < 0) return false;
-  const auto& p = game_->puzzle().pieces[piece];
-  if (!camera_.Project(sim::Apply(game_->board().pose(piece), p.mesh.vertices[v]), int(view_w_), int(view_h_), x, y)) return false;
+  const auto& p = piece == -2 ? game_->puzzle().frame : game_->puzzle().pieces[piece];
+  const sim::JigsawPose pose = piece == -2 ? sim::JigsawPose{p.home} : game_->board().pose(piece);
+  if (!camera_.Project(sim::Apply(pose, p.mesh.vertices[v]), int(view_w_), int(view_h_), x, y)) return false;
   *x = std::floor(*x) + 0.5f + view_x_;
   *y = std::floor(*y) + 0.5f + view_y_;
   return true;

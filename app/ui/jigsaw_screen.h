@@ -40,7 +40,7 @@ class JigsawScreen {
 
   // for the UI driver and the snapshot: where things are on screen (pixels, whole window)
   /// A point on the surface of piece `name` (at its pose) that a click there picks; false if
-  /// there is no such piece or none of its surface is in view.
+  /// there is no such piece or none of its surface is in view. "frame" names the frame.
   bool PieceAnchor(const std::string& name, float* x, float* y) const;
   /// Where that point is when the piece is at home.
   bool HomeAnchor(const std::string& name, float* x, float* y) const;
@@ -78,6 +78,7 @@ class JigsawScreen {
   // the mouse on the view
   float view_x_ = 0, view_y_ = 0, view_w_ = 0, view_h_ = 0;
   int drag_ = -1, turn_ = -1;
+  bool blocked_ = false;  ///< the drag in hand was stopped by a placed piece
   bool orbit_ = false;
   float last_x_ = 0, last_y_ = 0;
   double grab_depth_ = 0;

@@ -127,6 +127,24 @@ sim::Status UiDriver::Click(const std::string& label) {
   return Settle();
 }
 
+sim::Status UiDriver::Drag(float x0, float y0, float x1, float y1, int steps) {
+  if (auto s = Settle(); !s) return s;
+  mouse_x_ = x0;
+  mouse_y_ = y0;
+  Frame();  // hover first, as a hand would
+  Frame();
+  mouse_down_ = true;
+  Frame();
+  for (int i = 1; i <= steps; ++i) {
+    mouse_x_ = x0 + (x1 - x0) * float(i) / float(steps);
+    mouse_y_ = y0 + (y1 - y0) * float(i) / float(steps);
+    Frame(i == steps);
+  }
+  mouse_down_ = false;
+  Frame();
+  return Settle();
+}
+
 sim::Status UiDriver::Type(const std::string& text) {
   ImGuiIO& io = ImGui::GetIO();
   io.AddInputCharactersUTF8(text.c_str());

@@ -22,6 +22,8 @@ class UiDriver {
   /// Frames until no background work runs (at most `max_s` of wall time), then two to settle.
   sim::Status Settle(double max_s = 60);
   sim::Status Click(const std::string& label);
+  /// The left button pressed at (x0, y0), the mouse moved to (x1, y1) over `steps` frames, released.
+  sim::Status Drag(float x0, float y0, float x1, float y1, int steps = 24);
   sim::Status Type(const std::string& text);
   /// Holds the key for `seconds` of the clock (one frame when 0). Names: A..Z, 0..9, Up, Down,
   /// Left, Right, Enter, Tab, Space, Escape, Backspace, Delete, Shift, Ctrl, F1..F12, and
