@@ -36,7 +36,9 @@ if(APP_TESTS)
   target_include_directories(app_tests PRIVATE /usr/include/stb /usr/include/imgui)  # imgui: the live screen driven through its input state
   target_compile_definitions(app_tests PRIVATE IRSIM_EXE="$<TARGET_FILE:irsim>" IRSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(app_tests irsim)
-  gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # the jigsaw's wall meshes are cached in the build tree, meshed once for the whole run
+  gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600
+                       ENVIRONMENT "IRSIM_CACHE=${CMAKE_BINARY_DIR}/wall-cache")
 endif()
 
 # the renderers' image tests on OSMesa renders (irsim_app; the commands run in-process)

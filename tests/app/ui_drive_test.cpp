@@ -300,3 +300,45 @@ TEST_F(UiDrive, AWindowKilledMidAttemptLeavesTheJournalledAttemptIncomplete) {
   ASSERT_TRUE(decoded.ok()) << decoded.error().message;
   EXPECT_GT(decoded->steps, 0);
 }
+
+// The anatomy jigsaw in the window (issue 25): the finished games are stored for the trainee with
+// their mode, region, level, wrong attempts and hints, and the home shows the best of each.
+TEST_F(UiDrive, TheJigsawSnapsAPieceHomeStopsOneAtAPlacedPieceAndStoresTheGame) {
+  MakeDb();
+  const auto r = Drive("jigsaw_assemble.events");
+  ASSERT_EQ(r.code, 0) << r.all();
+  auto s = assess::Store::Open(db_);
+  ASSERT_TRUE(s.ok());
+  auto tom = s->Login("tom", kTraineePw, 0);
+  ASSERT_TRUE(tom.ok());
+  auto games = s->ListJigsawResults(*tom, "tom");
+  ASSERT_TRUE(games.ok());
+  ASSERT_EQ(games->size(), 1u);
+  const assess::JigsawResult& g = games->front();
+  EXPECT_EQ(g.mode, "assemble");
+  EXPECT_EQ(g.region, "coronary");
+  EXPECT_EQ(g.level, 1);
+  EXPECT_EQ(g.anatomy, "pci_standard");
+  // two of three placed in a few seconds, no hint; the stopped piece's release may count once
+  EXPECT_LE(g.wrong, 1);
+  EXPECT_EQ(g.hints, 0);
+  EXPECT_NEAR(g.score, 100.0 * 2 / 3 - 5 * g.wrong, 1e-9);
+}
+
+TEST_F(UiDrive, TheJigsawCountsAWrongNameAndAStepOffTheRoute) {
+  MakeDb();
+  const auto r = Drive("jigsaw_name_route.events");
+  ASSERT_EQ(r.code, 0) << r.all();
+  auto s = assess::Store::Open(db_);
+  ASSERT_TRUE(s.ok());
+  auto tom = s->Login("tom", kTraineePw, 0);
+  ASSERT_TRUE(tom.ok());
+  auto games = s->ListJigsawResults(*tom, "tom");
+  ASSERT_TRUE(games.ok());
+  ASSERT_EQ(games->size(), 2u);
+  EXPECT_EQ((*games)[0].mode, "name");
+  EXPECT_EQ((*games)[0].wrong, 1);
+  EXPECT_EQ((*games)[1].mode, "route");
+  EXPECT_EQ((*games)[1].wrong, 1);
+  EXPECT_EQ((*games)[1].level, 3);  // route: every segment
+}

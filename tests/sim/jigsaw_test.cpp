@@ -111,7 +111,7 @@ TEST(Jigsaw, APieceSnapsHomeWhenCloseAndNotWhenFar) {
   EXPECT_EQ(o.what, "wrong");
   EXPECT_TRUE(o.counted);
   // within a tenth of its length and 10 degrees: snapped exactly home
-  sim::JigsawPose close{p.home + sim::Vec3{0.08 * p.length, 0, 0}, sim::RotationFromVector({0, 10 * sim::kDeg, 0})};
+  sim::JigsawPose close{p.home + sim::Vec3{0.08 * p.extent, 0, 0}, sim::RotationFromVector({0, 10 * sim::kDeg, 0})};
   o = game.PutPiece(lm, close);
   EXPECT_TRUE(o.ok) << o.what;
   EXPECT_TRUE(game.board().placed(lm));

@@ -56,6 +56,7 @@ struct JigsawPiece {
   Vec3 home;                  ///< where its centre belongs (unit: m)
   Vec3 box_lo, box_hi;        ///< bounds of mesh (local, unit: m)
   Real length = 0;            ///< centreline length of its segments (unit: m)
+  Real extent = 0;            ///< longest side of its bounds (unit: m): the snap's length
   Real min_radius = 0;        ///< thinnest radius of its segments (unit: m)
   int parent = -1;            ///< piece holding the parent of its first segment; -1: the frame
 };
@@ -81,9 +82,11 @@ Result<JigsawPuzzle> CutJigsaw(const VesselTreeDesc& tree, const TriMesh& wall, 
 
 // [SECTION] board ------------------------------------------------------------------------------
 
-/// How close a piece must be to snap: within kJigsawSnapFraction of its length (and at least
-/// kJigsawSnapMinM) and within kJigsawSnapAngle of its home orientation.
-constexpr Real kJigsawSnapFraction = 0.12;
+/// How close a piece must be to snap: within kJigsawSnapFraction of its length (its longest
+/// extent, JigsawPiece::extent; at least kJigsawSnapMinM) and within kJigsawSnapAngle of its home
+/// orientation. Inside that reach a piece is not stopped by its neighbours (their caps touch it at
+/// home).
+constexpr Real kJigsawSnapFraction = 0.1;
 constexpr Real kJigsawSnapMinM = 2e-3;
 constexpr Real kJigsawSnapAngle = 20 * kDeg;
 

@@ -208,11 +208,16 @@ bool JigsawBoard::Collides(int piece, const JigsawPose& pose) const {
   const JigsawPuzzle& pz = *puzzle_;
   const int frame = static_cast<int>(pz.pieces.size());
   const Aabb box = WorldBox(piece, pose);
-  if (Overlap(box, WorldBox(-1, JigsawPose{pz.frame.home})) &&
+  // a piece slides into its junctions: within half its extent of home, the pieces it joins (its
+  // parent, the frame among them, and its children) do not stop it
+  const JigsawPiece& p = pz.pieces[piece];
+  const bool joining = Distance(pose.position, p.home) < 0.5 * p.extent;
+  auto joins = [&](int j) { return joining && (p.parent == j || pz.pieces[j].parent == piece); };
+  if (!(joining && p.parent < 0) && Overlap(box, WorldBox(-1, JigsawPose{pz.frame.home})) &&
       collision_->Collide(piece, pose, frame, JigsawPose{pz.frame.home}))
     return true;
   for (size_t j = 0; j < pz.pieces.size(); ++j) {
-    if (!placed_[j] || static_cast<int>(j) == piece) continue;
+    if (!placed_[j] || static_cast<int>(j) == piece || joins(int(j))) continue;
     if (Overlap(box, WorldBox(int(j), poses_[j])) && collision_->Collide(piece, pose, int(j), poses_[j])) return true;
   }
   return false;
@@ -229,7 +234,7 @@ Real JigsawBoard::Clearance(int piece) const {
 
 namespace {
 bool NearHome(const JigsawPiece& p, const JigsawPose& pose) {
-  const Real tol = std::max(kJigsawSnapMinM, kJigsawSnapFraction * p.length);
+  const Real tol = std::max(kJigsawSnapMinM, kJigsawSnapFraction * p.extent);
   return Distance(pose.position, p.home) <= tol &&
          RotationAngle(pose.rotation, {1, 0, 0, 0, 1, 0, 0, 0, 1}) <= kJigsawSnapAngle;
 }

@@ -167,6 +167,7 @@ void Centre(JigsawPiece& p) {
   for (Vec3& v : p.mesh.vertices) v -= p.home;
   p.box_lo = box.lo - p.home;
   p.box_hi = box.hi - p.home;
+  p.extent = std::max({box.hi.x - box.lo.x, box.hi.y - box.lo.y, box.hi.z - box.lo.z});
 }
 
 // piece index of each tree segment at `level`, and the pieces' names (segment order of the table)
