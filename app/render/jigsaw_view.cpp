@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "render/gl_api.h"
 
@@ -87,6 +88,31 @@ std::array<float, 16> ViewProj(const JigsawCamera& c, double aspect) {
   return m;
 }
 
+// vertex clustering (Rossignac and Borrel 1993, "Multi-resolution 3D approximations for rendering
+// complex scenes"): vertices in one grid cell merge at their mean, triangles that collapse go.
+// For drawing only: the result need not be a manifold.
+sim::TriMesh ClusterVertices(const sim::TriMesh& m, double cell) {
+  std::map<std::array<int64_t, 3>, int> index;
+  std::vector<int> to(m.vertices.size());
+  sim::TriMesh out;
+  std::vector<int> count;
+  for (size_t i = 0; i < m.vertices.size(); ++i) {
+    const Vec3& p = m.vertices[i];
+    const std::array<int64_t, 3> k{int64_t(std::floor(p.x / cell)), int64_t(std::floor(p.y / cell)), int64_t(std::floor(p.z / cell))};
+    auto [it, fresh] = index.emplace(k, int(out.vertices.size()));
+    if (fresh) out.vertices.push_back({}), count.push_back(0);
+    out.vertices[it->second] += p;
+    ++count[it->second];
+    to[i] = it->second;
+  }
+  for (size_t i = 0; i < out.vertices.size(); ++i) out.vertices[i] = out.vertices[i] / double(count[i]);
+  for (const auto& t : m.triangles) {
+    const std::array<int, 3> u{to[t[0]], to[t[1]], to[t[2]]};
+    if (u[0] != u[1] && u[1] != u[2] && u[0] != u[2]) out.triangles.push_back(u);
+  }
+  return out;
+}
+
 }  // namespace
 
 struct JigsawRenderer::Impl {
@@ -127,8 +153,9 @@ void JigsawRenderer::SetPuzzle(const sim::JigsawPuzzle& pz) {
   Impl& m = *impl_;
   std::vector<Vertex> v;
   m.ranges.clear();
-  auto add = [&](const sim::TriMesh& mesh) {
+  auto add = [&](const sim::TriMesh& full, double cell) {
     const int first = int(v.size());
+    const sim::TriMesh mesh = ClusterVertices(full, cell);
     // flat normals: the cut caps are flat and the wall is fine enough
     for (const auto& t : mesh.triangles) {
       const Vec3 a = mesh.vertices[t[0]], b = mesh.vertices[t[1]], c = mesh.vertices[t[2]];
@@ -137,8 +164,11 @@ void JigsawRenderer::SetPuzzle(const sim::JigsawPuzzle& pz) {
     }
     m.ranges.emplace_back(first, int(v.size()) - first);
   };
-  for (const auto& p : pz.pieces) add(p.mesh);
-  add(pz.frame.mesh);
+  // the view's copy is coarser than the model's: cells of 0.8 of the piece's thinnest radius
+  // (0.35 to 2 mm), so a thin branch keeps its shape and the aortic frame loses most triangles
+  auto cell = [](const sim::JigsawPiece& p) { return std::clamp(0.8 * p.min_radius, 0.35e-3, 2e-3); };
+  for (const auto& p : pz.pieces) add(p.mesh, cell(p));
+  add(pz.frame.mesh, 2e-3);
   gl::BindBuffer(GL_ARRAY_BUFFER, m.vbo);
   gl::BufferData(GL_ARRAY_BUFFER, GLsizeiptr(v.size() * sizeof(Vertex)), v.data(), GL_STATIC_DRAW);
 }

@@ -10,7 +10,7 @@ foreach(src ${BENCH_SOURCES})
   if(name STREQUAL "store_bench")
     target_link_libraries(${name} PRIVATE irsim_assessment)
   endif()
-  if(name STREQUAL "loop_bench" OR name STREQUAL "render_bench" OR name STREQUAL "ui_bench" OR name STREQUAL "app_bench")  # the real-time loop, the bridge, the renderers and the screens live in the app
+  if(name STREQUAL "loop_bench" OR name STREQUAL "render_bench" OR name STREQUAL "jigsaw_bench" OR name STREQUAL "ui_bench" OR name STREQUAL "app_bench")  # the real-time loop, the bridge, the renderers and the screens live in the app
     target_link_libraries(${name} PRIVATE irsim_app)
   endif()
   if(name STREQUAL "ui_bench" OR name STREQUAL "app_bench")  # the screens' benchmarks drive ImGui
