@@ -9,6 +9,7 @@
 #include <cstdio>
 
 #include "content/content.h"
+#include "content/jigsaw_content.h"
 #include "platform/backend.h"
 #include "render/projection.h"
 #include "run/run_builder.h"
@@ -36,7 +37,9 @@ sim::Result<std::shared_ptr<const AtlasEntry>> CachedAnatomy(const std::string& 
   auto e = std::make_shared<AtlasEntry>();
   e->tree = std::move(loaded->tree);
   e->anatomy = std::move(loaded->anatomy);
-  e->mesh = e->anatomy->WallMesh(0.5e-3);
+  // meshed once and kept on disk with the jigsaw's (content/jigsaw_content.h)
+  auto wall = CachedWallMesh(name, kJigsawWallResolution);
+  e->mesh = wall ? std::move(wall.value()) : e->anatomy->WallMesh(kJigsawWallResolution);
   e->report = sim::InspectMesh(e->mesh);
   cache[name] = e;
   return std::shared_ptr<const AtlasEntry>(e);
