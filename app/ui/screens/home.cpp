@@ -1,8 +1,8 @@
 // The trainee's home: the curriculum map (tracks, their stages in order, each stage's exercises
 // with their state, best and last score and the streak toward the rule), the recent attempts
 // (each opens its debrief), the instructor's feedback, the jigsaw's best results, free practice
-// and the atlas. It reads the
-// progression function's answer (assess/progression.h) and never computes it.
+// and the atlas. It reads the progression function's answer (assess/progression.h) and never
+// computes it.
 #include <imgui.h>
 
 #include <cstdio>
