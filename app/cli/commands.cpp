@@ -20,6 +20,7 @@ extern const Command kReportCommand;
 extern const Command kRenderCommand;
 extern const Command kHapticEmulatorCommand, kLiveCommand;  // issue 14: the real-time loop
 extern const Command kExercisesCommand;
+extern const Command kFeedbackCommand;
 extern const Command kRunCommand;
 extern const Command kReplayCommand;
 extern const Command kRescoreCommand;
@@ -29,7 +30,7 @@ extern const Command kJigsawCommand;  // issue 25: the anatomy jigsaw
 
 static const Command* const kCommands[] = {
     &kAnatomyCommand, &kAttemptsCommand, &kCohortCommand, &kDbCommand,       &kDemoDbCommand,
-    &kDevicebenchCommand, &kDevicesCommand, &kExercisesCommand, &kHapticEmulatorCommand, &kHeadlessCommand, &kJigsawCommand, &kLiveCommand,
+    &kDevicebenchCommand, &kDevicesCommand, &kExercisesCommand, &kFeedbackCommand, &kHapticEmulatorCommand, &kHeadlessCommand, &kJigsawCommand, &kLiveCommand,
     &kProgressCommand, &kRenderCommand, &kReplayCommand, &kReportCommand, &kRescoreCommand, &kRunCommand, &kSimulateCommand,
     &kUiCommand, &kUiDriveCommand, &kUiSnapshotCommand, &kUserCommand,
 };

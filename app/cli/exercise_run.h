@@ -15,6 +15,7 @@
 #include "assess/replay.h"
 #include "assess/scoring.h"
 #include "curricula/files.h"
+#include "sim/script_perturb.h"
 #include "sim/status.h"
 #include "assess/store.h"
 #include "session/exercise_session.h"
@@ -35,6 +36,9 @@ struct ExerciseRunOptions {
     std::vector<std::string> slot_names;
   };
   const Replay* replay = nullptr;
+  /// Called every simulated second with the steps done (and, for a replay, the steps it has);
+  /// false stops the run with the error "cancelled" (the player's verification). May be empty.
+  std::function<bool(int64_t done, int64_t of)> progress;
 };
 
 /// Runs `exercise` with the script at `script_path` (its devices must be among the exercise's; it
@@ -42,6 +46,13 @@ struct ExerciseRunOptions {
 /// holds no start, and a replay takes it from the record's exercise text).
 sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& exercise, const std::string& script_path,
                                            const ExerciseRunOptions& options = {});
+
+/// The exercise's expert script (curricula/exercises/ID.expert.txt) perturbed by `kind`
+/// (sim/script_perturb.h; `site`: which pull-back site, -1 the last), as script text. Used by
+/// `irsim exercises perturb` and the perturbed-expert tests.
+sim::Result<std::string> PerturbedExpert(const ExerciseEntry& entry, sim::PerturbKind kind, int site = -1);
+/// How many pull-back sites the exercise's expert script has (0 when it has none or no expert).
+int ExpertPullbackSites(const ExerciseEntry& entry);
 
 /// Re-simulates a replay record's input log with the current physics (to show it, or to seek in
 /// it), keeping a World snapshot every `snapshot_every_s` simulated seconds: seeking back

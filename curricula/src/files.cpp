@@ -43,7 +43,7 @@ bool ReadObjective(const JsonNode& o, const sim::VesselTreeDesc& tree, const std
                    assess::ObjectiveDesc& d) {
   if (!o.ExpectObject() ||
       !o.OnlyKeys({"id", "kind", "instrument", "segments", "lesion", "hold_s", "view", "tolerance_deg", "coverage_pct",
-                   "required", "from", "min_peak_pct", "descendants"}) ||
+                   "required", "from", "min_peak_pct", "descendants", "when"}) ||
       !o.String("id", d.id) ||
       !o.Enum<assess::ObjectiveKind>("kind",
                                      {{"reach", assess::ObjectiveKind::Reach},
@@ -87,7 +87,12 @@ bool ReadObjective(const JsonNode& o, const sim::VesselTreeDesc& tree, const std
     if (!o.Number("tolerance_deg", sim::NumberSpec{"tolerance", "deg", 0, 45, true}, d.tolerance_deg, Need::Optional))
       return false;
     if (!o.Number("min_peak_pct", sim::NumberSpec{"selective peak", "%", 0, 100, true}, d.min_peak_pct, Need::Optional) ||
-        !StringList(o, "from", d.from, Need::Optional))
+        !StringList(o, "from", d.from, Need::Optional) ||
+        !o.Enum<assess::ObjectiveDesc::When>("when",
+                                             {{"any", assess::ObjectiveDesc::When::Any},
+                                              {"before-therapy", assess::ObjectiveDesc::When::BeforeTherapy},
+                                              {"after-stent", assess::ObjectiveDesc::When::AfterStent}},
+                                             "shot timing", d.when, Need::Optional))
       return false;
     JsonNode from = o.Get("from");
     for (size_t i = 0; i < d.from.size(); ++i)
@@ -303,7 +308,7 @@ sim::Result<assess::Exercise> ParseExercise(const std::string& text, const std::
   for (size_t i = 0; i < metrics.size(); ++i) {
     JsonNode m = metrics.At(i);
     assess::RubricMetric rm;
-    if (!m.ExpectObject() || !m.OnlyKeys({"metric", "target", "limit", "weight", "critical"}) ||
+    if (!m.ExpectObject() || !m.OnlyKeys({"metric", "target", "limit", "weight", "critical", "minimum"}) ||
         !m.String("metric", rm.metric) || !m.String("critical", rm.critical, Need::Optional))
       return fail();
     if (!KnownMetric(rm.metric, ex)) {
@@ -321,6 +326,15 @@ sim::Result<assess::Exercise> ParseExercise(const std::string& text, const std::
     if (!(rm.limit > rm.target)) {
       m.Fail("limit", "limit " + sim::FormatNumber(rm.limit) + " must be above the target " + sim::FormatNumber(rm.target));
       return fail();
+    }
+    if (m.Has("minimum")) {
+      if (!m.Number("minimum", sim::NumberSpec{"minimum", "", 0, 1e6}, rm.minimum)) return fail();
+      // below the target: the least of the act that still earns full points is at least the minimum
+      if (rm.minimum > rm.target) {
+        m.Fail("minimum", "minimum " + sim::FormatNumber(rm.minimum) + " must not be above the target " +
+                              sim::FormatNumber(rm.target));
+        return fail();
+      }
     }
     if (!rm.critical.empty()) kinds.push_back(rm.critical);
     ex.rubric.metrics.push_back(rm);
@@ -395,7 +409,8 @@ sim::Result<Curriculum> ParseCurriculum(const std::string& text, const std::stri
       bool explicit_after = false;
       if (unlock.present()) {
         int64_t passes = st.unlock.passes_in_a_row;
-        if (!unlock.OnlyKeys({"after", "passes_in_a_row", "min_score"}) ||
+        if (!unlock.OnlyKeys({"after", "passes_in_a_row", "min_score", "sign_off"}) ||
+            !unlock.Bool("sign_off", st.unlock.sign_off, Need::Optional) ||
             !StringList(unlock, "after", st.unlock.after, Need::Optional) ||
             !unlock.Integer("passes_in_a_row", sim::IntegerSpec{"passes in a row", 1, 100}, passes, Need::Optional) ||
             !unlock.Number("min_score", sim::NumberSpec{"minimum score", "", 0, 100}, st.unlock.min_score, Need::Optional))
@@ -404,6 +419,10 @@ sim::Result<Curriculum> ParseCurriculum(const std::string& text, const std::stri
         explicit_after = unlock.Has("after");
       }
       if (!explicit_after && s > 0) st.unlock.after = {track.stages.back().id};
+      if (st.unlock.sign_off && st.unlock.after.empty()) {
+        unlock.Fail("sign_off", "a sign-off is of the stages this one comes after, and it comes after none");
+        return fail();
+      }
       track.stages.push_back(st);
     }
     c.tracks.push_back(track);

@@ -238,8 +238,9 @@ TEST_F(StoreTest, AnUpgradeRegistersTheShippedExercisesAndSignsTheRecords) {
   sqlite3* raw = Raw();
   Exec(raw, "DROP INDEX jigsaw_results_user; ALTER TABLE jigsaw_results DROP COLUMN region; ALTER TABLE "
             "jigsaw_results DROP COLUMN level; ALTER TABLE jigsaw_results DROP COLUMN wrong; ALTER TABLE "
-            "jigsaw_results DROP COLUMN hints; "  // schema 5's
-            "DROP TABLE store_keys; ALTER TABLE exercises DROP COLUMN content_sha256; ALTER TABLE replay_records DROP "
+            "jigsaw_results DROP COLUMN hints; "  // schema 6's
+            "DROP TABLE stage_signoffs; ALTER TABLE feedback DROP COLUMN replay_s; ALTER TABLE curriculum_stages DROP COLUMN sign_off; "  // schema 5's
+              "DROP TABLE store_keys; ALTER TABLE exercises DROP COLUMN content_sha256; ALTER TABLE replay_records DROP "
             "COLUMN mac; ALTER TABLE attempts DROP COLUMN journals; PRAGMA user_version = 2");
   sqlite3_close(raw);
   OpenOptions o;

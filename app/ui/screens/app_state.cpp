@@ -10,6 +10,7 @@
 #include "curricula/files.h"
 #include "sim/device.h"
 #include "ui/atlas_screen.h"
+#include "ui/screens/player_view.h"
 #include "ui/jigsaw_screen.h"
 #include "ui/screens/views.h"
 
@@ -26,6 +27,7 @@ const char* ScreenName(Screen s) {
     case Screen::Debrief: return "debrief";
     case Screen::Practice: return "practice";
     case Screen::Atlas: return "atlas";
+    case Screen::Player: return "player";
     case Screen::Jigsaw: return "jigsaw";
   }
   return "login";
@@ -33,7 +35,7 @@ const char* ScreenName(Screen s) {
 
 bool ParseScreen(const std::string& name, Screen* out) {
   for (Screen s : {Screen::FirstRun, Screen::Login, Screen::Home, Screen::StaffHome, Screen::Briefing, Screen::Exercise,
-                   Screen::Debrief, Screen::Practice, Screen::Atlas, Screen::Jigsaw})
+                   Screen::Debrief, Screen::Practice, Screen::Atlas, Screen::Player, Screen::Jigsaw})
     if (name == ScreenName(s)) {
       *out = s;
       return true;
@@ -152,6 +154,7 @@ bool AppState::busy() {
   if (task) return true;
   if (exercise && exercise->screen.opening()) return true;  // the exercise's World is being built
   if (atlas && atlas->loading()) return true;               // the atlas's anatomy is being meshed
+  if (player && player->loading()) return true;             // the replay's record and anatomy are being read
   if (jigsaw && jigsaw->loading()) return true;             // the jigsaw's region is being cut
   return cards_.wait_for(std::chrono::seconds(0)) != std::future_status::ready;
 }

@@ -54,6 +54,10 @@ struct ObjectiveDesc {
   /// (measured: 3.6 % in every coronary from the aortic root, 1.1 % in the ICA from the arch) and
   /// below a selective shot's (docs/exercises.md gives the figures).
   double min_peak_pct = kDefaultSelectivePeakPct;
+  /// image: when the injection must start, for a stenting exercise's baseline and final shots
+  /// (issue 21): Any, BeforeTherapy (before the attempt's first balloon or stent reached its
+  /// pressure or was released) or AfterStent (after a stent was deployed)
+  enum class When { Any, BeforeTherapy, AfterStent } when = When::Any;
   bool required = true;
   /// reach / engage: the targets' branches count as the target and as on the route (default: a
   /// tip past the target is beyond it, and a wrong branch)
@@ -77,6 +81,9 @@ struct RubricMetric {
   double limit = 0;       ///< > target
   double weight = 0;      ///< > 0: points = weight share of 100
   std::string critical;   ///< non-empty: exceeding the limit is this critical error (e.g. "wrong-branch")
+  /// >= 0: a value below it fails the attempt ("minimum-METRIC", capped at kFailedScoreCap): the
+  /// act the briefing demands (fluoroscopy while navigating) was left out; -1 = none. <= target.
+  double minimum = -1;
 };
 
 struct Rubric {
