@@ -11,7 +11,7 @@ foreach(src ${BENCH_SOURCES})
     target_link_libraries(${name} PRIVATE irsim_assessment)
   endif()
   if(name STREQUAL "loop_bench" OR name STREQUAL "render_bench" OR name STREQUAL "ui_bench" OR name STREQUAL "app_bench"
-     OR name STREQUAL "player_bench")  # the real-time loop, the bridge, the renderers and the screens live in the app
+     OR name STREQUAL "player_bench" OR name STREQUAL "jigsaw_bench")  # the real-time loop, the bridge, the renderers and the screens live in the app
     target_link_libraries(${name} PRIVATE irsim_app)
   endif()
   if(name STREQUAL "ui_bench" OR name STREQUAL "app_bench" OR name STREQUAL "player_bench")  # the screens' benchmarks drive ImGui

@@ -148,6 +148,7 @@ void DrawApp(AppState& app, Router& go) {
     case Screen::ChangePassword: DrawChangePassword(app, go); break;
     case Screen::Users: DrawUsers(app, go); break;
     case Screen::Audit: DrawAudit(app, go); break;
+    case Screen::Jigsaw: DrawJigsaw(app, go); break;
   }
   DrawTask(app);
   DrawDialog(app);

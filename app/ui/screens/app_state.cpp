@@ -13,6 +13,7 @@
 #include "ui/screens/staff.h"
 #include "ui/screens/player_view.h"
 #include "ui/screens/admin_view.h"
+#include "ui/jigsaw_screen.h"
 #include "ui/screens/views.h"
 
 namespace app {
@@ -36,14 +37,15 @@ const char* ScreenName(Screen s) {
     case Screen::ChangePassword: return "change-password";
     case Screen::Users: return "users";
     case Screen::Audit: return "audit";
+    case Screen::Jigsaw: return "jigsaw";
   }
   return "login";
 }
 
 bool ParseScreen(const std::string& name, Screen* out) {
   for (Screen s : {Screen::FirstRun, Screen::Login, Screen::Home, Screen::StaffHome, Screen::Briefing, Screen::Exercise,
-                   Screen::Debrief, Screen::Practice, Screen::Atlas, Screen::Player, Screen::Cohorts, Screen::Trainee,
-                   Screen::Dashboard, Screen::Export, Screen::ChangePassword, Screen::Users, Screen::Audit})
+                   Screen::Debrief, Screen::Practice, Screen::Atlas, Screen::Player, Screen::Jigsaw, Screen::Cohorts,
+                   Screen::Trainee, Screen::Dashboard, Screen::Export, Screen::ChangePassword, Screen::Users, Screen::Audit})
     if (name == ScreenName(s)) {
       *out = s;
       return true;
@@ -149,6 +151,12 @@ bool AppState::RefreshHome(const assess::Actor& actor) {
     return false;
   }
   feedback = std::move(*fb);
+  auto jig = store->ListJigsawResults(actor, actor.name);
+  if (!jig) {
+    Dialog("Cannot read your jigsaw results", jig.error().message);
+    return false;
+  }
+  jigsaw_best = assess::BestJigsawResults(*jig);
   return true;
 }
 
@@ -158,6 +166,7 @@ bool AppState::busy() {
   if (atlas && atlas->loading()) return true;               // the atlas's anatomy is being meshed
   if (staff && staff->busy()) return true;                  // an export is being written
   if (player && player->loading()) return true;             // the replay's record and anatomy are being read
+  if (jigsaw && jigsaw->loading()) return true;             // the jigsaw's region is being cut
   return cards_.wait_for(std::chrono::seconds(0)) != std::future_status::ready;
 }
 

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "assess/jigsaw_results.h"
 #include "assess/progression.h"
 #include "assess/store.h"
 #include "session/exercise_session.h"  // ExerciseEntry, LoadExercises
@@ -23,6 +24,7 @@
 namespace app {
 
 class AtlasScreen;
+class JigsawScreen;
 class PracticeView;
 class ExerciseView;
 struct StaffViews;
@@ -30,7 +32,7 @@ class PlayerView;
 struct AdminView;
 
 enum class Screen {
-  FirstRun, Login, Home, StaffHome, Briefing, Exercise, Debrief, Practice, Atlas, Player,
+  FirstRun, Login, Home, StaffHome, Briefing, Exercise, Debrief, Practice, Atlas, Player, Jigsaw,
   Cohorts, Trainee, Dashboard, Export,  // the staff's (staff.h)
   ChangePassword, Users, Audit          // accounts (admin_view.h)
 };
@@ -110,6 +112,7 @@ struct AppState {
   std::optional<assess::Progress> progress;
   std::vector<assess::AttemptRow> recent;           ///< newest first
   std::vector<assess::AttemptFeedback> feedback;
+  std::vector<assess::JigsawBest> jigsaw_best;     ///< best jigsaw result per region and mode
   /// Reads the logged-in trainee's progress, recent attempts and feedback; false with a dialog.
   bool RefreshHome(const assess::Actor& actor);
   std::optional<assess::AttemptDetail> debrief;
@@ -140,6 +143,7 @@ struct AppState {
 
   // the screens that own heavy state
   std::unique_ptr<AtlasScreen> atlas;
+  std::unique_ptr<JigsawScreen> jigsaw;
   std::unique_ptr<PracticeView> practice;
   std::unique_ptr<ExerciseView> exercise;
   std::unique_ptr<StaffViews> staff;  ///< cohorts, trainee, dashboard, export (staff.h)

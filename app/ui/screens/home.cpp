@@ -1,7 +1,8 @@
 // The trainee's home: the curriculum map (tracks, their stages in order, each stage's exercises
 // with their state, best and last score and the streak toward the rule), the recent attempts
-// (each opens its debrief), the instructor's feedback, free practice and the atlas. It reads the
-// progression function's answer (assess/progression.h) and never computes it.
+// (each opens its debrief), the instructor's feedback, the jigsaw's best results, free practice
+// and the atlas. It reads the progression function's answer (assess/progression.h) and never
+// computes it.
 #include <imgui.h>
 
 #include <cstdio>
@@ -149,6 +150,18 @@ void DrawRecent(AppState& app, Router& go) {
         ui::ColoredText(ui::kGreen, "%s signed off by %s, %s", s.title.c_str(), s.signed_off_by.c_str(),
                         assess::FormatDate(s.signed_off_ms).c_str());
       }
+  // the anatomy jigsaw: best result per region and mode (assess::BestJigsawResults)
+  ImGui::Spacing();
+  ImGui::Separator();
+  ImGui::SetWindowFontScale(1.25f);
+  ImGui::TextUnformatted("Anatomy jigsaw");
+  ImGui::SetWindowFontScale(1.0f);
+  ImGui::SameLine();
+  if (ui::Button("Jigsaw")) go.Push({Screen::Jigsaw});
+  if (app.jigsaw_best.empty()) ui::ColoredText(ui::kMuted, "No games yet.");
+  for (const assess::JigsawBest& b : app.jigsaw_best)
+    ImGui::Text("%s %s: best %.0f (level %d, %.0f s), %d %s", b.region.c_str(), b.mode.c_str(), b.best.score, b.best.level,
+                b.best.duration_s, b.games, b.games == 1 ? "game" : "games");
 }
 
 }  // namespace

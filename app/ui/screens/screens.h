@@ -16,6 +16,7 @@ void DrawDebrief(AppState& app, Router& go);    ///< debrief.cpp
 void DrawPractice(AppState& app, Router& go);   ///< practice.cpp: free practice (the procedure screen)
 void DrawAtlas(AppState& app, Router& go);      ///< atlas.cpp
 void DrawPlayer(AppState& app, Router& go);     ///< player.cpp: the replay player of a stored attempt
+void DrawJigsaw(AppState& app, Router& go);     ///< jigsaw.cpp: the anatomy jigsaw
 void DrawCohorts(AppState& app, Router& go);    ///< cohorts.cpp: the cohorts an instructor teaches (all for a director)
 void DrawTrainee(AppState& app, Router& go);    ///< trainee.cpp: one trainee's attempts and learning curves
 void DrawDashboard(AppState& app, Router& go);  ///< dashboard.cpp: the program director's dashboard

@@ -18,6 +18,7 @@ struct SnapshotRequest {
   int64_t attempt = 0;                             ///< debrief, player (0: the newest the user may see)
   double at_s = 0;                                 ///< player: the replay time shown (unit: s)
   std::string trainee;                             ///< trainee: whose page
+  std::string jigsaw;                              ///< jigsaw: "REGION:MODE:LEVEL" starts a game ("": the choice)
   int width = 1500, height = 900;
   std::string out;                                 ///< PNG path
 };
