@@ -31,8 +31,11 @@ int Progress(Args& args, Io& io) {
           t.proficient ? ", proficient" : "");
     for (size_t i = 0; i < t.stages.size(); ++i) {
       const assess::StageProgress& s = t.stages[i];
-      Print(io.out, "  stage %zu %s: %s%s%s\n", i + 1, s.title.c_str(), assess::ProgressStateName(s.state),
-            s.state == assess::ProgressState::Locked ? " (" : "", s.state == assess::ProgressState::Locked ? (s.rule + ")").c_str() : "");
+      const std::string why = s.state != assess::ProgressState::Locked ? ""
+                              : s.waiting_sign_off ? " (the passes are there; waiting for an instructor's sign-off)"
+                                                   : " (" + s.rule + ")";
+      Print(io.out, "  stage %zu %s: %s%s%s\n", i + 1, s.title.c_str(), assess::ProgressStateName(s.state), why.c_str(),
+            s.signed_off_by.empty() ? "" : (", signed off by " + s.signed_off_by).c_str());
       for (const assess::ExerciseProgress& e : s.exercises) {
         Print(io.out, "    %-28s %-10s attempts %d", e.exercise_id.c_str(), assess::ProgressStateName(e.state), e.attempts);
         if (e.has_score) Print(io.out, ", best %.1f, last %.1f", e.best, e.last);

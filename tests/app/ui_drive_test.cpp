@@ -390,3 +390,38 @@ TEST_F(UiDrive, TheReplayPlayerOpensOnlyAttemptsTheUserMaySee) {
   EXPECT_NE(said.find("the player screen"), std::string::npos) << said;
   EXPECT_TRUE(std::filesystem::exists(dir_ + "/ines.png"));
 }
+
+// Issue 24: a stage whose rule asks for an instructor's sign-off stays locked on the passes alone
+// (the credit without the instructor), and opens once the trainee's instructor signs it off from
+// the debrief (signoff.events); the store holds the sign-off and progression agrees
+TEST_F(UiDrive, AStageWaitingForASignOffOpensOnceTheInstructorSignsItOff) {
+  MakeDb();
+  AddAttempts({{"neuro-diagnostic-carotid", 85}, {"neuro-diagnostic-carotid", 90}});
+  {
+    auto s = assess::Store::Open(db_);
+    ASSERT_TRUE(s.ok());
+    auto admin = s->Login("root", kAdminPw, 0);
+    ASSERT_TRUE(admin.ok());
+    ASSERT_TRUE(s->AddUser(*admin, "ines", assess::Role::Instructor, kInstructorPw).ok());
+    ASSERT_TRUE(s->AddCohort(*admin, "c1", "ines").ok());
+    ASSERT_TRUE(s->AddToCohort(*admin, "c1", "tom").ok());
+    auto before = assess::ReadProgress(*s, *admin, "tom");
+    ASSERT_TRUE(before.ok());
+    EXPECT_TRUE(before->tracks.at(1).stages.at(2).waiting_sign_off);
+  }
+  const auto r = Drive("signoff.events");
+  ASSERT_EQ(r.code, 0) << r.all();
+  auto s = assess::Store::Open(db_);
+  ASSERT_TRUE(s.ok());
+  auto tom = s->Login("tom", kTraineePw, 0);
+  ASSERT_TRUE(tom.ok());
+  auto so = s->ListSignOffs(*tom, "tom");
+  ASSERT_TRUE(so.ok());
+  ASSERT_EQ(so->size(), 1u);
+  EXPECT_EQ(so->at(0).instructor, "ines");
+  EXPECT_EQ(so->at(0).stage_id, "neuro-diagnostic");
+  EXPECT_EQ(so->at(0).attempt, 2);
+  auto p = assess::ReadProgress(*s, *tom, "tom");
+  ASSERT_TRUE(p.ok());
+  EXPECT_EQ(p->tracks.at(1).stages.at(2).state, assess::ProgressState::Open);
+}
