@@ -283,7 +283,11 @@ int AttemptsRun(app::Args& args, app::Io& io) {
   for (const auto& e : d->events) app::Print(io.out, "  %8.1f s  %s %s\n", e.t_s, e.kind.c_str(), e.detail.c_str());
   app::Print(io.out, "feedback:\n");
   if (d->feedback.empty()) app::Print(io.out, "  (none yet)\n");
-  for (const auto& fb : d->feedback) app::Print(io.out, "  %s, %s: %s\n", fb.author.c_str(), Iso(fb.at_ms).c_str(), fb.text.c_str());
+  for (const auto& fb : d->feedback) {
+    char at[48] = "";
+    if (fb.replay_s >= 0) std::snprintf(at, sizeof at, " (at %.1f s of the replay)", fb.replay_s);
+    app::Print(io.out, "  %s, %s%s: %s\n", fb.author.c_str(), Iso(fb.at_ms).c_str(), at, fb.text.c_str());
+  }
   if (d->journals) app::Print(io.out, "journalled %d times while it ran\n", d->journals);
   if (d->record_ok) app::Print(io.out, "replay record: %lld bytes, checksum and MAC ok\n", static_cast<long long>(d->record_bytes));
   else app::Print(io.out, "replay record: %s\n", d->record_problem.c_str());

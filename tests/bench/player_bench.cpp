@@ -7,7 +7,7 @@
 //     renderers made, the monitor and the 3D view rendered, the screen drawn.
 //   BM_Scrub: the cursor moved to a pseudo-random time of the 10 minutes, then one frame: the
 //     monitor's last exposed frame and the 3D view re-rendered, the screen drawn.
-// The 10-minute run (minutes of CPU) is made once and kept in the temporary folder by build.
+// The 10-minute run (minutes of CPU) is made once and kept in the temporary folder.
 #include <benchmark/benchmark.h>
 #include <imgui.h>
 #include <unistd.h>
@@ -31,8 +31,8 @@ namespace {
 const std::string kPw = "instr-pw-1";
 
 std::string TenMinuteRecord() {
-  const std::string cache = std::filesystem::temp_directory_path() /
-                            ("irsim_player_bench_" + std::to_string(std::hash<std::string>{}(__DATE__ __TIME__)) + ".rec");
+  // any decodable record of it serves: the player plays the display track, not the physics
+  const std::string cache = std::filesystem::temp_directory_path() / "irsim_player_bench_ten_minutes.rec";
   std::ifstream in(cache, std::ios::binary);
   std::stringstream ss;
   ss << in.rdbuf();
@@ -110,7 +110,7 @@ struct Window {
     while (app->player->loading()) app::AppFrame(*backend, *app, go, false);
     app::AppFrame(*backend, *app, go, false);
     glFinishIfAny();
-    return app->player->data() != nullptr && app->player->monitor_texture() != 0;
+    return app->player->data() != nullptr && app->player->render_problem().empty() && app->player->view3d_texture() != 0;
   }
   void glFinishIfAny() { (void)backend->ReadPixels(); }  // the frame's GL work done, as the screen would show it
 };

@@ -182,6 +182,25 @@ TEST_F(StoreCli, RunStoresTheScoredAttempt) {
   char cell[32];
   std::snprintf(cell, sizeof cell, " %.1f ", sim_s);
   EXPECT_THAT(list.out, HasSubstr(cell)) << list.out;
+  // irsim feedback add (issue 24): tom's instructor at a replay time within the attempt, or on the
+  // whole attempt; refused for a time past its end, for the trainee himself, and without text
+  auto fb = Irsim("feedback add --attempt 1 --at 12.5 --text \"wire first, then the catheter\" --as ina --db " + db_, "inapass12\n");
+  ASSERT_EQ(fb.code, 0) << fb.err;
+  EXPECT_THAT(fb.out, HasSubstr("feedback on attempt 1 at 12.5 s of its replay, by ina"));
+  EXPECT_EQ(Irsim("feedback add --attempt 1 --text \"good views\" --as ina --db " + db_, "inapass12\n").code, 0);
+  auto late = Irsim("feedback add --attempt 1 --at 9999 --text late --as ina --db " + db_, "inapass12\n");
+  EXPECT_EQ(late.code, 1);
+  EXPECT_THAT(late.err, HasSubstr("the replay time 9999 s of feedback on attempt 1 is outside the attempt (0 to"));
+  auto self = Irsim("feedback add --attempt 1 --text mine --as tom --db " + db_, "tompass12\n");
+  EXPECT_EQ(self.code, 1);
+  EXPECT_THAT(self.err, HasSubstr("permission denied: tom (trainee) may not give feedback on attempt 1"));
+  auto empty = Irsim("feedback add --attempt 1 --as ina --db " + db_, "inapass12\n");
+  EXPECT_EQ(empty.code, 2);
+  EXPECT_THAT(empty.err, HasSubstr("--text \"...\" is required"));
+  auto seen = Irsim("attempts show 1 --as tom --db " + db_, "tompass12\n");
+  EXPECT_THAT(seen.out, HasSubstr("(at 12.5 s of the replay): wire first, then the catheter"));
+  EXPECT_THAT(seen.out, HasSubstr(": good views"));
+  EXPECT_THAT(seen.out, Not(HasSubstr("late")));
   // a wrong password stores nothing
   auto bad = Irsim("run --exercise pci-diagnostic-left --script " + ex + "pci-diagnostic-left.expert.txt --db " + db_ +
                        " --as tom",
