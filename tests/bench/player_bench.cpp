@@ -16,6 +16,8 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
+#include <chrono>
 
 #include "assess/store.h"
 #include "cli/exercise_run.h"
@@ -107,7 +109,11 @@ struct Window {
   bool Open() {
     app::OpenPlayer(*app, go, 1, 0);
     if (!app->player) return false;
-    while (app->player->loading()) app::AppFrame(*backend, *app, go, false);
+    // a 60 Hz window's frames while the worker loads (a loop drawing flat out would starve it)
+    while (app->player->loading()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(16));
+      app::AppFrame(*backend, *app, go, false);
+    }
     app::AppFrame(*backend, *app, go, false);
     glFinishIfAny();
     return app->player->data() != nullptr && app->player->render_problem().empty() && app->player->view3d_texture() != 0;
