@@ -7,7 +7,7 @@
 //     renderers made, the monitor and the 3D view rendered, the screen drawn.
 //   BM_Scrub: the cursor moved to a pseudo-random time of the 10 minutes, then one frame: the
 //     monitor's last exposed frame and the 3D view re-rendered, the screen drawn.
-// The 10-minute run (minutes of CPU) is made once and kept in the temporary folder by build.
+// The 10-minute run (minutes of CPU) is made once and kept in the temporary folder.
 #include <benchmark/benchmark.h>
 #include <imgui.h>
 #include <unistd.h>
@@ -16,6 +16,8 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
+#include <chrono>
 
 #include "assess/store.h"
 #include "cli/exercise_run.h"
@@ -31,8 +33,8 @@ namespace {
 const std::string kPw = "instr-pw-1";
 
 std::string TenMinuteRecord() {
-  const std::string cache = std::filesystem::temp_directory_path() /
-                            ("irsim_player_bench_" + std::to_string(std::hash<std::string>{}(__DATE__ __TIME__)) + ".rec");
+  // any decodable record of it serves: the player plays the display track, not the physics
+  const std::string cache = std::filesystem::temp_directory_path() / "irsim_player_bench_ten_minutes.rec";
   std::ifstream in(cache, std::ios::binary);
   std::stringstream ss;
   ss << in.rdbuf();
@@ -107,10 +109,14 @@ struct Window {
   bool Open() {
     app::OpenPlayer(*app, go, 1, 0);
     if (!app->player) return false;
-    while (app->player->loading()) app::AppFrame(*backend, *app, go, false);
+    // a 60 Hz window's frames while the worker loads (a loop drawing flat out would starve it)
+    while (app->player->loading()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(16));
+      app::AppFrame(*backend, *app, go, false);
+    }
     app::AppFrame(*backend, *app, go, false);
     glFinishIfAny();
-    return app->player->data() != nullptr && app->player->monitor_texture() != 0;
+    return app->player->data() != nullptr && app->player->render_problem().empty() && app->player->view3d_texture() != 0;
   }
   void glFinishIfAny() { (void)backend->ReadPixels(); }  // the frame's GL work done, as the screen would show it
 };
