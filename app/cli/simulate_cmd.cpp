@@ -124,6 +124,7 @@ const char* ValueName(sim::EventKind k) {
     case sim::EventKind::Dissection: return "nhlbi_type";
     case sim::EventKind::WirePositionLost: return "proximal_mm";
     case sim::EventKind::Perforation: return "balloon_artery_ratio";
+    case sim::EventKind::DeepIntubation: return "depth_mm";
     default: return "value_mL";
   }
 }
@@ -147,7 +148,9 @@ json Sample(const sim::World& world, const sim::StepOutput& out, const sim::Scri
                     {"tip_direction", Unit3(st.tip_direction)},
                     {"segment", SegmentName(world.anatomy(), st.tip_segment)},
                     {"tip_wall_force_N", st.tip_wall_force},
-                    {"leading", st.leading}});
+                    {"leading", st.leading},
+                    {"ostium", SegmentName(world.anatomy(), st.ostium_segment)},
+                    {"ostium_depth_mm", st.ostium_depth * 1e3}});
   }
   json sample = {{"t", t},
                  {"instruments", inst},
@@ -352,7 +355,8 @@ extern const Command kSimulateCommand = {"simulate", "run an input script headle
               "                   \"contact_force_N\": [[fx,fy,fz] per node], \"edge_roll_deg\": [per edge]}\n"
               "  --json          print the run as JSON: anatomy, script, dt, samples (t, instruments with\n"
               "                  name, device, depth_mm, roll_deg, tip_mm, tip_direction, segment,\n"
-              "                  tip_wall_force_N, leading; sheath_force_N, sheath_torque_Nm, nodes,\n"
+              "                  tip_wall_force_N, leading, ostium (the branch off the aorta the tip is in),\n"
+              "                  ostium_depth_mm (beyond its ostium); sheath_force_N, sheath_torque_Nm, nodes,\n"
               "                  contacts), events (t, kind, instrument, segment, force_N, position_mm),\n"
               "                  final (the last sample), steps, wall_time_s\n"
               "  --contrast-limit ML   the run's contrast volume limit: ContrastWarning at 80 %, ContrastLimit\n"

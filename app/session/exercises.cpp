@@ -144,6 +144,15 @@ sim::WorldDesc ExerciseWorldDesc(const assess::Exercise& ex) {
     wd.patient_weight_kg = ex.patient_weight_kg;
     wd.creatinine_mg_dL = ex.creatinine_mg_dL;
   }
+  // the exercise's deep intubation and forcing thresholds, where it states them, for every ostium
+  for (sim::IntubationDesc* d : {&wd.coronary_intubation, &wd.neuro_intubation}) {
+    const assess::Safety& s = ex.safety;
+    if (s.intubation_warning_mm > 0) d->warning_depth = s.intubation_warning_mm * 1e-3;
+    if (s.intubation_dissection_mm > 0) d->dissection_depth = s.intubation_dissection_mm * 1e-3;
+    d->dissection_depth = std::max(d->dissection_depth, d->warning_depth);
+    if (s.forcing_force_N > 0) d->forcing_force = s.forcing_force_N;
+    if (s.forcing_dissection_N_s > 0) d->dissection_impulse = s.forcing_dissection_N_s;
+  }
   return wd;
 }
 

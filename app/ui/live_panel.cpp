@@ -92,8 +92,10 @@ void LivePanel::DrawEvents(const rt::LiveFrame& f) {
   if (n == 0) ImGui::TextDisabled("no events yet");
   for (int64_t i = f.event_total - 1; i >= f.event_total - n; --i) {
     const sim::Event& e = f.events[i % rt::LiveFrame::kEventRing];
-    const bool red = e.kind == sim::EventKind::Rupture || e.kind == sim::EventKind::ContrastLimit;
-    const bool amber = e.kind == sim::EventKind::WallForceWarning || e.kind == sim::EventKind::ContrastWarning ||
+    const bool red = e.kind == sim::EventKind::Rupture || e.kind == sim::EventKind::ContrastLimit ||
+                     e.kind == sim::EventKind::Dissection;
+    const bool amber = e.kind == sim::EventKind::WallForceWarning || e.kind == sim::EventKind::DeepIntubation ||
+                       e.kind == sim::EventKind::ContrastWarning ||
                        e.kind == sim::EventKind::InjectionRefused || e.kind == sim::EventKind::ImagingRefused;
     const ImVec4 c = red ? kRed : amber ? kAmber : kGrey;
     // wrapped to the panel, so nothing of what happened is cut off

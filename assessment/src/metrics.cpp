@@ -75,6 +75,7 @@ const MetricInfo kMetrics[] = {
     {"time_above_warning_s", "s", "time pressing harder than the warning force"},
     {"wall_contacts", "", "wall contacts"},
     {"wall_force_warnings", "", "wall force warnings"},
+    {"intubation_warnings", "", "deep intubation and forcing warnings"},
     {"wrong_branch_entries", "", "wrong-branch entries"},
     {"tip_path_length_mm", "mm", "instrument tip path length"},
     {"critical_events", "", "critical errors"},
@@ -179,6 +180,7 @@ struct MetricsEngine::Impl {
   sim::ProcedureSummary proc;
   double max_force = 0, force_sum = 0, contact_time = 0, above_warning = 0, path_mm = 0;
   int contacts = 0, warnings = 0, wrong_branches = 0;
+  int intubation_warnings = 0;  // DeepIntubation events: a catheter deep in an ostium or pushed against its wall
   bool in_contact[sim::kMaxInstruments] = {};
   double force_ring[sim::kMaxInstruments][kForceWindow] = {};
   double force_window_sum[sim::kMaxInstruments] = {};
@@ -451,6 +453,10 @@ void MetricsEngine::Feed(const sim::StepOutput& out, std::span<const uint8_t> op
         ++m.warnings;
         m.AddTimeline(ev.time, "WallForceWarning", ev.instrument, ev.segment, ev.force);
         break;
+      case sim::EventKind::DeepIntubation:
+        ++m.intubation_warnings;
+        m.AddTimeline(ev.time, "DeepIntubation", ev.instrument, ev.segment, ev.value);
+        break;
       case sim::EventKind::ContrastLimit: {
         char buf[160];
         std::snprintf(buf, sizeof buf, "the contrast limit was reached (%.0f mL): no more injections possible", ev.value);
@@ -647,6 +653,7 @@ RunSummary MetricsEngine::Summary() const {
   add("time_above_warning_s", m.above_warning);
   add("wall_contacts", m.contacts);
   add("wall_force_warnings", m.warnings);
+  add("intubation_warnings", m.intubation_warnings);
   add("wrong_branch_entries", m.wrong_branches);
   add("tip_path_length_mm", m.path_mm);
   add("critical_events", static_cast<double>(m.critical_n));

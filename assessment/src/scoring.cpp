@@ -158,6 +158,10 @@ std::vector<std::string> Debrief(const Exercise& ex, const RunSummary& run, cons
                 " mm distal, residual stenosis " + Fmt("%.0f", val("residual_stenosis_pct")) + " %, stent : artery " +
                 Fmt("%.2f", val("stent_artery_ratio")) + ", malapposed " + Fmt("%.1f", val("malapposed_mm")) + " mm.");
   }
+  for (const TimelineEvent& e : run.timeline)
+    if (e.kind == "DeepIntubation")
+      d.push_back("Deep intubation warning: the " + e.instrument + (e.segment.empty() ? "" : " in the " + e.segment) +
+                  " at " + Value(e.t, "s") + ", " + Fmt("%.1f", e.value) + " mm beyond the ostium.");
   int wrong = 0;
   for (const TimelineEvent& e : run.timeline)
     if (e.kind == "WrongBranch" && wrong++ < 5)

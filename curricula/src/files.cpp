@@ -114,6 +114,32 @@ std::vector<std::string> MetricNames() {
 /// $.start: {"instruments": [{"name", "device", "segment", "depth_mm"}, ...]}, at most
 /// kMaxInstruments, outer first; each device one of the exercise's, each name once, each segment
 /// on the path to the deepest one (coaxial instruments share one path, as World::PlaceTo needs).
+// $.safety (optional): the deep intubation and forcing rule's thresholds for this exercise (0 or
+// absent = the World's default for the ostium's region)
+bool ParseSafety(const JsonNode& root, assess::Safety& out) {
+  if (!root.Has("safety")) return true;
+  JsonNode s;
+  if (!root.Object("safety", s) ||
+      !s.OnlyKeys({"intubation_warning_mm", "intubation_dissection_mm", "forcing_force_N", "forcing_dissection_N_s"}) ||
+      !s.Number("intubation_warning_mm", sim::NumberSpec{"deep intubation warning depth", "mm", 0, 500},
+                out.intubation_warning_mm, Need::Optional) ||
+      !s.Number("intubation_dissection_mm", sim::NumberSpec{"deep intubation dissection depth", "mm", 0, 500},
+                out.intubation_dissection_mm, Need::Optional) ||
+      !s.Number("forcing_force_N", sim::NumberSpec{"forcing force", "N", 0, 50}, out.forcing_force_N, Need::Optional) ||
+      !s.Number("forcing_dissection_N_s", sim::NumberSpec{"forcing dissection impulse", "N s", 0, 100},
+                out.forcing_dissection_N_s, Need::Optional))
+    return false;
+  // both depths stated: the dissection is not shallower than the warning
+  if (out.intubation_warning_mm > 0 && out.intubation_dissection_mm > 0 &&
+      out.intubation_dissection_mm < out.intubation_warning_mm) {
+    s.Fail("intubation_dissection_mm", "the dissection depth " + std::to_string(out.intubation_dissection_mm) +
+                                           " mm is shallower than the warning depth " +
+                                           std::to_string(out.intubation_warning_mm) + " mm");
+    return false;
+  }
+  return true;
+}
+
 bool ReadStart(const JsonNode& root, const sim::VesselTreeDesc& tree, assess::Exercise& ex) {
   JsonNode start, inst;
   if (!root.Object("start", start, Need::Optional)) return false;
@@ -172,7 +198,7 @@ sim::Result<assess::Exercise> ParseExercise(const std::string& text, const std::
   auto fail = [&]() -> sim::Result<assess::Exercise> { return r.error(); };
   if (!root.ExpectObject() ||
       !root.OnlyKeys({"format", "id", "version", "title", "track", "briefing", "anatomy", "preset", "patient", "start",
-                      "route", "devices", "objectives", "limits", "rubric"}) ||
+                      "route", "devices", "objectives", "limits", "safety", "rubric"}) ||
       !root.String("format", format))
     return fail();
   if (format != "irsim-exercise/1") {
@@ -290,6 +316,7 @@ sim::Result<assess::Exercise> ParseExercise(const std::string& text, const std::
       !limits.Number("procedure_s", sim::NumberSpec{"procedure time limit", "s", 0, 3600}, ex.limits.procedure_s, Need::Optional))
     return fail();
   ex.limits.injections = static_cast<int>(injections);
+  if (!ParseSafety(root, ex.safety)) return fail();
 
   // rubric
   JsonNode rubric, metrics;

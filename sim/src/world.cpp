@@ -17,6 +17,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "contact/intubation.h"
 #include "contact/wall_contact.h"
 #include "device/rod.h"
 #include "procedure/therapy.h"
@@ -128,6 +129,7 @@ const char* EventKindName(EventKind k) {
     case EventKind::Dissection: return "Dissection";
     case EventKind::WirePositionLost: return "WirePositionLost";
     case EventKind::Perforation: return "Perforation";
+    case EventKind::DeepIntubation: return "DeepIntubation";
   }
   return "";
 }
@@ -178,6 +180,7 @@ struct World::Impl {
   // the `place` start state: each slot's target segment and depth beyond its ostium (unit: m)
   int place_segment[kMaxInstruments] = {-1, -1, -1};
   Real place_into[kMaxInstruments] = {};
+  OstiumMap ostia;  // each segment's branch off the aorta and its arc beyond that ostium
 
   // the stages of a step, in order (World::Step)
   const char* InputProblem(const StepInput& in) const;
@@ -187,6 +190,7 @@ struct World::Impl {
   bool SolveRod(StepContext& ctx);
   void LocateTips(StepContext& ctx);
   void CheckWallForces(StepContext& ctx);
+  void CheckIntubation(StepContext& ctx);
   void RunProcedure(StepContext& ctx);
   TherapyWorld MakeTherapyWorld(Real time) const;
   void EmitOutput(StepContext& ctx);
@@ -195,6 +199,8 @@ struct World::Impl {
 };
 
 World::~World() = default;
+
+static Real OstiumArc(const Anatomy& a, int seg);
 
 Result<std::unique_ptr<World>> World::Create(const WorldDesc& desc, std::shared_ptr<const Anatomy> anatomy,
                                              const DeviceCatalog* catalog) {
@@ -270,6 +276,7 @@ Result<std::unique_ptr<World>> World::Create(const WorldDesc& desc, std::shared_
   m.contacts.assign(cap, RodContact{});
   m.tmp_s.assign(cap, 0);
   m.tmp_x.assign(cap, Vec3{});
+  m.ostia.Build(*m.anatomy, [&](int seg) { return OstiumArc(*m.anatomy, seg); });
   return w;
 }
 
@@ -586,6 +593,7 @@ StepStatus World::Step(const StepInput& in, StepOutput& out) {
   }
   m.LocateTips(ctx);
   m.CheckWallForces(ctx);
+  m.CheckIntubation(ctx);
   m.RunProcedure(ctx);  // contrast, fluoroscopy and dose, C-arm, balloons and stents
   m.EmitOutput(ctx);
   return StepStatus::Ok;
@@ -848,6 +856,20 @@ bool World::Impl::SolveRod(StepContext& ctx) {
   return true;
 }
 
+// How far back from a device's tip its wall load counts as the tip's (unit: m): for a catheter
+// its distal sections up to the shaft (the soft tip and the curved distal shaft, the catalog's
+// sections that end within kTipZoneMax: 20 mm for the shipped 5F and 6F ones), the part that
+// seats in an ostium and is driven into the wall by a push; for a wire, balloon or microcatheter
+// 0 (its tip node alone: their distal sections are soft and tens of millimetres long).
+static Real TipZone(const DeviceDesc& d) {
+  constexpr Real kTipZoneMax = 25e-3;
+  if (d.kind != DeviceKind::Catheter && d.kind != DeviceKind::GuideCatheter) return 0;
+  Real zone = 0;
+  for (const StiffnessSection& sec : d.sections)
+    if (sec.to_mm * kMm <= kTipZoneMax) zone = std::max(zone, sec.to_mm * kMm);
+  return zone;
+}
+
 // instruments' tips along the rod
 void World::Impl::LocateTips(StepContext& ctx) {
   Impl& m = *this;
@@ -863,6 +885,8 @@ void World::Impl::LocateTips(StepContext& ctx) {
       s.tip_direction = anatomy->AccessDirection();
       s.tip_wall_force = 0;
       s.tip_segment = 0;
+      s.ostium_segment = -1;
+      s.ostium_depth = 0;
       continue;
     }
     const Real u = ctx.lead_depth - s.depth;
@@ -872,10 +896,23 @@ void World::Impl::LocateTips(StepContext& ctx) {
     const Real f = s1 > s0 ? std::clamp((u - s0) / (s1 - s0), 0.0, 1.0) : 0;
     s.tip = w.rod.position(i) * (1 - f) + w.rod.position(i + 1) * f;
     s.tip_direction = Normalized(w.rod.position(i) - w.rod.position(i + 1));
-    s.tip_wall_force = Length(w.rod.contact_force(f < 0.5 ? i : i + 1));
+    // the wall load of the tip zone: the resultant of the contact forces on the nodes from the
+    // tip to `zone` behind it. By the rod's balance of linear momentum, n'(s) + f(s) = 0 with the
+    // drag negligible ("Nonlinear Problems of Elasticity", Antman, 2nd ed. 2005, ch. 8 eq. 2.6;
+    // Bergou et al. 2008's discrete rod has the same balance at each node), the integral of the
+    // wall load f over the distal zone [0, l] equals the internal force n(l) the shaft delivers
+    // into it: the push a catheter's tip puts on the wall, wherever along its soft tip and
+    // curved distal shaft the wall takes it. One node's force alone reads a share of it that
+    // depends on where the nodes fall.
+    const int tip_node = f < 0.5 ? i : i + 1;
+    Vec3 load = w.rod.contact_force(tip_node);
+    const Real zone = TipZone(*s.device);
+    for (int j = tip_node + 1; zone > 0 && j < n - 1 && w.rod.material_s(j) <= u + zone; ++j) load += w.rod.contact_force(j);
+    s.tip_wall_force = Length(load);
     // the segment the wall-contact pass found for the nearest node (a fresh query per tip costs
     // a full uncached lumen evaluation)
-    s.tip_segment = k == ctx.leader ? w.node_segment[0] : w.node_segment[f < 0.5 ? i : i + 1];
+    s.tip_segment = k == ctx.leader ? w.node_segment[0] : w.node_segment[tip_node];
+    s.ostium_segment = m.ostia.Locate(*anatomy, s.tip_segment, s.tip, s.ostium_depth);
   }
 }
 
@@ -908,6 +945,47 @@ void World::Impl::CheckWallForces(StepContext& ctx) {
     w.ruptures[w.rupture_count++] = RuptureSite{s.tip, s.tip_segment};
     ctx.Emit(EventKind::Rupture, leader, s.tip, f, s.tip_segment, event_time);
     sl.over_rupture = 0;
+  }
+}
+
+// deep intubation and forcing: each catheter in a branch off the aorta, against its region's
+// rule (contact/intubation.h); a warning, and past the threshold a dissection (NHLBI type C,
+// the class of an ostial catheter dissection that stains the wall and can extend into the aorta)
+void World::Impl::CheckIntubation(StepContext& ctx) {
+  Impl& m = *this;
+  WorldState& w = m.state;
+  if (ctx.nodes < 2) return;
+  const Real event_time = static_cast<Real>(w.steps + 1) * ctx.dt;
+  for (int k = 0; k < kMaxInstruments; ++k) {
+    InstrumentState& s = w.instrument[k];
+    if (!s.present || !s.device || s.ostium_segment < 0) continue;
+    if (s.device->kind != DeviceKind::Catheter && s.device->kind != DeviceKind::GuideCatheter) continue;
+    IntubationDesc d = m.ostia.Coronary(s.ostium_segment) ? m.desc.coronary_intubation : m.desc.neuro_intubation;
+    if (!(d.forcing_force > 0) && s.tip_segment >= 0)
+      d.forcing_force = anatomy->tree().segments[s.tip_segment].warning_force_N *
+                        std::max(1.0, s.device->outer_diameter_mm * kMm / m.desc.rupture_tip_diameter);
+    const bool pushed = ctx.in.instrument[k].push_velocity > 0;
+    const IntubationFinding found = sim::CheckIntubation(d, s.ostium_depth, s.tip_wall_force, pushed, ctx.dt,
+                                                         w.slot[k].intubation);
+    auto emit = [&](EventKind kind, Real value, const char* detail) {
+      if (ctx.out.event_count >= kMaxEvents) {
+        ++ctx.out.events_dropped;
+        return;
+      }
+      Event& ev = ctx.out.events[ctx.out.event_count++];
+      ev = Event{kind, k, event_time, s.tip, s.tip_wall_force, s.tip_segment};
+      ev.value = value;
+      ev.detail = detail;
+    };
+    if (found.warning)
+      emit(EventKind::DeepIntubation, s.ostium_depth / kMm,
+           found.warning_by_force ? "pushed against the wall" : "deep beyond the ostium");
+    if (found.dissection) {
+      emit(EventKind::Dissection, 2,
+           found.dissection_by_force ? "NHLBI type C: catheter forced against the wall"
+                                     : "NHLBI type C: catheter intubated deep beyond the ostium");
+      ++w.therapy.dissections;
+    }
   }
 }
 

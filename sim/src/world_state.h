@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "contact/intubation.h"
 #include "contact/wall_contact.h"
 #include "sim/anatomy.h"
 #include "sim/lumen.h"
@@ -33,6 +34,7 @@ struct SlotState {
   Real extent = 0.03;     // how far from its tip its shape reaches (unit: m)
   Real prev_depth = 0, prev_force = 0;  // depth and sheath force the step before (unit: m, N)
   Real axial_stiffness = 0;  // the rod's secant stiffness against the hand (unit: N/m), 0: unknown
+  IntubationState intubation;  // a catheter's depth and forcing in a branch (contact/intubation.h)
 };
 
 struct WorldState {
@@ -222,6 +224,8 @@ void VisitWorldState(const WorldState& s, F&& f) {
     f(&in.tip_segment, 1);
     f(&in.tip_wall_force, 1);
     f(&in.leading, 1);
+    f(&in.ostium_segment, 1);
+    f(&in.ostium_depth, 1);
   }
   for (const SlotState& sl : s.slot) {
     f(&sl.last_tip_u, 1);
@@ -237,6 +241,13 @@ void VisitWorldState(const WorldState& s, F&& f) {
     f(&sl.prev_depth, 1);
     f(&sl.prev_force, 1);
     f(&sl.axial_stiffness, 1);
+    const IntubationState& it = sl.intubation;
+    f(&it.warned_depth, 1);
+    f(&it.warned_force, 1);
+    f(&it.dissected, 1);
+    f(&it.forcing_s, 1);
+    f(&it.impulse, 1);
+    f(&it.released_s, 1);
   }
   f(&s.rod_built, 1);
   f(&s.leader, 1);

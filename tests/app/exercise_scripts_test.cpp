@@ -62,6 +62,19 @@ TEST_P(ShippedExercise, GamingScriptsFail) {
     EXPECT_FALSE(run.value().score.pass) << scripts.gaming[i] << "\n" << d;
     EXPECT_LE(run.value().score.score, assess::kFailedScoreCap) << scripts.gaming[i] << "\n" << d;
     if (scripts.gaming_kinds[i] == "blind-deployment") EXPECT_EQ(run.value().score.fail_reason, "blind-deployment") << d;
+    // a catheter forced deep: warned of, then a dissection that fails the attempt (or, where the
+    // catheter jumps out of the ostium instead of going deep, the shots it then takes are not
+    // selective and an objective fails)
+    if (scripts.gaming_kinds[i] == "force-deep") {
+      const std::string& why = run.value().score.fail_reason;
+      bool warned = false;
+      for (const auto& e : run.value().summary.timeline) warned = warned || e.kind == "DeepIntubation";
+      if (warned) {
+        EXPECT_EQ(why, "dissection") << d;
+      } else {
+        EXPECT_EQ(why.rfind("objective-", 0), 0u) << d;
+      }
+    }
     // a root or arch shot meets no image objective: the shot was not selective
     if (scripts.gaming_kinds[i].ends_with("-shot"))
       for (size_t k = 0; k < ex.objectives.size(); ++k)

@@ -7,6 +7,7 @@
 #include "cli/exercise_run.h"
 #include "content/content.h"
 #include "curricula/files.h"
+#include "session/exercise_session.h"
 
 namespace {
 
@@ -126,6 +127,39 @@ TEST_F(ExerciseFile, NegativeLimit) {
   j["rubric"]["metrics"][0]["limit"] = 10;  // below its target
   EXPECT_NE(Refusal(j).find("$.rubric.metrics[0].limit: limit 10 must be above the target 30"), std::string::npos)
       << Refusal(j);
+}
+
+// $.safety: the deep intubation and forcing thresholds, read into the exercise and onto the
+// World's rule for every ostium; each bad value refused at its path
+TEST_F(ExerciseFile, SafetyThresholds) {
+  json j = Base();
+  j["safety"] = {{"intubation_warning_mm", 15}, {"intubation_dissection_mm", 25}, {"forcing_force_N", 0.6},
+                 {"forcing_dissection_N_s", 0.4}};
+  auto r = curricula::ParseExercise(j.dump(), "ex.json", index_);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r.value().safety.intubation_warning_mm, 15);
+  const sim::WorldDesc wd = app::ExerciseWorldDesc(r.value());
+  for (const sim::IntubationDesc* d : {&wd.coronary_intubation, &wd.neuro_intubation}) {
+    EXPECT_DOUBLE_EQ(d->warning_depth, 15e-3);
+    EXPECT_DOUBLE_EQ(d->dissection_depth, 25e-3);
+    EXPECT_DOUBLE_EQ(d->forcing_force, 0.6);
+    EXPECT_DOUBLE_EQ(d->dissection_impulse, 0.4);
+  }
+  // absent: the World's defaults
+  auto base = curricula::ParseExercise(Base().dump(), "ex.json", index_);
+  ASSERT_TRUE(base.ok());
+  EXPECT_DOUBLE_EQ(app::ExerciseWorldDesc(base.value()).coronary_intubation.warning_depth,
+                   sim::WorldDesc{}.coronary_intubation.warning_depth);
+  json bad = Base();
+  bad["safety"] = {{"intubation_warning_mm", -1}};
+  EXPECT_NE(Refusal(bad).find("ex.json: $.safety.intubation_warning_mm: "), std::string::npos) << Refusal(bad);
+  bad["safety"] = {{"intubation_warning_mm", 20}, {"intubation_dissection_mm", 10}};
+  EXPECT_NE(Refusal(bad).find("ex.json: $.safety.intubation_dissection_mm: the dissection depth 10"), std::string::npos)
+      << Refusal(bad);
+  bad["safety"] = {{"depth_mm", 20}};
+  EXPECT_NE(Refusal(bad).find("ex.json: $.safety"), std::string::npos) << Refusal(bad);
+  bad["safety"] = 3;
+  EXPECT_NE(Refusal(bad).find("ex.json: $.safety"), std::string::npos) << Refusal(bad);
 }
 
 TEST_F(ExerciseFile, StentCoverageOutOfRange) {

@@ -215,7 +215,7 @@ TEST(WorldState, GoldenHash) {
     simtest::WireInGuideHands(k, in);
     ASSERT_EQ(w->Step(in, out), StepStatus::Ok);
   }
-  EXPECT_EQ(w->StateHash(), 0xca4c9ea7e980cf3full) << std::hex << w->StateHash();
+  EXPECT_EQ(w->StateHash(), 0x980363e75270e713ull) << std::hex << w->StateHash();
 }
 
 namespace {

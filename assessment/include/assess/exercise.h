@@ -79,6 +79,17 @@ struct RubricMetric {
   std::string critical;   ///< non-empty: exceeding the limit is this critical error (e.g. "wrong-branch")
 };
 
+/// Deep intubation and forcing of a catheter in an ostium (the exercise file's $.safety; the
+/// World's rule, sim::IntubationDesc): each value 0 = the World's default for the ostium's region
+/// (coronary: warning 11 mm, dissection 20 mm beyond the ostium; great vessels 110 / 130 mm;
+/// forcing above the segment's warning force for the tip's size; 0.25 N s of forcing dissects).
+struct Safety {
+  double intubation_warning_mm = 0;    ///< a catheter's tip beyond the ostium warns (unit: mm)
+  double intubation_dissection_mm = 0; ///< and dissects (unit: mm), >= the warning depth
+  double forcing_force_N = 0;          ///< a push with the tip zone on the wall above this is forcing (unit: N)
+  double forcing_dissection_N_s = 0;   ///< forcing force x time that dissects (unit: N s)
+};
+
 struct Rubric {
   std::vector<RubricMetric> metrics;
   /// Critical errors that fail the attempt: "perforation", "dissection", "contrast-limit",
@@ -118,6 +129,7 @@ struct Exercise {
   /// the left common carotid from the brachiocephalic trunk); not wrong branches
   std::vector<std::string> route;
   Limits limits;
+  Safety safety;
   Rubric rubric;
   std::string source;         ///< the file it came from, for messages
 };

@@ -81,6 +81,11 @@ enum class EventKind {
   Dissection,        ///< a dissection: value = NHLBI type 0..5 (A..F), detail "NHLBI type B" etc.
   WirePositionLost,  ///< a wire's tip came back proximal to a lesion or stent it had crossed: value = mm proximal
   Perforation,       ///< a balloon far above the vessel's size tore it: value = its chart : reference diameter ratio
+  /// a catheter's tip went deeper beyond a branch's ostium than the warning depth, or it was pushed
+  /// while its tip zone pressed the branch's wall above the forcing force (detail says which):
+  /// value = the tip's depth beyond the ostium (unit: mm), force = the tip zone's wall force.
+  /// Past the dissection depth, or the forcing impulse, the same catheter raises a Dissection.
+  DeepIntubation,
 };
 const char* EventKindName(EventKind k);
 
@@ -106,8 +111,16 @@ struct InstrumentState {
   Vec3 tip;                ///< distal tip position (unit: m)
   Vec3 tip_direction;      ///< unit vector, pointing distally
   int tip_segment = -1;    ///< vessel segment the tip is in (nearest)
-  Real tip_wall_force = 0; ///< wall contact force at the tip (unit: N)
+  /// Wall force at the tip (unit: N): a wire's is its tip node's contact force; a catheter's is
+  /// the resultant of the contact forces over its distal zone (the soft tip and the curved distal
+  /// shaft, World::TipZone), the load its tip delivers to the wall
+  Real tip_wall_force = 0;
   bool leading = false;    ///< its tip is the most distal
+  /// The branch off the aorta (a coronary or great-vessel ostium: left main, RCA, common carotid,
+  /// ...) the tip is in, or -1 (the aorta, the access); and the tip's depth beyond that branch's
+  /// ostium along its tree (unit: m; 0 with no branch)
+  int ostium_segment = -1;
+  Real ostium_depth = 0;
 };
 
 enum class StepStatus {

@@ -26,6 +26,23 @@
 
 namespace sim {
 
+/// Deep intubation and forcing of a catheter in a branch off the aorta (issue 21 finding 5; the
+/// rule and its figures: docs/physics.md, "Deep intubation"). A catheter's tip deeper than
+/// `warning_depth` beyond the ostium raises a DeepIntubation warning, deeper than
+/// `dissection_depth` a Dissection (NHLBI type C). A push (the hand advancing the catheter) while
+/// its tip zone presses the branch's wall above `forcing_force` for `forcing_hold` warns, and the
+/// force integrated over the time it is forced past `dissection_impulse` dissects.
+struct IntubationDesc {
+  Real warning_depth = 11e-3;      ///< beyond the ostium (unit: m)
+  Real dissection_depth = 20e-3;   ///< beyond the ostium (unit: m), >= warning_depth
+  /// Tip zone wall force that makes a push forcing (unit: N); 0 = the tip segment's warning force
+  /// scaled by the tip's diameter as for rupture (rupture_tip_diameter): 0.47 N for a 5F tip in a
+  /// coronary segment
+  Real forcing_force = 0;
+  Real forcing_hold = 0.1;         ///< forcing held this long warns (unit: s)
+  Real dissection_impulse = 0.25;  ///< force x time forced that dissects (unit: N s)
+};
+
 struct WorldDesc {
   Real dt = 1e-3;               ///< fixed step (unit: s)
   RodParams rod;                ///< rod numerics (its dt is set from dt)
@@ -69,6 +86,11 @@ struct WorldDesc {
   /// set and smaller. 0 = not given.
   Real patient_weight_kg = 0;
   Real creatinine_mg_dL = 0;
+  /// Deep intubation and forcing in a coronary ostium (left main, RCA: branches of region
+  /// "coronary" off the aorta) and in a great vessel's (common carotid, brachiocephalic trunk,
+  /// subclavian, vertebral: region "neuro")
+  IntubationDesc coronary_intubation;
+  IntubationDesc neuro_intubation{110e-3, 130e-3, 0, 0.1, 0.25};
 };
 
 struct WorldState;

@@ -40,6 +40,8 @@
 // [SECTION] stenosis  [SECTION] build  [SECTION] flows  [SECTION] step  [SECTION] queries
 #include "procedure/contrast.h"
 
+#include "anatomy/polyline.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -228,23 +230,6 @@ struct ContrastModel::Impl {
 };
 
 namespace {
-
-// arc length of the closest point on a polyline to p
-Real ProjectArc(const std::vector<Vec3>& c, const Vec3& p) {
-  Real best = 1e300, best_s = 0, acc = 0;
-  for (size_t i = 0; i + 1 < c.size(); ++i) {
-    const Vec3 e = c[i + 1] - c[i];
-    const Real l2 = LengthSq(e), l = std::sqrt(l2);
-    const Real t = l2 > 0 ? std::clamp(Dot(p - c[i], e) / l2, 0.0, 1.0) : 0.0;
-    const Real dd = LengthSq(c[i] + e * t - p);
-    if (dd < best) {
-      best = dd;
-      best_s = acc + t * l;
-    }
-    acc += l;
-  }
-  return best_s;
-}
 
 Real RadiusAt(const SegmentGeometry& g, Real s) {
   Real acc = 0;

@@ -1,0 +1,128 @@
+// Deep intubation and forcing (sim/src/contact/intubation.*, World::CheckIntubation): the rule
+// on its own (warning before dissection, once per episode), and a JL4 rammed into the left main in
+// the shipped coronary anatomy, whose tip zone must take the push onto the wall.
+#include <gtest/gtest.h>
+
+#include "contact/intubation.h"
+#include "content.h"
+#include "scenarios.h"
+#include "sim/world.h"
+
+namespace {
+
+using namespace sim;
+
+// a 5F JL4 alone in pci_standard, its tip laid 5 mm beyond the left main's ostium
+Result<std::unique_ptr<World>> SeatedJl4() {
+  auto created = World::Create(WorldDesc{}, simtest::ShippedAnatomy("pci_standard"), &simtest::ShippedCatalog());
+  if (!created) return created;
+  if (Status s = created.value()->Insert(0, "cath-5f-jl4"); !s) return s.error();
+  if (Status s = created.value()->PlaceTo(0, "left main", 5e-3); !s) return s.error();
+  return created;
+}
+
+// depth: one warning per episode (re-armed below 80 % of the warning depth), a dissection once
+TEST(Intubation, DepthWarnsOnceThenDissects) {
+  const IntubationDesc d{10e-3, 20e-3, 0.5, 0.1, 0.25};
+  IntubationState s;
+  EXPECT_FALSE(CheckIntubation(d, 9e-3, 0, false, 1e-3, s).warning);
+  EXPECT_TRUE(CheckIntubation(d, 11e-3, 0, false, 1e-3, s).warning);
+  EXPECT_FALSE(CheckIntubation(d, 12e-3, 0, false, 1e-3, s).warning);  // the same episode
+  EXPECT_FALSE(CheckIntubation(d, 8.5e-3, 0, false, 1e-3, s).warning);  // not below 80 %
+  EXPECT_FALSE(CheckIntubation(d, 11e-3, 0, false, 1e-3, s).warning);
+  EXPECT_FALSE(CheckIntubation(d, 7e-3, 0, false, 1e-3, s).warning);   // re-armed
+  const IntubationFinding again = CheckIntubation(d, 11e-3, 0, false, 1e-3, s);
+  EXPECT_TRUE(again.warning && !again.warning_by_force && !again.dissection);
+  const IntubationFinding deep = CheckIntubation(d, 21e-3, 0, false, 1e-3, s);
+  EXPECT_TRUE(deep.dissection && !deep.dissection_by_force);
+  EXPECT_FALSE(CheckIntubation(d, 25e-3, 0, false, 1e-3, s).dissection);  // once
+  // straight past both depths in one step: the warning and the dissection, in that order
+  IntubationState t;
+  const IntubationFinding both = CheckIntubation(d, 30e-3, 0, false, 1e-3, t);
+  EXPECT_TRUE(both.warning && both.dissection);
+}
+
+// forcing: a push above the force for forcing_hold warns; force x time past the impulse dissects;
+// the same force without a push, or a push below the force, does neither
+TEST(Intubation, ForcingWarnsThenDissectsByImpulse) {
+  const IntubationDesc d{10e-3, 20e-3, 0.5, 0.1, 0.25};
+  IntubationState idle, light, s;
+  for (int k = 0; k < 2000; ++k) {
+    const IntubationFinding a = CheckIntubation(d, 5e-3, 1.0, false, 1e-3, idle);
+    const IntubationFinding b = CheckIntubation(d, 5e-3, 0.4, true, 1e-3, light);
+    ASSERT_FALSE(a.warning || a.dissection || b.warning || b.dissection) << k;
+  }
+  int warned = -1, dissected = -1;
+  for (int k = 0; k < 1000 && dissected < 0; ++k) {
+    const IntubationFinding f = CheckIntubation(d, 5e-3, 1.0, true, 1e-3, s);
+    if (f.warning) {
+      EXPECT_TRUE(f.warning_by_force);
+      warned = k;
+    }
+    if (f.dissection) {
+      EXPECT_TRUE(f.dissection_by_force);
+      dissected = k;
+    }
+  }
+  // 1 N pushed: the warning after 0.1 s, the dissection once 0.25 N s has built up after it
+  EXPECT_EQ(warned, 99);
+  EXPECT_NEAR(dissected, 349, 1);
+}
+
+// A 6F JL4 guide seated 5 mm into the left main with a 0.014" wire in the LAD (world_bench's
+// scene), rammed on over the wire at 20 mm/s (finding 5: a JL4 rammed went into the circumflex at
+// 0.19 N): the tip zone carries the push onto the wall, more than the 0.2 N of the stiffest wire
+// tip used without perforation (DOMAIN.md §2 [31]); the World warns of the depth, then dissects,
+// in that order, and counts the dissection.
+TEST(Intubation, RammedGuideLoadsTheWallWarnsThenDissects) {
+  auto created = World::Create(WorldDesc{}, simtest::ShippedAnatomy("pci_standard"), &simtest::ShippedCatalog());
+  ASSERT_TRUE(created) << created.error().message;
+  World& w = *created.value();
+  ASSERT_EQ(simtest::PlaceWireInGuideToLad(w, 0), "");
+  StepInput in;
+  StepOutput out;
+  ASSERT_EQ(w.Step(in, out), StepStatus::Ok);
+  ASSERT_GE(out.instrument[0].ostium_segment, 0);
+  EXPECT_LT(out.instrument[0].ostium_depth, 11e-3);
+  in.instrument[0].push_velocity = 0.02;
+  double peak = 0, depth = 0, t_warn = -1, t_dissect = -1;
+  for (int k = 0; k < 5000 && t_dissect < 0; ++k) {
+    ASSERT_EQ(w.Step(in, out), StepStatus::Ok);
+    peak = std::max(peak, out.instrument[0].tip_wall_force);
+    depth = std::max(depth, out.instrument[0].ostium_depth);
+    for (int e = 0; e < out.event_count; ++e) {
+      const Event& ev = out.events[e];
+      if (ev.kind == EventKind::DeepIntubation && ev.instrument == 0 && t_warn < 0) t_warn = ev.time;
+      if (ev.kind == EventKind::Dissection && ev.instrument == 0) {
+        t_dissect = ev.time;
+        EXPECT_EQ(ev.value, 2);  // NHLBI type C: a critical error
+      }
+    }
+  }
+  RecordProperty("peak_tip_force_N", std::to_string(peak));
+  RecordProperty("peak_depth_mm", std::to_string(depth * 1e3));
+  EXPECT_GT(peak, 0.3) << "the rammed tip zone's wall force";
+  ASSERT_GT(t_warn, 0) << "peak " << peak << " N, depth " << depth * 1e3 << " mm";
+  ASSERT_GT(t_dissect, 0);
+  EXPECT_LT(t_warn, t_dissect);
+  EXPECT_EQ(out.procedure.dissections, 1);
+}
+
+// the same seat left alone: no warning, no dissection, and a tip force far below forcing
+TEST(Intubation, SeatedCatheterLeftAloneIsQuiet) {
+  auto created = SeatedJl4();
+  ASSERT_TRUE(created) << created.error().message;
+  World& w = *created.value();
+  StepInput in;
+  StepOutput out;
+  for (int k = 0; k < 1500; ++k) {
+    ASSERT_EQ(w.Step(in, out), StepStatus::Ok);
+    for (int e = 0; e < out.event_count; ++e) {
+      EXPECT_NE(out.events[e].kind, EventKind::DeepIntubation) << out.events[e].time;
+      EXPECT_NE(out.events[e].kind, EventKind::Dissection) << out.events[e].time;
+    }
+  }
+  EXPECT_LT(out.instrument[0].tip_wall_force, 0.3);
+}
+
+}  // namespace
