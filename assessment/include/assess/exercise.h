@@ -81,7 +81,7 @@ struct RubricMetric {
 
 /// Deep intubation and forcing of a catheter in an ostium (the exercise file's $.safety; the
 /// World's rule, sim::IntubationDesc): each value 0 = the World's default for the ostium's region
-/// (coronary: warning 11 mm, dissection 20 mm beyond the ostium; great vessels 110 / 130 mm;
+/// (coronary: warning 11 mm, dissection 20 mm beyond the ostium; great vessels 170 / 200 mm;
 /// forcing above the segment's warning force for the tip's size; 0.25 N s of forcing dissects).
 struct Safety {
   double intubation_warning_mm = 0;    ///< a catheter's tip beyond the ostium warns (unit: mm)

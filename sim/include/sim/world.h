@@ -90,7 +90,10 @@ struct WorldDesc {
   /// "coronary" off the aorta) and in a great vessel's (common carotid, brachiocephalic trunk,
   /// subclavian, vertebral: region "neuro")
   IntubationDesc coronary_intubation;
-  IntubationDesc neuro_intubation{110e-3, 130e-3, 0, 0.1, 0.25};
+  /// (a guide's place for intracranial work is the cervical ICA: 170 / 200 mm lets it sit there
+  /// in neuro_type1_arch, whose common carotid bifurcates 112 mm beyond its ostium and whose
+  /// cervical ICA ends 195 mm beyond it; a diagnostic exercise states its own, shallower depths)
+  IntubationDesc neuro_intubation{170e-3, 200e-3, 0, 0.1, 0.25};
 };
 
 struct WorldState;
