@@ -272,6 +272,34 @@ TEST(StentMetrics, DissectionAndPerforationAreCriticalErrors) {
   EXPECT_EQ(p.critical[0].segment, "LAD proximal");
 }
 
+// issue 21 finding 5: a deep intubation warning is counted and shown in the debrief with its time
+// and depth; the catheter's dissection that follows is the critical error, with its time
+TEST(StentMetrics, DeepIntubationWarnsAndItsDissectionFails) {
+  const assess::RunSummary w = FeedOne(sim::EventKind::DeepIntubation, 11.5, {}, "deep beyond the ostium");
+  ASSERT_NE(assess::FindValue(w, "intubation_warnings"), nullptr);
+  EXPECT_DOUBLE_EQ(assess::FindValue(w, "intubation_warnings")->value, 1);
+  EXPECT_TRUE(w.critical.empty());
+  ASSERT_FALSE(w.timeline.empty());
+  EXPECT_EQ(w.timeline.back().kind, "DeepIntubation");
+  const assess::ScoreResult ws = assess::Score(w, StentExercise().rubric);
+  std::string all;
+  for (const auto& l : assess::Debrief(StentExercise(), w, ws)) all += l + "\n";
+  EXPECT_NE(all.find("Deep intubation warning: the balloon in the LAD proximal at 5 s, 11.5 mm beyond the ostium."),
+            std::string::npos)
+      << all;
+  const assess::RunSummary d = FeedOne(sim::EventKind::Dissection, 2, {}, "NHLBI type C: catheter forced against the wall");
+  ASSERT_EQ(d.critical.size(), 1u);
+  EXPECT_EQ(d.critical[0].kind, "dissection");
+  const assess::ScoreResult ds = assess::Score(d, StentExercise().rubric);
+  EXPECT_EQ(ds.fail_reason, "dissection");
+  all.clear();
+  for (const auto& l : assess::Debrief(StentExercise(), d, ds)) all += l + "\n";
+  EXPECT_NE(all.find("Dissection at 5 s in the LAD proximal: the balloon dissected the vessel (NHLBI type C: catheter "
+                     "forced against the wall)."),
+            std::string::npos)
+      << all;
+}
+
 TEST(Replay, TherapyCommandAndPlaceRoundTrip) {
   assess::ReplayRecord r;
   r.exercise_id = "x";
