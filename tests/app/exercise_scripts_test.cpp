@@ -65,6 +65,19 @@ TEST_P(ShippedExercise, GamingScriptsFail) {
     // fluoroscopy the briefing demands, left out (no-fluoro) or kept only for the deployment
     if (scripts.gaming_kinds[i] == "no-fluoro" || scripts.gaming_kinds[i] == "blind-positioning")
       EXPECT_EQ(run.value().score.fail_reason, "minimum-fluoro_time_s") << d;
+    // a catheter forced deep: warned of, then a dissection that fails the attempt (or, where the
+    // catheter jumps out of the ostium instead of going deep, the shots it then takes are not
+    // selective and an objective fails)
+    if (scripts.gaming_kinds[i] == "force-deep") {
+      const std::string& why = run.value().score.fail_reason;
+      bool warned = false;
+      for (const auto& e : run.value().summary.timeline) warned = warned || e.kind == "DeepIntubation";
+      if (warned) {
+        EXPECT_EQ(why, "dissection") << d;
+      } else {
+        EXPECT_EQ(why.rfind("objective-", 0), 0u) << d;
+      }
+    }
     // a root or arch shot meets no image objective: the shot was not selective
     if (scripts.gaming_kinds[i].ends_with("-shot"))
       for (size_t k = 0; k < ex.objectives.size(); ++k)
