@@ -200,8 +200,6 @@ struct World::Impl {
 
 World::~World() = default;
 
-static Real OstiumArc(const Anatomy& a, int seg);
-
 Result<std::unique_ptr<World>> World::Create(const WorldDesc& desc, std::shared_ptr<const Anatomy> anatomy,
                                              const DeviceCatalog* catalog) {
   if (!anatomy) return MakeError(ErrorCode::InvalidArgument, "World::Create: no anatomy");
@@ -276,7 +274,7 @@ Result<std::unique_ptr<World>> World::Create(const WorldDesc& desc, std::shared_
   m.contacts.assign(cap, RodContact{});
   m.tmp_s.assign(cap, 0);
   m.tmp_x.assign(cap, Vec3{});
-  m.ostia.Build(*m.anatomy, [&](int seg) { return OstiumArc(*m.anatomy, seg); });
+  m.ostia.Build(*m.anatomy, [&](int seg) { return m.anatomy->segments()[seg].ostium; });  // where it leaves the parent's wall
   return w;
 }
 
