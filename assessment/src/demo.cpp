@@ -151,6 +151,7 @@ Status FillDemo(Store& store, const Actor& admin, const DemoOptions& o) {
       BulkAttempt b;
       b.trainee = name;
       b.exercise_id = e.desc.exercise_id;
+      b.version = e.desc.version;  // a real exercise's own version (the shipped files are past 1)
       b.start_ms = start;
       AttemptResult& r = b.result;
       const double u = rng.Uniform();
