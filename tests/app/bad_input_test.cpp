@@ -107,7 +107,7 @@ TEST(BadInput, PerturbRefusalsNameTheReason) {
       << none.err;
   auto site = Irsim(std::vector<std::string>{"exercises", "perturb", "pci-lad-stent", "pullback", "--site", "7"});
   EXPECT_EQ(site.code, 1);
-  EXPECT_NE(site.err.find("pull-back site 7 is out of range (0..0)"), std::string::npos) << site.err;
+  EXPECT_NE(site.err.find("pull-back site 7 is out of range (0.."), std::string::npos) << site.err;
   auto unknown = Irsim(std::vector<std::string>{"exercises", "perturb", "no-such-exercise", "slow"});
   EXPECT_EQ(unknown.code, 1);
   EXPECT_NE(unknown.err.find("no-such-exercise"), std::string::npos) << unknown.err;

@@ -539,8 +539,9 @@ TEST(HapticLoopback, AFloodDoesNotStarveTheLoop) {
 TEST(LiveCommands, UiSnapshotDrawsTheProcedureScreenAndRefusesWhatDoesNotBelong) {
   auto r = apptest::Irsim("ui-snapshot --screen bogus --out x.png");
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("--screen must be first-run, login, home, briefing, exercise, debrief, player, practice, atlas, cohorts, trainee, "
-                          "dashboard, export or procedure, not 'bogus'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--screen must be first-run, login, home, briefing, exercise, debrief, player, practice, atlas, jigsaw, cohorts, "
+                       "trainee, dashboard, export, users, audit, change-password or procedure, not 'bogus'"),
+            std::string::npos) << r.err;
   r = apptest::Irsim("ui-snapshot --at 3 --out x.png");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--at goes with --screen procedure"), std::string::npos) << r.err;

@@ -54,7 +54,7 @@ std::string* ReplayFile::path_ = nullptr;
 TEST_F(ReplayFile, InfoAndVerify) {
   auto info = apptest::Irsim({"replay", "info", *path_});
   EXPECT_EQ(info.code, 0) << info.all();
-  EXPECT_NE(info.out.find("exercise pci-diagnostic-left version 1"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("exercise pci-diagnostic-left version " + std::to_string(exercise_->version)), std::string::npos) << info.out;
   EXPECT_NE(info.out.find("score 100.0, pass"), std::string::npos) << info.out;
   auto v = apptest::Irsim({"replay", "verify", *path_});
   EXPECT_EQ(v.code, 0) << v.all();
@@ -206,7 +206,7 @@ TEST_F(ReplayFile, AnEditedRubricIsRefusedWhateverItsChecksum) {
   simtest::WriteFile(p, assess::EncodeReplay(r));
   auto v = apptest::Irsim({"replay", "verify", p});
   EXPECT_EQ(v.code, 1) << v.all();
-  EXPECT_NE(v.err.find(p + ": the exercise text in the record ('pci-diagnostic-left' version 1, sha256 "), std::string::npos)
+  EXPECT_NE(v.err.find(p + ": the exercise text in the record ('pci-diagnostic-left' version " + std::to_string(exercise_->version) + ", sha256 "), std::string::npos)
       << v.err;
   EXPECT_NE(v.err.find("is not the shipped "), std::string::npos) << v.err;
   EXPECT_NE(v.err.find("its rubric or objectives were changed"), std::string::npos) << v.err;

@@ -61,6 +61,7 @@ class UiDrive : public ::testing::Test {
       assess::BulkAttempt b;
       b.trainee = "tom";
       b.exercise_id = id;
+      b.version = app::FindExercise(id).value().exercise.version;  // the shipped version the store registered
       b.start_ms = t += 3600000;
       b.result.end_ms = b.start_ms + 120000;
       b.result.score = score;

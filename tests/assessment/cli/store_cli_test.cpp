@@ -268,6 +268,16 @@ std::string ForgedExercise(const std::string& dir, const std::string& id = "") {
 
 }  // namespace
 
+// the "version" a shipped exercise file states (the forged copies keep it)
+static int ShippedVersion(const std::string& id) {
+  std::ifstream f(std::string(IRSIM_SOURCE_DIR) + "/curricula/exercises/" + id + ".json");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string text = ss.str();
+  const size_t at = text.find("\"version\":");
+  return at == std::string::npos ? 0 : std::atoi(text.c_str() + at + 10);
+}
+
 TEST_F(StoreCli, AForgedExerciseFileIsRefusedAndStoresNothing) {
   MakeSmallDb();
   std::ofstream(dir_ + "/short.txt") << "0 fluoro on 7.5 pps\n0.2 fluoro off\n";
@@ -275,14 +285,15 @@ TEST_F(StoreCli, AForgedExerciseFileIsRefusedAndStoresNothing) {
   ASSERT_NE(Read(forged).find("\"pass_mark\": 0"), std::string::npos);
   auto run = Irsim("run --exercise " + forged + " --script " + dir_ + "/short.txt --db " + db_ + " --as tom", "tompass12\n");
   EXPECT_EQ(run.code, 1) << run.out;
-  EXPECT_THAT(run.err, HasSubstr("exercise 'pci-diagnostic-left' version 1: this file's content"));
+  const std::string v = "version " + std::to_string(ShippedVersion("pci-diagnostic-left"));
+  EXPECT_THAT(run.err, HasSubstr("exercise 'pci-diagnostic-left' " + v + ": this file's content"));
   EXPECT_THAT(run.err, HasSubstr("is not the version " + db_ + " registered"));
   EXPECT_THAT(run.err, HasSubstr("nothing was stored"));
   // a new id enters only by an admin's command, and then by its content
   const std::string other = ForgedExercise(dir_, "pci-easy-pass");
   auto unknown = Irsim("run --exercise " + other + " --script " + dir_ + "/short.txt --db " + db_ + " --as tom", "tompass12\n");
   EXPECT_EQ(unknown.code, 1);
-  EXPECT_THAT(unknown.err, HasSubstr("no exercise 'pci-easy-pass' version 1"));
+  EXPECT_THAT(unknown.err, HasSubstr("no exercise 'pci-easy-pass' " + v));
   EXPECT_THAT(unknown.err, HasSubstr("irsim db register"));
   auto by_trainee = Irsim("db register " + other + " --as tom --db " + db_, "tompass12\n");
   EXPECT_EQ(by_trainee.code, 1);
@@ -291,7 +302,7 @@ TEST_F(StoreCli, AForgedExerciseFileIsRefusedAndStoresNothing) {
   EXPECT_THAT(check.out, HasSubstr("attempts complete 0\nattempts aborted 0\nattempts incomplete 0\n"));
   auto reg = Irsim("db register " + other + " --as root --db " + db_, "rootpass1\n");
   ASSERT_EQ(reg.code, 0) << reg.err;
-  EXPECT_THAT(reg.out, HasSubstr("registered 'pci-easy-pass' version 1 (sha256 "));
+  EXPECT_THAT(reg.out, HasSubstr("registered 'pci-easy-pass' " + v + " (sha256 "));
   // the shipped file itself is stored against
   auto ok = Irsim("run --exercise pci-diagnostic-left --script " + dir_ + "/short.txt --db " + db_ + " --as tom", "tompass12\n");
   ASSERT_EQ(ok.code, 0) << ok.err;
