@@ -1,5 +1,7 @@
 #include "assess/jigsaw_results.h"
 
+#include <cstdio>
+
 namespace assess {
 
 JigsawResult MakeJigsawResult(const sim::JigsawGame& game, const std::string& anatomy, double elapsed_s, int64_t at_ms) {
@@ -28,6 +30,20 @@ std::vector<JigsawBest> BestJigsawResults(const std::vector<JigsawResult>& resul
       if (b.games) out.push_back(b);
     }
   return out;
+}
+
+std::string JigsawLine(const std::vector<JigsawResult>& results) {
+  const std::vector<JigsawBest> best = BestJigsawResults(results);
+  if (best.empty()) return "";
+  std::string line = "jigsaw best:";
+  int games = 0;
+  for (size_t i = 0; i < best.size(); ++i) {
+    char score[16];
+    std::snprintf(score, sizeof score, "%.0f", best[i].best.score);
+    line += (i ? ", " : " ") + best[i].region + " " + best[i].mode + " " + score;
+    games += best[i].games;
+  }
+  return line + " (" + std::to_string(games) + (games == 1 ? " game)" : " games)");
 }
 
 }  // namespace assess

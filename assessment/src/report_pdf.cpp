@@ -13,6 +13,7 @@
 #include <map>
 #include <string>
 
+#include "assess/jigsaw_results.h"
 #include "assess/report.h"
 
 namespace assess {
@@ -439,8 +440,8 @@ void SummaryPage(Painter& p, const CohortData& d, const CohortSummary& s, int pa
   CohortCurve(p, d);
 }
 
-void TraineePanel(Painter& p, const CohortData& d, const TraineeProgress& tp, const TraineeAttempts& t, double x,
-                  double y, double w, double h) {
+void TraineePanel(Painter& p, const CohortData& d, const TraineeProgress& tp, const TraineeAttempts& t,
+                  const std::string& jigsaw, double x, double y, double w, double h) {
   p.Rect(x, y, w, h, kPanel);
   p.Fit(x + 10, y + 17, tp.name, 10.5, kInk, w - 120, true);
   p.Pill(x + w - 10 - 70, y + 17, tp.status, StatusColor(tp.status), 7);
@@ -450,13 +451,16 @@ void TraineePanel(Painter& p, const CohortData& d, const TraineeProgress& tp, co
   if (tp.status == "Proficient") line = tp.track + " · all " + std::to_string(tp.stages_total) + " stages passed · " +
                                         std::to_string(tp.attempts) + " attempts · recent mean " + Fmt("%.0f", tp.recent_mean);
   p.Fit(x + 10, y + 30, line, 7.2, kMuted, w - 20);
-  if (!tp.current.empty()) {
+  std::string now;
+  if (!tp.current.empty())
     for (const auto& e : d.exercises)
       if (e.exercise_id == tp.current) {
-        p.Fit(x + 10, y + 41, "now on: " + e.title, 7.2, tp.status == "Plateau" ? kRed : kInk, w - 20);
+        now = "now on: " + e.title;
         break;
       }
-  }
+  if (!now.empty()) p.Fit(x + 10, y + 41, now, 7.2, tp.status == "Plateau" ? kRed : kInk, jigsaw.empty() ? w - 20 : (w - 20) * 0.55);
+  if (!jigsaw.empty())
+    p.Fit(now.empty() ? x + 10 : x + 10 + (w - 20) * 0.57, y + 41, jigsaw, 7.2, kMuted, now.empty() ? w - 20 : (w - 20) * 0.43);
   StagePips(p, d, tp.track, tp, x + 10, y + 48, w - 20);
   const double plot_x = x + 30, plot_w = w - 42;
   const double sy = y + 76, sh = (h - 76 - 46) * 0.62, my = sy + sh + 24, mh = (h - 76 - 46) * 0.38;
@@ -523,7 +527,8 @@ Status WriteCohortPdf(const CohortData& d, const std::string& path, const Report
     const double gx = 12, gy = 12, pw = (kW - 2 * kMargin - gx) / 2, ph = (kH - 52 - 14 - 26 - gy) / 2;
     for (size_t k = 0; k < per_page && i + k < d.trainees.size(); ++k) {
       const double x = kMargin + (k % 2) * (pw + gx), y = 52 + 14 + (k / 2) * (ph + gy);
-      TraineePanel(p, d, s.trainees[i + k], per[i + k], x, y, pw, ph);
+      TraineePanel(p, d, s.trainees[i + k], per[i + k], i + k < d.jigsaw.size() ? JigsawLine(d.jigsaw[i + k]) : "", x, y, pw,
+                   ph);
     }
     cairo_show_page(cr);
   }

@@ -1928,6 +1928,13 @@ Result<CohortData> Store::ReadCohort(const Actor& actor, const std::string& coho
     if (!so) return so.error();
     d.sign_offs[t] = std::move(*so);
   }
+  // their anatomy jigsaw games (the report's jigsaw line per trainee)
+  d.jigsaw.resize(d.trainees.size());
+  for (size_t t = 0; t < d.trainees.size(); ++t) {
+    auto games = ListJigsawResults(actor, d.trainees[t]);
+    if (!games) return games.error();
+    d.jigsaw[t] = std::move(*games);
+  }
   return d;
 }
 

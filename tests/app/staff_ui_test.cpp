@@ -65,6 +65,12 @@ class StaffUi : public ::testing::Test {
     b.result.events = {{141, "Critical:Perforation", "the catheter tip perforated the vessel wall"},
                        {300, "Debrief", "Failed: the guide perforated the left main."}};
     ASSERT_TRUE(s->BulkAddAttempts(*admin, {b}).ok());
+    // two jigsaw games of sam.rossi.1: his page shows the better one (issue 25)
+    auto sam = s->Login("sam.rossi.1", kStaffPw, 0);
+    ASSERT_TRUE(sam.ok());
+    for (double score : {62.0, 85.0})
+      ASSERT_TRUE(s->AddJigsawResult(*sam, assess::JigsawResult{"pci_standard", "assemble", score, 140, b.start_ms, "coronary", 2,
+                                                                 score < 80 ? 4 : 1, 0}).ok());
   }
 
   // ui-drive in the test's folder (where the export dialog saves by default)

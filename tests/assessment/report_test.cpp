@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "assess/demo.h"
+#include "assess/jigsaw_results.h"
 #include "assess/report.h"
 #include "store_fixture.h"
 
@@ -174,4 +175,25 @@ TEST_F(StoreTest, DemoCohortsAreDeterministicLearnAndSomePlateau) {
   EXPECT_GE(s.proficient, 1);
   EXPECT_GE(s.plateau, 1);
   EXPECT_LT(s.plateau, 15);
+}
+
+// Issue 25: the cohort report has a jigsaw line per trainee: ReadCohort brings each trainee's
+// games (only the cohort's), the line names the best per region and mode, and the PDF is written
+TEST_F(StoreTest, TheCohortReportCarriesEachTraineesJigsawGames) {
+  Store s = OpenCohorts();
+  const Actor tom = As(s, "tom"), bob = As(s, "bob"), ina = As(s, "ina");
+  ASSERT_TRUE(s.AddJigsawResult(tom, JigsawResult{"pci_standard", "assemble", 62, 140, 1000, "coronary", 2, 4, 0}).ok());
+  ASSERT_TRUE(s.AddJigsawResult(tom, JigsawResult{"pci_standard", "assemble", 85, 120, 2000, "coronary", 2, 1, 0}).ok());
+  ASSERT_TRUE(s.AddJigsawResult(tom, JigsawResult{"neuro_type1_arch", "name", 70, 90, 3000, "willis", 1, 2, 1}).ok());
+  ASSERT_TRUE(s.AddJigsawResult(bob, JigsawResult{"pci_standard", "route", 99, 60, 4000, "coronary", 3, 0, 0}).ok());
+  auto d = s.ReadCohort(ina, "A", 0, 0, "test");
+  ASSERT_TRUE(d.ok()) << d.error().message;
+  ASSERT_EQ(d->jigsaw.size(), d->trainees.size());
+  for (size_t t = 0; t < d->trainees.size(); ++t) {
+    const std::string line = JigsawLine(d->jigsaw[t]);
+    if (d->trainees[t] == "tom") EXPECT_EQ(line, "jigsaw best: coronary assemble 85, willis name 70 (3 games)");
+    else EXPECT_EQ(line, "") << d->trainees[t] << " played none (bob's game is in cohort B)";
+  }
+  ASSERT_TRUE(WriteCohortPdf(*d, dir_ + "/a.pdf").ok());
+  EXPECT_EQ(ReadFile(dir_ + "/a.pdf").rfind("%PDF-", 0), 0u);
 }

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "assess/jigsaw_results.h"
 #include "assess/progression.h"
 #include "assess/review.h"
 #include "assess/store.h"
@@ -36,6 +37,7 @@ struct TraineeView {
   std::vector<assess::AttemptRow> attempts;     ///< oldest first
   std::vector<assess::ExerciseCurve> curves;
   std::optional<assess::Progress> progress;
+  std::vector<assess::JigsawBest> jigsaw;       ///< the anatomy jigsaw's best per region and mode
   int tab = 0;                                  ///< 0 learning curves, 1 the attempts
 };
 

@@ -37,6 +37,9 @@ void Load(AppState& app, const assess::Actor& actor, const std::string& trainee)
       else v.progress = std::move(*p);
       v.attempts = std::move(*rows);
       v.curves = assess::TraineeCurves(v.attempts, *ex);
+      auto jig = store->ListJigsawResults(actor, trainee);
+      if (!jig) v.problem = jig.error().message;
+      else v.jigsaw = assess::BestJigsawResults(*jig);
     }
     return [v = std::move(v)](AppState& app, Router&) mutable { Staff(app).trainee = std::move(v); };
   });
@@ -54,6 +57,17 @@ void DrawStanding(const TraineeView& v) {
     if (t.proficient) ui::ColoredText(ui::kAmber, "proficient");
     else ImGui::Text("%d of %zu stages passed%s%s", t.stages_passed, t.stages.size(), t.current.empty() ? "" : "; now at ",
                      t.current.c_str());
+  }
+  // the anatomy jigsaw (the trainee's home shows the same)
+  if (v.jigsaw.empty()) {
+    ui::ColoredText(ui::kMuted, "Anatomy jigsaw: no games yet.");
+    return;
+  }
+  ImGui::TextUnformatted("Anatomy jigsaw:");
+  for (const assess::JigsawBest& b : v.jigsaw) {
+    ImGui::SameLine();
+    ImGui::Text("%s %s: best %.0f (level %d, %d wrong, %d hints), %d %s;", b.region.c_str(), b.mode.c_str(), b.best.score,
+                b.best.level, b.best.wrong, b.best.hints, b.games, b.games == 1 ? "game" : "games");
   }
 }
 

@@ -24,4 +24,8 @@ struct JigsawBest {
 /// results without a region (stored before schema 5) are left out.
 std::vector<JigsawBest> BestJigsawResults(const std::vector<JigsawResult>& results);
 
+/// The cohort report's jigsaw line of a trainee: "jigsaw best: coronary assemble 85, arch name 70
+/// (5 games)", or "" when they played none.
+std::string JigsawLine(const std::vector<JigsawResult>& results);
+
 }  // namespace assess

@@ -348,6 +348,7 @@ struct CohortData {
   int64_t from_ms = 0, to_ms = 0;
   std::vector<CurriculumRules> curricula;      ///< the stage rules (Store::ReadCurricula)
   std::vector<std::vector<SignOff>> sign_offs; ///< per trainee (same order): their stage sign-offs
+  std::vector<std::vector<JigsawResult>> jigsaw; ///< per trainee (same order): their anatomy jigsaw games
 };
 
 struct AuditRow {
