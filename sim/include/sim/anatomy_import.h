@@ -1,0 +1,78 @@
+// Patient anatomy from the field's tools (issue 27): centreline curves read from VMTK / VTK /
+// 3D Slicer files, the frame and unit they are in, and the vessel tree built from them. The
+// readers (centerline_io.cpp, frame_io.cpp) and the tree builder (curve_tree.cpp) meet here.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "sim/anatomy_desc.h"
+#include "sim/mesh.h"
+#include "sim/status.h"
+#include "sim/types.h"
+
+namespace sim {
+
+// [SECTION] frames ------------------------------------------------------------------------------
+
+/// A rigid or affine map from a file's coordinates to the trainer's patient frame (+x patient
+/// left, +y posterior, +z cranial; unit m): p' = R p + t, R the upper 3x3 of `m`, t its last
+/// column. Files: `lps` (identity), `ras` (x and y negated), or an `irsim-transform/1` JSON file
+/// {"format": "irsim-transform/1", "matrix": [[4 numbers] x 4], "units": "mm"|"cm"|"m"} whose
+/// translation is in `units` (the matrix maps file points, after unit scaling, to trainer points).
+struct FrameTransform {
+  double m[4][4] = {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}};
+  std::string name = "lps";  ///< what the user gave: lps, ras or the file's path
+  Vec3 Apply(const Vec3& p) const;
+};
+
+/// `lps`, `ras`, or a path to an irsim-transform/1 JSON file; refusals name the file and the JSON
+/// path (a matrix that is not 4x4, a last row that is not 0 0 0 1, a singular upper 3x3).
+Result<FrameTransform> LoadFrameTransform(const std::string& spec);
+
+// [SECTION] curves ------------------------------------------------------------------------------
+
+/// One centreline curve as read from a file, in the file's own frame, scaled to metres.
+struct ImportedCurve {
+  std::string name;            ///< the file's name for it ("LCCA"), or empty
+  std::string source;          ///< file (and cell index) it came from, for messages
+  std::vector<Vec3> points;    ///< unit: m
+  std::vector<double> radius;  ///< unit: m; empty when the file has no radius array
+};
+
+/// Length unit of a file: "mm", "cm", "m", or "" to infer from the vessels' calibres.
+struct ImportUnits {
+  std::string given;
+  double scale = 1e-3;  ///< file unit to metres
+};
+
+/// Reads `.vtp` (VTK XML PolyData: ascii, binary, appended; raw or zlib), legacy `.vtk`
+/// (POLYDATA lines or UNSTRUCTURED_GRID line cells), Slicer `.mrk.json` curves, or the trainer's
+/// own centreline JSON; a directory reads every such file in it (sorted by name). Each curve's
+/// points are scaled by `units.scale`. Refusals name the file, the place in it and the reason.
+Result<std::vector<ImportedCurve>> ReadCenterlines(const std::string& path, const ImportUnits& units);
+
+// [SECTION] tree --------------------------------------------------------------------------------
+
+struct CurveTreeOptions {
+  const TriMesh* wall = nullptr;   ///< the lumen wall (trainer frame, m), for radii and repairs
+  double max_moved_fraction = 0.1; ///< refuse if more points than this lie outside the wall
+  std::string access;              ///< name of the trunk segment whose start is the access, or ""
+};
+
+/// What building the tree changed, said in the import's output.
+struct CurveTreeReport {
+  int curves = 0, segments = 0;
+  int repeated_points_dropped = 0;
+  int points_moved_inside = 0;
+  int radii_clipped = 0;
+  int radii_from_wall = 0;
+  int trunks_merged = 0;
+};
+
+/// Joins curves (already in the trainer's frame) into a vessel tree: curves sharing their start
+/// or starting on or inside another curve become parent and child segments at the junction.
+Result<VesselTreeDesc> BuildTreeFromCurves(const std::vector<ImportedCurve>& curves, const CurveTreeOptions& options,
+                                           CurveTreeReport* report);
+
+}  // namespace sim
