@@ -23,10 +23,12 @@ execute_process(COMMAND git -C ${CMAKE_SOURCE_DIR} rev-parse --short=12 HEAD OUT
 if(NOT IRSIM_GIT_COMMIT)
   set(IRSIM_GIT_COMMIT "nogit")
 endif()
-target_compile_definitions(irsim_app PRIVATE IRSIM_CONTENT_DIR="${IRSIM_CONTENT_DIR}" IRSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-                                             IRSIM_CURRICULA_DIR="${CMAKE_SOURCE_DIR}/curricula"
-                                             IRSIM_BUILD_ID="${PROJECT_VERSION}+${IRSIM_GIT_COMMIT}"
-                                             IRSIM_VERSION="${PROJECT_VERSION}")
+# only the files that use them get the paths and the build id: on every other file ccache hits
+# across clones and commits (a clean CI clone otherwise recompiled the whole app)
+set_source_files_properties(content/content.cpp render/assets.cpp session/exercises.cpp cli/exercise_run.cpp
+                            PROPERTIES COMPILE_DEFINITIONS "IRSIM_CONTENT_DIR=\"${IRSIM_CONTENT_DIR}\";IRSIM_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\";IRSIM_CURRICULA_DIR=\"${CMAKE_SOURCE_DIR}/curricula\";IRSIM_BUILD_ID=\"${PROJECT_VERSION}+${IRSIM_GIT_COMMIT}\"")
+set_source_files_properties(session/exercise_session.cpp cli/replay_verify.cpp cli/replay_cmd.cpp cli/command.cpp
+                            PROPERTIES COMPILE_DEFINITIONS "IRSIM_BUILD_ID=\"${PROJECT_VERSION}+${IRSIM_GIT_COMMIT}\";IRSIM_VERSION=\"${PROJECT_VERSION}\"")
 
 add_executable(irsim main.cpp)
 target_link_libraries(irsim PRIVATE irsim_app)

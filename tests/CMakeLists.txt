@@ -12,7 +12,7 @@ target_include_directories(irsim_alloc_counter PUBLIC support)
 add_library(irsim_test_support STATIC ${SUPPORT_SOURCES})
 target_include_directories(irsim_test_support PUBLIC support ${CMAKE_SOURCE_DIR}/sim/src)
 target_link_libraries(irsim_test_support PUBLIC irsim_sim GTest::gtest)
-target_compile_definitions(irsim_test_support PUBLIC IRSIM_CONTENT_DIR="${IRSIM_CONTENT_DIR}")
+set_source_files_properties(support/content.cpp PROPERTIES COMPILE_DEFINITIONS "IRSIM_CONTENT_DIR=\"${IRSIM_CONTENT_DIR}\"")
 
 add_executable(sim_tests ${SIM_TESTS})
 target_link_libraries(sim_tests PRIVATE irsim_test_support irsim_alloc_counter GTest::gtest_main Eigen3::Eigen)  # Eigen: dense reference solves
@@ -23,10 +23,14 @@ add_executable(alloc_tests alloc/step_alloc_test.cpp)
 target_link_libraries(alloc_tests PRIVATE irsim_test_support irsim_alloc_counter GTest::gtest_main)
 gtest_discover_tests(alloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
-# the soak: 10 simulated minutes per shipped anatomy (label soak)
+# the soak: 1 simulated minute per shipped anatomy in ctest (label soak), the full 10 minutes
+# under the validation label (./test.sh -L validation)
 add_executable(soak_tests soak/soak_test.cpp)
 target_link_libraries(soak_tests PRIVATE irsim_test_support GTest::gtest_main)
-gtest_discover_tests(soak_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1500 LABELS soak)
+gtest_discover_tests(soak_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "short."
+                     PROPERTIES TIMEOUT 600 LABELS soak ENVIRONMENT IRSIM_SOAK_SECONDS=60)
+gtest_discover_tests(soak_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "full."
+                     PROPERTIES TIMEOUT 1500 LABELS "soak;validation")
 
 file(GLOB APP_TESTS CONFIGURE_DEPENDS app/*.cpp curricula/*.cpp)  # curricula/: the validator with the shipped content
 if(APP_TESTS)
@@ -41,9 +45,10 @@ if(APP_TESTS)
                        ENVIRONMENT "IRSIM_CACHE=${CMAKE_BINARY_DIR}/wall-cache")
   # the full perturbed-expert and engagement grids (issue 21): label validation, which test.sh
   # leaves out unless asked (./test.sh -L validation); about 25 min of CPU on these cores
-  add_executable(validation_tests validation/perturbed_grid_test.cpp app/engagement_grid.cpp)
+  add_executable(validation_tests validation/perturbed_grid_test.cpp validation/replay_size_test.cpp app/engagement_grid.cpp)
   target_link_libraries(validation_tests PRIVATE irsim_app irsim_test_support GTest::gtest_main)
   target_include_directories(validation_tests PRIVATE app)
+  target_compile_definitions(validation_tests PRIVATE IRSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   gtest_discover_tests(validation_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 3600 LABELS validation)
 endif()
 

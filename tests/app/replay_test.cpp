@@ -173,25 +173,27 @@ TEST(ReplayTherapy, BalloonAndStentRunRecordsAndVerifies) {
   std::filesystem::remove(path);
 }
 
-// issue 15: a 10-minute scripted attempt's record is at most 2 MB (and decodes; its verify is the
-// same code as InfoAndVerify's, run on the short expert record to keep the suite's time down)
-TEST(ReplaySize, TenMinuteAttemptWithinTwoMegabytes) {
+// issue 15: a 10-minute scripted attempt's record is at most 2 MB (and decodes). ctest runs the
+// script's first 2 minutes and holds its record to a fifth of that (the record's fixed part counts
+// in full, so this is stricter); the whole 10 minutes runs under the validation label
+// (tests/validation/replay_size_test.cpp). Its verify is InfoAndVerify's code, on the expert record.
+TEST(ReplaySize, TwoMinutesOfALongAttemptWithinAFifthOfTwoMegabytes) {
   auto entry = app::FindExercise("pci-diagnostic-left");
   ASSERT_TRUE(entry.ok());
   assess::Exercise ex = entry.value().exercise;
-  ex.limits.procedure_s = 0;  // the exercise's 300 s limit would end the attempt at half its length
+  ex.limits.procedure_s = 120;  // the attempt ends at 2 minutes
   ex.limits.fluoro_s = 0;
   auto run = app::RunExercise(ex, std::string(IRSIM_SOURCE_DIR) + "/tests/app/ten_minute_attempt.txt");
   ASSERT_TRUE(run.ok()) << run.error().message;
-  EXPECT_GE(run.value().summary.end_time, 600);
+  EXPECT_GE(run.value().summary.end_time, 119.9);
   const std::string bytes = assess::EncodeReplay(run.value().record);
-  simtest::RecordFigures("ten_minute_attempt", "10-minute attempt: %.1f s simulated, %zu display frames, record %zu bytes, %.1f s CPU\n",
+  simtest::RecordFigures("two_minute_attempt", "2-minute attempt: %.1f s simulated, %zu display frames, record %zu bytes, %.1f s CPU\n",
               run.value().summary.end_time, run.value().record.frames.size(), bytes.size(), run.value().cpu_time_s);
-  EXPECT_LE(bytes.size(), 2u << 20);
-  auto back = assess::DecodeReplay(bytes, "ten.rec");
+  EXPECT_LE(bytes.size(), (2u << 20) / 5);
+  auto back = assess::DecodeReplay(bytes, "two.rec");
   ASSERT_TRUE(back.ok()) << back.error().message;
   EXPECT_EQ(back.value().frames.size(), run.value().record.frames.size());
-  EXPECT_GE(back.value().frames.size(), 30u * 600);
+  EXPECT_GE(back.value().frames.size(), 30u * 119);
 }
 
 // Issue 23: a record whose rubric was edited and whose checksum (FNV-1a, anyone can recompute

@@ -1,7 +1,8 @@
 // Soak: random pushes, pulls and twists (up to 50 mm/s and 2 turns/s) of a wire inside a catheter
 // for 10 simulated minutes in every shipped anatomy, seeded. Every step must succeed, no state may
 // turn non-finite, and no node may leave the lumen by more than 0.1 mm except through a rupture.
-// IRSIM_SOAK_SECONDS shortens the run (default 600 s of simulated time per anatomy).
+// IRSIM_SOAK_SECONDS shortens the run (default 600 s of simulated time per anatomy; ctest runs 60 s
+// of it and the full 600 s under the validation label).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -23,7 +24,7 @@ double SoakSeconds() {
 
 class Soak : public ::testing::TestWithParam<const char*> {};
 
-TEST_P(Soak, RandomHandsForTenMinutes) {
+TEST_P(Soak, RandomHands) {
   auto anatomy = simtest::ShippedAnatomy(GetParam());
   auto created = World::Create(WorldDesc{}, anatomy, &simtest::ShippedCatalog());
   ASSERT_TRUE(created) << created.error().message;
