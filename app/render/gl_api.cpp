@@ -1,5 +1,7 @@
 #include "render/gl_api.h"
 
+#include <algorithm>
+
 #include "platform/backend.h"
 #include "render/assets.h"
 
@@ -112,6 +114,17 @@ void Target::Release() {
 void Target::Bind() const {
   BindFramebuffer(GL_FRAMEBUFFER, fbo);
   Viewport(0, 0, width, height);
+}
+
+std::vector<uint8_t> Target::ReadRgbaTopDown() const {
+  std::vector<uint8_t> rgba(size_t(width) * height * 4), flipped(rgba.size());
+  BindFramebuffer(GL_FRAMEBUFFER, fbo);
+  PixelStorei(GL_PACK_ALIGNMENT, 1);
+  ReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+  BindFramebuffer(GL_FRAMEBUFFER, 0);
+  for (int y = 0; y < height; ++y)
+    std::copy_n(&rgba[size_t(y) * width * 4], width * 4, &flipped[size_t(height - 1 - y) * width * 4]);
+  return flipped;
 }
 
 std::string RendererName() {

@@ -6,6 +6,7 @@
 
 #include <GL/glcorearb.h>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -69,6 +70,8 @@ struct Target {
   void Release();
   /// Binds its framebuffer and sets the viewport to it.
   void Bind() const;
+  /// Its RGBA8 pixels, top row first (GL reads bottom-up); the framebuffer is unbound after.
+  std::vector<uint8_t> ReadRgbaTopDown() const;
 };
 
 /// GL_RENDERER of the current context ("llvmpipe (LLVM 15.0.7, 256 bits)", ...), "" before Load.

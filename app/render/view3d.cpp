@@ -320,16 +320,6 @@ void View3dRenderer::Render(const XrayFrame& f, const XrayView& view, const Came
 unsigned View3dRenderer::texture() const { return impl_->out.tex; }
 int View3dRenderer::triangles() const { return impl_->triangles; }
 
-std::vector<uint8_t> View3dRenderer::ReadRgba() const {
-  const gl::Target& o = impl_->out;
-  std::vector<uint8_t> rgba(size_t(o.width) * o.height * 4), flipped(rgba.size());
-  gl::BindFramebuffer(GL_FRAMEBUFFER, o.fbo);
-  gl::PixelStorei(GL_PACK_ALIGNMENT, 1);
-  gl::ReadPixels(0, 0, o.width, o.height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
-  gl::BindFramebuffer(GL_FRAMEBUFFER, 0);
-  for (int y = 0; y < o.height; ++y)
-    std::copy_n(&rgba[size_t(y) * o.width * 4], o.width * 4, &flipped[size_t(o.height - 1 - y) * o.width * 4]);
-  return flipped;
-}
+std::vector<uint8_t> View3dRenderer::ReadRgba() const { return impl_->out.ReadRgbaTopDown(); }
 
 }  // namespace app
