@@ -40,6 +40,7 @@ TEST(DeviceCatalog, HasTheRequiredDevices) {
       {"cath-5f-sim2", DeviceKind::Catheter, 1.67},           {"cath-5f-ber", DeviceKind::Catheter, 1.67},
       {"cath-5f-mpa", DeviceKind::Catheter, 1.67},            {"guide-6f-jl4", DeviceKind::GuideCatheter, 2.0},
       {"guide-6f-ebu35", DeviceKind::GuideCatheter, 2.0},     {"microcath-24f", DeviceKind::Microcatheter, 0.8},
+      {"sheath-6f-90", DeviceKind::GuideCatheter, 2.67},
       {"balloon-30x15", DeviceKind::Balloon, 0.9},            {"stent-30x18", DeviceKind::StentDelivery, 1.05},
   };
   for (const auto& w : want) {
@@ -50,6 +51,8 @@ TEST(DeviceCatalog, HasTheRequiredDevices) {
     EXPECT_FALSE(d->source.empty()) << w.id;
     EXPECT_FALSE(d->tip.arcs.empty() && d->tip.kind != TipShapeKind::Straight) << w.id;
   }
+  // the long sheath carries the carotid stent system (neuro-carotid-stent's start and final shot)
+  EXPECT_GE(cat->Find("sheath-6f-90")->inner_diameter_mm, cat->Find("stent-se-carotid-8x40")->outer_diameter_mm);
   // figures from DOMAIN.md §2: super stiff EI ~1850 N*mm^2 [34], J radius 3 mm [30], friction [37]
   const DeviceDesc* ss = cat->Find("wire-035-amplatz-superstiff");
   EXPECT_NEAR(DeviceEI(*ss, 0.5) * 1e6, 1850, 1);
