@@ -10,6 +10,7 @@ using sim::Vec3;
 namespace {
 
 constexpr double mm = sim::kMm, deg = sim::kDeg;
+constexpr double kTrunkY = 25 * mm;  // the trunk's centre: the spine lies in its back third
 
 // splitmix64: the patient's jitter, reproducible from the seed
 struct Jitter {
@@ -145,9 +146,9 @@ PatientLayout LayOutPatient(const sim::Anatomy& anatomy, Jitter& j, XrayAnatomy&
     L.level_z[k] = L.level_z[k - 1] - (kLevels[k].h + kLevels[k].disc) * mm * scale;
   for (int k = kT4 - 1; k >= 0; --k) L.level_z[k] = L.level_z[k + 1] + (kLevels[k + 1].h + kLevels[k].disc) * mm * scale;
   const double h = j.Next();
-  L.hab.half_width = (135 + 45 * h) * mm;
-  L.hab.half_depth = (92 + 38 * h) * mm;
-  L.hab.fat = 0.6 + 1.2 * h;
+  L.hab.half_width = (140 + 30 * h) * mm;
+  L.hab.half_depth = (95 + 25 * h) * mm;
+  L.hab.fat = 0.6 + 1.0 * h;
   return L;
 }
 
@@ -158,17 +159,17 @@ PatientLayout LayOutPatient(const sim::Anatomy& anatomy, Jitter& j, XrayAnatomy&
 void AddTrunk(const PatientLayout& L, Jitter& j, XrayAnatomy& xa) {
   const double z_shoulder = L.z_shoulder, trunk_lo = L.trunk_lo;
   const Habitus& hb = L.hab;
-  // trunk: soft tissue from the pelvis to the shoulders, an elliptic cylinder by habitus, with a
-  // softer edge (the subcutaneous fat, ~10 % less attenuating than muscle)
-  const Vec3 c{0, 10 * mm, (trunk_lo + z_shoulder) / 2};
+  // trunk: soft tissue from the pelvis to the shoulders, an elliptic cylinder by habitus, its
+  // outer shell the subcutaneous fat (~6 % less attenuating than muscle at 60 keV, GK)
+  const Vec3 c{0, kTrunkY, (trunk_lo + z_shoulder) / 2};
   xa.body.push_back(Ellipsoid(c, {hb.half_width, hb.half_depth, (z_shoulder - trunk_lo) / 2}, mu::kSoftTissue));
   const double fat = 12 * mm * hb.fat;
-  xa.body.push_back(Ellipsoid(c, {hb.half_width - fat, hb.half_depth - fat, (z_shoulder - trunk_lo) / 2 - fat},
-                              0.08f * mu::kSoftTissue));
+  xa.body.push_back(Ellipsoid(c, {hb.half_width, hb.half_depth, (z_shoulder - trunk_lo) / 2}, -0.06f * mu::kSoftTissue,
+                              float(1 - fat / hb.half_depth)));
   // paravertebral muscles either side of the spine (erector spinae): a broad denser band
   for (int side : {-1, 1})
-    xa.body.push_back(Ellipsoid({side * 45 * mm, 85 * mm, (trunk_lo + z_shoulder) / 2}, {30 * mm, 25 * mm, 260 * mm},
-                                0.05f * mu::kSoftTissue));
+    xa.body.push_back(Ellipsoid({side * 45 * mm, 105 * mm, (trunk_lo + z_shoulder) / 2}, {40 * mm, 30 * mm, 280 * mm},
+                                0.2f * mu::kSoftTissue));
   // soft tissue that is not uniform: a few faint seeded lumps (fat and muscle differ by ~10 %)
   for (int k = 0; k < 16; ++k) {
     const Vec3 p{(2 * j.Next() - 1) * 110 * mm, (2 * j.Next() - 1) * 60 * mm, trunk_lo + j.Next() * (z_shoulder - trunk_lo)};
@@ -206,20 +207,20 @@ void AddLungsAndHeart(const PatientLayout& L, Jitter& j, XrayAnatomy& xa) {
   const double w = L.hab.half_width / (150 * mm);
   for (int side : {-1, 1}) {
     const double dome = side < 0 ? 0 : -15 * mm;  // right (x < 0) hemidiaphragm higher
-    const Vec3 c{side * j.Around(78, 0.04) * mm * w, 25 * mm, heart.z + 55 * mm + dome};
-    const Vec3 semi{j.Around(64, 0.05) * mm * w, 80 * mm, j.Around(135, 0.04) * mm};
-    AddSoft(Ellipsoid(c, semi, mu::kAirInLung), xa.body);
+    const Vec3 c{side * j.Around(84, 0.04) * mm * w, 28 * mm, heart.z + 45 * mm + dome};
+    const Vec3 semi{j.Around(60, 0.05) * mm * w, 85 * mm, j.Around(145, 0.04) * mm};
+    xa.body.push_back(Ellipsoid(c, semi, mu::kAirInLung));
     AddLungMarkings(Vec3{side * 45 * mm, 20 * mm, heart.z + 50 * mm}, side, j, xa);
   }
   // heart: tissue where the lungs' air took it, the ventricles tilted down and to the left and
   // the atria above and to the right; soft-edged (a beating heart's border blurs over a pulse)
   for (int part = 0; part < 2; ++part) {
     const Vec3 c = part == 0 ? heart : heart + Vec3{-22 * mm, 15 * mm, 28 * mm};
-    const double rx = j.Around(part == 0 ? 62 : 42, 0.06) * mm, ry = (part == 0 ? 50 : 35) * mm,
+    const double rx = j.Around(part == 0 ? 62 : 42, 0.06) * mm, ry = (part == 0 ? 60 : 40) * mm,
                  rz = j.Around(part == 0 ? 52 : 38, 0.06) * mm;
     const double a = (part == 0 ? 35 : 10) * deg;
     AddSoft(Oriented(c, Vec3{std::cos(a), 0, -std::sin(a)} * rx, Vec3{0, 1, 0} * ry, Vec3{std::sin(a), 0, std::cos(a)} * rz,
-                     -mu::kAirInLung * (part == 0 ? 1.0f : 0.6f)),
+                     -mu::kAirInLung * (part == 0 ? 1.0f : 0.8f)),
             xa.body);
   }
 }
@@ -268,7 +269,7 @@ void AddAtlasAxis(const PatientLayout& L, XrayAnatomy& xa) {
   std::vector<Vec3> ring;
   for (int i = 0; i <= 12; ++i) {
     const double t = 2 * sim::kPi * i / 12;
-    ring.push_back(c2 + Vec3{38 * mm * std::sin(t), 8 * mm + 22 * mm * -std::cos(t), 30 * mm});
+    ring.push_back(c2 + Vec3{24 * mm * std::sin(t), 10 * mm + 20 * mm * -std::cos(t), 30 * mm});
   }
   AddBone(ring, 4.5 * mm, 1.2 * mm, xa);
 }
@@ -297,7 +298,7 @@ void AddRib(int n, int side, const PatientLayout& L, Jitter& j, XrayAnatomy& xa)
   const double ay = (52 + 40 * std::sqrt(f8)) * mm * (L.hab.half_depth / (105 * mm)) - 10 * mm * L.hab.fat;
   const double y_back = head.y + 30 * mm, yc = y_back - ay;
   // angle round from the back: where the rib's bony end is
-  const double end = (n == 1 ? 140 : n <= 7 ? 150 + 3 * n : n <= 10 ? 175 - 8 * (n - 7) : 110 - 15 * (n - 11)) * deg;
+  const double end = (n == 1 ? 135 : n <= 7 ? 143 + 2 * n : n <= 10 ? 160 - 8 * (n - 7) : 110 - 15 * (n - 11)) * deg;
   const double start = std::asin(std::min(0.9, 45 * mm / ax));
   const double drop = j.Around(n == 1 ? 25 : n <= 8 ? 45 + 5 * n : 80 - 5 * (n - 8), 0.08) * mm;
   std::vector<Vec3> pts{head, head + Vec3{side * 22 * mm, 16 * mm, -2 * mm}};
@@ -306,10 +307,10 @@ void AddRib(int n, int side, const PatientLayout& L, Jitter& j, XrayAnatomy& xa)
     const double f = double(i) / steps, th = start + (end - start) * f;
     pts.push_back({side * ax * std::sin(th), yc + ay * std::cos(th), zh - 4 * mm - drop * std::pow(f, 1.4)});
   }
-  // flattened ribs seen as tubes: ~6 mm round, thinner toward the front, 1.2 mm cortex
+  // a flat rib (~12 x 6 mm) as a tube ~9 mm round, thinner toward the front, 0.9 mm cortex
   std::vector<double> r;
-  for (size_t i = 0; i + 1 < pts.size(); ++i) r.push_back((n == 1 ? 5.0 : 5.5 - 1.2 * double(i) / pts.size()) * mm);
-  AddBone(pts, r, 1.2 * mm, xa);
+  for (size_t i = 0; i + 1 < pts.size(); ++i) r.push_back((n == 1 ? 4.0 : 4.6 - 1.0 * double(i) / pts.size()) * mm);
+  AddBone(pts, r, 0.9 * mm, xa);
   if (n > 10) return;
   // costal cartilage: on toward the sternum (rising again for the lower ribs), ~30 % of bone's
   // excess where partly calcified (GK)
@@ -347,7 +348,7 @@ void AddRibsAndClavicles(const PatientLayout& L, Jitter& j, XrayAnatomy& xa) {
   for (int n = 1; n <= 12; ++n)
     for (int side : {-1, 1}) AddRib(n, side, L, j, xa);
   // the sternum (manubrium and body) in front, seen in the lateral view
-  const double zs = L.level_z[kT1] + 10 * mm, front = -L.hab.half_depth + 18 * mm * L.hab.fat + 10 * mm;
+  const double zs = L.level_z[kT1] + 10 * mm, front = kTrunkY - L.hab.half_depth + 18 * mm * L.hab.fat + 10 * mm;
   AddBone({{0, front, zs}, {0, front - 8 * mm, zs - 60 * mm}, {0, front - 14 * mm, zs - 170 * mm}},
           std::vector<double>{12 * mm, 10 * mm}, 1.5 * mm, xa);
   AddShoulderGirdle(L, j, xa);
@@ -361,15 +362,16 @@ void AddRibsAndClavicles(const PatientLayout& L, Jitter& j, XrayAnatomy& xa) {
 void AddSkull(const Vec3& c, Jitter& j, XrayAnatomy& xa) {
   const Vec3 s{j.Around(72, 0.03) * mm, j.Around(92, 0.03) * mm, 86 * mm};
   const double k1 = 1 - 2.0 * mm / s.x, k2 = 1 - 5.0 * mm / s.x, k3 = 1 - 7.0 * mm / s.x;
-  xa.body.push_back(Ellipsoid(c, s, mu::kCorticalExcess, float(k1)));
-  xa.body.push_back(Ellipsoid(c, s * k1, mu::kCancellousExcess, float(k2 / k1)));
-  xa.body.push_back(Ellipsoid(c, s * k2, mu::kCorticalExcess, float(k3 / k2)));
+  const Vec3 cv = c + Vec3{0, 0, 8 * mm};  // the vault; the face hangs below its front
+  xa.body.push_back(Ellipsoid(cv, s, mu::kCorticalExcess, float(k1)));
+  xa.body.push_back(Ellipsoid(cv, s * k1, mu::kCancellousExcess, float(k2 / k1)));
+  xa.body.push_back(Ellipsoid(cv, s * k2, mu::kCorticalExcess, float(k3 / k2)));
   // the petrous ridges: dense pyramids from the mastoids forward and inward to the clivus
   for (int side : {-1, 1}) {
     const double a = side * 45 * deg;
     const Vec3 p = c + Vec3{side * 32 * mm, 12 * mm, -38 * mm};
-    xa.body.push_back(Oriented(p, Vec3{std::cos(a), -std::sin(a), 0} * (28 * mm), Vec3{std::sin(a), std::cos(a), 0} * (8 * mm),
-                               Vec3{0.15, 0, 1} * (9 * mm), mu::kCorticalExcess * 1.4f));
+    xa.body.push_back(Oriented(p, Vec3{std::cos(a), -std::sin(a), 0} * (28 * mm), Vec3{std::sin(a), std::cos(a), 0} * (6.5 * mm),
+                               Vec3{0.15, 0, 1} * (8 * mm), mu::kCorticalExcess));
     // the greater sphenoid wing: the oblique line across the orbit in AP
     AddBone({c + Vec3{side * 20 * mm, -40 * mm, -30 * mm}, c + Vec3{side * 50 * mm, -25 * mm, -5 * mm}}, 3 * mm, 1.5 * mm, xa);
     // the orbit's rim: a ring ~38 x 35 mm at the front of the face
@@ -396,17 +398,17 @@ void AddSkull(const Vec3& c, Jitter& j, XrayAnatomy& xa) {
 // the mandible (a U of cortical bone round marrow, up its rami to the condyles before the ears)
 // and 16 teeth per arch, each an enamel crown on a root set in the alveolar bone
 void AddJawAndTeeth(const Vec3& c, Jitter& j, XrayAnatomy& xa) {
-  const double z_occl = c.z - 78 * mm;
+  const double z_occl = c.z - 92 * mm;
   std::vector<Vec3> jaw;
-  jaw.push_back(c + Vec3{-50 * mm, -5 * mm, -50 * mm});  // right condyle
+  jaw.push_back(c + Vec3{-50 * mm, -5 * mm, -45 * mm});  // right condyle
   for (int k = 0; k <= 12; ++k) {
     const double th = (-90 + 180.0 * k / 12) * deg;
-    jaw.push_back({c.x + 46 * mm * std::sin(th), c.y - 35 * mm - 55 * mm * std::cos(th), z_occl - 18 * mm});
+    jaw.push_back({c.x + 46 * mm * std::sin(th), c.y - 35 * mm - 55 * mm * std::cos(th), z_occl - 22 * mm});
   }
-  jaw.push_back(c + Vec3{50 * mm, -5 * mm, -50 * mm});  // left condyle
-  std::vector<double> r(jaw.size() - 1, 9 * mm);
-  r.front() = r.back() = 6 * mm;
-  AddBone(jaw, r, 2.5 * mm, xa);
+  jaw.push_back(c + Vec3{50 * mm, -5 * mm, -45 * mm});  // left condyle
+  std::vector<double> r(jaw.size() - 1, 6 * mm);
+  r.front() = r.back() = 4.5 * mm;
+  AddBone(jaw, r, 2.0 * mm, xa);
   // the maxilla's alveolar ridge above the upper teeth
   std::vector<Vec3> ridge;
   for (int k = 0; k <= 10; ++k) {
@@ -422,8 +424,11 @@ void AddJawAndTeeth(const Vec3& c, Jitter& j, XrayAnatomy& xa) {
       const Vec3 p{c.x + 30 * mm * std::sin(th), c.y - 40 * mm - 50 * mm * std::cos(th), z_occl};
       const bool molar = std::fabs(u) > 0.3;
       const double cw = (molar ? 5.0 : 3.5) * mm;
-      xa.body.push_back(Ellipsoid(p + Vec3{0, 0, dir * 4 * mm}, {j.Around(cw, 0.08), cw, 4.5 * mm}, mu::kEnamelExcess));
-      xa.body.push_back(Ellipsoid(p + Vec3{0, 0, dir * 15 * mm}, {cw * 0.6, cw * 0.6, 8 * mm}, mu::kCorticalExcess));
+      // the crown: an enamel cap ~1.5 mm thick over dentin (about cortical bone); the root below
+      const Vec3 crown = p + Vec3{0, 0, dir * 4 * mm}, semi{j.Around(cw, 0.08), cw, 4.5 * mm};
+      xa.body.push_back(Ellipsoid(crown, semi, mu::kEnamelExcess - mu::kCorticalExcess, float(1 - 1.5 * mm / cw)));
+      xa.body.push_back(Ellipsoid(crown, semi, mu::kCorticalExcess));
+      xa.body.push_back(Ellipsoid(p + Vec3{0, 0, dir * 14 * mm}, {cw * 0.55, cw * 0.55, 7.5 * mm}, mu::kCorticalExcess * 0.8f));
     }
   }
 }
@@ -432,9 +437,12 @@ void AddHead(const PatientLayout& L, Jitter& j, XrayAnatomy& xa) {
   if (!xa.head) return;
   // neck and head tissue
   const double zn = L.z_arch + 60 * mm, zh = L.z_arch + 280 * mm;
+  // (where the neck runs into the head their lens-shaped overlap is taken out once, or it would
+  // count its tissue twice)
   xa.body.push_back(Ellipsoid({0, 10 * mm, zn + 80 * mm}, {58 * mm, 62 * mm, 95 * mm}, mu::kSoftTissue));
+  xa.body.push_back(Ellipsoid({0, 5 * mm, zn + 152 * mm}, {40 * mm, 45 * mm, 24 * mm}, -mu::kSoftTissue));
   xa.body.push_back(Ellipsoid({0, -5 * mm, zh}, {78 * mm, 98 * mm, 92 * mm}, mu::kSoftTissue));
-  xa.body.push_back(Ellipsoid({0, -75 * mm, zh - 70 * mm}, {50 * mm, 45 * mm, 40 * mm}, mu::kSoftTissue * 0.9f));  // the face
+  xa.body.push_back(Ellipsoid({0, -65 * mm, zh - 108 * mm}, {48 * mm, 40 * mm, 28 * mm}, mu::kSoftTissue));  // chin and floor of mouth
   const Vec3 c{0, -5 * mm, zh};
   AddSkull(c, j, xa);
   AddJawAndTeeth(c, j, xa);

@@ -187,12 +187,22 @@ TEST_F(CoronaryInjection, BolusFrontMovesAlongTheTree) {
   simtest::RecordFigures("lad_bolus_front", "0.25 s into the shot: LAD proximal %.1f, distal %.1f grey levels darker than beside them\n", prox, dist);
 }
 
-// the 5F JL4's unbraided radiopaque tip shows darker than its polymer shaft 40 mm back (contrast
-// against a ring 9 px round each, before the shot: the tip in the left main ostium)
+// the 5F JL4's unbraided radiopaque tip shows darker than its polymer shaft 40 mm back (before
+// the shot, the tip in the left main ostium): each measured as the darkening the instruments
+// add there (noise-free, the frame without them less the frame with them, 3 x 3 px), so the
+// patient's bone edges under either point do not enter the comparison
 TEST_F(CoronaryInjection, CatheterShaftFainterThanItsTip) {
-  const Image img = Grey(Draw(*before_));
+  ASSERT_TRUE(run_->world().Restore(*before_));
   const app::XrayView view = View();
   const sim::World& w = run_->world();
+  app::XrayFrame& frame = renderer_->frame();
+  app::FillXrayFrame(w, renderer_->anatomy(), frame);
+  app::XrayChain quiet;
+  renderer_->xray().Expose(frame, view, quiet);
+  const Image with{1024, 1024, renderer_->xray().ReadGrey()};
+  frame.devices.clear();
+  renderer_->xray().Expose(frame, view, quiet);
+  const Image without{1024, 1024, renderer_->xray().ReadGrey()};
   int cath = -1;
   double lead = 0;
   for (int k = 0; k < sim::kMaxInstruments; ++k) {
@@ -211,9 +221,9 @@ TEST_F(CoronaryInjection, CatheterShaftFainterThanItsTip) {
     return w.instrument(cath).tip;
   };
   const sim::DetectorPoint ct = app::DetectorPixel(view, along(1.5e-3)), cs = app::DetectorPixel(view, along(40e-3));
-  ASSERT_TRUE(img.Inside(ct.px, ct.py, 16) && img.Inside(cs.px, cs.py, 16));
-  const double tip_dark = img.Ring(ct.px, ct.py, 9) - img.Box(ct.px, ct.py, 1);
-  const double shaft_dark = img.Ring(cs.px, cs.py, 9) - img.Box(cs.px, cs.py, 1);
+  ASSERT_TRUE(with.Inside(ct.px, ct.py, 16) && with.Inside(cs.px, cs.py, 16));
+  const double tip_dark = without.Box(ct.px, ct.py, 1) - with.Box(ct.px, ct.py, 1);
+  const double shaft_dark = without.Box(cs.px, cs.py, 1) - with.Box(cs.px, cs.py, 1);
   simtest::RecordFigures("catheter_tip_shaft", "5F catheter: tip %.1f, shaft %.1f grey levels darker than round them\n", tip_dark, shaft_dark);
   EXPECT_GT(tip_dark, shaft_dark + 8.0);
   EXPECT_GT(shaft_dark, 0.0) << "the shaft is still visible, faintly";
@@ -337,7 +347,10 @@ TEST_F(CoronaryInjection, DsaRemovesSpineAndRibsKeepsVessels) {
   EXPECT_GT(CentrelineDarkening(d, View(), a, SegmentIndex(a, "LAD proximal")), 25.0);
 }
 
-// quantum noise: the log image's deviation from the noise-free one falls as 1/sqrt(dose per pulse)
+// quantum noise: the log image's deviation from the noise-free one falls as 1/sqrt(dose per pulse),
+// over the pixels where even the quarter dose leaves >= 20 quanta (Poisson's Gaussian regime: the
+// spine seen LAO 30 CRA 20 reaches line integrals near 8, where a quarter dose leaves under one
+// quantum and the detector's floor, not the dose, sets the noise)
 TEST_F(CoronaryInjection, NoiseFallsWithDosePerPulse) {
   ASSERT_TRUE(run_->world().Restore(*during_));
   app::XrayFrame& frame = renderer_->frame();
@@ -354,8 +367,14 @@ TEST_F(CoronaryInjection, NoiseFallsWithDosePerPulse) {
     renderer_->xray().Expose(frame, view, chain);
     const std::vector<float> noisy = renderer_->xray().ReadLog();
     double s2 = 0;
-    for (size_t i = 0; i < clean.size(); ++i) s2 += double(noisy[i] - clean[i]) * (noisy[i] - clean[i]);
-    sigma.push_back(std::sqrt(s2 / clean.size()));
+    size_t n = 0;
+    for (size_t i = 0; i < clean.size(); ++i) {
+      if (0.25 * q * std::exp(-double(clean[i])) < 20) continue;
+      s2 += double(noisy[i] - clean[i]) * (noisy[i] - clean[i]);
+      ++n;
+    }
+    ASSERT_GT(n, clean.size() / 2) << "most of the image is out of the detector's floor";
+    sigma.push_back(std::sqrt(s2 / n));
   }
   EXPECT_GT(sigma[0], sigma[1]);
   EXPECT_GT(sigma[1], sigma[2]);
