@@ -2,6 +2,9 @@
 # screens, renderers, platform: GLFW window or OSMesa offscreen), so the app tests link it;
 # irsim: main.cpp on top of it.
 find_package(glfw3 REQUIRED)
+# NIfTI CT volumes (content/ct_volume.cpp): Debian's libnifti2-dev, the format's reference library
+find_path(NIFTI_INCLUDE_DIR nifti2_io.h PATH_SUFFIXES nifti REQUIRED)
+find_library(NIFTI2_LIBRARY nifti2 REQUIRED)
 set(IMGUI_BACKENDS /usr/share/doc/libimgui-dev/examples/backends)
 file(GLOB APP_SOURCES CONFIGURE_DEPENDS cli/*.cpp content/*.cpp run/*.cpp session/*.cpp render/*.cpp platform/*.cpp ui/*.cpp ui/screens/*.cpp
                               realtime/*.cpp haptic/*.cpp input/*.cpp)
@@ -14,9 +17,9 @@ set_source_files_properties(${IMGUI_BACKENDS}/imgui_impl_opengl3.cpp PROPERTIES
 set_source_files_properties(${IMGUI_BACKENDS}/imgui_impl_glfw.cpp PROPERTIES
   COMPILE_DEFINITIONS GLFW_INCLUDE_NONE COMPILE_OPTIONS "-w")
 target_include_directories(irsim_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
-                                     PRIVATE /usr/include/stb /usr/include/imgui /usr/include/imgui/backends)
+                                     PRIVATE /usr/include/stb /usr/include/imgui /usr/include/imgui/backends ${NIFTI_INCLUDE_DIR})
 target_link_libraries(irsim_app PUBLIC irsim_curricula irsim_assessment irsim_sim
-                                PRIVATE imgui stb glfw OSMesa nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+                                PRIVATE imgui stb glfw OSMesa nlohmann_json::nlohmann_json ${NIFTI2_LIBRARY} ${CMAKE_DL_LIBS})
 # the build id a replay record carries: the version and the source commit at configure time
 execute_process(COMMAND git -C ${CMAKE_SOURCE_DIR} rev-parse --short=12 HEAD OUTPUT_VARIABLE IRSIM_GIT_COMMIT
                 OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)

@@ -6,7 +6,7 @@ IRSIM_PACKAGES=(
   build-essential cmake pkg-config ccache
   libeigen3-dev libfcl-dev libsqlite3-dev nlohmann-json3-dev libstb-dev
   libimgui-dev libglfw3-dev libosmesa6-dev libgl-dev
-  libsodium-dev libcairo2-dev zlib1g-dev
+  libsodium-dev libcairo2-dev zlib1g-dev libnifti2-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   admesh xvfb
 )

@@ -7,6 +7,7 @@
 #include <cstdlib>
 
 #include "content/content.h"
+#include "render/drr.h"
 #include "sim/script.h"
 
 namespace app {
@@ -197,6 +198,19 @@ int RunCli(const std::vector<std::string>& args, Io& io) {
     return 1;
   }
   return code;
+}
+
+void CtOptions(Args& args, CtSetup* out) {
+  *out = CtSetup{};
+  out->file = args.Option("--ct", "");
+  out->frame = args.Option("--ct-frame", "");
+  const std::string iodine = args.Option("--ct-iodine", "");
+  out->iodine_hu = args.Number("--ct-iodine-hu", 150, -1000, kIodineMaxHu - 1);
+  if (args.failed()) return;
+  if (out->file.empty() && (!out->frame.empty() || !iodine.empty() || args.HasOption("--ct-iodine-hu")))
+    return args.Fail("--ct-frame, --ct-iodine and --ct-iodine-hu need --ct FILE.nii.gz");
+  if (!iodine.empty() && !ParseCtIodine(iodine, &out->iodine))
+    return args.Fail("--ct-iodine must be keep or remove, not '" + iodine + "'");
 }
 
 }  // namespace app

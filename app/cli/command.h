@@ -63,6 +63,17 @@ class Args {
   std::ostream* err_;
 };
 
+struct CtSetup;
+/// The CT behind the anatomy (render/drr.h): --ct FILE.nii[.gz] [--ct-frame TRANSFORM]
+/// [--ct-iodine keep|remove] [--ct-iodine-hu HU]; the others without --ct are an error.
+void CtOptions(Args& args, CtSetup* out);
+/// The help lines for them (a literal, for the commands' help texts).
+#define IRSIM_CT_OPTIONS_HELP                                                                                  \
+  "--ct FILE.nii[.gz]: the patient is that CT's digitally reconstructed radiograph, not the procedural\n"      \
+  "one (docs/ct.md); --ct-frame lps|ras|TRANSFORM.json maps the CT's patient frame onto the anatomy's\n"      \
+  "(default: the CT's contrast-filled heart on the anatomy's aortic root); --ct-iodine keep|remove the\n"     \
+  "CT's own contrast (remove: voxels from --ct-iodine-hu HU, default 150, up to 699 HU become blood).\n"
+
 using CommandFn = int (*)(Args& args, Io& io);
 
 struct Command {

@@ -122,6 +122,8 @@ int Run(Args& args, Io& io) {
   const double seed = args.Number("--seed", 1);
   const std::string out = args.Option("--out", "");
   const double dose_scale = args.Number("--dose-scale", 1);
+  CtSetup ct;
+  CtOptions(args, &ct);
   std::vector<sim::Vec3> points;
   for (std::string p = args.Option("--project", ""); !p.empty() && !args.failed(); p = args.Option("--project", "")) {
     sim::Vec3 v;
@@ -173,7 +175,7 @@ int Run(Args& args, Io& io) {
     Print(io.err, "irsim render: %s\n", ctx.error().message.c_str());
     return 1;
   }
-  auto fr = FrameRenderer::Create(*anat, uint32_t(seed));
+  auto fr = FrameRenderer::Create(*anat, uint32_t(seed), ct);
   if (!fr) {
     Print(io.err, "irsim render: %s\n", fr.error().message.c_str());
     return 1;
@@ -194,6 +196,7 @@ int Run(Args& args, Io& io) {
     Print(io.err, "irsim render: cannot write %s\n", out.c_str());
     return 1;
   }
+  if (!ct.empty()) Print(io.err, "irsim render: CT %s: %s\n", ct.file.c_str(), fr.value()->ct_placement().c_str());
   if (points.empty())
     Print(io.out, "wrote %s (%dx%d, %s, t = %.3f s)\n", out.c_str(), width, height, view_s.c_str(), world->time());
   return 0;
@@ -204,7 +207,8 @@ int Run(Args& args, Io& io) {
 extern const Command kRenderCommand = {
     "render", "draw one frame (fluoroscopy, DSA or 3D) of a scripted run to a PNG",
     "usage: irsim render --anatomy NAME[:PRESET] [--script FILE --at SECONDS] [--view fluoro|dsa|3d]\n"
-    "                    [--carm \"LAO 30 CRA 20\"] [--size WxH] [--seed N] [--dose-scale F] --out FILE.png\n"
+    "                    [--carm \"LAO 30 CRA 20\"] [--size WxH] [--seed N] [--dose-scale F]\n"
+    "                    [--ct FILE.nii.gz [--ct-frame T] [--ct-iodine keep|remove] [--ct-iodine-hu HU]] --out FILE.png\n"
     "       irsim render --anatomy NAME[:PRESET] [...] --project X,Y,Z [--project X,Y,Z ...]\n\n"
     "Runs the script headless to SECONDS and draws the frame of that state with the C-arm then in\n"
     "force (--carm overrides it: LAO/RAO and CRA/CAU in degrees, or AP). Without --script: the\n"
@@ -214,6 +218,7 @@ extern const Command kRenderCommand = {
     "side), --seed default 1 (noise and the procedural patient), --dose-scale F times the dose per pulse\n"
     "(0.1..100; the noise falls as 1/sqrt(F)). --project prints, as JSON, the pixel\n"
     "column and row (from the top left, pixel centres at .5) where each point (patient mm) lands.\n"
+    IRSIM_CT_OPTIONS_HELP
     "Exit: 0 done, 1 the run, the GL context (\"no OpenGL context\") or the file failed, 2 bad arguments.\n",
     Run};
 

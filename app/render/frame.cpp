@@ -70,8 +70,14 @@ XrayView WorldView(const sim::World& world, const std::optional<sim::CarmPose>& 
   return v;
 }
 
-sim::Result<std::unique_ptr<FrameRenderer>> FrameRenderer::Create(const sim::Anatomy& anatomy, uint32_t seed) {
+sim::Result<std::unique_ptr<FrameRenderer>> FrameRenderer::Create(const sim::Anatomy& anatomy, uint32_t seed,
+                                                                  const CtSetup& ct) {
   std::unique_ptr<FrameRenderer> r(new FrameRenderer());
+  if (!ct.empty()) {
+    auto vol = DrrVolume::Load(ct, anatomy, &r->ct_placement_);
+    if (!vol) return vol.error();
+    r->drr_ = std::make_unique<DrrWorker>(std::move(vol.value()));
+  }
   auto x = XrayRenderer::Create();
   if (!x) return x.error();
   auto v = View3dRenderer::Create();
@@ -102,6 +108,7 @@ sim::Result<Picture> FrameRenderer::Render(const sim::World& world, const FrameR
   const sim::Imaging& im = world.procedure().imaging();
   const sim::ImagingState& st = im.state();
   const sim::CarmPose pose = req.carm ? *req.carm : st.carm;
+  UpdatePatient(view, true);
   XrayChain chain;
   chain.seed = req.seed;
   chain.frame = uint32_t(st.fluoro_pulses + st.cine_frames);
@@ -128,6 +135,20 @@ sim::Result<Picture> FrameRenderer::Render(const sim::World& world, const FrameR
   pic.channels = 1;
   pic.pixels = xray_->ReadGrey();
   return pic;
+}
+
+void FrameRenderer::UpdatePatient(const XrayView& view, bool wait) {
+  if (!drr_) return;
+  std::shared_ptr<const DrrImage> img;
+  if (wait) {
+    img = drr_->Wait(view);
+  } else {
+    drr_->Request(view);
+    img = drr_->Latest();
+  }
+  if (!img || img == drr_shown_) return;
+  drr_shown_ = img;
+  xray_->SetPatientPaths(img->soft.data(), img->bone.data(), img->width, img->height, kDrrMuSoft, kDrrMuBone);
 }
 
 bool FrameRenderer::Pulse(const sim::World& world, const FrameRequest& req) {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "render/drr.h"
 #include "render/view3d.h"
 #include "render/xray_renderer.h"
 #include "render/xray_scene.h"
@@ -44,7 +45,9 @@ XrayView WorldView(const sim::World& world, const std::optional<sim::CarmPose>& 
 /// The renderers for one anatomy. Needs a current GL 3.3 context.
 class FrameRenderer {
  public:
-  static sim::Result<std::unique_ptr<FrameRenderer>> Create(const sim::Anatomy& anatomy, uint32_t seed);
+  /// With `ct` (not empty): the patient is that CT's DRR (render/drr.h) instead of the procedural one.
+  static sim::Result<std::unique_ptr<FrameRenderer>> Create(const sim::Anatomy& anatomy, uint32_t seed,
+                                                            const CtSetup& ct = {});
   /// The picture of the World now. DSA: a mask exposed from the same state without contrast,
   /// then the live frame, subtracted.
   sim::Result<Picture> Render(const sim::World& world, const FrameRequest& req);
@@ -57,6 +60,12 @@ class FrameRenderer {
   View3dRenderer& view3d() { return *view3d_; }
   const XrayAnatomy& anatomy() const { return anatomy_; }
   XrayFrame& frame() { return frame_; }
+  /// With a CT: the DRR for `view` into the X-ray renderer before an exposure. `wait`: its
+  /// full-size image now (headless); else the worker's newest (coarse while the C-arm moves).
+  void UpdatePatient(const XrayView& view, bool wait);
+  /// How the CT was placed (empty without one).
+  const std::string& ct_placement() const { return ct_placement_; }
+  DrrWorker* drr() { return drr_.get(); }
 
  private:
   FrameRenderer() = default;
@@ -65,6 +74,9 @@ class FrameRenderer {
   std::unique_ptr<XrayRenderer> xray_;
   std::unique_ptr<View3dRenderer> view3d_;
   int64_t last_pulse_ = -1;
+  std::unique_ptr<DrrWorker> drr_;
+  std::shared_ptr<const DrrImage> drr_shown_;
+  std::string ct_placement_;
 };
 
 /// An offscreen GL 3.3 core context (OSMesa), or the reason there is none.

@@ -77,6 +77,9 @@ struct XrayRenderer::Impl {
   GLuint cube = 0, empty_vao = 0;
   Batch vessels, bone, body, devices, blobs;
   gl::Target bg, line, log, mask, road, grey;
+  GLuint paths_tex = 0;               // a CT's DRR path lengths (RG: soft, bone), or 1 x 1 zero
+  float paths_mu[2] = {0, 0};         // their mu (0: no CT, the procedural patient)
+  std::vector<float> paths_sample;    // the DRR's line integrals, for the automatic window
   int out_w = 0, out_h = 0;  // the picture's size
   XrayView bg_view;
   bool bg_valid = false, anatomy_set = false, has_mask = false, has_road = false;
@@ -93,6 +96,7 @@ struct XrayRenderer::Impl {
       gl::DeleteBuffers(2, bufs);
     }
     if (cube) gl::DeleteBuffers(1, &cube);
+    if (paths_tex) gl::DeleteTextures(1, &paths_tex);
     if (empty_vao) gl::DeleteVertexArrays(1, &empty_vao);
     for (GLuint p : {tube_prog, ell_prog, detect_prog, display_prog, dsa_prog})
       if (p) gl::DeleteProgram(p);
@@ -204,16 +208,20 @@ struct XrayRenderer::Impl {
     bg.Bind();
     gl::ClearColor(0, 0, 0, 0);
     gl::Clear(GL_COLOR_BUFFER_BIT);
-    Additive();
-    SetCommon(ell_prog, half, 0);
-    Draw(body);
-    SetCommon(tube_prog, half, 0);
-    Draw(bone);
-    std::vector<float> px(size_t(half.width) * half.height);
-    gl::PixelStorei(GL_PACK_ALIGNMENT, 4);
-    gl::ReadPixels(0, 0, half.width, half.height, GL_RED, GL_FLOAT, px.data());
     std::vector<float> sample;
-    for (size_t i = 0; i < px.size(); i += 7) sample.push_back(px[i]);
+    if (paths_mu[0] > 0) {
+      sample = paths_sample;  // a CT's DRR is the patient: nothing procedural drawn
+    } else {
+      Additive();
+      SetCommon(ell_prog, half, 0);
+      Draw(body);
+      SetCommon(tube_prog, half, 0);
+      Draw(bone);
+      std::vector<float> px(size_t(half.width) * half.height);
+      gl::PixelStorei(GL_PACK_ALIGNMENT, 4);
+      gl::ReadPixels(0, 0, half.width, half.height, GL_RED, GL_FLOAT, px.data());
+      for (size_t i = 0; i < px.size(); i += 7) sample.push_back(px[i]);
+    }
     std::sort(sample.begin(), sample.end());
     // the middle 90 % of the patient's range plus room above it for contrast and instruments
     // (the lung fields may clip light, as on a cath-lab monitor)
@@ -249,6 +257,10 @@ struct XrayRenderer::Impl {
     gl::BindTexture(GL_TEXTURE_2D, line.tex);
     gl::Uniform1i(gl::GetUniformLocation(detect_prog, "u_bg"), 0);
     gl::Uniform1i(gl::GetUniformLocation(detect_prog, "u_line"), 1);
+    gl::ActiveTexture(GL_TEXTURE2);
+    gl::BindTexture(GL_TEXTURE_2D, paths_tex);
+    gl::Uniform1i(gl::GetUniformLocation(detect_prog, "u_paths"), 2);
+    gl::Uniform2f(gl::GetUniformLocation(detect_prog, "u_paths_mu"), paths_mu[0], paths_mu[1]);
     gl::Uniform1f(gl::GetUniformLocation(detect_prog, "u_iodine"), iodine);
     gl::Uniform1f(gl::GetUniformLocation(detect_prog, "u_quanta"), float(c.quanta));
     gl::Uniform1ui(gl::GetUniformLocation(detect_prog, "u_key"), Hash(c.frame + Hash(c.seed)));
@@ -336,6 +348,7 @@ sim::Result<std::unique_ptr<XrayRenderer>> XrayRenderer::Create() {
   m.MakeBatch(m.devices, true, false);
   m.MakeBatch(m.body, false, false);
   m.MakeBatch(m.blobs, false, false);
+  r->SetPatientPaths(nullptr, nullptr, 0, 0, 0, 0);
   return r;
 }
 
@@ -351,6 +364,29 @@ void XrayRenderer::SetAnatomy(const XrayAnatomy& a) {
   Impl::Upload(m.body, a.body);
   m.bg_valid = false;
   m.anatomy_set = true;
+}
+
+void XrayRenderer::SetPatientPaths(const float* soft, const float* bone, int w, int h, float mu_soft, float mu_bone) {
+  Impl& m = *impl_;
+  const bool ct = soft && bone && w > 0 && h > 0;
+  std::vector<float> rg(ct ? size_t(w) * h * 2 : 2, 0.0f);
+  m.paths_sample.clear();
+  if (ct)
+    for (size_t i = 0; i < size_t(w) * h; ++i) {
+      rg[2 * i] = soft[i];
+      rg[2 * i + 1] = bone[i];
+      if (i % 7 == 0) m.paths_sample.push_back(mu_soft * soft[i] + mu_bone * bone[i]);
+    }
+  if (!m.paths_tex) gl::GenTextures(1, &m.paths_tex);
+  gl::BindTexture(GL_TEXTURE_2D, m.paths_tex);
+  gl::TexImage2D(GL_TEXTURE_2D, 0, GL_RG32F, ct ? w : 1, ct ? h : 1, 0, GL_RG, GL_FLOAT, rg.data());
+  gl::TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  gl::TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  gl::TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  gl::TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  m.paths_mu[0] = ct ? mu_soft : 0;
+  m.paths_mu[1] = ct ? mu_bone : 0;
+  m.bg_valid = false;
 }
 
 namespace {

@@ -80,6 +80,10 @@ class XrayRenderer {
 
   /// The anatomy's lumen pieces and patient (uploaded once; the background is redrawn lazily).
   void SetAnatomy(const XrayAnatomy& anatomy);
+  /// A CT's DRR instead of the procedural patient (render/drr.h): soft- and bone-equivalent path
+  /// lengths (unit: m) per pixel, rows bottom first, over the same field as the exposures (any
+  /// size: sampled bilinear); mu_soft and mu_bone (1/m) weigh them. Null: the procedural patient.
+  void SetPatientPaths(const float* soft, const float* bone, int width, int height, float mu_soft, float mu_bone);
   /// One pulse: line integrals of `frame`, the chain, into texture().
   void Expose(const XrayFrame& frame, const XrayView& view, const XrayChain& chain);
   /// A DSA mask pulse: the same, without the iodine, kept as the mask that Dsa subtracts.

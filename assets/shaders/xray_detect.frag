@@ -4,6 +4,8 @@
 // the log transform back to line integrals. Collimator blades stop the beam outside the field.
 uniform sampler2D u_bg;     // R: background line integral, at half the size (interpolated)
 uniform sampler2D u_line;   // R: instruments, G: iodine
+uniform sampler2D u_paths;  // a CT's DRR: R soft-tissue, G bone-equivalent path length (m)
+uniform vec2 u_paths_mu;    // their mu (1/m); 0 without a CT
 uniform float u_iodine;     // weight of the iodine channel (0 for a mask without contrast)
 uniform float u_quanta;     // quanta per pixel per pulse with no patient; 0: no noise
 uniform uint u_key;        // Hash(frame + Hash(seed)), once per pulse
@@ -20,7 +22,8 @@ uint Hash(uint x) {  // lowbias32 (C. Wellons)
 void main() {
   ivec2 p = ivec2(gl_FragCoord.xy);
   vec2 line = texelFetch(u_line, p, 0).rg;
-  float L = texture(u_bg, gl_FragCoord.xy / u_size).r + line.r + u_iodine * line.g;
+  float L = texture(u_bg, gl_FragCoord.xy / u_size).r + line.r + u_iodine * line.g +
+            dot(u_paths_mu, texture(u_paths, gl_FragCoord.xy / u_size).rg);
   vec2 off = abs(gl_FragCoord.xy - u_centre);
   if (off.x > u_open.x || off.y > u_open.y) L += 12.0;  // lead blades
   if (u_quanta > 0.0) {

@@ -1,0 +1,368 @@
+#include "render/drr.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sim/procedure.h"
+
+namespace app {
+
+using sim::Vec3;
+
+bool ParseCtIodine(const std::string& s, CtIodine* out) {
+  if (s == "keep") *out = CtIodine::Keep;
+  else if (s == "remove") *out = CtIodine::Remove;
+  else return false;
+  return true;
+}
+
+namespace {
+
+// 3x4 affine helpers (rows: x, y, z; last column: translation)
+using Affine = double[3][4];
+
+void Compose(const Affine a, const Affine b, Affine out) {  // out = a after b
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) {
+      double s = c == 3 ? a[r][3] : 0;
+      for (int k = 0; k < 3; ++k) s += a[r][k] * b[k][c];
+      out[r][c] = s;
+    }
+}
+
+void Invert(const Affine a, Affine out) {
+  const double det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
+                     a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+  double inv[3][3];
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      // cofactor of a[c][r]
+      const int r1 = (c + 1) % 3, r2 = (c + 2) % 3, c1 = (r + 1) % 3, c2 = (r + 2) % 3;
+      inv[r][c] = (a[r1][c1] * a[r2][c2] - a[r1][c2] * a[r2][c1]) / det;
+    }
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) out[r][c] = inv[r][c];
+    out[r][3] = -(inv[r][0] * a[0][3] + inv[r][1] * a[1][3] + inv[r][2] * a[2][3]);
+  }
+}
+
+Vec3 Apply(const Affine m, const Vec3& p) {
+  return {m[0][0] * p.x + m[0][1] * p.y + m[0][2] * p.z + m[0][3], m[1][0] * p.x + m[1][1] * p.y + m[1][2] * p.z + m[1][3],
+          m[2][0] * p.x + m[2][1] * p.y + m[2][2] * p.z + m[2][3]};
+}
+Vec3 ApplyLinear(const Affine m, const Vec3& d) {
+  return {m[0][0] * d.x + m[0][1] * d.y + m[0][2] * d.z, m[1][0] * d.x + m[1][1] * d.y + m[1][2] * d.z,
+          m[2][0] * d.x + m[2][1] * d.y + m[2][2] * d.z};
+}
+
+// every 2 x 2 x 2 block averaged (the last odd plane dropped); voxel index 0 of the half grid is
+// the centre of full voxels 0 and 1, so its affine is the full one at 2 i + 0.5
+CtVolume Halve(const CtVolume& f) {
+  CtVolume h;
+  h.nx = std::max(2, f.nx / 2);
+  h.ny = std::max(2, f.ny / 2);
+  h.nz = std::max(2, f.nz / 2);
+  h.hu.resize(size_t(h.nx) * h.ny * h.nz);
+  for (int k = 0; k < h.nz; ++k)
+    for (int j = 0; j < h.ny; ++j)
+      for (int i = 0; i < h.nx; ++i) {
+        int sum = 0, n = 0;
+        for (int dk = 0; dk < 2; ++dk)
+          for (int dj = 0; dj < 2; ++dj)
+            for (int di = 0; di < 2; ++di) {
+              const int a = std::min(2 * i + di, f.nx - 1), b = std::min(2 * j + dj, f.ny - 1), c = std::min(2 * k + dk, f.nz - 1);
+              sum += f.At(a, b, c);
+              ++n;
+            }
+        h.hu[(size_t(k) * h.ny + j) * h.nx + i] = int16_t(sum / n);
+      }
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) h.ijk_to_lps[r][c] = 2 * f.ijk_to_lps[r][c];
+    h.ijk_to_lps[r][3] = f.ijk_to_lps[r][3] + 0.5 * (f.ijk_to_lps[r][0] + f.ijk_to_lps[r][1] + f.ijk_to_lps[r][2]);
+  }
+  h.path = f.path;
+  h.affine = f.affine;
+  return h;
+}
+
+// The CT's own enhanced blood pool (heart chambers, aortic root, great vessels): the centroid of
+// 150-600 HU voxels in the central half of the grid across (bone's cortex is denser; the
+// cancellous spine in range is a small share of the mediastinum's blood). CT patient frame, m.
+bool EnhancedBloodCentroid(const CtVolume& ct, Vec3* out) {
+  double si = 0, sj = 0, sk = 0;
+  int64_t n = 0;
+  for (int k = 0; k < ct.nz; ++k)
+    for (int j = ct.ny / 4; j < ct.ny * 3 / 4; ++j)
+      for (int i = ct.nx / 4; i < ct.nx * 3 / 4; ++i) {
+        const int h = ct.At(i, j, k);
+        if (h < 150 || h > 600) continue;
+        si += i;
+        sj += j;
+        sk += k;
+        ++n;
+      }
+  // fewer than ~20 mL of it: an unenhanced scan
+  const Vec3 sp = ct.Spacing();
+  if (double(n) * sp.x * sp.y * sp.z < 20e-6) return false;
+  *out = ct.ToPatient(si / n, sj / n, sk / n);
+  return true;
+}
+
+// The anatomy's aortic root end (where the coronaries leave), as the procedural patient places
+// its heart (render/xray_scene.cpp LayOutPatient)
+bool AorticRoot(const sim::Anatomy& anatomy, Vec3* out) {
+  const auto& tree = anatomy.tree();
+  for (size_t i = 0; i < tree.segments.size(); ++i)
+    if (tree.segments[i].name == "aortic root" && !anatomy.segments()[i].centerline.empty()) {
+      *out = anatomy.segments()[i].centerline.back();
+      return true;
+    }
+  return false;
+}
+
+void SetLevel(DrrVolume::Level& L, CtVolume ct, const sim::FrameTransform& t) {
+  L.ct = std::move(ct);
+  Affine tr, m;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) tr[r][c] = t.m[r][c];
+  Compose(tr, L.ct.ijk_to_lps, m);
+  Invert(m, L.to_index);
+  const Vec3 sp = L.ct.Spacing();
+  L.step = std::min({sp.x, sp.y, sp.z});
+}
+
+}  // namespace
+
+std::shared_ptr<const DrrVolume> DrrVolume::Make(CtVolume ct, const sim::FrameTransform& to_trainer, CtIodine iodine,
+                                                 double iodine_hu) {
+  auto v = std::make_shared<DrrVolume>();
+  if (iodine == CtIodine::Remove)
+    for (int16_t& h : ct.hu)
+      if (h >= iodine_hu && h < kIodineMaxHu) h = int16_t(kBloodHu);
+  Vec3 c;
+  v->anchor_ = to_trainer.Apply(EnhancedBloodCentroid(ct, &c) ? c : ct.Centre());
+  CtVolume half = Halve(ct);
+  SetLevel(v->full_, std::move(ct), to_trainer);
+  SetLevel(v->half_, std::move(half), to_trainer);
+  return v;
+}
+
+sim::Result<std::shared_ptr<const DrrVolume>> DrrVolume::Load(const CtSetup& s, const sim::Anatomy& anatomy,
+                                                              std::string* placement) {
+  if (!(s.iodine_hu >= -1000 && s.iodine_hu < kIodineMaxHu))
+    return sim::MakeError(sim::ErrorCode::InvalidArgument,
+                          "the CT iodine threshold must be in -1000..699 HU (below the bone kept at 700), not " +
+                              std::to_string(s.iodine_hu));
+  auto ct = LoadCtVolume(s.file);
+  if (!ct) return ct.error();
+  sim::FrameTransform t;
+  std::string note;
+  if (!s.frame.empty()) {
+    auto f = sim::LoadFrameTransform(s.frame);
+    if (!f) return sim::MakeError(f.error().code, "--ct-frame: " + f.error().message);
+    t = f.value();
+    note = "the CT placed by " + s.frame;
+  } else {
+    // found on the CT before the iodine option takes the enhanced blood away
+    Vec3 from, to;
+    const bool blood = EnhancedBloodCentroid(ct.value(), &from);
+    if (!blood) from = ct->Centre();
+    const bool root = blood && AorticRoot(anatomy, &to);
+    if (!root) to = sim::ProcedureCentre(anatomy);
+    t.m[0][3] = to.x - from.x;
+    t.m[1][3] = to.y - from.y;
+    t.m[2][3] = to.z - from.z;
+    t.name = "automatic";
+    note = root ? "the CT's enhanced heart and aortic root (150-600 HU centroid) on the anatomy's aortic root"
+                : "the CT's grid centre on the anatomy's procedure centre";
+  }
+  if (placement) *placement = note;
+  return Make(std::move(ct.value()), t, s.iodine, s.iodine_hu);
+}
+
+bool SamePose(const XrayView& a, const XrayView& b) {
+  const sim::CarmFrame &f = a.frame, &g = b.frame;
+  return f.source == g.source && f.u == g.u && f.v == g.v && f.d == g.d && f.sid == g.sid && f.field == g.field &&
+         f.detector == g.detector;
+}
+
+namespace {
+
+// One ray's soft and bone path lengths (unit: m) through the level: clipped to the grid's box in
+// index space, sampled every `step` metres, trilinear.
+inline void MarchRay(const DrrVolume::Level& L, const Vec3& o, const Vec3& d, float* soft, float* bone) {
+  const CtVolume& ct = L.ct;
+  const double lo[3] = {0, 0, 0}, hi[3] = {ct.nx - 1.0, ct.ny - 1.0, ct.nz - 1.0};
+  const double oo[3] = {o.x, o.y, o.z}, dd[3] = {d.x, d.y, d.z};
+  double t0 = 0, t1 = 10;  // metres along the ray from the source
+  for (int a = 0; a < 3; ++a) {
+    if (std::fabs(dd[a]) < 1e-12) {
+      if (oo[a] < lo[a] || oo[a] > hi[a]) return;
+      continue;
+    }
+    double ta = (lo[a] - oo[a]) / dd[a], tb = (hi[a] - oo[a]) / dd[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  if (t1 <= t0) return;
+  const double step = L.step;
+  const int n = int((t1 - t0) / step);
+  const int16_t* hu = ct.hu.data();
+  const int sx = 1, sy = ct.nx, sz = ct.nx * ct.ny;
+  float x = float(oo[0] + dd[0] * (t0 + 0.5 * step)), y = float(oo[1] + dd[1] * (t0 + 0.5 * step)),
+        z = float(oo[2] + dd[2] * (t0 + 0.5 * step));
+  const float dx = float(dd[0] * step), dy = float(dd[1] * step), dz = float(dd[2] * step);
+  const int mx = ct.nx - 2, my = ct.ny - 2, mz = ct.nz - 2;
+  float acc_soft = 0, acc_bone = 0;
+  for (int s = 0; s < n; ++s, x += dx, y += dy, z += dz) {
+    const int i = std::clamp(int(x), 0, mx), j = std::clamp(int(y), 0, my), k = std::clamp(int(z), 0, mz);
+    const float fx = x - i, fy = y - j, fz = z - k;
+    const int16_t* p = hu + i * sx + j * sy + size_t(k) * sz;
+    const float c00 = p[0] + fx * (p[1] - p[0]), c10 = p[sy] + fx * (p[sy + 1] - p[sy]);
+    const float c01 = p[sz] + fx * (p[sz + 1] - p[sz]), c11 = p[sz + sy] + fx * (p[sz + sy + 1] - p[sz + sy]);
+    const float c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
+    const float h = c0 + fz * (c1 - c0);
+    // the two-material split (see the header): soft density below 0 HU, a soft/bone mix above
+    acc_soft += h <= 0 ? std::max(0.0f, 1 + h * 1e-3f) : std::max(0.0f, 1 - h * float(1 / kCorticalHu));
+    acc_bone += std::max(0.0f, h) * float(1 / kCorticalHu);
+  }
+  *soft = float(acc_soft * step);
+  *bone = float(acc_bone * step);
+}
+
+}  // namespace
+
+bool ComputeDrr(const DrrVolume& volume, const XrayView& view, int width, int height, bool coarse, DrrImage& out,
+                const std::atomic<bool>* abort) {
+  const DrrVolume::Level& L = volume.level(coarse);
+  out.width = width;
+  out.height = height;
+  out.view = view;
+  out.soft.assign(size_t(width) * height, 0.0f);
+  out.bone.assign(out.soft.size(), 0.0f);
+  const sim::CarmFrame& f = view.frame;
+  const double pix = f.field / std::min(width, height);
+  const Vec3 src = Apply(L.to_index, f.source);
+  for (int y = 0; y < height; ++y) {
+    if (abort && abort->load(std::memory_order_relaxed)) return false;
+    for (int x = 0; x < width; ++x) {
+      const Vec3 p = f.detector + f.u * (pix * (x + 0.5 - 0.5 * width)) + f.v * (pix * (y + 0.5 - 0.5 * height));
+      const Vec3 dir = ApplyLinear(L.to_index, sim::Normalized(p - f.source));
+      const size_t i = size_t(y) * width + x;
+      MarchRay(L, src, dir, &out.soft[i], &out.bone[i]);
+    }
+  }
+  return true;
+}
+
+// [SECTION] the worker
+
+DrrWorker::DrrWorker(std::shared_ptr<const DrrVolume> volume, int moving_px, size_t cache_poses)
+    : volume_(std::move(volume)), moving_px_(moving_px), cache_poses_(std::max<size_t>(1, cache_poses)) {
+  thread_ = std::thread([this] { Loop(); });
+}
+
+DrrWorker::~DrrWorker() {
+  {
+    std::lock_guard<std::mutex> lk(mu_);
+    stop_ = true;
+    abort_ = true;
+  }
+  cv_.notify_all();
+  thread_.join();
+}
+
+void DrrWorker::Request(const XrayView& view) {
+  std::lock_guard<std::mutex> lk(mu_);
+  if (has_request_ && SamePose(view, wanted_) && view.width == wanted_.width && view.height == wanted_.height) return;
+  wanted_ = view;
+  has_request_ = true;
+  ++request_serial_;
+  abort_ = true;  // a full-size image of the old pose is not worth finishing
+  cv_.notify_all();
+}
+
+std::shared_ptr<const DrrImage> DrrWorker::Latest(uint64_t* serial) const {
+  std::lock_guard<std::mutex> lk(mu_);
+  if (serial) *serial = serial_;
+  return latest_;
+}
+
+std::shared_ptr<const DrrImage> DrrWorker::Cached(const XrayView& v) const {
+  for (const auto& img : cache_)
+    if (SamePose(img->view, v) && img->width == v.width && img->height == v.height) return img;
+  return nullptr;
+}
+
+void DrrWorker::Publish(std::shared_ptr<const DrrImage> img, bool full) {
+  if (full) {
+    cache_.push_front(img);
+    if (cache_.size() > cache_poses_) cache_.pop_back();
+  }
+  latest_ = std::move(img);
+  latest_full_ = full;
+  ++serial_;
+}
+
+std::shared_ptr<const DrrImage> DrrWorker::Wait(const XrayView& view) {
+  Request(view);
+  {
+    std::lock_guard<std::mutex> lk(mu_);
+    if (auto c = Cached(view)) {
+      if (latest_ != c) Publish(c, false);
+      return c;
+    }
+  }
+  // on the caller's thread: a headless render wants this one image now
+  auto img = std::make_shared<DrrImage>();
+  ComputeDrr(*volume_, view, view.width, view.height, false, *img);
+  std::lock_guard<std::mutex> lk(mu_);
+  if (!Cached(view)) Publish(img, true);
+  return img;
+}
+
+void DrrWorker::Loop() {
+  std::unique_lock<std::mutex> lk(mu_);
+  uint64_t handled = 0;
+  XrayView previewed;
+  bool have_previewed = false;
+  while (true) {
+    cv_.wait(lk, [&] { return stop_ || (has_request_ && request_serial_ != handled); });
+    if (stop_) return;
+    const XrayView v = wanted_;
+    const uint64_t rs = request_serial_;
+    if (auto c = Cached(v)) {
+      if (latest_ != c) Publish(c, true);
+      handled = rs;
+      continue;
+    }
+    // a pose not previewed yet: the coarse image first (the C-arm may be moving)
+    if (!have_previewed || !SamePose(previewed, v)) {
+      abort_ = false;
+      lk.unlock();
+      const double scale = double(moving_px_) / std::max(v.width, v.height);
+      const int w = std::max(16, int(std::lround(v.width * std::min(1.0, scale))));
+      const int h = std::max(16, int(std::lround(v.height * std::min(1.0, scale))));
+      auto img = std::make_shared<DrrImage>();
+      ComputeDrr(*volume_, v, w, h, true, *img);
+      lk.lock();
+      previewed = v;
+      have_previewed = true;
+      Publish(img, false);
+      if (request_serial_ != rs || stop_) continue;  // moved on: preview the new pose
+    }
+    // the pose held: the full-size image, abandoned if the C-arm moves again
+    abort_ = false;
+    lk.unlock();
+    auto img = std::make_shared<DrrImage>();
+    const bool done = ComputeDrr(*volume_, v, v.width, v.height, false, *img, &abort_);
+    lk.lock();
+    if (done && request_serial_ == rs) {
+      Publish(img, true);
+      handled = rs;
+    }
+  }
+}
+
+}  // namespace app
