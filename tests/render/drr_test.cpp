@@ -19,6 +19,7 @@
 #include "platform/backend.h"
 #include "render/drr.h"
 #include "render/frame.h"
+#include "render/projection.h"
 #include "scenarios.h"
 #include "sim/procedure.h"
 
@@ -190,6 +191,163 @@ TEST(CtVolume, RefusesWhatIsNotAPlacedVolume) {
 
   // every message names the file
   EXPECT_NE(Refusal(base + "unplaced.nii").find(base + "unplaced.nii"), std::string::npos);
+}
+
+// [SECTION] the DRR of the chest -------------------------------------------------------------------
+
+constexpr double kMm = 1e-3;
+
+// the rows of the image between two heights about the CT's centre
+void Rows(const app::DrrImage& img, const Vec3& c, double lo_mm, double hi_mm, int* y0, int* y1) {
+  int x;
+  PixelOf(img, c + Vec3{0, 0, hi_mm * kMm}, &x, y1);
+  PixelOf(img, c + Vec3{0, 0, lo_mm * kMm}, &x, y0);
+}
+
+// local maxima of a profile standing `prominence` above its own +-12-sample moving average
+int Bumps(const std::vector<double>& p, double prominence) {
+  int n = 0;
+  for (size_t i = 12; i + 12 < p.size(); ++i) {
+    double avg = 0;
+    for (size_t k = i - 12; k <= i + 12; ++k) avg += p[k];
+    avg /= 25;
+    if (p[i] >= p[i - 1] && p[i] > p[i + 1] && p[i] - avg > prominence) ++n;
+  }
+  return n;
+}
+
+TEST(DrrChest, ShowsThePatientsSpineRibsAndHeart) {
+  auto vol = Chest(app::CtIodine::Keep);
+  ASSERT_TRUE(vol);
+  app::DrrImage img;
+  ASSERT_TRUE(app::ComputeDrr(*vol, ChestView(*vol, 0, 0, 256), 256, 256, false, img));
+  const Vec3 c = vol->ct().Centre();
+  int xm, y, y0, y1;
+  PixelOf(img, c, &xm, &y);
+  const int px60 = int(60 * kMm / (img.view.frame.field / 256) * img.view.frame.sid / 0.75);  // 60 mm at the isocentre
+  // spine: a column of bone path at the midline over the thorax, >2.5x that 60 mm either side
+  Rows(img, c, -100, 100, &y0, &y1);
+  const double mid = std::max({Mean(img.bone, img, xm - 8, xm - 4, y0, y1), Mean(img.bone, img, xm - 3, xm + 3, y0, y1),
+                               Mean(img.bone, img, xm + 4, xm + 8, y0, y1)});
+  const double right = Mean(img.bone, img, xm - px60 - 3, xm - px60 + 3, y0, y1);
+  const double left = Mean(img.bone, img, xm + px60 - 3, xm + px60 + 3, y0, y1);
+  EXPECT_GT(mid, 2.5 * std::max(left, right)) << "midline " << mid << " m bone, 60 mm right " << right << ", left " << left;
+  EXPECT_GT(mid, 0.012) << "a thoracic vertebra is ~3 cm of bone";
+  // ribs: along a vertical line through each lung field the bone path rises and falls, rib by rib
+  Rows(img, c, -20, 130, &y0, &y1);
+  for (int side : {-1, 1}) {
+    int xs, ys;
+    PixelOf(img, c + Vec3{side * 85 * kMm, 0, 0}, &xs, &ys);
+    std::vector<double> prof;
+    for (int r = y0; r <= y1; ++r) prof.push_back(Mean(img.bone, img, xs - 3, xs + 3, r, r));
+    EXPECT_GE(Bumps(prof, 0.0003), 4) << (side < 0 ? "right" : "left") << " lung field: too few ribs";
+  }
+  // heart: at the height of the CT's blood pool, the patient's left of the spine (the heart)
+  // attenuates far more than the right lung
+  int xh, yh;
+  PixelOf(img, vol->anchor(), &xh, &yh);
+  double heart = 0, lung = 0;
+  for (int x = xm + px60 / 2; x <= xm + px60; ++x) heart += img.LineIntegral(x, yh);
+  for (int x = xm - px60; x <= xm - px60 / 2; ++x) lung += img.LineIntegral(x, yh);
+  EXPECT_GT(heart, 1.4 * lung) << "heart " << heart << " lung " << lung;
+  // a flat phantom without the patient's own anatomy has none of it: the same tests fail
+  EXPECT_EQ(Bumps(std::vector<double>(60, 0.01), 0.0003), 0);
+}
+
+TEST(DrrChest, TheIodineOptionTakesTheCtsContrastAway) {
+  auto keep = Chest(app::CtIodine::Keep), removed = Chest(app::CtIodine::Remove);
+  ASSERT_TRUE(keep && removed);
+  // AP: the beam crosses the heart and aorta with the spine behind them
+  app::DrrImage a, b;
+  const app::XrayView view = ChestView(*keep, 0, 0, 128);
+  ASSERT_TRUE(app::ComputeDrr(*keep, view, 128, 128, false, a));
+  ASSERT_TRUE(app::ComputeDrr(*removed, view, 128, 128, false, b));
+  int xh, yh;
+  PixelOf(a, keep->anchor(), &xh, &yh);
+  // over the heart and aortic root: the enhanced blood was bone-equivalent path; most of it goes
+  const double heart_keep = Mean(a.bone, a, xh - 4, xh + 4, yh - 4, yh + 4);
+  const double heart_removed = Mean(b.bone, b, xh - 4, xh + 4, yh - 4, yh + 4);
+  EXPECT_LT(heart_removed, 0.7 * heart_keep) << heart_keep << " m bone-equivalent kept, " << heart_removed << " removed";
+  double line_keep = 0, line_removed = 0;
+  for (int x = xh - 4; x <= xh + 4; ++x) line_keep += a.LineIntegral(x, yh), line_removed += b.LineIntegral(x, yh);
+  EXPECT_LT(line_removed, line_keep - 9 * 0.3) << "the attenuation over the heart falls by > 0.3 per pixel";
+  // cortical bone stays: the spine's column is still there
+  const double spine_removed = Mean(b.bone, b, xh - 12, xh - 4, 10, 118);
+  EXPECT_GT(spine_removed, 0.004);
+  // the right lung field at the same height barely changes (its vessels are thin)
+  int xl, yl;
+  PixelOf(a, keep->ct().Centre() + Vec3{-85 * kMm, 0, 0}, &xl, &yl);
+  EXPECT_NEAR(b.LineIntegral(xl, yh), a.LineIntegral(xl, yh), 0.05 * a.LineIntegral(xl, yh));
+}
+
+// [SECTION] the per-pose worker ---------------------------------------------------------------------
+
+// waits (at most 60 s, a loaded machine) for the worker's newest image to satisfy `ok`
+template <class F>
+std::shared_ptr<const app::DrrImage> WaitFor(const app::DrrWorker& w, F ok) {
+  for (int i = 0; i < 6000; ++i) {
+    auto img = w.Latest();
+    if (img && ok(*img)) return img;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return nullptr;
+}
+
+TEST(DrrWorker, CoarseWhileMovingFullWhenStillCachedPerPose) {
+  auto vol = Chest(app::CtIodine::Keep);
+  ASSERT_TRUE(vol);
+  app::DrrWorker w(vol, 64);
+  const app::XrayView a = ChestView(*vol, 0, 0, 192), b = ChestView(*vol, 30, 20, 192);
+  w.Request(a);
+  // first the coarse image of the pose, then (the pose held) its full size
+  auto coarse = WaitFor(w, [&](const app::DrrImage& i) { return app::SamePose(i.view, a); });
+  ASSERT_TRUE(coarse);
+  EXPECT_EQ(std::max(coarse->width, coarse->height), 64);
+  auto full = WaitFor(w, [&](const app::DrrImage& i) { return app::SamePose(i.view, a) && i.width == 192; });
+  ASSERT_TRUE(full);
+  // a new pose: coarse again; back to the first pose: its full image from the cache at once
+  w.Request(b);
+  ASSERT_TRUE(WaitFor(w, [&](const app::DrrImage& i) { return app::SamePose(i.view, b); }));
+  w.Request(a);
+  auto again = WaitFor(w, [&](const app::DrrImage& i) { return app::SamePose(i.view, a); });
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again.get(), full.get()) << "the pose's cached image, not a recomputation";
+  // the same pixels as a direct computation
+  app::DrrImage direct;
+  ASSERT_TRUE(app::ComputeDrr(*vol, a, 192, 192, false, direct));
+  EXPECT_EQ(direct.soft, full->soft);
+  EXPECT_EQ(direct.bone, full->bone);
+}
+
+// [SECTION] the picture and the command ---------------------------------------------------------------
+
+TEST(DrrRender, TheCtReplacesTheProceduralPatientOnTheMonitor) {
+  auto ctx = app::MakeOffscreenContext();
+  ASSERT_TRUE(ctx) << ctx.error().message;
+  simtest::TempFolder tmp;
+  const std::string out = tmp.path() + "/ct.png", plain = tmp.path() + "/plain.png";
+  auto r = apptest::Irsim({"render", "--anatomy", "pci_standard", "--carm", "LAO 30 CRA 20", "--size", "256x256",
+                              "--ct", ChestPath(), "--out", out});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("on the anatomy's aortic root"), std::string::npos) << r.err;
+  auto p = apptest::Irsim({"render", "--anatomy", "pci_standard", "--carm", "LAO 30 CRA 20", "--size", "256x256",
+                              "--out", plain});
+  ASSERT_EQ(p.code, 0) << p.err;
+  EXPECT_NE(simtest::ReadFile(out), simtest::ReadFile(plain));
+  // the refusals: each names what is wrong
+  auto bad = [&](std::vector<std::string> extra, const std::string& says, int code) {
+    std::vector<std::string> args{"render", "--anatomy", "pci_standard", "--size", "64x64", "--out", tmp.path() + "/x.png"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    auto b = apptest::Irsim(args);
+    EXPECT_EQ(b.code, code) << b.err;
+    EXPECT_NE(b.err.find(says), std::string::npos) << b.err;
+  };
+  bad({"--ct-iodine", "remove"}, "need --ct FILE.nii.gz", 2);
+  bad({"--ct", ChestPath(), "--ct-iodine", "strip"}, "--ct-iodine must be keep or remove, not 'strip'", 2);
+  bad({"--ct", ChestPath(), "--ct-iodine-hu", "900"}, "--ct-iodine-hu", 2);
+  simtest::WriteFile(tmp.path() + "/notct.nii.gz", "hello");
+  bad({"--ct", tmp.path() + "/notct.nii.gz"}, "not a NIfTI", 1);
+  bad({"--ct", ChestPath(), "--ct-frame", tmp.path() + "/none.json"}, "--ct-frame: transform", 1);
 }
 
 }  // namespace
