@@ -144,6 +144,8 @@ std::shared_ptr<const DrrVolume> DrrVolume::Make(CtVolume ct, const sim::FrameTr
   CtVolume half = Halve(ct);
   SetLevel(v->full_, std::move(ct), to_trainer);
   SetLevel(v->half_, std::move(half), to_trainer);
+  // the coarse level (1/8 of the voxels) as floats: no conversions in the moving C-arm's rays
+  v->half_.hu_float.assign(v->half_.ct.hu.begin(), v->half_.ct.hu.end());
   return v;
 }
 
@@ -188,44 +190,47 @@ bool SamePose(const XrayView& a, const XrayView& b) {
 
 namespace {
 
-// One ray's soft and bone path lengths (unit: m) through the level: clipped to the grid's box in
-// index space, sampled every `step` metres, trilinear.
-inline void MarchRay(const DrrVolume::Level& L, const Vec3& o, const Vec3& d, float* soft, float* bone) {
-  const CtVolume& ct = L.ct;
-  const double lo[3] = {0, 0, 0}, hi[3] = {ct.nx - 1.0, ct.ny - 1.0, ct.nz - 1.0};
+// One ray's soft and bone path lengths (unit: m) through a grid of voxels `hu` (int16 or float):
+// clipped to the grid's box in index space (just inside its last plane, so a sample's eight
+// neighbours exist without clamping), sampled every `step` metres, trilinear.
+template <class T>
+inline void MarchRay(const T* hu, int nx, int ny, int nz, double step, const Vec3& o, const Vec3& d, float* soft,
+                     float* bone) {
+  const double hi[3] = {nx - 1.001, ny - 1.001, nz - 1.001};
   const double oo[3] = {o.x, o.y, o.z}, dd[3] = {d.x, d.y, d.z};
   double t0 = 0, t1 = 10;  // metres along the ray from the source
   for (int a = 0; a < 3; ++a) {
     if (std::fabs(dd[a]) < 1e-12) {
-      if (oo[a] < lo[a] || oo[a] > hi[a]) return;
+      if (oo[a] < 0 || oo[a] > hi[a]) return;
       continue;
     }
-    double ta = (lo[a] - oo[a]) / dd[a], tb = (hi[a] - oo[a]) / dd[a];
+    double ta = -oo[a] / dd[a], tb = (hi[a] - oo[a]) / dd[a];
     if (ta > tb) std::swap(ta, tb);
     t0 = std::max(t0, ta);
     t1 = std::min(t1, tb);
   }
   if (t1 <= t0) return;
-  const double step = L.step;
   const int n = int((t1 - t0) / step);
-  const int16_t* hu = ct.hu.data();
-  const int sx = 1, sy = ct.nx, sz = ct.nx * ct.ny;
-  float x = float(oo[0] + dd[0] * (t0 + 0.5 * step)), y = float(oo[1] + dd[1] * (t0 + 0.5 * step)),
-        z = float(oo[2] + dd[2] * (t0 + 0.5 * step));
+  const size_t sy = size_t(nx), sz = size_t(nx) * ny;
+  const double t = t0 + 0.5 * step;
+  float x = float(oo[0] + dd[0] * t), y = float(oo[1] + dd[1] * t), z = float(oo[2] + dd[2] * t);
   const float dx = float(dd[0] * step), dy = float(dd[1] * step), dz = float(dd[2] * step);
-  const int mx = ct.nx - 2, my = ct.ny - 2, mz = ct.nz - 2;
+  constexpr float kInvBone = float(1 / kCorticalHu);
   float acc_soft = 0, acc_bone = 0;
   for (int s = 0; s < n; ++s, x += dx, y += dy, z += dz) {
-    const int i = std::clamp(int(x), 0, mx), j = std::clamp(int(y), 0, my), k = std::clamp(int(z), 0, mz);
+    // float steps may drift a hair outside: int() of a tiny negative is 0 as well
+    const int i = int(x), j = int(y), k = int(z);
     const float fx = x - i, fy = y - j, fz = z - k;
-    const int16_t* p = hu + i * sx + j * sy + size_t(k) * sz;
-    const float c00 = p[0] + fx * (p[1] - p[0]), c10 = p[sy] + fx * (p[sy + 1] - p[sy]);
-    const float c01 = p[sz] + fx * (p[sz + 1] - p[sz]), c11 = p[sz + sy] + fx * (p[sz + sy + 1] - p[sz + sy]);
+    const T* p = hu + size_t(i) + j * sy + k * sz;
+    const float c00 = float(p[0]) + fx * (float(p[1]) - float(p[0]));
+    const float c10 = float(p[sy]) + fx * (float(p[sy + 1]) - float(p[sy]));
+    const float c01 = float(p[sz]) + fx * (float(p[sz + 1]) - float(p[sz]));
+    const float c11 = float(p[sz + sy]) + fx * (float(p[sz + sy + 1]) - float(p[sz + sy]));
     const float c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
     const float h = c0 + fz * (c1 - c0);
     // the two-material split (see the header): soft density below 0 HU, a soft/bone mix above
-    acc_soft += h <= 0 ? std::max(0.0f, 1 + h * 1e-3f) : std::max(0.0f, 1 - h * float(1 / kCorticalHu));
-    acc_bone += std::max(0.0f, h) * float(1 / kCorticalHu);
+    acc_soft += h <= 0 ? std::max(0.0f, 1 + h * 1e-3f) : std::max(0.0f, 1 - h * kInvBone);
+    acc_bone += std::max(0.0f, h) * kInvBone;
   }
   *soft = float(acc_soft * step);
   *bone = float(acc_bone * step);
@@ -250,7 +255,10 @@ bool ComputeDrr(const DrrVolume& volume, const XrayView& view, int width, int he
       const Vec3 p = f.detector + f.u * (pix * (x + 0.5 - 0.5 * width)) + f.v * (pix * (y + 0.5 - 0.5 * height));
       const Vec3 dir = ApplyLinear(L.to_index, sim::Normalized(p - f.source));
       const size_t i = size_t(y) * width + x;
-      MarchRay(L, src, dir, &out.soft[i], &out.bone[i]);
+      if (!L.hu_float.empty())
+        MarchRay(L.hu_float.data(), L.ct.nx, L.ct.ny, L.ct.nz, L.step, src, dir, &out.soft[i], &out.bone[i]);
+      else
+        MarchRay(L.ct.hu.data(), L.ct.nx, L.ct.ny, L.ct.nz, L.step, src, dir, &out.soft[i], &out.bone[i]);
     }
   }
   return true;

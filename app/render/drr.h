@@ -77,6 +77,7 @@ class DrrVolume {
     CtVolume ct;                 ///< hu after the iodine option
     double to_index[3][4] = {};  ///< trainer point (m) -> voxel index
     double step = 0;             ///< ray step (unit: m): the smallest voxel edge
+    std::vector<float> hu_float; ///< the same HU as floats (the coarse level only), or empty
   };
   const Level& level(bool coarse) const { return coarse ? half_ : full_; }
 

@@ -11,11 +11,14 @@ foreach(src ${BENCH_SOURCES})
     target_link_libraries(${name} PRIVATE irsim_assessment)
   endif()
   if(name STREQUAL "loop_bench" OR name STREQUAL "render_bench" OR name STREQUAL "ui_bench" OR name STREQUAL "app_bench"
-     OR name STREQUAL "player_bench" OR name STREQUAL "jigsaw_bench")  # the real-time loop, the bridge, the renderers and the screens live in the app
+     OR name STREQUAL "player_bench" OR name STREQUAL "jigsaw_bench" OR name STREQUAL "drr_bench")  # the real-time loop, the bridge, the renderers and the screens live in the app
     target_link_libraries(${name} PRIVATE irsim_app)
   endif()
   if(name STREQUAL "ui_bench" OR name STREQUAL "app_bench" OR name STREQUAL "player_bench")  # the screens' benchmarks drive ImGui
     target_include_directories(${name} PRIVATE /usr/include/imgui)
+    target_compile_definitions(${name} PRIVATE IRSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  endif()
+  if(name STREQUAL "drr_bench")  # the shared CT (tests/support/files.h SharedDataPath)
     target_compile_definitions(${name} PRIVATE IRSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   endif()
   add_test(NAME ${name}_smoke COMMAND ${name} --benchmark_min_time=0.01)
