@@ -91,6 +91,7 @@ rt::LiveDesc ParseLive(Args& args) {
   const std::string script = args.Option("--script", "");
   const std::string inserts = args.Option("--insert", "");
   d.settings_path = args.Option("--settings", "");
+  CtOptions(args, &d.ct);
   const double port = args.Number("--haptic-port", -1);
   if (!args.failed() && !script.empty() && (port >= 0 || !inserts.empty()))
     args.Fail("--script plays a script; --insert and --haptic-port are for a hand or a device");
@@ -133,11 +134,13 @@ int Window(Args& args, Io& io) {
   const bool practice = args.Flag("--practice");
   const std::string db = args.Option("--db");
   const bool live_options = args.HasOption("--anatomy") || args.HasOption("--script") || args.HasOption("--insert") ||
-                            args.HasOption("--haptic-port") || args.HasOption("--settings");
+                            args.HasOption("--haptic-port") || args.HasOption("--settings") || args.HasOption("--ct");
   if (practice || live_options) {
     if (!args.failed() && !db.empty()) args.Fail("--db goes with the application, not with --practice");
     const rt::LiveDesc d = ParseLive(args);
     if (!args.Finish()) return args.Usage();
+    if (!d.ct.empty())
+      if (auto st = CheckCtSetup(d.ct); !st) return Print(io.err, "irsim ui: %s\n", st.error().message.c_str()), 1;
     return LiveWindow(d, io);
   }
   if (!args.Finish()) return args.Usage();
@@ -182,6 +185,7 @@ int ProcedureSnapshot(const rt::LiveDesc& desc, double at, int width, int height
   auto backend = CreateOffscreenBackend(width, height, &error);
   if (!backend) return Print(io.err, "irsim ui-snapshot: %s\n", error.c_str()), 1;
   LiveScreen screen(session);
+  screen.set_wait_for_patient(true);
   session.loop().StepNow(static_cast<int64_t>(std::llround(at * d.rate_hz)));
   for (int i = 0; i < 3; ++i) {  // layout settles on the frame after a window appears
     backend->NewFrame();
@@ -212,6 +216,8 @@ int Snapshot(Args& args, Io& io) {
     if (!args.failed() && !(at >= 0 && at <= 3600)) args.Fail("--at must be in [0, 3600] s");
     if (!args.failed() && d.source == rt::LiveDesc::Source::Haptic) args.Fail("--haptic-port has no place in a snapshot");
     if (!args.Finish()) return args.Usage();
+    if (!d.ct.empty())
+      if (auto st = CheckCtSetup(d.ct); !st) return Print(io.err, "irsim ui-snapshot: %s\n", st.error().message.c_str()), 1;
     return ProcedureSnapshot(d, at, static_cast<int>(w), static_cast<int>(h), out, io);
   }
   Screen which = Screen::Atlas;
@@ -280,7 +286,8 @@ int Snapshot(Args& args, Io& io) {
 
 extern const Command kUiCommand = {"ui", "open the trainer's window (needs a display)",
               "usage: irsim ui [--db FILE]\n"
-              "       irsim ui --practice [--anatomy NAME[:PRESET]] [--script FILE | --insert ID[,ID...] | --haptic-port P] [--settings FILE]\n\n"
+              "       irsim ui --practice [--anatomy NAME[:PRESET]] [--script FILE | --insert ID[,ID...] | --haptic-port P] [--settings FILE]\n"
+              "                       [--ct FILE.nii.gz [--ct-frame T] [--ct-iodine keep|remove] [--ct-iodine-hu HU]]\n\n"
               "Opens the trainer's window: the first-run screen when the database (default\n"
               "$XDG_DATA_HOME/irsim/trainees.db, or --db) does not exist yet, else the login; then the home of\n"
               "the user's role, the briefings, the exercises and their debriefs (docs/screens.md).\n"
@@ -290,14 +297,15 @@ extern const Command kUiCommand = {"ui", "open the trainer's window (needs a dis
               "gamepad drive the selected instrument (H shows the bindings); --insert puts catalog devices in\n"
               "slots 1, 2, 3 first; --script plays a script live (an expert's run at real-time pace);\n"
               "--haptic-port P lets an instrument tracker drive (app/haptic/PROTOCOL.md). --settings reads the\n"
-              "calibration and the speeds (sim/instrument_io.h).\n", Window};
+              "calibration and the speeds (sim/instrument_io.h).\n" IRSIM_CT_OPTIONS_HELP, Window};
 extern const Command kUiSnapshotCommand = {"ui-snapshot", "render the trainer's screen offscreen to a PNG",
               "usage: irsim ui-snapshot --out FILE.png --screen first-run|login|home|briefing|exercise|debrief|player|practice|atlas\n"
               "                         |jigsaw|cohorts|trainee|dashboard|export|users|audit|change-password\n"
               "                         [--db FILE] [--as NAME] [--exercise ID] [--attempt N] [--at S] [--trainee NAME]\n"
               "                         [--jigsaw REGION:MODE[:LEVEL]] [--width W] [--height H]\n"
               "       irsim ui-snapshot --out FILE.png [--screen atlas|procedure] [--anatomy NAME[:PRESET]]\n"
-              "                         [--script FILE --at S | --insert ID[,ID...]] [--width W] [--height H]\n\n"
+              "                         [--script FILE --at S | --insert ID[,ID...]] [--width W] [--height H]\n"
+              "                         [--ct FILE.nii.gz [--ct-frame T] [--ct-iodine keep|remove] [--ct-iodine-hu HU]]\n\n"
               "The application's screens with the database's real data (home, debrief, player and the staff's\n"
               "screens need --as NAME, the password on standard input; debrief and player show attempt N, default\n"
               "the newest, the player at S seconds of its replay; cohorts, trainee (--trainee NAME), dashboard,\n"
@@ -307,7 +315,7 @@ extern const Command kUiSnapshotCommand = {"ui-snapshot", "render the trainer's 
               "coronary:assemble:1). The second form:\n"
               "Renders a screen of the trainer with OSMesa (no display needed) and writes it as a PNG: the\n"
               "anatomy atlas (default), or the procedure screen at S seconds of a scripted run (stepped as\n"
-              "fast as it goes, then drawn as the live screen draws it).\n",
+              "fast as it goes, then drawn as the live screen draws it).\n" IRSIM_CT_OPTIONS_HELP,
               Snapshot};
 
 }  // namespace app

@@ -27,6 +27,13 @@ Vec3 CtVolume::Spacing() const {
   return {col(0), col(1), col(2)};
 }
 
+bool ParseCtIodine(const std::string& s, CtIodine* out) {
+  if (s == "keep") *out = CtIodine::Keep;
+  else if (s == "remove") *out = CtIodine::Remove;
+  else return false;
+  return true;
+}
+
 namespace {
 
 struct NiftiFree {
@@ -108,7 +115,7 @@ void ToHu(const void* data, int64_t count, double slope, double inter, std::vect
 
 }  // namespace
 
-sim::Result<CtVolume> LoadCtVolume(const std::string& path) {
+sim::Result<CtVolume> LoadCtVolume(const std::string& path, bool header_only) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) return MakeError(ErrorCode::NotFound, "CT volume " + path + ": no such file");
   nifti_set_debug_level(0);  // our messages, not the library's on stderr
@@ -121,6 +128,7 @@ sim::Result<CtVolume> LoadCtVolume(const std::string& path) {
   ct.ny = int(n->ny);
   ct.nz = int(n->nz);
   if (auto st = Place(*n, path, ct); !st) return st.error();
+  if (header_only) return ct;
   if (nifti_image_load(n.get()) != 0 || !n->data)
     return Refuse(path, "its voxel data is cut short or unreadable (" + std::to_string(n->nvox) + " voxels expected)");
   const double slope = n->scl_slope != 0 && std::isfinite(n->scl_slope) ? n->scl_slope : 1.0;
@@ -137,6 +145,13 @@ sim::Result<CtVolume> LoadCtVolume(const std::string& path) {
     default: ToHu<double>(n->data, count, slope, inter, ct.hu); break;
   }
   return ct;
+}
+
+sim::Status CheckCtSetup(const CtSetup& s) {
+  if (auto ct = LoadCtVolume(s.file, true); !ct) return ct.error();
+  if (!s.frame.empty())
+    if (auto f = sim::LoadFrameTransform(s.frame); !f) return sim::MakeError(f.error().code, "--ct-frame: " + f.error().message);
+  return sim::Ok{};
 }
 
 }  // namespace app

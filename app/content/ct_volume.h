@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/anatomy_import.h"
 #include "sim/status.h"
 #include "sim/types.h"
 
@@ -32,10 +33,33 @@ struct CtVolume {
   sim::Vec3 Spacing() const;
 };
 
+/// Above this a voxel is kept as bone even when the CT's iodine is removed (HU).
+constexpr double kIodineMaxHu = 700;
+
+enum class CtIodine { Keep, Remove };
+
+/// A CT behind the anatomy: what `--ct`, `--ct-frame`, `--ct-iodine` or a file's `ct` entry say.
+struct CtSetup {
+  std::string file;   ///< .nii or .nii.gz
+  /// LoadFrameTransform spec (lps, ras or an irsim-transform/1 file) from the CT's patient frame
+  /// (LPS, as the NIfTI affine gives it) to the trainer's; empty: placed automatically (below)
+  std::string frame;
+  CtIodine iodine = CtIodine::Keep;
+  double iodine_hu = 150;  ///< with Remove: voxels from here up to kIodineMaxHu become blood
+  bool empty() const { return file.empty(); }
+};
+
+/// "keep" / "remove" into `*out`; false otherwise.
+bool ParseCtIodine(const std::string& s, CtIodine* out);
+
 /// Reads `path`. Refusals name the file and what is wrong: not NIfTI (an ANALYZE or other
 /// file), not a 3D scalar volume (2D, a time series, complex or RGB voxels), no placement in the
 /// patient (qform_code and sform_code both 0, or a singular affine), more than kMaxCtVoxels, or
 /// data cut short.
-sim::Result<CtVolume> LoadCtVolume(const std::string& path);
+/// `header_only`: the checks without reading the voxels (hu stays empty), for a command to refuse
+/// a bad file before it opens a window.
+sim::Result<CtVolume> LoadCtVolume(const std::string& path, bool header_only = false);
+/// The setup's file (its header) and its frame transform, checked: the first refusal.
+sim::Status CheckCtSetup(const CtSetup& setup);
 
 }  // namespace app

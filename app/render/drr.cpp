@@ -9,13 +9,6 @@ namespace app {
 
 using sim::Vec3;
 
-bool ParseCtIodine(const std::string& s, CtIodine* out) {
-  if (s == "keep") *out = CtIodine::Keep;
-  else if (s == "remove") *out = CtIodine::Remove;
-  else return false;
-  return true;
-}
-
 namespace {
 
 // 3x4 affine helpers (rows: x, y, z; last column: translation)

@@ -34,26 +34,9 @@
 namespace app {
 
 constexpr double kCorticalHu = 1500;   ///< a 120 kVp CT's dense cortical bone (GK: 1200-1900)
-constexpr double kIodineMaxHu = 700;   ///< above this a voxel is kept as bone even with Remove
 constexpr double kBloodHu = 40;        ///< unenhanced blood, what removed iodine becomes
 constexpr float kDrrMuSoft = 21.7f;    ///< soft tissue at 60 keV (1/m; DOMAIN.md §5)
 constexpr float kDrrMuBone = 60.4f;    ///< cortical bone at 60 keV (1/m; DOMAIN.md §5)
-
-enum class CtIodine { Keep, Remove };
-
-/// A CT behind the anatomy: what `--ct`, `--ct-frame`, `--ct-iodine` or a file's `ct` entry say.
-struct CtSetup {
-  std::string file;   ///< .nii or .nii.gz
-  /// LoadFrameTransform spec (lps, ras or an irsim-transform/1 file) from the CT's patient frame
-  /// (LPS, as the NIfTI affine gives it) to the trainer's; empty: placed automatically (below)
-  std::string frame;
-  CtIodine iodine = CtIodine::Keep;
-  double iodine_hu = 150;  ///< with Remove: voxels from here up to kIodineMaxHu become blood
-  bool empty() const { return file.empty(); }
-};
-
-/// "keep" / "remove" into `*out`; false otherwise.
-bool ParseCtIodine(const std::string& s, CtIodine* out);
 
 /// The CT ready for rays: HU after the iodine option at full and half resolution and the map
 /// from the trainer's frame to voxel indices.

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "content/ct_volume.h"
 #include "haptic/bridge.h"
 #include "input/hand_driver.h"
 #include "realtime/sim_loop.h"
@@ -30,6 +31,7 @@ struct LiveDesc {
   std::string settings_path;               ///< calibration and bindings' speeds (sim/instrument_io.h)
   bool fifo = true;                        ///< ask SCHED_FIFO for the loop's thread
   int snapshot_every = 16;                 ///< World states for the render thread (about 60 Hz)
+  CtSetup ct;                              ///< a CT behind the anatomy on the monitors (empty: procedural)
   /// A World made elsewhere (a graded attempt's: the exercise session's) instead of a new one on
   /// `anatomy`: its content and World, stepped at the World's dt (`rate_hz` = 1 / dt), every step
   /// handed to `observer`; `insert` is not used (the tray is the trainee's). All outlive the

@@ -130,6 +130,7 @@ void LiveScreen::ExposeMonitor(int64_t pulse) {
   chain.quanta = QuantaPerPixel(kerma, im.desc().source_to_isocentre - im.desc().reference_point_offset, view);
   chain.binning = st.cine_on ? 1 : 2;  // fluoroscopy is read out 2 x 2 as flat panels do; cine at full resolution
   chain.roadmap = roadmap_;
+  r.UpdatePatient(view, wait_patient_);
   r.xray().Expose(r.frame(), view, chain);
   ++exposures_;
   have_image_ = true;
@@ -139,7 +140,7 @@ void LiveScreen::UpdateMonitor() {
   if (!shadow_) return;
   if (!renderer_tried_) {
     renderer_tried_ = true;
-    auto r = FrameRenderer::Create(*session_.content().anatomy(), 1);
+    auto r = FrameRenderer::Create(*session_.content().anatomy(), 1, session_.desc().ct);
     if (r) renderer_ = std::move(r.value());
     else monitor_status_ = "no fluoroscopy monitor: " + r.error().message;
   }

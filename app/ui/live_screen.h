@@ -81,6 +81,9 @@ class LiveScreen {
   float target_atm() const { return target_atm_; }
   void set_target_atm(float atm) { target_atm_ = atm; }
   int balloon_slot() const { return balloon_slot_; }
+  /// Each exposure waits for the CT patient's full-size DRR of its pose (offscreen snapshots);
+  /// otherwise it takes the DRR worker's newest (coarse while the C-arm moves).
+  void set_wait_for_patient(bool on) { wait_patient_ = on; }
   /// Monitor size in pixels (square).
   static constexpr int kMonitor = 1024;
 
@@ -110,6 +113,7 @@ class LiveScreen {
   // the monitors
   std::unique_ptr<FrameRenderer> renderer_;
   std::string monitor_status_;
+  bool wait_patient_ = false;
   bool renderer_tried_ = false, beam_was_on_ = false, show3d_ = false, roadmap_ = false, have_image_ = false;
   int64_t last_pulse_ = -1, exposures_ = 0;
   unsigned reference_tex_ = 0;
