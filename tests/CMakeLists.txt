@@ -15,7 +15,8 @@ target_link_libraries(irsim_test_support PUBLIC irsim_sim GTest::gtest)
 target_compile_definitions(irsim_test_support PUBLIC IRSIM_CONTENT_DIR="${IRSIM_CONTENT_DIR}")
 
 add_executable(sim_tests ${SIM_TESTS})
-target_link_libraries(sim_tests PRIVATE irsim_test_support irsim_alloc_counter GTest::gtest_main Eigen3::Eigen)  # Eigen: dense reference solves
+find_package(ZLIB REQUIRED)  # the centreline tests write zlib-compressed .vtp files as VTK does
+target_link_libraries(sim_tests PRIVATE irsim_test_support irsim_alloc_counter GTest::gtest_main Eigen3::Eigen ZLIB::ZLIB)  # Eigen: dense reference solves
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # the step allocates nothing: counted by the global operator new of its own executable

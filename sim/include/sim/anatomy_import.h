@@ -38,6 +38,12 @@ struct ImportedCurve {
   std::string source;          ///< file (and cell index) it came from, for messages
   std::vector<Vec3> points;    ///< unit: m
   std::vector<double> radius;  ///< unit: m; empty when the file has no radius array
+  /// The frame the file declares ("lps", "ras": a Slicer markup's coordinateSystem; the trainer's
+  /// own JSON is "lps"), or "" when it declares none and the import's --frame applies.
+  std::string frame;
+  /// The file declares its unit (a markup's coordinateUnits, the trainer's `points_mm`), so
+  /// the scale came from it rather than from ImportUnits (unless ImportUnits::given overrides it).
+  bool units_declared = false;
 };
 
 /// Length unit of a file: "mm", "cm", "m", or "" to infer from the vessels' calibres.

@@ -44,11 +44,13 @@ MeshReport InspectMesh(const TriMesh& mesh);
 Status WriteStl(const TriMesh& mesh, const std::string& path);
 /// Wavefront OBJ with `v` and `f` lines (unit in file: mm).
 Status WriteObj(const TriMesh& mesh, const std::string& path);
-/// Reads binary or ASCII STL (unit in file: mm) into an indexed mesh; vertices welded exactly.
+/// Reads binary or ASCII STL (unit in file: mm) into an indexed mesh; vertices welded exactly. A
+/// binary header declaring more than 5 million triangles is refused before they are read.
 Result<TriMesh> ReadStl(const std::string& path);
 /// Reads an OBJ (v and f lines; polygons fanned into triangles; unit in file: mm).
 Result<TriMesh> ReadObj(const std::string& path);
-/// ReadStl or ReadObj by the file's extension.
+/// ReadStl, ReadObj, or the polygons of VTK PolyData (.vtp XML, legacy .vtk) by the file's
+/// extension (unit in file: mm).
 Result<TriMesh> ReadMesh(const std::string& path);
 
 }  // namespace sim

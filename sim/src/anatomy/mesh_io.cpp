@@ -13,6 +13,7 @@
 // [SECTION] writing
 // [SECTION] STL reading
 // [SECTION] OBJ reading
+// [SECTION] VTK reading
 
 #include <algorithm>
 #include <array>
@@ -32,6 +33,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "anatomy/vtk_io.h"
 #include "sim/mesh.h"
 
 namespace sim {
@@ -413,7 +415,32 @@ Result<TriMesh> ParseAsciiStl(const std::string& text, const std::string& path) 
 
 }  // namespace
 
+// A wall meshed finer than this is refused before its triangles are read: the lumen query and the
+// renderer are built for walls of 10^4..10^6 triangles, and 5 million already take 250 MB.
+constexpr uint64_t kMaxStlTriangles = 5'000'000;
+
+// The binary header's triangle count against the limit, from the first 84 bytes only.
+static Status CheckStlSize(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return Ok{};  // ReadWholeFile says why
+  unsigned char head[84];
+  const size_t got = std::fread(head, 1, sizeof head, f);
+  std::fseek(f, 0, SEEK_END);
+  const long size = std::ftell(f);
+  std::fclose(f);
+  if (got != sizeof head || size < 0) return Ok{};
+  uint32_t n;
+  std::memcpy(&n, head + 80, 4);
+  if (static_cast<uint64_t>(size) == 84 + 50 * static_cast<uint64_t>(n) && n > kMaxStlTriangles)
+    return ParseError(path, "binary STL header declares " + std::to_string(n) + " triangles (" +
+                                std::to_string((84 + 50 * static_cast<uint64_t>(n)) >> 20) + " MiB); a wall may have at most " +
+                                std::to_string(kMaxStlTriangles) +
+                                ": decimate it first (Slicer: Surface Toolbox, Decimate; VMTK: vmtksurfacedecimation)");
+  return Ok{};
+}
+
 Result<TriMesh> ReadStl(const std::string& path) {
+  if (auto s = CheckStlSize(path); !s) return s.error();
   auto data = ReadWholeFile(path);
   if (!data) return data.error();
   const std::string& d = *data;
@@ -528,6 +555,33 @@ Result<TriMesh> ReadObj(const std::string& path) {
   return mesh;
 }
 
+// [SECTION] VTK reading --------------------------------------------------------------------------
+
+// A wall from VTK PolyData (.vtp or legacy .vtk): its polygons fanned into triangles (strips
+// already split by the reader), unit mm like the other formats.
+static Result<TriMesh> ReadVtkWall(const std::string& path, bool xml) {
+  auto pd = xml ? vtk::ReadVtp(path) : vtk::ReadLegacyVtk(path);
+  if (!pd) return pd.error();
+  if (pd->polys.empty()) {
+    if (!pd->lines.empty())
+      return MakeError(ErrorCode::Invalid, path + ": has no polygons but " + std::to_string(pd->lines.size()) +
+                                               " line cells: it is a centreline; give it as --centerlines and the lumen surface as --wall");
+    return MakeError(ErrorCode::Invalid, path + ": has no polygons: it holds no surface");
+  }
+  TriMesh mesh;
+  mesh.vertices.reserve(pd->points.size());
+  for (const Vec3& p : pd->points) mesh.vertices.push_back(p * kFileToMetre);
+  for (size_t k = 0; k < pd->polys.size(); ++k) {
+    const auto& poly = pd->polys[k];
+    if (poly.size() < 3)
+      return MakeError(ErrorCode::Invalid, path + ": polygon " + std::to_string(k) + " has " + std::to_string(poly.size()) +
+                                               " points; a face needs at least 3");
+    for (size_t i = 1; i + 1 < poly.size(); ++i)
+      mesh.triangles.push_back({static_cast<int>(poly[0]), static_cast<int>(poly[i]), static_cast<int>(poly[i + 1])});
+  }
+  return mesh;
+}
+
 Result<TriMesh> ReadMesh(const std::string& path) {
   const size_t dot = path.find_last_of('.');
   const size_t slash = path.find_last_of("/\\");
@@ -536,9 +590,9 @@ Result<TriMesh> ReadMesh(const std::string& path) {
     ext = path.substr(dot + 1);
     for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   }
-  if (ext != "stl" && ext != "obj")
-    return MakeError(ErrorCode::InvalidArgument, path + ": unknown mesh format '" + ext + "' (expected .stl or .obj)");
-  auto mesh = ext == "stl" ? ReadStl(path) : ReadObj(path);
+  if (ext != "stl" && ext != "obj" && ext != "vtp" && ext != "vtk")
+    return MakeError(ErrorCode::InvalidArgument, path + ": unknown mesh format '" + ext + "' (expected .stl, .obj, .vtp or .vtk)");
+  auto mesh = ext == "stl" ? ReadStl(path) : ext == "obj" ? ReadObj(path) : ReadVtkWall(path, ext == "vtp");
   if (!mesh) return mesh;
   // no triangle with area: no surface at all (a later check would read its zero volume as faces
   // pointing inward)
