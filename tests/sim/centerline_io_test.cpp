@@ -56,7 +56,7 @@ TEST(CenterlineIo, VmtkAortaVtpGivesTwoPolylinesWithInscribedSphereRadii) {
     EXPECT_EQ(c.radius.size(), c.points.size());
     EXPECT_TRUE(c.name.empty());
     EXPECT_TRUE(c.frame.empty());
-    EXPECT_FALSE(c.units_declared);
+    EXPECT_EQ(c.units, "");
     EXPECT_TRUE(Has(c.source, "aorta-centerline.vtp: line cell "));
   }
   // the array's RangeMin / RangeMax attributes, written by VTK: 2.7758680852 .. 7.5780218521 mm
@@ -95,7 +95,7 @@ TEST(CenterlineIo, StEveSlicerFolderGivesTwentyFiveNamedCurvesWithRadius) {
   std::vector<std::string> named;
   for (const auto& c : *curves) {
     EXPECT_EQ(c.frame, "lps");
-    EXPECT_TRUE(c.units_declared);
+    EXPECT_EQ(c.units, "mm");
     EXPECT_EQ(c.radius.size(), c.points.size()) << c.source;
     const bool number = !c.name.empty() && std::all_of(c.name.begin(), c.name.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
     if (!number) named.push_back(c.name);
@@ -123,7 +123,7 @@ TEST(CenterlineIo, TheTrainersOwnAnatomyJsonGivesOneCurvePerSegment) {
   ASSERT_EQ(curves->size(), 2u);
   EXPECT_EQ(curves->at(1).name, "branch");
   EXPECT_EQ(curves->at(1).frame, "lps");
-  EXPECT_TRUE(curves->at(1).units_declared);
+  EXPECT_EQ(curves->at(1).units, "mm");
   EXPECT_NEAR(curves->at(1).points[1].x, 0.020, 1e-15);  // points_mm stay mm whatever --units says
   EXPECT_NEAR(curves->at(1).radius[0], 0.002, 1e-15);
 }

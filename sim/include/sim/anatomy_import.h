@@ -41,9 +41,9 @@ struct ImportedCurve {
   /// The frame the file declares ("lps", "ras": a Slicer markup's coordinateSystem; the trainer's
   /// own JSON is "lps"), or "" when it declares none and the import's --frame applies.
   std::string frame;
-  /// The file declares its unit (a markup's coordinateUnits, the trainer's `points_mm`), so
-  /// the scale came from it rather than from ImportUnits (unless ImportUnits::given overrides it).
-  bool units_declared = false;
+  /// The unit the file declares ("mm": a markup's coordinateUnits, the trainer's `points_mm`),
+  /// which scaled it instead of ImportUnits::scale; "" when it declares none (or --units overrode it).
+  std::string units;
 };
 
 /// Length unit of a file: "mm", "cm", "m", or "" to infer from the vessels' calibres.
@@ -57,6 +57,37 @@ struct ImportUnits {
 /// own centreline JSON; a directory reads every such file in it (sorted by name). Each curve's
 /// points are scaled by `units.scale`. Refusals name the file, the place in it and the reason.
 Result<std::vector<ImportedCurve>> ReadCenterlines(const std::string& path, const ImportUnits& units);
+
+// [SECTION] units, frames and plausibility ------------------------------------------------------
+
+/// How the import's length unit was chosen, for its output.
+struct UnitsReport {
+  std::string unit;  ///< "mm", "cm" or "m"
+  std::string how;   ///< "given (--units)", "declared by the files", "inferred from the calibres: ..."
+  int curves_reframed = 0;  ///< curves whose file declared the other of LPS / RAS, converted first
+  bool mirrored = false;    ///< the transform mirrors: the wall's triangles were turned
+};
+
+/// Brings curves (as ReadCenterlines read them with `units`: scale 1e-3 when none is given) and
+/// the wall (as ReadMesh read it, its numbers taken as mm) into the trainer's frame in metres:
+/// the unit given, else the one the curve files declare, else inferred from the vessels' median
+/// radius and extent; curves whose file declares LPS or RAS brought to the frame's own base
+/// first (ras for `--frame ras`, lps otherwise); then `frame` applied to every point (a mirroring
+/// transform also turns the wall's triangles, so its faces keep pointing out).
+Result<UnitsReport> BringToTrainerFrame(std::vector<ImportedCurve>& curves, TriMesh* wall, const ImportUnits& units,
+                                        const FrameTransform& frame);
+
+/// Refuses an import that is not a patient's, with the reason and the option that fixes it: the
+/// vessels' median radius outside 0.2..25 mm or their extent outside 10..2000 mm (--units); the
+/// centrelines outside the wall's box (--frame, --units); a named neck artery (CCA, ICA, VA) that
+/// does not run mainly along z, or a left-named vessel to the right of its right-named twin
+/// (--frame). Curves and wall in the trainer's frame (m); `frame` names the files' axes in messages.
+Status CheckImportPlausible(const std::vector<ImportedCurve>& curves, const TriMesh* wall, const FrameTransform& frame,
+                            const UnitsReport& units);
+
+/// After the tree is built (segments proximal to distal): a named neck artery whose distal end
+/// lies below its start means the cranial axis points down the aorta; refused naming --frame.
+Status CheckCranialDirection(const VesselTreeDesc& tree, const FrameTransform& frame);
 
 // [SECTION] tree --------------------------------------------------------------------------------
 

@@ -140,7 +140,7 @@ bool ReadMarkup(const JsonNode& m, const std::string& path, size_t index, bool n
   if (!UnitScale(unit, file_scale)) return m.Fail("coordinateUnits", "'" + unit + "' is not a length unit (mm, cm, m, um)");
   const double scale = units.given.empty() ? file_scale : units.scale;  // --units overrides a declaration
   c.frame = sys;
-  c.units_declared = units.given.empty();
+  if (units.given.empty()) c.units = Lower(unit);
   c.name = !name.empty() ? name : named_by_file ? NameFromFile(path) : NameFromFile(path) + " " + std::to_string(index + 1);
   c.source = path + (named_by_file ? std::string() : ": markups[" + std::to_string(index) + "]");
   // the Radius measurement: one value per control point
@@ -215,7 +215,7 @@ Result<std::vector<ImportedCurve>> ReadTrainerJson(const std::string& path) {
     c.name = s.name;
     c.source = path + ": $.segments[" + std::to_string(i) + "]";
     c.frame = "lps";  // the trainer's frame
-    c.units_declared = true;  // points_mm
+    c.units = "mm";  // points_mm
     for (const CenterlinePoint& p : s.points) {
       c.points.push_back(p.p_mm * kMm);
       c.radius.push_back(p.radius_mm * kMm);
