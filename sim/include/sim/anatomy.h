@@ -51,8 +51,9 @@ class Anatomy {
  public:
   /// Validates the tree and compiles its analytic lumen.
   static Result<std::shared_ptr<const Anatomy>> Build(const VesselTreeDesc& tree);
-  /// An imported patient lumen: a closed wall mesh (unit: m) with its centreline tree. Refuses a
-  /// mesh that is not closed, has flipped faces, or whose centreline leaves the lumen.
+  /// An imported patient lumen: a closed wall mesh (unit: m) with its centreline tree. Faces that
+  /// all point inward are turned out (PrepareWall); refuses a mesh that is not closed, has flipped
+  /// faces or non-manifold edges, or whose centreline leaves the lumen.
   static Result<std::shared_ptr<const Anatomy>> FromMesh(TriMesh mesh, const VesselTreeDesc& centreline);
 
   const VesselTreeDesc& tree() const { return tree_; }

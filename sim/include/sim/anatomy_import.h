@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "sim/anatomy_desc.h"
@@ -55,20 +56,42 @@ Result<std::vector<ImportedCurve>> ReadCenterlines(const std::string& path, cons
 // [SECTION] tree --------------------------------------------------------------------------------
 
 struct CurveTreeOptions {
-  const TriMesh* wall = nullptr;   ///< the lumen wall (trainer frame, m), for radii and repairs
+  const TriMesh* wall = nullptr;   ///< the lumen wall (trainer frame, m, closed: PrepareWall), for radii and repairs
   double max_moved_fraction = 0.1; ///< refuse if more points than this lie outside the wall
-  std::string access;              ///< name of the trunk segment whose start is the access, or ""
+  /// The access: a curve (its name, the name the builder gave it, or its source) whose free end is
+  /// the puncture; the tree is re-rooted there. "": the proximal end of the trunk (the start of
+  /// the curve every other one descends from).
+  std::string access;
+  /// Renames (from `--names FILE.json`): a segment's given or generated name (or its curve's
+  /// source) -> the name it gets. Applied before `access` is looked up.
+  std::vector<std::pair<std::string, std::string>> names;
+  std::string name = "imported";   ///< the tree's name
+  /// Region of the vessels narrower than an aorta (mean radius < 5 mm): "neuro" or "coronary";
+  /// wider ones are "aorta".
+  std::string branch_region = "neuro";
 };
 
 /// What building the tree changed, said in the import's output.
 struct CurveTreeReport {
   int curves = 0, segments = 0;
+  int points = 0;                 ///< centreline points kept
   int repeated_points_dropped = 0;
   int points_moved_inside = 0;
-  int radii_clipped = 0;
+  int points_centred = 0;         ///< inside but within 20 % of their radius of the wall: moved toward the middle
+  int points_trimmed = 0;         ///< distal points of curves running on past the wall's end, cut off
+  double max_moved_mm = 0;        ///< farthest a point lay outside the wall before it was moved (unit: mm)
+  int radii_clipped = 0;           ///< file radius larger than the wall distance: set to it
+  int radii_raised = 0;            ///< file radius more than 10 % under the wall distance: set to it
   int radii_from_wall = 0;
   int trunks_merged = 0;
+  int loops_joined = 0;           ///< segments whose distal end joins another (a circle of Willis)
+  std::string access;             ///< the segment whose start is the access
+  /// One line for the import's output ("25 curves -> 25 segments; 3 repeated points dropped; ...").
+  std::string Summary() const;
 };
+
+/// A names file: one JSON object {"old name": "new name", ...}; refusals name the file and key.
+Result<std::vector<std::pair<std::string, std::string>>> LoadCurveNames(const std::string& path);
 
 /// Joins curves (already in the trainer's frame) into a vessel tree: curves sharing their start
 /// or starting on or inside another curve become parent and child segments at the junction.

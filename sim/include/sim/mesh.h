@@ -52,3 +52,38 @@ Result<TriMesh> ReadObj(const std::string& path);
 Result<TriMesh> ReadMesh(const std::string& path);
 
 }  // namespace sim
+
+namespace sim {
+
+/// What PrepareWall may change in an imported wall.
+struct WallOptions {
+  /// Close each boundary loop (a vessel's open inlet or outlet) with a fan of triangles about its
+  /// centroid, so the lumen query sees a closed surface; otherwise an open wall is refused.
+  bool cap_open_ends = true;
+  /// `--repair`: drop degenerate and duplicated triangles and small loose pieces, and turn faces
+  /// wound against their neighbours; otherwise these are refused naming the first bad edge.
+  bool repair = false;
+};
+
+/// What PrepareWall changed, for the import's output.
+struct WallReport {
+  bool turned_out = false;      ///< every face pointed inward and was turned out
+  int caps = 0;                 ///< open ends capped
+  int cap_triangles = 0;
+  int degenerate_removed = 0;   ///< repair: zero-area or repeated-corner triangles dropped
+  int duplicates_removed = 0;   ///< repair: triangles repeating another's corners dropped
+  int pieces_removed = 0;       ///< repair: loose pieces (< 1 % of the triangles) dropped
+  int pieces_triangles_removed = 0;
+  int faces_reoriented = 0;     ///< repair: faces turned to agree with their neighbours
+  /// "" when nothing changed, else one line ("faces turned out; 3 open ends capped (96 triangles)").
+  std::string Summary() const;
+};
+
+/// Makes an imported wall (unit: m) one closed, consistently wound surface facing out of the
+/// blood: faces turned out when they all point inward, open ends capped (WallOptions), defects
+/// repaired when asked. Refuses, naming the first bad edge by its vertices (mm) and triangles: an
+/// edge shared by more than two triangles, faces wound against their neighbours, an open wall
+/// when capping is off, a boundary that is not a set of simple loops.
+Result<TriMesh> PrepareWall(TriMesh mesh, const WallOptions& options, WallReport* report);
+
+}  // namespace sim

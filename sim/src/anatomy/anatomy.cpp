@@ -46,7 +46,13 @@ Result<std::shared_ptr<const Anatomy>> Anatomy::Build(const VesselTreeDesc& tree
 Result<std::shared_ptr<const Anatomy>> Anatomy::FromMesh(TriMesh mesh, const VesselTreeDesc& centreline) {
   const std::string where = centreline.name.empty() ? "imported anatomy" : centreline.name;
   if (auto s = ValidateTree(centreline, where); !s) return s.error();
-  // MakeMeshLumen refuses open, non-manifold, misoriented or inside-out meshes with the reason
+  // faces wound inward are turned out (the stEVE wall); PrepareWall refuses open, non-manifold or
+  // inconsistently wound walls naming the first bad edge (the import command caps open ends first)
+  WallOptions wall_options;
+  wall_options.cap_open_ends = false;
+  auto prepared = PrepareWall(std::move(mesh), wall_options, nullptr);
+  if (!prepared) return prepared.error();
+  mesh = std::move(prepared.value());
   auto lumen = MakeMeshLumen(mesh, centreline);
   if (!lumen) return lumen.error();
   auto a = std::make_shared<Anatomy>();

@@ -282,6 +282,7 @@ constexpr Real kMinBandDepth = 0.35e-3;  // but at least this deep (unit: m): wh
 constexpr Real kBigVesselRadius = 4e-3;
 constexpr Real kCellPerEdgeBig = 1.0;
 constexpr Real kCellPerRadius = 0.125;  // cell edge <= vessel radius / 8 where the tree says so
+constexpr Real kMinCellPerEdge = 0.125;  // ... but >= the triangle's longest edge / 8
 constexpr Real kBandInBig = 1.0;
 constexpr Real kBandOut = 0.75;       // band height outside the lumen (into the wall), in cells
 constexpr Real kBandSide = 1.0;       // lateral reach beyond the triangle's edges, in cells
@@ -633,8 +634,10 @@ void BuildBand(MeshLumenQuery& q, const std::vector<Aabb>& boxes, const std::vec
     big[t] = radius[t] > 0 ? radius[t] > kBigVesselRadius : kappa * kBigVesselRadius < 1;
     Real target = (big[t] ? kCellPerEdgeBig : kCellPerEdge) * e;
     // a known small vessel radius caps the cell: one level along a vessel however irregular its
-    // triangles (marching-tetrahedra meshes mix slivers and large triangles)
-    if (!big[t] && radius[t] > 0) target = std::min(target, radius[t] * kCellPerRadius);
+    // triangles (marching-tetrahedra meshes mix slivers and large triangles); but not below an eighth of
+    // the triangle's edge: a coarse wall (stEVE's collision mesh: triangles wider than the
+    // vessel) would otherwise fill its big triangles with millions of tiny cells
+    if (!big[t] && radius[t] > 0) target = std::min(target, std::max(radius[t] * kCellPerRadius, e * kMinCellPerEdge));
     int l = kMinLevel;
     while (l + 1 < kLevels && CellSize(l + 1) <= target) ++l;
     level[t] = static_cast<int8_t>(l);
