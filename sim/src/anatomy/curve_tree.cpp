@@ -209,6 +209,22 @@ Attachment Attach(const std::vector<Line>& lines, const std::vector<char>& place
   int k = 0;
   while (k + 2 < static_cast<int>(l.p.size()) && OnPlaced(lines, placed, l.p[k + 1], fallback_r)) ++k;
   if (k > 0 && !OnPlaced(lines, placed, l.p[0], fallback_r)) k = 0;
+  // a duplicated trunk runs along the placed one for at least a radius; a branch leaving at a
+  // shallow angle has a point or two near its parent's centreline, which it keeps
+  if (k > 0) {
+    const Nearest n0 = [&] {
+      Nearest best;
+      for (size_t i = 0; i < lines.size(); ++i)
+        if (placed[i]) {
+          const Nearest n = NearestOn(lines[i], l.p[0]);
+          if (n.distance < best.distance) best = n;
+        }
+      return best;
+    }();
+    Real run = 0;
+    for (int i = 1; i <= k; ++i) run += Distance(l.p[i], l.p[i - 1]);
+    if (run < RadiusOr(n0, fallback_r)) k = 0;
+  }
   a.skip = k;
   const Vec3 q = l.p[k];
   for (size_t i = 0; i < lines.size(); ++i) {
@@ -527,7 +543,7 @@ void MeasureMissing(std::vector<Line>& lines, const LumenQuery& q) {
 // a free distal end that runs on past the wall's end (a coarse wall cut its vessel shorter than
 // the curve): the trailing run of points outside is cut off when it reaches farther out than a
 // point may be moved, so long as no branch starts on it and two points remain
-int TrimTails(std::vector<Line>& lines, const LumenQuery& q) {
+int TrimTails(std::vector<Line>& lines, const LumenQuery& q, std::string* first) {
   int trimmed = 0;
   for (size_t i = 0; i < lines.size(); ++i) {
     Line& l = lines[i];
@@ -550,6 +566,8 @@ int TrimTails(std::vector<Line>& lines, const LumenQuery& q) {
     for (const Line& c : lines)
       if (c.parent == static_cast<int>(i) && NearestOn(l, c.p.front()).arc > arc_t0) branch_beyond = true;
     if (branch_beyond) continue;
+    if (first->empty())
+      *first = Label(l) + " from point " + std::to_string(t0) + " on, up to " + Num(worst / kMm) + " mm outside (trimmed)";
     trimmed += static_cast<int>(l.p.size()) - t0;
     l.p.resize(t0);
     l.r.resize(t0);
@@ -557,9 +575,9 @@ int TrimTails(std::vector<Line>& lines, const LumenQuery& q) {
   return trimmed;
 }
 
-Status FitToWall(std::vector<Line>& lines, const LumenQuery& q, const CurveTreeOptions& opt, CurveTreeReport& rep) {
+Status FitToWall(std::vector<Line>& lines, const LumenQuery& q, const CurveTreeOptions& opt, std::string first,
+                 CurveTreeReport& rep) {
   int total = rep.points_trimmed, outside = rep.points_trimmed;
-  std::string first;
   for (Line& l : lines) {
     for (size_t k = 0; k < l.p.size(); ++k) {
       ++total;
@@ -736,10 +754,11 @@ Result<VesselTreeDesc> BuildTreeFromCurves(const std::vector<ImportedCurve>& cur
   }
   if (auto s = Join(lines, fallback_r, rep); !s) return s.error();
   if (auto s = Name(lines, options); !s) return s.error();
-  if (wall) rep.points_trimmed = TrimTails(lines, *wall);  // before the access turns a distal end into the start
+  std::string first_outside;
+  if (wall) rep.points_trimmed = TrimTails(lines, *wall, &first_outside);  // before the access turns a distal end into the start
   if (auto s = FindAccess(lines, options, rep); !s) return s.error();
   if (wall) {
-    if (auto s = FitToWall(lines, *wall, options, rep); !s) return s.error();
+    if (auto s = FitToWall(lines, *wall, options, first_outside, rep); !s) return s.error();
   }
   Loops(lines, rep);
   VesselTreeDesc tree = ToDesc(lines, options);
