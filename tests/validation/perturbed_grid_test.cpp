@@ -3,7 +3,8 @@
 //   ways, and a pull-back after every push that allows one; at least 80 % of them pass, per
 //   exercise (issue 21, "Tests");
 // - engagement over a range of hands (finding 7): the engaging catheter's turns changed by -20..+20
-//   deg in 10 deg steps, each with no nudge, a 2 mm push or a 2 mm pull, from the expert's approach.
+//   deg in 10 deg steps, each with no nudge, a 5 mm push or a 5 mm pull (issue 21's "small push or
+//   pull"), from the expert's approach.
 // Each cell's figure is a test property (ctest --output-junit, or --gtest_output=xml).
 #include <gtest/gtest.h>
 
@@ -59,7 +60,7 @@ INSTANTIATE_TEST_SUITE_P(Exercises, PerturbedGrid, ::testing::ValuesIn(Ids()), N
 class EngagementFullGrid : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(EngagementFullGrid, EngagesOverARangeOfHands) {
-  const enggrid::Grid g = enggrid::Run(GetParam(), {-20, -10, 0, 10, 20}, {0, 2, -2});
+  const enggrid::Grid g = enggrid::Run(GetParam(), {-20, -10, 0, 10, 20}, {0, 5, -5});
   ASSERT_TRUE(g.error.empty()) << g.error;
   std::string missed;
   for (const enggrid::Cell& c : g.cells) {
