@@ -185,6 +185,80 @@ void StentStruts(const sim::StentRecord& st, std::vector<XrayTube>& out) {
   }
 }
 
+namespace {
+
+// inside a tube piece: between its two end planes and within its radius
+bool InsideTube(const XrayTube& t, const Vec3& x) {
+  const Vec3 p0{t.p0.x, t.p0.y, t.p0.z}, p1{t.p1.x, t.p1.y, t.p1.z};
+  if (sim::Dot(x - p0, Vec3{t.n0.x, t.n0.y, t.n0.z}) < 0 || sim::Dot(x - p1, Vec3{t.n1.x, t.n1.y, t.n1.z}) > 0) return false;
+  const Vec3 a = sim::Normalized(p1 - p0), d = x - p0;
+  const Vec3 radial = d - a * sim::Dot(d, a);
+  return sim::Dot(radial, radial) < double(t.r_out) * t.r_out;
+}
+
+// A branch's pieces overlap its parent's lumen or a larger sibling's near where it leaves them
+// (the crotch of a bifurcation, a side branch's ostium): there the iodine would be counted twice
+// (the dark blob). Each such piece keeps the share of its volume outside them (85 points through
+// it), so the overlap holds about one lumen's iodine; the parent and the larger sibling are whole.
+void ShareOverlaps(const sim::Anatomy& anatomy, const std::vector<int>& continuation, XrayAnatomy& xa) {
+  const auto& segs = anatomy.segments();
+  xa.vessel_share.assign(xa.vessels.size(), 1.0f);
+  std::vector<std::pair<size_t, size_t>> range(segs.size(), {0, 0});
+  for (size_t t = 0; t < xa.vessels.size(); ++t) {
+    auto& r = range[size_t(xa.vessel_ref[t].segment)];
+    if (r.second == 0) r.first = t;
+    r.second = t + 1;
+  }
+  for (size_t si = 0; si < segs.size(); ++si) {
+    const int par = segs[si].parent;
+    if (par < 0 || segs[si].lumen_radius.empty()) continue;
+    std::vector<size_t> others;
+    auto add = [&](size_t o) {
+      for (size_t t = range[o].first; t < range[o].second; ++t) others.push_back(t);
+    };
+    if (continuation[size_t(par)] != int(si)) add(size_t(par));  // (a continuation meets it on a shared mitre)
+    for (size_t o = 0; o < segs.size(); ++o) {
+      if (o == si || segs[o].parent != par || segs[o].lumen_radius.empty()) continue;
+      const double ro0 = segs[o].lumen_radius.front(), rs0 = segs[si].lumen_radius.front();
+      if (ro0 > rs0 || (ro0 == rs0 && o < si)) add(o);
+    }
+    int clear_run = 0;
+    for (size_t t = range[si].first; t < range[si].second && clear_run < 4; ++t) {
+      const XrayTube& v = xa.vessels[t];
+      const Vec3 p0{v.p0.x, v.p0.y, v.p0.z}, p1{v.p1.x, v.p1.y, v.p1.z};
+      const Vec3 mid = (p0 + p1) * 0.5, a = sim::Normalized(p1 - p0), u = sim::AnyPerpendicular(a), w = sim::Cross(a, u);
+      const double reach = 0.5 * sim::Distance(p0, p1) + v.r_out;
+      std::vector<const XrayTube*> near;
+      for (size_t o : others) {
+        const XrayTube& q = xa.vessels[o];
+        const Vec3 q0{q.p0.x, q.p0.y, q.p0.z}, q1{q.p1.x, q.p1.y, q.p1.z};
+        if (sim::Distance(mid, (q0 + q1) * 0.5) < reach + 0.5 * sim::Distance(q0, q1) + q.r_out) near.push_back(&q);
+      }
+      if (near.empty()) {
+        ++clear_run;
+        continue;
+      }
+      int in = 0, all = 0;
+      for (double fa : {0.1, 0.3, 0.5, 0.7, 0.9})
+        for (int ring = 0; ring < 3; ++ring)
+          for (int k = 0; k < (ring == 0 ? 1 : 8); ++k) {
+            const double th = 2 * sim::kPi * (k + 0.5 * ring) / 8, rr = (ring == 0 ? 0 : ring == 1 ? 0.5 : 0.9) * v.r_out;
+            const Vec3 x = p0 + (p1 - p0) * fa + (u * std::cos(th) + w * std::sin(th)) * rr;
+            ++all;
+            for (const XrayTube* q : near)
+              if (InsideTube(*q, x)) {
+                ++in;
+                break;
+              }
+          }
+      xa.vessel_share[t] = float(all - in) / float(all);
+      clear_run = in == 0 ? clear_run + 1 : 0;
+    }
+  }
+}
+
+}  // namespace
+
 XrayAnatomy BuildXrayAnatomy(const sim::Anatomy& anatomy, uint64_t seed) {
   XrayAnatomy xa;
   xa.isocentre = sim::ProcedureCentre(anatomy);
@@ -248,22 +322,33 @@ XrayAnatomy BuildXrayAnatomy(const sim::Anatomy& anatomy, uint64_t seed) {
       return false;
     };
     while (first + 2 < n && inside(g.lumen_center[first])) ++first;
-    std::vector<Vec3> p(g.lumen_center.begin() + first, g.lumen_center.end());
+    // the pieces: one per lumen sample interval, split where the radius changes by more than
+    // 0.04 mm across it (a carotid bulb's 0.3 mm steps per piece drew as rings in DSA)
+    std::vector<Vec3> p;
+    std::vector<double> ps;
     std::vector<float> ro, ri, m;
     for (size_t k = first; k + 1 < n; ++k) {
-      ro.push_back(float(std::max(0.0, 0.5 * (g.lumen_radius[k] + g.lumen_radius[k + 1]))));
-      ri.push_back(0);
-      m.push_back(0);
+      const double r0 = g.lumen_radius[k], r1 = g.lumen_radius[k + 1];
+      const int parts = std::clamp(int(std::ceil(std::fabs(r1 - r0) / 0.04e-3)), 1, 8);
+      for (int q = 0; q < parts; ++q) {
+        const double f = double(q) / parts, fm = (q + 0.5) / parts;
+        p.push_back(g.lumen_center[k] + (g.lumen_center[k + 1] - g.lumen_center[k]) * f);
+        ps.push_back(g.lumen_s[k] + (g.lumen_s[k + 1] - g.lumen_s[k]) * f);
+        ro.push_back(float(std::max(0.0, r0 + (r1 - r0) * fm)));
+        ri.push_back(0);
+        m.push_back(0);
+      }
     }
+    p.push_back(g.lumen_center[n - 1]);
+    ps.push_back(g.lumen_s[n - 1]);
     const size_t before = xa.vessels.size();
     AddPolyline(p, ro, ri, m, xa.vessels, joined_first && first == 0 ? &n_first : nullptr, joined_last ? &n_last : nullptr);
     // refs: recompute each piece's middle arc from its ends (AddPolyline drops degenerate pieces)
-    size_t k = first;
+    size_t k = 0;
     for (size_t t = before; t < xa.vessels.size(); ++t) {
-      while (k + 1 < n && !(F(g.lumen_center[k]).x == xa.vessels[t].p0.x && F(g.lumen_center[k]).y == xa.vessels[t].p0.y &&
-                            F(g.lumen_center[k]).z == xa.vessels[t].p0.z))
+      while (k + 1 < p.size() && !(F(p[k]).x == xa.vessels[t].p0.x && F(p[k]).y == xa.vessels[t].p0.y && F(p[k]).z == xa.vessels[t].p0.z))
         ++k;
-      const double s = k + 1 < n ? 0.5 * (g.lumen_s[k] + g.lumen_s[k + 1]) : g.lumen_s[k];
+      const double s = k + 1 < p.size() ? 0.5 * (ps[k] + ps[k + 1]) : ps[k];
       xa.vessel_ref.push_back({int(si), float(s)});
       bool lesion = false;
       for (const sim::LesionDesc& l : tree.lesions) {
@@ -274,6 +359,7 @@ XrayAnatomy BuildXrayAnatomy(const sim::Anatomy& anatomy, uint64_t seed) {
       xa.vessel_lesion.push_back(lesion);
     }
   }
+  ShareOverlaps(anatomy, continuation, xa);
   BuildPatient(anatomy, seed, xa);
   return xa;
 }
@@ -329,7 +415,24 @@ void FillXrayFrame(const sim::World& world, const XrayAnatomy& xa, XrayFrame& fr
   const sim::ContrastModel& contrast = world.procedure().contrast();
   frame.vessel_mu.resize(xa.vessels.size());
   for (size_t i = 0; i < xa.vessels.size(); ++i)
-    frame.vessel_mu[i] = float(contrast.FractionAt(xa.vessel_ref[i].segment, xa.vessel_ref[i].s)) * mu::kIodine350;
+    frame.vessel_mu[i] = float(contrast.FractionAt(xa.vessel_ref[i].segment, xa.vessel_ref[i].s)) * mu::kIodine350 * xa.vessel_share[i];
+  // the medium leaves the catheter at its tip: while it runs, the lumen within a cell of the tip
+  // holds the fraction of the cell beyond on its own side (downstream the jet, upstream the
+  // reflux), a step at the tip; the cells' blend across it drew a light band behind the tip
+  const sim::ContrastState& running = contrast.state();
+  if (running.active >= 0 && running.active < int(running.log.size()) && running.log[running.active].segment >= 0) {
+    const sim::InjectionRecord& r = running.log[running.active];
+    const sim::SegmentCells& sc = contrast.segment_cells(r.segment);
+    const double dir = sc.retrograde ? -1 : 1;
+    const double ahead = contrast.FractionAt(r.segment, r.s + dir * 1.5 * sc.cell_length),
+                 behind = contrast.FractionAt(r.segment, r.s - dir * 1.5 * sc.cell_length);
+    for (size_t i = 0; i < xa.vessels.size(); ++i) {
+      if (xa.vessel_ref[i].segment != r.segment) continue;
+      const double ds = (xa.vessel_ref[i].s - r.s) * dir;
+      if (std::fabs(ds) > sc.cell_length) continue;
+      frame.vessel_mu[i] = float(ds >= 0 ? ahead : behind) * mu::kIodine350 * xa.vessel_share[i];
+    }
+  }
   // extravasated medium: a blob where a third of the volume is medium (GK)
   frame.iodine_blobs.clear();
   const sim::ContrastState& cs = contrast.state();

@@ -85,6 +85,7 @@ struct VesselPieceRef {
 struct XrayAnatomy {
   std::vector<XrayTube> vessels;          ///< mu 0 here; the frame gives each its iodine
   std::vector<VesselPieceRef> vessel_ref; ///< one per vessel piece
+  std::vector<float> vessel_share;        ///< per piece: its share of its iodine (< 1 where it overlaps a parent's or larger sibling's lumen)
   std::vector<uint8_t> vessel_lesion;     ///< 1 where a piece lies in a lesion (3D highlight)
   std::vector<XrayTube> bone_tubes;       ///< background: ribs, vertebral bodies, mandible
   std::vector<XrayEllipsoid> body;        ///< background: body, lungs, heart, skull, teeth, processes

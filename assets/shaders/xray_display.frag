@@ -23,7 +23,15 @@ void main() {
   float c = V(p, hi);
   float blur = 0.2 * (c + V(p + ivec2(1, 0), hi) + V(p - ivec2(1, 0), hi) + V(p + ivec2(0, 1), hi) + V(p - ivec2(0, 1), hi));
   float e = c + u_edge * (c - blur);
+#ifdef DSA
+  // the subtracted image shown as the iodine's own transmission, exp(-e), from the background's
+  // grey: the same slope as the linear window for faint vessels, but overlapping ones (an ECA
+  // origin over the ICA bulb) stay grey instead of clipping to a black blob
+  float g0 = max(0.5 + u_level / u_window, 0.05);
+  float g = clamp(g0 * exp(-e / (g0 * u_window)), 0.0, 1.0);
+#else
   float g = clamp(0.5 - (e - u_level) / u_window, 0.0, 1.0);
+#endif
   if (u_roadmap != 0) g += (1.0 - g) * clamp(texelFetch(u_road, p, 0).g * u_road_gain, 0.0, 0.7);
   o_grey = vec4(g, g, g, 1.0);
 }

@@ -527,6 +527,97 @@ TEST(CarotidInjection, DsaShowsTheCarotidAndRemovesTheSpine) {
   EXPECT_LT(std::fabs(Median(dd)), 3.0);
 }
 
+// the carotid DSA without the artefacts of drawing the lumen as tube pieces (issue 26): noise-free,
+// the same state and framing as above,
+// - at the catheter tip a step: the vessel 0.5-3 mm beyond the tip as dark as 5-10 mm beyond,
+//   and 0.5-3 mm behind it as light as 5-10 mm behind (within 6 grey levels; the cells' blend
+//   across the tip drew a light band 2 mm behind it, 55 levels lighter than the jet);
+// - no ring banding along the carotid bulb: where it narrows (6-18 mm into the ICA, past the
+//   ECA's crossing) the iodine line integral at the centreline departs from the mean of its
+//   neighbours 0.25 mm either side by < 0.75 % (0.6 %; 0.9 % when the bulb's radius stepped 0.3 mm
+//   per 2 mm piece: the rings show most where the ECA crosses, so this limit is tight);
+// - no black blob at the bifurcation: within 12 mm of it no pixel is clipped to black, though the
+//   ECA's origin crosses the ICA bulb in this view (their overlap, 1.5 of log attenuation, clipped
+//   under the linear DSA window)
+TEST(CarotidInjection, DsaWithoutBandingBlobOrTipBand) {
+  IRSIM_REQUIRE_GL(Context(), "OSMesa could not make a context");
+  auto run = RunTo("neuro_type1_arch", "carotid_injection_dsa.txt", 46.3);
+  ASSERT_TRUE(run);
+  const sim::World& w = run->world();
+  const sim::ContrastState& cs = w.procedure().contrast().state();
+  ASSERT_EQ(cs.active, 0) << "the shot still runs";
+  const sim::Anatomy& a = *run->anatomy();
+  auto fr = app::FrameRenderer::Create(a, 1);
+  ASSERT_TRUE(fr);
+  sim::CarmPose pose;
+  pose.field = 0.30;
+  pose.table = {0, 0, 0.04};
+  app::FrameRequest req;
+  req.kind = app::ViewKind::Dsa;
+  req.carm = pose;
+  req.noise = false;
+  const Image d = Grey(fr.value()->Render(w, req).value());
+  const app::XrayView view = app::WorldView(w, pose, 1024, 1024);
+  auto grey_at = [&](int seg, double s) {
+    const sim::DetectorPoint p = app::DetectorPixel(view, a.PointAt(seg, s));
+    return d.Box(p.px, p.py, 1);
+  };
+  // the tip
+  const sim::InjectionRecord& r = cs.log[0];
+  auto mean_over = [&](double from_mm, double to_mm) {
+    double sum = 0;
+    int n = 0;
+    for (double x = from_mm; x <= to_mm + 1e-9; x += 0.25, ++n) sum += grey_at(r.segment, r.s + x * 1e-3);
+    return sum / n;
+  };
+  const double ahead_near = mean_over(0.5, 3), ahead_far = mean_over(5, 10);
+  const double behind_near = mean_over(-3, -0.5), behind_far = mean_over(-10, -5);
+  // the bulb: its iodine line integral (the DSA frame's log less the same frame's without iodine)
+  app::XrayFrame& frame = fr.value()->frame();
+  app::XrayChain quiet;
+  fr.value()->xray().Expose(frame, view, quiet);
+  const std::vector<float> with = fr.value()->xray().ReadLog();
+  std::fill(frame.vessel_mu.begin(), frame.vessel_mu.end(), 0.0f);
+  fr.value()->xray().Expose(frame, view, quiet);
+  const std::vector<float> without = fr.value()->xray().ReadLog();
+  const int ica = SegmentIndex(a, "left ICA cervical");
+  auto iodine_at = [&](double s) {
+    const sim::DetectorPoint p = app::DetectorPixel(view, a.PointAt(ica, s));
+    double sum = 0;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const size_t i = size_t(std::clamp(int(p.py) + dy, 0, 1023)) * 1024 + size_t(std::clamp(int(p.px) + dx, 0, 1023));
+        sum += with[i] - without[i];
+      }
+    return sum / 9;
+  };
+  double banding = 0, banding_at = 0;
+  for (double s = 6; s <= 18; s += 0.25) {
+    const double dev = std::fabs(iodine_at(s * 1e-3) - 0.5 * (iodine_at((s - 0.25) * 1e-3) + iodine_at((s + 0.25) * 1e-3))) / iodine_at(s * 1e-3);
+    if (dev > banding) banding = dev, banding_at = s;
+  }
+  // the bifurcation
+  const sim::DetectorPoint b = app::DetectorPixel(view, a.segments()[SegmentIndex(a, "left common carotid")].centerline.back());
+  const double r_px = 12e-3 * b.magnification / (view.frame.field / view.width);
+  int black = 0;
+  double darkest = 255;
+  for (int y = int(b.py - r_px); y <= int(b.py + r_px); ++y)
+    for (int x = int(b.px - r_px); x <= int(b.px + r_px); ++x) {
+      if (std::hypot(x - b.px, y - b.py) > r_px) continue;
+      black += d.At(x, y) == 0;
+      darkest = std::min(darkest, d.At(x, y));
+    }
+  simtest::RecordFigures("dsa_artefacts", "carotid DSA: 0.5-3 mm beyond the tip %.1f, 5-10 mm beyond %.1f; 0.5-3 mm behind %.1f, 5-10 mm behind %.1f; "
+                         "ICA bulb banding %.1f %% of its iodine; bifurcation %d black pixels, darkest %.0f\n",
+                         ahead_near, ahead_far, behind_near, behind_far, 100 * banding, black, darkest);
+  EXPECT_LT(std::fabs(ahead_near - ahead_far), 6.0) << "a band just beyond the tip";
+  EXPECT_LT(std::fabs(behind_near - behind_far), 6.0) << "a band just behind the tip";
+  EXPECT_LT(ahead_far, behind_far - 40) << "the jet is darker than the reflux";
+  EXPECT_LT(banding, 0.0075) << "rings along the carotid bulb, " << banding_at << " mm into the ICA";
+  EXPECT_EQ(black, 0) << "a black blob at the bifurcation";
+  EXPECT_LT(darkest, ahead_far - 10) << "the ECA over the ICA still darker than either";
+}
+
 // [SECTION] a deployed stent ------------------------------------------------------------------
 
 // pci_standard:lad_prox_70 with lad_predilate_stent.txt at 42.5 s (the 3.0 x 18 mm stent deployed
