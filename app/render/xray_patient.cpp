@@ -340,7 +340,7 @@ void AddShoulderGirdle(const PatientLayout& L, Jitter& j, XrayAnatomy& xa) {
     const Vec3 hum{side * 165 * mm * w, 5 * mm, zs - 5 * mm};
     xa.body.push_back(Ellipsoid(hum, {24 * mm, 24 * mm, 25 * mm}, mu::kCorticalExcess, 0.9f));
     xa.body.push_back(Ellipsoid(hum, {22 * mm, 22 * mm, 23 * mm}, mu::kCancellousExcess));
-    AddBone({hum + Vec3{0, 0, -15 * mm}, hum + Vec3{side * 10 * mm, 0, -200 * mm}}, 13 * mm, 3.5 * mm, xa);
+    // (the arms' shafts are left out: raised or beside the table, out of a cardiac field)
   }
 }
 
