@@ -221,15 +221,16 @@ int AttemptsRun(app::Args& args, app::Io& io) {
     auto l = s->ListAttempts(actor, f);
     if (!l) return Fail("attempts", l.error().message);
     // sim s: the procedure's simulated time (what the rubric scores); wall s: how long the run took
-    app::Print(io.out, "%-7s %-24s %-26s %-16s %8s %8s %-10s %6s %s\n", "id", "trainee", "exercise", "start (UTC)", "sim s",
-                "wall s", "status", "score", "pass");
+    app::Print(io.out, "%-7s %-24s %-26s %-16s %8s %8s %-10s %6s %-4s %s\n", "id", "trainee", "exercise", "start (UTC)", "sim s",
+                "wall s", "status", "score", "pass", "driven by");
     for (const auto& r : *l) {
       char sim_s[16] = "-";
       if (r.procedure_s >= 0) std::snprintf(sim_s, sizeof sim_s, "%.1f", r.procedure_s);
-      app::Print(io.out, "%-7lld %-24s %-26s %-16s %8s %8.0f %-10s %6.1f %s\n", static_cast<long long>(r.id), r.trainee.c_str(),
+      app::Print(io.out, "%-7lld %-24s %-26s %-16s %8s %8.0f %-10s %6.1f %-4s %s%s\n", static_cast<long long>(r.id), r.trainee.c_str(),
                   (r.exercise_id + " v" + std::to_string(r.version)).c_str(), Iso(r.start_ms).c_str(), sim_s,
                   r.end_ms ? (r.end_ms - r.start_ms) / 1000.0 : 0.0, assess::AttemptStatusName(r.status), r.score,
-                  r.pass ? "yes" : "no");
+                  r.pass ? "yes" : "no", assess::AttemptDriverName(r.driver),
+                  r.counts() ? "" : r.practice ? " (practice, not counted)" : " (not counted)");
     }
     return 0;
   }
@@ -241,6 +242,9 @@ int AttemptsRun(app::Args& args, app::Io& io) {
               r.curriculum.c_str(), r.stage);
   app::Print(io.out, "started %s UTC, ended %s, status %s, score %.1f, %s\n", Iso(r.start_ms).c_str(), Iso(r.end_ms).c_str(),
               assess::AttemptStatusName(r.status), r.score, r.pass ? "passed" : "not passed");
+  app::Print(io.out, "driven by %s%s\n", assess::AttemptDriverName(r.driver),
+              r.counts() ? "" : r.practice ? " (practice: it does not count for progression)"
+                                            : " (it does not count for progression)");
   app::Print(io.out, "metrics:\n");
   for (const auto& m : d->metrics) app::Print(io.out, "  %-22s %10.4g %s\n", m.name.c_str(), m.value, m.unit.c_str());
   app::Print(io.out, "debrief:\n");
@@ -280,6 +284,9 @@ int DemoPasswords(assess::Store& s, const assess::Actor& admin, const std::strin
   return 0;
 }
 
+// the password of every demo account but the admin (said in the output): a demo is for showing
+const char kDemoPassword[] = "demo-password";
+
 int DemoDbRun(app::Args& args, app::Io& io) {
   const std::string db = args.Option("--db");
   const std::string admin = args.Option("--admin", "admin");
@@ -307,47 +314,28 @@ int DemoDbRun(app::Args& args, app::Io& io) {
   std::optional<assess::Store> s;
   std::optional<assess::Actor> a;
   if (std::string why = CreateWithAdmin(db, admin, pw, s, a); !why.empty()) return Fail("demo-db", why);
-  // real runs of every shipped exercise's scripts: the expert's and each novice's
-  int real_runs = 0;
-  if (!synthetic_only) {
-    auto all = app::LoadExercises();
-    if (!all) return Fail("demo-db", all.error().message);
-    static const std::pair<const char*, const char*> kReplaces[] = {
-        {"pci-diagnostic-left", "pci.engage_lmca_jl4"}, {"pci-diagnostic-right", "pci.engage_rca_jr4"},
-        {"neuro-diagnostic-carotid", "neuro.arch_type1"}, {"neuro-microcatheter-mca", "neuro.m1_microcatheter"}};
-    for (const auto& e : all.value()) {
-      const char* replaces = nullptr;
-      for (const auto& [id, syn] : kReplaces)
-        if (e.exercise.id == id) replaces = syn;
-      if (!replaces) continue;
-      const auto scripts = curricula::ScriptsOf(e.path, e.exercise.id);
-      if (scripts.expert.empty()) continue;
-      assess::RealExercise re;
-      re.replaces = replaces;
-      std::vector<std::string> paths = {scripts.expert};
-      if (!experts_only) paths.insert(paths.end(), scripts.novices.begin(), scripts.novices.end());
-      for (size_t i = 0; i < paths.size(); ++i) {
-        auto run = app::RunExercise(e.exercise, paths[i]);
-        if (!run) return Fail("demo-db", run.error().message);
-        if (i == 0) re.desc = app::StoreExerciseDesc(e.exercise, &run.value());
-        re.runs.push_back(app::StoreResult(run.value()));
-        re.durations_s.push_back(run.value().summary.end_time);
-        app::Print(io.out, "real run %s %s: score %.1f %s\n", e.exercise.id.c_str(),
-                   std::filesystem::path(paths[i]).filename().c_str(), run.value().score.score,
-                   run.value().score.pass ? "pass" : ("fail: " + run.value().score.fail_reason).c_str());
-        ++real_runs;
-      }
-      o.real.push_back(std::move(re));
-    }
-  }
+  // the curricula, exercises and benchmarks of the shipped files, with the real runs of their
+  // scripts: the expert's and each novice's
+  auto content = app::ShippedDemo(synthetic_only ? app::DemoRuns::None : experts_only ? app::DemoRuns::Experts : app::DemoRuns::All,
+                                  [&](const std::string& line) { app::Print(io.out, "%s\n", line.c_str()); });
+  if (!content) return Fail("demo-db", content.error().message);
+  o.curricula = std::move(content->curricula);
+  o.exercises = std::move(content->exercises);
+  const int real_runs = content->runs;
+  // every account gets the demo's password, said below, unless --passwords gives one-time ones
+  if (passwords.empty()) o.password = kDemoPassword;
   if (auto st = assess::FillDemo(*s, *a, o); !st) return Fail("demo-db", st.error().message);
   if (!passwords.empty())
     if (int rc = DemoPasswords(*s, *a, db, passwords, io)) return rc;
   auto c = s->Check();
-  app::Print(io.out, "created %s: %d users, %d cohorts, %d attempts (learning curves, seed %llu; %zu exercises from %d real runs of their scripts, the rest synthetic)\n",
+  app::Print(io.out, "created %s: %d users, %d cohorts, %d attempts (learning curves, seed %llu, around %d real runs of the "
+                     "shipped scripts; %zu shipped exercises in %zu curricula)\n",
               db.c_str(), c ? c->users : 0, c ? c->cohorts : 0,
               c ? c->attempts_complete + c->attempts_aborted + c->attempts_incomplete : 0,
-              static_cast<unsigned long long>(o.seed), o.real.size(), real_runs);
+              static_cast<unsigned long long>(o.seed), real_runs, o.exercises.size(), o.curricula.size());
+  if (passwords.empty())
+    app::Print(io.out, "every account (the director, the instructors, the trainees) has the password '%s'; the admin %s has "
+                       "the one given on standard input\n", kDemoPassword, admin.c_str());
   return 0;
 }
 
@@ -380,14 +368,14 @@ extern const Command kDemoDbCommand = {"demo-db", "create a demo trainee databas
               "Refuses an existing FILE. The admin (default 'admin') password on standard input. With\n"
               "--passwords OUT every other account (the director, the instructors, the trainees) gets a\n"
               "random one-time password, written to OUT (a new file, mode 0600); each chooses their own at\n"
-              "first login. Without it they have no password until an admin sets one\n"
-              "(irsim user passwd NAME --as ADMIN). The shipped exercises' attempts come from\n"
-              "real scored runs of their expert and novice scripts (run first: a few minutes), novice runs\n"
-              "early on a trainee's learning curve and the expert's once it passes; each run's replay record\n"
-              "is stored once. The other exercises of the demo curriculum are synthetic learning curves\n"
-              "(deterministic from the seed); --synthetic-only makes every exercise synthetic (fast);\n"
-              "--experts-only runs only the expert scripts (every attempt of a shipped exercise is then its\n"
-              "expert run: for tests).\n",
+              "first login. Without it every account has the password 'demo-password' (said in the output).\n"
+              "The curricula, exercises and benchmarks are the shipped files' (curricula/), nothing else.\n"
+              "The learning curves are built around real scored runs of each exercise's expert and novice\n"
+              "scripts (run first: minutes): novice runs early on a trainee's curve and the expert's once it\n"
+              "passes, synthetic attempts between (deterministic from the seed); each run's replay record is\n"
+              "stored once. --experts-only runs only the expert scripts (the benchmarks; for tests);\n"
+              "--synthetic-only runs none (fast: no benchmark is measured, the metrics scale from the\n"
+              "rubrics' targets). Every attempt is stored as a demo attempt, which counts.\n",
               DemoDbRun};
 
 }  // namespace app

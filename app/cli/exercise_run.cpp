@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.h"
+#include "session/shipped.h"
 #include "content/content.h"
 #include "run/run_builder.h"
 #include "sim/json_reader.h"
@@ -307,6 +308,60 @@ sim::Status ReplaySimulation::Seek(double t) {
     if (!r.value()) break;
   }
   return sim::Ok{};
+}
+
+}  // namespace app
+
+namespace app {
+
+sim::Result<ShippedDemoContent> ShippedDemo(DemoRuns runs, const std::function<void(const std::string&)>& said) {
+  auto all = LoadExercises();
+  if (!all) return all.error();
+  std::vector<std::string> ids;
+  for (const ExerciseEntry& e : all.value()) ids.push_back(e.exercise.id);
+  ShippedDemoContent out;
+  std::vector<std::string> named;
+  for (const std::string& path : curricula::CurriculumFiles(CurriculaDir())) {
+    auto c = curricula::LoadCurriculum(path, ids);
+    if (!c) return c.error();
+    out.curricula.push_back(CurriculumRulesOf(c.value(), all.value()));
+    for (const assess::StageRule& st : out.curricula.back().stages) named.insert(named.end(), st.exercises.begin(), st.exercises.end());
+  }
+  for (const ExerciseEntry& e : all.value()) {
+    if (std::find(named.begin(), named.end(), e.exercise.id) == named.end()) continue;
+    assess::DemoExercise d;
+    d.desc = StoreExerciseDesc(e.exercise);
+    // without an expert run the synthetic metrics scale from the rubric's targets (no benchmark is registered)
+    for (const assess::RubricMetric& m : e.exercise.rubric.metrics) {
+      const assess::MetricInfo* info = assess::FindMetric(m.metric);
+      d.scale.push_back({m.metric, m.target, info ? info->unit : std::string(m.metric.ends_with("_s") ? "s" : "")});
+    }
+    const auto scripts = curricula::ScriptsOf(e.path, e.exercise.id);
+    std::vector<std::string> paths;
+    if (runs != DemoRuns::None && !scripts.expert.empty()) paths.push_back(scripts.expert);
+    if (runs == DemoRuns::All && !paths.empty()) paths.insert(paths.end(), scripts.novices.begin(), scripts.novices.end());
+    for (size_t i = 0; i < paths.size(); ++i) {
+      auto run = RunExercise(e.exercise, paths[i]);
+      if (!run) return run.error();
+      if (i == 0) {
+        d.desc = StoreExerciseDesc(e.exercise, &run.value());
+        d.scale = d.desc.expert_metrics;
+      }
+      d.runs.push_back(StoreResult(run.value()));
+      d.durations_s.push_back(run.value().summary.end_time);
+      ++out.runs;
+      if (said)
+        said("real run " + e.exercise.id + " " + std::filesystem::path(paths[i]).filename().string() + ": score " +
+             [&] {
+               char b[32];
+               std::snprintf(b, sizeof b, "%.1f", run.value().score.score);
+               return std::string(b);
+             }() +
+             (run.value().score.pass ? " pass" : " fail: " + run.value().score.fail_reason));
+    }
+    out.exercises.push_back(std::move(d));
+  }
+  return out;
 }
 
 }  // namespace app

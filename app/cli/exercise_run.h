@@ -17,6 +17,7 @@
 #include "curricula/files.h"
 #include "sim/script_perturb.h"
 #include "sim/status.h"
+#include "assess/demo.h"
 #include "assess/store.h"
 #include "session/exercise_session.h"
 #include "sim/world.h"
@@ -90,5 +91,17 @@ class ReplaySimulation {
 /// The run's JSON for `irsim run --json` (score, pass, fail_reason, metrics, objectives,
 /// critical, debrief, and the run's figures).
 std::string RunJson(const assess::Exercise& exercise, const ExerciseRunResult& run, const std::string& script);
+
+/// A demo database's content from the shipped files only (`irsim demo-db`, the headless run):
+/// the curricula's stages and rules and every exercise they name, each with the real runs of its
+/// scripts (`runs`: none, the expert's, or the expert's and the novices') and the benchmark of
+/// its expert run. `said` is told each run ("real run ID FILE: score 100.0 pass").
+struct ShippedDemoContent {
+  std::vector<assess::CurriculumRules> curricula;
+  std::vector<assess::DemoExercise> exercises;
+  int runs = 0;  ///< real runs made
+};
+enum class DemoRuns { None, Experts, All };
+sim::Result<ShippedDemoContent> ShippedDemo(DemoRuns runs, const std::function<void(const std::string&)>& said = {});
 
 }  // namespace app

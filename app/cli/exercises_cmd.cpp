@@ -2,8 +2,10 @@
 #include <cstdio>
 #include <map>
 
+#include "assess/progression.h"
 #include "cli/command.h"
 #include "cli/exercise_run.h"
+#include "session/shipped.h"
 #include "sim/script.h"
 #include "sim/script_perturb.h"
 
@@ -51,6 +53,41 @@ void Show(std::ostream& out, const ExerciseEntry& e) {
     Print(out, "  %-26s target %-8s limit %-8s weight %s%s%s%s%s\n", m.metric.c_str(), Num(m.target).c_str(),
           Num(m.limit).c_str(), Num(m.weight).c_str(), m.critical.empty() ? "" : ", over the limit: ",
           m.critical.c_str(), m.minimum >= 0 ? ", fails below " : "", m.minimum >= 0 ? Num(m.minimum).c_str() : "");
+}
+
+// by track and stage, as the curricula files order them, each stage with its unlock rule in the
+// progression function's words; then any exercise no curriculum names
+void List(std::ostream& out, const std::vector<ExerciseEntry>& all) {
+  std::vector<std::string> ids;
+  for (const auto& e : all) ids.push_back(e.exercise.id);
+  std::vector<assess::CurriculumRules> rules;
+  for (const auto& path : curricula::CurriculumFiles(CurriculaDir()))
+    if (auto c = curricula::LoadCurriculum(path, ids)) rules.push_back(CurriculumRulesOf(c.value(), all));
+    else Print(out, "(%s)\n", c.error().message.c_str());
+  std::map<std::string, bool> placed;
+  const assess::Progress map = assess::ComputeProgress(rules, {});
+  for (const assess::TrackProgress& t : map.tracks) {
+    Print(out, "%s track (%s, curriculum %s)\n", t.title.c_str(), t.track_id.c_str(), t.curriculum.c_str());
+    for (size_t k = 0; k < t.stages.size(); ++k) {
+      const assess::StageProgress& s = t.stages[k];
+      Print(out, "  stage %zu: %s (%s)\n", k + 1, s.title.c_str(), s.rule.c_str());
+      for (const assess::ExerciseProgress& x : s.exercises) {
+        placed[x.exercise_id] = true;
+        int version = 0;
+        for (const auto& e : all)
+          if (e.exercise.id == x.exercise_id) version = e.exercise.version;
+        Print(out, "    %-28s v%-3d %s\n", x.exercise_id.c_str(), version, x.title.c_str());
+      }
+    }
+  }
+  bool header = false;
+  for (const auto& e : all) {
+    if (placed.count(e.exercise.id)) continue;
+    if (!header) Print(out, "in no curriculum\n");
+    header = true;
+    Print(out, "    %-28s v%-3d %-6s %s\n", e.exercise.id.c_str(), e.exercise.version, e.exercise.track.c_str(),
+          e.exercise.title.c_str());
+  }
 }
 
 int Run(Args& args, Io& io) {
@@ -108,9 +145,7 @@ int Run(Args& args, Io& io) {
     Print(io.out, "%zu exercises and %d curricula valid\n", all.value().size(), n);
     return 0;
   }
-  for (const auto& e : all.value())
-    Print(io.out, "%-28s v%-3d %-6s %s\n", e.exercise.id.c_str(), e.exercise.version, e.exercise.track.c_str(),
-          e.exercise.title.c_str());
+  List(io.out, all.value());
   return 0;
 }
 
@@ -119,7 +154,8 @@ int Run(Args& args, Io& io) {
 extern const Command kExercisesCommand = {
     "exercises", "list the exercises, show one (briefing, objectives, limits, rubric), check every file",
     "usage: irsim exercises list | show ID | perturb ID KIND [--site N] | check\n\n"
-    "  list       one exercise a line: id, version, track, title\n"
+    "  list       by track and stage (each stage with its unlock rule), one exercise a line: id,\n"
+    "             version, title; then any exercise no curriculum names\n"
     "  show ID    its briefing, devices, objectives, limits and rubric\n"
     "  perturb ID KIND   the expert script played by another hand (sim/script_perturb.h): KIND is\n"
     "             slow, fast (push/pull x0.7, x1.4), hold-short, hold-long (holds -+30 %),\n"

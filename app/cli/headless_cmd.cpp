@@ -31,10 +31,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The trainee-database chain a newcomer should see from one command: a demo database of
-// synthetic cohorts (quick: no real runs) and each cohort's CSV and PDF report.
-// Returns the report's lines, or a problem.
-std::string DemoDatabase(const std::string& out, int& failures) {
+// The trainee-database chain a newcomer should see from one command: a demo database over the
+// shipped curricula and exercises, its learning curves around the real runs of the expert
+// scripts (the benchmarks), every account with the password 'demo-password', and each cohort's
+// CSV and PDF report. Returns the report's lines, or a problem.
+std::string DemoDatabase(const std::string& out, Io& io, int& failures) {
   const std::string db = out + "/demo_trainees.db";
   for (const char* ext : {"", "-wal", "-shm"}) fs::remove(db + ext);
   assess::OpenOptions oo;
@@ -50,12 +51,26 @@ std::string DemoDatabase(const std::string& out, int& failures) {
     o.trainees = 24;
     o.attempts = 40;
     o.seed = 1;
-    if (auto st = assess::FillDemo(*store, *admin, o); !st) problem = st.error().message;
+    o.password = "demo-password";
+    int runs = 0;
+    if (auto content = ShippedDemo(DemoRuns::Experts, [&](const std::string& l) { Print(io.out, "  %s\n", l.c_str()); })) {
+      o.curricula = std::move(content->curricula);
+      o.exercises = std::move(content->exercises);
+      runs = content->runs;
+    } else {
+      problem = content.error().message;
+    }
+    if (problem.empty())
+      if (auto st = assess::FillDemo(*store, *admin, o); !st) problem = st.error().message;
     auto cohorts = store->ListCohorts(*admin);
     if (problem.empty() && !cohorts) problem = cohorts.error().message;
     if (problem.empty()) {
-      md += db + ": synthetic learning curves (24 trainees x 40 attempts, seed 1); admin 'admin', password 'demo-password' "
-                 "(`echo demo-password | irsim attempts list --as admin --db " + db + "`). Cohort reports:\n\n";
+      md += db + ": the shipped curricula and exercises, " + std::to_string(o.exercises.size()) +
+            " exercises with the benchmarks of " + std::to_string(runs) +
+            " real expert runs; learning curves around those runs (24 trainees x 40 attempts, seed 1). "
+            "Every account has the password 'demo-password': the admin 'admin', the director 'director', the "
+            "instructors (dr.rossi teaches PCI 2026 A) and the trainees "
+            "(`echo demo-password | irsim attempts list --as dr.rossi --db " + db + "`). Cohort reports:\n\n";
       fs::create_directories(out + "/reports");
       for (const assess::CohortInfo& c : *cohorts) {
         auto data = store->ReadCohort(*admin, c.name, 0, 0, "headless demo report");
@@ -332,7 +347,8 @@ void ScreensRun(const std::string& out, Io& io, std::string& md, int& failures) 
     auto ex = FindExercise("pci-diagnostic-left");
     auto run = ex ? RunExercise(ex->exercise, CurriculaDir() + "/exercises/pci-diagnostic-left.novice-contrast-limit.txt")
                   : sim::Result<ExerciseRunResult>(ex.error());
-    assess::BulkAttempt b{trainee, "pci-diagnostic-left", ex ? ex->exercise.version : 1, 1782950400000, {}};
+    assess::BulkAttempt b{trainee, "pci-diagnostic-left", ex ? ex->exercise.version : 1, 1782950400000, {},
+                          assess::AttemptDriver::Script};
     if (run) {
       b.result = StoreResult(*run);
       b.result.end_ms = b.start_ms + static_cast<int64_t>(run->summary.end_time * 1000);
@@ -426,14 +442,14 @@ int Run(Args& args, Io& io) {
   MeshAnatomies(names, only, out, resolution_mm, io, md, failures);
   if (only.empty() || only == "pci_standard") DeviceRun(out, resolution_mm, io, md, failures);
   if (only.empty()) ImagingRun(out, io, md, failures);
-  Print(io.out, "  trainee database: a demo under %s/demo_trainees.db and its cohort reports under %s/reports/\n",
+  Print(io.out, "  trainee database: a demo under %s/demo_trainees.db (every account's password: demo-password) and its cohort reports under %s/reports/\n",
         out.c_str(), out.c_str());
-  md += DemoDatabase(out, failures);
+  md += DemoDatabase(out, io, failures);
   if (only.empty()) ScreensRun(out, io, md, failures);
   md += "\n## Exercises\n\nThe shipped exercises (`irsim exercises list`) are scored by `irsim run --exercise ID "
-        "--script FILE`, each with an expert and novice scripts in curricula/exercises/ (docs/exercises.md). The demo's "
-        "learning curves above are synthetic to keep this run quick; `irsim demo-db` stores real scored runs of those "
-        "scripts among them.\n";
+        "--script FILE`, each with an expert and novice scripts in curricula/exercises/ (docs/exercises.md). The demo "
+        "above runs only the expert scripts to keep this run quick; `irsim demo-db` stores the novices' real runs too. "
+        "Progression and how attempts count: docs/progression.md.\n";
   const std::string report = out + "/report.md";
   std::ofstream rf(report, std::ios::binary);
   rf << md;

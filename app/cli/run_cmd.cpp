@@ -47,7 +47,9 @@ int Run(Args& args, Io& io) {
     if (int rc = OpenAs("run", db, as, &store, &actor); rc) return rc;
     // stored only against the content the database registered for this id and version: a
     // file claiming a registered id with another rubric is refused, not stored as a pass
-    auto id = store->BeginAttempt(actor, ex.id, ex.version, WallMs(), ExerciseContentSha256(ex));
+    // stored as a script's attempt: shown as scripted, never counted for progression; a locked
+    // exercise is refused for a trainee (naming the rule) and practice for the staff
+    auto id = store->BeginAttempt(actor, ex.id, ex.version, WallMs(), ExerciseContentSha256(ex), assess::AttemptDriver::Script);
     if (!id) {
       std::string m = id.error().message;
       if (id.error().code == sim::ErrorCode::NotFound)

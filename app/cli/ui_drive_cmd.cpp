@@ -102,6 +102,7 @@ int Drive(Args& args, Io& io) {
   AppOptions o;
   o.db_path = db;
   o.realtime = realtime;
+  o.driver = assess::AttemptDriver::UiDrive;  // a file of keys: its attempts are stored as ui-drive's, not counted
   AppState app(o);
   Router go;
   OpenFirstScreen(app, go);

@@ -111,7 +111,13 @@ assess::ExerciseDesc StoreExerciseDesc(const assess::Exercise& ex, const Exercis
   }
   if (expert) {
     d.expert_score = expert->score.score;
-    for (const char* key : {"fluoro_time_s", "contrast_mL", "max_tip_force_N", "procedure_time_s"})
+    // the expert's value of every rubric metric (the proficiency benchmark, assess/progression.h),
+    // and fluoroscopy and contrast for the screens' multiples of the expert where the rubric has none
+    std::vector<std::string> keys;
+    for (const assess::RubricMetric& m : ex.rubric.metrics) keys.push_back(m.metric);
+    for (const char* key : {"fluoro_time_s", "contrast_mL"})
+      if (std::find(keys.begin(), keys.end(), key) == keys.end()) keys.push_back(key);
+    for (const std::string& key : keys)
       if (const assess::MetricValue* v = assess::FindValue(expert->summary, key)) d.expert_metrics.push_back({v->name, v->value, v->unit});
   }
   return d;

@@ -2,6 +2,8 @@
 
 #include <imgui.h>
 
+#include <cmath>
+
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 
@@ -384,6 +386,11 @@ void LiveScreen::Frame() {
   rt::SimLoop& loop = session_.loop();
   if (atlas_paused_) loop.Resume(), atlas_paused_ = false;  // drawn again: the atlas is closed
   input::ReadGlfwGamepad(hands_);
+  if (hands_.pad && !gamepad_used_) {
+    // a stick past a quarter of its travel or a button: the gamepad drove (the attempt's driver)
+    for (int i = 0; i < 4; ++i) gamepad_used_ = gamepad_used_ || std::fabs(hands_.axes[i]) > 0.25f;
+    for (bool b : hands_.buttons) gamepad_used_ = gamepad_used_ || b;
+  }
   if (input::HandDriver* driver = session_.hands()) {
     input::ReadImGuiHands(hands_, !ImGui::GetIO().WantCaptureMouse);
     hands_.inflate_atm = balloon_slot_ >= 0 ? target_atm_ : 0;

@@ -36,6 +36,8 @@ class LiveScreen {
     return r;
   }
   bool help() const { return help_; }
+  /// A gamepad moved a stick or pressed a button since the screen opened (the attempt's driver).
+  bool gamepad_used() const { return gamepad_used_; }
   /// An exercise's tray: only these devices are offered (empty: the whole catalog), and the
   /// slots' instrument names shown beside them.
   void SetTray(std::vector<std::string> devices, std::vector<std::string> slot_names) {
@@ -100,6 +102,7 @@ class LiveScreen {
   LivePanel panel_;
   input::HandState hands_;
   bool help_ = false, paused_ = false, pad_start_ = false, pad_back_ = false, atlas_ = false;
+  bool gamepad_used_ = false;
   std::unique_ptr<sim::World> shadow_;
   std::string fit_key_ = "?";
   std::vector<std::string> fits_[sim::kMaxInstruments];

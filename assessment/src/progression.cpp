@@ -35,22 +35,61 @@ std::string Score(double s) {
   return b;
 }
 
-// one exercise's complete attempts, oldest first: (score, pass)
+// one counted complete attempt: its score, a pass without a critical error, the benchmark reached
+struct Counted {
+  double score = 0;
+  bool pass = false;
+  bool benchmark = false;
+};
+
+// one exercise's counted complete attempts, oldest first
 struct History {
-  std::vector<std::pair<double, bool>> complete;
-  int attempts = 0;
+  std::vector<Counted> complete;
+  int attempts = 0, uncounted = 0;
   int64_t last_id = 0;
 };
 
 // the longest and the current run of passes at min_score or more
 void Streaks(const History& h, double min_score, int* current, int* best) {
   int run = 0, top = 0;
-  for (const auto& [score, pass] : h.complete) {
-    run = pass && score >= min_score ? run + 1 : 0;
+  for (const Counted& c : h.complete) {
+    run = c.pass && c.score >= min_score ? run + 1 : 0;
     top = std::max(top, run);
   }
   *current = run;
   *best = top;
+}
+
+// the same for the expert benchmark
+void BenchmarkStreaks(const History& h, int* current, int* best) {
+  int run = 0, top = 0;
+  for (const Counted& c : h.complete) {
+    run = c.benchmark ? run + 1 : 0;
+    top = std::max(top, run);
+  }
+  *current = run;
+  *best = top;
+}
+
+// the registered version an attempt was of (else the newest of its id; null: none registered)
+const ExerciseDesc* DescOf(const std::vector<ExerciseDesc>& exercises, const std::string& id, int version) {
+  const ExerciseDesc* newest = nullptr;
+  for (const ExerciseDesc& e : exercises) {
+    if (e.exercise_id != id) continue;
+    if (e.version == version) return &e;
+    if (!newest || newest->version < e.version) newest = &e;
+  }
+  return newest;
+}
+
+std::string BenchmarkWords(const ExerciseDesc* e) {
+  if (!e) return "no expert benchmark registered";
+  if (e->expert_metrics.empty()) return "score " + Score(e->expert_score) + " or more (the expert's score)";
+  std::string w;
+  for (const Metric& m : e->expert_metrics)
+    w += (w.empty() ? "" : ", ") + m.name + " at most " + Score(kBenchmarkMultiple) + " x " + Score(m.value) +
+         (m.unit.empty() ? "" : " " + m.unit);
+  return w;
 }
 
 // the rule's sentence: "pass Diagnostic coronary angiography twice in a row at 80 or more"
@@ -71,8 +110,19 @@ std::string RuleText(const StageRule& st, const std::map<std::string, const Stag
 
 }  // namespace
 
+bool ReachesBenchmark(const AttemptRow& a, const ExerciseDesc& e) {
+  if (!a.counts() || a.status != AttemptStatus::Complete || !a.pass || a.critical > 0) return false;
+  if (e.expert_metrics.empty()) return a.score >= e.expert_score;
+  for (const Metric& m : e.expert_metrics) {
+    const auto it = std::find_if(a.metrics.begin(), a.metrics.end(), [&](const Metric& v) { return v.name == m.name; });
+    // a metric not measured is not reached
+    if (it == a.metrics.end() || !std::isfinite(it->value) || it->value > kBenchmarkMultiple * m.value) return false;
+  }
+  return true;
+}
+
 Progress ComputeProgress(const std::vector<CurriculumRules>& curricula, const std::vector<AttemptRow>& attempts_in,
-                         const std::vector<SignOff>& sign_offs) {
+                         const std::vector<SignOff>& sign_offs, const std::vector<ExerciseDesc>& exercises) {
   // the attempts in the order they were made
   std::vector<const AttemptRow*> attempts;
   for (const AttemptRow& a : attempts_in) attempts.push_back(&a);
@@ -84,7 +134,11 @@ Progress ComputeProgress(const std::vector<CurriculumRules>& curricula, const st
     History& h = hist[a->exercise_id];
     ++h.attempts;
     h.last_id = a->id;
-    if (a->status == AttemptStatus::Complete) h.complete.emplace_back(a->score, a->pass);
+    if (!a->counts()) ++h.uncounted;
+    else if (a->status == AttemptStatus::Complete) {
+      const ExerciseDesc* d = DescOf(exercises, a->exercise_id, a->version);
+      h.complete.push_back({a->score, a->pass && a->critical == 0, d && ReachesBenchmark(*a, *d)});
+    }
   }
   Progress p;
   if (!attempts.empty()) p.trainee = attempts.front()->trainee;
@@ -154,7 +208,7 @@ Progress ComputeProgress(const std::vector<CurriculumRules>& curricula, const st
         sp.streak_needed = j->second.first;
         sp.streak_score = j->second.second;
       }
-      bool all_passed = !st.exercises.empty();
+      bool all_passed = !st.exercises.empty(), all_proficient = all_passed;
       for (size_t i = 0; i < st.exercises.size(); ++i) {
         ExerciseProgress ep;
         ep.exercise_id = st.exercises[i];
@@ -164,16 +218,27 @@ Progress ComputeProgress(const std::vector<CurriculumRules>& curricula, const st
         ep.complete = static_cast<int>(h.complete.size());
         ep.has_score = ep.complete > 0;
         ep.last_attempt = h.last_id;
-        for (const auto& [score, pass] : h.complete) ep.best = std::max(ep.best, score);
-        if (ep.has_score) ep.last = h.complete.back().first;
+        ep.uncounted = h.uncounted;
+        for (const Counted& c : h.complete) ep.best = std::max(ep.best, c.score);
+        if (ep.has_score) ep.last = h.complete.back().score;
         Streaks(h, sp.streak_score, &ep.streak, &ep.best_streak);
+        BenchmarkStreaks(h, &ep.benchmark_streak, &ep.best_benchmark_streak);
+        ep.benchmark = BenchmarkWords(DescOf(exercises, ep.exercise_id, 1 << 30));
         ep.passed = ep.best_streak >= sp.streak_needed;
-        ep.state = !open ? ProgressState::Locked : ep.passed ? ProgressState::Passed : ProgressState::Open;
+        ep.proficient = open && ep.passed && ep.best_benchmark_streak >= sp.streak_needed;
+        ep.state = !open            ? ProgressState::Locked
+                   : ep.proficient ? ProgressState::Proficient
+                   : ep.passed     ? ProgressState::Passed
+                                   : ProgressState::Open;
         all_passed = all_passed && ep.passed;
+        all_proficient = all_proficient && ep.proficient;
         sp.exercises.push_back(std::move(ep));
       }
-      sp.state = !open ? ProgressState::Locked : all_passed ? ProgressState::Passed : ProgressState::Open;
-      if (sp.state == ProgressState::Passed) ++track->stages_passed;
+      sp.state = !open            ? ProgressState::Locked
+                 : all_proficient ? ProgressState::Proficient
+                 : all_passed     ? ProgressState::Passed
+                                  : ProgressState::Open;
+      if (sp.state == ProgressState::Passed || sp.state == ProgressState::Proficient) ++track->stages_passed;
       if (open && track->current.empty())
         for (const ExerciseProgress& ep : sp.exercises)
           if (!ep.passed) {
@@ -183,14 +248,10 @@ Progress ComputeProgress(const std::vector<CurriculumRules>& curricula, const st
       track->stages.push_back(std::move(sp));
     }
   }
-  // proficient: every stage of the track passed
+  // proficient: every stage of the track proficient
   for (TrackProgress& t : p.tracks) {
-    t.proficient = !t.stages.empty() && t.stages_passed == static_cast<int>(t.stages.size());
-    if (!t.proficient) continue;
-    for (StageProgress& s : t.stages) {
-      s.state = ProgressState::Proficient;
-      for (ExerciseProgress& e : s.exercises) e.state = ProgressState::Proficient;
-    }
+    t.proficient = !t.stages.empty();
+    for (const StageProgress& s : t.stages) t.proficient = t.proficient && s.state == ProgressState::Proficient;
   }
   for (const auto& [id, h] : hist)
     if (!placed.count(id)) p.unplaced_attempts += h.attempts;
@@ -202,11 +263,14 @@ Result<Progress> ReadProgress(Store& store, const Actor& actor, const std::strin
   if (!rules) return rules.error();
   AttemptFilter f;
   f.trainee = trainee;
+  f.with_metrics = true;
   auto rows = store.ListAttempts(actor, f);
   if (!rows) return rows.error();
   auto signs = store.ListSignOffs(actor, trainee);
   if (!signs) return signs.error();
-  Progress p = ComputeProgress(*rules, *rows, *signs);
+  auto exercises = store.ListExercises(actor);
+  if (!exercises) return exercises.error();
+  Progress p = ComputeProgress(*rules, *rows, *signs, *exercises);
   p.trainee = trainee;
   return p;
 }
@@ -255,7 +319,34 @@ std::vector<CurriculumRules> RulesFromExercises(const std::vector<ExerciseDesc>&
   return out;
 }
 
+std::string LockedRule(const Progress& p, const std::string& exercise_id) {
+  std::string why;
+  for (const TrackProgress& t : p.tracks)
+    for (const StageProgress& s : t.stages)
+      for (const ExerciseProgress& e : s.exercises) {
+        if (e.exercise_id != exercise_id) continue;
+        if (s.state != ProgressState::Locked) return "";
+        if (!why.empty()) continue;
+        if (s.waiting_sign_off) {
+          std::string names;
+          for (size_t i = 0; i < s.after.size(); ++i) names += (i ? " and " : "") + s.after[i];
+          why = "locked: waiting for an instructor's sign-off of " + names;
+        } else {
+          why = "locked: " + s.rule;
+        }
+      }
+  return why;
+}
+
 std::string ProgressChange(const Progress& before, const Progress& after, const std::string& exercise_id) {
+  // an attempt that does not count changes nothing, and says so
+  for (size_t t = 0; t < after.tracks.size() && t < before.tracks.size(); ++t)
+    for (size_t s = 0; s < after.tracks[t].stages.size() && s < before.tracks[t].stages.size(); ++s)
+      for (size_t e = 0; e < after.tracks[t].stages[s].exercises.size() && e < before.tracks[t].stages[s].exercises.size(); ++e) {
+        const ExerciseProgress& a = after.tracks[t].stages[s].exercises[e];
+        if (a.exercise_id == exercise_id && a.uncounted > before.tracks[t].stages[s].exercises[e].uncounted)
+          return "this attempt does not count for progression (scripted, or practice at a locked exercise)";
+      }
   std::string opened, toward;
   for (size_t t = 0; t < after.tracks.size(); ++t) {
     const TrackProgress& ta = after.tracks[t];
@@ -265,10 +356,8 @@ std::string ProgressChange(const Progress& before, const Progress& after, const 
       const bool was_locked = !tb || s >= tb->stages.size() || tb->stages[s].state == ProgressState::Locked;
       if (was_locked && sa.state != ProgressState::Locked)
         opened += (opened.empty() ? "" : "; ") + sa.title + " is now open";
-      if (tb && s < tb->stages.size() && tb->stages[s].state != ProgressState::Proficient &&
-          sa.state == ProgressState::Proficient && s + 1 == ta.stages.size())
-        opened += (opened.empty() ? "" : "; ") + ta.title + " track: proficient";
     }
+    if (tb && !tb->proficient && ta.proficient) opened += (opened.empty() ? "" : "; ") + ta.title + " track: proficient";
     // the streak of the exercise this attempt was, toward what it opens
     for (const StageProgress& sa : ta.stages)
       for (const ExerciseProgress& e : sa.exercises) {
@@ -328,6 +417,9 @@ std::string ProgressJson(const Progress& p) {
         je["streak"] = e.streak;
         je["streak_needed"] = s.streak_needed;
         je["streak_score"] = s.streak_score;
+        je["uncounted"] = e.uncounted;
+        je["benchmark"] = e.benchmark;
+        je["benchmark_streak"] = e.benchmark_streak;
         js["exercises"].push_back(je);
       }
       jt["stages"].push_back(js);

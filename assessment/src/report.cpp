@@ -80,6 +80,13 @@ CohortSummary Summarize(const CohortData& d) {
       const int e = a->exercise;
       ++p.attempts;
       ++s.attempts;
+      ++p.drivers[AttemptDriverName(a->driver)];
+      if (!a->counts()) {
+        // shown and counted apart: never a score of the trainee's form or the cohort's pass rate
+        ++p.uncounted;
+        ++s.uncounted;
+        continue;
+      }
       ++ex[e].attempts;
       ++tries[e];
       if (a->status == AttemptStatus::Aborted) ++s.aborted;
@@ -93,12 +100,12 @@ CohortSummary Summarize(const CohortData& d) {
         ++s.passes;
         ++ex_pass[e];
       }
-      streak[e] = a->pass ? streak[e] + 1 : 0;
+      streak[e] = a->pass && a->critical == 0 ? streak[e] + 1 : 0;
       if (!done_at[e] && streak[e] >= d.exercises[e].passes_to_advance) done_at[e] = tries[e];
     }
     // stages of the track, passed and current: the progression function's answer
     const Progress progress = ComputeProgress(rules, TraineeAttemptRows(d, static_cast<int>(t)),
-                                              t < d.sign_offs.size() ? d.sign_offs[t] : std::vector<SignOff>{});
+                                              t < d.sign_offs.size() ? d.sign_offs[t] : std::vector<SignOff>{}, d.exercises);
     bool proficient = false;
     for (const TrackProgress& tp : progress.tracks)
       if (tp.title == p.track) {
@@ -115,7 +122,7 @@ CohortSummary Summarize(const CohortData& d) {
     // recent form and plateau
     std::vector<double> all;
     for (const auto* a : list)
-      if (a->status == AttemptStatus::Complete) all.push_back(a->score);
+      if (a->status == AttemptStatus::Complete && a->counts()) all.push_back(a->score);
     const size_t k = std::min<size_t>(kRecentAttempts, all.size());
     for (size_t i = all.size() - k; i < all.size(); ++i) p.recent_mean += all[i] / k;
     bool plateau = false;
@@ -178,6 +185,10 @@ std::vector<AttemptRow> TraineeAttemptRows(const CohortData& d, int trainee) {
     r.score = a.score;
     r.pass = a.pass;
     r.critical = a.critical;
+    r.driver = a.driver;
+    r.practice = a.practice;
+    for (size_t m = 0; m < a.metrics.size() && m < d.metric_names.size(); ++m)
+      if (std::isfinite(a.metrics[m])) r.metrics.push_back({d.metric_names[m], a.metrics[m], d.metric_units[m]});
     rows.push_back(r);
   }
   return rows;
@@ -198,7 +209,7 @@ std::vector<CurvePoint> CohortLearningCurve(const CohortData& d, int max_k) {
   std::vector<int> n(max_k, 0);
   std::vector<std::map<int, int>> tries(d.trainees.size());
   for (const auto& a : d.attempts) {
-    if (a.status != AttemptStatus::Complete) continue;
+    if (a.status != AttemptStatus::Complete || !a.counts()) continue;
     const int k = tries[a.trainee][a.exercise]++;
     if (k >= max_k) continue;
     sum[k] += a.score;
@@ -250,7 +261,7 @@ static void CsvField(std::string& out, const std::string& f) {
 Status WriteCohortCsv(const CohortData& d, const std::string& path, const ReportProgress& progress) {
   std::string out;
   out.reserve(64 + d.attempts.size() * (100 + 12 * d.metric_names.size()));
-  out += "trainee,exercise,version,curriculum,stage,date,start_utc,duration_s,status,score,pass";
+  out += "trainee,exercise,version,curriculum,stage,date,start_utc,duration_s,status,score,pass,driver,counted";
   for (size_t m = 0; m < d.metric_names.size(); ++m) {
     out += ',';
     CsvField(out, d.metric_units[m].empty() ? d.metric_names[m] : d.metric_names[m] + " (" + d.metric_units[m] + ")");
@@ -272,8 +283,8 @@ Status WriteCohortCsv(const CohortData& d, const std::string& path, const Report
     std::snprintf(num, sizeof num, ",%d,", e.stage);
     out += num;
     out += FormatDate(a.start_ms) + "," + FormatTime(a.start_ms, "%H:%M:%S");
-    std::snprintf(num, sizeof num, ",%.1f,%s,%.1f,%s", (a.end_ms - a.start_ms) / 1000.0, AttemptStatusName(a.status),
-                  a.score, a.pass ? "yes" : "no");
+    std::snprintf(num, sizeof num, ",%.1f,%s,%.1f,%s,%s,%s", (a.end_ms - a.start_ms) / 1000.0, AttemptStatusName(a.status),
+                  a.score, a.pass ? "yes" : "no", AttemptDriverName(a.driver), a.counts() ? "yes" : a.practice ? "practice" : "no");
     out += num;
     for (double v : a.metrics) {
       out += ',';

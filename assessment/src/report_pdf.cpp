@@ -294,7 +294,8 @@ void KeyFigures(Painter& p, const CohortData& d, const CohortSummary& s) {
   Tile(p, kMargin, ty, tw, th, "Trainees", std::to_string(d.trainees.size()),
        std::to_string(d.instructors.size()) + " instructor" + (d.instructors.size() == 1 ? "" : "s"), kNavy);
   Tile(p, kMargin + (tw + gap), ty, tw, th, "Attempts", std::to_string(s.attempts),
-       std::to_string(s.aborted) + " aborted · " + std::to_string(s.incomplete) + " incomplete", kBlue);
+       std::to_string(s.aborted) + " aborted · " + std::to_string(s.incomplete) + " incomplete · " +
+           std::to_string(s.uncounted) + " not counted", kBlue);
   Tile(p, kMargin + 2 * (tw + gap), ty, tw, th, "Pass rate", Fmt("%.0f%%", pass_rate), "of complete attempts", kAmber);
   Tile(p, kMargin + 3 * (tw + gap), ty, tw, th, "Proficient",
        std::to_string(s.proficient) + " / " + std::to_string(d.trainees.size()), "every stage passed", kGreen);
@@ -440,6 +441,21 @@ void SummaryPage(Painter& p, const CohortData& d, const CohortSummary& s, int pa
   CohortCurve(p, d);
 }
 
+// how the trainee's attempts were driven: "driven by keyboard 12, gamepad 3; script 2 (not counted)"
+std::string DriverLine(const TraineeProgress& tp) {
+  std::string counted, not_counted;
+  for (const auto& [name, n] : tp.drivers) {
+    AttemptDriver d = AttemptDriver::Unrecorded;
+    (void)ParseAttemptDriver(name, &d);
+    std::string& to = DriverCounts(d) ? counted : not_counted;
+    to += (to.empty() ? "" : ", ") + name + " " + std::to_string(n);
+  }
+  std::string line = "driven by " + (counted.empty() ? std::string("-") : counted);
+  if (!not_counted.empty()) line += "; " + not_counted + " (not counted)";
+  if (tp.uncounted > 0) line += " · " + std::to_string(tp.uncounted) + " not counted in all (scripted or practice)";
+  return line;
+}
+
 void TraineePanel(Painter& p, const CohortData& d, const TraineeProgress& tp, const TraineeAttempts& t,
                   const std::string& jigsaw, double x, double y, double w, double h) {
   p.Rect(x, y, w, h, kPanel);
@@ -462,8 +478,9 @@ void TraineePanel(Painter& p, const CohortData& d, const TraineeProgress& tp, co
   if (!jigsaw.empty())
     p.Fit(now.empty() ? x + 10 : x + 10 + (w - 20) * 0.57, y + 41, jigsaw, 7.2, kMuted, now.empty() ? w - 20 : (w - 20) * 0.43);
   StagePips(p, d, tp.track, tp, x + 10, y + 48, w - 20);
+  p.Fit(x + 10, y + 74, DriverLine(tp), 6.5, kMuted, w - 20);
   const double plot_x = x + 30, plot_w = w - 42;
-  const double sy = y + 76, sh = (h - 76 - 46) * 0.62, my = sy + sh + 24, mh = (h - 76 - 46) * 0.38;
+  const double sy = y + 84, sh = (h - 84 - 46) * 0.62, my = sy + sh + 24, mh = (h - 84 - 46) * 0.38;
   p.Text(plot_x + plot_w, sy - 3, "score against attempt number", 6.5, kMuted, false, 1);
   ScorePlot(p, d, t, plot_x, sy + 2, plot_w, sh - 2);
   p.Text(plot_x + plot_w, my - 3, "fluoro time and contrast as multiples of the expert's", 6.5, kMuted, false, 1);

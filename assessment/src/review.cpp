@@ -31,6 +31,11 @@ void Tally(const CohortData& d, const std::vector<const CohortData::Attempt*>& l
   for (const auto* a : list) {
     ++r.attempts;
     if (a->critical > 0 && a->start_ms >= now_ms - kCriticalWindowMs) r.critical = true;
+    // a script's or a practice attempt is shown (counted apart), never taken for the trainee's form
+    if (!a->counts()) {
+      ++r.uncounted;
+      continue;
+    }
     if (a->status != AttemptStatus::Complete) continue;
     const ExerciseDesc& e = d.exercises[a->exercise];
     ++r.complete;
@@ -120,7 +125,7 @@ CohortReview ReviewCohort(const CohortData& d, const std::string& exercise_id, i
       std::vector<double> scores;
       double pass_score = 0;
       for (const auto* a : mine[t])
-        if (a->status == AttemptStatus::Complete) {
+        if (a->status == AttemptStatus::Complete && a->counts()) {
           scores.push_back(a->score);
           pass_score = d.exercises[a->exercise].pass_score;
         }
@@ -142,7 +147,7 @@ std::vector<ExerciseCurve> TraineeCurves(const std::vector<AttemptRow>& attempts
   }
   std::map<std::string, ExerciseCurve> by;
   for (const AttemptRow& a : attempts) {
-    if (a.status != AttemptStatus::Complete) continue;
+    if (a.status != AttemptStatus::Complete || !a.counts()) continue;  // a learning curve is of counted attempts
     ExerciseCurve& c = by[a.exercise_id];
     if (c.exercise_id.empty()) {
       c.exercise_id = c.title = a.exercise_id;
@@ -214,7 +219,7 @@ CohortOverview OverviewCohort(const CohortData& d) {
     const std::vector<AttemptRow> rows = TraineeAttemptRows(d, static_cast<int>(t));
     auto proficient_after = [&](size_t n) {
       const Progress p = ComputeProgress(rules, std::vector<AttemptRow>(rows.begin(), rows.begin() + n),
-                                         t < d.sign_offs.size() ? d.sign_offs[t] : std::vector<SignOff>{});
+                                         t < d.sign_offs.size() ? d.sign_offs[t] : std::vector<SignOff>{}, d.exercises);
       return std::any_of(p.tracks.begin(), p.tracks.end(), [](const TrackProgress& tp) { return tp.proficient; });
     };
     size_t lo = 1, hi = rows.size();

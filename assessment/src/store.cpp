@@ -112,6 +112,37 @@ const char* AttemptStatusName(AttemptStatus s) {
   return "running";
 }
 
+const char* AttemptDriverName(AttemptDriver d) {
+  switch (d) {
+    case AttemptDriver::Unrecorded: return "unrecorded";
+    case AttemptDriver::Keyboard: return "keyboard";
+    case AttemptDriver::Gamepad: return "gamepad";
+    case AttemptDriver::UiDrive: return "ui-drive";
+    case AttemptDriver::Tracker: return "tracker";
+    case AttemptDriver::Script: return "script";
+    case AttemptDriver::Demo: return "demo";
+  }
+  return "unrecorded";
+}
+
+bool ParseAttemptDriver(const std::string& s, AttemptDriver* out) {
+  for (AttemptDriver d : {AttemptDriver::Unrecorded, AttemptDriver::Keyboard, AttemptDriver::Gamepad, AttemptDriver::UiDrive,
+                          AttemptDriver::Tracker, AttemptDriver::Script, AttemptDriver::Demo})
+    if (s == AttemptDriverName(d)) {
+      *out = d;
+      return true;
+    }
+  return false;
+}
+
+bool DriverCounts(AttemptDriver d) { return d != AttemptDriver::Script && d != AttemptDriver::UiDrive; }
+
+static AttemptDriver DriverOf(const std::string& s) {
+  AttemptDriver d = AttemptDriver::Unrecorded;
+  (void)ParseAttemptDriver(s, &d);
+  return d;
+}
+
 static AttemptStatus ParseStatus(const std::string& s) {
   if (s == "complete") return AttemptStatus::Complete;
   if (s == "aborted") return AttemptStatus::Aborted;
@@ -292,6 +323,14 @@ ALTER TABLE jigsaw_results ADD COLUMN level INTEGER NOT NULL DEFAULT 0;
 ALTER TABLE jigsaw_results ADD COLUMN wrong INTEGER NOT NULL DEFAULT 0;
 ALTER TABLE jigsaw_results ADD COLUMN hints INTEGER NOT NULL DEFAULT 0;
 CREATE INDEX jigsaw_results_user ON jigsaw_results(user_id);
+)sql",
+    // 8: how each attempt was driven and whether it was practice (issue 28). Attempts stored
+    // before are 'unrecorded' and keep counting, as they did: which of them a script drove is
+    // not known (their records name the script only informatively), and none is discounted.
+    R"sql(
+ALTER TABLE attempts ADD COLUMN driver TEXT NOT NULL DEFAULT 'unrecorded'
+  CHECK(driver IN ('unrecorded','keyboard','gamepad','ui-drive','tracker','script','demo'));
+ALTER TABLE attempts ADD COLUMN practice INTEGER NOT NULL DEFAULT 0;
 )sql",
 };
 constexpr int kSchemaVersion = static_cast<int>(sizeof(kMigrations) / sizeof(kMigrations[0]));
@@ -679,7 +718,7 @@ struct Store::Impl {
   Result<AttemptRow> Row(int64_t attempt) {
     Stmt s(db,
            "SELECT a.id, u.name, e.exercise_id, e.version, c.name, e.stage, a.start_ms, a.end_ms, a.status, "
-           "a.score, a.pass, a.user_id FROM attempts a JOIN users u ON u.id = a.user_id "
+           "a.score, a.pass, a.driver, a.practice, a.user_id FROM attempts a JOIN users u ON u.id = a.user_id "
            "JOIN exercises e ON e.id = a.exercise_ref JOIN curricula c ON c.id = e.curriculum_id WHERE a.id = ?");
     s.Bind(1, attempt);
     const int rc = s.Step();
@@ -731,6 +770,8 @@ struct Store::Impl {
     r.status = ParseStatus(s.Text(8));
     r.score = s.IsNull(9) ? 0 : s.Real(9);
     r.pass = !s.IsNull(10) && s.Int(10) != 0;
+    r.driver = DriverOf(s.Text(11));
+    r.practice = s.Int(12) != 0;
     return r;
   }
 
@@ -1453,9 +1494,26 @@ Result<int64_t> Store::AddExercise(const Actor& actor, const ExerciseDesc& d) {
 // [SECTION] attempts
 
 Result<int64_t> Store::BeginAttempt(const Actor& actor, const std::string& exercise_id, int version, int64_t start_ms,
-                                    const std::string& content_sha256) {
+                                    const std::string& content_sha256, AttemptDriver driver) {
   auto a = impl_->Resolve(actor);
   if (!a) return a.error();
+  if (driver == AttemptDriver::Unrecorded || driver == AttemptDriver::Demo)
+    return MakeError(ErrorCode::InvalidArgument, std::string("an attempt is begun by the window, the tracker or a script, not as ") +
+                                                     AttemptDriverName(driver) + " (only an admin's demo load stores those)");
+  // the unlock rules, whatever drives the attempt: a trainee's locked exercise is refused, a
+  // staff member's is practice
+  bool practice = false;
+  {
+    auto progress = ReadProgress(*this, *a, a->name);
+    if (!progress) return progress.error();
+    const std::string rule = LockedRule(*progress, exercise_id);
+    if (!rule.empty()) {
+      if (a->role == Role::Trainee)
+        return MakeError(ErrorCode::InvalidArgument, "exercise " + Q(exercise_id) + " is locked for " + Q(a->name) +
+                                                          ": " + rule + "; nothing was stored");
+      practice = true;
+    }
+  }
   int64_t id = 0;
   auto st = impl_->Write("starting an attempt", [&]() -> Status {
     std::string registered;
@@ -1474,10 +1532,10 @@ Result<int64_t> Store::BeginAttempt(const Actor& actor, const std::string& exerc
                            Impl::Short(registered) + "); nothing was stored. A changed exercise needs a new version, "
                            "registered by an admin (irsim db register FILE)");
     Stmt s(impl_->db,
-           "INSERT INTO attempts(user_id, exercise_ref, start_ms, last_journal_ms, status, owner_pid, owner_host) "
-           "VALUES(?,?,?,?, 'running', ?, ?)");
+           "INSERT INTO attempts(user_id, exercise_ref, start_ms, last_journal_ms, status, owner_pid, owner_host, driver, "
+           "practice) VALUES(?,?,?,?, 'running', ?, ?, ?, ?)");
     s.Bind(1, a->id).Bind(2, *ex).Bind(3, start_ms).Bind(4, start_ms).Bind(5, static_cast<int64_t>(::getpid()));
-    s.Bind(6, HostId());
+    s.Bind(6, HostId()).Bind(7, std::string(AttemptDriverName(driver))).Bind(8, practice ? 1 : 0);
     if (auto e = impl_->Done(s, "starting an attempt"); !e) return e;
     id = sqlite3_last_insert_rowid(impl_->db);
     return impl_->WriteRecord(id, "");
@@ -1521,6 +1579,18 @@ Status Store::FinishAttempt(const Actor& actor, int64_t attempt, const AttemptRe
                                                      std::to_string(attempt) + " is outside 0..100");
   return impl_->Write("finishing attempt " + std::to_string(attempt), [&]() -> Status {
     if (auto e = RunningOwnedBy(*impl_, *a, attempt, "finish"); !e) return e;
+    if (r.driver != AttemptDriver::Unrecorded) {
+      // only the window's keyboard attempt may become a gamepad's (the pad was used during it)
+      auto row = impl_->Row(attempt);
+      if (!row) return row.error();
+      if (row->driver != r.driver && !(row->driver == AttemptDriver::Keyboard && r.driver == AttemptDriver::Gamepad))
+        return MakeError(ErrorCode::InvalidArgument, "attempt " + std::to_string(attempt) + " was begun as " +
+                                                         AttemptDriverName(row->driver) + ": it cannot finish as " +
+                                                         AttemptDriverName(r.driver));
+      Stmt d(impl_->db, "UPDATE attempts SET driver = ? WHERE id = ?");
+      d.Bind(1, std::string(AttemptDriverName(r.driver))).Bind(2, attempt);
+      if (auto e = impl_->Done(d, "recording the driver"); !e) return e;
+    }
     Stmt s(impl_->db,
            "UPDATE attempts SET end_ms = ?, last_journal_ms = ?, status = ?, score = ?, pass = ?, owner_pid = NULL, owner_host = NULL "
            "WHERE id = ?");
@@ -1541,9 +1611,11 @@ Status Store::BulkAddAttempts(const Actor& actor, const std::vector<BulkAttempt>
     std::map<std::string, int64_t> users;
     std::map<std::pair<std::string, int>, int64_t> exercises;
     Stmt s(impl_->db,
-           "INSERT INTO attempts(user_id, exercise_ref, start_ms, end_ms, last_journal_ms, status, score, pass) "
-           "VALUES(?,?,?,?,?,?,?,?)");
+           "INSERT INTO attempts(user_id, exercise_ref, start_ms, end_ms, last_journal_ms, status, score, pass, driver) "
+           "VALUES(?,?,?,?,?,?,?,?,?)");
     for (const auto& b : list) {
+      if (b.driver == AttemptDriver::Unrecorded)
+        return MakeError(ErrorCode::InvalidArgument, "a loaded attempt of " + Q(b.trainee) + " needs its driver; nothing was loaded");
       auto u = users.find(b.trainee);
       if (u == users.end()) {
         auto id = impl_->UserId(b.trainee);
@@ -1559,6 +1631,7 @@ Status Store::BulkAddAttempts(const Actor& actor, const std::vector<BulkAttempt>
       s.Reset();
       s.Bind(1, u->second).Bind(2, e->second).Bind(3, b.start_ms).Bind(4, b.result.end_ms).Bind(5, b.result.end_ms);
       s.Bind(6, std::string(AttemptStatusName(b.result.status))).Bind(7, b.result.score).Bind(8, b.result.pass ? 1 : 0);
+      s.Bind(9, std::string(AttemptDriverName(b.driver)));
       if (auto st = impl_->Done(s, "loading an attempt"); !st) return st;
       const int64_t id = sqlite3_last_insert_rowid(impl_->db);
       if (auto st = impl_->WriteMetrics(id, b.result.metrics); !st) return st;
@@ -1590,7 +1663,8 @@ Result<std::vector<AttemptRow>> Store::ListAttempts(const Actor& actor, const At
   // visibility in SQL: own attempts; an instructor's cohorts' trainees; everything for director/admin
   Stmt s(impl_->db,
          "SELECT a.id, u.name, e.exercise_id, e.version, c.name, e.stage, a.start_ms, a.end_ms, a.status, a.score, "
-         "a.pass, (SELECT m.value FROM attempt_metrics m WHERE m.attempt_id = a.id AND m.name = 'procedure_time_s'), "
+         "a.pass, a.driver, a.practice, "
+         "(SELECT m.value FROM attempt_metrics m WHERE m.attempt_id = a.id AND m.name = 'procedure_time_s'), "
          "(SELECT m.value FROM attempt_metrics m WHERE m.attempt_id = a.id AND m.name = 'fluoro_time_s'), "
          "(SELECT m.value FROM attempt_metrics m WHERE m.attempt_id = a.id AND m.name = 'contrast_mL'), "
          "(SELECT v.detail FROM attempt_events v WHERE v.attempt_id = a.id AND v.kind = 'Debrief' ORDER BY v.seq LIMIT 1), "
@@ -1610,13 +1684,22 @@ Result<std::vector<AttemptRow>> Store::ListAttempts(const Actor& actor, const At
   int rc;
   while ((rc = s.Step()) == SQLITE_ROW) {
     out.push_back(Impl::ReadRow(s));
-    out.back().procedure_s = s.IsNull(11) ? -1 : s.Real(11);
-    out.back().fluoro_s = s.IsNull(12) ? -1 : s.Real(12);
-    out.back().contrast_mL = s.IsNull(13) ? -1 : s.Real(13);
-    out.back().reason = s.IsNull(14) ? "" : s.Text(14);
-    out.back().critical = static_cast<int>(s.Int(15));
+    out.back().procedure_s = s.IsNull(13) ? -1 : s.Real(13);
+    out.back().fluoro_s = s.IsNull(14) ? -1 : s.Real(14);
+    out.back().contrast_mL = s.IsNull(15) ? -1 : s.Real(15);
+    out.back().reason = s.IsNull(16) ? "" : s.Text(16);
+    out.back().critical = static_cast<int>(s.Int(17));
   }
   if (rc != SQLITE_DONE) return impl_->Err(rc, "listing attempts");
+  if (f.with_metrics) {
+    Stmt m(impl_->db, "SELECT name, value, unit FROM attempt_metrics WHERE attempt_id = ? ORDER BY name");
+    for (AttemptRow& r : out) {
+      m.Reset();
+      m.Bind(1, r.id);
+      while ((rc = m.Step()) == SQLITE_ROW) r.metrics.push_back(Metric{m.Text(0), m.Real(1), m.Text(2)});
+      if (rc != SQLITE_DONE) return impl_->Err(rc, "reading the metrics of attempt " + std::to_string(r.id));
+    }
+  }
   return out;
 }
 
@@ -1872,7 +1955,7 @@ Result<CohortData> Store::ReadCohort(const Actor& actor, const std::string& coho
   std::map<int64_t, size_t> attempt_index;
   {
     Stmt s(impl_->db, (std::string("SELECT a.id, a.user_id, a.exercise_ref, a.start_ms, a.end_ms, a.status, a.score, "
-                                   "a.pass") + kWhere + " ORDER BY a.user_id, a.start_ms, a.id").c_str());
+                                   "a.pass, a.driver, a.practice") + kWhere + " ORDER BY a.user_id, a.start_ms, a.id").c_str());
     s.Bind(1, *c).Bind(2, from_ms).Bind(3, to_ms);
     int rc;
     while ((rc = s.Step()) == SQLITE_ROW) {
@@ -1884,6 +1967,8 @@ Result<CohortData> Store::ReadCohort(const Actor& actor, const std::string& coho
       t.status = ParseStatus(s.Text(5));
       t.score = s.IsNull(6) ? 0 : s.Real(6);
       t.pass = !s.IsNull(7) && s.Int(7) != 0;
+      t.driver = DriverOf(s.Text(8));
+      t.practice = s.Int(9) != 0;
       t.metrics.assign(d.metric_names.size(), std::nan(""));
       attempt_index[s.Int(0)] = d.attempts.size();
       d.attempts.push_back(std::move(t));

@@ -15,6 +15,7 @@
 #include "assess/demo.h"
 #include "assess/report.h"
 #include "assess/store.h"
+#include "cli/exercise_run.h"
 #include "cli_run.h"
 #include "ui/screens/staff.h"
 
@@ -52,11 +53,18 @@ class StaffUi : public ::testing::Test {
     ASSERT_TRUE(s.ok()) << s.error().message;
     auto admin = s->SetupAdmin("root", kAdminPw, 0);
     ASSERT_TRUE(admin.ok());
-    ASSERT_TRUE(assess::FillDemo(*s, *admin, assess::DemoOptions{}).ok());
+    // the shipped curricula and exercises, no scripts run (as `irsim demo-db --synthetic-only`)
+    auto content = app::ShippedDemo(app::DemoRuns::None);
+    ASSERT_TRUE(content.ok()) << content.error().message;
+    assess::DemoOptions d;
+    d.curricula = content->curricula;
+    d.exercises = content->exercises;
+    ASSERT_TRUE(assess::FillDemo(*s, *admin, d).ok());
     for (const char* u : {"dr.rossi", "director", "sam.rossi.1"}) ASSERT_TRUE(s->SetPassword(*admin, u, kStaffPw).ok()) << u;
     assess::BulkAttempt b;
     b.trainee = "sam.rossi.1";
-    b.exercise_id = "pci.engage_lmca_jl4";
+    b.exercise_id = "pci-diagnostic-left";
+    b.version = app::FindExercise("pci-diagnostic-left").value().exercise.version;
     b.start_ms = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch()).count() -
                  86400000;
     b.result.end_ms = b.start_ms + 300000;

@@ -104,14 +104,17 @@ TEST(Progression, PassesNotInARowOrUnderTheScoreOpenNothing) {
   EXPECT_EQ(Stage(ComputeProgress({Core()}, once.rows), 0).state, ProgressState::Open);
 }
 
-TEST(Progression, AnOpenedStageStaysOpenAndEveryStagePassedIsProficient) {
+TEST(Progression, AnOpenedStageStaysOpenAndEveryStagePassedIsPassedNotYetProficient) {
   Attempts a;
   a.Add("left", 85).Add("left", 90).Add("right", 82).Add("right", 88).Add("left", 20).Add("stent", 81).Add("stent", 84);
   const Progress p = ComputeProgress({Core()}, a.rows);
-  EXPECT_EQ(Stage(p, 1).state, ProgressState::Proficient);
-  EXPECT_TRUE(p.tracks[0].proficient);
+  EXPECT_EQ(Stage(p, 1).state, ProgressState::Passed);
+  EXPECT_EQ(p.tracks[0].stages_passed, 2);
   EXPECT_EQ(p.tracks[0].current, "");
-  EXPECT_EQ(Stage(p, 0).exercises[0].state, ProgressState::Proficient);
+  // no benchmark registered for these exercises: passing every stage is not proficiency
+  EXPECT_FALSE(p.tracks[0].proficient);
+  EXPECT_EQ(Stage(p, 0).exercises[0].state, ProgressState::Passed);
+  EXPECT_EQ(Stage(p, 0).exercises[0].benchmark, "no expert benchmark registered");
 }
 
 TEST(Progression, TheDebriefSentenceSaysWhatTheAttemptOpened) {
@@ -165,7 +168,7 @@ TEST_F(StoreTest, TheStoreKeepsTheRulesAndTheProgressReadsThem) {
     ASSERT_TRUE(s.AddExercise(admin, e).ok());
   }
   for (auto [id, score] : {std::pair{"left", 85.0}, {"left", 91.0}, {"right", 86.0}, {"right", 92.0}}) {
-    auto at = s.BeginAttempt(tom, id, 1, 10);
+    auto at = s.BeginAttempt(tom, id, 1, 10, "", AttemptDriver::Keyboard);
     ASSERT_TRUE(at.ok()) << at.error().message;
     AttemptResult r;
     r.end_ms = 20;
@@ -233,7 +236,7 @@ TEST_F(StoreTest, AnInstructorWhoTeachesTheTraineeSignsOffAStageOnce) {
   Actor tom = *s.Login("tom", kPw, 0);
   int64_t last = 0;
   for (auto [id, score] : {std::pair{"left", 85.0}, {"left", 91.0}, {"right", 86.0}, {"right", 92.0}}) {
-    auto at = s.BeginAttempt(tom, id, 1, 10);
+    auto at = s.BeginAttempt(tom, id, 1, 10, "", AttemptDriver::Keyboard);
     ASSERT_TRUE(at.ok());
     AttemptResult r;
     r.end_ms = 20;
@@ -301,4 +304,183 @@ TEST_F(StoreTest, FeedbackAtAReplayTimeIsKeptAndATimeOutsideTheAttemptRefused) {
   ASSERT_TRUE(list.ok());
   ASSERT_EQ(list->size(), 2u);
   EXPECT_DOUBLE_EQ(list->at(1).feedback.replay_s, 41.5);
+}
+
+// Issue 28: a pass with a critical error ends the streak whatever its score (the script that
+// tries to keep a streak through a perforation with a high score, and fails)
+TEST(Progression, ACriticalErrorResetsTheStreak) {
+  Attempts a;
+  a.Add("left", 85).Add("left", 95).Add("right", 85).Add("right", 92);
+  a.rows[1].critical = 1;  // a pass mark's score, and a perforation
+  const Progress p = ComputeProgress({Core()}, a.rows);
+  EXPECT_EQ(Stage(p, 1).state, ProgressState::Locked);
+  EXPECT_EQ(Stage(p, 0).exercises[0].streak, 0);
+  EXPECT_EQ(Stage(p, 0).exercises[0].best_streak, 1);
+  a.Add("left", 88).Add("left", 90);  // two clean passes in a row after it
+  EXPECT_EQ(Stage(ComputeProgress({Core()}, a.rows), 1).state, ProgressState::Open);
+}
+
+// Issue 28: scripted (irsim run), ui-drive and practice attempts are stored and shown but never
+// counted: the expert script's passes, however many, open nothing
+TEST(Progression, ScriptedAttemptsNeitherCountNorBreakAStreak) {
+  for (AttemptDriver d : {AttemptDriver::Script, AttemptDriver::UiDrive}) {
+    Attempts a;
+    for (int i = 0; i < 3; ++i) a.Add("left", 100).Add("right", 100);
+    for (AttemptRow& r : a.rows) r.driver = d;
+    const Progress p = ComputeProgress({Core()}, a.rows);
+    EXPECT_EQ(Stage(p, 1).state, ProgressState::Locked) << AttemptDriverName(d);
+    EXPECT_EQ(Stage(p, 0).exercises[0].uncounted, 3);
+    EXPECT_EQ(Stage(p, 0).exercises[0].attempts, 3);
+    EXPECT_FALSE(Stage(p, 0).exercises[0].has_score);
+  }
+  // between two counted passes a scripted fail breaks nothing; a practice attempt counts for nothing
+  Attempts mixed;
+  mixed.Add("left", 85).Add("left", 10).Add("left", 90).Add("right", 85).Add("right", 90);
+  mixed.rows[1].driver = AttemptDriver::Script;
+  mixed.rows[3].practice = true;
+  const Progress p = ComputeProgress({Core()}, mixed.rows);
+  EXPECT_EQ(Stage(p, 0).exercises[0].streak, 2);
+  EXPECT_EQ(Stage(p, 0).exercises[1].streak, 1);
+  EXPECT_EQ(Stage(p, 1).state, ProgressState::Locked);
+  for (AttemptDriver d : {AttemptDriver::Keyboard, AttemptDriver::Gamepad, AttemptDriver::Tracker, AttemptDriver::Demo,
+                          AttemptDriver::Unrecorded})
+    EXPECT_TRUE(DriverCounts(d)) << AttemptDriverName(d);
+  const Progress before = ComputeProgress({Core()}, {});
+  Attempts one;
+  one.Add("left", 100);
+  one.rows[0].driver = AttemptDriver::Script;
+  EXPECT_EQ(ProgressChange(before, ComputeProgress({Core()}, one.rows), "left"),
+            "this attempt does not count for progression (scripted, or practice at a locked exercise)");
+}
+
+// Issue 28: proficiency as proficiency-based progression defines it: the expert benchmark (each
+// metric the exercise registered an expert value for, within 1.25 x) reached twice in a row, on
+// top of the passes. The scripts that try it without the skill: passes at 100 with 1.3 x the
+// expert's fluoroscopy, a metric not measured, one benchmark attempt then a slow pass
+TEST(Progression, ProficiencyIsTheExpertBenchmarkReachedTwiceInARow) {
+  std::vector<ExerciseDesc> ex;
+  for (const char* id : {"left", "right", "stent"}) {
+    ExerciseDesc e;
+    e.exercise_id = id;
+    e.expert_metrics = {{"fluoro_time_s", 40, "s"}, {"contrast_mL", 20, "mL"}};
+    ex.push_back(e);
+  }
+  auto with = [](Attempts& a, double fluoro, double contrast) {
+    a.rows.back().metrics = {{"fluoro_time_s", fluoro, "s"}, {"contrast_mL", contrast, "mL"}};
+    return &a;
+  };
+  Attempts a;
+  for (const char* id : {"left", "right", "stent"}) {
+    a.Add(id, 90), with(a, 49, 24);  // within 1.25 x: 50 s, 25 mL
+    a.Add(id, 92), with(a, 45, 25);
+  }
+  const Progress p = ComputeProgress({Core()}, a.rows, {}, ex);
+  EXPECT_TRUE(p.tracks[0].proficient);
+  EXPECT_EQ(Stage(p, 1).state, ProgressState::Proficient);
+  EXPECT_EQ(Stage(p, 0).exercises[0].benchmark_streak, 2);
+  EXPECT_EQ(Stage(p, 0).exercises[0].benchmark, "fluoro_time_s at most 1.25 x 40 s, contrast_mL at most 1.25 x 20 mL");
+
+  // passes at 100, but 1.3 x the expert's fluoroscopy: passed, never proficient
+  Attempts slow;
+  for (const char* id : {"left", "right", "stent"})
+    for (int i = 0; i < 3; ++i) slow.Add(id, 100), with(slow, 52, 20);
+  const Progress ps = ComputeProgress({Core()}, slow.rows, {}, ex);
+  EXPECT_EQ(Stage(ps, 1).state, ProgressState::Passed);
+  EXPECT_FALSE(ps.tracks[0].proficient);
+  // a metric not measured does not reach the benchmark
+  Attempts unmeasured;
+  for (const char* id : {"left", "right", "stent"})
+    for (int i = 0; i < 2; ++i) unmeasured.Add(id, 100), unmeasured.rows.back().metrics = {{"contrast_mL", 10, "mL"}};
+  EXPECT_FALSE(ComputeProgress({Core()}, unmeasured.rows, {}, ex).tracks[0].proficient);
+  // benchmark, slow pass, benchmark: not twice in a row
+  Attempts broken = a;
+  broken.Add("left", 95), with(broken, 60, 20);
+  broken.rows.erase(broken.rows.begin());  // left: benchmark, slow, then nothing more
+  for (size_t i = 0; i < broken.rows.size(); ++i) broken.rows[i].start_ms = 1000 * (i + 1), broken.rows[i].id = i + 1;
+  EXPECT_FALSE(ComputeProgress({Core()}, broken.rows, {}, ex).tracks[0].proficient);
+  // a scripted run of the expert's own values counts for nothing
+  Attempts scripted = a;
+  for (AttemptRow& r : scripted.rows) r.driver = AttemptDriver::Script;
+  EXPECT_FALSE(ComputeProgress({Core()}, scripted.rows, {}, ex).tracks[0].proficient);
+  // an exercise with no expert metric is judged on the expert's score
+  for (ExerciseDesc& e : ex) e.expert_metrics.clear(), e.expert_score = 91;
+  const Progress by_score = ComputeProgress({Core()}, a.rows, {}, ex);
+  EXPECT_FALSE(by_score.tracks[0].proficient);  // the first of each pair is 90
+  EXPECT_EQ(Stage(by_score, 0).exercises[0].benchmark_streak, 1);
+  EXPECT_EQ(Stage(by_score, 0).exercises[0].benchmark, "score 91 or more (the expert's score)");
+}
+
+// Issue 28, through the store (every path begins an attempt there): a trainee's attempt at a
+// locked exercise is refused naming the rule, nothing stored; an instructor's is practice and
+// never counts; a trainee's scripted expert passes, three of each, unlock nothing; a driver the
+// caller may not claim, or a script's attempt finished as the window's, is refused
+TEST_F(StoreTest, LockedExercisesAreRefusedForTraineesAndPracticeForStaff) {
+  Store s = OpenCohorts();
+  Actor admin = *s.Login("root", kPw, 0);
+  ASSERT_TRUE(s.RegisterCurriculum(admin, Core()).ok());
+  for (const char* id : {"left", "right", "stent"}) {
+    ExerciseDesc e;
+    e.exercise_id = id;
+    e.title = id;
+    e.curriculum = "Coronary";
+    ASSERT_TRUE(s.AddExercise(admin, e).ok());
+  }
+  Actor tom = *s.Login("tom", kPw, 0);
+  auto refused = s.BeginAttempt(tom, "stent", 1, 10, "", AttemptDriver::Keyboard);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find(
+                "locked: pass every exercise of Diagnostic coronary angiography twice in a row at 80 or more"),
+            std::string::npos)
+      << refused.error().message;
+  EXPECT_NE(refused.error().message.find("nothing was stored"), std::string::npos);
+  auto finish = [&](const Actor& who, const char* id, AttemptDriver d, double score) {
+    auto at = s.BeginAttempt(who, id, 1, 10, "", d);
+    EXPECT_TRUE(at.ok()) << (at.ok() ? "" : at.error().message);
+    if (!at.ok()) return int64_t{0};
+    AttemptResult r;
+    r.end_ms = 20;
+    r.score = score;
+    r.pass = score >= 80;
+    EXPECT_TRUE(s.FinishAttempt(who, *at, r).ok());
+    return *at;
+  };
+  // the expert script, three times each, as a trainee's `irsim run --as`
+  for (int i = 0; i < 3; ++i)
+    for (const char* id : {"left", "right"}) finish(tom, id, AttemptDriver::Script, 100);
+  EXPECT_FALSE(s.BeginAttempt(tom, "stent", 1, 10, "", AttemptDriver::Script).ok());
+  auto rows = s.ListAttempts(tom, {});
+  ASSERT_TRUE(rows.ok());
+  ASSERT_EQ(rows->size(), 6u);  // stored and shown as scripted
+  for (const AttemptRow& r : *rows) EXPECT_EQ(r.driver, AttemptDriver::Script);
+  // an instructor may run the locked exercise: practice, never counted
+  Actor ina = *s.Login("ina", kPw, 0);
+  const int64_t practice = finish(ina, "stent", AttemptDriver::Keyboard, 95);
+  auto ina_rows = s.ListAttempts(ina, AttemptFilter{"ina"});
+  ASSERT_TRUE(ina_rows.ok());
+  ASSERT_EQ(ina_rows->size(), 1u);
+  EXPECT_EQ(ina_rows->at(0).id, practice);
+  EXPECT_TRUE(ina_rows->at(0).practice);
+  EXPECT_FALSE(ina_rows->at(0).counts());
+  // the window's passes count: two in a row each open the stage for tom
+  for (int i = 0; i < 2; ++i)
+    for (const char* id : {"left", "right"}) finish(tom, id, i ? AttemptDriver::Gamepad : AttemptDriver::Keyboard, 90);
+  EXPECT_TRUE(s.BeginAttempt(tom, "stent", 1, 10, "", AttemptDriver::Keyboard).ok());
+  // what no caller may claim
+  EXPECT_FALSE(s.BeginAttempt(tom, "left", 1, 10, "", AttemptDriver::Demo).ok());
+  EXPECT_FALSE(s.BeginAttempt(tom, "left", 1, 10, "", AttemptDriver::Unrecorded).ok());
+  auto scripted = s.BeginAttempt(tom, "left", 1, 10, "", AttemptDriver::Script);
+  ASSERT_TRUE(scripted.ok());
+  AttemptResult as_window;
+  as_window.end_ms = 20;
+  as_window.driver = AttemptDriver::Gamepad;
+  const Status st = s.FinishAttempt(tom, *scripted, as_window);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.error().message.find("was begun as script: it cannot finish as gamepad"), std::string::npos) << st.error().message;
+  // a keyboard attempt may finish as the gamepad's
+  auto keys = s.BeginAttempt(tom, "left", 1, 10, "", AttemptDriver::Keyboard);
+  ASSERT_TRUE(keys.ok());
+  ASSERT_TRUE(s.FinishAttempt(tom, *keys, as_window).ok());
+  auto detail = s.GetAttempt(tom, *keys);
+  ASSERT_TRUE(detail.ok());
+  EXPECT_EQ(detail->row.driver, AttemptDriver::Gamepad);
 }

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "assess/demo.h"
+#include "demo_content.h"
 #include "assess/jigsaw_results.h"
 #include "assess/report.h"
 #include "store_fixture.h"
@@ -23,13 +24,14 @@ int Count(const std::string& s, const std::string& what) {
   return n;
 }
 
-// a hand-made cohort: stage 1 has one exercise, stage 2 one; the rule is 3 passes in a row
+// a hand-made cohort: stage 1 has one exercise, stage 2 one; the rule is 3 passes in a row; the
+// expert benchmark 45 s of fluoroscopy (an attempt's is 100 - its score: every pass reaches it)
 CohortData TwoStageCohort() {
   CohortData d;
   d.cohort = "Hand";
   d.trainees = {"ann", "ben", "cat"};
-  d.exercises = {ExerciseDesc{"x.one", 1, "One", "PCI", 1, "First", 70, 90, 3, {}},
-                 ExerciseDesc{"x.two", 1, "Two", "PCI", 2, "Second", 70, 90, 3, {}}};
+  d.exercises = {ExerciseDesc{"x.one", 1, "One", "PCI", 1, "First", 70, 90, 3, {{"fluoro_time_s", 45, "s"}}},
+                 ExerciseDesc{"x.two", 1, "Two", "PCI", 2, "Second", 70, 90, 3, {{"fluoro_time_s", 45, "s"}}}};
   d.metric_names = {"fluoro_time_s"};
   d.metric_units = {"s"};
   auto add = [&](int t, int e, double score, AttemptStatus st = AttemptStatus::Complete) {
@@ -90,12 +92,12 @@ TEST_F(StoreTest, TheCsvHasOneRowPerAttemptWithEveryMetric) {
   ASSERT_TRUE(WriteCohortCsv(d, out).ok());
   const std::string csv = ReadFile(out);
   EXPECT_EQ(Count(csv, "\r\n"), 1 + static_cast<int>(d.attempts.size()));
-  EXPECT_EQ(csv.rfind("trainee,exercise,version,curriculum,stage,date,start_utc,duration_s,status,score,pass,"
+  EXPECT_EQ(csv.rfind("trainee,exercise,version,curriculum,stage,date,start_utc,duration_s,status,score,pass,driver,counted,"
                       "fluoro_time_s (s)\r\n",
                       0),
             0u);
-  EXPECT_THAT(csv, HasSubstr("ann,x.one,1,PCI,1,2026-07-01,00:00:00,90.5,complete,60.0,no,40\r\n"));
-  EXPECT_THAT(csv, HasSubstr(",aborted,30.0,no,70\r\n"));
+  EXPECT_THAT(csv, HasSubstr("ann,x.one,1,PCI,1,2026-07-01,00:00:00,90.5,complete,60.0,no,unrecorded,yes,40\r\n"));
+  EXPECT_THAT(csv, HasSubstr(",aborted,30.0,no,unrecorded,yes,70\r\n"));
 }
 
 TEST_F(StoreTest, TheCsvQuotesNamesWithCommasAndQuotes) {
@@ -141,7 +143,7 @@ TEST_F(StoreTest, DemoCohortsAreDeterministicLearnAndSomePlateau) {
     o.create = true;
     auto s = Store::Open(p, o);
     auto a = s->SetupAdmin("admin", assesstest::kPw, 0);
-    DemoOptions d;
+    DemoOptions d = testdemo::Options();
     d.trainees = 30;
     d.attempts = 60;
     d.seed = seed;

@@ -145,6 +145,9 @@ TEST(Review, TheDashboardPlacesTraineesAndFindsTheMedianAttemptsToProficiency) {
   for (int i = 0; i < 3; ++i) c.Add(s, 0, 75);
   c.Add(s, 1, 50);
   (void)n;
+  // ann and ben at the expert's fluoroscopy and contrast: their passes reach the benchmark (proficiency)
+  for (CohortData::Attempt& at : c.d.attempts)
+    if (at.trainee == a || at.trainee == b) at.metrics = {20.0, 100.0};
   const CohortOverview o = OverviewCohort(c.d);
   EXPECT_EQ(o.curriculum, "PCI");
   ASSERT_EQ(o.stage_counts.size(), 4u);

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "assess/demo.h"
+#include "demo_content.h"
 #include "assess/report.h"
 
 namespace {
@@ -27,7 +28,7 @@ struct BenchDb {
     o.create = true;
     store.emplace(std::move(assess::Store::Open(path, o)).value());
     admin = *store->SetupAdmin("admin", "bench password", 0);
-    assess::DemoOptions d;
+    assess::DemoOptions d = testdemo::Options();
     d.trainees = 200;
     d.attempts = 100;
     d.seed = 1;

@@ -85,6 +85,8 @@ std::vector<ExerciseCard> LoadExerciseCards();
 struct AppOptions {
   std::string db_path;          ///< the database (default: assess::DefaultDbPath())
   bool realtime = true;         ///< false: a stepped clock (ui-drive, snapshots)
+  /// Who drives the window's attempts: Keyboard (a person), UiDrive (`irsim ui-drive`'s file).
+  assess::AttemptDriver driver = assess::AttemptDriver::Keyboard;
   double frame_s = 1.0 / 60;    ///< stepped clock: seconds per frame
 };
 

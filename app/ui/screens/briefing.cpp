@@ -121,12 +121,21 @@ void DrawBriefing(AppState& app, Router& go) {
   for (const auto& c : x.rubric.critical) crit += (crit.empty() ? "" : ", ") + c;
   ImGui::TextWrapped("%s", crit.c_str());
   ImGui::EndChild();
-  if (ui::Button("Start", true, ImVec2(160, 36))) {
+  // the unlock rules (the store enforces them for every path; the screen says so first): a
+  // trainee's locked exercise cannot start, a staff member's starts as practice
+  std::string locked;
+  if (app.progress && go.actor && app.progress->trainee == go.actor->name) locked = assess::LockedRule(*app.progress, x.id);
+  const bool trainee = go.actor && go.actor->role == assess::Role::Trainee;
+  if (ui::Button(locked.empty() || trainee ? "Start" : "Start as practice", locked.empty() || !trainee, ImVec2(160, 36))) {
     go.open_exercise = x.id;
     go.Push({Screen::Exercise, x.id});
   }
   ImGui::SameLine();
   if (ui::Button("Back to home", true, ImVec2(160, 36))) go.Pop();
+  if (!locked.empty()) {
+    ImGui::SameLine();
+    ui::ColoredText(ui::kAmber, trainee ? "%s" : "%s (your attempt is stored as practice, never counted)", locked.c_str());
+  }
   EndScreen();
 }
 

@@ -68,7 +68,8 @@ void DrawRow(AppState& app, Router& go, const assess::TraineeReviewRow& r) {
   else if (r.stage_title == "proficient") ui::ColoredText(ui::kAmber, "proficient");
   else ImGui::Text("%d %s", r.stage, r.stage_title.c_str());
   ImGui::TableNextColumn();
-  ImGui::Text("%d", r.attempts);
+  if (r.uncounted > 0) ImGui::Text("%d (%d not counted)", r.attempts, r.uncounted);  // scripted or practice
+  else ImGui::Text("%d", r.attempts);
   ImGui::TableNextColumn();
   if (r.has_score) ImGui::Text("%.0f", r.last);
   else ui::ColoredText(ui::kMuted, "-");

@@ -58,6 +58,11 @@ void DrawDebrief(AppState& app, Router& go) {
   ImGui::Text("  score %.0f of 100", d.row.score);
   ImGui::SetWindowFontScale(1.0f);
   ImGui::Text("%s (attempt %lld)", x ? x->title.c_str() : d.row.exercise_id.c_str(), static_cast<long long>(d.row.id));
+  ImGui::SameLine();
+  if (d.row.counts()) ui::ColoredText(ui::kMuted, "  driven by %s", assess::AttemptDriverName(d.row.driver));
+  else
+    ui::ColoredText(ui::kAmber, "  driven by %s%s: does not count for progression", assess::AttemptDriverName(d.row.driver),
+                    d.row.practice ? ", practice" : "");
   ImGui::TextWrapped("%s", Reason(d, x ? x->rubric.pass_mark : 80).c_str());
   if (!app.debrief_change.empty()) ui::ColoredText(ui::kBlue, "Progression: %s", app.debrief_change.c_str());
   ImGui::Separator();

@@ -23,6 +23,7 @@ void DrawExercise(AppState& app, Router& go) {
     ExerciseScreenOptions o;
     o.realtime = app.options.realtime;
     o.frame_s = app.options.frame_s;
+    o.driver = app.options.driver;
     app.exercise->screen.Open(*card->entry, app.store ? &*app.store : nullptr, go.actor.value_or(assess::Actor{}), o);
   }
   const ExerciseOutcome out = app.exercise->screen.Draw();

@@ -206,7 +206,10 @@ void ExerciseScreen::Impl::Begin() {
     if (actor.role == assess::Role::Admin || actor.role == assess::Role::Director)
       if (auto e = store->AddExercise(actor, StoreExerciseDesc(ex)); !e) return Fail(e.error().message);
     // stored only against the content the database registered (a forged file is refused)
-    auto id = store->BeginAttempt(actor, ex.id, ex.version, start_ms, ExerciseContentSha256(ex));
+    // the tracker, when the live run reads one; else the window's hands as the options say
+    const assess::AttemptDriver driver =
+        built.live->desc().source == rt::LiveDesc::Source::Haptic ? assess::AttemptDriver::Tracker : options.driver;
+    auto id = store->BeginAttempt(actor, ex.id, ex.version, start_ms, ExerciseContentSha256(ex), driver);
     if (!id) return Fail(id.error().message);
     attempt = id.value();
     outcome.attempt = attempt;
@@ -305,6 +308,8 @@ void ExerciseScreen::Impl::End(bool complete, const std::string& why) {
   if (store && attempt) {
     assess::AttemptResult ar = StoreResult(*result);
     ar.end_ms = WallNowMs();
+    if (options.driver == assess::AttemptDriver::Keyboard && screen && screen->gamepad_used())
+      ar.driver = assess::AttemptDriver::Gamepad;
     if (!complete) {
       ar.status = assess::AttemptStatus::Aborted;
       ar.score = 0;

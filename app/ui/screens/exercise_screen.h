@@ -62,6 +62,9 @@ struct ExerciseScreenOptions {
   bool realtime = true;
   double frame_s = 1.0 / 60;  ///< stepped clock: simulated seconds per Draw
   bool fifo = true;           ///< ask SCHED_FIFO for the loop's thread (realtime)
+  /// Who drives the window: Keyboard (a person; Gamepad once a gamepad moves) or UiDrive
+  /// (`irsim ui-drive`'s file of keys), stored with the attempt.
+  assess::AttemptDriver driver = assess::AttemptDriver::Keyboard;
 };
 
 class ExerciseScreen {

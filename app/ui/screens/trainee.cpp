@@ -74,9 +74,9 @@ void DrawStanding(const TraineeView& v) {
 void DrawAttempts(AppState& app, Router& go, const TraineeView& v) {
   const ImGuiTableFlags flags = ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerH | ImGuiTableFlags_SizingFixedFit |
                                 ImGuiTableFlags_ScrollY;
-  if (!ImGui::BeginTable("attempts", 8, flags, ImVec2(0, ImGui::GetContentRegionAvail().y))) return;
+  if (!ImGui::BeginTable("attempts", 9, flags, ImVec2(0, ImGui::GetContentRegionAvail().y))) return;
   ImGui::TableSetupScrollFreeze(0, 1);
-  for (const char* h : {"", "exercise", "date", "score", "result", "fluoro (s)", "contrast (mL)", "reason"})
+  for (const char* h : {"", "exercise", "date", "driven by", "score", "result", "fluoro (s)", "contrast (mL)", "reason"})
     ImGui::TableSetupColumn(h, h[0] == 'r' && h[1] == 'e' && h[2] == 'a' ? ImGuiTableColumnFlags_WidthStretch : 0);
   ImGui::TableHeadersRow();
   for (auto it = v.attempts.rbegin(); it != v.attempts.rend(); ++it) {  // newest first
@@ -91,6 +91,10 @@ void DrawAttempts(AppState& app, Router& go, const TraineeView& v) {
     ImGui::TextUnformatted(a.exercise_id.c_str());
     ImGui::TableNextColumn();
     ImGui::TextUnformatted(assess::FormatDate(a.start_ms).c_str());
+    ImGui::TableNextColumn();
+    // how it was driven; a script's, ui-drive's or practice attempt is shown, never counted
+    if (a.counts()) ImGui::TextUnformatted(assess::AttemptDriverName(a.driver));
+    else ui::ColoredText(ui::kAmber, "%s%s (not counted)", assess::AttemptDriverName(a.driver), a.practice ? ", practice" : "");
     ImGui::TableNextColumn();
     const bool complete = a.status == assess::AttemptStatus::Complete;
     if (complete) ImGui::Text("%.0f", a.score);

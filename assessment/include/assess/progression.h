@@ -3,8 +3,11 @@
 // home screen, `irsim progress` and the cohort reports (report.cpp), so they cannot disagree.
 //
 // The definitions, once:
-// - An attempt counts when it is complete (aborted and incomplete attempts neither count nor
-//   break a streak). Every version of an exercise counts toward it.
+// - An attempt counts when it is complete and its driver counts (AttemptRow::counts: a script's,
+//   ui-drive's and a practice attempt neither count nor break a streak, nor do aborted and
+//   incomplete ones). Every version of an exercise counts toward it.
+// - A pass in a streak is a complete, counted pass at the score with no critical error: a
+//   critical error ends the streak whatever the score.
 // - A stage is judged by the strictest unlock rule of the stages that wait for it (the most
 //   passes in a row, the highest score), or by its own rule when none waits for it.
 // - An exercise is *passed* when it has had that many complete passes in a row at that score
@@ -16,9 +19,17 @@
 //   its `after` stages signed off for the trainee by an instructor (Store::SignOffStage); until
 //   then the stage stays locked, waiting for it.
 // - A stage is *passed* when it is open and every exercise in it is passed.
-// - A track is *proficient* when every one of its stages is passed (the full-tracks issue will
-//   add its expert-benchmark rule here; nothing else defines proficient). Every exercise of a
-//   proficient track shows as proficient.
+// - Proficiency is proficiency-based progression's (Gallagher et al., Ann Surg 2005;
+//   Angelo et al., Am J Surg 2015): the expert benchmark reached on consecutive trials. An
+//   attempt *reaches the benchmark* when it is a counted pass with no critical error and, on every
+//   metric its exercise version registered an expert value for (ExerciseDesc::expert_metrics:
+//   the expert script's real run, lower is better), it is at most kBenchmarkMultiple times the
+//   expert's value (the cohort screens' green band of "multiples of the expert"). An exercise
+//   with no expert metric registered is judged on the score: at or above its expert_score. An
+//   exercise is *proficient* when it is passed and has had its stage's streak_needed such attempts
+//   in a row (counted complete attempts that do not reach it break the run). A stage is
+//   proficient when every exercise in it is, a track when every stage is; nothing else defines
+//   proficient.
 #pragma once
 
 #include <string>
@@ -29,6 +40,9 @@
 namespace assess {
 
 enum class ProgressState { Locked, Open, Passed, Proficient };
+
+/// How far past the expert's value of a metric an attempt may be and still reach the benchmark.
+constexpr double kBenchmarkMultiple = 1.25;
 /// "locked", "open", "passed", "proficient".
 const char* ProgressStateName(ProgressState s);
 
@@ -44,6 +58,13 @@ struct ExerciseProgress {
   /// Passes in a row, newest last, at the score this stage is judged by (streak_score).
   int streak = 0;
   int best_streak = 0;       ///< the longest such run so far
+  /// Attempts stored that do not count (a script's, ui-drive's, practice): shown, never counted.
+  int uncounted = 0;
+  /// The expert benchmark: reached so many times in a row now (and at best), of streak_needed.
+  int benchmark_streak = 0, best_benchmark_streak = 0;
+  bool proficient = false;
+  /// What the benchmark is, in words: "fluoro_time_s <= 1.25 x 28.4 s, ..." or "score >= 95".
+  std::string benchmark;
 };
 
 struct StageProgress {
@@ -86,9 +107,19 @@ struct Progress {
 };
 
 /// The pure function: progress through `curricula` given the trainee's attempts (any order; ids
-/// break ties of start time).
+/// break ties of start time; with their metrics for the benchmark) and the registered exercise
+/// versions (`exercises`: the benchmarks; an exercise none of them names has none and cannot be
+/// proficient).
 Progress ComputeProgress(const std::vector<CurriculumRules>& curricula, const std::vector<AttemptRow>& attempts,
-                         const std::vector<SignOff>& sign_offs = {});
+                         const std::vector<SignOff>& sign_offs = {}, const std::vector<ExerciseDesc>& exercises = {});
+
+/// Whether `attempt` reaches the expert benchmark of `exercise` (the version it was of).
+bool ReachesBenchmark(const AttemptRow& attempt, const ExerciseDesc& exercise);
+
+/// "" when `exercise_id` is open to the trainee in some stage of `p` (or no stage names it); else
+/// why not, for the refusal: "locked: pass Diagnostic coronary angiography twice in a row at 80 or
+/// more" or "locked: waiting for an instructor's sign-off of Diagnostic carotid angiography".
+std::string LockedRule(const Progress& p, const std::string& exercise_id);
 
 /// The trainee's progress through every curriculum the store has registered (the actor must be
 /// allowed to see the trainee's attempts).

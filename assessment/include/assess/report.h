@@ -5,6 +5,7 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,8 @@ struct TraineeProgress {
   std::string name;
   std::string track;            ///< the curriculum they attempt most
   int attempts = 0, passes = 0;
+  int uncounted = 0;            ///< of the attempts, a script's, ui-drive's or practice
+  std::map<std::string, int> drivers;  ///< attempts per driver (AttemptDriverName)
   int stages_total = 0, stages_done = 0;
   std::string current;          ///< exercise id they are on ("" once proficient)
   std::string status;           ///< "Proficient", "Progressing", "Plateau", "Not started"
@@ -40,6 +43,7 @@ struct CohortSummary {
   std::vector<TraineeProgress> trainees;
   std::vector<ExerciseStruggle> struggles;  ///< worst first
   int attempts = 0, complete = 0, passes = 0, aborted = 0, incomplete = 0;
+  int uncounted = 0;                        ///< a script's, ui-drive's or practice: not in the other figures
   int proficient = 0, plateau = 0;
 };
 
@@ -87,7 +91,8 @@ Status CheckReportDestination(const std::string& path);
 using ReportProgress = std::function<bool(double fraction)>;
 
 /// One row per attempt: trainee, exercise, version, curriculum, stage, date, start, duration,
-/// status, score, pass, then one column per metric.
+/// status, score, pass, driver (AttemptDriverName), counted (yes, no, practice), then one column
+/// per metric.
 Status WriteCohortCsv(const CohortData& data, const std::string& path, const ReportProgress& progress = {});
 /// The PDF dashboard (A4 landscape).
 Status WriteCohortPdf(const CohortData& data, const std::string& path, const ReportProgress& progress = {});

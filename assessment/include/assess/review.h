@@ -37,6 +37,7 @@ struct TraineeReviewRow {
   int stage = 0;             ///< current stage number (ExerciseDesc::stage); 0 not started, stages + 1 proficient
   std::string stage_title;   ///< "Coronary engagement", "proficient", "not started"
   int attempts = 0;          ///< attempts (any status) in the filter
+  int uncounted = 0;         ///< of them, a script's, ui-drive's or practice (not counted, not in the scores)
   int complete = 0;
   bool has_score = false;    ///< complete > 0
   double last = 0, best = 0; ///< last and best complete score

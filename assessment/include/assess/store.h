@@ -40,6 +40,18 @@ bool ParseRole(const std::string& s, Role* out);
 enum class AttemptStatus { Running, Complete, Aborted, Incomplete };
 const char* AttemptStatusName(AttemptStatus s);
 
+/// How an attempt was driven (schema 8). The window's: Keyboard (keyboard and mouse), Gamepad (a
+/// gamepad moved an instrument), UiDrive (`irsim ui-drive`'s file of keys); Tracker (the instrument
+/// tracker over UDP); Script (`irsim run`'s input script); Demo (a demo database's real run,
+/// loaded by an admin). Unrecorded: an attempt stored before schema 8, which keeps counting.
+enum class AttemptDriver { Unrecorded, Keyboard, Gamepad, UiDrive, Tracker, Script, Demo };
+/// "unrecorded", "keyboard", "gamepad", "ui-drive", "tracker", "script", "demo".
+const char* AttemptDriverName(AttemptDriver d);
+bool ParseAttemptDriver(const std::string& s, AttemptDriver* out);
+/// Whether attempts so driven count for progression: not a script's, nor ui-drive's (a file of
+/// keys is a script through the window); every other driver does.
+bool DriverCounts(AttemptDriver d);
+
 /// The acting user. Only Store::Login and Store::SetupAdmin make a valid one: the store checks
 /// `session` against those it issued and takes the role from its own table, so an Actor built
 /// by hand (or from another Store) is refused.
@@ -209,6 +221,10 @@ struct AttemptResult {
   std::vector<Objective> objectives;
   std::vector<Event> events;
   std::string record;            ///< the whole replay record
+  /// The window's refinement of its driver at the end: Gamepad for an attempt begun as Keyboard
+  /// when a gamepad moved an instrument; Unrecorded (the default) keeps the begun one. Any other
+  /// change is refused (a script's attempt cannot become a window's).
+  AttemptDriver driver = AttemptDriver::Unrecorded;
 };
 
 /// Decides when a running attempt journals: true at the first call and then once at least
@@ -247,6 +263,14 @@ struct AttemptRow {
   double fluoro_s = -1, contrast_mL = -1;
   std::string reason;            ///< the debrief's first line (its "Debrief" event), "" if none; ListAttempts
   int critical = 0;              ///< critical errors ("Critical:" events); ListAttempts
+  AttemptDriver driver = AttemptDriver::Unrecorded;  ///< how it was driven
+  /// Stored as practice: a staff member's attempt at an exercise locked for them; never counted.
+  bool practice = false;
+  /// Metrics by name, filled only where the progression function needs them (ReadProgress:
+  /// the expert benchmark's metrics); empty from ListAttempts.
+  std::vector<Metric> metrics;
+  /// Counts for progression: not practice and DriverCounts(driver).
+  bool counts() const { return !practice && DriverCounts(driver); }
 };
 
 struct Feedback {
@@ -283,6 +307,7 @@ struct AttemptFilter {
   std::string cohort;       ///< "" = every cohort
   int64_t from_ms = 0;      ///< start_ms >= from_ms (0 = no bound)
   int64_t to_ms = 0;        ///< start_ms < to_ms (0 = no bound)
+  bool with_metrics = false;  ///< fill AttemptRow::metrics (the progression function's benchmark)
 };
 
 struct JigsawResult {
@@ -341,6 +366,9 @@ struct CohortData {
     bool pass = false;
     std::vector<double> metrics;               ///< by metric_names; NaN where absent
     int critical = 0;                          ///< critical errors ("Critical:" events)
+    AttemptDriver driver = AttemptDriver::Unrecorded;
+    bool practice = false;
+    bool counts() const { return !practice && DriverCounts(driver); }
   };
   std::vector<Attempt> attempts;               ///< by (trainee, start_ms)
   std::vector<std::string> metric_names;       ///< sorted
@@ -372,6 +400,7 @@ struct BulkAttempt {
   int version = 1;
   int64_t start_ms = 0;
   AttemptResult result;
+  AttemptDriver driver = AttemptDriver::Demo;  ///< any but Unrecorded
 };
 
 class Store {
@@ -452,9 +481,14 @@ class Store {
   // [SECTION] attempts
   /// Starts an attempt of the actor at `exercise_id` version `version`, whose file has the content
   /// `content_sha256` (Sha256Hex; "" for a synthetic exercise with no file): refused unless that
-  /// is the content the database registered for the version (a forged or edited file).
+  /// is the content the database registered for the version (a forged or edited file). Driven by
+  /// `driver` (Keyboard, Gamepad, UiDrive, Tracker or Script; Script when not said, which does not
+  /// count). The unlock rules are enforced here, for every path: an exercise whose every stage is
+  /// locked for the actor (ReadProgress) is refused for a trainee, naming the rule not yet met
+  /// ("locked: pass ..."), and stored as practice (never counted) for an instructor, a director
+  /// or an admin.
   Result<int64_t> BeginAttempt(const Actor& actor, const std::string& exercise_id, int version, int64_t start_ms,
-                               const std::string& content_sha256 = "");
+                               const std::string& content_sha256 = "", AttemptDriver driver = AttemptDriver::Script);
   /// Saves the record and metrics so far of the actor's running attempt, in one transaction.
   Status JournalAttempt(const Actor& actor, int64_t attempt, const Journal& journal);
   /// Ends the actor's running attempt.
@@ -499,7 +533,9 @@ class Store {
   Result<CheckReport> Check();
   /// Director or admin: the audit log, newest first, as `filter` selects.
   Result<std::vector<AuditRow>> ReadAudit(const Actor& actor, const AuditFilter& filter = {});
-  /// Admin only: many finished attempts of existing trainees in one transaction.
+  /// Admin only: many finished attempts of existing trainees in one transaction, each with its
+  /// driver (a demo database's real runs: Demo). Loaded as given: the unlock rules are the
+  /// loader's business (FillDemo follows them).
   Status BulkAddAttempts(const Actor& actor, const std::vector<BulkAttempt>& attempts);
 
   struct Impl;
