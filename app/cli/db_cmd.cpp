@@ -299,6 +299,7 @@ int DemoDbRun(app::Args& args, app::Io& io) {
   const bool synthetic_only = args.Flag("--synthetic-only");
   const bool experts_only = args.Flag("--experts-only");
   const std::string passwords = args.Option("--passwords");
+  const std::string track = args.Option("--track");
   if (!args.failed() && synthetic_only && experts_only)
     args.Fail("--synthetic-only (no real runs) and --experts-only (real expert runs) exclude each other");
   if (!args.Finish()) return args.Usage();
@@ -317,7 +318,7 @@ int DemoDbRun(app::Args& args, app::Io& io) {
   // the curricula, exercises and benchmarks of the shipped files, with the real runs of their
   // scripts: the expert's and each novice's
   auto content = app::ShippedDemo(synthetic_only ? app::DemoRuns::None : experts_only ? app::DemoRuns::Experts : app::DemoRuns::All,
-                                  [&](const std::string& line) { app::Print(io.out, "%s\n", line.c_str()); });
+                                  [&](const std::string& line) { app::Print(io.out, "%s\n", line.c_str()); }, track);
   if (!content) return Fail("demo-db", content.error().message);
   o.curricula = std::move(content->curricula);
   o.exercises = std::move(content->exercises);
@@ -364,7 +365,7 @@ extern const Command kAttemptsCommand = {"attempts", "list or show attempts the 
               AttemptsRun};
 extern const Command kDemoDbCommand = {"demo-db", "create a demo trainee database with synthetic cohorts",
               "usage: irsim demo-db --db FILE [--trainees N] [--attempts M] [--seed S] [--cohort-size K] [--admin NAME]\n"
-              "                     [--synthetic-only | --experts-only] [--passwords OUT]\n"
+              "                     [--synthetic-only | --experts-only] [--track ID] [--passwords OUT]\n"
               "Refuses an existing FILE. The admin (default 'admin') password on standard input. With\n"
               "--passwords OUT every other account (the director, the instructors, the trainees) gets a\n"
               "random one-time password, written to OUT (a new file, mode 0600); each chooses their own at\n"
@@ -375,7 +376,8 @@ extern const Command kDemoDbCommand = {"demo-db", "create a demo trainee databas
               "passes, synthetic attempts between (deterministic from the seed); each run's replay record is\n"
               "stored once. --experts-only runs only the expert scripts (the benchmarks; for tests);\n"
               "--synthetic-only runs none (fast: no benchmark is measured, the metrics scale from the\n"
-              "rubrics' targets). Every attempt is stored as a demo attempt, which counts.\n",
+              "rubrics' targets). --track ID (pci, neuro) keeps one track of the curricula. Every attempt is\n"
+              "stored as a demo attempt, which counts.\n",
               DemoDbRun};
 
 }  // namespace app

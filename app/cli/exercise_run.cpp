@@ -314,7 +314,8 @@ sim::Status ReplaySimulation::Seek(double t) {
 
 namespace app {
 
-sim::Result<ShippedDemoContent> ShippedDemo(DemoRuns runs, const std::function<void(const std::string&)>& said) {
+sim::Result<ShippedDemoContent> ShippedDemo(DemoRuns runs, const std::function<void(const std::string&)>& said,
+                                            const std::string& track) {
   auto all = LoadExercises();
   if (!all) return all.error();
   std::vector<std::string> ids;
@@ -324,9 +325,15 @@ sim::Result<ShippedDemoContent> ShippedDemo(DemoRuns runs, const std::function<v
   for (const std::string& path : curricula::CurriculumFiles(CurriculaDir())) {
     auto c = curricula::LoadCurriculum(path, ids);
     if (!c) return c.error();
-    out.curricula.push_back(CurriculumRulesOf(c.value(), all.value()));
-    for (const assess::StageRule& st : out.curricula.back().stages) named.insert(named.end(), st.exercises.begin(), st.exercises.end());
+    assess::CurriculumRules rules = CurriculumRulesOf(c.value(), all.value());
+    if (!track.empty())
+      std::erase_if(rules.stages, [&](const assess::StageRule& st) { return st.track_id != track; });
+    if (rules.stages.empty()) continue;
+    for (const assess::StageRule& st : rules.stages) named.insert(named.end(), st.exercises.begin(), st.exercises.end());
+    out.curricula.push_back(std::move(rules));
   }
+  if (out.curricula.empty())
+    return sim::MakeError(sim::ErrorCode::NotFound, "no curriculum in " + CurriculaDir() + " has a track " + sim::QuoteToken(track));
   for (const ExerciseEntry& e : all.value()) {
     if (std::find(named.begin(), named.end(), e.exercise.id) == named.end()) continue;
     assess::DemoExercise d;

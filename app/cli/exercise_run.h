@@ -102,6 +102,8 @@ struct ShippedDemoContent {
   int runs = 0;  ///< real runs made
 };
 enum class DemoRuns { None, Experts, All };
-sim::Result<ShippedDemoContent> ShippedDemo(DemoRuns runs, const std::function<void(const std::string&)>& said = {});
+/// `track` (a track id, "" every track): only that track's stages and exercises.
+sim::Result<ShippedDemoContent> ShippedDemo(DemoRuns runs, const std::function<void(const std::string&)>& said = {},
+                                            const std::string& track = "");
 
 }  // namespace app

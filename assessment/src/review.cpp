@@ -75,6 +75,12 @@ void Place(const CohortData& d, const TraineeProgress& p, TraineeReviewRow& r) {
       r.stage_title = e.stage_name;
       return;
     }
+  // every stage passed, the expert benchmark not yet reached: at the last stage still
+  if (p.stages_total > 0 && p.stages_done >= p.stages_total) {
+    r.stage = p.stages_total;
+    r.stage_title = "passed, not yet proficient";
+    return;
+  }
   r.stage = p.stages_done + 1;
   r.stage_title = "stage " + std::to_string(r.stage);
 }

@@ -1509,8 +1509,8 @@ Result<int64_t> Store::BeginAttempt(const Actor& actor, const std::string& exerc
     const std::string rule = LockedRule(*progress, exercise_id);
     if (!rule.empty()) {
       if (a->role == Role::Trainee)
-        return MakeError(ErrorCode::InvalidArgument, "exercise " + Q(exercise_id) + " is locked for " + Q(a->name) +
-                                                          ": " + rule + "; nothing was stored");
+        return MakeError(ErrorCode::InvalidArgument, rule + ": exercise " + Q(exercise_id) + " is not open to " + Q(a->name) +
+                                                          " yet; nothing was stored");
       practice = true;
     }
   }

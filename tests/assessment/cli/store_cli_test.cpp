@@ -112,13 +112,20 @@ TEST_F(StoreCli, DemoDatabaseAttemptsAndReports) {
   auto demo = Irsim("demo-db --db " + db_ + " --trainees 10 --attempts 12 --seed 3 --synthetic-only", "adminpass\n");
   ASSERT_EQ(demo.code, 0) << demo.err;
   EXPECT_THAT(demo.out, HasSubstr("120 attempts"));
+  // issue 28: the shipped curricula and exercises only, and every account's password said
+  EXPECT_THAT(demo.out, HasSubstr("6 shipped exercises in 1 curricula"));
+  EXPECT_THAT(demo.out, HasSubstr("has the password 'demo-password'"));
+  EXPECT_EQ(Irsim("cohort list --as dr.rossi --db " + db_, "demo-password\n").code, 0);
+  EXPECT_EQ(Irsim("cohort list --as director --db " + db_, "demo-password\n").code, 0);
   auto again = Irsim("demo-db --db " + db_ + " --trainees 10 --attempts 12 --seed 3", "adminpass\n");
   EXPECT_EQ(again.code, 1);
   EXPECT_THAT(again.err, HasSubstr("already exists"));
-  auto list = Irsim("attempts list --exercise pci.radial_access --as admin --db " + db_, "adminpass\n");
+  auto list = Irsim("attempts list --exercise pci-diagnostic-left --as admin --db " + db_, "adminpass\n");
   ASSERT_EQ(list.code, 0) << list.err;
-  EXPECT_THAT(list.out, HasSubstr("pci.radial_access v1"));
-  EXPECT_THAT(list.out, ::testing::Not(HasSubstr("neuro.")));
+  EXPECT_THAT(list.out, HasSubstr("pci-diagnostic-left v2"));
+  EXPECT_THAT(list.out, HasSubstr(" demo\n"));
+  EXPECT_THAT(list.out, ::testing::Not(HasSubstr("neuro-")));
+  EXPECT_THAT(Irsim("attempts list --as admin --db " + db_, "adminpass\n").out, Not(HasSubstr("radial")));
   auto show = Irsim("attempts show 1 --as admin --db " + db_, "adminpass\n");
   ASSERT_EQ(show.code, 0) << show.err;
   EXPECT_THAT(show.out, HasSubstr("metrics:\n"));
@@ -175,6 +182,9 @@ TEST_F(StoreCli, RunStoresTheScoredAttempt) {
   // the list gives the procedure's simulated time (the metric), not only the run's wall time
   EXPECT_THAT(list.out, HasSubstr("sim s"));
   EXPECT_THAT(list.out, HasSubstr("wall s"));
+  // issue 28: a script's attempt is stored and shown as scripted, and does not count
+  EXPECT_THAT(list.out, HasSubstr(" script (not counted)"));
+  EXPECT_THAT(show.out, HasSubstr("driven by script (it does not count for progression)"));
   const size_t at = show.out.find("procedure_time_s");
   ASSERT_NE(at, std::string::npos) << show.out;
   const double sim_s = std::strtod(show.out.c_str() + at + std::strlen("procedure_time_s"), nullptr);
@@ -235,16 +245,22 @@ TEST_F(StoreCli, AKilledRunIsIncompleteAfterwards) {
   EXPECT_THAT(show.out, HasSubstr("fluoro_time_s"));  // the journalled metrics
 }
 
-// demo-db from real runs of the shipped exercises' scripts (the experts' only: every novice
-// script as well takes minutes, and the scripts' scores are the exercise tests' business)
+// demo-db from real runs of the shipped exercises' scripts (the experts' of the coronary track
+// only: every novice script as well takes minutes, and the scripts' scores are the exercise
+// tests' business); the benchmarks are the expert runs'
 TEST_F(StoreCli, DemoDatabaseFromRealRuns) {
-  auto demo = Irsim("demo-db --db " + db_ + " --trainees 6 --attempts 8 --seed 5 --experts-only", "adminpass\n");
+  auto demo = Irsim("demo-db --db " + db_ + " --trainees 6 --attempts 8 --seed 5 --experts-only --track pci", "adminpass\n");
   ASSERT_EQ(demo.code, 0) << demo.err;
   EXPECT_THAT(demo.out, HasSubstr("real run pci-diagnostic-left pci-diagnostic-left.expert.txt: score 100.0 pass"));
-  EXPECT_THAT(demo.out, HasSubstr("4 exercises from 4 real runs"));
+  EXPECT_THAT(demo.out, HasSubstr("around 3 real runs of the shipped scripts; 3 shipped exercises in 1 curricula"));
   auto list = Irsim("attempts list --exercise pci-diagnostic-left --as admin --db " + db_, "adminpass\n");
   ASSERT_EQ(list.code, 0) << list.err;
   EXPECT_THAT(list.out, HasSubstr("pci-diagnostic-left v2"));
+  EXPECT_THAT(list.out, HasSubstr(" demo\n"));
+  auto progress = Irsim("progress --json --as admin --db " + db_, "adminpass\n");  // the rules and benchmarks
+  ASSERT_EQ(progress.code, 0) << progress.err;
+  EXPECT_THAT(progress.out, HasSubstr("\"benchmark\": \"procedure_time_s at most 1.25 x "));
+  EXPECT_THAT(progress.out, Not(HasSubstr("neuro-")));
 }
 
 // Issue 23: nothing forged, nothing destroyed, nothing half-done, run as the program.
@@ -601,4 +617,28 @@ TEST_F(StoreCli, TheAuditLogFromTheCommandLine) {
   auto bad = Irsim("audit --to 2026-13-01 --as root --db " + db_, "rootpass1\n");
   EXPECT_EQ(bad.code, 2);
   EXPECT_THAT(bad.err, HasSubstr("'2026-13-01' is not of the form YYYY-MM-DD"));
+}
+
+// Issue 28: `irsim run --as` refuses a trainee's locked exercise, naming the rule, and stores
+// nothing; an admin's run of it is practice, never counted; `irsim exercises list` groups the
+// exercises by track and stage. (~3 s: the refusal comes before any step, the admin's run is 0.2 s)
+TEST_F(StoreCli, RunRefusesALockedExerciseNamingTheRuleAndTheStaffPractise) {
+  MakeSmallDb();
+  std::ofstream(dir_ + "/short.txt") << "0 fluoro on 7.5 pps\n0.2 fluoro off\n";
+  auto locked = Irsim("run --exercise pci-lad-stent --script " + dir_ + "/short.txt --db " + db_ + " --as tom", "tompass12\n");
+  EXPECT_EQ(locked.code, 1);
+  EXPECT_THAT(locked.err, HasSubstr("locked: pass every exercise of Diagnostic coronary angiography twice in a row at 80 or "
+                                    "more: exercise 'pci-lad-stent' is not open to 'tom' yet; nothing was stored"));
+  EXPECT_THAT(Irsim("db check --db " + db_, "").out, HasSubstr("attempts complete 0\n"));
+  auto practice = Irsim("run --exercise pci-lad-stent --script " + dir_ + "/short.txt --db " + db_ + " --as root", "rootpass1\n");
+  ASSERT_EQ(practice.code, 0) << practice.err;
+  auto show = Irsim("attempts show 1 --as root --db " + db_, "rootpass1\n");
+  EXPECT_THAT(show.out, HasSubstr("driven by script (practice: it does not count for progression)"));
+  auto list = Irsim("exercises list", "");
+  ASSERT_EQ(list.code, 0) << list.err;
+  EXPECT_THAT(list.out, HasSubstr("Coronary track (pci, curriculum core)\n  stage 1: Diagnostic coronary angiography (open "
+                                  "from the start)\n    pci-diagnostic-left "));
+  EXPECT_THAT(list.out, HasSubstr("  stage 2: Coronary intervention: balloon and stent (pass every exercise of Diagnostic "
+                                  "coronary angiography twice in a row at 80 or more)\n    pci-lad-stent "));
+  EXPECT_THAT(list.out, HasSubstr("Neurovascular track (neuro, curriculum core)\n"));
 }
