@@ -259,7 +259,7 @@ TEST_F(StoreCli, DemoDatabaseFromRealRuns) {
   EXPECT_THAT(list.out, HasSubstr(" demo\n"));
   auto progress = Irsim("progress --json --as admin --db " + db_, "adminpass\n");  // the rules and benchmarks
   ASSERT_EQ(progress.code, 0) << progress.err;
-  EXPECT_THAT(progress.out, HasSubstr("\"benchmark\": \"procedure_time_s at most 1.25 x "));
+  EXPECT_THAT(progress.out, HasSubstr("fluoro_time_s at most 1.25 x "));  // the expert run's values
   EXPECT_THAT(progress.out, Not(HasSubstr("neuro-")));
 }
 
