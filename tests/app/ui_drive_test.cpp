@@ -235,6 +235,9 @@ TEST_F(UiDrive, AnExerciseDrivenByKeysIsFinishedScoredStoredAndItsRecordVerifies
   const assess::AttemptRow& a = list->front();
   EXPECT_EQ(a.status, assess::AttemptStatus::Complete);
   EXPECT_FALSE(a.pass);
+  // issue 28: driven by ui-drive's file of keys, stored so and not counted
+  EXPECT_EQ(a.driver, assess::AttemptDriver::UiDrive);
+  EXPECT_FALSE(a.counts());
   auto d = s->GetAttempt(*tom, a.id);
   ASSERT_TRUE(d.ok());
   const assess::Metric* contrast = nullptr;
