@@ -70,6 +70,22 @@ XrayView WorldView(const sim::World& world, const std::optional<sim::CarmPose>& 
   return v;
 }
 
+sim::xray::Technique PulseTechnique(const sim::Imaging& im, const sim::CarmPose& pose, bool cine, double kerma) {
+  sim::xray::Technique t = sim::xray::Aec(im.Thickness(pose), cine);
+  const sim::xray::Beam b = sim::xray::MakeBeam(t);
+  const double d_irp = im.desc().source_to_isocentre - im.desc().reference_point_offset;
+  const double per_mas = b.kerma_per_mas_1m / (d_irp * d_irp);
+  if (per_mas > 0) t.ma = kerma / per_mas / (t.pulse_ms * 1e-3);
+  return t;
+}
+
+double DetectorDose(const sim::Imaging& im, const sim::CarmPose& pose, ViewKind kind, bool cine, double rate) {
+  if (kind == ViewKind::Dsa) return 600e-9;
+  if (cine) return 200e-9;
+  const double k15 = im.PulseKerma(pose, 15);
+  return 40e-9 * (k15 > 0 ? im.PulseKerma(pose, rate) / k15 : 1);
+}
+
 sim::Result<std::unique_ptr<FrameRenderer>> FrameRenderer::Create(const sim::Anatomy& anatomy, uint32_t seed) {
   std::unique_ptr<FrameRenderer> r(new FrameRenderer());
   auto x = XrayRenderer::Create();
@@ -109,14 +125,14 @@ sim::Result<Picture> FrameRenderer::Render(const sim::World& world, const FrameR
   // panel's ~1000 native ones; a smaller one is already coarser than the panel); cine and DSA
   // read every pixel
   chain.binning = req.kind == ViewKind::Fluoro && !st.cine_on && std::min(req.width, req.height) >= 768 ? 2 : 1;
-  if (req.noise) {
-    // a DSA acquisition frame takes about three cine frames' dose (GK), a cine frame ~10 pulses
-    const double kerma = (req.kind == ViewKind::Dsa ? 3 * im.FrameKerma(pose)
-                          : st.cine_on                ? im.FrameKerma(pose)
-                                                      : im.PulseKerma(pose, st.pulse_rate)) *
-                         req.dose_scale;
-    chain.quanta = QuantaPerPixel(kerma, im.desc().source_to_isocentre - im.desc().reference_point_offset, view);
-  }
+  // a DSA acquisition frame takes about three cine frames' dose (GK), a cine frame ~10 pulses
+  const bool cine = req.kind == ViewKind::Dsa || st.cine_on;
+  const double kerma = (req.kind == ViewKind::Dsa ? 3 * im.FrameKerma(pose)
+                        : st.cine_on                ? im.FrameKerma(pose)
+                                                    : im.PulseKerma(pose, st.pulse_rate)) *
+                       req.dose_scale;
+  chain.technique = PulseTechnique(im, pose, cine, kerma);
+  if (req.noise) chain.detector_gy = DetectorDose(im, pose, req.kind, st.cine_on, st.pulse_rate) * req.dose_scale;
   if (req.kind == ViewKind::Dsa) {
     // the mask: the same pose and instruments before the contrast, its own pulse's noise
     XrayChain mask = chain;

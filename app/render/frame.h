@@ -41,6 +41,16 @@ struct Picture {
 /// The view a World's C-arm (or `carm`) gives at this size.
 XrayView WorldView(const sim::World& world, const std::optional<sim::CarmPose>& carm, int width, int height);
 
+/// The AEC's technique for a pulse (cine frame when `cine`) at a pose: kVp from the patient's
+/// thickness along the central ray (sim::Imaging::Thickness, taken as water-equivalent), mA from
+/// the pulse's reference-point kerma `kerma` (unit: Gy) over the tube's output at that distance.
+sim::xray::Technique PulseTechnique(const sim::Imaging& imaging, const sim::CarmPose& pose, bool cine, double kerma);
+
+/// The AEC's detector dose per pulse behind the patient (unit: Gy): 40 nGy per fluoroscopy pulse
+/// at 15 pulses/s (more per pulse at lower rates, as the reference-point kerma), 200 nGy per cine
+/// frame, 600 nGy per DSA frame (cardiac flat-panel settings, GK).
+double DetectorDose(const sim::Imaging& imaging, const sim::CarmPose& pose, ViewKind kind, bool cine, double pulse_rate);
+
 /// The renderers for one anatomy. Needs a current GL 3.3 context.
 class FrameRenderer {
  public:

@@ -42,6 +42,7 @@
   X(PFNGLTEXPARAMETERIPROC, TexParameteri) X(PFNGLUNIFORM1FPROC, Uniform1f)                          \
   X(PFNGLUNIFORM1IPROC, Uniform1i) X(PFNGLUNIFORM1UIPROC, Uniform1ui) X(PFNGLUNIFORM2FPROC, Uniform2f) \
   X(PFNGLUNIFORM3FPROC, Uniform3f) X(PFNGLUNIFORM4FPROC, Uniform4f)                                  \
+  X(PFNGLUNIFORM2FVPROC, Uniform2fv) X(PFNGLUNIFORM4FVPROC, Uniform4fv)                              \
   X(PFNGLUNIFORMMATRIX4FVPROC, UniformMatrix4fv) X(PFNGLUSEPROGRAMPROC, UseProgram)                  \
   X(PFNGLVERTEXATTRIBDIVISORPROC, VertexAttribDivisor) X(PFNGLVERTEXATTRIBPOINTERPROC, VertexAttribPointer) \
   X(PFNGLVIEWPORTPROC, Viewport)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstddef>
 
 #include "render/gl_api.h"
 
@@ -38,10 +39,12 @@ std::array<float, 16> XrayClipMatrix(const XrayView& view, const Vec3& origin) {
   return m;
 }
 
-double QuantaPerPixel(double pulse_kerma_gy, double source_to_irp, const XrayView& view) {
-  const double pixel_mm = view.frame.field / std::min(view.width, view.height) * 1e3;
+double QuantaPerPixel(double pulse_kerma_gy, double source_to_irp, const XrayView& view,
+                      const sim::xray::Technique& technique) {
+  const sim::xray::Beam beam = sim::xray::MakeBeam(technique);
+  const double pixel_m = view.frame.field / std::min(view.width, view.height);
   const double kerma_at_detector = pulse_kerma_gy * std::pow(source_to_irp / view.frame.sid, 2);
-  return 3.1e10 * 0.6 * kerma_at_detector * pixel_mm * pixel_mm;
+  return beam.fluence_per_kerma * beam.detected_fraction * 0.8 * kerma_at_detector * pixel_m * pixel_m;
 }
 
 namespace {
@@ -76,7 +79,13 @@ struct XrayRenderer::Impl {
   GLuint tube_prog = 0, ell_prog = 0, detect_prog = 0, display_prog = 0, dsa_prog = 0;
   GLuint cube = 0, empty_vao = 0;
   Batch vessels, bone, body, devices, blobs;
-  gl::Target bg, line, log, mask, road, grey;
+  gl::Target bg, line, iod, log, mask, road, grey;
+  sim::xray::Beam beam = sim::xray::MakeBeam(sim::xray::Aec(0.2, false));
+  std::vector<float> bg_sample;  // the background's (soft, bone) paths at every 7th pixel
+  sim::xray::Technique window_tech{};
+  bool window_valid = false;
+  double aec_L = 0;      // median effective line integral of the patient in the AEC's central field
+  double last_quanta = 0;
   int out_w = 0, out_h = 0;  // the picture's size
   XrayView bg_view;
   bool bg_valid = false, anatomy_set = false, has_mask = false, has_road = false;
@@ -86,7 +95,7 @@ struct XrayRenderer::Impl {
   XrayStageTimes times;
 
   ~Impl() {
-    for (gl::Target* t : {&bg, &line, &log, &mask, &road, &grey}) t->Release();
+    for (gl::Target* t : {&bg, &line, &iod, &log, &mask, &road, &grey}) t->Release();
     for (Batch* b : {&vessels, &bone, &body, &devices, &blobs}) {
       if (b->vao) gl::DeleteVertexArrays(1, &b->vao);
       GLuint bufs[2] = {b->inst, b->mu};
@@ -113,7 +122,8 @@ struct XrayRenderer::Impl {
       gl::VertexAttribDivisor(loc, 1);
     };
     for (int k = 0; k < 4; ++k) attr(1 + k, 3, 12 * k);
-    attr(5, tube ? 2 : 2, 48);
+    attr(5, 2, 48);
+    attr(tube ? 7 : 6, 1, tube ? offsetof(XrayTube, material) : offsetof(XrayEllipsoid, material));
     if (tube) {
       if (separate_mu) {
         gl::GenBuffers(1, &b.mu);
@@ -140,7 +150,7 @@ struct XrayRenderer::Impl {
     b.count = int(items.size());
   }
 
-  void SetCommon(GLuint prog, const XrayView& v, float channel_iodine) {
+  void SetCommon(GLuint prog, const XrayView& v, int pass) {
     gl::UseProgram(prog);
     const std::array<float, 16> m = XrayClipMatrix(v, origin);
     gl::UniformMatrix4fv(gl::GetUniformLocation(prog, "u_clip"), 1, GL_FALSE, m.data());
@@ -157,9 +167,44 @@ struct XrayRenderer::Impl {
     gl::Uniform3f(gl::GetUniformLocation(prog, "u_du"), float(du.x), float(du.y), float(du.z));
     gl::Uniform3f(gl::GetUniformLocation(prog, "u_dv"), float(dv.x), float(dv.y), float(dv.z));
     gl::Uniform2f(gl::GetUniformLocation(prog, "u_half"), 0.5f * v.width, 0.5f * v.height);
-    gl::Uniform2f(gl::GetUniformLocation(prog, "u_channel"), 1 - channel_iodine, channel_iodine);
+    gl::Uniform1i(gl::GetUniformLocation(prog, "u_pass"), pass);
+    // per material: its attenuation per bin over its 60 keV value (the unit of every mu), and
+    // for the background its soft-tissue / bone path per unit 60 keV line integral
+    using sim::xray::Material;
+    float shape[16 * 4] = {}, cls[16 * 2] = {};
+    for (int m = 0; m < sim::xray::kMaterials; ++m) {
+      const double m60 = sim::xray::Mu60(Material(m));
+      for (int b = 0; b < sim::xray::kBins; ++b) shape[m * 4 + b] = float(std::fabs(m60) > 1e-9 ? beam.mu[m][b] / m60 : 0);
+      const bool bone = Material(m) == Material::CorticalBone;
+      const double per = 1 / m60;
+      cls[m * 2] = float(bone ? -per : 1 / sim::xray::Mu60(Material::SoftTissue));
+      cls[m * 2 + 1] = float(bone ? per : 0);
+    }
+    gl::Uniform4fv(gl::GetUniformLocation(prog, "u_shape"), 16, shape);
+    gl::Uniform2fv(gl::GetUniformLocation(prog, "u_class"), 16, cls);
     // a lumen piece below 0.5 /m (0.2 % contrast) darkens a 30 mm aorta by 1.5 %: under the noise
     if (const GLint loc = gl::GetUniformLocation(prog, "u_min_mu"); loc >= 0) gl::Uniform1f(loc, 0.5f);
+  }
+
+  // the AEC: the open-field quanta that give the chain's detector dose behind the patient's
+  // central field (photons per Gy of the beam x CsI absorption x fill factor 0.8, GK)
+  void AecQuanta(const XrayView& view, const XrayChain& chain, XrayChain& c) {
+    if (chain.detector_gy > 0) {
+      const double pixel_m = view.frame.field / std::min(view.width, view.height);
+      const double at_dose = beam.fluence_per_kerma * beam.detected_fraction * 0.8 * chain.detector_gy * pixel_m * pixel_m;
+      const int b = std::clamp(chain.binning, 1, 4);
+      c.quanta = at_dose * std::exp(aec_L) * b * b;
+    }
+    last_quanta = c.quanta / std::pow(std::clamp(chain.binning, 1, 4), 2);
+  }
+
+  void SetTechnique(const sim::xray::Technique& t) {
+    const sim::xray::Technique& o = beam.tech;
+    if (o.kvp == t.kvp && o.cu_mm == t.cu_mm && o.al_mm == t.al_mm && o.water_eq == t.water_eq) {
+      beam.tech = t;  // mA and pulse width do not change the spectrum
+      return;
+    }
+    beam = sim::xray::MakeBeam(t);
   }
 
   void Draw(const Batch& b) {
@@ -180,14 +225,15 @@ struct XrayRenderer::Impl {
   void Resize(const XrayView& v, int ow, int oh) {
     if (line.width != v.width || line.height != v.height) {
       // the patient is smooth: drawn at half the readout's size, interpolated by the detector pass
-      bg.Make(std::max(1, v.width / 2), std::max(1, v.height / 2), GL_R32F, false);
+      bg.Make(std::max(1, v.width / 2), std::max(1, v.height / 2), GL_RG32F, false);
       gl::BindTexture(GL_TEXTURE_2D, bg.tex);
       gl::TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
       gl::TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-      line.Make(v.width, v.height, GL_RG32F, false);
+      line.Make(v.width, v.height, GL_RGBA32F, false);
+      iod.Make(v.width, v.height, GL_R32F, false);
       log.Make(v.width, v.height, GL_R32F, false);
       mask.Make(v.width, v.height, GL_R32F, false);
-      road.Make(v.width, v.height, GL_RG32F, false);
+      road.Make(v.width, v.height, GL_R32F, false);
       grey.Make(v.width, v.height, GL_RGBA8, false);
       bg_valid = has_mask = has_road = false;
     }
@@ -195,7 +241,7 @@ struct XrayRenderer::Impl {
     out_h = oh;
   }
 
-  // the patient for this pose and size, and the window it needs (from its own percentiles)
+  // the patient's paths for this pose and size (energy-free: kept while only the technique changes)
   void Background(const XrayView& v) {
     if (bg_valid && SameFrame(v, bg_view)) return;
     XrayView half = v;
@@ -205,35 +251,68 @@ struct XrayRenderer::Impl {
     gl::ClearColor(0, 0, 0, 0);
     gl::Clear(GL_COLOR_BUFFER_BIT);
     Additive();
-    SetCommon(ell_prog, half, 0);
+    SetCommon(ell_prog, half, 2);
     Draw(body);
-    SetCommon(tube_prog, half, 0);
+    SetCommon(tube_prog, half, 2);
     Draw(bone);
-    std::vector<float> px(size_t(half.width) * half.height);
+    std::vector<float> px(size_t(half.width) * half.height * 2);
     gl::PixelStorei(GL_PACK_ALIGNMENT, 4);
-    gl::ReadPixels(0, 0, half.width, half.height, GL_RED, GL_FLOAT, px.data());
+    gl::ReadPixels(0, 0, half.width, half.height, GL_RG, GL_FLOAT, px.data());
+    bg_sample.clear();
+    for (size_t i = 0; i + 1 < px.size(); i += 14) bg_sample.insert(bg_sample.end(), {px[i], px[i + 1]});
+    bg_view = v;
+    bg_valid = true;
+    window_valid = false;
+  }
+
+  // the window the patient needs under this beam (from its own percentiles): the middle 90 % of
+  // its range plus room above it for contrast and instruments (the lung fields may clip light,
+  // as on a cath-lab monitor)
+  void AutoWindow() {
+    if (window_valid && window_tech.kvp == beam.tech.kvp && window_tech.cu_mm == beam.tech.cu_mm &&
+        window_tech.water_eq == beam.tech.water_eq)
+      return;
+    using sim::xray::Material;
+    const auto& ms = beam.mu[int(Material::SoftTissue)];
+    const auto& mb = beam.mu[int(Material::CorticalBone)];
     std::vector<float> sample;
-    for (size_t i = 0; i < px.size(); i += 7) sample.push_back(px[i]);
+    for (size_t i = 0; i + 1 < bg_sample.size(); i += 2) {
+      double sig = 0;
+      for (int b = 0; b < sim::xray::kBins; ++b)
+        sig += beam.signal[b] * std::exp(-(ms[b] * bg_sample[i] + (mb[b] + ms[b]) * bg_sample[i + 1]));
+      sample.push_back(float(-std::log(std::max(sig, 1e-30))));
+    }
+    if (sample.empty()) sample.push_back(0);
+    // the AEC's measuring field: the middle 40 % of each side (bg_sample: every 7th pixel)
+    std::vector<float> central;
+    for (size_t k = 0; k < sample.size(); ++k) {
+      const size_t px = k * 7, x = px % size_t(bg.width), y = px / size_t(bg.width);
+      if (std::fabs(double(x) - 0.5 * bg.width) < 0.2 * bg.width && std::fabs(double(y) - 0.5 * bg.height) < 0.2 * bg.height)
+        central.push_back(sample[k]);
+    }
+    if (central.empty()) central.push_back(sample[0]);
+    std::nth_element(central.begin(), central.begin() + central.size() / 2, central.end());
+    aec_L = central[central.size() / 2];
     std::sort(sample.begin(), sample.end());
-    // the middle 90 % of the patient's range plus room above it for contrast and instruments
-    // (the lung fields may clip light, as on a cath-lab monitor)
     const double lo = sample[sample.size() / 20], hi = sample[sample.size() * 19 / 20];
     auto_window = std::max(1.0, hi - lo + 1.2);
     auto_level = lo - 0.15 + 0.5 * auto_window;
-    bg_view = v;
-    bg_valid = true;
+    window_tech = beam.tech;
+    window_valid = true;
   }
 
   void Lines(const XrayFrame& f, const XrayView& v) {
-    line.Bind();
+    iod.Bind();
     gl::ClearColor(0, 0, 0, 0);
     gl::Clear(GL_COLOR_BUFFER_BIT);
     Additive();
-    SetCommon(tube_prog, v, 1);
-    Draw(vessels);
-    SetCommon(ell_prog, v, 1);
-    Draw(blobs);
     SetCommon(tube_prog, v, 0);
+    Draw(vessels);
+    SetCommon(ell_prog, v, 0);
+    Draw(blobs);
+    line.Bind();
+    gl::Clear(GL_COLOR_BUFFER_BIT);
+    SetCommon(tube_prog, v, 1);
     Draw(devices);
     (void)f;
   }
@@ -247,9 +326,27 @@ struct XrayRenderer::Impl {
     gl::BindTexture(GL_TEXTURE_2D, bg.tex);
     gl::ActiveTexture(GL_TEXTURE1);
     gl::BindTexture(GL_TEXTURE_2D, line.tex);
+    gl::ActiveTexture(GL_TEXTURE2);
+    gl::BindTexture(GL_TEXTURE_2D, iod.tex);
     gl::Uniform1i(gl::GetUniformLocation(detect_prog, "u_bg"), 0);
     gl::Uniform1i(gl::GetUniformLocation(detect_prog, "u_line"), 1);
+    gl::Uniform1i(gl::GetUniformLocation(detect_prog, "u_iod"), 2);
     gl::Uniform1f(gl::GetUniformLocation(detect_prog, "u_iodine"), iodine);
+    using sim::xray::Material;
+    float soft[4], bone[4], ish[4], sig[4], sq[4];
+    const double i60 = sim::xray::Mu60(Material::Iodine350);
+    for (int b = 0; b < 4; ++b) {
+      soft[b] = beam.mu[int(Material::SoftTissue)][b];
+      bone[b] = beam.mu[int(Material::CorticalBone)][b] + soft[b];
+      ish[b] = float(beam.mu[int(Material::Iodine350)][b] / i60);
+      sig[b] = beam.signal[b];
+      sq[b] = beam.signal_sq[b];
+    }
+    gl::Uniform4fv(gl::GetUniformLocation(detect_prog, "u_mu_soft"), 1, soft);
+    gl::Uniform4fv(gl::GetUniformLocation(detect_prog, "u_mu_bone"), 1, bone);
+    gl::Uniform4fv(gl::GetUniformLocation(detect_prog, "u_iod_shape"), 1, ish);
+    gl::Uniform4fv(gl::GetUniformLocation(detect_prog, "u_signal"), 1, sig);
+    gl::Uniform4fv(gl::GetUniformLocation(detect_prog, "u_signal_sq"), 1, sq);
     gl::Uniform1f(gl::GetUniformLocation(detect_prog, "u_quanta"), float(c.quanta));
     gl::Uniform1ui(gl::GetUniformLocation(detect_prog, "u_key"), Hash(c.frame + Hash(c.seed)));
     const double s = std::min(v.width, v.height);
@@ -307,6 +404,7 @@ struct XrayRenderer::Impl {
     Upload(blobs, f.iodine_blobs);
     lap(times.upload);
     Background(v);
+    AutoWindow();
     lap(times.background);
     Lines(f, v);
     lap(times.lines);
@@ -371,7 +469,9 @@ void XrayRenderer::Expose(const XrayFrame& f, const XrayView& view, const XrayCh
   Impl& m = *impl_;
   XrayChain c;
   const XrayView v = Readout(view, chain, &c);
+  m.SetTechnique(c.technique);
   m.Trace(f, v, view.width, view.height);
+  m.AecQuanta(view, chain, c);
   using Clock = std::chrono::steady_clock;
   auto t = Clock::now();
   m.Detect(m.log, v, c, 1);
@@ -392,7 +492,9 @@ void XrayRenderer::ExposeMask(const XrayFrame& f, const XrayView& view, const Xr
   Impl& m = *impl_;
   XrayChain c;
   const XrayView v = Readout(view, chain, &c);
+  m.SetTechnique(c.technique);
   m.Trace(f, v, view.width, view.height);
+  m.AecQuanta(view, chain, c);
   m.Detect(m.mask, v, c, 0);
   m.has_mask = true;
   gl::BindFramebuffer(GL_FRAMEBUFFER, 0);
@@ -401,12 +503,12 @@ void XrayRenderer::ExposeMask(const XrayFrame& f, const XrayView& view, const Xr
 void XrayRenderer::StoreRoadmap() {
   Impl& m = *impl_;
   // copy the iodine line integrals: draw nothing, read and re-upload (once per stored roadmap)
-  std::vector<float> px(size_t(m.line.width) * m.line.height * 2);
-  gl::BindFramebuffer(GL_FRAMEBUFFER, m.line.fbo);
+  std::vector<float> px(size_t(m.iod.width) * m.iod.height);
+  gl::BindFramebuffer(GL_FRAMEBUFFER, m.iod.fbo);
   gl::PixelStorei(GL_PACK_ALIGNMENT, 4);
-  gl::ReadPixels(0, 0, m.line.width, m.line.height, GL_RG, GL_FLOAT, px.data());
+  gl::ReadPixels(0, 0, m.iod.width, m.iod.height, GL_RED, GL_FLOAT, px.data());
   gl::BindTexture(GL_TEXTURE_2D, m.road.tex);
-  gl::TexImage2D(GL_TEXTURE_2D, 0, GL_RG32F, m.line.width, m.line.height, 0, GL_RG, GL_FLOAT, px.data());
+  gl::TexImage2D(GL_TEXTURE_2D, 0, GL_R32F, m.iod.width, m.iod.height, 0, GL_RED, GL_FLOAT, px.data());
   gl::BindFramebuffer(GL_FRAMEBUFFER, 0);
   m.has_road = true;
 }
@@ -417,6 +519,8 @@ int XrayRenderer::height() const { return impl_->out_h; }
 int XrayRenderer::texture_width() const { return impl_->grey.width; }
 int XrayRenderer::texture_height() const { return impl_->grey.height; }
 double XrayRenderer::window() const { return impl_->window; }
+const sim::xray::Beam& XrayRenderer::beam() const { return impl_->beam; }
+double XrayRenderer::quanta() const { return impl_->last_quanta; }
 double XrayRenderer::level() const { return impl_->level; }
 void XrayRenderer::set_timing(bool on) { impl_->timing = on; }
 const XrayStageTimes& XrayRenderer::times() const { return impl_->times; }

@@ -1,13 +1,18 @@
 // The fluoroscopy image on OpenGL 3.3 core, the same in a GLFW window or an OSMesa context.
 //
-// Each pixel is I = I0 exp(-sum mu_i t_i) along its ray from the C-arm's source to the detector
+// Each pixel is the CsI signal of a polyenergetic beam, S = sum_b s_b exp(-sum_i mu_i,b t_i) over
+// kBins energy bins (sim/xray_beam.h: the tube spectrum of the pulse's AEC technique, NIST
+// attenuation per material and bin), along its ray from the C-arm's source to the detector
 // (perspective from sim::MakeCarmFrame; seed 004, Wang et al., renders vessels from their
 // thickness the same way). The chords t_i are analytic: every lumen piece, instrument layer and
 // patient part is an impostor, a screen rectangle round its projected bounding box, whose
-// fragment intersects the pixel's ray with its cylinder or ellipsoid, and the products mu t are summed by additive blending into a float
-// target (instruments in one channel, iodine in another). The patient is drawn once per C-arm
-// pose and size into its own texture. The chain then makes the picture:
-//   detect   exp(-L), quantum noise for the quanta per pixel of the pulse (seeded), log
+// fragment intersects the pixel's ray with its cylinder or ellipsoid, and the products mu t are
+// summed by additive blending into float targets: the instruments per energy bin (RGBA), the
+// iodine (R, at 60 keV, its shape over the bins applied by the detector), the patient as path
+// lengths of soft tissue and bone (RG, drawn once per C-arm pose and size; a CT's DRR can add
+// its own paths there). The chain then makes the picture:
+//   detect   per-bin exp(-L), the signal's quantum noise for the quanta per pixel of the pulse
+//            (seeded), log
 //   display  DSA subtraction of a mask's log image, 3x3 unsharp-mask edge enhancement,
 //            window / level, the stored roadmap's vessels overlaid light
 // Last-image hold: with the pedal up the caller does not expose, and texture() keeps the last.
@@ -22,6 +27,7 @@
 #include "render/xray_scene.h"
 #include "sim/procedure.h"
 #include "sim/status.h"
+#include "sim/xray_beam.h"
 
 namespace app {
 
@@ -41,11 +47,13 @@ sim::DetectorPoint DetectorPixel(const XrayView& view, const sim::Vec3& p);
 /// The 4x4 clip matrix (column-major) of the view, for points relative to `origin` (unit: m).
 std::array<float, 16> XrayClipMatrix(const XrayView& view, const sim::Vec3& origin);
 
-/// Quanta per detector pixel per pulse with no patient in the beam, from the pulse's air kerma at
-/// the reference point (unit: Gy) `source_to_irp` from the source (unit: m): 3.1e10 quanta per
-/// mm^2 per Gy at 60 keV (NIST fluence-to-kerma) times a detector DQE of 0.6 (GK), with the
-/// inverse-square fall-off to the detector.
-double QuantaPerPixel(double pulse_kerma_gy, double source_to_irp, const XrayView& view);
+/// Quanta absorbed per detector pixel per pulse with no patient in the beam, from the pulse's air
+/// kerma at the reference point (unit: Gy) `source_to_irp` from the source (unit: m) and the
+/// technique's beam: its photons per unit air kerma (NIST mu_en/rho of air over the spectrum)
+/// times the CsI's absorbed fraction times a fill factor of 0.8 (GK), with the inverse-square
+/// fall-off to the detector.
+double QuantaPerPixel(double pulse_kerma_gy, double source_to_irp, const XrayView& view,
+                      const sim::xray::Technique& technique = sim::xray::Aec(0.2, false));
 
 enum class XrayMode { Fluoro, Dsa };
 
@@ -53,6 +61,10 @@ enum class XrayMode { Fluoro, Dsa };
 struct XrayChain {
   XrayMode mode = XrayMode::Fluoro;
   double quanta = 0;     ///< quanta per pixel per pulse without the patient; 0 = no noise
+  /// Automatic exposure control at the detector: its air kerma per pulse behind the patient in
+  /// the central field (the AEC's measuring field, the middle 40 % of each side; unit: Gy).
+  /// When > 0 it sets `quanta` (the patient's own median transmission there).
+  double detector_gy = 0;
   uint32_t seed = 1;     ///< the noise's seed
   uint32_t frame = 0;    ///< pulse number: each pulse its own noise
   double window = 0;     ///< line-integral units across the grey range; 0 = from the patient
@@ -61,6 +73,9 @@ struct XrayChain {
   /// Detector binning: b x b pixels read out as one (1, 2, 4). Flat panels bin 2 x 2 in
   /// fluoroscopy and read every pixel for cine and DSA (GK); the monitor interpolates.
   int binning = 1;
+  /// the pulse's technique (AEC: sim::xray::Aec of the patient's thickness); its spectrum sets
+  /// the materials' attenuation per bin
+  sim::xray::Technique technique = sim::xray::Aec(0.2, false);
   bool roadmap = false;  ///< overlay the stored roadmap
   double roadmap_gain = 1.5;  ///< per unit iodine line integral
 };
@@ -102,6 +117,10 @@ class XrayRenderer {
   /// The detected log image (line integrals with noise, before the display stage) at the readout
   /// size (the picture's over the binning), rows top first.
   std::vector<float> ReadLog() const;
+  /// The open-field quanta per pixel the last exposure used (after the AEC, before binning).
+  double quanta() const;
+  /// The beam of the last exposure (its technique's spectrum in bins).
+  const sim::xray::Beam& beam() const;
   /// Window and level used by the last exposure.
   double window() const;
   double level() const;

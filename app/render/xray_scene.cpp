@@ -252,39 +252,55 @@ void BuildPatient(const sim::Anatomy& anatomy, uint64_t seed, XrayAnatomy& xa) {
 
 }  // namespace
 
-float MaterialMu(const std::string& m) {
+Material MaterialOf(const std::string& m) {
   auto has = [&](const char* w) { return m.find(w) != std::string::npos; };
-  if (has("loaded")) return has("tungsten") ? mu::kTungstenPolymer : has("barium") ? mu::kBariumPolymer : mu::kBariumPolymer;
-  if (has("platinum")) return mu::kPlatinum;
-  if (has("gold")) return mu::kGold;
-  if (has("tungsten")) return mu::kTungsten;
-  if (has("cobalt") || has("chrom")) return mu::kCobaltChromium;
-  if (has("steel")) return mu::kSteel;
-  if (has("nitinol")) return mu::kNitinol;
-  return mu::kPolymer;
+  if (has("loaded")) return has("tungsten") ? Material::TungstenPolymer : Material::BariumPolymer;
+  if (has("platinum")) return Material::PlatinumIridium;  // bands and coils: Pt-Ir 90/10 or Pt-W, as Pt
+  if (has("gold")) return Material::Gold;
+  if (has("tantalum")) return Material::Tantalum;
+  if (has("tungsten")) return Material::Tungsten;
+  if (has("cobalt") || has("chrom")) return Material::CobaltChromium;
+  if (has("steel")) return Material::StainlessSteel;
+  if (has("nitinol")) return Material::Nitinol;
+  return Material::SoftTissue;
 }
+
+float MaterialMu(const std::string& m) {
+  const Material k = MaterialOf(m);
+  return k == Material::SoftTissue ? mu::kPolymer : float(sim::xray::Mu60(k));
+}
+
+namespace {
+float Mu60f(Material m) { return float(sim::xray::Mu60(m)); }
+}  // namespace
 
 void DeviceLayers(const sim::DeviceDesc& d, double s, std::vector<XrayTube>& out, bool stent_released) {
   const double s_mm = s * 1e3, ro = d.outer_diameter_mm * 0.5e-3, ri = d.inner_diameter_mm * 0.5e-3;
-  auto layer = [&](double r_out, double r_in, float m) {
+  auto layer = [&](double r_out, double r_in, float m, Material mat) {
     if (r_out <= r_in || m == 0) return;
     XrayTube t;
     t.r_out = float(r_out);
     t.r_in = float(r_in);
     t.mu = m;
+    t.material = Mat(mat);
     out.push_back(t);
   };
   // radiopaque sections covering s: a loaded polymer is the wall itself, metal is a band or coil
   float wall = mu::kPolymer;
+  Material wall_mat = Material::SoftTissue, band_mat = Material::PlatinumIridium, coil_mat = Material::PlatinumIridium;
   bool coil = false, band = false, stent = false;
   for (const sim::RadiopaqueSection& r : d.radiopaque) {
     if (s_mm < r.from_mm || s_mm > r.to_mm) continue;
-    const float m = MaterialMu(r.material);
-    if (r.material.find("loaded") != std::string::npos) wall = std::max(wall, m);
-    else if (r.material.find("stent") != std::string::npos) stent = !stent_released;
-    else if (r.material.find("coil") != std::string::npos) coil = true;
-    else band = true;
-    if (band || coil) wall = std::max(wall, mu::kPolymer);
+    const Material mat = MaterialOf(r.material);
+    if (r.material.find("loaded") != std::string::npos) {
+      if (Mu60f(mat) > wall) wall = Mu60f(mat), wall_mat = mat;
+    } else if (r.material.find("stent") != std::string::npos) {
+      stent = !stent_released;
+    } else if (r.material.find("coil") != std::string::npos) {
+      coil = true, coil_mat = mat;
+    } else {
+      band = true, band_mat = mat;
+    }
   }
   const bool wire = d.kind == sim::DeviceKind::Guidewire;
   if (wire) {
@@ -296,12 +312,19 @@ void DeviceLayers(const sim::DeviceDesc& d, double s, std::vector<XrayTube>& out
         core = sec.core_from_mm + (sec.core_to_mm - sec.core_from_mm) * (s_mm - sec.from_mm) / (sec.to_mm - sec.from_mm);
     double e_gpa = 0;
     for (const sim::StiffnessSection& sec : d.sections) e_gpa = std::max(e_gpa, sec.e_gpa);
-    const float core_mu = e_gpa >= 150 || d.axial_modulus_gpa >= 150 ? mu::kSteel : mu::kNitinol;
+    const Material core_mat = e_gpa >= 150 || d.axial_modulus_gpa >= 150 ? Material::StainlessSteel : Material::Nitinol;
     const double rc = core > 0 ? core * 0.5e-3 : 0.6 * ro;
-    layer(rc, 0, core_mu);
-    // a coil is wound wire ~0.07 mm thick, ~75 % metal by volume (GK)
-    if (coil) layer(ro, std::max(rc, ro - 0.07e-3), mu::kPlatinum * 0.75f);
-    else layer(ro, rc, wall);
+    layer(rc, 0, Mu60f(core_mat), core_mat);
+    // the tip coil: a dense spring of ~0.075 mm round wire wound touching (GK for 0.014"
+    // workhorse wires), a shell of that thickness, pi/4 of it metal; where a tapered core leaves
+    // room the coil sits on it, so the space between is polymer / solder
+    if (coil) {
+      const double t = std::min(0.075e-3, ro - rc);
+      layer(ro, ro - t, Mu60f(coil_mat) * float(sim::kPi / 4), coil_mat);
+      layer(ro - t, rc, mu::kPolymer, Material::SoftTissue);
+    } else {
+      layer(ro, rc, wall, wall_mat);
+    }
     return;
   }
   // catheters, balloons, delivery systems: the wall annulus
@@ -311,19 +334,22 @@ void DeviceLayers(const sim::DeviceDesc& d, double s, std::vector<XrayTube>& out
     braid_from = b.from_mm;
     if (s_mm < b.from_mm || s_mm > b.to_mm) continue;
     braided = true;
-    // the braid's metal as a shell of the same cross-section area: N w t / cos(angle) / (pi D)
+    // the braid's stainless wires as a shell of the same cross-section area: N w t / cos(angle) / (pi D)
     const double t_eq = b.wires * b.wire_width_mm * b.wire_thickness_mm / std::cos(b.angle_deg * sim::kDeg) /
                         (sim::kPi * b.diameter_mm) * 1e-3;
     const double rb = b.diameter_mm * 0.5e-3;
-    layer(rb + t_eq * 0.5, rb - t_eq * 0.5, mu::kSteel);
+    layer(rb + t_eq * 0.5, rb - t_eq * 0.5, Mu60f(Material::StainlessSteel), Material::StainlessSteel);
   }
   // a braided catheter's unbraided soft tip is where its radiopaque tip is (its loading is
   // heavier than the shaft's, GK); the catalog gives no tip material, so it is assumed here
   const bool catheter = d.kind == sim::DeviceKind::Catheter || d.kind == sim::DeviceKind::GuideCatheter;
-  if (catheter && !braided && braid_from > 0 && s_mm <= braid_from) wall = mu::kTungstenPolymer;
-  layer(ro, ri, wall);
-  if (band) layer(ro + 0.03e-3, ro - 0.05e-3, mu::kPlatinum);
-  if (stent) layer(ro + 0.05e-3, ro - 0.05e-3, mu::kCobaltChromium * 0.45f);  // crimped struts ~45 % cover
+  if (catheter && !braided && braid_from > 0 && s_mm <= braid_from) wall = mu::kTungstenPolymer, wall_mat = Material::TungstenPolymer;
+  layer(ro, ri, wall, wall_mat);
+  // a marker band: a closed Pt-Ir ring ~0.05 mm thick swaged on the inner shaft (GK), its
+  // outer surface flush with the shaft's
+  if (band) layer(ro, std::max(ri, ro - 0.05e-3), Mu60f(band_mat), band_mat);
+  // crimped struts: the stent's metal ~45 % of a shell of its strut thickness (0.08 mm)
+  if (stent) layer(ro + 0.08e-3, ro, Mu60f(Material::CobaltChromium) * 0.45f, Material::CobaltChromium);
 }
 
 void StentStruts(const sim::StentRecord& st, std::vector<XrayTube>& out) {
@@ -351,11 +377,15 @@ void StentStruts(const sim::StentRecord& st, std::vector<XrayTube>& out) {
     return c + (n * std::cos(th) + sim::Cross(t, n) * std::sin(th)) * r;
   };
   const bool braid = st.strands > 0;
-  const float metal = st.kind == sim::StentType::BalloonExpandable ? mu::kCobaltChromium : mu::kNitinol;
-  const float rs = float(std::max(st.strut_thickness, 40e-6) * 0.5);
+  const Material mat = st.kind == sim::StentType::BalloonExpandable ? Material::CobaltChromium : Material::Nitinol;
+  const float metal = Mu60f(mat);
+  // a strut of square section t x t (laser-cut) drawn as a round wire of the same area
+  const float rs = float(std::max(st.strut_thickness, 40e-6) / std::sqrt(sim::kPi));
   auto strut = [&](const std::vector<Vec3>& pts) {
     const size_t m = pts.size() - 1;
+    const size_t first = out.size();
     AddPolyline(pts, std::vector<float>(m, rs), std::vector<float>(m, 0), std::vector<float>(m, metal), out);
+    for (size_t i = first; i < out.size(); ++i) out[i].material = Mat(mat);
   };
   if (braid) {
     // each strand a helix at 45 degrees: one turn per pi * diameter of length
@@ -385,6 +415,14 @@ void StentStruts(const sim::StentRecord& st, std::vector<XrayTube>& out) {
       for (int c = 0; c < 2 * crowns; c += 6) strut({at(k * ring + 0.85 * ring, sim::kPi * (c + 1) / crowns),
                                                       at((k + 1) * ring, sim::kPi * (c + 1) / crowns)});
   }
+}
+
+void AssignLegacyMaterials(XrayAnatomy& xa) {
+  for (XrayTube& t : xa.bone_tubes)
+    if (t.material < 0) t.material = Mat(Material::CorticalBone);
+  for (XrayEllipsoid& e : xa.body)
+    if (e.material < 0) e.material = Mat(e.mu > mu::kSoftTissue + 0.5f ? Material::CorticalBone : Material::SoftTissue);
+  for (XrayTube& t : xa.vessels) t.material = Mat(Material::Iodine350);
 }
 
 XrayAnatomy BuildXrayAnatomy(const sim::Anatomy& anatomy, uint64_t seed) {
@@ -477,6 +515,7 @@ XrayAnatomy BuildXrayAnatomy(const sim::Anatomy& anatomy, uint64_t seed) {
     }
   }
   BuildPatient(anatomy, seed, xa);
+  AssignLegacyMaterials(xa);
   return xa;
 }
 
@@ -527,11 +566,33 @@ void AddInstrument(const sim::DeviceDesc& d, const std::vector<Vec3>& p, const s
   frame.instruments.push_back(std::move(line));
 }
 
-void FillXrayFrame(const sim::World& world, const XrayAnatomy& xa, XrayFrame& frame) {
+void AddBalloons(const sim::TherapyState& th, XrayFrame& frame) {
+  for (int k = 0; k < sim::kMaxInstruments; ++k) {
+    const sim::BalloonState& b = th.balloon[k];
+    if (!b.active || b.burst || b.points < 2 || b.chart_diameter <= 0) continue;
+    // filled with the 50 % contrast inflation mix (GK: 1:1 contrast : saline), round the shaft
+    // (~0.5 mm); as wide as its chart says or as the vessel let it open, whichever is less
+    std::vector<Vec3> p(b.p, b.p + b.points);
+    std::vector<float> ro, ri, m;
+    for (int i = 0; i + 1 < b.points; ++i) {
+      double d = b.chart_diameter;
+      const double reach = 0.5 * (b.reach_d[i] + b.reach_d[i + 1]);
+      if (reach > 0) d = std::min(d, reach);
+      ro.push_back(float(0.5 * d));
+      ri.push_back(float(std::min(0.25e-3, 0.25 * d)));
+      m.push_back(0.5f * mu::kIodine350);
+    }
+    const size_t first = frame.devices.size();
+    AddPolyline(p, ro, ri, m, frame.devices);
+    for (size_t i = first; i < frame.devices.size(); ++i) frame.devices[i].material = Mat(Material::Iodine350);
+  }
+}
+
+void FillXrayFrame(const sim::World& world, const XrayAnatomy& xa, XrayFrame& frame, const FillOptions& opt) {
   const sim::ContrastModel& contrast = world.procedure().contrast();
   frame.vessel_mu.resize(xa.vessels.size());
   for (size_t i = 0; i < xa.vessels.size(); ++i)
-    frame.vessel_mu[i] = float(contrast.FractionAt(xa.vessel_ref[i].segment, xa.vessel_ref[i].s)) * mu::kIodine350;
+    frame.vessel_mu[i] = opt.iodine ? float(contrast.FractionAt(xa.vessel_ref[i].segment, xa.vessel_ref[i].s)) * mu::kIodine350 : 0;
   // extravasated medium: a blob where a third of the volume is medium (GK)
   frame.iodine_blobs.clear();
   const sim::ContrastState& cs = contrast.state();
@@ -541,11 +602,12 @@ void FillXrayFrame(const sim::World& world, const XrayAnatomy& xa, XrayFrame& fr
     const double r = std::cbrt(3 * v / (4 * sim::kPi));
     const Vec3 c = world.anatomy().PointAt(cs.perforation_segment[k], cs.perforation_s[k]);
     frame.iodine_blobs.push_back(Ellipsoid(c, {r * 1.3, r * 0.9, r}, mu::kIodine350 * 0.33f));
+    frame.iodine_blobs.back().material = Mat(Material::Iodine350);
   }
   // deployed stents' struts
   frame.struts.clear();
   for (const sim::StentRecord& st : world.procedure().stents())
-    if (st.deployed) StentStruts(st, frame.struts);
+    if (st.deployed && opt.struts) StentStruts(st, frame.struts);
   // instruments: slot k occupies the nodes whose mask has bit k; its own arc from its tip is the
   // shared arc less the leader's lead
   frame.devices.clear();
@@ -555,7 +617,7 @@ void FillXrayFrame(const sim::World& world, const XrayAnatomy& xa, XrayFrame& fr
     if (world.instrument(k).present) lead_depth = std::max(lead_depth, world.instrument(k).depth);
   for (int k = 0; k < sim::kMaxInstruments; ++k) {
     const sim::InstrumentState& is = world.instrument(k);
-    if (!is.present || !is.device) continue;
+    if (!is.present || !is.device || (opt.skip_instruments >> k & 1u)) continue;
     const double offset = lead_depth - is.depth;
     std::vector<Vec3> p;
     std::vector<double> s;
@@ -568,6 +630,7 @@ void FillXrayFrame(const sim::World& world, const XrayAnatomy& xa, XrayFrame& fr
     }
     AddInstrument(*is.device, p, s, world.procedure().therapy().released[k], frame);
   }
+  if (opt.balloons) AddBalloons(world.procedure().therapy(), frame);
   frame.devices.insert(frame.devices.end(), frame.struts.begin(), frame.struts.end());
 }
 

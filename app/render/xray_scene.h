@@ -5,10 +5,13 @@
 // tissue; skull, teeth and mandible for the head) that is not a CT but is placed from the
 // anatomy's own aorta so that it sits behind the vessels plausibly, and seeded.
 //
-// Attenuation (DOMAIN.md §5, NIST mu/rho at 60 keV, the effective energy of a 70-80 kVp
-// fluoroscopy beam after the patient): every mu here is the excess over blood / soft tissue
-// (0.217 /cm), since an instrument or contrast displaces blood, so I = I0 exp(-sum mu_i t_i)
-// with the patient's soft tissue counted once in the background.
+// Attenuation: every primitive has a material (sim/xray_beam.h, NIST tables per energy bin) and
+// a `mu`, its attenuation at 60 keV (unit: 1/m) - the one effective energy the renderer used
+// before the spectrum, kept as the unit so a primitive that sets only mu still works (as soft
+// tissue over energy); the renderer scales mu by the material's per-bin attenuation over its
+// 60 keV value. Instruments and contrast count their excess over the blood / soft tissue they
+// displace, so I = sum_bins s_b exp(-sum mu_b,i t_i) with the patient's soft tissue and bone
+// counted once in the background (docs/xray.md).
 #pragma once
 
 #include <cstdint>
@@ -19,6 +22,7 @@
 #include "sim/device.h"
 #include "sim/procedure.h"
 #include "sim/types.h"
+#include "sim/xray_beam.h"
 
 namespace sim {
 class World;
@@ -28,25 +32,33 @@ namespace app {
 
 // [SECTION] materials --------------------------------------------------------------------------
 
-/// Linear attenuation at 60 keV (unit: 1/m; DOMAIN.md §5, excess over soft tissue where noted).
+/// Linear attenuation at 60 keV (unit: 1/m; sim::xray::Mu60 of each material, NIST; excess over
+/// soft tissue where noted). Each goes with the material named beside it.
 namespace mu {
-constexpr float kSoftTissue = 21.7f;              ///< 0.217 /cm (absolute; the patient's body)
-constexpr float kCorticalExcess = 60.4f - 21.7f;  ///< cortical bone 0.604 /cm
-constexpr float kCancellousExcess = 12.0f;        ///< trabecular bone ~30 % cortical (GK)
-constexpr float kEnamelExcess = 90.0f;            ///< enamel ~1.5x cortical density and mineral (GK)
-constexpr float kAirInLung = -0.75f * 21.7f;      ///< lung ~0.25 g/mL: three quarters of the tissue missing
-constexpr float kIodine350 = 270.0f - 21.7f;      ///< iodine 350 mgI/mL with solvent, 2.7 /cm
-constexpr float kNitinol = 760.0f, kSteel = 950.0f, kTungsten = 7200.0f, kPlatinum = 9300.0f;
-constexpr float kGold = 8900.0f;                  ///< GK from NIST mu/rho 4.6 cm^2/g at 60 keV
-constexpr float kCobaltChromium = 1270.0f;        ///< L605 (9.1 g/mL, 15 % tungsten: 1.4 cm^2/g), GK from NIST
-constexpr float kBariumPolymer = 200.0f;          ///< ~25 % BaSO4 in the wall (GK)
-constexpr float kTungstenPolymer = 1000.0f;       ///< tungsten-loaded jacket / soft tip (GK)
-constexpr float kPolymer = 3.0f;                  ///< plain polymer: about blood
+constexpr float kSoftTissue = 21.7f;              ///< SoftTissue 0.217 /cm (absolute; the patient's body)
+constexpr float kCorticalExcess = 60.4f - 21.7f;  ///< CorticalBone 0.604 /cm
+constexpr float kCancellousExcess = 12.0f;        ///< CorticalBone: trabecular bone ~30 % cortical (GK)
+constexpr float kEnamelExcess = 90.0f;            ///< CorticalBone: enamel ~1.5x cortical density and mineral (GK)
+constexpr float kAirInLung = -0.75f * 21.7f;      ///< SoftTissue: lung ~0.25 g/mL, three quarters of the tissue missing
+constexpr float kIodine350 = 265.0f;              ///< Iodine350: 0.35 g/mL x 7.579 cm^2/g (the solvent ~ blood)
+constexpr float kNitinol = 755.0f, kSteel = 920.0f, kTungsten = 7150.0f, kPlatinum = 9350.0f;
+constexpr float kGold = 8720.0f;                  ///< Gold 19.3 g/mL x 4.528 cm^2/g
+constexpr float kTantalum = 5910.0f;              ///< Tantalum 16.6 g/mL
+constexpr float kCobaltChromium = 1480.0f;        ///< CobaltChromium: L605 (9.1 g/mL, 15 % tungsten)
+constexpr float kBariumPolymer = 200.0f;          ///< BariumPolymer: ~30 wt% BaSO4 in the wall (GK)
+constexpr float kTungstenPolymer = 1000.0f;       ///< TungstenPolymer: tungsten-loaded jacket / soft tip (GK)
+constexpr float kPolymer = 3.0f;                  ///< SoftTissue: plain polymer, about blood
 }  // namespace mu
 
+using sim::xray::Material;
+/// The material id a primitive carries (a float, as the GPU reads it).
+constexpr float Mat(Material m) { return float(int(m)); }
+
 /// Attenuation of a catalog material name ("platinum coil", "barium-loaded polymer", ...)
-/// (unit: 1/m, excess over blood); kPolymer for a name it does not know.
+/// (unit: 1/m at 60 keV, excess over blood); kPolymer for a name it does not know.
 float MaterialMu(const std::string& material);
+/// The material of a catalog material name (SoftTissue, i.e. plain polymer, for one it does not know).
+Material MaterialOf(const std::string& material);
 
 // [SECTION] primitives -------------------------------------------------------------------------
 
@@ -61,7 +73,8 @@ struct Float3 {
 struct XrayTube {
   Float3 p0, p1, n0, n1;
   float r_out = 0, r_in = 0;
-  float mu = 0;  ///< unit: 1/m
+  float mu = 0;         ///< at 60 keV (unit: 1/m)
+  float material = -1;  ///< Mat(Material::...); -1: from mu (AssignLegacyMaterials; soft tissue elsewhere)
 };
 
 /// An ellipsoid: centre c and its three semi-axis vectors (unit: m); a shell when inner > 0
@@ -69,7 +82,8 @@ struct XrayTube {
 struct XrayEllipsoid {
   Float3 c, ax, ay, az;
   float inner = 0;
-  float mu = 0;  ///< unit: 1/m
+  float mu = 0;         ///< at 60 keV (unit: 1/m)
+  float material = -1;  ///< Mat(Material::...); -1: from mu (AssignLegacyMaterials; soft tissue elsewhere)
 };
 
 // [SECTION] the anatomy's part (built once) ------------------------------------------------------
@@ -92,6 +106,11 @@ struct XrayAnatomy {
   sim::Vec3 isocentre;                    ///< ProcedureCentre of the anatomy (unit: m)
   double region_radius = 0;               ///< farthest procedure-region centreline point from it (unit: m)
 };
+
+/// Gives the patient's primitives that set only `mu` their material: bone tubes and ellipsoids
+/// denser than soft tissue are cortical bone (at their mu's share of it), the rest soft tissue;
+/// the lumen pieces are iodine.
+void AssignLegacyMaterials(XrayAnatomy& anatomy);
 
 /// Builds the lumen pieces and the patient from `seed` (the same seed, the same patient).
 XrayAnatomy BuildXrayAnatomy(const sim::Anatomy& anatomy, uint64_t seed);
@@ -123,7 +142,15 @@ void StentStruts(const sim::StentRecord& stent, std::vector<XrayTube>& out);
 
 /// Fills `frame` from the World's state now: iodine along the tree from the contrast state, the
 /// instruments from the shared rod (each on the nodes it occupies), the stains at perforations.
-void FillXrayFrame(const sim::World& world, const XrayAnatomy& anatomy, XrayFrame& frame);
+/// What FillXrayFrame leaves out (the visibility tests' frames without a device).
+struct FillOptions {
+  uint32_t skip_instruments = 0;  ///< bit k: slot k not drawn
+  bool balloons = true, struts = true, iodine = true;
+};
+void FillXrayFrame(const sim::World& world, const XrayAnatomy& anatomy, XrayFrame& frame, const FillOptions& options = {});
+
+/// Inflated balloons (sim::BalloonState) as tubes of their 50 % contrast mix along where they lie.
+void AddBalloons(const sim::TherapyState& therapy, XrayFrame& frame);
 
 /// One instrument into `frame`: its tubes by material (split where the materials change) and its
 /// line for the 3D view, along `points` (distal tip first, unit: m) whose arc lengths from the

@@ -127,7 +127,8 @@ void LiveScreen::ExposeMonitor(int64_t pulse) {
   chain.seed = 1;
   chain.frame = static_cast<uint32_t>(pulse);
   const double kerma = st.cine_on ? im.FrameKerma(st.carm) : im.PulseKerma(st.carm, st.pulse_rate);
-  chain.quanta = QuantaPerPixel(kerma, im.desc().source_to_isocentre - im.desc().reference_point_offset, view);
+  chain.technique = PulseTechnique(im, st.carm, st.cine_on, kerma);
+  chain.detector_gy = DetectorDose(im, st.carm, ViewKind::Fluoro, st.cine_on, st.pulse_rate);
   chain.binning = st.cine_on ? 1 : 2;  // fluoroscopy is read out 2 x 2 as flat panels do; cine at full resolution
   chain.roadmap = roadmap_;
   r.xray().Expose(r.frame(), view, chain);
@@ -179,9 +180,15 @@ void SquareImage(unsigned tex, bool flip) {
 // the live monitor: the largest thing on the screen, square
 void LiveScreen::DrawLiveMonitor(float side) {
   ImGui::BeginChild("live monitor", ImVec2(side, side), true, ImGuiWindowFlags_NoScrollbar);
-  if (renderer_ && have_image_)
+  if (renderer_ && have_image_) {
     SquareImage(renderer_->xray().texture(), true);  // the renderer's texture has GL's rows, bottom first
-  else
+    // the AEC's technique of the pulse shown, as the lab's monitor prints it
+    const sim::xray::Technique& t = renderer_->xray().beam().tech;
+    char tech[64];
+    std::snprintf(tech, sizeof tech, "%.0f kV  %.0f mA  %.0f ms", t.kvp, t.ma, t.pulse_ms);
+    const ImVec2 at = ImGui::GetItemRectMin();
+    ImGui::GetWindowDrawList()->AddText(ImVec2(at.x + 6, at.y + 4), IM_COL32(230, 230, 230, 255), tech);
+  } else
     ImGui::TextWrapped("%s", !monitor_status_.empty() ? monitor_status_.c_str()
                                                      : "LIVE: press the fluoroscopy pedal (F, right trigger) to see");
   ImGui::EndChild();

@@ -1,11 +1,21 @@
 #version 330 core
-// The detector: I = I0 exp(-(background + instruments + iodine)), quantum noise for the quanta
-// a pixel gets per pulse (Poisson, as a Gaussian of variance N: N is tens to thousands), then
-// the log transform back to line integrals. Collimator blades stop the beam outside the field.
-uniform sampler2D u_bg;     // R: background line integral, at half the size (interpolated)
-uniform sampler2D u_line;   // R: instruments, G: iodine
-uniform float u_iodine;     // weight of the iodine channel (0 for a mask without contrast)
-uniform float u_quanta;     // quanta per pixel per pulse with no patient; 0: no noise
+// The detector, per energy bin b (sim/xray_beam.h): L_b = mu_soft,b L_soft + mu_bone,b L_bone
+// (the background's path lengths: the procedural patient, or a CT's DRR added into the same
+// target) + the instruments' bin b + the iodine's line integral x its bin shape; the CsI signal
+// S = sum_b s_b exp(-L_b) (s_b: each bin's share of the open beam's absorbed energy), quantum
+// noise for the quanta a pixel absorbs per pulse (energy-weighted Poisson, as a Gaussian: its
+// variance sum_b q_b exp(-L_b) / N), then the log transform back to an effective line integral.
+// Collimator blades stop the beam outside the field.
+uniform sampler2D u_bg;     // RG: soft-tissue and bone path lengths (m), at half the size (interpolated)
+uniform sampler2D u_line;   // RGBA: instruments' line integral per energy bin
+uniform sampler2D u_iod;    // R: iodine line integral at 60 keV
+uniform float u_iodine;     // weight of the iodine (0 for a mask without contrast)
+uniform vec4 u_mu_soft;     // per bin (1/m)
+uniform vec4 u_mu_bone;     // per bin (1/m), absolute cortical bone
+uniform vec4 u_iod_shape;   // iodine's mu per bin over its mu at 60 keV
+uniform vec4 u_signal;      // s_b
+uniform vec4 u_signal_sq;   // q_b
+uniform float u_quanta;     // quanta absorbed per pixel per pulse with no patient; 0: no noise
 uniform uint u_key;        // Hash(frame + Hash(seed)), once per pulse
 uniform vec2 u_open;        // collimator opening, half-widths in pixels from the centre
 uniform vec2 u_centre;      // image centre in pixels
@@ -19,18 +29,20 @@ uint Hash(uint x) {  // lowbias32 (C. Wellons)
 
 void main() {
   ivec2 p = ivec2(gl_FragCoord.xy);
-  vec2 line = texelFetch(u_line, p, 0).rg;
-  float L = texture(u_bg, gl_FragCoord.xy / u_size).r + line.r + u_iodine * line.g;
+  vec2 paths = texture(u_bg, gl_FragCoord.xy / u_size).rg;
+  vec4 L = u_mu_soft * paths.r + u_mu_bone * paths.g + texelFetch(u_line, p, 0) +
+           u_iod_shape * (u_iodine * texelFetch(u_iod, p, 0).r);
   vec2 off = abs(gl_FragCoord.xy - u_centre);
-  if (off.x > u_open.x || off.y > u_open.y) L += 12.0;  // lead blades
+  if (off.x > u_open.x || off.y > u_open.y) L += vec4(12.0);  // lead blades
+  vec4 e = exp(-L);
+  float S = dot(u_signal, e);
   if (u_quanta > 0.0) {
-    float n = u_quanta * exp(-L);
     // a near-Gaussian deviate from one hash: the sum of its four bytes (Irwin-Hall, variance
     // 4 x (256^2 - 1) / 12), cheaper on a software rasteriser than Box-Muller's log and cos
     uint h = Hash(uint(p.x) + Hash(uint(p.y) + u_key));
     float sum = float(h & 255u) + float((h >> 8) & 255u) + float((h >> 16) & 255u) + float(h >> 24);
     float g = (sum - 510.0) / 147.8;
-    L = -log(max(n + sqrt(n) * g, 0.5) / u_quanta);
+    S = max(S + sqrt(dot(u_signal_sq, e) / u_quanta) * g, 0.5 / u_quanta);
   }
-  o_log = vec4(L, 0.0, 0.0, 0.0);
+  o_log = vec4(-log(max(S, 1e-30)), 0.0, 0.0, 0.0);
 }

@@ -4,7 +4,7 @@
 // and the stored roadmap's vessels overlaid light. At the detector readout's size.
 uniform sampler2D u_log;
 uniform sampler2D u_mask;
-uniform sampler2D u_road;   // G: the iodine line integral when the roadmap was stored
+uniform sampler2D u_road;   // R: the iodine line integral when the roadmap was stored
 uniform int u_roadmap;
 uniform float u_level, u_window, u_edge, u_road_gain;
 out vec4 o_grey;
@@ -24,6 +24,6 @@ void main() {
   float blur = 0.2 * (c + V(p + ivec2(1, 0), hi) + V(p - ivec2(1, 0), hi) + V(p + ivec2(0, 1), hi) + V(p - ivec2(0, 1), hi));
   float e = c + u_edge * (c - blur);
   float g = clamp(0.5 - (e - u_level) / u_window, 0.0, 1.0);
-  if (u_roadmap != 0) g += (1.0 - g) * clamp(texelFetch(u_road, p, 0).g * u_road_gain, 0.0, 0.7);
+  if (u_roadmap != 0) g += (1.0 - g) * clamp(texelFetch(u_road, p, 0).r * u_road_gain, 0.0, 0.7);
   o_grey = vec4(g, g, g, 1.0);
 }

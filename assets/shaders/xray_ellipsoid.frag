@@ -7,8 +7,17 @@ flat in vec2 v_shell;
 uniform vec3 u_src;
 uniform vec3 u_det, u_du, u_dv;  // detector centre (relative to the origin), its axes times the pixel size
 uniform vec2 u_half;             // half the target's size in pixels
-uniform vec2 u_channel;
+uniform int u_pass;               // 0: iodine (R), 1: instruments per energy bin (RGBA), 2: background paths (RG)
+uniform vec4 u_shape[16];         // per material: its mu per bin over its mu at 60 keV
+uniform vec2 u_class[16];         // per material: soft-tissue and bone path per unit mu t (m per 1/m . m)
 out vec4 o_line;
+flat in int v_mat;
+
+vec4 Out(float mut) {
+  if (u_pass == 1) return u_shape[v_mat] * mut;
+  if (u_pass == 2) return vec4(u_class[v_mat] * mut, 0.0, 0.0);
+  return vec4(mut, 0.0, 0.0, 0.0);
+}
 void main() {
   vec2 f = gl_FragCoord.xy - u_half;
   vec3 dir = normalize(u_det + u_du * f.x + u_dv * f.y - u_src);
@@ -23,5 +32,5 @@ void main() {
     float di = B * B - A * (oo - k * k);
     if (di > 0.0) t -= 2.0 * sqrt(di) / A;
   }
-  o_line = vec4(u_channel * (v_shell.y * t), 0.0, 0.0);
+  o_line = Out(v_shell.y * t);
 }

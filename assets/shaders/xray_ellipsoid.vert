@@ -6,12 +6,14 @@ layout(location = 1) in vec3 a_c;
 layout(location = 2) in vec3 a_ax;
 layout(location = 3) in vec3 a_ay;
 layout(location = 4) in vec3 a_az;
-layout(location = 5) in vec2 a_shell;   // inner scale, mu (1/m)
+layout(location = 5) in vec2 a_shell;   // inner scale, mu (1/m at 60 keV)
+layout(location = 6) in float a_mat;    // material id (sim::xray::Material; < 0: soft tissue)
 uniform mat4 u_clip;
 uniform vec3 u_origin;
 flat out vec3 v_c;
 flat out mat3 v_inv;      // patient -> unit sphere
 flat out vec2 v_shell;
+flat out int v_mat;
 void main() {
   vec3 c = a_c - u_origin;
   vec2 lo = vec2(1e9), hi = vec2(-1e9);
@@ -25,5 +27,6 @@ void main() {
   v_c = c;
   v_inv = inverse(mat3(a_ax, a_ay, a_az));
   v_shell = a_shell;
+  v_mat = int(max(a_mat, 0.0));
   gl_Position = vec4(mix(max(lo, vec2(-1.0)), min(hi, vec2(1.0)), a_corner), 0.5, 1.0);
 }

@@ -1,13 +1,22 @@
 #version 330 core
 // Chord of the pixel's ray through a tube piece (an annulus between two mitre planes), times its
-// attenuation, added into the line-integral target: channel 0 non-iodine, 1 iodine (u_channel).
+// attenuation, added into a line-integral target as the pass asks (Out: iodine, bins, or the background paths).
 flat in vec3 v_p0, v_p1, v_a, v_n0, v_n1;
 flat in vec3 v_rmu;
 uniform vec3 u_src;
 uniform vec3 u_det, u_du, u_dv;  // detector centre (relative to the origin), its axes times the pixel size
 uniform vec2 u_half;             // half the target's size in pixels
-uniform vec2 u_channel;
+uniform int u_pass;               // 0: iodine (R), 1: instruments per energy bin (RGBA), 2: background paths (RG)
+uniform vec4 u_shape[16];         // per material: its mu per bin over its mu at 60 keV
+uniform vec2 u_class[16];         // per material: soft-tissue and bone path per unit mu t (m per 1/m . m)
 out vec4 o_line;
+flat in int v_mat;
+
+vec4 Out(float mut) {
+  if (u_pass == 1) return u_shape[v_mat] * mut;
+  if (u_pass == 2) return vec4(u_class[v_mat] * mut, 0.0, 0.0);
+  return vec4(mut, 0.0, 0.0, 0.0);
+}
 
 float Chord(vec3 op, vec3 dp, float A, float B, float r, float lo, float hi) {
   float C = dot(op, op) - r * r;
@@ -37,5 +46,5 @@ void main() {
   float t = Chord(op, dp, A, B, v_rmu.x, lo, hi);
   if (v_rmu.y > 0.0) t -= Chord(op, dp, A, B, v_rmu.y, lo, hi);
   if (t <= 0.0) discard;
-  o_line = vec4(u_channel * (v_rmu.z * t), 0.0, 0.0);
+  o_line = Out(v_rmu.z * t);
 }

@@ -10,7 +10,8 @@ layout(location = 2) in vec3 a_p1;
 layout(location = 3) in vec3 a_n0;
 layout(location = 4) in vec3 a_n1;
 layout(location = 5) in vec2 a_r;       // r_out, r_in (m)
-layout(location = 6) in float a_mu;     // 1/m
+layout(location = 6) in float a_mu;     // 1/m at 60 keV
+layout(location = 7) in float a_mat;    // material id (sim::xray::Material; < 0: soft tissue)
 uniform mat4 u_clip;      // patient (relative to u_origin) -> clip
 uniform vec3 u_origin;    // isocentre (m)
 uniform vec3 u_src;       // source relative to u_origin
@@ -21,6 +22,7 @@ uniform vec2 u_half;      // half the target's size in pixels
 uniform float u_min_mu;   // pieces fainter than this (1/m) are not drawn (a lumen without contrast)
 flat out vec3 v_p0, v_p1, v_a, v_n0, v_n1;
 flat out vec3 v_rmu;      // r_out, r_in, mu after widening
+flat out int v_mat;
 void main() {
   if (abs(a_mu) < u_min_mu) {
     gl_Position = vec4(2.0, 2.0, 2.0, 1.0);  // outside the clip volume: no fragments
@@ -46,5 +48,6 @@ void main() {
                             : s1 + t * w1 + n * (a_corner.y < 0.5 ? -w1 : w1);
   v_p0 = p0; v_p1 = p1; v_a = a; v_n0 = a_n0; v_n1 = a_n1;
   v_rmu = vec3(re, a_r.y * k, a_mu / (k * k));
+  v_mat = int(max(a_mat, 0.0));
   gl_Position = vec4(q / u_half, 0.5, 1.0);
 }

@@ -8,6 +8,7 @@
 
 #include "scenarios.h"
 #include "sim/procedure.h"
+#include "sim/xray_beam.h"
 
 using namespace sim;
 
@@ -157,7 +158,11 @@ TEST(Dose, FieldSizeCollimationSidAndAngulation) {
   // LAO 90: the beam crosses the 30 cm width instead of the 20 cm depth
   CarmPose lat = ref;
   lat.lao_deg = 90;
-  EXPECT_NEAR(run(lat).air_kerma / a.air_kerma, std::exp(d.attenuation * 0.10), 1e-9);
+  // the AEC's technique for 10 cm more: more kerma, but less than a fixed 60 keV beam's exp(mu t)
+  const double lat_ratio = run(lat).air_kerma / a.air_kerma;
+  EXPECT_NEAR(lat_ratio, xray::AecKermaRatio(0.30, 0.20, false), 1e-9);
+  EXPECT_GT(lat_ratio, 2.0);
+  EXPECT_LT(lat_ratio, std::exp(20.0 * 0.10));
   CarmPose cra = ref;
   cra.cra_deg = 30;
   Imaging probe = Make(d);

@@ -326,7 +326,6 @@ struct ImagingDesc {
   Real reference_thickness = 0.20;  ///< patient thickness of the calibration (unit: m)
   Real reference_sid = 1.0;         ///< unit: m
   Real reference_field = 0.20;      ///< unit: m
-  Real attenuation = 20.0;          ///< effective soft-tissue mu under AEC (unit: 1/m; DOMAIN.md §5, 0.19-0.22 /cm at 60-80 keV)
   Real zoom_exponent = 1.0;         ///< air kerma ~ (reference_field / field)^this (flat panel, GK)
   Real patient_ap = 0.20;           ///< patient AP thickness (unit: m)
   Real patient_lateral = 0.30;      ///< patient width (unit: m)

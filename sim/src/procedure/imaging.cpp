@@ -7,15 +7,17 @@
 //
 // Dose (an estimate, calibrated, not a dosimeter). Air kerma at the interventional reference
 // point (IRP, 15 cm from the isocentre toward the source, IEC 60601-2-43) per pulse or frame:
-//   K = K_ref(mode, rate) x exp(mu (t - t_ref)) x (SID / SID_ref)^2 x (F_ref / F)^n
+//   K = K_ref(mode, rate) x A(t) / A(t_ref) x (SID / SID_ref)^2 x (F_ref / F)^n
 //   - K_ref: fluoroscopy 13.9 mGy/min at 15 pps, cine 24.6 mGy per 10 s at 15 fps, the medians
 //     of 18 systems on 20 cm acrylic (DOMAIN.md §9 [127]). Per pulse constant from 15 to 30 pps
 //     (30 pps doubles the dose rate, [128]); below 15 pps the dose rate goes as rate^0.66, the
 //     fit of "51 % of continuous at 12 pps, 20 % at 3 pps" ([130]): systems raise the dose per
 //     pulse at low rates. Cine per frame constant.
 //   - t: patient thickness along the central ray (an elliptic chest AP x lateral, / cos of the
-//     cranio-caudal angle); automatic exposure control raises the output by exp(mu dt),
-//     mu = 0.20 /cm (soft tissue at 60-80 keV effective, DOMAIN.md §5 Derived from NIST).
+//     cranio-caudal angle), taken as water-equivalent; automatic exposure control picks kVp for
+//     it (sim/xray_beam.h Aec) and the mA that holds the detector's signal: 1 / A(t) is the CsI
+//     signal per unit reference-point kerma of that beam through t of water (xray::AecKermaRatio),
+//     so the dose follows the technique (kVp up with thickness: less than a fixed beam's exp(mu t)).
 //   - SID^2: AEC holds the detector dose, so the source output grows with the square of SID.
 //   - F^-n: a smaller field (zoom) needs more dose per area, n = 1 for a flat panel (GK).
 // DAP = sum K x beam area at the IRP (the collimated field scaled from the detector to the IRP).
@@ -33,6 +35,7 @@
 #include <string>
 
 #include "sim/procedure.h"
+#include "sim/xray_beam.h"
 
 namespace sim {
 
@@ -115,7 +118,6 @@ Result<Imaging> Imaging::Create(const ImagingDesc& d) {
   if (!pos(d.reference_thickness)) return bad("reference_thickness", d.reference_thickness, "> 0 (m)");
   if (!pos(d.reference_sid)) return bad("reference_sid", d.reference_sid, "> 0 (m)");
   if (!pos(d.reference_field)) return bad("reference_field", d.reference_field, "> 0 (m)");
-  if (!(std::isfinite(d.attenuation) && d.attenuation >= 0)) return bad("attenuation", d.attenuation, ">= 0 (1/m)");
   if (!(std::isfinite(d.zoom_exponent) && d.zoom_exponent >= 0 && d.zoom_exponent <= 2))
     return bad("zoom_exponent", d.zoom_exponent, "in [0, 2]");
   if (!pos(d.patient_ap)) return bad("patient_ap", d.patient_ap, "> 0 (m)");
@@ -163,9 +165,11 @@ Real Imaging::Thickness(const CarmPose& pose) const {
 }
 
 namespace {
-Real Geometry(const ImagingDesc& d, const CarmPose& pose, Real thickness) {
+// the AEC holds the detector's signal: the reference point's kerma follows the technique it picks
+// for the thickness (sim/xray_beam.h: kVp up with thickness, so less than exp(mu t) would need)
+Real Geometry(const ImagingDesc& d, const CarmPose& pose, Real thickness, bool cine) {
   const Real sid = pose.sid / d.reference_sid;
-  return std::exp(d.attenuation * (thickness - d.reference_thickness)) * sid * sid *
+  return xray::AecKermaRatio(thickness, d.reference_thickness, cine) * sid * sid *
          std::pow(d.reference_field / pose.field, d.zoom_exponent);
 }
 }  // namespace
@@ -173,12 +177,12 @@ Real Geometry(const ImagingDesc& d, const CarmPose& pose, Real thickness) {
 Real Imaging::PulseKerma(const CarmPose& pose, Real rate) const {
   const Real k15 = desc_.fluoro_mGy_per_min_15pps * 1e-3 / (15.0 * 60.0);
   const Real per_pulse = rate >= 15 ? 1.0 : std::pow(rate / 15.0, desc_.low_rate_exponent - 1.0);
-  return k15 * per_pulse * Geometry(desc_, pose, Thickness(pose));
+  return k15 * per_pulse * Geometry(desc_, pose, Thickness(pose), false);
 }
 
 Real Imaging::FrameKerma(const CarmPose& pose) const {
   const Real k = desc_.cine_mGy_per_10s_15fps * 1e-3 / 150.0;
-  return k * Geometry(desc_, pose, Thickness(pose));
+  return k * Geometry(desc_, pose, Thickness(pose), true);
 }
 
 Real Imaging::BeamAreaAtReference(const CarmPose& pose) const {
