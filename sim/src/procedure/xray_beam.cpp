@@ -174,8 +174,8 @@ double RelativeOutput(const Technique& t, double* fluence_per_kerma) {
     n += x.n;
   }
   if (fluence_per_kerma) *fluence_per_kerma = kerma > 0 ? n / kerma : 0;
-  // Kramers' total is ~ Z kVp^2 per electron: the relative photon count above is per kVp^2 / kVp
-  return kerma * t.kvp;
+  // per unit tube current: Kramers' (kVp - E) / E photons already integrate to ~ Z kVp^2 / 2 of energy
+  return kerma;
 }
 
 }  // namespace
