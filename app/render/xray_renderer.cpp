@@ -84,7 +84,7 @@ struct XrayRenderer::Impl {
   std::vector<float> bg_sample;  // the background's (soft, bone) paths at every 7th pixel
   sim::xray::Technique window_tech{};
   bool window_valid = false;
-  double aec_L = 0;      // median effective line integral of the patient in the AEC's central field
+  double aec_L = 0;      // the patient's effective line integral the AEC holds its dose at (central field, 75th percentile)
   double last_quanta = 0;
   int out_w = 0, out_h = 0;  // the picture's size
   XrayView bg_view;
@@ -291,8 +291,10 @@ struct XrayRenderer::Impl {
         central.push_back(sample[k]);
     }
     if (central.empty()) central.push_back(sample[0]);
-    std::nth_element(central.begin(), central.begin() + central.size() / 2, central.end());
-    aec_L = central[central.size() / 2];
+    // weighted to the denser anatomy there (spine, heart, skull base: the measuring field's
+    // darker three quarters), so the lungs' or neck's light does not starve them
+    std::nth_element(central.begin(), central.begin() + central.size() * 3 / 4, central.end());
+    aec_L = central[central.size() * 3 / 4];
     std::sort(sample.begin(), sample.end());
     const double lo = sample[sample.size() / 20], hi = sample[sample.size() * 19 / 20];
     auto_window = std::max(1.0, hi - lo + 1.2);

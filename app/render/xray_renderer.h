@@ -62,8 +62,8 @@ struct XrayChain {
   XrayMode mode = XrayMode::Fluoro;
   double quanta = 0;     ///< quanta per pixel per pulse without the patient; 0 = no noise
   /// Automatic exposure control at the detector: its air kerma per pulse behind the patient in
-  /// the central field (the AEC's measuring field, the middle 40 % of each side; unit: Gy).
-  /// When > 0 it sets `quanta` (the patient's own median transmission there).
+  /// the central field (the AEC's measuring field, the middle 40 % of each side, at its denser
+  /// quarter: the 75th percentile of the line integral; unit: Gy). When > 0 it sets `quanta`.
   double detector_gy = 0;
   uint32_t seed = 1;     ///< the noise's seed
   uint32_t frame = 0;    ///< pulse number: each pulse its own noise

@@ -750,9 +750,9 @@ TEST_F(PciTherapy, MarkerBandsAndInflatedBalloon) {
   const Cnr balloon = MeasureCnr(renderer_->xray(), with, without, view, PulseChain(w, Pose(), view, Dose::Fluoro));
   RecordCnr("cnr_balloon", "balloon at 10 atm, 50 % contrast, fluoroscopy", balloon, chain);
   // the issue's >= 12 ("as dark as the vessel filled with contrast") cannot hold for a 1:1 mix in
-  // the same lumen: half the iodine of the filled vessel (CNR 24 there); measured 3.4 per readout
+  // the same lumen: half the iodine of the filled vessel (CNR 33 there); measured 5.0 per readout
   // pixel at 10 atm in the 70 % lesion (docs/xray.md)
-  EXPECT_GE(balloon.cnr, 3.0);
+  EXPECT_GE(balloon.cnr, 4.0);
   if (const char* dump = std::getenv("IRSIM_TEST_PICTURES")) {
     app::FrameRequest req;
     req.carm = Pose();
@@ -784,6 +784,66 @@ TEST_F(PciTherapy, DeployedStentVisibleMoreInCine) {
     req.carm = Pose();
     app::WritePicture(std::string(dump) + "/stent_deployed.png", renderer_->Render(w, req).value());
   }
+}
+
+// the suite's 42.5 s (the 3.0 x 18 mm stent deployed
+// at 41.68 s, its balloon deflated): seen LAO 30 CRA 20 (and
+// noise-free) the stent's outline is darker with its struts than the same frame without them (the
+// darkest tenth by >= 3 grey levels, the mean by > 1), nothing else changes, and the 3D view draws them
+TEST_F(PciTherapy, DeployedStentStrutsShow) {
+  ASSERT_TRUE(run_->world().Restore(*deployed_));
+  app::ScriptedRun* run = run_;
+  app::FrameRenderer* fr = renderer_;
+  const auto stents = run->world().procedure().stents();
+  ASSERT_EQ(stents.size(), 1u);
+  ASSERT_TRUE(stents[0].deployed);
+  const sim::StentRecord& st = stents[0];
+  sim::CarmPose pose;
+  pose.lao_deg = 30;
+  pose.cra_deg = 20;
+  const app::XrayView view = app::WorldView(run->world(), pose, 1024, 1024);
+  app::XrayFrame& frame = fr->frame();
+  app::FillXrayFrame(run->world(), fr->anatomy(), frame);
+  ASSERT_GT(frame.struts.size(), 100u);
+  simtest::RecordFigures("stent_geometry", "stent: %.1f mm long, %.2f mm across, %d crowns, struts %.0f um, metal coverage %.2f, %zu strut pieces\n", st.length * 1e3,
+              st.diameter * 1e3, st.crowns, st.strut_thickness * 1e6, st.metal_coverage, frame.struts.size());
+  app::XrayChain chain;
+  fr->xray().Expose(frame, view, chain);
+  const Image with{1024, 1024, fr->xray().ReadGrey()};
+  frame.devices.resize(frame.devices.size() - frame.struts.size());  // the struts are the last pieces
+  fr->xray().Expose(frame, view, chain);
+  const Image without{1024, 1024, fr->xray().ReadGrey()};
+  // every pixel within the stent's projected outline (axis +- radius)
+  std::vector<double> d;
+  int outside = 0;
+  for (int y = 0; y < 1024; ++y)
+    for (int x = 0; x < 1024; ++x) {
+      bool in = false;
+      for (int i = 0; i + 1 < st.points && !in; ++i) {
+        const sim::DetectorPoint a = app::DetectorPixel(view, st.p[i]), b = app::DetectorPixel(view, st.p[i + 1]);
+        const double r = st.r[i] * a.magnification / (view.frame.field / 1024) + 1;
+        const double vx = b.px - a.px, vy = b.py - a.py, l2 = vx * vx + vy * vy;
+        const double t = l2 > 0 ? std::clamp(((x + 0.5 - a.px) * vx + (y + 0.5 - a.py) * vy) / l2, 0.0, 1.0) : 0;
+        in = std::hypot(x + 0.5 - a.px - t * vx, y + 0.5 - a.py - t * vy) <= r;
+      }
+      const double diff = without.px[size_t(y) * 1024 + x] - with.px[size_t(y) * 1024 + x];
+      if (in) d.push_back(diff);
+      else outside += diff != 0;
+    }
+  std::sort(d.begin(), d.end());
+  const double p90 = d[d.size() * 9 / 10], mean = std::accumulate(d.begin(), d.end(), 0.0) / d.size();
+  simtest::RecordFigures("stent_struts", "stent (%zu pixels): struts darken it by %.1f grey levels on average, its darkest tenth by >= %.1f; "
+              "%d pixels outside it change\n", d.size(), mean, p90, outside);
+  // faint, as thin-strut cobalt-chromium stents are at fluoroscopy energies (one effective
+  // energy, 60 keV, here: the README's limits)
+  EXPECT_GE(p90, 3.0) << "the struts' pattern";
+  EXPECT_GT(mean, 1.0);
+  EXPECT_LT(outside, 200) << "nothing but the stent changes";
+  app::FrameRequest req;
+  req.kind = app::ViewKind::ThreeD;
+  req.width = req.height = 256;
+  EXPECT_TRUE(fr->Render(run->world(), req));
+  EXPECT_GT(fr->view3d().triangles(), int(frame.struts.size()) * 8 / 2);
 }
 
 // an 8 mL cusp shot (cusp_shot.txt): the aortic root at its fullest, fluoroscopy
@@ -822,70 +882,6 @@ TEST(CuspShot, AorticRootVisibleAtFluoroscopyDose) {
   simtest::RecordFigures("cusp_fraction", "aortic root contrast fraction at its fullest: %.2f\n", best);
   RecordCnr("cnr_cusp_root", "aortic root, 8 mL cusp shot, fluoroscopy", c, chain);
   EXPECT_GE(c.cnr, 4.0);
-}
-
-// [SECTION] a deployed stent ------------------------------------------------------------------
-
-// pci_standard:lad_prox_70 with lad_predilate_stent.txt at 42.5 s (the 3.0 x 18 mm stent deployed
-// at 41.68 s, its balloon deflated): seen LAO 30 CRA 20 (and
-// noise-free) the stent's outline is darker with its struts than the same frame without them (the
-// darkest tenth by >= 3 grey levels, the mean by > 1), nothing else changes, and the 3D view draws them
-TEST(DeployedStent, StrutsShow) {
-  IRSIM_REQUIRE_GL(Context(), "OSMesa could not make a context");
-  auto run = RunTo("pci_standard:lad_prox_70", "lad_predilate_stent.txt", 42.5);
-  ASSERT_TRUE(run);
-  const auto stents = run->world().procedure().stents();
-  ASSERT_EQ(stents.size(), 1u);
-  ASSERT_TRUE(stents[0].deployed);
-  const sim::StentRecord& st = stents[0];
-  auto fr = app::FrameRenderer::Create(*run->anatomy(), 1);
-  ASSERT_TRUE(fr);
-  sim::CarmPose pose;
-  pose.lao_deg = 30;
-  pose.cra_deg = 20;
-  const app::XrayView view = app::WorldView(run->world(), pose, 1024, 1024);
-  app::XrayFrame& frame = fr.value()->frame();
-  app::FillXrayFrame(run->world(), fr.value()->anatomy(), frame);
-  ASSERT_GT(frame.struts.size(), 100u);
-  simtest::RecordFigures("stent_geometry", "stent: %.1f mm long, %.2f mm across, %d crowns, struts %.0f um, metal coverage %.2f, %zu strut pieces\n", st.length * 1e3,
-              st.diameter * 1e3, st.crowns, st.strut_thickness * 1e6, st.metal_coverage, frame.struts.size());
-  app::XrayChain chain;
-  fr.value()->xray().Expose(frame, view, chain);
-  const Image with{1024, 1024, fr.value()->xray().ReadGrey()};
-  frame.devices.resize(frame.devices.size() - frame.struts.size());  // the struts are the last pieces
-  fr.value()->xray().Expose(frame, view, chain);
-  const Image without{1024, 1024, fr.value()->xray().ReadGrey()};
-  // every pixel within the stent's projected outline (axis +- radius)
-  std::vector<double> d;
-  int outside = 0;
-  for (int y = 0; y < 1024; ++y)
-    for (int x = 0; x < 1024; ++x) {
-      bool in = false;
-      for (int i = 0; i + 1 < st.points && !in; ++i) {
-        const sim::DetectorPoint a = app::DetectorPixel(view, st.p[i]), b = app::DetectorPixel(view, st.p[i + 1]);
-        const double r = st.r[i] * a.magnification / (view.frame.field / 1024) + 1;
-        const double vx = b.px - a.px, vy = b.py - a.py, l2 = vx * vx + vy * vy;
-        const double t = l2 > 0 ? std::clamp(((x + 0.5 - a.px) * vx + (y + 0.5 - a.py) * vy) / l2, 0.0, 1.0) : 0;
-        in = std::hypot(x + 0.5 - a.px - t * vx, y + 0.5 - a.py - t * vy) <= r;
-      }
-      const double diff = without.px[size_t(y) * 1024 + x] - with.px[size_t(y) * 1024 + x];
-      if (in) d.push_back(diff);
-      else outside += diff != 0;
-    }
-  std::sort(d.begin(), d.end());
-  const double p90 = d[d.size() * 9 / 10], mean = std::accumulate(d.begin(), d.end(), 0.0) / d.size();
-  simtest::RecordFigures("stent_struts", "stent (%zu pixels): struts darken it by %.1f grey levels on average, its darkest tenth by >= %.1f; "
-              "%d pixels outside it change\n", d.size(), mean, p90, outside);
-  // faint, as thin-strut cobalt-chromium stents are at fluoroscopy energies (one effective
-  // energy, 60 keV, here: the README's limits)
-  EXPECT_GE(p90, 3.0) << "the struts' pattern";
-  EXPECT_GT(mean, 1.0);
-  EXPECT_LT(outside, 200) << "nothing but the stent changes";
-  app::FrameRequest req;
-  req.kind = app::ViewKind::ThreeD;
-  req.width = req.height = 256;
-  EXPECT_TRUE(fr.value()->Render(run->world(), req));
-  EXPECT_GT(fr.value()->view3d().triangles(), int(frame.struts.size()) * 8 / 2);
 }
 
 // [SECTION] the C-arm geometry -------------------------------------------------------------------
