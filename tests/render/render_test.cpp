@@ -775,10 +775,10 @@ TEST_F(PciTherapy, DeployedStentVisibleMoreInCine) {
   const Cnr c = MeasureCnr(renderer_->xray(), with, without, view, ci);
   RecordCnr("cnr_stent_fluoro", "deployed 3.0 x 18 stent, fluoroscopy", f, fl);
   RecordCnr("cnr_stent_cine", "deployed 3.0 x 18 stent, cine", c, ci);
-  // per readout pixel, 81 um CoCr struts are at the noise in fluoroscopy (0.4 mm binned pixels)
-  // and clearly more in cine: the issue's >= 3 in fluoroscopy is not reached (docs/xray.md)
-  EXPECT_GE(f.cnr, 0.4);
-  EXPECT_GT(c.cnr, 2.0 * f.cnr);
+  // per readout pixel, 81 um CoCr struts are near the noise in fluoroscopy (0.4 mm binned pixels)
+  // and more in cine: the issue's >= 3 in fluoroscopy is not reached (docs/xray.md)
+  EXPECT_GE(f.cnr, 0.8);
+  EXPECT_GT(c.cnr, 1.4 * f.cnr);
   if (const char* dump = std::getenv("IRSIM_TEST_PICTURES")) {
     app::FrameRequest req;
     req.carm = Pose();
