@@ -27,25 +27,26 @@ uint Hash(uint x) {  // lowbias32 (C. Wellons)
   return x;
 }
 
-// the line integrals per bin at readout pixel q (clamped to the target)
-vec4 LineIntegrals(ivec2 q) {
+// the instruments' and the iodine's line integrals per bin at readout pixel q (clamped)
+vec4 Objects(ivec2 q) {
   q = clamp(q, ivec2(0), ivec2(u_size) - 1);
-  vec2 paths = texture(u_bg, (vec2(q) + 0.5) / u_size).rg;
-  vec4 L = u_mu_soft * paths.r + u_mu_bone * paths.g + texelFetch(u_line, q, 0) +
-           u_iod_shape * (u_iodine * texelFetch(u_iod, q, 0).r);
-  vec2 off = abs(vec2(q) + 0.5 - u_centre);
-  if (off.x > u_open.x || off.y > u_open.y) L += vec4(12.0);  // lead blades
-  return L;
+  return texelFetch(u_line, q, 0) + u_iod_shape * (u_iodine * texelFetch(u_iod, q, 0).r);
 }
 
 void main() {
   ivec2 p = ivec2(gl_FragCoord.xy);
-  vec4 e = exp(-LineIntegrals(p));
-  // the signal spread of the CsI's light and the focal spot's penumbra (~0.2 mm, GK): the
-  // centre 0.6 and its four neighbours 0.1 each, so a thin-walled band reads as one band
-  float S = 0.6 * dot(u_signal, e) +
-            0.1 * (dot(u_signal, exp(-LineIntegrals(p + ivec2(1, 0)))) + dot(u_signal, exp(-LineIntegrals(p - ivec2(1, 0)))) +
-                   dot(u_signal, exp(-LineIntegrals(p + ivec2(0, 1)))) + dot(u_signal, exp(-LineIntegrals(p - ivec2(0, 1)))));
+  vec2 paths = texture(u_bg, gl_FragCoord.xy / u_size).rg;
+  // the CsI's light spread and the focal spot's penumbra (~0.2 mm, GK) over the instruments and
+  // the iodine (the patient's background is smooth already): the centre 0.6 and its four
+  // neighbours 0.1 each, so a thin-walled band reads as one band (a spread of the line integral,
+  // cheaper than of the signal, the same where the object is thin)
+  vec4 objects = 0.6 * Objects(p) + 0.1 * (Objects(p + ivec2(1, 0)) + Objects(p - ivec2(1, 0)) +
+                                          Objects(p + ivec2(0, 1)) + Objects(p - ivec2(0, 1)));
+  vec4 L = u_mu_soft * paths.r + u_mu_bone * paths.g + objects;
+  vec2 off = abs(gl_FragCoord.xy - u_centre);
+  if (off.x > u_open.x || off.y > u_open.y) L += vec4(12.0);  // lead blades
+  vec4 e = exp(-L);
+  float S = dot(u_signal, e);
   if (u_quanta > 0.0) {
     // a near-Gaussian deviate from one hash: the sum of its four bytes (Irwin-Hall, variance
     // 4 x (256^2 - 1) / 12), cheaper on a software rasteriser than Box-Muller's log and cos
