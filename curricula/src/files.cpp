@@ -188,6 +188,35 @@ bool ReadStart(const JsonNode& root, const sim::VesselTreeDesc& tree, assess::Ex
   return true;
 }
 
+// $.ct: {"file": "chest.nii.gz", "transform": "lps" | "ras" | "frame.json", "iodine": "keep" |
+// "remove", "iodine_hu": 150}; relative paths from the exercise file's folder, both must exist
+// (the NIfTI itself is read and checked when the attempt's monitor is made, app/content/ct_volume.h)
+bool ParseCt(const JsonNode& root, const std::string& where, assess::Exercise::Ct& ct) {
+  JsonNode n;
+  if (!root.Object("ct", n, Need::Optional)) return false;
+  if (!n.present()) return true;
+  static const char* const kIodine[] = {"keep", "remove"};
+  int iodine = 0;
+  if (!n.OnlyKeys({"file", "transform", "iodine", "iodine_hu"}) || !n.String("file", ct.file) ||
+      !n.String("transform", ct.transform, Need::Optional) || !n.Choice("iodine", kIodine, "iodine option", iodine, Need::Optional) ||
+      !n.Number("iodine_hu", sim::NumberSpec{"iodine threshold", "HU", -1000, 699}, ct.iodine_hu, Need::Optional))
+    return false;
+  ct.remove_iodine = iodine == 1;
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(where).parent_path();
+  auto resolve = [&](const std::string& p) { return fs::path(p).is_absolute() || dir.empty() ? p : (dir / p).string(); };
+  const bool nifti = ct.file.ends_with(".nii") || ct.file.ends_with(".nii.gz");
+  if (!nifti) return n.Fail("file", "'" + ct.file + "' is not a NIfTI volume (.nii or .nii.gz)");
+  ct.file = resolve(ct.file);
+  std::error_code ec;
+  if (!fs::is_regular_file(ct.file, ec)) return n.Fail("file", "no CT volume at " + ct.file);
+  if (!ct.transform.empty() && ct.transform != "lps" && ct.transform != "ras") {
+    ct.transform = resolve(ct.transform);
+    if (!fs::is_regular_file(ct.transform, ec)) return n.Fail("transform", "no transform file at " + ct.transform);
+  }
+  return true;
+}
+
 }  // namespace
 
 sim::Result<assess::Exercise> ParseExercise(const std::string& text, const std::string& where,
@@ -203,7 +232,7 @@ sim::Result<assess::Exercise> ParseExercise(const std::string& text, const std::
   auto fail = [&]() -> sim::Result<assess::Exercise> { return r.error(); };
   if (!root.ExpectObject() ||
       !root.OnlyKeys({"format", "id", "version", "title", "track", "briefing", "anatomy", "preset", "patient", "start",
-                      "route", "devices", "objectives", "limits", "safety", "rubric"}) ||
+                      "route", "devices", "objectives", "limits", "safety", "rubric", "ct"}) ||
       !root.String("format", format))
     return fail();
   if (format != "irsim-exercise/1") {
@@ -322,6 +351,7 @@ sim::Result<assess::Exercise> ParseExercise(const std::string& text, const std::
     return fail();
   ex.limits.injections = static_cast<int>(injections);
   if (!ParseSafety(root, ex.safety)) return fail();
+  if (!ParseCt(root, where, ex.ct)) return fail();
 
   // rubric
   JsonNode rubric, metrics;

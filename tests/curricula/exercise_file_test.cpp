@@ -8,6 +8,7 @@
 #include "content/content.h"
 #include "curricula/files.h"
 #include "session/exercise_session.h"
+#include "files.h"
 
 namespace {
 
@@ -52,6 +53,40 @@ TEST_F(ExerciseFile, BaseLoads) {
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EQ(r.value().objectives.size(), 3u);
   EXPECT_EQ(r.value().rubric.metrics[1].metric, "time_to_engage_s");
+}
+
+// a CT behind the anatomy: the file and transform exist, the options are known (docs/ct.md)
+TEST_F(ExerciseFile, CtEntry) {
+  const std::string chest = simtest::SharedDataPath("ct/chest_lidc-idri-0001_256x256x133.nii.gz");
+  json j = Base();
+  j["ct"] = {{"file", chest}, {"transform", "lps"}, {"iodine", "remove"}, {"iodine_hu", 180}};
+  auto r = curricula::ParseExercise(j.dump(), "ex.json", index_);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r.value().ct.file, chest);
+  EXPECT_EQ(r.value().ct.transform, "lps");
+  EXPECT_TRUE(r.value().ct.remove_iodine);
+  EXPECT_EQ(r.value().ct.iodine_hu, 180);
+  EXPECT_TRUE(curricula::ParseExercise(Base().dump(), "ex.json", index_).value().ct.file.empty());
+  // relative paths from the exercise file's folder
+  simtest::TempFolder dir;
+  simtest::WriteFile(dir.path() + "/p.nii.gz", "x");
+  j["ct"] = {{"file", "p.nii.gz"}};
+  auto rel = curricula::ParseExercise(j.dump(), dir.path() + "/ex.json", index_);
+  ASSERT_TRUE(rel.ok()) << rel.error().message;
+  EXPECT_EQ(rel.value().ct.file, dir.path() + "/p.nii.gz");
+  auto refused = [&](json ct, const std::string& says) {
+    json k = Base();
+    k["ct"] = ct;
+    const std::string m = Refusal(k);
+    EXPECT_NE(m.find(says), std::string::npos) << m;
+  };
+  refused({{"file", "/no/such/ct.nii.gz"}}, "ex.json: $.ct.file: no CT volume at /no/such/ct.nii.gz");
+  refused({{"file", chest.substr(0, chest.size() - 7) + ".mha"}}, "$.ct.file: '");
+  refused({{"file", chest}, {"iodine", "strip"}}, "$.ct.iodine: unknown iodine option 'strip'");
+  refused({{"file", chest}, {"iodine_hu", 800}}, "$.ct.iodine_hu");
+  refused({{"file", chest}, {"transform", "/no/frame.json"}}, "$.ct.transform: no transform file at /no/frame.json");
+  refused({{"file", chest}, {"frame", "lps"}}, "$.ct.frame: unknown field 'frame'");
+  refused({{"transform", "lps"}}, "$.ct.file");
 }
 
 TEST_F(ExerciseFile, UnknownAnatomy) {

@@ -187,6 +187,10 @@ void ExerciseScreen::Open(const ExerciseEntry& entry, assess::Store* store, cons
     ld.world_desc = &b.session->world_desc();
     ld.observer = b.recorder.get();
     ld.fifo = fifo;
+    ld.ct.file = ex.ct.file;  // the exercise's CT behind the anatomy, if it names one
+    ld.ct.frame = ex.ct.transform;
+    ld.ct.iodine = ex.ct.remove_iodine ? CtIodine::Remove : CtIodine::Keep;
+    ld.ct.iodine_hu = ex.ct.iodine_hu;
     auto live = rt::LiveSession::Build(ld);
     if (!live) return live.error();
     b.live = std::move(live.value());

@@ -138,6 +138,14 @@ struct Exercise {
   Limits limits;
   Safety safety;
   Rubric rubric;
+  /// A patient's CT behind the anatomy on the monitors (the file's $.ct; app/render/drr.h): the
+  /// volume and its transform (paths resolved against the exercise file's folder), the CT's own
+  /// contrast kept or removed from iodine_hu up. Empty file: the procedural patient.
+  struct Ct {
+    std::string file, transform;
+    bool remove_iodine = false;
+    double iodine_hu = 150;
+  } ct;
   std::string source;         ///< the file it came from, for messages
 };
 
