@@ -5,14 +5,14 @@
 // 200 mm field about the CT's blood pool; and reading + preparing the volume once.
 #include <benchmark/benchmark.h>
 
-#include "files.h"
+#include "shared_data.h"
 #include "render/drr.h"
 #include "sim/procedure.h"
 
 namespace {
 
 const std::string& Chest() {
-  static const std::string p = simtest::SharedDataPath("ct/chest_lidc-idri-0001_256x256x133.nii.gz");
+  static const std::string p = simtest::CtDataPath("chest_lidc-idri-0001_256x256x133.nii.gz");
   return p;
 }
 

@@ -9,6 +9,7 @@
 #include "curricula/files.h"
 #include "session/exercise_session.h"
 #include "files.h"
+#include "shared_data.h"
 
 namespace {
 
@@ -57,7 +58,7 @@ TEST_F(ExerciseFile, BaseLoads) {
 
 // a CT behind the anatomy: the file and transform exist, the options are known (docs/ct.md)
 TEST_F(ExerciseFile, CtEntry) {
-  const std::string chest = simtest::SharedDataPath("ct/chest_lidc-idri-0001_256x256x133.nii.gz");
+  const std::string chest = simtest::CtDataPath("chest_lidc-idri-0001_256x256x133.nii.gz");
   json j = Base();
   j["ct"] = {{"file", chest}, {"transform", "lps"}, {"iodine", "remove"}, {"iodine_hu", 180}};
   auto r = curricula::ParseExercise(j.dump(), "ex.json", index_);

@@ -16,6 +16,7 @@
 #include "../app/cli_run.h"
 #include "content/ct_volume.h"
 #include "files.h"
+#include "shared_data.h"
 #include "platform/backend.h"
 #include "render/drr.h"
 #include "render/frame.h"
@@ -28,7 +29,7 @@ namespace {
 using sim::Vec3;
 
 const std::string& ChestPath() {
-  static const std::string p = simtest::SharedDataPath("ct/chest_lidc-idri-0001_256x256x133.nii.gz");
+  static const std::string p = simtest::CtDataPath("chest_lidc-idri-0001_256x256x133.nii.gz");
   return p;
 }
 

@@ -19,18 +19,6 @@ inline std::string ReadFile(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
-/// A file of the team's shared real data (not in the repository, never copied into it):
-/// $IRSIM_SHARED_DATA/REL, else the project root's ../shared/data/REL, else /work/shared/data/REL
-/// (where CI has it). The path is returned even when missing, so the test fails naming it.
-inline std::string SharedDataPath(const std::string& rel) {
-  if (const char* env = getenv("IRSIM_SHARED_DATA")) return std::string(env) + "/" + rel;
-#ifdef IRSIM_SOURCE_DIR
-  const std::string beside = std::string(IRSIM_SOURCE_DIR) + "/../shared/data/" + rel;
-  if (std::filesystem::exists(beside)) return beside;
-#endif
-  return "/work/shared/data/" + rel;
-}
-
 /// Writes `bytes` to `path`, replacing it.
 inline void WriteFile(const std::string& path, const std::string& bytes) {
   std::ofstream(path, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));

@@ -26,4 +26,11 @@ inline std::string RealDataPath(const std::string& relative) {
   return d.empty() ? "" : d + "/real/" + relative;
 }
 
+/// A CT volume of the shared data ("chest_lidc-idri-0001_256x256x133.nii.gz", its README in
+/// ../shared/data/ct), or "" without them.
+inline std::string CtDataPath(const std::string& name) {
+  const std::string d = SharedDataDir();
+  return d.empty() ? "" : d + "/ct/" + name;
+}
+
 }  // namespace simtest
