@@ -148,6 +148,14 @@ int Run(Args& args, Io& io) {
   if (!args.failed() && out.empty() && points.empty()) args.Fail("--out FILE.png (or --project X,Y,Z) is required");
   if (!args.Finish()) return args.Usage();
 
+  if (ct.empty()) {  // the anatomy file may name its patient's CT
+    auto named = LoadAnatomyCt(anatomy);
+    if (!named) {
+      Print(io.err, "irsim render: %s\n", named.error().message.c_str());
+      return 1;
+    }
+    ct = named.value();
+  }
   RenderedState state;
   double ended_at = -1;
   if (auto st = RunToTime(anatomy, script, at, state, &ended_at); !st) {

@@ -85,6 +85,16 @@ int LiveWindow(const rt::LiveDesc& desc, Io& io) {
   return 0;
 }
 
+// --ct, else the anatomy file's own ct entry, checked (header and frame) before a window opens
+sim::Status ResolveCt(rt::LiveDesc& d) {
+  if (d.ct.empty()) {
+    auto named = LoadAnatomyCt(d.anatomy);
+    if (!named) return named.error();
+    d.ct = named.value();
+  }
+  return d.ct.empty() ? sim::Status(sim::Ok{}) : CheckCtSetup(d.ct);
+}
+
 rt::LiveDesc ParseLive(Args& args) {
   rt::LiveDesc d;
   d.anatomy = args.Option("--anatomy", "pci_standard");
@@ -137,10 +147,9 @@ int Window(Args& args, Io& io) {
                             args.HasOption("--haptic-port") || args.HasOption("--settings") || args.HasOption("--ct");
   if (practice || live_options) {
     if (!args.failed() && !db.empty()) args.Fail("--db goes with the application, not with --practice");
-    const rt::LiveDesc d = ParseLive(args);
+    rt::LiveDesc d = ParseLive(args);
     if (!args.Finish()) return args.Usage();
-    if (!d.ct.empty())
-      if (auto st = CheckCtSetup(d.ct); !st) return Print(io.err, "irsim ui: %s\n", st.error().message.c_str()), 1;
+    if (auto st = ResolveCt(d); !st) return Print(io.err, "irsim ui: %s\n", st.error().message.c_str()), 1;
     return LiveWindow(d, io);
   }
   if (!args.Finish()) return args.Usage();
@@ -208,7 +217,7 @@ int Snapshot(Args& args, Io& io) {
   const std::string screen_name = args.Option("--screen", "atlas");
   const double at = args.Number("--at", 0);
   if (screen_name == "procedure") {
-    const rt::LiveDesc d = ParseLive(args);
+    rt::LiveDesc d = ParseLive(args);
     const double w = args.Number("--width", 1500), h = args.Number("--height", 900);
     if (!args.failed() && out.empty()) args.Fail("--out FILE.png is required");
     if (!args.failed() && !(w >= 320 && h >= 240 && w <= 4096 && h <= 4096))
@@ -216,8 +225,7 @@ int Snapshot(Args& args, Io& io) {
     if (!args.failed() && !(at >= 0 && at <= 3600)) args.Fail("--at must be in [0, 3600] s");
     if (!args.failed() && d.source == rt::LiveDesc::Source::Haptic) args.Fail("--haptic-port has no place in a snapshot");
     if (!args.Finish()) return args.Usage();
-    if (!d.ct.empty())
-      if (auto st = CheckCtSetup(d.ct); !st) return Print(io.err, "irsim ui-snapshot: %s\n", st.error().message.c_str()), 1;
+    if (auto st = ResolveCt(d); !st) return Print(io.err, "irsim ui-snapshot: %s\n", st.error().message.c_str()), 1;
     return ProcedureSnapshot(d, at, static_cast<int>(w), static_cast<int>(h), out, io);
   }
   Screen which = Screen::Atlas;

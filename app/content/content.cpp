@@ -31,13 +31,14 @@ std::vector<std::string> AnatomyNames() {
   return names;
 }
 
-sim::Result<sim::VesselTreeDesc> LoadAnatomyByName(const std::string& name) {
+sim::Result<std::string> AnatomyFilePath(const std::string& name, std::string* preset_out) {
   std::string base = name, preset;
   const size_t colon = name.rfind(':');
   if (colon != std::string::npos) {
     base = name.substr(0, colon);
     preset = name.substr(colon + 1);
   }
+  if (preset_out) *preset_out = preset;
   std::string path = base;
   if (base.find('/') == std::string::npos && fs::path(base).extension() != ".json") {
     path = ContentDir() + "/anatomy/" + base + ".json";
@@ -48,7 +49,14 @@ sim::Result<sim::VesselTreeDesc> LoadAnatomyByName(const std::string& name) {
                                                           (known.empty() ? "none" : known) + ")");
     }
   }
-  auto tree = sim::LoadAnatomyFile(path);
+  return path;
+}
+
+sim::Result<sim::VesselTreeDesc> LoadAnatomyByName(const std::string& name) {
+  std::string preset;
+  auto path = AnatomyFilePath(name, &preset);
+  if (!path) return path.error();
+  auto tree = sim::LoadAnatomyFile(path.value());
   if (!tree || preset.empty()) return tree;
   return sim::ApplyPreset(tree.value(), preset);
 }

@@ -18,6 +18,8 @@ std::string DevicesDir();
 
 /// Names of the anatomies in the content folder (files content/anatomy/*.json), sorted.
 std::vector<std::string> AnatomyNames();
+/// The file of "NAME", "NAME:PRESET" or a path (the preset's name into `preset`, may be null).
+sim::Result<std::string> AnatomyFilePath(const std::string& name, std::string* preset = nullptr);
 /// Loads "NAME" or "NAME:PRESET" from the content folder, or a path to an anatomy .json file.
 sim::Result<sim::VesselTreeDesc> LoadAnatomyByName(const std::string& name);
 

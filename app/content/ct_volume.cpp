@@ -7,6 +7,11 @@
 #include <filesystem>
 #include <memory>
 
+#include "content/content.h"
+#include "curricula/files.h"
+#include "sim/json_reader.h"
+#include "sim/script.h"
+
 namespace app {
 
 using sim::ErrorCode;
@@ -145,6 +150,23 @@ sim::Result<CtVolume> LoadCtVolume(const std::string& path, bool header_only) {
     default: ToHu<double>(n->data, count, slope, inter, ct.hu); break;
   }
   return ct;
+}
+
+sim::Result<CtSetup> LoadAnatomyCt(const std::string& anatomy) {
+  auto path = AnatomyFilePath(anatomy);
+  if (!path) return path.error();
+  auto text = sim::ReadContentFile(path.value());
+  if (!text) return text.error();
+  auto reader = sim::JsonReader::Parse(text.value(), path.value());
+  if (!reader) return reader.error();
+  assess::Exercise::Ct ct;
+  if (!curricula::ParseCtEntry(reader.value().Root(), path.value(), ct)) return reader.value().error();
+  CtSetup s;
+  s.file = ct.file;
+  s.frame = ct.transform;
+  s.iodine = ct.remove_iodine ? CtIodine::Remove : CtIodine::Keep;
+  s.iodine_hu = ct.iodine_hu;
+  return s;
 }
 
 sim::Status CheckCtSetup(const CtSetup& s) {

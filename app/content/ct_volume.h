@@ -59,6 +59,10 @@ bool ParseCtIodine(const std::string& s, CtIodine* out);
 /// `header_only`: the checks without reading the voxels (hu stays empty), for a command to refuse
 /// a bad file before it opens a window.
 sim::Result<CtVolume> LoadCtVolume(const std::string& path, bool header_only = false);
+/// The `ct` entry of anatomy "NAME[:PRESET]"'s file (or a path), as an exercise file's
+/// (curricula::ParseCtEntry: relative paths from the anatomy file's folder); an empty setup when
+/// it names none. Refusals name the file and the entry's JSON path.
+sim::Result<CtSetup> LoadAnatomyCt(const std::string& anatomy);
 /// The setup's file (its header) and its frame transform, checked: the first refusal.
 sim::Status CheckCtSetup(const CtSetup& setup);
 

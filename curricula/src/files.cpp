@@ -188,10 +188,12 @@ bool ReadStart(const JsonNode& root, const sim::VesselTreeDesc& tree, assess::Ex
   return true;
 }
 
+}  // namespace
+
 // $.ct: {"file": "chest.nii.gz", "transform": "lps" | "ras" | "frame.json", "iodine": "keep" |
 // "remove", "iodine_hu": 150}; relative paths from the exercise file's folder, both must exist
 // (the NIfTI itself is read and checked when the attempt's monitor is made, app/content/ct_volume.h)
-bool ParseCt(const JsonNode& root, const std::string& where, assess::Exercise::Ct& ct) {
+bool ParseCtEntry(const sim::JsonNode& root, const std::string& where, assess::Exercise::Ct& ct) {
   JsonNode n;
   if (!root.Object("ct", n, Need::Optional)) return false;
   if (!n.present()) return true;
@@ -216,8 +218,6 @@ bool ParseCt(const JsonNode& root, const std::string& where, assess::Exercise::C
   }
   return true;
 }
-
-}  // namespace
 
 sim::Result<assess::Exercise> ParseExercise(const std::string& text, const std::string& where,
                                             const ContentIndex& content) {
@@ -351,7 +351,7 @@ sim::Result<assess::Exercise> ParseExercise(const std::string& text, const std::
     return fail();
   ex.limits.injections = static_cast<int>(injections);
   if (!ParseSafety(root, ex.safety)) return fail();
-  if (!ParseCt(root, where, ex.ct)) return fail();
+  if (!ParseCtEntry(root, where, ex.ct)) return fail();
 
   // rubric
   JsonNode rubric, metrics;

@@ -14,6 +14,9 @@
 #include <thread>
 
 #include "../app/cli_run.h"
+#include <nlohmann/json.hpp>
+
+#include "content/content.h"
 #include "content/ct_volume.h"
 #include "files.h"
 #include "shared_data.h"
@@ -335,6 +338,13 @@ TEST(DrrRender, TheCtReplacesTheProceduralPatientOnTheMonitor) {
                               "--out", plain});
   ASSERT_EQ(p.code, 0) << p.err;
   EXPECT_NE(simtest::ReadFile(out), simtest::ReadFile(plain));
+  // a transform places it instead: the CT's blood pool centroid, moved onto the tree's aortic root
+  simtest::WriteFile(tmp.path() + "/frame.json",
+                     R"({"format": "irsim-transform/1", "units": "mm", "matrix": [[1,0,0,0],[0,1,0,0],[0,0,1,400],[0,0,0,1]]})");
+  auto f = apptest::Irsim({"render", "--anatomy", "pci_standard", "--carm", "AP", "--size", "64x64", "--ct", ChestPath(),
+                           "--ct-frame", tmp.path() + "/frame.json", "--out", tmp.path() + "/f.png"});
+  ASSERT_EQ(f.code, 0) << f.err;
+  EXPECT_NE(f.err.find("the CT placed by " + tmp.path() + "/frame.json"), std::string::npos) << f.err;
   // the refusals: each names what is wrong
   auto bad = [&](std::vector<std::string> extra, const std::string& says, int code) {
     std::vector<std::string> args{"render", "--anatomy", "pci_standard", "--size", "64x64", "--out", tmp.path() + "/x.png"};
@@ -348,7 +358,37 @@ TEST(DrrRender, TheCtReplacesTheProceduralPatientOnTheMonitor) {
   bad({"--ct", ChestPath(), "--ct-iodine-hu", "900"}, "--ct-iodine-hu", 2);
   simtest::WriteFile(tmp.path() + "/notct.nii.gz", "hello");
   bad({"--ct", tmp.path() + "/notct.nii.gz"}, "not a NIfTI", 1);
-  bad({"--ct", ChestPath(), "--ct-frame", tmp.path() + "/none.json"}, "--ct-frame: transform", 1);
+  bad({"--ct", ChestPath(), "--ct-frame", tmp.path() + "/none.json"}, "--ct-frame: " + tmp.path() + "/none.json: no such file", 1);
+}
+
+// an anatomy file may name its patient's CT: `irsim render` takes it without --ct
+TEST(DrrRender, AnAnatomyFileNamesItsCt) {
+  simtest::TempFolder tmp;
+  nlohmann::json a = nlohmann::json::parse(simtest::ReadFile(app::ContentDir() + "/anatomy/pci_standard.json"));
+  a["ct"] = {{"file", ChestPath()}, {"iodine", "remove"}};
+  simtest::WriteFile(tmp.path() + "/patient.json", a.dump());
+  auto r = apptest::Irsim({"render", "--anatomy", tmp.path() + "/patient.json", "--size", "64x64", "--out", tmp.path() + "/p.png"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("irsim render: CT " + ChestPath()), std::string::npos) << r.err;
+  auto ct = app::LoadAnatomyCt(tmp.path() + "/patient.json");
+  ASSERT_TRUE(ct) << ct.error().message;
+  EXPECT_EQ(ct->iodine, app::CtIodine::Remove);
+  // refusals name the anatomy file and the entry's path
+  a["ct"] = {{"file", "missing.nii.gz"}};
+  simtest::WriteFile(tmp.path() + "/bad.json", a.dump());
+  auto b = apptest::Irsim({"render", "--anatomy", tmp.path() + "/bad.json", "--size", "64x64", "--out", tmp.path() + "/b.png"});
+  EXPECT_EQ(b.code, 1);
+  EXPECT_NE(b.err.find(tmp.path() + "/bad.json: $.ct.file: no CT volume at " + tmp.path() + "/missing.nii.gz"), std::string::npos)
+      << b.err;
+  a["ct"] = {{"file", ChestPath()}, {"iodine", "strip"}};
+  simtest::WriteFile(tmp.path() + "/bad2.json", a.dump());
+  auto c = apptest::Irsim({"render", "--anatomy", tmp.path() + "/bad2.json", "--size", "64x64", "--out", tmp.path() + "/c.png"});
+  EXPECT_EQ(c.code, 1);
+  EXPECT_NE(c.err.find("$.ct.iodine: unknown iodine option 'strip'"), std::string::npos) << c.err;
+  // a shipped anatomy names none
+  auto none = app::LoadAnatomyCt("pci_standard");
+  ASSERT_TRUE(none) << none.error().message;
+  EXPECT_TRUE(none->empty());
 }
 
 }  // namespace

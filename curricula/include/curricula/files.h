@@ -35,6 +35,10 @@
 #include "sim/device.h"
 #include "sim/status.h"
 
+namespace sim {
+class JsonNode;
+}
+
 namespace curricula {
 
 /// What an exercise may name: the shipped anatomies (by name, as authored, presets not applied)
@@ -45,6 +49,11 @@ struct ContentIndex {
 };
 
 /// Loads and validates one exercise file.
+/// The `ct` entry of an exercise or anatomy file's JSON object `root` (absent: ct.file stays
+/// empty): {"file", "transform", "iodine", "iodine_hu"}, relative paths from `where`'s folder,
+/// both files must exist. False with the error recorded at the entry's JSON path.
+bool ParseCtEntry(const sim::JsonNode& root, const std::string& where, assess::Exercise::Ct& ct);
+
 sim::Result<assess::Exercise> LoadExercise(const std::string& path, const ContentIndex& content);
 sim::Result<assess::Exercise> ParseExercise(const std::string& text, const std::string& where,
                                             const ContentIndex& content);
