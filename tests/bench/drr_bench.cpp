@@ -58,10 +58,10 @@ void BM_CtLoadAndPrepare(benchmark::State& state) {
   }
 }
 
-BENCHMARK(BM_DrrMoving256)->Unit(benchmark::kMillisecond)->MinTime(0.5);
-BENCHMARK(BM_DrrStill1024)->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK(BM_DrrFullVolume256)->Unit(benchmark::kMillisecond)->MinTime(0.5);
-BENCHMARK(BM_CtLoadAndPrepare)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_DrrMoving256)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DrrStill1024)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DrrFullVolume256)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CtLoadAndPrepare)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
