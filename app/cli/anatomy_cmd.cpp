@@ -1,10 +1,14 @@
-// irsim anatomy list | show NAME | export NAME --stl|--obj|--json FILE
+// irsim anatomy list | show NAME | export NAME --stl|--obj|--json FILE | import --wall ... --out FILE
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <string>
+#include <vector>
 
 #include "cli/command.h"
 #include "content/content.h"
 #include "sim/anatomy.h"
+#include "sim/anatomy_import.h"
 #include "sim/script.h"
 
 namespace app {
@@ -127,10 +131,11 @@ int Export(Args& args, Io& io) {
   return 0;
 }
 
-int Import(Args& args, Io& io) {
+// today's form: a wall checked against the trainer's own centreline tree
+int ImportCheck(Args& args, Io& io) {
   const std::string centreline = args.Option("--centreline");
-  const std::string mesh_path = args.Positional("mesh file (.stl or .obj)");
-  if (!args.failed() && centreline.empty()) args.Fail("give --centreline FILE.json");
+  const std::string mesh_path = args.Positional("mesh file (.stl, .obj or .vtp)");
+  if (!args.failed() && centreline.empty()) args.Fail("give --centreline FILE.json (or --wall FILE --centerlines ... --out FILE.json)");
   if (!args.Finish()) return args.Usage();
   auto tree = sim::LoadAnatomyFile(centreline);
   if (!tree) {
@@ -154,6 +159,165 @@ int Import(Args& args, Io& io) {
   return 0;
 }
 
+// [SECTION] import of a patient's files ----------------------------------------------------------
+
+struct PatientImport {
+  std::string wall_path, out, name, names, access, frame = "lps", units, region = "neuro";
+  std::vector<std::string> centerlines;
+  bool repair = false;
+};
+
+// the new form's options; false (with args failed) on a usage error
+bool ParsePatientImport(Args& args, PatientImport& p) {
+  p.wall_path = args.Option("--wall");
+  for (const char* opt : {"--centerlines", "--centrelines"})
+    while (args.HasOption(opt) && !args.failed()) p.centerlines.push_back(args.Option(opt));
+  p.frame = args.Option("--frame", "lps");
+  p.units = args.Option("--units");
+  p.name = args.Option("--name");
+  p.names = args.Option("--names");
+  p.access = args.Option("--access");
+  p.region = args.Option("--region", "neuro");
+  p.repair = args.Flag("--repair");
+  p.out = args.Option("--out");
+  // "--centerlines A B C": the files after the first are left as positionals once the options are taken
+  while (!args.failed() && args.HasPositional()) p.centerlines.push_back(args.Positional("centreline file"));
+  if (args.failed()) return false;
+  if (p.centerlines.empty())
+    args.Fail("give --centerlines FILE...|DIR: the centrelines of the wall (VMTK vmtkcenterlines, Slicer Extract Centerline)");
+  else if (p.out.empty()) args.Fail("give --out NAME.json: the anatomy file to write");
+  else if (!p.units.empty() && p.units != "mm" && p.units != "cm" && p.units != "m")
+    args.Fail("--units must be mm, cm or m, not " + sim::QuoteToken(p.units));
+  else if (p.region != "neuro" && p.region != "coronary")
+    args.Fail("--region must be neuro or coronary, not " + sim::QuoteToken(p.region));
+  return args.Finish();
+}
+
+struct PatientFiles {
+  sim::TriMesh wall;
+  std::vector<sim::ImportedCurve> curves;
+  sim::FrameTransform frame;
+  sim::UnitsReport units;
+  sim::WallReport wall_report;
+  int wall_triangles_read = 0;
+};
+
+// stage 1: the files read, brought to the trainer's frame in metres and checked for plausibility
+sim::Status ReadPatientFiles(const PatientImport& p, PatientFiles& f) {
+  auto frame = sim::LoadFrameTransform(p.frame);
+  if (!frame) return frame.error();
+  f.frame = frame.value();
+  auto wall = sim::ReadMesh(p.wall_path);
+  if (!wall) return wall.error();
+  f.wall = std::move(wall.value());
+  f.wall_triangles_read = static_cast<int>(f.wall.triangles.size());
+  sim::ImportUnits units;
+  if (!p.units.empty()) units = {p.units, p.units == "mm" ? 1e-3 : p.units == "cm" ? 1e-2 : 1.0};
+  for (const std::string& c : p.centerlines) {
+    auto curves = sim::ReadCenterlines(c, units);
+    if (!curves) return curves.error();
+    for (auto& k : curves.value()) f.curves.push_back(std::move(k));
+  }
+  auto rep = sim::BringToTrainerFrame(f.curves, &f.wall, units, f.frame);
+  if (!rep) return rep.error();
+  f.units = rep.value();
+  if (auto s = sim::CheckImportPlausible(f.curves, &f.wall, f.frame, f.units); !s) return s;
+  // the wall: faces turned out, open ends capped, defects repaired with --repair
+  auto prepared = sim::PrepareWall(std::move(f.wall), sim::WallOptions{.cap_open_ends = true, .repair = p.repair}, &f.wall_report);
+  if (!prepared) {
+    const std::string hint = p.repair ? "" : " (--repair drops bad triangles and loose pieces and turns stray faces)";
+    return sim::MakeError(prepared.error().code, p.wall_path + ": " + prepared.error().message + hint);
+  }
+  f.wall = std::move(prepared.value());
+  return sim::Ok{};
+}
+
+std::string Stem(const std::string& path) {
+  std::string s = std::filesystem::path(path).filename().string();
+  const size_t dot = s.rfind(".json");
+  return dot != std::string::npos && dot + 5 == s.size() ? s.substr(0, dot) : s;
+}
+
+// stage 2: the tree from the curves, checked, compiled both ways (on the wall, and as the file's
+// analytic lumen every other command builds)
+sim::Result<sim::VesselTreeDesc> BuildPatientTree(const PatientImport& p, const PatientFiles& f, sim::CurveTreeReport& report) {
+  sim::CurveTreeOptions opt;
+  opt.wall = &f.wall;
+  opt.access = p.access;
+  opt.name = p.name.empty() ? Stem(p.out) : p.name;
+  opt.branch_region = p.region;
+  if (!p.names.empty()) {
+    auto names = sim::LoadCurveNames(p.names);
+    if (!names) return names.error();
+    opt.names = names.value();
+  }
+  auto tree = sim::BuildTreeFromCurves(f.curves, opt, &report);
+  if (!tree) return tree.error();
+  if (auto s = sim::CheckCranialDirection(tree.value(), f.frame); !s) return s.error();
+  std::string sources = std::filesystem::path(p.wall_path).filename().string() + " with";
+  for (const std::string& c : p.centerlines) sources += " " + std::filesystem::path(c).filename().string();
+  tree->description = "imported from " + sources + " (frame " + f.frame.name + ", unit " + f.units.unit + ")";
+  if (tree->assumptions.empty())
+    tree->assumptions = "wall forces are the trainer's defaults (no published perforation force); radii fitted to the imported wall";
+  auto on_wall = sim::Anatomy::FromMesh(f.wall, tree.value());
+  if (!on_wall) return sim::MakeError(on_wall.error().code, p.wall_path + ": " + on_wall.error().message);
+  auto analytic = sim::Anatomy::Build(tree.value());
+  if (!analytic) return analytic.error();
+  return tree;
+}
+
+void PrintPatientImport(std::ostream& out, const PatientImport& p, const PatientFiles& f, const sim::CurveTreeReport& report,
+                        const sim::VesselTreeDesc& tree) {
+  size_t points = 0, with_radius = 0;
+  double lo = 1e300, hi = 0;
+  for (const auto& c : f.curves) {
+    points += c.points.size();
+    with_radius += c.radius.empty() ? 0 : 1;
+    for (double r : c.radius) lo = std::min(lo, r), hi = std::max(hi, r);
+  }
+  const std::string wall_changes = f.wall_report.Summary();
+  Print(out, "wall %s: %d triangles read, %zu used; %s\n", p.wall_path.c_str(), f.wall_triangles_read, f.wall.triangles.size(),
+        wall_changes.empty() ? "closed, faces out: unchanged" : wall_changes.c_str());
+  Print(out, "centrelines: %zu curves, %zu points", f.curves.size(), points);
+  if (with_radius) Print(out, ", radius %.2f..%.2f mm from the files (%zu curves)", lo * 1e3, hi * 1e3, with_radius);
+  if (with_radius < f.curves.size()) Print(out, ", %zu curves without radii: measured from the wall", f.curves.size() - with_radius);
+  Print(out, "\nunit: %s, %s\n", f.units.unit.c_str(), f.units.how.c_str());
+  Print(out, "frame: %s", f.frame.name.c_str());
+  if (f.units.curves_reframed) Print(out, " (%d curves declared the other of LPS/RAS: converted first)", f.units.curves_reframed);
+  if (f.units.mirrored) Print(out, " (the transform mirrors: the wall's faces were turned)");
+  Print(out, "\ntree: %s\n", report.Summary().c_str());
+  Print(out, "wrote %s: '%s', %zu segments; use it with --anatomy %s\n", p.out.c_str(), tree.name.c_str(), tree.segments.size(),
+        p.out.c_str());
+}
+
+// the new form: a patient's wall and centrelines from the field's tools to an anatomy file
+int ImportPatient(Args& args, Io& io) {
+  PatientImport p;
+  if (!ParsePatientImport(args, p)) return args.Usage();
+  PatientFiles f;
+  if (auto s = ReadPatientFiles(p, f); !s) {
+    Print(io.err, "irsim anatomy import: %s\n", s.error().message.c_str());
+    return 1;
+  }
+  sim::CurveTreeReport report;
+  auto tree = BuildPatientTree(p, f, report);
+  if (!tree) {
+    Print(io.err, "irsim anatomy import: %s\n", tree.error().message.c_str());
+    return 1;
+  }
+  if (auto s = sim::SaveAnatomyFile(tree.value(), p.out); !s) {
+    Print(io.err, "irsim anatomy import: %s\n", s.error().message.c_str());
+    return 1;
+  }
+  PrintPatientImport(io.out, p, f, report, tree.value());
+  return 0;
+}
+
+int Import(Args& args, Io& io) {
+  if (args.HasOption("--wall")) return ImportPatient(args, io);
+  return ImportCheck(args, io);
+}
+
 int Run(Args& args, Io& io) {
   const std::string verb = args.Positional("verb (list, show, export or import)");
   if (args.failed()) return args.Usage();
@@ -171,11 +335,20 @@ extern const Command kAnatomyCommand = {"anatomy", "list, show and export the ve
               "usage: irsim anatomy list\n"
               "       irsim anatomy show NAME[:PRESET]\n"
               "       irsim anatomy export NAME[:PRESET] (--stl FILE | --obj FILE | --json FILE) [--resolution MM]\n"
+              "       irsim anatomy import --wall WALL.stl|.obj|.vtp --centerlines FILE...|DIR [--frame lps|ras|T.json]\n"
+              "            [--units mm|cm|m] [--name NAME] [--names MAP.json] [--access SEGMENT] [--region neuro|coronary]\n"
+              "            [--repair] --out NAME.json\n"
               "       irsim anatomy import MESH.stl|MESH.obj --centreline TREE.json\n\n"
               "NAME is a shipped anatomy (irsim anatomy list) or a path to an anatomy .json file; PRESET applies\n"
               "one of its lesion presets. --stl/--obj write the lumen wall mesh (mm), meshed at --resolution\n"
-              "(grid spacing, default 0.4 mm); --json writes the explicit centreline tree. import checks a\n"
-              "patient lumen mesh (mm) with its centreline tree: closed, outward faces, centreline inside.\n",
+              "(grid spacing, default 0.4 mm); --json writes the explicit centreline tree.\n\n"
+              "import --wall builds an anatomy file from a patient's lumen surface and its centrelines as VMTK or\n"
+              "3D Slicer write them (.vtp, legacy .vtk, Slicer .mrk.json curves, the trainer's anatomy .json; a\n"
+              "folder reads every such file): the frame (lps: +x left, +y posterior, +z cranial; ras; or an\n"
+              "irsim-transform/1 matrix), the unit (given, declared, or inferred from the calibres), the wall\n"
+              "turned out and capped (--repair fixes bad faces), the curves joined into a tree (--names renames,\n"
+              "--access picks the puncture vessel); an implausible result is refused naming the option that\n"
+              "fixes it (docs/import.md). The second form checks a mesh (mm) against a centreline tree.\n",
               Run};
 
 }  // namespace app
