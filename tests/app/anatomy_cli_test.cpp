@@ -162,3 +162,89 @@ TEST(IrsimCli, ImportChecksMeshAndCentreline) {
   EXPECT_NE(off.all().find("('LAD mid').points_mm[0]"), std::string::npos) << off.all();
   EXPECT_NE(off.all().find("outside the lumen mesh"), std::string::npos) << off.all();
 }
+
+// [SECTION] a patient's files from VMTK and 3D Slicer (issue 27) ---------------------------------
+
+#include "files.h"
+#include "shared_data.h"
+
+namespace {
+
+bool Has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+}  // namespace
+
+// VMTK's aorta (open STL, .vtp centreline with MaximumInscribedSphereRadius) imports with the unit
+// inferred; the file it writes is an anatomy every command takes
+TEST(IrsimCliImport, VmtkAortaImportsToAnAnatomyFile) {
+  const std::string dir = simtest::RealDataPath("abdominal_aorta_vmtk");
+  if (dir.empty()) GTEST_SKIP() << "no shared data";
+  simtest::TempFolder tmp("import");
+  const std::string out = tmp.File("aorta.json");
+  const CliRun r = Irsim("anatomy import --wall " + dir + "/aorta-surface-open-ends.stl --centerlines " + dir +
+                         "/aorta-centerline.vtp --out " + out);
+  ASSERT_EQ(r.code, 0) << r.all();
+  for (const char* line : {"11887 triangles read", "3 open ends capped", "centrelines: 2 curves, 409 points, radius 2.78..7.58 mm from the files",
+                           "unit: mm, inferred from the calibres", "frame: lps", "tree: 2 curves -> 2 segments", "1 duplicated trunks merged",
+                           "use it with --anatomy "})
+    EXPECT_TRUE(Has(r.out, line)) << line << "\n" << r.all();
+  const CliRun show = Irsim("anatomy show " + out);
+  EXPECT_EQ(show.code, 0) << show.all();
+  EXPECT_TRUE(Has(show.out, "imported from aorta-surface-open-ends.stl with aorta-centerline.vtp (frame lps, unit mm)")) << show.out;
+  // the same numbers read as cm or m are no patient's: refused naming the unit that fits
+  for (const char* unit : {"cm", "m"}) {
+    const CliRun wrong = Irsim("anatomy import --wall " + dir + "/aorta-surface-open-ends.stl --centerlines " + dir +
+                               "/aorta-centerline.vtp --units " + unit + " --out " + tmp.File("x.json"));
+    EXPECT_EQ(wrong.code, 1) << wrong.all();
+    EXPECT_TRUE(Has(wrong.err, "the vessels' median radius is")) << wrong.all();
+    EXPECT_TRUE(Has(wrong.err, "a patient's are 0.2 to 25 mm; give --units mm")) << wrong.all();
+  }
+  EXPECT_FALSE(std::filesystem::exists(tmp.File("x.json")));
+}
+
+// stEVE's Slicer curves declare LPS but are in a modelling tool's axes: refused with the axis and
+// the option; imported with the transform that maps them
+TEST(IrsimCliImport, StEveNeedsItsTransformAndThenImports) {
+  const std::string dir = simtest::RealDataPath("neuro_arch2cow_stEVE_bench");
+  if (dir.empty()) GTEST_SKIP() << "no shared data";
+  simtest::TempFolder tmp("import");
+  const std::string base = "anatomy import --wall " + dir + "/vessel_architecture_collision.obj --centerlines " + dir + "/centrelines";
+  const CliRun declared = Irsim(base + " --out " + tmp.File("steve.json"));
+  EXPECT_EQ(declared.code, 1) << declared.all();
+  EXPECT_TRUE(Has(declared.err, "'LCCA' (" + dir + "/centrelines/cl_LCCA.mrk.json) runs 212 mm")) << declared.all();
+  EXPECT_TRUE(Has(declared.err, "mostly along the files' -x axis (frame lps)")) << declared.all();
+  EXPECT_TRUE(Has(declared.err, "give --frame TRANSFORM.json whose matrix maps the files' -x to +z")) << declared.all();
+  simtest::WriteFile(tmp.File("steve_frame.json"), R"({"format": "irsim-transform/1", "units": "mm",
+    "matrix": [[0, 1, 0, 0], [0, 0, -1, 0], [-1, 0, 0, 0], [0, 0, 0, 1]]})");
+  const CliRun ok = Irsim(base + " --frame " + tmp.File("steve_frame.json") + " --name steve --out " + tmp.File("steve.json"));
+  ASSERT_EQ(ok.code, 0) << ok.all();
+  for (const char* line : {"3584 triangles read", "faces pointed inward: turned out", "centrelines: 25 curves, 1950 points",
+                           "unit: mm, declared by the centreline files", "tree: 25 curves -> 25 segments"})
+    EXPECT_TRUE(Has(ok.out, line)) << line << "\n" << ok.all();
+  const CliRun show = Irsim("anatomy show " + tmp.File("steve.json"));
+  ASSERT_EQ(show.code, 0) << show.all();
+  for (const char* seg : {"\n  LCCA ", "\n  RCCA ", "\n  LVA ", "\n  RVA "}) EXPECT_TRUE(Has(show.out, seg)) << seg << show.out;
+  // the RAS reading of the same files puts the left carotid on the patient's right
+  const std::string ras = "{\"format\": \"irsim-transform/1\", \"units\": \"mm\", \"matrix\": [[0, -1, 0, 0], [0, 0, 1, 0], [-1, 0, 0, 0], [0, 0, 0, 1]]}";
+  simtest::WriteFile(tmp.File("ras_reading.json"), ras);
+  const CliRun lr = Irsim(base + " --frame " + tmp.File("ras_reading.json") + " --out " + tmp.File("m.json"));
+  EXPECT_EQ(lr.code, 1) << lr.all();
+  EXPECT_TRUE(Has(lr.err, "to the patient's right of 'RCCA'")) << lr.all();
+}
+
+TEST(IrsimCliImport, UsageAndFileRefusals) {
+  for (const char* args : {"anatomy import --wall w.stl --out a.json", "anatomy import --wall w.stl --centerlines c.vtp",
+                           "anatomy import --wall w.stl --centerlines c.vtp --units inch --out a.json",
+                           "anatomy import --wall w.stl --centerlines c.vtp --region heart --out a.json"}) {
+    const CliRun r = Irsim(args);
+    EXPECT_EQ(r.code, 2) << args << ": " << r.all();
+    EXPECT_EQ(Lines(r.all()), 1) << args << ": " << r.all();
+  }
+  simtest::TempFolder tmp("import");
+  const CliRun missing = Irsim("anatomy import --wall " + tmp.File("none.stl") + " --centerlines " + tmp.path() + " --out " + tmp.File("a.json"));
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_TRUE(Has(missing.err, "none.stl: no such file")) << missing.all();
+  const CliRun frame = Irsim("anatomy import --wall w.stl --centerlines c.vtp --frame xyz --out " + tmp.File("a.json"));
+  EXPECT_EQ(frame.code, 1);
+  EXPECT_TRUE(Has(frame.err, "xyz: no such file (a frame is lps, ras or an irsim-transform/1 JSON file)")) << frame.all();
+}
