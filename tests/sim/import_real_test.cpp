@@ -42,4 +42,51 @@ TEST(ImportReal, SteveFromTheRightIliac) {
   EXPECT_EQ(simtest::CheckImportedAnatomy(*imp.anatomy), "");
 }
 
+void PrintTree(const simtest::RealImport& imp) {
+  std::printf("%s\nwall: %s\n", imp.tree_report.Summary().c_str(), imp.wall_report.Summary().c_str());
+  for (const auto& s : imp.tree.segments)
+    std::printf("%-14s parent %-12s joins %-6s region %-8s n %3zu first (%.1f %.1f %.1f) r %.2f last (%.1f %.1f %.1f)\n",
+                s.name.c_str(), s.parent.c_str(), s.joins.c_str(), s.region.c_str(), s.points.size(), s.points[0].p_mm.x,
+                s.points[0].p_mm.y, s.points[0].p_mm.z, s.points[0].radius_mm, s.points.back().p_mm.x, s.points.back().p_mm.y,
+                s.points.back().p_mm.z);
+}
+
+// VMTK's two inlet-to-outlet polylines repeat the trunk: merged into a trunk and one branch; the
+// open STL's inlet and two outlets capped; the radii are VMTK's inscribed spheres of this very
+// surface (median file / wall distance 1.006), so the 10 % check is the file's, barely clipped
+TEST(ImportReal, VmtkAorta) {
+  simtest::RealImport imp = simtest::ImportVmtkAorta();
+  ASSERT_TRUE(imp.error.empty()) << imp.error;
+  PrintTree(imp);
+  const CurveTreeReport& r = imp.tree_report;
+  EXPECT_EQ(imp.wall_report.caps, 3);
+  EXPECT_EQ(r.segments, 2);
+  EXPECT_EQ(r.trunks_merged, 1);
+  EXPECT_EQ(r.radii_from_wall, 0);
+  EXPECT_LE(r.radii_raised, 5);
+  EXPECT_EQ(imp.tree.segments[1].parent, imp.tree.segments[0].name);
+  EXPECT_EQ(simtest::CheckImportedAnatomy(*imp.anatomy), "");
+}
+
+// the phantom's 11 line cells stop a few mm short of each junction and carry no radii: the gaps
+// are bridged inside the wall, siblings stay siblings, the radii are the wall's; no aorta
+TEST(ImportReal, CoronaryPhantom) {
+  simtest::RealImport imp = simtest::ImportCoronaryPhantom();
+  ASSERT_TRUE(imp.error.empty()) << imp.error;
+  PrintTree(imp);
+  const CurveTreeReport& r = imp.tree_report;
+  EXPECT_EQ(imp.wall_report.caps, 7);
+  EXPECT_EQ(r.segments, 11);
+  EXPECT_EQ(r.radii_from_wall, r.points);
+  EXPECT_GE(r.gaps_bridged, 2);
+  // five bifurcations: every parent has two children
+  for (const SegmentDesc& s : imp.tree.segments) {
+    int children = 0;
+    for (const SegmentDesc& c : imp.tree.segments) children += c.parent == s.name;
+    EXPECT_TRUE(children == 0 || children == 2) << s.name << " has " << children;
+    EXPECT_EQ(s.region, "coronary") << s.name;
+  }
+  EXPECT_EQ(simtest::CheckImportedAnatomy(*imp.anatomy), "");
+}
+
 }  // namespace

@@ -258,4 +258,27 @@ TEST(CurveTree, WallMovesStrayPointsAndSetsRadii) {
   }
 }
 
+// the coronary phantom's way: a curve stopping short of the junction (bridged inside the wall),
+// a curve running toward its parent (turned round)
+TEST(CurveTree, GapsBridgedAndCurvesTurnedRound) {
+  const TriMesh wall = StraightTube();
+  CurveTreeOptions opt;
+  opt.wall = &wall;
+  CurveTreeReport rep;
+  auto t = BuildTreeFromCurves({Straight("", {0, 0, 5}, {0, 0, 40}, 0), Straight("", {0, 0, 75}, {0, 0, 44}, 0)}, opt, &rep);
+  ASSERT_TRUE(t.ok()) << t.error().message;
+  EXPECT_EQ(rep.curves_reversed, 1);
+  EXPECT_EQ(rep.gaps_bridged, 1);
+  ASSERT_EQ(t->segments.size(), 2u);
+  EXPECT_EQ(t->segments[1].parent, "trunk");
+  EXPECT_EQ(t->segments[1].points.front().p_mm, (Vec3{0, 0, 40}));  // from the parent's end
+  EXPECT_NEAR(t->segments[1].points[1].p_mm.z, 44, 1e-9);
+  EXPECT_NEAR(t->segments[1].points.back().p_mm.z, 75, 1e-9);
+  // without a wall nothing says the gap is inside a vessel
+  ImportedCurve a = Straight("", {0, 0, 5}, {0, 0, 40}, 2), b = Straight("", {0, 0, 75}, {0, 0, 44}, 2);
+  auto apart = BuildTreeFromCurves({a, b}, CurveTreeOptions{}, nullptr);
+  ASSERT_FALSE(apart.ok());
+  EXPECT_NE(apart.error().message.find("the curves never meet"), std::string::npos) << apart.error().message;
+}
+
 }  // namespace

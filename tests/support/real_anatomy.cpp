@@ -5,7 +5,6 @@
 #include <filesystem>
 
 #include "shared_data.h"
-#include "sim/json_reader.h"
 #include "sim/mesh.h"
 
 namespace simtest {
@@ -19,46 +18,11 @@ const char* kSteve = "neuro_arch2cow_stEVE_bench";
 }
 
 std::vector<sim::ImportedCurve> ReadSteveCurves() {
-  std::vector<sim::ImportedCurve> out;
-  const std::string dir = RealDataPath(std::string(kSteve) + "/centrelines");
-  if (dir.empty() || !std::filesystem::is_directory(dir)) return out;
-  std::vector<std::string> files;
-  for (const auto& e : std::filesystem::directory_iterator(dir)) files.push_back(e.path().string());
-  std::sort(files.begin(), files.end());
-  const sim::NumberSpec any{"coordinate", "mm"};
-  for (const std::string& f : files) {
-    auto r = sim::JsonReader::Load(f);
-    if (!r) continue;
-    sim::JsonNode markups, m, points, measurements;
-    if (!r->Root().Array("markups", markups, sim::Need::Required, 1)) continue;
-    m = markups.At(0);
-    if (!m.Array("controlPoints", points) || !m.Array("measurements", measurements, sim::Need::Optional)) continue;
-    sim::ImportedCurve c;
-    c.source = f;
-    std::string stem = std::filesystem::path(f).filename().string();
-    stem = stem.substr(0, stem.find('.'));
-    c.name = stem.rfind("cl_", 0) == 0 ? stem.substr(3) : stem;
-    for (size_t i = 0; i < points.size(); ++i) {
-      sim::JsonNode pos;
-      Vec3 p;
-      if (!points.At(i).Array("position", pos, sim::Need::Required, 3, 3)) break;
-      for (int k = 0; k < 3; ++k) pos.Number(k, any, p[k]);
-      c.points.push_back(SteveToTrainer(p * sim::kMm));
-    }
-    for (size_t i = 0; measurements.present() && i < measurements.size(); ++i) {
-      std::string name;
-      sim::JsonNode values;
-      measurements.At(i).String("name", name);
-      if (name != "Radius" || !measurements.At(i).Array("controlPointValues", values)) continue;
-      for (size_t k = 0; k < values.size(); ++k) {
-        sim::Real v = 0;
-        values.Number(k, any, v);
-        c.radius.push_back(v * sim::kMm);
-      }
-    }
-    out.push_back(std::move(c));
-  }
-  return out;
+  auto curves = sim::ReadCenterlines(RealDataPath(std::string(kSteve) + "/centrelines"), sim::ImportUnits{});
+  if (!curves) return {};
+  for (sim::ImportedCurve& c : curves.value())
+    for (Vec3& p : c.points) p = SteveToTrainer(p);
+  return curves.value();
 }
 
 sim::TriMesh ReadSteveWall() {
@@ -69,16 +33,18 @@ sim::TriMesh ReadSteveWall() {
   return mesh;
 }
 
-RealImport ImportSteve(const std::string& access) {
+namespace {
+
+// the import's stages on a wall and its curves (already in the trainer frame)
+RealImport Import(sim::Result<sim::TriMesh> mesh, const std::vector<sim::ImportedCurve>& curves,
+                  const sim::CurveTreeOptions& options) {
   RealImport out;
-  auto wall = sim::PrepareWall(ReadSteveWall(), sim::WallOptions{}, &out.wall_report);
+  if (!mesh) return out.error = "wall: " + mesh.error().message, out;
+  auto wall = sim::PrepareWall(std::move(mesh.value()), sim::WallOptions{}, &out.wall_report);
   if (!wall) return out.error = "wall: " + wall.error().message, out;
-  const std::vector<sim::ImportedCurve> curves = ReadSteveCurves();
-  if (curves.empty()) return out.error = "no stEVE curves under " + SharedDataDir(), out;
-  sim::CurveTreeOptions opt;
+  if (curves.empty()) return out.error = "no curves under " + SharedDataDir(), out;
+  sim::CurveTreeOptions opt = options;
   opt.wall = &wall.value();
-  opt.access = access;
-  opt.name = "stEVE arch to Willis";
   auto tree = sim::BuildTreeFromCurves(curves, opt, &out.tree_report);
   if (!tree) return out.error = "tree: " + tree.error().message, out;
   out.tree = tree.value();
@@ -86,6 +52,37 @@ RealImport ImportSteve(const std::string& access) {
   if (!a) return out.error = "anatomy: " + a.error().message, out;
   out.anatomy = a.value();
   return out;
+}
+
+std::vector<sim::ImportedCurve> Curves(const std::string& relative) {
+  auto c = sim::ReadCenterlines(RealDataPath(relative), sim::ImportUnits{});
+  return c ? c.value() : std::vector<sim::ImportedCurve>{};
+}
+
+}  // namespace
+
+RealImport ImportSteve(const std::string& access) {
+  sim::CurveTreeOptions opt;
+  opt.access = access;
+  opt.name = "stEVE arch to Willis";
+  sim::TriMesh wall = ReadSteveWall();
+  if (wall.triangles.empty()) return RealImport{.error = "no stEVE wall under " + SharedDataDir()};
+  return Import(std::move(wall), ReadSteveCurves(), opt);
+}
+
+RealImport ImportVmtkAorta() {
+  sim::CurveTreeOptions opt;
+  opt.name = "VMTK abdominal aorta";
+  return Import(sim::ReadMesh(RealDataPath("abdominal_aorta_vmtk/aorta-surface-open-ends.stl")),
+                Curves("abdominal_aorta_vmtk/aorta-centerline.vtp"), opt);
+}
+
+RealImport ImportCoronaryPhantom() {
+  sim::CurveTreeOptions opt;
+  opt.name = "coronary phantom";
+  opt.branch_region = "coronary";
+  return Import(sim::ReadMesh(RealDataPath("coronary_phantom_xray_angio/coronary_phantom_tri3_coarse.stl")),
+                Curves("coronary_phantom_xray_angio/centerlines.vtk"), opt);
 }
 
 namespace {

@@ -1,6 +1,6 @@
 // The shared real anatomies (../shared/data/real, see shared_data.h) imported for tests and
-// benchmarks. Until the import command's readers land, the stEVE curves are read here from their
-// Slicer .mrk.json files with the repository's JSON reader: a test helper, not a second reader.
+// benchmarks with the import's own stages: ReadMesh and ReadCenterlines, PrepareWall,
+// BuildTreeFromCurves, Anatomy::FromMesh.
 #pragma once
 
 #include <memory>
@@ -16,8 +16,7 @@ namespace simtest {
 /// puts the circle of Willis cranial (+z) and the left carotid on the patient's left (+x).
 sim::Vec3 SteveToTrainer(const sim::Vec3& p);
 
-/// The 25 stEVE Slicer curves (position per control point and the "Radius" measurement, mm ->
-/// m), sorted by file name, in the trainer frame. Names: the file's after "cl_" unless a number.
+/// The 25 stEVE Slicer curves (ReadCenterlines of the folder), in the trainer frame.
 std::vector<sim::ImportedCurve> ReadSteveCurves();
 
 /// The stEVE wall (OBJ) in the trainer frame, as read (faces still inward).
@@ -35,6 +34,14 @@ struct RealImport {
 /// The stEVE arch-to-Willis anatomy: wall prepared (turned out), tree built (access: `access`,
 /// "" for the trunk's proximal end), compiled with Anatomy::FromMesh.
 RealImport ImportSteve(const std::string& access = "");
+
+/// The VMTK abdominal aorta: the open STL wall (capped) and its two-polyline .vtp centreline with
+/// MaximumInscribedSphereRadius, in the file's frame.
+RealImport ImportVmtkAorta();
+
+/// The coronary phantom: the open STL wall (capped) and its legacy .vtk centreline without
+/// radii (measured from the wall), in the scanner's frame; region "coronary".
+RealImport ImportCoronaryPhantom();
 
 /// The checks of an imported anatomy: every centreline point inside the wall, each
 /// branch's first point inside its parent's lumen (and a joining end inside the vessel it joins),

@@ -90,6 +90,8 @@ struct CurveTreeReport {
   int radii_raised = 0;            ///< file radius more than 10 % under the wall distance: set to it
   int radii_from_wall = 0;
   int trunks_merged = 0;
+  int curves_reversed = 0;        ///< curves that ran toward their parent, turned round
+  int gaps_bridged = 0;           ///< curves starting a little beyond their parent, joined by a straight piece inside the wall
   int loops_joined = 0;           ///< segments whose distal end joins another (a circle of Willis)
   std::string access;             ///< the segment whose start is the access
   /// One line for the import's output ("25 curves -> 25 segments; 3 repeated points dropped; ...").
@@ -100,7 +102,11 @@ struct CurveTreeReport {
 Result<std::vector<std::pair<std::string, std::string>>> LoadCurveNames(const std::string& path);
 
 /// Joins curves (already in the trainer's frame) into a vessel tree: curves sharing their start
-/// or starting on or inside another curve become parent and child segments at the junction.
+/// or starting on or inside another curve become parent and child segments at the junction (a
+/// curve ending there is turned round; with a wall, a start up to 8 mm beyond the parent's
+/// centreline is joined by a straight piece when that piece lies inside the wall). The root is
+/// the widest curve whose start lies in no other. Refusals name the curve's file, the point and
+/// the reason (NaN, fewer than 2 distinct points, curves that never meet, points far outside).
 Result<VesselTreeDesc> BuildTreeFromCurves(const std::vector<ImportedCurve>& curves, const CurveTreeOptions& options,
                                            CurveTreeReport* report);
 

@@ -50,6 +50,9 @@ constexpr Real kRadiusTolerance = 0.1;
 // the radius is measured) is off the vessel's middle: moved toward it
 constexpr Real kHugFraction = 0.2;
 constexpr Real kHugMeasured = 0.1e-3;
+// the longest gap between a curve's start and its parent's centreline that is bridged, when the
+// straight piece across it lies inside the wall (unit: m)
+constexpr Real kMaxBridge = 8e-3;
 constexpr Real kInsideMargin = 0.01e-3;  // a point closer to the wall than this counts as outside (unit: m)
 
 struct Line {
@@ -64,6 +67,7 @@ struct Line {
   int order = 0;        // input order, for ties
   bool named = false;
   bool measured = false;  // radii from the wall
+  Real start_arc = 0;     // arc length of a bridge put before the curve's own first point (unit: m)
 };
 
 std::string Mm(const Vec3& p) {
@@ -182,6 +186,13 @@ Result<std::vector<Line>> Clean(const std::vector<ImportedCurve>& curves, bool h
 
 // [SECTION] join -----------------------------------------------------------------------------------
 
+Line Reversed(const Line& l) {
+  Line out = l;
+  std::reverse(out.p.begin(), out.p.end());
+  std::reverse(out.r.begin(), out.r.end());
+  return out;
+}
+
 // where a curve starts on the placed ones: its parent, and how many of its first points run along
 // placed centrelines (a duplicated trunk) and are dropped
 struct Attachment {
@@ -189,6 +200,9 @@ struct Attachment {
   int skip = 0;  // points dropped from the start
   Real depth = 1e300;  // distance / parent radius at the new start
   Real arc = 0;
+  bool reverse = false;  // the curve runs toward its parent: its end is where it starts
+  bool bridge = false;   // it starts a little beyond its parent's wall-bounded lumen: joined by a straight piece
+  Vec3 from;             // the bridge's start on the parent's centreline
 };
 
 // a point lies on the placed centrelines (within kOnFraction of the local radius)
@@ -201,8 +215,7 @@ bool OnPlaced(const std::vector<Line>& lines, const std::vector<char>& placed, c
   return false;
 }
 
-Attachment Attach(const std::vector<Line>& lines, const std::vector<char>& placed, int c, Real fallback_r) {
-  const Line& l = lines[c];
+Attachment AttachInside(const std::vector<Line>& lines, const std::vector<char>& placed, const Line& l, Real fallback_r) {
   Attachment a;
   // the duplicated run: the last point of the leading run that lies on placed centrelines (the
   // curve's own last point is always kept with one before it)
@@ -232,19 +245,75 @@ Attachment Attach(const std::vector<Line>& lines, const std::vector<char>& place
     const Nearest n = NearestOn(lines[i], q);
     const Real r = RadiusOr(n, fallback_r);
     if (n.distance > r) continue;
-    // starting at another branch's start makes it a sibling of that branch, not its child
-    if (lines[i].parent >= 0 && n.arc <= kOnMin && n.distance <= std::max(kOnMin, kOnFraction * r)) continue;
+    // starting at another branch's start (after its bridge) makes it a sibling of that branch,
+    // not its child
+    if (lines[i].parent >= 0 && n.arc <= lines[i].start_arc + kOnMin && n.distance <= std::max(kOnMin, kOnFraction * r))
+      continue;
     const Real depth = n.distance / r;
     if (depth < a.depth - 1e-12) a = Attachment{static_cast<int>(i), k, depth, n.arc};
   }
   return a;
 }
 
+// the straight piece from a placed centreline to the curve's start stays inside the wall: the
+// curve's file left a gap at the junction (the coronary phantom's cells stop short of it)
+Attachment AttachAcrossGap(const std::vector<Line>& lines, const std::vector<char>& placed, const Line& l,
+                           const LumenQuery& wall) {
+  Attachment a;
+  const Vec3 s = l.p.front();
+  Real best = kMaxBridge;
+  for (size_t i = 0; i < lines.size(); ++i) {
+    if (!placed[i]) continue;
+    const Nearest n = NearestOn(lines[i], s);
+    if (n.distance > best) continue;
+    if (lines[i].parent >= 0 && n.arc <= lines[i].start_arc + kOnMin && n.distance <= kOnMin) continue;  // a sibling
+    bool inside = true;
+    const int steps = std::max(2, static_cast<int>(std::ceil(n.distance / 0.2e-3)));
+    for (int k = 0; k <= steps && inside; ++k)
+      inside = wall.Query(n.point + (s - n.point) * (Real(k) / steps), nullptr).distance < 0;
+    if (!inside) continue;
+    best = n.distance;
+    a = Attachment{static_cast<int>(i), 0, 1, n.arc};
+    a.bridge = true;
+    a.from = n.point;
+  }
+  return a;
+}
+
+// mode 0: starting inside a placed curve; 1: ending inside one (turned round); 2, 3: the same
+// across a gap inside the wall. Every curve is tried in one mode before any in the next, so a
+// curve waits for its own parent rather than turning round toward another.
+Attachment Attach(const std::vector<Line>& lines, const std::vector<char>& placed, int c, Real fallback_r,
+                  const LumenQuery* wall, int mode) {
+  const Line l = mode % 2 ? Reversed(lines[c]) : lines[c];
+  Attachment a;
+  if (mode < 2) a = AttachInside(lines, placed, l, fallback_r);
+  else if (wall) a = AttachAcrossGap(lines, placed, l, *wall);
+  a.reverse = mode % 2 == 1;
+  return a;
+}
+
 // the curve the others descend from: the longest whose start lies in no other curve's lumen
 // (except at that curve's own start, which VMTK's curves share)
 int FindRoot(const std::vector<Line>& lines, Real fallback_r) {
+  auto mean_radius = [](const Line& l) {
+    Real len = 0, acc = 0;
+    for (size_t i = 1; i < l.p.size(); ++i) {
+      const Real d = Distance(l.p[i], l.p[i - 1]);
+      len += d;
+      acc += d * 0.5 * (l.r.empty() ? 0 : l.r[i] + l.r[i - 1]);
+    }
+    return len > 0 ? acc / len : 0;
+  };
+  // better: wider (by more than 5 %), else longer
+  auto better = [&](int a, int b) {
+    if (b < 0) return true;
+    const Real ra = mean_radius(lines[a]), rb = mean_radius(lines[b]);
+    if (ra > 1.05 * rb) return true;
+    if (rb > 1.05 * ra) return false;
+    return ArcLength(lines[a].p) > ArcLength(lines[b].p);
+  };
   int best = -1;
-  Real best_len = -1;
   for (size_t c = 0; c < lines.size(); ++c) {
     bool inside = false;
     for (size_t o = 0; o < lines.size() && !inside; ++o) {
@@ -253,14 +322,11 @@ int FindRoot(const std::vector<Line>& lines, Real fallback_r) {
       const Real r = RadiusOr(n, fallback_r);
       inside = n.distance <= r && !(n.arc <= kOnMin && n.distance <= std::max(kOnMin, kOnFraction * r));
     }
-    const Real len = ArcLength(lines[c].p);
-    if (!inside && len > best_len) best = static_cast<int>(c), best_len = len;
+    if (!inside && better(static_cast<int>(c), best)) best = static_cast<int>(c);
   }
   if (best >= 0) return best;
-  for (size_t c = 0; c < lines.size(); ++c) {  // every start inside another: the longest
-    const Real len = ArcLength(lines[c].p);
-    if (len > best_len) best = static_cast<int>(c), best_len = len;
-  }
+  for (size_t c = 0; c < lines.size(); ++c)  // every start inside another
+    if (better(static_cast<int>(c), best)) best = static_cast<int>(c);
   return best;
 }
 
@@ -297,7 +363,7 @@ void SortDepthFirst(std::vector<Line>& lines) {
   lines = std::move(sorted);
 }
 
-Status Join(std::vector<Line>& lines, Real fallback_r, CurveTreeReport& rep) {
+Status Join(std::vector<Line>& lines, Real fallback_r, const LumenQuery* wall, CurveTreeReport& rep) {
   const int n = static_cast<int>(lines.size());
   std::vector<char> placed(n, 0);
   const int root = FindRoot(lines, fallback_r);
@@ -305,11 +371,12 @@ Status Join(std::vector<Line>& lines, Real fallback_r, CurveTreeReport& rep) {
   for (int done = 1; done < n; ++done) {
     int pick = -1;
     Attachment att;
-    for (int c = 0; c < n && pick < 0; ++c) {
-      if (placed[c]) continue;
-      const Attachment a = Attach(lines, placed, c, fallback_r);
-      if (a.parent >= 0) pick = c, att = a;
-    }
+    for (int mode = 0; mode < 4 && pick < 0; ++mode)
+      for (int c = 0; c < n && pick < 0; ++c) {
+        if (placed[c]) continue;
+        const Attachment a = Attach(lines, placed, c, fallback_r, wall, mode);
+        if (a.parent >= 0) pick = c, att = a;
+      }
     if (pick < 0) {
       // name the first curve that meets none of the placed ones, and how far it is
       for (int c = 0; c < n; ++c) {
@@ -328,6 +395,16 @@ Status Join(std::vector<Line>& lines, Real fallback_r, CurveTreeReport& rep) {
       }
     }
     Line& l = lines[pick];
+    if (att.reverse) {
+      l = Reversed(l);
+      ++rep.curves_reversed;
+    }
+    if (att.bridge) {
+      l.start_arc = Distance(att.from, l.p.front());
+      l.p.insert(l.p.begin(), att.from);
+      if (!l.r.empty()) l.r.insert(l.r.begin(), std::max(-wall->Query(att.from, nullptr).distance, 0.1e-3));
+      ++rep.gaps_bridged;
+    }
     if (att.skip > 0) {
       ++rep.trunks_merged;
       l.p.erase(l.p.begin(), l.p.begin() + att.skip);
@@ -407,13 +484,6 @@ Line Piece(const Line& l, const Nearest& at, bool proximal) {
     add(at.point, rat);
     for (size_t i = at.piece + 1; i < l.p.size(); ++i) add(l.p[i], rad(i));
   }
-  return out;
-}
-
-Line Reversed(const Line& l) {
-  Line out = l;
-  std::reverse(out.p.begin(), out.p.end());
-  std::reverse(out.r.begin(), out.r.end());
   return out;
 }
 
@@ -702,6 +772,8 @@ VesselTreeDesc ToDesc(const std::vector<Line>& lines, const CurveTreeOptions& op
 std::string CurveTreeReport::Summary() const {
   std::string s = std::to_string(curves) + " curves -> " + std::to_string(segments) + " segments (" +
                   std::to_string(points) + " points), access at the start of '" + access + "'";
+  if (curves_reversed) s += "; " + std::to_string(curves_reversed) + " curves reversed (they ran toward their parent)";
+  if (gaps_bridged) s += "; " + std::to_string(gaps_bridged) + " gaps at junctions bridged inside the wall";
   if (trunks_merged) s += "; " + std::to_string(trunks_merged) + " duplicated trunks merged";
   if (repeated_points_dropped) s += "; " + std::to_string(repeated_points_dropped) + " repeated points dropped";
   if (points_trimmed)
@@ -752,7 +824,7 @@ Result<VesselTreeDesc> BuildTreeFromCurves(const std::vector<ImportedCurve>& cur
     wall = std::move(lumen.value());
     MeasureMissing(lines, *wall);
   }
-  if (auto s = Join(lines, fallback_r, rep); !s) return s.error();
+  if (auto s = Join(lines, fallback_r, wall.get(), rep); !s) return s.error();
   if (auto s = Name(lines, options); !s) return s.error();
   std::string first_outside;
   if (wall) rep.points_trimmed = TrimTails(lines, *wall, &first_outside);  // before the access turns a distal end into the start
