@@ -28,6 +28,16 @@ gtest_discover_tests(alloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 add_executable(soak_tests soak/soak_test.cpp)
 target_link_libraries(soak_tests PRIVATE irsim_test_support GTest::gtest_main)
 gtest_discover_tests(soak_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1500 LABELS soak)
+# the imported real anatomies (issue 27): one simulated minute each in ctest, ten under the label
+# validation
+add_executable(imported_soak_tests soak/imported_soak_test.cpp)
+target_link_libraries(imported_soak_tests PRIVATE irsim_test_support GTest::gtest_main)
+gtest_discover_tests(imported_soak_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS soak)
+add_executable(imported_soak_validation_tests soak/imported_soak_test.cpp)
+target_compile_definitions(imported_soak_validation_tests PRIVATE IRSIM_SOAK_MINUTES=10)
+target_link_libraries(imported_soak_validation_tests PRIVATE irsim_test_support GTest::gtest_main)
+gtest_discover_tests(imported_soak_validation_tests TEST_PREFIX "validation." DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 3600 LABELS validation)
 
 file(GLOB APP_TESTS CONFIGURE_DEPENDS app/*.cpp curricula/*.cpp)  # curricula/: the validator with the shipped content
 if(APP_TESTS)

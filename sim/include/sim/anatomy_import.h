@@ -94,6 +94,7 @@ struct CurveTreeReport {
   int gaps_bridged = 0;           ///< curves starting a little beyond their parent, joined by a straight piece inside the wall
   int loops_joined = 0;           ///< segments whose distal end joins another (a circle of Willis)
   std::string access;             ///< the segment whose start is the access
+  double access_moved_mm = 0;     ///< the root's start moved this far in from a capped end (unit: mm)
   /// One line for the import's output ("25 curves -> 25 segments; 3 repeated points dropped; ...").
   std::string Summary() const;
 };

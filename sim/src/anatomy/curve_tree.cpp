@@ -714,6 +714,25 @@ Status FitToWall(std::vector<Line>& lines, const LumenQuery& q, const CurveTreeO
   return Ok{};
 }
 
+// the puncture must lie well inside the wall: a devices' proximal node sits there, so a root
+// starting at a capped end (stEVE's iliac, VMTK's inlet) starts instead where the wall is at
+// least 60 % of the vessel's median radius (at most 3 mm) away
+void AccessInside(std::vector<Line>& lines, const LumenQuery& q, CurveTreeReport& rep) {
+  Line& root = lines[0];
+  std::vector<Real> r = root.r;
+  std::nth_element(r.begin(), r.begin() + r.size() / 2, r.end());
+  const Real need = std::min(3e-3, 0.6 * r[r.size() / 2]);
+  size_t k = 0;
+  while (k + 2 < root.p.size() && -q.Query(root.p[k], nullptr).distance < need) ++k;
+  if (k == 0) return;
+  for (Line& l : lines)
+    if (l.parent == 0 && NearestOn(root, l.p.front()).arc < ArcLength({root.p.begin(), root.p.begin() + k + 1}))
+      return;  // a branch starts on the part that would go
+  rep.access_moved_mm = ArcLength({root.p.begin(), root.p.begin() + k + 1}) / kMm;
+  root.p.erase(root.p.begin(), root.p.begin() + k);
+  root.r.erase(root.r.begin(), root.r.begin() + k);
+}
+
 // a distal end lying well inside another vessel (not its parent or its own branch) joins it: the
 // vertebrals meeting in the basilar
 void Loops(std::vector<Line>& lines, CurveTreeReport& rep) {
@@ -772,6 +791,7 @@ VesselTreeDesc ToDesc(const std::vector<Line>& lines, const CurveTreeOptions& op
 std::string CurveTreeReport::Summary() const {
   std::string s = std::to_string(curves) + " curves -> " + std::to_string(segments) + " segments (" +
                   std::to_string(points) + " points), access at the start of '" + access + "'";
+  if (access_moved_mm > 0) s += " (" + Num(access_moved_mm, 1) + " mm in from the wall's end)";
   if (curves_reversed) s += "; " + std::to_string(curves_reversed) + " curves reversed (they ran toward their parent)";
   if (gaps_bridged) s += "; " + std::to_string(gaps_bridged) + " gaps at junctions bridged inside the wall";
   if (trunks_merged) s += "; " + std::to_string(trunks_merged) + " duplicated trunks merged";
@@ -831,6 +851,7 @@ Result<VesselTreeDesc> BuildTreeFromCurves(const std::vector<ImportedCurve>& cur
   if (auto s = FindAccess(lines, options, rep); !s) return s.error();
   if (wall) {
     if (auto s = FitToWall(lines, *wall, options, first_outside, rep); !s) return s.error();
+    AccessInside(lines, *wall, rep);
   }
   Loops(lines, rep);
   VesselTreeDesc tree = ToDesc(lines, options);
