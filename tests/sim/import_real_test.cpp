@@ -77,7 +77,8 @@ TEST(ImportReal, CoronaryPhantom) {
   const CurveTreeReport& r = imp.tree_report;
   EXPECT_EQ(imp.wall_report.caps, 7);
   EXPECT_EQ(r.segments, 11);
-  EXPECT_EQ(r.radii_from_wall, r.points);
+  EXPECT_GE(r.radii_from_wall, r.points);  // every point measured (the first few then dropped: the access moved in)
+  EXPECT_GT(r.access_moved_mm, 0);
   EXPECT_GE(r.gaps_bridged, 2);
   // five bifurcations: every parent has two children
   for (const SegmentDesc& s : imp.tree.segments) {
