@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "anatomy/mesh_lumen_internal.h"
+#include "real_anatomy.h"
 #include "scenarios.h"
 #include "test_meshes.h"
 #include "sim/anatomy.h"
@@ -121,6 +122,51 @@ WireScenario MakePciScenario(Real h) {
   return sc;
 }
 
+// the imported stEVE arch-to-Willis wall (issue 27: 3,584 coarse triangles, faces turned out)
+// with its imported tree: wire paths along every segment longer than 10 mm, 0.05 .. 0.30 mm inside
+// the wall, rolling slowly round the centreline (the mesh's own lumen says where the wall is)
+WireScenario MakeSteveScenario() {
+  WireScenario sc;
+  sc.name = "steve_arch_to_willis";
+  simtest::RealImport imp = simtest::ImportSteve();
+  if (!imp.error.empty()) {
+    std::fprintf(stderr, "stEVE: %s\n", imp.error.c_str());
+    std::abort();
+  }
+  sc.tree = imp.tree;
+  sc.mesh = imp.anatomy->WallMesh();
+  const sim::LumenQuery& lumen = imp.anatomy->lumen();
+  const auto& segs = imp.anatomy->segments();
+  for (int i = 0; i < static_cast<int>(segs.size()); ++i) {
+    if (segs[i].length < 10 * kMm) continue;
+    std::vector<Vec3> path;
+    for (Real s = 1 * kMm; s < segs[i].length - 1 * kMm; s += kStep) {
+      Vec3 t;
+      const Vec3 c = imp.anatomy->PointAt(i, s, &t);
+      const Vec3 u = sim::AnyPerpendicular(t), v = sim::Cross(t, u);
+      const Real roll = 3 * std::sin(s / (20 * kMm));
+      const Vec3 dir = u * std::cos(roll) + v * std::sin(roll);
+      const Real depth = (0.05 + 0.25 * (0.5 + 0.5 * std::sin(s / (3 * kMm)))) * kMm;
+      // march out from the centreline to the wall along dir, then back in by depth
+      Real lo = 0, hi = 30 * kMm;
+      for (int it = 0; it < 40; ++it) {
+        const Real mid = 0.5 * (lo + hi);
+        (lumen.Query(c + dir * mid, nullptr).distance < 0 ? lo : hi) = mid;
+      }
+      const Vec3 p = c + dir * std::max(Real(0), lo - depth);
+      const Real d = lumen.Query(p, nullptr).distance;
+      if (d >= -0.4 * kMm && d <= 0) {
+        path.push_back(p);
+        continue;
+      }
+      if (path.size() >= 40) sc.paths.push_back(path);
+      path.clear();
+    }
+    if (path.size() >= 40) sc.paths.push_back(path);
+  }
+  return sc;
+}
+
 // the points: spread evenly along the paths (node k on path k % paths), all advancing one sample
 // per query and reflecting at the ends of their path (no teleport, so caches stay warm)
 struct Wire {
@@ -161,6 +207,7 @@ const Built& GetScenario(const std::string& name) {
   auto b = std::make_unique<Built>();
   if (name == "curved_tube_r1.5") b->scenario = MakeCurvedTubeScenario();
   if (name == "pci_standard_h400um") b->scenario = MakePciScenario(0.4 * kMm);
+  if (name == "steve_arch_to_willis") b->scenario = MakeSteveScenario();
   const auto t0 = std::chrono::steady_clock::now();
   auto r = sim::MakeMeshLumen(b->scenario.mesh, b->scenario.tree);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -207,6 +254,7 @@ void BM_MeshLumenNearWall(benchmark::State& state, const std::string& scenario) 
 }
 BENCHMARK_CAPTURE(BM_MeshLumenNearWall, curved_tube, std::string("curved_tube_r1.5"))->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_MeshLumenNearWall, pci_standard, std::string("pci_standard_h400um"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_MeshLumenNearWall, steve_arch_to_willis, std::string("steve_arch_to_willis"))->Unit(benchmark::kMicrosecond);
 
 // creation of the query for a coronary tube and for an aorta-sized tube of ~1M triangles
 void BM_MeshLumenCreate(benchmark::State& state) {
