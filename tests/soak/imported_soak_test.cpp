@@ -1,12 +1,13 @@
 // Soak on the imported real anatomies (issue 27): the stEVE arch-to-Willis wall entered from the
 // right iliac and the VMTK aorta from its inlet, random pushes, pulls and twists (up to 50 mm/s
 // and 2 turns/s) of a wire inside a catheter, seeded. Every step must succeed, no state may turn
-// non-finite, no node may leave the lumen by more than 0.1 mm except through a rupture. One
-// simulated minute each in ctest; this file built with IRSIM_SOAK_MINUTES=10 is the validation
-// run (label validation).
+// non-finite, no node may leave the lumen by more than 0.1 mm except through a rupture.
+// IRSIM_SOAK_SECONDS sets the simulated time per anatomy (default 600 s; ctest runs 60 s, and the
+// full 600 under the label validation).
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <vector>
 
 #include "real_anatomy.h"
@@ -14,13 +15,15 @@
 #include "sim/rng.h"
 #include "sim/world.h"
 
-#ifndef IRSIM_SOAK_MINUTES
-#define IRSIM_SOAK_MINUTES 1
-#endif
 
 using namespace sim;
 
 namespace {
+
+double SoakSeconds() {
+  const char* s = std::getenv("IRSIM_SOAK_SECONDS");
+  return s && *s ? std::atof(s) : 600.0;
+}
 
 void Soak(const simtest::RealImport& imp, double seconds, double max_depth) {
   ASSERT_TRUE(imp.error.empty()) << imp.error;
@@ -73,8 +76,8 @@ void Soak(const simtest::RealImport& imp, double seconds, double max_depth) {
   ::testing::Test::RecordProperty("ruptures", std::to_string(ruptures.size()));
 }
 
-TEST(ImportedSoak, SteveFromTheAorticRoot) { Soak(simtest::ImportSteve(), 60.0 * IRSIM_SOAK_MINUTES, 0.4); }
+TEST(ImportedSoak, SteveFromTheAorticRoot) { Soak(simtest::ImportSteve(), SoakSeconds(), 0.4); }
 
-TEST(ImportedSoak, VmtkAortaFromItsInlet) { Soak(simtest::ImportVmtkAorta(), 60.0 * IRSIM_SOAK_MINUTES, 0.12); }
+TEST(ImportedSoak, VmtkAortaFromItsInlet) { Soak(simtest::ImportVmtkAorta(), SoakSeconds(), 0.12); }
 
 }  // namespace
