@@ -6,12 +6,14 @@
 #include <filesystem>
 #include <string>
 
+#include "content.h"
+
 namespace simtest {
 
 /// The shared data folder (".../shared/data"), or "" when there is none.
 inline std::string SharedDataDir() {
   if (const char* env = std::getenv("IRSIM_SHARED_DATA"); env && *env) return env;
-  std::filesystem::path dir = std::filesystem::path(IRSIM_CONTENT_DIR).parent_path();
+  std::filesystem::path dir = std::filesystem::path(ContentDir()).parent_path();
   for (int up = 0; up < 6 && !dir.empty(); ++up, dir = dir.parent_path()) {
     const std::filesystem::path candidate = dir / "shared" / "data";
     if (std::filesystem::is_directory(candidate / "real")) return candidate.string();
