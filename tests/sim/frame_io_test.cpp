@@ -252,6 +252,13 @@ TEST(ImportPlausible, ACarotidRunningCaudallyInTheTreeIsRefused) {
   EXPECT_TRUE(Has(bad.error().message, "--frame TRANSFORM.json")) << bad.error().message;
   std::reverse(tree.segments[0].points.begin(), tree.segments[0].points.end());
   EXPECT_TRUE(sim::CheckCranialDirection(tree, FrameTransform{}));
+  // a builder's name for a branch of RVA, or a part of the ICA that runs across, is not checked
+  for (const char* name : {"RVA.1", "left ICA petrous"}) {
+    tree.segments[0].name = name;
+    std::reverse(tree.segments[0].points.begin(), tree.segments[0].points.end());
+    EXPECT_TRUE(sim::CheckCranialDirection(tree, FrameTransform{})) << name;
+    std::reverse(tree.segments[0].points.begin(), tree.segments[0].points.end());
+  }
 }
 
 // stEVE's curves declare LPS but are in a modelling tool's axes: refused as declared, accepted

@@ -272,16 +272,24 @@ std::vector<std::string> Tokens(const std::string& name) {
 }
 
 // a neck artery that runs along the body's cranial axis for most of its length: the common and
-// internal carotids and the vertebrals, by their usual abbreviations or names
+// internal carotids and the vertebrals, by their usual abbreviations or names. Every word of the
+// name must be one of these ("RVA.1", a builder's name for a branch of RVA, and "left ICA
+// petrous", a part that runs across, are not such a vessel).
 bool RunsCranially(const std::string& name) {
   static const char* kIds[] = {"CCA", "LCCA", "RCCA", "ICA", "LICA", "RICA", "VA", "LVA", "RVA"};
+  static const char* kWords[] = {"LEFT", "RIGHT", "L", "R", "COMMON", "INTERNAL", "CAROTID", "VERTEBRAL", "ARTERY"};
   const auto t = Tokens(name);
-  for (const std::string& w : t)
-    for (const char* id : kIds)
-      if (w == id) return true;
+  bool vessel = false;
+  for (const std::string& w : t) {
+    const bool id = std::any_of(std::begin(kIds), std::end(kIds), [&](const char* k) { return w == k; });
+    const bool word = std::any_of(std::begin(kWords), std::end(kWords), [&](const char* k) { return w == k; });
+    if (!id && !word) return false;
+    vessel = vessel || id || w == "VERTEBRAL";
+  }
+  if (vessel) return true;
   for (size_t i = 0; i + 1 < t.size(); ++i)
     if (t[i] == "COMMON" && t[i + 1] == "CAROTID") return true;
-  return std::find(t.begin(), t.end(), "VERTEBRAL") != t.end();
+  return false;
 }
 
 // "L"/"R" and the vessel without its side ("LCCA" -> L, CCA; "left ICA" -> L, ICA), or side 0
