@@ -232,6 +232,19 @@ TEST(IrsimCliImport, StEveNeedsItsTransformAndThenImports) {
   EXPECT_TRUE(Has(lr.err, "to the patient's right of 'RCCA'")) << lr.all();
 }
 
+// the coronary phantom's legacy .vtk has no radii: measured from the wall; the unit from the extent
+TEST(IrsimCliImport, CoronaryPhantomWithoutRadiiImports) {
+  const std::string dir = simtest::RealDataPath("coronary_phantom_xray_angio");
+  if (dir.empty()) GTEST_SKIP() << "no shared data";
+  simtest::TempFolder tmp("import");
+  const CliRun r = Irsim("anatomy import --wall " + dir + "/coronary_phantom_tri3_coarse.stl --centerlines " + dir +
+                         "/centerlines.vtk --region coronary --out " + tmp.File("coronary.json"));
+  ASSERT_EQ(r.code, 0) << r.all();
+  for (const char* line : {"7 open ends capped", "centrelines: 11 curves, 453 points, 11 curves without radii: measured from the wall",
+                           "unit: mm, inferred from the calibres: no radii, extent 188", "tree: 11 curves -> 11 segments"})
+    EXPECT_TRUE(Has(r.out, line)) << line << "\n" << r.all();
+}
+
 TEST(IrsimCliImport, UsageAndFileRefusals) {
   for (const char* args : {"anatomy import --wall w.stl --out a.json", "anatomy import --wall w.stl --centerlines c.vtp",
                            "anatomy import --wall w.stl --centerlines c.vtp --units inch --out a.json",
