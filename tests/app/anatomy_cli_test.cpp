@@ -200,6 +200,14 @@ TEST(IrsimCliImport, VmtkAortaImportsToAnAnatomyFile) {
     EXPECT_TRUE(Has(wrong.err, "a patient's are 0.2 to 25 mm; give --units mm")) << wrong.all();
   }
   EXPECT_FALSE(std::filesystem::exists(tmp.File("x.json")));
+  // a names map renames the builder's names; --access puts the puncture at that vessel's free end
+  simtest::WriteFile(tmp.File("names.json"), R"({"trunk.1": "left CIA"})");
+  const CliRun named = Irsim("anatomy import --wall " + dir + "/aorta-surface-open-ends.stl --centerlines " + dir +
+                             "/aorta-centerline.vtp --names " + tmp.File("names.json") + " --access \"left CIA\" --out " + tmp.File("n.json"));
+  ASSERT_EQ(named.code, 0) << named.all();
+  EXPECT_TRUE(Has(named.out, "access at the start of 'left CIA'")) << named.out;
+  const CliRun shown = Irsim("anatomy show " + tmp.File("n.json"));
+  EXPECT_TRUE(Has(shown.out, "\n  left CIA ")) << shown.out;
 }
 
 // stEVE's Slicer curves declare LPS but are in a modelling tool's axes: refused with the axis and
