@@ -32,6 +32,14 @@ gtest_discover_tests(soak_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "short."
                      PROPERTIES TIMEOUT 600 LABELS soak ENVIRONMENT IRSIM_SOAK_SECONDS=60)
 gtest_discover_tests(soak_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "full."
                      PROPERTIES TIMEOUT 1500 LABELS "soak;validation")
+# the imported real anatomies (issue 27), the same way: one simulated minute each in ctest, ten
+# under the label validation
+add_executable(imported_soak_tests soak/imported_soak_test.cpp)
+target_link_libraries(imported_soak_tests PRIVATE irsim_test_support GTest::gtest_main)
+gtest_discover_tests(imported_soak_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "short."
+                     PROPERTIES TIMEOUT 600 LABELS soak ENVIRONMENT IRSIM_SOAK_SECONDS=60)
+gtest_discover_tests(imported_soak_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "full."
+                     PROPERTIES TIMEOUT 3600 LABELS "soak;validation")
 
 file(GLOB APP_TESTS CONFIGURE_DEPENDS app/*.cpp curricula/*.cpp)  # curricula/: the validator with the shipped content
 if(APP_TESTS)
