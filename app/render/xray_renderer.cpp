@@ -454,7 +454,7 @@ sim::Result<std::unique_ptr<XrayRenderer>> XrayRenderer::Create() {
   m.MakeBatch(m.devices, true, false);
   m.MakeBatch(m.body, false, false);
   m.MakeBatch(m.blobs, false, false);
-  r->SetPatientPaths(nullptr, nullptr, 0, 0, 0, 0);
+  r->SetPatientPaths(nullptr, nullptr, 0, 0);
   return r;
 }
 
