@@ -66,7 +66,11 @@ RealImport ImportSteve(const std::string& access) {
   opt.access = access;
   opt.name = "stEVE arch to Willis";
   sim::TriMesh wall = ReadSteveWall();
-  if (wall.triangles.empty()) return RealImport{.error = "no stEVE wall under " + SharedDataDir()};
+  if (wall.triangles.empty()) {
+    RealImport none;
+    none.error = "no stEVE wall under " + SharedDataDir();
+    return none;
+  }
   return Import(std::move(wall), ReadSteveCurves(), opt);
 }
 

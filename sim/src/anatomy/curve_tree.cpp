@@ -250,7 +250,12 @@ Attachment AttachInside(const std::vector<Line>& lines, const std::vector<char>&
     if (lines[i].parent >= 0 && n.arc <= lines[i].start_arc + kOnMin && n.distance <= std::max(kOnMin, kOnFraction * r))
       continue;
     const Real depth = n.distance / r;
-    if (depth < a.depth - 1e-12) a = Attachment{static_cast<int>(i), k, depth, n.arc};
+    if (depth < a.depth - 1e-12) {
+      a.parent = static_cast<int>(i);
+      a.skip = k;
+      a.depth = depth;
+      a.arc = n.arc;
+    }
   }
   return a;
 }
@@ -273,7 +278,10 @@ Attachment AttachAcrossGap(const std::vector<Line>& lines, const std::vector<cha
       inside = wall.Query(n.point + (s - n.point) * (Real(k) / steps), nullptr).distance < 0;
     if (!inside) continue;
     best = n.distance;
-    a = Attachment{static_cast<int>(i), 0, 1, n.arc};
+    a.parent = static_cast<int>(i);
+    a.skip = 0;
+    a.depth = 1;
+    a.arc = n.arc;
     a.bridge = true;
     a.from = n.point;
   }

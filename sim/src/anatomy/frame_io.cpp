@@ -274,6 +274,9 @@ std::vector<std::string> Tokens(const std::string& name) {
 // a neck artery that runs along the body's cranial axis for most of its length: the common and
 // internal carotids and the vertebrals, by their usual abbreviations or names
 bool RunsCranially(const std::string& name) {
+  // "RVA.1" is a name the tree builder made for a branch of the RVA (the right subclavian's arm
+  // on stEVE), not the vertebral itself
+  if (name.find('.') != std::string::npos) return false;
   static const char* kIds[] = {"CCA", "LCCA", "RCCA", "ICA", "LICA", "RICA", "VA", "LVA", "RVA"};
   const auto t = Tokens(name);
   for (const std::string& w : t)
