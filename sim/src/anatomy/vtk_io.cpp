@@ -198,7 +198,7 @@ struct Element {
 };
 
 struct XmlDoc {
-  std::vector<Element> elements;  // [0] is the root
+  std::vector<Element> elements;  // the first is the root
   size_t appended = std::string::npos;      // first byte after AppendedData's '_'
   size_t appended_end = std::string::npos;  // its closing tag
   std::string appended_encoding;
