@@ -276,6 +276,9 @@ std::vector<std::string> Tokens(const std::string& name) {
 // name must be one of these ("RVA.1", a builder's name for a branch of RVA, and "left ICA
 // petrous", a part that runs across, are not such a vessel).
 bool RunsCranially(const std::string& name) {
+  // "RVA.1" is a name the tree builder made for a branch of the RVA (the right subclavian's arm
+  // on stEVE), not the vertebral itself
+  if (name.find('.') != std::string::npos) return false;
   static const char* kIds[] = {"CCA", "LCCA", "RCCA", "ICA", "LICA", "RICA", "VA", "LVA", "RVA"};
   static const char* kWords[] = {"LEFT", "RIGHT", "L", "R", "COMMON", "INTERNAL", "CAROTID", "VERTEBRAL", "ARTERY"};
   const auto t = Tokens(name);
