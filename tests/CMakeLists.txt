@@ -31,7 +31,7 @@ target_link_libraries(soak_tests PRIVATE irsim_test_support GTest::gtest_main)
 gtest_discover_tests(soak_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "short."
                      PROPERTIES TIMEOUT 600 LABELS soak ENVIRONMENT IRSIM_SOAK_SECONDS=60)
 gtest_discover_tests(soak_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "full."
-                     PROPERTIES TIMEOUT 1500 LABELS "soak;validation")
+                     PROPERTIES TIMEOUT 1500 LABELS validation)
 # the imported real anatomies (issue 27), the same way: one simulated minute each in ctest, ten
 # under the label validation
 add_executable(imported_soak_tests soak/imported_soak_test.cpp)
@@ -39,7 +39,7 @@ target_link_libraries(imported_soak_tests PRIVATE irsim_test_support GTest::gtes
 gtest_discover_tests(imported_soak_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "short."
                      PROPERTIES TIMEOUT 600 LABELS soak ENVIRONMENT IRSIM_SOAK_SECONDS=60)
 gtest_discover_tests(imported_soak_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "full."
-                     PROPERTIES TIMEOUT 3600 LABELS "soak;validation")
+                     PROPERTIES TIMEOUT 3600 LABELS validation)
 
 file(GLOB APP_TESTS CONFIGURE_DEPENDS app/*.cpp curricula/*.cpp)  # curricula/: the validator with the shipped content
 if(APP_TESTS)

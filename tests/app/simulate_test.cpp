@@ -185,12 +185,14 @@ TEST(SimulatePhysics, MicrowireRolled210TakesTheAca) {
 // takes 195-225 degrees).
 TEST(SimulatePhysics, MicrowireChoiceHoldsForOtherRolls) {
   const std::string medial = ReadFile(Script("microwire_mca_or_aca_medial.txt"));
-  for (const int roll : {60, 270, 225}) {
+  // one other roll in ctest (60 and 225 deg, measured to take the MCA and the ACA too, cost
+  // ~40 s each: docs/limits.md lists them)
+  for (const int roll : {270}) {
     const std::string t = ReplaceOnce(medial, "roll   wire 210 deg", "roll   wire " + std::to_string(roll) + " deg");
     const std::string path = TempPath("microwire_" + std::to_string(roll) + ".txt");
     WriteFile(path, t);
     SCOPED_TRACE("roll " + std::to_string(roll) + " deg");
-    ExpectMicrowireTakes(SimulateFile("neuro_type1_arch", path), roll == 225 ? kAca : kMca);
+    ExpectMicrowireTakes(SimulateFile("neuro_type1_arch", path), kMca);
   }
 }
 

@@ -24,6 +24,12 @@ foreach(src ${BENCH_SOURCES})
 endforeach()
 # the player's benchmark first makes a 10-minute attempt (minutes of CPU; kept in the temporary
 # folder for the next run): not a smoke test
+# the lumen and FCL comparisons mesh every shipped anatomy first (~50 s each): validation only
+foreach(slow lumen_bench_smoke mesh_fcl_bench_smoke)
+  if(TEST ${slow})
+    set_tests_properties(${slow} PROPERTIES LABELS "bench-smoke;validation")
+  endif()
+endforeach()
 if(TEST player_bench_smoke)
   set_tests_properties(player_bench_smoke PROPERTIES LABELS "bench-smoke;validation")
 endif()

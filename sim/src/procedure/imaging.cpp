@@ -102,6 +102,9 @@ Vec3 ProcedureCentre(const Anatomy& anatomy) {
 }
 
 Result<Imaging> Imaging::Create(const ImagingDesc& d) {
+  // the AEC's kerma tables are built on first use: build them here, so no step allocates
+  (void)xray::AecKermaRatio(0.2, 0.2, false);
+  (void)xray::AecKermaRatio(0.2, 0.2, true);
   auto bad = [](const char* field, Real v, const char* want) {
     return MakeError(ErrorCode::InvalidArgument, std::string("ImagingDesc.") + field + " = " + Num(v) + ": must be " + want);
   };

@@ -224,9 +224,10 @@ TEST_F(StoreCli, RunStoresTheScoredAttempt) {
 TEST_F(StoreCli, AKilledRunIsIncompleteAfterwards) {
   MakeSmallDb();
   const std::string ex = std::string(IRSIM_SOURCE_DIR) + "/curricula/exercises/";
-  std::ofstream(dir_ + "/pw") << "tompass12\n";
+  // the admin's practice run of a long exercise (locked for a new trainee, so not tom's)
+  std::ofstream(dir_ + "/pw") << "rootpass1\n";
   const std::string cmd = IRSIM_EXE " run --exercise neuro-microcatheter-mca --script " + ex +
-                          "neuro-microcatheter-mca.expert.txt --db " + db_ + " --as tom < " + dir_ + "/pw > " + dir_ +
+                          "neuro-microcatheter-mca.expert.txt --db " + db_ + " --as root < " + dir_ + "/pw > " + dir_ +
                           "/run.out 2>&1 & echo $! > " + dir_ + "/pid";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   // let it journal a few times (once a second of wall time), then kill -9
