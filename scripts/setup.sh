@@ -29,7 +29,9 @@ irsim_install_packages() {
 # only irsim, what it runs) or, with none, everything (test.sh: the tests and benchmarks too)
 irsim_setup() {
   irsim_install_packages
-  # ccache keeps its default cache (~/.cache/ccache), shared by every clone on the machine
+  # ccache keeps its default cache (~/.cache/ccache), shared by every clone on the machine; paths
+  # under the checkout are hashed relative to it, so a fresh clone elsewhere hits what one built
+  export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$PWD}" CCACHE_NOHASHDIR=1
   local jobs
   jobs=$(nproc 2>/dev/null || echo 2)
   if [[ ! -f build/CMakeCache.txt ]]; then
