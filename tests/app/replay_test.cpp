@@ -31,11 +31,38 @@ class ReplayFile : public ::testing::Test {
     auto entry = app::FindExercise("pci-diagnostic-left");
     ASSERT_TRUE(entry.ok()) << entry.error().message;
     exercise_ = new assess::Exercise(entry.value().exercise);
-    auto run = app::RunExercise(*exercise_, app::CurriculaDir() + "/exercises/pci-diagnostic-left.expert.txt");
-    ASSERT_TRUE(run.ok()) << run.error().message;
-    record_ = new assess::ReplayRecord(run.value().record);
+    const std::string script = app::CurriculaDir() + "/exercises/pci-diagnostic-left.expert.txt";
+    // ctest runs every case in its own process: the expert's run (the costly part) is made once per
+    // build and content, and each case decodes it (a stale or damaged copy is simply made again)
+    const std::string cached = CachedRecordPath(exercise_->source, script);
+    if (auto bytes = sim::ReadContentFile(cached, 1 << 26); bytes.ok()) {
+      if (auto r = assess::DecodeReplay(bytes.value(), cached); r.ok()) record_ = new assess::ReplayRecord(r.value());
+    }
+    if (!record_) {
+      auto run = app::RunExercise(*exercise_, script);
+      ASSERT_TRUE(run.ok()) << run.error().message;
+      record_ = new assess::ReplayRecord(run.value().record);
+      const std::string tmp = cached + "." + std::to_string(getpid());
+      simtest::WriteFile(tmp, assess::EncodeReplay(*record_));
+      std::filesystem::rename(tmp, cached);  // atomic: a parallel case reads a whole file or none
+    }
     path_ = new std::string(Temp("expert.rec"));
     simtest::WriteFile(*path_, assess::EncodeReplay(*record_));
+  }
+  /// The cache's name: this test binary (its size and time) and the exercise and script texts.
+  static std::string CachedRecordPath(const std::string& exercise_file, const std::string& script) {
+    std::error_code ec;
+    const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+    std::string key = exe.string();
+    if (!ec) {
+      key += std::to_string(std::filesystem::file_size(exe, ec));
+      key += std::to_string(std::filesystem::last_write_time(exe, ec).time_since_epoch().count());
+    }
+    for (const std::string& f : {exercise_file, script})
+      if (auto text = sim::ReadContentFile(f); text.ok()) key += text.value();
+    char hex[17];
+    std::snprintf(hex, sizeof hex, "%016zx", std::hash<std::string>{}(key));
+    return (std::filesystem::temp_directory_path() / ("irsim_replay_fixture_" + std::string(hex) + ".rec")).string();
   }
   static void TearDownTestSuite() {
     std::filesystem::remove(*path_);
@@ -136,8 +163,9 @@ TEST_F(ReplayFile, SeekingBackRestoresASnapshot) {
   EXPECT_EQ(s.step(), 30000);
   const uint64_t h30 = s.world().StateHash();
   // the recorded hash at 30 s is this state's
-  for (const auto& h : record_->hashes)
+  for (const auto& h : record_->hashes) {
     if (h.step == 30000) EXPECT_EQ(h.hash, h30);
+  }
   EXPECT_GE(s.snapshots(), 7);
   const int64_t before = s.steps_computed();
   ASSERT_TRUE(s.Seek(12).ok());  // back: from the 10 s snapshot, 2000 steps
