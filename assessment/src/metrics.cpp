@@ -4,7 +4,7 @@
 //
 // Choices, each a plain rule a trainee can be told:
 // - image: selective imaging only. During an injection that started with the injecting tip in one
-//   of the objective's `from` segments, with X-ray on and the C-arm in the view, every target
+//   of the objective's `from` segments, with X-ray on and the C-arm in the view (now and at its start), every target
 //   segment's contrast (at its middle, as a share of the injected concentration, 1/255 steps)
 //   reaches min_peak_pct (until kImageTail after the injection ends, as the bolus runs off): a
 //   root or arch shot reaches a few percent in every branch alike;
@@ -166,6 +166,7 @@ struct MetricsEngine::Impl {
   std::vector<std::vector<int>> from;      // per objective (image): segments the injection must start in
   int inject_segment = -1;                 // the running injection's tip segment at its start
   double inject_start = -1e300;            // when the running (or last) injection started (unit: s)
+  double inject_lao = 0, inject_cra = 0;   // the C-arm when it started (unit: deg)
   double first_therapy = -1;               // first balloon at pressure or stent released, -1: none yet
   double first_stent = -1;                 // first stent deployed, -1: none yet
   double last_injecting = -1e300;          // last time an injection ran (unit: s)
@@ -472,6 +473,8 @@ void MetricsEngine::Feed(const sim::StepOutput& out, std::span<const uint8_t> op
       case sim::EventKind::InjectionStarted:
         m.inject_segment = ev.segment;
         m.inject_start = ev.time;
+        m.inject_lao = out.procedure.lao_deg;
+        m.inject_cra = out.procedure.cra_deg;
         m.AddTimeline(ev.time, "Injection", ev.instrument, ev.segment, ev.value);
         break;
       case sim::EventKind::InjectionRefused: m.AddTimeline(ev.time, "InjectionRefused", ev.instrument, ev.segment, ev.value); break;
@@ -591,10 +594,13 @@ void MetricsEngine::Feed(const sim::StepOutput& out, std::span<const uint8_t> op
       case ObjectiveKind::Image: {
         if (static_cast<int>(opacified.size()) != nseg) break;
         if (!out.procedure.fluoro_on && !out.procedure.cine_on) break;
+        // in the view now and when the injection started: one shot's tail swung into the next view
+        // is not a shot of that view
         const View* v = m.view[i];
-        if (std::fabs(out.procedure.lao_deg - v->lao_deg) > o.tolerance_deg ||
-            std::fabs(out.procedure.cra_deg - v->cra_deg) > o.tolerance_deg)
-          break;
+        auto off_view = [&](double lao, double cra) {
+          return std::fabs(lao - v->lao_deg) > o.tolerance_deg || std::fabs(cra - v->cra_deg) > o.tolerance_deg;
+        };
+        if (off_view(out.procedure.lao_deg, out.procedure.cra_deg) || off_view(m.inject_lao, m.inject_cra)) break;
         if (t - m.last_injecting > kImageTail) break;
         if (!m.from[i].empty() && std::find(m.from[i].begin(), m.from[i].end(), m.inject_segment) == m.from[i].end())
           break;
