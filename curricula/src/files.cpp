@@ -232,7 +232,8 @@ sim::Result<assess::Exercise> ParseExercise(const std::string& text, const std::
   auto fail = [&]() -> sim::Result<assess::Exercise> { return r.error(); };
   if (!root.ExpectObject() ||
       !root.OnlyKeys({"format", "id", "version", "title", "track", "briefing", "anatomy", "preset", "patient", "start",
-                      "route", "devices", "objectives", "limits", "safety", "rubric", "ct"}) ||
+                      "route", "devices", "objectives", "limits", "safety", "rubric", "ct",
+                      "hints"}) ||  // hints: read by helper curric's reader (issue 28); accepted here until it lands
       !root.String("format", format))
     return fail();
   if (format != "irsim-exercise/1") {
