@@ -113,7 +113,11 @@ TEST_F(StoreCli, DemoDatabaseAttemptsAndReports) {
   ASSERT_EQ(demo.code, 0) << demo.err;
   EXPECT_THAT(demo.out, HasSubstr("120 attempts"));
   // issue 28: the shipped curricula and exercises only, and every account's password said
-  EXPECT_THAT(demo.out, HasSubstr("6 shipped exercises in 1 curricula"));
+  // as many as curricula/exercises holds (the tracks grow: issue 28)
+  int shipped = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(IRSIM_SOURCE_DIR) + "/curricula/exercises"))
+    shipped += e.path().extension() == ".json";
+  EXPECT_THAT(demo.out, HasSubstr(std::to_string(shipped) + " shipped exercises in 1 curricula"));
   EXPECT_THAT(demo.out, HasSubstr("has the password 'demo-password'"));
   EXPECT_EQ(Irsim("cohort list --as dr.rossi --db " + db_, "demo-password\n").code, 0);
   EXPECT_EQ(Irsim("cohort list --as director --db " + db_, "demo-password\n").code, 0);
