@@ -122,6 +122,26 @@ void SetLevel(DrrVolume::Level& L, CtVolume ct, const sim::FrameTransform& t) {
   Invert(m, L.to_index);
   const Vec3 sp = L.ct.Spacing();
   L.step = std::min({sp.x, sp.y, sp.z});
+  // the box of the voxels above air (-900 HU: what lies outside adds under 0.1 mm of soft
+  // tissue per metre of path), within the grid just inside its last plane
+  const CtVolume& v = L.ct;
+  int lo[3] = {v.nx, v.ny, v.nz}, hi[3] = {-1, -1, -1};
+  for (int k = 0; k < v.nz; ++k)
+    for (int j = 0; j < v.ny; ++j) {
+      const int16_t* row = &v.hu[(size_t(k) * v.ny + j) * v.nx];
+      for (int i = 0; i < v.nx; ++i)
+        if (row[i] > -900) {
+          lo[0] = std::min(lo[0], i), hi[0] = std::max(hi[0], i);
+          lo[1] = std::min(lo[1], j), hi[1] = std::max(hi[1], j);
+          lo[2] = std::min(lo[2], k), hi[2] = std::max(hi[2], k);
+        }
+    }
+  const int n[3] = {v.nx, v.ny, v.nz};
+  for (int a = 0; a < 3; ++a) {
+    if (hi[a] < 0) lo[a] = 0, hi[a] = 0;  // all air: an empty box
+    L.box[0][a] = float(std::max(0, lo[a] - 1));
+    L.box[1][a] = float(std::min(double(hi[a] + 1), n[a] - 1.001));
+  }
 }
 
 }  // namespace
@@ -183,50 +203,62 @@ bool SamePose(const XrayView& a, const XrayView& b) {
 
 namespace {
 
-// One ray's soft and bone path lengths (unit: m) through a grid of voxels `hu` (int16 or float):
-// clipped to the grid's box in index space (just inside its last plane, so a sample's eight
-// neighbours exist without clamping), sampled every `step` metres, trilinear.
+// One ray's soft and bone path lengths (unit: m) through a grid of voxels `hu` (int16 or float),
+// by Joseph's method (Joseph 1982, IEEE TMI 1:192, eq. 4): one sample per slice across the axis
+// the ray runs most along, bilinear within the slice, each sample weighing the path between two
+// slices (1 / |d_axis| metres). Half the loads and lerps of trilinear samples at the same
+// spacing. The ray is clipped to `box` (index space: the voxels above air, the grid's own edges
+// just inside its last plane so a sample's neighbours exist without clamping); air contributes
+// nothing to either path.
 template <class T>
-inline void MarchRay(const T* hu, int nx, int ny, int nz, double step, const Vec3& o, const Vec3& d, float* soft,
+inline void MarchRay(const T* hu, int nx, int ny, const float box[2][3], const Vec3& o, const Vec3& d, float* soft,
                      float* bone) {
-  const double hi[3] = {nx - 1.001, ny - 1.001, nz - 1.001};
   const double oo[3] = {o.x, o.y, o.z}, dd[3] = {d.x, d.y, d.z};
   double t0 = 0, t1 = 10;  // metres along the ray from the source
   for (int a = 0; a < 3; ++a) {
     if (std::fabs(dd[a]) < 1e-12) {
-      if (oo[a] < 0 || oo[a] > hi[a]) return;
+      if (oo[a] < box[0][a] || oo[a] > box[1][a]) return;
       continue;
     }
-    double ta = -oo[a] / dd[a], tb = (hi[a] - oo[a]) / dd[a];
+    double ta = (box[0][a] - oo[a]) / dd[a], tb = (box[1][a] - oo[a]) / dd[a];
     if (ta > tb) std::swap(ta, tb);
     t0 = std::max(t0, ta);
     t1 = std::min(t1, tb);
   }
   if (t1 <= t0) return;
-  const int n = int((t1 - t0) / step);
-  const size_t sy = size_t(nx), sz = size_t(nx) * ny;
-  const double t = t0 + 0.5 * step;
-  float x = float(oo[0] + dd[0] * t), y = float(oo[1] + dd[1] * t), z = float(oo[2] + dd[2] * t);
-  const float dx = float(dd[0] * step), dy = float(dd[1] * step), dz = float(dd[2] * step);
+  // the axis the ray crosses most slices of, and the two within its slices
+  int a = 0;
+  for (int k = 1; k < 3; ++k)
+    if (std::fabs(dd[k]) > std::fabs(dd[a])) a = k;
+  const int b = (a + 1) % 3, c = (a + 2) % 3;
+  const double ea = oo[a] + dd[a] * t0, eb = oo[a] + dd[a] * t1;
+  int k0 = int(std::ceil(std::min(ea, eb))), k1 = int(std::floor(std::max(ea, eb)));
+  if (k1 < k0) return;
+  const size_t stride[3] = {1, size_t(nx), size_t(nx) * ny};
+  const size_t sa = stride[a], sb = stride[b], sc = stride[c];
+  // per slice: the in-slice coordinates move by d_b / d_a and d_c / d_a
+  const double inv = 1 / dd[a];
+  const double db = dd[b] * inv, dc = dd[c] * inv;
+  // in double: a float sum over a few hundred slices could drift past the box's last plane
+  double x = oo[b] + dd[b] * (k0 - oo[a]) * inv, y = oo[c] + dd[c] * (k0 - oo[a]) * inv;
   constexpr float kInvBone = float(1 / kCorticalHu);
   float acc_soft = 0, acc_bone = 0;
-  for (int s = 0; s < n; ++s, x += dx, y += dy, z += dz) {
-    // float steps may drift a hair outside: int() of a tiny negative is 0 as well
-    const int i = int(x), j = int(y), k = int(z);
-    const float fx = x - i, fy = y - j, fz = z - k;
-    const T* p = hu + size_t(i) + j * sy + k * sz;
-    const float c00 = float(p[0]) + fx * (float(p[1]) - float(p[0]));
-    const float c10 = float(p[sy]) + fx * (float(p[sy + 1]) - float(p[sy]));
-    const float c01 = float(p[sz]) + fx * (float(p[sz + 1]) - float(p[sz]));
-    const float c11 = float(p[sz + sy]) + fx * (float(p[sz + sy + 1]) - float(p[sz + sy]));
-    const float c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
-    const float h = c0 + fz * (c1 - c0);
+  const T* slice = hu + size_t(k0) * sa;
+  for (int k = k0; k <= k1; ++k, x += db, y += dc, slice += sa) {
+    // a hair below 0 stays in: int() of a tiny negative is 0 as well
+    const int i = int(x), j = int(y);
+    const float fx = float(x - i), fy = float(y - j);
+    const T* p = slice + size_t(i) * sb + size_t(j) * sc;
+    const float c0 = float(p[0]) + fx * (float(p[sb]) - float(p[0]));
+    const float c1 = float(p[sc]) + fx * (float(p[sc + sb]) - float(p[sc]));
+    const float h = c0 + fy * (c1 - c0);
     // the two-material split (see the header): soft density below 0 HU, a soft/bone mix above
-    acc_soft += h <= 0 ? std::max(0.0f, 1 + h * 1e-3f) : std::max(0.0f, 1 - h * kInvBone);
-    acc_bone += std::max(0.0f, h) * kInvBone;
+    acc_soft += std::max(0.0f, 1 + std::min(h, 0.0f) * 1e-3f - std::max(h, 0.0f) * kInvBone);
+    acc_bone += std::max(h, 0.0f);
   }
-  *soft = float(acc_soft * step);
-  *bone = float(acc_bone * step);
+  const double per = std::fabs(inv);  // metres between two slices along the ray
+  *soft = float(acc_soft * per);
+  *bone = float(acc_bone * kInvBone * per);
 }
 
 }  // namespace
@@ -249,9 +281,9 @@ bool ComputeDrr(const DrrVolume& volume, const XrayView& view, int width, int he
       const Vec3 dir = ApplyLinear(L.to_index, sim::Normalized(p - f.source));
       const size_t i = size_t(y) * width + x;
       if (!L.hu_float.empty())
-        MarchRay(L.hu_float.data(), L.ct.nx, L.ct.ny, L.ct.nz, L.step, src, dir, &out.soft[i], &out.bone[i]);
+        MarchRay(L.hu_float.data(), L.ct.nx, L.ct.ny, L.box, src, dir, &out.soft[i], &out.bone[i]);
       else
-        MarchRay(L.ct.hu.data(), L.ct.nx, L.ct.ny, L.ct.nz, L.step, src, dir, &out.soft[i], &out.bone[i]);
+        MarchRay(L.ct.hu.data(), L.ct.nx, L.ct.ny, L.box, src, dir, &out.soft[i], &out.bone[i]);
     }
   }
   return true;

@@ -1,6 +1,7 @@
 // The patient from a CT: a digitally reconstructed radiograph (DRR) for the C-arm's projection.
 // Each detector pixel's ray (the same source-to-pixel ray the vessels' impostors use,
-// render/xray_renderer.h) is marched through the CT with trilinear samples; each sample's HU is
+// render/xray_renderer.h) is marched through the CT by Joseph's method (a bilinear sample per
+// slice); each sample's HU is
 // split into two basis materials, soft-tissue-equivalent and bone-equivalent path length (unit:
 // m), so a detector with energy bins can weigh them per bin (L = mu_soft(E) L_soft + mu_bone(E)
 // L_bone); today's single 60 keV detector uses kDrrMuSoft / kDrrMuBone.
@@ -59,7 +60,8 @@ class DrrVolume {
   struct Level {
     CtVolume ct;                 ///< hu after the iodine option
     double to_index[3][4] = {};  ///< trainer point (m) -> voxel index
-    double step = 0;             ///< ray step (unit: m): the smallest voxel edge
+    double step = 0;             ///< the smallest voxel edge (unit: m)
+    float box[2][3] = {};        ///< index-space box of the voxels above air (rays are clipped to it)
     std::vector<float> hu_float; ///< the same HU as floats (the coarse level only), or empty
   };
   const Level& level(bool coarse) const { return coarse ? half_ : full_; }

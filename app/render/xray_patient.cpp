@@ -26,6 +26,21 @@ struct Jitter {
 
 // [SECTION] bone primitives ----------------------------------------------------------------------
 
+// every primitive names its material (sim/xray_beam.h): soft tissue for the body, its fat, air
+// (as missing tissue) and blood; cortical bone, at its mu's share of the cortex's excess, for
+// cortex, marrow, cartilage and teeth
+XrayEllipsoid Soft(XrayEllipsoid e) {
+  e.material = Mat(Material::SoftTissue);
+  return e;
+}
+XrayEllipsoid Bone(XrayEllipsoid e) {
+  e.material = Mat(Material::CorticalBone);
+  return e;
+}
+void Tag(std::vector<XrayTube>& tubes, size_t first, Material m) {
+  for (size_t i = first; i < tubes.size(); ++i) tubes[i].material = Mat(m);
+}
+
 // a bone along a polyline: a cortical annulus `shell` thick round a marrow (cancellous) core,
 // radius r[i] per piece (mitred, so a curved bone is one continuous tube)
 void AddBone(const std::vector<Vec3>& p, const std::vector<double>& r, double shell, XrayAnatomy& xa,
@@ -39,8 +54,10 @@ void AddBone(const std::vector<Vec3>& p, const std::vector<double>& r, double sh
     ri[i] = float(std::max(0.0, ri_i - shell));
     core[i] = ri[i];
   }
+  const size_t first = xa.bone_tubes.size();
   AddPolyline(p, ro, ri, mc, xa.bone_tubes);
   if (marrow != 0) AddPolyline(p, core, zero, mm_, xa.bone_tubes);
+  Tag(xa.bone_tubes, first, Material::CorticalBone);
 }
 
 void AddBone(const std::vector<Vec3>& p, double r, double shell, XrayAnatomy& xa, float cortical = mu::kCorticalExcess,
@@ -162,19 +179,19 @@ void AddTrunk(const PatientLayout& L, Jitter& j, XrayAnatomy& xa) {
   // trunk: soft tissue from the pelvis to the shoulders, an elliptic cylinder by habitus, its
   // outer shell the subcutaneous fat (~6 % less attenuating than muscle at 60 keV, GK)
   const Vec3 c{0, kTrunkY, (trunk_lo + z_shoulder) / 2};
-  xa.body.push_back(Ellipsoid(c, {hb.half_width, hb.half_depth, (z_shoulder - trunk_lo) / 2}, mu::kSoftTissue));
+  xa.body.push_back(Soft(Ellipsoid(c, {hb.half_width, hb.half_depth, (z_shoulder - trunk_lo) / 2}, mu::kSoftTissue)));
   const double fat = 12 * mm * hb.fat;
-  xa.body.push_back(Ellipsoid(c, {hb.half_width, hb.half_depth, (z_shoulder - trunk_lo) / 2}, -0.06f * mu::kSoftTissue,
-                              float(1 - fat / hb.half_depth)));
+  xa.body.push_back(Soft(Ellipsoid(c, {hb.half_width, hb.half_depth, (z_shoulder - trunk_lo) / 2}, -0.06f * mu::kSoftTissue,
+                              float(1 - fat / hb.half_depth))));
   // paravertebral muscles either side of the spine (erector spinae): a broad denser band
   for (int side : {-1, 1})
-    xa.body.push_back(Ellipsoid({side * 45 * mm, 105 * mm, (trunk_lo + z_shoulder) / 2}, {40 * mm, 30 * mm, 280 * mm},
-                                0.2f * mu::kSoftTissue));
+    xa.body.push_back(Soft(Ellipsoid({side * 45 * mm, 105 * mm, (trunk_lo + z_shoulder) / 2}, {40 * mm, 30 * mm, 280 * mm},
+                                0.2f * mu::kSoftTissue)));
   // soft tissue that is not uniform: a few faint seeded lumps (fat and muscle differ by ~10 %)
   for (int k = 0; k < 16; ++k) {
     const Vec3 p{(2 * j.Next() - 1) * 110 * mm, (2 * j.Next() - 1) * 60 * mm, trunk_lo + j.Next() * (z_shoulder - trunk_lo)};
     const double r = (40 + 40 * j.Next()) * mm;
-    xa.body.push_back(Ellipsoid(p, {r, r * 0.8, r * 1.3}, float((2 * j.Next() - 1) * 0.04 * mu::kSoftTissue)));
+    xa.body.push_back(Soft(Ellipsoid(p, {r, r * 0.8, r * 1.3}, float((2 * j.Next() - 1) * 0.04 * mu::kSoftTissue))));
   }
 }
 
@@ -195,7 +212,9 @@ void AddLungMarkings(const Vec3& hilum, int side, Jitter& j, XrayAnatomy& xa) {
       ri.push_back(0);
       m.push_back(blood);
     }
+    const size_t first = xa.bone_tubes.size();
     AddPolyline(pts, r, ri, m, xa.bone_tubes);
+    Tag(xa.bone_tubes, first, Material::SoftTissue);
   }
 }
 
@@ -209,7 +228,7 @@ void AddLungsAndHeart(const PatientLayout& L, Jitter& j, XrayAnatomy& xa) {
     const double dome = side < 0 ? 0 : -15 * mm;  // right (x < 0) hemidiaphragm higher
     const Vec3 c{side * j.Around(84, 0.04) * mm * w, 28 * mm, heart.z + 45 * mm + dome};
     const Vec3 semi{j.Around(60, 0.05) * mm * w, 85 * mm, j.Around(145, 0.04) * mm};
-    xa.body.push_back(Ellipsoid(c, semi, mu::kAirInLung));
+    xa.body.push_back(Soft(Ellipsoid(c, semi, mu::kAirInLung)));
     AddLungMarkings(Vec3{side * 45 * mm, 20 * mm, heart.z + 50 * mm}, side, j, xa);
   }
   // heart: tissue where the lungs' air took it, the ventricles tilted down and to the left and
@@ -219,8 +238,8 @@ void AddLungsAndHeart(const PatientLayout& L, Jitter& j, XrayAnatomy& xa) {
     const double rx = j.Around(part == 0 ? 62 : 42, 0.06) * mm, ry = (part == 0 ? 60 : 40) * mm,
                  rz = j.Around(part == 0 ? 52 : 38, 0.06) * mm;
     const double a = (part == 0 ? 35 : 10) * deg;
-    AddSoft(Oriented(c, Vec3{std::cos(a), 0, -std::sin(a)} * rx, Vec3{0, 1, 0} * ry, Vec3{std::sin(a), 0, std::cos(a)} * rz,
-                     -mu::kAirInLung * (part == 0 ? 1.0f : 0.8f)),
+    AddSoft(Soft(Oriented(c, Vec3{std::cos(a), 0, -std::sin(a)} * rx, Vec3{0, 1, 0} * ry, Vec3{std::sin(a), 0, std::cos(a)} * rz,
+                     -mu::kAirInLung * (part == 0 ? 1.0f : 0.8f))),
             xa.body);
   }
 }
@@ -236,8 +255,11 @@ void AddVertebra(int k, double z, const PatientLayout& L, Jitter& j, XrayAnatomy
   const Vec3 c = SpineAt(z, L.z_arch);
   const Vec3 up{0, 0, 1};
   AddBone({c, c + up * h}, r, 1.0 * mm, xa);
-  for (double e : {0.0, h - 1.2 * mm})  // endplates
+  for (double e : {0.0, h - 1.2 * mm}) {  // endplates
+    const size_t first = xa.bone_tubes.size();
     AddPolyline({c + up * e, c + up * (e + 1.2 * mm)}, {float(r - 0.5 * mm)}, {0}, {mu::kCorticalExcess * 0.8f}, xa.bone_tubes);
+    Tag(xa.bone_tubes, first, Material::CorticalBone);
+  }
   const Vec3 mid = c + up * (0.6 * h);
   const double pr = 0.25 * (v.pw + v.ph) * mm, pl = v.pl * mm;
   const double canal = (k < kT1 ? 14 : k < kL1 ? 16 : 18) * mm;  // canal depth, body to lamina
@@ -316,8 +338,10 @@ void AddRib(int n, int side, const PatientLayout& L, Jitter& j, XrayAnatomy& xa)
   // excess where partly calcified (GK)
   const Vec3 a = pts.back();
   const Vec3 sternum{side * (n <= 7 ? 14 : 40 + 12 * (n - 8)) * mm, yc - ay * 0.98, a.z + (n <= 7 ? -4 + 1.5 * n : 25) * mm};
+  const size_t first = xa.bone_tubes.size();
   AddPolyline({a, (a + sternum) * 0.5 + Vec3{0, -4 * mm, 0}, sternum}, {float(5 * mm), float(5 * mm)}, {0, 0},
               {0.3f * mu::kCancellousExcess, 0.3f * mu::kCancellousExcess}, xa.bone_tubes);
+  Tag(xa.bone_tubes, first, Material::CorticalBone);
 }
 
 void AddShoulderGirdle(const PatientLayout& L, Jitter& j, XrayAnatomy& xa) {
@@ -332,14 +356,14 @@ void AddShoulderGirdle(const PatientLayout& L, Jitter& j, XrayAnatomy& xa) {
     // border and spine as thicker bars, the glenoid and the humeral head at the shoulder
     const Vec3 sc{side * 95 * mm * w, 95 * mm, zs - 75 * mm};
     const double tilt = side * 30 * deg;
-    xa.body.push_back(Oriented(sc, Vec3{std::cos(tilt), std::sin(tilt), 0} * (50 * mm), Vec3{-std::sin(tilt), std::cos(tilt), 0} * (6 * mm),
-                               Vec3{0, 0, j.Around(75, 0.05) * mm}, 0.35f * mu::kCorticalExcess));
+    xa.body.push_back(Bone(Oriented(sc, Vec3{std::cos(tilt), std::sin(tilt), 0} * (50 * mm), Vec3{-std::sin(tilt), std::cos(tilt), 0} * (6 * mm),
+                               Vec3{0, 0, j.Around(75, 0.05) * mm}, 0.35f * mu::kCorticalExcess)));
     AddBone({sc + Vec3{side * 45 * mm * w, -25 * mm, 60 * mm}, sc + Vec3{side * 20 * mm, 0, -20 * mm}, sc + Vec3{-side * 5 * mm, 8 * mm, -75 * mm}},
             5 * mm, 1.5 * mm, xa);
     AddBone({sc + Vec3{-side * 45 * mm, 12 * mm, 45 * mm}, sc + Vec3{side * 55 * mm * w, -5 * mm, 60 * mm}}, 5 * mm, 1.5 * mm, xa);
     const Vec3 hum{side * 165 * mm * w, 5 * mm, zs - 5 * mm};
-    xa.body.push_back(Ellipsoid(hum, {24 * mm, 24 * mm, 25 * mm}, mu::kCorticalExcess, 0.9f));
-    xa.body.push_back(Ellipsoid(hum, {22 * mm, 22 * mm, 23 * mm}, mu::kCancellousExcess));
+    xa.body.push_back(Bone(Ellipsoid(hum, {24 * mm, 24 * mm, 25 * mm}, mu::kCorticalExcess, 0.9f)));
+    xa.body.push_back(Bone(Ellipsoid(hum, {22 * mm, 22 * mm, 23 * mm}, mu::kCancellousExcess)));
     // (the arms' shafts are left out: raised or beside the table, out of a cardiac field)
   }
 }
@@ -363,15 +387,15 @@ void AddSkull(const Vec3& c, Jitter& j, XrayAnatomy& xa) {
   const Vec3 s{j.Around(72, 0.03) * mm, j.Around(92, 0.03) * mm, 86 * mm};
   const double k1 = 1 - 2.0 * mm / s.x, k2 = 1 - 5.0 * mm / s.x, k3 = 1 - 7.0 * mm / s.x;
   const Vec3 cv = c + Vec3{0, 0, 8 * mm};  // the vault; the face hangs below its front
-  xa.body.push_back(Ellipsoid(cv, s, mu::kCorticalExcess, float(k1)));
-  xa.body.push_back(Ellipsoid(cv, s * k1, mu::kCancellousExcess, float(k2 / k1)));
-  xa.body.push_back(Ellipsoid(cv, s * k2, mu::kCorticalExcess, float(k3 / k2)));
+  xa.body.push_back(Bone(Ellipsoid(cv, s, mu::kCorticalExcess, float(k1))));
+  xa.body.push_back(Bone(Ellipsoid(cv, s * k1, mu::kCancellousExcess, float(k2 / k1))));
+  xa.body.push_back(Bone(Ellipsoid(cv, s * k2, mu::kCorticalExcess, float(k3 / k2))));
   // the petrous ridges: dense pyramids from the mastoids forward and inward to the clivus
   for (int side : {-1, 1}) {
     const double a = side * 45 * deg;
     const Vec3 p = c + Vec3{side * 32 * mm, 12 * mm, -38 * mm};
-    xa.body.push_back(Oriented(p, Vec3{std::cos(a), -std::sin(a), 0} * (28 * mm), Vec3{std::sin(a), std::cos(a), 0} * (6.5 * mm),
-                               Vec3{0.15, 0, 1} * (8 * mm), mu::kCorticalExcess));
+    xa.body.push_back(Bone(Oriented(p, Vec3{std::cos(a), -std::sin(a), 0} * (28 * mm), Vec3{std::sin(a), std::cos(a), 0} * (6.5 * mm),
+                               Vec3{0.15, 0, 1} * (8 * mm), mu::kCorticalExcess)));
     // the greater sphenoid wing: the oblique line across the orbit in AP
     AddBone({c + Vec3{side * 20 * mm, -40 * mm, -30 * mm}, c + Vec3{side * 50 * mm, -25 * mm, -5 * mm}}, 3 * mm, 1.5 * mm, xa);
     // the orbit's rim: a ring ~38 x 35 mm at the front of the face
@@ -383,16 +407,16 @@ void AddSkull(const Vec3& c, Jitter& j, XrayAnatomy& xa) {
     }
     AddBone(rim, 3.5 * mm, 1.5 * mm, xa);
     // the orbit (fat, lighter than the brain) and the maxillary sinus below it (air)
-    xa.body.push_back(Ellipsoid(oc + Vec3{0, 20 * mm, 0}, {16 * mm, 22 * mm, 15 * mm}, -0.1f * mu::kSoftTissue));
-    xa.body.push_back(Ellipsoid(oc + Vec3{-side * 2 * mm, 18 * mm, -32 * mm}, {14 * mm, 17 * mm, 15 * mm}, -mu::kSoftTissue));
+    xa.body.push_back(Soft(Ellipsoid(oc + Vec3{0, 20 * mm, 0}, {16 * mm, 22 * mm, 15 * mm}, -0.1f * mu::kSoftTissue)));
+    xa.body.push_back(Soft(Ellipsoid(oc + Vec3{-side * 2 * mm, 18 * mm, -32 * mm}, {14 * mm, 17 * mm, 15 * mm}, -mu::kSoftTissue)));
   }
-  xa.body.push_back(Ellipsoid(c + Vec3{0, -88 * mm, 10 * mm}, {14 * mm, 8 * mm, 10 * mm}, -mu::kSoftTissue));  // frontal sinus
-  xa.body.push_back(Ellipsoid(c + Vec3{0, -60 * mm, -30 * mm}, {11 * mm, 20 * mm, 13 * mm}, -0.6f * mu::kSoftTissue));  // ethmoid cells
-  xa.body.push_back(Ellipsoid(c + Vec3{0, -20 * mm, -40 * mm}, {12 * mm, 11 * mm, 10 * mm}, -mu::kSoftTissue));  // sphenoid sinus
-  xa.body.push_back(Ellipsoid(c + Vec3{0, -75 * mm, -60 * mm}, {9 * mm, 22 * mm, 18 * mm}, -0.7f * mu::kSoftTissue));  // nasal cavity
+  xa.body.push_back(Soft(Ellipsoid(c + Vec3{0, -88 * mm, 10 * mm}, {14 * mm, 8 * mm, 10 * mm}, -mu::kSoftTissue)));  // frontal sinus
+  xa.body.push_back(Soft(Ellipsoid(c + Vec3{0, -60 * mm, -30 * mm}, {11 * mm, 20 * mm, 13 * mm}, -0.6f * mu::kSoftTissue)));  // ethmoid cells
+  xa.body.push_back(Soft(Ellipsoid(c + Vec3{0, -20 * mm, -40 * mm}, {12 * mm, 11 * mm, 10 * mm}, -mu::kSoftTissue)));  // sphenoid sinus
+  xa.body.push_back(Soft(Ellipsoid(c + Vec3{0, -75 * mm, -60 * mm}, {9 * mm, 22 * mm, 18 * mm}, -0.7f * mu::kSoftTissue)));  // nasal cavity
   // the clivus from the dorsum sellae down to the foramen magnum; the hard palate (a plate)
   AddBone({c + Vec3{0, -10 * mm, -30 * mm}, c + Vec3{0, 15 * mm, -62 * mm}}, 7 * mm, 2 * mm, xa);
-  xa.body.push_back(Ellipsoid(c + Vec3{0, -75 * mm, -75 * mm}, {18 * mm, 25 * mm, 3 * mm}, mu::kCorticalExcess * 0.8f));
+  xa.body.push_back(Bone(Ellipsoid(c + Vec3{0, -75 * mm, -75 * mm}, {18 * mm, 25 * mm, 3 * mm}, mu::kCorticalExcess * 0.8f)));
 }
 
 // the mandible (a U of cortical bone round marrow, up its rami to the condyles before the ears)
@@ -426,9 +450,9 @@ void AddJawAndTeeth(const Vec3& c, Jitter& j, XrayAnatomy& xa) {
       const double cw = (molar ? 5.0 : 3.5) * mm;
       // the crown: an enamel cap ~1.5 mm thick over dentin (about cortical bone); the root below
       const Vec3 crown = p + Vec3{0, 0, dir * 4 * mm}, semi{j.Around(cw, 0.08), cw, 4.5 * mm};
-      xa.body.push_back(Ellipsoid(crown, semi, mu::kEnamelExcess - mu::kCorticalExcess, float(1 - 1.5 * mm / cw)));
-      xa.body.push_back(Ellipsoid(crown, semi, mu::kCorticalExcess));
-      xa.body.push_back(Ellipsoid(p + Vec3{0, 0, dir * 14 * mm}, {cw * 0.55, cw * 0.55, 7.5 * mm}, mu::kCorticalExcess * 0.8f));
+      xa.body.push_back(Bone(Ellipsoid(crown, semi, mu::kEnamelExcess - mu::kCorticalExcess, float(1 - 1.5 * mm / cw))));
+      xa.body.push_back(Bone(Ellipsoid(crown, semi, mu::kCorticalExcess)));
+      xa.body.push_back(Bone(Ellipsoid(p + Vec3{0, 0, dir * 14 * mm}, {cw * 0.55, cw * 0.55, 7.5 * mm}, mu::kCorticalExcess * 0.8f)));
     }
   }
 }
@@ -439,10 +463,10 @@ void AddHead(const PatientLayout& L, Jitter& j, XrayAnatomy& xa) {
   const double zn = L.z_arch + 60 * mm, zh = L.z_arch + 280 * mm;
   // (where the neck runs into the head their lens-shaped overlap is taken out once, or it would
   // count its tissue twice)
-  xa.body.push_back(Ellipsoid({0, 10 * mm, zn + 80 * mm}, {58 * mm, 62 * mm, 95 * mm}, mu::kSoftTissue));
-  xa.body.push_back(Ellipsoid({0, 5 * mm, zn + 152 * mm}, {40 * mm, 45 * mm, 24 * mm}, -mu::kSoftTissue));
-  xa.body.push_back(Ellipsoid({0, -5 * mm, zh}, {78 * mm, 98 * mm, 92 * mm}, mu::kSoftTissue));
-  xa.body.push_back(Ellipsoid({0, -65 * mm, zh - 108 * mm}, {48 * mm, 40 * mm, 28 * mm}, mu::kSoftTissue));  // chin and floor of mouth
+  xa.body.push_back(Soft(Ellipsoid({0, 10 * mm, zn + 80 * mm}, {58 * mm, 62 * mm, 95 * mm}, mu::kSoftTissue)));
+  xa.body.push_back(Soft(Ellipsoid({0, 5 * mm, zn + 152 * mm}, {40 * mm, 45 * mm, 24 * mm}, -mu::kSoftTissue)));
+  xa.body.push_back(Soft(Ellipsoid({0, -5 * mm, zh}, {78 * mm, 98 * mm, 92 * mm}, mu::kSoftTissue)));
+  xa.body.push_back(Soft(Ellipsoid({0, -65 * mm, zh - 108 * mm}, {48 * mm, 40 * mm, 28 * mm}, mu::kSoftTissue)));  // chin and floor of mouth
   const Vec3 c{0, -5 * mm, zh};
   AddSkull(c, j, xa);
   AddJawAndTeeth(c, j, xa);

@@ -1,8 +1,8 @@
 #include "render/xray_renderer.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
+#include <ctime>
 #include <cstddef>
 
 #include "render/gl_api.h"
@@ -67,6 +67,13 @@ uint32_t Hash(uint32_t x) {
   return x;
 }
 
+// the process' CPU time, all threads (llvmpipe's rasteriser threads do the drawing)
+double ProcessCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
 bool SameFrame(const XrayView& a, const XrayView& b) {
   const sim::CarmFrame &f = a.frame, &g = b.frame;
   return a.width == b.width && a.height == b.height && f.source == g.source && f.u == g.u && f.v == g.v &&
@@ -76,10 +83,10 @@ bool SameFrame(const XrayView& a, const XrayView& b) {
 }  // namespace
 
 struct XrayRenderer::Impl {
-  GLuint tube_prog = 0, ell_prog = 0, detect_prog = 0, display_prog = 0, dsa_prog = 0;
+  GLuint tube_prog = 0, ell_prog = 0, transmit_prog = 0, detect_prog = 0, display_prog = 0, dsa_prog = 0;
   GLuint cube = 0, empty_vao = 0;
   Batch vessels, bone, body, devices, blobs;
-  gl::Target bg, line, iod, log, mask, road, grey;
+  gl::Target bg, trans, line, iod, log, hist, mask, road, grey;
   sim::xray::Beam beam = sim::xray::MakeBeam(sim::xray::Aec(0.2, false));
   std::vector<float> bg_sample;  // the background's (soft, bone) paths at every 7th pixel
   sim::xray::Technique window_tech{};
@@ -91,6 +98,11 @@ struct XrayRenderer::Impl {
   std::vector<float> paths_rg;  // its pixels, for the automatic window
   int out_w = 0, out_h = 0;  // the picture's size
   XrayView bg_view;
+  XrayView line_view;  // the last exposure's readout view (the roadmap redraws its iodine)
+  bool has_history = false;  // `log` holds the last filtered fluoroscopy pulse of this pose and technique
+  sim::xray::Technique history_tech{};
+  bool trans_valid = false;  // the patient's transmission (trans) for bg_view, the beam and the collimation
+  double trans_coll_x = 0, trans_coll_y = 0;
   bool bg_valid = false, anatomy_set = false, has_mask = false, has_road = false;
   Vec3 origin;
   double auto_level = 4, auto_window = 4, level = 0, window = 0;
@@ -98,7 +110,7 @@ struct XrayRenderer::Impl {
   XrayStageTimes times;
 
   ~Impl() {
-    for (gl::Target* t : {&bg, &line, &iod, &log, &mask, &road, &grey}) t->Release();
+    for (gl::Target* t : {&bg, &trans, &line, &iod, &log, &hist, &mask, &road, &grey}) t->Release();
     for (Batch* b : {&vessels, &bone, &body, &devices, &blobs}) {
       if (b->vao) gl::DeleteVertexArrays(1, &b->vao);
       GLuint bufs[2] = {b->inst, b->mu};
@@ -107,7 +119,7 @@ struct XrayRenderer::Impl {
     if (cube) gl::DeleteBuffers(1, &cube);
     if (paths_tex) gl::DeleteTextures(1, &paths_tex);
     if (empty_vao) gl::DeleteVertexArrays(1, &empty_vao);
-    for (GLuint p : {tube_prog, ell_prog, detect_prog, display_prog, dsa_prog})
+    for (GLuint p : {tube_prog, ell_prog, transmit_prog, detect_prog, display_prog, dsa_prog})
       if (p) gl::DeleteProgram(p);
   }
 
@@ -209,6 +221,7 @@ struct XrayRenderer::Impl {
       return;
     }
     beam = sim::xray::MakeBeam(t);
+    trans_valid = false;
   }
 
   void Draw(const Batch& b) {
@@ -234,12 +247,14 @@ struct XrayRenderer::Impl {
       gl::TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
       gl::TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
       line.Make(v.width, v.height, GL_RGBA32F, false);
+      trans.Make(v.width, v.height, GL_RGBA32F, false);
       iod.Make(v.width, v.height, GL_R32F, false);
       log.Make(v.width, v.height, GL_R32F, false);
+      hist.Make(v.width, v.height, GL_R32F, false);
       mask.Make(v.width, v.height, GL_R32F, false);
       road.Make(v.width, v.height, GL_R32F, false);
       grey.Make(v.width, v.height, GL_RGBA8, false);
-      bg_valid = has_mask = has_road = false;
+      bg_valid = has_mask = has_road = has_history = false;
     }
     out_w = ow;
     out_h = oh;
@@ -277,6 +292,8 @@ struct XrayRenderer::Impl {
     bg_view = v;
     bg_valid = true;
     window_valid = false;
+    trans_valid = false;
+    has_history = false;
   }
 
   // the window the patient needs under this beam (from its own percentiles): the middle 90 % of
@@ -317,65 +334,105 @@ struct XrayRenderer::Impl {
     window_valid = true;
   }
 
-  void Lines(const XrayFrame& f, const XrayView& v) {
+  // the frame's iodine (unless a mask) and instruments, per energy bin, into one target
+  void Lines(const XrayView& v, bool iodine) {
+    line.Bind();
+    gl::ClearColor(0, 0, 0, 0);
+    gl::Clear(GL_COLOR_BUFFER_BIT);
+    Additive();
+    if (iodine) {
+      SetCommon(tube_prog, v, 1);
+      Draw(vessels);
+      SetCommon(ell_prog, v, 1);
+      Draw(blobs);
+    }
+    SetCommon(tube_prog, v, 1);
+    Draw(devices);
+    line_view = v;
+  }
+
+  // the iodine's own 60 keV line integral of the last exposure (for the roadmap)
+  void IodineOnly() {
     iod.Bind();
     gl::ClearColor(0, 0, 0, 0);
     gl::Clear(GL_COLOR_BUFFER_BIT);
     Additive();
-    SetCommon(tube_prog, v, 0);
+    SetCommon(tube_prog, line_view, 0);
     Draw(vessels);
-    SetCommon(ell_prog, v, 0);
+    SetCommon(ell_prog, line_view, 0);
     Draw(blobs);
-    line.Bind();
-    gl::Clear(GL_COLOR_BUFFER_BIT);
-    SetCommon(tube_prog, v, 1);
-    Draw(devices);
-    (void)f;
   }
 
-  void Detect(const gl::Target& into, const XrayView& v, const XrayChain& c, float iodine) {
+  // the patient's share of the signal per bin for this pose, beam and collimation (static while
+  // the C-arm holds: drawn again only when one of them changes)
+  void Transmission(const XrayView& v) {
+    if (trans_valid && trans_coll_x == v.collimation_x && trans_coll_y == v.collimation_y) return;
+    trans.Bind();
+    gl::Disable(GL_BLEND);
+    gl::Disable(GL_CULL_FACE);
+    gl::UseProgram(transmit_prog);
+    gl::ActiveTexture(GL_TEXTURE0);
+    gl::BindTexture(GL_TEXTURE_2D, bg.tex);
+    gl::Uniform1i(gl::GetUniformLocation(transmit_prog, "u_bg"), 0);
+    gl::ActiveTexture(GL_TEXTURE1);
+    gl::BindTexture(GL_TEXTURE_2D, paths_tex);
+    gl::Uniform1i(gl::GetUniformLocation(transmit_prog, "u_paths"), 1);
+    gl::Uniform1f(gl::GetUniformLocation(transmit_prog, "u_paths_on"), paths_w > 0 ? 1.0f : 0.0f);
+    using sim::xray::Material;
+    float soft[4], bone[4], sig[4];
+    for (int b = 0; b < 4; ++b) {
+      soft[b] = beam.mu[int(Material::SoftTissue)][b];
+      bone[b] = beam.mu[int(Material::CorticalBone)][b] + soft[b];
+      sig[b] = beam.signal[b];
+    }
+    gl::Uniform4fv(gl::GetUniformLocation(transmit_prog, "u_mu_soft"), 1, soft);
+    gl::Uniform4fv(gl::GetUniformLocation(transmit_prog, "u_mu_bone"), 1, bone);
+    gl::Uniform4fv(gl::GetUniformLocation(transmit_prog, "u_signal"), 1, sig);
+    const double s = std::min(v.width, v.height);
+    gl::Uniform2f(gl::GetUniformLocation(transmit_prog, "u_open"), float(0.5 * s * v.collimation_x * v.width / s),
+                  float(0.5 * s * v.collimation_y * v.height / s));
+    gl::Uniform2f(gl::GetUniformLocation(transmit_prog, "u_centre"), 0.5f * v.width, 0.5f * v.height);
+    gl::Uniform2f(gl::GetUniformLocation(transmit_prog, "u_size"), float(v.width), float(v.height));
+    gl::BindVertexArray(empty_vao);
+    gl::DrawArrays(GL_TRIANGLES, 0, 3);
+    trans_valid = true;
+    trans_coll_x = v.collimation_x;
+    trans_coll_y = v.collimation_y;
+  }
+
+  // `recursive`: the monitor's temporal filter over the last pulse (the previous `log`), written
+  // into `into` (then the new `log`)
+  void Detect(const gl::Target& into, const XrayView& v, const XrayChain& c, bool recursive = false) {
+    Transmission(v);
+    const bool same = beam.tech.kvp == history_tech.kvp && beam.tech.cu_mm == history_tech.cu_mm &&
+                      beam.tech.al_mm == history_tech.al_mm && beam.tech.water_eq == history_tech.water_eq;
+    const float k = recursive && has_history && same && c.quanta > 0 ? float(std::clamp(c.recursive_k, 0.05, 1.0)) : 1.0f;
     into.Bind();
     gl::Disable(GL_BLEND);
     gl::Disable(GL_CULL_FACE);
     gl::UseProgram(detect_prog);
     gl::ActiveTexture(GL_TEXTURE0);
-    gl::BindTexture(GL_TEXTURE_2D, bg.tex);
+    gl::BindTexture(GL_TEXTURE_2D, trans.tex);
     gl::ActiveTexture(GL_TEXTURE1);
     gl::BindTexture(GL_TEXTURE_2D, line.tex);
-    gl::ActiveTexture(GL_TEXTURE2);
-    gl::BindTexture(GL_TEXTURE_2D, iod.tex);
-    gl::Uniform1i(gl::GetUniformLocation(detect_prog, "u_bg"), 0);
+    gl::Uniform1i(gl::GetUniformLocation(detect_prog, "u_patient"), 0);
     gl::Uniform1i(gl::GetUniformLocation(detect_prog, "u_line"), 1);
-    gl::Uniform1i(gl::GetUniformLocation(detect_prog, "u_iod"), 2);
-    gl::ActiveTexture(GL_TEXTURE3);
-    gl::BindTexture(GL_TEXTURE_2D, paths_tex);
-    gl::Uniform1i(gl::GetUniformLocation(detect_prog, "u_paths"), 3);
-    gl::Uniform1f(gl::GetUniformLocation(detect_prog, "u_paths_on"), paths_w > 0 ? 1.0f : 0.0f);
-    gl::Uniform1f(gl::GetUniformLocation(detect_prog, "u_iodine"), iodine);
-    using sim::xray::Material;
-    float soft[4], bone[4], ish[4], sig[4], sq[4];
-    const double i60 = sim::xray::Mu60(Material::Iodine350);
-    for (int b = 0; b < 4; ++b) {
-      soft[b] = beam.mu[int(Material::SoftTissue)][b];
-      bone[b] = beam.mu[int(Material::CorticalBone)][b] + soft[b];
-      ish[b] = float(beam.mu[int(Material::Iodine350)][b] / i60);
-      sig[b] = beam.signal[b];
-      sq[b] = beam.signal_sq[b];
-    }
-    gl::Uniform4fv(gl::GetUniformLocation(detect_prog, "u_mu_soft"), 1, soft);
-    gl::Uniform4fv(gl::GetUniformLocation(detect_prog, "u_mu_bone"), 1, bone);
-    gl::Uniform4fv(gl::GetUniformLocation(detect_prog, "u_iod_shape"), 1, ish);
-    gl::Uniform4fv(gl::GetUniformLocation(detect_prog, "u_signal"), 1, sig);
-    gl::Uniform4fv(gl::GetUniformLocation(detect_prog, "u_signal_sq"), 1, sq);
+    float qs[4];
+    for (int b = 0; b < 4; ++b) qs[b] = beam.signal[b] > 0 ? float(beam.signal_sq[b] / beam.signal[b]) : 0.0f;
+    gl::Uniform4fv(gl::GetUniformLocation(detect_prog, "u_q_over_s"), 1, qs);
     gl::Uniform1f(gl::GetUniformLocation(detect_prog, "u_quanta"), float(c.quanta));
     gl::Uniform1ui(gl::GetUniformLocation(detect_prog, "u_key"), Hash(c.frame + Hash(c.seed)));
-    const double s = std::min(v.width, v.height);
-    gl::Uniform2f(gl::GetUniformLocation(detect_prog, "u_open"), float(0.5 * s * v.collimation_x * v.width / s),
-                  float(0.5 * s * v.collimation_y * v.height / s));
-    gl::Uniform2f(gl::GetUniformLocation(detect_prog, "u_centre"), 0.5f * v.width, 0.5f * v.height);
     gl::Uniform2f(gl::GetUniformLocation(detect_prog, "u_size"), float(v.width), float(v.height));
+    gl::ActiveTexture(GL_TEXTURE2);
+    gl::BindTexture(GL_TEXTURE_2D, log.tex);
+    gl::Uniform1i(gl::GetUniformLocation(detect_prog, "u_prev"), 2);
+    gl::Uniform1f(gl::GetUniformLocation(detect_prog, "u_k"), k);
     gl::BindVertexArray(empty_vao);
     gl::DrawArrays(GL_TRIANGLES, 0, 3);
+    if (recursive) {
+      has_history = c.recursive_k < 1 && c.quanta > 0;
+      history_tech = beam.tech;
+    }
   }
 
   // window, level and edges at the readout's size: texture(); the screen that draws it scales a
@@ -405,14 +462,13 @@ struct XrayRenderer::Impl {
   }
 
   // the line integrals of a frame (background lazily), with stage times when asked
-  void Trace(const XrayFrame& f, const XrayView& v, int out_w, int out_h) {
-    using Clock = std::chrono::steady_clock;
-    auto t = Clock::now();
+  void Trace(const XrayFrame& f, const XrayView& v, int out_w, int out_h, bool iodine) {
+    double t = ProcessCpuMs();
     auto lap = [&](double& into) {
       if (!timing) return;
       gl::Finish();
-      const auto now = Clock::now();
-      into = std::chrono::duration<double, std::milli>(now - t).count();
+      const double now = ProcessCpuMs();
+      into = now - t;
       t = now;
     };
     Resize(v, out_w, out_h);
@@ -426,7 +482,7 @@ struct XrayRenderer::Impl {
     Background(v);
     AutoWindow();
     lap(times.background);
-    Lines(f, v);
+    Lines(v, iodine);
     lap(times.lines);
   }
 };
@@ -441,6 +497,7 @@ sim::Result<std::unique_ptr<XrayRenderer>> XrayRenderer::Create() {
   Impl& m = *r->impl_;
   if (!(m.tube_prog = gl::Program("xray_tube.vert", "xray_tube.frag", &error)) ||
       !(m.ell_prog = gl::Program("xray_ellipsoid.vert", "xray_ellipsoid.frag", &error)) ||
+      !(m.transmit_prog = gl::Program("fullscreen.vert", "xray_transmit.frag", &error)) ||
       !(m.detect_prog = gl::Program("fullscreen.vert", "xray_detect.frag", &error)) ||
       !(m.display_prog = gl::Program("fullscreen.vert", "xray_display.frag", &error)) ||
       !(m.dsa_prog = gl::Program("fullscreen.vert", "xray_display.frag", &error, "#define DSA 1\n")))
@@ -512,20 +569,21 @@ void XrayRenderer::Expose(const XrayFrame& f, const XrayView& view, const XrayCh
   XrayChain c;
   const XrayView v = Readout(view, chain, &c);
   m.SetTechnique(c.technique);
-  m.Trace(f, v, view.width, view.height);
+  m.Trace(f, v, view.width, view.height, true);
   m.AecQuanta(view, chain, c);
-  using Clock = std::chrono::steady_clock;
-  auto t = Clock::now();
-  m.Detect(m.log, v, c, 1);
+  double t = ProcessCpuMs();
+  // into `hist`, reading the last pulse in `log` for the recursive filter; then it is the new `log`
+  m.Detect(m.hist, v, c, true);
+  std::swap(m.log, m.hist);
   if (m.timing) {
     gl::Finish();
-    m.times.detect = std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-    t = Clock::now();
+    m.times.detect = ProcessCpuMs() - t;
+    t = ProcessCpuMs();
   }
   m.Display(c);
   if (m.timing) {
     gl::Finish();
-    m.times.display = std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+    m.times.display = ProcessCpuMs() - t;
   }
   gl::BindFramebuffer(GL_FRAMEBUFFER, 0);
 }
@@ -535,16 +593,17 @@ void XrayRenderer::ExposeMask(const XrayFrame& f, const XrayView& view, const Xr
   XrayChain c;
   const XrayView v = Readout(view, chain, &c);
   m.SetTechnique(c.technique);
-  m.Trace(f, v, view.width, view.height);
+  m.Trace(f, v, view.width, view.height, false);
   m.AecQuanta(view, chain, c);
-  m.Detect(m.mask, v, c, 0);
+  m.Detect(m.mask, v, c);
   m.has_mask = true;
   gl::BindFramebuffer(GL_FRAMEBUFFER, 0);
 }
 
 void XrayRenderer::StoreRoadmap() {
   Impl& m = *impl_;
-  // copy the iodine line integrals: draw nothing, read and re-upload (once per stored roadmap)
+  // the last exposure's iodine line integrals, read and re-uploaded (once per stored roadmap)
+  m.IodineOnly();
   std::vector<float> px(size_t(m.iod.width) * m.iod.height);
   gl::BindFramebuffer(GL_FRAMEBUFFER, m.iod.fbo);
   gl::PixelStorei(GL_PACK_ALIGNMENT, 4);

@@ -76,11 +76,19 @@ struct XrayChain {
   /// the pulse's technique (AEC: sim::xray::Aec of the patient's thickness); its spectrum sets
   /// the materials' attenuation per bin
   sim::xray::Technique technique = sim::xray::Aec(0.2, false);
+  /// The fluoroscopy monitor's recursive (temporal) noise filter, y_n = y_(n-1) + k (x_n - y_(n-1))
+  /// in the log image, motion-detecting per pixel (Aufrichtig & Wilson 1995, IEEE TMI 14:733):
+  /// where a pixel changed by more than twice its own noise since the last pulse, k rises to 1 at
+  /// four times it, so a moving wire does not lag. 1 = off (one pulse as detected). The history
+  /// starts again when the pose, the size or the technique changes, or after an exposure with it off.
+  double recursive_k = 1;
   bool roadmap = false;  ///< overlay the stored roadmap
   double roadmap_gain = 1.5;  ///< per unit iodine line integral
 };
 
-/// Milliseconds per stage of the last exposure (filled when timing is on: a glFinish after each).
+/// Milliseconds of the process' CPU time (all threads: llvmpipe draws on its own) per stage of the
+/// last exposure (filled when timing is on: a glFinish after each). CPU, not wall time: on a
+/// shared machine it measures the work, not the load.
 struct XrayStageTimes {
   double upload = 0, background = 0, lines = 0, detect = 0, display = 0;
 };

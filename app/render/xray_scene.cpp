@@ -289,14 +289,6 @@ void ShareOverlaps(const sim::Anatomy& anatomy, const std::vector<int>& continua
 
 }  // namespace
 
-void AssignLegacyMaterials(XrayAnatomy& xa) {
-  for (XrayTube& t : xa.bone_tubes)
-    if (t.material < 0) t.material = Mat(Material::CorticalBone);
-  for (XrayEllipsoid& e : xa.body)
-    if (e.material < 0) e.material = Mat(e.mu > mu::kSoftTissue + 0.5f ? Material::CorticalBone : Material::SoftTissue);
-  for (XrayTube& t : xa.vessels) t.material = Mat(Material::Iodine350);
-}
-
 XrayAnatomy BuildXrayAnatomy(const sim::Anatomy& anatomy, uint64_t seed) {
   XrayAnatomy xa;
   xa.isocentre = sim::ProcedureCentre(anatomy);
@@ -398,8 +390,8 @@ XrayAnatomy BuildXrayAnatomy(const sim::Anatomy& anatomy, uint64_t seed) {
     }
   }
   ShareOverlaps(anatomy, continuation, xa);
-  BuildPatient(anatomy, seed, xa);
-  AssignLegacyMaterials(xa);
+  for (XrayTube& t : xa.vessels) t.material = Mat(Material::Iodine350);
+  BuildPatient(anatomy, seed, xa);  // each of its primitives names its material
   return xa;
 }
 

@@ -74,7 +74,7 @@ struct XrayTube {
   Float3 p0, p1, n0, n1;
   float r_out = 0, r_in = 0;
   float mu = 0;         ///< at 60 keV (unit: 1/m)
-  float material = -1;  ///< Mat(Material::...); -1: from mu (AssignLegacyMaterials; soft tissue elsewhere)
+  float material = -1;  ///< Mat(Material::...); -1: soft tissue
 };
 
 /// An ellipsoid: centre c and its three semi-axis vectors (unit: m); a shell when inner > 0
@@ -83,7 +83,7 @@ struct XrayEllipsoid {
   Float3 c, ax, ay, az;
   float inner = 0;
   float mu = 0;         ///< at 60 keV (unit: 1/m)
-  float material = -1;  ///< Mat(Material::...); -1: from mu (AssignLegacyMaterials; soft tissue elsewhere)
+  float material = -1;  ///< Mat(Material::...); -1: soft tissue
 };
 
 // [SECTION] the anatomy's part (built once) ------------------------------------------------------
@@ -108,10 +108,6 @@ struct XrayAnatomy {
   double region_radius = 0;               ///< farthest procedure-region centreline point from it (unit: m)
 };
 
-/// Gives the patient's primitives that set only `mu` their material: bone tubes and ellipsoids
-/// denser than soft tissue are cortical bone (at their mu's share of it), the rest soft tissue;
-/// the lumen pieces are iodine.
-void AssignLegacyMaterials(XrayAnatomy& anatomy);
 
 /// Builds the lumen pieces and the patient from `seed` (the same seed, the same patient).
 XrayAnatomy BuildXrayAnatomy(const sim::Anatomy& anatomy, uint64_t seed);

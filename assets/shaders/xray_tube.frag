@@ -6,17 +6,10 @@ flat in vec3 v_rmu;
 uniform vec3 u_src;
 uniform vec3 u_det, u_du, u_dv;  // detector centre (relative to the origin), its axes times the pixel size
 uniform vec2 u_half;             // half the target's size in pixels
-uniform int u_pass;               // 0: iodine (R), 1: instruments per energy bin (RGBA), 2: background paths (RG)
-uniform vec4 u_shape[16];         // per material: its mu per bin over its mu at 60 keV
-uniform vec2 u_class[16];         // per material: soft-tissue and bone path per unit mu t (m per 1/m . m)
 out vec4 o_line;
-flat in int v_mat;
+flat in vec4 v_scale;  // what one unit of mu t adds to each channel (the vertex shader: by pass and material)
 
-vec4 Out(float mut) {
-  if (u_pass == 1) return u_shape[v_mat] * mut;
-  if (u_pass == 2) return vec4(u_class[v_mat] * mut, 0.0, 0.0);
-  return vec4(mut, 0.0, 0.0, 0.0);
-}
+vec4 Out(float mut) { return v_scale * mut; }
 
 float Chord(vec3 op, vec3 dp, float A, float B, float r, float lo, float hi) {
   float C = dot(op, op) - r * r;

@@ -22,7 +22,15 @@ uniform vec2 u_half;      // half the target's size in pixels
 uniform float u_min_mu;   // pieces fainter than this (1/m) are not drawn (a lumen without contrast)
 flat out vec3 v_p0, v_p1, v_a, v_n0, v_n1;
 flat out vec3 v_rmu;      // r_out, r_in, mu after widening
-flat out int v_mat;
+flat out vec4 v_scale;   // per unit mu t into each channel: by pass and material (Scale)
+uniform int u_pass;       // 0: iodine at 60 keV (R), 1: per energy bin (RGBA), 2: background paths (RG)
+uniform vec4 u_shape[16]; // per material: its mu per bin over its mu at 60 keV
+uniform vec2 u_class[16]; // per material: soft-tissue and bone path per unit mu t (m per 1/m . m)
+vec4 Scale(int m) {
+  if (u_pass == 1) return u_shape[m];
+  if (u_pass == 2) return vec4(u_class[m], 0.0, 0.0);
+  return vec4(1.0, 0.0, 0.0, 0.0);
+}
 void main() {
   if (abs(a_mu) < u_min_mu) {
     gl_Position = vec4(2.0, 2.0, 2.0, 1.0);  // outside the clip volume: no fragments
@@ -48,6 +56,6 @@ void main() {
                             : s1 + t * w1 + n * (a_corner.y < 0.5 ? -w1 : w1);
   v_p0 = p0; v_p1 = p1; v_a = a; v_n0 = a_n0; v_n1 = a_n1;
   v_rmu = vec3(re, a_r.y * k, a_mu / (k * k));
-  v_mat = int(max(a_mat, 0.0));
+  v_scale = Scale(int(max(a_mat, 0.0)));
   gl_Position = vec4(q / u_half, 0.5, 1.0);
 }

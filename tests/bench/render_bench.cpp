@@ -3,13 +3,16 @@
 // pixel as for cine and DSA, /1) of pci_standard with a 6F JL4 guide engaged in the left main, a
 // 0.014" wire in the mid LAD and contrast in the tree (1 s into a 6 mL shot from the guide), and
 // the 3D view of the same state. Targets (median): fluoroscopy >= 30 frames/s (aim 60), 3D >= 30.
-// Each iteration ends with glFinish, so the time is the whole frame's. The stage counters (ms,
-// mean) come from a run with a glFinish between stages: frame (World -> plain data, CPU), upload,
-// lines (lumen, instruments), detect (noise, log), display (DSA, edges, window); the patient's
-// background is drawn once per pose (BM_FluoroNewPose pays it every frame).
+// Each iteration ends with glFinish, so the time is the whole frame's; cpu_ms is the process' CPU
+// time per frame (all threads: llvmpipe rasterises on one per core), the work whatever the load.
+// The stage counters (CPU ms, mean) come from a run with a glFinish between stages: frame (World ->
+// plain data), upload, lines (lumen, instruments), detect (the patient's transmission, noise,
+// log), display (DSA, edges, window); the patient's background and transmission are drawn once per
+// pose (BM_FluoroNewPose pays them every frame).
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <ctime>
 
 #include "platform/backend.h"
 #include "render/frame.h"
@@ -70,6 +73,12 @@ Scene& Pci() {
   return s;
 }
 
+double CpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
 app::XrayChain Chain(const sim::World& w, const app::XrayView& view) {
   const sim::Imaging& im = w.procedure().imaging();
   app::XrayChain c;
@@ -86,12 +95,14 @@ void BM_Fluoro1024(benchmark::State& state) {
   app::XrayChain chain = Chain(*s.world, view);
   chain.binning = int(state.range(0));
   fr.xray().set_timing(false);
+  const double cpu0 = CpuMs();
   for (auto _ : state) {
     app::FillXrayFrame(*s.world, fr.anatomy(), fr.frame());
     fr.xray().Expose(fr.frame(), view, chain);
     app::gl::Finish();
     ++chain.frame;
   }
+  state.counters["cpu_ms"] = (CpuMs() - cpu0) / double(state.iterations());
   state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["vessel_pieces"] = double(fr.anatomy().vessels.size());
   state.counters["device_pieces"] = double(fr.frame().devices.size());
@@ -139,12 +150,14 @@ void BM_FluoroNewPose(benchmark::State& state) {
   sim::CarmPose pose = s.world->procedure().imaging().state().carm;
   app::XrayChain chain;
   chain.binning = 2;
+  const double cpu0 = CpuMs();
   for (auto _ : state) {
     pose.lao_deg = pose.lao_deg > 40 ? 20 : pose.lao_deg + 0.5;
     const app::XrayView view = app::WorldView(*s.world, pose, 1024, 1024);
     fr.xray().Expose(fr.frame(), view, chain);
     app::gl::Finish();
   }
+  state.counters["cpu_ms"] = (CpuMs() - cpu0) / double(state.iterations());
   state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_FluoroNewPose)->Unit(benchmark::kMillisecond)->UseRealTime();
