@@ -140,6 +140,7 @@ sim::Result<Picture> FrameRenderer::Render(const sim::World& world, const FrameR
                        req.dose_scale;
   chain.technique = PulseTechnique(im, pose, cine, kerma);
   if (req.noise) chain.detector_gy = DetectorDose(im, pose, req.kind, st.cine_on, st.pulse_rate) * req.dose_scale;
+  if (req.recursive && req.kind != ViewKind::Dsa) chain.recursive_k = kMonitorRecursiveK;
   if (req.kind == ViewKind::Dsa) {
     // the mask: the same pose and instruments before the contrast, its own pulse's noise
     XrayChain mask = chain;
@@ -174,6 +175,7 @@ bool FrameRenderer::Pulse(const sim::World& world, const FrameRequest& req) {
   last_pulse_ = pulse;
   FrameRequest r = req;
   if (r.kind == ViewKind::ThreeD) r.kind = ViewKind::Fluoro;
+  r.recursive = true;
   return bool(Render(world, r));
 }
 

@@ -32,6 +32,9 @@ struct FrameRequest {
   std::optional<sim::CarmPose> carm; ///< instead of the World's C-arm
   bool noise = true;                ///< quantum noise from the dose per pulse
   double dose_scale = 1;            ///< times the World's dose per pulse (tests of the noise)
+  /// the live monitor's recursive noise filter over the pulses (fluoroscopy and cine, not DSA):
+  /// Pulse sets it; a single picture is one pulse as detected
+  bool recursive = false;
 };
 
 struct Picture {

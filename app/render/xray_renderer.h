@@ -57,6 +57,11 @@ double QuantaPerPixel(double pulse_kerma_gy, double source_to_irp, const XrayVie
 
 enum class XrayMode { Fluoro, Dsa };
 
+/// The live monitor's recursive filter weight for fluoroscopy and cine (XrayChain::recursive_k): a
+/// quarter of each new pulse, about the last seven pulses' mean for what holds still (noise sigma
+/// x sqrt(k / (2 - k)) = x0.38), a cath-lab system's medium setting (GK).
+constexpr double kMonitorRecursiveK = 0.25;
+
 /// The image chain's settings for one exposure.
 struct XrayChain {
   XrayMode mode = XrayMode::Fluoro;

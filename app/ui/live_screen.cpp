@@ -133,6 +133,7 @@ void LiveScreen::ExposeMonitor(int64_t pulse) {
   chain.detector_gy = DetectorDose(im, st.carm, ViewKind::Fluoro, st.cine_on, st.pulse_rate);
   chain.binning = st.cine_on ? 1 : 2;  // fluoroscopy is read out 2 x 2 as flat panels do; cine at full resolution
   chain.roadmap = roadmap_;
+  chain.recursive_k = kMonitorRecursiveK;  // the monitor's temporal noise filter (render/xray_renderer.h)
   r.UpdatePatient(view, wait_patient_);
   r.xray().Expose(r.frame(), view, chain);
   ++exposures_;

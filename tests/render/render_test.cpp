@@ -642,14 +642,17 @@ app::XrayChain PulseChain(const sim::World& w, const sim::CarmPose& pose, const 
 // of the two noise-free log images, over the object's pixels (D >= 30 % of its 99.5th percentile,
 // inside `keep` where given: picture coordinates), against the pulse's noise there (a noisy
 // exposure of `without` less its noise-free one: the background the object is seen on), per
-// readout pixel
+// readout pixel. `monitor`: the noise of the live monitor's image instead, its recursive filter
+// (app::kMonitorRecursiveK) run over kMonitorPulses pulses of the held scene (within 1.5 % of its
+// steady-state variance)
+constexpr int kMonitorPulses = 12;
 struct Cnr {
   double cnr = 0, contrast = 0, sigma = 0;
   size_t pixels = 0;
 };
 using Keep = std::function<bool(double, double)>;
 Cnr MeasureCnr(app::XrayRenderer& xr, const app::XrayFrame& with, const app::XrayFrame& without, const app::XrayView& view,
-               app::XrayChain chain, const Keep& keep = nullptr) {
+               app::XrayChain chain, const Keep& keep = nullptr, bool monitor = false) {
   const double q = chain.quanta, dg = chain.detector_gy;
   chain.quanta = chain.detector_gy = 0;
   xr.Expose(without, view, chain);
@@ -659,6 +662,10 @@ Cnr MeasureCnr(app::XrayRenderer& xr, const app::XrayFrame& with, const app::Xra
   // the noise: of the pulse without the object (the background it is seen against, Rose's CNR)
   chain.quanta = q;
   chain.detector_gy = dg;
+  if (monitor) {
+    chain.recursive_k = app::kMonitorRecursiveK;
+    for (int k = 1; k < kMonitorPulses; ++k, ++chain.frame) xr.Expose(without, view, chain);
+  }
   xr.Expose(without, view, chain);
   const std::vector<float> n = xr.ReadLog();
   const int bin = std::clamp(chain.binning, 1, 4), w = view.width / bin;
@@ -744,6 +751,51 @@ TEST_F(PciWire, CoilVisibleAtFluoroscopyDose) {
   const Cnr c = MeasureCnr(renderer_->xray(), with, without, view, chain, NearPolyline(view, Along(*world_, 1, 1e-3, 29e-3), 3));
   RecordCnr("cnr_wire_coil", "0.014\" wire coil, fluoroscopy", c, chain);
   EXPECT_GE(c.cnr, 5.0);
+}
+
+// the monitor's recursive filter follows what moves: the wire's coil appearing (or leaving) after
+// a held scene's pulses shows at >= 85 % of its contrast in the next pulse (leaves < 15 % behind);
+// a plain running mean of the same weight (no motion detection) would show 25 % (leave 75 %)
+TEST_F(PciWire, MonitorFilterDoesNotLagAMovingWire) {
+  ASSERT_TRUE(world_->Restore(*before_));
+  const sim::CarmPose pose = world_->procedure().imaging().state().carm;
+  const app::XrayView view = app::WorldView(*world_, pose, 1024, 1024);
+  app::XrayFrame with, without;
+  app::FillXrayFrame(*world_, renderer_->anatomy(), with);
+  app::FillOptions skip;
+  skip.skip_instruments = 1u << 1;
+  app::FillXrayFrame(*world_, renderer_->anatomy(), without, skip);
+  app::XrayChain chain = PulseChain(*world_, pose, view, Dose::Fluoro);
+  app::XrayRenderer& xr = renderer_->xray();
+  app::XrayChain clean = chain;
+  clean.quanta = clean.detector_gy = 0;
+  xr.Expose(without, view, clean);
+  const std::vector<float> b = xr.ReadLog();
+  xr.Expose(with, view, clean);
+  const std::vector<float> a = xr.ReadLog();
+  const Keep coil = NearPolyline(view, Along(*world_, 1, 1e-3, 29e-3), 2);
+  const int w = view.width / 2;
+  // the coil's mean D (noise-free) and a noisy image's mean excess over `without` there
+  auto mean_over_coil = [&](const std::vector<float>& img) {
+    double sum = 0;
+    int n = 0;
+    for (size_t i = 0; i < a.size(); ++i)
+      if (a[i] - b[i] > 0.3 && coil((double(i % w) + 0.5) * 2, (double(i / w) + 0.5) * 2)) sum += img[i] - b[i], ++n;
+    return n ? sum / n : 0.0;
+  };
+  const double d = mean_over_coil(a);
+  ASSERT_GT(d, 0.5);
+  chain.recursive_k = app::kMonitorRecursiveK;
+  for (int k = 0; k < kMonitorPulses; ++k, ++chain.frame) xr.Expose(without, view, chain);
+  xr.Expose(with, view, chain);
+  const double appeared = mean_over_coil(xr.ReadLog()) / d;
+  for (int k = 0; k < kMonitorPulses; ++k, ++chain.frame) xr.Expose(with, view, chain);
+  xr.Expose(without, view, chain);
+  const double left = mean_over_coil(xr.ReadLog()) / d;
+  simtest::RecordFigures("monitor_filter_motion", "recursive filter k %.2f: a coil appearing shows %.0f %% of its contrast in the next pulse, one leaving %.0f %%\n",
+                         app::kMonitorRecursiveK, 100 * appeared, 100 * left);
+  EXPECT_GE(appeared, 0.85);
+  EXPECT_LT(left, 0.15);
 }
 
 // the 5 F JL4's shaft 20-80 mm from its tip before the shot, and the LAD of the selective
@@ -852,11 +904,13 @@ TEST_F(PciTherapy, MarkerBandsAndInflatedBalloon) {
   flat.balloons = false;
   app::FillXrayFrame(w, renderer_->anatomy(), without, flat);
   const Cnr balloon = MeasureCnr(renderer_->xray(), with, without, view, PulseChain(w, Pose(), view, Dose::Fluoro));
-  RecordCnr("cnr_balloon", "balloon at 10 atm, 50 % contrast, fluoroscopy", balloon, chain);
-  // the issue's >= 12 ("as dark as the vessel filled with contrast") cannot hold for a 1:1 mix in
-  // the same lumen: half the iodine of the filled vessel (CNR 33 there); measured 5.0 per readout
-  // pixel at 10 atm in the 70 % lesion (docs/xray.md)
+  const Cnr shown = MeasureCnr(renderer_->xray(), with, without, view, PulseChain(w, Pose(), view, Dose::Fluoro), nullptr, true);
+  RecordCnr("cnr_balloon", "balloon at 10 atm, 50 % contrast, one fluoroscopy pulse", balloon, chain);
+  RecordCnr("cnr_balloon_monitor", "balloon at 10 atm, 50 % contrast, the fluoroscopy monitor", shown, chain);
+  // a 1:1 mix holds half the iodine of the lumen filled with contrast, so one pulse shows it at
+  // ~5 per readout pixel; the monitor's recursive filter (what the trainee reads) >= 12
   EXPECT_GE(balloon.cnr, 4.0);
+  EXPECT_GE(shown.cnr, 12.0);
   if (const char* dump = std::getenv("IRSIM_TEST_PICTURES")) {
     app::FrameRequest req;
     req.carm = Pose();
@@ -877,12 +931,18 @@ TEST_F(PciTherapy, DeployedStentVisibleMoreInCine) {
   const app::XrayChain fl = PulseChain(w, Pose(), view, Dose::Fluoro), ci = PulseChain(w, Pose(), view, Dose::Cine);
   const Cnr f = MeasureCnr(renderer_->xray(), with, without, view, fl);
   const Cnr c = MeasureCnr(renderer_->xray(), with, without, view, ci);
-  RecordCnr("cnr_stent_fluoro", "deployed 3.0 x 18 stent, fluoroscopy", f, fl);
-  RecordCnr("cnr_stent_cine", "deployed 3.0 x 18 stent, cine", c, ci);
-  // per readout pixel, 81 um CoCr struts are near the noise in fluoroscopy (0.4 mm binned pixels)
-  // and more in cine: the issue's >= 3 in fluoroscopy is not reached (docs/xray.md)
+  const Cnr fm = MeasureCnr(renderer_->xray(), with, without, view, fl, nullptr, true);
+  const Cnr cm = MeasureCnr(renderer_->xray(), with, without, view, ci, nullptr, true);
+  RecordCnr("cnr_stent_fluoro", "deployed 3.0 x 18 stent, one fluoroscopy pulse", f, fl);
+  RecordCnr("cnr_stent_cine", "deployed 3.0 x 18 stent, one cine frame", c, ci);
+  RecordCnr("cnr_stent_fluoro_monitor", "deployed 3.0 x 18 stent, the fluoroscopy monitor", fm, fl);
+  RecordCnr("cnr_stent_cine_monitor", "deployed 3.0 x 18 stent, the cine monitor", cm, ci);
+  // per readout pixel, 81 um CoCr struts are near the noise in one fluoroscopy pulse (0.4 mm
+  // binned pixels) and more in cine; the monitor's recursive filter x2.6 (docs/xray.md)
   EXPECT_GE(f.cnr, 0.8);
   EXPECT_GT(c.cnr, 1.4 * f.cnr);
+  EXPECT_GE(fm.cnr, 2.0);
+  EXPECT_GT(cm.cnr, 1.4 * fm.cnr);
   if (const char* dump = std::getenv("IRSIM_TEST_PICTURES")) {
     app::FrameRequest req;
     req.carm = Pose();
