@@ -74,6 +74,11 @@ double ProcessCpuMs() {
   return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
+// the same spectrum (mA and pulse width do not change it)
+bool SameSpectrum(const sim::xray::Technique& a, const sim::xray::Technique& b) {
+  return a.kvp == b.kvp && a.cu_mm == b.cu_mm && a.al_mm == b.al_mm && a.water_eq == b.water_eq;
+}
+
 bool SameFrame(const XrayView& a, const XrayView& b) {
   const sim::CarmFrame &f = a.frame, &g = b.frame;
   return a.width == b.width && a.height == b.height && f.source == g.source && f.u == g.u && f.v == g.v &&
@@ -215,8 +220,7 @@ struct XrayRenderer::Impl {
   }
 
   void SetTechnique(const sim::xray::Technique& t) {
-    const sim::xray::Technique& o = beam.tech;
-    if (o.kvp == t.kvp && o.cu_mm == t.cu_mm && o.al_mm == t.al_mm && o.water_eq == t.water_eq) {
+    if (SameSpectrum(beam.tech, t)) {
       beam.tech = t;  // mA and pulse width do not change the spectrum
       return;
     }
@@ -404,9 +408,7 @@ struct XrayRenderer::Impl {
   // into `into` (then the new `log`)
   void Detect(const gl::Target& into, const XrayView& v, const XrayChain& c, bool recursive = false) {
     Transmission(v);
-    const bool same = beam.tech.kvp == history_tech.kvp && beam.tech.cu_mm == history_tech.cu_mm &&
-                      beam.tech.al_mm == history_tech.al_mm && beam.tech.water_eq == history_tech.water_eq;
-    const float k = recursive && has_history && same && c.quanta > 0 ? float(std::clamp(c.recursive_k, 0.05, 1.0)) : 1.0f;
+    const float k = recursive && has_history && SameSpectrum(beam.tech, history_tech) && c.quanta > 0 ? float(std::clamp(c.recursive_k, 0.05, 1.0)) : 1.0f;
     into.Bind();
     gl::Disable(GL_BLEND);
     gl::Disable(GL_CULL_FACE);

@@ -737,16 +737,30 @@ void RecordCnr(const std::string& key, const char* what, const Cnr& c, const app
               c.pixels, chain.technique.kvp, chain.technique.ma);
 }
 
+// the PciWire scene with and without its 0.014" wire (slot 1) at the World's pose
+struct WireFrames {
+  sim::CarmPose pose;
+  app::XrayView view;
+  app::XrayFrame with, without;
+};
+WireFrames WithAndWithoutTheWire(const sim::World& w, const app::XrayAnatomy& a) {
+  WireFrames f;
+  f.pose = w.procedure().imaging().state().carm;
+  f.view = app::WorldView(w, f.pose, 1024, 1024);
+  app::FillXrayFrame(w, a, f.with);
+  app::FillOptions skip;
+  skip.skip_instruments = 1u << 1;
+  app::FillXrayFrame(w, a, f.without, skip);
+  return f;
+}
+
 // the 0.014" wire's platinum tip coil (its first 30 mm) in the LAD without contrast, LAO 30 CRA 20
 TEST_F(PciWire, CoilVisibleAtFluoroscopyDose) {
   ASSERT_TRUE(world_->Restore(*before_));
-  const sim::CarmPose pose = world_->procedure().imaging().state().carm;
-  const app::XrayView view = app::WorldView(*world_, pose, 1024, 1024);
-  app::XrayFrame with, without;
-  app::FillXrayFrame(*world_, renderer_->anatomy(), with);
-  app::FillOptions skip;
-  skip.skip_instruments = 1u << 1;
-  app::FillXrayFrame(*world_, renderer_->anatomy(), without, skip);
+  const WireFrames f = WithAndWithoutTheWire(*world_, renderer_->anatomy());
+  const sim::CarmPose& pose = f.pose;
+  const app::XrayView& view = f.view;
+  const app::XrayFrame &with = f.with, &without = f.without;
   const app::XrayChain chain = PulseChain(*world_, pose, view, Dose::Fluoro);
   const Cnr c = MeasureCnr(renderer_->xray(), with, without, view, chain, NearPolyline(view, Along(*world_, 1, 1e-3, 29e-3), 3));
   RecordCnr("cnr_wire_coil", "0.014\" wire coil, fluoroscopy", c, chain);
@@ -758,13 +772,10 @@ TEST_F(PciWire, CoilVisibleAtFluoroscopyDose) {
 // a plain running mean of the same weight (no motion detection) would show 25 % (leave 75 %)
 TEST_F(PciWire, MonitorFilterDoesNotLagAMovingWire) {
   ASSERT_TRUE(world_->Restore(*before_));
-  const sim::CarmPose pose = world_->procedure().imaging().state().carm;
-  const app::XrayView view = app::WorldView(*world_, pose, 1024, 1024);
-  app::XrayFrame with, without;
-  app::FillXrayFrame(*world_, renderer_->anatomy(), with);
-  app::FillOptions skip;
-  skip.skip_instruments = 1u << 1;
-  app::FillXrayFrame(*world_, renderer_->anatomy(), without, skip);
+  const WireFrames f = WithAndWithoutTheWire(*world_, renderer_->anatomy());
+  const sim::CarmPose& pose = f.pose;
+  const app::XrayView& view = f.view;
+  const app::XrayFrame &with = f.with, &without = f.without;
   app::XrayChain chain = PulseChain(*world_, pose, view, Dose::Fluoro);
   app::XrayRenderer& xr = renderer_->xray();
   app::XrayChain clean = chain;
