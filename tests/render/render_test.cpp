@@ -1259,3 +1259,34 @@ TEST(Backends, GlfwAndOsMesaGiveTheSamePixels) {
 }
 
 }  // namespace
+
+// [SECTION] the procedural patient's materials ----------------------------------------------------
+
+// every primitive of the patient names its material where it is built (no mapping from mu): the
+// marrow ellipsoids (humeral heads, diploe) are bone, the pulmonary vessels (blood in the lungs'
+// air) soft tissue, the lumen pieces iodine; a negative mu (air, fat) is soft tissue
+TEST(XrayPatient, EveryPrimitiveNamesItsMaterial) {
+  using sim::xray::Material;
+  for (const char* name : {"pci_standard", "neuro_type1_arch"}) {
+    const app::XrayAnatomy xa = app::BuildXrayAnatomy(*simtest::ShippedAnatomy(name), 1);
+    int marrow = 0, lung_vessels = 0;
+    for (const app::XrayTube& t : xa.bone_tubes) {
+      ASSERT_GE(t.material, 0) << name << ": a bone tube without a material";
+      if (t.mu == -app::mu::kAirInLung) {
+        EXPECT_EQ(t.material, app::Mat(Material::SoftTissue)) << name << ": a pulmonary vessel";
+        ++lung_vessels;
+      }
+    }
+    for (const app::XrayEllipsoid& e : xa.body) {
+      ASSERT_GE(e.material, 0) << name << ": an ellipsoid without a material";
+      if (e.mu == app::mu::kCancellousExcess) {
+        EXPECT_EQ(e.material, app::Mat(Material::CorticalBone)) << name << ": marrow";
+        ++marrow;
+      }
+      if (e.mu < 0) EXPECT_EQ(e.material, app::Mat(Material::SoftTissue)) << name << ": air or fat";
+    }
+    for (const app::XrayTube& t : xa.vessels) EXPECT_EQ(t.material, app::Mat(Material::Iodine350));
+    EXPECT_GT(marrow, 0) << name;
+    if (xa.chest) EXPECT_GT(lung_vessels, 0) << name;
+  }
+}
