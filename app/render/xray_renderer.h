@@ -7,12 +7,13 @@
 // thickness the same way). The chords t_i are analytic: every lumen piece, instrument layer and
 // patient part is an impostor, a screen rectangle round its projected bounding box, whose
 // fragment intersects the pixel's ray with its cylinder or ellipsoid, and the products mu t are
-// summed by additive blending into float targets: the instruments per energy bin (RGBA), the
-// iodine (R, at 60 keV, its shape over the bins applied by the detector), the patient as path
-// lengths of soft tissue and bone (RG, drawn once per C-arm pose and size; a CT's DRR can add
-// its own paths there). The chain then makes the picture:
-//   detect   per-bin exp(-L), the signal's quantum noise for the quanta per pixel of the pulse
-//            (seeded), log
+// summed by additive blending into float targets: the instruments and the iodine per energy bin
+// (RGBA), the patient as path lengths of soft tissue and bone (RG, drawn once per C-arm pose and
+// size; a CT's DRR can add its own paths there) and from them its share of the signal per bin
+// (RGBA, once per pose, technique and collimation). The chain then makes the picture:
+//   detect   per-bin exp(-L) of the instruments times the patient's share, the signal's quantum
+//            noise for the quanta per pixel of the pulse (seeded), log, the monitor's recursive
+//            filter when asked
 //   display  DSA subtraction of a mask's log image, 3x3 unsharp-mask edge enhancement,
 //            window / level, the stored roadmap's vessels overlaid light
 // Last-image hold: with the pedal up the caller does not expose, and texture() keeps the last.
