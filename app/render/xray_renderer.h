@@ -7,12 +7,13 @@
 // thickness the same way). The chords t_i are analytic: every lumen piece, instrument layer and
 // patient part is an impostor, a screen rectangle round its projected bounding box, whose
 // fragment intersects the pixel's ray with its cylinder or ellipsoid, and the products mu t are
-// summed by additive blending into float targets: the instruments per energy bin (RGBA), the
-// iodine (R, at 60 keV, its shape over the bins applied by the detector), the patient as path
-// lengths of soft tissue and bone (RG, drawn once per C-arm pose and size; a CT's DRR can add
-// its own paths there). The chain then makes the picture:
-//   detect   per-bin exp(-L), the signal's quantum noise for the quanta per pixel of the pulse
-//            (seeded), log
+// summed by additive blending into float targets: the instruments and the iodine per energy bin
+// (RGBA), the patient as path lengths of soft tissue and bone (RG, drawn once per C-arm pose and
+// size; a CT's DRR can add its own paths there) and from them its share of the signal per bin
+// (RGBA, once per pose, technique and collimation). The chain then makes the picture:
+//   detect   per-bin exp(-L) of the instruments times the patient's share, the signal's quantum
+//            noise for the quanta per pixel of the pulse (seeded), log, the monitor's recursive
+//            filter when asked
 //   display  DSA subtraction of a mask's log image, 3x3 unsharp-mask edge enhancement,
 //            window / level, the stored roadmap's vessels overlaid light
 // Last-image hold: with the pedal up the caller does not expose, and texture() keeps the last.
@@ -57,6 +58,11 @@ double QuantaPerPixel(double pulse_kerma_gy, double source_to_irp, const XrayVie
 
 enum class XrayMode { Fluoro, Dsa };
 
+/// The live monitor's recursive filter weight for fluoroscopy and cine (XrayChain::recursive_k): a
+/// quarter of each new pulse, about the last seven pulses' mean for what holds still (noise sigma
+/// x sqrt(k / (2 - k)) = x0.38), a cath-lab system's medium setting (GK).
+constexpr double kMonitorRecursiveK = 0.25;
+
 /// The image chain's settings for one exposure.
 struct XrayChain {
   XrayMode mode = XrayMode::Fluoro;
@@ -76,11 +82,19 @@ struct XrayChain {
   /// the pulse's technique (AEC: sim::xray::Aec of the patient's thickness); its spectrum sets
   /// the materials' attenuation per bin
   sim::xray::Technique technique = sim::xray::Aec(0.2, false);
+  /// The fluoroscopy monitor's recursive (temporal) noise filter, y_n = y_(n-1) + k (x_n - y_(n-1))
+  /// in the log image, motion-detecting per pixel (Aufrichtig & Wilson 1995, IEEE TMI 14:733):
+  /// where a pixel changed by more than twice its own noise since the last pulse, k rises to 1 at
+  /// four times it, so a moving wire does not lag. 1 = off (one pulse as detected). The history
+  /// starts again when the pose, the size or the technique changes, or after an exposure with it off.
+  double recursive_k = 1;
   bool roadmap = false;  ///< overlay the stored roadmap
   double roadmap_gain = 1.5;  ///< per unit iodine line integral
 };
 
-/// Milliseconds per stage of the last exposure (filled when timing is on: a glFinish after each).
+/// Milliseconds of the process' CPU time (all threads: llvmpipe draws on its own) per stage of the
+/// last exposure (filled when timing is on: a glFinish after each). CPU, not wall time: on a
+/// shared machine it measures the work, not the load.
 struct XrayStageTimes {
   double upload = 0, background = 0, lines = 0, detect = 0, display = 0;
 };
