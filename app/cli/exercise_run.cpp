@@ -43,6 +43,7 @@ double ThreadCpuSeconds() {
 
 /// An input log entry's insert, removal or start-state placement, in the World.
 sim::Status ApplyEntry(sim::World& world, const assess::InputEntry& e) {
+  if (e.kind == assess::InputEntry::Kind::Hint) return sim::Ok{};  // the metrics engine's, not the World's
   if (e.kind == assess::InputEntry::Kind::Insert) return world.Insert(e.slot, e.device);
   if (e.kind == assess::InputEntry::Kind::Remove) return world.Remove(e.slot);
   if (sim::Status s = world.Insert(e.slot, e.device); !s) return s;
@@ -73,13 +74,17 @@ sim::Result<sim::Script> ExerciseScript(const assess::Exercise& ex, const std::s
   return script;
 }
 
-// a recorded step's inserts, removals and command, in log order
-sim::Status ApplyLogged(sim::World& world, const assess::InputLog& log, int64_t step, size_t& next, sim::StepInput& in) {
+// a recorded step's inserts, removals, command and hints, in log order
+sim::Status ApplyLogged(ExerciseSession& session, const assess::InputLog& log, int64_t step, size_t& next,
+                        sim::StepInput& in) {
+  sim::World& world = session.world();
   for (; next < log.size() && log[next].step == step; ++next) {
     const assess::InputEntry& e = log[next];
     sim::Status s = sim::Ok{};
     if (e.kind == assess::InputEntry::Kind::Command) in = e.input;
-    else s = ApplyEntry(world, e);
+    else if (e.kind == assess::InputEntry::Kind::Hint) {
+      if (!session.RequestHint()) s = sim::MakeError(sim::ErrorCode::Invalid, "a hint the exercise does not have");
+    } else s = ApplyEntry(world, e);
     if (!s) return sim::MakeError(sim::ErrorCode::Invalid, "input log entry " + std::to_string(next) + " (step " +
                                                                std::to_string(step) + "): " + s.error().message);
   }
@@ -97,6 +102,7 @@ sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& ex, const std
   SessionDesc sd;
   sd.record = options.record;
   sd.script = std::filesystem::path(script_path).filename().string();
+  sd.driver = options.replay ? options.replay->driver : "script";
   if (!options.replay) {
     auto s = ExerciseScript(ex, script_path);
     if (!s) return s.error();
@@ -137,7 +143,7 @@ sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& ex, const std
   const int64_t max_steps = std::llround((sim::kMaxScriptTime + kSettle) / dt);
   const int64_t settle = std::llround(kSettle / dt);
   int64_t done_at = -1, step = 0;
-  size_t next_input = 0;
+  size_t next_input = 0, next_hint = 0;
   const auto t0 = std::chrono::steady_clock::now();
   const double cpu0 = ThreadCpuSeconds();
   while (step < max_steps) {
@@ -145,9 +151,12 @@ sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& ex, const std
       if (done_at >= 0 && step >= done_at + settle) break;
       if (session.time_up()) break;
       if (sim::Status s = player->Advance(world, in); !s) return s.error();
+      for (; next_hint < options.hint_at_s.size() && options.hint_at_s[next_hint] <= static_cast<double>(step) * dt + 1e-9;
+           ++next_hint)
+        (void)session.RequestHint();  // none left: asking again changes nothing
     } else {
       if (step >= options.replay->steps) break;
-      if (sim::Status s = ApplyLogged(world, *options.replay->log, step, next_input, in); !s) return s.error();
+      if (sim::Status s = ApplyLogged(session, *options.replay->log, step, next_input, in); !s) return s.error();
     }
     const sim::StepStatus st = world.Step(in, out);
     if (st == sim::StepStatus::BadInput) {
@@ -223,6 +232,7 @@ std::string RunJson(const assess::Exercise& ex, const ExerciseRunResult& run, co
             {"objectives", objectives},
             {"critical", critical},
             {"rubric", items},
+            {"hints", {{"taken", run.score.hints}, {"points", run.score.hint_points}}},
             {"debrief", run.debrief},
             {"simulated_s", sim_time},
             {"wall_time_s", run.wall_time_s},

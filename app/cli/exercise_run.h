@@ -35,8 +35,13 @@ struct ExerciseRunOptions {
     const assess::InputLog* log = nullptr;
     int64_t steps = 0;
     std::vector<std::string> slot_names;
+    std::string driver = "unrecorded";  ///< the record's driver, kept in the re-simulated record
+    /// each hint entry of the log is asked for before its step (so taken after it, as it was)
   };
   const Replay* replay = nullptr;
+  /// A script's run: the exercise's next hint is asked for at each of these simulated times
+  /// (unit: s, ascending; `irsim run --hint-at`), taken after the step that starts there.
+  std::vector<double> hint_at_s;
   /// Called every simulated second with the steps done (and, for a replay, the steps it has);
   /// false stops the run with the error "cancelled" (the player's verification). May be empty.
   std::function<bool(int64_t done, int64_t of)> progress;

@@ -46,15 +46,21 @@ int Info(const std::string& path, Io& io) {
   auto r = ReadRecord(path);
   if (!r) return Print(io.err, "irsim replay: %s\n", r.error().message.c_str()), 1;
   const assess::ReplayRecord& x = r.value();
-  int commands = 0;
-  for (const auto& e : x.inputs) commands += e.kind == assess::InputEntry::Kind::Command;
+  int commands = 0, hints = 0;
+  for (const auto& e : x.inputs) {
+    commands += e.kind == assess::InputEntry::Kind::Command;
+    hints += e.kind == assess::InputEntry::Kind::Hint;
+  }
   Print(io.out, "%s: exercise %s version %d, build %s, seed %llu\n", path.c_str(), x.exercise_id.c_str(),
         x.exercise_version, x.build_id.c_str(), static_cast<unsigned long long>(x.seed));
-  Print(io.out, "anatomy %s, script %s, instruments:", x.anatomy.c_str(), x.script.c_str());
+  Print(io.out, "anatomy %s, script %s, driven by %s, instruments:", x.anatomy.c_str(), x.script.c_str(), x.driver.c_str());
   for (const auto& n : x.slot_names) Print(io.out, " %s", n.c_str());
   Print(io.out, "\n%lld steps of %g s (%.3f s simulated)\n", static_cast<long long>(x.steps), x.dt, x.steps * x.dt);
-  Print(io.out, "input log: %zu changes (%d commands, %zu inserts/removals); %zu events; %zu state hashes; %zu display frames\n",
-        x.inputs.size(), commands, x.inputs.size() - commands, x.events.size(), x.hashes.size(), x.frames.size());
+  Print(io.out,
+        "input log: %zu changes (%d commands, %zu inserts/removals, %d hints); %zu events; %zu state hashes; %zu display "
+        "frames\n",
+        x.inputs.size(), commands, x.inputs.size() - commands - hints, hints, x.events.size(), x.hashes.size(),
+        x.frames.size());
   Print(io.out, "score %.1f, %s%s%s\n", x.score, x.pass ? "pass" : "fail", x.pass ? "" : ": ", x.fail_reason.c_str());
   for (const auto& o : x.summary.objectives)
     Print(io.out, "  objective %-16s %s\n", o.id.c_str(), o.met ? ("met at " + G(o.t) + " s").c_str() : "not met");

@@ -1,8 +1,10 @@
-// irsim run --exercise ID --script FILE [--json] [--record FILE] [--db FILE --as NAME]
+// irsim run --exercise ID --script FILE [--json] [--record FILE] [--hints-at T,..] [--db FILE --as NAME]
 // Runs an exercise headless with the script as the trainee's hands and scores it; with --db the
 // attempt is stored in the trainee database as it runs (journalled once a second of wall time,
 // so a killed run is found incomplete with its record up to the kill) and finished at the end.
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <optional>
 
@@ -22,6 +24,20 @@ int Run(Args& args, Io& io) {
   const std::string record_path = args.Option("--record");
   const std::string db_option = args.Option("--db");
   const std::string as = args.Option("--as");
+  const std::string hints_at = args.Option("--hints-at");
+  // the simulated times the trainee asks for the next hint: "12,40.5", ascending
+  std::vector<double> hint_at_s;
+  for (size_t a = 0; !args.failed() && !hints_at.empty() && a <= hints_at.size();) {
+    const size_t b = std::min(hints_at.find(',', a), hints_at.size());
+    const std::string item = hints_at.substr(a, b - a);
+    char* end = nullptr;
+    const double t = std::strtod(item.c_str(), &end);
+    if (item.empty() || end != item.c_str() + item.size() || !(t >= 0 && t <= 3600) ||
+        (!hint_at_s.empty() && t < hint_at_s.back()))
+      args.Fail("--hints-at: '" + item + "' is not a time in seconds (0..3600, ascending, comma-separated)");
+    hint_at_s.push_back(t);
+    a = b + 1;
+  }
   if (!args.failed() && id.empty()) args.Fail("--exercise ID is required (irsim exercises list)");
   if (!args.failed() && script.empty()) args.Fail("--script FILE is required");
   if (!args.failed() && !db_option.empty() && as.empty()) args.Fail("--db FILE needs --as NAME (who made the attempt)");
@@ -33,8 +49,12 @@ int Run(Args& args, Io& io) {
   auto entry = FindExercise(id);
   if (!entry) return fail(entry.error().message);
   const assess::Exercise& ex = entry.value().exercise;
+  if (hint_at_s.size() > ex.hints.size())
+    return Print(io.err, "irsim run: --hints-at asks for %zu hints; exercise %s has %zu\n", hint_at_s.size(), ex.id.c_str(),
+                 ex.hints.size()), 2;
   ExerciseRunOptions opt;
   opt.record = !record_path.empty() || !as.empty();
+  opt.hint_at_s = hint_at_s;
 
   // with --as: the attempt goes into the trainee database (default location without --db),
   // begun before the run and journalled about once a second of wall time while it runs
@@ -102,14 +122,17 @@ int Run(Args& args, Io& io) {
 
 extern const Command kRunCommand = {
     "run", "run an exercise headless with a script as the trainee's hands, and score it",
-    "usage: irsim run --exercise ID --script FILE [--json] [--record FILE] [--as NAME [--db FILE]]\n\n"
+    "usage: irsim run --exercise ID --script FILE [--json] [--record FILE] [--hints-at T,T..] [--as NAME [--db FILE]]\n\n"
     "Plays the script (sim/script.h format; only the exercise's devices) in the exercise's anatomy with\n"
     "its limits, checks the objectives every step, scores the run with the exercise's rubric and prints\n"
     "the debrief. ID is an exercise id (irsim exercises list) or the path of an exercise file.\n"
     "  --json           {\"score\", \"pass\", \"fail_reason\", \"metrics\": {NAME: value},\n"
     "                    \"objectives\": [{\"id\", \"met\", \"t\", \"required\"}], \"critical\": [{\"kind\", \"t\",\n"
     "                    \"segment\", \"detail\"}], \"rubric\": [{metric, value, target, limit, weight, points}],\n"
-    "                    \"debrief\": [lines], \"simulated_s\", \"wall_time_s\", \"steps\"}\n"
+    "                    \"hints\": {\"taken\", \"points\"}, \"debrief\": [lines], \"simulated_s\", \"wall_time_s\",\n"
+    "                    \"steps\"}\n"
+    "  --hints-at T,..  ask for the exercise's next hint at each simulated time T (s): each taken costs\n"
+    "                   its points, as the window's Hint button does (an entry of the record's input log)\n"
     "  --record FILE    write the replay record (irsim replay info|verify FILE, irsim rescore FILE)\n"
     "  --as NAME        store the attempt in the trainee database as NAME's (the password on standard\n"
     "                   input), journalled about once a second while it runs; --db FILE (default:\n"

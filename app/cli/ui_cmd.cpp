@@ -152,17 +152,20 @@ int Window(Args& args, Io& io) {
     if (auto st = ResolveCt(d); !st) return Print(io.err, "irsim ui: %s\n", st.error().message.c_str()), 1;
     return LiveWindow(d, io);
   }
+  const int64_t tracker_port = args.Integer("--tracker-port", AppOptions::kDefaultTrackerPort, 0, 65535);
   if (!args.Finish()) return args.Usage();
   AppOptions o;
   o.db_path = db;
+  o.tracker_port = static_cast<int>(tracker_port);
   return AppWindow(o, io);
 }
 
 // an application screen with real data, offscreen (ui/screens/snapshot.h)
 int AppSnapshot(Screen screen, const std::string& db, const std::string& as, const std::string& exercise, int64_t attempt,
                 const std::string& trainee, double at_s, int width, int height, const std::string& out, Io& io,
-                const std::string& jigsaw = "") {
+                const std::string& jigsaw = "", int hints = 0) {
   SnapshotRequest r;
+  r.hints = hints;
   r.trainee = trainee;
   r.jigsaw = jigsaw;
   r.screen = screen;
@@ -242,6 +245,8 @@ int Snapshot(Args& args, Io& io) {
     if (!args.failed() && which == Screen::Trainee && trainee.empty()) args.Fail("--screen trainee needs --trainee NAME");
     if (!args.failed() && which != Screen::Trainee && !trainee.empty()) args.Fail("--trainee goes with --screen trainee");
     const std::string jigsaw = args.Option("--jigsaw");
+    const int64_t hints = args.Integer("--hints", 0, 0, 32);
+    if (!args.failed() && hints > 0 && which != Screen::Exercise) args.Fail("--hints goes with --screen exercise");
     const double w = args.Number("--width", 1500), h = args.Number("--height", 900);
     if (!args.failed() && out.empty()) args.Fail("--out FILE.png is required");
     if (!args.failed() && !jigsaw.empty() && which != Screen::Jigsaw) args.Fail("--jigsaw goes with --screen jigsaw");
@@ -253,7 +258,7 @@ int Snapshot(Args& args, Io& io) {
     if (!args.failed() && !(at >= 0 && at <= 3600)) args.Fail("--at must be in [0, 3600] s");
     if (!args.Finish()) return args.Usage();
     return AppSnapshot(which, db, as, exercise, static_cast<int64_t>(attempt), trainee, at, static_cast<int>(w),
-                       static_cast<int>(h), out, io, jigsaw);
+                       static_cast<int>(h), out, io, jigsaw, static_cast<int>(hints));
   }
   if (!args.failed() && at != 0) args.Fail("--at goes with --screen procedure");
   const std::string anatomy = args.Option("--anatomy", "pci_standard");
@@ -293,7 +298,7 @@ int Snapshot(Args& args, Io& io) {
 }  // namespace
 
 extern const Command kUiCommand = {"ui", "open the trainer's window (needs a display)",
-              "usage: irsim ui [--db FILE]\n"
+              "usage: irsim ui [--db FILE] [--tracker-port P]\n"
               "       irsim ui --practice [--anatomy NAME[:PRESET]] [--script FILE | --insert ID[,ID...] | --haptic-port P] [--settings FILE]\n"
               "                       [--ct FILE.nii.gz [--ct-frame T] [--ct-iodine keep|remove] [--ct-iodine-hu HU]]\n\n"
               "Opens the trainer's window: the first-run screen when the database (default\n"
@@ -310,7 +315,7 @@ extern const Command kUiSnapshotCommand = {"ui-snapshot", "render the trainer's 
               "usage: irsim ui-snapshot --out FILE.png --screen first-run|login|home|briefing|exercise|debrief|player|practice|atlas\n"
               "                         |jigsaw|cohorts|trainee|dashboard|export|users|audit|change-password\n"
               "                         [--db FILE] [--as NAME] [--exercise ID] [--attempt N] [--at S] [--trainee NAME]\n"
-              "                         [--jigsaw REGION:MODE[:LEVEL]] [--width W] [--height H]\n"
+              "                         [--jigsaw REGION:MODE[:LEVEL]] [--hints N] [--width W] [--height H]\n"
               "       irsim ui-snapshot --out FILE.png [--screen atlas|procedure] [--anatomy NAME[:PRESET]]\n"
               "                         [--script FILE --at S | --insert ID[,ID...]] [--width W] [--height H]\n"
               "                         [--ct FILE.nii.gz [--ct-frame T] [--ct-iodine keep|remove] [--ct-iodine-hu HU]]\n\n"
@@ -319,7 +324,8 @@ extern const Command kUiSnapshotCommand = {"ui-snapshot", "render the trainer's 
               "the newest, the player at S seconds of its replay; cohorts, trainee (--trainee NAME), dashboard,\n"
               "export, users and audit are the staff's, refused with the store's message to a role that may not\n"
               "open them; change-password is a one-time password's; briefing and exercise\n"
-              "show --exercise ID, default pci-diagnostic-left; jigsaw with --jigsaw starts that game, seed 1, e.g.\n"
+              "show --exercise ID, default pci-diagnostic-left (exercise: --hints N asks for its first N hints);\n"
+              "jigsaw with --jigsaw starts that game, seed 1, e.g.\n"
               "coronary:assemble:1). The second form:\n"
               "Renders a screen of the trainer with OSMesa (no display needed) and writes it as a PNG: the\n"
               "anatomy atlas (default), or the procedure screen at S seconds of a scripted run (stepped as\n"

@@ -8,6 +8,7 @@
 //   expect "TEXT"        the text is on screen
 //   expect-not "TEXT"    the text is not on screen
 //   snapshot NAME        the screen as DIR/NAME.png
+//   hint                 the exercise screen's "Hint (-N points)" button: the next hint, at its cost
 //   expect-order "A" "B" both on screen, A before B (a sorted table)
 //   open "SCREEN" ["ARG"] the screen as a link to it would open it (what a role may not open is
 //                        refused by the screen, as for a stale or forged link): cohorts, dashboard,
@@ -86,6 +87,7 @@ int Drive(Args& args, Io& io) {
   const std::string out = args.Option("--out", ".");
   const bool realtime = args.Flag("--realtime");
   const double w = args.Number("--width", 1500), h = args.Number("--height", 900);
+  const int64_t tracker_port = args.Integer("--tracker-port", AppOptions::kDefaultTrackerPort, 0, 65535);
   if (!args.failed() && events.empty()) args.Fail("--events FILE is required");
   if (!args.failed() && !(w >= 320 && h >= 240 && w <= 4096 && h <= 4096))
     args.Fail("--width/--height must be within 320x240 .. 4096x4096");
@@ -103,6 +105,7 @@ int Drive(Args& args, Io& io) {
   o.db_path = db;
   o.realtime = realtime;
   o.driver = assess::AttemptDriver::UiDrive;  // a file of keys: its attempts are stored as ui-drive's, not counted
+  o.tracker_port = static_cast<int>(tracker_port);  // the briefing's "Instrument tracker" listens here
   AppState app(o);
   Router go;
   OpenFirstScreen(app, go);
@@ -200,6 +203,11 @@ int Drive(Args& args, Io& io) {
       } else {
         return Print(io.err, "irsim ui-drive: %sdrag-piece \"P\" home | by DX DY | through \"Q\"\n", where.c_str()), 2;
       }
+    } else if (verb == "hint") {
+      // the exercise screen's "Hint (-N points)" button, whatever the next hint costs
+      if (rest.find_first_not_of(' ') != std::string::npos)
+        return Print(io.err, "irsim ui-drive: %shint takes nothing after it\n", where.c_str()), 2;
+      st = d.ClickHint();
     } else if (verb == "snapshot") {
       if (rest.empty() || rest.find('/') != std::string::npos)
         return Print(io.err, "irsim ui-drive: %ssnapshot NAME (a file name, no folder)\n", where.c_str()), 2;
@@ -224,7 +232,8 @@ int Drive(Args& args, Io& io) {
 }  // namespace
 
 extern const Command kUiDriveCommand = {"ui-drive", "play a file of user actions on the window, offscreen",
-              "usage: irsim ui-drive --events FILE [--db FILE] [--out DIR] [--realtime] [--width W] [--height H]\n\n"
+              "usage: irsim ui-drive --events FILE [--db FILE] [--out DIR] [--realtime] [--width W] [--height H]\n"
+              "                      [--tracker-port P]\n\n"
               "Plays user actions on the trainer's window drawn offscreen (OSMesa), one a line:\n"
               "  click \"LABEL\"      a button or field, by the label the user reads\n"
               "  type \"TEXT\"        into the focused field\n"
@@ -234,12 +243,16 @@ extern const Command kUiDriveCommand = {"ui-drive", "play a file of user actions
               "  wait S s           let the clock run\n"
               "  expect \"TEXT\"      the text is on screen (expect-not: it is not)\n"
               "  snapshot NAME      the screen as DIR/NAME.png\n"
+              "  hint               on the exercise screen, ask for the next hint (its \"Hint (-N points)\"\n"
+              "                     button: shown, recorded in the attempt and charged in the score)\n"
               "  expect-order \"A\" \"B\"  both on screen, A before B\n"
               "  open \"SCREEN\" [\"ARG\"]  a screen as a link would open it: cohorts, dashboard, export, users,\n"
               "                     audit, trainee \"NAME\" (a role that may not open it sees the store's refusal)\n"
               "  drag-piece \"P\" home | by DX DY | through \"Q\"   on the jigsaw: drag piece P by the mouse to\n"
               "                     its place, by DX DY pixels, or across piece Q and beyond\n"
               "  click-piece \"P\"    on the jigsaw: click on piece P\n"
+              "--tracker-port P: where the exercise listens for the instrument tracker when the briefing's\n"
+              "\"Instrument tracker\" is clicked (default 5600).\n"
               "The clock is stepped: each frame advances the application and the simulation by 1/60 s, and\n"
               "background work (the password check, loading) is waited for, so a loaded machine changes only\n"
               "the wall time; --realtime runs on the wall clock instead. Exit 1 at the first action that fails\n"

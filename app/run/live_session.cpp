@@ -23,8 +23,9 @@ sim::Result<std::unique_ptr<LiveSession>> LiveSession::Build(const LiveDesc& des
   sim::WorldDesc wd;
   if (desc.world) {
     // a graded attempt: the session's World at its rate, the tray left to the trainee
-    if (desc.source != LiveDesc::Source::Hands || !desc.content || !desc.world_desc)
-      return sim::MakeError(sim::ErrorCode::InvalidArgument, "a World made elsewhere is driven by the hands, with its content");
+    if (desc.source == LiveDesc::Source::Script || !desc.content || !desc.world_desc)
+      return sim::MakeError(sim::ErrorCode::InvalidArgument,
+                            "a World made elsewhere is driven by the hands or the instrument tracker, with its content");
     s->content_ = desc.content;
     s->world_ = desc.world;
     wd = *desc.world_desc;

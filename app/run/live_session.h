@@ -34,7 +34,8 @@ struct LiveDesc {
   CtSetup ct;                              ///< a CT behind the anatomy on the monitors (empty: procedural)
   /// A World made elsewhere (a graded attempt's: the exercise session's) instead of a new one on
   /// `anatomy`: its content and World, stepped at the World's dt (`rate_hz` = 1 / dt), every step
-  /// handed to `observer`; `insert` is not used (the tray is the trainee's). All outlive the
+  /// handed to `observer`; `insert` is not used (the tray is the trainee's); the source is the
+  /// hands or the tracker (Haptic: the tracker moves the instruments the tray put in). All outlive the
   /// LiveSession. Null: free practice on a World of its own.
   const RunContent* content = nullptr;
   sim::World* world = nullptr;

@@ -204,6 +204,7 @@ sim::Result<std::unique_ptr<ExerciseSession>> ExerciseSession::Create(const asse
   rec.dt = s->world_desc_.dt;
   rec.anatomy = s->anatomy_name_;
   rec.script = desc.script;
+  rec.driver = desc.driver;
   rec.slot_names = desc.slot_names;
 
   s->opaque_.assign(tree.segments.size(), 0);
@@ -290,6 +291,8 @@ void ExerciseSession::Record(const sim::StepInput& in, const sim::StepOutput& ou
       ++overflow_;
     }
   }
+  // the hints asked for since the last step, taken after it (the replay takes them at the same step)
+  while (hints_recorded_ < hint_requests_.load(std::memory_order_acquire)) TakeHintNow(step_ - 1);
   recorded_steps_.store(step_, std::memory_order_release);
 
   // the end of the procedure: the time is up, or a critical error it cannot go on after
@@ -315,6 +318,30 @@ void ExerciseSession::Record(const sim::StepInput& in, const sim::StepOutput& ou
   }
 }
 
+bool ExerciseSession::RequestHint() {
+  int n = hint_requests_.load(std::memory_order_acquire);
+  const int total = static_cast<int>(exercise_.hints.size());
+  while (n < total)
+    if (hint_requests_.compare_exchange_weak(n, n + 1, std::memory_order_acq_rel)) return true;
+  return false;
+}
+
+// one hint into the input log (at `step`, the step it follows) and the metrics
+void ExerciseSession::TakeHintNow(int64_t step) {
+  const int index = engine_->TakeHint();
+  ++hints_recorded_;
+  if (index < 0) return;
+  InputSlot* e = rings_->inputs.Claim();
+  if (!e) return (void)++overflow_;
+  e->step = step;
+  e->kind = assess::InputEntry::Kind::Hint;
+  e->slot = index;
+  e->device[0] = 0;
+  e->segment[0] = 0;
+  e->into = 0;
+  rings_->inputs.Commit();
+}
+
 void ExerciseSession::PublishProgress() {
   SessionProgress& p = progress_scratch_;
   const auto objectives = engine_->objectives();
@@ -337,6 +364,7 @@ void ExerciseSession::PublishProgress() {
   p.ended = ended();
   p.time = world_->time();
   p.steps = step_;
+  p.hints_taken = hints_recorded_;
   // a screen reading holds the lock for a copy; the stepping thread never waits for it
   if (progress_mu_.try_lock()) {
     progress_ = p;
@@ -430,6 +458,8 @@ void ExerciseSession::JournalLoop() {
 sim::Result<ExerciseRunResult> ExerciseSession::Finish() {
   stop_journal_ = true;
   if (journal_thread_.joinable()) journal_thread_.join();
+  // a hint asked for after the last step (the loop paused or stopped): taken after that step
+  while (step_ > 0 && hints_recorded_ < hint_requests_.load(std::memory_order_acquire)) TakeHintNow(step_ - 1);
   Drain();
   if (overflow_.load() > 0)
     return sim::MakeError(sim::ErrorCode::Io, "the attempt's record lost " + std::to_string(overflow_.load()) +

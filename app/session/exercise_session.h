@@ -93,6 +93,9 @@ struct SessionDesc {
   std::string script;                   ///< what drives it, for the record ("window", a script's path)
   std::vector<std::string> slot_names;  ///< each slot's instrument name (a script's names; "slot 1".. in the window)
   double dt = 0;                        ///< the step (unit: s); 0: the WorldDesc default (1 ms)
+  /// how the attempt is driven, into the record (assess::AttemptDriverName: keyboard, ui-drive,
+  /// tracker, script; a replay keeps its record's)
+  std::string driver = "script";
 };
 
 /// The summary so far and the record so far (bytes): what a running attempt journals.
@@ -116,6 +119,7 @@ struct SessionProgress {
   char end_reason[160] = {};
   double time = 0;               ///< simulated (unit: s)
   int64_t steps = 0;
+  int hints_taken = 0;           ///< hints recorded (charged) so far
 };
 
 class ExerciseSession {
@@ -141,6 +145,12 @@ class ExerciseSession {
   /// output: the inserts and removals made since the last step, the input when it changed, the
   /// events, the metrics, a hash every second, a display frame at 30 Hz. Allocation-free.
   void Record(const sim::StepInput& in, const sim::StepOutput& out);
+  /// The trainee asks for the exercise's next hint, from any thread: it is taken (an input entry
+  /// of the record, its cost charged by the metrics engine) after the next recorded step, or at
+  /// Finish if no step comes. False when every hint has already been asked for.
+  bool RequestHint();
+  /// Hints asked for so far (taken or about to be).
+  int hints_requested() const { return hint_requests_.load(std::memory_order_acquire); }
   /// The exercise's time is up: every driver stops stepping.
   bool time_up() const { return engine_->time_up(); }
   /// The time is up, or a critical error that ends the procedure happened (perforation): the
@@ -168,6 +178,7 @@ class ExerciseSession {
   void Drain();
   void ServeSnapshot();
   void PublishProgress();
+  void TakeHintNow(int64_t step);
   void JournalNow(const assess::RunSummary& summary);
   void JournalLoop();
 
@@ -189,6 +200,8 @@ class ExerciseSession {
   double next_frame_ = 0;
   int64_t hash_every_ = 1000;
   std::atomic<bool> ended_{false};
+  std::atomic<int> hint_requests_{0};
+  int hints_recorded_ = 0;  ///< the stepping thread's: hints taken into the record
   std::atomic<int64_t> overflow_{0};
 
   // the journal

@@ -87,6 +87,8 @@ const MetricInfo kMetrics[] = {
     {"stent_artery_ratio", "", "stent : artery diameter ratio"},
     {"malapposed_mm", "mm", "stent length standing off the wall"},
     {"centre_error_mm", "mm", "stent centre to lesion centre"},
+    {"hints_taken", "", "hints taken"},
+    {"hint_points", "points", "points the hints taken cost"},
 };
 
 }  // namespace
@@ -206,6 +208,8 @@ struct MetricsEngine::Impl {
   bool fluoro_over = false, time_over = false;
   double last_xray = -1e300;               // last time fluoro or cine was on (unit: s)
   bool blind_raised = false;
+  int hints = 0;                           // hints taken, in the exercise's order
+  double hint_points = 0;                  // what they cost
 
   const std::string& SegName(int s) const {
     static const std::string none;
@@ -637,6 +641,23 @@ void MetricsEngine::Feed(const sim::StepOutput& out, std::span<const uint8_t> op
   }
 }
 
+int MetricsEngine::TakeHint() {
+  Impl& m = *impl_;
+  if (m.hints >= static_cast<int>(m.ex.hints.size())) return -1;
+  const int i = m.hints++;
+  m.hint_points += m.ex.hints[i].cost_points;
+  // the instrument field names the hint (its room is reserved: no allocation)
+  char name[32];
+  std::snprintf(name, sizeof name, "hint %d", i + 1);
+  if (m.timeline_n < m.timeline.size()) {
+    m.AddTimeline(m.time, "Hint", std::string(), std::string(), m.ex.hints[i].cost_points);
+    m.timeline[m.timeline_n - 1].instrument.assign(name);
+  }
+  return i;
+}
+
+int MetricsEngine::hints_taken() const { return impl_->hints; }
+
 bool MetricsEngine::time_up() const { return impl_->time_over; }
 std::span<const ObjectiveResult> MetricsEngine::objectives() const { return impl_->results; }
 std::span<const CriticalEvent> MetricsEngine::critical() const { return {impl_->critical.data(), impl_->critical_n}; }
@@ -669,6 +690,10 @@ RunSummary MetricsEngine::Summary() const {
   add("tip_path_length_mm", m.path_mm);
   add("critical_events", static_cast<double>(m.critical_n));
   add("stents_deployed", m.stents_deployed);
+  if (m.hints > 0) {  // a run without hints reads as it did before hints existed
+    add("hints_taken", m.hints);
+    add("hint_points", m.hint_points);
+  }
   if (m.have_stent) {
     add("coverage_pct", m.stent.coverage * 100);
     add("proximal_margin_mm", m.stent.proximal * 1e3);

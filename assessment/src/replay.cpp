@@ -2,7 +2,8 @@
 //
 // Payload layout (before zlib): u32 header length, the header JSON (ids, build, seed, dt, slots,
 // summary, score, the exercise text); then sections, each a varint count and its entries:
-// inputs (irsim-replay/2 adds the therapy command to each; /1 records still read, idle therapy), events,
+// inputs (irsim-replay/2 adds the therapy command to each; /1 records still read, idle therapy;
+// /3 adds the hint entry and the header's driver, /2 records read as driver "unrecorded"), events,
 // hashes, frames. Integers are LEB128 varints (signed ones zigzag), doubles the 8
 // bytes of their IEEE representation (inputs must replay bit for bit), display positions int32
 // units of 0.1 mm delta-coded against the same sample of the frame before.
@@ -181,7 +182,7 @@ sim::Result<RunSummary> ParseSummaryJson(const std::string& text, const std::str
 }
 
 std::string EncodeReplay(const ReplayRecord& r) {
-  json h = {{"format", "irsim-replay/2"},
+  json h = {{"format", "irsim-replay/3"},
             {"exercise", {{"id", r.exercise_id}, {"version", r.exercise_version}}},
             {"exercise_text", r.exercise_text},
             {"build", r.build_id},
@@ -189,6 +190,7 @@ std::string EncodeReplay(const ReplayRecord& r) {
             {"dt", r.dt},
             {"anatomy", r.anatomy},
             {"script", r.script},
+            {"driver", r.driver},
             {"slots", r.slot_names},
             {"steps", r.steps},
             {"score", r.score},
@@ -322,7 +324,7 @@ sim::Result<ReplayRecord> DecodeReplay(const std::string& bytes, const std::stri
   if (std::string why = Unwrap(bytes, payload); !why.empty()) return bad(why);
 
   ReplayRecord r;
-  int version = 2;
+  int version = 3;
   Reader rd(payload);
   const std::string header = rd.Str();
   if (rd.bad) return bad("the header is cut short");
@@ -330,8 +332,9 @@ sim::Result<ReplayRecord> DecodeReplay(const std::string& bytes, const std::stri
     const json h = json::parse(header);
     const std::string format = h.at("format");
     if (format == "irsim-replay/1") version = 1;
-    else if (format != "irsim-replay/2")
-      return bad("format '" + format + "' is neither irsim-replay/2 nor irsim-replay/1");
+    else if (format == "irsim-replay/2") version = 2;
+    else if (format != "irsim-replay/3")
+      return bad("format '" + format + "' is not irsim-replay/3, /2 or /1");
     r.exercise_id = h.at("exercise").at("id");
     r.exercise_version = h.at("exercise").at("version");
     r.exercise_text = h.at("exercise_text");
@@ -340,6 +343,7 @@ sim::Result<ReplayRecord> DecodeReplay(const std::string& bytes, const std::stri
     r.dt = h.at("dt");
     r.anatomy = h.at("anatomy");
     r.script = h.at("script");
+    if (version >= 3) r.driver = h.at("driver");
     r.slot_names = h.at("slots").get<std::vector<std::string>>();
     r.steps = h.at("steps");
     r.score = h.at("score");
@@ -356,14 +360,15 @@ sim::Result<ReplayRecord> DecodeReplay(const std::string& bytes, const std::stri
     InputEntry e;
     e.step = static_cast<int64_t>(rd.U());
     const uint64_t kind = rd.U();
-    if (kind > (version >= 2 ? 3u : 2u)) return bad("input log entry " + std::to_string(i) + " has an unknown kind");
+    if (kind > (version >= 3 ? 4u : version >= 2 ? 3u : 2u)) return bad("input log entry " + std::to_string(i) + " has an unknown kind");
     e.kind = static_cast<InputEntry::Kind>(kind);
     if (e.kind == InputEntry::Kind::Command) e.input = GetInput(rd, version);
     else {
       e.slot = static_cast<int>(rd.S());
       e.device = rd.Str();
       if (e.kind == InputEntry::Kind::Place) e.segment = rd.Str(), e.into = rd.D();
-      if (e.slot < 0 || e.slot >= sim::kMaxInstruments) return bad("input log entry " + std::to_string(i) + ": slot out of range");
+      const int slots = e.kind == InputEntry::Kind::Hint ? 1000 : sim::kMaxInstruments;  // a hint's index
+      if (e.slot < 0 || e.slot >= slots) return bad("input log entry " + std::to_string(i) + ": slot out of range");
     }
     if (!r.inputs.empty() && e.step < r.inputs.back().step) return bad("input log entry " + std::to_string(i) + " is out of order");
     r.inputs.push_back(std::move(e));

@@ -77,6 +77,10 @@ ScoreResult Score(const RunSummary& run, const Rubric& rubric) {
     r.items.push_back(s);
   }
   r.score = total > 0 ? 100 * points / total : 0;
+  // the hints taken cost their points; the score never goes below 0
+  if (const MetricValue* h = FindValue(run, "hint_points")) r.hint_points = std::max(0.0, h->value);
+  if (const MetricValue* h = FindValue(run, "hints_taken")) r.hints = static_cast<int>(h->value);
+  r.score = std::max(0.0, r.score - r.hint_points);
   // a score printed as 80.0 must not fail an 80 pass mark by a rounding below it
   r.score = std::round(r.score * 10) / 10;
   r.critical = CriticalErrors(run, rubric);
@@ -160,6 +164,13 @@ std::vector<std::string> Debrief(const Exercise& ex, const RunSummary& run, cons
     else if (m.present && m.value > m.limit) line += ", over the limit";
     else if (m.present && m.value > m.target) line += ", above the target";
     d.push_back(line + ".");
+  }
+  if (score.hints > 0) {
+    std::string line = "Hints taken: " + Fmt("%.0f", score.hints) + " (";
+    int k = 0;
+    for (const TimelineEvent& e : run.timeline)
+      if (e.kind == "Hint") line += (k++ ? ", " : "") + std::string("at ") + Value(e.t, "s");
+    d.push_back(line + "): -" + Value(score.hint_points, "") + " points.");
   }
   if (const MetricValue* cov = FindValue(run, "coverage_pct")) {
     auto val = [&](const char* name) {

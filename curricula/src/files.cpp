@@ -232,7 +232,7 @@ sim::Result<assess::Exercise> ParseExercise(const std::string& text, const std::
   auto fail = [&]() -> sim::Result<assess::Exercise> { return r.error(); };
   if (!root.ExpectObject() ||
       !root.OnlyKeys({"format", "id", "version", "title", "track", "briefing", "anatomy", "preset", "patient", "start",
-                      "route", "devices", "objectives", "limits", "safety", "rubric", "ct"}) ||
+                      "route", "devices", "objectives", "limits", "safety", "rubric", "ct", "hints"}) ||
       !root.String("format", format))
     return fail();
   if (format != "irsim-exercise/1") {
@@ -372,6 +372,10 @@ sim::Result<assess::Exercise> ParseExercise(const std::string& text, const std::
       m.Fail("metric", "unknown metric '" + rm.metric + "' (known: " + Join(MetricNames()) + ")");
       return fail();
     }
+    if (rm.metric == "hints_taken" || rm.metric == "hint_points") {
+      m.Fail("metric", "'" + rm.metric + "' is not a rubric metric: each hint taken costs its own cost_points ($.hints)");
+      return fail();
+    }
     if (!seen.insert(rm.metric).second) {
       m.Fail("metric", "metric '" + rm.metric + "' is scored twice");
       return fail();
@@ -402,6 +406,22 @@ sim::Result<assess::Exercise> ParseExercise(const std::string& text, const std::
       crit.At(i).Fail("unknown critical error '" + ex.rubric.critical[i] + "' (known: " + Join(kinds) + ")");
       return fail();
     }
+
+  // hints, shown on request in the window, each costing its points when taken
+  JsonNode hints;
+  if (!root.Array("hints", hints, Need::Optional, 0, 32)) return fail();
+  for (size_t i = 0; hints.present() && i < hints.size(); ++i) {
+    JsonNode h = hints.At(i);
+    assess::Hint hint;
+    if (!h.ExpectObject() || !h.OnlyKeys({"text", "cost_points"}) || !h.String("text", hint.text) ||
+        !h.Number("cost_points", sim::NumberSpec{"hint cost", "points", 0, 100}, hint.cost_points))
+      return fail();
+    if (hint.text.find_first_not_of(" \t\n") == std::string::npos) {
+      h.Fail("text", "a hint's text must not be empty");
+      return fail();
+    }
+    ex.hints.push_back(hint);
+  }
   return ex;
 }
 

@@ -317,3 +317,43 @@ TEST_F(ReplayFile, VerifyWithTheDatabaseChecksTheMacAndTheRegisteredVersion) {
 }
 
 }  // namespace
+
+// Issue 28: hints taken in a real run (`irsim run --hints-at`, as the window's Hint button does):
+// each is an entry of the input log at its step, charged exactly its points, the physics untouched
+// (the same state hashes as the run without them)
+TEST_F(ReplayFile, HintsTakenCostExactlyTheirPointsAndLeaveThePhysicsAlone) {
+  ASSERT_GE(exercise_->hints.size(), 2u);
+  app::ExerciseRunOptions o;
+  o.hint_at_s = {5, 20};
+  auto run = app::RunExercise(*exercise_, app::CurriculaDir() + "/exercises/pci-diagnostic-left.expert.txt", o);
+  ASSERT_TRUE(run.ok()) << run.error().message;
+  const double cost = exercise_->hints[0].cost_points + exercise_->hints[1].cost_points;
+  EXPECT_EQ(run->score.hints, 2);
+  EXPECT_DOUBLE_EQ(run->score.hint_points, cost);
+  EXPECT_DOUBLE_EQ(record_->score - run->score.score, cost);  // the expert's 100 less exactly the hints
+  EXPECT_TRUE(run->score.pass);
+  std::vector<int64_t> steps;
+  for (const auto& e : run->record.inputs)
+    if (e.kind == assess::InputEntry::Kind::Hint) steps.push_back(e.step);
+  EXPECT_EQ(steps, (std::vector<int64_t>{5000, 20000}));
+  ASSERT_EQ(run->record.hashes.size(), record_->hashes.size());
+  EXPECT_EQ(run->record.hashes.back().hash, record_->hashes.back().hash);
+  EXPECT_EQ(run->record.driver, "script");
+  bool line = false;
+  for (const auto& l : run->debrief)
+    line = line || (l.rfind("Hints taken: 2 (at 5", 0) == 0 && l.ends_with("): -5 points."));
+  EXPECT_TRUE(line);
+}
+
+TEST(RunHints, BadHintTimesAreRefusedByName) {
+  const std::string script = app::CurriculaDir() + "/exercises/pci-diagnostic-left.expert.txt";
+  auto r = apptest::Irsim({"run", "--exercise", "pci-diagnostic-left", "--script", script, "--hints-at", "5,x"});
+  EXPECT_EQ(r.code, 2) << r.all();
+  EXPECT_NE(r.err.find("--hints-at: 'x' is not a time in seconds"), std::string::npos) << r.err;
+  r = apptest::Irsim({"run", "--exercise", "pci-diagnostic-left", "--script", script, "--hints-at", "20,5"});
+  EXPECT_EQ(r.code, 2) << r.all();
+  EXPECT_NE(r.err.find("'5' is not a time in seconds (0..3600, ascending"), std::string::npos) << r.err;
+  r = apptest::Irsim({"run", "--exercise", "pci-diagnostic-left", "--script", script, "--hints-at", "1,2,3,4,5,6,7,8,9"});
+  EXPECT_EQ(r.code, 2) << r.all();
+  EXPECT_NE(r.err.find("--hints-at asks for 9 hints; exercise pci-diagnostic-left has"), std::string::npos) << r.err;
+}

@@ -11,13 +11,20 @@
 
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 #include "assess/progression.h"
 #include "assess/replay.h"
 #include "assess/store.h"
 #include "cli/exercise_run.h"
+#include "haptic/emulator.h"
+#include "haptic/motion_profile.h"
+#include "haptic/udp_socket.h"
 #include "session/shipped.h"
+#include "sim/script.h"
+#include "ui/screens/exercise_screen.h"
 #include "cli_run.h"
+#include "files.h"
 
 using apptest::Irsim;
 
@@ -245,7 +252,21 @@ TEST_F(UiDrive, AnExerciseDrivenByKeysIsFinishedScoredStoredAndItsRecordVerifies
     if (m.name == "contrast_mL") contrast = &m;
   ASSERT_NE(contrast, nullptr);
   EXPECT_GT(contrast->value, 0) << "the I key's injection is in the stored metrics";
-  // the stored record, exported, verifies as a scripted one does
+  // the hint taken: its cost stored with the attempt, an entry of the record's input log, and the
+  // record says how the attempt was driven
+  double hint_points = -1;
+  for (const auto& m : d->metrics)
+    if (m.name == "hint_points") hint_points = m.value;
+  EXPECT_EQ(hint_points, 2);
+  auto bytes = s->ReadRecord(*tom, a.id);
+  ASSERT_TRUE(bytes.ok()) << bytes.error().message;
+  auto rec = assess::DecodeReplay(bytes.value(), "stored");
+  ASSERT_TRUE(rec.ok()) << rec.error().message;
+  EXPECT_EQ(rec->driver, "ui-drive");
+  int hints = 0;
+  for (const auto& e : rec->inputs) hints += e.kind == assess::InputEntry::Kind::Hint;
+  EXPECT_EQ(hints, 1);
+  // the stored record, exported, verifies as a scripted one does (the hint re-taken at its step)
   ExpectExportedRecordVerifies(a.id);
 }
 
@@ -597,4 +618,93 @@ TEST_F(UiDrive, AStageWaitingForASignOffOpensOnceTheInstructorSignsItOff) {
   auto p = assess::ReadProgress(*s, *tom, "tom");
   ASSERT_TRUE(p.ok());
   EXPECT_EQ(p->tracks.at(1).stages.at(2).state, assess::ProgressState::Open);
+}
+
+// Issue 28: the instrument tracker offered in the window. The briefing's "Instrument tracker"
+// opens the exercise on the UDP bridge; the screen says it is not connected and the simulation
+// holds until a tracker says Hello over a real UDP socket (here the emulator, playing a catheter
+// push); then its packets move the catheter. ui-drive's file drove the window, so the attempt is
+// stored as ui-drive's; a person's tracker attempt is stored as the tracker's (StoredDriver).
+TEST_F(UiDrive, TheTrackerChosenInTheWindowWaitsForItsPacketsOverUdpThenMovesTheCatheter) {
+  using app::ExerciseScreenOptions;
+  ExerciseScreenOptions o;
+  EXPECT_EQ(app::StoredDriver(o), assess::AttemptDriver::Keyboard);
+  o.tracker_port = 0;
+  EXPECT_EQ(app::StoredDriver(o), assess::AttemptDriver::Tracker);
+  o.driver = assess::AttemptDriver::UiDrive;
+  EXPECT_EQ(app::StoredDriver(o), assess::AttemptDriver::UiDrive);
+
+  MakeDb();
+  uint16_t port = 0;
+  {
+    app::haptic::UdpSocket probe;  // a free port, handed to the window
+    std::string error;
+    ASSERT_TRUE(probe.Open("127.0.0.1", 0, &error)) << error;
+    port = probe.port();
+  }
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string events = kEvents + "exercise_tracker.events", shots = dir_ + "/shots";
+    const std::string p = std::to_string(port);
+    std::freopen((dir_ + "/drive.log").c_str(), "w", stdout);
+    std::freopen((dir_ + "/drive.err").c_str(), "w", stderr);
+    execl(IRSIM_EXE, IRSIM_EXE, "ui-drive", "--events", events.c_str(), "--db", db_.c_str(), "--out", shots.c_str(),
+          "--tracker-port", p.c_str(), nullptr);
+    _exit(127);
+  }
+  const auto said = [&](const std::string& file) {
+    std::ifstream f(dir_ + "/" + file);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  };
+  int early = 0;
+  // the window has said "not connected" (its snapshot is written): now the tracker connects
+  const std::string waiting = dir_ + "/shots/tracker-waiting.png";
+  for (int i = 0; i < 1200 && !std::filesystem::exists(waiting) && waitpid(pid, &early, WNOHANG) == 0; ++i)
+    usleep(100000);
+  ASSERT_TRUE(std::filesystem::exists(waiting)) << said("drive.log") << said("drive.err");
+  simtest::WriteFile(dir_ + "/profile.txt", "0 insert cath cath-5f-jl4\n0.2 push cath 200 mm at 50 mm/s\n");
+  auto script = sim::LoadScript(dir_ + "/profile.txt");
+  ASSERT_TRUE(script.ok()) << script.error().message;
+  auto profile = app::haptic::MotionProfile::Create(script.value());
+  ASSERT_TRUE(profile.ok()) << profile.error().message;
+  app::haptic::EmulatorDesc ed;
+  ed.port = port;
+  ed.rate_hz = 500;
+  ed.seconds = 120;
+  ed.print_every = 0;
+  app::haptic::HapticEmulator emulator(profile.value(), ed);
+  std::string error;
+  ASSERT_TRUE(emulator.Connect(&error, 60)) << error << "\n" << said("drive.err");
+  std::thread device([&] { emulator.Run(nullptr); });
+  int status = 0;
+  for (int i = 0; i < 3000 && waitpid(pid, &status, WNOHANG) == 0; ++i) usleep(100000);
+  emulator.RequestStop();
+  device.join();
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << said("drive.log") << said("drive.err");
+  EXPECT_GT(emulator.stats().acks, 0);
+  EXPECT_GT(emulator.stats().forces, 0) << "the window's bridge answered with force commands";
+  EXPECT_TRUE(std::filesystem::exists(dir_ + "/shots/tracker-connected.png"));
+
+  auto s = assess::Store::Open(db_);
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  auto tom = s->Login("tom", kTraineePw, 0);
+  ASSERT_TRUE(tom.ok());
+  auto list = s->ListAttempts(*tom, {});
+  ASSERT_TRUE(list.ok());
+  ASSERT_EQ(list->size(), 1u);
+  EXPECT_EQ(list->front().driver, assess::AttemptDriver::UiDrive);
+  auto bytes = s->ReadRecord(*tom, list->front().id);
+  ASSERT_TRUE(bytes.ok()) << bytes.error().message;
+  auto rec = assess::DecodeReplay(bytes.value(), "stored");
+  ASSERT_TRUE(rec.ok()) << rec.error().message;
+  EXPECT_EQ(rec->driver, "ui-drive");
+  // the tracker's counts pushed the catheter: the input log commands slot 0 forward
+  double fastest = 0;
+  for (const auto& e : rec->inputs)
+    if (e.kind == assess::InputEntry::Kind::Command) fastest = std::max(fastest, e.input.instrument[0].push_velocity);
+  EXPECT_GT(fastest, 0.005) << "the catheter was pushed by the tracker (m/s)";
+  float deepest = 0;
+  for (const auto& f : rec->frames) deepest = std::max(deepest, f.depth[0]);
+  EXPECT_GT(deepest, 0.03f) << "the catheter went in by the tracker's push (m)";
 }

@@ -41,6 +41,48 @@ TEST(Scoring, PointsAreLinearBetweenTargetAndLimit) {
   EXPECT_EQ(s.fail_reason, "score");
 }
 
+// a hint taken costs exactly its points off the score; hints never raise one, nor take it below 0
+TEST(Scoring, AHintCostsExactlyItsPointsAndNeverRaisesAScore) {
+  assess::RunSummary r = SampleRun();
+  r.metrics[0].value = 30;  // 90 points: a pass
+  const assess::ScoreResult before = assess::Score(r, Rubric());
+  ASSERT_DOUBLE_EQ(before.score, 90);
+  ASSERT_TRUE(before.pass);
+  r.metrics.push_back({"hints_taken", 2, ""});
+  r.metrics.push_back({"hint_points", 5, "points"});
+  r.timeline.push_back({12, "Hint", "hint 1", "", 2});
+  r.timeline.push_back({30, "Hint", "hint 2", "", 3});
+  assess::ScoreResult s = assess::Score(r, Rubric());
+  EXPECT_DOUBLE_EQ(s.score, 85);
+  EXPECT_EQ(s.hints, 2);
+  EXPECT_DOUBLE_EQ(s.hint_points, 5);
+  EXPECT_TRUE(s.pass);
+  // the debrief says so, as a line of the rubric
+  assess::Exercise ex;
+  ex.title = "T";
+  ex.rubric = Rubric();
+  bool line = false;
+  for (const std::string& l : assess::Debrief(ex, r, s)) line = line || l == "Hints taken: 2 (at 12 s, at 30 s): -5 points.";
+  EXPECT_TRUE(line);
+  // the cost can turn a pass into a fail by the pass mark
+  r.metrics.back().value = 11;
+  s = assess::Score(r, Rubric());
+  EXPECT_DOUBLE_EQ(s.score, 79);
+  EXPECT_FALSE(s.pass);
+  EXPECT_EQ(s.fail_reason, "score");
+  // a negative cost (a forged summary) does not raise the score; a large one stops at 0
+  r.metrics.back().value = -50;
+  EXPECT_DOUBLE_EQ(assess::Score(r, Rubric()).score, 90);
+  r.metrics.back().value = 500;
+  EXPECT_DOUBLE_EQ(assess::Score(r, Rubric()).score, 0);
+  // with every weight of the metrics earned, a hint still costs
+  for (double cost : {0.0, 0.5, 2.0, 7.0}) {
+    r.metrics.back().value = cost;
+    EXPECT_LE(assess::Score(r, Rubric()).score, before.score) << cost;
+    EXPECT_DOUBLE_EQ(before.score - assess::Score(r, Rubric()).score, cost) << cost;
+  }
+}
+
 TEST(Scoring, PassNeedsObjectivesAndNoCriticalError) {
   assess::RunSummary r = SampleRun();
   r.metrics[0].value = 30;
@@ -377,6 +419,28 @@ TEST(Replay, TherapyCommandAndPlaceRoundTrip) {
   EXPECT_EQ(q.unsheathe_speed, 0.002);
 }
 
+// irsim-replay/3: how the attempt was driven, and the hints taken as entries of the input log
+TEST(Replay, DriverAndHintEntriesRoundTrip) {
+  assess::ReplayRecord r;
+  r.exercise_id = "x";
+  r.build_id = "b";
+  r.dt = 1e-3;
+  r.steps = 10;
+  r.driver = "tracker";
+  assess::InputEntry hint;
+  hint.step = 7;
+  hint.kind = assess::InputEntry::Kind::Hint;
+  hint.slot = 1;  // the exercise's second hint
+  r.inputs.push_back(hint);
+  auto d = assess::DecodeReplay(assess::EncodeReplay(r), "r.rec");
+  ASSERT_TRUE(d.ok()) << d.error().message;
+  EXPECT_EQ(d.value().driver, "tracker");
+  ASSERT_EQ(d.value().inputs.size(), 1u);
+  EXPECT_EQ(d.value().inputs[0].kind, assess::InputEntry::Kind::Hint);
+  EXPECT_EQ(d.value().inputs[0].step, 7);
+  EXPECT_EQ(d.value().inputs[0].slot, 1);
+}
+
 // An irsim-replay/1 record (before therapy commands and place entries), written byte by byte as
 // that version's encoder wrote it: one command input with an injection.
 std::string V1Record(const std::string& format, uint64_t input_kind) {
@@ -430,9 +494,15 @@ TEST(Replay, VersionOneRecordsStillRead) {
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().message.find("old.rec: input log entry 0 has an unknown kind"), std::string::npos)
       << bad.error().message;
+  EXPECT_EQ(d.value().driver, "unrecorded");  // records before irsim-replay/3 do not say how they were driven
+  // a hint entry (kind 4) is irsim-replay/3's: a /2 record holding one is refused
+  auto hint2 = assess::DecodeReplay(V1Record("irsim-replay/2", 4), "old.rec");
+  ASSERT_FALSE(hint2.ok());
+  EXPECT_NE(hint2.error().message.find("old.rec: input log entry 0 has an unknown kind"), std::string::npos)
+      << hint2.error().message;
   auto future = assess::DecodeReplay(V1Record("irsim-replay/9", 0), "new.rec");
   ASSERT_FALSE(future.ok());
-  EXPECT_NE(future.error().message.find("format 'irsim-replay/9' is neither irsim-replay/2 nor irsim-replay/1"),
+  EXPECT_NE(future.error().message.find("format 'irsim-replay/9' is not irsim-replay/3, /2 or /1"),
             std::string::npos)
       << future.error().message;
 }

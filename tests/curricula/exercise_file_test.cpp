@@ -165,6 +165,39 @@ TEST_F(ExerciseFile, NegativeLimit) {
       << Refusal(j);
 }
 
+// $.hints: shown on request in the window, each with its cost; every bad entry refused at its place
+TEST_F(ExerciseFile, HintsLoadInOrderAndBadOnesAreRefusedWithTheirPlace) {
+  json j = Base();
+  j["hints"] = json::array({{{"text", "lead with the wire"}, {"cost_points", 2}}, {{"text", "roll it"}, {"cost_points", 0.5}}});
+  auto r = curricula::ParseExercise(j.dump(), "ex.json", index_);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_EQ(r.value().hints.size(), 2u);
+  EXPECT_EQ(r.value().hints[0].text, "lead with the wire");
+  EXPECT_EQ(r.value().hints[1].cost_points, 0.5);
+  EXPECT_TRUE(curricula::ParseExercise(Base().dump(), "ex.json", index_).value().hints.empty());  // optional
+
+  const auto refused = [&](const json& hints, const std::string& want) {
+    json k = Base();
+    k["hints"] = hints;
+    const std::string m = Refusal(k);
+    EXPECT_NE(m.find(want), std::string::npos) << "wanted '" << want << "' in: " << m;
+  };
+  refused(json::array({{{"text", "a"}, {"cost_points", 2}}, {{"text", "b"}, {"cost_points", -1}}}),
+          "ex.json: $.hints[1].cost_points: ");
+  refused(json::array({{{"text", "a"}, {"cost_points", "two"}}}), "ex.json: $.hints[0].cost_points: ");
+  refused(json::array({{{"text", "a"}}}), "ex.json: $.hints[0].cost_points");
+  refused(json::array({{{"text", "  "}, {"cost_points", 1}}}), "ex.json: $.hints[0].text: a hint's text must not be empty");
+  refused(json::array({{{"cost_points", 1}}}), "ex.json: $.hints[0].text");
+  refused(json::array({{{"text", "a"}, {"cost_points", 1}, {"free", true}}}), "ex.json: $.hints[0].free: unknown field 'free'");
+  refused(json::array({"a hint as a bare string"}), "ex.json: $.hints[0]: ");
+  refused(json("not a list"), "ex.json: $.hints: ");
+  // a hint's cost is charged on its own: a rubric that scored hints too would charge them twice
+  json k = Base();
+  k["rubric"]["metrics"][0]["metric"] = "hint_points";
+  EXPECT_NE(Refusal(k).find("$.rubric.metrics[0].metric: 'hint_points' is not a rubric metric"), std::string::npos)
+      << Refusal(k);
+}
+
 // a metric's minimum (issue 21 finding 2) is a number at most the target: a minimum above it would
 // fail every attempt that earns the metric's full points
 TEST_F(ExerciseFile, MetricMinimumRefusedAboveTheTargetOrNotANumber) {
@@ -379,6 +412,7 @@ TEST(ShippedCurricula, EveryFileValidates) {
     const auto scripts = curricula::ScriptsOf(e.path, e.exercise.id);
     EXPECT_FALSE(scripts.expert.empty()) << e.path << ": no expert script";
     EXPECT_GE(scripts.novices.size(), 2u) << e.path << ": fewer than two novice scripts";
+    EXPECT_FALSE(e.exercise.hints.empty()) << e.path << ": no hints (issue 28: every exercise has hints, shown on request)";
   }
   const auto files = curricula::CurriculumFiles(app::CurriculaDir());
   ASSERT_FALSE(files.empty());

@@ -88,6 +88,10 @@ struct AppOptions {
   /// Who drives the window's attempts: Keyboard (a person), UiDrive (`irsim ui-drive`'s file).
   assess::AttemptDriver driver = assess::AttemptDriver::Keyboard;
   double frame_s = 1.0 / 60;    ///< stepped clock: seconds per frame
+  /// The UDP port the window listens on for the instrument tracker when the trainee chooses it on
+  /// the briefing (`irsim ui --tracker-port P`; 0: any free one).
+  int tracker_port = kDefaultTrackerPort;
+  static constexpr int kDefaultTrackerPort = 5600;
 };
 
 struct AppState {
@@ -139,6 +143,10 @@ struct AppState {
     dialog_title = std::move(title);
     dialog_text = std::move(text);
   }
+
+  /// What drives the next attempt, chosen on the briefing: the instrument tracker (over UDP, on
+  /// options.tracker_port) or the keyboard, mouse and gamepad.
+  bool use_tracker = false;
 
   // form fields (first run, login)
   std::string name, password, password2, message;

@@ -72,7 +72,7 @@ void DrawBriefing(AppState& app, Router& go) {
                   x.preset.empty() ? "" : ", lesion ", x.preset.c_str());
   ImGui::Separator();
   const float col = ImGui::GetContentRegionAvail().x * 0.5f;
-  ImGui::BeginChild("case", ImVec2(col - 8, -48), false);
+  ImGui::BeginChild("case", ImVec2(col - 8, -88), false);
   ImGui::TextUnformatted("The case");
   ImGui::PushTextWrapPos(col - 24);
   ImGui::TextWrapped("%s", x.briefing.c_str());
@@ -100,7 +100,7 @@ void DrawBriefing(AppState& app, Router& go) {
   for (const std::string& d : x.devices) ImGui::BulletText("%s", d.c_str());
   ImGui::EndChild();
   ImGui::SameLine();
-  ImGui::BeginChild("scoring", ImVec2(0, -48), true);
+  ImGui::BeginChild("scoring", ImVec2(0, -88), true);
   ImGui::TextUnformatted("Limits");
   if (x.limits.injections) ImGui::BulletText("at most %d injections", x.limits.injections);
   if (x.limits.fluoro_s) ImGui::BulletText("fluoroscopy at most %.0f s", x.limits.fluoro_s);
@@ -120,12 +120,41 @@ void DrawBriefing(AppState& app, Router& go) {
   std::string crit;
   for (const auto& c : x.rubric.critical) crit += (crit.empty() ? "" : ", ") + c;
   ImGui::TextWrapped("%s", crit.c_str());
+  if (!x.hints.empty()) {
+    ImGui::Spacing();
+    std::string costs;
+    for (const assess::Hint& h : x.hints) {
+      char b[32];
+      std::snprintf(b, sizeof b, "%s%g", costs.empty() ? "" : ", ", h.cost_points);
+      costs += b;
+    }
+    ImGui::TextWrapped("Hints: %zu, shown on request during the exercise; each taken costs its points off the score (%s)",
+                       x.hints.size(), costs.c_str());
+  }
   ImGui::EndChild();
   // the unlock rules (the store enforces them for every path; the screen says so first): a
   // trainee's locked exercise cannot start, a staff member's starts as practice
   std::string locked;
   if (app.progress && go.actor && app.progress->trainee == go.actor->name) locked = assess::LockedRule(*app.progress, x.id);
   const bool trainee = go.actor && go.actor->role == assess::Role::Trainee;
+  // what drives the attempt (stored with it): the hands at the keyboard, mouse and gamepad, or the
+  // instrument tracker over UDP
+  ImGui::AlignTextToFramePadding();
+  ImGui::TextUnformatted("Drive with:");
+  ImGui::SameLine();
+  ImGui::PushStyleColor(ImGuiCol_Button, !app.use_tracker ? ImVec4(0.2f, 0.45f, 0.75f, 1) : ImGui::GetStyleColorVec4(ImGuiCol_Button));
+  if (ui::Button("Keyboard, mouse, gamepad")) app.use_tracker = false;
+  ImGui::PopStyleColor();
+  ImGui::SameLine();
+  ImGui::PushStyleColor(ImGuiCol_Button, app.use_tracker ? ImVec4(0.2f, 0.45f, 0.75f, 1) : ImGui::GetStyleColorVec4(ImGuiCol_Button));
+  if (ui::Button("Instrument tracker")) app.use_tracker = true;
+  ImGui::PopStyleColor();
+  ImGui::SameLine();
+  if (app.use_tracker)
+    ui::ColoredText(ui::kMuted, "the tracker moves the instruments (UDP port %d; the simulation waits until it connects)",
+                    app.options.tracker_port);
+  else
+    ui::ColoredText(ui::kMuted, "the keys move the selected instrument (H shows them); a gamepad is used once it moves");
   if (ui::Button(locked.empty() || trainee ? "Start" : "Start as practice", locked.empty() || !trainee, ImVec2(160, 36))) {
     go.open_exercise = x.id;
     go.Push({Screen::Exercise, x.id});

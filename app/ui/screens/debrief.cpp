@@ -93,6 +93,22 @@ void DrawDebrief(AppState& app, Router& go) {
         ImGui::Text("%.1f of %.0f", total > 0 ? 100 * m.points / total : 0, total > 0 ? 100 * m.weight / total : 0);
         shown.push_back(m.metric);
       }
+      // the hints taken: a line of the rubric, what they cost off the score
+      if (sr.hints > 0) {
+        ImGui::TableNextRow();
+        ImGui::TableNextColumn();
+        ui::ColoredText(ui::kAmber, "hints taken");
+        ImGui::TableNextColumn();
+        ImGui::Text("%d", sr.hints);
+        ImGui::TableNextColumn();
+        ImGui::TextUnformatted("-");
+        ImGui::TableNextColumn();
+        ImGui::TextUnformatted("-");
+        ImGui::TableNextColumn();
+        ui::ColoredText(ui::kAmber, "-%.0f points", sr.hint_points);
+        shown.push_back("hints_taken");
+        shown.push_back("hint_points");
+      }
     }
     // the rest of what was measured (not scored)
     for (const assess::Metric& m : d.metrics) {

@@ -127,6 +127,17 @@ sim::Status UiDriver::Click(const std::string& label) {
   return Settle();
 }
 
+sim::Status UiDriver::ClickHint() {
+  if (auto s = Settle(); !s) return s;
+  std::string label;
+  for (const ui::Item& i : ui::Registry::Get().last_items())
+    if (i.label.rfind("Hint (-", 0) == 0) label = i.label;
+  if (label.empty())
+    return sim::MakeError(sim::ErrorCode::NotFound, "hint: no \"Hint (-N points)\" button on screen (no exercise open, the "
+                                                    "exercise has no hints, or every hint was taken)");
+  return Click(label);
+}
+
 sim::Status UiDriver::Drag(float x0, float y0, float x1, float y1, int steps) {
   if (auto s = Settle(); !s) return s;
   mouse_x_ = x0;

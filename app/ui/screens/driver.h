@@ -22,6 +22,8 @@ class UiDriver {
   /// Frames until no background work runs (at most `max_s` of wall time), then two to settle.
   sim::Status Settle(double max_s = 60);
   sim::Status Click(const std::string& label);
+  /// The exercise screen's "Hint (-N points)" button, whatever the next hint costs.
+  sim::Status ClickHint();
   /// The left button pressed at (x0, y0), the mouse moved to (x1, y1) over `steps` frames, released.
   sim::Status Drag(float x0, float y0, float x1, float y1, int steps = 24);
   sim::Status Type(const std::string& text);

@@ -24,6 +24,7 @@ void DrawExercise(AppState& app, Router& go) {
     o.realtime = app.options.realtime;
     o.frame_s = app.options.frame_s;
     o.driver = app.options.driver;
+    if (app.use_tracker) o.tracker_port = app.options.tracker_port;
     app.exercise->screen.Open(*card->entry, app.store ? &*app.store : nullptr, go.actor.value_or(assess::Actor{}), o);
   }
   const ExerciseOutcome out = app.exercise->screen.Draw();

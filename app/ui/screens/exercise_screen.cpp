@@ -84,6 +84,11 @@ std::string ObjectiveWords(const assess::ObjectiveDesc& o) {
 
 }  // namespace
 
+assess::AttemptDriver StoredDriver(const ExerciseScreenOptions& o) {
+  if (o.tracker_port >= 0 && o.driver != assess::AttemptDriver::UiDrive) return assess::AttemptDriver::Tracker;
+  return o.driver;
+}
+
 struct ExerciseScreen::Impl {
   // what was opened
   ExerciseEntry entry;
@@ -112,6 +117,7 @@ struct ExerciseScreen::Impl {
   void DrawOpening();
   void DrawPanel(const rt::LiveFrame& f);
   void DrawBanner(const rt::LiveFrame& f);
+  void DrawHints();
   void End(bool complete, const std::string& why);
   void Fail(const std::string& why) {
     if (built.live) built.live->loop().Stop();
@@ -171,9 +177,13 @@ void ExerciseScreen::Open(const ExerciseEntry& entry, assess::Store* store, cons
   const assess::Exercise ex = entry.exercise;
   const std::vector<std::string> names = m.slot_names;
   const bool fifo = options.fifo && options.realtime;
-  m.pending = std::async(std::launch::async, [ex, names, fifo]() -> sim::Result<Built> {
+  const std::string driver = assess::AttemptDriverName(StoredDriver(options));
+  const int tracker_port = options.tracker_port;
+  const std::string tracker_host = options.tracker_host;
+  m.pending = std::async(std::launch::async, [ex, names, fifo, driver, tracker_port, tracker_host]() -> sim::Result<Built> {
     SessionDesc sd;
     sd.script = "window";
+    sd.driver = driver;
     sd.slot_names = names;
     auto session = ExerciseSession::Create(ex, sd);
     if (!session) return session.error();
@@ -181,7 +191,9 @@ void ExerciseScreen::Open(const ExerciseEntry& entry, assess::Store* store, cons
     b.session = std::move(session.value());
     b.recorder = std::make_unique<SessionRecorder>(*b.session);
     rt::LiveDesc ld;
-    ld.source = rt::LiveDesc::Source::Hands;
+    ld.source = tracker_port >= 0 ? rt::LiveDesc::Source::Haptic : rt::LiveDesc::Source::Hands;
+    ld.haptic_port = std::max(tracker_port, 0);
+    ld.host = tracker_host;
     ld.content = &b.session->content();
     ld.world = &b.session->world();
     ld.world_desc = &b.session->world_desc();
@@ -210,9 +222,8 @@ void ExerciseScreen::Impl::Begin() {
     if (actor.role == assess::Role::Admin || actor.role == assess::Role::Director)
       if (auto e = store->AddExercise(actor, StoreExerciseDesc(ex)); !e) return Fail(e.error().message);
     // stored only against the content the database registered (a forged file is refused)
-    // the tracker, when the live run reads one; else the window's hands as the options say
-    const assess::AttemptDriver driver =
-        built.live->desc().source == rt::LiveDesc::Source::Haptic ? assess::AttemptDriver::Tracker : options.driver;
+    // the tracker, when the live run reads one (ui-drive's file stays ui-drive's); else the window's hands
+    const assess::AttemptDriver driver = StoredDriver(options);
     auto id = store->BeginAttempt(actor, ex.id, ex.version, start_ms, ExerciseContentSha256(ex), driver);
     if (!id) return Fail(id.error().message);
     attempt = id.value();
@@ -259,6 +270,13 @@ void ExerciseScreen::Impl::DrawPanel(const rt::LiveFrame& f) {
   const assess::Exercise& ex = entry.exercise;
   built.session->ReadProgress(progress);
   ImGui::TextWrapped("%s", ex.title.c_str());
+  // the tracker's link: until it says Hello and sends, the simulation holds (and says so)
+  if (haptic::HapticBridge* bridge = built.live->bridge()) {
+    if (f.held || f.step == 0)
+      ImGui::TextColored(kRed, "Instrument tracker not connected: waiting on UDP port %u (the simulation holds)", bridge->port());
+    else
+      ImGui::TextColored(kGreen, "Instrument tracker connected (UDP port %u)", bridge->port());
+  }
   ImGui::Separator();
   ImGui::TextUnformatted("Objectives");
   for (int i = 0; i < progress.objective_count; ++i) {
@@ -280,8 +298,33 @@ void ExerciseScreen::Impl::DrawPanel(const rt::LiveFrame& f) {
   if (ui::Button("Finish")) confirm_finish = true;
   ImGui::SameLine();
   if (ui::Button("Abort")) confirm_abort = true;
+  DrawHints();
   std::lock_guard<std::mutex> lock(journal_mu);
   if (!journal_error.empty()) ImGui::TextColored(kAmber, "journal: %s", journal_error.c_str());
+}
+
+// beside Finish and Abort, the button for the next hint with its cost (asking is an input of the
+// attempt: the session takes it after the next step, into the record and the score); under them
+// the hints asked for, the newest first, so it is in view
+void ExerciseScreen::Impl::DrawHints() {
+  const std::vector<assess::Hint>& hints = entry.exercise.hints;
+  if (hints.empty()) return;
+  const int asked = std::min<int>(built.session->hints_requested(), static_cast<int>(hints.size()));
+  ImGui::SameLine();
+  if (asked < static_cast<int>(hints.size())) {
+    char label[64];
+    std::snprintf(label, sizeof label, "Hint (-%g points)", hints[static_cast<size_t>(asked)].cost_points);
+    if (ui::Button(label)) (void)built.session->RequestHint();
+    ImGui::SameLine();
+    ImGui::TextDisabled("%d/%zu", asked, hints.size());
+  } else {
+    ImGui::TextDisabled("every hint taken (%zu)", hints.size());
+  }
+  for (int i = asked - 1; i >= 0; --i) {
+    ImGui::PushStyleColor(ImGuiCol_Text, kAmber);
+    ImGui::TextWrapped("Hint %d: %s", i + 1, hints[static_cast<size_t>(i)].text.c_str());
+    ImGui::PopStyleColor();
+  }
 }
 
 void ExerciseScreen::Impl::DrawBanner(const rt::LiveFrame& f) {
@@ -309,11 +352,13 @@ void ExerciseScreen::Impl::End(bool complete, const std::string& why) {
   }
   result = std::make_unique<ExerciseRunResult>(std::move(r.value()));
   result->wall_time_s = 1e-9 * static_cast<double>(rt::NowNs() - run_ns);
+  // a gamepad that moved during the attempt drove it (the record says so too)
+  const bool gamepad = StoredDriver(options) == assess::AttemptDriver::Keyboard && screen && screen->gamepad_used();
+  if (gamepad) result->record.driver = assess::AttemptDriverName(assess::AttemptDriver::Gamepad);
   if (store && attempt) {
     assess::AttemptResult ar = StoreResult(*result);
     ar.end_ms = WallNowMs();
-    if (options.driver == assess::AttemptDriver::Keyboard && screen && screen->gamepad_used())
-      ar.driver = assess::AttemptDriver::Gamepad;
+    if (gamepad) ar.driver = assess::AttemptDriver::Gamepad;
     if (!complete) {
       ar.status = assess::AttemptStatus::Aborted;
       ar.score = 0;

@@ -65,7 +65,18 @@ struct ExerciseScreenOptions {
   /// Who drives the window: Keyboard (a person; Gamepad once a gamepad moves) or UiDrive
   /// (`irsim ui-drive`'s file of keys), stored with the attempt.
   assess::AttemptDriver driver = assess::AttemptDriver::Keyboard;
+  /// >= 0: the instrument tracker over UDP (app/haptic/PROTOCOL.md) moves the instruments,
+  /// listening on this port (0: any free one) at tracker_host; the attempt is stored as the
+  /// tracker's (ui-drive's stays ui-drive's). -1: the keyboard, mouse and gamepad.
+  int tracker_port = -1;
+  std::string tracker_host = "0.0.0.0";
 };
+
+/// How an attempt opened with `options` is stored as driven: the tracker when it moves the
+/// instruments, unless a ui-drive file drives the window (a script through the window, whatever
+/// moves the instruments); else options.driver (Keyboard becomes Gamepad at the end once a gamepad
+/// moved).
+assess::AttemptDriver StoredDriver(const ExerciseScreenOptions& options);
 
 class ExerciseScreen {
  public:

@@ -48,8 +48,10 @@ bool DrawHeader(AppState& app, Router& go, PlayerData& d) {
   ImGui::SetWindowFontScale(1.0f);
   ImGui::SameLine();
   const assess::AttemptRow& r = d.detail.row;
-  ui::ColoredText(ui::kMuted, "  attempt %lld by %s, %s", static_cast<long long>(r.id), r.trainee.c_str(),
-                  assess::FormatDate(r.start_ms).c_str());
+  // how it was driven: the record's own word (irsim-replay/3), else the database's
+  const std::string driver = d.record.driver != "unrecorded" ? d.record.driver : assess::AttemptDriverName(r.driver);
+  ui::ColoredText(ui::kMuted, "  attempt %lld by %s, %s, driven by %s", static_cast<long long>(r.id), r.trainee.c_str(),
+                  assess::FormatDate(r.start_ms).c_str(), driver.c_str());
   ImGui::SameLine();
   if (r.status == assess::AttemptStatus::Complete)
     ui::ColoredText(r.pass ? ui::kGreen : ui::kRed, "  score %.0f, %s", r.score, r.pass ? "passed" : "not passed");

@@ -39,6 +39,12 @@ void ReadExerciseText(const std::string& text, std::string* title, std::vector<s
 
 }  // namespace
 
+static std::string Points(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, v == std::floor(v) ? "%.0f" : "%.1f", v);
+  return b;
+}
+
 std::vector<PlayerMarker> PlayerMarkers(const assess::ReplayRecord& r, const std::vector<assess::Feedback>& feedback) {
   std::vector<PlayerMarker> out;
   using K = PlayerMarker::Kind;
@@ -48,6 +54,8 @@ std::vector<PlayerMarker> PlayerMarkers(const assess::ReplayRecord& r, const std
     else if (e.kind == "WallForceWarning" || e.kind == "ContrastWarning" || e.kind == "WrongBranch" ||
              e.kind == "InjectionRefused" || e.kind == "WirePositionLost")
       out.push_back({K::Warning, e.t, e.kind + where});
+    else if (e.kind == "Hint")  // a hint the trainee asked for: an input of the attempt, and a cost
+      out.push_back({K::Warning, e.t, "hint taken (-" + Points(e.value) + " points)"});
     else if (e.kind == "Injection" || e.kind == "Cine" || e.kind == "BalloonInflated" || e.kind == "StentDeployed")
       out.push_back({K::Event, e.t, e.kind + where});
   }
@@ -82,7 +90,7 @@ sim::Result<std::unique_ptr<PlayerData>> LoadPlayerData(const assess::AttemptDet
   for (size_t k = 0; k < start.size() && k < sim::kMaxInstruments; ++k)
     d->slots.push_back({0, static_cast<int>(k), cat.Find(start[k])});
   for (const assess::InputEntry& e : d->record.inputs) {
-    if (e.kind == assess::InputEntry::Kind::Command) continue;
+    if (e.kind == assess::InputEntry::Kind::Command || e.kind == assess::InputEntry::Kind::Hint) continue;
     const double t = static_cast<double>(e.step) * d->record.dt;
     d->slots.push_back({t, e.slot, e.kind == assess::InputEntry::Kind::Remove ? nullptr : cat.Find(e.device)});
   }

@@ -113,6 +113,8 @@ sim::Status SnapshotScreen(const SnapshotRequest& q, std::string* summary) {
   }
   // long work (the atlas's mesh, an exercise's World) done before the picture is taken
   if (auto st = d.Settle(600); !st) return st;
+  for (int i = 0; i < q.hints; ++i)  // the exercise's next hint, as the trainee asks for it
+    if (auto st = d.ClickHint(); !st) return Fail("--hints " + std::to_string(q.hints) + ": " + st.error().message);
   for (int i = 0; i < 4; ++i) d.Frame();
   if (auto st = d.Snapshot(q.out); !st) return st;
   if (summary)

@@ -19,6 +19,7 @@ struct SnapshotRequest {
   double at_s = 0;                                 ///< player: the replay time shown (unit: s)
   std::string trainee;                             ///< trainee: whose page
   std::string jigsaw;                              ///< jigsaw: "REGION:MODE:LEVEL" starts a game ("": the choice)
+  int hints = 0;                                   ///< exercise: the Hint button clicked this many times
   int width = 1500, height = 900;
   std::string out;                                 ///< PNG path
 };

@@ -119,6 +119,13 @@ struct StartInstrument {
   double depth_mm = 0;   ///< tip beyond the segment's ostium (unit: mm)
 };
 
+/// A hint the trainee may ask for in the window (the file's $.hints[i]): shown on request, in
+/// order; each taken costs cost_points of the 100-point score (scoring.h).
+struct Hint {
+  std::string text;
+  double cost_points = 0;  ///< >= 0
+};
+
 struct Exercise {
   std::string id;
   int version = 1;
@@ -138,6 +145,7 @@ struct Exercise {
   Limits limits;
   Safety safety;
   Rubric rubric;
+  std::vector<Hint> hints;  ///< in the order they are shown (may be empty)
   /// A patient's CT behind the anatomy on the monitors (the file's $.ct; app/render/drr.h): the
   /// volume and its transform (paths resolved against the exercise file's folder), the CT's own
   /// contrast kept or removed from iodine_hu up. Empty file: the procedural patient.

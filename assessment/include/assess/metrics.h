@@ -110,6 +110,11 @@ class MetricsEngine {
   /// `stents` is the procedure's stent list now (sim::Procedure::stents()); empty when none.
   void Feed(const sim::StepOutput& out, std::span<const uint8_t> opacified,
             std::span<const sim::StentRecord> stents = {});
+  /// The trainee takes the exercise's next hint (after the step just fed): a "Hint" timeline
+  /// event (value: its cost in points) and the metrics hints_taken and hint_points. Returns the
+  /// hint's index, or -1 when every hint has been taken. Allocation-free.
+  int TakeHint();
+  int hints_taken() const;
   /// True once procedure_s is exceeded: the run should end.
   bool time_up() const;
   /// The summary so far (may be called mid-run, for the crash journal).

@@ -30,8 +30,10 @@ namespace assess {
 /// One change of the input log.
 struct InputEntry {
   /// Place (irsim-replay/2): the start state's `place` line, replayed as World::Insert and
-  /// World::PlaceTo in the same order before the first step.
-  enum class Kind : uint8_t { Command, Insert, Remove, Place };
+  /// World::PlaceTo in the same order before the first step. Hint (irsim-replay/3): the trainee
+  /// took the exercise's next hint (`slot`: its index); no input of the World, the metrics
+  /// engine's (MetricsEngine::TakeHint) after the step.
+  enum class Kind : uint8_t { Command, Insert, Remove, Place, Hint };
   int64_t step = 0;
   Kind kind = Kind::Command;
   int slot = -1;             ///< Insert / Remove / Place
@@ -79,6 +81,9 @@ struct ReplayRecord {
   double dt = 1e-3;
   std::string anatomy;         ///< NAME[:PRESET]
   std::string script;          ///< the script's file name (informative)
+  /// How the attempt was driven (irsim-replay/3; assess::AttemptDriverName: keyboard, gamepad,
+  /// ui-drive, tracker, script, demo); "unrecorded" for a record from before it was kept.
+  std::string driver = "unrecorded";
   std::vector<std::string> slot_names;
   int64_t steps = 0;
   InputLog inputs;

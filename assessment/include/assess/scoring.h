@@ -5,7 +5,9 @@
 // Points per metric: weight at or below the target, 0 at or above the limit, linear between (a
 // proficiency benchmark is a target set from experts' mean performance, Gallagher 2005, DOMAIN.md
 // §8). The score is 100 x points / total weight. Pass: every required objective met, no critical
-// error the rubric names, and the score at least the pass mark. A failed attempt's score is capped
+// error the rubric names, and the score at least the pass mark. Each hint the trainee took costs
+// its points (the run's hint_points metric) off the metrics' score, never below 0: a hint can
+// only lower a score. A failed attempt's score is capped
 // at kFailedScoreCap (below any pass mark the shipped exercises use), so no stored score of a
 // failed attempt reads as a pass; the points as earned are kept in ScoreResult::points_score.
 #pragma once
@@ -31,7 +33,9 @@ constexpr double kFailedScoreCap = 60;
 
 struct ScoreResult {
   double score = 0;   ///< 0..100; at most kFailedScoreCap when a critical error or objective fails it
-  double points_score = 0;  ///< the metrics' points as earned, before the cap
+  double points_score = 0;  ///< the metrics' points as earned less the hints' cost, before the cap
+  int hints = 0;            ///< hints taken
+  double hint_points = 0;   ///< what they cost (subtracted from the score)
   bool pass = false;
   /// Why it failed, first reason: a critical error's kind ("perforation"), "objective-ID" for a
   /// required objective not met, or "score" below the pass mark; "" when it passed.

@@ -14,6 +14,8 @@
 //    "objectives": [{"id", "kind": "reach"|"engage"|"image"|"cross"|"stent", "instrument",
 //                    "segments": [...], "lesion", "hold_s", "view", "tolerance_deg", "required"}],
 //    "limits": {"contrast_mL" | "contrast": "macd", "injections", "fluoro_s", "procedure_s"},
+//    "hints": [{"text": "...", "cost_points": 2}, ...] (optional: shown on request in the window,
+//              in order; each taken costs its points of the score),
 //    "rubric": {"pass_mark": 80, "critical": [KIND, ...],
 //               "metrics": [{"metric", "target", "limit", "weight", "critical"}]}}
 // Curriculum file:
