@@ -52,6 +52,26 @@ std::vector<Track> Tracks(const std::vector<CurriculumRules>& curricula) {
   return out;
 }
 
+// a stage the trainee's passes have opened but for an instructor's sign-off: the `after` stages to sign
+std::vector<std::pair<std::string, std::string>> SignOffsWanted(const Progress& p, const std::vector<CurriculumRules>& curricula,
+                                                                const std::vector<SignOff>& given) {
+  std::vector<std::pair<std::string, std::string>> out;  // (curriculum, stage id)
+  for (const TrackProgress& tp : p.tracks)
+    for (const StageProgress& sp : tp.stages) {
+      if (!sp.waiting_sign_off) continue;
+      for (const CurriculumRules& c : curricula)
+        for (const StageRule& st : c.stages)
+          if (c.id == tp.curriculum && st.stage_id == sp.stage_id)
+            for (const std::string& a : st.after) {
+              bool had = false;
+              for (const SignOff& g : given) had = had || (g.curriculum == c.id && g.stage_id == a);
+              for (const auto& w : out) had = had || (w.first == c.id && w.second == a);
+              if (!had) out.emplace_back(c.id, a);
+            }
+    }
+  return out;
+}
+
 // the exercise the trainee is on: the track's current one, else (every open stage passed) the
 // open exercise furthest from proficient, so they keep practising toward the benchmark
 std::string Next(const Progress& p, const Track& t) {
@@ -92,11 +112,28 @@ Status FillDemo(Store& store, const Actor& admin, const DemoOptions& o) {
   for (const CurriculumRules& c : o.curricula)
     if (auto st = store.RegisterCurriculum(admin, c); !st) return st;
   if (auto r = store.AddUser(admin, "director", Role::Director, o.password); !r) return r.error();
+  // the instructors sign off the stages the curriculum asks them to (as themselves: the store takes
+  // a sign-off only from an instructor who teaches the trainee); without a demo password
+  // (--passwords gives one-time ones afterwards) they log in with a temporary one for it
+  bool sign_offs = false;
+  for (const CurriculumRules& c : o.curricula)
+    for (const StageRule& st : c.stages) sign_offs = sign_offs || (st.sign_off && !st.after.empty());
+  std::string instructor_pw = o.password;
+  if (sign_offs && instructor_pw.empty()) {
+    sim::Rng pw(o.seed, 0x516e0ff);  // a stream of its own: the cohorts' draws stay as they were
+    instructor_pw = "demo-signoff-";
+    for (int i = 0; i < 16; ++i) instructor_pw += static_cast<char>('a' + pw.NextU32() % 26);
+  }
+  struct Pending {
+    std::string trainee, instructor, curriculum, stage;
+    int64_t attempt_start_ms = 0, at_ms = 0;
+  };
+  std::vector<Pending> pending;
 
   sim::Rng rng(o.seed, 0x5eed);
   const int size = o.cohort_size > 0 ? o.cohort_size : o.trainees;
   const int cohorts = (o.trainees + size - 1) / size;
-  std::vector<std::string> cohort_names;
+  std::vector<std::string> cohort_names, cohort_instructor;
   std::vector<const Track*> cohort_track;
   std::map<const Track*, int> per_track;
   for (int c = 0; c < cohorts; ++c) {
@@ -109,8 +146,9 @@ Status FillDemo(Store& store, const Actor& admin, const DemoOptions& o) {
     if (auto r = store.AddCohort(admin, name); !r) return r.error();
     const std::string instructor = std::string("dr.") + kLast[(c * 7 + 3) % 24];
     const std::string iname = instructor + (c >= 24 ? std::to_string(c) : "");
-    if (auto r = store.AddUser(admin, iname, Role::Instructor, o.password); !r) return r.error();
+    if (auto r = store.AddUser(admin, iname, Role::Instructor, instructor_pw); !r) return r.error();
     if (auto st = store.AddToCohort(admin, name, iname); !st) return st;
+    cohort_instructor.push_back(iname);
   }
 
   std::vector<std::vector<bool>> record_stored(o.exercises.size());
@@ -130,10 +168,25 @@ Status FillDemo(Store& store, const Actor& admin, const DemoOptions& o) {
     const bool plateaus = rng.Uniform() < 0.2;
     const int plateau_at = 1 + static_cast<int>(rng.NextU32() % std::max<size_t>(1, track.exercises.size()));
     std::vector<AttemptRow> mine;  // what the progression function reads
+    std::vector<SignOff> signed_off;  // and the sign-offs the cohort's instructor gave
     std::map<std::string, int> tries;
     int64_t day_ms = o.start_ms + static_cast<int64_t>(rng.Uniform(0, 14)) * 86400000;
+    int64_t last_end_ms = 0;
+    // passes that wait for a sign-off get it an hour after the attempt that made them (from that
+    // attempt); true when one was given
+    const auto sign = [&](const Progress& progress) {
+      const auto wanted = SignOffsWanted(progress, o.curricula, signed_off);
+      if (wanted.empty() || mine.empty()) return false;
+      for (const auto& [curriculum, stage] : wanted) {
+        signed_off.push_back(SignOff{curriculum, stage, "", cohort_instructor[c], last_end_ms + 3600000, 0});
+        pending.push_back({name, cohort_instructor[c], curriculum, stage, mine.back().start_ms, last_end_ms + 3600000});
+      }
+      return true;
+    };
     for (int k = 0; k < o.attempts; ++k) {
-      const std::string id = Next(ComputeProgress(o.curricula, mine, {}, descs), track);
+      Progress progress = ComputeProgress(o.curricula, mine, signed_off, descs);
+      if (sign(progress)) progress = ComputeProgress(o.curricula, mine, signed_off, descs);
+      const std::string id = Next(progress, track);
       const DemoExercise& e = *by_id[id];
       const size_t place = std::find(track.exercises.begin(), track.exercises.end(), id) - track.exercises.begin();
       const double difficulty = track.exercises.size() > 1 ? double(place) / (track.exercises.size() - 1) : 0;
@@ -190,6 +243,7 @@ Status FillDemo(Store& store, const Actor& admin, const DemoOptions& o) {
         if (record_stored[which][pick]) r.record = note + "; the same run as an earlier attempt's record";
         record_stored[which][pick] = true;
       }
+      last_end_ms = r.end_ms;
       AttemptRow row;
       row.id = k + 1;
       row.exercise_id = id;
@@ -204,6 +258,7 @@ Status FillDemo(Store& store, const Actor& admin, const DemoOptions& o) {
       mine.push_back(std::move(row));
       batch.push_back(std::move(b));
     }
+    (void)sign(ComputeProgress(o.curricula, mine, signed_off, descs));  // the last attempt's passes too
     if (batch.size() >= 5000) {
       if (auto st = store.BulkAddAttempts(admin, batch); !st) return st;
       batch.clear();
@@ -211,6 +266,32 @@ Status FillDemo(Store& store, const Actor& admin, const DemoOptions& o) {
   }
   if (!batch.empty())
     if (auto st = store.BulkAddAttempts(admin, batch); !st) return st;
+
+  // the sign-offs, by each instructor in person, from the stored attempt that made the passes
+  std::map<std::string, Actor> instructors;
+  std::map<std::string, std::vector<AttemptRow>> attempts_of;
+  for (const Pending& p : pending) {
+    auto who = instructors.find(p.instructor);
+    if (who == instructors.end()) {
+      auto a = store.Login(p.instructor, instructor_pw, p.at_ms);
+      if (!a) return a.error();
+      who = instructors.emplace(p.instructor, *a).first;
+    }
+    auto rows = attempts_of.find(p.trainee);
+    if (rows == attempts_of.end()) {
+      AttemptFilter f;
+      f.trainee = p.trainee;
+      auto list = store.ListAttempts(admin, f);
+      if (!list) return list.error();
+      rows = attempts_of.emplace(p.trainee, std::move(*list)).first;
+    }
+    int64_t attempt = 0;
+    for (const AttemptRow& r : rows->second)
+      if (r.start_ms == p.attempt_start_ms) attempt = r.id;
+    if (attempt == 0)
+      return sim::MakeError(sim::ErrorCode::NotFound, "demo database: the attempt of " + p.trainee + " a sign-off is given from is not stored");
+    if (auto st = store.SignOffStage(who->second, attempt, p.curriculum, p.stage, p.at_ms); !st) return st;
+  }
   return sim::Ok{};
 }
 

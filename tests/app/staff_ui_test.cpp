@@ -8,11 +8,13 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <thread>
 #include <chrono>
 
 #include "assess/demo.h"
+#include "assess/progression.h"
 #include "assess/report.h"
 #include "assess/store.h"
 #include "cli/exercise_run.h"
@@ -198,4 +200,42 @@ TEST_F(StaffUi, TheStaffScreensToolsRefuseWhatIsMissingOrWrongByName) {
   r = Irsim({"ui-drive", "--events", events, "--db", db_, "--out", dir_ + "/shots"});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("open needs \"SCREEN\" [\"ARG\"]"), std::string::npos) << r.all();
+}
+
+// Issue 28: the demo's progression is complete: where the curriculum asks for an instructor's
+// sign-off (the carotid stenting stage waits for the neuro diagnostic stage's), the cohort's
+// instructor gave it, from the trainee's attempt that made the passes, so no demo trainee waits
+// for one and the neuro trainees reach carotid stenting
+TEST_F(StaffUi, TheDemosInstructorsGiveTheSignOffsTheCurriculumAsksFor) {
+  auto s = assess::Store::Open(db_);
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  auto root = s->Login("root", kAdminPw, 0);
+  ASSERT_TRUE(root.ok());
+  auto all = s->ListAttempts(*root, {});
+  ASSERT_TRUE(all.ok());
+  std::set<std::string> trainees;
+  int carotid = 0;
+  for (const auto& a : *all) {
+    trainees.insert(a.trainee);
+    carotid += a.exercise_id == "neuro-carotid-stent";
+  }
+  int signed_stages = 0;
+  for (const std::string& t : trainees) {
+    auto p = assess::ReadProgress(*s, *root, t);
+    ASSERT_TRUE(p.ok()) << t;
+    for (const auto& track : p->tracks)
+      for (const auto& st : track.stages) {
+        EXPECT_FALSE(st.waiting_sign_off) << t << " waits for a sign-off of " << st.title;
+        if (!st.signed_off_by.empty()) {
+          ++signed_stages;
+          EXPECT_EQ(st.stage_id, "neuro-diagnostic");
+          EXPECT_EQ(st.signed_off_by.rfind("dr.", 0), 0u) << st.signed_off_by;
+        }
+      }
+    auto signs = s->ListSignOffs(*root, t);
+    ASSERT_TRUE(signs.ok());
+    for (const auto& so : *signs) EXPECT_GT(so.attempt, 0) << "given from the attempt that made the passes";
+  }
+  EXPECT_GT(signed_stages, 0);
+  EXPECT_GT(carotid, 0) << "the neuro trainees reach carotid stenting";
 }
