@@ -11,7 +11,8 @@ foreach(src ${BENCH_SOURCES})
     target_link_libraries(${name} PRIVATE irsim_assessment)
   endif()
   if(name STREQUAL "loop_bench" OR name STREQUAL "render_bench" OR name STREQUAL "ui_bench" OR name STREQUAL "app_bench"
-     OR name STREQUAL "player_bench" OR name STREQUAL "jigsaw_bench" OR name STREQUAL "drr_bench")  # the real-time loop, the bridge, the renderers and the screens live in the app
+     OR name STREQUAL "player_bench" OR name STREQUAL "jigsaw_bench" OR name STREQUAL "drr_bench"
+     OR name STREQUAL "store_bench")  # the real-time loop, the bridge, the renderers and the screens live in the app (store_bench: db init registers the shipped exercises)
     target_link_libraries(${name} PRIVATE irsim_app)
   endif()
   if(name STREQUAL "ui_bench" OR name STREQUAL "app_bench" OR name STREQUAL "player_bench")  # the screens' benchmarks drive ImGui

@@ -13,6 +13,7 @@
 #include "assess/demo.h"
 #include "demo_content.h"
 #include "assess/report.h"
+#include "session/shipped.h"
 
 namespace {
 
@@ -94,6 +95,61 @@ void BM_LoginUnknownName(benchmark::State& state) {
     if (db.store->Login("nobody", "not the password", 0)) state.SkipWithError("login accepted");
 }
 BENCHMARK(BM_LoginUnknownName)->Unit(benchmark::kMillisecond);
+
+// `irsim db init` as the command does it (app/cli/db_cmd.cpp): a new database file (schema,
+// migrations), the admin (argon2id), the shipped exercises and curricula registered (their files
+// validated once: LoadExercises is read per call, as each command run reads them); then opening
+// that database again as every command and the window open one (ExistingDbOptions: the schema
+// checked, interrupted attempts recovered, the shipped exercises compared to the registered ones),
+// and opening the 200 x 100 demo database.
+void BM_DbInitWithShippedExercises(benchmark::State& state) {
+  char t[] = "/tmp/irsim_init_bench_XXXXXX";
+  const std::string dir = mkdtemp(t);
+  int n = 0;
+  for (auto _ : state) {
+    const std::string path = dir + "/init" + std::to_string(n++) + ".db";
+    assess::OpenOptions o;
+    o.create = true;
+    auto s = assess::Store::Open(path, o);
+    if (!s) { state.SkipWithError(s.error().message.c_str()); break; }
+    auto a = s->SetupAdmin("admin", "bench password", app::WallMs());
+    if (!a) { state.SkipWithError(a.error().message.c_str()); break; }
+    const app::Registered r = app::RegisterShipped(*s, *a);
+    if (!r.problems.empty() || r.exercises == 0) { state.SkipWithError("the shipped exercises did not register"); break; }
+    state.counters["exercises"] = r.exercises;
+  }
+  std::filesystem::remove_all(dir);
+}
+BENCHMARK(BM_DbInitWithShippedExercises)->Unit(benchmark::kMillisecond);
+
+void BM_DbOpenAfterInit(benchmark::State& state) {
+  char t[] = "/tmp/irsim_open_bench_XXXXXX";
+  const std::string dir = mkdtemp(t), path = dir + "/trainees.db";
+  {
+    assess::OpenOptions o;
+    o.create = true;
+    auto s = assess::Store::Open(path, o);
+    if (!s) return state.SkipWithError(s.error().message.c_str());
+    auto a = s->SetupAdmin("admin", "bench password", app::WallMs());
+    if (!a) return state.SkipWithError(a.error().message.c_str());
+    if (!app::RegisterShipped(*s, *a).problems.empty()) return state.SkipWithError("the shipped exercises did not register");
+  }
+  for (auto _ : state) {
+    auto s = assess::Store::Open(path, app::ExistingDbOptions());
+    if (!s) state.SkipWithError(s.error().message.c_str());
+  }
+  std::filesystem::remove_all(dir);
+}
+BENCHMARK(BM_DbOpenAfterInit)->Unit(benchmark::kMillisecond);
+
+void BM_DbOpenDemo200x100(benchmark::State& state) {
+  auto& db = Db();
+  for (auto _ : state) {
+    auto s = assess::Store::Open(db.path, app::ExistingDbOptions());
+    if (!s) state.SkipWithError(s.error().message.c_str());
+  }
+}
+BENCHMARK(BM_DbOpenDemo200x100)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
