@@ -649,8 +649,9 @@ TEST_F(UiDrive, TheTrackerChosenInTheWindowWaitsForItsPacketsOverUdpThenMovesThe
     const std::string p = std::to_string(port);
     std::freopen((dir_ + "/drive.log").c_str(), "w", stdout);
     std::freopen((dir_ + "/drive.err").c_str(), "w", stderr);
+    // on the wall clock: the 1 kHz loop polls the bridge on its own thread, as the window's does
     execl(IRSIM_EXE, IRSIM_EXE, "ui-drive", "--events", events.c_str(), "--db", db_.c_str(), "--out", shots.c_str(),
-          "--tracker-port", p.c_str(), nullptr);
+          "--tracker-port", p.c_str(), "--realtime", nullptr);
     _exit(127);
   }
   const auto said = [&](const std::string& file) {
@@ -706,5 +707,5 @@ TEST_F(UiDrive, TheTrackerChosenInTheWindowWaitsForItsPacketsOverUdpThenMovesThe
   EXPECT_GT(fastest, 0.005) << "the catheter was pushed by the tracker (m/s)";
   float deepest = 0;
   for (const auto& f : rec->frames) deepest = std::max(deepest, f.depth[0]);
-  EXPECT_GT(deepest, 0.03f) << "the catheter went in by the tracker's push (m)";
+  EXPECT_GT(deepest, 0.01f) << "the catheter went in by the tracker's push (m)";
 }

@@ -118,6 +118,15 @@ sim::Status UiDriver::Click(const std::string& label) {
   mouse_x_ = std::floor((item->min.x + item->max.x) * 0.5f);
   mouse_y_ = std::floor((item->min.y + item->max.y) * 0.5f);
   Frame();  // hover (the window under the mouse is found from the frame before)
+  // a screen whose layout moved since (a banner came or went) has the item elsewhere: follow it
+  for (int i = 0; i < 3; ++i) {
+    const ui::Item* now = ui::Registry::Get().Find(label);
+    if (!now) break;
+    const float x = std::floor((now->min.x + now->max.x) * 0.5f), y = std::floor((now->min.y + now->max.y) * 0.5f);
+    if (x == mouse_x_ && y == mouse_y_) break;
+    mouse_x_ = x, mouse_y_ = y;
+    Frame();
+  }
   Frame();
   mouse_down_ = true;
   Frame();
