@@ -272,10 +272,11 @@ void ExerciseScreen::Impl::DrawPanel(const rt::LiveFrame& f) {
   ImGui::TextWrapped("%s", ex.title.c_str());
   // the tracker's link: until it says Hello and sends, the simulation holds (and says so)
   if (haptic::HapticBridge* bridge = built.live->bridge()) {
-    if (f.held || f.step == 0)
-      ImGui::TextColored(kRed, "Instrument tracker not connected: waiting on UDP port %u (the simulation holds)", bridge->port());
-    else
-      ImGui::TextColored(kGreen, "Instrument tracker connected (UDP port %u)", bridge->port());
+    const bool waiting = f.held || f.step == 0;
+    ImGui::PushStyleColor(ImGuiCol_Text, waiting ? kRed : kGreen);  // wrapped to the panel, never cut off
+    if (waiting) ImGui::TextWrapped("Instrument tracker not connected: waiting on UDP port %u (the simulation holds)", bridge->port());
+    else ImGui::TextWrapped("Instrument tracker connected (UDP port %u)", bridge->port());
+    ImGui::PopStyleColor();
   }
   ImGui::Separator();
   ImGui::TextUnformatted("Objectives");
