@@ -118,6 +118,15 @@ sim::Status UiDriver::Click(const std::string& label) {
   mouse_x_ = std::floor((item->min.x + item->max.x) * 0.5f);
   mouse_y_ = std::floor((item->min.y + item->max.y) * 0.5f);
   Frame();  // hover (the window under the mouse is found from the frame before)
+  // a screen whose layout moved since (a banner came or went) has the item elsewhere: follow it
+  for (int i = 0; i < 3; ++i) {
+    const ui::Item* now = ui::Registry::Get().Find(label);
+    if (!now) break;
+    const float x = std::floor((now->min.x + now->max.x) * 0.5f), y = std::floor((now->min.y + now->max.y) * 0.5f);
+    if (x == mouse_x_ && y == mouse_y_) break;
+    mouse_x_ = x, mouse_y_ = y;
+    Frame();
+  }
   Frame();
   mouse_down_ = true;
   Frame();
@@ -125,6 +134,17 @@ sim::Status UiDriver::Click(const std::string& label) {
   mouse_down_ = false;
   Frame();  // a button fires on release
   return Settle();
+}
+
+sim::Status UiDriver::ClickHint() {
+  if (auto s = Settle(); !s) return s;
+  std::string label;
+  for (const ui::Item& i : ui::Registry::Get().last_items())
+    if (i.label.rfind("Hint (-", 0) == 0) label = i.label;
+  if (label.empty())
+    return sim::MakeError(sim::ErrorCode::NotFound, "hint: no \"Hint (-N points)\" button on screen (no exercise open, the "
+                                                    "exercise has no hints, or every hint was taken)");
+  return Click(label);
 }
 
 sim::Status UiDriver::Drag(float x0, float y0, float x1, float y1, int steps) {
