@@ -7,6 +7,7 @@ IRSIM_PACKAGES=(
   libeigen3-dev libfcl-dev libsqlite3-dev nlohmann-json3-dev libstb-dev
   libimgui-dev libglfw3-dev libosmesa6-dev libgl-dev
   libsodium-dev libcairo2-dev zlib1g-dev libnifti2-dev
+  libpq-dev postgresql-15
   libgtest-dev libgmock-dev libbenchmark-dev
   admesh xvfb
 )

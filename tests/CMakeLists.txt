@@ -76,16 +76,58 @@ find_package(SQLite3 REQUIRED)
 add_executable(assessment_tests ${ASSESSMENT_TESTS})
 # zlib: a test writes an irsim-replay/1 record (the layout before therapy commands) byte by byte
 find_package(ZLIB REQUIRED)
-target_link_libraries(assessment_tests PRIVATE irsim_assessment SQLite::SQLite3 ZLIB::ZLIB GTest::gtest_main)
+# libpq: the PostgreSQL runs create and drop their databases on the test cluster (pg_test.h)
+target_link_libraries(assessment_tests PRIVATE irsim_assessment SQLite::SQLite3 PkgConfig::PQ ZLIB::ZLIB GTest::gtest_main)
 target_include_directories(assessment_tests PRIVATE support)  # files.h
-gtest_discover_tests(assessment_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+target_compile_definitions(assessment_tests PRIVATE IRSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+gtest_discover_tests(assessment_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-Postgres.*" PROPERTIES TIMEOUT 600)
+# The store's suite again on PostgreSQL 15: a throwaway cluster on a Unix socket (fixture
+# pg_cluster, tests/assessment/pg_cluster.sh) started before and stopped after; if it cannot
+# start, the pg. tests fail (ctest runs no test whose fixture setup failed, and says so). The
+# tests of the SQLite file itself (damaged pages, WAL, file modes, the size quota) stay SQLite's.
+set(IRSIM_PG_DIR ${CMAKE_BINARY_DIR}/pg_cluster)
+add_test(NAME pg_cluster_start COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/assessment/pg_cluster.sh start ${IRSIM_PG_DIR})
+add_test(NAME pg_cluster_stop COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/assessment/pg_cluster.sh stop ${IRSIM_PG_DIR})
+set_tests_properties(pg_cluster_start PROPERTIES FIXTURES_SETUP pg_cluster TIMEOUT 120)
+set_tests_properties(pg_cluster_stop PROPERTIES FIXTURES_CLEANUP pg_cluster TIMEOUT 60)
+# the file's own cases (they open the SQLite file beside the store: damage, locks, WAL, modes,
+# old file schemas); their server counterparts are the Postgres.* cases (pg_store_test.cpp)
+set(IRSIM_PG_SQLITE_ONLY
+    AccountsTest.AnOlderDatabaseGainsTheFlagsWithEveryAccountActive
+    StoreTest.AFileThatIsNotADatabaseIsRefusedAndLeftAlone
+    StoreTest.AnotherProgramsSqliteFileIsRefusedAndLeftAlone
+    StoreTest.ACorruptDatabaseIsRefusedAndNotChanged
+    StoreTest.ANewerSchemaIsRefusedAndNotChanged
+    StoreTest.ALockedDatabaseWaitsThenSaysSoAndLosesNothing
+    StoreTest.AFullDiskDuringAWriteStoresNothingOfItAndKeepsTheRest
+    StoreTest.ATruncatedOrEditedReplayRecordIsRefusedAndTheRestKept
+    StoreTest.ASchemaOneFileMigratesAndKeepsItsAttempts
+    StoreTest.AnAttemptIsStoredOnlyAgainstTheRegisteredContent
+    StoreTest.AnEditedRecordWithARecomputedChecksumFailsTheMac
+    StoreTest.WhatIsNotADatabaseIsRefusedAndLeftAsItWas
+    StoreTest.AnUpgradeRegistersTheShippedExercisesAndSignsTheRecords
+    StoreTest.NewDatabaseHasWalForeignKeysAndTheSchemaVersion
+    StoreTest.ANewDatabaseIsReadableByItsOwnerOnly
+    StoreTest.AnOlderSchemaIsMigrated
+    StoreTest.AMissingFileIsNotCreatedUnlessAsked
+    StoreTest.PasswordsAreStoredAsArgon2idAtInteractiveLimitsOrStronger)
+list(JOIN IRSIM_PG_SQLITE_ONLY ":" IRSIM_PG_SQLITE_ONLY)
+gtest_discover_tests(assessment_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "pg." TEST_FILTER "-${IRSIM_PG_SQLITE_ONLY}:Postgres.Fifty*"
+                     PROPERTIES TIMEOUT 600 FIXTURES_REQUIRED pg_cluster ENVIRONMENT IRSIM_TEST_PG_HOST=${IRSIM_PG_DIR})
+# the full 50 writers x 20 attempts (the short one, 10 x 5, is in the run above)
+gtest_discover_tests(assessment_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "pg." TEST_FILTER "Postgres.Fifty*"
+                     PROPERTIES TIMEOUT 1200 LABELS validation FIXTURES_REQUIRED pg_cluster
+                     ENVIRONMENT IRSIM_TEST_PG_HOST=${IRSIM_PG_DIR})
 # the trainee-database commands, run as the irsim program
 add_executable(store_cli_tests assessment/cli/store_cli_test.cpp)
-target_link_libraries(store_cli_tests PRIVATE GTest::gmock GTest::gtest_main)
-target_include_directories(store_cli_tests PRIVATE support)  # files.h
+target_link_libraries(store_cli_tests PRIVATE PkgConfig::PQ GTest::gmock GTest::gtest_main)
+target_include_directories(store_cli_tests PRIVATE support assessment)  # files.h, pg_test.h
 target_compile_definitions(store_cli_tests PRIVATE IRSIM_EXE="$<TARGET_FILE:irsim>" IRSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(store_cli_tests irsim)
 gtest_discover_tests(store_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+set(IRSIM_PG_CLI_SQLITE_ONLY "StoreCli.TheDefaultLocation*")
+gtest_discover_tests(store_cli_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "pg." TEST_FILTER "-${IRSIM_PG_CLI_SQLITE_ONLY}"
+                     PROPERTIES TIMEOUT 600 FIXTURES_REQUIRED pg_cluster ENVIRONMENT IRSIM_TEST_PG_HOST=${IRSIM_PG_DIR})
 
 # the README and docs/: links lead to files, irsim commands in code blocks exist, citations resolve
 add_executable(docs_tests docs/docs_test.cpp)

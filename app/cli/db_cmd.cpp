@@ -53,7 +53,8 @@ std::string CreateWithAdmin(const std::string& db, const std::string& admin, con
   if (!a) {
     // closed first (the close checkpoints the log), then every file the open made
     s = a.error();
-    for (const char* ext : {"", "-wal", "-shm", "-journal"}) std::remove((db + ext).c_str());
+    if (!assess::IsServerAddress(db))  // a server's database keeps its (empty) schema
+      for (const char* ext : {"", "-wal", "-shm", "-journal"}) std::remove((db + ext).c_str());
     return a.error().message;
   }
   store.emplace(std::move(s.value()));
@@ -77,26 +78,61 @@ int RegisterExercise(const std::string& exercise, const std::string& as, const s
   return 0;
 }
 
+// `db migrate --from FILE --to postgresql://... --as ADMIN`: a site's SQLite database into the
+// program's server (Store::CopyFrom), the server's admin logging in with standard input
+int Migrate(const std::string& from, const std::string& to, const std::string& as, app::Io& io) {
+  if (from.empty() || to.empty()) return Fail("db", "migrate needs --from FILE (a site's database) and --to DATABASE (the server's)");
+  auto src = assess::Store::Open(from, app::ExistingDbOptions());
+  if (!src) return Fail("db", src.error().message);
+  std::optional<assess::Store> dst;
+  assess::Actor actor;
+  if (int rc = app::OpenAs("db", to, as, &dst, &actor)) return rc;
+  auto r = dst->CopyFrom(actor, *src);
+  if (!r) return Fail("db", r.error().message);
+  app::Print(io.out,
+             "copied %s into %s: %d users, %d cohorts (%d memberships), %d new exercise versions, %d curricula, %d attempts, "
+             "%d replay records, %d feedback, %d sign-offs, %d jigsaw games, %d audit rows\n",
+             from.c_str(), to.c_str(), r->users, r->cohorts, r->members, r->exercises, r->curricula, r->attempts, r->records,
+             r->feedback, r->sign_offs, r->jigsaw, r->audit);
+  if (r->records_unsigned)
+    app::Print(io.out, "%d replay records failed their checks in %s and were copied as they were (still refused)\n",
+               r->records_unsigned, from.c_str());
+  return 0;
+}
+
 int DbRun(app::Args& args, app::Io& io) {
   const std::string sub = args.Positional("subcommand (init or check)");
   const std::string db = app::DbPathOption(args);
   const std::string admin = sub == "init" ? args.Option("--admin") : "";
   const std::string exercise = sub == "register" ? args.Positional("exercise id or FILE") : "";
-  const std::string as = sub == "register" ? args.Option("--as") : "";
+  const std::string as = sub == "register" || sub == "migrate" ? args.Option("--as") : "";
+  const std::string from = sub == "migrate" ? args.Option("--from") : "";
+  const std::string to = sub == "migrate" ? args.Option("--to") : "";
   if (!args.Finish()) return args.Usage();
+  if (sub == "migrate") return Migrate(from, to, as, io);
   if (sub == "init") {
     if (admin.empty()) {
       args.Fail("init needs --admin NAME");
       return args.Usage();
     }
-    if (Exists(db)) return Fail("db", db + " already exists (db init creates a new database)");
-    // before any folder is made for it: "postgresql://host/db" is not a path
-    if (auto st = assess::RefuseUriScheme(db); !st) return Fail("db", st.error().message);
+    if (assess::IsServerAddress(db)) {
+      // a server's database is made by its administrator (createdb); init gives it the schema
+      // and the first admin, once
+      auto probe = assess::Store::Open(db, app::ExistingDbOptions());
+      if (probe) {
+        auto fresh = probe->NeedsSetup();
+        if (!fresh || !*fresh) return Fail("db", db + " already exists as a trainee database with users (db init creates a new one)");
+      }
+    } else {
+      if (Exists(db)) return Fail("db", db + " already exists (db init creates a new database)");
+      // before any folder is made for it: "irsim-x://host/db" is not a path
+      if (auto st = assess::RefuseUriScheme(db); !st) return Fail("db", st.error().message);
+    }
     std::string pw;
     if (!app::ReadSecretLine(&pw)) return Fail("db", "expected the admin's password on standard input");
     // the folder of the default location may not exist yet
     std::error_code ec;
-    const auto parent = std::filesystem::path(db).parent_path();
+    const auto parent = assess::IsServerAddress(db) ? std::filesystem::path() : std::filesystem::path(db).parent_path();
     if (!parent.empty() && !std::filesystem::create_directories(parent, ec) && ec)
       return Fail("db", "cannot create the folder " + parent.string() + ": " + ec.message());
     std::optional<assess::Store> s;
@@ -126,7 +162,7 @@ int DbRun(app::Args& args, app::Io& io) {
     return c->integrity_ok && c->records_bad == 0 ? 0 : 1;
   }
   if (sub == "register") return RegisterExercise(exercise, as, db, io);
-  args.Fail("unknown subcommand " + sim::QuoteToken(sub) + " (init, check or register)");
+  args.Fail("unknown subcommand " + sim::QuoteToken(sub) + " (init, check, register or migrate)");
   return args.Usage();
 }
 
@@ -349,7 +385,11 @@ extern const Command kDbCommand = {"db", "create (init) or check the trainee dat
               "       irsim db check [--db FILE]               (integrity, schema version, counts)\n"
               "       irsim db register EXERCISE --as ADMIN [--db FILE]   (an exercise version by its file's\n"
               "                                                content; admin or director)\n"
-              "The default database is $XDG_DATA_HOME/irsim/trainees.db (~/.local/share/irsim/trainees.db).\n",
+              "       irsim db migrate --from FILE --to postgresql://... --as ADMIN   (a site's file into the\n"
+              "                                                program's server; the server's admin)\n"
+              "The default database is $XDG_DATA_HOME/irsim/trainees.db (~/.local/share/irsim/trainees.db).\n"
+              "DATABASE (--db) is an SQLite file or a PostgreSQL server, postgresql://USER@HOST:PORT/DB?sslmode=...\n"
+              "(libpq's URI; the password from ~/.pgpass or PGPASSWORD, never the command line).\n",
               DbRun};
 extern const Command kCohortCommand = {"cohort", "add or list cohorts",
               "usage: irsim cohort add NAME [--instructor NAME] --as NAME [--db FILE]   (admin or director)\n"

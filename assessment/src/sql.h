@@ -1,62 +1,97 @@
-// Thin RAII over the SQLite C API, private to assessment: a prepared statement with typed binds
-// and columns, and an IMMEDIATE transaction that rolls back unless committed. Errors become
-// sim::Error with the database's path and a reason a person can act on (locked, full, corrupt).
+// The store's connection, private to assessment: one interface (Db, Stmt) with two backends, the
+// SQLite file (db_sqlite.cpp) and a PostgreSQL server over libpq (db_pg.cpp). store.cpp writes
+// its queries once, in the SQL both accept (the PostgreSQL backend rewrites the few SQLite
+// spellings: ?N parameters, INSERT OR IGNORE/REPLACE, instr); the schema, its migrations and the
+// header checks are per backend. No SQLite or libpq type appears outside these three files.
+// Errors become sim::Error with the database's name and a reason a person can act on.
 #pragma once
 
-#include <sqlite3.h>
-
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include "sim/status.h"
 
 namespace assess::sql {
 
-/// A message for SQLite result `rc` on `path` while doing `what`.
-sim::Error MakeSqlError(sqlite3* db, int rc, const std::string& path, const std::string& what, int busy_timeout_ms,
-                        int64_t max_bytes);
+// Step's results and the success code: SQLite's values (SQLITE_OK, SQLITE_ROW, SQLITE_DONE),
+// which the SQLite backend passes through unchanged; any other value is an error for Db::Error
+constexpr int kOk = 0;
+constexpr int kRow = 100;
+constexpr int kDone = 101;
+
+enum class Dialect { Sqlite, Postgres };
+
+class StmtImpl {
+ public:
+  virtual ~StmtImpl() = default;
+  virtual bool prepared() const = 0;
+  virtual int prepare_rc() const = 0;
+  virtual void BindInt(int i, int64_t v) = 0;
+  virtual void BindReal(int i, double v) = 0;
+  virtual void BindText(int i, const std::string& v) = 0;
+  virtual void BindBlob(int i, const void* p, size_t n) = 0;
+  virtual void BindNull(int i) = 0;
+  virtual int Step() = 0;
+  virtual void Reset() = 0;
+  virtual int64_t Int(int c) const = 0;
+  virtual double Real(int c) const = 0;
+  virtual bool IsNull(int c) const = 0;
+  virtual std::string Text(int c) const = 0;
+  virtual std::string Blob(int c) const = 0;
+};
+
+class Db {
+ public:
+  virtual ~Db() = default;
+  virtual Dialect dialect() const = 0;
+  virtual std::unique_ptr<StmtImpl> Prepare(const char* sql) = 0;
+  /// Runs `sql` (one or more statements, no parameters); kOk or an error code.
+  virtual int Exec(const char* sql) = 0;
+  /// The id the last INSERT of this connection gave its row.
+  virtual int64_t LastInsertId() = 0;
+  /// Rows the last INSERT, UPDATE or DELETE changed.
+  virtual int64_t Changes() = 0;
+  /// Starts the one write transaction (writers take turns, as SQLite's single writer does).
+  virtual int Begin() = 0;
+  /// A message for error `rc` while doing `what`, naming the database.
+  virtual sim::Error Error(int rc, const std::string& what) = 0;
+  /// Whether the last error lost the connection (the server went away): the write may be retried
+  /// whole once the connection is back.
+  virtual bool Lost() const { return false; }
+  /// Reconnects after Lost(); true when the connection is back.
+  virtual bool Reconnect() { return false; }
+};
 
 class Stmt {
  public:
-  Stmt(sqlite3* db, const char* sql) : db_(db) { rc_ = sqlite3_prepare_v2(db, sql, -1, &s_, nullptr); }
-  ~Stmt() { sqlite3_finalize(s_); }
+  Stmt(Db* db, const char* sql) : s_(db->Prepare(sql)) {}
   Stmt(const Stmt&) = delete;
   Stmt& operator=(const Stmt&) = delete;
 
-  bool prepared() const { return rc_ == SQLITE_OK && s_; }
-  int prepare_rc() const { return rc_; }
-  Stmt& Bind(int i, int64_t v) { sqlite3_bind_int64(s_, i, v); return *this; }
-  Stmt& Bind(int i, int v) { sqlite3_bind_int(s_, i, v); return *this; }
-  Stmt& Bind(int i, double v) { sqlite3_bind_double(s_, i, v); return *this; }
-  Stmt& Bind(int i, const std::string& v) {
-    sqlite3_bind_text(s_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
-    return *this;
-  }
-  Stmt& BindBlob(int i, const void* p, size_t n) {
-    sqlite3_bind_blob64(s_, i, n ? p : "", n, SQLITE_TRANSIENT);
-    return *this;
-  }
-  Stmt& BindNull(int i) { sqlite3_bind_null(s_, i); return *this; }
-  /// SQLITE_ROW, SQLITE_DONE or an error code.
-  int Step() { return prepared() ? sqlite3_step(s_) : rc_; }
-  void Reset() { sqlite3_reset(s_); sqlite3_clear_bindings(s_); }
+  bool prepared() const { return s_->prepared(); }
+  int prepare_rc() const { return s_->prepare_rc(); }
+  Stmt& Bind(int i, int64_t v) { s_->BindInt(i, v); return *this; }
+  Stmt& Bind(int i, int v) { s_->BindInt(i, v); return *this; }
+  Stmt& Bind(int i, double v) { s_->BindReal(i, v); return *this; }
+  Stmt& Bind(int i, const std::string& v) { s_->BindText(i, v); return *this; }
+  Stmt& BindBlob(int i, const void* p, size_t n) { s_->BindBlob(i, p, n); return *this; }
+  Stmt& BindNull(int i) { s_->BindNull(i); return *this; }
+  /// kRow, kDone or an error code.
+  int Step() { return s_->Step(); }
+  void Reset() { s_->Reset(); }
 
-  int64_t Int(int c) const { return sqlite3_column_int64(s_, c); }
-  double Real(int c) const { return sqlite3_column_double(s_, c); }
-  bool IsNull(int c) const { return sqlite3_column_type(s_, c) == SQLITE_NULL; }
-  std::string Text(int c) const {
-    const unsigned char* t = sqlite3_column_text(s_, c);
-    return t ? std::string(reinterpret_cast<const char*>(t), sqlite3_column_bytes(s_, c)) : std::string();
-  }
-  std::string Blob(int c) const {
-    const void* b = sqlite3_column_blob(s_, c);
-    return b ? std::string(static_cast<const char*>(b), sqlite3_column_bytes(s_, c)) : std::string();
-  }
+  int64_t Int(int c) const { return s_->Int(c); }
+  double Real(int c) const { return s_->Real(c); }
+  bool IsNull(int c) const { return s_->IsNull(c); }
+  std::string Text(int c) const { return s_->Text(c); }
+  std::string Blob(int c) const { return s_->Blob(c); }
 
  private:
-  sqlite3* db_;
-  sqlite3_stmt* s_ = nullptr;
-  int rc_ = SQLITE_OK;
+  std::unique_ptr<StmtImpl> s_;
 };
+
+/// Whether `name` is a PostgreSQL connection string (postgresql:// or postgres:// URI).
+bool IsPostgresUri(const std::string& name);
 
 }  // namespace assess::sql

@@ -11,7 +11,13 @@ using assesstest::StoreTest;
 
 namespace {
 
+// `sql` on the test's database as another program would: the SQLite file, or on PostgreSQL the
+// database its URI names
 void Exec(const std::string& path, const std::string& sql) {
+  if (assesstest::OnPg()) {
+    EXPECT_EQ(assesstest::PgAdmin(sql, path.substr(path.rfind('/') + 1)), "");
+    return;
+  }
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
   char* err = nullptr;

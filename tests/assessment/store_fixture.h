@@ -1,5 +1,6 @@
-// Shared by the assessment tests: a fresh database in its own temporary folder, with an admin,
-// and a small cohort (two trainees, one instructor, a director) when a test asks for one.
+// Shared by the assessment tests: a fresh database in its own temporary folder (or, with
+// IRSIM_TEST_PG_HOST set, a fresh database on the test PostgreSQL cluster: pg_test.h), with an
+// admin, and a small cohort (two trainees, one instructor, a director) when a test asks for one.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -8,10 +9,12 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 #include <string>
 
 #include "assess/store.h"
 #include "files.h"
+#include "pg_test.h"
 
 namespace assesstest {
 
@@ -25,6 +28,10 @@ class StoreTest : public ::testing::Test {
   void SetUp() override {
     dir_ = folder_.path();
     path_ = folder_.File("trainees.db");
+    if (OnPg()) {
+      pg_ = std::make_unique<PgDatabase>();
+      path_ = pg_->uri();
+    }
   }
 
   assess::Store OpenNew(assess::OpenOptions o = {}) {
@@ -59,6 +66,34 @@ class StoreTest : public ::testing::Test {
   // the cohorts of MakeCohorts, copied from a file built once per process (argon2id hashing
   // of seven passwords takes seconds on a loaded machine)
   assess::Store OpenCohorts(assess::OpenOptions o = {}) {
+    if (OnPg()) {
+      // a template database on the server, made once per process, copied per test
+      static const std::string tmpl = [] {
+        const std::string name = PgNewName("tmpl");
+        EXPECT_EQ(PgAdmin("CREATE DATABASE " + name), "");
+        StoreTest maker;
+        {
+          assess::OpenOptions c;
+          c.create = true;
+          auto s = assess::Store::Open(PgUri(name), c);
+          EXPECT_TRUE(s.ok()) << (s.ok() ? "" : s.error().message);
+          if (s.ok()) maker.MakeCohorts(*s);
+        }
+        static std::string drop = name;
+        std::atexit([] { PgAdmin("DROP DATABASE IF EXISTS " + drop + " WITH (FORCE)"); });
+        return name;
+      }();
+      pg_->Create(tmpl);
+    } else {
+      std::filesystem::copy_file(Template(), path_, std::filesystem::copy_options::overwrite_existing);
+    }
+    auto s = assess::Store::Open(path_, o);
+    EXPECT_TRUE(s.ok()) << (s.ok() ? "" : s.error().message);
+    admin_ = As(*s, "root");
+    return std::move(s).value();
+  }
+
+  static std::string Template() {
     static const std::string tmpl = [] {
       char t[] = "/tmp/irsim_store_tmpl_XXXXXX";
       EXPECT_NE(mkdtemp(t), nullptr);
@@ -75,11 +110,7 @@ class StoreTest : public ::testing::Test {
       std::atexit([] { std::filesystem::remove_all(dir); });
       return p;
     }();
-    std::filesystem::copy_file(tmpl, path_, std::filesystem::copy_options::overwrite_existing);
-    auto s = assess::Store::Open(path_, o);
-    EXPECT_TRUE(s.ok()) << (s.ok() ? "" : s.error().message);
-    admin_ = As(*s, "root");
-    return std::move(s).value();
+    return tmpl;
   }
 
   assess::Actor As(assess::Store& s, const std::string& name) {
@@ -106,12 +137,14 @@ class StoreTest : public ::testing::Test {
 
   // a raw connection for damaging or locking the file as another program would
   sqlite3* Raw() {
+    if (OnPg()) ADD_FAILURE() << "a test of the SQLite file ran on PostgreSQL: list it in tests/CMakeLists.txt's kSqliteOnly";
     sqlite3* db = nullptr;
     EXPECT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
     return db;
   }
 
   simtest::TempFolder folder_{"irsim_store"};  // removed with the fixture
+  std::unique_ptr<PgDatabase> pg_;             // on PostgreSQL: this test's database
   std::string dir_, path_;
   assess::Actor admin_;
 };

@@ -9,6 +9,7 @@ foreach(src ${BENCH_SOURCES})
   target_link_libraries(${name} PRIVATE irsim_test_support benchmark::benchmark)
   if(name STREQUAL "store_bench")
     target_link_libraries(${name} PRIVATE irsim_assessment)
+    target_compile_definitions(${name} PRIVATE IRSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")  # pg_cluster.sh
   endif()
   if(name STREQUAL "loop_bench" OR name STREQUAL "render_bench" OR name STREQUAL "ui_bench" OR name STREQUAL "app_bench"
      OR name STREQUAL "player_bench" OR name STREQUAL "jigsaw_bench" OR name STREQUAL "drr_bench")  # the real-time loop, the bridge, the renderers and the screens live in the app

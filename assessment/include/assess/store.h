@@ -1,11 +1,14 @@
-// The trainee database: one SQLite file holding accounts and roles, cohorts, curricula and
+// The trainee database: an SQLite file (the default, no server) or a PostgreSQL database (a
+// program's server for trainers at many sites, chosen by a postgresql:// connection string),
+// holding accounts and roles, cohorts, curricula and
 // exercise versions, attempts (score, pass, metrics, objectives, events, replay record),
 // instructor feedback, jigsaw results and an audit log.
 //
 // Why this shape: every read and write goes through Store, which takes the acting user (an
 // Actor, obtained only from Login or SetupAdmin) and applies the access rules itself, so a screen
-// or a command cannot forget them. All SQL lives in store.cpp behind this interface: no SQLite
-// type appears here, so a PostgreSQL backend for a multi-site program can later sit behind it.
+// or a command cannot forget them. All SQL lives in store.cpp behind this interface, over one
+// private connection interface with the two backends (assessment/src/sql.h): no SQLite or libpq
+// type appears here, and nothing above assessment/ knows which backend it talks to.
 // Times are the caller's clock (Unix milliseconds), which keeps tests and the crash journal
 // deterministic; only the audit log's timestamps come from SQLite's clock.
 //
@@ -81,10 +84,14 @@ struct OpenOptions {
 /// Lower-case hex SHA-256 of `bytes`: how the store names an exercise file's content.
 std::string Sha256Hex(const std::string& bytes);
 
-/// Refuses a `path` that starts with a URI scheme ("postgresql://", "file://"), naming it: the
-/// store opens only plain file paths, and a scheme taken as a folder name would make a folder
-/// "postgresql:" with an SQLite file in it.
+/// Refuses a `path` that starts with a URI scheme other than postgresql:// (e.g. "file://"),
+/// naming it: the store opens plain file paths and PostgreSQL servers, and a scheme taken as a
+/// folder name would make a folder "file:" with an SQLite file in it.
 Status RefuseUriScheme(const std::string& path);
+
+/// Whether `db` names a PostgreSQL server (postgresql://USER@HOST:PORT/DB?..., libpq's URI; its
+/// password comes from ~/.pgpass or PGPASSWORD, never the string) rather than an SQLite file.
+bool IsServerAddress(const std::string& db);
 
 /// This machine's id for the attempts it runs (systemd's machine id, else "host:" + the host
 /// name): with the pid it says whether a running attempt's process is gone (crash recovery).
@@ -403,6 +410,13 @@ struct BulkAttempt {
   AttemptDriver driver = AttemptDriver::Demo;  ///< any but Unrecorded
 };
 
+/// What Store::CopyFrom (`irsim db migrate`) copied.
+struct CopyReport {
+  int users = 0, cohorts = 0, members = 0, exercises = 0, curricula = 0;
+  int attempts = 0, records = 0, feedback = 0, sign_offs = 0, jigsaw = 0, audit = 0;
+  int records_unsigned = 0;  ///< records that failed the source's checks: copied as they were, still refused
+};
+
 class Store {
  public:
   /// Opens (or with options.create, creates) the database at `path`, migrating an older schema.
@@ -537,6 +551,15 @@ class Store {
   /// driver (a demo database's real runs: Demo). Loaded as given: the unlock rules are the
   /// loader's business (FillDemo follows them).
   Status BulkAddAttempts(const Actor& actor, const std::vector<BulkAttempt>& attempts);
+
+  /// Admin only: copies everything of `source` (a site's SQLite file, opened as a Store) into
+  /// this database (the program's server) in one transaction: users with their password hashes,
+  /// roles and flags; cohorts and members; exercise versions (an id and version registered here
+  /// with other content is refused) and curricula not yet here; attempts with their metrics,
+  /// debriefs and replay records (each checked against the source's MAC, signed with this
+  /// store's); feedback, sign-offs, jigsaw games and the audit log. Refused whole, naming them,
+  /// when a user or cohort name is already here (a name identifies a person in the program).
+  Result<CopyReport> CopyFrom(const Actor& actor, Store& source);
 
   struct Impl;
 
