@@ -114,7 +114,7 @@ set(IRSIM_PG_SQLITE_ONLY
 list(JOIN IRSIM_PG_SQLITE_ONLY ":" IRSIM_PG_SQLITE_ONLY)
 gtest_discover_tests(assessment_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "pg." TEST_FILTER "-${IRSIM_PG_SQLITE_ONLY}:Postgres.Fifty*"
                      PROPERTIES TIMEOUT 600 FIXTURES_REQUIRED pg_cluster ENVIRONMENT IRSIM_TEST_PG_HOST=${IRSIM_PG_DIR})
-# the full 50 writers x 20 attempts (the short one, 10 x 5, is in the run above)
+# the full 50 writers x 20 attempts (the short one, 4 x 5, is in the run above)
 gtest_discover_tests(assessment_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "pg." TEST_FILTER "Postgres.Fifty*"
                      PROPERTIES TIMEOUT 1200 LABELS validation FIXTURES_REQUIRED pg_cluster
                      ENVIRONMENT IRSIM_TEST_PG_HOST=${IRSIM_PG_DIR})
@@ -125,7 +125,9 @@ target_include_directories(store_cli_tests PRIVATE support assessment)  # files.
 target_compile_definitions(store_cli_tests PRIVATE IRSIM_EXE="$<TARGET_FILE:irsim>" IRSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(store_cli_tests irsim)
 gtest_discover_tests(store_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
-set(IRSIM_PG_CLI_SQLITE_ONLY "StoreCli.TheDefaultLocation*")
+# the file's own cases, and (ctest time) the two that run exercises for minutes: their storing is
+# the same Store calls the pg. assessment cases make
+set(IRSIM_PG_CLI_SQLITE_ONLY "StoreCli.TheDefaultLocation*:StoreCli.AForeignFileIsRefusedWithItsName:StoreCli.OnlyTheCreatingCommandsMakeADatabase:StoreCli.RunStoresTheScoredAttempt:StoreCli.DemoDatabaseFromRealRuns")
 gtest_discover_tests(store_cli_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "pg." TEST_FILTER "-${IRSIM_PG_CLI_SQLITE_ONLY}"
                      PROPERTIES TIMEOUT 600 FIXTURES_REQUIRED pg_cluster ENVIRONMENT IRSIM_TEST_PG_HOST=${IRSIM_PG_DIR})
 

@@ -223,7 +223,7 @@ class PgStmt final : public StmtImpl {
 std::string Explain(const std::string& msg, const std::string& user) {
   if (msg.find("password authentication failed") != std::string::npos)
     return "the server refused the password of " + (user.empty() ? std::string("the user") : "user " + user) +
-           " (it comes from PGPASSWORD or ~/.pgpass, never the command line): " + msg;
+           " (it comes from ~/.pgpass or PGPASSWORD, never the command line): " + msg;
   if (msg.find("no password supplied") != std::string::npos)
     return "the server wants a password and none was found (put it in ~/.pgpass or PGPASSWORD, never on the command "
            "line): " + msg;

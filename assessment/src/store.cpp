@@ -545,7 +545,8 @@ struct Store::Impl {
     Stmt s(db, "SELECT role, deactivated, must_change_password FROM users WHERE id = ?");
     s.Bind(1, a.id);
     const int rc = s.Step();
-    if (rc != sql::kRow) return Denied("user " + Q(it->second.name) + " no longer exists");
+    if (rc == sql::kDone) return Denied("user " + Q(it->second.name) + " no longer exists");
+    if (rc != sql::kRow) return Err(rc, "checking the session of " + Q(it->second.name));
     Role r = Role::Trainee;
     ParseRole(s.Text(0), &r);
     it->second.role = r;

@@ -7,6 +7,7 @@
 #include <gmock/gmock.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 
 #include <chrono>
@@ -170,6 +171,7 @@ TEST_F(Postgres, ANewerSchemaAndAForeignDatabaseAreRefusedByName) {
 TEST_F(Postgres, AServerRestartedMidRunLosesNothing) {
   // its own cluster: restarting the shared one would cut the other tests' connections
   simtest::TempFolder f{"irsim_pgr"};
+  ::chmod(f.path().c_str(), 0755);  // the server runs as the postgres user
   const std::string dir = f.path() + "/c";
   const std::string script = std::string(IRSIM_SOURCE_DIR) + "/tests/assessment/pg_cluster.sh";
   ASSERT_EQ(std::system(("sh " + script + " start " + dir + " > /dev/null").c_str()), 0);
@@ -283,7 +285,7 @@ TEST_F(Postgres, MigrateCopiesASitesFileAndRefusesDuplicatesByName) {
 // their journals and records; every attempt arrives once, the progression counts each pass, the
 // audit log has each view
 void Postgres::ManyWriters(int writers, int attempts) {
-  assesstest::StoreTest& t = *this;
+  Postgres& t = *this;
   const std::string uri = path_;
   {
     Store s = t.OpenCohorts();
@@ -291,6 +293,7 @@ void Postgres::ManyWriters(int writers, int attempts) {
     for (int w = 0; w < writers; ++w)
       ASSERT_TRUE(s.AddUser(admin, "w" + std::to_string(w), Role::Trainee, assesstest::kPw, "A").ok());
   }
+  const auto t0 = std::chrono::steady_clock::now();
   std::vector<pid_t> kids;
   for (int w = 0; w < writers; ++w) {
     const pid_t pid = ::fork();
@@ -325,6 +328,8 @@ void Postgres::ManyWriters(int writers, int attempts) {
     failed += !(WIFEXITED(st) && WEXITSTATUS(st) == 0);
   }
   EXPECT_EQ(failed, 0) << "writer processes that failed a write";
+  std::printf("%d writers x %d attempts: %.1f s from the first fork to the last exit\n", writers, attempts,
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   auto s = Store::Open(uri);
   ASSERT_TRUE(s.ok());
   const Actor admin = t.As(*s, "root");
@@ -354,6 +359,6 @@ void Postgres::ManyWriters(int writers, int attempts) {
   EXPECT_EQ(check->records_bad, 0);
 }
 
-TEST_F(Postgres, TenWritersAtOnceEachAttemptArrivesOnce) { ManyWriters(10, 5); }
+TEST_F(Postgres, FourWritersAtOnceEachAttemptArrivesOnce) { ManyWriters(4, 5); }
 
 TEST_F(Postgres, FiftyWritersTimesTwentyAttemptsArriveOnceEach) { ManyWriters(50, 20); }

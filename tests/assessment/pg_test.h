@@ -36,6 +36,7 @@ inline std::string PgAdmin(const std::string& sql, const std::string& db = "post
   std::string err;
   if (PQstatus(c) != CONNECTION_OK) err = PQerrorMessage(c);
   else {
+    PQsetNoticeProcessor(c, [](void*, const char*) {}, nullptr);  // "does not exist, skipping"
     PGresult* r = PQexec(c, sql.c_str());
     if (PQresultStatus(r) != PGRES_COMMAND_OK && PQresultStatus(r) != PGRES_TUPLES_OK) err = PQresultErrorMessage(r);
     PQclear(r);

@@ -7,6 +7,7 @@
 // theirs): a throwaway cluster (tests/assessment/pg_cluster.sh) is started for the run.
 #include <benchmark/benchmark.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -26,7 +27,9 @@ struct PgCluster {
   std::string dir, base;
   PgCluster() {
     char t[] = "/tmp/irsim_pg_bench_XXXXXX";
-    dir = std::string(mkdtemp(t)) + "/c";
+    dir = std::string(mkdtemp(t));
+    ::chmod(dir.c_str(), 0755);  // the server runs as the postgres user
+    dir += "/c";
     const std::string script = std::string(IRSIM_SOURCE_DIR) + "/tests/assessment/pg_cluster.sh";
     if (std::system(("sh " + script + " start " + dir + " > /dev/null").c_str()) != 0) std::abort();
     std::string host;

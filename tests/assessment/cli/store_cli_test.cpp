@@ -11,10 +11,12 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
 
 #include "files.h"
+#include "pg_test.h"
 
 using ::testing::HasSubstr;
 using ::testing::Not;
@@ -32,6 +34,10 @@ class StoreCli : public ::testing::Test {
   void SetUp() override {
     dir_ = folder_.path();
     db_ = folder_.File("t.db");
+    if (assesstest::OnPg()) {  // the same commands on a fresh database of the test server
+      pg_ = std::make_unique<assesstest::PgDatabase>();
+      db_ = pg_->uri();
+    }
   }
   static std::string Read(const std::string& p) { return simtest::ReadFile(p); }
   // runs `irsim ARGS` with `input` on standard input
@@ -53,6 +59,7 @@ class StoreCli : public ::testing::Test {
     EXPECT_THAT(u.out, HasSubstr("added tom as trainee in A"));
   }
   simtest::TempFolder folder_{"irsim_cli"};  // removed with the fixture
+  std::unique_ptr<assesstest::PgDatabase> pg_;
   std::string dir_, db_;
 };
 
@@ -367,10 +374,16 @@ TEST_F(StoreCli, OnlyTheCreatingCommandsMakeADatabase) {
   EXPECT_EQ(std::filesystem::file_size(db_), 0u);
   EXPECT_FALSE(std::filesystem::exists(db_ + "-wal"));
   EXPECT_FALSE(std::filesystem::exists(db_ + "-shm"));
-  // a URI scheme the store does not speak: named, and no folder 'postgresql:' made
+  // a server address is a server's (a host that does not resolve is named), never a folder
+  // 'postgresql:'; a URI scheme the store does not speak is named
   auto uri = Irsim("db check --db postgresql://db.example/trainees", "", "cd " + dir_ + " &&");
   EXPECT_EQ(uri.code, 1);
-  EXPECT_THAT(uri.err, HasSubstr("not 'postgresql://' addresses"));
+  EXPECT_THAT(uri.err, HasSubstr("database postgresql://db.example/trainees: "));
+  EXPECT_THAT(uri.err, HasSubstr("db.example"));
+  EXPECT_THAT(uri.err, HasSubstr("nothing was opened"));
+  auto init_pg = Irsim("db init --db postgresql://db.example/trainees --admin root", "rootpass1\n", "cd " + dir_ + " &&");
+  EXPECT_EQ(init_pg.code, 1);
+  EXPECT_THAT(init_pg.err, HasSubstr("nothing was opened"));
   auto init = Irsim("db init --db irsim-x://host/t.db --admin root", "rootpass1\n", "cd " + dir_ + " &&");
   EXPECT_EQ(init.code, 1);
   EXPECT_THAT(init.err, HasSubstr("not 'irsim-x://' addresses"));
