@@ -128,8 +128,14 @@ gtest_discover_tests(store_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600
 # the file's own cases, and (ctest time) the two that run exercises for minutes: their storing is
 # the same Store calls the pg. assessment cases make
 set(IRSIM_PG_CLI_SQLITE_ONLY "StoreCli.TheDefaultLocation*:StoreCli.AForeignFileIsRefusedWithItsName:StoreCli.OnlyTheCreatingCommandsMakeADatabase:StoreCli.RunStoresTheScoredAttempt:StoreCli.DemoDatabaseFromRealRuns")
-gtest_discover_tests(store_cli_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "pg." TEST_FILTER "-${IRSIM_PG_CLI_SQLITE_ONLY}"
+# the slower half of the commands on the server (~200 s of argon2id logins and processes) under
+# the validation label only; their stores' calls are the pg. assessment cases'
+set(IRSIM_PG_CLI_LONG "StoreCli.TwentyTraineesStartAtOnce:StoreCli.ARefusedCommandChangesNothing:StoreCli.PasswdUnlockAndDeactivate:StoreCli.AKilledCommandLeavesAllOrNothing:StoreCli.UserImportRefusesBadRowsThenGivesOneTimePasswords:StoreCli.AForgedExerciseFileIsRefusedAndStoresNothing")
+gtest_discover_tests(store_cli_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "pg." TEST_FILTER "-${IRSIM_PG_CLI_SQLITE_ONLY}:${IRSIM_PG_CLI_LONG}"
                      PROPERTIES TIMEOUT 600 FIXTURES_REQUIRED pg_cluster ENVIRONMENT IRSIM_TEST_PG_HOST=${IRSIM_PG_DIR})
+gtest_discover_tests(store_cli_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "pg." TEST_FILTER "${IRSIM_PG_CLI_LONG}"
+                     PROPERTIES TIMEOUT 900 LABELS validation FIXTURES_REQUIRED pg_cluster
+                     ENVIRONMENT IRSIM_TEST_PG_HOST=${IRSIM_PG_DIR})
 
 # the README and docs/: links lead to files, irsim commands in code blocks exist, citations resolve
 add_executable(docs_tests docs/docs_test.cpp)

@@ -41,6 +41,15 @@ bool Exists(const std::string& p) {
   return ::stat(p.c_str(), &st) == 0;
 }
 
+// A server's database is made by its administrator (createdb); init and demo-db give it the
+// schema and the first admin, once: refused when it already holds a trainee database with users
+bool ServerHasUsers(const std::string& db) {
+  auto probe = assess::Store::Open(db, app::ExistingDbOptions());
+  if (!probe) return false;
+  auto fresh = probe->NeedsSetup();
+  return !fresh || !*fresh;
+}
+
 // A new database file with its first admin (db init, demo-db); a file whose admin was refused is
 // removed, so a failed command leaves nothing behind. Empty on success, else the reason.
 std::string CreateWithAdmin(const std::string& db, const std::string& admin, const std::string& pw,
@@ -116,13 +125,7 @@ int DbRun(app::Args& args, app::Io& io) {
       return args.Usage();
     }
     if (assess::IsServerAddress(db)) {
-      // a server's database is made by its administrator (createdb); init gives it the schema
-      // and the first admin, once
-      auto probe = assess::Store::Open(db, app::ExistingDbOptions());
-      if (probe) {
-        auto fresh = probe->NeedsSetup();
-        if (!fresh || !*fresh) return Fail("db", db + " already exists as a trainee database with users (db init creates a new one)");
-      }
+      if (ServerHasUsers(db)) return Fail("db", db + " already exists as a trainee database with users (db init creates a new one)");
     } else {
       if (Exists(db)) return Fail("db", db + " already exists (db init creates a new database)");
       // before any folder is made for it: "irsim-x://host/db" is not a path
@@ -343,7 +346,8 @@ int DemoDbRun(app::Args& args, app::Io& io) {
     args.Fail("needs --db FILE (a new file)");
     return args.Usage();
   }
-  if (Exists(db)) return Fail("demo-db", db + " already exists (demo-db creates a new database; remove it first)");
+  if (assess::IsServerAddress(db) ? ServerHasUsers(db) : Exists(db))
+    return Fail("demo-db", db + " already exists (demo-db creates a new database; remove it first)");
   if (!passwords.empty() && Exists(passwords))
     return Fail("demo-db", passwords + " already exists (--passwords writes a new file; move the old one away)");
   std::string pw;

@@ -70,6 +70,9 @@ struct Actor {
 
 struct ExerciseDesc;
 
+/// On a PostgreSQL server (a postgresql:// name) `create` gives an empty database the schema (the
+/// database itself is the server admin's: createdb); busy_timeout_ms, max_bytes and check are the
+/// SQLite file's (the server waits on its own locks and checks its own pages).
 struct OpenOptions {
   bool create = false;           ///< create the file (and schema) if missing; else a missing file is an error
   int busy_timeout_ms = 5000;    ///< how long a write waits for another process's lock
@@ -419,8 +422,10 @@ struct CopyReport {
 
 class Store {
  public:
-  /// Opens (or with options.create, creates) the database at `path`, migrating an older schema.
-  /// Refuses a file that is not an IR Trainer database, one from a newer schema, or a corrupt one.
+  /// Opens (or with options.create, creates) the database at `path` (a file, or a server's
+  /// postgresql:// URI), migrating an older schema. Refuses a file or server database that is not
+  /// an IR Trainer database, one from a newer schema, or a corrupt one; a server that cannot be
+  /// reached within its connect_timeout, refuses the login, or a URI with a typo or a password.
   /// Marks attempts left running by a process that no longer exists as incomplete (record kept).
   static Result<Store> Open(const std::string& path, const OpenOptions& options = {});
 
