@@ -168,7 +168,8 @@ void BM_PgStoreAttemptWith49Writers(benchmark::State& state) {
   o.create = true;
   auto s = assess::Store::Open(uri, o);
   if (!s) std::abort();
-  auto admin = s->NeedsSetup().value_or(false) ? s->SetupAdmin("admin", "bench password", 0) : s->Login("admin", "bench password", 0);
+  auto fresh = s->NeedsSetup();
+  auto admin = fresh.ok() && *fresh ? s->SetupAdmin("admin", "bench password", 0) : s->Login("admin", "bench password", 0);
   if (!admin) std::abort();
   assess::ExerciseDesc e;
   e.exercise_id = "pci.bench";
