@@ -132,6 +132,94 @@ void BM_LoginUnknownName(benchmark::State& state) {
 }
 BENCHMARK(BM_LoginUnknownName)->Unit(benchmark::kMillisecond);
 
+void BM_PgCohortCsv200x100(benchmark::State& state) {
+  auto& db = PgDb();
+  const std::string out = db.dir + "/report.csv";
+  for (auto _ : state) {
+    auto d = db.store->ReadCohort(db.admin, "PCI 2026 A", 0, 0, "csv bench");
+    if (!d || d->attempts.size() != 20000) state.SkipWithError("cohort read failed");
+    if (!assess::WriteCohortCsv(*d, out)) state.SkipWithError("csv write failed");
+  }
+  state.counters["MB"] = std::filesystem::file_size(out) / 1e6;
+}
+
+// one attempt as a trainer stores it: begun, one journal with the record so far, finished with
+// its metrics, debrief and a 200 kB record
+void StoreOne(assess::Store& s, const assess::Actor& me, int64_t t0, const std::string& record) {
+  auto id = s.BeginAttempt(me, "pci.bench", 1, t0);
+  if (!id) std::abort();
+  if (!s.JournalAttempt(me, *id, assess::Journal{t0 + 1000, record.substr(0, record.size() / 2), {{"fluoro_time_s", 1, "s"}}}))
+    std::abort();
+  assess::AttemptResult r;
+  r.end_ms = t0 + 60000;
+  r.score = 85;
+  r.pass = true;
+  r.metrics = {{"fluoro_time_s", 30, "s"}, {"contrast_mL", 20, "mL"}, {"procedure_time_s", 60, "s"}};
+  r.objectives = {{"engage", true, "at 30 s"}};
+  r.events = {{12, "WallContact", "0.4 N"}};
+  r.record = record;
+  if (!s.FinishAttempt(me, *id, r)) std::abort();
+}
+
+// the measured trainer stores attempts while 49 other processes store theirs, as fast as they can
+void BM_PgStoreAttemptWith49Writers(benchmark::State& state) {
+  const std::string uri = Pg().base + "writers";
+  const int others = 49;
+  assess::OpenOptions o;
+  o.create = true;
+  auto s = assess::Store::Open(uri, o);
+  if (!s) std::abort();
+  auto fresh = s->NeedsSetup();
+  auto admin = fresh.ok() && *fresh ? s->SetupAdmin("admin", "bench password", 0) : s->Login("admin", "bench password", 0);
+  if (!admin) std::abort();
+  assess::ExerciseDesc e;
+  e.exercise_id = "pci.bench";
+  e.title = "bench";
+  e.curriculum = "PCI";
+  e.stage_name = "bench";
+  (void)s->AddExercise(*admin, e);
+  for (int w = 0; w <= others; ++w) (void)s->AddUser(*admin, "w" + std::to_string(w), assess::Role::Trainee, "bench password");
+  const std::string record(200'000, 'r');
+  std::vector<pid_t> kids;
+  int ready[2];
+  if (pipe(ready) != 0) std::abort();
+  for (int w = 1; w <= others; ++w) {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      auto c = assess::Store::Open(uri);
+      if (!c) _exit(1);
+      auto me = c->Login("w" + std::to_string(w), "bench password", 0);
+      if (!me) _exit(1);
+      if (write(ready[1], "x", 1) != 1) _exit(1);
+      for (int64_t i = 0;; ++i) StoreOne(*c, *me, i * 100000, record);
+    }
+    kids.push_back(pid);
+  }
+  for (int w = 0; w < others; ++w) {
+    char x;
+    if (read(ready[0], &x, 1) != 1) std::abort();
+  }
+  auto me = s->Login("w0", "bench password", 0);
+  if (!me) std::abort();
+  int64_t i = 0;
+  for (auto _ : state) StoreOne(*s, *me, 1'000'000'000 + 100000 * i++, record);
+  for (pid_t k : kids) kill(k, SIGKILL);
+  for (pid_t k : kids) waitpid(k, nullptr, 0);
+  close(ready[0]);
+  close(ready[1]);
+}
+
+// registered only when asked for (they start a server and fill it: minutes, not a smoke test)
+const bool kPgRegistered = [] {
+  const char* e = std::getenv("IRSIM_STORE_BENCH_PG");
+  if (!e || std::string(e) != "1") return false;
+  benchmark::RegisterBenchmark("BM_PgCohortCsv200x100", BM_PgCohortCsv200x100)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("BM_PgStoreAttemptWith49Writers", BM_PgStoreAttemptWith49Writers)
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
+  return true;
+}();
+
 // `irsim db init` as the command does it (app/cli/db_cmd.cpp): a new database file (schema,
 // migrations), the admin (argon2id), the shipped exercises and curricula registered (their files
 // validated once: LoadExercises is read per call, as each command run reads them); then opening
@@ -186,83 +274,6 @@ void BM_DbOpenDemo200x100(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_DbOpenDemo200x100)->Unit(benchmark::kMillisecond);
-void BM_PgCohortCsv200x100(benchmark::State& state) {
-  auto& db = PgDb();
-  const std::string out = db.dir + "/report.csv";
-    auto d = db.store->ReadCohort(db.admin, "PCI 2026 A", 0, 0, "csv bench");
-    if (!d || d->attempts.size() != 20000) state.SkipWithError("cohort read failed");
-    if (!assess::WriteCohortCsv(*d, out)) state.SkipWithError("csv write failed");
-  state.counters["MB"] = std::filesystem::file_size(out) / 1e6;
-// one attempt as a trainer stores it: begun, one journal with the record so far, finished with
-// its metrics, debrief and a 200 kB record
-void StoreOne(assess::Store& s, const assess::Actor& me, int64_t t0, const std::string& record) {
-  auto id = s.BeginAttempt(me, "pci.bench", 1, t0);
-  if (!id) std::abort();
-  if (!s.JournalAttempt(me, *id, assess::Journal{t0 + 1000, record.substr(0, record.size() / 2), {{"fluoro_time_s", 1, "s"}}}))
-    std::abort();
-  assess::AttemptResult r;
-  r.end_ms = t0 + 60000;
-  r.score = 85;
-  r.pass = true;
-  r.metrics = {{"fluoro_time_s", 30, "s"}, {"contrast_mL", 20, "mL"}, {"procedure_time_s", 60, "s"}};
-  r.objectives = {{"engage", true, "at 30 s"}};
-  r.events = {{12, "WallContact", "0.4 N"}};
-  r.record = record;
-  if (!s.FinishAttempt(me, *id, r)) std::abort();
-// the measured trainer stores attempts while 49 other processes store theirs, as fast as they can
-void BM_PgStoreAttemptWith49Writers(benchmark::State& state) {
-  const std::string uri = Pg().base + "writers";
-  const int others = 49;
-  assess::OpenOptions o;
-  o.create = true;
-  auto s = assess::Store::Open(uri, o);
-  if (!s) std::abort();
-  auto fresh = s->NeedsSetup();
-  auto admin = fresh.ok() && *fresh ? s->SetupAdmin("admin", "bench password", 0) : s->Login("admin", "bench password", 0);
-  if (!admin) std::abort();
-  assess::ExerciseDesc e;
-  e.exercise_id = "pci.bench";
-  e.title = "bench";
-  e.curriculum = "PCI";
-  e.stage_name = "bench";
-  (void)s->AddExercise(*admin, e);
-  for (int w = 0; w <= others; ++w) (void)s->AddUser(*admin, "w" + std::to_string(w), assess::Role::Trainee, "bench password");
-  const std::string record(200'000, 'r');
-  std::vector<pid_t> kids;
-  int ready[2];
-  if (pipe(ready) != 0) std::abort();
-  for (int w = 1; w <= others; ++w) {
-    const pid_t pid = fork();
-    if (pid == 0) {
-      auto c = assess::Store::Open(uri);
-      if (!c) _exit(1);
-      auto me = c->Login("w" + std::to_string(w), "bench password", 0);
-      if (!me) _exit(1);
-      if (write(ready[1], "x", 1) != 1) _exit(1);
-      for (int64_t i = 0;; ++i) StoreOne(*c, *me, i * 100000, record);
-    }
-    kids.push_back(pid);
-  for (int w = 0; w < others; ++w) {
-    char x;
-    if (read(ready[0], &x, 1) != 1) std::abort();
-  auto me = s->Login("w0", "bench password", 0);
-  if (!me) std::abort();
-  int64_t i = 0;
-  for (auto _ : state) StoreOne(*s, *me, 1'000'000'000 + 100000 * i++, record);
-  for (pid_t k : kids) kill(k, SIGKILL);
-  for (pid_t k : kids) waitpid(k, nullptr, 0);
-  close(ready[0]);
-  close(ready[1]);
-// registered only when asked for (they start a server and fill it: minutes, not a smoke test)
-const bool kPgRegistered = [] {
-  const char* e = std::getenv("IRSIM_STORE_BENCH_PG");
-  if (!e || std::string(e) != "1") return false;
-  benchmark::RegisterBenchmark("BM_PgCohortCsv200x100", BM_PgCohortCsv200x100)->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("BM_PgStoreAttemptWith49Writers", BM_PgStoreAttemptWith49Writers)
-      ->Unit(benchmark::kMillisecond)
-      ->UseRealTime();
-  return true;
-}();
 
 }  // namespace
 
