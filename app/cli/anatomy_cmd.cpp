@@ -86,6 +86,11 @@ int Show(Args& args, Io& io) {
     for (const auto& l : p.lesions) PrintLesion(io.out, l);
   }
   if (!tree.assumptions.empty()) Print(io.out, "\nassumptions: %s\n", tree.assumptions.c_str());
+  if (!tree.wall.file.empty()) {
+    auto where = sim::ResolveAnatomyRelative(tree.wall, tree.wall.file);
+    Print(io.out, "\nwall: %s (frame %s, unit %s%s): %s\n", tree.wall.file.c_str(), tree.wall.frame.c_str(), tree.wall.units.c_str(),
+          tree.wall.repair ? ", repaired" : "", where ? where.value().c_str() : where.error().message.c_str());
+  }
   return 0;
 }
 
@@ -286,8 +291,36 @@ void PrintPatientImport(std::ostream& out, const PatientImport& p, const Patient
   if (f.units.curves_reframed) Print(out, " (%d curves declared the other of LPS/RAS: converted first)", f.units.curves_reframed);
   if (f.units.mirrored) Print(out, " (the transform mirrors: the wall's faces were turned)");
   Print(out, "\ntree: %s\n", report.Summary().c_str());
-  Print(out, "wrote %s: '%s', %zu segments; use it with --anatomy %s\n", p.out.c_str(), tree.name.c_str(), tree.segments.size(),
-        p.out.c_str());
+  Print(out, "wrote %s: '%s', %zu segments, on the wall %s (frame %s, unit %s; the path is relative to the anatomy file, keep them "
+        "together); use it with --anatomy %s\n", p.out.c_str(), tree.name.c_str(), tree.segments.size(), tree.wall.file.c_str(),
+        tree.wall.frame.c_str(), tree.wall.units.c_str(), p.out.c_str());
+}
+
+// a path as the anatomy file at `out` refers to it: relative to its folder
+std::string RelativeToFile(const std::string& path, const std::string& out) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path dir = fs::absolute(fs::path(out), ec).parent_path();
+  const fs::path rel = fs::relative(fs::absolute(path, ec), dir, ec);
+  return ec || rel.empty() ? fs::absolute(path, ec).string() : rel.generic_string();
+}
+
+// the wall as the anatomy file references it, so every command that takes the file (run, render,
+// ui, simulate, jigsaw) meets this wall: read again, in the unit and frame the import used
+sim::WallRef WallReference(const PatientImport& p, const PatientFiles& f) {
+  sim::WallRef w;
+  w.file = RelativeToFile(p.wall_path, p.out);
+  // a wall of the shared data folder is referenced through it (the anatomy then moves with the
+  // repository, and a machine without the data refuses it by name)
+  std::error_code ec;
+  const std::string shared = sim::FindSharedDataDir(std::filesystem::absolute(p.out, ec).parent_path().string());
+  const std::string wall = std::filesystem::weakly_canonical(std::filesystem::absolute(p.wall_path, ec), ec).string();
+  const std::string root = shared.empty() ? "" : std::filesystem::weakly_canonical(shared, ec).string() + "/";
+  if (!root.empty() && wall.rfind(root, 0) == 0) w.file = "shared:" + wall.substr(root.size());
+  w.frame = f.frame.name == "lps" || f.frame.name == "ras" ? f.frame.name : RelativeToFile(p.frame, p.out);
+  w.units = f.units.unit;
+  w.repair = p.repair;
+  return w;
 }
 
 // the new form: a patient's wall and centrelines from the field's tools to an anatomy file
@@ -305,6 +338,7 @@ int ImportPatient(Args& args, Io& io) {
     Print(io.err, "irsim anatomy import: %s\n", tree.error().message.c_str());
     return 1;
   }
+  tree->wall = WallReference(p, f);
   if (auto s = sim::SaveAnatomyFile(tree.value(), p.out); !s) {
     Print(io.err, "irsim anatomy import: %s\n", s.error().message.c_str());
     return 1;

@@ -5,7 +5,9 @@
 #include "assess/progression.h"
 #include "cli/command.h"
 #include "cli/exercise_run.h"
+#include "content/content.h"
 #include "session/shipped.h"
+#include "sim/anatomy.h"
 #include "sim/script.h"
 #include "sim/script_perturb.h"
 
@@ -55,6 +57,18 @@ void Show(std::ostream& out, const ExerciseEntry& e) {
           m.critical.c_str(), m.minimum >= 0 ? ", fails below " : "", m.minimum >= 0 ? Num(m.minimum).c_str() : "");
 }
 
+// what an exercise needs beyond the repository: an imported anatomy's wall in the shared data
+// folder (docs/real_anatomy.md); "" when nothing
+std::string Requirement(const assess::Exercise& x, std::map<std::string, std::string>& cache) {
+  auto [at, fresh] = cache.emplace(x.anatomy, "");
+  if (!fresh) return at->second;
+  auto tree = LoadAnatomyByName(x.anatomy);
+  if (!tree || !sim::NeedsSharedData(tree.value())) return "";
+  auto where = sim::ResolveAnatomyRelative(tree->wall, tree->wall.file);
+  at->second = std::string("  [needs the shared real data: ") + (where ? "found" : "absent, running it is refused") + "]";
+  return at->second;
+}
+
 // by track and stage, as the curricula files order them, each stage with its unlock rule in the
 // progression function's words; then any exercise no curriculum names
 void List(std::ostream& out, const std::vector<ExerciseEntry>& all) {
@@ -65,6 +79,7 @@ void List(std::ostream& out, const std::vector<ExerciseEntry>& all) {
     if (auto c = curricula::LoadCurriculum(path, ids)) rules.push_back(CurriculumRulesOf(c.value(), all));
     else Print(out, "(%s)\n", c.error().message.c_str());
   std::map<std::string, bool> placed;
+  std::map<std::string, std::string> needs;
   const assess::Progress map = assess::ComputeProgress(rules, {});
   for (const assess::TrackProgress& t : map.tracks) {
     Print(out, "%s track (%s, curriculum %s)\n", t.title.c_str(), t.track_id.c_str(), t.curriculum.c_str());
@@ -76,17 +91,20 @@ void List(std::ostream& out, const std::vector<ExerciseEntry>& all) {
         int version = 0;
         for (const auto& e : all)
           if (e.exercise.id == x.exercise_id) version = e.exercise.version;
-        Print(out, "    %-28s v%-3d %s\n", x.exercise_id.c_str(), version, x.title.c_str());
+        std::string need;
+        for (const auto& e : all)
+          if (e.exercise.id == x.exercise_id) need = Requirement(e.exercise, needs);
+        Print(out, "    %-28s v%-3d %s%s\n", x.exercise_id.c_str(), version, x.title.c_str(), need.c_str());
       }
     }
   }
   bool header = false;
   for (const auto& e : all) {
     if (placed.count(e.exercise.id)) continue;
-    if (!header) Print(out, "in no curriculum\n");
+    if (!header) Print(out, "in no curriculum (optional practice)\n");
     header = true;
-    Print(out, "    %-28s v%-3d %-6s %s\n", e.exercise.id.c_str(), e.exercise.version, e.exercise.track.c_str(),
-          e.exercise.title.c_str());
+    Print(out, "    %-28s v%-3d %-6s %s%s\n", e.exercise.id.c_str(), e.exercise.version, e.exercise.track.c_str(),
+          e.exercise.title.c_str(), Requirement(e.exercise, needs).c_str());
   }
 }
 

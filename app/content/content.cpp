@@ -40,7 +40,9 @@ sim::Result<std::string> AnatomyFilePath(const std::string& name, std::string* p
   }
   if (preset_out) *preset_out = preset;
   std::string path = base;
-  if (base.find('/') == std::string::npos && fs::path(base).extension() != ".json") {
+  // a name (no .json) is a file of the content folder: "pci_standard", or in a subfolder
+  // "real/steve-arch" (the imported anatomies that need the shared data: out of the listing)
+  if (fs::path(base).extension() != ".json") {
     path = ContentDir() + "/anatomy/" + base + ".json";
     if (!fs::exists(path)) {
       std::string known;

@@ -167,6 +167,8 @@ TEST(IrsimCli, ImportChecksMeshAndCentreline) {
 
 #include "files.h"
 #include "shared_data.h"
+#include "sim/anatomy.h"
+#include "sim/mesh.h"
 
 namespace {
 
@@ -208,6 +210,58 @@ TEST(IrsimCliImport, VmtkAortaImportsToAnAnatomyFile) {
   EXPECT_TRUE(Has(named.out, "access at the start of 'left CIA'")) << named.out;
   const CliRun shown = Irsim("anatomy show " + tmp.File("n.json"));
   EXPECT_TRUE(Has(shown.out, "\n  left CIA ")) << shown.out;
+}
+
+// the anatomy file an import writes references its wall by a path relative to itself: every
+// command that takes the file builds it on that wall (Anatomy::Build), and a wall that is not
+// where the file says is refused naming both
+TEST(IrsimCliImport, TheImportedFileCarriesItsWall) {
+  const std::string dir = simtest::RealDataPath("abdominal_aorta_vmtk");
+  if (dir.empty()) GTEST_SKIP() << "no shared data";
+  simtest::TempFolder tmp("import");
+  std::filesystem::create_directories(tmp.File("patient"));
+  std::filesystem::copy_file(dir + "/aorta-surface-open-ends.stl", tmp.File("patient/lumen.stl"));
+  const std::string out = tmp.File("anatomies/aorta.json");
+  std::filesystem::create_directories(tmp.File("anatomies"));
+  const CliRun r = Irsim("anatomy import --wall " + tmp.File("patient/lumen.stl") + " --centerlines " + dir +
+                         "/aorta-centerline.vtp --out " + out);
+  ASSERT_EQ(r.code, 0) << r.all();
+  EXPECT_TRUE(Has(r.out, "on the wall ../patient/lumen.stl (frame lps, unit mm")) << r.out;
+  const auto j = nlohmann::json::parse(simtest::ReadFile(out));
+  EXPECT_EQ(j["wall"]["file"], "../patient/lumen.stl") << j["wall"].dump();
+  EXPECT_EQ(j["wall"]["units"], "mm");
+  EXPECT_EQ(j["wall"]["frame"], "lps");
+  // built from the file: on the imported wall, whose query is the mesh's (not the tree's tubes)
+  auto tree = sim::LoadAnatomyFile(out);
+  ASSERT_TRUE(tree) << tree.error().message;
+  auto built = sim::Anatomy::Build(tree.value());
+  ASSERT_TRUE(built) << built.error().message;
+  EXPECT_TRUE(built.value()->imported());
+  auto wall = sim::ReadMesh(tmp.File("patient/lumen.stl"));
+  ASSERT_TRUE(wall);
+  auto direct = sim::Anatomy::FromMesh(sim::PrepareWall(std::move(wall.value()), sim::WallOptions{}, nullptr).value(), tree.value());
+  ASSERT_TRUE(direct) << direct.error().message;
+  const sim::Vec3 p = built.value()->PointAt(0, 0.05);
+  EXPECT_EQ(built.value()->lumen().Query(p, nullptr).distance, direct.value()->lumen().Query(p, nullptr).distance);
+  EXPECT_EQ(built.value()->WallMesh().triangles.size(), direct.value()->WallMesh().triangles.size());
+  const CliRun show = Irsim("anatomy show " + out);
+  EXPECT_TRUE(Has(show.out, "wall: ../patient/lumen.stl (frame lps, unit mm): " + tmp.File("patient/lumen.stl"))) << show.out;
+  // a command that takes the file runs on it
+  simtest::WriteFile(tmp.File("s.txt"), "0 insert guide cath-5f-jr4\n0 push guide 20 mm at 40 mm/s\n");
+  const CliRun sim_ok = Irsim("simulate --anatomy " + out + " --script " + tmp.File("s.txt") + " --duration 0.05");
+  EXPECT_EQ(sim_ok.code, 0) << sim_ok.all();
+  // the file moved without its wall: refused naming the reference, where it looked, and why
+  std::filesystem::create_directories(tmp.File("elsewhere/deeper"));
+  std::filesystem::copy_file(out, tmp.File("elsewhere/deeper/aorta.json"));
+  for (const std::string& cmd : {"simulate --anatomy " + tmp.File("elsewhere/deeper/aorta.json") + " --script " + tmp.File("s.txt"),
+                                 "render --anatomy " + tmp.File("elsewhere/deeper/aorta.json") + " --out " + tmp.File("x.png")}) {
+    const CliRun moved = Irsim(cmd);
+    EXPECT_EQ(moved.code, 1) << cmd << ": " << moved.all();
+    EXPECT_TRUE(Has(moved.err, "its wall (\"wall\": \"../patient/lumen.stl\")")) << moved.all();
+    EXPECT_TRUE(Has(moved.err, tmp.File("elsewhere/patient/lumen.stl") + " does not exist (paths are relative to the anatomy file's folder)"))
+        << moved.all();
+  }
+  EXPECT_FALSE(std::filesystem::exists(tmp.File("x.png")));
 }
 
 // stEVE's Slicer curves declare LPS but are in a modelling tool's axes: refused with the axis and

@@ -31,6 +31,20 @@ Status ValidateTree(const VesselTreeDesc& tree, const std::string& where);
 /// A copy of the tree with the named preset's lesions added. NotFound if there is no such preset.
 Result<VesselTreeDesc> ApplyPreset(const VesselTreeDesc& tree, const std::string& preset);
 
+/// The shared data folder ("..../shared/data", holding real/): $IRSIM_SHARED_DATA when set, else a
+/// `shared/data` folder in or above `near` (an anatomy file's folder), else above the working
+/// folder; "" when there is none.
+std::string FindSharedDataDir(const std::string& near);
+/// True when the tree's wall is a file of the shared data folder ("shared:real/...").
+bool NeedsSharedData(const VesselTreeDesc& tree);
+/// A path written in an anatomy file (its wall, the wall's transform): "shared:REL" in the shared
+/// data folder, else relative to the file's folder (`ref.base_dir`). NotFound naming the file,
+/// the folder looked in and the variable that sets it, when it does not exist.
+Result<std::string> ResolveAnatomyRelative(const WallRef& ref, const std::string& written);
+/// The referenced wall: read, scaled from its unit, mapped from its frame, faces turned out and
+/// open ends capped (PrepareWall; `report` may be null). Unit: m, the trainer's frame.
+Result<TriMesh> LoadWall(const WallRef& ref, WallReport* report);
+
 // [SECTION] compiled anatomy -------------------------------------------------------------------
 
 /// One segment in SI units, with its lesions shaped into the lumen.
@@ -49,7 +63,9 @@ struct SegmentGeometry {
 
 class Anatomy {
  public:
-  /// Validates the tree and compiles its analytic lumen.
+  /// Validates the tree and compiles its analytic lumen; a tree whose file references a wall mesh
+  /// (tree.wall: an imported patient) is compiled on that wall instead (LoadWall, FromMesh), and
+  /// refused naming the file when the wall cannot be read.
   static Result<std::shared_ptr<const Anatomy>> Build(const VesselTreeDesc& tree);
   /// An imported patient lumen: a closed wall mesh (unit: m) with its centreline tree. Faces that
   /// all point inward are turned out (PrepareWall); refuses a mesh that is not closed, has flipped

@@ -65,6 +65,22 @@ struct LesionPreset {
   bool operator==(const LesionPreset&) const = default;
 };
 
+/// The wall mesh an imported anatomy's file references (docs/import.md): the contact and lumen
+/// queries use it instead of the tree's analytic lumen (Anatomy::Build reads it).
+struct WallRef {
+  /// As written in the file: a path relative to the anatomy file's folder (or absolute), or
+  /// "shared:real/..." for a file of the shared data folder ($IRSIM_SHARED_DATA, else a
+  /// `shared/data` folder above the anatomy file or the working folder).
+  std::string file;
+  std::string frame = "lps";  ///< the wall file's axes: lps, ras, or an irsim-transform/1 file (relative like `file`)
+  std::string units = "mm";   ///< the wall file's length unit: mm, cm or m
+  bool repair = false;        ///< PrepareWall's repair (the import's --repair)
+  std::string base_dir;       ///< the anatomy file's folder, set when it is loaded (not written; not compared)
+  bool operator==(const WallRef& o) const {
+    return file == o.file && frame == o.frame && units == o.units && repair == o.repair;
+  }
+};
+
 /// A whole vessel tree from the access puncture.
 struct VesselTreeDesc {
   std::string name;
@@ -74,6 +90,7 @@ struct VesselTreeDesc {
   std::vector<SegmentDesc> segments;  ///< segments[0] is the root (parent ""), the access vessel
   std::vector<LesionDesc> lesions;    ///< lesions present in this tree
   std::vector<LesionPreset> presets;  ///< named lesion sets, applied with ApplyPreset()
+  WallRef wall;                       ///< an imported anatomy's wall mesh; `file` empty for the analytic lumen
   bool operator==(const VesselTreeDesc&) const = default;
 };
 

@@ -36,6 +36,14 @@ struct AnatomyBuilder {
 
 Result<std::shared_ptr<const Anatomy>> Anatomy::Build(const VesselTreeDesc& tree) {
   if (auto s = ValidateTree(tree, tree.name.empty() ? "anatomy" : tree.name); !s) return s.error();
+  if (!tree.wall.file.empty()) {
+    const std::string where = "anatomy '" + tree.name + "': its wall (\"wall\": \"" + tree.wall.file + "\")";
+    auto wall = LoadWall(tree.wall, nullptr);
+    if (!wall) return MakeError(wall.error().code, where + ": " + wall.error().message);
+    auto a = FromMesh(std::move(wall.value()), tree);
+    if (!a) return MakeError(a.error().code, where + ": " + a.error().message);
+    return a;
+  }
   auto a = std::make_shared<Anatomy>();
   a->tree_ = tree;
   a->segments_ = AnatomyBuilder::Geometry(tree);

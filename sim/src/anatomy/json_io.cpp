@@ -3,6 +3,7 @@
 //   recipe:   {"name", "generator": {"parts": [...], "arch", "dominance", "willis", "seed", ...}}
 // plus optional "lesions" and "presets" in both. Read with JsonReader (sim/json_reader.h): every
 // error names the file, the JSON path and the reason, and each number has a physical range.
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -140,6 +141,21 @@ bool ReadGenerator(const JsonNode& g, VesselTreeDesc& tree) {
   return true;
 }
 
+// "wall": "FILE" or {"file", "frame", "units", "repair"}: an imported anatomy's wall mesh (WallRef)
+bool ReadWall(const JsonNode& j, WallRef& w) {
+  if (j.IsString()) {
+    if (!j.AsString(w.file)) return false;
+  } else if (!j.ExpectObject() || !j.OnlyKeys({"file", "frame", "units", "repair"}) || !j.String("file", w.file) ||
+             !j.String("frame", w.frame, Need::Optional) || !j.String("units", w.units, Need::Optional) ||
+             !j.Bool("repair", w.repair, Need::Optional)) {
+    return false;
+  }
+  if (w.file.empty()) return j.Fail("the wall's file is empty");
+  if (w.units != "mm" && w.units != "cm" && w.units != "m") return j.Fail("units", "must be mm, cm or m, not '" + w.units + "'");
+  if (w.frame.empty()) return j.Fail("frame", "must be lps, ras or a transform file");
+  return true;
+}
+
 bool ReadTree(JsonNode root, VesselTreeDesc& tree) {
   std::string format;
   if (!root.ExpectObject() || !root.String("format", format, Need::Optional)) return false;
@@ -159,6 +175,7 @@ bool ReadTree(JsonNode root, VesselTreeDesc& tree) {
     for (size_t i = 0; i < segs.size(); ++i)
       if (!ReadSegment(segs.At(i), tree.segments[i])) return false;
   }
+  if (root.Has("wall") && !ReadWall(root.Get("wall"), tree.wall)) return false;
   if (!ReadLesions(root, tree.lesions)) return false;
   JsonNode presets;
   if (!root.Array("presets", presets, Need::Optional)) return false;
@@ -243,7 +260,10 @@ Result<VesselTreeDesc> ParseAnatomyJson(const std::string& text, const std::stri
 Result<VesselTreeDesc> LoadAnatomyFile(const std::string& path) {
   auto text = ReadContentFile(path);
   if (!text) return text.error();
-  return ParseAnatomyJson(text.value(), path);
+  auto tree = ParseAnatomyJson(text.value(), path);
+  // the wall's path is relative to this file
+  if (tree) tree->wall.base_dir = std::filesystem::absolute(std::filesystem::path(path)).parent_path().string();
+  return tree;
 }
 
 std::string AnatomyToJson(const VesselTreeDesc& tree) {
@@ -258,6 +278,8 @@ std::string AnatomyToJson(const VesselTreeDesc& tree) {
                     {"flow_share", s.flow_share}, {"mean_velocity_m_s", s.mean_velocity_m_s}, {"points_mm", pts}});
   }
   root["segments"] = segs;
+  if (!tree.wall.file.empty())
+    root["wall"] = {{"file", tree.wall.file}, {"frame", tree.wall.frame}, {"units", tree.wall.units}, {"repair", tree.wall.repair}};
   ojson lesions = ojson::array();
   for (const LesionDesc& l : tree.lesions) lesions.push_back(LesionJson(l));
   root["lesions"] = lesions;
