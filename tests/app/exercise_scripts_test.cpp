@@ -7,6 +7,8 @@
 #include <fstream>
 
 #include "cli/exercise_run.h"
+#include "content/content.h"
+#include "sim/anatomy.h"
 
 namespace {
 
@@ -16,12 +18,20 @@ app::ExerciseRunOptions NoRecord() {
   return o;
 }
 
+// an exercise on an imported anatomy whose wall is in the shared data folder, on a machine
+// without it (its refusal is tested in real_exercises_test.cpp)
+bool NeedsAbsentSharedData(const assess::Exercise& ex) {
+  auto tree = app::LoadAnatomyByName(ex.anatomy);
+  return tree.ok() && sim::NeedsSharedData(tree.value()) && !sim::ResolveAnatomyRelative(tree->wall, tree->wall.file).ok();
+}
+
 class ShippedExercise : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ShippedExercise, ExpertPassesNovicesFailForTheirReason) {
   auto entry = app::FindExercise(GetParam());
   ASSERT_TRUE(entry.ok()) << entry.error().message;
   const assess::Exercise& ex = entry.value().exercise;
+  if (NeedsAbsentSharedData(ex)) GTEST_SKIP() << ex.id << " needs the shared real data (docs/real_anatomy.md)";
   const auto scripts = curricula::ScriptsOf(entry.value().path, ex.id);
   ASSERT_FALSE(scripts.expert.empty());
   auto expert = app::RunExercise(ex, scripts.expert, NoRecord());
@@ -52,6 +62,7 @@ TEST_P(ShippedExercise, GamingScriptsFail) {
   auto entry = app::FindExercise(GetParam());
   ASSERT_TRUE(entry.ok()) << entry.error().message;
   const assess::Exercise& ex = entry.value().exercise;
+  if (NeedsAbsentSharedData(ex)) GTEST_SKIP() << ex.id << " needs the shared real data (docs/real_anatomy.md)";
   const auto scripts = curricula::ScriptsOf(entry.value().path, ex.id);
   ASSERT_FALSE(scripts.gaming.empty()) << ex.id << ": no gaming scripts";
   for (size_t i = 0; i < scripts.gaming.size(); ++i) {

@@ -576,7 +576,13 @@ void LabelTriangles(const TriMesh& mesh, const VesselTreeDesc& tree, MeshLumenQu
   for (int s = 0; s < static_cast<int>(tree.segments.size()); ++s) {
     const auto& pts = tree.segments[s].points;
     if (pts.size() == 1) pieces.push_back({pts[0].p_mm * kMm, pts[0].p_mm * kMm, pts[0].radius_mm * kMm, pts[0].radius_mm * kMm, s});
+    // a branch's centreline inside its parent (before its ostium) labels none of the parent's wall:
+    // near the ostium it runs closer to the parent's wall than the parent's own centreline does
+    const Real ostium_mm = s > 0 && !tree.segments[s].parent.empty() ? OstiumArcMm(tree, s) : 0;
+    Real arc_mm = 0;
     for (size_t i = 0; i + 1 < pts.size(); ++i) {
+      arc_mm += Distance(pts[i].p_mm, pts[i + 1].p_mm);
+      if (arc_mm <= ostium_mm) continue;
       pieces.push_back({pts[i].p_mm * kMm, pts[i + 1].p_mm * kMm, pts[i].radius_mm * kMm, pts[i + 1].radius_mm * kMm, s});
     }
   }
