@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 
 #include "perturbed_expert.h"
+#include "content/content.h"
+#include "sim/anatomy.h"
 
 namespace {
 
@@ -39,6 +41,10 @@ std::vector<Case> Cases() {
   if (!all) return cases;
   int parity = 0;
   for (const auto& e : all.value()) {
+    // an exercise on an imported anatomy whose wall is in the absent shared data: no cases
+    if (auto tree = app::LoadAnatomyByName(e.exercise.anatomy);
+        tree && sim::NeedsSharedData(tree.value()) && !sim::ResolveAnatomyRelative(tree->wall, tree->wall.file))
+      continue;
     const bool even = parity++ % 2 == 0;
     for (sim::PerturbKind k : {even ? sim::PerturbKind::Slow : sim::PerturbKind::Fast,
                                even ? sim::PerturbKind::HoldShort : sim::PerturbKind::HoldLong,
