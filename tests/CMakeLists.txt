@@ -54,7 +54,7 @@ if(APP_TESTS)
                        ENVIRONMENT "IRSIM_CACHE=${CMAKE_BINARY_DIR}/wall-cache")
   # the full perturbed-expert and engagement grids (issue 21): label validation, which test.sh
   # leaves out unless asked (./test.sh -L validation); about 25 min of CPU on these cores
-  add_executable(validation_tests validation/perturbed_grid_test.cpp validation/replay_size_test.cpp app/engagement_grid.cpp)
+  add_executable(validation_tests validation/perturbed_grid_test.cpp validation/replay_size_test.cpp validation/shipped_gaming_test.cpp app/engagement_grid.cpp)
   target_link_libraries(validation_tests PRIVATE irsim_app irsim_test_support GTest::gtest_main)
   target_include_directories(validation_tests PRIVATE app)
   target_compile_definitions(validation_tests PRIVATE IRSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

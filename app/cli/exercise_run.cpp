@@ -159,6 +159,7 @@ sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& ex, const std
     if (player && done_at < 0 && player->done()) done_at = step;
     ++step;
     session.Record(in, out);
+    if (options.stop_when_failed && session.failed()) break;
     if (options.progress && step % 1000 == 0 && !options.progress(step, options.replay ? options.replay->steps : max_steps))
       return sim::MakeError(sim::ErrorCode::InvalidArgument, "cancelled");
   }

@@ -37,6 +37,10 @@ struct ExerciseRunOptions {
     std::vector<std::string> slot_names;
   };
   const Replay* replay = nullptr;
+  /// Stop at the first critical error the rubric names (ExerciseSession::failed): the attempt has
+  /// failed and its fail reason is decided; the summary is as of that step (the tests' novice and
+  /// gaming runs, whose outcome is all they check).
+  bool stop_when_failed = false;
   /// Called every simulated second with the steps done (and, for a replay, the steps it has);
   /// false stops the run with the error "cancelled" (the player's verification). May be empty.
   std::function<bool(int64_t done, int64_t of)> progress;

@@ -272,7 +272,7 @@ void ExerciseSession::Record(const sim::StepInput& in, const sim::StepOutput& ou
   if (read_opacity) assess::ContrastLevels(*world_, tree, opaque_);
   const size_t critical_before = engine_->critical().size();
   engine_->Feed(out, read_opacity ? std::span<const uint8_t>(opaque_) : std::span<const uint8_t>(),
-                world_->procedure().stents());
+                world_->procedure().stents(), &world_->procedure().therapy());
   if (step_ % hash_every_ == 0) {
     if (assess::HashEntry* h = r.hashes.Claim()) {
       *h = {step_, world_->StateHash()};
@@ -294,9 +294,12 @@ void ExerciseSession::Record(const sim::StepInput& in, const sim::StepOutput& ou
 
   // the end of the procedure: the time is up, or a critical error it cannot go on after
   bool end = engine_->time_up();
-  for (size_t i = critical_before; i < engine_->critical().size(); ++i)
+  for (size_t i = critical_before; i < engine_->critical().size(); ++i) {
     for (const char* kind : kEndingCritical)
       end = end || engine_->critical()[i].kind == kind;
+    for (const std::string& kind : exercise_.rubric.critical)
+      failed_ = failed_ || engine_->critical()[i].kind == kind;
+  }
   if (end && !ended_.load(std::memory_order_relaxed)) {
     const auto crit = engine_->critical();
     std::snprintf(progress_scratch_.end_reason, sizeof progress_scratch_.end_reason, "%s",

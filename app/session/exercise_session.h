@@ -146,6 +146,9 @@ class ExerciseSession {
   /// The time is up, or a critical error that ends the procedure happened (perforation): the
   /// window stops stepping and finishes (a script plays on to its end, as it always did).
   bool ended() const { return ended_.load(std::memory_order_acquire); }
+  /// A critical error the rubric names has happened (stepping thread): the attempt has failed and
+  /// its fail reason, the earliest critical error, is decided whatever follows.
+  bool failed() const { return failed_; }
   /// The screen's view, from any thread.
   void ReadProgress(SessionProgress& into) const;
 
@@ -189,6 +192,7 @@ class ExerciseSession {
   double next_frame_ = 0;
   int64_t hash_every_ = 1000;
   std::atomic<bool> ended_{false};
+  bool failed_ = false;
   std::atomic<int64_t> overflow_{0};
 
   // the journal

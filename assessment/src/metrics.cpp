@@ -33,7 +33,12 @@
 //   al., Am J Cardiol 1991), otherwise a timeline event;
 // - blind deployment: a balloon reaching its pressure or a stent released with no X-ray (fluoro
 //   or cine) in the last kBlindWindow is a critical error: a device is only ever expanded under
-//   fluoroscopy, since its position on the lesion is seen nowhere else (issue 21).
+//   fluoroscopy, since its position on the lesion is seen nowhere else (issue 21). So is any part
+//   of positioning or expanding it unseen: a balloon or stent system moved more than kBlindMove
+//   (hand travel) while its tip is near a lesion (within its balloon's or stent's reach of the
+//   lesion, plus kNearLesion), its stent unsheathed more than kBlindMove, or its balloon inflating
+//   for kBlindInflate, with no X-ray on: shots under fluoroscopy around a blind approach no
+//   longer make up the fluoroscopy minimum.
 #include "assess/metrics.h"
 
 #include <algorithm>
@@ -60,6 +65,9 @@ constexpr size_t kNameRoom = 64, kDetailRoom = 240;      // characters each pool
 constexpr int kForceWindow = 20;                         // steps averaged (20 ms at 1 kHz)
 constexpr double kCriticalDissectionType = 2;            // NHLBI type C (A = 0)
 constexpr double kBlindWindow = 0.5;                     // unit: s
+constexpr double kBlindMove = 5e-3;                      // unseen hand travel or unsheathing allowed (unit: m)
+constexpr double kBlindInflate = 1.0;                    // unseen inflation allowed (unit: s)
+constexpr double kNearLesion = 10e-3;                    // beyond a device's reach of a lesion (unit: m)
 constexpr double kImageTail = 1.0;                       // an image counts this long after its injection (unit: s)
 
 const MetricInfo kMetrics[] = {
@@ -206,6 +214,14 @@ struct MetricsEngine::Impl {
   bool fluoro_over = false, time_over = false;
   double last_xray = -1e300;               // last time fluoro or cine was on (unit: s)
   bool blind_raised = false;
+  struct LesionAt { sim::Vec3 centre; double half_length = 0; };  // unit: m
+  std::vector<LesionAt> lesion_at;         // per tree lesion: its centre on the centreline
+  double last_depth[sim::kMaxInstruments] = {};
+  double last_unsheathed[sim::kMaxInstruments] = {};
+  bool depth_valid[sim::kMaxInstruments] = {};
+  double blind_move[sim::kMaxInstruments] = {};     // hand travel near a lesion with no X-ray (unit: m)
+  double blind_unsheathe[sim::kMaxInstruments] = {};  // unit: m
+  double blind_inflate[sim::kMaxInstruments] = {};    // unit: s
 
   const std::string& SegName(int s) const {
     static const std::string none;
@@ -279,6 +295,56 @@ struct MetricsEngine::Impl {
     std::snprintf(buf, sizeof buf, "the %s %s with no fluoroscopy or cine on: a deployment nobody saw", SlotName(slot).c_str(),
                   what);
     AddCritical("blind-deployment", t, seg, buf);
+  }
+  /// The device's tip within its balloon's or stent's reach (plus kNearLesion) of a lesion.
+  bool NearLesion(const sim::InstrumentState& st) const {
+    const sim::DeviceDesc& d = *st.device;
+    const double reach = 1e-3 * std::max(d.balloon_from_mm + d.balloon_length_mm, d.stent_from_mm + d.stent_length_mm);
+    for (const LesionAt& l : lesion_at) {
+      const double dx = st.tip.x - l.centre.x, dy = st.tip.y - l.centre.y, dz = st.tip.z - l.centre.z;
+      const double r = reach + l.half_length + kNearLesion;
+      if (dx * dx + dy * dy + dz * dz <= r * r) return true;
+    }
+    return false;
+  }
+  /// Positioning or expanding a balloon or stent unseen (the rule above), one step of dt.
+  void CheckBlindMotion(const sim::StepOutput& out, const sim::TherapyState* therapy, double dt) {
+    const bool xray = out.procedure.fluoro_on || out.procedure.cine_on;
+    for (int k = 0; k < sim::kMaxInstruments; ++k) {
+      const sim::InstrumentState& st = out.instrument[k];
+      const bool therapy_device = st.present && st.device &&
+                                  (st.device->kind == sim::DeviceKind::Balloon || st.device->kind == sim::DeviceKind::StentDelivery);
+      if (!therapy_device) {
+        depth_valid[k] = false;
+        continue;
+      }
+      const double moved = depth_valid[k] ? std::fabs(st.depth - last_depth[k]) : 0;
+      const double unsheathed = therapy ? therapy->unsheathed[k] : 0;
+      const double opened = depth_valid[k] ? std::max(0.0, unsheathed - last_unsheathed[k]) : 0;
+      last_depth[k] = st.depth;
+      last_unsheathed[k] = unsheathed;
+      depth_valid[k] = true;
+      if (xray || blind_raised) continue;
+      const bool inflating = therapy && therapy->balloon[k].active && !therapy->balloon[k].deflating &&
+                             therapy->balloon[k].pressure_atm < therapy->balloon[k].target_atm;
+      if (st.depth > 0 && NearLesion(st)) blind_move[k] += moved;
+      blind_unsheathe[k] += opened;
+      if (inflating) blind_inflate[k] += dt;
+      char buf[200];
+      if (blind_move[k] > kBlindMove)
+        std::snprintf(buf, sizeof buf, "the %s was moved more than %.0f mm near the lesion with no fluoroscopy or cine on: positioned where nobody saw it",
+                      SlotName(k).c_str(), kBlindMove * 1e3);
+      else if (blind_unsheathe[k] > kBlindMove)
+        std::snprintf(buf, sizeof buf, "the %s was unsheathed more than %.0f mm with no fluoroscopy or cine on: opened where nobody saw it",
+                      SlotName(k).c_str(), kBlindMove * 1e3);
+      else if (blind_inflate[k] > kBlindInflate)
+        std::snprintf(buf, sizeof buf, "the %s was inflating for %.0f s with no fluoroscopy or cine on: expanded where nobody saw it",
+                      SlotName(k).c_str(), kBlindInflate);
+      else
+        continue;
+      blind_raised = true;
+      AddCritical("blind-deployment", out.time, st.tip_segment, buf);
+    }
   }
   void Met(size_t i, double t) {
     if (results[i].met) return;
@@ -369,6 +435,26 @@ sim::Result<std::unique_ptr<MetricsEngine>> MetricsEngine::Create(const Exercise
   for (size_t i = 0; i < no; ++i)
     for (int s = 0; s < n; ++s) m.path[i][s] |= shared[s];
   for (int k = 0; k < sim::kMaxInstruments; ++k) m.last_segment[k] = -1, m.off_since[k] = 0;
+  for (const sim::LesionDesc& l : tree.lesions) {
+    const int s = sim::FindSegment(tree, l.segment);
+    if (s < 0) continue;
+    // the point at the lesion's arc fraction along the segment's centreline
+    const auto& pts = tree.segments[s].points;
+    const double want = l.position * sim::SegmentLengthMm(tree.segments[s]);
+    double arc = 0;
+    sim::Vec3 c = pts.empty() ? sim::Vec3{} : pts.back().p_mm;
+    for (size_t i = 0; i + 1 < pts.size(); ++i) {
+      const sim::Vec3 a = pts[i].p_mm, b = pts[i + 1].p_mm;
+      const double len = std::sqrt((b.x - a.x) * (b.x - a.x) + (b.y - a.y) * (b.y - a.y) + (b.z - a.z) * (b.z - a.z));
+      if (arc + len >= want) {
+        const double u = len > 0 ? (want - arc) / len : 0;
+        c = {a.x + u * (b.x - a.x), a.y + u * (b.y - a.y), a.z + u * (b.z - a.z)};
+        break;
+      }
+      arc += len;
+    }
+    m.lesion_at.push_back({{c.x * 1e-3, c.y * 1e-3, c.z * 1e-3}, 0.5e-3 * l.length_mm});
+  }
   m.timeline.resize(kTimelineCapacity);
   for (TimelineEvent& e : m.timeline) e.kind.reserve(kNameRoom), e.instrument.reserve(kNameRoom), e.segment.reserve(kNameRoom);
   m.critical.resize(kCriticalCapacity);
@@ -379,7 +465,7 @@ sim::Result<std::unique_ptr<MetricsEngine>> MetricsEngine::Create(const Exercise
 }
 
 void MetricsEngine::Feed(const sim::StepOutput& out, std::span<const uint8_t> opacified,
-                         std::span<const sim::StentRecord> stents) {
+                         std::span<const sim::StentRecord> stents, const sim::TherapyState* therapy) {
   Impl& m = *impl_;
   const double t = out.time, dt = std::max(0.0, t - m.last_time);
   m.last_time = t;
@@ -387,6 +473,7 @@ void MetricsEngine::Feed(const sim::StepOutput& out, std::span<const uint8_t> op
   m.proc = out.procedure;
   if (out.procedure.fluoro_on || out.procedure.cine_on) m.last_xray = t;
   if (out.procedure.injecting) m.last_injecting = t;
+  m.CheckBlindMotion(out, therapy, dt);
   const int nseg = static_cast<int>(m.tree.segments.size());
 
   // forces and contacts

@@ -40,7 +40,7 @@ const char* Plain(const std::string& kind) {
   if (kind == "geographic-miss") return "Geographic miss (the stent does not cover the lesion)";
   if (kind == "fluoro-limit") return "Fluoroscopy time over the limit";
   if (kind == "time-limit") return "Procedure time over the limit";
-  if (kind == "blind-deployment") return "Deployment without fluoroscopy";
+  if (kind == "blind-deployment") return "Positioning or deployment without fluoroscopy";
   return nullptr;
 }
 

@@ -1,11 +1,12 @@
-// Every shipped exercise with every one of its scripts: the expert passes with at least 80, each
-// novice fails for the reason its file name gives (ID.novice-REASON.txt), and an expert run costs
-// no more CPU time than it simulates (irsim run is faster than real time).
+// Every shipped exercise, one ctest case per run (tests/app/ci_gate.h says what CI gates): the
+// expert passes with at least 80, faster than real time and within the economy rule; each novice
+// fails for the reason its file name gives (ID.novice-REASON.txt); one gaming script fails.
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <fstream>
 
+#include "ci_gate.h"
 #include "cli/exercise_run.h"
 
 namespace {
@@ -16,77 +17,70 @@ app::ExerciseRunOptions NoRecord() {
   return o;
 }
 
-class ShippedExercise : public ::testing::TestWithParam<std::string> {};
+// one case per exercise: its expert passes, faster than real time, and within the economy
+// issue 28 asks for: at most 60 % of the exercise's contrast and fluoroscopy limits, so economy
+// matters to the score and a limit is not a formality (the figures are test properties)
+class ShippedExpert : public ::testing::TestWithParam<std::string> {};
 
-TEST_P(ShippedExercise, ExpertPassesNovicesFailForTheirReason) {
+TEST_P(ShippedExpert, PassesWithinItsEconomy) {
   auto entry = app::FindExercise(GetParam());
   ASSERT_TRUE(entry.ok()) << entry.error().message;
   const assess::Exercise& ex = entry.value().exercise;
   const auto scripts = curricula::ScriptsOf(entry.value().path, ex.id);
   ASSERT_FALSE(scripts.expert.empty());
+  ASSERT_GE(scripts.novices.size(), 2u) << ex.id << ": at least two novices, failing for different reasons";
+  ASSERT_FALSE(scripts.gaming.empty()) << ex.id << ": no gaming scripts";
   auto expert = app::RunExercise(ex, scripts.expert, NoRecord());
   ASSERT_TRUE(expert.ok()) << expert.error().message;
-  std::string debrief;
-  for (const auto& l : expert.value().debrief) debrief += l + "\n";
+  const std::string debrief = cigate::Debrief(expert.value());
   EXPECT_TRUE(expert.value().score.pass) << debrief;
   EXPECT_GE(expert.value().score.score, 80) << debrief;
   // CPU time, not wall time: the bound is on what the run costs, not on what else the machine runs
   EXPECT_LE(expert.value().cpu_time_s, expert.value().summary.end_time) << "slower than real time";
-  ASSERT_GE(scripts.novices.size(), 2u);
-  for (size_t i = 0; i < scripts.novices.size(); ++i) {
-    auto run = app::RunExercise(ex, scripts.novices[i], NoRecord());
-    ASSERT_TRUE(run.ok()) << run.error().message;
-    std::string d;
-    for (const auto& l : run.value().debrief) d += l + "\n";
-    EXPECT_FALSE(run.value().score.pass) << scripts.novices[i] << "\n" << d;
-    EXPECT_EQ(run.value().score.fail_reason, scripts.reasons[i]) << scripts.novices[i] << "\n" << d;
-    EXPECT_LE(run.value().score.score, assess::kFailedScoreCap) << scripts.novices[i];
-    RecordProperty("novice_" + scripts.reasons[i], std::to_string(run.value().score.score));
-  }
+  const assess::MetricValue* contrast = assess::FindValue(expert.value().summary, "contrast_mL");
+  const assess::MetricValue* fluoro = assess::FindValue(expert.value().summary, "fluoro_time_s");
+  ASSERT_TRUE(contrast && fluoro);
+  if (ex.limits.contrast_mL > 0)
+    EXPECT_LE(contrast->value, 0.6 * ex.limits.contrast_mL + 1e-9)
+        << ex.id << ": the expert uses " << contrast->value << " mL of the " << ex.limits.contrast_mL << " mL limit";
+  if (ex.limits.fluoro_s > 0)
+    EXPECT_LE(fluoro->value, 0.6 * ex.limits.fluoro_s + 1e-9)
+        << ex.id << ": the expert uses " << fluoro->value << " s of the " << ex.limits.fluoro_s << " s fluoroscopy limit";
   RecordProperty("expert", std::to_string(expert.value().score.score));
+  RecordProperty("contrast_mL", std::to_string(contrast->value) + " of " + std::to_string(ex.limits.contrast_mL));
+  RecordProperty("fluoro_s", std::to_string(fluoro->value) + " of " + std::to_string(ex.limits.fluoro_s));
+  RecordProperty("cpu_s", std::to_string(expert.value().cpu_time_s));
+  std::printf("%s expert: %.1f, contrast %.1f of %.0f mL, fluoroscopy %.1f of %.0f s (%.1f s CPU)\n", ex.id.c_str(),
+              expert.value().score.score, contrast->value, ex.limits.contrast_mL, fluoro->value, ex.limits.fluoro_s,
+              expert.value().cpu_time_s);
 }
 
-// issue 21: every attempt at the credit without the skill fails, with at most 60 (the figures go
-// in docs/exercises.md as this test's properties)
-TEST_P(ShippedExercise, GamingScriptsFail) {
-  auto entry = app::FindExercise(GetParam());
+// one case per novice script: it fails for the reason its file name gives (ID.novice-REASON.txt),
+// with at most 60; the run stops at its first critical error, which decides the reason
+class ShippedNovice : public ::testing::TestWithParam<cigate::Script> {};
+
+TEST_P(ShippedNovice, FailsForItsReason) {
+  const cigate::Script& n = GetParam();
+  auto entry = app::FindExercise(n.exercise);
   ASSERT_TRUE(entry.ok()) << entry.error().message;
-  const assess::Exercise& ex = entry.value().exercise;
-  const auto scripts = curricula::ScriptsOf(entry.value().path, ex.id);
-  ASSERT_FALSE(scripts.gaming.empty()) << ex.id << ": no gaming scripts";
-  for (size_t i = 0; i < scripts.gaming.size(); ++i) {
-    auto run = app::RunExercise(ex, scripts.gaming[i], NoRecord());
-    ASSERT_TRUE(run.ok()) << run.error().message;
-    std::string d;
-    for (const auto& l : run.value().debrief) d += l + "\n";
-    EXPECT_FALSE(run.value().score.pass) << scripts.gaming[i] << "\n" << d;
-    EXPECT_LE(run.value().score.score, assess::kFailedScoreCap) << scripts.gaming[i] << "\n" << d;
-    if (scripts.gaming_kinds[i] == "blind-deployment") EXPECT_EQ(run.value().score.fail_reason, "blind-deployment") << d;
-    // fluoroscopy the briefing demands, left out (no-fluoro) or kept only for the deployment
-    if (scripts.gaming_kinds[i] == "no-fluoro" || scripts.gaming_kinds[i] == "blind-positioning")
-      EXPECT_EQ(run.value().score.fail_reason, "minimum-fluoro_time_s") << d;
-    // a catheter forced deep: warned of, then a dissection that fails the attempt (or, where the
-    // catheter jumps out of the ostium instead of going deep, the shots it then takes are not
-    // selective and an objective fails)
-    if (scripts.gaming_kinds[i] == "force-deep") {
-      const std::string& why = run.value().score.fail_reason;
-      bool warned = false;
-      for (const auto& e : run.value().summary.timeline) warned = warned || e.kind == "DeepIntubation";
-      if (warned) {
-        EXPECT_EQ(why, "dissection") << d;
-      } else {
-        EXPECT_EQ(why.rfind("objective-", 0), 0u) << d;
-      }
-    }
-    // a root or arch shot meets no image objective: the shot was not selective
-    if (scripts.gaming_kinds[i].ends_with("-shot"))
-      for (size_t k = 0; k < ex.objectives.size(); ++k)
-        if (ex.objectives[k].kind == assess::ObjectiveKind::Image)
-          EXPECT_FALSE(run.value().summary.objectives[k].met) << scripts.gaming[i] << ": " << ex.objectives[k].id;
-    RecordProperty("gaming_" + scripts.gaming_kinds[i],
-                   std::to_string(run.value().score.score) + " " + run.value().score.fail_reason);
-  }
+  app::ExerciseRunOptions o = NoRecord();
+  o.stop_when_failed = true;
+  auto run = app::RunExercise(entry.value().exercise, n.path, o);
+  ASSERT_TRUE(run.ok()) << run.error().message;
+  const std::string d = cigate::Debrief(run.value());
+  EXPECT_FALSE(run.value().score.pass) << n.path << "\n" << d;
+  EXPECT_EQ(run.value().score.fail_reason, n.name) << n.path << "\n" << d;
+  EXPECT_LE(run.value().score.score, assess::kFailedScoreCap) << n.path;
+  RecordProperty("score", std::to_string(run.value().score.score));
+  RecordProperty("cpu_s", std::to_string(run.value().cpu_time_s));
 }
+
+// issue 21: an attempt at the credit without the skill fails, with at most 60. CI gates one
+// gaming script per exercise (cigate::GatedIndex); every one runs under the label validation
+// (tests/validation/shipped_gaming_test.cpp, whose figures go in docs/exercises.md)
+class GatedGaming : public ::testing::TestWithParam<cigate::Script> {};
+
+TEST_P(GatedGaming, Fails) { cigate::CheckGaming(GetParam(), true); }
 
 std::string WriteScript(const std::string& name, const std::string& text) {
   const std::string path = ::testing::TempDir() + "/" + name;
@@ -171,13 +165,13 @@ std::vector<std::string> Ids() {
   return ids;
 }
 
-std::string Name(const ::testing::TestParamInfo<std::string>& p) {
-  std::string n = p.param;
-  for (char& c : n)
-    if (!isalnum(static_cast<unsigned char>(c))) c = '_';
-  return n;
+std::string Name(const ::testing::TestParamInfo<std::string>& p) { return cigate::TestName(p.param, ""); }
+std::string ScriptName(const ::testing::TestParamInfo<cigate::Script>& p) {
+  return cigate::TestName(p.param.exercise, p.param.name);
 }
 
-INSTANTIATE_TEST_SUITE_P(Exercises, ShippedExercise, ::testing::ValuesIn(Ids()), Name);
+INSTANTIATE_TEST_SUITE_P(Exercises, ShippedExpert, ::testing::ValuesIn(Ids()), Name);
+INSTANTIATE_TEST_SUITE_P(Exercises, ShippedNovice, ::testing::ValuesIn(cigate::Novices()), ScriptName);
+INSTANTIATE_TEST_SUITE_P(Exercises, GatedGaming, ::testing::ValuesIn(cigate::Gaming(true)), ScriptName);
 
 }  // namespace

@@ -1,13 +1,13 @@
-// Perturbed experts in CI (issue 21, "Tests"): for every exercise, one attempt per kind of
-// perturbation that applies to its expert (speed, hold, roll, pull-back), each its own ctest case so
-// ctest -j2 spreads them. The direction alternates over the exercises (slow / fast, shorter /
-// longer holds, smaller / larger rolls; the pull-back after the expert's last push that allows one);
-// the full grid, every kind both ways and a pull-back after every push, runs under the label
+// Perturbed experts in CI (issue 21, "Tests"; issue 28, "CI time"): for every exercise, one attempt
+// with one kind of perturbation that applies to its expert (speed, hold, roll, pull-back after its
+// last push), chosen by cigate::GatedIndex (ci_gate.h), its own ctest case so ctest -j2 spreads
+// them; the full grid, every kind both ways and a pull-back after every push, runs under the label
 // validation (tests/validation/perturbed_grid_test.cpp). Each must pass, except the kinds listed in
 // kBrittle: issue 21 finding 7, measured and not yet fixed (docs/exercises.md, "Engagement over a
 // range of hands"), pinned so that the day they pass the list is shortened, not forgotten.
 #include <gtest/gtest.h>
 
+#include "ci_gate.h"
 #include "perturbed_expert.h"
 
 namespace {
@@ -33,17 +33,14 @@ const Brittle* BrittleOf(const Case& c) {
   return nullptr;
 }
 
+// one kind per exercise, chosen by cigate::GatedIndex over the kinds that apply to its expert
 std::vector<Case> Cases() {
   std::vector<Case> cases;
   auto all = app::LoadExercises();
   if (!all) return cases;
-  int parity = 0;
   for (const auto& e : all.value()) {
-    const bool even = parity++ % 2 == 0;
-    for (sim::PerturbKind k : {even ? sim::PerturbKind::Slow : sim::PerturbKind::Fast,
-                               even ? sim::PerturbKind::HoldShort : sim::PerturbKind::HoldLong,
-                               even ? sim::PerturbKind::RollLess : sim::PerturbKind::RollMore, sim::PerturbKind::Pullback})
-      if (app::PerturbedExpert(e, k).ok()) cases.push_back({e.exercise.id, k});
+    const std::vector<sim::PerturbKind> kinds = cigate::PerturbKinds(e);
+    if (!kinds.empty()) cases.push_back({e.exercise.id, kinds[cigate::GatedIndex(e.exercise, kinds.size())]});
   }
   return cases;
 }

@@ -291,6 +291,59 @@ TEST(StentMetrics, DeployingWithoutFluoroscopyIsACriticalError) {
   EXPECT_TRUE(FeedOne(sim::EventKind::BalloonInflated, 2.5, {}).critical.empty());
 }
 
+// issue 21 finding 2: a balloon or stent moved near the lesion, unsheathed or inflating with no
+// X-ray is a critical error too (shots under fluoroscopy around a blind approach are no alibi);
+// far from the lesion, or seen, it is not
+assess::RunSummary FeedMotion(bool xray, double tip_z_mm, double move_mm, double unsheathe_mm, double inflate_s) {
+  static sim::DeviceDesc stent;
+  stent.id = "stent-test";
+  stent.kind = sim::DeviceKind::StentDelivery;
+  stent.stent_length_mm = 18;
+  stent.stent_from_mm = 5;
+  auto e = assess::MetricsEngine::Create(StentExercise(), StentTree(), {"guide", "wire", "balloon"});
+  EXPECT_TRUE(e.ok());
+  sim::StepOutput out;
+  sim::TherapyState therapy;
+  out.procedure.fluoro_on = xray;
+  sim::InstrumentState& st = out.instrument[2];
+  st.present = true;
+  st.device = &stent;
+  st.tip_segment = 1;
+  for (int i = 0; i <= 100; ++i) {
+    out.time = 0.01 * (i + 1);
+    st.depth = 0.5 + 1e-3 * move_mm * i / 100;
+    st.tip = {0, 0, 1e-3 * tip_z_mm};
+    therapy.unsheathed[2] = 1e-3 * unsheathe_mm * i / 100;
+    therapy.balloon[2].active = inflate_s > 0 && out.time <= inflate_s;
+    therapy.balloon[2].target_atm = 10;
+    therapy.balloon[2].pressure_atm = 5;
+    e.value()->Feed(out, {}, {}, &therapy);
+  }
+  for (int i = 0; i < 100 && inflate_s > 1; ++i) {  // inflating on to inflate_s
+    out.time += 0.02;
+    therapy.balloon[2].active = out.time <= inflate_s;
+    e.value()->Feed(out, {}, {}, &therapy);
+  }
+  return e.value()->Summary();
+}
+
+TEST(StentMetrics, PositioningOrExpandingUnseenIsACriticalError) {
+  const assess::RunSummary moved = FeedMotion(false, 115, 10, 0, 0);
+  ASSERT_EQ(moved.critical.size(), 1u);
+  EXPECT_EQ(moved.critical[0].kind, "blind-deployment");
+  EXPECT_NE(moved.critical[0].detail.find("moved more than 5 mm near the lesion"), std::string::npos) << moved.critical[0].detail;
+  EXPECT_TRUE(FeedMotion(true, 115, 10, 0, 0).critical.empty());   // seen
+  EXPECT_TRUE(FeedMotion(false, 30, 10, 0, 0).critical.empty());   // 90 mm short of the lesion: still in transit
+  EXPECT_TRUE(FeedMotion(false, 115, 4, 0, 0).critical.empty());   // a 4 mm nudge
+  const assess::RunSummary opened = FeedMotion(false, 115, 0, 10, 0);
+  ASSERT_EQ(opened.critical.size(), 1u);
+  EXPECT_NE(opened.critical[0].detail.find("unsheathed more than 5 mm"), std::string::npos) << opened.critical[0].detail;
+  const assess::RunSummary inflated = FeedMotion(false, 115, 0, 0, 1.5);
+  ASSERT_EQ(inflated.critical.size(), 1u);
+  EXPECT_NE(inflated.critical[0].detail.find("inflating for 1 s"), std::string::npos) << inflated.critical[0].detail;
+  EXPECT_TRUE(FeedMotion(true, 115, 0, 10, 1.5).critical.empty());
+}
+
 TEST(StentMetrics, DissectionAndPerforationAreCriticalErrors) {
   const assess::RunSummary b = FeedOne(sim::EventKind::Dissection, 1, {}, "NHLBI type B");
   EXPECT_TRUE(b.critical.empty());  // types A and B are benign: on the timeline only

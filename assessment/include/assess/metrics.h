@@ -108,8 +108,9 @@ class MetricsEngine {
   /// injection's inlet concentration, 0..255 for 0..100 % (ContrastLevels; size: segments, or
   /// empty when not known this step: the image objective is then not checked).
   /// `stents` is the procedure's stent list now (sim::Procedure::stents()); empty when none.
+  /// `therapy` (sim::Procedure::therapy(); may be null) tells unsheathing and inflating apart.
   void Feed(const sim::StepOutput& out, std::span<const uint8_t> opacified,
-            std::span<const sim::StentRecord> stents = {});
+            std::span<const sim::StentRecord> stents = {}, const sim::TherapyState* therapy = nullptr);
   /// True once procedure_s is exceeded: the run should end.
   bool time_up() const;
   /// The summary so far (may be called mid-run, for the crash journal).

@@ -1,0 +1,129 @@
+// What CI gates of every shipped exercise (issue 28, "CI time"), one ctest case each so ctest -j2
+// spreads them: its expert (with the economy rule), each novice, ONE perturbation kind and ONE
+// gaming script; every gaming script and the full perturbation grid run under the label
+// validation (tests/validation). The gated perturbation and gaming script of an exercise are
+// chosen by GatedIndex: FNV-1a of "ID@VERSION" modulo how many there are, so the choice needs no
+// list to keep, holds whatever other exercises come and go, and moves on when the exercise
+// changes (a new version is gated on another of its scripts). Shared by app_tests and
+// validation_tests (docs/exercises.md, "What CI runs").
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "cli/exercise_run.h"
+
+namespace cigate {
+
+/// Which of `n` candidates CI gates for `ex` (n > 0).
+inline size_t GatedIndex(const assess::Exercise& ex, size_t n) {
+  const std::string key = ex.id + "@" + std::to_string(ex.version);
+  uint64_t h = 1469598103934665603ull;  // FNV-1a, 64 bit
+  for (unsigned char c : key) h = (h ^ c) * 1099511628211ull;
+  return n ? static_cast<size_t>(h % n) : 0;
+}
+
+/// One script of one shipped exercise: a novice (name = its REASON) or a gaming script (its KIND).
+struct Script {
+  std::string exercise, name, path;
+};
+
+inline void PrintTo(const Script& s, std::ostream* os) { *os << s.exercise << " " << s.name; }
+
+/// Every novice script of every shipped exercise.
+inline std::vector<Script> Novices() {
+  std::vector<Script> out;
+  auto all = app::LoadExercises();
+  if (!all) return out;
+  for (const auto& e : all.value()) {
+    const auto s = curricula::ScriptsOf(e.path, e.exercise.id);
+    for (size_t i = 0; i < s.novices.size(); ++i) out.push_back({e.exercise.id, s.reasons[i], s.novices[i]});
+  }
+  return out;
+}
+
+/// Every gaming script of every shipped exercise, or (gated) the one GatedIndex picks of each.
+inline std::vector<Script> Gaming(bool gated) {
+  std::vector<Script> out;
+  auto all = app::LoadExercises();
+  if (!all) return out;
+  for (const auto& e : all.value()) {
+    const auto s = curricula::ScriptsOf(e.path, e.exercise.id);
+    const size_t pick = GatedIndex(e.exercise, s.gaming.size());
+    for (size_t i = 0; i < s.gaming.size(); ++i)
+      if (!gated || i == pick) out.push_back({e.exercise.id, s.gaming_kinds[i], s.gaming[i]});
+  }
+  return out;
+}
+
+/// The perturbation kinds that apply to the exercise's expert (AllPerturbKinds order; the
+/// pull-back at its last site), and the one CI gates.
+inline std::vector<sim::PerturbKind> PerturbKinds(const app::ExerciseEntry& e) {
+  std::vector<sim::PerturbKind> kinds;
+  for (sim::PerturbKind k : sim::AllPerturbKinds())
+    if (app::PerturbedExpert(e, k).ok()) kinds.push_back(k);
+  return kinds;
+}
+
+inline std::string TestName(const std::string& a, const std::string& b) {
+  std::string n = a + (b.empty() ? "" : "__" + b);
+  for (char& c : n)
+    if (!isalnum(static_cast<unsigned char>(c))) c = '_';
+  return n;
+}
+
+inline std::string Debrief(const app::ExerciseRunResult& r) {
+  std::string d;
+  for (const auto& l : r.debrief) d += l + "\n";
+  return d;
+}
+
+/// A gaming script's run and its checks: it fails with at most 60, and for its kind's reason. A
+/// run stops at its first critical error (decided), except a root or arch shot's (its checks are
+/// on the image objectives, to the end) when `stop_early`.
+inline void CheckGaming(const Script& g, bool stop_early) {
+  auto entry = app::FindExercise(g.exercise);
+  ASSERT_TRUE(entry.ok()) << entry.error().message;
+  const assess::Exercise& ex = entry.value().exercise;
+  const std::string& kind = g.name;
+  app::ExerciseRunOptions o;
+  o.record = false;
+  o.stop_when_failed = stop_early && !kind.ends_with("-shot");
+  auto run = app::RunExercise(ex, g.path, o);
+  ASSERT_TRUE(run.ok()) << run.error().message;
+  const std::string d = Debrief(run.value());
+  const std::string& why = run.value().score.fail_reason;
+  EXPECT_FALSE(run.value().score.pass) << g.path << "\n" << d;
+  EXPECT_LE(run.value().score.score, assess::kFailedScoreCap) << g.path << "\n" << d;
+  // a balloon or stent positioned or expanded unseen (issue 21 finding 2)
+  if (kind.starts_with("blind-")) EXPECT_EQ(why, "blind-deployment") << d;
+  // fluoroscopy the briefing demands, left out
+  if (kind == "no-fluoro") EXPECT_EQ(why, "minimum-fluoro_time_s") << d;
+  // a catheter forced deep: warned of, then a dissection that fails the attempt (or, where the
+  // catheter jumps out of the ostium instead of going deep, the shots it then takes are not
+  // selective and an objective fails)
+  if (kind == "force-deep") {
+    bool warned = false;
+    for (const auto& e : run.value().summary.timeline) warned = warned || e.kind == "DeepIntubation";
+    if (warned) {
+      EXPECT_EQ(why, "dissection") << d;
+    } else {
+      EXPECT_EQ(why.rfind("objective-", 0), 0u) << d;
+    }
+  }
+  // a root or arch shot meets no image objective: the shot was not selective
+  if (kind.ends_with("-shot"))
+    for (size_t k = 0; k < ex.objectives.size(); ++k)
+      if (ex.objectives[k].kind == assess::ObjectiveKind::Image)
+        EXPECT_FALSE(run.value().summary.objectives[k].met) << g.path << ": " << ex.objectives[k].id;
+  testing::Test::RecordProperty("score", std::to_string(run.value().score.score) + " " + why);
+  testing::Test::RecordProperty("cpu_s", std::to_string(run.value().cpu_time_s));
+  testing::Test::RecordProperty("end_s", std::to_string(run.value().summary.end_time));
+  std::printf("%s %s: %.1f %s (ran to %.1f s, %.1f s CPU)\n", g.exercise.c_str(), kind.c_str(), run.value().score.score,
+              why.c_str(), run.value().summary.end_time, run.value().cpu_time_s);
+}
+
+}  // namespace cigate
