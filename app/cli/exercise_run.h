@@ -42,6 +42,10 @@ struct ExerciseRunOptions {
   /// A script's run: the exercise's next hint is asked for at each of these simulated times
   /// (unit: s, ascending; `irsim run --hint-at`), taken after the step that starts there.
   std::vector<double> hint_at_s;
+  /// Stop at the first critical error the rubric names (ExerciseSession::failed): the attempt has
+  /// failed and its fail reason is decided; the summary is as of that step (the tests' novice and
+  /// gaming runs, whose outcome is all they check).
+  bool stop_when_failed = false;
   /// Called every simulated second with the steps done (and, for a replay, the steps it has);
   /// false stops the run with the error "cancelled" (the player's verification). May be empty.
   std::function<bool(int64_t done, int64_t of)> progress;

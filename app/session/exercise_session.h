@@ -156,6 +156,9 @@ class ExerciseSession {
   /// The time is up, or a critical error that ends the procedure happened (perforation): the
   /// window stops stepping and finishes (a script plays on to its end, as it always did).
   bool ended() const { return ended_.load(std::memory_order_acquire); }
+  /// A critical error the rubric names has happened (stepping thread): the attempt has failed and
+  /// its fail reason, the earliest critical error, is decided whatever follows.
+  bool failed() const { return failed_; }
   /// The screen's view, from any thread.
   void ReadProgress(SessionProgress& into) const;
 
@@ -202,6 +205,7 @@ class ExerciseSession {
   std::atomic<bool> ended_{false};
   std::atomic<int> hint_requests_{0};
   int hints_recorded_ = 0;  ///< the stepping thread's: hints taken into the record
+  bool failed_ = false;
   std::atomic<int64_t> overflow_{0};
 
   // the journal
