@@ -52,7 +52,7 @@ std::string Name(const ::testing::TestParamInfo<Case>& p) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Catheters, EngagementShortGrid,
-                         ::testing::Values(Case{"pci-diagnostic-right", {0}, 5}, Case{"pci-diagnostic-left", {0, 2, -2}, 9},
+                         ::testing::Values(Case{"pci-diagnostic-right", {0}, 8}, Case{"pci-diagnostic-left", {0, 2, -2}, 9},
                                            Case{"neuro-diagnostic-carotid", {0, 2, -2}, 9}),
                          Name);
 

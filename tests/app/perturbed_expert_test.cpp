@@ -17,15 +17,15 @@ struct Case {
   sim::PerturbKind kind;
 };
 
-// the JR4 enters the RCA ostium only over about 40 deg of hand roll (189-231 deg of the expert's
-// 210 at 730 mm): both turns 15 deg smaller never reach it, 15 deg larger carry the tip through
+// the JR4 enters the RCA ostium at about 187 deg of hand roll (the expert turns 210) and its tip,
+// 4 mm in, holds while the hand turns on some 40 deg: both turns 15 deg larger (240) engage it, then
+// the twisted shaft pulls it out before the first shot
 struct Brittle {
   const char* exercise;
   sim::PerturbKind kind;
   const char* fails_on;
 };
-constexpr Brittle kBrittle[] = {{"pci-diagnostic-right", sim::PerturbKind::RollLess, "objective-engage_rca"},
-                                {"pci-diagnostic-right", sim::PerturbKind::RollMore, "objective-engage_rca"}};
+constexpr Brittle kBrittle[] = {{"pci-diagnostic-right", sim::PerturbKind::RollMore, "objective-image_lao"}};
 
 const Brittle* BrittleOf(const Case& c) {
   for (const Brittle& b : kBrittle)

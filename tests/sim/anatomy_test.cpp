@@ -500,6 +500,6 @@ TEST(AnatomyOstium, WhereTheCentrelineLeavesTheParentsWall) {
   const int lm = FindSegment(tree, "left main"), rca = FindSegment(tree, "RCA proximal");
   EXPECT_NEAR(a->segments()[lm].ostium, OstiumArcMm(tree, lm) * kMm, 1e-12);
   EXPECT_NEAR(OstiumArcMm(tree, lm), 16.5, 0.1);   // the root's radius: it leaves along the wall's normal
-  EXPECT_NEAR(OstiumArcMm(tree, rca), 19.3, 0.5);  // oblique out of the right sinus
+  EXPECT_NEAR(OstiumArcMm(tree, rca), 16.5, 0.1);  // square out of the right sinus too
   EXPECT_EQ(OstiumArcMm(tree, FindSegment(tree, "LAD proximal")), 0);
 }

@@ -482,6 +482,7 @@ struct CoronaryRecipe {
   Real r_lm = 0, r_lad_p = 0, r_lad_d = 0, r_lad_m = 0, r_rca = 0, r_lcx = 0;  // radii (mm)
   Real l_lm = 0, l_lad = 0, l_lcx = 0;                                         // lengths (mm)
   Origin o_r;  // the right coronary ostium on the root
+  Real rca_on_heart = 0;  // the fraction of the RCA proximal from which it lies on the heart
   Heart hz;
 
   void DrawDimensions();
@@ -676,7 +677,7 @@ void CoronaryRecipe::Rca() {
   const Real l_dist = right_dom || dom == Dominance::Codominant ? 0 : d.Draw(25, 3);
   const Real l_prox_surface = d.Draw(28, 2);
   HeartWalk(p, hz, hd, l_prox_surface + l_mid, g, kCoronaryTurn, h);
-  const Real s_pm = l_ost + l_prox_surface, s_md = s_pm + l_mid;
+  Real s_pm = l_ost + l_prox_surface, s_md = s_pm + l_mid;
   if (l_dist > 0) {
     HeartWalk(p, hz, hd, l_dist, Guide{Guide::Latitude, 62 * kDeg, 1, 2.0}, kCoronaryTurn, h);
   } else {
@@ -685,6 +686,33 @@ void CoronaryRecipe::Rca() {
     Real phi = hz.Phi(p.p.back());
     const Real rest = std::max(15.0, rr * WrapAngle(178 * kDeg - phi + 2 * kPi * (phi > 178 * kDeg ? 1 : 0)));
     HeartWalk(p, hz, hd, rest, g, kCoronaryTurn, h);
+  }
+  // the take-off: the line above crosses the root's wall obliquely (58 deg from the axis, toward the
+  // valve), but the RCA leaves the aorta at 92 +- 20 deg [17]. Re-routed: out of the wall square
+  // where that line crossed it (same height and azimuth), 4 mm straight, then a Hermite blend onto the
+  // walk 25 mm past the crossing (Rc >= 4 mm at the 1.9 mm spacing), so that a Judkins right's tip,
+  // held level by its 90 deg primary curve, can enter it along its axis.
+  {
+    const Vec3 u = p.t[0];
+    const Real down = Dot(u, o_r.t);  // o_r.t points to the valve; the root is straight here
+    const Real cross = o_r.r / std::sqrt(std::max(1e-12, 1 - down * down));
+    const Vec3 out = Normalized(u - o_r.t * down);
+    Turtle t(o_r.p + o_r.t * (cross * down), out, h);
+    t.Straight(o_r.r + 4);
+    size_t j = 0;
+    while (j + 1 < p.p.size() && p.s[j] < cross + 25) ++j;
+    const Vec3 chord = p.p[j] - t.End();
+    t.Turn(chord, 0.5 * AngleBetween(out, chord), 8);  // half the turn as an arc, so the blend does not kink
+    const Vec3 heading = t.Heading();
+    Path q = t.Take();
+    AppendHermite(q, heading, p.p[j], p.t[j], h);
+    const Real shift = q.Length() - p.s[j];
+    const Real on_heart = q.Length();
+    for (size_t k = j + 1; k < p.p.size(); ++k) q.Push(p.p[k], p.t[k]);
+    p = std::move(q);
+    s_pm += shift;
+    s_md += shift;
+    rca_on_heart = on_heart / s_pm;
   }
   const Real total = p.Length();
   const Real r_end = right_dom ? 0.75 * r_rca : 0.55 * r_rca;
@@ -697,9 +725,11 @@ void CoronaryRecipe::Rca() {
 }
 
 void CoronaryRecipe::RightBranches() {
-  // conus (GK 1.2 mm, 20 mm): first RCA branch, anterior over the RVOT
-  SurfaceBranch("conus branch", "RCA proximal", 0.5, Side::MinusPhi, 70, d.Draw(20, 2), 0.6, 0.45,
-                Guide{Guide::Latitude, 30 * kDeg, -1, 2.0}, Attr("coronary", 0.08, 0.06, kRuptureCoronaryN));
+  // conus (GK 1.2 mm, 20 mm): first RCA branch, anterior over the RVOT; it leaves just where the
+  // RCA lies on the heart (past the take-off's blend) and bends back along the latitude (turned the
+  // other way from there it would run into the root)
+  SurfaceBranch("conus branch", "RCA proximal", rca_on_heart + 0.05, Side::MinusPhi, 70, d.Draw(20, 2), 0.6, 0.45,
+                Guide{Guide::Latitude, 30 * kDeg, 1, 2.0}, Attr("coronary", 0.08, 0.06, kRuptureCoronaryN));
   // acute marginal (GK 1.6 mm, 50 mm) down the right ventricle's free wall
   SurfaceBranch("acute marginal", "RCA mid", 0.7, Side::Apex, 70, d.Draw(50, 4), 0.85, 0.55,
                 Guide{Guide::Meridian, PhiAt("RCA mid", 0.7) + 4 * kDeg, 1, 2.0}, Attr("coronary", 0.2, 0.08, kRuptureCoronaryN));
