@@ -142,7 +142,7 @@ TEST(Place, LaysACoaxialStartStateAlongThePath) {
 
 // issue 21 finding 11: a depth beyond the ostium is beyond the parent's wall: a JR4 placed 4 mm
 // into the RCA starts with its tip out of the aortic root's lumen, in the RCA (it starts on the
-// root's centreline and runs 19.3 mm inside the root)
+// root's centreline and runs 16.5 mm inside the root)
 TEST(Place, DepthCountsFromTheParentsWall) {
   auto w = MakeWorld(simtest::ShippedAnatomy("pci_standard"));
   ASSERT_TRUE(w->Insert(0, "cath-5f-jr4"));
