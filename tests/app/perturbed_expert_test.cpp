@@ -17,9 +17,9 @@ struct Case {
   sim::PerturbKind kind;
 };
 
-// the JR4 enters the RCA ostium at about 187 deg of hand roll (the expert turns 210) and its tip,
-// 4 mm in, holds while the hand turns on some 40 deg: both turns 15 deg larger (240) engage it, then
-// the twisted shaft pulls it out before the first shot
+// the JR4 enters the RCA ostium at about 187 deg of hand roll (the expert turns 210) and its tip
+// holds while the hand turns on some 40-50 deg: both turns 15 deg larger (240) engage it, then the
+// twisted shaft pulls it out before the first shot
 struct Brittle {
   const char* exercise;
   sim::PerturbKind kind;
