@@ -133,7 +133,7 @@ TEST_F(StoreCli, DemoDatabaseAttemptsAndReports) {
   EXPECT_THAT(again.err, HasSubstr("already exists"));
   auto list = Irsim("attempts list --exercise pci-diagnostic-left --as admin --db " + db_, "adminpass\n");
   ASSERT_EQ(list.code, 0) << list.err;
-  EXPECT_THAT(list.out, HasSubstr("pci-diagnostic-left v2"));
+  EXPECT_THAT(list.out, HasSubstr("pci-diagnostic-left v3"));
   EXPECT_THAT(list.out, HasSubstr(" demo\n"));
   EXPECT_THAT(list.out, ::testing::Not(HasSubstr("neuro-")));
   EXPECT_THAT(Irsim("attempts list --as admin --db " + db_, "adminpass\n").out, Not(HasSubstr("radial")));
@@ -183,7 +183,7 @@ TEST_F(StoreCli, RunStoresTheScoredAttempt) {
   EXPECT_THAT(run.out, HasSubstr("Failed: the objective 'image_rao_cau' was not met."));
   auto list = Irsim("attempts list --as tom --db " + db_, "tompass12\n");
   ASSERT_EQ(list.code, 0) << list.err;
-  EXPECT_THAT(list.out, HasSubstr("pci-diagnostic-left v2"));
+  EXPECT_THAT(list.out, HasSubstr("pci-diagnostic-left v3"));
   EXPECT_THAT(list.out, HasSubstr("complete"));
   auto show = Irsim("attempts show 1 --as ina --db " + db_, "inapass12\n");  // tom's instructor
   ASSERT_EQ(show.code, 0) << show.err;
@@ -267,7 +267,7 @@ TEST_F(StoreCli, DemoDatabaseFromRealRuns) {
   EXPECT_THAT(demo.out, HasSubstr("around 3 real runs of the shipped scripts; 3 shipped exercises in 1 curricula"));
   auto list = Irsim("attempts list --exercise pci-diagnostic-left --as admin --db " + db_, "adminpass\n");
   ASSERT_EQ(list.code, 0) << list.err;
-  EXPECT_THAT(list.out, HasSubstr("pci-diagnostic-left v2"));
+  EXPECT_THAT(list.out, HasSubstr("pci-diagnostic-left v3"));
   EXPECT_THAT(list.out, HasSubstr(" demo\n"));
   auto progress = Irsim("progress --json --as admin --db " + db_, "adminpass\n");  // the rules and benchmarks
   ASSERT_EQ(progress.code, 0) << progress.err;
