@@ -186,10 +186,10 @@ TEST_F(StaffUi, TheStaffScreensToolsRefuseWhatIsMissingOrWrongByName) {
   EXPECT_NE(r.err.find("--trainee goes with --screen trainee"), std::string::npos) << r.all();
   const std::string events = dir_ + "/open.events";
   std::ofstream(events) << "click \"Name\"\ntype \"dr.rossi\"\nclick \"Password\"\ntype \"" << kStaffPw
-                        << "\"\nclick \"Log in\"\nclick \"Cohorts you teach\"\nexpect-order \"sam.rossi.1\" \"liam.berg.5\"\n";
+                        << "\"\nclick \"Log in\"\nclick \"Cohorts you teach\"\nexpect-order \"sam.rossi.1\" \"chloe.khan.5\"\n";
   r = Irsim({"ui-drive", "--events", events, "--db", db_, "--out", dir_ + "/shots"});
   EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.err.find("open.events:7: expect-order \"sam.rossi.1\" before \"liam.berg.5\" failed (in the other order)"),
+  EXPECT_NE(r.err.find("open.events:7: expect-order \"sam.rossi.1\" before \"chloe.khan.5\" failed (in the other order)"),
             std::string::npos)
       << r.all();
   std::ofstream(events) << "open \"cohorts\"\n";
@@ -228,7 +228,9 @@ TEST_F(StaffUi, TheDemosInstructorsGiveTheSignOffsTheCurriculumAsksFor) {
         EXPECT_FALSE(st.waiting_sign_off) << t << " waits for a sign-off of " << st.title;
         if (!st.signed_off_by.empty()) {
           ++signed_stages;
-          EXPECT_EQ(st.stage_id, "neuro-diagnostic");
+          // the stages whose next stage asks for a sign-off: carotid stenting after the diagnostic
+          // stage, flow diversion after the microcatheter stage
+          EXPECT_TRUE(st.stage_id == "neuro-diagnostic" || st.stage_id == "neuro-microcatheter") << st.stage_id;
           EXPECT_EQ(st.signed_off_by.rfind("dr.", 0), 0u) << st.signed_off_by;
         }
       }

@@ -2,6 +2,7 @@
 // program: passwords on standard input, exit codes, messages, and the access rules.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -65,6 +66,18 @@ class StoreCli : public ::testing::Test {
 
 }  // namespace
 
+// How many exercises the shipped curriculum's stages name (of one track, or all): the tracks grow
+// (issue 28), and the optional exercises on imported anatomy are in none.
+size_t CurriculumExercises(const std::string& track = "") {
+  std::ifstream f(std::string(IRSIM_SOURCE_DIR) + "/curricula/core.curriculum.json");
+  const nlohmann::json cur = nlohmann::json::parse(f);
+  size_t n = 0;
+  for (const auto& t : cur["tracks"])
+    if (track.empty() || t["id"] == track)
+      for (const auto& st : t["stages"]) n += st["exercises"].size();
+  return n;
+}
+
 TEST_F(StoreCli, InitThenCheck) {
   auto init = Irsim("db init --db " + db_ + " --admin root", "rootpass1\n");
   ASSERT_EQ(init.code, 0) << init.err;
@@ -120,10 +133,9 @@ TEST_F(StoreCli, DemoDatabaseAttemptsAndReports) {
   ASSERT_EQ(demo.code, 0) << demo.err;
   EXPECT_THAT(demo.out, HasSubstr("120 attempts"));
   // issue 28: the shipped curricula and exercises only, and every account's password said
-  // as many as curricula/exercises holds (the tracks grow: issue 28)
-  int shipped = 0;
-  for (const auto& e : std::filesystem::directory_iterator(std::string(IRSIM_SOURCE_DIR) + "/curricula/exercises"))
-    shipped += e.path().extension() == ".json";
+  // as many as the shipped curriculum's stages name (the tracks grow: issue 28; the optional
+  // exercises on imported anatomy are in no curriculum)
+  const size_t shipped = CurriculumExercises();
   EXPECT_THAT(demo.out, HasSubstr(std::to_string(shipped) + " shipped exercises in 1 curricula"));
   EXPECT_THAT(demo.out, HasSubstr("has the password 'demo-password'"));
   EXPECT_EQ(Irsim("cohort list --as dr.rossi --db " + db_, "demo-password\n").code, 0);
@@ -264,7 +276,8 @@ TEST_F(StoreCli, DemoDatabaseFromRealRuns) {
   auto demo = Irsim("demo-db --db " + db_ + " --trainees 6 --attempts 8 --seed 5 --experts-only --track pci", "adminpass\n");
   ASSERT_EQ(demo.code, 0) << demo.err;
   EXPECT_THAT(demo.out, HasSubstr("real run pci-diagnostic-left pci-diagnostic-left.expert.txt: score 100.0 pass"));
-  EXPECT_THAT(demo.out, HasSubstr("around 3 real runs of the shipped scripts; 3 shipped exercises in 1 curricula"));
+  const std::string n = std::to_string(CurriculumExercises("pci"));
+  EXPECT_THAT(demo.out, HasSubstr("around " + n + " real runs of the shipped scripts; " + n + " shipped exercises in 1 curricula"));
   auto list = Irsim("attempts list --exercise pci-diagnostic-left --as admin --db " + db_, "adminpass\n");
   ASSERT_EQ(list.code, 0) << list.err;
   EXPECT_THAT(list.out, HasSubstr("pci-diagnostic-left v3"));
