@@ -123,13 +123,28 @@ int Drive(Args& args, Io& io) {
     std::string text, tail;
     sim::Status st = sim::Ok{};
     if (verb == "click" || verb == "type" || verb == "expect" || verb == "expect-not") {
-      if (!Quoted(rest, &text, &tail) || tail.find_first_not_of(' ') != std::string::npos)
+      // `expect "TEXT" within S s`: what another process brings about (a tracker connecting)
+      double within = 0;
+      if (!Quoted(rest, &text, &tail))
         return Print(io.err, "irsim ui-drive: %s%s needs one \"quoted\" text\n", where.c_str(), verb.c_str()), 2;
+      if (tail.find_first_not_of(' ') != std::string::npos) {
+        std::istringstream in(tail);
+        std::string word, seconds;
+        in >> word;
+        std::getline(in, seconds);
+        if (verb != "expect" || word != "within" || !Seconds(seconds, &within))
+          return Print(io.err, "irsim ui-drive: %s%s needs one \"quoted\" text%s, got '%s'\n", where.c_str(), verb.c_str(),
+                       verb == "expect" ? " [within S s]" : "", line.c_str()), 2;
+      }
       if (verb == "click") st = d.Click(text);
       else if (verb == "type") st = d.Type(text);
       else {
         std::string screen;
-        const bool seen = d.Expect(text, &screen);
+        bool seen = d.Expect(text, &screen);
+        for (double waited = 0; verb == "expect" && !seen && waited < within; waited += 0.25) {
+          d.Wait(0.25);
+          seen = d.Expect(text, &screen);
+        }
         if (seen != (verb == "expect")) {
           if (verb == "expect") screen = d.screen_text();
           Print(io.err, "irsim ui-drive: %s%s \"%s\" failed: %s on screen (%s). The screen shows:\n%s\n", where.c_str(),

@@ -304,6 +304,25 @@ TEST_F(UiDrive, AnUnknownKeyInAChordIsRefusedByNameAndLine) {
   EXPECT_NE(r.all().find("chord.events:2"), std::string::npos) << r.all();
 }
 
+// `expect "TEXT" within S s` waits for what another process brings about; anything else after an
+// expect's text, or a `within` on another verb, is refused with its line
+TEST_F(UiDrive, AnExpectsWithinIsRefusedUnlessItIsSecondsByLine) {
+  const std::string events = dir_ + "/within.events";
+  for (const std::string& bad : {std::string("expect \"Name\" within soon\n"), std::string("expect \"Name\" soon\n"),
+                                 std::string("click \"Name\" within 2 s\n")}) {
+    std::ofstream(events) << "wait 0.1 s\n" << bad;
+    const auto r = Irsim({"ui-drive", "--events", events, "--db", db_, "--out", dir_ + "/shots"});
+    EXPECT_EQ(r.code, 2) << bad << r.all();
+    EXPECT_NE(r.all().find("within.events:2: "), std::string::npos) << r.all();
+    EXPECT_NE(r.all().find("needs one \"quoted\" text"), std::string::npos) << r.all();
+  }
+  // a text that never comes is a failure once its time is up, named by its line
+  std::ofstream(events) << "expect \"Nothing like this\" within 0.5 s\n";
+  const auto r = Irsim({"ui-drive", "--events", events, "--db", db_, "--out", dir_ + "/shots"});
+  EXPECT_EQ(r.code, 1) << r.all();
+  EXPECT_NE(r.all().find("within.events:1: expect \"Nothing like this\" failed"), std::string::npos) << r.all();
+}
+
 TEST_F(UiDrive, AnAbortedExerciseIsStoredAbortedWithItsRecord) {
   MakeDb();
   const auto r = Drive("exercise_abort.events");
