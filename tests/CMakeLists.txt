@@ -85,7 +85,11 @@ gtest_discover_tests(assessment_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-Postgre
 # pg_cluster, tests/assessment/pg_cluster.sh) started before and stopped after; if it cannot
 # start, the pg. tests fail (ctest runs no test whose fixture setup failed, and says so). The
 # tests of the SQLite file itself (damaged pages, WAL, file modes, the size quota) stay SQLite's.
-set(IRSIM_PG_DIR ${CMAKE_BINARY_DIR}/pg_cluster)
+# in /tmp, one per build tree: the server runs as the postgres user, who may not enter the
+# checkout's folders (a clone under /root or in a 0700 temporary folder)
+string(MD5 IRSIM_PG_HASH "${CMAKE_BINARY_DIR}")
+string(SUBSTRING "${IRSIM_PG_HASH}" 0 12 IRSIM_PG_HASH)
+set(IRSIM_PG_DIR /tmp/irsim_pg_${IRSIM_PG_HASH})
 add_test(NAME pg_cluster_start COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/assessment/pg_cluster.sh start ${IRSIM_PG_DIR})
 add_test(NAME pg_cluster_stop COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/assessment/pg_cluster.sh stop ${IRSIM_PG_DIR})
 set_tests_properties(pg_cluster_start PROPERTIES FIXTURES_SETUP pg_cluster TIMEOUT 120)
