@@ -26,6 +26,15 @@ void Show(std::ostream& out, const ExerciseEntry& e) {
   Print(out, "track %s, anatomy %s%s%s, patient %s kg, creatinine %s mg/dL\n", x.track.c_str(), x.anatomy.c_str(),
         x.preset.empty() ? "" : ":", x.preset.c_str(), Num(x.patient_weight_kg).c_str(), Num(x.creatinine_mg_dL).c_str());
   Print(out, "\nBriefing:\n  %s\n", x.briefing.c_str());
+  // the start state: where every attempt begins (an empty one: nothing inserted yet)
+  Print(out, "\nStart:\n");
+  if (x.start.empty()) Print(out, "  nothing inserted: every instrument enters at the access sheath\n");
+  for (const auto& s : x.start)
+    Print(out, "  %-8s %s, its tip %s mm into the %s\n", s.name.c_str(), s.device.c_str(),
+          Num(s.depth_mm).c_str(), s.segment.c_str());
+  for (const auto& f : x.start_flaps)
+    Print(out, "  a type %s dissection flap in the %s, %s mm long from %s mm\n", f.type_c ? "C" : "B", f.segment.c_str(),
+          Num(f.length_mm).c_str(), Num(f.from_mm).c_str());
   Print(out, "\nDevices:");
   for (const auto& d : x.devices) Print(out, " %s", d.c_str());
   Print(out, "\n\nObjectives:\n");
@@ -40,6 +49,7 @@ void Show(std::ostream& out, const ExerciseEntry& e) {
     for (size_t i = 0; i < o.from.size(); ++i) Print(out, "%s%s", i ? ", " : ", injected from ", o.from[i].c_str());
     if (o.when == assess::ObjectiveDesc::When::BeforeTherapy) Print(out, ", before the first inflation (baseline)");
     if (o.when == assess::ObjectiveDesc::When::AfterStent) Print(out, ", after the stent is deployed (final)");
+    if (!o.before.empty()) Print(out, ", starting before %s is met", o.before.c_str());
     Print(out, "%s\n", o.required ? "" : " (optional)");
   }
   Print(out, "\nLimits:");
@@ -55,6 +65,10 @@ void Show(std::ostream& out, const ExerciseEntry& e) {
     Print(out, "  %-26s target %-8s limit %-8s weight %s%s%s%s%s\n", m.metric.c_str(), Num(m.target).c_str(),
           Num(m.limit).c_str(), Num(m.weight).c_str(), m.critical.empty() ? "" : ", over the limit: ",
           m.critical.c_str(), m.minimum >= 0 ? ", fails below " : "", m.minimum >= 0 ? Num(m.minimum).c_str() : "");
+  Print(out, "\nHints (shown on request in the window, in order; each taken costs its points):\n");
+  if (x.hints.empty()) Print(out, "  none\n");
+  for (size_t i = 0; i < x.hints.size(); ++i)
+    Print(out, "  %zu. (%s points) %s\n", i + 1, Num(x.hints[i].cost_points).c_str(), x.hints[i].text.c_str());
 }
 
 // what an exercise needs beyond the repository: an imported anatomy's wall in the shared data
@@ -174,7 +188,7 @@ extern const Command kExercisesCommand = {
     "usage: irsim exercises list | show ID | perturb ID KIND [--site N] | check\n\n"
     "  list       by track and stage (each stage with its unlock rule), one exercise a line: id,\n"
     "             version, title; then any exercise no curriculum names\n"
-    "  show ID    its briefing, devices, objectives, limits and rubric\n"
+    "  show ID    its briefing, start state, devices, objectives, limits, rubric and hints\n"
     "  perturb ID KIND   the expert script played by another hand (sim/script_perturb.h): KIND is\n"
     "             slow, fast (push/pull x0.7, x1.4), hold-short, hold-long (holds -+30 %),\n"
     "             roll-less, roll-more (rolls -+15 deg) or pullback (an extra 5 mm pull-back and\n"

@@ -2,9 +2,15 @@
 // refused with its file, JSON path and reason.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <functional>
+#include <map>
+#include <set>
+
 #include <nlohmann/json.hpp>
 
 #include "cli/exercise_run.h"
+#include "../app/cli_run.h"
 #include "content/content.h"
 #include "curricula/files.h"
 #include "session/exercise_session.h"
@@ -469,6 +475,143 @@ TEST(ShippedCurricula, EveryFileValidates) {
     auto c = curricula::LoadCurriculum(f, ids);
     EXPECT_TRUE(c.ok()) << c.error().message;
   }
+}
+
+// Issue 28, "Tracks": the shipped curricula hold a coronary track of at least 8 exercises over at
+// least 4 stages and a neurovascular one of at least 7 over 4, each exercise in its own track and
+// ready for a trainee (a briefing, the patient, objectives, a contrast and a fluoroscopy limit, a
+// rubric, hints, an expert, two novices failing for different reasons, a gaming script), and the
+// content the issue names is there, each where it puts it (a renamed, emptied or moved exercise
+// fails here, not silently in the count). No run: ~0.1 s.
+TEST_F(ExerciseFile, TheShippedTracksHoldWhatIssue28NamesEachComplete) {
+  auto all = app::LoadExercises();
+  ASSERT_TRUE(all.ok()) << all.error().message;
+  std::map<std::string, const app::ExerciseEntry*> by_id;
+  std::vector<std::string> ids;
+  for (const auto& e : all.value()) by_id[e.exercise.id] = &e, ids.push_back(e.exercise.id);
+  std::map<std::string, std::string> track_of;  // exercise -> its track in the curriculum
+  std::map<std::string, std::pair<int, int>> size;  // track -> stages, exercises
+  for (const auto& f : curricula::CurriculumFiles(app::CurriculaDir())) {
+    auto c = curricula::LoadCurriculum(f, ids);
+    ASSERT_TRUE(c.ok()) << c.error().message;
+    for (const auto& t : c.value().tracks)
+      for (const auto& st : t.stages) {
+        size[t.id].first += !st.exercises.empty();
+        for (const auto& x : st.exercises) ++size[t.id].second, track_of[x] = t.id;
+      }
+  }
+  EXPECT_GE(size["pci"].second, 8);
+  EXPECT_GE(size["pci"].first, 4);
+  EXPECT_GE(size["neuro"].second, 7);
+  EXPECT_GE(size["neuro"].first, 4);
+  for (const auto& [id, track] : track_of) {
+    ASSERT_TRUE(by_id.count(id)) << id;
+    const assess::Exercise& x = by_id[id]->exercise;
+    EXPECT_EQ(x.track, track) << id << " is in the " << track << " track";
+    EXPECT_GT(x.briefing.size(), 200u) << id << ": a briefing with the clinical case";
+    EXPECT_TRUE(x.patient_weight_kg > 0 && x.creatinine_mg_dL > 0) << id << ": the patient's data";
+    EXPECT_FALSE(x.objectives.empty()) << id;
+    EXPECT_TRUE(x.limits.contrast_mL > 0 && x.limits.fluoro_s > 0) << id << ": a contrast and a fluoroscopy limit";
+    EXPECT_FALSE(x.rubric.metrics.empty()) << id;
+    EXPECT_FALSE(x.hints.empty()) << id;
+    const auto scripts = curricula::ScriptsOf(by_id[id]->path, id);
+    EXPECT_FALSE(scripts.expert.empty()) << id;
+    EXPECT_GE(std::set<std::string>(scripts.reasons.begin(), scripts.reasons.end()).size(), 2u)
+        << id << ": two novices failing for different reasons";
+    EXPECT_FALSE(scripts.gaming.empty()) << id;
+  }
+  auto device = [](const assess::Exercise& x, const std::string& prefix) {
+    for (const auto& d : x.devices)
+      if (d.rfind(prefix, 0) == 0) return true;
+    return false;
+  };
+  // the first objective of `kind` (any kind: Reach) naming `segment`, its index; -1 when none
+  auto aims = [](const assess::Exercise& x, const std::string& segment, int kind = -1) {
+    for (size_t i = 0; i < x.objectives.size(); ++i)
+      for (const auto& s : x.objectives[i].segments)
+        if (s == segment && (kind < 0 || x.objectives[i].kind == static_cast<assess::ObjectiveKind>(kind))) return static_cast<int>(i);
+    return -1;
+  };
+  auto has_kind = [](const assess::Exercise& x, assess::ObjectiveKind k) {
+    for (const auto& o : x.objectives)
+      if (o.kind == k) return true;
+    return false;
+  };
+  auto views = [](const assess::Exercise& x) {
+    std::set<std::string> v;
+    for (const auto& o : x.objectives)
+      if (o.kind == assess::ObjectiveKind::Image) v.insert(o.view);
+    return v;
+  };
+  const int engage = static_cast<int>(assess::ObjectiveKind::Engage);
+  struct Named {
+    const char* what;
+    const char* id;
+    const char* track;
+    std::function<bool(const assess::Exercise&)> has;
+  };
+  const std::vector<Named> named = {
+      {"femoral access to the aortic root, a J wire leading a diagnostic catheter", "pci-aortic-root", "pci",
+       [&](const auto& x) { return device(x, "wire-035-j") && device(x, "cath-5f-") && aims(x, "aortic root") >= 0; }},
+      {"the left main engaged with a JL4", "pci-diagnostic-left", "pci",
+       [&](const auto& x) { return device(x, "cath-5f-jl4") && aims(x, "left main", engage) >= 0; }},
+      {"the RCA engaged with a JR4", "pci-diagnostic-right", "pci",
+       [&](const auto& x) { return device(x, "cath-5f-jr4") && aims(x, "RCA proximal", engage) >= 0; }},
+      {"the left coronary in LAO cranial, RAO caudal, AP cranial and LAO caudal (spider)", "pci-left-four-views", "pci",
+       [&](const auto& x) { return views(x) == std::set<std::string>{"LAO 30 CRA 20", "RAO 30 CAU 20", "AP CRA 30", "LAO 45 CAU 30"}; }},
+      {"the LAD wired past a 70 % proximal stenosis, a wrong branch (the diagonal) critical", "pci-lad-wire", "pci",
+       [&](const auto& x) {
+         return x.preset == "lad_prox_70" && aims(x, "LAD distal") >= 0 &&
+                std::count(x.rubric.critical.begin(), x.rubric.critical.end(), "wrong-branch") == 1;
+       }},
+      {"predilation and a stent sized to the 3.7 mm LAD", "pci-lad-stent", "pci",
+       [&](const auto& x) { return device(x, "balloon-") && device(x, "stent-375") && has_kind(x, assess::ObjectiveKind::Stent); }},
+      {"a left-dominant circumflex and its PDA", "pci-left-dominant", "pci",
+       [&](const auto& x) { return x.anatomy == "pci_left_dominant" && aims(x, "PDA") >= 0; }},
+      {"a dissection flap after predilation bailed out with a stent", "pci-dissection-bailout", "pci",
+       [&](const auto& x) { return !x.start_flaps.empty() && has_kind(x, assess::ObjectiveKind::Flap) && device(x, "stent-35"); }},
+      {"a type I arch to the left common carotid", "neuro-diagnostic-carotid", "neuro",
+       [&](const auto& x) { return x.anatomy == "neuro_type1_arch" && aims(x, "left common carotid", engage) >= 0; }},
+      {"the left common carotid through a type III arch with a reverse-curve (Simmons) catheter", "neuro-type3-lcca", "neuro",
+       [&](const auto& x) { return x.anatomy == "neuro_type3_arch" && device(x, "cath-5f-sim") && aims(x, "left common carotid", engage) >= 0; }},
+      {"four-vessel angiography: both common carotids and a vertebral", "neuro-four-vessel", "neuro",
+       [&](const auto& x) {
+         return aims(x, "left common carotid", engage) >= 0 && aims(x, "right common carotid", engage) >= 0 &&
+                aims(x, "left vertebral", engage) >= 0;
+       }},
+      {"a microcatheter and a microwire through the siphon to the ICA terminus", "neuro-microcatheter-mca", "neuro",
+       [&](const auto& x) { return device(x, "microcath-") && device(x, "wire-014-neuro") && aims(x, "left ICA terminus") >= 0; }},
+      {"the M1, then a named M2", "neuro-m2-select", "neuro",
+       [&](const auto& x) { return aims(x, "left M1") >= 0 && aims(x, "left M2 superior") > aims(x, "left M1"); }},
+      {"carotid stenting of an ICA origin stenosis", "neuro-carotid-stent", "neuro",
+       [&](const auto& x) { return x.preset == "left_ica_origin_stenosis" && device(x, "stent-se-") && has_kind(x, assess::ObjectiveKind::Stent); }},
+      {"a flow diverter across an MCA aneurysm's neck", "neuro-flow-diverter-mca", "neuro",
+       [&](const auto& x) { return x.preset == "mca_bifurcation_aneurysm" && device(x, "fd-") && has_kind(x, assess::ObjectiveKind::Stent); }},
+  };
+  for (const Named& n : named) {
+    ASSERT_TRUE(by_id.count(n.id)) << n.what << ": no exercise " << n.id;
+    EXPECT_EQ(track_of[n.id], n.track) << n.what << ": " << n.id;
+    EXPECT_TRUE(n.has(by_id[n.id]->exercise)) << n.what << ": " << n.id << " does not hold it";
+  }
+  // the stents the coronary track sizes with (issue 28: 3.5 and 4.0 mm beside the 3.0)
+  for (const char* id : {"stent-35x18", "stent-35x23", "stent-375x18", "stent-40x18"}) EXPECT_NE(catalog_.Find(id), nullptr) << id;
+}
+
+// issue 28's briefing, as `irsim exercises show` prints it: the start state (instruments and a
+// flap laid at the start, or the access sheath when nothing is inserted) and the hints with their
+// cost (~0.1 s: two calls, no run)
+TEST(ShippedCurricula, ExercisesShowGivesTheStartStateAndTheHints) {
+  auto r = apptest::Irsim(std::vector<std::string>{"exercises", "show", "pci-dissection-bailout"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("\nStart:\n  guide    guide-6f-jl4, its tip 8 mm into the left main\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("  a type B dissection flap in the LAD proximal, 8 mm long from 21 mm\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\nHints (shown on request in the window, in order; each taken costs its points):\n  1. ("),
+            std::string::npos)
+      << r.out;
+  auto sheath = apptest::Irsim(std::vector<std::string>{"exercises", "show", "pci-diagnostic-left"});
+  ASSERT_EQ(sheath.code, 0) << sheath.err;
+  EXPECT_NE(sheath.out.find("\nStart:\n  nothing inserted: every instrument enters at the access sheath\n"), std::string::npos)
+      << sheath.out;
 }
 
 // Issue 23: accepted without complaint before
