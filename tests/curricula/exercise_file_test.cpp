@@ -11,6 +11,7 @@
 
 #include "cli/exercise_run.h"
 #include "../app/cli_run.h"
+#include "../app/docs_table.h"
 #include "content/content.h"
 #include "curricula/files.h"
 #include "session/exercise_session.h"
@@ -612,6 +613,50 @@ TEST(ShippedCurricula, ExercisesShowGivesTheStartStateAndTheHints) {
   ASSERT_EQ(sheath.code, 0) << sheath.err;
   EXPECT_NE(sheath.out.find("\nStart:\n  nothing inserted: every instrument enters at the access sheath\n"), std::string::npos)
       << sheath.out;
+}
+
+// Issue 28, "the exercise table in docs/ comes from the tests": docs/exercises.md has one row per
+// curriculum exercise, of its version, naming every novice and gaming script shipped and no
+// other (the figures are the runs': the expert's is held to its run in exercise_scripts_test.cpp,
+// the others come from the runs' gtest XML through scripts/exercise_table.py). First on a made-up
+// table that gets each wrong. No run: ~10 ms.
+TEST(ShippedCurricula, TheDocsExerciseTableHasEveryExerciseAndScript) {
+  const auto made_up = docstable::Read(
+      "## The exercise table\n\n| exercise | expert | novices | gaming |\n|---|---|---|---|\n"
+      "| ex-a (v2) | 98.4 | slow 60 (over the limit, twice), lost 45 | do-nothing 60 (objective-x); root-shot 60 (a, b) |\n"
+      "## Next\n| ex-b (v1) | 100 | a 60 | b 60 |\n");
+  ASSERT_EQ(made_up.size(), 1u);  // ex-b's row is outside the table
+  EXPECT_EQ(made_up.at("ex-a").expert, "98.4");
+  EXPECT_EQ(made_up.at("ex-a").novices, (std::map<std::string, std::string>{{"lost", "45"}, {"slow", "60"}}));
+  EXPECT_EQ(made_up.at("ex-a").gaming.size(), 2u);
+  const auto bad = docstable::Problems(made_up, "ex-a", 3, {"slow", "perforation"}, {"do-nothing", "root-shot"});
+  ASSERT_EQ(bad.size(), 3u) << ::testing::PrintToString(bad);
+  EXPECT_EQ(bad[0], "docs/exercises.md:5: ex-a: the row is of v2, the exercise is v3");
+  EXPECT_EQ(bad[1], "docs/exercises.md:5: ex-a: the novice script 'perforation' is not in the row");
+  EXPECT_EQ(bad[2], "docs/exercises.md:5: ex-a: the row names a novice script 'lost' that is not shipped");
+  EXPECT_EQ(docstable::Problems(made_up, "ex-b", 1, {}, {}).size(), 1u);
+  EXPECT_EQ(docstable::Figure(98.44), "98.4");
+  EXPECT_EQ(docstable::Figure(99.96), "100");
+
+  const auto rows = docstable::ReadShipped();
+  auto all = app::LoadExercises();
+  ASSERT_TRUE(all.ok()) << all.error().message;
+  std::vector<std::string> ids;
+  for (const auto& e : all.value()) ids.push_back(e.exercise.id);
+  std::set<std::string> in_curricula;
+  for (const auto& f : curricula::CurriculumFiles(app::CurriculaDir()))
+    if (auto c = curricula::LoadCurriculum(f, ids))
+      for (const auto& t : c.value().tracks)
+        for (const auto& st : t.stages) in_curricula.insert(st.exercises.begin(), st.exercises.end());
+  ASSERT_GE(in_curricula.size(), 15u);
+  for (const auto& e : all.value()) {
+    if (!in_curricula.count(e.exercise.id)) continue;
+    const auto scripts = curricula::ScriptsOf(e.path, e.exercise.id);
+    for (const std::string& p : docstable::Problems(rows, e.exercise.id, e.exercise.version, scripts.reasons, scripts.gaming_kinds))
+      ADD_FAILURE() << p;
+  }
+  for (const auto& [id, row] : rows)
+    EXPECT_TRUE(in_curricula.count(id)) << "docs/exercises.md:" << row.line << ": a row for " << id << ", in no curriculum";
 }
 
 // Issue 23: accepted without complaint before
