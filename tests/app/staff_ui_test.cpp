@@ -47,7 +47,8 @@ class StaffUi : public ::testing::Test {
   void TearDown() override { std::filesystem::remove_all(dir_); }
 
   // the demo database (24 trainees x 40 attempts, seed 1) with passwords for its staff and one
-  // trainee, and one more attempt of sam.rossi.1 yesterday: failed with a critical error
+  // trainee, and two more attempts of sam.rossi.1: yesterday's failed with a critical error, the
+  // day before's a script's run (not counted)
   void MakeDemo() {
     assess::OpenOptions o;
     o.create = true;
@@ -74,7 +75,14 @@ class StaffUi : public ::testing::Test {
     b.result.metrics = {{"fluoro_time_s", 260, "s"}, {"contrast_mL", 61, "mL"}};
     b.result.events = {{141, "Critical:Perforation", "the catheter tip perforated the vessel wall"},
                        {300, "Debrief", "Failed: the guide perforated the left main."}};
-    ASSERT_TRUE(s->BulkAddAttempts(*admin, {b}).ok());
+    // and the day before, a run of a script as sam.rossi.1 (`irsim run --as`): shown as scripted, not counted
+    assess::BulkAttempt scripted = b;
+    scripted.start_ms -= 86400000;
+    scripted.result.end_ms = scripted.start_ms + 120000;
+    scripted.result.score = 40;
+    scripted.result.events = {{120, "Debrief", "Failed: the objective 'engage_lm' was not met."}};
+    scripted.driver = assess::AttemptDriver::Script;
+    ASSERT_TRUE(s->BulkAddAttempts(*admin, {b, scripted}).ok());
     // two jigsaw games of sam.rossi.1: his page shows the better one (issue 25)
     auto sam = s->Login("sam.rossi.1", kStaffPw, 0);
     ASSERT_TRUE(sam.ok());
@@ -135,6 +143,10 @@ TEST_F(StaffUi, ADirectorExportsAPdfAndACsvThatIsIrsimReportsByteForByte) {
   EXPECT_GT(window.size(), 1000u);
   EXPECT_TRUE(window == command) << "the window's CSV (" << window.size() << " bytes) differs from irsim report's ("
                                  << command.size() << " bytes)";
+  // issue 28: the report says how each attempt was driven and whether it counted (driver, counted)
+  EXPECT_NE(window.find(",pci-diagnostic-left,"), std::string::npos);
+  EXPECT_NE(window.find(",script,no,"), std::string::npos) << "sam.rossi.1's scripted attempt";
+  EXPECT_NE(window.find(",demo,yes,"), std::string::npos);
   // each export is in the audit log, by the director
   auto s = assess::Store::Open(db_);
   ASSERT_TRUE(s.ok());
