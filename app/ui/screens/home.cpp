@@ -1,6 +1,6 @@
 // The trainee's home: the curriculum map (tracks, their stages in order, each stage's exercises
 // with their state, best and last score and the streak toward the rule), the recent attempts
-// (each opens its debrief), the instructor's feedback, the jigsaw's best results, free practice
+// (each opens its debrief; one that does not count says how it was driven), the instructor's feedback, the jigsaw's best results, free practice
 // and the atlas. It reads the progression function's answer (assess/progression.h) and never
 // computes it.
 #include <imgui.h>
@@ -44,11 +44,19 @@ void DrawExerciseRow(AppState& app, Router& go, const assess::StageProgress& sta
   if (!available) ui::ColoredText(ui::kRed, "unavailable");
   else ui::ColoredText(StateColour(e.state), "%s", assess::ProgressStateName(e.state));
   ImGui::TableNextColumn();
+  // counted attempts give the scores; a script's, ui-drive's or practice attempt is said apart below
+  const int unfinished = e.attempts - e.complete - e.uncounted;
   if (e.has_score) ImGui::Text("best %.0f, last %.0f", e.best, e.last);
-  else ui::ColoredText(ui::kMuted, e.attempts ? "%d unfinished" : "not tried yet", e.attempts);
+  else if (unfinished > 0) ui::ColoredText(ui::kMuted, "%d unfinished", unfinished);
+  else ui::ColoredText(ui::kMuted, e.attempts ? "none counted" : "not tried yet");
   ImGui::TableNextColumn();
   if (e.state != assess::ProgressState::Locked)
     ImGui::Text("%d of %d in a row at %.0f+", std::min(e.streak, stage.streak_needed), stage.streak_needed, stage.streak_score);
+  if (e.uncounted > 0) {
+    ImGui::TableNextRow();
+    ImGui::TableNextColumn();
+    ui::ColoredText(ui::kAmber, "    %d not counted (scripted or practice)", e.uncounted);
+  }
   if (!available) {
     ImGui::TableNextRow();
     ImGui::TableNextColumn();
@@ -120,6 +128,9 @@ void DrawRecent(AppState& app, Router& go) {
     }
     ImGui::SameLine(410);
     if (ui::Button(("Attempt " + std::to_string(r.id)).c_str())) GoDebrief(app, go, r.id);
+    // a script's, ui-drive's or practice attempt is shown as such: it counts for nothing
+    if (!r.counts())
+      ui::ColoredText(ui::kAmber, "    driven by %s%s: not counted", assess::AttemptDriverName(r.driver), r.practice ? ", practice" : "");
     ImGui::PopID();
   }
   ImGui::Spacing();
