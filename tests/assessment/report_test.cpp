@@ -86,6 +86,28 @@ TEST(Report, SummaryFollowsTheProgressionRule) {
   EXPECT_NEAR(s.struggles[1].attempts_to_advance, (4 + 3) / 2.0, 1e-12);  // ann after 4, ben after 3
 }
 
+// Issue 28: the cohort report says how the attempts were driven (the PDF's "driven by" line is
+// made of TraineeProgress::drivers and uncounted): ann's last two passes of stage 1, run by a
+// script, are counted apart and open nothing (her stage 1 streak stops at 60, 75: not proficient);
+// one run as practice likewise
+TEST(Report, TheSummarySaysHowTheAttemptsWereDrivenAndCountsNoScriptsPasses) {
+  CohortData d = TwoStageCohort();
+  const CohortSummary before = Summarize(d);
+  d.attempts[2].driver = d.attempts[3].driver = AttemptDriver::Script;  // ann's 80 and 82
+  d.attempts[4].practice = true;                                          // ann's 71 at stage 2
+  const CohortSummary s = Summarize(d);
+  const TraineeProgress& ann = s.trainees[0];
+  ASSERT_EQ(ann.name, "ann");
+  EXPECT_EQ(ann.uncounted, 3);
+  EXPECT_EQ(ann.drivers.at("script"), 2);
+  EXPECT_EQ(ann.drivers.at("unrecorded"), 6);  // the practice attempt's driver is the window's default
+  EXPECT_EQ(before.trainees[0].status, "Proficient");
+  EXPECT_NE(ann.status, "Proficient");
+  EXPECT_EQ(ann.stages_done, 0);
+  EXPECT_EQ(s.uncounted, 3);
+  EXPECT_EQ(s.passes, before.passes - 3);
+}
+
 TEST_F(StoreTest, TheCsvHasOneRowPerAttemptWithEveryMetric) {
   const CohortData d = TwoStageCohort();
   const std::string out = dir_ + "/r.csv";
