@@ -1,6 +1,7 @@
-// The briefing: the clinical case, the patient (weight, creatinine and the contrast maximum
-// that follows), the objectives in order, the devices on the tray, the limits, how it is scored
-// (the rubric's metrics with target and limit in plain words), and Start.
+// The briefing: the clinical case, where it starts (the instruments in place), the patient (weight,
+// creatinine and the contrast maximum that follows), the objectives in order, the devices on the
+// tray, the limits, how it is scored (the rubric's metrics with target and limit in plain words),
+// and Start.
 #include <imgui.h>
 
 #include <cstdio>
@@ -80,6 +81,14 @@ void DrawBriefing(AppState& app, Router& go) {
   ImGui::PushTextWrapPos(col - 24);
   ImGui::TextWrapped("%s", x.briefing.c_str());
   ImGui::PopTextWrapPos();
+  ImGui::Spacing();
+  // the start state every attempt begins from (the exercise file's $.start)
+  ImGui::TextUnformatted("Where it starts");
+  if (x.start.empty()) ImGui::BulletText("nothing inserted: every instrument enters at the access sheath");
+  for (const assess::StartInstrument& s : x.start)
+    ImGui::BulletText("%s: %s, its tip %.0f mm into the %s", s.name.c_str(), s.device.c_str(), s.depth_mm, s.segment.c_str());
+  for (const assess::StartFlap& f : x.start_flaps)
+    ImGui::BulletText("a type %s dissection flap in the %s, %.0f mm long", f.type_c ? "C" : "B", f.segment.c_str(), f.length_mm);
   ImGui::Spacing();
   ImGui::TextUnformatted("The patient");
   ImGui::PushTextWrapPos(col - 24);
