@@ -15,6 +15,8 @@
 #include "content/content.h"
 #include "curricula/files.h"
 #include "session/exercise_session.h"
+#include "assess/progression.h"
+#include "session/shipped.h"
 #include "files.h"
 #include "shared_data.h"
 
@@ -657,6 +659,65 @@ TEST(ShippedCurricula, TheDocsExerciseTableHasEveryExerciseAndScript) {
   }
   for (const auto& [id, row] : rows)
     EXPECT_TRUE(in_curricula.count(id)) << "docs/exercises.md:" << row.line << ": a row for " << id << ", in no curriculum";
+}
+
+// Issue 28, proficiency "the expert benchmark reached on the rubric's metrics": what registering a
+// shipped exercise with its expert's run stores (StoreExerciseDesc, as irsim demo-db and the
+// headless run do) is the expert's value of every rubric metric, with fluoroscopy and contrast;
+// two passes at the expert's values are proficient, two at 100 whose time to engage the left main
+// (a rubric metric, not fluoroscopy or contrast) is 1.3 x the expert's are not. No run: ~5 ms.
+TEST(ShippedCurricula, TheBenchmarkIsTheExpertsValueOfEveryRubricMetric) {
+  auto all = app::LoadExercises();
+  ASSERT_TRUE(all.ok()) << all.error().message;
+  auto entry = app::FindExercise("pci-diagnostic-left");
+  ASSERT_TRUE(entry.ok()) << entry.error().message;
+  const assess::Exercise& x = entry.value().exercise;
+  app::ExerciseRunResult expert;  // the expert's run as its summary gives it (figures of a real run)
+  expert.score.score = 100;
+  std::set<std::string> want = {"fluoro_time_s", "contrast_mL"};
+  for (const auto& m : x.rubric.metrics) {
+    want.insert(m.metric);
+    expert.summary.metrics.push_back({m.metric, m.metric == "time_to_engage_lm_s" ? 41.6 : 10.0, "s"});
+  }
+  expert.summary.metrics.push_back({"contrast_mL", 16, "mL"});
+  expert.summary.metrics.push_back({"max_tip_force_N", 0.43, "N"});  // measured, in no rubric: no benchmark
+  ASSERT_TRUE(want.count("time_to_engage_lm_s"));
+  const assess::ExerciseDesc d = app::StoreExerciseDesc(x, &expert);
+  std::set<std::string> got;
+  for (const auto& m : d.expert_metrics) got.insert(m.name);
+  EXPECT_EQ(got, want);
+
+  std::vector<assess::CurriculumRules> rules;
+  std::vector<std::string> ids;
+  for (const auto& e : all.value()) ids.push_back(e.exercise.id);
+  for (const auto& f : curricula::CurriculumFiles(app::CurriculaDir()))
+    if (auto c = curricula::LoadCurriculum(f, ids)) rules.push_back(app::CurriculumRulesOf(c.value(), all.value()));
+  auto proficient = [&](double engage_factor) {
+    std::vector<assess::AttemptRow> rows;
+    for (int i = 0; i < 2; ++i) {
+      assess::AttemptRow r;
+      r.id = i + 1;
+      r.exercise_id = x.id;
+      r.version = x.version;
+      r.start_ms = 1000 * (i + 1);
+      r.status = assess::AttemptStatus::Complete;
+      r.score = 100;
+      r.pass = true;
+      r.driver = assess::AttemptDriver::Keyboard;
+      for (const auto& m : d.expert_metrics)
+        r.metrics.push_back({m.name, m.name == "time_to_engage_lm_s" ? m.value * engage_factor : m.value, m.unit});
+      rows.push_back(r);
+    }
+    const assess::Progress p = assess::ComputeProgress(rules, rows, {}, {d});
+    for (const auto& t : p.tracks)
+      for (const auto& st : t.stages)
+        for (const auto& e : st.exercises)
+          if (e.exercise_id == x.id) return e.proficient;
+    ADD_FAILURE() << x.id << " is in no track";
+    return false;
+  };
+  EXPECT_TRUE(proficient(1.0));
+  EXPECT_FALSE(proficient(1.3));
 }
 
 // Issue 23: accepted without complaint before
