@@ -49,7 +49,6 @@ void Show(std::ostream& out, const ExerciseEntry& e) {
     for (size_t i = 0; i < o.from.size(); ++i) Print(out, "%s%s", i ? ", " : ", injected from ", o.from[i].c_str());
     if (o.when == assess::ObjectiveDesc::When::BeforeTherapy) Print(out, ", before the first inflation (baseline)");
     if (o.when == assess::ObjectiveDesc::When::AfterStent) Print(out, ", after the stent is deployed (final)");
-    if (!o.before.empty()) Print(out, ", starting before %s is met", o.before.c_str());
     Print(out, "%s\n", o.required ? "" : " (optional)");
   }
   Print(out, "\nLimits:");

@@ -3,7 +3,7 @@
 // tests"): one row per curriculum exercise, "| ID (vN) | EXPERT | NOVICE SCORE (why), ... |
 // KIND SCORE (why); ... |". The runs' own figures are their gtest properties; what is checked here
 // is that the row is there, of the exercise's version, naming every script and only those, and
-// (exercise_scripts_test.cpp) that the expert's figure is its run's.
+// (ExpectExpertFigure, called by the expert's case) that the expert's figure is its run's.
 #pragma once
 
 #include <cstdio>
@@ -14,6 +14,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 namespace docstable {
 
@@ -104,6 +106,16 @@ inline std::vector<std::string> Problems(const std::map<std::string, Row>& rows,
   compare(r.novices, reasons, "novice");
   compare(r.gaming, kinds, "gaming");
   return bad;
+}
+
+/// The check the expert's ctest case makes on its run (ShippedExpert, exercise_scripts_test.cpp):
+/// the exercise's row, where it has one, gives the run's score as its expert figure.
+inline void ExpectExpertFigure(const std::string& id, double score) {
+  const std::string figure = Figure(score);
+  if (const auto rows = ReadShipped(); rows.count(id)) {
+    EXPECT_EQ(rows.at(id).expert, figure) << "docs/exercises.md:" << rows.at(id).line << ": " << id << "'s expert scores "
+                                          << figure << " in this run: write that in its row";
+  }
 }
 
 }  // namespace docstable

@@ -6,9 +6,9 @@
 #include <cstdio>
 #include <fstream>
 
+#include "docs_table.h"
 #include "ci_gate.h"
 #include "cli/exercise_run.h"
-#include "docs_table.h"
 
 namespace {
 
@@ -51,12 +51,7 @@ TEST_P(ShippedExpert, PassesWithinItsEconomy) {
   RecordProperty("contrast_mL", std::to_string(contrast->value) + " of " + std::to_string(ex.limits.contrast_mL));
   RecordProperty("fluoro_s", std::to_string(fluoro->value) + " of " + std::to_string(ex.limits.fluoro_s));
   RecordProperty("cpu_s", std::to_string(expert.value().cpu_time_s));
-  // issue 28: the exercise table of docs/exercises.md gives this run's figure (docs_table.h)
-  const std::string figure = docstable::Figure(expert.value().score.score);
-  if (const auto rows = docstable::ReadShipped(); rows.count(ex.id)) {
-    EXPECT_EQ(rows.at(ex.id).expert, figure) << "docs/exercises.md:" << rows.at(ex.id).line << ": " << ex.id
-                                             << "'s expert scores " << figure << " in this run: write that in its row";
-  }
+  docstable::ExpectExpertFigure(ex.id, expert.value().score.score);  // issue 28: the docs' table is its run's
   std::printf("%s expert: %.1f, contrast %.1f of %.0f mL, fluoroscopy %.1f of %.0f s (%.1f s CPU)\n", ex.id.c_str(),
               expert.value().score.score, contrast->value, ex.limits.contrast_mL, fluoro->value, ex.limits.fluoro_s,
               expert.value().cpu_time_s);
