@@ -96,10 +96,11 @@ sim::Status UiDriver::Settle(double max_s) {
     if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > max_s)
       return sim::MakeError(sim::ErrorCode::Io, "the application was still busy after " + std::to_string(max_s) + " s (" +
                                                     (app_.task ? app_.task->label : std::string("loading the exercise files")) + ")");
-    // a frame without advancing the clock: the wait is the machine's, not the user's
+    // a frame without advancing the clock: the wait is the machine's, not the user's; not rasterized,
+    // so a loaded machine's cores go to the background work waited for, not to software GL
     io.MousePos = ImVec2(mouse_x_, mouse_y_);
-    AppFrame(backend_, app_, go_, true);
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    AppFrame(backend_, app_, go_, true, false);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   Frame();
   Frame();

@@ -19,8 +19,9 @@ class UiDriver {
   UiDriver(Backend& backend, AppState& app, Router& go);
   /// One frame (input state as set), the clock advanced.
   void Frame(bool present = true);
-  /// Frames until no background work runs (at most `max_s` of wall time), then two to settle.
-  sim::Status Settle(double max_s = 60);
+  /// Frames until no background work runs (at most `max_s` of wall time: the bound catches a hang, a
+  /// loaded machine's slow build is waited for), then two to settle.
+  sim::Status Settle(double max_s = 300);
   sim::Status Click(const std::string& label);
   /// The exercise screen's "Hint (-N points)" button, whatever the next hint costs.
   sim::Status ClickHint();
