@@ -40,6 +40,7 @@ void Show(std::ostream& out, const ExerciseEntry& e) {
     for (size_t i = 0; i < o.from.size(); ++i) Print(out, "%s%s", i ? ", " : ", injected from ", o.from[i].c_str());
     if (o.when == assess::ObjectiveDesc::When::BeforeTherapy) Print(out, ", before the first inflation (baseline)");
     if (o.when == assess::ObjectiveDesc::When::AfterStent) Print(out, ", after the stent is deployed (final)");
+    if (!o.before.empty()) Print(out, ", started before %s is met (a roadmap)", o.before.c_str());
     Print(out, "%s\n", o.required ? "" : " (optional)");
   }
   Print(out, "\nLimits:");

@@ -217,7 +217,7 @@ TEST_F(UiDrive, TheNextStageOpensOnlyOnceTheRuleIsMet) {
                {"pci-diagnostic-right", 60}, {"pci-diagnostic-right", 86}});
   auto locked = Drive("stage_locked.events");
   EXPECT_EQ(locked.code, 0) << locked.all();
-  // the second pass in a row of the right opens Coronary intervention
+  // the second pass in a row of the right opens the wiring stage (stenting waits for it)
   AddAttempts({{"pci-diagnostic-right", 88}});
   auto open = Drive("stage_open.events");
   EXPECT_EQ(open.code, 0) << open.all();
@@ -230,7 +230,46 @@ TEST_F(UiDrive, TheNextStageOpensOnlyOnceTheRuleIsMet) {
   char buf[512];
   while (size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
   EXPECT_EQ(pclose(p), 0) << out;
-  EXPECT_NE(out.find("stage 2 Coronary intervention: balloon and stent: open"), std::string::npos) << out;
+  EXPECT_NE(out.find("stage 4 Wiring a coronary lesion from the guide: open"), std::string::npos) << out;
+  EXPECT_NE(out.find("stage 5 Coronary intervention: balloon and stent: locked"), std::string::npos) << out;
+}
+
+// Issue 28: a trainee learns to wire a lesion before the balloon and the stent. Past the diagnostic
+// stage but not the wiring one, `irsim run --as` refuses tom the stenting exercise naming the wiring
+// stage's rule and stores nothing (the wiring stage is open to him: TheNextStageOpensOnlyOnceTheRuleIsMet);
+// two passes in a row of the wiring open it. (~2.5 s of CPU: two logins, one 0.2 s run)
+TEST_F(UiDrive, StentingOpensOnlyOnceTheWiringStagesRuleIsMet) {
+  MakeDb();
+  AddAttempts({{"pci-diagnostic-left", 85}, {"pci-diagnostic-left", 90}, {"pci-diagnostic-right", 84},
+               {"pci-diagnostic-right", 88}});
+  std::ofstream(dir_ + "/pw") << kTraineePw << "\n";
+  std::ofstream(dir_ + "/short.txt") << "0 fluoro on 7.5 pps\n0.2 fluoro off\n";
+  const auto run_as_tom = [&](const std::string& exercise) {
+    const std::string cmd = std::string("\"") + IRSIM_EXE + "\" run --exercise " + exercise + " --script " + dir_ +
+                            "/short.txt --as tom --db " + db_ + " < " + dir_ + "/pw 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    std::pair<int, std::string> r{-1, ""};
+    if (!p) return r;
+    char buf[512];
+    while (size_t n = fread(buf, 1, sizeof buf, p)) r.second.append(buf, n);
+    const int st = pclose(p);
+    r.first = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    return r;
+  };
+  const auto locked = run_as_tom("pci-lad-stent");
+  EXPECT_EQ(locked.first, 1) << locked.second;
+  EXPECT_NE(locked.second.find("locked: pass Wiring a coronary lesion from the guide twice in a row at 80 or more: exercise "
+                               "'pci-lad-stent' is not open to 'tom' yet; nothing was stored"),
+            std::string::npos)
+      << locked.second;
+  AddAttempts({{"pci-lad-wire", 92}, {"pci-lad-wire", 95}});
+  const auto open = run_as_tom("pci-lad-stent");
+  EXPECT_EQ(open.first, 0) << open.second;
+  AsTom as;
+  ASSERT_NO_FATAL_FAILURE(OpenAsTom(&as));
+  int stents = 0;
+  for (const auto& a : as.attempts) stents += a.exercise_id == "pci-lad-stent";
+  EXPECT_EQ(stents, 1);  // the refused run stored nothing, the open one its attempt
 }
 
 TEST_F(UiDrive, AnExerciseFinishedBeforeItsObjectivesIsStoredNotPassedForThatReason) {

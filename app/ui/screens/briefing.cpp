@@ -26,9 +26,31 @@ std::string MetricUnit(const std::string& metric) {
   return "";
 }
 
-static std::string ObjectiveWords(const assess::ObjectiveDesc& o) {
-  std::string segs;
-  for (size_t i = 0; i < o.segments.size(); ++i) segs += (i ? (i + 1 == o.segments.size() ? " and " : ", ") : "") + o.segments[i];
+static std::string Segments(const std::vector<std::string>& s, const char* last) {
+  std::string out;
+  for (size_t i = 0; i < s.size(); ++i) out += (i ? (i + 1 == s.size() ? last : ", ") : "") + s[i];
+  return out;
+}
+
+// what must not have happened yet when an image objective's shot starts (its `before`: another
+// objective of the exercise), as the trainee says it: "the wire's tip reaches the LAD proximal"
+static std::string EventWords(const assess::ObjectiveDesc& o) {
+  std::string w = "the ";
+  switch (o.kind) {
+    case assess::ObjectiveKind::Reach:
+      w.append(o.instrument.empty() ? "instrument" : o.instrument).append("'s tip reaches the ").append(Segments(o.segments, " or "));
+      break;
+    case assess::ObjectiveKind::Engage: w.append(Segments(o.segments, " or ")).append(" is engaged"); break;
+    case assess::ObjectiveKind::Image: w.append("shot of the ").append(Segments(o.segments, " and ")); break;
+    case assess::ObjectiveKind::Cross: w.append("wire crosses the lesion ").append(o.lesion); break;
+    case assess::ObjectiveKind::Flap: w.append("dissection flap is covered"); break;
+    case assess::ObjectiveKind::Stent: w = "a stent is deployed on " + o.lesion; break;
+  }
+  return w;
+}
+
+static std::string ObjectiveWords(const assess::Exercise& x, const assess::ObjectiveDesc& o) {
+  const std::string segs = Segments(o.segments, " and ");
   char b[512];
   switch (o.kind) {
     case assess::ObjectiveKind::Reach:
@@ -38,12 +60,19 @@ static std::string ObjectiveWords(const assess::ObjectiveDesc& o) {
       std::snprintf(b, sizeof b, "engage the %s with the %s and hold it %.0f s", segs.c_str(),
                     o.instrument.empty() ? "catheter" : o.instrument.c_str(), o.hold_s);
       break;
-    case assess::ObjectiveKind::Image:
-      std::snprintf(b, sizeof b, "image the %s in %s (within %.0f deg)%s", segs.c_str(), o.view.c_str(), o.tolerance_deg,
-                    o.when == assess::ObjectiveDesc::When::BeforeTherapy ? " before the first inflation"
-                    : o.when == assess::ObjectiveDesc::When::AfterStent  ? " after the stent is deployed"
-                                                                          : "");
+    case assess::ObjectiveKind::Image: {
+      // a `before` makes the shot a roadmap: it must start before that other objective is met
+      std::string before;
+      for (const assess::ObjectiveDesc& other : x.objectives)
+        if (!o.before.empty() && other.id == o.before) before = ", before " + EventWords(other) + " (a roadmap)";
+      std::snprintf(b, sizeof b, "image the %s in %s (within %.0f deg)%s%s%s", segs.c_str(), o.view.c_str(), o.tolerance_deg,
+                    o.from.empty() ? "" : (", injected from the " + Segments(o.from, " or ")).c_str(),
+                    o.when == assess::ObjectiveDesc::When::BeforeTherapy ? ", before the first inflation"
+                    : o.when == assess::ObjectiveDesc::When::AfterStent  ? ", after the stent is deployed"
+                                                                          : "",
+                    before.c_str());
       break;
+    }
     case assess::ObjectiveKind::Cross:
       std::snprintf(b, sizeof b, "cross the lesion %s with the wire", o.lesion.c_str());
       break;
@@ -96,8 +125,12 @@ void DrawBriefing(AppState& app, Router& go) {
   ImGui::PopTextWrapPos();
   ImGui::Spacing();
   ImGui::TextUnformatted("Objectives, in order");
+  ImGui::PushTextWrapPos(col - 24);  // wrapped to the column: a roadmap's conditions are never cut off
+  ImGui::Indent();  // a wrapped objective's lines under its number, not at the column's edge
   for (size_t i = 0; i < x.objectives.size(); ++i)
-    ImGui::Text("  %zu. %s%s", i + 1, ObjectiveWords(x.objectives[i]).c_str(), x.objectives[i].required ? "" : " (optional)");
+    ImGui::TextWrapped("%zu. %s%s", i + 1, ObjectiveWords(x, x.objectives[i]).c_str(), x.objectives[i].required ? "" : " (optional)");
+  ImGui::Unindent();
+  ImGui::PopTextWrapPos();
   ImGui::Spacing();
   ImGui::TextUnformatted("Devices on the tray");
   for (const std::string& d : x.devices) ImGui::BulletText("%s", d.c_str());

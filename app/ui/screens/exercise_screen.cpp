@@ -58,7 +58,7 @@ void LimitBar(const char* what, double value, double limit, const char* unit) {
 }
 
 // an objective in plain words: "cath engaged in left main for 2 s"
-std::string ObjectiveWords(const assess::ObjectiveDesc& o) {
+std::string ObjectiveWords(const assess::Exercise& x, const assess::ObjectiveDesc& o) {
   std::string segs;
   for (size_t i = 0; i < o.segments.size(); ++i) segs += (i ? (o.kind == assess::ObjectiveKind::Image ? " and " : " or ") : "") + o.segments[i];
   const std::string who = o.instrument.empty() ? "a tip" : o.instrument;
@@ -68,13 +68,20 @@ std::string ObjectiveWords(const assess::ObjectiveDesc& o) {
     case assess::ObjectiveKind::Engage:
       std::snprintf(b, sizeof b, "%s engaged in %s for %.0f s", who.c_str(), segs.c_str(), o.hold_s);
       break;
-    case assess::ObjectiveKind::Image:
-      std::snprintf(b, sizeof b, "%s opacified in %s%s", segs.c_str(), o.view.c_str(),
+    case assess::ObjectiveKind::Image: {
+      std::string before;  // a roadmap: "... before wire to LAD proximal"
+      for (const assess::ObjectiveDesc& other : x.objectives)
+        if (!o.before.empty() && other.id == o.before && other.kind != assess::ObjectiveKind::Image)
+          before = " before " + ObjectiveWords(x, other);
+      std::snprintf(b, sizeof b, "%s opacified in %s%s%s", segs.c_str(), o.view.c_str(),
                     o.when == assess::ObjectiveDesc::When::BeforeTherapy ? " (baseline)"
                     : o.when == assess::ObjectiveDesc::When::AfterStent  ? " (final)"
-                                                                          : "");
+                                                                          : "",
+                    before.c_str());
       break;
+    }
     case assess::ObjectiveKind::Cross: std::snprintf(b, sizeof b, "%s across %s", who.c_str(), o.lesion.c_str()); break;
+    case assess::ObjectiveKind::Flap: std::snprintf(b, sizeof b, "dissection flap covered by a stent"); break;
     case assess::ObjectiveKind::Stent:
       std::snprintf(b, sizeof b, "stent on %s (%.0f %% covered)", o.lesion.c_str(), o.coverage_pct);
       break;
@@ -282,7 +289,7 @@ void ExerciseScreen::Impl::DrawPanel(const rt::LiveFrame& f) {
   ImGui::TextUnformatted("Objectives");
   for (int i = 0; i < progress.objective_count; ++i) {
     const SessionProgress::Objective& o = progress.objective[i];
-    const std::string words = i < static_cast<int>(ex.objectives.size()) ? ObjectiveWords(ex.objectives[i]) : o.id;
+    const std::string words = i < static_cast<int>(ex.objectives.size()) ? ObjectiveWords(ex, ex.objectives[i]) : o.id;
     // wrapped to the panel: an objective is never cut off
     if (o.met) ImGui::PushStyleColor(ImGuiCol_Text, kGreen);
     if (o.met) ImGui::TextWrapped("[x] %s  (met at %.1f s)", words.c_str(), o.t);

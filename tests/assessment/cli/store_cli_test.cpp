@@ -676,7 +676,7 @@ TEST_F(StoreCli, RunRefusesALockedExerciseNamingTheRuleAndTheStaffPractise) {
   std::ofstream(dir_ + "/short.txt") << "0 fluoro on 7.5 pps\n0.2 fluoro off\n";
   auto locked = Irsim("run --exercise pci-lad-stent --script " + dir_ + "/short.txt --db " + db_ + " --as tom", "tompass12\n");
   EXPECT_EQ(locked.code, 1);
-  EXPECT_THAT(locked.err, HasSubstr("locked: pass every exercise of Diagnostic coronary angiography twice in a row at 80 or "
+  EXPECT_THAT(locked.err, HasSubstr("locked: pass Wiring a coronary lesion from the guide twice in a row at 80 or "
                                     "more: exercise 'pci-lad-stent' is not open to 'tom' yet; nothing was stored"));
   EXPECT_THAT(Irsim("db check --db " + db_, "").out, HasSubstr("attempts complete 0\n"));
   auto practice = Irsim("run --exercise pci-lad-stent --script " + dir_ + "/short.txt --db " + db_ + " --as root", "rootpass1\n");
@@ -687,9 +687,16 @@ TEST_F(StoreCli, RunRefusesALockedExerciseNamingTheRuleAndTheStaffPractise) {
   ASSERT_EQ(list.code, 0) << list.err;
   EXPECT_THAT(list.out, HasSubstr("Coronary track (pci, curriculum core)\n  stage 1: Diagnostic coronary angiography (open "
                                   "from the start)\n    pci-diagnostic-left "));
-  EXPECT_THAT(list.out, HasSubstr("  stage 2: Coronary intervention: balloon and stent (pass every exercise of Diagnostic "
-                                  "coronary angiography twice in a row at 80 or more)\n    pci-lad-stent "));
+  EXPECT_THAT(list.out, HasSubstr("  stage 4: Wiring a coronary lesion from the guide (pass every exercise of Diagnostic "
+                                  "coronary angiography twice in a row at 80 or more)\n    pci-lad-wire "));
+  EXPECT_THAT(list.out, HasSubstr("  stage 5: Coronary intervention: balloon and stent (pass Wiring a coronary lesion from "
+                                  "the guide twice in a row at 80 or more)\n    pci-lad-stent "));
   EXPECT_THAT(list.out, HasSubstr("Neurovascular track (neuro, curriculum core)\n"));
+  // an image objective's conditions, its `before` among them (the roadmap before the wire is in the LAD)
+  auto wire = Irsim("exercises show pci-lad-wire", "");
+  ASSERT_EQ(wire.code, 0) << wire.err;
+  EXPECT_THAT(wire.out, HasSubstr("C-arm within 10 deg of AP CRA 30, injected from left main, started before wire_in_lad "
+                                  "is met (a roadmap)\n"));
 }
 
 // Issue 29: `irsim feedback list`, by the window's rules: a trainee's own, their instructor's view
