@@ -91,16 +91,30 @@ TEST_F(ReplayFile, InfoAndVerify) {
   EXPECT_NE(v.out.find("only (no --db: whether a database stored this record is not checked)"), std::string::npos) << v.out;
 }
 
+// the metrics are compared once every state hash agreed, at the record's end: a 2-second run
+// with one injection (not the expert's minute) makes the record re-simulated to its end
 TEST_F(ReplayFile, EditedMetricIsCaught) {
-  assess::ReplayRecord r = *record_;
+  const std::string script = Temp("inject.txt");
+  simtest::WriteFile(script, "0 insert cath cath-5f-jl4\n+ push cath 40 mm at 40 mm/s\n+ inject cath 3 mL at 4 mL/s\n+ hold 0.2 s\n");
+  auto run = app::RunExercise(*exercise_, script);
+  ASSERT_TRUE(run.ok()) << run.error().message;
+  assess::ReplayRecord r = run.value().record;
+  const assess::MetricValue* given = assess::FindValue(run.value().summary, "contrast_mL");
+  ASSERT_TRUE(given);
+  EXPECT_NEAR(given->value, 3, 1e-6);
   for (auto& m : r.summary.metrics)
-    if (m.name == "contrast_mL") m.value = 6;  // claims less contrast than was given
+    if (m.name == "contrast_mL") m.value = 1;  // claims less contrast than was given
   const std::string p = Temp("metric.rec");
   simtest::WriteFile(p, assess::EncodeReplay(r));  // a valid checksum: only re-simulation can tell
   auto v = apptest::Irsim({"replay", "verify", p});
   EXPECT_EQ(v.code, 1) << v.all();
-  EXPECT_NE(v.err.find("metric contrast_mL recorded 6, re-simulated 15.99"), std::string::npos) << v.err;
+  EXPECT_NE(v.err.find("metric contrast_mL recorded 1, re-simulated 3"), std::string::npos) << v.err;
+  // the honest record verifies
+  simtest::WriteFile(p, assess::EncodeReplay(run.value().record));
+  auto honest = apptest::Irsim({"replay", "verify", p});
+  EXPECT_EQ(honest.code, 0) << honest.all();
   std::filesystem::remove(p);
+  std::filesystem::remove(script);
 }
 
 TEST_F(ReplayFile, EditedInputLogIsCaught) {
