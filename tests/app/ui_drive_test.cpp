@@ -397,11 +397,32 @@ TEST_F(UiDrive, AWindowKilledMidAttemptLeavesTheJournalledAttemptIncomplete) {
   EXPECT_GT(decoded->steps, 0);
 }
 
-// Issue 24: the instructor plays tom's attempt, jumps to its critical error by its marker and
+// The review of a stored attempt (issue 24), on one review database (its novice run, ~10 s, made
+// once): first the player opens only what the store lets the user see, then the instructor
+// leaves feedback at its critical error.
+// 1. The player opens only what the store lets the user see: a trainee another trainee's attempt,
+// an instructor the attempt of a trainee they do not teach, each refused with the store's reason
+// (through ui-snapshot, the window's OpenPlayer); the instructor who teaches tom opens it.
+// 2. Issue 24: the instructor plays tom's attempt, jumps to its critical error by its marker and
 // leaves feedback at that time (player_feedback.events); tom sees it on his home and debrief and
 // opens the player there. The store holds the comment at the critical error's replay time.
-TEST_F(UiDrive, AnInstructorLeavesFeedbackAtAReplaysCriticalErrorThatTheTraineeSees) {
+TEST_F(UiDrive, TheReplayPlayerOpensOnlyWhatTheUserMaySeeAndAnInstructorLeavesFeedbackAtItsCriticalError) {
   MakeReviewDb();
+  {
+    std::string said;
+    EXPECT_NE(SnapshotPlayer("ann", kTraineePw, 1, &said), 0);
+    EXPECT_NE(said.find("Cannot open the replay of attempt 1: permission denied: ann may not see attempt 1: it is another trainee's"),
+              std::string::npos) << said;
+    EXPECT_NE(SnapshotPlayer("tom", kTraineePw, 2, &said), 0);
+    EXPECT_NE(said.find("permission denied: tom may not see attempt 2"), std::string::npos) << said;
+    EXPECT_NE(SnapshotPlayer("ivan", kInstructorPw, 1, &said), 0);
+    EXPECT_NE(said.find("permission denied: ivan may not see attempt 1"), std::string::npos) << said;
+    EXPECT_FALSE(std::filesystem::exists(dir_ + "/ivan.png"));
+    ASSERT_EQ(SnapshotPlayer("ines", kInstructorPw, 1, &said), 0) << said;
+    EXPECT_NE(said.find("the player screen"), std::string::npos) << said;
+    EXPECT_TRUE(std::filesystem::exists(dir_ + "/ines.png"));
+  }
+  // then the instructor's review, on the same database (ines has only seen attempt 1 so far)
   const auto r = Drive("player_feedback.events");
   ASSERT_EQ(r.code, 0) << r.all();
   EXPECT_TRUE(std::filesystem::exists(dir_ + "/shots/player-feedback.png"));
@@ -420,25 +441,6 @@ TEST_F(UiDrive, AnInstructorLeavesFeedbackAtAReplaysCriticalErrorThatTheTraineeS
   auto theirs = s->ListFeedback(*ann, "ann");
   ASSERT_TRUE(theirs.ok());
   EXPECT_TRUE(theirs->empty()) << "ann's attempt got none";
-}
-
-// The player opens only what the store lets the user see: a trainee another trainee's attempt,
-// an instructor the attempt of a trainee they do not teach, each refused with the store's reason
-// (through ui-snapshot, the window's OpenPlayer); the instructor who teaches tom opens it.
-TEST_F(UiDrive, TheReplayPlayerOpensOnlyAttemptsTheUserMaySee) {
-  MakeReviewDb();
-  std::string said;
-  EXPECT_NE(SnapshotPlayer("ann", kTraineePw, 1, &said), 0);
-  EXPECT_NE(said.find("Cannot open the replay of attempt 1: permission denied: ann may not see attempt 1: it is another trainee's"),
-            std::string::npos) << said;
-  EXPECT_NE(SnapshotPlayer("tom", kTraineePw, 2, &said), 0);
-  EXPECT_NE(said.find("permission denied: tom may not see attempt 2"), std::string::npos) << said;
-  EXPECT_NE(SnapshotPlayer("ivan", kInstructorPw, 1, &said), 0);
-  EXPECT_NE(said.find("permission denied: ivan may not see attempt 1"), std::string::npos) << said;
-  EXPECT_FALSE(std::filesystem::exists(dir_ + "/ivan.png"));
-  ASSERT_EQ(SnapshotPlayer("ines", kInstructorPw, 1, &said), 0) << said;
-  EXPECT_NE(said.find("the player screen"), std::string::npos) << said;
-  EXPECT_TRUE(std::filesystem::exists(dir_ + "/ines.png"));
 }
 
 // [SECTION] the admin's screens (issue 24): users and cohorts, the audit log, and who may open them
