@@ -76,6 +76,10 @@ if(APP_TESTS)
   # the wire into the M1 or on, the microcatheter to the terminus, no perforation)
   gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "SimulatePhysicsOtherHands.*:${IRSIM_AS_EXERCISED}" PROPERTIES TIMEOUT 900
                        LABELS validation ENVIRONMENT "IRSIM_CACHE=${CMAKE_BINARY_DIR}/wall-cache")
+  # every exercise's expert case with each branch also run on its own, held to the forked run's state
+  # hashes, score and end (ci_gate.h's ProvesTheFork; ctest proves it on neuro-m2-select only)
+  gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "prove." TEST_FILTER "Exercises/ShippedExpert.*" PROPERTIES TIMEOUT 1200
+                       LABELS validation ENVIRONMENT "IRSIM_PROVE_FORK=1")
   # the full perturbed-expert and engagement grids (issue 21): label validation, which test.sh
   # leaves out unless asked (./test.sh -L validation); about 25 min of CPU on these cores
   add_executable(validation_tests validation/perturbed_grid_test.cpp validation/replay_size_test.cpp validation/shipped_gaming_test.cpp app/engagement_grid.cpp)

@@ -9,6 +9,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -142,13 +143,26 @@ sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& ex, const std
   int64_t done_at = -1, step = 0;
   size_t next_input = 0, next_hint = 0, next_hash = 0;
   const int64_t hash_every = std::max<int64_t>(1, std::llround(1.0 / dt));  // the session's
+  bool stop_when_failed = options.stop_when_failed;
+  std::optional<sim::ScriptPlayer> before;  // the player before this step's Advance (branch only)
   const auto t0 = std::chrono::steady_clock::now();
   const double cpu0 = ThreadCpuSeconds();
   while (step < max_steps) {
     if (player) {
       if (done_at >= 0 && step >= done_at + settle) break;
       if (session.time_up()) break;
+      if (options.branch) before = *player;
       if (sim::Status s = player->Advance(world, in); !s) return s.error();
+      if (const ExerciseRunOptions::Branch* b = options.branch ? options.branch(*before, *player) : nullptr) {
+        auto other = ExerciseScript(ex, b->script_path);
+        if (!other) return other.error();
+        auto q = before->Branch(other.value(), b->line, &session.content().catalog(), session.world_desc(), placed);
+        if (!q) return q.error();
+        player.emplace(std::move(q.value()));
+        if (sim::Status s = player->Advance(world, in); !s) return s.error();
+        stop_when_failed = b->stop_when_failed;
+        done_at = -1;
+      }
       for (; next_hint < options.hint_at_s.size() && options.hint_at_s[next_hint] <= static_cast<double>(step) * dt + 1e-9;
            ++next_hint)
         (void)session.RequestHint();  // none left: asking again changes nothing
@@ -166,7 +180,7 @@ sim::Result<ExerciseRunResult> RunExercise(const assess::Exercise& ex, const std
     if (player && done_at < 0 && player->done()) done_at = step;
     ++step;
     session.Record(in, out);
-    if (options.stop_when_failed && session.failed()) break;
+    if (stop_when_failed && session.failed()) break;
     if (options.replay && options.replay->hashes && step % hash_every == 0) {
       const auto& h = *options.replay->hashes;
       while (next_hash < h.size() && h[next_hash].step < step) ++next_hash;

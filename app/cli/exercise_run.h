@@ -22,6 +22,10 @@
 #include "session/exercise_session.h"
 #include "sim/world.h"
 
+namespace sim {
+class ScriptPlayer;
+}
+
 namespace app {
 
 struct ExerciseRunOptions {
@@ -49,6 +53,17 @@ struct ExerciseRunOptions {
   /// failed and its fail reason is decided; the summary is as of that step (the tests' novice and
   /// gaming runs, whose outcome is all they check).
   bool stop_when_failed = false;
+  /// A script's run (the tests' shared openings, tests/app/shared_prefix.h): asked after each
+  /// step's player Advance, before the World steps, with the player as it was before it and as it
+  /// is; a Branch returned makes the run go on from here as the run of that script would
+  /// (sim::ScriptPlayer::Branch of the player before the step, checked as any exercise script,
+  /// then advanced), stopping at its first critical error if it says so. May be empty.
+  struct Branch {
+    std::string script_path;
+    int line = 0;  ///< its first line that is not the running script's
+    bool stop_when_failed = false;
+  };
+  std::function<const Branch*(const sim::ScriptPlayer& before, const sim::ScriptPlayer& player)> branch;
   /// Called every simulated second with the steps done (and, for a replay, the steps it has);
   /// false stops the run with the error "cancelled" (the player's verification). May be empty.
   std::function<bool(int64_t done, int64_t of)> progress;

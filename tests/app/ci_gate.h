@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,8 @@
 #include "cli/exercise_run.h"
 #include "content/content.h"
 #include "sim/anatomy.h"
+#include "sim/script.h"
+#include "sim/script_player.h"
 
 namespace cigate {
 
@@ -48,8 +51,40 @@ inline void PrintTo(const Script& s, std::ostream* os) { *os << s.exercise << " 
 /// experts run under the label validation only (tests/validation: PerturbedGrid).
 inline bool Costly(const assess::Exercise& ex) { return ex.id == "neuro-four-vessel"; }
 
+/// The exercise whose ShippedExpert case also runs each branch on its own and holds it to the
+/// forked run's state hashes, score and end (cheap: its expert starts at the terminus, ~4 s CPU);
+/// every exercise with IRSIM_PROVE_FORK=1 (the label validation's prove.* cases).
+inline bool ProvesTheFork(const assess::Exercise& ex) {
+  const char* all = std::getenv("IRSIM_PROVE_FORK");
+  return ex.id == "neuro-m2-select" || (all && std::string(all) == "1");
+}
+
+/// The script text or file parsed for `ex` (its start's instrument names placed).
+inline sim::Result<sim::Script> ParseFor(const assess::Exercise& ex, const std::string& path) {
+  std::vector<std::string> start;
+  for (const assess::StartInstrument& si : ex.start) start.push_back(si.name);
+  return sim::LoadScript(path, start);
+}
+inline sim::Result<sim::Script> ParseTextFor(const assess::Exercise& ex, const std::string& text) {
+  std::vector<std::string> start;
+  for (const assess::StartInstrument& si : ex.start) start.push_back(si.name);
+  return sim::ParseScript(text, ex.id + " (perturbed)", start);
+}
+
+/// True when `other` begins as the expert of the exercise (the file at `exercise_path`) does, its
+/// first line at least: ShippedExpert runs it from the expert's run (tests/app/shared_prefix.h),
+/// where its own lines begin, instead of in a case of its own.
+inline bool FromExpert(const std::string& exercise_path, const assess::Exercise& ex, const sim::Result<sim::Script>& other) {
+  auto expert = ParseFor(ex, curricula::ScriptsOf(exercise_path, ex.id).expert);
+  return expert && other && sim::ScriptPlayer::FirstDifference(expert.value(), other.value()) > 0;
+}
+inline bool FromExpert(const std::string& exercise_path, const assess::Exercise& ex, const std::string& path) {
+  return FromExpert(exercise_path, ex, ParseFor(ex, path));
+}
+
 /// Every novice script of every runnable shipped exercise (`gaming` false: name = its REASON), or
-/// every gaming script (its KIND), or (`gated`) the one gaming script GatedIndex picks of each.
+/// every gaming script (its KIND), or (`gated`) the one gaming script GatedIndex picks of each;
+/// `gated` leaves out the scripts ShippedExpert runs from the expert's run (FromExpert).
 inline std::vector<Script> Collect(bool gaming, bool gated) {
   std::vector<Script> out;
   auto all = app::LoadExercises();
@@ -62,16 +97,30 @@ inline std::vector<Script> Collect(bool gaming, bool gated) {
     const size_t pick = GatedIndex(e.exercise, paths.size());
     const bool one = gaming && gated;
     for (size_t i = 0; i < paths.size(); ++i)
-      if (!one || i == pick) out.push_back({e.exercise.id, names[i], paths[i]});
+      if ((!one || i == pick) && !(gated && FromExpert(e.path, e.exercise, paths[i])))
+        out.push_back({e.exercise.id, names[i], paths[i]});
   }
   return out;
 }
 
-inline std::vector<Script> Novices() { return Collect(false, false); }
+/// The novices CI gates in cases of their own (`gated`: not those FromExpert), or every novice.
+inline std::vector<Script> Novices(bool gated = true) { return Collect(false, gated); }
 inline std::vector<Script> Gaming(bool gated) { return Collect(true, gated); }
 
 /// A novice's run and its checks: it fails for the reason its file name gives (ID.novice-REASON.txt),
 /// with at most 60; the run stops at its first critical error, which decides the reason.
+inline void CheckNoviceRun(const Script& n, const app::ExerciseRunResult& run) {
+  std::string d;
+  for (const auto& l : run.debrief) d += l + "\n";
+  EXPECT_FALSE(run.score.pass) << n.path << "\n" << d;
+  EXPECT_EQ(run.score.fail_reason, n.name) << n.path << "\n" << d;
+  EXPECT_LE(run.score.score, assess::kFailedScoreCap) << n.path;
+  ::testing::Test::RecordProperty("score", std::to_string(run.score.score));
+  ::testing::Test::RecordProperty("cpu_s", std::to_string(run.cpu_time_s));
+  std::printf("%s novice %s: %.1f %s (ran to %.1f s, %.1f s CPU)\n", n.exercise.c_str(), n.name.c_str(), run.score.score,
+              run.score.fail_reason.c_str(), run.summary.end_time, run.cpu_time_s);
+}
+
 inline void CheckNovice(const Script& n) {
   auto entry = app::FindExercise(n.exercise);
   ASSERT_TRUE(entry.ok()) << entry.error().message;
@@ -80,13 +129,7 @@ inline void CheckNovice(const Script& n) {
   o.stop_when_failed = true;
   auto run = app::RunExercise(entry.value().exercise, n.path, o);
   ASSERT_TRUE(run.ok()) << run.error().message;
-  std::string d;
-  for (const auto& l : run.value().debrief) d += l + "\n";
-  EXPECT_FALSE(run.value().score.pass) << n.path << "\n" << d;
-  EXPECT_EQ(run.value().score.fail_reason, n.name) << n.path << "\n" << d;
-  EXPECT_LE(run.value().score.score, assess::kFailedScoreCap) << n.path;
-  ::testing::Test::RecordProperty("score", std::to_string(run.value().score.score));
-  ::testing::Test::RecordProperty("cpu_s", std::to_string(run.value().cpu_time_s));
+  CheckNoviceRun(n, run.value());
 }
 
 /// The perturbation kinds that apply to the exercise's expert (AllPerturbKinds order; the
@@ -115,15 +158,25 @@ inline std::string Debrief(const app::ExerciseRunResult& r) {
 /// A gaming script's run and its checks: it fails with at most 60, and for its kind's reason. A
 /// run stops at its first critical error (decided), except a root or arch shot's (its checks are
 /// on the image objectives, to the end) when `stop_early`.
+/// Whether a gaming script's run may stop at its first critical error (`stop_early`): not a root
+/// or arch shot's, whose checks are on the image objectives, to the end.
+inline bool GamingStops(const Script& g, bool stop_early) { return stop_early && !g.name.ends_with("-shot"); }
+
+inline void CheckGamingRun(const Script& g, const assess::Exercise& ex, const sim::Result<app::ExerciseRunResult>& run);
+
 inline void CheckGaming(const Script& g, bool stop_early) {
   auto entry = app::FindExercise(g.exercise);
   ASSERT_TRUE(entry.ok()) << entry.error().message;
   const assess::Exercise& ex = entry.value().exercise;
-  const std::string& kind = g.name;
   app::ExerciseRunOptions o;
   o.record = false;
-  o.stop_when_failed = stop_early && !kind.ends_with("-shot");
-  auto run = app::RunExercise(ex, g.path, o);
+  o.stop_when_failed = GamingStops(g, stop_early);
+  CheckGamingRun(g, ex, app::RunExercise(ex, g.path, o));
+}
+
+/// A gaming script's checks on its run.
+inline void CheckGamingRun(const Script& g, const assess::Exercise& ex, const sim::Result<app::ExerciseRunResult>& run) {
+  const std::string& kind = g.name;
   ASSERT_TRUE(run.ok()) << run.error().message;
   const std::string d = Debrief(run.value());
   const std::string& why = run.value().score.fail_reason;

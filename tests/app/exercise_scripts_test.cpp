@@ -1,6 +1,7 @@
 // Every shipped exercise, one ctest case per run (tests/app/ci_gate.h says what CI gates): the
 // expert passes with at least 80, faster than real time and within the economy rule; each novice
-// fails for the reason its file name gives (ID.novice-REASON.txt); one gaming script fails.
+// fails for the reason its file name gives (ID.novice-REASON.txt); one gaming script fails. The
+// gated scripts that begin as the expert does run from the expert's run, in its case.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -8,8 +9,15 @@
 
 #include "ci_gate.h"
 #include "cli/exercise_run.h"
+#include "shared_prefix.h"
 
 namespace {
+
+std::string WriteScript(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
 
 app::ExerciseRunOptions NoRecord() {
   app::ExerciseRunOptions o;
@@ -20,25 +28,15 @@ app::ExerciseRunOptions NoRecord() {
 // one case per exercise: its expert passes, faster than real time, and within the economy
 // issue 28 asks for: at most 60 % of the exercise's contrast and fluoroscopy limits, so economy
 // matters to the score and a limit is not a formality (the figures are test properties)
-class ShippedExpert : public ::testing::TestWithParam<std::string> {};
-
-TEST_P(ShippedExpert, PassesWithinItsEconomy) {
-  auto entry = app::FindExercise(GetParam());
-  ASSERT_TRUE(entry.ok()) << entry.error().message;
-  const assess::Exercise& ex = entry.value().exercise;
-  const auto scripts = curricula::ScriptsOf(entry.value().path, ex.id);
-  ASSERT_FALSE(scripts.expert.empty());
-  ASSERT_GE(scripts.novices.size(), 2u) << ex.id << ": at least two novices, failing for different reasons";
-  ASSERT_FALSE(scripts.gaming.empty()) << ex.id << ": no gaming scripts";
-  auto expert = app::RunExercise(ex, scripts.expert, NoRecord());
-  ASSERT_TRUE(expert.ok()) << expert.error().message;
-  const std::string debrief = cigate::Debrief(expert.value());
-  EXPECT_TRUE(expert.value().score.pass) << debrief;
-  EXPECT_GE(expert.value().score.score, 80) << debrief;
+// the expert's checks on its run
+void CheckExpert(const assess::Exercise& ex, const app::ExerciseRunResult& run) {
+  const std::string debrief = cigate::Debrief(run);
+  EXPECT_TRUE(run.score.pass) << debrief;
+  EXPECT_GE(run.score.score, 80) << debrief;
   // CPU time, not wall time: the bound is on what the run costs, not on what else the machine runs
-  EXPECT_LE(expert.value().cpu_time_s, expert.value().summary.end_time) << "slower than real time";
-  const assess::MetricValue* contrast = assess::FindValue(expert.value().summary, "contrast_mL");
-  const assess::MetricValue* fluoro = assess::FindValue(expert.value().summary, "fluoro_time_s");
+  EXPECT_LE(run.cpu_time_s, run.summary.end_time) << "slower than real time";
+  const assess::MetricValue* contrast = assess::FindValue(run.summary, "contrast_mL");
+  const assess::MetricValue* fluoro = assess::FindValue(run.summary, "fluoro_time_s");
   ASSERT_TRUE(contrast && fluoro);
   if (ex.limits.contrast_mL > 0)
     EXPECT_LE(contrast->value, 0.6 * ex.limits.contrast_mL + 1e-9)
@@ -46,13 +44,100 @@ TEST_P(ShippedExpert, PassesWithinItsEconomy) {
   if (ex.limits.fluoro_s > 0)
     EXPECT_LE(fluoro->value, 0.6 * ex.limits.fluoro_s + 1e-9)
         << ex.id << ": the expert uses " << fluoro->value << " s of the " << ex.limits.fluoro_s << " s fluoroscopy limit";
-  RecordProperty("expert", std::to_string(expert.value().score.score));
-  RecordProperty("contrast_mL", std::to_string(contrast->value) + " of " + std::to_string(ex.limits.contrast_mL));
-  RecordProperty("fluoro_s", std::to_string(fluoro->value) + " of " + std::to_string(ex.limits.fluoro_s));
-  RecordProperty("cpu_s", std::to_string(expert.value().cpu_time_s));
+  ::testing::Test::RecordProperty("expert", std::to_string(run.score.score));
+  ::testing::Test::RecordProperty("contrast_mL", std::to_string(contrast->value) + " of " + std::to_string(ex.limits.contrast_mL));
+  ::testing::Test::RecordProperty("fluoro_s", std::to_string(fluoro->value) + " of " + std::to_string(ex.limits.fluoro_s));
+  ::testing::Test::RecordProperty("cpu_s", std::to_string(run.cpu_time_s));
   std::printf("%s expert: %.1f, contrast %.1f of %.0f mL, fluoroscopy %.1f of %.0f s (%.1f s CPU)\n", ex.id.c_str(),
-              expert.value().score.score, contrast->value, ex.limits.contrast_mL, fluoro->value, ex.limits.fluoro_s,
-              expert.value().cpu_time_s);
+              run.score.score, contrast->value, ex.limits.contrast_mL, fluoro->value, ex.limits.fluoro_s, run.cpu_time_s);
+}
+
+// the exercise has an expert, two novices at least and a gaming script
+void CheckScriptsOf(const assess::Exercise& ex, const curricula::ExerciseScripts& scripts) {
+  ASSERT_FALSE(scripts.expert.empty());
+  ASSERT_GE(scripts.novices.size(), 2u) << ex.id << ": at least two novices, failing for different reasons";
+  ASSERT_FALSE(scripts.gaming.empty()) << ex.id << ": no gaming scripts";
+}
+
+// one case per exercise: its expert passes, faster than real time, and within the economy issue
+// 28 asks for (at most 60 % of the exercise's contrast and fluoroscopy limits, so economy matters to
+// the score and a limit is not a formality); and from its run, each gated script that begins as it
+// does (its novices, its gated gaming script and perturbed expert: cigate::FromExpert) goes on where
+// its own lines begin, checked as its own case would check it (tests/app/shared_prefix.h). Where
+// ProvesTheFork, each branch is also run on its own and must give the same state hashes, score and
+// end, bit for bit.
+class ShippedExpert : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ShippedExpert, PassesWithinItsEconomy) {
+  auto entry = app::FindExercise(GetParam());
+  ASSERT_TRUE(entry.ok()) << entry.error().message;
+  const assess::Exercise& ex = entry.value().exercise;
+  const auto scripts = curricula::ScriptsOf(entry.value().path, ex.id);
+  ASSERT_NO_FATAL_FAILURE(CheckScriptsOf(ex, scripts));
+  const bool prove = cigate::ProvesTheFork(ex);
+  app::ExerciseRunOptions o = NoRecord();
+  o.record = prove;  // the record's state hashes, one a second
+  // a branch's own run, held to the forked one
+  auto same_as_own_run = [&ex, o](const std::string& path, bool stop, const app::ExerciseRunResult& forked) {
+    app::ExerciseRunOptions own_o = o;
+    own_o.stop_when_failed = stop;
+    auto own = app::RunExercise(ex, path, own_o);
+    ASSERT_TRUE(own.ok()) << own.error().message;
+    EXPECT_EQ(forked.record.hashes.size(), own.value().record.hashes.size()) << path;
+    EXPECT_GT(own.value().record.hashes.size(), 1u);
+    for (size_t k = 0; k < std::min(forked.record.hashes.size(), own.value().record.hashes.size()); ++k) {
+      EXPECT_EQ(forked.record.hashes[k].step, own.value().record.hashes[k].step);
+      ASSERT_EQ(forked.record.hashes[k].hash, own.value().record.hashes[k].hash) << path << ": at step " << forked.record.hashes[k].step;
+    }
+    EXPECT_EQ(forked.score.score, own.value().score.score) << path;
+    EXPECT_EQ(forked.score.fail_reason, own.value().score.fail_reason) << path;
+    EXPECT_EQ(forked.summary.end_time, own.value().summary.end_time) << path;
+    EXPECT_EQ(forked.steps, own.value().steps) << path;
+    std::printf("%s: the same %zu state hashes as its own run\n", path.c_str(), own.value().record.hashes.size());
+  };
+  std::vector<shared::Branch> branches;
+  for (size_t i = 0; i < scripts.novices.size(); ++i) {
+    const cigate::Script n{ex.id, scripts.reasons[i], scripts.novices[i]};
+    if (!cigate::FromExpert(entry.value().path, ex, n.path)) continue;  // its own case (ShippedNovice)
+    branches.push_back({"novice " + n.name, n.path, true, [=](const app::ExerciseRunResult& r) {
+                          cigate::CheckNoviceRun(n, r);
+                          if (prove) same_as_own_run(n.path, true, r);
+                        }});
+  }
+  const size_t pick = cigate::GatedIndex(ex, scripts.gaming.size());
+  const cigate::Script g{ex.id, scripts.gaming_kinds[pick], scripts.gaming[pick]};
+  if (cigate::FromExpert(entry.value().path, ex, g.path)) {
+    const bool stop = cigate::GamingStops(g, true);
+    branches.push_back({"gaming " + g.name, g.path, stop, [=](const app::ExerciseRunResult& r) {
+                          cigate::CheckGamingRun(g, ex, r);
+                          if (prove) same_as_own_run(g.path, stop, r);
+                        }});
+  }
+  // the gated perturbed expert, if it begins as the expert does (else PerturbedExpert's own case;
+  // a Costly exercise's run under the label validation only)
+  const std::vector<sim::PerturbKind> kinds = cigate::Costly(ex) ? std::vector<sim::PerturbKind>{} : cigate::PerturbKinds(entry.value());
+  std::string perturbed;
+  if (!kinds.empty()) {
+    const sim::PerturbKind k = kinds[cigate::GatedIndex(ex, kinds.size())];
+    auto text = app::PerturbedExpert(entry.value(), k);
+    ASSERT_TRUE(text.ok()) << text.error().message;
+    if (cigate::FromExpert(entry.value().path, ex, cigate::ParseTextFor(ex, text.value())))
+      perturbed = WriteScript(ex.id + ".perturbed-" + sim::PerturbKindName(k) + ".txt", text.value());
+  }
+  if (!perturbed.empty()) {
+    const std::string kind = perturbed.substr(perturbed.rfind(".perturbed-") + 11);
+    branches.push_back({"perturbed " + kind.substr(0, kind.size() - 4), perturbed, false, [=](const app::ExerciseRunResult& r) {
+                          EXPECT_TRUE(r.score.pass) << cigate::Debrief(r);
+                          std::printf("%s perturbed: %.1f (%.1f s CPU)\n", ex.id.c_str(), r.score.score, r.cpu_time_s);
+                          if (prove) same_as_own_run(perturbed, false, r);
+                        }});
+  }
+  shared::Run(ex, scripts.expert, o, [&](const app::ExerciseRunResult& r) { CheckExpert(ex, r); }, branches);
+  for (const shared::Branch& b : branches) {
+    std::printf("%s: %s at %.1f s, %.1f s CPU after it\n", b.name.c_str(), b.forked ? "branched" : "ran on its own", b.at_s, b.cpu_s);
+    RecordProperty(cigate::TestName(b.name, "") + "_cpu_s", std::to_string(b.cpu_s));
+  }
+  if (!perturbed.empty()) std::remove(perturbed.c_str());
 }
 
 // one case per novice script: it fails for the reason its file name
@@ -67,12 +152,6 @@ TEST_P(ShippedNovice, FailsForItsReason) { cigate::CheckNovice(GetParam()); }
 class GatedGaming : public ::testing::TestWithParam<cigate::Script> {};
 
 TEST_P(GatedGaming, Fails) { cigate::CheckGaming(GetParam(), true); }
-
-std::string WriteScript(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + "/" + name;
-  std::ofstream(path) << text;
-  return path;
-}
 
 // the start state is the exercise's: a script's own place line is refused on its line, with the
 // reason, whether it names a new instrument or one the start already holds

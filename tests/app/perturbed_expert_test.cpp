@@ -22,8 +22,13 @@ std::vector<Case> Cases() {
   if (!all) return cases;
   for (const auto& e : all.value()) {
     const std::vector<sim::PerturbKind> kinds = cigate::PerturbKinds(e);
-    // a Costly exercise's perturbed experts run in the grid only (label validation)
-    if (!kinds.empty() && !cigate::Costly(e.exercise)) cases.push_back({e.exercise.id, kinds[cigate::GatedIndex(e.exercise, kinds.size())]});
+    // a Costly exercise's perturbed experts run in the grid only (label validation); a kind that
+    // begins as the expert does runs from the expert's run (ShippedExpert, cigate::FromExpert)
+    if (kinds.empty() || cigate::Costly(e.exercise)) continue;
+    const sim::PerturbKind k = kinds[cigate::GatedIndex(e.exercise, kinds.size())];
+    auto text = app::PerturbedExpert(e, k);
+    if (text && cigate::FromExpert(e.path, e.exercise, cigate::ParseTextFor(e.exercise, text.value()))) continue;
+    cases.push_back({e.exercise.id, k});
   }
   return cases;
 }

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <memory>
+#include <optional>
 
 #include "content.h"
 #include "scenarios.h"
@@ -71,6 +72,61 @@ std::shared_ptr<const Anatomy>* ScriptPlayerTest::anatomy_ = nullptr;
 DeviceCatalog* ScriptPlayerTest::catalog_ = nullptr;
 
 // [SECTION] no world needed
+
+// a branch (the tests' shared openings) plays on as the other script's own player would, step
+// for step, from the step the first line of its own begins; one whose earlier lines differ, or
+// taken after that line began, is refused saying so (the World is not stepped: pushes and rolls
+// do not read it)
+TEST_F(ScriptPlayerTest, ABranchPlaysOnAsTheOtherScriptsOwnPlayer) {
+  const char* kA = "0 insert cath cath-5f-jl4\n+ push cath 10 mm at 10 mm/s\n+ roll cath 90 deg at 90 deg/s\n";
+  const char* kB = "0 insert cath cath-5f-jl4\n+ push cath 10 mm at 10 mm/s\n+0.2 push cath 5 mm at 20 mm/s\n+ roll cath 9 deg at 90 deg/s\n";
+  auto a = ParseScript(kA, "a.txt"), b = ParseScript(kB, "b.txt");
+  ASSERT_TRUE(a && b) << (a ? b.error().message : a.error().message);
+  EXPECT_EQ(ScriptPlayer::FirstDifference(a.value(), b.value()), 2);
+  EXPECT_EQ(ScriptPlayer::FirstDifference(a.value(), a.value()), 3);
+  ScriptPlayer pa = MakePlayer(kA), pb = MakePlayer(kB);
+  auto wa = MakeWorld(), wb = MakeWorld();
+  ASSERT_TRUE(wa && wb);
+  StepInput ia, ib;
+  std::optional<ScriptPlayer> branch;
+  int64_t at = -1;
+  for (int k = 0; k < 1600 && !pb.done(); ++k) {
+    ASSERT_TRUE(pb.Advance(*wb, ib));
+    if (!branch) {
+      const ScriptPlayer before = pa;
+      ASSERT_TRUE(pa.Advance(*wa, ia));
+      if (pa.started_at(2) == k) {
+        auto q = before.Branch(b.value(), 2, catalog_, WorldDesc{});
+        ASSERT_TRUE(q) << q.error().message;
+        branch.emplace(std::move(q.value()));
+        at = k;
+        // too late now: A's own line 2 has begun
+        auto late = pa.Branch(b.value(), 2, catalog_, WorldDesc{});
+        ASSERT_FALSE(late);
+        EXPECT_NE(late.error().message.find("b.txt: a branch of s.txt at its line 2: line 2 of this script has begun"), std::string::npos)
+            << late.error().message;
+      }
+    }
+    if (branch) {
+      ASSERT_TRUE(branch->Advance(*wa, ia));  // at the branch step: advanced again, from before it
+    }
+    {
+      EXPECT_EQ(ia.instrument[0].push_velocity, ib.instrument[0].push_velocity) << "step " << k;
+      EXPECT_EQ(ia.instrument[0].roll_rate, ib.instrument[0].roll_rate) << "step " << k;
+      EXPECT_EQ((branch ? *branch : pa).step(), pb.step());
+    }
+  }
+  EXPECT_GT(at, 900);  // the 10 mm push ends at 1 s
+  ASSERT_TRUE(branch);
+  EXPECT_TRUE(pb.done());
+  EXPECT_TRUE(branch->done());
+  auto c = ParseScript("0 insert cath cath-5f-jl4\n+ push cath 11 mm at 10 mm/s\n+ roll cath 9 deg at 90 deg/s\n", "c.txt");
+  ASSERT_TRUE(c);
+  auto differ = MakePlayer(kA).Branch(c.value(), 2, catalog_, WorldDesc{});
+  ASSERT_FALSE(differ);
+  EXPECT_NE(differ.error().message.find("c.txt: a branch of s.txt at its line 2: the lines before it differ"), std::string::npos)
+      << differ.error().message;
+}
 
 TEST_F(ScriptPlayerTest, SlotsInOrderOfFirstInsert) {
   ScriptPlayer p = MakePlayer(

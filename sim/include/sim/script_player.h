@@ -80,6 +80,19 @@ class ScriptPlayer {
   /// script line (a World refusal of insert/remove, a withdrawal that stalls).
   Status Advance(World& world, StepInput& in);
 
+  /// A player for `other` in the state it would be in now had it played the steps this one did:
+  /// several scripts that begin alike run their common opening once (the tests' shared openings,
+  /// tests/app/shared_prefix.h). Valid when `other`'s lines before `line` are this script's (the
+  /// same actions; line numbers aside), its instrument names are this one's in the same slots, no
+  /// line of this script from `line` on has begun, and no line of `other` from `line` on would
+  /// have begun by now; refused otherwise, saying which. Created as Create makes it, then given
+  /// this player's progress on the common lines.
+  Result<ScriptPlayer> Branch(const Script& other, int line, const DeviceCatalog* catalog, const WorldDesc& world,
+                              const std::vector<PlacedInstrument>& placed = {}) const;
+  /// The first line at which `b` differs from `a` (actions compared, line numbers aside); the
+  /// shorter one's length when one is the other's beginning.
+  static int FirstDifference(const Script& a, const Script& b);
+
   /// True when every action has ended.
   bool done() const { return finished_ == static_cast<int>(actions_.size()); }
   /// Steps advanced so far.

@@ -172,6 +172,68 @@ Result<ScriptPlayer> ScriptPlayer::Create(const Script& script, const DeviceCata
   return p;
 }
 
+namespace {
+
+bool SameAction(const ScriptAction& a, const ScriptAction& b) {
+  return a.start == b.start && a.relative == b.relative && a.from_start == b.from_start && a.duration == b.duration &&
+         a.verb == b.verb && a.instrument == b.instrument && a.device == b.device && a.distance == b.distance &&
+         a.speed == b.speed && a.angle == b.angle && a.rate == b.rate && a.volume_mL == b.volume_mL &&
+         a.rate_mL_s == b.rate_mL_s && a.on == b.on && a.frame_rate == b.frame_rate && a.lao_deg == b.lao_deg &&
+         a.cra_deg == b.cra_deg && a.segment == b.segment && a.pressure_atm == b.pressure_atm;
+}
+
+}  // namespace
+
+int ScriptPlayer::FirstDifference(const Script& a, const Script& b) {
+  const size_t n = std::min(a.actions.size(), b.actions.size());
+  size_t i = 0;
+  while (i < n && SameAction(a.actions[i], b.actions[i])) ++i;
+  return static_cast<int>(i);
+}
+
+Result<ScriptPlayer> ScriptPlayer::Branch(const Script& other, int line, const DeviceCatalog* catalog,
+                                          const WorldDesc& world, const std::vector<PlacedInstrument>& placed) const {
+  const std::string where = other.source + ": a branch of " + script_.source + " at its line " + std::to_string(line);
+  auto refuse = [&](const std::string& why) { return MakeError(ErrorCode::Invalid, where + ": " + why); };
+  if (line < 0 || line > static_cast<int>(actions_.size()) || line > static_cast<int>(other.actions.size()))
+    return refuse("no such line");
+  if (FirstDifference(script_, other) < line) return refuse("the lines before it differ");
+  if (world.dt != dt_) return refuse("another step");
+  for (int j = line; j < static_cast<int>(actions_.size()); ++j)
+    if (actions_[j].phase != Phase::Pending) return refuse("line " + std::to_string(j) + " of this script has begun");
+  auto made = Create(other, catalog, world, placed);
+  if (!made) return made.error();
+  ScriptPlayer q = std::move(made.value());
+  if (q.names_ != names_) return refuse("the instruments differ");
+  for (int j = 0; j < line; ++j) q.actions_[j] = actions_[j];
+  std::copy(std::begin(last_mover_), std::end(last_mover_), std::begin(q.last_mover_));
+  std::copy(std::begin(inside_), std::end(inside_), std::begin(q.inside_));
+  q.step_ = step_;
+  q.finished_ = finished_;
+  q.running_ = running_;
+  // the starts known now: this player's for the common lines, `other`'s own (absolute) from `line`
+  // on, and `line`'s if the line before it has begun or ended as its start needs
+  std::vector<std::pair<int64_t, int>> waiting;
+  for (const auto& w : waiting_)
+    if (w.second < line) waiting.push_back(w);
+  for (const auto& w : q.waiting_)
+    if (w.second >= line) waiting.push_back(w);
+  if (line > 0 && line < static_cast<int>(other.actions.size()) && other.actions[line].relative) {
+    const Play& before = actions_[line - 1];
+    const int64_t delay = Steps(other.actions[line].start, dt_);
+    if (other.actions[line].from_start && before.phase != Phase::Pending) waiting.push_back({before.start_step + delay, line});
+    if (!other.actions[line].from_start && before.phase == Phase::Done) waiting.push_back({before.end_step + delay, line});
+  }
+  for (const auto& w : waiting)
+    if (w.second >= line && w.first < step_)
+      return refuse("its line " + std::to_string(w.second) + " would have begun at step " + std::to_string(w.first));
+  q.waiting_ = std::move(waiting);
+  q.waiting_.reserve(q.actions_.size());
+  std::make_heap(q.waiting_.begin(), q.waiting_.end(), std::greater<>());
+  q.visit_.clear();
+  return q;
+}
+
 const std::string& ScriptPlayer::name(int slot) const {
   static const std::string kNone;
   return slot >= 0 && slot < slot_count() ? names_[slot] : kNone;
