@@ -57,7 +57,7 @@ gtest_discover_tests(imported_soak_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX "full.
 file(GLOB APP_TESTS CONFIGURE_DEPENDS app/*.cpp curricula/*.cpp)  # curricula/: the validator with the shipped content
 if(APP_TESTS)
   # the commands run in-process (irsim_app); executable_test.cpp alone runs the binary (IRSIM_EXE)
-  set(IRSIM_AS_EXERCISED "SimulatePhysics.MicrowireRolledCcw45TakesTheMca")
+  set(IRSIM_AS_EXERCISED "SimulatePhysics.MicrowireRolledCcw45TakesTheMca:SimulatePhysics.MicrowireRolled210TakesTheAca")
   add_executable(app_tests ${APP_TESTS})
   target_link_libraries(app_tests PRIVATE irsim_app irsim_test_support irsim_alloc_counter GTest::gtest_main nlohmann_json::nlohmann_json stb)
   target_include_directories(app_tests PRIVATE /usr/include/stb /usr/include/imgui)  # imgui: the live screen driven through its input state
@@ -71,9 +71,10 @@ if(APP_TESTS)
   gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "HapticLoopback.*" PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE
                        ENVIRONMENT "IRSIM_CACHE=${CMAKE_BINARY_DIR}/wall-cache")
   # the shipped physics scripts with other hands and rolls (~40 s; ctest runs the scripts themselves),
-  # and the MCA script (23 s), which ctest runs as neuro-microcatheter-mca's expert (the same hands
-  # under fluoroscopy: Exercises/ShippedExpert.PassesWithinItsEconomy/neuro_microcatheter_mca,
-  # the wire into the M1 or on, the microcatheter to the terminus, no perforation)
+  # and the MCA and ACA scripts (23 and 24 s), which ctest runs as neuro-microcatheter-mca's expert
+  # and, from its run, its wrong-branch novice (the same hands under fluoroscopy:
+  # Exercises/ShippedExpert.PassesWithinItsEconomy/neuro_microcatheter_mca: the wire into the M1 or
+  # on, or rolled 210 deg into the A1, the microcatheter at the terminus, no perforation or rupture)
   gtest_discover_tests(app_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "SimulatePhysicsOtherHands.*:${IRSIM_AS_EXERCISED}" PROPERTIES TIMEOUT 900
                        LABELS validation ENVIRONMENT "IRSIM_CACHE=${CMAKE_BINARY_DIR}/wall-cache")
   # every exercise's expert case with each branch also run on its own, held to the forked run's state

@@ -68,6 +68,24 @@ void CheckScriptsOf(const assess::Exercise& ex, const curricula::ExerciseScripts
 // end, bit for bit.
 class ShippedExpert : public ::testing::TestWithParam<std::string> {};
 
+// SimulatePhysics.MicrowireRolled210TakesTheAca's claim, on the same hands under fluoroscopy (that
+// case runs under the label validation): rolled 210 deg at the terminus, the microwire's first
+// wrong branch after the microcatheter is parked there is the ACA; nothing ruptured
+void CheckTheWireTakesTheAca(const app::ExerciseRunResult& r) {
+  double parked = -1;
+  for (const assess::ObjectiveResult& o : r.summary.objectives)
+    if (o.id == "mc_at_terminus" && o.met) parked = o.t;
+  ASSERT_GE(parked, 0) << "the microcatheter did not reach the terminus";
+  const assess::TimelineEvent* first = nullptr;
+  for (const assess::TimelineEvent& e : r.summary.timeline) {
+    EXPECT_NE(e.kind, "Rupture") << e.instrument << " in " << e.segment << " at " << e.t << " s";
+    if (!first && e.kind == "WrongBranch" && e.instrument == "wire" && e.t >= parked) first = &e;
+  }
+  ASSERT_NE(first, nullptr) << "the microwire took no wrong branch at the terminus";
+  EXPECT_TRUE(first->segment == "left A1" || first->segment == "left A2") << "it took " << first->segment << " at " << first->t << " s";
+  std::printf("the microwire rolled 210 deg at the terminus took %s at %.1f s\n", first->segment.c_str(), first->t);
+}
+
 TEST_P(ShippedExpert, PassesWithinItsEconomy) {
   auto entry = app::FindExercise(GetParam());
   ASSERT_TRUE(entry.ok()) << entry.error().message;
@@ -101,6 +119,7 @@ TEST_P(ShippedExpert, PassesWithinItsEconomy) {
     if (!cigate::FromExpert(entry.value().path, ex, n.path)) continue;  // its own case (ShippedNovice)
     branches.push_back({"novice " + n.name, n.path, true, [=](const app::ExerciseRunResult& r) {
                           cigate::CheckNoviceRun(n, r);
+                          if (n.exercise == "neuro-microcatheter-mca" && n.name == "wrong-branch") CheckTheWireTakesTheAca(r);
                           if (prove) same_as_own_run(n.path, true, r);
                         }});
   }

@@ -173,7 +173,8 @@ void ExpectMicrowireTakes(const json& run, const std::vector<std::string>& arter
   EXPECT_EQ(Count(run, "Rupture"), 0) << Describe(run);
 }
 
-// label validation (tests/CMakeLists.txt): ctest runs these hands as neuro-microcatheter-mca's expert
+// label validation (tests/CMakeLists.txt): ctest runs these hands as neuro-microcatheter-mca's
+// expert and (rolled 210 deg) as its wrong-branch novice from its run, under fluoroscopy
 TEST(SimulatePhysics, MicrowireRolledCcw45TakesTheMca) {
   ExpectMicrowireTakes(Simulate("neuro_type1_arch", "microwire_mca_or_aca.txt"), kMca);
 }
