@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <unistd.h>
 #include <fstream>
 
 #include "ci_gate.h"
@@ -141,7 +142,8 @@ TEST_P(ShippedExpert, PassesWithinItsEconomy) {
     auto text = app::PerturbedExpert(entry.value(), k);
     ASSERT_TRUE(text.ok()) << text.error().message;
     if (cigate::FromExpert(entry.value().path, ex, cigate::ParseTextFor(ex, text.value())))
-      perturbed = WriteScript(ex.id + ".perturbed-" + sim::PerturbKindName(k) + ".txt", text.value());
+      // this process's own file: the validation's prove.* case of the exercise may run beside it
+    perturbed = WriteScript(ex.id + "." + std::to_string(getpid()) + ".perturbed-" + sim::PerturbKindName(k) + ".txt", text.value());
   }
   if (!perturbed.empty()) {
     const std::string kind = perturbed.substr(perturbed.rfind(".perturbed-") + 11);
@@ -153,7 +155,8 @@ TEST_P(ShippedExpert, PassesWithinItsEconomy) {
   }
   shared::Run(ex, scripts.expert, o, [&](const app::ExerciseRunResult& r) { CheckExpert(ex, r); }, branches);
   for (const shared::Branch& b : branches) {
-    std::printf("%s: %s at %.1f s, %.1f s CPU after it\n", b.name.c_str(), b.forked ? "branched" : "ran on its own", b.at_s, b.cpu_s);
+    if (b.forked) std::printf("%s: branched at %.1f s, %.1f s CPU after it\n", b.name.c_str(), b.at_s, b.cpu_s);
+    else std::printf("%s: ran on its own, %.1f s CPU\n", b.name.c_str(), b.cpu_s);
     RecordProperty(cigate::TestName(b.name, "") + "_cpu_s", std::to_string(b.cpu_s));
   }
   if (!perturbed.empty()) std::remove(perturbed.c_str());

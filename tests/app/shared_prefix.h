@@ -15,6 +15,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <functional>
 #include <string>
@@ -71,11 +72,14 @@ inline void Run(const assess::Exercise& ex, const std::string& trunk, app::Exerc
   auto trunk_script = sim::LoadScript(trunk, start);
   ASSERT_TRUE(trunk_script.ok()) << trunk_script.error().message;
   std::vector<app::ExerciseRunOptions::Branch> to(branches.size());
+  std::vector<double> absolute(branches.size(), -1);  // the start of a branch's own first line, if absolute (unit: s)
   for (size_t i = 0; i < branches.size(); ++i) {
     auto s = sim::LoadScript(branches[i].path, start);
     ASSERT_TRUE(s.ok()) << s.error().message;
     branches[i].line = sim::ScriptPlayer::FirstDifference(trunk_script.value(), s.value());
     to[i] = {branches[i].path, branches[i].line, branches[i].stop_when_failed};
+    const size_t l = static_cast<size_t>(branches[i].line);
+    if (l < s.value().actions.size() && !s.value().actions[l].relative) absolute[i] = s.value().actions[l].start;
   }
   Branch* child = nullptr;  // set in a forked child: the branch it runs
   int parts_before = 0;     // the child's: the test's results recorded before the fork (the parent's)
@@ -85,10 +89,12 @@ inline void Run(const assess::Exercise& ex, const std::string& trunk, app::Exerc
     const int64_t s = before.step();
     for (size_t i = 0; i < branches.size(); ++i) {
       Branch& b = branches[i];
-      // the trunk's own line `line` begins in this step: the branch's would too, or later
-      if (b.forked || b.line <= 0 || b.line >= static_cast<int>(player.script().actions.size()) ||
-          player.started_at(b.line) != s || ChangedTheWorld(player, s))
-        continue;
+      // the trunk's own line `line` begins in this step (the branch's would too, or later), or the
+      // branch's own, absolute, begins in it with the trunk's not begun before
+      if (b.forked || b.line <= 0 || b.line >= static_cast<int>(player.script().actions.size())) continue;
+      const int64_t a_start = player.started_at(b.line);
+      const bool b_starts = absolute[i] >= 0 && s > 0 && std::llround(absolute[i] / (before.time() / static_cast<double>(s))) == s;
+      if (!(a_start == s || (b_starts && (a_start < 0 || a_start == s))) || ChangedTheWorld(player, s)) continue;
       b.forked = true;
       b.at_s = before.time();
       std::fflush(nullptr);
