@@ -8,6 +8,7 @@
 // validation_tests (docs/exercises.md, "What CI runs").
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -17,6 +18,7 @@
 #include "cli/exercise_run.h"
 #include "content/content.h"
 #include "sim/anatomy.h"
+#include "sim/script_perturb.h"
 
 namespace cigate {
 
@@ -43,10 +45,14 @@ struct Script {
 inline void PrintTo(const Script& s, std::ostream* os) { *os << s.exercise << " " << s.name; }
 
 /// An exercise whose expert alone costs most of what CI can give one exercise (neuro-four-vessel:
-/// three vessels from the femoral sheath, ~85 s simulated, ~26 s per run): CI gates its expert, its
-/// novices (they stop at their first critical error) and one gaming script, and its perturbed
-/// experts run under the label validation only (tests/validation: PerturbedGrid).
+/// four vessels from the femoral sheath, ~178 s simulated, ~40 s of CPU per run). CI gates its
+/// expert, its novices, and of its perturbations and gaming scripts not GatedIndex's pick but
+/// the cheapest that still tests a skill: the fast perturbation (every push and pull x1.4, the
+/// shortest perturbed run) and the gaming script kCostlyGaming names (its run stops at its
+/// critical error); the rest run under the label validation.
 inline bool Costly(const assess::Exercise& ex) { return ex.id == "neuro-four-vessel"; }
+inline constexpr sim::PerturbKind kCostlyPerturbation = sim::PerturbKind::Fast;
+inline constexpr const char* kCostlyGaming = "force-deep";
 
 /// Every novice script of every runnable shipped exercise (`gaming` false: name = its REASON), or
 /// every gaming script (its KIND), or (`gated`) the one gaming script GatedIndex picks of each.
@@ -59,7 +65,10 @@ inline std::vector<Script> Collect(bool gaming, bool gated) {
     const auto s = curricula::ScriptsOf(e.path, e.exercise.id);
     const std::vector<std::string>& paths = gaming ? s.gaming : s.novices;
     const std::vector<std::string>& names = gaming ? s.gaming_kinds : s.reasons;
-    const size_t pick = GatedIndex(e.exercise, paths.size());
+    size_t pick = GatedIndex(e.exercise, paths.size());
+    if (Costly(e.exercise))
+      for (size_t i = 0; i < names.size(); ++i)
+        if (names[i] == kCostlyGaming) pick = i;
     const bool one = gaming && gated;
     for (size_t i = 0; i < paths.size(); ++i)
       if (!one || i == pick) out.push_back({e.exercise.id, names[i], paths[i]});
@@ -90,13 +99,19 @@ inline void CheckNovice(const Script& n) {
 }
 
 /// The perturbation kinds that apply to the exercise's expert (AllPerturbKinds order; the
-/// pull-back at its last site), and the one CI gates.
+/// pull-back at its last site); the one CI gates is GatedKind's.
 inline std::vector<sim::PerturbKind> PerturbKinds(const app::ExerciseEntry& e) {
   std::vector<sim::PerturbKind> kinds;
   if (!Runnable(e.exercise)) return kinds;
   for (sim::PerturbKind k : sim::AllPerturbKinds())
     if (app::PerturbedExpert(e, k).ok()) kinds.push_back(k);
   return kinds;
+}
+
+/// The kind CI gates of `kinds` (those that apply to the exercise's expert, not empty).
+inline sim::PerturbKind GatedKind(const assess::Exercise& ex, const std::vector<sim::PerturbKind>& kinds) {
+  if (Costly(ex) && std::find(kinds.begin(), kinds.end(), kCostlyPerturbation) != kinds.end()) return kCostlyPerturbation;
+  return kinds[GatedIndex(ex, kinds.size())];
 }
 
 inline std::string TestName(const std::string& a, const std::string& b) {

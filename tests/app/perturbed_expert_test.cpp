@@ -1,6 +1,6 @@
 // Perturbed experts in CI (issue 21, "Tests"; issue 28, "CI time"): for every exercise, one attempt
 // with one kind of perturbation that applies to its expert (speed, hold, roll, pull-back after its
-// last push), chosen by cigate::GatedIndex (ci_gate.h), its own ctest case so ctest -j2 spreads
+// last push), chosen by cigate::GatedKind (ci_gate.h), its own ctest case so ctest -j2 spreads
 // them; the full grid, every kind both ways and a pull-back after every push, runs under the label
 // validation (tests/validation/perturbed_grid_test.cpp). Each must pass.
 #include <gtest/gtest.h>
@@ -15,15 +15,14 @@ struct Case {
   sim::PerturbKind kind;
 };
 
-// one kind per exercise, chosen by cigate::GatedIndex over the kinds that apply to its expert
+// one kind per exercise, cigate::GatedKind's of the kinds that apply to its expert
 std::vector<Case> Cases() {
   std::vector<Case> cases;
   auto all = app::LoadExercises();
   if (!all) return cases;
   for (const auto& e : all.value()) {
     const std::vector<sim::PerturbKind> kinds = cigate::PerturbKinds(e);
-    // a Costly exercise's perturbed experts run in the grid only (label validation)
-    if (!kinds.empty() && !cigate::Costly(e.exercise)) cases.push_back({e.exercise.id, kinds[cigate::GatedIndex(e.exercise, kinds.size())]});
+    if (!kinds.empty()) cases.push_back({e.exercise.id, cigate::GatedKind(e.exercise, kinds)});
   }
   return cases;
 }
