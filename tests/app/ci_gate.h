@@ -48,11 +48,12 @@ inline void PrintTo(const Script& s, std::ostream* os) { *os << s.exercise << " 
 /// four vessels from the femoral sheath, ~178 s simulated, ~40 s of CPU per run). CI gates its
 /// expert, its novices, and of its perturbations and gaming scripts not GatedIndex's pick but
 /// the cheapest that still tests a skill: the fast perturbation (every push and pull x1.4, the
-/// shortest perturbed run) and the gaming script kCostlyGaming names (its run stops at its
-/// critical error); the rest run under the label validation.
+/// shortest perturbed run) and the gaming script kCostlyGaming names (arch shots: ~50 s
+/// simulated, where force-deep rams its last vessel at ~100 s); the rest run under the label
+/// validation.
 inline bool Costly(const assess::Exercise& ex) { return ex.id == "neuro-four-vessel"; }
 inline constexpr sim::PerturbKind kCostlyPerturbation = sim::PerturbKind::Fast;
-inline constexpr const char* kCostlyGaming = "force-deep";
+inline constexpr const char* kCostlyGaming = "arch-shot";
 
 /// Every novice script of every runnable shipped exercise (`gaming` false: name = its REASON), or
 /// every gaming script (its KIND), or (`gated`) the one gaming script GatedIndex picks of each.
