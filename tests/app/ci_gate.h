@@ -4,7 +4,8 @@
 // validation (tests/validation). The gated perturbation and gaming script of an exercise are
 // chosen by GatedIndex: FNV-1a of "ID@VERSION" modulo how many there are, so the choice needs no
 // list to keep, holds whatever other exercises come and go, and moves on when the exercise
-// changes (a new version is gated on another of its scripts). Shared by app_tests and
+// changes (a new version is gated on another of its scripts); a Costly exercise's are instead
+// the cheapest (Costly, below). Shared by app_tests and
 // validation_tests (docs/exercises.md, "What CI runs").
 #pragma once
 
