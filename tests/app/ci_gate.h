@@ -46,11 +46,11 @@ struct Script {
 inline void PrintTo(const Script& s, std::ostream* os) { *os << s.exercise << " " << s.name; }
 
 /// An exercise whose expert alone costs most of what CI can give one exercise (neuro-four-vessel:
-/// four vessels from the femoral sheath, ~178 s simulated, ~40 s of CPU per run). CI gates its
+/// four vessels in one attempt, ~127 s simulated, ~27 s of CPU per run). CI gates its
 /// expert, its novices, and of its perturbations and gaming scripts not GatedIndex's pick but
 /// the cheapest that still tests a skill: the fast perturbation (every push and pull x1.4, the
 /// shortest perturbed run) and the gaming script kCostlyGaming names (arch shots: ~50 s
-/// simulated, where force-deep rams its last vessel at ~100 s); the rest run under the label
+/// simulated, where force-deep rams its last vessel at ~120 s); the rest run under the label
 /// validation.
 inline bool Costly(const assess::Exercise& ex) { return ex.id == "neuro-four-vessel"; }
 inline constexpr sim::PerturbKind kCostlyPerturbation = sim::PerturbKind::Fast;
