@@ -4,10 +4,12 @@
 // validation (tests/validation). The gated perturbation and gaming script of an exercise are
 // chosen by GatedIndex: FNV-1a of "ID@VERSION" modulo how many there are, so the choice needs no
 // list to keep, holds whatever other exercises come and go, and moves on when the exercise
-// changes (a new version is gated on another of its scripts). Shared by app_tests and
+// changes (a new version is gated on another of its scripts); a Costly exercise's are instead
+// the cheapest (Costly, below). Shared by app_tests and
 // validation_tests (docs/exercises.md, "What CI runs").
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdlib>
 #include <string>
@@ -19,6 +21,7 @@
 #include "content/content.h"
 #include "sim/anatomy.h"
 #include "sim/script.h"
+#include "sim/script_perturb.h"
 #include "sim/script_player.h"
 
 namespace cigate {
@@ -46,10 +49,15 @@ struct Script {
 inline void PrintTo(const Script& s, std::ostream* os) { *os << s.exercise << " " << s.name; }
 
 /// An exercise whose expert alone costs most of what CI can give one exercise (neuro-four-vessel:
-/// three vessels from the femoral sheath, ~85 s simulated, ~26 s per run): CI gates its expert, its
-/// novices (they stop at their first critical error) and one gaming script, and its perturbed
-/// experts run under the label validation only (tests/validation: PerturbedGrid).
+/// four vessels in one attempt, ~127 s simulated, ~27 s of CPU per run). CI gates its
+/// expert, its novices, and of its perturbations and gaming scripts not GatedIndex's pick but
+/// the cheapest that still tests a skill: the fast perturbation (every push and pull x1.4, the
+/// shortest perturbed run) and the gaming script kCostlyGaming names (arch shots: ~50 s
+/// simulated, where force-deep rams its last vessel at ~120 s); the rest run under the label
+/// validation.
 inline bool Costly(const assess::Exercise& ex) { return ex.id == "neuro-four-vessel"; }
+inline constexpr sim::PerturbKind kCostlyPerturbation = sim::PerturbKind::Fast;
+inline constexpr const char* kCostlyGaming = "arch-shot";
 
 /// The exercise whose ShippedExpert case also runs each branch on its own and holds it to the
 /// forked run's state hashes, score and end (cheap: its expert starts at the terminus, ~4 s CPU);
@@ -82,6 +90,15 @@ inline bool FromExpert(const std::string& exercise_path, const assess::Exercise&
   return FromExpert(exercise_path, ex, ParseFor(ex, path));
 }
 
+/// The gaming script CI gates of `kinds` (the exercise's gaming scripts' KINDs): GatedIndex's, or a
+/// Costly exercise's kCostlyGaming.
+inline size_t GatedGamingIndex(const assess::Exercise& ex, const std::vector<std::string>& kinds) {
+  if (Costly(ex))
+    for (size_t i = 0; i < kinds.size(); ++i)
+      if (kinds[i] == kCostlyGaming) return i;
+  return GatedIndex(ex, kinds.size());
+}
+
 /// Every novice script of every runnable shipped exercise (`gaming` false: name = its REASON), or
 /// every gaming script (its KIND), or (`gated`) the one gaming script GatedIndex picks of each;
 /// `gated` leaves out the scripts ShippedExpert runs from the expert's run (FromExpert).
@@ -94,7 +111,7 @@ inline std::vector<Script> Collect(bool gaming, bool gated) {
     const auto s = curricula::ScriptsOf(e.path, e.exercise.id);
     const std::vector<std::string>& paths = gaming ? s.gaming : s.novices;
     const std::vector<std::string>& names = gaming ? s.gaming_kinds : s.reasons;
-    const size_t pick = GatedIndex(e.exercise, paths.size());
+    const size_t pick = GatedGamingIndex(e.exercise, names);
     const bool one = gaming && gated;
     for (size_t i = 0; i < paths.size(); ++i)
       if ((!one || i == pick) && !(gated && FromExpert(e.path, e.exercise, paths[i])))
@@ -133,13 +150,19 @@ inline void CheckNovice(const Script& n) {
 }
 
 /// The perturbation kinds that apply to the exercise's expert (AllPerturbKinds order; the
-/// pull-back at its last site), and the one CI gates.
+/// pull-back at its last site); the one CI gates is GatedKind's.
 inline std::vector<sim::PerturbKind> PerturbKinds(const app::ExerciseEntry& e) {
   std::vector<sim::PerturbKind> kinds;
   if (!Runnable(e.exercise)) return kinds;
   for (sim::PerturbKind k : sim::AllPerturbKinds())
     if (app::PerturbedExpert(e, k).ok()) kinds.push_back(k);
   return kinds;
+}
+
+/// The kind CI gates of `kinds` (those that apply to the exercise's expert, not empty).
+inline sim::PerturbKind GatedKind(const assess::Exercise& ex, const std::vector<sim::PerturbKind>& kinds) {
+  if (Costly(ex) && std::find(kinds.begin(), kinds.end(), kCostlyPerturbation) != kinds.end()) return kCostlyPerturbation;
+  return kinds[GatedIndex(ex, kinds.size())];
 }
 
 inline std::string TestName(const std::string& a, const std::string& b) {

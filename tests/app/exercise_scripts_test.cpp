@@ -126,7 +126,7 @@ TEST_P(ShippedExpert, PassesWithinItsEconomy) {
                           if (prove) same_as_own_run(n.path, true, r);
                         }});
   }
-  const size_t pick = cigate::GatedIndex(ex, scripts.gaming.size());
+  const size_t pick = cigate::GatedGamingIndex(ex, scripts.gaming_kinds);
   const cigate::Script g{ex.id, scripts.gaming_kinds[pick], scripts.gaming[pick]};
   if (cigate::FromExpert(entry.value().path, ex, g.path)) {
     const bool stop = cigate::GamingStops(g, true);
@@ -135,12 +135,12 @@ TEST_P(ShippedExpert, PassesWithinItsEconomy) {
                           if (prove) same_as_own_run(g.path, stop, r);
                         }});
   }
-  // the gated perturbed expert, if it begins as the expert does (else PerturbedExpert's own case;
-  // a Costly exercise's run under the label validation only)
-  const std::vector<sim::PerturbKind> kinds = cigate::Costly(ex) ? std::vector<sim::PerturbKind>{} : cigate::PerturbKinds(entry.value());
+  // the gated perturbed expert (cigate::GatedKind), if it begins as the expert does (else
+  // PerturbedExpert's own case)
+  const std::vector<sim::PerturbKind> kinds = cigate::PerturbKinds(entry.value());
   std::string perturbed;
   if (!kinds.empty()) {
-    const sim::PerturbKind k = kinds[cigate::GatedIndex(ex, kinds.size())];
+    const sim::PerturbKind k = cigate::GatedKind(ex, kinds);
     auto text = app::PerturbedExpert(entry.value(), k);
     ASSERT_TRUE(text.ok()) << text.error().message;
     if (cigate::FromExpert(entry.value().path, ex, cigate::ParseTextFor(ex, text.value())))
