@@ -685,8 +685,9 @@ TEST_F(StoreCli, RunRefusesALockedExerciseNamingTheRuleAndTheStaffPractise) {
   EXPECT_THAT(show.out, HasSubstr("driven by script (practice: it does not count for progression)"));
   auto list = Irsim("exercises list", "");
   ASSERT_EQ(list.code, 0) << list.err;
-  EXPECT_THAT(list.out, HasSubstr("Coronary track (pci, curriculum core)\n  stage 1: Diagnostic coronary angiography (open "
-                                  "from the start)\n    pci-diagnostic-left "));
+  EXPECT_THAT(list.out, HasSubstr("Coronary track (pci, curriculum core)\n  stage 1: Femoral access to the aortic root (open "
+                                  "from the start)\n    pci-aortic-root "));
+  EXPECT_THAT(list.out, HasSubstr("  stage 2: Diagnostic coronary angiography (open from the start)\n    pci-diagnostic-left "));
   EXPECT_THAT(list.out, HasSubstr("  stage 4: Wiring a coronary lesion from the guide (pass every exercise of Diagnostic "
                                   "coronary angiography twice in a row at 80 or more)\n    pci-lad-wire "));
   EXPECT_THAT(list.out, HasSubstr("  stage 5: Coronary intervention: balloon and stent (pass Wiring a coronary lesion from "
