@@ -8,7 +8,10 @@
 // (both moved by the trainee's ability and the stage's place in the track); a plateauing
 // trainee's ceiling sits below the pass mark from some stage on, so they repeat it. Metrics
 // worsen from the expert's (DemoExercise::scale) as the score falls. Which exercise is next is
-// the progression function's answer over the trainee's attempts so far (ComputeProgress).
+// the progression function's answer over the trainee's attempts so far (ComputeProgress). The
+// stages build on each other: each exercise of the track the trainee has already passed shortens
+// the next one's learning (tau / (1 + m / 2) after m passed; a demo assumption, not a measured
+// figure), so a cohort's year reaches the later stages.
 #include "assess/demo.h"
 
 #include <algorithm>
@@ -148,8 +151,8 @@ struct Learner {
 // the n-th try of exercise e (the trainee's k-th attempt), on a day after day_ms (advanced): its
 // score from the learning curve, metrics worse than the expert's as the score falls, and a real
 // run's result where the exercise has them (each run's replay record stored once, `stored`)
-BulkAttempt DemoAttempt(const DemoOptions& o, const DemoExercise& e, const Track& track, const Learner& l, int n, int k,
-                        int t, const std::string& name, int64_t& day_ms, sim::Rng& rng, std::vector<bool>& stored) {
+BulkAttempt DemoAttempt(const DemoOptions& o, const DemoExercise& e, const Track& track, const Learner& l, int passed, int n,
+                        int k, int t, const std::string& name, int64_t& day_ms, sim::Rng& rng, std::vector<bool>& stored) {
   const std::string& id = e.desc.exercise_id;
   const size_t place = std::find(track.exercises.begin(), track.exercises.end(), id) - track.exercises.begin();
   const double difficulty = track.exercises.size() > 1 ? double(place) / (track.exercises.size() - 1) : 0;
@@ -162,7 +165,8 @@ BulkAttempt DemoAttempt(const DemoOptions& o, const DemoExercise& e, const Track
   double ceiling = std::min(99.0, e.desc.expert_score - 6.0 * difficulty + 4.0 * l.ability);
   if (l.plateaus && static_cast<int>(place) + 1 >= l.plateau_at) ceiling = pass - rng.Uniform(2.0, 10.0);
   const double first = std::clamp(novice + 8.0 * l.ability, 5.0, std::max(5.0, ceiling));
-  double score = ceiling - (ceiling - first) * std::exp(-n / l.tau) + 4.5 * rng.Normal();
+  const double tau = l.tau / (1.0 + 0.5 * passed);  // the skills of the exercises passed before carry over
+  double score = ceiling - (ceiling - first) * std::exp(-n / tau) + 4.5 * rng.Normal();
   score = std::clamp(score, 0.0, 100.0);
 
   // the day: every 1 to 4 days, at a time between 07:00 and 19:00
@@ -322,7 +326,12 @@ Status FillDemo(Store& store, const Actor& admin, const DemoOptions& o) {
       const std::string id = Next(progress, track);
       const DemoExercise& e = *by_id[id];
       const size_t which = static_cast<size_t>(&e - o.exercises.data());
-      BulkAttempt b = DemoAttempt(o, e, track, l, tries[id]++, k, t, name, day_ms, rng, record_stored[which]);
+      int passed = 0;  // the track's exercises passed so far
+      for (const TrackProgress& tp : progress.tracks)
+        if (tp.curriculum == track.curriculum && tp.track_id == track.id)
+          for (const StageProgress& sp : tp.stages)
+            for (const ExerciseProgress& ep : sp.exercises) passed += ep.passed;
+      BulkAttempt b = DemoAttempt(o, e, track, l, passed, tries[id]++, k, t, name, day_ms, rng, record_stored[which]);
       last_end_ms = b.result.end_ms;
       mine.push_back(RowOf(b, k));
       batch.push_back(std::move(b));

@@ -198,10 +198,10 @@ TEST_F(StaffUi, TheStaffScreensToolsRefuseWhatIsMissingOrWrongByName) {
   EXPECT_NE(r.err.find("--trainee goes with --screen trainee"), std::string::npos) << r.all();
   const std::string events = dir_ + "/open.events";
   std::ofstream(events) << "click \"Name\"\ntype \"dr.rossi\"\nclick \"Password\"\ntype \"" << kStaffPw
-                        << "\"\nclick \"Log in\"\nclick \"Cohorts you teach\"\nexpect-order \"sam.rossi.1\" \"emma.tanaka.4\"\n";
+                        << "\"\nclick \"Log in\"\nclick \"Cohorts you teach\"\nexpect-order \"sam.rossi.1\" \"chloe.silva.2\"\n";
   r = Irsim({"ui-drive", "--events", events, "--db", db_, "--out", dir_ + "/shots"});
   EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.err.find("open.events:7: expect-order \"sam.rossi.1\" before \"emma.tanaka.4\" failed (in the other order)"),
+  EXPECT_NE(r.err.find("open.events:7: expect-order \"sam.rossi.1\" before \"chloe.silva.2\" failed (in the other order)"),
             std::string::npos)
       << r.all();
   std::ofstream(events) << "open \"cohorts\"\n";

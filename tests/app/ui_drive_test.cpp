@@ -652,6 +652,14 @@ TEST_F(UiDrive, TheJigsawCountsAWrongNameAndAStepOffTheRoute) {
 // Issue 24: a stage whose rule asks for an instructor's sign-off stays locked on the passes alone
 // (the credit without the instructor), and opens once the trainee's instructor signs it off from
 // the debrief (signoff.events); the store holds the sign-off and progression agrees
+// the neuro track's carotid stenting stage (the one that asks for a sign-off)
+const assess::StageProgress& CarotidStenting(const assess::Progress& p) {
+  for (const assess::TrackProgress& t : p.tracks)
+    for (const assess::StageProgress& st : t.stages)
+      if (st.stage_id == "neuro-carotid-stenting") return st;
+  throw std::runtime_error("no neuro-carotid-stenting stage in the progress");
+}
+
 TEST_F(UiDrive, AStageWaitingForASignOffOpensOnceTheInstructorSignsItOff) {
   MakeDb();
   AddAttempts({{"neuro-diagnostic-carotid", 85}, {"neuro-diagnostic-carotid", 90}});
@@ -665,7 +673,7 @@ TEST_F(UiDrive, AStageWaitingForASignOffOpensOnceTheInstructorSignsItOff) {
     ASSERT_TRUE(s->AddToCohort(*admin, "c1", "tom").ok());
     auto before = assess::ReadProgress(*s, *admin, "tom");
     ASSERT_TRUE(before.ok());
-    EXPECT_TRUE(before->tracks.at(1).stages.at(2).waiting_sign_off);
+    EXPECT_TRUE(CarotidStenting(*before).waiting_sign_off);
   }
   const auto r = Drive("signoff.events");
   ASSERT_EQ(r.code, 0) << r.all();
@@ -681,7 +689,7 @@ TEST_F(UiDrive, AStageWaitingForASignOffOpensOnceTheInstructorSignsItOff) {
   EXPECT_EQ(so->at(0).attempt, 2);
   auto p = assess::ReadProgress(*s, *tom, "tom");
   ASSERT_TRUE(p.ok());
-  EXPECT_EQ(p->tracks.at(1).stages.at(2).state, assess::ProgressState::Open);
+  EXPECT_EQ(CarotidStenting(*p).state, assess::ProgressState::Open);
 }
 
 // Issue 28: the instrument tracker offered in the window. The briefing's "Instrument tracker"

@@ -274,15 +274,19 @@ TEST_F(StoreCli, AKilledRunIsIncompleteAfterwards) {
 
 // demo-db from real runs of the shipped exercises' scripts: the experts' only (every novice script
 // as well takes minutes, and the scripts' scores are the exercise tests' business), of a
-// curricula folder ($IRSIM_CURRICULA) whose curriculum keeps each track's first stage (the
-// shipped exercise files), so the cost does not grow with the tracks: the coronary track's first
-// stage is run, the neuro track's is left out by --track; the benchmarks are the expert runs'
+// curricula folder ($IRSIM_CURRICULA) whose curriculum keeps one stage a track (the shipped
+// exercise files), so the cost does not grow with the tracks: the coronary track's diagnostic
+// stage (open from the start, two exercises) is run, the neuro track's first is left out by
+// --track; the benchmarks are the expert runs'
 TEST_F(StoreCli, DemoDatabaseFromRealRuns) {
   std::ifstream f(std::string(IRSIM_SOURCE_DIR) + "/curricula/core.curriculum.json");
   nlohmann::json cur = nlohmann::json::parse(f);
   size_t n = 0;
   for (auto& t : cur["tracks"]) {
-    t["stages"].erase(t["stages"].begin() + 1, t["stages"].end());
+    nlohmann::json kept = t["stages"][0];
+    for (const auto& st : t["stages"])
+      if (st["id"] == "pci-diagnostic") kept = st;
+    t["stages"] = nlohmann::json::array({kept});
     if (t["id"] == "pci") n = t["stages"][0]["exercises"].size();
   }
   ASSERT_GE(n, 2u);
