@@ -67,16 +67,18 @@ inline bool ProvesTheFork(const assess::Exercise& ex) {
   return ex.id == "neuro-m2-select" || (all && std::string(all) == "1");
 }
 
+/// The names of the instruments `ex` starts with (a script refers to them without inserting them).
+inline std::vector<std::string> StartNames(const assess::Exercise& ex) {
+  std::vector<std::string> start;
+  for (const assess::StartInstrument& si : ex.start) start.push_back(si.name);
+  return start;
+}
 /// The script text or file parsed for `ex` (its start's instrument names placed).
 inline sim::Result<sim::Script> ParseFor(const assess::Exercise& ex, const std::string& path) {
-  std::vector<std::string> start;
-  for (const assess::StartInstrument& si : ex.start) start.push_back(si.name);
-  return sim::LoadScript(path, start);
+  return sim::LoadScript(path, StartNames(ex));
 }
 inline sim::Result<sim::Script> ParseTextFor(const assess::Exercise& ex, const std::string& text) {
-  std::vector<std::string> start;
-  for (const assess::StartInstrument& si : ex.start) start.push_back(si.name);
-  return sim::ParseScript(text, ex.id + " (perturbed)", start);
+  return sim::ParseScript(text, ex.id + " (perturbed)", StartNames(ex));
 }
 
 /// True when `other` begins as the expert of the exercise (the file at `exercise_path`) does, its

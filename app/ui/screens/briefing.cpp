@@ -87,24 +87,10 @@ static std::string ObjectiveWords(const assess::Exercise& x, const assess::Objec
   return b;
 }
 
-void DrawBriefing(AppState& app, Router& go) {
-  const ExerciseCard* card = app.Card(go.top().exercise);
-  BeginScreen("briefing");
-  if (!card || !card->entry) {
-    ui::ColoredText(ui::kRed, "The exercise '%s' is unavailable: %s", go.top().exercise.c_str(),
-                    card ? card->problem.c_str() : "no exercise file has this id");
-    if (ui::Button("Back to home")) go.Pop();
-    EndScreen();
-    return;
-  }
-  const assess::Exercise& x = card->entry->exercise;
-  ImGui::SetWindowFontScale(1.5f);
-  ImGui::TextUnformatted(x.title.c_str());
-  ImGui::SetWindowFontScale(1.0f);
-  ui::ColoredText(ui::kMuted, "%s, version %d, anatomy %s%s%s", x.id.c_str(), x.version, x.anatomy.c_str(),
-                  x.preset.empty() ? "" : ", lesion ", x.preset.c_str());
-  ImGui::Separator();
-  const float col = ImGui::GetContentRegionAvail().x * 0.5f;
+namespace {
+
+// the left column: the case, where it starts, the patient, the objectives, the tray
+void DrawCaseColumn(const assess::Exercise& x, float col) {
   ImGui::BeginChild("case", ImVec2(col - 8, -88), false);
   ImGui::TextUnformatted("The case");
   ImGui::PushTextWrapPos(col - 24);
@@ -144,7 +130,10 @@ void DrawBriefing(AppState& app, Router& go) {
   ImGui::TextUnformatted("Devices on the tray");
   for (const std::string& d : x.devices) ImGui::BulletText("%s", d.c_str());
   ImGui::EndChild();
-  ImGui::SameLine();
+}
+
+// the right column: limits, how it is scored, critical errors, the hints' costs
+void DrawScoringColumn(const assess::Exercise& x) {
   ImGui::BeginChild("scoring", ImVec2(0, -88), true);
   ImGui::TextUnformatted("Limits");
   if (x.limits.injections) ImGui::BulletText("at most %d injections", x.limits.injections);
@@ -177,6 +166,10 @@ void DrawBriefing(AppState& app, Router& go) {
                        x.hints.size(), costs.c_str());
   }
   ImGui::EndChild();
+}
+
+// the bar under the columns: what drives the attempt, Start (or practice, or locked), Back
+void DrawStartBar(AppState& app, Router& go, const assess::Exercise& x) {
   // the unlock rules (the store enforces them for every path; the screen says so first): a
   // trainee's locked exercise cannot start, a staff member's starts as practice
   std::string locked;
@@ -210,6 +203,32 @@ void DrawBriefing(AppState& app, Router& go) {
     ImGui::SameLine();
     ui::ColoredText(ui::kAmber, trainee ? "%s" : "%s (your attempt is stored as practice, never counted)", locked.c_str());
   }
+}
+
+}  // namespace
+
+void DrawBriefing(AppState& app, Router& go) {
+  const ExerciseCard* card = app.Card(go.top().exercise);
+  BeginScreen("briefing");
+  if (!card || !card->entry) {
+    ui::ColoredText(ui::kRed, "The exercise '%s' is unavailable: %s", go.top().exercise.c_str(),
+                    card ? card->problem.c_str() : "no exercise file has this id");
+    if (ui::Button("Back to home")) go.Pop();
+    EndScreen();
+    return;
+  }
+  const assess::Exercise& x = card->entry->exercise;
+  ImGui::SetWindowFontScale(1.5f);
+  ImGui::TextUnformatted(x.title.c_str());
+  ImGui::SetWindowFontScale(1.0f);
+  ui::ColoredText(ui::kMuted, "%s, version %d, anatomy %s%s%s", x.id.c_str(), x.version, x.anatomy.c_str(),
+                  x.preset.empty() ? "" : ", lesion ", x.preset.c_str());
+  ImGui::Separator();
+  const float col = ImGui::GetContentRegionAvail().x * 0.5f;
+  DrawCaseColumn(x, col);
+  ImGui::SameLine();
+  DrawScoringColumn(x);
+  DrawStartBar(app, go, x);
   EndScreen();
 }
 
