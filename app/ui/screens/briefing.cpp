@@ -145,7 +145,8 @@ void DrawScoringColumn(const assess::Exercise& x) {
   for (const auto& m : x.rubric.metrics) total += m.weight;
   for (const auto& m : x.rubric.metrics) {
     const std::string u = MetricUnit(m.metric).empty() ? "" : " " + MetricUnit(m.metric);
-    ImGui::BulletText("%s: full %.0f points at %g%s or less, none at %g%s or more%s", MetricWords(m.metric).c_str(),
+    ImGui::Bullet();  // wrapped in the column: a metric's critical clause is never cut off
+    ImGui::TextWrapped("%s: full %.0f points at %g%s or less, none at %g%s or more%s", MetricWords(m.metric).c_str(),
                       total > 0 ? 100 * m.weight / total : 0, m.target, u.c_str(), m.limit, u.c_str(),
                       m.critical.empty() ? "" : (" (past it: " + m.critical + ", a fail)").c_str());
   }
